@@ -1,0 +1,17 @@
+"""Robot models: rigid-body dynamics (Pinocchio), drives, limits, tool, robot files, modes."""
+
+from .drive import Drive, Limits
+from .loader import bundled_robots, load_robot
+from .model import Provenance, Robot
+from .modes import frequency_response, locked_motor_modes
+
+__all__ = [
+    "Drive",
+    "Limits",
+    "Provenance",
+    "Robot",
+    "bundled_robots",
+    "frequency_response",
+    "load_robot",
+    "locked_motor_modes",
+]

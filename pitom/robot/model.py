@@ -1,0 +1,226 @@
+"""The immutable robot model: rigid-body dynamics (Pinocchio) + drives + limits + tool.
+
+Implements the rigid model (5.1) used by the planner and the link-side terms of the elastic
+model (3.1) used by the plant and the controllers:
+
+* ``link_mass_matrix`` M_r(q) — link inertia only, (3.1a);
+* ``mass_matrix`` M(q) = M_r(q) + r² J_m — with the reflected motor inertia, (3.3)/(5.1);
+* ``coriolis`` C(q, q̇)q̇ (a vector), ``gravity`` G(q);
+* ``inverse_dynamics`` τ = M(q)q̈ + C(q, q̇)q̇ + G(q) + r·f_m(r·q̇), (5.1);
+* ``fk``, ``jacobian`` (6×n, base frame, rows [v; ω] of the TCP) and ``jacobian_dot``
+  (its time derivative, needed for f'' of Cartesian paths (5.3)).
+
+Arrays are SI and time-first: functions that take q of shape (dof,) also take (N, dof) and
+return a leading N axis. The Pinocchio ``Model`` is never changed after construction; the
+scratch ``Data`` belongs to this object, so one Robot must not be shared between threads
+(use :meth:`copy`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import RobotModelError
+from .drive import Drive, Limits
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """Where a robot's numbers come from: ``sources`` maps a field to its citation,
+    ``assumptions`` maps a field to the reason for the value chosen where no source gives one."""
+
+    sources: Mapping[str, str] = field(default_factory=dict)
+    assumptions: Mapping[str, str] = field(default_factory=dict)
+    file: str | None = None
+
+
+class Robot:
+    """A serial robot with elastic joints. Build with :func:`pitom.load_robot`."""
+
+    def __init__(
+        self,
+        name: str,
+        model: pin.Model,
+        tcp_parent_joint: int,
+        flange: pin.SE3,
+        tool: pin.SE3,
+        drive: Drive,
+        limits: Limits,
+        configurations: Mapping[str, np.ndarray] | None = None,
+        description: str = "",
+        provenance: Provenance | None = None,
+    ):
+        if model.nq != model.nv:
+            raise RobotModelError(f"{name}: only joints with nq == nv are supported (got {model.nq}, {model.nv})")
+        if drive.dof != model.nv or limits.q_min.size != model.nv:
+            raise RobotModelError(
+                f"{name}: model has {model.nv} joints but drive has {drive.dof} and limits {limits.q_min.size}"
+            )
+        self.name = name
+        self.description = description
+        model = pin.Model(model)  # our own copy: the tcp frame is added to it below
+        self._model = model
+        self.drive = drive
+        self.limits = limits
+        self.provenance = provenance or Provenance()
+        self._flange = flange
+        self._tool = tool
+        self._tcp_joint = tcp_parent_joint
+        tcp = pin.Frame("tcp", tcp_parent_joint, flange * tool, pin.FrameType.OP_FRAME)
+        self._tcp_frame = model.addFrame(tcp)
+        self._data = model.createData()
+        configs = {"zero": np.zeros(model.nv)}
+        for key, value in (configurations or {}).items():
+            arr = np.array(value, dtype=float)
+            if arr.shape != (model.nv,):
+                raise RobotModelError(f"{name}: configuration '{key}' has shape {arr.shape}, expected ({model.nv},)")
+            arr.setflags(write=False)
+            configs[key] = arr
+        self.configurations = MappingProxyType(configs)
+
+    # ------------------------------------------------------------------ basics
+    @property
+    def dof(self) -> int:
+        return int(self._model.nv)
+
+    @property
+    def model(self) -> pin.Model:
+        """The Pinocchio model of the links (no motor inertia). Treat as read-only."""
+        return self._model
+
+    @property
+    def tool(self) -> np.ndarray:
+        """(4, 4) flange-to-TCP transform."""
+        return self._tool.homogeneous.copy()
+
+    @property
+    def flange(self) -> np.ndarray:
+        """(4, 4) placement of the flange in the frame of the last joint."""
+        return self._flange.homogeneous.copy()
+
+    def copy(self) -> "Robot":
+        """An independent Robot (own scratch data) sharing no mutable state with this one."""
+        model = pin.Model(self._model)  # already carries the tcp frame
+        clone = Robot.__new__(Robot)
+        clone.__dict__.update(self.__dict__)
+        clone._model = model
+        clone._data = model.createData()
+        return clone
+
+    def configuration(self, name: str) -> np.ndarray:
+        try:
+            return self.configurations[name]
+        except KeyError:
+            raise RobotModelError(
+                f"{self.name}: no configuration '{name}'; known: {', '.join(self.configurations)}"
+            ) from None
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, dof={self.dof})"
+
+    # ------------------------------------------------------------------ checks
+    def _vec(self, x, what: str) -> np.ndarray:
+        arr = np.asarray(x, dtype=float)
+        if arr.shape[-1:] != (self.dof,) or arr.ndim > 2:
+            raise RobotModelError(f"{self.name}: {what} must have shape ({self.dof},) or (N, {self.dof}), got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise RobotModelError(f"{self.name}: {what} has non-finite entries")
+        return arr
+
+    def _map(self, fn, *arrays):
+        """Apply fn row by row when the inputs are time-first (N, dof)."""
+        if arrays[0].ndim == 1:
+            return fn(*arrays)
+        n = arrays[0].shape[0]
+        for a in arrays[1:]:
+            if a.shape[0] != n:
+                raise RobotModelError(f"{self.name}: time-first inputs disagree in length ({n} vs {a.shape[0]})")
+        return np.stack([fn(*(a[i] for a in arrays)) for i in range(n)])
+
+    # ------------------------------------------------------------------ rigid dynamics (5.1)
+    def link_torque(self, q, qd, qdd) -> np.ndarray:
+        """τ_r = M_r(q)q̈ + C(q, q̇)q̇ + G(q) [N·m]: link-only inverse dynamics (3.5), no motors."""
+        q, qd, qdd = self._vec(q, "q"), self._vec(qd, "qd"), self._vec(qdd, "qdd")
+        return self._map(lambda a, b, c: pin.rnea(self._model, self._data, a, b, c).copy(), q, qd, qdd)
+
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        """τ = M(q)q̈ + C(q, q̇)q̇ + G(q) + r·f_m(r·q̇) [N·m], the rigid model (5.1), M = M_r + r²J_m."""
+        qdd = self._vec(qdd, "qdd")
+        qd = self._vec(qd, "qd")
+        return self.link_torque(q, qd, qdd) + self.drive.reflected_inertia * qdd + self.drive.link_friction(qd)
+
+    def link_mass_matrix(self, q) -> np.ndarray:
+        """M_r(q) [kg·m²], the link inertia of (3.1a), shape (dof, dof) or (N, dof, dof)."""
+        q = self._vec(q, "q")
+
+        def one(x):
+            m = pin.crba(self._model, self._data, x)
+            return np.triu(m) + np.triu(m, 1).T
+
+        return self._map(one, q)
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """M(q) = M_r(q) + r²J_m [kg·m²], the rigid-model inertia of (3.3)/(5.1)."""
+        return self.link_mass_matrix(q) + np.diag(self.drive.reflected_inertia)
+
+    def gravity(self, q) -> np.ndarray:
+        """G(q) [N·m]."""
+        q = self._vec(q, "q")
+        return self._map(lambda x: pin.computeGeneralizedGravity(self._model, self._data, x).copy(), q)
+
+    def coriolis(self, q, qd) -> np.ndarray:
+        """The vector C(q, q̇)q̇ [N·m] (Coriolis and centrifugal torques)."""
+        q, qd = self._vec(q, "q"), self._vec(qd, "qd")
+        zero = np.zeros(self.dof)
+        return self._map(
+            lambda a, b: pin.rnea(self._model, self._data, a, b, zero) - pin.computeGeneralizedGravity(self._model, self._data, a),
+            q,
+            qd,
+        )
+
+    def link_forward_dynamics(self, q, qd, tau) -> np.ndarray:
+        """q̈ = M_r(q)⁻¹(τ − C(q, q̇)q̇ − G(q)) [rad/s²] by the articulated-body algorithm (links only)."""
+        return pin.aba(self._model, self._data, q, qd, tau)
+
+    def potential_energy(self, q) -> float:
+        """Gravitational potential energy of the links [J] (zero at the base origin)."""
+        return float(pin.computePotentialEnergy(self._model, self._data, self._vec(q, "q")))
+
+    # ------------------------------------------------------------------ kinematics
+    def fk(self, q) -> np.ndarray:
+        """TCP pose in the base frame, (4, 4) or (N, 4, 4)."""
+        q = self._vec(q, "q")
+
+        def one(x):
+            pin.forwardKinematics(self._model, self._data, x)
+            return pin.updateFramePlacement(self._model, self._data, self._tcp_frame).homogeneous.copy()
+
+        return self._map(one, q)
+
+    def jacobian(self, q) -> np.ndarray:
+        """TCP Jacobian in the base frame, rows [v; ω], shape (6, dof) or (N, 6, dof).
+
+        v is the velocity of the TCP point and ω the angular velocity, both in base coordinates.
+        """
+        q = self._vec(q, "q")
+        return self._map(
+            lambda x: pin.computeFrameJacobian(self._model, self._data, x, self._tcp_frame, _LWA).copy(), q
+        )
+
+    def jacobian_dot(self, q, qd) -> np.ndarray:
+        """dJ/dt of :meth:`jacobian` along (q, q̇) [(6, dof)], so that ẍ = J q̈ + J̇ q̇."""
+        q, qd = self._vec(q, "q"), self._vec(qd, "qd")
+
+        def one(a, b):
+            pin.computeJointJacobiansTimeVariation(self._model, self._data, a, b)
+            pin.updateFramePlacements(self._model, self._data)
+            return pin.getFrameJacobianTimeVariation(self._model, self._data, self._tcp_frame, _LWA).copy()
+
+        return self._map(one, q, qd)
