@@ -1,0 +1,138 @@
+"""The Filter protocol, checked on every filter: streaming == arrays, DC gain 1, delays, errors."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pitom.errors import PitomError
+from pitom.shaping import (
+    Cascade, DoubleSma, Ei, Filter, MultiModeZv, ShapingError, Sma, Zv, Zvd, ZvSma,
+    path_distortion,
+)
+
+T = 0.002  # planner period [s]
+
+FILTERS = {
+    "sma": lambda: Sma(T, 0.02),
+    "double_sma": lambda: DoubleSma(T, 0.02, 0.03),
+    "zv": lambda: Zv(T, 10.0),
+    "zv_damped": lambda: Zv(T, 9.3, damping=0.1),
+    "zvd": lambda: Zvd(T, 12.0, damping=0.05),
+    "ei": lambda: Ei(T, 15.0, tolerance=0.05),
+    "ei_damped": lambda: Ei(T, 15.0, damping=0.1, tolerance=0.05),
+    "multi_zv": lambda: MultiModeZv(T, [10.1, 21.4], damping=[0.02, 0.05]),
+    "zv_sma": lambda: ZvSma(T, 10.0),
+    "cascade": lambda: Cascade([Zv(T, 12.0), Sma(T, 0.01)]),
+}
+
+
+@pytest.fixture(params=sorted(FILTERS))
+def filt(request):
+    return FILTERS[request.param]()
+
+
+def test_protocol(filt):
+    assert isinstance(filt, Filter)
+    assert filt.period == T
+
+
+def test_streaming_equals_array(filt):
+    rng = np.random.default_rng(6)
+    x = np.cumsum(rng.normal(size=(300, 3)), axis=0)
+    y = filt.apply(x)
+    filt.reset(x[0])
+    ys = np.array([filt.step(xk) for xk in x])
+    assert y.shape == x.shape
+    np.testing.assert_allclose(ys, y, rtol=0, atol=1e-12 * np.max(np.abs(x)))
+
+
+def test_dc_gain_and_step_settles_after_delay(filt):
+    assert abs(filt.dc_gain - 1.0) <= 1e-12
+    assert abs(filt.frequency_response(0.0) - 1.0) <= 1e-12
+    assert abs(filt.design_frequency_response(0.0) - 1.0) <= 1e-12
+    n = filt.length
+    x = np.ones((n + 20, 2))
+    x[0] = 0.0
+    y = filt.apply(x)
+    # a unit step at sample 1 is complete exactly `delay` later, not one sample earlier
+    np.testing.assert_allclose(y[1 + n :], 1.0, rtol=0, atol=1e-14)
+    assert np.all(y[n] < 1.0 - 1e-6)
+    assert math.isclose(filt.delay, n * T)
+
+
+def test_group_delay_is_ramp_lag_and_phase_slope(filt):
+    n = filt.length
+    k = np.arange(n + 50, dtype=float)
+    x = (k * T)[:, None]  # unit ramp, at rest (x = 0) before the start
+    y = filt.apply(x)
+    np.testing.assert_allclose(y[n:, 0], x[n:, 0] - filt.group_delay, rtol=0, atol=1e-13)
+    df = 1e-3
+    phase = np.angle(filt.frequency_response(np.array([df])))[0]
+    assert abs(-phase / (2 * math.pi * df) - filt.group_delay) <= 1e-6
+    assert 0.0 < filt.group_delay < filt.delay
+
+
+def test_settle_ends_at_rest(filt):
+    x = np.linspace([0.0, 1.0], [1.0, -2.0], 40)
+    y = filt.apply(x, settle=True)
+    assert y.shape == (40 + filt.length, 2)
+    np.testing.assert_allclose(y[-1], x[-1], rtol=0, atol=1e-14)
+
+
+def test_response_magnitude_at_most_one(filt):
+    f = np.linspace(0.0, 0.5 / T, 997)
+    assert np.max(np.abs(filt.frequency_response(f))) <= 1.0 + 1e-12
+    assert np.max(np.abs(filt.design_frequency_response(f))) <= 1.0 + 1e-12
+
+
+def test_straight_line_is_not_distorted(filt):
+    """Any unit-DC-gain filter with non-negative taps maps points of a segment into the segment;
+    TVP timing so that the speed varies."""
+    t = np.arange(0.0, 1.0, T)
+    s = np.clip(t / 0.2, 0, 1) ** 2 * 0.1 + np.clip((t - 0.2) / 0.6, 0, 1) * 0.8  # not uniform
+    s = np.minimum(s + np.clip((t - 0.8) / 0.2, 0, 1) * 0.1, 1.0)
+    p0, p1 = np.array([0.4, -0.1, 0.6]), np.array([0.1, 0.3, 0.2])
+    planned = p0 + s[:, None] * (p1 - p0)
+    filtered = filt.apply(planned, settle=True)
+    d = path_distortion(planned, filtered)
+    assert d.max <= 1e-12
+
+
+def test_streaming_errors(filt):
+    with pytest.raises(ShapingError, match="reset"):
+        filt.step(np.zeros(2))
+    filt.reset(np.zeros(2))
+    with pytest.raises(ShapingError, match="shape"):
+        filt.step(np.zeros(3))
+    filt.step(np.zeros(2))
+    with pytest.raises(ShapingError, match=r"sample 1, joint 1"):
+        filt.step(np.array([0.0, np.nan]))
+    with pytest.raises(ShapingError, match="x0"):
+        filt.reset(np.array([np.inf]))
+    with pytest.raises(ShapingError):
+        filt.reset(np.zeros((2, 2)))
+
+
+def test_array_errors(filt):
+    with pytest.raises(ShapingError, match=r"sample 3, joint 0"):
+        x = np.zeros((5, 2))
+        x[3, 0] = np.nan
+        filt.apply(x)
+    with pytest.raises(ShapingError, match=r"\(N, dof\)"):
+        filt.apply(np.zeros(5))
+    with pytest.raises(ShapingError):
+        filt.frequency_response([np.nan])
+
+
+def test_error_type():
+    assert issubclass(ShapingError, PitomError) and issubclass(ShapingError, ValueError)
+
+
+def test_cascade_rejects_mixed_periods():
+    with pytest.raises(ShapingError, match="periods"):
+        Cascade([Sma(0.002, 0.02), Sma(0.001, 0.02)])
+    with pytest.raises(ShapingError):
+        Cascade([])
