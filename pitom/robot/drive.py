@@ -89,8 +89,7 @@ class Drive:
     def motor_friction(self, qd_m: np.ndarray) -> np.ndarray:
         """f_m(q̇_m) = f_v·q̇_m + f_c(q̇_m) [N·m], motor side; q̇_m of shape (..., dof)."""
         qd_m = np.asarray(qd_m, dtype=float)
-        coulomb = np.where(qd_m > 0, self.coulomb_pos, np.where(qd_m < 0, self.coulomb_neg, 0.0))
-        return self.viscous * qd_m + coulomb
+        return self.viscous * qd_m + self.coulomb_pos * (qd_m > 0) + self.coulomb_neg * (qd_m < 0)
 
     def link_friction(self, qd: np.ndarray) -> np.ndarray:
         """r·f_m(r·q̇) [N·m]: motor friction reflected to the link side, as in (5.1)."""

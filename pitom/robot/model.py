@@ -68,6 +68,7 @@ class Robot:
         model = pin.Model(model)  # our own copy: the tcp frame is added to it below
         self._model = model
         self.drive = drive
+        self._reflected = drive.reflected_inertia
         self.limits = limits
         self.provenance = provenance or Provenance()
         self._flange = flange
@@ -130,7 +131,7 @@ class Robot:
         arr = np.asarray(x, dtype=float)
         if arr.shape[-1:] != (self.dof,) or arr.ndim > 2:
             raise RobotModelError(f"{self.name}: {what} must have shape ({self.dof},) or (N, {self.dof}), got {arr.shape}")
-        if not np.all(np.isfinite(arr)):
+        if not np.isfinite(arr).all():
             raise RobotModelError(f"{self.name}: {what} has non-finite entries")
         return arr
 
@@ -152,9 +153,12 @@ class Robot:
 
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         """τ = M(q)q̈ + C(q, q̇)q̇ + G(q) + r·f_m(r·q̇) [N·m], the rigid model (5.1), M = M_r + r²J_m."""
-        qdd = self._vec(qdd, "qdd")
-        qd = self._vec(qd, "qd")
-        return self.link_torque(q, qd, qdd) + self.drive.reflected_inertia * qdd + self.drive.link_friction(qd)
+        q, qd, qdd = self._vec(q, "q"), self._vec(qd, "qd"), self._vec(qdd, "qdd")
+        if q.ndim == 1 and qd.ndim == 1 and qdd.ndim == 1:  # the servo-rate path: no per-row dispatch
+            tau = pin.rnea(self._model, self._data, q, qd, qdd) + self._reflected * qdd
+        else:
+            tau = self.link_torque(q, qd, qdd) + self._reflected * qdd
+        return tau + self.drive.link_friction(qd)
 
     def link_mass_matrix(self, q) -> np.ndarray:
         """M_r(q) [kg·m²], the link inertia of (3.1a), shape (dof, dof) or (N, dof, dof)."""

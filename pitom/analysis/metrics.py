@@ -1,0 +1,60 @@
+"""Metrics over time-first logs.
+
+* :func:`residual_vibration` — the amplitude of what is left after the reference has stopped:
+  max over t ≥ t_stop of ‖y(t) − y_final‖, with y_final the mean over the last ``tail`` seconds
+  (the settled value; for a stable, damped run it is the rest pose).
+* :func:`tracking_error` — max and RMS of ‖y_ref − y‖ over a window.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import PitomError
+
+
+class MetricError(PitomError, ValueError):
+    """A metric was asked of data that cannot give it (empty window, shapes that disagree)."""
+
+
+@dataclass(frozen=True)
+class Vibration:
+    amplitude: float  # max deviation from the settled value after t_stop, in y's unit
+    rms: float  # RMS deviation after t_stop
+    settled: np.ndarray  # the settled value, shape (k,)
+
+
+def _window(t, t0, t1):
+    t = np.asarray(t, dtype=float)
+    mask = (t >= t0) & (t <= t1)
+    if not mask.any():
+        raise MetricError(f"no samples in the window [{t0}, {t1}] s (log spans [{t[0]}, {t[-1]}] s)")
+    return mask
+
+
+def residual_vibration(t, y, t_stop: float, *, tail: float = 0.1) -> Vibration:
+    """Residual vibration of y (N, k) after ``t_stop`` [s]; the settled value is the mean of the
+    last ``tail`` seconds of the log."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float).reshape(t.size, -1)
+    after = _window(t, t_stop, t[-1])
+    settled = y[_window(t, t[-1] - tail, t[-1])].mean(axis=0)
+    dev = np.linalg.norm(y[after] - settled, axis=1)
+    return Vibration(amplitude=float(dev.max()), rms=float(np.sqrt(np.mean(dev**2))), settled=settled)
+
+
+def tracking_error(t, y_ref, y, *, t0: float = -np.inf, t1: float = np.inf) -> tuple[float, float]:
+    """(max, RMS) of ‖y_ref − y‖ over [t0, t1]; y, y_ref of shape (N, k)."""
+    t = np.asarray(t, dtype=float)
+    y_ref = np.asarray(y_ref, dtype=float).reshape(t.size, -1)
+    y = np.asarray(y, dtype=float).reshape(t.size, -1)
+    m = _window(t, t0, t1)
+    e = np.linalg.norm(y_ref[m] - y[m], axis=1)
+    return float(e.max()), float(np.sqrt(np.mean(e**2)))
+
+
+def tcp_positions(robot, q) -> np.ndarray:
+    """TCP positions [m], (N, 3), of a joint trajectory q (N, dof)."""
+    return robot.fk(np.asarray(q, dtype=float).reshape(-1, robot.dof))[:, :3, 3]

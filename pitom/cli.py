@@ -1,0 +1,95 @@
+"""The ``pitom`` command line: ``pitom robots``, ``pitom modes ROBOT``, ``pitom demo``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+from .errors import PitomError
+
+
+def _cmd_robots(args) -> int:
+    from .robot import bundled_robots, load_robot, locked_motor_modes
+
+    print(f"{'robot':<10} {'dof':>3}  lowest locked-motor modes at 'home' [Hz]  description")
+    for name in bundled_robots():
+        r = load_robot(name)
+        f = locked_motor_modes(r, r.configuration("home")).frequencies
+        modes = ", ".join(f"{v:.2f}" for v in f[:3])
+        print(f"{name:<10} {r.dof:>3}  {modes:<40}  {r.description}")
+    return 0
+
+
+def _cmd_modes(args) -> int:
+    from .robot import load_robot, locked_motor_modes
+
+    r = load_robot(args.robot)
+    if args.q is not None:
+        q = np.array(args.q, dtype=float)
+        if q.shape != (r.dof,):
+            raise PitomError(f"--q needs {r.dof} values for {r.name}, got {q.size}")
+        where = "q = " + np.array2string(q, precision=4)
+    else:
+        q = r.configuration(args.config)
+        where = f"configuration '{args.config}'"
+    m = locked_motor_modes(r, q)
+    print(f"{r.name}: locked-motor link modes (4.8) at {where}")
+    print(f"{'mode':>4} {'f [Hz]':>10}  dominant joint  shape (normalized)")
+    for i, f in enumerate(m.frequencies):
+        shape = m.shapes[:, i] / np.max(np.abs(m.shapes[:, i]))
+        print(f"{i + 1:>4} {f:>10.3f}  {int(np.argmax(np.abs(shape))) + 1:>14}  {np.array2string(shape, precision=3)}")
+    return 0
+
+
+def _cmd_demo(args) -> int:
+    from .demo import run_demo
+
+    def progress(t, total):
+        print(f"  simulated {t:5.2f} / {total:.2f} s", file=sys.stderr)
+
+    res = run_demo(args.robot, joint=args.joint, distance=args.distance, out=args.out, progress=progress)
+    print(f"pitom demo: {res.robot}, joint {res.joint} moves {args.distance} rad (TVP, {res.move_time:.3f} s)")
+    print("servo: cascaded PD on the motor side + rigid feedforward (Controller 4), 2.5 kHz; reference 500 Hz")
+    print(f"lowest locked-motor modes at home: {res.lowest_modes[0]:.2f} Hz, {res.lowest_modes[1]:.2f} Hz")
+    print(f"run: {res.stop_reason}; real-time factor {res.realtime_factor:.1f}x")
+    print(f"peak TCP deviation during the move:      {1e3 * res.tcp_error_peak:8.3f} mm")
+    print(f"residual link vibration after the stop:  {1e3 * res.link_vibration:8.3f} mrad (joint {res.joint})")
+    print(f"residual TCP vibration after the stop:   {1e3 * res.tcp_vibration:8.3f} mm")
+    if res.figure is not None:
+        print(f"figure: {res.figure}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="pitom", description="Path-invariant, time-optimal motion for elastic-joint robots")
+    sub = p.add_subparsers(dest="command", required=True)
+    sp = sub.add_parser("robots", help="list the bundled robots")
+    sp.set_defaults(func=_cmd_robots)
+    sp = sub.add_parser("modes", help="locked-motor link modes (4.8) of a robot at a configuration")
+    sp.add_argument("robot", help="bundled robot name or path to a robot TOML file")
+    g = sp.add_mutually_exclusive_group()
+    g.add_argument("--q", type=float, nargs="+", help="joint configuration [rad]")
+    g.add_argument("--config", default="home", help="named configuration (default: home)")
+    sp.set_defaults(func=_cmd_modes)
+    sp = sub.add_parser("demo", help="the main job on the embedded default (puma560 TVP move, Controller 4)")
+    sp.add_argument("--robot", default="puma560")
+    sp.add_argument("--joint", type=int, default=2, help="joint to move, 1-based (default 2)")
+    sp.add_argument("--distance", type=float, default=0.5, help="move distance [rad] (default 0.5)")
+    sp.add_argument("--out", default="demo-out", help="folder for the figure (default demo-out)")
+    sp.set_defaults(func=_cmd_demo)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except PitomError as exc:
+        print(f"pitom: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

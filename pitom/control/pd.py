@@ -1,0 +1,127 @@
+"""Cascaded PD on the motor side (3.9), Figure 3.5, with the rigid-model feedforward (3.6).
+
+    u = u_ff,rigid + K̄_p e_m + K_v ė_m,   K̄_p = K_p K_v,   e_m = q_m^d − q_m,   q_m^d = r q_r^d
+
+i.e. an outer position loop (P, K_p [1/s]) whose output is a motor-speed command, and an inner
+velocity loop (P, K_v [N·m·s/rad]; optional integral K_i [1/s], which the thesis leaves out):
+
+    u_fb = K_v (K_p e_m + ė_m) [+ K_v K_i ∫(K_p e_m + ė_m) dt]
+
+The rigid feedforward (3.6) is u_ff = r⁻¹[(r²M_m + M_r^d) q̈^d + C_r^d + G^d] + f_m(r q̇^d), which is
+exactly ``robot.inverse_dynamics(q^d, q̇^d, q̈^d) / r`` of (5.1). With it this is the industrial
+default ("Controller 4" of Table 5.3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ControlDesignError
+from .base import SERVO_PERIOD
+
+
+@dataclass(frozen=True)
+class CascadedPDGains:
+    """K_p [1/s] (outer position loop), K_v [N·m·s/rad, motor side] (inner velocity loop),
+    K_i [1/s] (inner integral, 0 = none), each (dof,)."""
+
+    kp: np.ndarray
+    kv: np.ndarray
+    ki: np.ndarray
+
+    @staticmethod
+    def by_bandwidth(robot, q, *, velocity_bandwidth: float = 100.0, position_bandwidth: float | None = None,
+                     integral_bandwidth: float = 0.0) -> "CascadedPDGains":
+        """Gains from loop bandwidths [Hz] at configuration q, rigid approximation of each axis.
+
+        The inner loop sees the motor inertia plus the reflected link inertia,
+        J = J_m + M_r,jj(q)/r², so K_v = 2π f_v J places its crossover at f_v (80–120 Hz in industry,
+        Section 3.2.2). The outer loop's K_p = 2π f_p; by default f_p is half the lowest locked-motor
+        mode (4.8) at q, below it as the rule of thumb after (3.13) asks.
+        """
+        from ..robot.modes import locked_motor_modes
+
+        d = robot.drive
+        if not velocity_bandwidth > 0:
+            raise ControlDesignError(f"velocity_bandwidth must be > 0 Hz, got {velocity_bandwidth}")
+        if position_bandwidth is None:
+            position_bandwidth = 0.5 * float(locked_motor_modes(robot, q).frequencies[0])
+        if not 0 < position_bandwidth < velocity_bandwidth:
+            raise ControlDesignError(
+                f"position_bandwidth ({position_bandwidth} Hz) must be positive and below the velocity "
+                f"bandwidth ({velocity_bandwidth} Hz)"
+            )
+        j = d.motor_inertia + np.diag(robot.link_mass_matrix(q)) / d.gear_ratio**2
+        n = robot.dof
+        return CascadedPDGains(
+            kp=np.full(n, 2 * np.pi * position_bandwidth),
+            kv=2 * np.pi * velocity_bandwidth * j,
+            ki=np.full(n, 2 * np.pi * integral_bandwidth),
+        )
+
+
+class CascadedPD:
+    """Motor-side cascaded P/PI servo (3.9) with optional rigid feedforward (3.6).
+
+    ``command(t, measurement, reference)`` uses only ``measurement.q_m``, ``measurement.qd_m``.
+
+    ``interpolate``: the reference arrives at the trajectory rate and is held; with interpolation on
+    (the default, as an industrial servo's fine interpolator does) the servo evaluates the held
+    sample's Taylor polynomial at its own tick, q^d(t) ≈ q + q̇ τ + ½ q̈ τ², q̇^d(t) ≈ q̇ + q̈ τ with
+    τ = t − t_sample, instead of a staircase that steps every trajectory period (at 2.3 rad/s and
+    500 Hz a 4.6 mrad step of the motor reference on the link side).
+    """
+
+    def __init__(self, robot, gains: CascadedPDGains, *, feedforward: bool = True, interpolate: bool = True,
+                 period: float = SERVO_PERIOD):
+        n = robot.dof
+        for name in ("kp", "kv", "ki"):
+            g = np.asarray(getattr(gains, name), dtype=float)
+            if g.shape != (n,) or np.any(~np.isfinite(g)) or np.any(g < 0):
+                raise ControlDesignError(f"gain {name} must be a finite non-negative array of shape ({n},)")
+        if not period > 0:
+            raise ControlDesignError(f"period must be > 0 s, got {period}")
+        self.robot = robot
+        self.gains = gains
+        self.feedforward = bool(feedforward)
+        self.interpolate = bool(interpolate)
+        self.period = float(period)
+        self._r = robot.drive.gear_ratio
+        self._integral = np.zeros(n)
+        self._has_integral = bool(np.any(np.asarray(gains.ki) > 0))
+        self._ff_for = None  # the reference sample the cached feedforward belongs to
+        self._ff = np.zeros(n)
+
+    def reset(self, t0: float, measurement) -> None:
+        self._integral = np.zeros(self.robot.dof)
+        self._ff_for = None
+
+    def feedforward_torque(self, reference) -> np.ndarray:
+        """u_ff,rigid of (3.6) [N·m, motor side]."""
+        return self.robot.inverse_dynamics(reference.q, reference.qd, reference.qdd) / self._r
+
+    def command(self, t: float, measurement, reference) -> np.ndarray:
+        g = self.gains
+        r = self._r
+        q_d, qd_d = reference.q, reference.qd
+        if self.interpolate:
+            tau = t - reference.t
+            if tau > 0:
+                q_d = q_d + tau * (qd_d + (0.5 * tau) * reference.qdd)
+                qd_d = qd_d + tau * reference.qdd
+        # inner-loop error: the speed command K_p e_m + q̇_m^d minus q̇_m, e_m = r q^d − q_m
+        v_err = g.kp * (r * q_d - measurement.q_m) + (r * qd_d - measurement.qd_m)
+        if self._has_integral:
+            self._integral += v_err * self.period
+            u = g.kv * (v_err + g.ki * self._integral)
+        else:
+            u = g.kv * v_err
+        if self.feedforward:
+            # the reference is zero-order held between trajectory ticks, so is its feedforward
+            if reference is not self._ff_for:
+                self._ff = self.feedforward_torque(reference)
+                self._ff_for = reference
+            u = u + self._ff
+        return u

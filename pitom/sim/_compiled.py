@@ -1,0 +1,378 @@
+"""A compiled (numba) elastic plant for serial/tree robots whose joints all turn about their z axis.
+
+The articulated-body algorithm (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, Table 7.1) in
+body coordinates with spatial vectors ordered [angular; linear], and the RK4 step of (3.1) around it,
+so that a servo-rate simulation step costs one call into compiled code instead of dozens of small
+numpy operations. It is checked against Pinocchio's ``aba`` (tests/sim/test_plant.py) and is used only
+when every joint of the model is a revolute-z joint (all DH robots); otherwise the plant falls back to
+Pinocchio.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numba as nb
+import pinocchio as pin
+
+_JIT = dict(cache=True)  # no fastmath: the checks below must see NaN and inf
+
+
+def supports(model: pin.Model) -> bool:
+    return all(model.joints[i].shortname() == "JointModelRZ" for i in range(1, model.njoints))
+
+
+def model_arrays(model: pin.Model):
+    """(parent, geom) from a Pinocchio model: parent indices (-1 = base) and one flat float array
+    holding the joint placements Rp (n,3,3), pp (n,3), body spatial inertias I6 (n,6,6) and the
+    gravity vector (3,) — one array, so that a call into the kernel unboxes few arguments."""
+    n = model.njoints - 1
+    parent = np.array([model.parents[i] - 1 for i in range(1, n + 1)], dtype=np.int64)
+    Rp = np.array([model.jointPlacements[i].rotation for i in range(1, n + 1)])
+    pp = np.array([model.jointPlacements[i].translation for i in range(1, n + 1)])
+    I6 = np.zeros((n, 6, 6))
+    for k in range(n):
+        Y = model.inertias[k + 1]
+        m, c, Ic = Y.mass, np.asarray(Y.lever), np.asarray(Y.inertia)
+        cx = np.array([[0, -c[2], c[1]], [c[2], 0, -c[0]], [-c[1], c[0], 0]])
+        I6[k, :3, :3] = Ic - m * cx @ cx
+        I6[k, :3, 3:] = m * cx
+        I6[k, 3:, :3] = -m * cx
+        I6[k, 3:, 3:] = m * np.eye(3)
+    g = np.asarray(model.gravity.linear, dtype=float).copy()
+    return parent, np.concatenate([Rp.ravel(), pp.ravel(), I6.ravel(), g])
+
+
+@nb.njit(**_JIT)
+def _geom(geom, n):
+    Rp = geom[: 9 * n].reshape((n, 3, 3))
+    pp = geom[9 * n : 12 * n].reshape((n, 3))
+    I6 = geom[12 * n : 48 * n].reshape((n, 6, 6))
+    g = geom[48 * n : 48 * n + 3]
+    return Rp, pp, I6, g
+
+
+@nb.njit(**_JIT)
+def _cross(a, b, out):
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+def workspace_size(n: int) -> int:
+    return n * (9 + 6 + 6 + 36 + 6 + 6 + 1 + 1 + 6 + 1) + 3 + 3 + 6 + 36 + 6 + 4 * 9 + 6
+
+
+@nb.njit(**_JIT)
+def _carve(W, n):
+    o = 0
+    E = W[o : o + 9 * n].reshape((n, 3, 3)); o += 9 * n
+    v = W[o : o + 6 * n].reshape((n, 6)); o += 6 * n
+    c = W[o : o + 6 * n].reshape((n, 6)); o += 6 * n
+    IA = W[o : o + 36 * n].reshape((n, 6, 6)); o += 36 * n
+    pA = W[o : o + 6 * n].reshape((n, 6)); o += 6 * n
+    U = W[o : o + 6 * n].reshape((n, 6)); o += 6 * n
+    D = W[o : o + n]; o += n
+    u = W[o : o + n]; o += n
+    a = W[o : o + 6 * n].reshape((n, 6)); o += 6 * n
+    qdd = W[o : o + n]; o += n
+    tmp = W[o : o + 3]; o += 3
+    tmp2 = W[o : o + 3]; o += 3
+    f = W[o : o + 6]; o += 6
+    Ia = W[o : o + 36].reshape((6, 6)); o += 36
+    pa = W[o : o + 6]; o += 6
+    Ap = W[o : o + 9].reshape((3, 3)); o += 9
+    Bp = W[o : o + 9].reshape((3, 3)); o += 9
+    Cp = W[o : o + 9].reshape((3, 3)); o += 9
+    T1 = W[o : o + 9].reshape((3, 3)); o += 9
+    a0 = W[o : o + 6]; o += 6
+    return E, v, c, IA, pA, U, D, u, a, qdd, tmp, tmp2, f, Ia, pa, Ap, Bp, Cp, T1, a0
+
+
+@nb.njit(**_JIT)
+def aba(parent, geom, q, qd, tau, W):
+    """q̈ = M_r(q)⁻¹(τ − C(q, q̇)q̇ − G(q)) for revolute-z joints; W: scratch of workspace_size(n).
+
+    Returns a view into W (copy it if it must outlive the next call)."""
+    n = q.shape[0]
+    Rp, pp, I6, g = _geom(geom, n)
+    E, v, c, IA, pA, U, D, u, a, qdd, tmp, tmp2, f, Ia, pa, Ap, Bp, Cp, T1, a0 = _carve(W, n)
+    IA[:] = I6
+    v[:] = 0.0
+    pA[:] = 0.0
+    for i in range(n):
+        cq, sq = np.cos(q[i]), np.sin(q[i])
+        for r in range(3):  # (Rp Rz)ᵀ: row r of E = column r of Rp·Rz
+            E[i, 0, r] = Rp[i, r, 0] * cq + Rp[i, r, 1] * sq
+            E[i, 1, r] = -Rp[i, r, 0] * sq + Rp[i, r, 1] * cq
+            E[i, 2, r] = Rp[i, r, 2]
+        lam = parent[i]
+        if lam >= 0:
+            # ω' = E ω_λ ;  v' = E (v_λ − p × ω_λ)
+            _cross(pp[i], v[lam, :3], tmp)
+            for r in range(3):
+                w = 0.0
+                lin = 0.0
+                for k in range(3):
+                    w += E[i, r, k] * v[lam, k]
+                    lin += E[i, r, k] * (v[lam, 3 + k] - tmp[k])
+                v[i, r] = w
+                v[i, 3 + r] = lin
+        v[i, 2] += qd[i]
+        # c = v ×m v_J with v_J = [0, 0, q̇, 0, 0, 0]:  [ω × ω_J ; v_lin × ω_J]
+        c[i, 0] = v[i, 1] * qd[i]
+        c[i, 1] = -v[i, 0] * qd[i]
+        c[i, 2] = 0.0
+        c[i, 3] = v[i, 4] * qd[i]
+        c[i, 4] = -v[i, 3] * qd[i]
+        c[i, 5] = 0.0
+        # pA = v ×* (I v):  [ω × n + v_lin × f_lin ; ω × f_lin]
+        for r in range(6):
+            s = 0.0
+            for k in range(6):
+                s += I6[i, r, k] * v[i, k]
+            f[r] = s
+        _cross(v[i, :3], f[:3], tmp)
+        _cross(v[i, 3:], f[3:], tmp2)
+        for r in range(3):
+            pA[i, r] = tmp[r] + tmp2[r]
+        _cross(v[i, :3], f[3:], tmp)
+        for r in range(3):
+            pA[i, 3 + r] = tmp[r]
+    for i in range(n - 1, -1, -1):
+        for r in range(6):
+            U[i, r] = IA[i, r, 2]
+        D[i] = U[i, 2]
+        u[i] = tau[i] - pA[i, 2]
+        lam = parent[i]
+        if lam < 0:
+            continue
+        for r in range(6):
+            for k in range(6):
+                Ia[r, k] = IA[i, r, k] - U[i, r] * U[i, k] / D[i]
+        for r in range(6):
+            s = pA[i, r] + U[i, r] * u[i] / D[i]
+            for k in range(6):
+                s += Ia[r, k] * c[i, k]
+            pa[r] = s
+        # Xᵀ Ia X with X = diag(E, E)·[[1, 0], [P, 1]], P = −p̃
+        for blk in range(3):
+            r0 = 0 if blk < 2 else 3
+            c0 = 0 if blk == 0 else 3
+            for r in range(3):  # T1 = Block · E
+                for k in range(3):
+                    s = 0.0
+                    for m in range(3):
+                        s += Ia[r0 + r, c0 + m] * E[i, m, k]
+                    T1[r, k] = s
+            out = Ap if blk == 0 else (Bp if blk == 1 else Cp)
+            for r in range(3):  # out = Eᵀ · T1
+                for k in range(3):
+                    s = 0.0
+                    for m in range(3):
+                        s += E[i, m, r] * T1[m, k]
+                    out[r, k] = s
+        px, py, pz = pp[i, 0], pp[i, 1], pp[i, 2]
+        # CP = C'P, BP = B'P (P = [[0, pz, -py], [-pz, 0, px], [py, -px, 0]])
+        for r in range(3):
+            T1[r, 0] = -Cp[r, 1] * pz + Cp[r, 2] * py
+            T1[r, 1] = Cp[r, 0] * pz - Cp[r, 2] * px
+            T1[r, 2] = -Cp[r, 0] * py + Cp[r, 1] * px
+            Ia[r, 0] = -Bp[r, 1] * pz + Bp[r, 2] * py
+            Ia[r, 1] = Bp[r, 0] * pz - Bp[r, 2] * px
+            Ia[r, 2] = -Bp[r, 0] * py + Bp[r, 1] * px
+        for r in range(3):
+            for k in range(3):
+                # TL = A' + B'P + Pᵀ(B'ᵀ + C'P);  Pᵀ[r, m] = P[m, r]
+                s = Ap[r, k] + Ia[r, k]
+                m0 = Bp[k, 0] + T1[0, k]
+                m1 = Bp[k, 1] + T1[1, k]
+                m2 = Bp[k, 2] + T1[2, k]
+                if r == 0:
+                    s += -pz * m1 + py * m2
+                elif r == 1:
+                    s += pz * m0 - px * m2
+                else:
+                    s += -py * m0 + px * m1
+                IA[lam, r, k] += s
+                # TR = B' + Pᵀ C' = B' + (C'P)ᵀ
+                tr = Bp[r, k] + T1[k, r]
+                IA[lam, r, 3 + k] += tr
+                IA[lam, 3 + k, r] += tr
+                IA[lam, 3 + r, 3 + k] += Cp[r, k]
+        # pA_λ += Xᵀ pa = [Eᵀn + p × (Eᵀf) ; Eᵀf]
+        for r in range(3):
+            sn = 0.0
+            sf = 0.0
+            for k in range(3):
+                sn += E[i, k, r] * pa[k]
+                sf += E[i, k, r] * pa[3 + k]
+            tmp[r] = sf
+            tmp2[r] = sn
+        _cross(pp[i], tmp, f[:3])
+        for r in range(3):
+            pA[lam, r] += tmp2[r] + f[r]
+            pA[lam, 3 + r] += tmp[r]
+    a0[:3] = 0.0
+    for r in range(3):
+        a0[3 + r] = -g[r]
+    for i in range(n):
+        lam = parent[i]
+        al = a0 if lam < 0 else a[lam]
+        _cross(pp[i], al[:3], tmp)
+        for r in range(3):
+            w = 0.0
+            lin = 0.0
+            for k in range(3):
+                w += E[i, r, k] * al[k]
+                lin += E[i, r, k] * (al[3 + k] - tmp[k])
+            a[i, r] = w + c[i, r]
+            a[i, 3 + r] = lin + c[i, 3 + r]
+        s = u[i]
+        for r in range(6):
+            s -= U[i, r] * a[i, r]
+        qdd[i] = s / D[i]
+        a[i, 2] += qdd[i]
+    return qdd
+
+
+def drive_array(drive) -> np.ndarray:
+    """(7, n): r, k, damping, J_m, f_v, f_c+, f_c− — the drive data the kernel reads."""
+    return np.ascontiguousarray(
+        np.vstack([drive.gear_ratio, drive.stiffness, drive.damping, drive.motor_inertia,
+                   drive.viscous, drive.coulomb_pos, drive.coulomb_neg])
+    )
+
+
+@nb.njit(**_JIT)
+def derivatives_into(parent, geom, drv, friction, x, u, W, out):
+    """ẋ of (3.1a)/(3.1b) written into ``out`` (see pitom.sim.plant for the equations)."""
+    n = drv.shape[1]
+    q = x[:n]
+    qd = x[n : 2 * n]
+    tau = out[n : 2 * n]  # used as scratch for the joint torque, overwritten by q̈ below
+    for i in range(n):
+        r = drv[0, i]
+        ts = drv[1, i] * (x[i] - x[2 * n + i] / r) + drv[2, i] * (x[n + i] - x[3 * n + i] / r)
+        tau[i] = -ts
+        qdm = x[3 * n + i]
+        fm = 0.0
+        if friction:
+            fm = drv[4, i] * qdm
+            if qdm > 0:
+                fm += drv[5, i]
+            elif qdm < 0:
+                fm += drv[6, i]
+        out[i] = x[n + i]
+        out[2 * n + i] = qdm
+        out[3 * n + i] = (u[i] + ts / r - fm) / drv[3, i]
+    qdd = aba(parent, geom, q, qd, tau, W)
+    for i in range(n):
+        out[n + i] = qdd[i]
+
+
+@nb.njit(**_JIT)
+def derivatives(parent, geom, drv, friction, x, u, W):
+    out = np.empty(x.shape[0])
+    derivatives_into(parent, geom, drv, friction, x, u, W, out)
+    return out
+
+
+@nb.njit(**_JIT)
+def rk4(parent, geom, drv, friction, x, u, h, substeps, W):
+    """``substeps`` classical RK4 steps of size h/substeps under constant u; returns the new state."""
+    m = x.shape[0]
+    k1 = np.empty(m)
+    k2 = np.empty(m)
+    k3 = np.empty(m)
+    k4 = np.empty(m)
+    y = np.empty(m)
+    xn = x.copy()
+    hs = h / substeps
+    for _ in range(substeps):
+        derivatives_into(parent, geom, drv, friction, xn, u, W, k1)
+        for j in range(m):
+            y[j] = xn[j] + 0.5 * hs * k1[j]
+        derivatives_into(parent, geom, drv, friction, y, u, W, k2)
+        for j in range(m):
+            y[j] = xn[j] + 0.5 * hs * k2[j]
+        derivatives_into(parent, geom, drv, friction, y, u, W, k3)
+        for j in range(m):
+            y[j] = xn[j] + hs * k3[j]
+        derivatives_into(parent, geom, drv, friction, y, u, W, k4)
+        for j in range(m):
+            xn[j] += (hs / 6.0) * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
+    return xn
+
+
+@nb.njit(**_JIT)
+def servo_checks(q_ref, q_m, limits, cmd, u_out, sat, sat_count, sat_max):
+    """Drive saturation, the following-error check and the saturation-time check of one tick.
+
+    Writes the saturated torque into ``u_out`` and the saturation flags into ``sat``, counts
+    consecutive saturated ticks in ``sat_count``. Returns (code, joint): code 0 ok, 1 following
+    error beyond ``ferr`` (joint of the largest excess), 2 a motor saturated for more than
+    ``sat_max`` ticks. ``limits`` rows: 1/r, following-error bound [rad], peak motor torque [N·m]."""
+    n = q_ref.shape[0]
+    rinv = limits[0]
+    ferr = limits[1]
+    u_max = limits[2]
+    worst = 0.0
+    jw = -1
+    for i in range(n):
+        c = cmd[i]
+        if c > u_max[i]:
+            u_out[i] = u_max[i]
+            sat[i] = True
+        elif c < -u_max[i]:
+            u_out[i] = -u_max[i]
+            sat[i] = True
+        else:
+            u_out[i] = c
+            sat[i] = not (c == c)  # a NaN command counts as saturated
+            if not (c == c):
+                u_out[i] = 0.0
+    for i in range(n):
+        e = abs(q_ref[i] - q_m[i] * rinv[i]) - ferr[i]
+        if e > worst or not (e == e):
+            worst = e if e == e else np.inf
+            jw = i
+    if jw >= 0:
+        return 1, jw
+    js = count_saturation(sat, sat_count, sat_max)
+    if js >= 0:
+        return 2, js
+    return 0, -1
+
+
+@nb.njit(**_JIT)
+def count_saturation(sat, sat_count, sat_max):
+    """Advance the consecutive-saturation counters; returns the joint beyond sat_max ticks or -1."""
+    jw = -1
+    for i in range(sat.shape[0]):
+        if sat[i]:
+            sat_count[i] += 1
+            if sat_count[i] > sat_max and jw < 0:
+                jw = i
+        else:
+            sat_count[i] = 0
+    return jw
+
+
+@nb.njit(**_JIT)
+def state_check(x, n, qd_runaway):
+    """0 ok, 1 non-finite state, 2 runaway motor speed; with the joint (or -1)."""
+    for j in range(x.shape[0]):
+        if not np.isfinite(x[j]):
+            return 1, j % n
+    for i in range(n):
+        if abs(x[3 * n + i]) > qd_runaway[i]:
+            return 2, i
+    return 0, -1
+
+
+@nb.njit(**_JIT)
+def rk4_checked(parent, geom, drv, friction, x, u, h, substeps, W, qd_runaway):
+    """:func:`rk4` followed by :func:`state_check`: (x_new, code, joint)."""
+    xn = rk4(parent, geom, drv, friction, x, u, h, substeps, W)
+    code, j = state_check(xn, drv.shape[1], qd_runaway)
+    return xn, code, j

@@ -1,0 +1,268 @@
+"""The multi-rate simulation loop with a controller-style safety stop.
+
+Every block owns its period; the plant is integrated at the base period h (the servo period by
+default) and every other period must be an integer multiple of h. Zero-order holds sit between
+rates: the reference is held between trajectory ticks, the torque command between servo ticks.
+
+Order of events at a base tick t_k = k·h (pinned by tests/sim/test_loop.py):
+
+1. **measure**    y_k = sensor(x(t_k))
+2. **trajectory** if t_k is a trajectory tick: r ← reference.sample(t_k) (held otherwise)
+3. **control**    if t_k is a servo tick: u ← saturate(controller.command(t_k, y_k, r))
+4. **hold**       u is held (zero-order) over [t_k, t_k + h)
+5. **log**        (t_k, x(t_k), u, r, y_k) is written
+6. **safety**     following error and saturation time are checked (a stop ends the run at t_k)
+7. **integrate**  x(t_k + h) = RK4(x(t_k), u, h); a non-finite or runaway state stops the run at t_k + h
+
+The drive saturates the command at ±motor_torque_max as a real amplifier does; saturation is
+logged (``SimLog.saturated``) and a run saturated for longer than ``SafetyLimits.saturation_time``
+stops with :attr:`StopReason.TORQUE_SATURATION`.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass
+from enum import Enum
+from typing import Callable
+
+import numpy as np
+
+from ..errors import SimulationError
+from ..control.base import ReferenceSample
+from . import _compiled as _c
+from .sensors import Measurement, MotorEncoder
+
+
+class StopReason(Enum):
+    COMPLETED = "completed"
+    NON_FINITE = "non-finite state"
+    RUNAWAY = "runaway (motor speed beyond the runaway bound)"
+    TORQUE_SATURATION = "motor torque saturated too long"
+    FOLLOWING_ERROR = "following error beyond bound"
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    """Safety stop settings.
+
+    following_error : bound [rad, link side] on |q_ref − q_m/r| per joint (a scalar or (dof,)); the
+        error is formed from the motor encoder as a real controller does. ``math.inf`` disables it.
+    saturation_time : the longest time [s] any motor may stay saturated.
+    runaway_factor : the state counts as run away once |q̇_m| exceeds this multiple of the motor's
+        peak speed (catches divergence long before a floating-point overflow).
+    """
+
+    following_error: float | np.ndarray = 0.25
+    saturation_time: float = 0.1
+    runaway_factor: float = 10.0
+
+
+@dataclass
+class SimLog:
+    """Time-first record of a run; row i is the base tick t[i]. Shapes: t (N,), x (N, 4·dof),
+    u (N, dof) applied motor torque, q_ref/qd_ref/qdd_ref (N, dof), q_m_meas/qd_m_meas (N, dof),
+    saturated (N, dof) bool."""
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    q_ref: np.ndarray
+    qd_ref: np.ndarray
+    qdd_ref: np.ndarray
+    q_m_meas: np.ndarray
+    qd_m_meas: np.ndarray
+    saturated: np.ndarray
+    dof: int
+
+    @classmethod
+    def allocate(cls, rows: int, dof: int) -> "SimLog":
+        z = lambda k=dof: np.full((rows, k), np.nan)  # noqa: E731
+        return cls(
+            t=np.full(rows, np.nan),
+            x=z(4 * dof),
+            u=z(),
+            q_ref=z(),
+            qd_ref=z(),
+            qdd_ref=z(),
+            q_m_meas=z(),
+            qd_m_meas=z(),
+            saturated=np.zeros((rows, dof), dtype=bool),
+            dof=dof,
+        )
+
+    def truncate(self, rows: int) -> "SimLog":
+        return SimLog(
+            **{k: (v[:rows] if isinstance(v, np.ndarray) else v) for k, v in self.__dict__.items()}
+        )
+
+    def _part(self, i):
+        n = self.dof
+        return self.x[:, i * n : (i + 1) * n]
+
+    q_r = property(lambda self: self._part(0), doc="link position [rad], (N, dof)")
+    qd_r = property(lambda self: self._part(1), doc="link velocity [rad/s], (N, dof)")
+    q_m = property(lambda self: self._part(2), doc="motor position [rad, motor side], (N, dof)")
+    qd_m = property(lambda self: self._part(3), doc="motor velocity [rad/s, motor side], (N, dof)")
+
+
+@dataclass(frozen=True)
+class SimResult:
+    log: SimLog
+    reason: StopReason
+    t_end: float
+    message: str
+    joint: int | None = None  # 1-based joint that triggered the stop, if one did
+    wall_time: float = 0.0
+
+    @property
+    def completed(self) -> bool:
+        return self.reason is StopReason.COMPLETED
+
+
+def _ticks(period: float, base: float, what: str) -> int:
+    ratio = period / base
+    k = int(round(ratio))
+    if k < 1 or abs(ratio - k) > 1e-9 * max(1.0, ratio):
+        raise SimulationError(f"{what} period {period} s is not an integer multiple of the base period {base} s")
+    return k
+
+
+class Simulator:
+    """Closed loop of reference → controller → elastic plant (see the module docstring)."""
+
+    def __init__(
+        self,
+        plant,
+        controller,
+        reference,
+        *,
+        sensor: MotorEncoder | None = None,
+        base_period: float | None = None,
+        safety: SafetyLimits = SafetyLimits(),
+    ):
+        self.plant = plant
+        self.controller = controller
+        self.reference = reference
+        self.sensor = sensor or MotorEncoder(plant.dof)
+        self.h = float(base_period if base_period is not None else controller.period)
+        if not self.h > 0:
+            raise SimulationError(f"base period must be > 0, got {self.h}")
+        self.ctrl_every = _ticks(controller.period, self.h, "controller")
+        self.ref_every = _ticks(reference.period, self.h, "reference")
+        self.safety = safety
+        d = plant.robot.drive
+        self._u_max = d.motor_torque_max
+        self._rinv = 1.0 / d.gear_ratio
+        self._qd_runaway = safety.runaway_factor * d.motor_speed_max
+        self._ferr = np.broadcast_to(np.asarray(safety.following_error, dtype=float), (plant.dof,))
+
+    def run(
+        self,
+        duration: float,
+        x0: np.ndarray,
+        *,
+        progress: Callable[[float, float], None] | None = None,
+    ) -> SimResult:
+        """Simulate ``duration`` [s] from state x0; ``progress(t, duration)`` is called about every 10 %."""
+        if not (duration > 0 and math.isfinite(duration)):
+            raise SimulationError(f"duration must be a positive finite time, got {duration}")
+        n = self.plant.dof
+        x = np.array(x0, dtype=float)
+        if x.shape != (4 * n,) or not np.all(np.isfinite(x)):
+            raise SimulationError(f"x0 must be a finite array of shape ({4 * n},), got {x.shape}")
+        h = self.h
+        steps = int(round(duration / h))
+        log = SimLog.allocate(steps + 1, n)
+        log.t[:] = np.arange(steps + 1) * h
+        ref_rows = np.empty((steps // self.ref_every + 1, 3, n))
+        sensor, ctrl, ref_src, plant = self.sensor, self.controller, self.reference, self.plant
+        log_meas = not sensor.ideal
+        u_max, rinv, ferr, qd_run = self._u_max, self._rinv, self._ferr, self._qd_runaway
+        sat_max = self.safety.saturation_time / h
+        limits = np.ascontiguousarray(np.vstack([rinv, ferr, u_max]))
+        sat_count = np.zeros(n)
+        servo_checks, step_checked = _c.servo_checks, plant.step_checked
+        sensor.reset()
+        meas = sensor.measure(0.0, x)
+        ctrl.reset(0.0, meas)
+        ref = ref_src.sample(0.0)
+        u = np.zeros(n)
+        sat = np.zeros(n, dtype=bool)
+        reason, message, joint, rows = StopReason.COMPLETED, "", None, steps + 1
+        ref_every, ctrl_every = self.ref_every, self.ctrl_every
+        log_x, log_u, log_sat = log.x, log.u, log.saturated
+        next_progress = 0.1 * duration
+        wall0 = _time.perf_counter()
+        for k in range(steps + 1):
+            t = k * h
+            if k:  # 1. measure (tick 0 was measured for reset)
+                meas = sensor.measure(t, x)
+            if k % ref_every == 0:  # 2. trajectory
+                ref = ref_src.sample(t)
+                row = ref_rows[k // ref_every]
+                row[0], row[1], row[2] = ref.q, ref.qd, ref.qdd
+            if k % ctrl_every == 0:  # 3. control, 4. hold (saturated at the drive)
+                cmd = np.asarray(ctrl.command(t, meas, ref), dtype=float)
+                u = np.empty(n)
+                code, j = servo_checks(ref.q, meas.q_m, limits, cmd, u, sat, sat_count, sat_max)
+            else:
+                code, j = servo_checks(ref.q, meas.q_m, limits, u, u, sat, sat_count, sat_max)
+            # 5. log
+            log_x[k] = x
+            log_u[k] = u
+            log_sat[k] = sat
+            if log_meas:
+                log.q_m_meas[k] = meas.q_m
+                log.qd_m_meas[k] = meas.qd_m
+            # 6. safety
+            if code == 1:
+                err = abs(ref.q[j] - meas.q_m[j] * rinv[j])
+                reason, joint, rows = StopReason.FOLLOWING_ERROR, j + 1, k + 1
+                message = f"joint {j + 1}: following error {err:.4g} rad > {ferr[j]:.4g} rad at t = {t:.4f} s"
+                break
+            if code == 2:
+                reason, joint, rows = StopReason.TORQUE_SATURATION, j + 1, k + 1
+                message = (
+                    f"joint {j + 1}: motor torque saturated at {u_max[j]:.4g} N·m for more than "
+                    f"{self.safety.saturation_time:.4g} s (t = {t:.4f} s)"
+                )
+                break
+            if k == steps:
+                break
+            # 7. integrate
+            x, code, j = step_checked(x, u, h, qd_run)
+            if code:
+                rows = k + 1
+                joint = j + 1
+                if code == 1:
+                    reason = StopReason.NON_FINITE
+                    message = f"joint {j + 1}: state became non-finite integrating from t = {t:.4f} s"
+                else:
+                    reason = StopReason.RUNAWAY
+                    message = (
+                        f"joint {j + 1}: motor speed {x[3 * n + j]:.4g} rad/s beyond the runaway bound "
+                        f"{qd_run[j]:.4g} rad/s at t = {t + h:.4f} s"
+                    )
+                break
+            if progress is not None and t >= next_progress:
+                progress(t, duration)
+                next_progress += 0.1 * duration
+        wall = _time.perf_counter() - wall0
+        # the reference is held between trajectory ticks: expand the rows it produced
+        idx = np.arange(steps + 1) // ref_every
+        log.q_ref[:], log.qd_ref[:], log.qdd_ref[:] = (ref_rows[idx, i] for i in range(3))
+        if not log_meas:
+            log.q_m_meas[:] = log.x[:, 2 * n : 3 * n]
+            log.qd_m_meas[:] = log.x[:, 3 * n :]
+        log = log.truncate(rows)
+        t_end = float(log.t[-1])
+        if reason in (StopReason.NON_FINITE, StopReason.RUNAWAY):
+            t_end += h
+        if reason is StopReason.COMPLETED:
+            message = f"completed {duration:.4g} s"
+        return SimResult(log=log, reason=reason, t_end=t_end, message=message, joint=joint, wall_time=wall)
+
+
+__all__ = ["Measurement", "SafetyLimits", "SimLog", "SimResult", "Simulator", "StopReason"]

@@ -1,0 +1,193 @@
+"""The elastic-joint plant (3.1) and its fixed-step integrator.
+
+State ``x = [q_r, q̇_r, q_m, q̇_m]`` of shape (4·dof,): link position and velocity [rad, rad/s] and
+motor position and velocity on the motor side [rad, rad/s] (q_r ≈ q_m / r). Input u: motor torque
+[N·m], shape (dof,).
+
+(3.1a)  M_r(q_r) q̈_r + C_r(q_r, q̇_r) + G(q_r) + τ_s = 0
+(3.1b)  J_m q̈_m + f_m(q̇_m) − r⁻¹ τ_s = u
+with the transmission torque τ_s = K (q_r − q_m / r) + D (q̇_r − q̇_m / r) (D: optional joint damping,
+zero in the thesis). q̈_r comes from the articulated-body algorithm on the link-only Pinocchio model
+(no r²J_m: the motor inertia sits on the motor side of the spring).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import SimulationError
+from . import _compiled
+
+
+class PlantBackend(Enum):
+    """How (3.1) is evaluated: PINOCCHIO calls ``pin.aba`` from numpy code (any joint type);
+    COMPILED runs the numba kernel of :mod:`pitom.sim._compiled` (revolute-z joints, i.e. every DH
+    robot; the same equations, checked against Pinocchio); AUTO picks COMPILED where it applies."""
+
+    AUTO = "auto"
+    PINOCCHIO = "pinocchio"
+    COMPILED = "compiled"
+
+
+@dataclass(frozen=True)
+class PlantOptions:
+    """``friction``: motor friction f_m on (viscous and Coulomb) or off; ``substeps``: RK4 steps per
+    call of :meth:`ElasticPlant.step`; ``backend``: the :class:`PlantBackend` in use."""
+
+    friction: bool = True
+    substeps: int = 1
+    backend: PlantBackend = PlantBackend.PINOCCHIO
+
+
+class ElasticPlant:
+    """Flexible-joint robot (3.1) integrated with classical RK4."""
+
+    def __init__(self, robot, *, friction: bool = True, substeps: int = 1, backend=PlantBackend.AUTO):
+        if int(substeps) != substeps or substeps < 1:
+            raise SimulationError(f"substeps must be a positive integer, got {substeps}")
+        backend = PlantBackend(backend)
+        if backend is PlantBackend.AUTO:
+            backend = PlantBackend.COMPILED if _compiled.supports(robot.model) else PlantBackend.PINOCCHIO
+        elif backend is PlantBackend.COMPILED and not _compiled.supports(robot.model):
+            raise SimulationError(
+                f"{robot.name}: the compiled plant needs revolute-z joints only; use backend='pinocchio'"
+            )
+        self.robot = robot
+        self.options = PlantOptions(friction=bool(friction), substeps=int(substeps), backend=backend)
+        self.dof = n = robot.dof
+        d = robot.drive
+        self._r = d.gear_ratio
+        self._rinv = 1.0 / d.gear_ratio
+        self._k = d.stiffness
+        self._d = d.damping
+        self._has_damping = bool(np.any(d.damping > 0))
+        self._jm_inv = 1.0 / d.motor_inertia
+        self._fv = d.viscous
+        self._fc_pos, self._fc_neg = d.coulomb_pos, d.coulomb_neg
+        self._model = robot.model
+        self._data = robot.model.createData()
+        self._slices = (slice(0, n), slice(n, 2 * n), slice(2 * n, 3 * n), slice(3 * n, 4 * n))
+        self._aba = pin.aba
+        if backend is PlantBackend.COMPILED:
+            self._kernel_args = _compiled.model_arrays(robot.model) + (_compiled.drive_array(d), self.options.friction)
+            self._work = np.zeros(_compiled.workspace_size(n))
+
+    # ------------------------------------------------------------------ state helpers
+    def state(self, q_r, qd_r=None, q_m=None, qd_m=None) -> np.ndarray:
+        """Assemble x; by default at rest with the spring relaxed at q_m = r q_r."""
+        n = self.dof
+        q_r = np.asarray(q_r, dtype=float).reshape(n)
+        qd_r = np.zeros(n) if qd_r is None else np.asarray(qd_r, dtype=float).reshape(n)
+        q_m = self._r * q_r if q_m is None else np.asarray(q_m, dtype=float).reshape(n)
+        qd_m = self._r * qd_r if qd_m is None else np.asarray(qd_m, dtype=float).reshape(n)
+        return np.concatenate([q_r, qd_r, q_m, qd_m])
+
+    def static_equilibrium(self, q_r) -> tuple[np.ndarray, np.ndarray]:
+        """(x, u) holding the links still at q_r against gravity: the spring carries G(q_r),
+        q_m = r (q_r + K⁻¹ G(q_r)), u = r⁻¹ G(q_r) (+ nothing from friction at rest)."""
+        q_r = np.asarray(q_r, dtype=float)
+        g = self.robot.gravity(q_r)
+        q_m = self._r * (q_r + g / self._k)
+        return self.state(q_r, q_m=q_m), g * self._rinv
+
+    def rest_state_for_motor(self, q_m, *, tol: float = 1e-12, max_iter: int = 100) -> np.ndarray:
+        """The rest state with the motors held at q_m [rad, motor side]: the links hang in the springs,
+        K(q_r − q_m/r) + G(q_r) = 0, solved by the fixed point q_r ← q_m/r − K⁻¹G(q_r) (a
+        contraction while the gravity stiffness is below the joint stiffness)."""
+        q_m = np.asarray(q_m, dtype=float)
+        q_r = q_m * self._rinv
+        for _ in range(max_iter):
+            nxt = q_m * self._rinv - self.robot.gravity(q_r) / self._k
+            if np.max(np.abs(nxt - q_r)) < tol:
+                return self.state(nxt, q_m=q_m)
+            q_r = nxt
+        raise SimulationError(
+            f"{self.robot.name}: no rest state for q_m = {q_m}: gravity stiffness too large for the joint springs"
+        )
+
+    def split(self, x):
+        s = self._slices
+        return x[s[0]], x[s[1]], x[s[2]], x[s[3]]
+
+    def spring_torque(self, x) -> np.ndarray:
+        """τ_s = K(q_r − q_m/r) + D(q̇_r − q̇_m/r) [N·m], the torque the transmission exerts."""
+        q_r, qd_r, q_m, qd_m = self.split(x)
+        tau = self._k * (q_r - q_m * self._rinv)
+        if self._has_damping:
+            tau = tau + self._d * (qd_r - qd_m * self._rinv)
+        return tau
+
+    def motor_friction(self, qd_m) -> np.ndarray:
+        if not self.options.friction:
+            return np.zeros_like(qd_m)
+        coul = np.where(qd_m > 0, self._fc_pos, np.where(qd_m < 0, self._fc_neg, 0.0))
+        return self._fv * qd_m + coul
+
+    # ------------------------------------------------------------------ dynamics
+    def derivatives(self, x, u) -> np.ndarray:
+        """ẋ of (3.1a)/(3.1b) for state x (4·dof,) and motor torque u (dof,)."""
+        if self.options.backend is PlantBackend.COMPILED:
+            return _compiled.derivatives(*self._kernel_args, np.asarray(x, float), np.asarray(u, float), self._work)
+        return self._derivatives_numpy(x, u)
+
+    def _derivatives_numpy(self, x, u) -> np.ndarray:
+        n = self.dof
+        q_r, qd_r, q_m, qd_m = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
+        tau_s = self._k * (q_r - q_m * self._rinv)
+        if self._has_damping:
+            tau_s += self._d * (qd_r - qd_m * self._rinv)
+        qdd_r = self._aba(self._model, self._data, q_r, qd_r, -tau_s)
+        acc_m = u + tau_s * self._rinv
+        if self.options.friction:
+            acc_m = acc_m - self.motor_friction(qd_m)
+        out = np.empty(4 * n)
+        out[:n] = qd_r
+        out[n : 2 * n] = qdd_r
+        out[2 * n : 3 * n] = qd_m
+        out[3 * n :] = acc_m * self._jm_inv
+        return out
+
+    def step(self, x, u, dt: float) -> np.ndarray:
+        """Advance x by dt [s] under constant (zero-order-held) u with ``substeps`` RK4 steps."""
+        if self.options.backend is PlantBackend.COMPILED:
+            if type(x) is not np.ndarray or x.dtype != np.float64:
+                x = np.ascontiguousarray(x, dtype=float)
+            if type(u) is not np.ndarray or u.dtype != np.float64:
+                u = np.ascontiguousarray(u, dtype=float)
+            return _compiled.rk4(*self._kernel_args, x, u, dt, self.options.substeps, self._work)
+        h = dt / self.options.substeps
+        f = self._derivatives_numpy
+        with np.errstate(all="ignore"):  # a diverging state is caught by the caller's checks
+            for _ in range(self.options.substeps):
+                k1 = f(x, u)
+                k2 = f(x + (0.5 * h) * k1, u)
+                k3 = f(x + (0.5 * h) * k2, u)
+                k4 = f(x + h * k3, u)
+                x = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+        return x
+
+    def step_checked(self, x, u, dt: float, qd_runaway: np.ndarray) -> tuple[np.ndarray, int, int]:
+        """:meth:`step`, then (x_new, code, joint): code 0 ok, 1 non-finite state, 2 a motor speed
+        beyond ``qd_runaway`` [rad/s]; joint 0-based or -1."""
+        if self.options.backend is PlantBackend.COMPILED:
+            return _compiled.rk4_checked(*self._kernel_args, x, u, dt, self.options.substeps, self._work, qd_runaway)
+        xn = self.step(x, u, dt)
+        code, j = _compiled.state_check(xn, self.dof, qd_runaway)
+        return xn, code, j
+
+    # ------------------------------------------------------------------ energy
+    def energy(self, x) -> float:
+        """Total mechanical energy [J]: link and motor kinetic, spring, link gravity potential."""
+        q_r, qd_r, q_m, qd_m = self.split(np.asarray(x, dtype=float))
+        m_r = self.robot.link_mass_matrix(q_r)
+        defl = q_r - q_m * self._rinv
+        return float(
+            0.5 * qd_r @ m_r @ qd_r
+            + 0.5 * np.sum(self.robot.drive.motor_inertia * qd_m**2)
+            + 0.5 * np.sum(self._k * defl**2)
+            + self.robot.potential_energy(q_r)
+        )
