@@ -62,6 +62,20 @@ def _cmd_demo(args) -> int:
     return 0
 
 
+def _cmd_study(args) -> int:
+    import json
+
+    from .studies import format_table
+
+    rows = args.study_module.run(args)
+    print(format_table(rows))
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"study": args.study_name, "rows": rows}, fh, indent=2)
+        print(f"rows written to {args.json}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pitom", description="Path-invariant, time-optimal motion for elastic-joint robots")
     sub = p.add_subparsers(dest="command", required=True)
@@ -79,6 +93,16 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--distance", type=float, default=0.5, help="move distance [rad] (default 0.5)")
     sp.add_argument("--out", default="demo-out", help="folder for the figure (default demo-out)")
     sp.set_defaults(func=_cmd_demo)
+    from .studies import available
+
+    sp = sub.add_parser("study", help="reproduce one of the thesis' experiments")
+    studies = sp.add_subparsers(dest="study_name", required=True)
+    for name, mod in sorted(available().items()):
+        st = studies.add_parser(name, help=getattr(mod, "DESCRIPTION", ""))
+        st.add_argument("--json", metavar="FILE", help="also write the rows as JSON")
+        if hasattr(mod, "configure"):
+            mod.configure(st)
+        st.set_defaults(func=_cmd_study, study_module=mod)
     return p
 
 
