@@ -3,7 +3,8 @@
 
 An impulse shaper h(t) = Σ a_i δ(t − t_i) with Σ a_i = 1 has the response H(jω) = Σ a_i e^{−jωt_i}
 (4.16). The residual vibration of a second-order mode ω_n, ζ (ω_d = ω_n √(1 − ζ²)) after the last
-impulse, relative to the unshaped step, is (Singer & Seering 1990; Singhose 2010)
+impulse, relative to the unshaped step applied at the last impulse time t_N, is (Singer & Seering
+1990; Singhose 2010)
 
     V(ω_n, ζ) = e^{−ζω_n t_N} | Σ_i a_i e^{(ζω_n + jω_d) t_i} |                      (residual)
 
@@ -41,8 +42,9 @@ from .errors import ShapingError
 def residual_vibration(amplitudes, times, frequency_hz, damping: float = 0.0) -> np.ndarray:
     """Percentage residual vibration V (see module docstring) of a mode with natural frequency
     ``frequency_hz`` [Hz] (any shape) and damping ratio ``damping`` after the impulse sequence
-    (``amplitudes``, ``times`` [s], shape (J,)); relative to an unshaped step, so 1 means
-    "no better than no shaper"."""
+    (``amplitudes``, ``times`` [s], shape (J,)); relative to an unshaped step applied at the last
+    impulse time t_N (Singer & Seering's convention; compared with an unshaped step at t = 0 the
+    ratio is e^{ζω_n t_N} times larger), so 1 means "no better than no shaper"."""
     a = np.asarray(amplitudes, dtype=float)
     t = np.asarray(times, dtype=float)
     zeta = check_damping(damping, "residual_vibration")

@@ -66,7 +66,8 @@ def residual_amplitude(states, frequency_hz: float, damping: float):
 
 def exact_shaped_step_ratio(amplitudes, times, frequency_hz, damping, t_after):
     """Residual amplitude of the mode's response to Σ a_i γ(t − t_i) at times ``t_after`` (all
-    after the last impulse), divided by that of the unshaped step, by the matrix exponential."""
+    after the last impulse), divided by that of the unshaped step γ(t − t_N) applied at the last
+    impulse time (Singer & Seering's convention), by the matrix exponential."""
     A, B = mode_matrices(frequency_hz, damping)
     Ainv = np.linalg.inv(A)
 
@@ -76,7 +77,7 @@ def exact_shaped_step_ratio(amplitudes, times, frequency_hz, damping, t_after):
     ratios = []
     for t in np.atleast_1d(t_after):
         shaped = sum(a * step_state(t - ti) for a, ti in zip(amplitudes, times))
-        plain = step_state(t)
+        plain = step_state(t - times[-1])
         ratios.append(
             residual_amplitude(shaped, frequency_hz, damping)
             / residual_amplitude(plain, frequency_hz, damping)
