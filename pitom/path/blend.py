@@ -1,0 +1,236 @@
+"""Blends at a bypass radius (Sections 3.2.1 and 5.3) and the speed hand-over (5.31)/(5.32).
+
+``blend(seg_a, seg_b, radius)`` cuts both segments where the TCP enters / leaves the sphere of
+radius ρ around the shared waypoint (the TCP position of seg_a(1) = seg_b(0)) and joins the cut
+points with a transition f_c whose end tangents have the segments' directions, (5.30):
+
+* two ``CartesianLine`` s → a circular arc tangent to both lines (radius ρ / tan(δ/2), δ the
+  turning angle), lying in the triangle (cut a, waypoint, cut b);
+* two other Cartesian segments → a cubic Bézier of the TCP with control points
+  P0, P0 + ⅔ρ t_a, P3 − ⅔ρ t_b, P3 (t the unit TCP tangents at the cuts), inside its control polygon;
+* any pair with a joint-space segment → a cubic joint-space Bézier with control points
+  q_a, q_a + ⅔|q_w − q_a| u_a, q_b − ⅔|q_b − q_w| u_b, q_b (u = f'/|f'|, q_w the waypoint
+  configuration; for two joint lines this is the quadratic Bézier with control point q_w).
+
+Cartesian transitions carry the orientation of :class:`~pitom.path.curves.Superposed`, so the whole
+6-D twist — and with it f' = J⁻¹x' — is parallel to the segments' at both ends.
+
+Radii are TCP distances [m] whenever a robot is known (a Cartesian segment is involved, or
+``robot=`` is given); a blend of two joint segments without a robot measures ρ in joint space
+[rad]. ρ larger than half of either segment's chord (the distance between its end points) is
+reduced to that half and the reduction is reported in :class:`BlendReport` — never silently. The
+geometry depends only on the segments and ρ, never on speeds (requirement (ii) of Section 3.2.1).
+
+(5.32): at a junction where (5.30) holds, q̇ is continuous if ṡ_to = (‖f'_from‖ / ‖f'_to‖) ṡ_from;
+:func:`speed_handover` returns that factor.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..errors import PathError
+from .cartesian import CartesianLine, CartesianSegment, CartesianTransition
+from .curves import ArcCurve, BezierCurve, LineCurve, Slerp, Superposed
+from .joint import JointBezier, JointLine
+from .segment import Segment
+
+_JOINT_TOL = 1e-8  # [rad] waypoint configurations must agree this well
+_DIR_TOL = 1e-6  # unit-tangent mismatch accepted by speed_handover
+
+
+class TransitionKind(enum.Enum):
+    ARC = "arc"
+    CARTESIAN_BEZIER = "cartesian_bezier"
+    JOINT_BEZIER = "joint_bezier"
+
+
+@dataclass(frozen=True)
+class BlendReport:
+    """What :func:`blend` did.
+
+    radius_requested, radius_used : ρ [m] (TCP) or [rad] (joint space, see ``units``).
+    reduced : True when radius_used < radius_requested; ``limited_by`` says which segment.
+    s_cut_a, s_cut_b : where the original segments were cut (seg_a on [0, s_cut_a], seg_b on [s_cut_b, 1]).
+    kind : the transition curve.
+    sd_factor_in, sd_factor_out : (5.32) factors, ṡ_transition(0) = sd_factor_in · ṡ_a_cut(1) and
+        ṡ_b_cut(0) = sd_factor_out · ṡ_transition(1).
+    """
+
+    radius_requested: float
+    radius_used: float
+    reduced: bool
+    limited_by: str
+    units: str
+    s_cut_a: float
+    s_cut_b: float
+    kind: TransitionKind
+    sd_factor_in: float
+    sd_factor_out: float
+
+
+def _unit(v, what):
+    n = float(np.linalg.norm(v))
+    if n < 1e-12:
+        raise PathError(f"{what}: the tangent f' is zero, its direction (5.30) is undefined; move the control points")
+    return v / n
+
+
+def speed_handover(seg_from: Segment, seg_to: Segment) -> float:
+    """(5.32): the factor k with ṡ_to(0) = k · ṡ_from(1) that keeps q̇ continuous across the junction.
+
+    k = ‖f'_from(1)‖ / ‖f'_to(0)‖ (joint space). Raises PathError if the segments do not meet
+    (q_end ≠ q_start) or their tangent directions differ (5.30), since then no k keeps q̇ continuous.
+    """
+    qa, dqa, _ = seg_from.evaluate(1.0)
+    qb, dqb, _ = seg_to.evaluate(0.0)
+    gap = float(np.abs(qa - qb).max())
+    if gap > _JOINT_TOL:
+        raise PathError(f"speed_handover: the segments do not meet (|q_end − q_start| = {gap:.3e} rad)")
+    ua, ub = _unit(dqa, "speed_handover (end of seg_from)"), _unit(dqb, "speed_handover (start of seg_to)")
+    mis = float(np.linalg.norm(ua - ub))
+    if mis > _DIR_TOL:
+        raise PathError(
+            f"speed_handover: tangent directions differ by {mis:.3e} (5.30 violated); q̇ cannot be continuous "
+            "at any speed — blend the segments or stop at the junction"
+        )
+    return float(np.linalg.norm(dqa) / np.linalg.norm(dqb))
+
+
+def _tcp_fn(seg, robot):
+    """TCP position (or joint position without a robot) along seg, vectorized in s."""
+    if isinstance(seg, CartesianSegment):
+        return lambda s: seg._pos.eval(np.atleast_1d(s))[0]
+    if robot is None:
+        return lambda s: seg.evaluate(np.atleast_1d(s))[0]
+    return lambda s: robot.fk(seg.evaluate(np.atleast_1d(s))[0])[:, :3, 3]
+
+
+def _cut(fn, w, rho, from_end: bool):
+    """s where the curve crosses the sphere |x − w| = ρ last (from_end) / first (else), by Brent's method."""
+    grid = np.linspace(0.0, 1.0, 401)
+    d = np.linalg.norm(fn(grid) - w, axis=1) - rho
+    if from_end:
+        idx = np.flatnonzero(d >= 0)
+        k = int(idx[-1])
+        a, b = grid[k], grid[k + 1]
+    else:
+        idx = np.flatnonzero(d >= 0)
+        k = int(idx[0])
+        a, b = grid[k - 1], grid[k]
+    if d[k] == 0.0:
+        return float(grid[k])
+    f = lambda s: float(np.linalg.norm(fn(np.array([s]))[0] - w) - rho)
+    return float(brentq(f, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200))
+
+
+def blend(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None):
+    """Blend consecutive segments at bypass radius ρ: returns (seg_a_cut, transition, seg_b_cut, BlendReport).
+
+    See the module docstring for the curves, units and the radius rule.
+    """
+    for name, seg in (("seg_a", seg_a), ("seg_b", seg_b)):
+        if not isinstance(seg, (JointLine, JointBezier, CartesianSegment)) or isinstance(seg, CartesianTransition):
+            raise PathError(f"blend: {name} must be a JointLine, JointBezier or Cartesian segment (not a transition), "
+                            f"got {type(seg).__name__}")
+    if seg_a.dof != seg_b.dof:
+        raise PathError(f"blend: segments have {seg_a.dof} and {seg_b.dof} joints")
+    try:
+        rho_req = float(radius)
+    except (TypeError, ValueError):
+        raise PathError(f"blend: radius must be a number, got {radius!r}") from None
+    if not np.isfinite(rho_req) or rho_req <= 0.0:
+        raise PathError(f"blend: radius must be finite and > 0 (got {radius}); for a stop at the waypoint do not blend")
+    qw = seg_a.q_end
+    gap = float(np.abs(qw - seg_b.q_start).max())
+    if gap > _JOINT_TOL:
+        raise PathError(f"blend: seg_a ends at a different configuration than seg_b starts (|Δq| = {gap:.3e} rad); "
+                        "build seg_b from seg_a.q_end")
+    cart_a, cart_b = isinstance(seg_a, CartesianSegment), isinstance(seg_b, CartesianSegment)
+    if robot is None:
+        robot = seg_a.robot if cart_a else (seg_b.robot if cart_b else None)
+    units = "m" if robot is not None else "rad"
+    fa, fb = _tcp_fn(seg_a, robot), _tcp_fn(seg_b, robot)
+    w = fa(1.0)[0]
+    wb = fb(0.0)[0]
+    if np.abs(w - wb).max() > 1e-9:
+        raise PathError(f"blend: the segments' waypoints differ by {np.abs(w - wb).max():.3e} {units}")
+    chord_a = float(np.linalg.norm(fa(0.0)[0] - w))
+    chord_b = float(np.linalg.norm(fb(1.0)[0] - w))
+    rho, limited_by = rho_req, ""
+    if rho > 0.5 * chord_a:
+        rho, limited_by = 0.5 * chord_a, f"seg_a (chord {chord_a:.6g} {units})"
+    if rho > 0.5 * chord_b:
+        rho, limited_by = 0.5 * chord_b, f"seg_b (chord {chord_b:.6g} {units})"
+    if rho < 1e-6:
+        raise PathError(
+            f"blend: radius {rho_req} {units} reduced to {rho:.3e} by {limited_by}, too small to blend; "
+            "the segment barely moves the TCP — stop at the waypoint (no blend) or lengthen the segment"
+        )
+    s_a = _cut(fa, w, rho, from_end=True)
+    s_b = _cut(fb, w, rho, from_end=False)
+    a_cut, b_cut = seg_a.sub(0.0, s_a), seg_b.sub(s_b, 1.0)
+
+    if cart_a and cart_b:
+        trans, kind = _cartesian_transition(seg_a, seg_b, a_cut, b_cut, s_a, s_b, rho)
+    else:
+        qa, dqa, _ = seg_a.evaluate(s_a)
+        qb, dqb, _ = seg_b.evaluate(s_b)
+        ua, ub = _unit(dqa, "blend (seg_a at the cut)"), _unit(dqb, "blend (seg_b at the cut)")
+        ctrl = np.array([qa, qa + (2.0 / 3.0) * np.linalg.norm(qw - qa) * ua,
+                         qb - (2.0 / 3.0) * np.linalg.norm(qb - qw) * ub, qb])
+        trans, kind = JointBezier(ctrl), TransitionKind.JOINT_BEZIER
+    report = BlendReport(
+        radius_requested=rho_req, radius_used=rho, reduced=rho < rho_req, limited_by=limited_by, units=units,
+        s_cut_a=s_a, s_cut_b=s_b, kind=kind,
+        sd_factor_in=speed_handover(a_cut, trans), sd_factor_out=speed_handover(trans, b_cut),
+    )
+    return a_cut, trans, b_cut, report
+
+
+def _slerp_parts(seg, which):
+    o = seg._orient
+    if isinstance(o, Slerp):
+        return o.r
+    return np.zeros(3)  # position-only robots: orientation is not part of the task
+
+
+def _cartesian_transition(seg_a, seg_b, a_cut, b_cut, s_a, s_b, rho):
+    robot = seg_a.robot
+    if seg_a.translation_length < 1e-9 or seg_b.translation_length < 1e-9:
+        raise PathError("blend: a pure reorientation segment has no TCP path to blend along; stop at the waypoint")
+    P0 = a_cut._pos.eval(np.array([1.0]))[0][0]
+    P3 = b_cut._pos.eval(np.array([0.0]))[0][0]
+    ta, tb = seg_a.tangent(s_a), seg_b.tangent(s_b)
+    if isinstance(seg_a, CartesianLine) and isinstance(seg_b, CartesianLine):
+        cosd = float(np.clip(ta @ tb, -1.0, 1.0))
+        delta = float(np.arccos(cosd))
+        if delta > np.pi - 1e-6:
+            raise PathError("blend: the path reverses direction at the waypoint (turn of 180°); stop there instead")
+        if delta < 1e-9:
+            pos = LineCurve(P0, P3)
+        else:
+            n = np.cross(ta, tb)
+            n /= np.linalg.norm(n)
+            m = np.cross(n, ta)
+            rc = rho / np.tan(delta / 2.0)
+            c = P0 + rc * m
+            pos = ArcCurve(c, -m, ta, rc, delta)
+            end = pos.eval(np.array([1.0]))[0][0]
+            if np.linalg.norm(end - P3) > 1e-9 * max(1.0, rho):
+                raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
+        kind = TransitionKind.ARC
+    else:
+        ctrl = np.array([P0, P0 + (2.0 / 3.0) * rho * ta, P3 - (2.0 / 3.0) * rho * tb, P3])
+        pos, kind = BezierCurve(ctrl), TransitionKind.CARTESIAN_BEZIER
+    A = pos.length
+    r_a, r_b = _slerp_parts(seg_a, "a"), _slerp_parts(seg_b, "b")
+    R_w = seg_a._orient.eval(np.array([1.0]))[0][0]
+    orient = Superposed(R_w, r_a, r_b, s_a, A / seg_a.translation_length, s_b, A / seg_b.translation_length)
+    opts = dict(seg_a._opts)
+    trans = CartesianTransition(robot, pos, orient, a_cut.q_end, **opts)
+    return trans, kind

@@ -1,0 +1,365 @@
+"""Cartesian segments: the TCP follows a line, a circular arc or a Bézier curve; f, f', f'' by (5.3).
+
+For a TCP pose x(s) with twist derivative x'(s) = [p'(s); ω(s)] and x''(s) = [p''(s); ω'(s)]
+(base frame; ω = (dR/ds)Rᵀ as a vector) the joint path is (5.3), re-derived from ẋ = J q̇:
+
+    f(s)  = INV(x(s))                                   (on one IK branch)
+    f'(s) = J(q)⁻¹ x'(s)
+    f''(s) = J(q)⁻¹ (x''(s) − J̇(q, f') f'(s))          (J̇(q, f') = dJ/ds along the path)
+
+J is the TCP Jacobian of :meth:`Robot.jacobian` restricted to the task rows (all 6 for 6-DOF arms,
+x and y for a planar 2R arm, whose segments control the TCP position only).
+
+**Parameterization.** The TCP position moves proportionally to arc length, |p'(s)| = L
+(``translation_length`` [m]), and the orientation by a geodesic (slerp) whose angle is linear in s
+(``rotation_angle`` [rad]). The segment's ``length`` is the equivalent arc length
+σ = √(L² + (ℓ·θ)²) [m] with ℓ = ``rotation_length`` (default 0.1 m/rad, a point 0.1 m from the
+rotation axis), so s = σ/length exactly, and a pure reorientation (L = 0) still has length ℓθ > 0.
+
+**Checks at construction.** On ``check_points`` evenly spaced values of s (default 201) the segment
+is solved by continuation from ``q_start`` (each point takes the IK solution nearest the previous
+one). It raises PathError naming s and the joint when the pose leaves the workspace, a joint leaves
+its range, the continuation would change IK branch (a singularity is crossed), or a singularity
+margin drops below ``singular_tol`` (relative: |sin θ5| for the wrist, |sin(θ3+ψ3)| for the elbow,
+the wrist-centre distance from the shoulder-singular surface over the arm reach). The branch found
+at s = 0 is kept for every later ``evaluate``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import PathError
+from ..robot.ik import IKMethod, TWO_PI, _check_pose, _fit_limits, pose_error, solver_for
+from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp
+from .segment import Segment, check_s, check_vector
+
+
+def _interp_rows(s, grid_s, grid_q):
+    return np.stack([np.interp(s, grid_s, grid_q[:, j]) for j in range(grid_q.shape[1])], -1)
+
+
+class CartesianSegment(Segment):
+    """Common machinery of the Cartesian segments (do not build directly)."""
+
+    robot = None
+
+    def _setup(self, robot, pos, orient, q_start, *, check_points=201, rotation_length=0.1,
+               singular_tol=1e-3, method=IKMethod.AUTO, start_tol=1e-6, name=None):
+        self.robot = robot
+        self.dof = robot.dof
+        self._pos, self._orient = pos, orient
+        self._solver = solver_for(robot, method)
+        self._rows = list(self._solver.task_rows)
+        self._position_only = len(self._rows) < 6
+        self._opts = dict(check_points=check_points, rotation_length=rotation_length,
+                          singular_tol=singular_tol, method=method, start_tol=start_tol)
+        self._name = name or type(self).__name__
+        if not (np.isfinite(rotation_length) and rotation_length > 0):
+            raise PathError(f"{self._name}: rotation_length must be > 0 [m/rad], got {rotation_length}")
+        if int(check_points) < 3:
+            raise PathError(f"{self._name}: check_points must be ≥ 3, got {check_points}")
+        self.translation_length = float(pos.length)
+        self.rotation_angle = 0.0 if self._position_only else float(orient.angle)
+        self.rotation_length = float(rotation_length)
+        self.length = float(np.hypot(self.translation_length, rotation_length * self.rotation_angle))
+        if self.length < 1e-9:
+            raise PathError(f"{self._name}: zero-length segment (start and end pose coincide); drop it or move the target")
+        q0 = check_vector(q_start, robot.dof, f"{self._name} q_start")
+        X0 = self._poses(np.array([0.0]))[0]
+        err = pose_error(X0, robot.fk(q0))[self._rows]
+        if np.abs(err).max() > start_tol:
+            raise PathError(
+                f"{self._name}: q_start is not at the start pose (TCP error {np.abs(err).max():.3e} m/rad); pass the "
+                "configuration at the start pose, e.g. pitom.robot.ik.ik(robot, X0, q_near)"
+            )
+        self._check(q0, np.linspace(0.0, 1.0, int(check_points)), singular_tol)
+
+    # ------------------------------------------------------------------ geometry
+    def _geometry(self, s):
+        p, dp, ddp = self._pos.eval(s)
+        R, w, dw = self._orient.eval(s)
+        return p, dp, ddp, R, w, dw
+
+    def _poses(self, s):
+        p, _, _, R, _, _ = self._geometry(s)
+        X = np.zeros((s.size, 4, 4))
+        X[:, :3, :3] = R
+        X[:, :3, 3] = p
+        X[:, 3, 3] = 1.0
+        return X
+
+    def _where(self, s):
+        return f"{self._name} ({self.robot.name}) at s = {s:.6g}"
+
+    # ------------------------------------------------------------------ construction check
+    def _check(self, q0, grid, singular_tol):
+        robot, solver = self.robot, self._solver
+        X = self._poses(grid)
+        lo, hi = robot.limits.q_min, robot.limits.q_max
+        qs = np.empty((grid.size, robot.dof))
+        if solver.kind == "dls":
+            q_prev = q0
+            for k, s in enumerate(grid):
+                q, ok, e = solver.newton(X[k], q_prev)
+                if not ok:
+                    raise PathError(f"{self._where(s)}: the pose is unreachable (IK residual {e:.2e}); "
+                                    "move the segment into the workspace")
+                q = q + TWO_PI * np.round((q_prev - q) / TWO_PI)
+                qs[k] = q_prev = q
+            steps = np.linalg.norm(np.diff(qs, axis=0), axis=1)
+            big = np.flatnonzero(steps > max(0.2, 20.0 * np.median(steps)))
+            if big.size:
+                k = int(big[0]) + 1
+                j = int(np.argmax(np.abs(qs[k] - qs[k - 1])))
+                raise PathError(f"{self._where(grid[k])}: the solution jumps (joint {j + 1} by "
+                                f"{qs[k, j] - qs[k - 1, j]:.3f} rad), the path would flip IK branch; split the segment")
+            self._branch = -1
+            J = robot.jacobian(qs)[:, self._rows, :]
+            sv = np.linalg.svd(J, compute_uv=False)
+            ratio = sv[:, -1] / sv[:, 0]
+            k = int(np.argmin(ratio))
+            if ratio[k] < singular_tol:
+                _, _, Vt = np.linalg.svd(J[k])
+                j = int(np.argmax(np.abs(Vt[-1])))
+                raise PathError(f"{self._where(grid[k])}: near a singularity (σ_min/σ_max = {ratio[k]:.2e}, "
+                                f"mostly joint {j + 1}); move the path away from it")
+        else:
+            sol, valid, why = solver.solve(X)
+            start_branch, _ = solver.branch_and_margin(q0)
+            start_branch = int(start_branch[0])
+            q_prev = q0
+            for k, s in enumerate(grid):
+                cand = sol[k][valid[k]]
+                if cand.size == 0:
+                    reason = solver.why_text.get(int(why[k].max()), "unreachable")
+                    raise PathError(f"{self._where(s)}: the path leaves the workspace ({reason}); move the segment")
+                cand = cand + TWO_PI * np.round((q_prev - cand) / TWO_PI)
+                i = int(np.argmin(np.linalg.norm(cand - q_prev, axis=1)))
+                b = int(np.flatnonzero(valid[k])[i])
+                if b != start_branch:
+                    bit = b ^ start_branch
+                    idx = {4: 0, 2: 1, 1: 2}.get(bit & -bit, 0) if solver.kind == "opw" else 0
+                    j = solver.margin_joints[idx]
+                    raise PathError(
+                        f"{self._where(s)}: the path crosses a singularity ({solver.margin_names[idx]}) and would "
+                        f"flip IK branch {start_branch} → {b} at joint {j + 1}; move the path away or split it there"
+                    )
+                qs[k] = q_prev = cand[i]
+            _, margins = solver.branch_and_margin(qs)
+            k, m = np.unravel_index(int(np.argmin(margins)), margins.shape)
+            if margins[k, m] < singular_tol:
+                raise PathError(
+                    f"{self._where(grid[k])}: within {margins[k, m]:.2e} of a singularity ({solver.margin_names[m]}, "
+                    f"joint {solver.margin_joints[m] + 1}); move the path away from it (singular_tol = {singular_tol})"
+                )
+            self._branch = start_branch
+        out = (qs < lo - 1e-12) | (qs > hi + 1e-12)
+        if np.any(out):
+            k, j = np.argwhere(out)[0]
+            lim = lo[j] if qs[k, j] < lo[j] else hi[j]
+            raise PathError(
+                f"{self._where(grid[k])}: joint {j + 1} = {qs[k, j]:.6f} rad leaves its range (limit {lim:.6f} rad); "
+                "move the segment or start on another branch"
+            )
+        self._grid_s, self._grid_q = grid, qs
+
+    # ------------------------------------------------------------------ evaluation (5.3)
+    def _q(self, s, X):
+        q_ref = _interp_rows(s, self._grid_s, self._grid_q)
+        if self._solver.kind == "dls":
+            out = np.empty_like(q_ref)
+            for i in range(s.size):
+                q, ok, e = self._solver.newton(X[i], q_ref[i])
+                if not ok:
+                    raise PathError(f"{self._where(s[i])}: IK did not converge (residual {e:.2e})")
+                out[i] = q + TWO_PI * np.round((q_ref[i] - q) / TWO_PI)
+            return out
+        sol, valid, _ = self._solver.solve(X)
+        q = sol[:, self._branch]
+        bad = np.flatnonzero(~valid[:, self._branch])
+        if bad.size:
+            raise PathError(f"{self._where(s[bad[0]])}: the pose is unreachable between the checked points; "
+                            "increase check_points to see where")
+        return q + TWO_PI * np.round((q_ref - q) / TWO_PI)
+
+    def evaluate(self, s):
+        s, scalar = check_s(s, f"{self._name}.evaluate")
+        p, dp, ddp, R, w, dw = self._geometry(s)
+        X = np.zeros((s.size, 4, 4))
+        X[:, :3, :3], X[:, :3, 3], X[:, 3, 3] = R, p, 1.0
+        q = self._q(s, X)
+        J = self.robot.jacobian(q)[:, self._rows, :]
+        xp = np.concatenate([dp, w], 1)[:, self._rows]
+        dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' = J⁻¹ x'
+        Jd = self.robot.jacobian_dot(q, dq)[:, self._rows, :]
+        xpp = np.concatenate([ddp, dw], 1)[:, self._rows]
+        ddq = np.linalg.solve(J, (xpp - np.einsum("nij,nj->ni", Jd, dq))[..., None])[..., 0]  # (5.3) f''
+        return self._shape(scalar, q, dq, ddq)
+
+    def pose(self, s):
+        """TCP pose (4, 4) or (N, 4, 4) [m] in the base frame; for position-only robots the rotation is fk's."""
+        s, scalar = check_s(s, f"{self._name}.pose")
+        X = self._poses(s)
+        if self._position_only:
+            X[:, :3, :3] = self.robot.fk(self._q(s, X))[:, :3, :3]
+        return X[0] if scalar else X
+
+    @property
+    def branch(self) -> int:
+        """IK branch index the segment stays on (−1 for the DLS solver)."""
+        return self._branch
+
+    @property
+    def q_start(self):
+        return self._grid_q[0].copy()
+
+    @property
+    def q_end(self):
+        return self.evaluate(1.0)[0]
+
+    def tangent(self, s):
+        """Unit TCP direction p'/|p'| at scalar s (3,)."""
+        _, dp, _ = self._pos.eval(np.array([float(s)]))
+        return dp[0] / np.linalg.norm(dp[0])
+
+    def sub(self, s0, s1):
+        self._check_sub(s0, s1)
+        q0 = self.evaluate(float(s0))[0]
+        obj = object.__new__(type(self))
+        obj._setup(self.robot, self._pos.sub(s0, s1), self._orient.sub(s0, s1), q0, **self._opts)
+        return obj
+
+    def __repr__(self):
+        return (f"{self._name}({self.robot.name}, length={self.length:.6g} m, "
+                f"translation={self.translation_length:.6g} m, rotation={self.rotation_angle:.6g} rad)")
+
+
+def _orientation(robot, X0, X1, position_only):
+    return Fixed() if position_only else Slerp(X0[:3, :3], X1[:3, :3])
+
+
+def _pose_arg(robot, X, what):
+    if solver_for(robot).kind == "planar2r" and np.shape(X) == (3,):
+        T = np.eye(4)
+        T[:3, 3] = check_vector(X, 3, what)
+        return T
+    return _check_pose(X, what)
+
+
+def _pos_only(robot, method):
+    return len(solver_for(robot, method).task_rows) < 6
+
+
+class CartesianLine(CartesianSegment):
+    """TCP on the straight line X0 → X1, orientation by slerp (L of Figure 3.2).
+
+    X0, X1: (4, 4) TCP poses [m] in the base frame ((3,) positions for planar robots); q_start: the
+    configuration at X0 [rad], which fixes the IK branch. Keywords: see the module docstring.
+    """
+
+    def __init__(self, robot, X0, X1, q_start, **options):
+        method = options.get("method", IKMethod.AUTO)
+        X0, X1 = _pose_arg(robot, X0, "CartesianLine X0"), _pose_arg(robot, X1, "CartesianLine X1")
+        po = _pos_only(robot, method)
+        self._setup(robot, LineCurve(X0[:3, 3], X1[:3, 3]), _orientation(robot, X0, X1, po), q_start, **options)
+
+
+class CartesianArc(CartesianSegment):
+    """TCP on the circular arc from X0 through the point ``via`` (3,) to X1 [m]; orientation by slerp X0 → X1.
+
+    Use :meth:`from_centre` for an arc given by centre, normal and angle.
+    """
+
+    def __init__(self, robot, X0, via, X1, q_start, **options):
+        method = options.get("method", IKMethod.AUTO)
+        X0, X1 = _pose_arg(robot, X0, "CartesianArc X0"), _pose_arg(robot, X1, "CartesianArc X1")
+        via = check_vector(via, 3, "CartesianArc via")
+        p0, p1 = X0[:3, 3], X1[:3, 3]
+        a, b = via - p0, p1 - p0
+        n = np.cross(a, b)
+        nn = np.linalg.norm(n)
+        scale = max(np.linalg.norm(a), np.linalg.norm(b), 1e-300)
+        if nn < 1e-9 * scale**2:
+            raise PathError("CartesianArc: start, via and end points are collinear (or coincide); "
+                            "use a CartesianLine or move the via point off the line")
+        n /= nn
+        # circumcentre of (p0, via, p1)
+        c = p0 + (np.dot(a, a) * np.cross(b, np.cross(a, b)) + np.dot(b, b) * np.cross(np.cross(a, b), a)) / (2 * nn**2)
+        r = float(np.linalg.norm(p0 - c))
+        u = (p0 - c) / r
+        v = np.cross(n, u)
+
+        def ang(pt):
+            d = pt - c
+            return float(np.arctan2(d @ v, d @ u)) % (2 * np.pi)
+
+        phi_v, phi_1 = ang(via), ang(p1)
+        if not 0 < phi_v < phi_1:
+            raise PathError("CartesianArc: could not order start, via and end on the circle (numerical degeneracy)")
+        po = _pos_only(robot, method)
+        self._setup(robot, ArcCurve(c, u, v, r, phi_1), _orientation(robot, X0, X1, po), q_start, **options)
+
+    @classmethod
+    def from_centre(cls, robot, X0, centre, normal, angle, q_start, *, R_end=None, **options):
+        """Arc from X0's position about the axis (centre (3,) [m], normal (3,)) by ``angle`` [rad] (right hand).
+
+        Orientation slerps from X0's rotation to R_end (3, 3) (default: X0's rotation, constant).
+        """
+        method = options.get("method", IKMethod.AUTO)
+        X0 = _pose_arg(robot, X0, "CartesianArc X0")
+        c = check_vector(centre, 3, "CartesianArc centre")
+        n = check_vector(normal, 3, "CartesianArc normal")
+        if np.linalg.norm(n) < 1e-12:
+            raise PathError("CartesianArc: normal must be a non-zero vector")
+        n = n / np.linalg.norm(n)
+        if not (np.isfinite(angle) and abs(angle) > 1e-12 and abs(angle) <= 2 * np.pi):
+            raise PathError(f"CartesianArc: angle must be finite, non-zero and at most 2π in size, got {angle}")
+        d = X0[:3, 3] - c
+        d_perp = d - (d @ n) * n
+        r = float(np.linalg.norm(d_perp))
+        if r < 1e-9:
+            raise PathError("CartesianArc: the start point lies on the arc's axis (radius 0); move the centre")
+        u = d_perp / r
+        v = np.cross(n, u)
+        obj = object.__new__(cls)
+        X1 = X0.copy()
+        if R_end is not None:
+            X1[:3, :3] = _check_pose(np.block([[np.asarray(R_end, float), np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]]),
+                                     "CartesianArc R_end")[:3, :3]
+        po = _pos_only(robot, method)
+        centre_pt = c + (d @ n) * n
+        obj._setup(robot, ArcCurve(centre_pt, u, v, r, float(angle)), _orientation(robot, X0, X1, po), q_start, **options)
+        return obj
+
+
+class CartesianBezier(CartesianSegment):
+    """TCP on the Bézier curve with control polygon [p(X0), *inner_pts, p(X1)] [m] (quadratic: 1 inner
+    point, cubic: 2), parameterized by arc length; orientation by slerp X0 → X1."""
+
+    def __init__(self, robot, X0, X1, inner_pts, q_start, **options):
+        method = options.get("method", IKMethod.AUTO)
+        X0, X1 = _pose_arg(robot, X0, "CartesianBezier X0"), _pose_arg(robot, X1, "CartesianBezier X1")
+        inner = np.array(inner_pts, dtype=float)
+        if inner.ndim != 2 or inner.shape[1] != 3 or inner.shape[0] not in (1, 2):
+            raise PathError(f"CartesianBezier: inner_pts must have shape (1, 3) or (2, 3), got {inner.shape}")
+        if not np.all(np.isfinite(inner)):
+            raise PathError("CartesianBezier: inner_pts has non-finite entries (NaN/inf)")
+        ctrl = np.vstack([X0[:3, 3], inner, X1[:3, 3]])
+        po = _pos_only(robot, method)
+        self._setup(robot, BezierCurve(ctrl), _orientation(robot, X0, X1, po), q_start, **options)
+
+    @property
+    def ctrl_pts(self) -> np.ndarray:
+        return self._pos.ctrl.copy()
+
+
+class CartesianTransition(CartesianSegment):
+    """Blend curve between two Cartesian segments, built by :func:`pitom.path.blend` (arc or Bézier
+    position, :class:`~pitom.path.curves.Superposed` orientation)."""
+
+    def __init__(self, robot, pos, orient, q_start, **options):
+        self._setup(robot, pos, orient, q_start, name="CartesianTransition", **options)
+
+    def sub(self, s0, s1):
+        raise PathError("a blend transition cannot be cut; blend the original segments instead")

@@ -1,0 +1,211 @@
+"""TCP position curves and orientation laws of the Cartesian segments, parameterized by s ∈ [0, 1].
+
+Position curves are parameterized proportionally to arc length, |p'(s)| = L (the translation
+length [m]) for every s: lines and circular arcs by construction, Bézier curves through a numerical
+arc-length reparameterization u(s) (Gauss–Legendre quadrature of |B'(u)| and Newton's method), with
+
+    p' = B'(u) u',  p'' = B''(u) u'² + B'(u) u'',  u' = L / |B'|,  u'' = −L² (B'·B'') / |B'|⁴.
+
+Orientation laws give R(s), the angular velocity ω(s) = (dR/ds) Rᵀ (as a vector, base frame,
+[rad]) and ω'(s):
+
+* ``Slerp``: R(s) = Exp(s r) R0 with r = Log(R1 R0ᵀ), ω = r, ω' = 0 (rotation angle linear in s);
+* ``Superposed``: the blend orientation of Section 5.3, see :class:`Superposed`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import PathError
+from ..robot.ik import rotation_exp, rotation_log
+from .joint import bezier_eval, bezier_split
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
+
+
+class LineCurve:
+    kind = "line"
+
+    def __init__(self, p0, p1):
+        self.p0, self.p1 = np.asarray(p0, float), np.asarray(p1, float)
+        self.d = self.p1 - self.p0
+        self.length = float(np.linalg.norm(self.d))
+
+    def eval(self, s):
+        p = self.p0 + s[:, None] * self.d
+        return p, np.broadcast_to(self.d, p.shape).copy(), np.zeros_like(p)
+
+    def sub(self, s0, s1):
+        return LineCurve(self.p0 + s0 * self.d, self.p0 + s1 * self.d)
+
+
+class ArcCurve:
+    """p(s) = c + r (cos φ u + sin φ v), φ = φ0 + s·angle; u, v orthonormal, n = u × v."""
+
+    kind = "arc"
+
+    def __init__(self, centre, u, v, radius, angle, phi0=0.0):
+        self.c, self.u, self.v = (np.asarray(x, float) for x in (centre, u, v))
+        self.r, self.angle, self.phi0 = float(radius), float(angle), float(phi0)
+        self.length = abs(self.r * self.angle)
+
+    @property
+    def normal(self):
+        return np.cross(self.u, self.v)
+
+    def eval(self, s):
+        phi = self.phi0 + s * self.angle
+        c, sn = np.cos(phi)[:, None], np.sin(phi)[:, None]
+        p = self.c + self.r * (c * self.u + sn * self.v)
+        dp = self.r * self.angle * (-sn * self.u + c * self.v)
+        ddp = -self.r * self.angle**2 * (c * self.u + sn * self.v)
+        return p, dp, ddp
+
+    def sub(self, s0, s1):
+        return ArcCurve(self.c, self.u, self.v, self.r, (s1 - s0) * self.angle, self.phi0 + s0 * self.angle)
+
+
+class BezierCurve:
+    """Bézier curve in R³ with control points (k, 3), reparameterized by arc length."""
+
+    kind = "bezier"
+    _N_TABLE = 64
+
+    def __init__(self, ctrl):
+        self.ctrl = np.asarray(ctrl, float)
+        u = np.linspace(0.0, 1.0, 401)
+        speed = np.linalg.norm(bezier_eval(self.ctrl, u)[1], axis=1)
+        scale = np.abs(self.ctrl - self.ctrl[0]).max()
+        if scale == 0.0 or speed.min() < 1e-9 * max(scale, 1e-300):
+            raise PathError("Bézier curve has a zero tangent (cusp or coincident control points); "
+                            "move the inner control points off the end points")
+        self.u_tab = np.linspace(0.0, 1.0, self._N_TABLE + 1)
+        pieces = np.array([self._integral(a, b) for a, b in zip(self.u_tab[:-1], self.u_tab[1:])])
+        self.L_tab = np.concatenate([[0.0], np.cumsum(pieces)])
+        self.length = float(self.L_tab[-1])
+
+    def _speed(self, u):
+        return np.linalg.norm(bezier_eval(self.ctrl, np.atleast_1d(u))[1], axis=1)
+
+    def _integral(self, a, b):
+        x = 0.5 * (b - a) * _GL_X + 0.5 * (a + b)
+        return 0.5 * (b - a) * float(self._speed(x) @ _GL_W)
+
+    def arc_length(self, u):
+        """L(u) = ∫₀ᵘ |B'(t)| dt for u (N,) [m] (table + 10-point Gauss–Legendre on the last piece)."""
+        i = np.clip(np.floor(u * self._N_TABLE).astype(int), 0, self._N_TABLE - 1)
+        a = self.u_tab[i]
+        half = 0.5 * (u - a)
+        x = half[:, None] * (_GL_X + 1.0) + a[:, None]
+        sp = self._speed(x.ravel()).reshape(x.shape)
+        return self.L_tab[i] + half * (sp @ _GL_W)
+
+    def u_of_s(self, s):
+        """Curve parameter u with L(u) = s·L (Newton's method from the tabulated inverse)."""
+        target = s * self.length
+        u = np.interp(target, self.L_tab, self.u_tab)
+        for _ in range(8):
+            f = self.arc_length(u) - target
+            u = np.clip(u - f / self._speed(u), 0.0, 1.0)
+        u = np.where(s <= 0.0, 0.0, np.where(s >= 1.0, 1.0, u))
+        return u
+
+    def eval(self, s):
+        u = self.u_of_s(s)
+        b, db, ddb = bezier_eval(self.ctrl, u)
+        sp = np.linalg.norm(db, axis=1)
+        L = self.length
+        du = L / sp
+        ddu = -(L**2) * np.einsum("ij,ij->i", db, ddb) / sp**4
+        return b, db * du[:, None], ddb * (du**2)[:, None] + db * ddu[:, None]
+
+    def sub(self, s0, s1):
+        u0, u1 = self.u_of_s(np.array([s0, s1]))
+        return BezierCurve(bezier_split(self.ctrl, float(u0), float(u1)))
+
+
+class Slerp:
+    """R(s) = Exp(s r) R0, r = Log(R1 R0ᵀ) (base-frame axis): geodesic orientation, angle linear in s."""
+
+    def __init__(self, R0, R1):
+        self.R0 = np.asarray(R0, float)
+        self.R1 = np.asarray(R1, float)
+        self.r = rotation_log(self.R1 @ self.R0.T)
+        self.angle = float(np.linalg.norm(self.r))
+        if self.angle > np.pi - 1e-6:
+            raise PathError(
+                f"orientation change of {np.degrees(self.angle):.4f}° is (nearly) 180°, where the rotation axis is "
+                "ambiguous; split the move with an intermediate orientation"
+            )
+
+    def eval(self, s):
+        R = rotation_exp(s[:, None] * self.r) @ self.R0
+        w = np.broadcast_to(self.r, (s.size, 3)).copy()
+        return R, w, np.zeros_like(w)
+
+    def sub(self, s0, s1):
+        R = rotation_exp(np.array([s0, s1])[:, None] * self.r) @ self.R0
+        return Slerp(R[0], R[1])
+
+
+class Fixed:
+    """Orientation not part of the task (position-only robots): R = I, ω = 0."""
+
+    angle = 0.0
+    r = np.zeros(3)
+
+    def eval(self, s):
+        n = s.size
+        return np.broadcast_to(np.eye(3), (n, 3, 3)).copy(), np.zeros((n, 3)), np.zeros((n, 3))
+
+    def sub(self, s0, s1):
+        return self
+
+
+def hermite(y0, m0, y1, m1, u):
+    """Cubic Hermite h(u) with h(0)=y0, h'(0)=m0, h(1)=y1, h'(1)=m1: returns h, h', h''."""
+    u2, u3 = u * u, u * u * u
+    h = (2 * u3 - 3 * u2 + 1) * y0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * y1 + (u3 - u2) * m1
+    dh = (6 * u2 - 6 * u) * y0 + (3 * u2 - 4 * u + 1) * m0 + (-6 * u2 + 6 * u) * y1 + (3 * u2 - 2 * u) * m1
+    ddh = (12 * u - 6) * y0 + (6 * u - 4) * m0 + (-12 * u + 6) * y1 + (6 * u - 2) * m1
+    return h, dh, ddh
+
+
+class Superposed:
+    """Blend orientation: the rest of segment a's rotation superposed on the start of segment b's.
+
+    With both segments' orientations R_a(s) = Exp((s − 1) r_a) R_w and R_b(s) = Exp(s r_b) R_w
+    (R_w the orientation at the shared waypoint),
+
+        R(u) = Exp(h_b(u) r_b) Exp((h_a(u) − 1) r_a) R_w,
+        ω    = h_b' r_b + h_a' Exp(h_b r_b) r_a,
+        ω'   = h_b'' r_b + h_a'' Exp(h_b r_b) r_a + h_a' (h_b' r_b) × (Exp(h_b r_b) r_a),
+
+    with cubic Hermite h_a: (s_a, m_a) → (1, 0) and h_b: (0, 0) → (s_b, m_b). Choosing m_a = A/L_a
+    and m_b = A/L_b (A the transition's translation length, L the segments') makes the 6-D twist of
+    the transition parallel to the segments' at both ends, i.e. (5.30) holds for f' = J⁻¹x'.
+    """
+
+    def __init__(self, R_w, r_a, r_b, s_a, m_a, s_b, m_b):
+        self.R_w, self.r_a, self.r_b = (np.asarray(x, float) for x in (R_w, r_a, r_b))
+        self.ha = (float(s_a), float(m_a), 1.0, 0.0)
+        self.hb = (0.0, 0.0, float(s_b), float(m_b))
+        R0 = self.eval(np.array([0.0]))[0][0]
+        R1 = self.eval(np.array([1.0]))[0][0]
+        self.angle = float(np.linalg.norm(rotation_log(R1 @ R0.T)))
+
+    def eval(self, u):
+        ha, dha, ddha = hermite(*self.ha, u)
+        hb, dhb, ddhb = hermite(*self.hb, u)
+        A = rotation_exp(hb[:, None] * self.r_b)
+        C = rotation_exp((ha - 1.0)[:, None] * self.r_a)
+        R = A @ C @ self.R_w
+        Ara = A @ self.r_a
+        wb = dhb[:, None] * self.r_b
+        w = wb + dha[:, None] * Ara
+        dw = ddhb[:, None] * self.r_b + ddha[:, None] * Ara + dha[:, None] * np.cross(wb, Ara)
+        return R, w, dw
+
+    def sub(self, s0, s1):
+        raise PathError("a blend transition cannot be cut; blend the original segments instead")

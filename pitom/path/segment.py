@@ -1,0 +1,78 @@
+"""The segment protocol every geometric path of pitom follows, and the path-parameter checks.
+
+A segment is q = f(s), s ∈ [0, 1], with f'(s) and f''(s) as the phase-plane planner needs them
+((5.2): q̇ = f' ṡ, q̈ = f' s̈ + f'' ṡ²). ``evaluate(s)`` returns ``(q, dq_ds, d2q_ds2)``: for a
+scalar s each of shape (dof,), for s of shape (N,) each of shape (N, dof) (time-first). s outside
+[0, 1] or NaN raises :class:`~pitom.errors.PathError`. Units: rad (joint angles); s is
+dimensionless.
+"""
+
+from __future__ import annotations
+
+import abc
+
+import numpy as np
+
+from ..errors import PathError
+
+
+def check_s(s, where: str) -> tuple[np.ndarray, bool]:
+    """s as a float array of shape (N,) and whether it was a scalar; PathError if NaN or outside [0, 1]."""
+    arr = np.asarray(s, dtype=float)
+    scalar = arr.ndim == 0
+    if arr.ndim > 1:
+        raise PathError(f"{where}: s must be a scalar or a 1-D array (N,), got shape {arr.shape}")
+    arr = np.atleast_1d(arr)
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        raise PathError(f"{where}: s[{bad[0]}] is {arr[bad[0]]}; s must be a finite number in [0, 1]")
+    out = np.flatnonzero((arr < 0.0) | (arr > 1.0))
+    if out.size:
+        raise PathError(f"{where}: s[{out[0]}] = {arr[out[0]]!r} is outside [0, 1]; clip s to [0, 1] before evaluating")
+    return arr, scalar
+
+
+def check_vector(x, n: int | None, what: str) -> np.ndarray:
+    arr = np.array(x, dtype=float)
+    if arr.ndim != 1 or (n is not None and arr.shape != (n,)):
+        raise PathError(f"{what} must have shape ({n if n is not None else 'dof'},), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise PathError(f"{what} has non-finite entries (NaN/inf): {arr}")
+    arr.setflags(write=False)
+    return arr
+
+
+class Segment(abc.ABC):
+    """A geometric path q = f(s), s ∈ [0, 1] (abstract)."""
+
+    dof: int
+
+    @abc.abstractmethod
+    def evaluate(self, s):
+        """(q, dq/ds, d²q/ds²) [rad, rad, rad] at s; shapes (dof,) for scalar s, (N, dof) for s (N,)."""
+
+    @abc.abstractmethod
+    def sub(self, s0: float, s1: float) -> "Segment":
+        """The part s ∈ [s0, s1] of this segment as a segment of the same kind over [0, 1]."""
+
+    @property
+    def q_start(self) -> np.ndarray:
+        """f(0) [rad], shape (dof,)."""
+        return self.evaluate(0.0)[0]
+
+    @property
+    def q_end(self) -> np.ndarray:
+        """f(1) [rad], shape (dof,)."""
+        return self.evaluate(1.0)[0]
+
+    def _shape(self, scalar: bool, *arrays):
+        if scalar:
+            return tuple(a[0] for a in arrays)
+        return arrays
+
+    def _check_sub(self, s0, s1):
+        for v in (s0, s1):
+            if not np.isfinite(v) or v < 0.0 or v > 1.0:
+                raise PathError(f"{type(self).__name__}.sub: s = {v} is outside [0, 1]")
+        if not s1 > s0:
+            raise PathError(f"{type(self).__name__}.sub: need s0 < s1, got {s0}, {s1}")
