@@ -136,3 +136,14 @@ def test_cascade_rejects_mixed_periods():
         Cascade([Sma(0.002, 0.02), Sma(0.001, 0.02)])
     with pytest.raises(ShapingError):
         Cascade([])
+
+
+def test_grid_rounding_rule():
+    from pitom.shaping import samples
+
+    assert samples(0.05, 0.002) == 25 and samples(0.1, 0.002) == 50      # exact multiples stay
+    assert samples(0.003, 0.002) == 2                                     # 1.5 → 2 (half up)
+    assert samples(0.0029, 0.002) == 1 and samples(0.0031, 0.002) == 2
+    rng = np.random.default_rng(0)
+    for t in rng.uniform(0, 1, 200):
+        assert abs(samples(t, 0.002) * 0.002 - t) <= 0.001 + 1e-15
