@@ -71,7 +71,7 @@ def samples(time: float, period: float) -> int:
     return int(k)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Kernel:
     """A realized FIR kernel: y[k] = Σ_j weights[j] · x[k − lags[j]].
 
@@ -119,6 +119,9 @@ class Filter(Protocol):
 
     @property
     def group_delay(self) -> float: ...
+
+    @property
+    def design_delay(self) -> float: ...
 
     def reset(self, x0) -> None: ...
 

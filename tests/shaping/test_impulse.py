@@ -178,7 +178,6 @@ def test_residual_formula_matches_simulation_random():
 
 def test_design_vs_rounded_response_bound():
     """|H_realized(jω) − H_design(jω)| ≤ ω Σ a_i |Δt_i| ≤ ωT/2 (one-to-one impulses)."""
-    rng = np.random.default_rng(8)
     f = np.linspace(0.0, 200.0, 801)
     w = 2 * np.pi * f
     for s in _random_shapers(seed=8, count=6):
@@ -189,7 +188,6 @@ def test_design_vs_rounded_response_bound():
             bound = w * float(np.sum(s.amplitudes * np.abs(s.times - s.design_times)))
             assert s.max_time_rounding <= s.period / 2 + 1e-15
         assert np.all(diff <= bound + 1e-12), s.name
-    del rng
 
 
 def test_multi_mode_zv_4_20_4_38():
