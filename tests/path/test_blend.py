@@ -1,0 +1,171 @@
+"""Blends (Section 5.3): tangents (5.30), hull, cut radius, radius reduction, speed hand-over (5.32)."""
+
+from __future__ import annotations
+
+import inspect
+
+import numpy as np
+import pytest
+from scipy.optimize import nnls
+
+from pitom.errors import PathError
+from pitom.path import CartesianLine, CartesianSegment, JointLine, TransitionKind, blend, speed_handover
+
+PAIRS = [
+    ("line", "line"),
+    ("joint_line", "line"),
+    ("line", "joint_line"),
+    ("joint_line", "joint_line"),
+    ("line", "arc"),
+    ("arc", "line"),
+    ("bezier3", "line"),
+    ("joint_bezier2", "joint_bezier3"),
+]
+
+
+def _unit(v):
+    return v / np.linalg.norm(v)
+
+
+def _in_hull(points, vertices, tol=1e-9):
+    """Each point a convex combination of the vertices (non-negative least squares, weights sum to 1)."""
+    A = np.vstack([vertices.T, 1e3 * np.ones(len(vertices))])
+    for p in points:
+        lam, res = nnls(A, np.concatenate([p, [1e3]]))
+        if res > tol:
+            return False
+    return True
+
+
+def _tcp(robot, seg, s):
+    return robot.fk(seg.evaluate(s)[0])[..., :3, 3]
+
+
+@pytest.mark.parametrize("name", ["puma560", "heavy6", "planar2"])
+@pytest.mark.parametrize("kinds", PAIRS, ids=["-".join(p) for p in PAIRS])
+def test_blend_tangents_hull_and_cut(gen, robots, name, kinds):
+    robot = robots[name]
+    rng = np.random.default_rng(100 + PAIRS.index(kinds))
+    seg_a, seg_b = gen.random_pair(*kinds, robot, rng)
+    rho = 0.02
+    a_cut, trans, b_cut, rep = blend(seg_a, seg_b, rho, robot=robot)
+    assert rep.units == "m"
+    if kinds[0].startswith("joint") or kinds[1].startswith("joint"):
+        assert rep.kind is TransitionKind.JOINT_BEZIER
+    else:
+        assert rep.kind is (TransitionKind.ARC if kinds == ("line", "line") else TransitionKind.CARTESIAN_BEZIER)
+    # (5.30): equal unit tangents f'/|f'| at both junctions, and continuous q
+    for left, right in ((a_cut, trans), (trans, b_cut)):
+        q1, d1, _ = left.evaluate(1.0)
+        q0, d0, _ = right.evaluate(0.0)
+        assert np.abs(q1 - q0).max() <= 1e-9
+        assert np.linalg.norm(_unit(d1) - _unit(d0)) <= 1e-9
+    # the cut points lie on the sphere of radius ρ_used around the waypoint TCP
+    w = robot.fk(seg_a.q_end)[:3, 3]
+    assert np.linalg.norm(robot.fk(a_cut.q_end)[:3, 3] - w) == pytest.approx(rep.radius_used, abs=1e-9)
+    assert np.linalg.norm(robot.fk(b_cut.q_start)[:3, 3] - w) == pytest.approx(rep.radius_used, abs=1e-9)
+    # the cut segments are the original ones over [0, s_a] and [s_b, 1]
+    t = np.linspace(0, 1, 5)
+    assert np.abs(a_cut.evaluate(t)[0] - seg_a.evaluate(t * rep.s_cut_a)[0]).max() < 1e-9
+    assert np.abs(b_cut.evaluate(t)[0] - seg_b.evaluate(rep.s_cut_b + t * (1 - rep.s_cut_b))[0]).max() < 1e-9
+    # hull property of the transition
+    u = np.linspace(0, 1, 41)
+    if rep.kind is TransitionKind.ARC:
+        P = _tcp(robot, trans, u)
+        tri = np.array([_tcp(robot, a_cut, 1.0), w, _tcp(robot, b_cut, 0.0)])
+        assert _in_hull(P, tri)
+    elif rep.kind is TransitionKind.CARTESIAN_BEZIER:
+        assert _in_hull(_tcp(robot, trans, u), trans._pos.ctrl)
+    else:
+        assert _in_hull(trans.evaluate(u)[0], trans.ctrl_pts)
+    # Cartesian transitions: the TCP pose is continuous at both junctions
+    if isinstance(trans, CartesianSegment):
+        assert np.abs(trans.pose(0.0) - a_cut.pose(1.0)).max() <= 1e-9
+        assert np.abs(trans.pose(1.0) - b_cut.pose(0.0)).max() <= 1e-9
+
+
+def test_line_line_blend_is_a_circular_arc_tangent_to_both_lines(robots):
+    robot = robots["puma560"]
+    q0 = np.array([0.1, 0.6, -2.6, 0.3, 0.8, 0.2])
+    X0 = robot.fk(q0)
+    X1, X2 = X0.copy(), X0.copy()
+    X1[:3, 3] += [0.1, 0.0, 0.0]
+    X2[:3, 3] += [0.1, 0.1, 0.0]  # a 90° corner, constant orientation
+    a = CartesianLine(robot, X0, X1, q0)
+    b = CartesianLine(robot, X1, X2, a.q_end)
+    a_cut, trans, b_cut, rep = blend(a, b, 0.02)
+    assert rep.kind is TransitionKind.ARC
+    P = _tcp(robot, trans, np.linspace(0, 1, 21))
+    centre = X1[:3, 3] + np.array([-0.02, 0.02, 0.0])  # radius ρ / tan(45°) = ρ
+    assert np.abs(np.linalg.norm(P - centre, axis=1) - 0.02).max() <= 1e-9
+    assert trans.translation_length == pytest.approx(0.02 * np.pi / 2, rel=1e-12)
+    # TCP tangents continuous (Cartesian (5.30))
+    assert np.linalg.norm(trans.tangent(0.0) - np.array([1.0, 0, 0])) < 1e-12
+    assert np.linalg.norm(trans.tangent(1.0) - np.array([0.0, 1, 0])) < 1e-12
+
+
+def test_radius_too_large_is_reduced_and_reported(robots):
+    robot = robots["puma560"]
+    q0 = np.array([0.1, 0.6, -2.6, 0.3, 0.8, 0.2])
+    X0 = robot.fk(q0)
+    X1, X2 = X0.copy(), X0.copy()
+    X1[:3, 3] += [0.1, 0.0, 0.0]
+    X2[:3, 3] += [0.1, 0.04, 0.0]
+    a = CartesianLine(robot, X0, X1, q0)
+    b = CartesianLine(robot, X1, X2, a.q_end)
+    *_, rep = blend(a, b, 0.5)
+    assert rep.reduced and rep.radius_requested == 0.5
+    assert rep.radius_used == pytest.approx(0.02, abs=1e-12) and "seg_b" in rep.limited_by
+    *_, rep = blend(a, b, 0.01)
+    assert not rep.reduced and rep.radius_used == 0.01 and rep.limited_by == ""
+
+
+def test_joint_blend_without_robot_measures_radius_in_joint_space():
+    a = JointLine([0.0, 0.0], [1.0, 0.0])
+    b = JointLine([1.0, 0.0], [1.0, 1.0])
+    a_cut, trans, b_cut, rep = blend(a, b, 0.1)
+    assert rep.units == "rad" and rep.kind is TransitionKind.JOINT_BEZIER
+    assert np.allclose(a_cut.q_end, [0.9, 0.0], atol=1e-12) and np.allclose(b_cut.q_start, [1.0, 0.1], atol=1e-12)
+    # for two joint lines the transition is the quadratic Bézier with control point q_w (degree-elevated)
+    u = np.linspace(0, 1, 7)[:, None]
+    quad = (1 - u) ** 2 * np.array([0.9, 0.0]) + 2 * u * (1 - u) * np.array([1.0, 0.0]) + u**2 * np.array([1.0, 0.1])
+    assert np.abs(trans.evaluate(u[:, 0])[0] - quad).max() < 1e-15
+
+
+def test_geometry_does_not_depend_on_speeds(gen, robots):
+    """The blend takes no speeds; rebuilding gives the identical path, and (5.32) keeps q̇ continuous
+    for any boundary speed ṡ, so whatever speeds are planned later the path is this one."""
+    assert list(inspect.signature(blend).parameters) == ["seg_a", "seg_b", "radius", "robot"]
+    robot = robots["heavy6"]
+    seg_a, seg_b = gen.random_pair("line", "line", robot, np.random.default_rng(5))
+    first = blend(seg_a, seg_b, 0.03)
+    second = blend(seg_a, seg_b, 0.03)
+    u = np.linspace(0, 1, 9)
+    for x, y in zip(first[:3], second[:3]):
+        for ex, ey in zip(x.evaluate(u), y.evaluate(u)):
+            assert np.array_equal(ex, ey)
+    assert first[3] == second[3]
+    a_cut, trans, b_cut, rep = first
+    for sd in np.random.default_rng(0).uniform(0.01, 50.0, 20):
+        qd_a = a_cut.evaluate(1.0)[1] * sd  # (5.2) q̇ = f' ṡ
+        qd_c = trans.evaluate(0.0)[1] * (rep.sd_factor_in * sd)  # (5.32)
+        assert np.abs(qd_a - qd_c).max() <= 1e-9 * np.abs(qd_a).max()
+        qd_c1 = trans.evaluate(1.0)[1] * sd
+        qd_b = b_cut.evaluate(0.0)[1] * (rep.sd_factor_out * sd)
+        assert np.abs(qd_c1 - qd_b).max() <= 1e-9 * np.abs(qd_b).max()
+    # (5.32) is the ratio of the tangent norms
+    assert rep.sd_factor_in == pytest.approx(
+        np.linalg.norm(a_cut.evaluate(1.0)[1]) / np.linalg.norm(trans.evaluate(0.0)[1]), rel=1e-14
+    )
+
+
+def test_speed_handover_rejects_a_corner():
+    a = JointLine([0.0, 0.0], [1.0, 0.0])
+    b = JointLine([1.0, 0.0], [1.0, 1.0])
+    with pytest.raises(PathError, match="5.30"):
+        speed_handover(a, b)
+    c = JointLine([2.0, 0.0], [3.0, 0.0])
+    with pytest.raises(PathError, match="do not meet"):
+        speed_handover(a, c)
+    d = JointLine([1.0, 0.0], [3.0, 0.0])  # collinear, twice as long: ṡ halves
+    assert speed_handover(a, d) == pytest.approx(0.5, rel=1e-15)

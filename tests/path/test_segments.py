@@ -1,0 +1,200 @@
+"""Segments: f', f'' against finite differences (5.2)/(5.3), geometry of lines/arcs/Béziers, shapes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.interpolate import BPoly
+from scipy.spatial.transform import Rotation, Slerp
+
+from pitom.errors import PathError
+from pitom.path import CartesianArc, CartesianBezier, CartesianLine, JointBezier, JointLine
+from pitom.robot import ik as IK
+
+ROBOTS = ("planar2", "puma560", "heavy6")
+KINDS = ("joint_line", "joint_bezier2", "joint_bezier3", "line", "arc", "bezier2", "bezier3")
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+@pytest.mark.parametrize("kind", KINDS)
+def test_derivatives_match_finite_differences(gen, robots, name, kind):
+    """f' and f'' agree with Richardson-extrapolated central differences of f to 1e-6 relative
+    (relative to the largest |f'|, |f''| entry of the segment on the sample)."""
+    robot = robots[name]
+    rng = np.random.default_rng(1000 + KINDS.index(kind))
+    s = np.linspace(0.02, 0.98, 9)
+    for _ in range(3):
+        seg = gen.random_segment(kind, robot, rng)
+        q, dq, ddq = seg.evaluate(s)
+        fd1, fd2 = gen.fd_derivatives(seg, s)
+        scale = max(np.abs(dq).max(), np.abs(ddq).max())
+        assert np.abs(fd1 - dq).max() <= 1e-6 * scale
+        assert np.abs(fd2 - ddq).max() <= 1e-6 * scale
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_shapes_and_bad_s(gen, robots, kind):
+    robot = robots["puma560"]
+    seg = gen.random_segment(kind, robot, np.random.default_rng(2))
+    q, dq, ddq = seg.evaluate(0.3)
+    assert q.shape == dq.shape == ddq.shape == (6,)
+    q, dq, ddq = seg.evaluate(np.linspace(0, 1, 5))
+    assert q.shape == dq.shape == ddq.shape == (5, 6)
+    assert np.allclose(seg.evaluate(0.0)[0], seg.q_start) and np.allclose(seg.evaluate(1.0)[0], seg.q_end)
+    for bad in (-1e-12, 1.0 + 1e-12, np.nan, [0.2, np.nan]):
+        with pytest.raises(PathError, match=r"s\[0\]|s\[1\]|outside|finite"):
+            seg.evaluate(bad)
+    with pytest.raises(PathError, match="1-D"):
+        seg.evaluate(np.zeros((2, 2)))
+    if hasattr(seg, "pose"):
+        assert seg.pose(0.5).shape == (4, 4) and seg.pose(np.array([0.1, 0.2])).shape == (2, 4, 4)
+        assert seg.length > 0
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_sub_segment_is_the_same_curve(gen, robots, kind):
+    robot = robots["heavy6"]
+    seg = gen.random_segment(kind, robot, np.random.default_rng(4))
+    s0, s1 = 0.2, 0.7
+    part = seg.sub(s0, s1)
+    t = np.linspace(0, 1, 6)
+    q_part, dq_part, _ = part.evaluate(t)
+    q_full, dq_full, _ = seg.evaluate(s0 + t * (s1 - s0))
+    assert np.abs(q_part - q_full).max() < 1e-9
+    # reparameterized by a constant factor (arc length / linear map): f'_part = (s1 - s0) f'
+    assert np.abs(dq_part - (s1 - s0) * dq_full).max() < 1e-8 * max(1.0, np.abs(dq_full).max())
+
+
+def test_joint_bezier_against_scipy_bpoly():
+    rng = np.random.default_rng(0)
+    for k in (3, 4):
+        ctrl = rng.standard_normal((k, 6))
+        seg = JointBezier(ctrl)
+        ref = BPoly(ctrl[:, None, :], [0.0, 1.0])
+        s = np.linspace(0, 1, 11)
+        q, dq, ddq = seg.evaluate(s)
+        assert np.abs(q - ref(s)).max() < 1e-13
+        assert np.abs(dq - ref.derivative(1)(s)).max() < 1e-12
+        assert np.abs(ddq - ref.derivative(2)(s)).max() < 1e-12
+    line = JointLine(ctrl[0], ctrl[-1])
+    assert np.abs(line.evaluate(0.25)[0] - (0.75 * ctrl[0] + 0.25 * ctrl[-1])).max() < 1e-15
+
+
+def _tcp(robot, seg, s):
+    return robot.fk(seg.evaluate(s)[0])
+
+
+@pytest.mark.parametrize("name", ["puma560", "heavy6"])
+def test_cartesian_line_on_the_line_with_slerp_orientation(gen, robots, name):
+    robot = robots[name]
+    rng = np.random.default_rng(21)
+    s = np.linspace(0, 1, 23)
+    for _ in range(4):
+        seg = gen.random_segment("line", robot, rng)
+        X0, X1 = seg.pose(0.0), seg.pose(1.0)
+        T = _tcp(robot, seg, s)
+        p_line = X0[:3, 3] + s[:, None] * (X1[:3, 3] - X0[:3, 3])  # arc length ∝ s
+        assert np.abs(T[:, :3, 3] - p_line).max() <= 1e-9
+        ref = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([X0[:3, :3], X1[:3, :3]])))(s)
+        ang = (Rotation.from_matrix(T[:, :3, :3]) * ref.inv()).magnitude()
+        assert ang.max() <= 1e-9
+        # the branch chosen at s = 0 is kept
+        assert all(IK.branch_of(robot, q) == seg.branch for q in seg.evaluate(s)[0])
+
+
+def test_planar2_line_accepts_positions(gen, robots):
+    robot = robots["planar2"]
+    q0 = np.array([-0.7, 1.4])
+    p0 = robot.fk(q0)[:3, 3]
+    p1 = p0 + np.array([0.3, 0.4, 0.0])
+    seg = CartesianLine(robot, p0, p1, q0)
+    s = np.linspace(0, 1, 11)
+    P = _tcp(robot, seg, s)[:, :3, 3]
+    assert np.abs(P - (p0 + s[:, None] * (p1 - p0))).max() <= 1e-9
+    assert seg.length == pytest.approx(0.5, abs=1e-15)
+
+
+@pytest.mark.parametrize("name", ["puma560", "heavy6", "planar2"])
+def test_cartesian_arc_on_the_circle(gen, robots, name):
+    robot = robots[name]
+    rng = np.random.default_rng(31)
+    s = np.linspace(0, 1, 21)
+    for _ in range(3):
+        seg = gen.random_segment("arc", robot, rng)
+        c, r, n = seg._pos.c, seg._pos.r, seg._pos.normal
+        P = _tcp(robot, seg, s)[:, :3, 3]
+        assert np.abs(np.linalg.norm(P - c, axis=1) - r).max() <= 1e-9
+        assert np.abs((P - c) @ n).max() <= 1e-9
+        # equal angle per s step: chords between consecutive samples are equal (arc length ∝ s)
+        chords = np.linalg.norm(np.diff(P, axis=0), axis=1)
+        assert np.ptp(chords) <= 1e-9
+        if name != "planar2":
+            X0, X1 = seg.pose(0.0), seg.pose(1.0)
+            ref = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([X0[:3, :3], X1[:3, :3]])))(s)
+            T = _tcp(robot, seg, s)
+            assert (Rotation.from_matrix(T[:, :3, :3]) * ref.inv()).magnitude().max() <= 1e-9
+
+
+def test_arc_through_three_points_and_from_centre(gen, robots):
+    robot = robots["puma560"]
+    q0 = gen.random_q(robot, np.random.default_rng(8))
+    X0 = robot.fk(q0)
+    c = X0[:3, 3] + np.array([0.05, 0.02, 0.0])
+    n = np.array([0.0, 0.0, 1.0])
+    seg = CartesianArc.from_centre(robot, X0, c, n, 1.2, q0)
+    r = np.linalg.norm(X0[:3, 3] - c)
+    P = _tcp(robot, seg, np.linspace(0, 1, 9))[:, :3, 3]
+    assert np.abs(np.linalg.norm(P - c, axis=1) - r).max() <= 1e-9
+    assert seg.translation_length == pytest.approx(1.2 * r, rel=1e-12)
+    # the same arc through three of its points
+    via = seg.pose(0.4)[:3, 3]
+    seg3 = CartesianArc(robot, X0, via, seg.pose(1.0), q0)
+    assert np.abs(seg3.pose(np.linspace(0, 1, 7)) - seg.pose(np.linspace(0, 1, 7))).max() < 1e-12
+    P1 = _tcp(robot, seg3, np.linspace(0, 1, 101))[:, :3, 3]
+    assert np.linalg.norm(P1 - via, axis=1).min() < 2e-3 * r  # passes the via point (sampled)
+
+
+def test_cartesian_bezier_arc_length_parameterization(gen, robots):
+    robot = robots["heavy6"]
+    seg = gen.random_segment("bezier3", robot, np.random.default_rng(41))
+    ctrl = seg.ctrl_pts
+    ref = BPoly(ctrl[:, None, :], [0.0, 1.0])
+    speed = lambda u: np.linalg.norm(ref.derivative(1)(u))
+    L, _ = quad(speed, 0.0, 1.0, epsabs=1e-14, epsrel=1e-13)
+    assert seg.translation_length == pytest.approx(L, rel=1e-12)
+    s = np.linspace(0, 1, 11)
+    P = _tcp(robot, seg, s)[:, :3, 3]
+    for si, p in zip(s, P):
+        # the point at s is B(u) with ∫0^u |B'| = s L
+        u = seg._pos.u_of_s(np.array([si]))[0]
+        assert quad(speed, 0.0, u, epsabs=1e-14, epsrel=1e-13)[0] == pytest.approx(si * L, abs=1e-11)
+        assert np.abs(p - ref(u)).max() <= 1e-9
+
+
+def test_reorientation_only_line(gen, robots):
+    robot = robots["puma560"]
+    q0 = gen.random_q(robot, np.random.default_rng(13))
+    X0 = robot.fk(q0)
+    X1 = X0.copy()
+    X1[:3, :3] = Rotation.from_rotvec([0.0, 0.3, 0.2]).as_matrix() @ X0[:3, :3]
+    seg = CartesianLine(robot, X0, X1, q0, rotation_length=0.1)
+    assert seg.translation_length == 0.0
+    assert seg.length == pytest.approx(0.1 * np.hypot(0.3, 0.2), rel=1e-12)
+    s = np.linspace(0.05, 0.95, 5)
+    q, dq, ddq = seg.evaluate(s)
+    fd1, fd2 = gen.fd_derivatives(seg, s)
+    scale = max(np.abs(dq).max(), np.abs(ddq).max())
+    assert np.abs(fd1 - dq).max() <= 1e-6 * scale and np.abs(fd2 - ddq).max() <= 1e-6 * scale
+    assert np.abs(_tcp(robot, seg, s)[:, :3, 3] - X0[:3, 3]).max() <= 1e-9
+
+
+def test_dls_segment_matches_analytic_segment(gen, robots):
+    robot = robots["puma560"]
+    rng = np.random.default_rng(17)
+    seg = gen.random_segment("line", robot, rng)
+    X0, X1 = seg.pose(0.0), seg.pose(1.0)
+    dls = CartesianLine(robot, X0, X1, seg.q_start, method=IK.IKMethod.DLS, check_points=41)
+    s = np.linspace(0, 1, 7)
+    for a, b in zip(seg.evaluate(s), dls.evaluate(s)):
+        assert np.abs(a - b).max() < 1e-8 * max(1.0, np.abs(a).max())
