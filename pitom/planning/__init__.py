@@ -1,0 +1,36 @@
+"""Time laws along path segments (Chapter 5.1–5.2 of the thesis).
+
+* :func:`plan_segment` — the online near time-optimal TVP (5.2) with ≤ 4 dynamics evaluations;
+* :mod:`~pitom.planning.dynamics` — path dynamics (5.4), velocity limit (5.7), acceleration bounds (5.8);
+* :mod:`~pitom.planning.klc` — kinematic limit curve (5.2.1.1);
+* :mod:`~pitom.planning.dlc` — dynamic limit curves and admissible region (5.9)–(5.12);
+* :mod:`~pitom.planning.metrics` — R_v, R_τ, R_p (5.33)–(5.35);
+* :mod:`~pitom.planning.reference` — the TOPP-RA time-optimal reference.
+
+See docs/planning.md.
+"""
+
+from .dlc import AdmissibleRegion, RegionType, admissible_region
+from .dynamics import PathDynamics, acceleration_bounds, path_dynamics, velocity_limit
+from .klc import CurvatureKnots, KinematicLimitCurve
+from .metrics import JointSamples, PerformanceMeasures, joint_samples, performance_measures
+from .tvp import TuningCase, TVPPlan, plan_segment
+
+__all__ = [
+    "AdmissibleRegion",
+    "CurvatureKnots",
+    "JointSamples",
+    "KinematicLimitCurve",
+    "PathDynamics",
+    "PerformanceMeasures",
+    "RegionType",
+    "TVPPlan",
+    "TuningCase",
+    "acceleration_bounds",
+    "admissible_region",
+    "joint_samples",
+    "path_dynamics",
+    "performance_measures",
+    "plan_segment",
+    "velocity_limit",
+]

@@ -1,0 +1,137 @@
+"""Dynamic limit curves (DLC, (5.9)–(5.11)) and the admissible region (5.12), Figure 5.4.
+
+With the boundary accelerations of (5.8) held constant, a DLC is a straight line in the phase plane
+of u = ṡ² (u(s) = u_0 + 2s̈(s − s_0)), so everything here is exact arithmetic on lines:
+
+* DLC_o,i(s) = sqrt(ṡ_0² + 2 s̈*_0,i (s − s_0)), s̈*_0 = [s̈_max,0, s̈_min,0]   (5.10a)
+* DLC_f,j(s) = sqrt(ṡ_f² + 2 s̈*_f,j (s − s_f)), s̈*_f = [s̈_min,f, s̈_max,f]   (5.10b)
+* DLC_ij = [DLC_o,i, DLC_f,j] switching where they meet (5.9); it exists when they meet in
+  [s_0, s_f] (5.11): with x = s − s_0, D = s_f − s_0, a = s̈*_0,i, c = s̈*_f,j, the meeting point is
+  x* = (u_f − u_0 − 2cD) / (2(a − c)).
+
+μDLC is the highest existing DLC_ij (largest ∫u ds), λDLC the lowest; the pair names the region
+type of Figure 5.4. The seed's observation — "if DLC11 is the upper bound one of the others is the
+lower bound, otherwise DLC12 or DLC21 is the upper bound and DLC22 the lower" — gives five types:
+
+* ``U11_L12``: u_0 below the max-acceleration line into the end; region collapses onto o1 at the start
+* ``U11_L21``: u_f below the max-deceleration line from the start; collapses onto f1 at the end
+* ``U11_L22``: the open region (Figure 5.4(d)), the generic case for moderate boundary speeds
+* ``U12_L22``: u_f above what o1 reaches; the fastest curve ends accelerating at s̈_max,f
+* ``U21_L22``: u_0 above what f1 can brake; the fastest curve starts braking at s̈_min,0
+
+(The figure itself is not in the extracted text; the names are the DLC pairs, which is what the
+seed's text fixes.) ``COLLAPSED`` marks a region that is a single curve (μ = λ) and ``OTHER`` a
+pair outside the five, which the tests have not produced.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+
+class RegionType(Enum):
+    U11_L12 = "mu=DLC11, lambda=DLC12"
+    U11_L21 = "mu=DLC11, lambda=DLC21"
+    U11_L22 = "mu=DLC11, lambda=DLC22"
+    U12_L22 = "mu=DLC12, lambda=DLC22"
+    U21_L22 = "mu=DLC21, lambda=DLC22"
+    COLLAPSED = "mu=lambda"
+    OTHER = "other pair"
+
+
+@dataclass(frozen=True)
+class BangBang:
+    """A single-switch DLC_ij in u = ṡ² coordinates over x = s − s_0 ∈ [0, D].
+
+    ``a0`` [1/s²] acceleration of the first line, ``af`` [1/s²] of the last; ``x_switch`` where they meet,
+    ``u_switch`` = ṡ² there."""
+
+    i: int
+    j: int
+    u0: float
+    uf: float
+    a0: float
+    af: float
+    D: float
+    x_switch: float
+    u_switch: float
+
+    @property
+    def name(self) -> str:
+        return f"DLC{self.i}{self.j}"
+
+    def u(self, x):
+        """ṡ² along the curve at x (scalar or array)."""
+        import numpy as np
+
+        x = np.asarray(x, dtype=float)
+        return np.where(x <= self.x_switch, self.u0 + 2 * self.a0 * x, self.uf - 2 * self.af * (self.D - x))
+
+    @property
+    def area(self) -> float:
+        """∫ u dx over [0, D] (trapezoids; exact for the two lines)."""
+        xs, us = self.x_switch, self.u_switch
+        return 0.5 * (self.u0 + us) * xs + 0.5 * (us + self.uf) * (self.D - xs)
+
+
+def bang_bang(i: int, j: int, u0: float, uf: float, a0: float, af: float, D: float, tol: float = 1e-12):
+    """DLC_ij if the two lines meet in [0, D] with u ≥ 0 (5.11), else None (internal helper)."""
+    g0 = u0 - (uf - 2 * af * D)  # first line minus last line at x = 0
+    gD = (u0 + 2 * a0 * D) - uf  # ... and at x = D
+    scale = tol * (abs(u0) + abs(uf) + abs(a0 * D) + abs(af * D) + 1e-300)
+    if abs(a0 - af) * D <= 1e-15 * (abs(a0) + abs(af)) * D + 1e-300:
+        if abs(g0) <= scale:  # the same line: any switch point, take x = 0
+            return BangBang(i, j, u0, uf, a0, af, D, 0.0, u0)
+        return None
+    if not ((g0 <= scale and gD >= -scale) or (g0 >= -scale and gD <= scale)):
+        return None
+    x = (uf - u0 - 2 * af * D) / (2 * (a0 - af))
+    x = min(max(x, 0.0), D)
+    us = u0 + 2 * a0 * x
+    if us < -scale:
+        return None
+    return BangBang(i, j, u0, uf, a0, af, D, x, max(us, 0.0))
+
+
+@dataclass(frozen=True)
+class AdmissibleRegion:
+    """μDLC (upper), λDLC (lower) and the region type; ``candidates`` lists every DLC_ij that exists."""
+
+    upper: BangBang
+    lower: BangBang
+    kind: RegionType
+    candidates: tuple
+
+
+_KINDS = {
+    ("DLC11", "DLC12"): RegionType.U11_L12,
+    ("DLC11", "DLC21"): RegionType.U11_L21,
+    ("DLC11", "DLC22"): RegionType.U11_L22,
+    ("DLC12", "DLC22"): RegionType.U12_L22,
+    ("DLC21", "DLC22"): RegionType.U21_L22,
+}
+
+
+def admissible_region(u0, uf, a0max, a0min, afmin, afmax, D=1.0) -> AdmissibleRegion | None:
+    """The admissible region (5.12) between the boundary states, or None when (5.11) fails.
+
+    u0 = ṡ_0², uf = ṡ_f² [1/s²]; a0max/a0min the bounds (5.8) at the start, afmin/afmax at the end.
+    """
+    a0 = {1: a0max, 2: a0min}
+    af = {1: afmin, 2: afmax}
+    found = []
+    for i in (1, 2):
+        for j in (1, 2):
+            bb = bang_bang(i, j, u0, uf, a0[i], af[j], D)
+            if bb is not None:
+                found.append(bb)
+    if not found:
+        return None
+    upper = max(found, key=lambda c: (c.area, -c.i - c.j))
+    lower = min(found, key=lambda c: (c.area, c.i + c.j))
+    if upper.name == lower.name or abs(upper.area - lower.area) <= 1e-12 * (abs(upper.area) + 1e-300):
+        kind = RegionType.COLLAPSED
+    else:
+        kind = _KINDS.get((upper.name, lower.name), RegionType.OTHER)
+    return AdmissibleRegion(upper, lower, kind, tuple(found))

@@ -1,0 +1,193 @@
+"""Path dynamics: the rigid model (5.1) written along a path, (5.2)–(5.4), and its limits (5.7)/(5.8).
+
+Along a path q = f(s) with q̇ = f'ṡ and q̈ = f's̈ + f''ṡ² (5.2), the rigid model (5.1)
+
+    τ = M(q)q̈ + C(q, q̇)q̇ + G(q) + r·f_m(r·q̇),   M = M_r + r²J_m,   f_m = f_v q̇_m + f_c(q̇_m)
+
+becomes, for forward motion ṡ > 0, (5.4)
+
+    τ = m(s)s̈ + b(s)ṡ² + d(s)ṡ + e(s)
+
+with m = M f', b = M f'' + C(q, f') f' (C(q, q̇)q̇ is quadratic in q̇, so C(q, f'ṡ)f'ṡ = ṡ²C(q, f')f'),
+d = r²f_v f' (viscous) and e = G + r·f_c(sign(r f')) (gravity plus Coulomb friction in the direction
+of motion; a joint with f'_i = 0 carries no Coulomb term). At ṡ = 0 the Coulomb torque is
+set-valued; pitom uses the one-sided value of the direction of motion (the torque just after a
+start or just before a stop), which is the value the planned motion needs.
+
+One *dynamics evaluation* (the seed's "DT", Table 5.2) computes m, b, d, e at one s. It is done
+here with three Pinocchio RNEA passes on the robot's link model plus the drive terms, which is the
+same arithmetic as :meth:`pitom.robot.Robot.inverse_dynamics` (tests check the identity to 1e-12)
+without its per-call validation overhead.
+
+Also here: the velocity limit ṡ_max(s) (5.7) and the acceleration bounds s̈_min/s̈_max (5.8) at a
+state (s, ṡ), re-derived: for joint i with c_i = b_iṡ² + d_iṡ + e_i, |m_i s̈ + c_i| ≤ τ_max,i gives
+s̈ ≤ (τ_max,i − c_i)/m_i and s̈ ≥ (−τ_max,i − c_i)/m_i when m_i > 0, the two swapped when m_i < 0
+(the PDF lost the minus sign of −τ_max in the lower bound), and no bound but |c_i| ≤ τ_max,i when
+m_i = 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import PathError, PlanningError
+
+
+@dataclass(frozen=True)
+class PathDynamics:
+    """Coefficients of (5.4) at path parameters s.
+
+    Shapes: ``s`` () or (N,); the rest (dof,) or (N, dof). Units: q [rad], f' [rad], f'' [rad],
+    m [N·m], b [N·m], d [N·m·s], e [N·m] (per unit of s, ṡ [1/s], s̈ [1/s²]).
+    """
+
+    s: np.ndarray
+    q: np.ndarray
+    dq_ds: np.ndarray
+    d2q_ds2: np.ndarray
+    m: np.ndarray
+    b: np.ndarray
+    d: np.ndarray
+    e: np.ndarray
+
+    def torque(self, sd, sdd) -> np.ndarray:
+        """τ = m s̈ + b ṡ² + d ṡ + e (5.4) [N·m] for ṡ ≥ 0; sd, sdd scalars or (N,) matching s."""
+        sd = np.asarray(sd, dtype=float)
+        sdd = np.asarray(sdd, dtype=float)
+        if self.m.ndim == 2:
+            sd = sd[..., None]
+            sdd = sdd[..., None]
+        return self.m * sdd + self.b * sd**2 + self.d * sd + self.e
+
+
+class DynamicsEvaluator:
+    """Computes :class:`PathDynamics` for one robot; owns its Pinocchio scratch data.
+
+    Counts every evaluation point in ``count`` (one DT per s).
+    """
+
+    def __init__(self, robot):
+        self.robot = robot
+        self._model = robot.model
+        self._data = self._model.createData()
+        drive = robot.drive
+        self._jr = np.asarray(drive.reflected_inertia, dtype=float)  # r²J_m, (5.1)
+        self._visc = np.asarray(drive.gear_ratio**2 * drive.viscous, dtype=float)  # r²f_v, d = r²f_v f'
+        self._zero = np.zeros(robot.dof)
+        r = np.asarray(drive.gear_ratio, dtype=float)
+        self._cpos = r * np.asarray(drive.coulomb_pos, dtype=float)  # r·f_c for q̇_m > 0 (link side)
+        self._cneg = r * np.asarray(drive.coulomb_neg, dtype=float)  # r·f_c for q̇_m < 0
+        self.count = 0
+
+    def friction_parts(self, dq_ds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(d, e_coulomb) of (5.4) for tangent(s) f': d = r²f_v f', e_c = r·f_c(r f') (motion ṡ > 0)."""
+        d = self._visc * dq_ds
+        # r·f_c(sign(r f')): the Coulomb part of r f_m(r q̇) for q̇ = f'ṡ, ṡ > 0 (r > 0, so sign(r f') = sign f')
+        coul = np.where(dq_ds > 0, self._cpos, np.where(dq_ds < 0, self._cneg, 0.0))
+        return d, coul
+
+    def at(self, s, q, dq_ds, d2q_ds2) -> PathDynamics:
+        """One DT per point: m, b, d, e at (q, f', f'') given as (dof,) or (N, dof)."""
+        q = np.asarray(q, dtype=float)
+        dq = np.asarray(dq_ds, dtype=float)
+        ddq = np.asarray(d2q_ds2, dtype=float)
+        single = q.ndim == 1
+        Q, DQ, DDQ = np.atleast_2d(q), np.atleast_2d(dq), np.atleast_2d(ddq)
+        if not (np.isfinite(Q).all() and np.isfinite(DQ).all() and np.isfinite(DDQ).all()):
+            raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
+        n = Q.shape[0]
+        m = np.empty_like(Q)
+        b = np.empty_like(Q)
+        g = np.empty_like(Q)
+        model, data, zero = self._model, self._data, self._zero
+        for k in range(n):
+            gk = pin.rnea(model, data, Q[k], zero, zero)
+            g[k] = gk
+            m[k] = pin.rnea(model, data, Q[k], zero, DQ[k]) - gk  # M_r f'
+            b[k] = pin.rnea(model, data, Q[k], DQ[k], DDQ[k]) - gk  # M_r f'' + C(q, f') f'
+        m += self._jr * DQ  # + r²J_m f'   (M = M_r + r²J_m, (5.1))
+        b += self._jr * DDQ
+        d, coul = self.friction_parts(DQ)
+        e = g + coul
+        self.count += n
+        if single:
+            return PathDynamics(np.float64(s), q, dq, ddq, m[0], b[0], d[0], e[0])
+        return PathDynamics(np.asarray(s, dtype=float), Q, DQ, DDQ, m, b, d, e)
+
+
+def path_dynamics(robot, path, s) -> PathDynamics:
+    """m(s), b(s), d(s), e(s) of (5.4) for a path with ``evaluate(s) -> (q, f', f'')``."""
+    q, dq, ddq = path.evaluate(s)
+    return DynamicsEvaluator(robot).at(s, q, dq, ddq)
+
+
+def velocity_limit(dq_ds, qd_max) -> np.ndarray:
+    """ṡ_max = min_i |q̇_max,i| / |f'_i| (5.7) [1/s]; inf where f' = 0 for every joint.
+
+    dq_ds (dof,) or (N, dof); returns () or (N,).
+    """
+    dq = np.abs(np.asarray(dq_ds, dtype=float))
+    with np.errstate(divide="ignore"):
+        ratio = np.where(dq > 0, np.abs(qd_max) / np.where(dq > 0, dq, 1.0), np.inf)
+    return ratio.min(axis=-1)
+
+
+def acceleration_bounds(dyn: PathDynamics, sd: float, tau_max: np.ndarray) -> tuple[float, float, int, int]:
+    """(s̈_min, s̈_max, joint of s̈_min, joint of s̈_max) at the state (dyn.s, ṡ), (5.8) [1/s²].
+
+    For a single-point ``dyn``. When some joint with m_i = 0 has |c_i| > τ_max,i the state is
+    infeasible for every s̈: returns (+inf, -inf, i, i). Joints are 0-based here.
+    """
+    c = dyn.b * sd * sd + dyn.d * sd + dyn.e  # c(s, ṡ) of (5.8)
+    m = dyn.m
+    scale = np.abs(dyn.b) + np.abs(dyn.e) + np.abs(m) + 1.0
+    pos = m > 1e-12 * scale
+    neg = m < -1e-12 * scale
+    zero = ~(pos | neg)
+    if np.any(zero & (np.abs(c) > tau_max)):
+        j = int(np.flatnonzero(zero & (np.abs(c) > tau_max))[0])
+        return np.inf, -np.inf, j, j
+    with np.errstate(divide="ignore", invalid="ignore"):
+        up = (tau_max - c) / m  # from τ_i = +τ_max
+        lo = (-tau_max - c) / m  # from τ_i = −τ_max
+    hi = np.where(pos, up, np.where(neg, lo, np.inf))
+    lw = np.where(pos, lo, np.where(neg, up, -np.inf))
+    jmax = int(np.argmin(hi))
+    jmin = int(np.argmax(lw))
+    return float(lw[jmin]), float(hi[jmax]), jmin, jmax
+
+
+def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str) -> None:
+    """Raise :class:`PlanningError` if the standing robot (ṡ = 0) cannot hold/start at dyn.s."""
+    lo, hi, jlo, jhi = acceleration_bounds(dyn, 0.0, tau_max)
+    if lo > hi:
+        c = dyn.e
+        j = int(np.argmax(np.abs(c) - tau_max)) if np.any(np.abs(c) > tau_max) else jhi
+        raise PlanningError(
+            f"{where}: no path acceleration satisfies the torque limits at s = {float(dyn.s):.6g} even at rest: "
+            f"joint {j + 1} needs |gravity + friction| = {abs(c[j]):.6g} N·m against the limit {tau_max[j]:.6g} N·m"
+        )
+
+
+def bounds_lists(m, b, d, e, tau_max, sd):
+    """(s̈_min, s̈_max) of (5.8) on plain lists (the planner's hot path; equals :func:`acceleration_bounds`)."""
+    lo, hi = -float("inf"), float("inf")
+    for mi, bi, di, ei, ti in zip(m, b, d, e, tau_max):
+        c = (bi * sd + di) * sd + ei
+        scale = 1e-12 * (abs(bi) + abs(ei) + abs(mi) + 1.0)
+        if mi > scale:
+            up, dn = (ti - c) / mi, (-ti - c) / mi
+        elif mi < -scale:
+            up, dn = (-ti - c) / mi, (ti - c) / mi
+        else:
+            if abs(c) > ti:
+                return float("inf"), -float("inf")
+            continue
+        if up < hi:
+            hi = up
+        if dn > lo:
+            lo = dn
+    return lo, hi

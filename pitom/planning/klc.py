@@ -1,0 +1,225 @@
+"""The kinematic limit curve (KLC, Section 5.2.1.1): ṡ_max(s) of (5.7) at knots, joined by a cubic spline.
+
+Knots are either ``n`` evenly spaced points (the seed's experiment used five) or chosen by path
+curvature (:class:`CurvatureKnots`, the OptimalKnot idea of Figure 5.2). The spline is scipy's
+``CubicSpline`` with not-a-knot end conditions; it is rebuilt here in closed form (slopes from the
+same linear system scipy solves; tests check the coefficients against scipy to 1e-12) because
+scipy's constructor alone costs ~110 µs, half of the online planning budget.
+
+Figure 5.2 as printed compares f'' with itself (a hat was lost). pitom's rule keeps its idea —
+shrink the step Δs = Δs_0/(k+1) until a first-order prediction made from the curvature at the
+last knot is good — predicting the tangent, f'(s_n + Δs) ≈ f'(s_n) + Δs f''(s_n), and accepting
+when ‖f'(s_n + Δs) − prediction‖ ≤ tol ‖f'(s_n)‖. The KLC is ∝ 1/|f'_i|, so ``tol`` is the relative
+error of the tangent, and so roughly of the KLC, that a straight extrapolation makes over one knot
+step. Every trial costs one path evaluation (for a Cartesian path one inverse-kinematics solve and
+one Jacobian, (5.3)); all are counted.
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import PathError, PlanningError
+from .dynamics import velocity_limit
+
+
+@dataclass(frozen=True)
+class CurvatureKnots:
+    """Curvature-chosen KLC knots (Figure 5.2): initial step ``ds0`` (in s), relative tolerance ``tol``,
+    at most ``max_halvings`` step reductions per knot (Δs ≥ ds0/(max_halvings + 1))."""
+
+    ds0: float = 0.25
+    tol: float = 0.02
+    max_halvings: int = 15
+
+    def __post_init__(self):
+        if not (np.isfinite(self.ds0) and 0 < self.ds0 <= 1):
+            raise PlanningError(f"CurvatureKnots.ds0 must be in (0, 1], got {self.ds0}")
+        if not (np.isfinite(self.tol) and self.tol > 0):
+            raise PlanningError(f"CurvatureKnots.tol must be > 0, got {self.tol}")
+        if int(self.max_halvings) != self.max_halvings or self.max_halvings < 0:
+            raise PlanningError(f"CurvatureKnots.max_halvings must be a non-negative integer, got {self.max_halvings}")
+
+
+def not_a_knot_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Coefficients (4, K-1) of the not-a-knot cubic spline through (x, y), highest power first
+    (the layout of scipy's ``CubicSpline.c``): on [x_k, x_k+1], y = c0 t³ + c1 t² + c2 t + c3."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    n = x.size
+    h = np.diff(x)
+    delta = np.diff(y) / h
+    if n == 2:
+        slopes = np.array([delta[0], delta[0]])
+    elif n == 3:  # not-a-knot at both ends of 3 points: the parabola through them (as scipy)
+        c2 = (delta[1] - delta[0]) / (x[2] - x[0])
+        slopes = np.array([delta[0] - c2 * h[0], delta[0] + c2 * h[0], delta[1] + c2 * h[1]])
+    else:
+        A = np.zeros((n, n))
+        r = np.zeros(n)
+        for k in range(1, n - 1):  # C² continuity at interior knots
+            A[k, k - 1] = h[k]
+            A[k, k] = 2.0 * (h[k - 1] + h[k])
+            A[k, k + 1] = h[k - 1]
+            r[k] = 3.0 * (h[k] * delta[k - 1] + h[k - 1] * delta[k])
+        d0 = x[2] - x[0]  # not-a-knot: third derivative continuous at x_1 ...
+        A[0, 0], A[0, 1] = h[1], d0
+        r[0] = ((h[0] + 2.0 * d0) * h[1] * delta[0] + h[0] ** 2 * delta[1]) / d0
+        d1 = x[-1] - x[-3]  # ... and at x_{n-2}
+        A[-1, -2], A[-1, -1] = d1, h[-2]
+        r[-1] = (h[-1] ** 2 * delta[-2] + (2.0 * d1 + h[-1]) * h[-2] * delta[-1]) / d1
+        slopes = np.linalg.solve(A, r)
+    t = (slopes[:-1] + slopes[1:] - 2.0 * delta) / h  # cubic Hermite on each interval
+    c = np.empty((4, n - 1))
+    c[0] = t / h
+    c[1] = (delta - slopes[:-1]) / h - t
+    c[2] = slopes[:-1]
+    c[3] = y[:-1]
+    return c
+
+
+class KinematicLimitCurve:
+    """KLC(s) [1/s]: the cubic spline through ṡ_max (5.7) at ``knots`` (K,) with ``values`` (K,).
+
+    ``path_evaluations`` counts the tangent evaluations spent on the knots (the seed's JT)."""
+
+    def __init__(self, knots, values, path_evaluations: int):
+        self.knots = np.asarray(knots, dtype=float)
+        self.values = np.asarray(values, dtype=float)
+        self.knots.setflags(write=False)
+        self.values.setflags(write=False)
+        self.path_evaluations = int(path_evaluations)
+        self.coef = not_a_knot_coefficients(self.knots, self.values)
+        self._kl = self.knots.tolist()
+        self._cl = self.coef.T.tolist()
+        # critical points (local extrema) inside each interval: roots of 3c0 t² + 2c1 t + c2
+        crit = []
+        h = np.diff(self.knots).tolist()
+        for k, (c0, c1, c2, _) in enumerate(self._cl):
+            A, B, C = 3.0 * c0, 2.0 * c1, c2  # KLC'(t) = A t² + B t + C on interval k
+            if abs(A) <= 1e-14 * (abs(B) + abs(C) + 1e-300):
+                roots = [-C / B] if B != 0 else []
+            else:
+                disc = B * B - 4 * A * C
+                if disc < 0:
+                    roots = []
+                else:
+                    qq = -0.5 * (B + (disc**0.5 if B >= 0 else -(disc**0.5)))
+                    roots = [qq / A] + ([C / qq] if qq != 0 else [])
+            for r in roots:
+                if 0.0 < r < h[k]:
+                    crit.append(self._kl[k] + r)
+        self.critical = np.array(sorted(crit))
+        self._crit_list = self.critical.tolist()
+        pts = np.concatenate([self.knots, self.critical])
+        vals = np.concatenate([self.values, self(self.critical)]) if self.critical.size else self.values
+        if vals.min() <= 0:
+            s_bad = pts[int(np.argmin(vals))]
+            raise PlanningError(
+                f"the KLC spline through {self.knots.size} knots dips to {np.min(vals):.3g} <= 0 near s = {s_bad:.4g}; "
+                "use more knots"
+            )
+
+    def __call__(self, s):
+        """KLC at s (scalar -> float, array -> array), s in [knots[0], knots[-1]]."""
+        if np.ndim(s) == 0:
+            s = float(s)
+            k = min(max(bisect.bisect_right(self._kl, s) - 1, 0), len(self._cl) - 1)
+            c0, c1, c2, c3 = self._cl[k]
+            t = s - self._kl[k]
+            return ((c0 * t + c1) * t + c2) * t + c3
+        s = np.asarray(s, dtype=float)
+        k = np.clip(np.searchsorted(self.knots, s, side="right") - 1, 0, self.coef.shape[1] - 1)
+        t = s - self.knots[k]
+        c = self.coef[:, k]
+        return ((c[0] * t + c[1]) * t + c[2]) * t + c[3]
+
+    def derivative(self, s):
+        """dKLC/ds at s (array)."""
+        s = np.asarray(s, dtype=float)
+        k = np.clip(np.searchsorted(self.knots, s, side="right") - 1, 0, self.coef.shape[1] - 1)
+        t = s - self.knots[k]
+        c = self.coef[:, k]
+        return (3 * c[0] * t + 2 * c[1]) * t + c[2]
+
+    def min_on(self, a: float, b: float) -> tuple[float, float]:
+        """(min KLC on [a, b], its location): exact, from the end points and the spline's critical points."""
+        best_s, best = a, self(a)
+        vb = self(b)
+        if vb < best:
+            best_s, best = b, vb
+        lo = bisect.bisect_right(self._crit_list, a)
+        for s in self._crit_list[lo:]:
+            if s >= b:
+                break
+            v = self(s)
+            if v < best:
+                best_s, best = float(s), v
+        return best, best_s
+
+
+def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dict]:
+    """KLC for ``path`` with link velocity limits ``qd_max`` (dof,).
+
+    ``knots``: an int n >= 2 (evenly spaced s = 0, 1/(n-1), ..., 1) or :class:`CurvatureKnots`.
+    Returns the KLC and the path samples at s = 0 and s = 1 as {s: (q, f', f'')}, reused by the
+    planner for the boundary dynamics.
+    """
+    samples: dict[float, tuple] = {}
+    if isinstance(knots, (bool, np.bool_)) or not isinstance(knots, (int, np.integer, CurvatureKnots)):
+        raise PlanningError(f"klc_knots must be an int >= 2 or CurvatureKnots, got {knots!r}")
+    if isinstance(knots, CurvatureKnots):
+        s_list, v_list, evals = _curvature_knots(path, qd_max, knots, samples)
+    else:
+        n = int(knots)
+        if n < 2:
+            raise PlanningError(f"klc_knots must be >= 2, got {n}")
+        s_arr = np.linspace(0.0, 1.0, n)
+        q, dq, ddq = path.evaluate(s_arr)
+        dq = np.asarray(dq, dtype=float)
+        _check_finite(dq, s_arr)
+        samples[0.0] = (np.asarray(q)[0], dq[0], np.asarray(ddq)[0])
+        samples[1.0] = (np.asarray(q)[-1], dq[-1], np.asarray(ddq)[-1])
+        s_list, v_list, evals = s_arr, velocity_limit(dq, qd_max), n
+    v_arr = np.asarray(v_list, dtype=float)
+    if not np.all(np.isfinite(v_arr)):
+        k = int(np.flatnonzero(~np.isfinite(v_arr))[0])
+        raise PathError(f"path tangent f'(s) is zero for every joint at s = {s_list[k]:.6g}; the KLC (5.7) is unbounded there")
+    return KinematicLimitCurve(s_list, v_arr, evals), samples
+
+
+def _check_finite(dq, s):
+    if not np.all(np.isfinite(dq)):
+        raise PathError(f"path returned a non-finite tangent f'(s) for s in {np.atleast_1d(s)}")
+
+
+def _curvature_knots(path, qd_max, rule: CurvatureKnots, samples):
+    def ev(s):
+        q, dq, ddq = path.evaluate(float(s))
+        dq = np.asarray(dq, dtype=float)
+        _check_finite(dq, s)
+        return np.asarray(q, dtype=float), dq, np.asarray(ddq, dtype=float)
+
+    evals = 1
+    cur = ev(0.0)
+    samples[0.0] = cur
+    s_n = 0.0
+    s_list, v_list = [0.0], [velocity_limit(cur[1], qd_max)]
+    while s_n < 1.0 - 1e-12:
+        for k in range(rule.max_halvings + 1):
+            ds = min(rule.ds0 / (k + 1), 1.0 - s_n)
+            trial = ev(s_n + ds)
+            evals += 1
+            pred = cur[1] + ds * cur[2]  # first-order prediction from the curvature f''(s_n)
+            err = np.linalg.norm(trial[1] - pred)
+            if err <= rule.tol * max(np.linalg.norm(cur[1]), 1e-300) or k == rule.max_halvings:
+                break
+        s_n = 1.0 if s_n + ds >= 1.0 - 1e-12 else s_n + ds
+        cur = trial
+        s_list.append(s_n)
+        v_list.append(velocity_limit(cur[1], qd_max))
+    samples[1.0] = cur
+    return np.array(s_list), np.array(v_list), evals

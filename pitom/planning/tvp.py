@@ -1,0 +1,663 @@
+"""Online near time-optimal trapezoidal velocity profile (TVP) along one path segment (Section 5.2).
+
+The plan s(t) on s ∈ [0, 1] is ramp (constant s̈ = a_1) – cruise (ṡ = v) – ramp (s̈ = a_2):
+
+1. KLC (5.2.1.1): ṡ_max (5.7) at the knots, cubic spline (:mod:`pitom.planning.klc`).
+2. Boundary dynamics: m, b, d, e (5.4) at s = 0 and s = 1 (2 DT), accelerations (5.8) there.
+3. DLC (5.9)–(5.11) and the admissible region (5.12) (:mod:`pitom.planning.dlc`); when the
+   single-switch condition (5.11) fails the higher boundary speed is lowered; when the KLC dips
+   below λDLC (5.13, Figure 5.5) the boundary speed on that side is lowered.
+4. Switching points (5.2.1.3): the first/last intersections s_1, s_2 of μDLC with the KLC (grid
+   bracketing, Illinois refinement); the cruise speed is the smallest KLC value on [s_1, s_2] (exact,
+   from the spline's critical points); without intersection μDLC is the trajectory (no cruise).
+5. Tuning (5.2.2): the torque at the switching points (1 or 2 DT) is computed once (5.20) and, if a
+   limit is exceeded, rescaled without moving the switching configurations — fixed boundary
+   speeds (5.22)–(5.24), solved as quadratic inequalities in the cruise speed, otherwise free
+   boundary speeds (5.25)–(5.27), quadratic inequalities in λ. ≤ 4 DT in total.
+6. Optional ``verify=True`` (beyond the seed): dynamics at extra points on every phase, rescaling
+   until the sampled torque is ≤ the limit and joint speed ≤ the limit, refined until a denser check
+   sees torque ≤ 1.005 × limit; the extra evaluations are reported.
+
+Re-derivations (the extracted text lost marks): in (5.24), γ = e* − m*ṡ_0²/(2(s* − s_0)) (the print
+has γ = e*, exact only for ṡ_0 = 0); in (5.27), τ = λ²(m*s̈* + b*ṡ*²) + λd*ṡ* + e* (the print has
+m*ṡ). Boundary speeds are lowered, never raised, and every lowering is reported in ``lowered``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from ..errors import PlanningError
+from .dlc import RegionType, admissible_region
+from .dynamics import DynamicsEvaluator, PathDynamics, bounds_lists, check_state_feasible
+from .klc import CurvatureKnots, KinematicLimitCurve, build_klc
+
+_GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
+
+
+class TuningCase(Enum):
+    """Which rescaling of Section 5.2.2 the plan needed."""
+
+    NONE = "none"  # the initial trajectory met the limits at the switching points
+    FIXED_BOUNDARY = "fixed boundary velocity (5.23)-(5.24)"
+    FREE_BOUNDARY = "free boundary velocity (5.25)-(5.27)"
+
+
+@dataclass(frozen=True, eq=False)
+class TVPPlan:
+    """A planned TVP s(t) on s ∈ [0, 1]. Times [s], path speed ṡ [1/s], path acceleration s̈ [1/s²].
+
+    Attributes
+    ----------
+    duration : total motion time t_f.
+    t_a, t_c, t_f : end of the first ramp, start of the last ramp, end (Figure 5.7).
+    s_a, s_c : path parameter at the switching points (s_a = s_c without cruise).
+    sd0, sdf : boundary path speeds as achieved (≤ the requested ones).
+    sd0_requested, sdf_requested : as asked.
+    sd_cruise : cruise speed v; sdd_start, sdd_end : ramp accelerations a_1, a_2.
+    lowered : human-readable reasons for every lowering of a boundary speed.
+    region : the admissible-region type (Figure 5.4) of the final boundary states.
+    tuning : which rescaling (5.2.2) was applied.
+    dynamics_evaluations : DT count (all of them, verify included); ``extra_dynamics_evaluations`` the
+        part spent by ``verify``.
+    jacobian_evaluations : tangent evaluations at the KLC knots (JT of Table 5.2: one Jacobian each for a
+        Cartesian path, (5.3)); ``path_evaluations`` all path evaluations (knots, switching points, verify).
+    klc : the kinematic limit curve the plan used.
+    tau_limit : (dof,) torque limit used [N·m] (torque_scale × robot tau_max); qd_limit (dof,) [rad/s].
+    checkpoint_s : (K,) s of boundaries and switching points (a switching point appears once per
+        adjoining acceleration); checkpoint_sd, checkpoint_sdd (K,); checkpoint_torque (K, dof) [N·m]
+        from the computed dynamic terms (5.20)/(5.21).
+    verified : whether ``verify=True`` ran; verify_torque_ratio : max |τ_i|/τ_limit,i it saw on its
+        densest check (nan if not verified).
+    """
+
+    duration: float
+    t_a: float
+    t_c: float
+    t_f: float
+    s_a: float
+    s_c: float
+    sd0: float
+    sdf: float
+    sd0_requested: float
+    sdf_requested: float
+    sd_cruise: float
+    sdd_start: float
+    sdd_end: float
+    lowered: tuple
+    region: RegionType
+    tuning: TuningCase
+    dynamics_evaluations: int
+    extra_dynamics_evaluations: int
+    jacobian_evaluations: int
+    path_evaluations: int
+    klc: KinematicLimitCurve
+    tau_limit: np.ndarray
+    qd_limit: np.ndarray
+    checkpoint_s: np.ndarray
+    checkpoint_sd: np.ndarray
+    checkpoint_sdd: np.ndarray
+    checkpoint_torque: np.ndarray
+    verified: bool = False
+    verify_torque_ratio: float = float("nan")
+    _pieces: tuple = field(default=(), repr=False)
+
+    @property
+    def phase_times(self) -> tuple[float, float, float]:
+        return (self.t_a, self.t_c, self.t_f)
+
+    def at_time(self, t):
+        """(s, ṡ, s̈) at time(s) t ∈ [0, duration]; scalar t -> floats, array t -> arrays of t's shape.
+
+        Raises PlanningError for t outside [0, duration] (beyond 1e-12 relative) or non-finite t.
+        """
+        scalar = np.ndim(t) == 0
+        tt = np.asarray(t, dtype=float)
+        tol = 1e-12 * max(self.duration, 1.0)
+        if not np.all(np.isfinite(tt)) or np.any(tt < -tol) or np.any(tt > self.duration + tol):
+            raise PlanningError(f"at_time: t must lie in [0, {self.duration:.9g}] s, got {t}")
+        tt = np.clip(tt, 0.0, self.duration)  # only rounding-level excursions reach here
+        sd0, v, sdf, a1, a2 = self.sd0, self.sd_cruise, self.sdf, self.sdd_start, self.sdd_end
+        t1 = tt
+        t2 = tt - self.t_a
+        t3 = tt - self.t_c
+        s = np.where(
+            tt <= self.t_a,
+            sd0 * t1 + 0.5 * a1 * t1**2,
+            np.where(tt <= self.t_c, self.s_a + v * t2, self.s_c + v * t3 + 0.5 * a2 * t3**2),
+        )
+        sd = np.where(tt <= self.t_a, sd0 + a1 * t1, np.where(tt <= self.t_c, v, v + a2 * t3))
+        sd = np.maximum(sd, 0.0)  # ṡ ≥ 0 by construction; this removes −1e-16 rounding at a stop
+        sdd = np.where(tt <= self.t_a, a1, np.where(tt <= self.t_c, 0.0, a2))
+        if self.t_f > self.t_c:
+            end = tt >= self.t_f
+            s = np.where(end, 1.0, s)
+            sd = np.where(end, sdf, sd)
+        s = np.minimum(s, 1.0)
+        if scalar:
+            return float(s), float(sd), float(sdd)
+        return s, sd, sdd
+
+
+# ----------------------------------------------------------------------------------------- helpers
+@dataclass
+class _Shape:
+    sd0: float
+    sdf: float
+    a1: float
+    a2: float
+    v: float
+    x_a: float
+    x_c: float
+    region: RegionType
+
+
+@dataclass
+class _Fail:
+    side: int  # 0: lower sd0, 1: lower sdf
+    reason: str
+
+
+def _illinois(fun, a, b, fa, fb, tol=1e-13, it=60):
+    """Root of fun in [a, b] with fa, fb of opposite sign (Illinois regula falsi)."""
+    side = 0
+    for _ in range(it):
+        c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
+        fc = fun(c)
+        if abs(b - a) < tol or fc == 0.0:
+            return c
+        if (fc > 0) == (fb > 0):
+            b, fb = c, fc
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            a, fa = c, fc
+            if side == 1:
+                fb *= 0.5
+            side = 1
+    return 0.5 * (a + b)
+
+
+def _largest_feasible(P, Q, R, T, lo, hi):
+    """Largest x in [lo, hi] with −T ≤ P x² + Q x + R ≤ T for every row (arrays of equal shape), or None.
+
+    The feasible set is a union of closed intervals whose ends are roots of P x² + Q x + R = ±T or
+    lo/hi, so its maximum is the largest such candidate at which every row holds."""
+    P, Q, R, T = (np.ravel(a) for a in (P, Q, R, T))
+    tol = T * (1.0 + 1e-12)
+    PP = np.concatenate([P, P])
+    QQ = np.concatenate([Q, Q])
+    RR = np.concatenate([R - T, R + T])
+    disc = QQ * QQ - 4.0 * PP * RR
+    ok = disc >= 0.0
+    sq = np.sqrt(np.where(ok, disc, 0.0))
+    qq = -0.5 * (QQ + np.where(QQ >= 0.0, sq, -sq))  # stable roots: qq/P and RR/qq
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r1 = qq / PP
+        r2 = RR / qq
+    c = np.concatenate([r1[ok], r2[ok], [hi, lo]])
+    c = c[np.isfinite(c) & (c >= lo) & (c <= hi)]
+    c = np.concatenate([c, c * (1 - 1e-13), c * (1 - 1e-10)])  # step inward from a tight root
+    c = np.unique(c[(c >= lo) & (c <= hi)])[::-1]
+    val = np.abs((P[None, :] * c[:, None] + Q[None, :]) * c[:, None] + R[None, :])
+    good = np.flatnonzero((val <= tol[None, :]).all(axis=1))
+    return float(c[good[0]]) if good.size else None
+
+
+def _check_scalar(name, value, lo=0.0, inclusive=True):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise PlanningError(f"{name} must be a real number, got {value!r}") from None
+    if not np.isfinite(v) or (v < lo if inclusive else v <= lo):
+        raise PlanningError(f"{name} must be finite and {'>=' if inclusive else '>'} {lo}, got {value!r}")
+    return v
+
+
+# ----------------------------------------------------------------------------------------- planner
+class _Planner:
+    def __init__(self, robot, path, tau, qd, klc: KinematicLimitCurve, dyn0: PathDynamics, dyn1: PathDynamics):
+        self.robot, self.path, self.tau, self.qd = robot, path, tau, qd
+        self.klc, self.dyn0, self.dyn1 = klc, dyn0, dyn1
+        n = max(len(klc.knots) - 1, 1) * _GRID_PER_INTERVAL + 1
+        xs = np.unique(np.concatenate([np.linspace(0.0, 1.0, n), klc.knots, klc.critical]))
+        self.xs = xs
+        self.k2 = klc(xs) ** 2  # KLC² on the grid
+        self._lists = [tuple(a.tolist() for a in (dy.m, dy.b, dy.d, dy.e)) for dy in (dyn0, dyn1)]
+        self._tau_l = tau.tolist()
+
+    def bounds(self, which, sd):
+        return bounds_lists(*self._lists[which], self._tau_l, sd)
+
+    def feasible_speed(self, which, sd):
+        """Largest ṡ' ≤ ṡ at the boundary where (5.8) leaves a non-empty acceleration interval."""
+        lo, hi = self.bounds(which, sd)
+        if lo <= hi:
+            return sd
+        a, b = 0.0, sd
+        for _ in range(60):
+            mid = 0.5 * (a + b)
+            l_, h_ = self.bounds(which, mid)
+            a, b = (mid, b) if l_ <= h_ else (a, mid)
+        return a
+
+    def shape(self, sd0, sdf):
+        u0, uf = sd0 * sd0, sdf * sdf
+        a0min, a0max = self.bounds(0, sd0)
+        afmin, afmax = self.bounds(1, sdf)
+        reg = admissible_region(u0, uf, a0max, a0min, afmin, afmax, 1.0)
+        if reg is None:  # (5.11) fails: lower the higher boundary speed
+            return _Fail(0 if sd0 >= sdf else 1, "no single-switch DLC (5.11)")
+        xs, k2 = self.xs, self.k2
+        slack = 1e-12 * (1.0 + k2)
+        if reg.lower.name in ("DLC12", "DLC21"):
+            lam = reg.lower.u(xs)
+        else:  # DLC22, or DLC22 crossing below u = 0 (a stop): the envelope max(L_o, L_f, 0)
+            lam = np.maximum(np.maximum(u0 + 2 * a0min * xs, uf - 2 * afmax * (1.0 - xs)), 0.0)
+        bad = lam > k2 + slack
+        if np.any(bad):  # (5.13) / Figure 5.5
+            x_bad = xs[np.flatnonzero(bad)[0]]
+            return _Fail(0 if x_bad <= reg.lower.x_switch else 1, f"KLC below lambdaDLC at s = {x_bad:.4g} (5.13)")
+        mu = reg.upper
+        h = k2 - mu.u(xs)
+        if np.all(h >= -slack):  # Figure 5.6(a): μDLC is the trajectory
+            return _Shape(sd0, sdf, mu.a0, mu.af, np.sqrt(mu.u_switch), mu.x_switch, mu.x_switch, reg.kind)
+        neg = np.flatnonzero(h < -slack)
+        klc = self.klc
+
+        def hfun(x):
+            return klc(x) ** 2 - float(mu.u(x))
+
+        k1, k2i = neg[0], neg[-1]
+        s1 = 0.0 if k1 == 0 else _illinois(hfun, xs[k1 - 1], xs[k1], h[k1 - 1], h[k1])
+        s2 = 1.0 if k2i == xs.size - 1 else _illinois(hfun, xs[k2i], xs[k2i + 1], h[k2i], h[k2i + 1])
+        vmin, _ = klc.min_on(s1, s2)  # smallest local minimum between the intersections (Fig. 5.6(b,c))
+        V = vmin * vmin
+        eps = 1e-12 * (V + u0 + uf + 1e-300)
+        # first ramp: from u0 to V
+        if V > u0 + eps:
+            a1 = a0max
+            if a1 <= 0:
+                return _Fail(0, "cannot accelerate from the start to the cruise speed")
+        elif V < u0 - eps:
+            a1 = mu.a0 if mu.a0 < 0 else a0min
+            if a1 >= 0:
+                return _Fail(0, "cannot brake from the start speed to the cruise speed")
+        else:
+            a1, V_ = 0.0, u0
+            V = V_
+        x_a = 0.0 if a1 == 0.0 else (V - u0) / (2 * a1)
+        if V > uf + eps:
+            a2 = mu.af if mu.af < 0 else afmin
+            if a2 >= 0:
+                return _Fail(1, "cannot brake from the cruise speed to the end speed")
+        elif V < uf - eps:
+            a2 = afmax
+            if a2 <= 0:
+                return _Fail(1, "cannot accelerate from the cruise speed to the end speed")
+        else:
+            a2 = 0.0
+        x_c = 1.0 if a2 == 0.0 else 1.0 - (uf - V) / (2 * a2)
+        if x_a > x_c + 1e-12:
+            return _Fail(0 if sd0 >= sdf else 1, "ramps overlap")
+        x_a = min(x_a, x_c)
+        # the ramps must stay under the KLC (they may not when a ramp brakes, Figure 5.5)
+        r1 = xs <= x_a
+        if np.any(u0 + 2 * a1 * xs[r1] > k2[r1] + slack[r1]) or u0 + 2 * a1 * x_a > klc(x_a) ** 2 * (1 + 1e-12):
+            return _Fail(0, "first ramp above the KLC")
+        r2 = xs >= x_c
+        if np.any(uf - 2 * a2 * (1.0 - xs[r2]) > k2[r2] + slack[r2]) or uf - 2 * a2 * (1 - x_c) > klc(x_c) ** 2 * (1 + 1e-12):
+            return _Fail(1, "last ramp above the KLC")
+        return _Shape(sd0, sdf, a1, a2, np.sqrt(V), x_a, x_c, reg.kind)
+
+    def initial(self, sd0, sdf, lowered):
+        for _ in range(8):
+            res = self.shape(sd0, sdf)
+            if isinstance(res, _Shape):
+                return res, sd0, sdf
+            side = res.side
+            cur = sd0 if side == 0 else sdf
+            name = "sd0" if side == 0 else "sdf"
+
+            def passes(val):
+                r = self.shape(val, sdf) if side == 0 else self.shape(sd0, val)
+                return isinstance(r, _Shape) or r.side != side
+
+            if cur <= 0.0 or not passes(0.0):
+                raise PlanningError(
+                    f"no TVP exists along this segment: {res.reason} even with {name} = 0 "
+                    f"(torque limits {self.tau}, velocity limits {self.qd})"
+                )
+            a, b = 0.0, cur
+            for _ in range(50):
+                mid = 0.5 * (a + b)
+                a, b = (mid, b) if passes(mid) else (a, mid)
+            new = a
+            lowered.append(f"{name} lowered from {cur:.9g} to {new:.9g} 1/s: {res.reason}")
+            if side == 0:
+                sd0 = new
+            else:
+                sdf = new
+        raise PlanningError("boundary-speed lowering did not converge")  # pragma: no cover
+
+
+def _checkpoints(sh: _Shape, dyn0, dynA, dynC, x_a, x_c):
+    """(s, ṡ, s̈, dyn rows) at the boundaries and switching points, one row per adjoining acceleration."""
+    rows = [(0.0, sh.sd0, sh.a1, dyn0, 0)]
+    cruise = x_c > x_a
+    if cruise:
+        rows += [(x_a, sh.v, sh.a1, dynA, 0), (x_a, sh.v, 0.0, dynA, 0)]
+        rows += [(x_c, sh.v, 0.0, dynC, 0), (x_c, sh.v, sh.a2, dynC, 0)]
+    else:
+        rows += [(x_a, sh.v, sh.a1, dynA, 0), (x_a, sh.v, sh.a2, dynA, 0)]
+    rows.append((1.0, sh.sdf, sh.a2, None, 1))
+    return rows
+
+
+def plan_segment(
+    robot,
+    path,
+    sd0: float = 0.0,
+    sdf: float = 0.0,
+    *,
+    torque_scale: float = 1.0,
+    klc_knots: int | CurvatureKnots = 5,
+    verify: bool = False,
+) -> TVPPlan:
+    """Plan the near time-optimal TVP s(t) along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s].
+
+    Parameters
+    ----------
+    robot : :class:`pitom.robot.Robot` (limits qd_max [rad/s], tau_max [N·m], link side).
+    path : any object with ``dof`` and ``evaluate(s) -> (q, f', f'')`` for s ∈ [0, 1].
+    sd0, sdf : requested boundary path speeds (≥ 0) [1/s]; lowered (never raised) when infeasible.
+    torque_scale : fraction of tau_max to plan with, in (0, 1] (the seed used 0.8 on the real robot).
+    klc_knots : int n ≥ 2 — n evenly spaced KLC knots (default 5, as in the seed's experiment) — or
+        :class:`CurvatureKnots`.
+    verify : also check dense torque/velocity and rescale (see the module docstring).
+
+    Raises
+    ------
+    PlanningError : bad arguments, or no feasible TVP (e.g. gravity alone beyond a torque limit).
+    PathError : the path returns non-finite values or a zero tangent at a KLC knot.
+    """
+    sd0 = _check_scalar("sd0", sd0)
+    sdf = _check_scalar("sdf", sdf)
+    ts = _check_scalar("torque_scale", torque_scale, 0.0, inclusive=False)
+    if ts > 1.0:
+        raise PlanningError(f"torque_scale must be in (0, 1], got {torque_scale}")
+    if not isinstance(verify, (bool, np.bool_)):
+        raise PlanningError(f"verify must be True or False, got {verify!r}")
+    if getattr(path, "dof", None) != robot.dof:
+        raise PlanningError(f"path has dof {getattr(path, 'dof', None)}, robot {robot.name} has {robot.dof}")
+    tau = ts * np.asarray(robot.limits.tau_max, dtype=float)
+    qd = np.asarray(robot.limits.qd_max, dtype=float)
+    for name, arr in (("tau_max", tau), ("qd_max", qd)):
+        if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+            raise PlanningError(f"robot {robot.name}: limits.{name} must be finite and > 0, got {arr}")
+
+    klc, samples = build_klc(path, qd, klc_knots)
+    ev = DynamicsEvaluator(robot)
+    q0, dq0, ddq0 = samples[0.0]
+    q1, dq1, ddq1 = samples[1.0]
+    both = ev.at(np.array([0.0, 1.0]), np.stack([q0, q1]), np.stack([dq0, dq1]), np.stack([ddq0, ddq1]))
+    dyn0 = PathDynamics(np.float64(0.0), q0, dq0, ddq0, both.m[0], both.b[0], both.d[0], both.e[0])
+    dyn1 = PathDynamics(np.float64(1.0), q1, dq1, ddq1, both.m[1], both.b[1], both.d[1], both.e[1])
+    check_state_feasible(dyn0, tau, "segment start")
+    check_state_feasible(dyn1, tau, "segment end")
+
+    pl = _Planner(robot, path, tau, qd, klc, dyn0, dyn1)
+    lowered: list[str] = []
+    req0, reqf = sd0, sdf
+    for which, name in ((0, "sd0"), (1, "sdf")):
+        val = sd0 if which == 0 else sdf
+        kl = float(klc.values[0] if which == 0 else klc.values[-1])
+        if val > kl:
+            lowered.append(f"{name} lowered from {val:.9g} to the KLC {kl:.9g} 1/s (5.7)")
+            val = kl
+        new = pl.feasible_speed(which, val)
+        if new < val:
+            lowered.append(f"{name} lowered from {val:.9g} to {new:.9g} 1/s: no torque-feasible acceleration (5.8)")
+            val = new
+        if which == 0:
+            sd0 = val
+        else:
+            sdf = val
+
+    sh, sd0, sdf = pl.initial(sd0, sdf, lowered)
+    region = sh.region
+
+    # dynamics at the switching points, once (5.20)
+    x_a, x_c = sh.x_a, sh.x_c
+    pts = [x_a] if x_c <= x_a else [x_a, x_c]
+    qs, dqs, ddqs = path.evaluate(np.array(pts))
+    dsw = ev.at(np.array(pts), qs, dqs, ddqs)
+    rowsel = [0] if len(pts) == 1 else [0, 1]
+    dA = PathDynamics(np.float64(pts[0]), *(np.asarray(a)[rowsel[0]] for a in (dsw.q, dsw.dq_ds, dsw.d2q_ds2, dsw.m, dsw.b, dsw.d, dsw.e)))
+    dC = dA if len(pts) == 1 else PathDynamics(
+        np.float64(pts[1]), *(np.asarray(a)[1] for a in (dsw.q, dsw.dq_ds, dsw.d2q_ds2, dsw.m, dsw.b, dsw.d, dsw.e))
+    )
+    path_evals = klc.path_evaluations + len(pts)
+
+    sh, tuning, sd0, sdf = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered)
+    if tuning is TuningCase.FREE_BOUNDARY:
+        reg = admissible_region(sd0**2, sdf**2, *_ordered_bounds(pl, sd0, sdf))
+        region = reg.kind if reg is not None else region
+
+    extra_dt = 0
+    extra_path = 0
+    vratio = float("nan")
+    if verify:
+        before = ev.count
+        sh, vratio, n_path, sd0n, sdfn = _verify(sh, ev, path, tau, qd)
+        extra_dt = ev.count - before
+        extra_path = n_path
+        path_evals += n_path
+        for old, new, name in ((sd0, sd0n, "sd0"), (sdf, sdfn, "sdf")):
+            if new < old:
+                lowered.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s by verify")
+        sd0, sdf = sd0n, sdfn
+
+    return _assemble(sh, dyn0, dyn1, dA, dC, tau, qd, klc, lowered, region, tuning, ev.count, extra_dt,
+                     klc.path_evaluations, path_evals, req0, reqf, verify, vratio)
+
+
+def _ordered_bounds(pl, sd0, sdf):
+    a0min, a0max = pl.bounds(0, sd0)
+    afmin, afmax = pl.bounds(1, sdf)
+    return a0max, a0min, afmin, afmax
+
+
+def _point_coeffs_fixed(dyn, sd_fixed, A2, A0, speed_is_w):
+    """τ(w) = p w² + q w + r at a point where s̈ = A2 w² + A0 and ṡ = w (or fixed)."""
+    if speed_is_w:
+        return dyn.m * A2 + dyn.b, dyn.d, dyn.m * A0 + dyn.e
+    c = dyn.b * sd_fixed**2 + dyn.d * sd_fixed + dyn.e
+    return dyn.m * A2, np.zeros_like(dyn.m), dyn.m * A0 + c
+
+
+def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered):
+    """Section 5.2.2: rescale at the switching points with the dynamics computed once."""
+    x_a, x_c = sh.x_a, sh.x_c
+    cruise = x_c > x_a
+    rows = _checkpoints(sh, dyn0, dA, dC, x_a, x_c)
+    worst = 0.0
+    for s, sd, sdd, dyn, _ in rows[1:-1]:
+        worst = max(worst, float(np.max(np.abs(dyn.torque(sd, sdd)) / tau)))
+    if worst <= 1.0 + 1e-12:
+        return sh, TuningCase.NONE, sh.sd0, sh.sdf
+    u0, uf = sh.sd0**2, sh.sdf**2
+    x2 = 1.0 - x_c
+    # --- fixed boundary velocity (5.22)-(5.24): keep ṡ_0, ṡ_f, s_a, s_c; unknown cruise speed w
+    if x_a > 0 and x2 > 0:
+        r1 = (1 / (2 * x_a), -u0 / (2 * x_a))  # s̈_1(w) = (w² − ṡ_0²)/(2 x_a)   (5.23)
+        r2 = (-1 / (2 * x2), uf / (2 * x2))  # s̈_2(w) = (ṡ_f² − w²)/(2 (1 − s_c))
+        zero = (0.0, 0.0)
+        pts = [(dyn0, sh.sd0, r1, False), (dyn1, sh.sdf, r2, False), (dA, None, r1, True)]
+        pts += [(dA, None, zero, True), (dC, None, zero, True), (dC, None, r2, True)] if cruise else [(dA, None, r2, True)]
+        P, Q, R = (np.concatenate(z) for z in zip(*(_point_coeffs_fixed(d, sdv, A[0], A[1], isw) for d, sdv, A, isw in pts)))
+        T = np.tile(tau, len(pts))
+        w = _largest_feasible(P, Q, R, T, 1e-9 * sh.v, sh.v)
+        if w is not None and w > 0:
+            a1 = (w * w - u0) / (2 * x_a)
+            a2 = (uf - w * w) / (2 * x2)
+            out = _Shape(sh.sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region)
+            return out, TuningCase.FIXED_BOUNDARY, sh.sd0, sh.sdf
+    # --- free boundary velocity (5.25)-(5.27): ṡ -> λṡ, s̈ -> λ²s̈ everywhere; positions unchanged
+    P, Q, R = [], [], []
+    for s, sd, sdd, dyn, end in rows:
+        dd = dyn1 if end else dyn
+        P.append(dd.m * sdd + dd.b * sd * sd)
+        Q.append(dd.d * sd)
+        R.append(dd.e)
+    lam = _largest_feasible(np.concatenate(P), np.concatenate(Q), np.concatenate(R), np.tile(tau, len(rows)), 1e-9, 1.0)
+    if lam is None or lam <= 1e-9:
+        raise PlanningError(
+            "tuning (5.25)-(5.27) found no scale: gravity and friction alone exceed a torque limit at a switching point "
+            f"(s = {x_a:.6g}, {x_c:.6g})"
+        )
+    out = _Shape(sh.sd0 * lam, sh.sdf * lam, sh.a1 * lam**2, sh.a2 * lam**2, sh.v * lam, x_a, x_c, sh.region)
+    for old, new, name in ((sh.sd0, out.sd0, "sd0"), (sh.sdf, out.sdf, "sdf")):
+        if new < old:
+            lowered.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25), lambda = {lam:.9g}")
+    return out, TuningCase.FREE_BOUNDARY, out.sd0, out.sdf
+
+
+def _phase_times(sh: _Shape):
+    x_a, x_c = sh.x_a, sh.x_c
+    t_a = 0.0 if x_a <= 0 else 2 * x_a / (sh.sd0 + sh.v)
+    t_cr = 0.0 if x_c <= x_a else (x_c - x_a) / sh.v
+    t_d = 0.0 if x_c >= 1.0 else 2 * (1.0 - x_c) / (sh.v + sh.sdf)
+    if not np.isfinite(t_a + t_cr + t_d):
+        raise PlanningError(f"the plan has a zero speed over a finite distance (cruise speed {sh.v})")
+    return t_a, t_a + t_cr, t_a + t_cr + t_d
+
+
+def _assemble(sh, dyn0, dyn1, dA, dC, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, n_jt, n_path,
+              req0, reqf, verified, vratio):
+    t_a, t_c, t_f = _phase_times(sh)
+    a1 = 0.0 if t_a == 0 else (sh.v - sh.sd0) / t_a
+    a2 = 0.0 if t_f == t_c else (sh.sdf - sh.v) / (t_f - t_c)
+    sh = _Shape(sh.sd0, sh.sdf, a1, a2, sh.v, sh.x_a, sh.x_c, sh.region)
+    rows = _checkpoints(sh, dyn0, dA, dC, sh.x_a, sh.x_c)
+    cs, csd, csdd, ctau = [], [], [], []
+    for s, sd, sdd, dyn, end in rows:
+        dd = dyn1 if end else dyn
+        cs.append(s)
+        csd.append(sd)
+        csdd.append(sdd)
+        ctau.append(dd.torque(sd, sdd))
+    frozen = []
+    for a in (np.array(cs), np.array(csd), np.array(csdd), np.array(ctau), tau.copy(), qd.copy()):
+        a.setflags(write=False)
+        frozen.append(a)
+    return TVPPlan(
+        duration=float(t_f), t_a=float(t_a), t_c=float(t_c), t_f=float(t_f), s_a=float(sh.x_a), s_c=float(sh.x_c),
+        sd0=float(sh.sd0), sdf=float(sh.sdf), sd0_requested=float(req0), sdf_requested=float(reqf),
+        sd_cruise=float(sh.v), sdd_start=float(a1), sdd_end=float(a2), lowered=tuple(lowered), region=region,
+        tuning=tuning, dynamics_evaluations=int(n_dt), extra_dynamics_evaluations=int(extra_dt),
+        jacobian_evaluations=int(n_jt), path_evaluations=int(n_path), klc=klc, tau_limit=frozen[4], qd_limit=frozen[5],
+        checkpoint_s=frozen[0], checkpoint_sd=frozen[1], checkpoint_sdd=frozen[2], checkpoint_torque=frozen[3],
+        verified=bool(verified), verify_torque_ratio=float(vratio),
+    )
+
+
+# ----------------------------------------------------------------------------------------- verify
+def _family_state(sh: _Shape, fam: str, p: float, s: np.ndarray, phase: np.ndarray):
+    """ṡ and s̈ at samples s in the given phases for the fixed family (cruise speed p) or free (λ = p)."""
+    if fam == "fixed":
+        sd0, sdf, v = sh.sd0, sh.sdf, p
+        a1 = 0.0 if sh.x_a <= 0 else (v * v - sd0 * sd0) / (2 * sh.x_a)
+        a2 = 0.0 if sh.x_c >= 1 else (sdf * sdf - v * v) / (2 * (1 - sh.x_c))
+    else:
+        sd0, sdf, v, a1, a2 = sh.sd0 * p, sh.sdf * p, sh.v * p, sh.a1 * p * p, sh.a2 * p * p
+    u = np.where(phase == 0, sd0 * sd0 + 2 * a1 * s, np.where(phase == 1, v * v, sdf * sdf - 2 * a2 * (1 - s)))
+    sd = np.sqrt(np.maximum(u, 0.0))
+    sdd = np.where(phase == 0, a1, np.where(phase == 1, 0.0, a2))
+    return sd, sdd, _Shape(sd0, sdf, a1, a2, v, sh.x_a, sh.x_c, sh.region)
+
+
+def _verify(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd, k0: int = 32, rounds: int = 4):
+    """Dense torque/velocity verification and rescaling (pitom's addition to Section 5.2.2)."""
+    n_path = 0
+    cache: dict = {}
+    fam_order = ["fixed", "free"] if (sh.x_a > 0 and sh.x_c < 1) else ["free"]
+    ratio = np.inf
+    k = k0
+    for _ in range(rounds):
+        s_list, ph_list = [], []
+        for ph, (a, b) in enumerate(((0.0, sh.x_a), (sh.x_a, sh.x_c), (sh.x_c, 1.0))):
+            if b > a:
+                s_list.append(np.linspace(a, b, k))
+                ph_list.append(np.full(k, ph))
+        s = np.concatenate(s_list)
+        phase = np.concatenate(ph_list)
+        new = np.array([x for x in np.unique(s) if x not in cache])
+        if new.size:
+            q, dq, ddq = path.evaluate(new)
+            n_path += new.size
+            dd = ev.at(new, q, dq, ddq)
+            for i, x in enumerate(new):
+                cache[float(x)] = (dd.m[i], dd.b[i], dd.d[i], dd.e[i], dd.dq_ds[i], dd.d2q_ds2[i])
+        rows = [cache[float(x)] for x in s]
+        M, B, Dv, E, DQ, DDQ = (np.array([r[j] for r in rows]) for j in range(6))
+        order = np.argsort(s, kind="stable")
+
+        def measure(fam, p):
+            sd, sdd, _ = _family_state(sh, fam, p, s, phase)
+            torque = M * sdd[:, None] + B * (sd**2)[:, None] + Dv * sd[:, None] + E
+            tr = float(np.max(np.abs(torque) / tau))
+            # joint speed with a first-order bound of |f'| between neighbouring samples
+            so, sdo, dqo, ddqo = s[order], sd[order], np.abs(DQ[order]), np.abs(DDQ[order])
+            h = np.diff(so)[:, None]
+            fb = np.maximum(dqo[:-1], dqo[1:]) + 0.5 * h * np.maximum(ddqo[:-1], ddqo[1:])
+            vr = float(np.max(np.maximum(sdo[:-1], sdo[1:])[:, None] * fb / qd)) if so.size > 1 else 0.0
+            return tr, vr
+
+        tr, vr = measure("fixed" if "fixed" in fam_order else "free", sh.v if "fixed" in fam_order else 1.0)
+        ratio = tr
+        if tr <= 1.005 and vr <= 1.0 + 1e-12 and k > k0:
+            return sh, tr, n_path, sh.sd0, sh.sdf
+        done = False
+        for fam in fam_order:
+            top = sh.v if fam == "fixed" else 1.0
+
+            def good(p):
+                t_, v_ = measure(fam, p)
+                return t_ <= 1.0 + 1e-12 and v_ <= 1.0 + 1e-12
+
+            if good(top):
+                done = True
+                break
+            p_bad, p = top, top
+            found = False
+            for _ in range(200):
+                p *= 0.97
+                if p < 1e-6 * top:
+                    break
+                if good(p):
+                    found = True
+                    break
+                p_bad = p
+            if not found:
+                continue
+            lo, hi = p, p_bad
+            for _ in range(40):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if good(mid) else (lo, mid)
+            _, _, sh = _family_state(sh, fam, lo, s, phase)
+            done = True
+            break
+        if not done:
+            raise PlanningError("verify: no rescaling of the TVP meets the sampled torque/velocity limits")
+        if fam == "free":
+            fam_order = ["free"]
+        k *= 2
+    tr, vr = measure(fam_order[0], sh.v if fam_order[0] == "fixed" else 1.0)
+    if tr > 1.005 or vr > 1.0 + 1e-12:
+        raise PlanningError(f"verify: sampled torque ratio {tr:.6g} / speed ratio {vr:.6g} after {rounds} rounds")
+    return sh, tr, n_path, sh.sd0, sh.sdf
