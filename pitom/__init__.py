@@ -12,11 +12,23 @@ from .errors import (
     RobotModelError,
     SimulationError,
 )
+from .control import CascadedPD, CascadedPDGains, FunctionReference, HoldReference, ReferenceSample
 from .robot import Robot, bundled_robots, load_robot
+from .sim import ElasticPlant, MotorEncoder, SafetyLimits, Simulator, StopReason
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "CascadedPD",
+    "CascadedPDGains",
+    "ElasticPlant",
+    "FunctionReference",
+    "HoldReference",
+    "MotorEncoder",
+    "ReferenceSample",
+    "SafetyLimits",
+    "Simulator",
+    "StopReason",
     "ControlDesignError",
     "PathError",
     "PitomError",

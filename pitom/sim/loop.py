@@ -187,7 +187,7 @@ class Simulator:
         sensor.reset()
         meas = sensor.measure(0.0, x)
         ctrl.reset(0.0, meas)
-        ref = ref_src.sample(0.0)
+        ref = None  # sampled at tick 0 (every period divides 0)
         u = np.zeros(n)
         sat = np.zeros(n, dtype=bool)
         reason, message, joint, rows = StopReason.COMPLETED, "", None, steps + 1
