@@ -37,14 +37,34 @@ def random_q(robot, rng):
 
 
 
-def random_segment(kind, robot, rng, scale=0.25, max_tries=200, q0=None):
-    """A random segment of ``kind`` for ``robot`` starting at q0 (random if None); redraws invalid ones."""
+def _folded(points, max_turn_deg=60.0):
+    """True if the control polygon turns by more than max_turn_deg at an inner vertex."""
+    legs = np.diff(np.asarray(points), axis=0)
+    for a, b in zip(legs[:-1], legs[1:]):
+        c = a @ b / (np.linalg.norm(a) * np.linalg.norm(b))
+        if c < np.cos(np.radians(max_turn_deg)):
+            return True
+    return False
+
+
+def random_segment(kind, robot, rng, scale=0.25, max_tries=200, q0=None, singular_tol=0.02):
+    """A random segment of ``kind`` for ``robot`` starting at q0 (random if None); redraws invalid ones.
+
+    Test instances are kept well conditioned: Bézier control polygons turn by at most 60° per
+    vertex and Cartesian segments keep a singularity margin of ``singular_tol`` (finite differences
+    of f'' are then accurate; the construction checks themselves are tested in test_errors.py).
+    """
     fixed = q0
     for _ in range(max_tries):
         q0 = random_q(robot, rng) if fixed is None else np.array(fixed, dtype=float)
         d = scale * rng.standard_normal(robot.dof)  # a main direction, so control polygons are not folded
         qs = [q0 + k * d + 0.3 * scale * rng.standard_normal(robot.dof) for k in (1.0, 2.0, 3.0)]
         try:
+            opts = dict(singular_tol=singular_tol)
+            if kind.startswith("joint_bezier") and _folded([q0, *qs[: int(kind[-1])]]):
+                continue
+            if kind.startswith("bezier") and _folded([robot.fk(q)[:3, 3] for q in [q0, *qs[: int(kind[-1])]]]):
+                continue
             if kind == "joint_line":
                 return JointLine(q0, qs[1])
             if kind == "joint_bezier2":
@@ -54,13 +74,13 @@ def random_segment(kind, robot, rng, scale=0.25, max_tries=200, q0=None):
             X0 = robot.fk(q0)
             Xs = [robot.fk(q) for q in qs]
             if kind == "line":
-                return CartesianLine(robot, X0, Xs[1], q0)
+                return CartesianLine(robot, X0, Xs[1], q0, **opts)
             if kind == "arc":
-                return CartesianArc(robot, X0, Xs[0][:3, 3], Xs[1], q0)
+                return CartesianArc(robot, X0, Xs[0][:3, 3], Xs[1], q0, **opts)
             if kind == "bezier2":
-                return CartesianBezier(robot, X0, Xs[1], [Xs[0][:3, 3]], q0)
+                return CartesianBezier(robot, X0, Xs[1], [Xs[0][:3, 3]], q0, **opts)
             if kind == "bezier3":
-                return CartesianBezier(robot, X0, Xs[2], [Xs[0][:3, 3], Xs[1][:3, 3]], q0)
+                return CartesianBezier(robot, X0, Xs[2], [Xs[0][:3, 3], Xs[1][:3, 3]], q0, **opts)
         except PathError:
             continue
     raise AssertionError(f"could not draw a valid {kind} for {robot.name} in {max_tries} tries")
@@ -78,7 +98,7 @@ def random_pair(kind_a, kind_b, robot, rng, max_tries=50):
     raise AssertionError(f"could not draw a valid {kind_a}-{kind_b} pair for {robot.name}")
 
 
-def fd_derivatives(seg, s, h=4e-3):
+def fd_derivatives(seg, s, h=2e-3):
     """f' and f'' by central differences of f with two Richardson steps (error O(h⁶))."""
 
     def central(h):

@@ -155,3 +155,16 @@ def test_bad_poses_raise_typed_errors(robots):
         IK.ik(robot, np.eye(4), np.zeros(5))
     with pytest.raises(PathError, match="off the robot's plane|unreachable"):
         IK.ik_all(robots["planar2"], np.array([0.5, 0.5, 0.3]))
+
+
+def test_urdf_planar_robot_gets_the_closed_form():
+    """The solvers read the joint axes off the model, so a URDF planar arm is recognised too."""
+    robot = pitom.load_robot(Path(__file__).parents[1] / "data" / "planar2_urdf.toml")
+    assert IK.solver_for(robot).kind == "planar2r"
+    q = np.array([0.3, -1.0])
+    X = robot.fk(q)
+    sols = IK.ik_all(robot, X)
+    assert len(sols) == 2
+    for qs in sols:
+        assert np.abs(robot.fk(qs)[:2, 3] - X[:2, 3]).max() <= 1e-12
+    assert np.abs(IK.ik(robot, X, q) - q).max() < 1e-12
