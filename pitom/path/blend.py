@@ -192,7 +192,7 @@ def blend(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None):
     return a_cut, trans, b_cut, report
 
 
-def _slerp_parts(seg, which):
+def _slerp_parts(seg):
     o = seg._orient
     if isinstance(o, Slerp):
         return o.r
@@ -228,7 +228,7 @@ def _cartesian_transition(seg_a, seg_b, a_cut, b_cut, s_a, s_b, rho):
         ctrl = np.array([P0, P0 + (2.0 / 3.0) * rho * ta, P3 - (2.0 / 3.0) * rho * tb, P3])
         pos, kind = BezierCurve(ctrl), TransitionKind.CARTESIAN_BEZIER
     A = pos.length
-    r_a, r_b = _slerp_parts(seg_a, "a"), _slerp_parts(seg_b, "b")
+    r_a, r_b = _slerp_parts(seg_a), _slerp_parts(seg_b)
     R_w = seg_a._orient.eval(np.array([1.0]))[0][0]
     orient = Superposed(R_w, r_a, r_b, s_a, A / seg_a.translation_length, s_b, A / seg_b.translation_length)
     opts = dict(seg_a._opts)

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import PathError
-from ..robot.ik import IKMethod, TWO_PI, _check_pose, _fit_limits, pose_error, solver_for
+from ..robot.ik import IKMethod, TWO_PI, _check_pose, pose_error, solver_for
 from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp
 from .segment import Segment, check_s, check_vector
 
@@ -235,7 +235,7 @@ class CartesianSegment(Segment):
                 f"translation={self.translation_length:.6g} m, rotation={self.rotation_angle:.6g} rad)")
 
 
-def _orientation(robot, X0, X1, position_only):
+def _orientation(X0, X1, position_only):
     return Fixed() if position_only else Slerp(X0[:3, :3], X1[:3, :3])
 
 
@@ -262,7 +262,7 @@ class CartesianLine(CartesianSegment):
         method = options.get("method", IKMethod.AUTO)
         X0, X1 = _pose_arg(robot, X0, "CartesianLine X0"), _pose_arg(robot, X1, "CartesianLine X1")
         po = _pos_only(robot, method)
-        self._setup(robot, LineCurve(X0[:3, 3], X1[:3, 3]), _orientation(robot, X0, X1, po), q_start, **options)
+        self._setup(robot, LineCurve(X0[:3, 3], X1[:3, 3]), _orientation(X0, X1, po), q_start, **options)
 
 
 class CartesianArc(CartesianSegment):
@@ -298,7 +298,7 @@ class CartesianArc(CartesianSegment):
         if not 0 < phi_v < phi_1:
             raise PathError("CartesianArc: could not order start, via and end on the circle (numerical degeneracy)")
         po = _pos_only(robot, method)
-        self._setup(robot, ArcCurve(c, u, v, r, phi_1), _orientation(robot, X0, X1, po), q_start, **options)
+        self._setup(robot, ArcCurve(c, u, v, r, phi_1), _orientation(X0, X1, po), q_start, **options)
 
     @classmethod
     def from_centre(cls, robot, X0, centre, normal, angle, q_start, *, R_end=None, **options):
@@ -329,7 +329,7 @@ class CartesianArc(CartesianSegment):
                                      "CartesianArc R_end")[:3, :3]
         po = _pos_only(robot, method)
         centre_pt = c + (d @ n) * n
-        obj._setup(robot, ArcCurve(centre_pt, u, v, r, float(angle)), _orientation(robot, X0, X1, po), q_start, **options)
+        obj._setup(robot, ArcCurve(centre_pt, u, v, r, float(angle)), _orientation(X0, X1, po), q_start, **options)
         return obj
 
 
@@ -347,7 +347,7 @@ class CartesianBezier(CartesianSegment):
             raise PathError("CartesianBezier: inner_pts has non-finite entries (NaN/inf)")
         ctrl = np.vstack([X0[:3, 3], inner, X1[:3, 3]])
         po = _pos_only(robot, method)
-        self._setup(robot, BezierCurve(ctrl), _orientation(robot, X0, X1, po), q_start, **options)
+        self._setup(robot, BezierCurve(ctrl), _orientation(X0, X1, po), q_start, **options)
 
     @property
     def ctrl_pts(self) -> np.ndarray:

@@ -168,3 +168,28 @@ def test_urdf_planar_robot_gets_the_closed_form():
     for qs in sols:
         assert np.abs(robot.fk(qs)[:2, 3] - X[:2, 3]).max() <= 1e-12
     assert np.abs(IK.ik(robot, X, q) - q).max() < 1e-12
+
+
+def test_opw_fit_handles_offsets_flipped_axes_and_a_tool(tmp_path):
+    """Joint zero offsets, reversed twist signs and a tool off axis 6 change q*, σ, B and E, not
+    the solver: the fitted OPW IK still round-trips every branch."""
+    src = (Path(pitom.robot.loader.LIBRARY) / "puma560.toml").read_text()
+    src = src.replace("offset = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]", "offset = [0.3, -0.2, 0.1, 0.5, -0.4, 0.2]")
+    src = src.replace(
+        "alpha = [1.5707963267948966, 0.0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966, 0.0]",
+        "alpha = [-1.5707963267948966, 0.0, 1.5707963267948966, -1.5707963267948966, 1.5707963267948966, 0.0]",
+    )
+    src += '\n[tool]\nxyz = [0.05, -0.02, 0.12]\nrpy = [0.1, 0.2, 0.3]\n'
+    path = tmp_path / "puma_variant.toml"
+    path.write_text(src)
+    robot = pitom.load_robot(path)
+    assert IK.solver_for(robot).kind == "opw"
+    rng = np.random.default_rng(2)
+    for _ in range(30):
+        q = rng.uniform(-np.pi, np.pi, 6)
+        X = robot.fk(q)
+        sol = IK.ik_solutions(robot, X, within_limits=False)
+        assert len(sol.branch) == 8
+        for qb in sol.q:
+            assert np.abs(IK.pose_error(X, robot.fk(qb))).max() <= 1e-9
+        assert np.abs(IK._wrap(IK.ik(robot, X, q, within_limits=False) - q)).max() < 1e-8

@@ -9,7 +9,7 @@ from scipy.interpolate import BPoly
 from scipy.spatial.transform import Rotation, Slerp
 
 from pitom.errors import PathError
-from pitom.path import CartesianArc, CartesianBezier, CartesianLine, JointBezier, JointLine
+from pitom.path import CartesianArc, CartesianLine, JointBezier, JointLine
 from pitom.robot import ik as IK
 
 ROBOTS = ("planar2", "puma560", "heavy6")
