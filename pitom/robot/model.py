@@ -218,6 +218,13 @@ class Robot:
             lambda x: pin.computeFrameJacobian(self._model, self._data, x, self._tcp_frame, _LWA).copy(), q
         )
 
+    def ik(self, X, q_near) -> np.ndarray:
+        """Joint configuration [rad] reaching the TCP pose X ((4, 4), base frame) on the branch
+        closest to ``q_near``; see :func:`pitom.robot.ik.ik` (analytic OPW / planar, else DLS)."""
+        from .ik import ik
+
+        return ik(self, X, q_near)
+
     def jacobian_dot(self, q, qd) -> np.ndarray:
         """dJ/dt of :meth:`jacobian` along (q, q̇) [(6, dof)], so that ẍ = J q̈ + J̇ q̇."""
         q, qd = self._vec(q, "q"), self._vec(qd, "qd")

@@ -167,3 +167,16 @@ def test_copy_is_independent(puma):
     q = np.full(6, 0.3)
     np.testing.assert_array_equal(c.fk(q), puma.fk(q))
     assert c._data is not puma._data
+
+
+@pytest.mark.parametrize("name", ["planar2", "puma560", "heavy6"])
+def test_robot_ik_round_trip_near_the_start(name):
+    """Robot.ik delegates to pitom.robot.ik and returns the branch nearest q_near."""
+    robot = pitom.load_robot(name)
+    rng = np.random.default_rng(8)
+    home = robot.configuration("home")
+    for _ in range(5):
+        q = home + rng.uniform(-0.2, 0.2, robot.dof)
+        sol = robot.ik(robot.fk(q), q + 0.01)
+        np.testing.assert_allclose(robot.fk(sol), robot.fk(q), atol=1e-9)
+        np.testing.assert_allclose(sol, q, atol=1e-6)
