@@ -13,17 +13,23 @@ from .errors import (
     SimulationError,
 )
 from .control import CascadedPD, CascadedPDGains, FunctionReference, HoldReference, ReferenceSample
+from .path import CartesianArc, CartesianBezier, CartesianLine, JointBezier, JointLine, blend, speed_handover
 from .robot import Robot, bundled_robots, load_robot
 from .sim import ElasticPlant, MotorEncoder, SafetyLimits, Simulator, StopReason
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "CartesianArc",
+    "CartesianBezier",
+    "CartesianLine",
     "CascadedPD",
     "CascadedPDGains",
     "ElasticPlant",
     "FunctionReference",
     "HoldReference",
+    "JointBezier",
+    "JointLine",
     "MotorEncoder",
     "ReferenceSample",
     "SafetyLimits",
@@ -37,6 +43,8 @@ __all__ = [
     "RobotFileError",
     "RobotModelError",
     "SimulationError",
+    "blend",
     "bundled_robots",
     "load_robot",
+    "speed_handover",
 ]
