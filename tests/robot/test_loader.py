@@ -88,3 +88,17 @@ def test_missing_urdf_file(tmp_path):
     text = (DATA / "planar2_urdf.toml").read_text()
     with pytest.raises(RobotFileError, match="not found"):
         pitom.load_robot(_write(tmp_path, text))
+
+
+def test_tool_transform_moves_the_tcp(tmp_path):
+    text = _planar_text() + '\n[tool]\nxyz = [0.1, 0.0, 0.05]\nrpy = [0.0, 0.0, 1.5707963267948966]\n'
+    r = pitom.load_robot(_write(tmp_path, text))
+    base = pitom.load_robot("planar2")
+    q = np.array([0.4, -0.3])
+    T_tool = r.tool
+    np.testing.assert_allclose(T_tool[:3, 3], [0.1, 0.0, 0.05])
+    np.testing.assert_allclose(r.fk(q), base.fk(q) @ T_tool, atol=1e-14)
+    # the Jacobian is that of the offset point: v_tcp = v_flange + ω × (p_tcp − p_flange)
+    J0, J = base.jacobian(q), r.jacobian(q)
+    lever = r.fk(q)[:3, 3] - base.fk(q)[:3, 3]
+    np.testing.assert_allclose(J[:3], J0[:3] + np.cross(J0[3:].T, lever).T, atol=1e-12)
