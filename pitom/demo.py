@@ -94,7 +94,7 @@ def run_demo(robot_name: str = "puma560", joint: int = 2, distance: float = 0.5,
     log = res.log
     vib = residual_vibration(log.t, log.q_r[:, j], T)
     tcp = tcp_positions(robot, log.q_r)
-    tcp_ref = tcp_positions(robot, log.q_ref)
+    tcp_ref = tcp_positions(robot, log.reference_interpolated()[0])
     tcp_vib = residual_vibration(log.t, tcp, T)
     peak, _ = tracking_error(log.t, tcp_ref, tcp, t1=T)
     fig = None

@@ -26,18 +26,19 @@ def plot_step_response(log, robot, joint: int, t_stop: float, path, title: str =
     plt = _plt()
     t = log.t
     r = robot.drive.gear_ratio[joint]
+    q_ref, _ = log.reference_interpolated()  # what the interpolating servo tracks
     fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
     ax[0].plot(t, np.degrees(log.q_ref[:, joint]), "k--", label="reference q_d")
     ax[0].plot(t, np.degrees(log.q_m[:, joint] / r), label="motor q_m / r")
     ax[0].plot(t, np.degrees(log.q_r[:, joint]), label="link q_r")
     ax[0].set_ylabel(f"joint {joint + 1} [deg]")
     ax[0].legend(loc="best")
-    ax[1].plot(t, 1e3 * (log.q_r[:, joint] - log.q_ref[:, joint]), label="link − reference")
-    ax[1].plot(t, 1e3 * (log.q_m[:, joint] / r - log.q_ref[:, joint]), label="motor/r − reference")
+    ax[1].plot(t, 1e3 * (log.q_r[:, joint] - q_ref[:, joint]), label="link − reference")
+    ax[1].plot(t, 1e3 * (log.q_m[:, joint] / r - q_ref[:, joint]), label="motor/r − reference")
     ax[1].set_ylabel("error [mrad]")
     ax[1].legend(loc="best")
     p = tcp_positions(robot, log.q_r)
-    p_ref = tcp_positions(robot, log.q_ref)
+    p_ref = tcp_positions(robot, q_ref)
     ax[2].plot(t, 1e3 * np.linalg.norm(p - p_ref, axis=1))
     ax[2].axvline(t_stop, color="grey", lw=0.8, ls=":")
     ax[2].set_ylabel("TCP error [mm]")

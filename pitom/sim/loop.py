@@ -62,10 +62,12 @@ class SafetyLimits:
 @dataclass
 class SimLog:
     """Time-first record of a run; row i is the base tick t[i]. Shapes: t (N,), x (N, 4·dof),
-    u (N, dof) applied motor torque, q_ref/qd_ref/qdd_ref (N, dof), q_m_meas/qd_m_meas (N, dof),
+    u (N, dof) applied motor torque, q_ref/qd_ref/qdd_ref (N, dof) the reference as held (the last
+    trajectory sample), t_ref (N,) the time that sample was taken, q_m_meas/qd_m_meas (N, dof),
     saturated (N, dof) bool."""
 
     t: np.ndarray
+    t_ref: np.ndarray
     x: np.ndarray
     u: np.ndarray
     q_ref: np.ndarray
@@ -81,6 +83,7 @@ class SimLog:
         z = lambda k=dof: np.full((rows, k), np.nan)  # noqa: E731
         return cls(
             t=np.full(rows, np.nan),
+            t_ref=np.full(rows, np.nan),
             x=z(4 * dof),
             u=z(),
             q_ref=z(),
@@ -100,6 +103,12 @@ class SimLog:
     def _part(self, i):
         n = self.dof
         return self.x[:, i * n : (i + 1) * n]
+
+    def reference_interpolated(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q, q̇) of the held reference carried to each tick by its own derivatives,
+        q + q̇ τ + ½ q̈ τ² and q̇ + q̈ τ with τ = t − t_ref — what an interpolating servo tracks."""
+        tau = (self.t - self.t_ref)[:, None]
+        return self.q_ref + tau * (self.qd_ref + 0.5 * tau * self.qdd_ref), self.qd_ref + tau * self.qdd_ref
 
     q_r = property(lambda self: self._part(0), doc="link position [rad], (N, dof)")
     qd_r = property(lambda self: self._part(1), doc="link velocity [rad/s], (N, dof)")
@@ -253,6 +262,7 @@ class Simulator:
         # the reference is held between trajectory ticks: expand the rows it produced
         idx = np.arange(steps + 1) // ref_every
         log.q_ref[:], log.qd_ref[:], log.qdd_ref[:] = (ref_rows[idx, i] for i in range(3))
+        log.t_ref[:] = idx * (ref_every * h)
         if not log_meas:
             log.q_m_meas[:] = log.x[:, 2 * n : 3 * n]
             log.qd_m_meas[:] = log.x[:, 3 * n :]

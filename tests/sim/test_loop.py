@@ -86,6 +86,10 @@ def test_order_of_events_and_holds(robot):
     for k in range(26):
         ts = (k // 5) * 2e-3
         np.testing.assert_allclose(log.q_ref[k], x0[:2] + 0.01 * ts, rtol=1e-15)
+    np.testing.assert_allclose(log.t_ref, (np.arange(26) // 5) * 2e-3, rtol=1e-12)
+    q_i, qd_i = log.reference_interpolated()  # the sample carried forward by its derivatives
+    np.testing.assert_allclose(q_i, x0[:2] + 0.01 * log.t[:, None], rtol=1e-14)
+    np.testing.assert_allclose(qd_i, 0.01, rtol=1e-14)
     # the measurement seen at tick k is the state at tick k
     for k, (t, tm, q_m, tref) in enumerate(ctrl.seen):
         np.testing.assert_array_equal(q_m, log.x[2 * k, 4:6])
