@@ -41,7 +41,8 @@ class PathDynamics:
     """Coefficients of (5.4) at path parameters s.
 
     Shapes: ``s`` () or (N,); the rest (dof,) or (N, dof). Units: q [rad], f' [rad], f'' [rad],
-    m [N·m], b [N·m], d [N·m·s], e [N·m] (per unit of s, ṡ [1/s], s̈ [1/s²]).
+    m [N·m], b [N·m], d [N·m·s], e [N·m] (per unit of s, ṡ [1/s], s̈ [1/s²]); g = G(q) [N·m], the
+    gravity part of e.
     """
 
     s: np.ndarray
@@ -52,6 +53,7 @@ class PathDynamics:
     b: np.ndarray
     d: np.ndarray
     e: np.ndarray
+    g: np.ndarray
 
     def torque(self, sd, sdd) -> np.ndarray:
         """τ = m s̈ + b ṡ² + d ṡ + e (5.4) [N·m] for ṡ ≥ 0; sd, sdd scalars or (N,) matching s."""
@@ -114,8 +116,8 @@ class DynamicsEvaluator:
         e = g + coul
         self.count += n
         if single:
-            return PathDynamics(np.float64(s), q, dq, ddq, m[0], b[0], d[0], e[0])
-        return PathDynamics(np.asarray(s, dtype=float), Q, DQ, DDQ, m, b, d, e)
+            return PathDynamics(np.float64(s), q, dq, ddq, m[0], b[0], d[0], e[0], g[0])
+        return PathDynamics(np.asarray(s, dtype=float), Q, DQ, DDQ, m, b, d, e, g)
 
 
 def path_dynamics(robot, path, s) -> PathDynamics:
@@ -160,17 +162,26 @@ def acceleration_bounds(dyn: PathDynamics, sd: float, tau_max: np.ndarray) -> tu
     return float(lw[jmin]), float(hi[jmax]), jmin, jmax
 
 
-def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str) -> None:
-    """Raise :class:`PlanningError` if the standing robot (ṡ = 0) cannot hold/start at dyn.s."""
+def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str, at_rest: bool = True) -> None:
+    """Raise :class:`PlanningError` if the boundary state at dyn.s is infeasible.
+
+    At rest (ṡ = 0) the robot must hold the pose: |G_i(q)| ≤ τ_max,i for every joint (static friction,
+    which could help, is not counted). In any case (5.8) must leave some s̈ at ṡ = 0.
+    """
+    if at_rest:
+        bad = np.flatnonzero(np.abs(dyn.g) > tau_max)
+        if bad.size:
+            j = int(bad[0])
+            raise PlanningError(
+                f"{where}: gravity alone exceeds the torque limit at s = {float(dyn.s):.6g}: joint {j + 1} needs "
+                f"|G| = {abs(dyn.g[j]):.6g} N·m against the limit {tau_max[j]:.6g} N·m"
+            )
     lo, hi, jlo, jhi = acceleration_bounds(dyn, 0.0, tau_max)
     if lo > hi:
-        c = dyn.e
-        j = int(np.argmax(np.abs(c) - tau_max)) if np.any(np.abs(c) > tau_max) else jhi
         raise PlanningError(
-            f"{where}: no path acceleration satisfies the torque limits at s = {float(dyn.s):.6g} even at rest: "
-            f"joint {j + 1} needs |gravity + friction| = {abs(c[j]):.6g} N·m against the limit {tau_max[j]:.6g} N·m"
+            f"{where}: no path acceleration satisfies the torque limits at s = {float(dyn.s):.6g} even at rest "
+            f"(joints {jlo + 1} and {jhi + 1} conflict; limits {tau_max} N·m)"
         )
-
 
 def bounds_lists(m, b, d, e, tau_max, sd):
     """(s̈_min, s̈_max) of (5.8) on plain lists (the planner's hot path; equals :func:`acceleration_bounds`)."""

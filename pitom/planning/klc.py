@@ -6,13 +6,14 @@ curvature (:class:`CurvatureKnots`, the OptimalKnot idea of Figure 5.2). The spl
 same linear system scipy solves; tests check the coefficients against scipy to 1e-12) because
 scipy's constructor alone costs ~110 µs, half of the online planning budget.
 
-Figure 5.2 as printed compares f'' with itself (a hat was lost). pitom's rule keeps its idea —
-shrink the step Δs = Δs_0/(k+1) until a first-order prediction made from the curvature at the
-last knot is good — predicting the tangent, f'(s_n + Δs) ≈ f'(s_n) + Δs f''(s_n), and accepting
-when ‖f'(s_n + Δs) − prediction‖ ≤ tol ‖f'(s_n)‖. The KLC is ∝ 1/|f'_i|, so ``tol`` is the relative
-error of the tangent, and so roughly of the KLC, that a straight extrapolation makes over one knot
-step. Every trial costs one path evaluation (for a Cartesian path one inverse-kinematics solve and
-one Jacobian, (5.3)); all are counted.
+Figure 5.2 as printed compares f'' with itself (a hat was lost), and a prediction of f'' from f'''
+would never refine a quadratic Bézier (f''' = 0) although its KLC is far from linear. pitom's rule
+keeps the figure's loop — shrink the step Δs = Δs_0/(k+1) until a first-order prediction made with
+the curvature at the last knot is good — and predicts the KLC itself:
+ṡ_max(s_n + Δs) ≈ ṡ_max(s_n) + Δs·dṡ_max/ds(s_n), with dṡ_max/ds = −|q̇_max,i| sign(f'_i) f''_i/f'_i² for the
+joint i active in (5.7), accepting when the evaluated ṡ_max(s_n + Δs) is within ``tol``·ṡ_max(s_n) of
+the prediction. Every trial costs one path evaluation (for a Cartesian path one inverse-kinematics
+solve and one Jacobian, (5.3)); all are counted.
 """
 
 from __future__ import annotations
@@ -209,17 +210,30 @@ def _curvature_knots(path, qd_max, rule: CurvatureKnots, samples):
     s_n = 0.0
     s_list, v_list = [0.0], [velocity_limit(cur[1], qd_max)]
     while s_n < 1.0 - 1e-12:
+        v_n, slope_n = _klc_slope(cur[1], cur[2], qd_max)
         for k in range(rule.max_halvings + 1):
             ds = min(rule.ds0 / (k + 1), 1.0 - s_n)
             trial = ev(s_n + ds)
             evals += 1
-            pred = cur[1] + ds * cur[2]  # first-order prediction from the curvature f''(s_n)
-            err = np.linalg.norm(trial[1] - pred)
-            if err <= rule.tol * max(np.linalg.norm(cur[1]), 1e-300) or k == rule.max_halvings:
+            pred = v_n + ds * slope_n  # first-order prediction of the KLC from the curvature f''(s_n)
+            v_try = velocity_limit(trial[1], qd_max)
+            if abs(v_try - pred) <= rule.tol * v_n or k == rule.max_halvings:
                 break
         s_n = 1.0 if s_n + ds >= 1.0 - 1e-12 else s_n + ds
         cur = trial
         s_list.append(s_n)
-        v_list.append(velocity_limit(cur[1], qd_max))
+        v_list.append(v_try)
     samples[1.0] = cur
     return np.array(s_list), np.array(v_list), evals
+
+
+def _klc_slope(dq, ddq, qd_max):
+    """ṡ_max(s) (5.7) and its slope d/ds = −|q̇_max,i| sign(f'_i) f''_i / f'_i² for the active joint i."""
+    a = np.abs(dq)
+    with np.errstate(divide="ignore"):
+        ratio = np.where(a > 0, np.abs(qd_max) / np.where(a > 0, a, 1.0), np.inf)
+    i = int(np.argmin(ratio))
+    v = float(ratio[i])
+    if not np.isfinite(v):
+        raise PathError("path tangent f'(s) is zero for every joint; the KLC (5.7) is unbounded there")
+    return v, float(-abs(qd_max[i]) * np.sign(dq[i]) * ddq[i] / dq[i] ** 2)

@@ -405,10 +405,10 @@ def plan_segment(
     q0, dq0, ddq0 = samples[0.0]
     q1, dq1, ddq1 = samples[1.0]
     both = ev.at(np.array([0.0, 1.0]), np.stack([q0, q1]), np.stack([dq0, dq1]), np.stack([ddq0, ddq1]))
-    dyn0 = PathDynamics(np.float64(0.0), q0, dq0, ddq0, both.m[0], both.b[0], both.d[0], both.e[0])
-    dyn1 = PathDynamics(np.float64(1.0), q1, dq1, ddq1, both.m[1], both.b[1], both.d[1], both.e[1])
-    check_state_feasible(dyn0, tau, "segment start")
-    check_state_feasible(dyn1, tau, "segment end")
+    dyn0 = PathDynamics(np.float64(0.0), q0, dq0, ddq0, both.m[0], both.b[0], both.d[0], both.e[0], both.g[0])
+    dyn1 = PathDynamics(np.float64(1.0), q1, dq1, ddq1, both.m[1], both.b[1], both.d[1], both.e[1], both.g[1])
+    check_state_feasible(dyn0, tau, "segment start", at_rest=sd0 == 0.0)
+    check_state_feasible(dyn1, tau, "segment end", at_rest=sdf == 0.0)
 
     pl = _Planner(robot, path, tau, qd, klc, dyn0, dyn1)
     lowered: list[str] = []
@@ -437,10 +437,9 @@ def plan_segment(
     qs, dqs, ddqs = path.evaluate(np.array(pts))
     dsw = ev.at(np.array(pts), qs, dqs, ddqs)
     rowsel = [0] if len(pts) == 1 else [0, 1]
-    dA = PathDynamics(np.float64(pts[0]), *(np.asarray(a)[rowsel[0]] for a in (dsw.q, dsw.dq_ds, dsw.d2q_ds2, dsw.m, dsw.b, dsw.d, dsw.e)))
-    dC = dA if len(pts) == 1 else PathDynamics(
-        np.float64(pts[1]), *(np.asarray(a)[1] for a in (dsw.q, dsw.dq_ds, dsw.d2q_ds2, dsw.m, dsw.b, dsw.d, dsw.e))
-    )
+    fields = (dsw.q, dsw.dq_ds, dsw.d2q_ds2, dsw.m, dsw.b, dsw.d, dsw.e, dsw.g)
+    dA = PathDynamics(np.float64(pts[0]), *(np.asarray(a)[rowsel[0]] for a in fields))
+    dC = dA if len(pts) == 1 else PathDynamics(np.float64(pts[1]), *(np.asarray(a)[1] for a in fields))
     path_evals = klc.path_evaluations + len(pts)
 
     sh, tuning, sd0, sdf = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered)

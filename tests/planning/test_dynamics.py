@@ -1,0 +1,91 @@
+"""Path dynamics (5.4), velocity limit (5.7), acceleration bounds (5.8): identities and brute force."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pitom.planning.dynamics import (
+    DynamicsEvaluator,
+    acceleration_bounds,
+    bounds_lists,
+    check_state_feasible,
+    velocity_limit,
+)
+from pitom.errors import PlanningError
+
+
+@pytest.mark.parametrize("name", ["planar2", "puma560"])
+def test_path_dynamics_equals_inverse_dynamics(name, planar2, puma560):
+    """m s̈ + b ṡ² + d ṡ + e = robot.inverse_dynamics(f, f'ṡ, f's̈ + f''ṡ²) for ṡ > 0 (5.2)/(5.4)."""
+    robot = planar2 if name == "planar2" else puma560
+    rng = np.random.default_rng(3)
+    ev = DynamicsEvaluator(robot)
+    for _ in range(20):
+        q = rng.uniform(-2, 2, robot.dof)
+        dq = rng.uniform(-2, 2, robot.dof)
+        ddq = rng.uniform(-3, 3, robot.dof)
+        dq[rng.integers(robot.dof)] = 0.0  # a joint that does not move: no Coulomb term
+        dyn = ev.at(0.5, q, dq, ddq)
+        for sd, sdd in ((0.7, 1.3), (2.1, -4.0), (1e-3, 0.0)):
+            tau = robot.inverse_dynamics(q, dq * sd, dq * sdd + ddq * sd**2)
+            np.testing.assert_allclose(dyn.torque(sd, sdd), tau, rtol=1e-11, atol=1e-9)
+    assert ev.count == 20
+
+
+def test_batch_equals_single(puma560):
+    rng = np.random.default_rng(4)
+    ev = DynamicsEvaluator(puma560)
+    Q, DQ, DDQ = (rng.uniform(-1, 1, (5, 6)) for _ in range(3))
+    batch = ev.at(np.linspace(0, 1, 5), Q, DQ, DDQ)
+    for k in range(5):
+        one = ev.at(0.0, Q[k], DQ[k], DDQ[k])
+        for f in ("m", "b", "d", "e"):
+            np.testing.assert_allclose(getattr(batch, f)[k], getattr(one, f), rtol=1e-13, atol=1e-12)
+    assert ev.count == 10
+
+
+def test_velocity_limit():
+    qd = np.array([2.0, 3.0])
+    assert velocity_limit(np.array([1.0, -1.0]), qd) == 2.0
+    assert velocity_limit(np.array([0.0, -6.0]), qd) == 0.5
+    assert velocity_limit(np.array([0.0, 0.0]), qd) == np.inf
+    np.testing.assert_allclose(velocity_limit(np.array([[4.0, 1.0], [0.1, 1.5]]), qd), [0.5, 2.0])
+
+
+@pytest.mark.parametrize("name", ["planar2", "puma560"])
+def test_acceleration_bounds_brute_force(name, planar2, puma560):
+    """At s̈_max (s̈_min) one joint saturates its limit and all are within; beyond them some joint violates."""
+    robot = planar2 if name == "planar2" else puma560
+    tau = robot.limits.tau_max
+    rng = np.random.default_rng(8)
+    ev = DynamicsEvaluator(robot)
+    n_checked = 0
+    for _ in range(40):
+        dyn = ev.at(0.0, rng.uniform(-2, 2, robot.dof), rng.uniform(-1, 1, robot.dof), rng.uniform(-1, 1, robot.dof))
+        sd = rng.uniform(0, 1.0)
+        lo, hi, jlo, jhi = acceleration_bounds(dyn, sd, tau)
+        assert (lo, hi) == pytest.approx(bounds_lists(dyn.m.tolist(), dyn.b.tolist(), dyn.d.tolist(), dyn.e.tolist(), tau.tolist(), sd), rel=1e-14)
+        if lo > hi:
+            continue
+        n_checked += 1
+        for a, j in ((hi, jhi), (lo, jlo)):
+            t = dyn.torque(sd, a)
+            assert np.all(np.abs(t) <= tau * (1 + 1e-12))
+            assert abs(abs(t[j]) - tau[j]) <= 1e-9 * tau[j]
+        span = hi - lo + 1.0
+        assert np.any(np.abs(dyn.torque(sd, hi + 1e-6 * span)) > tau)
+        assert np.any(np.abs(dyn.torque(sd, lo - 1e-6 * span)) > tau)
+    assert n_checked >= 20
+
+
+def test_gravity_beyond_limit_raises(planar2):
+    ev = DynamicsEvaluator(planar2)
+    dq = np.array([1.0, 0.0])
+    dyn = ev.at(0.0, np.array([0.0, 0.0]), dq, np.zeros(2))  # arm horizontal: joint 1 holds ~307 N·m
+    g1 = 9.81 * (10 * 0.36 + 21 * (0.72 + 0.6))  # hand check of G_1 at q = 0 (Table 5.1 masses)
+    assert dyn.g[0] == pytest.approx(g1, rel=1e-12)
+    check_state_feasible(dyn, planar2.limits.tau_max, "start")
+    with pytest.raises(PlanningError, match="joint 1"):
+        check_state_feasible(dyn, 0.55 * planar2.limits.tau_max, "start")  # 279 N·m < 307 N·m
+    check_state_feasible(dyn, 0.55 * planar2.limits.tau_max, "start", at_rest=False)  # moving: may fall

@@ -1,0 +1,60 @@
+"""Infeasible or malformed requests raise typed errors (PlanningError / PathError), never None."""
+
+from __future__ import annotations
+
+import types
+
+import numpy as np
+import pytest
+
+from pitom.errors import PathError, PitomError, PlanningError
+from pitom.path import JointLine
+from pitom.planning import plan_segment
+
+
+def test_gravity_beyond_limit_at_the_start_pose(planar2):
+    path = JointLine([0.0, 0.0], [0.5, 0.5])  # starts horizontal: |G_1| ≈ 307 N·m
+    plan_segment(planar2, path)
+    with pytest.raises(PlanningError, match="gravity alone exceeds the torque limit at s = 0.*joint 1"):
+        plan_segment(planar2, path, torque_scale=0.55)
+
+
+@pytest.mark.parametrize("kw", [dict(sd0=np.nan), dict(sdf=np.inf), dict(sd0=-0.1), dict(sdf="fast"),
+                                dict(torque_scale=0.0), dict(torque_scale=-1.0), dict(torque_scale=np.nan),
+                                dict(torque_scale=1.5), dict(verify="yes"), dict(klc_knots=1), dict(klc_knots=3.0)])
+def test_bad_arguments(planar2, kw):
+    path = JointLine([0.0, 1.0], [0.5, 0.5])
+    with pytest.raises(PlanningError):
+        plan_segment(planar2, path, **kw)
+
+
+def test_dof_mismatch(planar2, puma560):
+    with pytest.raises(PlanningError, match="dof"):
+        plan_segment(puma560, JointLine([0.0, 1.0], [0.5, 0.5]))
+
+
+@pytest.mark.parametrize("field", ["tau_max", "qd_max"])
+@pytest.mark.parametrize("value", [0.0, -1.0, np.nan])
+def test_non_positive_limits(planar2, field, value):
+    lim = {"tau_max": np.array(planar2.limits.tau_max), "qd_max": np.array(planar2.limits.qd_max)}
+    lim[field][1] = value
+    fake = types.SimpleNamespace(dof=2, name="fake", limits=types.SimpleNamespace(**lim))
+    with pytest.raises(PlanningError, match=field):
+        plan_segment(fake, JointLine([0.0, 1.0], [0.5, 0.5]))
+
+
+def test_non_finite_path(planar2):
+    class Broken:
+        dof = 2
+
+        def evaluate(self, s):
+            s = np.asarray(s, dtype=float)
+            q = np.full((s.size, 2), np.nan) if s.ndim else np.full(2, np.nan)
+            return q, q, q
+
+    with pytest.raises(PathError):
+        plan_segment(planar2, Broken())
+
+
+def test_errors_are_pitom_errors():
+    assert issubclass(PlanningError, PitomError) and issubclass(PlanningError, ValueError)

@@ -1,0 +1,54 @@
+"""R_v, R_τ, R_p (5.33)–(5.35) and the TOPP-RA reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pitom.errors import PlanningError
+from pitom.path import JointBezier, JointLine
+from pitom.planning import performance_measures, plan_segment
+from pitom.planning.dynamics import DynamicsEvaluator
+from pitom.planning.reference import _rigid_no_friction, toppra_reference
+
+
+def test_measures_hand_check(planar2):
+    """On a joint line q̇ = f'ṡ with constant f', so R_v = max_i |f'_i| v / q̇_max,i exactly."""
+    path = JointLine([-0.5, 1.5], [0.5, 1.0])
+    plan = plan_segment(planar2, path)
+    pm = performance_measures(planar2, path, plan, n=4001)
+    f = np.array([1.0, -0.5])
+    assert pm.R_v == pytest.approx(np.max(np.abs(f) * plan.sd_cruise / planar2.limits.qd_max), rel=1e-12)
+    assert 0 < pm.R_p <= max(pm.R_v, pm.R_tau) + 1e-12
+    # the saturated switching point lies between samples: R_τ sees it to within the sampling step
+    assert pm.R_tau == pytest.approx(np.max(np.abs(plan.checkpoint_torque) / planar2.limits.tau_max), abs=2e-3)
+    with pytest.raises(PlanningError):
+        performance_measures(planar2, path, plan, n=1)
+
+
+def test_rigid_callback_is_inverse_dynamics_without_friction(puma560):
+    rng = np.random.default_rng(2)
+    f = _rigid_no_friction(DynamicsEvaluator(puma560))
+    for _ in range(10):
+        q, qd, qdd = (rng.uniform(-1, 1, 6) for _ in range(3))
+        expect = puma560.inverse_dynamics(q, qd, qdd) - puma560.drive.link_friction(qd)
+        np.testing.assert_allclose(f(q, qd, qdd), expect, rtol=1e-12, atol=1e-10)
+
+
+@pytest.mark.parametrize("path", [JointLine([-0.785, 1.571], [-2.0, 2.5]), JointBezier([[-0.785, 1.571], [1.0, 2.0], [1.5, 0.0]])])
+def test_reference_is_near_optimal_and_feasible(planar2, path):
+    ref = toppra_reference(planar2, path, gridpoints=100)
+    assert ref.torque_ratio <= 1.02  # its own violation on 2001 dense samples (measured ≤ 0.9 % on the benchmark)
+    assert ref.velocity_ratio <= 1.001
+    s, sd, _ = ref.at_time(np.linspace(0, ref.duration, 501))
+    assert s[0] == 0 and abs(s[-1] - 1) < 1e-9 and np.all(np.diff(s) >= -1e-12)
+    ver = plan_segment(planar2, path, verify=True)
+    # a verified TVP is feasible, so the optimum cannot be slower (beyond TOPP-RA's grid error)
+    assert ref.duration <= ver.duration * 1.01
+    assert ref.passes == 3
+
+
+def test_reference_rejects_bad_grid(planar2):
+    with pytest.raises(PlanningError):
+        toppra_reference(planar2, JointLine([0.0, 1.0], [0.5, 0.5]), gridpoints=2)

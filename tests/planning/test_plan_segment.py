@@ -1,0 +1,166 @@
+"""plan_segment on seeded random segments: the numerical contract of docs/planning.md.
+
+Joint lines and quadratic Béziers on planar2, Cartesian lines and arcs on puma560, random boundary
+speeds (30 % of them zero). Checked on every plan:
+* boundary states met, or lowered (never raised) and reported;
+* ṡ ≤ the plan's KLC on dense samples (1e-9);
+* torque at the boundaries and switching points within the limits (1e-9), recomputed independently
+  with robot.inverse_dynamics at the checkpoint states;
+* joint speed and torque on dense samples within the stated default tolerance (speed ≤ 1.01 ×,
+  torque ≤ 1.15 × the limit; measured worst on this set: 1.0023 and 1.101), and in verify mode
+  speed ≤ limit (1e-9), torque ≤ 1.005 × limit;
+* ≤ 4 dynamics evaluations and 5 Jacobian (tangent) evaluations by default.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pitom.errors import PathError, PlanningError
+from pitom.planning import joint_samples, plan_segment
+
+from planning_segments import random_cartesian_segment, random_joint_segment
+
+TOL_V_DEFAULT = 1.01
+TOL_TAU_DEFAULT = 1.15
+
+CASES = [("planar2", "line", 20), ("planar2", "bezier", 20), ("puma560", "line", 6), ("puma560", "arc", 6)]
+
+
+def _draw(robot_name, kind, n, seed, planar2, puma560):
+    rng = np.random.default_rng(seed)
+    robot = planar2 if robot_name == "planar2" else puma560
+    gen = random_joint_segment if robot_name == "planar2" else random_cartesian_segment
+    out = []
+    for _ in range(n):
+        p = gen(kind, robot, rng)
+        sd0 = rng.uniform(0, 1.5) if rng.random() < 0.7 else 0.0
+        sdf = rng.uniform(0, 1.5) if rng.random() < 0.7 else 0.0
+        out.append((p, sd0, sdf))
+    return robot, out
+
+
+def _torque_at(robot, path, s, sd, sdd):
+    """τ from robot.inverse_dynamics at states on the path (independent of the planner's m, b, d, e)."""
+    q, dq, ddq = path.evaluate(np.asarray(s, dtype=float))
+    qd = dq * np.asarray(sd)[:, None]
+    qdd = dq * np.asarray(sdd)[:, None] + ddq * (np.asarray(sd) ** 2)[:, None]
+    tau = robot.inverse_dynamics(q, qd, qdd)
+    rest = np.asarray(sd) == 0
+    if rest.any():  # one-sided Coulomb friction in the direction of motion at a start/stop
+        visc = robot.drive.gear_ratio**2 * robot.drive.viscous
+        tau[rest] += robot.drive.link_friction(dq[rest]) - visc * dq[rest]
+    return tau
+
+
+def _check_plan(robot, path, plan, sd0, sdf, verified):
+    # boundary states
+    assert plan.sd0 <= sd0 + 1e-12 and plan.sdf <= sdf + 1e-12
+    if plan.sd0 < sd0 - 1e-12:
+        assert any("sd0" in m for m in plan.lowered)
+    if plan.sdf < sdf - 1e-12:
+        assert any("sdf" in m for m in plan.lowered)
+    s0, v0, _ = plan.at_time(0.0)
+    s1, v1, _ = plan.at_time(plan.duration)
+    assert s0 == 0.0 and abs(v0 - plan.sd0) <= 1e-12
+    assert abs(s1 - 1.0) <= 1e-12 and abs(v1 - plan.sdf) <= 1e-9
+    assert 0 <= plan.t_a <= plan.t_c <= plan.t_f == plan.duration
+    # dense samples
+    t = np.linspace(0.0, plan.duration, 3001)
+    s, sd, sdd = plan.at_time(t)
+    assert np.all(np.diff(s) >= -1e-12)
+    assert np.all(sd <= plan.klc(s) + 1e-9), float(np.max(sd - plan.klc(s)))
+    # ∫ṡ dt = 1 (trapezoid on a fine grid; ṡ is piecewise linear in t)
+    tt = np.unique(np.concatenate([np.linspace(0, plan.duration, 20001), plan.phase_times]))
+    assert abs(np.trapezoid(plan.at_time(tt)[1], tt) - 1.0) < 1e-9
+    # checkpoints: boundaries and switching points, independent torque
+    tau_cp = _torque_at(robot, path, plan.checkpoint_s, plan.checkpoint_sd, plan.checkpoint_sdd)
+    np.testing.assert_allclose(tau_cp, plan.checkpoint_torque, rtol=1e-9, atol=1e-9 * plan.tau_limit.max())
+    assert np.all(np.abs(tau_cp) <= plan.tau_limit * (1 + 1e-9)), np.max(np.abs(tau_cp) / plan.tau_limit)
+    js = joint_samples(robot, path, plan, t)
+    vr = np.max(np.abs(js.qd) / plan.qd_limit)
+    tr = np.max(np.abs(js.tau) / plan.tau_limit)
+    if verified:
+        assert vr <= 1.0 + 1e-9, vr
+        assert tr <= 1.005, tr
+    else:
+        assert vr <= TOL_V_DEFAULT, vr
+        assert tr <= TOL_TAU_DEFAULT, tr
+        assert plan.dynamics_evaluations <= 4
+        assert plan.extra_dynamics_evaluations == 0
+        assert plan.jacobian_evaluations == 5
+    return tr, vr
+
+
+@pytest.mark.parametrize("robot_name,kind,n", CASES)
+def test_random_segments_contract(robot_name, kind, n, planar2, puma560):
+    robot, draws = _draw(robot_name, kind, n, 1000 + n + len(kind), planar2, puma560)
+    for path, sd0, sdf in draws:
+        plan = plan_segment(robot, path, sd0, sdf)
+        _check_plan(robot, path, plan, sd0, sdf, verified=False)
+        ver = plan_segment(robot, path, sd0, sdf, verify=True)
+        _check_plan(robot, path, ver, sd0, sdf, verified=True)
+        assert ver.verified and ver.extra_dynamics_evaluations > 0
+        assert ver.dynamics_evaluations == ver.extra_dynamics_evaluations + plan.dynamics_evaluations
+        assert ver.duration >= plan.duration * (1 - 1e-12)  # verify only lowers speeds
+        assert ver.tuning == plan.tuning
+
+
+def test_at_time_vectorized_equals_scalar(planar2):
+    rng = np.random.default_rng(5)
+    path = random_joint_segment("bezier", planar2, rng)
+    plan = plan_segment(planar2, path, 0.3, 0.2)
+    t = np.linspace(0, plan.duration, 37)
+    s, sd, sdd = plan.at_time(t)
+    for k, tk in enumerate(t):
+        assert plan.at_time(float(tk)) == (s[k], sd[k], sdd[k])
+    # continuity of s and ṡ at the phase times (C¹ TVP)
+    for tp in plan.phase_times[:2]:
+        a = plan.at_time(max(tp - 1e-9, 0.0))
+        b = plan.at_time(min(tp + 1e-9, plan.duration))
+        assert abs(a[0] - b[0]) < 1e-7 and abs(a[1] - b[1]) < 1e-7
+    with pytest.raises(PlanningError):
+        plan.at_time(plan.duration * 1.01)
+    with pytest.raises(PlanningError):
+        plan.at_time(np.nan)
+
+
+def test_only_typed_errors_on_hard_random_requests(planar2):
+    """High boundary speeds and low torque scales: a plan or a typed error, nothing else."""
+    rng = np.random.default_rng(11)
+    planned = 0
+    for _ in range(30):
+        path = random_joint_segment(["line", "bezier"][rng.integers(2)], planar2, rng)
+        try:
+            plan = plan_segment(planar2, path, rng.uniform(0, 5), rng.uniform(0, 5), torque_scale=rng.uniform(0.6, 1.0))
+        except (PlanningError, PathError):
+            continue
+        planned += 1
+        assert plan.duration > 0 and np.isfinite(plan.duration)
+        s, sd, _ = plan.at_time(np.linspace(0, plan.duration, 501))
+        assert np.all(sd <= plan.klc(s) + 1e-9)
+    assert planned >= 20
+
+
+def test_lowering_is_reported(planar2):
+    """A requested end speed above the KLC at s = 1 is lowered to the KLC and reported."""
+    from pitom.path import JointLine
+
+    path = JointLine([0.0, 1.0], [1.0, 0.5])
+    klc_end = min(planar2.limits.qd_max / np.abs(np.array([1.0, -0.5])))
+    plan = plan_segment(planar2, path, 0.0, 10.0)
+    assert plan.sdf <= klc_end + 1e-12
+    assert plan.sdf_requested == 10.0
+    assert any("sdf lowered" in m for m in plan.lowered)
+
+
+def test_torque_scale_scales_limits(planar2):
+    from pitom.path import JointLine
+
+    path = JointLine([-0.5, 1.2], [0.8, 0.4])
+    full = plan_segment(planar2, path)
+    part = plan_segment(planar2, path, torque_scale=0.8)
+    np.testing.assert_allclose(part.tau_limit, 0.8 * planar2.limits.tau_max)
+    assert part.duration > full.duration
+    assert np.all(np.abs(part.checkpoint_torque) <= part.tau_limit * (1 + 1e-9))
