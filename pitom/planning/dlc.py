@@ -29,6 +29,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 
+import numpy as np
+
 
 class RegionType(Enum):
     U11_L12 = "mu=DLC11, lambda=DLC12"
@@ -62,9 +64,9 @@ class BangBang:
         return f"DLC{self.i}{self.j}"
 
     def u(self, x):
-        """ṡ² along the curve at x (scalar or array)."""
-        import numpy as np
-
+        """ṡ² along the curve at x (scalar -> float, array -> array)."""
+        if isinstance(x, float):
+            return self.u0 + 2 * self.a0 * x if x <= self.x_switch else self.uf - 2 * self.af * (self.D - x)
         x = np.asarray(x, dtype=float)
         return np.where(x <= self.x_switch, self.u0 + 2 * self.a0 * x, self.uf - 2 * self.af * (self.D - x))
 

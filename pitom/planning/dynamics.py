@@ -28,6 +28,7 @@ m_i = 0.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -120,6 +121,20 @@ class DynamicsEvaluator:
         return PathDynamics(np.asarray(s, dtype=float), Q, DQ, DDQ, m, b, d, e, g)
 
 
+_EVALUATORS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def evaluator_for(robot) -> DynamicsEvaluator:
+    """A cached :class:`DynamicsEvaluator` of ``robot`` (its count reset to 0); one per robot object,
+    so, like the Robot itself, not to be shared between threads."""
+    ev = _EVALUATORS.get(robot)
+    if ev is None or ev._model is not robot.model:
+        ev = DynamicsEvaluator(robot)
+        _EVALUATORS[robot] = ev
+    ev.count = 0
+    return ev
+
+
 def path_dynamics(robot, path, s) -> PathDynamics:
     """m(s), b(s), d(s), e(s) of (5.4) for a path with ``evaluate(s) -> (q, f', f'')``."""
     q, dq, ddq = path.evaluate(s)
@@ -168,7 +183,7 @@ def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str, at_
     At rest (ṡ = 0) the robot must hold the pose: |G_i(q)| ≤ τ_max,i for every joint (static friction,
     which could help, is not counted). In any case (5.8) must leave some s̈ at ṡ = 0.
     """
-    if at_rest:
+    if at_rest and (np.abs(dyn.g) > tau_max).any():
         bad = np.flatnonzero(np.abs(dyn.g) > tau_max)
         if bad.size:
             j = int(bad[0])
@@ -176,8 +191,9 @@ def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str, at_
                 f"{where}: gravity alone exceeds the torque limit at s = {float(dyn.s):.6g}: joint {j + 1} needs "
                 f"|G| = {abs(dyn.g[j]):.6g} N·m against the limit {tau_max[j]:.6g} N·m"
             )
-    lo, hi, jlo, jhi = acceleration_bounds(dyn, 0.0, tau_max)
+    lo, hi = bounds_lists(dyn.m.tolist(), dyn.b.tolist(), dyn.d.tolist(), dyn.e.tolist(), tau_max.tolist(), 0.0)
     if lo > hi:
+        lo, hi, jlo, jhi = acceleration_bounds(dyn, 0.0, tau_max)
         raise PlanningError(
             f"{where}: no path acceleration satisfies the torque limits at s = {float(dyn.s):.6g} even at rest "
             f"(joints {jlo + 1} and {jhi + 1} conflict; limits {tau_max} N·m)"

@@ -59,20 +59,26 @@ def not_a_knot_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         c2 = (delta[1] - delta[0]) / (x[2] - x[0])
         slopes = np.array([delta[0] - c2 * h[0], delta[0] + c2 * h[0], delta[1] + c2 * h[1]])
     else:
-        A = np.zeros((n, n))
-        r = np.zeros(n)
+        hl, dl = h.tolist(), delta.tolist()
+        sub, dia, sup, r = [0.0] * n, [0.0] * n, [0.0] * n, [0.0] * n
         for k in range(1, n - 1):  # C² continuity at interior knots
-            A[k, k - 1] = h[k]
-            A[k, k] = 2.0 * (h[k - 1] + h[k])
-            A[k, k + 1] = h[k - 1]
-            r[k] = 3.0 * (h[k] * delta[k - 1] + h[k - 1] * delta[k])
-        d0 = x[2] - x[0]  # not-a-knot: third derivative continuous at x_1 ...
-        A[0, 0], A[0, 1] = h[1], d0
-        r[0] = ((h[0] + 2.0 * d0) * h[1] * delta[0] + h[0] ** 2 * delta[1]) / d0
-        d1 = x[-1] - x[-3]  # ... and at x_{n-2}
-        A[-1, -2], A[-1, -1] = d1, h[-2]
-        r[-1] = (h[-1] ** 2 * delta[-2] + (2.0 * d1 + h[-1]) * h[-2] * delta[-1]) / d1
-        slopes = np.linalg.solve(A, r)
+            sub[k], dia[k], sup[k] = hl[k], 2.0 * (hl[k - 1] + hl[k]), hl[k - 1]
+            r[k] = 3.0 * (hl[k] * dl[k - 1] + hl[k - 1] * dl[k])
+        d0 = hl[0] + hl[1]  # not-a-knot: third derivative continuous at x_1 ...
+        dia[0], sup[0] = hl[1], d0
+        r[0] = ((hl[0] + 2.0 * d0) * hl[1] * dl[0] + hl[0] ** 2 * dl[1]) / d0
+        d1 = hl[-1] + hl[-2]  # ... and at x_{n-2}
+        sub[-1], dia[-1] = d1, hl[-2]
+        r[-1] = (hl[-1] ** 2 * dl[-2] + (2.0 * d1 + hl[-1]) * hl[-2] * dl[-1]) / d1
+        for k in range(1, n):  # the system is tridiagonal: Thomas elimination (checked against scipy)
+            w = sub[k] / dia[k - 1]
+            dia[k] -= w * sup[k - 1]
+            r[k] -= w * r[k - 1]
+        sl = [0.0] * n
+        sl[-1] = r[-1] / dia[-1]
+        for k in range(n - 2, -1, -1):
+            sl[k] = (r[k] - sup[k] * sl[k + 1]) / dia[k]
+        slopes = np.array(sl)
     t = (slopes[:-1] + slopes[1:] - 2.0 * delta) / h  # cubic Hermite on each interval
     c = np.empty((4, n - 1))
     c[0] = t / h

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..errors import PlanningError
 from .dlc import RegionType, admissible_region
-from .dynamics import DynamicsEvaluator, PathDynamics, bounds_lists, check_state_feasible
+from .dynamics import DynamicsEvaluator, PathDynamics, bounds_lists, check_state_feasible, evaluator_for
 from .klc import CurvatureKnots, KinematicLimitCurve, build_klc
 
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
@@ -223,8 +223,11 @@ class _Planner:
     def __init__(self, robot, path, tau, qd, klc: KinematicLimitCurve, dyn0: PathDynamics, dyn1: PathDynamics):
         self.robot, self.path, self.tau, self.qd = robot, path, tau, qd
         self.klc, self.dyn0, self.dyn1 = klc, dyn0, dyn1
-        n = max(len(klc.knots) - 1, 1) * _GRID_PER_INTERVAL + 1
-        xs = np.unique(np.concatenate([np.linspace(0.0, 1.0, n), klc.knots, klc.critical]))
+        nk = len(klc.knots)
+        n = max(nk - 1, 1) * _GRID_PER_INTERVAL + 1
+        xs = np.linspace(0.0, 1.0, n)
+        if not np.array_equal(klc.knots, xs[:: _GRID_PER_INTERVAL]):  # uneven knots: put them on the grid
+            xs = np.unique(np.concatenate([xs, klc.knots]))
         self.xs = xs
         self.k2 = klc(xs) ** 2  # KLC² on the grid
         self._lists = [tuple(a.tolist() for a in (dy.m, dy.b, dy.d, dy.e)) for dy in (dyn0, dyn1)]
@@ -254,14 +257,22 @@ class _Planner:
             return _Fail(0 if sd0 >= sdf else 1, "no single-switch DLC (5.11)")
         xs, k2 = self.xs, self.k2
         slack = 1e-12 * (1.0 + k2)
+        lo_o = u0 + 2 * a0min * xs  # L_o: strongest braking from the start
+        lo_f = uf - 2 * afmax * (1.0 - xs)  # L_f: strongest acceleration into the end
         if reg.lower.name in ("DLC12", "DLC21"):
             lam = reg.lower.u(xs)
         else:  # DLC22, or DLC22 crossing below u = 0 (a stop): the envelope max(L_o, L_f, 0)
-            lam = np.maximum(np.maximum(u0 + 2 * a0min * xs, uf - 2 * afmax * (1.0 - xs)), 0.0)
+            lam = np.maximum(np.maximum(lo_o, lo_f), 0.0)
         bad = lam > k2 + slack
-        if np.any(bad):  # (5.13) / Figure 5.5
-            x_bad = xs[np.flatnonzero(bad)[0]]
-            return _Fail(0 if x_bad <= reg.lower.x_switch else 1, f"KLC below lambdaDLC at s = {x_bad:.4g} (5.13)")
+        if bad.any():  # (5.13) / Figure 5.5: lower the boundary speed that forces λDLC up
+            kb = int(np.flatnonzero(bad)[0])
+            if reg.lower.name == "DLC12":  # o1 only leads up to L_f: the end speed is the cause
+                side = 1
+            elif reg.lower.name == "DLC21":
+                side = 0
+            else:
+                side = 0 if lo_o[kb] >= lo_f[kb] else 1
+            return _Fail(side, f"KLC below lambdaDLC at s = {xs[kb]:.4g} (5.13)")
         mu = reg.upper
         h = k2 - mu.u(xs)
         if np.all(h >= -slack):  # Figure 5.6(a): μDLC is the trajectory
@@ -270,7 +281,7 @@ class _Planner:
         klc = self.klc
 
         def hfun(x):
-            return klc(x) ** 2 - float(mu.u(x))
+            return klc(float(x)) ** 2 - mu.u(float(x))
 
         k1, k2i = neg[0], neg[-1]
         s1 = 0.0 if k1 == 0 else _illinois(hfun, xs[k1 - 1], xs[k1], h[k1 - 1], h[k1])
@@ -328,10 +339,17 @@ class _Planner:
                 return isinstance(r, _Shape) or r.side != side
 
             if cur <= 0.0 or not passes(0.0):
-                raise PlanningError(
-                    f"no TVP exists along this segment: {res.reason} even with {name} = 0 "
-                    f"(torque limits {self.tau}, velocity limits {self.qd})"
-                )
+                other = sdf if side == 0 else sd0
+                if other > 0.0:  # lowering this side cannot help: try the other one
+                    side = 1 - side
+                    cur, name = other, ("sd0" if side == 0 else "sdf")
+                    if passes(0.0):
+                        res = _Fail(side, res.reason)
+                if cur <= 0.0 or not passes(0.0):
+                    raise PlanningError(
+                        f"no TVP exists along this segment: {res.reason} even with {name} = 0 "
+                        f"(torque limits {self.tau}, velocity limits {self.qd})"
+                    )
             a, b = 0.0, cur
             for _ in range(50):
                 mid = 0.5 * (a + b)
@@ -401,7 +419,7 @@ def plan_segment(
             raise PlanningError(f"robot {robot.name}: limits.{name} must be finite and > 0, got {arr}")
 
     klc, samples = build_klc(path, qd, klc_knots)
-    ev = DynamicsEvaluator(robot)
+    ev = evaluator_for(robot)
     q0, dq0, ddq0 = samples[0.0]
     q1, dq1, ddq1 = samples[1.0]
     both = ev.at(np.array([0.0, 1.0]), np.stack([q0, q1]), np.stack([dq0, dq1]), np.stack([ddq0, ddq1]))
