@@ -1,0 +1,327 @@
+"""The time-optimal S-curve along a path with the jerk period tuned to the first mode (Section 4.1.1).
+
+The thesis' argument, eqs (4.1)–(4.10): with a stiff motor servo q_m ≈ r q^d (4.1), the links obey
+M_r q̈ + K q = K q^d (4.2), whose natural frequencies solve K⁻¹M_r x = ω⁻² x (4.8). An S-curve whose
+jerk is a pulse of height J and length T_j (4.4) has the spectrum J ω⁻⁴ (1 − e^{−jωT_j}) (4.5)/(4.6),
+which is zero at f = N/T_j; with
+
+    T_j = 1 / f_n1                                                                   (4.9)
+
+the first mode of (4.2) cannot be excited and the higher ones are attenuated by ω⁻⁴ (4.7); the TVP's
+spectrum ω⁻³ (1 − e^{−jωT_a}) A (4.10) has no such zero under a time-optimal (torque-limited) T_a.
+"The acceleration and speed can still be chosen in a time-optimal manner by utilizing the
+rigid-body dynamic model, while the jerk period is selected as the period of the first mode."
+
+Construction (rest to rest along s ∈ [0, 1]):
+
+1. the time-optimal TVP of :func:`pitom.planning.plan_segment` (5.2) gives the cruise speed v (KLC,
+   (5.7)) and the ramp accelerations a_1, a_2 (torque limits, (5.8), tuned by (5.20)–(5.27));
+2. f_n1 from the locked-motor eigenproblem (4.8) (:func:`pitom.robot.locked_motor_modes`) at the
+   segment's configuration (:class:`ModeAt`: the end pose by default, where the residual vibration
+   is measured), T_j = 1/f_n1 (4.9);
+3. the S-curve is that TVP s_tvp(t) averaged over a window T_j,
+
+       s(t) = T_j⁻¹ ∫_{t−T_j}^{t} s_tvp(τ) dτ,   so   s̈(t) = [ṡ_tvp(t) − ṡ_tvp(t − T_j)]/T_j,
+       s⃛(t) = [s̈_tvp(t) − s̈_tvp(t − T_j)]/T_j :
+
+   every change of the TVP's acceleration becomes a jerk pulse of length exactly T_j, as (4.4). In
+   the frequency domain s(jω) = s_tvp(jω)(1 − e^{−jωT_j})/(jωT_j) — the factor of (4.5), zero at
+   N/T_j — and the peak speed and acceleration are those of the TVP. A ramp of the TVP shorter than
+   T_j would leave a jerk pulse shorter than T_j (an acceleration that never reaches its plateau);
+   so each ramp is stretched to last at least T_j (its acceleration lowered to v/T_j), and on a short
+   segment the cruise speed is lowered until both ramps fit (then each ramp lasts exactly T_j). The
+   S-curve lasts t_f,tvp + T_j ≥ 3 T_j: the three jerk periods of a short move (Section 4.1.2/4.4);
+4. along the S-curve the speeds and torques differ from the TVP's, so the rigid model (5.4) is
+   checked on a dense time grid and, if a torque or joint-speed limit is exceeded, the underlying
+   TVP is slowed by λ (ṡ → λṡ, s̈ → λ²s̈, the scaling of (5.25)) with T_j kept, λ the largest that
+   passes (bisection). The check runs on a cubic spline in s of the path dynamics m, b, d, e (5.4)
+   (computed once on ``dynamics_grid`` points); the accepted plan is then checked with the exact
+   dynamics at every sample and the measured ratios are reported.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+from scipy.interpolate import CubicSpline, PPoly
+
+from ..errors import PlanningError
+from ..robot.modes import locked_motor_modes
+from .dynamics import DynamicsEvaluator
+from .tvp import TVPPlan, plan_segment
+
+
+class ModeAt(Enum):
+    """Where the first mode f_n1 of (4.8) is taken: the segment's START or END configuration, or the
+    LOWEST f_n1 of the two (the longest T_j)."""
+
+    START = "start"
+    END = "end"
+    LOWEST = "lowest"
+
+
+@dataclass(frozen=True, eq=False)
+class SCurvePlan:
+    """A rest-to-rest S-curve s(t) on s ∈ [0, 1]. Times [s], ṡ [1/s], s̈ [1/s²], s⃛ [1/s³].
+
+    Attributes
+    ----------
+    duration : total motion time (= tvp_duration + t_j).
+    t_j : jerk period T_j = 1/f_n1 (4.9) [s]; f_n1 : first locked-motor mode (4.8) [Hz].
+    sd_max : peak path speed (the cruise speed of the underlying TVP) [1/s].
+    sdd_start, sdd_end : peak acceleration (> 0) and deceleration (< 0) [1/s²].
+    tvp_phase_times : (t_1, t_2, t_3) of the underlying TVP (end of ramp, start of ramp, end) [s];
+        tvp_duration = t_3. Each ramp lasts ≥ t_j.
+    scale : λ applied to the TVP's speed (λ²: acceleration) by the limit check (1 = none).
+    tvp : the time-optimal TVP (5.2) the S-curve was built from.
+    lowered : reasons for every change against the TVP (ramps stretched, speed lowered, λ).
+    torque_ratio, speed_ratio : max |τ_i|/τ_limit,i and max |q̇_i|/q̇_max,i on the dense check with
+        the exact dynamics (5.4) of the accepted plan.
+    check_samples : number of time samples of that check; dynamics_evaluations : DT spent by the
+        S-curve (spline grid and final check; the TVP's own are in ``tvp``).
+    tau_limit, qd_limit : (dof,) limits used [N·m], [rad/s].
+    """
+
+    duration: float
+    t_j: float
+    f_n1: float
+    sd_max: float
+    sdd_start: float
+    sdd_end: float
+    tvp_phase_times: tuple
+    scale: float
+    tvp: TVPPlan
+    lowered: tuple
+    torque_ratio: float
+    speed_ratio: float
+    check_samples: int
+    dynamics_evaluations: int
+    tau_limit: np.ndarray
+    qd_limit: np.ndarray
+    _pp: PPoly = None  # s_tvp(t) as a piecewise quadratic on [−T_j, t_3 + T_j]
+    _ppi: PPoly = None  # its antiderivative
+
+    @property
+    def tvp_duration(self) -> float:
+        return float(self.tvp_phase_times[2])
+
+    def at_time(self, t, *, order: int = 2):
+        """(s, ṡ, s̈[, s⃛]) at time(s) t ∈ [0, duration]: derivatives 0..``order`` (2 or 3).
+
+        Scalar t gives floats, array t arrays of t's shape. Raises PlanningError for t outside
+        [0, duration] (beyond 1e-12 relative) or non-finite t.
+        """
+        if order not in (2, 3):
+            raise PlanningError(f"SCurvePlan.at_time: order must be 2 or 3, got {order!r}")
+        scalar = np.ndim(t) == 0
+        tt = np.asarray(t, dtype=float)
+        tol = 1e-12 * max(self.duration, 1.0)
+        if not np.all(np.isfinite(tt)) or np.any(tt < -tol) or np.any(tt > self.duration + tol):
+            raise PlanningError(f"SCurvePlan.at_time: t must lie in [0, {self.duration:.9g}] s, got {t}")
+        out = _evaluate(self._pp, self._ppi, self.t_j, np.clip(tt, 0.0, self.duration), order)
+        if scalar:
+            return tuple(float(x) for x in out)
+        return out
+
+
+def _evaluate(pp: PPoly, ppi: PPoly, tj: float, t: np.ndarray, order: int):
+    """Box average of s_tvp over [t − T_j, t] and its derivatives (step 3 of the module docstring)."""
+    a = t - tj
+    s = (ppi(t) - ppi(a)) / tj
+    sd = (pp(t) - pp(a)) / tj  # d/dt of the average: end points of the window
+    d1 = pp.derivative(1)
+    sdd = (d1(t) - d1(a)) / tj
+    out = [s, sd, sdd]
+    if order == 3:
+        d2 = pp.derivative(2)
+        # s̈_tvp is piecewise constant; take the value to the right of a jump at either end (a
+        # one-sided value, as PPoly does), so the jerk is right-continuous
+        out.append((d2(t) - d2(a)) / tj)
+    return tuple(out)
+
+
+def _tvp_ppoly(v: float, a1: float, a2: float, tj: float) -> tuple[PPoly, tuple]:
+    """s_tvp(t) rest to rest (ramp a1, cruise v, ramp −a2) on [−T_j, t_3 + T_j], held at 0 / 1
+    outside the motion, with ramps stretched to ≥ T_j; returns (PPoly, (t1, t2, t3))."""
+    t1 = v / a1
+    x1 = 0.5 * v * t1
+    td = v / a2
+    x2 = 0.5 * v * td
+    cruise = max((1.0 - x1 - x2) / v, 0.0)
+    t2 = t1 + cruise
+    t3 = t2 + td
+    # pieces: rest, ramp up, cruise, ramp down, rest; local polynomial c0 τ² + c1 τ + c2
+    brk = [-tj, 0.0, t1]
+    coef = [(0.0, 0.0, 0.0), (0.5 * a1, 0.0, 0.0)]
+    if cruise > 0:
+        brk.append(t2)
+        coef.append((0.0, v, x1))
+    brk += [t3, t3 + tj]
+    coef += [(-0.5 * a2, v, 1.0 - x2), (0.0, 0.0, 1.0)]
+    pp = PPoly(np.array(coef).T, np.array(brk), extrapolate=False)
+    return pp, (t1, t2, t3)
+
+
+def _stretched(v: float, a1: float, a2: float, tj: float) -> tuple[float, float, float, list]:
+    """Ramps of ≥ T_j (acceleration ≤ v/T_j) and, if they no longer fit in s ∈ [0, 1], the largest
+    speed whose ramps do: D(v) = Σ_i v²/(2 min(a_i, v/T_j)) = 1 (D increases with v)."""
+    notes = []
+
+    def dist(w):
+        return sum(w * w / (2.0 * min(a, w / tj)) for a in (a1, a2))
+
+    if dist(v) > 1.0:
+        lo, hi = 0.0, v
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if dist(mid) <= 1.0 else (lo, mid)
+            if hi - lo <= 1e-15 * v:
+                break
+        notes.append(f"cruise speed lowered from {v:.9g} to {lo:.9g} 1/s so that both ramps last >= T_j")
+        v = lo
+    b1, b2 = min(a1, v / tj), min(a2, v / tj)
+    for old, new, name in ((a1, b1, "sdd_start"), (a2, b2, "|sdd_end|")):
+        if new < old * (1 - 1e-12):
+            notes.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s^2 so that the ramp lasts T_j")
+    return v, b1, b2, notes
+
+
+class _DynamicsSpline:
+    """m, b, d, e of (5.4) and f' on a grid in s, cubic splines in s (step 4 of the docstring)."""
+
+    def __init__(self, ev: DynamicsEvaluator, path, n: int):
+        s = np.linspace(0.0, 1.0, n)
+        q, dq, ddq = path.evaluate(s)
+        dyn = ev.at(s, q, dq, ddq)
+        self.coef = CubicSpline(s, np.concatenate([dyn.m, dyn.b, dyn.d, dyn.e, dyn.dq_ds], axis=1), axis=0)
+        self.dof = dyn.m.shape[1]
+
+    def ratios(self, s, sd, sdd, tau, qd):
+        c = self.coef(s)
+        n = self.dof
+        m, b, d, e, dq = (c[:, k * n : (k + 1) * n] for k in range(5))
+        torque = m * sdd[:, None] + b * (sd**2)[:, None] + d * sd[:, None] + e
+        return float(np.max(np.abs(torque) / tau)), float(np.max(np.abs(dq) * sd[:, None] / qd))
+
+
+def _times(duration: float, tj: float, n: int, phase_times) -> np.ndarray:
+    """Check grid: n uniform times plus the jerk switching instants (where s̈ peaks or plateaus)."""
+    t1, t2, t3 = phase_times
+    knots = np.array([0.0, t1, t2, t3])
+    extra = np.concatenate([knots, knots + tj])
+    t = np.concatenate([np.linspace(0.0, duration, n), extra])
+    return np.unique(np.clip(t, 0.0, duration))
+
+
+def plan_scurve(
+    robot,
+    path,
+    *,
+    mode_at: ModeAt = ModeAt.END,
+    first_mode_hz: float | None = None,
+    torque_scale: float = 1.0,
+    klc_knots=5,
+    check_samples: int = 400,
+    dynamics_grid: int = 129,
+) -> SCurvePlan:
+    """Plan the rest-to-rest S-curve along ``path`` with T_j = 1/f_n1 (4.9) (see module docstring).
+
+    Parameters
+    ----------
+    robot : :class:`pitom.robot.Robot` (limits link side: qd_max [rad/s], tau_max [N·m]).
+    path : object with ``dof`` and ``evaluate(s) -> (q, f', f'')`` for s ∈ [0, 1].
+    mode_at : :class:`ModeAt`, the configuration whose first mode (4.8) sets T_j.
+    first_mode_hz : f_n1 [Hz] to use instead of (4.8) (e.g. a measured value); > 0.
+    torque_scale, klc_knots : passed to :func:`plan_segment` (and the check uses the same limits).
+    check_samples : uniform time samples of the limit check (≥ 20).
+    dynamics_grid : s-grid points of the dynamics spline used while searching λ (≥ 8).
+
+    Raises
+    ------
+    PlanningError : bad arguments, or no λ > 0 meets the limits (e.g. gravity alone beyond a limit).
+    RobotModelError, PathError : from the modes (4.8) or the path.
+    """
+    if not isinstance(mode_at, ModeAt):
+        raise PlanningError(f"mode_at must be a ModeAt, got {mode_at!r}")
+    if isinstance(check_samples, bool) or not isinstance(check_samples, (int, np.integer)) or check_samples < 20:
+        raise PlanningError(f"check_samples must be an integer >= 20, got {check_samples!r}")
+    if isinstance(dynamics_grid, bool) or not isinstance(dynamics_grid, (int, np.integer)) or dynamics_grid < 8:
+        raise PlanningError(f"dynamics_grid must be an integer >= 8, got {dynamics_grid!r}")
+    tvp = plan_segment(robot, path, 0.0, 0.0, torque_scale=torque_scale, klc_knots=klc_knots)
+
+    if first_mode_hz is None:
+        q_a = np.asarray(path.evaluate(0.0)[0], dtype=float)
+        q_b = np.asarray(path.evaluate(1.0)[0], dtype=float)
+        f_a = float(locked_motor_modes(robot, q_a).frequencies[0])  # (4.8)
+        f_b = float(locked_motor_modes(robot, q_b).frequencies[0])
+        f1 = {ModeAt.START: f_a, ModeAt.END: f_b, ModeAt.LOWEST: min(f_a, f_b)}[mode_at]
+    else:
+        try:
+            f1 = float(first_mode_hz)
+        except (TypeError, ValueError):
+            raise PlanningError(f"first_mode_hz must be a positive number [Hz], got {first_mode_hz!r}") from None
+        if not (np.isfinite(f1) and f1 > 0):
+            raise PlanningError(f"first_mode_hz must be finite and > 0 Hz, got {first_mode_hz!r}")
+    tj = 1.0 / f1  # (4.9)
+
+    tau, qd = tvp.tau_limit, tvp.qd_limit
+    v0, a10, a20 = tvp.sd_cruise, tvp.sdd_start, -tvp.sdd_end
+    if not (v0 > 0 and a10 > 0 and a20 > 0):
+        raise PlanningError(
+            f"the TVP along the segment has cruise speed {v0:.6g} 1/s and ramps {a10:.6g}, {-a20:.6g} 1/s^2; "
+            "an S-curve needs a positive speed and two ramps"
+        )
+    ev = DynamicsEvaluator(robot)
+    spline = _DynamicsSpline(ev, path, int(dynamics_grid))
+
+    def build(lam):
+        v, a1, a2, notes = _stretched(lam * v0, lam * lam * a10, lam * lam * a20, tj)
+        pp, ph = _tvp_ppoly(v, a1, a2, tj)
+        return v, a1, a2, notes, pp, pp.antiderivative(), ph
+
+    def spline_ok(lam):
+        v, a1, a2, notes, pp, ppi, ph = build(lam)
+        t = _times(ph[2] + tj, tj, int(check_samples), ph)
+        s, sd, sdd = _evaluate(pp, ppi, tj, t, 2)
+        tr, vr = spline.ratios(np.clip(s, 0.0, 1.0), np.maximum(sd, 0.0), sdd, tau, qd)
+        return tr <= 1.0 and vr <= 1.0
+
+    lam = 1.0
+    lowered = []
+    if not spline_ok(1.0):
+        lo, hi = 0.0, 1.0
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if spline_ok(mid) else (lo, mid)
+        if lo <= 0.0:
+            raise PlanningError("S-curve: no scale of the TVP keeps the torque and joint speed within the limits")
+        lam = lo
+        lowered.append(f"TVP slowed by lambda = {lam:.9g} (speed), lambda^2 (acceleration) to meet the limits on the S-curve")
+    v, a1, a2, notes, pp, ppi, ph = build(lam)
+    lowered = notes + lowered
+
+    # final check with the exact dynamics (5.4) at every sample
+    duration = ph[2] + tj
+    t = _times(duration, tj, int(check_samples), ph)
+    s, sd, sdd = _evaluate(pp, ppi, tj, t, 2)
+    s = np.clip(s, 0.0, 1.0)
+    sd = np.maximum(sd, 0.0)
+    q, dq, ddq = path.evaluate(s)
+    dyn = ev.at(s, q, dq, ddq)
+    torque = dyn.torque(sd, sdd)
+    tr = float(np.max(np.abs(torque) / tau))
+    vr = float(np.max(np.abs(dyn.dq_ds) * sd[:, None] / qd))
+    tau_c, qd_c = tau.copy(), qd.copy()
+    tau_c.setflags(write=False)
+    qd_c.setflags(write=False)
+    return SCurvePlan(
+        duration=float(duration), t_j=float(tj), f_n1=float(f1), sd_max=float(v), sdd_start=float(a1),
+        sdd_end=float(-a2), tvp_phase_times=tuple(float(x) for x in ph), scale=float(lam), tvp=tvp,
+        lowered=tuple(lowered), torque_ratio=tr, speed_ratio=vr, check_samples=int(t.size),
+        dynamics_evaluations=int(ev.count), tau_limit=tau_c, qd_limit=qd_c, _pp=pp, _ppi=ppi,
+    )
+
+
+__all__ = ["ModeAt", "SCurvePlan", "plan_scurve"]
