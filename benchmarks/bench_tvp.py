@@ -62,10 +62,17 @@ def planar2_segments(robot):
     return lines, curves
 
 
-def study_planar2():
+def study_planar2(gravity=True):
     robot = pitom.load_robot("planar2")
+    label = "vertical plane, as in the robot file"
+    if not gravity:  # sensitivity: the seed's Table 5.1 does not say whether its 2-DOF arm works against gravity
+        import pinocchio as pin
+
+        robot = robot.copy()
+        robot.model.gravity = pin.Motion.Zero()  # a private copy; the bundled robot is untouched
+        label = "SENSITIVITY: gravity off (horizontal plane)"
     lines, curves = planar2_segments(robot)
-    print("== 1. planar2 single-segment study (44 segments, zero boundary speeds, start pose 'start')")
+    print(f"== 1. planar2 single-segment study (44 segments, zero boundary speeds, start pose 'start'; {label})")
     rows = {}
     for fam, paths in (("lines", lines), ("curves", curves)):
         res = {k: [] for k in ("Rv", "Rt", "Rp", "Rt_ver", "ratio", "ratio_ver", "ref_viol", "dt", "jt")}
@@ -155,10 +162,10 @@ def study_puma(n_segments):
         r1, r3 = [], []
         for _ in range(3):
             t0 = time.perf_counter()
-            ref = toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=11)
+            ref = toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=0)
             r1.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
-        ref3 = toppra_reference(robot, p, gridpoints=100, viscous_passes=2, n_dense=11)
+        ref3 = toppra_reference(robot, p, gridpoints=100, viscous_passes=2, n_dense=0)
         r3.append(time.perf_counter() - t0)
         t_ref1.append(statistics.median(r1))
         t_ref3.append(statistics.median(r3))
@@ -179,6 +186,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     print(f"pitom {pitom.__version__}, numpy {np.__version__}, python {sys.version.split()[0]}")
     study_planar2()
+    study_planar2(gravity=False)
     study_puma(10 if args.quick else 40)
 
 

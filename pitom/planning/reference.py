@@ -146,7 +146,8 @@ def toppra_reference(
     """Time-optimal parameterization of ``path`` by TOPP-RA under q̇ ≤ qd_max and |τ| ≤ torque_scale·tau_max.
 
     ``gridpoints`` uniform points on [0, 1] (≥ 3); ``viscous_passes`` extra solves for the viscous
-    fixed point (0: viscous friction ignored in the constraint, still measured). Raises
+    fixed point (0: viscous friction ignored in the constraint, still measured); ``n_dense`` time samples
+    of the dense check (0: no check, ratios nan — for timing). Raises
     PlanningError if TOPP-RA finds the problem infeasible.
     """
     toppra, Base, colloc_to_interp = _toppra()
@@ -156,6 +157,8 @@ def toppra_reference(
     n = int(gridpoints)
     if n < 3:
         raise PlanningError(f"gridpoints must be >= 3, got {gridpoints}")
+    if int(n_dense) != 0 and int(n_dense) < 2:
+        raise PlanningError(f"n_dense must be 0 or >= 2, got {n_dense}")
     if not (0 < torque_scale <= 1):
         raise PlanningError(f"torque_scale must be in (0, 1], got {torque_scale}")
     for name, v in (("sd0", sd0), ("sdf", sdf)):
@@ -205,6 +208,8 @@ def toppra_reference(
         raise PlanningError("TOPP-RA returned a zero-speed interval")
     times = np.concatenate([[0.0], np.cumsum(2 * ds / denom)])
     plan = ReferencePlan(grid, sd, times, float(times[-1]), np.nan, np.nan, int(n_dense), passes)
+    if int(n_dense) == 0:  # timing runs: no dense check
+        return plan
     tr, vr = _dense_ratios(robot, path, plan, tau, qd, int(n_dense))
     return ReferencePlan(grid, sd, times, float(times[-1]), tr, vr, int(n_dense), passes)
 
