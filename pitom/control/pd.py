@@ -10,16 +10,31 @@ velocity loop (P, K_v [N·m·s/rad]; optional integral K_i [1/s], which the thes
 The rigid feedforward (3.6) is u_ff = r⁻¹[(r²M_m + M_r^d) q̈^d + C_r^d + G^d] + f_m(r q̇^d), which is
 exactly ``robot.inverse_dynamics(q^d, q̇^d, q̈^d) / r`` of (5.1). With it this is the industrial
 default ("Controller 4" of Table 5.3).
+
+With ``feedforward=Feedforward.ELASTIC`` the motor reference is (4.29) instead of r q^d and the
+feedforward is (4.27) (see :mod:`pitom.control.feedforward`): "Controller 5", the proposed scheme
+of Table 5.3 — the feedback then only has to stabilize (4.31), r M_m ë_m + u_fb,m = 0.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 
 from ..errors import ControlDesignError
 from .base import SERVO_PERIOD
+from .feedforward import ElasticFeedforward, SecondDerivative
+
+
+class Feedforward(Enum):
+    """Feedforward of the cascaded PD: NONE, RIGID (3.6) with q_m^d = r q^d, or ELASTIC (4.27)
+    with the motor reference (4.29)."""
+
+    NONE = "none"
+    RIGID = "rigid"
+    ELASTIC = "elastic"
 
 
 @dataclass(frozen=True)
@@ -72,10 +87,19 @@ class CascadedPD:
     sample's Taylor polynomial at its own tick, q^d(t) ≈ q + q̇ τ + ½ q̈ τ², q̇^d(t) ≈ q̇ + q̈ τ with
     τ = t − t_sample, instead of a staircase that steps every trajectory period (at 2.3 rad/s and
     500 Hz a 4.6 mrad step of the motor reference on the link side).
+
+    ``feedforward``: a :class:`Feedforward` (``True``/``False`` mean RIGID/NONE). With ELASTIC the
+    motor reference and its rate come from (4.29)/(4.32) at every servo tick (Taylor-interpolated
+    from the held sample, which must carry four derivatives), and ``hold_compensation`` evaluates
+    u_ff at the middle of the hold interval, t + period/2: the zero-order-held torque then equals the
+    interval mean of the continuous (4.27) up to O(period²) instead of O(period).
+    ``model``: the robot the feedforward believes (default ``robot``; pass a perturbed copy for
+    robustness runs).
     """
 
-    def __init__(self, robot, gains: CascadedPDGains, *, feedforward: bool = True, interpolate: bool = True,
-                 period: float = SERVO_PERIOD):
+    def __init__(self, robot, gains: CascadedPDGains, *, feedforward=True, interpolate: bool = True,
+                 period: float = SERVO_PERIOD, second_derivative: SecondDerivative = SecondDerivative.FULL,
+                 hold_compensation: bool = True, friction: bool = True, model=None):
         n = robot.dof
         for name in ("kp", "kv", "ki"):
             g = np.asarray(getattr(gains, name), dtype=float)
@@ -84,8 +108,18 @@ class CascadedPD:
         if not period > 0:
             raise ControlDesignError(f"period must be > 0 s, got {period}")
         self.robot = robot
+        self.model = model or robot
         self.gains = gains
-        self.feedforward = bool(feedforward)
+        if isinstance(feedforward, bool):
+            feedforward = Feedforward.RIGID if feedforward else Feedforward.NONE
+        self.mode = Feedforward(feedforward)
+        self.feedforward = self.mode is not Feedforward.NONE
+        self.hold_compensation = bool(hold_compensation)
+        self.elastic = (
+            ElasticFeedforward(model or robot, second_derivative=second_derivative, friction=friction)
+            if self.mode is Feedforward.ELASTIC
+            else None
+        )
         self.interpolate = bool(interpolate)
         self.period = float(period)
         self._r = robot.drive.gear_ratio
@@ -100,9 +134,11 @@ class CascadedPD:
 
     def feedforward_torque(self, reference) -> np.ndarray:
         """u_ff,rigid of (3.6) [N·m, motor side]."""
-        return self.robot.inverse_dynamics(reference.q, reference.qd, reference.qdd) / self._r
+        return self.model.inverse_dynamics(reference.q, reference.qd, reference.qdd) / self._r
 
     def command(self, t: float, measurement, reference) -> np.ndarray:
+        if self.mode is Feedforward.ELASTIC:
+            return self._command_elastic(t, measurement, reference)
         g = self.gains
         r = self._r
         q_d, qd_d = reference.q, reference.qd
@@ -118,10 +154,25 @@ class CascadedPD:
             u = g.kv * (v_err + g.ki * self._integral)
         else:
             u = g.kv * v_err
-        if self.feedforward:
+        if self.mode is Feedforward.RIGID:
             # the reference is zero-order held between trajectory ticks, so is its feedforward
             if reference is not self._ff_for:
                 self._ff = self.feedforward_torque(reference)
                 self._ff_for = reference
             u = u + self._ff
         return u
+
+    def _feedback(self, v_err: np.ndarray) -> np.ndarray:
+        g = self.gains
+        if self._has_integral:
+            self._integral += v_err * self.period
+            return g.kv * (v_err + g.ki * self._integral)
+        return g.kv * v_err
+
+    def _command_elastic(self, t: float, measurement, reference) -> np.ndarray:
+        tau = max(t - reference.t, 0.0) if self.interpolate else 0.0
+        ref = self.elastic.at(reference, tau)  # (4.29), (4.32)
+        # (3.9) on the elastic motor reference: K_v (K_p e_m + ė_m)
+        v_err = self.gains.kp * (ref.q_m - measurement.q_m) + (ref.qd_m - measurement.qd_m)
+        u_ff = self.elastic.at(reference, tau + 0.5 * self.period).u_ff if self.hold_compensation else ref.u_ff
+        return u_ff + self._feedback(v_err)

@@ -1,0 +1,165 @@
+"""Elastic-model feedforward (4.27) with the motor reference (4.29): the delay-free dynamic input
+shaper (4.36).
+
+With τ^d(t) = M_r(q^d) q̈^d + C_r(q^d, q̇^d) + G(q^d) the link torque the reference needs (the
+left-hand side of (3.1a) along q^d), the link equation (3.1a) M_r q̈_r + C_r + G = K(q_m/r − q_r)
+solved for the motor gives the motor reference
+
+    q_m^d = r (q^d + K⁻¹ τ^d)                                                             (4.29)
+    q̇_m^d = r (q̇^d + K⁻¹ τ̇^d),   q̈_m^d = r (q̈^d + K⁻¹ τ̈^d)                           (4.32)
+
+and the motor equation (3.1b) J_m q̈_m + f_m(q̇_m) − r⁻¹K(q_r − q_m/r) = u along (q^d, q_m^d) the
+feedforward torque
+
+    u_ff = J_m q̈_m^d + r⁻¹K(r⁻¹q_m^d − q^d) + f_m(q̇_m^d) = J_m q̈_m^d + r⁻¹τ^d + f_m(q̇_m^d)   (4.27)
+
+τ̇^d needs q^(3), τ̈^d needs q^(4) (hence a reference with four derivatives, e.g. a double-SMA
+filtered TVP). :class:`SecondDerivative` selects
+
+* ``FULL``: the exact derivatives of τ^d along the reference (4.32). They are computed by a
+  fourth-order central difference of τ evaluated on the reference's own Taylor polynomial of degree
+  4 (which has exactly the reference's derivatives at t), steps ±h, ±2h with h = ``fd_step``:
+  τ̇ = [τ(−2h) − 8τ(−h) + 8τ(h) − τ(2h)]/(12h), τ̈ = [−τ(−2h) + 16τ(−h) − 30τ(0) + 16τ(h) − τ(2h)]/(12h²).
+  The truncation error is O(h⁴); tests/control check τ̇ against Pinocchio's analytic RNEA derivatives
+  (τ̇ = ∂τ/∂q q̇ + ∂τ/∂q̇ q̈ + M_r q^(3)) and τ̈ against finite differences of that.
+* ``SIMPLIFIED``: (4.33), τ̇ ≈ M_r q^(3), τ̈ ≈ M_r q^(4) (the variation of M_r, C_r, G neglected).
+
+In the frequency domain at steady state (4.36) q_m^d = r(I − ω²K⁻¹M_r) q^d, the exact inverse of the
+locked-motor link dynamics (4.35): the link follows q^d with neither delay nor residual vibration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+from ..errors import ControlDesignError, SimulationError
+
+
+class SecondDerivative(Enum):
+    """How τ̇^d, τ̈^d in (4.32) are formed: FULL (exact along the reference) or SIMPLIFIED (4.33)."""
+
+    FULL = "full"
+    SIMPLIFIED = "simplified"
+
+
+@dataclass(frozen=True)
+class MotorReference:
+    """Motor reference of (4.29)/(4.32) [rad, rad/s, rad/s², motor side], the feedforward torque
+    u_ff of (4.27) [N·m, motor side] and the link torque τ^d and its derivatives [N·m, N·m/s,
+    N·m/s²], each of shape (dof,)."""
+
+    q_m: np.ndarray
+    qd_m: np.ndarray
+    qdd_m: np.ndarray
+    u_ff: np.ndarray
+    tau: np.ndarray
+    tau_d: np.ndarray
+    tau_dd: np.ndarray
+
+
+def taylor(reference, tau: float, order: int) -> tuple:
+    """The held reference sample's derivatives 0..min(order, available) evaluated at
+    t_sample + tau [s] by its Taylor polynomial (an industrial fine interpolator). Derivatives
+    above ``order`` are treated as zero. Returns a tuple of ``order + 1`` arrays; orders the sample
+    does not carry raise :class:`SimulationError` (from ``ReferenceSample.derivative``)."""
+    d = [np.asarray(reference.derivative(k), dtype=float) for k in range(order + 1)]
+    if tau == 0.0:
+        return tuple(d)
+    out = []
+    for k in range(order + 1):
+        acc = d[order].copy()
+        for j in range(order - 1, k - 1, -1):  # Horner in tau: sum_j d[j] tau^(j-k)/(j-k)!
+            acc = d[j] + acc * (tau / (j - k + 1))
+        out.append(acc)
+    return tuple(out)
+
+
+def taylor_point(derivs, h: float) -> tuple:
+    """(q, q̇, q̈) at offset h [s] of the degree-4 Taylor polynomial with derivatives ``derivs`` =
+    (q, q̇, q̈, q⁽³⁾, q⁽⁴⁾) at 0."""
+    q, qd, qdd, q3, q4 = derivs
+    h2, h3, h4 = h * h, h**3, h**4
+    return (
+        q + h * qd + (h2 / 2) * qdd + (h3 / 6) * q3 + (h4 / 24) * q4,
+        qd + h * qdd + (h2 / 2) * q3 + (h3 / 6) * q4,
+        qdd + h * q3 + (h2 / 2) * q4,
+    )
+
+
+class ElasticFeedforward:
+    """Motor reference (4.29) and feedforward torque (4.27) on the elastic model of ``robot``.
+
+    Parameters
+    ----------
+    robot : the model the controller believes (may differ from the plant's, for robustness runs).
+    second_derivative : :class:`SecondDerivative`.
+    friction : include f_m(q̇_m^d) in u_ff.
+    fd_step : h [s] of the central differences of the FULL option.
+    """
+
+    def __init__(self, robot, *, second_derivative: SecondDerivative = SecondDerivative.FULL,
+                 friction: bool = True, fd_step: float = 1e-3):
+        if not fd_step > 0:
+            raise ControlDesignError(f"fd_step must be > 0 s, got {fd_step}")
+        self.robot = robot
+        self.second_derivative = SecondDerivative(second_derivative)
+        self.friction = bool(friction)
+        self.fd_step = float(fd_step)
+        d = robot.drive
+        self._r = d.gear_ratio
+        self._k = d.stiffness
+        self._jm = d.motor_inertia
+
+    def link_torque_derivatives(self, q, qd, qdd, q3, q4) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """τ^d, τ̇^d, τ̈^d [N·m, N·m/s, N·m/s²] along a reference with the given derivatives."""
+        rob = self.robot
+        tau0 = rob.link_torque(q, qd, qdd)
+        if self.second_derivative is SecondDerivative.SIMPLIFIED:
+            m = rob.link_mass_matrix(q)
+            return tau0, m @ q3, m @ q4  # (4.33)
+        h = self.fd_step
+        ders = (q, qd, qdd, q3, q4)
+        t = {}
+        for s in (-2, -1, 1, 2):
+            t[s] = rob.link_torque(*taylor_point(ders, s * h))
+        tau_d = (t[-2] - 8.0 * t[-1] + 8.0 * t[1] - t[2]) / (12.0 * h)
+        tau_dd = (-t[-2] + 16.0 * t[-1] - 30.0 * tau0 + 16.0 * t[1] - t[2]) / (12.0 * h * h)
+        return tau0, tau_d, tau_dd
+
+    def motor_reference(self, q, qd, qdd, q3, q4) -> MotorReference:
+        """(4.29), (4.32)/(4.33) and (4.27) for the link reference and its four derivatives."""
+        tau, tau_d, tau_dd = self.link_torque_derivatives(q, qd, qdd, q3, q4)
+        r, k = self._r, self._k
+        q_m = r * (q + tau / k)  # (4.29)
+        qd_m = r * (qd + tau_d / k)
+        qdd_m = r * (qdd + tau_dd / k)  # (4.32) / (4.33)
+        u = self._jm * qdd_m + tau / r  # (4.27): r⁻¹K(r⁻¹q_m^d − q^d) = r⁻¹τ^d
+        if self.friction:
+            u = u + self.robot.drive.motor_friction(qd_m)
+        return MotorReference(q_m=q_m, qd_m=qd_m, qdd_m=qdd_m, u_ff=u, tau=tau, tau_d=tau_d, tau_dd=tau_dd)
+
+    def at(self, reference, tau: float = 0.0) -> MotorReference:
+        """:meth:`motor_reference` of a held :class:`ReferenceSample` evaluated ``tau`` [s] after its
+        time (Taylor interpolation). The sample must carry q⁽³⁾ and q⁽⁴⁾."""
+        if len(reference.higher) < 2:
+            raise SimulationError(
+                f"the elastic feedforward (4.27) needs the reference up to its 4th derivative; the sample at "
+                f"t = {reference.t:.6g} s carries {2 + len(reference.higher)}"
+            )
+        return self.motor_reference(*taylor(reference, tau, 4))
+
+
+def rigid_motor_reference(robot, q, qd, qdd, *, friction: bool = True) -> MotorReference:
+    """The rigid counterpart: q_m^d = r q^d (the static conversion of Section 3.2.2) and the rigid
+    feedforward (3.6), u_ff = r⁻¹[(r²J_m + M_r)q̈^d + C_r + G] + f_m(r q̇^d)."""
+    d = robot.drive
+    r = d.gear_ratio
+    tau = robot.link_torque(q, qd, qdd)
+    u = tau / r + d.motor_inertia * r * qdd
+    if friction:
+        u = u + d.motor_friction(r * qd)
+    z = np.zeros_like(tau)
+    return MotorReference(q_m=r * q, qd_m=r * qd, qdd_m=r * qdd, u_ff=u, tau=tau, tau_d=z, tau_dd=z)

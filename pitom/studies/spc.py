@@ -1,0 +1,272 @@
+"""The Chapter 6 experiment (Section 6.5, Table 6.1) in simulation: heavy6 (the HS165 stand-in) near
+its outstretched, high-inertia pose moves its TCP 100 mm along X+, Y+ and Z− at once, as fast as the
+drives allow, with Controllers 1–5:
+
+1, 2, 3  f-SPC with gains from the reduced model on M_0 (6.57), on M_ε (6.66), the full model (6.72)
+4        cascaded PD + rigid feedforward (3.6) (the industrial default)
+5        cascaded PD + elastic feedforward (4.27)/(4.29)
+
+Per controller: peak and RMS TCP path error during motion, residual TCP vibration and its settling
+time after the stop, peak motor torque, and how the run ended (the safety stop's reason). The
+controllers' model is exact (``--model-error 0``) or off by the given fraction on the link inertia
+(+) and the joint stiffness (−), as in Section 6.4; the f-SPC runs on an observer of the link states
+(:class:`~pitom.control.observer.LinkObserver`, 500 Hz) or on the truth (``--ideal-link-states``).
+
+The reference: a trapezoidal velocity profile of the path parameter, filtered by a double SMA
+(4.23) analytically (so all four derivatives are exact), mapped through the IK of the line (joints
+1–3, wrist held; a degree-7 spline of the IK on 401 points, chain rule to the 4th derivative); its
+speed is scaled until the rigid model asks 90 % of a motor's peak torque.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.interpolate import make_interp_spline
+
+DESCRIPTION = "Chapter 6 / Table 6.1: f-SPC vs PD + rigid/elastic feedforward on heavy6, 100 mm X+Y+Z- line"
+
+
+# ---------------------------------------------------------------------- references
+@dataclass(frozen=True)
+class SmoothTVP:
+    """A rest-to-rest trapezoidal velocity profile of s ∈ [0, 1] (peak speed ``sd_max`` [1/s],
+    acceleration ``sdd_max`` [1/s²]) filtered by a double SMA of windows T1, T2 [s], evaluated
+    analytically: each acceleration step c·H(t − τ) contributes c/(T1T2)·Σ ±P(t − τ − shift),
+    P(x) = x⁴/24 for x > 0, shifts 0 (+), T1 (−), T2 (−), T1 + T2 (+). Duration = TVP + T1 + T2."""
+
+    sd_max: float
+    sdd_max: float
+    t1: float
+    t2: float
+
+    @property
+    def _steps(self):
+        v, a = self.sd_max, self.sdd_max
+        ta = v / a
+        if a * ta * ta >= 1.0:  # triangular
+            ta = math.sqrt(1.0 / a)
+            tc = 0.0
+        else:
+            tc = (1.0 - a * ta * ta) / v
+        return [(a, 0.0), (-a, ta), (-a, ta + tc), (a, 2 * ta + tc)], 2 * ta + tc
+
+    @property
+    def duration(self) -> float:
+        return self._steps[1] + self.t1 + self.t2
+
+    def derivatives(self, t) -> np.ndarray:
+        """(s, ṡ, s̈, s⁽³⁾, s⁽⁴⁾) at times t [s], shape (5, N)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.zeros((5, t.size))
+        steps, _ = self._steps
+        shifts = [(0.0, 1.0), (self.t1, -1.0), (self.t2, -1.0), (self.t1 + self.t2, 1.0)]
+        fact = [24.0, 6.0, 2.0, 1.0, 1.0]
+        for c, tau in steps:
+            for sh, sg in shifts:
+                x = np.maximum(t - tau - sh, 0.0)
+                on = (t - tau - sh) > 0
+                for k in range(5):
+                    p = x ** (4 - k) / fact[k] if k < 4 else on.astype(float)
+                    out[k] += sg * c / (self.t1 * self.t2) * p
+        return out
+
+
+class JointPathReference:
+    """q(t) = f(s(t)) for a joint path given as a degree-7 spline f(s) (so f⁽⁴⁾ is continuous) and a
+    :class:`SmoothTVP`; derivatives by the chain rule (Faà di Bruno):
+    q̇ = f'ṡ, q̈ = f''ṡ² + f's̈, q⁽³⁾ = f'''ṡ³ + 3f''ṡs̈ + f's⁽³⁾,
+    q⁽⁴⁾ = f''''ṡ⁴ + 6f'''ṡ²s̈ + f''(3s̈² + 4ṡs⁽³⁾) + f's⁽⁴⁾. Held after the end."""
+
+    def __init__(self, s_grid, q_grid, profile: SmoothTVP):
+        self.spline = make_interp_spline(np.asarray(s_grid, float), np.asarray(q_grid, float), k=7)
+        self._d = [self.spline.derivative(k) for k in range(1, 5)]
+        self.profile = profile
+
+    def __call__(self, t):
+        s = self.profile.derivatives(min(max(t, 0.0), self.profile.duration + 1.0))[:, 0]
+        s0 = min(max(s[0], 0.0), 1.0)
+        f0 = self.spline(s0)
+        f1, f2, f3, f4 = (d(s0) for d in self._d)
+        _, v, a, j, sn = s
+        return (
+            f0,
+            f1 * v,
+            f2 * v * v + f1 * a,
+            f3 * v**3 + 3 * f2 * v * a + f1 * j,
+            f4 * v**4 + 6 * f3 * v * v * a + f2 * (3 * a * a + 4 * v * j) + f1 * sn,
+        )
+
+
+def line_ik(robot, q0, displacement, *, points: int = 401, joints=(0, 1, 2)):
+    """Joint positions (points, dof) along the straight TCP line from fk(q0) by ``displacement`` [m]
+    (position only; the other joints held), by Newton steps on the position Jacobian of ``joints``.
+    Returns (s_grid, q_grid)."""
+    from ..errors import PlanningError
+
+    q = np.array(q0, dtype=float)
+    p0 = robot.fk(q)[:3, 3]
+    idx = list(joints)
+    s_grid = np.linspace(0.0, 1.0, points)
+    out = np.empty((points, robot.dof))
+    for i, s in enumerate(s_grid):
+        target = p0 + s * np.asarray(displacement, float)
+        for _ in range(50):
+            err = target - robot.fk(q)[:3, 3]
+            if np.linalg.norm(err) < 1e-12:
+                break
+            jac = robot.jacobian(q)[:3, idx]
+            q[idx] += np.linalg.solve(jac, err)
+        else:
+            raise PlanningError(f"line IK did not converge at s = {s:.4g} (residual {np.linalg.norm(err):.3g} m)")
+        out[i] = q
+    return s_grid, out
+
+
+def fastest_line_reference(robot, q0, displacement, *, torque_fraction: float = 0.9, window: float = 0.02,
+                           speed_fraction: float = 0.9):
+    """A :class:`JointPathReference` along the line, its TVP scaled (shape: peak speed reached after
+    a quarter of the path) until the rigid feedforward (3.6) asks ``torque_fraction`` of some motor's
+    peak torque or ``speed_fraction`` of a joint's speed limit. Returns (reference_fn, profile)."""
+    s_grid, q_grid = line_ik(robot, q0, displacement)
+    base = SmoothTVP(sd_max=1.0, sdd_max=4.0, t1=window, t2=window)
+    d = robot.drive
+
+    def ratio(scale):
+        prof = SmoothTVP(sd_max=scale, sdd_max=4.0 * scale * scale, t1=window, t2=window)
+        fn = JointPathReference(s_grid, q_grid, prof)
+        ts = np.linspace(0.0, prof.duration, 300)
+        worst = 0.0
+        for t in ts:
+            q, qd, qdd, *_ = fn(t)
+            u = robot.inverse_dynamics(q, qd, qdd) / d.gear_ratio
+            worst = max(worst, np.max(np.abs(u) / d.motor_torque_max) / torque_fraction,
+                        np.max(np.abs(qd) / robot.limits.qd_max) / speed_fraction)
+        return worst
+
+    lo, hi = 0.1, 50.0
+    for _ in range(40):
+        mid = math.sqrt(lo * hi)
+        if ratio(mid) > 1.0:
+            hi = mid
+        else:
+            lo = mid
+    prof = SmoothTVP(sd_max=lo, sdd_max=4.0 * lo * lo, t1=window, t2=window)
+    del base
+    return JointPathReference(s_grid, q_grid, prof), prof
+
+
+def perturbed_model(robot, *, inertia: float = 1.0, stiffness: float = 1.0):
+    """A copy of ``robot`` whose link masses and inertias are scaled by ``inertia`` and joint
+    stiffnesses by ``stiffness`` (the model a controller believes, Section 6.4's uncertainty)."""
+    from dataclasses import replace
+
+    from ..robot.model import Robot
+
+    model = pin.Model(robot.model)
+    for i in range(1, model.njoints):
+        I = model.inertias[i]
+        model.inertias[i] = pin.Inertia(I.mass * inertia, I.lever.copy(), I.inertia * inertia)
+    drive = replace(robot.drive, stiffness=robot.drive.stiffness * stiffness)
+    return Robot(robot.name + "-model", model, robot._tcp_joint, robot._flange, robot._tool, drive, robot.limits,
+                 dict(robot.configurations), robot.description)
+
+
+# ---------------------------------------------------------------------- study
+START_BEND = np.array([0.0, -0.3, 0.7, 0.0, 0.0, 0.0])  # from 'outstretched': the line must stay in reach
+
+
+def start_pose(robot):
+    """The line's start: heavy6 'outstretched' with the elbow bent by 0.7 rad and the shoulder by
+    −0.3 rad, so that a 100 mm X+ move stays inside the reach (from the fully stretched pose X+ is
+    outside the workspace; with a smaller bend the line crosses the elbow singularity) and the
+    smallest singular value of the position Jacobian stays ≥ 0.17 m; the arm is still nearly
+    horizontal (high inertia: lowest locked-motor mode 7.2 Hz vs 6.9 Hz outstretched)."""
+    return np.array(robot.configuration("outstretched")) + START_BEND
+
+
+def configure(parser) -> None:
+    parser.add_argument("--bandwidth", type=float, default=7.0, help="slow bandwidth [Hz] (thesis: 7-8)")
+    parser.add_argument("--zeta", type=float, default=0.7)
+    parser.add_argument("--a", type=float, default=2.5, help="time-scale ratio a of (6.57)")
+    parser.add_argument("--model-error", type=float, default=0.1,
+                        help="relative error of the controllers' link inertia (+) and stiffness (-)")
+    parser.add_argument("--ideal-link-states", action="store_true", help="f-SPC on the link truth")
+    parser.add_argument("--settle", type=float, default=1.0, help="time after the stop [s]")
+
+
+def controllers(robot, model, q0, args, *, link_states_factory=None):
+    """name -> controller for Table 6.1 (built on ``model``)."""
+    from ..control import CascadedPD, CascadedPDGains
+    from ..control.pd import Feedforward
+    from ..control.linkstate import FrictionCompensation
+    from ..control.spc import FSPC, GainMethod, SPCGains
+
+    out = {}
+    pdg = CascadedPDGains.by_bandwidth(model, q0)
+    for idx, meth in ((1, GainMethod.REDUCED_M0), (2, GainMethod.REDUCED_MEPS), (3, GainMethod.FULL)):
+        g = SPCGains.design(args.bandwidth, args.zeta, args.a, meth, check=False)
+        ls = link_states_factory() if link_states_factory else None
+        out[f"C{idx} f-SPC {meth.name.lower()}"] = FSPC(
+            robot, g, model=model, link_states=ls, joints=(0, 1, 2), pd_gains=pdg,
+            friction=FrictionCompensation.MEASURED,
+        )
+    out["C4 PD + rigid FF"] = CascadedPD(robot, pdg, feedforward=Feedforward.RIGID, model=model)
+    out["C5 PD + elastic FF"] = CascadedPD(robot, pdg, feedforward=Feedforward.ELASTIC, model=model)
+    return out
+
+
+def evaluate(robot, result, fn, t_stop: float) -> dict:
+    """The study's metrics of one run."""
+    from ..analysis.metrics import residual_vibration, tcp_positions
+
+    log = result.log
+    row = {"stopped": result.reason.value, "t_end": float(result.t_end)}
+    p = tcp_positions(robot, log.q_r)
+    p_ref = tcp_positions(robot, np.stack([fn(t)[0] for t in log.t]))
+    e = np.linalg.norm(p - p_ref, axis=1)
+    moving = log.t <= t_stop
+    row["path_err_peak_mm"] = float(1e3 * e[moving].max())
+    row["path_err_rms_mm"] = float(1e3 * np.sqrt(np.mean(e[moving] ** 2)))
+    row["u_peak_frac"] = float(np.max(np.abs(log.u) / robot.drive.motor_torque_max))
+    if result.completed:
+        vib = residual_vibration(log.t, p, t_stop, tail=0.1)
+        dev = np.linalg.norm(p[log.t >= t_stop] - vib.settled, axis=1)
+        tt = log.t[log.t >= t_stop]
+        above = np.flatnonzero(dev > 0.1e-3)
+        row["residual_mm"] = float(1e3 * vib.amplitude)
+        row["settle_0.1mm_s"] = float(tt[above[-1]] - t_stop) if above.size else 0.0
+    else:
+        row["residual_mm"] = float("nan")
+        row["settle_0.1mm_s"] = float("nan")
+    return row
+
+
+def run(args) -> list[dict]:
+    from ..control.base import FunctionReference
+    from ..control.observer import LinkObserver
+    from ..robot import load_robot
+    from ..sim import ElasticPlant, SafetyLimits, Simulator
+
+    robot = load_robot("heavy6")
+    q0 = start_pose(robot)
+    fn, prof = fastest_line_reference(robot, q0, [0.1, 0.1, -0.1])
+    err = args.model_error
+    model = perturbed_model(robot, inertia=1 + err, stiffness=1 - err) if err else robot
+    plant = ElasticPlant(robot)
+    x0 = plant.static_equilibrium(q0)[0]
+    ref = FunctionReference(fn)
+    t_stop = prof.duration
+    factory = None if args.ideal_link_states else (lambda: LinkObserver(model))
+    rows = []
+    for name, ctrl in controllers(robot, model, q0, args, link_states_factory=factory).items():
+        sim = Simulator(plant, ctrl, ref, safety=SafetyLimits(following_error=0.05))
+        res = sim.run(t_stop + args.settle, x0)
+        row = {"case": name, "link_states": "motor only" if name[1] in "45" else (
+            "truth" if args.ideal_link_states else "observer 500 Hz")}
+        row.update(evaluate(robot, res, fn, t_stop))
+        rows.append(row)
+    return rows
