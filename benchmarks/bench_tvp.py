@@ -23,7 +23,7 @@ import numpy as np
 
 import pitom
 from pitom.path import CartesianLine, JointBezier, JointLine
-from pitom.planning import performance_measures, plan_segment
+from pitom.planning import TuningMode, performance_measures, plan_segment
 from pitom.planning.reference import toppra_reference
 
 
@@ -75,9 +75,10 @@ def study_planar2(gravity=True):
     print(f"== 1. planar2 single-segment study (44 segments, zero boundary speeds, start pose 'start'; {label})")
     rows = {}
     for fam, paths in (("lines", lines), ("curves", curves)):
-        res = {k: [] for k in ("Rv", "Rt", "Rp", "Rt_ver", "ratio", "ratio_ver", "ref_viol", "dt", "jt")}
+        res = {k: [] for k in ("Rv", "Rt", "Rp", "Rt_ver", "ratio", "ratio_ver", "ratio_sim", "Rt_sim", "ref_viol", "dt", "jt")}
         for p in paths:
             plan = plan_segment(robot, p)
+            sim = plan_segment(robot, p, tuning=TuningMode.SIMULTANEOUS)
             ver = plan_segment(robot, p, verify=True)
             ref = toppra_reference(robot, p, gridpoints=100, viscous_passes=2)
             pm = performance_measures(robot, p, plan, n=4001)
@@ -88,6 +89,9 @@ def study_planar2(gravity=True):
             res["Rt_ver"].append(pv.R_tau)
             res["ratio"].append(plan.duration / ref.duration)
             res["ratio_ver"].append(ver.duration / ref.duration)
+            res["ratio_sim"].append(sim.duration / ref.duration)
+            res["Rt_sim"].append(performance_measures(robot, p, sim, n=4001).R_tau)
+            res["dt"].append(sim.dynamics_evaluations)
             res["ref_viol"].append(ref.torque_ratio)
             res["dt"].append(plan.dynamics_evaluations)
             res["jt"].append(plan.jacobian_evaluations)
@@ -99,6 +103,8 @@ def study_planar2(gravity=True):
         print(f"         T_pitom/T_TOPP-RA: median {np.median(res['ratio']):.3f}, max {np.max(res['ratio']):.3f}  "
               f"(verified: median {np.median(res['ratio_ver']):.3f}, max {np.max(res['ratio_ver']):.3f}); "
               f"DT max {max(res['dt'])}, JT {max(res['jt'])}")
+        print(f"         tuning=SIMULTANEOUS (the seed read literally): T ratio median {np.median(res['ratio_sim']):.3f}, "
+              f"max {np.max(res['ratio_sim']):.3f}, worst torque violation {100 * (max(res['Rt_sim']) - 1):+.2f} %")
     return rows
 
 
@@ -145,19 +151,23 @@ def study_puma(n_segments):
     segs = puma_segments(robot, n_segments)
     print(f"== 2. puma560 Cartesian lines ({len(segs)} segments, 0.1-0.3 m, zero boundary speeds)")
     t_plan, t_plan_own, t_ref1, t_ref3, n_dt, n_jt, ratio = [], [], [], [], [], [], []
+    t_sim, t_sim_own, ratio_sim = [], [], []
     for p in segs:
-        reps = []
-        own = []
-        for _ in range(5):
-            tp = TimedPath(p)
-            t0 = time.perf_counter()
-            plan = plan_segment(robot, tp)
-            dt = time.perf_counter() - t0
-            reps.append(dt)
-            own.append(dt - tp.spent)
-        t_plan.append(statistics.median(reps))
-        t_plan_own.append(statistics.median(own))
-        n_dt.append(plan.dynamics_evaluations)
+        for mode, tl, tlo in ((TuningMode.SIMULTANEOUS, t_sim, t_sim_own), (TuningMode.SEQUENTIAL, t_plan, t_plan_own)):
+            reps = []
+            own = []
+            for _ in range(5):
+                tp = TimedPath(p)
+                t0 = time.perf_counter()
+                plan = plan_segment(robot, tp, tuning=mode)
+                dt = time.perf_counter() - t0
+                reps.append(dt)
+                own.append(dt - tp.spent)
+            tl.append(statistics.median(reps))
+            tlo.append(statistics.median(own))
+            n_dt.append(plan.dynamics_evaluations)
+            if mode is TuningMode.SIMULTANEOUS:
+                sim_duration = plan.duration
         n_jt.append(plan.jacobian_evaluations)
         r1, r3 = [], []
         for _ in range(3):
@@ -170,12 +180,15 @@ def study_puma(n_segments):
         t_ref1.append(statistics.median(r1))
         t_ref3.append(statistics.median(r3))
         ratio.append(plan.duration / ref3.duration)
+        ratio_sim.append(sim_duration / ref3.duration)
     med = statistics.median
-    print(f"  plan_segment: median {1e6 * med(t_plan):.0f} us per segment (of which outside path.evaluate "
-          f"{1e6 * med(t_plan_own):.0f} us); DT max {max(n_dt)}, JT {max(n_jt)}")
+    print(f"  plan_segment (default, sequential tuning): median {1e6 * med(t_plan):.0f} us per segment (of which "
+          f"outside path.evaluate {1e6 * med(t_plan_own):.0f} us); DT max {max(n_dt)}, JT {max(n_jt)}")
+    print(f"  plan_segment (tuning=SIMULTANEOUS): median {1e6 * med(t_sim):.0f} us (outside path.evaluate "
+          f"{1e6 * med(t_sim_own):.0f} us); T ratio median {np.median(ratio_sim):.3f}, max {np.max(ratio_sim):.3f}")
     print(f"  TOPP-RA 100 grid points, 1 pass: median {1e6 * med(t_ref1):.0f} us; 3 passes: {1e6 * med(t_ref3):.0f} us")
-    print(f"  speed-up TOPP-RA(1 pass)/pitom: {med(t_ref1) / med(t_plan):.1f}x; "
-          f"excluding pitom's path evaluations: {med(t_ref1) / med(t_plan_own):.1f}x")
+    print(f"  speed-up TOPP-RA(1 pass)/pitom: {med(t_ref1) / med(t_plan):.1f}x (simultaneous {med(t_ref1) / med(t_sim):.1f}x); "
+          f"excluding pitom's path evaluations: {med(t_ref1) / med(t_plan_own):.1f}x ({med(t_ref1) / med(t_sim_own):.1f}x)")
     print(f"  T_pitom/T_TOPP-RA on these segments: median {np.median(ratio):.3f}, max {np.max(ratio):.3f}")
     return dict(t_plan=t_plan, t_plan_own=t_plan_own, t_ref1=t_ref1, t_ref3=t_ref3, dt=n_dt, jt=n_jt)
 

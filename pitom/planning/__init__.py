@@ -14,7 +14,7 @@ from .dlc import AdmissibleRegion, RegionType, admissible_region
 from .dynamics import PathDynamics, acceleration_bounds, path_dynamics, velocity_limit
 from .klc import CurvatureKnots, KinematicLimitCurve
 from .metrics import JointSamples, PerformanceMeasures, joint_samples, performance_measures
-from .tvp import TuningCase, TVPPlan, plan_segment
+from .tvp import TuningCase, TuningMode, TVPPlan, plan_segment
 
 __all__ = [
     "AdmissibleRegion",
@@ -26,6 +26,7 @@ __all__ = [
     "RegionType",
     "TVPPlan",
     "TuningCase",
+    "TuningMode",
     "acceleration_bounds",
     "admissible_region",
     "joint_samples",

@@ -38,6 +38,13 @@ from .klc import CurvatureKnots, KinematicLimitCurve, build_klc
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
 
 
+class TuningMode(Enum):
+    """How the switching points are tuned (5.2.2); both cost ≤ 4 DT per segment."""
+
+    SEQUENTIAL = "sequential"  # s_a first, then the last ramp placed from the tuned cruise speed (default)
+    SIMULTANEOUS = "simultaneous"  # both switching points pinned at once (the seed read literally)
+
+
 class TuningCase(Enum):
     """Which rescaling of Section 5.2.2 the plan needed."""
 
@@ -385,6 +392,7 @@ def plan_segment(
     torque_scale: float = 1.0,
     klc_knots: int | CurvatureKnots = 5,
     verify: bool = False,
+    tuning: TuningMode = TuningMode.SEQUENTIAL,
 ) -> TVPPlan:
     """Plan the near time-optimal TVP s(t) along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s].
 
@@ -397,6 +405,7 @@ def plan_segment(
     klc_knots : int n ≥ 2 — n evenly spaced KLC knots (default 5, as in the seed's experiment) — or
         :class:`CurvatureKnots`.
     verify : also check dense torque/velocity and rescale (see the module docstring).
+    tuning : :class:`TuningMode` — SEQUENTIAL (default) or SIMULTANEOUS (see :func:`_tune_sequential`).
 
     Raises
     ------
@@ -408,6 +417,9 @@ def plan_segment(
     ts = _check_scalar("torque_scale", torque_scale, 0.0, inclusive=False)
     if ts > 1.0:
         raise PlanningError(f"torque_scale must be in (0, 1], got {torque_scale}")
+    if not isinstance(tuning, TuningMode):
+        raise PlanningError(f"tuning must be a TuningMode, got {tuning!r}")
+    tuning_mode = tuning
     if not isinstance(verify, (bool, np.bool_)):
         raise PlanningError(f"verify must be True or False, got {verify!r}")
     if getattr(path, "dof", None) != robot.dof:
@@ -449,18 +461,17 @@ def plan_segment(
     sh, sd0, sdf = pl.initial(sd0, sdf, lowered)
     region = sh.region
 
-    # dynamics at the switching points, once (5.20)
-    x_a, x_c = sh.x_a, sh.x_c
-    pts = [x_a] if x_c <= x_a else [x_a, x_c]
-    qs, dqs, ddqs = path.evaluate(np.array(pts))
-    dsw = ev.at(np.array(pts), qs, dqs, ddqs)
-    rowsel = [0] if len(pts) == 1 else [0, 1]
-    fields = (dsw.q, dsw.dq_ds, dsw.d2q_ds2, dsw.m, dsw.b, dsw.d, dsw.e, dsw.g)
-    dA = PathDynamics(np.float64(pts[0]), *(np.asarray(a)[rowsel[0]] for a in fields))
-    dC = dA if len(pts) == 1 else PathDynamics(np.float64(pts[1]), *(np.asarray(a)[1] for a in fields))
-    path_evals = klc.path_evaluations + len(pts)
-
-    sh, tuning, sd0, sdf = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered)
+    # dynamics at the switching points, once each (5.20)
+    if tuning_mode is TuningMode.SIMULTANEOUS:
+        x_a, x_c = sh.x_a, sh.x_c
+        pts = [x_a] if x_c <= x_a else [x_a, x_c]
+        dsw = _dyn_at(ev, path, pts)
+        dA, dC = dsw[0], dsw[-1]
+        path_evals = klc.path_evaluations + len(pts)
+        sh, tuning, sd0, sdf = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered)
+    else:
+        sh, tuning, sd0, sdf, dA, dC, n_sw = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered)
+        path_evals = klc.path_evaluations + n_sw
     if tuning is TuningCase.FREE_BOUNDARY:
         reg = admissible_region(sd0**2, sdf**2, *_ordered_bounds(pl, sd0, sdf))
         region = reg.kind if reg is not None else region
@@ -481,6 +492,123 @@ def plan_segment(
 
     return _assemble(sh, dyn0, dyn1, dA, dC, tau, qd, klc, lowered, region, tuning, ev.count, extra_dt,
                      klc.path_evaluations, path_evals, req0, reqf, verify, vratio)
+
+
+def _dyn_at(ev, path, pts):
+    """One DT per point of ``pts`` (one path evaluation call); a list of single-point PathDynamics."""
+    qs, dqs, ddqs = path.evaluate(np.array(pts, dtype=float))
+    d = ev.at(np.array(pts, dtype=float), qs, dqs, ddqs)
+    fields = (d.q, d.dq_ds, d.d2q_ds2, d.m, d.b, d.d, d.e, d.g)
+    return [PathDynamics(np.float64(x), *(np.asarray(a)[k] for a in fields)) for k, x in enumerate(pts)]
+
+
+def _worst(rows, tau):
+    return max(float(np.max(np.abs(dyn.torque(sd, sdd)) / tau)) for sd, sdd, dyn in rows)
+
+
+def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered):
+    """Section 5.2.2 one switching point after the other (pitom's default), still ≤ 4 DT.
+
+    1. DT at s_a; if the torque there (5.20) with the first ramp and the following cruise exceeds a
+       limit, rescale with s_a fixed: fixed boundary (5.23)/(5.24), else free boundary (5.25)–(5.27)
+       on [0, s_a]. This gives the cruise speed w.
+    2. Place the last ramp with the end's own extreme acceleration (5.8) from w, at s_c' (which is
+       the initial s_c when step 1 changed nothing); DT at s_c'.
+    3. If the torque at s_c' exceeds a limit, rescale with s_a and s_c' fixed (fixed boundary, else
+       free boundary on the whole plan), exactly as the simultaneous tuning.
+
+    The simultaneous reading of the seed (both switching points pinned, ``TuningMode.SIMULTANEOUS``)
+    lowers the last ramp's deceleration together with the cruise when only s_a needed tuning; here the
+    last ramp keeps its boundary extreme. If s_c' is not admissible (before s_a, or above the KLC) the
+    initial s_c is used and this is the simultaneous tuning.
+    """
+    u0, uf = sh.sd0**2, sh.sdf**2
+    x_a = sh.x_a
+    cruise0 = sh.x_c > x_a
+    # one path call for both initial switching points (a Cartesian path pays per call, not per point);
+    # the DT at the initial s_c is only spent if s_c is kept
+    pts0 = [x_a, sh.x_c] if cruise0 else [x_a]
+    q_, dq_, ddq_ = (np.atleast_2d(np.asarray(a, dtype=float)) for a in path.evaluate(np.array(pts0)))
+    n_path = len(pts0)
+
+    def dyn_sample(k):
+        d = ev.at(np.float64(pts0[k]), q_[k], dq_[k], ddq_[k])
+        return d
+
+    dA = dyn_sample(0)
+    rowsA = [(sh.v, sh.a1, dA), (sh.v, 0.0 if cruise0 else sh.a2, dA)]
+    caseA = TuningCase.NONE
+    w, sd0, a1 = sh.v, sh.sd0, sh.a1
+    if _worst(rowsA, tau) > 1.0 + 1e-12:
+        done = False
+        if x_a > 0:  # fixed boundary at s_a: s̈_1(w) = (w² − ṡ_0²)/(2 s_a), cruise after s_a
+            A2, A0 = 1 / (2 * x_a), -u0 / (2 * x_a)
+            pts = [(dyn0, sh.sd0, False), (dA, None, True)]
+            P, Q, R = (np.concatenate(z) for z in zip(*(_point_coeffs_fixed(d, sdv, A2, A0, isw) for d, sdv, isw in pts)))
+            zP, zQ, zR = _point_coeffs_fixed(dA, None, 0.0, 0.0, True)
+            P, Q, R = np.concatenate([P, zP]), np.concatenate([Q, zQ]), np.concatenate([R, zR])
+            ww = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9 * sh.v, sh.v)
+            if ww is not None and ww > 0:
+                w, a1, caseA, done = ww, (ww * ww - u0) / (2 * x_a), TuningCase.FIXED_BOUNDARY, True
+        if not done:  # free boundary on [0, s_a]: ṡ -> λṡ, s̈ -> λ²s̈
+            rows = [(sh.sd0, sh.a1, dyn0), (sh.v, sh.a1, dA), (sh.v, 0.0, dA)]
+            P = np.concatenate([d.m * sdd + d.b * sd * sd for sd, sdd, d in rows])
+            Q = np.concatenate([d.d * sd for sd, sdd, d in rows])
+            R = np.concatenate([d.e for sd, sdd, d in rows])
+            lam = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9, 1.0)
+            if lam is None or lam <= 1e-9:
+                raise PlanningError(
+                    f"tuning (5.25)-(5.27) found no scale at the switching point s = {x_a:.6g}: gravity and "
+                    "friction alone exceed a torque limit there"
+                )
+            w, sd0, a1, caseA = sh.v * lam, sh.sd0 * lam, sh.a1 * lam * lam, TuningCase.FREE_BOUNDARY
+            if sd0 < sh.sd0:
+                lowered.append(f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, "
+                               f"lambda = {lam:.9g}")
+    # the last ramp from w with the end's extreme acceleration
+    afmin, afmax = pl.bounds(1, sh.sdf)
+    x_c = None
+    keep_c = False
+    if caseA is TuningCase.NONE:
+        x_c, a2, keep_c = sh.x_c, sh.a2, True
+    else:
+        W = w * w
+        if W > uf * (1 + 1e-12) and afmin < 0:
+            a2 = afmin
+        elif W < uf * (1 - 1e-12) and afmax > 0:
+            a2 = afmax
+        elif abs(W - uf) <= 1e-12 * (uf + W):
+            a2 = 0.0
+        else:
+            a2 = None
+        if a2 is not None:
+            xc = 1.0 if a2 == 0.0 else 1.0 - (uf - W) / (2 * a2)
+            ok = x_a <= xc <= 1.0
+            if ok and xc > x_a:  # the new cruise and the new last ramp must stay under the KLC
+                vmin, _ = pl.klc.min_on(x_a, xc)
+                ok = w <= vmin * (1 + 1e-12)
+                r2 = pl.xs >= xc
+                ok = ok and not np.any(uf - 2 * a2 * (1.0 - pl.xs[r2]) > pl.k2[r2] * (1 + 1e-12) + 1e-12)
+            if ok:
+                x_c = xc
+        if x_c is None:  # fall back to the initial s_c: the simultaneous tuning
+            dC = dyn_sample(1) if cruise0 else dA
+            out, case, sd0n, sdfn = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered)
+            return out, case, sd0n, sdfn, dA, dC, n_path
+    if keep_c:
+        dC = dyn_sample(1) if cruise0 else dA
+    elif x_c >= 1.0:
+        dC = dyn1
+    elif x_c <= x_a:
+        dC = dA
+    else:
+        (dC,) = _dyn_at(ev, path, [x_c])
+        n_path += 1
+    cur = _Shape(sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region)
+    out, caseC, sd0n, sdfn = _tune(cur, dyn0, dyn1, dA, dC, tau, lowered)
+    order = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]
+    case = max(caseA, caseC, key=order.index)
+    return out, case, sd0n, sdfn, dA, dC, n_path
 
 
 def _ordered_bounds(pl, sd0, sdf):

@@ -9,7 +9,8 @@ speeds (30 % of them zero). Checked on every plan:
 * joint speed and torque on dense samples within the stated default tolerance (speed ≤ 1.01 ×,
   torque ≤ 1.15 × the limit; measured worst on this set: 1.0023 and 1.101), and in verify mode
   speed ≤ limit (1e-9), torque ≤ 1.005 × limit;
-* ≤ 4 dynamics evaluations and 5 Jacobian (tangent) evaluations by default.
+* ≤ 4 dynamics evaluations and 5 Jacobian (tangent) evaluations by default;
+for both tuning modes (sequential, the default, and simultaneous).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 import pytest
 
 from pitom.errors import PathError, PlanningError
-from pitom.planning import joint_samples, plan_segment
+from pitom.planning import TuningMode, joint_samples, plan_segment
 
 from planning_segments import random_cartesian_segment, random_joint_segment
 
@@ -93,13 +94,14 @@ def _check_plan(robot, path, plan, sd0, sdf, verified):
     return tr, vr
 
 
+@pytest.mark.parametrize("mode", [TuningMode.SEQUENTIAL, TuningMode.SIMULTANEOUS])
 @pytest.mark.parametrize("robot_name,kind,n", CASES)
-def test_random_segments_contract(robot_name, kind, n, planar2, puma560):
+def test_random_segments_contract(robot_name, kind, n, mode, planar2, puma560):
     robot, draws = _draw(robot_name, kind, n, 1000 + n + len(kind), planar2, puma560)
     for path, sd0, sdf in draws:
-        plan = plan_segment(robot, path, sd0, sdf)
+        plan = plan_segment(robot, path, sd0, sdf, tuning=mode)
         _check_plan(robot, path, plan, sd0, sdf, verified=False)
-        ver = plan_segment(robot, path, sd0, sdf, verify=True)
+        ver = plan_segment(robot, path, sd0, sdf, verify=True, tuning=mode)
         _check_plan(robot, path, ver, sd0, sdf, verified=True)
         assert ver.verified and ver.extra_dynamics_evaluations > 0
         assert ver.dynamics_evaluations == ver.extra_dynamics_evaluations + plan.dynamics_evaluations
@@ -164,3 +166,26 @@ def test_torque_scale_scales_limits(planar2):
     np.testing.assert_allclose(part.tau_limit, 0.8 * planar2.limits.tau_max)
     assert part.duration > full.duration
     assert np.all(np.abs(part.checkpoint_torque) <= part.tau_limit * (1 + 1e-9))
+
+
+def test_sequential_versus_simultaneous_tuning(planar2):
+    """Sequential tuning keeps the last ramp at its boundary extreme. It is not better on every
+    segment (the moved s_c' may need a larger rescaling: up to +2.7 % measured on this set) but it is
+    on average: measured mean duration ratio 0.986, min 0.920 on these 60 seeded segments."""
+    rng = np.random.default_rng(21)
+    ratios = []
+    for _ in range(60):
+        path = random_joint_segment(["line", "bezier"][rng.integers(2)], planar2, rng)
+        a = plan_segment(planar2, path, tuning=TuningMode.SEQUENTIAL)
+        b = plan_segment(planar2, path, tuning=TuningMode.SIMULTANEOUS)
+        assert a.dynamics_evaluations <= 4 and b.dynamics_evaluations <= 4
+        ratios.append(a.duration / b.duration)
+    assert np.mean(ratios) < 1.0
+    assert max(ratios) < 1.05
+
+
+def test_bad_tuning_mode(planar2):
+    from pitom.path import JointLine
+
+    with pytest.raises(PlanningError):
+        plan_segment(planar2, JointLine([0.0, 1.0], [0.5, 0.5]), tuning="sequential")
