@@ -98,6 +98,16 @@ class DynamicsEvaluator:
         dq = np.asarray(dq_ds, dtype=float)
         ddq = np.asarray(d2q_ds2, dtype=float)
         single = q.ndim == 1
+        if single:  # the planner's hot path: one point, no stacking
+            if not (np.isfinite(q).all() and np.isfinite(dq).all() and np.isfinite(ddq).all()):
+                raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
+            model, data, zero = self._model, self._data, self._zero
+            g = pin.rnea(model, data, q, zero, zero).copy()
+            m = pin.rnea(model, data, q, zero, dq) - g + self._jr * dq  # M f' = M_r f' + r²J_m f'
+            b = pin.rnea(model, data, q, dq, ddq) - g + self._jr * ddq  # M f'' + C(q, f') f'
+            d, coul = self.friction_parts(dq)
+            self.count += 1
+            return PathDynamics(np.float64(s), q, dq, ddq, m, b, d, g + coul, g)
         Q, DQ, DDQ = np.atleast_2d(q), np.atleast_2d(dq), np.atleast_2d(ddq)
         if not (np.isfinite(Q).all() and np.isfinite(DQ).all() and np.isfinite(DDQ).all()):
             raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")

@@ -132,7 +132,7 @@ class KinematicLimitCurve:
 
     def __call__(self, s):
         """KLC at s (scalar -> float, array -> array), s in [knots[0], knots[-1]]."""
-        if np.ndim(s) == 0:
+        if isinstance(s, float) or np.ndim(s) == 0:
             s = float(s)
             k = min(max(bisect.bisect_right(self._kl, s) - 1, 0), len(self._cl) - 1)
             c0, c1, c2, c3 = self._cl[k]

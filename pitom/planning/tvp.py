@@ -16,7 +16,8 @@ The plan s(t) on s ∈ [0, 1] is ramp (constant s̈ = a_1) – cruise (ṡ = v) 
    boundary speeds (5.25)–(5.27), quadratic inequalities in λ. ≤ 4 DT in total.
 6. Optional ``verify=True`` (beyond the seed): dynamics at extra points on every phase, rescaling
    until the sampled torque is ≤ the limit and joint speed ≤ the limit, refined until a denser check
-   sees torque ≤ 1.005 × limit; the extra evaluations are reported.
+   sees torque ≤ 1.001 × limit (margin for the 1.005 contract on any dense sampling); the extra
+   evaluations are reported.
 
 Re-derivations (the extracted text lost marks): in (5.24), γ = e* − m*ṡ_0²/(2(s* − s_0)) (the print
 has γ = e*, exact only for ṡ_0 = 0); in (5.27), τ = λ²(m*s̈* + b*ṡ*²) + λd*ṡ* + e* (the print has
@@ -36,6 +37,7 @@ from .dynamics import DynamicsEvaluator, PathDynamics, bounds_lists, check_state
 from .klc import CurvatureKnots, KinematicLimitCurve, build_klc
 
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
+_VERIFY_ACCEPT = 1.001  # verify accepts a plan when its densest check sees torque ≤ this × limit
 
 
 class TuningMode(Enum):
@@ -741,13 +743,42 @@ def _verify(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd, k0: int = 32, roun
                 ph_list.append(np.full(k, ph))
         s = np.concatenate(s_list)
         phase = np.concatenate(ph_list)
-        new = np.array([x for x in np.unique(s) if x not in cache])
-        if new.size:
-            q, dq, ddq = path.evaluate(new)
-            n_path += new.size
-            dd = ev.at(new, q, dq, ddq)
-            for i, x in enumerate(new):
-                cache[float(x)] = (dd.m[i], dd.b[i], dd.d[i], dd.e[i], dd.dq_ds[i], dd.d2q_ds2[i])
+
+        def fill(points):
+            new = np.array([x for x in np.unique(points) if float(x) not in cache])
+            if new.size:
+                q, dq, ddq = path.evaluate(new)
+                dd = ev.at(new, q, dq, ddq)
+                for i, x in enumerate(new):
+                    cache[float(x)] = (dd.m[i], dd.b[i], dd.d[i], dd.e[i], dd.dq_ds[i], dd.d2q_ds2[i])
+            return new.size
+
+        n_path += fill(s)
+        # a joint reversing (f'_i = 0) switches its Coulomb torque: sample both sides of the reversal
+        extra_s, extra_ph = [], []
+        for ph in range(3):
+            sel = np.flatnonzero(phase == ph)
+            if sel.size < 2:
+                continue
+            ss = s[sel]
+            F = np.array([cache[float(x)][4] for x in ss])
+            for i, j in zip(*np.nonzero(F[:-1] * F[1:] < 0)):
+                a, b = F[i, j], F[i + 1, j]
+                sr = ss[i] + (ss[i + 1] - ss[i]) * a / (a - b)
+                for _ in range(3):  # Newton on f'_j(s) = 0 with the path's own f''
+                    _, dqr, ddqr = path.evaluate(float(sr))
+                    n_path += 1
+                    if ddqr[j] == 0 or dqr[j] == 0:
+                        break
+                    sr = min(max(sr - dqr[j] / ddqr[j], ss[i]), ss[i + 1])
+                for x in (sr - 1e-9, sr + 1e-9):
+                    if ss[i] < x < ss[i + 1]:
+                        extra_s.append(x)
+                        extra_ph.append(ph)
+        if extra_s:
+            n_path += fill(np.array(extra_s))
+            s = np.concatenate([s, extra_s])
+            phase = np.concatenate([phase, extra_ph])
         rows = [cache[float(x)] for x in s]
         M, B, Dv, E, DQ, DDQ = (np.array([r[j] for r in rows]) for j in range(6))
         order = np.argsort(s, kind="stable")
@@ -765,7 +796,7 @@ def _verify(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd, k0: int = 32, roun
 
         tr, vr = measure("fixed" if "fixed" in fam_order else "free", sh.v if "fixed" in fam_order else 1.0)
         ratio = tr
-        if tr <= 1.005 and vr <= 1.0 + 1e-12 and k > k0:
+        if tr <= _VERIFY_ACCEPT and vr <= 1.0 + 1e-12 and k > k0:
             return sh, tr, n_path, sh.sd0, sh.sdf
         done = False
         for fam in fam_order:
@@ -803,6 +834,6 @@ def _verify(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd, k0: int = 32, roun
             fam_order = ["free"]
         k *= 2
     tr, vr = measure(fam_order[0], sh.v if fam_order[0] == "fixed" else 1.0)
-    if tr > 1.005 or vr > 1.0 + 1e-12:
+    if tr > _VERIFY_ACCEPT or vr > 1.0 + 1e-12:
         raise PlanningError(f"verify: sampled torque ratio {tr:.6g} / speed ratio {vr:.6g} after {rounds} rounds")
     return sh, tr, n_path, sh.sd0, sh.sdf
