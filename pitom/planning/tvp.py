@@ -262,8 +262,12 @@ class _Planner:
         a0min, a0max = self.bounds(0, sd0)
         afmin, afmax = self.bounds(1, sdf)
         reg = admissible_region(u0, uf, a0max, a0min, afmin, afmax, 1.0)
-        if reg is None:  # (5.11) fails: lower the higher boundary speed
-            return _Fail(0 if sd0 >= sdf else 1, "no single-switch DLC (5.11)")
+        if reg is None:  # (5.11) fails: lower the higher boundary speed (both when they are equal)
+            if sd0 > sdf * (1 + 1e-9):
+                return _Fail(0, "no single-switch DLC (5.11)")
+            if sdf > sd0 * (1 + 1e-9):
+                return _Fail(1, "no single-switch DLC (5.11)")
+            return _Fail(2, "no single-switch DLC (5.11) with equal boundary speeds")
         xs, k2 = self.xs, self.k2
         slack = 1e-12 * (1.0 + k2)
         lo_o = u0 + 2 * a0min * xs  # L_o: strongest braking from the start
@@ -340,6 +344,20 @@ class _Planner:
             if isinstance(res, _Shape):
                 return res, sd0, sdf
             side = res.side
+            if side == 2:  # lower both boundary speeds by one factor
+                def both(k):
+                    r = self.shape(k * sd0, k * sdf)
+                    return isinstance(r, _Shape) or r.side != 2
+
+                if not both(0.0):
+                    raise PlanningError(f"no TVP exists along this segment: {res.reason} even at rest")
+                a, b = 0.0, 1.0
+                for _ in range(50):
+                    mid = 0.5 * (a + b)
+                    a, b = (mid, b) if both(mid) else (a, mid)
+                lowered.append(f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {a * sd0:.9g}, {a * sdf:.9g} 1/s: {res.reason}")
+                sd0, sdf = a * sd0, a * sdf
+                continue
             cur = sd0 if side == 0 else sdf
             name = "sd0" if side == 0 else "sdf"
 
