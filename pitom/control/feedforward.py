@@ -34,6 +34,7 @@ from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
+import pinocchio as pin
 
 from ..errors import ControlDesignError, SimulationError
 
@@ -108,6 +109,8 @@ class ElasticFeedforward:
         self.second_derivative = SecondDerivative(second_derivative)
         self.friction = bool(friction)
         self.fd_step = float(fd_step)
+        self._model = robot.model
+        self._data = robot.model.createData()
         d = robot.drive
         self._r = d.gear_ratio
         self._k = d.stiffness
@@ -115,16 +118,16 @@ class ElasticFeedforward:
 
     def link_torque_derivatives(self, q, qd, qdd, q3, q4) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """τ^d, τ̇^d, τ̈^d [N·m, N·m/s, N·m/s²] along a reference with the given derivatives."""
-        rob = self.robot
-        tau0 = rob.link_torque(q, qd, qdd)
+        model, data = self._model, self._data
+        tau0 = pin.rnea(model, data, q, qd, qdd).copy()
         if self.second_derivative is SecondDerivative.SIMPLIFIED:
-            m = rob.link_mass_matrix(q)
+            m = self.robot.link_mass_matrix(q)
             return tau0, m @ q3, m @ q4  # (4.33)
         h = self.fd_step
         ders = (q, qd, qdd, q3, q4)
         t = {}
         for s in (-2, -1, 1, 2):
-            t[s] = rob.link_torque(*taylor_point(ders, s * h))
+            t[s] = pin.rnea(model, data, *taylor_point(ders, s * h)).copy()
         tau_d = (t[-2] - 8.0 * t[-1] + 8.0 * t[1] - t[2]) / (12.0 * h)
         tau_dd = (-t[-2] + 16.0 * t[-1] - 30.0 * tau0 + 16.0 * t[1] - t[2]) / (12.0 * h * h)
         return tau0, tau_d, tau_dd

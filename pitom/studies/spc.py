@@ -58,6 +58,24 @@ class SmoothTVP:
     def duration(self) -> float:
         return self._steps[1] + self.t1 + self.t2
 
+    def at(self, t: float) -> tuple:
+        """(s, ṡ, s̈, s⁽³⁾, s⁽⁴⁾) at one time t [s] (plain floats; the servo-rate path)."""
+        steps, _ = self._steps
+        scale = 1.0 / (self.t1 * self.t2)
+        out = [0.0, 0.0, 0.0, 0.0, 0.0]
+        for c, tau in steps:
+            for sh, sg in ((0.0, 1.0), (self.t1, -1.0), (self.t2, -1.0), (self.t1 + self.t2, 1.0)):
+                x = t - tau - sh
+                if x > 0:
+                    w = sg * c * scale
+                    x2 = x * x
+                    out[0] += w * x2 * x2 / 24.0
+                    out[1] += w * x2 * x / 6.0
+                    out[2] += w * x2 / 2.0
+                    out[3] += w * x
+                    out[4] += w
+        return tuple(out)
+
     def derivatives(self, t) -> np.ndarray:
         """(s, ṡ, s̈, s⁽³⁾, s⁽⁴⁾) at times t [s], shape (5, N)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
@@ -87,7 +105,7 @@ class JointPathReference:
         self.profile = profile
 
     def __call__(self, t):
-        s = self.profile.derivatives(min(max(t, 0.0), self.profile.duration + 1.0))[:, 0]
+        s = self.profile.at(min(max(float(t), 0.0), self.profile.duration + 1.0))
         s0 = min(max(s[0], 0.0), 1.0)
         f0 = self.spline(s0)
         f1, f2, f3, f4 = (d(s0) for d in self._d)
@@ -99,6 +117,19 @@ class JointPathReference:
             f3 * v**3 + 3 * f2 * v * a + f1 * j,
             f4 * v**4 + 6 * f3 * v * v * a + f2 * (3 * a * a + 4 * v * j) + f1 * sn,
         )
+
+
+def joint_line_reference(q0, dq, profile: SmoothTVP):
+    """fn(t) -> (q, q̇, q̈, q⁽³⁾, q⁽⁴⁾) of the joint-space line q0 + dq·s(t) [rad] with s from
+    ``profile`` (exact derivatives)."""
+    q0 = np.asarray(q0, dtype=float)
+    dq = np.asarray(dq, dtype=float)
+
+    def fn(t):
+        s = profile.at(float(t))
+        return (q0 + dq * s[0], dq * s[1], dq * s[2], dq * s[3], dq * s[4])
+
+    return fn
 
 
 def line_ik(robot, q0, displacement, *, points: int = 401, joints=(0, 1, 2)):
@@ -138,7 +169,7 @@ def fastest_line_reference(robot, q0, displacement, *, torque_fraction: float = 
     def ratio(scale):
         prof = SmoothTVP(sd_max=scale, sdd_max=4.0 * scale * scale, t1=window, t2=window)
         fn = JointPathReference(s_grid, q_grid, prof)
-        ts = np.linspace(0.0, prof.duration, 300)
+        ts = np.linspace(0.0, prof.duration, 120)
         worst = 0.0
         for t in ts:
             q, qd, qdd, *_ = fn(t)
@@ -148,7 +179,7 @@ def fastest_line_reference(robot, q0, displacement, *, torque_fraction: float = 
         return worst
 
     lo, hi = 0.1, 50.0
-    for _ in range(40):
+    for _ in range(24):
         mid = math.sqrt(lo * hi)
         if ratio(mid) > 1.0:
             hi = mid
