@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import PathError
-from ..robot.ik import IKMethod, TWO_PI, _check_pose, pose_error, solver_for
+from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, pose_error, solver_for
 from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp
 from .segment import Segment, check_s, check_vector
 
@@ -154,6 +154,7 @@ class CartesianSegment(Segment):
                     f"joint {solver.margin_joints[m] + 1}); move the path away from it (singular_tol = {singular_tol})"
                 )
             self._branch = start_branch
+            self._verify(grid, X, qs)
         out = (qs < lo - 1e-12) | (qs > hi + 1e-12)
         if np.any(out):
             k, j = np.argwhere(out)[0]
@@ -175,13 +176,23 @@ class CartesianSegment(Segment):
                     raise PathError(f"{self._where(s[i])}: IK did not converge (residual {e:.2e})")
                 out[i] = q + TWO_PI * np.round((q_ref[i] - q) / TWO_PI)
             return out
-        sol, valid, _ = self._solver.solve(X)
+        sol, valid, _ = self._solver.solve(X, q_ref)
         q = sol[:, self._branch]
         bad = np.flatnonzero(~valid[:, self._branch])
         if bad.size:
             raise PathError(f"{self._where(s[bad[0]])}: the pose is unreachable between the checked points; "
                             "increase check_points to see where")
-        return q + TWO_PI * np.round((q_ref - q) / TWO_PI)
+        q = q + TWO_PI * np.round((q_ref - q) / TWO_PI)
+        self._verify(s, X, q)
+        return q
+
+    def _verify(self, s, X, q):
+        """PathError unless fk(q) reproduces the poses X on the task rows to 1e-9 [m, rad]."""
+        err = np.abs(pose_error(X, self.robot.fk(q))[:, self._rows]).max(axis=1)
+        k = int(np.argmax(err))
+        if err[k] > _VERIFY_TOL:
+            raise PathError(f"{self._where(s[k])}: the IK solution misses the pose (fk residual {err[k]:.2e} m/rad); "
+                            "move the path away from the singularity")
 
     def evaluate(self, s):
         s, scalar = check_s(s, f"{self._name}.evaluate")

@@ -25,6 +25,12 @@ aligned with the OPW base frame) is::
 with θ = σ ⊙ (q − q*), q* the robot configuration in the OPW zero pose, and the robot's TCP pose
 ``T(q) = B · [R, flange] · E`` (B the OPW base frame in the robot base frame, E the rest of the tool).
 
+At the wrist singularity (|sin θ5| < 1e-10, axes 4 and 6 aligned) the pose fixes only θ4 + θ6
+(θ5 = 0) or θ4 − θ6 (θ5 = π): θ4 is kept from ``q_near`` (0 without one) and θ6 solved from the
+remaining rotation Rz(θ6) = Ry(−θ5) Rz(−θ4) M. θ6 is always taken from that remaining rotation, so
+the rounding θ4 carries near the singularity does not reach the pose. Every returned solution is
+verified by fk (task rows, 1e-9 m / rad); a miss raises PathError.
+
 Units: m and rad. Poses are (4, 4) homogeneous transforms of the TCP in the robot base frame.
 Unreachable poses raise :class:`~pitom.errors.PathError` saying which sub-problem failed.
 """
@@ -41,6 +47,10 @@ from ..errors import PathError
 
 TWO_PI = 2.0 * np.pi
 _STRUCT_TOL = 1e-9  # geometric tolerance [m, rad] for recognising an OPW / planar structure
+# |sin θ5| below which the wrist is treated as singular (θ4 taken from q_near): the pose error of any
+# θ4 there is at most 2|sin θ5| ≤ 2e-10 rad, inside the 1e-9 verification below
+_WRIST_SINGULAR = 1e-10
+_VERIFY_TOL = 1e-9  # every returned IK solution reproduces the pose to this [m, rad] (checked by fk)
 
 
 class IKMethod(enum.Enum):
@@ -223,9 +233,19 @@ class _OPWSolver:
     def q_of(self, th):
         return self.p.sign * th + self.p.q_zero
 
-    def solve(self, X):
-        """X (N, 4, 4) → q (N, 8, 6) (NaN where a branch does not exist), valid (N, 8), why (N, 8) codes."""
+    def solve(self, X, q_ref=None):
+        """X (N, 4, 4) → q (N, 8, 6) (NaN where a branch does not exist), valid (N, 8), why (N, 8) codes.
+
+        q_ref (N, 6) or None: configurations whose θ4 is kept where the wrist is singular
+        (|sin θ5| < ``_WRIST_SINGULAR``), where only θ4 ± θ6 is fixed by the pose (θ4 = 0 without q_ref).
+        """
         p = self.p
+        if q_ref is None:
+            t4_ref, w_ref = np.zeros(X.shape[0]), np.ones(X.shape[0])
+        else:
+            th_ref = self.theta_of(np.broadcast_to(q_ref, (X.shape[0], 6)))
+            t4_ref = th_ref[:, 3]
+            w_ref = np.where(np.sin(th_ref[:, 4]) < 0, -1.0, 1.0)
         T = self.base_inv @ X @ self.tool_inv
         R = T[:, :3, :3]
         W = T[:, :3, 3] - p.c4 * R[:, :, 2]
@@ -251,10 +271,18 @@ class _OPWSolver:
                 t2 = np.arctan2(xx, zz) - np.arctan2(Bk, A)
                 M = np.swapaxes(_rz(t1) @ _ry(t2 + t3), -1, -2) @ R  # = Rz(θ4) Ry(θ5) Rz(θ6), ZYZ
                 s5 = np.hypot(M[:, 0, 2], M[:, 1, 2])
+                singular = s5 < _WRIST_SINGULAR
                 for wi, wr in enumerate((1.0, -1.0)):
                     t5 = np.arctan2(wr * s5, M[:, 2, 2])
-                    t4 = np.arctan2(wr * M[:, 1, 2], wr * M[:, 0, 2])
-                    t6 = np.arctan2(wr * M[:, 2, 1], -wr * M[:, 2, 0])
+                    # θ4 from the third column of M = (cos θ4 sin θ5, sin θ4 sin θ5, cos θ5); at the wrist
+                    # singularity that column is ±e_z and θ4 is free: keep q_ref's on its wrist branch
+                    # (the other branch is the same configuration flipped, θ4 + π)
+                    t4_sing = t4_ref + np.where(w_ref == wr, 0.0, np.pi)
+                    t4 = np.where(singular, t4_sing, np.arctan2(wr * M[:, 1, 2], wr * M[:, 0, 2]))
+                    # θ6 from the remaining rotation Rz(θ6) = Ry(−θ5) Rz(−θ4) M, so R is met exactly
+                    # whatever rounding θ4 carries (near θ5 = 0 only θ4 + θ6 is well determined)
+                    N = _ry(-t5) @ _rz(-t4) @ M
+                    t6 = np.arctan2(N[:, 1, 0], N[:, 0, 0])
                     b = 4 * si + 2 * ei + wi
                     th = np.stack([t1, t2, t3, t4, t5, t6], -1)
                     ok = (disc >= 0) & D_ok
@@ -320,7 +348,7 @@ class _Planar2RSolver:
         d = P - self.origin
         return d @ self.frame.T
 
-    def solve(self, X):
+    def solve(self, X, q_ref=None):
         P = X[:, :3, 3]
         loc = self.local(P)
         x, y, z = loc.T
@@ -596,6 +624,19 @@ def _fit_limits(robot, q, q_ref=None):
     return out, ok, bad
 
 
+def _verify(robot, solver, T, qs, what):
+    """Raise PathError unless fk(q) reproduces T on the task rows to _VERIFY_TOL for every row of qs."""
+    rows = list(solver.task_rows)
+    err = np.abs(pose_error(T, robot.fk(qs))[..., rows])
+    worst = err.max(axis=-1)
+    k = int(np.argmax(worst))
+    if worst[k] > _VERIFY_TOL:
+        raise PathError(
+            f"{robot.name}: {what} {k} misses the pose (fk residual {worst[k]:.2e} m/rad > {_VERIFY_TOL:g}); "
+            "the pose is numerically degenerate for the solver — move the target slightly"
+        )
+
+
 def ik_solutions(robot, X, *, within_limits: bool = True, method: IKMethod = IKMethod.AUTO) -> IKSolutions:
     """Every inverse-kinematics solution of the TCP pose X [(4, 4), base frame, m] with its branch index.
 
@@ -613,8 +654,10 @@ def ik_solutions(robot, X, *, within_limits: bool = True, method: IKMethod = IKM
         if not sols:
             raise PathError(f"{robot.name}: no inverse-kinematics solution found for the pose (DLS from 24 starts); "
                             "move the target into the workspace")
-        return IKSolutions(np.array(sols), np.full(len(sols), -1))
-    q, valid, why = solver.solve(T[None])
+        sols = np.array(sols)
+        _verify(robot, solver, T, sols, "IK solution")
+        return IKSolutions(sols, np.full(len(sols), -1))
+    q, valid, why = solver.solve(T[None], None)
     q, valid, why = q[0], valid[0], why[0]
     if not np.any(valid):
         reason = solver.why_text.get(int(why.max()), "unreachable")
@@ -630,6 +673,7 @@ def ik_solutions(robot, X, *, within_limits: bool = True, method: IKMethod = IKM
                 f"{qs[0, j]:.4f} rad, range [{robot.limits.q_min[j]:.4f}, {robot.limits.q_max[j]:.4f}]); move the target"
             )
         qs, branches = qs[ok], branches[ok]
+    _verify(robot, solver, T, qs, "IK solution")
     return IKSolutions(qs, branches.astype(int))
 
 
@@ -662,7 +706,7 @@ def ik(robot, X, q_near, *, within_limits: bool = True, method: IKMethod = IKMet
                 j = int(bad)
                 raise PathError(f"{robot.name}: IK solution has joint {j + 1} = {q[j]:.4f} rad outside its range")
         return q
-    q, valid, why = solver.solve(T[None])
+    q, valid, why = solver.solve(T[None], q_near[None])
     q, valid = q[0], valid[0]
     if not np.any(valid):
         reason = solver.why_text.get(int(why[0].max()), "unreachable")
@@ -676,7 +720,9 @@ def ik(robot, X, q_near, *, within_limits: bool = True, method: IKMethod = IKMet
         qs = qs[ok]
     else:
         qs = qs + TWO_PI * np.round((q_near - qs) / TWO_PI)
-    return qs[int(np.argmin(np.linalg.norm(qs - q_near, axis=1)))].copy()
+    best = qs[int(np.argmin(np.linalg.norm(qs - q_near, axis=1)))].copy()
+    _verify(robot, solver, T, best[None], "IK solution")
+    return best
 
 
 def branch_of(robot, q) -> int:

@@ -193,3 +193,79 @@ def test_opw_fit_handles_offsets_flipped_axes_and_a_tool(tmp_path):
         for qb in sol.q:
             assert np.abs(IK.pose_error(X, robot.fk(qb))).max() <= 1e-9
         assert np.abs(IK._wrap(IK.ik(robot, X, q, within_limits=False) - q)).max() < 1e-8
+
+
+# --------------------------------------------------------------------------- wrist singularity θ5 = 0
+def _wrist_theta(robot, q):
+    s = IK.solver_for(robot)
+    return s.theta_of(np.asarray(q, float))
+
+
+@pytest.mark.parametrize("name", ["puma560", "heavy6"])
+def test_ik_round_trip_at_every_named_configuration(robots, name):
+    """The named configurations (zero/home/qr/outstretched) include θ5 = 0, where θ4 and θ6 are
+    not separately determined; ik(fk(q), q) must reach the pose and return q itself (θ4 kept
+    from q_near, θ6 solved from the remaining rotation)."""
+    robot = robots[name]
+    for label, q in robot.configurations.items():
+        X = robot.fk(q)
+        q_ik = robot.ik(X, q)
+        assert np.abs(IK.pose_error(X, robot.fk(q_ik))).max() <= 1e-9, label
+        assert np.abs(q_ik - q).max() <= 1e-9, label
+        for qb in IK.ik_all(robot, X, within_limits=False):
+            assert np.abs(IK.pose_error(X, robot.fk(qb))).max() <= 1e-9, label
+
+
+@pytest.mark.parametrize("name", ["puma560", "heavy6"])
+@pytest.mark.parametrize("t5", [0.0, 1e-12, 1e-10, 1e-8, -1e-10, np.pi])
+def test_ik_at_and_near_the_wrist_singularity(robots, name, t5):
+    robot = robots[name]
+    solver = IK.solver_for(robot)
+    th = np.array([0.2, 0.7, -2.5, 0.4, t5, 0.3]) if name == "puma560" else np.array([0.2, 0.3, -0.4, 0.4, t5, 0.3])
+    q = solver.q_of(th)
+    X = robot.fk(q)
+    sol = IK.ik_solutions(robot, X, within_limits=False)
+    assert len(sol.branch) == (8 if name == "puma560" else 4)  # heavy6: the far-shoulder branches miss
+    for qb in sol.q:
+        assert np.abs(IK.pose_error(X, robot.fk(qb))).max() <= 1e-9
+    q_ik = IK.ik(robot, X, q, within_limits=False)
+    assert np.abs(IK.pose_error(X, robot.fk(q_ik))).max() <= 1e-9
+    # q_near is itself a solution, so the nearest one is q (θ4 taken from q_near at the singularity);
+    # near it the pose fixes θ4 − θ6 (θ5 → 0) only to rounding / |sin θ5|, θ4 + θ6 and the rest to 1e-8
+    d = IK._wrap(solver.theta_of(q_ik) - th)
+    assert np.abs(d[[0, 1, 2, 4]]).max() <= 1e-8
+    assert abs(IK._wrap(d[3] + np.cos(t5) * d[5])) <= 1e-8 if abs(np.sin(t5)) < 1e-6 else True
+    cond = 1e-8 + (1e-15 / abs(np.sin(t5)) if abs(np.sin(t5)) > 1e-12 else 0.0)
+    assert max(abs(d[3]), abs(d[5])) <= cond
+    # at the singularity θ4 + θ6 (θ5 = 0) or θ4 − θ6 (θ5 = π) is what the pose fixes: a q_near with
+    # another θ4 gets that θ4 back and a θ6 that keeps the pose
+    if abs(np.sin(t5)) < 1e-12:
+        q_near = solver.q_of(th + np.array([0, 0, 0, 0.7, 0, 0]))
+        q2 = IK.ik(robot, X, q_near, within_limits=False)
+        assert np.abs(IK.pose_error(X, robot.fk(q2))).max() <= 1e-9
+        th2 = solver.theta_of(q2)
+        assert abs(IK._wrap(th2[3] - (th[3] + 0.7))) <= 1e-12
+        combo = th2[3] + th2[5] if np.cos(t5) > 0 else th2[3] - th2[5]
+        ref = th[3] + th[5] if np.cos(t5) > 0 else th[3] - th[5]
+        assert abs(IK._wrap(combo - ref)) <= 1e-9
+
+
+def test_ik_raises_when_a_returned_solution_misses_the_pose(robots, monkeypatch):
+    """Every solution is verified by fk; a solver result that misses the pose raises, never returns."""
+    robot = robots["puma560"]
+    q = np.array([0.2, 0.7, -2.5, 0.4, 0.8, 0.3])
+    X = robot.fk(q)
+    solver = IK.solver_for(robot)
+    good = solver.solve
+
+    def corrupted(T, q_ref=None):
+        out, valid, why = good(T, q_ref)
+        out = out.copy()
+        out[..., 5] += 1e-6  # joint 6 off by 1 µrad on every branch
+        return out, valid, why
+
+    monkeypatch.setattr(solver, "solve", corrupted)
+    with pytest.raises(PathError, match="residual"):
+        IK.ik(robot, X, q)
+    with pytest.raises(PathError, match="residual"):
+        IK.ik_solutions(robot, X)
