@@ -1,0 +1,135 @@
+"""Elastic feedforward (4.27)/(4.29)/(4.32)/(4.33) and Controller 5."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pitom.control import CascadedPD, CascadedPDGains
+from pitom.control.base import FunctionReference, ReferenceSample
+from pitom.control.feedforward import ElasticFeedforward, SecondDerivative, taylor
+from pitom.control.pd import Feedforward
+from pitom.errors import SimulationError
+from pitom.sim import ElasticPlant, Simulator, StopReason
+from pitom.studies.spc import SmoothTVP, joint_line_reference
+
+
+def _random_state(robot, rng):
+    n = robot.dof
+    q = rng.uniform(-1, 1, n)
+    return q, rng.uniform(-1, 1, n), rng.uniform(-3, 3, n), rng.uniform(-20, 20, n), rng.uniform(-200, 200, n)
+
+
+def _tau_dot_analytic(robot, q, qd, qdd, q3):
+    """τ̇ = ∂τ/∂q q̇ + ∂τ/∂q̇ q̈ + M_r q⁽³⁾ from Pinocchio's analytic RNEA derivatives."""
+    model, data = robot.model, robot.model.createData()
+    dq, dv, da = pin.computeRNEADerivatives(model, data, q, qd, qdd)
+    da = np.triu(da) + np.triu(da, 1).T
+    return dq @ qd + dv @ qdd + da @ q3
+
+
+@pytest.mark.parametrize("name", ["planar2", "puma560", "heavy6"])
+def test_link_torque_derivatives_against_pinocchio(name, planar2, puma560, heavy6):
+    robot = {"planar2": planar2, "puma560": puma560, "heavy6": heavy6}[name]
+    rng = np.random.default_rng(5)
+    ff = ElasticFeedforward(robot)
+    for _ in range(5):
+        q, qd, qdd, q3, q4 = _random_state(robot, rng)
+        tau, tau_d, tau_dd = ff.link_torque_derivatives(q, qd, qdd, q3, q4)
+        np.testing.assert_allclose(tau, robot.link_torque(q, qd, qdd), rtol=1e-12, atol=1e-9)
+        ref_d = _tau_dot_analytic(robot, q, qd, qdd, q3)
+        np.testing.assert_allclose(tau_d, ref_d, rtol=1e-6, atol=1e-6 * np.abs(ref_d).max())
+        # τ̈ = d/dt of the analytic τ̇ along the degree-4 Taylor curve (central difference, h = 1e-5 s)
+        h = 1e-5
+
+        def point(s):
+            qq = q + s * qd + s**2 / 2 * qdd + s**3 / 6 * q3 + s**4 / 24 * q4
+            vv = qd + s * qdd + s**2 / 2 * q3 + s**3 / 6 * q4
+            aa = qdd + s * q3 + s**2 / 2 * q4
+            jj = q3 + s * q4
+            return qq, vv, aa, jj
+
+        ref_dd = (_tau_dot_analytic(robot, *point(h)) - _tau_dot_analytic(robot, *point(-h))) / (2 * h)
+        np.testing.assert_allclose(tau_dd, ref_dd, rtol=1e-5, atol=1e-5 * np.abs(ref_dd).max())
+
+
+def test_simplified_second_derivative_is_4_33(puma560):
+    rng = np.random.default_rng(1)
+    q, qd, qdd, q3, q4 = _random_state(puma560, rng)
+    ff = ElasticFeedforward(puma560, second_derivative=SecondDerivative.SIMPLIFIED)
+    ref = ff.motor_reference(q, qd, qdd, q3, q4)
+    d = puma560.drive
+    m = puma560.link_mass_matrix(q)
+    np.testing.assert_allclose(ref.qdd_m, d.gear_ratio * (m @ q4) / d.stiffness + d.gear_ratio * qdd, rtol=1e-12)
+    np.testing.assert_allclose(ref.q_m, d.gear_ratio * (q + puma560.link_torque(q, qd, qdd) / d.stiffness), rtol=1e-12)
+
+
+def test_feedforward_is_the_inverse_of_the_elastic_model(puma560):
+    """Plugging (q^d, q_m^d) and u_ff into (3.1) returns exactly the reference's accelerations."""
+    rng = np.random.default_rng(2)
+    plant = ElasticPlant(puma560, friction=True)
+    ff = ElasticFeedforward(puma560)
+    for _ in range(3):
+        q, qd, qdd, q3, q4 = _random_state(puma560, rng)
+        ref = ff.motor_reference(q, qd, qdd, q3, q4)
+        x = np.concatenate([q, qd, ref.q_m, ref.qd_m])
+        xdot = plant.derivatives(x, ref.u_ff)
+        np.testing.assert_allclose(xdot[6:12], qdd, rtol=1e-9, atol=1e-9)  # (3.1a)
+        np.testing.assert_allclose(xdot[18:], ref.qdd_m, rtol=1e-9, atol=1e-6)  # (3.1b)
+
+
+def test_taylor_of_held_sample():
+    rng = np.random.default_rng(3)
+    d = [rng.normal(size=3) for _ in range(5)]
+    s = ReferenceSample(0.1, d[0], d[1], d[2], (d[3], d[4]))
+    tau = 1.3e-3
+    out = taylor(s, tau, 4)
+    exact0 = d[0] + tau * d[1] + tau**2 / 2 * d[2] + tau**3 / 6 * d[3] + tau**4 / 24 * d[4]
+    np.testing.assert_allclose(out[0], exact0, rtol=1e-14)
+    np.testing.assert_allclose(out[2], d[2] + tau * d[3] + tau**2 / 2 * d[4], rtol=1e-14)
+    np.testing.assert_allclose(out[4], d[4], rtol=0)
+
+
+def test_elastic_feedforward_needs_four_derivatives(planar2):
+    ff = ElasticFeedforward(planar2)
+    z = np.zeros(2)
+    with pytest.raises(SimulationError, match="4th derivative"):
+        ff.at(ReferenceSample(0.0, z, z, z))
+
+
+def _planar2_run(planar2, mode, period, *, hold=True):
+    q0 = np.array(planar2.configuration("start"))
+    prof = SmoothTVP(sd_max=1.2, sdd_max=5.0, t1=0.03, t2=0.03)
+    fn = joint_line_reference(q0, [1.0, -0.8], prof)
+    plant = ElasticPlant(planar2, friction=False)
+    x0 = plant.static_equilibrium(q0)[0]
+    ctrl = CascadedPD(planar2, CascadedPDGains.by_bandwidth(planar2, q0), feedforward=mode, period=period,
+                      friction=False, hold_compensation=hold)
+    res = Simulator(plant, ctrl, FunctionReference(fn, period=period)).run(prof.duration + 0.4, x0)
+    assert res.reason is StopReason.COMPLETED
+    e = np.stack([fn(t)[0] for t in res.log.t]) - res.log.q_r
+    after = res.log.t > prof.duration
+    return np.abs(e).max(), np.abs(e[after]).max()
+
+
+def test_feedforward_exactness_and_order(planar2):
+    """Model-exact plant, no noise, reference with four derivatives: the link error of Controller 5
+    shrinks with the servo period (measured order ≈ 1.9 from 0.8 to 0.4 ms, ≈ 1.5 from 0.4 to 0.2 ms,
+    with the hold compensation), while the rigid feedforward on the same reference leaves
+    millirad errors and a residual link vibration after the stop."""
+    errs = [_planar2_run(planar2, Feedforward.ELASTIC, h)[0] for h in (8e-4, 4e-4, 2e-4)]
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert errs[0] < 5e-6
+    assert np.all(orders > 1.3), orders
+    rigid, rigid_after = _planar2_run(planar2, Feedforward.RIGID, 4e-4)
+    elastic, elastic_after = _planar2_run(planar2, Feedforward.ELASTIC, 4e-4)
+    assert rigid > 1000 * elastic
+    assert rigid_after > 1e-3 and rigid_after > 1000 * elastic_after  # the link mode rings on
+
+
+def test_hold_compensation_raises_the_order(planar2):
+    """Without evaluating u_ff at mid-interval the ZOH costs half a period: order ≈ 0.8 (measured)."""
+    a = _planar2_run(planar2, Feedforward.ELASTIC, 8e-4, hold=False)[0]
+    b = _planar2_run(planar2, Feedforward.ELASTIC, 4e-4, hold=False)[0]
+    assert 0.5 < np.log2(a / b) < 1.2
