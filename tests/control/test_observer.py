@@ -1,0 +1,87 @@
+"""The link-state observer: convergence from a wrong initial state during motion, its error
+polynomial, and the truth source."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pitom.control import CascadedPD, CascadedPDGains
+from pitom.control.base import FunctionReference
+from pitom.control.observer import LinkObserver, TrueLinkStates
+from pitom.control.pd import Feedforward
+from pitom.errors import ControlDesignError, SimulationError
+from pitom.robot.modes import locked_motor_modes
+from pitom.sim import ElasticPlant, Simulator, StopReason
+from pitom.studies.spc import SmoothTVP, joint_line_reference
+
+
+class _Watched(CascadedPD):
+    """Controller 5 driving the robot, with a passive observer fed as a link-state controller would."""
+
+    def __init__(self, robot, q0, observer):
+        super().__init__(robot, CascadedPDGains.by_bandwidth(robot, q0), feedforward=Feedforward.ELASTIC)
+        self.observer = observer
+        self.record = []
+
+    def reset(self, t0, m):
+        super().reset(t0, m)
+        self.observer.reset(t0, m)
+
+    def command(self, t, m, ref):
+        self.observer.update(t, m)
+        q, p = self.observer.estimate(t, m)
+        self.record.append((t, q - m.q_r, p - m.qd_r))
+        u = super().command(t, m, ref)
+        self.observer.applied(t, u)
+        return u
+
+
+def test_observer_converges_during_motion_puma560(puma560):
+    """From a 10 mrad, zero-speed wrong start, while all six joints move 0.4 rad (0.75 s double-SMA
+    TVP), the 500 Hz observer's error falls by more than three orders of magnitude within 0.3 s."""
+    q0 = np.array(puma560.configuration("qn"))
+    prof = SmoothTVP(sd_max=1.5, sdd_max=6.0, t1=0.02, t2=0.02)
+    fn = joint_line_reference(q0, np.full(6, 0.4), prof)
+    plant = ElasticPlant(puma560)
+    x0 = plant.static_equilibrium(q0)[0]
+    obs = LinkObserver(puma560, bandwidth=40.0, initial=(q0 + 0.01, np.zeros(6)))
+    ctrl = _Watched(puma560, q0, obs)
+    res = Simulator(plant, ctrl, FunctionReference(fn)).run(0.7, x0)
+    assert res.reason is StopReason.COMPLETED
+    t = np.array([r[0] for r in ctrl.record])
+    eq = np.array([np.abs(r[1]).max() for r in ctrl.record])
+    ep = np.array([np.abs(r[2]).max() for r in ctrl.record])
+    assert eq[0] == pytest.approx(0.01, rel=1e-6)
+    moving = (t > 0.3) & (t < prof.duration - 0.05)
+    assert eq[moving].max() < 1e-5 * 1.5  # ≤ 15 µrad, from 10 mrad
+    assert ep[moving].max() < 5e-3 and ep[moving].max() < 2e-3 * ep.max()  # rad/s; transient peak ≈ 3.8 rad/s
+
+
+def test_observer_error_polynomial(heavy6):
+    """Linear error dynamics: each locked-motor mode ω_i has s² + h_1 s + (ω_i² + h_2); the decay rate
+    is ζ_o ω_o for every mode (h_1 = 2ζ_o ω_o)."""
+    obs = LinkObserver(heavy6, bandwidth=30.0, damping=0.7)
+    w = 2 * np.pi * 30.0
+    assert obs.h1 == pytest.approx(2 * 0.7 * w) and obs.h2 == pytest.approx(w * w)
+    modes = 2 * np.pi * locked_motor_modes(heavy6, heavy6.configuration("outstretched")).frequencies
+    for wi in modes:
+        roots = np.roots([1.0, obs.h1, wi * wi + obs.h2])
+        assert roots.real.max() == pytest.approx(-0.7 * w, rel=1e-9)
+
+
+def test_observer_rejects_bad_settings_and_use_before_reset(planar2):
+    for kw in ({"bandwidth": 0.0}, {"damping": -1.0}, {"period": 0.0}):
+        with pytest.raises(ControlDesignError):
+            LinkObserver(planar2, **kw)
+    with pytest.raises(SimulationError, match="before reset"):
+        LinkObserver(planar2).update(0.0, None)
+
+
+def test_true_link_states_need_truth():
+    class M:
+        q_m = qd_m = np.zeros(1)
+        q_r = qd_r = None
+
+    with pytest.raises(SimulationError, match="link truth"):
+        TrueLinkStates().reset(0.0, M())
