@@ -207,8 +207,9 @@ def _cartesian_transition(seg_a, seg_b, a_cut, b_cut, s_a, s_b, rho):
     P3 = b_cut._pos.eval(np.array([0.0]))[0][0]
     ta, tb = seg_a.tangent(s_a), seg_b.tangent(s_b)
     if isinstance(seg_a, CartesianLine) and isinstance(seg_b, CartesianLine):
-        cosd = float(np.clip(ta @ tb, -1.0, 1.0))
-        delta = float(np.arccos(cosd))
+        # turning angle δ = atan2(|t_a × t_b|, t_a·t_b): full precision at any δ (arccos(t_a·t_b) has an
+        # error of ~1e-8 rad near 0 and π, which bends the arc's end tangent off t_b by as much)
+        delta = float(np.arctan2(np.linalg.norm(np.cross(ta, tb)), ta @ tb))
         if delta > np.pi - 1e-6:
             raise PathError("blend: the path reverses direction at the waypoint (turn of 180°); stop there instead")
         if delta < 1e-9:
@@ -219,7 +220,7 @@ def _cartesian_transition(seg_a, seg_b, a_cut, b_cut, s_a, s_b, rho):
             m = np.cross(n, ta)
             rc = rho / np.tan(delta / 2.0)
             c = P0 + rc * m
-            pos = ArcCurve(c, -m, ta, rc, delta)
+            pos = ArcCurve(c, -m, ta, rc, delta, start=P0)
             end = pos.eval(np.array([1.0]))[0][0]
             if np.linalg.norm(end - P3) > 1e-9 * max(1.0, rho):
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")

@@ -309,7 +309,7 @@ class CartesianArc(CartesianSegment):
         if not 0 < phi_v < phi_1:
             raise PathError("CartesianArc: could not order start, via and end on the circle (numerical degeneracy)")
         po = _pos_only(robot, method)
-        self._setup(robot, ArcCurve(c, u, v, r, phi_1), _orientation(X0, X1, po), q_start, **options)
+        self._setup(robot, ArcCurve(c, u, v, r, phi_1, start=p0), _orientation(X0, X1, po), q_start, **options)
 
     @classmethod
     def from_centre(cls, robot, X0, centre, normal, angle, q_start, *, R_end=None, **options):
@@ -340,7 +340,8 @@ class CartesianArc(CartesianSegment):
                                      "CartesianArc R_end")[:3, :3]
         po = _pos_only(robot, method)
         centre_pt = c + (d @ n) * n
-        obj._setup(robot, ArcCurve(centre_pt, u, v, r, float(angle)), _orientation(X0, X1, po), q_start, **options)
+        arc = ArcCurve(centre_pt, u, v, r, float(angle), start=X0[:3, 3])
+        obj._setup(robot, arc, _orientation(X0, X1, po), q_start, **options)
         return obj
 
 

@@ -41,29 +41,43 @@ class LineCurve:
 
 
 class ArcCurve:
-    """p(s) = c + r (cos φ u + sin φ v), φ = φ0 + s·angle; u, v orthonormal, n = u × v."""
+    """p(s) = c + r (cos φ u + sin φ v), φ = φ0 + s·angle; u, v orthonormal, n = u × v.
+
+    Evaluated from the start point p_0 = p(0) (``start``, default c + r(cos φ0 u + sin φ0 v)) as
+    p = p_0 + r[(cos φ − cos φ0) u + (sin φ − sin φ0) v] with the differences in product form
+    (−2 sin((φ+φ0)/2) sin(Δ/2), 2 cos((φ+φ0)/2) sin(Δ/2)), so a huge radius with a tiny angle (a
+    blend of nearly collinear lines, r = ρ/tan(δ/2)) does not lose the position to cancellation.
+    """
 
     kind = "arc"
 
-    def __init__(self, centre, u, v, radius, angle, phi0=0.0):
+    def __init__(self, centre, u, v, radius, angle, phi0=0.0, start=None):
         self.c, self.u, self.v = (np.asarray(x, float) for x in (centre, u, v))
         self.r, self.angle, self.phi0 = float(radius), float(angle), float(phi0)
         self.length = abs(self.r * self.angle)
+        if start is None:
+            start = self.c + self.r * (np.cos(self.phi0) * self.u + np.sin(self.phi0) * self.v)
+        self.start = np.asarray(start, float)
 
     @property
     def normal(self):
         return np.cross(self.u, self.v)
 
     def eval(self, s):
+        half = 0.5 * s * self.angle  # (φ − φ0)/2
+        mid = self.phi0 + half  # (φ + φ0)/2
+        sh = np.sin(half)[:, None]
+        dc, ds = -2.0 * np.sin(mid)[:, None] * sh, 2.0 * np.cos(mid)[:, None] * sh
+        p = self.start + self.r * (dc * self.u + ds * self.v)
         phi = self.phi0 + s * self.angle
         c, sn = np.cos(phi)[:, None], np.sin(phi)[:, None]
-        p = self.c + self.r * (c * self.u + sn * self.v)
         dp = self.r * self.angle * (-sn * self.u + c * self.v)
         ddp = -self.r * self.angle**2 * (c * self.u + sn * self.v)
         return p, dp, ddp
 
     def sub(self, s0, s1):
-        return ArcCurve(self.c, self.u, self.v, self.r, (s1 - s0) * self.angle, self.phi0 + s0 * self.angle)
+        start = self.eval(np.array([float(s0)]))[0][0]
+        return ArcCurve(self.c, self.u, self.v, self.r, (s1 - s0) * self.angle, self.phi0 + s0 * self.angle, start)
 
 
 class BezierCurve:

@@ -169,3 +169,35 @@ def test_speed_handover_rejects_a_corner():
         speed_handover(a, c)
     d = JointLine([1.0, 0.0], [3.0, 0.0])  # collinear, twice as long: ṡ halves
     assert speed_handover(a, d) == pytest.approx(0.5, rel=1e-15)
+
+
+@pytest.mark.parametrize("delta", [1e-10, 2e-9, 1e-8, 1e-7, 1e-5, 0.05, np.pi - 1e-5])
+def test_nearly_collinear_and_nearly_reversing_line_blends(robots, delta):
+    """The turning angle δ between the lines is taken as atan2(|t_a × t_b|, t_a·t_b), accurate at any
+    δ (arccos of the dot product loses half the digits near 0 and π): the (5.30) tangents still
+    agree to 1e-9, the arc ends on the cut point of seg_b and turns by exactly δ."""
+    robot = robots["puma560"]
+    q0 = np.array([0.1, 0.3, -1.8, 0.3, 0.8, 0.2])
+    X0 = robot.fk(q0)
+    d1 = np.array([0.0, 0.1, 0.0])
+    e2 = np.array([0.0, 0.0, 0.1])
+    X1, X2 = X0.copy(), X0.copy()
+    X1[:3, 3] += d1
+    X2[:3, 3] = X1[:3, 3] + 0.5 * (np.cos(delta) * d1 + np.sin(delta) * e2)
+    a = CartesianLine(robot, X0, X1, q0)
+    b = CartesianLine(robot, X1, X2, a.q_end)
+    a_cut, trans, b_cut, rep = blend(a, b, 0.02)
+    assert rep.kind is TransitionKind.ARC
+    for left, right in ((a_cut, trans), (trans, b_cut)):
+        q1, d1_, _ = left.evaluate(1.0)
+        q0_, d0, _ = right.evaluate(0.0)
+        assert np.abs(q1 - q0_).max() <= 1e-9
+        assert np.linalg.norm(_unit(d1_) - _unit(d0)) <= 1e-9
+    # the TCP turns by δ along the transition (from the end tangents, independent of the arc's internals)
+    ta, tb = trans.tangent(0.0), trans.tangent(1.0)
+    turn = np.arctan2(np.linalg.norm(np.cross(ta, tb)), ta @ tb)
+    if delta < 1e-9:  # below the tangent tolerance the transition is the straight chord
+        assert turn == 0.0
+    else:
+        assert abs(turn - delta) <= 1e-12 * max(1.0, delta) + 1e-15
+    assert np.abs(trans.pose(1.0) - b_cut.pose(0.0)).max() <= 1e-9
