@@ -14,6 +14,9 @@ the curvature at the last knot is good — and predicts the KLC itself:
 joint i active in (5.7), accepting when the evaluated ṡ_max(s_n + Δs) is within ``tol``·ṡ_max(s_n) of
 the prediction. Every trial costs one path evaluation (for a Cartesian path one inverse-kinematics
 solve and one Jacobian, (5.3)); all are counted.
+
+A not-a-knot spline through widely varying values can dip to ≤ 0 between knots; then the interval of
+the dip is halved (one more tangent evaluation, counted) up to six times before `PlanningError`.
 """
 
 from __future__ import annotations
@@ -25,6 +28,8 @@ import numpy as np
 
 from ..errors import PathError, PlanningError
 from .dynamics import velocity_limit
+
+_MAX_DIP_REFINEMENTS = 6  # knot insertions allowed where the spline dips to <= 0
 
 
 @dataclass(frozen=True)
@@ -88,6 +93,14 @@ def not_a_knot_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return c
 
 
+class KLCDipError(PlanningError):
+    """The KLC spline dips to ≤ 0 (knots too coarse for a rapidly changing ṡ_max); ``s`` locates it."""
+
+    def __init__(self, s, message):
+        super().__init__(message)
+        self.s = float(s)
+
+
 class KinematicLimitCurve:
     """KLC(s) [1/s]: the cubic spline through ṡ_max (5.7) at ``knots`` (K,) with ``values`` (K,).
 
@@ -125,7 +138,7 @@ class KinematicLimitCurve:
         vals = np.concatenate([self.values, self(self.critical)]) if self.critical.size else self.values
         if vals.min() <= 0:
             s_bad = pts[int(np.argmin(vals))]
-            raise PlanningError(
+            raise KLCDipError(s_bad,
                 f"the KLC spline through {self.knots.size} knots dips to {np.min(vals):.3g} <= 0 near s = {s_bad:.4g}; "
                 "use more knots"
             )
@@ -192,10 +205,24 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
         samples[1.0] = (np.asarray(q)[-1], dq[-1], np.asarray(ddq)[-1])
         s_list, v_list, evals = s_arr, velocity_limit(dq, qd_max), n
     v_arr = np.asarray(v_list, dtype=float)
-    if not np.all(np.isfinite(v_arr)):
-        k = int(np.flatnonzero(~np.isfinite(v_arr))[0])
-        raise PathError(f"path tangent f'(s) is zero for every joint at s = {s_list[k]:.6g}; the KLC (5.7) is unbounded there")
-    return KinematicLimitCurve(s_list, v_arr, evals), samples
+    s_arr = np.asarray(s_list, dtype=float)
+    for _ in range(_MAX_DIP_REFINEMENTS + 1):
+        if not np.all(np.isfinite(v_arr)):
+            k = int(np.flatnonzero(~np.isfinite(v_arr))[0])
+            raise PathError(f"path tangent f'(s) is zero for every joint at s = {s_arr[k]:.6g}; the KLC (5.7) is unbounded there")
+        try:
+            return KinematicLimitCurve(s_arr, v_arr, evals), samples
+        except KLCDipError as dip:  # knots too coarse: halve the interval of the dip (one more tangent evaluation)
+            last = dip
+            k = min(max(int(np.searchsorted(s_arr, dip.s, side="right")) - 1, 0), s_arr.size - 2)
+            mid = 0.5 * (s_arr[k] + s_arr[k + 1])
+            _, dq, _ = path.evaluate(float(mid))
+            dq = np.asarray(dq, dtype=float)
+            _check_finite(dq, mid)
+            evals += 1
+            s_arr = np.insert(s_arr, k + 1, mid)
+            v_arr = np.insert(v_arr, k + 1, velocity_limit(dq, qd_max))
+    raise last
 
 
 def _check_finite(dq, s):

@@ -98,3 +98,24 @@ def test_bad_knots_and_paths(planar2):
         build_klc(Still(), planar2.limits.qd_max, 5)
     with pytest.raises(PlanningError, match="dips"):
         KinematicLimitCurve([0, 0.25, 0.5, 0.75, 1.0], [1.0, 0.05, 1.0, 0.05, 1.0], 5)
+
+
+def test_dipping_spline_is_refined():
+    """ṡ_max = 1, 0.05, 1, 0.05, 1 at the five knots: the not-a-knot spline dips below 0, so the interval
+    of the dip is halved (one more tangent evaluation each time, counted) until it stays positive."""
+
+    class Spiky:
+        dof = 1
+
+        def evaluate(self, s):
+            s = np.asarray(s, dtype=float)
+            v = 0.05 + 0.95 * np.abs(np.cos(2 * np.pi * s))
+            dq = (1.0 / v)[..., None] if s.ndim else np.array([1.0 / v])
+            z = np.zeros_like(dq)
+            return z, dq, z
+
+    with pytest.raises(PlanningError, match="dips"):
+        KinematicLimitCurve(np.linspace(0, 1, 5), [1.0, 0.05, 1.0, 0.05, 1.0], 5)
+    klc, _ = build_klc(Spiky(), np.array([1.0]), 5)
+    assert klc.knots.size > 5 and klc.path_evaluations == klc.knots.size
+    assert np.min(klc(np.linspace(0, 1, 4001))) > 0
