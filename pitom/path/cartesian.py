@@ -22,10 +22,14 @@ one). It raises PathError naming s and the joint when the pose leaves the worksp
 its range, the continuation would change IK branch (a singularity is crossed), or a singularity
 margin drops below ``singular_tol`` (relative: |sin θ5| for the wrist, |sin(θ3+ψ3)| for the elbow,
 the wrist-centre distance from the shoulder-singular surface over the arm reach). The branch found
-at s = 0 is kept for every later ``evaluate``.
+at s = 0 is kept for every later ``evaluate``. Options (keywords): ``check_points`` (integer ≥ 3),
+``singular_tol``, ``rotation_length`` [m/rad], ``start_tol`` [m, rad] (finite, > 0), ``method``
+(:class:`~pitom.robot.ik.IKMethod`); anything else raises PathError.
 """
 
 from __future__ import annotations
+
+import numbers
 
 import numpy as np
 
@@ -33,6 +37,36 @@ from ..errors import PathError
 from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, pose_error, solver_for
 from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp
 from .segment import Segment, check_s, check_vector
+
+
+_DEFAULTS = dict(check_points=201, rotation_length=0.1, singular_tol=1e-3, method=IKMethod.AUTO, start_tol=1e-6)
+
+
+def _real(x):
+    return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
+
+
+def _options(name, options) -> dict:
+    """The Cartesian segment options with defaults, each checked (PathError naming the option)."""
+    unknown = sorted(set(options) - set(_DEFAULTS))
+    if unknown:
+        raise PathError(f"{name}: unknown option(s) {', '.join(unknown)}; the options are {', '.join(_DEFAULTS)}")
+    opts = {**_DEFAULTS, **options}
+    n = opts["check_points"]
+    if not (isinstance(n, numbers.Integral) and not isinstance(n, (bool, np.bool_)) and n >= 3):
+        raise PathError(f"{name}: check_points must be an integer ≥ 3, got {n!r}")
+    opts["check_points"] = int(n)
+    for key, unit in (("singular_tol", ""), ("rotation_length", " [m/rad]"), ("start_tol", " [m, rad]")):
+        v = opts[key]
+        if not (_real(v) and np.isfinite(v) and v > 0):
+            raise PathError(f"{name}: {key} must be a finite number > 0{unit}, got {v!r}")
+        opts[key] = float(v)
+    try:
+        opts["method"] = IKMethod(opts["method"])
+    except ValueError:
+        raise PathError(f"{name}: method must be an IKMethod ({', '.join(m.value for m in IKMethod)}), "
+                        f"got {opts['method']!r}") from None
+    return opts
 
 
 def _interp_rows(s, grid_s, grid_q):
@@ -44,21 +78,17 @@ class CartesianSegment(Segment):
 
     robot = None
 
-    def _setup(self, robot, pos, orient, q_start, *, check_points=201, rotation_length=0.1,
-               singular_tol=1e-3, method=IKMethod.AUTO, start_tol=1e-6, name=None):
+    def _setup(self, robot, pos, orient, q_start, *, name=None, **options):
+        self._name = name or type(self).__name__
+        self._opts = opts = _options(self._name, options)
+        check_points, rotation_length = opts["check_points"], opts["rotation_length"]
+        singular_tol, method, start_tol = opts["singular_tol"], opts["method"], opts["start_tol"]
         self.robot = robot
         self.dof = robot.dof
         self._pos, self._orient = pos, orient
         self._solver = solver_for(robot, method)
         self._rows = list(self._solver.task_rows)
         self._position_only = len(self._rows) < 6
-        self._opts = dict(check_points=check_points, rotation_length=rotation_length,
-                          singular_tol=singular_tol, method=method, start_tol=start_tol)
-        self._name = name or type(self).__name__
-        if not (np.isfinite(rotation_length) and rotation_length > 0):
-            raise PathError(f"{self._name}: rotation_length must be > 0 [m/rad], got {rotation_length}")
-        if int(check_points) < 3:
-            raise PathError(f"{self._name}: check_points must be ≥ 3, got {check_points}")
         self.translation_length = float(pos.length)
         self.rotation_angle = 0.0 if self._position_only else float(orient.angle)
         self.rotation_length = float(rotation_length)
@@ -270,7 +300,8 @@ class CartesianLine(CartesianSegment):
     """
 
     def __init__(self, robot, X0, X1, q_start, **options):
-        method = options.get("method", IKMethod.AUTO)
+        options = _options(type(self).__name__, options)
+        method = options["method"]
         X0, X1 = _pose_arg(robot, X0, "CartesianLine X0"), _pose_arg(robot, X1, "CartesianLine X1")
         po = _pos_only(robot, method)
         self._setup(robot, LineCurve(X0[:3, 3], X1[:3, 3]), _orientation(X0, X1, po), q_start, **options)
@@ -283,7 +314,8 @@ class CartesianArc(CartesianSegment):
     """
 
     def __init__(self, robot, X0, via, X1, q_start, **options):
-        method = options.get("method", IKMethod.AUTO)
+        options = _options(type(self).__name__, options)
+        method = options["method"]
         X0, X1 = _pose_arg(robot, X0, "CartesianArc X0"), _pose_arg(robot, X1, "CartesianArc X1")
         via = check_vector(via, 3, "CartesianArc via")
         p0, p1 = X0[:3, 3], X1[:3, 3]
@@ -317,7 +349,8 @@ class CartesianArc(CartesianSegment):
 
         Orientation slerps from X0's rotation to R_end (3, 3) (default: X0's rotation, constant).
         """
-        method = options.get("method", IKMethod.AUTO)
+        options = _options("CartesianArc.from_centre", options)
+        method = options["method"]
         X0 = _pose_arg(robot, X0, "CartesianArc X0")
         c = check_vector(centre, 3, "CartesianArc centre")
         n = check_vector(normal, 3, "CartesianArc normal")
@@ -350,7 +383,8 @@ class CartesianBezier(CartesianSegment):
     point, cubic: 2), parameterized by arc length; orientation by slerp X0 → X1."""
 
     def __init__(self, robot, X0, X1, inner_pts, q_start, **options):
-        method = options.get("method", IKMethod.AUTO)
+        options = _options(type(self).__name__, options)
+        method = options["method"]
         X0, X1 = _pose_arg(robot, X0, "CartesianBezier X0"), _pose_arg(robot, X1, "CartesianBezier X1")
         inner = np.array(inner_pts, dtype=float)
         if inner.ndim != 2 or inner.shape[1] != 3 or inner.shape[0] not in (1, 2):

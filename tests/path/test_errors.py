@@ -135,3 +135,33 @@ def test_bad_blend_radius(robots):
     back = CartesianLine(robot, X1, X0, a.q_end)
     with pytest.raises(PathError, match="reverses direction"):
         blend(a, back, 0.01)
+
+
+def test_options_are_validated(robots):
+    """singular_tol must be finite and > 0 (NaN, −1 or 0 would switch the singularity check off),
+    check_points an integer ≥ 3 (3.9 is not silently truncated), unknown options are named."""
+    robot = robots["heavy6"]
+    q_sing = np.array([0.2, 0.3, -0.4, 0.4, 0.0, 0.3])
+    X0 = _shifted(robot.fk(q_sing), [-0.05, 0.0005, 0.0])  # passes 0.5 mm beside the wrist singularity
+    X1 = _shifted(X0, [0.1, 0.0, 0.0])
+    q0 = ik(robot, X0, q_sing)
+    for tol in (np.nan, -1.0, 0.0, np.inf, "0.01", None, True):
+        with pytest.raises(PathError, match="singular_tol must be a finite number > 0"):
+            CartesianLine(robot, X0, X1, q0, singular_tol=tol)
+    for n in (3.9, 2, "a", 201.0, None, True, -5):
+        with pytest.raises(PathError, match="check_points must be an integer ≥ 3"):
+            CartesianLine(robot, X0, X1, q0, check_points=n)
+    for ell in (np.nan, 0.0, "a"):
+        with pytest.raises(PathError, match="rotation_length must be a finite number > 0"):
+            CartesianLine(robot, X0, X1, q0, rotation_length=ell)
+    with pytest.raises(PathError, match="method must be an IKMethod"):
+        CartesianLine(robot, X0, X1, q0, method="newton")
+    with pytest.raises(PathError, match="unknown option.*foo.*check_points"):
+        CartesianLine(robot, X0, X1, q0, foo=1)
+    with pytest.raises(PathError, match="unknown option"):
+        CartesianArc.from_centre(robot, X0, X0[:3, 3] + [0.03, 0, 0], [0, 0, 1], 1.0, q0, singular=1e-3)
+    # valid values are accepted: numpy integers, and the tolerance still rejects the near-singular path
+    seg = CartesianLine(robot, X0, X1, q0, check_points=np.int64(51), singular_tol=1e-4)
+    assert seg.evaluate(0.5)[0].shape == (6,)
+    with pytest.raises(PathError, match="singularity"):
+        CartesianLine(robot, X0, X1, q0, check_points=np.int64(51))
