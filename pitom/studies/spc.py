@@ -225,33 +225,37 @@ def configure(parser) -> None:
     parser.add_argument("--a", type=float, default=2.5, help="time-scale ratio a of (6.57)")
     parser.add_argument("--model-error", type=float, default=0.1,
                         help="relative error of the controllers' link inertia (+) and stiffness (-)")
-    parser.add_argument("--ideal-link-states", action="store_true", help="f-SPC on the link truth")
-    parser.add_argument("--settle", type=float, default=1.0, help="time after the stop [s]")
+    parser.add_argument("--settle", type=float, default=1.0, help="time simulated after the stop [s]")
+    parser.add_argument("--no-observer", action="store_true", help="skip the f-SPC runs on the observer")
 
 
-def controllers(robot, model, q0, args, *, link_states_factory=None):
-    """name -> controller for Table 6.1 (built on ``model``)."""
-    from ..control import CascadedPD, CascadedPDGains
-    from ..control.pd import Feedforward
+def fspc(robot, model, q0, method, bandwidth, zeta, a, *, link_states=None):
+    """Controllers 1–3: f-SPC on joints 1–3 (as on the HS165), the wrist on Controller 5's PD."""
+    from ..control import CascadedPDGains
     from ..control.linkstate import FrictionCompensation
-    from ..control.spc import FSPC, GainMethod, SPCGains
+    from ..control.spc import FSPC, SPCGains
 
-    out = {}
-    pdg = CascadedPDGains.by_bandwidth(model, q0)
-    for idx, meth in ((1, GainMethod.REDUCED_M0), (2, GainMethod.REDUCED_MEPS), (3, GainMethod.FULL)):
-        g = SPCGains.design(args.bandwidth, args.zeta, args.a, meth, check=False)
-        ls = link_states_factory() if link_states_factory else None
-        out[f"C{idx} f-SPC {meth.name.lower()}"] = FSPC(
-            robot, g, model=model, link_states=ls, joints=(0, 1, 2), pd_gains=pdg,
-            friction=FrictionCompensation.MEASURED,
-        )
-    out["C4 PD + rigid FF"] = CascadedPD(robot, pdg, feedforward=Feedforward.RIGID, model=model)
-    out["C5 PD + elastic FF"] = CascadedPD(robot, pdg, feedforward=Feedforward.ELASTIC, model=model)
-    return out
+    g = SPCGains.design(bandwidth, zeta, a, method, check=False)
+    return FSPC(robot, g, model=model, link_states=link_states, joints=(0, 1, 2),
+                pd_gains=CascadedPDGains.by_bandwidth(model, q0), friction=FrictionCompensation.MEASURED)
 
 
-def evaluate(robot, result, fn, t_stop: float) -> dict:
-    """The study's metrics of one run."""
+def pd(robot, model, q0, feedforward):
+    """Controllers 4 and 5: cascaded PD tuned by bandwidth on the controller's model."""
+    from ..control import CascadedPD, CascadedPDGains
+
+    return CascadedPD(robot, CascadedPDGains.by_bandwidth(model, q0), feedforward=feedforward, model=model)
+
+
+RESIDUAL_DELAY = 0.1  # [s] after the stop before the residual vibration is measured
+
+
+def evaluate(robot, result, fn, t_stop: float, *, delay: float = RESIDUAL_DELAY) -> dict:
+    """The study's metrics of one run: TCP path error during the motion (peak, RMS) [mm] against the
+    reference's TCP; residual vibration [mm] = max ‖p − p_settled‖ over [t_stop + delay, end]
+    (``residual_mm``) and over [t_stop, end] (``residual_from_stop_mm``, which also counts the
+    controller's transient from the stop); settling time [s] to 0.1 mm after the stop; peak |u|
+    as a fraction of the motor's peak torque."""
     from ..analysis.metrics import residual_vibration, tcp_positions
 
     log = result.log
@@ -264,21 +268,26 @@ def evaluate(robot, result, fn, t_stop: float) -> dict:
     row["path_err_rms_mm"] = float(1e3 * np.sqrt(np.mean(e[moving] ** 2)))
     row["u_peak_frac"] = float(np.max(np.abs(log.u) / robot.drive.motor_torque_max))
     if result.completed:
-        vib = residual_vibration(log.t, p, t_stop, tail=0.1)
-        dev = np.linalg.norm(p[log.t >= t_stop] - vib.settled, axis=1)
+        vib = residual_vibration(log.t, p, t_stop + delay, tail=0.1)
+        full = residual_vibration(log.t, p, t_stop, tail=0.1)
+        dev = np.linalg.norm(p[log.t >= t_stop] - full.settled, axis=1)
         tt = log.t[log.t >= t_stop]
         above = np.flatnonzero(dev > 0.1e-3)
         row["residual_mm"] = float(1e3 * vib.amplitude)
+        row["residual_rms_mm"] = float(1e3 * vib.rms)
+        row["residual_from_stop_mm"] = float(1e3 * full.amplitude)
         row["settle_0.1mm_s"] = float(tt[above[-1]] - t_stop) if above.size else 0.0
     else:
-        row["residual_mm"] = float("nan")
-        row["settle_0.1mm_s"] = float("nan")
+        for k in ("residual_mm", "residual_rms_mm", "residual_from_stop_mm", "settle_0.1mm_s"):
+            row[k] = float("nan")
     return row
 
 
 def run(args) -> list[dict]:
     from ..control.base import FunctionReference
     from ..control.observer import LinkObserver
+    from ..control.pd import Feedforward
+    from ..control.spc import GainMethod
     from ..robot import load_robot
     from ..sim import ElasticPlant, SafetyLimits, Simulator
 
@@ -291,13 +300,23 @@ def run(args) -> list[dict]:
     x0 = plant.static_equilibrium(q0)[0]
     ref = FunctionReference(fn)
     t_stop = prof.duration
-    factory = None if args.ideal_link_states else (lambda: LinkObserver(model))
+    bw, z, a = args.bandwidth, args.zeta, args.a
+    cases = []
+    for states in ("truth", "observer 500 Hz") if not args.no_observer else ("truth",):
+        for idx, meth in ((1, GainMethod.REDUCED_M0), (2, GainMethod.REDUCED_MEPS), (3, GainMethod.FULL)):
+            ls = LinkObserver(model) if states != "truth" else None
+            cases.append((f"C{idx} f-SPC, {meth.value}", states, a,
+                          fspc(robot, model, q0, meth, bw, z, a, link_states=ls)))
+    cases.append(("C4 PD + rigid FF (3.6)", "motor only", float("nan"), pd(robot, model, q0, Feedforward.RIGID)))
+    cases.append(("C5 PD + elastic FF (4.27)", "motor only", float("nan"), pd(robot, model, q0, Feedforward.ELASTIC)))
+    cases.append(("C1 f-SPC at a = 1.8 (violates 6.64)", "truth", 1.8,
+                  fspc(robot, model, q0, GainMethod.REDUCED_M0, bw, z, 1.8)))
     rows = []
-    for name, ctrl in controllers(robot, model, q0, args, link_states_factory=factory).items():
+    for name, states, a_used, ctrl in cases:
         sim = Simulator(plant, ctrl, ref, safety=SafetyLimits(following_error=0.05))
         res = sim.run(t_stop + args.settle, x0)
-        row = {"case": name, "link_states": "motor only" if name[1] in "45" else (
-            "truth" if args.ideal_link_states else "observer 500 Hz")}
+        row = {"case": name, "link_states": states, "a": a_used, "model_error": err, "t_motion": t_stop}
         row.update(evaluate(robot, res, fn, t_stop))
+        row["stop_message"] = res.message
         rows.append(row)
     return rows
