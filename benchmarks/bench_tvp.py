@@ -172,7 +172,7 @@ def study_puma(n_segments):
         r1, r3 = [], []
         for _ in range(3):
             t0 = time.perf_counter()
-            ref = toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=0)
+            toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=0)
             r1.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         ref3 = toppra_reference(robot, p, gridpoints=100, viscous_passes=2, n_dense=0)

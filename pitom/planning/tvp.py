@@ -26,7 +26,7 @@ m*ṡ). Boundary speeds are lowered, never raised, and every lowering is reporte
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
@@ -112,7 +112,6 @@ class TVPPlan:
     checkpoint_torque: np.ndarray
     verified: bool = False
     verify_torque_ratio: float = float("nan")
-    _pieces: tuple = field(default=(), repr=False)
 
     @property
     def phase_times(self) -> tuple[float, float, float]:
@@ -497,13 +496,11 @@ def plan_segment(
         region = reg.kind if reg is not None else region
 
     extra_dt = 0
-    extra_path = 0
     vratio = float("nan")
     if verify:
         before = ev.count
         sh, vratio, n_path, sd0n, sdfn = _verify(sh, ev, path, tau, qd)
         extra_dt = ev.count - before
-        extra_path = n_path
         path_evals += n_path
         for old, new, name in ((sd0, sd0n, "sd0"), (sdf, sdfn, "sdf")):
             if new < old:
@@ -751,7 +748,6 @@ def _verify(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd, k0: int = 32, roun
     n_path = 0
     cache: dict = {}
     fam_order = ["fixed", "free"] if (sh.x_a > 0 and sh.x_c < 1) else ["free"]
-    ratio = np.inf
     k = k0
     for _ in range(rounds):
         s_list, ph_list = [], []
@@ -813,7 +809,6 @@ def _verify(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd, k0: int = 32, roun
             return tr, vr
 
         tr, vr = measure("fixed" if "fixed" in fam_order else "free", sh.v if "fixed" in fam_order else 1.0)
-        ratio = tr
         if tr <= _VERIFY_ACCEPT and vr <= 1.0 + 1e-12 and k > k0:
             return sh, tr, n_path, sh.sd0, sh.sdf
         done = False
