@@ -37,7 +37,7 @@ from ..errors import PathError
 from .cartesian import CartesianLine, CartesianSegment, CartesianTransition
 from .curves import ArcCurve, BezierCurve, LineCurve, Slerp, Superposed
 from .joint import JointBezier, JointLine
-from .segment import Segment
+from .segment import Segment, check_scalar
 
 _JOINT_TOL = 1e-8  # [rad] waypoint configurations must agree this well
 _DIR_TOL = 1e-6  # unit-tangent mismatch accepted by speed_handover
@@ -139,10 +139,7 @@ def blend(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None):
                             f"got {type(seg).__name__}")
     if seg_a.dof != seg_b.dof:
         raise PathError(f"blend: segments have {seg_a.dof} and {seg_b.dof} joints")
-    try:
-        rho_req = float(radius)
-    except (TypeError, ValueError):
-        raise PathError(f"blend: radius must be a number, got {radius!r}") from None
+    rho_req = check_scalar(radius, "blend: radius")
     if not np.isfinite(rho_req) or rho_req <= 0.0:
         raise PathError(f"blend: radius must be finite and > 0 (got {radius}); for a stop at the waypoint do not blend")
     qw = seg_a.q_end

@@ -36,7 +36,7 @@ import numpy as np
 from ..errors import PathError
 from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, pose_error, solver_for
 from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp
-from .segment import Segment, check_s, check_vector
+from .segment import Segment, check_s, check_scalar, check_vector, real_array
 
 
 _DEFAULTS = dict(check_points=201, rotation_length=0.1, singular_tol=1e-3, method=IKMethod.AUTO, start_tol=1e-6)
@@ -226,6 +226,8 @@ class CartesianSegment(Segment):
 
     def evaluate(self, s):
         s, scalar = check_s(s, f"{self._name}.evaluate")
+        if s.size == 0:
+            return tuple(np.zeros((0, self.dof)) for _ in range(3))
         p, dp, ddp, R, w, dw = self._geometry(s)
         X = np.zeros((s.size, 4, 4))
         X[:, :3, :3], X[:, :3, 3], X[:, 3, 3] = R, p, 1.0
@@ -241,6 +243,8 @@ class CartesianSegment(Segment):
     def pose(self, s):
         """TCP pose (4, 4) or (N, 4, 4) [m] in the base frame; for position-only robots the rotation is fk's."""
         s, scalar = check_s(s, f"{self._name}.pose")
+        if s.size == 0:
+            return np.zeros((0, 4, 4))
         X = self._poses(s)
         if self._position_only:
             X[:, :3, :3] = self.robot.fk(self._q(s, X))[:, :3, :3]
@@ -261,12 +265,15 @@ class CartesianSegment(Segment):
 
     def tangent(self, s):
         """Unit TCP direction p'/|p'| at scalar s (3,)."""
-        _, dp, _ = self._pos.eval(np.array([float(s)]))
+        s, scalar = check_s(s, f"{self._name}.tangent")
+        if not scalar:
+            raise PathError(f"{self._name}.tangent: s must be a scalar, got shape {s.shape}")
+        _, dp, _ = self._pos.eval(s)
         return dp[0] / np.linalg.norm(dp[0])
 
     def sub(self, s0, s1):
-        self._check_sub(s0, s1)
-        q0 = self.evaluate(float(s0))[0]
+        s0, s1 = self._check_sub(s0, s1)
+        q0 = self.evaluate(s0)[0]
         obj = object.__new__(type(self))
         obj._setup(self.robot, self._pos.sub(s0, s1), self._orient.sub(s0, s1), q0, **self._opts)
         return obj
@@ -281,7 +288,8 @@ def _orientation(X0, X1, position_only):
 
 
 def _pose_arg(robot, X, what):
-    if solver_for(robot).kind == "planar2r" and np.shape(X) == (3,):
+    X = real_array(X, f"{what} must be a (4, 4) pose of real numbers")
+    if solver_for(robot).kind == "planar2r" and X.shape == (3,):
         T = np.eye(4)
         T[:3, 3] = check_vector(X, 3, what)
         return T
@@ -357,6 +365,7 @@ class CartesianArc(CartesianSegment):
         if np.linalg.norm(n) < 1e-12:
             raise PathError("CartesianArc: normal must be a non-zero vector")
         n = n / np.linalg.norm(n)
+        angle = check_scalar(angle, "CartesianArc angle")
         if not (np.isfinite(angle) and abs(angle) > 1e-12 and abs(angle) <= 2 * np.pi):
             raise PathError(f"CartesianArc: angle must be finite, non-zero and at most 2π in size, got {angle}")
         d = X0[:3, 3] - c
@@ -369,8 +378,12 @@ class CartesianArc(CartesianSegment):
         obj = object.__new__(cls)
         X1 = X0.copy()
         if R_end is not None:
-            X1[:3, :3] = _check_pose(np.block([[np.asarray(R_end, float), np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]]),
-                                     "CartesianArc R_end")[:3, :3]
+            R = real_array(R_end, "CartesianArc R_end must be a (3, 3) rotation matrix of real numbers")
+            if R.shape != (3, 3):
+                raise PathError(f"CartesianArc R_end must be a (3, 3) rotation matrix, got shape {R.shape}")
+            T = np.eye(4)
+            T[:3, :3] = R
+            X1[:3, :3] = _check_pose(T, "CartesianArc R_end")[:3, :3]
         po = _pos_only(robot, method)
         centre_pt = c + (d @ n) * n
         arc = ArcCurve(centre_pt, u, v, r, float(angle), start=X0[:3, 3])
@@ -386,7 +399,7 @@ class CartesianBezier(CartesianSegment):
         options = _options(type(self).__name__, options)
         method = options["method"]
         X0, X1 = _pose_arg(robot, X0, "CartesianBezier X0"), _pose_arg(robot, X1, "CartesianBezier X1")
-        inner = np.array(inner_pts, dtype=float)
+        inner = real_array(inner_pts, "CartesianBezier: inner_pts must be a (1, 3) or (2, 3) array of real numbers")
         if inner.ndim != 2 or inner.shape[1] != 3 or inner.shape[0] not in (1, 2):
             raise PathError(f"CartesianBezier: inner_pts must have shape (1, 3) or (2, 3), got {inner.shape}")
         if not np.all(np.isfinite(inner)):

@@ -15,7 +15,7 @@ from math import comb
 import numpy as np
 
 from ..errors import PathError
-from .segment import Segment, check_s, check_vector
+from .segment import Segment, check_s, check_vector, real_array
 
 
 class JointLine(Segment):
@@ -36,7 +36,7 @@ class JointLine(Segment):
         return self._shape(scalar, q, dq, np.zeros_like(q))
 
     def sub(self, s0, s1):
-        self._check_sub(s0, s1)
+        s0, s1 = self._check_sub(s0, s1)
         return JointLine(self._q0 + s0 * self._d, self._q0 + s1 * self._d)
 
     @property
@@ -98,7 +98,7 @@ class JointBezier(Segment):
     """Quadratic (3 control points) or cubic (4) Bézier curve in joint space, ctrl_pts (k, dof) [rad]."""
 
     def __init__(self, ctrl_pts):
-        ctrl = np.array(ctrl_pts, dtype=float)
+        ctrl = real_array(ctrl_pts, "JointBezier: ctrl_pts must be a (3, dof) or (4, dof) array of real numbers").copy()
         if ctrl.ndim != 2 or ctrl.shape[0] not in (3, 4):
             raise PathError(
                 f"JointBezier: ctrl_pts must have shape (3, dof) (quadratic) or (4, dof) (cubic), got {ctrl.shape}"
@@ -121,7 +121,7 @@ class JointBezier(Segment):
         return self._shape(scalar, *bezier_eval(self._ctrl, s))
 
     def sub(self, s0, s1):
-        self._check_sub(s0, s1)
+        s0, s1 = self._check_sub(s0, s1)
         return JointBezier(bezier_split(self._ctrl, s0, s1))
 
     @property

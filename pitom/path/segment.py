@@ -16,9 +16,39 @@ import numpy as np
 from ..errors import PathError
 
 
+def real_array(x, what: str) -> np.ndarray:
+    """x as a float array if it holds real numbers (ints or floats, numpy or Python); else PathError.
+
+    Strings, bytes, booleans, complex numbers, None, other objects and ragged nestings are refused
+    (np.asarray(..., float) would parse "0.5", turn True into 1 and raise bare errors on the rest).
+    """
+    if isinstance(x, (str, bytes)):
+        raise PathError(f"{what}, got the string {x!r}")
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError) as exc:
+        raise PathError(f"{what}, got {type(x).__name__} that is not a regular array ({exc})") from None
+    if arr.size == 0 and arr.dtype.kind in "fO":
+        return arr.astype(float)  # [] and np.array([]) are empty float arrays
+    if arr.dtype.kind not in "iuf":
+        raise PathError(f"{what}, got {type(x).__name__} of dtype {arr.dtype} ({np.ravel(arr)[:3].tolist()!r}...)")
+    return arr.astype(float)
+
+
+def check_scalar(x, what: str) -> float:
+    """x as a float if it is one real number (a 0-d array or Python / numpy scalar); else PathError."""
+    arr = real_array(x, f"{what} must be a real number")
+    if arr.ndim != 0:
+        raise PathError(f"{what} must be a real number (a scalar), got shape {arr.shape}")
+    return float(arr)
+
+
 def check_s(s, where: str) -> tuple[np.ndarray, bool]:
-    """s as a float array of shape (N,) and whether it was a scalar; PathError if NaN or outside [0, 1]."""
-    arr = np.asarray(s, dtype=float)
+    """s as a float array of shape (N,) and whether it was a scalar; PathError if NaN or outside [0, 1].
+
+    N = 0 (an empty array) is allowed and gives empty (0, dof) results.
+    """
+    arr = real_array(s, f"{where}: s must be a real number or a 1-D array of them in [0, 1]")
     scalar = arr.ndim == 0
     if arr.ndim > 1:
         raise PathError(f"{where}: s must be a scalar or a 1-D array (N,), got shape {arr.shape}")
@@ -33,7 +63,8 @@ def check_s(s, where: str) -> tuple[np.ndarray, bool]:
 
 
 def check_vector(x, n: int | None, what: str) -> np.ndarray:
-    arr = np.array(x, dtype=float)
+    """x as a read-only float vector of shape (n,) (any length if n is None), finite; else PathError."""
+    arr = real_array(x, f"{what} must be a vector of real numbers").copy()
     if arr.ndim != 1 or (n is not None and arr.shape != (n,)):
         raise PathError(f"{what} must have shape ({n if n is not None else 'dof'},), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -71,8 +102,12 @@ class Segment(abc.ABC):
         return arrays
 
     def _check_sub(self, s0, s1):
+        """(s0, s1) as floats with 0 ≤ s0 < s1 ≤ 1; PathError otherwise."""
+        where = f"{type(self).__name__}.sub"
+        s0, s1 = check_scalar(s0, f"{where}: s0"), check_scalar(s1, f"{where}: s1")
         for v in (s0, s1):
             if not np.isfinite(v) or v < 0.0 or v > 1.0:
-                raise PathError(f"{type(self).__name__}.sub: s = {v} is outside [0, 1]")
+                raise PathError(f"{where}: s = {v} is outside [0, 1]")
         if not s1 > s0:
-            raise PathError(f"{type(self).__name__}.sub: need s0 < s1, got {s0}, {s1}")
+            raise PathError(f"{where}: need s0 < s1, got {s0}, {s1}")
+        return s0, s1

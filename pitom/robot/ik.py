@@ -162,8 +162,21 @@ def pose_error(X_target: np.ndarray, X: np.ndarray) -> np.ndarray:
     return np.concatenate([dp, dw], -1)
 
 
+def _real(x, what):
+    """x as a float array of real numbers, PathError for strings, booleans, complex, objects, ragged input."""
+    if isinstance(x, (str, bytes)):
+        raise PathError(f"{what} must be an array of real numbers, got the string {x!r}")
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError):
+        raise PathError(f"{what} must be an array of real numbers, got a {type(x).__name__} that is not a regular array") from None
+    if arr.dtype.kind not in "iuf":
+        raise PathError(f"{what} must be an array of real numbers, got dtype {arr.dtype}")
+    return arr.astype(float)
+
+
 def _check_pose(X, what="X") -> np.ndarray:
-    X = np.asarray(X, dtype=float)
+    X = _real(X, what)
     if X.shape[-2:] != (4, 4) or X.ndim > 3:
         raise PathError(f"{what} must be a (4, 4) homogeneous pose or (N, 4, 4), got shape {X.shape}")
     if not np.all(np.isfinite(X)):
@@ -581,7 +594,7 @@ def opw_parameters(robot) -> OPWParameters:
 
 # --------------------------------------------------------------------------- public functions
 def _as_pose(robot, X, solver) -> np.ndarray:
-    X = np.asarray(X, dtype=float)
+    X = _real(X, "X")
     if solver.kind == "planar2r" and X.shape == (3,):
         if not np.all(np.isfinite(X)):
             raise PathError("X has non-finite entries (NaN/inf); pass a finite position")
@@ -689,7 +702,7 @@ def ik(robot, X, q_near, *, within_limits: bool = True, method: IKMethod = IKMet
     be nearest q_near within its range; the DLS solver iterates from q_near. PathError if none.
     """
     solver = solver_for(robot, method)
-    q_near = np.asarray(q_near, dtype=float)
+    q_near = _real(q_near, "q_near")
     if q_near.shape != (robot.dof,) or not np.all(np.isfinite(q_near)):
         raise PathError(f"q_near must be a finite array of shape ({robot.dof},), got {q_near.shape}")
     T = _as_pose(robot, X, solver)

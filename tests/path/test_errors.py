@@ -122,6 +122,9 @@ def test_bad_blend_radius(robots):
     for radius in (np.nan, -0.01, 0.0, np.inf):
         with pytest.raises(PathError, match="radius must be finite and > 0"):
             blend(a, b, radius)
+    for radius in ("0.01", True, 0.01 + 0j, None, [0.01]):
+        with pytest.raises(PathError, match="radius must be a real number"):
+            blend(a, b, radius)
     # a segment that barely moves the TCP leaves no room for a blend: said, not hidden
     wrist = q0.copy()
     wrist[5] += 0.5  # joint 6 only: the TCP (on axis 6) does not move
@@ -165,3 +168,59 @@ def test_options_are_validated(robots):
     assert seg.evaluate(0.5)[0].shape == (6,)
     with pytest.raises(PathError, match="singularity"):
         CartesianLine(robot, X0, X1, q0, check_points=np.int64(51))
+
+
+def test_malformed_inputs_raise_path_errors(gen, robots):
+    """Empty s gives (0, dof) arrays for every segment type; strings, complex numbers, None, booleans
+    and ragged arrays raise PathError (never a bare TypeError/ValueError, never accepted)."""
+    robot = robots["puma560"]
+    q0 = np.array([0.2, 0.7, -2.5, 0.4, 0.8, 0.3])
+    X0 = robot.fk(q0)
+    X1 = _shifted(X0, [0.05, 0.0, 0.0])
+    rng = np.random.default_rng(6)
+    segs = [CartesianLine(robot, X0, X1, q0), JointLine(q0, q0 + 0.1), JointBezier([q0, q0 + 0.1, q0 + 0.2])]
+    segs += [gen.random_segment(k, robot, rng) for k in ("arc", "bezier3")]
+    for seg in segs:
+        name = type(seg).__name__
+        out = seg.evaluate(np.array([]))
+        assert len(out) == 3 and all(a.shape == (0, 6) and a.dtype == float for a in out), name
+        assert seg.evaluate([]) [0].shape == (0, 6)
+        if hasattr(seg, "pose"):
+            assert seg.pose(np.array([])).shape == (0, 4, 4)
+        for bad in ("0.5", b"0.5", 0.5 + 0j, np.array([0.5 + 0j]), None, True, [0.1, "a"], [[0.1], [0.2, 0.3]],
+                    np.array([False]), object()):
+            with pytest.raises(PathError, match="s must be"):
+                seg.evaluate(bad)
+        for s0, s1 in (("a", 0.5), (0.2, 0.5 + 0j), (None, 0.5), (0.2, [0.5]), (True, 0.5)):
+            with pytest.raises(PathError, match="sub"):
+                seg.sub(s0, s1)
+        assert seg.sub(np.float64(0.2), 1).dof == 6  # numpy scalars and ints are numbers
+    c = X0[:3, 3] + [0.03, 0, 0]
+    for angle in ("x", 1.0 + 0j, None, [1.0]):
+        with pytest.raises(PathError, match="angle must be"):
+            CartesianArc.from_centre(robot, X0, c, [0, 0, 1], angle, q0)
+    for R_end in (np.eye(2), "x", [[1, 0, 0], [0, 1]], np.diag([1.0, 1.0, -1.0]), np.full((3, 3), np.nan)):
+        with pytest.raises(PathError, match="R_end"):
+            CartesianArc.from_centre(robot, X0, c, [0, 0, 1], 1.0, q0, R_end=R_end)
+    with pytest.raises(PathError, match="JointLine q0"):
+        JointLine(["a"], ["b"])
+    with pytest.raises(PathError, match="JointBezier"):
+        JointBezier([[0, 1], [1]])
+    with pytest.raises(PathError, match="JointBezier"):
+        JointBezier([["a", "b"]] * 3)
+    with pytest.raises(PathError, match="q_start"):
+        CartesianLine(robot, X0, X1, ["a"] * 6)
+    with pytest.raises(PathError, match="X0"):
+        CartesianLine(robot, "pose", X1, q0)
+    with pytest.raises(PathError, match="X1"):
+        CartesianLine(robot, X0, [[1, 0], [0]], q0)
+    with pytest.raises(PathError, match="inner_pts"):
+        CartesianBezier(robot, X0, X1, [["a", 0, 0]], q0)
+    with pytest.raises(PathError, match="via"):
+        CartesianArc(robot, X0, "via", X1, q0)
+    with pytest.raises(PathError, match="X1"):
+        CartesianLine(robots["planar2"], [0.5, 0.5, 0.0], [[1, 0], [0]], [0.3, 0.4])
+    with pytest.raises(PathError, match="q_near"):
+        ik(robot, X0, ["a"] * 6)
+    with pytest.raises(PathError, match="X"):
+        ik(robot, [[1, 0], [0]], q0)
