@@ -313,7 +313,7 @@ def run(args) -> list[dict]:
                   fspc(robot, model, q0, GainMethod.REDUCED_M0, bw, z, 1.8)))
     rows = []
     for name, states, a_used, ctrl in cases:
-        sim = Simulator(plant, ctrl, ref, safety=SafetyLimits(following_error=0.05))
+        sim = Simulator(plant, ctrl, ref, safety=SafetyLimits(following_error=0.01))
         res = sim.run(t_stop + args.settle, x0)
         row = {"case": name, "link_states": states, "a": a_used, "model_error": err, "t_motion": t_stop}
         row.update(evaluate(robot, res, fn, t_stop))

@@ -1,0 +1,88 @@
+"""The thesis' Chapter 6 results, in simulation, with margins: Figure 6.4 (feedforward + SPC on a
+fast reference with 10 % model error) and Section 6.5 (heavy6 line, Controllers 1, 3, 4, 5)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pitom.control.base import FunctionReference
+from pitom.control.pd import Feedforward
+from pitom.control.spc import FSPC, CompositeGains, CompositeSPC, GainMethod, SPCGains
+from pitom.sim import ElasticPlant, SafetyLimits, Simulator, StopReason
+from pitom.studies import spc as study
+
+
+def _joint1_run(robot, ctrl, fn, duration):
+    plant = ElasticPlant(robot)
+    x0 = plant.static_equilibrium(np.zeros(1))[0]
+    res = Simulator(plant, ctrl, FunctionReference(fn)).run(duration, x0)
+    assert res.reason is StopReason.COMPLETED
+    e = np.array([fn(t)[0][0] for t in res.log.t]) - res.log.q_r[:, 0]
+    return res, e
+
+
+def test_figure_6_4_fspc_beats_conventional_spc_on_a_fast_reference(joint1):
+    """HS165 joint 1 (J = 407 kg·m², k = 3e6 N·m/rad), 10° at full speed with a 10 ms double SMA
+    ("reference 2"), controllers built on a model with +10 % inertia and −10 % stiffness, ζ = 0.7,
+    ω_n = 8 Hz, a = 2.5. Measured: f-SPC 0.4 mrad peak link error during the motion, the
+    conventional SPC (Spong: rigid-model slow control) 1.1 mrad; after the stop the f-SPC's error is
+    below 5 µrad while the conventional one still rings at ~80 µrad."""
+    model = study.perturbed_model(joint1, inertia=1.1, stiffness=0.9)
+    d = np.deg2rad(10.0)
+    prof = study.SmoothTVP(sd_max=1.5 / d, sdd_max=3.0 / d, t1=0.01, t2=0.01)
+    fn = study.joint_line_reference([0.0], [d], prof)
+    T = prof.duration
+    fspc = FSPC(joint1, SPCGains.design(8.0, 0.7, 2.5, GainMethod.FULL), model=model)
+    conv = CompositeSPC(joint1, CompositeGains.design(model, [0.0], 8.0, 0.7, 2.5), model=model)
+    res_f, e_f = _joint1_run(joint1, fspc, fn, T + 0.5)
+    res_c, e_c = _joint1_run(joint1, conv, fn, T + 0.5)
+    t = res_f.log.t
+    moving, late = t <= T, t > T + 0.2
+    assert np.abs(e_f[moving]).max() < 0.6 * np.abs(e_c[moving]).max()
+    assert np.abs(e_f[late]).max() < 0.2 * np.abs(e_c[late]).max()
+
+
+@pytest.fixture(scope="module")
+def section_6_5(heavy6):
+    """heavy6 near 'outstretched', 100 mm X+Y+Z− at full speed; controllers on a model with +10 %
+    inertia, −10 % stiffness; f-SPC on joints 1–3 with the link truth (ideal sensor). Safety stop:
+    10 mrad following error (link side, from the motor encoder), 0.1 s of saturation."""
+    robot = heavy6
+    q0 = study.start_pose(robot)
+    fn, prof = study.fastest_line_reference(robot, q0, [0.1, 0.1, -0.1])
+    model = study.perturbed_model(robot, inertia=1.1, stiffness=0.9)
+    plant = ElasticPlant(robot)
+    x0 = plant.static_equilibrium(q0)[0]
+
+    def run(ctrl, duration=prof.duration + 1.0):
+        res = Simulator(plant, ctrl, FunctionReference(fn), safety=SafetyLimits(following_error=0.01)).run(duration, x0)
+        return res, (study.evaluate(robot, res, fn, prof.duration) if res.completed else None)
+
+    return robot, model, q0, run
+
+
+def test_section_6_5_controller_3_residual_far_below_4_and_5(section_6_5):
+    robot, model, q0, run = section_6_5
+    r3 = run(study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5))[1]
+    r4 = run(study.pd(robot, model, q0, Feedforward.RIGID))[1]
+    r5 = run(study.pd(robot, model, q0, Feedforward.ELASTIC))[1]
+    # measured: 0.06 mm, 0.55 mm, 0.14 mm (after the 0.1 s settling window; `pitom study spc`)
+    assert r3["residual_mm"] <= r4["residual_mm"] / 5
+    assert r3["residual_mm"] <= 0.6 * r5["residual_mm"]
+    assert r3["residual_rms_mm"] <= r4["residual_rms_mm"] / 5
+    # the elastic feedforward already shrinks the path error of the rigid one during the motion
+    assert r5["path_err_peak_mm"] < 0.5 * r4["path_err_peak_mm"]
+
+
+def test_section_6_5_controller_1(section_6_5):
+    """Controller 1 violating (6.64) (a = 1.8) goes unstable and is stopped by the safety stop;
+    at the thesis' a = 2.5 the model predicts it stable with the link truth (the thesis saw it
+    unstable on the HIL and the robot — see docs/control.md for what the simulation shows)."""
+    robot, model, q0, run = section_6_5
+    bad, _ = run(study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 1.8))
+    assert bad.reason is StopReason.FOLLOWING_ERROR and bad.joint in (1, 2, 3) and "following error" in bad.message
+    ok, _ = run(study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 2.5))
+    assert ok.reason is StopReason.COMPLETED
+    c3, _ = run(study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5))
+    assert c3.reason is StopReason.COMPLETED
