@@ -14,6 +14,8 @@ The plan s(t) on s ∈ [0, 1] is ramp (constant s̈ = a_1) – cruise (ṡ = v) 
    limit is exceeded, rescaled without moving the switching configurations — fixed boundary
    speeds (5.22)–(5.24), solved as quadratic inequalities in the cruise speed, otherwise free
    boundary speeds (5.25)–(5.27), quadratic inequalities in λ. ≤ 4 DT in total.
+   Beyond the seed, ``predict_ramps`` (default on) first narrows the ramp accelerations with the
+   dynamics interpolated between the boundary DTs when that predicts a shorter plan (no extra DT).
 6. Optional ``verify=True`` (beyond the seed): dynamics at extra points on every phase, rescaling
    until the sampled torque is ≤ the limit and joint speed ≤ the limit, refined until a denser check
    sees torque ≤ 1.001 × limit (margin for the 1.005 contract on any dense sampling); the extra
@@ -240,9 +242,55 @@ class _Planner:
         self.k2 = klc(xs) ** 2  # KLC² on the grid
         self._lists = [tuple(a.tolist() for a in (dy.m, dy.b, dy.d, dy.e)) for dy in (dyn0, dyn1)]
         self._tau_l = tau.tolist()
+        self.cap = [None, None]
 
     def bounds(self, which, sd):
-        return bounds_lists(*self._lists[which], self._tau_l, sd)
+        lo, hi = bounds_lists(*self._lists[which], self._tau_l, sd)
+        cap = self.cap[which]
+        if cap is not None:  # a narrower boundary acceleration (still inside (5.8)): see predict_ramps
+            if which == 0:
+                hi = min(hi, cap)
+            else:
+                lo = max(lo, cap)
+        return lo, hi
+
+    def interp_bounds(self, x, sd):
+        """(5.8) at (x, ṡ) with m, b, d, e interpolated linearly between the two boundary DTs (no DT)."""
+        l0, l1 = self._lists
+        w0, w1 = 1.0 - x, x
+        terms = [[w0 * a + w1 * b for a, b in zip(t0, t1)] for t0, t1 in zip(l0, l1)]
+        return bounds_lists(*terms, self._tau_l, sd)
+
+    def predict_ramps(self, sh, sd0, sdf, lowered_probe):
+        """Narrow the ramp accelerations to what the boundary-interpolated dynamics allow at the predicted
+        switching points, so the (exact) tuning at the real switching points has less to cut.
+
+        Beyond the seed, in the spirit of its assumption that the dynamic terms are piecewise linear
+        between waypoints: m, b, d, e at a switching point are predicted by linear interpolation of the
+        two boundary DTs, and s̈_max,0 (s̈_min,f) is capped by (5.8) evaluated with them at the predicted
+        first (last) switching point (3 fixed-point passes). The caps only narrow the boundary
+        intervals of (5.8), so every exact check downstream is unchanged; the caller keeps the capped
+        shape only if its tuned duration, predicted the same way, is shorter."""
+        for _ in range(3):
+            changed = False
+            if sh.x_a > 0 and sh.a1 > 0:
+                lo, hi = self.interp_bounds(sh.x_a, sh.v)
+                if 0 < hi < sh.a1 * (1 - 1e-9):
+                    self.cap[0] = hi
+                    changed = True
+            if sh.x_c < 1 and sh.a2 < 0:
+                lo, hi = self.interp_bounds(sh.x_c, sh.v)
+                if sh.a2 * (1 - 1e-9) < lo < 0:
+                    self.cap[1] = lo
+                    changed = True
+            if not changed:
+                break
+            new = self.shape(sd0, sdf)
+            if not isinstance(new, _Shape):
+                self.cap = [None, None]
+                return self.shape(sd0, sdf)
+            sh = new
+        return sh
 
     def feasible_speed(self, which, sd):
         """Largest ṡ' ≤ ṡ at the boundary where (5.8) leaves a non-empty acceleration interval."""
@@ -412,6 +460,7 @@ def plan_segment(
     klc_knots: int | CurvatureKnots = 5,
     verify: bool = False,
     tuning: TuningMode = TuningMode.SEQUENTIAL,
+    predict_ramps: bool = True,
 ) -> TVPPlan:
     """Plan the near time-optimal TVP s(t) along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s].
 
@@ -425,6 +474,8 @@ def plan_segment(
         :class:`CurvatureKnots`.
     verify : also check dense torque/velocity and rescale (see the module docstring).
     tuning : :class:`TuningMode` — SEQUENTIAL (default) or SIMULTANEOUS (see :func:`_tune_sequential`).
+    predict_ramps : narrow the initial ramp accelerations with the dynamics interpolated linearly between
+        the two boundary DTs, kept only if the predicted tuned duration is shorter (no extra DT).
 
     Raises
     ------
@@ -439,6 +490,8 @@ def plan_segment(
     if not isinstance(tuning, TuningMode):
         raise PlanningError(f"tuning must be a TuningMode, got {tuning!r}")
     tuning_mode = tuning
+    if not isinstance(predict_ramps, (bool, np.bool_)):
+        raise PlanningError(f"predict_ramps must be True or False, got {predict_ramps!r}")
     if not isinstance(verify, (bool, np.bool_)):
         raise PlanningError(f"verify must be True or False, got {verify!r}")
     if getattr(path, "dof", None) != robot.dof:
@@ -478,6 +531,12 @@ def plan_segment(
             sdf = val
 
     sh, sd0, sdf = pl.initial(sd0, sdf, lowered)
+    if predict_ramps:  # beyond the seed: see _Planner.predict_ramps
+        alt = pl.predict_ramps(sh, sd0, sdf, lowered)
+        if alt is not sh and _predicted_duration(alt, pl, dyn0, dyn1, tau) < _predicted_duration(sh, pl, dyn0, dyn1, tau):
+            sh = alt
+        else:
+            pl.cap = [None, None]
     region = sh.region
 
     # dynamics at the switching points, once each (5.20)
@@ -626,6 +685,19 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered):
     order = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]
     case = max(caseA, caseC, key=order.index)
     return out, case, sd0n, sdfn, dA, dC, n_path
+
+
+def _interp_dyn(dyn0, dyn1, x):
+    w0, w1 = 1.0 - x, x
+    f = lambda a, b: w0 * a + w1 * b  # noqa: E731
+    return PathDynamics(np.float64(x), f(dyn0.q, dyn1.q), f(dyn0.dq_ds, dyn1.dq_ds), f(dyn0.d2q_ds2, dyn1.d2q_ds2),
+                        f(dyn0.m, dyn1.m), f(dyn0.b, dyn1.b), f(dyn0.d, dyn1.d), f(dyn0.e, dyn1.e), f(dyn0.g, dyn1.g))
+
+
+def _predicted_duration(sh, pl, dyn0, dyn1, tau):
+    """t_f after the simultaneous tuning with dynamics interpolated between the boundary DTs (no DT)."""
+    out, _, _, _ = _tune(sh, dyn0, dyn1, _interp_dyn(dyn0, dyn1, sh.x_a), _interp_dyn(dyn0, dyn1, sh.x_c), tau, [])
+    return _phase_times(out)[2]
 
 
 def _ordered_bounds(pl, sd0, sdf):

@@ -205,3 +205,20 @@ def test_equal_boundary_speeds_lowered_together(planar2):
     plan = plan_segment(planar2, path, 1.9405518332936, 1.7569879839539335)
     assert any("sd0 and sdf lowered" in m for m in plan.lowered)
     _check_plan(planar2, path, plan, 1.9405518332936, 1.7569879839539335, verified=False)
+
+
+def test_predicted_ramps(planar2):
+    """predict_ramps narrows the ramps with boundary-interpolated dynamics when that predicts a shorter
+    plan. Measured on these 40 seeded segments: never more than 7 % slower, faster on average."""
+    rng = np.random.default_rng(8)
+    ratios = []
+    for i in range(40):
+        path = random_joint_segment(["line", "bezier"][i % 2], planar2, rng)
+        a = plan_segment(planar2, path, predict_ramps=True)
+        b = plan_segment(planar2, path, predict_ramps=False)
+        assert a.dynamics_evaluations <= 4
+        assert np.all(np.abs(a.checkpoint_torque) <= a.tau_limit * (1 + 1e-9))
+        ratios.append(a.duration / b.duration)
+    assert np.mean(ratios) < 1.0 and max(ratios) < 1.07
+    with pytest.raises(PlanningError):
+        plan_segment(planar2, path, predict_ramps="yes")
