@@ -54,6 +54,13 @@ def random_segment(kind, robot, rng, scale=0.25, max_tries=200, q0=None, singula
     vertex and Cartesian segments keep a singularity margin of ``singular_tol`` (finite differences
     of f'' are then accurate; the construction checks themselves are tested in test_errors.py).
     """
+    return random_segment_with_inputs(kind, robot, rng, scale, max_tries, q0, singular_tol)[0]
+
+
+def random_segment_with_inputs(kind, robot, rng, scale=0.25, max_tries=200, q0=None, singular_tol=0.02):
+    """As :func:`random_segment`, also returning the constructor inputs: dict with q0 and, for
+    Cartesian kinds, X0, X1 (the given poses), via (arc) or inner (Bézier), so tests can compare the
+    segment with what it was asked to be rather than with itself."""
     fixed = q0
     for _ in range(max_tries):
         q0 = random_q(robot, rng) if fixed is None else np.array(fixed, dtype=float)
@@ -66,21 +73,24 @@ def random_segment(kind, robot, rng, scale=0.25, max_tries=200, q0=None, singula
             if kind.startswith("bezier") and _folded([robot.fk(q)[:3, 3] for q in [q0, *qs[: int(kind[-1])]]]):
                 continue
             if kind == "joint_line":
-                return JointLine(q0, qs[1])
+                return JointLine(q0, qs[1]), dict(q0=q0, q1=qs[1])
             if kind == "joint_bezier2":
-                return JointBezier([q0, qs[0], qs[1]])
+                return JointBezier([q0, qs[0], qs[1]]), dict(q0=q0, ctrl=np.array([q0, qs[0], qs[1]]))
             if kind == "joint_bezier3":
-                return JointBezier([q0, qs[0], qs[1], qs[2]])
+                return JointBezier([q0, *qs]), dict(q0=q0, ctrl=np.array([q0, *qs]))
             X0 = robot.fk(q0)
             Xs = [robot.fk(q) for q in qs]
             if kind == "line":
-                return CartesianLine(robot, X0, Xs[1], q0, **opts)
+                return CartesianLine(robot, X0, Xs[1], q0, **opts), dict(q0=q0, X0=X0, X1=Xs[1])
             if kind == "arc":
-                return CartesianArc(robot, X0, Xs[0][:3, 3], Xs[1], q0, **opts)
+                via = Xs[0][:3, 3]
+                return CartesianArc(robot, X0, via, Xs[1], q0, **opts), dict(q0=q0, X0=X0, X1=Xs[1], via=via)
             if kind == "bezier2":
-                return CartesianBezier(robot, X0, Xs[1], [Xs[0][:3, 3]], q0, **opts)
+                inner = np.array([Xs[0][:3, 3]])
+                return CartesianBezier(robot, X0, Xs[1], inner, q0, **opts), dict(q0=q0, X0=X0, X1=Xs[1], inner=inner)
             if kind == "bezier3":
-                return CartesianBezier(robot, X0, Xs[2], [Xs[0][:3, 3], Xs[1][:3, 3]], q0, **opts)
+                inner = np.array([Xs[0][:3, 3], Xs[1][:3, 3]])
+                return CartesianBezier(robot, X0, Xs[2], inner, q0, **opts), dict(q0=q0, X0=X0, X1=Xs[2], inner=inner)
         except PathError:
             continue
     raise AssertionError(f"could not draw a valid {kind} for {robot.name} in {max_tries} tries")
@@ -119,4 +129,4 @@ def gen():
     from types import SimpleNamespace
 
     return SimpleNamespace(random_q=random_q, random_segment=random_segment, fd_derivatives=fd_derivatives,
-                           random_pair=random_pair)
+                           random_pair=random_pair, random_segment_with_inputs=random_segment_with_inputs)

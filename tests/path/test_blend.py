@@ -75,9 +75,23 @@ def test_blend_tangents_hull_and_cut(gen, robots, name, kinds):
         tri = np.array([_tcp(robot, a_cut, 1.0), w, _tcp(robot, b_cut, 0.0)])
         assert _in_hull(P, tri)
     elif rep.kind is TransitionKind.CARTESIAN_BEZIER:
-        assert _in_hull(_tcp(robot, trans, u), trans._pos.ctrl)
+        # polygon from the cut points on the sphere about the waypoint and the segments' TCP
+        # directions there (J_v f', computed here): P0, P0 + ⅔ρ t_a, P3 − ⅔ρ t_b, P3
+        qa, dqa, _ = a_cut.evaluate(1.0)
+        qb, dqb, _ = b_cut.evaluate(0.0)
+        P0, P3 = _tcp(robot, a_cut, 1.0), _tcp(robot, b_cut, 0.0)
+        ta, tb = _unit(robot.jacobian(qa)[:3] @ dqa), _unit(robot.jacobian(qb)[:3] @ dqb)
+        rho = rep.radius_used
+        poly = np.array([P0, P0 + 2 / 3 * rho * ta, P3 - 2 / 3 * rho * tb, P3])
+        assert _in_hull(_tcp(robot, trans, u), poly)
     else:
-        assert _in_hull(trans.evaluate(u)[0], trans.ctrl_pts)
+        # q_a, q_a + ⅔|q_w − q_a| u_a, q_b − ⅔|q_b − q_w| u_b, q_b from the waypoint configuration
+        qw = seg_a.q_end
+        qa, dqa, _ = a_cut.evaluate(1.0)
+        qb, dqb, _ = b_cut.evaluate(0.0)
+        poly = np.array([qa, qa + 2 / 3 * np.linalg.norm(qw - qa) * _unit(dqa),
+                         qb - 2 / 3 * np.linalg.norm(qb - qw) * _unit(dqb), qb])
+        assert _in_hull(trans.evaluate(u)[0], poly)
     # Cartesian transitions: the TCP pose is continuous at both junctions
     if isinstance(trans, CartesianSegment):
         assert np.abs(trans.pose(0.0) - a_cut.pose(1.0)).max() <= 1e-9
@@ -201,3 +215,38 @@ def test_nearly_collinear_and_nearly_reversing_line_blends(robots, delta):
     else:
         assert abs(turn - delta) <= 1e-12 * max(1.0, delta) + 1e-15
     assert np.abs(trans.pose(1.0) - b_cut.pose(0.0)).max() <= 1e-9
+
+
+def _vee(W):
+    return np.stack([W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0], W[..., 1, 0] - W[..., 0, 1]], -1) / 2
+
+
+@pytest.mark.parametrize("name", ["puma560", "heavy6"])
+@pytest.mark.parametrize("kinds", PAIRS, ids=["-".join(p) for p in PAIRS])
+def test_blend_transition_derivatives_match_finite_differences(gen, robots, name, kinds):
+    """The transition's f', f'' agree with central differences of its f (1e-6, each relative to its
+    own size), and for Cartesian transitions the superposed orientation's ω = (dR/ds)Rᵀ and ω' agree
+    with differences of R(s) and ω(s)."""
+    robot = robots[name]
+    rng = np.random.default_rng(300 + PAIRS.index(kinds))
+    seg_a, seg_b = gen.random_pair(*kinds, robot, rng)
+    _, trans, _, rep = blend(seg_a, seg_b, 0.02, robot=robot)
+    s = np.linspace(0.02, 0.98, 9)
+    q, dq, ddq = trans.evaluate(s)
+    fd1, fd2 = gen.fd_derivatives(trans, s)
+    assert np.abs(fd1 - dq).max() <= 1e-6 * np.abs(dq).max()
+    assert np.abs(fd2 - ddq).max() <= 1e-6 * np.abs(ddq).max()
+    if isinstance(trans, CartesianSegment):
+        # the TCP pose the joints reach is the transition's own pose (position and superposed orientation)
+        assert np.abs(robot.fk(q) - trans.pose(s)).max() <= 1e-9
+        # orientation: ω from R by Richardson-extrapolated central differences, ω' from ω
+        R = lambda x: trans.pose(x)[:, :3, :3]
+        h = 1e-3
+        dR = lambda h: (R(s + h) - R(s - h)) / (2 * h)
+        w_fd = _vee((4 * dR(h / 2) - dR(h)) / 3 @ np.swapaxes(R(s), -1, -2))
+        w = robot.jacobian(q)[:, 3:] @ dq[..., None]  # ω the joints produce: J_ω f'
+        assert np.abs(w_fd - w[..., 0]).max() <= 1e-6 * np.abs(w_fd).max()
+        _, om, dom = trans._orient.eval(s)
+        assert np.abs(om - w_fd).max() <= 1e-6 * np.abs(om).max()
+        dom_fd = lambda h: (trans._orient.eval(s + h)[1] - trans._orient.eval(s - h)[1]) / (2 * h)
+        assert np.abs((4 * dom_fd(h / 2) - dom_fd(h)) / 3 - dom).max() <= 1e-6 * np.abs(dom).max()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.integrate import quad
+from scipy.optimize import brentq
 from scipy.interpolate import BPoly
 from scipy.spatial.transform import Rotation, Slerp
 
@@ -19,18 +20,27 @@ KINDS = ("joint_line", "joint_bezier2", "joint_bezier3", "line", "arc", "bezier2
 @pytest.mark.parametrize("name", ROBOTS)
 @pytest.mark.parametrize("kind", KINDS)
 def test_derivatives_match_finite_differences(gen, robots, name, kind):
-    """f' and f'' agree with Richardson-extrapolated central differences of f to 1e-6 relative
-    (relative to the largest |f'|, |f''| entry of the segment on the sample)."""
+    """f' and f'' agree with Richardson-extrapolated central differences of f to 1e-6 relative,
+    each relative to its own size: f' to the largest |f'| entry, f'' to the largest |f''| entry of
+    the segment on the sample (f'' ≡ 0 for joint lines, where the differences must vanish to
+    1e-6 |f'|)."""
     robot = robots[name]
     rng = np.random.default_rng(1000 + KINDS.index(kind))
     s = np.linspace(0.02, 0.98, 9)
     for _ in range(3):
         seg = gen.random_segment(kind, robot, rng)
-        q, dq, ddq = seg.evaluate(s)
-        fd1, fd2 = gen.fd_derivatives(seg, s)
-        scale = max(np.abs(dq).max(), np.abs(ddq).max())
-        assert np.abs(fd1 - dq).max() <= 1e-6 * scale
-        assert np.abs(fd2 - ddq).max() <= 1e-6 * scale
+        _assert_fd(gen, seg, s)
+
+
+def _assert_fd(gen, seg, s, rel=1e-6):
+    q, dq, ddq = seg.evaluate(s)
+    fd1, fd2 = gen.fd_derivatives(seg, s)
+    assert np.abs(fd1 - dq).max() <= rel * np.abs(dq).max()
+    if isinstance(seg, JointLine):
+        assert np.all(ddq == 0.0)
+        assert np.abs(fd2).max() <= rel * np.abs(dq).max()
+    else:
+        assert np.abs(fd2 - ddq).max() <= rel * np.abs(ddq).max()
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -91,8 +101,8 @@ def test_cartesian_line_on_the_line_with_slerp_orientation(gen, robots, name):
     rng = np.random.default_rng(21)
     s = np.linspace(0, 1, 23)
     for _ in range(4):
-        seg = gen.random_segment("line", robot, rng)
-        X0, X1 = seg.pose(0.0), seg.pose(1.0)
+        seg, given = gen.random_segment_with_inputs("line", robot, rng)
+        X0, X1 = given["X0"], given["X1"]  # the poses the segment was asked to join
         T = _tcp(robot, seg, s)
         p_line = X0[:3, 3] + s[:, None] * (X1[:3, 3] - X0[:3, 3])  # arc length ∝ s
         assert np.abs(T[:, :3, 3] - p_line).max() <= 1e-9
@@ -115,22 +125,47 @@ def test_planar2_line_accepts_positions(gen, robots):
     assert seg.length == pytest.approx(0.5, abs=1e-15)
 
 
+def _circle_through(p0, via, p1):
+    """Centre, radius, unit normal and the angles of via and p1 (from p0, right hand about the
+    normal) of the circle through three points, by a 3×3 linear solve (perpendicular bisectors)."""
+    n = np.cross(via - p0, p1 - p0)
+    A = np.array([via - p0, p1 - p0, n])
+    rhs = np.array([(via - p0) @ (via + p0) / 2, (p1 - p0) @ (p1 + p0) / 2, n @ p0])
+    c = np.linalg.solve(A, rhs)
+    r = np.linalg.norm(p0 - c)
+    n = n / np.linalg.norm(n)
+    u = (p0 - c) / r
+    v = np.cross(n, u)
+    ang = lambda p: np.arctan2((p - c) @ v, (p - c) @ u) % (2 * np.pi)
+    phi_v, phi_1 = ang(via), ang(p1)
+    if phi_v > phi_1:  # via is passed going the other way round
+        n, phi_v, phi_1 = -n, 2 * np.pi - phi_v, 2 * np.pi - phi_1
+    return c, r, n, phi_v, phi_1
+
+
 @pytest.mark.parametrize("name", ["puma560", "heavy6", "planar2"])
 def test_cartesian_arc_on_the_circle(gen, robots, name):
+    """The TCP runs on the circle through the given start, via and end points (centre computed here,
+    not read from the segment), at a constant angle rate, and passes the via point at the s its angle
+    gives to 1e-12 r."""
     robot = robots[name]
     rng = np.random.default_rng(31)
     s = np.linspace(0, 1, 21)
     for _ in range(3):
-        seg = gen.random_segment("arc", robot, rng)
-        c, r, n = seg._pos.c, seg._pos.r, seg._pos.normal
+        seg, given = gen.random_segment_with_inputs("arc", robot, rng)
+        X0, X1, via = given["X0"], given["X1"], given["via"]
+        c, r, n, phi_v, phi_1 = _circle_through(X0[:3, 3], via, X1[:3, 3])
+        assert seg.translation_length == pytest.approx(r * phi_1, rel=1e-12)
         P = _tcp(robot, seg, s)[:, :3, 3]
         assert np.abs(np.linalg.norm(P - c, axis=1) - r).max() <= 1e-9
         assert np.abs((P - c) @ n).max() <= 1e-9
         # equal angle per s step: chords between consecutive samples are equal (arc length ∝ s)
         chords = np.linalg.norm(np.diff(P, axis=0), axis=1)
         assert np.ptp(chords) <= 1e-9
+        assert np.linalg.norm(P[0] - X0[:3, 3]) <= 1e-12 * r and np.linalg.norm(P[-1] - X1[:3, 3]) <= 1e-12 * r
+        p_via = _tcp(robot, seg, phi_v / phi_1)[:3, 3]
+        assert np.linalg.norm(p_via - via) <= 1e-12 * r
         if name != "planar2":
-            X0, X1 = seg.pose(0.0), seg.pose(1.0)
             ref = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([X0[:3, :3], X1[:3, :3]])))(s)
             T = _tcp(robot, seg, s)
             assert (Rotation.from_matrix(T[:, :3, :3]) * ref.inv()).magnitude().max() <= 1e-9
@@ -144,31 +179,37 @@ def test_arc_through_three_points_and_from_centre(gen, robots):
     n = np.array([0.0, 0.0, 1.0])
     seg = CartesianArc.from_centre(robot, X0, c, n, 1.2, q0)
     r = np.linalg.norm(X0[:3, 3] - c)
-    P = _tcp(robot, seg, np.linspace(0, 1, 9))[:, :3, 3]
-    assert np.abs(np.linalg.norm(P - c, axis=1) - r).max() <= 1e-9
+    # the arc by definition: X0's position turned about the axis (c, n) by s · 1.2 rad (scipy rotation)
+    s = np.linspace(0, 1, 9)
+    P_ref = c + Rotation.from_rotvec(np.outer(s * 1.2, n)).apply(X0[:3, 3] - c)
+    P = _tcp(robot, seg, s)[:, :3, 3]
+    assert np.abs(P - P_ref).max() <= 1e-9
     assert seg.translation_length == pytest.approx(1.2 * r, rel=1e-12)
-    # the same arc through three of its points
-    via = seg.pose(0.4)[:3, 3]
-    seg3 = CartesianArc(robot, X0, via, seg.pose(1.0), q0)
+    # the same arc through three of its points (from the definition, not from the segment)
+    via = c + Rotation.from_rotvec(0.4 * 1.2 * n).apply(X0[:3, 3] - c)
+    X1 = X0.copy()
+    X1[:3, 3] = c + Rotation.from_rotvec(1.2 * n).apply(X0[:3, 3] - c)
+    seg3 = CartesianArc(robot, X0, via, X1, q0)
     assert np.abs(seg3.pose(np.linspace(0, 1, 7)) - seg.pose(np.linspace(0, 1, 7))).max() < 1e-12
-    P1 = _tcp(robot, seg3, np.linspace(0, 1, 101))[:, :3, 3]
-    assert np.linalg.norm(P1 - via, axis=1).min() < 2e-3 * r  # passes the via point (sampled)
+    # it passes the via point at s = 0.4 (the via's share of the angle)
+    assert np.linalg.norm(_tcp(robot, seg3, 0.4)[:3, 3] - via) <= 1e-12 * r
 
 
 def test_cartesian_bezier_arc_length_parameterization(gen, robots):
     robot = robots["heavy6"]
-    seg = gen.random_segment("bezier3", robot, np.random.default_rng(41))
-    ctrl = seg.ctrl_pts
+    seg, given = gen.random_segment_with_inputs("bezier3", robot, np.random.default_rng(41))
+    ctrl = np.vstack([given["X0"][:3, 3], given["inner"], given["X1"][:3, 3]])  # the polygon asked for
+    assert np.array_equal(seg.ctrl_pts, ctrl)
     ref = BPoly(ctrl[:, None, :], [0.0, 1.0])
     speed = lambda u: np.linalg.norm(ref.derivative(1)(u))
-    L, _ = quad(speed, 0.0, 1.0, epsabs=1e-14, epsrel=1e-13)
+    arc = lambda u: quad(speed, 0.0, u, epsabs=1e-14, epsrel=1e-13)[0]
+    L = arc(1.0)
     assert seg.translation_length == pytest.approx(L, rel=1e-12)
     s = np.linspace(0, 1, 11)
     P = _tcp(robot, seg, s)[:, :3, 3]
     for si, p in zip(s, P):
-        # the point at s is B(u) with ∫0^u |B'| = s L
-        u = seg._pos.u_of_s(np.array([si]))[0]
-        assert quad(speed, 0.0, u, epsabs=1e-14, epsrel=1e-13)[0] == pytest.approx(si * L, abs=1e-11)
+        # the point at s is B(u) with ∫0^u |B'| = s L (u found here by Brent's method on scipy's quad)
+        u = brentq(lambda x: arc(x) - si * L, 0.0, 1.0, xtol=1e-14) if 0 < si < 1 else si
         assert np.abs(p - ref(u)).max() <= 1e-9
 
 
@@ -182,19 +223,15 @@ def test_reorientation_only_line(gen, robots):
     assert seg.translation_length == 0.0
     assert seg.length == pytest.approx(0.1 * np.hypot(0.3, 0.2), rel=1e-12)
     s = np.linspace(0.05, 0.95, 5)
-    q, dq, ddq = seg.evaluate(s)
-    fd1, fd2 = gen.fd_derivatives(seg, s)
-    scale = max(np.abs(dq).max(), np.abs(ddq).max())
-    assert np.abs(fd1 - dq).max() <= 1e-6 * scale and np.abs(fd2 - ddq).max() <= 1e-6 * scale
+    _assert_fd(gen, seg, s)
     assert np.abs(_tcp(robot, seg, s)[:, :3, 3] - X0[:3, 3]).max() <= 1e-9
 
 
 def test_dls_segment_matches_analytic_segment(gen, robots):
     robot = robots["puma560"]
     rng = np.random.default_rng(17)
-    seg = gen.random_segment("line", robot, rng)
-    X0, X1 = seg.pose(0.0), seg.pose(1.0)
-    dls = CartesianLine(robot, X0, X1, seg.q_start, method=IK.IKMethod.DLS, check_points=41)
+    seg, given = gen.random_segment_with_inputs("line", robot, rng)
+    dls = CartesianLine(robot, given["X0"], given["X1"], given["q0"], method=IK.IKMethod.DLS, check_points=41)
     s = np.linspace(0, 1, 7)
     for a, b in zip(seg.evaluate(s), dls.evaluate(s)):
         assert np.abs(a - b).max() < 1e-8 * max(1.0, np.abs(a).max())
