@@ -1,4 +1,9 @@
-"""Servo controllers for elastic-joint robots and the protocols they share."""
+"""Servo controllers for elastic-joint robots and the protocols they share.
+
+Cascaded PD (3.9) with rigid (3.6) or elastic (4.27)/(4.29) feedforward (Controllers 4, 5),
+decentralized full-state feedback (4.39)–(4.43), f-SPC (6.36)–(6.72) (Controllers 1–3), the
+conventional composite control (6.9)–(6.14), and the link-state observer. See docs/control.md.
+"""
 
 from .base import (
     SERVO_PERIOD,
@@ -9,16 +14,38 @@ from .base import (
     Reference,
     ReferenceSample,
 )
-from .pd import CascadedPD, CascadedPDGains
+from .feedforward import ElasticFeedforward, MotorReference, SecondDerivative, rigid_motor_reference
+from .fullstate import FullStateFeedback, FullStateGains
+from .linkstate import FrictionCompensation, LinkFeedforward, LinkStateController
+from .observer import LinkObserver, TrueLinkStates
+from .pd import CascadedPD, CascadedPDGains, Feedforward
+from .spc import FSPC, CompositeGains, CompositeSPC, GainMethod, SPCGains
 
 __all__ = [
     "SERVO_PERIOD",
     "TRAJECTORY_PERIOD",
     "CascadedPD",
     "CascadedPDGains",
+    "CompositeGains",
+    "CompositeSPC",
     "Controller",
+    "ElasticFeedforward",
+    "FSPC",
+    "Feedforward",
+    "FrictionCompensation",
+    "FullStateFeedback",
+    "FullStateGains",
     "FunctionReference",
+    "GainMethod",
     "HoldReference",
+    "LinkFeedforward",
+    "LinkObserver",
+    "LinkStateController",
+    "MotorReference",
     "Reference",
     "ReferenceSample",
+    "SPCGains",
+    "SecondDerivative",
+    "TrueLinkStates",
+    "rigid_motor_reference",
 ]
