@@ -35,7 +35,7 @@ import numpy as np
 
 from ..errors import PathError
 from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, pose_error, solver_for
-from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp
+from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp, hermite
 from .segment import Segment, check_s, check_scalar, check_vector, real_array
 
 
@@ -146,6 +146,8 @@ class CartesianSegment(Segment):
                                 f"{qs[k, j] - qs[k - 1, j]:.3f} rad), the path would flip IK branch; split the segment")
             self._branch = -1
             J = robot.jacobian(qs)[:, self._rows, :]
+            _, dp, _, _, w, _ = self._geometry(grid)
+            xp = np.concatenate([dp, w], 1)[:, self._rows]
             sv = np.linalg.svd(J, compute_uv=False)
             ratio = sv[:, -1] / sv[:, 0]
             k = int(np.argmin(ratio))
@@ -154,6 +156,7 @@ class CartesianSegment(Segment):
                 j = int(np.argmax(np.abs(Vt[-1])))
                 raise PathError(f"{self._where(grid[k])}: near a singularity (σ_min/σ_max = {ratio[k]:.2e}, "
                                 f"mostly joint {j + 1}); move the path away from it")
+            self._grid_dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' on the grid, for _q's start
         else:
             sol, valid, why = solver.solve(X)
             start_branch, _ = solver.branch_and_margin(q0)
@@ -197,15 +200,9 @@ class CartesianSegment(Segment):
 
     # ------------------------------------------------------------------ evaluation (5.3)
     def _q(self, s, X):
-        q_ref = _interp_rows(s, self._grid_s, self._grid_q)
         if self._solver.kind == "dls":
-            out = np.empty_like(q_ref)
-            for i in range(s.size):
-                q, ok, e = self._solver.newton(X[i], q_ref[i])
-                if not ok:
-                    raise PathError(f"{self._where(s[i])}: IK did not converge (residual {e:.2e})")
-                out[i] = q + TWO_PI * np.round((q_ref[i] - q) / TWO_PI)
-            return out
+            return self._q_dls(s, X)
+        q_ref = _interp_rows(s, self._grid_s, self._grid_q)
         sol, valid, _ = self._solver.solve(X, q_ref)
         q = sol[:, self._branch]
         bad = np.flatnonzero(~valid[:, self._branch])
@@ -215,6 +212,37 @@ class CartesianSegment(Segment):
         q = q + TWO_PI * np.round((q_ref - q) / TWO_PI)
         self._verify(s, X, q)
         return q
+
+    def _q_dls(self, s, X, newton_steps=4):
+        """DLS segments: INV(x(s)) by batched Newton steps q ← q + J⁻¹ e from the cubic Hermite
+        interpolation of the construction grid (q and f' = J⁻¹x' at the grid points, error O(Δs⁴)),
+        so one or two steps reach the residual ‖e‖ < 1e-13 of the Levenberg–Marquardt solver; points
+        that do not converge in ``newton_steps`` are handed to that solver, started at the same q."""
+        gs, gq, gdq = self._grid_s, self._grid_q, self._grid_dq
+        k = np.clip(np.searchsorted(gs, s, side="right") - 1, 0, gs.size - 2)
+        h = (gs[k + 1] - gs[k])[:, None]
+        u = (s[:, None] - gs[k][:, None]) / h
+        q_ref, _, _ = hermite(gq[k], h * gdq[k], gq[k + 1], h * gdq[k + 1], u)
+        q = q_ref.copy()
+        rows, robot, tol = self._rows, self.robot, 1e-13  # tol: the same as _DLSSolver.newton's
+        todo = np.arange(s.size)
+        for _ in range(newton_steps):
+            err = pose_error(X[todo], robot.fk(q[todo]))[:, rows]
+            done = np.linalg.norm(err, axis=1) < tol
+            todo, err = todo[~done], err[~done]
+            if todo.size == 0:
+                break
+            J = robot.jacobian(q[todo])[:, rows, :]
+            q[todo] += np.linalg.solve(J, err[..., None])[..., 0]
+        else:
+            err = pose_error(X[todo], robot.fk(q[todo]))[:, rows]
+            todo = todo[np.linalg.norm(err, axis=1) >= tol]
+        for i in todo:  # rare: fall back to damped least squares from the interpolated start
+            qi, ok, e = self._solver.newton(X[i], q_ref[i])
+            if not ok:
+                raise PathError(f"{self._where(s[i])}: IK did not converge (residual {e:.2e})")
+            q[i] = qi
+        return q + TWO_PI * np.round((q_ref - q) / TWO_PI)
 
     def _verify(self, s, X, q):
         """PathError unless fk(q) reproduces the poses X on the task rows to 1e-9 [m, rad]."""

@@ -97,15 +97,19 @@ class IKSolutions:
 
 # --------------------------------------------------------------------------- small helpers
 def _rz(t):
+    t = np.asarray(t, dtype=float)
     c, s = np.cos(t), np.sin(t)
-    z, o = np.zeros_like(c), np.ones_like(c)
-    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
+    R = np.zeros(t.shape + (3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1], R[..., 2, 2] = c, -s, s, c, 1.0
+    return R
 
 
 def _ry(t):
+    t = np.asarray(t, dtype=float)
     c, s = np.cos(t), np.sin(t)
-    z, o = np.zeros_like(c), np.ones_like(c)
-    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
+    R = np.zeros(t.shape + (3, 3))
+    R[..., 0, 0], R[..., 0, 2], R[..., 2, 0], R[..., 2, 2], R[..., 1, 1] = c, s, -s, c, 1.0
+    return R
 
 
 def _inv_h(T: np.ndarray) -> np.ndarray:

@@ -235,3 +235,31 @@ def test_dls_segment_matches_analytic_segment(gen, robots):
     s = np.linspace(0, 1, 7)
     for a, b in zip(seg.evaluate(s), dls.evaluate(s)):
         assert np.abs(a - b).max() < 1e-8 * max(1.0, np.abs(a).max())
+
+
+@pytest.mark.parametrize("kind", ["line", "arc", "bezier3"])
+def test_dls_fast_evaluation_keeps_the_accuracy(gen, robots, kind):
+    """DLS segments evaluate by batched Newton steps from a Hermite interpolation of the grid; the
+    result is the Levenberg–Marquardt solution of every point (residual < 1e-13, the same q to 1e-12)."""
+    robot = robots["heavy6"]
+    rng = np.random.default_rng(51 + len(kind))
+    _, given = gen.random_segment_with_inputs(kind, robot, rng)
+    dls_opts = dict(method=IK.IKMethod.DLS, check_points=41, singular_tol=0.02)
+    if kind == "line":
+        seg = CartesianLine(robot, given["X0"], given["X1"], given["q0"], **dls_opts)
+    elif kind == "arc":
+        seg = CartesianArc(robot, given["X0"], given["via"], given["X1"], given["q0"], **dls_opts)
+    else:
+        from pitom.path import CartesianBezier
+
+        seg = CartesianBezier(robot, given["X0"], given["X1"], given["inner"], given["q0"], **dls_opts)
+    s = np.sort(np.concatenate([rng.uniform(0, 1, 40), [0.0, 1.0], seg._grid_s[[3, 17]]]))
+    q = seg.evaluate(s)[0]
+    X = seg.pose(s)
+    assert np.linalg.norm(IK.pose_error(X, robot.fk(q)), axis=1).max() < 1e-13
+    solver = IK.solver_for(robot, IK.IKMethod.DLS)
+    lin = np.stack([np.interp(s, seg._grid_s, seg._grid_q[:, j]) for j in range(6)], -1)
+    ref = np.array([solver.newton(X[i], lin[i])[0] for i in range(s.size)])
+    assert np.abs(q - ref).max() < 1e-12
+    # the fallback (no Newton step) is the same solver and gives the same q
+    assert np.abs(seg._q_dls(s, X, newton_steps=0) - q).max() < 1e-12
