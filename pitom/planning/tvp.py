@@ -39,6 +39,7 @@ from .dynamics import DynamicsEvaluator, PathDynamics, bounds_lists, check_state
 from .klc import CurvatureKnots, KinematicLimitCurve, build_klc
 
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
+_PREDICT_PASSES = 1  # fixed-point passes of predict_ramps
 _VERIFY_ACCEPT = 1.001  # verify accepts a plan when its densest check sees torque ≤ this × limit
 
 
@@ -211,10 +212,14 @@ def _largest_feasible(P, Q, R, T, lo, hi):
         r2 = RR / qq
     c = np.concatenate([r1[ok], r2[ok], [hi, lo]])
     c = c[np.isfinite(c) & (c >= lo) & (c <= hi)]
-    c = np.concatenate([c, c * (1 - 1e-13), c * (1 - 1e-10)])  # step inward from a tight root
-    c = np.unique(c[(c >= lo) & (c <= hi)])[::-1]
+    c[::-1].sort()  # descending
     val = np.abs((P[None, :] * c[:, None] + Q[None, :]) * c[:, None] + R[None, :])
-    good = np.flatnonzero((val <= tol[None, :]).all(axis=1))
+    good = np.flatnonzero((val <= tol[None, :]).all(axis=1))  # a tight root holds to rounding (1e-12 slack)
+    if good.size:
+        return float(c[good[0]])
+    c = c * (1 - 1e-10)  # rounding pushed a tight root out: step inward once
+    val = np.abs((P[None, :] * c[:, None] + Q[None, :]) * c[:, None] + R[None, :])
+    good = np.flatnonzero((val <= tol[None, :]).all(axis=1) & (c >= lo))
     return float(c[good[0]]) if good.size else None
 
 
@@ -271,7 +276,7 @@ class _Planner:
         first (last) switching point (3 fixed-point passes). The caps only narrow the boundary
         intervals of (5.8), so every exact check downstream is unchanged; the caller keeps the capped
         shape only if its tuned duration, predicted the same way, is shorter."""
-        for _ in range(3):
+        for _ in range(_PREDICT_PASSES):
             changed = False
             if sh.x_a > 0 and sh.a1 > 0:
                 lo, hi = self.interp_bounds(sh.x_a, sh.v)
@@ -715,46 +720,56 @@ def _point_coeffs_fixed(dyn, sd_fixed, A2, A0, speed_is_w):
 
 
 def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered):
-    """Section 5.2.2: rescale at the switching points with the dynamics computed once."""
+    """Section 5.2.2: rescale at the switching points with the dynamics computed once.
+
+    Rows (one per point and adjoining acceleration) are stacked so the torque of every row is
+    τ = m s̈ + b ṡ² + d ṡ + e (5.21) on (K, dof) arrays."""
     x_a, x_c = sh.x_a, sh.x_c
     cruise = x_c > x_a
-    rows = _checkpoints(sh, dyn0, dA, dC, x_a, x_c)
-    worst = 0.0
-    for s, sd, sdd, dyn, _ in rows[1:-1]:
-        worst = max(worst, float(np.max(np.abs(dyn.torque(sd, sdd)) / tau)))
+    v, u0, uf = sh.v, sh.sd0**2, sh.sdf**2
+    sw = [dA, dA, dC, dC] if cruise else [dA, dA]
+    sw_sdd = np.array([sh.a1, 0.0, 0.0, sh.a2] if cruise else [sh.a1, sh.a2])
+    Ms = np.array([d.m for d in sw])
+    Bs = np.array([d.b for d in sw])
+    Ds = np.array([d.d for d in sw])
+    Es = np.array([d.e for d in sw])
+    worst = float(np.max(np.abs(Ms * sw_sdd[:, None] + Bs * (v * v) + Ds * v + Es) / tau))
     if worst <= 1.0 + 1e-12:
         return sh, TuningCase.NONE, sh.sd0, sh.sdf
-    u0, uf = sh.sd0**2, sh.sdf**2
+    M = np.vstack([dyn0.m, dyn1.m, Ms])
+    B = np.vstack([dyn0.b, dyn1.b, Bs])
+    D = np.vstack([dyn0.d, dyn1.d, Ds])
+    E = np.vstack([dyn0.e, dyn1.e, Es])
+    T = np.broadcast_to(tau, M.shape)
     x2 = 1.0 - x_c
     # --- fixed boundary velocity (5.22)-(5.24): keep ṡ_0, ṡ_f, s_a, s_c; unknown cruise speed w
     if x_a > 0 and x2 > 0:
-        r1 = (1 / (2 * x_a), -u0 / (2 * x_a))  # s̈_1(w) = (w² − ṡ_0²)/(2 x_a)   (5.23)
-        r2 = (-1 / (2 * x2), uf / (2 * x2))  # s̈_2(w) = (ṡ_f² − w²)/(2 (1 − s_c))
-        zero = (0.0, 0.0)
-        pts = [(dyn0, sh.sd0, r1, False), (dyn1, sh.sdf, r2, False), (dA, None, r1, True)]
-        pts += [(dA, None, zero, True), (dC, None, zero, True), (dC, None, r2, True)] if cruise else [(dA, None, r2, True)]
-        P, Q, R = (np.concatenate(z) for z in zip(*(_point_coeffs_fixed(d, sdv, A[0], A[1], isw) for d, sdv, A, isw in pts)))
-        T = np.tile(tau, len(pts))
-        w = _largest_feasible(P, Q, R, T, 1e-9 * sh.v, sh.v)
+        # s̈ = A2 w² + A0 per row: ramp 1 (w² − ṡ_0²)/(2 s_a) (5.23), cruise 0, ramp 2 (ṡ_f² − w²)/(2 (1 − s_c))
+        r1, r2 = (1 / (2 * x_a), -u0 / (2 * x_a)), (-1 / (2 * x2), uf / (2 * x2))
+        acc = [r1, r2] + ([r1, (0.0, 0.0), (0.0, 0.0), r2] if cruise else [r1, r2])
+        A2 = np.array([a[0] for a in acc])[:, None]
+        A0 = np.array([a[1] for a in acc])[:, None]
+        isw = np.array([0.0, 0.0] + [1.0] * len(sw))[:, None]  # boundary rows keep their speed
+        sdb = np.array([sh.sd0, sh.sdf] + [0.0] * len(sw))[:, None]
+        # τ(w) = (m A2 + b·isw) w² + d·isw w + m A0 + e + (1 − isw)(b ṡ_b² + d ṡ_b)   (5.24, γ corrected)
+        P = M * A2 + B * isw
+        Q = D * isw
+        R = M * A0 + E + (1 - isw) * (B * sdb**2 + D * sdb)
+        w = _largest_feasible(P, Q, R, T, 1e-9 * v, v)
         if w is not None and w > 0:
             a1 = (w * w - u0) / (2 * x_a)
             a2 = (uf - w * w) / (2 * x2)
-            out = _Shape(sh.sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region)
-            return out, TuningCase.FIXED_BOUNDARY, sh.sd0, sh.sdf
+            return _Shape(sh.sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region), TuningCase.FIXED_BOUNDARY, sh.sd0, sh.sdf
     # --- free boundary velocity (5.25)-(5.27): ṡ -> λṡ, s̈ -> λ²s̈ everywhere; positions unchanged
-    P, Q, R = [], [], []
-    for s, sd, sdd, dyn, end in rows:
-        dd = dyn1 if end else dyn
-        P.append(dd.m * sdd + dd.b * sd * sd)
-        Q.append(dd.d * sd)
-        R.append(dd.e)
-    lam = _largest_feasible(np.concatenate(P), np.concatenate(Q), np.concatenate(R), np.tile(tau, len(rows)), 1e-9, 1.0)
+    sd = np.array([sh.sd0, sh.sdf] + [v] * len(sw))[:, None]
+    sdd = np.concatenate([[sh.a1, sh.a2], sw_sdd])[:, None]
+    lam = _largest_feasible(M * sdd + B * sd * sd, D * sd, E, T, 1e-9, 1.0)  # (5.27)
     if lam is None or lam <= 1e-9:
         raise PlanningError(
             "tuning (5.25)-(5.27) found no scale: gravity and friction alone exceed a torque limit at a switching point "
             f"(s = {x_a:.6g}, {x_c:.6g})"
         )
-    out = _Shape(sh.sd0 * lam, sh.sdf * lam, sh.a1 * lam**2, sh.a2 * lam**2, sh.v * lam, x_a, x_c, sh.region)
+    out = _Shape(sh.sd0 * lam, sh.sdf * lam, sh.a1 * lam**2, sh.a2 * lam**2, v * lam, x_a, x_c, sh.region)
     for old, new, name in ((sh.sd0, out.sd0, "sd0"), (sh.sdf, out.sdf, "sdf")):
         if new < old:
             lowered.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25), lambda = {lam:.9g}")

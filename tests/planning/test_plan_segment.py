@@ -8,7 +8,7 @@ speeds (30 % of them zero). Checked on every plan:
   with robot.inverse_dynamics at the checkpoint states;
 * joint speed and torque on dense samples within the stated default tolerance — planar2 joint
   segments: speed ≤ 1.02 ×, torque ≤ 1.15 × the limit (measured worst over 400 seeded segments:
-  1.011, 1.091); puma560 Cartesian lines and arcs: speed ≤ 1.05 ×, torque ≤ 1.5 × (measured worst
+  1.016, 1.087); puma560 Cartesian lines and arcs: speed ≤ 1.05 ×, torque ≤ 1.5 × (measured worst
   over 79 seeded segments: 1.034, 1.373, in the cruise of fast arcs, where the seed's check at the
   switching points alone cannot see the variation of b(s)) — and in verify mode
   speed ≤ limit (1e-9), torque ≤ 1.005 × limit;
