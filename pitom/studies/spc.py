@@ -7,10 +7,13 @@ drives allow, with Controllers 1–5:
 5        cascaded PD + elastic feedforward (4.27)/(4.29)
 
 Per controller: peak and RMS TCP path error during motion, residual TCP vibration and its settling
-time after the stop, peak motor torque, and how the run ended (the safety stop's reason). The
-controllers' model is exact (``--model-error 0``) or off by the given fraction on the link inertia
-(+) and the joint stiffness (−), as in Section 6.4; the f-SPC runs on an observer of the link states
-(:class:`~pitom.control.observer.LinkObserver`, 500 Hz) or on the truth (``--ideal-link-states``).
+time after the stop, peak motor torque, and how the run ended (the safety stop's reason, 10 mrad
+following error). The controllers' model is exact (``--model-error 0``) or off by the given fraction
+on the link inertia (+) and the joint stiffness (−), as in Section 6.4 (default 0.1). The f-SPC runs
+on joints 1–3 (the wrist on Controller 5's PD, as on the HS165), once on the link truth and once on
+the observer (:class:`~pitom.control.observer.LinkObserver`, 500 Hz; ``--no-observer`` skips it);
+one more row runs Controller 1 at a = 1.8, violating (6.64). Results and discussion:
+docs/control.md, Section 8.
 
 The reference: a trapezoidal velocity profile of the path parameter, filtered by a double SMA
 (4.23) analytically (so all four derivatives are exact), mapped through the IK of the line (joints
@@ -163,7 +166,6 @@ def fastest_line_reference(robot, q0, displacement, *, torque_fraction: float = 
     a quarter of the path) until the rigid feedforward (3.6) asks ``torque_fraction`` of some motor's
     peak torque or ``speed_fraction`` of a joint's speed limit. Returns (reference_fn, profile)."""
     s_grid, q_grid = line_ik(robot, q0, displacement)
-    base = SmoothTVP(sd_max=1.0, sdd_max=4.0, t1=window, t2=window)
     d = robot.drive
 
     def ratio(scale):
@@ -186,7 +188,6 @@ def fastest_line_reference(robot, q0, displacement, *, torque_fraction: float = 
         else:
             lo = mid
     prof = SmoothTVP(sd_max=lo, sdd_max=4.0 * lo * lo, t1=window, t2=window)
-    del base
     return JointPathReference(s_grid, q_grid, prof), prof
 
 
@@ -277,9 +278,7 @@ def evaluate(robot, result, fn, t_stop: float, *, delay: float = RESIDUAL_DELAY)
         row["residual_rms_mm"] = float(1e3 * vib.rms)
         row["residual_from_stop_mm"] = float(1e3 * full.amplitude)
         row["settle_0.1mm_s"] = float(tt[above[-1]] - t_stop) if above.size else 0.0
-    else:
-        for k in ("residual_mm", "residual_rms_mm", "residual_from_stop_mm", "settle_0.1mm_s"):
-            row[k] = float("nan")
+    # a stopped run has no residual: the keys are left out (JSON has no NaN)
     return row
 
 
@@ -315,7 +314,10 @@ def run(args) -> list[dict]:
     for name, states, a_used, ctrl in cases:
         sim = Simulator(plant, ctrl, ref, safety=SafetyLimits(following_error=0.01))
         res = sim.run(t_stop + args.settle, x0)
-        row = {"case": name, "link_states": states, "a": a_used, "model_error": err, "t_motion": t_stop}
+        row = {"case": name, "link_states": states}
+        if a_used == a_used:  # the f-SPC rows
+            row["a"] = a_used
+        row.update({"model_error": err, "t_motion": t_stop})
         row.update(evaluate(robot, res, fn, t_stop))
         row["stop_message"] = res.message
         rows.append(row)
