@@ -199,11 +199,14 @@ def study_puma(n_segments):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="10 puma segments instead of 40")
+    ap.add_argument("--part", choices=("1", "2", "all"), default="all", help="run benchmark 1, 2 or both")
     args = ap.parse_args(argv)
     print(f"pitom {pitom.__version__}, numpy {np.__version__}, python {sys.version.split()[0]}")
-    study_planar2()
-    study_planar2(gravity=False)
-    study_puma(10 if args.quick else 40)
+    if args.part in ("1", "all"):
+        study_planar2()
+        study_planar2(gravity=False)
+    if args.part in ("2", "all"):
+        study_puma(10 if args.quick else 40)
 
 
 if __name__ == "__main__":
