@@ -24,7 +24,7 @@ for the double SMA, q⁽³⁾, q⁽⁴⁾) are the held reference the 2.5 kHz se
 Controllers: the cascaded PD of all cases has the thesis' bandwidths, 100 Hz inner and 10 Hz outer
 loop (Section 4.3); Case IV places the roots of (4.42) of every joint at a 10 Hz pair and a 25 Hz
 pair (ζ = 0.7, :meth:`FullStateGains.by_bandwidth`) on the link truth by default (the thesis used
-an observer at 500 Hz; ``--observer`` runs :class:`~pitom.control.observer.LinkObserver`).
+an observer at 500 Hz; ``--observer`` runs :class:`~pitom.control.observer.LinkObserver` at 10 Hz).
 
 Rows (per case):
 
@@ -102,6 +102,7 @@ class StudyOptions:
     pd_outer_hz: float = 10.0
     fullstate_hz: float = 10.0
     observer: bool = False  # Case IV on a LinkObserver instead of the link truth
+    observer_hz: float = 10.0  # its bandwidth (Section 4.3: "about 10 Hz")
     fullstate_joints: tuple = (1, 2)  # 0-based: joints 2 and 3 (Section 4.3)
 
 
@@ -292,7 +293,7 @@ def controller_for(case: Case, st: Setup, options: StudyOptions):
     if options.observer:
         from ..control.observer import LinkObserver
 
-        link_states = LinkObserver(robot)
+        link_states = LinkObserver(robot, bandwidth=options.observer_hz)
     gains = FullStateGains.by_bandwidth(robot, q0, options.fullstate_hz)
     return SplitFullState(
         FullStateFeedback(robot, gains, link_states=link_states),
