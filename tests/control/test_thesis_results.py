@@ -78,11 +78,25 @@ def test_section_6_5_controller_3_residual_far_below_4_and_5(section_6_5):
 def test_section_6_5_controller_1(section_6_5):
     """Controller 1 violating (6.64) (a = 1.8) goes unstable and is stopped by the safety stop;
     at the thesis' a = 2.5 the model predicts it stable with the link truth (the thesis saw it
-    unstable on the HIL and the robot — see docs/control.md for what the simulation shows)."""
+    unstable on the HIL and the robot; on the observer it is, see the next test and docs/control.md)."""
     robot, model, q0, run = section_6_5
     bad, _ = run(study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 1.8))
     assert bad.reason is StopReason.FOLLOWING_ERROR and bad.joint in (1, 2, 3) and "following error" in bad.message
     ok, _ = run(study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 2.5))
     assert ok.reason is StopReason.COMPLETED
     c3, _ = run(study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5))
+    assert c3.reason is StopReason.COMPLETED
+
+
+def test_section_6_5_controller_1_unstable_on_the_observer(section_6_5):
+    """With the 500 Hz observer (motor encoders only, as on the Hi5a) Controller 1 at a = 2.5 — whose
+    full loop has a ζ = 0.13 pair — grows after the stop until the safety stop (measured: joint 2,
+    t = 1.2 s); Controller 3 on the same observer stays stable for 3 s."""
+    from pitom.control.observer import LinkObserver
+
+    robot, model, q0, run = section_6_5
+    c1, _ = run(study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 2.5, link_states=LinkObserver(model)))
+    assert c1.reason is StopReason.FOLLOWING_ERROR and c1.t_end > 0.76
+    c3, _ = run(study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5, link_states=LinkObserver(model)),
+                duration=3.0)
     assert c3.reason is StopReason.COMPLETED

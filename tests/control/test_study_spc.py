@@ -1,0 +1,29 @@
+"""`pitom study spc`: the module contract of pitom/studies and the shape of its rows."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+from pitom.studies import available
+from pitom.studies import spc as study
+
+
+def test_study_contract_and_rows():
+    assert "spc" in available() and study.DESCRIPTION
+    parser = argparse.ArgumentParser()
+    study.configure(parser)
+    args = parser.parse_args(["--no-observer", "--settle", "0.6"])
+    rows = study.run(args)
+    names = [r["case"] for r in rows]
+    assert len(rows) == 6 and names[0].startswith("C1") and names[-1].startswith("C1 f-SPC at a = 1.8")
+    for r in rows:
+        for k in ("case", "link_states", "stopped", "path_err_peak_mm", "path_err_rms_mm", "u_peak_frac"):
+            assert k in r
+        for v in r.values():
+            assert isinstance(v, (str, float, int, bool)) and not (isinstance(v, float) and math.isnan(v))
+        if r["stopped"] == "completed":
+            assert r["residual_mm"] >= 0 and r["settle_0.1mm_s"] >= 0
+    json.dumps({"study": "spc", "rows": rows}, allow_nan=False)
+    assert rows[-1]["stopped"] != "completed"  # (6.64) violated: the safety stop
