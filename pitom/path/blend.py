@@ -15,6 +15,10 @@ points with a transition f_c whose end tangents have the segments' directions, (
 Cartesian transitions carry the orientation of :class:`~pitom.path.curves.Superposed`, so the whole
 6-D twist — and with it f' = J⁻¹x' — is parallel to the segments' at both ends.
 
+A joint-space transition is checked against the joint range of ``robot=`` (else of the Cartesian
+segment's robot, else of the joint segments' own ``robot``); one that leaves it raises PathError
+naming s and the joint.
+
 Radii are TCP distances [m] whenever a robot is known (a Cartesian segment is involved, or
 ``robot=`` is given); a blend of two joint segments without a robot measures ρ in joint space
 [rad]. ρ larger than half of either segment's chord (the distance between its end points) is
@@ -36,7 +40,7 @@ from scipy.optimize import brentq
 from ..errors import PathError
 from .cartesian import CartesianLine, CartesianSegment, CartesianTransition
 from .curves import ArcCurve, BezierCurve, LineCurve, Slerp, Superposed
-from .joint import JointBezier, JointLine
+from .joint import JointBezier, JointLine, check_joint_range
 from .segment import Segment, check_scalar
 
 _JOINT_TOL = 1e-8  # [rad] waypoint configurations must agree this well
@@ -180,7 +184,11 @@ def blend(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None):
         ua, ub = _unit(dqa, "blend (seg_a at the cut)"), _unit(dqb, "blend (seg_b at the cut)")
         ctrl = np.array([qa, qa + (2.0 / 3.0) * np.linalg.norm(qw - qa) * ua,
                          qb - (2.0 / 3.0) * np.linalg.norm(qb - qw) * ub, qb])
-        trans, kind = JointBezier(ctrl), TransitionKind.JOINT_BEZIER
+        # the joint range: of robot= / the Cartesian segment's robot, else of the joint segments' own
+        limit_robot = robot if robot is not None else (seg_a.robot if seg_a.robot is not None else seg_b.robot)
+        check_joint_range(ctrl, limit_robot, "blend: the joint-space transition",
+                          hint="use a smaller radius or move the waypoint away from the limit")
+        trans, kind = JointBezier(ctrl, robot=limit_robot), TransitionKind.JOINT_BEZIER
     report = BlendReport(
         radius_requested=rho_req, radius_used=rho, reduced=rho < rho_req, limited_by=limited_by, units=units,
         s_cut_a=s_a, s_cut_b=s_b, kind=kind,

@@ -18,16 +18,67 @@ from ..errors import PathError
 from .segment import Segment, check_s, check_vector, real_array
 
 
-class JointLine(Segment):
-    """Straight line in joint space, q = q0 + s (q1 − q0) [rad]."""
+def check_joint_range(ctrl: np.ndarray, robot, name: str,
+                      hint: str = "move the control points inside [q_min, q_max]") -> None:
+    """PathError naming s and the joint if the Bézier curve with control points ctrl (k, dof) leaves
+    robot's joint range [q_min, q_max] (1e-12 rad slack, as the Cartesian check).
 
-    def __init__(self, q0, q1):
+    Exact, not sampled: each joint's extremes are at s = 0, 1 or at the roots in (0, 1) of its
+    hodograph f'_j (degree ≤ 2, solved in closed form).
+    """
+    if robot is None:
+        return
+    if robot.dof != ctrl.shape[1]:
+        raise PathError(f"{name}: the segment has {ctrl.shape[1]} joints, {robot.name} has {robot.dof}")
+    lo, hi = robot.limits.q_min, robot.limits.q_max
+    n = ctrl.shape[0] - 1
+    d = n * np.diff(ctrl, axis=0)  # hodograph control points (n, dof), Bernstein degree n − 1
+    worst = (0.0, 0.0, 0, 0.0, 0.0)  # (violation, s, joint, q, limit)
+    for j in range(ctrl.shape[1]):
+        cand = [0.0, 1.0]
+        if n == 2:  # f'_j linear: d0 (1 − s) + d1 s
+            den = d[0, j] - d[1, j]
+            if den != 0.0:
+                cand.append(d[0, j] / den)
+        elif n == 3:  # f'_j quadratic: (d0 − 2d1 + d2) s² + 2(d1 − d0) s + d0
+            a2, a1, a0 = d[0, j] - 2 * d[1, j] + d[2, j], 2 * (d[1, j] - d[0, j]), d[0, j]
+            if abs(a2) > 1e-15 * max(abs(a1), abs(a0), 1e-300):
+                disc = a1 * a1 - 4 * a2 * a0
+                if disc >= 0:
+                    r = np.sqrt(disc)
+                    cand += [(-a1 + r) / (2 * a2), (-a1 - r) / (2 * a2)]
+            elif a1 != 0.0:
+                cand.append(-a0 / a1)
+        s = np.array([c for c in cand if 0.0 <= c <= 1.0])
+        q = bezier_eval(ctrl[:, j : j + 1], s)[0][:, 0]
+        for sk, qk in zip(s, q):
+            for viol, lim in ((qk - hi[j], hi[j]), (lo[j] - qk, lo[j])):
+                if viol > 1e-12 and viol > worst[0]:
+                    worst = (viol, sk, j, qk, lim)
+    if worst[0] > 0.0:
+        _, sk, j, qk, lim = worst
+        raise PathError(
+            f"{name} ({robot.name}) at s = {sk:.6g}: joint {j + 1} = {qk:.6f} rad leaves its range "
+            f"(limit {lim:.6f} rad); {hint}"
+        )
+
+
+class JointLine(Segment):
+    """Straight line in joint space, q = q0 + s (q1 − q0) [rad].
+
+    ``robot`` (optional): checked against its joint range at construction (PathError naming s and
+    the joint); kept by :meth:`sub`.
+    """
+
+    def __init__(self, q0, q1, *, robot=None):
         self._q0 = check_vector(q0, None, "JointLine q0")
         self._q1 = check_vector(q1, self._q0.size, "JointLine q1")
         self._d = self._q1 - self._q0
         if np.linalg.norm(self._d) < 1e-12:
             raise PathError("JointLine: zero-length segment (q0 == q1); drop it or give a different target")
         self.dof = int(self._q0.size)
+        check_joint_range(np.array([self._q0, self._q1]), robot, "JointLine")
+        self.robot = robot
 
     def evaluate(self, s):
         s, scalar = check_s(s, "JointLine.evaluate")
@@ -37,7 +88,7 @@ class JointLine(Segment):
 
     def sub(self, s0, s1):
         s0, s1 = self._check_sub(s0, s1)
-        return JointLine(self._q0 + s0 * self._d, self._q0 + s1 * self._d)
+        return JointLine(self._q0 + s0 * self._d, self._q0 + s1 * self._d, robot=self.robot)
 
     @property
     def q_start(self):
@@ -95,9 +146,14 @@ def bezier_split(ctrl: np.ndarray, u0: float, u1: float) -> np.ndarray:
 
 
 class JointBezier(Segment):
-    """Quadratic (3 control points) or cubic (4) Bézier curve in joint space, ctrl_pts (k, dof) [rad]."""
+    """Quadratic (3 control points) or cubic (4) Bézier curve in joint space, ctrl_pts (k, dof) [rad].
 
-    def __init__(self, ctrl_pts):
+    ``robot`` (optional): the curve is checked against its joint range at construction (exactly, at
+    the ends and the stationary points of each joint; PathError naming s and the joint); kept by
+    :meth:`sub`.
+    """
+
+    def __init__(self, ctrl_pts, *, robot=None):
         ctrl = real_array(ctrl_pts, "JointBezier: ctrl_pts must be a (3, dof) or (4, dof) array of real numbers").copy()
         if ctrl.ndim != 2 or ctrl.shape[0] not in (3, 4):
             raise PathError(
@@ -110,6 +166,8 @@ class JointBezier(Segment):
         ctrl.setflags(write=False)
         self._ctrl = ctrl
         self.dof = int(ctrl.shape[1])
+        check_joint_range(ctrl, robot, "JointBezier")
+        self.robot = robot
 
     @property
     def ctrl_pts(self) -> np.ndarray:
@@ -122,7 +180,7 @@ class JointBezier(Segment):
 
     def sub(self, s0, s1):
         s0, s1 = self._check_sub(s0, s1)
-        return JointBezier(bezier_split(self._ctrl, s0, s1))
+        return JointBezier(bezier_split(self._ctrl, s0, s1), robot=self.robot)
 
     @property
     def q_start(self):

@@ -77,6 +77,7 @@ class Segment(abc.ABC):
     """A geometric path q = f(s), s ∈ [0, 1] (abstract)."""
 
     dof: int
+    robot = None  # the Robot whose joint range the segment was checked against (None: unchecked)
 
     @abc.abstractmethod
     def evaluate(self, s):

@@ -224,3 +224,69 @@ def test_malformed_inputs_raise_path_errors(gen, robots):
         ik(robot, X0, ["a"] * 6)
     with pytest.raises(PathError, match="X"):
         ik(robot, [[1, 0], [0]], q0)
+
+
+def test_joint_segments_and_joint_blends_respect_the_joint_range(robots):
+    """Joint segments given a robot are checked against its joint range at construction (exactly:
+    at the ends and where f'_j = 0), like Cartesian segments; so are joint-space blend transitions."""
+    robot = robots["planar2"]
+    hi = robot.limits.q_max
+    q0 = np.array([0.3, 0.2])
+    with pytest.raises(PathError, match=r"JointLine \(planar2\) at s = 1: joint 2 = 2\.9.* leaves its range \(limit 2\.827433"):
+        JointLine(q0, [0.3, 2.9], robot=robot)
+    # quadratic with equal end values a and middle control point b: the extreme (a + b)/2 is at s = 0.5
+    a, b = 2.7, 3.2
+    with pytest.raises(PathError, match=r"JointBezier \(planar2\) at s = 0\.5: joint 2 = 2\.950000 rad leaves its range"):
+        JointBezier([[0.0, a], [0.1, b], [0.2, a]], robot=robot)
+    JointBezier([[0.0, a], [0.1, 2.9], [0.2, a]], robot=robot)  # peak 2.8 < 2.827: fine
+    JointBezier([[0.0, a], [0.1, b], [0.2, a]])  # without a robot there is no range to check
+    with pytest.raises(PathError, match="3 joints.*planar2 has 2"):
+        JointLine([0, 0, 0], [1, 1, 1], robot=robot)
+    # sub-segments keep the robot
+    seg = JointLine(q0, [0.3, 2.8], robot=robot)
+    assert seg.sub(0.1, 0.9).robot is robot
+    # a blend whose transition overshoots joint 1's range, although both segments stay inside it:
+    # seg_a turns from +q1 to +q2 within about ρ of the waypoint, ⅔ρ along its cut tangent is beyond it
+    w = np.array([hi[0] - 0.001, 0.3])
+    A = np.array([w + [-0.6, 0.0], w + [-0.4, 0.0], w + [0.0, -0.4], w])
+    B = w + [0.0, 0.5]
+    seg_a, seg_b = JointBezier(A, robot=robot), JointLine(w, B, robot=robot)
+    s = np.linspace(0, 1, 2001)
+    assert seg_a.evaluate(s)[0][:, 0].max() <= hi[0] and seg_b.evaluate(s)[0][:, 0].max() <= hi[0]
+    _, trans, _, _ = blend(JointBezier(A), JointLine(w, B), 0.15)  # no robot: not checked
+    over = trans.evaluate(s)[0][:, 0] - hi[0]
+    assert over.max() > 5e-3
+    s_peak, q_peak = s[np.argmax(over)], hi[0] + over.max()
+    with pytest.raises(PathError, match=r"blend: the joint-space transition \(planar2\) at s = 0\.\d+: joint 1 = .* "
+                       r"leaves its range \(limit 3\.141593 rad\); use a smaller radius") as err:
+        blend(seg_a, seg_b, 0.15)
+    msg = str(err.value)
+    assert abs(float(msg.split("at s = ")[1].split(":")[0]) - s_peak) <= 1e-3
+    assert abs(float(msg.split("joint 1 = ")[1].split(" rad")[0]) - q_peak) <= 1e-6
+    assert blend(seg_a, seg_b, 0.05)[1].robot is robot  # a smaller radius fits, and is checked
+    # the robot may also come with blend(..., robot=), the radius then a TCP distance [m]
+    with pytest.raises(PathError, match="joint-space transition .* leaves its range"):
+        blend(JointBezier(A), JointLine(w, B), 0.25, robot=robot)
+
+
+def test_joint_range_check_agrees_with_dense_sampling(robots):
+    """Seeded random Béziers near the range boundary: the exact check raises exactly when a dense
+    sample of the curve (20001 points) is outside the range, up to the sample's resolution."""
+    robot = robots["planar2"]
+    lo, hi = robot.limits.q_min, robot.limits.q_max
+    rng = np.random.default_rng(77)
+    s = np.linspace(0, 1, 20001)
+    raised = 0
+    for _ in range(150):
+        k = rng.choice([2, 3, 4])  # line, quadratic, cubic
+        ctrl = rng.uniform(lo, hi, size=(k, 2)) * rng.uniform(0.8, 1.3, size=(k, 2))
+        q = JointBezier(ctrl).evaluate(s)[0] if k > 2 else JointLine(*ctrl).evaluate(s)[0]
+        worst = max((q - hi).max(), (lo - q).max())
+        try:
+            JointBezier(ctrl, robot=robot) if k > 2 else JointLine(*ctrl, robot=robot)
+        except PathError as exc:
+            raised += 1
+            assert worst > -1e-7, exc  # a violation the samples see (or one between two samples)
+            continue
+        assert worst <= 1e-12
+    assert 20 < raised < 130  # both outcomes occur
