@@ -133,3 +133,46 @@ def test_hold_compensation_raises_the_order(planar2):
     a = _planar2_run(planar2, Feedforward.ELASTIC, 8e-4, hold=False)[0]
     b = _planar2_run(planar2, Feedforward.ELASTIC, 4e-4, hold=False)[0]
     assert 0.5 < np.log2(a / b) < 1.2
+
+
+def test_controller_5_on_a_double_sma_filtered_tvp_from_pitom_shaping(planar2):
+    """The reference chain of Section 4.2.1: a TVP sampled at 500 Hz, filtered by pitom.shaping's
+    DoubleSma (2 × 20 ms), its four derivatives by the filter's central differences, fed to
+    Controller 5 (elastic feedforward) and Controller 4 (rigid). Measured peak link errors: 6.1 µrad
+    vs 3.4 mrad (the filter's finite-difference q⁽⁴⁾ near the TVP's acceleration jumps is the
+    elastic residue)."""
+    from pitom.control.base import ReferenceSample
+    from pitom.shaping import DoubleSma
+
+    T = 2e-3
+    q0 = np.array(planar2.configuration("start"))
+    dq = np.array([0.8, -0.6])
+    t = np.arange(0.0, 1.6, T)
+    a, v = 6.0, 1.5  # [1/s², 1/s] of s ∈ [0, 1]; ta = 0.25 s, cruise 0.417 s
+    ta, tc = v / a, (1 - v * v / a) / v
+    s = np.where(t < ta, 0.5 * a * t**2,
+                 np.where(t < ta + tc, 0.5 * a * ta**2 + v * (t - ta),
+                          np.where(t < 2 * ta + tc, 1 - 0.5 * a * (2 * ta + tc - t) ** 2, 1.0)))
+    q = q0 + s[:, None] * dq
+    d = DoubleSma(T, 0.02).derivatives(q, order=4)  # (5, N, 2), at t_k − 2T
+
+    class Table:
+        period = T
+
+        def sample(self, tk):
+            k = min(int(round(tk / T)), t.size - 1)
+            return ReferenceSample(tk, d[0, k], d[1, k], d[2, k], (d[3, k], d[4, k]))
+
+    def truth(k):  # the reference the table holds at tick k is the filter output at t_k − 2T
+        return d[0, k]
+
+    plant = ElasticPlant(planar2, friction=False)
+    x0 = plant.static_equilibrium(q0)[0]
+    errs = {}
+    for mode in (Feedforward.ELASTIC, Feedforward.RIGID):
+        ctrl = CascadedPD(planar2, CascadedPDGains.by_bandwidth(planar2, q0), feedforward=mode, friction=False)
+        res = Simulator(plant, ctrl, Table()).run(1.5, x0)
+        assert res.reason is StopReason.COMPLETED
+        ks = np.arange(0, res.log.t.size, 5)  # trajectory ticks
+        errs[mode] = np.abs(np.stack([truth(int(round(res.log.t[i] / T))) for i in ks]) - res.log.q_r[ks]).max()
+    assert errs[Feedforward.ELASTIC] < 2e-5 and errs[Feedforward.ELASTIC] < errs[Feedforward.RIGID] / 200
