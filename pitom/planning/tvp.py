@@ -692,11 +692,20 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered):
     return out, case, sd0n, sdfn, dA, dC, n_path
 
 
+@dataclass(frozen=True)
+class _Terms:
+    """m, b, d, e only: the predicted dynamic terms of (5.4) at a point (no DT behind them)."""
+
+    m: np.ndarray
+    b: np.ndarray
+    d: np.ndarray
+    e: np.ndarray
+
+
 def _interp_dyn(dyn0, dyn1, x):
+    """m, b, d, e interpolated linearly between the boundary DTs (the seed's piecewise-linear assumption)."""
     w0, w1 = 1.0 - x, x
-    f = lambda a, b: w0 * a + w1 * b  # noqa: E731
-    return PathDynamics(np.float64(x), f(dyn0.q, dyn1.q), f(dyn0.dq_ds, dyn1.dq_ds), f(dyn0.d2q_ds2, dyn1.d2q_ds2),
-                        f(dyn0.m, dyn1.m), f(dyn0.b, dyn1.b), f(dyn0.d, dyn1.d), f(dyn0.e, dyn1.e), f(dyn0.g, dyn1.g))
+    return _Terms(w0 * dyn0.m + w1 * dyn1.m, w0 * dyn0.b + w1 * dyn1.b, w0 * dyn0.d + w1 * dyn1.d, w0 * dyn0.e + w1 * dyn1.e)
 
 
 def _predicted_duration(sh, pl, dyn0, dyn1, tau):
