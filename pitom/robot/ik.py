@@ -173,7 +173,8 @@ def _real(x, what):
     try:
         arr = np.asarray(x)
     except (TypeError, ValueError):
-        raise PathError(f"{what} must be an array of real numbers, got a {type(x).__name__} that is not a regular array") from None
+        raise PathError(f"{what} must be an array of real numbers, got a {type(x).__name__} "
+                        "that is not a regular array") from None
     if arr.dtype.kind not in "iuf":
         raise PathError(f"{what} must be an array of real numbers, got dtype {arr.dtype}")
     return arr.astype(float)

@@ -232,11 +232,13 @@ def test_joint_segments_and_joint_blends_respect_the_joint_range(robots):
     robot = robots["planar2"]
     hi = robot.limits.q_max
     q0 = np.array([0.3, 0.2])
-    with pytest.raises(PathError, match=r"JointLine \(planar2\) at s = 1: joint 2 = 2\.9.* leaves its range \(limit 2\.827433"):
+    with pytest.raises(PathError, match=r"JointLine \(planar2\) at s = 1: joint 2 = 2\.9.* leaves its range "
+                       r"\(limit 2\.827433"):
         JointLine(q0, [0.3, 2.9], robot=robot)
     # quadratic with equal end values a and middle control point b: the extreme (a + b)/2 is at s = 0.5
     a, b = 2.7, 3.2
-    with pytest.raises(PathError, match=r"JointBezier \(planar2\) at s = 0\.5: joint 2 = 2\.950000 rad leaves its range"):
+    with pytest.raises(PathError, match=r"JointBezier \(planar2\) at s = 0\.5: joint 2 = 2\.950000 rad "
+                       r"leaves its range"):
         JointBezier([[0.0, a], [0.1, b], [0.2, a]], robot=robot)
     JointBezier([[0.0, a], [0.1, 2.9], [0.2, a]], robot=robot)  # peak 2.8 < 2.827: fine
     JointBezier([[0.0, a], [0.1, b], [0.2, a]])  # without a robot there is no range to check
