@@ -51,3 +51,24 @@ def test_reference_is_near_optimal_and_feasible(planar2, path):
 def test_reference_rejects_bad_grid(planar2):
     with pytest.raises(PlanningError):
         toppra_reference(planar2, JointLine([0.0, 1.0], [0.5, 0.5]), gridpoints=2)
+
+
+def test_reference_at_time_hits_grid(planar2):
+    ref = toppra_reference(planar2, JointLine([-0.5, 1.2], [0.8, 0.4]), gridpoints=50, n_dense=0)
+    assert np.isnan(ref.torque_ratio)
+    s, sd, _ = ref.at_time(ref.times)
+    np.testing.assert_allclose(s, ref.gridpoints, atol=1e-12)
+    np.testing.assert_allclose(sd, ref.sd, atol=1e-9)
+    with pytest.raises(PlanningError):
+        ref.at_time(-1.0)
+
+
+def test_path_dynamics_helper(planar2):
+    from pitom.planning import path_dynamics
+
+    path = JointBezier([[-0.785, 1.571], [1.0, 2.0], [1.5, 0.0]])
+    s = np.linspace(0, 1, 7)
+    dyn = path_dynamics(planar2, path, s)
+    q, dq, ddq = path.evaluate(s)
+    tau = planar2.inverse_dynamics(q, dq * 0.9, dq * 0.3 + ddq * 0.81)
+    np.testing.assert_allclose(dyn.torque(np.full(7, 0.9), np.full(7, 0.3)), tau, rtol=1e-11, atol=1e-9)

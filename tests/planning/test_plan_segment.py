@@ -222,3 +222,16 @@ def test_predicted_ramps(planar2):
     assert np.mean(ratios) < 1.0 and max(ratios) < 1.07
     with pytest.raises(PlanningError):
         plan_segment(planar2, path, predict_ramps="yes")
+
+
+def test_region_types_seen_by_the_planner(planar2):
+    """With fast boundary states the planner meets open and collapsed regions, not only rest-to-rest ones."""
+    from pitom.planning import RegionType
+
+    rng = np.random.default_rng(3)
+    seen = set()
+    for _ in range(300):
+        path = random_joint_segment(["line", "bezier"][rng.integers(2)], planar2, rng)
+        plan = plan_segment(planar2, path, rng.uniform(0, 1.5), rng.uniform(0, 1.5))
+        seen.add(plan.region)
+    assert {RegionType.COLLAPSED, RegionType.U11_L22, RegionType.U11_L12} <= seen
