@@ -28,7 +28,8 @@ least as fast as e^{−ζ_o ω_o t}.
 The observer runs at its own period T (500 Hz in the thesis' Case IV): at its tick t_k it integrates
 ξ from t_{k−1} to t_k with RK4, q_m and ω_m linearly interpolated between the two samples and u the
 mean torque the servo applied over the interval (the controller feeds it every servo tick); between
-ticks the estimate is extrapolated, q̂_r(t) = q̂_r(t_k) + p̂(t_k)(t − t_k).
+ticks the estimate is extrapolated, q̂_r(t) = q̂_r(t_k) + p̂(t_k)(t − t_k) (``between_ticks='hold'``),
+or the link is moved with the measured motor, q̂_r(t_k) + (q_m(t) − q_m(t_k))/r (``'motor'``).
 """
 
 from __future__ import annotations
@@ -78,7 +79,8 @@ class LinkObserver:
     """
 
     def __init__(self, robot, *, bandwidth: float = 40.0, damping: float = 0.7,
-                 period: float = TRAJECTORY_PERIOD, friction: bool = True, initial=None):
+                 period: float = TRAJECTORY_PERIOD, friction: bool = True, initial=None,
+                 between_ticks: str = "hold"):
         if not bandwidth > 0:
             raise ControlDesignError(f"observer bandwidth must be > 0 Hz, got {bandwidth}")
         if not damping > 0:
@@ -89,6 +91,9 @@ class LinkObserver:
         self.period = float(period)
         self.friction = bool(friction)
         self.initial = initial
+        if between_ticks not in ("motor", "hold"):
+            raise ControlDesignError(f"between_ticks must be 'motor' or 'hold', got {between_ticks!r}")
+        self.between_ticks = between_ticks
         w = 2 * np.pi * bandwidth
         self.h1 = 2 * damping * w
         self.h2 = w * w
@@ -176,5 +181,14 @@ class LinkObserver:
         self._u_time = 0.0
 
     def estimate(self, t: float, measurement) -> tuple[np.ndarray, np.ndarray]:
-        """(q̂_r [rad], p̂ [rad/s]) at t, extrapolated from the last observer tick."""
+        """(q̂_r [rad], p̂ [rad/s]) at t between observer ticks: with ``between_ticks='hold'``
+        (default) extrapolated, q̂_r + p̂ (t − t_k), p̂ held; with ``'motor'`` the link is moved with
+        the motor since the last tick, q̂_r + (q_m − q_m,k)/r, p̂ + (ω_m − ω_m,k)/r (deflection and
+        its rate held). Measured on the Section 6.5 line (docs/control.md): 'motor' cuts the f-SPC's
+        path error with an exact model from 0.75 to 0.2 mm but lengthens its settling after the
+        stop (0.13 → 0.4 s), so it is not the default."""
+        if self.between_ticks == "motor":
+            q_k, w_k = self._meas_last
+            return (self._q_hat + (np.asarray(measurement.q_m) - q_k) / self._r,
+                    self._p_hat + (np.asarray(measurement.qd_m) - w_k) / self._r)
         return self._q_hat + (t - self._t_est) * self._p_hat, self._p_hat

@@ -71,7 +71,7 @@ def test_observer_error_polynomial(heavy6):
 
 
 def test_observer_rejects_bad_settings_and_use_before_reset(planar2):
-    for kw in ({"bandwidth": 0.0}, {"damping": -1.0}, {"period": 0.0}):
+    for kw in ({"bandwidth": 0.0}, {"damping": -1.0}, {"period": 0.0}, {"between_ticks": "linear"}):
         with pytest.raises(ControlDesignError):
             LinkObserver(planar2, **kw)
     with pytest.raises(SimulationError, match="before reset"):
@@ -85,3 +85,17 @@ def test_true_link_states_need_truth():
 
     with pytest.raises(SimulationError, match="link truth"):
         TrueLinkStates().reset(0.0, M())
+
+
+def test_between_ticks_motor_moves_the_link_with_the_motor(planar2):
+    class M:
+        def __init__(self, q_m, qd_m):
+            self.q_m, self.qd_m = np.asarray(q_m, float), np.asarray(qd_m, float)
+
+    r = planar2.drive.gear_ratio
+    obs = LinkObserver(planar2, between_ticks="motor")
+    obs.reset(0.0, M([1.0, 2.0], [0.0, 0.0]))
+    q0, p0 = obs.estimate(0.0, M([1.0, 2.0], [0.0, 0.0]))
+    q1, p1 = obs.estimate(4e-4, M([1.5, 1.0], [3.0, -2.0]))
+    np.testing.assert_allclose(q1 - q0, np.array([0.5, -1.0]) / r, rtol=1e-12)
+    np.testing.assert_allclose(p1 - p0, np.array([3.0, -2.0]) / r, rtol=1e-12)
