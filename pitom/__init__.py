@@ -14,6 +14,7 @@ from .errors import (
 )
 from .control import CascadedPD, CascadedPDGains, FunctionReference, HoldReference, ReferenceSample
 from .path import CartesianArc, CartesianBezier, CartesianLine, JointBezier, JointLine, blend, speed_handover
+from .planning import SCurvePlan, TVPPlan, plan_scurve, plan_segment
 from .robot import Robot, bundled_robots, load_robot
 from .sim import ElasticPlant, MotorEncoder, SafetyLimits, Simulator, StopReason
 
@@ -40,11 +41,15 @@ __all__ = [
     "PitomError",
     "PlanningError",
     "Robot",
+    "SCurvePlan",
+    "TVPPlan",
     "RobotFileError",
     "RobotModelError",
     "SimulationError",
     "blend",
     "bundled_robots",
     "load_robot",
+    "plan_scurve",
+    "plan_segment",
     "speed_handover",
 ]

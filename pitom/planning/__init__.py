@@ -5,7 +5,8 @@
 * :mod:`~pitom.planning.klc` — kinematic limit curve (5.2.1.1);
 * :mod:`~pitom.planning.dlc` — dynamic limit curves and admissible region (5.9)–(5.12);
 * :mod:`~pitom.planning.metrics` — R_v, R_τ, R_p (5.33)–(5.35);
-* :mod:`~pitom.planning.reference` — the TOPP-RA time-optimal reference.
+* :mod:`~pitom.planning.reference` — the TOPP-RA time-optimal reference;
+* :func:`plan_scurve` — the S-curve with jerk period 1/f_n1 (4.9), the planning-approach baseline.
 
 See docs/planning.md.
 """
@@ -15,15 +16,18 @@ from .dynamics import PathDynamics, acceleration_bounds, path_dynamics, velocity
 from .klc import CurvatureKnots, KinematicLimitCurve
 from .metrics import JointSamples, PerformanceMeasures, joint_samples, performance_measures
 from .tvp import TuningCase, TuningMode, TVPPlan, plan_segment
+from .scurve import ModeAt, SCurvePlan, plan_scurve  # noqa: E402  (uses plan_segment)
 
 __all__ = [
     "AdmissibleRegion",
     "CurvatureKnots",
     "JointSamples",
     "KinematicLimitCurve",
+    "ModeAt",
     "PathDynamics",
     "PerformanceMeasures",
     "RegionType",
+    "SCurvePlan",
     "TVPPlan",
     "TuningCase",
     "TuningMode",
@@ -32,6 +36,7 @@ __all__ = [
     "joint_samples",
     "path_dynamics",
     "performance_measures",
+    "plan_scurve",
     "plan_segment",
     "velocity_limit",
 ]
