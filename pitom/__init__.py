@@ -12,7 +12,18 @@ from .errors import (
     RobotModelError,
     SimulationError,
 )
-from .control import CascadedPD, CascadedPDGains, FunctionReference, HoldReference, ReferenceSample
+from .control import (
+    FSPC,
+    CascadedPD,
+    CascadedPDGains,
+    CompositeSPC,
+    Feedforward,
+    FullStateFeedback,
+    FunctionReference,
+    HoldReference,
+    LinkObserver,
+    ReferenceSample,
+)
 from .path import CartesianArc, CartesianBezier, CartesianLine, JointBezier, JointLine, blend, speed_handover
 from .planning import SCurvePlan, TVPPlan, plan_scurve, plan_segment
 from .robot import Robot, bundled_robots, load_robot
@@ -25,12 +36,17 @@ __all__ = [
     "CartesianBezier",
     "CartesianLine",
     "CascadedPD",
+    "CompositeSPC",
+    "FSPC",
+    "Feedforward",
+    "FullStateFeedback",
     "CascadedPDGains",
     "ElasticPlant",
     "FunctionReference",
     "HoldReference",
     "JointBezier",
     "JointLine",
+    "LinkObserver",
     "MotorEncoder",
     "ReferenceSample",
     "SafetyLimits",

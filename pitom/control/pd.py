@@ -24,6 +24,7 @@ from enum import Enum
 import numpy as np
 
 from ..errors import ControlDesignError
+from ._kernels import pd_polynomial
 from .base import SERVO_PERIOD
 from .feedforward import ElasticFeedforward, SecondDerivative
 
@@ -126,11 +127,16 @@ class CascadedPD:
         self._integral = np.zeros(n)
         self._has_integral = bool(np.any(np.asarray(gains.ki) > 0))
         self._ff_for = None  # the reference sample the cached feedforward belongs to
+        self._poly_for = None  # ... and the polynomial coefficients of _command_polynomial
+        self._poly = np.zeros((5, n))
+        self._poly[3] = np.asarray(gains.kv, dtype=float) * np.asarray(gains.kp, dtype=float)
+        self._poly[4] = np.asarray(gains.kv, dtype=float)
         self._ff = np.zeros(n)
 
     def reset(self, t0: float, measurement) -> None:
         self._integral = np.zeros(self.robot.dof)
         self._ff_for = None
+        self._poly_for = None
 
     def feedforward_torque(self, reference) -> np.ndarray:
         """u_ff,rigid of (3.6) [N·m, motor side]."""
@@ -139,6 +145,8 @@ class CascadedPD:
     def command(self, t: float, measurement, reference) -> np.ndarray:
         if self.mode is Feedforward.ELASTIC:
             return self._command_elastic(t, measurement, reference)
+        if not self._has_integral:
+            return self._command_polynomial(t, measurement, reference)
         g = self.gains
         r = self._r
         q_d, qd_d = reference.q, reference.qd
@@ -149,18 +157,38 @@ class CascadedPD:
                 qd_d = qd_d + tau * reference.qdd
         # inner-loop error: the speed command K_p e_m + q̇_m^d minus q̇_m, e_m = r q^d − q_m
         v_err = g.kp * (r * q_d - measurement.q_m) + (r * qd_d - measurement.qd_m)
-        if self._has_integral:
-            self._integral += v_err * self.period
-            u = g.kv * (v_err + g.ki * self._integral)
-        else:
-            u = g.kv * v_err
+        self._integral += v_err * self.period
+        u = g.kv * (v_err + g.ki * self._integral)
         if self.mode is Feedforward.RIGID:
-            # the reference is zero-order held between trajectory ticks, so is its feedforward
-            if reference is not self._ff_for:
-                self._ff = self.feedforward_torque(reference)
-                self._ff_for = reference
-            u = u + self._ff
+            u = u + self._feedforward_for(reference)
         return u
+
+    def _feedforward_for(self, reference) -> np.ndarray:
+        # the reference is zero-order held between trajectory ticks, so is its feedforward
+        if reference is not self._ff_for:
+            self._ff = self.feedforward_torque(reference)
+            self._ff_for = reference
+        return self._ff
+
+    def _command_polynomial(self, t: float, measurement, reference) -> np.ndarray:
+        """The same law without the integral, as a polynomial in τ = t − t_sample whose
+        coefficients are formed once per reference sample (at the trajectory rate):
+
+            K_v[K_p(q_m^d(τ) − q_m) + q̇_m^d(τ) − q̇_m] + u_ff = A + τ(B + τC) − K_v K_p q_m − K_v q̇_m
+
+        with q_m^d = r(q + q̇τ + ½q̈τ²), q̇_m^d = r(q̇ + q̈τ):  A = K_v(K_p r q + r q̇) + u_ff,
+        B = K_v(K_p r q̇ + r q̈), C = ½ K_v K_p r q̈ (C = B = 0 without interpolation)."""
+        if reference is not self._poly_for:
+            g, r = self.gains, self._r
+            c = self._poly
+            ff = self._feedforward_for(reference) if self.mode is Feedforward.RIGID else 0.0
+            c[0] = g.kv * (g.kp * r * reference.q + r * reference.qd) + ff
+            if self.interpolate:
+                c[1] = g.kv * (g.kp * r * reference.qd + r * reference.qdd)
+                c[2] = 0.5 * g.kv * g.kp * r * reference.qdd
+            self._poly_for = reference
+        tau = t - reference.t if self.interpolate else 0.0
+        return pd_polynomial(self._poly, tau if tau > 0 else 0.0, measurement.q_m, measurement.qd_m)
 
     def _feedback(self, v_err: np.ndarray) -> np.ndarray:
         g = self.gains

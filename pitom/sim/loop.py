@@ -213,8 +213,15 @@ class Simulator:
                 row = ref_rows[k // ref_every]
                 row[0], row[1], row[2] = ref.q, ref.qd, ref.qdd
             if k % ctrl_every == 0:  # 3. control, 4. hold (saturated at the drive)
-                cmd = np.asarray(ctrl.command(t, meas, ref), dtype=float)
-                u = np.empty(n)
+                cmd = ctrl.command(t, meas, ref)
+                if type(cmd) is not np.ndarray or cmd.dtype != np.float64 or cmd.shape != (n,):
+                    cmd = np.asarray(cmd, dtype=float)
+                    if cmd.shape != (n,):
+                        raise SimulationError(
+                            f"controller {type(ctrl).__name__} returned a command of shape {cmd.shape} at "
+                            f"t = {t:.4f} s; a motor torque of shape ({n},) is needed"
+                        )
+                # u is reused: the log keeps copies, and the plant reads it before the next command
                 code, j = servo_checks(ref.q, meas.q_m, limits, cmd, u, sat, sat_count, sat_max)
             else:
                 code, j = servo_checks(ref.q, meas.q_m, limits, u, u, sat, sat_count, sat_max)

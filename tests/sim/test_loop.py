@@ -214,3 +214,20 @@ def test_encoder_quantization_noise_and_difference_velocity():
     np.testing.assert_allclose(d.measure(4e-4, x2).qd_m, x[6:8], rtol=1e-9)
     with pytest.raises(SimulationError):
         MotorEncoder(2, counts_per_rev=-5)
+
+
+class WrongShape:
+    period = 4e-4
+
+    def reset(self, t0, m):
+        pass
+
+    def command(self, t, m, ref):
+        return [0.0, 0.0, 0.0]
+
+
+def test_a_command_of_the_wrong_shape_is_a_typed_error(robot):
+    plant = ElasticPlant(robot)
+    x0, _ = plant.static_equilibrium(robot.configuration("home"))
+    with pytest.raises(SimulationError, match=r"shape \(3,\)"):
+        Simulator(plant, WrongShape(), HoldReference(x0[:2])).run(0.01, x0)
