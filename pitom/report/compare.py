@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .figures import _plt
+from .figures import _plt, save_figure
 
 _STYLE = {"I": ("k", "-"), "II": ("tab:red", "--"), "III": ("tab:blue", "-."), "IV": ("tab:green", ":")}
 
@@ -35,12 +35,7 @@ def plot_trajectories(setup, results, path, joint: int = 1) -> Path:
     ax[0].set_title(f"{setup.robot.name}: motion trajectories for joint {joint + 1} (Figure 4.9)")
     for a in ax:
         a.grid(alpha=0.3)
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)
 
 
 def plot_results(setup, results, path, joint: int = 1) -> Path:
@@ -78,12 +73,7 @@ def plot_results(setup, results, path, joint: int = 1) -> Path:
     for a in (ax_a, ax_b, ax_c):
         a.grid(alpha=0.3)
     fig.suptitle(f"{setup.robot.name}: Chapter 4 comparison (Figure 4.10)")
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)
 
 
 def plot_compare(setup, results, directory) -> list[Path]:

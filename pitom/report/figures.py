@@ -18,6 +18,16 @@ def _plt():
     return plt
 
 
+def save_figure(fig, path, dpi: int = 120) -> Path:
+    """Lay out, write (creating the folder) and close a figure; returns the path."""
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    _plt().close(fig)
+    return path
+
+
 def plot_step_response(log, robot, joint: int, t_stop: float, path, title: str = "") -> Path:
     """Reference vs motor (÷ r) vs link position of one joint (0-based), the link deflection, and the
     TCP deviation after the stop; saved to ``path`` (PNG)."""
@@ -44,9 +54,4 @@ def plot_step_response(log, robot, joint: int, t_stop: float, path, title: str =
     ax[2].set_ylabel("TCP error [mm]")
     ax[2].set_xlabel("time [s]")
     fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=110)
