@@ -46,19 +46,21 @@ def _cmd_modes(args) -> int:
 def _cmd_demo(args) -> int:
     from .demo import run_demo
 
-    def progress(t, total):
-        print(f"  simulated {t:5.2f} / {total:.2f} s", file=sys.stderr)
-
-    res = run_demo(args.robot, joint=args.joint, distance=args.distance, out=args.out, progress=progress)
-    print(f"pitom demo: {res.robot}, joint {res.joint} moves {args.distance} rad (TVP, {res.move_time:.3f} s)")
-    print("servo: cascaded PD on the motor side + rigid feedforward (Controller 4), 2.5 kHz; reference 500 Hz")
-    print(f"lowest locked-motor modes at home: {res.lowest_modes[0]:.2f} Hz, {res.lowest_modes[1]:.2f} Hz")
-    print(f"run: {res.stop_reason}; real-time factor {res.realtime_factor:.1f}x")
-    print(f"peak TCP deviation during the move:      {1e3 * res.tcp_error_peak:8.3f} mm")
-    print(f"residual link vibration after the stop:  {1e3 * res.link_vibration:8.3f} mrad (joint {res.joint})")
-    print(f"residual TCP vibration after the stop:   {1e3 * res.tcp_vibration:8.3f} mm")
-    if res.figure is not None:
-        print(f"figure: {res.figure}")
+    print("pitom demo: puma560, TCP half circle of 50 mm in a vertical plane from home, rest to rest, time-optimal",
+          flush=True)
+    res = run_demo(out=args.out)
+    print(f"path: CartesianArc, {1e3 * res.path_length:.1f} mm of TCP travel; lowest mode (4.8) {res.first_mode:.2f} Hz")
+    print(f"plan: online TVP (5.2), {res.plan_duration:.3f} s, {res.dynamics_evaluations} dynamics and "
+          f"{res.jacobian_evaluations} Jacobian evaluations")
+    print("servo 2.5 kHz, reference 500 Hz, elastic plant (3.1):")
+    print(f"  {'scheme':<34} {'cycle [s]':>9} {'path err [mm]':>13} {'vibration [mm]':>14} {'motor err [mrad]':>16}")
+    for c in res.cases:
+        print(f"  {c.label:<34} {c.cycle_time:>9.3f} {1e3 * c.path_error:>13.3f} {1e3 * c.vibration:>14.4f} "
+              f"{1e3 * c.motor_error:>16.3f}" + ("" if c.completed else f"  stopped: {c.message}"))
+    print("path err: TCP distance to the programmed half circle while moving; vibration: residual TCP "
+          "oscillation after the stop")
+    for f in res.figures:
+        print(f"figure: {f}")
     return 0
 
 
@@ -87,11 +89,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--q", type=float, nargs="+", help="joint configuration [rad]")
     g.add_argument("--config", default="home", help="named configuration (default: home)")
     sp.set_defaults(func=_cmd_modes)
-    sp = sub.add_parser("demo", help="the main job on the embedded default (puma560 TVP move, Controller 4)")
-    sp.add_argument("--robot", default="puma560")
-    sp.add_argument("--joint", type=int, default=2, help="joint to move, 1-based (default 2)")
-    sp.add_argument("--distance", type=float, default=0.5, help="move distance [rad] (default 0.5)")
-    sp.add_argument("--out", default="demo-out", help="folder for the figure (default demo-out)")
+    sp = sub.add_parser("demo", help="the main job on the embedded default (puma560 half circle, two schemes)")
+    sp.add_argument("--out", default="demo-out", help="folder for the figures (default demo-out)")
     sp.set_defaults(func=_cmd_demo)
     from .studies import available
 

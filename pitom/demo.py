@@ -1,10 +1,20 @@
-"""The main job on the embedded default (``make demo``): puma560 moves joint 2 with a rest-to-rest
-trapezoidal velocity profile under the industrial default servo (cascaded PD on the motor side plus
-rigid feedforward, "Controller 4"), on the elastic plant at 2.5 kHz with the reference at 500 Hz.
-It prints the residual link vibration after the reference stops and writes a figure.
+"""The main job on the embedded default (``make demo``).
 
-A TVP excites the joint elasticity (Section 3.3): this run shows the vibration that the rest of
-pitom (time-optimal planning along paths, elastic feedforward, f-SPC) is there to remove.
+puma560 moves its TCP along a 50 mm half circle in a vertical plane from its home pose, rest to
+rest, as fast as its torque and speed limits allow:
+
+1. **path** — a :class:`~pitom.path.CartesianArc` (analytic IK on its branch, f′ and f″ of (5.3));
+2. **plan** — the online near time-optimal TVP along it (5.2), with its dynamics-evaluation count;
+3. **shape, control, simulate** — on the elastic plant (3.1) at 2.5 kHz, reference at 500 Hz, two
+   motion-control systems (Section 4.3, Table 4.1):
+
+   * the industrial practice: TVP + ZV+SMA input shaper + cascaded PD with rigid feedforward (3.6);
+   * the proposed scheme: TVP + double SMA + PD with the elastic feedforward (4.27)/(4.29), the
+     delay-free dynamic input shaper;
+
+4. **measure** — cycle time, TCP path error, residual TCP vibration, motor tracking error; figures.
+
+The same machinery runs every case of ``pitom study compare``.
 """
 
 from __future__ import annotations
@@ -12,108 +22,61 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-from .analysis.metrics import residual_vibration, tcp_positions, tracking_error
-from .control import CascadedPD, CascadedPDGains, FunctionReference
-from .errors import PitomError
-from .robot import load_robot
-from .robot.modes import locked_motor_modes
-from .sim import ElasticPlant, Simulator
+from .studies import compare
 
 
-def trapezoid(distance: float, v_max: float, a_max: float):
-    """Rest-to-rest trapezoidal profile of ``distance`` [rad] → (fn(t) -> (p, v, a), duration [s])."""
-    if not (v_max > 0 and a_max > 0):
-        raise PitomError("trapezoid needs v_max > 0 and a_max > 0")
-    d = abs(distance)
-    sign = np.sign(distance)
-    t_a = v_max / a_max
-    if a_max * t_a**2 > d:  # triangular: never reaches v_max
-        t_a = np.sqrt(d / a_max)
-        v_max = a_max * t_a
-    t_c = d / v_max - t_a
-    T = 2 * t_a + t_c
-
-    def fn(t: float):
-        if t <= 0:
-            return 0.0, 0.0, 0.0
-        if t < t_a:
-            return sign * 0.5 * a_max * t * t, sign * a_max * t, sign * a_max
-        if t < t_a + t_c:
-            return sign * (0.5 * a_max * t_a**2 + v_max * (t - t_a)), sign * v_max, 0.0
-        if t < T:
-            tr = T - t
-            return sign * (d - 0.5 * a_max * tr * tr), sign * a_max * tr, -sign * a_max
-        return sign * d, 0.0, 0.0
-
-    return fn, T
+@dataclass(frozen=True)
+class DemoCase:
+    label: str
+    cycle_time: float  # [s]
+    path_error: float  # [m] peak TCP distance to the programmed half circle while moving
+    vibration: float  # [m] residual TCP vibration after the stop (oscillatory part)
+    motor_error: float  # [rad] peak motor tracking error, link side
+    completed: bool
+    message: str
 
 
 @dataclass(frozen=True)
 class DemoResult:
     robot: str
-    joint: int
-    move_time: float
-    lowest_modes: np.ndarray
-    link_vibration: float  # [rad] residual link vibration of the moving joint after the stop
-    tcp_vibration: float  # [m] residual TCP vibration after the stop
-    tcp_error_peak: float  # [m] peak TCP deviation from the reference during the move
-    realtime_factor: float
-    stop_reason: str
-    figure: Path | None
+    path_length: float  # [m]
+    plan_duration: float  # [s]
+    dynamics_evaluations: int
+    jacobian_evaluations: int
+    first_mode: float  # [Hz]
+    cases: tuple[DemoCase, ...]
+    figures: tuple[Path, ...]
 
 
-def run_demo(robot_name: str = "puma560", joint: int = 2, distance: float = 0.5, out: str | Path | None = "demo-out",
-             duration: float = 1.6, progress=None) -> DemoResult:
-    """Run the demo; ``joint`` is 1-based. Returns the measured figures (and writes the plot)."""
-    robot = load_robot(robot_name)
-    j = joint - 1
-    if not 0 <= j < robot.dof:
-        raise PitomError(f"{robot.name} has joints 1..{robot.dof}, not {joint}")
-    q0 = robot.configuration("home").copy()
-    v_max = 0.8 * robot.limits.qd_max[j]
-    a_max = 8.0  # [rad/s²]; gravity and inertia of puma560 joint 2 leave torque for this at home
-    fn1, T = trapezoid(distance, v_max, a_max)
-
-    def ref(t):
-        p, v, a = fn1(t)
-        q = q0.copy()
-        qd = np.zeros(robot.dof)
-        qdd = np.zeros(robot.dof)
-        q[j] += p
-        qd[j] = v
-        qdd[j] = a
-        return q, qd, qdd
-
-    plant = ElasticPlant(robot)
-    x0 = plant.rest_state_for_motor(robot.drive.gear_ratio * q0)  # at rest under the servo: q_m = r q0
-    ctrl = CascadedPD(robot, CascadedPDGains.by_bandwidth(robot, q0), feedforward=True)
-    sim = Simulator(plant, ctrl, FunctionReference(ref))
-    res = sim.run(max(duration, T + 0.5), x0, progress=progress)
-    log = res.log
-    vib = residual_vibration(log.t, log.q_r[:, j], T)
-    tcp = tcp_positions(robot, log.q_r)
-    tcp_ref = tcp_positions(robot, log.reference_interpolated()[0])
-    tcp_vib = residual_vibration(log.t, tcp, T)
-    peak, _ = tracking_error(log.t, tcp_ref, tcp, t1=T)
-    fig = None
+def run_demo(out: str | Path | None = "demo-out", settle: float = 0.5) -> DemoResult:
+    """Run the demo; writes Figures 4.9/4.10-style PNGs into ``out`` (None: no figures)."""
+    options = compare.StudyOptions(settle=settle)
+    st = compare.setup(options)
+    results = [compare.run_case(c, st, options) for c in (compare.Case.II, compare.Case.III)]
+    figures: tuple[Path, ...] = ()
     if out is not None:
-        from .report.figures import plot_step_response
+        from .report.compare import plot_compare
 
-        fig = plot_step_response(
-            log, robot, j, T, Path(out) / "demo.png",
-            title=f"{robot.name}: joint {joint} TVP move, cascaded PD + rigid feedforward",
+        figures = tuple(plot_compare(st, results, out))
+    cases = tuple(
+        DemoCase(
+            label=r.label,
+            cycle_time=r.cycle_time,
+            path_error=r.path_err_peak,
+            vibration=r.vibration,
+            motor_error=r.motor_err_peak,
+            completed=r.completed,
+            message=r.stop_message,
         )
+        for r in results
+    )
     return DemoResult(
-        robot=robot.name,
-        joint=joint,
-        move_time=T,
-        lowest_modes=locked_motor_modes(robot, q0).frequencies[:2],
-        link_vibration=vib.amplitude,
-        tcp_vibration=tcp_vib.amplitude,
-        tcp_error_peak=peak,
-        realtime_factor=log.t[-1] / res.wall_time if res.wall_time > 0 else float("inf"),
-        stop_reason=res.message,
-        figure=fig,
+        robot=st.robot.name,
+        path_length=float(st.path.length),
+        plan_duration=float(st.tvp.duration),
+        dynamics_evaluations=int(st.tvp.dynamics_evaluations),
+        jacobian_evaluations=int(st.tvp.jacobian_evaluations),
+        first_mode=st.f_n1,
+        cases=cases,
+        figures=figures,
     )

@@ -31,18 +31,24 @@ def test_bad_input_is_a_clear_error(capsys):
     assert "unknown robot" in capsys.readouterr().err
 
 
-def test_demo_runs_and_writes_a_figure(tmp_path, capsys):
+def test_demo_runs_and_writes_figures(tmp_path, capsys):
     assert main(["demo", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "residual TCP vibration" in out
-    assert (tmp_path / "demo.png").stat().st_size > 10_000
+    assert "TVP + ZV+SMA + PD" in out and "elastic FF" in out
+    for name in ("compare_trajectories.png", "compare_results.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
 
 
-def test_demo_result_shows_the_tvp_exciting_the_link_mode():
-    """The industrial default on a TVP leaves a residual vibration at the lowest mode (Section 3.3)."""
+def test_demo_plans_online_and_the_proposed_scheme_vibrates_less():
+    """The main job end to end: the TVP costs ≤ 4 dynamics evaluations, both runs complete, and the
+    elastic feedforward leaves far less residual vibration and motor error than the industrial
+    PD + rigid feedforward behind a ZV+SMA shaper, in a shorter cycle (Section 4.3)."""
     from pitom.demo import run_demo
 
-    res = run_demo(out=None)
-    assert res.stop_reason.startswith("completed")
-    assert 1e-4 < res.tcp_vibration < 0.05  # [m]: visible, but the run is stable
-    assert res.lowest_modes[0] == pytest.approx(10.0, rel=1e-3)
+    res = run_demo(out=None, settle=0.4)
+    assert res.dynamics_evaluations <= 4
+    industrial, proposed = res.cases
+    assert industrial.completed and proposed.completed
+    assert proposed.vibration < 0.2 * industrial.vibration
+    assert proposed.motor_error < industrial.motor_error
+    assert proposed.cycle_time < industrial.cycle_time
