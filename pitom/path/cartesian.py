@@ -29,12 +29,17 @@ at s = 0 is kept for every later ``evaluate``. Options (keywords): ``check_point
 
 from __future__ import annotations
 
+import bisect
+import math
 import numbers
+import weakref
 
 import numpy as np
+import pinocchio as pin
+from scipy.linalg.lapack import dgesv as _gesv, dgetrs as _getrs
 
 from ..errors import PathError
-from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, pose_error, solver_for
+from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, _pose_residual, pose_error, solver_for
 from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp, hermite
 from .segment import Segment, check_s, check_scalar, check_vector, real_array
 
@@ -73,6 +78,63 @@ def _interp_rows(s, grid_s, grid_q):
     return np.stack([np.interp(s, grid_s, grid_q[:, j]) for j in range(grid_q.shape[1])], -1)
 
 
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_KINEMATICS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_SCALARS = (float, int, np.float64, np.float32, np.int64, np.int32)  # s types of the scalar fast path
+_LOOP_MAX = 8  # evaluate loops the one-point path up to this many points, vectorizes beyond
+
+
+class _Kinematics:
+    """fk, J and J̇ of the TCP in one Pinocchio pass per point, on the robot's model with our own
+    scratch data (the same single-thread rule as the Robot's). ``computeJointJacobians`` runs the
+    forward kinematics, so the pose verified against the IK target and J come from one pass; J̇
+    needs f' = J⁻¹x' first and runs ``computeJointJacobiansTimeVariation``. Checked at creation
+    against :meth:`Robot.fk`, :meth:`Robot.jacobian` and :meth:`Robot.jacobian_dot` (1e-12) on seeded
+    configurations; if the TCP frame cannot be matched the Robot's methods are used instead."""
+
+    def __init__(self, robot):
+        self.robot = robot
+        model = robot.model
+        self.model, self.data = model, model.createData()
+        ids = [i for i, f in enumerate(model.frames) if f.name == "tcp"]
+        self.fid = ids[-1] if ids else None
+        if self.fid is not None:
+            rng = np.random.default_rng(2024)
+            for q in (np.zeros(robot.dof), *rng.uniform(-np.pi, np.pi, (2, robot.dof))):
+                dq = rng.uniform(-1.0, 1.0, robot.dof)
+                X, J = self.pose_jacobian(q)
+                Jd = self.jacobian_dot(q, dq)
+                if (np.abs(X - robot.fk(q)).max() > 1e-12 or np.abs(J - robot.jacobian(q)).max() > 1e-12
+                        or np.abs(Jd - robot.jacobian_dot(q, dq)).max() > 1e-12):
+                    self.fid = None
+                    break
+
+    def pose_jacobian(self, q):
+        """TCP pose (4, 4) and Jacobian (6, dof), rows [v; ω], base frame, as Robot.fk / Robot.jacobian."""
+        if self.fid is None:
+            return self.robot.fk(q), self.robot.jacobian(q)
+        m, d, f = self.model, self.data, self.fid
+        pin.computeJointJacobians(m, d, q)
+        X = pin.updateFramePlacement(m, d, f).homogeneous
+        return X, pin.getFrameJacobian(m, d, f, _LWA)
+
+    def jacobian_dot(self, q, dq):
+        """dJ/dt along (q, q̇) (6, dof), as Robot.jacobian_dot."""
+        if self.fid is None:
+            return self.robot.jacobian_dot(q, dq)
+        m, d, f = self.model, self.data, self.fid
+        pin.computeJointJacobiansTimeVariation(m, d, q, dq)
+        pin.updateFramePlacement(m, d, f)
+        return pin.getFrameJacobianTimeVariation(m, d, f, _LWA)
+
+
+def _kinematics(robot) -> _Kinematics:
+    kin = _KINEMATICS.get(robot)
+    if kin is None:
+        kin = _KINEMATICS[robot] = _Kinematics(robot)
+    return kin
+
+
 class CartesianSegment(Segment):
     """Common machinery of the Cartesian segments (do not build directly)."""
 
@@ -104,6 +166,9 @@ class CartesianSegment(Segment):
                 "configuration at the start pose, e.g. pitom.robot.ik.ik(robot, X0, q_near)"
             )
         self._check(q0, np.linspace(0.0, 1.0, int(check_points)), singular_tol)
+        self._kin = _kinematics(robot)
+        self._grid_list = self._grid_s.tolist()
+        self._all_rows = self._rows == list(range(6))
 
     # ------------------------------------------------------------------ geometry
     def _geometry(self, s):
@@ -253,9 +318,17 @@ class CartesianSegment(Segment):
                             "move the path away from the singularity")
 
     def evaluate(self, s):
+        if type(s) in _SCALARS:  # the planner's scalar calls: no array conversion, no re-validation
+            sv = float(s)
+            if 0.0 <= sv <= 1.0:
+                return self._evaluate1(sv)
         s, scalar = check_s(s, f"{self._name}.evaluate")
         if s.size == 0:
             return tuple(np.zeros((0, self.dof)) for _ in range(3))
+        if scalar:
+            return self._evaluate1(float(s[0]))
+        if s.size <= _LOOP_MAX:
+            return tuple(np.array(a) for a in zip(*(self._evaluate1(x) for x in s.tolist())))
         p, dp, ddp, R, w, dw = self._geometry(s)
         X = np.zeros((s.size, 4, 4))
         X[:, :3, :3], X[:, :3, 3], X[:, 3, 3] = R, p, 1.0
@@ -266,7 +339,70 @@ class CartesianSegment(Segment):
         Jd = self.robot.jacobian_dot(q, dq)[:, self._rows, :]
         xpp = np.concatenate([ddp, dw], 1)[:, self._rows]
         ddq = np.linalg.solve(J, (xpp - np.einsum("nij,nj->ni", Jd, dq))[..., None])[..., 0]  # (5.3) f''
-        return self._shape(scalar, q, dq, ddq)
+        return q, dq, ddq
+
+    def _geometry1(self, s: float):
+        """p, p', p'', R, ω, ω' at one float s ((3,), (3, 3) arrays)."""
+        pos, orient = self._pos, self._orient
+        if hasattr(pos, "eval1"):
+            p, dp, ddp = pos.eval1(s)
+        else:
+            p, dp, ddp = (a[0] for a in pos.eval(np.array([s])))
+        if hasattr(orient, "eval1"):
+            R, w, dw = orient.eval1(s)
+        else:
+            R, w, dw = (a[0] for a in orient.eval(np.array([s])))
+        return p, dp, ddp, R, w, dw
+
+    def _q_ref1(self, s: float):
+        """Linear interpolation of the construction grid at s (the IK reference of :meth:`_q`)."""
+        gs, gq = self._grid_list, self._grid_q
+        k = min(max(bisect.bisect_right(gs, s) - 1, 0), len(gs) - 2)
+        u = (s - gs[k]) / (gs[k + 1] - gs[k])
+        return gq[k] + u * (gq[k + 1] - gq[k])
+
+    def _evaluate1(self, s: float):
+        """(q, f', f'') at one s ∈ [0, 1], the same (5.3) as the vectorized path: INV on the kept
+        branch only, fk verification (1e-9) of that solution from the Jacobian's own kinematics pass."""
+        p, dp, ddp, R, w, dw = self._geometry1(s)
+        X = np.empty((4, 4))
+        X[:3, :3], X[:3, 3], X[3] = R, p, (0.0, 0.0, 0.0, 1.0)
+        solver, kin = self._solver, self._kin
+        if solver.kind == "dls":
+            q = self._q_dls(np.array([s]), X[None])[0]
+            Xq, J = kin.pose_jacobian(q)
+        else:
+            q_ref = self._q_ref1(s)
+            if solver.kind == "opw":
+                q, _ = solver.solve_one_branch(X, self._branch, q_ref)
+            else:
+                sol, valid, _ = solver.solve(X[None], q_ref[None])
+                q = sol[0, self._branch] if valid[0, self._branch] else None
+                if q is not None:
+                    q = q + TWO_PI * np.round((q_ref - q) / TWO_PI)
+            if q is None:
+                raise PathError(f"{self._where(s)}: the pose is unreachable between the checked points; "
+                                "increase check_points to see where")
+            Xq, J = kin.pose_jacobian(q)
+            err = _pose_residual(X, Xq, self._rows)
+            if not err <= _VERIFY_TOL:
+                raise PathError(f"{self._where(s)}: the IK solution misses the pose (fk residual {err:.2e} m/rad); "
+                                "move the path away from the singularity")
+        if self._all_rows:
+            xp, xpp = np.concatenate((dp, w)), np.concatenate((ddp, dw))
+        else:
+            J = J[self._rows]
+            xp, xpp = np.concatenate((dp, w))[self._rows], np.concatenate((ddp, dw))[self._rows]
+        # one LU factorization of J for both solves (LAPACK gesv/getrs, as np.linalg.solve uses)
+        lu, piv, dq, info = _gesv(J, xp)  # (5.3) f' = J⁻¹ x'
+        if info != 0:
+            raise PathError(f"{self._where(s)}: the Jacobian is singular (LAPACK info {info}); "
+                            "move the path away from the singularity")
+        Jd = kin.jacobian_dot(q, dq)
+        if not self._all_rows:
+            Jd = Jd[self._rows]
+        ddq = _getrs(lu, piv, xpp - Jd @ dq)[0]  # (5.3) f'' = J⁻¹ (x'' − J̇ f')
+        return q, dq, ddq
 
     def pose(self, s):
         """TCP pose (4, 4) or (N, 4, 4) [m] in the base frame; for position-only robots the rotation is fk's."""

@@ -15,6 +15,8 @@ Orientation laws give R(s), the angular velocity ω(s) = (dR/ds) Rᵀ (as a vect
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..errors import PathError
@@ -35,6 +37,10 @@ class LineCurve:
     def eval(self, s):
         p = self.p0 + s[:, None] * self.d
         return p, np.broadcast_to(self.d, p.shape).copy(), np.zeros_like(p)
+
+    def eval1(self, s: float):
+        """eval at one float s: p, p', p'' each (3,)."""
+        return self.p0 + s * self.d, self.d.copy(), np.zeros(3)
 
     def sub(self, s0, s1):
         return LineCurve(self.p0 + s0 * self.d, self.p0 + s1 * self.d)
@@ -152,14 +158,28 @@ class Slerp:
                 f"orientation change of {np.degrees(self.angle):.4f}° is (nearly) 180°, where the rotation axis is "
                 "ambiguous; split the move with an intermediate orientation"
             )
+        # Exp(s r) = I + sin(sθ) K + (1 − cos(sθ)) K² (Rodrigues, K = [n]×, n = r/θ), so
+        # R(s) = R0 + sin(sθ) K R0 + 2 sin²(sθ/2) K² R0 with K R0 and K² R0 computed once
+        n = self.r / self.angle if self.angle > 0 else np.zeros(3)
+        K = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
+        self._KR0 = K @ self.R0
+        self._K2R0 = K @ self._KR0
 
     def eval(self, s):
-        R = rotation_exp(s[:, None] * self.r) @ self.R0
+        a = s * self.angle
+        h = np.sin(0.5 * a)
+        R = self.R0 + np.sin(a)[:, None, None] * self._KR0 + (2.0 * h * h)[:, None, None] * self._K2R0
         w = np.broadcast_to(self.r, (s.size, 3)).copy()
         return R, w, np.zeros_like(w)
 
+    def eval1(self, s: float):
+        """eval at one float s: R (3, 3), ω (3,), ω' (3,)."""
+        a = s * self.angle
+        h = math.sin(0.5 * a)
+        return self.R0 + math.sin(a) * self._KR0 + (2.0 * h * h) * self._K2R0, self.r.copy(), np.zeros(3)
+
     def sub(self, s0, s1):
-        R = rotation_exp(np.array([s0, s1])[:, None] * self.r) @ self.R0
+        R = self.eval(np.array([float(s0), float(s1)]))[0]
         return Slerp(R[0], R[1])
 
 
@@ -172,6 +192,9 @@ class Fixed:
     def eval(self, s):
         n = s.size
         return np.broadcast_to(np.eye(3), (n, 3, 3)).copy(), np.zeros((n, 3)), np.zeros((n, 3))
+
+    def eval1(self, s: float):
+        return np.eye(3), np.zeros(3), np.zeros(3)
 
     def sub(self, s0, s1):
         return self

@@ -38,6 +38,7 @@ Unreachable poses raise :class:`~pitom.errors.PathError` saying which sub-proble
 from __future__ import annotations
 
 import enum
+import math
 import weakref
 from dataclasses import dataclass
 
@@ -180,8 +181,24 @@ def _real(x, what):
     return arr.astype(float)
 
 
+def _pose_ok(X) -> bool:
+    """True if the (4, 4) array X is a finite homogeneous pose by _check_pose's tests (plain floats)."""
+    (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), last = X.tolist()
+    if not all(map(math.isfinite, (r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz, *last))):
+        return False
+    gram = (  # RᵀR − I, entry by entry
+        r00 * r00 + r10 * r10 + r20 * r20 - 1.0, r00 * r01 + r10 * r11 + r20 * r21, r00 * r02 + r10 * r12 + r20 * r22,
+        r01 * r01 + r11 * r11 + r21 * r21 - 1.0, r01 * r02 + r11 * r12 + r21 * r22, r02 * r02 + r12 * r12 + r22 * r22 - 1.0,
+    )
+    det = r00 * (r11 * r22 - r12 * r21) - r01 * (r10 * r22 - r12 * r20) + r02 * (r10 * r21 - r11 * r20)
+    return (max(map(abs, gram)) <= 1e-9 and det >= 0 and abs(last[0]) <= 1e-12 and abs(last[1]) <= 1e-12
+            and abs(last[2]) <= 1e-12 and abs(last[3] - 1.0) <= 1e-12)
+
+
 def _check_pose(X, what="X") -> np.ndarray:
     X = _real(X, what)
+    if X.shape == (4, 4) and _pose_ok(X):
+        return X
     if X.shape[-2:] != (4, 4) or X.ndim > 3:
         raise PathError(f"{what} must be a (4, 4) homogeneous pose or (N, 4, 4), got shape {X.shape}")
     if not np.all(np.isfinite(X)):
@@ -229,6 +246,7 @@ class _OPWSolver:
         self.psi3 = float(np.arctan2(p.a2, p.c3))
         self.base_inv = _inv_h(p.base)
         self.tool_inv = _inv_h(p.tool)
+        self._sign_list, self._q_zero_list = [float(x) for x in p.sign], [float(x) for x in p.q_zero]
 
     # canonical forward map, used by the fit check and the tests
     def fk_theta(self, th):
@@ -251,28 +269,51 @@ class _OPWSolver:
     def q_of(self, th):
         return self.p.sign * th + self.p.q_zero
 
+    def _wrist_ref(self, q_ref, n):
+        """(θ4 (N,), wrist sign (N,)) of q_ref kept at the wrist singularity (θ4 = 0, + without q_ref)."""
+        if q_ref is None:
+            return np.zeros(n), np.ones(n)
+        th_ref = self.theta_of(np.broadcast_to(q_ref, (n, 6)))
+        return th_ref[:, 3], np.where(np.sin(th_ref[:, 4]) < 0, -1.0, 1.0)
+
     def solve(self, X, q_ref=None):
         """X (N, 4, 4) → q (N, 8, 6) (NaN where a branch does not exist), valid (N, 8), why (N, 8) codes.
 
         q_ref (N, 6) or None: configurations whose θ4 is kept where the wrist is singular
         (|sin θ5| < ``_WRIST_SINGULAR``), where only θ4 ± θ6 is fixed by the pose (θ4 = 0 without q_ref).
+        One pose (N = 1) is solved in plain floats (:meth:`_solve_one`), more poses vectorized.
         """
-        p = self.p
-        if q_ref is None:
-            t4_ref, w_ref = np.zeros(X.shape[0]), np.ones(X.shape[0])
-        else:
-            th_ref = self.theta_of(np.broadcast_to(q_ref, (X.shape[0], 6)))
-            t4_ref = th_ref[:, 3]
-            w_ref = np.where(np.sin(th_ref[:, 4]) < 0, -1.0, 1.0)
+        return self._solve(X, q_ref, range(8))
+
+    def solve_branch(self, X, branch, q_ref=None):
+        """Only branch ``branch`` of :meth:`solve`: q (N, 6) (NaN where it does not exist), valid (N,), why (N,)."""
+        q, valid, why = self._solve(X, q_ref, (int(branch),))
+        return q[:, 0], valid[:, 0], why[:, 0]
+
+    def _solve(self, X, q_ref, branches):
+        n = X.shape[0]
+        if n == 1:
+            if q_ref is None:
+                t4_ref, w_ref = 0.0, 1.0
+            else:
+                p = self.p
+                qr = np.reshape(q_ref, 6)
+                t4_ref = float(p.sign[3] * (qr[3] - p.q_zero[3]))
+                w_ref = -1.0 if math.sin(float(p.sign[4] * (qr[4] - p.q_zero[4]))) < 0 else 1.0
+            return self._solve_one(self.base_inv @ X[0] @ self.tool_inv, t4_ref, w_ref, branches)
+        t4_ref, w_ref = self._wrist_ref(q_ref, n)
         T = self.base_inv @ X @ self.tool_inv
+        p = self.p
         R = T[:, :3, :3]
         W = T[:, :3, 3] - p.c4 * R[:, :, 2]
         wx, wy, wz = W.T
-        n = X.shape[0]
-        out = np.full((n, 8, 6), np.nan)
-        why = np.zeros((n, 8), dtype=int)  # 0 ok, 1 shoulder (joint 1), 3 elbow reach (joints 2/3)
+        out = np.full((n, len(branches), 6), np.nan)
+        why = np.zeros((n, len(branches)), dtype=int)  # 0 ok, 1 shoulder (joint 1), 3 elbow reach (joints 2/3)
         disc = wx**2 + wy**2 - p.b**2
+        col = {b: i for i, b in enumerate(branches)}
         for si, sh in enumerate((1.0, -1.0)):
+            if not any(4 * si <= b < 4 * si + 4 for b in branches):
+                continue
             with np.errstate(invalid="ignore"):
                 X1 = sh * np.sqrt(disc)
             t1 = np.arctan2(wy, wx) - np.arctan2(p.b, X1)
@@ -282,6 +323,8 @@ class _OPWSolver:
             D_ok = np.abs(D) <= 1.0 + 1e-12
             Dc = np.clip(D, -1.0, 1.0)
             for ei, el in enumerate((1.0, -1.0)):
+                if not any(4 * si + 2 * ei + wi in col for wi in (0, 1)):
+                    continue
                 phi = el * np.arccos(Dc)  # φ = θ3 + ψ3, law of cosines in the arm plane
                 t3 = phi - self.psi3
                 A = p.c2 + self.k * np.cos(phi)
@@ -291,6 +334,9 @@ class _OPWSolver:
                 s5 = np.hypot(M[:, 0, 2], M[:, 1, 2])
                 singular = s5 < _WRIST_SINGULAR
                 for wi, wr in enumerate((1.0, -1.0)):
+                    b = 4 * si + 2 * ei + wi
+                    if b not in col:
+                        continue
                     t5 = np.arctan2(wr * s5, M[:, 2, 2])
                     # θ4 from the third column of M = (cos θ4 sin θ5, sin θ4 sin θ5, cos θ5); at the wrist
                     # singularity that column is ±e_z and θ4 is free: keep q_ref's on its wrist branch
@@ -298,15 +344,100 @@ class _OPWSolver:
                     t4_sing = t4_ref + np.where(w_ref == wr, 0.0, np.pi)
                     t4 = np.where(singular, t4_sing, np.arctan2(wr * M[:, 1, 2], wr * M[:, 0, 2]))
                     # θ6 from the remaining rotation Rz(θ6) = Ry(−θ5) Rz(−θ4) M, so R is met exactly
-                    # whatever rounding θ4 carries (near θ5 = 0 only θ4 + θ6 is well determined)
-                    N = _ry(-t5) @ _rz(-t4) @ M
-                    t6 = np.arctan2(N[:, 1, 0], N[:, 0, 0])
-                    b = 4 * si + 2 * ei + wi
+                    # whatever rounding θ4 carries (near θ5 = 0 only θ4 + θ6 is well determined);
+                    # first column of that product written out
+                    c4, s4, c5, sn5 = np.cos(t4), np.sin(t4), np.cos(t5), np.sin(t5)
+                    n00 = c5 * (c4 * M[:, 0, 0] + s4 * M[:, 1, 0]) - sn5 * M[:, 2, 0]
+                    n10 = c4 * M[:, 1, 0] - s4 * M[:, 0, 0]
+                    t6 = np.arctan2(n10, n00)
                     th = np.stack([t1, t2, t3, t4, t5, t6], -1)
                     ok = (disc >= 0) & D_ok
-                    out[:, b] = np.where(ok[:, None], self.q_of(_wrap(th)), np.nan)
-                    why[:, b] = np.where(disc < 0, 1, np.where(D_ok, 0, 3))
+                    out[:, col[b]] = np.where(ok[:, None], self.q_of(_wrap(th)), np.nan)
+                    why[:, col[b]] = np.where(disc < 0, 1, np.where(D_ok, 0, 3))
         return out, why == 0, why
+
+    def _solve_one(self, T, t4_ref, w_ref, branches):
+        """:meth:`solve` for one pose T (OPW frame, (4, 4)) as arrays q (1, nb, 6), valid (1, nb), why (1, nb)."""
+        q, why = self._solve_lists(T, t4_ref, w_ref, branches)
+        why = np.array(why)[None]
+        return np.array(q)[None], why == 0, why
+
+    def solve_one_branch(self, X, branch, q_ref):
+        """One pose X (4, 4) on one branch, θ4 from q_ref (6,) at the wrist singularity, in plain
+        floats: (q (6,), 0) with q shifted by 2π per joint to the representation nearest q_ref, or
+        (None, why code) if the branch does not exist."""
+        sg, qz = self._sign_list, self._q_zero_list
+        qr = q_ref.tolist()
+        t4_ref = sg[3] * (qr[3] - qz[3])
+        w_ref = -1.0 if math.sin(sg[4] * (qr[4] - qz[4])) < 0 else 1.0
+        q, why = self._solve_lists(self.base_inv @ X @ self.tool_inv, t4_ref, w_ref, (branch,))
+        if why[0]:
+            return None, why[0]
+        return np.array([x + TWO_PI * round((r - x) / TWO_PI) for x, r in zip(q[0], qr)]), 0
+
+    def _solve_lists(self, T, t4_ref, w_ref, branches):
+        """The OPW solution of one pose T (OPW frame, (4, 4)) in plain floats — the formulas of
+        :meth:`_solve`, a few µs instead of ~100 numpy calls: q (list of nb lists of 6), why (nb,)."""
+        p, k, psi3, pi = self.p, self.k, self.psi3, math.pi
+        (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz) = T[:3].tolist()
+        wx, wy, wz = px - p.c4 * r02, py - p.c4 * r12, pz - p.c4 * r22
+        nb = len(branches)
+        col = [-1] * 8
+        for i, b in enumerate(branches):
+            col[b] = i
+        q = [[math.nan] * 6] * nb
+        why = [0] * nb
+        (g1, g2, g3, g4, g5, g6), (z1, z2, z3, z4, z5, z6) = self._sign_list, self._q_zero_list
+        disc = wx * wx + wy * wy - p.b * p.b
+        if disc < 0:
+            why = [1] * nb
+        else:
+            atw, sq = math.atan2(wy, wx), math.sqrt(disc)
+            for si, X1 in ((0, sq), (1, -sq)):
+                if max(col[4 * si : 4 * si + 4]) < 0:
+                    continue
+                t1 = atw - math.atan2(p.b, X1)
+                xx, zz = X1 - p.a1, wz - p.c1
+                D = (xx * xx + zz * zz - p.c2 * p.c2 - k * k) / (2.0 * p.c2 * k)
+                if not abs(D) <= 1.0 + 1e-12:  # |D| ≤ 1 + 1e-12 is reachable, the clip removes rounding
+                    for c in col[4 * si : 4 * si + 4]:
+                        if c >= 0:
+                            why[c] = 3
+                    continue
+                acos_d = math.acos(min(max(D, -1.0), 1.0))
+                q1 = g1 * ((t1 + pi) % TWO_PI - pi) + z1  # q = σ ⊙ wrap(θ) + q*, wrap as _wrap
+                ct1, st1 = math.cos(t1), math.sin(t1)
+                a0, a2 = ct1 * r00 + st1 * r10, ct1 * r02 + st1 * r12  # row 0 of Rz(θ1)ᵀR, columns 0 and 2
+                m10, m12 = ct1 * r10 - st1 * r00, ct1 * r12 - st1 * r02  # row 1
+                at_xz = math.atan2(xx, zz)
+                for ei, phi in ((0, acos_d), (1, -acos_d)):  # φ = θ3 + ψ3, law of cosines in the arm plane
+                    b0 = 4 * si + 2 * ei
+                    if col[b0] < 0 and col[b0 + 1] < 0:
+                        continue
+                    t3 = phi - psi3
+                    t2 = at_xz - math.atan2(k * math.sin(phi), p.c2 + k * math.cos(phi))
+                    c23, s23 = math.cos(t2 + t3), math.sin(t2 + t3)
+                    # M = (Rz(θ1) Ry(θ2+θ3))ᵀ R = Rz(θ4) Ry(θ5) Rz(θ6) (ZYZ), the entries used below
+                    m00, m02 = c23 * a0 - s23 * r20, c23 * a2 - s23 * r22
+                    m20, m22 = s23 * a0 + c23 * r20, s23 * a2 + c23 * r22
+                    s5 = math.hypot(m02, m12)
+                    q2 = g2 * ((t2 + pi) % TWO_PI - pi) + z2
+                    q3 = g3 * ((t3 + pi) % TWO_PI - pi) + z3
+                    for wi, wr in ((0, 1.0), (1, -1.0)):
+                        c = col[b0 + wi]
+                        if c < 0:
+                            continue
+                        t5 = math.atan2(wr * s5, m22)
+                        if s5 < _WRIST_SINGULAR:  # θ4 free: q_ref's on its wrist branch, else flipped by π
+                            t4 = t4_ref + (0.0 if w_ref == wr else pi)
+                        else:
+                            t4 = math.atan2(wr * m12, wr * m02)
+                        # θ6 from Rz(θ6) = Ry(−θ5) Rz(−θ4) M (first column), so R is met exactly
+                        c4, s4 = math.cos(t4), math.sin(t4)
+                        t6 = math.atan2(c4 * m10 - s4 * m00, math.cos(t5) * (c4 * m00 + s4 * m10) - math.sin(t5) * m20)
+                        q[c] = [q1, q2, q3, g4 * ((t4 + pi) % TWO_PI - pi) + z4,
+                                g5 * ((t5 + pi) % TWO_PI - pi) + z5, g6 * ((t6 + pi) % TWO_PI - pi) + z6]
+        return q, why
 
     def branch_and_margin(self, q):
         """Branch index (N,), relative singularity margins (N, 3) for (shoulder, elbow, wrist)."""
@@ -613,42 +744,69 @@ def _as_pose(robot, X, solver) -> np.ndarray:
     return _check_pose(X)
 
 
+_DK = TWO_PI * np.arange(-2.0, 3.0)  # the 2π shifts _fit_limits tries, in this order
+
+
 def _fit_limits(robot, q, q_ref=None):
     """Shift each joint by multiples of 2π: into the limits and closest to q_ref (or to 0).
 
-    Returns (q, ok, bad_joint) where ok is False when some joint has no representation in range.
+    Returns (q, ok, bad_joint) where ok is False when some joint has no representation in range
+    (bad_joint: the first such joint, −1 where ok). Ties go to the most negative shift.
     """
     lo, hi = robot.limits.q_min, robot.limits.q_max
     ref = np.zeros_like(q) if q_ref is None else q_ref
-    k = np.round((ref - q) / TWO_PI)
-    cand = q + TWO_PI * k
-    out = cand.copy()
-    ok = np.ones(q.shape[:-1], dtype=bool)
-    bad = np.full(q.shape[:-1], -1)
-    for j in range(q.shape[-1]):
-        best = np.full(q.shape[:-1], np.nan)
-        best_d = np.full(q.shape[:-1], np.inf)
-        for dk in (-2, -1, 0, 1, 2):
-            c = cand[..., j] + TWO_PI * dk
-            inside = (c >= lo[j] - 1e-12) & (c <= hi[j] + 1e-12)
-            d = np.abs(c - ref[..., j])
-            take = inside & (d < best_d)
-            best = np.where(take, c, best)
-            best_d = np.where(take, d, best_d)
-        miss = ~np.isfinite(best)
-        bad = np.where(miss & (bad < 0), j, bad)
-        ok &= ~miss
-        out[..., j] = np.where(miss, cand[..., j], best)
+    cand = q + TWO_PI * np.round((ref - q) / TWO_PI)
+    # usual case: every joint's nearest representation is inside its range and strictly nearer than
+    # π, so no other shift can tie or win — the general search below would return cand itself
+    if np.all((cand >= lo - 1e-12) & (cand <= hi + 1e-12) & (np.abs(cand - ref) < np.pi)):
+        shape = q.shape[:-1]
+        return cand, np.ones(shape, dtype=bool), np.full(shape, -1)
+    c = cand[..., None] + _DK  # (..., dof, 5)
+    inside = (c >= lo[:, None] - 1e-12) & (c <= hi[:, None] + 1e-12)
+    d = np.where(inside, np.abs(c - ref[..., None]), np.inf)
+    best = cand + _DK[np.argmin(d, axis=-1)]  # = c at the nearest shift, bit for bit
+    miss = ~inside.any(axis=-1)
+    out = np.where(miss, cand, best)
+    ok = ~miss.any(axis=-1)
+    bad = np.where(ok, -1, np.argmax(miss, axis=-1))
     return out, ok, bad
+
+
+def _pose_residual(X_target, X, rows) -> float:
+    """max |pose_error(X_target, X)[rows]| [m, rad] for one pair of (4, 4) poses, in plain floats.
+
+    The same Rodrigues logarithm as :func:`rotation_log` (near θ = π it is called itself).
+    """
+    (t00, t01, t02, tx), (t10, t11, t12, ty), (t20, t21, t22, tz), _ = X_target.tolist()
+    (x00, x01, x02, xx), (x10, x11, x12, xy), (x20, x21, x22, xz), _ = X.tolist()
+    # E = R_t Rᵀ: E_ij = row i of R_t · row j of R
+    e00 = t00 * x00 + t01 * x01 + t02 * x02
+    e11 = t10 * x10 + t11 * x11 + t12 * x12
+    e22 = t20 * x20 + t21 * x21 + t22 * x22
+    w0 = (t20 * x10 + t21 * x11 + t22 * x12) - (t10 * x20 + t11 * x21 + t12 * x22)  # E21 − E12
+    w1 = (t00 * x20 + t01 * x21 + t02 * x22) - (t20 * x00 + t21 * x01 + t22 * x02)  # E02 − E20
+    w2 = (t10 * x00 + t11 * x01 + t12 * x02) - (t00 * x10 + t01 * x11 + t02 * x12)  # E10 − E01
+    tr = min(max((e00 + e11 + e22 - 1.0) / 2.0, -1.0), 1.0)
+    sin_t = 0.5 * math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    theta = math.atan2(sin_t, tr)
+    if sin_t < 1e-7 and tr < 0:  # θ ≈ π: the general function's symmetric-part branch
+        r = rotation_log(X_target[:3, :3] @ X[:3, :3].T).tolist()
+    else:
+        scale = 0.5 + theta * theta / 12.0 if sin_t < 1e-7 else theta / (2.0 * sin_t)
+        r = [w0 * scale, w1 * scale, w2 * scale]
+    err = (tx - xx, ty - xy, tz - xz, *r)
+    return max(abs(err[i]) for i in rows)
 
 
 def _verify(robot, solver, T, qs, what):
     """Raise PathError unless fk(q) reproduces T on the task rows to _VERIFY_TOL for every row of qs."""
-    rows = list(solver.task_rows)
-    err = np.abs(pose_error(T, robot.fk(qs))[..., rows])
-    worst = err.max(axis=-1)
-    k = int(np.argmax(worst))
-    if worst[k] > _VERIFY_TOL:
+    rows = solver.task_rows
+    if qs.shape[0] == 1:
+        k, worst = 0, [_pose_residual(T, robot.fk(qs[0]), rows)]
+    else:
+        worst = np.abs(pose_error(T, robot.fk(qs))[..., list(rows)]).max(axis=-1)
+        k = int(np.argmax(worst))
+    if not worst[k] <= _VERIFY_TOL:
         raise PathError(
             f"{robot.name}: {what} {k} misses the pose (fk residual {worst[k]:.2e} m/rad > {_VERIFY_TOL:g}); "
             "the pose is numerically degenerate for the solver — move the target slightly"
