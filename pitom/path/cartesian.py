@@ -81,7 +81,9 @@ def _interp_rows(s, grid_s, grid_q):
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _KINEMATICS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _SCALARS = (float, int, np.float64, np.float32, np.int64, np.int32)  # s types of the scalar fast path
-_LOOP_MAX = 8  # evaluate loops the one-point path up to this many points, vectorizes beyond
+# evaluate loops the one-point path up to this many points and vectorizes beyond (measured on puma560:
+# the loop costs ~30 µs a point, the vectorized path ~150 µs + ~8 µs a point; equal near 6-8 points)
+_LOOP_MAX = 6
 
 
 class _Kinematics:
@@ -264,18 +266,25 @@ class CartesianSegment(Segment):
         self._grid_s, self._grid_q = grid, qs
 
     # ------------------------------------------------------------------ evaluation (5.3)
-    def _q(self, s, X):
-        if self._solver.kind == "dls":
+    def _q(self, s, X, verify=True):
+        """INV(x(s)) on the kept branch for s (N,), poses X (N, 4, 4); fk-verified unless ``verify``
+        is False (then the caller verifies, as :meth:`evaluate` does from its Jacobian pass)."""
+        solver = self._solver
+        if solver.kind == "dls":
             return self._q_dls(s, X)
         q_ref = _interp_rows(s, self._grid_s, self._grid_q)
-        sol, valid, _ = self._solver.solve(X, q_ref)
-        q = sol[:, self._branch]
-        bad = np.flatnonzero(~valid[:, self._branch])
+        if solver.kind == "opw":
+            q, valid, _ = solver.solve_branch(X, self._branch, q_ref)
+        else:
+            sol, valid, _ = solver.solve(X, q_ref)
+            q, valid = sol[:, self._branch], valid[:, self._branch]
+        bad = np.flatnonzero(~valid)
         if bad.size:
             raise PathError(f"{self._where(s[bad[0]])}: the pose is unreachable between the checked points; "
                             "increase check_points to see where")
         q = q + TWO_PI * np.round((q_ref - q) / TWO_PI)
-        self._verify(s, X, q)
+        if verify:
+            self._verify(s, X, q)
         return q
 
     def _q_dls(self, s, X, newton_steps=4):
@@ -330,14 +339,25 @@ class CartesianSegment(Segment):
         if s.size <= _LOOP_MAX:
             return tuple(np.array(a) for a in zip(*(self._evaluate1(x) for x in s.tolist())))
         p, dp, ddp, R, w, dw = self._geometry(s)
-        X = np.zeros((s.size, 4, 4))
+        n, rows, kin = s.size, self._rows, self._kin
+        X = np.zeros((n, 4, 4))
         X[:, :3, :3], X[:, :3, 3], X[:, 3, 3] = R, p, 1.0
-        q = self._q(s, X)
-        J = self.robot.jacobian(q)[:, self._rows, :]
-        xp = np.concatenate([dp, w], 1)[:, self._rows]
+        q = self._q(s, X, verify=False)
+        J = np.empty((n, 6, self.dof))
+        check = self._solver.kind != "dls"  # DLS solutions come out of Newton at 1e-13 already
+        for i in range(n):
+            Xq, J[i] = kin.pose_jacobian(q[i])
+            if check:
+                err = _pose_residual(X[i], Xq, rows)
+                if not err <= _VERIFY_TOL:
+                    raise PathError(f"{self._where(s[i])}: the IK solution misses the pose (fk residual {err:.2e} "
+                                    "m/rad); move the path away from the singularity")
+        if not self._all_rows:
+            J = J[:, rows, :]
+        xp = np.concatenate([dp, w], 1)[:, rows]
         dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' = J⁻¹ x'
-        Jd = self.robot.jacobian_dot(q, dq)[:, self._rows, :]
-        xpp = np.concatenate([ddp, dw], 1)[:, self._rows]
+        Jd = np.stack([kin.jacobian_dot(q[i], dq[i]) for i in range(n)])[:, rows, :]
+        xpp = np.concatenate([ddp, dw], 1)[:, rows]
         ddq = np.linalg.solve(J, (xpp - np.einsum("nij,nj->ni", Jd, dq))[..., None])[..., 0]  # (5.3) f''
         return q, dq, ddq
 

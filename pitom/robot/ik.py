@@ -882,6 +882,8 @@ def ik(robot, X, q_near, *, within_limits: bool = True, method: IKMethod = IKMet
                 j = int(bad)
                 raise PathError(f"{robot.name}: IK solution has joint {j + 1} = {q[j]:.4f} rad outside its range")
         return q
+    if solver.kind == "opw" and within_limits:
+        return _ik_opw(robot, solver, T, q_near)
     q, valid, why = solver.solve(T[None], q_near[None])
     q, valid = q[0], valid[0]
     if not np.any(valid):
@@ -897,6 +899,60 @@ def ik(robot, X, q_near, *, within_limits: bool = True, method: IKMethod = IKMet
     else:
         qs = qs + TWO_PI * np.round((q_near - qs) / TWO_PI)
     best = qs[int(np.argmin(np.linalg.norm(qs - q_near, axis=1)))].copy()
+    _verify(robot, solver, T, best[None], "IK solution")
+    return best
+
+
+def _fit_joint_search(c, r, lo, hi):
+    """The general search of _fit_limits for one joint in plain floats: among c + 2πk, k = −2…2,
+    inside [lo, hi] (±1e-12), the one nearest r (the first wins a tie), or None."""
+    best, best_d = None, math.inf
+    for dk in _DK_LIST:
+        v = c + dk
+        if lo - 1e-12 <= v <= hi + 1e-12 and abs(v - r) < best_d:
+            best, best_d = v, abs(v - r)
+    return best
+
+
+_DK_LIST = _DK.tolist()
+
+
+def _ik_opw(robot, solver, T, q_near):
+    """:func:`ik` for the OPW solver with joint limits, in plain floats: every branch of
+    :meth:`_OPWSolver._solve_lists` fitted into the range nearest q_near as :func:`_fit_limits`
+    does, the nearest one (Euclidean) returned after fk verification."""
+    sg, qz = solver._sign_list, solver._q_zero_list
+    qr = q_near.tolist()
+    t4_ref = sg[3] * (qr[3] - qz[3])
+    w_ref = -1.0 if math.sin(sg[4] * (qr[4] - qz[4])) < 0 else 1.0
+    sols, why = solver._solve_lists(solver.base_inv @ T @ solver.tool_inv, t4_ref, w_ref, range(8))
+    if not any(w == 0 for w in why):
+        reason = solver.why_text.get(max(why), "unreachable")
+        raise PathError(f"{robot.name}: pose unreachable: {reason}; move the target into the workspace")
+    lims = list(zip(robot.limits.q_min.tolist(), robot.limits.q_max.tolist(), qr))
+    pi = math.pi
+    best, best_d, first_bad = None, math.inf, None
+    for sol, w in zip(sols, why):
+        if w:
+            continue
+        fitted, d2 = [], 0.0
+        for j, (x, (lo, hi, r)) in enumerate(zip(sol, lims)):
+            c = x + TWO_PI * round((r - x) / TWO_PI)
+            # inside and nearer than π: no other shift can be as near (see _fit_limits)
+            if not (lo - 1e-12 <= c <= hi + 1e-12 and abs(c - r) < pi):
+                c = _fit_joint_search(c, r, lo, hi)
+                if c is None:
+                    if first_bad is None:
+                        first_bad = j
+                    break
+            fitted.append(c)
+            d2 += (c - r) * (c - r)
+        else:
+            if d2 < best_d:
+                best, best_d = fitted, d2
+    if best is None:
+        raise PathError(f"{robot.name}: every IK branch has joint {first_bad + 1} outside its range; move the target")
+    best = np.array(best)
     _verify(robot, solver, T, best[None], "IK solution")
     return best
 

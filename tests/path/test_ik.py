@@ -265,6 +265,13 @@ def test_ik_raises_when_a_returned_solution_misses_the_pose(robots, monkeypatch)
         return out, valid, why
 
     monkeypatch.setattr(solver, "solve", corrupted)
+    good_lists = solver._solve_lists  # the plain-float core ik uses for OPW arms
+
+    def corrupted_lists(T, t4_ref, w_ref, branches):
+        q, why = good_lists(T, t4_ref, w_ref, branches)
+        return [[*row[:5], row[5] + 1e-6] for row in q], why
+
+    monkeypatch.setattr(solver, "_solve_lists", corrupted_lists)
     with pytest.raises(PathError, match="residual"):
         IK.ik(robot, X, q)
     with pytest.raises(PathError, match="residual"):
