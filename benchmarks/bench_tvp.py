@@ -75,11 +75,12 @@ def study_planar2(gravity=True):
     print(f"== 1. planar2 single-segment study (44 segments, zero boundary speeds, start pose 'start'; {label})")
     rows = {}
     for fam, paths in (("lines", lines), ("curves", curves)):
-        res = {k: [] for k in ("Rv", "Rt", "Rp", "Rt_ver", "ratio", "ratio_ver", "ratio_sim", "Rt_sim", "ratio_nop", "ref_viol", "dt", "jt")}
+        res = {k: [] for k in ("Rv", "Rt", "Rp", "Rt_ver", "ratio", "ratio_ver", "ratio_sim", "Rt_sim", "ratio_nop", "ref_viol", "dt", "jt", "ratio_noi", "Rt_noi")}
         for p in paths:
             plan = plan_segment(robot, p)
             sim = plan_segment(robot, p, tuning=TuningMode.SIMULTANEOUS)
             nop = plan_segment(robot, p, predict_ramps=False)
+            noi = plan_segment(robot, p, interior_check=False)  # the seed's checkpoints only
             ver = plan_segment(robot, p, verify=True)
             ref = toppra_reference(robot, p, gridpoints=100, viscous_passes=2)
             pm = performance_measures(robot, p, plan, n=4001)
@@ -92,6 +93,8 @@ def study_planar2(gravity=True):
             res["ratio_ver"].append(ver.duration / ref.duration)
             res["ratio_sim"].append(sim.duration / ref.duration)
             res["ratio_nop"].append(nop.duration / ref.duration)
+            res["ratio_noi"].append(noi.duration / ref.duration)
+            res["Rt_noi"].append(performance_measures(robot, p, noi, n=4001).R_tau)
             res["Rt_sim"].append(performance_measures(robot, p, sim, n=4001).R_tau)
             res["dt"].append(sim.dynamics_evaluations)
             res["ref_viol"].append(ref.torque_ratio)
@@ -106,6 +109,8 @@ def study_planar2(gravity=True):
               f"(verified: median {np.median(res['ratio_ver']):.3f}, max {np.max(res['ratio_ver']):.3f}); "
               f"DT max {max(res['dt'])}, JT {max(res['jt'])}")
         print(f"         predict_ramps=False: T ratio median {np.median(res['ratio_nop']):.3f}, max {np.max(res['ratio_nop']):.3f}")
+        print(f"         interior_check=False (checkpoints only): T ratio median {np.median(res['ratio_noi']):.3f}, "
+              f"max {np.max(res['ratio_noi']):.3f}, worst torque violation {100 * (max(res['Rt_noi']) - 1):+.2f} %")
         print(f"         tuning=SIMULTANEOUS (the seed read literally): T ratio median {np.median(res['ratio_sim']):.3f}, "
               f"max {np.max(res['ratio_sim']):.3f}, worst torque violation {100 * (max(res['Rt_sim']) - 1):+.2f} %")
     return rows

@@ -466,6 +466,7 @@ def plan_segment(
     verify: bool = False,
     tuning: TuningMode = TuningMode.SEQUENTIAL,
     predict_ramps: bool = True,
+    interior_check: bool = True,
 ) -> TVPPlan:
     """Plan the near time-optimal TVP s(t) along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s].
 
@@ -497,6 +498,8 @@ def plan_segment(
     tuning_mode = tuning
     if not isinstance(predict_ramps, (bool, np.bool_)):
         raise PlanningError(f"predict_ramps must be True or False, got {predict_ramps!r}")
+    if not isinstance(interior_check, (bool, np.bool_)):
+        raise PlanningError(f"interior_check must be True or False, got {interior_check!r}")
     if not isinstance(verify, (bool, np.bool_)):
         raise PlanningError(f"verify must be True or False, got {verify!r}")
     if getattr(path, "dof", None) != robot.dof:
@@ -551,9 +554,11 @@ def plan_segment(
         dsw = _dyn_at(ev, path, pts)
         dA, dC = dsw[0], dsw[-1]
         path_evals = klc.path_evaluations + len(pts)
-        sh, tuning, sd0, sdf = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered)
+        pred = _Predictor([dyn0, dA, dC, dyn1], ev) if interior_check else None
+        sh, tuning, sd0, sdf = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered, pred)
     else:
-        sh, tuning, sd0, sdf, dA, dC, n_sw = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered)
+        sh, tuning, sd0, sdf, dA, dC, n_sw = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered,
+                                                              interior_check)
         path_evals = klc.path_evaluations + n_sw
     if tuning is TuningCase.FREE_BOUNDARY:
         reg = admissible_region(sd0**2, sdf**2, *_ordered_bounds(pl, sd0, sdf))
@@ -587,7 +592,7 @@ def _worst(rows, tau):
     return max(float(np.max(np.abs(dyn.torque(sd, sdd)) / tau)) for sd, sdd, dyn in rows)
 
 
-def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered):
+def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interior=True):
     """Section 5.2.2 one switching point after the other (pitom's default), still ≤ 4 DT.
 
     1. DT at s_a; if the torque there (5.20) with the first ramp and the following cruise exceeds a
@@ -620,7 +625,15 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered):
     rowsA = [(sh.v, sh.a1, dA), (sh.v, 0.0 if cruise0 else sh.a2, dA)]
     caseA = TuningCase.NONE
     w, sd0, a1 = sh.v, sh.sd0, sh.a1
-    if _worst(rowsA, tau) > 1.0 + 1e-12:
+    worstA = _worst(rowsA, tau)
+    fr1 = fx1 = None
+    if interior:  # the predicted torque inside the first ramp, from the DTs at 0, s_a and 1 (no DT)
+        pred3 = _Predictor([dyn0, dA, dyn1], ev)
+        fr1 = _interior_free_rows(pred3, sh, ("ramp1",))
+        fx1 = _interior_fixed_rows(pred3, sh, ("ramp1",))
+        if fr1 is not None:
+            worstA = max(worstA, float(np.max(np.abs(fr1[0] + fr1[1] + fr1[2]) / tau)))
+    if worstA > 1.0 + 1e-12:
         done = False
         if x_a > 0:  # fixed boundary at s_a: s̈_1(w) = (w² − ṡ_0²)/(2 s_a), cruise after s_a
             A2, A0 = 1 / (2 * x_a), -u0 / (2 * x_a)
@@ -628,7 +641,17 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered):
             P, Q, R = (np.concatenate(z) for z in zip(*(_point_coeffs_fixed(d, sdv, A2, A0, isw) for d, sdv, isw in pts)))
             zP, zQ, zR = _point_coeffs_fixed(dA, None, 0.0, 0.0, True)
             P, Q, R = np.concatenate([P, zP]), np.concatenate([Q, zQ]), np.concatenate([R, zR])
-            ww = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9 * sh.v, sh.v)
+            ww = None
+            if fx1 is not None:  # exact rows (σ = the boundary speed at s_0, w at s_a) and predicted ones
+                n = tau.size
+                al = np.concatenate([np.zeros(n), np.ones(2 * n)])
+                ww = _largest_feasible_speed(np.concatenate([P, fx1[0].ravel()]), np.concatenate([Q, fx1[1].ravel()]),
+                                             np.concatenate([R, fx1[2].ravel()]), np.concatenate([al, fx1[3].ravel()]),
+                                             np.concatenate([np.zeros(3 * n), fx1[4].ravel()]),
+                                             np.concatenate([np.tile(tau, 3), np.tile(tau, fx1[0].shape[0])]),
+                                             1e-9 * sh.v, sh.v)
+            if ww is None:
+                ww = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9 * sh.v, sh.v)
             if ww is not None and ww > 0:
                 w, a1, caseA, done = ww, (ww * ww - u0) / (2 * x_a), TuningCase.FIXED_BOUNDARY, True
         if not done:  # free boundary on [0, s_a]: ṡ -> λṡ, s̈ -> λ²s̈
@@ -636,7 +659,13 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered):
             P = np.concatenate([d.m * sdd + d.b * sd * sd for sd, sdd, d in rows])
             Q = np.concatenate([d.d * sd for sd, sdd, d in rows])
             R = np.concatenate([d.e for sd, sdd, d in rows])
-            lam = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9, 1.0)
+            lam = None
+            if fr1 is not None:
+                lam = _largest_feasible(np.concatenate([P, fr1[0].ravel()]), np.concatenate([Q, fr1[1].ravel()]),
+                                        np.concatenate([R, fr1[2].ravel()]),
+                                        np.concatenate([np.tile(tau, 3), np.tile(tau, fr1[0].shape[0])]), 1e-9, 1.0)
+            if lam is None or lam <= 1e-9:
+                lam = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9, 1.0)
             if lam is None or lam <= 1e-9:
                 raise PlanningError(
                     f"tuning (5.25)-(5.27) found no scale at the switching point s = {x_a:.6g}: gravity and "
@@ -674,7 +703,8 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered):
                 x_c = xc
         if x_c is None:  # fall back to the initial s_c: the simultaneous tuning
             dC = dyn_sample(1) if cruise0 else dA
-            out, case, sd0n, sdfn = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered)
+            pred = _Predictor([dyn0, dA, dC, dyn1], ev) if interior else None
+            out, case, sd0n, sdfn = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered, pred)
             return out, case, sd0n, sdfn, dA, dC, n_path
     if keep_c:
         dC = dyn_sample(1) if cruise0 else dA
@@ -686,7 +716,8 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered):
         (dC,) = _dyn_at(ev, path, [x_c])
         n_path += 1
     cur = _Shape(sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region)
-    out, caseC, sd0n, sdfn = _tune(cur, dyn0, dyn1, dA, dC, tau, lowered)
+    pred = _Predictor([dyn0, dA, dC, dyn1], ev) if interior else None
+    out, caseC, sd0n, sdfn = _tune(cur, dyn0, dyn1, dA, dC, tau, lowered, pred)
     order = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]
     case = max(caseA, caseC, key=order.index)
     return out, case, sd0n, sdfn, dA, dC, n_path
@@ -714,6 +745,167 @@ def _predicted_duration(sh, pl, dyn0, dyn1, tau):
     return _phase_times(out)[2]
 
 
+_INTERIOR = 8  # predicted samples inside each phase checked by the tuning (no DT; see _Predictor)
+_NODE_MIN_GAP = 1e-3  # DT points closer than this (in s) are one interpolation node
+
+
+class _Predictor:
+    """m, b, d, e of (5.4) predicted between the DT points, without a DT (pitom's addition to 5.2.2).
+
+    The seed checks the torque only at the boundaries and switching points, assuming the dynamic terms
+    vary little in between; with gravity and long segments the torque inside a ramp is larger (planar2:
+    up to 5 % on the benchmark lines). The terms are smooth in s except the Coulomb part, so m, b,
+    G (the gravity part of e) and f' are interpolated by the Lagrange polynomial through the distinct
+    DT points (degree ≤ 3: exact at every DT point), and d = r²f_v f', e = G + r f_c(sign f') follow
+    from the predicted f' (a joint reversal inside a phase switches its Coulomb term there)."""
+
+    def __init__(self, dyns, ev: DynamicsEvaluator):
+        nodes = []
+        for dy in sorted(dyns, key=lambda d: float(d.s)):
+            if not nodes or float(dy.s) - float(nodes[-1].s) > _NODE_MIN_GAP:
+                nodes.append(dy)
+        self.x = np.array([float(d.s) for d in nodes])
+        self._vals = [np.array([getattr(d, f) for d in nodes]) for f in ("m", "b", "g", "dq_ds")]
+        self._ev = ev
+
+    def weights(self, s):
+        """(N, K) Lagrange weights of the nodes at s (N,)."""
+        s = np.asarray(s, dtype=float)[:, None]
+        x = self.x
+        W = np.ones((s.shape[0], x.size))
+        for j in range(x.size):
+            for k in range(x.size):
+                if k != j:
+                    W[:, j] *= (s[:, 0] - x[k]) / (x[j] - x[k])
+        return W
+
+    def rho(self, a, b):
+        """Fractions ρ ∈ (0, 1] of the phase [a, b] to check: ``_INTERIOR`` even ones, plus both sides
+        of every predicted joint reversal (f'_i = 0 switches the Coulomb term, so the torque jumps)."""
+        base = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)
+        if self.x.size < 2 or b <= a:
+            return base
+        r = np.linspace(0.0, 1.0, 65)
+        F = self.weights(a + r * (b - a)) @ self._vals[3]
+        i, j = np.nonzero(F[:-1] * F[1:] < 0)
+        if i.size == 0:
+            return base
+        f0, f1 = F[i, j], F[i + 1, j]
+        rc = r[i] + (r[i + 1] - r[i]) * f0 / (f0 - f1)
+        h = 1e-6
+        extra = np.concatenate([rc - h, rc + h])
+        return np.unique(np.concatenate([base, extra[(extra > 0) & (extra < 1)]]))
+
+    def at(self, s) -> "_Terms":
+        W = self.weights(s)
+        m, b, g, dq = (W @ v for v in self._vals)
+        d, coul = self._ev.friction_parts(dq)
+        return _Terms(m, b, d, g + coul)
+
+
+def _interior_fixed_rows(pred, sh: _Shape, which):
+    """Predicted rows τ = A w² + B σ + C, σ = sqrt(α w² + β), of the fixed-boundary family (5.23)
+    inside the phases listed in ``which`` (subset of "ramp1", "cruise", "ramp2"), at the seed's fixed
+    switching positions: on ramp 1 at s = ρ s_a, s̈ = (w² − ṡ_0²)/(2 s_a) and ṡ² = ṡ_0²(1 − ρ) + ρ w²;
+    on ramp 2 at s = 1 − ρ(1 − s_c), s̈ = (ṡ_f² − w²)/(2(1 − s_c)), ṡ² = ṡ_f²(1 − ρ) + ρ w²;
+    in the cruise ṡ = w, s̈ = 0. Returns (A, B, C, α, β) as (K, dof) arrays (K = 0 if none)."""
+    u0, uf, x_a, x2 = sh.sd0**2, sh.sdf**2, sh.x_a, 1.0 - sh.x_c
+    out = []
+    if "ramp1" in which and x_a > 0:
+        rho = pred.rho(0.0, x_a)
+        t = pred.at(rho * x_a)
+        r = rho[:, None]
+        out.append((t.m / (2 * x_a) + t.b * r, t.d, t.e - t.m * u0 / (2 * x_a) + t.b * u0 * (1 - r), r + 0 * t.m,
+                    u0 * (1 - r) + 0 * t.m))
+    if "cruise" in which and sh.x_c > x_a:
+        rho = pred.rho(x_a, sh.x_c)
+        t = pred.at(x_a + rho * (sh.x_c - x_a))
+        out.append((t.b, t.d, t.e, np.ones_like(t.m), np.zeros_like(t.m)))
+    if "ramp2" in which and x2 > 0:
+        rho = 1.0 - pred.rho(sh.x_c, 1.0)  # s = 1 − ρ(1 − s_c)
+        rho = rho[rho > 0]
+        t = pred.at(1.0 - rho * x2)
+        r = rho[:, None]
+        out.append((-t.m / (2 * x2) + t.b * r, t.d, t.e + t.m * uf / (2 * x2) + t.b * uf * (1 - r), r + 0 * t.m,
+                    uf * (1 - r) + 0 * t.m))
+    if not out:
+        return None
+    return tuple(np.concatenate([o[k] for o in out]) for k in range(5))
+
+
+def _interior_free_rows(pred, sh: _Shape, which):
+    """Predicted rows τ = λ²(m s̈ + b ṡ²) + λ d ṡ + e (5.27) inside the phases of ``which`` (the shape's
+    own ṡ, s̈ at the samples, scaled by λ as in (5.25)). Returns (P, Q, R) (K, dof) or None."""
+    u0, uf, x_a, x2 = sh.sd0**2, sh.sdf**2, sh.x_a, 1.0 - sh.x_c
+    V = sh.v * sh.v
+    segs = []
+    if "ramp1" in which and x_a > 0:
+        rho = pred.rho(0.0, x_a)
+        segs.append((rho * x_a, u0 + rho * (V - u0), sh.a1))
+    if "cruise" in which and sh.x_c > x_a:
+        rho = pred.rho(x_a, sh.x_c)
+        segs.append((x_a + rho * (sh.x_c - x_a), np.full(rho.size, V), 0.0))
+    if "ramp2" in which and x2 > 0:
+        rho = 1.0 - pred.rho(sh.x_c, 1.0)
+        rho = rho[rho > 0]
+        segs.append((1.0 - rho * x2, uf + rho * (V - uf), sh.a2))
+    if not segs:
+        return None
+    s = np.concatenate([g[0] for g in segs])
+    u = np.maximum(np.concatenate([g[1] for g in segs]), 0.0)[:, None]
+    sdd = np.concatenate([np.full(g[0].size, g[2]) for g in segs])[:, None]
+    t = pred.at(s)
+    sd = np.sqrt(u)
+    return t.m * sdd + t.b * u, t.d * sd, t.e
+
+
+def _largest_feasible_speed(A, B, C, al, be, T, lo, hi):
+    """Largest w in [lo, hi] with −T ≤ A w² + B σ + C ≤ T, σ = sqrt(α w² + β) (α ≥ 0, β ≥ 0), every row.
+
+    With σ as the unknown (α > 0) a row is a quadratic (A/α)σ² + Bσ + C − Aβ/α = ±T; with α = 0 it is
+    linear in w². The feasible set is a union of intervals whose ends are these roots or lo/hi, so
+    its maximum is the largest candidate at which every row holds (an exact solve, as
+    :func:`_largest_feasible`)."""
+    A, B, C, al, be, T = (np.ravel(a) for a in (A, B, C, al, be, np.broadcast_to(T, np.shape(A))))
+    cands = [np.array([hi, lo])]
+    pos = al > 0
+    for sgn in (1.0, -1.0):
+        # α > 0: quadratic in σ
+        a2 = A[pos] / al[pos]
+        c0 = C[pos] - A[pos] * be[pos] / al[pos] - sgn * T[pos]
+        b1 = B[pos]
+        disc = b1 * b1 - 4 * a2 * c0
+        ok = disc >= 0
+        sq = np.sqrt(np.where(ok, disc, 0.0))
+        qq = -0.5 * (b1 + np.where(b1 >= 0, sq, -sq))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for sig in (qq / a2, c0 / qq):
+                W = (sig * sig - be[pos]) / al[pos]
+                cands.append(np.sqrt(W[ok & np.isfinite(W) & (sig >= 0) & (W >= 0)]))
+            # α = 0: A w² + B sqrt(β) + C = ±T
+            z = ~pos
+            W = -(B[z] * np.sqrt(be[z]) + C[z] - sgn * T[z]) / A[z]
+        cands.append(np.sqrt(W[np.isfinite(W) & (W >= 0)]))
+    c = np.concatenate(cands)
+    c = c[np.isfinite(c) & (c >= lo) & (c <= hi)]
+    c = np.unique(c)[::-1]
+    tol = T * (1.0 + 1e-12)
+
+    def first_good(cc):
+        for k in range(0, cc.size, 16):
+            ch = cc[k:k + 16, None]
+            val = np.abs(A[None, :] * ch * ch + B[None, :] * np.sqrt(al[None, :] * ch * ch + be[None, :]) + C[None, :])
+            good = np.flatnonzero((val <= tol[None, :]).all(axis=1))
+            if good.size:
+                return float(ch[good[0], 0])
+        return None
+
+    w = first_good(c)
+    if w is None:
+        w = first_good(c[c * (1 - 1e-10) >= lo] * (1 - 1e-10))  # rounding pushed a tight root out: step inward
+    return w
+
+
 def _ordered_bounds(pl, sd0, sdf):
     a0min, a0max = pl.bounds(0, sd0)
     afmin, afmax = pl.bounds(1, sdf)
@@ -728,11 +920,27 @@ def _point_coeffs_fixed(dyn, sd_fixed, A2, A0, speed_is_w):
     return dyn.m * A2, np.zeros_like(dyn.m), dyn.m * A0 + c
 
 
-def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered):
+def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, pred=None):
     """Section 5.2.2: rescale at the switching points with the dynamics computed once.
 
     Rows (one per point and adjoining acceleration) are stacked so the torque of every row is
-    τ = m s̈ + b ṡ² + d ṡ + e (5.21) on (K, dof) arrays."""
+    τ = m s̈ + b ṡ² + d ṡ + e (5.21) on (K, dof) arrays. With a :class:`_Predictor` ``pred`` the
+    predicted torque at ``_INTERIOR`` samples inside every phase is constrained too, in the same two
+    families (no DT); if no rescaling meets the predicted rows, the exact rows alone decide."""
+    if pred is not None:
+        phases = ("ramp1", "cruise", "ramp2")
+        fr = _interior_free_rows(pred, sh, phases)
+        if fr is not None:
+            try:
+                return _tune_rows(sh, dyn0, dyn1, dA, dC, tau, lowered, fr, _interior_fixed_rows(pred, sh, phases))
+            except PlanningError:
+                pass
+    return _tune_rows(sh, dyn0, dyn1, dA, dC, tau, lowered, None, None)
+
+
+def _tune_rows(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, free_int, fixed_int):
+    """:func:`_tune` with optional predicted interior rows (free family (P, Q, R), fixed family
+    (A, B, C, α, β)); raises PlanningError when neither family has a solution."""
     x_a, x_c = sh.x_a, sh.x_c
     cruise = x_c > x_a
     v, u0, uf = sh.v, sh.sd0**2, sh.sdf**2
@@ -743,6 +951,8 @@ def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered):
     Ds = np.array([d.d for d in sw])
     Es = np.array([d.e for d in sw])
     worst = float(np.max(np.abs(Ms * sw_sdd[:, None] + Bs * (v * v) + Ds * v + Es) / tau))
+    if free_int is not None:  # the predicted torque inside the phases as planned (λ = 1)
+        worst = max(worst, float(np.max(np.abs(free_int[0] + free_int[1] + free_int[2]) / tau)))
     if worst <= 1.0 + 1e-12:
         return sh, TuningCase.NONE, sh.sd0, sh.sdf
     M = np.vstack([dyn0.m, dyn1.m, Ms])
@@ -764,7 +974,14 @@ def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered):
         P = M * A2 + B * isw
         Q = D * isw
         R = M * A0 + E + (1 - isw) * (B * sdb**2 + D * sdb)
-        w = _largest_feasible(P, Q, R, T, 1e-9 * v, v)
+        if fixed_int is None:
+            w = _largest_feasible(P, Q, R, T, 1e-9 * v, v)
+        else:  # exact rows: σ = w (α = 1) or the fixed boundary speed (α = 0, folded into R)
+            iA, iB, iC, ial, ibe = fixed_int
+            alpha = np.broadcast_to(isw, P.shape)
+            w = _largest_feasible_speed(np.vstack([P, iA]), np.vstack([Q, iB]), np.vstack([R, iC]),
+                                        np.vstack([alpha, ial]), np.vstack([np.zeros_like(P), ibe]),
+                                        np.broadcast_to(tau, (P.shape[0] + iA.shape[0], tau.size)), 1e-9 * v, v)
         if w is not None and w > 0:
             a1 = (w * w - u0) / (2 * x_a)
             a2 = (uf - w * w) / (2 * x2)
@@ -772,7 +989,11 @@ def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered):
     # --- free boundary velocity (5.25)-(5.27): ṡ -> λṡ, s̈ -> λ²s̈ everywhere; positions unchanged
     sd = np.array([sh.sd0, sh.sdf] + [v] * len(sw))[:, None]
     sdd = np.concatenate([[sh.a1, sh.a2], sw_sdd])[:, None]
-    lam = _largest_feasible(M * sdd + B * sd * sd, D * sd, E, T, 1e-9, 1.0)  # (5.27)
+    P, Q, R = M * sdd + B * sd * sd, D * sd, E
+    if free_int is not None:
+        P, Q, R = np.vstack([P, free_int[0]]), np.vstack([Q, free_int[1]]), np.vstack([R, free_int[2]])
+        T = np.broadcast_to(tau, P.shape)
+    lam = _largest_feasible(P, Q, R, T, 1e-9, 1.0)  # (5.27)
     if lam is None or lam <= 1e-9:
         raise PlanningError(
             "tuning (5.25)-(5.27) found no scale: gravity and friction alone exceed a torque limit at a switching point "

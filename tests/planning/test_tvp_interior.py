@@ -1,0 +1,78 @@
+"""The predicted torque inside the phases (pitom's addition to the tuning of 5.2.2), hand-checked."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pitom.path import JointLine
+from pitom.planning import performance_measures, plan_segment
+from pitom.planning.dynamics import PathDynamics, evaluator_for
+from pitom.planning.tvp import _largest_feasible_speed, _Predictor
+
+
+def _pd(s, m, b, g, dq):
+    a = lambda v: np.array([float(v)])  # noqa: E731
+    return PathDynamics(np.float64(s), a(0.0), a(dq), a(0.0), a(m), a(b), a(0.0), a(g), a(g))
+
+
+def test_predictor_is_exact_for_cubics_and_switches_coulomb(planar2):
+    """Four nodes reproduce a cubic m(s) = s³ − s and g(s) = 2 − s² exactly; f'(s) = 0.5 − s reverses at
+    s = 0.5, so the Coulomb part of e is r·f_c⁺ before and r·f_c⁻ after (joint 1 of planar2's drive)."""
+    ev = evaluator_for(planar2)
+    xs = [0.0, 0.2, 0.7, 1.0]
+    dyn = []
+    for x in xs:
+        d = _pd(x, x**3 - x, 3.0, 2 - x * x, 0.5 - x)
+        dyn.append(PathDynamics(d.s, *(np.repeat(a, 2) for a in (d.q, d.dq_ds, d.d2q_ds2, d.m, d.b, d.d, d.e, d.g))))
+    pred = _Predictor(dyn, ev)
+    s = np.array([0.1, 0.45, 0.55, 0.9])
+    t = pred.at(s)
+    assert np.allclose(t.m[:, 0], s**3 - s, atol=1e-13)
+    assert np.allclose(t.b[:, 0], 3.0, atol=1e-13)
+    r, fv = planar2.drive.gear_ratio[0], planar2.drive.viscous[0]
+    assert np.allclose(t.d[:, 0], r * r * fv * (0.5 - s), atol=1e-11)
+    coul = np.where(0.5 - s > 0, r * planar2.drive.coulomb_pos[0], r * planar2.drive.coulomb_neg[0])
+    assert np.allclose(t.e[:, 0], 2 - s * s + coul, atol=1e-11)
+    # the checked fractions of a phase include both sides of the reversal
+    rho = pred.rho(0.0, 1.0)
+    assert np.any(np.abs(rho - (0.5 - 1e-6)) < 1e-9) and np.any(np.abs(rho - (0.5 + 1e-6)) < 1e-9)
+
+
+def test_largest_feasible_speed_by_hand():
+    """Ramp from rest to s_a = 0.5, sample at ρ = 1/4 (ṡ² = w²/4, σ = w/2): m = 1, d = 1 ->
+    τ = w² (s̈ = w²/(2·0.5)) + σ = w² + w/2 ≤ 1 -> w = (−1/2 + sqrt(1/4 + 4))/2; with a second row
+    τ = 2w² (α = 0: fixed speed) ≤ 1 -> w = 1/sqrt(2), the smaller wins."""
+    w1 = (-0.5 + np.sqrt(0.25 + 4.0)) / 2
+    one = dict(A=np.array([1.0]), B=np.array([1.0]), C=np.array([0.0]), al=np.array([0.25]), be=np.array([0.0]),
+               T=np.array([1.0]))
+    assert _largest_feasible_speed(**one, lo=1e-9, hi=5.0) == pytest.approx(w1, rel=1e-12)
+    two = {k: np.append(v, x) for (k, v), x in zip(one.items(), (2.0, 0.0, 0.0, 0.0, 0.0, 1.0))}
+    assert _largest_feasible_speed(**two, lo=1e-9, hi=5.0) == pytest.approx(np.sqrt(0.5), rel=1e-12)
+    # with a start speed: ṡ_0² = 1, σ² = 1·(1 − ρ) + ρw² (ρ = 1/2), A = 1, B = 0: w² ≤ 1 holds up to w = 1
+    assert _largest_feasible_speed(np.array([1.0]), np.array([0.0]), np.array([0.0]), np.array([0.5]),
+                                   np.array([0.5]), np.array([1.0]), 1e-9, 3.0) == pytest.approx(1.0, rel=1e-12)
+
+
+def test_interior_check_bounds_the_ramp_torque(planar2):
+    """Line 0 of the benchmark (start pose to the TCP target at radius 0.85 m, direction −157.5°): the
+    seed's checks at boundaries and switching points leave 5.4 % torque violation inside the first
+    ramp (gravity's curvature along 2.6 rad of joint 1); the predicted interior rows bring it under 1.5 %
+    with the same 4 DT."""
+    path = JointLine(planar2.configurations["start"], [1.800106, 2.36773503])
+    old = plan_segment(planar2, path, interior_check=False)
+    new = plan_segment(planar2, path)
+    r_old = performance_measures(planar2, path, old, n=4001).R_tau
+    r_new = performance_measures(planar2, path, new, n=4001).R_tau
+    assert r_old > 1.05
+    assert r_new < 1.015
+    assert new.dynamics_evaluations == old.dynamics_evaluations == 4
+    assert new.duration > old.duration  # the price of staying within the limits
+
+
+def test_interior_check_must_be_bool(planar2):
+    from pitom.errors import PlanningError
+
+    path = JointLine(planar2.configurations["start"], [1.8, 2.3])
+    with pytest.raises(PlanningError, match="interior_check"):
+        plan_segment(planar2, path, interior_check=1)
