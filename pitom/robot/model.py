@@ -115,6 +115,37 @@ class Robot:
         clone._data = model.createData()
         return clone
 
+    def perturbed(self, *, inertia_scale: float = 1.0, stiffness_scale: float = 1.0,
+                  name: str | None = None) -> "Robot":
+        """An independent Robot whose link masses and rotational inertias (every Pinocchio body
+        inertia, centres of mass unchanged) are scaled by ``inertia_scale`` and joint stiffnesses k
+        by ``stiffness_scale`` — the model a controller believes under Section 6.4's uncertainty.
+        M_r(q), C(q, q̇)q̇ and G(q) scale by ``inertia_scale``; kinematics, motors, friction and
+        limits are unchanged. The provenance is kept, with the perturbation recorded under
+        ``assumptions["perturbed"]``. Default name: ``<name>-perturbed``."""
+        for what, val in (("inertia_scale", inertia_scale), ("stiffness_scale", stiffness_scale)):
+            if not (isinstance(val, (int, float)) and np.isfinite(val) and val > 0):
+                raise RobotModelError(f"{self.name}: perturbed() needs a finite {what} > 0, got {val!r}")
+        clone = self.copy()
+        model = clone._model
+        for i in range(1, model.njoints):
+            inertia = model.inertias[i]
+            model.inertias[i] = pin.Inertia(inertia.mass * inertia_scale, inertia.lever.copy(),
+                                            inertia.inertia * inertia_scale)
+        clone._data = model.createData()
+        from dataclasses import replace
+
+        clone.drive = replace(self.drive, stiffness=self.drive.stiffness * stiffness_scale)
+        clone._reflected = clone.drive.reflected_inertia
+        clone.name = name or f"{self.name}-perturbed"
+        note = f"{self.name} with link inertias x{inertia_scale:g} and joint stiffness x{stiffness_scale:g}"
+        previous = self.provenance.assumptions.get("perturbed")
+        assumptions = dict(self.provenance.assumptions)
+        assumptions["perturbed"] = f"{previous}; then {note}" if previous else note
+        clone.provenance = Provenance(sources=dict(self.provenance.sources), assumptions=assumptions,
+                                      file=self.provenance.file)
+        return clone
+
     def configuration(self, name: str) -> np.ndarray:
         try:
             return self.configurations[name]

@@ -27,7 +27,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 from scipy.interpolate import make_interp_spline
 
 DESCRIPTION = "Chapter 6 / Table 6.1: f-SPC vs PD + rigid/elastic feedforward on heavy6, 100 mm X+Y+Z- line"
@@ -193,18 +192,9 @@ def fastest_line_reference(robot, q0, displacement, *, torque_fraction: float = 
 
 def perturbed_model(robot, *, inertia: float = 1.0, stiffness: float = 1.0):
     """A copy of ``robot`` whose link masses and inertias are scaled by ``inertia`` and joint
-    stiffnesses by ``stiffness`` (the model a controller believes, Section 6.4's uncertainty)."""
-    from dataclasses import replace
-
-    from ..robot.model import Robot
-
-    model = pin.Model(robot.model)
-    for i in range(1, model.njoints):
-        I = model.inertias[i]
-        model.inertias[i] = pin.Inertia(I.mass * inertia, I.lever.copy(), I.inertia * inertia)
-    drive = replace(robot.drive, stiffness=robot.drive.stiffness * stiffness)
-    return Robot(robot.name + "-model", model, robot._tcp_joint, robot._flange, robot._tool, drive, robot.limits,
-                 dict(robot.configurations), robot.description)
+    stiffnesses by ``stiffness`` (the model a controller believes, Section 6.4's uncertainty), by
+    :meth:`pitom.robot.model.Robot.perturbed` (provenance kept, the perturbation recorded)."""
+    return robot.perturbed(inertia_scale=inertia, stiffness_scale=stiffness, name=robot.name + "-model")
 
 
 # ---------------------------------------------------------------------- study

@@ -6,6 +6,8 @@ import argparse
 import json
 import math
 
+import numpy as np
+
 from pitom.studies import available
 from pitom.studies import spc as study
 
@@ -27,3 +29,13 @@ def test_study_contract_and_rows():
             assert r["residual_mm"] >= 0 and r["settle_0.1mm_s"] >= 0
     json.dumps({"study": "spc", "rows": rows}, allow_nan=False)
     assert rows[-1]["stopped"] != "completed"  # (6.64) violated: the safety stop
+
+
+def test_perturbed_model_is_the_public_robot_copy_with_provenance(heavy6):
+    m = study.perturbed_model(heavy6, inertia=1.1, stiffness=0.9)
+    q = heavy6.configuration("outstretched")
+    assert m.name == "heavy6-model" and m is not heavy6
+    assert dict(m.provenance.sources) == dict(heavy6.provenance.sources) and m.provenance.sources
+    assert "x1.1" in m.provenance.assumptions["perturbed"]
+    np.testing.assert_allclose(m.link_mass_matrix(q), 1.1 * heavy6.link_mass_matrix(q), rtol=1e-12)
+    np.testing.assert_allclose(m.drive.stiffness, 0.9 * heavy6.drive.stiffness)
