@@ -344,14 +344,15 @@ class CartesianSegment(Segment):
         X[:, :3, :3], X[:, :3, 3], X[:, 3, 3] = R, p, 1.0
         q = self._q(s, X, verify=False)
         J = np.empty((n, 6, self.dof))
-        check = self._solver.kind != "dls"  # DLS solutions come out of Newton at 1e-13 already
+        Xq = np.empty((n, 4, 4))
         for i in range(n):
-            Xq, J[i] = kin.pose_jacobian(q[i])
-            if check:
-                err = _pose_residual(X[i], Xq, rows)
-                if not err <= _VERIFY_TOL:
-                    raise PathError(f"{self._where(s[i])}: the IK solution misses the pose (fk residual {err:.2e} "
-                                    "m/rad); move the path away from the singularity")
+            Xq[i], J[i] = kin.pose_jacobian(q[i])
+        if self._solver.kind != "dls":  # DLS solutions come out of Newton at 1e-13 already
+            err = np.abs(pose_error(X, Xq)[:, rows]).max(axis=1)  # fk from the Jacobian's own pass
+            k = int(np.argmax(err))
+            if not err[k] <= _VERIFY_TOL:
+                raise PathError(f"{self._where(s[k])}: the IK solution misses the pose (fk residual {err[k]:.2e} "
+                                "m/rad); move the path away from the singularity")
         if not self._all_rows:
             J = J[:, rows, :]
         xp = np.concatenate([dp, w], 1)[:, rows]
