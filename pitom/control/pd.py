@@ -8,7 +8,8 @@ velocity loop (P, K_v [N·m·s/rad]; optional integral K_i [1/s], which the thes
     u_fb = K_v (K_p e_m + ė_m) [+ K_v K_i ∫(K_p e_m + ė_m) dt]
 
 The rigid feedforward (3.6) is u_ff = r⁻¹[(r²M_m + M_r^d) q̈^d + C_r^d + G^d] + f_m(r q̇^d), which is
-exactly ``robot.inverse_dynamics(q^d, q̇^d, q̈^d) / r`` of (5.1). With it this is the industrial
+exactly ``robot.inverse_dynamics(q^d, q̇^d, q̈^d) / r`` of (5.1); ``friction=False`` leaves f_m out
+(:func:`~pitom.control.feedforward.rigid_motor_reference`). With it this is the industrial
 default ("Controller 4" of Table 5.3).
 
 With ``feedforward=Feedforward.ELASTIC`` the motor reference is (4.29) instead of r q^d and the
@@ -22,8 +23,9 @@ from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
+import pinocchio as pin
 
-from ..errors import ControlDesignError
+from ..errors import ControlDesignError, SimulationError
 from ._kernels import pd_polynomial
 from .base import SERVO_PERIOD
 from .feedforward import ElasticFeedforward, SecondDerivative
@@ -116,6 +118,7 @@ class CascadedPD:
         self.mode = Feedforward(feedforward)
         self.feedforward = self.mode is not Feedforward.NONE
         self.hold_compensation = bool(hold_compensation)
+        self.friction = bool(friction)
         self.elastic = (
             ElasticFeedforward(model or robot, second_derivative=second_derivative, friction=friction)
             if self.mode is Feedforward.ELASTIC
@@ -124,6 +127,10 @@ class CascadedPD:
         self.interpolate = bool(interpolate)
         self.period = float(period)
         self._r = robot.drive.gear_ratio
+        self._drive_model = self.model.drive
+        self._jm_r = self._drive_model.motor_inertia * self._drive_model.gear_ratio
+        self._pin_model = self.model.model
+        self._pin_data = self._pin_model.createData()
         self._integral = np.zeros(n)
         self._has_integral = bool(np.any(np.asarray(gains.ki) > 0))
         self._ff_for = None  # the reference sample the cached feedforward belongs to
@@ -139,8 +146,21 @@ class CascadedPD:
         self._poly_for = None
 
     def feedforward_torque(self, reference) -> np.ndarray:
-        """u_ff,rigid of (3.6) [N·m, motor side]."""
-        return self.model.inverse_dynamics(reference.q, reference.qd, reference.qdd) / self._r
+        """u_ff,rigid of (3.6) [N·m, motor side], with the motor friction f_m(r q̇^d) only if
+        ``friction`` (then equal to ``robot.inverse_dynamics(q^d, q̇^d, q̈^d) / r`` of (5.1))."""
+        # = rigid_motor_reference(model, q, q̇, q̈, friction=self.friction).u_ff (tested), one RNEA on
+        # the controller's own scratch data: this runs once per reference sample on the servo path
+        try:
+            tau = pin.rnea(self._pin_model, self._pin_data, reference.q, reference.qd, reference.qdd)
+        except (TypeError, ValueError, RuntimeError) as exc:
+            raise SimulationError(
+                f"rigid feedforward (3.6) at t = {reference.t:.6g} s: the reference must have shape "
+                f"({self.robot.dof},) for q, qd, qdd ({exc})"
+            ) from None
+        u = tau / self._r + self._jm_r * reference.qdd
+        if self.friction:
+            u += self._drive_model.motor_friction(self._r * reference.qd)
+        return u
 
     def command(self, t: float, measurement, reference) -> np.ndarray:
         if self.mode is Feedforward.ELASTIC:

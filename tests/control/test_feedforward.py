@@ -139,7 +139,7 @@ def test_controller_5_on_a_double_sma_filtered_tvp_from_pitom_shaping(planar2):
     """The reference chain of Section 4.2.1: a TVP sampled at 500 Hz, filtered by pitom.shaping's
     DoubleSma (2 × 20 ms), its four derivatives by the filter's central differences, fed to
     Controller 5 (elastic feedforward) and Controller 4 (rigid). Measured peak link errors: 6.1 µrad
-    vs 3.4 mrad (the filter's finite-difference q⁽⁴⁾ near the TVP's acceleration jumps is the
+    vs 3.2 mrad (the filter's finite-difference q⁽⁴⁾ near the TVP's acceleration jumps is the
     elastic residue)."""
     from pitom.control.base import ReferenceSample
     from pitom.shaping import DoubleSma

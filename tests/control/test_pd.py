@@ -41,3 +41,42 @@ def test_feedforward_flag_compatibility(planar2):
     assert CascadedPD(planar2, g, feedforward=True).mode is Feedforward.RIGID
     assert CascadedPD(planar2, g, feedforward=False).mode is Feedforward.NONE
     assert CascadedPD(planar2, g, feedforward=Feedforward.ELASTIC).elastic is not None
+
+
+@pytest.mark.parametrize("interpolate", [True, False])
+def test_rigid_feedforward_honours_friction_off(planar2, interpolate):
+    """friction=False leaves f_m(r q̇^d) out of the rigid feedforward (3.6), on the servo-rate
+    polynomial path too; friction=True is robot.inverse_dynamics / r (5.1)."""
+    from pitom.control.base import ReferenceSample
+    from pitom.control.feedforward import rigid_motor_reference
+    from pitom.sim.sensors import Measurement
+
+    rng = np.random.default_rng(3)
+    q, qd, qdd = (rng.uniform(-1, 1, 2) for _ in range(3))
+    ref = ReferenceSample(0.0, q, qd, qdd)
+    r = planar2.drive.gear_ratio
+    g = CascadedPDGains.by_bandwidth(planar2, q)
+    on = CascadedPD(planar2, g, feedforward=Feedforward.RIGID, friction=True, interpolate=interpolate)
+    off = CascadedPD(planar2, g, feedforward=Feedforward.RIGID, friction=False, interpolate=interpolate)
+    np.testing.assert_allclose(on.feedforward_torque(ref), planar2.inverse_dynamics(q, qd, qdd) / r, rtol=1e-12)
+    no_fric = (planar2.link_torque(q, qd, qdd) + planar2.drive.reflected_inertia * qdd) / r
+    np.testing.assert_allclose(off.feedforward_torque(ref), no_fric, rtol=1e-12)
+    for c, fr in ((on, True), (off, False)):
+        np.testing.assert_allclose(c.feedforward_torque(ref),
+                                   rigid_motor_reference(planar2, q, qd, qdd, friction=fr).u_ff, rtol=1e-12)
+    fm = planar2.drive.motor_friction(r * qd)
+    assert np.all(np.abs(fm) > 0.1)  # planar2's motors have friction: the test can tell
+    m = Measurement(1e-3, r * q + 1e-3, r * qd - 0.1, q, qd)
+    for c in (on, off):
+        c.reset(0.0, m)
+    np.testing.assert_allclose(on.command(1e-3, m, ref) - off.command(1e-3, m, ref), fm, rtol=1e-9)
+
+
+def test_rigid_feedforward_rejects_a_reference_of_the_wrong_shape(planar2):
+    from pitom.control.base import ReferenceSample
+    from pitom.errors import SimulationError
+
+    c = CascadedPD(planar2, CascadedPDGains.by_bandwidth(planar2, np.zeros(2)), feedforward=Feedforward.RIGID)
+    z = np.zeros(3)
+    with pytest.raises(SimulationError, match="t = 0.5 s"):
+        c.feedforward_torque(ReferenceSample(0.5, z, z, z))
