@@ -27,7 +27,8 @@ least as fast as e^{−ζ_o ω_o t}.
 
 The observer runs at its own period T (500 Hz in the thesis' Case IV): at its tick t_k it integrates
 ξ from t_{k−1} to t_k with RK4, q_m and ω_m linearly interpolated between the two samples and u the
-mean torque the servo applied over the interval (the controller feeds it every servo tick); between
+mean torque the servo applied over the interval (the controller feeds it every servo tick, the
+observer saturates it at ±motor_torque_max as the drive does); between
 ticks the estimate is extrapolated, q̂_r(t) = q̂_r(t_k) + p̂(t_k)(t − t_k) (``between_ticks='hold'``),
 or the link is moved with the measured motor, q̂_r(t_k) + (q_m(t) − q_m(t_k))/r (``'motor'``).
 """
@@ -99,6 +100,7 @@ class LinkObserver:
         self.h2 = w * w
         d = robot.drive
         self._r, self._k, self._jm = d.gear_ratio, d.stiffness, d.motor_inertia
+        self._u_max = d.motor_torque_max
         beta = self._k / (self._r * self._jm)
         self.H1 = self.h1 / beta
         self.H2 = self.h2 / beta
@@ -138,8 +140,11 @@ class LinkObserver:
         self._u_prev = None
 
     def applied(self, t: float, u) -> None:
-        """The controller reports the torque u [N·m] it commands from t on (held until its next tick)."""
-        self._u_prev = (float(t), np.array(u, dtype=float))
+        """The controller reports the torque u [N·m] it commands from t on (held until its next tick).
+        The drive saturates it at ±motor_torque_max (as the simulator's amplifier does), so the
+        observer integrates the saturated torque, the one the motor actually gets."""
+        u_max = self._u_max
+        self._u_prev = (float(t), np.clip(np.asarray(u, dtype=float), -u_max, u_max))
 
     def update(self, t: float, measurement) -> None:
         """Called by the controller every servo tick before it computes its command; accounts the

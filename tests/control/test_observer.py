@@ -99,3 +99,39 @@ def test_between_ticks_motor_moves_the_link_with_the_motor(planar2):
     q1, p1 = obs.estimate(4e-4, M([1.5, 1.0], [3.0, -2.0]))
     np.testing.assert_allclose(q1 - q0, np.array([0.5, -1.0]) / r, rtol=1e-12)
     np.testing.assert_allclose(p1 - p0, np.array([3.0, -2.0]) / r, rtol=1e-12)
+
+
+def test_observer_integrates_the_saturated_torque(planar2):
+    """A command beyond ±motor_torque_max reaches the motor saturated (the drive, the simulator):
+    the observer must integrate that torque, not the command. Motors driven at 4× their peak torque
+    (opposite signs) for 40 ms from rest, plant stepped with the clipped torque: the observer's link
+    error stays at the level of the same run commanded exactly at the limit (measured: 65 µrad,
+    identical), while integrating the raw command put it 15.6 mrad off (measured before the fix)."""
+    from pitom.sim.sensors import Measurement
+
+    q0 = np.array(planar2.configuration("home"))
+    plant = ElasticPlant(planar2)
+    u_max = planar2.drive.motor_torque_max
+    T = 4e-4
+
+    def run(gain):
+        x = plant.static_equilibrium(q0)[0].copy()
+        n = 2
+        obs = LinkObserver(planar2, bandwidth=40.0)
+        meas = lambda t, x: Measurement(t, x[2 * n:3 * n].copy(), x[3 * n:].copy(), x[:n].copy(), x[n:2 * n].copy())
+        obs.reset(0.0, meas(0.0, x))
+        worst = 0.0
+        for k in range(100):
+            t = k * T
+            m = meas(t, x)
+            obs.update(t, m)
+            q_hat, _ = obs.estimate(t, m)
+            worst = max(worst, np.abs(q_hat - m.q_r).max())
+            u_cmd = gain * u_max * np.array([1.0, -1.0])
+            obs.applied(t, u_cmd)
+            x = plant.step(x, np.clip(u_cmd, -u_max, u_max), T)
+        return worst
+
+    at_limit, beyond = run(1.0), run(4.0)
+    assert beyond == pytest.approx(at_limit, rel=1e-12, abs=1e-15)
+    assert at_limit < 2e-4
