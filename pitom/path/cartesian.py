@@ -364,7 +364,7 @@ class CartesianSegment(Segment):
 
     def _geometry1(self, s: float):
         """p, p', p'', R, ω, ω' at one float s ((3,), (3, 3) arrays)."""
-        pos, orient = self._pos, self._orient
+        pos, orient = self._pos, self._orient  # eval1: the curve's one-float evaluation, where it has one
         if hasattr(pos, "eval1"):
             p, dp, ddp = pos.eval1(s)
         else:

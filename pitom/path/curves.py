@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import PathError
 from ..robot.ik import rotation_exp, rotation_log
-from .joint import bezier_eval, bezier_split
+from .joint import bernstein, bezier_eval, bezier_split
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
 
@@ -81,6 +81,18 @@ class ArcCurve:
         ddp = -self.r * self.angle**2 * (c * self.u + sn * self.v)
         return p, dp, ddp
 
+    def eval1(self, s: float):
+        """eval at one float s: p, p', p'' each (3,) (the same formulas)."""
+        half = 0.5 * s * self.angle
+        mid = self.phi0 + half
+        sh = math.sin(half)
+        p = self.start + self.r * ((-2.0 * math.sin(mid) * sh) * self.u + (2.0 * math.cos(mid) * sh) * self.v)
+        phi = self.phi0 + s * self.angle
+        c, sn = math.cos(phi), math.sin(phi)
+        dp = self.r * self.angle * (-sn * self.u + c * self.v)
+        ddp = -self.r * self.angle**2 * (c * self.u + sn * self.v)
+        return p, dp, ddp
+
     def sub(self, s0, s1):
         start = self.eval(np.array([float(s0)]))[0][0]
         return ArcCurve(self.c, self.u, self.v, self.r, (s1 - s0) * self.angle, self.phi0 + s0 * self.angle, start)
@@ -106,7 +118,11 @@ class BezierCurve:
         self.length = float(self.L_tab[-1])
 
     def _speed(self, u):
-        return np.linalg.norm(bezier_eval(self.ctrl, np.atleast_1d(u))[1], axis=1)
+        """|B'(u)| (N,): bezier_eval's first derivative alone (the same products, bit for bit)."""
+        n = self.ctrl.shape[0] - 1
+        if not hasattr(self, "_d1"):
+            self._d1 = n * np.diff(self.ctrl, axis=0)
+        return np.linalg.norm(bernstein(n - 1, np.atleast_1d(u)) @ self._d1, axis=1)
 
     def _integral(self, a, b):
         x = 0.5 * (b - a) * _GL_X + 0.5 * (a + b)

@@ -224,3 +224,23 @@ def test_scalar_loop_and_vectorized_evaluate_agree(robots, gen, name, kind, meth
     for x in (True, np.nan, -1e-12, 1.0 + 1e-12, "0.5", np.inf):
         with pytest.raises(PathError):
             seg.evaluate(x)
+
+
+def test_one_float_curve_evaluations_equal_the_array_ones():
+    from pitom.path.curves import ArcCurve, BezierCurve, LineCurve
+    from pitom.path.joint import bezier_eval
+
+    rng = np.random.default_rng(49)
+    u, v = np.linalg.qr(rng.normal(size=(3, 3)))[0][:, :2].T
+    curves = [LineCurve(rng.normal(size=3), rng.normal(size=3)),
+              ArcCurve(rng.normal(size=3), u, v, 0.7, 2.5, phi0=0.3),
+              ArcCurve(np.zeros(3), u, v, 1e7, 1e-8, start=1e7 * u)]  # huge radius, tiny angle
+    for curve in curves:
+        s = rng.uniform(0, 1, 20)
+        P = curve.eval(s)
+        for k in range(s.size):
+            for a, b in zip(curve.eval1(float(s[k])), P):
+                assert np.abs(a - b[k]).max() <= 1e-15 * max(1.0, np.abs(b[k]).max())
+    bz = BezierCurve(rng.normal(size=(4, 3)))
+    x = rng.uniform(0, 1, 50)
+    assert np.array_equal(bz._speed(x), np.linalg.norm(bezier_eval(bz.ctrl, x)[1], axis=1))
