@@ -60,14 +60,40 @@ def test_observer_converges_during_motion_puma560(puma560):
 
 def test_observer_error_polynomial(heavy6):
     """Linear error dynamics: each locked-motor mode ω_i has s² + h_1 s + (ω_i² + h_2); the decay rate
-    is ζ_o ω_o for every mode (h_1 = 2ζ_o ω_o)."""
+    is ζ_o ω_o for every mode (h_1 = 2ζ_o ω_o). Checked on the observer itself: the Jacobian of
+    LinkObserver's right-hand side ξ̇(ξ; q_m, ω_m, u) with respect to ξ (= ∂x̂̇/∂x̂ at fixed motor
+    inputs, the estimation-error matrix) by central differences at rest at 'outstretched' (gravity
+    off: the claim drops ∂G/∂q; friction off) has exactly those 2n roots (measured 4e-10 relative)."""
+    from conftest import match_roots, without_gravity
+
     obs = LinkObserver(heavy6, bandwidth=30.0, damping=0.7)
     w = 2 * np.pi * 30.0
     assert obs.h1 == pytest.approx(2 * 0.7 * w) and obs.h2 == pytest.approx(w * w)
-    modes = 2 * np.pi * locked_motor_modes(heavy6, heavy6.configuration("outstretched")).frequencies
+    q0 = np.array(heavy6.configuration("outstretched"))
+    modes = 2 * np.pi * locked_motor_modes(heavy6, q0).frequencies
     for wi in modes:
         roots = np.roots([1.0, obs.h1, wi * wi + obs.h2])
         assert roots.real.max() == pytest.approx(-0.7 * w, rel=1e-9)
+
+    robot = without_gravity(heavy6)
+    obs = LinkObserver(robot, bandwidth=30.0, damping=0.7, friction=False)
+    n = robot.dof
+    q_m, w_m, u = robot.drive.gear_ratio * q0, np.zeros(n), np.zeros(n)
+
+    def rhs(z):
+        a, b = obs._rhs(z[:n], z[n:], q_m, w_m, u)
+        return np.concatenate([a, b])
+
+    z0 = np.concatenate([q0 - obs.H1 * w_m, -obs.H2 * w_m])
+    np.testing.assert_allclose(rhs(z0), 0.0, atol=1e-9)  # the rest state is the observer's equilibrium
+    steps = np.concatenate([np.full(n, 1e-7), np.full(n, 1e-5)])
+    A = np.column_stack([(rhs(z0 + h * e) - rhs(z0 - h * e)) / (2 * h) for h, e in zip(steps, np.eye(2 * n))])
+    claimed = np.concatenate([np.roots([1.0, obs.h1, wi * wi + obs.h2]) for wi in modes])
+    assert match_roots(np.linalg.eigvals(A), claimed, 1) < 1e-6
+    # and the observer is not trivially placing them: a wrong injection gain moves the roots
+    obs.H1 = obs.H1 * 1.2
+    A2 = np.column_stack([(rhs(z0 + h * e) - rhs(z0 - h * e)) / (2 * h) for h, e in zip(steps, np.eye(2 * n))])
+    assert match_roots(np.linalg.eigvals(A2), claimed, 1) > 1e-2
 
 
 def test_observer_rejects_bad_settings_and_use_before_reset(planar2):
