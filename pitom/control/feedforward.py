@@ -61,6 +61,22 @@ class MotorReference:
     tau_dd: np.ndarray
 
 
+def check_no_joint_damping(robot, who: str) -> None:
+    """Raise :class:`ControlDesignError` if ``robot`` (the model a controller believes) has joint
+    damping D > 0: the plant (3.1) supports τ_s = K(q_r − q_m/r) + D(q̇_r − q̇_m/r), but (4.29) then
+    no longer holds algebraically (K δ + D δ̇ = τ^d, δ = q_m/r − q_r, is an ODE), and the error
+    model (6.1) and the observer's innovation assume D = 0. A model without damping on a damped
+    plant is allowed (model error)."""
+    bad = np.flatnonzero(np.asarray(robot.drive.damping) > 0)
+    if bad.size:
+        j = int(bad[0])
+        raise ControlDesignError(
+            f"{who}: {robot.name} has joint damping {robot.drive.damping[j]:g} N·m·s/rad on joint {j + 1}; "
+            f"the elastic model of this controller (4.27)/(4.29)/(6.1) has no joint damping — build it on a "
+            f"model with damping = 0"
+        )
+
+
 def taylor(reference, tau: float, order: int) -> tuple:
     """The held reference sample's derivatives 0..min(order, available) evaluated at
     t_sample + tau [s] by its Taylor polynomial (an industrial fine interpolator). Derivatives
@@ -95,7 +111,8 @@ class ElasticFeedforward:
 
     Parameters
     ----------
-    robot : the model the controller believes (may differ from the plant's, for robustness runs).
+    robot : the model the controller believes (may differ from the plant's, for robustness runs);
+        it must have no joint damping (:func:`check_no_joint_damping`, ControlDesignError otherwise).
     second_derivative : :class:`SecondDerivative`.
     friction : include f_m(q̇_m^d) in u_ff.
     fd_step : h [s] of the central differences of the FULL option.
@@ -105,6 +122,7 @@ class ElasticFeedforward:
                  friction: bool = True, fd_step: float = 1e-3):
         if not fd_step > 0:
             raise ControlDesignError(f"fd_step must be > 0 s, got {fd_step}")
+        check_no_joint_damping(robot, "ElasticFeedforward")
         self.robot = robot
         self.second_derivative = SecondDerivative(second_derivative)
         self.friction = bool(friction)

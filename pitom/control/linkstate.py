@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import ControlDesignError
 from .base import SERVO_PERIOD
-from .feedforward import ElasticFeedforward, SecondDerivative, rigid_motor_reference, taylor
+from .feedforward import ElasticFeedforward, SecondDerivative, check_no_joint_damping, rigid_motor_reference, taylor
 from .observer import TrueLinkStates
 
 
@@ -65,6 +65,7 @@ class LinkStateController:
             raise ControlDesignError(f"period must be > 0 s, got {period}")
         self.robot = robot
         self.model = model or robot
+        check_no_joint_damping(self.model, type(self).__name__)  # the error model (6.1) has D = 0
         self.period = float(period)
         self.link_states = link_states if link_states is not None else TrueLinkStates()
         self.feedforward = LinkFeedforward(feedforward)

@@ -39,6 +39,7 @@ import numpy as np
 
 from ..errors import ControlDesignError, SimulationError
 from .base import TRAJECTORY_PERIOD
+from .feedforward import check_no_joint_damping
 
 
 class TrueLinkStates:
@@ -70,7 +71,7 @@ class LinkObserver:
 
     Parameters
     ----------
-    robot : the model the observer uses.
+    robot : the model the observer uses (no joint damping: ControlDesignError otherwise).
     bandwidth : ω_o / 2π [Hz] (h_2 = ω_o²).
     damping : ζ_o (h_1 = 2ζ_o ω_o).
     period : T [s], its own rate; 500 Hz by default.
@@ -88,6 +89,7 @@ class LinkObserver:
             raise ControlDesignError(f"observer damping must be > 0, got {damping}")
         if not period > 0:
             raise ControlDesignError(f"observer period must be > 0 s, got {period}")
+        check_no_joint_damping(robot, "LinkObserver")  # the innovation β(q_r − q̂_r) assumes D = 0
         self.robot = robot
         self.period = float(period)
         self.friction = bool(friction)

@@ -176,3 +176,41 @@ def test_controller_5_on_a_double_sma_filtered_tvp_from_pitom_shaping(planar2):
         ks = np.arange(0, res.log.t.size, 5)  # trajectory ticks
         errs[mode] = np.abs(np.stack([truth(int(round(res.log.t[i] / T))) for i in ks]) - res.log.q_r[ks]).max()
     assert errs[Feedforward.ELASTIC] < 2e-5 and errs[Feedforward.ELASTIC] < errs[Feedforward.RIGID] / 200
+
+
+def test_joint_damping_in_the_model_is_refused_not_ignored(planar2):
+    """The plant supports joint damping D; (4.27)/(4.29), the error model (6.1) and the observer do
+    not model it, so a controller built on a damped model raises ControlDesignError naming the joint
+    instead of silently ignoring D (planar2 with D = [200, 50] N·m·s/rad). The rigid feedforward
+    (3.6) has no spring and is unaffected; a damped plant with an undamped model is model error."""
+    from dataclasses import replace
+
+    from pitom.control import (CompositeGains, CompositeSPC, FSPC, FullStateFeedback, FullStateGains,
+                               LinkObserver, SPCGains)
+    from pitom.errors import ControlDesignError
+
+    damped = planar2.copy()
+    damped.drive = replace(planar2.drive, damping=[200.0, 50.0])
+    q0 = np.array(planar2.configuration("start"))
+    g = CascadedPDGains.by_bandwidth(planar2, q0)
+    builders = [
+        lambda: ElasticFeedforward(damped),
+        lambda: CascadedPD(damped, g, feedforward=Feedforward.ELASTIC),
+        lambda: CascadedPD(planar2, g, feedforward=Feedforward.ELASTIC, model=damped),
+        lambda: FSPC(damped, SPCGains.design(5.0)),
+        lambda: FSPC(planar2, SPCGains.design(5.0), model=damped),
+        lambda: FullStateFeedback(damped, FullStateGains.by_bandwidth(planar2, q0, 5.0)),
+        lambda: CompositeSPC(damped, CompositeGains.design(planar2, q0, 10.0)),
+        lambda: LinkObserver(damped),
+    ]
+    for build in builders:
+        with pytest.raises(ControlDesignError, match="damping 200 .* joint 1"):
+            build()
+    CascadedPD(damped, g, feedforward=Feedforward.RIGID)  # (3.6): rigid model, no spring
+    # the undamped model on the damped plant still runs (model error, not a design error)
+    plant = ElasticPlant(damped, friction=False)
+    prof = SmoothTVP(sd_max=1.2, sdd_max=5.0, t1=0.03, t2=0.03)
+    fn = joint_line_reference(q0, [1.0, -0.8], prof)
+    res = Simulator(plant, CascadedPD(damped, g, feedforward=Feedforward.ELASTIC, model=planar2, friction=False),
+                    FunctionReference(fn)).run(0.2, plant.static_equilibrium(q0)[0])
+    assert res.reason is StopReason.COMPLETED
