@@ -95,7 +95,7 @@ class _Kinematics:
     configurations; if the TCP frame cannot be matched the Robot's methods are used instead."""
 
     def __init__(self, robot):
-        self.robot = robot
+        self._robot = weakref.ref(robot)  # not a strong reference: the cache is keyed weakly by the robot
         model = robot.model
         self.model, self.data = model, model.createData()
         ids = [i for i, f in enumerate(model.frames) if f.name == "tcp"]
@@ -114,7 +114,8 @@ class _Kinematics:
     def pose_jacobian(self, q):
         """TCP pose (4, 4) and Jacobian (6, dof), rows [v; ω], base frame, as Robot.fk / Robot.jacobian."""
         if self.fid is None:
-            return self.robot.fk(q), self.robot.jacobian(q)
+            robot = self._robot()
+            return robot.fk(q), robot.jacobian(q)
         m, d, f = self.model, self.data, self.fid
         pin.computeJointJacobians(m, d, q)
         X = pin.updateFramePlacement(m, d, f).homogeneous
@@ -123,7 +124,7 @@ class _Kinematics:
     def jacobian_dot(self, q, dq):
         """dJ/dt along (q, q̇) (6, dof), as Robot.jacobian_dot."""
         if self.fid is None:
-            return self.robot.jacobian_dot(q, dq)
+            return self._robot().jacobian_dot(q, dq)
         m, d, f = self.model, self.data, self.fid
         pin.computeJointJacobiansTimeVariation(m, d, q, dq)
         pin.updateFramePlacement(m, d, f)

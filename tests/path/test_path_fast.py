@@ -244,3 +244,16 @@ def test_one_float_curve_evaluations_equal_the_array_ones():
     bz = BezierCurve(rng.normal(size=(4, 3)))
     x = rng.uniform(0, 1, 50)
     assert np.array_equal(bz._speed(x), np.linalg.norm(bezier_eval(bz.ctrl, x)[1], axis=1))
+
+
+def test_kinematics_cache_does_not_keep_robots_alive(robots):
+    import gc
+    import weakref
+
+    robot = robots["puma560"].copy()
+    kin = _kinematics(robot)
+    assert kin is _kinematics(robot) and kin is not _kinematics(robots["puma560"])
+    ref = weakref.ref(robot)
+    del robot, kin
+    gc.collect()
+    assert ref() is None
