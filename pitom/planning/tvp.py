@@ -297,6 +297,31 @@ class _Planner:
             sh = new
         return sh
 
+    def predict_ramps_along(self, sh, sd0, sdf, pred, passes=4):
+        """Cap the ramp accelerations so the torque predicted by ``pred`` stays within the limits along each
+        whole ramp (:func:`_ramp_cap`); a few passes, as capping can move the cruise speed."""
+        for _ in range(passes):
+            changed = False
+            V = sh.v * sh.v
+            if sh.x_a > 0 and sh.a1 > 0:
+                c = _ramp_cap(pred, self.tau, sd0 * sd0, V, sh.a1, True)
+                if c is not None:
+                    self.cap[0] = c if self.cap[0] is None else min(c, self.cap[0])
+                    changed = True
+            if sh.x_c < 1 and sh.a2 < 0:
+                c = _ramp_cap(pred, self.tau, sdf * sdf, V, sh.a2, False)
+                if c is not None:
+                    self.cap[1] = c if self.cap[1] is None else max(c, self.cap[1])
+                    changed = True
+            if not changed:
+                break
+            new = self.shape(sd0, sdf)
+            if not isinstance(new, _Shape):
+                self.cap = [None, None]
+                return self.shape(sd0, sdf)
+            sh = new
+        return sh
+
     def feasible_speed(self, which, sd):
         """Largest ṡ' ≤ ṡ at the boundary where (5.8) leaves a non-empty acceleration interval."""
         lo, hi = self.bounds(which, sd)
@@ -340,17 +365,25 @@ class _Planner:
             return _Fail(side, f"KLC below lambdaDLC at s = {xs[kb]:.4g} (5.13)")
         mu = reg.upper
         h = k2 - mu.u(xs)
-        if np.all(h >= -slack):  # Figure 5.6(a): μDLC is the trajectory
-            return _Shape(sd0, sdf, mu.a0, mu.af, np.sqrt(mu.u_switch), mu.x_switch, mu.x_switch, reg.kind)
-        neg = np.flatnonzero(h < -slack)
         klc = self.klc
 
         def hfun(x):
             return klc(float(x)) ** 2 - mu.u(float(x))
 
-        k1, k2i = neg[0], neg[-1]
-        s1 = 0.0 if k1 == 0 else _illinois(hfun, xs[k1 - 1], xs[k1], h[k1 - 1], h[k1])
-        s2 = 1.0 if k2i == xs.size - 1 else _illinois(hfun, xs[k2i], xs[k2i + 1], h[k2i], h[k2i + 1])
+        neg = np.flatnonzero(h < -slack)
+        if neg.size == 0:
+            # μDLC peaks at its switch, which can lie above the KLC between two grid points
+            xw = float(mu.x_switch)
+            hw = hfun(xw)
+            if hw >= -1e-12 * (1.0 + mu.u_switch):  # Figure 5.6(a): μDLC is the trajectory
+                return _Shape(sd0, sdf, mu.a0, mu.af, np.sqrt(mu.u_switch), mu.x_switch, mu.x_switch, reg.kind)
+            k = int(np.searchsorted(xs, xw))  # xs[k - 1] < xw <= xs[k]
+            s1 = 0.0 if k == 0 else _illinois(hfun, xs[k - 1], xw, h[k - 1], hw)
+            s2 = 1.0 if k >= xs.size else _illinois(hfun, xw, xs[k], hw, h[k]) if xw < xs[k] else xw
+        else:
+            k1, k2i = neg[0], neg[-1]
+            s1 = 0.0 if k1 == 0 else _illinois(hfun, xs[k1 - 1], xs[k1], h[k1 - 1], h[k1])
+            s2 = 1.0 if k2i == xs.size - 1 else _illinois(hfun, xs[k2i], xs[k2i + 1], h[k2i], h[k2i + 1])
         vmin, _ = klc.min_on(s1, s2)  # smallest local minimum between the intersections (Fig. 5.6(b,c))
         V = vmin * vmin
         eps = 1e-12 * (V + u0 + uf + 1e-300)
@@ -467,6 +500,7 @@ def plan_segment(
     tuning: TuningMode = TuningMode.SEQUENTIAL,
     predict_ramps: bool = True,
     interior_check: bool = True,
+    boundary_slopes: bool = False,
 ) -> TVPPlan:
     """Plan the near time-optimal TVP s(t) along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s].
 
@@ -482,6 +516,10 @@ def plan_segment(
     tuning : :class:`TuningMode` — SEQUENTIAL (default) or SIMULTANEOUS (see :func:`_tune_sequential`).
     predict_ramps : narrow the initial ramp accelerations with the dynamics interpolated linearly between
         the two boundary DTs, kept only if the predicted tuned duration is shorter (no extra DT).
+    interior_check : also bound the torque predicted inside every phase from the DTs in the tuning (no DT).
+    boundary_slopes : beyond the 4-DT budget — 2 more DT at s = 1e-4 and 1 − 1e-4 give the slopes of the
+        dynamic terms at the boundaries; the ramps are then capped so the torque predicted along each whole
+        ramp (cubic Hermite) is within the limits (≤ 6 DT). Needs predict_ramps.
 
     Raises
     ------
@@ -498,6 +536,10 @@ def plan_segment(
     tuning_mode = tuning
     if not isinstance(predict_ramps, (bool, np.bool_)):
         raise PlanningError(f"predict_ramps must be True or False, got {predict_ramps!r}")
+    if not isinstance(boundary_slopes, (bool, np.bool_)):
+        raise PlanningError(f"boundary_slopes must be True or False, got {boundary_slopes!r}")
+    if boundary_slopes and not predict_ramps:
+        raise PlanningError("boundary_slopes=True refines predict_ramps; it needs predict_ramps=True")
     if not isinstance(interior_check, (bool, np.bool_)):
         raise PlanningError(f"interior_check must be True or False, got {interior_check!r}")
     if not isinstance(verify, (bool, np.bool_)):
@@ -519,6 +561,10 @@ def plan_segment(
     dyn1 = PathDynamics(np.float64(1.0), q1, dq1, ddq1, both.m[1], both.b[1], both.d[1], both.e[1], both.g[1])
     check_state_feasible(dyn0, tau, "segment start", at_rest=sd0 == 0.0)
     check_state_feasible(dyn1, tau, "segment end", at_rest=sdf == 0.0)
+    n_slope = 0
+    if boundary_slopes:  # 2 more DT: the slopes of the terms at the boundaries (see _SlopePredictor)
+        dyn0h, dyn1h = _dyn_at(ev, path, [_SLOPE_STEP, 1.0 - _SLOPE_STEP])
+        n_slope = 2
 
     pl = _Planner(robot, path, tau, qd, klc, dyn0, dyn1)
     lowered: list[str] = []
@@ -540,8 +586,15 @@ def plan_segment(
 
     sh, sd0, sdf = pl.initial(sd0, sdf, lowered)
     if predict_ramps:  # beyond the seed: see _Planner.predict_ramps
-        alt = pl.predict_ramps(sh, sd0, sdf, lowered)
-        if alt is not sh and _predicted_duration(alt, pl, dyn0, dyn1, tau) < _predicted_duration(sh, pl, dyn0, dyn1, tau):
+        if boundary_slopes:
+            pred2 = _SlopePredictor(dyn0, dyn0h, dyn1h, dyn1, ev)
+            alt = pl.predict_ramps_along(sh, sd0, sdf, pred2)
+            better = alt is not sh and (_predicted_duration(alt, pl, dyn0, dyn1, tau, pred2)
+                                        < _predicted_duration(sh, pl, dyn0, dyn1, tau, pred2))
+        else:
+            alt = pl.predict_ramps(sh, sd0, sdf, lowered)
+            better = alt is not sh and _predicted_duration(alt, pl, dyn0, dyn1, tau) < _predicted_duration(sh, pl, dyn0, dyn1, tau)
+        if better:
             sh = alt
         else:
             pl.cap = [None, None]
@@ -553,13 +606,13 @@ def plan_segment(
         pts = [x_a] if x_c <= x_a else [x_a, x_c]
         dsw = _dyn_at(ev, path, pts)
         dA, dC = dsw[0], dsw[-1]
-        path_evals = klc.path_evaluations + len(pts)
+        path_evals = klc.path_evaluations + len(pts) + n_slope
         pred = _Predictor([dyn0, dA, dC, dyn1], ev) if interior_check else None
         sh, tuning, sd0, sdf = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered, pred)
     else:
         sh, tuning, sd0, sdf, dA, dC, n_sw = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered,
                                                               interior_check)
-        path_evals = klc.path_evaluations + n_sw
+        path_evals = klc.path_evaluations + n_sw + n_slope
     if tuning is TuningCase.FREE_BOUNDARY:
         reg = admissible_region(sd0**2, sdf**2, *_ordered_bounds(pl, sd0, sdf))
         region = reg.kind if reg is not None else region
@@ -723,6 +776,33 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     return out, case, sd0n, sdfn, dA, dC, n_path
 
 
+def _ramp_cap(pred, tau, u_from, V, a, first, iters=30):
+    """Largest |a'| ≤ |a| (same sign) at which the predicted torque along the ramp between ṡ² = u_from
+    (at its boundary) and ṡ² = V (at its switching point) is within the limits, or None if a itself is;
+    ramp 1 (first) starts at s = 0, ramp 2 ends at s = 1. Bisection; no DT."""
+    rho = np.arange(1, _INTERIOR + 2) / (_INTERIOR + 1)  # ρ = 1: the switching point
+
+    def ok(acc):
+        x = (V - u_from) / (2 * acc)  # ramp length
+        if not 0 < x <= 1:
+            return False
+        s = rho * x if first else 1.0 - rho * x
+        t = pred.at(s)
+        u = (u_from + rho * (V - u_from))[:, None]
+        tq = t.m * acc + t.b * u + t.d * np.sqrt(np.maximum(u, 0.0)) + t.e
+        return bool(np.all(np.abs(tq) <= tau * (1 + 1e-12)))
+
+    if ok(a):
+        return None
+    k_lo = (V - u_from) / (2 * a)  # ramp over the whole segment
+    if not 0 < k_lo < 1 or not ok(k_lo * a):
+        return None
+    lo, hi = k_lo, 1.0
+    for _ in range(iters):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if ok(mid * a) else (lo, mid)
+    return lo * a
+
 @dataclass(frozen=True)
 class _Terms:
     """m, b, d, e only: the predicted dynamic terms of (5.4) at a point (no DT behind them)."""
@@ -739,13 +819,20 @@ def _interp_dyn(dyn0, dyn1, x):
     return _Terms(w0 * dyn0.m + w1 * dyn1.m, w0 * dyn0.b + w1 * dyn1.b, w0 * dyn0.d + w1 * dyn1.d, w0 * dyn0.e + w1 * dyn1.e)
 
 
-def _predicted_duration(sh, pl, dyn0, dyn1, tau):
-    """t_f after the simultaneous tuning with dynamics interpolated between the boundary DTs (no DT)."""
-    out, _, _, _ = _tune(sh, dyn0, dyn1, _interp_dyn(dyn0, dyn1, sh.x_a), _interp_dyn(dyn0, dyn1, sh.x_c), tau, [])
+def _predicted_duration(sh, pl, dyn0, dyn1, tau, pred=None):
+    """t_f after the simultaneous tuning with dynamics interpolated between the boundary DTs (no DT);
+    with a :class:`_Predictor` the switching-point terms and the interior check come from it."""
+    if pred is None:
+        dA, dC = _interp_dyn(dyn0, dyn1, sh.x_a), _interp_dyn(dyn0, dyn1, sh.x_c)
+    else:
+        tA, tC = (pred.at(np.array([x])) for x in (sh.x_a, sh.x_c))
+        dA, dC = (_Terms(t.m[0], t.b[0], t.d[0], t.e[0]) for t in (tA, tC))
+    out, _, _, _ = _tune(sh, dyn0, dyn1, dA, dC, tau, [], pred)
     return _phase_times(out)[2]
 
 
 _INTERIOR = 8  # predicted samples inside each phase checked by the tuning (no DT; see _Predictor)
+_SLOPE_STEP = 1e-4  # the difference step in s of boundary_slopes
 _NODE_MIN_GAP = 1e-3  # DT points closer than this (in s) are one interpolation node
 
 
@@ -786,7 +873,7 @@ class _Predictor:
         if self.x.size < 2 or b <= a:
             return base
         r = np.linspace(0.0, 1.0, 65)
-        F = self.weights(a + r * (b - a)) @ self._vals[3]
+        F = self._fields(a + r * (b - a))[3]
         i, j = np.nonzero(F[:-1] * F[1:] < 0)
         if i.size == 0:
             return base
@@ -796,11 +883,37 @@ class _Predictor:
         extra = np.concatenate([rc - h, rc + h])
         return np.unique(np.concatenate([base, extra[(extra > 0) & (extra < 1)]]))
 
-    def at(self, s) -> "_Terms":
+    def _fields(self, s):
+        """Predicted m, b, G, f' at s (N,), each (N, dof)."""
         W = self.weights(s)
-        m, b, g, dq = (W @ v for v in self._vals)
+        return tuple(W @ v for v in self._vals)
+
+    def at(self, s) -> "_Terms":
+        m, b, g, dq = self._fields(np.atleast_1d(np.asarray(s, dtype=float)))
         d, coul = self._ev.friction_parts(dq)
         return _Terms(m, b, d, g + coul)
+
+
+class _SlopePredictor(_Predictor):
+    """m, b, G, f' as cubic Hermite polynomials on [0, 1] from their values and slopes at the two
+    boundaries (the slopes by a forward / backward difference with one more DT at s = h and 1 − h).
+
+    Used by ``boundary_slopes=True`` to place the ramps before any switching-point DT: the boundary
+    values alone (linear interpolation) miss the curvature of gravity along long segments."""
+
+    def __init__(self, d0, d0h, d1h, d1, ev: DynamicsEvaluator):
+        super().__init__([d0, d1], ev)
+        self._h = (float(d0h.s) - float(d0.s), float(d1.s) - float(d1h.s))
+        names = ("m", "b", "g", "dq_ds")
+        self._v = [(getattr(d0, f), getattr(d1, f)) for f in names]
+        self._dv = [((getattr(d0h, f) - getattr(d0, f)) / self._h[0], (getattr(d1, f) - getattr(d1h, f)) / self._h[1])
+                    for f in names]
+
+    def _fields(self, s):
+        t = np.asarray(s, dtype=float)[:, None]
+        h00, h10 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t  # cubic Hermite basis on [0, 1]
+        h01, h11 = -2 * t**3 + 3 * t**2, t**3 - t**2
+        return tuple(h00 * v0 + h10 * s0 + h01 * v1 + h11 * s1 for (v0, v1), (s0, s1) in zip(self._v, self._dv))
 
 
 def _interior_fixed_rows(pred, sh: _Shape, which):

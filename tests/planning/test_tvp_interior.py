@@ -76,3 +76,66 @@ def test_interior_check_must_be_bool(planar2):
     path = JointLine(planar2.configurations["start"], [1.8, 2.3])
     with pytest.raises(PlanningError, match="interior_check"):
         plan_segment(planar2, path, interior_check=1)
+
+
+def test_slope_predictor_is_exact_for_cubics(planar2):
+    """Values and slopes at 0 and 1 fix a cubic: m = s³ (m' = 0, 3), g = 1 + 2s − s² (g' = 2, 0); the
+    difference points carry the slope exactly (linear data around each boundary), so the Hermite
+    polynomial must reproduce both cubics."""
+    from pitom.planning.tvp import _SLOPE_STEP, _SlopePredictor
+
+    ev = evaluator_for(planar2)
+    h = _SLOPE_STEP
+
+    def pd2(s, m, g):
+        d = _pd(s, m, 0.0, g, 1.0)
+        return PathDynamics(d.s, *(np.repeat(a, 2) for a in (d.q, d.dq_ds, d.d2q_ds2, d.m, d.b, d.d, d.e, d.g)))
+
+    pred = _SlopePredictor(pd2(0.0, 0.0, 1.0), pd2(h, 0.0, 1.0 + 2 * h), pd2(1 - h, 1.0 - 3 * h, 2.0), pd2(1.0, 1.0, 2.0), ev)
+    s = np.array([0.1, 0.37, 0.8])
+    t = pred.at(s)
+    assert np.allclose(t.m[:, 0], s**3, atol=1e-12)
+    r = planar2.drive.gear_ratio[0]
+    assert np.allclose(t.e[:, 0], 1 + 2 * s - s * s + r * planar2.drive.coulomb_pos[0], atol=1e-10)
+
+
+def test_boundary_slopes_option(planar2):
+    """Benchmark line 16 (start pose to the TCP target at radius 1.75 m, direction −157.5°): with the slopes
+    (2 more DT) the first ramp is placed by the predicted torque along it and ends later at a higher
+    cruise (measured: s_a 0.166 -> 0.228, cruise 0.474 -> 0.549 1/s, t_f −7.5 %), within the limits."""
+    path = JointLine(planar2.configurations["start"], [2.97865263, 0.87766802])
+    base = plan_segment(planar2, path)
+    slo = plan_segment(planar2, path, boundary_slopes=True)
+    assert base.dynamics_evaluations == 4 and slo.dynamics_evaluations == 6
+    assert slo.path_evaluations == base.path_evaluations + 2
+    assert slo.duration < 0.95 * base.duration
+    assert slo.s_a > base.s_a and slo.sd_cruise > base.sd_cruise
+    assert performance_measures(planar2, path, slo, n=4001).R_tau < 1.0 + 1e-6
+    from pitom.errors import PlanningError
+
+    with pytest.raises(PlanningError, match="predict_ramps"):
+        plan_segment(planar2, path, boundary_slopes=True, predict_ramps=False)
+    with pytest.raises(PlanningError, match="boundary_slopes"):
+        plan_segment(planar2, path, boundary_slopes="yes")
+
+
+@pytest.mark.parametrize("robot_name,kind,n", [("planar2", "line", 12), ("planar2", "bezier", 12), ("puma560", "arc", 4)])
+def test_boundary_slopes_contract(robot_name, kind, n, planar2, puma560):
+    """The numerical contract of docs/planning.md section 3 with ``boundary_slopes=True`` (≤ 6 DT):
+    KLC, exact checkpoint torques within the limits, stated dense tolerances. (Draw 6 of the lines is a
+    rest-to-rest μDLC whose switch peaked 1.3e-3 1/s above the KLC between two grid points — in the
+    default mode too — until the switch itself was checked.)"""
+    from test_tvp_plan_segment import TOL_DEFAULT, _draw, _torque_at
+
+    robot, draws = _draw(robot_name, kind, n, 2000 + n + len(kind), planar2, puma560)
+    tol_v, tol_t = TOL_DEFAULT[robot.name]
+    for path, sd0, sdf in draws:
+        plan = plan_segment(robot, path, sd0, sdf, boundary_slopes=True)
+        assert plan.dynamics_evaluations <= 6 and plan.sd0 <= sd0 + 1e-12 and plan.sdf <= sdf + 1e-12
+        t = np.linspace(0.0, plan.duration, 3001)
+        s, sd, _ = plan.at_time(t)
+        assert np.all(sd <= plan.klc(s) + 1e-9)
+        tau_cp = _torque_at(robot, path, plan.checkpoint_s, plan.checkpoint_sd, plan.checkpoint_sdd)
+        assert np.all(np.abs(tau_cp) <= plan.tau_limit * (1 + 1e-9))
+        pm = performance_measures(robot, path, plan, n=3001, tau_max=plan.tau_limit, qd_max=plan.qd_limit)
+        assert pm.R_v <= tol_v and pm.R_tau <= tol_t, (pm.R_v, pm.R_tau)
