@@ -12,8 +12,11 @@ following error). The controllers' model is exact (``--model-error 0``) or off b
 on the link inertia (+) and the joint stiffness (−), as in Section 6.4 (default 0.1). The f-SPC runs
 on joints 1–3 (the wrist on Controller 5's PD, as on the HS165), once on the link truth and once on
 the observer (:class:`~pitom.control.observer.LinkObserver`, 500 Hz; ``--no-observer`` skips it);
-one more row runs Controller 1 at a = 1.8, violating (6.64). Results and discussion:
-docs/control.md, Section 8.
+two more rows run Controller 1 at a = 1.8, violating (6.64), and at a = 2.2 as its stable control.
+The f-SPC rows on the link truth also give ``loop_max_re_1_s``, the largest real part of the poles
+of the sampled loop linearized about the start pose (:func:`sampled_loop_poles`): > 0 is unstable
+(the 10 mrad following-error stop alone does not tell — it also trips for stable gains). Results and
+discussion: docs/control.md, Section 8.
 
 The reference: a trapezoidal velocity profile of the path parameter, filtered by a double SMA
 (4.23) analytically (so all four derivatives are exact), mapped through the IK of the line (joints
@@ -220,15 +223,55 @@ def configure(parser) -> None:
     parser.add_argument("--no-observer", action="store_true", help="skip the f-SPC runs on the observer")
 
 
-def fspc(robot, model, q0, method, bandwidth, zeta, a, *, link_states=None):
-    """Controllers 1–3: f-SPC on joints 1–3 (as on the HS165), the wrist on Controller 5's PD."""
+def fspc(robot, model, q0, method, bandwidth, zeta, a, *, link_states=None, friction=None):
+    """Controllers 1–3: f-SPC on joints 1–3 (as on the HS165), the wrist on Controller 5's PD.
+    ``friction``: a FrictionCompensation (default MEASURED, see docs/control.md Section 5)."""
     from ..control import CascadedPDGains
     from ..control.linkstate import FrictionCompensation
     from ..control.spc import FSPC, SPCGains
 
     g = SPCGains.design(bandwidth, zeta, a, method, check=False)
     return FSPC(robot, g, model=model, link_states=link_states, joints=(0, 1, 2),
-                pd_gains=CascadedPDGains.by_bandwidth(model, q0), friction=FrictionCompensation.MEASURED)
+                pd_gains=CascadedPDGains.by_bandwidth(model, q0),
+                friction=FrictionCompensation.MEASURED if friction is None else friction)
+
+
+def sampled_loop_poles(robot, controller, q_hold, *, rel_step: float = 1e-6) -> np.ndarray:
+    """Poles [1/s] of the sampled closed loop linearized about the rest at q_hold [rad]: the elastic
+    plant (3.1) of ``robot`` (friction off), RK4 over one controller period T under the zero-order-
+    held command of ``controller`` (which must read the link truth and keep no state of its own,
+    e.g. an f-SPC on :class:`~pitom.control.observer.TrueLinkStates`), the reference held at q_hold
+    with zero derivatives. The one-period map x_k → x_{k+1} is differentiated by central
+    differences at the plant's static equilibrium at q_hold; its eigenvalues λ are returned as
+    s = ln(λ)/T (principal branch), so Re s > 0 ⇔ |λ| > 1: the loop is unstable. Shape (4·dof,)."""
+    from ..control.base import ReferenceSample
+    from ..sim import ElasticPlant
+    from ..sim.sensors import Measurement
+
+    plant = ElasticPlant(robot, friction=False)
+    n = robot.dof
+    q_hold = np.asarray(q_hold, dtype=float)
+    z = np.zeros(n)
+    ref = ReferenceSample(0.0, q_hold, z, z, (z, z))
+    T = float(controller.period)
+    x0 = plant.static_equilibrium(q_hold)[0]
+
+    def meas(x):
+        return Measurement(0.0, x[2 * n:3 * n].copy(), x[3 * n:].copy(), x[:n].copy(), x[n:2 * n].copy())
+
+    controller.reset(0.0, meas(x0))
+
+    def step(x):
+        return plant.step(x, np.asarray(controller.command(0.0, meas(x), ref), dtype=float), T)
+
+    r = robot.drive.gear_ratio
+    h = np.concatenate([np.full(n, rel_step), np.full(n, 100 * rel_step), r * rel_step, r * 100 * rel_step])
+    phi = np.empty((4 * n, 4 * n))
+    for i in range(4 * n):
+        d = np.zeros(4 * n)
+        d[i] = h[i]
+        phi[:, i] = (step(x0 + d) - step(x0 - d)) / (2 * h[i])
+    return np.log(np.linalg.eigvals(phi).astype(complex)) / T
 
 
 def pd(robot, model, q0, feedforward):
@@ -274,6 +317,7 @@ def evaluate(robot, result, fn, t_stop: float, *, delay: float = RESIDUAL_DELAY)
 
 def run(args) -> list[dict]:
     from ..control.base import FunctionReference
+    from ..control.linkstate import FrictionCompensation
     from ..control.observer import LinkObserver
     from ..control.pd import Feedforward
     from ..control.spc import GainMethod
@@ -300,6 +344,9 @@ def run(args) -> list[dict]:
     cases.append(("C5 PD + elastic FF (4.27)", "motor only", float("nan"), pd(robot, model, q0, Feedforward.ELASTIC)))
     cases.append(("C1 f-SPC at a = 1.8 (violates 6.64)", "truth", 1.8,
                   fspc(robot, model, q0, GainMethod.REDUCED_M0, bw, z, 1.8)))
+    cases.append(("C1 f-SPC at a = 2.2 (control: meets 6.64)", "truth", 2.2,
+                  fspc(robot, model, q0, GainMethod.REDUCED_M0, bw, z, 2.2)))
+    methods = {1: GainMethod.REDUCED_M0, 2: GainMethod.REDUCED_MEPS, 3: GainMethod.FULL}
     rows = []
     for name, states, a_used, ctrl in cases:
         sim = Simulator(plant, ctrl, ref, safety=SafetyLimits(following_error=0.01))
@@ -307,6 +354,11 @@ def run(args) -> list[dict]:
         row = {"case": name, "link_states": states}
         if a_used == a_used:  # the f-SPC rows
             row["a"] = a_used
+        if a_used == a_used and states == "truth":
+            # stability of the sampled loop itself (the 10 mrad stop also trips for stable gains):
+            # the same controller without friction terms, linearized about the rest at the start
+            twin = fspc(robot, model, q0, methods[int(name[1])], bw, z, a_used, friction=FrictionCompensation.NONE)
+            row["loop_max_re_1_s"] = float(sampled_loop_poles(robot, twin, q0).real.max())
         row.update({"model_error": err, "t_motion": t_stop})
         row.update(evaluate(robot, res, fn, t_stop))
         row["stop_message"] = res.message

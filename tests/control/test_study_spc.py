@@ -19,7 +19,8 @@ def test_study_contract_and_rows():
     args = parser.parse_args(["--no-observer", "--settle", "0.6"])
     rows = study.run(args)
     names = [r["case"] for r in rows]
-    assert len(rows) == 6 and names[0].startswith("C1") and names[-1].startswith("C1 f-SPC at a = 1.8")
+    assert len(rows) == 7 and names[0].startswith("C1") and names[-2].startswith("C1 f-SPC at a = 1.8")
+    assert names[-1].startswith("C1 f-SPC at a = 2.2")
     for r in rows:
         for k in ("case", "link_states", "stopped", "path_err_peak_mm", "path_err_rms_mm", "u_peak_frac"):
             assert k in r
@@ -28,7 +29,13 @@ def test_study_contract_and_rows():
         if r["stopped"] == "completed":
             assert r["residual_mm"] >= 0 and r["settle_0.1mm_s"] >= 0
     json.dumps({"study": "spc", "rows": rows}, allow_nan=False)
-    assert rows[-1]["stopped"] != "completed"  # (6.64) violated: the safety stop
+    # (6.64): a = 1.8 violates it — the sampled loop has a pole in the right half plane (measured
+    # +1.5 1/s with the 10 % model error); the control a = 2.2 does not (−2.8 1/s). The 10 mrad
+    # following-error stop trips for both on this line, so it is not the evidence.
+    assert rows[-2]["loop_max_re_1_s"] > 0.5
+    assert rows[-1]["loop_max_re_1_s"] < -0.5
+    for r in rows[:3]:  # C1-C3 on the truth at a = 2.5: stable
+        assert r["loop_max_re_1_s"] < -0.5
 
 
 def test_perturbed_model_is_the_public_robot_copy_with_provenance(heavy6):

@@ -76,12 +76,56 @@ def test_section_6_5_controller_3_residual_far_below_4_and_5(section_6_5):
 
 
 def test_section_6_5_controller_1(section_6_5):
-    """Controller 1 violating (6.64) (a = 1.8) goes unstable and is stopped by the safety stop;
-    at the thesis' a = 2.5 the model predicts it stable with the link truth (the thesis saw it
-    unstable on the HIL and the robot; on the observer it is, see the next test and docs/control.md)."""
+    """Controller 1 violating (6.64) (a = 1.8) is unstable on heavy6, with the 10 % model error;
+    a = 2.2 (meets (6.64)) is the control, under the same conditions. (Reaching the 10 mrad
+    following-error stop on the line is no evidence: a = 2.05 and 2.2 trip it too.)
+
+    * the sampled loop (elastic plant, 2.5 kHz ZOH, f-SPC on the truth) linearized about the rest at
+      the line's start and end: a = 1.8 has poles with Re s > 0 (measured +1.54 / +1.64 1/s), a = 2.2
+      none (−2.78 1/s); without model error a = 1.8 gives +2.97 1/s, (6.63)'s +2.98;
+    * simulated at rest at the start pose from a 0.1 mrad offset on joints 1–3 (friction off, as the
+      linearization): the a = 1.8 link-oscillation envelope grows (peak-to-peak over 1.5–2.0 s is
+      4.7× that over 0.5–1.0 s: e^{1.54·1 s}), while a = 2.2's decays (10 → 0.2 µrad).
+
+    At the thesis' a = 2.5 the model predicts Controller 1 stable with the link truth (the thesis saw
+    it unstable on the HIL and the robot; on the observer it is, see the next test and docs/control.md).
+    """
+    from pitom.control.linkstate import FrictionCompensation
+
     robot, model, q0, run = section_6_5
-    bad, _ = run(study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 1.8))
-    assert bad.reason is StopReason.FOLLOWING_ERROR and bad.joint in (1, 2, 3) and "following error" in bad.message
+    fn, prof = study.fastest_line_reference(robot, q0, [0.1, 0.1, -0.1])
+    q_end = fn(prof.duration + 0.1)[0]
+    none = FrictionCompensation.NONE
+    for q in (q0, q_end):
+        bad = study.sampled_loop_poles(robot, study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 1.8,
+                                                         friction=none), q)
+        ok = study.sampled_loop_poles(robot, study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 2.2,
+                                                        friction=none), q)
+        assert bad.real.max() > 1.0
+        assert ok.real.max() < -1.0
+
+    plant = ElasticPlant(robot, friction=False)
+    x0 = plant.static_equilibrium(q0)[0].copy()
+    x0[:3] += 1e-4
+    z = np.zeros(robot.dof)
+    hold = FunctionReference(lambda t: (q0, z, z, z, z))
+    envelope = {}
+    for a in (1.8, 2.2):
+        ctrl = study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, a, friction=none)
+        res = Simulator(plant, ctrl, hold, safety=SafetyLimits(following_error=0.01)).run(2.0, x0)
+        assert res.reason is StopReason.COMPLETED
+        t, qr = res.log.t, res.log.q_r[:, :3]
+
+        def p2p(lo, hi):
+            m = (t >= lo) & (t < hi)
+            return float(np.max(qr[m].max(axis=0) - qr[m].min(axis=0)))
+
+        envelope[a] = (p2p(0.5, 1.0), p2p(1.5, 2.0))
+    early, late = envelope[1.8]
+    assert late > 3.0 * early and late > 1e-3  # grows (measured 0.44 → 2.09 mrad)
+    early, late = envelope[2.2]
+    assert late < 0.1 * early  # decays (measured 10.5 → 0.2 µrad)
+
     ok, _ = run(study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 2.5))
     assert ok.reason is StopReason.COMPLETED
     c3, _ = run(study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5))
