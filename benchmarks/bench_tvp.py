@@ -75,12 +75,13 @@ def study_planar2(gravity=True):
     print(f"== 1. planar2 single-segment study (44 segments, zero boundary speeds, start pose 'start'; {label})")
     rows = {}
     for fam, paths in (("lines", lines), ("curves", curves)):
-        res = {k: [] for k in ("Rv", "Rt", "Rp", "Rt_ver", "ratio", "ratio_ver", "ratio_sim", "Rt_sim", "ratio_nop", "ref_viol", "dt", "jt", "ratio_noi", "Rt_noi")}
+        res = {k: [] for k in ("Rv", "Rt", "Rp", "Rt_ver", "ratio", "ratio_ver", "ratio_sim", "Rt_sim", "ratio_nop", "ref_viol", "dt", "jt", "ratio_noi", "Rt_noi", "ratio_slo", "Rt_slo", "dt_slo")}
         for p in paths:
             plan = plan_segment(robot, p)
             sim = plan_segment(robot, p, tuning=TuningMode.SIMULTANEOUS)
             nop = plan_segment(robot, p, predict_ramps=False)
             noi = plan_segment(robot, p, interior_check=False)  # the seed's checkpoints only
+            slo = plan_segment(robot, p, boundary_slopes=True)  # beyond the budget: 2 more DT
             ver = plan_segment(robot, p, verify=True)
             ref = toppra_reference(robot, p, gridpoints=100, viscous_passes=2)
             pm = performance_measures(robot, p, plan, n=4001)
@@ -95,6 +96,9 @@ def study_planar2(gravity=True):
             res["ratio_nop"].append(nop.duration / ref.duration)
             res["ratio_noi"].append(noi.duration / ref.duration)
             res["Rt_noi"].append(performance_measures(robot, p, noi, n=4001).R_tau)
+            res["ratio_slo"].append(slo.duration / ref.duration)
+            res["Rt_slo"].append(performance_measures(robot, p, slo, n=4001).R_tau)
+            res["dt_slo"].append(slo.dynamics_evaluations)
             res["Rt_sim"].append(performance_measures(robot, p, sim, n=4001).R_tau)
             res["dt"].append(sim.dynamics_evaluations)
             res["ref_viol"].append(ref.torque_ratio)
@@ -111,6 +115,8 @@ def study_planar2(gravity=True):
         print(f"         predict_ramps=False: T ratio median {np.median(res['ratio_nop']):.3f}, max {np.max(res['ratio_nop']):.3f}")
         print(f"         interior_check=False (checkpoints only): T ratio median {np.median(res['ratio_noi']):.3f}, "
               f"max {np.max(res['ratio_noi']):.3f}, worst torque violation {100 * (max(res['Rt_noi']) - 1):+.2f} %")
+        print(f"         boundary_slopes=True (DT max {max(res['dt_slo'])}): T ratio median {np.median(res['ratio_slo']):.3f}, "
+              f"max {np.max(res['ratio_slo']):.3f}, worst torque violation {100 * (max(res['Rt_slo']) - 1):+.2f} %")
         print(f"         tuning=SIMULTANEOUS (the seed read literally): T ratio median {np.median(res['ratio_sim']):.3f}, "
               f"max {np.max(res['ratio_sim']):.3f}, worst torque violation {100 * (max(res['Rt_sim']) - 1):+.2f} %")
     return rows

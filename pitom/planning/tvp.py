@@ -854,34 +854,46 @@ class _Predictor:
         self.x = np.array([float(d.s) for d in nodes])
         self._vals = [np.array([getattr(d, f) for d in nodes]) for f in ("m", "b", "g", "dq_ds")]
         self._ev = ev
+        K = self.x.size
+        self._others = [np.array([k for k in range(K) if k != j], dtype=int) for j in range(K)]
+        self._denom = np.array([np.prod(self.x[j] - self.x[o]) for j, o in enumerate(self._others)])
+        self._cache: dict = {}
 
     def weights(self, s):
-        """(N, K) Lagrange weights of the nodes at s (N,)."""
-        s = np.asarray(s, dtype=float)[:, None]
-        x = self.x
-        W = np.ones((s.shape[0], x.size))
-        for j in range(x.size):
-            for k in range(x.size):
-                if k != j:
-                    W[:, j] *= (s[:, 0] - x[k]) / (x[j] - x[k])
+        """(N, K) Lagrange weights of the nodes at s (N,): L_j(s) = Π_{k≠j} (s − x_k)/(x_j − x_k)."""
+        D = np.asarray(s, dtype=float)[:, None] - self.x[None, :]
+        W = np.empty_like(D)
+        for j, o in enumerate(self._others):
+            w = np.full(D.shape[0], 1.0 / self._denom[j])
+            for k in o:
+                w = w * D[:, k]
+            W[:, j] = w
         return W
 
     def rho(self, a, b):
         """Fractions ρ ∈ (0, 1] of the phase [a, b] to check: ``_INTERIOR`` even ones, plus both sides
         of every predicted joint reversal (f'_i = 0 switches the Coulomb term, so the torque jumps)."""
+        key = ("rho", a, b)
+        if key in self._cache:
+            return self._cache[key]
         base = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)
-        if self.x.size < 2 or b <= a:
+        if b <= a:
             return base
-        r = np.linspace(0.0, 1.0, 65)
-        F = self._fields(a + r * (b - a))[3]
-        i, j = np.nonzero(F[:-1] * F[1:] < 0)
-        if i.size == 0:
-            return base
-        f0, f1 = F[i, j], F[i + 1, j]
-        rc = r[i] + (r[i + 1] - r[i]) * f0 / (f0 - f1)
-        h = 1e-6
-        extra = np.concatenate([rc - h, rc + h])
-        return np.unique(np.concatenate([base, extra[(extra > 0) & (extra < 1)]]))
+        rev = self._cache.get("reversals")
+        if rev is None:  # once per predictor: where a predicted f'_i crosses zero on [0, 1]
+            r = np.linspace(0.0, 1.0, 257)
+            F = self._fields(r)[3]
+            i, j = np.nonzero(F[:-1] * F[1:] < 0)
+            f0, f1 = F[i, j], F[i + 1, j]
+            rev = self._cache["reversals"] = r[i] + (r[i + 1] - r[i]) * f0 / (f0 - f1)
+        inside = rev[(rev > a) & (rev < b)]
+        if inside.size:
+            rc = (inside - a) / (b - a)
+            h = 1e-6
+            extra = np.concatenate([rc - h, rc + h])
+            base = np.unique(np.concatenate([base, extra[(extra > 0) & (extra < 1)]]))
+        self._cache[key] = base
+        return base
 
     def _fields(self, s):
         """Predicted m, b, G, f' at s (N,), each (N, dof)."""
@@ -889,9 +901,14 @@ class _Predictor:
         return tuple(W @ v for v in self._vals)
 
     def at(self, s) -> "_Terms":
-        m, b, g, dq = self._fields(np.atleast_1d(np.asarray(s, dtype=float)))
-        d, coul = self._ev.friction_parts(dq)
-        return _Terms(m, b, d, g + coul)
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        key = s.tobytes()
+        hit = self._cache.get(key)
+        if hit is None:
+            m, b, g, dq = self._fields(s)
+            d, coul = self._ev.friction_parts(dq)
+            hit = self._cache[key] = _Terms(m, b, d, g + coul)
+        return hit
 
 
 class _SlopePredictor(_Predictor):
