@@ -15,7 +15,11 @@ The plan s(t) on s ∈ [0, 1] is ramp (constant s̈ = a_1) – cruise (ṡ = v) 
    speeds (5.22)–(5.24), solved as quadratic inequalities in the cruise speed, otherwise free
    boundary speeds (5.25)–(5.27), quadratic inequalities in λ. ≤ 4 DT in total.
    Beyond the seed, ``predict_ramps`` (default on) first narrows the ramp accelerations with the
-   dynamics interpolated between the boundary DTs when that predicts a shorter plan (no extra DT).
+   dynamics interpolated between the boundary DTs when that predicts a shorter plan (no extra DT), and
+   ``interior_check`` (default on) also bounds the torque predicted inside every phase — m, b, G, f'
+   by the Lagrange polynomial through the DT points, Coulomb by the predicted sign of f' — in the
+   same rescaling families (no extra DT). ``boundary_slopes`` (off; 2 more DT, outside the seed's
+   budget) places the ramps by the torque predicted along them from boundary values and slopes.
 6. Optional ``verify=True`` (beyond the seed): dynamics at extra points on every phase, rescaling
    until the sampled torque is ≤ the limit and joint speed ≤ the limit, refined until a denser check
    sees torque ≤ 1.001 × limit (margin for the 1.005 contract on any dense sampling); the extra
