@@ -25,6 +25,12 @@ the wrist-centre distance from the shoulder-singular surface over the arm reach)
 at s = 0 is kept for every later ``evaluate``. Options (keywords): ``check_points`` (integer ≥ 3),
 ``singular_tol``, ``rotation_length`` [m/rad], ``start_tol`` [m, rad] (finite, > 0), ``method``
 (:class:`~pitom.robot.ik.IKMethod`); anything else raises PathError.
+
+**Evaluation.** A scalar s (and arrays of up to ``_LOOP_MAX`` points, point by point) takes a
+one-point path: the OPW IK on the kept branch in plain floats, the TCP pose and J from one
+Pinocchio pass (``computeJointJacobians``), the 1e-9 fk check of the IK solution on that pose, J̇
+from ``computeJointJacobiansTimeVariation`` and one LU of J for f' and f''. Longer arrays use the
+vectorized IK and the same per-point Pinocchio pass. Both give (5.3) to rounding (tested).
 """
 
 from __future__ import annotations

@@ -31,6 +31,11 @@ remaining rotation Rz(θ6) = Ry(−θ5) Rz(−θ4) M. θ6 is always taken from t
 the rounding θ4 carries near the singularity does not reach the pose. Every returned solution is
 verified by fk (task rows, 1e-9 m / rad); a miss raises PathError.
 
+One pose is solved in plain Python floats (the same formulas as the vectorized solver, which
+serves N > 1 poses and is the reference in the tests): ``solve`` for N = 1, ``solve_one_branch``
+for a path that keeps one branch, and ``ik`` for OPW arms (limit fitting and the nearest branch
+in floats too, then the fk verification of the returned solution).
+
 Units: m and rad. Poses are (4, 4) homogeneous transforms of the TCP in the robot base frame.
 Unreachable poses raise :class:`~pitom.errors.PathError` saying which sub-problem failed.
 """
