@@ -97,7 +97,8 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--segments", type=int, default=5)
     args = ap.parse_args(argv)
-    print(f"pitom {pitom.__version__}, numpy {np.__version__}, pinocchio {pin.__version__}, python {sys.version.split()[0]}")
+    print(f"pitom {pitom.__version__}, numpy {np.__version__}, pinocchio {pin.__version__}, "
+          f"python {sys.version.split()[0]}")
     robot = pitom.load_robot("puma560")
     before = load_before()
     if before is None:

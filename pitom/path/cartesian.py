@@ -27,7 +27,7 @@ at s = 0 is kept for every later ``evaluate``. Options (keywords): ``check_point
 (:class:`~pitom.robot.ik.IKMethod`); anything else raises PathError.
 
 **Evaluation.** A scalar s (and arrays of up to ``_LOOP_MAX`` points, point by point) takes a
-one-point path: the OPW IK on the kept branch in plain floats, the TCP pose and J from one
+one-point path: the OPW or planar IK on the kept branch in plain floats, the TCP pose and J from one
 Pinocchio pass (``computeJointJacobians``), the 1e-9 fk check of the IK solution on that pose, J̇
 from ``computeJointJacobiansTimeVariation`` and one LU of J for f' and f''. Longer arrays use the
 vectorized IK and the same per-point Pinocchio pass. Both give (5.3) to rounding (tested).
@@ -401,13 +401,7 @@ class CartesianSegment(Segment):
             Xq, J = kin.pose_jacobian(q)
         else:
             q_ref = self._q_ref1(s)
-            if solver.kind == "opw":
-                q, _ = solver.solve_one_branch(X, self._branch, q_ref)
-            else:
-                sol, valid, _ = solver.solve(X[None], q_ref[None])
-                q = sol[0, self._branch] if valid[0, self._branch] else None
-                if q is not None:
-                    q = q + TWO_PI * np.round((q_ref - q) / TWO_PI)
+            q, _ = solver.solve_one_branch(X, self._branch, q_ref)
             if q is None:
                 raise PathError(f"{self._where(s)}: the pose is unreachable between the checked points; "
                                 "increase check_points to see where")

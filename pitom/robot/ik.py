@@ -193,7 +193,8 @@ def _pose_ok(X) -> bool:
         return False
     gram = (  # RᵀR − I, entry by entry
         r00 * r00 + r10 * r10 + r20 * r20 - 1.0, r00 * r01 + r10 * r11 + r20 * r21, r00 * r02 + r10 * r12 + r20 * r22,
-        r01 * r01 + r11 * r11 + r21 * r21 - 1.0, r01 * r02 + r11 * r12 + r21 * r22, r02 * r02 + r12 * r12 + r22 * r22 - 1.0,
+        r01 * r01 + r11 * r11 + r21 * r21 - 1.0, r01 * r02 + r11 * r12 + r21 * r22,
+        r02 * r02 + r12 * r12 + r22 * r22 - 1.0,
     )
     det = r00 * (r11 * r22 - r12 * r21) - r01 * (r10 * r22 - r12 * r20) + r02 * (r10 * r21 - r11 * r20)
     return (max(map(abs, gram)) <= 1e-9 and det >= 0 and abs(last[0]) <= 1e-12 and abs(last[1]) <= 1e-12
@@ -497,6 +498,7 @@ class _Planar2RSolver:
         self.phi1 = float(np.arctan2(r1[1], r1[0]))
         self.phi2 = float(np.arctan2(r2[1], r2[0])) - self.phi1
         self.task_rows = tuple(int(i) for i in np.argmax(np.abs(self.frame[:2]), axis=1))
+        self._sign2 = float(self.sign[1])
 
     def local(self, P):
         d = P - self.origin
@@ -521,6 +523,22 @@ class _Planar2RSolver:
             out[:, b] = np.where(ok[:, None], _wrap(np.stack([q1, q2], -1)), np.nan)
             why[:, b] = np.where(~in_plane, 4, np.where(D_ok, 0, 3))
         return out, why == 0, why
+
+    def solve_one_branch(self, X, branch, q_ref):
+        """:meth:`solve` for one pose X (4, 4) and one branch in plain floats: (q (2,), 0) shifted by
+        2π per joint to the representation nearest q_ref (2,), or (None, why code)."""
+        (x, y, z) = ((X[:3, 3] - self.origin) @ self.frame.T).tolist()
+        l1, l2 = self.l1, self.l2
+        D = (x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+        if not abs(z - self.height) <= 1e-9:
+            return None, 4
+        if not abs(D) <= 1.0 + 1e-12:
+            return None, 3
+        t2 = (1.0 if branch == 0 else -1.0) * math.acos(min(max(D, -1.0), 1.0))
+        t1 = math.atan2(y, x) - math.atan2(l2 * math.sin(t2), l1 + l2 * math.cos(t2))
+        pi, qr = math.pi, q_ref.tolist()
+        q = ((t1 - self.phi1 + pi) % TWO_PI - pi, (self._sign2 * (t2 - self.phi2) + pi) % TWO_PI - pi)
+        return np.array([v + TWO_PI * round((r - v) / TWO_PI) for v, r in zip(q, qr)]), 0
 
     def branch_and_margin(self, q):
         q = np.atleast_2d(q)

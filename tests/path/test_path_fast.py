@@ -257,3 +257,24 @@ def test_kinematics_cache_does_not_keep_robots_alive(robots):
     del robot, kin
     gc.collect()
     assert ref() is None
+
+
+def test_planar_one_branch_solve_equals_the_vectorized_solver(robots):
+    robot = robots["planar2"]
+    solver = IK.solver_for(robot)
+    rng = np.random.default_rng(50)
+    q = rng.uniform(-np.pi, np.pi, (60, 2))
+    X = robot.fk(q)
+    X[-5:, :3, 3] *= 3.0  # out of reach
+    X[-8:-5, 2, 3] += 1e-6 * rng.choice([-1, 1], 3)  # off the plane
+    ref = q + rng.normal(0, 4.0, q.shape)
+    sol, valid, why = solver.solve(X, ref)
+    for i in range(X.shape[0]):
+        for b in (0, 1):
+            qb, w = solver.solve_one_branch(X[i], b, ref[i])
+            assert w == why[i, b]
+            if valid[i, b]:
+                want = sol[i, b] + IK.TWO_PI * np.round((ref[i] - sol[i, b]) / IK.TWO_PI)
+                assert np.abs(qb - want).max() <= 1e-15 * 8
+            else:
+                assert qb is None
