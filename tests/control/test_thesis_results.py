@@ -134,13 +134,32 @@ def test_section_6_5_controller_1(section_6_5):
 
 def test_section_6_5_controller_1_unstable_on_the_observer(section_6_5):
     """With the 500 Hz observer (motor encoders only, as on the Hi5a) Controller 1 at a = 2.5 — whose
-    full loop has a ζ = 0.13 pair — grows after the stop until the safety stop (measured: joint 2,
-    t = 1.2 s); Controller 3 on the same observer stays stable for 3 s."""
+    full loop has a ζ = 0.13 pair — oscillates with a growing envelope after the stop (t = 0.76 s)
+    until the drive saturates: joint 1's link oscillation, peak-to-peak, measured 1.7 mrad over
+    0.8–1.0 s, 5.3 mrad over 1.2–1.4 s and after, the drive saturated ≈ 10 % of the time from 1.2 s on
+    (a saturation-bounded limit cycle; before the observer integrated the saturated torque it grew
+    into the 10 mrad stop). Controller 3 on the same observer and run stays below 0.01 mrad on
+    joint 1 for 3 s and never saturates."""
     from pitom.control.observer import LinkObserver
 
     robot, model, q0, run = section_6_5
-    c1, _ = run(study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 2.5, link_states=LinkObserver(model)))
-    assert c1.reason is StopReason.FOLLOWING_ERROR and c1.t_end > 0.76
+
+    def p2p_sat(res, lo, hi, joint=0):
+        t = res.log.t
+        m = (t >= lo) & (t < hi)
+        q = res.log.q_r[m, joint]
+        return float(q.max() - q.min()), float(res.log.saturated[m].mean())
+
+    c1, _ = run(study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 2.5, link_states=LinkObserver(model)),
+                duration=1.6)
+    assert c1.t_end > 1.5  # no premature stop hides the oscillation
+    early, sat_early = p2p_sat(c1, 0.8, 1.0)
+    late, sat_late = p2p_sat(c1, 1.2, 1.4)
+    assert late > 2.0 * early and late > 3e-3  # grows after the stop, to mrad
+    assert sat_early == 0.0 and sat_late > 0.03  # until the drive limit bounds it
     c3, _ = run(study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5, link_states=LinkObserver(model)),
                 duration=3.0)
     assert c3.reason is StopReason.COMPLETED
+    for lo in (1.0, 2.0, 2.8):
+        amp, sat = p2p_sat(c3, lo, lo + 0.2)
+        assert amp < 5e-5 and sat == 0.0
