@@ -7,7 +7,8 @@ drives allow, with Controllers 1–5:
 5        cascaded PD + elastic feedforward (4.27)/(4.29)
 
 Per controller: peak and RMS TCP path error during motion, residual TCP vibration and its settling
-time after the stop, peak motor torque, and how the run ended (the safety stop's reason, 10 mrad
+time after the stop, the final pose error (TCP distance to the target, per-joint link error), peak
+motor torque, and how the run ended (the safety stop's reason, 10 mrad
 following error). The controllers' model is exact (``--model-error 0``) or off by the given fraction
 on the link inertia (+) and the joint stiffness (−), as in Section 6.4 (default 0.1). The f-SPC runs
 on joints 1–3 (the wrist on Controller 5's PD, as on the HS165), once on the link truth and once on
@@ -289,7 +290,9 @@ def evaluate(robot, result, fn, t_stop: float, *, delay: float = RESIDUAL_DELAY)
     reference's TCP; residual vibration [mm] = max ‖p − p_settled‖ over [t_stop + delay, end]
     (``residual_mm``) and over [t_stop, end] (``residual_from_stop_mm``, which also counts the
     controller's transient from the stop); settling time [s] to 0.1 mm after the stop; peak |u|
-    as a fraction of the motor's peak torque."""
+    as a fraction of the motor's peak torque; at the end of the run the TCP's distance to the target
+    (``final_tcp_err_mm``) and each joint's link error q^d − q_r (``final_err_j<k>_mrad``) — the
+    static offset the residual, taken about the settled pose, does not show."""
     from ..analysis.metrics import residual_vibration, tcp_positions
 
     log = result.log
@@ -311,6 +314,12 @@ def evaluate(robot, result, fn, t_stop: float, *, delay: float = RESIDUAL_DELAY)
         row["residual_rms_mm"] = float(1e3 * vib.rms)
         row["residual_from_stop_mm"] = float(1e3 * full.amplitude)
         row["settle_0.1mm_s"] = float(tt[above[-1]] - t_stop) if above.size else 0.0
+        # the residual is measured against the settled pose, which hides a static offset from the
+        # target (the f-SPC has no integral action): the final pose error says how far it stopped
+        row["final_tcp_err_mm"] = float(1e3 * e[-1])
+        e_q = fn(log.t[-1])[0] - log.q_r[-1]
+        for j in range(robot.dof):
+            row[f"final_err_j{j + 1}_mrad"] = float(1e3 * e_q[j])
     # a stopped run has no residual: the keys are left out (JSON has no NaN)
     return row
 

@@ -7,6 +7,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 
 from pitom.studies import available
 from pitom.studies import spc as study
@@ -28,6 +29,7 @@ def test_study_contract_and_rows():
             assert isinstance(v, (str, float, int, bool)) and not (isinstance(v, float) and math.isnan(v))
         if r["stopped"] == "completed":
             assert r["residual_mm"] >= 0 and r["settle_0.1mm_s"] >= 0
+            assert r["final_tcp_err_mm"] >= 0 and all(f"final_err_j{j}_mrad" in r for j in range(1, 7))
     json.dumps({"study": "spc", "rows": rows}, allow_nan=False)
     # (6.64): a = 1.8 violates it — the sampled loop has a pole in the right half plane (measured
     # +1.5 1/s with the 10 % model error); the control a = 2.2 does not (−2.8 1/s). The 10 mrad
@@ -46,3 +48,38 @@ def test_perturbed_model_is_the_public_robot_copy_with_provenance(heavy6):
     assert "x1.1" in m.provenance.assumptions["perturbed"]
     np.testing.assert_allclose(m.link_mass_matrix(q), 1.1 * heavy6.link_mass_matrix(q), rtol=1e-12)
     np.testing.assert_allclose(m.drive.stiffness, 0.9 * heavy6.drive.stiffness)
+
+
+def test_final_pose_error_shows_the_static_offset_the_residual_hides(heavy6):
+    """Controller 3 (f-SPC, no integral action) on the 10 % wrong model stops off the target: its
+    residual about the settled pose is small (≈ 0.06 mm) but the final TCP error is mm-sized
+    (measured 2.2 mm, joint 3 +5 mrad), while Controller 5 (stiff motor PD) ends closer (0.9 mm).
+    The columns are checked against an independent evaluation of the last logged state."""
+    from pitom.analysis.metrics import tcp_positions
+    from pitom.control.base import FunctionReference
+    from pitom.control.pd import Feedforward
+    from pitom.control.spc import GainMethod
+    from pitom.sim import ElasticPlant, SafetyLimits, Simulator
+
+    robot = heavy6
+    q0 = study.start_pose(robot)
+    fn, prof = study.fastest_line_reference(robot, q0, [0.1, 0.1, -0.1])
+    model = study.perturbed_model(robot, inertia=1.1, stiffness=0.9)
+    plant = ElasticPlant(robot)
+    x0 = plant.static_equilibrium(q0)[0]
+    rows = {}
+    for name, ctrl in (("C3", study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5)),
+                       ("C5", study.pd(robot, model, q0, Feedforward.ELASTIC))):
+        res = Simulator(plant, ctrl, FunctionReference(fn), safety=SafetyLimits(following_error=0.01)).run(
+            prof.duration + 1.0, x0)
+        row = study.evaluate(robot, res, fn, prof.duration)
+        q_end, q_ref = res.log.q_r[-1], fn(res.log.t[-1])[0]
+        d = np.linalg.norm(tcp_positions(robot, q_end[None]) - tcp_positions(robot, q_ref[None]))
+        assert row["final_tcp_err_mm"] == pytest.approx(1e3 * d, rel=1e-9)
+        for j in range(6):
+            assert row[f"final_err_j{j + 1}_mrad"] == pytest.approx(1e3 * (q_ref[j] - q_end[j]), rel=1e-9, abs=1e-12)
+        rows[name] = row
+    c3, c5 = rows["C3"], rows["C5"]
+    assert c3["final_tcp_err_mm"] > 10 * c3["residual_mm"]  # the offset dwarfs the "residual"
+    assert c3["final_tcp_err_mm"] > 1.0 and c3["final_err_j3_mrad"] > 2.0
+    assert c5["final_tcp_err_mm"] < c3["final_tcp_err_mm"]
