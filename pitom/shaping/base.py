@@ -63,7 +63,14 @@ def samples(time: float, period: float) -> int:
     """Nearest whole number of periods to ``time`` [s] (round half up): floor(time/period + 1/2).
 
     The rounding error is at most period / 2 (plus the 1e-9 relative slack that keeps exact grid
-    times exact)."""
+    times exact). ``time`` must be finite and ≥ 0, ``period`` finite and > 0."""
+    period = check_positive("period", period, "samples")
+    try:
+        time = float(time)
+    except (TypeError, ValueError) as exc:
+        raise ShapingError(f"samples: time must be a number, got {time!r}") from exc
+    if not math.isfinite(time) or time < 0.0:
+        raise ShapingError(f"samples: time must be finite and ≥ 0, got {time!r}")
     ratio = time / period
     k = math.floor(ratio + 0.5)
     if abs(ratio - round(ratio)) <= _GRID_SLACK * max(1.0, abs(ratio)):
@@ -187,7 +194,7 @@ class FirFilter:
         """Realized response H(e^{j2πfT}) = Σ_j w_j e^{−j2πf d_j T} at frequencies ``f_hz`` [Hz]
         (any shape; same shape back, complex): what the streaming filter does to a sampled
         sinusoid."""
-        f = _finite_array(f_hz, f"{self._name}.frequency_response", "f_hz")
+        f = finite_array(f_hz, f"{self._name}.frequency_response", "f_hz")
         k = self._kernel
         phase = -2j * np.pi * np.multiply.outer(f, k.lags * self.period)
         return np.exp(phase) @ k.weights
@@ -198,7 +205,7 @@ class FirFilter:
     # -- streaming ---------------------------------------------------------------------------
     def reset(self, x0) -> None:
         """Put the filter at rest at ``x0`` (shape (dof,)): all past inputs equal x0."""
-        x0 = np.asarray(x0, dtype=float)
+        x0 = float_array(x0, f"{self._name}.reset", "x0")
         if x0.ndim != 1 or x0.size == 0:
             raise ShapingError(f"{self._name}.reset: x0 must have shape (dof,), got {x0.shape}")
         bad = np.flatnonzero(~np.isfinite(x0))
@@ -212,7 +219,7 @@ class FirFilter:
         """Feed one sample (shape (dof,)) and return the filtered sample (shape (dof,))."""
         if self._buf is None:
             raise ShapingError(f"{self._name}.step: call reset(x0) before the first step")
-        x = np.asarray(x, dtype=float)
+        x = float_array(x, f"{self._name}.step", f"sample {self._count}")
         if x.shape != self._buf.shape[1:]:
             raise ShapingError(
                 f"{self._name}.step: sample {self._count} has shape {x.shape}, "
@@ -250,15 +257,27 @@ class FirFilter:
         return y
 
 
-def _finite_array(values, where: str, name: str) -> np.ndarray:
-    a = np.asarray(values, dtype=float)
+def float_array(values, where: str, name: str) -> np.ndarray:
+    """``values`` as a float array, or :class:`ShapingError` naming ``where`` and ``name`` when it
+    is not numeric (strings, ragged nesting, None)."""
+    try:
+        return np.asarray(values, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ShapingError(f"{where}: {name} must be numeric, got {values!r:.60}") from exc
+
+
+def finite_array(values, where: str, name: str) -> np.ndarray:
+    """:func:`float_array` that also rejects NaN/inf, naming the first bad entry."""
+    a = float_array(values, where, name)
     if not np.all(np.isfinite(a)):
-        raise ShapingError(f"{where}: {name} must be finite")
+        idx = tuple(int(i) for i in np.argwhere(~np.isfinite(a))[0]) if a.ndim else ()
+        raise ShapingError(f"{where}: {name}{list(idx) if idx else ''} must be finite, got {a[idx]!r}")
     return a
 
 
+
 def _check_series(x, where: str) -> np.ndarray:
-    x = np.asarray(x, dtype=float)
+    x = float_array(x, where, "x")
     if x.ndim != 2 or x.shape[0] == 0 or x.shape[1] == 0:
         raise ShapingError(f"{where}: expected a time-first array (N, dof), got shape {x.shape}")
     bad = np.argwhere(~np.isfinite(x))

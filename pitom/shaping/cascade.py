@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .base import FirFilter, Kernel
+from .base import FirFilter, Kernel, finite_array
 from .errors import ShapingError
 
 
@@ -36,6 +36,7 @@ class Cascade(FirFilter):
 
     def design_frequency_response(self, f_hz) -> np.ndarray:
         """Product of the stage design responses."""
+        f_hz = finite_array(f_hz, f"{self.name}.design_frequency_response", "f_hz")
         out = np.ones(np.shape(f_hz), dtype=complex)
         for s in self.stages:
             out = out * s.design_frequency_response(f_hz)

@@ -30,7 +30,10 @@ class PathDistortion:
 
 
 def _points(a, name: str) -> np.ndarray:
-    a = np.asarray(a, dtype=float)
+    try:
+        a = np.asarray(a, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ShapingError(f"path_distortion: {name} must be numeric (N, 3), got {a!r:.60}") from exc
     if a.ndim != 2 or a.shape[0] == 0 or a.shape[1] == 0:
         raise ShapingError(f"path_distortion: {name} must have shape (N, 3), got {a.shape}")
     bad = np.argwhere(~np.isfinite(a))

@@ -35,7 +35,7 @@ from collections.abc import Sequence
 import numpy as np
 import scipy.optimize as sopt
 
-from .base import FirFilter, Kernel, check_damping, check_positive, samples
+from .base import FirFilter, Kernel, check_damping, check_positive, finite_array, samples
 from .errors import ShapingError
 
 
@@ -45,10 +45,15 @@ def residual_vibration(amplitudes, times, frequency_hz, damping: float = 0.0) ->
     (``amplitudes``, ``times`` [s], shape (J,)); relative to an unshaped step applied at the last
     impulse time t_N (Singer & Seering's convention; compared with an unshaped step at t = 0 the
     ratio is e^{ζω_n t_N} times larger), so 1 means "no better than no shaper"."""
-    a = np.asarray(amplitudes, dtype=float)
-    t = np.asarray(times, dtype=float)
+    a = finite_array(amplitudes, "residual_vibration", "amplitudes")
+    t = finite_array(times, "residual_vibration", "times")
+    if a.ndim != 1 or a.size == 0 or a.shape != t.shape:
+        raise ShapingError(
+            f"residual_vibration: amplitudes and times must be non-empty 1-D of equal length, got "
+            f"shapes {a.shape} and {t.shape}"
+        )
     zeta = check_damping(damping, "residual_vibration")
-    w = 2.0 * np.pi * np.asarray(frequency_hz, dtype=float)
+    w = 2.0 * np.pi * finite_array(frequency_hz, "residual_vibration", "frequency_hz")
     s = np.multiply.outer(w, (zeta + 1j * math.sqrt(1.0 - zeta**2)) * (t - t[-1]))
     return np.abs(np.exp(s) @ a)
 
@@ -62,8 +67,8 @@ class ImpulseShaper(FirFilter):
     def __init__(self, period: float, design_amplitudes, design_times, *, name: str,
                  realized: Kernel | None = None):
         period = check_positive("period", period, name)
-        a = np.asarray(design_amplitudes, dtype=float)
-        t = np.asarray(design_times, dtype=float)
+        a = finite_array(design_amplitudes, name, "amplitudes")
+        t = finite_array(design_times, name, "times")
         if a.shape != t.shape or a.ndim != 1 or a.size == 0:
             raise ShapingError(f"{name}: amplitudes and times must be 1-D of equal length")
         if not (np.all(np.isfinite(a)) and np.all(np.isfinite(t))):
@@ -116,7 +121,7 @@ class ImpulseShaper(FirFilter):
 
     def design_frequency_response(self, f_hz) -> np.ndarray:
         """Continuous-time H(jω) = Σ a_i e^{−jωt_i} (4.16) of the exact design, ω = 2πf."""
-        f = np.asarray(f_hz, dtype=float)
+        f = finite_array(f_hz, f"{self.name}.design_frequency_response", "f_hz")
         return np.exp(-2j * np.pi * np.multiply.outer(f, self._design_times)) @ self._design_amplitudes
 
     def residual(self, frequency_hz, damping: float = 0.0, *, design: bool = False) -> np.ndarray:
@@ -297,10 +302,18 @@ class MultiModeZv(ImpulseShaper):
     convolution of the realized single-mode ZVs."""
 
     def __init__(self, period: float, frequencies_hz: Sequence[float], *, damping=0.0):
-        freqs = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
+        freqs = np.atleast_1d(finite_array(frequencies_hz, "MultiModeZv", "frequencies_hz"))
         if freqs.ndim != 1 or freqs.size == 0:
-            raise ShapingError("MultiModeZv: frequencies_hz must be a non-empty sequence")
-        damp = np.broadcast_to(np.asarray(damping, dtype=float), freqs.shape)
+            raise ShapingError(
+                f"MultiModeZv: frequencies_hz must be a non-empty 1-D sequence, got shape {freqs.shape}"
+            )
+        damp = finite_array(damping, "MultiModeZv", "damping")
+        if damp.ndim > 1 or (damp.ndim == 1 and damp.shape != freqs.shape):
+            raise ShapingError(
+                f"MultiModeZv: damping must be a scalar or one value per mode ({freqs.size}), got "
+                f"shape {damp.shape}"
+            )
+        damp = np.broadcast_to(damp, freqs.shape)
         stages = [Zv(period, fi, damping=zi) for fi, zi in zip(freqs, damp)]
         self.stages = tuple(stages)
         # exact design: convolution of the exact impulse trains, coincident times merged

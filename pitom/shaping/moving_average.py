@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import FirFilter, Kernel, check_positive, samples
+from .base import FirFilter, Kernel, check_positive, finite_array, samples
 from .cascade import Cascade
 from .errors import ShapingError
 
@@ -65,7 +65,7 @@ class Sma(FirFilter):
 
     def design_frequency_response(self, f_hz) -> np.ndarray:
         """(4.24) with the exact window T_m (sign of j corrected, see module docstring)."""
-        f = np.asarray(f_hz, dtype=float)
+        f = finite_array(f_hz, "Sma.design_frequency_response", "f_hz")
         Tm = self.design_window
         return np.exp(-1j * np.pi * f * Tm) * np.sinc(f * Tm)
 
@@ -124,7 +124,7 @@ class DoubleSma(Cascade):
 
 def _central(windows: np.ndarray, T: float, order: int) -> np.ndarray:
     """windows (N, 5, dof) = y[k−4..k] → (order + 1, N, dof) derivatives at the centre."""
-    if not isinstance(order, (int, np.integer)) or not 0 <= order <= 4:
+    if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)) or not 0 <= order <= 4:
         raise ShapingError(f"DoubleSma.derivatives: order must be an integer in 0..4, got {order!r}")
     ym2, ym1, y0, yp1, yp2 = (windows[:, i] for i in range(5))
     out = [

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import check_positive
+from .base import check_positive, finite_array
 from .cascade import Cascade
 from .impulse import Zv
 from .moving_average import Sma
@@ -32,7 +32,7 @@ class ZvSma(Cascade):
 
     def design_frequency_response(self, f_hz) -> np.ndarray:
         """(4.25) with the exact T_z, T_m of (4.26), written out (the product of the stages)."""
-        w = 2.0 * np.pi * np.asarray(f_hz, dtype=float)
+        w = 2.0 * np.pi * finite_array(f_hz, "ZvSma.design_frequency_response", "f_hz")
         Tz, Tm = 1.0 / (3.0 * self.first_mode_hz), 1.0 / self.first_mode_hz
         sma = np.exp(-0.5j * w * Tm) * np.sinc(w * Tm / (2.0 * np.pi))  # (1−e^{−jωTm})/(jωTm)
         return 0.5 * (1.0 + np.exp(-1j * w * Tz)) * sma

@@ -10,7 +10,7 @@ import pytest
 from pitom.errors import PitomError
 from pitom.shaping import (
     Cascade, DoubleSma, Ei, Filter, MultiModeZv, ShapingError, Sma, Zv, Zvd, ZvSma,
-    path_distortion,
+    path_distortion, residual_vibration, samples,
 )
 
 T = 0.002  # planner period [s]
@@ -147,3 +147,42 @@ def test_grid_rounding_rule():
     rng = np.random.default_rng(0)
     for t in rng.uniform(0, 1, 200):
         assert abs(samples(t, 0.002) * 0.002 - t) <= 0.001 + 1e-15
+
+
+BAD_INPUTS = {
+    # what is fed -> the part of the message that must name what is wrong
+    "multi_zv_str_freq": (lambda: MultiModeZv(T, [10, "a"]), "frequencies_hz must be numeric"),
+    "multi_zv_nan_freq": (lambda: MultiModeZv(T, [10, float("nan")]), r"frequencies_hz\[1\] must be finite"),
+    "multi_zv_damping_len": (lambda: MultiModeZv(T, [10, 20], damping=[0.1, 0.1, 0.1]),
+                             r"one value per mode \(2\), got shape \(3,\)"),
+    "multi_zv_damping_str": (lambda: MultiModeZv(T, [10, 20], damping="x"), "damping must be numeric"),
+    "apply_str": (lambda: Zv(T, 10).apply("abc"), r"Zv.apply: x must be numeric"),
+    "apply_ragged": (lambda: Sma(T, 0.02).apply([[1, 2], [3]]), r"Sma.apply: x must be numeric"),
+    "reset_str": (lambda: Zv(T, 10).reset("a"), r"Zv.reset: x0 must be numeric"),
+    "step_str": (lambda: (lambda f: (f.reset([0.0]), f.step(["a"])))(Zv(T, 10)), r"Zv.step: sample 0"),
+    "fr_str": (lambda: Zv(T, 10).frequency_response("a"), r"frequency_response: f_hz must be numeric"),
+    "dfr_nan_zv": (lambda: Zv(T, 10).design_frequency_response(np.nan), r"design_frequency_response: f_hz"),
+    "dfr_nan_sma": (lambda: Sma(T, 0.02).design_frequency_response([1.0, np.inf]), r"f_hz\[1\] must be finite"),
+    "dfr_nan_zvsma": (lambda: ZvSma(T, 10).design_frequency_response(np.nan), "ZvSma.design_frequency_response"),
+    "dfr_nan_cascade": (lambda: DoubleSma(T, 0.02).design_frequency_response(np.nan), "DoubleSma.design_frequency_response"),
+    "pd_str": (lambda: path_distortion("a", np.zeros((2, 3))), "planned must be numeric"),
+    "resid_empty": (lambda: residual_vibration([], [], 10), "non-empty 1-D"),
+    "resid_mismatch": (lambda: residual_vibration([0.5, 0.5], [0, 0.1, 0.2], 10),
+                       r"shapes \(2,\) and \(3,\)"),
+    "resid_freq_str": (lambda: residual_vibration([0.5, 0.5], [0, 0.1], "x"),
+                       "frequency_hz must be numeric"),
+    "samples_str": (lambda: samples("a", T), "samples: time must be a number"),
+    "samples_negative": (lambda: samples(-0.1, T), "finite and ≥ 0"),
+    "samples_period": (lambda: samples(0.1, 0.0), "period must be finite"),
+    "derivatives_bool_order": (lambda: DoubleSma(T, 0.02).derivatives(np.zeros((5, 1)), order=True),
+                               "order must be an integer in 0..4, got True"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_INPUTS))
+def test_bad_inputs_raise_shaping_error_naming_the_problem(name):
+    """Review finding 5: non-numeric, NaN, empty or mismatched inputs raise ShapingError (not a bare
+    ValueError/IndexError/TypeError from numpy), and the message names the argument."""
+    call, message = BAD_INPUTS[name]
+    with pytest.raises(ShapingError, match=message):
+        call()
