@@ -15,7 +15,9 @@ Orientation laws give R(s), the angular velocity ω(s) = (dR/ds) Rᵀ (as a vect
 
 from __future__ import annotations
 
+import bisect
 import math
+from math import comb
 
 import numpy as np
 
@@ -141,8 +143,11 @@ class BezierCurve:
         """Curve parameter u with L(u) = s·L (Newton's method from the tabulated inverse)."""
         target = s * self.length
         u = np.interp(target, self.L_tab, self.u_tab)
+        tol = 4.0 * np.finfo(float).eps * self.length  # at the root to rounding: further steps move u by ulps
         for _ in range(8):
             f = self.arc_length(u) - target
+            if np.all(np.abs(f) <= tol):
+                break
             u = np.clip(u - f / self._speed(u), 0.0, 1.0)
         u = np.where(s <= 0.0, 0.0, np.where(s >= 1.0, 1.0, u))
         return u
@@ -155,6 +160,64 @@ class BezierCurve:
         du = L / sp
         ddu = -(L**2) * np.einsum("ij,ij->i", db, ddb) / sp**4
         return b, db * du[:, None], ddb * (du**2)[:, None] + db * ddu[:, None]
+
+    # ---- one float s: the same arc-length Newton iteration and derivatives in plain floats
+    def _float_tables(self):
+        n = self.ctrl.shape[0] - 1
+        d1 = n * np.diff(self.ctrl, axis=0)
+        d2 = (n - 1) * np.diff(d1, axis=0)
+        self._ft = (n, self.ctrl.tolist(), d1.tolist(), d2.tolist(), self.u_tab.tolist(), self.L_tab.tolist(),
+                    list(zip(_GL_X.tolist(), _GL_W.tolist())))
+        return self._ft
+
+    @staticmethod
+    def _bern1(m, u):
+        return [comb(m, k) * u**k * (1.0 - u) ** (m - k) for k in range(m + 1)]
+
+    def _point1(self, m, pts, u):
+        b = self._bern1(m, u)
+        return [sum(bk * p[c] for bk, p in zip(b, pts)) for c in range(3)]
+
+    def _speed1(self, u, ft):
+        """|B'(u)| for one float u; the hodograph (degree 1 or 2) in Bernstein form written out."""
+        d = ft[2]
+        v = 1.0 - u
+        if len(d) == 2:
+            (a0, a1, a2), (b0, b1, b2) = d
+            x, y, z = v * a0 + u * b0, v * a1 + u * b1, v * a2 + u * b2
+        elif len(d) == 3:
+            (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = d
+            w0, w1, w2 = v * v, 2.0 * u * v, u * u
+            x, y, z = w0 * a0 + w1 * b0 + w2 * c0, w0 * a1 + w1 * b1 + w2 * c1, w0 * a2 + w1 * b2 + w2 * c2
+        else:
+            x, y, z = self._point1(ft[0] - 1, d, u)
+        return math.sqrt(x * x + y * y + z * z)
+
+    def eval1(self, s: float):
+        """eval at one float s: p, p', p'' each (3,) (:meth:`u_of_s` and the derivatives in floats)."""
+        ft = getattr(self, "_ft", None) or self._float_tables()
+        n, ctrl, d1, d2, u_tab, L_tab, gl = ft
+        L = self.length
+        target = s * L
+        j = min(max(bisect.bisect_right(L_tab, target) - 1, 0), len(L_tab) - 2)
+        u = u_tab[j] + (target - L_tab[j]) * (u_tab[j + 1] - u_tab[j]) / (L_tab[j + 1] - L_tab[j])
+        tol = 4.0 * np.finfo(float).eps * L
+        for _ in range(8):
+            i = min(max(math.floor(u * self._N_TABLE), 0), self._N_TABLE - 1)
+            a = u_tab[i]
+            half = 0.5 * (u - a)
+            f = L_tab[i] + half * sum(w * self._speed1(half * (x + 1.0) + a, ft) for x, w in gl) - target
+            if abs(f) <= tol:
+                break
+            u = min(max(u - f / self._speed1(u, ft), 0.0), 1.0)
+        u = 0.0 if s <= 0.0 else 1.0 if s >= 1.0 else u
+        p = np.array(self._point1(n, ctrl, u))
+        db = np.array(self._point1(n - 1, d1, u))
+        ddb = np.array(self._point1(n - 2, d2, u)) if n >= 2 else np.zeros(3)
+        sp = math.sqrt(float(db @ db))
+        du = L / sp
+        ddu = -(L**2) * float(db @ ddb) / sp**4
+        return p, db * du, ddb * (du * du) + db * ddu
 
     def sub(self, s0, s1):
         u0, u1 = self.u_of_s(np.array([s0, s1]))

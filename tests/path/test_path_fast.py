@@ -244,6 +244,14 @@ def test_one_float_curve_evaluations_equal_the_array_ones():
     bz = BezierCurve(rng.normal(size=(4, 3)))
     x = rng.uniform(0, 1, 50)
     assert np.array_equal(bz._speed(x), np.linalg.norm(bezier_eval(bz.ctrl, x)[1], axis=1))
+    # Bézier: the arc-length Newton iteration in floats converges to the same u (quadratic, cubic, quartic)
+    for k in (3, 4, 5):
+        bz = BezierCurve(rng.normal(size=(k, 3)))
+        s = np.concatenate([[0.0, 1.0, 1e-12, 1.0 - 1e-12], rng.uniform(0, 1, 30)])
+        P = bz.eval(s)
+        for i in range(s.size):
+            for a, b in zip(bz.eval1(float(s[i])), P):
+                assert np.abs(a - b[i]).max() <= 1e-13 * max(1.0, np.abs(b[i]).max())
 
 
 def test_kinematics_cache_does_not_keep_robots_alive(robots):
