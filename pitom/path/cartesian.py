@@ -363,7 +363,12 @@ class CartesianSegment(Segment):
         if not self._all_rows:
             J = J[:, rows, :]
         xp = np.concatenate([dp, w], 1)[:, rows]
-        dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' = J⁻¹ x'
+        try:
+            dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' = J⁻¹ x'
+        except np.linalg.LinAlgError:
+            k = int(np.argmin(np.abs(np.linalg.det(J))))
+            raise PathError(f"{self._where(s[k])}: the Jacobian is singular; move the path away from the "
+                            "singularity") from None
         Jd = np.stack([kin.jacobian_dot(q[i], dq[i]) for i in range(n)])[:, rows, :]
         xpp = np.concatenate([ddp, dw], 1)[:, rows]
         ddq = np.linalg.solve(J, (xpp - np.einsum("nij,nj->ni", Jd, dq))[..., None])[..., 0]  # (5.3) f''
