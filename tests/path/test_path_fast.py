@@ -286,3 +286,26 @@ def test_planar_one_branch_solve_equals_the_vectorized_solver(robots):
                 assert np.abs(qb - want).max() <= 1e-15 * 8
             else:
                 assert qb is None
+
+
+def test_a_singular_jacobian_raises_a_path_error_naming_s(robots, gen):
+    """Both evaluation paths turn a singular J into PathError (construction keeps segments away from
+    singularities, so J is made singular here by a kinematics stand-in that zeroes joint 6's column)."""
+    seg = gen.random_segment("line", robots["puma560"], np.random.default_rng(51))
+    real = seg._kin
+
+    class Singular:
+        def pose_jacobian(self, q):
+            X, J = real.pose_jacobian(q)
+            J = J.copy()
+            J[:, 5] = 0.0
+            return X, J
+
+        def jacobian_dot(self, q, dq):
+            return real.jacobian_dot(q, dq)
+
+    seg._kin = Singular()
+    with pytest.raises(PathError, match=r"at s = 0\.3.*singular"):
+        seg.evaluate(0.3)
+    with pytest.raises(PathError, match="singular"):
+        seg.evaluate(np.linspace(0.0, 1.0, 20))
