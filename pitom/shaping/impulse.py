@@ -25,6 +25,14 @@ Realization at a period T: each design time is rounded to the nearest sample
 (:func:`pitom.shaping.base.samples`, error ≤ T/2); amplitudes are kept. A multi-mode ZV is the
 convolution of its *realized* single-mode ZVs, so each realized notch is exact at 1/(2 n_i T).
 Rounding moves |H(jω)| by at most ω Σ a_i |Δt_i| ≤ ωT/2 per single-mode shaper.
+
+Rounding can detune a shaper badly when T is not small against the mode's period (an undamped ZV
+with spacing error Δt keeps V = |sin(πfΔt)|, up to sin(πfT/2): 0.31 for Zv(0.002 s, 100 Hz), whose
+T_z = 2.5 samples becomes 3). Every shaper therefore checks its *realized* residual at each design
+mode (with the design damping) and raises :class:`ShapingError` when it exceeds the design's by
+more than ``grid_tolerance`` (default :data:`GRID_TOLERANCE` = 0.05, the 5 % residual Singer &
+Seering and Singhose use as "vibration-free"; pass a larger value, up to ``math.inf``, to accept a
+detuned realization knowingly). At 500 Hz an undamped ZV meets 5 % up to ≈ 16 Hz.
 """
 
 from __future__ import annotations
@@ -37,6 +45,22 @@ import scipy.optimize as sopt
 
 from .base import FirFilter, Kernel, check_damping, check_positive, finite_array, samples
 from .errors import ShapingError
+
+
+#: Default largest excess of the realized over the design residual vibration at a design mode
+#: (fraction of an unshaped step's), see the module docstring.
+GRID_TOLERANCE = 0.05
+
+
+def check_grid_tolerance(value, where: str) -> float:
+    """``grid_tolerance`` as float: a number ≥ 0 (``math.inf`` allowed: no check)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ShapingError(f"{where}: grid_tolerance must be a number, got {value!r}") from exc
+    if math.isnan(v) or v < 0.0:
+        raise ShapingError(f"{where}: grid_tolerance must be ≥ 0 (inf: no check), got {value!r}")
+    return v
 
 
 def residual_vibration(amplitudes, times, frequency_hz, damping: float = 0.0) -> np.ndarray:
@@ -130,6 +154,21 @@ class ImpulseShaper(FirFilter):
             return residual_vibration(self._design_amplitudes, self._design_times, frequency_hz, damping)
         return residual_vibration(self.amplitudes, self.times, frequency_hz, damping)
 
+    def _check_grid(self, modes, tolerance: float) -> None:
+        """Raise when the realized residual at a design mode (f [Hz], ζ) exceeds the design's by
+        more than ``tolerance`` (module docstring)."""
+        for f, z in modes:
+            real = float(self.residual(f, z))
+            exact = float(self.residual(f, z, design=True))
+            if real - exact > tolerance:
+                raise ShapingError(
+                    f"{self.name}: rounding the impulse times {np.round(self._design_times, 9).tolist()} s "
+                    f"onto the {self.period:.6g} s grid ({self.times.tolist()} s) leaves a residual "
+                    f"vibration of {real:.3g} at the design mode {f:.6g} Hz (design {exact:.3g}), more "
+                    f"than grid_tolerance = {tolerance:.3g}; use a shorter period, or pass a larger "
+                    f"grid_tolerance to accept the detuned shaper"
+                )
+
 
 def _k_and_damped_period(frequency_hz: float, damping: float) -> tuple[float, float]:
     root = math.sqrt(1.0 - damping**2)
@@ -140,14 +179,17 @@ class Zv(ImpulseShaper):
     """Zero-vibration shaper (4.14) for a mode of natural frequency ``frequency_hz`` [Hz] and
     damping ratio ``damping`` in [0, 1); ζ = 0 gives (4.15) with T_z = 1/(2 f_n) (4.22)."""
 
-    def __init__(self, period: float, frequency_hz: float, *, damping: float = 0.0):
+    def __init__(self, period: float, frequency_hz: float, *, damping: float = 0.0,
+                 grid_tolerance: float = GRID_TOLERANCE):
         f = check_positive("frequency_hz", frequency_hz, "Zv")
         z = check_damping(damping, "Zv")
+        tol = check_grid_tolerance(grid_tolerance, "Zv")
         K, Td = _k_and_damped_period(f, z)
         self.frequency_hz = f
         self.damping = z
         # (4.14): α0 = 1/(1+K), α1 = K/(1+K), K = e^{−πζ/√(1−ζ²)}; T_z = T_d / 2
         super().__init__(period, [1.0 / (1.0 + K), K / (1.0 + K)], [0.0, 0.5 * Td], name="Zv")
+        self._check_grid([(f, z)], tol)
 
     @property
     def realized_frequency_hz(self) -> float:
@@ -158,14 +200,17 @@ class Zv(ImpulseShaper):
 class Zvd(ImpulseShaper):
     """Zero-vibration-and-derivative shaper: a = [1, 2K, K²]/(1+K)², t = [0, T_d/2, T_d]."""
 
-    def __init__(self, period: float, frequency_hz: float, *, damping: float = 0.0):
+    def __init__(self, period: float, frequency_hz: float, *, damping: float = 0.0,
+                 grid_tolerance: float = GRID_TOLERANCE):
         f = check_positive("frequency_hz", frequency_hz, "Zvd")
         z = check_damping(damping, "Zvd")
+        tol = check_grid_tolerance(grid_tolerance, "Zvd")
         K, Td = _k_and_damped_period(f, z)
         self.frequency_hz = f
         self.damping = z
         a = np.array([1.0, 2.0 * K, K * K]) / (1.0 + K) ** 2
         super().__init__(period, a, [0.0, 0.5 * Td, Td], name="Zvd")
+        self._check_grid([(f, z)], tol)
 
 
 def _ei_design(damping: float, tolerance: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -252,8 +297,9 @@ class Ei(ImpulseShaper):
     stays ≤ V_tol up to 10 f (large ζ and V_tol)."""
 
     def __init__(self, period: float, frequency_hz: float, *, damping: float = 0.0,
-                 tolerance: float = 0.05):
+                 tolerance: float = 0.05, grid_tolerance: float = GRID_TOLERANCE):
         f = check_positive("frequency_hz", frequency_hz, "Ei")
+        tol = check_grid_tolerance(grid_tolerance, "Ei")
         z = check_damping(damping, "Ei")
         if z > EI_MAX_DAMPING:
             raise ShapingError(
@@ -270,6 +316,8 @@ class Ei(ImpulseShaper):
         self.tolerance = V
         self.zero_frequencies_hz = zeros * f
         super().__init__(period, amps, tau / wn, name="Ei")
+        # at f the design has V = V_tol: the realized V may exceed it by grid_tolerance
+        self._check_grid([(f, z)], tol)
         self.insensitivity_band_hz = self._band()
 
     def _band(self) -> tuple[float, float]:
@@ -299,9 +347,12 @@ class Ei(ImpulseShaper):
 class MultiModeZv(ImpulseShaper):
     """Series connection (4.20) of single-mode ZVs at ``frequencies_hz`` (sequence, Hz), each with
     its ``damping`` (scalar or one per mode). Delay Σ T_z,i (4.38); the realization is the
-    convolution of the realized single-mode ZVs."""
+    convolution of the realized single-mode ZVs; the realized residual of the whole convolution is
+    checked at every mode against ``grid_tolerance``."""
 
-    def __init__(self, period: float, frequencies_hz: Sequence[float], *, damping=0.0):
+    def __init__(self, period: float, frequencies_hz: Sequence[float], *, damping=0.0,
+                 grid_tolerance: float = GRID_TOLERANCE):
+        tol = check_grid_tolerance(grid_tolerance, "MultiModeZv")
         freqs = np.atleast_1d(finite_array(frequencies_hz, "MultiModeZv", "frequencies_hz"))
         if freqs.ndim != 1 or freqs.size == 0:
             raise ShapingError(
@@ -314,7 +365,7 @@ class MultiModeZv(ImpulseShaper):
                 f"shape {damp.shape}"
             )
         damp = np.broadcast_to(damp, freqs.shape)
-        stages = [Zv(period, fi, damping=zi) for fi, zi in zip(freqs, damp)]
+        stages = [Zv(period, fi, damping=zi, grid_tolerance=math.inf) for fi, zi in zip(freqs, damp)]
         self.stages = tuple(stages)
         # exact design: convolution of the exact impulse trains, coincident times merged
         a, t = np.array([1.0]), np.array([0.0])
@@ -331,6 +382,7 @@ class MultiModeZv(ImpulseShaper):
         for s in stages[1:]:
             kernel = kernel.convolve(s._kernel)
         super().__init__(stages[0].period, a, t, name="MultiModeZv", realized=kernel)
+        self._check_grid(list(zip(freqs.tolist(), damp.tolist())), tol)
 
     @property
     def max_time_rounding(self) -> float:

@@ -57,12 +57,15 @@ def _circle(R, duration, period):
 def test_distortion_grows_with_filter_time_on_a_circle():
     R = 0.05
     planned = _circle(R, 1.0, T)
+    # the shapers serve here as filters of growing length, not tuned to a mode: their detuning by
+    # the 2 ms grid at 20–40 Hz (residual up to 6 %) is accepted knowingly
+    loose = {"grid_tolerance": math.inf}
     for family in (
         [Sma(T, w) for w in (0.01, 0.02, 0.05, 0.1)],
-        [Zv(T, f) for f in (40.0, 20.0, 10.0, 5.0)],
-        [ZvSma(T, f) for f in (40.0, 20.0, 10.0)],
+        [Zv(T, f, **loose) for f in (40.0, 20.0, 10.0, 5.0)],
+        [ZvSma(T, f, **loose) for f in (40.0, 20.0, 10.0)],
         [DoubleSma(T, w) for w in (0.01, 0.02, 0.04)],
-        [Ei(T, f) for f in (30.0, 15.0, 7.5)],
+        [Ei(T, f, **loose) for f in (30.0, 15.0, 7.5)],
     ):
         d = [path_distortion(planned, f.apply(planned, settle=True)) for f in family]
         maxes = [x.max for x in d]

@@ -14,15 +14,20 @@ from pitom.shaping.impulse import EI_MAX_DAMPING
 
 
 def _random_shapers(seed=4, count=12):
+    """Shapers of any realization quality: the properties checked on them (amplitudes, grid,
+    rounding bound) hold for every realization, so the grid check is switched off (the second mode
+    of a multi-mode ZV reaches 60 Hz, detuned by the 2 ms grid; test_grid_detuning_raises checks
+    the check)."""
     rng = np.random.default_rng(seed)
     out = []
+    loose = {"grid_tolerance": math.inf}
     for _ in range(count):
         T = rng.choice([0.0004, 0.001, 0.002])
         f = rng.uniform(3.0, 25.0)
         z = rng.uniform(0.0, 0.3)
-        out += [Zv(T, f, damping=z), Zvd(T, f, damping=z),
-                Ei(T, f, damping=z, tolerance=rng.uniform(0.02, 0.15)),
-                MultiModeZv(T, [f, rng.uniform(1.2, 2.5) * f], damping=z)]
+        out += [Zv(T, f, damping=z, **loose), Zvd(T, f, damping=z, **loose),
+                Ei(T, f, damping=z, tolerance=rng.uniform(0.02, 0.15), **loose),
+                MultiModeZv(T, [f, rng.uniform(1.2, 2.5) * f], damping=z, **loose)]
     return out
 
 
@@ -230,8 +235,57 @@ def test_bad_input_raises():
     for V in (0.0, -0.1, 0.5, np.nan):
         with pytest.raises(ShapingError, match="tolerance"):
             Ei(0.001, 10.0, tolerance=V)
-    assert Zv(0.002, 400.0).length == 1          # T_z = 1.25 ms → 1 sample (nearest)
+    # T_z = 1.25 ms → 1 sample (nearest): residual 0.81 at 400 Hz, refused unless asked for
+    with pytest.raises(ShapingError, match=r"residual vibration of 0.809 at the design mode 400 Hz"):
+        Zv(0.002, 400.0)
+    assert Zv(0.002, 400.0, grid_tolerance=math.inf).length == 1
     with pytest.raises(ShapingError, match="same sample"):
         Zv(0.002, 600.0)                          # T_z = 0.83 ms → 0 samples
     with pytest.raises(ShapingError):
         MultiModeZv(0.001, [])
+
+
+def test_grid_detuning_raises():
+    """Review finding 4: rounding onto the grid can detune a shaper; the realized residual at the
+    design mode is checked against grid_tolerance (default GRID_TOLERANCE = 0.05). An undamped ZV
+    with spacing error Δt keeps V = |sin(π f Δt)| (checked against the realized residual)."""
+    from pitom.shaping import ZvSma
+    from pitom.shaping.impulse import GRID_TOLERANCE
+
+    assert GRID_TOLERANCE == 0.05
+    T = 0.002
+    # Zv(2 ms, 100 Hz): T_z = 2.5 samples → 3 (0.006 s, not 0.005): V = sin(π·100·0.001) = 0.309
+    with pytest.raises(ShapingError, match=r"\[0.0, 0.006\] s\) leaves a residual vibration of 0.309"):
+        Zv(T, 100.0)
+    loose = Zv(T, 100.0, grid_tolerance=0.5)
+    assert math.isclose(float(loose.residual(100.0)), math.sin(math.pi * 100.0 * 0.001), rel_tol=1e-12)
+    # the tolerance is inclusive of the design residual and applies per mode
+    for f in (9.36, 14.04, 15.0):                               # V = 0.017, 0.017, 0.031 < 0.05
+        z = Zv(T, f)
+        dt = z.times[-1] - 0.5 / f
+        assert math.isclose(float(z.residual(f)), abs(math.sin(math.pi * f * dt)), rel_tol=1e-9, abs_tol=1e-15)
+        assert z.residual(f) <= GRID_TOLERANCE
+        with pytest.raises(ShapingError, match="grid_tolerance"):
+            Zv(T, f, grid_tolerance=0.5 * float(z.residual(f)))
+    with pytest.raises(ShapingError, match="Zvd"):
+        Zvd(T, 100.0)
+    with pytest.raises(ShapingError, match="MultiModeZv.*57.6"):
+        MultiModeZv(T, [10.0, 57.6])
+    assert MultiModeZv(T, [10.0, 57.6], grid_tolerance=0.2).residual(57.6) == pytest.approx(0.114, abs=1e-3)
+    # EI: V = V_tol at f by design; the realized one may exceed it by the tolerance
+    e = Ei(T, 15.0)
+    assert float(e.residual(15.0)) - 0.05 <= GRID_TOLERANCE
+    with pytest.raises(ShapingError, match="Ei"):
+        Ei(T, 100.0)
+    # ZV+SMA: realized |H| at f_n1, 1.5 f_n1, 2 f_n1; at 40 Hz the SMA window 12.5 → 13 samples
+    # leaves |H(40 Hz)| = 0.020: within 5 %, refused at 1 %
+    zs = ZvSma(T, 40.0)
+    assert abs(zs.frequency_response(40.0)) == pytest.approx(0.0201, abs=5e-4)
+    with pytest.raises(ShapingError, match="ZvSma.*40 Hz is 0.02"):
+        ZvSma(T, 40.0, grid_tolerance=0.01)
+    with pytest.raises(ShapingError, match="ZvSma.*165 Hz is 0.0508"):  # ZV zero: T_z 3.03 → 4 ms
+        ZvSma(T, 110.0)
+    assert ZvSma(T, 9.36).zv.length == 18                       # the study's filter passes
+    for bad in (-0.1, float("nan"), "x"):
+        with pytest.raises(ShapingError, match="grid_tolerance"):
+            Zv(T, 10.0, grid_tolerance=bad)
