@@ -221,19 +221,31 @@ def configure(parser) -> None:
     parser.add_argument("--model-error", type=float, default=0.1,
                         help="relative error of the controllers' link inertia (+) and stiffness (-)")
     parser.add_argument("--settle", type=float, default=1.0, help="time simulated after the stop [s]")
+    parser.add_argument("--following-error", type=float, default=0.01,
+                        help="the safety stop's following-error bound [rad, link side]")
     parser.add_argument("--no-observer", action="store_true", help="skip the f-SPC runs on the observer")
+    parser.add_argument("--second-derivative", choices=("full", "simplified"), default="full",
+                        help="tau-derivatives of the elastic feedforward (4.32) (full) or (4.33) (simplified)")
+    parser.add_argument("--observer-between-ticks", choices=("hold", "motor"), default="hold",
+                        help="LinkObserver's estimate between its 500 Hz ticks")
+    parser.add_argument("--fspc-joints", choices=("arm", "all"), default="arm",
+                        help="f-SPC on joints 1-3 (wrist on Controller 5's PD, as on the HS165) or on all six")
+    parser.add_argument("--fspc-friction", choices=("measured", "reference"), default="measured",
+                        help="f-SPC friction compensation: f_m of the encoder speed or of the reference (4.27)")
 
 
-def fspc(robot, model, q0, method, bandwidth, zeta, a, *, link_states=None, friction=None):
-    """Controllers 1–3: f-SPC on joints 1–3 (as on the HS165), the wrist on Controller 5's PD.
-    ``friction``: a FrictionCompensation (default MEASURED, see docs/control.md Section 5)."""
+def fspc(robot, model, q0, method, bandwidth, zeta, a, *, link_states=None, friction=None, joints=(0, 1, 2),
+         second_derivative="full"):
+    """Controllers 1–3: f-SPC on ``joints`` (default 1–3, as on the HS165; ``None`` = all), the
+    others on Controller 5's PD. ``friction``: a FrictionCompensation (default MEASURED, see
+    docs/control.md Section 5); ``second_derivative``: of the elastic feedforward."""
     from ..control import CascadedPDGains
     from ..control.linkstate import FrictionCompensation
     from ..control.spc import FSPC, SPCGains
 
     g = SPCGains.design(bandwidth, zeta, a, method, check=False)
-    return FSPC(robot, g, model=model, link_states=link_states, joints=(0, 1, 2),
-                pd_gains=CascadedPDGains.by_bandwidth(model, q0),
+    return FSPC(robot, g, model=model, link_states=link_states, joints=joints,
+                pd_gains=CascadedPDGains.by_bandwidth(model, q0), second_derivative=second_derivative,
                 friction=FrictionCompensation.MEASURED if friction is None else friction)
 
 
@@ -275,11 +287,12 @@ def sampled_loop_poles(robot, controller, q_hold, *, rel_step: float = 1e-6) -> 
     return np.log(np.linalg.eigvals(phi).astype(complex)) / T
 
 
-def pd(robot, model, q0, feedforward):
+def pd(robot, model, q0, feedforward, *, second_derivative="full"):
     """Controllers 4 and 5: cascaded PD tuned by bandwidth on the controller's model."""
     from ..control import CascadedPD, CascadedPDGains
 
-    return CascadedPD(robot, CascadedPDGains.by_bandwidth(model, q0), feedforward=feedforward, model=model)
+    return CascadedPD(robot, CascadedPDGains.by_bandwidth(model, q0), feedforward=feedforward, model=model,
+                      second_derivative=second_derivative)
 
 
 RESIDUAL_DELAY = 0.1  # [s] after the stop before the residual vibration is measured
@@ -298,12 +311,16 @@ def evaluate(robot, result, fn, t_stop: float, *, delay: float = RESIDUAL_DELAY)
     log = result.log
     row = {"stopped": result.reason.value, "t_end": float(result.t_end)}
     p = tcp_positions(robot, log.q_r)
-    p_ref = tcp_positions(robot, np.stack([fn(t)[0] for t in log.t]))
+    q_ref = np.stack([fn(t)[0] for t in log.t])
+    p_ref = tcp_positions(robot, q_ref)
     e = np.linalg.norm(p - p_ref, axis=1)
     moving = log.t <= t_stop
     row["path_err_peak_mm"] = float(1e3 * e[moving].max())
     row["path_err_rms_mm"] = float(1e3 * np.sqrt(np.mean(e[moving] ** 2)))
     row["u_peak_frac"] = float(np.max(np.abs(log.u) / robot.drive.motor_torque_max))
+    q_err = np.abs(q_ref - log.q_r).max(axis=0)
+    for j in range(robot.dof):  # over the whole run (motion and after)
+        row[f"link_err_peak_j{j + 1}_mrad"] = float(1e3 * q_err[j])
     if result.completed:
         vib = residual_vibration(log.t, p, t_stop + delay, tail=0.1)
         full = residual_vibration(log.t, p, t_stop, tail=0.1)
@@ -343,22 +360,25 @@ def run(args) -> list[dict]:
     ref = FunctionReference(fn)
     t_stop = prof.duration
     bw, z, a = args.bandwidth, args.zeta, args.a
+    sd = getattr(args, "second_derivative", "full")
+    fs = {"joints": None if getattr(args, "fspc_joints", "arm") == "all" else (0, 1, 2), "second_derivative": sd,
+          "friction": FrictionCompensation(getattr(args, "fspc_friction", "measured"))}
     cases = []
     for states in ("truth", "observer 500 Hz") if not args.no_observer else ("truth",):
         for idx, meth in ((1, GainMethod.REDUCED_M0), (2, GainMethod.REDUCED_MEPS), (3, GainMethod.FULL)):
-            ls = LinkObserver(model) if states != "truth" else None
+            ls = LinkObserver(model, between_ticks=args.observer_between_ticks) if states != "truth" else None
             cases.append((f"C{idx} f-SPC, {meth.value}", states, a,
-                          fspc(robot, model, q0, meth, bw, z, a, link_states=ls)))
-    cases.append(("C4 PD + rigid FF (3.6)", "motor only", float("nan"), pd(robot, model, q0, Feedforward.RIGID)))
-    cases.append(("C5 PD + elastic FF (4.27)", "motor only", float("nan"), pd(robot, model, q0, Feedforward.ELASTIC)))
+                          fspc(robot, model, q0, meth, bw, z, a, link_states=ls, **fs)))
+    cases.append(("C4 PD + rigid FF (3.6)", "motor only", float("nan"), pd(robot, model, q0, Feedforward.RIGID, second_derivative=sd)))
+    cases.append(("C5 PD + elastic FF (4.27)", "motor only", float("nan"), pd(robot, model, q0, Feedforward.ELASTIC, second_derivative=sd)))
     cases.append(("C1 f-SPC at a = 1.8 (violates 6.64)", "truth", 1.8,
-                  fspc(robot, model, q0, GainMethod.REDUCED_M0, bw, z, 1.8)))
+                  fspc(robot, model, q0, GainMethod.REDUCED_M0, bw, z, 1.8, **fs)))
     cases.append(("C1 f-SPC at a = 2.2 (control: meets 6.64)", "truth", 2.2,
-                  fspc(robot, model, q0, GainMethod.REDUCED_M0, bw, z, 2.2)))
+                  fspc(robot, model, q0, GainMethod.REDUCED_M0, bw, z, 2.2, **fs)))
     methods = {1: GainMethod.REDUCED_M0, 2: GainMethod.REDUCED_MEPS, 3: GainMethod.FULL}
     rows = []
     for name, states, a_used, ctrl in cases:
-        sim = Simulator(plant, ctrl, ref, safety=SafetyLimits(following_error=0.01))
+        sim = Simulator(plant, ctrl, ref, safety=SafetyLimits(following_error=getattr(args, "following_error", 0.01)))
         res = sim.run(t_stop + args.settle, x0)
         row = {"case": name, "link_states": states}
         if a_used == a_used:  # the f-SPC rows
@@ -366,7 +386,8 @@ def run(args) -> list[dict]:
         if a_used == a_used and states == "truth":
             # stability of the sampled loop itself (the 10 mrad stop also trips for stable gains):
             # the same controller without friction terms, linearized about the rest at the start
-            twin = fspc(robot, model, q0, methods[int(name[1])], bw, z, a_used, friction=FrictionCompensation.NONE)
+            twin = fspc(robot, model, q0, methods[int(name[1])], bw, z, a_used,
+                        **dict(fs, friction=FrictionCompensation.NONE))
             row["loop_max_re_1_s"] = float(sampled_loop_poles(robot, twin, q0).real.max())
         row.update({"model_error": err, "t_motion": t_stop})
         row.update(evaluate(robot, res, fn, t_stop))

@@ -38,8 +38,9 @@ class _Watched(CascadedPD):
 
 
 def test_observer_converges_during_motion_puma560(puma560):
-    """From a 10 mrad, zero-speed wrong start, while all six joints move 0.4 rad (0.75 s double-SMA
-    TVP), the 500 Hz observer's error falls by more than three orders of magnitude within 0.3 s."""
+    """From a 10 mrad, zero-speed wrong start, while all six joints move 0.4 rad (0.96 s double-SMA
+    TVP), the 500 Hz observer's error falls by more than three orders of magnitude within 0.3 s;
+    after the stop the standstill friction weakness shows on the wrist."""
     q0 = np.array(puma560.configuration("qn"))
     prof = SmoothTVP(sd_max=1.5, sdd_max=6.0, t1=0.02, t2=0.02)
     fn = joint_line_reference(q0, np.full(6, 0.4), prof)
@@ -47,7 +48,7 @@ def test_observer_converges_during_motion_puma560(puma560):
     x0 = plant.static_equilibrium(q0)[0]
     obs = LinkObserver(puma560, bandwidth=40.0, initial=(q0 + 0.01, np.zeros(6)))
     ctrl = _Watched(puma560, q0, obs)
-    res = Simulator(plant, ctrl, FunctionReference(fn)).run(0.7, x0)
+    res = Simulator(plant, ctrl, FunctionReference(fn)).run(prof.duration + 0.5, x0)
     assert res.reason is StopReason.COMPLETED
     t = np.array([r[0] for r in ctrl.record])
     eq = np.array([np.abs(r[1]).max() for r in ctrl.record])
@@ -56,6 +57,12 @@ def test_observer_converges_during_motion_puma560(puma560):
     moving = (t > 0.3) & (t < prof.duration - 0.05)
     assert eq[moving].max() < 1e-5 * 1.5  # ≤ 15 µrad, from 10 mrad
     assert ep[moving].max() < 5e-3 and ep[moving].max() < 2e-3 * ep.max()  # rad/s; transient peak ≈ 3.8 rad/s
+    # the known weakness (docs/control.md Section 7): at standstill the Coulomb friction of a near-
+    # zero ω_m switches and the injection scales it by h_1 r/k — huge on puma560's soft joint 6
+    # (k = 5.7 N·m/rad): measured up to 100 mrad of estimate error within 0.5 s after the stop,
+    # joints 4/5 12/19 mrad, the arm joints ≤ 1.6 mrad. Pinned so that a fix shows up here.
+    e_after = np.stack([np.abs(r[1]) for r in ctrl.record])[t > prof.duration]
+    assert e_after[:, 5].max() > 0.02 and e_after[:, :3].max() < 5e-3
 
 
 def test_observer_error_polynomial(heavy6):

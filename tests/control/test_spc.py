@@ -127,6 +127,49 @@ def test_6_64_in_simulation(joint1, a, stable):
         assert err.max() > 50 * 1e-5 and res.t_end < 3.0
 
 
+def test_6_64_from_a_large_offset_is_a_saturation_limit_cycle(joint1):
+    """From a 2 mrad link offset Controller 1 at a = 1.8 drives the motor into saturation, which bounds
+    the growth: a steady limit cycle (measured 4.07 mrad peak-to-peak over 0.5–1.0 s and 2.5–3.0 s,
+    the drive saturated ≈ 40 % of the time) instead of the following-error stop of the small offset."""
+    q0, z = np.zeros(1), np.zeros(1)
+    g = SPCGains.design(7.0, 0.7, 1.8, GainMethod.REDUCED_M0, check=False)
+    plant = ElasticPlant(joint1, friction=False)
+    x0 = plant.static_equilibrium(q0)[0]
+    x0[0] += 2e-3
+    sim = Simulator(plant, FSPC(joint1, g, friction=False), FunctionReference(lambda t: (q0, z, z, z, z)),
+                    safety=SafetyLimits(following_error=1.0, saturation_time=100.0))
+    res = sim.run(3.0, x0)
+    assert res.reason is StopReason.COMPLETED
+    t, e = res.log.t, res.log.q_r[:, 0]
+
+    def p2p_sat(lo, hi):
+        m = (t >= lo) & (t < hi)
+        return e[m].max() - e[m].min(), res.log.saturated[m].mean()
+
+    (a0, s0), (a1, s1) = p2p_sat(0.5, 1.0), p2p_sat(2.5, 3.0)
+    assert a0 > 3e-3 and abs(a1 - a0) < 0.05 * a0  # bounded, not growing, not decaying
+    assert s0 > 0.25 and s1 > 0.25
+
+
+def test_fspc_keeps_a_static_offset_under_stiction(planar2):
+    """The f-SPC has no integral action: planar2 held at 'home' from a 10 mrad link offset (a = 2.5,
+    7 Hz) with Coulomb friction in the plant ends 2 s later with mrad offsets (measured 3.7 / −3.9
+    mrad); the same run without friction returns to the pose (control)."""
+    qh = np.array(planar2.configuration("home"))
+    z = np.zeros(2)
+    ref = FunctionReference(lambda t: (qh, z, z, z, z))
+    out = {}
+    for friction in (True, False):
+        plant = ElasticPlant(planar2, friction=friction)
+        x0 = plant.static_equilibrium(qh)[0]
+        x0[:2] += 1e-2
+        res = Simulator(plant, FSPC(planar2, SPCGains.design(7.0, 0.7, 2.5), friction=friction), ref).run(2.0, x0)
+        assert res.reason is StopReason.COMPLETED
+        out[friction] = np.abs(qh - res.log.q_r[-1])
+    assert np.all(out[True] > 1e-3)
+    assert np.all(out[False] < 1e-5)
+
+
 def test_composite_gains_boundary_layer(joint1):
     """(6.11) of one joint with the designed L_p, L_d has ω_f = aω_s and damping ζ."""
     g = CompositeGains.design(joint1, [0.0], 8.0, 0.7, 2.5)

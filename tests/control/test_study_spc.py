@@ -83,3 +83,24 @@ def test_final_pose_error_shows_the_static_offset_the_residual_hides(heavy6):
     assert c3["final_tcp_err_mm"] > 10 * c3["residual_mm"]  # the offset dwarfs the "residual"
     assert c3["final_tcp_err_mm"] > 1.0 and c3["final_err_j3_mrad"] > 2.0
     assert c5["final_tcp_err_mm"] < c3["final_tcp_err_mm"]
+
+
+def test_study_options_reach_the_controllers(heavy6):
+    """The reproduction options of docs/control.md parse and change what is built."""
+    from pitom.control.feedforward import SecondDerivative
+    from pitom.control.linkstate import FrictionCompensation
+    from pitom.control.spc import GainMethod
+
+    parser = argparse.ArgumentParser()
+    study.configure(parser)
+    args = parser.parse_args(["--fspc-joints", "all", "--fspc-friction", "reference", "--second-derivative",
+                              "simplified", "--observer-between-ticks", "motor", "--following-error", "0.05"])
+    assert (args.fspc_joints, args.fspc_friction, args.second_derivative, args.observer_between_ticks,
+            args.following_error) == ("all", "reference", "simplified", "motor", 0.05)
+    q0 = study.start_pose(heavy6)
+    c = study.fspc(heavy6, heavy6, q0, GainMethod.FULL, 7.0, 0.7, 2.5, joints=None,
+                   friction=FrictionCompensation(args.fspc_friction), second_derivative=args.second_derivative)
+    assert c.joints is None and c.friction_mode is FrictionCompensation.REFERENCE
+    assert c._ff.second_derivative is SecondDerivative.SIMPLIFIED
+    assert study.pd(heavy6, heavy6, q0, "elastic", second_derivative="simplified").elastic.second_derivative \
+        is SecondDerivative.SIMPLIFIED

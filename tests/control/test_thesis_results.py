@@ -27,7 +27,7 @@ def test_figure_6_4_fspc_beats_conventional_spc_on_a_fast_reference(joint1):
     ("reference 2"), controllers built on a model with +10 % inertia and −10 % stiffness, ζ = 0.7,
     ω_n = 8 Hz, a = 2.5. Measured: f-SPC 0.4 mrad peak link error during the motion, the
     conventional SPC (Spong: rigid-model slow control) 1.1 mrad; after the stop the f-SPC's error is
-    below 5 µrad while the conventional one still rings at ~80 µrad."""
+    below 5 µrad while the conventional one still rings at ~110 µrad (measured 1.7 vs 107 µrad)."""
     model = study.perturbed_model(joint1, inertia=1.1, stiffness=0.9)
     d = np.deg2rad(10.0)
     prof = study.SmoothTVP(sd_max=1.5 / d, sdd_max=3.0 / d, t1=0.01, t2=0.01)
@@ -41,6 +41,34 @@ def test_figure_6_4_fspc_beats_conventional_spc_on_a_fast_reference(joint1):
     moving, late = t <= T, t > T + 0.2
     assert np.abs(e_f[moving]).max() < 0.6 * np.abs(e_c[moving]).max()
     assert np.abs(e_f[late]).max() < 0.2 * np.abs(e_c[late]).max()
+
+
+def test_figure_6_4_variants_slow_reference_and_elastic_feedforward(joint1):
+    """The same setting as above. With a slow reference (100 ms double SMA) the conventional SPC's
+    transient error is the lower one (measured 0.25 vs 0.35 mrad); on the fast reference the
+    conventional SPC *with* the elastic feedforward (4.27) beats the f-SPC during the motion
+    (0.25 vs 0.39 mrad) but rings after the stop (53 vs 1.7 µrad)."""
+    from pitom.control.linkstate import LinkFeedforward
+
+    model = study.perturbed_model(joint1, inertia=1.1, stiffness=0.9)
+    d = np.deg2rad(10.0)
+    out = {}
+    for win in (0.01, 0.1):
+        prof = study.SmoothTVP(sd_max=1.5 / d, sdd_max=3.0 / d, t1=win, t2=win)
+        fn = study.joint_line_reference([0.0], [d], prof)
+        T = prof.duration
+        cases = {"fspc": FSPC(joint1, SPCGains.design(8.0, 0.7, 2.5, GainMethod.FULL), model=model),
+                 "conv": CompositeSPC(joint1, CompositeGains.design(model, [0.0], 8.0, 0.7, 2.5), model=model)}
+        if win == 0.01:
+            cases["conv_eff"] = CompositeSPC(joint1, CompositeGains.design(model, [0.0], 8.0, 0.7, 2.5), model=model,
+                                             feedforward=LinkFeedforward.ELASTIC)
+        for name, ctrl in cases.items():
+            res, e = _joint1_run(joint1, ctrl, fn, T + 0.5)
+            t = res.log.t
+            out[win, name] = (np.abs(e[t <= T]).max(), np.abs(e[t > T + 0.2]).max())
+    assert out[0.1, "conv"][0] < 0.8 * out[0.1, "fspc"][0]
+    assert out[0.01, "conv_eff"][0] < 0.8 * out[0.01, "fspc"][0]
+    assert out[0.01, "conv_eff"][1] > 10 * out[0.01, "fspc"][1]
 
 
 @pytest.fixture(scope="module")
