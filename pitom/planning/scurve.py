@@ -36,7 +36,11 @@ Construction (rest to rest along s ∈ [0, 1]):
    TVP is slowed by λ (ṡ → λṡ, s̈ → λ²s̈, the scaling of (5.25)) with T_j kept, λ the largest that
    passes (bisection). The check runs on a cubic spline in s of the path dynamics m, b, d, e (5.4)
    (computed once on ``dynamics_grid`` points); the accepted plan is then checked with the exact
-   dynamics at every sample and the measured ratios are reported.
+   dynamics at every sample and *enforced*: if a torque or speed ratio exceeds 1 + LIMIT_TOLERANCE
+   (1e-6, relative; the excess between check samples was measured ≤ 6e-7 on 40 001-sample grids)
+   λ is multiplied by 1/ratio (conservative: speed ∝ λ, the velocity-dependent torque ∝ λ²,
+   gravity fixed) and the plan re-checked exactly, up to 30 times, else PlanningError. The
+   accepted ratios are reported.
 """
 
 from __future__ import annotations
@@ -78,7 +82,7 @@ class SCurvePlan:
     tvp : the time-optimal TVP (5.2) the S-curve was built from.
     lowered : reasons for every change against the TVP (ramps stretched, speed lowered, λ).
     torque_ratio, speed_ratio : max |τ_i|/τ_limit,i and max |q̇_i|/q̇_max,i on the dense check with
-        the exact dynamics (5.4) of the accepted plan.
+        the exact dynamics (5.4) of the accepted plan; both ≤ 1 + LIMIT_TOLERANCE (enforced).
     check_samples : number of time samples of that check; dynamics_evaluations : DT spent by the
         S-curve (spline grid and final check; the TVP's own are in ``tvp``).
     tau_limit, qd_limit : (dof,) limits used [N·m], [rad/s].
@@ -186,6 +190,11 @@ def _stretched(v: float, a1: float, a2: float, tj: float) -> tuple[float, float,
         if new < old * (1 - 1e-12):
             notes.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s^2 so that the ramp lasts T_j")
     return v, b1, b2, notes
+
+
+#: Largest accepted relative excess of the exact-dynamics torque and speed ratios over 1 on the check
+#: samples (step 4 of the module docstring).
+LIMIT_TOLERANCE = 1e-6
 
 
 class _DynamicsSpline:
@@ -299,20 +308,42 @@ def plan_scurve(
             raise PlanningError("S-curve: no scale of the TVP keeps the torque and joint speed within the limits")
         lam = lo
         lowered.append(f"TVP slowed by lambda = {lam:.9g} (speed), lambda^2 (acceleration) to meet the limits on the S-curve")
-    v, a1, a2, notes, pp, ppi, ph = build(lam)
-    lowered = notes + lowered
+    # final check with the exact dynamics (5.4) at every sample, enforced (module docstring, step 4)
+    def exact(lam):
+        v, a1, a2, notes, pp, ppi, ph = build(lam)
+        duration = ph[2] + tj
+        t = _times(duration, tj, int(check_samples), ph)
+        s, sd, sdd = _evaluate(pp, ppi, tj, t, 2)
+        s = np.clip(s, 0.0, 1.0)
+        sd = np.maximum(sd, 0.0)
+        q, dq, ddq = path.evaluate(s)
+        dyn = ev.at(s, q, dq, ddq)
+        torque = dyn.torque(sd, sdd)
+        tr = float(np.max(np.abs(torque) / tau))
+        vr = float(np.max(np.abs(dyn.dq_ds) * sd[:, None] / qd))
+        return (v, a1, a2, notes, pp, ppi, ph), duration, t, tr, vr
 
-    # final check with the exact dynamics (5.4) at every sample
-    duration = ph[2] + tj
-    t = _times(duration, tj, int(check_samples), ph)
-    s, sd, sdd = _evaluate(pp, ppi, tj, t, 2)
-    s = np.clip(s, 0.0, 1.0)
-    sd = np.maximum(sd, 0.0)
-    q, dq, ddq = path.evaluate(s)
-    dyn = ev.at(s, q, dq, ddq)
-    torque = dyn.torque(sd, sdd)
-    tr = float(np.max(np.abs(torque) / tau))
-    vr = float(np.max(np.abs(dyn.dq_ds) * sd[:, None] / qd))
+    built, duration, t, tr, vr = exact(lam)
+    tries = 0
+    while max(tr, vr) > 1.0 + LIMIT_TOLERANCE:
+        tries += 1
+        if tries > 30:
+            raise PlanningError(
+                f"S-curve: the exact-dynamics check still exceeds the limits after 30 reductions of "
+                f"lambda (torque ratio {tr:.9g}, speed ratio {vr:.9g} > 1 + {LIMIT_TOLERANCE:g}, "
+                f"lambda {lam:.9g})"
+            )
+        # speed ∝ λ, the velocity-dependent torque ∝ λ² (gravity is not scaled: hence the loop)
+        # (lowering λ by the full ratio 1/tr is conservative: only the dynamic part shrinks, by ~1/tr²)
+        factor = min(1.0 / vr if vr > 1.0 else 1.0, 1.0 / tr if tr > 1.0 else 1.0)
+        old_lam, lam = lam, lam * factor * (1.0 - 1e-9)
+        lowered.append(
+            f"exact-dynamics check: torque ratio {tr:.9g}, speed ratio {vr:.9g} above 1 + {LIMIT_TOLERANCE:g}; "
+            f"lambda lowered from {old_lam:.9g} to {lam:.9g}"
+        )
+        built, duration, t, tr, vr = exact(lam)
+    v, a1, a2, notes, pp, ppi, ph = built
+    lowered = notes + lowered
     tau_c, qd_c = tau.copy(), qd.copy()
     tau_c.setflags(write=False)
     qd_c.setflags(write=False)

@@ -226,3 +226,44 @@ def test_errors(robots):
             sc.at_time(t)
     with pytest.raises(PlanningError, match="order"):
         sc.at_time(0.0, order=4)
+
+
+def test_exact_limit_check_is_enforced(robots, monkeypatch):
+    """Review finding 7: the final exact-dynamics check enforces torque and speed ratios
+    ≤ 1 + LIMIT_TOLERANCE instead of only reporting them. A spline that under-reports the torque by
+    10 % (as a badly resolved dynamics grid could) lets λ = 1 through the search; the exact check must
+    then lower λ until the exact torque ratio is within the tolerance, and say so in ``lowered``."""
+    from pitom.planning import scurve as S
+
+    robot = robots["planar2"]
+    rng = np.random.default_rng(7)
+    # a line on which the S-curve itself hits a limit (the honest search needs λ < 1)
+    path, honest = next((p, h) for p in _random_lines(robot, rng, 20) if (h := plan_scurve(robot, p)).scale < 0.9999)
+    original = S._DynamicsSpline.ratios
+
+    def optimistic(self, s, sd, sdd, tau, qd):
+        tr, vr = original(self, s, sd, sdd, tau, qd)
+        return 0.9 * tr, 0.9 * vr
+
+    monkeypatch.setattr(S._DynamicsSpline, "ratios", optimistic)
+    sc = plan_scurve(robot, path)
+    assert S.LIMIT_TOLERANCE == 1e-6
+    assert sc.torque_ratio <= 1.0 + S.LIMIT_TOLERANCE and sc.speed_ratio <= 1.0 + S.LIMIT_TOLERANCE
+    assert max(sc.torque_ratio, sc.speed_ratio) > 0.99          # lowered to the limit, not far below
+    assert any("exact-dynamics check" in note for note in sc.lowered)
+    # independent check with the robot's inverse dynamics on a dense grid
+    t = np.linspace(0.0, sc.duration, 4001)
+    s, sd, sdd = sc.at_time(t)
+    q, dq, ddq = path.evaluate(np.clip(s, 0.0, 1.0))
+    tau = robot.inverse_dynamics(q, dq * sd[:, None], dq * sdd[:, None] + ddq * (sd**2)[:, None])
+    assert np.max(np.abs(tau) / sc.tau_limit) <= 1.0 + 1e-4
+    # the optimistic spline asked for more than the honest one; the enforced plan is no faster
+    assert sc.duration >= honest.duration * (1 - 1e-6)
+
+    def hopeless(self, s, sd, sdd, tau, qd):
+        return 0.0, 0.0
+
+    monkeypatch.setattr(S._DynamicsSpline, "ratios", hopeless)
+    monkeypatch.setattr(S, "LIMIT_TOLERANCE", -1.0)   # nothing can pass: the loop must give up
+    with pytest.raises(PlanningError, match="exact-dynamics check still exceeds"):
+        plan_scurve(robot, path)
