@@ -28,7 +28,9 @@ an observer at 500 Hz; ``--observer`` runs :class:`~pitom.control.observer.LinkO
 
 Rows (per case):
 
-* ``cycle_time_s`` — when the filtered reference comes to rest: planned duration + filter delay;
+* ``cycle_time_s`` — when the filtered reference comes to rest: planned duration + filter delay
+  (+ 2T = 4 ms for the double SMA of III/IV: its four derivatives by central differences describe
+  the output 2T back, and the study serves them causally, as a streaming controller must);
 * ``motor_err_j2_mrad`` / ``motor_err_max_mrad`` — peak of the motor tracking error
   e_m,i = q_m,i^d − q_m,i expressed link side (÷ r_i) [mrad] on joint 2 (Figure 4.10(a)) / over all
   joints, with q_m^d the motor reference the case's servo tracks: r q^d for PD, r(q^d + K⁻¹τ^d)
@@ -238,24 +240,28 @@ def planned_samples(path, law, duration: float, T: float = TRAJECTORY_PERIOD):
 
 def filtered_reference(planned_t, planned, filt, *, four_derivatives: bool = False) -> ReferenceTable:
     """Apply a :class:`pitom.shaping.Filter` to the planned samples (held at the end until the
-    filter is at rest). Without ``four_derivatives`` each of q, q̇, q̈ is filtered (a linear filter
-    commutes with d/dt); with it (a :class:`~pitom.shaping.DoubleSma`) q is filtered and q…q⁽⁴⁾ come
-    from :meth:`DoubleSma.derivatives`, shifted by its lag so that row k describes t_k."""
+    filter is at rest), causally: row k uses planned samples 0..k only, as a streaming filter in
+    the controller would. Without ``four_derivatives`` each of q, q̇, q̈ is filtered (a linear
+    filter commutes with d/dt); with it (a :class:`~pitom.shaping.DoubleSma`) q is filtered and
+    q…q⁽⁴⁾ come from :meth:`DoubleSma.derivatives` / ``step_derivatives``, which describe the output
+    at t_k − 2T (central differences need y[k−4..k]): the reference served at t_k is that of
+    t_k − 2T, so the double-SMA reference comes to rest ``DERIVATIVE_LAG_SAMPLES`` · T later than
+    the filter's delay alone (``t_end`` includes it)."""
     T = planned_t[1] - planned_t[0]
     n_len = int(round(filt.delay / T))
-    # rows after the end: the filter's length, plus (central differences) its derivative lag
+    # rows after the end: the filter's length, plus (central differences) twice its derivative lag
+    # (q at rest 2T after the filter output, all derivatives 2T after that)
     lag = filt.DERIVATIVE_LAG_SAMPLES if four_derivatives else 0
-    K = planned_t.size + n_len + lag
+    K = planned_t.size + n_len + 2 * lag
     t = np.arange(K) * T
-    hold = np.zeros((3, n_len + lag) + planned.shape[2:])
+    hold = np.zeros((3, n_len + 2 * lag) + planned.shape[2:])
     hold[0] = planned[0, -1]
     padded = np.concatenate([planned, hold], axis=1)
     if four_derivatives:
-        x = np.concatenate([padded[0], np.repeat(padded[0, -1:], lag, axis=0)])
-        derivs = filt.derivatives(x, order=4)[:, lag:]
+        derivs = filt.derivatives(padded[0], order=4)  # row k: the output at t_k − lag·T (causal)
     else:
         derivs = np.stack([filt.apply(padded[i]) for i in range(3)])
-    return ReferenceTable(t=t, derivs=derivs, planned=padded, t_end=float(planned_t[-1] + n_len * T),
+    return ReferenceTable(t=t, derivs=derivs, planned=padded, t_end=float(planned_t[-1] + (n_len + lag) * T),
                           planned_end=float(planned_t[-1]))
 
 

@@ -49,9 +49,10 @@ def test_cycle_times_are_planned_duration_plus_filter_delay(arc):
     grid = lambda d: np.ceil(d / T - 1e-9) * T  # noqa: E731 - first tick at or after the end
     assert res[C.Case.I].cycle_time == pytest.approx(grid(st.scurve.duration) + Sma(T, 0.02).delay, abs=1e-12)
     assert res[C.Case.II].cycle_time == pytest.approx(grid(st.tvp.duration) + ZvSma(T, st.f_n1).delay, abs=1e-12)
-    dsma = DoubleSma(T, *C.StudyOptions().double_sma_windows).delay
-    for c in (C.Case.III, C.Case.IV):
-        assert res[c].cycle_time == pytest.approx(grid(st.tvp.duration) + dsma, abs=1e-12)
+    dsma = DoubleSma(T, *C.StudyOptions().double_sma_windows)
+    for c in (C.Case.III, C.Case.IV):   # + the 2T derivative lag, served causally (finding 6)
+        assert res[c].cycle_time == pytest.approx(
+            grid(st.tvp.duration) + dsma.delay + dsma.DERIVATIVE_LAG_SAMPLES * T, abs=1e-12)
     # the filtered references are at rest from there on, and not before
     for r in res.values():
         d = r.reference.derivs
@@ -81,6 +82,31 @@ def test_section_4_3_ordering_on_the_half_circle(arc):
     # Section 4.1.2: on a move this long the S-curve's extra time (T_j plus stretched ramps) and the
     # ZV+SMA's delay 4/(3 f_n1) are about equal
     assert abs(I.cycle_time - II.cycle_time) < 0.06 * II.cycle_time
+
+
+def test_references_are_causal(arc):
+    """Review finding 6: row k of every case's reference depends on the planned samples 0..k only
+    (a streaming filter in the controller): changing the planned samples after tick k changes no
+    row ≤ k. For the double SMA the rows are ``step_derivatives`` fed sample by sample, i.e. the
+    filter output 2T back, not shifted forward."""
+    st, res = arc
+    T = C.TRAJECTORY_PERIOD
+    t, planned = C.planned_samples(st.path, st.tvp.at_time, st.tvp.duration, T)
+    k = t.size // 2
+    bent = planned.copy()
+    bent[:, k + 1 :] += 0.01
+    for filt, four in ((ZvSma(T, st.f_n1), False), (Sma(T, 0.02), False), (DoubleSma(T, 0.05), True)):
+        a = C.filtered_reference(t, planned, filt, four_derivatives=four).derivs
+        b = C.filtered_reference(t, bent, filt, four_derivatives=four).derivs
+        np.testing.assert_array_equal(a[:, : k + 1], b[:, : k + 1])
+        assert np.max(np.abs(a[0, k + 1 :] - b[0, k + 1 :])) > 0
+    # the double SMA's table is the streaming filter's output row by row
+    ref = res[C.Case.III].reference
+    f = DoubleSma(T, *C.StudyOptions().double_sma_windows)
+    f.reset(ref.planned[0, 0])
+    rows = np.stack([f.step_derivatives(ref.planned[0, i]) for i in range(ref.t.size)], axis=1)
+    for m in range(5):  # rounding of y (≈ 1e-15 rad) amplified by the stencil's 1/T^m
+        np.testing.assert_allclose(ref.derivs[m], rows[m], rtol=0, atol=16 * 1e-14 / T**m)
 
 
 def test_case_i_is_slowest_on_short_moves():
