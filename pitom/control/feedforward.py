@@ -1,5 +1,6 @@
 """Elastic-model feedforward (4.27) with the motor reference (4.29): the delay-free dynamic input
-shaper (4.36).
+shaper (4.36); with joint damping, (4.29) becomes the deflection ODE K δ + D δ̇ = τ^d
+(:class:`ElasticFeedforward`).
 
 With τ^d(t) = M_r(q^d) q̈^d + C_r(q^d, q̇^d) + G(q^d) the link torque the reference needs (the
 left-hand side of (3.1a) along q^d), the link equation (3.1a) M_r q̈_r + C_r + G = K(q_m/r − q_r)
@@ -62,17 +63,17 @@ class MotorReference:
 
 
 def check_no_joint_damping(robot, who: str) -> None:
-    """Raise :class:`ControlDesignError` if ``robot`` (the model a controller believes) has joint
-    damping D > 0: the plant (3.1) supports τ_s = K(q_r − q_m/r) + D(q̇_r − q̇_m/r), but (4.29) then
-    no longer holds algebraically (K δ + D δ̇ = τ^d, δ = q_m/r − q_r, is an ODE), and the error
-    model (6.1) and the observer's innovation assume D = 0. A model without damping on a damped
-    plant is allowed (model error)."""
+    """Raise :class:`ControlDesignError` if ``robot`` (the model a link-state controller or the
+    observer believes) has joint damping D > 0: the plant (3.1) supports τ_s = K(q_r − q_m/r) +
+    D(q̇_r − q̇_m/r), but the error model (6.1) and the observer's innovation assume D = 0 (the
+    elastic feedforward itself models D, see :class:`ElasticFeedforward`). A model without damping
+    on a damped plant is allowed (model error)."""
     bad = np.flatnonzero(np.asarray(robot.drive.damping) > 0)
     if bad.size:
         j = int(bad[0])
         raise ControlDesignError(
             f"{who}: {robot.name} has joint damping {robot.drive.damping[j]:g} N·m·s/rad on joint {j + 1}; "
-            f"the elastic model of this controller (4.27)/(4.29)/(6.1) has no joint damping — build it on a "
+            f"the error model (6.1) / observer of this controller has no joint damping — build it on a "
             f"model with damping = 0"
         )
 
@@ -111,18 +112,28 @@ class ElasticFeedforward:
 
     Parameters
     ----------
-    robot : the model the controller believes (may differ from the plant's, for robustness runs);
-        it must have no joint damping (:func:`check_no_joint_damping`, ControlDesignError otherwise).
+    robot : the model the controller believes (may differ from the plant's, for robustness runs).
     second_derivative : :class:`SecondDerivative`.
     friction : include f_m(q̇_m^d) in u_ff.
     fd_step : h [s] of the central differences of the FULL option.
+
+    **Joint damping** D > 0 (the plant's τ_s = K(q_r − q_m/r) + D(q̇_r − q̇_m/r)): the link equation
+    along the reference then fixes the deflection δ = q_m^d/r − q^d only through the ODE
+
+        K δ + D δ̇ = τ^d                                       ((4.29) with damping, re-derived)
+
+    so on the damped joints δ is a state: :meth:`at` integrates it in time (RK4 along the held
+    sample's Taylor polynomial, from δ = K⁻¹τ^d — the rest solution — at the first call after
+    :meth:`reset`), and δ̇ = D⁻¹(τ^d − Kδ), δ̈ = D⁻¹(τ̇^d − Kδ̇) give q̇_m^d = r(q̇^d + δ̇),
+    q̈_m^d = r(q̈^d + δ̈); (4.27) is unchanged (the spring and damper together carry τ^d). Undamped
+    joints keep the algebraic (4.29). Calls must then come in non-decreasing time (``advance=False``
+    evaluates ahead without moving the state, for the hold compensation).
     """
 
     def __init__(self, robot, *, second_derivative: SecondDerivative = SecondDerivative.FULL,
                  friction: bool = True, fd_step: float = 1e-3):
         if not fd_step > 0:
             raise ControlDesignError(f"fd_step must be > 0 s, got {fd_step}")
-        check_no_joint_damping(robot, "ElasticFeedforward")
         self.robot = robot
         self.second_derivative = SecondDerivative(second_derivative)
         self.friction = bool(friction)
@@ -133,6 +144,17 @@ class ElasticFeedforward:
         self._r = d.gear_ratio
         self._k = d.stiffness
         self._jm = d.motor_inertia
+        self._damping = np.asarray(d.damping, dtype=float)
+        self._damped = self._damping > 0
+        self.damped = bool(np.any(self._damped))
+        self._d_safe = np.where(self._damped, self._damping, 1.0)
+        self._rate = float(np.max(np.where(self._damped, self._k / self._d_safe, 0.0)))  # K/D [1/s]
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the deflection state of the damped joints (the next :meth:`at` starts at rest)."""
+        self._delta = None
+        self._t_delta = None
 
     def link_torque_derivatives(self, q, qd, qdd, q3, q4) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """τ^d, τ̇^d, τ̈^d [N·m, N·m/s, N·m/s²] along a reference with the given derivatives."""
@@ -150,27 +172,81 @@ class ElasticFeedforward:
         tau_dd = (-t[-2] + 16.0 * t[-1] - 30.0 * tau0 + 16.0 * t[1] - t[2]) / (12.0 * h * h)
         return tau0, tau_d, tau_dd
 
-    def motor_reference(self, q, qd, qdd, q3, q4) -> MotorReference:
-        """(4.29), (4.32)/(4.33) and (4.27) for the link reference and its four derivatives."""
+    def motor_reference(self, q, qd, qdd, q3, q4, *, delta=None) -> MotorReference:
+        """(4.29), (4.32)/(4.33) and (4.27) for the link reference and its four derivatives.
+        With joint damping the deflection state ``delta`` = δ [rad] of the damped joints is needed
+        (class docstring; :meth:`at` keeps it)."""
         tau, tau_d, tau_dd = self.link_torque_derivatives(q, qd, qdd, q3, q4)
         r, k = self._r, self._k
-        q_m = r * (q + tau / k)  # (4.29)
-        qd_m = r * (qd + tau_d / k)
-        qdd_m = r * (qdd + tau_dd / k)  # (4.32) / (4.33)
+        dl, dld, dldd = tau / k, tau_d / k, tau_dd / k  # (4.29), (4.32) / (4.33)
+        if self.damped:
+            if delta is None:
+                raise SimulationError("ElasticFeedforward with joint damping needs the deflection state δ "
+                                      "(use at(), which integrates K δ + D δ̇ = τ^d)")
+            m, D = self._damped, self._d_safe
+            delta = np.asarray(delta, dtype=float)
+            dl_dot = (tau - k * delta) / D
+            dl = np.where(m, delta, dl)
+            dld = np.where(m, dl_dot, dld)
+            dldd = np.where(m, (tau_d - k * dl_dot) / D, dldd)
+        q_m = r * (q + dl)
+        qd_m = r * (qd + dld)
+        qdd_m = r * (qdd + dldd)
         u = self._jm * qdd_m + tau / r  # (4.27): r⁻¹K(r⁻¹q_m^d − q^d) = r⁻¹τ^d
         if self.friction:
             u = u + self.robot.drive.motor_friction(qd_m)
         return MotorReference(q_m=q_m, qd_m=qd_m, qdd_m=qdd_m, u_ff=u, tau=tau, tau_d=tau_d, tau_dd=tau_dd)
 
-    def at(self, reference, tau: float = 0.0) -> MotorReference:
+    def at(self, reference, tau: float = 0.0, *, advance: bool = True) -> MotorReference:
         """:meth:`motor_reference` of a held :class:`ReferenceSample` evaluated ``tau`` [s] after its
-        time (Taylor interpolation). The sample must carry q⁽³⁾ and q⁽⁴⁾."""
+        time (Taylor interpolation). The sample must carry q⁽³⁾ and q⁽⁴⁾. With joint damping the
+        deflection state is integrated up to that time (and kept unless ``advance=False``)."""
         if len(reference.higher) < 2:
             raise SimulationError(
                 f"the elastic feedforward (4.27) needs the reference up to its 4th derivative; the sample at "
                 f"t = {reference.t:.6g} s carries {2 + len(reference.higher)}"
             )
-        return self.motor_reference(*taylor(reference, tau, 4))
+        if not self.damped:
+            return self.motor_reference(*taylor(reference, tau, 4))
+        return self.motor_reference(*taylor(reference, tau, 4), delta=self._deflection(reference, tau, advance))
+
+    def _tau_at(self, reference, tau: float) -> np.ndarray:
+        return pin.rnea(self._model, self._data, *taylor(reference, tau, 4)[:3]).copy()
+
+    def _deflection(self, reference, tau: float, advance: bool) -> np.ndarray:
+        """δ at t = reference.t + tau on the damped joints: RK4 of δ̇ = D⁻¹(τ^d − Kδ) from the last
+        committed time, τ^d along the sample's Taylor polynomial; steps ≤ 0.5/(K/D)."""
+        t = reference.t + tau
+        if self._delta is None:
+            self._delta = self._tau_at(reference, tau) / self._k
+            self._t_delta = t
+            return self._delta.copy()
+        span = t - self._t_delta
+        if span < -1e-12:
+            raise SimulationError(
+                f"ElasticFeedforward with joint damping is evaluated backwards in time (t = {t:.6g} s after "
+                f"{self._t_delta:.6g} s); call reset() first"
+            )
+        delta = self._delta
+        if span > 0:
+            n = max(1, int(np.ceil(span * self._rate / 0.5)))
+            h = span / n
+            k, D = self._k, self._d_safe
+            s0 = self._t_delta - reference.t
+
+            def f(s, x):
+                return (self._tau_at(reference, s) - k * x) / D
+
+            for i in range(n):
+                s = s0 + i * h
+                k1 = f(s, delta)
+                k2 = f(s + 0.5 * h, delta + 0.5 * h * k1)
+                k3 = f(s + 0.5 * h, delta + 0.5 * h * k2)
+                k4 = f(s + h, delta + h * k3)
+                delta = delta + (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4)
+        if advance:
+            self._delta, self._t_delta = delta, t
+        return delta.copy()
 
 
 def rigid_motor_reference(robot, q, qd, qdd, *, friction: bool = True) -> MotorReference:

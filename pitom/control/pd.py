@@ -144,6 +144,8 @@ class CascadedPD:
         self._integral = np.zeros(self.robot.dof)
         self._ff_for = None
         self._poly_for = None
+        if self.elastic is not None:
+            self.elastic.reset()
 
     def feedforward_torque(self, reference) -> np.ndarray:
         """u_ff,rigid of (3.6) [N·m, motor side], with the motor friction f_m(r q̇^d) only if
@@ -222,5 +224,6 @@ class CascadedPD:
         ref = self.elastic.at(reference, tau)  # (4.29), (4.32)
         # (3.9) on the elastic motor reference: K_v (K_p e_m + ė_m)
         v_err = self.gains.kp * (ref.q_m - measurement.q_m) + (ref.qd_m - measurement.qd_m)
-        u_ff = self.elastic.at(reference, tau + 0.5 * self.period).u_ff if self.hold_compensation else ref.u_ff
+        u_ff = (self.elastic.at(reference, tau + 0.5 * self.period, advance=False).u_ff if self.hold_compensation
+                else ref.u_ff)
         return u_ff + self._feedback(v_err)

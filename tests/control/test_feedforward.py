@@ -178,25 +178,94 @@ def test_controller_5_on_a_double_sma_filtered_tvp_from_pitom_shaping(planar2):
     assert errs[Feedforward.ELASTIC] < 2e-5 and errs[Feedforward.ELASTIC] < errs[Feedforward.RIGID] / 200
 
 
-def test_joint_damping_in_the_model_is_refused_not_ignored(planar2):
-    """The plant supports joint damping D; (4.27)/(4.29), the error model (6.1) and the observer do
-    not model it, so a controller built on a damped model raises ControlDesignError naming the joint
-    instead of silently ignoring D (planar2 with D = [200, 50] N·m·s/rad). The rigid feedforward
-    (3.6) has no spring and is unaffected; a damped plant with an undamped model is model error."""
+def _damped(robot, damping):
     from dataclasses import replace
 
+    c = robot.copy()
+    c.drive = replace(robot.drive, damping=damping)
+    return c
+
+
+def test_damped_feedforward_is_the_inverse_of_the_damped_elastic_model(planar2):
+    """With joint damping, K δ + D δ̇ = τ^d: for any deflection state δ the motor reference and u_ff
+    plugged into the damped plant (3.1) return exactly the reference's accelerations."""
+    rng = np.random.default_rng(5)
+    damped = _damped(planar2, [200.0, 50.0])
+    plant = ElasticPlant(damped, friction=True)
+    ff = ElasticFeedforward(damped)
+    assert ff.damped
+    for _ in range(3):
+        q, qd, qdd, q3, q4 = _random_state(damped, rng)
+        delta = rng.uniform(-1e-3, 1e-3, 2)
+        ref = ff.motor_reference(q, qd, qdd, q3, q4, delta=delta)
+        np.testing.assert_allclose(ref.q_m, damped.drive.gear_ratio * (q + delta), rtol=1e-14)
+        xdot = plant.derivatives(np.concatenate([q, qd, ref.q_m, ref.qd_m]), ref.u_ff)
+        np.testing.assert_allclose(xdot[2:4], qdd, rtol=1e-9, atol=1e-9)  # (3.1a) with K and D
+        np.testing.assert_allclose(xdot[6:], ref.qdd_m, rtol=1e-9, atol=1e-6)  # (3.1b)
+    with pytest.raises(SimulationError, match="deflection state"):
+        ff.motor_reference(q, qd, qdd, q3, q4)
+
+
+def test_damped_feedforward_exact_on_the_damped_plant(planar2):
+    """planar2 with D = [200, 50] N·m·s/rad (K/D = 815, 1055 1/s): Controller 5 on the damped model,
+    exact plant without friction, reference and servo at 0.4 ms: the residual link error vanishes as
+    without damping (measured 0.14 µrad; undamped planar2 0.37 µrad), while the undamped (4.29) — what
+    the feedforward did before it modelled D — leaves 44 µrad on the damped plant; the deflection state
+    follows K δ + D δ̇ = τ^d in time."""
+    damped = _damped(planar2, [200.0, 50.0])
+    q0 = np.array(planar2.configuration("start"))
+    prof = SmoothTVP(sd_max=1.2, sdd_max=5.0, t1=0.03, t2=0.03)
+    fn = joint_line_reference(q0, [1.0, -0.8], prof)
+    plant = ElasticPlant(damped, friction=False)
+    x0 = plant.static_equilibrium(q0)[0]
+    errs = {}
+    for name, model in (("damped model", damped), ("undamped model", planar2)):
+        ctrl = CascadedPD(damped, CascadedPDGains.by_bandwidth(planar2, q0), feedforward=Feedforward.ELASTIC,
+                          friction=False, model=model)
+        res = Simulator(plant, ctrl, FunctionReference(fn, period=4e-4)).run(prof.duration + 0.4, x0)
+        assert res.reason is StopReason.COMPLETED
+        errs[name] = np.abs(np.stack([fn(t)[0] for t in res.log.t]) - res.log.q_r).max()
+    assert errs["damped model"] < 2e-6
+    assert errs["undamped model"] > 100 * errs["damped model"]
+    # the state: δ from the feedforward vs the deflection ODE integrated independently (scipy)
+    from scipy.integrate import solve_ivp
+
+    from pitom.control.base import ReferenceSample
+
+    ff = ElasticFeedforward(damped)
+    k, D = damped.drive.stiffness, damped.drive.damping
+    ts = np.arange(0.0, 0.3, 4e-4)
+    deltas = []
+    for t in ts:
+        out = fn(t)
+        deltas.append(ff.at(ReferenceSample(t, *out[:3], out[3:])).q_m / damped.drive.gear_ratio - out[0])
+    sol = solve_ivp(lambda t, x: (damped.link_torque(*fn(t)[:3]) - k * x) / D, (0.0, ts[-1]),
+                    damped.link_torque(*fn(0.0)[:3]) / k, t_eval=ts, rtol=1e-10, atol=1e-13)
+    # the feedforward integrates τ^d along the held samples' Taylor polynomials (the servo's view),
+    # which miss the double SMA's steps of q⁽⁴⁾: measured 7.4e-9 rad off, of δ ≈ 1.7e-3 rad (RK4
+    # steps ten times finer change it by 1e-10)
+    np.testing.assert_allclose(np.array(deltas), sol.y.T, atol=2e-8)
+    assert np.abs(sol.y).max() > 1e-3
+    with pytest.raises(SimulationError, match="backwards"):
+        out = fn(0.1)
+        ff.at(ReferenceSample(0.1, *out[:3], out[3:]))
+    ff.reset()
+    ff.at(ReferenceSample(0.1, *out[:3], out[3:]))
+
+
+def test_joint_damping_in_the_model_is_refused_by_the_link_state_controllers(planar2):
+    """The error model (6.1) and the observer's innovation have no joint damping: the link-state
+    controllers and LinkObserver built on a damped model raise ControlDesignError naming the joint
+    instead of silently ignoring D (planar2 with D = [200, 50] N·m·s/rad). The elastic feedforward
+    models D (tests above); the rigid (3.6) has no spring; an undamped model on a damped plant runs."""
     from pitom.control import (CompositeGains, CompositeSPC, FSPC, FullStateFeedback, FullStateGains,
                                LinkObserver, SPCGains)
     from pitom.errors import ControlDesignError
 
-    damped = planar2.copy()
-    damped.drive = replace(planar2.drive, damping=[200.0, 50.0])
+    damped = _damped(planar2, [200.0, 50.0])
     q0 = np.array(planar2.configuration("start"))
     g = CascadedPDGains.by_bandwidth(planar2, q0)
     builders = [
-        lambda: ElasticFeedforward(damped),
-        lambda: CascadedPD(damped, g, feedforward=Feedforward.ELASTIC),
-        lambda: CascadedPD(planar2, g, feedforward=Feedforward.ELASTIC, model=damped),
         lambda: FSPC(damped, SPCGains.design(5.0)),
         lambda: FSPC(planar2, SPCGains.design(5.0), model=damped),
         lambda: FullStateFeedback(damped, FullStateGains.by_bandwidth(planar2, q0, 5.0)),
@@ -206,11 +275,6 @@ def test_joint_damping_in_the_model_is_refused_not_ignored(planar2):
     for build in builders:
         with pytest.raises(ControlDesignError, match="damping 200 .* joint 1"):
             build()
-    CascadedPD(damped, g, feedforward=Feedforward.RIGID)  # (3.6): rigid model, no spring
-    # the undamped model on the damped plant still runs (model error, not a design error)
-    plant = ElasticPlant(damped, friction=False)
-    prof = SmoothTVP(sd_max=1.2, sdd_max=5.0, t1=0.03, t2=0.03)
-    fn = joint_line_reference(q0, [1.0, -0.8], prof)
-    res = Simulator(plant, CascadedPD(damped, g, feedforward=Feedforward.ELASTIC, model=planar2, friction=False),
-                    FunctionReference(fn)).run(0.2, plant.static_equilibrium(q0)[0])
-    assert res.reason is StopReason.COMPLETED
+    CascadedPD(damped, g, feedforward=Feedforward.RIGID)
+    CascadedPD(damped, g, feedforward=Feedforward.ELASTIC)
+    FSPC(damped, SPCGains.design(5.0), model=planar2)  # model error, not a design error
