@@ -42,10 +42,14 @@ Rows (per case):
 * ``settling_mm`` — max deviation of the TCP from its settled position after the stop
   (:func:`pitom.analysis.metrics.residual_vibration`: vibration and slow drift) [mm];
 * ``path_err_mm`` / ``path_err_rms_mm`` — distance of the TCP to the planned half circle while the
-  reference moves [mm]. TCP positions are taken relative to the rest position at t = 0, as a laser
-  tracker aligned at the start point measures them: this removes the static gravity sag of the
-  rigid-feedforward PD (q_r = q^d − K⁻¹G at rest: 3.7 mrad on joint 2, ≈ 2.4 mm at the TCP, the
-  same in Cases I and II), keeping its variation along the path;
+  reference moves [mm], *aligned*: TCP positions relative to the rest position at t = 0, put on
+  the planned start point. This is what the thesis measures: its TCP is measured by a laser
+  tracker (Tracker3, Section 4.3), whose frame is registered to the planned path at the robot's
+  rest pose, where every case starts. It removes the static gravity sag of the rigid-feedforward
+  PD (q_r = q^d − K⁻¹G at rest: 3.7 mrad on joint 2, ≈ 2.4 mm at the TCP, the same in Cases I and
+  II), keeping its variation along the path; the ordering is asserted on it;
+* ``path_err_raw_mm`` / ``path_err_raw_rms_mm`` — the same distance for the TCP in the robot's base
+  frame, unshifted (the sag included; equal to the aligned one for III/IV, whose links start on q0);
 * ``ref_distortion_mm`` — the same distance for the filtered *reference* itself (Figure 4.4, no
   dynamics): the part of the path error that the filter causes.
 """
@@ -163,8 +167,10 @@ class CaseResult:
     vibration: float  # [m] residual TCP vibration (oscillatory part)
     vibration_f1: float  # [m] its first-mode component
     settling: float  # [m] max deviation from the settled TCP after the stop (drift included)
-    path_err_peak: float  # [m]
+    path_err_peak: float  # [m] aligned at the rest pose (the thesis' tracker measurement)
     path_err_rms: float
+    path_err_raw_peak: float  # [m] in the base frame, unshifted (static sag included)
+    path_err_raw_rms: float
     ref_distortion: float  # [m]
     completed: bool
     stop_message: str
@@ -186,6 +192,8 @@ class CaseResult:
             "settling_mm": 1e3 * self.settling,
             "path_err_mm": 1e3 * self.path_err_peak,
             "path_err_rms_mm": 1e3 * self.path_err_rms,
+            "path_err_raw_mm": 1e3 * self.path_err_raw_peak,
+            "path_err_raw_rms_mm": 1e3 * self.path_err_raw_rms,
             "ref_distortion_mm": 1e3 * self.ref_distortion,
             "completed": self.completed,
         }
@@ -424,6 +432,7 @@ def run_case(case: Case, st: Setup, options: StudyOptions = StudyOptions()) -> C
     tcp = tcp_raw - tcp_raw[0] + st.planned_tcp[0]
     moving = log.t <= ref.t_end
     dist = path_distortion(st.planned_tcp, tcp[moving])
+    dist_raw = path_distortion(st.planned_tcp, tcp_raw[moving])
     ref_tcp = tcp_positions(robot, ref.derivs[0])
     ref_dist = path_distortion(st.planned_tcp, ref_tcp)
     settle = residual_vibration(log.t, tcp, ref.t_end, tail=0.1) if res.completed else None
@@ -441,7 +450,8 @@ def run_case(case: Case, st: Setup, options: StudyOptions = StudyOptions()) -> C
         case=case, label=LABELS[case], cycle_time=ref.t_end, motor_err_j2=float(norm[:, 1].max()),
         motor_err_peak=float(norm.max()), motor_err_rms=float(np.sqrt(np.mean(e_m**2))), vibration=vib, vibration_f1=vib1,
         settling=float(settle.amplitude) if settle else float("nan"),
-        path_err_peak=dist.max, path_err_rms=dist.rms, ref_distortion=ref_dist.max, completed=res.completed,
+        path_err_peak=dist.max, path_err_rms=dist.rms, path_err_raw_peak=dist_raw.max,
+        path_err_raw_rms=dist_raw.rms, ref_distortion=ref_dist.max, completed=res.completed,
         stop_message=res.message, reference=ref, log=log, tcp=tcp, motor_error=e_m, motor_error_t=log.t[rows],
     )
 

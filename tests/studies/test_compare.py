@@ -77,7 +77,7 @@ def test_section_4_3_ordering_on_the_half_circle(arc):
     assert max(III.vibration, IV.vibration) < 0.2 * min(I.vibration, II.vibration)
     assert II.ref_distortion > 2.0 * _others(res, C.Case.II, "ref_distortion")     # 9.4 vs 3.6 mm (Figure 4.4)
     assert II.path_err_peak > 1.5 * max(III.path_err_peak, IV.path_err_peak)       # 7.1 vs 3.6 mm
-    assert II.path_err_peak > 0.95 * I.path_err_peak                               # 7.1 vs 6.8 mm
+    # (II vs I on the path error: test_path_error_aligned_and_raw)
     assert III.cycle_time == IV.cycle_time < 0.92 * min(I.cycle_time, II.cycle_time)  # 0.370 vs 0.410 s
     # Section 4.1.2: on a move this long the S-curve's extra time (T_j plus stretched ramps) and the
     # ZV+SMA's delay 4/(3 f_n1) are about equal
@@ -150,6 +150,58 @@ def test_elastic_feedforward_follows_its_reference(arc):
     p = tcp_positions(st.robot, d[0] - tau / st.robot.drive.stiffness)
     predicted = path_distortion(st.planned_tcp, p - p[0] + st.planned_tcp[0]).max  # 3.4 mm
     assert 0.5 * I.path_err_peak < predicted < I.path_err_peak                     # of 4.9 mm
+
+
+def _quasi_static_path_error(st, ref):
+    """Path error [m] (aligned at the start, and raw) of the quasi-static link pose
+    q^d − K⁻¹τ^d (4.2) along a case's reference: the deflection a stiff motor servo with rigid
+    feedforward leaves uncompensated, without any vibration."""
+    from pitom.analysis.metrics import tcp_positions
+    from pitom.shaping import path_distortion
+
+    d = ref.derivs
+    tau = st.robot.link_torque(d[0], d[1], d[2])
+    p = tcp_positions(st.robot, d[0] - tau / st.robot.drive.stiffness)
+    return (path_distortion(st.planned_tcp, p - p[0] + st.planned_tcp[0]).max,
+            path_distortion(st.planned_tcp, p).max)
+
+
+def test_path_error_aligned_and_raw(arc):
+    """Review finding 3. The thesis measures the TCP with a laser tracker (Section 4.3) registered to
+    the planned path at the rest pose: the *aligned* error (``path_err_mm``), on which the ordering is
+    asserted. The *raw* error (base frame, static sag K⁻¹G ≈ 2.4 mm included) is reported too.
+
+    What the model predicts for the PD cases I/II: the quasi-static deflection q^d − K⁻¹τ^d alone
+    gives II 5.5 mm vs I 4.4 mm aligned (II's filter distortion, 9.4 mm inward, partly offset by the
+    outward deflection), so II > 1.15 × I; Case I adds its first-mode vibration (2.7 mm) on top,
+    Case II 1.5 mm (PD lag and 0.5 mm vibration), which brings the simulated aligned errors close
+    (7.05 vs 6.76 mm): the model predicts "II largest" but not the thesis' "much larger". Raw,
+    the sag adds to II's inward distortion and cancels part of I's deflection: 9.2 vs 6.2 mm."""
+    st, res = arc
+    I, II, III, IV = (res[c] for c in C.Case)
+    pred = {c: _quasi_static_path_error(st, res[c].reference) for c in (C.Case.I, C.Case.II)}
+    (pI, pI_raw), (pII, pII_raw) = pred[C.Case.I], pred[C.Case.II]
+    assert pII > 1.15 * pI                                                         # 5.53 vs 4.36 mm
+    assert pII_raw > 2.0 * pI_raw                                                  # 9.55 vs 3.70 mm
+    # Case I = its quasi-static deflection + most of its vibration; Case II a little above its
+    # quasi-static deflection (PD lag, 0.5 mm vibration)
+    assert pI + 0.5 * I.vibration < I.path_err_peak < pI + 1.2 * I.vibration       # 4.36 + 2.40 (vib 2.69)
+    assert pII < II.path_err_peak < 1.35 * pII                                     # 7.05 vs 5.53 mm
+    # aligned (the thesis' measure): II the largest, above I, and 2× the control approach's
+    assert II.path_err_peak > 1.02 * I.path_err_peak                               # 7.05 vs 6.76 mm
+    assert II.path_err_peak > 1.9 * max(III.path_err_peak, IV.path_err_peak)       # 7.05 vs 3.57 mm
+    # raw: the same ordering, with a wider margin
+    assert II.path_err_raw_peak > 1.4 * I.path_err_raw_peak                        # 9.16 vs 6.24 mm
+    assert II.path_err_raw_peak > 2.5 * max(III.path_err_raw_peak, IV.path_err_raw_peak)
+    # the control approach starts with its links on q0 (4.29): raw = aligned; the PD cases start
+    # sagged by K⁻¹G
+    for r in (III, IV):
+        assert r.path_err_raw_peak == pytest.approx(r.path_err_peak, abs=1e-6)
+    for r in (I, II):
+        assert abs(r.path_err_raw_peak - r.path_err_peak) > 0.3e-3
+    row = II.row()
+    assert row["path_err_mm"] == pytest.approx(1e3 * II.path_err_peak)
+    assert row["path_err_raw_mm"] == pytest.approx(1e3 * II.path_err_raw_peak)
 
 
 def _torque_rate_spectrum(st, plan, f_hz, T=2e-4):
