@@ -197,12 +197,17 @@ def _illinois(fun, a, b, fa, fb, tol=1e-13, it=60):
     return 0.5 * (a + b)
 
 
+def _div(a, b):
+    """a / b elementwise; nan where b = 0 (such quotients are dropped as non-finite candidates)."""
+    return np.divide(a, b, out=np.full(a.shape, np.nan), where=b != 0)
+
+
 def _largest_feasible(P, Q, R, T, lo, hi):
     """Largest x in [lo, hi] with −T ≤ P x² + Q x + R ≤ T for every row (arrays of equal shape), or None.
 
     The feasible set is a union of closed intervals whose ends are roots of P x² + Q x + R = ±T or
     lo/hi, so its maximum is the largest such candidate at which every row holds."""
-    P, Q, R, T = (np.ravel(a) for a in (P, Q, R, T))
+    P, Q, R, T = P.ravel(), Q.ravel(), R.ravel(), T.ravel()
     tol = T * (1.0 + 1e-12)
     PP = np.concatenate([P, P])
     QQ = np.concatenate([Q, Q])
@@ -211,10 +216,10 @@ def _largest_feasible(P, Q, R, T, lo, hi):
     ok = disc >= 0.0
     sq = np.sqrt(np.where(ok, disc, 0.0))
     qq = -0.5 * (QQ + np.where(QQ >= 0.0, sq, -sq))  # stable roots: qq/P and RR/qq
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r1 = qq / PP
-        r2 = RR / qq
-    c = np.concatenate([r1[ok], r2[ok], [hi, lo]])
+    r1 = qq[ok] / PP[ok] if PP[ok].all() else _div(qq[ok], PP[ok])
+    q2 = qq[ok]
+    r2 = RR[ok] / q2 if q2.all() else _div(RR[ok], q2)
+    c = np.concatenate([r1, r2, [hi, lo]])
     c = c[np.isfinite(c) & (c >= lo) & (c <= hi)]
     c[::-1].sort()  # descending
     val = np.abs((P[None, :] * c[:, None] + Q[None, :]) * c[:, None] + R[None, :])
@@ -687,7 +692,6 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     if interior:  # the predicted torque inside the first ramp, from the DTs at 0, s_a and 1 (no DT)
         pred3 = _Predictor([dyn0, dA, dyn1], ev)
         fr1 = _interior_free_rows(pred3, sh, ("ramp1",))
-        fx1 = _interior_fixed_rows(pred3, sh, ("ramp1",))
         if fr1 is not None:
             worstA = max(worstA, float(np.max(np.abs(fr1[0] + fr1[1] + fr1[2]) / tau)))
     if worstA > 1.0 + 1e-12:
@@ -699,6 +703,7 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
             zP, zQ, zR = _point_coeffs_fixed(dA, None, 0.0, 0.0, True)
             P, Q, R = np.concatenate([P, zP]), np.concatenate([Q, zQ]), np.concatenate([R, zR])
             ww = None
+            fx1 = _interior_fixed_rows(pred3, sh, ("ramp1",)) if interior else None
             if fx1 is not None:  # exact rows (σ = the boundary speed at s_0, w at s_a) and predicted ones
                 n = tau.size
                 al = np.concatenate([np.zeros(n), np.ones(2 * n)])
@@ -855,23 +860,34 @@ class _Predictor:
         for dy in sorted(dyns, key=lambda d: float(d.s)):
             if not nodes or float(dy.s) - float(nodes[-1].s) > _NODE_MIN_GAP:
                 nodes.append(dy)
-        self.x = np.array([float(d.s) for d in nodes])
-        self._vals = [np.array([getattr(d, f) for d in nodes]) for f in ("m", "b", "g", "dq_ds")]
+        xl = [float(d.s) for d in nodes]
+        self.x = np.array(xl)
+        K = len(xl)
+        dof = nodes[0].m.shape[-1]
+        # m, b, G, f' of the nodes side by side, (K, 4 dof): one product with the weights gives all four
+        self._vall = np.concatenate([np.array([getattr(d, f) for d in nodes]) for f in ("m", "b", "g", "dq_ds")], axis=1)
+        self._vals = [self._vall[:, k * dof:(k + 1) * dof] for k in range(4)]
+        self._dof = dof
         self._ev = ev
-        K = self.x.size
-        self._others = [np.array([k for k in range(K) if k != j], dtype=int) for j in range(K)]
-        self._denom = np.array([np.prod(self.x[j] - self.x[o]) for j, o in enumerate(self._others)])
+        self._others = [[k for k in range(K) if k != j] for j in range(K)]
+        den = []
+        for j, o in enumerate(self._others):
+            p = 1.0
+            for k in o:
+                p *= xl[j] - xl[k]
+            den.append(p)
+        self._denom = np.array(den)
+        self._inv = (1.0 / self._denom)[None, :]
+        # columns j ≠ k, for multiplying (s − x_k) into every weight but the k-th
+        self._cols = [np.array([j for j in range(K) if j != k], dtype=int) for k in range(K)]
         self._cache: dict = {}
 
     def weights(self, s):
         """(N, K) Lagrange weights of the nodes at s (N,): L_j(s) = Π_{k≠j} (s − x_k)/(x_j − x_k)."""
         D = np.asarray(s, dtype=float)[:, None] - self.x[None, :]
-        W = np.empty_like(D)
-        for j, o in enumerate(self._others):
-            w = np.full(D.shape[0], 1.0 / self._denom[j])
-            for k in o:
-                w = w * D[:, k]
-            W[:, j] = w
+        W = np.repeat(self._inv, D.shape[0], axis=0)
+        for k, cols in enumerate(self._cols):  # the factors in ascending k, as Π_{k≠j} in order
+            W[:, cols] *= D[:, k:k + 1]
         return W
 
     def rho(self, a, b):
@@ -886,7 +902,7 @@ class _Predictor:
         rev = self._cache.get("reversals")
         if rev is None:  # once per predictor: where a predicted f'_i crosses zero on [0, 1]
             r = np.linspace(0.0, 1.0, 257)
-            F = self._fields(r)[3]
+            F = self._dq(r)
             i, j = np.nonzero(F[:-1] * F[1:] < 0)
             f0, f1 = F[i, j], F[i + 1, j]
             rev = self._cache["reversals"] = r[i] + (r[i + 1] - r[i]) * f0 / (f0 - f1)
@@ -901,8 +917,13 @@ class _Predictor:
 
     def _fields(self, s):
         """Predicted m, b, G, f' at s (N,), each (N, dof)."""
-        W = self.weights(s)
-        return tuple(W @ v for v in self._vals)
+        A = self.weights(s) @ self._vall
+        n = self._dof
+        return A[:, :n], A[:, n:2 * n], A[:, 2 * n:3 * n], A[:, 3 * n:]
+
+    def _dq(self, s):
+        """Predicted f' alone at s (N,), (N, dof)."""
+        return self.weights(s) @ self._vals[3]
 
     def at(self, s) -> "_Terms":
         s = np.atleast_1d(np.asarray(s, dtype=float))
@@ -936,6 +957,41 @@ class _SlopePredictor(_Predictor):
         h01, h11 = -2 * t**3 + 3 * t**2, t**3 - t**2
         return tuple(h00 * v0 + h10 * s0 + h01 * v1 + h11 * s1 for (v0, v1), (s0, s1) in zip(self._v, self._dv))
 
+    def _dq(self, s):
+        return self._fields(s)[3]
+
+
+def _interior_samples(pred, sh: _Shape, which):
+    """The predicted samples inside the phases of ``which`` (subset of "ramp1", "cruise", "ramp2") for
+    the shape ``sh``: ([(phase, ρ, n) per phase], s, ṡ² (as planned), s̈, predicted terms at s), or
+    None. Computed once per (shape, phases) and shared by the two row families below."""
+    key = ("samples", sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.x_a, sh.x_c, which)
+    hit = pred._cache.get(key)
+    if hit is not None:
+        return hit
+    u0, uf, x_a, x2 = sh.sd0**2, sh.sdf**2, sh.x_a, 1.0 - sh.x_c
+    V = sh.v * sh.v
+    segs = []
+    if "ramp1" in which and x_a > 0:
+        rho = pred.rho(0.0, x_a)
+        segs.append(("ramp1", rho, rho * x_a, u0 + rho * (V - u0), sh.a1))
+    if "cruise" in which and sh.x_c > x_a:
+        rho = pred.rho(x_a, sh.x_c)
+        segs.append(("cruise", rho, x_a + rho * (sh.x_c - x_a), np.full(rho.size, V), 0.0))
+    if "ramp2" in which and x2 > 0:
+        rho = 1.0 - pred.rho(sh.x_c, 1.0)  # s = 1 − ρ(1 − s_c)
+        rho = rho[rho > 0]
+        segs.append(("ramp2", rho, 1.0 - rho * x2, uf + rho * (V - uf), sh.a2))
+    if not segs:
+        out = None
+    else:
+        s = np.concatenate([g[2] for g in segs]) if len(segs) > 1 else segs[0][2]
+        u = np.concatenate([g[3] for g in segs]) if len(segs) > 1 else segs[0][3]
+        sdd = np.concatenate([np.full(g[2].size, g[4]) for g in segs])
+        out = ([(g[0], g[1], g[2].size) for g in segs], s, u, sdd, pred.at(s))
+    pred._cache[key] = out
+    return out
+
 
 def _interior_fixed_rows(pred, sh: _Shape, which):
     """Predicted rows τ = A w² + B σ + C, σ = sqrt(α w² + β), of the fixed-boundary family (5.23)
@@ -943,54 +999,41 @@ def _interior_fixed_rows(pred, sh: _Shape, which):
     switching positions: on ramp 1 at s = ρ s_a, s̈ = (w² − ṡ_0²)/(2 s_a) and ṡ² = ṡ_0²(1 − ρ) + ρ w²;
     on ramp 2 at s = 1 − ρ(1 − s_c), s̈ = (ṡ_f² − w²)/(2(1 − s_c)), ṡ² = ṡ_f²(1 − ρ) + ρ w²;
     in the cruise ṡ = w, s̈ = 0. Returns (A, B, C, α, β) as (K, dof) arrays (K = 0 if none)."""
-    u0, uf, x_a, x2 = sh.sd0**2, sh.sdf**2, sh.x_a, 1.0 - sh.x_c
-    out = []
-    if "ramp1" in which and x_a > 0:
-        rho = pred.rho(0.0, x_a)
-        t = pred.at(rho * x_a)
-        r = rho[:, None]
-        out.append((t.m / (2 * x_a) + t.b * r, t.d, t.e - t.m * u0 / (2 * x_a) + t.b * u0 * (1 - r), r + 0 * t.m,
-                    u0 * (1 - r) + 0 * t.m))
-    if "cruise" in which and sh.x_c > x_a:
-        rho = pred.rho(x_a, sh.x_c)
-        t = pred.at(x_a + rho * (sh.x_c - x_a))
-        out.append((t.b, t.d, t.e, np.ones_like(t.m), np.zeros_like(t.m)))
-    if "ramp2" in which and x2 > 0:
-        rho = 1.0 - pred.rho(sh.x_c, 1.0)  # s = 1 − ρ(1 − s_c)
-        rho = rho[rho > 0]
-        t = pred.at(1.0 - rho * x2)
-        r = rho[:, None]
-        out.append((-t.m / (2 * x2) + t.b * r, t.d, t.e + t.m * uf / (2 * x2) + t.b * uf * (1 - r), r + 0 * t.m,
-                    uf * (1 - r) + 0 * t.m))
-    if not out:
+    smp = _interior_samples(pred, sh, which)
+    if smp is None:
         return None
+    u0, uf, x_a, x2 = sh.sd0**2, sh.sdf**2, sh.x_a, 1.0 - sh.x_c
+    parts, _, _, _, tt = smp
+    out = []
+    i0 = 0
+    for phase, rho, n in parts:
+        tm, tb, td, te = tt.m[i0:i0 + n], tt.b[i0:i0 + n], tt.d[i0:i0 + n], tt.e[i0:i0 + n]
+        i0 += n
+        if phase == "cruise":
+            out.append((tb, td, te, np.ones_like(tm), np.zeros_like(tm)))
+            continue
+        r = rho[:, None]
+        if phase == "ramp1":
+            out.append((tm / (2 * x_a) + tb * r, td, te - tm * u0 / (2 * x_a) + tb * u0 * (1 - r), r + 0 * tm,
+                        u0 * (1 - r) + 0 * tm))
+        else:
+            out.append((-tm / (2 * x2) + tb * r, td, te + tm * uf / (2 * x2) + tb * uf * (1 - r), r + 0 * tm,
+                        uf * (1 - r) + 0 * tm))
+    if len(out) == 1:
+        return out[0]
     return tuple(np.concatenate([o[k] for o in out]) for k in range(5))
 
 
 def _interior_free_rows(pred, sh: _Shape, which):
     """Predicted rows τ = λ²(m s̈ + b ṡ²) + λ d ṡ + e (5.27) inside the phases of ``which`` (the shape's
     own ṡ, s̈ at the samples, scaled by λ as in (5.25)). Returns (P, Q, R) (K, dof) or None."""
-    u0, uf, x_a, x2 = sh.sd0**2, sh.sdf**2, sh.x_a, 1.0 - sh.x_c
-    V = sh.v * sh.v
-    segs = []
-    if "ramp1" in which and x_a > 0:
-        rho = pred.rho(0.0, x_a)
-        segs.append((rho * x_a, u0 + rho * (V - u0), sh.a1))
-    if "cruise" in which and sh.x_c > x_a:
-        rho = pred.rho(x_a, sh.x_c)
-        segs.append((x_a + rho * (sh.x_c - x_a), np.full(rho.size, V), 0.0))
-    if "ramp2" in which and x2 > 0:
-        rho = 1.0 - pred.rho(sh.x_c, 1.0)
-        rho = rho[rho > 0]
-        segs.append((1.0 - rho * x2, uf + rho * (V - uf), sh.a2))
-    if not segs:
+    smp = _interior_samples(pred, sh, which)
+    if smp is None:
         return None
-    s = np.concatenate([g[0] for g in segs])
-    u = np.maximum(np.concatenate([g[1] for g in segs]), 0.0)[:, None]
-    sdd = np.concatenate([np.full(g[0].size, g[2]) for g in segs])[:, None]
-    t = pred.at(s)
+    _, _, u, sdd, t = smp
+    u = np.maximum(u, 0.0)[:, None]
     sd = np.sqrt(u)
-    return t.m * sdd + t.b * u, t.d * sd, t.e
+    return t.m * sdd[:, None] + t.b * u, t.d * sd, t.e
 
 
 def _largest_feasible_speed(A, B, C, al, be, T, lo, hi):
@@ -1000,29 +1043,36 @@ def _largest_feasible_speed(A, B, C, al, be, T, lo, hi):
     linear in w². The feasible set is a union of intervals whose ends are these roots or lo/hi, so
     its maximum is the largest candidate at which every row holds (an exact solve, as
     :func:`_largest_feasible`)."""
-    A, B, C, al, be, T = (np.ravel(a) for a in (A, B, C, al, be, np.broadcast_to(T, np.shape(A))))
+    shp = np.shape(A)
+    A, B, C, al, be = A.ravel(), B.ravel(), C.ravel(), al.ravel(), be.ravel()
+    T = T.ravel() if np.shape(T) == shp else np.broadcast_to(T, shp).ravel()
     cands = [np.array([hi, lo])]
     pos = al > 0
+    z = ~pos
+    Ap, alp, bep, Cp, Tp, b1 = A[pos], al[pos], be[pos], C[pos], T[pos], B[pos]
+    a2 = Ap / alp
+    c0base = Cp - Ap * bep / alp
+    Az, Tz = A[z], T[z]
+    Fz = B[z] * np.sqrt(be[z]) + C[z]
+    Az_ok = Az.all()
     for sgn in (1.0, -1.0):
         # α > 0: quadratic in σ
-        a2 = A[pos] / al[pos]
-        c0 = C[pos] - A[pos] * be[pos] / al[pos] - sgn * T[pos]
-        b1 = B[pos]
+        c0 = c0base - sgn * Tp
         disc = b1 * b1 - 4 * a2 * c0
         ok = disc >= 0
         sq = np.sqrt(np.where(ok, disc, 0.0))
         qq = -0.5 * (b1 + np.where(b1 >= 0, sq, -sq))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            for sig in (qq / a2, c0 / qq):
-                W = (sig * sig - be[pos]) / al[pos]
-                cands.append(np.sqrt(W[ok & np.isfinite(W) & (sig >= 0) & (W >= 0)]))
-            # α = 0: A w² + B sqrt(β) + C = ±T
-            z = ~pos
-            W = -(B[z] * np.sqrt(be[z]) + C[z] - sgn * T[z]) / A[z]
+        for sig in (qq / a2 if a2.all() else _div(qq, a2), c0 / qq if qq.all() else _div(c0, qq)):
+            W = (sig * sig - bep) / alp
+            sel = ok & (sig >= 0) & (W >= 0)
+            Ws = W[sel]
+            cands.append(np.sqrt(Ws[np.isfinite(Ws)]))
+        # α = 0: A w² + B sqrt(β) + C = ±T
+        W = -(Fz - sgn * Tz) / Az if Az_ok else _div(-(Fz - sgn * Tz), Az)
         cands.append(np.sqrt(W[np.isfinite(W) & (W >= 0)]))
     c = np.concatenate(cands)
     c = c[np.isfinite(c) & (c >= lo) & (c <= hi)]
-    c = np.unique(c)[::-1]
+    c = np.sort(c)[::-1]  # descending (repeated values test the same speed twice)
     tol = T * (1.0 + 1e-12)
 
     def first_good(cc):
@@ -1066,7 +1116,7 @@ def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, pred=None):
         fr = _interior_free_rows(pred, sh, phases)
         if fr is not None:
             try:
-                return _tune_rows(sh, dyn0, dyn1, dA, dC, tau, lowered, fr, _interior_fixed_rows(pred, sh, phases))
+                return _tune_rows(sh, dyn0, dyn1, dA, dC, tau, lowered, fr, lambda: _interior_fixed_rows(pred, sh, phases))
             except PlanningError:
                 pass
     return _tune_rows(sh, dyn0, dyn1, dA, dC, tau, lowered, None, None)
@@ -1074,26 +1124,25 @@ def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, pred=None):
 
 def _tune_rows(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, free_int, fixed_int):
     """:func:`_tune` with optional predicted interior rows (free family (P, Q, R), fixed family
-    (A, B, C, α, β)); raises PlanningError when neither family has a solution."""
+    (A, B, C, α, β), the latter as a callable evaluated only when needed); raises PlanningError when
+    neither family has a solution."""
     x_a, x_c = sh.x_a, sh.x_c
     cruise = x_c > x_a
     v, u0, uf = sh.v, sh.sd0**2, sh.sdf**2
     sw = [dA, dA, dC, dC] if cruise else [dA, dA]
     sw_sdd = np.array([sh.a1, 0.0, 0.0, sh.a2] if cruise else [sh.a1, sh.a2])
-    Ms = np.array([d.m for d in sw])
-    Bs = np.array([d.b for d in sw])
-    Ds = np.array([d.d for d in sw])
-    Es = np.array([d.e for d in sw])
+    rows = [dyn0, dyn1] + sw
+    M = np.array([d.m for d in rows])
+    B = np.array([d.b for d in rows])
+    D = np.array([d.d for d in rows])
+    E = np.array([d.e for d in rows])
+    Ms, Bs, Ds, Es = M[2:], B[2:], D[2:], E[2:]
     worst = float(np.max(np.abs(Ms * sw_sdd[:, None] + Bs * (v * v) + Ds * v + Es) / tau))
     if free_int is not None:  # the predicted torque inside the phases as planned (λ = 1)
         worst = max(worst, float(np.max(np.abs(free_int[0] + free_int[1] + free_int[2]) / tau)))
     if worst <= 1.0 + 1e-12:
         return sh, TuningCase.NONE, sh.sd0, sh.sdf
-    M = np.vstack([dyn0.m, dyn1.m, Ms])
-    B = np.vstack([dyn0.b, dyn1.b, Bs])
-    D = np.vstack([dyn0.d, dyn1.d, Ds])
-    E = np.vstack([dyn0.e, dyn1.e, Es])
-    T = np.broadcast_to(tau, M.shape)
+    T = np.repeat(tau[None, :], M.shape[0], axis=0)
     x2 = 1.0 - x_c
     # --- fixed boundary velocity (5.22)-(5.24): keep ṡ_0, ṡ_f, s_a, s_c; unknown cruise speed w
     if x_a > 0 and x2 > 0:
@@ -1108,14 +1157,15 @@ def _tune_rows(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, free_int, fixed_int
         P = M * A2 + B * isw
         Q = D * isw
         R = M * A0 + E + (1 - isw) * (B * sdb**2 + D * sdb)
-        if fixed_int is None:
+        fixed_rows = fixed_int() if fixed_int is not None else None
+        if fixed_rows is None:
             w = _largest_feasible(P, Q, R, T, 1e-9 * v, v)
         else:  # exact rows: σ = w (α = 1) or the fixed boundary speed (α = 0, folded into R)
-            iA, iB, iC, ial, ibe = fixed_int
+            iA, iB, iC, ial, ibe = fixed_rows
             alpha = np.broadcast_to(isw, P.shape)
             w = _largest_feasible_speed(np.vstack([P, iA]), np.vstack([Q, iB]), np.vstack([R, iC]),
                                         np.vstack([alpha, ial]), np.vstack([np.zeros_like(P), ibe]),
-                                        np.broadcast_to(tau, (P.shape[0] + iA.shape[0], tau.size)), 1e-9 * v, v)
+                                        np.repeat(tau[None, :], P.shape[0] + iA.shape[0], axis=0), 1e-9 * v, v)
         if w is not None and w > 0:
             a1 = (w * w - u0) / (2 * x_a)
             a2 = (uf - w * w) / (2 * x2)
@@ -1126,7 +1176,7 @@ def _tune_rows(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, free_int, fixed_int
     P, Q, R = M * sdd + B * sd * sd, D * sd, E
     if free_int is not None:
         P, Q, R = np.vstack([P, free_int[0]]), np.vstack([Q, free_int[1]]), np.vstack([R, free_int[2]])
-        T = np.broadcast_to(tau, P.shape)
+        T = np.repeat(tau[None, :], P.shape[0], axis=0)
     lam = _largest_feasible(P, Q, R, T, 1e-9, 1.0)  # (5.27)
     if lam is None or lam <= 1e-9:
         raise PlanningError(
