@@ -15,6 +15,8 @@ from pitom.robot.modes import locked_motor_modes
 from pitom.sim import ElasticPlant, Simulator, StopReason
 from pitom.studies.spc import SmoothTVP, joint_line_reference
 
+from conftest import match_roots, without_gravity
+
 
 class _Watched(CascadedPD):
     """Controller 5 driving the robot, with a passive observer fed as a link-state controller would."""
@@ -71,8 +73,6 @@ def test_observer_error_polynomial(heavy6):
     LinkObserver's right-hand side ξ̇(ξ; q_m, ω_m, u) with respect to ξ (= ∂x̂̇/∂x̂ at fixed motor
     inputs, the estimation-error matrix) by central differences at rest at 'outstretched' (gravity
     off: the claim drops ∂G/∂q; friction off) has exactly those 2n roots (measured 4e-10 relative)."""
-    from conftest import match_roots, without_gravity
-
     obs = LinkObserver(heavy6, bandwidth=30.0, damping=0.7)
     w = 2 * np.pi * 30.0
     assert obs.h1 == pytest.approx(2 * 0.7 * w) and obs.h2 == pytest.approx(w * w)
