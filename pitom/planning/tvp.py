@@ -202,6 +202,18 @@ def _div(a, b):
     return np.divide(a, b, out=np.full(a.shape, np.nan), where=b != 0)
 
 
+_GRIDS: dict = {}
+
+
+def _even_grid(n):
+    """np.linspace(0, 1, n), read-only and built once per n."""
+    g = _GRIDS.get(n)
+    if g is None:
+        g = _GRIDS[n] = np.linspace(0.0, 1.0, n)
+        g.setflags(write=False)
+    return g
+
+
 def _largest_feasible(P, Q, R, T, lo, hi):
     """Largest x in [lo, hi] with −T ≤ P x² + Q x + R ≤ T for every row (arrays of equal shape), or None.
 
@@ -249,11 +261,14 @@ class _Planner:
         self.klc, self.dyn0, self.dyn1 = klc, dyn0, dyn1
         nk = len(klc.knots)
         n = max(nk - 1, 1) * _GRID_PER_INTERVAL + 1
-        xs = np.linspace(0.0, 1.0, n)
+        xs = _even_grid(n)
         if not np.array_equal(klc.knots, xs[:: _GRID_PER_INTERVAL]):  # uneven knots: put them on the grid
             xs = np.unique(np.concatenate([xs, klc.knots]))
         self.xs = xs
         self.k2 = klc(xs) ** 2  # KLC² on the grid
+        self._slack = 1e-12 * (1.0 + self.k2)  # rounding slack of the comparisons with the KLC
+        self._k2s = self.k2 + self._slack
+        self._nslack = -self._slack
         self._lists = [tuple(a.tolist() for a in (dy.m, dy.b, dy.d, dy.e)) for dy in (dyn0, dyn1)]
         self._tau_l = tau.tolist()
         self.cap = [None, None]
@@ -354,15 +369,14 @@ class _Planner:
             if sdf > sd0 * (1 + 1e-9):
                 return _Fail(1, "no single-switch DLC (5.11)")
             return _Fail(2, "no single-switch DLC (5.11) with equal boundary speeds")
-        xs, k2 = self.xs, self.k2
-        slack = 1e-12 * (1.0 + k2)
+        xs, k2, k2s = self.xs, self.k2, self._k2s
         lo_o = u0 + 2 * a0min * xs  # L_o: strongest braking from the start
         lo_f = uf - 2 * afmax * (1.0 - xs)  # L_f: strongest acceleration into the end
         if reg.lower.name in ("DLC12", "DLC21"):
             lam = reg.lower.u(xs)
         else:  # DLC22, or DLC22 crossing below u = 0 (a stop): the envelope max(L_o, L_f, 0)
             lam = np.maximum(np.maximum(lo_o, lo_f), 0.0)
-        bad = lam > k2 + slack
+        bad = lam > k2s
         if bad.any():  # (5.13) / Figure 5.5: lower the boundary speed that forces λDLC up
             kb = int(np.flatnonzero(bad)[0])
             if reg.lower.name == "DLC12":  # o1 only leads up to L_f: the end speed is the cause
@@ -379,7 +393,7 @@ class _Planner:
         def hfun(x):
             return klc(float(x)) ** 2 - mu.u(float(x))
 
-        neg = np.flatnonzero(h < -slack)
+        neg = np.flatnonzero(h < self._nslack)
         if neg.size == 0:
             # μDLC peaks at its switch, which can lie above the KLC between two grid points
             xw = float(mu.x_switch)
@@ -424,11 +438,11 @@ class _Planner:
             return _Fail(0 if sd0 >= sdf else 1, "ramps overlap")
         x_a = min(x_a, x_c)
         # the ramps must stay under the KLC (they may not when a ramp brakes, Figure 5.5)
-        r1 = xs <= x_a
-        if np.any(u0 + 2 * a1 * xs[r1] > k2[r1] + slack[r1]) or u0 + 2 * a1 * x_a > klc(x_a) ** 2 * (1 + 1e-12):
+        n1 = int(np.searchsorted(xs, x_a, side="right"))  # the grid is ascending: xs[:n1] = xs[xs <= x_a]
+        if (u0 + 2 * a1 * xs[:n1] > k2s[:n1]).any() or u0 + 2 * a1 * x_a > klc(x_a) ** 2 * (1 + 1e-12):
             return _Fail(0, "first ramp above the KLC")
-        r2 = xs >= x_c
-        if np.any(uf - 2 * a2 * (1.0 - xs[r2]) > k2[r2] + slack[r2]) or uf - 2 * a2 * (1 - x_c) > klc(x_c) ** 2 * (1 + 1e-12):
+        n2 = int(np.searchsorted(xs, x_c, side="left"))  # xs[n2:] = xs[xs >= x_c]
+        if (uf - 2 * a2 * (1.0 - xs[n2:]) > k2s[n2:]).any() or uf - 2 * a2 * (1 - x_c) > klc(x_c) ** 2 * (1 + 1e-12):
             return _Fail(1, "last ramp above the KLC")
         return _Shape(sd0, sdf, a1, a2, np.sqrt(V), x_a, x_c, reg.kind)
 
@@ -644,6 +658,10 @@ def plan_segment(
 
 def _dyn_at(ev, path, pts):
     """One DT per point of ``pts`` (one path evaluation call); a list of single-point PathDynamics."""
+    if len(pts) == 1:  # the scalar path and DT calls (the same arithmetic as the batched ones)
+        x = float(pts[0])
+        q, dq, ddq = path.evaluate(x)
+        return [ev.at(np.float64(x), q, dq, ddq)]
     qs, dqs, ddqs = path.evaluate(np.array(pts, dtype=float))
     d = ev.at(np.array(pts, dtype=float), qs, dqs, ddqs)
     fields = (d.q, d.dq_ds, d.d2q_ds2, d.m, d.b, d.d, d.e, d.g)
@@ -651,7 +669,7 @@ def _dyn_at(ev, path, pts):
 
 
 def _worst(rows, tau):
-    return max(float(np.max(np.abs(dyn.torque(sd, sdd)) / tau)) for sd, sdd, dyn in rows)
+    return max(float((np.abs(dyn.m * sdd + dyn.b * sd**2 + dyn.d * sd + dyn.e) / tau).max()) for sd, sdd, dyn in rows)
 
 
 def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interior=True):
@@ -759,8 +777,8 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
             if ok and xc > x_a:  # the new cruise and the new last ramp must stay under the KLC
                 vmin, _ = pl.klc.min_on(x_a, xc)
                 ok = w <= vmin * (1 + 1e-12)
-                r2 = pl.xs >= xc
-                ok = ok and not np.any(uf - 2 * a2 * (1.0 - pl.xs[r2]) > pl.k2[r2] * (1 + 1e-12) + 1e-12)
+                n2 = int(np.searchsorted(pl.xs, xc, side="left"))  # pl.xs[n2:] = pl.xs[pl.xs >= xc]
+                ok = ok and not (uf - 2 * a2 * (1.0 - pl.xs[n2:]) > pl.k2[n2:] * (1 + 1e-12) + 1e-12).any()
             if ok:
                 x_c = xc
         if x_c is None:  # fall back to the initial s_c: the simultaneous tuning
@@ -845,6 +863,15 @@ _SLOPE_STEP = 1e-4  # the difference step in s of boundary_slopes
 _NODE_MIN_GAP = 1e-3  # DT points closer than this (in s) are one interpolation node
 
 
+def _frozen(a):
+    a.setflags(write=False)
+    return a
+
+
+_RHO_EVEN = _frozen(np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1))  # the even fractions of rho()
+_REV_GRID = _frozen(np.linspace(0.0, 1.0, 257))  # where rho() looks for predicted joint reversals
+
+
 class _Predictor:
     """m, b, d, e of (5.4) predicted between the DT points, without a DT (pitom's addition to 5.2.2).
 
@@ -877,18 +904,24 @@ class _Predictor:
                 p *= xl[j] - xl[k]
             den.append(p)
         self._denom = np.array(den)
-        self._inv = (1.0 / self._denom)[None, :]
-        # columns j ≠ k, for multiplying (s − x_k) into every weight but the k-th
-        self._cols = [np.array([j for j in range(K) if j != k], dtype=int) for k in range(K)]
+        self._invl = (1.0 / self._denom).tolist()
+        self._xl = xl
         self._cache: dict = {}
 
     def weights(self, s):
         """(N, K) Lagrange weights of the nodes at s (N,): L_j(s) = Π_{k≠j} (s − x_k)/(x_j − x_k)."""
-        D = np.asarray(s, dtype=float)[:, None] - self.x[None, :]
-        W = np.repeat(self._inv, D.shape[0], axis=0)
-        for k, cols in enumerate(self._cols):  # the factors in ascending k, as Π_{k≠j} in order
-            W[:, cols] *= D[:, k:k + 1]
-        return W
+        s = np.asarray(s, dtype=float)
+        Dt = [s - x for x in self._xl]  # s − x_k, (N,) each
+        Wt = np.empty((len(Dt), s.size))
+        for j, o in enumerate(self._others):  # 1/denom_j times the factors in ascending k ≠ j
+            if not o:  # a single node: the constant 1
+                Wt[j] = self._invl[j]
+                continue
+            w = self._invl[j] * Dt[o[0]]
+            for k in o[1:]:
+                w *= Dt[k]
+            Wt[j] = w
+        return Wt.T
 
     def rho(self, a, b):
         """Fractions ρ ∈ (0, 1] of the phase [a, b] to check: ``_INTERIOR`` even ones, plus both sides
@@ -896,12 +929,12 @@ class _Predictor:
         key = ("rho", a, b)
         if key in self._cache:
             return self._cache[key]
-        base = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)
+        base = _RHO_EVEN
         if b <= a:
             return base
         rev = self._cache.get("reversals")
         if rev is None:  # once per predictor: where a predicted f'_i crosses zero on [0, 1]
-            r = np.linspace(0.0, 1.0, 257)
+            r = _REV_GRID
             F = self._dq(r)
             i, j = np.nonzero(F[:-1] * F[1:] < 0)
             f0, f1 = F[i, j], F[i + 1, j]
