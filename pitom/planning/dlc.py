@@ -130,9 +130,12 @@ def admissible_region(u0, uf, a0max, a0min, afmin, afmax, D=1.0) -> AdmissibleRe
                 found.append(bb)
     if not found:
         return None
-    upper = max(found, key=lambda c: (c.area, -c.i - c.j))
-    lower = min(found, key=lambda c: (c.area, c.i + c.j))
-    if upper.name == lower.name or abs(upper.area - lower.area) <= 1e-12 * (abs(upper.area) + 1e-300):
+    keys = [(c.area, c.i + c.j) for c in found]  # each area once
+    ku = max(range(len(found)), key=lambda k: (keys[k][0], -keys[k][1]))  # first of the largest, as max()
+    kl = min(range(len(found)), key=lambda k: keys[k])
+    upper, lower = found[ku], found[kl]
+    au, al = keys[ku][0], keys[kl][0]
+    if ku == kl or abs(au - al) <= 1e-12 * (abs(au) + 1e-300):
         kind = RegionType.COLLAPSED
     else:
         kind = _KINDS.get((upper.name, lower.name), RegionType.OTHER)

@@ -272,9 +272,14 @@ class _Planner:
         self._lists = [tuple(a.tolist() for a in (dy.m, dy.b, dy.d, dy.e)) for dy in (dyn0, dyn1)]
         self._tau_l = tau.tolist()
         self.cap = [None, None]
+        self._bcache: dict = {}  # (5.8) at the boundaries by (which, ṡ), before the caps
 
     def bounds(self, which, sd):
-        lo, hi = bounds_lists(*self._lists[which], self._tau_l, sd)
+        key = (which, sd)
+        b = self._bcache.get(key)
+        if b is None:
+            b = self._bcache[key] = bounds_lists(*self._lists[which], self._tau_l, sd)
+        lo, hi = b
         cap = self.cap[which]
         if cap is not None:  # a narrower boundary acceleration (still inside (5.8)): see predict_ramps
             if which == 0:
@@ -572,16 +577,15 @@ def plan_segment(
     tau = ts * np.asarray(robot.limits.tau_max, dtype=float)
     qd = np.asarray(robot.limits.qd_max, dtype=float)
     for name, arr in (("tau_max", tau), ("qd_max", qd)):
-        if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        if not (np.isfinite(arr).all() and (arr > 0).all()):
             raise PlanningError(f"robot {robot.name}: limits.{name} must be finite and > 0, got {arr}")
 
     klc, samples = build_klc(path, qd, klc_knots)
     ev = evaluator_for(robot)
     q0, dq0, ddq0 = samples[0.0]
     q1, dq1, ddq1 = samples[1.0]
-    both = ev.at(np.array([0.0, 1.0]), np.stack([q0, q1]), np.stack([dq0, dq1]), np.stack([ddq0, ddq1]))
-    dyn0 = PathDynamics(np.float64(0.0), q0, dq0, ddq0, both.m[0], both.b[0], both.d[0], both.e[0], both.g[0])
-    dyn1 = PathDynamics(np.float64(1.0), q1, dq1, ddq1, both.m[1], both.b[1], both.d[1], both.e[1], both.g[1])
+    dyn0 = ev.at(np.float64(0.0), q0, dq0, ddq0)  # one DT each (the single-point arithmetic equals the batch's)
+    dyn1 = ev.at(np.float64(1.0), q1, dq1, ddq1)
     check_state_feasible(dyn0, tau, "segment start", at_rest=sd0 == 0.0)
     check_state_feasible(dyn1, tau, "segment end", at_rest=sdf == 0.0)
     n_slope = 0
