@@ -14,9 +14,11 @@ IV     time-optimal TVP                           double SMA            full-sta
 
 The S-curve (:func:`pitom.planning.scurve.plan_scurve`) takes the TVP's speed and acceleration
 (:func:`pitom.planning.plan_segment`) and f_n1 of (4.8) at the end pose; the ZV + SMA is tuned by
-(4.26) to the lower first mode of the start and end poses; the double SMA of Cases III/IV (two
-"small SMA filters", 50 ms each by default — Table 4.1's "SMA 10 Hz" read as the total window)
-gives the four derivatives the elastic feedforward needs (4.32) and makes the dynamic input shaper
+(4.26) to the lower first mode of the start and end poses. Table 4.1's "SMA 50 Hz" (Case I) and
+"SMA 10 Hz" (III/IV) are read as −3 dB bandwidths by default (:class:`FilterReading`; 8.86 ms and
+2 × 31.9 ms — the reading under which "ZV + SMA 4Hz" is the (4.26) filter, −3 dB at 3.64 Hz);
+``filter_reading=FilterReading.DURATION`` reads them as 1/duration (20 ms, 2 × 50 ms). The double
+SMA of Cases III/IV (two "small SMA filters") gives the four derivatives the elastic feedforward needs (4.32) and makes the dynamic input shaper
 proper (Section 4.2.1). All filters act on the joint reference q(t) = f(s(t)), sampled at the
 trajectory rate (500 Hz), as an industrial controller's would; the filtered samples (q, q̇, q̈ and,
 for the double SMA, q⁽³⁾, q⁽⁴⁾) are the held reference the 2.5 kHz servo interpolates.
@@ -94,6 +96,70 @@ LABELS = {
 }
 
 
+class FilterReading(Enum):
+    """How Table 4.1's filter settings "SMA 50 Hz", "SMA 10 Hz" (double) and "ZV + SMA 4Hz" are read
+    (docs/compare.md, "Reading Table 4.1").
+
+    BANDWIDTH (default): the −3 dB bandwidth, |H(j2πf)| = 1/√2 of the design response: single SMA
+    T_m = 0.4430/f (50 Hz: 8.86 ms), double SMA of equal windows T = 0.3189/f each (10 Hz: 2 ×
+    31.9 ms). The only reading under which all three entries fit: the ZV+SMA of (4.26) tuned to
+    f_n1 ≈ 10 Hz has its −3 dB point at 3.88 Hz ("4 Hz"; 3.63 Hz at puma560's 9.36 Hz), and the
+    thesis calls Figure 4.5's double SMA setting a "bandwidth" (50 Hz).
+    DURATION: the impulse-response duration (the filter delay) is 1/f: single T_m = 1/f (20 ms),
+    double T_1 + T_2 = 1/f (2 × 50 ms). It cannot explain "ZV + SMA 4Hz" (4/(3 f_n1) = 250 ms would
+    need f_n1 = 5.3 Hz); Case II stays tuned by (4.26) to f_n1 under both readings."""
+
+    BANDWIDTH = "bandwidth"
+    DURATION = "duration"
+
+
+def _sinc_root(power: int) -> float:
+    import scipy.optimize as so
+
+    return float(so.brentq(lambda x: np.sinc(x) ** power - 2**-0.5, 1e-6, 0.99, xtol=1e-15))
+
+
+def sma_window_for(hz: float, reading: FilterReading = FilterReading.BANDWIDTH) -> float:
+    """Window T_m [s] of the single SMA (4.23) that Table 4.1's "SMA ``hz`` Hz" means."""
+    hz = _positive_hz(hz, "sma_hz")
+    if FilterReading(reading) is FilterReading.DURATION:
+        return 1.0 / hz
+    return _sinc_root(1) / hz  # |H| = |sinc(f T_m)| of (4.24) = 1/√2 at f = hz
+
+
+def double_sma_windows_for(hz: float, reading: FilterReading = FilterReading.BANDWIDTH) -> tuple:
+    """Equal windows (T, T) [s] of the double SMA that Table 4.1's "SMA ``hz`` Hz" (two small SMAs)
+    means."""
+    hz = _positive_hz(hz, "double_sma_hz")
+    if FilterReading(reading) is FilterReading.DURATION:
+        return (0.5 / hz, 0.5 / hz)
+    w = _sinc_root(2) / hz  # |H| = sinc²(f T) = 1/√2 at f = hz
+    return (w, w)
+
+
+def bandwidth_hz(response, f_max: float = 500.0) -> float:
+    """−3 dB frequency [Hz] of a low-pass response ``response(f_hz)`` (the first f with |H| = 1/√2,
+    found on a 0.01 Hz scan, refined by brentq)."""
+    import scipy.optimize as so
+
+    f = np.arange(0.01, f_max, 0.01)
+    g = np.abs(response(f)) - 2**-0.5
+    i = int(np.argmax(g < 0))
+    if g[i] >= 0:
+        raise ControlDesignError(f"bandwidth_hz: |H| stays above 1/√2 up to {f_max} Hz")
+    return float(so.brentq(lambda x: abs(complex(np.asarray(response(x)))) - 2**-0.5, f[i - 1], f[i], xtol=1e-12))
+
+
+def _positive_hz(value, name):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ControlDesignError(f"StudyOptions.{name} must be a frequency [Hz], got {value!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise ControlDesignError(f"StudyOptions.{name} must be finite and > 0 Hz, got {value!r}")
+    return v
+
+
 @dataclass(frozen=True)
 class StudyOptions:
     """Settings of the study. Times [s], frequencies [Hz], radius [m]."""
@@ -102,8 +168,10 @@ class StudyOptions:
     radius: float = 0.05
     path: PathKind = PathKind.HALF_CIRCLE
     settle: float = 0.5  # simulated time after the reference stops
-    sma_hz: float = 50.0  # Case I filter (Table 4.1)
-    double_sma_windows: tuple = (0.05, 0.05)  # Cases III/IV: Table 4.1 "SMA 10 Hz" = 100 ms in total
+    sma_hz: float = 50.0  # Case I filter, Table 4.1 "SMA 50 Hz"
+    double_sma_hz: float = 10.0  # Cases III/IV, Table 4.1 "SMA 10 Hz" (two small SMAs)
+    filter_reading: "FilterReading" = None  # how "X Hz" is read; None: FilterReading.BANDWIDTH
+    double_sma_windows: tuple | None = None  # explicit (T_1, T_2) [s], overrides double_sma_hz
     pd_inner_hz: float = 100.0
     pd_outer_hz: float = 10.0
     fullstate_hz: float = 10.0
@@ -273,17 +341,35 @@ def filtered_reference(planned_t, planned, filt, *, four_derivatives: bool = Fal
                           planned_end=float(planned_t[-1]))
 
 
+def reading_of(options: StudyOptions) -> FilterReading:
+    r = options.filter_reading
+    if r is None:
+        return FilterReading.BANDWIDTH
+    try:
+        return FilterReading(r)
+    except ValueError:
+        raise ControlDesignError(f"StudyOptions.filter_reading must be a FilterReading, got {r!r}") from None
+
+
+def double_sma_windows(options: StudyOptions) -> tuple:
+    """(T_1, T_2) [s] of Cases III/IV: ``double_sma_windows`` if given, else from ``double_sma_hz``
+    under the options' reading."""
+    if options.double_sma_windows is not None:
+        return tuple(float(w) for w in options.double_sma_windows)
+    return double_sma_windows_for(options.double_sma_hz, reading_of(options))
+
+
 def reference_for(case: Case, st: Setup, options: StudyOptions) -> ReferenceTable:
     from ..shaping import DoubleSma, Sma, ZvSma
 
     T = TRAJECTORY_PERIOD
     if case is Case.I:
         t, planned = planned_samples(st.path, lambda x: st.scurve.at_time(x), st.scurve.duration, T)
-        return filtered_reference(t, planned, Sma(T, 1.0 / options.sma_hz))
+        return filtered_reference(t, planned, Sma(T, sma_window_for(options.sma_hz, reading_of(options))))
     t, planned = planned_samples(st.path, lambda x: st.tvp.at_time(x), st.tvp.duration, T)
     if case is Case.II:
         return filtered_reference(t, planned, ZvSma(T, st.f_n1))
-    w1, w2 = options.double_sma_windows
+    w1, w2 = double_sma_windows(options)
     return filtered_reference(t, planned, DoubleSma(T, w1, w2), four_derivatives=True)
 
 
@@ -467,6 +553,8 @@ def configure(parser) -> None:
     parser.add_argument("--observer", action="store_true", help="Case IV on the link observer, not the link truth")
     parser.add_argument("--path", choices=[k.value for k in PathKind], default=PathKind.HALF_CIRCLE.value,
                         help="the TCP half circle, or the joint-space line between its end poses")
+    parser.add_argument("--reading", choices=[r.value for r in FilterReading], default=FilterReading.BANDWIDTH.value,
+                        help="read Table 4.1's 'SMA X Hz' as the -3 dB bandwidth (default) or as 1/duration")
     parser.add_argument("--figures", metavar="DIR", help="write Figures 4.9/4.10 (PNG) into DIR")
 
 
@@ -477,7 +565,8 @@ def run(args) -> list[dict]:
         cases = [Case(c.strip()) for c in args.cases.split(",") if c.strip()]
     except ValueError:
         raise PitomError(f"--cases must list I, II, III, IV (comma-separated), got {args.cases!r}") from None
-    options = StudyOptions(settle=args.settle, observer=args.observer, path=PathKind(args.path))
+    options = StudyOptions(settle=args.settle, observer=args.observer, path=PathKind(args.path),
+                           filter_reading=FilterReading(getattr(args, "reading", FilterReading.BANDWIDTH.value)))
     st, results = run_study(options, cases)
     if args.figures:
         from ..report.compare import plot_compare

@@ -27,6 +27,33 @@ def line():
     return st, {r.case: r for r in res}
 
 
+BW, DUR = C.FilterReading.BANDWIDTH, C.FilterReading.DURATION
+
+
+def _other_reading(base, path):
+    """The study under FilterReading.DURATION on the same set-up; Case II's filter (4.26) is the
+    same under both readings, so its result is shared (checked in test_table_4_1_readings)."""
+    st, res = base
+    opt = C.StudyOptions(path=path, filter_reading=DUR)
+    out = {c: C.run_case(c, st, opt) for c in (C.Case.I, C.Case.III, C.Case.IV)}
+    out[C.Case.II] = res[C.Case.II]
+    return st, out
+
+
+@pytest.fixture(scope="module")
+def arc_duration(arc):
+    return _other_reading(arc, C.PathKind.HALF_CIRCLE)
+
+
+@pytest.fixture(scope="module")
+def line_duration(line):
+    return _other_reading(line, C.PathKind.JOINT_LINE)
+
+
+def _reading(request, kind, reading):
+    return request.getfixturevalue(kind if reading is BW else f"{kind}_duration")
+
+
 def _others(res, case, attr):
     return min(getattr(r, attr) for c, r in res.items() if c is not case)
 
@@ -47,9 +74,10 @@ def test_cycle_times_are_planned_duration_plus_filter_delay(arc):
     st, res = arc
     T = C.TRAJECTORY_PERIOD
     grid = lambda d: np.ceil(d / T - 1e-9) * T  # noqa: E731 - first tick at or after the end
-    assert res[C.Case.I].cycle_time == pytest.approx(grid(st.scurve.duration) + Sma(T, 0.02).delay, abs=1e-12)
+    sma = Sma(T, C.sma_window_for(C.StudyOptions().sma_hz))                 # 8 ms (bandwidth reading)
+    assert res[C.Case.I].cycle_time == pytest.approx(grid(st.scurve.duration) + sma.delay, abs=1e-12)
     assert res[C.Case.II].cycle_time == pytest.approx(grid(st.tvp.duration) + ZvSma(T, st.f_n1).delay, abs=1e-12)
-    dsma = DoubleSma(T, *C.StudyOptions().double_sma_windows)
+    dsma = DoubleSma(T, *C.double_sma_windows(C.StudyOptions()))
     for c in (C.Case.III, C.Case.IV):   # + the 2T derivative lag, served causally (finding 6)
         assert res[c].cycle_time == pytest.approx(
             grid(st.tvp.duration) + dsma.delay + dsma.DERIVATIVE_LAG_SAMPLES * T, abs=1e-12)
@@ -63,25 +91,94 @@ def test_cycle_times_are_planned_duration_plus_filter_delay(arc):
         assert np.max(np.abs(d[0, k - 1] - d[0, -1])) > 0
 
 
-def test_section_4_3_ordering_on_the_half_circle(arc):
-    """What the half circle reproduces, with the margins measured in docs/compare.md: Case III the
-    best motor tracking (joint 2, Figure 4.10(a)), Case IV the smallest residual vibration of the first
-    mode (active damping), Case II the most distorted reference and a path error above the control
-    approach's; Cases III/IV the shortest cycle. Where it departs (Case I ≈ Case II in cycle time and
-    path error, Case I's large vibration), the tests below assert what the model predicts."""
-    _, res = arc
+#: margins per reading, set from the measured tables in docs/compare.md (value in the comment)
+ARC_MARGINS = {
+    BW: dict(iii_motor=0.5, iv_f1=0.6, iv_vs_iii_vib=1.0, ii_path=4.0, ii_ref=4.0, cycle=0.88),
+    #        0.021/0.059  0.0057/0.0136  0.0155/0.0160  7.05/1.56  9.45/1.54  0.338/0.398
+    DUR: dict(iii_motor=0.5, iv_f1=0.6, iv_vs_iii_vib=0.75, ii_path=1.9, ii_ref=2.5, cycle=0.92),
+    #        0.014/0.054  0.0040/0.0098  0.0145/0.0209  7.05/3.57  9.45/3.56  0.374/0.410
+}
+
+
+@pytest.mark.parametrize("reading", [BW, DUR], ids=["bandwidth", "duration"])
+def test_section_4_3_ordering_on_the_half_circle(request, reading):
+    """What the half circle reproduces under each reading of Table 4.1, with the margins measured in
+    docs/compare.md: Case III the best motor tracking (joint 2, Figure 4.10(a)); Case IV the
+    smallest residual vibration — its active damping removes the first mode (< 0.6 × any other
+    case's), its broadband remainder (a ~30 Hz component and a slow creep of its soft motor loop)
+    is below III's, and the first mode is a smaller share of IV's vibration than of III's; Case II
+    the most distorted reference and a path error far above the control approach's; Cases III/IV
+    the shortest cycle. Where it departs (Case I ≈ Case II in cycle time and path error, Case I's
+    large vibration), the tests below assert what the model predicts."""
+    _, res = _reading(request, "arc", reading)
+    m = ARC_MARGINS[reading]
     I, II, III, IV = (res[c] for c in C.Case)
-    assert III.motor_err_j2 < 0.5 * _others(res, C.Case.III, "motor_err_j2")      # 0.014 vs 0.052 mrad
-    assert IV.vibration_f1 < 0.6 * _others(res, C.Case.IV, "vibration_f1")        # 0.005 vs 0.011 mm
-    assert IV.vibration < 1.1 * III.vibration                                      # broadband: 0.018 vs 0.018 mm
+    assert III.motor_err_j2 < m["iii_motor"] * _others(res, C.Case.III, "motor_err_j2")
+    assert IV.vibration_f1 < m["iv_f1"] * _others(res, C.Case.IV, "vibration_f1")
+    assert IV.vibration < m["iv_vs_iii_vib"] * III.vibration
+    assert IV.vibration_f1 / IV.vibration < 0.75 * (III.vibration_f1 / III.vibration)  # 0.37 vs 0.85; 0.28 vs 0.47
     assert max(III.vibration, IV.vibration) < 0.2 * min(I.vibration, II.vibration)
-    assert II.ref_distortion > 2.0 * _others(res, C.Case.II, "ref_distortion")     # 9.4 vs 3.6 mm (Figure 4.4)
-    assert II.path_err_peak > 1.5 * max(III.path_err_peak, IV.path_err_peak)       # 7.1 vs 3.6 mm
-    # (II vs I on the path error: test_path_error_aligned_and_raw)
-    assert III.cycle_time == IV.cycle_time < 0.92 * min(I.cycle_time, II.cycle_time)  # 0.370 vs 0.410 s
+    assert II.ref_distortion > m["ii_ref"] * _others(res, C.Case.II, "ref_distortion")  # (Figure 4.4)
+    assert II.path_err_peak > m["ii_path"] * max(III.path_err_peak, IV.path_err_peak)
+    assert III.cycle_time == IV.cycle_time < m["cycle"] * min(I.cycle_time, II.cycle_time)
     # Section 4.1.2: on a move this long the S-curve's extra time (T_j plus stretched ramps) and the
-    # ZV+SMA's delay 4/(3 f_n1) are about equal
+    # ZV+SMA's delay 4/(3 f_n1) are about equal (I − II: −14 ms / −2 ms)
     assert abs(I.cycle_time - II.cycle_time) < 0.06 * II.cycle_time
+    # (II vs I on the path error: test_path_error_aligned_and_raw)
+
+
+def test_table_4_1_readings(arc, arc_duration):
+    """Review finding 1: what each reading of Table 4.1 makes of its three settings. Bandwidth
+    (default): |H| = 1/√2 at the stated frequency — SMA 50 Hz is 8.86 ms (realized 4 samples, 8 ms,
+    52.5 Hz), the double SMA 10 Hz 2 × 31.9 ms (realized 2 × 16 samples, 9.93 Hz), and the ZV+SMA of
+    (4.26) has its −3 dB point at 3.88 Hz for f_n1 = 10 Hz (3.64 Hz at puma560's 9.36 Hz) — Table
+    4.1's "4 Hz". Duration: 1/f is the impulse-response duration — 20 ms and 2 × 50 ms, whose −3 dB
+    points are 22.2 Hz and 6.38 Hz, and "4 Hz" would be a 250 ms ZV+SMA (f_n1 = 5.3 Hz), which is not
+    the robot's: Case II is the (4.26) filter under both readings."""
+    from scipy.optimize import brentq
+
+    T = C.TRAJECTORY_PERIOD
+    for hz in (50.0, 10.0, 4.0):
+        w = C.sma_window_for(hz, BW)
+        assert abs(np.sinc(hz * w)) == pytest.approx(2**-0.5, abs=1e-12)
+        w2 = C.double_sma_windows_for(hz, BW)
+        assert w2[0] == w2[1] and np.sinc(hz * w2[0]) ** 2 == pytest.approx(2**-0.5, abs=1e-12)
+        assert C.sma_window_for(hz, DUR) == 1 / hz and sum(C.double_sma_windows_for(hz, DUR)) == pytest.approx(1 / hz)
+    assert C.sma_window_for(50.0, BW) == pytest.approx(8.859e-3, abs=1e-6)
+    assert C.double_sma_windows_for(10.0, BW)[0] == pytest.approx(31.89e-3, abs=1e-5)
+    # the realized filters' −3 dB points (independent: brentq on the design response)
+    sma_bw = Sma(T, C.sma_window_for(50.0, BW))
+    assert sma_bw.window == pytest.approx(0.008)
+    assert C.bandwidth_hz(sma_bw.frequency_response, 249.0) == pytest.approx(52.5, abs=0.1)
+    dsma_bw = DoubleSma(T, *C.double_sma_windows_for(10.0, BW))
+    assert C.bandwidth_hz(dsma_bw.frequency_response, 249.0) == pytest.approx(10.0, abs=0.1)
+    assert C.bandwidth_hz(Sma(T, 0.02).design_frequency_response) == pytest.approx(22.15, abs=0.01)
+    assert C.bandwidth_hz(DoubleSma(T, 0.05).design_frequency_response) == pytest.approx(6.38, abs=0.01)
+    for f1, expect in ((10.0, 3.88), (arc[0].f_n1, 3.64)):
+        h = ZvSma(1e-4, f1).design_frequency_response
+        bw = brentq(lambda f: abs(h(f)) - 2**-0.5, 0.5, 9.0)
+        assert bw == pytest.approx(expect, abs=0.01)
+        assert C.bandwidth_hz(h) == pytest.approx(bw, abs=1e-9)
+        assert 3.5 < bw < 4.5                    # Table 4.1: "ZV + SMA 4Hz"
+    # the study uses them: default = bandwidth
+    assert C.reading_of(C.StudyOptions()) is BW
+    assert C.double_sma_windows(C.StudyOptions()) == C.double_sma_windows_for(10.0, BW)
+    assert C.double_sma_windows(C.StudyOptions(filter_reading=DUR)) == (0.05, 0.05)
+    assert C.double_sma_windows(C.StudyOptions(double_sma_windows=(0.02, 0.03))) == (0.02, 0.03)
+    st, res = arc
+    _, dur = arc_duration
+    np.testing.assert_array_equal(C.reference_for(C.Case.II, st, C.StudyOptions()).derivs,
+                                  C.reference_for(C.Case.II, st, C.StudyOptions(filter_reading=DUR)).derivs)
+    # what each reading predicts: the bandwidth reading's filters are shorter — Case I 12 ms
+    # faster (8 vs 20 ms), III/IV 36 ms faster (64 vs 100 ms) and their path error less than half
+    assert res[C.Case.I].cycle_time == pytest.approx(dur[C.Case.I].cycle_time - 0.012, abs=1e-9)
+    for c in (C.Case.III, C.Case.IV):
+        assert res[c].cycle_time == pytest.approx(dur[c].cycle_time - 0.036, abs=1e-9)
+        assert res[c].path_err_peak < 0.5 * dur[c].path_err_peak             # 1.55 vs 3.56 mm
+    with pytest.raises(ControlDesignError, match="filter_reading"):
+        C.reading_of(C.StudyOptions(filter_reading="3dB"))
+    with pytest.raises(ControlDesignError, match="sma_hz"):
+        C.sma_window_for(-1.0)
 
 
 def test_references_are_causal(arc):
@@ -102,7 +199,7 @@ def test_references_are_causal(arc):
         assert np.max(np.abs(a[0, k + 1 :] - b[0, k + 1 :])) > 0
     # the double SMA's table is the streaming filter's output row by row
     ref = res[C.Case.III].reference
-    f = DoubleSma(T, *C.StudyOptions().double_sma_windows)
+    f = DoubleSma(T, *C.double_sma_windows(C.StudyOptions()))
     f.reset(ref.planned[0, 0])
     rows = np.stack([f.step_derivatives(ref.planned[0, i]) for i in range(ref.t.size)], axis=1)
     for m in range(5):  # rounding of y (≈ 1e-15 rad) amplified by the stencil's 1/T^m
@@ -111,24 +208,29 @@ def test_references_are_causal(arc):
 
 def test_case_i_is_slowest_on_short_moves():
     """Section 4.4: the S-curve needs ≥ 3/f_n1 whatever the distance, the ZV+SMA adds 4/(3 f_n1) to
-    the TVP: on a 10 mm half circle Case I is the slowest by 20 % (references only, no simulation)."""
+    the TVP: on a 10 mm half circle Case I is the slowest, by 15 % with the bandwidth reading's 8 ms
+    SMA and 19 % with the duration reading's 20 ms (references only, no simulation)."""
     opt = C.StudyOptions(radius=0.01)
     st = C.setup(opt)
     t = {c: C.reference_for(c, st, opt).t_end for c in C.Case}
     assert st.scurve.duration >= 3 * st.scurve.t_j * (1 - 1e-12)
-    assert t[C.Case.I] > 1.15 * t[C.Case.II] and t[C.Case.II] > t[C.Case.III] == t[C.Case.IV]
+    assert t[C.Case.I] > 1.12 * t[C.Case.II] and t[C.Case.II] > t[C.Case.III] == t[C.Case.IV]  # 0.312 vs 0.272 s
+    t_dur = C.reference_for(C.Case.I, st, C.StudyOptions(radius=0.01, filter_reading=DUR)).t_end
+    assert t_dur > 1.15 * t[C.Case.II]                                             # 0.324 vs 0.272 s
 
 
-def test_section_4_3_ordering_on_the_joint_line(line):
+@pytest.mark.parametrize("reading", [BW, DUR], ids=["bandwidth", "duration"])
+def test_section_4_3_ordering_on_the_joint_line(request, reading):
     """Between the same poses along a joint-space line (q linear in s, the setting of (4.2)–(4.7))
-    the whole ordering of Section 4.3 holds, including Case I and Case IV as the smallest residual
-    vibrations."""
-    _, res = line
+    the whole ordering of Section 4.3 holds under both readings, including Case I the slowest and
+    Cases I and IV the smallest residual vibrations (margins from docs/compare.md)."""
+    _, res = _reading(request, "line", reading)
     I, II, III, IV = (res[c] for c in C.Case)
-    assert I.cycle_time > 1.2 * II.cycle_time > 1.2 * III.cycle_time                # 0.342, 0.274, 0.232 s
-    assert II.path_err_peak > 1.5 * _others(res, C.Case.II, "path_err_peak")      # 3.7 vs 2.3 mm
-    assert III.motor_err_j2 < 0.75 * _others(res, C.Case.III, "motor_err_j2")     # 0.019 vs 0.032 mrad
-    assert max(I.vibration, IV.vibration) < 0.8 * min(II.vibration, III.vibration)  # 0.016 vs 0.021 mm
+    assert I.cycle_time > 1.18 * II.cycle_time > 1.18 * III.cycle_time           # BW 0.330, 0.274, 0.200 s; DUR 0.342, 0.274, 0.236 s
+    assert II.path_err_peak > 1.5 * _others(res, C.Case.II, "path_err_peak")      # 3.70 vs 2.33 mm
+    # III the best motor tracking: BW 0.031 vs 0.033 (I), DUR 0.019 vs 0.032 mrad
+    assert III.motor_err_j2 < {BW: 0.97, DUR: 0.75}[reading] * _others(res, C.Case.III, "motor_err_j2")
+    assert max(I.vibration, IV.vibration) < 0.8 * min(II.vibration, III.vibration)  # BW 0.0156 vs 0.0278, DUR 0.0151 vs 0.0220 mm
     # joint-space filters do not distort a joint-space line (Figure 4.4)
     assert max(r.ref_distortion for r in res.values()) < 1e-7
 
@@ -166,18 +268,20 @@ def _quasi_static_path_error(st, ref):
             path_distortion(st.planned_tcp, p).max)
 
 
-def test_path_error_aligned_and_raw(arc):
+@pytest.mark.parametrize("reading", [BW, DUR], ids=["bandwidth", "duration"])
+def test_path_error_aligned_and_raw(request, reading):
     """Review finding 3. The thesis measures the TCP with a laser tracker (Section 4.3) registered to
     the planned path at the rest pose: the *aligned* error (``path_err_mm``), on which the ordering is
     asserted. The *raw* error (base frame, static sag K⁻¹G ≈ 2.4 mm included) is reported too.
 
-    What the model predicts for the PD cases I/II: the quasi-static deflection q^d − K⁻¹τ^d alone
+    What the model predicts for the PD cases I/II (numbers: duration reading; bandwidth: I 4.66 mm
+    quasi-static, 7.11 mm simulated, vibration 2.84 mm): the quasi-static deflection q^d − K⁻¹τ^d alone
     gives II 5.5 mm vs I 4.4 mm aligned (II's filter distortion, 9.4 mm inward, partly offset by the
     outward deflection), so II > 1.15 × I; Case I adds its first-mode vibration (2.7 mm) on top,
     Case II 1.5 mm (PD lag and 0.5 mm vibration), which brings the simulated aligned errors close
     (7.05 vs 6.76 mm): the model predicts "II largest" but not the thesis' "much larger". Raw,
     the sag adds to II's inward distortion and cancels part of I's deflection: 9.2 vs 6.2 mm."""
-    st, res = arc
+    st, res = _reading(request, "arc", reading)
     I, II, III, IV = (res[c] for c in C.Case)
     pred = {c: _quasi_static_path_error(st, res[c].reference) for c in (C.Case.I, C.Case.II)}
     (pI, pI_raw), (pII, pII_raw) = pred[C.Case.I], pred[C.Case.II]
@@ -187,11 +291,17 @@ def test_path_error_aligned_and_raw(arc):
     # quasi-static deflection (PD lag, 0.5 mm vibration)
     assert pI + 0.5 * I.vibration < I.path_err_peak < pI + 1.2 * I.vibration       # 4.36 + 2.40 (vib 2.69)
     assert pII < II.path_err_peak < 1.35 * pII                                     # 7.05 vs 5.53 mm
-    # aligned (the thesis' measure): II the largest, above I, and 2× the control approach's
-    assert II.path_err_peak > 1.02 * I.path_err_peak                               # 7.05 vs 6.76 mm
-    assert II.path_err_peak > 1.9 * max(III.path_err_peak, IV.path_err_peak)       # 7.05 vs 3.57 mm
-    # raw: the same ordering, with a wider margin
-    assert II.path_err_raw_peak > 1.4 * I.path_err_raw_peak                        # 9.16 vs 6.24 mm
+    # aligned (the thesis' measure): II ≈ I (within 6 %) — above I under the duration reading
+    # (7.05 vs 6.76 mm), just below under the bandwidth one (7.05 vs 7.11 mm: I's larger vibration)
+    # — and ≥ 1.9× the control approach's (3.57 / 1.56 mm)
+    assert abs(II.path_err_peak - I.path_err_peak) < 0.06 * I.path_err_peak
+    if reading is DUR:
+        assert II.path_err_peak > 1.02 * I.path_err_peak
+    else:
+        assert II.path_err_peak < I.path_err_peak
+    assert II.path_err_peak > 1.9 * max(III.path_err_peak, IV.path_err_peak)
+    # raw: II clearly the largest
+    assert II.path_err_raw_peak > 1.4 * I.path_err_raw_peak                        # 9.16 vs 6.24 / 6.39 mm
     assert II.path_err_raw_peak > 2.5 * max(III.path_err_raw_peak, IV.path_err_raw_peak)
     # the control approach starts with its links on q0 (4.29): raw = aligned; the PD cases start
     # sagged by K⁻¹G
@@ -239,19 +349,21 @@ def test_why_the_s_curve_vibrates_on_the_arc(arc, line):
             assert abs(r.vibration - base.vibration) < 0.15 * base.vibration         # 2.75 vs 2.69 mm
 
 
-def test_small_double_sma_variant(arc):
-    """With the double SMA of Figure 4.5 (2 × 20 ms) Cases III/IV are faster and their path error
-    drops below a tenth of the planning approach's; their residual vibrations swap order
+def test_small_double_sma_variant(arc_duration):
+    """With a double SMA of 2 × 20 ms (Figure 4.5's "50 Hz" read as the first zero of one SMA)
+    Cases III/IV are faster than with the duration reading's 2 × 50 ms and their path error drops
+    below a tenth of the planning approach's; their residual vibrations swap order
     (docs/compare.md)."""
-    st, res = arc
+    st, res = arc_duration
     opt = C.StudyOptions(double_sma_windows=(0.02, 0.02))
     small = {c: C.run_case(c, st, opt) for c in (C.Case.III, C.Case.IV)}
     for r in small.values():
         assert r.completed
-        assert r.cycle_time < res[C.Case.III].cycle_time - 0.05
+        assert r.cycle_time < res[C.Case.III].cycle_time - 0.05                      # 0.314 vs 0.374 s
         assert r.path_err_peak < 0.15 * min(res[C.Case.I].path_err_peak, res[C.Case.II].path_err_peak)
         assert r.vibration < 0.3 * min(res[C.Case.I].vibration, res[C.Case.II].vibration)
     assert small[C.Case.III].motor_err_j2 < 0.5 * small[C.Case.IV].motor_err_j2
+    assert small[C.Case.III].vibration < 0.85 * small[C.Case.IV].vibration           # 0.0178 vs 0.0243 mm
 
 
 def test_oscillation_metric():
