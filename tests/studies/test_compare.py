@@ -393,21 +393,43 @@ def test_split_full_state_rejects_bad_joints(arc):
 
 
 def test_cli_json_and_figures(tmp_path, arc):
+    """The CLI's JSON rows are the study's: Case III at settle 0.2 s has the same reference-phase
+    metrics as the fixture (0.5 s), and the observer run of Case IV (review finding 8: the
+    numbers in docs/compare.md) equals run_case and shows what the docs say — with estimated link
+    states (LinkObserver, 10 Hz) Case IV still completes but vibrates 13× more than on the link truth
+    (0.20 vs 0.0155 mm; first mode 0.092 vs 0.0057 mm), below the planning approach's 0.52 mm."""
+    st, res = arc
     out = tmp_path / "c.json"
     assert main(["study", "compare", "--cases", "III", "--settle", "0.2", "--json", str(out)]) == 0
     data = json.loads(out.read_text())
     assert data["study"] == "compare" and [r["case"] for r in data["rows"]] == ["III"]
     row = data["rows"][0]
-    for key in ("cycle_time_s", "motor_err_j2_mrad", "vibration_mm", "path_err_mm"):
-        assert isinstance(row[key], float) and np.isfinite(row[key])
-    assert main(["study", "compare", "--cases", "IV", "--observer", "--settle", "0.2"]) == 0
+    ref = res[C.Case.III].row()
+    assert set(row) == set(ref)
+    for key in ("cycle_time_s", "path_err_mm", "path_err_raw_mm", "ref_distortion_mm"):
+        assert isinstance(row[key], float) and row[key] == pytest.approx(ref[key], rel=1e-9), key
+    assert row["motor_err_j2_mrad"] == pytest.approx(ref["motor_err_j2_mrad"], rel=1e-6)
+    assert row["completed"] is True and row["setup"] == C.LABELS[C.Case.III]
+    assert all(np.isfinite(v) for k, v in row.items() if isinstance(v, float))
+
+    obs = tmp_path / "obs.json"
+    assert main(["study", "compare", "--cases", "IV", "--observer", "--json", str(obs)]) == 0
+    orow = json.loads(obs.read_text())["rows"][0]
+    direct = C.run_case(C.Case.IV, st, C.StudyOptions(observer=True)).row()
+    for key, value in direct.items():
+        assert orow[key] == (pytest.approx(value, rel=1e-9) if isinstance(value, float) else value), key
+    truth = res[C.Case.IV].row()
+    assert orow["completed"] is True
+    assert 5 * truth["vibration_mm"] < orow["vibration_mm"] < 0.5 * res[C.Case.II].row()["vibration_mm"]  # 0.204 mm
+    assert orow["vibration_f1_mm"] > 5 * truth["vibration_f1_mm"]                                     # 0.092 vs 0.0057
+    assert orow["motor_err_j2_mrad"] == pytest.approx(0.433, abs=0.02)
+    assert orow["vibration_mm"] == pytest.approx(0.204, abs=0.01)
     assert main(["study", "compare", "--cases", "V"]) != 0  # the CLI reports the PitomError
     with pytest.raises(PitomError, match="--cases"):
         C.run(type("Args", (), {"cases": "V", "settle": 0.2, "observer": False, "path": "half-circle",
                                 "figures": None})())
     from pitom.report.compare import plot_compare
 
-    st, res = arc
     paths = plot_compare(st, list(res.values()), tmp_path / "fig")
     assert [p.name for p in paths] == ["compare_trajectories.png", "compare_results.png"]
     assert all(p.stat().st_size > 10_000 for p in paths)
