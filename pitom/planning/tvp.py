@@ -673,7 +673,7 @@ def _dyn_at(ev, path, pts):
 
 
 def _worst(rows, tau):
-    return max(float((np.abs(dyn.m * sdd + dyn.b * sd**2 + dyn.d * sd + dyn.e) / tau).max()) for sd, sdd, dyn in rows)
+    return max(float((np.abs(dyn.m * sdd + dyn.b * (sd * sd) + dyn.d * sd + dyn.e) / tau).max()) for sd, sdd, dyn in rows)
 
 
 def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interior=True):
@@ -1250,7 +1250,7 @@ def _assemble(sh, dyn0, dyn1, dA, dC, tau, qd, klc, lowered, region, tuning, n_d
         cs.append(s)
         csd.append(sd)
         csdd.append(sdd)
-        ctau.append(dd.torque(sd, sdd))
+        ctau.append(dd.m * sdd + dd.b * (sd * sd) + dd.d * sd + dd.e)  # (5.4), as PathDynamics.torque
     frozen = []
     for a in (np.array(cs), np.array(csd), np.array(csdd), np.array(ctau), tau.copy(), qd.copy()):
         a.setflags(write=False)
