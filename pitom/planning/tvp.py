@@ -32,6 +32,7 @@ m*ṡ). Boundary speeds are lowered, never raised, and every lowering is reporte
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 from enum import Enum
 
@@ -395,8 +396,16 @@ class _Planner:
         h = k2 - mu.u(xs)
         klc = self.klc
 
-        def hfun(x):
-            return klc(float(x)) ** 2 - mu.u(float(x))
+        kl, cl, last = klc._kl, klc._cl, len(klc._cl) - 1
+        mu_u0, mu_a0, mu_uf, mu_af, mu_D, mu_xs = mu.u0, mu.a0, mu.uf, mu.af, mu.D, mu.x_switch
+
+        def hfun(x):  # KLC(x)² − μDLC(x): KinematicLimitCurve.__call__ and BangBang.u inlined (same arithmetic)
+            x = float(x)
+            k = min(max(bisect.bisect_right(kl, x) - 1, 0), last)
+            c0, c1, c2, c3 = cl[k]
+            t = x - kl[k]
+            u = mu_u0 + 2 * mu_a0 * x if x <= mu_xs else mu_uf - 2 * mu_af * (mu_D - x)
+            return (((c0 * t + c1) * t + c2) * t + c3) ** 2 - u
 
         neg = np.flatnonzero(h < self._nslack)
         if neg.size == 0:
