@@ -704,15 +704,13 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     u0, uf = sh.sd0**2, sh.sdf**2
     x_a = sh.x_a
     cruise0 = sh.x_c > x_a
-    # one path call for both initial switching points (a Cartesian path pays per call, not per point);
-    # the DT at the initial s_c is only spent if s_c is kept
+    # the path at both initial switching points; the DT at the initial s_c is only spent if s_c is kept
     pts0 = [x_a, sh.x_c] if cruise0 else [x_a]
-    q_, dq_, ddq_ = (np.atleast_2d(np.asarray(a, dtype=float)) for a in path.evaluate(np.array(pts0)))
+    smp = [path.evaluate(float(x)) for x in pts0]  # scalar calls: a Cartesian path pays per point
     n_path = len(pts0)
 
     def dyn_sample(k):
-        d = ev.at(np.float64(pts0[k]), q_[k], dq_[k], ddq_[k])
-        return d
+        return ev.at(np.float64(pts0[k]), *smp[k])
 
     dA = dyn_sample(0)
     rowsA = [(sh.v, sh.a1, dA), (sh.v, 0.0 if cruise0 else sh.a2, dA)]
