@@ -5,6 +5,8 @@ All filters follow :class:`Filter`: streaming (``reset``/``step``) at their ``pe
 arrays (``apply``), unit DC gain, ``delay`` (duration of the impulse response, as the thesis quotes
 it) and ``group_delay`` (DC group delay), ``frequency_response`` (realized, discrete) and
 ``design_frequency_response`` (exact continuous-time design). Errors: :class:`ShapingError`.
+:mod:`pitom.shaping.dynamic`: the dynamic input shaper (4.36) against the multi-mode ZV on the
+linear model (4.2) (Figure 4.5).
 """
 
 from .base import Filter, FirFilter, Kernel, samples
