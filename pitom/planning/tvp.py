@@ -903,7 +903,8 @@ class _Predictor:
         K = len(xl)
         dof = nodes[0].m.shape[-1]
         # m, b, G, f' of the nodes side by side, (K, 4 dof): one product with the weights gives all four
-        self._vall = np.concatenate([np.array([getattr(d, f) for d in nodes]) for f in ("m", "b", "g", "dq_ds")], axis=1)
+        fields = ("m", "b", "g", "dq_ds")
+        self._vall = np.concatenate([np.array([getattr(d, f) for d in nodes]) for f in fields], axis=1)
         self._vals = [self._vall[:, k * dof:(k + 1) * dof] for k in range(4)]
         self._dof = dof
         self._ev = ev
@@ -1160,7 +1161,8 @@ def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, pred=None):
         fr = _interior_free_rows(pred, sh, phases)
         if fr is not None:
             try:
-                return _tune_rows(sh, dyn0, dyn1, dA, dC, tau, lowered, fr, lambda: _interior_fixed_rows(pred, sh, phases))
+                fixed = lambda: _interior_fixed_rows(pred, sh, phases)  # noqa: E731 (built only if needed)
+                return _tune_rows(sh, dyn0, dyn1, dA, dC, tau, lowered, fr, fixed)
             except PlanningError:
                 pass
     return _tune_rows(sh, dyn0, dyn1, dA, dC, tau, lowered, None, None)
