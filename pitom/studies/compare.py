@@ -170,7 +170,7 @@ class StudyOptions:
     settle: float = 0.5  # simulated time after the reference stops
     sma_hz: float = 50.0  # Case I filter, Table 4.1 "SMA 50 Hz"
     double_sma_hz: float = 10.0  # Cases III/IV, Table 4.1 "SMA 10 Hz" (two small SMAs)
-    filter_reading: "FilterReading" = None  # how "X Hz" is read; None: FilterReading.BANDWIDTH
+    filter_reading: FilterReading = FilterReading.BANDWIDTH  # how Table 4.1's "X Hz" is read
     double_sma_windows: tuple | None = None  # explicit (T_1, T_2) [s], overrides double_sma_hz
     pd_inner_hz: float = 100.0
     pd_outer_hz: float = 10.0
