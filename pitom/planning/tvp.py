@@ -1121,12 +1121,25 @@ def _largest_feasible_speed(A, B, C, al, be, T, lo, hi):
     tol = T * (1.0 + 1e-12)
 
     def first_good(cc):
-        for k in range(0, cc.size, 16):
-            ch = cc[k:k + 16, None]
-            val = np.abs(A[None, :] * ch * ch + B[None, :] * np.sqrt(al[None, :] * ch * ch + be[None, :]) + C[None, :])
-            good = np.flatnonzero((val <= tol[None, :]).all(axis=1))
+        """The first (largest) candidate at which every row holds. Rows that rejected earlier candidates
+        screen each chunk first (the same per-row test, so the same answer, at a fraction of the work)."""
+        sub = None
+        for k in range(0, cc.size, 32):
+            ch = cc[k:k + 32]
+            if sub is not None:
+                cs = ch[:, None]
+                vs = np.abs(A[sub] * cs * cs + B[sub] * np.sqrt(al[sub] * cs * cs + be[sub]) + C[sub])
+                ch = ch[(vs <= tol[sub]).all(axis=1)]
+                if not ch.size:
+                    continue
+            cs = ch[:, None]
+            val = np.abs(A[None, :] * cs * cs + B[None, :] * np.sqrt(al[None, :] * cs * cs + be[None, :]) + C[None, :])
+            okm = val <= tol[None, :]
+            good = np.flatnonzero(okm.all(axis=1))
             if good.size:
-                return float(ch[good[0], 0])
+                return float(ch[good[0]])
+            bad = np.flatnonzero(~okm.all(axis=0))  # rows violated by some candidate of this chunk
+            sub = bad if sub is None else np.union1d(sub, bad)
         return None
 
     w = first_good(c)
