@@ -8,7 +8,7 @@ import pytest
 from pitom.control.fullstate import FullStateFeedback, FullStateGains
 from pitom.errors import ControlDesignError
 
-from conftest import closed_loop_matrix, match_roots, without_gravity
+from control_support import closed_loop_matrix, match_roots, without_gravity
 
 
 @pytest.mark.parametrize("bw, a", [(4.0, 2.5), (7.0, 3.0)])

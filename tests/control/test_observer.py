@@ -15,7 +15,7 @@ from pitom.robot.modes import locked_motor_modes
 from pitom.sim import ElasticPlant, Simulator, StopReason
 from pitom.studies.spc import SmoothTVP, joint_line_reference
 
-from conftest import match_roots, without_gravity
+from control_support import match_roots, without_gravity
 
 
 class _Watched(CascadedPD):

@@ -11,7 +11,7 @@ from pitom.control.spc import FSPC, CompositeGains, CompositeSPC, GainMethod, SP
 from pitom.errors import ControlDesignError
 from pitom.sim import ElasticPlant, SafetyLimits, Simulator, StopReason
 
-from conftest import closed_loop_matrix, match_roots, without_gravity
+from control_support import closed_loop_matrix, match_roots, without_gravity
 
 
 @pytest.mark.parametrize("a", [2.2, 2.5, 4.0])

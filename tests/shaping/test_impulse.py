@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import exact_shaped_step_ratio, residual_amplitude, sampled_mode_response
+from shaping_support import exact_shaped_step_ratio, residual_amplitude, sampled_mode_response
 
 from pitom.shaping import Ei, MultiModeZv, ShapingError, Zv, Zvd, residual_vibration
 from pitom.shaping.impulse import EI_MAX_DAMPING

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import scipy.integrate as si
-from conftest import Tvp, double_sma_exact
+from shaping_support import Tvp, double_sma_exact
 
 from pitom.shaping import DoubleSma, ShapingError, Sma
 
