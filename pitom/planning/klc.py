@@ -180,6 +180,53 @@ class KinematicLimitCurve:
                 best_s, best = float(s), v
         return best, best_s
 
+    def ramp_excess(self, a: float, b: float, u_a: float, slope: float) -> tuple[float, float]:
+        """(max of u(s) − KLC(s)² on [a, b], its location) for a ramp that is linear in ṡ²:
+        u(s) = u_a + slope·(s − a) [1/s², slope in 1/s² per unit s] (a constant-s̈ phase, slope = 2 s̈).
+
+        Exact on the spline, not on a grid: each cubic piece of KLC² − u is a degree-6 polynomial whose
+        minimum is at a piece end or at a real root of its derivative. Pieces whose minimum KLC (exact,
+        :meth:`min_on`) already clears the ramp's largest u there are skipped without root finding; they
+        contribute the bound max u − (min KLC)² ≤ 0 instead, so the value returned is never below the true
+        maximum and equals it whenever it is positive (a ramp above the KLC)."""
+        a, b = float(a), float(b)
+        if b < a:
+            raise PlanningError(f"ramp_excess: empty interval [{a:.6g}, {b:.6g}]")
+        u_b = u_a + slope * (b - a)
+        vmin, s_min = self.min_on(a, b)
+        if vmin > 0 and vmin * vmin >= max(u_a, u_b):
+            return float(max(u_a, u_b) - vmin * vmin), s_min
+        best, best_s = -np.inf, a
+        k0 = min(max(bisect.bisect_right(self._kl, a) - 1, 0), len(self._cl) - 1)
+        k1 = min(max(bisect.bisect_left(self._kl, b) - 1, 0), len(self._cl) - 1)
+        for k in range(k0, k1 + 1):
+            lo = a if k == k0 else self._kl[k]
+            hi = b if k == k1 else self._kl[k + 1]
+            if hi < lo:
+                continue
+            u_lo, u_hi = u_a + slope * (lo - a), u_a + slope * (hi - a)
+            vm, _ = self.min_on(lo, hi)
+            if vm > 0 and vm * vm >= max(u_lo, u_hi):
+                if max(u_lo, u_hi) - vm * vm > best:
+                    best, best_s = float(max(u_lo, u_hi) - vm * vm), lo
+                continue
+            cand = [lo, hi]
+            c0, c1, c2, c3 = self._cl[k]  # KLC = c0 t³ + c1 t² + c2 t + c3, t = s − knot_k
+            p = np.array([c0, c1, c2, c3])
+            g = np.polysub(np.polymul(p, p), [slope, u_a + slope * (self._kl[k] - a)])  # KLC² − u in t
+            dg = np.polyder(g)
+            t_lo, t_hi = lo - self._kl[k], hi - self._kl[k]
+            # every root's real part in range is a candidate: a near-double root (tangency) may come back
+            # with a small imaginary part, and an extra sample can only raise the maximum towards the truth
+            for z in (np.roots(dg) if np.any(dg != 0) else ()):
+                if t_lo < z.real < t_hi:
+                    cand.append(self._kl[k] + float(z.real))
+            for s in cand:
+                ex = u_a + slope * (s - a) - self(float(s)) ** 2
+                if ex > best:
+                    best, best_s = float(ex), float(s)
+        return best, best_s
+
 
 def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dict]:
     """KLC for ``path`` with link velocity limits ``qd_max`` (dof,).

@@ -788,8 +788,10 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
             if ok and xc > x_a:  # the new cruise and the new last ramp must stay under the KLC
                 vmin, _ = pl.klc.min_on(x_a, xc)
                 ok = w <= vmin * (1 + 1e-12)
-                n2 = int(np.searchsorted(pl.xs, xc, side="left"))  # pl.xs[n2:] = pl.xs[pl.xs >= xc]
-                ok = ok and not (uf - 2 * a2 * (1.0 - pl.xs[n2:]) > pl.k2[n2:] * (1 + 1e-12) + 1e-12).any()
+            if ok and xc < 1.0:  # the new last ramp ṡ² = ṡ_f² − 2 s̈_2 (1 − s), checked on the spline itself
+                # (exact per cubic piece; the grid pl.xs alone missed crossings between its points)
+                exc, _ = pl.klc.ramp_excess(xc, 1.0, uf - 2 * a2 * (1.0 - xc), 2 * a2)
+                ok = exc <= 1e-12 * (1.0 + uf) + 1e-12
             if ok:
                 x_c = xc
         if x_c is None:  # fall back to the initial s_c: the simultaneous tuning
