@@ -653,6 +653,9 @@ def plan_segment(
         reg = admissible_region(sd0**2, sdf**2, *_ordered_bounds(pl, sd0, sdf))
         region = reg.kind if reg is not None else region
 
+    if interior_check:  # e = G + Coulomb beyond the limit inside, not carried by the motion (no DT)
+        _check_interior_static(_Predictor([dyn0, dA, dC, dyn1], ev), sh, tau)
+
     extra_dt = 0
     vratio = float("nan")
     if verify:
@@ -668,6 +671,41 @@ def plan_segment(
     return _assemble(sh, dyn0, dyn1, dA, dC, tau, qd, klc, lowered, region, tuning, ev.count, extra_dt,
                      klc.path_evaluations, path_evals, req0, reqf, verify, vratio)
 
+
+_STATIC_GRID = np.linspace(0.0, 1.0, 65)[1:-1]  # interior s where _check_interior_static looks
+_STATIC_GRID.setflags(write=False)
+
+
+def _check_interior_static(pred, sh: _Shape, tau):
+    """Raise PlanningError where the velocity-independent torque e_i(s) = G_i + Coulomb_i of (5.4) alone
+    exceeds τ_max,i inside the segment and the planned motion does not cancel it: predicted (no DT) at 63
+    even s plus both sides of every predicted joint reversal, with the plan's own ṡ, s̈ there.
+
+    Lowering speeds cannot help at such an s (ṡ, s̈ -> 0 leaves τ -> e), and the tuning's rescaling at the
+    switching points does not see it: planar2 with torque scale 0.7 returned 1.29 × the limit on dense
+    samples without this check. A point with |e_i| > τ_max,i whose predicted torque m s̈ + b ṡ² + d ṡ + e
+    is within the limit is not an error (the acceleration carries the excess; boundary states with
+    ṡ > 0 do so routinely). The boundaries themselves are checked exactly by check_state_feasible."""
+    s = np.unique(np.concatenate([_STATIC_GRID, pred.rho(0.0, 1.0)]))  # rho(0, 1): fractions of [0, 1] = s
+    t = pred.at(s)
+    r_e = np.abs(t.e) / tau
+    if not (r_e > 1.0 + 1e-9).any():
+        return
+    # the plan's ṡ², s̈ at s: first ramp, cruise, last ramp (5.14)
+    ramp1, ramp2 = s < sh.x_a, s > sh.x_c
+    u = np.where(ramp1, sh.sd0**2 + 2 * sh.a1 * s, np.where(ramp2, sh.sdf**2 - 2 * sh.a2 * (1.0 - s), sh.v**2))
+    sdd = np.where(ramp1, sh.a1, np.where(ramp2, sh.a2, 0.0))[:, None]
+    u = np.maximum(u, 0.0)[:, None]
+    tq = t.m * sdd + t.b * u + t.d * np.sqrt(u) + t.e
+    bad = (r_e > 1.0 + 1e-9) & (np.abs(tq) > tau * (1.0 + 1e-9))
+    if bad.any():
+        k, j = np.unravel_index(int(np.argmax(np.where(bad, r_e, 0.0))), r_e.shape)
+        raise PlanningError(
+            f"gravity and Coulomb friction alone (e of 5.4, predicted) exceed the torque limit inside the segment: "
+            f"joint {j + 1} needs |e| = {abs(t.e[k, j]):.6g} N·m at s = {s[k]:.4g} against the limit {tau[j]:.6g} N·m "
+            f"({r_e[k, j]:.3g} x), and the planned motion there needs {abs(tq[k, j]):.6g} N·m "
+            "(lowering the speeds leaves the torque at e)"
+        )
 
 def _dyn_at(ev, path, pts):
     """One DT per point of ``pts`` (one path evaluation call); a list of single-point PathDynamics."""

@@ -113,6 +113,50 @@ def test_random_segments_contract(robot_name, kind, n, mode, planar2, puma560):
         assert ver.tuning == plan.tuning
 
 
+@pytest.mark.parametrize("robot_name,kind,n", CASES)
+def test_random_segments_contract_reduced_torque_scale(robot_name, kind, n, planar2, puma560):
+    """The contract with torque_scale drawn in [0.6, 1] (the stated tolerance covers it, docs/planning.md),
+    default and verify mode. A PlanningError is allowed only where the segment really needs more than the
+    limit at rest: e_i(s) = τ at (ṡ, s̈) = (0+, 0), from robot.inverse_dynamics on dense s, beyond τ_max,i."""
+    robot, draws = _draw(robot_name, kind, n, 2000 + n + len(kind), planar2, puma560)
+    rng = np.random.default_rng(3000 + n + len(kind))
+    planned = 0
+    for path, sd0, sdf in draws:
+        ts = float(rng.uniform(0.6, 1.0))
+        try:
+            plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
+        except PlanningError:
+            s = np.linspace(0.0, 1.0, 2001)
+            e = _torque_at(robot, path, s, np.zeros_like(s), np.zeros_like(s))
+            assert np.max(np.abs(e) / (ts * robot.limits.tau_max)) > 1.0
+            continue
+        planned += 1
+        np.testing.assert_allclose(plan.tau_limit, ts * robot.limits.tau_max)
+        _check_plan(robot, path, plan, sd0, sdf, verified=False)
+        ver = plan_segment(robot, path, sd0, sdf, torque_scale=ts, verify=True)
+        _check_plan(robot, path, ver, sd0, sdf, verified=True)
+    assert planned >= n // 2
+
+
+def test_gravity_beyond_the_scaled_limit_inside_raises(planar2):
+    """Review of issue 4, finding 2: planar2 rest to rest with torque scale 0.7, where gravity + Coulomb on
+    joint 2 reach 1.09 × the limit mid-segment (never at s = 0 or 1). Before: a plan at 1.292 × the limit on
+    dense samples, no error; now PlanningError naming s and the joint, in both tuning modes."""
+    from pitom.path import JointLine
+
+    path = JointLine([-1.0491, -0.9321], [-2.3381, -2.3702])
+    ts = 0.7
+    s = np.linspace(0.0, 1.0, 2001)
+    e = np.abs(_torque_at(planar2, path, s, np.zeros_like(s), np.zeros_like(s))) / (ts * planar2.limits.tau_max)
+    assert e[0].max() <= 1.0 and e[-1].max() <= 1.0 and e[:, 1].max() > 1.08  # interior only, joint 2 (1.090)
+    for mode in TuningMode:
+        with pytest.raises(PlanningError, match=r"joint 2 .* at s = 0\.\d+"):
+            plan_segment(planar2, path, 0.0, 0.0, torque_scale=ts, tuning=mode)
+    with pytest.raises(PlanningError):
+        plan_segment(planar2, path, 0.0, 0.0, torque_scale=ts, verify=True)
+    plan = plan_segment(planar2, path, 0.0, 0.0, torque_scale=1.0)  # the full limit holds it
+    _check_plan(planar2, path, plan, 0.0, 0.0, verified=False)
+
 def test_at_time_vectorized_equals_scalar(planar2):
     rng = np.random.default_rng(5)
     path = random_joint_segment("bezier", planar2, rng)
