@@ -191,7 +191,9 @@ def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str, at_
     """Raise :class:`PlanningError` if the boundary state at dyn.s is infeasible.
 
     At rest (ṡ = 0) the robot must hold the pose: |G_i(q)| ≤ τ_max,i for every joint (static friction,
-    which could help, is not counted). In any case (5.8) must leave some s̈ at ṡ = 0.
+    which could help, is not counted). In any case (5.8) must leave some s̈ at ṡ = 0, and a bounded one:
+    a path so short that every m_i = (M f')_i is numerically zero (a JointLine of 1e-12 rad) is a
+    degenerate, zero-length path and raises here, before any division by its vanishing terms.
     """
     if at_rest and (np.abs(dyn.g) > tau_max).any():
         bad = np.flatnonzero(np.abs(dyn.g) > tau_max)
@@ -202,6 +204,12 @@ def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str, at_
                 f"|G| = {abs(dyn.g[j]):.6g} N·m against the limit {tau_max[j]:.6g} N·m"
             )
     lo, hi = bounds_lists(dyn.m.tolist(), dyn.b.tolist(), dyn.d.tolist(), dyn.e.tolist(), tau_max.tolist(), 0.0)
+    if lo == -np.inf or hi == np.inf:  # every |m_i| = |(M f')_i| below the resolution of (5.8): no bound on s̈
+        raise PlanningError(
+            f"{where}: degenerate (zero-length) path at s = {float(dyn.s):.6g}: the tangent |f'| = "
+            f"{float(np.max(np.abs(dyn.dq_ds))):.3g} rad is too small for (5.8) to bound s̈ (|M f'| = "
+            f"{float(np.max(np.abs(dyn.m))):.3g} N·m); drop the segment or merge it with its neighbour"
+        )
     if lo > hi:
         lo, hi, jlo, jhi = acceleration_bounds(dyn, 0.0, tau_max)
         raise PlanningError(

@@ -33,6 +33,7 @@ m*ṡ). Boundary speeds are lowered, never raised, and every lowering is reporte
 from __future__ import annotations
 
 import bisect
+import numbers
 from dataclasses import dataclass
 from enum import Enum
 
@@ -246,10 +247,14 @@ def _largest_feasible(P, Q, R, T, lo, hi):
 
 
 def _check_scalar(name, value, lo=0.0, inclusive=True):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise PlanningError(f"{name} must be a real number, got {value!r}") from None
+    # a real number only: int, float, numpy real scalars or 0-d real arrays — not str ("1" would pass
+    # float()), bool, complex or anything else float() happens to accept
+    real = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if not real and isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        real = True
+    if not real:
+        raise PlanningError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
+    v = float(value)
     if not np.isfinite(v) or (v < lo if inclusive else v <= lo):
         raise PlanningError(f"{name} must be finite and {'>=' if inclusive else '>'} {lo}, got {value!r}")
     return v

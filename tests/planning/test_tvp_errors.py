@@ -58,3 +58,48 @@ def test_non_finite_path(planar2):
 
 def test_errors_are_pitom_errors():
     assert issubclass(PlanningError, PitomError) and issubclass(PlanningError, ValueError)
+
+
+@pytest.mark.parametrize("name", ["sd0", "sdf", "torque_scale"])
+@pytest.mark.parametrize("value", ["1", b"1", True, np.True_, 1 + 0j, None, [1.0], np.array([1.0])])
+def test_non_real_scalars_rejected(planar2, name, value):
+    """Review of issue 4, finding 3: plan_segment(r, p, "1", 0) used to be planned as sd0 = 1.0."""
+    path = JointLine([0.0, 0.5], [0.4, 0.9])
+    kw = {"sd0": 0.0, "sdf": 0.0, "torque_scale": 1.0, name: value}
+    with pytest.raises(PlanningError, match=f"{name} must be a real number"):
+        plan_segment(planar2, path, **kw)
+
+
+@pytest.mark.parametrize("value", [1, 1.0, np.float32(1.0), np.int64(1), np.array(1.0)])
+def test_real_scalars_accepted(planar2, value):
+    path = JointLine([0.0, 0.5], [0.4, 0.9])
+    ref = plan_segment(planar2, path, 1.0, 0.0)
+    assert plan_segment(planar2, path, value, 0.0).duration == ref.duration
+    assert plan_segment(planar2, path, 0.0, 0.0, torque_scale=value).duration == plan_segment(planar2, path).duration
+
+
+@pytest.mark.parametrize("sd", [0.0, 1.0])
+@pytest.mark.parametrize("length", [1e-12, 5e-12])
+def test_degenerate_path_raises_clearly(planar2, sd, length):
+    """Review of issue 4, finding 3: a 1e-12 rad JointLine (JointLine itself accepts it) raised "zero speed
+    over a finite distance" after divide-by-zero RuntimeWarnings; now a PlanningError naming the
+    degenerate (zero-length) path, and no warning at all."""
+    import warnings
+
+    q0 = np.array(planar2.configurations["start"], dtype=float)
+    path = JointLine(q0, q0 + length)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(PlanningError, match=r"degenerate \(zero-length\) path"):
+            plan_segment(planar2, path, sd, sd)
+
+
+def test_short_but_resolvable_path_still_plans(planar2):
+    """1e-10 rad is short but its m = M f' is resolved: a plan (warning-free), duration ~ 8.3e-6 s."""
+    import warnings
+
+    q0 = np.array(planar2.configurations["start"], dtype=float)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plan = plan_segment(planar2, JointLine(q0, q0 + 1e-10), 0.0, 0.0)
+    assert 0 < plan.duration < 1e-4
