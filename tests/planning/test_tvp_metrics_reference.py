@@ -72,3 +72,25 @@ def test_path_dynamics_helper(planar2):
     q, dq, ddq = path.evaluate(s)
     tau = planar2.inverse_dynamics(q, dq * 0.9, dq * 0.3 + ddq * 0.81)
     np.testing.assert_allclose(dyn.torque(np.full(7, 0.9), np.full(7, 0.3)), tau, rtol=1e-11, atol=1e-9)
+
+
+def test_joint_samples_one_sided_coulomb_at_stops(planar2):
+    """docs/planning.md §1.1 warning: at ṡ = 0, s̈ ≠ 0 raw robot.inverse_dynamics drops Coulomb friction
+    (q̇ = 0); joint_samples and the plan's checkpoint torques add the one-sided term r f_c(sign f') =
+    drive.link_friction(f') − r²f_v f'. Stated numbers: 113.4 and −64.5 N·m on this line."""
+    from pitom.planning import joint_samples
+
+    path = JointLine([-0.5, 1.2], [0.8, 0.4])
+    plan = plan_segment(planar2, path)
+    t = np.array([0.0, 0.5 * plan.duration, plan.duration])
+    js = joint_samples(planar2, path, plan, t)
+    s, sd, sdd = plan.at_time(t)
+    q, dq, ddq = path.evaluate(s)
+    raw = planar2.inverse_dynamics(q, dq * sd[:, None], dq * sdd[:, None] + ddq * (sd**2)[:, None])
+    assert sd[0] == 0.0 and sd[2] == 0.0 and sdd[0] != 0.0 and sdd[2] != 0.0
+    drive = planar2.drive
+    coulomb = drive.link_friction(dq) - drive.gear_ratio**2 * drive.viscous * dq
+    np.testing.assert_allclose(js.tau[[0, 2]] - raw[[0, 2]], coulomb[[0, 2]], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(js.tau[1], raw[1], rtol=1e-12, atol=1e-9)  # moving: raw already has it
+    np.testing.assert_allclose(coulomb[0], [113.3755, -64.5133], atol=1e-3)
+    np.testing.assert_allclose(js.tau[[0, 2]], plan.checkpoint_torque[[0, -1]], rtol=1e-9, atol=1e-9)
