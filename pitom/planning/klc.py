@@ -30,6 +30,8 @@ from ..errors import PathError, PlanningError
 from .dynamics import velocity_limit
 
 _MAX_DIP_REFINEMENTS = 6  # knot insertions allowed where the spline dips to <= 0
+# C(m, j)/C(6, j): power (ascending, on [0, 1]) to Bernstein coefficients of a degree-6 polynomial
+_BERN = [[float(np.prod(range(m - j + 1, m + 1)) / np.prod(range(7 - j, 7))) for j in range(m + 1)] for m in range(7)]
 
 
 @dataclass(frozen=True)
@@ -180,53 +182,60 @@ class KinematicLimitCurve:
                 best_s, best = float(s), v
         return best, best_s
 
-    def ramp_excess(self, a: float, b: float, u_a: float, slope: float) -> tuple[float, float]:
+    def ramp_excess(self, a: float, b: float, u_a: float, slope: float, tol: float = 0.0) -> tuple[float, float]:
         """(max of u(s) − KLC(s)² on [a, b], its location) for a ramp that is linear in ṡ²:
         u(s) = u_a + slope·(s − a) [1/s², slope in 1/s² per unit s] (a constant-s̈ phase, slope = 2 s̈).
 
-        Exact on the spline, not on a grid: each cubic piece of KLC² − u is a degree-6 polynomial whose
-        minimum is at a piece end or at a real root of its derivative. Pieces whose minimum KLC (exact,
-        :meth:`min_on`) already clears the ramp's largest u there are skipped without root finding; they
-        contribute the bound max u − (min KLC)² ≤ 0 instead, so the value returned is never below the true
-        maximum and equals it whenever it is positive (a ramp above the KLC)."""
+        Exact on the spline, not on a grid. On each cubic piece h = KLC² − u is a degree-6 polynomial;
+        its Bernstein coefficients on the piece bound it from below (min h ≥ min coefficient). A piece
+        whose bound leaves an excess ≤ ``tol`` is not refined and contributes that bound; any other piece
+        is maximized exactly at its ends and the real roots of h' (np.roots). So the value returned is
+        never below the true maximum, and equals it whenever it exceeds ``tol``."""
         a, b = float(a), float(b)
-        if b < a:
+        if not b >= a:
             raise PlanningError(f"ramp_excess: empty interval [{a:.6g}, {b:.6g}]")
-        u_b = u_a + slope * (b - a)
-        vmin, s_min = self.min_on(a, b)
-        if vmin > 0 and vmin * vmin >= max(u_a, u_b):
-            return float(max(u_a, u_b) - vmin * vmin), s_min
+        kl, cl = self._kl, self._cl
+        k0 = min(max(bisect.bisect_right(kl, a) - 1, 0), len(cl) - 1)
+        k1 = min(max(bisect.bisect_left(kl, b) - 1, 0), len(cl) - 1)
         best, best_s = -np.inf, a
-        k0 = min(max(bisect.bisect_right(self._kl, a) - 1, 0), len(self._cl) - 1)
-        k1 = min(max(bisect.bisect_left(self._kl, b) - 1, 0), len(self._cl) - 1)
-        for k in range(k0, k1 + 1):
-            lo = a if k == k0 else self._kl[k]
-            hi = b if k == k1 else self._kl[k + 1]
+        for k in range(k0, max(k0, k1) + 1):
+            lo = a if k == k0 else kl[k]
+            hi = b if k == k1 else kl[k + 1]
             if hi < lo:
                 continue
-            u_lo, u_hi = u_a + slope * (lo - a), u_a + slope * (hi - a)
-            vm, _ = self.min_on(lo, hi)
-            if vm > 0 and vm * vm >= max(u_lo, u_hi):
-                if max(u_lo, u_hi) - vm * vm > best:
-                    best, best_s = float(max(u_lo, u_hi) - vm * vm), lo
+            c0, c1, c2, c3 = cl[k]  # KLC = c0 t³ + c1 t² + c2 t + c3, t = s − knot_k
+            t0, w = lo - kl[k], hi - lo
+            # the cubic in τ ∈ [0, 1], s = lo + w τ (ascending powers)
+            p0 = ((c0 * t0 + c1) * t0 + c2) * t0 + c3
+            p1 = ((3 * c0 * t0 + 2 * c1) * t0 + c2) * w
+            p2 = (3 * c0 * t0 + c1) * w * w
+            p3 = c0 * w * w * w
+            P = (p0, p1, p2, p3)
+            h = [0.0] * 7  # KLC² − u in τ
+            for i in range(4):
+                for j in range(4):
+                    h[i + j] += P[i] * P[j]
+            h[0] -= u_a + slope * (lo - a)
+            h[1] -= slope * w
+            # Bernstein coefficients of degree 6: β_m = Σ_{j ≤ m} C(m, j)/C(6, j) h_j
+            bmin = min(sum(_BERN[m][j] * h[j] for j in range(m + 1)) for m in range(7))
+            if -bmin <= tol:
+                if -bmin > best:
+                    best, best_s = -bmin, lo
                 continue
-            cand = [lo, hi]
-            c0, c1, c2, c3 = self._cl[k]  # KLC = c0 t³ + c1 t² + c2 t + c3, t = s − knot_k
-            p = np.array([c0, c1, c2, c3])
-            g = np.polysub(np.polymul(p, p), [slope, u_a + slope * (self._kl[k] - a)])  # KLC² − u in t
-            dg = np.polyder(g)
-            t_lo, t_hi = lo - self._kl[k], hi - self._kl[k]
+            cand = [0.0, 1.0]
+            dh = [j * h[j] for j in range(6, 0, -1)]  # h'(τ), highest power first
+            while dh and dh[0] == 0.0:
+                dh.pop(0)
             # every root's real part in range is a candidate: a near-double root (tangency) may come back
             # with a small imaginary part, and an extra sample can only raise the maximum towards the truth
-            for z in (np.roots(dg) if np.any(dg != 0) else ()):
-                if t_lo < z.real < t_hi:
-                    cand.append(self._kl[k] + float(z.real))
-            for s in cand:
-                ex = u_a + slope * (s - a) - self(float(s)) ** 2
+            if len(dh) > 1:
+                cand += [float(z.real) for z in np.roots(dh) if 0.0 < z.real < 1.0]
+            for tau in cand:
+                ex = -(((((h[6] * tau + h[5]) * tau + h[4]) * tau + h[3]) * tau + h[2]) * tau + h[1]) * tau - h[0]
                 if ex > best:
-                    best, best_s = float(ex), float(s)
-        return best, best_s
-
+                    best, best_s = ex, lo + w * tau
+        return float(best), float(best_s)
 
 def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dict]:
     """KLC for ``path`` with link velocity limits ``qd_max`` (dof,).

@@ -463,6 +463,13 @@ class _Planner:
         n2 = int(np.searchsorted(xs, x_c, side="left"))  # xs[n2:] = xs[xs >= x_c]
         if (uf - 2 * a2 * (1.0 - xs[n2:]) > k2s[n2:]).any() or uf - 2 * a2 * (1 - x_c) > klc(x_c) ** 2 * (1 + 1e-12):
             return _Fail(1, "last ramp above the KLC")
+        # and exactly on the spline between the grid points (a ramp nearly tangent to the KLC can cross it
+        # there: 7.8e-7 1/s on a seeded planar2 Bézier); cheap unless the ramp comes close to the KLC
+        tol = 1e-12 * (1.0 + V) + 1e-12
+        if x_a > 0 and klc.ramp_excess(0.0, x_a, u0, 2 * a1, tol)[0] > tol:
+            return _Fail(0, "first ramp above the KLC")
+        if x_c < 1 and klc.ramp_excess(x_c, 1.0, uf - 2 * a2 * (1.0 - x_c), 2 * a2, tol)[0] > tol:
+            return _Fail(1, "last ramp above the KLC")
         return _Shape(sd0, sdf, a1, a2, np.sqrt(V), x_a, x_c, reg.kind)
 
     def initial(self, sd0, sdf, lowered):
@@ -684,14 +691,15 @@ _STATIC_GRID.setflags(write=False)
 def _check_interior_static(pred, sh: _Shape, tau):
     """Raise PlanningError where the velocity-independent torque e_i(s) = G_i + Coulomb_i of (5.4) alone
     exceeds τ_max,i inside the segment and the planned motion does not cancel it: predicted (no DT) at 63
-    even s plus both sides of every predicted joint reversal, with the plan's own ṡ, s̈ there.
+    even s, with the plan's own ṡ, s̈ there (a Coulomb jump at a joint reversal is seen at the grid
+    points beside it).
 
     Lowering speeds cannot help at such an s (ṡ, s̈ -> 0 leaves τ -> e), and the tuning's rescaling at the
     switching points does not see it: planar2 with torque scale 0.7 returned 1.29 × the limit on dense
     samples without this check. A point with |e_i| > τ_max,i whose predicted torque m s̈ + b ṡ² + d ṡ + e
     is within the limit is not an error (the acceleration carries the excess; boundary states with
     ṡ > 0 do so routinely). The boundaries themselves are checked exactly by check_state_feasible."""
-    s = np.unique(np.concatenate([_STATIC_GRID, pred.rho(0.0, 1.0)]))  # rho(0, 1): fractions of [0, 1] = s
+    s = _STATIC_GRID
     t = pred.at(s)
     r_e = np.abs(t.e) / tau
     if not (r_e > 1.0 + 1e-9).any():
@@ -833,8 +841,8 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
                 ok = w <= vmin * (1 + 1e-12)
             if ok and xc < 1.0:  # the new last ramp ṡ² = ṡ_f² − 2 s̈_2 (1 − s), checked on the spline itself
                 # (exact per cubic piece; the grid pl.xs alone missed crossings between its points)
-                exc, _ = pl.klc.ramp_excess(xc, 1.0, uf - 2 * a2 * (1.0 - xc), 2 * a2)
-                ok = exc <= 1e-12 * (1.0 + uf) + 1e-12
+                tol = 1e-12 * (1.0 + uf) + 1e-12
+                ok = pl.klc.ramp_excess(xc, 1.0, uf - 2 * a2 * (1.0 - xc), 2 * a2, tol)[0] <= tol
             if ok:
                 x_c = xc
         if x_c is None:  # fall back to the initial s_c: the simultaneous tuning

@@ -52,7 +52,7 @@ def test_ramp_excess_matches_dense_sampling():
         ex, s_ex = c.ramp_excess(a, b, ua, slope)
         ss = np.linspace(a, b, 100001)
         dense = ua + slope * (ss - a) - c(ss) ** 2
-        assert ex >= dense.max() - 1e-12
+        assert ex >= dense.max() - 1e-12 * (1.0 + abs(dense.max()))  # rounding of the piece-local form
         if ex > 0:
             n_pos += 1
             assert ex == pytest.approx(dense.max(), abs=1e-7)
@@ -78,3 +78,21 @@ def test_seeded_arc_sweep_under_klc(puma560):
         for path, sd0, sdf, ts in _draws(puma560, seed, 12):
             plan = plan_segment(puma560, path, sd0, sdf, torque_scale=ts)
             assert _max_excess(plan) <= 1e-9, (seed, sd0, sdf, ts)
+
+
+def test_initial_shape_ramp_stays_under_klc(planar2):
+    """The initial shape's ramps were also checked on the grid only: the 30th planar2 Bézier of
+    default_rng(2) (speeds up to 6 1/s, both lowered to the KLC) had its last ramp, nearly tangent to the
+    KLC near the knot s = 0.75, 7.78e-7 1/s above it at s = 0.7481, in both tuning modes; now ≤ 1e-9."""
+    from planning_segments import random_joint_segment
+
+    rng = np.random.default_rng(2)
+    for _ in range(30):
+        path = random_joint_segment("bezier", planar2, rng)
+        sd0 = rng.uniform(0, 6) if rng.random() < 0.7 else 0.0
+        sdf = rng.uniform(0, 6) if rng.random() < 0.7 else 0.0
+        ts = float(rng.uniform(0.5, 1.0))
+    assert sd0 == pytest.approx(4.3707449, abs=1e-6) and ts == pytest.approx(0.9597068, abs=1e-6)
+    for mode in TuningMode:
+        plan = plan_segment(planar2, path, sd0, sdf, torque_scale=ts, tuning=mode)
+        assert _max_excess(plan, 200001) <= 1e-9, mode
