@@ -311,45 +311,50 @@ class _Planner:
         first (last) switching point (3 fixed-point passes). The caps only narrow the boundary
         intervals of (5.8), so every exact check downstream is unchanged; the caller keeps the capped
         shape only if its tuned duration, predicted the same way, is shorter."""
-        for _ in range(_PREDICT_PASSES):
-            changed = False
+        def caps(sh):
+            c0 = c1 = None
             if sh.x_a > 0 and sh.a1 > 0:
                 lo, hi = self.interp_bounds(sh.x_a, sh.v)
                 if 0 < hi < sh.a1 * (1 - 1e-9):
-                    self.cap[0] = hi
-                    changed = True
+                    c0 = hi
             if sh.x_c < 1 and sh.a2 < 0:
                 lo, hi = self.interp_bounds(sh.x_c, sh.v)
                 if sh.a2 * (1 - 1e-9) < lo < 0:
-                    self.cap[1] = lo
-                    changed = True
-            if not changed:
-                break
-            new = self.shape(sd0, sdf)
-            if not isinstance(new, _Shape):
-                self.cap = [None, None]
-                return self.shape(sd0, sdf)
-            sh = new
-        return sh
+                    c1 = lo
+            return c0, c1
+
+        return self._recap(sh, sd0, sdf, _PREDICT_PASSES, caps)
 
     def predict_ramps_along(self, sh, sd0, sdf, pred, passes=4):
         """Cap the ramp accelerations so the torque predicted by ``pred`` stays within the limits along each
         whole ramp (:func:`_ramp_cap`); a few passes, as capping can move the cruise speed."""
-        for _ in range(passes):
-            changed = False
+        def caps(sh):
+            c0 = c1 = None
             V = sh.v * sh.v
             if sh.x_a > 0 and sh.a1 > 0:
                 c = _ramp_cap(pred, self.tau, sd0 * sd0, V, sh.a1, True)
                 if c is not None:
-                    self.cap[0] = c if self.cap[0] is None else min(c, self.cap[0])
-                    changed = True
+                    c0 = c if self.cap[0] is None else min(c, self.cap[0])
             if sh.x_c < 1 and sh.a2 < 0:
                 c = _ramp_cap(pred, self.tau, sdf * sdf, V, sh.a2, False)
                 if c is not None:
-                    self.cap[1] = c if self.cap[1] is None else max(c, self.cap[1])
-                    changed = True
-            if not changed:
+                    c1 = c if self.cap[1] is None else max(c, self.cap[1])
+            return c0, c1
+
+        return self._recap(sh, sd0, sdf, passes, caps)
+
+    def _recap(self, sh, sd0, sdf, passes, caps):
+        """Apply the ramp caps ``caps(shape) -> (cap_first or None, cap_last or None)`` and rebuild the
+        shape, up to ``passes`` times (capping can move the cruise speed); if a capped shape does not
+        exist, drop the caps and return the uncapped shape."""
+        for _ in range(passes):
+            c0, c1 = caps(sh)
+            if c0 is None and c1 is None:
                 break
+            if c0 is not None:
+                self.cap[0] = c0
+            if c1 is not None:
+                self.cap[1] = c1
             new = self.shape(sd0, sdf)
             if not isinstance(new, _Shape):
                 self.cap = [None, None]
