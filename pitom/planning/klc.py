@@ -15,6 +15,11 @@ joint i active in (5.7), accepting when the evaluated ṡ_max(s_n + Δs) is with
 the prediction. Every trial costs one path evaluation (for a Cartesian path one inverse-kinematics
 solve and one Jacobian, (5.3)); all are counted.
 
+Evenly spaced knots are complemented where ṡ_max itself dips between two knots (a peak of some |f'_i|,
+issue 4): the cubic Hermite of f'_i from (f'_i, f''_i) at the interval's knots — data the knots already
+cost — predicts (5.7) inside, and where it falls > 5 % below both knot values a knot is inserted at the
+predicted minimum (counted), at most 8 times (:func:`_tangent_peak_knots`).
+
 A not-a-knot spline through widely varying values can dip to ≤ 0 between knots; then the interval of
 the dip is halved (one more tangent evaluation, counted) up to six times before `PlanningError`.
 """
@@ -30,6 +35,9 @@ from ..errors import PathError, PlanningError
 from .dynamics import velocity_limit
 
 _MAX_DIP_REFINEMENTS = 6  # knot insertions allowed where the spline dips to <= 0
+_DIP_TOL = 0.05  # insert a knot where the predicted ṡ_max (5.7) dips > 5 % below both knots of its interval
+_PEAK_GRID = 32  # check points per knot interval (the planner's switching-point grid)
+_MAX_PEAK_KNOTS = 8  # knot insertions allowed for tangent peaks between knots
 # C(m, j)/C(6, j): power (ascending, on [0, 1]) to Bernstein coefficients of a degree-6 polynomial
 _BERN = [[float(np.prod(range(m - j + 1, m + 1)) / np.prod(range(7 - j, 7))) for j in range(m + 1)] for m in range(7)]
 
@@ -256,10 +264,11 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
         s_arr = np.linspace(0.0, 1.0, n)
         q, dq, ddq = path.evaluate(s_arr)
         dq = np.asarray(dq, dtype=float)
+        ddq = np.asarray(ddq, dtype=float)
         _check_finite(dq, s_arr)
-        samples[0.0] = (np.asarray(q)[0], dq[0], np.asarray(ddq)[0])
-        samples[1.0] = (np.asarray(q)[-1], dq[-1], np.asarray(ddq)[-1])
-        s_list, v_list, evals = s_arr, velocity_limit(dq, qd_max), n
+        samples[0.0] = (np.asarray(q)[0], dq[0], ddq[0])
+        samples[1.0] = (np.asarray(q)[-1], dq[-1], ddq[-1])
+        s_list, v_list, evals = _tangent_peak_knots(path, qd_max, s_arr, dq, ddq)
     v_arr = np.asarray(v_list, dtype=float)
     s_arr = np.asarray(s_list, dtype=float)
     for _ in range(_MAX_DIP_REFINEMENTS + 1):
@@ -279,6 +288,48 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
             s_arr = np.insert(s_arr, k + 1, mid)
             v_arr = np.insert(v_arr, k + 1, velocity_limit(dq, qd_max))
     raise last
+
+
+def _tangent_peak_knots(path, qd_max, s_arr, dq, ddq):
+    """Evenly spaced knots plus a knot wherever ṡ_max dips between two knots (issue 4).
+
+    ṡ_max(s) = min_i q̇_max,i/|f'_i(s)| (5.7) dips where some |f'_i| peaks. The knot data already hold
+    f'(s_k) and f''(s_k), so on each interval the cubic Hermite H_i(s) of f'_i (matching f'_i and its
+    derivative f''_i at both knots) predicts f'_i between the knots at no cost. Where the predicted limit
+    min_i q̇_max,i/|H_i(s)| (on ``_PEAK_GRID`` points per interval) falls below the lower of the interval's
+    two knot values by more than ``_DIP_TOL`` — a dip no spline through the knots can show — one knot is
+    inserted at the predicted minimum (one more tangent evaluation, counted) and the check repeats, at most
+    ``_MAX_PEAK_KNOTS`` times. For joint lines (f' constant) and quadratic Béziers (f' linear) H_i = f'_i,
+    each q̇_max,i/|f'_i| is smallest at an end of the interval, so the rule never adds a knot there.
+    Returns (knots, ṡ_max at them, tangent evaluations)."""
+    s_arr, dq, ddq = np.array(s_arr, dtype=float), np.array(dq, dtype=float), np.array(ddq, dtype=float)
+    qd = np.abs(np.asarray(qd_max, dtype=float))
+    v_arr = np.asarray(velocity_limit(dq, qd_max), dtype=float)
+    evals = s_arr.size
+    tau = (np.arange(1, _PEAK_GRID) / _PEAK_GRID)[None, :, None]  # interior points of each interval
+    h00, h10 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau  # cubic Hermite basis
+    h01, h11 = -2 * tau**3 + 3 * tau**2, tau**3 - tau**2
+    for _ in range(_MAX_PEAK_KNOTS):
+        if not np.all(np.isfinite(v_arr)):
+            break  # a zero tangent: reported by build_klc
+        h = np.diff(s_arr)[:, None, None]
+        H = h00 * dq[:-1, None] + h10 * h * ddq[:-1, None] + h01 * dq[1:, None] + h11 * h * ddq[1:, None]
+        with np.errstate(divide="ignore"):
+            pred = np.min(qd / np.abs(H), axis=2)  # (K-1, grid): predicted ṡ_max (5.7)
+        depth = pred / np.minimum(v_arr[:-1], v_arr[1:])[:, None]
+        k, j = np.unravel_index(int(np.argmin(depth)), depth.shape)
+        if not depth[k, j] * (1.0 + _DIP_TOL) < 1.0:
+            break
+        s_new = float(s_arr[k] + tau[0, j, 0] * h[k, 0, 0])
+        _, dq_n, ddq_n = path.evaluate(s_new)
+        dq_n = np.asarray(dq_n, dtype=float)
+        _check_finite(dq_n, s_new)
+        evals += 1
+        s_arr = np.insert(s_arr, k + 1, s_new)
+        dq = np.insert(dq, k + 1, dq_n, axis=0)
+        ddq = np.insert(ddq, k + 1, np.asarray(ddq_n, dtype=float), axis=0)
+        v_arr = np.insert(v_arr, k + 1, velocity_limit(dq_n, qd_max))
+    return s_arr, v_arr, evals
 
 
 def _check_finite(dq, s):
