@@ -66,8 +66,6 @@ class ElasticPlant:
         self._d = d.damping
         self._has_damping = bool(np.any(d.damping > 0))
         self._jm_inv = 1.0 / d.motor_inertia
-        self._fv = d.viscous
-        self._fc_pos, self._fc_neg = d.coulomb_pos, d.coulomb_neg
         self._model = robot.model
         self._data = robot.model.createData()
         self._slices = (slice(0, n), slice(n, 2 * n), slice(2 * n, 3 * n), slice(3 * n, 4 * n))
@@ -122,10 +120,10 @@ class ElasticPlant:
         return tau
 
     def motor_friction(self, qd_m) -> np.ndarray:
+        """f_m(q̇_m) [N·m] as the plant applies it: the drive's friction, or zero with friction off."""
         if not self.options.friction:
             return np.zeros_like(qd_m)
-        coul = np.where(qd_m > 0, self._fc_pos, np.where(qd_m < 0, self._fc_neg, 0.0))
-        return self._fv * qd_m + coul
+        return self.robot.drive.motor_friction(qd_m)
 
     # ------------------------------------------------------------------ dynamics
     def derivatives(self, x, u) -> np.ndarray:
