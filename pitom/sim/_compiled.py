@@ -12,34 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 import numba as nb
-import pinocchio as pin
+
+from ..robot._kernels import model_arrays, supports  # noqa: F401  (the model data, shared with path/ and planning/)
 
 _JIT = dict(cache=True)  # no fastmath: the checks below must see NaN and inf
-
-
-def supports(model: pin.Model) -> bool:
-    return all(model.joints[i].shortname() == "JointModelRZ" for i in range(1, model.njoints))
-
-
-def model_arrays(model: pin.Model):
-    """(parent, geom) from a Pinocchio model: parent indices (-1 = base) and one flat float array
-    holding the joint placements Rp (n,3,3), pp (n,3), body spatial inertias I6 (n,6,6) and the
-    gravity vector (3,) — one array, so that a call into the kernel unboxes few arguments."""
-    n = model.njoints - 1
-    parent = np.array([model.parents[i] - 1 for i in range(1, n + 1)], dtype=np.int64)
-    Rp = np.array([model.jointPlacements[i].rotation for i in range(1, n + 1)])
-    pp = np.array([model.jointPlacements[i].translation for i in range(1, n + 1)])
-    I6 = np.zeros((n, 6, 6))
-    for k in range(n):
-        Y = model.inertias[k + 1]
-        m, c, Ic = Y.mass, np.asarray(Y.lever), np.asarray(Y.inertia)
-        cx = np.array([[0, -c[2], c[1]], [c[2], 0, -c[0]], [-c[1], c[0], 0]])
-        I6[k, :3, :3] = Ic - m * cx @ cx
-        I6[k, :3, 3:] = m * cx
-        I6[k, 3:, :3] = -m * cx
-        I6[k, 3:, 3:] = m * np.eye(3)
-    g = np.asarray(model.gravity.linear, dtype=float).copy()
-    return parent, np.concatenate([Rp.ravel(), pp.ravel(), I6.ravel(), g])
 
 
 @nb.njit(**_JIT)

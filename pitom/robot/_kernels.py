@@ -1,0 +1,482 @@
+"""Compiled (numba) kinematics and dynamics of revolute-z chains: the per-point arithmetic of (5.3) and (5.4).
+
+For robots whose joints all turn about their own z axis (every DH robot), one call into compiled
+code replaces dozens of small Pinocchio/numpy calls:
+
+* :func:`tcp_kinematics` — forward kinematics of the chain, the TCP pose and its Jacobian
+  J = [z_j × (p − o_j); z_j] (base frame, rows [v; ω], as :meth:`Robot.jacobian`);
+* :func:`tcp_jacobian_dot` — its time derivative along q̇ (the J̇ of (5.3)), column by column
+  (re-derived below, checked against Pinocchio and finite differences in the tests);
+* :func:`opw_branch` — one branch of the OPW inverse kinematics, the formulas of
+  :meth:`pitom.robot.ik._OPWSolver._solve_lists` (Brandstötter et al. 2014);
+* :func:`pose_residual` — the fk check of an IK solution (max |pose_error|, as ``_pose_residual``);
+* :func:`lu_factor` / :func:`lu_solve` — LU with partial pivoting (LAPACK getrf/getrs order) for J⁻¹;
+* :func:`path_dynamics_point` — the three recursive Newton–Euler passes of one dynamics evaluation
+  (5.4), G(q), M_r f' and M_r f'' + C(q, f')f' in one forward/backward sweep, plus the drive terms.
+
+Model data: :func:`model_arrays` (joint tree, joint placements, body inertias, gravity) — shared with
+the compiled plant of :mod:`pitom.sim._compiled`; :func:`supports` says whether a model qualifies
+(otherwise callers use Pinocchio). No fastmath: NaN and inf must propagate to the checks.
+
+Note: numba's on-disk cache of a function is keyed by its own source file; kernels in other
+modules that call these are recompiled only when their own file changes (clear ``__pycache__``
+after editing this file during development).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+import pinocchio as pin
+
+_JIT = dict(cache=True)  # no fastmath: the checks must see NaN and inf
+TWO_PI = 2.0 * math.pi
+_WRIST_SINGULAR = 1e-10  # as pitom.robot.ik._WRIST_SINGULAR (checked equal in the tests)
+
+
+# --------------------------------------------------------------------------- model data (plain Python)
+def supports(model: pin.Model) -> bool:
+    """True if every joint of the Pinocchio model is a revolute joint about its own z axis."""
+    return all(model.joints[i].shortname() == "JointModelRZ" for i in range(1, model.njoints))
+
+
+def model_arrays(model: pin.Model):
+    """(parent, geom) from a Pinocchio model: parent indices (-1 = base) and one flat float array
+    holding the joint placements Rp (n,3,3), pp (n,3), body spatial inertias I6 (n,6,6) and the
+    gravity vector (3,) — one array, so that a call into the kernel unboxes few arguments."""
+    n = model.njoints - 1
+    parent = np.array([model.parents[i] - 1 for i in range(1, n + 1)], dtype=np.int64)
+    Rp = np.array([model.jointPlacements[i].rotation for i in range(1, n + 1)])
+    pp = np.array([model.jointPlacements[i].translation for i in range(1, n + 1)])
+    I6 = np.zeros((n, 6, 6))
+    for k in range(n):
+        Y = model.inertias[k + 1]
+        m, c, Ic = Y.mass, np.asarray(Y.lever), np.asarray(Y.inertia)
+        cx = np.array([[0, -c[2], c[1]], [c[2], 0, -c[0]], [-c[1], c[0], 0]])
+        I6[k, :3, :3] = Ic - m * cx @ cx
+        I6[k, :3, 3:] = m * cx
+        I6[k, 3:, :3] = -m * cx
+        I6[k, 3:, 3:] = m * np.eye(3)
+    g = np.asarray(model.gravity.linear, dtype=float).copy()
+    return parent, np.concatenate([Rp.ravel(), pp.ravel(), I6.ravel(), g])
+
+
+def frame_array(model: pin.Model, frame_id: int) -> np.ndarray:
+    """(13,): the frame's parent joint (0-based, as a float), its placement in that joint's frame,
+    rotation (row-major 9) and translation (3) — the TCP data of :func:`tcp_kinematics`."""
+    f = model.frames[frame_id]
+    j = f.parentJoint if hasattr(f, "parentJoint") else f.parent
+    M = f.placement
+    return np.concatenate([[float(j - 1)], np.asarray(M.rotation).ravel(), np.asarray(M.translation)])
+
+
+def drive_rows(drive) -> np.ndarray:
+    """(4, n): r²J_m, r²f_v, r·f_c+, r·f_c− — the link-side drive terms of (5.1) in (5.4)."""
+    r = np.asarray(drive.gear_ratio, dtype=float)
+    return np.ascontiguousarray(np.vstack([
+        np.asarray(drive.reflected_inertia, dtype=float),
+        np.asarray(r**2 * drive.viscous, dtype=float),
+        r * np.asarray(drive.coulomb_pos, dtype=float),
+        r * np.asarray(drive.coulomb_neg, dtype=float),
+    ]))
+
+
+def opw_array(p, k: float, psi3: float, base_inv: np.ndarray, tool_inv: np.ndarray) -> np.ndarray:
+    """(53,): a1, a2, b, c1, c2, c3, c4, k, ψ3, σ (6), q* (6), B⁻¹ (16), E⁻¹ (16) for :func:`opw_branch`."""
+    return np.concatenate([[p.a1, p.a2, p.b, p.c1, p.c2, p.c3, p.c4, k, psi3],
+                           np.asarray(p.sign, float), np.asarray(p.q_zero, float),
+                           np.asarray(base_inv, float).ravel(), np.asarray(tool_inv, float).ravel()])
+
+
+# --------------------------------------------------------------------------- kinematics
+@nb.njit(**_JIT)
+def chain_placements(parent, geom, q, Ro, po):
+    """World rotation Ro (n,3,3) and origin po (n,3) of every joint frame at q, as Pinocchio's
+    forwardKinematics: oMi = oMλ · jointPlacement_i · Rz(q_i)."""
+    n = q.shape[0]
+    Rp = geom[: 9 * n].reshape((n, 3, 3))
+    pp = geom[9 * n : 12 * n].reshape((n, 3))
+    E = np.empty((3, 3))
+    for i in range(n):
+        c, s = math.cos(q[i]), math.sin(q[i])
+        for r in range(3):  # E = Rp · Rz(q)
+            E[r, 0] = Rp[i, r, 0] * c + Rp[i, r, 1] * s
+            E[r, 1] = -Rp[i, r, 0] * s + Rp[i, r, 1] * c
+            E[r, 2] = Rp[i, r, 2]
+        lam = parent[i]
+        if lam < 0:
+            for r in range(3):
+                po[i, r] = pp[i, r]
+                for k in range(3):
+                    Ro[i, r, k] = E[r, k]
+        else:
+            for r in range(3):
+                acc = po[lam, r]
+                for k in range(3):
+                    acc += Ro[lam, r, k] * pp[i, k]
+                po[i, r] = acc
+                for k in range(3):
+                    Ro[i, r, k] = Ro[lam, r, 0] * E[0, k] + Ro[lam, r, 1] * E[1, k] + Ro[lam, r, 2] * E[2, k]
+
+
+@nb.njit(**_JIT)
+def tcp_kinematics(parent, geom, frame, q, Ro, po, X, J):
+    """TCP pose X (4,4) and Jacobian J (6,n) (rows [v; ω], base frame) at q; fills Ro, po too.
+
+    Column j of J, for joints j on the TCP's branch: [z_j × (p − o_j); z_j] with z_j the world
+    joint axis and o_j the joint origin (revolute joints); 0 for the other joints."""
+    n = q.shape[0]
+    chain_placements(parent, geom, q, Ro, po)
+    jt = int(frame[0])
+    for r in range(3):
+        acc = po[jt, r]
+        for k in range(3):
+            acc += Ro[jt, r, k] * frame[10 + k]
+        X[r, 3] = acc
+        for k in range(3):
+            X[r, k] = Ro[jt, r, 0] * frame[1 + k] + Ro[jt, r, 1] * frame[4 + k] + Ro[jt, r, 2] * frame[7 + k]
+    X[3, 0] = 0.0
+    X[3, 1] = 0.0
+    X[3, 2] = 0.0
+    X[3, 3] = 1.0
+    for r in range(6):
+        for j in range(n):
+            J[r, j] = 0.0
+    j = jt
+    while j >= 0:
+        zx, zy, zz = Ro[j, 0, 2], Ro[j, 1, 2], Ro[j, 2, 2]
+        dx, dy, dz = X[0, 3] - po[j, 0], X[1, 3] - po[j, 1], X[2, 3] - po[j, 2]
+        J[0, j] = zy * dz - zz * dy
+        J[1, j] = zz * dx - zx * dz
+        J[2, j] = zx * dy - zy * dx
+        J[3, j] = zx
+        J[4, j] = zy
+        J[5, j] = zz
+        j = parent[j]
+
+
+@nb.njit(**_JIT)
+def tcp_jacobian_dot(parent, frame, Ro, po, X, dq, Jd):
+    """dJ/dt (6,n) of :func:`tcp_kinematics`' J along q̇ = dq (after that call: Ro, po, X at q).
+
+    With ω_j the angular velocity of body j and v_j the velocity of its origin o_j (forward
+    recursion ω_j = ω_λ + z_j q̇_j, v_j = v_λ + ω_λ × (o_j − o_λ)), the TCP velocity
+    ṗ = v_t + ω_t × (p − o_t) (t the TCP's joint) and ż_j = ω_j × z_j, differentiating
+    J_j = [z_j × (p − o_j); z_j] gives J̇_j = [ż_j × (p − o_j) + z_j × (ṗ − v_j); ż_j]."""
+    n = dq.shape[0]
+    w = np.zeros((n, 3))
+    v = np.zeros((n, 3))
+    for i in range(n):
+        lam = parent[i]
+        if lam >= 0:
+            dx, dy, dz = po[i, 0] - po[lam, 0], po[i, 1] - po[lam, 1], po[i, 2] - po[lam, 2]
+            wx, wy, wz = w[lam, 0], w[lam, 1], w[lam, 2]
+            v[i, 0] = v[lam, 0] + wy * dz - wz * dy
+            v[i, 1] = v[lam, 1] + wz * dx - wx * dz
+            v[i, 2] = v[lam, 2] + wx * dy - wy * dx
+            for r in range(3):
+                w[i, r] = w[lam, r] + Ro[i, r, 2] * dq[i]
+        else:
+            for r in range(3):
+                w[i, r] = Ro[i, r, 2] * dq[i]
+    jt = int(frame[0])
+    px, py, pz = X[0, 3] - po[jt, 0], X[1, 3] - po[jt, 1], X[2, 3] - po[jt, 2]
+    vpx = v[jt, 0] + w[jt, 1] * pz - w[jt, 2] * py
+    vpy = v[jt, 1] + w[jt, 2] * px - w[jt, 0] * pz
+    vpz = v[jt, 2] + w[jt, 0] * py - w[jt, 1] * px
+    for r in range(6):
+        for j in range(n):
+            Jd[r, j] = 0.0
+    j = jt
+    while j >= 0:
+        zx, zy, zz = Ro[j, 0, 2], Ro[j, 1, 2], Ro[j, 2, 2]
+        wx, wy, wz = w[j, 0], w[j, 1], w[j, 2]
+        ax, ay, az = wy * zz - wz * zy, wz * zx - wx * zz, wx * zy - wy * zx  # ż_j = ω_j × z_j
+        dx, dy, dz = X[0, 3] - po[j, 0], X[1, 3] - po[j, 1], X[2, 3] - po[j, 2]
+        ux, uy, uz = vpx - v[j, 0], vpy - v[j, 1], vpz - v[j, 2]
+        Jd[0, j] = (ay * dz - az * dy) + (zy * uz - zz * uy)
+        Jd[1, j] = (az * dx - ax * dz) + (zz * ux - zx * uz)
+        Jd[2, j] = (ax * dy - ay * dx) + (zx * uy - zy * ux)
+        Jd[3, j] = ax
+        Jd[4, j] = ay
+        Jd[5, j] = az
+        j = parent[j]
+
+
+@nb.njit(**_JIT)
+def pose_residual(Xt, X):
+    """max |[p_t − p; log(R_t Rᵀ)]| [m, rad] for two (4,4) poses, the formulas of
+    :func:`pitom.robot.ik._pose_residual` on all six rows. Near θ = π (sin θ < 1e-7, trace < −1)
+    the general logarithm's axis branch is not reproduced: π is returned there (θ ≈ π), far above
+    any verification tolerance."""
+    e00 = Xt[0, 0] * X[0, 0] + Xt[0, 1] * X[0, 1] + Xt[0, 2] * X[0, 2]
+    e11 = Xt[1, 0] * X[1, 0] + Xt[1, 1] * X[1, 1] + Xt[1, 2] * X[1, 2]
+    e22 = Xt[2, 0] * X[2, 0] + Xt[2, 1] * X[2, 1] + Xt[2, 2] * X[2, 2]
+    w0 = (Xt[2, 0] * X[1, 0] + Xt[2, 1] * X[1, 1] + Xt[2, 2] * X[1, 2]) - (
+        Xt[1, 0] * X[2, 0] + Xt[1, 1] * X[2, 1] + Xt[1, 2] * X[2, 2])
+    w1 = (Xt[0, 0] * X[2, 0] + Xt[0, 1] * X[2, 1] + Xt[0, 2] * X[2, 2]) - (
+        Xt[2, 0] * X[0, 0] + Xt[2, 1] * X[0, 1] + Xt[2, 2] * X[0, 2])
+    w2 = (Xt[1, 0] * X[0, 0] + Xt[1, 1] * X[0, 1] + Xt[1, 2] * X[0, 2]) - (
+        Xt[0, 0] * X[1, 0] + Xt[0, 1] * X[1, 1] + Xt[0, 2] * X[1, 2])
+    tr = min(max((e00 + e11 + e22 - 1.0) / 2.0, -1.0), 1.0)
+    sin_t = 0.5 * math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    theta = math.atan2(sin_t, tr)
+    if sin_t < 1e-7 and tr < 0:
+        rot = theta
+    else:
+        scale = 0.5 + theta * theta / 12.0 if sin_t < 1e-7 else theta / (2.0 * sin_t)
+        rot = max(abs(w0 * scale), abs(w1 * scale), abs(w2 * scale))
+    err = max(abs(Xt[0, 3] - X[0, 3]), abs(Xt[1, 3] - X[1, 3]), abs(Xt[2, 3] - X[2, 3]), rot)
+    if err != err or rot != rot:
+        return math.nan
+    return err
+
+
+# --------------------------------------------------------------------------- inverse kinematics
+@nb.njit(**_JIT)
+def opw_branch(opw, X, branch, t4_ref, w_ref, q):
+    """OPW branch ``branch`` (0–7) of the TCP pose X (4,4) into q (6,), wrapped to (−π, π] in θ;
+    θ4 = t4_ref (flipped by π off the wrist branch w_ref) at the wrist singularity. Returns the
+    why code of ``_solve_lists``: 0 solved, 1 wrist centre inside the shoulder offset, 3 out of reach.
+    ``opw``: :func:`opw_array`."""
+    a1, b, c1, c2, c4, k, psi3 = opw[0], opw[2], opw[3], opw[4], opw[6], opw[7], opw[8]
+    pi = math.pi
+    # T = B⁻¹ X E⁻¹ (the OPW frame), rows 0..2
+    T = np.empty((3, 4))
+    tmp = np.empty((3, 4))
+    for r in range(3):
+        for c in range(4):
+            acc = 0.0
+            for m in range(4):
+                acc += opw[21 + 4 * r + m] * X[m, c]
+            tmp[r, c] = acc
+    for r in range(3):
+        for c in range(4):
+            acc = 0.0
+            for m in range(4):
+                acc += tmp[r, m] * opw[37 + 4 * m + c]
+            T[r, c] = acc
+    r00, r02, r10, r12, r20, r22 = T[0, 0], T[0, 2], T[1, 0], T[1, 2], T[2, 0], T[2, 2]
+    wx, wy, wz = T[0, 3] - c4 * r02, T[1, 3] - c4 * r12, T[2, 3] - c4 * r22
+    disc = wx * wx + wy * wy - b * b
+    if disc < 0:
+        return 1
+    sq = math.sqrt(disc)
+    X1 = sq if (branch >> 2) == 0 else -sq
+    t1 = math.atan2(wy, wx) - math.atan2(b, X1)
+    xx, zz = X1 - a1, wz - c1
+    D = (xx * xx + zz * zz - c2 * c2 - k * k) / (2.0 * c2 * k)
+    if not abs(D) <= 1.0 + 1e-12:
+        return 3
+    acos_d = math.acos(min(max(D, -1.0), 1.0))
+    ct1, st1 = math.cos(t1), math.sin(t1)
+    a0, a2 = ct1 * r00 + st1 * r10, ct1 * r02 + st1 * r12
+    m10, m12 = ct1 * r10 - st1 * r00, ct1 * r12 - st1 * r02
+    phi = acos_d if ((branch >> 1) & 1) == 0 else -acos_d  # φ = θ3 + ψ3
+    t3 = phi - psi3
+    t2 = math.atan2(xx, zz) - math.atan2(k * math.sin(phi), c2 + k * math.cos(phi))
+    c23, s23 = math.cos(t2 + t3), math.sin(t2 + t3)
+    m00, m02 = c23 * a0 - s23 * r20, c23 * a2 - s23 * r22
+    m20, m22 = s23 * a0 + c23 * r20, s23 * a2 + c23 * r22
+    s5 = math.hypot(m02, m12)
+    wr = 1.0 if (branch & 1) == 0 else -1.0
+    t5 = math.atan2(wr * s5, m22)
+    if s5 < _WRIST_SINGULAR:
+        t4 = t4_ref + (0.0 if w_ref == wr else pi)
+    else:
+        t4 = math.atan2(wr * m12, wr * m02)
+    cs4, sn4 = math.cos(t4), math.sin(t4)
+    t6 = math.atan2(cs4 * m10 - sn4 * m00, math.cos(t5) * (cs4 * m00 + sn4 * m10) - math.sin(t5) * m20)
+    th0, th1, th2, th3, th4, th5 = t1, t2, t3, t4, t5, t6
+    q[0] = opw[9] * ((th0 + pi) % TWO_PI - pi) + opw[15]
+    q[1] = opw[10] * ((th1 + pi) % TWO_PI - pi) + opw[16]
+    q[2] = opw[11] * ((th2 + pi) % TWO_PI - pi) + opw[17]
+    q[3] = opw[12] * ((th3 + pi) % TWO_PI - pi) + opw[18]
+    q[4] = opw[13] * ((th4 + pi) % TWO_PI - pi) + opw[19]
+    q[5] = opw[14] * ((th5 + pi) % TWO_PI - pi) + opw[20]
+    return 0
+
+
+# --------------------------------------------------------------------------- linear algebra
+@nb.njit(**_JIT)
+def lu_factor(A, piv):
+    """In-place LU with partial pivoting of A (n,n), row interchanges in piv (as LAPACK getrf: the
+    first largest |entry| of the column is the pivot). Returns LAPACK's info: 0, or j + 1 for the
+    first exactly zero pivot U[j, j] (the factorization is completed, as LAPACK does)."""
+    n = A.shape[0]
+    info = 0
+    for j in range(n):
+        p = j
+        big = abs(A[j, j])
+        for i in range(j + 1, n):
+            if abs(A[i, j]) > big:
+                big = abs(A[i, j])
+                p = i
+        piv[j] = p
+        if A[p, j] != 0.0:
+            if p != j:
+                for c in range(n):
+                    t = A[j, c]
+                    A[j, c] = A[p, c]
+                    A[p, c] = t
+            d = A[j, j]
+            for i in range(j + 1, n):
+                A[i, j] /= d
+        elif info == 0:
+            info = j + 1
+        for i in range(j + 1, n):
+            f = A[i, j]
+            if f != 0.0:
+                for c in range(j + 1, n):
+                    A[i, c] -= f * A[j, c]
+    return info
+
+
+@nb.njit(**_JIT)
+def lu_solve(LU, piv, b, x):
+    """x = A⁻¹ b from :func:`lu_factor`'s LU and piv (b is not changed)."""
+    n = LU.shape[0]
+    for i in range(n):
+        x[i] = b[i]
+    for i in range(n):
+        p = piv[i]
+        if p != i:
+            t = x[i]
+            x[i] = x[p]
+            x[p] = t
+    for i in range(n):
+        acc = x[i]
+        for c in range(i):
+            acc -= LU[i, c] * x[c]
+        x[i] = acc
+    for i in range(n - 1, -1, -1):
+        acc = x[i]
+        for c in range(i + 1, n):
+            acc -= LU[i, c] * x[c]
+        x[i] = acc / LU[i, i]
+
+
+# --------------------------------------------------------------------------- dynamics (5.4)
+@nb.njit(**_JIT)
+def path_dynamics_point(parent, geom, drv, q, dq, ddq):
+    """One dynamics evaluation (5.4) at (q, f', f''): (code, out) with out (5, n) rows m, b, d, e, g.
+
+    Three recursive Newton–Euler passes (Featherstone 2008, Table 5.1; body coordinates, spatial
+    vectors [angular; linear]) share one forward/backward sweep and the joint transforms:
+    G(q) (v = 0, q̈ = 0, base acceleration −g), M_r f' (v = 0, q̈ = f', no gravity) and
+    M_r f'' + C(q, f')f' (v = f', q̈ = f'', no gravity) — rnea is linear in q̈ and in the base
+    acceleration, so these equal rnea(q, 0, f') − G and rnea(q, f', f'') − G. Then (5.1)/(5.4):
+    m = M_r f' + r²J_m f', b = M_r f'' + C f' + r²J_m f'', d = r²f_v f', e = G + r·f_c(sign f').
+    ``drv``: :func:`drive_rows`. code 1 (and out unset) if q, f' or f'' is not finite."""
+    n = q.shape[0]
+    out = np.empty((5, n))
+    for i in range(n):
+        if not (math.isfinite(q[i]) and math.isfinite(dq[i]) and math.isfinite(ddq[i])):
+            return 1, out
+    Rp = geom[: 9 * n].reshape((n, 3, 3))
+    pp = geom[9 * n : 12 * n].reshape((n, 3))
+    I6 = geom[12 * n : 48 * n].reshape((n, 6, 6))
+    g = geom[48 * n : 48 * n + 3]
+    E = np.empty((n, 3, 3))
+    vb = np.empty((n, 6))  # velocity of the C pass (v = f')
+    acc = np.empty((3, n, 6))  # accelerations of the G, M and B passes
+    frc = np.empty((3, n, 6))  # forces
+    t0 = np.empty(3)
+    ipv = np.empty(6)
+    ia = np.empty(6)
+    for i in range(n):
+        cq, sq = math.cos(q[i]), math.sin(q[i])
+        for r in range(3):  # E = (Rp Rz)ᵀ: parent → body coordinates
+            E[i, 0, r] = Rp[i, r, 0] * cq + Rp[i, r, 1] * sq
+            E[i, 1, r] = -Rp[i, r, 0] * sq + Rp[i, r, 1] * cq
+            E[i, 2, r] = Rp[i, r, 2]
+        lam = parent[i]
+        px, py, pz = pp[i, 0], pp[i, 1], pp[i, 2]
+        if lam >= 0:
+            # v = X v_λ: ω = E ω_λ, v_lin = E (v_λ − p × ω_λ)
+            wx, wy, wz = vb[lam, 0], vb[lam, 1], vb[lam, 2]
+            t0[0] = vb[lam, 3] - (py * wz - pz * wy)
+            t0[1] = vb[lam, 4] - (pz * wx - px * wz)
+            t0[2] = vb[lam, 5] - (px * wy - py * wx)
+            for r in range(3):
+                vb[i, r] = E[i, r, 0] * wx + E[i, r, 1] * wy + E[i, r, 2] * wz
+                vb[i, 3 + r] = E[i, r, 0] * t0[0] + E[i, r, 1] * t0[1] + E[i, r, 2] * t0[2]
+            for k in range(3):
+                ax, ay, az = acc[k, lam, 0], acc[k, lam, 1], acc[k, lam, 2]
+                t0[0] = acc[k, lam, 3] - (py * az - pz * ay)
+                t0[1] = acc[k, lam, 4] - (pz * ax - px * az)
+                t0[2] = acc[k, lam, 5] - (px * ay - py * ax)
+                for r in range(3):
+                    acc[k, i, r] = E[i, r, 0] * ax + E[i, r, 1] * ay + E[i, r, 2] * az
+                    acc[k, i, 3 + r] = E[i, r, 0] * t0[0] + E[i, r, 1] * t0[1] + E[i, r, 2] * t0[2]
+        else:
+            for r in range(6):
+                vb[i, r] = 0.0
+                acc[1, i, r] = 0.0
+                acc[2, i, r] = 0.0
+            # G pass: the base accelerates upwards, a_0 = [0; −g]
+            for r in range(3):
+                acc[0, i, r] = 0.0
+                acc[0, i, 3 + r] = -(E[i, r, 0] * g[0] + E[i, r, 1] * g[1] + E[i, r, 2] * g[2])
+        vb[i, 2] += dq[i]
+        # a += S q̈ + v ×m S q̇ (S = e_z angular); only the B pass has v ≠ 0
+        acc[1, i, 2] += dq[i]
+        acc[2, i, 2] += ddq[i]
+        acc[2, i, 0] += vb[i, 1] * dq[i]
+        acc[2, i, 1] += -vb[i, 0] * dq[i]
+        acc[2, i, 3] += vb[i, 4] * dq[i]
+        acc[2, i, 4] += -vb[i, 3] * dq[i]
+        # f = I a (+ v ×* I v in the B pass)
+        for r in range(6):
+            s = 0.0
+            for c in range(6):
+                s += I6[i, r, c] * vb[i, c]
+            ipv[r] = s
+        for k in range(3):
+            for r in range(6):
+                s = 0.0
+                for c in range(6):
+                    s += I6[i, r, c] * acc[k, i, c]
+                ia[r] = s
+            for r in range(6):
+                frc[k, i, r] = ia[r]
+        w0, w1, w2, l0, l1, l2 = vb[i, 0], vb[i, 1], vb[i, 2], vb[i, 3], vb[i, 4], vb[i, 5]
+        # v ×* (I v) = [ω × n + v_lin × f_lin ; ω × f_lin]
+        frc[2, i, 0] += (w1 * ipv[2] - w2 * ipv[1]) + (l1 * ipv[5] - l2 * ipv[4])
+        frc[2, i, 1] += (w2 * ipv[0] - w0 * ipv[2]) + (l2 * ipv[3] - l0 * ipv[5])
+        frc[2, i, 2] += (w0 * ipv[1] - w1 * ipv[0]) + (l0 * ipv[4] - l1 * ipv[3])
+        frc[2, i, 3] += w1 * ipv[5] - w2 * ipv[4]
+        frc[2, i, 4] += w2 * ipv[3] - w0 * ipv[5]
+        frc[2, i, 5] += w0 * ipv[4] - w1 * ipv[3]
+    for i in range(n - 1, -1, -1):
+        lam = parent[i]
+        px, py, pz = pp[i, 0], pp[i, 1], pp[i, 2]
+        for k in range(3):
+            out[(4, 0, 1)[k], i] = frc[k, i, 2]  # τ_i = Sᵀ f_i
+            if lam < 0:
+                continue
+            # f_λ += Xᵀ f = [Eᵀn + p × (Eᵀf); Eᵀf]
+            for r in range(3):
+                sn = 0.0
+                sf = 0.0
+                for c in range(3):
+                    sn += E[i, c, r] * frc[k, i, c]
+                    sf += E[i, c, r] * frc[k, i, 3 + c]
+                ia[r] = sn
+                ia[3 + r] = sf
+            frc[k, lam, 0] += ia[0] + (py * ia[5] - pz * ia[4])
+            frc[k, lam, 1] += ia[1] + (pz * ia[3] - px * ia[5])
+            frc[k, lam, 2] += ia[2] + (px * ia[4] - py * ia[3])
+            frc[k, lam, 3] += ia[3]
+            frc[k, lam, 4] += ia[4]
+            frc[k, lam, 5] += ia[5]
+    for i in range(n):
+        out[0, i] += drv[0, i] * dq[i]  # M f' = M_r f' + r²J_m f'
+        out[1, i] += drv[0, i] * ddq[i]
+        out[2, i] = drv[1, i] * dq[i]  # d = r²f_v f'
+        # e = G + r·f_c(sign(r f')): Coulomb friction in the direction of motion, none where f'_i = 0
+        coul = drv[2, i] if dq[i] > 0 else (drv[3, i] if dq[i] < 0 else 0.0)
+        out[3, i] = out[4, i] + coul
+    return 0, out
