@@ -58,6 +58,20 @@ class SafetyLimits:
     saturation_time: float = 0.1
     runaway_factor: float = 10.0
 
+    def __post_init__(self):
+        fe = np.asarray(self.following_error, dtype=float)
+        if fe.ndim > 1 or np.isnan(fe).any() or (fe <= 0).any():
+            raise SimulationError(
+                f"SafetyLimits.following_error must be > 0 rad (math.inf disables it), a scalar or one value per "
+                f"joint, got {self.following_error!r}"
+            )
+        if not (self.saturation_time > 0):  # NaN fails too; math.inf disables the saturation stop
+            raise SimulationError(f"SafetyLimits.saturation_time must be > 0 s (math.inf disables it), got {self.saturation_time!r}")
+        if not (self.runaway_factor >= 1):
+            raise SimulationError(
+                f"SafetyLimits.runaway_factor must be >= 1 (a multiple of the motors' peak speed), got {self.runaway_factor!r}"
+            )
+
 
 @dataclass
 class SimLog:
@@ -165,7 +179,12 @@ class Simulator:
         self._u_max = d.motor_torque_max
         self._rinv = 1.0 / d.gear_ratio
         self._qd_runaway = safety.runaway_factor * d.motor_speed_max
-        self._ferr = np.broadcast_to(np.asarray(safety.following_error, dtype=float), (plant.dof,))
+        fe = np.asarray(safety.following_error, dtype=float)
+        if fe.shape not in ((), (plant.dof,)):
+            raise SimulationError(
+                f"SafetyLimits.following_error must be a scalar or have shape ({plant.dof},), got {fe.shape}"
+            )
+        self._ferr = np.broadcast_to(fe, (plant.dof,))
 
     def run(
         self,
@@ -183,6 +202,11 @@ class Simulator:
             raise SimulationError(f"x0 must be a finite array of shape ({4 * n},), got {x.shape}")
         h = self.h
         steps = int(round(duration / h))
+        if steps < 1 or abs(duration / h - steps) > 1e-9 * max(1.0, duration / h):
+            raise SimulationError(
+                f"duration {duration} s is not a positive integer multiple of the base period {h} s "
+                f"(the nearest is {max(steps, 1) * h:.12g} s)"
+            )
         log = SimLog.allocate(steps + 1, n)
         log.t[:] = np.arange(steps + 1) * h
         ref_rows = np.empty((steps // self.ref_every + 1, 3, n))
@@ -210,6 +234,12 @@ class Simulator:
                 meas = sensor.measure(t, x)
             if k % ref_every == 0:  # 2. trajectory
                 ref = ref_src.sample(t)
+                shapes = (np.shape(ref.q), np.shape(ref.qd), np.shape(ref.qdd))
+                if shapes != ((n,), (n,), (n,)):
+                    raise SimulationError(
+                        f"reference {type(ref_src).__name__} returned q, qd, qdd of shapes {shapes} at "
+                        f"t = {t:.4f} s; ({n},) each is needed"
+                    )
                 row = ref_rows[k // ref_every]
                 row[0], row[1], row[2] = ref.q, ref.qd, ref.qdd
             if k % ctrl_every == 0:  # 3. control, 4. hold (saturated at the drive)
@@ -222,9 +252,10 @@ class Simulator:
                             f"t = {t:.4f} s; a motor torque of shape ({n},) is needed"
                         )
                 # u is reused: the log keeps copies, and the plant reads it before the next command
+                held = cmd  # the raw command, held until the next servo tick
                 code, j = servo_checks(ref.q, meas.q_m, limits, cmd, u, sat, sat_count, sat_max)
-            else:
-                code, j = servo_checks(ref.q, meas.q_m, limits, u, u, sat, sat_count, sat_max)
+            else:  # the held raw command again: the same u, and a saturated joint stays saturated
+                code, j = servo_checks(ref.q, meas.q_m, limits, held, u, sat, sat_count, sat_max)
             # 5. log
             log_x[k] = x
             log_u[k] = u

@@ -13,6 +13,7 @@ zero in the thesis). q̈_r comes from the articulated-body algorithm on the link
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import Enum
 
@@ -47,9 +48,13 @@ class ElasticPlant:
     """Flexible-joint robot (3.1) integrated with classical RK4."""
 
     def __init__(self, robot, *, friction: bool = True, substeps: int = 1, backend=PlantBackend.AUTO):
-        if int(substeps) != substeps or substeps < 1:
-            raise SimulationError(f"substeps must be a positive integer, got {substeps}")
-        backend = PlantBackend(backend)
+        if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
+            raise SimulationError(f"substeps must be a positive integer, got {substeps!r}")
+        try:
+            backend = PlantBackend(backend)
+        except ValueError:
+            names = ", ".join(repr(b.value) for b in PlantBackend)
+            raise SimulationError(f"unknown plant backend {backend!r}; one of {names}") from None
         if backend is PlantBackend.AUTO:
             backend = PlantBackend.COMPILED if _compiled.supports(robot.model) else PlantBackend.PINOCCHIO
         elif backend is PlantBackend.COMPILED and not _compiled.supports(robot.model):
@@ -78,11 +83,18 @@ class ElasticPlant:
     def state(self, q_r, qd_r=None, q_m=None, qd_m=None) -> np.ndarray:
         """Assemble x; by default at rest with the spring relaxed at q_m = r q_r."""
         n = self.dof
-        q_r = np.asarray(q_r, dtype=float).reshape(n)
-        qd_r = np.zeros(n) if qd_r is None else np.asarray(qd_r, dtype=float).reshape(n)
-        q_m = self._r * q_r if q_m is None else np.asarray(q_m, dtype=float).reshape(n)
-        qd_m = self._r * qd_r if qd_m is None else np.asarray(qd_m, dtype=float).reshape(n)
+        q_r = self._vector(q_r, n, "q_r")
+        qd_r = np.zeros(n) if qd_r is None else self._vector(qd_r, n, "qd_r")
+        q_m = self._r * q_r if q_m is None else self._vector(q_m, n, "q_m")
+        qd_m = self._r * qd_r if qd_m is None else self._vector(qd_m, n, "qd_m")
         return np.concatenate([q_r, qd_r, q_m, qd_m])
+
+    def _vector(self, a, size: int, what: str) -> np.ndarray:
+        """a as a float array of shape (size,), or SimulationError naming it (no broadcasting, no reshaping)."""
+        arr = np.asarray(a, dtype=float)
+        if arr.shape != (size,):
+            raise SimulationError(f"{self.robot.name}: {what} must have shape ({size},), got {arr.shape}")
+        return arr
 
     def static_equilibrium(self, q_r) -> tuple[np.ndarray, np.ndarray]:
         """(x, u) holding the links still at q_r against gravity: the spring carries G(q_r),
@@ -128,8 +140,9 @@ class ElasticPlant:
     # ------------------------------------------------------------------ dynamics
     def derivatives(self, x, u) -> np.ndarray:
         """ẋ of (3.1a)/(3.1b) for state x (4·dof,) and motor torque u (dof,)."""
+        x, u = self._vector(x, 4 * self.dof, "state x"), self._vector(u, self.dof, "motor torque u")
         if self.options.backend is PlantBackend.COMPILED:
-            return _compiled.derivatives(*self._kernel_args, np.asarray(x, float), np.asarray(u, float), self._work)
+            return _compiled.derivatives(*self._kernel_args, x, u, self._work)
         return self._derivatives_numpy(x, u)
 
     def _derivatives_numpy(self, x, u) -> np.ndarray:
@@ -151,11 +164,14 @@ class ElasticPlant:
 
     def step(self, x, u, dt: float) -> np.ndarray:
         """Advance x by dt [s] under constant (zero-order-held) u with ``substeps`` RK4 steps."""
+        n = self.dof
+        if type(x) is not np.ndarray or x.dtype != np.float64 or x.shape != (4 * n,):
+            x = np.ascontiguousarray(self._vector(x, 4 * n, "state x"))
+        if type(u) is not np.ndarray or u.dtype != np.float64 or u.shape != (n,):
+            u = np.ascontiguousarray(self._vector(u, n, "motor torque u"))
+        if not (dt > 0 and math.isfinite(dt)):
+            raise SimulationError(f"step: dt must be a positive finite time [s], got {dt}")
         if self.options.backend is PlantBackend.COMPILED:
-            if type(x) is not np.ndarray or x.dtype != np.float64:
-                x = np.ascontiguousarray(x, dtype=float)
-            if type(u) is not np.ndarray or u.dtype != np.float64:
-                u = np.ascontiguousarray(u, dtype=float)
             return _compiled.rk4(*self._kernel_args, x, u, dt, self.options.substeps, self._work)
         h = dt / self.options.substeps
         f = self._derivatives_numpy
@@ -180,7 +196,7 @@ class ElasticPlant:
     # ------------------------------------------------------------------ energy
     def energy(self, x) -> float:
         """Total mechanical energy [J]: link and motor kinetic, spring, link gravity potential."""
-        q_r, qd_r, q_m, qd_m = self.split(np.asarray(x, dtype=float))
+        q_r, qd_r, q_m, qd_m = self.split(self._vector(x, 4 * self.dof, "state x"))
         m_r = self.robot.link_mass_matrix(q_r)
         defl = q_r - q_m * self._rinv
         return float(

@@ -177,8 +177,16 @@ def test_bad_plant_options():
     r = pitom.load_robot("planar2")
     with pytest.raises(SimulationError):
         ElasticPlant(r, substeps=0)
-    with pytest.raises(ValueError):
+    with pytest.raises(SimulationError, match="cuda"):
         ElasticPlant(r, backend="cuda")
+    with pytest.raises(SimulationError, match="substeps"):
+        ElasticPlant(r, substeps="a")
+    p = ElasticPlant(r)
+    for bad in (lambda: p.derivatives(np.zeros(7), np.zeros(2)), lambda: p.derivatives(np.zeros(8), np.zeros(1)),
+                lambda: p.step(np.zeros(9), np.zeros(2), 1e-3), lambda: p.step(np.zeros(8), np.zeros(2), -1e-3),
+                lambda: p.state(np.zeros(3)), lambda: p.energy(np.zeros((2, 8)))):
+        with pytest.raises(SimulationError, match="shape|dt"):
+            bad()
 
 
 def test_urdf_robot_uses_pinocchio_backend_when_joints_are_not_rz(tmp_path):
@@ -187,8 +195,21 @@ def test_urdf_robot_uses_pinocchio_backend_when_joints_are_not_rz(tmp_path):
     data = Path(__file__).resolve().parents[1] / "data"
     r = pitom.load_robot(data / "planar2_urdf.toml")
     p = ElasticPlant(r)
-    # URDF revolute joints about z are parsed as RevoluteUnaligned or RZ; either way the plant works
-    assert p.options.backend in (PlantBackend.COMPILED, PlantBackend.PINOCCHIO)
+    assert p.options.backend is PlantBackend.COMPILED  # joints about z: the compiled kernel applies
     dh = ElasticPlant(pitom.load_robot("planar2"))
     x = np.random.default_rng(0).normal(size=8)
     np.testing.assert_allclose(p.derivatives(x, np.ones(2)), dh.derivatives(x, np.ones(2)), rtol=1e-10, atol=1e-8)
+    # the same arm with the world turned by R_x(90°): joint axes z -> -y, gravity -y -> -z, inertia yy <-> zz;
+    # not revolute-z, so the Pinocchio backend runs it, and the joint-space dynamics are unchanged
+    urdf = (data / "planar2.urdf").read_text()
+    urdf = urdf.replace('axis xyz="0 0 1"', 'axis xyz="0 -1 0"')
+    urdf = urdf.replace('iyy="0.5" iyz="0" izz="1.0"', 'iyy="1.0" iyz="0" izz="0.5"')
+    urdf = urdf.replace('iyy="0.75" iyz="0" izz="1.5"', 'iyy="1.5" iyz="0" izz="0.75"')
+    assert urdf.count('axis xyz="0 -1 0"') == 2 and 'izz="0.75"' in urdf and 'izz="0.5"' in urdf
+    (tmp_path / "planar2.urdf").write_text(urdf)
+    toml = (data / "planar2_urdf.toml").read_text().replace("gravity = [0.0, -9.81, 0.0]", "gravity = [0.0, 0.0, -9.81]")
+    assert "gravity = [0.0, 0.0, -9.81]" in toml
+    (tmp_path / "planar2_y.toml").write_text(toml)
+    py = ElasticPlant(pitom.load_robot(tmp_path / "planar2_y.toml"))
+    assert py.options.backend is PlantBackend.PINOCCHIO
+    np.testing.assert_allclose(py.derivatives(x, np.ones(2)), dh.derivatives(x, np.ones(2)), rtol=1e-10, atol=1e-8)
