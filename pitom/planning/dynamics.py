@@ -14,9 +14,12 @@ of motion; a joint with f'_i = 0 carries no Coulomb term). At ṡ = 0 the Coulom
 set-valued; pitom uses the one-sided value of the direction of motion (the torque just after a
 start or just before a stop), which is the value the planned motion needs.
 
-One *dynamics evaluation* (the seed's "DT", Table 5.2) computes m, b, d, e at one s. It is done
-here with three Pinocchio RNEA passes on the robot's link model plus the drive terms, which is the
-same arithmetic as :meth:`pitom.robot.Robot.inverse_dynamics` (tests check the identity to 1e-12)
+One *dynamics evaluation* (the seed's "DT", Table 5.2) computes m, b, d, e at one s. For one point
+on a robot whose joints all turn about their z axis (every DH robot) it is one call of the compiled
+kernel :func:`pitom.robot._kernels.path_dynamics_point`: the three recursive Newton–Euler passes
+G(q), M_r f', M_r f'' + C(q, f')f' in one sweep plus the drive terms. Otherwise, and for batches, it
+is three Pinocchio RNEA passes per point on the robot's link model plus the drive terms. Both are
+the arithmetic of :meth:`pitom.robot.Robot.inverse_dynamics` (tests check the identity to 1e-12)
 without its per-call validation overhead.
 
 Also here: the velocity limit ṡ_max(s) (5.7) and the acceleration bounds s̈_min/s̈_max (5.8) at a
@@ -35,6 +38,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import PathError, PlanningError
+from ..robot import _kernels
 
 
 @dataclass(frozen=True)
@@ -83,6 +87,9 @@ class DynamicsEvaluator:
         r = np.asarray(drive.gear_ratio, dtype=float)
         self._cpos = r * np.asarray(drive.coulomb_pos, dtype=float)  # r·f_c for q̇_m > 0 (link side)
         self._cneg = r * np.asarray(drive.coulomb_neg, dtype=float)  # r·f_c for q̇_m < 0
+        # the compiled single-point path (None: Pinocchio, for joints that are not revolute about z)
+        self._kargs = (*_kernels.model_arrays(self._model), _kernels.drive_rows(drive)) \
+            if _kernels.supports(self._model) else None
         self.count = 0
 
     def friction_parts(self, dq_ds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -98,7 +105,16 @@ class DynamicsEvaluator:
         dq = np.asarray(dq_ds, dtype=float)
         ddq = np.asarray(d2q_ds2, dtype=float)
         single = q.ndim == 1
-        if single:  # the planner's hot path: one point, no stacking
+        kargs = self._kargs
+        if single and kargs is not None and dq.ndim == 1 and ddq.ndim == 1 and q.size == dq.size == ddq.size \
+                == self._zero.size:  # the planner's hot path: one compiled call
+            q, dq, ddq = np.ascontiguousarray(q), np.ascontiguousarray(dq), np.ascontiguousarray(ddq)
+            code, out = _kernels.path_dynamics_point(kargs[0], kargs[1], kargs[2], q, dq, ddq)
+            if code:
+                raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
+            self.count += 1
+            return PathDynamics(np.float64(s), q, dq, ddq, out[0], out[1], out[2], out[3], out[4])
+        if single:  # one point, no stacking
             if not (np.isfinite(q).all() and np.isfinite(dq).all() and np.isfinite(ddq).all()):
                 raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
             model, data, zero = self._model, self._data, self._zero

@@ -89,3 +89,45 @@ def test_gravity_beyond_limit_raises(planar2):
     with pytest.raises(PlanningError, match="joint 1"):
         check_state_feasible(dyn, 0.55 * planar2.limits.tau_max, "start")  # 279 N·m < 307 N·m
     check_state_feasible(dyn, 0.55 * planar2.limits.tau_max, "start", at_rest=False)  # moving: may fall
+
+
+@pytest.mark.parametrize("name", ["planar2", "puma560"])
+def test_compiled_single_point_equals_the_pinocchio_path(name, planar2, puma560):
+    """The compiled one-point DT (pitom.robot._kernels) against the Pinocchio passes it replaced (the
+    evaluator's fallback, forced here): same PathDynamics fields to 1e-12 relative to each quantity (m and
+    b of the fallback carry the rounding of G, rnea(q, 0, f') − G), same count, same inputs kept."""
+    robot = planar2 if name == "planar2" else puma560
+    fast, slow = DynamicsEvaluator(robot), DynamicsEvaluator(robot)
+    assert fast._kargs is not None
+    slow._kargs = None
+    rng = np.random.default_rng(9)
+    for k in range(30):
+        q, dq, ddq = rng.uniform(-3, 3, (3, robot.dof))
+        dq[rng.integers(robot.dof)] = 0.0
+        a, b = fast.at(0.1 * k, q, dq, ddq), slow.at(0.1 * k, q, dq, ddq)
+        assert type(a) is type(b) and a.s == b.s and a.s.dtype == np.float64 and a.s.shape == ()
+        for f in ("q", "dq_ds", "d2q_ds2", "d", "e", "g"):
+            assert np.abs(getattr(a, f) - getattr(b, f)).max() <= 1e-12 * max(np.abs(getattr(b, f)).max(), 1e-300), f
+        for f in ("m", "b"):
+            assert np.abs(getattr(a, f) - getattr(b, f)).max() <= 1e-12 * max(np.abs(getattr(b, f)).max(), np.abs(b.g).max())
+        assert all(getattr(a, f).shape == (robot.dof,) for f in ("m", "b", "d", "e", "g"))
+    assert fast.count == slow.count == 30
+    one = fast.at(0.5, list(q), tuple(dq), ddq.astype(np.float32))  # sequences and other dtypes: converted
+    assert isinstance(one.q, np.ndarray) and one.q.dtype == np.float64 and fast.count == 31
+    np.testing.assert_allclose(one.m, fast.at(0.5, q, dq, ddq.astype(np.float32).astype(float)).m, rtol=1e-15)
+    strided = np.stack([q, dq, ddq], 1)  # non-contiguous rows
+    np.testing.assert_array_equal(fast.at(0.5, strided[:, 0], strided[:, 1], strided[:, 2]).b, fast.at(0.5, q, dq, ddq).b)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_single_point_non_finite_input_raises(bad, puma560):
+    from pitom.errors import PathError
+
+    ev = DynamicsEvaluator(puma560)
+    for k in range(3):
+        args = [np.zeros(6), np.ones(6), np.zeros(6)]
+        args[k] = args[k].copy()
+        args[k][2] = bad
+        with pytest.raises(PathError, match="non-finite"):
+            ev.at(0.25, *args)
+    assert ev.count == 0
