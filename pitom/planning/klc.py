@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import PathError, PlanningError
+from . import _core
 from .dynamics import velocity_limit
 
 _MAX_DIP_REFINEMENTS = 6  # knot insertions allowed where the spline dips to <= 0
@@ -40,6 +41,10 @@ _PEAK_GRID = 32  # check points per knot interval (the planner's switching-point
 _MAX_PEAK_KNOTS = 8  # knot insertions allowed for tangent peaks between knots
 # C(m, j)/C(6, j): power (ascending, on [0, 1]) to Bernstein coefficients of a degree-6 polynomial
 _BERN = [[float(np.prod(range(m - j + 1, m + 1)) / np.prod(range(7 - j, 7))) for j in range(m + 1)] for m in range(7)]
+BERNSTEIN = np.zeros((7, 7))  # _BERN as a (7, 7) array for the compiled screen
+for _m, _row in enumerate(_BERN):
+    BERNSTEIN[_m, :len(_row)] = _row
+BERNSTEIN.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -117,55 +122,40 @@ class KinematicLimitCurve:
     ``path_evaluations`` counts the tangent evaluations spent on the knots (the seed's JT)."""
 
     def __init__(self, knots, values, path_evaluations: int):
-        self.knots = np.asarray(knots, dtype=float)
-        self.values = np.asarray(values, dtype=float)
+        self.knots = np.ascontiguousarray(knots, dtype=float)
+        self.values = np.ascontiguousarray(values, dtype=float)
         self.knots.setflags(write=False)
         self.values.setflags(write=False)
         self.path_evaluations = int(path_evaluations)
-        self.coef = not_a_knot_coefficients(self.knots, self.values)
-        self._kl = self.knots.tolist()
-        self._cl = self.coef.T.tolist()
-        # critical points (local extrema) inside each interval: roots of 3c0 t² + 2c1 t + c2
-        crit = []
-        h = np.diff(self.knots).tolist()
-        for k, (c0, c1, c2, _) in enumerate(self._cl):
-            A, B, C = 3.0 * c0, 2.0 * c1, c2  # KLC'(t) = A t² + B t + C on interval k
-            if abs(A) <= 1e-14 * (abs(B) + abs(C) + 1e-300):
-                roots = [-C / B] if B != 0 else []
-            else:
-                disc = B * B - 4 * A * C
-                if disc < 0:
-                    roots = []
-                else:
-                    qq = -0.5 * (B + (disc**0.5 if B >= 0 else -(disc**0.5)))
-                    roots = [qq / A] + ([C / qq] if qq != 0 else [])
-            for r in roots:
-                if 0.0 < r < h[k]:
-                    crit.append(self._kl[k] + r)
-        self.critical = np.array(sorted(crit))
-        self._crit_list = self.critical.tolist()
-        pts = np.concatenate([self.knots, self.critical])
-        vals = np.concatenate([self.values, self(self.critical)]) if self.critical.size else self.values
-        if vals.min() <= 0:
-            s_bad = pts[int(np.argmin(vals))]
+        # coefficients (not_a_knot_coefficients), the critical points (local extrema) inside each interval
+        # (roots of 3c0 t² + 2c1 t + c2) and the smallest value at knots and critical points: compiled
+        self.coef, self.critical, vmin, s_bad = _core.klc_build(self.knots, self.values, _core.EXPONENTS)
+        self.coef.setflags(write=False)
+        self.critical.setflags(write=False)
+        if vmin <= 0:
             raise KLCDipError(s_bad,
-                f"the KLC spline through {self.knots.size} knots dips to {np.min(vals):.3g} <= 0 near s = {s_bad:.4g}; "
+                f"the KLC spline through {self.knots.size} knots dips to {vmin:.3g} <= 0 near s = {s_bad:.4g}; "
                 "use more knots"
             )
+
+    @property
+    def _kl(self):
+        return self.knots.tolist()
+
+    @property
+    def _cl(self):
+        return self.coef.T.tolist()
+
+    @property
+    def _crit_list(self):
+        return self.critical.tolist()
 
     def __call__(self, s):
         """KLC at s (scalar -> float, array -> array), s in [knots[0], knots[-1]]."""
         if isinstance(s, float) or np.ndim(s) == 0:
-            s = float(s)
-            k = min(max(bisect.bisect_right(self._kl, s) - 1, 0), len(self._cl) - 1)
-            c0, c1, c2, c3 = self._cl[k]
-            t = s - self._kl[k]
-            return ((c0 * t + c1) * t + c2) * t + c3
+            return float(_core.klc_at(self.knots, self.coef, float(s)))
         s = np.asarray(s, dtype=float)
-        k = np.clip(np.searchsorted(self.knots, s, side="right") - 1, 0, self.coef.shape[1] - 1)
-        t = s - self.knots[k]
-        c = self.coef[:, k]
-        return ((c[0] * t + c[1]) * t + c[2]) * t + c[3]
+        return _core.klc_many(self.knots, self.coef, s.ravel()).reshape(s.shape)
 
     def derivative(self, s):
         """dKLC/ds at s (array)."""
@@ -177,18 +167,8 @@ class KinematicLimitCurve:
 
     def min_on(self, a: float, b: float) -> tuple[float, float]:
         """(min KLC on [a, b], its location): exact, from the end points and the spline's critical points."""
-        best_s, best = a, self(a)
-        vb = self(b)
-        if vb < best:
-            best_s, best = b, vb
-        lo = bisect.bisect_right(self._crit_list, a)
-        for s in self._crit_list[lo:]:
-            if s >= b:
-                break
-            v = self(s)
-            if v < best:
-                best_s, best = float(s), v
-        return best, best_s
+        best, best_s = _core.klc_min_on(self.knots, self.coef, self.critical, float(a), float(b))
+        return float(best), float(best_s)
 
     def ramp_excess(self, a: float, b: float, u_a: float, slope: float, tol: float = 0.0) -> tuple[float, float]:
         """(max of u(s) − KLC(s)² on [a, b], its location) for a ramp that is linear in ṡ²:
@@ -202,6 +182,10 @@ class KinematicLimitCurve:
         a, b = float(a), float(b)
         if not b >= a:
             raise PlanningError(f"ramp_excess: empty interval [{a:.6g}, {b:.6g}]")
+        best, best_s, decided = _core.ramp_excess_bound(self.knots, self.coef, BERNSTEIN, a, b, float(u_a),
+                                                        float(slope), float(tol))
+        if decided:  # every piece settled by its Bernstein bound (the same arithmetic as below)
+            return float(best), float(best_s)
         kl, cl = self._kl, self._cl
         k0 = min(max(bisect.bisect_right(kl, a) - 1, 0), len(cl) - 1)
         k1 = min(max(bisect.bisect_left(kl, b) - 1, 0), len(cl) - 1)
@@ -303,24 +287,16 @@ def _tangent_peak_knots(path, qd_max, s_arr, dq, ddq):
     each q̇_max,i/|f'_i| is smallest at an end of the interval, so the rule never adds a knot there.
     Returns (knots, ṡ_max at them, tangent evaluations)."""
     s_arr, dq, ddq = np.array(s_arr, dtype=float), np.array(dq, dtype=float), np.array(ddq, dtype=float)
-    qd = np.abs(np.asarray(qd_max, dtype=float))
-    v_arr = np.asarray(velocity_limit(dq, qd_max), dtype=float)
+    qd = np.ascontiguousarray(qd_max, dtype=float)
+    v_arr = _core.velocity_limit(dq, qd)
     evals = s_arr.size
-    tau = (np.arange(1, _PEAK_GRID) / _PEAK_GRID)[None, :, None]  # interior points of each interval
-    h00, h10 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau  # cubic Hermite basis
-    h01, h11 = -2 * tau**3 + 3 * tau**2, tau**3 - tau**2
     for _ in range(_MAX_PEAK_KNOTS):
         if not np.all(np.isfinite(v_arr)):
             break  # a zero tangent: reported by build_klc
-        h = np.diff(s_arr)[:, None, None]
-        H = h00 * dq[:-1, None] + h10 * h * ddq[:-1, None] + h01 * dq[1:, None] + h11 * h * ddq[1:, None]
-        with np.errstate(divide="ignore"):
-            pred = np.min(qd / np.abs(H), axis=2)  # (K-1, grid): predicted ṡ_max (5.7)
-        depth = pred / np.minimum(v_arr[:-1], v_arr[1:])[:, None]
-        k, j = np.unravel_index(int(np.argmin(depth)), depth.shape)
-        if not depth[k, j] * (1.0 + _DIP_TOL) < 1.0:
+        k, s_new = _core.peak_knot(s_arr, dq, ddq, v_arr, qd, _PEAK_BASIS, _PEAK_TAU)  # compiled (same arithmetic)
+        if k < 0:
             break
-        s_new = float(s_arr[k] + tau[0, j, 0] * h[k, 0, 0])
+        s_new = float(s_new)
         _, dq_n, ddq_n = path.evaluate(s_new)
         dq_n = np.asarray(dq_n, dtype=float)
         _check_finite(dq_n, s_new)
@@ -330,6 +306,18 @@ def _tangent_peak_knots(path, qd_max, s_arr, dq, ddq):
         ddq = np.insert(ddq, k + 1, np.asarray(ddq_n, dtype=float), axis=0)
         v_arr = np.insert(v_arr, k + 1, velocity_limit(dq_n, qd_max))
     return s_arr, v_arr, evals
+
+
+def _peak_basis():
+    """The cubic Hermite basis h00, h10, h01, h11 at the interior fractions j/_PEAK_GRID (numpy, as before)."""
+    tau = np.arange(1, _PEAK_GRID) / _PEAK_GRID
+    basis = np.array([2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2, tau**3 - tau**2])
+    for a in (tau, basis):
+        a.setflags(write=False)
+    return basis, tau
+
+
+_PEAK_BASIS, _PEAK_TAU = _peak_basis()
 
 
 def _check_finite(dq, s):

@@ -34,19 +34,31 @@ from __future__ import annotations
 
 import bisect
 import numbers
+import weakref
 from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
 
 from ..errors import PlanningError
+from . import _core
 from .dlc import RegionType, admissible_region
 from .dynamics import DynamicsEvaluator, PathDynamics, bounds_lists, check_state_feasible, evaluator_for
-from .klc import CurvatureKnots, KinematicLimitCurve, build_klc
+from .klc import BERNSTEIN, CurvatureKnots, KinematicLimitCurve, build_klc
 
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
 _PREDICT_PASSES = 1  # fixed-point passes of predict_ramps
 _VERIFY_ACCEPT = 1.001  # verify accepts a plan when its densest check sees torque ≤ this × limit
+
+
+_REGIONS = [RegionType.U11_L12, RegionType.U11_L21, RegionType.U11_L22, RegionType.U12_L22, RegionType.U21_L22,
+            RegionType.COLLAPSED, RegionType.OTHER]  # the region codes of _core
+_SHAPE_REASONS = ["no single-switch DLC (5.11)", "no single-switch DLC (5.11) with equal boundary speeds", None,
+                  "cannot accelerate from the start to the cruise speed",
+                  "cannot brake from the start speed to the cruise speed",
+                  "cannot brake from the cruise speed to the end speed",
+                  "cannot accelerate from the cruise speed to the end speed", "ramps overlap",
+                  "first ramp above the KLC", "last ramp above the KLC"]  # the failure codes of _core.shape
 
 
 class TuningMode(Enum):
@@ -271,11 +283,10 @@ class _Planner:
         if not np.array_equal(klc.knots, xs[:: _GRID_PER_INTERVAL]):  # uneven knots: put them on the grid
             xs = np.unique(np.concatenate([xs, klc.knots]))
         self.xs = xs
-        self.k2 = klc(xs) ** 2  # KLC² on the grid
-        self._slack = 1e-12 * (1.0 + self.k2)  # rounding slack of the comparisons with the KLC
-        self._k2s = self.k2 + self._slack
-        self._nslack = -self._slack
+        # KLC² on the grid, and with the rounding slack 1e-12 (1 + KLC²) of the comparisons with the KLC
+        self.k2, self._k2s, self._nslack = _core.klc_grid(xs, klc.knots, klc.coef)
         self._lists = [tuple(a.tolist() for a in (dy.m, dy.b, dy.d, dy.e)) for dy in (dyn0, dyn1)]
+        self._bterms = np.array([[dy.m, dy.b, dy.d, dy.e] for dy in (dyn0, dyn1)])  # (2, 4, dof) for the kernels
         self._tau_l = tau.tolist()
         self.cap = [None, None]
         self._bcache: dict = {}  # (5.8) at the boundaries by (which, ṡ), before the caps
@@ -296,10 +307,7 @@ class _Planner:
 
     def interp_bounds(self, x, sd):
         """(5.8) at (x, ṡ) with m, b, d, e interpolated linearly between the two boundary DTs (no DT)."""
-        l0, l1 = self._lists
-        w0, w1 = 1.0 - x, x
-        terms = [[w0 * a + w1 * b for a, b in zip(t0, t1)] for t0, t1 in zip(l0, l1)]
-        return bounds_lists(*terms, self._tau_l, sd)
+        return _core.interp_bounds(self._bterms, float(x), float(sd), self.tau)  # compiled (same arithmetic)
 
     def predict_ramps(self, sh, sd0, sdf, lowered_probe):
         """Narrow the ramp accelerations to what the boundary-interpolated dynamics allow at the predicted
@@ -364,6 +372,9 @@ class _Planner:
 
     def feasible_speed(self, which, sd):
         """Largest ṡ' ≤ ṡ at the boundary where (5.8) leaves a non-empty acceleration interval."""
+        if self.cap[which] is None:  # compiled bisection (the same arithmetic as below)
+            t = self._bterms[which]
+            return float(_core.feasible_speed(t[0], t[1], t[2], t[3], self.tau, float(sd), np.nan, which))
         lo, hi = self.bounds(which, sd)
         if lo <= hi:
             return sd
@@ -375,6 +386,25 @@ class _Planner:
         return a
 
     def shape(self, sd0, sdf):
+        """The initial trajectory for boundary speeds (sd0, sdf) (5.9)–(5.13), 5.2.1.3, or a _Fail naming
+        the side to lower: compiled (:func:`_core.shape`, the arithmetic of :meth:`_shape_py`); the Python
+        code runs where the kernel cannot reproduce it bit for bit (a root solve of ramp_excess)."""
+        c0, c1 = self.cap
+        caps = np.array([np.nan if c0 is None else c0, np.nan if c1 is None else c1])
+        klc = self.klc
+        st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), self._bterms, self.tau, caps, self.xs, self.k2,
+                                                self._k2s, self._nslack, klc.knots, klc.coef, klc.critical, BERNSTEIN,
+                                                _core.EXPONENTS)
+        if st == _core.SH_OK:
+            a1, a2, v, x_a, x_c, kind = out.tolist()
+            return _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
+        if st == _core.SH_FAIL:
+            if reason == _core.F_LAMBDA:
+                return _Fail(side, f"KLC below lambdaDLC at s = {self.xs[kb]:.4g} (5.13)")
+            return _Fail(side, _SHAPE_REASONS[reason])
+        return self._shape_py(sd0, sdf)
+
+    def _shape_py(self, sd0, sdf):
         u0, uf = sd0 * sd0, sdf * sdf
         a0min, a0max = self.bounds(0, sd0)
         afmin, afmax = self.bounds(1, sdf)
@@ -660,8 +690,7 @@ def plan_segment(
         dsw = _dyn_at(ev, path, pts)
         dA, dC = dsw[0], dsw[-1]
         path_evals = klc.path_evaluations + len(pts) + n_slope
-        pred = _Predictor([dyn0, dA, dC, dyn1], ev) if interior_check else None
-        sh, tuning, sd0, sdf = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered, pred)
+        sh, tuning, sd0, sdf = _tune_fast(sh, _dyn_table(dyn0, dA, dC, dyn1), tau, lowered, interior_check, ev)
     else:
         sh, tuning, sd0, sdf, dA, dC, n_sw = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered,
                                                               interior_check)
@@ -671,7 +700,9 @@ def plan_segment(
         region = reg.kind if reg is not None else region
 
     if interior_check:  # e = G + Coulomb beyond the limit inside, not carried by the motion (no DT)
-        _check_interior_static(_Predictor([dyn0, dA, dC, dyn1], ev), sh, tau)
+        sv, tab = _dyn_table(dyn0, dA, dC, dyn1)
+        if _core.static_exceeds(sv, tab, _USE_ALL, _friction(ev), _STATIC_GRID, tau):  # compiled screen
+            _check_interior_static(_Predictor([dyn0, dA, dC, dyn1], ev), sh, tau)
 
     extra_dt = 0
     vratio = float("nan")
@@ -769,59 +800,20 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
         return ev.at(np.float64(pts0[k]), *smp[k])
 
     dA = dyn_sample(0)
-    rowsA = [(sh.v, sh.a1, dA), (sh.v, 0.0 if cruise0 else sh.a2, dA)]
-    caseA = TuningCase.NONE
-    w, sd0, a1 = sh.v, sh.sd0, sh.a1
-    worstA = _worst(rowsA, tau)
-    fr1 = fx1 = None
-    if interior:  # the predicted torque inside the first ramp, from the DTs at 0, s_a and 1 (no DT)
-        pred3 = _Predictor([dyn0, dA, dyn1], ev)
-        fr1 = _interior_free_rows(pred3, sh, ("ramp1",))
-        if fr1 is not None:
-            worstA = max(worstA, float(np.max(np.abs(fr1[0] + fr1[1] + fr1[2]) / tau)))
-    if worstA > 1.0 + 1e-12:
-        done = False
-        if x_a > 0:  # fixed boundary at s_a: s̈_1(w) = (w² − ṡ_0²)/(2 s_a), cruise after s_a
-            A2, A0 = 1 / (2 * x_a), -u0 / (2 * x_a)
-            pts = [(dyn0, sh.sd0, False), (dA, None, True)]
-            P, Q, R = (np.concatenate(z) for z in zip(*(_point_coeffs_fixed(d, sdv, A2, A0, isw) for d, sdv, isw in pts)))
-            zP, zQ, zR = _point_coeffs_fixed(dA, None, 0.0, 0.0, True)
-            P, Q, R = np.concatenate([P, zP]), np.concatenate([Q, zQ]), np.concatenate([R, zR])
-            ww = None
-            fx1 = _interior_fixed_rows(pred3, sh, ("ramp1",)) if interior else None
-            if fx1 is not None:  # exact rows (σ = the boundary speed at s_0, w at s_a) and predicted ones
-                n = tau.size
-                al = np.concatenate([np.zeros(n), np.ones(2 * n)])
-                ww = _largest_feasible_speed(np.concatenate([P, fx1[0].ravel()]), np.concatenate([Q, fx1[1].ravel()]),
-                                             np.concatenate([R, fx1[2].ravel()]), np.concatenate([al, fx1[3].ravel()]),
-                                             np.concatenate([np.zeros(3 * n), fx1[4].ravel()]),
-                                             np.concatenate([np.tile(tau, 3), np.tile(tau, fx1[0].shape[0])]),
-                                             1e-9 * sh.v, sh.v)
-            if ww is None:
-                ww = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9 * sh.v, sh.v)
-            if ww is not None and ww > 0:
-                w, a1, caseA, done = ww, (ww * ww - u0) / (2 * x_a), TuningCase.FIXED_BOUNDARY, True
-        if not done:  # free boundary on [0, s_a]: ṡ -> λṡ, s̈ -> λ²s̈
-            rows = [(sh.sd0, sh.a1, dyn0), (sh.v, sh.a1, dA), (sh.v, 0.0, dA)]
-            P = np.concatenate([d.m * sdd + d.b * sd * sd for sd, sdd, d in rows])
-            Q = np.concatenate([d.d * sd for sd, sdd, d in rows])
-            R = np.concatenate([d.e for sd, sdd, d in rows])
-            lam = None
-            if fr1 is not None:
-                lam = _largest_feasible(np.concatenate([P, fr1[0].ravel()]), np.concatenate([Q, fr1[1].ravel()]),
-                                        np.concatenate([R, fr1[2].ravel()]),
-                                        np.concatenate([np.tile(tau, 3), np.tile(tau, fr1[0].shape[0])]), 1e-9, 1.0)
-            if lam is None or lam <= 1e-9:
-                lam = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9, 1.0)
-            if lam is None or lam <= 1e-9:
-                raise PlanningError(
-                    f"tuning (5.25)-(5.27) found no scale at the switching point s = {x_a:.6g}: gravity and "
-                    "friction alone exceed a torque limit there"
-                )
-            w, sd0, a1, caseA = sh.v * lam, sh.sd0 * lam, sh.a1 * lam * lam, TuningCase.FREE_BOUNDARY
-            if sd0 < sh.sd0:
-                lowered.append(f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, "
-                               f"lambda = {lam:.9g}")
+    # step 1, compiled (the arithmetic of _tune_first_py): torque at s_a, and inside the first ramp as
+    # predicted from the DTs at 0, s_a, 1; fixed-boundary rescaling at s_a, else free boundary on [0, s_a]
+    sv, tab = _dyn_table(dyn0, dA, dA, dyn1)
+    code, w, sd0, a1, lam = _core.tune_first(_shape_array(sh), sv, tab, tau, bool(interior), _friction(ev), _REV_GRID,
+                                             _RHO_EVEN, _core.EXPONENTS)
+    if code == _core.T_ERROR:
+        raise PlanningError(
+            f"tuning (5.25)-(5.27) found no scale at the switching point s = {x_a:.6g}: gravity and "
+            "friction alone exceed a torque limit there"
+        )
+    caseA = _CASES[code]
+    if caseA is TuningCase.FREE_BOUNDARY and sd0 < sh.sd0:
+        lowered.append(f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, "
+                       f"lambda = {lam:.9g}")
     # the last ramp from w with the end's extreme acceleration
     afmin, afmax = pl.bounds(1, sh.sdf)
     x_c = None
@@ -852,8 +844,7 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
                 x_c = xc
         if x_c is None:  # fall back to the initial s_c: the simultaneous tuning
             dC = dyn_sample(1) if cruise0 else dA
-            pred = _Predictor([dyn0, dA, dC, dyn1], ev) if interior else None
-            out, case, sd0n, sdfn = _tune(sh, dyn0, dyn1, dA, dC, tau, lowered, pred)
+            out, case, sd0n, sdfn = _tune_fast(sh, _dyn_table(dyn0, dA, dC, dyn1), tau, lowered, interior, ev)
             return out, case, sd0n, sdfn, dA, dC, n_path
     if keep_c:
         dC = dyn_sample(1) if cruise0 else dA
@@ -865,8 +856,7 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
         (dC,) = _dyn_at(ev, path, [x_c])
         n_path += 1
     cur = _Shape(sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region)
-    pred = _Predictor([dyn0, dA, dC, dyn1], ev) if interior else None
-    out, caseC, sd0n, sdfn = _tune(cur, dyn0, dyn1, dA, dC, tau, lowered, pred)
+    out, caseC, sd0n, sdfn = _tune_fast(cur, _dyn_table(dyn0, dA, dC, dyn1), tau, lowered, interior, ev)
     order = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]
     case = max(caseA, caseC, key=order.index)
     return out, case, sd0n, sdfn, dA, dC, n_path
@@ -918,8 +908,11 @@ def _interp_dyn(dyn0, dyn1, x):
 def _predicted_duration(sh, pl, dyn0, dyn1, tau, pred=None):
     """t_f after the simultaneous tuning with dynamics interpolated between the boundary DTs (no DT);
     with a :class:`_Predictor` the switching-point terms and the interior check come from it."""
-    if pred is None:
-        dA, dC = _interp_dyn(dyn0, dyn1, sh.x_a), _interp_dyn(dyn0, dyn1, sh.x_c)
+    if pred is None:  # compiled: the same interpolation and _tune_rows arithmetic
+        case, out, lam = _core.predicted_tuning(_shape_array(sh), pl._bterms, tau, _core.EXPONENTS)
+        if case == _core.T_ERROR:
+            _raise_no_scale(sh)
+        return _phase_times(_Shape(*out.tolist(), sh.region))[2]
     else:
         tA, tC = (pred.at(np.array([x])) for x in (sh.x_a, sh.x_c))
         dA, dC = (_Terms(t.m[0], t.b[0], t.d[0], t.e[0]) for t in (tA, tC))
@@ -1218,6 +1211,63 @@ def _point_coeffs_fixed(dyn, sd_fixed, A2, A0, speed_is_w):
         return dyn.m * A2 + dyn.b, dyn.d, dyn.m * A0 + dyn.e
     c = dyn.b * sd_fixed**2 + dyn.d * sd_fixed + dyn.e
     return dyn.m * A2, np.zeros_like(dyn.m), dyn.m * A0 + c
+
+
+_CASES = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]  # the case codes of _core
+_USE_ALL = _frozen(np.arange(4))  # dyn-table rows of the 4-point predictor (0, s_a, s_c, 1)
+_USE_NONE = _frozen(np.zeros(0, dtype=np.int64))
+_FRICTION: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _friction(ev):
+    """(3, dof): r²f_v, r f_c(+), r f_c(−) of the evaluator, read through its friction_parts (5.4)."""
+    fr = _FRICTION.get(ev)
+    if fr is None:
+        one = np.ones(ev.robot.dof)
+        d, cp = ev.friction_parts(one)
+        _, cn = ev.friction_parts(-one)
+        fr = _FRICTION[ev] = _frozen(np.array([d, cp, cn], dtype=float))
+    return fr
+
+
+def _dyn_table(dyn0, dA, dC, dyn1):
+    """(s (4,), table (4, 6, dof)): m, b, d, e, G, f' of the DT points 0, s_a, s_c, 1 for the kernels."""
+    rows = [dyn0, dA, dC, dyn1]
+    sv = np.array([float(d.s) for d in rows])
+    return sv, np.array([[d.m, d.b, d.d, d.e, d.g, d.dq_ds] for d in rows])
+
+
+def _shape_array(sh: _Shape):
+    return np.array([sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.x_a, sh.x_c])
+
+
+def _raise_no_scale(sh: _Shape):
+    raise PlanningError(
+        "tuning (5.25)-(5.27) found no scale: gravity and friction alone exceed a torque limit at a switching point "
+        f"(s = {sh.x_a:.6g}, {sh.x_c:.6g})"
+    )
+
+
+def _tune_fast(sh: _Shape, table, tau, lowered, interior, ev):
+    """:func:`_tune` compiled (:func:`_core.tune`, the same arithmetic) on the dyn table of
+    :func:`_dyn_table`, with the 4-point predictor when ``interior``."""
+    sv, tab = table
+    terms = tab[:, :4]
+    code, out, lam = _core.tune(_shape_array(sh), np.ascontiguousarray(terms), tau, sv, tab,
+                                _USE_ALL if interior else _USE_NONE, _friction(ev), _REV_GRID, _RHO_EVEN,
+                                _core.EXPONENTS)
+    if code == _core.T_ERROR:
+        _raise_no_scale(sh)
+    case = _CASES[code]
+    if case is TuningCase.NONE:
+        return sh, case, sh.sd0, sh.sdf
+    out = _Shape(*out.tolist(), sh.region)
+    if case is TuningCase.FREE_BOUNDARY:
+        for old, new, name in ((sh.sd0, out.sd0, "sd0"), (sh.sdf, out.sdf, "sdf")):
+            if new < old:
+                lowered.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25), "
+                               f"lambda = {lam:.9g}")
+    return out, case, out.sd0, out.sdf
 
 
 def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, pred=None):

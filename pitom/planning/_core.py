@@ -1,0 +1,1171 @@
+"""Compiled (numba) kernels of the online TVP planner (issue 4, Benchmark 2).
+
+The same arithmetic as the Python reference of :mod:`pitom.planning.tvp`, :mod:`~pitom.planning.klc`
+and :mod:`~pitom.planning.dlc`, operation for operation, on flat float arrays, so that the plans are
+bit-for-bit those of the Python planner: the KLC spline (5.2.1.1) and its tangent-peak check, the
+admissible region (5.9)–(5.12), the switching points (5.2.1.3, Illinois), the tuning (5.20)–(5.27)
+with the interior predictor, the exact largest-feasible solves and the interior gravity check.
+
+Three details keep the results identical to the Python/numpy code:
+
+* ``x ** 2`` on a Python float is libm ``pow``, which differs from ``x * x`` in ~0.1 % of the
+  values; the kernels call ``pow`` with the exponent passed in at run time (:data:`EXPONENTS`), so
+  LLVM cannot turn it into a multiplication.
+* numpy's matrix product (OpenBLAS dgemm) accumulates with fused multiply-adds; the predictor's
+  Lagrange products use the same FMA chain (:func:`fma`, checked bit-exact for ≥ 2 rows).
+* Division by zero follows numpy (``error_model="numpy"``: inf/nan, no exception); no fastmath, so
+  NaN and inf behave as in numpy.
+
+Kernels return status codes; messages and typed errors are built by the Python callers. Where a
+kernel meets a case it does not reproduce exactly (a degree-6 root solve of
+:meth:`KinematicLimitCurve.ramp_excess`, np.roots), it says so and the caller runs the Python code.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
+
+_JIT = dict(cache=True, error_model="numpy")  # no fastmath: NaN and inf must behave as in numpy
+
+EXPONENTS = np.array([2.0, 0.5])  # passed to the kernels so that pow(x, 2.0) stays a libm pow call
+EXPONENTS.setflags(write=False)
+
+GRID_PER_INTERVAL = 32
+INTERIOR = 8
+NODE_MIN_GAP = 1e-3
+
+
+@intrinsic
+def fma(typingctx, a, b, c):
+    """a·b + c with one rounding (llvm.fma), as OpenBLAS's dgemm kernels accumulate."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        d = ir.DoubleType()
+        f = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d, d, d]))
+        return builder.call(f, args)
+
+    return sig, codegen
+
+
+# ---------------------------------------------------------------------------------------------- KLC
+@nb.njit(**_JIT)
+def velocity_limit(dq, qd):
+    """(5.7) per row of dq (N, dof): min_i |qd_i|/|f'_i| (inf where f' = 0), as dynamics.velocity_limit."""
+    n, dof = dq.shape
+    out = np.empty(n)
+    for k in range(n):
+        best = np.inf
+        for i in range(dof):
+            a = abs(dq[k, i])
+            r = abs(qd[i]) / a if a > 0 else np.inf
+            if r < best:
+                best = r
+        out[k] = best
+    return out
+
+
+@nb.njit(**_JIT)
+def peak_knot(s_arr, dq, ddq, v_arr, qd, basis, tau):
+    """One pass of klc._tangent_peak_knots: the interval k and grid point j of the deepest predicted dip
+    of (5.7) below both knot values, as (k, s_new), or (-1, 0) when no dip exceeds 5 %.
+    basis (4, G): h00, h10, h01, h11 at the interior fractions tau (G,)."""
+    K = s_arr.size
+    dof = dq.shape[1]
+    G = tau.size
+    best = np.inf
+    bk, bj = 0, 0
+    for k in range(K - 1):
+        h = s_arr[k + 1] - s_arr[k]
+        vmin = min(v_arr[k], v_arr[k + 1])
+        for j in range(G):
+            h10h = basis[1, j] * h
+            h11h = basis[3, j] * h
+            pred = np.inf
+            for i in range(dof):
+                H = basis[0, j] * dq[k, i] + h10h * ddq[k, i] + basis[2, j] * dq[k + 1, i] + h11h * ddq[k + 1, i]
+                r = abs(qd[i]) / abs(H)
+                if r < pred:
+                    pred = r
+            depth = pred / vmin
+            if depth < best or (k == 0 and j == 0):
+                best, bk, bj = depth, k, j
+    if not best * (1.0 + 0.05) < 1.0:
+        return -1, 0.0
+    return bk, s_arr[bk] + tau[bj] * (s_arr[bk + 1] - s_arr[bk])
+
+
+@nb.njit(**_JIT)
+def spline_coefficients(x, y, ex):
+    """klc.not_a_knot_coefficients: (4, K-1), highest power first."""
+    n = x.size
+    h = np.empty(n - 1)
+    delta = np.empty(n - 1)
+    for k in range(n - 1):
+        h[k] = x[k + 1] - x[k]
+        delta[k] = (y[k + 1] - y[k]) / h[k]
+    slopes = np.empty(n)
+    if n == 2:
+        slopes[0] = delta[0]
+        slopes[1] = delta[0]
+    elif n == 3:
+        c2 = (delta[1] - delta[0]) / (x[2] - x[0])
+        slopes[0] = delta[0] - c2 * h[0]
+        slopes[1] = delta[0] + c2 * h[0]
+        slopes[2] = delta[1] + c2 * h[1]
+    else:
+        sub = np.zeros(n)
+        dia = np.zeros(n)
+        sup = np.zeros(n)
+        r = np.zeros(n)
+        for k in range(1, n - 1):
+            sub[k], dia[k], sup[k] = h[k], 2.0 * (h[k - 1] + h[k]), h[k - 1]
+            r[k] = 3.0 * (h[k] * delta[k - 1] + h[k - 1] * delta[k])
+        d0 = h[0] + h[1]
+        dia[0], sup[0] = h[1], d0
+        r[0] = ((h[0] + 2.0 * d0) * h[1] * delta[0] + h[0] ** ex[0] * delta[1]) / d0
+        d1 = h[n - 2] + h[n - 3]
+        sub[n - 1], dia[n - 1] = d1, h[n - 3]
+        r[n - 1] = (h[n - 2] ** ex[0] * delta[n - 3] + (2.0 * d1 + h[n - 2]) * h[n - 3] * delta[n - 2]) / d1
+        for k in range(1, n):
+            w = sub[k] / dia[k - 1]
+            dia[k] -= w * sup[k - 1]
+            r[k] -= w * r[k - 1]
+        slopes[n - 1] = r[n - 1] / dia[n - 1]
+        for k in range(n - 2, -1, -1):
+            slopes[k] = (r[k] - sup[k] * slopes[k + 1]) / dia[k]
+    c = np.empty((4, n - 1))
+    for k in range(n - 1):
+        t = (slopes[k] + slopes[k + 1] - 2.0 * delta[k]) / h[k]
+        c[0, k] = t / h[k]
+        c[1, k] = (delta[k] - slopes[k]) / h[k] - t
+        c[2, k] = slopes[k]
+        c[3, k] = y[k]
+    return c
+
+
+@nb.njit(**_JIT)
+def _interval(knots, s):
+    """min(max(bisect_right(knots, s) − 1, 0), K − 2)."""
+    k = np.searchsorted(knots, s, side="right") - 1
+    if k < 0:
+        k = 0
+    if k > knots.size - 2:
+        k = knots.size - 2
+    return k
+
+
+@nb.njit(**_JIT)
+def klc_at(knots, coef, s):
+    k = _interval(knots, s)
+    t = s - knots[k]
+    return ((coef[0, k] * t + coef[1, k]) * t + coef[2, k]) * t + coef[3, k]
+
+
+@nb.njit(**_JIT)
+def klc_many(knots, coef, s):
+    out = np.empty(s.size)
+    for i in range(s.size):
+        out[i] = klc_at(knots, coef, s[i])
+    return out
+
+
+@nb.njit(**_JIT)
+def spline_critical(knots, coef, ex):
+    """Sorted interior critical points of the spline, as KinematicLimitCurve.__init__."""
+    K = knots.size
+    crit = np.empty(2 * (K - 1))
+    nc = 0
+    for k in range(K - 1):
+        A, B, C = 3.0 * coef[0, k], 2.0 * coef[1, k], coef[2, k]
+        hk = knots[k + 1] - knots[k]
+        r0 = r1 = np.nan
+        if abs(A) <= 1e-14 * (abs(B) + abs(C) + 1e-300):
+            if B != 0:
+                r0 = -C / B
+        else:
+            disc = B * B - 4 * A * C
+            if disc >= 0:
+                sq = disc ** ex[1]
+                qq = -0.5 * (B + (sq if B >= 0 else -sq))
+                r0 = qq / A
+                if qq != 0:
+                    r1 = C / qq
+        if 0.0 < r0 < hk:
+            crit[nc] = knots[k] + r0
+            nc += 1
+        if 0.0 < r1 < hk:
+            crit[nc] = knots[k] + r1
+            nc += 1
+    return np.sort(crit[:nc])
+
+
+@nb.njit(**_JIT)
+def klc_min_on(knots, coef, crit, a, b):
+    """KinematicLimitCurve.min_on: (min KLC on [a, b], its location)."""
+    best_s, best = a, klc_at(knots, coef, a)
+    vb = klc_at(knots, coef, b)
+    if vb < best:
+        best_s, best = b, vb
+    lo = np.searchsorted(crit, a, side="right")
+    for i in range(lo, crit.size):
+        s = crit[i]
+        if s >= b:
+            break
+        v = klc_at(knots, coef, s)
+        if v < best:
+            best_s, best = s, v
+    return best, best_s
+
+
+@nb.njit(**_JIT)
+def ramp_excess_bound(knots, coef, bern, a, b, u_a, slope, tol):
+    """KinematicLimitCurve.ramp_excess where every cubic piece is decided by its Bernstein bound:
+    (max excess, location, 1); (nan, nan, 0) when some piece needs the root solve (the caller then runs
+    the Python method, whose np.roots this kernel does not reproduce bit for bit)."""
+    K1 = knots.size - 1
+    k0 = np.searchsorted(knots, a, side="right") - 1
+    k0 = min(max(k0, 0), K1 - 1)
+    k1 = np.searchsorted(knots, b, side="left") - 1
+    k1 = min(max(k1, 0), K1 - 1)
+    best, best_s = -np.inf, a
+    h = np.empty(7)
+    P = np.empty(4)
+    for k in range(k0, max(k0, k1) + 1):
+        lo = a if k == k0 else knots[k]
+        hi = b if k == k1 else knots[k + 1]
+        if hi < lo:
+            continue
+        c0, c1, c2, c3 = coef[0, k], coef[1, k], coef[2, k], coef[3, k]
+        t0, w = lo - knots[k], hi - lo
+        P[0] = ((c0 * t0 + c1) * t0 + c2) * t0 + c3
+        P[1] = ((3 * c0 * t0 + 2 * c1) * t0 + c2) * w
+        P[2] = (3 * c0 * t0 + c1) * w * w
+        P[3] = c0 * w * w * w
+        for m in range(7):
+            h[m] = 0.0
+        for i in range(4):
+            for j in range(4):
+                h[i + j] += P[i] * P[j]
+        h[0] -= u_a + slope * (lo - a)
+        h[1] -= slope * w
+        bmin = np.inf
+        for m in range(7):
+            acc = 0.0
+            for j in range(m + 1):
+                acc += bern[m, j] * h[j]
+            if acc < bmin:
+                bmin = acc
+        if -bmin <= tol:
+            if -bmin > best:
+                best, best_s = -bmin, lo
+            continue
+        return np.nan, np.nan, 0
+    return best, best_s, 1
+
+
+@nb.njit(**_JIT)
+def klc_grid(xs, knots, coef):
+    """KLC² on the planner's switching-point grid xs, and the slack arrays k2 + slack, −slack of _Planner."""
+    k2 = np.empty(xs.size)
+    k2s = np.empty(xs.size)
+    nsl = np.empty(xs.size)
+    for i in range(xs.size):
+        v = klc_at(knots, coef, xs[i])
+        k2[i] = v * v
+        sl = 1e-12 * (1.0 + k2[i])
+        k2s[i] = k2[i] + sl
+        nsl[i] = -sl
+    return k2, k2s, nsl
+
+
+@nb.njit(**_JIT)
+def klc_build(knots, values, ex):
+    """KinematicLimitCurve.__init__: coefficients, critical points and the smallest value at the knots
+    and critical points with its location (the dip check)."""
+    coef = spline_coefficients(knots, values, ex)
+    crit = spline_critical(knots, coef, ex)
+    vmin, smin = values[0], knots[0]
+    for i in range(1, knots.size):
+        if values[i] < vmin:
+            vmin, smin = values[i], knots[i]
+    for i in range(crit.size):
+        v = klc_at(knots, coef, crit[i])
+        if v < vmin:
+            vmin, smin = v, crit[i]
+    return coef, crit, vmin, smin
+
+
+# ---------------------------------------------------------------------------- (5.8) at a state
+@nb.njit(**_JIT)
+def bounds(m, b, d, e, tau, sd):
+    """dynamics.bounds_lists on arrays: (s̈_min, s̈_max) of (5.8)."""
+    lo, hi = -np.inf, np.inf
+    for i in range(m.size):
+        mi, bi, di, ei, ti = m[i], b[i], d[i], e[i], tau[i]
+        c = (bi * sd + di) * sd + ei
+        scale = 1e-12 * (abs(bi) + abs(ei) + abs(mi) + 1.0)
+        if mi > scale:
+            up, dn = (ti - c) / mi, (-ti - c) / mi
+        elif mi < -scale:
+            up, dn = (-ti - c) / mi, (ti - c) / mi
+        else:
+            if abs(c) > ti:
+                return np.inf, -np.inf
+            continue
+        if up < hi:
+            hi = up
+        if dn > lo:
+            lo = dn
+    return lo, hi
+
+
+@nb.njit(**_JIT)
+def feasible_speed(m, b, d, e, tau, sd, cap, which):
+    """_Planner.feasible_speed (bisection on (5.8) at the boundary; cap nan = none)."""
+    lo, hi = _capped(m, b, d, e, tau, sd, cap, which)
+    if lo <= hi:
+        return sd
+    a, bb = 0.0, sd
+    for _ in range(60):
+        mid = 0.5 * (a + bb)
+        l_, h_ = _capped(m, b, d, e, tau, mid, cap, which)
+        if l_ <= h_:
+            a = mid
+        else:
+            bb = mid
+    return a
+
+
+@nb.njit(**_JIT)
+def _capped(m, b, d, e, tau, sd, cap, which):
+    lo, hi = bounds(m, b, d, e, tau, sd)
+    if cap == cap:
+        if which == 0:
+            hi = min(hi, cap)
+        else:
+            lo = max(lo, cap)
+    return lo, hi
+
+
+# ------------------------------------------------------------------------- admissible region, shape
+# region codes: the order of dlc.RegionType
+R_U11_L12, R_U11_L21, R_U11_L22, R_U12_L22, R_U21_L22, R_COLLAPSED, R_OTHER = 0, 1, 2, 3, 4, 5, 6
+
+
+@nb.njit(**_JIT)
+def _bang_bang(u0, uf, a0, af, D, tol):
+    """dlc.bang_bang: (exists, x_switch, u_switch)."""
+    g0 = u0 - (uf - 2 * af * D)
+    gD = (u0 + 2 * a0 * D) - uf
+    scale = tol * (abs(u0) + abs(uf) + abs(a0 * D) + abs(af * D) + 1e-300)
+    if abs(a0 - af) * D <= 1e-15 * (abs(a0) + abs(af)) * D + 1e-300:
+        if abs(g0) <= scale:
+            return True, 0.0, u0
+        return False, 0.0, 0.0
+    if not ((g0 <= scale and gD >= -scale) or (g0 >= -scale and gD <= scale)):
+        return False, 0.0, 0.0
+    x = (uf - u0 - 2 * af * D) / (2 * (a0 - af))
+    x = min(max(x, 0.0), D)
+    us = u0 + 2 * a0 * x
+    if us < -scale:
+        return False, 0.0, 0.0
+    return True, x, max(us, 0.0)
+
+
+@nb.njit(**_JIT)
+def admissible(u0, uf, a0max, a0min, afmin, afmax):
+    """dlc.admissible_region with D = 1: (ok, kind, upper (i, j, a0, af, x_sw, u_sw), lower (same)) as
+    arrays; ok = False when (5.11) fails."""
+    D = 1.0
+    found = np.zeros((4, 7))  # i, j, a0, af, x_switch, u_switch, area
+    nf = 0
+    for i in (1, 2):
+        for j in (1, 2):
+            a0 = a0max if i == 1 else a0min
+            af = afmin if j == 1 else afmax
+            ok, xs, us = _bang_bang(u0, uf, a0, af, D, 1e-12)
+            if ok:
+                found[nf, 0], found[nf, 1], found[nf, 2], found[nf, 3] = i, j, a0, af
+                found[nf, 4], found[nf, 5] = xs, us
+                found[nf, 6] = 0.5 * (u0 + us) * xs + 0.5 * (us + uf) * (D - xs)
+                nf += 1
+    if nf == 0:
+        return False, R_OTHER, found[0], found[0]
+    ku, kl = 0, 0
+    for k in range(1, nf):
+        ak, sk = found[k, 6], found[k, 0] + found[k, 1]
+        # max by (area, -(i+j)), first of the largest
+        au, su = found[ku, 6], found[ku, 0] + found[ku, 1]
+        if ak > au or (ak == au and -sk > -su):
+            ku = k
+        al, sl = found[kl, 6], found[kl, 0] + found[kl, 1]
+        if ak < al or (ak == al and sk < sl):
+            kl = k
+    au, al = found[ku, 6], found[kl, 6]
+    if ku == kl or abs(au - al) <= 1e-12 * (abs(au) + 1e-300):
+        kind = R_COLLAPSED
+    else:
+        ui, uj, li, lj = found[ku, 0], found[ku, 1], found[kl, 0], found[kl, 1]
+        kind = R_OTHER
+        if ui == 1 and uj == 1:
+            if li == 1 and lj == 2:
+                kind = R_U11_L12
+            elif li == 2 and lj == 1:
+                kind = R_U11_L21
+            elif li == 2 and lj == 2:
+                kind = R_U11_L22
+        elif li == 2 and lj == 2:
+            if ui == 1 and uj == 2:
+                kind = R_U12_L22
+            elif ui == 2 and uj == 1:
+                kind = R_U21_L22
+    return True, kind, found[ku], found[kl]
+
+
+@nb.njit(**_JIT)
+def _bb_u(x, u0, uf, a0, af, D, xsw):
+    return u0 + 2 * a0 * x if x <= xsw else uf - 2 * af * (D - x)
+
+
+@nb.njit(**_JIT)
+def _hfun(x, knots, coef, u0, uf, a0, af, xsw, ex):
+    k = _interval(knots, x)
+    t = x - knots[k]
+    u = u0 + 2 * a0 * x if x <= xsw else uf - 2 * af * (1.0 - x)
+    return (((coef[0, k] * t + coef[1, k]) * t + coef[2, k]) * t + coef[3, k]) ** ex[0] - u
+
+
+@nb.njit(**_JIT)
+def _illinois(a, b, fa, fb, knots, coef, u0, uf, a0, af, xsw, ex):
+    side = 0
+    for _ in range(60):
+        c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
+        fc = _hfun(c, knots, coef, u0, uf, a0, af, xsw, ex)
+        if abs(b - a) < 1e-13 or fc == 0.0:
+            return c
+        if (fc > 0) == (fb > 0):
+            b, fb = c, fc
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            a, fa = c, fc
+            if side == 1:
+                fb *= 0.5
+            side = 1
+    return 0.5 * (a + b)
+
+
+# shape status codes
+SH_OK, SH_FAIL, SH_PYTHON = 0, 1, 2
+# failure reasons (tvp._SHAPE_REASONS holds the messages in this order)
+F_DLC, F_DLC_EQUAL, F_LAMBDA, F_ACC_START, F_BRAKE_START, F_BRAKE_END, F_ACC_END, F_OVERLAP, F_RAMP1, F_RAMP2 = range(10)
+
+
+@nb.njit(**_JIT)
+def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern, ex):
+    """_Planner.shape with (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1 and the
+    ramp caps (2,) (nan = none). Returns (status, side, reason, kb, out), out = (a1, a2, v, x_a, x_c, kind)."""
+    out = np.zeros(6)
+    a0min, a0max = _capped(bterms[0, 0], bterms[0, 1], bterms[0, 2], bterms[0, 3], tau, sd0, caps[0], 0)
+    afmin, afmax = _capped(bterms[1, 0], bterms[1, 1], bterms[1, 2], bterms[1, 3], tau, sdf, caps[1], 1)
+    u0, uf = sd0 * sd0, sdf * sdf
+    ok, kind, up, lw = admissible(u0, uf, a0max, a0min, afmin, afmax)
+    if not ok:
+        if sd0 > sdf * (1 + 1e-9):
+            return SH_FAIL, 0, F_DLC, 0, out
+        if sdf > sd0 * (1 + 1e-9):
+            return SH_FAIL, 1, F_DLC, 0, out
+        return SH_FAIL, 2, F_DLC_EQUAL, 0, out
+    n = xs.size
+    li, lj = lw[0], lw[1]
+    low_12 = li == 1 and lj == 2
+    low_21 = li == 2 and lj == 1
+    for kb in range(n):
+        x = xs[kb]
+        lo_o = u0 + 2 * a0min * x
+        lo_f = uf - 2 * afmax * (1.0 - x)
+        if low_12 or low_21:
+            lam = _bb_u(x, u0, uf, lw[2], lw[3], 1.0, lw[4])
+        else:
+            lam = max(max(lo_o, lo_f), 0.0)
+        if lam > k2s[kb]:
+            if low_12:
+                side = 1
+            elif low_21:
+                side = 0
+            else:
+                side = 0 if lo_o >= lo_f else 1
+            return SH_FAIL, side, F_LAMBDA, kb, out
+    mu_a0, mu_af, mu_xs, mu_us = up[2], up[3], up[4], up[5]
+    first, last = -1, -1
+    for i in range(n):
+        hi_ = k2[i] - _bb_u(xs[i], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+        if hi_ < nsl[i]:
+            if first < 0:
+                first = i
+            last = i
+    if first < 0:
+        xw = mu_xs
+        hw = _hfun(xw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+        if hw >= -1e-12 * (1.0 + mu_us):
+            out[0], out[1], out[2], out[3], out[4], out[5] = mu_a0, mu_af, np.sqrt(mu_us), mu_xs, mu_xs, kind
+            return SH_OK, 0, 0, 0, out
+        k = np.searchsorted(xs, xw)
+        if k == 0:
+            s1 = 0.0
+        else:
+            hk = k2[k - 1] - _bb_u(xs[k - 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+            s1 = _illinois(xs[k - 1], xw, hk, hw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+        if k >= n:
+            s2 = 1.0
+        elif xw < xs[k]:
+            hk = k2[k] - _bb_u(xs[k], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+            s2 = _illinois(xw, xs[k], hw, hk, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+        else:
+            s2 = xw
+    else:
+        k1, k2i = first, last
+        if k1 == 0:
+            s1 = 0.0
+        else:
+            ha = k2[k1 - 1] - _bb_u(xs[k1 - 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+            hb = k2[k1] - _bb_u(xs[k1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+            s1 = _illinois(xs[k1 - 1], xs[k1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+        if k2i == n - 1:
+            s2 = 1.0
+        else:
+            ha = k2[k2i] - _bb_u(xs[k2i], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+            hb = k2[k2i + 1] - _bb_u(xs[k2i + 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+            s2 = _illinois(xs[k2i], xs[k2i + 1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+    vmin, _ = klc_min_on(knots, coef, crit, s1, s2)
+    V = vmin * vmin
+    eps = 1e-12 * (V + u0 + uf + 1e-300)
+    if V > u0 + eps:
+        a1 = a0max
+        if a1 <= 0:
+            return SH_FAIL, 0, F_ACC_START, 0, out
+    elif V < u0 - eps:
+        a1 = mu_a0 if mu_a0 < 0 else a0min
+        if a1 >= 0:
+            return SH_FAIL, 0, F_BRAKE_START, 0, out
+    else:
+        a1 = 0.0
+        V = u0
+    x_a = 0.0 if a1 == 0.0 else (V - u0) / (2 * a1)
+    if V > uf + eps:
+        a2 = mu_af if mu_af < 0 else afmin
+        if a2 >= 0:
+            return SH_FAIL, 1, F_BRAKE_END, 0, out
+    elif V < uf - eps:
+        a2 = afmax
+        if a2 <= 0:
+            return SH_FAIL, 1, F_ACC_END, 0, out
+    else:
+        a2 = 0.0
+    x_c = 1.0 if a2 == 0.0 else 1.0 - (uf - V) / (2 * a2)
+    if x_a > x_c + 1e-12:
+        return SH_FAIL, 0 if sd0 >= sdf else 1, F_OVERLAP, 0, out
+    x_a = min(x_a, x_c)
+    n1 = np.searchsorted(xs, x_a, side="right")
+    for i in range(n1):
+        if u0 + 2 * a1 * xs[i] > k2s[i]:
+            return SH_FAIL, 0, F_RAMP1, 0, out
+    if u0 + 2 * a1 * x_a > klc_at(knots, coef, x_a) ** ex[0] * (1 + 1e-12):
+        return SH_FAIL, 0, F_RAMP1, 0, out
+    n2 = np.searchsorted(xs, x_c, side="left")
+    for i in range(n2, n):
+        if uf - 2 * a2 * (1.0 - xs[i]) > k2s[i]:
+            return SH_FAIL, 1, F_RAMP2, 0, out
+    if uf - 2 * a2 * (1 - x_c) > klc_at(knots, coef, x_c) ** ex[0] * (1 + 1e-12):
+        return SH_FAIL, 1, F_RAMP2, 0, out
+    tol = 1e-12 * (1.0 + V) + 1e-12
+    if x_a > 0:
+        r, _, dec = ramp_excess_bound(knots, coef, bern, 0.0, x_a, u0, 2 * a1, tol)
+        if dec == 0:
+            return SH_PYTHON, 0, 0, 0, out
+        if r > tol:
+            return SH_FAIL, 0, F_RAMP1, 0, out
+    if x_c < 1:
+        r, _, dec = ramp_excess_bound(knots, coef, bern, x_c, 1.0, uf - 2 * a2 * (1.0 - x_c), 2 * a2, tol)
+        if dec == 0:
+            return SH_PYTHON, 0, 0, 0, out
+        if r > tol:
+            return SH_FAIL, 1, F_RAMP2, 0, out
+    out[0], out[1], out[2], out[3], out[4], out[5] = a1, a2, np.sqrt(V), x_a, x_c, kind
+    return SH_OK, 0, 0, 0, out
+
+
+@nb.njit(**_JIT)
+def interp_bounds(bterms, x, sd, tau):
+    """_Planner.interp_bounds: (5.8) at (x, ṡ) with m, b, d, e interpolated linearly between s = 0, 1."""
+    dof = tau.size
+    t = np.empty((4, dof))
+    w0, w1 = 1.0 - x, x
+    for f in range(4):
+        for i in range(dof):
+            t[f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
+    return bounds(t[0], t[1], t[2], t[3], tau, sd)
+
+
+# ------------------------------------------------------------------------- exact largest-feasible solves
+@nb.njit(**_JIT)
+def _sorted_desc(c, n, lo, hi):
+    keep = np.empty(n)
+    m = 0
+    for i in range(n):
+        x = c[i]
+        if np.isfinite(x) and x >= lo and x <= hi:
+            keep[m] = x
+            m += 1
+    out = np.sort(keep[:m])
+    return out[::-1].copy()
+
+
+@nb.njit(**_JIT)
+def _quad_ok(P, Q, R, tau, x):
+    for k in range(P.shape[0]):
+        for i in range(P.shape[1]):
+            if not abs((P[k, i] * x + Q[k, i]) * x + R[k, i]) <= tau[i] * (1.0 + 1e-12):
+                return False
+    return True
+
+
+@nb.njit(**_JIT)
+def largest_feasible(P, Q, R, tau, lo, hi):
+    """tvp._largest_feasible on rows (K, dof) with the limit tau (dof,) per column: the largest x in
+    [lo, hi] with −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none."""
+    K, dof = P.shape
+    c = np.empty(4 * K * dof + 2)
+    n = 0
+    for sgn in (-1.0, 1.0):  # R − T first, then R + T (the order does not change the answer)
+        for k in range(K):
+            for i in range(dof):
+                p, q = P[k, i], Q[k, i]
+                rr = R[k, i] + sgn * tau[i]
+                disc = q * q - 4.0 * p * rr
+                if disc >= 0.0:
+                    sq = np.sqrt(disc)
+                    qq = -0.5 * (q + (sq if q >= 0.0 else -sq))
+                    c[n] = qq / p if p != 0 else np.nan
+                    c[n + 1] = rr / qq if qq != 0 else np.nan
+                    n += 2
+    c[n] = hi
+    c[n + 1] = lo
+    n += 2
+    cs = _sorted_desc(c, n, lo, hi)
+    for x in cs:
+        if _quad_ok(P, Q, R, tau, x):
+            return x
+    for x in cs:
+        y = x * (1 - 1e-10)
+        if y >= lo and _quad_ok(P, Q, R, tau, y):
+            return y
+    return np.nan
+
+
+@nb.njit(**_JIT)
+def _speed_ok(A, B, C, al, be, tau, x):
+    for k in range(A.shape[0]):
+        for i in range(A.shape[1]):
+            v = A[k, i] * x * x + B[k, i] * np.sqrt(al[k, i] * x * x + be[k, i]) + C[k, i]
+            if not abs(v) <= tau[i] * (1.0 + 1e-12):
+                return False
+    return True
+
+
+@nb.njit(**_JIT)
+def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
+    """tvp._largest_feasible_speed on rows (K, dof): the largest w in [lo, hi] with
+    −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row; nan if none."""
+    K, dof = A.shape
+    c = np.empty(6 * K * dof + 2)
+    c[0], c[1] = hi, lo
+    n = 2
+    for sgn in (1.0, -1.0):
+        for k in range(K):
+            for i in range(dof):
+                a, alk, bek, ck, t, b1 = A[k, i], al[k, i], be[k, i], C[k, i], tau[i], B[k, i]
+                if alk > 0:
+                    a2 = a / alk
+                    c0 = (ck - a * bek / alk) - sgn * t
+                    disc = b1 * b1 - 4 * a2 * c0
+                    if disc >= 0:
+                        sq = np.sqrt(disc)
+                        qq = -0.5 * (b1 + (sq if b1 >= 0 else -sq))
+                        for r in range(2):
+                            if r == 0:
+                                sig = qq / a2 if a2 != 0 else np.nan
+                            else:
+                                sig = c0 / qq if qq != 0 else np.nan
+                            W = (sig * sig - bek) / alk
+                            if sig >= 0 and W >= 0 and np.isfinite(W):
+                                c[n] = np.sqrt(W)
+                                n += 1
+                else:
+                    fz = b1 * np.sqrt(bek) + ck
+                    W = -(fz - sgn * t) / a if a != 0 else np.nan
+                    if np.isfinite(W) and W >= 0:
+                        c[n] = np.sqrt(W)
+                        n += 1
+    cs = _sorted_desc(c, n, lo, hi)
+    for x in cs:
+        if _speed_ok(A, B, C, al, be, tau, x):
+            return x
+    for x in cs:
+        y = x * (1 - 1e-10)
+        if y >= lo and _speed_ok(A, B, C, al, be, tau, y):
+            return y
+    return np.nan
+
+
+# ------------------------------------------------------------------------------------------ predictor
+# dyn table: (4, 6, dof) rows dyn0, dA, dC, dyn1; fields m, b, d, e, g, f'; node positions sv (4,)
+@nb.njit(**_JIT)
+def pred_nodes(sv, dyn, use):
+    """_Predictor.__init__ on the rows ``use`` of the dyn table: nodes sorted by s (stable), closer than
+    1e-3 merged; (x (K,), vall (K, 4 dof) = m, b, G, f', 1/denominators (K,))."""
+    nu = use.size
+    order = np.argsort(sv[use], kind="mergesort")
+    dof = dyn.shape[2]
+    keep = np.empty(nu, dtype=np.int64)
+    K = 0
+    for r in range(nu):
+        idx = use[order[r]]
+        if K == 0 or sv[idx] - sv[keep[K - 1]] > NODE_MIN_GAP:
+            keep[K] = idx
+            K += 1
+    x = np.empty(K)
+    vall = np.empty((K, 4 * dof))
+    for j in range(K):
+        idx = keep[j]
+        x[j] = sv[idx]
+        for i in range(dof):
+            vall[j, i] = dyn[idx, 0, i]
+            vall[j, dof + i] = dyn[idx, 1, i]
+            vall[j, 2 * dof + i] = dyn[idx, 4, i]
+            vall[j, 3 * dof + i] = dyn[idx, 5, i]
+    invl = np.empty(K)
+    for j in range(K):
+        p = 1.0
+        for k in range(K):
+            if k != j:
+                p *= x[j] - x[k]
+        invl[j] = 1.0 / p
+    return x, vall, invl
+
+
+@nb.njit(**_JIT)
+def _weights(x, invl, s):
+    K, N = x.size, s.size
+    W = np.empty((N, K))
+    for n in range(N):
+        for j in range(K):
+            w = invl[j]
+            first = True
+            for k in range(K):
+                if k == j:
+                    continue
+                if first:
+                    w = invl[j] * (s[n] - x[k])
+                    first = False
+                else:
+                    w *= s[n] - x[k]
+            W[n, j] = w
+    return W
+
+
+@nb.njit(**_JIT)
+def _product(W, vall, c0, c1):
+    """W @ vall[:, c0:c1] with the accumulation of OpenBLAS's dgemm (an FMA chain over the nodes)."""
+    N, K = W.shape
+    out = np.empty((N, c1 - c0))
+    for n in range(N):
+        for c in range(c0, c1):
+            acc = W[n, 0] * vall[0, c]
+            for k in range(1, K):
+                acc = fma(W[n, k], vall[k, c], acc)
+            out[n, c - c0] = acc
+    return out
+
+
+@nb.njit(**_JIT)
+def pred_at(x, vall, invl, fric, s):
+    """_Predictor.at: predicted m, b, d, e at s (N ≥ 2), each (N, dof); fric (3, dof) = r²f_v, r f_c+, r f_c−."""
+    dof = fric.shape[1]
+    A = _product(_weights(x, invl, s), vall, 0, 4 * dof)
+    N = s.size
+    m = A[:, :dof].copy()
+    b = A[:, dof:2 * dof].copy()
+    d = np.empty((N, dof))
+    e = np.empty((N, dof))
+    for n in range(N):
+        for i in range(dof):
+            dq = A[n, 3 * dof + i]
+            d[n, i] = fric[0, i] * dq
+            coul = fric[1, i] if dq > 0 else (fric[2, i] if dq < 0 else 0.0)
+            e[n, i] = A[n, 2 * dof + i] + coul
+    return m, b, d, e
+
+
+@nb.njit(**_JIT)
+def pred_reversals(x, vall, invl, rgrid, dof):
+    """Where a predicted f'_i crosses zero on rgrid, in the order of np.nonzero on (grid, joint)."""
+    F = _product(_weights(x, invl, rgrid), vall, 3 * dof, 4 * dof)
+    out = np.empty(F.shape[0] * dof)
+    n = 0
+    for i in range(F.shape[0] - 1):
+        for j in range(dof):
+            if F[i, j] * F[i + 1, j] < 0:
+                f0, f1 = F[i, j], F[i + 1, j]
+                out[n] = rgrid[i] + (rgrid[i + 1] - rgrid[i]) * f0 / (f0 - f1)
+                n += 1
+    return out[:n]
+
+
+@nb.njit(**_JIT)
+def pred_rho(rev, base, a, b):
+    """_Predictor.rho: the even fractions plus both sides (±1e-6) of every reversal inside (a, b)."""
+    if b <= a:
+        return base.copy()
+    ni = 0
+    for r in rev:
+        if r > a and r < b:
+            ni += 1
+    if ni == 0:
+        return base.copy()
+    extra = np.empty(base.size + 2 * ni)
+    extra[:base.size] = base
+    m = base.size
+    for sgn in (-1.0, 1.0):
+        for r in rev:
+            if r > a and r < b:
+                y = (r - a) / (b - a) + sgn * 1e-6
+                if y > 0 and y < 1:
+                    extra[m] = y
+                    m += 1
+    return np.unique(extra[:m])
+
+
+@nb.njit(**_JIT)
+def interior_samples(sh, which, rev, base, ex):
+    """tvp._interior_samples (without the predicted terms): s, ṡ² as planned, s̈ and the phase of each
+    sample (0 ramp 1, 1 cruise, 2 ramp 2) with its ρ; which = (ramp1, cruise, ramp2) flags."""
+    sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
+    u0, uf, x2 = sd0 ** ex[0], sdf ** ex[0], 1.0 - x_c
+    V = v * v
+    r1 = pred_rho(rev, base, 0.0, x_a) if which[0] and x_a > 0 else np.empty(0)
+    rc = pred_rho(rev, base, x_a, x_c) if which[1] and x_c > x_a else np.empty(0)
+    r2 = np.empty(0)
+    if which[2] and x2 > 0:
+        rr = 1.0 - pred_rho(rev, base, x_c, 1.0)
+        r2 = rr[rr > 0]
+    n = r1.size + rc.size + r2.size
+    s = np.empty(n)
+    u = np.empty(n)
+    sdd = np.empty(n)
+    ph = np.empty(n, dtype=np.int64)
+    rho = np.empty(n)
+    k = 0
+    for r in r1:
+        s[k], u[k], sdd[k], ph[k], rho[k] = r * x_a, u0 + r * (V - u0), a1, 0, r
+        k += 1
+    for r in rc:
+        s[k], u[k], sdd[k], ph[k], rho[k] = x_a + r * (x_c - x_a), V, 0.0, 1, r
+        k += 1
+    for r in r2:
+        s[k], u[k], sdd[k], ph[k], rho[k] = 1.0 - r * x2, uf + r * (V - uf), a2, 2, r
+        k += 1
+    return s, u, sdd, ph, rho
+
+
+@nb.njit(**_JIT)
+def free_rows(m, b, d, e, u, sdd):
+    """tvp._interior_free_rows: P = m s̈ + b ṡ², Q = d ṡ, R = e at the samples."""
+    N, dof = m.shape
+    P = np.empty((N, dof))
+    Q = np.empty((N, dof))
+    for n in range(N):
+        un = max(u[n], 0.0)
+        sd = np.sqrt(un)
+        for i in range(dof):
+            P[n, i] = m[n, i] * sdd[n] + b[n, i] * un
+            Q[n, i] = d[n, i] * sd
+    return P, Q, e
+
+
+@nb.njit(**_JIT)
+def fixed_rows(m, b, d, e, ph, rho, sh, ex):
+    """tvp._interior_fixed_rows: (A, B, C, α, β) of τ = A w² + B σ + C, σ = sqrt(α w² + β)."""
+    N, dof = m.shape
+    u0, uf, x_a, x2 = sh[0] ** ex[0], sh[1] ** ex[0], sh[5], 1.0 - sh[6]
+    A = np.empty((N, dof))
+    C = np.empty((N, dof))
+    al = np.empty((N, dof))
+    be = np.empty((N, dof))
+    for n in range(N):
+        r = rho[n]
+        for i in range(dof):
+            tm, tb, te = m[n, i], b[n, i], e[n, i]
+            if ph[n] == 1:
+                A[n, i], C[n, i], al[n, i], be[n, i] = tb, te, 1.0, 0.0
+            elif ph[n] == 0:
+                A[n, i] = tm / (2 * x_a) + tb * r
+                C[n, i] = te - tm * u0 / (2 * x_a) + tb * u0 * (1 - r)
+                al[n, i], be[n, i] = r, u0 * (1 - r)
+            else:
+                A[n, i] = -tm / (2 * x2) + tb * r
+                C[n, i] = te + tm * uf / (2 * x2) + tb * uf * (1 - r)
+                al[n, i], be[n, i] = r, uf * (1 - r)
+    return A, d, C, al, be
+
+
+# ----------------------------------------------------------------------------------------------- tuning
+T_NONE, T_FIXED, T_FREE, T_ERROR = 0, 1, 2, 3
+
+
+@nb.njit(**_JIT)
+def _vstack(a, b):
+    out = np.empty((a.shape[0] + b.shape[0], a.shape[1]))
+    out[:a.shape[0]] = a
+    out[a.shape[0]:] = b
+    return out
+
+
+@nb.njit(**_JIT)
+def tune_rows(sh, terms, tau, interior, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
+    """tvp._tune_rows. terms (4, 4, dof): m, b, d, e of dyn0, dA, dC, dyn1; sh (7,) = sd0, sdf, a1, a2, v,
+    x_a, x_c; with ``interior`` the predicted rows (free P, Q, R; fixed A, B, C, α, β).
+    Returns (case, out shape (7,), λ)."""
+    dof = tau.size
+    sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
+    cruise = x_c > x_a
+    u0, uf = sd0 ** ex[0], sdf ** ex[0]
+    nsw = 4 if cruise else 2
+    nr = 2 + nsw
+    rid = np.empty(nr, dtype=np.int64)  # dyn0, dyn1, then the switching rows
+    rid[0], rid[1] = 0, 3
+    sw_sdd = np.empty(nsw)
+    if cruise:
+        rid[2], rid[3], rid[4], rid[5] = 1, 1, 2, 2
+        sw_sdd[0], sw_sdd[1], sw_sdd[2], sw_sdd[3] = a1, 0.0, 0.0, a2
+    else:
+        rid[2], rid[3] = 1, 1
+        sw_sdd[0], sw_sdd[1] = a1, a2
+    worst = -np.inf
+    for r in range(nsw):
+        t = terms[rid[2 + r]]
+        for i in range(dof):
+            val = abs(t[0, i] * sw_sdd[r] + t[1, i] * (v * v) + t[2, i] * v + t[3, i]) / tau[i]
+            if val > worst:
+                worst = val
+    if interior:
+        for n in range(fP.shape[0]):
+            for i in range(dof):
+                val = abs(fP[n, i] + fQ[n, i] + fR[n, i]) / tau[i]
+                if val > worst:
+                    worst = val
+    out = sh.copy()
+    if worst <= 1.0 + 1e-12:
+        return T_NONE, out, 1.0
+    x2 = 1.0 - x_c
+    if x_a > 0 and x2 > 0:
+        A2 = np.empty(nr)
+        A0 = np.empty(nr)
+        r1a, r1b, r2a, r2b = 1 / (2 * x_a), -u0 / (2 * x_a), -1 / (2 * x2), uf / (2 * x2)
+        A2[0], A0[0], A2[1], A0[1] = r1a, r1b, r2a, r2b
+        if cruise:
+            A2[2], A0[2], A2[3], A0[3], A2[4], A0[4], A2[5], A0[5] = r1a, r1b, 0.0, 0.0, 0.0, 0.0, r2a, r2b
+        else:
+            A2[2], A0[2], A2[3], A0[3] = r1a, r1b, r2a, r2b
+        P = np.empty((nr, dof))
+        Q = np.empty((nr, dof))
+        R = np.empty((nr, dof))
+        for r in range(nr):
+            t = terms[rid[r]]
+            isw = 0.0 if r < 2 else 1.0
+            sdb = sd0 if r == 0 else (sdf if r == 1 else 0.0)
+            for i in range(dof):
+                M, Bv, Dv, E = t[0, i], t[1, i], t[2, i], t[3, i]
+                P[r, i] = M * A2[r] + Bv * isw
+                Q[r, i] = Dv * isw
+                R[r, i] = M * A0[r] + E + (1 - isw) * (Bv * (sdb * sdb) + Dv * sdb)
+        if not interior:
+            w = largest_feasible(P, Q, R, tau, 1e-9 * v, v)
+        else:
+            alpha = np.empty((nr, dof))
+            for r in range(nr):
+                alpha[r, :] = 0.0 if r < 2 else 1.0
+            w = largest_feasible_speed(_vstack(P, iA), _vstack(Q, iB), _vstack(R, iC), _vstack(alpha, ial),
+                                       _vstack(np.zeros((nr, dof)), ibe), tau, 1e-9 * v, v)
+        if w == w and w > 0:
+            out[2] = (w * w - u0) / (2 * x_a)
+            out[3] = (uf - w * w) / (2 * x2)
+            out[4] = w
+            return T_FIXED, out, 1.0
+    nP = nr + (fP.shape[0] if interior else 0)
+    P = np.empty((nP, dof))
+    Q = np.empty((nP, dof))
+    R = np.empty((nP, dof))
+    for r in range(nr):
+        t = terms[rid[r]]
+        sd = sd0 if r == 0 else (sdf if r == 1 else v)
+        sdd = a1 if r == 0 else (a2 if r == 1 else sw_sdd[r - 2])
+        for i in range(dof):
+            P[r, i] = t[0, i] * sdd + t[1, i] * sd * sd
+            Q[r, i] = t[2, i] * sd
+            R[r, i] = t[3, i]
+    if interior:
+        P[nr:] = fP
+        Q[nr:] = fQ
+        R[nr:] = fR
+    lam = largest_feasible(P, Q, R, tau, 1e-9, 1.0)
+    if not (lam == lam) or lam <= 1e-9:
+        return T_ERROR, out, lam
+    l2 = lam ** ex[0]
+    out[0], out[1], out[2], out[3], out[4] = sd0 * lam, sdf * lam, a1 * l2, a2 * l2, v * lam
+    return T_FREE, out, lam
+
+
+@nb.njit(**_JIT)
+def tune(sh, terms, tau, sv, dyn, use, fric, rgrid, base, ex):
+    """tvp._tune: with a predictor on the dyn-table rows ``use`` (empty: none), the predicted interior
+    rows of every phase are constrained too; if no rescaling meets them, the exact rows alone decide."""
+    dof = tau.size
+    e2 = np.empty((0, dof))
+    if use.size:
+        x, vall, invl = pred_nodes(sv, dyn, use)
+        rev = pred_reversals(x, vall, invl, rgrid, dof)
+        which = np.ones(3, dtype=np.bool_)
+        s, u, sdd, ph, rho = interior_samples(sh, which, rev, base, ex)
+        if s.size:
+            m, b, d, e = pred_at(x, vall, invl, fric, s)
+            fP, fQ, fR = free_rows(m, b, d, e, u, sdd)
+            iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh, ex)
+            case, out, lam = tune_rows(sh, terms, tau, True, fP, fQ, fR, iA, iB, iC, ial, ibe, ex)
+            if case != T_ERROR:
+                return case, out, lam
+    return tune_rows(sh, terms, tau, False, e2, e2, e2, e2, e2, e2, e2, e2, ex)
+
+
+@nb.njit(**_JIT)
+def _worst_row(t, sd, sdd, tau):
+    w = -np.inf
+    for i in range(tau.size):
+        val = abs(t[0, i] * sdd + t[1, i] * (sd * sd) + t[2, i] * sd + t[3, i]) / tau[i]
+        if val > w:
+            w = val
+    return w
+
+
+@nb.njit(**_JIT)
+def tune_first(sh, sv, dyn, tau, interior, fric, rgrid, base, ex):
+    """Step 1 of tvp._tune_sequential: the torque at s_a (dyn-table row 1) with the first ramp and the
+    following phase, and inside the first ramp predicted from the DTs at 0, s_a, 1; if a limit is exceeded,
+    the fixed-boundary rescaling with s_a pinned, else the free-boundary one on [0, s_a].
+    Returns (case, w, ṡ_0, a_1, λ); case T_ERROR when no scale exists."""
+    dof = tau.size
+    sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
+    u0 = sd0 ** ex[0]
+    cruise0 = x_c > x_a
+    dA, d0 = dyn[1], dyn[0]
+    worst = max(_worst_row(dA, v, a1, tau), _worst_row(dA, v, 0.0 if cruise0 else a2, tau))
+    have_int = False
+    e2 = np.empty((0, dof))
+    fP, fQ, fR = e2, e2, e2
+    m = b = d = e = e2
+    ph = np.empty(0, dtype=np.int64)
+    rho = np.empty(0)
+    if interior:
+        use = np.array([0, 1, 3])
+        x, vall, invl = pred_nodes(sv, dyn, use)
+        rev = pred_reversals(x, vall, invl, rgrid, dof)
+        which = np.zeros(3, dtype=np.bool_)
+        which[0] = True
+        s, u, sdd, ph, rho = interior_samples(sh, which, rev, base, ex)
+        if s.size:
+            have_int = True
+            m, b, d, e = pred_at(x, vall, invl, fric, s)
+            fP, fQ, fR = free_rows(m, b, d, e, u, sdd)
+            for n in range(fP.shape[0]):
+                for i in range(dof):
+                    val = abs(fP[n, i] + fQ[n, i] + fR[n, i]) / tau[i]
+                    if val > worst:
+                        worst = val
+    if not worst > 1.0 + 1e-12:
+        return T_NONE, v, sd0, a1, 1.0
+    if x_a > 0:
+        A2, A0 = 1 / (2 * x_a), -u0 / (2 * x_a)
+        P = np.empty((3, dof))
+        Q = np.empty((3, dof))
+        R = np.empty((3, dof))
+        for i in range(dof):
+            c = d0[1, i] * sd0 ** ex[0] + d0[2, i] * sd0 + d0[3, i]
+            P[0, i], Q[0, i], R[0, i] = d0[0, i] * A2, 0.0, d0[0, i] * A0 + c
+            P[1, i], Q[1, i], R[1, i] = dA[0, i] * A2 + dA[1, i], dA[2, i], dA[0, i] * A0 + dA[3, i]
+            P[2, i], Q[2, i], R[2, i] = dA[0, i] * 0.0 + dA[1, i], dA[2, i], dA[0, i] * 0.0 + dA[3, i]
+        ww = np.nan
+        if have_int:
+            iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh, ex)
+            al = np.ones((3, dof))
+            al[0, :] = 0.0
+            ww = largest_feasible_speed(_vstack(P, iA), _vstack(Q, iB), _vstack(R, iC), _vstack(al, ial),
+                                        _vstack(np.zeros((3, dof)), ibe), tau, 1e-9 * v, v)
+        if not (ww == ww):
+            ww = largest_feasible(P, Q, R, tau, 1e-9 * v, v)
+        if ww == ww and ww > 0:
+            return T_FIXED, ww, sd0, (ww * ww - u0) / (2 * x_a), 1.0
+    P = np.empty((3, dof))
+    Q = np.empty((3, dof))
+    R = np.empty((3, dof))
+    for r in range(3):
+        t = d0 if r == 0 else dA
+        sd = sd0 if r == 0 else v
+        sdd = 0.0 if r == 2 else a1
+        for i in range(dof):
+            P[r, i] = t[0, i] * sdd + t[1, i] * sd * sd
+            Q[r, i] = t[2, i] * sd
+            R[r, i] = t[3, i]
+    lam = np.nan
+    if have_int:
+        lam = largest_feasible(_vstack(P, fP), _vstack(Q, fQ), _vstack(R, fR), tau, 1e-9, 1.0)
+    if not (lam == lam) or lam <= 1e-9:
+        lam = largest_feasible(P, Q, R, tau, 1e-9, 1.0)
+    if not (lam == lam) or lam <= 1e-9:
+        return T_ERROR, v, sd0, a1, lam
+    return T_FREE, v * lam, sd0 * lam, a1 * lam * lam, lam
+
+
+@nb.njit(**_JIT)
+def static_exceeds(sv, dyn, use, fric, sgrid, tau):
+    """Whether |e_i| = |G_i + Coulomb_i| predicted at sgrid exceeds τ_max,i (1e-9) anywhere: the cheap
+    screen of tvp._check_interior_static (which then decides, in Python, with the plan's motion)."""
+    x, vall, invl = pred_nodes(sv, dyn, use)
+    m, b, d, e = pred_at(x, vall, invl, fric, sgrid)
+    for n in range(e.shape[0]):
+        for i in range(tau.size):
+            if abs(e[n, i]) / tau[i] > 1.0 + 1e-9:
+                return True
+    return False
+
+
+@nb.njit(**_JIT)
+def predicted_tuning(sh, bterms, tau, ex):
+    """The tuning of tvp._predicted_duration without a predictor: m, b, d, e at the switching points
+    interpolated linearly between the boundary DTs (_interp_dyn), then tune_rows."""
+    dof = tau.size
+    terms = np.empty((4, 4, dof))
+    terms[0] = bterms[0]
+    terms[3] = bterms[1]
+    for r, x in ((1, sh[5]), (2, sh[6])):
+        w0, w1 = 1.0 - x, x
+        for f in range(4):
+            for i in range(dof):
+                terms[r, f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
+    e2 = np.empty((0, dof))
+    return tune_rows(sh, terms, tau, False, e2, e2, e2, e2, e2, e2, e2, e2, ex)
