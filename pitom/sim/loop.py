@@ -193,7 +193,10 @@ class Simulator:
         *,
         progress: Callable[[float, float], None] | None = None,
     ) -> SimResult:
-        """Simulate ``duration`` [s] from state x0; ``progress(t, duration)`` is called about every 10 %."""
+        """Simulate ``duration`` [s] from state x0; ``progress(t, duration)`` is called about every 10 %.
+
+        A duration off the base grid is rounded up to whole base periods (the run covers at least the
+        requested time; ``SimResult.t_end`` and the message say how far it went)."""
         if not (duration > 0 and math.isfinite(duration)):
             raise SimulationError(f"duration must be a positive finite time, got {duration}")
         n = self.plant.dof
@@ -201,12 +204,10 @@ class Simulator:
         if x.shape != (4 * n,) or not np.all(np.isfinite(x)):
             raise SimulationError(f"x0 must be a finite array of shape ({4 * n},), got {x.shape}")
         h = self.h
-        steps = int(round(duration / h))
-        if steps < 1 or abs(duration / h - steps) > 1e-9 * max(1.0, duration / h):
-            raise SimulationError(
-                f"duration {duration} s is not a positive integer multiple of the base period {h} s "
-                f"(the nearest is {max(steps, 1) * h:.12g} s)"
-            )
+        ratio = duration / h
+        steps = int(round(ratio))
+        if abs(ratio - steps) > 1e-9 * max(1.0, ratio) or steps < 1:  # off the base grid: round up, never cut
+            steps = max(math.ceil(ratio), 1)
         log = SimLog.allocate(steps + 1, n)
         log.t[:] = np.arange(steps + 1) * h
         ref_rows = np.empty((steps // self.ref_every + 1, 3, n))
@@ -309,7 +310,9 @@ class Simulator:
         if reason in (StopReason.NON_FINITE, StopReason.RUNAWAY):
             t_end += h
         if reason is StopReason.COMPLETED:
-            message = f"completed {duration:.4g} s"
+            message = f"completed {t_end:.6g} s"
+            if abs(t_end - duration) > 1e-9 * max(1.0, duration):
+                message += f" (the requested {duration:.6g} s rounded up to whole base periods of {h:.6g} s)"
         return SimResult(log=log, reason=reason, t_end=t_end, message=message, joint=joint, wall_time=wall)
 
 

@@ -70,15 +70,18 @@ def test_safety_limits_per_joint_shape_and_disabling(robot):
     assert res.completed
 
 
-def test_duration_must_be_a_multiple_of_the_base_period(robot):
+def test_a_duration_off_the_base_grid_is_rounded_up_and_reported(robot):
     plant = ElasticPlant(robot)
     x0, _ = plant.static_equilibrium(robot.configuration("home"))
     sim = Simulator(plant, ConstantTorque([0.0, 0.0]), HoldReference(x0[:2]))
-    for bad in (0.0101, 1e-5):
-        with pytest.raises(SimulationError, match="integer multiple of the base period"):
-            sim.run(bad, x0)
-    res = sim.run(0.01, x0)  # 25 servo periods of 0.4 ms (a float quotient 24.999999999999996)
+    res = sim.run(0.0101, x0)  # 25.25 base periods of 0.4 ms -> 26, never fewer than asked
+    assert res.completed and res.t_end == pytest.approx(26 * 4e-4) and res.log.t.size == 27
+    assert "completed 0.0104 s" in res.message and "rounded up" in res.message
+    res = sim.run(1e-5, x0)
+    assert res.t_end == pytest.approx(4e-4) and "rounded up" in res.message
+    res = sim.run(0.01, x0)  # 25 periods (the float quotient is 24.999999999999996): exact, no note
     assert res.completed and res.t_end == pytest.approx(0.01) and res.log.t.size == 26
+    assert res.message == "completed 0.01 s"
 
 
 def test_a_reference_of_the_wrong_shape_is_a_typed_error(robot):
