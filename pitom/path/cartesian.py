@@ -26,11 +26,15 @@ at s = 0 is kept for every later ``evaluate``. Options (keywords): ``check_point
 ``singular_tol``, ``rotation_length`` [m/rad], ``start_tol`` [m, rad] (finite, > 0), ``method``
 (:class:`~pitom.robot.ik.IKMethod`); anything else raises PathError.
 
-**Evaluation.** A scalar s (and arrays of up to ``_LOOP_MAX`` points, point by point) takes a
-one-point path: the OPW or planar IK on the kept branch in plain floats, the TCP pose and J from one
-Pinocchio pass (``computeJointJacobians``), the 1e-9 fk check of the IK solution on that pose, J̇
-from ``computeJointJacobiansTimeVariation`` and one LU of J for f' and f''. Longer arrays use the
-vectorized IK and the same per-point Pinocchio pass. Both give (5.3) to rounding (tested).
+**Evaluation.** On OPW arms whose joints all turn about z (every DH robot), any s is one call of
+the compiled :func:`pitom.path._compiled.cartesian_points`: the pose law, the kept OPW branch, the
+chain's fk, the 1e-9 fk check, J, one LU, f', J̇ and f'' per point (5.3); its failure codes raise the
+PathErrors below. Elsewhere (planar 2R and DLS solvers, other joints), and as the tests' reference,
+the Pinocchio implementation: a scalar s (and arrays of up to ``_LOOP_MAX`` points, point by point)
+takes a one-point path: the OPW or planar IK on the kept branch in plain floats, the TCP pose and J
+from one Pinocchio pass (``computeJointJacobians``), the 1e-9 fk check of the IK solution on that
+pose, J̇ from ``computeJointJacobiansTimeVariation`` and one LU of J for f' and f''. Longer arrays use
+the vectorized IK and the same per-point Pinocchio pass. All give (5.3) to rounding (tested).
 """
 
 from __future__ import annotations
@@ -45,7 +49,9 @@ import pinocchio as pin
 from scipy.linalg.lapack import dgesv as _gesv, dgetrs as _getrs
 
 from ..errors import PathError
+from ..robot import _kernels
 from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, _pose_residual, pose_error, solver_for
+from . import _compiled
 from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp, hermite
 from .segment import Segment, check_s, check_scalar, check_vector, real_array
 
@@ -116,6 +122,10 @@ class _Kinematics:
                         or np.abs(Jd - robot.jacobian_dot(q, dq)).max() > 1e-12):
                     self.fid = None
                     break
+        # the compiled chain (pitom.robot._kernels) where every joint is revolute about its z axis
+        self.chain = None
+        if self.fid is not None and _kernels.supports(model):
+            self.chain = (*_kernels.model_arrays(model), _kernels.frame_array(model, self.fid))
 
     def pose_jacobian(self, q):
         """TCP pose (4, 4) and Jacobian (6, dof), rows [v; ω], base frame, as Robot.fk / Robot.jacobian."""
@@ -178,6 +188,24 @@ class CartesianSegment(Segment):
         self._kin = _kinematics(robot)
         self._grid_list = self._grid_s.tolist()
         self._all_rows = self._rows == list(range(6))
+        self._prm = self._compiled_data()
+
+    def _compiled_data(self):
+        """The segment array of :func:`pitom.path._compiled.cartesian_points`, or None where the
+        compiled path does not apply (not an OPW arm, a joint not revolute about z, no matched TCP
+        frame): then the Pinocchio implementation below evaluates."""
+        chain, solver = self._kin.chain, self._solver
+        if chain is None or solver.kind != "opw":
+            return None
+        parent, geom, frame = chain
+        pos, orient = self._pos, self._orient
+        pos_kind = {LineCurve: _compiled.POS_LINE, ArcCurve: _compiled.POS_ARC}.get(type(pos), _compiled.POS_GIVEN)
+        orient_kind = _compiled.ORIENT_SLERP if type(orient) is Slerp else _compiled.ORIENT_GIVEN
+        opw = _kernels.opw_array(solver.p, solver.k, solver.psi3, solver.base_inv, solver.tool_inv)
+        prm = _compiled.segment_array(pos_kind, orient_kind, self._branch, frame, opw, pos, orient)
+        self._kargs = (parent, geom, prm)
+        self._given = pos_kind == _compiled.POS_GIVEN or orient_kind == _compiled.ORIENT_GIVEN
+        return prm
 
     # ------------------------------------------------------------------ geometry
     def _geometry(self, s):
@@ -337,10 +365,14 @@ class CartesianSegment(Segment):
         if type(s) in _SCALARS:  # the planner's scalar calls: no array conversion, no re-validation
             sv = float(s)
             if 0.0 <= sv <= 1.0:
+                if self._prm is not None:
+                    return self._compiled_eval(np.array((sv,)), True)
                 return self._evaluate1(sv)
         s, scalar = check_s(s, f"{self._name}.evaluate")
         if s.size == 0:
             return tuple(np.zeros((0, self.dof)) for _ in range(3))
+        if self._prm is not None:
+            return self._compiled_eval(s, scalar)
         if scalar:
             return self._evaluate1(float(s[0]))
         if s.size <= _LOOP_MAX:
@@ -373,6 +405,38 @@ class CartesianSegment(Segment):
         xpp = np.concatenate([ddp, dw], 1)[:, rows]
         ddq = np.linalg.solve(J, (xpp - np.einsum("nij,nj->ni", Jd, dq))[..., None])[..., 0]  # (5.3) f''
         return q, dq, ddq
+
+    def _compiled_eval(self, s, scalar):
+        """(5.3) at s (N,) in one call of :func:`pitom.path._compiled.cartesian_points`; the pose law
+        of Bézier curves and blend orientations is evaluated here first (``eval1`` point by point up
+        to ``_LOOP_MAX`` points, as the Python path, vectorized beyond)."""
+        geo = _compiled.NO_GEO
+        if self._given:
+            if s.size <= _LOOP_MAX:
+                parts = [self._geometry1(x) for x in s.tolist()]
+                geo = np.array([np.concatenate([np.ravel(a) for a in g]) for g in parts])
+            else:
+                geo = np.concatenate([np.reshape(a, (s.size, -1)) for a in self._geometry(s)], axis=1)
+        parent, geom, prm = self._kargs
+        code, k, detail, out = _compiled.cartesian_points(s, parent, geom, prm, geo, self._grid_s, self._grid_q)
+        if code:
+            self._compiled_error(code, float(s[k]), detail, out[0, k])
+        if scalar:
+            return out[0, 0], out[1, 0], out[2, 0]
+        return out[0], out[1], out[2]
+
+    def _compiled_error(self, code, s, detail, q):
+        where = self._where(s)
+        if code == 1:
+            raise PathError(f"{where}: the pose is unreachable between the checked points; "
+                            "increase check_points to see where")
+        if code == 2:  # the residual as the Python path reports it (pose_residual's θ ≈ π case included)
+            X = self._poses(np.array([s]))[0]
+            err = _pose_residual(X, self.robot.fk(q), self._rows)
+            raise PathError(f"{where}: the IK solution misses the pose (fk residual {err:.2e} m/rad); "
+                            "move the path away from the singularity")
+        raise PathError(f"{where}: the Jacobian is singular (LAPACK info {int(detail)}); "
+                        "move the path away from the singularity")
 
     def _geometry1(self, s: float):
         """p, p', p'', R, ω, ω' at one float s ((3,), (3, 3) arrays)."""

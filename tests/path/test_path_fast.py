@@ -9,6 +9,8 @@ vectorized paths against each other. Seeded.
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 
@@ -207,7 +209,9 @@ def test_scalar_loop_and_vectorized_evaluate_agree(robots, gen, name, kind, meth
     if method == "dls":
         seg = CartesianLine(robot, seg.pose(0.0), seg.pose(1.0), seg.q_start, method=IK.IKMethod.DLS)
     s = np.concatenate([[0.0, 1.0], rng.uniform(0, 1, 38)])
-    vec = seg.evaluate(s)
+    ref = copy.copy(seg)
+    ref._prm = None  # the Pinocchio implementation (where seg evaluates compiled, the reference)
+    vec = ref.evaluate(s)
     assert s.size > _LOOP_MAX
     for k in range(0, s.size - 1, 3):
         one = seg.evaluate(float(s[k]))
@@ -289,9 +293,12 @@ def test_planar_one_branch_solve_equals_the_vectorized_solver(robots):
 
 
 def test_a_singular_jacobian_raises_a_path_error_naming_s(robots, gen):
-    """Both evaluation paths turn a singular J into PathError (construction keeps segments away from
-    singularities, so J is made singular here by a kinematics stand-in that zeroes joint 6's column)."""
+    """Both evaluation paths of the Pinocchio implementation turn a singular J into PathError
+    (construction keeps segments away from singularities, so J is made singular here by a kinematics
+    stand-in that zeroes joint 6's column; the compiled path is switched off to reach that code, its own
+    singular case is in test_path_compiled.py)."""
     seg = gen.random_segment("line", robots["puma560"], np.random.default_rng(51))
+    seg._prm = None
     real = seg._kin
 
     class Singular:

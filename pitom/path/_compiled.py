@@ -1,0 +1,174 @@
+"""Compiled (numba) evaluation of Cartesian segments on OPW arms with revolute-z joints: (5.3) per point.
+
+One call evaluates f, f', f'' at every s of an array: the TCP pose law (line or arc position and
+slerp orientation in the formulas of :mod:`pitom.path.curves`' ``eval1``, or the pose and its
+derivatives precomputed by the caller for the other curves), INV on the segment's kept OPW branch
+with θ4 and the 2π representation from the linearly interpolated construction grid (as
+:meth:`CartesianSegment._q_ref1`), the fk check of that solution (1e-9 m/rad), and
+
+    f' = J⁻¹ x',    f'' = J⁻¹ (x'' − J̇(q, f') f')        (5.3)
+
+with J, J̇ of the revolute chain and one LU of J (:mod:`pitom.robot._kernels`). The Python
+implementation in :mod:`pitom.path.cartesian` (Pinocchio, LAPACK) stays the fallback and the
+reference of the tests.
+
+Segment data (:func:`segment_array`), offsets in ``prm``:
+``[0]`` position law (0 line, 1 arc, 2 given), ``[1]`` orientation law (0 slerp, 1 given),
+``[2]`` the IK branch, ``[3:16]`` the TCP frame (:func:`pitom.robot._kernels.frame_array`),
+``[16:69]`` OPW data (:func:`pitom.robot._kernels.opw_array`), ``[69:81]`` position law (line:
+p0, d; arc: start, u, v, r, angle, φ0), ``[81:112]`` slerp (R0, K R0, K² R0 row-major, angle, r).
+``geo`` (N, 24) holds p, p', p'', R (row-major), ω, ω' per point for the "given" laws.
+
+Return codes of :func:`cartesian_points`: 0 ok; 1 the pose is unreachable on the branch (detail:
+the IK why code); 2 the IK solution misses the pose (detail: the fk residual); 3 J is singular
+(detail: LAPACK-style info); with the index of the point.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..robot._kernels import lu_factor, lu_solve, opw_branch, pose_residual, tcp_jacobian_dot, tcp_kinematics
+
+_JIT = dict(cache=True)
+TWO_PI = 2.0 * math.pi
+VERIFY_TOL = 1e-9  # as pitom.robot.ik._VERIFY_TOL (checked equal in the tests)
+POS_LINE, POS_ARC, POS_GIVEN = 0, 1, 2
+ORIENT_SLERP, ORIENT_GIVEN = 0, 1
+PRM_SIZE = 112
+NO_GEO = np.zeros((0, 24))
+
+
+def segment_array(pos_kind, orient_kind, branch, frame, opw, pos=None, orient=None) -> np.ndarray:
+    """The ``prm`` array of :func:`cartesian_points` (see the module docstring)."""
+    prm = np.zeros(PRM_SIZE)
+    prm[0], prm[1], prm[2] = pos_kind, orient_kind, branch
+    prm[3:16] = frame
+    prm[16:69] = opw
+    if pos_kind == POS_LINE:
+        prm[69:72], prm[72:75] = pos.p0, pos.d
+    elif pos_kind == POS_ARC:
+        prm[69:72], prm[72:75], prm[75:78] = pos.start, pos.u, pos.v
+        prm[78], prm[79], prm[80] = pos.r, pos.angle, pos.phi0
+    if orient_kind == ORIENT_SLERP:
+        prm[81:90], prm[90:99], prm[99:108] = orient.R0.ravel(), orient._KR0.ravel(), orient._K2R0.ravel()
+        prm[108], prm[109:112] = orient.angle, orient.r
+    return prm
+
+
+@nb.njit(**_JIT)
+def _pose_law(s, prm, geo, k, X, xp, xpp):
+    """Target pose X (4,4), x' = [p'; ω], x'' = [p''; ω'] at s (the curves' eval1 formulas)."""
+    kind = int(prm[0])
+    if kind == POS_LINE:
+        for r in range(3):
+            X[r, 3] = prm[69 + r] + s * prm[72 + r]
+            xp[r] = prm[72 + r]
+            xpp[r] = 0.0
+    elif kind == POS_ARC:
+        rad, ang, phi0 = prm[78], prm[79], prm[80]
+        half = 0.5 * s * ang
+        mid = phi0 + half
+        sh = math.sin(half)
+        dc, ds = -2.0 * math.sin(mid) * sh, 2.0 * math.cos(mid) * sh
+        phi = phi0 + s * ang
+        c, sn = math.cos(phi), math.sin(phi)
+        ra, ra2 = rad * ang, -rad * ang**2
+        for r in range(3):
+            u, v = prm[72 + r], prm[75 + r]
+            X[r, 3] = prm[69 + r] + rad * (dc * u + ds * v)
+            xp[r] = ra * (-sn * u + c * v)
+            xpp[r] = ra2 * (c * u + sn * v)
+    else:
+        for r in range(3):
+            X[r, 3] = geo[k, r]
+            xp[r] = geo[k, 3 + r]
+            xpp[r] = geo[k, 6 + r]
+    if int(prm[1]) == ORIENT_SLERP:
+        a = s * prm[108]
+        h = math.sin(0.5 * a)
+        sa, h2 = math.sin(a), 2.0 * h * h
+        for r in range(3):
+            for c in range(3):
+                i = 3 * r + c
+                X[r, c] = prm[81 + i] + sa * prm[90 + i] + h2 * prm[99 + i]
+            xp[3 + r] = prm[109 + r]
+            xpp[3 + r] = 0.0
+    else:
+        for r in range(3):
+            for c in range(3):
+                X[r, c] = geo[k, 9 + 3 * r + c]
+            xp[3 + r] = geo[k, 18 + r]
+            xpp[3 + r] = geo[k, 21 + r]
+    X[3, 0] = 0.0
+    X[3, 1] = 0.0
+    X[3, 2] = 0.0
+    X[3, 3] = 1.0
+
+
+@nb.njit(**_JIT)
+def cartesian_points(s, parent, geom, prm, geo, grid_s, grid_q):
+    """(code, index, detail, out): f, f', f'' at every s (N,) into out (3, N, dof) (5.3); stops at
+    the first point that fails (code ≠ 0, see the module docstring)."""
+    N = s.shape[0]
+    n = grid_q.shape[1]
+    G = grid_s.shape[0]
+    out = np.empty((3, N, n))
+    X = np.empty((4, 4))
+    Xq = np.empty((4, 4))
+    xp = np.empty(6)
+    xpp = np.empty(6)
+    q = np.empty(n)
+    dq = np.empty(n)
+    rhs = np.empty(6)
+    Ro = np.empty((n, 3, 3))
+    po = np.empty((n, 3))
+    J = np.empty((6, n))
+    Jd = np.empty((6, n))
+    piv = np.empty(6, dtype=np.int64)
+    frame = prm[3:16]
+    opw = prm[16:69]
+    branch = int(prm[2])
+    for k in range(N):
+        sk = s[k]
+        _pose_law(sk, prm, geo, k, X, xp, xpp)
+        # IK reference: the construction grid interpolated linearly (bisect_right, as _q_ref1)
+        j = np.searchsorted(grid_s, sk, side="right") - 1
+        j = min(max(j, 0), G - 2)
+        u = (sk - grid_s[j]) / (grid_s[j + 1] - grid_s[j])
+        q3 = grid_q[j, 3] + u * (grid_q[j + 1, 3] - grid_q[j, 3])
+        q4 = grid_q[j, 4] + u * (grid_q[j + 1, 4] - grid_q[j, 4])
+        t4_ref = opw[12] * (q3 - opw[18])
+        w_ref = -1.0 if math.sin(opw[13] * (q4 - opw[19])) < 0 else 1.0
+        why = opw_branch(opw, X, branch, t4_ref, w_ref, q)
+        if why != 0:
+            return 1, k, float(why), out
+        for i in range(n):  # the 2π representation nearest the reference
+            r = grid_q[j, i] + u * (grid_q[j + 1, i] - grid_q[j, i])
+            q[i] = q[i] + TWO_PI * np.round((r - q[i]) / TWO_PI)
+        tcp_kinematics(parent, geom, frame, q, Ro, po, Xq, J)
+        err = pose_residual(X, Xq)
+        if not err <= VERIFY_TOL:
+            for i in range(n):
+                out[0, k, i] = q[i]
+            return 2, k, err, out
+        info = lu_factor(J, piv)  # J now holds its LU factors
+        if info != 0:
+            return 3, k, float(info), out
+        lu_solve(J, piv, xp, dq)  # (5.3) f' = J⁻¹ x'
+        tcp_jacobian_dot(parent, frame, Ro, po, Xq, dq, Jd)
+        for r in range(6):
+            acc = 0.0
+            for c in range(n):
+                acc += Jd[r, c] * dq[c]
+            rhs[r] = xpp[r] - acc
+        for i in range(n):
+            out[0, k, i] = q[i]
+            out[1, k, i] = dq[i]
+        lu_solve(J, piv, rhs, dq)  # (5.3) f'' = J⁻¹ (x'' − J̇ f')
+        for i in range(n):
+            out[2, k, i] = dq[i]
+    return 0, -1, 0.0, out

@@ -1,0 +1,138 @@
+"""The compiled Cartesian evaluation (pitom.path._compiled) against the Pinocchio implementation it
+replaces on OPW arms (kept as the fallback), and its error paths. Seeded."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+import pitom.robot.ik as IK
+from pitom.errors import PathError
+from pitom.path import CartesianLine, _compiled, blend
+from pitom.path.cartesian import _LOOP_MAX
+
+
+def _python(seg):
+    ref = copy.copy(seg)
+    ref._prm = None
+    return ref
+
+
+def _close(a, b, tol):
+    """Each of q, f', f'' within tol relative to that quantity's size (max norm)."""
+    for x, y, name in zip(a, b, ("q", "f'", "f''")):
+        scale = max(np.abs(y).max(), 1e-300)
+        assert np.abs(np.asarray(x) - np.asarray(y)).max() <= tol * scale, (name, np.abs(x - y).max(), scale)
+
+
+def test_constants_equal_the_python_ones():
+    assert _compiled.VERIFY_TOL == IK._VERIFY_TOL
+    assert _compiled.TWO_PI == IK.TWO_PI
+
+
+def test_compiled_where_it_applies(robots, gen):
+    rng = np.random.default_rng(70)
+    for name in ("puma560", "heavy6"):
+        for kind in ("line", "arc", "bezier2"):
+            assert gen.random_segment(kind, robots[name], rng)._prm is not None
+    assert gen.random_segment("line", robots["planar2"], rng)._prm is None  # planar 2R IK: Python
+    seg = gen.random_segment("line", robots["heavy6"], rng)
+    dls = CartesianLine(robots["heavy6"], seg.pose(0.0), seg.pose(1.0), seg.q_start, method=IK.IKMethod.DLS)
+    assert dls._prm is None  # damped least squares: Python
+
+
+@pytest.mark.parametrize("name", ["puma560", "heavy6"])
+@pytest.mark.parametrize("kind", ["line", "arc", "bezier2", "bezier3"])
+def test_compiled_evaluate_equals_the_pinocchio_path(robots, gen, name, kind):
+    """Scalar s: 1e-12 relative to the one-point Pinocchio path (the same formulas, other rounding);
+    arrays: the scalar results point by point (line, arc: the same kernel) or the vectorized Pinocchio path."""
+    robot = robots[name]
+    rng = np.random.default_rng(71)
+    seg = gen.random_segment(kind, robot, rng)
+    ref = _python(seg)
+    s = np.concatenate([[0.0, 1.0, 1e-12, 1.0 - 1e-12], rng.uniform(0, 1, 30)])
+    for x in s.tolist():
+        got = seg.evaluate(x)
+        assert all(type(a) is np.ndarray and a.shape == (robot.dof,) for a in got)
+        _close(got, ref._evaluate1(x), 1e-12)
+    arr = seg.evaluate(s)
+    assert all(a.shape == (s.size, robot.dof) and a.flags.c_contiguous for a in arr)
+    _close(arr, ref.evaluate(s), 1e-12 if kind in ("line", "arc") else 1e-11)
+    for k in range(0, s.size, 5):
+        _close([a[k] for a in arr], seg.evaluate(float(s[k])), 0.0 if kind in ("line", "arc") else 1e-12)
+    few = s[:_LOOP_MAX]
+    small = seg.evaluate(few)
+    for k in range(few.size):  # up to _LOOP_MAX points: the scalar results exactly
+        assert all(np.array_equal(a[k], b) for a, b in zip(small, seg.evaluate(float(few[k]))))
+    sub = seg.sub(0.2, 0.7)  # a sub-segment is compiled too
+    assert sub._prm is not None
+    _close(sub.evaluate(0.4), _python(sub)._evaluate1(0.4), 1e-12)
+    assert np.abs(sub.evaluate(0.4)[0] - seg.evaluate(0.2 + 0.4 * 0.5)[0]).max() <= 1e-9
+
+
+def test_compiled_blend_transition_equals_the_pinocchio_path(robots, gen):
+    """Blend transitions: arc or Bézier position with the superposed orientation (given to the kernel)."""
+    robot = robots["puma560"]
+    rng = np.random.default_rng(72)
+    n = 0
+    for kinds in (("line", "line"), ("line", "arc")):
+        a, b = gen.random_pair(*kinds, robot, rng)
+        _, trans, _, _ = blend(a, b, 0.02)
+        assert trans._prm is not None and trans._given
+        ref = _python(trans)
+        for x in np.linspace(0.0, 1.0, 9).tolist():
+            _close(trans.evaluate(x), ref._evaluate1(x), 1e-12)
+        s = np.linspace(0.0, 1.0, 25)
+        _close(trans.evaluate(s), ref.evaluate(s), 1e-11)
+        n += 1
+    assert n == 2
+
+
+@pytest.mark.parametrize("kind", ["line", "arc"])
+def test_compiled_derivatives_by_finite_differences(robots, gen, kind):
+    """f' and f'' of the compiled path against central differences of its own f (5.3)."""
+    robot = robots["puma560"]
+    seg = gen.random_segment(kind, robot, np.random.default_rng(73))
+    for s in (0.2, 0.5, 0.8):
+        fd1, fd2 = gen.fd_derivatives(seg, s)
+        _, dq, ddq = seg.evaluate(s)
+        assert np.abs(dq - fd1).max() <= 1e-8 * max(1.0, np.abs(dq).max())
+        assert np.abs(ddq - fd2).max() <= 1e-5 * max(1.0, np.abs(ddq).max())
+
+
+def _perturbed(seg, index, factor, shift=0.0):
+    """seg with one entry of its kernel data changed (a deliberately wrong OPW parameter)."""
+    bad = copy.copy(seg)
+    parent, geom, prm = seg._kargs
+    prm = prm.copy()
+    prm[index] = prm[index] * factor + shift
+    bad._kargs = (parent, geom, prm)
+    return bad
+
+
+def test_compiled_errors_name_s(robots, gen, monkeypatch):
+    seg = gen.random_segment("line", robots["puma560"], np.random.default_rng(74))
+    # a wrong wrist offset c4 (prm[16 + 6]) by 0.1 mm: the IK solution misses the pose, the fk check catches it
+    off = _perturbed(seg, 16 + 6, 1.0, 1e-4)
+    with pytest.raises(PathError, match=r"at s = 0\.3: the IK solution misses the pose \(fk residual [0-9.e-]+ m/rad\)"):
+        off.evaluate(0.3)
+    with pytest.raises(PathError, match=r"at s = 0: the IK solution misses"):
+        off.evaluate(np.linspace(0.0, 1.0, 20))
+    # a short upper arm c2 (prm[16 + 4]): the pose is out of reach on the branch
+    short = _perturbed(seg, 16 + 4, 0.2)
+    with pytest.raises(PathError, match=r"at s = 0\.7: the pose is unreachable between the checked points"):
+        short.evaluate(0.7)
+    # a singular J (exactly: LAPACK-style info from the kernel's LU, checked in tests/robot/test_kernels.py)
+    real = _compiled.cartesian_points
+
+    def singular(s, *args):
+        code, k, detail, out = real(s, *args)
+        return 3, s.size - 1, 6.0, out
+
+    monkeypatch.setattr(_compiled, "cartesian_points", singular)
+    with pytest.raises(PathError, match=r"at s = 0\.3: the Jacobian is singular \(LAPACK info 6\)"):
+        seg.evaluate(0.3)
+    with pytest.raises(PathError, match=r"at s = 1: the Jacobian is singular"):
+        seg.evaluate(np.linspace(0.0, 1.0, 9))
