@@ -5,11 +5,15 @@ the figures as little as possible):
 
 * ``CartesianLine.evaluate(s)`` for a scalar s and for s of 5 (the planner's KLC knots) and 100 points;
 * ``pitom.robot.ik.ik(robot, X, q_near)`` (OPW, all 8 branches, limit fitting, fk verification);
-* anchors: one ``pin.computeFrameJacobian`` call (the cheapest kinematics call there is) and the same
-  functions as they were at commit 9716a32 (before this work), loaded from git into private modules,
-  on the same segments and poses — their results are compared with today's (max |Δq|, |Δf'|, |Δf''|).
+* ``DynamicsEvaluator.at(s, q, f', f'')`` for one point (one dynamics evaluation of (5.4), the compiled
+  three-pass RNEA) and the same call on the Pinocchio fallback (three ``pin.rnea`` calls + friction);
+* anchors: one ``pin.computeFrameJacobian`` call (the cheapest kinematics call there is), one
+  ``pin.rnea`` call (for the dynamics line), the Pinocchio implementation of the scalar evaluate that
+  the compiled kernel replaced (still the fallback: ``_prm = None``), and the same functions as they
+  were at commit 9716a32 (before the float-path work), loaded from git into private modules, on the
+  same segments and poses — their results are compared with today's (max |Δq|, |Δf'|, |Δf''|).
 
-Run:  .venv/bin/python benchmarks/bench_paths.py       (--calls N, --repeats R; ~20 s)
+Run:  .venv/bin/python benchmarks/bench_paths.py       (--calls N, --repeats R; ~25 s)
 Prints ratios; absolute times are printed for information only.
 """
 
@@ -25,8 +29,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+import copy
+
 import pitom
 from pitom.path import CartesianLine
+from pitom.planning.dynamics import DynamicsEvaluator
 from pitom.robot.ik import ik
 
 BEFORE = "9716a32"  # the commit the "before" anchor is loaded from
@@ -108,8 +115,13 @@ def main(argv=None):
     fid = [i for i, f in enumerate(model.frames) if f.name == "tcp"][-1]
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     c, r = args.calls, args.repeats
-    rows = {k: [] for k in ("anchor", "s1", "s5", "s100", "ik", "b_s1", "b_s5", "b_s100", "b_ik")}
-    diff = 0.0
+    rows = {k: [] for k in ("anchor", "s1", "s5", "s100", "ik", "b_s1", "b_s5", "b_s100", "b_ik", "py_s1",
+                            "rnea", "dyn", "py_dyn")}
+    diff = diff_py = diff_dyn = 0.0
+    ev = DynamicsEvaluator(robot)
+    ev_py = DynamicsEvaluator(robot)
+    ev_py._kargs = None  # the Pinocchio fallback
+    zero = np.zeros(robot.dof)
     s5, s100 = np.linspace(0.0, 1.0, 5), np.linspace(0.0, 1.0, 100)
     for seg, X0, X1, q0 in segments(robot, args.segments):
         q_mid = seg.evaluate(0.37)[0]
@@ -119,6 +131,18 @@ def main(argv=None):
         rows["s5"].append(best_us(lambda: seg.evaluate(s5), c, r))
         rows["s100"].append(best_us(lambda: seg.evaluate(s100), max(c // 20, 5), r))
         rows["ik"].append(best_us(lambda: ik(robot, X, q_mid), c, r))
+        py = copy.copy(seg)
+        py._prm = None  # the Pinocchio implementation (the fallback)
+        rows["py_s1"].append(best_us(lambda: py.evaluate(0.37), c, r))
+        for a, b in zip(seg.evaluate(0.37), py.evaluate(0.37)):
+            diff_py = max(diff_py, float(np.abs(a - b).max() / np.abs(b).max()))
+        q, dq, ddq = seg.evaluate(0.37)
+        rows["rnea"].append(best_us(lambda: pin.rnea(model, data, q, zero, dq), c, r))
+        rows["dyn"].append(best_us(lambda: ev.at(0.37, q, dq, ddq), c, r))
+        rows["py_dyn"].append(best_us(lambda: ev_py.at(0.37, q, dq, ddq), c, r))
+        d1, d2 = ev.at(0.37, q, dq, ddq), ev_py.at(0.37, q, dq, ddq)
+        for f in ("m", "b", "d", "e", "g"):
+            diff_dyn = max(diff_dyn, float(np.abs(getattr(d1, f) - getattr(d2, f)).max() / np.abs(getattr(d2, f)).max()))
         if before is not None:
             old = before["cartesian"].CartesianLine(robot, X0, X1, q0)
             old_ik = before["ik"].ik
@@ -137,10 +161,19 @@ def main(argv=None):
     for key, label in (("s1", "CartesianLine.evaluate(s), scalar"), ("s5", "CartesianLine.evaluate(s), 5 points"),
                        ("s100", "CartesianLine.evaluate(s), 100 points"), ("ik", "ik(robot, X, q_near) (OPW)")):
         line = f"  {label:40s} {med[key]:8.1f} us = {med[key] / a:7.1f} x anchor"
+        if "py_" + key in med:
+            b = med["py_" + key]
+            line += f";  Pinocchio path: {b:6.1f} us = {b / a:6.1f} x anchor"
         if "b_" + key in med:
             b = med["b_" + key]
             line += f";  at {BEFORE}: {b:8.1f} us = {b / a:7.1f} x anchor;  speed-up {b / med[key]:5.1f} x"
         print(line)
+    ar = med["rnea"]
+    print(f"  anchor pin.rnea: {ar:.2f} us = 1")
+    print(f"  {'DynamicsEvaluator.at, one point':40s} {med['dyn']:8.1f} us = {med['dyn'] / ar:7.1f} x anchor;  "
+          f"Pinocchio path (3 rnea): {med['py_dyn']:6.1f} us = {med['py_dyn'] / ar:6.1f} x anchor;  "
+          f"speed-up {med['py_dyn'] / med['dyn']:5.1f} x")
+    print(f"  largest relative difference to the Pinocchio paths: evaluate {diff_py:.2e}, DT {diff_dyn:.2e}")
     if before is not None:
         print(f"  largest difference to the {BEFORE} results (q, f', f'', ik): {diff:.2e}")
 
