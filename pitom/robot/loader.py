@@ -18,6 +18,7 @@ Schema (all per-joint fields are arrays of length dof; SI units: m, kg, kg·m²,
 
 from __future__ import annotations
 
+import difflib
 import tomllib
 from pathlib import Path
 
@@ -42,6 +43,51 @@ _DRIVE_FIELDS = (
     "motor_torque_max",
     "motor_speed_max",
 )
+
+
+# every key a robot file may hold, per section ("*": free-form tables of names); anything else is a typo
+_SCHEMA = {
+    "robot": ("name", "description", "gravity"),
+    "kinematics": ("type", "d", "a", "alpha", "offset", "file", "tcp_frame", "joints"),
+    "links": ("mass", "com", "inertia"),
+    "drive": _DRIVE_FIELDS,
+    "limits": ("q_min", "q_max", "qd_max", "tau_max"),
+    "tool": ("xyz", "rpy"),
+    "configurations": "*",
+    "provenance": ("sources", "assumptions"),
+}
+_KIND_KEYS = {"dh": ("d", "a", "alpha", "offset"), "urdf": ("file", "tcp_frame", "joints")}
+
+
+def _unknown(key: str, known, where: str, path: Path) -> RobotFileError:
+    hint = difflib.get_close_matches(key, list(known), n=1)
+    also = f"; did you mean '{hint[0]}'?" if hint else f"; known: {', '.join(known)}"
+    return RobotFileError(f"{path}: unknown {where} '{key}'{also}")
+
+
+def _check_schema(doc: dict, path: Path) -> None:
+    """Refuse unknown sections and keys (a misspelt field would otherwise load with its default)."""
+    for section, table in doc.items():
+        if section not in _SCHEMA:
+            raise _unknown(section, _SCHEMA, "section", path)
+        if not isinstance(table, dict):
+            raise RobotFileError(f"{path}: [{section}] must be a table")
+        keys = _SCHEMA[section]
+        if keys == "*":
+            continue
+        for key in table:
+            if key not in keys:
+                raise _unknown(key, keys, f"key in [{section}]", path)
+    kin = doc.get("kinematics", {})
+    kind = kin.get("type")
+    if kind in _KIND_KEYS:
+        other = [k for k in kin if k != "type" and k not in _KIND_KEYS[kind]]
+        if other:
+            raise RobotFileError(f"{path}: [kinematics] type = '{kind}' does not use {', '.join(other)}")
+    drive = doc.get("drive", {})
+    if ("coulomb_pos" in drive) != ("coulomb_neg" in drive):
+        given, missing = ("coulomb_pos", "coulomb_neg") if "coulomb_pos" in drive else ("coulomb_neg", "coulomb_pos")
+        raise RobotFileError(f"{path}: [drive] gives {given} but not {missing}; give both (motor side, N·m)")
 
 
 def bundled_robots() -> list[str]:
@@ -69,7 +115,8 @@ def _get(table: dict, key: str, where: str, path: Path):
     return table[key]
 
 
-def _array(table, key, where, path, n=None, default=None) -> np.ndarray:
+def _array(table, key, where, path, n=None, default=None, width=()) -> np.ndarray:
+    """table[key] as a finite float array of shape (n,) + width (width None: any trailing shape)."""
     if key not in table and default is not None:
         value = default
     else:
@@ -80,6 +127,9 @@ def _array(table, key, where, path, n=None, default=None) -> np.ndarray:
         raise RobotFileError(f"{path}: [{where}] {key} is not numeric: {exc}") from None
     if n is not None and arr.shape[:1] != (n,):
         raise RobotFileError(f"{path}: [{where}] {key} has {arr.shape[:1] or 'no'} entries, expected {n}")
+    if width is not None and n is not None and arr.shape[1:] != width:
+        shape = (n,) + width if n is not None else width
+        raise RobotFileError(f"{path}: [{where}] {key} must have shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise RobotFileError(f"{path}: [{where}] {key} has non-finite entries")
     return arr
@@ -93,35 +143,51 @@ def load_robot(name_or_path) -> Robot:
             doc = tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise RobotFileError(f"{path}: not valid TOML: {exc}") from None
+    _check_schema(doc, path)
     for section in ("robot", "kinematics", "drive", "limits"):
         if section not in doc:
             raise RobotFileError(f"{path}: missing section [{section}]")
     meta, kin = doc["robot"], doc["kinematics"]
     name = str(meta.get("name", path.stem))
-    gravity = _array(meta, "gravity", "robot", path, default=[0.0, 0.0, -9.81])
-    if gravity.shape != (3,):
-        raise RobotFileError(f"{path}: [robot] gravity must have 3 entries")
+    gravity = _array(meta, "gravity", "robot", path, 3, default=[0.0, 0.0, -9.81])
     kind = _get(kin, "type", "kinematics", path)
     if kind == "dh":
         d = _array(kin, "d", "kinematics", path)
+        if d.ndim != 1 or d.size == 0:
+            raise RobotFileError(f"{path}: [kinematics] d must be a list of one number per joint, got shape {d.shape}")
         n = d.size
         links = doc.get("links")
         if links is None:
             raise RobotFileError(f"{path}: DH kinematics need a [links] section")
         limits_tab = doc["limits"]
-        model, flange = build_dh_model(
-            name,
-            d,
-            _array(kin, "a", "kinematics", path, n),
-            _array(kin, "alpha", "kinematics", path, n),
-            _array(kin, "offset", "kinematics", path, n, default=np.zeros(n)),
-            _array(links, "mass", "links", path, n),
-            _array(links, "com", "links", path, n),
-            _array(links, "inertia", "links", path, n),
-            gravity,
-            q_min=_array(limits_tab, "q_min", "limits", path, n),
-            q_max=_array(limits_tab, "q_max", "limits", path, n),
-        )
+        mass = _array(links, "mass", "links", path, n)
+        inertia = _array(links, "inertia", "links", path, n, width=(6,))
+        for j in range(n):  # m >= 0 and a positive semi-definite rotational inertia (the toolbox's PUMA link 1
+            # carries only the moment about its axis, so the triangle inequality is not asked)
+            ixx, iyy, izz, ixy, ixz, iyz = inertia[j]
+            eig = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
+            tol = 1e-12 * max(1.0, float(np.abs(eig).max()))
+            if mass[j] < 0 or eig[0] < -tol:
+                raise RobotFileError(
+                    f"{path}: [links] joint {j + 1}: mass {mass[j]} kg and inertia {inertia[j].tolist()} kg·m² are "
+                    "not a rigid body (need m >= 0 and principal moments >= 0)"
+                )
+        try:
+            model, flange = build_dh_model(
+                name,
+                d,
+                _array(kin, "a", "kinematics", path, n),
+                _array(kin, "alpha", "kinematics", path, n),
+                _array(kin, "offset", "kinematics", path, n, default=np.zeros(n)),
+                mass,
+                _array(links, "com", "links", path, n, width=(3,)),
+                inertia,
+                gravity,
+                q_min=_array(limits_tab, "q_min", "limits", path, n),
+                q_max=_array(limits_tab, "q_max", "limits", path, n),
+            )
+        except (RuntimeError, ValueError) as exc:  # Pinocchio's own checks raise untyped errors
+            raise RobotFileError(f"{path}: the DH model could not be built: {exc}") from None
         tcp_joint = n
     elif kind == "urdf":
         urdf = path.parent / str(_get(kin, "file", "kinematics", path))
@@ -158,6 +224,32 @@ def load_robot(name_or_path) -> Robot:
         _array(tool_tab, "xyz", "tool", path, 3, default=[0.0, 0.0, 0.0]),
     )
     prov = doc.get("provenance", {})
+    for lim, motor in (("qd_max", drive_kwargs["motor_speed_max"] / drive_kwargs["gear_ratio"]),
+                       ("tau_max", drive_kwargs["gear_ratio"] * drive_kwargs["motor_torque_max"])):
+        if lim in ltab:
+            given = _array(ltab, lim, "limits", path, n)
+            over = np.flatnonzero(given > motor * (1 + 1e-9))
+            if over.size:
+                j = int(over[0])
+                raise RobotFileError(
+                    f"{path}: [limits] {lim} of joint {j + 1} is {given[j]:.6g}, above what its motor delivers through "
+                    f"the gear ({motor[j]:.6g}: motor limit and gear_ratio of [drive])"
+                )
+    q_lo, q_hi = _array(ltab, "q_min", "limits", path, n), _array(ltab, "q_max", "limits", path, n)
+    crossed = np.flatnonzero(q_lo >= q_hi)
+    if crossed.size:
+        j = int(crossed[0])
+        raise RobotFileError(f"{path}: [limits] joint {j + 1}: q_min ({q_lo[j]}) must be below q_max ({q_hi[j]})")
+    configurations = {}
+    for cname, value in doc.get("configurations", {}).items():
+        q = _array(doc["configurations"], cname, "configurations", path, n)
+        out = np.flatnonzero((q < q_lo - 1e-9) | (q > q_hi + 1e-9))
+        if out.size:
+            j = int(out[0])
+            raise RobotFileError(
+                f"{path}: [configurations] {cname}: joint {j + 1} at {q[j]:.6g} rad is outside [{q_lo[j]:.6g}, {q_hi[j]:.6g}]"
+            )
+        configurations[cname] = q
     try:
         drive = Drive(**drive_kwargs)
         limits = Limits.from_drive(
@@ -175,7 +267,7 @@ def load_robot(name_or_path) -> Robot:
             tool=tool,
             drive=drive,
             limits=limits,
-            configurations=doc.get("configurations", {}),
+            configurations=configurations,
             description=str(meta.get("description", "")),
             provenance=Provenance(
                 sources=dict(prov.get("sources", {})),

@@ -85,6 +85,15 @@ class Robot:
             arr.setflags(write=False)
             configs[key] = arr
         self.configurations = MappingProxyType(configs)
+        object.__setattr__(self, "_sealed", True)
+
+    def __setattr__(self, key, value):
+        """A Robot is immutable once built (its model, drive and limits are shared by every stage)."""
+        if getattr(self, "_sealed", False):
+            raise RobotModelError(
+                f"{self.name}: Robot is immutable ('{key}' cannot be set); use copy() or perturbed() for a changed robot"
+            )
+        object.__setattr__(self, key, value)
 
     # ------------------------------------------------------------------ basics
     @property
@@ -111,8 +120,21 @@ class Robot:
         model = pin.Model(self._model)  # already carries the tcp frame
         clone = Robot.__new__(Robot)
         clone.__dict__.update(self.__dict__)
-        clone._model = model
-        clone._data = model.createData()
+        clone.__dict__.update(_model=model, _data=model.createData())
+        return clone
+
+    def with_drive(self, **changes) -> "Robot":
+        """An independent Robot whose :class:`Drive` has the given fields replaced (e.g.
+        ``damping=...`` [N·m·s/rad]); the new drive is validated as any other, limits are unchanged."""
+        from dataclasses import fields, replace
+
+        known = {f.name for f in fields(self.drive)}
+        bad = sorted(set(changes) - known)
+        if bad:
+            raise RobotModelError(f"{self.name}: with_drive() got unknown Drive fields {bad}; known: {sorted(known)}")
+        drive = replace(self.drive, **changes)
+        clone = self.copy()
+        clone.__dict__.update(drive=drive, _reflected=drive.reflected_inertia)
         return clone
 
     def perturbed(self, *, inertia_scale: float = 1.0, stiffness_scale: float = 1.0,
@@ -132,18 +154,17 @@ class Robot:
             inertia = model.inertias[i]
             model.inertias[i] = pin.Inertia(inertia.mass * inertia_scale, inertia.lever.copy(),
                                             inertia.inertia * inertia_scale)
-        clone._data = model.createData()
         from dataclasses import replace
 
-        clone.drive = replace(self.drive, stiffness=self.drive.stiffness * stiffness_scale)
-        clone._reflected = clone.drive.reflected_inertia
-        clone.name = name or f"{self.name}-perturbed"
+        drive = replace(self.drive, stiffness=self.drive.stiffness * stiffness_scale)
+        clone.__dict__.update(_data=model.createData(), drive=drive, _reflected=drive.reflected_inertia,
+                              name=name or f"{self.name}-perturbed")
         note = f"{self.name} with link inertias x{inertia_scale:g} and joint stiffness x{stiffness_scale:g}"
         previous = self.provenance.assumptions.get("perturbed")
         assumptions = dict(self.provenance.assumptions)
         assumptions["perturbed"] = f"{previous}; then {note}" if previous else note
-        clone.provenance = Provenance(sources=dict(self.provenance.sources), assumptions=assumptions,
-                                      file=self.provenance.file)
+        clone.__dict__["provenance"] = Provenance(sources=dict(self.provenance.sources), assumptions=assumptions,
+                                                  file=self.provenance.file)
         return clone
 
     def configuration(self, name: str) -> np.ndarray:

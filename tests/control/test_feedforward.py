@@ -179,11 +179,7 @@ def test_controller_5_on_a_double_sma_filtered_tvp_from_pitom_shaping(planar2):
 
 
 def _damped(robot, damping):
-    from dataclasses import replace
-
-    c = robot.copy()
-    c.drive = replace(robot.drive, damping=damping)
-    return c
+    return robot.with_drive(damping=damping)
 
 
 def test_damped_feedforward_is_the_inverse_of_the_damped_elastic_model(planar2):

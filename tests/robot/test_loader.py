@@ -69,7 +69,7 @@ def test_unknown_robot_names_the_bundled_ones():
 @pytest.mark.parametrize(
     "edit, match",
     [
-        (lambda s: s.replace("[drive]", "[drivex]"), r"missing section \[drive\]"),
+        (lambda s: s.replace("[drive]", "[drivex]"), r"unknown section 'drivex'; did you mean 'drive'"),
         (lambda s: s.replace("gear_ratio = [145.0, 137.0]", "gear_ratio = [145.0]"), "gear_ratio has"),
         (lambda s: s.replace("gear_ratio = [145.0, 137.0]", "gear_ratio = [145.0, -1.0]"), "joint 2"),
         (lambda s: s.replace("stiffness = [163060.0, 52768.0]", 'stiffness = ["a", 1.0]'), "not numeric"),

@@ -55,3 +55,24 @@ def test_perturbed_keeps_provenance_and_records_the_change():
 def test_perturbed_rejects_bad_scales(kw):
     with pytest.raises(RobotModelError, match="perturbed"):
         pitom.load_robot("planar2").perturbed(**kw)
+
+
+def test_robot_is_immutable_and_with_drive_makes_a_changed_copy():
+    import pytest
+
+    from pitom.errors import RobotModelError
+
+    r = pitom.load_robot("planar2")
+    with pytest.raises(RobotModelError, match="immutable"):
+        r.drive = None
+    with pytest.raises(RobotModelError, match="immutable"):
+        r.limits = None
+    d = r.with_drive(damping=np.array([5.0, 2.0]))
+    assert d.drive.damping.tolist() == [5.0, 2.0] and r.drive.damping.tolist() == [0.0, 0.0]
+    np.testing.assert_allclose(d.drive.reflected_inertia, r.drive.reflected_inertia)
+    q = np.array([0.3, -0.4])
+    np.testing.assert_allclose(d.mass_matrix(q), r.mass_matrix(q), rtol=1e-15)
+    with pytest.raises(RobotModelError, match="unknown Drive fields"):
+        r.with_drive(dampng=np.zeros(2))
+    with pytest.raises(RobotModelError):
+        r.with_drive(gear_ratio=np.array([-1.0, 1.0]))  # validated as any Drive
