@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -31,6 +33,10 @@ def _cmd_modes(args) -> int:
         if q.shape != (r.dof,):
             raise PitomError(f"--q needs {r.dof} values for {r.name}, got {q.size}")
         where = "q = " + np.array2string(q, precision=4)
+        lo, hi = r.limits.q_min, r.limits.q_max
+        for j in np.flatnonzero((q < lo) | (q > hi)):
+            print(f"pitom: note: joint {j + 1} at {q[j]:.4g} rad is outside its range [{lo[j]:.4g}, {hi[j]:.4g}] rad",
+                  file=sys.stderr)
     else:
         q = r.configuration(args.config)
         where = f"configuration '{args.config}'"
@@ -46,6 +52,7 @@ def _cmd_modes(args) -> int:
 def _cmd_demo(args) -> int:
     from .demo import run_demo
 
+    _writable_dir(args.out, "--out")  # before the run, not after it
     print("pitom demo: puma560, TCP half circle of 50 mm in a vertical plane from home, rest to rest, time-optimal",
           flush=True)
     res = run_demo(out=args.out)
@@ -69,6 +76,8 @@ def _cmd_study(args) -> int:
 
     from .studies import format_table
 
+    if args.json:
+        _writable_dir(Path(args.json).resolve().parent, "--json", create=False)
     rows = args.study_module.run(args)
     print(format_table(rows))
     if args.json:
@@ -76,6 +85,20 @@ def _cmd_study(args) -> int:
             json.dump({"study": args.study_name, "rows": rows}, fh, indent=2)
         print(f"rows written to {args.json}")
     return 0
+
+
+def _writable_dir(path, option: str, create: bool = True) -> None:
+    """Make sure ``path`` is (or, with ``create``, becomes) a writable folder, or raise PitomError naming ``option``."""
+    p = Path(path)
+    if create:
+        try:
+            p.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise PitomError(f"{option} {p}: cannot create the folder: {exc.strerror or exc}") from None
+    if not p.is_dir():
+        raise PitomError(f"{option}: {p} is not an existing folder")
+    if not os.access(p, os.W_OK):
+        raise PitomError(f"{option}: the folder {p} is not writable")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -110,6 +133,9 @@ def main(argv=None) -> int:
     try:
         return args.func(args)
     except PitomError as exc:
+        print(f"pitom: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # e.g. a figure or JSON file that cannot be written
         print(f"pitom: error: {exc}", file=sys.stderr)
         return 2
 

@@ -52,3 +52,29 @@ def test_demo_plans_online_and_the_proposed_scheme_vibrates_less():
     assert proposed.vibration < 0.2 * industrial.vibration
     assert proposed.motor_error < industrial.motor_error
     assert proposed.cycle_time < industrial.cycle_time
+
+
+def test_unwritable_outputs_are_refused_before_the_work(tmp_path, capsys, monkeypatch):
+    """--out / --json that cannot be written fail at once with rc 2 (not a traceback after the run)."""
+    import pitom.demo
+    from pitom.studies import available
+
+    def must_not_run(*a, **k):
+        raise AssertionError("the work ran although its output cannot be written")
+
+    monkeypatch.setattr(pitom.demo, "run_demo", must_not_run)
+    monkeypatch.setattr(available()["compare"], "run", must_not_run)
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert main(["demo", "--out", str(blocker / "sub")]) == 2
+    assert "--out" in capsys.readouterr().err
+    assert main(["study", "compare", "--json", str(tmp_path / "missing" / "x.json")]) == 2
+    err = capsys.readouterr().err
+    assert "--json" in err and "not an existing folder" in err
+
+
+def test_modes_of_a_folder_and_outside_the_range(tmp_path, capsys):
+    assert main(["modes", str(tmp_path)]) == 2
+    assert "is a folder" in capsys.readouterr().err
+    assert main(["modes", "planar2", "--q", "0", "3.5"]) == 0
+    assert "joint 2 at 3.5 rad is outside its range" in capsys.readouterr().err

@@ -98,6 +98,8 @@ def bundled_robots() -> list[str]:
 def _resolve(name_or_path) -> Path:
     p = Path(name_or_path)
     if p.suffix == ".toml" or p.exists():
+        if p.is_dir():
+            raise RobotFileError(f"robot file {p} is a folder, not a TOML file")
         if not p.is_file():
             raise RobotFileError(f"robot file {p} does not exist")
         return p
