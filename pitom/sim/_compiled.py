@@ -287,7 +287,8 @@ def servo_checks(q_ref, q_m, limits, cmd, u_out, sat, sat_count, sat_max):
     Writes the saturated torque into ``u_out`` and the saturation flags into ``sat``, counts
     consecutive saturated ticks in ``sat_count``. Returns (code, joint): code 0 ok, 1 following
     error beyond ``ferr`` (joint of the largest excess), 2 a motor saturated for more than
-    ``sat_max`` ticks. ``limits`` rows: 1/r, following-error bound [rad], peak motor torque [N·m]."""
+    ``sat_max`` ticks, 3 a non-finite (NaN) command (the drive outputs 0 N·m on that joint; the
+    caller stops at once). ``limits`` rows: 1/r, following-error bound [rad], peak motor torque [N·m]."""
     n = q_ref.shape[0]
     rinv = limits[0]
     ferr = limits[1]
@@ -307,6 +308,9 @@ def servo_checks(q_ref, q_m, limits, cmd, u_out, sat, sat_count, sat_max):
             sat[i] = not (c == c)  # a NaN command counts as saturated
             if not (c == c):
                 u_out[i] = 0.0
+    for i in range(n):
+        if not (cmd[i] == cmd[i]):
+            return 3, i
     for i in range(n):
         e = abs(q_ref[i] - q_m[i] * rinv[i]) - ferr[i]
         if e > worst or not (e == e):

@@ -11,7 +11,8 @@ Order of events at a base tick t_k = k·h (pinned by tests/sim/test_loop.py):
 3. **control**    if t_k is a servo tick: u ← saturate(controller.command(t_k, y_k, r))
 4. **hold**       u is held (zero-order) over [t_k, t_k + h)
 5. **log**        (t_k, x(t_k), u, r, y_k) is written
-6. **safety**     following error and saturation time are checked (a stop ends the run at t_k)
+6. **safety**     a non-finite command, the following error and the saturation time are checked
+                  (a stop ends the run at t_k)
 7. **integrate**  x(t_k + h) = RK4(x(t_k), u, h); a non-finite or runaway state stops the run at t_k + h
 
 The drive saturates the command at ±motor_torque_max as a real amplifier does; saturation is
@@ -225,6 +226,7 @@ class Simulator:
         u = np.zeros(n)
         sat = np.zeros(n, dtype=bool)
         reason, message, joint, rows = StopReason.COMPLETED, "", None, steps + 1
+        integrate_stop = False
         ref_every, ctrl_every = self.ref_every, self.ctrl_every
         log_x, log_u, log_sat = log.x, log.u, log.saturated
         next_progress = 0.1 * duration
@@ -270,6 +272,11 @@ class Simulator:
                 reason, joint, rows = StopReason.FOLLOWING_ERROR, j + 1, k + 1
                 message = f"joint {j + 1}: following error {err:.4g} rad > {ferr[j]:.4g} rad at t = {t:.4f} s"
                 break
+            if code == 3:
+                reason, joint, rows = StopReason.NON_FINITE, j + 1, k + 1
+                message = (f"joint {j + 1}: controller {type(ctrl).__name__} commanded a non-finite motor torque "
+                           f"({held[j]}) at t = {t:.4f} s")
+                break
             if code == 2:
                 reason, joint, rows = StopReason.TORQUE_SATURATION, j + 1, k + 1
                 message = (
@@ -282,6 +289,7 @@ class Simulator:
             # 7. integrate
             x, code, j = step_checked(x, u, h, qd_run)
             if code:
+                integrate_stop = True
                 rows = k + 1
                 joint = j + 1
                 if code == 1:
@@ -307,7 +315,7 @@ class Simulator:
             log.qd_m_meas[:] = log.x[:, 3 * n :]
         log = log.truncate(rows)
         t_end = float(log.t[-1])
-        if reason in (StopReason.NON_FINITE, StopReason.RUNAWAY):
+        if integrate_stop:  # the state that failed is x(t_k + h), one tick after the last row
             t_end += h
         if reason is StopReason.COMPLETED:
             message = f"completed {t_end:.6g} s"

@@ -172,9 +172,12 @@ def test_non_finite_command_stops_the_run(robot):
     x0, _ = plant.static_equilibrium(robot.configuration("home"))
     res = Simulator(plant, NaNController(), HoldReference(x0[:2]),
                     safety=SafetyLimits(following_error=np.inf, saturation_time=0.02)).run(1.0, x0)
-    # a NaN torque is refused by the drive (zero output, flagged as saturated) and times out
-    assert res.reason is StopReason.TORQUE_SATURATION and res.joint == 1
-    assert np.all(np.isfinite(res.log.u))
+    # a NaN torque is refused by the drive (zero output) and stops the run at once, naming the controller
+    assert res.reason is StopReason.NON_FINITE and res.joint == 1
+    assert "NaNController commanded a non-finite motor torque" in res.message
+    first = int(np.ceil(0.01 / 4e-4 + 1e-9))  # the first servo tick with t > 0.01 s
+    assert res.t_end == pytest.approx(first * 4e-4) and res.log.t.size == first + 1
+    assert np.all(np.isfinite(res.log.u)) and res.log.u[-1, 0] == 0.0
 
 
 def test_pd_holds_a_pose_with_the_predicted_static_error(robot):
