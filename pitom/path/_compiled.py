@@ -21,7 +21,7 @@ p0, d; arc: start, u, v, r, angle, φ0), ``[81:112]`` slerp (R0, K R0, K² R0 ro
 
 Return codes of :func:`cartesian_points`: 0 ok; 1 the pose is unreachable on the branch (detail:
 the IK why code); 2 the IK solution misses the pose (detail: the fk residual); 3 J is singular
-(detail: LAPACK-style info); with the index of the point.
+(detail: LAPACK-style info); 4 s outside [0, 1] or NaN (detail: s); with the index of the point.
 """
 
 from __future__ import annotations
@@ -134,6 +134,8 @@ def cartesian_points(s, parent, geom, prm, geo, grid_s, grid_q):
     branch = int(prm[2])
     for k in range(N):
         sk = s[k]
+        if not (0.0 <= sk <= 1.0):  # NaN too: the caller's check_s raises the message
+            return 4, k, sk, out
         _pose_law(sk, prm, geo, k, X, xp, xpp)
         # IK reference: the construction grid interpolated linearly (bisect_right, as _q_ref1)
         j = np.searchsorted(grid_s, sk, side="right") - 1

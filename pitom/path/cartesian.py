@@ -368,6 +368,9 @@ class CartesianSegment(Segment):
                 if self._prm is not None:
                     return self._compiled_eval(np.array((sv,)), True)
                 return self._evaluate1(sv)
+        elif type(s) is np.ndarray and self._prm is not None and s.dtype == np.float64 and s.ndim == 1 \
+                and s.size and s.flags.c_contiguous:  # the planner's knot arrays: the kernel checks s itself
+            return self._compiled_eval(s, False)
         s, scalar = check_s(s, f"{self._name}.evaluate")
         if s.size == 0:
             return tuple(np.zeros((0, self.dof)) for _ in range(3))
@@ -419,6 +422,9 @@ class CartesianSegment(Segment):
                 geo = np.concatenate([np.reshape(a, (s.size, -1)) for a in self._geometry(s)], axis=1)
         parent, geom, prm = self._kargs
         code, k, detail, out = _compiled.cartesian_points(s, parent, geom, prm, geo, self._grid_s, self._grid_q)
+        if code == 4:  # NaN or s outside [0, 1] in an unchecked array: check_s says which and where
+            check_s(s, f"{self._name}.evaluate")
+            raise PathError(f"{self._name}.evaluate: s[{k}] = {s[k]!r} is outside [0, 1]")
         if code:
             self._compiled_error(code, float(s[k]), detail, out[0, k])
         if scalar:

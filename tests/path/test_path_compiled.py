@@ -136,3 +136,21 @@ def test_compiled_errors_name_s(robots, gen, monkeypatch):
         seg.evaluate(0.3)
     with pytest.raises(PathError, match=r"at s = 1: the Jacobian is singular"):
         seg.evaluate(np.linspace(0.0, 1.0, 9))
+
+
+def test_compiled_arrays_reject_bad_s_as_check_s_does(robots, gen):
+    """float64 arrays skip check_s (the kernel tests 0 ≤ s ≤ 1); a bad entry raises check_s' PathError
+    naming its index; other arrays (non-contiguous, other dtypes, lists) go through check_s first."""
+    seg = gen.random_segment("line", robots["puma560"], np.random.default_rng(75))
+    s = np.linspace(0.0, 1.0, 9)
+    for bad, msg in ((np.nan, r"s\[4\] is nan"), (np.inf, r"s\[4\] is inf"), (-1e-12, r"s\[4\] = .*-1e-12\)? is outside"),
+                     (1.0 + 1e-12, r"s\[4\] = .*1\.000000000001\)? is outside")):
+        x = s.copy()
+        x[4] = bad
+        with pytest.raises(PathError, match=msg):
+            seg.evaluate(x)
+    want = seg.evaluate(s)
+    for other in (s[::-1][::-1].copy(), np.linspace(0.0, 1.0, 17)[::2], s.astype(np.float32).astype(float), list(s)):
+        got = seg.evaluate(other)
+        assert all(np.abs(a - b).max() <= 1e-12 * np.abs(b).max() for a, b in zip(got, want))
+    assert all(a.shape == (0, 6) for a in seg.evaluate(np.zeros(0)))
