@@ -242,12 +242,18 @@ class Robot:
         )
 
     def link_forward_dynamics(self, q, qd, tau) -> np.ndarray:
-        """q̈ = M_r(q)⁻¹(τ − C(q, q̇)q̇ − G(q)) [rad/s²] by the articulated-body algorithm (links only)."""
-        return pin.aba(self._model, self._data, q, qd, tau)
+        """q̈ = M_r(q)⁻¹(τ − C(q, q̇)q̇ − G(q)) [rad/s²] by the articulated-body algorithm (links only);
+        inputs (dof,) or time-first (N, dof)."""
+        q, qd, tau = self._vec(q, "q"), self._vec(qd, "qd"), self._vec(tau, "tau")
+        return self._map(lambda a, b, c: pin.aba(self._model, self._data, a, b, c).copy(), q, qd, tau)
 
-    def potential_energy(self, q) -> float:
-        """Gravitational potential energy of the links [J] (zero at the base origin)."""
-        return float(pin.computePotentialEnergy(self._model, self._data, self._vec(q, "q")))
+    def potential_energy(self, q):
+        """Gravitational potential energy of the links [J] (zero at the base origin): a float for q (dof,),
+        (N,) for time-first q (N, dof)."""
+        q = self._vec(q, "q")
+        if q.ndim == 1:
+            return float(pin.computePotentialEnergy(self._model, self._data, q))
+        return np.array([pin.computePotentialEnergy(self._model, self._data, x) for x in q])
 
     # ------------------------------------------------------------------ kinematics
     def fk(self, q) -> np.ndarray:

@@ -76,7 +76,10 @@ def locked_motor_modes(robot, q) -> Modes:
 
 
 def linear_model(robot, q, gravity_stiffness_on: bool = False) -> LinearModel:
-    """Linearize (3.1) about the rest state at q (joint damping and viscous friction kept)."""
+    """Linearize (3.1) about the rest state at q (dof,) (joint damping and viscous friction kept)."""
+    q = np.asarray(q, dtype=float)
+    if q.shape != (robot.dof,) or not np.isfinite(q).all():
+        raise RobotModelError(f"{robot.name}: linear_model takes one finite configuration of shape ({robot.dof},), got {q.shape}")
     n = robot.dof
     dr = robot.drive
     r, jm, k, d, fv = dr.gear_ratio, dr.motor_inertia, dr.stiffness, dr.damping, dr.viscous
@@ -104,10 +107,11 @@ def linear_model(robot, q, gravity_stiffness_on: bool = False) -> LinearModel:
 
 
 def frequency_response(robot, q, frequencies, gravity_stiffness_on: bool = False) -> FrequencyResponse:
-    """Motor torque → motor velocity FRF of the linearized elastic model at q, at ``frequencies`` [Hz]."""
+    """Motor torque → motor velocity FRF of the linearized elastic model at q (dof,), at ``frequencies`` [Hz]
+    (> 0: the motor positions are free integrators, so the model has no response defined at 0 Hz)."""
     f = np.atleast_1d(np.asarray(frequencies, dtype=float))
-    if f.ndim != 1 or np.any(~np.isfinite(f)) or np.any(f < 0):
-        raise RobotModelError("frequencies must be a 1-D array of finite values >= 0 [Hz]")
+    if f.ndim != 1 or np.any(~np.isfinite(f)) or np.any(f <= 0):
+        raise RobotModelError(f"frequencies must be a 1-D array of finite values > 0 [Hz], got {frequencies!r}")
     lm = linear_model(robot, q, gravity_stiffness_on)
     n4 = lm.A.shape[0]
     eye = np.eye(n4)

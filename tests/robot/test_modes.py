@@ -91,3 +91,35 @@ def test_frf_rejects_bad_frequencies():
     r = pitom.load_robot("planar2")
     with pytest.raises(pitom.RobotModelError):
         frequency_response(r, r.configuration("home"), [1.0, np.nan])
+
+
+def test_single_configuration_and_frequency_checks():
+    import pytest
+
+    from pitom.errors import RobotModelError
+    from pitom.robot.modes import frequency_response, linear_model
+
+    r = pitom.load_robot("planar2")
+    q = r.configuration("home")
+    with pytest.raises(RobotModelError, match="one finite configuration"):
+        linear_model(r, np.stack([q, q]))
+    with pytest.raises(RobotModelError, match="> 0"):
+        frequency_response(r, q, [0.0, 1.0])
+    assert frequency_response(r, q, [0.5, 1.0]).response.shape == (2, 2, 2)
+
+
+def test_batched_link_forward_dynamics_and_potential_energy():
+    import pytest
+
+    from pitom.errors import RobotModelError
+
+    r = pitom.load_robot("puma560")
+    rng = np.random.default_rng(3)
+    q, qd, tau = rng.uniform(-1, 1, (3, 4, 6))
+    qdd = r.link_forward_dynamics(q, qd, tau)
+    assert qdd.shape == (4, 6)
+    np.testing.assert_allclose(r.link_torque(q, qd, qdd), tau, atol=1e-9)  # aba inverts rnea row by row
+    pe = r.potential_energy(q)
+    assert pe.shape == (4,) and pe[2] == pytest.approx(r.potential_energy(q[2]), rel=1e-15)
+    with pytest.raises(RobotModelError, match="non-finite"):
+        r.link_forward_dynamics(np.full(6, np.nan), qd[0], tau[0])
