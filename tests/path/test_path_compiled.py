@@ -154,3 +154,32 @@ def test_compiled_arrays_reject_bad_s_as_check_s_does(robots, gen):
         got = seg.evaluate(other)
         assert all(np.abs(a - b).max() <= 1e-12 * np.abs(b).max() for a, b in zip(got, want))
     assert all(a.shape == (0, 6) for a in seg.evaluate(np.zeros(0)))
+
+
+def _unaligned_twin(robot):
+    """The same robot with every joint a JointModelRevoluteUnaligned about z: the same kinematics and
+    dynamics, but not the revolute-z joints the kernels take, so the Pinocchio path must run."""
+    import pinocchio as pin
+
+    from pitom.robot import Robot
+
+    src = robot.model
+    model = pin.Model()
+    for i in range(1, src.njoints):
+        j = model.addJoint(src.parents[i], pin.JointModelRevoluteUnaligned(0.0, 0.0, 1.0), src.jointPlacements[i],
+                           src.names[i])
+        model.appendBodyToJoint(j, src.inertias[i], pin.SE3.Identity())
+    model.gravity = src.gravity
+    return Robot(robot.name + "_unaligned", model, robot._tcp_joint, robot._flange, robot._tool, robot.drive,
+                 robot.limits)
+
+
+def test_other_joint_types_fall_back_to_pinocchio(robots, gen):
+    robot = robots["puma560"]
+    twin = _unaligned_twin(robot)
+    seg = gen.random_segment("line", robot, np.random.default_rng(76))
+    other = CartesianLine(twin, seg.pose(0.0), seg.pose(1.0), seg.q_start)
+    assert IK.solver_for(twin).kind == "opw" and other._prm is None and seg._prm is not None
+    for x in (0.0, 0.3, 1.0):
+        _close(other.evaluate(x), seg.evaluate(x), 1e-12)
+    _close(other.evaluate(np.linspace(0, 1, 11)), seg.evaluate(np.linspace(0, 1, 11)), 1e-11)

@@ -131,3 +131,29 @@ def test_single_point_non_finite_input_raises(bad, puma560):
         with pytest.raises(PathError, match="non-finite"):
             ev.at(0.25, *args)
     assert ev.count == 0
+
+
+def test_other_joint_types_use_the_pinocchio_passes(puma560):
+    """A model with JointModelRevoluteUnaligned joints about z (the same dynamics, not the kernels' joint
+    type): the evaluator falls back to Pinocchio and agrees with the compiled evaluation of puma560."""
+    import pinocchio as pin
+
+    from pitom.robot import Robot
+
+    src = puma560.model
+    model = pin.Model()
+    for i in range(1, src.njoints):
+        j = model.addJoint(src.parents[i], pin.JointModelRevoluteUnaligned(0.0, 0.0, 1.0), src.jointPlacements[i],
+                           src.names[i])
+        model.appendBodyToJoint(j, src.inertias[i], pin.SE3.Identity())
+    model.gravity = src.gravity
+    twin = Robot("twin", model, puma560._tcp_joint, puma560._flange, puma560._tool, puma560.drive, puma560.limits)
+    slow, fast = DynamicsEvaluator(twin), DynamicsEvaluator(puma560)
+    assert slow._kargs is None and fast._kargs is not None
+    rng = np.random.default_rng(10)
+    for _ in range(10):
+        q, dq, ddq = rng.uniform(-2, 2, (3, 6))
+        a, b = fast.at(0.0, q, dq, ddq), slow.at(0.0, q, dq, ddq)
+        for f in ("m", "b", "d", "e", "g"):
+            assert np.abs(getattr(a, f) - getattr(b, f)).max() <= 1e-12 * max(np.abs(getattr(b, f)).max(), np.abs(b.g).max())
+    assert slow.count == fast.count == 10
