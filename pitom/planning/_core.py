@@ -32,7 +32,7 @@ from numba.extending import intrinsic
 _JIT = dict(cache=True, error_model="numpy")  # no fastmath: NaN and inf must behave as in numpy
 
 EXPONENTS = np.array([2.0, 0.5])  # passed to the kernels so that pow(x, 2.0) stays a libm pow call
-EXPONENTS.setflags(write=False)
+# (kernel inputs are kept writable: a read-only array is another type, i.e. another compilation)
 
 GRID_PER_INTERVAL = 32
 INTERIOR = 8
@@ -52,7 +52,81 @@ def fma(typingctx, a, b, c):
     return sig, codegen
 
 
+# ------------------------------------------------------------------------------------- small helpers
+# (hand-written instead of np.sort/np.unique/slice assignment: numba compiles those slowly, and on
+# finite values every correct sort gives the same array)
+@nb.njit(**_JIT)
+def _sort(a):
+    """A sorted copy of the finite 1-d array a (heapsort, ascending)."""
+    x = a.copy()
+    n = x.size
+    for k in range(n + n // 2 - 1, 0, -1):  # heapify (k ≥ n), then pop the maximum to the end (k < n)
+        if k >= n:
+            root, end = k - n, n
+        else:
+            x[0], x[k] = x[k], x[0]
+            root, end = 0, k
+        while True:
+            child = 2 * root + 1
+            if child >= end:
+                break
+            if child + 1 < end and x[child] < x[child + 1]:
+                child += 1
+            if x[root] < x[child]:
+                x[root], x[child] = x[child], x[root]
+                root = child
+            else:
+                break
+    return x
+
+
+@nb.njit(**_JIT)
+def _unique(a):
+    """np.unique of a finite 1-d array: sorted, repeated values once."""
+    x = _sort(a)
+    if x.size == 0:
+        return x
+    out = np.empty(x.size)
+    out[0] = x[0]
+    m = 1
+    for i in range(1, x.size):
+        if x[i] != out[m - 1]:
+            out[m] = x[i]
+            m += 1
+    return out[:m].copy()
+
+
+@nb.njit(**_JIT)
+def _vstack(a, b):
+    out = np.empty((a.shape[0] + b.shape[0], a.shape[1]))
+    for k in range(a.shape[0]):
+        for i in range(a.shape[1]):
+            out[k, i] = a[k, i]
+    for k in range(b.shape[0]):
+        for i in range(a.shape[1]):
+            out[a.shape[0] + k, i] = b[k, i]
+    return out
+
+
 # ---------------------------------------------------------------------------------------------- KLC
+@nb.njit(**_JIT)
+def all_finite(a):
+    """np.isfinite(a).all() for a 1-d or 2-d array."""
+    for x in a.ravel():
+        if not np.isfinite(x):
+            return False
+    return True
+
+
+@nb.njit(**_JIT)
+def finite_positive(a):
+    """np.isfinite(a).all() and (a > 0).all()."""
+    for x in a:
+        if not (np.isfinite(x) and x > 0):
+            return False
+    return True
+
+
 @nb.njit(**_JIT)
 def velocity_limit(dq, qd):
     """(5.7) per row of dq (N, dof): min_i |qd_i|/|f'_i| (inf where f' = 0), as dynamics.velocity_limit."""
@@ -149,9 +223,35 @@ def spline_coefficients(x, y, ex):
 
 
 @nb.njit(**_JIT)
+def _right(a, x):
+    """np.searchsorted(a, x, side="right") (bisect.bisect_right) on an ascending array."""
+    lo, hi = 0, a.size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if x < a[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+@nb.njit(**_JIT)
+def _left(a, x):
+    """np.searchsorted(a, x, side="left") (bisect.bisect_left) on an ascending array, x not nan."""
+    lo, hi = 0, a.size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a[mid] < x:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@nb.njit(**_JIT)
 def _interval(knots, s):
     """min(max(bisect_right(knots, s) − 1, 0), K − 2)."""
-    k = np.searchsorted(knots, s, side="right") - 1
+    k = _right(knots, s) - 1
     if k < 0:
         k = 0
     if k > knots.size - 2:
@@ -201,7 +301,7 @@ def spline_critical(knots, coef, ex):
         if 0.0 < r1 < hk:
             crit[nc] = knots[k] + r1
             nc += 1
-    return np.sort(crit[:nc])
+    return _sort(crit[:nc])
 
 
 @nb.njit(**_JIT)
@@ -211,7 +311,7 @@ def klc_min_on(knots, coef, crit, a, b):
     vb = klc_at(knots, coef, b)
     if vb < best:
         best_s, best = b, vb
-    lo = np.searchsorted(crit, a, side="right")
+    lo = _right(crit, a)
     for i in range(lo, crit.size):
         s = crit[i]
         if s >= b:
@@ -228,9 +328,9 @@ def ramp_excess_bound(knots, coef, bern, a, b, u_a, slope, tol):
     (max excess, location, 1); (nan, nan, 0) when some piece needs the root solve (the caller then runs
     the Python method, whose np.roots this kernel does not reproduce bit for bit)."""
     K1 = knots.size - 1
-    k0 = np.searchsorted(knots, a, side="right") - 1
+    k0 = _right(knots, a) - 1
     k0 = min(max(k0, 0), K1 - 1)
-    k1 = np.searchsorted(knots, b, side="left") - 1
+    k1 = _left(knots, b) - 1
     k1 = min(max(k1, 0), K1 - 1)
     best, best_s = -np.inf, a
     h = np.empty(7)
@@ -274,8 +374,13 @@ def klc_grid(xs, knots, coef):
     k2 = np.empty(xs.size)
     k2s = np.empty(xs.size)
     nsl = np.empty(xs.size)
-    for i in range(xs.size):
-        v = klc_at(knots, coef, xs[i])
+    k, last = 0, knots.size - 2
+    for i in range(xs.size):  # xs ascending: the interval index of _interval, walked instead of searched
+        x = xs[i]
+        while k < last and knots[k + 1] <= x:
+            k += 1
+        t = x - knots[k]
+        v = ((coef[0, k] * t + coef[1, k]) * t + coef[2, k]) * t + coef[3, k]
         k2[i] = v * v
         sl = 1e-12 * (1.0 + k2[i])
         k2s[i] = k2[i] + sl
@@ -325,8 +430,17 @@ def bounds(m, b, d, e, tau, sd):
 
 
 @nb.njit(**_JIT)
-def feasible_speed(m, b, d, e, tau, sd, cap, which):
+def boundary_bounds(bterms, which, tau, sd, cap):
+    """_Planner.bounds: (5.8) at boundary ``which`` of bterms (2, 4, dof), narrowed by the cap (nan = none)."""
+    t = bterms[which]
+    return _capped(t[0], t[1], t[2], t[3], tau, sd, cap, which)
+
+
+@nb.njit(**_JIT)
+def feasible_speed(bterms, which, tau, sd, cap):
     """_Planner.feasible_speed (bisection on (5.8) at the boundary; cap nan = none)."""
+    t = bterms[which]
+    m, b, d, e = t[0], t[1], t[2], t[3]
     lo, hi = _capped(m, b, d, e, tau, sd, cap, which)
     if lo <= hi:
         return sd
@@ -472,8 +586,10 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     """_Planner.shape with (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1 and the
     ramp caps (2,) (nan = none). Returns (status, side, reason, kb, out), out = (a1, a2, v, x_a, x_c, kind)."""
     out = np.zeros(6)
-    a0min, a0max = _capped(bterms[0, 0], bterms[0, 1], bterms[0, 2], bterms[0, 3], tau, sd0, caps[0], 0)
-    afmin, afmax = _capped(bterms[1, 0], bterms[1, 1], bterms[1, 2], bterms[1, 3], tau, sdf, caps[1], 1)
+    bb = np.empty(4)
+    for w in range(2):  # a loop variable, not a literal: one compiled _capped
+        bb[2 * w], bb[2 * w + 1] = boundary_bounds(bterms, w, tau, sd0 if w == 0 else sdf, caps[w])
+    a0min, a0max, afmin, afmax = bb[0], bb[1], bb[2], bb[3]
     u0, uf = sd0 * sd0, sdf * sdf
     ok, kind, up, lw = admissible(u0, uf, a0max, a0min, afmin, afmax)
     if not ok:
@@ -516,7 +632,7 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
         if hw >= -1e-12 * (1.0 + mu_us):
             out[0], out[1], out[2], out[3], out[4], out[5] = mu_a0, mu_af, np.sqrt(mu_us), mu_xs, mu_xs, kind
             return SH_OK, 0, 0, 0, out
-        k = np.searchsorted(xs, xw)
+        k = _left(xs, xw)
         if k == 0:
             s1 = 0.0
         else:
@@ -572,13 +688,13 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     if x_a > x_c + 1e-12:
         return SH_FAIL, 0 if sd0 >= sdf else 1, F_OVERLAP, 0, out
     x_a = min(x_a, x_c)
-    n1 = np.searchsorted(xs, x_a, side="right")
+    n1 = _right(xs, x_a)
     for i in range(n1):
         if u0 + 2 * a1 * xs[i] > k2s[i]:
             return SH_FAIL, 0, F_RAMP1, 0, out
     if u0 + 2 * a1 * x_a > klc_at(knots, coef, x_a) ** ex[0] * (1 + 1e-12):
         return SH_FAIL, 0, F_RAMP1, 0, out
-    n2 = np.searchsorted(xs, x_c, side="left")
+    n2 = _left(xs, x_c)
     for i in range(n2, n):
         if uf - 2 * a2 * (1.0 - xs[i]) > k2s[i]:
             return SH_FAIL, 1, F_RAMP2, 0, out
@@ -615,7 +731,9 @@ def interp_bounds(bterms, x, sd, tau):
 
 # ------------------------------------------------------------------------- exact largest-feasible solves
 @nb.njit(**_JIT)
-def _sorted_desc(c, n, lo, hi):
+def _candidates(c, lo, hi):
+    """The finite candidates in [lo, hi], as a max-heap (they are then taken largest first)."""
+    n = c.size
     keep = np.empty(n)
     m = 0
     for i in range(n):
@@ -623,23 +741,67 @@ def _sorted_desc(c, n, lo, hi):
         if np.isfinite(x) and x >= lo and x <= hi:
             keep[m] = x
             m += 1
-    out = np.sort(keep[:m])
-    return out[::-1].copy()
+    x = keep[:m]
+    for root0 in range(m // 2 - 1, -1, -1):
+        _sift_down(x, root0, m)
+    return x
 
 
 @nb.njit(**_JIT)
-def _quad_ok(P, Q, R, tau, x):
-    for k in range(P.shape[0]):
-        for i in range(P.shape[1]):
-            if not abs((P[k, i] * x + Q[k, i]) * x + R[k, i]) <= tau[i] * (1.0 + 1e-12):
-                return False
-    return True
+def _sift_down(x, root, end):
+    while True:
+        child = 2 * root + 1
+        if child >= end:
+            return
+        if child + 1 < end and x[child] < x[child + 1]:
+            child += 1
+        if x[root] < x[child]:
+            x[root], x[child] = x[child], x[root]
+            root = child
+        else:
+            return
+
+
+@nb.njit(**_JIT)
+def _pop_max(x, end):
+    """The largest of the heap x[:end]; the heap shrinks to x[:end − 1]."""
+    top = x[0]
+    x[0] = x[end - 1]
+    _sift_down(x, 0 * end, end - 1)
+    return top
+
+
+@nb.njit(**_JIT)
+def _quad_ok(P, Q, R, tau, x, last):
+    """Whether −τ ≤ P x² + Q x + R ≤ τ on every row; the flat index of a violated row is returned and
+    tested first next time (the same per-row test, so the same answer, with fewer rows evaluated)."""
+    K, dof = P.shape
+    for f in range(-1, K * dof):
+        idx = last if f < 0 else f
+        k, i = idx // dof, idx % dof
+        if not abs((P[k, i] * x + Q[k, i]) * x + R[k, i]) <= tau[i] * (1.0 + 1e-12):
+            return False, idx
+    return True, last
+
+
+@nb.njit(**_JIT)
+def _speed_ok(A, B, C, al, be, tau, x, last):
+    """As _quad_ok for τ = A w² + B sqrt(α w² + β) + C."""
+    K, dof = A.shape
+    for f in range(-1, K * dof):
+        idx = last if f < 0 else f
+        k, i = idx // dof, idx % dof
+        v = A[k, i] * x * x + B[k, i] * np.sqrt(al[k, i] * x * x + be[k, i]) + C[k, i]
+        if not abs(v) <= tau[i] * (1.0 + 1e-12):
+            return False, idx
+    return True, last
 
 
 @nb.njit(**_JIT)
 def largest_feasible(P, Q, R, tau, lo, hi):
     """tvp._largest_feasible on rows (K, dof) with the limit tau (dof,) per column: the largest x in
-    [lo, hi] with −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none."""
+    [lo, hi] with −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. Candidates (roots of
+    P x² + Q x + R = ±τ and lo, hi) are tried largest first, then, if none holds, stepped inward by 1e-10."""
     K, dof = P.shape
     c = np.empty(4 * K * dof + 2)
     n = 0
@@ -658,25 +820,19 @@ def largest_feasible(P, Q, R, tau, lo, hi):
     c[n] = hi
     c[n + 1] = lo
     n += 2
-    cs = _sorted_desc(c, n, lo, hi)
-    for x in cs:
-        if _quad_ok(P, Q, R, tau, x):
-            return x
-    for x in cs:
-        y = x * (1 - 1e-10)
-        if y >= lo and _quad_ok(P, Q, R, tau, y):
-            return y
+    for step in range(2):
+        h = _candidates(c[:n], lo, hi)
+        last = 0
+        for m in range(h.size, 0, -1):
+            x = _pop_max(h, m)
+            if step == 1:
+                x = x * (1 - 1e-10)
+                if not x >= lo:
+                    continue
+            ok, last = _quad_ok(P, Q, R, tau, x, last)
+            if ok:
+                return x
     return np.nan
-
-
-@nb.njit(**_JIT)
-def _speed_ok(A, B, C, al, be, tau, x):
-    for k in range(A.shape[0]):
-        for i in range(A.shape[1]):
-            v = A[k, i] * x * x + B[k, i] * np.sqrt(al[k, i] * x * x + be[k, i]) + C[k, i]
-            if not abs(v) <= tau[i] * (1.0 + 1e-12):
-                return False
-    return True
 
 
 @nb.njit(**_JIT)
@@ -713,14 +869,18 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
                     if np.isfinite(W) and W >= 0:
                         c[n] = np.sqrt(W)
                         n += 1
-    cs = _sorted_desc(c, n, lo, hi)
-    for x in cs:
-        if _speed_ok(A, B, C, al, be, tau, x):
-            return x
-    for x in cs:
-        y = x * (1 - 1e-10)
-        if y >= lo and _speed_ok(A, B, C, al, be, tau, y):
-            return y
+    for step in range(2):
+        h = _candidates(c[:n], lo, hi)
+        last = 0
+        for m in range(h.size, 0, -1):
+            x = _pop_max(h, m)
+            if step == 1:
+                x = x * (1 - 1e-10)
+                if not x >= lo:
+                    continue
+            ok, last = _speed_ok(A, B, C, al, be, tau, x, last)
+            if ok:
+                return x
     return np.nan
 
 
@@ -731,7 +891,12 @@ def pred_nodes(sv, dyn, use):
     """_Predictor.__init__ on the rows ``use`` of the dyn table: nodes sorted by s (stable), closer than
     1e-3 merged; (x (K,), vall (K, 4 dof) = m, b, G, f', 1/denominators (K,))."""
     nu = use.size
-    order = np.argsort(sv[use], kind="mergesort")
+    order = np.arange(nu)  # stable insertion sort of the rows by s (np.argsort kind="mergesort")
+    for r in range(1, nu):
+        k = r
+        while k > 0 and sv[use[order[k - 1]]] > sv[use[order[k]]]:
+            order[k - 1], order[k] = order[k], order[k - 1]
+            k -= 1
     dof = dyn.shape[2]
     keep = np.empty(nu, dtype=np.int64)
     K = 0
@@ -762,35 +927,48 @@ def pred_nodes(sv, dyn, use):
 
 @nb.njit(**_JIT)
 def _weights(x, invl, s):
+    """Lagrange weights, transposed (K, N): L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k), factors in ascending k
+    (the order of _Predictor.weights); the inner loops run over s and vectorize."""
     K, N = x.size, s.size
-    W = np.empty((N, K))
-    for n in range(N):
-        for j in range(K):
-            w = invl[j]
-            first = True
-            for k in range(K):
-                if k == j:
-                    continue
-                if first:
-                    w = invl[j] * (s[n] - x[k])
-                    first = False
-                else:
-                    w *= s[n] - x[k]
-            W[n, j] = w
-    return W
+    Wt = np.empty((K, N))
+    for j in range(K):
+        first = True
+        for k in range(K):
+            if k == j:
+                continue
+            xk = x[k]
+            if first:
+                for n in range(N):
+                    Wt[j, n] = invl[j] * (s[n] - xk)
+                first = False
+            else:
+                for n in range(N):
+                    Wt[j, n] *= s[n] - xk
+        if first:  # a single node: the constant 1/denom
+            for n in range(N):
+                Wt[j, n] = invl[j]
+    return Wt
 
 
 @nb.njit(**_JIT)
-def _product(W, vall, c0, c1):
-    """W @ vall[:, c0:c1] with the accumulation of OpenBLAS's dgemm (an FMA chain over the nodes)."""
-    N, K = W.shape
-    out = np.empty((N, c1 - c0))
-    for n in range(N):
-        for c in range(c0, c1):
-            acc = W[n, 0] * vall[0, c]
-            for k in range(1, K):
-                acc = fma(W[n, k], vall[k, c], acc)
-            out[n, c - c0] = acc
+def _product_t(Wt, vall, c0, c1):
+    """(Wt.T @ vall)[:, c0:c1], transposed (c1 − c0, N), with the accumulation of OpenBLAS's dgemm (an FMA
+    chain over the nodes, in node order; checked bit-exact against numpy for ≥ 2 rows); the inner loops
+    run over the points and vectorize."""
+    K, N = Wt.shape
+    M = c1 - c0
+    out = np.empty((M, N))
+    for c in range(M):
+        v = vall[0, c0 + c]
+        o = out[c]
+        w0 = Wt[0]
+        for n in range(N):
+            o[n] = w0[n] * v
+        for k in range(1, K):
+            v = vall[k, c0 + c]
+            wk = Wt[k]
+            for n in range(N):
+                o[n] = fma(wk[n], v, o[n])
     return out
 
 
@@ -798,31 +976,48 @@ def _product(W, vall, c0, c1):
 def pred_at(x, vall, invl, fric, s):
     """_Predictor.at: predicted m, b, d, e at s (N ≥ 2), each (N, dof); fric (3, dof) = r²f_v, r f_c+, r f_c−."""
     dof = fric.shape[1]
-    A = _product(_weights(x, invl, s), vall, 0, 4 * dof)
+    At = _product_t(_weights(x, invl, s), vall, 0 * dof, 4 * dof)
     N = s.size
-    m = A[:, :dof].copy()
-    b = A[:, dof:2 * dof].copy()
+    m = np.empty((N, dof))
+    b = np.empty((N, dof))
     d = np.empty((N, dof))
     e = np.empty((N, dof))
     for n in range(N):
         for i in range(dof):
-            dq = A[n, 3 * dof + i]
+            m[n, i] = At[i, n]
+            b[n, i] = At[dof + i, n]
+            dq = At[3 * dof + i, n]
             d[n, i] = fric[0, i] * dq
             coul = fric[1, i] if dq > 0 else (fric[2, i] if dq < 0 else 0.0)
-            e[n, i] = A[n, 2 * dof + i] + coul
+            e[n, i] = At[2 * dof + i, n] + coul
     return m, b, d, e
+
+
+@nb.njit(**_JIT)
+def pred_static(x, vall, invl, fric, s, tau):
+    """Whether |e_i| = |G_i + Coulomb_i| predicted at s exceeds τ_i (1e-9) anywhere (pred_at's e only)."""
+    dof = fric.shape[1]
+    At = _product_t(_weights(x, invl, s), vall, 2 * dof, 4 * dof)
+    for n in range(s.size):
+        for i in range(dof):
+            dq = At[dof + i, n]
+            coul = fric[1, i] if dq > 0 else (fric[2, i] if dq < 0 else 0.0)
+            if abs(At[i, n] + coul) / tau[i] > 1.0 + 1e-9:
+                return True
+    return False
 
 
 @nb.njit(**_JIT)
 def pred_reversals(x, vall, invl, rgrid, dof):
     """Where a predicted f'_i crosses zero on rgrid, in the order of np.nonzero on (grid, joint)."""
-    F = _product(_weights(x, invl, rgrid), vall, 3 * dof, 4 * dof)
-    out = np.empty(F.shape[0] * dof)
+    F = _product_t(_weights(x, invl, rgrid), vall, 3 * dof, 4 * dof)  # (dof, N)
+    N = rgrid.size
+    out = np.empty(N * dof)
     n = 0
-    for i in range(F.shape[0] - 1):
+    for i in range(N - 1):  # the order of np.nonzero on (grid, joint)
         for j in range(dof):
-            if F[i, j] * F[i + 1, j] < 0:
-                f0, f1 = F[i, j], F[i + 1, j]
+            if F[j, i] * F[j, i + 1] < 0:
+                f0, f1 = F[j, i], F[j, i + 1]
                 out[n] = rgrid[i] + (rgrid[i + 1] - rgrid[i]) * f0 / (f0 - f1)
                 n += 1
     return out[:n]
@@ -840,7 +1035,8 @@ def pred_rho(rev, base, a, b):
     if ni == 0:
         return base.copy()
     extra = np.empty(base.size + 2 * ni)
-    extra[:base.size] = base
+    for i in range(base.size):
+        extra[i] = base[i]
     m = base.size
     for sgn in (-1.0, 1.0):
         for r in rev:
@@ -849,7 +1045,7 @@ def pred_rho(rev, base, a, b):
                 if y > 0 and y < 1:
                     extra[m] = y
                     m += 1
-    return np.unique(extra[:m])
+    return _unique(extra[:m])
 
 
 @nb.njit(**_JIT)
@@ -863,8 +1059,14 @@ def interior_samples(sh, which, rev, base, ex):
     rc = pred_rho(rev, base, x_a, x_c) if which[1] and x_c > x_a else np.empty(0)
     r2 = np.empty(0)
     if which[2] and x2 > 0:
-        rr = 1.0 - pred_rho(rev, base, x_c, 1.0)
-        r2 = rr[rr > 0]
+        rr = pred_rho(rev, base, x_c, 1.0)
+        r2 = np.empty(rr.size)
+        n2 = 0
+        for r in rr:
+            if 1.0 - r > 0:
+                r2[n2] = 1.0 - r
+                n2 += 1
+        r2 = r2[:n2]
     n = r1.size + rc.size + r2.size
     s = np.empty(n)
     u = np.empty(n)
@@ -930,19 +1132,12 @@ T_NONE, T_FIXED, T_FREE, T_ERROR = 0, 1, 2, 3
 
 
 @nb.njit(**_JIT)
-def _vstack(a, b):
-    out = np.empty((a.shape[0] + b.shape[0], a.shape[1]))
-    out[:a.shape[0]] = a
-    out[a.shape[0]:] = b
-    return out
-
-
-@nb.njit(**_JIT)
-def tune_rows(sh, terms, tau, interior, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
-    """tvp._tune_rows. terms (4, 4, dof): m, b, d, e of dyn0, dA, dC, dyn1; sh (7,) = sd0, sdf, a1, a2, v,
+def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
+    """tvp._tune_rows. terms (4, ≥ 4, dof): m, b, d, e (, ...) of dyn0, dA, dC, dyn1; sh (7,) = sd0, sdf, a1, a2, v,
     x_a, x_c; with ``interior`` the predicted rows (free P, Q, R; fixed A, B, C, α, β).
     Returns (case, out shape (7,), λ)."""
     dof = tau.size
+    interior = fP.shape[0] > 0  # predicted rows given (never empty when a predictor runs)
     sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
     cruise = x_c > x_a
     u0, uf = sd0 ** ex[0], sdf ** ex[0]
@@ -1000,7 +1195,8 @@ def tune_rows(sh, terms, tau, interior, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
         else:
             alpha = np.empty((nr, dof))
             for r in range(nr):
-                alpha[r, :] = 0.0 if r < 2 else 1.0
+                for i in range(dof):
+                    alpha[r, i] = 0.0 if r < 2 else 1.0
             w = largest_feasible_speed(_vstack(P, iA), _vstack(Q, iB), _vstack(R, iC), _vstack(alpha, ial),
                                        _vstack(np.zeros((nr, dof)), ibe), tau, 1e-9 * v, v)
         if w == w and w > 0:
@@ -1021,9 +1217,9 @@ def tune_rows(sh, terms, tau, interior, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
             Q[r, i] = t[2, i] * sd
             R[r, i] = t[3, i]
     if interior:
-        P[nr:] = fP
-        Q[nr:] = fQ
-        R[nr:] = fR
+        for n in range(fP.shape[0]):
+            for i in range(dof):
+                P[nr + n, i], Q[nr + n, i], R[nr + n, i] = fP[n, i], fQ[n, i], fR[n, i]
     lam = largest_feasible(P, Q, R, tau, 1e-9, 1.0)
     if not (lam == lam) or lam <= 1e-9:
         return T_ERROR, out, lam
@@ -1033,13 +1229,17 @@ def tune_rows(sh, terms, tau, interior, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
 
 
 @nb.njit(**_JIT)
-def tune(sh, terms, tau, sv, dyn, use, fric, rgrid, base, ex):
-    """tvp._tune: with a predictor on the dyn-table rows ``use`` (empty: none), the predicted interior
-    rows of every phase are constrained too; if no rescaling meets them, the exact rows alone decide."""
+def tune(sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
+    """tvp._tune on the dyn table tab (4, 6, dof) of 0, s_a, s_c, 1: with a predictor on the rows ``use``
+    (empty: none) the predicted interior rows of every phase are constrained too; if no rescaling meets
+    them, the exact rows alone decide. Also returns the screen of tvp._check_interior_static with the
+    same predictor on sgrid (False without one): (case, shape, λ, static)."""
     dof = tau.size
     e2 = np.empty((0, dof))
+    static = False
     if use.size:
-        x, vall, invl = pred_nodes(sv, dyn, use)
+        x, vall, invl = pred_nodes(sv, tab, use)
+        static = pred_static(x, vall, invl, fric, sgrid, tau)
         rev = pred_reversals(x, vall, invl, rgrid, dof)
         which = np.ones(3, dtype=np.bool_)
         s, u, sdd, ph, rho = interior_samples(sh, which, rev, base, ex)
@@ -1047,10 +1247,11 @@ def tune(sh, terms, tau, sv, dyn, use, fric, rgrid, base, ex):
             m, b, d, e = pred_at(x, vall, invl, fric, s)
             fP, fQ, fR = free_rows(m, b, d, e, u, sdd)
             iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh, ex)
-            case, out, lam = tune_rows(sh, terms, tau, True, fP, fQ, fR, iA, iB, iC, ial, ibe, ex)
+            case, out, lam = tune_rows(sh, tab, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex)
             if case != T_ERROR:
-                return case, out, lam
-    return tune_rows(sh, terms, tau, False, e2, e2, e2, e2, e2, e2, e2, e2, ex)
+                return case, out, lam, static
+    case, out, lam = tune_rows(sh, tab, tau, e2, e2, e2, e2, e2, e2, e2, e2, ex)
+    return case, out, lam, static
 
 
 @nb.njit(**_JIT)
@@ -1113,7 +1314,8 @@ def tune_first(sh, sv, dyn, tau, interior, fric, rgrid, base, ex):
         if have_int:
             iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh, ex)
             al = np.ones((3, dof))
-            al[0, :] = 0.0
+            for i in range(dof):
+                al[0, i] = 0.0
             ww = largest_feasible_speed(_vstack(P, iA), _vstack(Q, iB), _vstack(R, iC), _vstack(al, ial),
                                         _vstack(np.zeros((3, dof)), ibe), tau, 1e-9 * v, v)
         if not (ww == ww):
@@ -1142,30 +1344,19 @@ def tune_first(sh, sv, dyn, tau, interior, fric, rgrid, base, ex):
 
 
 @nb.njit(**_JIT)
-def static_exceeds(sv, dyn, use, fric, sgrid, tau):
-    """Whether |e_i| = |G_i + Coulomb_i| predicted at sgrid exceeds τ_max,i (1e-9) anywhere: the cheap
-    screen of tvp._check_interior_static (which then decides, in Python, with the plan's motion)."""
-    x, vall, invl = pred_nodes(sv, dyn, use)
-    m, b, d, e = pred_at(x, vall, invl, fric, sgrid)
-    for n in range(e.shape[0]):
-        for i in range(tau.size):
-            if abs(e[n, i]) / tau[i] > 1.0 + 1e-9:
-                return True
-    return False
-
-
-@nb.njit(**_JIT)
 def predicted_tuning(sh, bterms, tau, ex):
     """The tuning of tvp._predicted_duration without a predictor: m, b, d, e at the switching points
     interpolated linearly between the boundary DTs (_interp_dyn), then tune_rows."""
     dof = tau.size
     terms = np.empty((4, 4, dof))
-    terms[0] = bterms[0]
-    terms[3] = bterms[1]
+    for f in range(4):
+        for i in range(dof):
+            terms[0, f, i] = bterms[0, f, i]
+            terms[3, f, i] = bterms[1, f, i]
     for r, x in ((1, sh[5]), (2, sh[6])):
         w0, w1 = 1.0 - x, x
         for f in range(4):
             for i in range(dof):
                 terms[r, f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
     e2 = np.empty((0, dof))
-    return tune_rows(sh, terms, tau, False, e2, e2, e2, e2, e2, e2, e2, e2, ex)
+    return tune_rows(sh, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2, ex)

@@ -44,7 +44,7 @@ _BERN = [[float(np.prod(range(m - j + 1, m + 1)) / np.prod(range(7 - j, 7))) for
 BERNSTEIN = np.zeros((7, 7))  # _BERN as a (7, 7) array for the compiled screen
 for _m, _row in enumerate(_BERN):
     BERNSTEIN[_m, :len(_row)] = _row
-BERNSTEIN.setflags(write=False)
+# BERNSTEIN stays writable (a kernel input; read-only would be another compiled type); never written
 
 
 @dataclass(frozen=True)
@@ -108,6 +108,12 @@ def not_a_knot_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return c
 
 
+def _readonly(a):
+    v = a.view()
+    v.setflags(write=False)
+    return v
+
+
 class KLCDipError(PlanningError):
     """The KLC spline dips to ≤ 0 (knots too coarse for a rapidly changing ṡ_max); ``s`` locates it."""
 
@@ -122,16 +128,14 @@ class KinematicLimitCurve:
     ``path_evaluations`` counts the tangent evaluations spent on the knots (the seed's JT)."""
 
     def __init__(self, knots, values, path_evaluations: int):
-        self.knots = np.ascontiguousarray(knots, dtype=float)
-        self.values = np.ascontiguousarray(values, dtype=float)
-        self.knots.setflags(write=False)
-        self.values.setflags(write=False)
+        # private writable arrays for the kernels (one compiled type), public read-only views of them
+        self._k = np.array(knots, dtype=float)
+        values = np.array(values, dtype=float)
         self.path_evaluations = int(path_evaluations)
         # coefficients (not_a_knot_coefficients), the critical points (local extrema) inside each interval
         # (roots of 3c0 t² + 2c1 t + c2) and the smallest value at knots and critical points: compiled
-        self.coef, self.critical, vmin, s_bad = _core.klc_build(self.knots, self.values, _core.EXPONENTS)
-        self.coef.setflags(write=False)
-        self.critical.setflags(write=False)
+        self._c, self._cr, vmin, s_bad = _core.klc_build(self._k, values, _core.EXPONENTS)
+        self.knots, self.values, self.coef, self.critical = (_readonly(a) for a in (self._k, values, self._c, self._cr))
         if vmin <= 0:
             raise KLCDipError(s_bad,
                 f"the KLC spline through {self.knots.size} knots dips to {vmin:.3g} <= 0 near s = {s_bad:.4g}; "
@@ -153,9 +157,9 @@ class KinematicLimitCurve:
     def __call__(self, s):
         """KLC at s (scalar -> float, array -> array), s in [knots[0], knots[-1]]."""
         if isinstance(s, float) or np.ndim(s) == 0:
-            return float(_core.klc_at(self.knots, self.coef, float(s)))
+            return float(_core.klc_at(self._k, self._c, float(s)))
         s = np.asarray(s, dtype=float)
-        return _core.klc_many(self.knots, self.coef, s.ravel()).reshape(s.shape)
+        return _core.klc_many(self._k, self._c, np.ascontiguousarray(s.ravel())).reshape(s.shape)
 
     def derivative(self, s):
         """dKLC/ds at s (array)."""
@@ -167,7 +171,7 @@ class KinematicLimitCurve:
 
     def min_on(self, a: float, b: float) -> tuple[float, float]:
         """(min KLC on [a, b], its location): exact, from the end points and the spline's critical points."""
-        best, best_s = _core.klc_min_on(self.knots, self.coef, self.critical, float(a), float(b))
+        best, best_s = _core.klc_min_on(self._k, self._c, self._cr, float(a), float(b))
         return float(best), float(best_s)
 
     def ramp_excess(self, a: float, b: float, u_a: float, slope: float, tol: float = 0.0) -> tuple[float, float]:
@@ -182,7 +186,7 @@ class KinematicLimitCurve:
         a, b = float(a), float(b)
         if not b >= a:
             raise PlanningError(f"ramp_excess: empty interval [{a:.6g}, {b:.6g}]")
-        best, best_s, decided = _core.ramp_excess_bound(self.knots, self.coef, BERNSTEIN, a, b, float(u_a),
+        best, best_s, decided = _core.ramp_excess_bound(self._k, self._c, BERNSTEIN, a, b, float(u_a),
                                                         float(slope), float(tol))
         if decided:  # every piece settled by its Bernstein bound (the same arithmetic as below)
             return float(best), float(best_s)
@@ -245,7 +249,7 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
         n = int(knots)
         if n < 2:
             raise PlanningError(f"klc_knots must be >= 2, got {n}")
-        s_arr = np.linspace(0.0, 1.0, n)
+        s_arr = _even_knots(n)
         q, dq, ddq = path.evaluate(s_arr)
         dq = np.asarray(dq, dtype=float)
         ddq = np.asarray(ddq, dtype=float)
@@ -256,7 +260,7 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
     v_arr = np.asarray(v_list, dtype=float)
     s_arr = np.asarray(s_list, dtype=float)
     for _ in range(_MAX_DIP_REFINEMENTS + 1):
-        if not np.all(np.isfinite(v_arr)):
+        if not _core.all_finite(v_arr):
             k = int(np.flatnonzero(~np.isfinite(v_arr))[0])
             raise PathError(f"path tangent f'(s) is zero for every joint at s = {s_arr[k]:.6g}; the KLC (5.7) is unbounded there")
         try:
@@ -286,12 +290,13 @@ def _tangent_peak_knots(path, qd_max, s_arr, dq, ddq):
     ``_MAX_PEAK_KNOTS`` times. For joint lines (f' constant) and quadratic Béziers (f' linear) H_i = f'_i,
     each q̇_max,i/|f'_i| is smallest at an end of the interval, so the rule never adds a knot there.
     Returns (knots, ṡ_max at them, tangent evaluations)."""
-    s_arr, dq, ddq = np.array(s_arr, dtype=float), np.array(dq, dtype=float), np.array(ddq, dtype=float)
+    # no copies: the arrays are only replaced (np.insert), never written
+    s_arr, dq, ddq = (np.ascontiguousarray(a, dtype=float) for a in (s_arr, dq, ddq))
     qd = np.ascontiguousarray(qd_max, dtype=float)
     v_arr = _core.velocity_limit(dq, qd)
     evals = s_arr.size
     for _ in range(_MAX_PEAK_KNOTS):
-        if not np.all(np.isfinite(v_arr)):
+        if not _core.all_finite(v_arr):
             break  # a zero tangent: reported by build_klc
         k, s_new = _core.peak_knot(s_arr, dq, ddq, v_arr, qd, _PEAK_BASIS, _PEAK_TAU)  # compiled (same arithmetic)
         if k < 0:
@@ -312,16 +317,25 @@ def _peak_basis():
     """The cubic Hermite basis h00, h10, h01, h11 at the interior fractions j/_PEAK_GRID (numpy, as before)."""
     tau = np.arange(1, _PEAK_GRID) / _PEAK_GRID
     basis = np.array([2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2, tau**3 - tau**2])
-    for a in (tau, basis):
-        a.setflags(write=False)
-    return basis, tau
+    return basis, tau  # kernel inputs, never written
 
 
 _PEAK_BASIS, _PEAK_TAU = _peak_basis()
 
 
+_EVEN_KNOTS: dict = {}
+
+
+def _even_knots(n):
+    """np.linspace(0, 1, n), read-only and built once per n."""
+    g = _EVEN_KNOTS.get(n)
+    if g is None:
+        g = _EVEN_KNOTS[n] = np.linspace(0.0, 1.0, n)  # writable: a kernel input, never written
+    return g
+
+
 def _check_finite(dq, s):
-    if not np.all(np.isfinite(dq)):
+    if not (_core.all_finite(dq) if isinstance(dq, np.ndarray) and dq.dtype == np.float64 else np.all(np.isfinite(dq))):
         raise PathError(f"path returned a non-finite tangent f'(s) for s in {np.atleast_1d(s)}")
 
 

@@ -223,8 +223,7 @@ def _even_grid(n):
     """np.linspace(0, 1, n), read-only and built once per n."""
     g = _GRIDS.get(n)
     if g is None:
-        g = _GRIDS[n] = np.linspace(0.0, 1.0, n)
-        g.setflags(write=False)
+        g = _GRIDS[n] = np.linspace(0.0, 1.0, n)  # writable (a kernel input), never written
     return g
 
 
@@ -274,36 +273,37 @@ def _check_scalar(name, value, lo=0.0, inclusive=True):
 
 # ----------------------------------------------------------------------------------------- planner
 class _Planner:
-    def __init__(self, robot, path, tau, qd, klc: KinematicLimitCurve, dyn0: PathDynamics, dyn1: PathDynamics):
+    def __init__(self, robot, path, tau, qd, klc: KinematicLimitCurve, dyn0: PathDynamics, dyn1: PathDynamics, ev):
         self.robot, self.path, self.tau, self.qd = robot, path, tau, qd
         self.klc, self.dyn0, self.dyn1 = klc, dyn0, dyn1
         nk = len(klc.knots)
         n = max(nk - 1, 1) * _GRID_PER_INTERVAL + 1
         xs = _even_grid(n)
-        if not np.array_equal(klc.knots, xs[:: _GRID_PER_INTERVAL]):  # uneven knots: put them on the grid
+        if not klc.knots.tolist() == xs[:: _GRID_PER_INTERVAL].tolist():  # uneven knots: put them on the grid
             xs = np.unique(np.concatenate([xs, klc.knots]))
         self.xs = xs
         # KLC² on the grid, and with the rounding slack 1e-12 (1 + KLC²) of the comparisons with the KLC
-        self.k2, self._k2s, self._nslack = _core.klc_grid(xs, klc.knots, klc.coef)
-        self._lists = [tuple(a.tolist() for a in (dy.m, dy.b, dy.d, dy.e)) for dy in (dyn0, dyn1)]
-        self._bterms = np.array([[dy.m, dy.b, dy.d, dy.e] for dy in (dyn0, dyn1)])  # (2, 4, dof) for the kernels
-        self._tau_l = tau.tolist()
+        self.k2, self._k2s, self._nslack = _core.klc_grid(xs, klc._k, klc._c)
+        # m, b, d, e, G, f' of the DT points 0, s_a, s_c, 1 (rows 1, 2 filled by table()) for the kernels
+        self._tab = np.empty((4, 6, tau.size))
+        self._tab[0] = (dyn0.m, dyn0.b, dyn0.d, dyn0.e, dyn0.g, dyn0.dq_ds)
+        self._tab[3] = (dyn1.m, dyn1.b, dyn1.d, dyn1.e, dyn1.g, dyn1.dq_ds)
+        self._bterms = self._tab[0::3, :4].copy()  # (2, 4, dof): m, b, d, e at s = 0 and 1
+        self._fric = _friction(ev)
         self.cap = [None, None]
-        self._bcache: dict = {}  # (5.8) at the boundaries by (which, ṡ), before the caps
+
+    def table(self, dA, dC):
+        """The dyn table (:class:`_Table`) of dyn0, dA, dC, dyn1 (one buffer, refilled per call)."""
+        tab = self._tab
+        tab[1] = (dA.m, dA.b, dA.d, dA.e, dA.g, dA.dq_ds)
+        tab[2] = (dC.m, dC.b, dC.d, dC.e, dC.g, dC.dq_ds)
+        return _Table(np.array([0.0, float(dA.s), float(dC.s), 1.0]), tab, self._fric)
 
     def bounds(self, which, sd):
-        key = (which, sd)
-        b = self._bcache.get(key)
-        if b is None:
-            b = self._bcache[key] = bounds_lists(*self._lists[which], self._tau_l, sd)
-        lo, hi = b
+        """(5.8) at the boundary ``which`` (0: s = 0, 1: s = 1) and ṡ = sd, narrowed by the ramp cap
+        (compiled: the arithmetic of dynamics.bounds_lists)."""
         cap = self.cap[which]
-        if cap is not None:  # a narrower boundary acceleration (still inside (5.8)): see predict_ramps
-            if which == 0:
-                hi = min(hi, cap)
-            else:
-                lo = max(lo, cap)
-        return lo, hi
+        return _core.boundary_bounds(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
 
     def interp_bounds(self, x, sd):
         """(5.8) at (x, ṡ) with m, b, d, e interpolated linearly between the two boundary DTs (no DT)."""
@@ -371,19 +371,10 @@ class _Planner:
         return sh
 
     def feasible_speed(self, which, sd):
-        """Largest ṡ' ≤ ṡ at the boundary where (5.8) leaves a non-empty acceleration interval."""
-        if self.cap[which] is None:  # compiled bisection (the same arithmetic as below)
-            t = self._bterms[which]
-            return float(_core.feasible_speed(t[0], t[1], t[2], t[3], self.tau, float(sd), np.nan, which))
-        lo, hi = self.bounds(which, sd)
-        if lo <= hi:
-            return sd
-        a, b = 0.0, sd
-        for _ in range(60):
-            mid = 0.5 * (a + b)
-            l_, h_ = self.bounds(which, mid)
-            a, b = (mid, b) if l_ <= h_ else (a, mid)
-        return a
+        """Largest ṡ' ≤ ṡ at the boundary where (5.8) leaves a non-empty acceleration interval (compiled
+        bisection)."""
+        cap = self.cap[which]
+        return _core.feasible_speed(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
 
     def shape(self, sd0, sdf):
         """The initial trajectory for boundary speeds (sd0, sdf) (5.9)–(5.13), 5.2.1.3, or a _Fail naming
@@ -393,7 +384,7 @@ class _Planner:
         caps = np.array([np.nan if c0 is None else c0, np.nan if c1 is None else c1])
         klc = self.klc
         st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), self._bterms, self.tau, caps, self.xs, self.k2,
-                                                self._k2s, self._nslack, klc.knots, klc.coef, klc.critical, BERNSTEIN,
+                                                self._k2s, self._nslack, klc._k, klc._c, klc._cr, BERNSTEIN,
                                                 _core.EXPONENTS)
         if st == _core.SH_OK:
             a1, a2, v, x_a, x_c, kind = out.tolist()
@@ -631,9 +622,9 @@ def plan_segment(
     if getattr(path, "dof", None) != robot.dof:
         raise PlanningError(f"path has dof {getattr(path, 'dof', None)}, robot {robot.name} has {robot.dof}")
     tau = ts * np.asarray(robot.limits.tau_max, dtype=float)
-    qd = np.asarray(robot.limits.qd_max, dtype=float)
+    qd = np.array(robot.limits.qd_max, dtype=float)  # a writable copy (kernel input)
     for name, arr in (("tau_max", tau), ("qd_max", qd)):
-        if not (np.isfinite(arr).all() and (arr > 0).all()):
+        if not _core.finite_positive(arr):
             raise PlanningError(f"robot {robot.name}: limits.{name} must be finite and > 0, got {arr}")
 
     klc, samples = build_klc(path, qd, klc_knots)
@@ -649,7 +640,7 @@ def plan_segment(
         dyn0h, dyn1h = _dyn_at(ev, path, [_SLOPE_STEP, 1.0 - _SLOPE_STEP])
         n_slope = 2
 
-    pl = _Planner(robot, path, tau, qd, klc, dyn0, dyn1)
+    pl = _Planner(robot, path, tau, qd, klc, dyn0, dyn1, ev)
     lowered: list[str] = []
     req0, reqf = sd0, sdf
     for which, name in ((0, "sd0"), (1, "sdf")):
@@ -690,18 +681,18 @@ def plan_segment(
         dsw = _dyn_at(ev, path, pts)
         dA, dC = dsw[0], dsw[-1]
         path_evals = klc.path_evaluations + len(pts) + n_slope
-        sh, tuning, sd0, sdf = _tune_fast(sh, _dyn_table(dyn0, dA, dC, dyn1), tau, lowered, interior_check, ev)
+        table = pl.table(dA, dC)
+        sh, tuning, sd0, sdf = _tune_fast(sh, table, tau, lowered, interior_check)
     else:
-        sh, tuning, sd0, sdf, dA, dC, n_sw = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered,
-                                                              interior_check)
+        sh, tuning, sd0, sdf, dA, dC, n_sw, table = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered,
+                                                                     interior_check)
         path_evals = klc.path_evaluations + n_sw + n_slope
     if tuning is TuningCase.FREE_BOUNDARY:
         reg = admissible_region(sd0**2, sdf**2, *_ordered_bounds(pl, sd0, sdf))
         region = reg.kind if reg is not None else region
 
     if interior_check:  # e = G + Coulomb beyond the limit inside, not carried by the motion (no DT)
-        sv, tab = _dyn_table(dyn0, dA, dC, dyn1)
-        if _core.static_exceeds(sv, tab, _USE_ALL, _friction(ev), _STATIC_GRID, tau):  # compiled screen
+        if table.static:  # the compiled screen of the final tuning saw |e| beyond a limit somewhere
             _check_interior_static(_Predictor([dyn0, dA, dC, dyn1], ev), sh, tau)
 
     extra_dt = 0
@@ -721,7 +712,7 @@ def plan_segment(
 
 
 _STATIC_GRID = np.linspace(0.0, 1.0, 65)[1:-1]  # interior s where _check_interior_static looks
-_STATIC_GRID.setflags(write=False)
+_STATIC_GRID = _STATIC_GRID.copy()  # contiguous and writable: a kernel input, never written
 
 
 def _check_interior_static(pred, sh: _Shape, tau):
@@ -802,8 +793,8 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     dA = dyn_sample(0)
     # step 1, compiled (the arithmetic of _tune_first_py): torque at s_a, and inside the first ramp as
     # predicted from the DTs at 0, s_a, 1; fixed-boundary rescaling at s_a, else free boundary on [0, s_a]
-    sv, tab = _dyn_table(dyn0, dA, dA, dyn1)
-    code, w, sd0, a1, lam = _core.tune_first(_shape_array(sh), sv, tab, tau, bool(interior), _friction(ev), _REV_GRID,
+    t1 = pl.table(dA, dA)
+    code, w, sd0, a1, lam = _core.tune_first(_shape_array(sh), t1.sv, t1.tab, tau, bool(interior), t1.fric, _REV_GRID,
                                              _RHO_EVEN, _core.EXPONENTS)
     if code == _core.T_ERROR:
         raise PlanningError(
@@ -844,8 +835,9 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
                 x_c = xc
         if x_c is None:  # fall back to the initial s_c: the simultaneous tuning
             dC = dyn_sample(1) if cruise0 else dA
-            out, case, sd0n, sdfn = _tune_fast(sh, _dyn_table(dyn0, dA, dC, dyn1), tau, lowered, interior, ev)
-            return out, case, sd0n, sdfn, dA, dC, n_path
+            table = pl.table(dA, dC)
+            out, case, sd0n, sdfn = _tune_fast(sh, table, tau, lowered, interior)
+            return out, case, sd0n, sdfn, dA, dC, n_path, table
     if keep_c:
         dC = dyn_sample(1) if cruise0 else dA
     elif x_c >= 1.0:
@@ -856,10 +848,11 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
         (dC,) = _dyn_at(ev, path, [x_c])
         n_path += 1
     cur = _Shape(sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region)
-    out, caseC, sd0n, sdfn = _tune_fast(cur, _dyn_table(dyn0, dA, dC, dyn1), tau, lowered, interior, ev)
+    table = pl.table(dA, dC)
+    out, caseC, sd0n, sdfn = _tune_fast(cur, table, tau, lowered, interior)
     order = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]
     case = max(caseA, caseC, key=order.index)
-    return out, case, sd0n, sdfn, dA, dC, n_path
+    return out, case, sd0n, sdfn, dA, dC, n_path, table
 
 
 def _ramp_cap(pred, tau, u_from, V, a, first, iters=30):
@@ -930,8 +923,9 @@ def _frozen(a):
     return a
 
 
-_RHO_EVEN = _frozen(np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1))  # the even fractions of rho()
-_REV_GRID = _frozen(np.linspace(0.0, 1.0, 257))  # where rho() looks for predicted joint reversals
+# kernel inputs stay writable (a read-only array is another numba type, i.e. another compilation); never written
+_RHO_EVEN = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)  # the even fractions of rho()
+_REV_GRID = np.linspace(0.0, 1.0, 257)  # where rho() looks for predicted joint reversals
 
 
 class _Predictor:
@@ -1214,8 +1208,8 @@ def _point_coeffs_fixed(dyn, sd_fixed, A2, A0, speed_is_w):
 
 
 _CASES = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]  # the case codes of _core
-_USE_ALL = _frozen(np.arange(4))  # dyn-table rows of the 4-point predictor (0, s_a, s_c, 1)
-_USE_NONE = _frozen(np.zeros(0, dtype=np.int64))
+_USE_ALL = np.arange(4)  # dyn-table rows of the 4-point predictor (0, s_a, s_c, 1); kernel inputs, never written
+_USE_NONE = np.zeros(0, dtype=np.int64)
 _FRICTION: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
@@ -1226,15 +1220,18 @@ def _friction(ev):
         one = np.ones(ev.robot.dof)
         d, cp = ev.friction_parts(one)
         _, cn = ev.friction_parts(-one)
-        fr = _FRICTION[ev] = _frozen(np.array([d, cp, cn], dtype=float))
+        fr = _FRICTION[ev] = np.array([d, cp, cn], dtype=float)  # a kernel input, never written
     return fr
 
 
-def _dyn_table(dyn0, dA, dC, dyn1):
-    """(s (4,), table (4, 6, dof)): m, b, d, e, G, f' of the DT points 0, s_a, s_c, 1 for the kernels."""
-    rows = [dyn0, dA, dC, dyn1]
-    sv = np.array([float(d.s) for d in rows])
-    return sv, np.array([[d.m, d.b, d.d, d.e, d.g, d.dq_ds] for d in rows])
+class _Table:
+    """The DT points for the kernels: s (4,) and m, b, d, e, G, f' (4, 6, dof) of 0, s_a, s_c, 1, the friction
+    coefficients (3, dof); ``static`` is set by the final tuning (compiled screen of the interior check)."""
+
+    __slots__ = ("sv", "tab", "fric", "static")
+
+    def __init__(self, sv, tab, fric):
+        self.sv, self.tab, self.fric, self.static = sv, tab, fric, False
 
 
 def _shape_array(sh: _Shape):
@@ -1248,14 +1245,12 @@ def _raise_no_scale(sh: _Shape):
     )
 
 
-def _tune_fast(sh: _Shape, table, tau, lowered, interior, ev):
-    """:func:`_tune` compiled (:func:`_core.tune`, the same arithmetic) on the dyn table of
-    :func:`_dyn_table`, with the 4-point predictor when ``interior``."""
-    sv, tab = table
-    terms = tab[:, :4]
-    code, out, lam = _core.tune(_shape_array(sh), np.ascontiguousarray(terms), tau, sv, tab,
-                                _USE_ALL if interior else _USE_NONE, _friction(ev), _REV_GRID, _RHO_EVEN,
-                                _core.EXPONENTS)
+def _tune_fast(sh: _Shape, table: _Table, tau, lowered, interior):
+    """:func:`_tune` compiled (:func:`_core.tune`, the same arithmetic) on the DT points of ``table``, with
+    the 4-point predictor when ``interior``; also sets ``table.static`` (the screen of _check_interior_static)."""
+    code, out, lam, static = _core.tune(_shape_array(sh), table.tab, tau, table.sv, _USE_ALL if interior else _USE_NONE,
+                                        table.fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID, _core.EXPONENTS)
+    table.static = bool(static)
     if code == _core.T_ERROR:
         _raise_no_scale(sh)
     case = _CASES[code]
@@ -1374,15 +1369,18 @@ def _assemble(sh, dyn0, dyn1, dA, dC, tau, qd, klc, lowered, region, tuning, n_d
     a2 = 0.0 if t_f == t_c else (sh.sdf - sh.v) / (t_f - t_c)
     sh = _Shape(sh.sd0, sh.sdf, a1, a2, sh.v, sh.x_a, sh.x_c, sh.region)
     rows = _checkpoints(sh, dyn0, dA, dC, sh.x_a, sh.x_c)
-    cs, csd, csdd, ctau = [], [], [], []
+    cs, csd, csdd, terms = [], [], [], []
     for s, sd, sdd, dyn, end in rows:
         dd = dyn1 if end else dyn
         cs.append(s)
         csd.append(sd)
         csdd.append(sdd)
-        ctau.append(dd.m * sdd + dd.b * (sd * sd) + dd.d * sd + dd.e)  # (5.4), as PathDynamics.torque
+        terms.append((dd.m, dd.b, dd.d, dd.e))
+    cs, csd, csdd, terms = np.array(cs), np.array(csd), np.array(csdd), np.array(terms)
+    sd_c, sdd_c = csd[:, None], csdd[:, None]
+    ctau = terms[:, 0] * sdd_c + terms[:, 1] * (sd_c * sd_c) + terms[:, 2] * sd_c + terms[:, 3]  # (5.4), per row
     frozen = []
-    for a in (np.array(cs), np.array(csd), np.array(csdd), np.array(ctau), tau.copy(), qd.copy()):
+    for a in (cs, csd, csdd, ctau, tau.copy(), qd.copy()):
         a.setflags(write=False)
         frozen.append(a)
     return TVPPlan(
