@@ -26,6 +26,25 @@ class Vibration:
     settled: np.ndarray  # the settled value, shape (k,)
 
 
+def _rows(t, y, what: str) -> np.ndarray:
+    """y as (N, k) with N = t.size: (N,) becomes (N, 1); anything else is a MetricError (no silent reshaping)."""
+    y = np.asarray(y, dtype=float)
+    if y.ndim == 1:
+        y = y[:, None]
+    if y.ndim != 2 or y.shape[0] != t.size:
+        raise MetricError(f"{what} must be time-first ({t.size}, k) for {t.size} samples, got shape {y.shape}")
+    if not np.isfinite(y).all():
+        raise MetricError(f"{what} has non-finite samples")
+    return y
+
+
+def _times(t) -> np.ndarray:
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size == 0 or not np.isfinite(t).all() or (np.diff(t) < 0).any():
+        raise MetricError(f"t must be a non-empty, finite, non-decreasing 1-D array of times [s], got shape {t.shape}")
+    return t
+
+
 def _window(t, t0, t1):
     t = np.asarray(t, dtype=float)
     mask = (t >= t0) & (t <= t1)
@@ -37,8 +56,10 @@ def _window(t, t0, t1):
 def residual_vibration(t, y, t_stop: float, *, tail: float = 0.1) -> Vibration:
     """Residual vibration of y (N, k) after ``t_stop`` [s]; the settled value is the mean of the
     last ``tail`` seconds of the log."""
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float).reshape(t.size, -1)
+    t = _times(t)
+    y = _rows(t, y, "y")
+    if not tail > 0:
+        raise MetricError(f"tail must be > 0 s, got {tail}")
     after = _window(t, t_stop, t[-1])
     settled = y[_window(t, t[-1] - tail, t[-1])].mean(axis=0)
     dev = np.linalg.norm(y[after] - settled, axis=1)
@@ -47,9 +68,10 @@ def residual_vibration(t, y, t_stop: float, *, tail: float = 0.1) -> Vibration:
 
 def tracking_error(t, y_ref, y, *, t0: float = -np.inf, t1: float = np.inf) -> tuple[float, float]:
     """(max, RMS) of ‖y_ref − y‖ over [t0, t1]; y, y_ref of shape (N, k)."""
-    t = np.asarray(t, dtype=float)
-    y_ref = np.asarray(y_ref, dtype=float).reshape(t.size, -1)
-    y = np.asarray(y, dtype=float).reshape(t.size, -1)
+    t = _times(t)
+    y_ref, y = _rows(t, y_ref, "y_ref"), _rows(t, y, "y")
+    if y_ref.shape != y.shape:
+        raise MetricError(f"y_ref {y_ref.shape} and y {y.shape} disagree")
     m = _window(t, t0, t1)
     e = np.linalg.norm(y_ref[m] - y[m], axis=1)
     return float(e.max()), float(np.sqrt(np.mean(e**2)))
