@@ -52,8 +52,13 @@ def test_derivatives_are_equation_3_1():
     q_r, qd_r, q_m, qd_m = np.split(x, 4)
     spring = d.stiffness * (q_r - q_m / d.gear_ratio)
     qdd_r = np.linalg.solve(r.link_mass_matrix(q_r), -r.coriolis(q_r, qd_r) - r.gravity(q_r) - spring)
-    qdd_m = (u - d.motor_friction(qd_m) + spring / d.gear_ratio) / d.motor_inertia
-    np.testing.assert_allclose(p.derivatives(x, u), np.concatenate([qd_r, qdd_r, qd_m, qdd_m]), rtol=1e-9, atol=1e-9)
+    # f_m = f_v q̇_m + f_c+ (q̇_m > 0) / f_c− (q̇_m < 0), written out here (not Drive.motor_friction)
+    f_m = np.array([d.viscous[i] * w + (d.coulomb_pos[i] if w > 0 else d.coulomb_neg[i] if w < 0 else 0.0)
+                    for i, w in enumerate(qd_m)])
+    qdd_m = (u - f_m + spring / d.gear_ratio) / d.motor_inertia
+    for backend in ("compiled", "pinocchio"):
+        got = ElasticPlant(r, backend=backend).derivatives(x, u)
+        np.testing.assert_allclose(got, np.concatenate([qd_r, qdd_r, qd_m, qdd_m]), rtol=1e-9, atol=1e-9)
 
 
 @pytest.mark.parametrize("name", ["planar2", "puma560"])
