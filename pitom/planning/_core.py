@@ -1360,3 +1360,126 @@ def predicted_tuning(sh, bterms, tau, ex):
                 terms[r, f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
     e2 = np.empty((0, dof))
     return tune_rows(sh, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2, ex)
+
+
+@nb.njit(**_JIT)
+def state_feasible(m, b, d, e, g, tau, at_rest):
+    """The pass condition of dynamics.check_state_feasible (which raises its message otherwise): at rest
+    |G_i| ≤ τ_i, and (5.8) at ṡ = 0 bounded on both sides and non-empty."""
+    if at_rest:
+        for i in range(tau.size):
+            if abs(g[i]) > tau[i]:
+                return False
+    lo, hi = bounds(m, b, d, e, tau, 0.0 * tau[0])
+    if lo == -np.inf or hi == np.inf:
+        return False
+    return not lo > hi
+
+
+@nb.njit(**_JIT)
+def _phase_end(sh):
+    """tvp._phase_times(...)[2]; nan when not finite (the caller raises)."""
+    sd0, sdf, v, x_a, x_c = sh[0], sh[1], sh[4], sh[5], sh[6]
+    t_a = 0.0 if x_a <= 0 else 2 * x_a / (sd0 + v)
+    t_cr = 0.0 if x_c <= x_a else (x_c - x_a) / v
+    t_d = 0.0 if x_c >= 1.0 else 2 * (1.0 - x_c) / (v + sdf)
+    t = t_a + t_cr + t_d
+    return t if np.isfinite(t) else np.nan
+
+
+@nb.njit(**_JIT)
+def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit, bern, ex):
+    """_Planner.predict_ramps (one pass of _recap) and the comparison of the predicted durations in
+    plan_segment: (code, shape (6,) as _core.shape's out, caps (2,), nan = none); code 0: keep the
+    initial shape (no caps), 1: the capped shape is shorter, 2: run the Python code (a shape the kernel
+    does not reproduce, or a tuning error to be raised there)."""
+    out = np.zeros(6)
+    caps = np.full(2, np.nan)
+    a1, a2, v, x_a, x_c = shv[2], shv[3], shv[4], shv[5], shv[6]
+    if x_a > 0 and a1 > 0:
+        lo, hi = interp_bounds(bterms, x_a, v, tau)
+        if 0 < hi < a1 * (1 - 1e-9):
+            caps[0] = hi
+    if x_c < 1 and a2 < 0:
+        lo, hi = interp_bounds(bterms, x_c, v, tau)
+        if a2 * (1 - 1e-9) < lo < 0:
+            caps[1] = lo
+    if not (caps[0] == caps[0]) and not (caps[1] == caps[1]):
+        return 0, out, caps  # alt is sh: not better
+    st, side, reason, kb, new = shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern, ex)
+    if st != SH_OK:
+        return 2, out, caps
+    alt = np.empty(7)
+    alt[0], alt[1], alt[2], alt[3], alt[4], alt[5], alt[6] = sd0, sdf, new[0], new[1], new[2], new[3], new[4]
+    ca, o1, l1 = predicted_tuning(alt, bterms, tau, ex)
+    cs, o2, l2 = predicted_tuning(shv, bterms, tau, ex)
+    if ca == T_ERROR or cs == T_ERROR:
+        return 2, out, caps
+    ta, ts = _phase_end(o1), _phase_end(o2)
+    if not (ta == ta) or not (ts == ts):
+        return 2, out, caps
+    if ta < ts:
+        return 1, new, caps
+    return 0, out, caps
+
+
+@nb.njit(**_JIT)
+def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern, ex):
+    """Step 2 of tvp._tune_sequential after a rescaling at s_a: the last ramp from the cruise speed w with
+    the end's extreme acceleration (5.8). Returns (code, x_c, a_2); code 1: placed, 2: not admissible
+    (the simultaneous tuning follows), 3: run the Python code (a root solve of ramp_excess)."""
+    sdf, x_a = shv[1], shv[5]
+    uf = sdf ** ex[0]
+    afmin, afmax = boundary_bounds(bterms, 1 + 0 * shv.size, tau, sdf, cap1)
+    W = w * w
+    if W > uf * (1 + 1e-12) and afmin < 0:
+        a2 = afmin
+    elif W < uf * (1 - 1e-12) and afmax > 0:
+        a2 = afmax
+    elif abs(W - uf) <= 1e-12 * (uf + W):
+        a2 = 0.0
+    else:
+        return 2, np.nan, np.nan
+    xc = 1.0 if a2 == 0.0 else 1.0 - (uf - W) / (2 * a2)
+    ok = x_a <= xc <= 1.0
+    if ok and xc > x_a:
+        vmin, _ = klc_min_on(knots, coef, crit, x_a, xc)
+        ok = w <= vmin * (1 + 1e-12)
+    if ok and xc < 1.0:
+        tol = 1e-12 * (1.0 + uf) + 1e-12
+        r, _, dec = ramp_excess_bound(knots, coef, bern, xc, 1.0, uf - 2 * a2 * (1.0 - xc), 2 * a2, tol)
+        if dec == 0:
+            return 3, np.nan, np.nan
+        ok = r <= tol
+    if ok:
+        return 1, xc, a2
+    return 2, np.nan, np.nan
+
+
+@nb.njit(**_JIT)
+def checkpoints(tab, sd0, sdf, a1, a2, v, x_a, x_c):
+    """tvp._assemble's checkpoint rows (tvp._checkpoints) and their torque (5.4) from the dyn table."""
+    cruise = x_c > x_a
+    n = 6 if cruise else 4
+    cs = np.empty(n)
+    csd = np.empty(n)
+    csdd = np.empty(n)
+    row = np.empty(n, dtype=np.int64)
+    cs[0], csd[0], csdd[0], row[0] = 0.0, sd0, a1, 0
+    if cruise:
+        cs[1], csd[1], csdd[1], row[1] = x_a, v, a1, 1
+        cs[2], csd[2], csdd[2], row[2] = x_a, v, 0.0, 1
+        cs[3], csd[3], csdd[3], row[3] = x_c, v, 0.0, 2
+        cs[4], csd[4], csdd[4], row[4] = x_c, v, a2, 2
+    else:
+        cs[1], csd[1], csdd[1], row[1] = x_a, v, a1, 1
+        cs[2], csd[2], csdd[2], row[2] = x_a, v, a2, 1
+    cs[n - 1], csd[n - 1], csdd[n - 1], row[n - 1] = 1.0, sdf, a2, 3
+    dof = tab.shape[2]
+    ctau = np.empty((n, dof))
+    for k in range(n):
+        t = tab[row[k]]
+        sd, sdd = csd[k], csdd[k]
+        for i in range(dof):
+            ctau[k, i] = t[0, i] * sdd + t[1, i] * (sd * sd) + t[2, i] * sd + t[3, i]
+    return cs, csd, csdd, ctau

@@ -33,6 +33,8 @@ m*ṡ). Boundary speeds are lowered, never raised, and every lowering is reporte
 from __future__ import annotations
 
 import bisect
+import dataclasses
+import math
 import numbers
 import weakref
 from dataclasses import dataclass
@@ -48,6 +50,7 @@ from .klc import BERNSTEIN, CurvatureKnots, KinematicLimitCurve, build_klc
 
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
 _PREDICT_PASSES = 1  # fixed-point passes of predict_ramps
+_MAX_LOWERINGS = 8  # boundary-speed lowerings of _Planner.initial before it gives up
 _VERIFY_ACCEPT = 1.001  # verify accepts a plan when its densest check sees torque ≤ this × limit
 
 
@@ -260,6 +263,8 @@ def _largest_feasible(P, Q, R, T, lo, hi):
 def _check_scalar(name, value, lo=0.0, inclusive=True):
     # a real number only: int, float, numpy real scalars or 0-d real arrays — not str ("1" would pass
     # float()), bool, complex or anything else float() happens to accept
+    if type(value) is float and math.isfinite(value) and (value >= lo if inclusive else value > lo):
+        return value  # the common case, as below
     real = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
     if not real and isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
         real = True
@@ -499,7 +504,7 @@ class _Planner:
         return _Shape(sd0, sdf, a1, a2, np.sqrt(V), x_a, x_c, reg.kind)
 
     def initial(self, sd0, sdf, lowered):
-        for _ in range(8):
+        for _ in range(_MAX_LOWERINGS):
             res = self.shape(sd0, sdf)
             if isinstance(res, _Shape):
                 return res, sd0, sdf
@@ -547,7 +552,22 @@ class _Planner:
                 sd0 = new
             else:
                 sdf = new
-        raise PlanningError("boundary-speed lowering did not converge")  # pragma: no cover
+        # One side at a time can ping-pong without progress where the failures of the two sides meet (a
+        # seeded puma560 arc: sd0 and sdf re-lowered to the same values, alternating (5.11) and (5.13)):
+        # lower both by one factor to the largest one (bisection) at which the shape exists.
+        res = self.shape(sd0, sdf)
+        if isinstance(res, _Shape):
+            return res, sd0, sdf
+        if not isinstance(self.shape(0.0, 0.0), _Shape):
+            raise PlanningError(f"no TVP exists along this segment: {res.reason} even at rest")
+        a, b = 0.0, 1.0
+        for _ in range(50):
+            mid = 0.5 * (a + b)
+            a, b = (mid, b) if isinstance(self.shape(mid * sd0, mid * sdf), _Shape) else (a, mid)
+        lowered.append(f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {a * sd0:.9g}, {a * sdf:.9g} 1/s: {res.reason} "
+                       f"(lowering one side at a time did not converge)")
+        sd0, sdf = a * sd0, a * sdf
+        return self.shape(sd0, sdf), sd0, sdf
 
 
 def _checkpoints(sh: _Shape, dyn0, dynA, dynC, x_a, x_c):
@@ -633,8 +653,9 @@ def plan_segment(
     q1, dq1, ddq1 = samples[1.0]
     dyn0 = ev.at(np.float64(0.0), q0, dq0, ddq0)  # one DT each (the single-point arithmetic equals the batch's)
     dyn1 = ev.at(np.float64(1.0), q1, dq1, ddq1)
-    check_state_feasible(dyn0, tau, "segment start", at_rest=sd0 == 0.0)
-    check_state_feasible(dyn1, tau, "segment end", at_rest=sdf == 0.0)
+    for dy, where, rest in ((dyn0, "segment start", sd0 == 0.0), (dyn1, "segment end", sdf == 0.0)):
+        if not _core.state_feasible(dy.m, dy.b, dy.d, dy.e, dy.g, tau, rest):  # compiled screen of the same test
+            check_state_feasible(dy, tau, where, at_rest=rest)  # raises with its message
     n_slope = 0
     if boundary_slopes:  # 2 more DT: the slopes of the terms at the boundaries (see _SlopePredictor)
         dyn0h, dyn1h = _dyn_at(ev, path, [_SLOPE_STEP, 1.0 - _SLOPE_STEP])
@@ -666,8 +687,18 @@ def plan_segment(
             better = alt is not sh and (_predicted_duration(alt, pl, dyn0, dyn1, tau, pred2)
                                         < _predicted_duration(sh, pl, dyn0, dyn1, tau, pred2))
         else:
-            alt = pl.predict_ramps(sh, sd0, sdf, lowered)
-            better = alt is not sh and _predicted_duration(alt, pl, dyn0, dyn1, tau) < _predicted_duration(sh, pl, dyn0, dyn1, tau)
+            code, new, caps = _core.predict_caps(float(sd0), float(sdf), _shape_array(sh), pl._bterms, tau, pl.xs, pl.k2,
+                                                 pl._k2s, pl._nslack, klc._k, klc._c, klc._cr, BERNSTEIN,
+                                                 _core.EXPONENTS)  # compiled: the arithmetic of the lines below
+            if code == 2:
+                alt = pl.predict_ramps(sh, sd0, sdf, lowered)
+                better = alt is not sh and _predicted_duration(alt, pl, dyn0, dyn1, tau) < _predicted_duration(sh, pl, dyn0, dyn1, tau)
+            else:
+                better = code == 1
+                if better:
+                    a1, a2, v, x_a, x_c, kind = new.tolist()
+                    alt = _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
+                    pl.cap = [None if c != c else c for c in caps.tolist()]
         if better:
             sh = alt
         else:
@@ -707,7 +738,7 @@ def plan_segment(
                 lowered.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s by verify")
         sd0, sdf = sd0n, sdfn
 
-    return _assemble(sh, dyn0, dyn1, dA, dC, tau, qd, klc, lowered, region, tuning, ev.count, extra_dt,
+    return _assemble(sh, table, tau, qd, klc, lowered, region, tuning, ev.count, extra_dt,
                      klc.path_evaluations, path_evals, req0, reqf, verify, vratio)
 
 
@@ -805,34 +836,21 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     if caseA is TuningCase.FREE_BOUNDARY and sd0 < sh.sd0:
         lowered.append(f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, "
                        f"lambda = {lam:.9g}")
-    # the last ramp from w with the end's extreme acceleration
-    afmin, afmax = pl.bounds(1, sh.sdf)
+    # the last ramp from w with the end's extreme acceleration (compiled: _core.last_ramp; Python where the
+    # kernel defers to the root solve of ramp_excess)
     x_c = None
     keep_c = False
     if caseA is TuningCase.NONE:
         x_c, a2, keep_c = sh.x_c, sh.a2, True
     else:
-        W = w * w
-        if W > uf * (1 + 1e-12) and afmin < 0:
-            a2 = afmin
-        elif W < uf * (1 - 1e-12) and afmax > 0:
-            a2 = afmax
-        elif abs(W - uf) <= 1e-12 * (uf + W):
-            a2 = 0.0
-        else:
-            a2 = None
-        if a2 is not None:
-            xc = 1.0 if a2 == 0.0 else 1.0 - (uf - W) / (2 * a2)
-            ok = x_a <= xc <= 1.0
-            if ok and xc > x_a:  # the new cruise and the new last ramp must stay under the KLC
-                vmin, _ = pl.klc.min_on(x_a, xc)
-                ok = w <= vmin * (1 + 1e-12)
-            if ok and xc < 1.0:  # the new last ramp ṡ² = ṡ_f² − 2 s̈_2 (1 − s), checked on the spline itself
-                # (exact per cubic piece; the grid pl.xs alone missed crossings between its points)
-                tol = 1e-12 * (1.0 + uf) + 1e-12
-                ok = pl.klc.ramp_excess(xc, 1.0, uf - 2 * a2 * (1.0 - xc), 2 * a2, tol)[0] <= tol
-            if ok:
-                x_c = xc
+        c1 = pl.cap[1]
+        klc = pl.klc
+        code2, xc, a2 = _core.last_ramp(float(w), _shape_array(sh), pl._bterms, tau, np.nan if c1 is None else float(c1),
+                                        klc._k, klc._c, klc._cr, BERNSTEIN, _core.EXPONENTS)
+        if code2 == 1:
+            x_c = xc
+        elif code2 == 3:
+            x_c, a2 = _last_ramp_py(pl, sh, w, uf, x_a)
         if x_c is None:  # fall back to the initial s_c: the simultaneous tuning
             dC = dyn_sample(1) if cruise0 else dA
             table = pl.table(dA, dC)
@@ -853,6 +871,34 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     order = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]
     case = max(caseA, caseC, key=order.index)
     return out, case, sd0n, sdfn, dA, dC, n_path, table
+
+
+def _last_ramp_py(pl, sh, w, uf, x_a):
+    """Step 2 of _tune_sequential in Python (the reference of _core.last_ramp): (x_c or None, a_2)."""
+    afmin, afmax = pl.bounds(1, sh.sdf)
+    x_c = None
+    W = w * w
+    if W > uf * (1 + 1e-12) and afmin < 0:
+        a2 = afmin
+    elif W < uf * (1 - 1e-12) and afmax > 0:
+        a2 = afmax
+    elif abs(W - uf) <= 1e-12 * (uf + W):
+        a2 = 0.0
+    else:
+        a2 = None
+    if a2 is not None:
+        xc = 1.0 if a2 == 0.0 else 1.0 - (uf - W) / (2 * a2)
+        ok = x_a <= xc <= 1.0
+        if ok and xc > x_a:  # the new cruise and the new last ramp must stay under the KLC
+            vmin, _ = pl.klc.min_on(x_a, xc)
+            ok = w <= vmin * (1 + 1e-12)
+        if ok and xc < 1.0:  # the new last ramp ṡ² = ṡ_f² − 2 s̈_2 (1 − s), checked on the spline itself
+            # (exact per cubic piece; the grid pl.xs alone missed crossings between its points)
+            tol = 1e-12 * (1.0 + uf) + 1e-12
+            ok = pl.klc.ramp_excess(xc, 1.0, uf - 2 * a2 * (1.0 - xc), 2 * a2, tol)[0] <= tol
+        if ok:
+            x_c = xc
+    return x_c, a2
 
 
 def _ramp_cap(pred, tau, u_from, V, a, first, iters=30):
@@ -1357,33 +1403,36 @@ def _phase_times(sh: _Shape):
     t_a = 0.0 if x_a <= 0 else 2 * x_a / (sh.sd0 + sh.v)
     t_cr = 0.0 if x_c <= x_a else (x_c - x_a) / sh.v
     t_d = 0.0 if x_c >= 1.0 else 2 * (1.0 - x_c) / (sh.v + sh.sdf)
-    if not np.isfinite(t_a + t_cr + t_d):
+    if not math.isfinite(t_a + t_cr + t_d):
         raise PlanningError(f"the plan has a zero speed over a finite distance (cruise speed {sh.v})")
     return t_a, t_a + t_cr, t_a + t_cr + t_d
 
 
-def _assemble(sh, dyn0, dyn1, dA, dC, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, n_jt, n_path,
+_PLAN_FIELDS = frozenset(f.name for f in dataclasses.fields(TVPPlan))
+
+
+def _new_plan(**fields) -> TVPPlan:
+    """TVPPlan(**fields) without the 29 object.__setattr__ calls of a frozen dataclass's __init__ (the
+    instance is the same: every field set once, frozen afterwards)."""
+    assert fields.keys() == _PLAN_FIELDS
+    plan = object.__new__(TVPPlan)
+    plan.__dict__.update(fields)
+    return plan
+
+
+def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, n_jt, n_path,
               req0, reqf, verified, vratio):
     t_a, t_c, t_f = _phase_times(sh)
     a1 = 0.0 if t_a == 0 else (sh.v - sh.sd0) / t_a
     a2 = 0.0 if t_f == t_c else (sh.sdf - sh.v) / (t_f - t_c)
-    sh = _Shape(sh.sd0, sh.sdf, a1, a2, sh.v, sh.x_a, sh.x_c, sh.region)
-    rows = _checkpoints(sh, dyn0, dA, dC, sh.x_a, sh.x_c)
-    cs, csd, csdd, terms = [], [], [], []
-    for s, sd, sdd, dyn, end in rows:
-        dd = dyn1 if end else dyn
-        cs.append(s)
-        csd.append(sd)
-        csdd.append(sdd)
-        terms.append((dd.m, dd.b, dd.d, dd.e))
-    cs, csd, csdd, terms = np.array(cs), np.array(csd), np.array(csdd), np.array(terms)
-    sd_c, sdd_c = csd[:, None], csdd[:, None]
-    ctau = terms[:, 0] * sdd_c + terms[:, 1] * (sd_c * sd_c) + terms[:, 2] * sd_c + terms[:, 3]  # (5.4), per row
+    # checkpoints (_checkpoints) and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
+    cs, csd, csdd, ctau = _core.checkpoints(table.tab, float(sh.sd0), float(sh.sdf), float(a1), float(a2), float(sh.v),
+                                            float(sh.x_a), float(sh.x_c))
     frozen = []
     for a in (cs, csd, csdd, ctau, tau.copy(), qd.copy()):
         a.setflags(write=False)
         frozen.append(a)
-    return TVPPlan(
+    return _new_plan(
         duration=float(t_f), t_a=float(t_a), t_c=float(t_c), t_f=float(t_f), s_a=float(sh.x_a), s_c=float(sh.x_c),
         sd0=float(sh.sd0), sdf=float(sh.sdf), sd0_requested=float(req0), sdf_requested=float(reqf),
         sd_cruise=float(sh.v), sdd_start=float(a1), sdd_end=float(a2), lowered=tuple(lowered), region=region,
