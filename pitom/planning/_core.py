@@ -31,6 +31,30 @@ from numba.extending import intrinsic
 
 _JIT = dict(cache=True, error_model="numpy")  # no fastmath: NaN and inf must behave as in numpy
 
+# When True (tests/planning/test_tvp_compiled.py), every call site of a kernel in tvp/klc also runs the
+# Python reference it replaces and asserts bit-identical results (slow; never on in normal use).
+CROSS_CHECK = False
+
+
+def same(a, b, what):
+    """Assert that a kernel's result equals its Python reference's bit for bit (NaN equal to NaN; None
+    of the reference stands for the kernel's nan). Raises AssertionError naming ``what``."""
+    if b is None and isinstance(a, float) and a != a:
+        return
+    if isinstance(a, (tuple, list)):
+        if not (isinstance(b, (tuple, list)) and len(a) == len(b)):
+            raise AssertionError(f"{what}: compiled {a!r} != Python {b!r}")
+        for k, (x, y) in enumerate(zip(a, b)):
+            same(x, y, f"{what}[{k}]")
+        return
+    if isinstance(a, (np.ndarray, np.floating, float)):
+        x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        if x.shape != y.shape or not np.array_equal(x, y, equal_nan=True):
+            raise AssertionError(f"{what}: compiled {a!r} != Python {b!r}")
+        return
+    if a != b:
+        raise AssertionError(f"{what}: compiled {a!r} != Python {b!r}")
+
 EXPONENTS = np.array([2.0, 0.5])  # passed to the kernels so that pow(x, 2.0) stays a libm pow call
 # (kernel inputs are kept writable: a read-only array is another type, i.e. another compilation)
 

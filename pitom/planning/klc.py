@@ -108,6 +108,60 @@ def not_a_knot_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return c
 
 
+def _critical_py(knots, coef):
+    """The spline's critical points inside each interval, in Python (the reference of the kernel)."""
+    kl, h = knots.tolist(), np.diff(knots).tolist()
+    crit = []
+    for k, (c0, c1, c2, _) in enumerate(coef.T.tolist()):
+        A, B, C = 3.0 * c0, 2.0 * c1, c2  # KLC'(t) = A t² + B t + C on interval k
+        if abs(A) <= 1e-14 * (abs(B) + abs(C) + 1e-300):
+            roots = [-C / B] if B != 0 else []
+        else:
+            disc = B * B - 4 * A * C
+            if disc < 0:
+                roots = []
+            else:
+                qq = -0.5 * (B + (disc**0.5 if B >= 0 else -(disc**0.5)))
+                roots = [qq / A] + ([C / qq] if qq != 0 else [])
+        for r in roots:
+            if 0.0 < r < h[k]:
+                crit.append(kl[k] + r)
+    return np.array(sorted(crit))
+
+
+def _eval_py(knots, coef, s):
+    """The spline at an array s with numpy (the reference of the kernels)."""
+    s = np.asarray(s, dtype=float)
+    k = np.clip(np.searchsorted(knots, s, side="right") - 1, 0, coef.shape[1] - 1)
+    t = s - knots[k]
+    c = coef[:, k]
+    return ((c[0] * t + c[1]) * t + c[2]) * t + c[3]
+
+
+def _eval1_py(kl, cl, s):
+    k = min(max(bisect.bisect_right(kl, s) - 1, 0), len(cl) - 1)
+    c0, c1, c2, c3 = cl[k]
+    t = s - kl[k]
+    return ((c0 * t + c1) * t + c2) * t + c3
+
+
+def _peak_knot_py(s_arr, dq, ddq, v_arr, qd_max):
+    """One pass of the tangent-peak check with numpy (the reference of _core.peak_knot): (k, s_new)."""
+    qd = np.abs(np.asarray(qd_max, dtype=float))
+    tau = (np.arange(1, _PEAK_GRID) / _PEAK_GRID)[None, :, None]
+    h00, h10 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau
+    h01, h11 = -2 * tau**3 + 3 * tau**2, tau**3 - tau**2
+    h = np.diff(s_arr)[:, None, None]
+    H = h00 * dq[:-1, None] + h10 * h * ddq[:-1, None] + h01 * dq[1:, None] + h11 * h * ddq[1:, None]
+    with np.errstate(divide="ignore"):
+        pred = np.min(qd / np.abs(H), axis=2)
+    depth = pred / np.minimum(v_arr[:-1], v_arr[1:])[:, None]
+    k, j = np.unravel_index(int(np.argmin(depth)), depth.shape)
+    if not depth[k, j] * (1.0 + _DIP_TOL) < 1.0:
+        return -1, 0.0
+    return int(k), float(s_arr[k] + tau[0, j, 0] * h[k, 0, 0])
+
+
 def _readonly(a):
     v = a.view()
     v.setflags(write=False)
@@ -136,6 +190,12 @@ class KinematicLimitCurve:
         # (roots of 3c0 t² + 2c1 t + c2) and the smallest value at knots and critical points: compiled
         self._c, self._cr, vmin, s_bad = _core.klc_build(self._k, values, _core.EXPONENTS)
         self.knots, self.values, self.coef, self.critical = (_readonly(a) for a in (self._k, values, self._c, self._cr))
+        if _core.CROSS_CHECK:
+            coef = not_a_knot_coefficients(self._k, values)
+            crit = _critical_py(self._k, coef)
+            pts = np.concatenate([self._k, crit])
+            vals = np.concatenate([values, _eval_py(self._k, coef, crit)]) if crit.size else values
+            _core.same((self._c, self._cr, vmin, s_bad), (coef, crit, vals.min(), pts[int(np.argmin(vals))]), "klc_build")
         if vmin <= 0:
             raise KLCDipError(s_bad,
                 f"the KLC spline through {self.knots.size} knots dips to {vmin:.3g} <= 0 near s = {s_bad:.4g}; "
@@ -157,9 +217,15 @@ class KinematicLimitCurve:
     def __call__(self, s):
         """KLC at s (scalar -> float, array -> array), s in [knots[0], knots[-1]]."""
         if isinstance(s, float) or np.ndim(s) == 0:
-            return float(_core.klc_at(self._k, self._c, float(s)))
+            v = float(_core.klc_at(self._k, self._c, float(s)))
+            if _core.CROSS_CHECK:
+                _core.same(v, _eval1_py(self._kl, self._cl, float(s)), "klc_at")
+            return v
         s = np.asarray(s, dtype=float)
-        return _core.klc_many(self._k, self._c, np.ascontiguousarray(s.ravel())).reshape(s.shape)
+        v = _core.klc_many(self._k, self._c, np.ascontiguousarray(s.ravel())).reshape(s.shape)
+        if _core.CROSS_CHECK:
+            _core.same(v, _eval_py(self._k, self._c, s), "klc_many")
+        return v
 
     def derivative(self, s):
         """dKLC/ds at s (array)."""
@@ -172,7 +238,24 @@ class KinematicLimitCurve:
     def min_on(self, a: float, b: float) -> tuple[float, float]:
         """(min KLC on [a, b], its location): exact, from the end points and the spline's critical points."""
         best, best_s = _core.klc_min_on(self._k, self._c, self._cr, float(a), float(b))
+        if _core.CROSS_CHECK:
+            _core.same((best, best_s), self._min_on_py(a, b), "klc_min_on")
         return float(best), float(best_s)
+
+    def _min_on_py(self, a, b):
+        """min_on in Python (the reference of the kernel)."""
+        best_s, best = a, _eval1_py(self._kl, self._cl, a)
+        vb = _eval1_py(self._kl, self._cl, b)
+        if vb < best:
+            best_s, best = b, vb
+        lo = bisect.bisect_right(self._crit_list, a)
+        for s in self._crit_list[lo:]:
+            if s >= b:
+                break
+            v = _eval1_py(self._kl, self._cl, s)
+            if v < best:
+                best_s, best = float(s), v
+        return best, best_s
 
     def ramp_excess(self, a: float, b: float, u_a: float, slope: float, tol: float = 0.0) -> tuple[float, float]:
         """(max of u(s) − KLC(s)² on [a, b], its location) for a ramp that is linear in ṡ²:
@@ -189,7 +272,12 @@ class KinematicLimitCurve:
         best, best_s, decided = _core.ramp_excess_bound(self._k, self._c, BERNSTEIN, a, b, float(u_a),
                                                         float(slope), float(tol))
         if decided:  # every piece settled by its Bernstein bound (the same arithmetic as below)
+            if _core.CROSS_CHECK:
+                _core.same((best, best_s), self._ramp_excess_py(a, b, u_a, slope, tol), "ramp_excess_bound")
             return float(best), float(best_s)
+        return self._ramp_excess_py(a, b, u_a, slope, tol)
+
+    def _ramp_excess_py(self, a, b, u_a, slope, tol):
         kl, cl = self._kl, self._cl
         k0 = min(max(bisect.bisect_right(kl, a) - 1, 0), len(cl) - 1)
         k1 = min(max(bisect.bisect_left(kl, b) - 1, 0), len(cl) - 1)
@@ -299,6 +387,10 @@ def _tangent_peak_knots(path, qd_max, s_arr, dq, ddq):
         if not _core.all_finite(v_arr):
             break  # a zero tangent: reported by build_klc
         k, s_new = _core.peak_knot(s_arr, dq, ddq, v_arr, qd, _PEAK_BASIS, _PEAK_TAU)  # compiled (same arithmetic)
+        if _core.CROSS_CHECK:
+            _core.same((v_arr, float(k), s_new if k >= 0 else 0.0),
+                       (velocity_limit(dq, qd_max), float(_peak_knot_py(s_arr, dq, ddq, v_arr, qd_max)[0]),
+                        _peak_knot_py(s_arr, dq, ddq, v_arr, qd_max)[1]), "peak_knot")
         if k < 0:
             break
         s_new = float(s_new)

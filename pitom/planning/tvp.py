@@ -296,6 +296,22 @@ class _Planner:
         self._bterms = self._tab[0::3, :4].copy()  # (2, 4, dof): m, b, d, e at s = 0 and 1
         self._fric = _friction(ev)
         self.cap = [None, None]
+        if _core.CROSS_CHECK:
+            k2 = klc(xs) ** 2
+            slack = 1e-12 * (1.0 + k2)
+            _core.same((self.k2, self._k2s, self._nslack), (k2, k2 + slack, -slack), "klc_grid")
+
+    def _bounds_py(self, which, sd):
+        """bounds in Python (dynamics.bounds_lists; the reference of _core.boundary_bounds)."""
+        dy = self.dyn0 if which == 0 else self.dyn1
+        lo, hi = bounds_lists(dy.m.tolist(), dy.b.tolist(), dy.d.tolist(), dy.e.tolist(), self.tau.tolist(), sd)
+        cap = self.cap[which]
+        if cap is not None:
+            if which == 0:
+                hi = min(hi, cap)
+            else:
+                lo = max(lo, cap)
+        return lo, hi
 
     def table(self, dA, dC):
         """The dyn table (:class:`_Table`) of dyn0, dA, dC, dyn1 (one buffer, refilled per call)."""
@@ -308,11 +324,19 @@ class _Planner:
         """(5.8) at the boundary ``which`` (0: s = 0, 1: s = 1) and ṡ = sd, narrowed by the ramp cap
         (compiled: the arithmetic of dynamics.bounds_lists)."""
         cap = self.cap[which]
-        return _core.boundary_bounds(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
+        out = _core.boundary_bounds(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
+        if _core.CROSS_CHECK:
+            _core.same(out, self._bounds_py(which, sd), "boundary_bounds")
+        return out
 
     def interp_bounds(self, x, sd):
         """(5.8) at (x, ṡ) with m, b, d, e interpolated linearly between the two boundary DTs (no DT)."""
-        return _core.interp_bounds(self._bterms, float(x), float(sd), self.tau)  # compiled (same arithmetic)
+        out = _core.interp_bounds(self._bterms, float(x), float(sd), self.tau)  # compiled (same arithmetic)
+        if _core.CROSS_CHECK:
+            l0, l1 = [[a.tolist() for a in (dy.m, dy.b, dy.d, dy.e)] for dy in (self.dyn0, self.dyn1)]
+            terms = [[(1.0 - x) * a + x * b for a, b in zip(t0, t1)] for t0, t1 in zip(l0, l1)]
+            _core.same(out, bounds_lists(*terms, self.tau.tolist(), sd), "interp_bounds")
+        return out
 
     def predict_ramps(self, sh, sd0, sdf, lowered_probe):
         """Narrow the ramp accelerations to what the boundary-interpolated dynamics allow at the predicted
@@ -379,7 +403,21 @@ class _Planner:
         """Largest ṡ' ≤ ṡ at the boundary where (5.8) leaves a non-empty acceleration interval (compiled
         bisection)."""
         cap = self.cap[which]
-        return _core.feasible_speed(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
+        out = _core.feasible_speed(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
+        if _core.CROSS_CHECK:
+            _core.same(out, self._feasible_speed_py(which, sd), "feasible_speed")
+        return out
+
+    def _feasible_speed_py(self, which, sd):
+        lo, hi = self._bounds_py(which, sd)
+        if lo <= hi:
+            return sd
+        a, b = 0.0, sd
+        for _ in range(60):
+            mid = 0.5 * (a + b)
+            l_, h_ = self._bounds_py(which, mid)
+            a, b = (mid, b) if l_ <= h_ else (a, mid)
+        return a
 
     def shape(self, sd0, sdf):
         """The initial trajectory for boundary speeds (sd0, sdf) (5.9)–(5.13), 5.2.1.3, or a _Fail naming
@@ -393,17 +431,25 @@ class _Planner:
                                                 _core.EXPONENTS)
         if st == _core.SH_OK:
             a1, a2, v, x_a, x_c, kind = out.tolist()
-            return _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
-        if st == _core.SH_FAIL:
+            res = _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
+        elif st == _core.SH_FAIL:
             if reason == _core.F_LAMBDA:
-                return _Fail(side, f"KLC below lambdaDLC at s = {self.xs[kb]:.4g} (5.13)")
-            return _Fail(side, _SHAPE_REASONS[reason])
-        return self._shape_py(sd0, sdf)
+                res = _Fail(side, f"KLC below lambdaDLC at s = {self.xs[kb]:.4g} (5.13)")
+            else:
+                res = _Fail(side, _SHAPE_REASONS[reason])
+        else:
+            return self._shape_py(sd0, sdf)
+        if _core.CROSS_CHECK:
+            ref = self._shape_py(sd0, sdf)
+            _core.same(type(res).__name__, type(ref).__name__, "shape")
+            _core.same(list(vars(res).values()), list(vars(ref).values()), "shape")
+        return res
 
     def _shape_py(self, sd0, sdf):
+        """shape in Python (the reference of _core.shape)."""
         u0, uf = sd0 * sd0, sdf * sdf
-        a0min, a0max = self.bounds(0, sd0)
-        afmin, afmax = self.bounds(1, sdf)
+        a0min, a0max = self._bounds_py(0, sd0)
+        afmin, afmax = self._bounds_py(1, sdf)
         reg = admissible_region(u0, uf, a0max, a0min, afmin, afmax, 1.0)
         if reg is None:  # (5.11) fails: lower the higher boundary speed (both when they are equal)
             if sd0 > sdf * (1 + 1e-9):
@@ -654,8 +700,12 @@ def plan_segment(
     dyn0 = ev.at(np.float64(0.0), q0, dq0, ddq0)  # one DT each (the single-point arithmetic equals the batch's)
     dyn1 = ev.at(np.float64(1.0), q1, dq1, ddq1)
     for dy, where, rest in ((dyn0, "segment start", sd0 == 0.0), (dyn1, "segment end", sdf == 0.0)):
-        if not _core.state_feasible(dy.m, dy.b, dy.d, dy.e, dy.g, tau, rest):  # compiled screen of the same test
+        ok = _core.state_feasible(dy.m, dy.b, dy.d, dy.e, dy.g, tau, rest)  # compiled screen of the same test
+        if _core.CROSS_CHECK and ok:
+            check_state_feasible(dy, tau, where, at_rest=rest)  # must not raise
+        if not ok:
             check_state_feasible(dy, tau, where, at_rest=rest)  # raises with its message
+            raise AssertionError("state_feasible disagrees with check_state_feasible")  # pragma: no cover
     n_slope = 0
     if boundary_slopes:  # 2 more DT: the slopes of the terms at the boundaries (see _SlopePredictor)
         dyn0h, dyn1h = _dyn_at(ev, path, [_SLOPE_STEP, 1.0 - _SLOPE_STEP])
@@ -699,6 +749,16 @@ def plan_segment(
                     a1, a2, v, x_a, x_c, kind = new.tolist()
                     alt = _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
                     pl.cap = [None if c != c else c for c in caps.tolist()]
+                if _core.CROSS_CHECK:
+                    kept = list(pl.cap)
+                    pl.cap = [None, None]
+                    alt_r = pl.predict_ramps(sh, sd0, sdf, [])
+                    better_r = alt_r is not sh and _predicted_duration(alt_r, pl, dyn0, dyn1, tau) < _predicted_duration(sh, pl, dyn0, dyn1, tau)
+                    _core.same(better, better_r, "predict_caps")
+                    if better:
+                        _core.same(list(vars(alt).values()), list(vars(alt_r).values()), "predict_caps")
+                        _core.same(kept, pl.cap, "predict_caps caps")
+                    pl.cap = kept
         if better:
             sh = alt
         else:
@@ -713,7 +773,7 @@ def plan_segment(
         dA, dC = dsw[0], dsw[-1]
         path_evals = klc.path_evaluations + len(pts) + n_slope
         table = pl.table(dA, dC)
-        sh, tuning, sd0, sdf = _tune_fast(sh, table, tau, lowered, interior_check)
+        sh, tuning, sd0, sdf = _tune_fast(sh, table, tau, lowered, interior_check, (dyn0, dA, dC, dyn1, ev))
     else:
         sh, tuning, sd0, sdf, dA, dC, n_sw, table = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered,
                                                                      interior_check)
@@ -836,6 +896,10 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     if caseA is TuningCase.FREE_BOUNDARY and sd0 < sh.sd0:
         lowered.append(f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, "
                        f"lambda = {lam:.9g}")
+    if _core.CROSS_CHECK:
+        ref = _tune_first_py(sh, dyn0, dA, dyn1, tau, ev, interior)
+        _core.same((caseA.name, w, sd0, a1), (ref[0].name, *ref[1:4]), "tune_first")
+        _core.same(lowered[-len(ref[4]):] if ref[4] else [], ref[4], "tune_first lowered")
     # the last ramp from w with the end's extreme acceleration (compiled: _core.last_ramp; Python where the
     # kernel defers to the root solve of ramp_excess)
     x_c = None
@@ -851,10 +915,15 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
             x_c = xc
         elif code2 == 3:
             x_c, a2 = _last_ramp_py(pl, sh, w, uf, x_a)
+        if _core.CROSS_CHECK and code2 != 3:
+            ref = _last_ramp_py(pl, sh, w, uf, x_a)
+            _core.same(x_c is None, ref[0] is None, "last_ramp")
+            if x_c is not None:
+                _core.same((x_c, a2), ref, "last_ramp")
         if x_c is None:  # fall back to the initial s_c: the simultaneous tuning
             dC = dyn_sample(1) if cruise0 else dA
             table = pl.table(dA, dC)
-            out, case, sd0n, sdfn = _tune_fast(sh, table, tau, lowered, interior)
+            out, case, sd0n, sdfn = _tune_fast(sh, table, tau, lowered, interior, (dyn0, dA, dC, dyn1, ev))
             return out, case, sd0n, sdfn, dA, dC, n_path, table
     if keep_c:
         dC = dyn_sample(1) if cruise0 else dA
@@ -867,15 +936,77 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
         n_path += 1
     cur = _Shape(sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region)
     table = pl.table(dA, dC)
-    out, caseC, sd0n, sdfn = _tune_fast(cur, table, tau, lowered, interior)
+    out, caseC, sd0n, sdfn = _tune_fast(cur, table, tau, lowered, interior, (dyn0, dA, dC, dyn1, ev))
     order = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]
     case = max(caseA, caseC, key=order.index)
     return out, case, sd0n, sdfn, dA, dC, n_path, table
 
 
+def _tune_first_py(sh: _Shape, dyn0, dA, dyn1, tau, ev, interior):
+    """Step 1 of _tune_sequential in Python (the reference of _core.tune_first): (case, w, ṡ_0, a_1, lowered)."""
+    lowered = []
+    u0 = sh.sd0**2
+    x_a = sh.x_a
+    cruise0 = sh.x_c > x_a
+    rowsA = [(sh.v, sh.a1, dA), (sh.v, 0.0 if cruise0 else sh.a2, dA)]
+    caseA = TuningCase.NONE
+    w, sd0, a1 = sh.v, sh.sd0, sh.a1
+    worstA = _worst(rowsA, tau)
+    fr1 = fx1 = None
+    if interior:  # the predicted torque inside the first ramp, from the DTs at 0, s_a and 1 (no DT)
+        pred3 = _Predictor([dyn0, dA, dyn1], ev)
+        fr1 = _interior_free_rows(pred3, sh, ("ramp1",))
+        if fr1 is not None:
+            worstA = max(worstA, float(np.max(np.abs(fr1[0] + fr1[1] + fr1[2]) / tau)))
+    if worstA > 1.0 + 1e-12:
+        done = False
+        if x_a > 0:  # fixed boundary at s_a: s̈_1(w) = (w² − ṡ_0²)/(2 s_a), cruise after s_a
+            A2, A0 = 1 / (2 * x_a), -u0 / (2 * x_a)
+            pts = [(dyn0, sh.sd0, False), (dA, None, True)]
+            P, Q, R = (np.concatenate(z) for z in zip(*(_point_coeffs_fixed(d, sdv, A2, A0, isw) for d, sdv, isw in pts)))
+            zP, zQ, zR = _point_coeffs_fixed(dA, None, 0.0, 0.0, True)
+            P, Q, R = np.concatenate([P, zP]), np.concatenate([Q, zQ]), np.concatenate([R, zR])
+            ww = None
+            fx1 = _interior_fixed_rows(pred3, sh, ("ramp1",)) if interior else None
+            if fx1 is not None:  # exact rows (σ = the boundary speed at s_0, w at s_a) and predicted ones
+                n = tau.size
+                al = np.concatenate([np.zeros(n), np.ones(2 * n)])
+                ww = _largest_feasible_speed(np.concatenate([P, fx1[0].ravel()]), np.concatenate([Q, fx1[1].ravel()]),
+                                             np.concatenate([R, fx1[2].ravel()]), np.concatenate([al, fx1[3].ravel()]),
+                                             np.concatenate([np.zeros(3 * n), fx1[4].ravel()]),
+                                             np.concatenate([np.tile(tau, 3), np.tile(tau, fx1[0].shape[0])]),
+                                             1e-9 * sh.v, sh.v)
+            if ww is None:
+                ww = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9 * sh.v, sh.v)
+            if ww is not None and ww > 0:
+                w, a1, caseA, done = ww, (ww * ww - u0) / (2 * x_a), TuningCase.FIXED_BOUNDARY, True
+        if not done:  # free boundary on [0, s_a]: ṡ -> λṡ, s̈ -> λ²s̈
+            rows = [(sh.sd0, sh.a1, dyn0), (sh.v, sh.a1, dA), (sh.v, 0.0, dA)]
+            P = np.concatenate([d.m * sdd + d.b * sd * sd for sd, sdd, d in rows])
+            Q = np.concatenate([d.d * sd for sd, sdd, d in rows])
+            R = np.concatenate([d.e for sd, sdd, d in rows])
+            lam = None
+            if fr1 is not None:
+                lam = _largest_feasible(np.concatenate([P, fr1[0].ravel()]), np.concatenate([Q, fr1[1].ravel()]),
+                                        np.concatenate([R, fr1[2].ravel()]),
+                                        np.concatenate([np.tile(tau, 3), np.tile(tau, fr1[0].shape[0])]), 1e-9, 1.0)
+            if lam is None or lam <= 1e-9:
+                lam = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9, 1.0)
+            if lam is None or lam <= 1e-9:
+                raise PlanningError(
+                    f"tuning (5.25)-(5.27) found no scale at the switching point s = {x_a:.6g}: gravity and "
+                    "friction alone exceed a torque limit there"
+                )
+            w, sd0, a1, caseA = sh.v * lam, sh.sd0 * lam, sh.a1 * lam * lam, TuningCase.FREE_BOUNDARY
+            if sd0 < sh.sd0:
+                lowered.append(f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, "
+                               f"lambda = {lam:.9g}")
+    return caseA, w, sd0, a1, lowered
+
+
 def _last_ramp_py(pl, sh, w, uf, x_a):
     """Step 2 of _tune_sequential in Python (the reference of _core.last_ramp): (x_c or None, a_2)."""
-    afmin, afmax = pl.bounds(1, sh.sdf)
+    afmin, afmax = pl._bounds_py(1, sh.sdf)
     x_c = None
     W = w * w
     if W > uf * (1 + 1e-12) and afmin < 0:
@@ -949,6 +1080,12 @@ def _predicted_duration(sh, pl, dyn0, dyn1, tau, pred=None):
     with a :class:`_Predictor` the switching-point terms and the interior check come from it."""
     if pred is None:  # compiled: the same interpolation and _tune_rows arithmetic
         case, out, lam = _core.predicted_tuning(_shape_array(sh), pl._bterms, tau, _core.EXPONENTS)
+        if _core.CROSS_CHECK:
+            try:
+                ref = _tune(sh, dyn0, dyn1, _interp_dyn(dyn0, dyn1, sh.x_a), _interp_dyn(dyn0, dyn1, sh.x_c), tau, [], None)
+                _core.same((float(case), out), (float(_CASES.index(ref[1])), _shape_array(ref[0])), "predicted_tuning")
+            except PlanningError:
+                _core.same(case, _core.T_ERROR, "predicted_tuning error")
         if case == _core.T_ERROR:
             _raise_no_scale(sh)
         return _phase_times(_Shape(*out.tolist(), sh.region))[2]
@@ -1291,14 +1428,36 @@ def _raise_no_scale(sh: _Shape):
     )
 
 
-def _tune_fast(sh: _Shape, table: _Table, tau, lowered, interior):
+def _tune_fast(sh: _Shape, table: _Table, tau, lowered, interior, dyns=None):
     """:func:`_tune` compiled (:func:`_core.tune`, the same arithmetic) on the DT points of ``table``, with
     the 4-point predictor when ``interior``; also sets ``table.static`` (the screen of _check_interior_static)."""
     code, out, lam, static = _core.tune(_shape_array(sh), table.tab, tau, table.sv, _USE_ALL if interior else _USE_NONE,
                                         table.fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID, _core.EXPONENTS)
     table.static = bool(static)
-    if code == _core.T_ERROR:
+    n_low = len(lowered)
+    res = _tune_result(sh, code, out, lam, lowered)
+    if _core.CROSS_CHECK:  # the Python reference: _tune with the _Predictor of the same DT points
+        dyn0, dA, dC, dyn1, ev = dyns
+        pred = _Predictor([dyn0, dA, dC, dyn1], ev) if interior else None
+        try:
+            ref = _tune(sh, dyn0, dyn1, dA, dC, tau, ref_low := [], pred)
+        except PlanningError:
+            ref = None
+        _core.same(res is None, ref is None, "tune error")
+        if ref is not None:
+            _core.same((res[1].name, _shape_array(res[0]), lowered[n_low:]), (ref[1].name, _shape_array(ref[0]), ref_low),
+                       "tune")
+        if interior:
+            _core.same(table.static, bool((np.abs(pred.at(_STATIC_GRID).e) / tau > 1.0 + 1e-9).any()), "static")
+    if res is None:
         _raise_no_scale(sh)
+    return res
+
+
+def _tune_result(sh, code, out, lam, lowered):
+    """The (shape, case, ṡ_0, ṡ_f) of a compiled tuning, lowering messages appended; None for no scale."""
+    if code == _core.T_ERROR:
+        return None
     case = _CASES[code]
     if case is TuningCase.NONE:
         return sh, case, sh.sd0, sh.sdf
@@ -1428,6 +1587,14 @@ def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, 
     # checkpoints (_checkpoints) and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
     cs, csd, csdd, ctau = _core.checkpoints(table.tab, float(sh.sd0), float(sh.sdf), float(a1), float(a2), float(sh.v),
                                             float(sh.x_a), float(sh.x_c))
+    if _core.CROSS_CHECK:
+        shc = _Shape(sh.sd0, sh.sdf, a1, a2, sh.v, sh.x_a, sh.x_c, sh.region)
+        rows = _checkpoints(shc, 0, 1, 2, sh.x_a, sh.x_c)
+        ref = [(s, sd, sdd, table.tab[3 if end else k]) for s, sd, sdd, k, end in rows]
+        _core.same((cs, csd, csdd, ctau), (np.array([r[0] for r in ref]), np.array([r[1] for r in ref]),
+                                           np.array([r[2] for r in ref]),
+                                           np.array([t[0] * sdd + t[1] * (sd * sd) + t[2] * sd + t[3] for _, sd, sdd, t in ref])),
+                   "checkpoints")
     frozen = []
     for a in (cs, csd, csdd, ctau, tau.copy(), qd.copy()):
         a.setflags(write=False)
