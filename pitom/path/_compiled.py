@@ -1,8 +1,8 @@
 """Compiled (numba) evaluation of Cartesian segments on OPW arms with revolute-z joints: (5.3) per point.
 
-One call evaluates f, f', f'' at every s of an array: the TCP pose law (line or arc position and
-slerp orientation in the formulas of :mod:`pitom.path.curves`' ``eval1``, or the pose and its
-derivatives precomputed by the caller for the other curves), INV on the segment's kept OPW branch
+One call evaluates f, f', f'' at every s of an array: the TCP pose law (line, arc or arc-length
+parameterized Bézier position and slerp orientation in the formulas of :mod:`pitom.path.curves`'
+``eval1``, or the pose and its derivatives precomputed by the caller for the other laws), INV on the segment's kept OPW branch
 with θ4 and the 2π representation from the linearly interpolated construction grid (as
 :meth:`CartesianSegment._q_ref1`), the fk check of that solution (1e-9 m/rad), and
 
@@ -13,10 +13,13 @@ implementation in :mod:`pitom.path.cartesian` (Pinocchio, LAPACK) stays the fall
 reference of the tests.
 
 Segment data (:func:`segment_array`), offsets in ``prm``:
-``[0]`` position law (0 line, 1 arc, 2 given), ``[1]`` orientation law (0 slerp, 1 given),
-``[2]`` the IK branch, ``[3:16]`` the TCP frame (:func:`pitom.robot._kernels.frame_array`),
+``[0]`` position law (0 line, 1 arc, 2 given, 3 Bézier), ``[1]`` orientation law (0 slerp, 1
+given), ``[2]`` the IK branch, ``[3:16]`` the TCP frame (:func:`pitom.robot._kernels.frame_array`),
 ``[16:69]`` OPW data (:func:`pitom.robot._kernels.opw_array`), ``[69:81]`` position law (line:
-p0, d; arc: start, u, v, r, angle, φ0), ``[81:112]`` slerp (R0, K R0, K² R0 row-major, angle, r).
+p0, d; arc: start, u, v, r, angle, φ0), ``[81:112]`` slerp (R0, K R0, K² R0 row-major, angle, r);
+for a Bézier curve ``[112:]``: degree n, length L, table size M, the control points, the first and
+second hodograph's points (B' = n Δ ctrl, B'' = (n − 1) Δ B'), the arc-length table u (M + 1), L(u)
+(M + 1), the 10 Gauss–Legendre nodes and weights (:class:`pitom.path.curves.BezierCurve`).
 ``geo`` (N, 24) holds p, p', p'', R (row-major), ω, ω' per point for the "given" laws.
 
 Return codes of :func:`cartesian_points`: 0 ok; 1 the pose is unreachable on the branch (detail:
@@ -36,7 +39,7 @@ from ..robot._kernels import lu_factor, lu_solve, opw_branch, pose_residual, tcp
 _JIT = dict(cache=True)
 TWO_PI = 2.0 * math.pi
 VERIFY_TOL = 1e-9  # as pitom.robot.ik._VERIFY_TOL (checked equal in the tests)
-POS_LINE, POS_ARC, POS_GIVEN = 0, 1, 2
+POS_LINE, POS_ARC, POS_GIVEN, POS_BEZIER = 0, 1, 2, 3
 ORIENT_SLERP, ORIENT_GIVEN = 0, 1
 PRM_SIZE = 112
 NO_GEO = np.zeros((0, 24))
@@ -56,7 +59,87 @@ def segment_array(pos_kind, orient_kind, branch, frame, opw, pos=None, orient=No
     if orient_kind == ORIENT_SLERP:
         prm[81:90], prm[90:99], prm[99:108] = orient.R0.ravel(), orient._KR0.ravel(), orient._K2R0.ravel()
         prm[108], prm[109:112] = orient.angle, orient.r
+    if pos_kind == POS_BEZIER:
+        n = pos.ctrl.shape[0] - 1
+        d1 = n * np.diff(pos.ctrl, axis=0)
+        d2 = (n - 1) * np.diff(d1, axis=0)
+        from .curves import _GL_W, _GL_X
+
+        prm = np.concatenate([prm, [n, pos.length, pos._N_TABLE], pos.ctrl.ravel(), d1.ravel(), d2.ravel(),
+                              pos.u_tab, pos.L_tab, _GL_X, _GL_W])
     return prm
+
+
+@nb.njit(**_JIT)
+def _bezier_point(prm, o, m, u, out):
+    """The Bézier point of degree m with control points prm[o : o + 3(m + 1)] at u into out (3,):
+    Σ C(m, k) u^k (1 − u)^(m−k) P_k (the Bernstein form of BezierCurve._point1)."""
+    out[0] = 0.0
+    out[1] = 0.0
+    out[2] = 0.0
+    c = 1.0
+    for k in range(m + 1):
+        b = c * u**k * (1.0 - u) ** (m - k)
+        for r in range(3):
+            out[r] += b * prm[o + 3 * k + r]
+        c = c * (m - k) / (k + 1)
+
+
+@nb.njit(**_JIT)
+def _bezier_speed(prm, o, m, u, tmp):
+    """|B'(u)| with the hodograph (degree m) at prm[o:]."""
+    _bezier_point(prm, o, m, u, tmp)
+    return math.sqrt(tmp[0] * tmp[0] + tmp[1] * tmp[1] + tmp[2] * tmp[2])
+
+
+@nb.njit(**_JIT)
+def _bezier_law(s, prm, X, xp, xpp):
+    """p, p', p'' of the arc-length parameterized Bézier curve at s: the Newton iteration of
+    BezierCurve.eval1 on L(u) = s·L (table + 10-point Gauss–Legendre on the last piece), then
+    p' = B'(u) u', p'' = B''(u) u'² + B'(u) u'', u' = L/|B'|, u'' = −L² (B'·B'')/|B'|⁴."""
+    n, L, M = int(prm[112]), prm[113], int(prm[114])
+    oc = 115
+    o1 = oc + 3 * (n + 1)
+    o2 = o1 + 3 * n
+    ou = o2 + 3 * (n - 1)
+    oL = ou + M + 1
+    ox = oL + M + 1
+    ow = ox + 10
+    tmp = np.empty(3)
+    target = s * L
+    j = 0
+    for i in range(M + 1):  # bisect_right(L_tab, target) − 1, clamped
+        if prm[oL + i] <= target:
+            j = i
+    j = min(max(j, 0), M - 1)
+    u = prm[ou + j] + (target - prm[oL + j]) * (prm[ou + j + 1] - prm[ou + j]) / (prm[oL + j + 1] - prm[oL + j])
+    tol = 4.0 * 2.220446049250313e-16 * L
+    for _ in range(8):
+        i = min(max(int(math.floor(u * M)), 0), M - 1)
+        a = prm[ou + i]
+        half = 0.5 * (u - a)
+        acc = 0.0
+        for g in range(10):
+            acc += prm[ow + g] * _bezier_speed(prm, o1, n - 1, half * (prm[ox + g] + 1.0) + a, tmp)
+        f = prm[oL + i] + half * acc - target
+        if abs(f) <= tol:
+            break
+        u = min(max(u - f / _bezier_speed(prm, o1, n - 1, u, tmp), 0.0), 1.0)
+    u = 0.0 if s <= 0.0 else (1.0 if s >= 1.0 else u)
+    _bezier_point(prm, oc, n, u, tmp)
+    for r in range(3):
+        X[r, 3] = tmp[r]
+    db = np.empty(3)
+    ddb = np.zeros(3)
+    _bezier_point(prm, o1, n - 1, u, db)
+    if n >= 2:
+        _bezier_point(prm, o2, n - 2, u, ddb)
+    sp = math.sqrt(db[0] * db[0] + db[1] * db[1] + db[2] * db[2])
+    du = L / sp
+    ddu = -(L**2) * (db[0] * ddb[0] + db[1] * ddb[1] + db[2] * ddb[2]) / sp**4
+    for r in range(3):
+        xp[r] = db[r] * du
+        xpp[r] = ddb[r] * (du * du) + db[r] * ddu
 
 
 @nb.njit(**_JIT)
@@ -82,6 +165,8 @@ def _pose_law(s, prm, geo, k, X, xp, xpp):
             X[r, 3] = prm[69 + r] + rad * (dc * u + ds * v)
             xp[r] = ra * (-sn * u + c * v)
             xpp[r] = ra2 * (c * u + sn * v)
+    elif kind == POS_BEZIER:
+        _bezier_law(s, prm, X, xp, xpp)
     else:
         for r in range(3):
             X[r, 3] = geo[k, r]

@@ -199,7 +199,8 @@ class CartesianSegment(Segment):
             return None
         parent, geom, frame = chain
         pos, orient = self._pos, self._orient
-        pos_kind = {LineCurve: _compiled.POS_LINE, ArcCurve: _compiled.POS_ARC}.get(type(pos), _compiled.POS_GIVEN)
+        pos_kind = {LineCurve: _compiled.POS_LINE, ArcCurve: _compiled.POS_ARC,
+                    BezierCurve: _compiled.POS_BEZIER}.get(type(pos), _compiled.POS_GIVEN)
         orient_kind = _compiled.ORIENT_SLERP if type(orient) is Slerp else _compiled.ORIENT_GIVEN
         opw = _kernels.opw_array(solver.p, solver.k, solver.psi3, solver.base_inv, solver.tool_inv)
         prm = _compiled.segment_array(pos_kind, orient_kind, self._branch, frame, opw, pos, orient)
@@ -410,9 +411,9 @@ class CartesianSegment(Segment):
         return q, dq, ddq
 
     def _compiled_eval(self, s, scalar):
-        """(5.3) at s (N,) in one call of :func:`pitom.path._compiled.cartesian_points`; the pose law
-        of Bézier curves and blend orientations is evaluated here first (``eval1`` point by point up
-        to ``_LOOP_MAX`` points, as the Python path, vectorized beyond)."""
+        """(5.3) at s (N,) in one call of :func:`pitom.path._compiled.cartesian_points`; the pose laws
+        the kernel does not have (blend orientations) are evaluated here first (``eval1`` point by
+        point up to ``_LOOP_MAX`` points, as the Python path, vectorized beyond)."""
         geo = _compiled.NO_GEO
         if self._given:
             if s.size <= _LOOP_MAX:

@@ -47,7 +47,7 @@ def test_compiled_where_it_applies(robots, gen):
 @pytest.mark.parametrize("kind", ["line", "arc", "bezier2", "bezier3"])
 def test_compiled_evaluate_equals_the_pinocchio_path(robots, gen, name, kind):
     """Scalar s: 1e-12 relative to the one-point Pinocchio path (the same formulas, other rounding);
-    arrays: the scalar results point by point (line, arc: the same kernel) or the vectorized Pinocchio path."""
+    arrays: the scalar results point by point exactly (the same kernel), and the vectorized Pinocchio path."""
     robot = robots[name]
     rng = np.random.default_rng(71)
     seg = gen.random_segment(kind, robot, rng)
@@ -61,7 +61,7 @@ def test_compiled_evaluate_equals_the_pinocchio_path(robots, gen, name, kind):
     assert all(a.shape == (s.size, robot.dof) and a.flags.c_contiguous for a in arr)
     _close(arr, ref.evaluate(s), 1e-12 if kind in ("line", "arc") else 1e-11)
     for k in range(0, s.size, 5):
-        _close([a[k] for a in arr], seg.evaluate(float(s[k])), 0.0 if kind in ("line", "arc") else 1e-12)
+        _close([a[k] for a in arr], seg.evaluate(float(s[k])), 0.0)  # the same kernel per point
     few = s[:_LOOP_MAX]
     small = seg.evaluate(few)
     for k in range(few.size):  # up to _LOOP_MAX points: the scalar results exactly
