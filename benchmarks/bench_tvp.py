@@ -6,7 +6,8 @@
    motion-time ratio T_pitom / T_TOPP-RA per segment (median, max) per family.
 2. Planning time per segment on puma560 Cartesian lines (the path evaluations at the KLC knots,
    i.e. the IK, included), median over the segments, with TOPP-RA (100 grid points) on the same
-   segments in the same run; also the time outside ``path.evaluate`` and the DT/JT counts.
+   segments in the same run; also the time outside ``path.evaluate``, the planner's own time
+   (outside ``path.evaluate`` and the dynamics evaluations ``DynamicsEvaluator.at``) and the DT/JT counts.
 
 Run:  .venv/bin/python benchmarks/bench_tvp.py            (add --quick for fewer puma segments)
 Prints ratios; absolute times are printed for information only.
@@ -122,6 +123,33 @@ def study_planar2(gravity=True):
     return rows
 
 
+class TimedDynamics:
+    """Accumulates the wall time of the planner's dynamics evaluations (the robot's cached
+    DynamicsEvaluator.at, wrapped on the instance) while active."""
+
+    def __init__(self, robot):
+        from pitom.planning.dynamics import evaluator_for
+
+        self.ev = evaluator_for(robot)
+        self.spent = 0.0
+        self._at = self.ev.at
+
+    def __enter__(self):
+        at = self._at
+
+        def timed(*a):
+            t0 = time.perf_counter()
+            out = at(*a)
+            self.spent += time.perf_counter() - t0
+            return out
+
+        self.ev.at = timed
+        return self
+
+    def __exit__(self, *exc):
+        del self.ev.at  # back to the class method
+
+
 class TimedPath:
     """Forwards ``evaluate`` and accumulates the wall time spent in it."""
 
@@ -166,19 +194,25 @@ def study_puma(n_segments):
     print(f"== 2. puma560 Cartesian lines ({len(segs)} segments, 0.1-0.3 m, zero boundary speeds)")
     t_plan, t_plan_own, t_ref1, t_ref3, n_dt, n_jt, ratio = [], [], [], [], [], [], []
     t_sim, t_sim_own, ratio_sim = [], [], []
+    t_plan_self, t_sim_self = [], []  # outside path.evaluate and the DTs
     for p in segs:
-        for mode, tl, tlo in ((TuningMode.SIMULTANEOUS, t_sim, t_sim_own), (TuningMode.SEQUENTIAL, t_plan, t_plan_own)):
+        for mode, tl, tlo, tls in ((TuningMode.SIMULTANEOUS, t_sim, t_sim_own, t_sim_self),
+                                   (TuningMode.SEQUENTIAL, t_plan, t_plan_own, t_plan_self)):
             reps = []
             own = []
+            self_ = []
             for _ in range(5):
                 tp = TimedPath(p)
-                t0 = time.perf_counter()
-                plan = plan_segment(robot, tp, tuning=mode)
-                dt = time.perf_counter() - t0
+                with TimedDynamics(robot) as td:
+                    t0 = time.perf_counter()
+                    plan = plan_segment(robot, tp, tuning=mode)
+                    dt = time.perf_counter() - t0
                 reps.append(dt)
                 own.append(dt - tp.spent)
+                self_.append(dt - tp.spent - td.spent)
             tl.append(statistics.median(reps))
             tlo.append(statistics.median(own))
+            tls.append(statistics.median(self_))
             n_dt.append(plan.dynamics_evaluations)
             if mode is TuningMode.SIMULTANEOUS:
                 sim_duration = plan.duration
@@ -197,14 +231,17 @@ def study_puma(n_segments):
         ratio_sim.append(sim_duration / ref3.duration)
     med = statistics.median
     print(f"  plan_segment (default, sequential tuning): median {1e6 * med(t_plan):.0f} us per segment (of which "
-          f"outside path.evaluate {1e6 * med(t_plan_own):.0f} us); DT max {max(n_dt)}, JT {max(n_jt)}")
+          f"outside path.evaluate {1e6 * med(t_plan_own):.0f} us, outside path.evaluate and the DTs "
+          f"{1e6 * med(t_plan_self):.0f} us); DT max {max(n_dt)}, JT {max(n_jt)}")
     print(f"  plan_segment (tuning=SIMULTANEOUS): median {1e6 * med(t_sim):.0f} us (outside path.evaluate "
-          f"{1e6 * med(t_sim_own):.0f} us); T ratio median {np.median(ratio_sim):.3f}, max {np.max(ratio_sim):.3f}")
+          f"{1e6 * med(t_sim_own):.0f} us, outside path.evaluate and the DTs {1e6 * med(t_sim_self):.0f} us); "
+          f"T ratio median {np.median(ratio_sim):.3f}, max {np.max(ratio_sim):.3f}")
     print(f"  TOPP-RA 100 grid points, 1 pass: median {1e6 * med(t_ref1):.0f} us; 3 passes: {1e6 * med(t_ref3):.0f} us")
     print(f"  speed-up TOPP-RA(1 pass)/pitom: {med(t_ref1) / med(t_plan):.1f}x (simultaneous {med(t_ref1) / med(t_sim):.1f}x); "
           f"excluding pitom's path evaluations: {med(t_ref1) / med(t_plan_own):.1f}x ({med(t_ref1) / med(t_sim_own):.1f}x)")
     print(f"  T_pitom/T_TOPP-RA on these segments: median {np.median(ratio):.3f}, max {np.max(ratio):.3f}")
-    return dict(t_plan=t_plan, t_plan_own=t_plan_own, t_ref1=t_ref1, t_ref3=t_ref3, dt=n_dt, jt=n_jt)
+    return dict(t_plan=t_plan, t_plan_own=t_plan_own, t_plan_self=t_plan_self, t_ref1=t_ref1, t_ref3=t_ref3, dt=n_dt,
+                jt=n_jt)
 
 
 def main(argv=None):

@@ -168,6 +168,20 @@ def velocity_limit(dq, qd):
 
 
 @nb.njit(**_JIT)
+def knot_pass(s_arr, dq, ddq, qd, basis, tau):
+    """velocity_limit at the knots and one pass of peak_knot: (status, ṡ_max at the knots, k, s_new);
+    status 0: no knot to insert, 1: insert s_new after knot k, 2: a non-finite tangent (the caller raises),
+    3: a zero tangent at a knot (ṡ_max infinite; reported by the caller)."""
+    if not all_finite(dq):
+        return 2, np.empty(0), -1, 0.0
+    v = velocity_limit(dq, qd)
+    if not all_finite(v):
+        return 3, v, -1, 0.0
+    k, s_new = peak_knot(s_arr, dq, ddq, v, qd, basis, tau)
+    return (1 if k >= 0 else 0), v, k, s_new
+
+
+@nb.njit(**_JIT)
 def peak_knot(s_arr, dq, ddq, v_arr, qd, basis, tau):
     """One pass of klc._tangent_peak_knots: the interval k and grid point j of the deepest predicted dip
     of (5.7) below both knot values, as (k, s_new), or (-1, 0) when no dip exceeds 5 %.
@@ -1032,17 +1046,25 @@ def pred_static(x, vall, invl, fric, s, tau):
 
 
 @nb.njit(**_JIT)
-def pred_reversals(x, vall, invl, rgrid, dof):
-    """Where a predicted f'_i crosses zero on rgrid, in the order of np.nonzero on (grid, joint)."""
-    F = _product_t(_weights(x, invl, rgrid), vall, 3 * dof, 4 * dof)  # (dof, N)
+def pred_reversals(x, vall, invl, rgrid, dof, a, b):
+    """Where a predicted f'_i crosses zero on rgrid, in the order of np.nonzero on (grid, joint), for the
+    grid intervals that meet (a, b) (a reversal found in an interval lies inside it; rho() only uses the
+    ones inside its phase, so [0, 1] for all phases, [0, s_a] for the first ramp alone)."""
     N = rgrid.size
-    out = np.empty(N * dof)
+    i0, i1 = 0, N - 1  # grid intervals i0 .. i1 − 1
+    while i0 < N - 2 and rgrid[i0 + 1] <= a:
+        i0 += 1
+    while i1 > i0 + 1 and rgrid[i1 - 1] >= b:
+        i1 -= 1
+    sub = rgrid[i0:i1 + 1]
+    F = _product_t(_weights(x, invl, sub), vall, 3 * dof, 4 * dof)  # (dof, points)
+    out = np.empty(sub.size * dof)
     n = 0
-    for i in range(N - 1):  # the order of np.nonzero on (grid, joint)
+    for i in range(sub.size - 1):  # the order of np.nonzero on (grid, joint)
         for j in range(dof):
             if F[j, i] * F[j, i + 1] < 0:
                 f0, f1 = F[j, i], F[j, i + 1]
-                out[n] = rgrid[i] + (rgrid[i + 1] - rgrid[i]) * f0 / (f0 - f1)
+                out[n] = sub[i] + (sub[i + 1] - sub[i]) * f0 / (f0 - f1)
                 n += 1
     return out[:n]
 
@@ -1264,7 +1286,7 @@ def tune(sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
     if use.size:
         x, vall, invl = pred_nodes(sv, tab, use)
         static = pred_static(x, vall, invl, fric, sgrid, tau)
-        rev = pred_reversals(x, vall, invl, rgrid, dof)
+        rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, 1.0)
         which = np.ones(3, dtype=np.bool_)
         s, u, sdd, ph, rho = interior_samples(sh, which, rev, base, ex)
         if s.size:
@@ -1309,7 +1331,7 @@ def tune_first(sh, sv, dyn, tau, interior, fric, rgrid, base, ex):
     if interior:
         use = np.array([0, 1, 3])
         x, vall, invl = pred_nodes(sv, dyn, use)
-        rev = pred_reversals(x, vall, invl, rgrid, dof)
+        rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, x_a)
         which = np.zeros(3, dtype=np.bool_)
         which[0] = True
         s, u, sdd, ph, rho = interior_samples(sh, which, rev, base, ex)

@@ -339,14 +339,20 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
             raise PlanningError(f"klc_knots must be >= 2, got {n}")
         s_arr = _even_knots(n)
         q, dq, ddq = path.evaluate(s_arr)
-        dq = np.asarray(dq, dtype=float)
-        ddq = np.asarray(ddq, dtype=float)
-        _check_finite(dq, s_arr)
+        dq = np.ascontiguousarray(dq, dtype=float)
+        ddq = np.ascontiguousarray(ddq, dtype=float)
+        qd = np.ascontiguousarray(qd_max, dtype=float)
+        status, v_arr, k, s_new = _core.knot_pass(s_arr, dq, ddq, qd, _PEAK_BASIS, _PEAK_TAU)  # compiled
+        if status == 2:
+            _check_finite(dq, s_arr)  # raises
         samples[0.0] = (np.asarray(q)[0], dq[0], ddq[0])
         samples[1.0] = (np.asarray(q)[-1], dq[-1], ddq[-1])
-        s_list, v_list, evals = _tangent_peak_knots(path, qd_max, s_arr, dq, ddq)
-    v_arr = np.asarray(v_list, dtype=float)
-    s_arr = np.asarray(s_list, dtype=float)
+        if status == 0 and not _core.CROSS_CHECK:  # finite ṡ_max at the knots and no knot to add (the common case)
+            s_list, v_list, evals = s_arr, v_arr, s_arr.size
+        else:
+            s_list, v_list, evals = _tangent_peak_knots(path, qd_max, s_arr, dq, ddq)
+    v_arr = np.ascontiguousarray(v_list, dtype=float)
+    s_arr = np.ascontiguousarray(s_list, dtype=float)
     for _ in range(_MAX_DIP_REFINEMENTS + 1):
         if not _core.all_finite(v_arr):
             k = int(np.flatnonzero(~np.isfinite(v_arr))[0])
