@@ -105,22 +105,6 @@ def _sort(a):
 
 
 @nb.njit(**_JIT)
-def _unique(a):
-    """np.unique of a finite 1-d array: sorted, repeated values once."""
-    x = _sort(a)
-    if x.size == 0:
-        return x
-    out = np.empty(x.size)
-    out[0] = x[0]
-    m = 1
-    for i in range(1, x.size):
-        if x[i] != out[m - 1]:
-            out[m] = x[i]
-            m += 1
-    return out[:m].copy()
-
-
-@nb.njit(**_JIT)
 def _vstack(a, b):
     out = np.empty((a.shape[0] + b.shape[0], a.shape[1]))
     for k in range(a.shape[0]):
@@ -152,42 +136,29 @@ def finite_positive(a):
 
 
 @nb.njit(**_JIT)
-def velocity_limit(dq, qd):
-    """(5.7) per row of dq (N, dof): min_i |qd_i|/|f'_i| (inf where f' = 0), as dynamics.velocity_limit."""
-    n, dof = dq.shape
-    out = np.empty(n)
-    for k in range(n):
+def knot_pass(s_arr, dq, ddq, qd, basis, tau):
+    """ṡ_max (5.7) at the knots and one pass of the tangent-peak check (klc._tangent_peak_knots; the
+    Hermite basis (4, G) at the interior fractions tau (G,)): (status, ṡ_max at the knots, k, s_new);
+    status 0: no knot to insert, 1: insert s_new after knot k, 2: a non-finite tangent (the caller raises),
+    3: a zero tangent at a knot (ṡ_max infinite; reported by the caller)."""
+    if not all_finite(dq):
+        return 2, np.empty(0), -1, 0.0
+    # (5.7) per knot: min_i |qd_i|/|f'_i| (inf where f' = 0), as dynamics.velocity_limit
+    K, dof = dq.shape
+    v_arr = np.empty(K)
+    finite = True
+    for k in range(K):
         best = np.inf
         for i in range(dof):
             a = abs(dq[k, i])
             r = abs(qd[i]) / a if a > 0 else np.inf
             if r < best:
                 best = r
-        out[k] = best
-    return out
-
-
-@nb.njit(**_JIT)
-def knot_pass(s_arr, dq, ddq, qd, basis, tau):
-    """velocity_limit at the knots and one pass of peak_knot: (status, ṡ_max at the knots, k, s_new);
-    status 0: no knot to insert, 1: insert s_new after knot k, 2: a non-finite tangent (the caller raises),
-    3: a zero tangent at a knot (ṡ_max infinite; reported by the caller)."""
-    if not all_finite(dq):
-        return 2, np.empty(0), -1, 0.0
-    v = velocity_limit(dq, qd)
-    if not all_finite(v):
-        return 3, v, -1, 0.0
-    k, s_new = peak_knot(s_arr, dq, ddq, v, qd, basis, tau)
-    return (1 if k >= 0 else 0), v, k, s_new
-
-
-@nb.njit(**_JIT)
-def peak_knot(s_arr, dq, ddq, v_arr, qd, basis, tau):
-    """One pass of klc._tangent_peak_knots: the interval k and grid point j of the deepest predicted dip
-    of (5.7) below both knot values, as (k, s_new), or (-1, 0) when no dip exceeds 5 %.
-    basis (4, G): h00, h10, h01, h11 at the interior fractions tau (G,)."""
-    K = s_arr.size
-    dof = dq.shape[1]
+        v_arr[k] = best
+        finite = finite and np.isfinite(best)
+    if not finite:
+        return 3, v_arr, -1, 0.0
+    # klc._tangent_peak_knots: the deepest predicted dip of (5.7) below both knot values of its interval
     G = tau.size
     best = np.inf
     bk, bj = 0, 0
@@ -204,60 +175,11 @@ def peak_knot(s_arr, dq, ddq, v_arr, qd, basis, tau):
                 if r < pred:
                     pred = r
             depth = pred / vmin
-            if depth < best or (k == 0 and j == 0):
+            if depth < best or (k == 0 and j == 0):  # np.argmin: the first minimum
                 best, bk, bj = depth, k, j
     if not best * (1.0 + 0.05) < 1.0:
-        return -1, 0.0
-    return bk, s_arr[bk] + tau[bj] * (s_arr[bk + 1] - s_arr[bk])
-
-
-@nb.njit(**_JIT)
-def spline_coefficients(x, y, ex):
-    """klc.not_a_knot_coefficients: (4, K-1), highest power first."""
-    n = x.size
-    h = np.empty(n - 1)
-    delta = np.empty(n - 1)
-    for k in range(n - 1):
-        h[k] = x[k + 1] - x[k]
-        delta[k] = (y[k + 1] - y[k]) / h[k]
-    slopes = np.empty(n)
-    if n == 2:
-        slopes[0] = delta[0]
-        slopes[1] = delta[0]
-    elif n == 3:
-        c2 = (delta[1] - delta[0]) / (x[2] - x[0])
-        slopes[0] = delta[0] - c2 * h[0]
-        slopes[1] = delta[0] + c2 * h[0]
-        slopes[2] = delta[1] + c2 * h[1]
-    else:
-        sub = np.zeros(n)
-        dia = np.zeros(n)
-        sup = np.zeros(n)
-        r = np.zeros(n)
-        for k in range(1, n - 1):
-            sub[k], dia[k], sup[k] = h[k], 2.0 * (h[k - 1] + h[k]), h[k - 1]
-            r[k] = 3.0 * (h[k] * delta[k - 1] + h[k - 1] * delta[k])
-        d0 = h[0] + h[1]
-        dia[0], sup[0] = h[1], d0
-        r[0] = ((h[0] + 2.0 * d0) * h[1] * delta[0] + h[0] ** ex[0] * delta[1]) / d0
-        d1 = h[n - 2] + h[n - 3]
-        sub[n - 1], dia[n - 1] = d1, h[n - 3]
-        r[n - 1] = (h[n - 2] ** ex[0] * delta[n - 3] + (2.0 * d1 + h[n - 2]) * h[n - 3] * delta[n - 2]) / d1
-        for k in range(1, n):
-            w = sub[k] / dia[k - 1]
-            dia[k] -= w * sup[k - 1]
-            r[k] -= w * r[k - 1]
-        slopes[n - 1] = r[n - 1] / dia[n - 1]
-        for k in range(n - 2, -1, -1):
-            slopes[k] = (r[k] - sup[k] * slopes[k + 1]) / dia[k]
-    c = np.empty((4, n - 1))
-    for k in range(n - 1):
-        t = (slopes[k] + slopes[k + 1] - 2.0 * delta[k]) / h[k]
-        c[0, k] = t / h[k]
-        c[1, k] = (delta[k] - slopes[k]) / h[k] - t
-        c[2, k] = slopes[k]
-        c[3, k] = y[k]
-    return c
+        return 0, v_arr, -1, 0.0
+    return 1, v_arr, bk, s_arr[bk] + tau[bj] * (s_arr[bk + 1] - s_arr[bk])
 
 
 @nb.njit(**_JIT)
@@ -310,36 +232,6 @@ def klc_many(knots, coef, s):
     for i in range(s.size):
         out[i] = klc_at(knots, coef, s[i])
     return out
-
-
-@nb.njit(**_JIT)
-def spline_critical(knots, coef, ex):
-    """Sorted interior critical points of the spline, as KinematicLimitCurve.__init__."""
-    K = knots.size
-    crit = np.empty(2 * (K - 1))
-    nc = 0
-    for k in range(K - 1):
-        A, B, C = 3.0 * coef[0, k], 2.0 * coef[1, k], coef[2, k]
-        hk = knots[k + 1] - knots[k]
-        r0 = r1 = np.nan
-        if abs(A) <= 1e-14 * (abs(B) + abs(C) + 1e-300):
-            if B != 0:
-                r0 = -C / B
-        else:
-            disc = B * B - 4 * A * C
-            if disc >= 0:
-                sq = disc ** ex[1]
-                qq = -0.5 * (B + (sq if B >= 0 else -sq))
-                r0 = qq / A
-                if qq != 0:
-                    r1 = C / qq
-        if 0.0 < r0 < hk:
-            crit[nc] = knots[k] + r0
-            nc += 1
-        if 0.0 < r1 < hk:
-            crit[nc] = knots[k] + r1
-            nc += 1
-    return _sort(crit[:nc])
 
 
 @nb.njit(**_JIT)
@@ -430,8 +322,77 @@ def klc_grid(xs, knots, coef):
 def klc_build(knots, values, ex):
     """KinematicLimitCurve.__init__: coefficients, critical points and the smallest value at the knots
     and critical points with its location (the dip check)."""
-    coef = spline_coefficients(knots, values, ex)
-    crit = spline_critical(knots, coef, ex)
+    # klc.not_a_knot_coefficients: (4, K-1), highest power first
+    n = knots.size
+    h = np.empty(n - 1)
+    delta = np.empty(n - 1)
+    for k in range(n - 1):
+        h[k] = knots[k + 1] - knots[k]
+        delta[k] = (values[k + 1] - values[k]) / h[k]
+    slopes = np.empty(n)
+    if n == 2:
+        slopes[0] = delta[0]
+        slopes[1] = delta[0]
+    elif n == 3:
+        c2 = (delta[1] - delta[0]) / (knots[2] - knots[0])
+        slopes[0] = delta[0] - c2 * h[0]
+        slopes[1] = delta[0] + c2 * h[0]
+        slopes[2] = delta[1] + c2 * h[1]
+    else:
+        sub = np.zeros(n)
+        dia = np.zeros(n)
+        sup = np.zeros(n)
+        r = np.zeros(n)
+        for k in range(1, n - 1):
+            sub[k], dia[k], sup[k] = h[k], 2.0 * (h[k - 1] + h[k]), h[k - 1]
+            r[k] = 3.0 * (h[k] * delta[k - 1] + h[k - 1] * delta[k])
+        d0 = h[0] + h[1]
+        dia[0], sup[0] = h[1], d0
+        r[0] = ((h[0] + 2.0 * d0) * h[1] * delta[0] + h[0] ** ex[0] * delta[1]) / d0
+        d1 = h[n - 2] + h[n - 3]
+        sub[n - 1], dia[n - 1] = d1, h[n - 3]
+        r[n - 1] = (h[n - 2] ** ex[0] * delta[n - 3] + (2.0 * d1 + h[n - 2]) * h[n - 3] * delta[n - 2]) / d1
+        for k in range(1, n):
+            w = sub[k] / dia[k - 1]
+            dia[k] -= w * sup[k - 1]
+            r[k] -= w * r[k - 1]
+        slopes[n - 1] = r[n - 1] / dia[n - 1]
+        for k in range(n - 2, -1, -1):
+            slopes[k] = (r[k] - sup[k] * slopes[k + 1]) / dia[k]
+    c = np.empty((4, n - 1))
+    for k in range(n - 1):
+        t = (slopes[k] + slopes[k + 1] - 2.0 * delta[k]) / h[k]
+        c[0, k] = t / h[k]
+        c[1, k] = (delta[k] - slopes[k]) / h[k] - t
+        c[2, k] = slopes[k]
+        c[3, k] = values[k]
+    # the sorted interior critical points (KinematicLimitCurve.__init__)
+    K = knots.size
+    crit = np.empty(2 * (K - 1))
+    nc = 0
+    for k in range(K - 1):
+        A, B, C = 3.0 * c[0, k], 2.0 * c[1, k], c[2, k]
+        hk = knots[k + 1] - knots[k]
+        r0 = r1 = np.nan
+        if abs(A) <= 1e-14 * (abs(B) + abs(C) + 1e-300):
+            if B != 0:
+                r0 = -C / B
+        else:
+            disc = B * B - 4 * A * C
+            if disc >= 0:
+                sq = disc ** ex[1]
+                qq = -0.5 * (B + (sq if B >= 0 else -sq))
+                r0 = qq / A
+                if qq != 0:
+                    r1 = C / qq
+        if 0.0 < r0 < hk:
+            crit[nc] = knots[k] + r0
+            nc += 1
+        if 0.0 < r1 < hk:
+            crit[nc] = knots[k] + r1
+            nc += 1
+    crit = _sort(crit[:nc])
+    coef = c
     vmin, smin = values[0], knots[0]
     for i in range(1, knots.size):
         if values[i] < vmin:
@@ -471,37 +432,30 @@ def bounds(m, b, d, e, tau, sd):
 def boundary_bounds(bterms, which, tau, sd, cap):
     """_Planner.bounds: (5.8) at boundary ``which`` of bterms (2, 4, dof), narrowed by the cap (nan = none)."""
     t = bterms[which]
-    return _capped(t[0], t[1], t[2], t[3], tau, sd, cap, which)
-
-
-@nb.njit(**_JIT)
-def feasible_speed(bterms, which, tau, sd, cap):
-    """_Planner.feasible_speed (bisection on (5.8) at the boundary; cap nan = none)."""
-    t = bterms[which]
-    m, b, d, e = t[0], t[1], t[2], t[3]
-    lo, hi = _capped(m, b, d, e, tau, sd, cap, which)
-    if lo <= hi:
-        return sd
-    a, bb = 0.0, sd
-    for _ in range(60):
-        mid = 0.5 * (a + bb)
-        l_, h_ = _capped(m, b, d, e, tau, mid, cap, which)
-        if l_ <= h_:
-            a = mid
-        else:
-            bb = mid
-    return a
-
-
-@nb.njit(**_JIT)
-def _capped(m, b, d, e, tau, sd, cap, which):
-    lo, hi = bounds(m, b, d, e, tau, sd)
+    lo, hi = bounds(t[0], t[1], t[2], t[3], tau, sd)
     if cap == cap:
         if which == 0:
             hi = min(hi, cap)
         else:
             lo = max(lo, cap)
     return lo, hi
+
+
+@nb.njit(**_JIT)
+def feasible_speed(bterms, which, tau, sd, cap):
+    """_Planner.feasible_speed (bisection on (5.8) at the boundary; cap nan = none)."""
+    lo, hi = boundary_bounds(bterms, which, tau, sd, cap)
+    if lo <= hi:
+        return sd
+    a, bb = 0.0, sd
+    for _ in range(60):
+        mid = 0.5 * (a + bb)
+        l_, h_ = boundary_bounds(bterms, which, tau, mid, cap)
+        if l_ <= h_:
+            a = mid
+        else:
+            bb = mid
+    return a
 
 
 # ------------------------------------------------------------------------- admissible region, shape
@@ -625,7 +579,7 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     ramp caps (2,) (nan = none). Returns (status, side, reason, kb, out), out = (a1, a2, v, x_a, x_c, kind)."""
     out = np.zeros(6)
     bb = np.empty(4)
-    for w in range(2):  # a loop variable, not a literal: one compiled _capped
+    for w in range(2):  # a loop variable, not a literal: one compiled boundary_bounds
         bb[2 * w], bb[2 * w + 1] = boundary_bounds(bterms, w, tau, sd0 if w == 0 else sdf, caps[w])
     a0min, a0max, afmin, afmax = bb[0], bb[1], bb[2], bb[3]
     u0, uf = sd0 * sd0, sdf * sdf
@@ -780,24 +734,20 @@ def _candidates(c, lo, hi):
             keep[m] = x
             m += 1
     x = keep[:m]
-    for root0 in range(m // 2 - 1, -1, -1):
-        _sift_down(x, root0, m)
+    for root0 in range(m // 2 - 1, -1, -1):  # heapify: sift every inner node down
+        root = root0
+        while True:
+            child = 2 * root + 1
+            if child >= m:
+                break
+            if child + 1 < m and x[child] < x[child + 1]:
+                child += 1
+            if x[root] < x[child]:
+                x[root], x[child] = x[child], x[root]
+                root = child
+            else:
+                break
     return x
-
-
-@nb.njit(**_JIT)
-def _sift_down(x, root, end):
-    while True:
-        child = 2 * root + 1
-        if child >= end:
-            return
-        if child + 1 < end and x[child] < x[child + 1]:
-            child += 1
-        if x[root] < x[child]:
-            x[root], x[child] = x[child], x[root]
-            root = child
-        else:
-            return
 
 
 @nb.njit(**_JIT)
@@ -805,34 +755,19 @@ def _pop_max(x, end):
     """The largest of the heap x[:end]; the heap shrinks to x[:end − 1]."""
     top = x[0]
     x[0] = x[end - 1]
-    _sift_down(x, 0 * end, end - 1)
+    root, end = 0, end - 1
+    while True:  # sift the new root down
+        child = 2 * root + 1
+        if child >= end:
+            break
+        if child + 1 < end and x[child] < x[child + 1]:
+            child += 1
+        if x[root] < x[child]:
+            x[root], x[child] = x[child], x[root]
+            root = child
+        else:
+            break
     return top
-
-
-@nb.njit(**_JIT)
-def _quad_ok(P, Q, R, tau, x, last):
-    """Whether −τ ≤ P x² + Q x + R ≤ τ on every row; the flat index of a violated row is returned and
-    tested first next time (the same per-row test, so the same answer, with fewer rows evaluated)."""
-    K, dof = P.shape
-    for f in range(-1, K * dof):
-        idx = last if f < 0 else f
-        k, i = idx // dof, idx % dof
-        if not abs((P[k, i] * x + Q[k, i]) * x + R[k, i]) <= tau[i] * (1.0 + 1e-12):
-            return False, idx
-    return True, last
-
-
-@nb.njit(**_JIT)
-def _speed_ok(A, B, C, al, be, tau, x, last):
-    """As _quad_ok for τ = A w² + B sqrt(α w² + β) + C."""
-    K, dof = A.shape
-    for f in range(-1, K * dof):
-        idx = last if f < 0 else f
-        k, i = idx // dof, idx % dof
-        v = A[k, i] * x * x + B[k, i] * np.sqrt(al[k, i] * x * x + be[k, i]) + C[k, i]
-        if not abs(v) <= tau[i] * (1.0 + 1e-12):
-            return False, idx
-    return True, last
 
 
 @nb.njit(**_JIT)
@@ -867,7 +802,15 @@ def largest_feasible(P, Q, R, tau, lo, hi):
                 x = x * (1 - 1e-10)
                 if not x >= lo:
                     continue
-            ok, last = _quad_ok(P, Q, R, tau, x, last)
+            # every row holds? The row that failed last is tested first (the same per-row test, so the
+            # same answer, with fewer rows evaluated)
+            ok = True
+            for f in range(-1, K * dof):
+                idx = last if f < 0 else f
+                k, i = idx // dof, idx % dof
+                if not abs((P[k, i] * x + Q[k, i]) * x + R[k, i]) <= tau[i] * (1.0 + 1e-12):
+                    ok, last = False, idx
+                    break
             if ok:
                 return x
     return np.nan
@@ -916,7 +859,14 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
                 x = x * (1 - 1e-10)
                 if not x >= lo:
                     continue
-            ok, last = _speed_ok(A, B, C, al, be, tau, x, last)
+            ok = True  # as in largest_feasible, the last failing row first
+            for f in range(-1, K * dof):
+                idx = last if f < 0 else f
+                k, i = idx // dof, idx % dof
+                v = A[k, i] * x * x + B[k, i] * np.sqrt(al[k, i] * x * x + be[k, i]) + C[k, i]
+                if not abs(v) <= tau[i] * (1.0 + 1e-12):
+                    ok, last = False, idx
+                    break
             if ok:
                 return x
     return np.nan
@@ -964,9 +914,11 @@ def pred_nodes(sv, dyn, use):
 
 
 @nb.njit(**_JIT)
-def _weights(x, invl, s):
-    """Lagrange weights, transposed (K, N): L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k), factors in ascending k
-    (the order of _Predictor.weights); the inner loops run over s and vectorize."""
+def _lagrange_t(x, invl, s, vall, c0, c1):
+    """(W @ vall)[:, c0:c1] transposed, (c1 − c0, N): W (N, K) the Lagrange weights of _Predictor.weights,
+    L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) with the factors in ascending k, and the product with the
+    accumulation of OpenBLAS's dgemm (an FMA chain over the nodes, in node order; checked bit-exact against
+    numpy's matmul for ≥ 2 points). The inner loops run over the points and vectorize."""
     K, N = x.size, s.size
     Wt = np.empty((K, N))
     for j in range(K):
@@ -985,15 +937,6 @@ def _weights(x, invl, s):
         if first:  # a single node: the constant 1/denom
             for n in range(N):
                 Wt[j, n] = invl[j]
-    return Wt
-
-
-@nb.njit(**_JIT)
-def _product_t(Wt, vall, c0, c1):
-    """(Wt.T @ vall)[:, c0:c1], transposed (c1 − c0, N), with the accumulation of OpenBLAS's dgemm (an FMA
-    chain over the nodes, in node order; checked bit-exact against numpy for ≥ 2 rows); the inner loops
-    run over the points and vectorize."""
-    K, N = Wt.shape
     M = c1 - c0
     out = np.empty((M, N))
     for c in range(M):
@@ -1014,7 +957,7 @@ def _product_t(Wt, vall, c0, c1):
 def pred_at(x, vall, invl, fric, s):
     """_Predictor.at: predicted m, b, d, e at s (N ≥ 2), each (N, dof); fric (3, dof) = r²f_v, r f_c+, r f_c−."""
     dof = fric.shape[1]
-    At = _product_t(_weights(x, invl, s), vall, 0 * dof, 4 * dof)
+    At = _lagrange_t(x, invl, s, vall, 0 * dof, 4 * dof)
     N = s.size
     m = np.empty((N, dof))
     b = np.empty((N, dof))
@@ -1035,7 +978,7 @@ def pred_at(x, vall, invl, fric, s):
 def pred_static(x, vall, invl, fric, s, tau):
     """Whether |e_i| = |G_i + Coulomb_i| predicted at s exceeds τ_i (1e-9) anywhere (pred_at's e only)."""
     dof = fric.shape[1]
-    At = _product_t(_weights(x, invl, s), vall, 2 * dof, 4 * dof)
+    At = _lagrange_t(x, invl, s, vall, 2 * dof, 4 * dof)
     for n in range(s.size):
         for i in range(dof):
             dq = At[dof + i, n]
@@ -1057,7 +1000,7 @@ def pred_reversals(x, vall, invl, rgrid, dof, a, b):
     while i1 > i0 + 1 and rgrid[i1 - 1] >= b:
         i1 -= 1
     sub = rgrid[i0:i1 + 1]
-    F = _product_t(_weights(x, invl, sub), vall, 3 * dof, 4 * dof)  # (dof, points)
+    F = _lagrange_t(x, invl, sub, vall, 3 * dof, 4 * dof)  # (dof, points)
     out = np.empty(sub.size * dof)
     n = 0
     for i in range(sub.size - 1):  # the order of np.nonzero on (grid, joint)
@@ -1091,7 +1034,15 @@ def pred_rho(rev, base, a, b):
                 if y > 0 and y < 1:
                     extra[m] = y
                     m += 1
-    return _unique(extra[:m])
+    x = _sort(extra[:m])  # np.unique: sorted, repeated values once
+    out = np.empty(x.size)
+    out[0] = x[0]
+    n = 1
+    for i in range(1, x.size):
+        if x[i] != out[n - 1]:
+            out[n] = x[i]
+            n += 1
+    return out[:n].copy()
 
 
 @nb.njit(**_JIT)
@@ -1301,16 +1252,6 @@ def tune(sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
 
 
 @nb.njit(**_JIT)
-def _worst_row(t, sd, sdd, tau):
-    w = -np.inf
-    for i in range(tau.size):
-        val = abs(t[0, i] * sdd + t[1, i] * (sd * sd) + t[2, i] * sd + t[3, i]) / tau[i]
-        if val > w:
-            w = val
-    return w
-
-
-@nb.njit(**_JIT)
 def tune_first(sh, sv, dyn, tau, interior, fric, rgrid, base, ex):
     """Step 1 of tvp._tune_sequential: the torque at s_a (dyn-table row 1) with the first ramp and the
     following phase, and inside the first ramp predicted from the DTs at 0, s_a, 1; if a limit is exceeded,
@@ -1321,7 +1262,13 @@ def tune_first(sh, sv, dyn, tau, interior, fric, rgrid, base, ex):
     u0 = sd0 ** ex[0]
     cruise0 = x_c > x_a
     dA, d0 = dyn[1], dyn[0]
-    worst = max(_worst_row(dA, v, a1, tau), _worst_row(dA, v, 0.0 if cruise0 else a2, tau))
+    worst = -np.inf  # tvp._worst of the two rows at s_a
+    for r in range(2):
+        sdd = a1 if r == 0 else (0.0 if cruise0 else a2)
+        for i in range(dof):
+            val = abs(dA[0, i] * sdd + dA[1, i] * (v * v) + dA[2, i] * v + dA[3, i]) / tau[i]
+            if val > worst:
+                worst = val
     have_int = False
     e2 = np.empty((0, dof))
     fP, fQ, fR = e2, e2, e2
@@ -1423,17 +1370,6 @@ def state_feasible(m, b, d, e, g, tau, at_rest):
 
 
 @nb.njit(**_JIT)
-def _phase_end(sh):
-    """tvp._phase_times(...)[2]; nan when not finite (the caller raises)."""
-    sd0, sdf, v, x_a, x_c = sh[0], sh[1], sh[4], sh[5], sh[6]
-    t_a = 0.0 if x_a <= 0 else 2 * x_a / (sd0 + v)
-    t_cr = 0.0 if x_c <= x_a else (x_c - x_a) / v
-    t_d = 0.0 if x_c >= 1.0 else 2 * (1.0 - x_c) / (v + sdf)
-    t = t_a + t_cr + t_d
-    return t if np.isfinite(t) else np.nan
-
-
-@nb.njit(**_JIT)
 def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit, bern, ex):
     """_Planner.predict_ramps (one pass of _recap) and the comparison of the predicted durations in
     plan_segment: (code, shape (6,) as _core.shape's out, caps (2,), nan = none); code 0: keep the
@@ -1461,9 +1397,17 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
     cs, o2, l2 = predicted_tuning(shv, bterms, tau, ex)
     if ca == T_ERROR or cs == T_ERROR:
         return 2, out, caps
-    ta, ts = _phase_end(o1), _phase_end(o2)
-    if not (ta == ta) or not (ts == ts):
-        return 2, out, caps
+    tf = np.empty(2)
+    for r in range(2):  # tvp._phase_times(...)[2] of both tuned shapes
+        o = o1 if r == 0 else o2
+        sd0_, sdf_, v_, xa_, xc_ = o[0], o[1], o[4], o[5], o[6]
+        t_a = 0.0 if xa_ <= 0 else 2 * xa_ / (sd0_ + v_)
+        t_cr = 0.0 if xc_ <= xa_ else (xc_ - xa_) / v_
+        t_d = 0.0 if xc_ >= 1.0 else 2 * (1.0 - xc_) / (v_ + sdf_)
+        tf[r] = t_a + t_cr + t_d
+        if not np.isfinite(tf[r]):
+            return 2, out, caps  # raised in Python
+    ta, ts = tf[0], tf[1]
     if ta < ts:
         return 1, new, caps
     return 0, out, caps

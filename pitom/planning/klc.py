@@ -146,7 +146,7 @@ def _eval1_py(kl, cl, s):
 
 
 def _peak_knot_py(s_arr, dq, ddq, v_arr, qd_max):
-    """One pass of the tangent-peak check with numpy (the reference of _core.peak_knot): (k, s_new)."""
+    """One pass of the tangent-peak check with numpy (the reference of _core.knot_pass): (k, s_new)."""
     qd = np.abs(np.asarray(qd_max, dtype=float))
     tau = (np.arange(1, _PEAK_GRID) / _PEAK_GRID)[None, :, None]
     h00, h10 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau
@@ -354,7 +354,7 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
     v_arr = np.ascontiguousarray(v_list, dtype=float)
     s_arr = np.ascontiguousarray(s_list, dtype=float)
     for _ in range(_MAX_DIP_REFINEMENTS + 1):
-        if not _core.all_finite(v_arr):
+        if not _core.all_finite(np.atleast_2d(v_arr)):
             k = int(np.flatnonzero(~np.isfinite(v_arr))[0])
             raise PathError(f"path tangent f'(s) is zero for every joint at s = {s_arr[k]:.6g}; the KLC (5.7) is unbounded there")
         try:
@@ -387,16 +387,18 @@ def _tangent_peak_knots(path, qd_max, s_arr, dq, ddq):
     # no copies: the arrays are only replaced (np.insert), never written
     s_arr, dq, ddq = (np.ascontiguousarray(a, dtype=float) for a in (s_arr, dq, ddq))
     qd = np.ascontiguousarray(qd_max, dtype=float)
-    v_arr = _core.velocity_limit(dq, qd)
+    v_arr = np.asarray(velocity_limit(dq, qd_max), dtype=float)
     evals = s_arr.size
     for _ in range(_MAX_PEAK_KNOTS):
-        if not _core.all_finite(v_arr):
-            break  # a zero tangent: reported by build_klc
-        k, s_new = _core.peak_knot(s_arr, dq, ddq, v_arr, qd, _PEAK_BASIS, _PEAK_TAU)  # compiled (same arithmetic)
+        # compiled (same arithmetic): ṡ_max at the knots and the deepest predicted dip
+        status, v_k, k, s_new = _core.knot_pass(s_arr, dq, ddq, qd, _PEAK_BASIS, _PEAK_TAU)
         if _core.CROSS_CHECK:
-            _core.same((v_arr, float(k), s_new if k >= 0 else 0.0),
-                       (velocity_limit(dq, qd_max), float(_peak_knot_py(s_arr, dq, ddq, v_arr, qd_max)[0]),
-                        _peak_knot_py(s_arr, dq, ddq, v_arr, qd_max)[1]), "peak_knot")
+            _core.same(v_k, v_arr, "knot_pass velocity_limit")
+            if status != 3:
+                ref = _peak_knot_py(s_arr, dq, ddq, v_arr, qd_max)
+                _core.same((float(k), s_new if k >= 0 else 0.0), (float(ref[0]), ref[1]), "knot_pass")
+        if status == 3:
+            break  # a zero tangent: reported by build_klc
         if k < 0:
             break
         s_new = float(s_new)

@@ -79,16 +79,23 @@ def test_cross_check_catches_a_difference(planar2, cross_check, monkeypatch):
         plan_segment(planar2, JointLine([-0.5, 1.2], [0.8, 0.4]))
 
 
-def test_fma_chain_equals_numpy_matmul():
+def test_lagrange_product_equals_numpy_matmul():
     rng = np.random.default_rng(5)
     for K in (2, 3, 4):
         for N in (2, 8, 63, 257):
             for M in (2, 6, 8, 24):
-                Wt = rng.normal(size=(K, N))
                 V = rng.normal(size=(K, 4 * M))
-                got = _core._product_t(Wt, V, 0, 4 * M).T
-                assert np.array_equal(got, Wt.T @ V)
-                assert np.array_equal(_core._product_t(Wt, V, 3 * M, 4 * M).T, Wt.T @ V[:, 3 * M:])
+                x = np.sort(rng.uniform(0, 1, K))
+                s = rng.uniform(0, 1, N)
+                invl = 1.0 / np.array([np.prod([x[j] - x[k] for k in range(K) if k != j]) for j in range(K)])
+                W = np.empty((N, K))  # _Predictor.weights, written out
+                for j in range(K):
+                    w = invl[j] * (s - x[[k for k in range(K) if k != j][0]])
+                    for k in [k for k in range(K) if k != j][1:]:
+                        w *= s - x[k]
+                    W[:, j] = w
+                assert np.array_equal(_core._lagrange_t(x, invl, s, V, 0, 4 * M).T, W @ V)
+                assert np.array_equal(_core._lagrange_t(x, invl, s, V, 3 * M, 4 * M).T, W @ V[:, 3 * M:])
 
 
 def test_pow_is_libm_pow_not_a_product():
@@ -119,9 +126,8 @@ def test_exact_solves_equal_python_on_random_rows():
         assert (ref is None and got != got) or got == ref
 
 
-def test_sort_and_unique_helpers():
+def test_sort_helper():
     rng = np.random.default_rng(3)
     for n in (0, 1, 2, 7, 100):
         a = np.round(rng.normal(size=n), 1)
         assert np.array_equal(_core._sort(a), np.sort(a))
-        assert np.array_equal(_core._unique(a), np.unique(a))
