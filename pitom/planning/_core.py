@@ -1129,6 +1129,13 @@ T_NONE, T_FIXED, T_FREE, T_ERROR = 0, 1, 2, 3
 
 
 @nb.njit(**_JIT)
+def _pack3(a, b, c):
+    out = np.zeros(7)
+    out[0], out[1], out[2] = a, b, c
+    return out
+
+
+@nb.njit(**_JIT)
 def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
     """tvp._tune_rows. terms (4, ≥ 4, dof): m, b, d, e (, ...) of dyn0, dA, dC, dyn1; sh (7,) = sd0, sdf, a1, a2, v,
     x_a, x_c; with ``interior`` the predicted rows (free P, Q, R; fixed A, B, C, α, β).
@@ -1226,13 +1233,99 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
 
 
 @nb.njit(**_JIT)
-def tune(sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
-    """tvp._tune on the dyn table tab (4, 6, dof) of 0, s_a, s_c, 1: with a predictor on the rows ``use``
-    (empty: none) the predicted interior rows of every phase are constrained too; if no rescaling meets
-    them, the exact rows alone decide. Also returns the screen of tvp._check_interior_static with the
-    same predictor on sgrid (False without one): (case, shape, λ, static)."""
+def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
+    """The tuning on the dyn table tab (4, 6, dof) of 0, s_a, s_c, 1 (one compiled function for both steps,
+    so that the predictor and the solves are compiled once).
+
+    step 0: tvp._tune — with a predictor on the rows ``use`` (empty: none) the predicted interior rows of
+    every phase are constrained too; if no rescaling meets them, the exact rows alone decide. Also the
+    screen of tvp._check_interior_static with the same predictor on sgrid (False without one).
+    Returns (case, shape (7,), λ, static).
+
+    step 1: step 1 of tvp._tune_sequential — the torque at s_a (row 1) with the first ramp and the
+    following phase, and inside the first ramp predicted from the DTs at 0, s_a, 1 (use = [0, 1, 3], empty
+    without the interior check); if a limit is exceeded, the fixed-boundary rescaling with s_a pinned,
+    else the free-boundary one on [0, s_a]. Returns (case, (w, ṡ_0, a_1, 0, ...), λ, False); case T_ERROR
+    when no scale exists."""
     dof = tau.size
     e2 = np.empty((0, dof))
+    if step == 1:
+        sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
+        u0 = sd0 ** ex[0]
+        cruise0 = x_c > x_a
+        dA, d0 = tab[1], tab[0]
+        worst = -np.inf  # tvp._worst of the two rows at s_a
+        for r in range(2):
+            sdd_r = a1 if r == 0 else (0.0 if cruise0 else a2)
+            for i in range(dof):
+                val = abs(dA[0, i] * sdd_r + dA[1, i] * (v * v) + dA[2, i] * v + dA[3, i]) / tau[i]
+                if val > worst:
+                    worst = val
+        have_int = False
+        fP, fQ, fR = e2, e2, e2
+        m = b = d = e = e2
+        ph = np.empty(0, dtype=np.int64)
+        rho = np.empty(0)
+        if use.size:
+            x, vall, invl = pred_nodes(sv, tab, use)
+            rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, x_a)
+            which = np.zeros(3, dtype=np.bool_)
+            which[0] = True
+            s, u, sdd, ph, rho = interior_samples(sh, which, rev, base, ex)
+            if s.size:
+                have_int = True
+                m, b, d, e = pred_at(x, vall, invl, fric, s)
+                fP, fQ, fR = free_rows(m, b, d, e, u, sdd)
+                for n in range(fP.shape[0]):
+                    for i in range(dof):
+                        val = abs(fP[n, i] + fQ[n, i] + fR[n, i]) / tau[i]
+                        if val > worst:
+                            worst = val
+        if not worst > 1.0 + 1e-12:
+            return T_NONE, _pack3(v, sd0, a1), 1.0, False
+        if x_a > 0:
+            A2, A0 = 1 / (2 * x_a), -u0 / (2 * x_a)
+            P = np.empty((3, dof))
+            Q = np.empty((3, dof))
+            R = np.empty((3, dof))
+            for i in range(dof):
+                c = d0[1, i] * sd0 ** ex[0] + d0[2, i] * sd0 + d0[3, i]
+                P[0, i], Q[0, i], R[0, i] = d0[0, i] * A2, 0.0, d0[0, i] * A0 + c
+                P[1, i], Q[1, i], R[1, i] = dA[0, i] * A2 + dA[1, i], dA[2, i], dA[0, i] * A0 + dA[3, i]
+                P[2, i], Q[2, i], R[2, i] = dA[0, i] * 0.0 + dA[1, i], dA[2, i], dA[0, i] * 0.0 + dA[3, i]
+            ww = np.nan
+            if have_int:
+                iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh, ex)
+                al = np.ones((3, dof))
+                for i in range(dof):
+                    al[0, i] = 0.0
+                ww = largest_feasible_speed(_vstack(P, iA), _vstack(Q, iB), _vstack(R, iC), _vstack(al, ial),
+                                            _vstack(np.zeros((3, dof)), ibe), tau, 1e-9 * v, v)
+            if not (ww == ww):
+                ww = largest_feasible(P, Q, R, tau, 1e-9 * v, v)
+            if ww == ww and ww > 0:
+                return T_FIXED, _pack3(ww, sd0, (ww * ww - u0) / (2 * x_a)), 1.0, False
+        P = np.empty((3, dof))
+        Q = np.empty((3, dof))
+        R = np.empty((3, dof))
+        for r in range(3):
+            t = d0 if r == 0 else dA
+            sd = sd0 if r == 0 else v
+            sdd_r = 0.0 if r == 2 else a1
+            for i in range(dof):
+                P[r, i] = t[0, i] * sdd_r + t[1, i] * sd * sd
+                Q[r, i] = t[2, i] * sd
+                R[r, i] = t[3, i]
+        lam = np.nan
+        if have_int:
+            lam = largest_feasible(_vstack(P, fP), _vstack(Q, fQ), _vstack(R, fR), tau, 1e-9, 1.0)
+        if not (lam == lam) or lam <= 1e-9:
+            lam = largest_feasible(P, Q, R, tau, 1e-9, 1.0)
+        if not (lam == lam) or lam <= 1e-9:
+            return T_ERROR, _pack3(v, sd0, a1), lam, False
+        return T_FREE, _pack3(v * lam, sd0 * lam, a1 * lam * lam), lam, False
+
+
     static = False
     if use.size:
         x, vall, invl = pred_nodes(sv, tab, use)
@@ -1249,110 +1342,6 @@ def tune(sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
                 return case, out, lam, static
     case, out, lam = tune_rows(sh, tab, tau, e2, e2, e2, e2, e2, e2, e2, e2, ex)
     return case, out, lam, static
-
-
-@nb.njit(**_JIT)
-def tune_first(sh, sv, dyn, tau, interior, fric, rgrid, base, ex):
-    """Step 1 of tvp._tune_sequential: the torque at s_a (dyn-table row 1) with the first ramp and the
-    following phase, and inside the first ramp predicted from the DTs at 0, s_a, 1; if a limit is exceeded,
-    the fixed-boundary rescaling with s_a pinned, else the free-boundary one on [0, s_a].
-    Returns (case, w, ṡ_0, a_1, λ); case T_ERROR when no scale exists."""
-    dof = tau.size
-    sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
-    u0 = sd0 ** ex[0]
-    cruise0 = x_c > x_a
-    dA, d0 = dyn[1], dyn[0]
-    worst = -np.inf  # tvp._worst of the two rows at s_a
-    for r in range(2):
-        sdd = a1 if r == 0 else (0.0 if cruise0 else a2)
-        for i in range(dof):
-            val = abs(dA[0, i] * sdd + dA[1, i] * (v * v) + dA[2, i] * v + dA[3, i]) / tau[i]
-            if val > worst:
-                worst = val
-    have_int = False
-    e2 = np.empty((0, dof))
-    fP, fQ, fR = e2, e2, e2
-    m = b = d = e = e2
-    ph = np.empty(0, dtype=np.int64)
-    rho = np.empty(0)
-    if interior:
-        use = np.array([0, 1, 3])
-        x, vall, invl = pred_nodes(sv, dyn, use)
-        rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, x_a)
-        which = np.zeros(3, dtype=np.bool_)
-        which[0] = True
-        s, u, sdd, ph, rho = interior_samples(sh, which, rev, base, ex)
-        if s.size:
-            have_int = True
-            m, b, d, e = pred_at(x, vall, invl, fric, s)
-            fP, fQ, fR = free_rows(m, b, d, e, u, sdd)
-            for n in range(fP.shape[0]):
-                for i in range(dof):
-                    val = abs(fP[n, i] + fQ[n, i] + fR[n, i]) / tau[i]
-                    if val > worst:
-                        worst = val
-    if not worst > 1.0 + 1e-12:
-        return T_NONE, v, sd0, a1, 1.0
-    if x_a > 0:
-        A2, A0 = 1 / (2 * x_a), -u0 / (2 * x_a)
-        P = np.empty((3, dof))
-        Q = np.empty((3, dof))
-        R = np.empty((3, dof))
-        for i in range(dof):
-            c = d0[1, i] * sd0 ** ex[0] + d0[2, i] * sd0 + d0[3, i]
-            P[0, i], Q[0, i], R[0, i] = d0[0, i] * A2, 0.0, d0[0, i] * A0 + c
-            P[1, i], Q[1, i], R[1, i] = dA[0, i] * A2 + dA[1, i], dA[2, i], dA[0, i] * A0 + dA[3, i]
-            P[2, i], Q[2, i], R[2, i] = dA[0, i] * 0.0 + dA[1, i], dA[2, i], dA[0, i] * 0.0 + dA[3, i]
-        ww = np.nan
-        if have_int:
-            iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh, ex)
-            al = np.ones((3, dof))
-            for i in range(dof):
-                al[0, i] = 0.0
-            ww = largest_feasible_speed(_vstack(P, iA), _vstack(Q, iB), _vstack(R, iC), _vstack(al, ial),
-                                        _vstack(np.zeros((3, dof)), ibe), tau, 1e-9 * v, v)
-        if not (ww == ww):
-            ww = largest_feasible(P, Q, R, tau, 1e-9 * v, v)
-        if ww == ww and ww > 0:
-            return T_FIXED, ww, sd0, (ww * ww - u0) / (2 * x_a), 1.0
-    P = np.empty((3, dof))
-    Q = np.empty((3, dof))
-    R = np.empty((3, dof))
-    for r in range(3):
-        t = d0 if r == 0 else dA
-        sd = sd0 if r == 0 else v
-        sdd = 0.0 if r == 2 else a1
-        for i in range(dof):
-            P[r, i] = t[0, i] * sdd + t[1, i] * sd * sd
-            Q[r, i] = t[2, i] * sd
-            R[r, i] = t[3, i]
-    lam = np.nan
-    if have_int:
-        lam = largest_feasible(_vstack(P, fP), _vstack(Q, fQ), _vstack(R, fR), tau, 1e-9, 1.0)
-    if not (lam == lam) or lam <= 1e-9:
-        lam = largest_feasible(P, Q, R, tau, 1e-9, 1.0)
-    if not (lam == lam) or lam <= 1e-9:
-        return T_ERROR, v, sd0, a1, lam
-    return T_FREE, v * lam, sd0 * lam, a1 * lam * lam, lam
-
-
-@nb.njit(**_JIT)
-def predicted_tuning(sh, bterms, tau, ex):
-    """The tuning of tvp._predicted_duration without a predictor: m, b, d, e at the switching points
-    interpolated linearly between the boundary DTs (_interp_dyn), then tune_rows."""
-    dof = tau.size
-    terms = np.empty((4, 4, dof))
-    for f in range(4):
-        for i in range(dof):
-            terms[0, f, i] = bterms[0, f, i]
-            terms[3, f, i] = bterms[1, f, i]
-    for r, x in ((1, sh[5]), (2, sh[6])):
-        w0, w1 = 1.0 - x, x
-        for f in range(4):
-            for i in range(dof):
-                terms[r, f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
-    e2 = np.empty((0, dof))
-    return tune_rows(sh, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2, ex)
 
 
 @nb.njit(**_JIT)
@@ -1393,8 +1382,30 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
         return 2, out, caps
     alt = np.empty(7)
     alt[0], alt[1], alt[2], alt[3], alt[4], alt[5], alt[6] = sd0, sdf, new[0], new[1], new[2], new[3], new[4]
-    ca, o1, l1 = predicted_tuning(alt, bterms, tau, ex)
-    cs, o2, l2 = predicted_tuning(shv, bterms, tau, ex)
+    # the tuning of tvp._predicted_duration without a predictor, for both shapes: m, b, d, e at the switching
+    # points interpolated linearly between the boundary DTs (_interp_dyn), then tune_rows
+    dof = tau.size
+    e2 = np.empty((0, dof))
+    cases = np.empty(2, dtype=np.int64)
+    outs = np.empty((2, 7))
+    for q in range(2):
+        shq = alt if q == 0 else shv
+        terms = np.empty((4, 4, dof))
+        for f in range(4):
+            for i in range(dof):
+                terms[0, f, i] = bterms[0, f, i]
+                terms[3, f, i] = bterms[1, f, i]
+        for r in range(1, 3):
+            x = shq[5] if r == 1 else shq[6]
+            w0, w1 = 1.0 - x, x
+            for f in range(4):
+                for i in range(dof):
+                    terms[r, f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
+        cq, oq, lq = tune_rows(shq, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2, ex)
+        cases[q] = cq
+        for k in range(7):
+            outs[q, k] = oq[k]
+    ca, cs, o1, o2 = cases[0], cases[1], outs[0], outs[1]
     if ca == T_ERROR or cs == T_ERROR:
         return 2, out, caps
     tf = np.empty(2)

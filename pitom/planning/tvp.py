@@ -885,8 +885,9 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     # step 1, compiled (the arithmetic of _tune_first_py): torque at s_a, and inside the first ramp as
     # predicted from the DTs at 0, s_a, 1; fixed-boundary rescaling at s_a, else free boundary on [0, s_a]
     t1 = pl.table(dA, dA)
-    code, w, sd0, a1, lam = _core.tune_first(_shape_array(sh), t1.sv, t1.tab, tau, bool(interior), t1.fric, _REV_GRID,
-                                             _RHO_EVEN, _core.EXPONENTS)
+    code, first, lam, _ = _core.tune(1, _shape_array(sh), t1.tab, tau, t1.sv, _USE_FIRST if interior else _USE_NONE,
+                                     t1.fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID, _core.EXPONENTS)
+    w, sd0, a1 = first[0], first[1], first[2]
     if code == _core.T_ERROR:
         raise PlanningError(
             f"tuning (5.25)-(5.27) found no scale at the switching point s = {x_a:.6g}: gravity and "
@@ -943,7 +944,7 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
 
 
 def _tune_first_py(sh: _Shape, dyn0, dA, dyn1, tau, ev, interior):
-    """Step 1 of _tune_sequential in Python (the reference of _core.tune_first): (case, w, ṡ_0, a_1, lowered)."""
+    """Step 1 of _tune_sequential in Python (the reference of _core.tune, step 1): (case, w, ṡ_0, a_1, lowered)."""
     lowered = []
     u0 = sh.sd0**2
     x_a = sh.x_a
@@ -1079,7 +1080,10 @@ def _predicted_duration(sh, pl, dyn0, dyn1, tau, pred=None):
     """t_f after the simultaneous tuning with dynamics interpolated between the boundary DTs (no DT);
     with a :class:`_Predictor` the switching-point terms and the interior check come from it."""
     if pred is None:  # compiled: the same interpolation and _tune_rows arithmetic
-        case, out, lam = _core.predicted_tuning(_shape_array(sh), pl._bterms, tau, _core.EXPONENTS)
+        b0, b1 = pl._bterms
+        terms = np.array([b0, (1.0 - sh.x_a) * b0 + sh.x_a * b1, (1.0 - sh.x_c) * b0 + sh.x_c * b1, b1])  # _interp_dyn
+        e2 = np.empty((0, tau.size))
+        case, out, lam = _core.tune_rows(_shape_array(sh), terms, tau, e2, e2, e2, e2, e2, e2, e2, e2, _core.EXPONENTS)
         if _core.CROSS_CHECK:
             try:
                 ref = _tune(sh, dyn0, dyn1, _interp_dyn(dyn0, dyn1, sh.x_a), _interp_dyn(dyn0, dyn1, sh.x_c), tau, [], None)
@@ -1392,6 +1396,7 @@ def _point_coeffs_fixed(dyn, sd_fixed, A2, A0, speed_is_w):
 
 _CASES = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]  # the case codes of _core
 _USE_ALL = np.arange(4)  # dyn-table rows of the 4-point predictor (0, s_a, s_c, 1); kernel inputs, never written
+_USE_FIRST = np.array([0, 1, 3])  # the 3-point predictor of the first switching point (0, s_a, 1)
 _USE_NONE = np.zeros(0, dtype=np.int64)
 _FRICTION: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
@@ -1431,7 +1436,7 @@ def _raise_no_scale(sh: _Shape):
 def _tune_fast(sh: _Shape, table: _Table, tau, lowered, interior, dyns=None):
     """:func:`_tune` compiled (:func:`_core.tune`, the same arithmetic) on the DT points of ``table``, with
     the 4-point predictor when ``interior``; also sets ``table.static`` (the screen of _check_interior_static)."""
-    code, out, lam, static = _core.tune(_shape_array(sh), table.tab, tau, table.sv, _USE_ALL if interior else _USE_NONE,
+    code, out, lam, static = _core.tune(0, _shape_array(sh), table.tab, tau, table.sv, _USE_ALL if interior else _USE_NONE,
                                         table.fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID, _core.EXPONENTS)
     table.static = bool(static)
     n_low = len(lowered)

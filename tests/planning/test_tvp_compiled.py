@@ -66,16 +66,16 @@ def test_cross_check_catches_a_difference(planar2, cross_check, monkeypatch):
     """The cross-check is not vacuous: a kernel off by one ulp in its result fails it."""
     from pitom.path import JointLine
 
-    real = _core.predicted_tuning
+    real = _core.checkpoints
 
     def off(*a):
-        case, out, lam = real(*a)
-        out = out.copy()
-        out[4] = np.nextafter(out[4], np.inf)
-        return case, out, lam
+        cs, csd, csdd, ctau = real(*a)
+        ctau = ctau.copy()
+        ctau[1, 0] = np.nextafter(ctau[1, 0], np.inf)
+        return cs, csd, csdd, ctau
 
-    monkeypatch.setattr(_core, "predicted_tuning", off)
-    with pytest.raises(AssertionError, match="predicted_tuning"):
+    monkeypatch.setattr(_core, "checkpoints", off)
+    with pytest.raises(AssertionError, match="checkpoints"):
         plan_segment(planar2, JointLine([-0.5, 1.2], [0.8, 0.4]))
 
 
