@@ -52,8 +52,10 @@ def test_perturbed_model_is_the_public_robot_copy_with_provenance(heavy6):
 
 def test_final_pose_error_shows_the_static_offset_the_residual_hides(heavy6):
     """Controller 3 (f-SPC, no integral action) on the 10 % wrong model stops off the target: its
-    residual about the settled pose is small (≈ 0.06 mm) but the final TCP error is mm-sized
-    (measured 2.2 mm, joint 3 +5 mrad), while Controller 5 (stiff motor PD) ends closer (0.9 mm).
+    residual about the settled pose is small (0.048–0.065 mm over the perturbed ensemble of
+    benchmarks/study_sensitivity.py --study spc: chaotic after the stop) but the final TCP error is
+    mm-sized (2.15–2.18 mm, joint 3 +5 mrad; 33–46× the residual), while Controller 5 (stiff motor
+    PD) ends closer (0.86 mm).
     The columns are checked against an independent evaluation of the last logged state."""
     from pitom.analysis.metrics import tcp_positions
     from pitom.control.base import FunctionReference

@@ -58,6 +58,77 @@ def _others(res, case, attr):
     return min(getattr(r, attr) for c, r in res.items() if c is not case)
 
 
+def _rows(res):
+    return {c.value: r.row() for c, r in res.items()}
+
+
+# ------------------------------------------------------------------ residual-vibration claims
+# The residual vibration after the stop is chaotic in the model: at standstill the motors' Coulomb
+# friction switches sign whenever a motor speed crosses zero, and which RK4 step a crossing falls on
+# is decided by the last bits of the state, so a 1e-12 change of the start state (or 1e-15 in a
+# plan) moves vibration_mm / vibration_f1_mm / settling_mm of Cases III/IV by up to 27 % / 87 % /
+# 13 % on the link truth and by 1.8× / 2.9× / 1.3× on the observer (Cases I/II by ≤ 5 %); with
+# the plant's friction off the spread vanishes (≤ 0.3 %). One run is a
+# sample. The claims below are those that hold on every member of the ensemble of
+# benchmarks/study_sensitivity.py (the unperturbed run + 6 runs from x0 + 1e-12·N(0, I), seeds
+# 1–6; docs/compare.md, "Sensitivity"), with the measured range of each ratio in the comment;
+# the fast tests check them on the unperturbed run, test_vibration_claims_hold_on_the_ensemble
+# (slow) on every member. Arguments: {case: CaseResult.row()} (mm).
+def arc_vibration_claims(rows, reading):
+    """Half circle: Case IV's first mode is the smallest (its active damping), and the first mode
+    a smaller share of its vibration than of III's (bandwidth reading only); broadband, IV equals
+    III within 8 % (bandwidth) or is below it (duration); III and IV far below I and II."""
+    f1 = {k: r["vibration_f1_mm"] for k, r in rows.items()}
+    vib = {k: r["vibration_mm"] for k, r in rows.items()}
+    ratio_f1 = f1["IV"] / min(f1["I"], f1["II"], f1["III"])
+    ratio = vib["IV"] / vib["III"]
+    if reading is BW:
+        assert ratio_f1 < 0.6, ratio_f1                               # 0.40–0.51
+        assert abs(ratio - 1.0) < 0.08, ratio                         # 0.964–0.974: equal, not "IV smaller"
+        share = (f1["IV"] / vib["IV"]) / (f1["III"] / vib["III"])      # 0.35–0.45 vs 0.85
+        assert share < 0.65, share                                    # 0.41–0.53
+    else:
+        assert ratio_f1 < 0.85, ratio_f1                              # 0.55–0.76
+        assert ratio < 1.0, ratio                                     # 0.71–0.93
+        # (the first-mode share of IV vs III: 0.60–1.04 — no claim)
+    big = max(vib["III"], vib["IV"]) / min(vib["I"], vib["II"])
+    assert big < 0.1, big                                             # 0.030–0.041
+
+
+def line_vibration_claims(rows, reading):
+    """Joint line: Cases I and IV the smallest residual vibrations, as the thesis measured."""
+    vib = {k: r["vibration_mm"] for k, r in rows.items()}
+    ratio = max(vib["I"], vib["IV"]) / min(vib["II"], vib["III"])
+    assert ratio < {BW: 0.7, DUR: 0.9}[reading], ratio               # BW 0.53–0.56, DUR 0.65–0.80
+
+
+def observer_claims(obs, truth_rows):
+    """Case IV on the LinkObserver (10 Hz), half circle, bandwidth reading: it vibrates ≥ 6× more
+    than on the link truth (first mode ≥ 4×) and stays below the planning approach (Case II). Its
+    vibration is 0.15–0.27 mm over the ensemble (0.204 mm in an earlier sample)."""
+    IV, II = truth_rows["IV"], truth_rows["II"]
+    assert obs["vibration_mm"] > 6 * IV["vibration_mm"]                           # 9.6–17×
+    assert obs["vibration_f1_mm"] > 4 * IV["vibration_f1_mm"]                     # 5.0–18×
+    assert obs["vibration_mm"] < 0.7 * II["vibration_mm"]                         # 0.28–0.50×
+    assert obs["motor_err_j2_mrad"] == pytest.approx(0.4337, abs=0.005)          # 0.4328–0.4346: not chaotic
+
+
+def small_double_sma_claims(small, duration_rows):
+    """2 × 20 ms double SMA: III/IV far below the planning approach, and III below IV."""
+    for r in small.values():
+        assert r["vibration_mm"] < 0.1 * min(duration_rows["I"]["vibration_mm"],
+                                             duration_rows["II"]["vibration_mm"])  # 0.045–0.047
+    ratio = small["III"]["vibration_mm"] / small["IV"]["vibration_mm"]
+    assert ratio < 0.85, ratio                                                    # 0.71–0.76
+
+
+def mistuned_claims(line_base, line_mis, arc_base, arc_mis):
+    """T_j = 1/(1.05 f_n1): Case I's vibration ×4.4 on the joint line, ±2 % on the arc."""
+    assert line_mis["vibration_mm"] > 3.0 * line_base["vibration_mm"]             # 4.44–4.53×
+    assert abs(arc_mis["vibration_mm"] / arc_base["vibration_mm"] - 1) < 0.1      # 0.016–0.017
+    assert line_base["vibration_mm"] < 0.02 * arc_base["vibration_mm"]            # 0.0053–0.0055
+
+
 def test_setup_is_the_thesis_experiment(arc):
     st, res = arc
     assert st.robot.name == "puma560"
@@ -91,12 +162,13 @@ def test_cycle_times_are_planned_duration_plus_filter_delay(arc):
         assert np.max(np.abs(d[0, k - 1] - d[0, -1])) > 0
 
 
-#: margins per reading, set from the measured tables in docs/compare.md (value in the comment)
+#: margins per reading, set from the measured tables in docs/compare.md (value in the comment;
+#: the motor error ratio over the perturbed ensemble: BW 0.35–0.38, DUR 0.25–0.27)
 ARC_MARGINS = {
-    BW: dict(iii_motor=0.5, iv_f1=0.6, iv_vs_iii_vib=1.0, ii_path=4.0, ii_ref=4.0, cycle=0.88),
-    #        0.021/0.059  0.0057/0.0136  0.0155/0.0160  7.05/1.56  9.45/1.54  0.338/0.398
-    DUR: dict(iii_motor=0.5, iv_f1=0.6, iv_vs_iii_vib=0.75, ii_path=1.9, ii_ref=2.5, cycle=0.92),
-    #        0.014/0.054  0.0040/0.0098  0.0145/0.0209  7.05/3.57  9.45/3.56  0.374/0.410
+    BW: dict(iii_motor=0.5, ii_path=4.0, ii_ref=4.0, cycle=0.88),
+    #        0.021/0.055–0.059  7.06/1.56  9.45/1.54  0.338/0.398
+    DUR: dict(iii_motor=0.5, ii_path=1.9, ii_ref=2.5, cycle=0.92),
+    #        0.014/0.053–0.056  7.06/3.57  9.45/3.56  0.374/0.410
 }
 
 
@@ -104,20 +176,18 @@ ARC_MARGINS = {
 def test_section_4_3_ordering_on_the_half_circle(request, reading):
     """What the half circle reproduces under each reading of Table 4.1, with the margins measured in
     docs/compare.md: Case III the best motor tracking (joint 2, Figure 4.10(a)); Case IV the
-    smallest residual vibration — its active damping removes the first mode (< 0.6 × any other
-    case's), its broadband remainder (a ~30 Hz component and a slow creep of its soft motor loop)
-    is below III's, and the first mode is a smaller share of IV's vibration than of III's; Case II
-    the most distorted reference and a path error far above the control approach's; Cases III/IV
-    the shortest cycle. Where it departs (Case I ≈ Case II in cycle time and path error, Case I's
-    large vibration), the tests below assert what the model predicts."""
+    smallest first-mode residual vibration — its active damping (< 0.6 × any other case's with the
+    bandwidth reading, < 0.85 × with the duration one, over the perturbed ensemble); broadband
+    (its remainder a ~30 Hz component and a slow creep of its soft motor loop) IV equals III within
+    8 % (bandwidth) or is below it (duration) — see arc_vibration_claims for the measured ranges;
+    Case II the most distorted reference and a path error far above the control approach's;
+    Cases III/IV the shortest cycle. Where it departs (Case I ≈ Case II in cycle time and path
+    error, Case I's large vibration), the tests below assert what the model predicts."""
     _, res = _reading(request, "arc", reading)
     m = ARC_MARGINS[reading]
     I, II, III, IV = (res[c] for c in C.Case)
     assert III.motor_err_j2 < m["iii_motor"] * _others(res, C.Case.III, "motor_err_j2")
-    assert IV.vibration_f1 < m["iv_f1"] * _others(res, C.Case.IV, "vibration_f1")
-    assert IV.vibration < m["iv_vs_iii_vib"] * III.vibration
-    assert IV.vibration_f1 / IV.vibration < 0.75 * (III.vibration_f1 / III.vibration)  # 0.37 vs 0.85; 0.28 vs 0.47
-    assert max(III.vibration, IV.vibration) < 0.2 * min(I.vibration, II.vibration)
+    arc_vibration_claims(_rows(res), reading)
     assert II.ref_distortion > m["ii_ref"] * _others(res, C.Case.II, "ref_distortion")  # (Figure 4.4)
     assert II.path_err_peak > m["ii_path"] * max(III.path_err_peak, IV.path_err_peak)
     assert III.cycle_time == IV.cycle_time < m["cycle"] * min(I.cycle_time, II.cycle_time)
@@ -223,14 +293,15 @@ def test_case_i_is_slowest_on_short_moves():
 def test_section_4_3_ordering_on_the_joint_line(request, reading):
     """Between the same poses along a joint-space line (q linear in s, the setting of (4.2)–(4.7))
     the whole ordering of Section 4.3 holds under both readings, including Case I the slowest and
-    Cases I and IV the smallest residual vibrations (margins from docs/compare.md)."""
+    Cases I and IV the smallest residual vibrations (margins from docs/compare.md; the vibration
+    ordering on every member of the perturbed ensemble, line_vibration_claims)."""
     _, res = _reading(request, "line", reading)
     I, II, III, IV = (res[c] for c in C.Case)
     assert I.cycle_time > 1.18 * II.cycle_time > 1.18 * III.cycle_time           # BW 0.330, 0.274, 0.200 s; DUR 0.342, 0.274, 0.236 s
     assert II.path_err_peak > 1.5 * _others(res, C.Case.II, "path_err_peak")      # 3.70 vs 2.33 mm
     # III the best motor tracking: BW 0.031 vs 0.033 (I), DUR 0.019 vs 0.032 mrad
     assert III.motor_err_j2 < {BW: 0.97, DUR: 0.75}[reading] * _others(res, C.Case.III, "motor_err_j2")
-    assert max(I.vibration, IV.vibration) < 0.8 * min(II.vibration, III.vibration)  # BW 0.0156 vs 0.0278, DUR 0.0151 vs 0.0220 mm
+    line_vibration_claims(_rows(res), reading)
     # joint-space filters do not distort a joint-space line (Figure 4.4)
     assert max(r.ref_distortion for r in res.values()) < 1e-7
 
@@ -336,17 +407,13 @@ def test_why_the_s_curve_vibrates_on_the_arc(arc, line):
     ratio_line = _torque_rate_spectrum(st_l, st_l.scurve, f1) / _torque_rate_spectrum(st_l, st_l.tvp, f1)
     assert np.all(ratio_line[1:3] < 0.03)
     assert np.all(ratio_arc[1:3] > 0.3)
-    I_arc, I_line = res_a[C.Case.I], res_l[C.Case.I]
-    assert I_line.vibration < 0.3 * I_arc.vibration                                   # 0.015 vs 2.7 mm
     from pitom.planning.scurve import plan_scurve
 
-    for st, base, sharp in ((st_l, I_line, True), (st_a, I_arc, False)):
-        mis = plan_scurve(st.robot, st.path, first_mode_hz=1.05 * st.scurve.f_n1)
-        r = C.run_case(C.Case.I, dataclasses.replace(st, scurve=mis))
-        if sharp:
-            assert r.vibration > 3.0 * base.vibration                                 # 0.069 vs 0.015 mm
-        else:
-            assert abs(r.vibration - base.vibration) < 0.15 * base.vibration         # 2.75 vs 2.69 mm
+    mis = {}
+    for name, st in (("line", st_l), ("arc", st_a)):
+        sc = plan_scurve(st.robot, st.path, first_mode_hz=1.05 * st.scurve.f_n1)
+        mis[name] = C.run_case(C.Case.I, dataclasses.replace(st, scurve=sc)).row()
+    mistuned_claims(res_l[C.Case.I].row(), mis["line"], res_a[C.Case.I].row(), mis["arc"])  # 0.069 vs 0.0156 mm; 2.90 vs 2.85 mm
 
 
 def test_small_double_sma_variant(arc_duration):
@@ -361,9 +428,8 @@ def test_small_double_sma_variant(arc_duration):
         assert r.completed
         assert r.cycle_time < res[C.Case.III].cycle_time - 0.05                      # 0.314 vs 0.374 s
         assert r.path_err_peak < 0.15 * min(res[C.Case.I].path_err_peak, res[C.Case.II].path_err_peak)
-        assert r.vibration < 0.3 * min(res[C.Case.I].vibration, res[C.Case.II].vibration)
-    assert small[C.Case.III].motor_err_j2 < 0.5 * small[C.Case.IV].motor_err_j2
-    assert small[C.Case.III].vibration < 0.85 * small[C.Case.IV].vibration           # 0.0178 vs 0.0243 mm
+    assert small[C.Case.III].motor_err_j2 < 0.5 * small[C.Case.IV].motor_err_j2     # 0.032 vs 0.085 mrad
+    small_double_sma_claims(_rows(small), _rows(res))                                # III 0.0175–0.0182 vs IV 0.0239–0.0247 mm
 
 
 def test_oscillation_metric():
@@ -394,10 +460,11 @@ def test_split_full_state_rejects_bad_joints(arc):
 
 def test_cli_json_and_figures(tmp_path, arc):
     """The CLI's JSON rows are the study's: Case III at settle 0.2 s has the same reference-phase
-    metrics as the fixture (0.5 s), and the observer run of Case IV (review finding 8: the
-    numbers in docs/compare.md) equals run_case and shows what the docs say — with estimated link
-    states (LinkObserver, 10 Hz) Case IV still completes but vibrates 13× more than on the link truth
-    (0.20 vs 0.0155 mm; first mode 0.092 vs 0.0057 mm), below the planning approach's 0.52 mm."""
+    metrics as the fixture (0.5 s), and the observer run of Case IV (review finding 8) equals
+    run_case on the same inputs exactly (1e-9) and shows what docs/compare.md says — with estimated
+    link states (LinkObserver, 10 Hz) Case IV still completes but vibrates 10–17× more than on the
+    link truth (0.15–0.27 vs 0.0155 mm over the perturbed ensemble; first mode 0.035–0.100 vs
+    0.0055–0.0069 mm), below the planning approach's 0.53 mm (observer_claims)."""
     st, res = arc
     out = tmp_path / "c.json"
     assert main(["study", "compare", "--cases", "III", "--settle", "0.2", "--json", str(out)]) == 0
@@ -418,12 +485,8 @@ def test_cli_json_and_figures(tmp_path, arc):
     direct = C.run_case(C.Case.IV, st, C.StudyOptions(observer=True)).row()
     for key, value in direct.items():
         assert orow[key] == (pytest.approx(value, rel=1e-9) if isinstance(value, float) else value), key
-    truth = res[C.Case.IV].row()
     assert orow["completed"] is True
-    assert 5 * truth["vibration_mm"] < orow["vibration_mm"] < 0.5 * res[C.Case.II].row()["vibration_mm"]  # 0.204 mm
-    assert orow["vibration_f1_mm"] > 5 * truth["vibration_f1_mm"]                                     # 0.092 vs 0.0057
-    assert orow["motor_err_j2_mrad"] == pytest.approx(0.433, abs=0.02)
-    assert orow["vibration_mm"] == pytest.approx(0.204, abs=0.01)
+    observer_claims(orow, _rows(res))
     assert main(["study", "compare", "--cases", "V"]) != 0  # the CLI reports the PitomError
     with pytest.raises(PitomError, match="--cases"):
         C.run(type("Args", (), {"cases": "V", "settle": 0.2, "observer": False, "path": "half-circle",
@@ -433,3 +496,50 @@ def test_cli_json_and_figures(tmp_path, arc):
     paths = plot_compare(st, list(res.values()), tmp_path / "fig")
     assert [p.name for p in paths] == ["compare_trajectories.png", "compare_results.png"]
     assert all(p.stat().st_size > 10_000 for p in paths)
+
+
+def _sensitivity_module():
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "study_sensitivity.py"
+    spec = importlib.util.spec_from_file_location("study_sensitivity", path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # its worker processes unpickle the member functions by name
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.mark.slow
+def test_vibration_claims_hold_on_the_ensemble():
+    """Every residual-vibration claim above holds on every member of the ensemble of
+    benchmarks/study_sensitivity.py (unperturbed + 6 runs from x0 + 1e-12·N(0, I); ≈ 2 min on 2
+    cores), and the ensemble shows what makes them necessary: the vibration spreads (Case IV on the
+    observer by > 1.3×; measured 1.8×) while the cycle time is exact and the mm-sized arc path
+    errors and the PD cases' motor errors move by ≤ 2e-3 relative (measured ≤ 1.1e-3). (The
+    µm-sized path errors of III/IV on the joint line and Case IV's motor error, whose peak is in the
+    creep after the stop, spread by up to 4 % and 7 %.)"""
+    sens = _sensitivity_module()
+    members = sens.ensemble("compare", members=6)
+
+    def rows(m, cfg):
+        return {case: row for (c, case), row in m.items() if c == cfg}
+
+    for m in members:
+        for reading in (BW, DUR):
+            arc_vibration_claims(rows(m, f"arc-{reading.value}"), reading)
+            line_vibration_claims(rows(m, f"line-{reading.value}"), reading)
+        observer_claims(m["arc-observer", "IV"], rows(m, "arc-bandwidth"))
+        small_double_sma_claims(rows(m, "arc-2x20ms"), rows(m, "arc-duration"))
+        mistuned_claims(m["line-bandwidth", "I"], m["line-mistuned-Tj", "I"], m["arc-bandwidth", "I"],
+                        m["arc-mistuned-Tj", "I"])
+    obs = np.array([m["arc-observer", "IV"]["vibration_mm"] for m in members])
+    assert obs.max() > 1.3 * obs.min()
+    for key in members[0]:
+        assert all(m[key]["cycle_time_s"] == members[0][key]["cycle_time_s"] for m in members)
+        metrics = (("path_err_mm",) if key[0].startswith("arc") else ()) + \
+            (("motor_err_j2_mrad",) if key[1] in ("I", "II") else ())
+        for metric in metrics:
+            v = np.array([m[key][metric] for m in members])
+            assert np.ptp(v) <= 2e-3 * v[0], (key, metric)

@@ -1,0 +1,253 @@
+"""Sensitivity of the study metrics to a 1e-12 perturbation of the initial plant state.
+
+The residual vibration after the stop is not a smooth function of the inputs: at standstill the
+motors' Coulomb friction f_c·sign(q̇_m) (pitom.robot.drive.Drive.motor_friction, a discontinuity
+the fixed-step RK4 of the plant integrates through) switches sign whenever a motor speed crosses
+zero, and which step a crossing falls on — hence the friction impulse — is decided by the last
+bits of the state. A rounding-level difference (1e-15 in a plan, 1e-12 in the start state) thus
+moves the post-stop TCP oscillation by up to a factor 2.5 on the low-stiffness loops (Case IV on
+the observer), while everything during the motion (motor error, path error, cycle time) is
+unchanged to ≤ 1e-6 relative. A single run's vibration is a sample; the study tests assert what
+holds on every member of this ensemble (tests/studies/test_compare.py cites the ranges).
+
+Ensemble: member 0 = the unperturbed run, members 1..N = every ``Simulator.run`` of the study
+started from x0 + ``scale``·ξ, ξ ~ N(0, I) from ``numpy.random.default_rng(member)`` (one draw per
+run, in a fixed order). ``--friction off`` repeats it on plants without motor friction (the
+mechanism check: the spread should collapse).
+
+Run:  .venv/bin/python benchmarks/study_sensitivity.py                 (compare study, 6 members, ≈ 1 min on 2 cores)
+      .venv/bin/python benchmarks/study_sensitivity.py --study spc     (Chapter 6 residuals)
+      .venv/bin/python benchmarks/study_sensitivity.py --friction off  (mechanism check)
+Prints, per configuration / case / metric: the unperturbed value, min and max over all members,
+and max/min.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+METRICS = ("vibration_mm", "vibration_f1_mm", "settling_mm", "motor_err_j2_mrad", "path_err_mm")
+
+
+@contextlib.contextmanager
+def perturbed(member: int, scale: float = 1e-12, friction: bool = True):
+    """Within the block every ``Simulator.run`` starts from x0 + scale·ξ (member 0: unperturbed);
+    with ``friction=False`` every ElasticPlant is built without motor friction."""
+    from pitom.sim import ElasticPlant, Simulator
+
+    rng = np.random.default_rng(member)
+    run0, init0 = Simulator.run, ElasticPlant.__init__
+
+    def run(self, duration, x0, **kw):
+        x = np.array(x0, dtype=float)
+        if member:
+            x = x + scale * rng.standard_normal(x.size)
+        return run0(self, duration, x, **kw)
+
+    def init(self, robot, *, friction=True, **kw):
+        init0(self, robot, friction=friction and fr, **kw)
+
+    fr = friction
+    Simulator.run, ElasticPlant.__init__ = run, init
+    try:
+        yield
+    finally:
+        Simulator.run, ElasticPlant.__init__ = run0, init0
+
+
+# ------------------------------------------------------------------------------- compare study
+def compare_member(member: int, scale: float = 1e-12, friction: bool = True) -> dict:
+    """{(configuration, case): row} of one ensemble member: half circle and joint line under both
+    readings (Case II's filter is the same under both: run once per path), Case IV on the observer,
+    the 2 × 20 ms double SMA variant (III/IV) and the S-curve mistuned by 5 % (Case I)."""
+    import dataclasses
+
+    from pitom.planning.scurve import plan_scurve
+    from pitom.studies import compare as C
+
+    BW, DUR = C.FilterReading.BANDWIDTH, C.FilterReading.DURATION
+    out = {}
+    with perturbed(member, scale, friction):
+        for path, pname in ((C.PathKind.HALF_CIRCLE, "arc"), (C.PathKind.JOINT_LINE, "line")):
+            st = C.setup(C.StudyOptions(path=path))
+            for reading in (BW, DUR):
+                opt = C.StudyOptions(path=path, filter_reading=reading)
+                for case in C.Case:
+                    if case is C.Case.II and reading is DUR:
+                        out[f"{pname}-duration", "II"] = out[f"{pname}-bandwidth", "II"]
+                        continue
+                    out[f"{pname}-{reading.value}", case.value] = C.run_case(case, st, opt).row()
+            mis = plan_scurve(st.robot, st.path, first_mode_hz=1.05 * st.scurve.f_n1)
+            out[f"{pname}-mistuned-Tj", "I"] = C.run_case(C.Case.I, dataclasses.replace(st, scurve=mis)).row()
+            if path is C.PathKind.HALF_CIRCLE:
+                out["arc-observer", "IV"] = C.run_case(C.Case.IV, st, C.StudyOptions(observer=True)).row()
+                small = C.StudyOptions(double_sma_windows=(0.02, 0.02))
+                for case in (C.Case.III, C.Case.IV):
+                    out["arc-2x20ms", case.value] = C.run_case(case, st, small).row()
+    return out
+
+
+# ------------------------------------------------------------------------------- spc study
+def spc_member(member: int, scale: float = 1e-12, friction: bool = True) -> dict:
+    """{(configuration, controller): row} of one member: Section 6.5 (heavy6 line, Controllers 3, 4,
+    5 on the 10 % wrong model, tests/control/test_thesis_results.py) and Figure 6.4 (one joint,
+    fast reference: peak link error during the motion and after t_f + 0.2 s, f-SPC vs SPC)."""
+    from pitom import load_robot
+    from pitom.control.base import FunctionReference
+    from pitom.control.pd import Feedforward
+    from pitom.control.spc import FSPC, CompositeGains, CompositeSPC, GainMethod, SPCGains
+    from pitom.sim import ElasticPlant, SafetyLimits, Simulator
+    from pitom.studies import spc as study
+
+    out = {}
+    with perturbed(member, scale, friction):
+        robot = load_robot("heavy6")
+        q0 = study.start_pose(robot)
+        fn, prof = study.fastest_line_reference(robot, q0, [0.1, 0.1, -0.1])
+        model = study.perturbed_model(robot, inertia=1.1, stiffness=0.9)
+        plant = ElasticPlant(robot)
+        x0 = plant.static_equilibrium(q0)[0]
+        for name, ctrl in (("C3 f-SPC", study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5)),
+                           ("C4 PD rigid FF", study.pd(robot, model, q0, Feedforward.RIGID)),
+                           ("C5 PD elastic FF", study.pd(robot, model, q0, Feedforward.ELASTIC))):
+            res = Simulator(plant, ctrl, FunctionReference(fn), safety=SafetyLimits(following_error=0.01)).run(
+                prof.duration + 1.0, x0)
+            row = study.evaluate(robot, res, fn, prof.duration)
+            out["6.5 heavy6", name] = {k: row[k] for k in ("residual_mm", "residual_rms_mm", "final_tcp_err_mm",
+                                                           "path_err_peak_mm")}
+        from pitom.control.observer import LinkObserver
+
+        def p2p_sat(res, lo, hi, joint=0):
+            t = res.log.t
+            m = (t >= lo) & (t < hi)
+            q = res.log.q_r[m, joint]
+            return 1e3 * float(q.max() - q.min()), float(res.log.saturated[m].mean())
+
+        safety = SafetyLimits(following_error=0.01)
+        c1 = Simulator(plant, study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 2.5,
+                                         link_states=LinkObserver(model)), FunctionReference(fn), safety=safety).run(1.6, x0)
+        (e, sat0), (late, sat) = p2p_sat(c1, 0.8, 1.0), p2p_sat(c1, 1.2, 1.4)
+        out["6.5 observer", "C1 a=2.5"] = {"p2p_0.8-1.0_mrad": e, "p2p_1.2-1.4_mrad": late, "saturated_0.8-1.0": sat0,
+                                           "saturated_1.2-1.4": sat, "t_end_s": c1.t_end}
+        c3 = Simulator(plant, study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5,
+                                         link_states=LinkObserver(model)), FunctionReference(fn), safety=safety).run(3.0, x0)
+        out["6.5 observer", "C3"] = {"p2p_max_1-3s_mrad": max(p2p_sat(c3, lo, lo + 0.2)[0] for lo in (1.0, 2.0, 2.8))}
+        joint1 = _joint1()
+        jm = study.perturbed_model(joint1, inertia=1.1, stiffness=0.9)
+        d = np.deg2rad(10.0)
+        pr = study.SmoothTVP(sd_max=1.5 / d, sdd_max=3.0 / d, t1=0.01, t2=0.01)
+        f1 = study.joint_line_reference([0.0], [d], pr)
+        for name, ctrl in (("f-SPC", FSPC(joint1, SPCGains.design(8.0, 0.7, 2.5, GainMethod.FULL), model=jm)),
+                           ("SPC", CompositeSPC(joint1, CompositeGains.design(jm, [0.0], 8.0, 0.7, 2.5), model=jm))):
+            p1 = ElasticPlant(joint1)
+            res = Simulator(p1, ctrl, FunctionReference(f1)).run(pr.duration + 0.5, p1.static_equilibrium(np.zeros(1))[0])
+            t = res.log.t
+            e = np.array([f1(x)[0][0] for x in t]) - res.log.q_r[:, 0]
+            out["6.4 joint1", name] = {"moving_err_mrad": 1e3 * np.abs(e[t <= pr.duration]).max(),
+                                       "late_err_urad": 1e6 * np.abs(e[t > pr.duration + 0.2]).max()}
+    return out
+
+
+def mechanism(scale: float = 1e-12) -> str:
+    """Case IV on the observer (half circle, bandwidth reading), unperturbed vs member 1, with and
+    without motor friction: when the two TCP traces part (first t with |Δ| > 1 nm, 1 µm), and per
+    joint the sign changes of the motor speed q̇_m after the reference stops."""
+    from pitom.studies import compare as C
+
+    lines = []
+    for friction in (True, False):
+        runs = []
+        for member in (0, 1):
+            with perturbed(member, scale, friction):
+                st = C.setup(C.StudyOptions())
+                runs.append(C.run_case(C.Case.IV, st, C.StudyOptions(observer=True)))
+        a, b = runs
+        t = a.log.t
+        d = np.linalg.norm(a.tcp - b.tcp, axis=1)
+        t_stop = a.cycle_time
+
+        def first(th):
+            i = np.flatnonzero(d > th)
+            return f"{t[i[0]]:.3f} s" if i.size else "never"
+
+        after = t > t_stop
+        qd = a.log.qd_m[after]
+        flips = [int(np.count_nonzero(np.diff(np.sign(qd[:, j])) != 0)) for j in range(qd.shape[1])]
+        lines.append(f"friction {'on ' if friction else 'off'}: stop at {t_stop:.3f} s; |ΔTCP| > 1 nm from {first(1e-9)}, "
+                     f"> 1 µm from {first(1e-6)}; max |ΔTCP| {1e3 * d.max():.3g} mm; vibration {1e3 * a.vibration:.4g} vs "
+                     f"{1e3 * b.vibration:.4g} mm; q̇_m sign changes after the stop per joint {flips} "
+                     f"(of {int(after.sum())} steps)")
+    return "\n".join(lines)
+
+
+def _joint1():
+    """The one-joint HS165 robot of tests/control/conftest.py (Figure 6.2)."""
+    import importlib.util
+    import pathlib
+    import tempfile
+
+    from pitom import load_robot
+
+    here = pathlib.Path(__file__).resolve().parents[1] / "tests" / "control" / "conftest.py"
+    spec = importlib.util.spec_from_file_location("_control_conftest", here)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    with tempfile.TemporaryDirectory() as d:
+        path = pathlib.Path(d) / "joint1.toml"
+        path.write_text(mod.ONE_JOINT)
+        return load_robot(path)
+
+
+def ensemble(kind: str = "compare", members: int = 6, scale: float = 1e-12, friction: bool = True, jobs: int = 2):
+    """[member 0 (unperturbed), 1..members] results of ``compare_member`` / ``spc_member``."""
+    fn = {"compare": compare_member, "spc": spc_member}[kind]
+    ids = list(range(members + 1))
+    if jobs <= 1:
+        return [fn(m, scale, friction) for m in ids]
+    with ProcessPoolExecutor(jobs) as ex:
+        return list(ex.map(fn, ids, [scale] * len(ids), [friction] * len(ids)))
+
+
+def table(results: list[dict], metrics=None) -> str:
+    keys = list(results[0])
+    lines = [f"{'configuration':18s} {'case':17s} {'metric':18s} {'unperturbed':>12s} {'min':>10s} {'max':>10s} {'max/min':>8s}"]
+    for key in keys:
+        for metric in (metrics or results[0][key]):
+            if metric not in results[0][key]:
+                continue
+            v = np.array([r[key][metric] for r in results], dtype=float)
+            ratio = v.max() / v.min() if v.min() > 0 else float("inf")
+            lines.append(f"{key[0]:18s} {key[1]:17s} {metric:18s} {v[0]:12.5g} {v.min():10.5g} {v.max():10.5g} {ratio:8.3f}")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--study", choices=["compare", "spc", "mechanism"], default="compare")
+    p.add_argument("--members", type=int, default=6, help="perturbed runs (besides the unperturbed one)")
+    p.add_argument("--scale", type=float, default=1e-12, help="std of the initial-state perturbation")
+    p.add_argument("--friction", choices=["on", "off"], default="on")
+    p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--json", metavar="FILE", help="also write every member's rows to FILE")
+    a = p.parse_args(argv)
+    if a.study == "mechanism":
+        print(mechanism(a.scale))
+        return 0
+    res = ensemble(a.study, a.members, a.scale, a.friction == "on", a.jobs)
+    print(f"{a.study} study, {a.members} members + unperturbed, x0 + {a.scale:g}·N(0, I), friction {a.friction}")
+    print(table(res, METRICS if a.study == "compare" else None))
+    if a.json:
+        import json
+
+        with open(a.json, "w") as f:
+            json.dump([{f"{k[0]}/{k[1]}": v for k, v in r.items()} for r in res], f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
