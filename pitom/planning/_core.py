@@ -1459,7 +1459,8 @@ def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern, ex):
 
 @nb.njit(**_JIT)
 def checkpoints(tab, sd0, sdf, a1, a2, v, x_a, x_c):
-    """tvp._assemble's checkpoint rows (tvp._checkpoints) and their torque (5.4) from the dyn table."""
+    """tvp._assemble's checkpoint rows (tvp._checkpoints) and their torque (5.4) from the dyn table, as one
+    (K, 3 + dof) array: s, ṡ, s̈, torque."""
     cruise = x_c > x_a
     n = 6 if cruise else 4
     cs = np.empty(n)
@@ -1477,10 +1478,11 @@ def checkpoints(tab, sd0, sdf, a1, a2, v, x_a, x_c):
         cs[2], csd[2], csdd[2], row[2] = x_a, v, a2, 1
     cs[n - 1], csd[n - 1], csdd[n - 1], row[n - 1] = 1.0, sdf, a2, 3
     dof = tab.shape[2]
-    ctau = np.empty((n, dof))
+    out = np.empty((n, 3 + dof))
     for k in range(n):
         t = tab[row[k]]
         sd, sdd = csd[k], csdd[k]
+        out[k, 0], out[k, 1], out[k, 2] = cs[k], sd, sdd
         for i in range(dof):
-            ctau[k, i] = t[0, i] * sdd + t[1, i] * (sd * sd) + t[2, i] * sd + t[3, i]
-    return cs, csd, csdd, ctau
+            out[k, 3 + i] = t[0, i] * sdd + t[1, i] * (sd * sd) + t[2, i] * sd + t[3, i]
+    return out

@@ -33,7 +33,6 @@ m*ṡ). Boundary speeds are lowered, never raised, and every lowering is reporte
 from __future__ import annotations
 
 import bisect
-import dataclasses
 import math
 import numbers
 import weakref
@@ -1572,13 +1571,9 @@ def _phase_times(sh: _Shape):
     return t_a, t_a + t_cr, t_a + t_cr + t_d
 
 
-_PLAN_FIELDS = frozenset(f.name for f in dataclasses.fields(TVPPlan))
-
-
-def _new_plan(**fields) -> TVPPlan:
+def _new_plan(fields: dict) -> TVPPlan:
     """TVPPlan(**fields) without the 29 object.__setattr__ calls of a frozen dataclass's __init__ (the
-    instance is the same: every field set once, frozen afterwards)."""
-    assert fields.keys() == _PLAN_FIELDS
+    instance is the same: every field set once, frozen afterwards; test_tvp_compiled checks the fields)."""
     plan = object.__new__(TVPPlan)
     plan.__dict__.update(fields)
     return plan
@@ -1590,8 +1585,9 @@ def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, 
     a1 = 0.0 if t_a == 0 else (sh.v - sh.sd0) / t_a
     a2 = 0.0 if t_f == t_c else (sh.sdf - sh.v) / (t_f - t_c)
     # checkpoints (_checkpoints) and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
-    cs, csd, csdd, ctau = _core.checkpoints(table.tab, float(sh.sd0), float(sh.sdf), float(a1), float(a2), float(sh.v),
-                                            float(sh.x_a), float(sh.x_c))
+    cp = _core.checkpoints(table.tab, float(sh.sd0), float(sh.sdf), float(a1), float(a2), float(sh.v),
+                           float(sh.x_a), float(sh.x_c))  # (K, 3 + dof): s, ṡ, s̈, torque
+    cs, csd, csdd, ctau = cp[:, 0], cp[:, 1], cp[:, 2], cp[:, 3:]
     if _core.CROSS_CHECK:
         shc = _Shape(sh.sd0, sh.sdf, a1, a2, sh.v, sh.x_a, sh.x_c, sh.region)
         rows = _checkpoints(shc, 0, 1, 2, sh.x_a, sh.x_c)
@@ -1604,7 +1600,7 @@ def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, 
     for a in (cs, csd, csdd, ctau, tau.copy(), qd.copy()):
         a.setflags(write=False)
         frozen.append(a)
-    return _new_plan(
+    return _new_plan(dict(
         duration=float(t_f), t_a=float(t_a), t_c=float(t_c), t_f=float(t_f), s_a=float(sh.x_a), s_c=float(sh.x_c),
         sd0=float(sh.sd0), sdf=float(sh.sdf), sd0_requested=float(req0), sdf_requested=float(reqf),
         sd_cruise=float(sh.v), sdd_start=float(a1), sdd_end=float(a2), lowered=tuple(lowered), region=region,
@@ -1612,7 +1608,7 @@ def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, 
         jacobian_evaluations=int(n_jt), path_evaluations=int(n_path), klc=klc, tau_limit=frozen[4], qd_limit=frozen[5],
         checkpoint_s=frozen[0], checkpoint_sd=frozen[1], checkpoint_sdd=frozen[2], checkpoint_torque=frozen[3],
         verified=bool(verified), verify_torque_ratio=float(vratio),
-    )
+    ))
 
 
 # ----------------------------------------------------------------------------------------- verify

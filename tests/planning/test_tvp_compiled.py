@@ -69,14 +69,25 @@ def test_cross_check_catches_a_difference(planar2, cross_check, monkeypatch):
     real = _core.checkpoints
 
     def off(*a):
-        cs, csd, csdd, ctau = real(*a)
-        ctau = ctau.copy()
-        ctau[1, 0] = np.nextafter(ctau[1, 0], np.inf)
-        return cs, csd, csdd, ctau
+        out = real(*a).copy()
+        out[1, 3] = np.nextafter(out[1, 3], np.inf)  # the torque of joint 1 at the second checkpoint
+        return out
 
     monkeypatch.setattr(_core, "checkpoints", off)
     with pytest.raises(AssertionError, match="checkpoints"):
         plan_segment(planar2, JointLine([-0.5, 1.2], [0.8, 0.4]))
+
+
+def test_plan_fields_complete(planar2):
+    """_new_plan fills exactly the dataclass fields of TVPPlan."""
+    import dataclasses
+
+    from pitom.path import JointLine
+
+    plan = plan_segment(planar2, JointLine([-0.5, 1.2], [0.8, 0.4]), 0.2, 0.1)
+    assert set(vars(plan)) == {f.name for f in dataclasses.fields(tvp.TVPPlan)}
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        plan.duration = 1.0
 
 
 def test_lagrange_product_equals_numpy_matmul():
