@@ -348,6 +348,10 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
         samples[0.0] = (np.asarray(q)[0], dq[0], ddq[0])
         samples[1.0] = (np.asarray(q)[-1], dq[-1], ddq[-1])
         if status == 0 and not _core.CROSS_CHECK:  # finite ṡ_max at the knots and no knot to add (the common case)
+            try:  # finite ṡ_max: the check of the loop below is known to pass
+                return KinematicLimitCurve(s_arr, v_arr, s_arr.size), samples
+            except KLCDipError:
+                pass
             s_list, v_list, evals = s_arr, v_arr, s_arr.size
         else:
             s_list, v_list, evals = _tangent_peak_knots(path, qd_max, s_arr, dq, ddq)

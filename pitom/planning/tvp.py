@@ -937,8 +937,7 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     cur = _Shape(sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region)
     table = pl.table(dA, dC)
     out, caseC, sd0n, sdfn = _tune_fast(cur, table, tau, lowered, interior, (dyn0, dA, dC, dyn1, ev))
-    order = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]
-    case = max(caseA, caseC, key=order.index)
+    case = caseA if _CASES.index(caseA) >= _CASES.index(caseC) else caseC  # the stronger rescaling of the two
     return out, case, sd0n, sdfn, dA, dC, n_path, table
 
 
