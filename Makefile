@@ -25,3 +25,4 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) demo-out .pytest_cache
+	find pitom -name __pycache__ -type d -prune -exec rm -rf {} +  # bytecode and numba caches (*.nbi, *.nbc)
