@@ -20,6 +20,9 @@ issue 4): the cubic Hermite of f'_i from (f'_i, f''_i) at the interval's knots �
 cost — predicts (5.7) inside, and where it falls > 5 % below both knot values a knot is inserted at the
 predicted minimum (counted), at most 8 times (:func:`_tangent_peak_knots`).
 
+The spline build, its evaluation, min_on and the Bernstein screen of ramp_excess run compiled
+(:mod:`pitom.planning._core`); the Python versions here are their reference (``_core.CROSS_CHECK``).
+
 A not-a-knot spline through widely varying values can dip to ≤ 0 between knots; then the interval of
 the dip is halved (one more tangent evaluation, counted) up to six times before `PlanningError`.
 """

@@ -25,6 +25,11 @@ The plan s(t) on s ∈ [0, 1] is ramp (constant s̈ = a_1) – cruise (ṡ = v) 
    sees torque ≤ 1.001 × limit (margin for the 1.005 contract on any dense sampling); the extra
    evaluations are reported.
 
+The arithmetic runs in compiled kernels (:mod:`pitom.planning._core`, numba), operation for operation
+the Python code kept here as their reference (``_shape_py``, ``_tune``, ``_tune_first_py``,
+``_last_ramp_py``, ``_Predictor``, ...; ``_core.CROSS_CHECK`` runs both and asserts identical results);
+Python keeps the argument checks, the path and DT callbacks, the messages and the frozen plan.
+
 Re-derivations (the extracted text lost marks): in (5.24), γ = e* − m*ṡ_0²/(2(s* − s_0)) (the print
 has γ = e*, exact only for ṡ_0 = 0); in (5.27), τ = λ²(m*s̈* + b*ṡ*²) + λd*ṡ* + e* (the print has
 m*ṡ). Boundary speeds are lowered, never raised, and every lowering is reported in ``lowered``.
