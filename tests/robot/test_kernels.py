@@ -144,7 +144,11 @@ def test_opw_branch_equals_the_python_solver(robots, name):
             d = np.abs(IK._wrap(out - np.array(want[b])))
             tol = np.where(np.isin(np.arange(6), [3, 5]), 1e-12 + 1e-15 / max(s5, 1e-300), 1e-12)
             assert np.all(d <= tol), (i, b, d)
-            assert np.abs(robot.fk(out) - robot.fk(np.array(want[b]))).max() <= 1e-12
+            # the solution reaches the target pose X[i] itself (not only fk of the Python port's answer):
+            # to 1e-12, plus, inside the wrist-singular band |sin θ5| < 1e-10 where θ4 is taken from the
+            # reference, the O(|sin θ5|) pose change that choice makes (measured ≤ 1.9 |sin θ5|)
+            res_tol = 1e-12 + (2.0 * s5 if s5 < K._WRIST_SINGULAR else 0.0)
+            assert IK._pose_residual(X[i], robot.fk(out), range(6)) <= res_tol, (i, b, s5)
     assert 0 in whys and 3 in whys
 
 
