@@ -29,7 +29,8 @@ def cross_check():
 
 
 OPTIONS = [dict(), dict(tuning=TuningMode.SIMULTANEOUS), dict(predict_ramps=False), dict(interior_check=False),
-           dict(torque_scale=0.6), dict(klc_knots=3), dict(klc_knots=CurvatureKnots())]
+           dict(torque_scale=0.6), dict(klc_knots=3), dict(klc_knots=CurvatureKnots()), dict(boundary_slopes=True),
+           dict(verify=True)]
 
 
 def _cases(planar2, puma560, n, seed):
