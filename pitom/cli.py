@@ -55,6 +55,9 @@ def _cmd_demo(args) -> int:
     _writable_dir(args.out, "--out")  # before the run, not after it
     print("pitom demo: puma560, TCP half circle of 50 mm in a vertical plane from home, rest to rest, time-optimal",
           flush=True)
+    if not _kernels_cached():
+        print("(first run: compiling the numba kernels of the planner, path and plant, about 40 s once; "
+              "later runs take a few seconds)", flush=True)
     res = run_demo(out=args.out)
     print(f"path: CartesianArc, {1e3 * res.path_length:.1f} mm of TCP travel; lowest mode (4.8) {res.first_mode:.2f} Hz")
     print(f"plan: online TVP (5.2), {res.plan_duration:.3f} s, {res.dynamics_evaluations} dynamics and "
@@ -85,6 +88,12 @@ def _cmd_study(args) -> int:
             json.dump({"study": args.study_name, "rows": rows}, fh, indent=2)
         print(f"rows written to {args.json}")
     return 0
+
+
+def _kernels_cached() -> bool:
+    """Whether numba's on-disk cache of the planner core exists (written next to the module on first use)."""
+    pkg = Path(__file__).resolve().parent
+    return any((pkg / "planning" / "__pycache__").glob("_core.*.nbi"))
 
 
 def _writable_dir(path, option: str, create: bool = True) -> None:

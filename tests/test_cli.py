@@ -78,3 +78,20 @@ def test_modes_of_a_folder_and_outside_the_range(tmp_path, capsys):
     assert "is a folder" in capsys.readouterr().err
     assert main(["modes", "planar2", "--q", "0", "3.5"]) == 0
     assert "joint 2 at 3.5 rad is outside its range" in capsys.readouterr().err
+
+
+def test_demo_says_when_it_compiles(monkeypatch, capsys, tmp_path):
+    """The first demo on a fresh checkout spends ~40 s compiling: it says so instead of going silent."""
+    import pitom.cli as cli
+    import pitom.demo
+
+    def stop(*a, **k):
+        raise cli.PitomError("stopped after the banner")
+
+    monkeypatch.setattr(pitom.demo, "run_demo", stop)
+    monkeypatch.setattr(cli, "_kernels_cached", lambda: False)
+    assert main(["demo", "--out", str(tmp_path)]) == 2
+    assert "first run: compiling the numba kernels" in capsys.readouterr().out
+    monkeypatch.setattr(cli, "_kernels_cached", lambda: True)
+    assert main(["demo", "--out", str(tmp_path)]) == 2
+    assert "compiling" not in capsys.readouterr().out
