@@ -23,17 +23,20 @@ second hodograph's points (B' = n Δ ctrl, B'' = (n − 1) Δ B'), the arc-lengt
 ``geo`` (N, 24) holds p, p', p'', R (row-major), ω, ω' per point for the "given" laws.
 
 Return codes of :func:`cartesian_points`: 0 ok; 1 the pose is unreachable on the branch (detail:
-the IK why code); 2 the IK solution misses the pose (detail: the fk residual); 3 J is singular
-(detail: LAPACK-style info); 4 s outside [0, 1] or NaN (detail: s); with the index of the point.
+the IK why code); 2 the IK solution misses the pose (detail: the fk residual); 3 J is singular or nearly
+so, its LU pivot ratio below ``PIVOT_RATIO_MIN`` (detail: the ratio, 0 for an exactly zero pivot); 4 s
+outside [0, 1] or NaN (detail: s); with the index of the point.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
 
 import numba as nb
 import numpy as np
 
+from ..robot import _kernels
 from ..robot._kernels import lu_factor, lu_solve, opw_branch, pose_residual, tcp_jacobian_dot, tcp_kinematics
 
 _JIT = dict(cache=True)
@@ -42,6 +45,11 @@ VERIFY_TOL = 1e-9  # as pitom.robot.ik._VERIFY_TOL (checked equal in the tests)
 POS_LINE, POS_ARC, POS_GIVEN, POS_BEZIER = 0, 1, 2, 3
 ORIENT_SLERP, ORIENT_GIVEN = 0, 1
 PRM_SIZE = 112
+# J counts as singular where its LU pivots' ratio min|U_jj| / max|U_jj| (an estimate of 1/cond(J)) is
+# below this: f' = J⁻¹x' carries a relative rounding error of about 2.2e-16 / ratio, 2e-6 at the threshold.
+# The same test in the Python path (pitom.path.cartesian); valid paths of the tests and benchmarks stay
+# far above it (construction keeps every singularity margin ≥ singular_tol, default 1e-3).
+PIVOT_RATIO_MIN = 1e-10
 NO_GEO = np.zeros((0, 24))
 
 
@@ -195,67 +203,101 @@ def _pose_law(s, prm, geo, k, X, xp, xpp):
 
 
 @nb.njit(**_JIT)
-def cartesian_points(s, parent, geom, prm, geo, grid_s, grid_q):
-    """(code, index, detail, out): f, f', f'' at every s (N,) into out (3, N, dof) (5.3); stops at
-    the first point that fails (code ≠ 0, see the module docstring)."""
-    N = s.shape[0]
-    n = grid_q.shape[1]
-    G = grid_s.shape[0]
-    out = np.empty((3, N, n))
-    X = np.empty((4, 4))
-    Xq = np.empty((4, 4))
-    xp = np.empty(6)
-    xpp = np.empty(6)
-    q = np.empty(n)
-    dq = np.empty(n)
-    rhs = np.empty(6)
-    Ro = np.empty((n, 3, 3))
-    po = np.empty((n, 3))
-    J = np.empty((6, n))
-    Jd = np.empty((6, n))
-    piv = np.empty(6, dtype=np.int64)
-    frame = prm[3:16]
-    opw = prm[16:69]
-    branch = int(prm[2])
-    for k in range(N):
-        sk = s[k]
-        if not (0.0 <= sk <= 1.0):  # NaN too: the caller's check_s raises the message
-            return 4, k, sk, out
-        _pose_law(sk, prm, geo, k, X, xp, xpp)
-        # IK reference: the construction grid interpolated linearly (bisect_right, as _q_ref1)
-        j = np.searchsorted(grid_s, sk, side="right") - 1
-        j = min(max(j, 0), G - 2)
-        u = (sk - grid_s[j]) / (grid_s[j + 1] - grid_s[j])
-        q3 = grid_q[j, 3] + u * (grid_q[j + 1, 3] - grid_q[j, 3])
-        q4 = grid_q[j, 4] + u * (grid_q[j + 1, 4] - grid_q[j, 4])
-        t4_ref = opw[12] * (q3 - opw[18])
-        w_ref = -1.0 if math.sin(opw[13] * (q4 - opw[19])) < 0 else 1.0
-        why = opw_branch(opw, X, branch, t4_ref, w_ref, q)
-        if why != 0:
-            return 1, k, float(why), out
-        for i in range(n):  # the 2π representation nearest the reference
-            r = grid_q[j, i] + u * (grid_q[j + 1, i] - grid_q[j, i])
-            q[i] = q[i] + TWO_PI * np.round((r - q[i]) / TWO_PI)
-        tcp_kinematics(parent, geom, frame, q, Ro, po, Xq, J)
-        err = pose_residual(X, Xq)
-        if not err <= VERIFY_TOL:
+def _pivot_ratio(LU):
+    """min|U_jj| / max|U_jj| of an LU factorization (n,n) (0 where U is 0): the singularity test of J."""
+    lo = abs(LU[0, 0])
+    hi = lo
+    for j in range(1, LU.shape[0]):
+        a = abs(LU[j, j])
+        lo = min(lo, a)
+        hi = max(hi, a)
+    return lo / hi if hi > 0.0 else 0.0
+
+
+def _source_sha256(module) -> str:
+    """sha256 of a module's source file (the bytes on disk)."""
+    with open(module.__file__, "rb") as fh:
+        return hashlib.sha256(fh.read()).hexdigest()
+
+
+# numba keys a function's on-disk cache by its own source file only, not by the files of the
+# compiled functions it calls (numba 0.68): a cached cartesian_points would keep running the old
+# pitom.robot._kernels code after that file changes. The kernel is therefore built in a factory
+# whose closure holds the sha256 of _kernels.py; closure cells are part of numba's cache index key,
+# so a changed _kernels.py changes the key and the kernel is recompiled (tested in a subprocess).
+KERNELS_SHA256 = _source_sha256(_kernels)
+
+
+def _build_cartesian_points(kernels_sha256):
+    @nb.njit(**_JIT)
+    def cartesian_points(s, parent, geom, prm, geo, grid_s, grid_q):
+        """(code, index, detail, out): f, f', f'' at every s (N,) into out (3, N, dof) (5.3); stops at
+        the first point that fails (code ≠ 0, see the module docstring)."""
+        kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
+        N = s.shape[0]
+        n = grid_q.shape[1]
+        G = grid_s.shape[0]
+        out = np.empty((3, N, n))
+        X = np.empty((4, 4))
+        Xq = np.empty((4, 4))
+        xp = np.empty(6)
+        xpp = np.empty(6)
+        q = np.empty(n)
+        dq = np.empty(n)
+        rhs = np.empty(6)
+        Ro = np.empty((n, 3, 3))
+        po = np.empty((n, 3))
+        J = np.empty((6, n))
+        Jd = np.empty((6, n))
+        piv = np.empty(6, dtype=np.int64)
+        frame = prm[3:16]
+        opw = prm[16:69]
+        branch = int(prm[2])
+        for k in range(N):
+            sk = s[k]
+            if not (0.0 <= sk <= 1.0):  # NaN too: the caller's check_s raises the message
+                return 4, k, sk, out
+            _pose_law(sk, prm, geo, k, X, xp, xpp)
+            # IK reference: the construction grid interpolated linearly (bisect_right, as _q_ref1)
+            j = np.searchsorted(grid_s, sk, side="right") - 1
+            j = min(max(j, 0), G - 2)
+            u = (sk - grid_s[j]) / (grid_s[j + 1] - grid_s[j])
+            q3 = grid_q[j, 3] + u * (grid_q[j + 1, 3] - grid_q[j, 3])
+            q4 = grid_q[j, 4] + u * (grid_q[j + 1, 4] - grid_q[j, 4])
+            t4_ref = opw[12] * (q3 - opw[18])
+            w_ref = -1.0 if math.sin(opw[13] * (q4 - opw[19])) < 0 else 1.0
+            why = opw_branch(opw, X, branch, t4_ref, w_ref, q)
+            if why != 0:
+                return 1, k, float(why), out
+            for i in range(n):  # the 2π representation nearest the reference
+                r = grid_q[j, i] + u * (grid_q[j + 1, i] - grid_q[j, i])
+                q[i] = q[i] + TWO_PI * np.round((r - q[i]) / TWO_PI)
+            tcp_kinematics(parent, geom, frame, q, Ro, po, Xq, J)
+            err = pose_residual(X, Xq)
+            if not err <= VERIFY_TOL:
+                for i in range(n):
+                    out[0, k, i] = q[i]
+                return 2, k, err, out
+            info = lu_factor(J, piv)  # J now holds its LU factors
+            ratio = 0.0 if info != 0 else _pivot_ratio(J)
+            if not ratio >= PIVOT_RATIO_MIN:  # (near) singular J: f' = J⁻¹x' would be rounding noise
+                return 3, k, ratio, out
+            lu_solve(J, piv, xp, dq)  # (5.3) f' = J⁻¹ x'
+            tcp_jacobian_dot(parent, frame, Ro, po, Xq, dq, Jd)
+            for r in range(6):
+                acc = 0.0
+                for c in range(n):
+                    acc += Jd[r, c] * dq[c]
+                rhs[r] = xpp[r] - acc
             for i in range(n):
                 out[0, k, i] = q[i]
-            return 2, k, err, out
-        info = lu_factor(J, piv)  # J now holds its LU factors
-        if info != 0:
-            return 3, k, float(info), out
-        lu_solve(J, piv, xp, dq)  # (5.3) f' = J⁻¹ x'
-        tcp_jacobian_dot(parent, frame, Ro, po, Xq, dq, Jd)
-        for r in range(6):
-            acc = 0.0
-            for c in range(n):
-                acc += Jd[r, c] * dq[c]
-            rhs[r] = xpp[r] - acc
-        for i in range(n):
-            out[0, k, i] = q[i]
-            out[1, k, i] = dq[i]
-        lu_solve(J, piv, rhs, dq)  # (5.3) f'' = J⁻¹ (x'' − J̇ f')
-        for i in range(n):
-            out[2, k, i] = dq[i]
-    return 0, -1, 0.0, out
+                out[1, k, i] = dq[i]
+            lu_solve(J, piv, rhs, dq)  # (5.3) f'' = J⁻¹ (x'' − J̇ f')
+            for i in range(n):
+                out[2, k, i] = dq[i]
+        return 0, -1, 0.0, out
+
+    return cartesian_points
+
+
+cartesian_points = _build_cartesian_points(KERNELS_SHA256)

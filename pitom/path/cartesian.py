@@ -46,7 +46,7 @@ import weakref
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.lapack import dgesv as _gesv, dgetrs as _getrs
+from scipy.linalg.lapack import dgesv as _gesv, dgetrf as _getrf, dgetrs as _getrs
 
 from ..errors import PathError
 from ..robot import _kernels
@@ -86,6 +86,19 @@ def _options(name, options) -> dict:
     return opts
 
 
+def _pivot_ratio(lu) -> float:
+    """min|U_jj| / max|U_jj| of an LU factorization (as :func:`pitom.path._compiled._pivot_ratio`)."""
+    d = np.abs(np.diagonal(lu))
+    hi = float(d.max())
+    return float(d.min()) / hi if hi > 0.0 else 0.0
+
+
+def _singular_text(ratio) -> str:
+    """The PathError text of a (near) singular J (LU pivot ratio below ``PIVOT_RATIO_MIN``)."""
+    return (f"the Jacobian is singular or nearly so (LU pivot ratio min|U_jj|/max|U_jj| = {ratio:.2e} < "
+            f"{_compiled.PIVOT_RATIO_MIN:g}, f' = J⁻¹x' would be rounding noise); move the path away from the singularity")
+
+
 def _interp_rows(s, grid_s, grid_q):
     return np.stack([np.interp(s, grid_s, grid_q[:, j]) for j in range(grid_q.shape[1])], -1)
 
@@ -112,20 +125,25 @@ class _Kinematics:
         self.model, self.data = model, model.createData()
         ids = [i for i, f in enumerate(model.frames) if f.name == "tcp"]
         self.fid = ids[-1] if ids else None
+        rng = np.random.default_rng(2024)
+        checks = [(q, rng.uniform(-1.0, 1.0, robot.dof))
+                  for q in (np.zeros(robot.dof), *rng.uniform(-np.pi, np.pi, (2, robot.dof)))]
         if self.fid is not None:
-            rng = np.random.default_rng(2024)
-            for q in (np.zeros(robot.dof), *rng.uniform(-np.pi, np.pi, (2, robot.dof))):
-                dq = rng.uniform(-1.0, 1.0, robot.dof)
+            for q, dq in checks:
                 X, J = self.pose_jacobian(q)
                 Jd = self.jacobian_dot(q, dq)
                 if (np.abs(X - robot.fk(q)).max() > 1e-12 or np.abs(J - robot.jacobian(q)).max() > 1e-12
                         or np.abs(Jd - robot.jacobian_dot(q, dq)).max() > 1e-12):
                     self.fid = None
                     break
-        # the compiled chain (pitom.robot._kernels) where every joint is revolute about its z axis
+        # the compiled chain (pitom.robot._kernels) where every joint is revolute about its z axis, and
+        # only if its fk, J and J̇ reproduce Pinocchio's (just checked against the Robot) on the same
+        # configurations: supports() looks at the joint types only
         self.chain = None
-        if self.fid is not None and _kernels.supports(model):
-            self.chain = (*_kernels.model_arrays(model), _kernels.frame_array(model, self.fid))
+        if self.fid is not None and _kernels.supports(model, dynamics=False):
+            chain = (*_kernels.model_arrays(model), _kernels.frame_array(model, self.fid))
+            if all(_chain_agrees(chain, q, dq, *self.pose_jacobian(q), self.jacobian_dot(q, dq)) for q, dq in checks):
+                self.chain = chain
 
     def pose_jacobian(self, q):
         """TCP pose (4, 4) and Jacobian (6, dof), rows [v; ω], base frame, as Robot.fk / Robot.jacobian."""
@@ -145,6 +163,19 @@ class _Kinematics:
         pin.computeJointJacobiansTimeVariation(m, d, q, dq)
         pin.updateFramePlacement(m, d, f)
         return pin.getFrameJacobianTimeVariation(m, d, f, _LWA)
+
+
+def _chain_agrees(chain, q, dq, X, J, Jd, tol=1e-12) -> bool:
+    """True if the compiled chain's TCP pose, J and J̇ at (q, q̇) equal X, J, Jd (Pinocchio) to tol,
+    relative to each one's size (at least 1)."""
+    parent, geom, frame = chain
+    n = q.size
+    if parent.size != n or not 0 <= int(frame[0]) < n:
+        return False
+    Ro, po, Xk, Jk, Jdk = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((4, 4)), np.empty((6, n)), np.empty((6, n))
+    _kernels.tcp_kinematics(parent, geom, frame, np.ascontiguousarray(q, dtype=float), Ro, po, Xk, Jk)
+    _kernels.tcp_jacobian_dot(parent, frame, Ro, po, Xk, np.ascontiguousarray(dq, dtype=float), Jdk)
+    return all(np.abs(a - b).max() <= tol * max(1.0, np.abs(b).max()) for a, b in ((Xk, X), (Jk, J), (Jdk, Jd)))
 
 
 def _kinematics(robot) -> _Kinematics:
@@ -399,12 +430,12 @@ class CartesianSegment(Segment):
         if not self._all_rows:
             J = J[:, rows, :]
         xp = np.concatenate([dp, w], 1)[:, rows]
-        try:
-            dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' = J⁻¹ x'
-        except np.linalg.LinAlgError:
-            k = int(np.argmin(np.abs(np.linalg.det(J))))
-            raise PathError(f"{self._where(s[k])}: the Jacobian is singular; move the path away from the "
-                            "singularity") from None
+        for k in range(n):  # the singularity test of J, on its LU (the same as the scalar and compiled paths)
+            lu, _, info = _getrf(J[k])
+            ratio = 0.0 if info != 0 else _pivot_ratio(lu)
+            if not ratio >= _compiled.PIVOT_RATIO_MIN:
+                raise PathError(f"{self._where(s[k])}: {_singular_text(ratio)}")
+        dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' = J⁻¹ x'
         Jd = np.stack([kin.jacobian_dot(q[i], dq[i]) for i in range(n)])[:, rows, :]
         xpp = np.concatenate([ddp, dw], 1)[:, rows]
         ddq = np.linalg.solve(J, (xpp - np.einsum("nij,nj->ni", Jd, dq))[..., None])[..., 0]  # (5.3) f''
@@ -414,6 +445,8 @@ class CartesianSegment(Segment):
         """(5.3) at s (N,) in one call of :func:`pitom.path._compiled.cartesian_points`; the pose laws
         the kernel does not have (blend orientations) are evaluated here first (``eval1`` point by
         point up to ``_LOOP_MAX`` points, as the Python path, vectorized beyond)."""
+        if not s.flags.writeable:  # a read-only s would compile (and cache) a second specialization
+            s = s.copy()
         geo = _compiled.NO_GEO
         if self._given:
             if s.size <= _LOOP_MAX:
@@ -442,8 +475,7 @@ class CartesianSegment(Segment):
             err = _pose_residual(X, self.robot.fk(q), self._rows)
             raise PathError(f"{where}: the IK solution misses the pose (fk residual {err:.2e} m/rad); "
                             "move the path away from the singularity")
-        raise PathError(f"{where}: the Jacobian is singular (LAPACK info {int(detail)}); "
-                        "move the path away from the singularity")
+        raise PathError(f"{where}: {_singular_text(detail)}")
 
     def _geometry1(self, s: float):
         """p, p', p'', R, ω, ω' at one float s ((3,), (3, 3) arrays)."""
@@ -493,9 +525,9 @@ class CartesianSegment(Segment):
             xp, xpp = np.concatenate((dp, w))[self._rows], np.concatenate((ddp, dw))[self._rows]
         # one LU factorization of J for both solves (LAPACK gesv/getrs, as np.linalg.solve uses)
         lu, piv, dq, info = _gesv(J, xp)  # (5.3) f' = J⁻¹ x'
-        if info != 0:
-            raise PathError(f"{self._where(s)}: the Jacobian is singular (LAPACK info {info}); "
-                            "move the path away from the singularity")
+        ratio = 0.0 if info != 0 else _pivot_ratio(lu)
+        if not ratio >= _compiled.PIVOT_RATIO_MIN:
+            raise PathError(f"{self._where(s)}: {_singular_text(ratio)}")
         Jd = kin.jacobian_dot(q, dq)
         if not self._all_rows:
             Jd = Jd[self._rows]

@@ -17,8 +17,10 @@ start or just before a stop), which is the value the planned motion needs.
 One *dynamics evaluation* (the seed's "DT", Table 5.2) computes m, b, d, e at one s. For one point
 on a robot whose joints all turn about their z axis (every DH robot) it is one call of the compiled
 kernel :func:`pitom.robot._kernels.path_dynamics_point`: the three recursive Newton–Euler passes
-G(q), M_r f', M_r f'' + C(q, f')f' in one sweep plus the drive terms. Otherwise, and for batches, it
-is three Pinocchio RNEA passes per point on the robot's link model plus the drive terms. Both are
+G(q), M_r f', M_r f'' + C(q, f')f' in one sweep plus the drive terms, used only where the model has no
+armature and the kernel reproduces the Pinocchio evaluation on three seeded configurations (checked at
+the first use per robot, 1e-10 relative). Otherwise, and for batches, it is three Pinocchio RNEA passes
+per point on the robot's link model plus the drive terms. Both are
 the arithmetic of :meth:`pitom.robot.Robot.inverse_dynamics` (tests check the identity to 1e-12)
 without its per-call validation overhead.
 
@@ -87,9 +89,9 @@ class DynamicsEvaluator:
         r = np.asarray(drive.gear_ratio, dtype=float)
         self._cpos = r * np.asarray(drive.coulomb_pos, dtype=float)  # r·f_c for q̇_m > 0 (link side)
         self._cneg = r * np.asarray(drive.coulomb_neg, dtype=float)  # r·f_c for q̇_m < 0
-        # the compiled single-point path (None: Pinocchio, for joints that are not revolute about z)
-        self._kargs = (*_kernels.model_arrays(self._model), _kernels.drive_rows(drive)) \
-            if _kernels.supports(self._model) else None
+        # the compiled single-point path (None: Pinocchio, for joints that are not revolute about z, a
+        # model with armature, or a kernel that disagrees with Pinocchio on the robot: _kernel_args)
+        self._kargs = _kernel_args(robot, self)
         self.count = 0
 
     def friction_parts(self, dq_ds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -98,6 +100,15 @@ class DynamicsEvaluator:
         # r·f_c(sign(r f')): the Coulomb part of r f_m(r q̇) for q̇ = f'ṡ, ṡ > 0 (r > 0, so sign(r f') = sign f')
         coul = np.where(dq_ds > 0, self._cpos, np.where(dq_ds < 0, self._cneg, 0.0))
         return d, coul
+
+    def _point_pinocchio(self, q, dq, ddq):
+        """(m, b, d, e, g) of (5.4) at one point by three Pinocchio RNEA passes plus the drive terms."""
+        model, data, zero = self._model, self._data, self._zero
+        g = pin.rnea(model, data, q, zero, zero).copy()
+        m = pin.rnea(model, data, q, zero, dq) - g + self._jr * dq  # M f' = M_r f' + r²J_m f'
+        b = pin.rnea(model, data, q, dq, ddq) - g + self._jr * ddq  # M f'' + C(q, f') f'
+        d, coul = self.friction_parts(dq)
+        return m, b, d, g + coul, g
 
     def at(self, s, q, dq_ds, d2q_ds2) -> PathDynamics:
         """One DT per point: m, b, d, e at (q, f', f'') given as (dof,) or (N, dof)."""
@@ -117,13 +128,9 @@ class DynamicsEvaluator:
         if single:  # one point, no stacking
             if not (np.isfinite(q).all() and np.isfinite(dq).all() and np.isfinite(ddq).all()):
                 raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
-            model, data, zero = self._model, self._data, self._zero
-            g = pin.rnea(model, data, q, zero, zero).copy()
-            m = pin.rnea(model, data, q, zero, dq) - g + self._jr * dq  # M f' = M_r f' + r²J_m f'
-            b = pin.rnea(model, data, q, dq, ddq) - g + self._jr * ddq  # M f'' + C(q, f') f'
-            d, coul = self.friction_parts(dq)
+            m, b, d, e, g = self._point_pinocchio(q, dq, ddq)
             self.count += 1
-            return PathDynamics(np.float64(s), q, dq, ddq, m, b, d, g + coul, g)
+            return PathDynamics(np.float64(s), q, dq, ddq, m, b, d, e, g)
         Q, DQ, DDQ = np.atleast_2d(q), np.atleast_2d(dq), np.atleast_2d(ddq)
         if not (np.isfinite(Q).all() and np.isfinite(DQ).all() and np.isfinite(DDQ).all()):
             raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
@@ -148,6 +155,37 @@ class DynamicsEvaluator:
 
 
 _EVALUATORS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_KERNEL_CHECKED: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()  # robot -> (model, drive, kargs)
+KERNEL_CHECK_TOL = 1e-10  # relative: the kernel's m, b, d, e, g against Pinocchio's (rounding is ~1e-15)
+
+
+def _kernel_args(robot, ev: DynamicsEvaluator):
+    """The arguments of :func:`pitom.robot._kernels.path_dynamics_point` for the robot, or None.
+
+    None where the model does not qualify (:func:`pitom.robot._kernels.supports`: joints revolute
+    about z, no armature) or where the kernel disagrees with the Pinocchio evaluation
+    (:meth:`DynamicsEvaluator._point_pinocchio`) on three seeded configurations (q = 0 and two
+    random; random f', f''): then every point takes Pinocchio. Checked once per robot (and model and
+    drive objects)."""
+    model, drive = robot.model, robot.drive
+    hit = _KERNEL_CHECKED.get(robot)
+    if hit is not None and hit[0] is model and hit[1] is drive:
+        return hit[2]
+    kargs = None
+    if _kernels.supports(model):
+        kargs = (*_kernels.model_arrays(model), _kernels.drive_rows(drive))
+        rng = np.random.default_rng(504)
+        n = robot.dof
+        for q in (np.zeros(n), *rng.uniform(-np.pi, np.pi, (2, n))):
+            dq, ddq = rng.uniform(-1.0, 1.0, (2, n))
+            code, out = _kernels.path_dynamics_point(kargs[0], kargs[1], kargs[2], q, dq, ddq)
+            want = ev._point_pinocchio(q, dq, ddq)
+            if code or any(np.abs(out[i] - w).max() > KERNEL_CHECK_TOL * max(1.0, np.abs(w).max())
+                           for i, w in enumerate(want)):
+                kargs = None
+                break
+    _KERNEL_CHECKED[robot] = (model, drive, kargs)
+    return kargs
 
 
 def evaluator_for(robot) -> DynamicsEvaluator:

@@ -18,9 +18,14 @@ Model data: :func:`model_arrays` (joint tree, joint placements, body inertias, g
 the compiled plant of :mod:`pitom.sim._compiled`; :func:`supports` says whether a model qualifies
 (otherwise callers use Pinocchio). No fastmath: NaN and inf must propagate to the checks.
 
-Note: numba's on-disk cache of a function is keyed by its own source file; kernels in other
-modules that call these are recompiled only when their own file changes (clear ``__pycache__``
-after editing this file during development).
+Callers check these kernels against Pinocchio on seeded configurations at their first use per robot
+and fall back to Pinocchio when they disagree (:class:`pitom.path.cartesian._Kinematics`,
+:class:`pitom.planning.dynamics.DynamicsEvaluator`).
+
+Note: numba's on-disk cache of a function is keyed by its own source file only; a compiled function
+in another module that calls these must carry this file's hash in its cache key, as
+:func:`pitom.path._compiled.cartesian_points` does (a closure over sha256 of this file), or it keeps
+running the old code of this file from its cache after an edit.
 """
 
 from __future__ import annotations
@@ -37,9 +42,15 @@ _WRIST_SINGULAR = 1e-10  # as pitom.robot.ik._WRIST_SINGULAR (checked equal in t
 
 
 # --------------------------------------------------------------------------- model data (plain Python)
-def supports(model: pin.Model) -> bool:
-    """True if every joint of the Pinocchio model is a revolute joint about its own z axis."""
-    return all(model.joints[i].shortname() == "JointModelRZ" for i in range(1, model.njoints))
+def supports(model: pin.Model, *, dynamics: bool = True) -> bool:
+    """True if every joint of the Pinocchio model is a revolute joint about its own z axis and, for the
+    dynamics kernels (``dynamics=True``: :func:`path_dynamics_point`, the plant of :mod:`pitom.sim._compiled`),
+    the model has no armature: Pinocchio's rnea/crba add ``model.armature`` to M's diagonal, which these
+    kernels do not model (pitom puts the motor inertia into the drive, r²J_m of (5.1)); such models take
+    the Pinocchio path. The kinematics kernels do not depend on the armature."""
+    if not all(model.joints[i].shortname() == "JointModelRZ" for i in range(1, model.njoints)):
+        return False
+    return not (dynamics and np.any(np.asarray(model.armature, dtype=float) != 0.0))
 
 
 def model_arrays(model: pin.Model):

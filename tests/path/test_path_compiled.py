@@ -124,15 +124,16 @@ def test_compiled_errors_name_s(robots, gen, monkeypatch):
     short = _perturbed(seg, 16 + 4, 0.2)
     with pytest.raises(PathError, match=r"at s = 0\.7: the pose is unreachable between the checked points"):
         short.evaluate(0.7)
-    # a singular J (exactly: LAPACK-style info from the kernel's LU, checked in tests/robot/test_kernels.py)
+    # a singular J (code 3, the detail its LU pivot ratio; the real cases in test_near_singular_jacobian_raises)
     real = _compiled.cartesian_points
 
     def singular(s, *args):
         code, k, detail, out = real(s, *args)
-        return 3, s.size - 1, 6.0, out
+        return 3, s.size - 1, 3e-12, out
 
     monkeypatch.setattr(_compiled, "cartesian_points", singular)
-    with pytest.raises(PathError, match=r"at s = 0\.3: the Jacobian is singular \(LAPACK info 6\)"):
+    with pytest.raises(PathError, match=r"at s = 0\.3: the Jacobian is singular or nearly so \(LU pivot ratio "
+                                        r"min\|U_jj\|/max\|U_jj\| = 3\.00e-12 < 1e-10"):
         seg.evaluate(0.3)
     with pytest.raises(PathError, match=r"at s = 1: the Jacobian is singular"):
         seg.evaluate(np.linspace(0.0, 1.0, 9))
@@ -183,3 +184,76 @@ def test_other_joint_types_fall_back_to_pinocchio(robots, gen):
     for x in (0.0, 0.3, 1.0):
         _close(other.evaluate(x), seg.evaluate(x), 1e-12)
     _close(other.evaluate(np.linspace(0, 1, 11)), seg.evaluate(np.linspace(0, 1, 11)), 1e-11)
+
+
+def test_a_chain_that_disagrees_with_pinocchio_is_not_used(robots, gen, monkeypatch):
+    """The compiled chain is checked against Pinocchio's fk, J and J̇ at the first use per robot (supports()
+    sees the joint types only): kernel data that do not describe the robot (a joint placement off by
+    1 mm) leave the segment on the Pinocchio path, with its answers."""
+    from pitom.robot import _kernels
+
+    robot = robots["puma560"]
+    seg = gen.random_segment("line", robot, np.random.default_rng(77))
+    real = _kernels.model_arrays
+
+    def arrays(model):
+        parent, geom = real(model)
+        geom = geom.copy()
+        geom[9 * parent.size + 3 * 2] += 1e-3  # joint 3's placement, x
+        return parent, geom
+
+    monkeypatch.setattr(_kernels, "model_arrays", arrays)
+    twin = _twin(robot)
+    other = CartesianLine(twin, seg.pose(0.0), seg.pose(1.0), seg.q_start)
+    assert other._kin.fid is not None and other._kin.chain is None and other._prm is None
+    for x in (0.0, 0.4, 1.0):
+        _close(other.evaluate(x), seg.evaluate(x), 1e-12)
+
+
+def _twin(robot):
+    """The same robot object data under a new Robot (not yet in the per-robot caches)."""
+    import pinocchio as pin
+
+    from pitom.robot import Robot
+
+    return Robot(robot.name + "_twin", pin.Model(robot.model), robot._tcp_joint, robot._flange, robot._tool,
+                 robot.drive, robot.limits)
+
+
+def test_near_singular_jacobian_raises(robots):
+    """A line starting at the wrist singularity (sin θ5 = 0, construction allowed by singular_tol = 1e-300):
+    J's LU has no exactly zero pivot, so before the pivot-ratio test the kernel and LAPACK returned
+    |f'| ~ 1e14 without error. Now every path (compiled, one-point and vectorized Pinocchio) raises the
+    same PathError naming s while the pivot ratio is below PIVOT_RATIO_MIN, and agrees just outside."""
+    robot = robots["puma560"]
+    qa = np.array([0.3, -0.4, 0.5, 0.7, 0.0, -0.2])
+    qb = qa + np.array([0.2, 0.1, -0.1, 0.3, 0.4, 0.5])
+    seg = CartesianLine(robot, robot.fk(qa), robot.fk(qb), qa, singular_tol=1e-300)
+    ref = _python(seg)
+    assert seg._prm is not None
+    msg = r"at s = {}: the Jacobian is singular or nearly so \(LU pivot ratio .*move the path away from the singularity"
+    for s, text in ((0.0, "0"), (1e-14, "1e-14"), (1e-10, "1e-10")):
+        for path in (seg, ref):
+            with pytest.raises(PathError, match=msg.format(text)):
+                path.evaluate(s)
+    grid = np.linspace(0.0, 1.0, _LOOP_MAX + 3)
+    for path in (seg, ref):  # compiled array, vectorized Pinocchio
+        with pytest.raises(PathError, match=msg.format("0")):
+            path.evaluate(grid)
+    # |sin θ5| = 4e-7: above the threshold, but ill-conditioned, the two roundings of f'' differ by 6e-8
+    _close(seg.evaluate(1e-6), ref.evaluate(1e-6), 1e-6)
+    _close(seg.evaluate(grid[1:]), ref.evaluate(grid[1:]), 1e-11)
+
+
+def test_read_only_s_uses_the_compiled_specialization(robots, gen):
+    """A read-only float64 s is copied: no second numba specialization (0.86 s of compilation each)."""
+    seg = gen.random_segment("line", robots["puma560"], np.random.default_rng(78))
+    s = np.linspace(0.0, 1.0, 5)
+    want = seg.evaluate(s)
+    n = len(_compiled.cartesian_points.signatures)
+    ro = s.copy()
+    ro.setflags(write=False)
+    got = seg.evaluate(ro)
+    assert len(_compiled.cartesian_points.signatures) == n
+    assert all(np.array_equal(a, b) for a, b in zip(got, want))
+    assert not ro.flags.writeable and np.array_equal(ro, s)

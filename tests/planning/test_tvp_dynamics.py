@@ -157,3 +157,71 @@ def test_other_joint_types_use_the_pinocchio_passes(puma560):
         for f in ("m", "b", "d", "e", "g"):
             assert np.abs(getattr(a, f) - getattr(b, f)).max() <= 1e-12 * max(np.abs(getattr(b, f)).max(), np.abs(b.g).max())
     assert slow.count == fast.count == 10
+
+
+def _twin(robot, model, name="twin"):
+    from pitom.robot import Robot
+
+    return Robot(name, model, robot._tcp_joint, robot._flange, robot._tool, robot.drive, robot.limits)
+
+
+def test_armature_takes_the_pinocchio_passes(puma560):
+    """Pinocchio's rnea adds model.armature to M's diagonal, the kernel does not model it: a model with
+    armature 0.5 takes the Pinocchio passes, whose M f' and b carry 0.5 f' and 0.5 f'' more (the kernel's
+    answer was off by 0.65 N·m here)."""
+    import pinocchio as pin
+
+    model = pin.Model(puma560.model)
+    model.armature = np.full(6, 0.5)
+    arm = DynamicsEvaluator(_twin(puma560, model))
+    plain = DynamicsEvaluator(puma560)
+    assert arm._kargs is None and plain._kargs is not None
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        q, dq, ddq = rng.normal(size=(3, 6))
+        a, b = arm.at(0.0, q, dq, ddq), plain.at(0.0, q, dq, ddq)
+        np.testing.assert_allclose(a.m, b.m + 0.5 * dq, rtol=0, atol=1e-12 * np.abs(b.m).max() + 1e-12)
+        np.testing.assert_allclose(a.b, b.b + 0.5 * ddq, rtol=0, atol=1e-12 * np.abs(b.b).max() + 1e-12)
+        np.testing.assert_allclose(a.g, b.g, rtol=1e-13, atol=1e-12)
+
+
+@pytest.mark.parametrize("what", ["placement", "inertia", "drive"])
+def test_a_kernel_that_disagrees_with_pinocchio_is_not_used(puma560, monkeypatch, what):
+    """The kernel's model data checked against Pinocchio at the first use per robot: kernel arrays that
+    do not describe the robot (a joint placement off by 1 mm, a link mass 1 % heavy, a reflected motor
+    inertia 1 % off) are caught and the evaluator takes the Pinocchio passes, with Pinocchio's answers."""
+    import pinocchio as pin
+
+    from pitom.planning import dynamics as D
+    from pitom.robot import _kernels
+
+    ref = D.DynamicsEvaluator(puma560)  # before the patch
+    assert ref._kargs is not None
+    real_arrays, real_rows = _kernels.model_arrays, _kernels.drive_rows
+
+    def arrays(model):
+        parent, geom = real_arrays(model)
+        geom = geom.copy()
+        n = parent.size
+        if what == "placement":
+            geom[9 * n + 3 * 2] += 1e-3  # joint 3's placement, x
+        elif what == "inertia":
+            geom[12 * n + 36 * 2 : 12 * n + 36 * 3] *= 1.01  # link 3's spatial inertia
+        return parent, geom
+
+    def rows(drive):
+        r = real_rows(drive).copy()
+        if what == "drive":
+            r[0] *= 1.01
+        return r
+
+    monkeypatch.setattr(_kernels, "model_arrays", arrays)
+    monkeypatch.setattr(_kernels, "drive_rows", rows)
+    robot = _twin(puma560, pin.Model(puma560.model))  # a fresh robot: not yet checked
+    ev = D.DynamicsEvaluator(robot)
+    assert ev._kargs is None
+    assert D.DynamicsEvaluator(robot)._kargs is None  # the check's result is kept per robot
+    q, dq, ddq = np.random.default_rng(12).normal(size=(3, 6))
+    a, b = ev.at(0.0, q, dq, ddq), ref.at(0.0, q, dq, ddq)
+    for f in ("m", "b", "d", "e", "g"):
+        assert np.abs(getattr(a, f) - getattr(b, f)).max() <= 1e-12 * max(np.abs(getattr(b, f)).max(), np.abs(b.g).max())

@@ -245,3 +245,12 @@ def test_supports_only_revolute_z_models():
     assert K.supports(model)
     model.addJoint(j, pin.JointModelRX(), pin.SE3.Identity(), "b")
     assert not K.supports(model)
+
+
+def test_supports_rejects_armature_for_the_dynamics_kernels(robots):
+    """Pinocchio's rnea/crba add model.armature to M, the kernels do not: such a model is not supported
+    for dynamics (the kinematics kernels do not depend on it)."""
+    model = pin.Model(robots["puma560"].model)
+    assert K.supports(model) and K.supports(model, dynamics=False)
+    model.armature = np.r_[0.0, 0.0, 0.5, 0.0, 0.0, 0.0]
+    assert not K.supports(model) and K.supports(model, dynamics=False)
