@@ -1,0 +1,73 @@
+"""numba's on-disk cache of the compiled Cartesian kernel follows the file it calls into.
+
+numba keys a function's cache by its own source file only; :func:`pitom.path._compiled.cartesian_points`
+calls the kernels of ``pitom/robot/_kernels.py`` and carries that file's sha256 in its closure (part
+of numba's cache key). The test copies the package to a temporary directory, warms the cache there
+in one process, edits ``_kernels.py`` (the fk check's residual gets + 1, so every point fails it) and
+sees the next process run the edited code. Slow: three processes that compile the kernels.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import pitom
+
+SCRIPT = r"""
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import numpy as np
+import pitom
+from pitom.errors import PathError
+from pitom.path import CartesianLine, _compiled
+from pitom.robot import _kernels
+
+assert pitom.__file__.startswith(sys.argv[1]), pitom.__file__
+r = pitom.load_robot("puma560")
+q0 = np.array([0.3, -0.6, 0.4, 0.2, 0.8, 0.1])
+seg = CartesianLine(r, r.fk(q0), r.fk(q0 + 0.2), q0)
+res = {"compiled": seg._prm is not None}
+try:
+    res["ddq"] = seg.evaluate(0.4)[2].tolist()
+except PathError as e:
+    res["error"] = str(e)
+# after evaluate: compiling pose_residual first would let its fresh code shadow the copy linked
+# into a stale cached cartesian_points (the same symbol), hiding the staleness
+res["residual_direct"] = _kernels.pose_residual(np.eye(4), np.eye(4))
+st = _compiled.cartesian_points.stats
+res["hits"], res["misses"] = sum(st.cache_hits.values()), sum(st.cache_misses.values())
+print(json.dumps(res))
+"""
+
+
+def _run(root: Path) -> dict:
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "NUMBA_CACHE_DIR", "NUMBA_DISABLE_JIT")}
+    out = subprocess.run([sys.executable, "-c", SCRIPT, str(root)], env=env, cwd=root, capture_output=True,
+                         text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.slow
+def test_editing_robot_kernels_recompiles_the_cartesian_kernel(tmp_path):
+    src = Path(pitom.__file__).parent
+    shutil.copytree(src, tmp_path / "pitom", ignore=shutil.ignore_patterns("__pycache__"))
+    warm = _run(tmp_path)  # compiles and writes the caches
+    assert warm["compiled"] and "error" not in warm and warm["residual_direct"] == 0.0
+    again = _run(tmp_path)  # unchanged files: the cache is used (so the next step tests the cache)
+    assert again["hits"] >= 1 and again["misses"] == 0 and again["ddq"] == warm["ddq"]
+    kernels = tmp_path / "pitom" / "robot" / "_kernels.py"
+    text = kernels.read_text()
+    old = "    if err != err or rot != rot:\n        return math.nan\n    return err\n"
+    assert text.count(old) == 1
+    kernels.write_text(text.replace(old, old[:-len("    return err\n")] + "    return err + 1.0\n"))
+    edited = _run(tmp_path)
+    assert edited["residual_direct"] == 1.0  # the edit is live in _kernels itself
+    assert edited["misses"] >= 1 and "the IK solution misses the pose" in edited.get("error", ""), edited
