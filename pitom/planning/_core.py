@@ -80,6 +80,22 @@ def fma(typingctx, a, b, c):
 # (hand-written instead of np.sort/np.unique/slice assignment: numba compiles those slowly, and on
 # finite values every correct sort gives the same array)
 @nb.njit(**_JIT)
+def _sift_down(x, root, end):
+    """Restore the max-heap order of x[:end] below ``root`` (the one sift of the heap helpers)."""
+    while True:
+        child = 2 * root + 1
+        if child >= end:
+            return
+        if child + 1 < end and x[child] < x[child + 1]:
+            child += 1
+        if x[root] < x[child]:
+            x[root], x[child] = x[child], x[root]
+            root = child
+        else:
+            return
+
+
+@nb.njit(**_JIT)
 def _sort(a):
     """A sorted copy of the finite 1-d array a (heapsort, ascending)."""
     x = a.copy()
@@ -90,17 +106,7 @@ def _sort(a):
         else:
             x[0], x[k] = x[k], x[0]
             root, end = 0, k
-        while True:
-            child = 2 * root + 1
-            if child >= end:
-                break
-            if child + 1 < end and x[child] < x[child + 1]:
-                child += 1
-            if x[root] < x[child]:
-                x[root], x[child] = x[child], x[root]
-                root = child
-            else:
-                break
+        _sift_down(x, root, end)
     return x
 
 
@@ -735,18 +741,7 @@ def _candidates(c, lo, hi):
             m += 1
     x = keep[:m]
     for root0 in range(m // 2 - 1, -1, -1):  # heapify: sift every inner node down
-        root = root0
-        while True:
-            child = 2 * root + 1
-            if child >= m:
-                break
-            if child + 1 < m and x[child] < x[child + 1]:
-                child += 1
-            if x[root] < x[child]:
-                x[root], x[child] = x[child], x[root]
-                root = child
-            else:
-                break
+        _sift_down(x, root0, m)
     return x
 
 
@@ -755,18 +750,7 @@ def _pop_max(x, end):
     """The largest of the heap x[:end]; the heap shrinks to x[:end − 1]."""
     top = x[0]
     x[0] = x[end - 1]
-    root, end = 0, end - 1
-    while True:  # sift the new root down
-        child = 2 * root + 1
-        if child >= end:
-            break
-        if child + 1 < end and x[child] < x[child + 1]:
-            child += 1
-        if x[root] < x[child]:
-            x[root], x[child] = x[child], x[root]
-            root = child
-        else:
-            break
+    _sift_down(x, 0, end - 1)
     return top
 
 
