@@ -76,6 +76,22 @@ def fma(typingctx, a, b, c):
     return sig, codegen
 
 
+SNAP = 1e-12  # switching points within SNAP outside [0, 1] (rounding of (5.9)-(5.10)) are put on the interval
+
+
+@nb.njit(**_JIT)
+def snap_unit(x, stop):
+    """x moved onto [0, 1] if it lies within SNAP outside (a rounding excursion of a switching point); with
+    ``stop`` (cruise speed 0) also from within SNAP inside an end onto it: a ramp that brakes to rest at s = 1
+    up to rounding must not leave a last phase of ~1e-13 at zero speed (no finite time covers it). Other x
+    unchanged (the Python reference is tvp._snap_unit)."""
+    if -SNAP <= x < 0.0 or (stop and 0.0 < x <= SNAP):
+        return 0.0
+    if 1.0 < x <= 1.0 + SNAP or (stop and 1.0 - SNAP <= x < 1.0):
+        return 1.0
+    return x
+
+
 # ------------------------------------------------------------------------------------- small helpers
 # (hand-written instead of np.sort/np.unique/slice assignment: numba compiles those slowly, and on
 # finite values every correct sort gives the same array)
@@ -142,15 +158,17 @@ def finite_positive(a):
 
 
 @nb.njit(**_JIT)
-def knot_pass(s_arr, dq, ddq, qd, basis, tau):
+def knot_pass(s_arr, q, dq, ddq, qd, basis, tau):
     """ṡ_max (5.7) at the knots and one pass of the tangent-peak check (klc._tangent_peak_knots; the
     Hermite basis (4, G) at the interior fractions tau (G,)): (status, ṡ_max at the knots, k, s_new);
-    status 0: no knot to insert, 1: insert s_new after knot k, 2: a non-finite tangent (the caller raises),
-    3: a zero tangent at a knot (ṡ_max infinite; reported by the caller)."""
-    if not all_finite(dq):
-        return 2, np.empty(0), -1, 0.0
-    # (5.7) per knot: min_i |qd_i|/|f'_i| (inf where f' = 0), as dynamics.velocity_limit
+    status 0: no knot to insert, 1: insert s_new after knot k, 2: a non-finite q, f' or f'' at knot k
+    (s_new = its s; the caller raises), 3: a zero tangent at a knot (ṡ_max infinite; reported by the caller)."""
     K, dof = dq.shape
+    for k in range(K):  # q, f', f'' finite at every knot (a NaN would fail every comparison below silently)
+        for i in range(dof):
+            if not (np.isfinite(q[k, i]) and np.isfinite(dq[k, i]) and np.isfinite(ddq[k, i])):
+                return 2, np.empty(0), k, s_arr[k]
+    # (5.7) per knot: min_i |qd_i|/|f'_i| (inf where f' = 0), as dynamics.velocity_limit
     v_arr = np.empty(K)
     finite = True
     for k in range(K):
@@ -628,7 +646,10 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
         xw = mu_xs
         hw = _hfun(xw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
         if hw >= -1e-12 * (1.0 + mu_us):
-            out[0], out[1], out[2], out[3], out[4], out[5] = mu_a0, mu_af, np.sqrt(mu_us), mu_xs, mu_xs, kind
+            xw = snap_unit(mu_xs, mu_us == 0.0)
+            a1 = 0.0 if xw == 0.0 else mu_a0  # a ramp of zero length has no acceleration (as the plan reports)
+            a2 = 0.0 if xw == 1.0 else mu_af
+            out[0], out[1], out[2], out[3], out[4], out[5] = a1, a2, np.sqrt(mu_us), xw, xw, kind
             return SH_OK, 0, 0, 0, out
         k = _left(xs, xw)
         if k == 0:
@@ -683,9 +704,14 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     else:
         a2 = 0.0
     x_c = 1.0 if a2 == 0.0 else 1.0 - (uf - V) / (2 * a2)
+    x_a, x_c = snap_unit(x_a, V == 0.0), snap_unit(x_c, V == 0.0)
     if x_a > x_c + 1e-12:
         return SH_FAIL, 0 if sd0 >= sdf else 1, F_OVERLAP, 0, out
     x_a = min(x_a, x_c)
+    if x_a == 0.0:  # a ramp of zero length has no acceleration (as the plan reports; the tuning checks that row)
+        a1 = 0.0
+    if x_c == 1.0:
+        a2 = 0.0
     n1 = _right(xs, x_a)
     for i in range(n1):
         if u0 + 2 * a1 * xs[i] > k2s[i]:

@@ -342,22 +342,38 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
             raise PlanningError(f"klc_knots must be >= 2, got {n}")
         s_arr = _even_knots(n)
         q, dq, ddq = path.evaluate(s_arr)
+        q = np.ascontiguousarray(q, dtype=float)
         dq = np.ascontiguousarray(dq, dtype=float)
         ddq = np.ascontiguousarray(ddq, dtype=float)
+        _check_shapes(q, dq, ddq, s_arr)
         qd = np.ascontiguousarray(qd_max, dtype=float)
-        status, v_arr, k, s_new = _core.knot_pass(s_arr, dq, ddq, qd, _PEAK_BASIS, _PEAK_TAU)  # compiled
+        status, v_arr, k, s_new = _core.knot_pass(s_arr, q, dq, ddq, qd, _PEAK_BASIS, _PEAK_TAU)  # compiled
         if status == 2:
-            _check_finite(dq, s_arr)  # raises
-        samples[0.0] = (np.asarray(q)[0], dq[0], ddq[0])
-        samples[1.0] = (np.asarray(q)[-1], dq[-1], ddq[-1])
-        if status == 0 and not _core.CROSS_CHECK:  # finite ṡ_max at the knots and no knot to add (the common case)
+            _check_knot(q[k], dq[k], ddq[k], s_new)  # raises, naming s and the quantity
+        samples[0.0] = (q[0], dq[0], ddq[0])
+        samples[1.0] = (q[-1], dq[-1], ddq[-1])
+        if status == 0:  # finite ṡ_max at the knots and no knot to add (the common case)
             try:  # finite ṡ_max: the check of the loop below is known to pass
-                return KinematicLimitCurve(s_arr, v_arr, s_arr.size), samples
+                fast = KinematicLimitCurve(s_arr, v_arr, s_arr.size)
             except KLCDipError:
-                pass
+                fast = None
+            if _core.CROSS_CHECK:  # the production fast path against the general route below
+                ref = _klc_refined(path, qd_max, *_tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq))
+                if fast is not None:
+                    _core.same((fast.knots, fast.values, fast.coef, fast.critical, float(fast.path_evaluations)),
+                               (ref.knots, ref.values, ref.coef, ref.critical, float(ref.path_evaluations)),
+                               "build_klc fast path")
+            if fast is not None:
+                return fast, samples
             s_list, v_list, evals = s_arr, v_arr, s_arr.size
         else:
-            s_list, v_list, evals = _tangent_peak_knots(path, qd_max, s_arr, dq, ddq)
+            s_list, v_list, evals = _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq)
+    return _klc_refined(path, qd_max, s_list, v_list, evals), samples
+
+
+def _klc_refined(path, qd_max, s_list, v_list, evals):
+    """The KLC through the knots s_list (ṡ_max v_list), halving a knot interval wherever the spline dips
+    (KLCDipError), at most _MAX_DIP_REFINEMENTS times; ``evals`` tangent evaluations so far."""
     v_arr = np.ascontiguousarray(v_list, dtype=float)
     s_arr = np.ascontiguousarray(s_list, dtype=float)
     for _ in range(_MAX_DIP_REFINEMENTS + 1):
@@ -365,21 +381,21 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
             k = int(np.flatnonzero(~np.isfinite(v_arr))[0])
             raise PathError(f"path tangent f'(s) is zero for every joint at s = {s_arr[k]:.6g}; the KLC (5.7) is unbounded there")
         try:
-            return KinematicLimitCurve(s_arr, v_arr, evals), samples
+            return KinematicLimitCurve(s_arr, v_arr, evals)
         except KLCDipError as dip:  # knots too coarse: halve the interval of the dip (one more tangent evaluation)
             last = dip
             k = min(max(int(np.searchsorted(s_arr, dip.s, side="right")) - 1, 0), s_arr.size - 2)
             mid = 0.5 * (s_arr[k] + s_arr[k + 1])
-            _, dq, _ = path.evaluate(float(mid))
+            q_m, dq, ddq_m = path.evaluate(float(mid))
             dq = np.asarray(dq, dtype=float)
-            _check_finite(dq, mid)
+            _check_knot(q_m, dq, ddq_m, mid)
             evals += 1
             s_arr = np.insert(s_arr, k + 1, mid)
             v_arr = np.insert(v_arr, k + 1, velocity_limit(dq, qd_max))
     raise last
 
 
-def _tangent_peak_knots(path, qd_max, s_arr, dq, ddq):
+def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq):
     """Evenly spaced knots plus a knot wherever ṡ_max dips between two knots (issue 4).
 
     ṡ_max(s) = min_i q̇_max,i/|f'_i(s)| (5.7) dips where some |f'_i| peaks. The knot data already hold
@@ -392,13 +408,13 @@ def _tangent_peak_knots(path, qd_max, s_arr, dq, ddq):
     each q̇_max,i/|f'_i| is smallest at an end of the interval, so the rule never adds a knot there.
     Returns (knots, ṡ_max at them, tangent evaluations)."""
     # no copies: the arrays are only replaced (np.insert), never written
-    s_arr, dq, ddq = (np.ascontiguousarray(a, dtype=float) for a in (s_arr, dq, ddq))
+    s_arr, q, dq, ddq = (np.ascontiguousarray(a, dtype=float) for a in (s_arr, q, dq, ddq))
     qd = np.ascontiguousarray(qd_max, dtype=float)
     v_arr = np.asarray(velocity_limit(dq, qd_max), dtype=float)
     evals = s_arr.size
     for _ in range(_MAX_PEAK_KNOTS):
         # compiled (same arithmetic): ṡ_max at the knots and the deepest predicted dip
-        status, v_k, k, s_new = _core.knot_pass(s_arr, dq, ddq, qd, _PEAK_BASIS, _PEAK_TAU)
+        status, v_k, k, s_new = _core.knot_pass(s_arr, q, dq, ddq, qd, _PEAK_BASIS, _PEAK_TAU)
         if _core.CROSS_CHECK:
             _core.same(v_k, v_arr, "knot_pass velocity_limit")
             if status != 3:
@@ -409,11 +425,12 @@ def _tangent_peak_knots(path, qd_max, s_arr, dq, ddq):
         if k < 0:
             break
         s_new = float(s_new)
-        _, dq_n, ddq_n = path.evaluate(s_new)
+        q_n, dq_n, ddq_n = path.evaluate(s_new)
         dq_n = np.asarray(dq_n, dtype=float)
-        _check_finite(dq_n, s_new)
+        _check_knot(q_n, dq_n, ddq_n, s_new)
         evals += 1
         s_arr = np.insert(s_arr, k + 1, s_new)
+        q = np.insert(q, k + 1, np.asarray(q_n, dtype=float), axis=0)
         dq = np.insert(dq, k + 1, dq_n, axis=0)
         ddq = np.insert(ddq, k + 1, np.asarray(ddq_n, dtype=float), axis=0)
         v_arr = np.insert(v_arr, k + 1, velocity_limit(dq_n, qd_max))
@@ -441,16 +458,26 @@ def _even_knots(n):
     return g
 
 
-def _check_finite(dq, s):
-    if not (_core.all_finite(dq) if isinstance(dq, np.ndarray) and dq.dtype == np.float64 else np.all(np.isfinite(dq))):
-        raise PathError(f"path returned a non-finite tangent f'(s) for s in {np.atleast_1d(s)}")
+def _check_knot(q, dq, ddq, s):
+    """PathError naming s and the quantity unless q, f', f'' at the knot s are all finite."""
+    for name, a in (("position q(s)", q), ("tangent f'(s)", dq), ("curvature f''(s)", ddq)):
+        if not np.all(np.isfinite(np.asarray(a, dtype=float))):
+            raise PathError(f"path returned a non-finite {name} at the KLC knot s = {float(s):.6g}: {np.asarray(a)}")
+
+
+def _check_shapes(q, dq, ddq, s_arr):
+    shape = (s_arr.size, dq.shape[-1] if dq.ndim == 2 else -1)
+    for name, a in (("q", q), ("f'", dq), ("f''", ddq)):
+        if a.shape != shape:
+            raise PathError(f"path.evaluate at the {s_arr.size} KLC knots returned {name} of shape {a.shape}, "
+                            f"expected (knots, dof) = {shape}")
 
 
 def _curvature_knots(path, qd_max, rule: CurvatureKnots, samples):
     def ev(s):
         q, dq, ddq = path.evaluate(float(s))
         dq = np.asarray(dq, dtype=float)
-        _check_finite(dq, s)
+        _check_knot(q, dq, ddq, s)
         return np.asarray(q, dtype=float), dq, np.asarray(ddq, dtype=float)
 
     evals = 1

@@ -32,7 +32,8 @@ Python keeps the argument checks, the path and DT callbacks, the messages and th
 
 Re-derivations (the extracted text lost marks): in (5.24), γ = e* − m*ṡ_0²/(2(s* − s_0)) (the print
 has γ = e*, exact only for ṡ_0 = 0); in (5.27), τ = λ²(m*s̈* + b*ṡ*²) + λd*ṡ* + e* (the print has
-m*ṡ). Boundary speeds are lowered, never raised, and every lowering is reported in ``lowered``.
+m*ṡ). Boundary speeds are lowered, never raised above the request, and every lowering (and every raise
+back after a joint lowering, :meth:`_Planner.initial`) is reported in ``lowered``.
 """
 
 from __future__ import annotations
@@ -264,6 +265,16 @@ def _largest_feasible(P, Q, R, T, lo, hi):
     return float(c[good[0]]) if good.size else None
 
 
+def _snap_unit(x, stop):
+    """x moved onto [0, 1] if it lies within _core.SNAP outside, with ``stop`` (cruise speed 0) also from
+    within _core.SNAP inside an end (the reference of _core.snap_unit)."""
+    if -_core.SNAP <= x < 0.0 or (stop and 0.0 < x <= _core.SNAP):
+        return 0.0
+    if 1.0 < x <= 1.0 + _core.SNAP or (stop and 1.0 - _core.SNAP <= x < 1.0):
+        return 1.0
+    return x
+
+
 def _check_scalar(name, value, lo=0.0, inclusive=True):
     # a real number only: int, float, numpy real scalars or 0-d real arrays — not str ("1" would pass
     # float()), bool, complex or anything else float() happens to accept
@@ -447,6 +458,8 @@ class _Planner:
             ref = self._shape_py(sd0, sdf)
             _core.same(type(res).__name__, type(ref).__name__, "shape")
             _core.same(list(vars(res).values()), list(vars(ref).values()), "shape")
+            _core.same([type(x).__name__ for x in vars(res).values()], [type(x).__name__ for x in vars(ref).values()],
+                       "shape types")  # a float and an np.float64 divide by zero differently
         return res
 
     def _shape_py(self, sd0, sdf):
@@ -499,7 +512,10 @@ class _Planner:
             xw = float(mu.x_switch)
             hw = hfun(xw)
             if hw >= -1e-12 * (1.0 + mu.u_switch):  # Figure 5.6(a): μDLC is the trajectory
-                return _Shape(sd0, sdf, mu.a0, mu.af, np.sqrt(mu.u_switch), mu.x_switch, mu.x_switch, reg.kind)
+                xw = _snap_unit(float(mu.x_switch), mu.u_switch == 0.0)
+                a1 = 0.0 if xw == 0.0 else float(mu.a0)  # a ramp of zero length has no acceleration
+                a2 = 0.0 if xw == 1.0 else float(mu.af)
+                return _Shape(sd0, sdf, a1, a2, float(np.sqrt(mu.u_switch)), xw, xw, reg.kind)
             k = int(np.searchsorted(xs, xw))  # xs[k - 1] < xw <= xs[k]
             s1 = 0.0 if k == 0 else _illinois(hfun, xs[k - 1], xw, h[k - 1], hw)
             s2 = 1.0 if k >= xs.size else _illinois(hfun, xw, xs[k], hw, h[k]) if xw < xs[k] else xw
@@ -534,9 +550,14 @@ class _Planner:
         else:
             a2 = 0.0
         x_c = 1.0 if a2 == 0.0 else 1.0 - (uf - V) / (2 * a2)
+        x_a, x_c = _snap_unit(x_a, V == 0.0), _snap_unit(x_c, V == 0.0)
         if x_a > x_c + 1e-12:
             return _Fail(0 if sd0 >= sdf else 1, "ramps overlap")
         x_a = min(x_a, x_c)
+        if x_a == 0.0:  # a ramp of zero length has no acceleration (as the plan reports; the tuning checks that row)
+            a1 = 0.0
+        if x_c == 1.0:
+            a2 = 0.0
         # the ramps must stay under the KLC (they may not when a ramp brakes, Figure 5.5)
         n1 = int(np.searchsorted(xs, x_a, side="right"))  # the grid is ascending: xs[:n1] = xs[xs <= x_a]
         if (u0 + 2 * a1 * xs[:n1] > k2s[:n1]).any() or u0 + 2 * a1 * x_a > klc(x_a) ** 2 * (1 + 1e-12):
@@ -551,9 +572,56 @@ class _Planner:
             return _Fail(0, "first ramp above the KLC")
         if x_c < 1 and klc.ramp_excess(x_c, 1.0, uf - 2 * a2 * (1.0 - x_c), 2 * a2, tol)[0] > tol:
             return _Fail(1, "last ramp above the KLC")
-        return _Shape(sd0, sdf, a1, a2, np.sqrt(V), x_a, x_c, reg.kind)
+        return _Shape(sd0, sdf, float(a1), float(a2), float(np.sqrt(V)), float(x_a), float(x_c), reg.kind)
+
+    def _exists(self, sd0, sdf):
+        return isinstance(self.shape(sd0, sdf), _Shape)
+
+    def _raise_back(self, sd0, sdf, req0, reqf, lowered):
+        """After a both-sides lowering to (sd0, sdf): if a shape exists there, raise sd0, then sdf, by bisection
+        towards (req0, reqf), the speeds that entered :meth:`initial` (never above them), as far as a shape exists;
+        each raise is reported. Bisection keeps a value where a shape exists, so the result has one; the set of
+        such speeds need not be an interval, so it is the value bisection finds, not necessarily the largest."""
+        if not self._exists(sd0, sdf):
+            return sd0, sdf
+        for side in (0, 1):
+            cur, top = (sd0, req0) if side == 0 else (sdf, reqf)
+            if not top > cur:
+                continue
+            ok = (lambda v: self._exists(v, sdf)) if side == 0 else (lambda v: self._exists(sd0, v))
+            if ok(top):
+                new = top
+            else:
+                a, b = cur, top
+                for _ in range(50):
+                    mid = 0.5 * (a + b)
+                    a, b = (mid, b) if ok(mid) else (a, mid)
+                new = a
+            if not new > cur * (1.0 + 1e-9):
+                continue  # no report of a no-op
+            name = "sd0" if side == 0 else "sdf"
+            lowered.append(f"{name} raised back from {cur:.9g} to {new:.9g} 1/s (bisection towards the {top:.9g} 1/s "
+                           f"that entered the (5.11)/(5.13) lowering, as far as a TVP exists)")
+            if side == 0:
+                sd0 = new
+            else:
+                sdf = new
+        return sd0, sdf
+
+    @staticmethod
+    def _progress(old, new):
+        """A lowering round made progress: some side fell by more than 1e-9 relative (the 9-digit message)."""
+        return any(n < o * (1.0 - 1e-9) for o, n in zip(old, new))
 
     def initial(self, sd0, sdf, lowered):
+        """Lower the boundary speeds (never raise them above the request sd0, sdf) until a shape exists.
+
+        Rounds of one-sided lowering (the side the failure names, by bisection as far as that failure goes
+        away); with equal speeds and no single switch (5.11), both by one factor. A round without progress
+        ends them (and is not reported): both are then lowered by one factor to the largest at which a shape
+        exists. After every both-sides lowering that reaches a shape, each side is raised back by bisection
+        towards the request as far as a shape exists. Every lowering is reported with its reason."""
+        req0, reqf = sd0, sdf
         for _ in range(_MAX_LOWERINGS):
             res = self.shape(sd0, sdf)
             if isinstance(res, _Shape):
@@ -570,8 +638,11 @@ class _Planner:
                 for _ in range(50):
                     mid = 0.5 * (a + b)
                     a, b = (mid, b) if both(mid) else (a, mid)
-                lowered.append(f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {a * sd0:.9g}, {a * sdf:.9g} 1/s: {res.reason}")
-                sd0, sdf = a * sd0, a * sdf
+                new0, newf = a * sd0, a * sdf
+                if not self._progress((sd0, sdf), (new0, newf)):
+                    break
+                lowered.append(f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {new0:.9g}, {newf:.9g} 1/s: {res.reason}")
+                sd0, sdf = self._raise_back(new0, newf, req0, reqf, lowered)
                 continue
             cur = sd0 if side == 0 else sdf
             name = "sd0" if side == 0 else "sdf"
@@ -597,6 +668,8 @@ class _Planner:
                 mid = 0.5 * (a + b)
                 a, b = (mid, b) if passes(mid) else (a, mid)
             new = a
+            if not self._progress((cur,), (new,)):
+                break  # no progress (the failure moved to where the sides meet): to the joint lowering below
             lowered.append(f"{name} lowered from {cur:.9g} to {new:.9g} 1/s: {res.reason}")
             if side == 0:
                 sd0 = new
@@ -604,19 +677,20 @@ class _Planner:
                 sdf = new
         # One side at a time can ping-pong without progress where the failures of the two sides meet (a
         # seeded puma560 arc: sd0 and sdf re-lowered to the same values, alternating (5.11) and (5.13)):
-        # lower both by one factor to the largest one (bisection) at which the shape exists.
+        # lower both by one factor to the largest one (bisection) at which the shape exists, then raise each
+        # side back towards the request as far as a shape exists.
         res = self.shape(sd0, sdf)
         if isinstance(res, _Shape):
             return res, sd0, sdf
-        if not isinstance(self.shape(0.0, 0.0), _Shape):
+        if not self._exists(0.0, 0.0):
             raise PlanningError(f"no TVP exists along this segment: {res.reason} even at rest")
         a, b = 0.0, 1.0
         for _ in range(50):
             mid = 0.5 * (a + b)
-            a, b = (mid, b) if isinstance(self.shape(mid * sd0, mid * sdf), _Shape) else (a, mid)
+            a, b = (mid, b) if self._exists(mid * sd0, mid * sdf) else (a, mid)
         lowered.append(f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {a * sd0:.9g}, {a * sdf:.9g} 1/s: {res.reason} "
                        f"(lowering one side at a time did not converge)")
-        sd0, sdf = a * sd0, a * sdf
+        sd0, sdf = self._raise_back(a * sd0, a * sdf, req0, reqf, lowered)
         return self.shape(sd0, sdf), sd0, sdf
 
 
@@ -1566,12 +1640,24 @@ def _tune_rows(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, free_int, fixed_int
 
 
 def _phase_times(sh: _Shape):
-    x_a, x_c = sh.x_a, sh.x_c
-    t_a = 0.0 if x_a <= 0 else 2 * x_a / (sh.sd0 + sh.v)
-    t_cr = 0.0 if x_c <= x_a else (x_c - x_a) / sh.v
-    t_d = 0.0 if x_c >= 1.0 else 2 * (1.0 - x_c) / (sh.v + sh.sdf)
-    if not math.isfinite(t_a + t_cr + t_d):
-        raise PlanningError(f"the plan has a zero speed over a finite distance (cruise speed {sh.v})")
+    """(t_a, t_c, t_f) [s]: each phase's length over its mean speed (a phase of zero length takes no time,
+    whatever its speeds). A phase of positive length at zero mean speed (or a non-finite time) is a degenerate
+    plan: PlanningError (explicit guards, not the float/np.float64 behaviour of a division by zero)."""
+    x_a, x_c, v = float(sh.x_a), float(sh.x_c), float(sh.v)
+    legs = ((x_a, 0.5 * (float(sh.sd0) + v), "first ramp"), (x_c - x_a, v, "cruise"),
+            (1.0 - x_c, 0.5 * (v + float(sh.sdf)), "last ramp"))
+    t = []
+    for length, speed, name in legs:
+        if length <= 0.0:
+            t.append(0.0)
+            continue
+        dt = length / speed if speed > 0.0 else math.inf
+        if not math.isfinite(dt):
+            raise PlanningError(f"the plan has a zero speed over a finite distance ({name} of length {length:.6g} "
+                                f"on s in [{x_a:.6g}, {x_c:.6g}], boundary speeds {float(sh.sd0):.6g}, "
+                                f"{float(sh.sdf):.6g}, cruise speed {v:.6g} 1/s)")
+        t.append(dt)
+    t_a, t_cr, t_d = t
     return t_a, t_a + t_cr, t_a + t_cr + t_d
 
 
