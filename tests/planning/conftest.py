@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 import pitom
+from pitom.planning import _core
 
 
 @pytest.fixture(scope="session")
@@ -15,3 +16,13 @@ def planar2():
 @pytest.fixture(scope="session")
 def puma560():
     return pitom.load_robot("puma560")
+
+
+@pytest.fixture
+def cross_check():
+    """Every compiled planner call also runs its Python reference and asserts identical results."""
+    _core.CROSS_CHECK = True
+    try:
+        yield
+    finally:
+        _core.CROSS_CHECK = False

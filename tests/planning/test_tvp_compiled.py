@@ -19,15 +19,6 @@ from pitom.planning import _core, tvp
 from planning_segments import random_cartesian_segment, random_joint_segment
 
 
-@pytest.fixture
-def cross_check():
-    _core.CROSS_CHECK = True
-    try:
-        yield
-    finally:
-        _core.CROSS_CHECK = False
-
-
 OPTIONS = [dict(), dict(tuning=TuningMode.SIMULTANEOUS), dict(predict_ramps=False), dict(interior_check=False),
            dict(torque_scale=0.6), dict(klc_knots=3), dict(klc_knots=CurvatureKnots()), dict(boundary_slopes=True),
            dict(verify=True)]

@@ -16,15 +16,6 @@ from pitom.planning import _core, tvp
 from review_cases import sweep_case
 
 
-@pytest.fixture
-def cross_check():
-    _core.CROSS_CHECK = True
-    try:
-        yield
-    finally:
-        _core.CROSS_CHECK = False
-
-
 def _contract(robot, plan, req0, reqf):
     t = np.linspace(0.0, plan.duration, 2001)
     s, sd, _ = plan.at_time(t)
