@@ -13,6 +13,8 @@ from pitom.errors import PathError
 from pitom.path import CartesianLine, _compiled, blend
 from pitom.path.cartesian import _LOOP_MAX
 
+from robot_variants_support import unaligned_twin
+
 
 def _python(seg):
     ref = copy.copy(seg)
@@ -157,27 +159,9 @@ def test_compiled_arrays_reject_bad_s_as_check_s_does(robots, gen):
     assert all(a.shape == (0, 6) for a in seg.evaluate(np.zeros(0)))
 
 
-def _unaligned_twin(robot):
-    """The same robot with every joint a JointModelRevoluteUnaligned about z: the same kinematics and
-    dynamics, but not the revolute-z joints the kernels take, so the Pinocchio path must run."""
-    import pinocchio as pin
-
-    from pitom.robot import Robot
-
-    src = robot.model
-    model = pin.Model()
-    for i in range(1, src.njoints):
-        j = model.addJoint(src.parents[i], pin.JointModelRevoluteUnaligned(0.0, 0.0, 1.0), src.jointPlacements[i],
-                           src.names[i])
-        model.appendBodyToJoint(j, src.inertias[i], pin.SE3.Identity())
-    model.gravity = src.gravity
-    return Robot(robot.name + "_unaligned", model, robot._tcp_joint, robot._flange, robot._tool, robot.drive,
-                 robot.limits)
-
-
 def test_other_joint_types_fall_back_to_pinocchio(robots, gen):
     robot = robots["puma560"]
-    twin = _unaligned_twin(robot)
+    twin = unaligned_twin(robot)
     seg = gen.random_segment("line", robot, np.random.default_rng(76))
     other = CartesianLine(twin, seg.pose(0.0), seg.pose(1.0), seg.q_start)
     assert IK.solver_for(twin).kind == "opw" and other._prm is None and seg._prm is not None

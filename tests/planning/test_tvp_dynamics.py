@@ -136,18 +136,9 @@ def test_single_point_non_finite_input_raises(bad, puma560):
 def test_other_joint_types_use_the_pinocchio_passes(puma560):
     """A model with JointModelRevoluteUnaligned joints about z (the same dynamics, not the kernels' joint
     type): the evaluator falls back to Pinocchio and agrees with the compiled evaluation of puma560."""
-    import pinocchio as pin
+    from robot_variants_support import unaligned_twin
 
-    from pitom.robot import Robot
-
-    src = puma560.model
-    model = pin.Model()
-    for i in range(1, src.njoints):
-        j = model.addJoint(src.parents[i], pin.JointModelRevoluteUnaligned(0.0, 0.0, 1.0), src.jointPlacements[i],
-                           src.names[i])
-        model.appendBodyToJoint(j, src.inertias[i], pin.SE3.Identity())
-    model.gravity = src.gravity
-    twin = Robot("twin", model, puma560._tcp_joint, puma560._flange, puma560._tool, puma560.drive, puma560.limits)
+    twin = unaligned_twin(puma560, "twin")
     slow, fast = DynamicsEvaluator(twin), DynamicsEvaluator(puma560)
     assert slow._kargs is None and fast._kargs is not None
     rng = np.random.default_rng(10)
