@@ -1,6 +1,9 @@
-"""Robot variants for tests that must take the Pinocchio fallbacks of the compiled kernels."""
+"""Robot test helpers shared across test folders: a variant that must take the Pinocchio fallbacks of the
+compiled kernels, and seeded configurations near the wrist singularity."""
 
 from __future__ import annotations
+
+import numpy as np
 
 
 def unaligned_twin(robot, name: str | None = None):
@@ -19,3 +22,11 @@ def unaligned_twin(robot, name: str | None = None):
     model.gravity = src.gravity
     return Robot(name or robot.name + "_unaligned", model, robot._tcp_joint, robot._flange, robot._tool, robot.drive,
                  robot.limits)
+
+
+def random_poses(robot, rng, n):
+    """n seeded configurations (n, dof) uniform in (−π, π), a quarter of them with joint 5 at or near the
+    wrist singularity (0, π, 1e-12, −1e-11, 1e-9), and their TCP poses (n, 4, 4)."""
+    q = rng.uniform(-np.pi, np.pi, (n, robot.dof))
+    q[: n // 4, 4] = rng.choice([0.0, np.pi, 1e-12, -1e-11, 1e-9], n // 4)
+    return q, robot.fk(q)

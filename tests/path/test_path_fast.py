@@ -20,11 +20,7 @@ from pitom.path import CartesianLine
 from pitom.path.cartesian import _LOOP_MAX, _kinematics
 from pitom.path.curves import Slerp
 
-
-def _random_poses(robot, rng, n):
-    q = rng.uniform(-np.pi, np.pi, (n, robot.dof))
-    q[: n // 4, 4] = rng.choice([0.0, np.pi, 1e-12, -1e-11, 1e-9], n // 4)  # at / near the wrist singularity
-    return q, robot.fk(q)
+from robot_variants_support import random_poses
 
 
 @pytest.mark.parametrize("name", ["puma560", "heavy6"])
@@ -32,7 +28,7 @@ def test_scalar_opw_solve_equals_the_vectorized_solver(robots, name):
     robot = robots[name]
     solver = IK.solver_for(robot)
     rng = np.random.default_rng(41)
-    q, X = _random_poses(robot, rng, 64)
+    q, X = random_poses(robot, rng, 64)
     X[-4:, :3, 3] *= 4.0  # out of reach: why codes
     X[-2:, :2, 3] = 0.0  # wrist centre near axis 1
     q_ref = q + rng.normal(0, 0.3, q.shape)
@@ -109,7 +105,7 @@ def test_plain_float_ik_equals_the_array_pipeline(robots, name):
     robot = robots[name]
     solver = IK.solver_for(robot)
     rng = np.random.default_rng(43)
-    q, X = _random_poses(robot, rng, 80)
+    q, X = random_poses(robot, rng, 80)
     lo, hi = robot.limits.q_min, robot.limits.q_max
     q = np.clip(q, lo, hi)
     X = robot.fk(q)

@@ -14,6 +14,8 @@ import pitom
 import pitom.robot.ik as IK
 from pitom.robot import _kernels as K
 
+from robot_variants_support import random_poses
+
 NAMES = ("planar2", "puma560", "heavy6")
 
 
@@ -109,12 +111,6 @@ def test_a_tree_joint_off_the_tcp_branch_has_a_zero_column():
         assert code == 0 and _rel(out[4], g) <= 1e-12 and _rel(out[0], tau[0]) <= 1e-12 and _rel(out[1], tau[1]) <= 1e-12
 
 
-def _random_poses(robot, rng, n):
-    q = rng.uniform(-np.pi, np.pi, (n, robot.dof))
-    q[: n // 4, 4] = rng.choice([0.0, np.pi, 1e-12, -1e-11, 1e-9], n // 4)  # at / near the wrist singularity
-    return q, robot.fk(q)
-
-
 @pytest.mark.parametrize("name", ["puma560", "heavy6"])
 def test_opw_branch_equals_the_python_solver(robots, name):
     """Each of the 8 branches: the same why code as _OPWSolver._solve_lists and q to 1e-12 (θ4, θ6 alone are
@@ -123,7 +119,7 @@ def test_opw_branch_equals_the_python_solver(robots, name):
     solver = IK.solver_for(robot)
     opw = K.opw_array(solver.p, solver.k, solver.psi3, solver.base_inv, solver.tool_inv)
     rng = np.random.default_rng(63)
-    q, X = _random_poses(robot, rng, 80)
+    q, X = random_poses(robot, rng, 80)
     X[-6:, :3, 3] *= 4.0  # out of reach: why 3
     X[-3:, :2, 3] = 0.0  # wrist centre on axis 1: why 1 where b ≠ 0
     ref = q + rng.normal(0, 0.3, q.shape)
