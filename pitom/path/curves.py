@@ -109,8 +109,17 @@ class BezierCurve:
     def __init__(self, ctrl):
         self.ctrl = np.asarray(ctrl, float)
         u = np.linspace(0.0, 1.0, 401)
-        speed = np.linalg.norm(bezier_eval(self.ctrl, u)[1], axis=1)
-        scale = np.abs(self.ctrl - self.ctrl[0]).max()
+        if not np.all(np.isfinite(self.ctrl)):
+            raise PathError("Bézier curve: the control points have non-finite entries (NaN/inf)")
+        with np.errstate(over="ignore", invalid="ignore"):
+            _, d1, d2 = bezier_eval(self.ctrl, u)
+            speed = np.linalg.norm(d1, axis=1)
+            scale = np.abs(self.ctrl - self.ctrl[0]).max()
+        if not (np.all(np.isfinite(speed)) and np.all(np.isfinite(d2)) and np.isfinite(scale)):
+            raise PathError(
+                f"Bézier curve: the tangents overflow (control points up to {np.abs(self.ctrl).max():.3g} m); "
+                "give the control points in metres of the robot's workspace"
+            )
         if scale == 0.0 or speed.min() < 1e-9 * max(scale, 1e-300):
             raise PathError("Bézier curve has a zero tangent (cusp or coincident control points); "
                             "move the inner control points off the end points")

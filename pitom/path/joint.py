@@ -18,6 +18,24 @@ from ..errors import PathError
 from .segment import Segment, check_s, check_vector, real_array
 
 
+JOINT_POSITION_MAX = 1e3
+"""Largest |q| [rad or m] a joint path may reach: the bound robot files' joint ranges obey
+(pitom.robot.loader); well inside it f', f'' and the planner's products of them stay finite."""
+
+
+def check_joint_magnitude(ctrl: np.ndarray, name: str, rows) -> None:
+    """PathError naming the point (rows[i]) and joint if a point of ctrl (k, dof) has |q| > JOINT_POSITION_MAX
+    (a typo or a unit error: the tangents n ΔP and n(n − 1) Δ²P of a Bézier curve would overflow or
+    lose every digit of the path's shape)."""
+    over = np.argwhere(np.abs(ctrl) > JOINT_POSITION_MAX)
+    if over.size:
+        i, j = (int(x) for x in over[0])
+        raise PathError(
+            f"{name}: {rows[i]} joint {j + 1} = {ctrl[i, j]:.6g} is beyond |q| ≤ {JOINT_POSITION_MAX:g} rad (or m), "
+            "the range any robot file's joint limits stay in"
+        )
+
+
 def check_joint_range(ctrl: np.ndarray, robot, name: str,
                       hint: str = "move the control points inside [q_min, q_max]") -> None:
     """PathError naming s and the joint if the Bézier curve with control points ctrl (k, dof) leaves
@@ -73,6 +91,7 @@ class JointLine(Segment):
     def __init__(self, q0, q1, *, robot=None):
         self._q0 = check_vector(q0, None, "JointLine q0")
         self._q1 = check_vector(q1, self._q0.size, "JointLine q1")
+        check_joint_magnitude(np.array([self._q0, self._q1]), "JointLine", ("q0", "q1"))
         self._d = self._q1 - self._q0
         if np.linalg.norm(self._d) < 1e-12:
             raise PathError("JointLine: zero-length segment (q0 == q1); drop it or give a different target")
@@ -161,6 +180,7 @@ class JointBezier(Segment):
             )
         if not np.all(np.isfinite(ctrl)):
             raise PathError("JointBezier: ctrl_pts has non-finite entries (NaN/inf)")
+        check_joint_magnitude(ctrl, "JointBezier", [f"ctrl_pts[{i}]" for i in range(ctrl.shape[0])])
         if np.abs(ctrl - ctrl[0]).max() < 1e-12:
             raise PathError("JointBezier: zero-length segment (all control points coincide)")
         ctrl.setflags(write=False)

@@ -19,6 +19,8 @@ Schema (all per-joint fields are arrays of length dof; SI units: m, kg, kg·m²,
 from __future__ import annotations
 
 import difflib
+import math
+import os
 import tomllib
 from pathlib import Path
 
@@ -58,6 +60,39 @@ _SCHEMA = {
 }
 _KIND_KEYS = {"dh": ("d", "a", "alpha", "offset"), "urdf": ("file", "tcp_frame", "joints")}
 
+# Physically sensible magnitudes of every number of a robot file: (where.key, largest |value|, smallest
+# value of a quantity that must be > 0 (None: may be 0 or negative), unit). Far beyond any industrial
+# robot (a 1 km link, a 1000 t link, 1e5:1 gears), yet small enough that the products the dynamics
+# form (M_r ~ m·L², r²·J_m, r·τ_m, k/J_m, ...) stay many decades below the float range; a value
+# outside them is a typo or a unit error, rejected at load naming the key.
+_POSITION_MAX = 1e3  # m or rad: lengths, angles, joint limits, configurations, the tool
+_BOUNDS = {
+    "robot.gravity": (1e3, None, "m/s²"),
+    "kinematics.d": (_POSITION_MAX, None, "m"),
+    "kinematics.a": (_POSITION_MAX, None, "m"),
+    "kinematics.alpha": (_POSITION_MAX, None, "rad"),
+    "kinematics.offset": (_POSITION_MAX, None, "rad"),
+    "links.mass": (1e6, None, "kg"),
+    "links.com": (_POSITION_MAX, None, "m"),
+    "links.inertia": (1e12, None, "kg·m²"),
+    "drive.gear_ratio": (1e5, 1e-3, ""),
+    "drive.motor_inertia": (1e3, 1e-12, "kg·m²"),
+    "drive.stiffness": (1e12, 1e-6, "N·m/rad"),
+    "drive.damping": (1e12, None, "N·m·s/rad"),
+    "drive.viscous": (1e6, None, "N·m·s/rad"),
+    "drive.coulomb_pos": (1e6, None, "N·m"),
+    "drive.coulomb_neg": (1e6, None, "N·m"),
+    "drive.motor_torque_max": (1e6, 1e-9, "N·m"),
+    "drive.motor_speed_max": (1e6, 1e-9, "rad/s"),
+    "limits.q_min": (_POSITION_MAX, None, "rad or m"),
+    "limits.q_max": (_POSITION_MAX, None, "rad or m"),
+    "limits.qd_max": (1e11, None, "rad/s or m/s"),
+    "limits.tau_max": (1e11, None, "N·m or N"),
+    "tool.xyz": (_POSITION_MAX, None, "m"),
+    "tool.rpy": (_POSITION_MAX, None, "rad"),
+    "configurations": (_POSITION_MAX, None, "rad or m"),
+}
+
 
 def _unknown(key: str, known, where: str, path: Path) -> RobotFileError:
     hint = difflib.get_close_matches(key, list(known), n=1)
@@ -80,6 +115,28 @@ def _check_schema(doc: dict, path: Path) -> None:
                 raise _unknown(key, keys, f"key in [{section}]", path)
     kin = doc.get("kinematics", {})
     kind = kin.get("type")
+    if kind is not None and not isinstance(kind, str):
+        raise RobotFileError(f"{path}: [kinematics] type must be the string 'dh' or 'urdf', got {_toml_type(kind)} {kind!r:.60}")
+    for key in ("file", "tcp_frame"):
+        if key in kin and not isinstance(kin[key], str):
+            raise RobotFileError(f"{path}: [kinematics] {key} must be a string, got {_toml_type(kin[key])} {kin[key]!r:.60}")
+    if "joints" in kin and not (isinstance(kin["joints"], list) and all(isinstance(j, str) for j in kin["joints"])):
+        raise RobotFileError(f"{path}: [kinematics] joints must be a list of joint names (strings), got {kin['joints']!r:.60}")
+    for key in ("name", "description"):
+        value = doc.get("robot", {}).get(key)
+        if value is not None and not isinstance(value, str):
+            raise RobotFileError(f"{path}: [robot] {key} must be a string, got {_toml_type(value)} {value!r:.60}")
+    for key, table in doc.get("provenance", {}).items():
+        if not isinstance(table, dict):
+            raise RobotFileError(
+                f"{path}: [provenance] {key} must be a table of field = \"text\" (e.g. [provenance.{key}]), "
+                f"got {_toml_type(table)} {table!r:.60}"
+            )
+        for field, text in table.items():
+            if not isinstance(text, str):
+                raise RobotFileError(
+                    f"{path}: [provenance.{key}] \"{field}\" must be a string, got {_toml_type(text)} {text!r:.60}"
+                )
     if kind in _KIND_KEYS:
         other = [k for k in kin if k != "type" and k not in _KIND_KEYS[kind]]
         if other:
@@ -90,23 +147,60 @@ def _check_schema(doc: dict, path: Path) -> None:
         raise RobotFileError(f"{path}: [drive] gives {given} but not {missing}; give both (motor side, N·m)")
 
 
+def _toml_type(value) -> str:
+    return {bool: "a boolean", str: "a string", int: "an integer", float: "a number", list: "an array",
+            dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def _non_number(value):
+    """The first leaf of a nested TOML array that is not an int or a float (booleans count as not), or None."""
+    stack = [value]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, list):
+            stack.extend(v)
+        elif isinstance(v, bool) or not isinstance(v, (int, float)):
+            return v
+    return None
+
+
 def bundled_robots() -> list[str]:
     """Names of the robots shipped with pitom."""
     return sorted(p.stem for p in LIBRARY.glob("*.toml"))
 
 
+_NAME_MAX = 4096  # characters of a name or path (PATH_MAX on Linux); longer is refused before the file system sees it
+
+
 def _resolve(name_or_path) -> Path:
-    p = Path(name_or_path)
-    if p.suffix == ".toml" or p.exists():
-        if p.is_dir():
-            raise RobotFileError(f"robot file {p} is a folder, not a TOML file")
-        if not p.is_file():
-            raise RobotFileError(f"robot file {p} does not exist")
-        return p
-    candidate = LIBRARY / f"{name_or_path}.toml"
-    if not candidate.is_file():
+    if isinstance(name_or_path, os.PathLike):
+        name_or_path = os.fspath(name_or_path)
+    if not isinstance(name_or_path, str):
         raise RobotFileError(
-            f"unknown robot '{name_or_path}': not a file and not bundled (bundled: {', '.join(bundled_robots())})"
+            "load_robot: name_or_path must be a bundled robot's name or a robot TOML file's path (str or "
+            f"os.PathLike), got {type(name_or_path).__name__} {name_or_path!r:.60}"
+        )
+    shown = name_or_path if len(name_or_path) <= 80 else name_or_path[:60] + f"... ({len(name_or_path)} characters)"
+    if len(name_or_path) > _NAME_MAX or "\0" in name_or_path:
+        raise RobotFileError(
+            f"load_robot: name_or_path {shown!r} is not a robot name or a usable path "
+            f"({'a NUL character' if len(name_or_path) <= _NAME_MAX else f'longer than {_NAME_MAX} characters'})"
+        )
+    p = Path(name_or_path)
+    try:
+        if p.suffix == ".toml" or p.exists():
+            if p.is_dir():
+                raise RobotFileError(f"robot file {p} is a folder, not a TOML file")
+            if not p.is_file():
+                raise RobotFileError(f"robot file {p} does not exist")
+            return p
+        candidate = LIBRARY / f"{name_or_path}.toml"
+        found = candidate.is_file()
+    except OSError as exc:  # a name too long for one path component, a path through a file, ...
+        raise RobotFileError(f"load_robot: name_or_path {shown!r} is not a usable path: {exc.strerror}") from None
+    if not found:
+        raise RobotFileError(
+            f"unknown robot {shown!r}: not a file and not bundled (bundled: {', '.join(bundled_robots())})"
         )
     return candidate
 
@@ -123,9 +217,13 @@ def _array(table, key, where, path, n=None, default=None, width=()) -> np.ndarra
         value = default
     else:
         value = _get(table, key, where, path)
+    if isinstance(value, (list, int, float)):
+        bad = _non_number(value)
+        if bad is not None:
+            raise RobotFileError(f"{path}: [{where}] {key} is not numeric: it holds {_toml_type(bad)} {bad!r:.60}")
     try:
         arr = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise RobotFileError(f"{path}: [{where}] {key} is not numeric: {exc}") from None
     if n is not None and arr.shape[:1] != (n,):
         raise RobotFileError(f"{path}: [{where}] {key} has {arr.shape[:1] or 'no'} entries, expected {n}")
@@ -134,7 +232,30 @@ def _array(table, key, where, path, n=None, default=None, width=()) -> np.ndarra
         raise RobotFileError(f"{path}: [{where}] {key} must have shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise RobotFileError(f"{path}: [{where}] {key} has non-finite entries")
+    _check_bounds(arr, where if where == "configurations" else f"{where}.{key}", f"[{where}] {key}", path)
     return arr
+
+
+def _check_bounds(arr: np.ndarray, field: str, shown: str, path: Path) -> None:
+    """RobotFileError naming the key and the entry if arr leaves the range _BOUNDS gives for field."""
+    hi, lo, unit = _BOUNDS[field]
+    unit = f" {unit}" if unit else ""
+    flat = arr.reshape(-1)
+    over = np.flatnonzero(np.abs(flat) > hi)
+    if over.size:
+        i = int(over[0])
+        raise RobotFileError(
+            f"{path}: {shown}[{i}] = {flat[i]:.6g}{unit} is beyond the physically sensible |value| ≤ {hi:g}{unit} "
+            "(a typo or a unit error?)"
+        )
+    if lo is not None:
+        under = np.flatnonzero((flat > 0) & (flat < lo))
+        if under.size:
+            i = int(under[0])
+            raise RobotFileError(
+                f"{path}: {shown}[{i}] = {flat[i]:.6g}{unit} is below the physically sensible {lo:g}{unit} "
+                "(a typo or a unit error?)"
+            )
 
 
 def load_robot(name_or_path) -> Robot:
@@ -145,12 +266,19 @@ def load_robot(name_or_path) -> Robot:
             doc = tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise RobotFileError(f"{path}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise RobotFileError(
+            f"{path}: not UTF-8 text (TOML files are UTF-8): byte 0x{exc.object[exc.start]:02x} at offset {exc.start} "
+            f"cannot be decoded ({exc.reason})"
+        ) from None
+    except OSError as exc:
+        raise RobotFileError(f"{path}: cannot be read: {exc.strerror}") from None
     _check_schema(doc, path)
     for section in ("robot", "kinematics", "drive", "limits"):
         if section not in doc:
             raise RobotFileError(f"{path}: missing section [{section}]")
     meta, kin = doc["robot"], doc["kinematics"]
-    name = str(meta.get("name", path.stem))
+    name = meta.get("name", path.stem)
     gravity = _array(meta, "gravity", "robot", path, 3, default=[0.0, 0.0, -9.81])
     kind = _get(kin, "type", "kinematics", path)
     if kind == "dh":
@@ -174,20 +302,19 @@ def load_robot(name_or_path) -> Robot:
                     f"{path}: [links] joint {j + 1}: mass {mass[j]} kg and inertia {inertia[j].tolist()} kg·m² are "
                     "not a rigid body (need m >= 0 and principal moments >= 0)"
                 )
+        dh_args = (
+            d,
+            _array(kin, "a", "kinematics", path, n),
+            _array(kin, "alpha", "kinematics", path, n),
+            _array(kin, "offset", "kinematics", path, n, default=np.zeros(n)),
+            mass,
+            _array(links, "com", "links", path, n, width=(3,)),
+            inertia,
+            gravity,
+        )
+        q_range = {k: _array(limits_tab, k, "limits", path, n) for k in ("q_min", "q_max")}
         try:
-            model, flange = build_dh_model(
-                name,
-                d,
-                _array(kin, "a", "kinematics", path, n),
-                _array(kin, "alpha", "kinematics", path, n),
-                _array(kin, "offset", "kinematics", path, n, default=np.zeros(n)),
-                mass,
-                _array(links, "com", "links", path, n, width=(3,)),
-                inertia,
-                gravity,
-                q_min=_array(limits_tab, "q_min", "limits", path, n),
-                q_max=_array(limits_tab, "q_max", "limits", path, n),
-            )
+            model, flange = build_dh_model(name, *dh_args, **q_range)
         except (RuntimeError, ValueError) as exc:  # Pinocchio's own checks raise untyped errors
             raise RobotFileError(f"{path}: the DH model could not be built: {exc}") from None
         tcp_joint = n
@@ -206,7 +333,7 @@ def load_robot(name_or_path) -> Robot:
                 raise RobotFileError(f"{path}: URDF joints are {names}, the file expects {list(joints)}")
         model.gravity = pin.Motion(gravity, np.zeros(3))
         n = model.nv
-        frame_name = str(_get(kin, "tcp_frame", "kinematics", path))
+        frame_name = _get(kin, "tcp_frame", "kinematics", path)
         if not model.existFrame(frame_name):
             raise RobotFileError(f"{path}: URDF has no frame '{frame_name}'")
         frame = model.frames[model.getFrameId(frame_name)]
@@ -261,7 +388,7 @@ def load_robot(name_or_path) -> Robot:
             qd_max=_array(ltab, "qd_max", "limits", path, n) if "qd_max" in ltab else None,
             tau_max=_array(ltab, "tau_max", "limits", path, n) if "tau_max" in ltab else None,
         )
-        return Robot(
+        robot = Robot(
             name=name,
             model=model,
             tcp_parent_joint=tcp_joint,
@@ -270,7 +397,7 @@ def load_robot(name_or_path) -> Robot:
             drive=drive,
             limits=limits,
             configurations=configurations,
-            description=str(meta.get("description", "")),
+            description=meta.get("description", ""),
             provenance=Provenance(
                 sources=dict(prov.get("sources", {})),
                 assumptions=dict(prov.get("assumptions", {})),
@@ -279,3 +406,27 @@ def load_robot(name_or_path) -> Robot:
         )
     except RobotModelError as exc:
         raise RobotFileError(f"{path}: {exc}") from None
+    _check_dynamics_finite(robot, path)
+    return robot
+
+
+def _check_dynamics_finite(robot: Robot, path: Path) -> None:
+    """RobotFileError if the rigid model (5.1) is not finite at the middle of the joint range and at the
+    file's configurations, at the speed limits and an acceleration of qd_max/(1 ms) (the bounds of
+    _BOUNDS keep it so for DH files; a URDF brings its own numbers)."""
+    lim = robot.limits
+    mid = 0.5 * (lim.q_min + lim.q_max)
+    qd, qdd = lim.qd_max, 1e3 * lim.qd_max
+    for cname, q in [("the middle of the joint range", mid)] + [(f"configuration '{c}'", q)
+                                                                for c, q in robot.configurations.items()]:
+        with np.errstate(all="ignore"):
+            try:
+                values = (robot.mass_matrix(q), robot.inverse_dynamics(q, qd, qdd), robot.fk(q))
+            except RobotModelError as exc:
+                raise RobotFileError(f"{path}: the model cannot be evaluated at {cname}: {exc}") from None
+        for what, v in zip(("mass matrix M(q)", "inverse dynamics τ(q, qd_max, 1e3·qd_max)", "TCP pose"), values):
+            if not np.all(np.isfinite(v)):
+                raise RobotFileError(
+                    f"{path}: the {what} is not finite at {cname} (q = {np.round(q, 6).tolist()}): the file's "
+                    "numbers overflow the dynamics; check the lengths, masses, inertias and drive data"
+                )

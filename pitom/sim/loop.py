@@ -153,6 +153,29 @@ def _ticks(period: float, base: float, what: str) -> int:
     return k
 
 
+def _real_command(cmd, n: int, ctrl, t: float):
+    """The controller's command as a float64 array (n,) and None, or, for a complex command, the command
+    itself and the joint of its largest imaginary part (the caller stops with NON_FINITE). Shapes other
+    than (n,) and non-numeric commands (strings, booleans, None, objects) raise SimulationError."""
+    who = f"controller {type(ctrl).__name__}"
+    try:
+        arr = np.asarray(cmd)
+    except (TypeError, ValueError) as exc:  # ragged nestings
+        raise SimulationError(f"{who} returned a command that is not an array at t = {t:.4f} s ({exc})") from None
+    if arr.shape != (n,):
+        raise SimulationError(
+            f"{who} returned a command of shape {arr.shape} at t = {t:.4f} s; a motor torque of shape ({n},) is needed"
+        )
+    if arr.dtype.kind == "c":
+        return arr, int(np.argmax(np.abs(arr.imag)))
+    if arr.dtype.kind not in "iuf":
+        raise SimulationError(
+            f"{who} returned a command of dtype {arr.dtype} ({arr.tolist()!r:.60}) at t = {t:.4f} s; "
+            "a motor torque is an array of real numbers [N·m]"
+        )
+    return arr.astype(np.float64), None
+
+
 class Simulator:
     """Closed loop of reference → controller → elastic plant (see the module docstring)."""
 
@@ -248,12 +271,16 @@ class Simulator:
             if k % ctrl_every == 0:  # 3. control, 4. hold (saturated at the drive)
                 cmd = ctrl.command(t, meas, ref)
                 if type(cmd) is not np.ndarray or cmd.dtype != np.float64 or cmd.shape != (n,):
-                    cmd = np.asarray(cmd, dtype=float)
-                    if cmd.shape != (n,):
-                        raise SimulationError(
-                            f"controller {type(ctrl).__name__} returned a command of shape {cmd.shape} at "
-                            f"t = {t:.4f} s; a motor torque of shape ({n},) is needed"
-                        )
+                    cmd, j = _real_command(cmd, n, ctrl, t)
+                    if j is not None:  # a complex torque: stopped as a non-finite one, the drive outputs nothing
+                        log_x[k] = x
+                        if log_meas:
+                            log.q_m_meas[k] = meas.q_m
+                            log.qd_m_meas[k] = meas.qd_m
+                        reason, joint, rows = StopReason.NON_FINITE, j + 1, k + 1
+                        message = (f"joint {j + 1}: controller {type(ctrl).__name__} commanded a complex motor torque "
+                                   f"({cmd[j]}) at t = {t:.4f} s; a motor torque is real")
+                        break
                 # u is reused: the log keeps copies, and the plant reads it before the next command
                 held = cmd  # the raw command, held until the next servo tick
                 code, j = servo_checks(ref.q, meas.q_m, limits, cmd, u, sat, sat_count, sat_max)

@@ -132,24 +132,57 @@ def test_shaped_response_of_the_two_mode_model(model):
     assert np.max(np.abs(qz - uz)) > 1e3 * np.max(np.abs(qdyn - der[0]))
 
 
+@pytest.mark.portable
 def test_link_motion_against_an_ode_solver(model):
-    """The first-order-hold integration of (4.2) against DOP853 on the same piecewise-linear input."""
+    """The first-order-hold integration of (4.2) against DOP853 on the same piecewise-linear input.
+
+    The reference integrates each sample interval [t_k, t_k+1] on its own, where the input is one
+    linear function and the right-hand side is smooth (one solve across the kinks of u made DOP853's
+    error estimate unreliable there: its error, 1e-9, moved with the step sequence from machine to
+    machine). The tolerance is the reference's error bound, not a measured margin:
+
+    * DOP853 accepts a step when the RMS over the 4 states of err_i / (atol + rtol·|x_i|) is ≤ 1,
+      so each state's local error is ≤ √4 (atol + rtol·max|x_i|) =: ℓ_i;
+    * the error dynamics are those of (4.2) unforced, e(τ) = exp(Aτ) e(0), with A's eigenvalues
+      ±iω on the imaginary axis: |exp(Aτ)_ij| ≤ (|V| |V⁻¹|)_ij =: G_ij for every τ (A = V Λ V⁻¹);
+    * so the reference's global error is ≤ G (N_steps ℓ), plus the rounding of both methods,
+      G (N_samples · 16 ε max|x|) (a few ulps per step of Φx + Γ0u + Γ1Δu and of each DOP853 step).
+
+    Either bound is orders above the errors seen (1e-15 rad, 1e-13 rad/s) and orders below what a
+    wrong hold would give (a zero-order hold is off by ~ q̇ T/2 ≈ 1e-3 rad)."""
     _, q0, M, K = model
     T = 1e-3
     t = np.arange(0.0, 0.3, T)
     rng = np.random.default_rng(3)
     u = q0 + np.cumsum(rng.normal(0, 1e-3, (t.size, 2)), axis=0)
     q, qd = D.link_motion(M, K, T, u)
-    Kd = np.diag(K)
+    minv_k = np.linalg.solve(M, np.diag(K))
+    rtol, atol = 1e-13, 1e-15
+    x = np.concatenate([u[0], [0.0, 0.0]])
+    ref, n_steps = [x], 0
+    for k in range(t.size - 1):
+        slope = (u[k + 1] - u[k]) / T
 
-    def rhs(tt, x):
-        ui = np.array([np.interp(tt, t, u[:, j]) for j in range(2)])
-        return np.concatenate([x[2:], np.linalg.solve(M, Kd @ (ui - x[:2]))])
+        def rhs(tt, y, k=k, slope=slope):
+            return np.concatenate([y[2:], minv_k @ (u[k] + (tt - t[k]) * slope - y[:2])])
 
-    sol = solve_ivp(rhs, (0, t[-1]), np.concatenate([u[0], [0, 0]]), t_eval=t, method="DOP853",
-                    rtol=1e-11, atol=1e-13, max_step=T / 4)
-    np.testing.assert_allclose(q, sol.y[:2].T, atol=1e-9)
-    np.testing.assert_allclose(qd, sol.y[2:].T, atol=1e-7)
+        sol = solve_ivp(rhs, (t[k], t[k + 1]), x, method="DOP853", rtol=rtol, atol=atol)
+        assert sol.success
+        x = sol.y[:, -1]
+        ref.append(x)
+        n_steps += sol.t.size - 1
+    ref = np.array(ref)
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-minv_k, np.zeros((2, 2))]])
+    lam, V = np.linalg.eig(A)
+    assert np.abs(lam.real).max() <= 1e-9 * np.abs(lam).max()  # undamped: the bound G holds for all τ
+    G = np.abs(V) @ np.abs(np.linalg.inv(V))
+    x_max = np.abs(ref).max(axis=0)
+    local = np.sqrt(4.0) * (atol + rtol * x_max)
+    rounding = 16.0 * np.finfo(float).eps * x_max
+    bound = G @ (n_steps * local + t.size * rounding)
+    assert bound[:2].max() < 1e-6 and bound[2:].max() < 1e-4  # the bound is sharp enough to mean something
+    assert np.all(np.abs(q - ref[:, :2]) <= bound[:2])
+    assert np.all(np.abs(qd - ref[:, 2:]) <= bound[2:])
 
 
 def test_bad_inputs(model):
