@@ -1,22 +1,23 @@
 """Sensitivity of the study metrics to a 1e-12 perturbation of the initial plant state.
 
-The residual vibration after the stop is not a smooth function of the inputs: at standstill the
-motors' Coulomb friction f_c·sign(q̇_m) (pitom.robot.drive.Drive.motor_friction, a discontinuity
-the fixed-step RK4 of the plant integrates through) switches sign whenever a motor speed crosses
-zero, and which step a crossing falls on — hence the friction impulse — is decided by the last
-bits of the state. A rounding-level difference (1e-15 in a plan, 1e-12 in the start state) thus
-moves the post-stop TCP oscillation by up to a factor 2.5 on the low-stiffness loops (Case IV on
-the observer), while everything during the motion (motor error, path error, cycle time) is
-unchanged to ≤ 1e-6 relative. A single run's vibration is a sample; the study tests assert what
-holds on every member of this ensemble (tests/studies/test_compare.py cites the ranges).
+Under the plain sign() law of (3.1) (``--friction sign``) the residual vibration after the stop is
+not a smooth function of the inputs: at standstill the motors' Coulomb friction f_c·sign(q̇_m), a
+discontinuity the fixed-step RK4 of the plant integrates through, switches sign whenever a motor
+speed crosses zero, and which step a crossing falls on — hence the friction impulse — is decided by
+the last bits of the state. A rounding-level difference (1e-15 in a plan, 1e-12 in the start
+state) then moves the post-stop TCP oscillation by up to 1.8× (2.9× on its first mode) on the
+low-stiffness loops (Case IV on the observer). Under Karnopp's stick–slip law (the default,
+``--friction karnopp``; pitom.control.friction, docs/simulation.md) a stuck motor is held exactly
+and every metric agrees over the ensemble to the figures in docs/compare.md.
 
 Ensemble: member 0 = the unperturbed run, members 1..N = every ``Simulator.run`` of the study
 started from x0 + ``scale``·ξ, ξ ~ N(0, I) from ``numpy.random.default_rng(member)`` (one draw per
-run, in a fixed order). ``--friction off`` repeats it on plants without motor friction (the
-mechanism check: the spread should collapse).
+run, in a fixed order). ``--friction sign`` repeats it under the sign() law, ``--friction off`` on
+plants without motor friction (the mechanism check).
 
 Run:  .venv/bin/python benchmarks/study_sensitivity.py                 (compare study, 6 members, ≈ 1 min on 2 cores)
       .venv/bin/python benchmarks/study_sensitivity.py --study spc     (Chapter 6 residuals)
+      .venv/bin/python benchmarks/study_sensitivity.py --friction sign (the plain law of (3.1))
       .venv/bin/python benchmarks/study_sensitivity.py --friction off  (mechanism check)
 Prints, per configuration / case / metric: the unperturbed value, min and max over all members,
 and max/min.
@@ -35,9 +36,13 @@ METRICS = ("vibration_mm", "vibration_f1_mm", "settling_mm", "motor_err_j2_mrad"
 
 
 @contextlib.contextmanager
-def perturbed(member: int, scale: float = 1e-12, friction: bool = True):
-    """Within the block every ``Simulator.run`` starts from x0 + scale·ξ (member 0: unperturbed);
-    with ``friction=False`` every ElasticPlant is built without motor friction."""
+def perturbed(member: int, scale: float = 1e-12, friction="karnopp"):
+    """Within the block every ``Simulator.run`` starts from x0 + scale·ξ (member 0: unperturbed), and
+    every ElasticPlant built with motor friction uses the law ``friction`` (a FrictionModel value;
+    "off" builds them without motor friction), and so does every LinkObserver's motor model (which
+    keeps its friction with "off": the mechanism check removes it from the plant only)."""
+    from pitom.control.friction import FrictionModel
+    from pitom.control.observer import LinkObserver
     from pitom.sim import ElasticPlant, Simulator
 
     rng = np.random.default_rng(member)
@@ -49,19 +54,25 @@ def perturbed(member: int, scale: float = 1e-12, friction: bool = True):
             x = x + scale * rng.standard_normal(x.size)
         return run0(self, duration, x, **kw)
 
-    def init(self, robot, *, friction=True, **kw):
-        init0(self, robot, friction=friction and fr, **kw)
+    def init(self, robot, *, friction=FrictionModel.KARNOPP, **kw):
+        own = FrictionModel.resolve(friction)
+        init0(self, robot, friction=own if own is FrictionModel.OFF else fr, **kw)
 
-    fr = friction
-    Simulator.run, ElasticPlant.__init__ = run, init
+    def obs_init(self, robot, *, friction=FrictionModel.KARNOPP, **kw):
+        own = FrictionModel.resolve(friction)
+        obs0(self, robot, friction=own if own is FrictionModel.OFF or fr is FrictionModel.OFF else fr, **kw)
+
+    fr = FrictionModel.resolve(friction)
+    obs0 = LinkObserver.__init__
+    Simulator.run, ElasticPlant.__init__, LinkObserver.__init__ = run, init, obs_init
     try:
         yield
     finally:
-        Simulator.run, ElasticPlant.__init__ = run0, init0
+        Simulator.run, ElasticPlant.__init__, LinkObserver.__init__ = run0, init0, obs0
 
 
 # ------------------------------------------------------------------------------- compare study
-def compare_member(member: int, scale: float = 1e-12, friction: bool = True) -> dict:
+def compare_member(member: int, scale: float = 1e-12, friction="karnopp") -> dict:
     """{(configuration, case): row} of one ensemble member: half circle and joint line under both
     readings (Case II's filter is the same under both: run once per path), Case IV on the observer,
     the 2 × 20 ms double SMA variant (III/IV) and the S-curve mistuned by 5 % (Case I)."""
@@ -93,7 +104,7 @@ def compare_member(member: int, scale: float = 1e-12, friction: bool = True) -> 
 
 
 # ------------------------------------------------------------------------------- spc study
-def spc_member(member: int, scale: float = 1e-12, friction: bool = True) -> dict:
+def spc_member(member: int, scale: float = 1e-12, friction="karnopp") -> dict:
     """{(configuration, controller): row} of one member: Section 6.5 (heavy6 line, Controllers 3, 4,
     5 on the 10 % wrong model, tests/control/test_thesis_results.py) and Figure 6.4 (one joint,
     fast reference: peak link error during the motion and after t_f + 0.2 s, f-SPC vs SPC)."""
@@ -160,7 +171,7 @@ def mechanism(scale: float = 1e-12) -> str:
     from pitom.studies import compare as C
 
     lines = []
-    for friction in (True, False):
+    for friction in ("karnopp", "sign", "off"):
         runs = []
         for member in (0, 1):
             with perturbed(member, scale, friction):
@@ -178,7 +189,7 @@ def mechanism(scale: float = 1e-12) -> str:
         after = t > t_stop
         qd = a.log.qd_m[after]
         flips = [int(np.count_nonzero(np.diff(np.sign(qd[:, j])) != 0)) for j in range(qd.shape[1])]
-        lines.append(f"friction {'on ' if friction else 'off'}: stop at {t_stop:.3f} s; |ΔTCP| > 1 nm from {first(1e-9)}, "
+        lines.append(f"friction {friction}: stop at {t_stop:.3f} s; |ΔTCP| > 1 nm from {first(1e-9)}, "
                      f"> 1 µm from {first(1e-6)}; max |ΔTCP| {1e3 * d.max():.3g} mm; vibration {1e3 * a.vibration:.4g} vs "
                      f"{1e3 * b.vibration:.4g} mm; q̇_m sign changes after the stop per joint {flips} "
                      f"(of {int(after.sum())} steps)")
@@ -203,7 +214,7 @@ def _joint1():
         return load_robot(path)
 
 
-def ensemble(kind: str = "compare", members: int = 6, scale: float = 1e-12, friction: bool = True, jobs: int = 2):
+def ensemble(kind: str = "compare", members: int = 6, scale: float = 1e-12, friction="karnopp", jobs: int = 2):
     """[member 0 (unperturbed), 1..members] results of ``compare_member`` / ``spc_member``."""
     fn = {"compare": compare_member, "spc": spc_member}[kind]
     ids = list(range(members + 1))
@@ -231,14 +242,15 @@ def main(argv=None) -> int:
     p.add_argument("--study", choices=["compare", "spc", "mechanism"], default="compare")
     p.add_argument("--members", type=int, default=6, help="perturbed runs (besides the unperturbed one)")
     p.add_argument("--scale", type=float, default=1e-12, help="std of the initial-state perturbation")
-    p.add_argument("--friction", choices=["on", "off"], default="on")
+    p.add_argument("--friction", choices=["karnopp", "sign", "off"], default="karnopp",
+                   help="motor friction law of the plants (pitom.control.friction.FrictionModel)")
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--json", metavar="FILE", help="also write every member's rows to FILE")
     a = p.parse_args(argv)
     if a.study == "mechanism":
         print(mechanism(a.scale))
         return 0
-    res = ensemble(a.study, a.members, a.scale, a.friction == "on", a.jobs)
+    res = ensemble(a.study, a.members, a.scale, a.friction, a.jobs)
     print(f"{a.study} study, {a.members} members + unperturbed, x0 + {a.scale:g}·N(0, I), friction {a.friction}")
     print(table(res, METRICS if a.study == "compare" else None))
     if a.json:

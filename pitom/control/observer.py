@@ -38,7 +38,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ControlDesignError, SimulationError
-from .base import TRAJECTORY_PERIOD
+from .base import SERVO_PERIOD, TRAJECTORY_PERIOD
+from .friction import FrictionModel, motor_friction, stick_band
 from .feedforward import check_no_joint_damping
 
 
@@ -75,13 +76,17 @@ class LinkObserver:
     bandwidth : ω_o / 2π [Hz] (h_2 = ω_o²).
     damping : ζ_o (h_1 = 2ζ_o ω_o).
     period : T [s], its own rate; 500 Hz by default.
-    friction : use the motor friction model f_m(ω_m) in ω̂̇_m.
+    friction : the motor friction law f_m in ω̂̇_m, a :class:`~pitom.control.friction.FrictionModel`
+        (True: KARNOPP, the plant's default; False: OFF). Under KARNOPP a measured motor speed
+        within the plant's stick band at the servo period, |ω_m| ≤ Δv = T_s·max(f_c⁺, −f_c⁻)/J_m,
+        is a stuck motor: f_m = clip(T̂, f_c⁻, f_c⁺) of the modelled net torque
+        T̂ = u + r⁻¹K(q̂_r − q_m/r), so the model predicts ω̂̇_m = 0 for a motor the friction holds.
     initial : (q̂_r, p̂) at reset [rad, rad/s]; default: the rest state the motor position implies,
         q̂_r = q_m/r − K⁻¹G(q_m/r) (one fixed-point step), p̂ = ω_m/r.
     """
 
     def __init__(self, robot, *, bandwidth: float = 40.0, damping: float = 0.7,
-                 period: float = TRAJECTORY_PERIOD, friction: bool = True, initial=None,
+                 period: float = TRAJECTORY_PERIOD, friction=FrictionModel.KARNOPP, initial=None,
                  between_ticks: str = "hold"):
         if not bandwidth > 0:
             raise ControlDesignError(f"observer bandwidth must be > 0 Hz, got {bandwidth}")
@@ -92,7 +97,7 @@ class LinkObserver:
         check_no_joint_damping(robot, "LinkObserver")  # the innovation β(q_r − q̂_r) assumes D = 0
         self.robot = robot
         self.period = float(period)
-        self.friction = bool(friction)
+        self.friction = FrictionModel.resolve(friction, "LinkObserver friction")
         self.initial = initial
         if between_ticks not in ("motor", "hold"):
             raise ControlDesignError(f"between_ticks must be 'motor' or 'hold', got {between_ticks!r}")
@@ -103,6 +108,7 @@ class LinkObserver:
         d = robot.drive
         self._r, self._k, self._jm = d.gear_ratio, d.stiffness, d.motor_inertia
         self._u_max = d.motor_torque_max
+        self._band = stick_band(d, SERVO_PERIOD)
         beta = self._k / (self._r * self._jm)
         self.H1 = self.h1 / beta
         self.H2 = self.h2 / beta
@@ -110,10 +116,9 @@ class LinkObserver:
 
     # ------------------------------------------------------------------ model
     def _motor_acc(self, q_hat, q_m, w_m, u):
-        acc = u + self._k * (q_hat - q_m / self._r) / self._r
-        if self.friction:
-            acc = acc - self.robot.drive.motor_friction(w_m)
-        return acc / self._jm
+        """ω̂̇_m of (3.1b) with the model's link estimate: (T̂ − f_m(ω_m, T̂))/J_m."""
+        net = u + self._k * (q_hat - q_m / self._r) / self._r
+        return (net - motor_friction(self.robot.drive, self.friction, w_m, net, self._band)) / self._jm
 
     def _rhs(self, xi1, xi2, q_m, w_m, u):
         q_hat = xi1 + self.H1 * w_m

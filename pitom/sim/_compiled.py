@@ -219,64 +219,165 @@ def drive_array(drive) -> np.ndarray:
     )
 
 
+# friction codes (pitom.control.friction.FrictionModel.code) and the per-step motor modes
+OFF, SIGN, KARNOPP = 0, 1, 2
+STUCK, SLIP_POS, SLIP_NEG, FREE = 0, 1, -1, 2
+
+
 @nb.njit(**_JIT)
-def derivatives_into(parent, geom, drv, friction, x, u, W, out):
-    """ẋ of (3.1a)/(3.1b) written into ``out`` (see pitom.sim.plant for the equations)."""
+def motor_into(drv, friction, mode, x, u, tau, out):
+    """The motor half of ẋ (3.1b) and the joint torque −τ_s for (3.1a), written into ``tau`` and
+    ``out`` (out[:n] = q̇_r, out[2n:3n] = q̇_m, out[3n:] = q̈_m). ``mode[i]`` (KARNOPP only): STUCK —
+    the motor is held, q̇_m = q̈_m = 0 (friction balances the net torque); SLIP_POS / SLIP_NEG — the
+    Coulomb torque f_c⁺ / f_c⁻ held for the step, plus f_v q̇_m; FREE — the SIGN law at q̇_m."""
     n = drv.shape[1]
-    q = x[:n]
-    qd = x[n : 2 * n]
-    tau = out[n : 2 * n]  # used as scratch for the joint torque, overwritten by q̈ below
     for i in range(n):
         r = drv[0, i]
         ts = drv[1, i] * (x[i] - x[2 * n + i] / r) + drv[2, i] * (x[n + i] - x[3 * n + i] / r)
         tau[i] = -ts
-        qdm = x[3 * n + i]
-        fm = 0.0
-        if friction:
-            fm = drv[4, i] * qdm
-            if qdm > 0:
-                fm += drv[5, i]
-            elif qdm < 0:
-                fm += drv[6, i]
         out[i] = x[n + i]
+        qdm = x[3 * n + i]
+        m = mode[i] if friction == KARNOPP else FREE
+        if m == STUCK:
+            out[2 * n + i] = 0.0
+            out[3 * n + i] = 0.0
+            continue
+        fm = 0.0
+        if friction != OFF:
+            fm = drv[4, i] * qdm
+            if m == SLIP_POS or (m == FREE and qdm > 0):
+                fm += drv[5, i]
+            elif m == SLIP_NEG or (m == FREE and qdm < 0):
+                fm += drv[6, i]
         out[2 * n + i] = qdm
         out[3 * n + i] = (u[i] + ts / r - fm) / drv[3, i]
-    qdd = aba(parent, geom, q, qd, tau, W)
+
+
+@nb.njit(**_JIT)
+def decide_modes(drv, x, u, h, forced, mode):
+    """Karnopp's stick/slip decision of every motor for one step h [s] from its start state x
+    (pitom.control.friction). With the net torque T = u + r⁻¹τ_s (at q̇_m = 0) and the band
+    Δv = h·max(f_c⁺, −f_c⁻)/J_m:
+
+    - |q̇_m| ≤ Δv and f_c⁻ ≤ T ≤ f_c⁺: STUCK — q̇_m is set to 0 in x (in place);
+    - |q̇_m| ≤ Δv, T beyond the static limit and the motor at rest or moving its way: it breaks
+      away, SLIP_POS (T > f_c⁺) or SLIP_NEG (T < f_c⁻), its speed kept;
+    - otherwise (outside the band, or inside it moving against T) it slips the way it moves.
+
+    A motor marked in ``forced`` (it came to rest inside the previous try of this step, see
+    :func:`crossed`) is decided at rest: q̇_m ← 0, then STUCK or breakaway by T. STUCK and forced
+    motors are marked in ``forced`` (a reversal within the step then stops them). h = 0: the
+    continuous-time law, stick only at q̇_m = 0 exactly."""
+    n = drv.shape[1]
+    for i in range(n):
+        r = drv[0, i]
+        v = x[3 * n + i]
+        band = h * max(drv[5, i], -drv[6, i]) / drv[3, i]
+        if forced[i]:
+            v = 0.0
+            x[3 * n + i] = 0.0
+        if abs(v) <= band:
+            ts = drv[1, i] * (x[i] - x[2 * n + i] / r) + drv[2, i] * x[n + i]
+            net = u[i] + ts / r
+            if net > drv[5, i] and v >= 0:
+                mode[i] = SLIP_POS
+            elif net < drv[6, i] and v <= 0:
+                mode[i] = SLIP_NEG
+            elif drv[6, i] <= net <= drv[5, i]:
+                mode[i] = STUCK
+                forced[i] = True
+                x[3 * n + i] = 0.0
+            else:  # in the band, moving against a net torque beyond the limit: it reverses in this step
+                mode[i] = SLIP_POS if v > 0 else SLIP_NEG
+        else:
+            mode[i] = SLIP_POS if v > 0 else SLIP_NEG
+
+
+@nb.njit(**_JIT)
+def derivatives_into(parent, geom, drv, friction, mode, x, u, W, out):
+    """ẋ of (3.1a)/(3.1b) written into ``out`` (see pitom.sim.plant for the equations)."""
+    n = drv.shape[1]
+    tau = out[n : 2 * n]  # used as scratch for the joint torque, overwritten by q̈ below
+    motor_into(drv, friction, mode, x, u, tau, out)
+    qdd = aba(parent, geom, x[:n], x[n : 2 * n], tau, W)
     for i in range(n):
         out[n + i] = qdd[i]
 
 
 @nb.njit(**_JIT)
 def derivatives(parent, geom, drv, friction, x, u, W):
+    """ẋ at x; under KARNOPP the continuous-time law (band 0): a motor at exactly q̇_m = 0 sticks
+    while its net torque is within [f_c⁻, f_c⁺]."""
+    n = drv.shape[1]
     out = np.empty(x.shape[0])
-    derivatives_into(parent, geom, drv, friction, x, u, W, out)
+    mode = np.full(n, FREE)
+    y = x
+    if friction == KARNOPP:
+        y = x.copy()
+        decide_modes(drv, y, u, 0.0, np.zeros(n, dtype=np.bool_), mode)
+    derivatives_into(parent, geom, drv, friction, mode, y, u, W, out)
     return out
 
 
 @nb.njit(**_JIT)
+def crossed(drv, mode, forced, xn):
+    """After a KARNOPP step: mark in ``forced`` (and return True) every slipping motor whose speed
+    ended with the sign opposite to its held Coulomb torque — it came to rest inside the step, and
+    the step is repeated with it decided as a motor at rest (:func:`decide_modes`). A motor already
+    forced that ends reversed (its net torque reversed within the step) is stopped, q̇_m = 0
+    (friction removes that kinetic energy; it never adds energy)."""
+    n = drv.shape[1]
+    again = False
+    for i in range(n):
+        v = xn[3 * n + i]
+        if (mode[i] == SLIP_POS and v < 0) or (mode[i] == SLIP_NEG and v > 0):
+            if forced[i]:
+                xn[3 * n + i] = 0.0
+            else:
+                forced[i] = True
+                again = True
+    return again
+
+
+@nb.njit(**_JIT)
 def rk4(parent, geom, drv, friction, x, u, h, substeps, W):
-    """``substeps`` classical RK4 steps of size h/substeps under constant u; returns the new state."""
+    """``substeps`` classical RK4 steps of size h/substeps under constant u; returns the new state.
+    Under KARNOPP every motor's mode is decided at the start of each substep (:func:`decide_modes`)
+    and held through its four stages."""
     m = x.shape[0]
+    n = drv.shape[1]
     k1 = np.empty(m)
     k2 = np.empty(m)
     k3 = np.empty(m)
     k4 = np.empty(m)
     y = np.empty(m)
+    x0 = np.empty(m)
+    mode = np.full(n, FREE)
+    forced = np.zeros(n, dtype=np.bool_)
     xn = x.copy()
     hs = h / substeps
     for _ in range(substeps):
-        derivatives_into(parent, geom, drv, friction, xn, u, W, k1)
-        for j in range(m):
-            y[j] = xn[j] + 0.5 * hs * k1[j]
-        derivatives_into(parent, geom, drv, friction, y, u, W, k2)
-        for j in range(m):
-            y[j] = xn[j] + 0.5 * hs * k2[j]
-        derivatives_into(parent, geom, drv, friction, y, u, W, k3)
-        for j in range(m):
-            y[j] = xn[j] + hs * k3[j]
-        derivatives_into(parent, geom, drv, friction, y, u, W, k4)
-        for j in range(m):
-            xn[j] += (hs / 6.0) * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
+        x0[:] = xn
+        forced[:] = False
+        while True:
+            if friction == KARNOPP:
+                xn[:] = x0
+                decide_modes(drv, xn, u, hs, forced, mode)
+            derivatives_into(parent, geom, drv, friction, mode, xn, u, W, k1)
+            for j in range(m):
+                y[j] = xn[j] + 0.5 * hs * k1[j]
+            derivatives_into(parent, geom, drv, friction, mode, y, u, W, k2)
+            for j in range(m):
+                y[j] = xn[j] + 0.5 * hs * k2[j]
+            derivatives_into(parent, geom, drv, friction, mode, y, u, W, k3)
+            for j in range(m):
+                y[j] = xn[j] + hs * k3[j]
+            derivatives_into(parent, geom, drv, friction, mode, y, u, W, k4)
+            for j in range(m):
+                y[j] = xn[j] + (hs / 6.0) * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
+            if friction != KARNOPP or not crossed(drv, mode, forced, y):
+                break
+        xn[:] = y
     return xn
 
 

@@ -9,6 +9,28 @@ motor position and velocity on the motor side [rad, rad/s] (q_r ≈ q_m / r). In
 with the transmission torque τ_s = K (q_r − q_m / r) + D (q̇_r − q̇_m / r) (D: optional joint damping,
 zero in the thesis). q̈_r comes from the articulated-body algorithm on the link-only Pinocchio model
 (no r²J_m: the motor inertia sits on the motor side of the spring).
+
+Motor friction f_m (:class:`pitom.control.friction.FrictionModel`): KARNOPP (default) or the plain
+SIGN law of (3.1), or OFF. Under KARNOPP every RK4 (sub)step of size h is one discrete stick–slip
+decision per motor, made at the step's start state and held through the four stages:
+
+- |q̇_m| ≤ Δv = h·max(f_c⁺, −f_c⁻)/J_m (Karnopp's band, tied to the step) and f_c⁻ ≤ T ≤ f_c⁺ for
+  the net torque T = u + r⁻¹τ_s: the motor is *stuck* for the step, q̇_m is set to 0 and
+  q̇_m = q̈_m = 0 (friction balances T);
+- in the band with T beyond the static limit, at rest or moving the way T pushes: it *breaks away*
+  with the Coulomb torque f_c⁺ (T > f_c⁺) or f_c⁻ (T < f_c⁻) held for the step, its speed kept (so a
+  motor under f_c < |T| < 2 f_c accelerates out of the band instead of restarting from 0);
+- otherwise it slips with the Coulomb torque of its direction held for the step, plus f_v q̇_m;
+- a slipping motor whose speed ends the step with the opposite sign came to rest inside it: the step
+  is repeated with that motor decided as one at rest (a motor decided at rest that still ends
+  reversed, i.e. its net torque reversed within the step, is stopped at q̇_m = 0).
+
+Friction then never does positive work (it balances the net torque of a motor that does not move,
+opposes the motion of one that does, and the only state change it makes, q̇_m → 0, removes motor
+kinetic energy), and the result of a step is a piecewise smooth function of its start state whose
+switching surfaces (|q̇_m| = Δv, T = f_c±) a trajectory crosses transversally — rather than the
+SIGN law's chattering around q̇_m = 0, whose sign every step is decided by the last bits of the state
+(docs/simulation.md, "Motor friction").
 """
 
 from __future__ import annotations
@@ -20,7 +42,8 @@ from enum import Enum
 import numpy as np
 import pinocchio as pin
 
-from ..errors import SimulationError
+from ..control.friction import FrictionModel, motor_friction
+from ..errors import PitomError, SimulationError
 from . import _compiled
 
 
@@ -36,18 +59,25 @@ class PlantBackend(Enum):
 
 @dataclass(frozen=True)
 class PlantOptions:
-    """``friction``: motor friction f_m on (viscous and Coulomb) or off; ``substeps``: RK4 steps per
+    """``friction``: the :class:`FrictionModel` of the motor friction f_m; ``substeps``: RK4 steps per
     call of :meth:`ElasticPlant.step`; ``backend``: the :class:`PlantBackend` in use."""
 
-    friction: bool = True
+    friction: FrictionModel = FrictionModel.KARNOPP
     substeps: int = 1
     backend: PlantBackend = PlantBackend.PINOCCHIO
 
 
 class ElasticPlant:
-    """Flexible-joint robot (3.1) integrated with classical RK4."""
+    """Flexible-joint robot (3.1) integrated with classical RK4.
 
-    def __init__(self, robot, *, friction: bool = True, substeps: int = 1, backend=PlantBackend.AUTO):
+    ``friction``: a :class:`FrictionModel` (or its value); True is KARNOPP (the default), False OFF.
+    """
+
+    def __init__(self, robot, *, friction=FrictionModel.KARNOPP, substeps: int = 1, backend=PlantBackend.AUTO):
+        try:
+            friction = FrictionModel.resolve(friction, "ElasticPlant friction")
+        except PitomError as e:
+            raise SimulationError(str(e)) from None
         if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
             raise SimulationError(f"substeps must be a positive integer, got {substeps!r}")
         try:
@@ -62,7 +92,7 @@ class ElasticPlant:
                 f"{robot.name}: the compiled plant needs revolute-z joints only; use backend='pinocchio'"
             )
         self.robot = robot
-        self.options = PlantOptions(friction=bool(friction), substeps=int(substeps), backend=backend)
+        self.options = PlantOptions(friction=friction, substeps=int(substeps), backend=backend)
         self.dof = n = robot.dof
         d = robot.drive
         self._r = d.gear_ratio
@@ -70,13 +100,16 @@ class ElasticPlant:
         self._k = d.stiffness
         self._d = d.damping
         self._has_damping = bool(np.any(d.damping > 0))
-        self._jm_inv = 1.0 / d.motor_inertia
         self._model = robot.model
         self._data = robot.model.createData()
         self._slices = (slice(0, n), slice(n, 2 * n), slice(2 * n, 3 * n), slice(3 * n, 4 * n))
         self._aba = pin.aba
+        self._drv = _compiled.drive_array(d)
+        self._code = friction.code
+        self._mode = np.full(n, _compiled.FREE)
+        self._forced = np.zeros(n, dtype=bool)
         if backend is PlantBackend.COMPILED:
-            self._kernel_args = _compiled.model_arrays(robot.model) + (_compiled.drive_array(d), self.options.friction)
+            self._kernel_args = _compiled.model_arrays(robot.model) + (_compiled.drive_array(d), friction.code)
             self._work = np.zeros(_compiled.workspace_size(n))
 
     # ------------------------------------------------------------------ state helpers
@@ -131,11 +164,17 @@ class ElasticPlant:
             tau = tau + self._d * (qd_r - qd_m * self._rinv)
         return tau
 
-    def motor_friction(self, qd_m) -> np.ndarray:
-        """f_m(q̇_m) [N·m] as the plant applies it: the drive's friction, or zero with friction off."""
-        if not self.options.friction:
-            return np.zeros_like(qd_m)
-        return self.robot.drive.motor_friction(qd_m)
+    def motor_friction(self, qd_m, net=None) -> np.ndarray:
+        """f_m [N·m] of the plant's law in continuous time at motor speed q̇_m [rad/s]: SIGN's
+        f_v q̇_m + f_c sign(q̇_m); under KARNOPP a motor at exactly q̇_m = 0 gets clip(T, f_c⁻, f_c⁺)
+        of its net torque ``net`` = T = u + r⁻¹τ_s [N·m] (needed then); zero with friction OFF."""
+        model = self.options.friction
+        qd_m = np.asarray(qd_m, dtype=float)
+        if model is FrictionModel.KARNOPP and net is None:
+            if np.any(qd_m == 0):
+                raise SimulationError("motor_friction: KARNOPP at q̇_m = 0 needs the net torque (net=)")
+            net = np.zeros_like(qd_m)
+        return motor_friction(self.robot.drive, model, qd_m, net, 0.0)
 
     # ------------------------------------------------------------------ dynamics
     def derivatives(self, x, u) -> np.ndarray:
@@ -145,25 +184,24 @@ class ElasticPlant:
             return _compiled.derivatives(*self._kernel_args, x, u, self._work)
         return self._derivatives_numpy(x, u)
 
-    def _derivatives_numpy(self, x, u) -> np.ndarray:
+    def _derivatives_numpy(self, x, u, mode=None) -> np.ndarray:
+        """ẋ with the Pinocchio ABA; ``mode`` the motors' held stick–slip modes (KARNOPP), by default
+        the continuous-time law at x (band 0, as :func:`pitom.sim._compiled.derivatives`)."""
         n = self.dof
-        q_r, qd_r, q_m, qd_m = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
-        tau_s = self._k * (q_r - q_m * self._rinv)
-        if self._has_damping:
-            tau_s += self._d * (qd_r - qd_m * self._rinv)
-        qdd_r = self._aba(self._model, self._data, q_r, qd_r, -tau_s)
-        acc_m = u + tau_s * self._rinv
-        if self.options.friction:
-            acc_m = acc_m - self.motor_friction(qd_m)
+        if mode is None:
+            mode = self._mode
+            if self._code == _compiled.KARNOPP:
+                x = x.copy()
+                _compiled.decide_modes(self._drv, x, u, 0.0, np.zeros(n, dtype=bool), mode)
         out = np.empty(4 * n)
-        out[:n] = qd_r
-        out[n : 2 * n] = qdd_r
-        out[2 * n : 3 * n] = qd_m
-        out[3 * n :] = acc_m * self._jm_inv
+        tau = np.empty(n)
+        _compiled.motor_into(self._drv, self._code, mode, x, u, tau, out)  # the motor half of (3.1b), shared
+        out[n : 2 * n] = self._aba(self._model, self._data, x[:n], x[n : 2 * n], tau)
         return out
 
     def step(self, x, u, dt: float) -> np.ndarray:
-        """Advance x by dt [s] under constant (zero-order-held) u with ``substeps`` RK4 steps."""
+        """Advance x by dt [s] under constant (zero-order-held) u with ``substeps`` RK4 steps (under
+        KARNOPP each with its stick–slip decision, module docstring)."""
         n = self.dof
         if type(x) is not np.ndarray or x.dtype != np.float64 or x.shape != (4 * n,):
             x = np.ascontiguousarray(self._vector(x, 4 * n, "state x"))
@@ -175,13 +213,24 @@ class ElasticPlant:
             return _compiled.rk4(*self._kernel_args, x, u, dt, self.options.substeps, self._work)
         h = dt / self.options.substeps
         f = self._derivatives_numpy
+        karnopp = self._code == _compiled.KARNOPP
+        mode, forced = np.full(n, _compiled.FREE), self._forced
         with np.errstate(all="ignore"):  # a diverging state is caught by the caller's checks
             for _ in range(self.options.substeps):
-                k1 = f(x, u)
-                k2 = f(x + (0.5 * h) * k1, u)
-                k3 = f(x + (0.5 * h) * k2, u)
-                k4 = f(x + h * k3, u)
-                x = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+                x0 = x
+                forced[:] = False
+                while True:  # the same stick–slip steps as pitom.sim._compiled.rk4
+                    if karnopp:
+                        x = x0.copy()
+                        _compiled.decide_modes(self._drv, x, u, h, forced, mode)
+                    k1 = f(x, u, mode)
+                    k2 = f(x + (0.5 * h) * k1, u, mode)
+                    k3 = f(x + (0.5 * h) * k2, u, mode)
+                    k4 = f(x + h * k3, u, mode)
+                    y = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+                    if not karnopp or not _compiled.crossed(self._drv, mode, forced, y):
+                        break
+                x = y
         return x
 
     def step_checked(self, x, u, dt: float, qd_runaway: np.ndarray) -> tuple[np.ndarray, int, int]:

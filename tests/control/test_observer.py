@@ -41,8 +41,8 @@ class _Watched(CascadedPD):
 
 def test_observer_converges_during_motion_puma560(puma560):
     """From a 10 mrad, zero-speed wrong start, while all six joints move 0.4 rad (0.96 s double-SMA
-    TVP), the 500 Hz observer's error falls by more than three orders of magnitude within 0.3 s;
-    after the stop the standstill friction weakness shows on the wrist."""
+    TVP), the 500 Hz observer's position error falls by almost three orders of magnitude within 0.3 s;
+    after the stop a stuck motor leaves its link unobserved."""
     q0 = np.array(puma560.configuration("qn"))
     prof = SmoothTVP(sd_max=1.5, sdd_max=6.0, t1=0.02, t2=0.02)
     fn = joint_line_reference(q0, np.full(6, 0.4), prof)
@@ -58,13 +58,19 @@ def test_observer_converges_during_motion_puma560(puma560):
     assert eq[0] == pytest.approx(0.01, rel=1e-6)
     moving = (t > 0.3) & (t < prof.duration - 0.05)
     assert eq[moving].max() < 1e-5 * 1.5  # ≤ 15 µrad, from 10 mrad
-    assert ep[moving].max() < 5e-3 and ep[moving].max() < 2e-3 * ep.max()  # rad/s; transient peak ≈ 3.8 rad/s
-    # the known weakness (docs/control.md Section 7): at standstill the Coulomb friction of a near-
-    # zero ω_m switches and the injection scales it by h_1 r/k — huge on puma560's soft joint 6
-    # (k = 5.7 N·m/rad): measured up to 100 mrad of estimate error within 0.5 s after the stop,
-    # joints 4/5 12/19 mrad, the arm joints ≤ 1.6 mrad. Pinned so that a fix shows up here.
+    # rad/s; transient peak ≈ 3.8 rad/s. Measured 8.1e-3 (4.0e-3 on the SIGN-law plant): under
+    # Karnopp's friction the wrist motors stick at the start and break away at once, which rings
+    # the undamped wrist modes (link acceleration p2p on joints 4/6 7.2/10.4 vs 2.8/3.5 rad/s² under
+    # SIGN, whose chattering damped them), and the 'hold' extrapolation between observer ticks
+    # lags a vibrating link
+    assert ep[moving].max() < 1.2e-2 and ep[moving].max() < 3e-3 * ep.max()
+    # after the stop: with Karnopp's friction in plant and observer (docs/control.md) a stuck motor
+    # carries no information about its link (friction absorbs the spring torque, the innovation is
+    # zero) and the estimate keeps the error it had when the motor stuck — measured 22 mrad on
+    # puma560's soft joint 6 (k = 5.7 N·m/rad), joints 4/5 1.8/2.5 mrad, the arm ≤ 0.8 mrad; the SIGN
+    # law's switching at a near-zero ω_m made it 100 mrad (12/19 mrad on joints 4/5)
     e_after = np.stack([np.abs(r[1]) for r in ctrl.record])[t > prof.duration]
-    assert e_after[:, 5].max() > 0.02 and e_after[:, :3].max() < 5e-3
+    assert e_after[:, 5].max() < 0.05 and e_after[:, 3:5].max() < 8e-3 and e_after[:, :3].max() < 3e-3
 
 
 def test_observer_error_polynomial(heavy6):

@@ -126,7 +126,10 @@ def test_safety_stop_on_an_unstable_loop(robot):
     plant = ElasticPlant(robot)
     q0 = robot.configuration("home")
     x0 = plant.rest_state_for_motor(robot.drive.gear_ratio * q0)
-    x0[6] += 1e-3  # a small disturbance on the motor speed of joint 1
+    # a disturbance of motor 1 the friction cannot hold (positive feedback 2.5 N·m against its
+    # 0.78 N·m Coulomb friction; a motor-speed kick of 1e-3 rad/s is inside Karnopp's stick band and
+    # stops in one step, docs/simulation.md)
+    x0[4] += 0.5
     sim = Simulator(plant, PositiveFeedback(robot, 5.0), HoldReference(q0))
     with np.errstate(all="raise"):  # no floating-point overflow may happen on the way
         res = sim.run(5.0, x0)
