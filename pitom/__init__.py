@@ -5,6 +5,7 @@ The curated public API; see README.md for the numerical contracts and units (SI 
 
 from .errors import (
     ControlDesignError,
+    MotionError,
     PathError,
     PitomError,
     PlanningError,
@@ -23,7 +24,9 @@ from .control import (
     HoldReference,
     LinkObserver,
     ReferenceSample,
+    TrajectoryReference,
 )
+from .motion import Executor, MotionEvent, MoveC, MoveJ, MoveL, Trajectory, Wait, plan_motion
 from .path import CartesianArc, CartesianBezier, CartesianLine, JointBezier, JointLine, blend, speed_handover
 from .planning import SCurvePlan, TVPPlan, plan_scurve, plan_segment
 from .robot import Robot, bundled_robots, load_robot
@@ -32,6 +35,16 @@ from .sim import ElasticPlant, MotorEncoder, SafetyLimits, Simulator, StopReason
 __version__ = "0.1.0"
 
 __all__ = [
+    "Executor",
+    "MotionError",
+    "MotionEvent",
+    "MoveC",
+    "MoveJ",
+    "MoveL",
+    "Trajectory",
+    "TrajectoryReference",
+    "Wait",
+    "plan_motion",
     "CartesianArc",
     "CartesianBezier",
     "CartesianLine",

@@ -35,3 +35,8 @@ class ControlDesignError(PitomError, ValueError):
 
 class SimulationError(PitomError, RuntimeError):
     """A simulation was configured inconsistently (periods, shapes, initial state)."""
+
+
+class MotionError(PitomError, ValueError):
+    """A motion program cannot be planned as asked (pitom.motion): an unreachable target, an
+    impossible zone, a bad move. The message names the move (its index and its ``name``)."""

@@ -6,7 +6,7 @@ Segments: :class:`JointLine`, :class:`JointBezier` (joint space), :class:`Cartes
 :func:`blend`, :func:`speed_handover` ((5.30)–(5.32)). See docs/paths.md.
 """
 
-from .blend import BlendReport, TransitionKind, blend, speed_handover
+from .blend import BlendReport, TransitionKind, blend, blend_transition, speed_handover
 from .cartesian import CartesianArc, CartesianBezier, CartesianLine, CartesianSegment, CartesianTransition
 from .joint import JointBezier, JointLine
 from .segment import Segment
@@ -23,5 +23,6 @@ __all__ = [
     "Segment",
     "TransitionKind",
     "blend",
+    "blend_transition",
     "speed_handover",
 ]

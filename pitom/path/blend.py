@@ -31,6 +31,7 @@ geometry depends only on the segments and ρ, never on speeds (requirement (ii) 
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 from dataclasses import dataclass
 
@@ -132,11 +133,44 @@ def _cut(fn, w, rho, from_end: bool):
     return float(brentq(f, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200))
 
 
-def blend(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None):
-    """Blend consecutive segments at bypass radius ρ: returns (seg_a_cut, transition, seg_b_cut, BlendReport).
+def _closed_form_cut(seg, rho, from_end):
+    """The cut s of a Cartesian line or arc in closed form (the TCP moves by arc length), else None.
 
-    See the module docstring for the curves, units and the radius rule.
+    Line: |p(s) − p_w| = (1 − s)L (from the end) or sL → s = 1 − ρ/L, ρ/L. Arc of radius r and angle
+    φ: the chord to the end point is 2r sin(Δφ/2) → Δφ = 2 asin(ρ/2r), s = 1 − Δφ/φ or Δφ/φ (ρ ≤ the
+    half-chord rule keeps Δφ ≤ φ/2 < π)."""
+    if not isinstance(seg, CartesianSegment) or isinstance(seg, CartesianTransition):
+        return None
+    pos = seg._pos
+    if isinstance(pos, LineCurve):
+        frac = rho / pos.length
+    elif isinstance(pos, ArcCurve):
+        x = rho / (2.0 * pos.r)
+        if not x <= 1.0:
+            return None
+        frac = 2.0 * np.arcsin(x) / abs(pos.angle)
+    else:
+        return None
+    if not 0.0 < frac < 1.0:
+        return None
+    return 1.0 - frac if from_end else frac
+
+
+def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None, joint_cut: str = "tcp"):
+    """The transition of :func:`blend` without building the cut segments: (transition, BlendReport).
+
+    ``joint_cut``: where a joint-space segment is cut — ``"tcp"`` (default, as :func:`blend`): where its
+    TCP crosses the sphere of radius ρ about the waypoint; ``"fraction"``: at the fraction ρ/c of its
+    parameter from the waypoint, c the TCP chord of the segment (the distance of its end points' TCPs;
+    joint-space distance without a robot) — the joint-space rule of :mod:`pitom.motion`: exact where the
+    TCP moves uniformly, no root search, and the half-chord rule keeps the cut in the segment's half at
+    the waypoint. Cartesian segments are always cut on the sphere (closed form for lines and arcs).
+
+    The report's ``sd_factor_in`` / ``sd_factor_out`` are the (5.32) factors against the *uncut*
+    segments' parameters: ṡ_c(0) = sd_factor_in · ṡ_a(s_cut_a) and ṡ_b(s_cut_b) = sd_factor_out · ṡ_c(1).
     """
+    if joint_cut not in ("tcp", "fraction"):
+        raise PathError(f"blend: joint_cut must be 'tcp' or 'fraction', got {joint_cut!r}")
     for name, seg in (("seg_a", seg_a), ("seg_b", seg_b)):
         if not isinstance(seg, (JointLine, JointBezier, CartesianSegment)) or isinstance(seg, CartesianTransition):
             raise PathError(f"blend: {name} must be a JointLine, JointBezier or Cartesian segment (not a transition), "
@@ -172,15 +206,21 @@ def blend(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None):
             f"blend: radius {rho_req} {units} reduced to {rho:.3e} by {limited_by}, too small to blend; "
             "the segment barely moves the TCP — stop at the waypoint (no blend) or lengthen the segment"
         )
-    s_a = _cut(fa, w, rho, from_end=True)
-    s_b = _cut(fb, w, rho, from_end=False)
-    a_cut, b_cut = seg_a.sub(0.0, s_a), seg_b.sub(s_b, 1.0)
 
+    def cut(seg, fn, chord, from_end):
+        if joint_cut == "fraction" and not isinstance(seg, CartesianSegment):
+            return 1.0 - rho / chord if from_end else rho / chord
+        s = _closed_form_cut(seg, rho, from_end)
+        return _cut(fn, w, rho, from_end=from_end) if s is None else s
+
+    s_a = cut(seg_a, fa, chord_a, True)
+    s_b = cut(seg_b, fb, chord_b, False)
+
+    qa, dqa, _ = seg_a.evaluate(s_a)
+    qb, dqb, _ = seg_b.evaluate(s_b)
     if cart_a and cart_b:
-        trans, kind = _cartesian_transition(seg_a, seg_b, a_cut, b_cut, s_a, s_b, rho)
+        trans, kind = _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, qa)
     else:
-        qa, dqa, _ = seg_a.evaluate(s_a)
-        qb, dqb, _ = seg_b.evaluate(s_b)
         ua, ub = _unit(dqa, "blend (seg_a at the cut)"), _unit(dqb, "blend (seg_b at the cut)")
         ctrl = np.array([qa, qa + (2.0 / 3.0) * np.linalg.norm(qw - qa) * ua,
                          qb - (2.0 / 3.0) * np.linalg.norm(qb - qw) * ub, qb])
@@ -189,11 +229,27 @@ def blend(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None):
         check_joint_range(ctrl, limit_robot, "blend: the joint-space transition",
                           hint="use a smaller radius or move the waypoint away from the limit")
         trans, kind = JointBezier(ctrl, robot=limit_robot), TransitionKind.JOINT_BEZIER
+    _, dc0, _ = trans.evaluate(0.0)
+    _, dc1, _ = trans.evaluate(1.0)
     report = BlendReport(
         radius_requested=rho_req, radius_used=rho, reduced=rho < rho_req, limited_by=limited_by, units=units,
         s_cut_a=s_a, s_cut_b=s_b, kind=kind,
-        sd_factor_in=speed_handover(a_cut, trans), sd_factor_out=speed_handover(trans, b_cut),
+        sd_factor_in=float(np.linalg.norm(dqa) / np.linalg.norm(dc0)),
+        sd_factor_out=float(np.linalg.norm(dc1) / np.linalg.norm(dqb)),
     )
+    return trans, report
+
+
+def blend(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None, joint_cut: str = "tcp"):
+    """Blend consecutive segments at bypass radius ρ: returns (seg_a_cut, transition, seg_b_cut, BlendReport).
+
+    See the module docstring for the curves, units and the radius rule, and :func:`blend_transition`
+    for ``joint_cut``. The report's (5.32) factors are against the cut segments.
+    """
+    trans, rep = blend_transition(seg_a, seg_b, radius, robot=robot, joint_cut=joint_cut)
+    a_cut, b_cut = seg_a.sub(0.0, rep.s_cut_a), seg_b.sub(rep.s_cut_b, 1.0)
+    report = dataclasses.replace(rep, sd_factor_in=speed_handover(a_cut, trans),
+                                 sd_factor_out=speed_handover(trans, b_cut))
     return a_cut, trans, b_cut, report
 
 
@@ -204,12 +260,12 @@ def _slerp_parts(seg):
     return np.zeros(3)  # position-only robots: orientation is not part of the task
 
 
-def _cartesian_transition(seg_a, seg_b, a_cut, b_cut, s_a, s_b, rho):
+def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
     robot = seg_a.robot
     if seg_a.translation_length < 1e-9 or seg_b.translation_length < 1e-9:
         raise PathError("blend: a pure reorientation segment has no TCP path to blend along; stop at the waypoint")
-    P0 = a_cut._pos.eval(np.array([1.0]))[0][0]
-    P3 = b_cut._pos.eval(np.array([0.0]))[0][0]
+    P0 = seg_a._pos.eval(np.array([s_a]))[0][0]
+    P3 = seg_b._pos.eval(np.array([s_b]))[0][0]
     ta, tb = seg_a.tangent(s_a), seg_b.tangent(s_b)
     if isinstance(seg_a, CartesianLine) and isinstance(seg_b, CartesianLine):
         # turning angle δ = atan2(|t_a × t_b|, t_a·t_b): full precision at any δ (arccos(t_a·t_b) has an
@@ -238,5 +294,5 @@ def _cartesian_transition(seg_a, seg_b, a_cut, b_cut, s_a, s_b, rho):
     R_w = seg_a._orient.eval(np.array([1.0]))[0][0]
     orient = Superposed(R_w, r_a, r_b, s_a, A / seg_a.translation_length, s_b, A / seg_b.translation_length)
     opts = dict(seg_a._opts)
-    trans = CartesianTransition(robot, pos, orient, a_cut.q_end, **opts)
+    trans = CartesianTransition(robot, pos, orient, q_a, **opts)
     return trans, kind

@@ -566,11 +566,43 @@ class CartesianSegment(Segment):
         return dp[0] / np.linalg.norm(dp[0])
 
     def sub(self, s0, s1):
+        """The part s ∈ [s0, s1] as a segment of the same kind over [0, 1] (σ = (s − s0)/(s1 − s0)).
+
+        No new construction check: the part lies on this segment, which was checked on its grid, so
+        the part's grid is this one's points inside (s0, s1) with the solutions there (the same
+        branch, the same IK references) and the two new ends, evaluated on this segment. Costs two
+        evaluations instead of a ``check_points`` continuation."""
         s0, s1 = self._check_sub(s0, s1)
-        q0 = self.evaluate(s0)[0]
+        q0, dq0, _ = self.evaluate(s0)
+        q1, dq1, _ = self.evaluate(s1)
         obj = object.__new__(type(self))
-        obj._setup(self.robot, self._pos.sub(s0, s1), self._orient.sub(s0, s1), q0, **self._opts)
+        obj._setup_part(self, s0, s1, q0, q1, dq0, dq1)
         return obj
+
+    def _setup_part(self, parent, s0, s1, q0, q1, dq0, dq1):
+        """The state of ``parent.sub(s0, s1)`` from the parent's construction grid (see :meth:`sub`)."""
+        self._name, self._opts = parent._name, parent._opts
+        self.robot, self.dof = parent.robot, parent.dof
+        self._pos, self._orient = parent._pos.sub(s0, s1), parent._orient.sub(s0, s1)
+        self._solver, self._rows, self._position_only = parent._solver, parent._rows, parent._position_only
+        self.translation_length = float(self._pos.length)
+        self.rotation_angle = 0.0 if self._position_only else float(self._orient.angle)
+        self.rotation_length = parent.rotation_length
+        self.length = float(np.hypot(self.translation_length, self.rotation_length * self.rotation_angle))
+        if self.length < 1e-9:
+            raise PathError(f"{self._name}.sub({s0}, {s1}): zero-length part; take a longer part")
+        gs = parent._grid_s
+        inner = np.flatnonzero((gs > s0) & (gs < s1))
+        span = s1 - s0
+        self._grid_s = np.concatenate([[0.0], (gs[inner] - s0) / span, [1.0]])
+        self._grid_q = np.vstack([q0, parent._grid_q[inner], q1])
+        if hasattr(parent, "_grid_dq"):  # DLS: f' on the grid, in the part's parameter (× span)
+            self._grid_dq = np.vstack([dq0, parent._grid_dq[inner], dq1]) * span
+        self._branch = parent._branch
+        self._kin = parent._kin
+        self._grid_list = self._grid_s.tolist()
+        self._all_rows = parent._all_rows
+        self._prm = self._compiled_data()
 
     def __repr__(self):
         return (f"{self._name}({self.robot.name}, length={self.length:.6g} m, "

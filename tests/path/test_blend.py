@@ -149,7 +149,7 @@ def test_joint_blend_without_robot_measures_radius_in_joint_space():
 def test_geometry_does_not_depend_on_speeds(gen, robots):
     """The blend takes no speeds; rebuilding gives the identical path, and (5.32) keeps q̇ continuous
     for any boundary speed ṡ, so whatever speeds are planned later the path is this one."""
-    assert list(inspect.signature(blend).parameters) == ["seg_a", "seg_b", "radius", "robot"]
+    assert list(inspect.signature(blend).parameters) == ["seg_a", "seg_b", "radius", "robot", "joint_cut"]
     robot = robots["heavy6"]
     seg_a, seg_b = gen.random_pair("line", "line", robot, np.random.default_rng(5))
     first = blend(seg_a, seg_b, 0.03)

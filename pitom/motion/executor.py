@@ -1,0 +1,65 @@
+"""The streaming form of :func:`pitom.motion.plan_motion`: submit moves at any time, step at 500 Hz."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import MotionError
+from .planner import MotionPlanner
+
+
+class Executor:
+    """Streams the reference of a program whose moves arrive while the robot moves (Section 5.5).
+
+    ``Executor(robot, q_start, period=0.002)``: at rest at q_start [rad]. The clock is
+    t = n · period after n calls of :meth:`step`. :meth:`submit` makes a move known at the present
+    time t (the time of the next sample) and runs the three plans of Section 5.5 at once;
+    :meth:`step` returns (q, q̇, q̈) at t and advances the clock. The samples equal
+    ``plan_motion(robot, q_start, moves, arrivals)`` evaluated at the same times when the arrivals are
+    the submit times n · period (the same planner code runs).
+    """
+
+    def __init__(self, robot, q_start, period: float = 0.002, *, torque_scale: float = 1.0):
+        if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
+            raise MotionError(f"Executor: period must be a finite number > 0 [s], got {period!r}")
+        self._planner = MotionPlanner(robot, q_start, torque_scale=torque_scale)
+        self.period = float(period)
+        self._n = 0
+        self._traj = None
+
+    @property
+    def t(self) -> float:
+        """The time of the next sample [s]."""
+        return self._n * self.period
+
+    def submit(self, move) -> None:
+        """Make ``move`` known now (at :attr:`t`); raises MotionError naming the move if it cannot be
+        planned (the executor then continues as before)."""
+        self._planner.arrive(move, self.t)
+        self._traj = None
+
+    def step(self):
+        """(q, q̇, q̈) at t [rad, rad/s, rad/s²], each (dof,); then t advances by one period."""
+        out = self.trajectory().at_time(self.t)
+        self._n += 1
+        return out
+
+    def trajectory(self):
+        """The :class:`Trajectory` planned so far."""
+        if self._traj is None:
+            self._traj = self._planner.trajectory()
+        return self._traj
+
+    @property
+    def done(self) -> bool:
+        """True once every submitted move has been executed (the robot is at rest at the end)."""
+        return self.t >= self.trajectory().duration
+
+    @property
+    def events(self):
+        return self.trajectory().events
+
+    def q_now(self) -> np.ndarray:
+        return self.trajectory().at_time(self.t)[0]

@@ -1,0 +1,609 @@
+"""Planning a program of moves continuously (thesis Sections 5.3 and 5.5); see docs/motion.md.
+
+Geometry (independent of speeds). Move k runs from the previous target to its own: a JointLine
+(MoveJ), a CartesianLine (MoveL) or a CartesianArc (MoveC). At a target with zone ρ > 0 followed by
+another motion the corner is replaced by a transition (:func:`pitom.path.blend_transition`): the
+Cartesian segments are cut where the TCP is ρ from the corner; a joint segment is cut at the
+fraction ρ/c of its parameter from the corner, c its TCP chord (the joint-space rule, exact where the
+TCP moves uniformly). Transitions are tangent at both ends (5.30): a circular arc for L–L, a TCP
+Bézier for other Cartesian pairs, a joint-space Bézier for J–L, L–J and J–J. ρ larger than half of
+either segment's chord is shrunk to that half ("zone_shrunk"); ρ larger than both whole chords is a
+MotionError (a programming mistake, e.g. mm for m).
+
+Speeds. Every piece gets a TVP from :func:`pitom.planning.plan_segment`. Consecutive pieces hand
+over with (5.32): ṡ_{j+1}(0) = h_j ṡ_j(1), h_j = ‖f'_j(1)‖/‖f'_{j+1}(0)‖, so q̇ is continuous.
+The junction speeds start at the largest value both sides admit (their KLC ends and speed caps) and
+are lowered wherever a plan lowers a boundary (free boundary) until every plan meets its
+neighbours' (fixed boundary); a junction that does not settle in ``_MAX_ROUNDS`` rounds is set to 0
+("fine_point_fallback").
+
+Programmed speeds. plan_segment has no input for an extra ṡ cap, so the cap is applied through the
+joint speed limits it is given: each plan gets a view of the robot whose qd_max is k·qd_max. MoveJ:
+k = its speed fraction. A TCP speed v (MoveL, MoveC, and transitions touching them) is the cap
+ṡ ≤ c = v/max‖p'(s)‖ (for Cartesian pieces ‖p'‖ is the constant translation length); the plan is
+made with the move's k, and if its peak ṡ exceeds c, replanned with k ← k·c/peak (the TVP's peak is
+its cruise speed, which scales with the KLC), until the peak is ≤ c. Boundary requests are ≤ c.
+Lowering qd_max never exceeds a limit, so the planner's own contract holds.
+
+Online (arrivals). When move m arrives at t while the robot is on or before the last known
+segment P (planned to rest at its target L), three plans run (Section 5.5): the new segment from
+its blend exit to rest, the transition with the (5.32) boundaries, and P (from the robot's present
+(s, ṡ) when it is active, else from its fixed start speed) to the handover speed at the blend entry;
+the robot switches to the transition at the entry. Fallbacks, in this order: (1) the requested zone
+(after the half-chord rule); (2) the zone halved, up to 3 times, when the robot is already past the
+entry or P cannot keep its present speed ("zone_shrunk"); (3) a fine point at L: P is kept as
+planned, the new move starts from rest at L ("fine_point_fallback"). A move arriving after the
+robot stopped at L starts from rest at the arrival (reported as a fine point fallback when L had a
+zone). Nothing is ever dropped; q and q̇ never jump.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+
+from ..errors import MotionError, PathError, PitomError, PlanningError
+from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
+from ..planning import plan_segment
+from ..robot.ik import ik, solver_for
+from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
+from .trajectory import MotionEvent, MotionSegment, Trajectory
+
+_MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
+_BACKOFF = 1e-4  # the second lowering of a junction goes 1e-4 below the plan's value, then 4e-4, 1.6e-3, …
+_REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
+_CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
+_CAP_TOL = 1e-11  # a peak ṡ within cap·(1 + _CAP_TOL) meets the cap (then TCP speed < v)
+_FIXED_TOL = 1e-10  # the present speed kept by a replan to this relative error (|Δq̇| ≤ 1e-10·|q̇|)
+_JOINT_CAP_MARGIN = 1e-6  # joint pieces under a TCP speed: max‖p'‖ from samples + golden search
+_CHECK_POINTS = 201  # construction check of a move's Cartesian segment (the path default)
+
+
+class _LimitsView:
+    """What plan_segment reads of a robot (model, drive, dof, name, limits), with limits replaced.
+
+    One view per robot (so the planner's per-robot caches are built once); ``limits`` is set before
+    every call. Single-threaded, like the Robot itself."""
+
+    def __init__(self, robot):
+        self._robot = robot
+        self.model, self.drive, self.dof, self.name = robot.model, robot.drive, robot.dof, robot.name
+        self.limits = robot.limits
+
+    def __getattr__(self, key):  # anything else the planner may read: the robot's
+        return getattr(self._robot, key)
+
+
+class _Piece:
+    """A piece of the program being planned (mutable while planning; frozen into a MotionSegment)."""
+
+    __slots__ = ("kind", "raw", "s0", "s1", "path", "move_index", "fraction", "tcp_speed", "sd_cap",
+                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "dq0", "dq1", "fixed_sd0", "k")
+
+    def __init__(self, kind, path, move_index, *, raw=None, s0=0.0, s1=1.0, fraction=1.0, tcp_speed=None):
+        self.kind, self.path, self.move_index = kind, path, move_index
+        self.raw, self.s0, self.s1 = raw, s0, s1
+        self.fraction, self.tcp_speed = fraction, tcp_speed
+        self.plan, self.t_start, self.t_end = None, 0.0, 0.0
+        self.q_hold, self.duration, self.sd_cap = None, 0.0, math.inf
+        self.fixed_sd0 = None
+        self.k = fraction
+
+
+class _Move:
+    """A resolved move: its raw segment (None for a wait or an empty move) and its data."""
+
+    def __init__(self, index, move, q_from, q_to, raw):
+        self.index, self.move, self.q_from, self.q_to, self.raw = index, move, q_from, q_to, raw
+        self.zone_used = 0.0
+
+    @property
+    def kind(self):
+        return self.move.kind
+
+    @property
+    def label(self):
+        return _label(self.index, self.move.name)
+
+    @property
+    def fraction(self):
+        return self.move.speed if isinstance(self.move, MoveJ) else 1.0
+
+    @property
+    def tcp_speed(self):
+        return self.move.speed if isinstance(self.move, (MoveL, MoveC)) else None
+
+
+def _min_opt(*vals):
+    vals = [v for v in vals if v is not None]
+    return min(vals) if vals else None
+
+
+class MotionPlanner:
+    """The planning state shared by :func:`plan_motion` and :class:`Executor` (internal)."""
+
+    def __init__(self, robot, q_start, *, torque_scale=1.0):
+        if not hasattr(robot, "dof") or not hasattr(robot, "limits"):
+            raise MotionError(f"plan_motion: robot must be a pitom Robot, got {type(robot).__name__}")
+        try:
+            q0 = np.array(q_start, dtype=float)
+        except (TypeError, ValueError):
+            raise MotionError(f"plan_motion: q_start must be a joint vector of shape ({robot.dof},)") from None
+        if q0.shape != (robot.dof,) or not np.all(np.isfinite(q0)):
+            raise MotionError(f"plan_motion: q_start must be a finite joint vector of shape ({robot.dof},), "
+                              f"got {q0.shape}")
+        lo, hi = robot.limits.q_min, robot.limits.q_max
+        if np.any(q0 < lo - 1e-12) or np.any(q0 > hi + 1e-12):
+            j = int(np.flatnonzero((q0 < lo - 1e-12) | (q0 > hi + 1e-12))[0])
+            raise MotionError(f"plan_motion: q_start joint {j + 1} = {q0[j]:.6g} rad is outside its range")
+        if not (isinstance(torque_scale, (int, float)) and 0.0 < float(torque_scale) <= 1.0):
+            raise MotionError(f"plan_motion: torque_scale must be in (0, 1], got {torque_scale!r}")
+        self.robot, self.q_start, self.torque_scale = robot, q0, float(torque_scale)
+        self._view = _LimitsView(robot)
+        self._position_only = len(solver_for(robot).task_rows) < 6
+        self.moves: list[_Move] = []
+        self.pieces: list[_Piece] = []
+        self.events: list[MotionEvent] = []
+        self.last_arrival = 0.0
+        self.plans_made = 0
+        self.dt_count = 0
+
+    # ------------------------------------------------------------------ geometry
+    def _pose(self, target, label, what="target"):
+        """A (4, 4) pose from a pose target (a (3,) point for position-only robots)."""
+        if target.shape == (4, 4):
+            return np.array(target)
+        if target.shape == (3,) and self._position_only:
+            X = np.eye(4)
+            X[:3, 3] = target
+            return X
+        raise MotionError(f"{label}: {what} must be a joint vector ({self.robot.dof},) or a (4, 4) pose, "
+                          f"got shape {target.shape}")
+
+    def resolve(self, move) -> _Move:
+        """The raw segment of the next move (from the previous target); MotionError naming the move."""
+        if not isinstance(move, MOVES):
+            raise MotionError(f"move {len(self.moves)}: expected MoveJ, MoveL, MoveC or Wait, got {type(move).__name__}")
+        index = len(self.moves)
+        label = _label(index, move.name)
+        q_from = self.moves[-1].q_to if self.moves else self.q_start
+        robot = self.robot
+        if isinstance(move, Wait):
+            return _Move(index, move, q_from, q_from, None)
+        target = move.target
+        try:
+            if target.shape == (robot.dof,):
+                q_to = np.array(target)
+                X_to = robot.fk(q_to)
+            else:
+                X_to = self._pose(target, label)
+                q_to = ik(robot, X_to, q_from)
+        except MotionError:
+            raise
+        except PitomError as exc:
+            raise MotionError(f"{label}: the target is unreachable: {exc}") from exc
+        lo, hi = robot.limits.q_min, robot.limits.q_max
+        out = np.flatnonzero((q_to < lo - 1e-12) | (q_to > hi + 1e-12))
+        if out.size:
+            j = int(out[0])
+            raise MotionError(f"{label}: the target has joint {j + 1} = {q_to[j]:.6g} rad outside its range "
+                              f"[{lo[j]:.6g}, {hi[j]:.6g}]")
+        X_from = robot.fk(q_from)
+        try:
+            if isinstance(move, MoveJ):
+                if np.abs(q_to - q_from).max() < 1e-12:
+                    return _Move(index, move, q_from, q_from, None)
+                raw = JointLine(q_from, q_to, robot=robot)
+            elif isinstance(move, MoveL):
+                if np.abs(X_to - X_from).max() < 1e-12:
+                    return _Move(index, move, q_from, q_from, None)
+                raw = CartesianLine(robot, X_from, X_to, q_from, check_points=_CHECK_POINTS)
+            else:
+                raw = CartesianArc(robot, X_from, move.via, X_to, q_from, check_points=_CHECK_POINTS)
+        except PitomError as exc:
+            raise MotionError(f"{label}: the path to the target cannot be followed: {exc}") from exc
+        q_end = raw.q_end
+        if target.shape == (robot.dof,) and np.abs(q_end - q_to).max() > 1e-6:
+            raise MotionError(f"{label}: the Cartesian path ends on another IK branch than the joint target "
+                              f"(|Δq| = {np.abs(q_end - q_to).max():.3g} rad); give the target as a pose or use MoveJ")
+        return _Move(index, move, q_from, q_end, raw)
+
+    def _chord(self, seg):
+        """TCP distance between the end points of a segment [m]."""
+        p = self.robot.fk(np.array([seg.q_start, seg.q_end]))[:, :3, 3]
+        return float(np.linalg.norm(p[1] - p[0]))
+
+    def _blend(self, ma: _Move, mb: _Move, zone):
+        """(transition, report) for the corner at ma's target with radius ``zone``; MotionError for a
+        zone larger than both segments; PathError (→ fine point) when no blend is possible."""
+        ca, cb = self._chord(ma.raw), self._chord(mb.raw)
+        if zone > ca and zone > cb:
+            raise MotionError(f"{ma.label}: zone {zone:g} m is larger than both segments at its target "
+                              f"(chords {ca:.6g} m and {cb:.6g} m); zones are radii in metres")
+        return blend_transition(ma.raw, mb.raw, zone, robot=self.robot, joint_cut="fraction")
+
+    # ------------------------------------------------------------------ pieces
+    def _new_piece(self, m: _Move, s0, s1):
+        path = m.raw if (s0 == 0.0 and s1 == 1.0) else m.raw.sub(s0, s1)
+        p = _Piece(m.kind, path, m.index, raw=m.raw, s0=s0, s1=s1, fraction=m.fraction, tcp_speed=m.tcp_speed)
+        self._prepare(p)
+        return p
+
+    def _transition_piece(self, trans, ma: _Move, mb: _Move):
+        p = _Piece("blend", trans, ma.index, fraction=min(ma.fraction, mb.fraction),
+                   tcp_speed=_min_opt(ma.tcp_speed, mb.tcp_speed))
+        self._prepare(p)
+        return p
+
+    def _prepare(self, p: _Piece):
+        """The piece's end tangents, the KLC at its ends (with its fraction) and its ṡ cap."""
+        path = p.path
+        _, p.dq0, _ = path.evaluate(0.0)
+        _, p.dq1, _ = path.evaluate(1.0)
+        qd = p.fraction * np.asarray(self.robot.limits.qd_max, dtype=float)
+        p.klc0, p.klc1 = _klc(p.dq0, qd), _klc(p.dq1, qd)
+        p.sd_cap = math.inf
+        if p.tcp_speed is not None:
+            if isinstance(path, CartesianSegment):
+                L = path.translation_length
+                if L > 1e-12:
+                    p.sd_cap = p.tcp_speed / L * (1.0 - _CAP_MARGIN)
+            else:
+                L = self._max_tcp_rate(path)
+                if L > 1e-12:
+                    p.sd_cap = p.tcp_speed / L * (1.0 - _JOINT_CAP_MARGIN)
+        p.k = p.fraction
+        if p.sd_cap < math.inf:  # start with the KLC scaled to the cap at the ends and the middle (at least)
+            qd1 = np.asarray(self.robot.limits.qd_max, dtype=float)
+            klc_min = min(_klc(p.dq0, qd1), _klc(p.dq1, qd1), _klc(path.evaluate(0.5)[1], qd1))
+            p.k = min(p.fraction, p.sd_cap / klc_min)
+
+    def _max_tcp_rate(self, path):
+        """max over s of ‖p'(s)‖ = ‖J_v(f(s)) f'(s)‖ [m] for a joint-space piece: 65 samples, then a
+        golden-section search on the two intervals around the best sample."""
+        robot = self.robot
+
+        def rate(s):
+            q, dq, _ = path.evaluate(np.atleast_1d(s))
+            J = robot.jacobian(q)[:, :3, :]
+            return np.linalg.norm(np.einsum("nij,nj->ni", J, dq), axis=1)
+
+        grid = np.linspace(0.0, 1.0, 65)
+        r = rate(grid)
+        k = int(np.argmax(r))
+        best = float(r[k])
+        a, b = grid[max(k - 1, 0)], grid[min(k + 1, 64)]
+        g = (math.sqrt(5.0) - 1.0) / 2.0
+        c, d = b - g * (b - a), a + g * (b - a)
+        fc, fd = rate(c)[0], rate(d)[0]
+        for _ in range(40):
+            if fc > fd:
+                b, d, fd = d, c, fc
+                c = b - g * (b - a)
+                fc = rate(c)[0]
+            else:
+                a, c, fc = c, d, fd
+                d = a + g * (b - a)
+                fd = rate(d)[0]
+        return max(best, float(fc), float(fd))
+
+    # ------------------------------------------------------------------ one plan with the speed cap
+    def _plan(self, p: _Piece, sd0, sdf):
+        """plan_segment on the piece with qd_max scaled by its fraction, replanned with a lower scale
+        until the peak ṡ is ≤ the piece's cap (see the module docstring)."""
+        cap = p.sd_cap
+        lim = cap * (1.0 + _CAP_TOL)
+        sd0, sdf = min(sd0, lim), min(sdf, lim)
+        qd = np.asarray(self.robot.limits.qd_max, dtype=float)
+        k = p.k  # the scale that met the cap last time (the chain replans with lower boundary speeds)
+        for _ in range(8):
+            self._view.limits = dataclasses.replace(self.robot.limits, qd_max=k * qd)
+            try:
+                plan = plan_segment(self._view, p.path, sd0, sdf, torque_scale=self.torque_scale)
+            except PitomError as exc:
+                raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
+                                  f"planned: {exc}") from exc
+            finally:
+                self._view.limits = self.robot.limits
+            self.plans_made += 1
+            self.dt_count += int(plan.dynamics_evaluations)
+            peak, s_peak = _peak_sd(plan)
+            if peak <= lim:
+                p.k = k
+                return plan
+            # below the peak either the KLC limits the cruise (then it scales with k) or the ramps meet
+            # below the KLC (then k must bring the KLC at the peak's s down to the cap)
+            klc_peak = _klc(p.path.evaluate(min(max(s_peak, 0.0), 1.0))[1], qd)
+            k = min(k * cap / peak, cap / klc_peak) * (1.0 - 1e-9)
+        raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the speed cap of the {p.kind} piece "
+                          "could not be met (internal)")
+
+    def _name(self, index):
+        return self.moves[index].move.name if 0 <= index < len(self.moves) else None
+
+    # ------------------------------------------------------------------ the junction-speed chain
+    def solve_chain(self, pieces, sd_start=0.0, fixed_start=False, t_event=0.0):
+        """Plan ``pieces`` (continuous junctions) from ṡ = sd_start to rest (see the module docstring).
+        Returns False if ``fixed_start`` and the first piece cannot keep sd_start."""
+        n = len(pieces)
+        h = [speed_handover(pieces[j].path, pieces[j + 1].path) for j in range(n - 1)]
+        v = []
+        for j in range(n - 1):
+            a, b = pieces[j], pieces[j + 1]
+            v.append(max(0.0, min(a.sd_cap, a.klc1, b.sd_cap / h[j], b.klc0 / h[j])))
+        first = list(v)
+        lowered = [0] * (n - 1)
+        req = [None] * n
+        dirty = set(range(n))
+        for rounds in range(4 * _MAX_ROUNDS):
+            for j in sorted(dirty):
+                sd0 = sd_start if j == 0 else h[j - 1] * v[j - 1]
+                sdf = 0.0 if j == n - 1 else v[j]
+                pieces[j].plan = self._plan(pieces[j], sd0, sdf)
+                req[j] = (sd0, sdf)
+            dirty = set()
+            if fixed_start and pieces[0].plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
+                return False
+            changed = []
+            for j in range(n - 1):
+                new = min(v[j], pieces[j].plan.sdf, pieces[j + 1].plan.sd0 / h[j])
+                if new < v[j] * (1.0 - _REL):
+                    changed.append(j)
+                    # a free-boundary tuning (5.25) lowers by a factor λ ≈ 1 − 1e-4 again at each lower
+                    # request (its switching point stays at the torque limit): back off geometrically
+                    new *= 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0)
+                    lowered[j] += 1
+                    v[j] = new if new > 1e-9 * max(first[j], 1e-300) else 0.0
+                    dirty |= {j, j + 1}
+            if not dirty:
+                break
+            if rounds >= _MAX_ROUNDS:
+                for j in changed:
+                    if v[j] > 0.0:
+                        v[j] = 0.0
+                        self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event,
+                                                       {"reason": "the junction speed did not settle; stopped there"}))
+        for j in range(n - 1):
+            if v[j] < first[j] * (1.0 - 1e-6):
+                self.events.append(MotionEvent("speed_lowered", pieces[j].move_index, t_event,
+                                               {"junction": f"{pieces[j].kind} → {pieces[j + 1].kind}",
+                                                "requested": first[j], "used": v[j], "units": "1/s (s of the piece)"}))
+        return True
+
+    # ------------------------------------------------------------------ look-ahead (all moves known)
+    def plan_all(self, moves):
+        resolved = []
+        for mv in moves:
+            m = self.resolve(mv)
+            self.moves.append(m)
+            resolved.append(m)
+            if m.raw is None and not isinstance(mv, Wait):
+                self.events.append(MotionEvent("empty_move", m.index, 0.0, {"reason": "the target equals the previous one"}))
+        # corners: blend where a zone > 0 joins two motions
+        cuts = {}  # index -> (transition piece or None)
+        s_entry = [0.0] * len(resolved)
+        s_exit = [1.0] * len(resolved)
+        trans = {}
+        for k in range(len(resolved) - 1):
+            ma, mb = resolved[k], resolved[k + 1]
+            zone = getattr(ma.move, "zone", 0.0)
+            if zone <= 0.0 or ma.raw is None or mb.raw is None:
+                continue
+            try:
+                tr, rep = self._blend(ma, mb, zone)
+            except PathError as exc:
+                self.events.append(MotionEvent("fine_point_fallback", ma.index, 0.0, {"reason": str(exc)}))
+                continue
+            if rep.reduced:
+                self.events.append(MotionEvent("zone_shrunk", ma.index, 0.0,
+                                               {"requested": zone, "used": rep.radius_used,
+                                                "reason": f"larger than half of {rep.limited_by}"}))
+            ma.zone_used = rep.radius_used
+            s_exit[k], s_entry[k + 1] = rep.s_cut_a, rep.s_cut_b
+            trans[k] = tr
+        del cuts
+        t = 0.0
+        run: list[_Piece] = []
+        for k, m in enumerate(resolved):
+            if m.raw is None:
+                if run:
+                    t = self._commit_run(run, t)
+                    run = []
+                if isinstance(m.move, Wait):
+                    t = self._append_wait(m, t)
+                continue
+            if s_exit[k] - s_entry[k] > 1e-9:
+                run.append(self._new_piece(m, s_entry[k], s_exit[k]))
+            if k in trans:
+                run.append(self._transition_piece(trans[k], m, resolved[k + 1]))
+            else:
+                t = self._commit_run(run, t)
+                run = []
+        if run:
+            self._commit_run(run, t)
+
+    def _commit_run(self, run, t):
+        if not run:
+            return t
+        self.solve_chain(run, 0.0, t_event=t)
+        for p in run:
+            p.t_start, p.t_end = t, t + p.plan.duration
+            t = p.t_end
+            self.pieces.append(p)
+        return t
+
+    def _append_wait(self, m, t):
+        p = _Piece("wait", None, m.index)
+        p.q_hold = np.array(m.q_to)
+        p.t_start, p.t_end = t, t + m.move.duration
+        self.pieces.append(p)
+        return p.t_end
+
+    # ------------------------------------------------------------------ online arrivals (Section 5.5)
+    @property
+    def end_time(self):
+        return self.pieces[-1].t_end if self.pieces else 0.0
+
+    def arrive(self, move, t):
+        """Move ``move`` becomes known at time t [s] (≥ the previous arrival)."""
+        t = float(t)
+        if not math.isfinite(t) or t < self.last_arrival:
+            raise MotionError(f"move {len(self.moves)}: arrival time {t!r} s is before the previous arrival "
+                              f"({self.last_arrival} s); arrivals must be non-decreasing")
+        start = time.perf_counter()
+        plans0, dt0, n_events = self.plans_made, self.dt_count, len(self.events)
+        m = self.resolve(move)
+        last = self.last_arrival
+        try:
+            self._arrive(m, move, t, start, plans0, dt0)
+        except BaseException:
+            self.last_arrival = last
+            del self.moves[m.index:]
+            del self.events[n_events:]
+            raise
+
+    def _arrive(self, m, move, t, start, plans0, dt0):
+        prev = self.moves[-1] if self.moves else None
+        self.moves.append(m)
+        self.last_arrival = t
+        if m.raw is None:
+            if isinstance(move, Wait):
+                self._append_wait(m, max(t, self.end_time))
+            else:
+                self.events.append(MotionEvent("empty_move", m.index, t, {"reason": "the target equals the previous one"}))
+            return
+        zone = getattr(prev.move, "zone", 0.0) if prev is not None else 0.0
+        blended = False
+        if prev is not None and prev.raw is not None and zone > 0.0:
+            if t >= self.end_time:
+                self.events.append(MotionEvent("fine_point_fallback", prev.index, t,
+                                               {"reason": "the move arrived after the robot stopped at the target"}))
+            else:
+                blended = self._arrive_blend(prev, m, zone, t)
+        if not blended:
+            p = self._new_piece(m, 0.0, 1.0)
+            self._commit_run([p], max(t, self.end_time))
+        self.events.append(MotionEvent("replan", m.index, t, {
+            "planning_time": time.perf_counter() - start, "dynamics_evaluations": self.dt_count - dt0,
+            "plans": self.plans_made - plans0, "blended": blended}))
+
+    def _arrive_blend(self, prev: _Move, m: _Move, zone, t):
+        """The three plans of Section 5.5 with the fallbacks of the module docstring; True if blended."""
+        P = self.pieces[-1]
+        if P.move_index != prev.index or P.raw is None:
+            return False
+        # the state of P at t in the raw segment's parameter
+        if t <= P.t_start:
+            s_now, sd_raw, split = P.s0, P.plan.sd0 * (P.s1 - P.s0), False
+        else:
+            s_p, sd_p, _ = P.plan.at_time(min(t - P.t_start, P.plan.duration))
+            s_now = P.s0 + float(s_p) * (P.s1 - P.s0)
+            sd_raw, split = float(sd_p) * (P.s1 - P.s0), True
+        try:
+            trans, rep = self._blend(prev, m, zone)
+        except PathError as exc:
+            self.events.append(MotionEvent("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
+            return False
+        if rep.reduced:
+            self.events.append(MotionEvent("zone_shrunk", prev.index, t, {
+                "requested": zone, "used": rep.radius_used, "reason": f"larger than half of {rep.limited_by}"}))
+        rho = rep.radius_used
+        for attempt in range(4):
+            if attempt:
+                rho *= 0.5
+                try:
+                    trans, rep = blend_transition(prev.raw, m.raw, rho, robot=self.robot, joint_cut="fraction")
+                except PathError as exc:
+                    self.events.append(MotionEvent("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
+                    return False
+            s_a = rep.s_cut_a
+            if s_a - s_now <= 1e-6:
+                reason = "the robot is past the blend entry"
+            else:
+                Pn = self._new_piece(prev, s_now, s_a)
+                C = self._transition_piece(trans, prev, m)
+                N = self._new_piece(m, rep.s_cut_b, 1.0)
+                sd_start = sd_raw / (s_a - s_now)
+                if self.solve_chain([Pn, C, N], sd_start, fixed_start=True, t_event=t):
+                    self._install(P, Pn, C, N, t, split)
+                    prev.zone_used = rho
+                    return True
+                reason = "the current segment cannot be replanned to the blend at its present speed"
+            if attempt < 3:
+                self.events.append(MotionEvent("zone_shrunk", prev.index, t,
+                                               {"requested": rho, "used": rho * 0.5, "reason": reason}))
+        self.events.append(MotionEvent("fine_point_fallback", prev.index, t, {"reason": reason}))
+        return False
+
+    def _install(self, P, Pn, C, N, t, split):
+        """Replace the last piece P by Pn (from t, or from P's start) followed by C and N."""
+        if split:
+            P.t_end = t
+            t0 = t
+        else:
+            self.pieces.pop()
+            t0 = P.t_start
+        for p in (Pn, C, N):
+            p.t_start, p.t_end = t0, t0 + p.plan.duration
+            t0 = p.t_end
+            self.pieces.append(p)
+
+    # ------------------------------------------------------------------ result
+    def trajectory(self) -> Trajectory:
+        segs = [MotionSegment(p.kind, p.path, p.plan, p.t_start, p.t_end, p.move_index, p.q_hold)
+                for p in self.pieces]
+        waypoints = [m.q_to for m in self.moves]
+        zones = [m.zone_used for m in self.moves]
+        return Trajectory(self.robot, self.q_start, segs, self.events, waypoints, zones)
+
+
+def _klc(dq, qd):
+    """ṡ_max = min_i qd_i/|f'_i| (5.7) at one point (inf where f' = 0)."""
+    a = np.abs(dq)
+    with np.errstate(divide="ignore"):
+        r = np.where(a > 0, qd / np.where(a > 0, a, 1.0), np.inf)
+    return float(r.min())
+
+
+def _peak_sd(plan):
+    """(largest ṡ, s where it is) of a plan: at its phase boundaries (ṡ is piecewise linear in t for a TVP) and,
+    in case a planner's profile is of another shape, on 129 even samples."""
+    T = float(plan.duration)
+    ts = list(np.linspace(0.0, T, 129))
+    ts.extend(t for t in getattr(plan, "phase_times", ()) if 0.0 <= t <= T)
+    s, sd, _ = (np.asarray(a, dtype=float) for a in plan.at_time(np.array(ts)))
+    k = int(np.argmax(sd))
+    return float(sd[k]), float(s[k])
+
+
+def plan_motion(robot, q_start, moves, arrivals=None, *, torque_scale=1.0) -> Trajectory:
+    """Plan a program of moves into one continuous :class:`Trajectory` (see the module docstring).
+
+    robot : a :class:`pitom.robot.Robot`; q_start : (dof,) the configuration at rest at t = 0 [rad].
+    moves : a sequence of MoveJ / MoveL / MoveC / Wait.
+    arrivals : None — every move known in advance (look-ahead); or one time [s] per move
+        (non-decreasing): move k becomes known at arrivals[k] (Section 5.5, Figure 5.14).
+    torque_scale : fraction of tau_max the plans use, in (0, 1].
+
+    Raises MotionError naming the move (unreachable target, zone larger than both segments, a piece
+    that cannot be planned, bad arguments).
+    """
+    moves = list(moves) if not isinstance(moves, (str, bytes)) else None
+    if moves is None:
+        raise MotionError("plan_motion: moves must be a sequence of MoveJ / MoveL / MoveC / Wait")
+    planner = MotionPlanner(robot, q_start, torque_scale=torque_scale)
+    if arrivals is None:
+        planner.plan_all(moves)
+    else:
+        try:
+            arr = [float(a) for a in arrivals]
+        except (TypeError, ValueError):
+            raise MotionError("plan_motion: arrivals must be a sequence of times [s]") from None
+        if len(arr) != len(moves):
+            raise MotionError(f"plan_motion: {len(moves)} moves but {len(arr)} arrival times")
+        for mv, ta in zip(moves, arr):
+            planner.arrive(mv, ta)
+    return planner.trajectory()

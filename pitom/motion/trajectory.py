@@ -1,0 +1,129 @@
+"""The result of :func:`pitom.motion.plan_motion`: a frozen joint trajectory made of planned pieces.
+
+Each piece is a :class:`MotionSegment`: a geometric path q = f(s) with its TVP s(t) (or a hold for a
+Wait), active on [t_start, t_end]. q̇ = f'ṡ, q̈ = f's̈ + f''ṡ² (5.2). A piece whose plan was
+superseded by an online replan keeps its plan and is cut at t_end (the plan then runs beyond it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import MotionError
+
+
+@dataclass(frozen=True, eq=False)
+class MotionSegment:
+    """One piece of a trajectory.
+
+    kind : "joint" | "line" | "arc" | "blend" | "wait".
+    path : the piece's geometric path (a :mod:`pitom.path` segment; None for a wait).
+    plan : its TVP (:class:`pitom.planning.TVPPlan`; None for a wait).
+    t_start, t_end : when the piece is active [s].
+    move_index : the move it belongs to (a blend belongs to the move whose target it rounds).
+    q_hold : (dof,) the held configuration of a wait [rad] (None otherwise).
+    """
+
+    kind: str
+    path: object
+    plan: object
+    t_start: float
+    t_end: float
+    move_index: int
+    q_hold: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class MotionEvent:
+    """Something the planner did that the program did not say: kind, the move, the time [s], details.
+
+    kinds: "zone_shrunk" (detail: requested, used [m], reason), "speed_lowered" (a junction speed below
+    its first request: requested, used [m/s of the TCP or 1/s of s], reason), "replan" (an online
+    arrival: planning_time [s], dynamics_evaluations, plans), "fine_point_fallback" (the robot stops at
+    the move's target instead of blending: reason), "empty_move" (the target equals the previous one).
+    """
+
+    kind: str
+    move_index: int
+    t: float
+    detail: dict = field(default_factory=dict)
+
+
+class Trajectory:
+    """A frozen multi-segment joint trajectory (see the module docstring).
+
+    duration [s]; at_time(t) → (q, q̇, q̈); segments, events, waypoints (n_moves, dof) [rad] (the
+    joint target of every move; a Wait's is where it waits), zones (n_moves,) [m] as used (0 at fine
+    points), tcp(t) → (N, 3) [m].
+    """
+
+    def __init__(self, robot, q_start, segments, events, waypoints, zones):
+        self._robot = robot
+        self.segments = tuple(segments)
+        self.events = tuple(events)
+        self.waypoints = np.array(waypoints, dtype=float).reshape(-1, robot.dof)
+        self.zones = np.array(zones, dtype=float)
+        self.waypoints.setflags(write=False)
+        self.zones.setflags(write=False)
+        q0 = np.array(q_start, dtype=float)
+        self._t0 = np.array([seg.t_start for seg in self.segments])
+        self.duration = float(self.segments[-1].t_end) if self.segments else 0.0
+        if self.segments:
+            last = self.segments[-1]
+            q_end = last.q_hold if last.plan is None else self._piece(last, np.array([last.t_end]))[0][0]
+        else:
+            q_end = q0
+        self._q_start, self._q_end = q0, np.array(q_end, dtype=float)
+
+    def _piece(self, seg, t):
+        """(q, q̇, q̈) of one piece at times t (N,) inside [t_start, t_end] (5.2)."""
+        n = t.size
+        if seg.plan is None:
+            q = np.broadcast_to(seg.q_hold, (n, self._robot.dof)).copy()
+            z = np.zeros_like(q)
+            return q, z, z.copy()
+        tau = np.clip(t - seg.t_start, 0.0, min(seg.t_end - seg.t_start, seg.plan.duration))
+        s, sd, sdd = (np.asarray(a, dtype=float).reshape(n) for a in seg.plan.at_time(tau))
+        q, dq, ddq = seg.path.evaluate(np.clip(s, 0.0, 1.0))
+        return q, dq * sd[:, None], dq * sdd[:, None] + ddq * (sd * sd)[:, None]
+
+    def at_time(self, t):
+        """(q, q̇, q̈) [rad, rad/s, rad/s²] at t [s]: (dof,) each for a scalar t, (N, dof) for t (N,).
+        At rest at the final configuration for t ≥ duration; t < 0 or NaN raises MotionError."""
+        arr = np.asarray(t, dtype=float)
+        scalar = arr.ndim == 0
+        arr = np.atleast_1d(arr)
+        if arr.ndim != 1:
+            raise MotionError(f"Trajectory.at_time: t must be a scalar or a 1-D array, got shape {arr.shape}")
+        if not np.all(np.isfinite(arr)) or np.any(arr < 0.0):
+            raise MotionError("Trajectory.at_time: t must be finite and ≥ 0 [s]")
+        dof = self._robot.dof
+        q = np.empty((arr.size, dof))
+        qd = np.zeros((arr.size, dof))
+        qdd = np.zeros((arr.size, dof))
+        after = arr >= self.duration
+        q[after] = self._q_end
+        live = np.flatnonzero(~after)
+        if live.size:
+            idx = np.clip(np.searchsorted(self._t0, arr[live], side="right") - 1, 0, len(self.segments) - 1)
+            for k in np.unique(idx):
+                sel = live[idx == k]
+                q[sel], qd[sel], qdd[sel] = self._piece(self.segments[k], arr[sel])
+        if scalar:
+            return q[0], qd[0], qdd[0]
+        return q, qd, qdd
+
+    def tcp(self, t):
+        """TCP positions [m] of the reference at t: (N, 3) (t scalar or (N,))."""
+        q = np.atleast_2d(self.at_time(np.atleast_1d(np.asarray(t, dtype=float)))[0])
+        return self._robot.fk(q)[:, :3, 3]
+
+    @property
+    def robot(self):
+        return self._robot
+
+    def __repr__(self):
+        return (f"Trajectory({self._robot.name}, duration={self.duration:.6g} s, {len(self.segments)} segments, "
+                f"{len(self.events)} events)")

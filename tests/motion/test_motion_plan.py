@@ -1,0 +1,176 @@
+"""plan_motion with look-ahead: path invariance, continuity, programmed speeds, limits, results, errors."""
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+import pitom
+from pitom.errors import MotionError, PitomError
+from pitom.motion import MoveC, MoveJ, MoveL, Trajectory, Wait, plan_motion
+
+from motion_support import max_tcp_speed_ratio, offset, puma_program, robot, switch_jumps, thesis_jll
+
+# the planner's stated default tolerance on dense samples for puma560 Cartesian segments
+# (docs/planning.md, section 3: speed 1.05 ×, torque 1.50 ×)
+PLANNER_SPEED_TOL, PLANNER_TORQUE_TOL = 1.05, 1.50
+
+
+@pytest.fixture(scope="module")
+def puma_runs():
+    return {v: plan_motion(*puma_program(v)) for v in (0.1, 0.5, 1.0)}
+
+
+def _dense_tcp(traj, dt=1e-4):
+    t = np.arange(0.0, traj.duration + dt, dt)
+    return traj.tcp(t)
+
+
+def _distance(points, poly):
+    """max distance of points to the polyline through poly (nearest vertices' adjacent segments)."""
+    tree = cKDTree(poly)
+    _, idx = tree.query(points, k=6)
+    worst = 0.0
+    for col in range(idx.shape[1]):
+        for off in (-1, 0):
+            i = np.clip(idx[:, col] + off, 0, len(poly) - 2)
+            a, b = poly[i], poly[i + 1]
+            d = b - a
+            u = np.clip(np.einsum("ij,ij->i", points - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0, 1)
+            dist = np.linalg.norm(points - (a + u[:, None] * d), axis=1)
+            best = dist if (col == 0 and off == -1) else np.minimum(best, dist)
+    worst = float(best.max())
+    return worst
+
+
+def test_path_invariance_at_100_500_1000_mm_s(puma_runs):
+    """The same program at three TCP speeds traces the same TCP path: every dense sample of one run
+    lies within 1e-6 m of the other run's polyline, both ways."""
+    tcp = {v: _dense_tcp(tr) for v, tr in puma_runs.items()}
+    for a in tcp:
+        for b in tcp:
+            if a != b:
+                assert _distance(tcp[a], tcp[b]) <= 1e-6, (a, b)
+    # the speeds do differ: the fast run is shorter
+    assert puma_runs[1.0].duration < puma_runs[0.5].duration < puma_runs[0.1].duration
+
+
+def test_continuity_at_every_switch(puma_runs):
+    for tr in (*puma_runs.values(), plan_motion(*thesis_jll(1.0))):
+        dq, dqd = switch_jumps(tr)
+        assert dq <= 1e-9 and dqd <= 1e-9, (dq, dqd)
+        # and at_time is continuous across the switch times
+        for seg in tr.segments[1:]:
+            q0, qd0, _ = tr.at_time(seg.t_start)
+            q1, qd1, _ = tr.at_time(seg.t_start + 1e-9)
+            assert np.abs(q1 - q0).max() < 1e-7 and np.abs(qd1 - qd0).max() < 1e-5
+
+
+def test_no_stop_inside_the_program_and_a_stop_at_the_end(puma_runs):
+    tr = puma_runs[0.5]
+    # J2 is a fine point of the last move only; every interior switch moves
+    for seg in tr.segments[1:]:
+        _, qd, _ = tr.at_time(seg.t_start)
+        assert np.linalg.norm(qd) > 1e-3
+    q, qd, qdd = tr.at_time(tr.duration)
+    assert np.abs(qd).max() == 0.0 and np.abs(qdd).max() == 0.0
+    assert np.allclose(q, tr.waypoints[-1], atol=1e-9)
+
+
+def test_tcp_speed_never_exceeds_the_programmed_speed(puma_runs):
+    for v, tr in puma_runs.items():
+        _, _, moves = puma_program(v)
+        assert max_tcp_speed_ratio(tr, moves, n=200) <= 1.0 + 1e-9
+    r, q0, moves = thesis_jll(1.0)
+    tr = plan_motion(r, q0, moves)
+    assert max_tcp_speed_ratio(tr, moves, n=200) <= 1.0 + 1e-9
+    # at 100 mm/s the lines cruise at the programmed speed (the cap binds)
+    r, q0, moves = thesis_jll(0.1)
+    tr = plan_motion(r, q0, moves)
+    ratio = max_tcp_speed_ratio(tr, moves, n=400)
+    assert 0.99 <= ratio <= 1.0 + 1e-9
+
+
+def test_joint_speed_and_torque_on_dense_samples(puma_runs):
+    r = robot("puma560")
+    for v, tr in puma_runs.items():
+        _, _, moves = puma_program(v)
+        for seg in tr.segments:
+            t = np.linspace(seg.t_start, seg.t_end, 300)
+            q, qd, qdd = tr._piece(seg, t)
+            frac = min(m.speed if isinstance(m, MoveJ) else 1.0
+                       for m in (moves[seg.move_index], moves[min(seg.move_index + 1, len(moves) - 1)]
+                                 if seg.kind == "blend" else moves[seg.move_index]))
+            assert np.max(np.abs(qd) / (frac * r.limits.qd_max)) <= PLANNER_SPEED_TOL
+            moving = np.abs(qd).max(axis=1) > 1e-6
+            tau = r.inverse_dynamics(q[moving], qd[moving], qdd[moving])
+            assert np.max(np.abs(tau) / r.limits.tau_max) <= PLANNER_TORQUE_TOL
+
+
+def test_trajectory_result_shapes_and_rest_after_the_end(puma_runs):
+    tr = puma_runs[0.5]
+    assert isinstance(tr, Trajectory) and tr.duration > 0
+    q, qd, qdd = tr.at_time(0.1)
+    assert q.shape == qd.shape == qdd.shape == (6,)
+    t = np.linspace(0, tr.duration + 1.0, 50)
+    q, qd, qdd = tr.at_time(t)
+    assert q.shape == (50, 6)
+    after = t >= tr.duration
+    assert np.all(qd[after] == 0.0) and np.all(q[after] == q[-1])
+    assert tr.waypoints.shape == (5, 6) and tr.zones.shape == (5,)
+    assert tr.zones[-1] == 0.0 and tr.zones[0] == pytest.approx(0.02)
+    kinds = [s.kind for s in tr.segments]
+    assert kinds.count("blend") == 4 and "arc" in kinds and "line" in kinds and "joint" in kinds
+    times = [(s.t_start, s.t_end) for s in tr.segments]
+    assert all(a[1] == b[0] for a, b in zip(times[:-1], times[1:]))
+    assert tr.tcp(t).shape == (50, 3)
+    q0 = puma_program(0.5)[1]
+    assert np.allclose(tr.at_time(0.0)[0], q0, atol=1e-12)
+    with pytest.raises(MotionError):
+        tr.at_time(-1.0)
+
+
+def test_wait_and_fine_points():
+    r = robot("planar2")
+    q0 = np.array(r.configurations["start"])
+    moves = [MoveJ(q0 + [0.4, 0.2], 1.0, zone=0.05), Wait(0.3), MoveJ(q0 + [0.6, -0.2], 0.5, zone=0.0)]
+    tr = plan_motion(r, q0, moves)
+    kinds = [s.kind for s in tr.segments]
+    assert kinds == ["joint", "wait", "joint"]
+    w = tr.segments[1]
+    assert w.t_end - w.t_start == pytest.approx(0.3)
+    q, qd, _ = tr.at_time(0.5 * (w.t_start + w.t_end))
+    assert np.allclose(q, q0 + [0.4, 0.2]) and np.all(qd == 0)
+
+
+def test_zone_shrunk_is_reported():
+    r, q0, moves = thesis_jll(0.5, zone=0.08)  # 100 mm lines: half is 50 mm
+    tr = plan_motion(r, q0, moves)
+    shrunk = [e for e in tr.events if e.kind == "zone_shrunk"]
+    assert shrunk and all(e.detail["used"] < e.detail["requested"] for e in shrunk)
+    assert tr.zones[1] == pytest.approx(0.05, rel=1e-9)
+
+
+def test_typed_errors_name_the_move():
+    r, q0, moves = thesis_jll(0.5)
+    Xa = r.fk(moves[0].target)
+    with pytest.raises(MotionError, match=r'move 1 \("far"\)'):
+        plan_motion(r, q0, [moves[0], MoveL(offset(Xa, [5.0, 0, 0]), 0.5, name="far")])
+    with pytest.raises(MotionError, match=r'move 0 \("big zone"\).*larger than both'):
+        plan_motion(r, q0, [MoveJ(moves[0].target, 1.0, zone=3.0, name="big zone"), moves[1]])
+    with pytest.raises(MotionError, match="MoveJ"):
+        plan_motion(r, q0, [moves[0], "MoveJ p1"])
+    with pytest.raises(MotionError):
+        MoveL(Xa, speed=-1.0)
+    with pytest.raises(MotionError):
+        MoveJ(q0, speed=1.5)
+    with pytest.raises(MotionError):
+        MoveL(Xa, 0.5, zone=float("nan"))
+    with pytest.raises(MotionError):
+        plan_motion(r, q0[:3], moves)
+    assert issubclass(MotionError, PitomError)
+
+
+def test_public_names():
+    for name in ("MoveJ", "MoveL", "MoveC", "Wait", "plan_motion", "Trajectory", "Executor", "MotionEvent",
+                 "TrajectoryReference", "MotionError"):
+        assert hasattr(pitom, name)
