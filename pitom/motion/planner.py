@@ -53,6 +53,7 @@ from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
 from .trajectory import MotionEvent, MotionSegment, Trajectory
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
+_START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
 _BACKOFF = 1e-4  # the second lowering of a junction goes 1e-4 below the plan's value, then 4e-4, 1.6e-3, …
 _REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
 _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
@@ -336,6 +337,7 @@ class MotionPlanner:
             v.append(max(0.0, min(a.sd_cap, a.klc1, b.sd_cap / h[j], b.klc0 / h[j])))
         first = list(v)
         lowered = [0] * (n - 1)
+        start_tries = 0
         req = [None] * n
         dirty = set(range(n))
         for rounds in range(4 * _MAX_ROUNDS):
@@ -345,9 +347,16 @@ class MotionPlanner:
                 pieces[j].plan = self._plan(pieces[j], sd0, sdf)
                 req[j] = (sd0, sdf)
             dirty = set()
-            if fixed_start and pieces[0].plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
-                return False
             changed = []
+            if fixed_start and pieces[0].plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
+                # the first piece cannot keep the present speed with this end speed: (5.25) scaled both
+                # ends; ask for its scaled end speed, backed off, until it keeps sd_start or gives up
+                if n == 1 or start_tries >= _START_TRIES or v[0] == 0.0:
+                    return False
+                start_tries += 1
+                v[0] = min(v[0], pieces[0].plan.sdf) * (1.0 - _BACKOFF * 4.0 ** start_tries)
+                dirty |= {0, 1}
+                continue
             for j in range(n - 1):
                 new = min(v[j], pieces[j].plan.sdf, pieces[j + 1].plan.sd0 / h[j])
                 if new < v[j] * (1.0 - _REL):

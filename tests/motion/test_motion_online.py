@@ -1,0 +1,122 @@
+"""Moves arriving while the robot moves (Section 5.5): the three plans, fallbacks, the Executor."""
+
+import numpy as np
+import pytest
+
+from pitom.errors import MotionError
+from pitom.motion import Executor, MoveJ, MoveL, Wait, plan_motion
+
+from motion_support import max_tcp_speed_ratio, robot, switch_jumps, thesis_jll
+
+
+def _fig514():
+    r = robot("planar2")
+    q0 = np.array(r.configurations["start"])
+    moves = [MoveJ(q0 + [1.0, -0.6], 1.0, zone=0.15, name="s1"), MoveJ(q0 + [1.6, 0.2], 1.0, zone=0.15, name="s2"),
+             MoveJ(q0 + [0.8, 0.8], 1.0, zone=0.0, name="s3")]
+    return r, q0, moves
+
+
+def test_figure_5_14_moves_at_0_01_042_s_no_stop_between_a_stop_at_the_end():
+    r, q0, moves = _fig514()
+    tr = plan_motion(r, q0, moves, arrivals=[0.0, 0.1, 0.42])
+    kinds = [s.kind for s in tr.segments]
+    assert kinds.count("blend") == 2  # both corners blended, no fallback
+    assert not [e for e in tr.events if e.kind == "fine_point_fallback"]
+    replans = [e for e in tr.events if e.kind == "replan"]
+    assert [e.t for e in replans] == [0.0, 0.1, 0.42] and all(e.detail["blended"] for e in replans[1:])
+    assert all(e.detail["planning_time"] > 0 and e.detail["dynamics_evaluations"] > 0 for e in replans)
+    t = np.linspace(0.0, tr.duration, 4001)
+    _, qd, _ = tr.at_time(t)
+    speed = np.linalg.norm(qd, axis=1)
+    assert speed[1:-1].min() > 1e-3  # never at rest in between
+    q, qd_end, qdd_end = tr.at_time(tr.duration)
+    assert np.all(qd_end == 0) and np.allclose(q, moves[-1].target, atol=1e-9)
+    dq, dqd = switch_jumps(tr)
+    assert dq <= 1e-9 and dqd <= 1e-9
+    # the part before each arrival is what was planned then: the first 0.1 s is the rest-to-rest plan of s1
+    solo = plan_motion(r, q0, moves[:1])
+    tt = np.linspace(0.0, 0.1, 30)
+    assert np.abs(tr.at_time(tt)[0] - solo.at_time(tt)[0]).max() < 1e-12
+    assert np.abs(qd[t <= 0.1] / r.limits.qd_max).max() <= 1.02
+
+
+def test_executor_equals_plan_motion_for_the_same_arrivals():
+    r, q0, moves = _fig514()
+    ex = Executor(r, q0, period=0.002)
+    at = {0: moves[0], 50: moves[1], 210: moves[2]}
+    out = []
+    n = 0
+    while n < 300 or not ex.done:
+        if n in at:
+            ex.submit(at[n])
+        out.append(np.concatenate(ex.step()))
+        n += 1
+    out = np.array(out)
+    tr = plan_motion(r, q0, moves, arrivals=[0 * 0.002, 50 * 0.002, 210 * 0.002])
+    t = np.arange(len(out)) * 0.002
+    ref = np.concatenate(tr.at_time(t), axis=1)
+    assert np.abs(out - ref).max() <= 1e-12  # scalar vs batched evaluation of the same plans
+    # the same plans: identical segment tables
+    a, b = ex.trajectory().segments, tr.segments
+    assert [(s.kind, s.t_start, s.t_end, s.plan.duration) for s in a] == [(s.kind, s.t_start, s.t_end, s.plan.duration) for s in b]
+
+
+def test_cartesian_program_online_keeps_the_contracts():
+    r, q0, moves = thesis_jll(0.5)
+    look = plan_motion(r, q0, moves)
+    tr = plan_motion(r, q0, moves, arrivals=[0.0, 0.05, 0.2])
+    assert [s.kind for s in tr.segments].count("blend") == 2
+    dq, dqd = switch_jumps(tr)
+    assert dq <= 1e-9 and dqd <= 1e-9
+    assert max_tcp_speed_ratio(tr, moves, n=200) <= 1.0 + 1e-9
+    assert tr.duration <= 1.2 * look.duration
+    # all moves at t = 0: the same blended geometry as the look-ahead
+    tr0 = plan_motion(r, q0, moves, arrivals=[0.0, 0.0, 0.0])
+    assert [s.kind for s in tr0.segments] == [s.kind for s in look.segments]
+
+
+def test_too_late_arrival_falls_back_to_a_fine_point():
+    r, q0, moves = thesis_jll(0.5)
+    solo = plan_motion(r, q0, moves[:1])
+    # arrives after the robot stopped at J's target: a fine point, started at the arrival
+    late = solo.duration + 0.05
+    tr = plan_motion(r, q0, moves[:2], arrivals=[0.0, late])
+    fb = [e for e in tr.events if e.kind == "fine_point_fallback"]
+    assert fb and fb[0].move_index == 0 and "stopped" in fb[0].detail["reason"]
+    assert tr.segments[-1].t_start == pytest.approx(late)
+    # arrives just before the end of J (past the blend entry): the zone is shrunk, or a fine point
+    tr = plan_motion(r, q0, moves[:2], arrivals=[0.0, solo.duration - 0.004])
+    kinds = {e.kind for e in tr.events}
+    assert kinds & {"zone_shrunk", "fine_point_fallback"}
+    dq, dqd = switch_jumps(tr)
+    assert dq <= 1e-9 and dqd <= 1e-9
+    q, qd, _ = tr.at_time(tr.duration)
+    assert np.allclose(q, tr.waypoints[-1], atol=1e-9)
+
+
+def test_wait_online_and_bad_arrivals():
+    r, q0, moves = _fig514()
+    tr = plan_motion(r, q0, [moves[0], Wait(0.2), moves[1]], arrivals=[0.0, 0.05, 0.06])
+    assert [s.kind for s in tr.segments] == ["joint", "wait", "joint"]
+    with pytest.raises(MotionError, match="non-decreasing"):
+        plan_motion(r, q0, moves, arrivals=[0.0, 0.2, 0.1])
+    with pytest.raises(MotionError, match="3 moves but 2"):
+        plan_motion(r, q0, moves, arrivals=[0.0, 0.2])
+
+
+def test_executor_survives_a_refused_move():
+    r, q0, moves = thesis_jll(0.5)
+    ex = Executor(r, q0)
+    ex.submit(moves[0])
+    for _ in range(20):
+        ex.step()
+    X = r.fk(moves[0].target)
+    X[:3, 3] += [5.0, 0, 0]
+    with pytest.raises(MotionError, match='move 1 \\("far"\\)'):
+        ex.submit(MoveL(X, 0.5, name="far"))
+    ex.submit(moves[1])  # the queue goes on; the refused move left no trace
+    assert len(ex.trajectory().waypoints) == 2
+    while not ex.done:
+        ex.step()
+    assert np.allclose(ex.q_now(), ex.trajectory().waypoints[-1], atol=1e-9)
