@@ -4,8 +4,11 @@ import json
 
 import numpy as np
 import pytest
+from reported_support import assert_reports
 
+import pitom
 from pitom.cli import main
+from pitom.robot import locked_motor_modes
 
 
 def test_robots_lists_bundled_with_modes(capsys):
@@ -13,13 +16,19 @@ def test_robots_lists_bundled_with_modes(capsys):
     out = capsys.readouterr().out
     for name in ("planar2", "puma560", "heavy6"):
         assert name in out
-    assert "10.00, 21.00" in out  # puma560's two lowest modes at home (= qn)
+    # puma560's lowest modes at home (= qn), as printed (2 decimals) against (4.8) computed here
+    puma = pitom.load_robot("puma560")
+    f = locked_motor_modes(puma, puma.configuration("home")).frequencies
+    assert_reports(out, r"puma560\s+6\s+{}, {}, {}", f[:3].tolist())
 
 
 def test_modes_at_a_named_and_an_explicit_configuration(capsys):
     assert main(["modes", "planar2"]) == 0
     out = capsys.readouterr().out
-    assert "10.000" in out and "21.500" in out
+    planar = pitom.load_robot("planar2")
+    f = locked_motor_modes(planar, planar.configuration("home")).frequencies
+    assert_reports(out, r"\n\s+1\s+{}\s", f[0])
+    assert_reports(out, r"\n\s+2\s+{}\s", f[1])
     assert main(["modes", "planar2", "--q", "0", "0"]) == 0
     assert "q = [0. 0.]" in capsys.readouterr().out
 

@@ -132,7 +132,6 @@ def test_shaped_response_of_the_two_mode_model(model):
     assert np.max(np.abs(qz - uz)) > 1e3 * np.max(np.abs(qdyn - der[0]))
 
 
-@pytest.mark.portable
 def test_link_motion_against_an_ode_solver(model):
     """The first-order-hold integration of (4.2) against DOP853 on the same piecewise-linear input.
 

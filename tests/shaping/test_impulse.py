@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from reported_support import assert_reports
 from shaping_support import exact_shaped_step_ratio, residual_amplitude, sampled_mode_response
 
 from pitom.shaping import Ei, MultiModeZv, ShapingError, Zv, Zvd, residual_vibration
@@ -236,9 +237,13 @@ def test_bad_input_raises():
         with pytest.raises(ShapingError, match="tolerance"):
             Ei(0.001, 10.0, tolerance=V)
     # T_z = 1.25 ms → 1 sample (nearest): residual 0.81 at 400 Hz, refused unless asked for
-    with pytest.raises(ShapingError, match=r"residual vibration of 0.809 at the design mode 400 Hz"):
+    with pytest.raises(ShapingError, match=r"residual vibration of \S+ at the design mode 400 Hz") as err:
         Zv(0.002, 400.0)
-    assert Zv(0.002, 400.0, grid_tolerance=math.inf).length == 1
+    coarse = Zv(0.002, 400.0, grid_tolerance=math.inf)
+    assert coarse.length == 1
+    # the reported residual is the realized one, |sin(π f Δt)| with Δt = 2 ms − 1.25 ms (undamped ZV)
+    assert math.isclose(float(coarse.residual(400.0)), math.sin(math.pi * 400.0 * 0.00075), rel_tol=1e-12)
+    assert_reports(err.value, r"residual vibration of {} at the design mode", float(coarse.residual(400.0)))
     with pytest.raises(ShapingError, match="same sample"):
         Zv(0.002, 600.0)                          # T_z = 0.83 ms → 0 samples
     with pytest.raises(ShapingError):
@@ -255,10 +260,13 @@ def test_grid_detuning_raises():
     assert GRID_TOLERANCE == 0.05
     T = 0.002
     # Zv(2 ms, 100 Hz): T_z = 2.5 samples → 3 (0.006 s, not 0.005): V = sin(π·100·0.001) = 0.309
-    with pytest.raises(ShapingError, match=r"\[0.0, 0.006\] s\) leaves a residual vibration of 0.309"):
+    with pytest.raises(ShapingError, match=r"grid \(\[.*\] s\) leaves a residual vibration of ") as err:
         Zv(T, 100.0)
     loose = Zv(T, 100.0, grid_tolerance=0.5)
     assert math.isclose(float(loose.residual(100.0)), math.sin(math.pi * 100.0 * 0.001), rel_tol=1e-12)
+    assert loose.times.tolist() == [0.0, 3 * T]  # 2.5 samples rounded to 3
+    assert_reports(err.value, r"grid \(\[{}, {}\] s\) leaves a residual vibration of {}",
+                   [0.0, 3 * T, math.sin(math.pi * 100.0 * 0.001)], tol=1e-12)
     # the tolerance is inclusive of the design residual and applies per mode
     for f in (9.36, 14.04, 15.0):                               # V = 0.017, 0.017, 0.031 < 0.05
         z = Zv(T, f)
@@ -281,10 +289,15 @@ def test_grid_detuning_raises():
     # leaves |H(40 Hz)| = 0.020: within 5 %, refused at 1 %
     zs = ZvSma(T, 40.0)
     assert abs(zs.frequency_response(40.0)) == pytest.approx(0.0201, abs=5e-4)
-    with pytest.raises(ShapingError, match="ZvSma.*40 Hz is 0.02"):
+    with pytest.raises(ShapingError, match="ZvSma.*40 Hz is ") as err:
         ZvSma(T, 40.0, grid_tolerance=0.01)
-    with pytest.raises(ShapingError, match="ZvSma.*165 Hz is 0.0508"):  # ZV zero: T_z 3.03 → 4 ms
+    assert_reports(err.value, r"40 Hz is {}, more than grid_tolerance = {}", [abs(zs.frequency_response(40.0)), 0.01])
+    with pytest.raises(ShapingError, match="ZvSma.*165 Hz is ") as err:  # ZV zero: T_z 3.03 → 4 ms
         ZvSma(T, 110.0)
+    detuned = ZvSma(T, 110.0, grid_tolerance=math.inf)
+    assert_reports(err.value, r"165 Hz is {}, more than grid_tolerance = {}",
+                   [abs(detuned.frequency_response(165.0)), GRID_TOLERANCE])
+    assert abs(detuned.frequency_response(165.0)) == pytest.approx(0.0508, abs=5e-4)  # the detuning measured
     assert ZvSma(T, 9.36).zv.length == 18                       # the study's filter passes
     for bad in (-0.1, float("nan"), "x"):
         with pytest.raises(ShapingError, match="grid_tolerance"):
