@@ -264,8 +264,8 @@ def decide_modes(drv, x, u, h, forced, mode):
       away, SLIP_POS (T > f_c⁺) or SLIP_NEG (T < f_c⁻), its speed kept;
     - otherwise (outside the band, or inside it moving against T) it slips the way it moves.
 
-    A motor marked in ``forced`` (it came to rest inside the previous try of this step, see
-    :func:`crossed`) is decided at rest: q̇_m ← 0, then STUCK or breakaway by T. STUCK and forced
+    A motor marked in ``forced`` (it came to rest earlier in this step, see
+    :func:`first_crossing`) is decided at rest: q̇_m ← 0, then STUCK or breakaway by T. STUCK and forced
     motors are marked in ``forced`` (a reversal within the step then stops them). h = 0: the
     continuous-time law, stick only at q̇_m = 0 exactly."""
     n = drv.shape[1]
@@ -320,30 +320,57 @@ def derivatives(parent, geom, drv, friction, x, u, W):
 
 
 @nb.njit(**_JIT)
-def crossed(drv, mode, forced, xn):
-    """After a KARNOPP step: mark in ``forced`` (and return True) every slipping motor whose speed
-    ended with the sign opposite to its held Coulomb torque — it came to rest inside the step, and
-    the step is repeated with it decided as a motor at rest (:func:`decide_modes`). A motor already
-    forced that ends reversed (its net torque reversed within the step) is stopped, q̇_m = 0
+def first_crossing(drv, mode, forced, x, y, h):
+    """After a KARNOPP step of length h from x to y: the earliest time (0, h] at which a slipping
+    motor not yet ``forced`` came to rest — its speed ended with the sign opposite to its held
+    Coulomb torque; the time by linear interpolation of its speed, h·|v_0|/(|v_0| + |v_h|) — and
+    that motor (0-based); (-1.0, -1) if none did. A ``forced`` motor (decided at rest in this step)
+    that ends reversed had its net torque reverse within the step: it is stopped, q̇_m ← 0 in y
     (friction removes that kinetic energy; it never adds energy)."""
     n = drv.shape[1]
-    again = False
+    tc = -1.0
+    jc = -1
     for i in range(n):
-        v = xn[3 * n + i]
+        v0 = x[3 * n + i]
+        v = y[3 * n + i]
         if (mode[i] == SLIP_POS and v < 0) or (mode[i] == SLIP_NEG and v > 0):
             if forced[i]:
-                xn[3 * n + i] = 0.0
-            else:
-                forced[i] = True
-                again = True
-    return again
+                y[3 * n + i] = 0.0
+                continue
+            t = h * abs(v0) / (abs(v0) + abs(v))
+            if jc < 0 or t < tc:
+                tc = t
+                jc = i
+    return tc, jc
+
+
+@nb.njit(**_JIT)
+def _rk4_interval(parent, geom, drv, friction, mode, x, u, h, W, k1, k2, k3, k4, y):
+    """One classical RK4 step of length h from x under constant u and held modes, into y."""
+    m = x.shape[0]
+    derivatives_into(parent, geom, drv, friction, mode, x, u, W, k1)
+    for j in range(m):
+        y[j] = x[j] + 0.5 * h * k1[j]
+    derivatives_into(parent, geom, drv, friction, mode, y, u, W, k2)
+    for j in range(m):
+        y[j] = x[j] + 0.5 * h * k2[j]
+    derivatives_into(parent, geom, drv, friction, mode, y, u, W, k3)
+    for j in range(m):
+        y[j] = x[j] + h * k3[j]
+    derivatives_into(parent, geom, drv, friction, mode, y, u, W, k4)
+    for j in range(m):
+        y[j] = x[j] + (h / 6.0) * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
 
 
 @nb.njit(**_JIT)
 def rk4(parent, geom, drv, friction, x, u, h, substeps, W):
     """``substeps`` classical RK4 steps of size h/substeps under constant u; returns the new state.
-    Under KARNOPP every motor's mode is decided at the start of each substep (:func:`decide_modes`)
-    and held through its four stages."""
+
+    Under KARNOPP every motor's mode is decided at the start of each substep (:func:`decide_modes`,
+    band of the substep) and held through its four stages; if a slipping motor comes to rest inside
+    the substep (:func:`first_crossing`), the substep is cut at that time, the motor's speed set to 0,
+    the modes decided again there (that motor at rest: stuck, or breakaway by its net torque) and
+    the rest of the substep integrated the same way — at most one cut per motor."""
     m = x.shape[0]
     n = drv.shape[1]
     k1 = np.empty(m)
@@ -351,32 +378,30 @@ def rk4(parent, geom, drv, friction, x, u, h, substeps, W):
     k3 = np.empty(m)
     k4 = np.empty(m)
     y = np.empty(m)
-    x0 = np.empty(m)
+    xs = np.empty(m)
     mode = np.full(n, FREE)
     forced = np.zeros(n, dtype=np.bool_)
     xn = x.copy()
     hs = h / substeps
     for _ in range(substeps):
-        x0[:] = xn
+        if friction != KARNOPP:
+            _rk4_interval(parent, geom, drv, friction, mode, xn, u, hs, W, k1, k2, k3, k4, y)
+            xn[:] = y
+            continue
         forced[:] = False
-        while True:
-            if friction == KARNOPP:
-                xn[:] = x0
-                decide_modes(drv, xn, u, hs, forced, mode)
-            derivatives_into(parent, geom, drv, friction, mode, xn, u, W, k1)
-            for j in range(m):
-                y[j] = xn[j] + 0.5 * hs * k1[j]
-            derivatives_into(parent, geom, drv, friction, mode, y, u, W, k2)
-            for j in range(m):
-                y[j] = xn[j] + 0.5 * hs * k2[j]
-            derivatives_into(parent, geom, drv, friction, mode, y, u, W, k3)
-            for j in range(m):
-                y[j] = xn[j] + hs * k3[j]
-            derivatives_into(parent, geom, drv, friction, mode, y, u, W, k4)
-            for j in range(m):
-                y[j] = xn[j] + (hs / 6.0) * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
-            if friction != KARNOPP or not crossed(drv, mode, forced, y):
+        left = hs
+        xs[:] = xn
+        for _cut in range(n + 1):
+            decide_modes(drv, xs, u, hs, forced, mode)
+            _rk4_interval(parent, geom, drv, friction, mode, xs, u, left, W, k1, k2, k3, k4, y)
+            tc, jc = first_crossing(drv, mode, forced, xs, y, left)
+            if jc < 0:
                 break
+            _rk4_interval(parent, geom, drv, friction, mode, xs, u, tc, W, k1, k2, k3, k4, y)
+            y[3 * n + jc] = 0.0
+            forced[jc] = True
+            xs[:] = y
+            left -= tc
         xn[:] = y
     return xn
 

@@ -21,9 +21,11 @@ decision per motor, made at the step's start state and held through the four sta
   with the Coulomb torque f_c⁺ (T > f_c⁺) or f_c⁻ (T < f_c⁻) held for the step, its speed kept (so a
   motor under f_c < |T| < 2 f_c accelerates out of the band instead of restarting from 0);
 - otherwise it slips with the Coulomb torque of its direction held for the step, plus f_v q̇_m;
-- a slipping motor whose speed ends the step with the opposite sign came to rest inside it: the step
-  is repeated with that motor decided as one at rest (a motor decided at rest that still ends
-  reversed, i.e. its net torque reversed within the step, is stopped at q̇_m = 0).
+- a slipping motor whose speed ends the step with the opposite sign came to rest inside it: the
+  step is cut at that time (linear interpolation of its speed), the motor's speed set to 0 there,
+  the modes decided again (that motor at rest: stuck, or breakaway by its net torque) and the rest
+  of the step integrated the same way (a motor decided at rest that still ends reversed, i.e. its
+  net torque reversed within the step, is stopped at q̇_m = 0).
 
 Friction then never does positive work (it balances the net torque of a motor that does not move,
 opposes the motion of one that does, and the only state change it makes, q̇_m → 0, removes motor
@@ -213,23 +215,32 @@ class ElasticPlant:
             return _compiled.rk4(*self._kernel_args, x, u, dt, self.options.substeps, self._work)
         h = dt / self.options.substeps
         f = self._derivatives_numpy
-        karnopp = self._code == _compiled.KARNOPP
         mode, forced = np.full(n, _compiled.FREE), self._forced
+
+        def interval(x, length):  # one RK4 step under the held modes
+            k1 = f(x, u, mode)
+            k2 = f(x + (0.5 * length) * k1, u, mode)
+            k3 = f(x + (0.5 * length) * k2, u, mode)
+            k4 = f(x + length * k3, u, mode)
+            return x + (length / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+
         with np.errstate(all="ignore"):  # a diverging state is caught by the caller's checks
             for _ in range(self.options.substeps):
-                x0 = x
+                if self._code != _compiled.KARNOPP:
+                    x = interval(x, h)
+                    continue
                 forced[:] = False
-                while True:  # the same stick–slip steps as pitom.sim._compiled.rk4
-                    if karnopp:
-                        x = x0.copy()
-                        _compiled.decide_modes(self._drv, x, u, h, forced, mode)
-                    k1 = f(x, u, mode)
-                    k2 = f(x + (0.5 * h) * k1, u, mode)
-                    k3 = f(x + (0.5 * h) * k2, u, mode)
-                    k4 = f(x + h * k3, u, mode)
-                    y = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-                    if not karnopp or not _compiled.crossed(self._drv, mode, forced, y):
+                left, xs = h, x.copy()
+                for _cut in range(n + 1):  # the stick–slip substep of pitom.sim._compiled.rk4
+                    _compiled.decide_modes(self._drv, xs, u, h, forced, mode)
+                    y = interval(xs, left)
+                    tc, jc = _compiled.first_crossing(self._drv, mode, forced, xs, y, left)
+                    if jc < 0:
                         break
+                    y = interval(xs, tc)
+                    y[3 * n + jc] = 0.0
+                    forced[jc] = True
+                    xs, left = y, left - tc
                 x = y
         return x
 

@@ -16,7 +16,9 @@ the observer (:class:`~pitom.control.observer.LinkObserver`, 500 Hz; ``--no-obse
 two more rows run Controller 1 at a = 1.8, violating (6.64), and at a = 2.2 as its stable control.
 The f-SPC rows on the link truth also give ``loop_max_re_1_s``, the largest real part of the poles
 of the sampled loop linearized about the start pose (:func:`sampled_loop_poles`): > 0 is unstable
-(the 10 mrad following-error stop alone does not tell — it also trips for stable gains). Results and
+(the 10 mrad following-error stop alone does not tell — it also trips for stable gains), and
+``fspc_max_re_1_s`` / ``fspc_poles_1_s``, the same for the poles of the f-SPC joints alone
+(:func:`joint_poles`, by participation), which separate the controllers. Results and
 discussion: docs/control.md, Section 8.
 
 The reference: a trapezoidal velocity profile of the path parameter, filtered by a double SMA
@@ -249,14 +251,13 @@ def fspc(robot, model, q0, method, bandwidth, zeta, a, *, link_states=None, fric
                 friction=FrictionCompensation.MEASURED if friction is None else friction)
 
 
-def sampled_loop_poles(robot, controller, q_hold, *, rel_step: float = 1e-6) -> np.ndarray:
-    """Poles [1/s] of the sampled closed loop linearized about the rest at q_hold [rad]: the elastic
-    plant (3.1) of ``robot`` (friction off), RK4 over one controller period T under the zero-order-
-    held command of ``controller`` (which must read the link truth and keep no state of its own,
-    e.g. an f-SPC on :class:`~pitom.control.observer.TrueLinkStates`), the reference held at q_hold
-    with zero derivatives. The one-period map x_k → x_{k+1} is differentiated by central
-    differences at the plant's static equilibrium at q_hold; its eigenvalues λ are returned as
-    s = ln(λ)/T (principal branch), so Re s > 0 ⇔ |λ| > 1: the loop is unstable. Shape (4·dof,)."""
+def sampled_loop_map(robot, controller, q_hold, *, rel_step: float = 1e-6) -> np.ndarray:
+    """The one-period map x_k → x_{k+1} [4·dof × 4·dof] of the sampled closed loop linearized about
+    the rest at q_hold [rad]: the elastic plant (3.1) of ``robot`` (friction off), RK4 over one
+    controller period T under the zero-order-held command of ``controller`` (which must read the
+    link truth and keep no state of its own, e.g. an f-SPC on
+    :class:`~pitom.control.observer.TrueLinkStates`), the reference held at q_hold with zero
+    derivatives; central differences at the plant's static equilibrium at q_hold."""
     from ..control.base import ReferenceSample
     from ..sim import ElasticPlant
     from ..sim.sensors import Measurement
@@ -284,7 +285,35 @@ def sampled_loop_poles(robot, controller, q_hold, *, rel_step: float = 1e-6) -> 
         d = np.zeros(4 * n)
         d[i] = h[i]
         phi[:, i] = (step(x0 + d) - step(x0 - d)) / (2 * h[i])
-    return np.log(np.linalg.eigvals(phi).astype(complex)) / T
+    return phi
+
+
+def sampled_loop_poles(robot, controller, q_hold, *, rel_step: float = 1e-6) -> np.ndarray:
+    """Poles [1/s] of the sampled closed loop linearized about the rest at q_hold
+    (:func:`sampled_loop_map`): its eigenvalues λ as s = ln(λ)/T (principal branch), so
+    Re s > 0 ⇔ |λ| > 1: the loop is unstable. Shape (4·dof,)."""
+    phi = sampled_loop_map(robot, controller, q_hold, rel_step=rel_step)
+    return np.log(np.linalg.eigvals(phi).astype(complex)) / float(controller.period)
+
+
+def joint_poles(robot, controller, q_hold, joints, *, share: float = 0.5, rel_step: float = 1e-6):
+    """The poles [1/s] of the sampled loop (:func:`sampled_loop_poles`) that belong to ``joints``
+    (0-based): those whose participation on the joints' states (q_r, q̇_r, q_m, q̇_m of each)
+    is ≥ ``share``. Participation of state k in mode i: |v_ki w_ik| with v_i, w_i the right and left
+    eigenvectors of the one-period map, w_i·v_i = 1 (Pérez-Arriaga, Verghese & Schweppe, IEEE
+    Trans. PAS-101(9), 1982) — invariant to the scaling of the states; summed over all states it is
+    ≥ 1 and equals 1 for a normal map. Returns (poles, shares) sorted by decreasing real part."""
+    phi = sampled_loop_map(robot, controller, q_hold, rel_step=rel_step)
+    lam, V = np.linalg.eig(phi)
+    W = np.linalg.inv(V)  # rows: left eigenvectors, normalized w_i·v_i = 1
+    part = np.abs(V * W.T)  # part[k, i] = |v_ki w_ik|
+    n = robot.dof
+    idx = np.concatenate([np.asarray(joints) + m * n for m in range(4)])
+    sh = part[idx].sum(axis=0) / part.sum(axis=0)
+    s = np.log(lam.astype(complex)) / float(controller.period)
+    keep = sh >= share
+    order = np.argsort(-s[keep].real)
+    return s[keep][order], sh[keep][order]
 
 
 def pd(robot, model, q0, feedforward, *, second_derivative="full"):
@@ -389,6 +418,11 @@ def run(args) -> list[dict]:
             twin = fspc(robot, model, q0, methods[int(name[1])], bw, z, a_used,
                         **dict(fs, friction=FrictionCompensation.NONE))
             row["loop_max_re_1_s"] = float(sampled_loop_poles(robot, twin, q0).real.max())
+            # the poles of the f-SPC joints themselves (the column above is the wrist's lightly
+            # damped PD pair for every stable f-SPC row; issue 14, item 4)
+            jp, _ = joint_poles(robot, twin, q0, fs["joints"] if fs["joints"] is not None else range(robot.dof))
+            row["fspc_max_re_1_s"] = float(jp.real.max())
+            row["fspc_poles_1_s"] = " ".join(f"{p.real:.1f}{p.imag:+.1f}j" for p in jp[:6] if p.imag >= 0)
         row.update({"model_error": err, "t_motion": t_stop})
         row.update(evaluate(robot, res, fn, t_stop))
         row["stop_message"] = res.message

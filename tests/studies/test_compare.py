@@ -63,70 +63,73 @@ def _rows(res):
 
 
 # ------------------------------------------------------------------ residual-vibration claims
-# The residual vibration after the stop is chaotic in the model: at standstill the motors' Coulomb
-# friction switches sign whenever a motor speed crosses zero, and which RK4 step a crossing falls on
-# is decided by the last bits of the state, so a 1e-12 change of the start state (or 1e-15 in a
-# plan) moves vibration_mm / vibration_f1_mm / settling_mm of Cases III/IV by up to 27 % / 87 % /
-# 13 % on the link truth and by 1.8× / 2.9× / 1.3× on the observer (Cases I/II by ≤ 5 %); with
-# the plant's friction off the spread vanishes (≤ 0.3 %). One run is a
-# sample. The claims below are those that hold on every member of the ensemble of
-# benchmarks/study_sensitivity.py (the unperturbed run + 6 runs from x0 + 1e-12·N(0, I), seeds
-# 1–6; docs/compare.md, "Sensitivity"), with the measured range of each ratio in the comment;
-# the fast tests check them on the unperturbed run, test_vibration_claims_hold_on_the_ensemble
-# (slow) on every member. Arguments: {case: CaseResult.row()} (mm).
+# Under Karnopp's stick–slip friction (the plant's default, docs/simulation.md) a single run is a
+# result: over the ensemble of benchmarks/study_sensitivity.py (the unperturbed run + 6 runs from
+# x0 + 1e-12·N(0, I)) every metric of every configuration agrees to max/min = 1.000
+# (docs/compare.md, "Sensitivity"). The claims below are asserted on the single run with the
+# measured value in the comment (mm; the sign() law's former ranges in docs/compare.md);
+# test_vibration_claims_hold_on_the_ensemble (slow) repeats them on every member. After the stop
+# the motors stick and the links ring in their undamped springs (no joint damping in (3.1)): what
+# vibrates is what the move left when the motors stuck, and a controller whose torque stays below
+# the static friction cannot damp it (Case IV's active damping acts only while its motors slip).
+# Arguments: {case: CaseResult.row()} (mm).
 def arc_vibration_claims(rows, reading):
-    """Half circle: Case IV's first mode is the smallest (its active damping), and the first mode
-    a smaller share of its vibration than of III's (bandwidth reading only); broadband, IV equals
-    III within 8 % (bandwidth) or is below it (duration); III and IV far below I and II."""
+    """Half circle. Bandwidth reading: Case IV vibrates least of the control approach (IV < III,
+    the thesis' "IV smallest" against III), its first mode equal to III's; duration reading: IV
+    above III, its first mode 2.5× III's. III and IV far below I and II under both."""
     f1 = {k: r["vibration_f1_mm"] for k, r in rows.items()}
     vib = {k: r["vibration_mm"] for k, r in rows.items()}
-    ratio_f1 = f1["IV"] / min(f1["I"], f1["II"], f1["III"])
+    ratio_f1 = f1["IV"] / f1["III"]
     ratio = vib["IV"] / vib["III"]
     if reading is BW:
-        assert ratio_f1 < 0.6, ratio_f1                               # 0.40–0.51
-        assert abs(ratio - 1.0) < 0.08, ratio                         # 0.964–0.974: equal, not "IV smaller"
-        share = (f1["IV"] / vib["IV"]) / (f1["III"] / vib["III"])      # 0.35–0.45 vs 0.85
-        assert share < 0.65, share                                    # 0.41–0.53
+        assert ratio < 0.9, ratio                                     # 0.0412 / 0.0508 = 0.81
+        assert abs(ratio_f1 - 1.0) < 0.1, ratio_f1                    # 0.00643 / 0.00636 = 1.01
+        big = max(vib["III"], vib["IV"]) / min(vib["I"], vib["II"])
+        assert big < 0.15, big                                        # 0.0508 / 0.516 = 0.098
     else:
-        assert ratio_f1 < 0.85, ratio_f1                              # 0.55–0.76
-        assert ratio < 1.0, ratio                                     # 0.71–0.93
-        # (the first-mode share of IV vs III: 0.60–1.04 — no claim)
-    big = max(vib["III"], vib["IV"]) / min(vib["I"], vib["II"])
-    assert big < 0.1, big                                             # 0.030–0.041
+        assert ratio > 1.1, ratio                                     # 0.0119 / 0.0099 = 1.20
+        assert ratio_f1 > 2.0, ratio_f1                               # 0.00865 / 0.00340 = 2.54
+        big = max(vib["III"], vib["IV"]) / min(vib["I"], vib["II"])
+        assert big < 0.05, big                                        # 0.0119 / 0.516 = 0.023
 
 
 def line_vibration_claims(rows, reading):
-    """Joint line: Cases I and IV the smallest residual vibrations, as the thesis measured."""
+    """Joint line: Case I the smallest residual vibration and II the largest; the thesis' "I and IV
+    the smallest" holds under the duration reading, under the bandwidth one IV equals III."""
     vib = {k: r["vibration_mm"] for k, r in rows.items()}
-    ratio = max(vib["I"], vib["IV"]) / min(vib["II"], vib["III"])
-    assert ratio < {BW: 0.7, DUR: 0.9}[reading], ratio               # BW 0.53–0.56, DUR 0.65–0.80
+    assert vib["II"] > 2.5 * max(vib["I"], vib["III"], vib["IV"])   # 0.146 vs ≤ 0.053
+    if reading is BW:
+        assert vib["I"] < 0.85 * min(vib["III"], vib["IV"])          # 0.0377 vs 0.0517: 0.73
+        assert abs(vib["IV"] / vib["III"] - 1) < 0.08                # 0.0517 / 0.0534 = 0.97
+    else:
+        ratio = max(vib["I"], vib["IV"]) / min(vib["II"], vib["III"])
+        assert ratio < 0.85, ratio                                   # 0.0343 / 0.0457 = 0.75
 
 
 def observer_claims(obs, truth_rows):
-    """Case IV on the LinkObserver (10 Hz), half circle, bandwidth reading: it vibrates ≥ 6× more
-    than on the link truth (first mode ≥ 4×) and stays below the planning approach (Case II). Its
-    vibration is 0.15–0.27 mm over the ensemble (0.204 mm in an earlier sample)."""
+    """Case IV on the LinkObserver (10 Hz), half circle, bandwidth reading: it vibrates 2.3× more
+    than on the link truth (first mode 5.5×) and stays far below the planning approach (Case II)."""
     IV, II = truth_rows["IV"], truth_rows["II"]
-    assert obs["vibration_mm"] > 6 * IV["vibration_mm"]                           # 9.6–17×
-    assert obs["vibration_f1_mm"] > 4 * IV["vibration_f1_mm"]                     # 5.0–18×
-    assert obs["vibration_mm"] < 0.7 * II["vibration_mm"]                         # 0.28–0.50×
-    assert obs["motor_err_j2_mrad"] == pytest.approx(0.4337, abs=0.005)          # 0.4328–0.4346: not chaotic
+    assert obs["vibration_mm"] > 1.8 * IV["vibration_mm"]                         # 0.0950 vs 0.0412
+    assert obs["vibration_f1_mm"] > 4 * IV["vibration_f1_mm"]                     # 0.0354 vs 0.00643
+    assert obs["vibration_mm"] < 0.3 * II["vibration_mm"]                         # 0.18×
+    assert obs["motor_err_j2_mrad"] == pytest.approx(0.4468, abs=0.01)           # (sign law: 0.434)
 
 
 def small_double_sma_claims(small, duration_rows):
-    """2 × 20 ms double SMA: III/IV far below the planning approach, and III below IV."""
+    """2 × 20 ms double SMA: III/IV far below the planning approach, and IV below III."""
     for r in small.values():
-        assert r["vibration_mm"] < 0.1 * min(duration_rows["I"]["vibration_mm"],
-                                             duration_rows["II"]["vibration_mm"])  # 0.045–0.047
-    ratio = small["III"]["vibration_mm"] / small["IV"]["vibration_mm"]
-    assert ratio < 0.85, ratio                                                    # 0.71–0.76
+        assert r["vibration_mm"] < 0.15 * min(duration_rows["I"]["vibration_mm"],
+                                              duration_rows["II"]["vibration_mm"])  # ≤ 0.055 vs 0.516
+    ratio = small["IV"]["vibration_mm"] / small["III"]["vibration_mm"]
+    assert ratio < 0.93, ratio                                                    # 0.0468 / 0.0551 = 0.85
 
 
 def mistuned_claims(line_base, line_mis, arc_base, arc_mis):
-    """T_j = 1/(1.05 f_n1): Case I's vibration ×4.4 on the joint line, ±2 % on the arc."""
-    assert line_mis["vibration_mm"] > 3.0 * line_base["vibration_mm"]             # 4.44–4.53×
-    assert abs(arc_mis["vibration_mm"] / arc_base["vibration_mm"] - 1) < 0.1      # 0.016–0.017
-    assert line_base["vibration_mm"] < 0.02 * arc_base["vibration_mm"]            # 0.0053–0.0055
+    """T_j = 1/(1.05 f_n1): Case I's vibration ×2.1 on the joint line, +2 % on the arc."""
+    assert line_mis["vibration_mm"] > 1.7 * line_base["vibration_mm"]             # 0.0786 vs 0.0377
+    assert abs(arc_mis["vibration_mm"] / arc_base["vibration_mm"] - 1) < 0.1      # 2.912 / 2.855
+    assert line_base["vibration_mm"] < 0.02 * arc_base["vibration_mm"]            # 0.013
 
 
 def test_setup_is_the_thesis_experiment(arc):
@@ -162,24 +165,20 @@ def test_cycle_times_are_planned_duration_plus_filter_delay(arc):
         assert np.max(np.abs(d[0, k - 1] - d[0, -1])) > 0
 
 
-#: margins per reading, set from the measured tables in docs/compare.md (value in the comment;
-#: the motor error ratio over the perturbed ensemble: BW 0.35–0.38, DUR 0.25–0.27)
+#: margins per reading, set from the measured tables in docs/compare.md (value in the comment)
 ARC_MARGINS = {
-    BW: dict(iii_motor=0.5, ii_path=4.0, ii_ref=4.0, cycle=0.88),
-    #        0.021/0.055–0.059  7.06/1.56  9.45/1.54  0.338/0.398
+    BW: dict(iii_motor=0.6, ii_path=4.0, ii_ref=4.0, cycle=0.88),
+    #        0.0205/0.0405  7.07/1.56  9.45/1.54  0.338/0.398
     DUR: dict(iii_motor=0.5, ii_path=1.9, ii_ref=2.5, cycle=0.92),
-    #        0.014/0.053–0.056  7.06/3.57  9.45/3.56  0.374/0.410
+    #        0.0142/0.0378  7.07/3.57  9.45/3.56  0.374/0.410
 }
 
 
 @pytest.mark.parametrize("reading", [BW, DUR], ids=["bandwidth", "duration"])
 def test_section_4_3_ordering_on_the_half_circle(request, reading):
     """What the half circle reproduces under each reading of Table 4.1, with the margins measured in
-    docs/compare.md: Case III the best motor tracking (joint 2, Figure 4.10(a)); Case IV the
-    smallest first-mode residual vibration — its active damping (< 0.6 × any other case's with the
-    bandwidth reading, < 0.85 × with the duration one, over the perturbed ensemble); broadband
-    (its remainder a ~30 Hz component and a slow creep of its soft motor loop) IV equals III within
-    8 % (bandwidth) or is below it (duration) — see arc_vibration_claims for the measured ranges;
+    docs/compare.md: Case III the best motor tracking (joint 2, Figure 4.10(a)); the residual
+    vibrations of arc_vibration_claims (bandwidth: IV the smallest of the control approach);
     Case II the most distorted reference and a path error far above the control approach's;
     Cases III/IV the shortest cycle. Where it departs (Case I ≈ Case II in cycle time and path
     error, Case I's large vibration), the tests below assert what the model predicts."""
@@ -294,7 +293,7 @@ def test_section_4_3_ordering_on_the_joint_line(request, reading):
     """Between the same poses along a joint-space line (q linear in s, the setting of (4.2)–(4.7))
     the whole ordering of Section 4.3 holds under both readings, including Case I the slowest and
     Cases I and IV the smallest residual vibrations (margins from docs/compare.md; the vibration
-    ordering on every member of the perturbed ensemble, line_vibration_claims)."""
+    ordering of line_vibration_claims)."""
     _, res = _reading(request, "line", reading)
     I, II, III, IV = (res[c] for c in C.Case)
     assert I.cycle_time > 1.18 * II.cycle_time > 1.18 * III.cycle_time           # BW 0.330, 0.274, 0.200 s; DUR 0.342, 0.274, 0.236 s
@@ -413,13 +412,13 @@ def test_why_the_s_curve_vibrates_on_the_arc(arc, line):
     for name, st in (("line", st_l), ("arc", st_a)):
         sc = plan_scurve(st.robot, st.path, first_mode_hz=1.05 * st.scurve.f_n1)
         mis[name] = C.run_case(C.Case.I, dataclasses.replace(st, scurve=sc)).row()
-    mistuned_claims(res_l[C.Case.I].row(), mis["line"], res_a[C.Case.I].row(), mis["arc"])  # 0.069 vs 0.0156 mm; 2.90 vs 2.85 mm
+    mistuned_claims(res_l[C.Case.I].row(), mis["line"], res_a[C.Case.I].row(), mis["arc"])  # 0.0786 vs 0.0377 mm; 2.91 vs 2.85 mm
 
 
 def test_small_double_sma_variant(arc_duration):
     """With a double SMA of 2 × 20 ms (Figure 4.5's "50 Hz" read as the first zero of one SMA)
     Cases III/IV are faster than with the duration reading's 2 × 50 ms and their path error drops
-    below a tenth of the planning approach's; their residual vibrations swap order
+    below a tenth of the planning approach's; IV vibrates less than III
     (docs/compare.md)."""
     st, res = arc_duration
     opt = C.StudyOptions(double_sma_windows=(0.02, 0.02))
@@ -429,7 +428,7 @@ def test_small_double_sma_variant(arc_duration):
         assert r.cycle_time < res[C.Case.III].cycle_time - 0.05                      # 0.314 vs 0.374 s
         assert r.path_err_peak < 0.15 * min(res[C.Case.I].path_err_peak, res[C.Case.II].path_err_peak)
     assert small[C.Case.III].motor_err_j2 < 0.5 * small[C.Case.IV].motor_err_j2     # 0.032 vs 0.085 mrad
-    small_double_sma_claims(_rows(small), _rows(res))                                # III 0.0175–0.0182 vs IV 0.0239–0.0247 mm
+    small_double_sma_claims(_rows(small), _rows(res))                                # III 0.0551 vs IV 0.0468 mm
 
 
 def test_oscillation_metric():
@@ -462,9 +461,9 @@ def test_cli_json_and_figures(tmp_path, arc):
     """The CLI's JSON rows are the study's: Case III at settle 0.2 s has the same reference-phase
     metrics as the fixture (0.5 s), and the observer run of Case IV (review finding 8) equals
     run_case on the same inputs exactly (1e-9) and shows what docs/compare.md says — with estimated
-    link states (LinkObserver, 10 Hz) Case IV still completes but vibrates 10–17× more than on the
-    link truth (0.15–0.27 vs 0.0155 mm over the perturbed ensemble; first mode 0.035–0.100 vs
-    0.0055–0.0069 mm), below the planning approach's 0.53 mm (observer_claims)."""
+    link states (LinkObserver, 10 Hz) Case IV still completes but vibrates 2.3× more than on the
+    link truth (0.095 vs 0.041 mm; first mode 0.035 vs 0.0064 mm), far below the planning
+    approach's 0.52 mm (observer_claims)."""
     st, res = arc
     out = tmp_path / "c.json"
     assert main(["study", "compare", "--cases", "III", "--settle", "0.2", "--json", str(out)]) == 0
@@ -513,13 +512,11 @@ def _sensitivity_module():
 
 @pytest.mark.slow
 def test_vibration_claims_hold_on_the_ensemble():
-    """Every residual-vibration claim above holds on every member of the ensemble of
-    benchmarks/study_sensitivity.py (unperturbed + 6 runs from x0 + 1e-12·N(0, I); ≈ 2 min on 2
-    cores), and the ensemble shows what makes them necessary: the vibration spreads (Case IV on the
-    observer by > 1.3×; measured 1.8×) while the cycle time is exact and the mm-sized arc path
-    errors and the PD cases' motor errors move by ≤ 2e-3 relative (measured ≤ 1.1e-3). (The
-    µm-sized path errors of III/IV on the joint line and Case IV's motor error, whose peak is in the
-    creep after the stop, spread by up to 4 % and 7 %.)"""
+    """Issue 10's figure: over the ensemble of benchmarks/study_sensitivity.py (unperturbed + 6 runs
+    from x0 + 1e-12·N(0, I); a few minutes on 2 cores) max/min of every study metric of every
+    configuration is ≤ 1.02 (measured 1.000 under Karnopp's friction; up to 1.79×, 2.87× on the
+    first mode, under the sign() law), the cycle times are identical, and every claim above holds
+    on every member."""
     sens = _sensitivity_module()
     members = sens.ensemble("compare", members=6)
 
@@ -534,12 +531,8 @@ def test_vibration_claims_hold_on_the_ensemble():
         small_double_sma_claims(rows(m, "arc-2x20ms"), rows(m, "arc-duration"))
         mistuned_claims(m["line-bandwidth", "I"], m["line-mistuned-Tj", "I"], m["arc-bandwidth", "I"],
                         m["arc-mistuned-Tj", "I"])
-    obs = np.array([m["arc-observer", "IV"]["vibration_mm"] for m in members])
-    assert obs.max() > 1.3 * obs.min()
     for key in members[0]:
         assert all(m[key]["cycle_time_s"] == members[0][key]["cycle_time_s"] for m in members)
-        metrics = (("path_err_mm",) if key[0].startswith("arc") else ()) + \
-            (("motor_err_j2_mrad",) if key[1] in ("I", "II") else ())
-        for metric in metrics:
+        for metric in sens.METRICS:
             v = np.array([m[key][metric] for m in members])
-            assert np.ptp(v) <= 2e-3 * v[0], (key, metric)
+            assert v.min() > 0 and v.max() / v.min() <= 1.02, (key, metric)
