@@ -41,8 +41,19 @@ class Executor:
         self._traj = None
 
     def step(self):
-        """(q, q̇, q̈) at t [rad, rad/s, rad/s²], each (dof,); then t advances by one period."""
-        out = self.trajectory().at_time(self.t)
+        """(q, q̇, q̈) at t [rad, rad/s, rad/s²], each (dof,); then t advances by one period.
+
+        Cartesian paths are built with a lazy reachability check (at the knots when submitted); their
+        dense check runs here, one path per step, and at the latest in the step where the robot
+        reaches them. A path failing it raises MotionError naming the move (the caller must stop)."""
+        traj = self.trajectory()
+        planner = self._planner
+        if planner.pending:
+            t1 = self.t + self.period
+            soon = [seg.path for seg in traj.segments if seg.path is not None and seg.t_start <= t1]
+            planner.check_pending(paths=soon)
+            planner.check_pending(limit=1)
+        out = traj.at_time(self.t)
         self._n += 1
         return out
 

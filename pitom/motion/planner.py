@@ -54,12 +54,12 @@ from .trajectory import MotionEvent, MotionSegment, Trajectory
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
 _START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
-_BACKOFF = 1e-4  # the second lowering of a junction goes 1e-4 below the plan's value, then 4e-4, 1.6e-3, …
+_BACKOFF = 2e-3  # the second lowering of a junction goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
 _REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
 _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
 _CAP_TOL = 1e-11  # a peak ṡ within cap·(1 + _CAP_TOL) meets the cap (then TCP speed < v)
 _FIXED_TOL = 1e-10  # the present speed kept by a replan to this relative error (|Δq̇| ≤ 1e-10·|q̇|)
-_JOINT_CAP_MARGIN = 1e-6  # joint pieces under a TCP speed: max‖p'‖ from samples + golden search
+_JOINT_CAP_MARGIN = 1e-3  # joint pieces under a TCP speed: max‖p'‖ from 33 samples + a parabola
 _CHECK_POINTS = 201  # construction check of a move's Cartesian segment (the path default)
 
 
@@ -151,6 +151,7 @@ class MotionPlanner:
         self.last_arrival = 0.0
         self.plans_made = 0
         self.dt_count = 0
+        self.pending = []  # (path, move index): Cartesian paths built with lazy_check, not yet checked densely
 
     # ------------------------------------------------------------------ geometry
     def _pose(self, target, label, what="target"):
@@ -201,15 +202,17 @@ class MotionPlanner:
             elif isinstance(move, MoveL):
                 if np.abs(X_to - X_from).max() < 1e-12:
                     return _Move(index, move, q_from, q_from, None)
-                raw = CartesianLine(robot, X_from, X_to, q_from, check_points=_CHECK_POINTS)
+                raw = CartesianLine(robot, X_from, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
             else:
-                raw = CartesianArc(robot, X_from, move.via, X_to, q_from, check_points=_CHECK_POINTS)
+                raw = CartesianArc(robot, X_from, move.via, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
         except PitomError as exc:
             raise MotionError(f"{label}: the path to the target cannot be followed: {exc}") from exc
         q_end = raw.q_end
         if target.shape == (robot.dof,) and np.abs(q_end - q_to).max() > 1e-6:
             raise MotionError(f"{label}: the Cartesian path ends on another IK branch than the joint target "
                               f"(|Δq| = {np.abs(q_end - q_to).max():.3g} rad); give the target as a pose or use MoveJ")
+        if isinstance(raw, CartesianSegment) and not raw.dense_checked:
+            self.pending.append((raw, index))
         return _Move(index, move, q_from, q_end, raw)
 
     def _chord(self, seg):
@@ -234,6 +237,8 @@ class MotionPlanner:
         return p
 
     def _transition_piece(self, trans, ma: _Move, mb: _Move):
+        if isinstance(trans, CartesianSegment) and not trans.dense_checked:
+            self.pending.append((trans, ma.index))
         p = _Piece("blend", trans, ma.index, fraction=min(ma.fraction, mb.fraction),
                    tcp_speed=_min_opt(ma.tcp_speed, mb.tcp_speed))
         self._prepare(p)
@@ -263,33 +268,21 @@ class MotionPlanner:
             p.k = min(p.fraction, p.sd_cap / klc_min)
 
     def _max_tcp_rate(self, path):
-        """max over s of ‖p'(s)‖ = ‖J_v(f(s)) f'(s)‖ [m] for a joint-space piece: 65 samples, then a
-        golden-section search on the two intervals around the best sample."""
-        robot = self.robot
-
-        def rate(s):
-            q, dq, _ = path.evaluate(np.atleast_1d(s))
-            J = robot.jacobian(q)[:, :3, :]
-            return np.linalg.norm(np.einsum("nij,nj->ni", J, dq), axis=1)
-
-        grid = np.linspace(0.0, 1.0, 65)
-        r = rate(grid)
+        """max over s of ‖p'(s)‖ = ‖J_v(f(s)) f'(s)‖ [m] for a joint-space piece: 33 samples and the
+        vertex of the parabola through the largest one and its neighbours (the cap then keeps a
+        margin of ``_JOINT_CAP_MARGIN`` for the interpolation error)."""
+        grid = np.linspace(0.0, 1.0, 33)
+        q, dq, _ = path.evaluate(grid)
+        J = self.robot.jacobian(q)[:, :3, :]
+        r = np.linalg.norm(np.einsum("nij,nj->ni", J, dq), axis=1)
         k = int(np.argmax(r))
         best = float(r[k])
-        a, b = grid[max(k - 1, 0)], grid[min(k + 1, 64)]
-        g = (math.sqrt(5.0) - 1.0) / 2.0
-        c, d = b - g * (b - a), a + g * (b - a)
-        fc, fd = rate(c)[0], rate(d)[0]
-        for _ in range(40):
-            if fc > fd:
-                b, d, fd = d, c, fc
-                c = b - g * (b - a)
-                fc = rate(c)[0]
-            else:
-                a, c, fc = c, d, fd
-                d = a + g * (b - a)
-                fd = rate(d)[0]
-        return max(best, float(fc), float(fd))
+        if 0 < k < grid.size - 1:
+            y0, y1, y2 = r[k - 1], r[k], r[k + 1]
+            den = y0 - 2.0 * y1 + y2
+            if den < 0.0:
+                best = max(best, float(y1 - 0.125 * (y2 - y0) ** 2 / den))
+        return best
 
     # ------------------------------------------------------------------ one plan with the speed cap
     def _plan(self, p: _Piece, sd0, sdf):
@@ -317,8 +310,12 @@ class MotionPlanner:
                 return plan
             # below the peak either the KLC limits the cruise (then it scales with k) or the ramps meet
             # below the KLC (then k must bring the KLC at the peak's s down to the cap)
-            klc_peak = _klc(p.path.evaluate(min(max(s_peak, 0.0), 1.0))[1], qd)
-            k = min(k * cap / peak, cap / klc_peak) * (1.0 - 1e-9)
+            t_a, t_c = getattr(plan, "t_a", 0.0), getattr(plan, "t_c", 0.0)
+            if t_c - t_a > 1e-12 * plan.duration:  # a cruise: the KLC (or the tuning) sets it, it scales with k
+                k = k * cap / peak * (1.0 - 1e-9)
+            else:
+                klc_peak = _klc(p.path.evaluate(min(max(s_peak, 0.0), 1.0))[1], qd)
+                k = min(k * cap / peak, cap / klc_peak) * (1.0 - 1e-9)
         raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the speed cap of the {p.kind} piece "
                           "could not be met (internal)")
 
@@ -328,7 +325,13 @@ class MotionPlanner:
     # ------------------------------------------------------------------ the junction-speed chain
     def solve_chain(self, pieces, sd_start=0.0, fixed_start=False, t_event=0.0):
         """Plan ``pieces`` (continuous junctions) from ṡ = sd_start to rest (see the module docstring).
-        Returns False if ``fixed_start`` and the first piece cannot keep sd_start."""
+
+        Backward sweeps (the thesis' order: the next segment, the transition, then the current one):
+        each piece is planned when its requested boundaries changed; a plan that lowers a boundary
+        lowers that junction (the first lowering to the plan's value, later ones backed off
+        geometrically: a free-boundary tuning (5.25) that keeps its switching point at the torque limit
+        lowers by a factor λ ≈ 1 again at every lower request), which marks the neighbour. Returns
+        False if ``fixed_start`` and the first piece cannot keep sd_start."""
         n = len(pieces)
         h = [speed_handover(pieces[j].path, pieces[j + 1].path) for j in range(n - 1)]
         v = []
@@ -338,43 +341,45 @@ class MotionPlanner:
         first = list(v)
         lowered = [0] * (n - 1)
         start_tries = 0
-        req = [None] * n
-        dirty = set(range(n))
-        for rounds in range(4 * _MAX_ROUNDS):
-            for j in sorted(dirty):
-                sd0 = sd_start if j == 0 else h[j - 1] * v[j - 1]
-                sdf = 0.0 if j == n - 1 else v[j]
-                pieces[j].plan = self._plan(pieces[j], sd0, sdf)
-                req[j] = (sd0, sdf)
-            dirty = set()
-            changed = []
-            if fixed_start and pieces[0].plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
-                # the first piece cannot keep the present speed with this end speed: (5.25) scaled both
-                # ends; ask for its scaled end speed, backed off, until it keeps sd_start or gives up
-                if n == 1 or start_tries >= _START_TRIES or v[0] == 0.0:
-                    return False
-                start_tries += 1
-                v[0] = min(v[0], pieces[0].plan.sdf) * (1.0 - _BACKOFF * 4.0 ** start_tries)
-                dirty |= {0, 1}
-                continue
-            for j in range(n - 1):
-                new = min(v[j], pieces[j].plan.sdf, pieces[j + 1].plan.sd0 / h[j])
-                if new < v[j] * (1.0 - _REL):
-                    changed.append(j)
-                    # a free-boundary tuning (5.25) lowers by a factor λ ≈ 1 − 1e-4 again at each lower
-                    # request (its switching point stays at the torque limit): back off geometrically
-                    new *= 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0)
-                    lowered[j] += 1
-                    v[j] = new if new > 1e-9 * max(first[j], 1e-300) else 0.0
-                    dirty |= {j, j + 1}
-            if not dirty:
+        done = [None] * n  # the boundary requests each piece was last planned with
+
+        def request(j):
+            return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
+
+        def lower(j, value):
+            value *= 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0)
+            lowered[j] += 1
+            v[j] = value if value > 1e-9 * max(first[j], 1e-300) else 0.0
+
+        for sweep in range(_MAX_ROUNDS + n):
+            if all(done[j] == request(j) for j in range(n)):
                 break
-            if rounds >= _MAX_ROUNDS:
-                for j in changed:
-                    if v[j] > 0.0:
+            if sweep >= _MAX_ROUNDS:  # unsettled: stop at the junctions still moving
+                for j in range(n - 1):
+                    if v[j] > 0.0 and (done[j] != request(j) or done[j + 1] != request(j + 1)):
                         v[j] = 0.0
                         self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event,
                                                        {"reason": "the junction speed did not settle; stopped there"}))
+            for j in reversed(range(n)):
+                req = request(j)
+                if done[j] == req:
+                    continue
+                plan = self._plan(pieces[j], *req)
+                pieces[j].plan, done[j] = plan, req
+                while j == 0 and fixed_start and plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
+                    # cannot keep the present speed with this end speed: (5.25) scaled both ends; ask for
+                    # its scaled end speed, backed off, until it keeps sd_start or gives up
+                    if n == 1 or start_tries >= _START_TRIES or v[0] == 0.0:
+                        return False
+                    start_tries += 1
+                    v[0] = min(v[0], plan.sdf) * (1.0 - _BACKOFF * 4.0 ** start_tries)
+                    req = request(0)
+                    plan = self._plan(pieces[0], *req)
+                    pieces[0].plan, done[0] = plan, req
+                if j > 0 and plan.sd0 < req[0] * (1.0 - _REL):
+                    lower(j - 1, plan.sd0 / h[j - 1])
+                if j < n - 1 and plan.sdf < req[1] * (1.0 - _REL):
+                    lower(j, plan.sdf)
         for j in range(n - 1):
             if v[j] < first[j] * (1.0 - 1e-6):
                 self.events.append(MotionEvent("speed_lowered", pieces[j].move_index, t_event,
@@ -463,7 +468,7 @@ class MotionPlanner:
             raise MotionError(f"move {len(self.moves)}: arrival time {t!r} s is before the previous arrival "
                               f"({self.last_arrival} s); arrivals must be non-decreasing")
         start = time.perf_counter()
-        plans0, dt0, n_events = self.plans_made, self.dt_count, len(self.events)
+        plans0, dt0, n_events, n_pending = self.plans_made, self.dt_count, len(self.events), len(self.pending)
         m = self.resolve(move)
         last = self.last_arrival
         try:
@@ -472,6 +477,7 @@ class MotionPlanner:
             self.last_arrival = last
             del self.moves[m.index:]
             del self.events[n_events:]
+            del self.pending[n_pending:]
             raise
 
     def _arrive(self, m, move, t, start, plans0, dt0):
@@ -560,6 +566,23 @@ class MotionPlanner:
             t0 = p.t_end
             self.pieces.append(p)
 
+    # ------------------------------------------------------------------ the lazy reachability check
+    def check_pending(self, limit=None, paths=None):
+        """Run the dense construction check (:meth:`CartesianSegment.check_dense`) of pending paths —
+        all, the first ``limit``, or those in ``paths`` — raising MotionError naming the move."""
+        todo = [(p, k) for p, k in self.pending if paths is None or any(p is q or getattr(q, "_whole", None) is p
+                                                                        for q in paths)]
+        if limit is not None:
+            todo = todo[:limit]
+        for path, k in todo:
+            try:
+                path.check_dense()
+            except PitomError as exc:
+                raise MotionError(f"{_label(k, self._name(k))}: the path fails the dense reachability check "
+                                  f"between the checked knots: {exc}") from exc
+            finally:
+                self.pending = [(p, i) for p, i in self.pending if p is not path]
+
     # ------------------------------------------------------------------ result
     def trajectory(self) -> Trajectory:
         segs = [MotionSegment(p.kind, p.path, p.plan, p.t_start, p.t_end, p.move_index, p.q_hold)
@@ -615,4 +638,5 @@ def plan_motion(robot, q_start, moves, arrivals=None, *, torque_scale=1.0) -> Tr
             raise MotionError(f"plan_motion: {len(moves)} moves but {len(arr)} arrival times")
         for mv, ta in zip(moves, arr):
             planner.arrive(mv, ta)
+    planner.check_pending()  # every path of the result passed the full construction check
     return planner.trajectory()

@@ -56,7 +56,12 @@ from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp, hermite
 from .segment import Segment, check_s, check_scalar, check_vector, real_array
 
 
-_DEFAULTS = dict(check_points=201, rotation_length=0.1, singular_tol=1e-3, method=IKMethod.AUTO, start_tol=1e-6)
+#: the largest construction grid (a 10⁵-point check takes about a second; issue 10: 10⁷ never returned)
+CHECK_POINTS_MAX = 100_001
+_DEFAULTS = dict(check_points=201, rotation_length=0.1, singular_tol=1e-3, method=IKMethod.AUTO, start_tol=1e-6,
+                 lazy_check=False)
+#: construction grid of a lazily checked segment: 9 even points, the planner's 5 KLC knots among them
+LAZY_CHECK_POINTS = 9
 
 
 def _real(x):
@@ -70,14 +75,17 @@ def _options(name, options) -> dict:
         raise PathError(f"{name}: unknown option(s) {', '.join(unknown)}; the options are {', '.join(_DEFAULTS)}")
     opts = {**_DEFAULTS, **options}
     n = opts["check_points"]
-    if not (isinstance(n, numbers.Integral) and not isinstance(n, (bool, np.bool_)) and n >= 3):
-        raise PathError(f"{name}: check_points must be an integer ≥ 3, got {n!r}")
+    if not (isinstance(n, numbers.Integral) and not isinstance(n, (bool, np.bool_)) and 3 <= n <= CHECK_POINTS_MAX):
+        raise PathError(f"{name}: check_points must be an integer in [3, {CHECK_POINTS_MAX}], got {n!r}")
     opts["check_points"] = int(n)
     for key, unit in (("singular_tol", ""), ("rotation_length", " [m/rad]"), ("start_tol", " [m, rad]")):
         v = opts[key]
         if not (_real(v) and np.isfinite(v) and v > 0):
             raise PathError(f"{name}: {key} must be a finite number > 0{unit}, got {v!r}")
         opts[key] = float(v)
+    if not isinstance(opts["lazy_check"], (bool, np.bool_)):
+        raise PathError(f"{name}: lazy_check must be True or False, got {opts['lazy_check']!r}")
+    opts["lazy_check"] = bool(opts["lazy_check"])
     try:
         opts["method"] = IKMethod(opts["method"])
     except ValueError:
@@ -109,6 +117,7 @@ _SCALARS = (float, int, np.float64, np.float32, np.int64, np.int32)  # s types o
 # evaluate loops the one-point path up to this many points and vectorizes beyond (measured on puma560:
 # the loop costs ~30 µs a point, the vectorized path ~150 µs + ~8 µs a point; equal near 6-8 points)
 _LOOP_MAX = 6
+_LOOP_SOLVE_MAX = 16  # construction grids up to this size solve pose by pose (lazy checks)
 
 
 class _Kinematics:
@@ -215,11 +224,20 @@ class CartesianSegment(Segment):
                 f"{self._name}: q_start is not at the start pose (TCP error {np.abs(err).max():.3e} m/rad); pass the "
                 "configuration at the start pose, e.g. pitom.robot.ik.ik(robot, X0, q_near)"
             )
-        self._check(q0, np.linspace(0.0, 1.0, int(check_points)), singular_tol)
         self._kin = _kinematics(robot)
+        # with the compiled evaluation the fk check of the grid solutions is its own (below), one kernel call
+        self._defer_verify = self._kin.chain is not None and self._solver.kind == "opw"
+        self.dense_checked = not opts["lazy_check"]
+        grid = np.linspace(0.0, 1.0, LAZY_CHECK_POINTS if opts["lazy_check"] else int(check_points))
+        self._check(q0, grid, singular_tol)
         self._grid_list = self._grid_s.tolist()
         self._all_rows = self._rows == list(range(6))
         self._prm = self._compiled_data()
+        if self._defer_verify:
+            if self._prm is None:
+                self._verify(grid, self._poses(grid), self._grid_q)
+            else:  # the kernel solves each grid pose on the kept branch and checks fk (1e-9)
+                self._verify_compiled(grid)
 
     def _compiled_data(self):
         """The segment array of :func:`pitom.path._compiled.cartesian_points`, or None where the
@@ -292,27 +310,14 @@ class CartesianSegment(Segment):
                                 f"mostly joint {j + 1}); move the path away from it")
             self._grid_dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' on the grid, for _q's start
         else:
-            sol, valid, why = solver.solve(X)
+            if grid.size <= _LOOP_SOLVE_MAX:  # a few poses: the one-pose float solver is faster than numpy's
+                parts = [solver.solve(X[k:k + 1]) for k in range(grid.size)]
+                sol, valid, why = (np.concatenate(a) for a in zip(*parts))
+            else:
+                sol, valid, why = solver.solve(X)
             start_branch, _ = solver.branch_and_margin(q0)
             start_branch = int(start_branch[0])
-            q_prev = q0
-            for k, s in enumerate(grid):
-                cand = sol[k][valid[k]]
-                if cand.size == 0:
-                    reason = solver.why_text.get(int(why[k].max()), "unreachable")
-                    raise PathError(f"{self._where(s)}: the path leaves the workspace ({reason}); move the segment")
-                cand = cand + TWO_PI * np.round((q_prev - cand) / TWO_PI)
-                i = int(np.argmin(np.linalg.norm(cand - q_prev, axis=1)))
-                b = int(np.flatnonzero(valid[k])[i])
-                if b != start_branch:
-                    bit = b ^ start_branch
-                    idx = {4: 0, 2: 1, 1: 2}.get(bit & -bit, 0) if solver.kind == "opw" else 0
-                    j = solver.margin_joints[idx]
-                    raise PathError(
-                        f"{self._where(s)}: the path crosses a singularity ({solver.margin_names[idx]}) and would "
-                        f"flip IK branch {start_branch} → {b} at joint {j + 1}; move the path away or split it there"
-                    )
-                qs[k] = q_prev = cand[i]
+            qs = self._continuation(grid, sol, valid, why, q0, start_branch)
             _, margins = solver.branch_and_margin(qs)
             k, m = np.unravel_index(int(np.argmin(margins)), margins.shape)
             if margins[k, m] < singular_tol:
@@ -321,7 +326,8 @@ class CartesianSegment(Segment):
                     f"joint {solver.margin_joints[m] + 1}); move the path away from it (singular_tol = {singular_tol})"
                 )
             self._branch = start_branch
-            self._verify(grid, X, qs)
+            if not getattr(self, "_defer_verify", False):
+                self._verify(grid, X, qs)
         out = (qs < lo - 1e-12) | (qs > hi + 1e-12)
         if np.any(out):
             k, j = np.argwhere(out)[0]
@@ -331,6 +337,79 @@ class CartesianSegment(Segment):
                 "move the segment or start on another branch"
             )
         self._grid_s, self._grid_q = grid, qs
+
+    def check_dense(self):
+        """The construction check of a ``lazy_check`` segment on its full ``check_points`` grid (the same
+        tests: workspace, IK branch continuity, singularity margins, joint range, fk), raising PathError
+        naming s. The segment's own grid — and so every evaluation — is left as it was. A no-op once
+        done (or for a segment built without ``lazy_check``)."""
+        if self.dense_checked:
+            return
+        whole = getattr(self, "_whole", None)
+        if whole is not None:
+            whole.check_dense()
+            self.dense_checked = True
+            return
+        saved = (self._grid_s, self._grid_q, self._branch, getattr(self, "_grid_dq", None), self._prm)
+        grid = np.linspace(0.0, 1.0, self._opts["check_points"])
+        try:
+            self._check(self._grid_q[0], grid, self._opts["singular_tol"])
+            if self._defer_verify:
+                self._prm = self._compiled_data()
+                if self._prm is None:
+                    self._verify(grid, self._poses(grid), self._grid_q)
+                else:
+                    self._verify_compiled(grid)
+        finally:
+            self._grid_s, self._grid_q, self._branch, dq, self._prm = saved
+            if dq is not None:
+                self._grid_dq = dq
+            if self._prm is not None:
+                self._kargs = (self._kargs[0], self._kargs[1], self._prm)
+        self.dense_checked = True
+
+    def _continuation(self, grid, sol, valid, why, q0, start_branch):
+        """The IK continuation along the grid, vectorized: point k takes, among its valid solutions
+        (each shifted by 2π to be nearest point k − 1's), the one nearest point k − 1's; that must be
+        the start branch at every point (else the path crosses a singularity). On the start branch
+        the 2π shifts follow by unwrapping (nearest to the previous point, as the loop did), and the
+        branch test compares all candidates against the previous point at once."""
+        solver = self._solver
+        n = grid.size
+        missing = ~valid.any(axis=1)
+        own = sol[:, start_branch]  # NaN where the start branch does not exist
+        prev = np.empty_like(own)
+        # unwrap the start branch point to point, the first point nearest q0
+        first = own[0] + TWO_PI * np.round((q0 - own[0]) / TWO_PI)
+        if np.all(np.isfinite(own)):
+            d = np.diff(own, axis=0)
+            d -= TWO_PI * np.round(d / TWO_PI)
+            qs = np.concatenate([first[None], first + np.cumsum(d, axis=0)])
+        else:
+            qs = np.full_like(own, np.nan)
+            qs[0] = first
+            for k in range(1, n):
+                qs[k] = own[k] + TWO_PI * np.round((qs[k - 1] - own[k]) / TWO_PI)
+        prev[0], prev[1:] = q0, qs[:-1]
+        cand = sol + TWO_PI * np.round((prev[:, None, :] - sol) / TWO_PI)
+        dist = np.where(valid, np.linalg.norm(cand - prev[:, None, :], axis=2), np.inf)
+        best = np.argmin(dist, axis=1)
+        bad = np.flatnonzero(missing | ((best != start_branch)
+                                        & ~(dist[np.arange(n), start_branch] <= dist[np.arange(n), best])))
+        if bad.size:
+            k = int(bad[0])
+            if missing[k]:
+                reason = solver.why_text.get(int(why[k].max()), "unreachable")
+                raise PathError(f"{self._where(grid[k])}: the path leaves the workspace ({reason}); move the segment")
+            b = int(best[k])
+            bit = b ^ start_branch
+            idx = {4: 0, 2: 1, 1: 2}.get(bit & -bit, 0) if solver.kind == "opw" else 0
+            j = solver.margin_joints[idx]
+            raise PathError(
+                f"{self._where(grid[k])}: the path crosses a singularity ({solver.margin_names[idx]}) and would "
+                f"flip IK branch {start_branch} → {b} at joint {j + 1}; move the path away or split it there"
+            )
+        return qs
 
     # ------------------------------------------------------------------ evaluation (5.3)
     def _q(self, s, X, verify=True):
@@ -464,6 +543,20 @@ class CartesianSegment(Segment):
         if scalar:
             return out[0, 0], out[1, 0], out[2, 0]
         return out[0], out[1], out[2]
+
+    def _verify_compiled(self, grid):
+        """The construction's fk check of the grid solutions in one kernel call (it solves each pose on
+        the kept branch from the grid itself and checks fk to 1e-9). The kernel also refuses a nearly
+        singular J, which construction leaves to ``singular_tol``: there the Python check runs instead."""
+        parent, geom, prm = self._kargs
+        geo = _compiled.NO_GEO
+        if self._given:
+            geo = np.concatenate([np.reshape(a, (grid.size, -1)) for a in self._geometry(grid)], axis=1)
+        code, k, detail, out = _compiled.cartesian_points(grid, parent, geom, prm, geo, self._grid_s, self._grid_q)
+        if code == 3:
+            self._verify(grid, self._poses(grid), self._grid_q)
+        elif code:
+            self._compiled_error(code, float(grid[k]), detail, out[0, k])
 
     def _compiled_error(self, code, s, detail, q):
         where = self._where(s)
@@ -602,6 +695,9 @@ class CartesianSegment(Segment):
         self._kin = parent._kin
         self._grid_list = self._grid_s.tolist()
         self._all_rows = parent._all_rows
+        self._defer_verify = parent._defer_verify
+        self.dense_checked = parent.dense_checked
+        self._whole = getattr(parent, "_whole", parent)  # a lazy part is checked by checking its whole
         self._prm = self._compiled_data()
 
     def __repr__(self):
