@@ -287,37 +287,57 @@ class MotionPlanner:
     # ------------------------------------------------------------------ one plan with the speed cap
     def _plan(self, p: _Piece, sd0, sdf):
         """plan_segment on the piece with qd_max scaled by its fraction, replanned with a lower scale
-        until the peak ṡ is ≤ the piece's cap (see the module docstring)."""
+        until the peak ṡ is ≤ the piece's cap (see the module docstring).
+
+        Scale updates: k·cap/peak where the plan cruises (a KLC-limited cruise scales with k); where it
+        does not, or the peak did not move, the scale that puts the KLC at the peak's s on the cap;
+        where even that leaves the plan unchanged, k halves. A request the planner refuses
+        (PlanningError, e.g. a stop a hair before the end) is retried with the boundary speeds at
+        0.9×, 0.5× and 0 (the chain then lowers the junctions) before it is a MotionError."""
         cap = p.sd_cap
         lim = cap * (1.0 + _CAP_TOL)
         sd0, sdf = min(sd0, lim), min(sdf, lim)
         qd = np.asarray(self.robot.limits.qd_max, dtype=float)
         k = p.k  # the scale that met the cap last time (the chain replans with lower boundary speeds)
-        for _ in range(8):
-            self._view.limits = dataclasses.replace(self.robot.limits, qd_max=k * qd)
-            try:
-                plan = plan_segment(self._view, p.path, sd0, sdf, torque_scale=self.torque_scale)
-            except PitomError as exc:
-                raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
-                                  f"planned: {exc}") from exc
-            finally:
-                self._view.limits = self.robot.limits
-            self.plans_made += 1
-            self.dt_count += int(plan.dynamics_evaluations)
+        prev = None
+        for _ in range(16):
+            plan = self._plan_once(p, k, qd, sd0, sdf)
             peak, s_peak = _peak_sd(plan)
             if peak <= lim:
                 p.k = k
                 return plan
-            # below the peak either the KLC limits the cruise (then it scales with k) or the ramps meet
-            # below the KLC (then k must bring the KLC at the peak's s down to the cap)
             t_a, t_c = getattr(plan, "t_a", 0.0), getattr(plan, "t_c", 0.0)
-            if t_c - t_a > 1e-12 * plan.duration:  # a cruise: the KLC (or the tuning) sets it, it scales with k
-                k = k * cap / peak * (1.0 - 1e-9)
+            stuck = prev is not None and peak >= prev * (1.0 - 1e-9)
+            if t_c - t_a > 1e-6 * plan.duration and not stuck:
+                k_new = k * cap / peak
             else:
                 klc_peak = _klc(p.path.evaluate(min(max(s_peak, 0.0), 1.0))[1], qd)
-                k = min(k * cap / peak, cap / klc_peak) * (1.0 - 1e-9)
+                k_new = min(k * cap / peak, cap / klc_peak)
+                if stuck and k_new >= k * (1.0 - 1e-6):
+                    k_new = 0.5 * k
+            k, prev = k_new * (1.0 - 1e-9), peak
         raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the speed cap of the {p.kind} piece "
-                          "could not be met (internal)")
+                          "could not be met")
+
+    def _plan_once(self, p, k, qd, sd0, sdf):
+        """One plan_segment call with qd_max·k, with the retries of :meth:`_plan` on a PlanningError."""
+        self._view.limits = dataclasses.replace(self.robot.limits, qd_max=k * qd)
+        try:
+            for factor in (1.0, 0.9, 0.5, 0.0):
+                try:
+                    plan = plan_segment(self._view, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale)
+                    break
+                except PlanningError:
+                    if factor == 0.0 or sd0 == sdf == 0.0:
+                        raise
+        except PitomError as exc:
+            raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
+                              f"planned: {exc}") from exc
+        finally:
+            self._view.limits = self.robot.limits
+        self.plans_made += 1
+        self.dt_count += int(plan.dynamics_evaluations)
+        return plan
 
     def _name(self, index):
         return self.moves[index].move.name if 0 <= index < len(self.moves) else None
@@ -347,7 +367,7 @@ class MotionPlanner:
             return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
 
         def lower(j, value):
-            value *= 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0)
+            value *= max(0.0, 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0))
             lowered[j] += 1
             v[j] = value if value > 1e-9 * max(first[j], 1e-300) else 0.0
 
@@ -372,7 +392,7 @@ class MotionPlanner:
                     if n == 1 or start_tries >= _START_TRIES or v[0] == 0.0:
                         return False
                     start_tries += 1
-                    v[0] = min(v[0], plan.sdf) * (1.0 - _BACKOFF * 4.0 ** start_tries)
+                    v[0] = min(v[0], plan.sdf) * max(0.0, 1.0 - _BACKOFF * 4.0 ** start_tries)
                     req = request(0)
                     plan = self._plan(pieces[0], *req)
                     pieces[0].plan, done[0] = plan, req
