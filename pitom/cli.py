@@ -1,33 +1,168 @@
-"""The ``pitom`` command line: ``pitom robots``, ``pitom modes ROBOT``, ``pitom demo``."""
+"""The ``pitom`` command line: ``pitom run PROGRAM``, ``pitom robot init FILE.urdf``, ``pitom robots``,
+``pitom modes ROBOT``, ``pitom demo``, ``pitom study NAME``.
+
+Conventions (every subcommand): ``pitom --version``; output paths (``--out``, ``--json``,
+``--figures``) are checked before any work; a bad flag value is named with the value given;
+exit codes 0 ok, 2 bad input, 3 safety stop (``pitom run``); waits longer than a second or two
+show progress on stderr; tables fit 100 columns.
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
+import threading
 from pathlib import Path
 
 import numpy as np
 
 from .errors import PitomError
 
+TABLE_WIDTH = 100
 
+
+# ---------------------------------------------------------------------------- flag value types
+def _number(flag: str, *, positive: bool = False, at_least: float | None = None, at_most: float | None = None,
+            unit: str = ""):
+    """An argparse type for a finite float; the error names the flag and the value as typed."""
+
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{flag} needs a number{unit and f' [{unit}]'}, got {text!r}") from None
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"{flag} needs a finite number, got {text!r}")
+        if positive and not v > 0:
+            raise argparse.ArgumentTypeError(f"{flag} must be > 0{unit and ' ' + unit}, got {text!r}")
+        if at_least is not None and v < at_least:
+            raise argparse.ArgumentTypeError(f"{flag} must be >= {at_least:g}{unit and ' ' + unit}, got {text!r}")
+        if at_most is not None and v > at_most:
+            raise argparse.ArgumentTypeError(f"{flag} must be <= {at_most:g}{unit and ' ' + unit}, got {text!r}")
+        return v
+
+    parse.__name__ = flag  # argparse names the type in its own messages
+    return parse
+
+
+# study flags that are physically positive (their modules declare them as plain floats)
+_POSITIVE_STUDY_FLAGS = {"settle": "s", "bandwidth": "Hz", "zeta": "", "a": "", "following_error": "rad"}
+
+
+def _harden_study_flags(parser: argparse.ArgumentParser) -> None:
+    """Give a study's float options value checks that name the flag (`--settle -1` is refused at
+    once, naming --settle and '-1', instead of failing inside the run)."""
+    for action in parser._actions:
+        if action.type is float and action.option_strings:
+            flag = action.option_strings[-1]
+            unit = _POSITIVE_STUDY_FLAGS.get(action.dest)
+            action.type = _number(flag, positive=unit is not None, unit=unit or "")
+
+
+# ---------------------------------------------------------------------------- output paths
+def _writable_dir(path, option: str, create: bool = True) -> None:
+    """Make sure ``path`` is (or, with ``create``, becomes) a writable folder, or raise PitomError naming ``option``."""
+    p = Path(path)
+    if create:
+        try:
+            p.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise PitomError(f"{option} {p}: cannot create the folder: {exc.strerror or exc}") from None
+    if not p.is_dir():
+        raise PitomError(f"{option}: {p} is not an existing folder")
+    if not os.access(p, os.W_OK):
+        raise PitomError(f"{option}: the folder {p} is not writable")
+
+
+def _writable_file(path, option: str) -> None:
+    """A file that can be written: not a folder, in an existing writable folder."""
+    p = Path(path)
+    if p.is_dir():
+        raise PitomError(f"{option} {p}: is a folder; give a file name (e.g. {p / 'run.json'})")
+    _writable_dir(p.resolve().parent, option, create=False)
+    if p.exists() and not os.access(p, os.W_OK):
+        raise PitomError(f"{option} {p}: the file is not writable")
+
+
+# ---------------------------------------------------------------------------- progress
+class _Heartbeat:
+    """Elapsed time on stderr for work that cannot report its own progress (no silent waits):
+    a tqdm counter updated every 0.5 s from a background thread, from ``after`` s on."""
+
+    def __init__(self, desc: str, after: float = 1.0):
+        self.desc, self.after = desc, after
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self):
+        from tqdm import tqdm
+
+        if self._stop.wait(self.after):
+            return
+        with tqdm(desc=self.desc, bar_format="{desc}: {elapsed}", file=sys.stderr, leave=False) as bar:
+            while not self._stop.wait(0.5):
+                bar.refresh()
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+        return False
+
+
+class _RunProgress:
+    """tqdm bar over the simulated seconds of a ``pitom run`` (shown for runs longer than ~1 s)."""
+
+    def __init__(self):
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=0.0, desc="simulating", unit="s sim", file=sys.stderr, delay=1.0, leave=False,
+                        bar_format="{desc}: {percentage:3.0f}%|{bar:30}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]")
+
+    def __call__(self, kind: str, value: float) -> None:
+        if kind == "total":
+            self.bar.total = max(value, self.bar.n)
+            self.bar.refresh()
+        else:
+            self.bar.update(value)
+
+    def close(self):
+        self.bar.close()
+
+
+# ---------------------------------------------------------------------------- commands
 def _cmd_robots(args) -> int:
+    from .program.robotfile import wrapper_names
     from .robot import bundled_robots, load_robot, locked_motor_modes
 
-    print(f"{'robot':<10} {'dof':>3}  lowest locked-motor modes at 'home' [Hz]  description")
+    rows = []
     for name in bundled_robots():
         r = load_robot(name)
         f = locked_motor_modes(r, r.configuration("home")).frequencies
-        modes = ", ".join(f"{v:.2f}" for v in f[:3])
-        print(f"{name:<10} {r.dof:>3}  {modes:<40}  {r.description}")
+        rows.append([name, r.dof, ", ".join(f"{v:.2f}" for v in f[:3]), r.description])
+    from .report.text import table
+
+    width = TABLE_WIDTH - 3 * 2 - max(len(r[0]) for r in rows) - 3 - len("lowest modes at home [Hz]")
+    for r in rows:
+        if len(r[3]) > width:
+            r[3] = r[3][: width - 3] + "..."
+    print(table(["robot", "dof", "lowest modes at home [Hz]", "description"], rows, width=TABLE_WIDTH))
+    wrappers = wrapper_names()
+    if wrappers:
+        print(f"URDF wrappers (need `pip install 'pitom[urdf]'`): {', '.join(wrappers)}")
     return 0
 
 
 def _cmd_modes(args) -> int:
-    from .robot import load_robot, locked_motor_modes
+    from .program.robotfile import resolve_robot
+    from .robot import locked_motor_modes
 
-    r = load_robot(args.robot)
+    r = resolve_robot(args.robot, "ROBOT")
     if args.q is not None:
         q = np.array(args.q, dtype=float)
         if q.shape != (r.dof,):
@@ -49,45 +184,200 @@ def _cmd_modes(args) -> int:
     return 0
 
 
-def _cmd_demo(args) -> int:
-    from .demo import run_demo
-
-    _writable_dir(args.out, "--out")  # before the run, not after it
-    print("pitom demo: puma560, TCP half circle of 50 mm in a vertical plane from home, rest to rest, time-optimal",
-          flush=True)
-    if not _kernels_cached():
-        print("(first run: compiling the numba kernels of the planner, path and plant, about 40 s once; "
-              "later runs take a few seconds)", flush=True)
-    res = run_demo(out=args.out)
-    print(f"path: CartesianArc, {1e3 * res.path_length:.1f} mm of TCP travel; lowest mode (4.8) {res.first_mode:.2f} Hz")
-    print(f"plan: online TVP (5.2), {res.plan_duration:.3f} s, {res.dynamics_evaluations} dynamics and "
-          f"{res.jacobian_evaluations} Jacobian evaluations")
-    print("servo 2.5 kHz, reference 500 Hz, elastic plant (3.1):")
-    print(f"  {'scheme':<34} {'cycle [s]':>9} {'path err [mm]':>13} {'vibration [mm]':>14} {'motor err [mrad]':>16}")
-    for c in res.cases:
-        print(f"  {c.label:<34} {c.cycle_time:>9.3f} {1e3 * c.path_error:>13.3f} {1e3 * c.vibration:>14.4f} "
-              f"{1e3 * c.motor_error:>16.3f}" + ("" if c.completed else f"  stopped: {c.message}"))
-    print("path err: TCP distance to the programmed half circle while moving; vibration: residual TCP "
-          "oscillation after the stop")
-    for f in res.figures:
-        print(f"figure: {f}")
-    return 0
-
-
 def _cmd_study(args) -> int:
     import json
 
-    from .studies import format_table
+    from .report.text import rows_table
 
     if args.json:
-        _writable_dir(Path(args.json).resolve().parent, "--json", create=False)
-    rows = args.study_module.run(args)
-    print(format_table(rows))
+        _writable_file(args.json, "--json")
+    if getattr(args, "figures", None):
+        _writable_dir(args.figures, "--figures")
+    if hasattr(args, "cases") and not [c for c in str(args.cases).split(",") if c.strip()]:
+        raise PitomError(f"--cases must name at least one case, got {args.cases!r}")
+    if not _kernels_cached():
+        print("(first run: compiling the numba kernels, about 40 s once)", file=sys.stderr, flush=True)
+    with _Heartbeat(f"pitom study {args.study_name}: running"):
+        rows = args.study_module.run(args)
+    if not rows:
+        raise PitomError(f"study {args.study_name} produced no rows")
+    print(rows_table(rows, width=TABLE_WIDTH, key="case" if "case" in rows[0] else None))
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"study": args.study_name, "rows": rows}, fh, indent=2)
         print(f"rows written to {args.json}")
     return 0
+
+
+def _parse_speeds(text: str) -> tuple:
+    vals = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        try:
+            v = float(part)
+        except ValueError:
+            raise PitomError(f"--speeds needs TCP speeds in mm/s separated by commas, got {text!r} ({part!r})") from None
+        if not (math.isfinite(v) and v > 0):
+            raise PitomError(f"--speeds: every speed must be > 0 mm/s, got {part!r} in {text!r}")
+        vals.append(1e-3 * v)
+    if not vals:
+        raise PitomError(f"--speeds must list at least one speed in mm/s, got {text!r}")
+    return tuple(vals)
+
+
+def _parse_schemes(text: str) -> tuple:
+    from .job import SCHEMES
+
+    if text.strip() == "all":
+        return tuple(SCHEMES)
+    names = [s.strip() for s in text.split(",") if s.strip()]
+    if not names:
+        raise PitomError(f"--scheme must name a scheme ({', '.join(SCHEMES)} or all), got {text!r}")
+    for n in names:
+        if n not in SCHEMES:
+            raise PitomError(f"--scheme: unknown scheme {n!r} in {text!r} (known: {', '.join(SCHEMES)}, all)")
+    return tuple(dict.fromkeys(names))
+
+
+def _parse_prefilter(text):
+    if text is None:
+        return None
+    if text.strip() == "auto":
+        return "auto"
+    try:
+        v = float(text)
+    except ValueError:
+        raise PitomError(f"--prefilter must be 'auto' or a double-SMA length in ms, got {text!r}") from None
+    if not (math.isfinite(v) and v >= 4):
+        raise PitomError(f"--prefilter: the double-SMA length must be >= 4 ms (two trajectory periods), got {text!r}")
+    return 1e-3 * v
+
+
+DEFAULT_PROGRAM = "chapter5"
+DEFAULT_SPEEDS = "100,500,1000"  # [mm/s] the Chapter 5 experiment's, used with the default program
+
+
+def _cmd_run(args) -> int:
+    import json
+
+    from . import __version__
+    from .job import RunOptions, run_job
+    from .job.record import build_record
+    from .program import load_program
+    from .program.robotfile import resolve_robot
+
+    # every input and output checked before the work
+    if args.json:
+        _writable_file(args.json, "--json")
+    program_arg = args.program or DEFAULT_PROGRAM
+    speeds_text = args.speeds if args.speeds is not None else (DEFAULT_SPEEDS if args.program is None else None)
+    options = RunOptions(
+        schemes=_parse_schemes(args.scheme),
+        speeds=None if speeds_text is None else _parse_speeds(speeds_text),
+        prefilter=_parse_prefilter(args.prefilter),
+        torque_scale=args.torque_scale,
+        settle=args.settle,
+    )
+    program = load_program(program_arg)
+    robot = resolve_robot(args.robot)
+    _writable_dir(args.out, "--out")  # created only once the inputs are known good, before the work
+    n_moves = sum(1 for i in program.instructions if i.kind != "WaitTime")
+    speeds = "the program's speeds" if options.speeds is None else \
+        ", ".join(f"{1e3 * v:g}" for v in options.speeds) + " mm/s"
+    print(f"pitom run: {program.name} ({n_moves} moves) on {robot.name}; {', '.join(options.schemes)}; {speeds}",
+          flush=True)
+    if not _kernels_cached():
+        print("(first run: compiling the numba kernels, about 40 s once)", file=sys.stderr, flush=True)
+    bar = _RunProgress()
+    try:
+        result = run_job(program, robot, options, progress=bar)
+    finally:
+        bar.close()
+    record = build_record(result, program_arg=program_arg, robot_arg=args.robot, version=__version__)
+    from .report.run_report import write_report
+
+    report = write_report(result, record, args.out)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(record, fh, indent=2)
+    print(summary_text(result, record))
+    print(f"report: {report}" + (f"   record: {args.json}" if args.json else ""))
+    return result.exit_code
+
+
+def summary_text(result, record) -> str:
+    """The one-screen summary of a run in plain words."""
+    from .report.text import table
+
+    lines = []
+    rows = []
+    for r, rec in zip(result.runs, record["runs"]):
+        for c, crec in zip(r.cases, rec["cases"]):
+            m = crec["metrics"]
+
+            def f(key, digits):
+                v = m.get(key)
+                return "-" if v is None else f"{v:.{digits}f}"
+
+            rows.append([r.label, c.scheme.name, f("cycle_time_s", 3), f("path_dev_max_mm", 3),
+                         f("path_dev_corner_mm", 3), f("vibration_mm", 4), f("motor_err_max_mrad", 2),
+                         f"{m['torque_peak_pct']:.0f} (j{m['torque_peak_joint']})",
+                         "ok" if c.completed else "STOPPED"])
+    lines.append(table(["speed", "scheme", "cycle [s]", "path dev [mm]", "at corners", "vibration [mm]",
+                        "motor err [mrad]", "torque %", "run"], rows, width=TABLE_WIDTH))
+    lines.append("path dev: largest distance of the tool from the planned path while moving (at corners: within "
+                 "two zone radii of a waypoint); vibration: tool oscillation after the stop; motor err: commanded "
+                 "minus measured motor position; torque %: peak motor torque, share of its limit.")
+    pf = []
+    for name, p in record["prefilter"].items():
+        s = f"{name} {1e3 * p['total_s']:.0f} ms"
+        if "tried" in p:
+            s += f" (auto: residual vibration {p['vibration_mm']:.3f} mm < {p['threshold_mm']:g} mm)"
+        pf.append(s)
+    lines.append("pre-filter (double moving average): " + "; ".join(pf))
+    plan = ", ".join(f"{r.label} {1e3 * r.planning_time:.0f} ms" for r in result.runs)
+    lines.append(f"planning time: {plan}")
+    for r, c in result.stopped:
+        lines.append(f"SAFETY STOP: {c.scheme.name} at {r.label}: {c.stop_reason} at t = {c.stop_time:.3f} s "
+                     f"({c.stop_message})")
+    for n in record["notes"][:5]:
+        lines.append(f"note: {n}")
+    if len(record["notes"]) > 5:
+        lines.append(f"({len(record['notes']) - 5} more notes in the report)")
+    return "\n".join(_wrap(line) for line in lines)
+
+
+def _wrap(line: str) -> str:
+    import textwrap
+
+    if "\n" in line or len(line) <= TABLE_WIDTH:
+        return line
+    return textwrap.fill(line, TABLE_WIDTH, subsequent_indent="  ")
+
+
+def _cmd_robot_init(args) -> int:
+    from .program.robotfile import skeleton
+
+    urdf = Path(args.urdf)
+    out = Path(args.output) if args.output else urdf.with_suffix(".toml")
+    if out.exists() and not args.force:
+        raise PitomError(f"-o {out}: the file exists; pass --force to overwrite it")
+    _writable_file(out, "-o")
+    text = skeleton(urdf, name=args.name)
+    out.write_text(text)
+    n = text.count("ASSUMPTION")
+    print(f"wrote {out}: {args.name or urdf.stem} wrapping {urdf.name}; {n} numbers marked ASSUMPTION "
+          f"(drives the URDF does not give) — review them, then: pitom run PROGRAM --robot {out}")
+    return 0
+
+
+def _cmd_demo(args) -> int:
+    from .demo import demo_argv
+
+    _writable_dir(args.out, "--out")
+    return _cmd_run(build_parser().parse_args(demo_argv(args.out)))
 
 
 def _kernels_cached() -> bool:
@@ -96,33 +386,53 @@ def _kernels_cached() -> bool:
     return any((pkg / "planning" / "__pycache__").glob("_core.*.nbi"))
 
 
-def _writable_dir(path, option: str, create: bool = True) -> None:
-    """Make sure ``path`` is (or, with ``create``, becomes) a writable folder, or raise PitomError naming ``option``."""
-    p = Path(path)
-    if create:
-        try:
-            p.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise PitomError(f"{option} {p}: cannot create the folder: {exc.strerror or exc}") from None
-    if not p.is_dir():
-        raise PitomError(f"{option}: {p} is not an existing folder")
-    if not os.access(p, os.W_OK):
-        raise PitomError(f"{option}: the folder {p} is not writable")
-
-
 def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     p = argparse.ArgumentParser(prog="pitom", description="Path-invariant, time-optimal motion for elastic-joint robots")
+    p.add_argument("--version", action="version", version=f"pitom {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
+
+    sp = sub.add_parser("run", help="run a robot program through motion, pre-filter, servo and elastic plant; "
+                                    "write an HTML report",
+                        description="Run a robot program (RAPID-like text, TOML or JSON; docs/programs.md). "
+                                    "Without PROGRAM: the thesis' Chapter 5 experiment (chapter5 at 100, 500, "
+                                    "1000 mm/s). Exit codes: 0 ok, 2 bad input, 3 safety stop.")
+    sp.add_argument("program", nargs="?", help="program file, or a bundled program name (default: chapter5)")
+    sp.add_argument("--robot", default="puma560", help="bundled robot name, 'ur5', or a robot TOML file (default puma560)")
+    sp.add_argument("--scheme", default="conventional,proposed",
+                    help="conventional, proposed, fspc, comma-separated, or all (default conventional,proposed)")
+    sp.add_argument("--speeds", help="TCP speeds in mm/s, comma-separated, replacing the program's "
+                                     "(default for chapter5: 100,500,1000)")
+    sp.add_argument("--prefilter", help="'auto' (the shortest double SMA that leaves no residual vibration) or its "
+                                        "length in ms (default: each scheme's own, 160 / 80 ms)")
+    sp.add_argument("--torque-scale", type=_number("--torque-scale", positive=True, at_most=1.0), default=0.8,
+                    help="share of the torque limits the planner may use (default 0.8)")
+    sp.add_argument("--settle", type=_number("--settle", at_least=0.3, unit="s"), default=0.6,
+                    help="time simulated after the reference stops [s] (default 0.6)")
+    sp.add_argument("--out", default="pitom-run", help="folder of the report index.html (default pitom-run)")
+    sp.add_argument("--json", metavar="FILE", help="also write every metric, the robot, options, program hash as JSON")
+    sp.set_defaults(func=_cmd_run)
+
+    sp = sub.add_parser("robot", help="robot files")
+    rsub = sp.add_subparsers(dest="robot_command", required=True)
+    ri = rsub.add_parser("init", help="write a robot TOML skeleton wrapping a URDF (assumed drives marked)")
+    ri.add_argument("urdf", help="the URDF file")
+    ri.add_argument("-o", "--output", help="the TOML to write (default: next to the URDF, .toml)")
+    ri.add_argument("--name", help="the robot's name (default: the URDF's file name)")
+    ri.add_argument("--force", action="store_true", help="overwrite an existing file")
+    ri.set_defaults(func=_cmd_robot_init)
+
     sp = sub.add_parser("robots", help="list the bundled robots")
     sp.set_defaults(func=_cmd_robots)
     sp = sub.add_parser("modes", help="locked-motor link modes (4.8) of a robot at a configuration")
     sp.add_argument("robot", help="bundled robot name or path to a robot TOML file")
     g = sp.add_mutually_exclusive_group()
-    g.add_argument("--q", type=float, nargs="+", help="joint configuration [rad]")
+    g.add_argument("--q", type=_number("--q", unit="rad"), nargs="+", help="joint configuration [rad]")
     g.add_argument("--config", default="home", help="named configuration (default: home)")
     sp.set_defaults(func=_cmd_modes)
-    sp = sub.add_parser("demo", help="the main job on the embedded default (puma560 half circle, two schemes)")
-    sp.add_argument("--out", default="demo-out", help="folder for the figures (default demo-out)")
+    sp = sub.add_parser("demo", help="the default job: the Chapter 5 experiment (= pitom run --out demo-out)")
+    sp.add_argument("--out", default="demo-out", help="folder of the report (default demo-out)")
     sp.set_defaults(func=_cmd_demo)
     from .studies import available
 
@@ -133,6 +443,7 @@ def build_parser() -> argparse.ArgumentParser:
         st.add_argument("--json", metavar="FILE", help="also write the rows as JSON")
         if hasattr(mod, "configure"):
             mod.configure(st)
+        _harden_study_flags(st)
         st.set_defaults(func=_cmd_study, study_module=mod)
     return p
 

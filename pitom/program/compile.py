@@ -1,4 +1,8 @@
-"""From a program to the moves of :func:`pitom.motion.plan_motion` on one robot.
+"""From a program to resolved moves on one robot: joint targets, TCP poses, speeds, zones.
+
+The result (:class:`CompiledProgram`) names no motion type: ``pitom.job`` turns each
+:class:`ResolvedMove` into a :mod:`pitom.motion` move (the program layer sits above motion in the
+one-way flow and imports only ``robot``).
 
 * **Targets** — a robtarget is a TCP pose in the base frame (wobj0) of the program's tool; with a
   tool other than ``tool0`` (the robot file's TCP) the pose is carried to the robot's TCP,
@@ -24,7 +28,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -33,8 +37,25 @@ from .model import JointTarget, Program, ProgramError, RobTarget
 
 
 @dataclass(frozen=True)
+class ResolvedMove:
+    """One instruction on the robot: ``kind`` "joint" | "line" | "arc" | "wait"; ``q`` the joint
+    target [rad]; ``pose`` the robot-TCP target (4, 4) [m]; ``via`` the MoveC circle point (3,) [m];
+    ``speed``: a fraction of q̇_max (joint) or the TCP speed [m/s] (line, arc); ``zone`` [m];
+    ``duration`` [s] (wait); ``name`` "line 12:5: MoveL p2"."""
+
+    kind: str
+    q: np.ndarray
+    pose: np.ndarray | None
+    via: np.ndarray | None
+    speed: float
+    zone: float
+    duration: float
+    name: str
+
+
+@dataclass(frozen=True)
 class CompiledProgram:
-    """The program on one robot: ``moves`` for plan_motion, and per motion move (WaitTime included)
+    """The program on one robot: ``moves`` (:class:`ResolvedMove`), and per move (WaitTime included)
     its ``instructions`` entry, the joint target ``q_targets`` (n, dof) [rad] and the TCP target
     ``tcp_targets`` (n, 3) [m] of the robot's TCP, its zone radius ``zones`` (n,) [m]; ``q_start``
     (dof,) [rad]; ``notes``: what was decided on the user's behalf (IK branch, ignored confdata)."""
@@ -117,10 +138,8 @@ def _robot_pose(robot, target: RobTarget, tool) -> np.ndarray:
 
 
 def compile_program(program: Program, robot, q_start=None, *, speed: float | None = None) -> CompiledProgram:
-    """The motion moves of ``program`` on ``robot`` from ``q_start`` [rad] (default: its 'home').
+    """The resolved moves of ``program`` on ``robot`` from ``q_start`` [rad] (default: its 'home').
     ``speed`` [m/s] replaces every move's TCP speed. Raises ProgramError naming the instruction."""
-    from ..motion import MoveC, MoveJ, MoveL, Wait
-
     if speed is not None and not (math.isfinite(speed) and speed > 0):
         raise ProgramError(f"the TCP speed must be > 0 m/s, got {speed!r}")
     q_prev = np.array(robot.configuration("home") if q_start is None else q_start, dtype=float)
@@ -134,8 +153,8 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
         label = ins.what
         try:
             if ins.kind == "WaitTime":
-                moves.append(Wait(ins.duration, name=ins.label))
                 q = q_prev
+                moves.append(ResolvedMove("wait", q, None, None, 0.0, 0.0, ins.duration, ins.label))
             else:
                 v = speed if speed is not None else ins.speed.tcp
                 zone = ins.zone.radius
@@ -149,12 +168,12 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
                     chord = float(np.linalg.norm(X[:3, 3] - p_prev))
                     t_full = float(np.max(np.abs(q - q_prev) / qd_max))
                     frac = 1.0 if chord <= 1e-9 or t_full <= 0 else min(1.0, v * t_full / chord)
-                    moves.append(MoveJ(q, speed=frac, zone=zone, name=ins.label))
+                    moves.append(ResolvedMove("joint", q, X, None, frac, zone, 0.0, ins.label))
                 elif ins.kind == "MoveL":
-                    moves.append(MoveL(X, speed=v, zone=zone, name=ins.label))
+                    moves.append(ResolvedMove("line", q, X, None, v, zone, 0.0, ins.label))
                 else:
-                    via = _robot_pose(robot, ins.via, ins.tool)
-                    moves.append(MoveC(via, X, speed=v, zone=zone, name=ins.label))
+                    via = _robot_pose(robot, ins.via, ins.tool)[:3, 3]
+                    moves.append(ResolvedMove("arc", q, X, via, v, zone, 0.0, ins.label))
         except ProgramError as exc:
             raise ProgramError(exc.detail, ins.where, program.source) from None
         except PitomError as exc:
@@ -172,7 +191,7 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
             if nxt is not None:
                 notes.append(f"{instrs[k].label}: zone {instrs[k].zone.name} before a WaitTime is a stop point (fine)")
             zones[k] = 0.0
-            moves[k] = _with_zone(moves[k], 0.0)
+            moves[k] = replace(moves[k], zone=0.0)
     tcps_a = np.array(tcps)
     starts = np.vstack([robot.fk(q0)[:3, 3], tcps_a[:-1]])
     lengths = np.linalg.norm(tcps_a - starts, axis=1)
@@ -187,11 +206,3 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
     return CompiledProgram(moves=tuple(moves), instructions=tuple(instrs), q_start=q0, q_targets=np.array(qs),
                            tcp_targets=tcps_a, zones=zones, notes=tuple(notes))
 
-
-def _with_zone(move, zone: float):
-    from dataclasses import replace
-
-    try:
-        return replace(move, zone=zone)
-    except TypeError:  # not a dataclass: rebuild through the constructor's keywords
-        return type(move)(**{**vars(move), "zone": zone})

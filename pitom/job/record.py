@@ -1,0 +1,120 @@
+"""The JSON record of a run (``pitom run --json FILE``): every metric, the robot, the options, the
+program's sha256 and pitom's version — and the command that reproduces it."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import shlex
+from pathlib import Path
+
+import numpy as np
+
+from .pipeline import METRICS, JobResult
+from .schemes import SCHEMES
+
+SCHEMA = "pitom.run/1"
+
+
+def _clean(v):
+    """JSON-ready: numpy scalars to Python, NaN/inf to None (JSON has no NaN)."""
+    if isinstance(v, dict):
+        return {str(k): _clean(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_clean(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return _clean(v.tolist())
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        return f if math.isfinite(f) else None
+    return v
+
+
+def _file_digest(path) -> str | None:
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except (OSError, TypeError):
+        return None
+
+
+def reproduce_command(program_arg: str, robot_arg: str, options) -> str:
+    """The ``pitom run`` command line of these options (the speeds in mm/s, the pre-filter in ms)."""
+    parts = ["pitom", "run", program_arg, "--robot", robot_arg, "--scheme", ",".join(options.schemes)]
+    if options.speeds is not None:
+        parts += ["--speeds", ",".join(f"{1e3 * v:g}" for v in options.speeds)]
+    if options.prefilter is not None:
+        parts += ["--prefilter", "auto" if options.prefilter == "auto" else f"{1e3 * options.prefilter:g}"]
+    parts += ["--torque-scale", f"{options.torque_scale:g}", "--settle", f"{options.settle:g}"]
+    return shlex.join(parts)
+
+
+def segment_rows(run) -> list[dict]:
+    """Per planned segment: kind, the move it belongs to, times [s] and the planner's counts."""
+    out = []
+    ins = run.compiled.instructions
+    for seg in run.traj.segments:
+        plan = seg.plan
+        k = int(seg.move_index)
+        out.append({
+            "kind": seg.kind,
+            "move": ins[k].what if 0 <= k < len(ins) else str(k),
+            "line": ins[k].where.line if 0 <= k < len(ins) else None,
+            "t_start_s": float(seg.t_start),
+            "t_end_s": float(seg.t_end),
+            "dynamics_evaluations": None if plan is None else int(plan.dynamics_evaluations),
+            "jacobian_evaluations": None if plan is None else int(plan.jacobian_evaluations),
+        })
+    return out
+
+
+def event_rows(run) -> list[dict]:
+    ins = run.compiled.instructions
+    return [{"kind": e.kind, "move": ins[e.move_index].what if 0 <= e.move_index < len(ins) else str(e.move_index),
+             "t_s": float(e.t), "detail": _clean(dict(e.detail))} for e in run.traj.events]
+
+
+def build_record(result: JobResult, *, program_arg: str, robot_arg: str, version: str) -> dict:
+    prog, robot, opts = result.program, result.robot, result.options
+    runs = []
+    for r in result.runs:
+        runs.append({
+            "speed_mm_s": None if r.speed is None else 1e3 * r.speed,
+            "planning_time_s": r.planning_time,
+            "motion_time_s": float(r.traj.duration),
+            "lowest_mode_hz": r.f_n1,
+            "segments": segment_rows(r),
+            "events": event_rows(r),
+            "cases": [{
+                "scheme": c.scheme.name,
+                "label": c.scheme.label,
+                "prefilter_ms": [1e3 * c.windows[0], 1e3 * c.windows[1]],
+                "completed": c.completed,
+                "stop": None if c.completed else {"reason": c.stop_reason, "message": c.stop_message,
+                                                  "time_s": c.stop_time},
+                "metrics": c.metrics,
+                "sim_wall_time_s": c.wall_time,
+            } for c in r.cases],
+        })
+    return _clean({
+        "schema": SCHEMA,
+        "pitom_version": version,
+        "command": reproduce_command(program_arg, robot_arg, opts),
+        "program": {"name": prog.name, "source": prog.source, "sha256": prog.digest,
+                    "instructions": [{"where": str(i.where), "what": i.what,
+                                      "speed_mm_s": None if i.speed is None else 1e3 * i.speed.tcp,
+                                      "zone_mm": None if i.zone is None else 1e3 * i.zone.radius}
+                                     for i in prog.instructions]},
+        "robot": {"name": robot.name, "argument": robot_arg, "dof": robot.dof, "description": robot.description,
+                  "file": robot.provenance.file, "file_sha256": _file_digest(robot.provenance.file),
+                  "assumptions": dict(robot.provenance.assumptions)},
+        "options": opts.as_dict(),
+        "prefilter": result.prefilter,
+        "schemes": {name: SCHEMES[name].label for name in opts.schemes},
+        "metric_definitions": {k: {"label": a, "unit": b, "definition": c} for k, (a, b, c) in METRICS.items()},
+        "notes": list(result.notes),
+        "runs": runs,
+        "exit_code": result.exit_code,
+        "wall_time_s": result.wall_time,
+    })
