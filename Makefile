@@ -4,17 +4,25 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-slow bench clean
+.PHONY: demo test test-slow bench clean browser
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# the default job: the thesis' Chapter 5 experiment (report: demo-out/index.html, record: demo-out/run.json)
 demo: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/pitom demo --out demo-out
 
-test: $(STAMP)
+# headless Chromium for the report's browser test (Debian's chromium; needs root, skipped otherwise)
+browser:
+	@command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || \
+	  { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1 && \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium; } || \
+	  echo "make browser: no chromium and cannot install it (not root or no apt-get); the browser test will skip"
+
+test: $(STAMP) browser
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q
 
 test-slow: $(STAMP)

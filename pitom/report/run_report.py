@@ -254,6 +254,10 @@ window.__errors = [];
 window.addEventListener('error', function (e) {
   window.__errors.push(String(e.message || e.type) + (e.filename ? ' @ ' + e.filename : ''));
 }, true);
+(function () {  // console.error counts as an error too
+  var orig = console.error;
+  console.error = function () { window.__errors.push(Array.prototype.join.call(arguments, ' ')); orig.apply(console, arguments); };
+})();
 </script>"""
 
 _CHECK = """<script>

@@ -1,0 +1,153 @@
+"""CLI conventions for every subcommand: --version, flags named in errors, output paths checked
+before the work, tables within 100 columns, `pitom robot init`, a bare URDF refused with advice."""
+
+import subprocess
+import sys
+
+import pytest
+
+import pitom
+from pitom.cli import main
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"pitom {pitom.__version__}"
+
+
+@pytest.mark.parametrize("argv, flag, value", [
+    (["study", "compare", "--settle", "-1"], "--settle", "'-1'"),
+    (["study", "spc", "--bandwidth", "0"], "--bandwidth", "'0'"),
+    (["study", "spc", "--zeta", "nan"], "--zeta", "'nan'"),
+    (["run", "--torque-scale", "1.5"], "--torque-scale", "'1.5'"),
+    (["run", "--settle", "0.1"], "--settle", "'0.1'"),
+    (["modes", "planar2", "--q", "x", "0"], "--q", "'x'"),
+])
+def test_a_bad_flag_value_is_named_with_what_was_given(argv, flag, value, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert flag in err and value in err, err
+
+
+@pytest.mark.parametrize("argv, flag, value", [
+    (["run", "--speeds", "100,abc"], "--speeds", "'abc'"),
+    (["run", "--speeds", ","], "--speeds", "','"),
+    (["run", "--speeds", "-5"], "--speeds", "'-5'"),
+    (["run", "--scheme", "fast"], "--scheme", "'fast'"),
+    (["run", "--scheme", ""], "--scheme", "''"),
+    (["run", "--prefilter", "soon"], "--prefilter", "'soon'"),
+    (["run", "--prefilter", "1"], "--prefilter", "'1'"),
+    (["study", "compare", "--cases", ""], "--cases", "''"),
+    (["study", "compare", "--cases", " , "], "--cases", "' , '"),
+])
+def test_bad_run_and_study_values_give_rc2_naming_flag_and_value(argv, flag, value, capsys, monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert flag in err and value in err, err
+
+
+def test_outputs_are_checked_before_the_work(tmp_path, capsys, monkeypatch):
+    import pitom.job
+    from pitom.studies import available
+
+    def must_not_run(*a, **k):
+        raise AssertionError("the work ran although its output cannot be written")
+
+    monkeypatch.setattr(available()["compare"], "run", must_not_run)
+    monkeypatch.setattr(pitom.job, "run_job", must_not_run)
+    assert main(["study", "compare", "--json", str(tmp_path)]) == 2  # an existing folder: no raw [Errno 21]
+    assert "is a folder" in capsys.readouterr().err
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert main(["study", "compare", "--figures", str(blocker / "sub")]) == 2
+    assert "--figures" in capsys.readouterr().err
+    assert main(["run", "--out", str(blocker / "sub")]) == 2
+    assert "--out" in capsys.readouterr().err
+    assert main(["run", "--json", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
+    assert "--json" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_bad_program_and_robot_are_rc2_before_any_output(tmp_path, capsys):
+    bad = tmp_path / "bad.mod"
+    bad.write_text("MODULE m\nPROC main()\n  MoveL p1, v100, z10, tool0;\nENDPROC\nENDMODULE\n")
+    assert main(["run", str(bad), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "bad.mod:3:9: MoveL: unknown target 'p1'" in err and "Traceback" not in err
+    assert not (tmp_path / "o").exists()
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text("<robot name='x'/>")
+    assert main(["run", "--robot", str(urdf), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "pitom robot init" in err and "arm.toml" in err
+
+
+def test_tables_fit_100_columns(capsys, monkeypatch):
+    from pitom.report.text import rows_table
+
+    wide = [{"case": f"C{i}", **{f"metric_number_{k}_with_a_long_name": 1.0 + k * i for k in range(30)}}
+            for i in range(12)]
+    out = rows_table(wide, width=100)
+    assert max(len(line) for line in out.splitlines()) <= 100
+    for k in range(30):
+        assert f"metric_number_{k}_with_a_long_name" in out
+    assert main(["robots"]) == 0
+    assert max(len(line) for line in capsys.readouterr().out.splitlines()) <= 100
+
+
+def test_study_shows_progress_and_fits_the_screen(capsys, monkeypatch):
+    """A study that works silently for a while shows elapsed time on stderr; its table fits."""
+    import time
+
+    from pitom.studies import available
+
+    mod = available()["compare"]
+
+    def slow(args):
+        time.sleep(1.6)
+        return [{"case": "I", **{f"a_rather_long_metric_name_{k}": 0.5 * k for k in range(20)}}]
+
+    monkeypatch.setattr(mod, "run", slow)
+    assert main(["study", "compare"]) == 0
+    cap = capsys.readouterr()
+    assert "pitom study compare: running" in cap.err
+    assert max(len(line) for line in cap.out.splitlines()) <= 100
+
+
+def test_robot_init_wraps_the_ur5_urdf(tmp_path, capsys):
+    from pitom.program.robotfile import example_robot_data_urdf
+
+    urdf = example_robot_data_urdf()
+    out = tmp_path / "ur5.toml"
+    assert main(["robot", "init", str(urdf), "-o", str(out), "--name", "myur5"]) == 0
+    assert "ASSUMPTION" in capsys.readouterr().out
+    text = out.read_text()
+    assert text.count("ASSUMPTION") >= 6
+    r = pitom.load_robot(out)
+    assert r.name == "myur5" and r.dof == 6
+    import numpy as np
+
+    np.testing.assert_allclose(r.limits.tau_max, [150, 150, 150, 28, 28, 28])  # the URDF's effort limits
+    np.testing.assert_allclose(r.limits.qd_max, [3.15, 3.15, 3.15, 3.2, 3.2, 3.2])
+    assert "drive.stiffness" in r.provenance.assumptions
+    assert main(["robot", "init", str(urdf), "-o", str(out)]) == 2  # no silent overwrite
+    assert "--force" in capsys.readouterr().err
+
+
+def test_the_bundled_ur5_wrapper_loads_from_example_robot_data():
+    from pitom.program.robotfile import resolve_robot
+    from pitom.robot import locked_motor_modes
+
+    r = resolve_robot("ur5")
+    f = locked_motor_modes(r, r.configuration("home")).frequencies
+    assert r.dof == 6 and 5.0 < f[0] < 50.0
+
+
+def test_the_installed_entry_point_runs():
+    out = subprocess.run([sys.executable, "-m", "pitom.cli", "--version"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and "pitom" in out.stdout
