@@ -129,6 +129,8 @@ class _RunProgress:
             self.bar.total = max(value, self.bar.n)
             self.bar.refresh()
         else:
+            if self.bar.n + value > self.bar.total:  # the estimate was short
+                self.bar.total = self.bar.n + value
             self.bar.update(value)
 
     def close(self):
@@ -279,9 +281,13 @@ def _cmd_run(args) -> int:
         prefilter=_parse_prefilter(args.prefilter),
         torque_scale=args.torque_scale,
         settle=args.settle,
+        following_error=args.following_error,
     )
     program = load_program(program_arg)
     robot = resolve_robot(args.robot)
+    from .program.compile import compile_program
+
+    compile_program(program, robot)  # targets reachable, zones possible: before any output
     _writable_dir(args.out, "--out")  # created only once the inputs are known good, before the work
     n_moves = sum(1 for i in program.instructions if i.kind != "WaitTime")
     speeds = "the program's speeds" if options.speeds is None else \
@@ -410,6 +416,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="share of the torque limits the planner may use (default 0.8)")
     sp.add_argument("--settle", type=_number("--settle", at_least=0.3, unit="s"), default=0.6,
                     help="time simulated after the reference stops [s] (default 0.6)")
+    sp.add_argument("--following-error", type=_number("--following-error", positive=True, unit="rad"), default=0.05,
+                    help="safety stop: the largest |reference - motor/r| on any joint [rad] (default 0.05)")
     sp.add_argument("--out", default="pitom-run", help="folder of the report index.html (default pitom-run)")
     sp.add_argument("--json", metavar="FILE", help="also write every metric, the robot, options, program hash as JSON")
     sp.set_defaults(func=_cmd_run)

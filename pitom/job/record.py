@@ -46,7 +46,8 @@ def reproduce_command(program_arg: str, robot_arg: str, options) -> str:
         parts += ["--speeds", ",".join(f"{1e3 * v:g}" for v in options.speeds)]
     if options.prefilter is not None:
         parts += ["--prefilter", "auto" if options.prefilter == "auto" else f"{1e3 * options.prefilter:g}"]
-    parts += ["--torque-scale", f"{options.torque_scale:g}", "--settle", f"{options.settle:g}"]
+    parts += ["--torque-scale", f"{options.torque_scale:g}", "--settle", f"{options.settle:g}",
+              "--following-error", f"{options.following_error:g}"]
     return shlex.join(parts)
 
 

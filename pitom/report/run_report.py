@@ -25,6 +25,11 @@ SUMMARY = (("cycle_time_s", 3), ("path_dev_max_mm", 3), ("path_dev_corner_mm", 3
            ("motor_err_max_mrad", 3), ("torque_peak_pct", 1), ("speed_peak_pct", 1))
 
 
+def _legend(ax, **kw) -> None:
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**kw)
+
+
 def _png(fig) -> str:
     buf = io.BytesIO()
     fig.tight_layout()
@@ -69,7 +74,7 @@ def fig_paths(result) -> str:
         ax.set_xlabel("along the path's main direction [mm]")
         ax.set_ylabel("across it, in the path's plane [mm]")
         ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=7, loc="best")
+    _legend(axes[0][0], fontsize=7, loc="best")
     fig.suptitle("Tool path against the planned path (dotted circles: zones)")
     return _png(fig)
 
@@ -95,7 +100,7 @@ def fig_path_error(result) -> str:
         ax.set_ylabel("distance [mm]")
         ax.set_title(run.label, fontsize=9)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper left")
+        _legend(ax, fontsize=7, loc="upper left")
     axes[-1, 0].set_xlabel("distance along the planned path [mm] (dotted: waypoints)")
     fig.suptitle("How far the tool is from the planned path, along the path")
     return _png(fig)
@@ -126,7 +131,7 @@ def fig_motor_errors(result) -> str:
         ax.grid(alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    axes[0, 0].legend(fontsize=7)
+    _legend(axes[0, 0], fontsize=7)
     fig.suptitle(f"Motor position error (commanded − measured, joint side), {run.label}")
     return _png(fig)
 
@@ -152,7 +157,7 @@ def fig_limits(result) -> str:
         axes[1, k].set_xlabel("time [s]")
         for a in axes[:, k]:
             a.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=7, ncol=2)
+    _legend(axes[0, 0], fontsize=7, ncol=2)
     fig.suptitle(f"Torques and speeds against their limits, {run.label} "
                  f"(solid line: the limit; dashed: the {scale:.0f} % the planner may use)")
     return _png(fig)
@@ -189,7 +194,7 @@ def fig_phase_planes(result) -> str:
         ax.set_xlabel("path parameter s")
         ax.set_ylabel("ds/dt [1/s]")
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=7)
+    _legend(axes[0, 0], fontsize=7)
     fig.suptitle(f"Planned speed along each segment against its limit curve, {run.label}")
     return _png(fig)
 
@@ -211,7 +216,7 @@ def fig_vibration(result) -> str:
         ax.set_xlabel("time after the reference stops [s]")
         ax.grid(alpha=0.3)
     axes[0, 0].set_ylabel("distance from the final rest [mm]")
-    axes[0, 0].legend(fontsize=7)
+    _legend(axes[0, 0], fontsize=7)
     fig.suptitle("Residual vibration after the stop")
     return _png(fig)
 
