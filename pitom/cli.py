@@ -121,7 +121,9 @@ class _RunProgress:
     def __init__(self):
         from tqdm import tqdm
 
+        tty = sys.stderr.isatty()
         self.bar = tqdm(total=0.0, desc="simulating", unit="s sim", file=sys.stderr, delay=1.0, leave=False,
+                        mininterval=0.5 if tty else 10.0,
                         bar_format="{desc}: {percentage:3.0f}%|{bar:30}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]")
 
     def __call__(self, kind: str, value: float) -> None:
@@ -270,8 +272,8 @@ def _cmd_run(args) -> int:
     from .program import load_program
     from .program.robotfile import resolve_robot
 
-    # every input and output checked before the work
-    if args.json:
+    # every input and output checked before the work (a --json inside --out is checked once --out exists)
+    if args.json and Path(args.json).resolve().parent != Path(args.out).resolve():
         _writable_file(args.json, "--json")
     program_arg = args.program or DEFAULT_PROGRAM
     speeds_text = args.speeds if args.speeds is not None else (DEFAULT_SPEEDS if args.program is None else None)
@@ -289,6 +291,8 @@ def _cmd_run(args) -> int:
 
     compile_program(program, robot)  # targets reachable, zones possible: before any output
     _writable_dir(args.out, "--out")  # created only once the inputs are known good, before the work
+    if args.json:
+        _writable_file(args.json, "--json")
     n_moves = sum(1 for i in program.instructions if i.kind != "WaitTime")
     speeds = "the program's speeds" if options.speeds is None else \
         ", ".join(f"{1e3 * v:g}" for v in options.speeds) + " mm/s"
@@ -327,15 +331,15 @@ def summary_text(result, record) -> str:
                 v = m.get(key)
                 return "-" if v is None else f"{v:.{digits}f}"
 
-            rows.append([r.label, c.scheme.name, f("cycle_time_s", 3), f("path_dev_max_mm", 3),
-                         f("path_dev_corner_mm", 3), f("vibration_mm", 4), f("motor_err_max_mrad", 2),
-                         f"{m['torque_peak_pct']:.0f} (j{m['torque_peak_joint']})",
-                         "ok" if c.completed else "STOPPED"])
-    lines.append(table(["speed", "scheme", "cycle [s]", "path dev [mm]", "at corners", "vibration [mm]",
-                        "motor err [mrad]", "torque %", "run"], rows, width=TABLE_WIDTH))
-    lines.append("path dev: largest distance of the tool from the planned path while moving (at corners: within "
-                 "two zone radii of a waypoint); vibration: tool oscillation after the stop; motor err: commanded "
-                 "minus measured motor position; torque %: peak motor torque, share of its limit.")
+            rows.append([r.label, c.scheme.name + ("" if c.completed else " STOP"), f("cycle_time_s", 3),
+                         f("path_dev_max_mm", 3), f("path_dev_corner_mm", 3), f("vibration_mm", 4),
+                         f("motor_err_max_mrad", 3), f"{m['torque_peak_pct']:.0f} (j{m['torque_peak_joint']})"])
+    lines.append(table(["speed", "scheme", "cycle [s]", "dev. [mm]", "at corners", "vibr. [mm]", "motor [mrad]",
+                        "torque %"], rows, width=TABLE_WIDTH))
+    lines.append("cycle: until the reference rests at the last target; dev.: largest distance of the tool from "
+                 "the planned path while moving (at corners: within two zone radii of a waypoint); vibr.: tool "
+                 "oscillation after the stop; motor: commanded minus measured motor position; torque %: peak motor "
+                 "torque as a share of its limit (and its joint).")
     pf = []
     for name, p in record["prefilter"].items():
         s = f"{name} {1e3 * p['total_s']:.0f} ms"

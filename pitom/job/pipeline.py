@@ -347,11 +347,11 @@ def run_job(program, robot, options: RunOptions = RunOptions(), progress=None) -
     if options.prefilter == "auto":
         worst = max(runs, key=lambda r: -1 if r.speed is None else r.speed)
         for sc in schemes:
-            total += sum(span(worst, c) for c in options.auto_candidates[:3])
-            meter.total(total)
+            # estimate: the search stops near the scheme's own filter (x 1.5)
+            guess = [c for c in options.auto_candidates if c <= 1.5 * sc.window_total] or options.auto_candidates[:1]
+            meter.total(total + sum(span(worst, c) for c in guess))
             chosen[sc.name] = auto_prefilter(worst, robot, sc, options, _Step(meter))
-            total = total - sum(span(worst, c) for c in options.auto_candidates[:3]) + sum(
-                span(worst, t) for t, _ in chosen[sc.name]["tried"])
+            total += sum(span(worst, t) for t, _ in chosen[sc.name]["tried"])
     else:
         for sc in schemes:
             length = sc.window_total if options.prefilter is None else float(options.prefilter)
