@@ -31,38 +31,51 @@ def test_bad_input_is_a_clear_error(capsys):
     assert "unknown robot" in capsys.readouterr().err
 
 
-def test_demo_runs_and_writes_figures(tmp_path, capsys):
-    assert main(["demo", "--out", str(tmp_path)]) == 0
-    out = capsys.readouterr().out
-    assert "TVP + ZV+SMA + PD" in out and "elastic FF" in out
-    for name in ("compare_trajectories.png", "compare_results.png"):
-        assert (tmp_path / name).stat().st_size > 10_000
+def test_demo_is_the_chapter5_experiment(tmp_path, monkeypatch):
+    """`pitom demo` (= `make demo`) runs the default job: chapter5 on puma560 at 100, 500, 1000 mm/s,
+    conventional vs proposed, torque limits at 80 % (the run itself: tests/cli, slow)."""
+    import pitom.job
+    import pitom.cli as cli
+
+    seen = {}
+
+    def capture(program, robot, options, progress=None):
+        seen.update(program=program, robot=robot, options=options)
+        raise cli.PitomError("captured")
+
+    monkeypatch.setattr(pitom.job, "run_job", capture)
+    assert main(["demo", "--out", str(tmp_path)]) == 2
+    assert seen["program"].name == "Chapter5" and seen["robot"].name == "puma560"
+    o = seen["options"]
+    assert o.speeds == pytest.approx((0.1, 0.5, 1.0)) and o.schemes == ("conventional", "proposed")
+    assert o.torque_scale == 0.8 and o.prefilter is None
 
 
-def test_demo_plans_online_and_the_proposed_scheme_vibrates_less():
-    """The main job end to end: the TVP costs ≤ 4 dynamics evaluations, both runs complete, and the
-    elastic feedforward leaves far less residual vibration and motor error than the industrial
-    PD + rigid feedforward behind a ZV+SMA shaper, in a shorter cycle (Section 4.3)."""
-    from pitom.demo import run_demo
+def test_the_chapter4_comparison_the_old_demo_ran():
+    """The Chapter 4 comparison (`pitom study compare`): the TVP costs ≤ 4 dynamics evaluations,
+    both runs complete, and the elastic feedforward leaves far less residual vibration and motor
+    error than the industrial PD + rigid feedforward behind a ZV+SMA shaper, in a shorter cycle."""
+    from pitom.studies import compare
 
-    res = run_demo(out=None, settle=0.4)
-    assert res.dynamics_evaluations <= 4
-    industrial, proposed = res.cases
+    options = compare.StudyOptions(settle=0.4)
+    st = compare.setup(options)
+    industrial, proposed = (compare.run_case(c, st, options) for c in (compare.Case.II, compare.Case.III))
+    assert st.tvp.dynamics_evaluations <= 4
     assert industrial.completed and proposed.completed
     assert proposed.vibration < 0.2 * industrial.vibration
-    assert proposed.motor_error < industrial.motor_error
+    assert proposed.motor_err_peak < industrial.motor_err_peak
     assert proposed.cycle_time < industrial.cycle_time
 
 
 def test_unwritable_outputs_are_refused_before_the_work(tmp_path, capsys, monkeypatch):
     """--out / --json that cannot be written fail at once with rc 2 (not a traceback after the run)."""
-    import pitom.demo
+    import pitom.job
     from pitom.studies import available
 
     def must_not_run(*a, **k):
         raise AssertionError("the work ran although its output cannot be written")
 
-    monkeypatch.setattr(pitom.demo, "run_demo", must_not_run)
+    monkeypatch.setattr(pitom.job, "run_job", must_not_run)
     monkeypatch.setattr(available()["compare"], "run", must_not_run)
     blocker = tmp_path / "file"
     blocker.write_text("x")
@@ -81,17 +94,17 @@ def test_modes_of_a_folder_and_outside_the_range(tmp_path, capsys):
 
 
 def test_demo_says_when_it_compiles(monkeypatch, capsys, tmp_path):
-    """The first demo on a fresh checkout spends ~40 s compiling: it says so instead of going silent."""
+    """The first run on a fresh checkout spends ~40 s compiling: it says so instead of going silent."""
     import pitom.cli as cli
-    import pitom.demo
+    import pitom.job
 
     def stop(*a, **k):
         raise cli.PitomError("stopped after the banner")
 
-    monkeypatch.setattr(pitom.demo, "run_demo", stop)
+    monkeypatch.setattr(pitom.job, "run_job", stop)
     monkeypatch.setattr(cli, "_kernels_cached", lambda: False)
     assert main(["demo", "--out", str(tmp_path)]) == 2
-    assert "first run: compiling the numba kernels" in capsys.readouterr().out
+    assert "first run: compiling the numba kernels" in capsys.readouterr().err
     monkeypatch.setattr(cli, "_kernels_cached", lambda: True)
     assert main(["demo", "--out", str(tmp_path)]) == 2
-    assert "compiling" not in capsys.readouterr().out
+    assert "compiling" not in capsys.readouterr().err
