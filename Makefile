@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-slow test-portable bench clean
+.PHONY: demo test test-slow test-portable bench clean browser
 
 # test-portable: the numerically sensitive tests (marker `portable`, tests/conftest.py) again as another
 # x86-64 machine would compute them: numba kernels for a generic x86-64 CPU (own cache, so the normal one
@@ -19,10 +19,18 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# the default job: the thesis' Chapter 5 experiment (report: demo-out/index.html, record: demo-out/run.json)
 demo: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/pitom demo --out demo-out
 
-test: $(STAMP)
+# headless Chromium for the report's browser test (Debian's chromium; needs root, skipped otherwise)
+browser:
+	@command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || \
+	  { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1 && \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium; } || \
+	  echo "make browser: no chromium and cannot install it (not root or no apt-get); the browser test will skip"
+
+test: $(STAMP) browser
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q
 
 test-portable: $(STAMP)
