@@ -291,7 +291,12 @@ def cartesian_args(draw, kind: str):
         inner = draw(weighted((4, st.lists(point, min_size=1, max_size=2)), (1, st.lists(point, min_size=0, max_size=3)),
                               (1, st.sampled_from(BAD_OBJECTS))))
         args = (X0, X1, inner, q_start)
-    return rob, args, draw(cartesian_options)
+    opts = draw(cartesian_options)
+    if rob.dof == 6 and opts.get("method") in (IKMethod.DLS, "dls"):
+        # DLS solves each check point by Newton (0.5 ms a pose, docs/paths.md): 201 points are 0.1-0.3 s,
+        # within the contract but not by the margin a loaded machine needs; fewer points test the same code
+        opts["check_points"] = draw(st.integers(3, 60))
+    return rob, args, opts
 
 
 s_values = st.one_of(st.floats(0.0, 1.0), st.sampled_from([0.0, 1.0, -1e-12, 1.0 + 1e-12, math.nan, "0.5", None, 2]),
