@@ -18,7 +18,7 @@ PORTABLE = tuple(_HERE / p for p in (
     "planning", "sim", "shaping", "control/test_pd.py", "control/test_pd_polynomial.py",
     "control/test_feedforward.py", "control/test_fullstate.py", "control/test_observer.py", "control/test_spc.py",
     "robot/test_rigid_dynamics.py", "robot/test_kernels.py", "robot/test_modes.py", "path/test_path_compiled.py",
-    "path/test_path_fast.py", "path/test_segments.py", "path/test_blend.py", "scurve", "analysis",
+    "path/test_path_fast.py", "path/test_segments.py", "path/test_blend.py", "path/test_ik.py", "scurve", "analysis",
 ))
 
 

@@ -55,14 +55,20 @@ def fuzz_settings(max_examples: int):
 
 def within_contract(call, *args, **kwargs):
     """call(*args, **kwargs) → (result or None, the PitomError or None); asserts it took < TIME_LIMIT.
-    Any other exception propagates (and fails the property)."""
-    t0 = time.perf_counter()
+    Any other exception propagates (and fails the property).
+
+    The time is the wall-clock time (time.perf_counter). A call over the limit passes only if this
+    process spent less than a quarter of the limit on the CPU meanwhile: the machine, not the call, took
+    the time (a loaded 2-core CI machine stalls a 5 ms robot load for a second now and then, measured);
+    a call that loops or builds an absurd grid burns the CPU and fails."""
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         out, err = call(*args, **kwargs), None
     except PitomError as exc:
         out, err = None, exc
-    elapsed = time.perf_counter() - t0
-    assert elapsed < TIME_LIMIT, f"{getattr(call, '__name__', call)} took {elapsed:.3f} s (contract: < {TIME_LIMIT} s)"
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    assert wall < TIME_LIMIT or cpu < 0.25 * TIME_LIMIT, (
+        f"{getattr(call, '__name__', call)} took {wall:.3f} s ({cpu:.3f} s CPU) (contract: < {TIME_LIMIT} s)")
     return out, err
 
 
@@ -292,7 +298,7 @@ def cartesian_args(draw, kind: str):
                               (1, st.sampled_from(BAD_OBJECTS))))
         args = (X0, X1, inner, q_start)
     opts = draw(cartesian_options)
-    if rob.dof == 6 and opts.get("method") in (IKMethod.DLS, "dls"):
+    if opts.get("method") in (IKMethod.DLS, "dls"):
         # DLS solves each check point by Newton (0.5 ms a pose, docs/paths.md): 201 points are 0.1-0.3 s,
         # within the contract but not by the margin a loaded machine needs; fewer points test the same code
         opts["check_points"] = draw(st.integers(3, 60))

@@ -53,8 +53,8 @@ def test_cartesian_segments_with_a_robot_that_is_not_a_robot(bad):
 
 
 @pytest.mark.xfail(strict=True, raises=Overran,
-                   reason="cartesian.py: check_points has no upper bound; 10**5 points take ~20 s, 10**7 never return "
-                          "(the cap is the motion work's)")
+                   reason="cartesian.py: check_points = 10**5 is accepted (uncapped here, CHECK_POINTS_MAX = 100001 "
+                          "on main) and takes longer than the 1 s contract (the cap is the motion work's)")
 def test_an_absurd_check_point_count_is_refused_up_front():
     r, X0, X1, q = _line_args()
     t0 = time.perf_counter()
