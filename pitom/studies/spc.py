@@ -234,6 +234,10 @@ def configure(parser) -> None:
                         help="f-SPC on joints 1-3 (wrist on Controller 5's PD, as on the HS165) or on all six")
     parser.add_argument("--fspc-friction", choices=("measured", "reference"), default="measured",
                         help="f-SPC friction compensation: f_m of the encoder speed or of the reference (4.27)")
+    parser.add_argument("--delay-samples", type=int, default=0,
+                        help="condition: servo periods of platform delay between every controller and the drive")
+    parser.add_argument("--encoder-counts", type=int, default=None,
+                        help="condition: motor encoder resolution [counts/rev], speed by backward difference")
 
 
 def fspc(robot, model, q0, method, bandwidth, zeta, a, *, link_states=None, friction=None, joints=(0, 1, 2),
@@ -314,6 +318,31 @@ def joint_poles(robot, controller, q_hold, joints, *, share: float = 0.5, rel_st
     keep = sh >= share
     order = np.argsort(-s[keep].real)
     return s[keep][order], sh[keep][order]
+
+
+class PlatformDelay:
+    """A controller whose command reaches the drive ``samples`` servo periods late (a platform
+    delay the controller does not know about; issue 14's Chapter 6 conditions). Until the first
+    command arrives the drive gets the first one."""
+
+    def __init__(self, controller, samples: int):
+        from ..errors import ControlDesignError
+
+        if isinstance(samples, bool) or int(samples) != samples or samples < 0:
+            raise ControlDesignError(f"PlatformDelay: samples must be an integer >= 0, got {samples!r}")
+        self.controller = controller
+        self.samples = int(samples)
+        self.period = controller.period
+
+    def reset(self, t0: float, measurement) -> None:
+        from collections import deque
+
+        self.controller.reset(t0, measurement)
+        self._queue = deque()
+
+    def command(self, t: float, measurement, reference) -> np.ndarray:
+        self._queue.append(np.array(self.controller.command(t, measurement, reference), dtype=float))
+        return self._queue.popleft() if len(self._queue) > self.samples else self._queue[0].copy()
 
 
 def pd(robot, model, q0, feedforward, *, second_derivative="full"):
@@ -405,11 +434,21 @@ def run(args) -> list[dict]:
     cases.append(("C1 f-SPC at a = 2.2 (control: meets 6.64)", "truth", 2.2,
                   fspc(robot, model, q0, GainMethod.REDUCED_M0, bw, z, 2.2, **fs)))
     methods = {1: GainMethod.REDUCED_M0, 2: GainMethod.REDUCED_MEPS, 3: GainMethod.FULL}
+    delay = getattr(args, "delay_samples", 0)
+    counts = getattr(args, "encoder_counts", None)
+    condition = ", ".join(([f"platform delay {delay} samples"] if delay else [])
+                          + ([f"encoder {counts} counts/rev, differenced speed"] if counts else [])) or "none"
     rows = []
     for name, states, a_used, ctrl in cases:
-        sim = Simulator(plant, ctrl, ref, safety=SafetyLimits(following_error=getattr(args, "following_error", 0.01)))
+        sensor = None
+        if counts:
+            from ..sim.sensors import MotorEncoder, VelocityEstimate
+
+            sensor = MotorEncoder(robot.dof, counts_per_rev=counts, velocity=VelocityEstimate.DIFFERENCE)
+        sim = Simulator(plant, PlatformDelay(ctrl, delay) if delay else ctrl, ref, sensor=sensor,
+                        safety=SafetyLimits(following_error=getattr(args, "following_error", 0.01)))
         res = sim.run(t_stop + args.settle, x0)
-        row = {"case": name, "link_states": states}
+        row = {"case": name, "link_states": states, "condition": condition}
         if a_used == a_used:  # the f-SPC rows
             row["a"] = a_used
         if a_used == a_used and states == "truth":

@@ -38,6 +38,18 @@ def test_study_contract_and_rows():
     assert rows[-1]["loop_max_re_1_s"] < -0.5
     for r in rows[:3]:  # C1-C3 on the truth at a = 2.5: stable
         assert r["loop_max_re_1_s"] < -0.5
+    # issue 14, item 4: loop_max_re_1_s is the same −2.78 1/s for C1, C2, C3 and a = 2.2 — the
+    # wrist joints' lightly damped PD pair (−2.8 ± 135j); the poles of the f-SPC joints 1–3 alone
+    # (by participation, study.joint_poles) separate them: C1 −9.0 ± 77j (ζ 0.12), C2 −16.3 ± 27.5j,
+    # C3 −21.0 ± 26.3j, a = 1.8 +1.5 ± 65j (unstable), a = 2.2 −4.0 ± 72j
+    wrist = [r["loop_max_re_1_s"] for r in rows[:3]] + [rows[-1]["loop_max_re_1_s"]]
+    assert max(wrist) - min(wrist) < 0.05
+    c1, c2, c3 = (r["fspc_max_re_1_s"] for r in rows[:3])
+    assert c1 > c2 + 4 and c2 > c3 + 2 and c1 < -5                        # −9.0, −16.3, −21.0
+    assert rows[-2]["fspc_max_re_1_s"] > 0.5 and -6 < rows[-1]["fspc_max_re_1_s"] < -2   # +1.5, −4.0
+    # the listed poles are the f-SPC joints' (the first one's real part is the column)
+    first = complex(rows[0]["fspc_poles_1_s"].split()[0])
+    assert first.real == pytest.approx(c1, abs=0.06) and first.imag > 50
 
 
 def test_perturbed_model_is_the_public_robot_copy_with_provenance(heavy6):

@@ -9,6 +9,7 @@ import pytest
 from pitom.control.base import FunctionReference
 from pitom.control.pd import Feedforward
 from pitom.control.spc import FSPC, CompositeGains, CompositeSPC, GainMethod, SPCGains
+from pitom.errors import ControlDesignError
 from pitom.sim import ElasticPlant, SafetyLimits, Simulator, StopReason
 from pitom.studies import spc as study
 
@@ -233,3 +234,50 @@ def test_section_6_5_controller_1_unstable_on_the_observer(section_6_5):
     for lo in (1.0, 2.0, 2.8):
         amp, sat = p2p_sat(c3, lo, lo + 0.2)
         assert amp < 5e-5 and sat == 0.0
+
+
+def test_chapter_6_condition_platform_delay(heavy6):
+    """Issue 14, item 3 (docs/control.md, "Chapter 6 instabilities"): the thesis saw Controller 1
+    unstable at once on its HIL set-up. Platform delay is not what does it in the model: Controller 1
+    (a = 2.5, 10 % model error, truth states) held at the start pose from a 0.1 mrad offset on joints
+    1–3 (friction off) decays with 0 or 2 servo periods of delay (peak-to-peak over 1.5–2.0 s below
+    1e-3 of that over 0.5–1.0 s; measured 0.87 µrad → 2.7e-4 µrad and 0.80 µrad → 2.6e-4 µrad; 3
+    samples alike). On the line, 2 samples trip the 10 mrad following-error stop during the motion
+    (0.70 s) — tracking, not instability. PlatformDelay delays the command by exactly k periods."""
+    from pitom.control.linkstate import FrictionCompensation
+
+    class Clock:
+        period = 4e-4
+
+        def reset(self, t0, m):
+            pass
+
+        def command(self, t, m, ref):
+            return np.array([t])
+
+    d = study.PlatformDelay(Clock(), 2)
+    d.reset(0.0, None)
+    out = [d.command(k * 4e-4, None, None)[0] for k in range(5)]
+    np.testing.assert_allclose(out, [0.0, 0.0, 0.0, 4e-4, 8e-4])
+    with pytest.raises(ControlDesignError, match="samples"):
+        study.PlatformDelay(Clock(), -1)
+
+    robot = heavy6
+    q0 = study.start_pose(robot)
+    model = study.perturbed_model(robot, inertia=1.1, stiffness=0.9)
+    plant = ElasticPlant(robot, friction=False)
+    x0 = plant.static_equilibrium(q0)[0].copy()
+    x0[:3] += 1e-4
+    z = np.zeros(robot.dof)
+    hold = FunctionReference(lambda t: (q0, z, z, z, z))
+    for k in (0, 2):
+        ctrl = study.fspc(robot, model, q0, GainMethod.REDUCED_M0, 7.0, 0.7, 2.5, friction=FrictionCompensation.NONE)
+        res = Simulator(plant, study.PlatformDelay(ctrl, k), hold, safety=SafetyLimits(following_error=0.01)).run(2.0, x0)
+        assert res.reason is StopReason.COMPLETED
+        t, qr = res.log.t, res.log.q_r[:, :3]
+
+        def p2p(lo, hi):
+            m = (t >= lo) & (t < hi)
+            return float(np.max(qr[m].max(axis=0) - qr[m].min(axis=0)))
+
+        assert p2p(1.5, 2.0) < 1e-3 * p2p(0.5, 1.0), k
