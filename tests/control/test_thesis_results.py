@@ -92,16 +92,14 @@ def section_6_5(heavy6):
 
 
 def section_6_5_residual_claims(r3, r4, r5):
-    """The Section 6.5 claims on the rows of Controllers 3, 4, 5. C3's residual is chaotic in the
-    model (Coulomb friction switching at standstill, docs/compare.md "Sensitivity"): over the
-    ensemble of benchmarks/study_sensitivity.py --study spc (unperturbed + 6 runs from
-    x0 + 1e-12·N(0, I)) it is 0.048–0.065 mm (RMS 0.025–0.035 mm), while C4's (0.546–0.547 mm) and
-    C5's (0.1368–0.1370 mm) are not; the ratios below hold on every member."""
-    assert r3["residual_mm"] <= r4["residual_mm"] / 5                # 0.087–0.120
-    assert r3["residual_mm"] <= 0.6 * r5["residual_mm"]             # 0.35–0.48
-    assert r3["residual_rms_mm"] <= r4["residual_rms_mm"] / 5        # 0.131–0.181
+    """The Section 6.5 claims on the rows of Controllers 3, 4, 5, on the single run (Karnopp
+    friction: a run is a result, the slow ensemble test below checks the spread); measured
+    residuals 0.046, 0.547, 0.139 mm (RMS 0.0215, 0.195, 0.058 mm)."""
+    assert r3["residual_mm"] <= r4["residual_mm"] / 5                # 0.084
+    assert r3["residual_mm"] <= 0.6 * r5["residual_mm"]             # 0.33
+    assert r3["residual_rms_mm"] <= r4["residual_rms_mm"] / 5        # 0.11
     # the elastic feedforward already shrinks the path error of the rigid one during the motion
-    assert r5["path_err_peak_mm"] < 0.5 * r4["path_err_peak_mm"]     # 1.12 vs 4.36 mm (not chaotic)
+    assert r5["path_err_peak_mm"] < 0.5 * r4["path_err_peak_mm"]     # 1.12 vs 4.37 mm
 
 
 def test_section_6_5_controller_3_residual_far_below_4_and_5(section_6_5):
@@ -109,15 +107,16 @@ def test_section_6_5_controller_3_residual_far_below_4_and_5(section_6_5):
     r3 = run(study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5))[1]
     r4 = run(study.pd(robot, model, q0, Feedforward.RIGID))[1]
     r5 = run(study.pd(robot, model, q0, Feedforward.ELASTIC))[1]
-    # measured: 0.061 mm, 0.547 mm, 0.137 mm (after the 0.1 s settling window; `pitom study spc`)
+    # measured: 0.046 mm, 0.547 mm, 0.139 mm (after the 0.1 s settling window; `pitom study spc`)
     section_6_5_residual_claims(r3, r4, r5)
 
 
 @pytest.mark.slow
 def test_section_6_5_claims_hold_on_the_ensemble():
-    """The claims of the Section 6.5 tests hold on every member of the perturbed ensemble
-    (benchmarks/study_sensitivity.py --study spc, ≈ 1.5 min on 2 cores); Figure 6.4's one-joint runs
-    are not chaotic (agree to 2e-6 relative), C3's residual is (spread > 1.2×, measured 1.37×)."""
+    """Issue 10's figure for Chapter 6: over the perturbed ensemble (benchmarks/study_sensitivity.py
+    --study spc, unperturbed + 6 runs from x0 + 1e-12·N(0, I)) max/min of every metric is ≤ 1.02
+    (under the sign() law C3's residual spread 1.37× and its observer peak-to-peak 2.0×), and the
+    claims of the Section 6.5 tests hold on every member."""
     import importlib.util
     import sys
     from pathlib import Path
@@ -132,16 +131,18 @@ def test_section_6_5_claims_hold_on_the_ensemble():
         section_6_5_residual_claims(m["6.5 heavy6", "C3 f-SPC"], m["6.5 heavy6", "C4 PD rigid FF"],
                                     m["6.5 heavy6", "C5 PD elastic FF"])
         c3 = m["6.5 heavy6", "C3 f-SPC"]
-        assert c3["final_tcp_err_mm"] > 10 * c3["residual_mm"]      # 33–46× (test_study_spc)
+        assert c3["final_tcp_err_mm"] > 10 * c3["residual_mm"]      # 47× (test_study_spc)
         c1 = m["6.5 observer", "C1 a=2.5"]
         assert c1["t_end_s"] > 1.5 and c1["saturated_0.8-1.0"] == 0.0 and c1["saturated_1.2-1.4"] > 0.03
-        assert c1["p2p_1.2-1.4_mrad"] > 2.0 * c1["p2p_0.8-1.0_mrad"] and c1["p2p_1.2-1.4_mrad"] > 3.0  # 3.0–3.1×
-        assert m["6.5 observer", "C3"]["p2p_max_1-3s_mrad"] < 0.05                # 0.005–0.011 mrad
-        for name in ("f-SPC", "SPC"):
-            for k, v in m["6.4 joint1", name].items():
-                assert v == pytest.approx(members[0]["6.4 joint1", name][k], rel=1e-4)  # measured 2e-6
-    r3 = [m["6.5 heavy6", "C3 f-SPC"]["residual_mm"] for m in members]
-    assert max(r3) > 1.2 * min(r3)
+        assert c1["p2p_1.2-1.4_mrad"] > 2.0 * c1["p2p_0.8-1.0_mrad"] and c1["p2p_1.2-1.4_mrad"] > 3.0
+        assert m["6.5 observer", "C3"]["p2p_max_1-3s_mrad"] < 0.05
+    for key in members[0]:
+        for metric, v0 in members[0][key].items():
+            v = np.array([m[key][metric] for m in members])
+            if v0 == 0:
+                assert np.all(v == 0), (key, metric)
+            else:
+                assert v.min() > 0 and v.max() / v.min() <= 1.02, (key, metric)
 
 
 def test_section_6_5_controller_1(section_6_5):
@@ -208,9 +209,7 @@ def test_section_6_5_controller_1_unstable_on_the_observer(section_6_5):
     0.8–1.0 s, 5.3 mrad over 1.2–1.4 s and after, the drive saturated ≈ 10 % of the time from 1.2 s on
     (a saturation-bounded limit cycle; before the observer integrated the saturated torque it grew
     into the 10 mrad stop). Controller 3 on the same observer and run stays below 0.05 mrad on
-    joint 1 for 3 s (peak-to-peak 0.005–0.011 mrad over the perturbed ensemble: its post-stop
-    motion is chaotic, docs/compare.md "Sensitivity"; C1's growth, 3.0–3.1×, is not) and never
-    saturates."""
+    joint 1 for 3 s and never saturates."""
     from pitom.control.observer import LinkObserver
 
     robot, model, q0, run = section_6_5

@@ -82,15 +82,15 @@ def arc_vibration_claims(rows, reading):
     ratio_f1 = f1["IV"] / f1["III"]
     ratio = vib["IV"] / vib["III"]
     if reading is BW:
-        assert ratio < 0.9, ratio                                     # 0.0412 / 0.0508 = 0.81
-        assert abs(ratio_f1 - 1.0) < 0.1, ratio_f1                    # 0.00643 / 0.00636 = 1.01
+        assert ratio < 0.9, ratio                                     # 0.0412 / 0.0507 = 0.81
+        assert abs(ratio_f1 - 1.0) < 0.1, ratio_f1                    # 0.00642 / 0.00617 = 1.04
         big = max(vib["III"], vib["IV"]) / min(vib["I"], vib["II"])
-        assert big < 0.15, big                                        # 0.0508 / 0.516 = 0.098
+        assert big < 0.15, big                                        # 0.0507 / 0.516 = 0.098
     else:
-        assert ratio > 1.1, ratio                                     # 0.0119 / 0.0099 = 1.20
-        assert ratio_f1 > 2.0, ratio_f1                               # 0.00865 / 0.00340 = 2.54
+        assert ratio > 1.1, ratio                                     # 0.0117 / 0.0091 = 1.29
+        assert ratio_f1 > 2.0, ratio_f1                               # 0.00863 / 0.00290 = 2.98
         big = max(vib["III"], vib["IV"]) / min(vib["I"], vib["II"])
-        assert big < 0.05, big                                        # 0.0119 / 0.516 = 0.023
+        assert big < 0.05, big                                        # 0.0117 / 0.516 = 0.023
 
 
 def line_vibration_claims(rows, reading):
@@ -108,12 +108,19 @@ def line_vibration_claims(rows, reading):
 
 def observer_claims(obs, truth_rows):
     """Case IV on the LinkObserver (10 Hz), half circle, bandwidth reading: it vibrates 2.3× more
-    than on the link truth (first mode 5.5×) and stays far below the planning approach (Case II)."""
+    than on the link truth (first mode 7×) and stays far below the planning approach (Case II).
+    Issue 14, item 2: on the observer — the thesis' Case IV set-up, "outside the control loop" at
+    500 Hz — Case IV has the worst motor tracking, as the thesis measured (joint 2 and over all
+    joints; on the link truth it does not: 0.041 vs II's 0.400 mrad)."""
     IV, II = truth_rows["IV"], truth_rows["II"]
-    assert obs["vibration_mm"] > 1.8 * IV["vibration_mm"]                         # 0.0950 vs 0.0412
-    assert obs["vibration_f1_mm"] > 4 * IV["vibration_f1_mm"]                     # 0.0354 vs 0.00643
+    assert obs["vibration_mm"] > 1.8 * IV["vibration_mm"]                         # 0.0955 vs 0.0412
+    assert obs["vibration_f1_mm"] > 4 * IV["vibration_f1_mm"]                     # 0.0445 vs 0.0064
     assert obs["vibration_mm"] < 0.3 * II["vibration_mm"]                         # 0.18×
-    assert obs["motor_err_j2_mrad"] == pytest.approx(0.4468, abs=0.01)           # (sign law: 0.434)
+    assert obs["motor_err_j2_mrad"] == pytest.approx(0.438, abs=0.01)            # (sign law: 0.434)
+    worst = max(r["motor_err_j2_mrad"] for r in truth_rows.values())
+    assert obs["motor_err_j2_mrad"] > 1.05 * worst                                # 0.438 vs II 0.400
+    assert obs["motor_err_max_mrad"] > 3 * max(r["motor_err_max_mrad"] for r in truth_rows.values())  # 1.45 vs 0.40
+    assert IV["motor_err_j2_mrad"] < 0.2 * II["motor_err_j2_mrad"]                # truth: 0.041 vs 0.400
 
 
 def small_double_sma_claims(small, duration_rows):
@@ -462,7 +469,7 @@ def test_cli_json_and_figures(tmp_path, arc):
     metrics as the fixture (0.5 s), and the observer run of Case IV (review finding 8) equals
     run_case on the same inputs exactly (1e-9) and shows what docs/compare.md says — with estimated
     link states (LinkObserver, 10 Hz) Case IV still completes but vibrates 2.3× more than on the
-    link truth (0.095 vs 0.041 mm; first mode 0.035 vs 0.0064 mm), far below the planning
+    link truth (0.0955 vs 0.041 mm; first mode 0.045 vs 0.0064 mm), far below the planning
     approach's 0.52 mm (observer_claims)."""
     st, res = arc
     out = tmp_path / "c.json"
