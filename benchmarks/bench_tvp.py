@@ -1,13 +1,14 @@
 """Benchmarks of the online TVP planner (pitom.planning.plan_segment) against TOPP-RA, in one run.
 
-1. The seed's single-segment study on planar2 (Section 5.4, Figure 5.12/5.13): 44 segments from one
-   start pose (24 joint lines, 20 quadratic joint Béziers, zero boundary speeds): R_v, R_τ, R_p
-   (5.33)–(5.35) per family (mean ± std), worst torque violation, default and verified, and the
-   motion-time ratio T_pitom / T_TOPP-RA per segment (median, max) per family.
-2. Planning time per segment on puma560 Cartesian lines (the path evaluations at the KLC knots,
-   i.e. the IK, included), median over the segments, with TOPP-RA (100 grid points) on the same
-   segments in the same run; also the time outside ``path.evaluate``, the planner's own time
-   (outside ``path.evaluate`` and the dynamics evaluations ``DynamicsEvaluator.at``) and the DT/JT counts.
+1. The seed's single-segment study (Section 5.4, Figure 5.12/5.13) on planar2 (horizontal, G = 0) and on
+   planar2-vertical: 44 segments from one start pose (24 joint lines, 20 quadratic joint Béziers, zero
+   boundary speeds): R_v, R_τ, R_p (5.33)–(5.35) per family (mean ± std) of the thesis' mode, worst torque
+   violation of the thesis' and the default mode, and the motion-time ratio T_pitom / T_TOPP-RA per
+   segment (median, max) per family: thesis (≤ 4 DT), thesis with boundary_slopes (≤ 6 DT), default.
+2. Planning time per segment on puma560 Cartesian lines and arcs (the path evaluations, i.e. the IK,
+   included), median over the segments, thesis' mode and default (guaranteed) mode, with TOPP-RA (100
+   grid points) on the same segments in the same run; the thesis planner's own time (outside
+   ``path.evaluate`` and ``DynamicsEvaluator.at``) and the DT/JT counts.
 
 Run:  .venv/bin/python benchmarks/bench_tvp.py            (add --quick for fewer puma segments)
 Prints ratios; absolute times are printed for information only.
@@ -23,8 +24,8 @@ import time
 import numpy as np
 
 import pitom
-from pitom.path import CartesianLine, JointBezier, JointLine
-from pitom.planning import TuningMode, performance_measures, plan_segment
+from pitom.path import CartesianArc, CartesianLine, JointBezier, JointLine
+from pitom.planning import PlannerMode, TuningMode, performance_measures, plan_segment
 from pitom.planning.reference import toppra_reference
 
 
@@ -63,63 +64,49 @@ def planar2_segments(robot):
     return lines, curves
 
 
-def study_planar2(gravity=True):
-    robot = pitom.load_robot("planar2")
-    label = "vertical plane, as in the robot file"
-    if not gravity:  # sensitivity: the seed's Table 5.1 does not say whether its 2-DOF arm works against gravity
-        import pinocchio as pin
-
-        robot = robot.copy()
-        robot.model.gravity = pin.Motion.Zero()  # a private copy; the bundled robot is untouched
-        label = "SENSITIVITY: gravity off (horizontal plane)"
+def study_planar2(name="planar2"):
+    """Benchmark 1 on one arm: the thesis' planner (PlannerMode.THESIS, ≤ 4 DT), the same with
+    boundary_slopes (≤ 6 DT) and the default mode (the dense guarantee), each against TOPP-RA(100)."""
+    robot = pitom.load_robot(name)
     lines, curves = planar2_segments(robot)
-    print(f"== 1. planar2 single-segment study (44 segments, zero boundary speeds, start pose 'start'; {label})")
+    print(f"== 1. {name} single-segment study (44 segments, zero boundary speeds, start pose 'start')")
     rows = {}
     for fam, paths in (("lines", lines), ("curves", curves)):
-        res = {k: [] for k in ("Rv", "Rt", "Rp", "Rt_ver", "ratio", "ratio_ver", "ratio_sim", "Rt_sim", "ratio_nop", "ref_viol", "dt", "jt", "ratio_noi", "Rt_noi", "ratio_slo", "Rt_slo", "dt_slo")}
+        res = {k: [] for k in ("Rv", "Rt", "Rp", "Rt_def", "ratio", "ratio_def", "ratio_slo", "Rt_slo", "dt_slo",
+                               "ref_viol", "dt", "jt", "dt_def", "Rv_def")}
         for p in paths:
-            plan = plan_segment(robot, p)
-            sim = plan_segment(robot, p, tuning=TuningMode.SIMULTANEOUS)
-            nop = plan_segment(robot, p, predict_ramps=False)
-            noi = plan_segment(robot, p, interior_check=False)  # the seed's checkpoints only
-            slo = plan_segment(robot, p, boundary_slopes=True)  # beyond the budget: 2 more DT
-            ver = plan_segment(robot, p, verify=True)
+            plan = plan_segment(robot, p, mode=PlannerMode.THESIS)
+            slo = plan_segment(robot, p, boundary_slopes=True, mode=PlannerMode.THESIS)  # 2 more DT
+            dfl = plan_segment(robot, p)  # the default: the dense guarantee
             ref = toppra_reference(robot, p, gridpoints=100, viscous_passes=2)
             pm = performance_measures(robot, p, plan, n=4001)
-            pv = performance_measures(robot, p, ver, n=4001)
+            pd = performance_measures(robot, p, dfl, n=4001)
             res["Rv"].append(pm.R_v)
             res["Rt"].append(pm.R_tau)
             res["Rp"].append(pm.R_p)
-            res["Rt_ver"].append(pv.R_tau)
+            res["Rt_def"].append(pd.R_tau)
+            res["Rv_def"].append(pd.R_v)
             res["ratio"].append(plan.duration / ref.duration)
-            res["ratio_ver"].append(ver.duration / ref.duration)
-            res["ratio_sim"].append(sim.duration / ref.duration)
-            res["ratio_nop"].append(nop.duration / ref.duration)
-            res["ratio_noi"].append(noi.duration / ref.duration)
-            res["Rt_noi"].append(performance_measures(robot, p, noi, n=4001).R_tau)
+            res["ratio_def"].append(dfl.duration / ref.duration)
             res["ratio_slo"].append(slo.duration / ref.duration)
             res["Rt_slo"].append(performance_measures(robot, p, slo, n=4001).R_tau)
             res["dt_slo"].append(slo.dynamics_evaluations)
-            res["Rt_sim"].append(performance_measures(robot, p, sim, n=4001).R_tau)
-            res["dt"].append(sim.dynamics_evaluations)
             res["ref_viol"].append(ref.torque_ratio)
             res["dt"].append(plan.dynamics_evaluations)
+            res["dt_def"].append(dfl.dynamics_evaluations)
             res["jt"].append(plan.jacobian_evaluations)
         rows[fam] = res
         f = lambda a: f"{100 * np.mean(a):5.1f} ± {100 * np.std(a):4.1f} %"  # noqa: E731
-        print(f"  {fam:6s} (n={len(paths)}): R_v {f(res['Rv'])}, R_tau {f(res['Rt'])}, R_p {f(res['Rp'])}")
-        print(f"         worst torque violation: default {100 * (max(res['Rt']) - 1):+.2f} %, "
-              f"verified {100 * (max(res['Rt_ver']) - 1):+.2f} %, TOPP-RA itself {100 * (max(res['ref_viol']) - 1):+.2f} %")
-        print(f"         T_pitom/T_TOPP-RA: median {np.median(res['ratio']):.3f}, max {np.max(res['ratio']):.3f}  "
-              f"(verified: median {np.median(res['ratio_ver']):.3f}, max {np.max(res['ratio_ver']):.3f}); "
-              f"DT max {max(res['dt'])}, JT {max(res['jt'])}")
-        print(f"         predict_ramps=False: T ratio median {np.median(res['ratio_nop']):.3f}, max {np.max(res['ratio_nop']):.3f}")
-        print(f"         interior_check=False (checkpoints only): T ratio median {np.median(res['ratio_noi']):.3f}, "
-              f"max {np.max(res['ratio_noi']):.3f}, worst torque violation {100 * (max(res['Rt_noi']) - 1):+.2f} %")
-        print(f"         boundary_slopes=True (DT max {max(res['dt_slo'])}): T ratio median {np.median(res['ratio_slo']):.3f}, "
+        print(f"  {fam:6s} (n={len(paths)}) THESIS: R_v {f(res['Rv'])}, R_tau {f(res['Rt'])}, R_p {f(res['Rp'])}; "
+              f"DT max {max(res['dt'])}, JT max {max(res['jt'])}")
+        print(f"         worst torque violation: thesis {100 * (max(res['Rt']) - 1):+.2f} %, "
+              f"default {100 * (max(res['Rt_def']) - 1):+.2f} % (speed {100 * (max(res['Rv_def']) - 1):+.4f} %), "
+              f"TOPP-RA itself {100 * (max(res['ref_viol']) - 1):+.2f} %")
+        print(f"         T/T_TOPP-RA: thesis median {np.median(res['ratio']):.3f}, max {np.max(res['ratio']):.3f}; "
+              f"default median {np.median(res['ratio_def']):.3f}, max {np.max(res['ratio_def']):.3f} "
+              f"(DT median {np.median(res['dt_def']):.0f}, max {max(res['dt_def'])})")
+        print(f"         boundary_slopes=True (THESIS, DT max {max(res['dt_slo'])}): median {np.median(res['ratio_slo']):.3f}, "
               f"max {np.max(res['ratio_slo']):.3f}, worst torque violation {100 * (max(res['Rt_slo']) - 1):+.2f} %")
-        print(f"         tuning=SIMULTANEOUS (the seed read literally): T ratio median {np.median(res['ratio_sim']):.3f}, "
-              f"max {np.max(res['ratio_sim']):.3f}, worst torque violation {100 * (max(res['Rt_sim']) - 1):+.2f} %")
     return rows
 
 
@@ -165,7 +152,9 @@ class TimedPath:
         return out
 
 
-def puma_segments(robot, n, seed=7):
+def puma_segments(robot, n, seed=7, kind="line"):
+    """n seeded puma560 Cartesian segments from configurations within ±0.5 rad of qn, orientation kept:
+    lines of 0.1–0.3 m, or arcs over the same chord through a via point 0.4 × the chord off its middle."""
     rng = np.random.default_rng(seed)
     lo, hi = robot.limits.q_min, robot.limits.q_max
     base = np.array(robot.configurations["qn"], dtype=float)
@@ -177,9 +166,16 @@ def puma_segments(robot, n, seed=7):
         X0 = robot.fk(q0)
         X1 = X0.copy()
         d = rng.normal(size=3)
-        X1[:3, 3] += rng.uniform(0.1, 0.3) * d / np.linalg.norm(d)
+        a = rng.uniform(0.1, 0.3) * d / np.linalg.norm(d)
+        X1[:3, 3] += a
         try:
-            p = CartesianLine(robot, X0, X1, q0)
+            if kind == "line":
+                p = CartesianLine(robot, X0, X1, q0)
+            else:
+                b = rng.normal(size=3)
+                b -= (b @ a) / (a @ a) * a
+                b *= 0.4 * np.linalg.norm(a) / np.linalg.norm(b)
+                p = CartesianArc(robot, X0, X0[:3, 3] + 0.5 * a + b, X1, q0)
             plan_segment(robot, p)
             toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=11)
         except pitom.PitomError:
@@ -188,73 +184,66 @@ def puma_segments(robot, n, seed=7):
     return out
 
 
-def study_puma(n_segments):
-    robot = pitom.load_robot("puma560")
-    segs = puma_segments(robot, n_segments)
-    print(f"== 2. puma560 Cartesian lines ({len(segs)} segments, 0.1-0.3 m, zero boundary speeds)")
-    t_plan, t_plan_own, t_ref1, t_ref3, n_dt, n_jt, ratio = [], [], [], [], [], [], []
-    t_sim, t_sim_own, ratio_sim = [], [], []
-    t_plan_self, t_sim_self = [], []  # outside path.evaluate and the DTs
-    for p in segs:
-        for mode, tl, tlo, tls in ((TuningMode.SIMULTANEOUS, t_sim, t_sim_own, t_sim_self),
-                                   (TuningMode.SEQUENTIAL, t_plan, t_plan_own, t_plan_self)):
-            reps = []
-            own = []
-            self_ = []
-            for _ in range(5):
-                tp = TimedPath(p)
-                with TimedDynamics(robot) as td:
-                    t0 = time.perf_counter()
-                    plan = plan_segment(robot, tp, tuning=mode)
-                    dt = time.perf_counter() - t0
-                reps.append(dt)
-                own.append(dt - tp.spent)
-                self_.append(dt - tp.spent - td.spent)
-            tl.append(statistics.median(reps))
-            tlo.append(statistics.median(own))
-            tls.append(statistics.median(self_))
-            n_dt.append(plan.dynamics_evaluations)
-            if mode is TuningMode.SIMULTANEOUS:
-                sim_duration = plan.duration
-        n_jt.append(plan.jacobian_evaluations)
-        r1, r3 = [], []
-        for _ in range(3):
-            t0 = time.perf_counter()
-            toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=0)
-            r1.append(time.perf_counter() - t0)
+def _timed(fn, reps=5):
+    out = []
+    for _ in range(reps):
         t0 = time.perf_counter()
-        ref3 = toppra_reference(robot, p, gridpoints=100, viscous_passes=2, n_dense=0)
-        r3.append(time.perf_counter() - t0)
-        t_ref1.append(statistics.median(r1))
-        t_ref3.append(statistics.median(r3))
-        ratio.append(plan.duration / ref3.duration)
-        ratio_sim.append(sim_duration / ref3.duration)
+        res = fn()
+        out.append(time.perf_counter() - t0)
+    return statistics.median(out), res
+
+
+def study_puma(n_segments):
+    """Benchmark 2: planning time per puma560 Cartesian segment (path evaluations included), the thesis'
+    mode and the default (guaranteed) mode, with TOPP-RA(100 grid points, 1 solve) on the same segments in
+    the same run; median of 5 repeats per segment, then the median over the segments."""
+    robot = pitom.load_robot("puma560")
     med = statistics.median
-    print(f"  plan_segment (default, sequential tuning): median {1e6 * med(t_plan):.0f} us per segment (of which "
-          f"outside path.evaluate {1e6 * med(t_plan_own):.0f} us, outside path.evaluate and the DTs "
-          f"{1e6 * med(t_plan_self):.0f} us); DT max {max(n_dt)}, JT {max(n_jt)}")
-    print(f"  plan_segment (tuning=SIMULTANEOUS): median {1e6 * med(t_sim):.0f} us (outside path.evaluate "
-          f"{1e6 * med(t_sim_own):.0f} us, outside path.evaluate and the DTs {1e6 * med(t_sim_self):.0f} us); "
-          f"T ratio median {np.median(ratio_sim):.3f}, max {np.max(ratio_sim):.3f}")
-    print(f"  TOPP-RA 100 grid points, 1 pass: median {1e6 * med(t_ref1):.0f} us; 3 passes: {1e6 * med(t_ref3):.0f} us")
-    print(f"  speed-up TOPP-RA(1 pass)/pitom: {med(t_ref1) / med(t_plan):.1f}x (simultaneous {med(t_ref1) / med(t_sim):.1f}x); "
-          f"excluding pitom's path evaluations: {med(t_ref1) / med(t_plan_own):.1f}x ({med(t_ref1) / med(t_sim_own):.1f}x)")
-    print(f"  T_pitom/T_TOPP-RA on these segments: median {np.median(ratio):.3f}, max {np.max(ratio):.3f}")
-    return dict(t_plan=t_plan, t_plan_own=t_plan_own, t_plan_self=t_plan_self, t_ref1=t_ref1, t_ref3=t_ref3, dt=n_dt,
-                jt=n_jt)
+    out = {}
+    for kind in ("line", "arc"):
+        segs = puma_segments(robot, n_segments, kind=kind)
+        print(f"== 2. puma560 Cartesian {kind}s ({len(segs)} segments, chord 0.1-0.3 m, zero boundary speeds)")
+        r = {k: [] for k in ("thesis", "thesis_self", "guar", "topp", "dt", "dt_g", "jt", "ratio", "ratio_g")}
+        for p in segs:
+            t, plan = _timed(lambda: plan_segment(robot, p, mode=PlannerMode.THESIS))
+            r["thesis"].append(t)
+            tp = TimedPath(p)  # not a pitom Segment: plan_segment checks its output (a few us more)
+            with TimedDynamics(robot) as td:
+                t, _ = _timed(lambda: plan_segment(robot, tp, mode=PlannerMode.THESIS))
+            r["thesis_self"].append(t - (tp.spent + td.spent) / 5)
+            t, guar = _timed(lambda: plan_segment(robot, p))
+            r["guar"].append(t)
+            t, _ = _timed(lambda: toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=0), reps=3)
+            r["topp"].append(t)
+            ref3 = toppra_reference(robot, p, gridpoints=100, viscous_passes=2, n_dense=0)
+            r["dt"].append(plan.dynamics_evaluations)
+            r["dt_g"].append(guar.dynamics_evaluations)
+            r["jt"].append(plan.jacobian_evaluations)
+            r["ratio"].append(plan.duration / ref3.duration)
+            r["ratio_g"].append(guar.duration / ref3.duration)
+        print(f"  THESIS mode: median {1e6 * med(r['thesis']):.0f} us per segment (planner outside path.evaluate and "
+              f"the DTs {1e6 * med(r['thesis_self']):.0f} us); DT max {max(r['dt'])}, JT max {max(r['jt'])}; "
+              f"TOPP-RA/pitom {med(r['topp']) / med(r['thesis']):.1f}x")
+        print(f"  default (GUARANTEED): median {1e6 * med(r['guar']):.0f} us per segment; DT median {med(r['dt_g']):.0f}, "
+              f"max {max(r['dt_g'])}; TOPP-RA/pitom {med(r['topp']) / med(r['guar']):.1f}x")
+        print(f"  TOPP-RA 100 grid points, 1 solve: median {1e6 * med(r['topp']):.0f} us")
+        print(f"  T/T_TOPP-RA(3 solves): thesis median {np.median(r['ratio']):.3f}, max {np.max(r['ratio']):.3f}; "
+              f"default median {np.median(r['ratio_g']):.3f}, max {np.max(r['ratio_g']):.3f}")
+        out[kind] = r
+    return out
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="10 puma segments instead of 40")
+    ap.add_argument("--quick", action="store_true", help="10 puma segments of each kind instead of 30")
     ap.add_argument("--part", choices=("1", "2", "all"), default="all", help="run benchmark 1, 2 or both")
     args = ap.parse_args(argv)
     print(f"pitom {pitom.__version__}, numpy {np.__version__}, python {sys.version.split()[0]}")
     if args.part in ("1", "all"):
-        study_planar2()
-        study_planar2(gravity=False)
+        study_planar2("planar2")
+        study_planar2("planar2-vertical")
     if args.part in ("2", "all"):
-        study_puma(10 if args.quick else 40)
+        study_puma(10 if args.quick else 30)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ from .dlc import AdmissibleRegion, RegionType, admissible_region
 from .dynamics import PathDynamics, acceleration_bounds, path_dynamics, velocity_limit
 from .klc import CurvatureKnots, KinematicLimitCurve
 from .metrics import JointSamples, PerformanceMeasures, joint_samples, performance_measures
-from .tvp import TuningCase, TuningMode, TVPPlan, plan_segment
+from .tvp import PlannerMode, TuningCase, TuningMode, TVPPlan, plan_segment
 from .scurve import ModeAt, SCurvePlan, plan_scurve  # noqa: E402  (uses plan_segment)
 
 __all__ = [
@@ -31,6 +31,7 @@ __all__ = [
     "TVPPlan",
     "TuningCase",
     "TuningMode",
+    "PlannerMode",
     "acceleration_bounds",
     "admissible_region",
     "joint_samples",

@@ -154,6 +154,24 @@ class DynamicsEvaluator:
         return PathDynamics(np.asarray(s, dtype=float), Q, DQ, DDQ, m, b, d, e, g)
 
 
+    def many(self, Q, DQ, DDQ):
+        """One DT per row of Q, DQ, DDQ (N, dof): (m, b, d, e, g), each (N, dof), of (5.4).
+
+        The compiled chain (:func:`pitom.robot._kernels.path_dynamics_many`, one call) where the robot
+        qualifies (see :func:`_kernel_args`), else three Pinocchio RNEA passes per point. Used by the
+        dense guarantee of :func:`pitom.planning.plan_segment` (the planner's own DTs keep :meth:`at`)."""
+        kargs = self._kargs
+        if kargs is not None:
+            code, out = _kernels.path_dynamics_many(kargs[0], kargs[1], kargs[2], np.ascontiguousarray(Q, float),
+                                                    np.ascontiguousarray(DQ, float), np.ascontiguousarray(DDQ, float))
+            if code:
+                raise PathError(f"path returned non-finite q, f' or f'' at sample {code - 1} of the dense check")
+            self.count += Q.shape[0]
+            return out[0], out[1], out[2], out[3], out[4]
+        d = self.at(np.zeros(Q.shape[0]), Q, DQ, DDQ)
+        return d.m, d.b, d.d, d.e, d.g
+
+
 _EVALUATORS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _KERNEL_CHECKED: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()  # robot -> (model, drive, kargs)
 KERNEL_CHECK_TOL = 1e-10  # relative: the kernel's m, b, d, e, g against Pinocchio's (rounding is ~1e-15)

@@ -50,6 +50,11 @@ for _m, _row in enumerate(_BERN):
 # BERNSTEIN stays writable (a kernel input; read-only would be another compiled type); never written
 
 
+MAX_KNOTS = 10_000  # KLC knots at most (klc_knots=n and CurvatureKnots alike): bounded work per plan
+DS0_MIN = 1e-3  # smallest CurvatureKnots.ds0
+MAX_HALVINGS = 64  # largest CurvatureKnots.max_halvings
+
+
 @dataclass(frozen=True)
 class CurvatureKnots:
     """Curvature-chosen KLC knots (Figure 5.2): initial step ``ds0`` (in s), relative tolerance ``tol``,
@@ -60,12 +65,17 @@ class CurvatureKnots:
     max_halvings: int = 15
 
     def __post_init__(self):
-        if not (np.isfinite(self.ds0) and 0 < self.ds0 <= 1):
-            raise PlanningError(f"CurvatureKnots.ds0 must be in (0, 1], got {self.ds0}")
+        for name in ("ds0", "tol", "max_halvings"):
+            x = getattr(self, name)
+            if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, float, np.integer, np.floating)):
+                raise PlanningError(f"CurvatureKnots.{name} must be a real number, got {type(x).__name__} {x!r}")
+        if not (np.isfinite(self.ds0) and DS0_MIN <= self.ds0 <= 1):
+            raise PlanningError(f"CurvatureKnots.ds0 must be in [{DS0_MIN:g}, 1], got {self.ds0}")
         if not (np.isfinite(self.tol) and self.tol > 0):
             raise PlanningError(f"CurvatureKnots.tol must be > 0, got {self.tol}")
-        if int(self.max_halvings) != self.max_halvings or self.max_halvings < 0:
-            raise PlanningError(f"CurvatureKnots.max_halvings must be a non-negative integer, got {self.max_halvings}")
+        if int(self.max_halvings) != self.max_halvings or not 0 <= self.max_halvings <= MAX_HALVINGS:
+            raise PlanningError(f"CurvatureKnots.max_halvings must be an integer in [0, {MAX_HALVINGS}], got "
+                                f"{self.max_halvings}")
 
 
 def not_a_knot_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -329,7 +339,8 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
 
     ``knots``: an int n >= 2 (evenly spaced s = 0, 1/(n-1), ..., 1) or :class:`CurvatureKnots`.
     Returns the KLC and the path samples at s = 0 and s = 1 as {s: (q, f', f'')}, reused by the
-    planner for the boundary dynamics.
+    planner for the boundary dynamics, plus ``samples["knots"]`` = (s (K,), f' (K, dof), f'' (K, dof)) at
+    the knots whose tangents were evaluated (the thesis mode's joint-speed bound between knots).
     """
     samples: dict[float, tuple] = {}
     if isinstance(knots, (bool, np.bool_)) or not isinstance(knots, (int, np.integer, CurvatureKnots)):
@@ -338,8 +349,8 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
         s_list, v_list, evals = _curvature_knots(path, qd_max, knots, samples)
     else:
         n = int(knots)
-        if n < 2:
-            raise PlanningError(f"klc_knots must be >= 2, got {n}")
+        if not 2 <= n <= MAX_KNOTS:
+            raise PlanningError(f"klc_knots must be an int in [2, {MAX_KNOTS}], got {n}")
         s_arr = _even_knots(n)
         q, dq, ddq = path.evaluate(s_arr)
         q = np.ascontiguousarray(q, dtype=float)
@@ -352,6 +363,7 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
             _check_knot(q[k], dq[k], ddq[k], s_new)  # raises, naming s and the quantity
         samples[0.0] = (q[0], dq[0], ddq[0])
         samples[1.0] = (q[-1], dq[-1], ddq[-1])
+        samples["knots"] = (s_arr, dq, ddq)
         if status == 0:  # finite ṡ_max at the knots and no knot to add (the common case)
             try:  # finite ṡ_max: the check of the loop below is known to pass
                 fast = KinematicLimitCurve(s_arr, v_arr, s_arr.size)
@@ -367,11 +379,11 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
                 return fast, samples
             s_list, v_list, evals = s_arr, v_arr, s_arr.size
         else:
-            s_list, v_list, evals = _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq)
-    return _klc_refined(path, qd_max, s_list, v_list, evals), samples
+            s_list, v_list, evals = _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples)
+    return _klc_refined(path, qd_max, s_list, v_list, evals, samples), samples
 
 
-def _klc_refined(path, qd_max, s_list, v_list, evals):
+def _klc_refined(path, qd_max, s_list, v_list, evals, samples=None):
     """The KLC through the knots s_list (ṡ_max v_list), halving a knot interval wherever the spline dips
     (KLCDipError), at most _MAX_DIP_REFINEMENTS times; ``evals`` tangent evaluations so far."""
     v_arr = np.ascontiguousarray(v_list, dtype=float)
@@ -392,10 +404,15 @@ def _klc_refined(path, qd_max, s_list, v_list, evals):
             evals += 1
             s_arr = np.insert(s_arr, k + 1, mid)
             v_arr = np.insert(v_arr, k + 1, velocity_limit(dq, qd_max))
+            if samples is not None and "knots" in samples:
+                ks, kd, kdd = samples["knots"]
+                j = int(np.searchsorted(ks, mid))
+                samples["knots"] = (np.insert(ks, j, mid), np.insert(kd, j, dq, axis=0),
+                                    np.insert(kdd, j, np.asarray(ddq_m, dtype=float), axis=0))
     raise last
 
 
-def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq):
+def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples=None):
     """Evenly spaced knots plus a knot wherever ṡ_max dips between two knots (issue 4).
 
     ṡ_max(s) = min_i q̇_max,i/|f'_i(s)| (5.7) dips where some |f'_i| peaks. The knot data already hold
@@ -434,6 +451,8 @@ def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq):
         dq = np.insert(dq, k + 1, dq_n, axis=0)
         ddq = np.insert(ddq, k + 1, np.asarray(ddq_n, dtype=float), axis=0)
         v_arr = np.insert(v_arr, k + 1, velocity_limit(dq_n, qd_max))
+    if samples is not None:
+        samples["knots"] = (s_arr, dq, ddq)
     return s_arr, v_arr, evals
 
 
@@ -483,6 +502,7 @@ def _curvature_knots(path, qd_max, rule: CurvatureKnots, samples):
     evals = 1
     cur = ev(0.0)
     samples[0.0] = cur
+    ks, kd, kdd = [0.0], [cur[1]], [cur[2]]
     s_n = 0.0
     s_list, v_list = [0.0], [velocity_limit(cur[1], qd_max)]
     while s_n < 1.0 - 1e-12:
@@ -497,9 +517,16 @@ def _curvature_knots(path, qd_max, rule: CurvatureKnots, samples):
                 break
         s_n = 1.0 if s_n + ds >= 1.0 - 1e-12 else s_n + ds
         cur = trial
+        if len(s_list) >= MAX_KNOTS:
+            raise PlanningError(f"CurvatureKnots({rule.ds0}, {rule.tol}, {rule.max_halvings}) needs more than "
+                                f"{MAX_KNOTS} KLC knots on this path (at s = {s_n:.6g}); raise tol or ds0")
         s_list.append(s_n)
         v_list.append(v_try)
+        ks.append(s_n)
+        kd.append(trial[1])
+        kdd.append(trial[2])
     samples[1.0] = cur
+    samples["knots"] = (np.array(ks), np.array(kd), np.array(kdd))
     return np.array(s_list), np.array(v_list), evals
 
 

@@ -54,7 +54,7 @@ from scipy.interpolate import CubicSpline, PPoly
 from ..errors import PlanningError
 from ..robot.modes import locked_motor_modes
 from .dynamics import DynamicsEvaluator
-from .tvp import TVPPlan, plan_segment
+from .tvp import PlannerMode, TVPPlan, plan_segment
 
 
 class ModeAt(Enum):
@@ -258,7 +258,10 @@ def plan_scurve(
         raise PlanningError(f"check_samples must be an integer >= 20, got {check_samples!r}")
     if isinstance(dynamics_grid, bool) or not isinstance(dynamics_grid, (int, np.integer)) or dynamics_grid < 8:
         raise PlanningError(f"dynamics_grid must be an integer >= 8, got {dynamics_grid!r}")
-    tvp = plan_segment(robot, path, 0.0, 0.0, torque_scale=torque_scale, klc_knots=klc_knots)
+    # the thesis' TVP gives v and a (its dense torque is not bounded, but the S-curve is checked and scaled
+    # on the exact dynamics below, so the guarantee of PlannerMode.GUARANTEED would only cost time here)
+    tvp = plan_segment(robot, path, 0.0, 0.0, torque_scale=torque_scale, klc_knots=klc_knots,
+                       mode=PlannerMode.THESIS)
 
     if first_mode_hz is None:
         q_a = np.asarray(path.evaluate(0.0)[0], dtype=float)

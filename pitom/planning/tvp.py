@@ -47,8 +47,9 @@ from enum import Enum
 
 import numpy as np
 
-from ..errors import PlanningError
-from . import _core
+from ..errors import PathError, PlanningError
+from ..path.segment import Segment as _Segment
+from . import _core, _dense
 from .dlc import RegionType, admissible_region
 from .dynamics import DynamicsEvaluator, PathDynamics, bounds_lists, check_state_feasible, evaluator_for
 from .klc import BERNSTEIN, CurvatureKnots, KinematicLimitCurve, build_klc
@@ -67,6 +68,22 @@ _SHAPE_REASONS = ["no single-switch DLC (5.11)", "no single-switch DLC (5.11) wi
                   "cannot brake from the cruise speed to the end speed",
                   "cannot accelerate from the cruise speed to the end speed", "ramps overlap",
                   "first ramp above the KLC", "last ramp above the KLC"]  # the failure codes of _core.shape
+
+
+class PlannerMode(Enum):
+    """What :func:`plan_segment` guarantees.
+
+    GUARANTEED (default): the thesis' plan, then a dense check on the compiled chain and a rescale within
+    the families of 5.2.2, so that on any dense sampling the joint speed is ≤ q̇_max (1e-9 relative) and
+    the torque ≤ 1.005 × torque_scale·τ_max (docs/planning.md 1.7). Costs the DTs of the samples
+    (``extra_dynamics_evaluations``, typically 30–40).
+    THESIS: the budget-limited planner of Section 5.2 alone (≤ 4 DT; torque exact at the boundaries and
+    switching points only, the joint speed bounded by the KLC spline): for the reproduction of the thesis
+    and the budget benchmarks. Its dense torque is *not* bounded (docs/planning.md 3).
+    """
+
+    GUARANTEED = "guaranteed"
+    THESIS = "thesis"
 
 
 class TuningMode(Enum):
@@ -108,8 +125,10 @@ class TVPPlan:
     checkpoint_s : (K,) s of boundaries and switching points (a switching point appears once per
         adjoining acceleration); checkpoint_sd, checkpoint_sdd (K,); checkpoint_torque (K, dof) [N·m]
         from the computed dynamic terms (5.20)/(5.21).
-    verified : whether ``verify=True`` ran; verify_torque_ratio : max |τ_i|/τ_limit,i it saw on its
-        densest check (nan if not verified).
+    verified : whether the dense guarantee ran (``PlannerMode.GUARANTEED``); verify_torque_ratio : the
+        worst torque ratio max |τ_i|/τ_limit,i of its final check, including its estimate between samples
+        (≤ 1.004 when accepted; nan in THESIS mode); verify_speed_ratio : its bound of max |q̇_i|/q̇_max,i
+        between and at the samples (≤ 1 + 1e-12).
     """
 
     duration: float
@@ -141,6 +160,7 @@ class TVPPlan:
     checkpoint_torque: np.ndarray
     verified: bool = False
     verify_torque_ratio: float = float("nan")
+    verify_speed_ratio: float = float("nan")
 
     @property
     def phase_times(self) -> tuple[float, float, float]:
@@ -152,7 +172,14 @@ class TVPPlan:
         Raises PlanningError for t outside [0, duration] (beyond 1e-12 relative) or non-finite t.
         """
         scalar = np.ndim(t) == 0
-        tt = np.asarray(t, dtype=float)
+        try:
+            raw = np.asarray(t)
+        except (TypeError, ValueError):
+            raw = np.asarray(None)
+        if raw.dtype.kind not in "iuf":  # complex, bool, str, object: not a time
+            raise PlanningError(f"at_time: t must be a real number or array of them [s], got {type(t).__name__} "
+                                f"{_short(t)}")
+        tt = raw.astype(float)
         tol = 1e-12 * max(self.duration, 1.0)
         if not np.all(np.isfinite(tt)) or np.any(tt < -tol) or np.any(tt > self.duration + tol):
             raise PlanningError(f"at_time: t must lie in [0, {self.duration:.9g}] s, got {t}")
@@ -289,6 +316,58 @@ def _check_scalar(name, value, lo=0.0, inclusive=True):
     if not np.isfinite(v) or (v < lo if inclusive else v <= lo):
         raise PlanningError(f"{name} must be finite and {'>=' if inclusive else '>'} {lo}, got {value!r}")
     return v
+
+
+SPEED_FLOOR = 1e-12  # [1/s] boundary path speeds below this count as 0 (rest): friction terms, measures
+
+
+def _boundary_speed(name, value):
+    """A requested boundary speed: a finite real ≥ 0; below SPEED_FLOOR it is rest (0.0). A speed of 5e-324
+    would otherwise underflow the joint speeds f'ṡ to 0 in some terms and not in others (the Coulomb term of
+    (5.4) at a stop is the one-sided value; issue 10: R_τ 1.2234 against 1.0000 at sdf = 0)."""
+    v = _check_scalar(name, value)
+    return 0.0 if v < SPEED_FLOOR else v
+
+
+def _check_path_output(path, out, s):
+    """(q, f', f'') of ``path.evaluate(s)`` as float arrays of the shapes the planner needs, else PathError."""
+    dof = path.dof
+    n = np.size(s)
+    shape = (dof,) if np.ndim(s) == 0 else (n, dof)
+    if not isinstance(out, tuple) or len(out) != 3:
+        raise PathError(f"path.evaluate returned {type(out).__name__} {_short(out)}, expected a tuple "
+                        f"(q, f', f'') of arrays of shape {shape}")
+    res = []
+    for name, label, a in zip(("q", "f'", "f''"), ("position q(s)", "tangent f'(s)", "curvature f''(s)"), out):
+        try:
+            arr = np.asarray(a, dtype=float)
+        except (TypeError, ValueError):
+            raise PathError(f"path.evaluate returned {name} = {_short(a)}, expected a float array of shape {shape}") from None
+        if arr.shape != shape:
+            raise PathError(f"path.evaluate returned {name} of shape {arr.shape}, expected {shape}")
+        if not np.isfinite(arr).all():
+            bad = np.flatnonzero(~np.isfinite(arr).reshape(n, -1).all(axis=1))[0]
+            raise PathError(f"path.evaluate returned a non-finite {label} at s = {float(np.ravel(s)[bad]):.6g}")
+        res.append(np.ascontiguousarray(arr))
+    return tuple(res)
+
+
+class _CheckedPath:
+    """A user path (not a pitom.path Segment) whose every ``evaluate`` output is checked (_check_path_output)."""
+
+    def __init__(self, path):
+        self._path = path
+        self.dof = getattr(path, "dof", None)
+
+    def evaluate(self, s):
+        if isinstance(s, np.ndarray):
+            s = s.copy()  # the user's code may keep or write it
+        return _check_path_output(self, self._path.evaluate(s), s)
+
+
+def _short(x, n=60):
+    r = repr(x)
+    return r if len(r) <= n else r[:n] + "..."
 
 
 # ----------------------------------------------------------------------------------------- planner
@@ -715,11 +794,13 @@ def plan_segment(
     *,
     torque_scale: float = 1.0,
     klc_knots: int | CurvatureKnots = 5,
-    verify: bool = False,
+    mode: PlannerMode | None = None,
+    verify: bool | None = None,
     tuning: TuningMode = TuningMode.SEQUENTIAL,
     predict_ramps: bool = True,
     interior_check: bool = True,
     boundary_slopes: bool = False,
+    **unknown,
 ) -> TVPPlan:
     """Plan the near time-optimal TVP s(t) along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s].
 
@@ -731,7 +812,9 @@ def plan_segment(
     torque_scale : fraction of tau_max to plan with, in (0, 1] (the seed used 0.8 on the real robot).
     klc_knots : int n ≥ 2 — n evenly spaced KLC knots (default 5, as in the seed's experiment) — or
         :class:`CurvatureKnots`.
-    verify : also check dense torque/velocity and rescale (see the module docstring).
+    mode : :class:`PlannerMode` — GUARANTEED (default: dense joint speed ≤ limit, torque ≤ 1.005 × limit on
+        any sampling) or THESIS (the seed's budget planner alone, ≤ 4 DT).
+    verify : the former name of the choice (True ≡ GUARANTEED, False ≡ THESIS); give at most one of the two.
     tuning : :class:`TuningMode` — SEQUENTIAL (default) or SIMULTANEOUS (see :func:`_tune_sequential`).
     predict_ramps : narrow the initial ramp accelerations with the dynamics interpolated linearly between
         the two boundary DTs, kept only if the predicted tuned duration is shorter (no extra DT).
@@ -745,8 +828,14 @@ def plan_segment(
     PlanningError : bad arguments, or no feasible TVP (e.g. gravity alone beyond a torque limit).
     PathError : the path returns non-finite values or a zero tangent at a KLC knot.
     """
-    sd0 = _check_scalar("sd0", sd0)
-    sdf = _check_scalar("sdf", sdf)
+    if unknown:
+        raise PlanningError(f"plan_segment: unknown keyword argument(s) {', '.join(sorted(unknown))} (allowed: "
+                            "torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, "
+                            "boundary_slopes)")
+    if not hasattr(robot, "limits") or not hasattr(robot, "dof"):
+        raise PlanningError(f"plan_segment: robot must be a pitom Robot (load_robot(...)), got {type(robot).__name__}")
+    sd0 = _boundary_speed("sd0", sd0)
+    sdf = _boundary_speed("sdf", sdf)
     ts = _check_scalar("torque_scale", torque_scale, 0.0, inclusive=False)
     if ts > 1.0:
         raise PlanningError(f"torque_scale must be in (0, 1], got {torque_scale}")
@@ -761,8 +850,18 @@ def plan_segment(
         raise PlanningError("boundary_slopes=True refines predict_ramps; it needs predict_ramps=True")
     if not isinstance(interior_check, (bool, np.bool_)):
         raise PlanningError(f"interior_check must be True or False, got {interior_check!r}")
-    if not isinstance(verify, (bool, np.bool_)):
+    if verify is not None and not isinstance(verify, (bool, np.bool_)):
         raise PlanningError(f"verify must be True or False, got {verify!r}")
+    if mode is not None and not isinstance(mode, PlannerMode):
+        raise PlanningError(f"mode must be a PlannerMode, got {mode!r}")
+    if mode is not None and verify is not None and (mode is PlannerMode.GUARANTEED) != bool(verify):
+        raise PlanningError(f"mode={mode} and verify={verify} contradict each other; give one of them")
+    guarantee = bool(verify) if verify is not None else mode is not PlannerMode.THESIS
+    if not isinstance(path, _Segment):
+        if not callable(getattr(path, "evaluate", None)):
+            raise PlanningError(f"plan_segment: path must have dof and evaluate(s) -> (q, f', f''), got "
+                                f"{type(path).__name__}")
+        path = _CheckedPath(path)  # a user path: every evaluate checked (shapes, finite), PathError naming it
     if getattr(path, "dof", None) != robot.dof:
         raise PlanningError(f"path has dof {getattr(path, 'dof', None)}, robot {robot.name} has {robot.dof}")
     tau = ts * np.asarray(robot.limits.tau_max, dtype=float)
@@ -866,18 +965,22 @@ def plan_segment(
 
     extra_dt = 0
     vratio = float("nan")
-    if verify:
+    sh = _consistent_ends(sh)
+    sh = _knot_speed_bound(sh, samples.get("knots"), table, dA, dC, tau, qd, lowered)
+    vspeed = float("nan")
+    if guarantee:
+        _phase_times(sh)  # a degenerate thesis plan (zero speed over a finite distance) raises here
         before = ev.count
-        sh, vratio, n_path, sd0n, sdfn = _verify(sh, ev, path, tau, qd)
+        sh, vratio, vspeed, n_path = _guarantee(sh, ev, path, tau, qd)
         extra_dt = ev.count - before
         path_evals += n_path
-        for old, new, name in ((sd0, sd0n, "sd0"), (sdf, sdfn, "sdf")):
+        for old, new, name in ((sd0, sh.sd0, "sd0"), (sdf, sh.sdf, "sdf")):
             if new < old:
-                lowered.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s by verify")
-        sd0, sdf = sd0n, sdfn
+                lowered.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s by the dense guarantee")
+        sd0, sdf = sh.sd0, sh.sdf
 
     return _assemble(sh, table, tau, qd, klc, lowered, region, tuning, ev.count, extra_dt,
-                     klc.path_evaluations, path_evals, req0, reqf, verify, vratio)
+                     klc.path_evaluations, path_evals, req0, reqf, guarantee, vratio, vspeed)
 
 
 _STATIC_GRID = np.linspace(0.0, 1.0, 65)[1:-1]  # interior s where _check_interior_static looks
@@ -1670,7 +1773,7 @@ def _new_plan(fields: dict) -> TVPPlan:
 
 
 def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, n_jt, n_path,
-              req0, reqf, verified, vratio):
+              req0, reqf, verified, vratio, vspeed=float("nan")):
     t_a, t_c, t_f = _phase_times(sh)
     a1 = 0.0 if t_a == 0 else (sh.v - sh.sd0) / t_a
     a2 = 0.0 if t_f == t_c else (sh.sdf - sh.v) / (t_f - t_c)
@@ -1697,129 +1800,201 @@ def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, 
         tuning=tuning, dynamics_evaluations=int(n_dt), extra_dynamics_evaluations=int(extra_dt),
         jacobian_evaluations=int(n_jt), path_evaluations=int(n_path), klc=klc, tau_limit=frozen[4], qd_limit=frozen[5],
         checkpoint_s=frozen[0], checkpoint_sd=frozen[1], checkpoint_sdd=frozen[2], checkpoint_torque=frozen[3],
-        verified=bool(verified), verify_torque_ratio=float(vratio),
+        verified=bool(verified), verify_torque_ratio=float(vratio), verify_speed_ratio=float(vspeed),
     ))
 
 
-# ----------------------------------------------------------------------------------------- verify
-def _family_state(sh: _Shape, fam: str, p: float, s: np.ndarray, phase: np.ndarray):
-    """ṡ and s̈ at samples s in the given phases for the fixed family (cruise speed p) or free (λ = p)."""
-    if fam == "fixed":
-        sd0, sdf, v = sh.sd0, sh.sdf, p
-        a1 = 0.0 if sh.x_a <= 0 else (v * v - sd0 * sd0) / (2 * sh.x_a)
-        a2 = 0.0 if sh.x_c >= 1 else (sdf * sdf - v * v) / (2 * (1 - sh.x_c))
+# ----------------------------------------------------------------------------------------- dense guarantee
+_DENSE_K = 18  # sample intervals over the motion in the first dense round (uniform in time per phase, ≥ 2 each)
+_DENSE_ROUNDS = 4  # rounds, doubling the samples per phase while the inter-sample estimate exceeds _DENSE_ACCEPT
+_DENSE_ACCEPT = 1.004  # accepted torque ratio including the inter-sample estimate (the contract is 1.005)
+_DENSE_NSUB = 8  # Hermite sub-samples of f' per interval for the joint-speed bound
+_DENSE_VMARGIN = 1e-10  # relative margin on |f'| between samples (on top of the Hermite error estimate)
+
+
+def _shape_vec(sh: _Shape) -> np.ndarray:
+    return np.array([sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.x_a, sh.x_c], dtype=float)
+
+
+def _consistent_ends(sh: _Shape) -> _Shape:
+    """The TVP with a phase of zero length ending at the speed it starts with.
+
+    A switching point snapped onto an end (within 1e-12, 1.5) leaves a last (first) ramp of zero length whose
+    speeds differ by its rounding: sd0 = 143.8 on a short planar2 line braked to v = 5.9e-5 at s_c = 1 with
+    sdf = 0, so at_time(t_f) reported ṡ = 5.9e-5. The cruise speed is then the end's speed, and the ramp
+    into it is rebuilt from (5.23) (a relative change of the acceleration below 1e-11 there)."""
+    sd0, sdf, v, a1, a2 = float(sh.sd0), float(sh.sdf), float(sh.v), float(sh.a1), float(sh.a2)
+    if sh.x_c >= 1.0 and sh.x_a >= 1.0 and v != sdf:
+        v = sdf
+        a1 = (v * v - sd0 * sd0) / (2.0 * sh.x_a)
+    elif sh.x_a <= 0.0 and sh.x_c <= 0.0 and v != sd0:
+        v = sd0
+        a2 = (sdf * sdf - v * v) / (2.0 * (1.0 - sh.x_c))
     else:
-        sd0, sdf, v, a1, a2 = sh.sd0 * p, sh.sdf * p, sh.v * p, sh.a1 * p * p, sh.a2 * p * p
-    u = np.where(phase == 0, sd0 * sd0 + 2 * a1 * s, np.where(phase == 1, v * v, sdf * sdf - 2 * a2 * (1 - s)))
-    sd = np.sqrt(np.maximum(u, 0.0))
-    sdd = np.where(phase == 0, a1, np.where(phase == 1, 0.0, a2))
-    return sd, sdd, _Shape(sd0, sdf, a1, a2, v, sh.x_a, sh.x_c, sh.region)
+        return sh
+    return _Shape(sd0, sdf, a1, a2, v, sh.x_a, sh.x_c, sh.region)
 
 
-def _verify(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd, k0: int = 32, rounds: int = 4):
-    """Dense torque/velocity verification and rescaling (pitom's addition to Section 5.2.2)."""
+_KNOT_NSUB = 16  # Hermite sub-samples per interval of the thesis mode's joint-speed bound
+_KNOT_SPEED_TOL = 1.0 + 1e-9
+
+
+def _knot_speed_bound(sh: _Shape, knots, table, dA, dC, tau, qd, lowered):
+    """The joint speed (5.5) between the KLC knots, from the data the plan already has (issue 13, item 2).
+
+    The cubic spline through ṡ_max at the knots can overshoot the true ṡ_max (5.7) between them: where the
+    joint active in (5.7) changes just before a knot, the true ṡ_max has a kink the spline rings past
+    (planar2 Béziers reached 1.04–1.12 × q̇_max). With f', f'' known at the knots (and at s_a, s_c from
+    their DTs), the cubic Hermite of every f'_i bounds |f'_i| ṡ on each interval — exact for joint lines and
+    quadratic Béziers (f' linear in s), so no tangent evaluation is added — and, where it exceeds q̇_max,
+    the TVP is lowered within the families of 5.2.2: the cruise speed w (fixed boundary speeds, s_a and s_c
+    kept), else λ (5.25), each the largest value at which the torque at the boundaries and switching points
+    (their exact DT rows) stays within the limits. Returns the (possibly lowered) shape."""
+    if knots is None:
+        return sh
+    ks, kd, kdd = knots
+    x_a, x_c = float(sh.x_a), float(sh.x_c)
+    pts = [(float(s), kd[j], kdd[j]) for j, s in enumerate(ks)]
+    pts += [(x_a, dA.dq_ds, dA.d2q_ds2), (x_c, dC.dq_ds, dC.d2q_ds2)]
+    rs, rph, F1, F2 = [], [], [], []
+    for ph, (a, b) in enumerate(((0.0, x_a), (x_a, x_c), (x_c, 1.0))):
+        if b <= a:
+            continue
+        sel = sorted({p[0]: p for p in pts if a <= p[0] <= b}.values(), key=lambda p: p[0])
+        for s, f1, f2 in sel:
+            rs.append(s)
+            rph.append(ph)
+            F1.append(f1)
+            F2.append(f2)
+    rs, rph = np.array(rs), np.array(rph, dtype=np.int64)
+    F1, F2 = np.ascontiguousarray(F1, dtype=float), np.ascontiguousarray(F2, dtype=float)
+    shp = _shape_vec(sh)
+    if _dense.speed_bound(shp, rs, rph, F1, F2, qd, _KNOT_NSUB) <= _KNOT_SPEED_TOL:
+        return sh
+    lam_cap, w_cap = _dense.speed_caps(shp, rs, rph, F1, F2, qd, _KNOT_NSUB, 0.0)
+    # the exact torque rows: boundaries and both sides of each switching point (the DTs of the table)
+    tab = table.tab
+    cs, cph, ck = [], [], []
+    for ph, (a, b, ka, kb) in enumerate(((0.0, x_a, 0, 1), (x_a, x_c, 1, 2), (x_c, 1.0, 2, 3))):
+        if b > a:
+            cs += [a, b]
+            cph += [ph, ph]
+            ck += [ka, kb]
+    M, B, D, E = (np.ascontiguousarray(tab[ck, f]) for f in range(4))
+    P, Qc, R, A, Bc, C, al, be = _dense.torque_rows(shp, np.array(cs), np.array(cph, dtype=np.int64), M, B, D, E)
+    v = shp[4]
+    new = None
+    if shp[5] > 0.0 and shp[6] < 1.0 and v > 0.0 and w_cap == w_cap and w_cap < v:
+        w = _core.largest_feasible_speed(A, Bc, C, al, be, tau, 1e-12 * v, w_cap)
+        if w == w and w > 0.0:
+            new = _dense.fixed_shape(shp, w)
+            lowered.append(f"cruise speed lowered from {v:.9g} to {w:.9g} 1/s: joint speed between the KLC knots "
+                           "(5.5), bounded by the Hermite of f'")
+    if new is None and lam_cap < 1.0:
+        lam = _core.largest_feasible(P, Qc, R, tau, 1e-12, lam_cap)
+        if not lam == lam:
+            raise PlanningError("no rescaling of the TVP keeps the joint speed between the KLC knots within q_max "
+                                "and the torque at the switching points within the limits")
+        new = _dense.free_shape(shp, lam)
+        for name, old, nw in (("sd0", shp[0], new[0]), ("sdf", shp[1], new[1])):
+            if nw < old:
+                lowered.append(f"{name} lowered from {old:.9g} to {nw:.9g} 1/s: joint speed between the KLC knots "
+                               f"(5.5), lambda = {lam:.9g}")
+    if new is None:
+        return sh
+    sd0, sdf, a1, a2, v, x_a, x_c = (float(x) for x in new)
+    return _Shape(sd0, sdf, a1, a2, v, x_a, x_c, sh.region)
+
+
+def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
+    """Dense check and rescale of the planned TVP (PlannerMode.GUARANTEED; kernels in :mod:`._dense`).
+
+    Samples every phase uniformly in time, computes (5.4) there with the compiled chain (one batched path
+    evaluation and one kernel call per round), adds both sides of every joint reversal, and takes the
+    largest cruise speed w of the fixed-boundary family (s_a, s_c, ṡ_0, ṡ_f kept), else the largest λ of
+    the free family (5.25), at which every sampled torque is within τ_max and the joint-speed bound is
+    within q̇_max (exact solves of the quadratic inequalities, :func:`_core.largest_feasible_speed` and
+    :func:`_core.largest_feasible`). Repeats with twice the samples per phase while the torque ratio
+    including the inter-sample estimate exceeds 1.004. Returns (shape, torque ratio, speed ratio, path
+    evaluations)."""
+    shp = _shape_vec(sh)
+    k = _DENSE_K
     n_path = 0
-    cache: dict = {}
-    fam_order = ["fixed", "free"] if (sh.x_a > 0 and sh.x_c < 1) else ["free"]
-    k = k0
-    for _ in range(rounds):
-        s_list, ph_list = [], []
-        for ph, (a, b) in enumerate(((0.0, sh.x_a), (sh.x_a, sh.x_c), (sh.x_c, 1.0))):
-            if b > a:
-                s_list.append(np.linspace(a, b, k))
-                ph_list.append(np.full(k, ph))
-        s = np.concatenate(s_list)
-        phase = np.concatenate(ph_list)
-
-        def fill(points):
-            new = np.array([x for x in np.unique(points) if float(x) not in cache])
-            if new.size:
-                q, dq, ddq = path.evaluate(new)
-                dd = ev.at(new, q, dq, ddq)
-                for i, x in enumerate(new):
-                    cache[float(x)] = (dd.m[i], dd.b[i], dd.d[i], dd.e[i], dd.dq_ds[i], dd.d2q_ds2[i])
-            return new.size
-
-        n_path += fill(s)
-        # a joint reversing (f'_i = 0) switches its Coulomb torque: sample both sides of the reversal
-        extra_s, extra_ph = [], []
-        for ph in range(3):
-            sel = np.flatnonzero(phase == ph)
-            if sel.size < 2:
-                continue
-            ss = s[sel]
-            F = np.array([cache[float(x)][4] for x in ss])
-            for i, j in zip(*np.nonzero(F[:-1] * F[1:] < 0)):
-                a, b = F[i, j], F[i + 1, j]
-                sr = ss[i] + (ss[i + 1] - ss[i]) * a / (a - b)
-                for _ in range(3):  # Newton on f'_j(s) = 0 with the path's own f''
-                    _, dqr, ddqr = path.evaluate(float(sr))
-                    n_path += 1
-                    if ddqr[j] == 0 or dqr[j] == 0:
-                        break
-                    sr = min(max(sr - dqr[j] / ddqr[j], ss[i]), ss[i + 1])
-                for x in (sr - 1e-9, sr + 1e-9):
-                    if ss[i] < x < ss[i + 1]:
-                        extra_s.append(x)
-                        extra_ph.append(ph)
-        if extra_s:
-            n_path += fill(np.array(extra_s))
-            s = np.concatenate([s, extra_s])
-            phase = np.concatenate([phase, extra_ph])
-        rows = [cache[float(x)] for x in s]
-        M, B, Dv, E, DQ, DDQ = (np.array([r[j] for r in rows]) for j in range(6))
-        order = np.argsort(s, kind="stable")
-
-        def measure(fam, p):
-            sd, sdd, _ = _family_state(sh, fam, p, s, phase)
-            torque = M * sdd[:, None] + B * (sd**2)[:, None] + Dv * sd[:, None] + E
-            tr = float(np.max(np.abs(torque) / tau))
-            # joint speed with a first-order bound of |f'| between neighbouring samples
-            so, sdo, dqo, ddqo = s[order], sd[order], np.abs(DQ[order]), np.abs(DDQ[order])
-            h = np.diff(so)[:, None]
-            fb = np.maximum(dqo[:-1], dqo[1:]) + 0.5 * h * np.maximum(ddqo[:-1], ddqo[1:])
-            vr = float(np.max(np.maximum(sdo[:-1], sdo[1:])[:, None] * fb / qd)) if so.size > 1 else 0.0
-            return tr, vr
-
-        tr, vr = measure("fixed" if "fixed" in fam_order else "free", sh.v if "fixed" in fam_order else 1.0)
-        if tr <= _VERIFY_ACCEPT and vr <= 1.0 + 1e-12 and k > k0:
-            return sh, tr, n_path, sh.sd0, sh.sdf
-        done = False
-        for fam in fam_order:
-            top = sh.v if fam == "fixed" else 1.0
-
-            def good(p):
-                t_, v_ = measure(fam, p)
-                return t_ <= 1.0 + 1e-12 and v_ <= 1.0 + 1e-12
-
-            if good(top):
-                done = True
+    cpos, cneg = ev._cpos, ev._cneg
+    est = vr = float("nan")
+    for _ in range(_DENSE_ROUNDS):
+        pos, rpos, rph = _dense.positions(shp, k)
+        Q, DQ, DDQ = _path_eval(path, pos)
+        n_path += pos.size
+        Mp, Bp, Dp, Ep, Gp = ev.many(Q, DQ, DDQ)
+        rs = pos[rpos]
+        M, B, D, E, F1, F2 = Mp[rpos], Bp[rpos], Dp[rpos], Ep[rpos], DQ[rpos], DDQ[rpos]
+        S, J = _dense.reversals(pos, DQ, DDQ, _DENSE_NSUB)
+        if S.size:  # both sides of each reversal: the Coulomb torque of joint j with either sign
+            Su, inv = np.unique(S, return_inverse=True)
+            Qr, DQr, DDQr = _path_eval(path, Su)
+            n_path += Su.size
+            # one Newton step on f'_j(s) = 0 with the path's own f', f'' (the Hermite root is off by up to
+            # ~5e-4 in s on a long cruise; the torque beside a reversal can change by 1 % over that)
+            jj = J[np.unique(inv, return_index=True)[1]]
+            rr = np.arange(Su.size)
+            lo, hi = pos[np.maximum(np.searchsorted(pos, Su) - 1, 0)], pos[np.minimum(np.searchsorted(pos, Su), pos.size - 1)]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = np.where(DDQr[rr, jj] != 0.0, DQr[rr, jj] / DDQr[rr, jj], 0.0)
+            Sn = np.clip(Su - step, np.minimum(lo, Su), np.maximum(hi, Su))
+            if np.any(Sn != Su):
+                Qr, DQr, DDQr = _path_eval(path, Sn)
+                n_path += Sn.size
+                Su = Sn
+            S = Su[inv]
+            Mr, Br, Dr, Er, Gr = ev.many(Qr, DQr, DDQr)
+            idx = np.repeat(inv, 2)
+            xs = S[np.repeat(np.arange(S.size), 2)]
+            XM, XB, XD, XE = Mr[idx], Br[idx], Dr[idx], Er[idx].copy()
+            for n, j in enumerate(J):
+                XE[2 * n, j] = Gr[inv[n], j] + cpos[j]
+                XE[2 * n + 1, j] = Gr[inv[n], j] + cneg[j]
+                XD[2 * n:2 * n + 2, j] = 0.0
+            xph = np.where(xs < shp[5], 0, np.where(xs > shp[6], 2, 1)).astype(np.int64)
+        else:
+            xs = np.empty(0)
+            xph = np.empty(0, np.int64)
+            XM = XB = XD = XE = np.empty((0, M.shape[1]))
+        allM, allB, allD, allE = (np.concatenate([a, b]) for a, b in ((M, XM), (B, XB), (D, XD), (E, XE)))
+        alls, allph = np.concatenate([rs, xs]), np.concatenate([rph, xph])
+        for _step in range(3):  # the speed caps depend (weakly) on the shape: repeat until they hold
+            P, Qc, R, A, Bc, C, al, be = _dense.torque_rows(shp, alls, allph, allM, allB, allD, allE)
+            lam_cap, w_cap = _dense.speed_caps(shp, rs, rph, F1, F2, qd, _DENSE_NSUB, _DENSE_VMARGIN)
+            new = None
+            v = shp[4]
+            if shp[5] > 0.0 and shp[6] < 1.0 and v > 0.0 and w_cap == w_cap:
+                w = _core.largest_feasible_speed(A, Bc, C, al, be, tau, 1e-12 * v, min(v, w_cap))
+                if w == w and w > 0.0:
+                    new = _dense.fixed_shape(shp, w) if w < v else shp
+            if new is None:
+                lam = _core.largest_feasible(P, Qc, R, tau, 1e-12, min(1.0, lam_cap))
+                if not lam == lam:
+                    raise PlanningError("the dense guarantee found no rescaling of the TVP (fixed or free boundary "
+                                        "speeds, 5.2.2) that meets the sampled torque and joint-speed limits; "
+                                        "use mode=PlannerMode.THESIS to get the thesis' plan unchecked")
+                new = _dense.free_shape(shp, lam) if lam < 1.0 else shp
+            done = new is shp
+            shp = new
+            worst, est, vr = _dense.measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd,
+                                            _DENSE_NSUB)
+            if done or vr <= 1.0 + 1e-12:
                 break
-            p_bad, p = top, top
-            found = False
-            for _ in range(200):
-                p *= 0.97
-                if p < 1e-6 * top:
-                    break
-                if good(p):
-                    found = True
-                    break
-                p_bad = p
-            if not found:
-                continue
-            lo, hi = p, p_bad
-            for _ in range(40):
-                mid = 0.5 * (lo + hi)
-                lo, hi = (mid, hi) if good(mid) else (lo, mid)
-            _, _, sh = _family_state(sh, fam, lo, s, phase)
-            done = True
+        if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
             break
-        if not done:
-            raise PlanningError("verify: no rescaling of the TVP meets the sampled torque/velocity limits")
-        if fam == "free":
-            fam_order = ["free"]
         k *= 2
-    tr, vr = measure(fam_order[0], sh.v if fam_order[0] == "fixed" else 1.0)
-    if tr > _VERIFY_ACCEPT or vr > 1.0 + 1e-12:
-        raise PlanningError(f"verify: sampled torque ratio {tr:.6g} / speed ratio {vr:.6g} after {rounds} rounds")
-    return sh, tr, n_path, sh.sd0, sh.sdf
+    else:
+        raise PlanningError(f"the dense guarantee did not converge: torque ratio {est:.6g} (with the estimate between "
+                            f"samples), joint speed ratio {vr:.6g} after {_DENSE_ROUNDS} rounds")
+    sd0, sdf, a1, a2, v, x_a, x_c = (float(x) for x in shp)
+    return _Shape(sd0, sdf, a1, a2, v, x_a, x_c, sh.region), float(est), float(vr), n_path
+
+
+def _path_eval(path, s):
+    """path.evaluate on a sample array, its output checked (shapes, finite) with a message naming the path."""
+    out = path.evaluate(s)
+    return _check_path_output(path, out, s)

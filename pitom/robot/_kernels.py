@@ -491,3 +491,19 @@ def path_dynamics_point(parent, geom, drv, q, dq, ddq):
         coul = drv[2, i] if dq[i] > 0 else (drv[3, i] if dq[i] < 0 else 0.0)
         out[3, i] = out[4, i] + coul
     return 0, out
+
+
+@nb.njit(**_JIT)
+def path_dynamics_many(parent, geom, drv, Q, DQ, DDQ):
+    """:func:`path_dynamics_point` at N points (rows of Q, DQ, DDQ, each (N, n)): (code, out) with out
+    (5, N, n) = m, b, d, e, g of (5.4) per point. code k + 1 if point k has a non-finite q, f' or f''."""
+    N, n = Q.shape
+    out = np.empty((5, N, n))
+    for k in range(N):
+        code, o = path_dynamics_point(parent, geom, drv, Q[k], DQ[k], DDQ[k])
+        if code:
+            return k + 1, out
+        for r in range(5):
+            for i in range(n):
+                out[r, k, i] = o[r, i]
+    return 0, out

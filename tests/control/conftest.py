@@ -64,6 +64,11 @@ def planar2():
 
 
 @pytest.fixture(scope="session")
+def planar2_vertical():
+    return pitom.load_robot("planar2-vertical")
+
+
+@pytest.fixture(scope="session")
 def puma560():
     return pitom.load_robot("puma560")
 

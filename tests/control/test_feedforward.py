@@ -113,11 +113,12 @@ def _planar2_run(planar2, mode, period, *, hold=True):
     return np.abs(e).max(), np.abs(e[after]).max()
 
 
-def test_feedforward_exactness_and_order(planar2):
+def test_feedforward_exactness_and_order(planar2_vertical):
     """Model-exact plant, no noise, reference with four derivatives: the link error of Controller 5
     shrinks with the servo period (measured order ≈ 1.9 from 0.8 to 0.4 ms, ≈ 1.5 from 0.4 to 0.2 ms,
     with the hold compensation), while the rigid feedforward on the same reference leaves
     millirad errors and a residual link vibration after the stop."""
+    planar2 = planar2_vertical  # gravity is part of the point (the measured figures are on the vertical arm)
     errs = [_planar2_run(planar2, Feedforward.ELASTIC, h)[0] for h in (8e-4, 4e-4, 2e-4)]
     orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     assert errs[0] < 5e-6
@@ -202,12 +203,13 @@ def test_damped_feedforward_is_the_inverse_of_the_damped_elastic_model(planar2):
         ff.motor_reference(q, qd, qdd, q3, q4)
 
 
-def test_damped_feedforward_exact_on_the_damped_plant(planar2):
+def test_damped_feedforward_exact_on_the_damped_plant(planar2_vertical):
     """planar2 with D = [200, 50] N·m·s/rad (K/D = 815, 1055 1/s): Controller 5 on the damped model,
     exact plant without friction, reference and servo at 0.4 ms: the residual link error vanishes as
     without damping (measured 0.14 µrad; undamped planar2 0.37 µrad), while the undamped (4.29) — what
     the feedforward did before it modelled D — leaves 44 µrad on the damped plant; the deflection state
     follows K δ + D δ̇ = τ^d in time."""
+    planar2 = planar2_vertical  # gravity is part of the point (the measured figures are on the vertical arm)
     damped = _damped(planar2, [200.0, 50.0])
     q0 = np.array(planar2.configuration("start"))
     prof = SmoothTVP(sd_max=1.2, sdd_max=5.0, t1=0.03, t2=0.03)

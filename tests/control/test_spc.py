@@ -151,10 +151,11 @@ def test_6_64_from_a_large_offset_is_a_saturation_limit_cycle(joint1):
     assert s0 > 0.25 and s1 > 0.25
 
 
-def test_fspc_keeps_a_static_offset_under_stiction(planar2):
+def test_fspc_keeps_a_static_offset_under_stiction(planar2_vertical):
     """The f-SPC has no integral action: planar2 held at 'home' from a 10 mrad link offset (a = 2.5,
     7 Hz) with Coulomb friction in the plant ends 2 s later with mrad offsets (measured 3.7 / −3.9
     mrad); the same run without friction returns to the pose (control)."""
+    planar2 = planar2_vertical  # gravity is part of the point (the measured figures are on the vertical arm)
     qh = np.array(planar2.configuration("home"))
     z = np.zeros(2)
     ref = FunctionReference(lambda t: (qh, z, z, z, z))

@@ -27,7 +27,7 @@ def _options():
     return [dict(), dict(tuning=TuningMode.SIMULTANEOUS), dict(predict_ramps=False), dict(interior_check=False),
             dict(torque_scale=0.6), dict(torque_scale=0.3), dict(klc_knots=3), dict(klc_knots=9),
             dict(klc_knots=CurvatureKnots()), dict(boundary_slopes=True), dict(verify=True),
-            dict(verify=True, tuning=TuningMode.SIMULTANEOUS, torque_scale=0.5)]
+            dict(verify=True, tuning=TuningMode.SIMULTANEOUS, torque_scale=0.5)]  # verify=None: THESIS (caller)
 
 
 def _heavy6_cartesian(robot, kind, rng):
@@ -57,7 +57,7 @@ def sweep_case(seed: int, index: int):
     opts_list = _options()
     for k in range(index + 1):
         name = ("planar2", "puma560", "heavy6")[k % 3]
-        robot = _robot(name)
+        robot = _robot("planar2-vertical" if name == "planar2" else name)  # the reviewer's planar2 was vertical
         try:
             if name == "planar2":
                 kind = ("line", "bezier")[rng.integers(2)]

@@ -79,7 +79,8 @@ def test_acceleration_bounds_brute_force(name, planar2, puma560):
     assert n_checked >= 20
 
 
-def test_gravity_beyond_limit_raises(planar2):
+def test_gravity_beyond_limit_raises(planar2_vertical):
+    planar2 = planar2_vertical  # gravity is the point
     ev = DynamicsEvaluator(planar2)
     dq = np.array([1.0, 0.0])
     dyn = ev.at(0.0, np.array([0.0, 0.0]), dq, np.zeros(2))  # arm horizontal: joint 1 holds ~307 N·m

@@ -12,7 +12,8 @@ from pitom.path import JointLine
 from pitom.planning import plan_segment
 
 
-def test_gravity_beyond_limit_at_the_start_pose(planar2):
+def test_gravity_beyond_limit_at_the_start_pose(planar2_vertical):
+    planar2 = planar2_vertical  # gravity is the point
     path = JointLine([0.0, 0.0], [0.5, 0.5])  # starts horizontal: |G_1| ≈ 307 N·m
     plan_segment(planar2, path)
     with pytest.raises(PlanningError, match="gravity alone exceeds the torque limit at s = 0.*joint 1"):
@@ -80,10 +81,11 @@ def test_real_scalars_accepted(planar2, value):
 
 @pytest.mark.parametrize("sd", [0.0, 1.0])
 @pytest.mark.parametrize("length", [1e-12, 5e-12])
-def test_degenerate_path_raises_clearly(planar2, sd, length):
+def test_degenerate_path_raises_clearly(planar2_vertical, sd, length):
     """Review of issue 4, finding 3: a 1e-12 rad JointLine (JointLine itself accepts it) raised "zero speed
     over a finite distance" after divide-by-zero RuntimeWarnings; now a PlanningError naming the
     degenerate (zero-length) path, and no warning at all."""
+    planar2 = planar2_vertical  # gravity is the point
     import warnings
 
     q0 = np.array(planar2.configurations["start"], dtype=float)

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from pitom.path import JointLine
-from pitom.planning import performance_measures, plan_segment
+from pitom.planning import PlannerMode, performance_measures, plan_segment
+
+THESIS = PlannerMode.THESIS
 from pitom.planning.dynamics import PathDynamics, evaluator_for
 from pitom.planning.tvp import _largest_feasible_speed, _Predictor
 
@@ -54,14 +56,15 @@ def test_largest_feasible_speed_by_hand():
                                    np.array([0.5]), np.array([1.0]), 1e-9, 3.0) == pytest.approx(1.0, rel=1e-12)
 
 
-def test_interior_check_bounds_the_ramp_torque(planar2):
+def test_interior_check_bounds_the_ramp_torque(planar2_vertical):
     """Line 0 of the benchmark (start pose to the TCP target at radius 0.85 m, direction −157.5°): the
     seed's checks at boundaries and switching points leave 5.4 % torque violation inside the first
     ramp (gravity's curvature along 2.6 rad of joint 1); the predicted interior rows bring it under 1.5 %
     with the same 4 DT."""
+    planar2 = planar2_vertical  # found on the arm with gravity in the plane
     path = JointLine(planar2.configurations["start"], [1.800106, 2.36773503])
-    old = plan_segment(planar2, path, interior_check=False)
-    new = plan_segment(planar2, path)
+    old = plan_segment(planar2, path, interior_check=False, mode=THESIS)
+    new = plan_segment(planar2, path, mode=THESIS)
     r_old = performance_measures(planar2, path, old, n=4001).R_tau
     r_new = performance_measures(planar2, path, new, n=4001).R_tau
     assert r_old > 1.05
@@ -99,13 +102,14 @@ def test_slope_predictor_is_exact_for_cubics(planar2):
     assert np.allclose(t.e[:, 0], 1 + 2 * s - s * s + r * planar2.drive.coulomb_pos[0], atol=1e-10)
 
 
-def test_boundary_slopes_option(planar2):
+def test_boundary_slopes_option(planar2_vertical):
     """Benchmark line 16 (start pose to the TCP target at radius 1.75 m, direction −157.5°): with the slopes
     (2 more DT) the first ramp is placed by the predicted torque along it and ends later at a higher
     cruise (measured: s_a 0.166 -> 0.228, cruise 0.474 -> 0.549 1/s, t_f −7.5 %), within the limits."""
+    planar2 = planar2_vertical  # found on the arm with gravity in the plane
     path = JointLine(planar2.configurations["start"], [2.97865263, 0.87766802])
-    base = plan_segment(planar2, path)
-    slo = plan_segment(planar2, path, boundary_slopes=True)
+    base = plan_segment(planar2, path, mode=THESIS)
+    slo = plan_segment(planar2, path, boundary_slopes=True, mode=THESIS)
     assert base.dynamics_evaluations == 4 and slo.dynamics_evaluations == 6
     assert slo.path_evaluations == base.path_evaluations + 2
     assert slo.duration < 0.95 * base.duration
@@ -122,15 +126,18 @@ def test_boundary_slopes_option(planar2):
 @pytest.mark.parametrize("robot_name,kind,n", [("planar2", "line", 12), ("planar2", "bezier", 12), ("puma560", "arc", 4)])
 def test_boundary_slopes_contract(robot_name, kind, n, planar2, puma560):
     """The numerical contract of docs/planning.md section 3 with ``boundary_slopes=True`` (≤ 6 DT):
-    KLC, exact checkpoint torques within the limits, stated dense tolerances. (Draw 6 of the lines is a
+    KLC, exact checkpoint torques within the limits, the thesis mode's dense speed bound; with the dense
+    guarantee on top, its dense bounds. (Draw 6 of the lines is a
     rest-to-rest μDLC whose switch peaked 1.3e-3 1/s above the KLC between two grid points — in the
     default mode too — until the switch itself was checked.)"""
-    from test_tvp_plan_segment import TOL_DEFAULT, _draw, _torque_at
+    from test_tvp_plan_segment import THESIS_SPEED, _draw, _torque_at
 
     robot, draws = _draw(robot_name, kind, n, 2000 + n + len(kind), planar2, puma560)
-    tol_v, tol_t = TOL_DEFAULT[robot.name]
     for path, sd0, sdf in draws:
-        plan = plan_segment(robot, path, sd0, sdf, boundary_slopes=True)
+        ver = plan_segment(robot, path, sd0, sdf, boundary_slopes=True)
+        pm = performance_measures(robot, path, ver, n=3001, tau_max=ver.tau_limit, qd_max=ver.qd_limit)
+        assert pm.R_v <= 1.0 + 1e-9 and pm.R_tau <= 1.005, (pm.R_v, pm.R_tau)
+        plan = plan_segment(robot, path, sd0, sdf, boundary_slopes=True, mode=THESIS)
         assert plan.dynamics_evaluations <= 6 and plan.sd0 <= sd0 + 1e-12 and plan.sdf <= sdf + 1e-12
         t = np.linspace(0.0, plan.duration, 3001)
         s, sd, _ = plan.at_time(t)
@@ -138,4 +145,4 @@ def test_boundary_slopes_contract(robot_name, kind, n, planar2, puma560):
         tau_cp = _torque_at(robot, path, plan.checkpoint_s, plan.checkpoint_sd, plan.checkpoint_sdd)
         assert np.all(np.abs(tau_cp) <= plan.tau_limit * (1 + 1e-9))
         pm = performance_measures(robot, path, plan, n=3001, tau_max=plan.tau_limit, qd_max=plan.qd_limit)
-        assert pm.R_v <= tol_v and pm.R_tau <= tol_t, (pm.R_v, pm.R_tau)
+        assert pm.R_v <= THESIS_SPEED, pm.R_v

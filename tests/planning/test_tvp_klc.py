@@ -55,7 +55,8 @@ def test_even_knots_on_a_line_are_exact(planar2):
     expect = velocity_limit(np.array([1.0, -1.2]), planar2.limits.qd_max)
     np.testing.assert_allclose(klc(np.linspace(0, 1, 11)), expect, rtol=1e-14)
     assert klc.path_evaluations == 5
-    assert set(samples) == {0.0, 1.0}
+    assert set(samples) == {0.0, 1.0, "knots"}
+    np.testing.assert_array_equal(samples["knots"][0], klc.knots)  # f', f'' at the knots kept for the speed bound
 
 
 def test_curvature_knots(planar2):

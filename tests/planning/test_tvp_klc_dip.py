@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pitom.planning import TuningMode, plan_segment
+from pitom.planning import PlannerMode, TuningMode, plan_segment
 from pitom.planning.dynamics import velocity_limit
 from pitom.planning.klc import build_klc
 
@@ -49,7 +49,7 @@ def test_issue_arc_dip_is_caught(puma560):
     true = velocity_limit(dq, puma560.limits.qd_max)
     assert true.min() < 0.96 and 0.55 < s[np.argmin(true)] < 0.6  # the dip: 0.953 1/s near s = 0.58
     for kw in ({}, {"torque_scale": ts}, {"tuning": TuningMode.SIMULTANEOUS}):
-        plan = plan_segment(puma560, path, sd0, sdf, **kw)
+        plan = plan_segment(puma560, path, sd0, sdf, **kw, mode=PlannerMode.THESIS)
         assert plan.klc.knots.size > 5  # a knot was added inside the dip's interval ...
         assert plan.jacobian_evaluations == plan.klc.knots.size  # ... and counted
         assert plan.dynamics_evaluations <= 4
@@ -98,7 +98,7 @@ def test_seeded_cartesian_sweep_speed_within_tolerance(kind, n, seed, puma560):
         sd0 = rng.uniform(0, 1.5) if rng.random() < 0.7 else 0.0
         sdf = rng.uniform(0, 1.5) if rng.random() < 0.7 else 0.0
         ts = rng.uniform(0.6, 1.0)
-        plan = plan_segment(puma560, path, sd0, sdf, torque_scale=ts)
+        plan = plan_segment(puma560, path, sd0, sdf, torque_scale=ts, mode=PlannerMode.THESIS)
         assert plan.jacobian_evaluations == plan.klc.knots.size
         worst = max(worst, _dense_speed_ratio(puma560, path, plan))
     assert worst <= TOL_SPEED["puma560"], worst
@@ -113,5 +113,5 @@ def test_seeded_cartesian_sweep_speed_within_tolerance_long(seed, puma560):
             path = random_cartesian_segment(kind, puma560, rng)
             sd0 = rng.uniform(0, 1.5) if rng.random() < 0.7 else 0.0
             sdf = rng.uniform(0, 1.5) if rng.random() < 0.7 else 0.0
-            plan = plan_segment(puma560, path, sd0, sdf, torque_scale=rng.uniform(0.6, 1.0))
+            plan = plan_segment(puma560, path, sd0, sdf, torque_scale=rng.uniform(0.6, 1.0), mode=PlannerMode.THESIS)
             assert _dense_speed_ratio(puma560, path, plan) <= TOL_SPEED["puma560"]

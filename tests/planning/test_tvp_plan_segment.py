@@ -6,13 +6,12 @@ speeds (30 % of them zero). Checked on every plan:
 * ṡ ≤ the plan's KLC on dense samples (1e-9);
 * torque at the boundaries and switching points within the limits (1e-9), recomputed independently
   with robot.inverse_dynamics at the checkpoint states;
-* joint speed and torque on dense samples within the stated default tolerance — planar2 joint
-  segments: speed ≤ 1.02 ×, torque ≤ 1.15 × the limit (measured worst over 400 seeded segments:
-  1.016, 1.087); puma560 Cartesian lines and arcs: speed ≤ 1.05 ×, torque ≤ 1.5 × (measured worst
-  over 79 seeded segments: 1.034, 1.373, in the cruise of fast arcs, where the seed's check at the
-  switching points alone cannot see the variation of b(s)) — and in verify mode
-  speed ≤ limit (1e-9), torque ≤ 1.005 × limit;
-* ≤ 4 dynamics evaluations and 5 Jacobian (tangent) evaluations by default;
+* the default mode (PlannerMode.GUARANTEED): joint speed ≤ limit (1e-9 relative) and torque ≤ 1.005 ×
+  limit on 3001 dense samples, the dense DTs counted, the plan never faster than the thesis' plan;
+* the thesis' mode (PlannerMode.THESIS): ≤ 4 dynamics evaluations and 5 Jacobian (tangent) evaluations,
+  joint speed ≤ THESIS_SPEED × limit on the dense samples (the KLC spline bound, docs/planning.md 1.3); its
+  dense torque is not bounded (the seed checks torque at the boundaries and switching points only: a
+  puma560 arc of issue 13 reaches 2.55 ×), so only the checkpoints are asserted there;
 for both tuning modes (sequential, the default, and simultaneous).
 """
 
@@ -22,12 +21,12 @@ import numpy as np
 import pytest
 
 from pitom.errors import PathError, PlanningError
-from pitom.planning import TuningMode, joint_samples, plan_segment
+from pitom.planning import PlannerMode, TuningMode, joint_samples, plan_segment
 
 from planning_segments import random_cartesian_segment, random_joint_segment
 
-# stated default-mode tolerances per robot (joint speed, torque), from the seeded sweeps of docs/planning.md
-TOL_DEFAULT = {"planar2": (1.02, 1.15), "puma560": (1.05, 1.50)}
+THESIS = PlannerMode.THESIS
+THESIS_SPEED = 1.05  # the thesis' mode's dense joint-speed bound (docs/planning.md 3)
 
 CASES = [("planar2", "line", 20), ("planar2", "bezier", 20), ("puma560", "line", 6), ("puma560", "arc", 6)]
 
@@ -88,10 +87,9 @@ def _check_plan(robot, path, plan, sd0, sdf, verified):
     if verified:
         assert vr <= 1.0 + 1e-9, vr
         assert tr <= 1.005, tr
+        assert plan.verify_torque_ratio <= 1.004 and plan.verify_speed_ratio <= 1.0 + 1e-12
     else:
-        tol_v, tol_t = TOL_DEFAULT[robot.name]
-        assert vr <= tol_v, vr
-        assert tr <= tol_t, tr
+        assert vr <= THESIS_SPEED, vr
         assert plan.dynamics_evaluations <= 4
         assert plan.extra_dynamics_evaluations == 0
         assert plan.jacobian_evaluations == plan.klc.knots.size >= 5  # 5 unless a dipping spline was refined
@@ -103,9 +101,9 @@ def _check_plan(robot, path, plan, sd0, sdf, verified):
 def test_random_segments_contract(robot_name, kind, n, mode, planar2, puma560):
     robot, draws = _draw(robot_name, kind, n, 1000 + n + len(kind), planar2, puma560)
     for path, sd0, sdf in draws:
-        plan = plan_segment(robot, path, sd0, sdf, tuning=mode)
+        plan = plan_segment(robot, path, sd0, sdf, tuning=mode, mode=THESIS)
         _check_plan(robot, path, plan, sd0, sdf, verified=False)
-        ver = plan_segment(robot, path, sd0, sdf, verify=True, tuning=mode)
+        ver = plan_segment(robot, path, sd0, sdf, tuning=mode)  # the default: the dense guarantee
         _check_plan(robot, path, ver, sd0, sdf, verified=True)
         assert ver.verified and ver.extra_dynamics_evaluations > 0
         assert ver.dynamics_evaluations == ver.extra_dynamics_evaluations + plan.dynamics_evaluations
@@ -124,7 +122,7 @@ def test_random_segments_contract_reduced_torque_scale(robot_name, kind, n, plan
     for path, sd0, sdf in draws:
         ts = float(rng.uniform(0.6, 1.0))
         try:
-            plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
+            plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)
         except PlanningError:
             s = np.linspace(0.0, 1.0, 2001)
             e = _torque_at(robot, path, s, np.zeros_like(s), np.zeros_like(s))
@@ -133,15 +131,16 @@ def test_random_segments_contract_reduced_torque_scale(robot_name, kind, n, plan
         planned += 1
         np.testing.assert_allclose(plan.tau_limit, ts * robot.limits.tau_max)
         _check_plan(robot, path, plan, sd0, sdf, verified=False)
-        ver = plan_segment(robot, path, sd0, sdf, torque_scale=ts, verify=True)
+        ver = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
         _check_plan(robot, path, ver, sd0, sdf, verified=True)
     assert planned >= n // 2
 
 
-def test_gravity_beyond_the_scaled_limit_inside_raises(planar2):
+def test_gravity_beyond_the_scaled_limit_inside_raises(planar2_vertical):
     """Review of issue 4, finding 2: planar2 rest to rest with torque scale 0.7, where gravity + Coulomb on
     joint 2 reach 1.09 × the limit mid-segment (never at s = 0 or 1). Before: a plan at 1.292 × the limit on
     dense samples, no error; now PlanningError naming s and the joint, in both tuning modes."""
+    planar2 = planar2_vertical  # found on the arm with gravity in the plane
     from pitom.path import JointLine
 
     path = JointLine([-1.0491, -0.9321], [-2.3381, -2.3702])
@@ -151,11 +150,12 @@ def test_gravity_beyond_the_scaled_limit_inside_raises(planar2):
     assert e[0].max() <= 1.0 and e[-1].max() <= 1.0 and e[:, 1].max() > 1.08  # interior only, joint 2 (1.090)
     for mode in TuningMode:
         with pytest.raises(PlanningError, match=r"joint 2 .* at s = 0\.\d+"):
-            plan_segment(planar2, path, 0.0, 0.0, torque_scale=ts, tuning=mode)
+            plan_segment(planar2, path, 0.0, 0.0, torque_scale=ts, tuning=mode, mode=THESIS)
     with pytest.raises(PlanningError):
-        plan_segment(planar2, path, 0.0, 0.0, torque_scale=ts, verify=True)
-    plan = plan_segment(planar2, path, 0.0, 0.0, torque_scale=1.0)  # the full limit holds it
+        plan_segment(planar2, path, 0.0, 0.0, torque_scale=ts)
+    plan = plan_segment(planar2, path, 0.0, 0.0, torque_scale=1.0, mode=THESIS)  # the full limit holds it
     _check_plan(planar2, path, plan, 0.0, 0.0, verified=False)
+    _check_plan(planar2, path, plan_segment(planar2, path, 0.0, 0.0), 0.0, 0.0, verified=True)
 
 def test_at_time_vectorized_equals_scalar(planar2):
     rng = np.random.default_rng(5)
@@ -224,8 +224,8 @@ def test_sequential_versus_simultaneous_tuning(planar2):
     ratios = []
     for _ in range(60):
         path = random_joint_segment(["line", "bezier"][rng.integers(2)], planar2, rng)
-        a = plan_segment(planar2, path, tuning=TuningMode.SEQUENTIAL)
-        b = plan_segment(planar2, path, tuning=TuningMode.SIMULTANEOUS)
+        a = plan_segment(planar2, path, tuning=TuningMode.SEQUENTIAL, mode=THESIS)
+        b = plan_segment(planar2, path, tuning=TuningMode.SIMULTANEOUS, mode=THESIS)
         assert a.dynamics_evaluations <= 4 and b.dynamics_evaluations <= 4
         ratios.append(a.duration / b.duration)
     assert np.mean(ratios) < 1.0
@@ -239,14 +239,15 @@ def test_bad_tuning_mode(planar2):
         plan_segment(planar2, JointLine([0.0, 1.0], [0.5, 0.5]), tuning="sequential")
 
 
-def test_equal_boundary_speeds_lowered_together(planar2):
+def test_equal_boundary_speeds_lowered_together(planar2_vertical):
     """Regression (seeded sweep): at ṡ_0 ≈ ṡ_f ≈ 1.76 the dynamics allow no single switch (5.11); lowering
     only the higher speed ping-ponged. Both are lowered by one factor and reported."""
+    planar2 = planar2_vertical  # found on the arm with gravity in the plane
     from pitom.path import JointBezier
 
     path = JointBezier([[-0.5540909036701578, 0.4322275337744603], [-0.3585904163272099, -0.08080924059484595],
                         [0.18740860790326952, -0.13836128613587673]])
-    plan = plan_segment(planar2, path, 1.9405518332936, 1.7569879839539335)
+    plan = plan_segment(planar2, path, 1.9405518332936, 1.7569879839539335, mode=THESIS)
     assert any("sd0 and sdf lowered" in m for m in plan.lowered)
     _check_plan(planar2, path, plan, 1.9405518332936, 1.7569879839539335, verified=False)
 
@@ -258,8 +259,8 @@ def test_predicted_ramps(planar2):
     ratios = []
     for i in range(40):
         path = random_joint_segment(["line", "bezier"][i % 2], planar2, rng)
-        a = plan_segment(planar2, path, predict_ramps=True)
-        b = plan_segment(planar2, path, predict_ramps=False)
+        a = plan_segment(planar2, path, predict_ramps=True, mode=THESIS)
+        b = plan_segment(planar2, path, predict_ramps=False, mode=THESIS)
         assert a.dynamics_evaluations <= 4
         assert np.all(np.abs(a.checkpoint_torque) <= a.tau_limit * (1 + 1e-9))
         ratios.append(a.duration / b.duration)
@@ -268,14 +269,15 @@ def test_predicted_ramps(planar2):
         plan_segment(planar2, path, predict_ramps="yes")
 
 
-def test_region_types_seen_by_the_planner(planar2):
+def test_region_types_seen_by_the_planner(planar2_vertical):
     """With fast boundary states the planner meets open and collapsed regions, not only rest-to-rest ones."""
+    planar2 = planar2_vertical  # found on the arm with gravity in the plane
     from pitom.planning import RegionType
 
     rng = np.random.default_rng(3)
     seen = set()
     for _ in range(300):
         path = random_joint_segment(["line", "bezier"][rng.integers(2)], planar2, rng)
-        plan = plan_segment(planar2, path, rng.uniform(0, 1.5), rng.uniform(0, 1.5))
+        plan = plan_segment(planar2, path, rng.uniform(0, 1.5), rng.uniform(0, 1.5), mode=THESIS)
         seen.add(plan.region)
     assert {RegionType.COLLAPSED, RegionType.U11_L22, RegionType.U11_L12} <= seen

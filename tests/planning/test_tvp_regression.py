@@ -8,6 +8,10 @@ scratch script: ``rng = np.random.default_rng(4242)``; for (planar2, line), (pla
 sd0 = round(rng.uniform(0, 1), 3), sdf = round(rng.uniform(0, 1), 3); each segment planned with
 (sd0, sdf) and with (0, 0), in both tuning modes; printed with repr (duration, t_a, t_c, achieved
 sd0, sdf, tuning case). The test regenerates the segments the same way.
+
+The planar2 rows were recorded on the arm in a vertical plane, bundled as ``planar2-vertical`` since
+issue 13 (``planar2`` is horizontal now), and with the planner of Section 5.2 alone, which is
+``mode=PlannerMode.THESIS`` since the default became the dense guarantee.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pitom.planning import TuningMode, plan_segment
+from pitom.planning import PlannerMode, TuningMode, plan_segment
 
 from planning_segments import random_cartesian_segment, random_joint_segment
 
@@ -51,12 +55,12 @@ KINDS = [("planar2", "line"), ("planar2", "bezier"), ("planar2", "line"), ("puma
          ("puma560", "arc")]
 
 
-def test_recorded_plans_unchanged(planar2, puma560):
+def test_recorded_plans_unchanged(planar2_vertical, puma560):
     rng = np.random.default_rng(4242)
     rows = iter(RECORDED)
     checked = 0
     for robot_name, kind in KINDS:
-        robot = planar2 if robot_name == "planar2" else puma560
+        robot = planar2_vertical if robot_name == "planar2" else puma560
         gen = random_joint_segment if robot_name == "planar2" else random_cartesian_segment
         path = gen(kind, robot, rng)
         sd0 = round(float(rng.uniform(0, 1.0)), 3)
@@ -65,7 +69,7 @@ def test_recorded_plans_unchanged(planar2, puma560):
             for mode in (TuningMode.SEQUENTIAL, TuningMode.SIMULTANEOUS):
                 rec = next(rows)
                 assert rec[:5] == (robot_name, kind, req[0], req[1], mode.name)
-                plan = plan_segment(robot, path, req[0], req[1], tuning=mode)
+                plan = plan_segment(robot, path, req[0], req[1], tuning=mode, mode=PlannerMode.THESIS)
                 got = (plan.duration, plan.t_a, plan.t_c, plan.sd0, plan.sdf)
                 for g, r in zip(got, rec[5:10]):
                     assert g == pytest.approx(r, rel=1e-12, abs=1e-300), (rec, got)

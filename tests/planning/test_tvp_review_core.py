@@ -127,22 +127,39 @@ def test_no_op_lowering_not_reported(cross_check):
     _contract(robot, plan, sd0, sdf)
 
 
+def _raises_back(plan, side):
+    """(from, to) of every "<side> raised back from a to b 1/s" message of the plan."""
+    out = []
+    for m in plan.lowered:
+        if m.startswith(f"{side} raised back from "):
+            a, b = m.split(" raised back from ")[1].split(" 1/s")[0].split(" to ")
+            out.append((float(a), float(b)))
+    return out
+
+
 def test_joint_lowering_raises_each_side_back(cross_check):
     """After lowering both speeds by one factor, each side is raised back by bisection as far as a shape
     exists (never above what entered the lowering): 31337 #274 (puma560 arc) sdf 9.574 -> 9.815 (plan
     0.1429 -> 0.1399 s); 31337 #403, the (5.11) equal-speed branch, (1.079, 1.079) -> (4.131, 1.544)
-    where (4.131, 1.714) entered (plan 3.61 -> 1.92 s). Before: no raise-back messages."""
+    where (4.131, 1.714) entered (plan 3.61 -> 1.92 s). Before: no raise-back messages.
+
+    The route to the raise-back depends on rounding (issue 10: on another x86-64 machine #274 took the
+    "lowering one side at a time did not converge" branch and was raised back from 9.776, ending at the same
+    speed), so the outcome is asserted — a raise-back that raises, the speeds within the requests, the
+    contract and the duration — not the printed intermediate."""
     robot, path, sd0, sdf, opts = sweep_case(31337, 274)
-    plan = plan_segment(robot, path, sd0, sdf, **opts)
-    assert any(m.startswith("sdf raised back from 9.57416085 to 9.81495798 1/s") for m in plan.lowered)
+    plan = plan_segment(robot, path, sd0, sdf, **{"verify": False, **opts})  # the thesis' lowering
+    up = _raises_back(plan, "sdf")
+    assert up and all(b > a for a, b in up)
+    assert 9.5 < up[-1][1] <= sdf and plan.sdf <= up[-1][1]  # the bisection's end (9.815 here), then tuned
     _messages_lower(plan)
     _contract(robot, plan, sd0, sdf)
     assert plan.duration < 0.1429 * 0.99
     robot, path, sd0, sdf, opts = sweep_case(31337, 403)
-    plan = plan_segment(robot, path, sd0, sdf, **opts)
-    up = [m for m in plan.lowered if "raised back" in m]
-    assert up[0].startswith("sd0 raised back from 1.07872918 to 4.13119364 1/s")
-    assert up[1].startswith("sdf raised back from 1.07872918 to ") and 1.5 < float(up[1].split(" to ")[1].split()[0]) <= 1.71370096
+    plan = plan_segment(robot, path, sd0, sdf, **{"verify": False, **opts})
+    up0, upf = _raises_back(plan, "sd0"), _raises_back(plan, "sdf")
+    assert up0 and upf and all(b > a for a, b in up0 + upf)
+    assert 4.0 < up0[-1][1] <= sd0 and 1.5 < upf[-1][1] <= min(sdf, 1.71370096 * (1 + 1e-6))
     _messages_lower(plan)
     _contract(robot, plan, sd0, sdf)
     assert plan.duration < 2.0
@@ -250,11 +267,12 @@ _REGION_CASES = [((0.8, -0.6), 0.3, 0.0, 0.0), ((0.8, -0.6), 0.3, 0.0, 3.0), ((0
                  ((0.8, -0.6), 0.3, 1.0, 0.0)]
 
 
-def test_every_region_type_and_tuning_case_under_cross_check(planar2, cross_check):
+def test_every_region_type_and_tuning_case_under_cross_check(planar2_vertical, cross_check):
     """Every admissible-region type a plan can end in (U11_L12, U11_L21, U11_L22, U12_L22, U21_L22,
     COLLAPSED) and every tuning case (NONE, FIXED_BOUNDARY, FREE_BOUNDARY) occurs with the kernels and their
     Python references run side by side. (OTHER is the label of an upper/lower pair outside Figure 5.4; no
     plan of the sweeps ended in it.)"""
+    planar2 = planar2_vertical  # found on the arm with gravity in the plane
     regions, cases = set(), set()
     for d, L, a, b in _REGION_CASES:
         path = JointLine([-0.5, 1.2], [-0.5 + d[0] * L, 1.2 + d[1] * L])

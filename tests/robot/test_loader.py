@@ -13,10 +13,10 @@ LIB = Path(pitom.robot.loader.LIBRARY)
 
 
 def test_bundled_robots_load_with_provenance():
-    assert pitom.bundled_robots() == ["heavy6", "planar2", "puma560"]
+    assert pitom.bundled_robots() == ["heavy6", "planar2", "planar2-vertical", "puma560"]
     for name in pitom.bundled_robots():
         r = pitom.load_robot(name)
-        assert r.dof == {"planar2": 2}.get(name, 6)
+        assert r.dof == {"planar2": 2, "planar2-vertical": 2}.get(name, 6)
         assert r.provenance.sources and r.provenance.assumptions, name
         assert "home" in r.configurations
         # derived link-side limits: r * motor peak torque, motor peak speed / r
@@ -41,7 +41,7 @@ def test_heavy6_facts_from_the_thesis():
 
 
 def test_urdf_robot_equals_dh_robot():
-    dh = pitom.load_robot("planar2")
+    dh = pitom.load_robot("planar2-vertical")  # the URDF twin has gravity in the plane
     ur = pitom.load_robot(DATA / "planar2_urdf.toml")
     rng = np.random.default_rng(5)
     for _ in range(10):
@@ -62,7 +62,7 @@ def _planar_text():
 
 
 def test_unknown_robot_names_the_bundled_ones():
-    with pytest.raises(RobotFileError, match="bundled: heavy6, planar2, puma560"):
+    with pytest.raises(RobotFileError, match="bundled: heavy6, planar2, planar2-vertical, puma560"):
         pitom.load_robot("kuka")
 
 

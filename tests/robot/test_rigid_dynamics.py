@@ -32,7 +32,7 @@ def planar2_closed_form(q, qd, qdd, g=9.81):
 
 @pytest.fixture(scope="module")
 def planar2():
-    return pitom.load_robot("planar2")
+    return pitom.load_robot("planar2-vertical")  # the closed form has gravity along -y in the plane
 
 
 @pytest.fixture(scope="module")

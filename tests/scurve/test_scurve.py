@@ -235,7 +235,7 @@ def test_exact_limit_check_is_enforced(robots, monkeypatch):
     then lower λ until the exact torque ratio is within the tolerance, and say so in ``lowered``."""
     from pitom.planning import scurve as S
 
-    robot = robots["planar2"]
+    robot = pitom.load_robot("planar2-vertical")  # gravity makes the S-curve hit a limit on these lines
     rng = np.random.default_rng(7)
     # a line on which the S-curve itself hits a limit (the honest search needs λ < 1)
     path, honest = next((p, h) for p in _random_lines(robot, rng, 20) if (h := plan_scurve(robot, p)).scale < 0.9999)

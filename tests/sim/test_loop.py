@@ -11,7 +11,7 @@ from pitom.sim import ElasticPlant, MotorEncoder, SafetyLimits, Simulator, StopR
 
 @pytest.fixture(scope="module")
 def robot():
-    return pitom.load_robot("planar2")
+    return pitom.load_robot("planar2-vertical")  # gravity is the point: static errors, unstable loops
 
 
 class Recorder:

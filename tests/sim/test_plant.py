@@ -85,7 +85,7 @@ def _kinetic_and_spring(r, p, x):
     return p.energy(x) - r.potential_energy(x[:n])
 
 
-@pytest.mark.parametrize("name", ROBOTS)
+@pytest.mark.parametrize("name", ["planar2-vertical", "puma560", "heavy6"])  # gravity collapses the arm
 def test_energy_conserved_without_input_damping_friction(name):
     """No input, damping or friction: the arm, released from its static equilibrium with 0.3 rad/s
     on every link, collapses under gravity (link speeds reach 3–9 rad/s). Total energy drifts
@@ -201,7 +201,7 @@ def test_urdf_robot_uses_pinocchio_backend_when_joints_are_not_rz(tmp_path):
     r = pitom.load_robot(data / "planar2_urdf.toml")
     p = ElasticPlant(r)
     assert p.options.backend is PlantBackend.COMPILED  # joints about z: the compiled kernel applies
-    dh = ElasticPlant(pitom.load_robot("planar2"))
+    dh = ElasticPlant(pitom.load_robot("planar2-vertical"))  # the URDF twin has gravity in the plane
     x = np.random.default_rng(0).normal(size=8)
     np.testing.assert_allclose(p.derivatives(x, np.ones(2)), dh.derivatives(x, np.ones(2)), rtol=1e-10, atol=1e-8)
     # the same arm with the world turned by R_x(90°): joint axes z -> -y, gravity -y -> -z, inertia yy <-> zz;

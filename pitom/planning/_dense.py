@@ -1,0 +1,394 @@
+"""Compiled kernels of the dense guarantee of the default planner mode (:class:`pitom.planning.PlannerMode`).
+
+The thesis' planner (5.2) bounds the torque at the boundaries and switching points only; the default mode
+then samples the planned TVP densely, computes the dynamic terms (5.4) there with the compiled chain, and
+rescales the TVP within the two families of 5.2.2 — switching configurations s_a, s_c fixed and the cruise
+speed w lowered (fixed boundary speeds, the ramps of (5.23)), or every speed scaled by λ (5.25) — to the
+largest parameter at which every sampled torque is within its limit and the joint speed (5.5) is within its
+limit everywhere on the samples' intervals. Both families keep ṡ ≤ the thesis plan pointwise, so the
+KLC contract still holds.
+
+Samples: per phase uniform in *time* (on a ramp ṡ is linear in t; sampling in s misses the √s growth of
+the viscous term d ṡ after a start from rest, which put the old ``verify=True`` at 1.00537 × on a puma560
+line); both sides of a joint reversal (f'_i = 0: the Coulomb torque r f_c(sign f'_i) of (5.4) jumps);
+between samples the joint speed |f'_i(s)| ṡ(s) is bounded with the cubic Hermite of f'_i through the
+sampled f', f'' (exact for joint lines and quadratic Béziers) at sub-samples, refined by Newton's method at
+the largest, plus the Hermite's error estimated from the jump of its third derivative between intervals.
+The torque between samples is estimated from the second differences of the sampled torque ratios; the
+caller refines the samples while that estimate exceeds its bound.
+
+Shape arrays ``sh`` are (sd0, sdf, a1, a2, v, x_a, x_c): boundary speeds, ramp accelerations, cruise speed
+and switching points of the TVP [1/s, 1/s², 1/s, -].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+_JIT = dict(cache=True, error_model="numpy")
+
+
+@nb.njit(**_JIT)
+def positions(sh, k):
+    """Sample positions of the TVP ``sh``: about k intervals over the whole motion, uniform in time on each
+    phase (ends included), shared among the phases in proportion to their durations, at least 2 per phase.
+
+    Returns (pos (P,) sorted unique s, rpos (R,) row → index in pos, rph (R,) row → phase 0/1/2). A
+    switching point is one position and a row of each adjoining phase."""
+    sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
+    t1 = 2.0 * x_a / (sd0 + v) if x_a > 0.0 else 0.0
+    t2 = (x_c - x_a) / v if x_c > x_a else 0.0
+    t3 = 2.0 * (1.0 - x_c) / (v + sdf) if x_c < 1.0 else 0.0
+    T = t1 + t2 + t3
+    n1 = max(2, int(math.ceil(k * t1 / T))) if t1 > 0.0 else 0
+    n2 = max(2, int(math.ceil(k * t2 / T))) if t2 > 0.0 else 0
+    n3 = max(2, int(math.ceil(k * t3 / T))) if t3 > 0.0 else 0
+    cap = n1 + n2 + n3 + 1
+    pos = np.empty(cap)
+    rpos = np.empty(cap + 3, np.int64)
+    rph = np.empty(cap + 3, np.int64)
+    r = 0
+    pos[0] = 0.0
+    n = 1
+    if n1 > 0:  # first ramp: s = sd0 t + a1 t²/2, t uniform in [0, t_a]
+        rpos[r], rph[r] = 0, 0
+        r += 1
+        for j in range(1, n1 + 1):
+            t = t1 * j / n1
+            s = min(max(sd0 * t + 0.5 * a1 * t * t, pos[n - 1]), x_a) if j < n1 else x_a
+            pos[n] = s
+            rpos[r], rph[r] = n, 0
+            n += 1
+            r += 1
+    if n2 > 0:  # cruise: uniform in s (= in t)
+        rpos[r], rph[r] = n - 1, 1
+        r += 1
+        for j in range(1, n2 + 1):
+            s = x_a + (x_c - x_a) * j / n2 if j < n2 else x_c
+            pos[n] = s
+            rpos[r], rph[r] = n, 1
+            n += 1
+            r += 1
+    if n3 > 0:  # last ramp: s = x_c + v τ + a2 τ²/2, τ uniform in [0, t_f − t_c]
+        rpos[r], rph[r] = n - 1, 2
+        r += 1
+        for j in range(1, n3 + 1):
+            t = t3 * j / n3
+            s = min(max(x_c + v * t + 0.5 * a2 * t * t, pos[n - 1]), 1.0) if j < n3 else 1.0
+            pos[n] = s
+            rpos[r], rph[r] = n, 2
+            n += 1
+            r += 1
+    return pos[:n].copy(), rpos[:r].copy(), rph[:r].copy()
+
+
+@nb.njit(**_JIT)
+def _chord_dev(g0, g1, m0, m1, h):
+    """Bound on |H(s) − chord(s)| of the cubic Hermite through (g0, m0), (g1, m1) on an interval of length
+    h: H − L = h t(1 − t)[(m0 − Δ)(1 − t) − (m1 − Δ)t], Δ = (g1 − g0)/h, and max t(1 − t)² = 4/27."""
+    dl = (g1 - g0) / h
+    return h * (4.0 / 27.0) * (abs(m0 - dl) + abs(m1 - dl))
+
+
+@nb.njit(**_JIT)
+def _hermite(g0, g1, m0, m1, h, t):
+    """Cubic Hermite H of g through (g0, m0), (g1, m1) on an interval of length h at t ∈ [0, 1]:
+    (H, dH/ds, d²H/ds²)."""
+    t2 = t * t
+    t3 = t2 * t
+    H = (2 * t3 - 3 * t2 + 1) * g0 + (t3 - 2 * t2 + t) * h * m0 + (-2 * t3 + 3 * t2) * g1 + (t3 - t2) * h * m1
+    H1 = ((6 * t2 - 6 * t) * g0 + (3 * t2 - 4 * t + 1) * h * m0 + (-6 * t2 + 6 * t) * g1 + (3 * t2 - 2 * t) * h * m1) / h
+    H2 = ((12 * t - 6) * g0 + (6 * t - 4) * h * m0 + (-12 * t + 6) * g1 + (6 * t - 2) * h * m1) / (h * h)
+    return H, H1, H2
+
+
+@nb.njit(**_JIT)
+def reversals(pos, DQ, DDQ, nsub):
+    """Joint reversals between the positions: (s_r, joint) where the Hermite of f'_i changes sign on an
+    interval (located by bisection to ~1e-15 of the interval) or where f'_i = 0 at a position with a
+    non-zero neighbour. Returns (S (K,), J (K,))."""
+    P, dof = DQ.shape
+    S = np.empty(4 * P * dof + 4)
+    J = np.empty(4 * P * dof + 4, np.int64)
+    n = 0
+    for p in range(P - 1):
+        h = pos[p + 1] - pos[p]
+        if h <= 0.0:
+            continue
+        for i in range(dof):
+            g0, g1, m0, m1 = DQ[p, i], DQ[p + 1, i], DDQ[p, i], DDQ[p + 1, i]
+            if g0 == 0.0 and g1 == 0.0:
+                continue
+            if g0 == 0.0:
+                if p == 0 or DQ[p - 1, i] != 0.0:
+                    S[n], J[n] = pos[p], i
+                    n += 1
+                continue
+            if g0 * g1 > 0.0 and min(abs(g0), abs(g1)) > _chord_dev(g0, g1, m0, m1, h):
+                continue  # the Hermite keeps the sign of its chord
+            prev = g0
+            tp = 0.0
+            for j in range(1, nsub + 2):
+                t = j / (nsub + 1)
+                H = g1 if j == nsub + 1 else _hermite(g0, g1, m0, m1, h, t)[0]
+                if H == 0.0 and j == nsub + 1:
+                    break  # a zero at the next position is found from there
+                if H * prev < 0.0:
+                    lo, hi = tp, t
+                    for _ in range(60):
+                        mid = 0.5 * (lo + hi)
+                        Hm = _hermite(g0, g1, m0, m1, h, mid)[0]
+                        if Hm * prev > 0.0:
+                            lo = mid
+                        else:
+                            hi = mid
+                    if n < S.size:
+                        S[n], J[n] = pos[p] + 0.5 * (lo + hi) * h, i
+                        n += 1
+                    prev = H
+                tp = t
+    return S[:n].copy(), J[:n].copy()
+
+
+@nb.njit(**_JIT)
+def _u_at(sh, ph, s):
+    """(u = ṡ², du/ds, s̈) of the TVP sh on phase ph at s."""
+    if ph == 0:
+        return sh[0] * sh[0] + 2.0 * sh[2] * s, 2.0 * sh[2], sh[2]
+    if ph == 1:
+        return sh[4] * sh[4], 0.0, 0.0
+    return sh[1] * sh[1] - 2.0 * sh[3] * (1.0 - s), 2.0 * sh[3], sh[3]
+
+
+@nb.njit(**_JIT)
+def _rho_beta(sh, ph, s):
+    """Fixed family (cruise speed w, s_a and s_c kept): ṡ² = ρ w² + β at s on phase ph."""
+    if ph == 0:
+        rho = s / sh[5]
+        return rho, sh[0] * sh[0] * (1.0 - rho)
+    if ph == 1:
+        return 1.0, 0.0
+    rho = (1.0 - s) / (1.0 - sh[6])
+    return rho, sh[1] * sh[1] * (1.0 - rho)
+
+
+@nb.njit(**_JIT)
+def torque_rows(sh, rs, rph, M, B, D, E):
+    """Rows of both rescaling families at the sample rows (s rs (R,), phase rph, terms (R, dof)).
+
+    Free (5.25)–(5.27): τ = P λ² + Q λ + R with P = m s̈ + b ṡ², Q = d ṡ, R = e.
+    Fixed (5.23)–(5.24) generalised to any s of a phase: τ = A w² + B σ + C, σ = sqrt(α w² + β) = ṡ; on the
+    first ramp s̈ = (w² − ṡ_0²)/(2 s_a), ṡ² = ρ w² + ṡ_0²(1 − ρ) with ρ = s/s_a; on the last ramp
+    s̈ = (ṡ_f² − w²)/(2(1 − s_c)), ρ = (1 − s)/(1 − s_c); in the cruise α = 1, β = 0."""
+    R_, dof = M.shape
+    P = np.empty((R_, dof))
+    Q = np.empty((R_, dof))
+    A = np.empty((R_, dof))
+    C = np.empty((R_, dof))
+    al = np.empty((R_, dof))
+    be = np.empty((R_, dof))
+    x_a, x2 = sh[5], 1.0 - sh[6]
+    u0, uf = sh[0] * sh[0], sh[1] * sh[1]
+    for r in range(R_):
+        ph = rph[r]
+        u, _, sdd = _u_at(sh, ph, rs[r])
+        u = max(u, 0.0)
+        sd = math.sqrt(u)
+        rho, beta = _rho_beta(sh, ph, rs[r]) if (ph == 1 or (ph == 0 and x_a > 0) or (ph == 2 and x2 > 0)) \
+            else (1.0, 0.0)
+        for i in range(dof):
+            m, b, d, e = M[r, i], B[r, i], D[r, i], E[r, i]
+            P[r, i] = m * sdd + b * u
+            Q[r, i] = d * sd
+            al[r, i], be[r, i] = rho, beta
+            if ph == 1:
+                A[r, i], C[r, i] = b, e
+            elif ph == 0:
+                A[r, i] = m / (2 * x_a) + b * rho
+                C[r, i] = e - m * u0 / (2 * x_a) + b * beta
+            else:
+                A[r, i] = -m / (2 * x2) + b * rho
+                C[r, i] = e + m * uf / (2 * x2) + b * beta
+    return P, Q, E, A, D, C, al, be
+
+
+@nb.njit(**_JIT)
+def _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
+    """Points (s, phase, |f'_i| bound, joint) at which the joint speed (5.5) is constrained: every sample
+    row (exact f') and, inside every interval between consecutive rows of a phase, the sub-samples of the
+    cubic Hermite of f'_i (plus its error estimate) with the largest value refined by Newton's method on
+    ṡ²·H² for the TVP sh. Returns arrays (s, ph, F, joint) of the points whose speed ratio is ≥ 0.9."""
+    R_, dof = DQ.shape
+    cap = R_ * dof * (nsub + 3) + 8
+    Ss = np.empty(cap)
+    Ph = np.empty(cap, np.int64)
+    Fv = np.empty(cap)
+    Jn = np.empty(cap, np.int64)
+    n = 0
+    for r in range(R_):
+        u = max(_u_at(sh, rph[r], rs[r])[0], 0.0)
+        for i in range(dof):
+            F = abs(DQ[r, i])
+            if math.sqrt(u) * F >= 0.9 * qd[i]:
+                Ss[n], Ph[n], Fv[n], Jn[n] = rs[r], rph[r], F, i
+                n += 1
+    for r in range(R_ - 1):
+        if rph[r + 1] != rph[r]:
+            continue
+        h = rs[r + 1] - rs[r]
+        if h <= 0.0:
+            continue
+        ph = rph[r]
+        for i in range(dof):
+            g0, g1, m0, m1 = DQ[r, i], DQ[r + 1, i], DDQ[r, i], DDQ[r + 1, i]
+            # Hermite error h⁴/384·|g''''| with g'''' ≈ the jump of H''' to the neighbouring intervals / h
+            d3 = (12 * (g0 - g1) + 6 * h * (m0 + m1)) / (h * h * h)
+            jump = 0.0
+            for q in (r - 1, r + 1):
+                if q >= 0 and q + 1 < R_ and rph[q] == ph and rph[q + 1] == ph:
+                    hq = rs[q + 1] - rs[q]
+                    if hq > 0.0:
+                        d3q = (12 * (DQ[q, i] - DQ[q + 1, i]) + 6 * hq * (DDQ[q, i] + DDQ[q + 1, i])) / (hq * hq * hq)
+                        jump = max(jump, abs(d3q - d3))
+            marg = 2.0 * h * h * h * jump / 384.0 + vmargin * max(abs(g0), abs(g1))
+            umax = max(_u_at(sh, ph, rs[r])[0], _u_at(sh, ph, rs[r + 1])[0], 0.0)  # u is linear on a phase
+            if umax * (max(abs(g0), abs(g1)) + _chord_dev(g0, g1, m0, m1, h) + marg) ** 2 < 0.81 * qd[i] * qd[i]:
+                continue  # below 0.9 × the limit on the whole interval
+            best, tb = -1.0, 0.0
+            for j in range(1, nsub + 1):
+                t = j / (nsub + 1)
+                H = _hermite(g0, g1, m0, m1, h, t)[0]
+                u = max(_u_at(sh, ph, rs[r] + t * h)[0], 0.0)
+                val = u * (abs(H) + marg) ** 2
+                if val > best:
+                    best, tb = val, t
+            if best < 0.81 * qd[i] * qd[i]:
+                continue
+            t = tb
+            for _ in range(6):  # Newton on d/ds (u G²) = 0, G = |H| + marg
+                H, H1, H2 = _hermite(g0, g1, m0, m1, h, t)
+                sg = 1.0 if H >= 0 else -1.0
+                G, G1, G2 = abs(H) + marg, sg * H1, sg * H2
+                u, du, _ = _u_at(sh, ph, rs[r] + t * h)
+                d1 = du * G * G + 2 * u * G * G1
+                d2 = 4 * du * G * G1 + 2 * u * (G1 * G1 + G * G2)
+                if not d2 < 0.0:
+                    break
+                tn = min(max(t - d1 / d2 / h, 0.0), 1.0)
+                if abs(tn - t) < 1e-15:
+                    t = tn
+                    break
+                t = tn
+            for t_ in (tb, t):
+                H = _hermite(g0, g1, m0, m1, h, t_)[0]
+                if n < cap:
+                    Ss[n], Ph[n], Fv[n], Jn[n] = rs[r] + t_ * h, ph, abs(H) + marg, i
+                    n += 1
+    return Ss[:n].copy(), Ph[:n].copy(), Fv[:n].copy(), Jn[:n].copy()
+
+
+@nb.njit(**_JIT)
+def speed_caps(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
+    """Largest λ (free family) and w (fixed family) at which the joint speed bound of
+    :func:`_speed_points` holds at every point: λ ≤ q̇_max,i / (ṡ F), ρ w² + β ≤ (q̇_max,i / F)².
+    The fixed cap is nan where a point with ρ = 0 (a boundary) is already too fast (the fixed family cannot
+    change the boundary speed)."""
+    S, Ph, F, Jn = _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin)
+    lam = math.inf
+    w2 = math.inf
+    fixed_ok = True
+    for n in range(S.size):
+        if F[n] <= 0.0:
+            continue
+        i = Jn[n]
+        lim = qd[i] / F[n]
+        u = max(_u_at(sh, Ph[n], S[n])[0], 0.0)
+        if u > 0.0:
+            lam = min(lam, lim / math.sqrt(u))
+        rho, beta = _rho_beta(sh, Ph[n], S[n]) if Ph[n] == 1 or (Ph[n] == 0 and sh[5] > 0) or \
+            (Ph[n] == 2 and sh[6] < 1) else (0.0, u)
+        if rho > 0.0:
+            w2 = min(w2, (lim * lim - beta) / rho)
+        elif beta > lim * lim * (1.0 + 1e-12):
+            fixed_ok = False
+    wcap = math.sqrt(w2) if (fixed_ok and w2 >= 0.0) else (math.inf if fixed_ok and w2 == math.inf else math.nan)
+    return lam, wcap
+
+
+@nb.njit(**_JIT)
+def fixed_shape(sh, w):
+    """The TVP of the fixed family at cruise speed w (s_a, s_c, ṡ_0, ṡ_f kept; ramps from (5.23))."""
+    out = sh.copy()
+    out[4] = w
+    out[2] = (w * w - sh[0] * sh[0]) / (2.0 * sh[5]) if sh[5] > 0.0 else 0.0
+    out[3] = (sh[1] * sh[1] - w * w) / (2.0 * (1.0 - sh[6])) if sh[6] < 1.0 else 0.0
+    return out
+
+
+@nb.njit(**_JIT)
+def free_shape(sh, lam):
+    """The TVP scaled by λ (5.25): speeds × λ, accelerations × λ²."""
+    out = sh.copy()
+    out[0], out[1], out[4] = sh[0] * lam, sh[1] * lam, sh[4] * lam
+    out[2], out[3] = sh[2] * lam * lam, sh[3] * lam * lam
+    return out
+
+
+@nb.njit(**_JIT)
+def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, nsub):
+    """(sampled torque ratio, torque ratio with the inter-sample estimate, joint-speed bound ratio) of the
+    TVP sh on the ordered sample rows (rs, rph, ...) and the extra rows (xs, ...: both sides of the joint
+    reversals; torque only). The estimate adds |r_{k−1} − 2 r_k + r_{k+1}|/8 (the interpolation error of
+    a smooth ratio) to the rows of a phase where f'_i keeps its sign over the three rows."""
+    R_, dof = M.shape
+    r_ = np.empty((R_, dof))
+    worst = 0.0
+    vr = 0.0
+    for r in range(R_):
+        u, _, sdd = _u_at(sh, rph[r], rs[r])
+        u = max(u, 0.0)
+        sd = math.sqrt(u)
+        for i in range(dof):
+            x = (M[r, i] * sdd + B[r, i] * u + D[r, i] * sd + E[r, i]) / tau[i]
+            r_[r, i] = x
+            worst = max(worst, abs(x))
+            vr = max(vr, sd * abs(DQ[r, i]) / qd[i])
+    for r in range(xs.size):
+        u, _, sdd = _u_at(sh, xph[r], xs[r])
+        u = max(u, 0.0)
+        sd = math.sqrt(u)
+        for i in range(dof):
+            worst = max(worst, abs((XM[r, i] * sdd + XB[r, i] * u + XD[r, i] * sd + XE[r, i]) / tau[i]))
+    est = worst
+    for r in range(1, R_ - 1):
+        if rph[r - 1] != rph[r] or rph[r + 1] != rph[r] or rs[r - 1] >= rs[r] or rs[r] >= rs[r + 1]:
+            continue
+        for i in range(dof):
+            a, b, c = DQ[r - 1, i], DQ[r, i], DQ[r + 1, i]
+            if not ((a > 0 and b > 0 and c > 0) or (a < 0 and b < 0 and c < 0) or (a == 0 and b == 0 and c == 0)):
+                continue
+            curv = abs(r_[r - 1, i] - 2 * r_[r, i] + r_[r + 1, i]) / 8.0
+            est = max(est, max(abs(r_[r - 1, i]), abs(r_[r, i]), abs(r_[r + 1, i])) + curv)
+    S, Ph, F, Jn = _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0)
+    for n in range(S.size):
+        u = max(_u_at(sh, Ph[n], S[n])[0], 0.0)
+        vr = max(vr, math.sqrt(u) * F[n] / qd[Jn[n]])
+    return worst, est, vr
+
+
+@nb.njit(**_JIT)
+def speed_bound(sh, rs, rph, DQ, DDQ, qd, nsub):
+    """max_i ṡ|f'_i|/q̇_max,i of the TVP sh at the rows and, between consecutive rows of a phase, on the
+    cubic Hermite of f'_i (refined at its largest sub-sample by Newton's method; :func:`_speed_points`)."""
+    vr = 0.0
+    for r in range(rs.size):
+        sd = math.sqrt(max(_u_at(sh, rph[r], rs[r])[0], 0.0))
+        for i in range(DQ.shape[1]):
+            vr = max(vr, sd * abs(DQ[r, i]) / qd[i])
+    S, Ph, F, Jn = _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0)
+    for n in range(S.size):
+        vr = max(vr, math.sqrt(max(_u_at(sh, Ph[n], S[n])[0], 0.0)) * F[n] / qd[Jn[n]])
+    return vr
