@@ -39,7 +39,6 @@ zone). Nothing is ever dropped; q and q̇ never jump.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 
@@ -54,7 +53,8 @@ from .trajectory import MotionEvent, MotionSegment, Trajectory
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
 _START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
-_BACKOFF = 2e-3  # the second lowering of a junction goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
+_BACKOFF = 2e-3  # a lowered junction goes 2e-3 below the plan's value, 8e-3 the second time, 3.2e-2, …
+_K_MARGIN = 2e-3  # a scale k that met a speed cap is kept 2e-3 lower for the piece's later plans
 _REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
 _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
 _CAP_TOL = 1e-11  # a peak ṡ within cap·(1 + _CAP_TOL) meets the cap (then TCP speed < v)
@@ -76,6 +76,20 @@ class _LimitsView:
 
     def __getattr__(self, key):  # anything else the planner may read: the robot's
         return getattr(self._robot, key)
+
+
+class _StartConflict(Exception):
+    """A replan from the present speed needs a joint-speed scale the TCP cap does not allow."""
+
+
+class _ScaledLimits:
+    """The robot's limits with qd_max replaced (already validated: a scaled copy of valid limits)."""
+
+    __slots__ = ("q_min", "q_max", "qd_max", "tau_max")
+
+    def __init__(self, limits, qd_max):
+        self.q_min, self.q_max, self.tau_max = limits.q_min, limits.q_max, limits.tau_max
+        self.qd_max = qd_max
 
 
 class _Piece:
@@ -285,7 +299,7 @@ class MotionPlanner:
         return best
 
     # ------------------------------------------------------------------ one plan with the speed cap
-    def _plan(self, p: _Piece, sd0, sdf):
+    def _plan(self, p: _Piece, sd0, sdf, k_floor=0.0):
         """plan_segment on the piece with qd_max scaled by its fraction, replanned with a lower scale
         until the peak ṡ is ≤ the piece's cap (see the module docstring).
 
@@ -298,13 +312,15 @@ class MotionPlanner:
         lim = cap * (1.0 + _CAP_TOL)
         sd0, sdf = min(sd0, lim), min(sdf, lim)
         qd = np.asarray(self.robot.limits.qd_max, dtype=float)
-        k = p.k  # the scale that met the cap last time (the chain replans with lower boundary speeds)
+        k = max(p.k, k_floor)  # the scale that met the cap last time (the chain replans with lower speeds)
         prev = None
         for _ in range(16):
             plan = self._plan_once(p, k, qd, sd0, sdf)
             peak, s_peak = _peak_sd(plan)
             if peak <= lim:
-                p.k = k
+                # lower boundary speeds change the cruise region: keep a margin so that the chain's later
+                # plans of this piece meet the cap at once (only where the cap bound the scale)
+                p.k = k if k >= p.fraction else k * (1.0 - _K_MARGIN)
                 return plan
             t_a, t_c = getattr(plan, "t_a", 0.0), getattr(plan, "t_c", 0.0)
             stuck = prev is not None and peak >= prev * (1.0 - 1e-9)
@@ -315,13 +331,15 @@ class MotionPlanner:
                 k_new = min(k * cap / peak, cap / klc_peak)
                 if stuck and k_new >= k * (1.0 - 1e-6):
                     k_new = 0.5 * k
-            k, prev = k_new * (1.0 - 1e-9), peak
+            if k <= k_floor:  # the present speed needs this scale and the cap a lower one
+                raise _StartConflict()
+            k, prev = max(k_new * (1.0 - 1e-9), k_floor), peak
         raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the speed cap of the {p.kind} piece "
                           "could not be met")
 
     def _plan_once(self, p, k, qd, sd0, sdf):
         """One plan_segment call with qd_max·k, with the retries of :meth:`_plan` on a PlanningError."""
-        self._view.limits = dataclasses.replace(self.robot.limits, qd_max=k * qd)
+        self._view.limits = _ScaledLimits(self.robot.limits, k * qd)
         try:
             for factor in (1.0, 0.9, 0.5, 0.0):
                 try:
@@ -348,8 +366,7 @@ class MotionPlanner:
 
         Backward sweeps (the thesis' order: the next segment, the transition, then the current one):
         each piece is planned when its requested boundaries changed; a plan that lowers a boundary
-        lowers that junction (the first lowering to the plan's value, later ones backed off
-        geometrically: a free-boundary tuning (5.25) that keeps its switching point at the torque limit
+        lowers that junction (backed off below the plan's value, geometrically more each time: a free-boundary tuning (5.25) that keeps its switching point at the torque limit
         lowers by a factor λ ≈ 1 again at every lower request), which marks the neighbour. Returns
         False if ``fixed_start`` and the first piece cannot keep sd_start."""
         n = len(pieces)
@@ -362,12 +379,16 @@ class MotionPlanner:
         lowered = [0] * (n - 1)
         start_tries = 0
         done = [None] * n  # the boundary requests each piece was last planned with
+        k_floor = 0.0  # a replan from the present speed: the KLC at its start must admit that speed
+        if fixed_start and sd_start > 0.0:
+            qd1 = np.asarray(self.robot.limits.qd_max, dtype=float)
+            k_floor = min(pieces[0].fraction, sd_start / _klc(pieces[0].dq0, qd1) * (1.0 + 1e-9))
 
         def request(j):
             return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
 
         def lower(j, value):
-            value *= max(0.0, 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0))
+            value *= max(0.0, 1.0 - _BACKOFF * 4.0 ** lowered[j])
             lowered[j] += 1
             v[j] = value if value > 1e-9 * max(first[j], 1e-300) else 0.0
 
@@ -384,7 +405,10 @@ class MotionPlanner:
                 req = request(j)
                 if done[j] == req:
                     continue
-                plan = self._plan(pieces[j], *req)
+                try:
+                    plan = self._plan(pieces[j], *req, k_floor=k_floor if j == 0 else 0.0)
+                except _StartConflict:
+                    return False
                 pieces[j].plan, done[j] = plan, req
                 while j == 0 and fixed_start and plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
                     # cannot keep the present speed with this end speed: (5.25) scaled both ends; ask for
@@ -394,7 +418,10 @@ class MotionPlanner:
                     start_tries += 1
                     v[0] = min(v[0], plan.sdf) * max(0.0, 1.0 - _BACKOFF * 4.0 ** start_tries)
                     req = request(0)
-                    plan = self._plan(pieces[0], *req)
+                    try:
+                        plan = self._plan(pieces[0], *req, k_floor=k_floor)
+                    except _StartConflict:
+                        return False
                     pieces[0].plan, done[0] = plan, req
                 if j > 0 and plan.sd0 < req[0] * (1.0 - _REL):
                     lower(j - 1, plan.sd0 / h[j - 1])
@@ -559,6 +586,7 @@ class MotionPlanner:
                 reason = "the robot is past the blend entry"
             else:
                 Pn = self._new_piece(prev, s_now, s_a)
+                Pn.k = P.k  # the scale the robot runs with now (KLC' of P, in Pn's parameter the same k)
                 C = self._transition_piece(trans, prev, m)
                 N = self._new_piece(m, rep.s_cut_b, 1.0)
                 sd_start = sd_raw / (s_a - s_now)
@@ -621,11 +649,12 @@ def _klc(dq, qd):
 
 
 def _peak_sd(plan):
-    """(largest ṡ, s where it is) of a plan: at its phase boundaries (ṡ is piecewise linear in t for a TVP) and,
-    in case a planner's profile is of another shape, on 129 even samples."""
+    """(largest ṡ, s where it is) of a plan. ṡ is piecewise linear in t for a TVP, so its largest value
+    is at a phase boundary (``phase_times``); a plan without them is sampled at 129 even times."""
     T = float(plan.duration)
-    ts = list(np.linspace(0.0, T, 129))
-    ts.extend(t for t in getattr(plan, "phase_times", ()) if 0.0 <= t <= T)
+    phases = getattr(plan, "phase_times", None)
+    ts = [0.0, *phases] if phases is not None else list(np.linspace(0.0, T, 129))
+    ts = [min(max(t, 0.0), T) for t in ts]
     s, sd, _ = (np.asarray(a, dtype=float) for a in plan.at_time(np.array(ts)))
     k = int(np.argmax(sd))
     return float(sd[k]), float(s[k])

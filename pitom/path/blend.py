@@ -292,8 +292,8 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
     A = pos.length
     r_a, r_b = _slerp_parts(seg_a), _slerp_parts(seg_b)
     R_w = seg_a._orient.eval(np.array([1.0]))[0][0]
-    if not (np.any(r_a) or np.any(r_b)):  # neither segment turns: the orientation is R_w throughout
-        orient = Slerp(R_w, R_w)  # (Superposed with r_a = r_b = 0, exactly; the compiled kernel's own law)
+    if max(np.linalg.norm(r_a), np.linalg.norm(r_b)) < 1e-12:  # neither segment turns (to rounding)
+        orient = Slerp(R_w, R_w)  # Superposed with r_a = r_b = 0: R_w throughout (the compiled kernel's own law)
     else:
         orient = Superposed(R_w, r_a, r_b, s_a, A / seg_a.translation_length, s_b, A / seg_b.translation_length)
     opts = dict(seg_a._opts)

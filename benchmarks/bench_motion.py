@@ -1,0 +1,182 @@
+"""Benchmarks of pitom.motion (issue 11), in one run.
+
+1. Replanning latency on puma560 Cartesian programs: from the arrival of a move while the robot
+   moves (MotionPlanner.arrive, what Executor.submit runs) to the three plans done, the new segment
+   and the transition built — median and 99th percentile over seeded programs, with the anchor of
+   one plan_segment call on a Cartesian line in the same run. The lazy dense checks that follow
+   (run by Executor.step before the robot gets there) are timed separately.
+2. Cycle time against TOPP-RA on the concatenated blended path (the pieces of the look-ahead
+   trajectory joined with parameter spans that keep q̇ continuous), the same joint speed and torque
+   limits, rest at both ends: the thesis' J–L–L program (Section 5.5) and seeded programs whose
+   interior corners are all blended. TCP speeds are set high (5 m/s) so that only the joint limits
+   bind, as TOPP-RA has no TCP-speed constraint here.
+
+Run:  .venv/bin/python benchmarks/bench_motion.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "motion"))
+
+import pitom  # noqa: E402
+from pitom.motion import MoveJ, MoveL, plan_motion  # noqa: E402
+from pitom.motion.planner import MotionPlanner  # noqa: E402
+from pitom.path import CartesianLine, speed_handover  # noqa: E402
+from pitom.planning import plan_segment  # noqa: E402
+from pitom.planning.reference import toppra_reference  # noqa: E402
+
+from motion_support import offset, thesis_jll  # noqa: E402
+
+
+def cartesian_program(rng, robot, n=8, speed=0.5):
+    q0 = np.array(robot.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1]) + rng.uniform(-0.1, 0.1, 6)
+    X = robot.fk(q0)
+    moves = []
+    for _ in range(n):
+        d = rng.uniform(-0.08, 0.08, 3)
+        d[rng.integers(0, 3)] = 0.0
+        X = offset(X, d)
+        moves.append(MoveL(X, speed, zone=float(rng.uniform(0.005, 0.02))))
+    return q0, moves
+
+
+def latency(robot, programs):
+    """(arrival latencies [s], dense-check times [s], plans per arrival, DT per arrival)."""
+    lat, checks, plans, dts = [], [], [], []
+    for q0, moves in programs:
+        planner = MotionPlanner(robot, q0)
+        t = 0.0
+        try:
+            for k, mv in enumerate(moves):
+                planner.arrive(mv, t)
+                c0 = time.perf_counter()
+                planner.check_pending()
+                checks.append(time.perf_counter() - c0)
+                last = planner.pieces[-1]
+                t = last.t_start + 0.25 * (last.t_end - last.t_start)  # the next move: early on this segment
+        except pitom.PitomError:
+            pass
+        for e in planner.events:
+            if e.kind == "replan" and e.detail["blended"]:
+                lat.append(e.detail["planning_time"])
+                plans.append(e.detail["plans"])
+                dts.append(e.detail["dynamics_evaluations"])
+    return lat, checks, plans, dts
+
+
+def anchor(robot, n=50):
+    q0 = np.array(robot.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
+    X0 = robot.fk(q0)
+    line = CartesianLine(robot, X0, offset(X0, [0.08, 0.02, 0.0]), q0)
+    plan_segment(robot, line, 0.0, 0.0)
+    ts = []
+    for _ in range(n):
+        t = time.perf_counter()
+        plan_segment(robot, line, 0.0, 0.0)
+        ts.append(time.perf_counter() - t)
+    build = []
+    for _ in range(10):
+        t = time.perf_counter()
+        CartesianLine(robot, X0, offset(X0, [0.08, 0.02, 0.0]), q0, lazy_check=True)
+        build.append(time.perf_counter() - t)
+    full = []
+    for _ in range(10):
+        t = time.perf_counter()
+        CartesianLine(robot, X0, offset(X0, [0.08, 0.02, 0.0]), q0)
+        full.append(time.perf_counter() - t)
+    return statistics.median(ts), statistics.median(build), statistics.median(full)
+
+
+class Concatenated:
+    """The pieces of a trajectory as one path on s ∈ [0, 1]; piece j on [c_j, c_{j+1}] with spans
+    chosen so that ‖f'‖ is continuous at every junction (span_{j+1} = span_j / h_j, (5.32))."""
+
+    def __init__(self, segments):
+        self.paths = [seg.path for seg in segments]
+        self.dof = self.paths[0].dof
+        spans = [1.0]
+        for a, b in zip(self.paths[:-1], self.paths[1:]):
+            spans.append(spans[-1] / speed_handover(a, b))
+        spans = np.array(spans) / np.sum(spans)
+        self.c = np.concatenate([[0.0], np.cumsum(spans)])
+        self.c[-1] = 1.0
+        self.spans = spans
+
+    def evaluate(self, s):
+        arr = np.atleast_1d(np.asarray(s, dtype=float))
+        idx = np.clip(np.searchsorted(self.c, arr, side="right") - 1, 0, len(self.paths) - 1)
+        q = np.empty((arr.size, self.dof))
+        dq, ddq = np.empty_like(q), np.empty_like(q)
+        for j in np.unique(idx):
+            sel = idx == j
+            u = np.clip((arr[sel] - self.c[j]) / self.spans[j], 0.0, 1.0)
+            a, b, c = self.paths[j].evaluate(u)
+            q[sel], dq[sel], ddq[sel] = a, b / self.spans[j], c / self.spans[j] ** 2
+        if np.ndim(s) == 0:
+            return q[0], dq[0], ddq[0]
+        return q, dq, ddq
+
+
+def cycle_ratio(robot, q0, moves, gridpoints):
+    tr = plan_motion(robot, q0, moves)
+    if any(e.kind == "fine_point_fallback" for e in tr.events):
+        return None
+    path = Concatenated(tr.segments)
+    ref = toppra_reference(robot, path, gridpoints=gridpoints, n_dense=0)
+    return tr.duration / ref.duration, tr.duration, ref.duration
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args(argv)
+    robot = pitom.load_robot("puma560")
+    n_prog = 10 if args.quick else 40
+    rng = np.random.default_rng(11)
+    programs = [cartesian_program(rng, robot) for _ in range(n_prog)]
+    latency(robot, programs[:2])  # warm-up (numba caches, first-use checks)
+    t_plan, t_build, t_full = anchor(robot)
+    lat, checks, plans, dts = latency(robot, programs)
+    lat = np.array(lat)
+    print("1. Replanning latency (puma560 Cartesian programs, arrivals early on the current segment)")
+    print(f"   blended arrivals: {lat.size} over {n_prog} programs of 8 MoveL")
+    print(f"   latency median {1e3 * np.median(lat):.3f} ms, p99 {1e3 * np.quantile(lat, 0.99):.3f} ms, "
+          f"max {1e3 * lat.max():.3f} ms")
+    print(f"   plans per arrival median {np.median(plans):.0f} (max {max(plans)}), DT median {np.median(dts):.0f}")
+    print(f"   anchor: one plan_segment on a Cartesian line {1e3 * t_plan:.3f} ms -> latency median = "
+          f"{np.median(lat) / t_plan:.1f} plans, p99 = {np.quantile(lat, 0.99) / t_plan:.1f} plans")
+    print(f"   CartesianLine build: lazy (9 knots) {1e3 * t_build:.3f} ms = {t_build / t_plan:.1f} plans, "
+          f"full (201 points) {1e3 * t_full:.3f} ms = {t_full / t_plan:.1f} plans")
+    print(f"   lazy dense checks after an arrival: median {1e3 * np.median(checks):.3f} ms")
+
+    print("2. Cycle time / TOPP-RA on the concatenated blended path (joint limits only)")
+    r, q0, moves = thesis_jll(5.0)
+    ratio, t_m, t_t = cycle_ratio(robot, q0, moves, 600)
+    print(f"   thesis J-L-L (20 mm zones): T = {t_m:.4f} s, TOPP-RA {t_t:.4f} s, ratio {ratio:.3f}")
+    ratios = []
+    rng = np.random.default_rng(5)
+    for _ in range(8 if args.quick else 20):
+        q0, moves = cartesian_program(rng, robot, n=5, speed=5.0)
+        qj = q0 + rng.uniform(-0.2, 0.2, 6)
+        moves = [MoveJ(qj, 1.0, zone=0.02)] + [MoveL(offset(robot.fk(qj), m.target[:3, 3] - robot.fk(q0)[:3, 3]),
+                                                      5.0, zone=m.zone) for m in moves]
+        try:
+            out = cycle_ratio(robot, q0, moves, 800)
+        except pitom.PitomError:
+            continue
+        if out is not None:
+            ratios.append(out[0])
+    print(f"   seeded J+5L programs: {len(ratios)} compared, ratio median {np.median(ratios):.3f}, "
+          f"min {min(ratios):.3f}, max {max(ratios):.3f}")
+
+
+if __name__ == "__main__":
+    main()
