@@ -48,15 +48,29 @@ def cartesian_program(rng, robot, n=8, speed=0.5):
     return q0, moves
 
 
-def latency(robot, programs):
-    """(arrival latencies [s], dense-check times [s], plans per arrival, DT per arrival)."""
-    lat, checks, plans, dts = [], [], [], []
+def _anchor_plan(robot, line):
+    t = time.perf_counter()
+    plan_segment(robot, line, 0.0, 0.0)
+    return time.perf_counter() - t
+
+
+def latency(robot, programs, line=None):
+    """(arrival latencies [s], dense-check times [s], plans per arrival, DT per arrival, latency / anchor):
+    the anchor is one plan_segment call on a Cartesian line timed right after each arrival (the
+    machine's load changes within a run; the ratio is what compares)."""
+    lat, checks, plans, dts, rel = [], [], [], [], []
     for q0, moves in programs:
         planner = MotionPlanner(robot, q0)
         t = 0.0
         try:
             for k, mv in enumerate(moves):
+                n_ev = len(planner.events)
                 planner.arrive(mv, t)
+                if line is not None:
+                    a = min(_anchor_plan(robot, line) for _ in range(3))
+                    for e in planner.events[n_ev:]:
+                        if e.kind == "replan" and e.detail["blended"]:
+                            rel.append(e.detail["planning_time"] / a)
                 c0 = time.perf_counter()
                 planner.check_pending()
                 checks.append(time.perf_counter() - c0)
@@ -69,13 +83,19 @@ def latency(robot, programs):
                 lat.append(e.detail["planning_time"])
                 plans.append(e.detail["plans"])
                 dts.append(e.detail["dynamics_evaluations"])
-    return lat, checks, plans, dts
+    return lat, checks, plans, dts, rel
+
+
+def anchor_line(robot):
+    q0 = np.array(robot.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
+    X0 = robot.fk(q0)
+    return CartesianLine(robot, X0, offset(X0, [0.08, 0.02, 0.0]), q0)
 
 
 def anchor(robot, n=50):
     q0 = np.array(robot.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
     X0 = robot.fk(q0)
-    line = CartesianLine(robot, X0, offset(X0, [0.08, 0.02, 0.0]), q0)
+    line = anchor_line(robot)
     plan_segment(robot, line, 0.0, 0.0)
     ts = []
     for _ in range(n):
@@ -144,15 +164,17 @@ def main(argv=None):
     programs = [cartesian_program(rng, robot) for _ in range(n_prog)]
     latency(robot, programs[:2])  # warm-up (numba caches, first-use checks)
     t_plan, t_build, t_full = anchor(robot)
-    lat, checks, plans, dts = latency(robot, programs)
+    lat, checks, plans, dts, rel = latency(robot, programs, anchor_line(robot))
     lat = np.array(lat)
     print("1. Replanning latency (puma560 Cartesian programs, arrivals early on the current segment)")
     print(f"   blended arrivals: {lat.size} over {n_prog} programs of 8 MoveL")
     print(f"   latency median {1e3 * np.median(lat):.3f} ms, p99 {1e3 * np.quantile(lat, 0.99):.3f} ms, "
           f"max {1e3 * lat.max():.3f} ms")
     print(f"   plans per arrival median {np.median(plans):.0f} (max {max(plans)}), DT median {np.median(dts):.0f}")
-    print(f"   anchor: one plan_segment on a Cartesian line {1e3 * t_plan:.3f} ms -> latency median = "
-          f"{np.median(lat) / t_plan:.1f} plans, p99 = {np.quantile(lat, 0.99) / t_plan:.1f} plans")
+    print(f"   anchor: one plan_segment on a Cartesian line {1e3 * t_plan:.3f} ms (median of 50 at the start); "
+          f"latency / the anchor timed after each arrival: median {np.median(rel):.1f}, p99 {np.quantile(rel, 0.99):.1f} plans")
+    print(f"   scaled to the planner's recorded 0.139 ms per plan (docs/planning.md, benchmark 2, quiet machine): "
+          f"median {0.139 * np.median(rel):.2f} ms, p99 {0.139 * np.quantile(rel, 0.99):.2f} ms")
     print(f"   CartesianLine build: lazy (9 knots) {1e3 * t_build:.3f} ms = {t_build / t_plan:.1f} plans, "
           f"full (201 points) {1e3 * t_full:.3f} ms = {t_full / t_plan:.1f} plans")
     print(f"   lazy dense checks after an arrival: median {1e3 * np.median(checks):.3f} ms")

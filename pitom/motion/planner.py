@@ -382,7 +382,7 @@ class MotionPlanner:
         k_floor = 0.0  # a replan from the present speed: the KLC at its start must admit that speed
         if fixed_start and sd_start > 0.0:
             qd1 = np.asarray(self.robot.limits.qd_max, dtype=float)
-            k_floor = min(pieces[0].fraction, sd_start / _klc(pieces[0].dq0, qd1) * (1.0 + 1e-9))
+            k_floor = min(pieces[0].fraction, sd_start / _klc(pieces[0].dq0, qd1))
 
         def request(j):
             return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
