@@ -194,16 +194,21 @@ def _plan(program, robot, speed, options):
 
 
 def _where_text(run: SpeedRun, along: float) -> str:
-    """'MoveL p2, 153 mm along the path' for an arc length along the planned path."""
-    ins = run.compiled.instructions
-    # the arc length at which the planned motion reaches each target (the nearest planned point)
+    """Where a point of the planned path at arc length ``along`` [m] is, in the program's words:
+    'the corner at p1 (MoveJ p1, line 18:5)' within two zone radii of a corner waypoint, else 'on
+    MoveL p2 (line 19:5), 153 mm along the path'."""
     from scipy.spatial import cKDTree
 
+    ins = run.compiled.instructions
     tree = cKDTree(run.planned_tcp)
     ends = [run.planned_along[tree.query(p)[1]] for p in run.compiled.tcp_targets]
-    k = int(np.searchsorted(ends, along))
-    k = min(k, len(ins) - 1)
-    return f"{ins[k].what} ({ins[k].where}), {1e3 * along:.0f} mm along the path"
+    point = run.planned_tcp[int(np.argmin(np.abs(run.planned_along - along)))]
+    for k, (p, z) in enumerate(zip(run.compiled.tcp_targets, run.compiled.zones)):
+        if z > 0 and np.linalg.norm(point - p) <= max(2 * z, 0.01):
+            name = ins[k].target.name if ins[k].target is not None else ins[k].what
+            return f"the corner at {name} ({ins[k].what}, {ins[k].where}), {1e3 * along:.0f} mm along the path"
+    k = min(int(np.searchsorted(ends, along)), len(ins) - 1)
+    return f"on {ins[k].what} ({ins[k].where}), {1e3 * along:.0f} mm along the path"
 
 
 def simulate(run: SpeedRun, robot, scheme: Scheme, windows, options: RunOptions, progress=None) -> CaseRun:
