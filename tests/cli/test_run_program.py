@@ -7,17 +7,9 @@ from pathlib import Path
 import pytest
 
 from pitom.cli import main
+from run_support import corner_program
 
-SHORT = """MODULE Short
-  ! from puma560's home: 40 mm down, then 40 mm along y, through a 10 mm zone
-  CONST robtarget a := [[596.3, -150.05, 617.48], [0.707107, 0, 0.707107, 0]];
-  CONST robtarget b := [[596.3, -110.05, 617.48], [0.707107, 0, 0.707107, 0]];
-  PROC main()
-    MoveL a, v200, z10, tool0;
-    MoveL b, v200, fine, tool0;
-  ENDPROC
-ENDMODULE
-"""
+SHORT = corner_program((0, 0, -1), (0, 1, 0), speed=200)  # 40 mm down, 40 mm along y, z10
 
 
 @pytest.fixture(scope="module")
@@ -138,3 +130,12 @@ ENDMODULE
     (case,) = rec["runs"][0]["cases"]
     assert case["completed"] and case["metrics"]["path_dev_max_mm"] < 5.0
     assert pitom.__version__ == rec["pitom_version"]
+
+
+def test_the_fspc_scheme_runs(tmp_path):
+    prog = tmp_path / "short.mod"
+    prog.write_text(SHORT)
+    rc = main(["run", str(prog), "--scheme", "fspc", "--out", str(tmp_path / "o"), "--json", str(tmp_path / "r.json")])
+    assert rc == 0
+    (case,) = json.loads((tmp_path / "r.json").read_text())["runs"][0]["cases"]
+    assert case["scheme"] == "fspc" and case["completed"] and case["metrics"]["vibration_mm"] < 0.1

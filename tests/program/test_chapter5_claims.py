@@ -4,28 +4,19 @@ the filter's size (4.1.2). Fast versions on an ensemble of short corner programs
 speeds; the full experiment (chapter5 at 100, 500, 1000 mm/s) is marked slow. Margins: from the
 measured ratios recorded in docs/programs.md."""
 
-import numpy as np
 import pytest
 
 import pitom
 from pitom.job import RunOptions, run_job
 from pitom.job.pipeline import SCHEMES, simulate
 from pitom.program import load_program, parse_program
+from run_support import corner_program
 
-HOME = np.array([596.30314857, -150.05, 657.47573234])  # puma560's home TCP [mm]
-QUAT = "[0.707107, 0, 0.707107, 0]"
 
 
 def corner(d1, d2, zone=10, speed=200):
-    """From home 40 mm along d1, then 40 mm along d2 through a corner of ``zone`` mm."""
-    a = HOME + 40 * np.asarray(d1, dtype=float)
-    b = a + 40 * np.asarray(d2, dtype=float)
-    fmt = lambda p: "[" + ", ".join(f"{v:.4f}" for v in p) + "]"  # noqa: E731
-    return parse_program(f"""CONST robtarget a := [{fmt(a)}, {QUAT}];
-CONST robtarget b := [{fmt(b)}, {QUAT}];
-MoveL a, v{speed}, z{zone}, tool0;
-MoveL b, v{speed}, fine, tool0;
-""", "corner.mod")
+    """The corner program of run_support, parsed."""
+    return parse_program(corner_program(d1, d2, zone=zone, speed=speed), "corner.mod")
 
 
 ENSEMBLE = [((0, 0, -1), (0, 1, 0)), ((0, 1, 0), (0, 0, -1)), ((1, 0, 0), (0, 1, 0))]

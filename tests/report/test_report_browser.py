@@ -11,16 +11,9 @@ import pytest
 
 from browser_support import dump_dom, install_browser, screenshot
 from pitom.cli import main
+from run_support import corner_program
 
-PROGRAM = """MODULE Corner
-  CONST robtarget a := [[596.3, -150.05, 627.48], [0.707107, 0, 0.707107, 0]];
-  CONST robtarget b := [[596.3, -120.05, 627.48], [0.707107, 0, 0.707107, 0]];
-  PROC main()
-    MoveL a, v200, z10, tool0;
-    MoveL b, v200, fine, tool0;
-  ENDPROC
-ENDMODULE
-"""
+PROGRAM = corner_program((0, 0, -1), (0, 1, 0), length=30, speed=200)
 
 
 @pytest.fixture(scope="module")
