@@ -223,7 +223,8 @@ def simulate(run: SpeedRun, robot, scheme: Scheme, windows, options: RunOptions,
     plant = ElasticPlant(robot)
     ctrl = controller_for(scheme, robot, q0)
     sim = Simulator(plant, ctrl, ref, safety=SafetyLimits(following_error=options.following_error))
-    duration = float(ref.duration) + options.settle
+    # at least two periods of the lowest mode after the stop, where the residual vibration is measured
+    duration = float(ref.duration) + max(options.settle, 2.0 / run.f_n1)
     cb = None if progress is None else (lambda t, d: progress(t))
     res = sim.run(duration, start_state(scheme, plant, q0), progress=cb)
     if progress is not None:
@@ -345,7 +346,7 @@ def run_job(program, robot, options: RunOptions = RunOptions(), progress=None) -
     meter = _Meter(progress)
 
     def span(run, windows_total):
-        return run.traj.duration + windows_total + 2 * TRAJECTORY_PERIOD + options.settle
+        return run.traj.duration + windows_total + 2 * TRAJECTORY_PERIOD + max(options.settle, 2.0 / run.f_n1)
 
     chosen: dict = {}
     total = 0.0
