@@ -17,6 +17,15 @@ def table(header: list, rows: list, width: int = 100) -> str:
     cells = [[_fmt(v) for v in r] for r in rows]
     head = [str(h) for h in header]
     widths = [max([len(head[i])] + [len(r[i]) for r in cells]) for i in range(len(head))]
+    # a column that cannot fit beside the first even alone is cut (its cells end in "...")
+    first = min(widths[0], width // 2)
+    room = max(8, width - first - 2)
+    limits = [first] + [room] * (len(head) - 1)
+    if any(w > lim for w, lim in zip(widths, limits)):
+        clip = lambda t, n: t if len(t) <= n else t[: n - 3] + "..."  # noqa: E731
+        head = [clip(h, n) for h, n in zip(head, limits)]
+        cells = [[clip(c, n) for c, n in zip(r, limits)] for r in cells]
+        widths = [max([len(head[i])] + [len(r[i]) for r in cells]) for i in range(len(head))]
     blocks, cur, used = [], [0], widths[0]
     for i in range(1, len(head)):
         if used + 2 + widths[i] > width and len(cur) > 1:

@@ -96,6 +96,8 @@ def test_tables_fit_100_columns(capsys, monkeypatch):
     assert max(len(line) for line in out.splitlines()) <= 100
     for k in range(30):
         assert f"metric_number_{k}_with_a_long_name" in out
+    long_cell = rows_table([{"case": "C1", "stop_message": "x" * 150}, {"case": "C2", "stop_message": "ok"}])
+    assert max(len(line) for line in long_cell.splitlines()) <= 100 and "x..." in long_cell
     assert main(["robots"]) == 0
     assert max(len(line) for line in capsys.readouterr().out.splitlines()) <= 100
 
