@@ -48,7 +48,7 @@ def windows_for(total: float) -> tuple[float, float]:
     n = max(2, int(round(total / TRAJECTORY_PERIOD)))
     n1 = max(1, int(round(SPLIT * n)))
     n2 = max(1, n - n1)
-    return n1 * TRAJECTORY_PERIOD, n2 * TRAJECTORY_PERIOD
+    return round(n1 * TRAJECTORY_PERIOD, 9), round(n2 * TRAJECTORY_PERIOD, 9)
 
 
 def controller_for(scheme: Scheme, robot, q0):
