@@ -280,3 +280,32 @@ def test_chapter_6_condition_platform_delay(heavy6):
             return float(np.max(qr[m].max(axis=0) - qr[m].min(axis=0)))
 
         assert p2p(1.5, 2.0) < 1e-3 * p2p(0.5, 1.0), k
+
+
+def test_chapter_6_controller_1_unstable_at_low_gain_through_gravity(heavy6):
+    """Issue 14, item 3: the thesis' HIL saw Controller 1 unstable "even in case when the gain is very
+    small (< 1 Hz)". Reproduced with the link truth on the sampled loop (2.5 kHz, a = 2.5, the
+    study's 10 % model error) and explained: at a 0.8 Hz slow bandwidth the f-SPC joints' slowest
+    pole is +1.07 1/s (C3 +0.86, exact model C1 +6.8 ± 12j), stable at 7 Hz (−9.0); with gravity
+    switched off the same 0.8 Hz loop is stable (exact model, C1 −0.17 ± 6j). The f-SPC's error
+    model (6.1) drops ∂G/∂q, and at low gains the gravity stiffness of the outstretched arm
+    (∂G/∂q eigenvalues −693 / +997 N·m/rad on joints 2–3) decides."""
+    import pinocchio as pin
+    from pitom.control.linkstate import FrictionCompensation
+
+    robot = heavy6
+    q0 = study.start_pose(robot)
+    model = study.perturbed_model(robot, inertia=1.1, stiffness=0.9)
+    none = FrictionCompensation.NONE
+
+    def slowest(r, m, bw, method=GainMethod.REDUCED_M0):
+        poles, _ = study.joint_poles(r, study.fspc(r, m, q0, method, bw, 0.7, 2.5, friction=none), q0, (0, 1, 2))
+        return poles[0].real
+
+    assert slowest(robot, model, 0.8) > 0.5                                  # +1.07
+    assert slowest(robot, model, 0.8, GainMethod.FULL) > 0.4                 # +0.86
+    assert slowest(robot, model, 7.0) < -5.0                                 # −9.0
+    flat = robot.copy()
+    flat.model.gravity = pin.Motion.Zero()
+    assert slowest(robot, robot, 0.8) > 3.0                                  # +6.8, exact model
+    assert slowest(flat, flat, 0.8) < -0.05                                  # −0.17, no gravity
