@@ -72,3 +72,12 @@ def motor_friction(drive, model: FrictionModel, qd_m, net, band) -> np.ndarray:
         return f
     stuck = np.abs(qd_m) <= band
     return np.where(stuck, np.clip(net, drive.coulomb_neg, drive.coulomb_pos), f)
+
+
+def measured_compensation(drive, qd_m, band) -> np.ndarray:
+    """Friction compensation [N·m] from an encoder speed q̇_m [rad/s] under Karnopp's law: the slip
+    friction f_v q̇_m + f_c± outside the band |q̇_m| > Δv, and 0 inside it, where the motor sticks
+    and its friction only balances the net torque (a compensation there would be a relay on the
+    sign of a near-zero speed, decided by the last bits of the state)."""
+    qd_m = np.asarray(qd_m, dtype=float)
+    return np.where(np.abs(qd_m) > band, drive.motor_friction(qd_m), 0.0)

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import ControlDesignError
 from .base import SERVO_PERIOD
+from .friction import measured_compensation, stick_band
 from .feedforward import ElasticFeedforward, SecondDerivative, check_no_joint_damping, rigid_motor_reference, taylor
 from .observer import TrueLinkStates
 
@@ -33,7 +34,9 @@ class FrictionCompensation(Enum):
     """Motor friction in the feedforward: NONE; REFERENCE, f_m(q̇_m^d) as in (4.27); MEASURED,
     f_m(q̇_m) of the encoder speed — cancels the plant's friction exactly when the model is right, so
     that (6.1b) holds without a friction residue (a stiff motor PD rejects that residue, the f-SPC's
-    softer motor-side loop does not; see docs/control.md)."""
+    softer motor-side loop does not; see docs/control.md). MEASURED follows Karnopp's stick band
+    (pitom.control.friction.measured_compensation): no compensation for an encoder speed inside the
+    band, where the motor sticks and friction is no torque to cancel."""
 
     NONE = "none"
     REFERENCE = "reference"
@@ -72,6 +75,7 @@ class LinkStateController:
         if isinstance(friction, bool):
             friction = FrictionCompensation.REFERENCE if friction else FrictionCompensation.NONE
         self.friction_mode = FrictionCompensation(friction)
+        self._stick_band = stick_band(self.model.drive, self.period)
         self.friction = self.friction_mode is FrictionCompensation.REFERENCE
         self.hold_compensation = bool(hold_compensation)
         self._ff = ElasticFeedforward(self.model, second_derivative=second_derivative, friction=self.friction)
@@ -104,7 +108,7 @@ class LinkStateController:
         if self.hold_compensation:
             u_ff = self._motor_reference(reference, tau + 0.5 * self.period).u_ff
         if self.friction_mode is FrictionCompensation.MEASURED:
-            u_ff = u_ff + self.model.drive.motor_friction(measurement.qd_m)
+            u_ff = u_ff + measured_compensation(self.model.drive, measurement.qd_m, self._stick_band)
         return Errors(e_r=e_r, ed_r=ed_r, e_m=e_m, ed_m=ed_m, mu=k * (e_m / r - e_r), mud=k * (ed_m / r - ed_r),
                       u_ff=u_ff, q_d=q_d)
 
