@@ -64,8 +64,8 @@ def test_perturbed_model_is_the_public_robot_copy_with_provenance(heavy6):
 
 def test_final_pose_error_shows_the_static_offset_the_residual_hides(heavy6):
     """Controller 3 (f-SPC, no integral action) on the 10 % wrong model stops off the target: its
-    residual about the settled pose is small (0.046 mm) but the final TCP error is mm-sized
-    (2.16 mm, joint 3 +4.7 mrad; 47× the residual), while Controller 5 (stiff motor PD) ends closer
+    residual about the settled pose is small (0.0134 mm) but the final TCP error is mm-sized
+    (2.13 mm, joint 3 +4.7 mrad; 159× the residual), while Controller 5 (stiff motor PD) ends closer
     (0.86 mm).
     The columns are checked against an independent evaluation of the last logged state."""
     from pitom.analysis.metrics import tcp_positions
@@ -93,7 +93,7 @@ def test_final_pose_error_shows_the_static_offset_the_residual_hides(heavy6):
             assert row[f"final_err_j{j + 1}_mrad"] == pytest.approx(1e3 * (q_ref[j] - q_end[j]), rel=1e-9, abs=1e-12)
         rows[name] = row
     c3, c5 = rows["C3"], rows["C5"]
-    assert c3["final_tcp_err_mm"] > 20 * c3["residual_mm"]  # the offset dwarfs the "residual" (47×)
+    assert c3["final_tcp_err_mm"] > 20 * c3["residual_mm"]  # the offset dwarfs the "residual" (159×)
     assert c3["final_tcp_err_mm"] > 1.0 and c3["final_err_j3_mrad"] > 2.0
     assert c5["final_tcp_err_mm"] < c3["final_tcp_err_mm"]
 

@@ -94,10 +94,10 @@ def section_6_5(heavy6):
 def section_6_5_residual_claims(r3, r4, r5):
     """The Section 6.5 claims on the rows of Controllers 3, 4, 5, on the single run (Karnopp
     friction: a run is a result, the slow ensemble test below checks the spread); measured
-    residuals 0.046, 0.547, 0.139 mm (RMS 0.0215, 0.195, 0.058 mm)."""
-    assert r3["residual_mm"] <= r4["residual_mm"] / 5                # 0.084
-    assert r3["residual_mm"] <= 0.6 * r5["residual_mm"]             # 0.33
-    assert r3["residual_rms_mm"] <= r4["residual_rms_mm"] / 5        # 0.11
+    residuals 0.0134, 0.547, 0.139 mm (RMS 0.0077, 0.195, 0.058 mm)."""
+    assert r3["residual_mm"] <= r4["residual_mm"] / 10               # 0.025
+    assert r3["residual_mm"] <= 0.3 * r5["residual_mm"]             # 0.097
+    assert r3["residual_rms_mm"] <= r4["residual_rms_mm"] / 10       # 0.040
     # the elastic feedforward already shrinks the path error of the rigid one during the motion
     assert r5["path_err_peak_mm"] < 0.5 * r4["path_err_peak_mm"]     # 1.12 vs 4.37 mm
 
@@ -107,7 +107,7 @@ def test_section_6_5_controller_3_residual_far_below_4_and_5(section_6_5):
     r3 = run(study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5))[1]
     r4 = run(study.pd(robot, model, q0, Feedforward.RIGID))[1]
     r5 = run(study.pd(robot, model, q0, Feedforward.ELASTIC))[1]
-    # measured: 0.046 mm, 0.547 mm, 0.139 mm (after the 0.1 s settling window; `pitom study spc`)
+    # measured: 0.0134 mm, 0.547 mm, 0.139 mm (after the 0.1 s settling window; `pitom study spc`)
     section_6_5_residual_claims(r3, r4, r5)
 
 
@@ -131,7 +131,7 @@ def test_section_6_5_claims_hold_on_the_ensemble():
         section_6_5_residual_claims(m["6.5 heavy6", "C3 f-SPC"], m["6.5 heavy6", "C4 PD rigid FF"],
                                     m["6.5 heavy6", "C5 PD elastic FF"])
         c3 = m["6.5 heavy6", "C3 f-SPC"]
-        assert c3["final_tcp_err_mm"] > 10 * c3["residual_mm"]      # 47× (test_study_spc)
+        assert c3["final_tcp_err_mm"] > 20 * c3["residual_mm"]      # 159× (test_study_spc)
         c1 = m["6.5 observer", "C1 a=2.5"]
         assert c1["t_end_s"] > 1.5 and c1["saturated_0.8-1.0"] == 0.0 and c1["saturated_1.2-1.4"] > 0.03
         assert c1["p2p_1.2-1.4_mrad"] > 2.0 * c1["p2p_0.8-1.0_mrad"] and c1["p2p_1.2-1.4_mrad"] > 3.0
