@@ -7,8 +7,8 @@
    segment (median, max) per family: thesis (≤ 4 DT), thesis with boundary_slopes (≤ 6 DT), default.
 2. Planning time per segment on puma560 Cartesian lines and arcs (the path evaluations, i.e. the IK,
    included), median over the segments, thesis' mode and default (guaranteed) mode, with TOPP-RA (100
-   grid points) on the same segments in the same run; the thesis planner's own time (outside
-   ``path.evaluate`` and ``DynamicsEvaluator.at``) and the DT/JT counts.
+   grid points) on the same segments in the same run (CPU time of the process: the machine is shared), and
+   the DT/JT counts.
 
 Run:  .venv/bin/python benchmarks/bench_tvp.py            (add --quick for fewer puma segments)
 Prints ratios; absolute times are printed for information only.
@@ -110,48 +110,6 @@ def study_planar2(name="planar2"):
     return rows
 
 
-class TimedDynamics:
-    """Accumulates the wall time of the planner's dynamics evaluations (the robot's cached
-    DynamicsEvaluator.at, wrapped on the instance) while active."""
-
-    def __init__(self, robot):
-        from pitom.planning.dynamics import evaluator_for
-
-        self.ev = evaluator_for(robot)
-        self.spent = 0.0
-        self._at = self.ev.at
-
-    def __enter__(self):
-        at = self._at
-
-        def timed(*a):
-            t0 = time.perf_counter()
-            out = at(*a)
-            self.spent += time.perf_counter() - t0
-            return out
-
-        self.ev.at = timed
-        return self
-
-    def __exit__(self, *exc):
-        del self.ev.at  # back to the class method
-
-
-class TimedPath:
-    """Forwards ``evaluate`` and accumulates the wall time spent in it."""
-
-    def __init__(self, path):
-        self._p = path
-        self.dof = path.dof
-        self.spent = 0.0
-
-    def evaluate(self, s):
-        t0 = time.perf_counter()
-        out = self._p.evaluate(s)
-        self.spent += time.perf_counter() - t0
-        return out
-
-
 def puma_segments(robot, n, seed=7, kind="line"):
     """n seeded puma560 Cartesian segments from configurations within ±0.5 rad of qn, orientation kept:
     lines of 0.1–0.3 m, or arcs over the same chord through a via point 0.4 × the chord off its middle."""
@@ -185,32 +143,31 @@ def puma_segments(robot, n, seed=7, kind="line"):
 
 
 def _timed(fn, reps=5):
+    """Median CPU time of the process (time.process_time) over reps calls, and the last result. CPU time, not
+    wall time: on the shared 2-core machine the wall time of a long call (TOPP-RA) grows with the others'
+    load far more than a short one's, which skews the in-run ratio."""
     out = []
     for _ in range(reps):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         res = fn()
-        out.append(time.perf_counter() - t0)
+        out.append(time.process_time() - t0)
     return statistics.median(out), res
 
 
 def study_puma(n_segments):
     """Benchmark 2: planning time per puma560 Cartesian segment (path evaluations included), the thesis'
     mode and the default (guaranteed) mode, with TOPP-RA(100 grid points, 1 solve) on the same segments in
-    the same run; median of 5 repeats per segment, then the median over the segments."""
+    the same run; median CPU time of 5 repeats per segment (3 for TOPP-RA), then the median over the segments."""
     robot = pitom.load_robot("puma560")
     med = statistics.median
     out = {}
     for kind in ("line", "arc"):
         segs = puma_segments(robot, n_segments, kind=kind)
         print(f"== 2. puma560 Cartesian {kind}s ({len(segs)} segments, chord 0.1-0.3 m, zero boundary speeds)")
-        r = {k: [] for k in ("thesis", "thesis_self", "guar", "topp", "dt", "dt_g", "jt", "ratio", "ratio_g")}
+        r = {k: [] for k in ("thesis", "guar", "topp", "dt", "dt_g", "jt", "ratio", "ratio_g")}
         for p in segs:
             t, plan = _timed(lambda: plan_segment(robot, p, mode=PlannerMode.THESIS))
             r["thesis"].append(t)
-            tp = TimedPath(p)  # not a pitom Segment: plan_segment checks its output (a few us more)
-            with TimedDynamics(robot) as td:
-                t, _ = _timed(lambda: plan_segment(robot, tp, mode=PlannerMode.THESIS))
-            r["thesis_self"].append(t - (tp.spent + td.spent) / 5)
             t, guar = _timed(lambda: plan_segment(robot, p))
             r["guar"].append(t)
             t, _ = _timed(lambda: toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=0), reps=3)
@@ -221,8 +178,7 @@ def study_puma(n_segments):
             r["jt"].append(plan.jacobian_evaluations)
             r["ratio"].append(plan.duration / ref3.duration)
             r["ratio_g"].append(guar.duration / ref3.duration)
-        print(f"  THESIS mode: median {1e6 * med(r['thesis']):.0f} us per segment (planner outside path.evaluate and "
-              f"the DTs {1e6 * med(r['thesis_self']):.0f} us); DT max {max(r['dt'])}, JT max {max(r['jt'])}; "
+        print(f"  THESIS mode: median {1e6 * med(r['thesis']):.0f} us per segment; DT max {max(r['dt'])}, JT max {max(r['jt'])}; "
               f"TOPP-RA/pitom {med(r['topp']) / med(r['thesis']):.1f}x")
         print(f"  default (GUARANTEED): median {1e6 * med(r['guar']):.0f} us per segment; DT median {med(r['dt_g']):.0f}, "
               f"max {max(r['dt_g'])}; TOPP-RA/pitom {med(r['topp']) / med(r['guar']):.1f}x")

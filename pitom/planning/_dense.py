@@ -246,14 +246,16 @@ def _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
             g0, g1, m0, m1 = DQ[r, i], DQ[r + 1, i], DDQ[r, i], DDQ[r + 1, i]
             # Hermite error h⁴/384·|g''''| with g'''' ≈ the jump of H''' to the neighbouring intervals / h
             d3 = (12 * (g0 - g1) + 6 * h * (m0 + m1)) / (h * h * h)
-            jump = 0.0
-            for q in (r - 1, r + 1):
-                if q >= 0 and q + 1 < R_ and rph[q] == ph and rph[q + 1] == ph:
+            jump = 0.0  # f' is the path's: the neighbouring intervals in s, in any phase (zero-length ones skipped)
+            for step in (-1, 1):
+                q = r + step
+                while 0 <= q and q + 1 < R_ and not rs[q + 1] - rs[q] > 0.0:
+                    q += step
+                if 0 <= q and q + 1 < R_:
                     hq = rs[q + 1] - rs[q]
-                    if hq > 0.0:
-                        d3q = (12 * (DQ[q, i] - DQ[q + 1, i]) + 6 * hq * (DDQ[q, i] + DDQ[q + 1, i])) / (hq * hq * hq)
-                        jump = max(jump, abs(d3q - d3))
-            marg = 2.0 * h * h * h * jump / 384.0 + vmargin * max(abs(g0), abs(g1))
+                    d3q = (12 * (DQ[q, i] - DQ[q + 1, i]) + 6 * hq * (DDQ[q, i] + DDQ[q + 1, i])) / (hq * hq * hq)
+                    jump = max(jump, abs(d3q - d3))
+            marg = 8.0 * h * h * h * jump / 384.0 + vmargin * max(abs(g0), abs(g1))  # 4 x the estimate
             umax = max(_u_at(sh, ph, rs[r])[0], _u_at(sh, ph, rs[r + 1])[0], 0.0)  # u is linear on a phase
             if umax * (max(abs(g0), abs(g1)) + _chord_dev(g0, g1, m0, m1, h) + marg) ** 2 < 0.81 * qd[i] * qd[i]:
                 continue  # below 0.9 × the limit on the whole interval
@@ -339,7 +341,8 @@ def free_shape(sh, lam):
 
 @nb.njit(**_JIT)
 def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, nsub):
-    """(sampled torque ratio, torque ratio with the inter-sample estimate, joint-speed bound ratio) of the
+    """(sampled torque ratio, torque ratio with the inter-sample estimate, joint-speed bound ratio, the
+    estimate per joint (dof,)) of the
     TVP sh on the ordered sample rows (rs, rph, ...) and the extra rows (xs, ...: both sides of the joint
     reversals; torque only). The estimate adds |r_{k−1} − 2 r_k + r_{k+1}|/8 (the interpolation error of
     a smooth ratio) to the rows of a phase where f'_i keeps its sign over the three rows."""
@@ -363,6 +366,10 @@ def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, 
         for i in range(dof):
             worst = max(worst, abs((XM[r, i] * sdd + XB[r, i] * u + XD[r, i] * sd + XE[r, i]) / tau[i]))
     est = worst
+    est_j = np.zeros(dof)  # per joint
+    for r in range(R_):
+        for i in range(dof):
+            est_j[i] = max(est_j[i], abs(r_[r, i]))
     for r in range(1, R_ - 1):
         if rph[r - 1] != rph[r] or rph[r + 1] != rph[r] or rs[r - 1] >= rs[r] or rs[r] >= rs[r + 1]:
             continue
@@ -371,12 +378,14 @@ def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, 
             if not ((a > 0 and b > 0 and c > 0) or (a < 0 and b < 0 and c < 0) or (a == 0 and b == 0 and c == 0)):
                 continue
             curv = abs(r_[r - 1, i] - 2 * r_[r, i] + r_[r + 1, i]) / 8.0
-            est = max(est, max(abs(r_[r - 1, i]), abs(r_[r, i]), abs(r_[r + 1, i])) + curv)
+            x = max(abs(r_[r - 1, i]), abs(r_[r, i]), abs(r_[r + 1, i])) + curv
+            est = max(est, x)
+            est_j[i] = max(est_j[i], x)
     S, Ph, F, Jn = _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0)
     for n in range(S.size):
         u = max(_u_at(sh, Ph[n], S[n])[0], 0.0)
         vr = max(vr, math.sqrt(u) * F[n] / qd[Jn[n]])
-    return worst, est, vr
+    return worst, est, vr, est_j
 
 
 @nb.njit(**_JIT)
@@ -392,3 +401,151 @@ def speed_bound(sh, rs, rph, DQ, DDQ, qd, nsub):
     for n in range(S.size):
         vr = max(vr, math.sqrt(max(_u_at(sh, Ph[n], S[n])[0], 0.0)) * F[n] / qd[Jn[n]])
     return vr
+
+
+@nb.njit(**_JIT)
+def gather(pos, rpos, DQ, DDQ, M, B, D, E):
+    """The sample rows from the position arrays: (s, f', f'', m, b, d, e) at pos[rpos]."""
+    R_ = rpos.size
+    dof = DQ.shape[1]
+    rs = np.empty(R_)
+    out = np.empty((6, R_, dof))
+    for r in range(R_):
+        p = rpos[r]
+        rs[r] = pos[p]
+        for i in range(dof):
+            out[0, r, i] = DQ[p, i]
+            out[1, r, i] = DDQ[p, i]
+            out[2, r, i] = M[p, i]
+            out[3, r, i] = B[p, i]
+            out[4, r, i] = D[p, i]
+            out[5, r, i] = E[p, i]
+    return rs, out[0], out[1], out[2], out[3], out[4], out[5]
+
+
+@nb.njit(**_JIT)
+def unique_points(S, J, pos):
+    """Distinct reversal positions Su (sorted), for each a joint that reverses there and the enclosing
+    sample interval [lo, hi]; inv maps each reversal to its position."""
+    order = np.argsort(S)
+    Su = np.empty(S.size)
+    jj = np.empty(S.size, np.int64)
+    inv = np.empty(S.size, np.int64)
+    n = 0
+    for k in order:
+        if n == 0 or S[k] != Su[n - 1]:
+            Su[n] = S[k]
+            jj[n] = J[k]
+            n += 1
+        inv[k] = n - 1
+    lo = np.empty(n)
+    hi = np.empty(n)
+    for u in range(n):
+        p = np.searchsorted(pos, Su[u])
+        lo[u] = min(pos[max(p - 1, 0)], Su[u])
+        hi[u] = max(pos[min(p, pos.size - 1)], Su[u])
+    return Su[:n].copy(), jj[:n].copy(), inv, lo, hi
+
+
+@nb.njit(**_JIT)
+def newton_points(Su, jj, DQ, DDQ, lo, hi):
+    """One Newton step on f'_j(s) = 0 from each point (clamped to its interval); (points, moved?)."""
+    out = Su.copy()
+    moved = False
+    for u in range(Su.size):
+        j = jj[u]
+        if DDQ[u, j] != 0.0:
+            x = min(max(Su[u] - DQ[u, j] / DDQ[u, j], lo[u]), hi[u])
+            if x != Su[u]:
+                out[u] = x
+                moved = True
+    return out, moved
+
+
+@nb.njit(**_JIT)
+def reversal_rows(Su, J, inv, Mr, Br, Dr, Gr, Er, cpos, cneg, x_a, x_c):
+    """Two torque rows per reversal (joint j at Su[inv[k]]): the terms there with joint j's Coulomb torque
+    r f_c of either sign (and no viscous term: f'_j = 0). Returns (s, phase, m, b, d, e) of the rows."""
+    K = J.size
+    dof = Mr.shape[1]
+    xs = np.empty(2 * K)
+    xph = np.empty(2 * K, np.int64)
+    XM = np.empty((2 * K, dof))
+    XB = np.empty((2 * K, dof))
+    XD = np.empty((2 * K, dof))
+    XE = np.empty((2 * K, dof))
+    for k in range(K):
+        u, j = inv[k], J[k]
+        s = Su[u]
+        ph = 0 if s < x_a else (2 if s > x_c else 1)
+        for h in range(2):
+            r = 2 * k + h
+            xs[r], xph[r] = s, ph
+            for i in range(dof):
+                XM[r, i], XB[r, i], XD[r, i], XE[r, i] = Mr[u, i], Br[u, i], Dr[u, i], Er[u, i]
+            XD[r, j] = 0.0
+            XE[r, j] = Gr[u, j] + (cpos[j] if h == 0 else cneg[j])
+    return xs, xph, XM, XB, XD, XE
+
+
+@nb.njit(**_JIT)
+def stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE):
+    """The sample rows followed by the reversal rows (one array each)."""
+    R_, X_ = rs.size, xs.size
+    dof = M.shape[1]
+    s = np.empty(R_ + X_)
+    ph = np.empty(R_ + X_, np.int64)
+    out = np.empty((4, R_ + X_, dof))
+    for r in range(R_ + X_):
+        src = r if r < R_ else r - R_
+        s[r] = rs[src] if r < R_ else xs[src]
+        ph[r] = rph[src] if r < R_ else xph[src]
+        for i in range(dof):
+            if r < R_:
+                out[0, r, i], out[1, r, i], out[2, r, i], out[3, r, i] = M[src, i], B[src, i], D[src, i], E[src, i]
+            else:
+                out[0, r, i], out[1, r, i], out[2, r, i], out[3, r, i] = XM[src, i], XB[src, i], XD[src, i], XE[src, i]
+    return s, ph, out[0], out[1], out[2], out[3]
+
+
+@nb.njit(**_JIT)
+def knot_rows(ks, kd, kdd, x_a, fa, fa2, x_c, fc, fc2):
+    """Rows (s, phase, f', f'') of the thesis mode's speed bound: the knots and the switching points s_a, s_c
+    (f', f'' from their DTs), per phase in order of s, a switching point a row of both adjoining phases."""
+    K = ks.size
+    dof = kd.shape[1]
+    cap = 3 * (K + 2)
+    rs = np.empty(cap)
+    rph = np.empty(cap, np.int64)
+    F1 = np.empty((cap, dof))
+    F2 = np.empty((cap, dof))
+    n = 0
+    bounds = ((0.0, x_a), (x_a, x_c), (x_c, 1.0))
+    for ph in range(3):
+        a, b = bounds[ph]
+        if not b > a:
+            continue
+        # the phase's points in order: its start, the knots strictly inside, its end
+        for side in range(3):
+            if side == 1:
+                for k in range(K):
+                    if a < ks[k] < b:
+                        rs[n], rph[n] = ks[k], ph
+                        for i in range(dof):
+                            F1[n, i], F2[n, i] = kd[k, i], kdd[k, i]
+                        n += 1
+                continue
+            x = a if side == 0 else b
+            rs[n], rph[n] = x, ph
+            if x == x_a and x_a > 0.0 and x_a < 1.0:
+                for i in range(dof):
+                    F1[n, i], F2[n, i] = fa[i], fa2[i]
+            elif x == x_c and x_c > 0.0 and x_c < 1.0:
+                for i in range(dof):
+                    F1[n, i], F2[n, i] = fc[i], fc2[i]
+            else:  # s = 0 or 1: a knot
+                kk = 0 if x <= 0.0 else K - 1
+                for i in range(dof):
+                    F1[n, i], F2[n, i] = kd[kk, i], kdd[kk, i]
+            n += 1
+    return rs[:n].copy(), rph[:n].copy(), F1[:n].copy(), F2[:n].copy()

@@ -1808,6 +1808,7 @@ def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, 
 _DENSE_K = 18  # sample intervals over the motion in the first dense round (uniform in time per phase, ≥ 2 each)
 _DENSE_ROUNDS = 4  # rounds, doubling the samples per phase while the inter-sample estimate exceeds _DENSE_ACCEPT
 _DENSE_ACCEPT = 1.004  # accepted torque ratio including the inter-sample estimate (the contract is 1.005)
+_DENSE_TIGHTEN = 1.003  # target of the tightened sample limits: lim_i = τ_i × 1.003 / (joint i's estimate)
 _DENSE_NSUB = 8  # Hermite sub-samples of f' per interval for the joint-speed bound
 _DENSE_VMARGIN = 1e-10  # relative margin on |f'| between samples (on top of the Hermite error estimate)
 
@@ -1854,20 +1855,7 @@ def _knot_speed_bound(sh: _Shape, knots, table, dA, dC, tau, qd, lowered):
         return sh
     ks, kd, kdd = knots
     x_a, x_c = float(sh.x_a), float(sh.x_c)
-    pts = [(float(s), kd[j], kdd[j]) for j, s in enumerate(ks)]
-    pts += [(x_a, dA.dq_ds, dA.d2q_ds2), (x_c, dC.dq_ds, dC.d2q_ds2)]
-    rs, rph, F1, F2 = [], [], [], []
-    for ph, (a, b) in enumerate(((0.0, x_a), (x_a, x_c), (x_c, 1.0))):
-        if b <= a:
-            continue
-        sel = sorted({p[0]: p for p in pts if a <= p[0] <= b}.values(), key=lambda p: p[0])
-        for s, f1, f2 in sel:
-            rs.append(s)
-            rph.append(ph)
-            F1.append(f1)
-            F2.append(f2)
-    rs, rph = np.array(rs), np.array(rph, dtype=np.int64)
-    F1, F2 = np.ascontiguousarray(F1, dtype=float), np.ascontiguousarray(F2, dtype=float)
+    rs, rph, F1, F2 = _dense.knot_rows(ks, kd, kdd, x_a, dA.dq_ds, dA.d2q_ds2, x_c, dC.dq_ds, dC.d2q_ds2)
     shp = _shape_vec(sh)
     if _dense.speed_bound(shp, rs, rph, F1, F2, qd, _KNOT_NSUB) <= _KNOT_SPEED_TOL:
         return sh
@@ -1924,66 +1912,37 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     est = vr = float("nan")
     for _ in range(_DENSE_ROUNDS):
         pos, rpos, rph = _dense.positions(shp, k)
-        Q, DQ, DDQ = _path_eval(path, pos)
+        Q, DQ, DDQ = path.evaluate(pos)
         n_path += pos.size
-        Mp, Bp, Dp, Ep, Gp = ev.many(Q, DQ, DDQ)
-        rs = pos[rpos]
-        M, B, D, E, F1, F2 = Mp[rpos], Bp[rpos], Dp[rpos], Ep[rpos], DQ[rpos], DDQ[rpos]
+        Mp, Bp, Dp, Ep, _ = ev.many(Q, DQ, DDQ)
+        rs, F1, F2, M, B, D, E = _dense.gather(pos, rpos, DQ, DDQ, Mp, Bp, Dp, Ep)
         S, J = _dense.reversals(pos, DQ, DDQ, _DENSE_NSUB)
         if S.size:  # both sides of each reversal: the Coulomb torque of joint j with either sign
-            Su, inv = np.unique(S, return_inverse=True)
-            Qr, DQr, DDQr = _path_eval(path, Su)
+            Su, jj, inv, lo, hi = _dense.unique_points(S, J, pos)
+            Qr, DQr, DDQr = path.evaluate(Su)
             n_path += Su.size
             # one Newton step on f'_j(s) = 0 with the path's own f', f'' (the Hermite root is off by up to
             # ~5e-4 in s on a long cruise; the torque beside a reversal can change by 1 % over that)
-            jj = J[np.unique(inv, return_index=True)[1]]
-            rr = np.arange(Su.size)
-            lo, hi = pos[np.maximum(np.searchsorted(pos, Su) - 1, 0)], pos[np.minimum(np.searchsorted(pos, Su), pos.size - 1)]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                step = np.where(DDQr[rr, jj] != 0.0, DQr[rr, jj] / DDQr[rr, jj], 0.0)
-            Sn = np.clip(Su - step, np.minimum(lo, Su), np.maximum(hi, Su))
-            if np.any(Sn != Su):
-                Qr, DQr, DDQr = _path_eval(path, Sn)
+            Sn, moved = _dense.newton_points(Su, jj, DQr, DDQr, lo, hi)
+            if moved:
+                Qr, DQr, DDQr = path.evaluate(Sn)
                 n_path += Sn.size
                 Su = Sn
-            S = Su[inv]
             Mr, Br, Dr, Er, Gr = ev.many(Qr, DQr, DDQr)
-            idx = np.repeat(inv, 2)
-            xs = S[np.repeat(np.arange(S.size), 2)]
-            XM, XB, XD, XE = Mr[idx], Br[idx], Dr[idx], Er[idx].copy()
-            for n, j in enumerate(J):
-                XE[2 * n, j] = Gr[inv[n], j] + cpos[j]
-                XE[2 * n + 1, j] = Gr[inv[n], j] + cneg[j]
-                XD[2 * n:2 * n + 2, j] = 0.0
-            xph = np.where(xs < shp[5], 0, np.where(xs > shp[6], 2, 1)).astype(np.int64)
+            xs, xph, XM, XB, XD, XE = _dense.reversal_rows(Su, J, inv, Mr, Br, Dr, Gr, Er, cpos, cneg, shp[5], shp[6])
         else:
-            xs = np.empty(0)
-            xph = np.empty(0, np.int64)
+            xs, xph = _EMPTY, _EMPTY_INT
             XM = XB = XD = XE = np.empty((0, M.shape[1]))
-        allM, allB, allD, allE = (np.concatenate([a, b]) for a, b in ((M, XM), (B, XB), (D, XD), (E, XE)))
-        alls, allph = np.concatenate([rs, xs]), np.concatenate([rph, xph])
-        for _step in range(3):  # the speed caps depend (weakly) on the shape: repeat until they hold
-            P, Qc, R, A, Bc, C, al, be = _dense.torque_rows(shp, alls, allph, allM, allB, allD, allE)
-            lam_cap, w_cap = _dense.speed_caps(shp, rs, rph, F1, F2, qd, _DENSE_NSUB, _DENSE_VMARGIN)
-            new = None
-            v = shp[4]
-            if shp[5] > 0.0 and shp[6] < 1.0 and v > 0.0 and w_cap == w_cap:
-                w = _core.largest_feasible_speed(A, Bc, C, al, be, tau, 1e-12 * v, min(v, w_cap))
-                if w == w and w > 0.0:
-                    new = _dense.fixed_shape(shp, w) if w < v else shp
-            if new is None:
-                lam = _core.largest_feasible(P, Qc, R, tau, 1e-12, min(1.0, lam_cap))
-                if not lam == lam:
-                    raise PlanningError("the dense guarantee found no rescaling of the TVP (fixed or free boundary "
-                                        "speeds, 5.2.2) that meets the sampled torque and joint-speed limits; "
-                                        "use mode=PlannerMode.THESIS to get the thesis' plan unchecked")
-                new = _dense.free_shape(shp, lam) if lam < 1.0 else shp
-            done = new is shp
-            shp = new
-            worst, est, vr = _dense.measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd,
-                                            _DENSE_NSUB)
-            if done or vr <= 1.0 + 1e-12:
+        alls, allph, allM, allB, allD, allE = _dense.stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
+        base = shp
+        lim = tau
+        for _step in range(4):  # solve; while the estimate between samples exceeds the bound, tighten and solve again
+            shp, worst, est, vr, est_j = _dense_solve(base, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B,
+                                                      D, E, xs, xph, XM, XB, XD, XE, lim, tau, qd)
+            if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
                 break
+            # the samples' own limit lowered by the estimated excess between them, per joint (no new samples)
+            lim = lim * np.minimum(1.0, _DENSE_TIGHTEN / np.maximum(est_j, 1e-300))
         if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
             break
         k *= 2
@@ -1992,6 +1951,56 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
                             f"samples), joint speed ratio {vr:.6g} after {_DENSE_ROUNDS} rounds")
     sd0, sdf, a1, a2, v, x_a, x_c = (float(x) for x in shp)
     return _Shape(sd0, sdf, a1, a2, v, x_a, x_c, sh.region), float(est), float(vr), n_path
+
+
+_EMPTY = np.empty(0)
+_EMPTY_INT = np.empty(0, np.int64)
+
+
+def _raise_no_dense_scale(s, E, lim):
+    """PlanningError for a TVP that no rescaling fits: naming the joint and s where the velocity-independent
+    torque e = G + Coulomb of (5.4) alone exceeds the limit (ṡ, s̈ → 0 leave τ → e), if there is one."""
+    r = np.abs(E) / lim
+    k, j = np.unravel_index(int(np.argmax(r)), r.shape)
+    if r[k, j] > 1.0:
+        raise PlanningError(f"gravity and Coulomb friction alone (e of 5.4) exceed the torque limit inside the segment: "
+                            f"joint {j + 1} needs |e| = {abs(E[k, j]):.6g} N·m at s = {s[k]:.4g} against the limit "
+                            f"{lim[j]:.6g} N·m ({r[k, j]:.4g} x; found by the dense guarantee)")
+    raise PlanningError("the dense guarantee found no rescaling of the TVP (fixed or free boundary speeds, 5.2.2) "
+                        "that meets the sampled torque and joint-speed limits; mode=PlannerMode.THESIS gives the "
+                        "thesis' plan unchecked")
+
+
+def _dense_solve(shp, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, lim,
+                 tau, qd):
+    """The largest TVP of the fixed (else free) family of ``shp`` whose sampled torques are within ``lim``
+    and whose joint-speed bound is within q̇_max, and its measure against ``tau``:
+    (shape, sampled ratio, ratio with the inter-sample estimate, speed ratio, estimate per joint)."""
+    for _step in range(3):  # the speed caps depend (weakly) on the shape: repeat until they hold
+        P, Qc, R, A, Bc, C, al, be = _dense.torque_rows(shp, alls, allph, allM, allB, allD, allE)
+        lam_cap, w_cap = _dense.speed_caps(shp, rs, rph, F1, F2, qd, _DENSE_NSUB, _DENSE_VMARGIN)
+        new = None
+        v = shp[4]
+        if shp[5] > 0.0 and shp[6] < 1.0 and v > 0.0 and w_cap == w_cap:
+            w = _core.largest_feasible_speed(A, Bc, C, al, be, lim, 1e-12 * v, min(v, w_cap))
+            if w == w and w > 0.0:
+                new = _dense.fixed_shape(shp, w) if w < v else shp
+        if new is None:
+            lam = _core.largest_feasible(P, Qc, R, lim, 1e-12, min(1.0, lam_cap))
+            if not lam == lam:
+                _raise_no_dense_scale(alls, allE, lim)
+            new = _dense.free_shape(shp, lam) if lam < 1.0 else shp
+        done = new is shp
+        shp = new
+        worst, est, vr, est_j = _dense.measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd,
+                                               _DENSE_NSUB)
+        if done or vr <= 1.0 + 1e-12:
+            break
+    if 1.0 + 1e-12 < vr <= 1.0 + 1e-6:  # the Newton-refined speed maxima moved with the shape: scale by λ (5.25)
+        shp = _dense.free_shape(shp, (1.0 - 1e-12) / vr)
+        worst, est, vr, est_j = _dense.measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd,
+                                               _DENSE_NSUB)
+    return shp, worst, est, vr, est_j
 
 
 def _path_eval(path, s):

@@ -69,11 +69,14 @@ def _issue_arc(puma560):
 
 
 def test_issue_arc_at_2_5_times_the_torque_limit(puma560):
-    """puma560 arc: the thesis' plan reaches 2.548 × τ_max on dense samples (torque checked at the boundaries
-    and switching points only); the default plan stays within 1.005 ×."""
+    """puma560 arc: the former default (the thesis' plan: torque checked at the boundaries and switching points
+    only) reached 2.548 × τ_max on dense samples; the thesis mode now also bounds the joint speed between its
+    knots, which lowers this arc's cruise, and still reaches 1.35 ×; the default plan stays within 1.005 ×."""
     path = _issue_arc(puma560)
     thesis = plan_segment(puma560, path, 0.0, 0.856, mode=THESIS)
-    assert dense_ratios(puma560, path, thesis)[1] > 2.5  # the reproducer still reproduces
+    assert dense_ratios(puma560, path, thesis)[1] > 1.3  # the thesis mode's torque is not bounded
+    old = plan_segment(puma560, path, 0.0, 0.856, mode=THESIS, interior_check=False)
+    assert dense_ratios(puma560, path, old)[1] > 1.3
     plan = plan_segment(puma560, path, 0.0, 0.856)
     check_guaranteed(puma560, path, plan)
     assert plan.extra_dynamics_evaluations > 0 and plan.duration > thesis.duration
@@ -130,6 +133,14 @@ _FAMILIES = [("planar2", "line"), ("planar2", "bezier"), ("planar2-vertical", "l
              ("puma560", "line"), ("puma560", "arc")]
 
 
+def _rest_torque_ratio(robot, path, ts):
+    """max_i,s |e_i(s)| / (ts τ_max,i): the torque at (ṡ, s̈) = (0+, 0) from robot.inverse_dynamics, dense s."""
+    s = np.linspace(0.0, 1.0, 4001)
+    q, dq, _ = path.evaluate(s)
+    tau = robot.inverse_dynamics(q, 1e-9 * dq, np.zeros_like(dq))
+    return float(np.max(np.abs(tau) / (ts * robot.limits.tau_max)))
+
+
 def _sweep(n, seed, modes=(GUARANTEED, THESIS)):
     """n draws per family: boundary speeds uniform in [0, 5] 1/s (30 % at rest), torque scale in [0.6, 1].
     Returns the worst (speed, torque) per (robot, kind, mode) and the number planned."""
@@ -144,11 +155,18 @@ def _sweep(n, seed, modes=(GUARANTEED, THESIS)):
             sd0 = rng.uniform(0, 5) if rng.random() < 0.7 else 0.0
             sdf = rng.uniform(0, 5) if rng.random() < 0.7 else 0.0
             ts = float(rng.uniform(0.6, 1.0))
+            try:
+                plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)
+            except PlanningError:  # no thesis plan (e.g. gravity + Coulomb beyond the scaled limit): none by default
+                with pytest.raises(PlanningError):
+                    plan_segment(robot, path, sd0, sdf, torque_scale=ts)
+                continue
             for mode in modes:
                 try:
                     plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=mode)
-                except PlanningError as exc:  # only where gravity + Coulomb alone exceed the scaled limit
-                    assert "exceed" in str(exc) or "gravity" in str(exc), str(exc)
+                except PlanningError as exc:  # default mode: only where e = G + Coulomb alone exceeds the limit
+                    assert mode is GUARANTEED and "alone" in str(exc), str(exc)
+                    assert _rest_torque_ratio(robot, path, ts) > 1.0
                     continue
                 planned += 1
                 assert plan.sd0 <= sd0 + 1e-12 and plan.sdf <= sdf + 1e-12

@@ -19,7 +19,8 @@ from pitom.planning.klc import build_klc
 
 from planning_segments import random_cartesian_segment, random_joint_segment
 
-TOL_SPEED = {"planar2": 1.02, "puma560": 1.05}  # the stated default tolerances (docs/planning.md, 3)
+TOL_SPEED = {"planar2": 1.02, "puma560": 1.05}  # the KLC's own tolerance against the true ṡ_max at the dip
+THESIS_SPEED = 1.005  # the thesis mode's dense joint-speed bound (docs/planning.md 1.7, 3)
 
 
 def _dense_speed_ratio(robot, path, plan, n=3001):
@@ -55,7 +56,7 @@ def test_issue_arc_dip_is_caught(puma560):
         assert plan.dynamics_evaluations <= 4
         assert np.any((plan.klc.knots > 0.5) & (plan.klc.knots < 0.75))
         vr = _dense_speed_ratio(puma560, path, plan)
-        assert vr <= TOL_SPEED["puma560"], (kw, vr)  # was 1.64
+        assert vr <= THESIS_SPEED, (kw, vr)  # was 1.64
         # the KLC now sees the dip: at most the stated tolerance above the true limit there
         assert plan.klc(float(s[np.argmin(true)])) <= TOL_SPEED["puma560"] * true.min()
 
@@ -101,7 +102,7 @@ def test_seeded_cartesian_sweep_speed_within_tolerance(kind, n, seed, puma560):
         plan = plan_segment(puma560, path, sd0, sdf, torque_scale=ts, mode=PlannerMode.THESIS)
         assert plan.jacobian_evaluations == plan.klc.knots.size
         worst = max(worst, _dense_speed_ratio(puma560, path, plan))
-    assert worst <= TOL_SPEED["puma560"], worst
+    assert worst <= THESIS_SPEED, worst
 
 
 @pytest.mark.slow
@@ -114,4 +115,4 @@ def test_seeded_cartesian_sweep_speed_within_tolerance_long(seed, puma560):
             sd0 = rng.uniform(0, 1.5) if rng.random() < 0.7 else 0.0
             sdf = rng.uniform(0, 1.5) if rng.random() < 0.7 else 0.0
             plan = plan_segment(puma560, path, sd0, sdf, torque_scale=rng.uniform(0.6, 1.0), mode=PlannerMode.THESIS)
-            assert _dense_speed_ratio(puma560, path, plan) <= TOL_SPEED["puma560"]
+            assert _dense_speed_ratio(puma560, path, plan) <= THESIS_SPEED

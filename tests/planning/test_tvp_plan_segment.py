@@ -26,7 +26,7 @@ from pitom.planning import PlannerMode, TuningMode, joint_samples, plan_segment
 from planning_segments import random_cartesian_segment, random_joint_segment
 
 THESIS = PlannerMode.THESIS
-THESIS_SPEED = 1.05  # the thesis' mode's dense joint-speed bound (docs/planning.md 3)
+THESIS_SPEED = 1.005  # the thesis mode's dense joint-speed bound (docs/planning.md 1.7, 3)
 
 CASES = [("planar2", "line", 20), ("planar2", "bezier", 20), ("puma560", "line", 6), ("puma560", "arc", 6)]
 

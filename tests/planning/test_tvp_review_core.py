@@ -159,7 +159,7 @@ def test_joint_lowering_raises_each_side_back(cross_check):
     plan = plan_segment(robot, path, sd0, sdf, **{"verify": False, **opts})
     up0, upf = _raises_back(plan, "sd0"), _raises_back(plan, "sdf")
     assert up0 and upf and all(b > a for a, b in up0 + upf)
-    assert 4.0 < up0[-1][1] <= sd0 and 1.5 < upf[-1][1] <= min(sdf, 1.71370096 * (1 + 1e-6))
+    assert 4.0 < up0[-1][1] <= sd0 and 1.5 < upf[-1][1] <= sdf  # (4.131, 1.714) entered here; the route may differ
     _messages_lower(plan)
     _contract(robot, plan, sd0, sdf)
     assert plan.duration < 2.0
