@@ -280,7 +280,7 @@ def half_circle(robot, radius: float = 0.05):
 
 def setup(options: StudyOptions = StudyOptions()) -> Setup:
     from ..analysis.metrics import tcp_positions
-    from ..planning import plan_segment
+    from ..planning import PlannerMode, plan_segment
     from ..planning.scurve import plan_scurve
     from ..robot import load_robot
     from ..robot.modes import locked_motor_modes
@@ -291,7 +291,8 @@ def setup(options: StudyOptions = StudyOptions()) -> Setup:
         from ..path import JointLine
 
         path = JointLine(path.q_start, path.q_end)
-    tvp = plan_segment(robot, path)
+    # the thesis' online planner (4 DT, Section 5.2): the study reproduces its comparison (Section 4.3)
+    tvp = plan_segment(robot, path, mode=PlannerMode.THESIS)
     sc = plan_scurve(robot, path)
     f_n1 = min(float(locked_motor_modes(robot, path.q_start).frequencies[0]),
                float(locked_motor_modes(robot, path.q_end).frequencies[0]))
