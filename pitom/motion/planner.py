@@ -325,7 +325,9 @@ class MotionPlanner:
             t_a, t_c = getattr(plan, "t_a", 0.0), getattr(plan, "t_c", 0.0)
             stuck = prev is not None and peak >= prev * (1.0 - 1e-9)
             if t_c - t_a > 1e-6 * plan.duration and not stuck:
-                k_new = k * cap / peak
+                # the cruise region widens as k falls, so the cruise falls a little less than k: step
+                # 2e-3 further (a geometric approach to the cap would take many plans)
+                k_new = k * cap / peak * (1.0 - 2e-3)
             else:
                 klc_peak = _klc(p.path.evaluate(min(max(s_peak, 0.0), 1.0))[1], qd)
                 k_new = min(k * cap / peak, cap / klc_peak)
@@ -341,12 +343,13 @@ class MotionPlanner:
         """One plan_segment call with qd_max·k, with the retries of :meth:`_plan` on a PlanningError."""
         self._view.limits = _ScaledLimits(self.robot.limits, k * qd)
         try:
-            for factor in (1.0, 0.9, 0.5, 0.0):
+            for factor, knots in ((1.0, 5), (1.0, 9), (0.9, 9), (0.5, 9), (0.0, 9)):
                 try:
-                    plan = plan_segment(self._view, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale)
+                    plan = plan_segment(self._view, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
+                                        klc_knots=knots)
                     break
                 except PlanningError:
-                    if factor == 0.0 or sd0 == sdf == 0.0:
+                    if factor == 0.0 or (sd0 == sdf == 0.0 and knots == 9):
                         raise
         except PitomError as exc:
             raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
@@ -387,23 +390,28 @@ class MotionPlanner:
         def request(j):
             return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
 
+        def settled(j):  # planned with (to rounding) the boundary speeds the junctions now ask for
+            if done[j] is None:
+                return False
+            return all(abs(a - b) <= _REL * max(abs(a), abs(b)) for a, b in zip(done[j], request(j)))
+
         def lower(j, value):
-            value *= max(0.0, 1.0 - _BACKOFF * 4.0 ** lowered[j])
+            value *= max(0.0, 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0))
             lowered[j] += 1
             v[j] = value if value > 1e-9 * max(first[j], 1e-300) else 0.0
 
         for sweep in range(_MAX_ROUNDS + n):
-            if all(done[j] == request(j) for j in range(n)):
+            if all(settled(j) for j in range(n)):
                 break
             if sweep >= _MAX_ROUNDS:  # unsettled: stop at the junctions still moving
                 for j in range(n - 1):
-                    if v[j] > 0.0 and (done[j] != request(j) or done[j + 1] != request(j + 1)):
+                    if v[j] > 0.0 and not (settled(j) and settled(j + 1)):
                         v[j] = 0.0
                         self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event,
                                                        {"reason": "the junction speed did not settle; stopped there"}))
             for j in reversed(range(n)):
                 req = request(j)
-                if done[j] == req:
+                if settled(j):
                     continue
                 try:
                     plan = self._plan(pieces[j], *req, k_floor=k_floor if j == 0 else 0.0)
@@ -423,10 +431,15 @@ class MotionPlanner:
                     except _StartConflict:
                         return False
                     pieces[0].plan, done[0] = plan, req
-                if j > 0 and plan.sd0 < req[0] * (1.0 - _REL):
+                low0 = j > 0 and plan.sd0 < req[0] * (1.0 - _REL)
+                low1 = j < n - 1 and plan.sdf < req[1] * (1.0 - _REL)
+                if low0:
                     lower(j - 1, plan.sd0 / h[j - 1])
-                if j < n - 1 and plan.sdf < req[1] * (1.0 - _REL):
+                if low1:
                     lower(j, plan.sdf)
+                # the plan holds for the speeds it achieved: where a junction took them unchanged (its first
+                # lowering) it is not replanned for it — only the neighbour is (fixed boundary)
+                done[j] = (plan.sd0 if low0 else req[0], plan.sdf if low1 else req[1])
         for j in range(n - 1):
             if v[j] < first[j] * (1.0 - 1e-6):
                 self.events.append(MotionEvent("speed_lowered", pieces[j].move_index, t_event,
