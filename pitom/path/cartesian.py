@@ -227,7 +227,7 @@ class CartesianSegment(Segment):
         self._kin = _kinematics(robot)
         # with the compiled evaluation the fk check of the grid solutions is its own (below), one kernel call
         self._defer_verify = self._kin.chain is not None and self._solver.kind == "opw"
-        self.dense_checked = not opts["lazy_check"]
+        self._dense = not opts["lazy_check"]
         grid = np.linspace(0.0, 1.0, LAZY_CHECK_POINTS if opts["lazy_check"] else int(check_points))
         self._check(q0, grid, singular_tol)
         self._grid_list = self._grid_s.tolist()
@@ -348,7 +348,6 @@ class CartesianSegment(Segment):
         whole = getattr(self, "_whole", None)
         if whole is not None:
             whole.check_dense()
-            self.dense_checked = True
             return
         saved = (self._grid_s, self._grid_q, self._branch, getattr(self, "_grid_dq", None), self._prm)
         grid = np.linspace(0.0, 1.0, self._opts["check_points"])
@@ -366,7 +365,13 @@ class CartesianSegment(Segment):
                 self._grid_dq = dq
             if self._prm is not None:
                 self._kargs = (self._kargs[0], self._kargs[1], self._prm)
-        self.dense_checked = True
+        self._dense = True
+
+    @property
+    def dense_checked(self) -> bool:
+        """Whether the full construction check ran (for a part: on its whole)."""
+        whole = getattr(self, "_whole", None)
+        return self._dense or (whole is not None and whole.dense_checked)
 
     def _continuation(self, grid, sol, valid, why, q0, start_branch):
         """The IK continuation along the grid, vectorized: point k takes, among its valid solutions
@@ -696,7 +701,7 @@ class CartesianSegment(Segment):
         self._grid_list = self._grid_s.tolist()
         self._all_rows = parent._all_rows
         self._defer_verify = parent._defer_verify
-        self.dense_checked = parent.dense_checked
+        self._dense = parent.dense_checked
         self._whole = getattr(parent, "_whole", parent)  # a lazy part is checked by checking its whole
         self._prm = self._compiled_data()
 
