@@ -681,7 +681,7 @@ class CartesianSegment(Segment):
         """The state of ``parent.sub(s0, s1)`` from the parent's construction grid (see :meth:`sub`)."""
         self._name, self._opts = parent._name, parent._opts
         self.robot, self.dof = parent.robot, parent.dof
-        self._pos, self._orient = parent._pos.sub(s0, s1), parent._orient.sub(s0, s1)
+        self._pos, self._orient = parent._pos.sub(s0, s1), _orient_part(parent._orient, s0, s1)
         self._solver, self._rows, self._position_only = parent._solver, parent._rows, parent._position_only
         self.translation_length = float(self._pos.length)
         self.rotation_angle = 0.0 if self._position_only else float(self._orient.angle)
@@ -708,6 +708,23 @@ class CartesianSegment(Segment):
     def __repr__(self):
         return (f"{self._name}({self.robot.name}, length={self.length:.6g} m, "
                 f"translation={self.translation_length:.6g} m, rotation={self.rotation_angle:.6g} rad)")
+
+
+def _orient_part(orient, s0, s1):
+    """``orient.sub(s0, s1)``; for a Slerp without its rotation_log: the part of R(s) = Exp(s r) R0 on
+    [s0, s1] is Exp(σ (s1 − s0) r) R(s0), the same axis (so the same K), r and angle scaled by s1 − s0."""
+    if type(orient) is not Slerp:
+        return orient.sub(s0, s1)
+    R = orient.eval(np.array([float(s0), float(s1)]))[0]
+    part = object.__new__(Slerp)
+    part.R0, part.R1 = R[0], R[1]
+    part.r = orient.r * (s1 - s0)
+    part.angle = orient.angle * (s1 - s0)
+    n = orient.r / orient.angle if orient.angle > 0 else np.zeros(3)
+    K = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
+    part._KR0 = K @ part.R0
+    part._K2R0 = K @ part._KR0
+    return part
 
 
 def _orientation(X0, X1, position_only):
