@@ -347,6 +347,7 @@ class MotionPlanner:
                 try:
                     plan = plan_segment(self._view, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
                                         klc_knots=knots)
+                    _check_boundaries(plan)
                     break
                 except PlanningError:
                     if factor == 0.0 or (sd0 == sdf == 0.0 and knots == 9):
@@ -440,6 +441,21 @@ class MotionPlanner:
                 # the plan holds for the speeds it achieved: where a junction took them unchanged (its first
                 # lowering) it is not replanned for it — only the neighbour is (fixed boundary)
                 done[j] = (plan.sd0 if low0 else req[0], plan.sdf if low1 else req[1])
+        if not all(settled(j) for j in range(n)):  # the last sweep still moved: stop at every junction
+            for j in range(n - 1):
+                if v[j] > 0.0:
+                    self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event,
+                                                   {"reason": "the junction speeds did not settle; stopped there"}))
+                v[j] = 0.0
+            for j in range(n):
+                req = request(j)
+                plan = self._plan(pieces[j], *req, k_floor=k_floor if j == 0 else 0.0)
+                if plan.sd0 < req[0] * (1.0 - _FIXED_TOL) or plan.sdf != 0.0:
+                    if fixed_start and j == 0:
+                        return False
+                    raise MotionError(f"{_label(pieces[j].move_index, self._name(pieces[j].move_index))}: the "
+                                      f"{pieces[j].kind} piece cannot be planned between stops")
+                pieces[j].plan = plan
         for j in range(n - 1):
             if v[j] < first[j] * (1.0 - 1e-6):
                 self.events.append(MotionEvent("speed_lowered", pieces[j].move_index, t_event,
@@ -659,6 +675,17 @@ def _klc(dq, qd):
     with np.errstate(divide="ignore"):
         r = np.where(a > 0, qd / np.where(a > 0, a, 1.0), np.inf)
     return float(r.min())
+
+
+def _check_boundaries(plan):
+    """PlanningError unless the plan's time law starts at ṡ = plan.sd0 and ends at ṡ = plan.sdf (to
+    1e-12 relative): the junctions rely on both. (Seen once: a degenerate plan with t_a = t_c = t_f whose
+    at_time(t_f) gave ṡ = 1.7e-5 1/s with sdf = 0 reported; planar2, random program seed 1127.)"""
+    _, a, _ = plan.at_time(0.0)
+    _, b, _ = plan.at_time(plan.duration)
+    for got, want, where in ((float(a), plan.sd0, "start"), (float(b), plan.sdf, "end")):
+        if abs(got - want) > 1e-12 * max(1.0, abs(want)):
+            raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
 
 
 def _peak_sd(plan):

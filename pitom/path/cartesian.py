@@ -310,14 +310,21 @@ class CartesianSegment(Segment):
                                 f"mostly joint {j + 1}); move the path away from it")
             self._grid_dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' on the grid, for _q's start
         else:
-            if grid.size <= _LOOP_SOLVE_MAX:  # a few poses: the one-pose float solver is faster than numpy's
-                parts = [solver.solve(X[k:k + 1]) for k in range(grid.size)]
-                sol, valid, why = (np.concatenate(a) for a in zip(*parts))
-            else:
-                sol, valid, why = solver.solve(X)
             start_branch, _ = solver.branch_and_margin(q0)
             start_branch = int(start_branch[0])
-            qs = self._continuation(grid, sol, valid, why, q0, start_branch)
+            if self._opts["lazy_check"] and grid.size <= _LOOP_SOLVE_MAX and solver.kind == "opw":
+                # the knots of a lazy check: the kept branch only, pose by pose in floats (the branch test
+                # against the other branches is the dense check's; the margins below still apply)
+                parts = [solver.solve_branch(X[k:k + 1], start_branch) for k in range(grid.size)]
+                q_b, valid_b, why_b = (np.concatenate(a) for a in zip(*parts))
+                qs = self._continuation(grid, q_b[:, None, :], valid_b[:, None], why_b[:, None], q0, 0)
+            else:
+                if grid.size <= _LOOP_SOLVE_MAX:  # a few poses: the one-pose float solver beats numpy's
+                    parts = [solver.solve(X[k:k + 1]) for k in range(grid.size)]
+                    sol, valid, why = (np.concatenate(a) for a in zip(*parts))
+                else:
+                    sol, valid, why = solver.solve(X)
+                qs = self._continuation(grid, sol, valid, why, q0, start_branch)
             _, margins = solver.branch_and_margin(qs)
             k, m = np.unravel_index(int(np.argmin(margins)), margins.shape)
             if margins[k, m] < singular_tol:
