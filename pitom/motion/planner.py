@@ -679,12 +679,13 @@ def _klc(dq, qd):
 
 def _check_boundaries(plan):
     """PlanningError unless the plan's time law starts at ṡ = plan.sd0 and ends at ṡ = plan.sdf (to
-    1e-12 relative): the junctions rely on both. (Seen once: a degenerate plan with t_a = t_c = t_f whose
+    1e-10 relative; plans ending on their first ramp reach the end speed to ~3e-12): the junctions rely
+    on both. (Seen once: a degenerate plan with t_a = t_c = t_f whose
     at_time(t_f) gave ṡ = 1.7e-5 1/s with sdf = 0 reported; planar2, random program seed 1127.)"""
     _, a, _ = plan.at_time(0.0)
     _, b, _ = plan.at_time(plan.duration)
     for got, want, where in ((float(a), plan.sd0, "start"), (float(b), plan.sdf, "end")):
-        if abs(got - want) > 1e-12 * max(1.0, abs(want)):
+        if abs(got - want) > 1e-10 * max(1.0, abs(want)):
             raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
 
 
