@@ -53,7 +53,7 @@ from .trajectory import MotionEvent, MotionSegment, Trajectory
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
 _START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
-_BACKOFF = 2e-3  # a lowered junction goes 2e-3 below the plan's value, 8e-3 the second time, 3.2e-2, …
+_BACKOFF = 2e-3  # a junction lowered again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
 _K_MARGIN = 2e-3  # a scale k that met a speed cap is kept 2e-3 lower for the piece's later plans
 _REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
 _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
@@ -370,7 +370,8 @@ class MotionPlanner:
 
         Backward sweeps (the thesis' order: the next segment, the transition, then the current one):
         each piece is planned when its requested boundaries changed; a plan that lowers a boundary
-        lowers that junction (backed off below the plan's value, geometrically more each time: a free-boundary tuning (5.25) that keeps its switching point at the torque limit
+        lowers that junction (to the plan's value the first time — the plan then holds for it and only the
+        neighbour is replanned — later backed off below it, geometrically more each time: a free-boundary tuning (5.25) that keeps its switching point at the torque limit
         lowers by a factor λ ≈ 1 again at every lower request), which marks the neighbour. Returns
         False if ``fixed_start`` and the first piece cannot keep sd_start."""
         n = len(pieces)
