@@ -370,9 +370,10 @@ class MotionPlanner:
 
         Backward sweeps (the thesis' order: the next segment, the transition, then the current one):
         each piece is planned when its requested boundaries changed; a plan that lowers a boundary
-        lowers that junction (to the plan's value the first time — the plan then holds for it and only the
-        neighbour is replanned — later backed off below it, geometrically more each time: a free-boundary tuning (5.25) that keeps its switching point at the torque limit
-        lowers by a factor λ ≈ 1 again at every lower request), which marks the neighbour. Returns
+        lowers that junction — to the plan's value the first time (the plan then holds for it and only
+        the neighbour is replanned), later backed off below it, geometrically more each time (a
+        free-boundary tuning (5.25) keeps its switching point at the torque limit and lowers by a factor
+        λ ≈ 1 again at every lower request) — which marks the neighbour. Returns
         False if ``fixed_start`` and the first piece cannot keep sd_start."""
         n = len(pieces)
         h = [speed_handover(pieces[j].path, pieces[j + 1].path) for j in range(n - 1)]
