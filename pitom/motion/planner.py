@@ -53,7 +53,7 @@ from .trajectory import MotionEvent, MotionSegment, Trajectory
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
 _START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
-_BACKOFF = 2e-3  # a lowered junction goes 2e-3 below the plan's value, 8e-3 the second time, 3.2e-2, …
+_BACKOFF = 2e-3  # a junction lowered again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
 _K_MARGIN = 2e-3  # a scale k that met a speed cap is kept 2e-3 lower for the piece's later plans
 _REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
 _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
@@ -325,7 +325,9 @@ class MotionPlanner:
             t_a, t_c = getattr(plan, "t_a", 0.0), getattr(plan, "t_c", 0.0)
             stuck = prev is not None and peak >= prev * (1.0 - 1e-9)
             if t_c - t_a > 1e-6 * plan.duration and not stuck:
-                k_new = k * cap / peak
+                # the cruise region widens as k falls, so the cruise falls a little less than k: step
+                # 2e-3 further (a geometric approach to the cap would take many plans)
+                k_new = k * cap / peak * (1.0 - 2e-3)
             else:
                 klc_peak = _klc(p.path.evaluate(min(max(s_peak, 0.0), 1.0))[1], qd)
                 k_new = min(k * cap / peak, cap / klc_peak)
@@ -341,12 +343,14 @@ class MotionPlanner:
         """One plan_segment call with qd_max·k, with the retries of :meth:`_plan` on a PlanningError."""
         self._view.limits = _ScaledLimits(self.robot.limits, k * qd)
         try:
-            for factor in (1.0, 0.9, 0.5, 0.0):
+            for factor, knots in ((1.0, 5), (1.0, 9), (0.9, 9), (0.5, 9), (0.0, 9)):
                 try:
-                    plan = plan_segment(self._view, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale)
+                    plan = plan_segment(self._view, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
+                                        klc_knots=knots)
+                    _check_boundaries(plan)
                     break
                 except PlanningError:
-                    if factor == 0.0 or sd0 == sdf == 0.0:
+                    if factor == 0.0 or (sd0 == sdf == 0.0 and knots == 9):
                         raise
         except PitomError as exc:
             raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
@@ -366,8 +370,10 @@ class MotionPlanner:
 
         Backward sweeps (the thesis' order: the next segment, the transition, then the current one):
         each piece is planned when its requested boundaries changed; a plan that lowers a boundary
-        lowers that junction (backed off below the plan's value, geometrically more each time: a free-boundary tuning (5.25) that keeps its switching point at the torque limit
-        lowers by a factor λ ≈ 1 again at every lower request), which marks the neighbour. Returns
+        lowers that junction — to the plan's value the first time (the plan then holds for it and only
+        the neighbour is replanned), later backed off below it, geometrically more each time (a
+        free-boundary tuning (5.25) keeps its switching point at the torque limit and lowers by a factor
+        λ ≈ 1 again at every lower request) — which marks the neighbour. Returns
         False if ``fixed_start`` and the first piece cannot keep sd_start."""
         n = len(pieces)
         h = [speed_handover(pieces[j].path, pieces[j + 1].path) for j in range(n - 1)]
@@ -387,23 +393,28 @@ class MotionPlanner:
         def request(j):
             return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
 
+        def settled(j):  # planned with (to rounding) the boundary speeds the junctions now ask for
+            if done[j] is None:
+                return False
+            return all(abs(a - b) <= _REL * max(abs(a), abs(b)) for a, b in zip(done[j], request(j)))
+
         def lower(j, value):
-            value *= max(0.0, 1.0 - _BACKOFF * 4.0 ** lowered[j])
+            value *= max(0.0, 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0))
             lowered[j] += 1
             v[j] = value if value > 1e-9 * max(first[j], 1e-300) else 0.0
 
         for sweep in range(_MAX_ROUNDS + n):
-            if all(done[j] == request(j) for j in range(n)):
+            if all(settled(j) for j in range(n)):
                 break
             if sweep >= _MAX_ROUNDS:  # unsettled: stop at the junctions still moving
                 for j in range(n - 1):
-                    if v[j] > 0.0 and (done[j] != request(j) or done[j + 1] != request(j + 1)):
+                    if v[j] > 0.0 and not (settled(j) and settled(j + 1)):
                         v[j] = 0.0
                         self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event,
                                                        {"reason": "the junction speed did not settle; stopped there"}))
             for j in reversed(range(n)):
                 req = request(j)
-                if done[j] == req:
+                if settled(j):
                     continue
                 try:
                     plan = self._plan(pieces[j], *req, k_floor=k_floor if j == 0 else 0.0)
@@ -423,10 +434,30 @@ class MotionPlanner:
                     except _StartConflict:
                         return False
                     pieces[0].plan, done[0] = plan, req
-                if j > 0 and plan.sd0 < req[0] * (1.0 - _REL):
+                low0 = j > 0 and plan.sd0 < req[0] * (1.0 - _REL)
+                low1 = j < n - 1 and plan.sdf < req[1] * (1.0 - _REL)
+                if low0:
                     lower(j - 1, plan.sd0 / h[j - 1])
-                if j < n - 1 and plan.sdf < req[1] * (1.0 - _REL):
+                if low1:
                     lower(j, plan.sdf)
+                # the plan holds for the speeds it achieved: where a junction took them unchanged (its first
+                # lowering) it is not replanned for it — only the neighbour is (fixed boundary)
+                done[j] = (plan.sd0 if low0 else req[0], plan.sdf if low1 else req[1])
+        if not all(settled(j) for j in range(n)):  # the last sweep still moved: stop at every junction
+            for j in range(n - 1):
+                if v[j] > 0.0:
+                    self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event,
+                                                   {"reason": "the junction speeds did not settle; stopped there"}))
+                v[j] = 0.0
+            for j in range(n):
+                req = request(j)
+                plan = self._plan(pieces[j], *req, k_floor=k_floor if j == 0 else 0.0)
+                if plan.sd0 < req[0] * (1.0 - _FIXED_TOL) or plan.sdf != 0.0:
+                    if fixed_start and j == 0:
+                        return False
+                    raise MotionError(f"{_label(pieces[j].move_index, self._name(pieces[j].move_index))}: the "
+                                      f"{pieces[j].kind} piece cannot be planned between stops")
+                pieces[j].plan = plan
         for j in range(n - 1):
             if v[j] < first[j] * (1.0 - 1e-6):
                 self.events.append(MotionEvent("speed_lowered", pieces[j].move_index, t_event,
@@ -646,6 +677,18 @@ def _klc(dq, qd):
     with np.errstate(divide="ignore"):
         r = np.where(a > 0, qd / np.where(a > 0, a, 1.0), np.inf)
     return float(r.min())
+
+
+def _check_boundaries(plan):
+    """PlanningError unless the plan's time law starts at ṡ = plan.sd0 and ends at ṡ = plan.sdf (to
+    1e-10 relative; plans ending on their first ramp reach the end speed to ~3e-12): the junctions rely
+    on both. (Seen once: a degenerate plan with t_a = t_c = t_f whose
+    at_time(t_f) gave ṡ = 1.7e-5 1/s with sdf = 0 reported; planar2, random program seed 1127.)"""
+    _, a, _ = plan.at_time(0.0)
+    _, b, _ = plan.at_time(plan.duration)
+    for got, want, where in ((float(a), plan.sd0, "start"), (float(b), plan.sdf, "end")):
+        if abs(got - want) > 1e-10 * max(1.0, abs(want)):
+            raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
 
 
 def _peak_sd(plan):

@@ -227,7 +227,7 @@ class CartesianSegment(Segment):
         self._kin = _kinematics(robot)
         # with the compiled evaluation the fk check of the grid solutions is its own (below), one kernel call
         self._defer_verify = self._kin.chain is not None and self._solver.kind == "opw"
-        self.dense_checked = not opts["lazy_check"]
+        self._dense = not opts["lazy_check"]
         grid = np.linspace(0.0, 1.0, LAZY_CHECK_POINTS if opts["lazy_check"] else int(check_points))
         self._check(q0, grid, singular_tol)
         self._grid_list = self._grid_s.tolist()
@@ -310,14 +310,21 @@ class CartesianSegment(Segment):
                                 f"mostly joint {j + 1}); move the path away from it")
             self._grid_dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' on the grid, for _q's start
         else:
-            if grid.size <= _LOOP_SOLVE_MAX:  # a few poses: the one-pose float solver is faster than numpy's
-                parts = [solver.solve(X[k:k + 1]) for k in range(grid.size)]
-                sol, valid, why = (np.concatenate(a) for a in zip(*parts))
-            else:
-                sol, valid, why = solver.solve(X)
             start_branch, _ = solver.branch_and_margin(q0)
             start_branch = int(start_branch[0])
-            qs = self._continuation(grid, sol, valid, why, q0, start_branch)
+            if self._opts["lazy_check"] and grid.size <= _LOOP_SOLVE_MAX and solver.kind == "opw":
+                # the knots of a lazy check: the kept branch only, pose by pose in floats (the branch test
+                # against the other branches is the dense check's; the margins below still apply)
+                parts = [solver.solve_branch(X[k:k + 1], start_branch) for k in range(grid.size)]
+                q_b, valid_b, why_b = (np.concatenate(a) for a in zip(*parts))
+                qs = self._continuation(grid, q_b[:, None, :], valid_b[:, None], why_b[:, None], q0, 0)
+            else:
+                if grid.size <= _LOOP_SOLVE_MAX:  # a few poses: the one-pose float solver beats numpy's
+                    parts = [solver.solve(X[k:k + 1]) for k in range(grid.size)]
+                    sol, valid, why = (np.concatenate(a) for a in zip(*parts))
+                else:
+                    sol, valid, why = solver.solve(X)
+                qs = self._continuation(grid, sol, valid, why, q0, start_branch)
             _, margins = solver.branch_and_margin(qs)
             k, m = np.unravel_index(int(np.argmin(margins)), margins.shape)
             if margins[k, m] < singular_tol:
@@ -348,7 +355,6 @@ class CartesianSegment(Segment):
         whole = getattr(self, "_whole", None)
         if whole is not None:
             whole.check_dense()
-            self.dense_checked = True
             return
         saved = (self._grid_s, self._grid_q, self._branch, getattr(self, "_grid_dq", None), self._prm)
         grid = np.linspace(0.0, 1.0, self._opts["check_points"])
@@ -366,7 +372,13 @@ class CartesianSegment(Segment):
                 self._grid_dq = dq
             if self._prm is not None:
                 self._kargs = (self._kargs[0], self._kargs[1], self._prm)
-        self.dense_checked = True
+        self._dense = True
+
+    @property
+    def dense_checked(self) -> bool:
+        """Whether the full construction check ran (for a part: on its whole)."""
+        whole = getattr(self, "_whole", None)
+        return self._dense or (whole is not None and whole.dense_checked)
 
     def _continuation(self, grid, sol, valid, why, q0, start_branch):
         """The IK continuation along the grid, vectorized: point k takes, among its valid solutions
@@ -676,7 +688,7 @@ class CartesianSegment(Segment):
         """The state of ``parent.sub(s0, s1)`` from the parent's construction grid (see :meth:`sub`)."""
         self._name, self._opts = parent._name, parent._opts
         self.robot, self.dof = parent.robot, parent.dof
-        self._pos, self._orient = parent._pos.sub(s0, s1), parent._orient.sub(s0, s1)
+        self._pos, self._orient = parent._pos.sub(s0, s1), _orient_part(parent._orient, s0, s1)
         self._solver, self._rows, self._position_only = parent._solver, parent._rows, parent._position_only
         self.translation_length = float(self._pos.length)
         self.rotation_angle = 0.0 if self._position_only else float(self._orient.angle)
@@ -696,13 +708,30 @@ class CartesianSegment(Segment):
         self._grid_list = self._grid_s.tolist()
         self._all_rows = parent._all_rows
         self._defer_verify = parent._defer_verify
-        self.dense_checked = parent.dense_checked
+        self._dense = parent.dense_checked
         self._whole = getattr(parent, "_whole", parent)  # a lazy part is checked by checking its whole
         self._prm = self._compiled_data()
 
     def __repr__(self):
         return (f"{self._name}({self.robot.name}, length={self.length:.6g} m, "
                 f"translation={self.translation_length:.6g} m, rotation={self.rotation_angle:.6g} rad)")
+
+
+def _orient_part(orient, s0, s1):
+    """``orient.sub(s0, s1)``; for a Slerp without its rotation_log: the part of R(s) = Exp(s r) R0 on
+    [s0, s1] is Exp(σ (s1 − s0) r) R(s0), the same axis (so the same K), r and angle scaled by s1 − s0."""
+    if type(orient) is not Slerp:
+        return orient.sub(s0, s1)
+    R = orient.eval(np.array([float(s0), float(s1)]))[0]
+    part = object.__new__(Slerp)
+    part.R0, part.R1 = R[0], R[1]
+    part.r = orient.r * (s1 - s0)
+    part.angle = orient.angle * (s1 - s0)
+    n = orient.r / orient.angle if orient.angle > 0 else np.zeros(3)
+    K = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
+    part._KR0 = K @ part.R0
+    part._K2R0 = K @ part._KR0
+    return part
 
 
 def _orientation(X0, X1, position_only):
