@@ -167,7 +167,12 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
                 if ins.kind in ("MoveJ", "MoveAbsJ"):
                     chord = float(np.linalg.norm(X[:3, 3] - p_prev))
                     t_full = float(np.max(np.abs(q - q_prev) / qd_max))
-                    frac = 1.0 if chord <= 1e-9 or t_full <= 0 else min(1.0, v * t_full / chord)
+                    frac = 1.0 if chord <= 1e-9 or t_full <= 0 else v * t_full / chord
+                    if frac > 1.0:
+                        notes.append(f"{ins.label}: {1e3 * v:g} mm/s asks more than the joint speed limits "
+                                     f"allow on this move (at most {1e3 * chord / t_full:.0f} mm/s); it moves at "
+                                     "full joint speed")
+                        frac = 1.0
                     moves.append(ResolvedMove("joint", q, X, None, frac, zone, 0.0, ins.label))
                 elif ins.kind == "MoveL":
                     moves.append(ResolvedMove("line", q, X, None, v, zone, 0.0, ins.label))

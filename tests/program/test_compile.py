@@ -99,4 +99,6 @@ def test_tool_and_movej_speed(puma):
     chord = np.linalg.norm(X[:3, 3] - puma.fk(q0)[:3, 3])
     t_full = np.max(np.abs(comp.q_targets[0] - q0) / puma.limits.qd_max)
     assert m.speed == pytest.approx(min(1.0, 0.2 * t_full / chord))
-    assert compile_program(prog, puma, speed=50.0).moves[0].speed == 1.0  # capped at full joint speed
+    fast = compile_program(prog, puma, speed=50.0)
+    assert fast.moves[0].speed == 1.0  # at full joint speed, and said so
+    assert any("asks more than the joint speed limits" in n for n in fast.notes)
