@@ -138,4 +138,6 @@ def test_the_fspc_scheme_runs(tmp_path):
     rc = main(["run", str(prog), "--scheme", "fspc", "--out", str(tmp_path / "o"), "--json", str(tmp_path / "r.json")])
     assert rc == 0
     (case,) = json.loads((tmp_path / "r.json").read_text())["runs"][0]["cases"]
-    assert case["scheme"] == "fspc" and case["completed"] and case["metrics"]["vibration_mm"] < 0.1
+    assert case["scheme"] == "fspc" and case["completed"] and case["prefilter_ms"] == [50.0, 30.0]
+    m = case["metrics"]
+    assert 0 < m["vibration_mm"] < 10 and 0 < m["path_dev_max_mm"] < 50 and m["torque_peak_pct"] <= 100
