@@ -32,5 +32,5 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_sim_realtime.py
 
 clean:
-	rm -rf $(VENV) demo-out .pytest_cache
+	rm -rf $(VENV) demo-out pitom-run .pytest_cache
 	find pitom -name __pycache__ -type d -prune -exec rm -rf {} +  # bytecode and numba caches (*.nbi, *.nbc)
