@@ -73,6 +73,14 @@ def _check_target(target, what, kind, name):
     return arr
 
 
+def _check_move(move, kind, speed_what, speed_hi=None):
+    """Check (and freeze) the name, target, speed and zone of a motion (MotionError naming it)."""
+    _check_name(move.name, kind)
+    object.__setattr__(move, "target", _check_target(move.target, "target", kind, move.name))
+    object.__setattr__(move, "speed", _check_number(move.speed, speed_what, kind, move.name, hi=speed_hi))
+    object.__setattr__(move, "zone", _check_number(move.zone, "zone [m]", kind, move.name, lo_open=False))
+
+
 @dataclass(frozen=True, eq=False)
 class MoveJ:
     """Joint-space line to ``target``; ``speed`` a fraction in (0, 1] of qd_max; ``zone`` [m]."""
@@ -85,11 +93,7 @@ class MoveJ:
     kind = "joint"
 
     def __post_init__(self):
-        _check_name(self.name, "MoveJ")
-        object.__setattr__(self, "target", _check_target(self.target, "target", "MoveJ", self.name))
-        object.__setattr__(self, "speed", _check_number(self.speed, "speed (fraction of qd_max)", "MoveJ",
-                                                        self.name, hi=1.0))
-        object.__setattr__(self, "zone", _check_number(self.zone, "zone [m]", "MoveJ", self.name, lo_open=False))
+        _check_move(self, "MoveJ", "speed (fraction of qd_max)", speed_hi=1.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,10 +108,7 @@ class MoveL:
     kind = "line"
 
     def __post_init__(self):
-        _check_name(self.name, "MoveL")
-        object.__setattr__(self, "target", _check_target(self.target, "target", "MoveL", self.name))
-        object.__setattr__(self, "speed", _check_number(self.speed, "speed [m/s]", "MoveL", self.name))
-        object.__setattr__(self, "zone", _check_number(self.zone, "zone [m]", "MoveL", self.name, lo_open=False))
+        _check_move(self, "MoveL", "speed [m/s]")
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,9 +135,7 @@ class MoveC:
             raise MotionError(f"{_label(None, self.name) if self.name else 'MoveC'}: via must be a (4, 4) pose "
                               f"or a (3,) point, got shape {via.shape}")
         object.__setattr__(self, "via", via)
-        object.__setattr__(self, "target", _check_target(self.target, "target", "MoveC", self.name))
-        object.__setattr__(self, "speed", _check_number(self.speed, "speed [m/s]", "MoveC", self.name))
-        object.__setattr__(self, "zone", _check_number(self.zone, "zone [m]", "MoveC", self.name, lo_open=False))
+        _check_move(self, "MoveC", "speed [m/s]")
 
 
 @dataclass(frozen=True, eq=False)
