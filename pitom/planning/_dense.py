@@ -29,6 +29,7 @@ import numba as nb
 import numpy as np
 
 _JIT = dict(cache=True, error_model="numpy")
+_MIN_INTERVALS = 2  # sample intervals per phase at least
 
 
 @nb.njit(**_JIT)
@@ -43,9 +44,9 @@ def positions(sh, k):
     t2 = (x_c - x_a) / v if x_c > x_a else 0.0
     t3 = 2.0 * (1.0 - x_c) / (v + sdf) if x_c < 1.0 else 0.0
     T = t1 + t2 + t3
-    n1 = max(2, int(math.ceil(k * t1 / T))) if t1 > 0.0 else 0
-    n2 = max(2, int(math.ceil(k * t2 / T))) if t2 > 0.0 else 0
-    n3 = max(2, int(math.ceil(k * t3 / T))) if t3 > 0.0 else 0
+    n1 = max(_MIN_INTERVALS, int(math.ceil(k * t1 / T))) if t1 > 0.0 else 0
+    n2 = max(_MIN_INTERVALS, int(math.ceil(k * t2 / T))) if t2 > 0.0 else 0
+    n3 = max(_MIN_INTERVALS, int(math.ceil(k * t3 / T))) if t3 > 0.0 else 0
     cap = n1 + n2 + n3 + 1
     pos = np.empty(cap)
     rpos = np.empty(cap + 3, np.int64)
@@ -340,7 +341,7 @@ def free_shape(sh, lam):
 
 
 @nb.njit(**_JIT)
-def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, nsub):
+def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, nsub, cpos, cneg):
     """(sampled torque ratio, torque ratio with the inter-sample estimate, joint-speed bound ratio, the
     estimate per joint (dof,)) of the
     TVP sh on the ordered sample rows (rs, rph, ...) and the extra rows (xs, ...: both sides of the joint
@@ -370,15 +371,32 @@ def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, 
     for r in range(R_):
         for i in range(dof):
             est_j[i] = max(est_j[i], abs(r_[r, i]))
+    # the curvature of the smooth part: the ratio without the Coulomb term r f_c(sign f'_i), which only jumps
+    curv_rev = np.zeros(dof)
+    sm = np.empty((R_, dof))
+    for r in range(R_):
+        for i in range(dof):
+            f = DQ[r, i]
+            sm[r, i] = r_[r, i] - (cpos[i] if f > 0 else (cneg[i] if f < 0 else 0.0)) / tau[i]
     for r in range(1, R_ - 1):
         if rph[r - 1] != rph[r] or rph[r + 1] != rph[r] or rs[r - 1] >= rs[r] or rs[r] >= rs[r + 1]:
             continue
         for i in range(dof):
             a, b, c = DQ[r - 1, i], DQ[r, i], DQ[r + 1, i]
-            if not ((a > 0 and b > 0 and c > 0) or (a < 0 and b < 0 and c < 0) or (a == 0 and b == 0 and c == 0)):
-                continue
-            curv = abs(r_[r - 1, i] - 2 * r_[r, i] + r_[r + 1, i]) / 8.0
+            curv = abs(sm[r - 1, i] - 2 * sm[r, i] + sm[r + 1, i]) / 8.0
             x = max(abs(r_[r - 1, i]), abs(r_[r, i]), abs(r_[r + 1, i])) + curv
+            if not ((a > 0 and b > 0 and c > 0) or (a < 0 and b < 0 and c < 0) or (a == 0 and b == 0 and c == 0)):
+                # a reversal among the three: its one-sided rows (below) carry the jump; the curvature here
+                # is that of the smooth part, added to those rows
+                curv_rev[i] = max(curv_rev[i], curv)
+            est = max(est, x)
+            est_j[i] = max(est_j[i], x)
+    for r in range(xs.size):  # the reversal rows with the curvature of the smooth part beside them
+        u, _, sdd = _u_at(sh, xph[r], xs[r])
+        u = max(u, 0.0)
+        sd = math.sqrt(u)
+        for i in range(dof):
+            x = abs((XM[r, i] * sdd + XB[r, i] * u + XD[r, i] * sd + XE[r, i]) / tau[i]) + curv_rev[i]
             est = max(est, x)
             est_j[i] = max(est_j[i], x)
     S, Ph, F, Jn = _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0)

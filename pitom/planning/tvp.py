@@ -1938,7 +1938,7 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
         lim = tau
         for _step in range(4):  # solve; while the estimate between samples exceeds the bound, tighten and solve again
             shp, worst, est, vr, est_j = _dense_solve(base, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B,
-                                                      D, E, xs, xph, XM, XB, XD, XE, lim, tau, qd)
+                                                      D, E, xs, xph, XM, XB, XD, XE, lim, tau, qd, cpos, cneg)
             if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
                 break
             # the samples' own limit lowered by the estimated excess between them, per joint (no new samples)
@@ -1972,7 +1972,7 @@ def _raise_no_dense_scale(s, E, lim):
 
 
 def _dense_solve(shp, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, lim,
-                 tau, qd):
+                 tau, qd, cpos, cneg):
     """The largest TVP of the fixed (else free) family of ``shp`` whose sampled torques are within ``lim``
     and whose joint-speed bound is within q̇_max, and its measure against ``tau``:
     (shape, sampled ratio, ratio with the inter-sample estimate, speed ratio, estimate per joint)."""
@@ -1993,13 +1993,13 @@ def _dense_solve(shp, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B
         done = new is shp
         shp = new
         worst, est, vr, est_j = _dense.measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd,
-                                               _DENSE_NSUB)
+                                               _DENSE_NSUB, cpos, cneg)
         if done or vr <= 1.0 + 1e-12:
             break
     if 1.0 + 1e-12 < vr <= 1.0 + 1e-6:  # the Newton-refined speed maxima moved with the shape: scale by λ (5.25)
         shp = _dense.free_shape(shp, (1.0 - 1e-12) / vr)
         worst, est, vr, est_j = _dense.measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd,
-                                               _DENSE_NSUB)
+                                               _DENSE_NSUB, cpos, cneg)
     return shp, worst, est, vr, est_j
 
 
