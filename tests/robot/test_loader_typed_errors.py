@@ -97,7 +97,7 @@ def test_wrong_types_name_the_key(tmp_path, planar, edit, match):
      ("stiffness = [163060.0, 52768.0]", "stiffness = [163060.0, 1e200]", r"\[drive\] stiffness\[1\]"),
      ("motor_inertia = [0.909e-3, 0.169e-3]", "motor_inertia = [1e-320, 0.169e-3]", r"\[drive\] motor_inertia\[0\] = .* below"),
      ("horizontal = [0.0, 0.0]", "horizontal = [0.0, -1e300]", r"\[configurations\] horizontal\[1\]"),
-     ("gravity = [0.0, -9.81, 0.0]", "gravity = [0.0, -1e300, 0.0]", r"\[robot\] gravity\[1\]")],
+     ("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, -1e300]", r"\[robot\] gravity\[2\]")],
 )
 def test_overflowing_numbers_are_rejected_at_load_naming_the_key(tmp_path, planar, old, new, key):
     assert old in planar
