@@ -37,7 +37,44 @@ def _cases(planar2, puma560, n, seed):
         yield robot, path, sd0, sdf
 
 
+def _lagrange_case(rng, K, N, M):
+    """(x, invl, s, V, W): K Lagrange nodes x, their 1/∏(x_j − x_k), N points s, values V (K, 4M) and the
+    weights W (N, K) of _Predictor.weights written out."""
+    V = rng.normal(size=(K, 4 * M))
+    x = np.sort(rng.uniform(0, 1, K))
+    s = rng.uniform(0, 1, N)
+    invl = 1.0 / np.array([np.prod([x[j] - x[k] for k in range(K) if k != j]) for j in range(K)])
+    W = np.empty((N, K))
+    for j in range(K):
+        others = [k for k in range(K) if k != j]
+        w = invl[j] * (s - x[others[0]])
+        for k in others[1:]:
+            w *= s - x[k]
+        W[:, j] = w
+    return x, invl, s, V, W
+
+
+def _blas_rounds_like_the_kernels() -> bool:
+    """True where numpy's matrix product (the BLAS build's kernel) rounds as the compiled FMA chain does.
+
+    The Python twin of the planner computes the predictor with ``W @ V``; it is bit-identical to the
+    kernels only on BLAS builds whose small-product kernel is that FMA chain (OpenBLAS' Haswell/Zen
+    kernels), not on others (e.g. OPENBLAS_CORETYPE=Sandybridge, as ``make test-portable`` runs)."""
+    rng = np.random.default_rng(5)
+    for K, N, M in ((2, 8, 2), (3, 63, 6), (4, 257, 24)):
+        x, invl, s, V, W = _lagrange_case(rng, K, N, M)
+        if not np.array_equal(_core._lagrange_t(x, invl, s, V, 0, 4 * M).T, W @ V):
+            return False
+    return True
+
+
 def test_kernels_equal_python_reference_on_seeded_plans(planar2, puma560, cross_check):
+    """Bit-identity of the kernels and their Python twin: a property only where the twin's matrix
+    products round as the kernels' FMA chain (checked first; elsewhere the contract tests and the
+    recorded plans to 1e-12 carry the comparison)."""
+    if not _blas_rounds_like_the_kernels():
+        pytest.skip("this BLAS build rounds W @ V differently from the kernels' FMA chain, so the Python twin "
+                    "cannot be bit-identical here (see test_lagrange_product_equals_numpy_matmul for the bound)")
     n_plans = n_err = 0
     cases = {c: 0 for c in tvp.TuningCase}
     for robot, path, sd0, sdf in _cases(planar2, puma560, 16, 20261214):
@@ -83,22 +120,23 @@ def test_plan_fields_complete(planar2):
 
 
 def test_lagrange_product_equals_numpy_matmul():
+    """The compiled Lagrange product equals W @ V to rounding: each entry is a K-term dot product, whose
+    forward error is at most γ_K Σ|w||v| (γ_K = K·u/(1 − K·u), u = 2⁻⁵³) in each of the two evaluations,
+    so they differ by at most 2γ_K (|W| @ |V|) — bit-identity holds only on FMA BLAS kernels."""
     rng = np.random.default_rng(5)
+    u = np.finfo(float).eps / 2
     for K in (2, 3, 4):
+        gamma = K * u / (1 - K * u)
         for N in (2, 8, 63, 257):
             for M in (2, 6, 8, 24):
-                V = rng.normal(size=(K, 4 * M))
-                x = np.sort(rng.uniform(0, 1, K))
-                s = rng.uniform(0, 1, N)
-                invl = 1.0 / np.array([np.prod([x[j] - x[k] for k in range(K) if k != j]) for j in range(K)])
-                W = np.empty((N, K))  # _Predictor.weights, written out
-                for j in range(K):
-                    w = invl[j] * (s - x[[k for k in range(K) if k != j][0]])
-                    for k in [k for k in range(K) if k != j][1:]:
-                        w *= s - x[k]
-                    W[:, j] = w
-                assert np.array_equal(_core._lagrange_t(x, invl, s, V, 0, 4 * M).T, W @ V)
-                assert np.array_equal(_core._lagrange_t(x, invl, s, V, 3 * M, 4 * M).T, W @ V[:, 3 * M:])
+                x, invl, s, V, W = _lagrange_case(rng, K, N, M)
+                bound = 2 * gamma * (np.abs(W) @ np.abs(V))
+                # the weights themselves carry K rounding steps each: a relative K·u on every w
+                bound += 2 * K * u * (np.abs(W) @ np.abs(V))
+                for lo in (0, 3 * M):
+                    got = _core._lagrange_t(x, invl, s, V, lo, 4 * M).T
+                    assert np.all(np.abs(got - W @ V[:, lo:]) <= bound[:, lo:])
+                assert not np.all(bound == 0)
 
 
 def test_pow_is_libm_pow_not_a_product():
