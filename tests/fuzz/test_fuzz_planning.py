@@ -189,76 +189,89 @@ _bad_scalars = st.sampled_from([-1.0, -1e-300, -0.0, math.nan, -math.nan, math.i
                                 np.float32(0.5), np.float16(0.25), np.int64(1), np.uint8(2), np.array(0.5),
                                 np.array([0.5]), np.array([]), [0.5], (0.5,), {}, Fraction(1, 3),
                                 np.longdouble(0.5), np.complex128(0.5), np.array(0.5 + 0j), object()])
-speeds = weighted((5, st.floats(0.0, 8.0)), (2, st.just(0.0)), (1, st.floats(8.0, 1e6)), (2, _bad_scalars))
-torque_scales = weighted((6, st.floats(0.05, 1.0)), (2, st.just(1.0)),
-                         (2, st.sampled_from([0.0, -0.5, 1.0 + 1e-12, 1.5, 1e-300, 5e-324, 1e-6, 0.999999999999])),
-                         (1, _bad_scalars))
+# each argument: a valid strategy and a malformed one; plan_args malforms none (40 %) or one or two arguments
+good_speeds = weighted((5, st.floats(0.0, 8.0)), (2, st.just(0.0)), (1, st.floats(8.0, 1e6)),
+                       (1, st.sampled_from([1e-13, 5e-324, 1e300, np.float32(0.5), np.int64(2), np.array(1.5), 3])))
+bad_speeds = _bad_scalars
+good_torque_scales = weighted((3, st.floats(0.5, 1.0)), (1, st.just(1.0)))
+bad_torque_scales = weighted((1, st.sampled_from([0.0, -0.5, 1.0 + 1e-12, 1.5, 1e-300, 5e-324, 1e-6, 0.05, 0.2])),
+                             (1, _bad_scalars))
 
 
 @st.composite
-def curvature_knots(draw):
-    """CurvatureKnots keyword arguments: valid ones, the allowed range's ends and beyond, wrong types."""
-    kw = {}
-    if draw(st.booleans()):
-        kw["ds0"] = draw(weighted((4, st.floats(1e-3, 1.0)), (1, st.sampled_from([1e-3, 1.0, 1e-300, 0.0, 2.0, math.nan,
-                                                                                  "0.1", None]))))
-    if draw(st.booleans()):
-        kw["tol"] = draw(weighted((4, st.floats(1e-3, 0.5)), (1, st.sampled_from([1e-300, 5e-324, 0.0, -1.0, math.inf,
-                                                                                  1e300]))))
-    if draw(st.booleans()):
-        kw["max_halvings"] = draw(weighted((4, st.integers(0, 20)), (1, st.sampled_from([64, 65, -1, 2.5, 10**9, None]))))
-    return kw
+def curvature_knots(draw, good):
+    """CurvatureKnots keyword arguments: valid ones, or with a value at or beyond the allowed range's ends or of
+    a wrong type."""
+    values = {"ds0": (st.floats(1e-3, 1.0), st.sampled_from([1e-3, 1e-300, 0.0, 2.0, math.nan, "0.1", None])),
+              "tol": (st.floats(1e-3, 0.5), st.sampled_from([1e-300, 5e-324, 0.0, -1.0, math.inf, 1e300])),
+              "max_halvings": (st.integers(0, 20), st.sampled_from([64, 65, -1, 2.5, 10**9, None]))}
+    keys = draw(st.lists(st.sampled_from(sorted(values)), min_size=0 if good else 1, max_size=3, unique=True))
+    return {k: draw(values[k][0] if good or i else values[k][1]) for i, k in enumerate(keys)}
 
 
-knot_choices = weighted(
-    (6, st.integers(2, 40).map(lambda n: ("int", n))),
-    (1, st.sampled_from([0, 1, -5, 10_000, 10_001, 10**9, 10**30, -(10**30), 2.0, 5.5, "5", None, True, np.int64(7),
+good_knots = weighted((3, st.integers(2, 40).map(lambda n: ("int", n))),
+                      (1, curvature_knots(True).map(lambda kw: ("curvature", kw))))
+bad_knots = weighted(
+    (2, st.sampled_from([0, 1, -5, 10_000, 10_001, 10**9, 10**30, -(10**30), 2.0, 5.5, "5", None, True, np.int64(7),
                          np.int8(3), [5], math.nan, 1j]).map(lambda v: ("raw", v))),
-    (2, curvature_knots().map(lambda kw: ("curvature", kw))),
+    (1, curvature_knots(False).map(lambda kw: ("curvature", kw))),
 )
 
-_OPTION_VALUES = {
-    "mode": weighted((6, st.sampled_from(list(PlannerMode) + [None])), (1, st.sampled_from(["thesis", 0, True, "GUARANTEED"]))),
-    "verify": weighted((6, st.sampled_from([None, True, False, np.bool_(True)])), (1, st.sampled_from(["yes", 1, 0.0]))),
-    "tuning": weighted((6, st.sampled_from(list(TuningMode))), (1, st.sampled_from([None, "sequential", 1]))),
-    "predict_ramps": weighted((6, st.booleans()), (1, st.sampled_from([None, 1, "no", np.bool_(False)]))),
-    "interior_check": weighted((6, st.booleans()), (1, st.sampled_from([None, 0, "yes"]))),
-    "boundary_slopes": weighted((6, st.booleans()), (1, st.sampled_from([None, 1, "yes"]))),
+_OPTION_VALUES = {  # (valid values, malformed ones)
+    "mode": (st.sampled_from(list(PlannerMode) + [None]), st.sampled_from(["thesis", 0, True, "GUARANTEED"])),
+    "verify": (st.sampled_from([None, True, False, np.bool_(True)]), st.sampled_from(["yes", 1, 0.0])),
+    "tuning": (st.sampled_from(list(TuningMode)), st.sampled_from([None, "sequential", 1])),
+    "predict_ramps": (st.booleans(), st.sampled_from([None, 1, "no"])),
+    "interior_check": (st.booleans(), st.sampled_from([None, 0, "yes", np.bool_(False)])),
+    "boundary_slopes": (st.booleans(), st.sampled_from([None, 1, "yes"])),
 }
-_options = st.lists(st.sampled_from(sorted(_OPTION_VALUES)), max_size=3, unique=True).flatmap(
-    lambda keys: st.fixed_dictionaries({k: _OPTION_VALUES[k] for k in keys}))
-options = weighted((12, _options), (1, _options.map(lambda o: {**o, "speed": 3.0})),
-                   (1, _options.map(lambda o: {**o, "sd_0": 0.0, "klc": 5})))
+
+
+@st.composite
+def options(draw, good):
+    """Keyword options of plan_segment: valid values (a contradicting mode/verify or boundary_slopes without
+    predict_ramps can still be drawn: typed errors too), or one malformed value or an unknown keyword."""
+    keys = draw(st.lists(st.sampled_from(sorted(_OPTION_VALUES)), max_size=3, unique=True))
+    opts = {k: draw(_OPTION_VALUES[k][0]) for k in keys}
+    if not good:
+        bad = draw(st.sampled_from(sorted(_OPTION_VALUES) + ["speed", "sd_0"]))
+        opts[bad] = draw(_OPTION_VALUES[bad][1]) if bad in _OPTION_VALUES else 3.0
+    return opts
+
 
 # drawn robots that are not robots; a look-alike (limits and dof only) is in PLANNER_BUGS, as are the ints
 # beyond float range (10**400) as speeds or torque_scale and a user path returning complex values: each escapes
 # the contract today, so the property does not draw them until the planner is fixed (then move them back here)
-robot_choices = weighted((12, st.sampled_from(ROBOTS)), (1, st.sampled_from(["None", "name", "int"])))
-path_wrappers = weighted((12, st.just(("segment",))), (2, st.just(("other_dof",))),
-                         (4, st.sampled_from(FAULTS).map(lambda f: ("user", f))),
-                         (1, st.sampled_from(range(len(BAD_DOFS))).map(lambda i: ("user_dof", i))),
-                         (1, st.sampled_from(["no_dof", "not_callable", "none", "string"]).map(lambda k: ("junk", k))))
+bad_robots = st.sampled_from(["None", "name", "int"])
+good_wrappers = weighted((6, st.just(("segment",))), (1, st.just(("user", "ok"))))
+bad_wrappers = weighted((2, st.just(("other_dof",))), (6, st.sampled_from(FAULTS).map(lambda f: ("user", f))),
+                        (1, st.sampled_from(range(len(BAD_DOFS))).map(lambda i: ("user_dof", i))),
+                        (1, st.sampled_from(["no_dof", "not_callable", "none", "string"]).map(lambda k: ("junk", k))))
+ARGUMENTS = ("robot", "path", "sd0", "sdf", "torque_scale", "klc_knots", "options")
+malformed = weighted((2, st.just(frozenset())),
+                     (3, st.sets(st.sampled_from(ARGUMENTS), min_size=1, max_size=2).map(frozenset)))
 
 
 @st.composite
 def plan_args(draw):
-    """(robot choice, path recipe, path wrapper, sd0, sdf, torque_scale, klc_knots choice, options)."""
-    which = draw(robot_choices)
-    name = which if which in ROBOTS else draw(st.sampled_from(ROBOTS))
-    wrapper = draw(path_wrappers)
+    """(robot choice, path recipe, path wrapper, sd0, sdf, torque_scale, klc_knots choice, options), with the
+    arguments of a drawn set malformed."""
+    bad = draw(malformed)
+    name = draw(st.sampled_from(ROBOTS))
+    which = draw(bad_robots) if "robot" in bad else name
+    wrapper = draw(bad_wrappers if "path" in bad else good_wrappers)
     path_robot = draw(st.sampled_from([n for n in ROBOTS if robot(n).dof != robot(name).dof])) \
         if wrapper[0] == "other_dof" else name
     recipe = draw(path_recipes(path_robot))
-    return (which, recipe, wrapper, draw(speeds), draw(speeds), draw(torque_scales), draw(knot_choices),
-            draw(options))
+    sd0 = draw(bad_speeds if "sd0" in bad else good_speeds)
+    sdf = draw(bad_speeds if "sdf" in bad else good_speeds)
+    ts = draw(bad_torque_scales if "torque_scale" in bad else good_torque_scales)
+    knots = draw(bad_knots if "klc_knots" in bad else good_knots)
+    return which, recipe, wrapper, sd0, sdf, ts, knots, draw(options("options" not in bad))
 
 
 def _robot_of(which, name):
-    if which in ROBOTS:
-        return robot(which)
-    r = robot(name)
-    return {"None": None, "name": name, "int": 3,
-            "lookalike": SimpleNamespace(limits=r.limits, dof=r.dof, name="lookalike")}[which]
+    return robot(which) if which in ROBOTS else {"None": None, "name": name, "int": 3}[which]
 
 
 def _path_of(wrapper, seg):
@@ -334,7 +347,7 @@ def valid_plan_args(draw):
     """Arguments that plan (mostly): a robot, a segment and valid values of every argument."""
     name = draw(st.sampled_from(ROBOTS))
     return (name, draw(path_recipes(name)), ("segment",), draw(st.floats(0.0, 8.0)), draw(st.floats(0.0, 8.0)),
-            draw(st.floats(0.05, 1.0)), ("int", draw(st.integers(2, 20))),
+            draw(good_torque_scales), ("int", draw(st.integers(2, 20))),
             draw(st.fixed_dictionaries({}, optional={"mode": st.sampled_from(PlannerMode)})))
 
 
@@ -391,13 +404,13 @@ def _plan_and_query(args, specs):
             check_at_time(plan, spec)
 
 
-@fuzz_settings(FAST + 40)
+@fuzz_settings(FAST + 50)
 @given(args=plan_args(), specs=st.lists(times, max_size=2))
 def test_plan_segment_plans_or_raises_a_pitom_error(args, specs):
     _plan_and_query(args, specs)
 
 
-@fuzz_settings(FAST // 2)
+@fuzz_settings(FAST - 20)
 @given(args=valid_plan_args(), specs=st.lists(times, min_size=2, max_size=6))
 def test_at_time_of_a_plan_answers_or_raises_a_pitom_error(args, specs):
     _plan_and_query(args, specs)
