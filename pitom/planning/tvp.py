@@ -171,11 +171,11 @@ class TVPPlan:
 
         Raises PlanningError for t outside [0, duration] (beyond 1e-12 relative) or non-finite t.
         """
-        scalar = np.ndim(t) == 0
         try:
             raw = np.asarray(t)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError):  # e.g. a ragged list
             raw = np.asarray(None)
+        scalar = raw.ndim == 0
         if raw.dtype.kind not in "iuf":  # complex, bool, str, object: not a time
             raise PlanningError(f"at_time: t must be a real number or array of them [s], got {type(t).__name__} "
                                 f"{_short(t)}")
@@ -312,7 +312,11 @@ def _check_scalar(name, value, lo=0.0, inclusive=True):
         real = True
     if not real:
         raise PlanningError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an int beyond the float range (e.g. 10**400)
+        raise PlanningError(f"{name} must be finite and {'>=' if inclusive else '>'} {lo}, got an integer of "
+                            f"{len(str(abs(int(value))))} digits, beyond the float range") from None
     if not np.isfinite(v) or (v < lo if inclusive else v <= lo):
         raise PlanningError(f"{name} must be finite and {'>=' if inclusive else '>'} {lo}, got {value!r}")
     return v
@@ -340,7 +344,11 @@ def _check_path_output(path, out, s):
     res = []
     for name, label, a in zip(("q", "f'", "f''"), ("position q(s)", "tangent f'(s)", "curvature f''(s)"), out):
         try:
-            arr = np.asarray(a, dtype=float)
+            raw = np.asarray(a)
+            if raw.dtype.kind == "c":  # never cast a complex value to real silently
+                raise PathError(f"path.evaluate returned a complex {name} ({raw.dtype}), expected a float array "
+                                f"of shape {shape}")
+            arr = np.asarray(raw, dtype=float)
         except (TypeError, ValueError):
             raise PathError(f"path.evaluate returned {name} = {_short(a)}, expected a float array of shape {shape}") from None
         if arr.shape != shape:
@@ -832,7 +840,7 @@ def plan_segment(
         raise PlanningError(f"plan_segment: unknown keyword argument(s) {', '.join(sorted(unknown))} (allowed: "
                             "torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, "
                             "boundary_slopes)")
-    if not hasattr(robot, "limits") or not hasattr(robot, "dof"):
+    if not all(hasattr(robot, a) for a in ("limits", "dof", "model", "drive")):  # what the planner reads
         raise PlanningError(f"plan_segment: robot must be a pitom Robot (load_robot(...)), got {type(robot).__name__}")
     sd0 = _boundary_speed("sd0", sd0)
     sdf = _boundary_speed("sdf", sdf)

@@ -30,7 +30,7 @@ A ComplexWarning (a complex value silently cast to real) is a failure too: bad i
 error, never a silent cast (issue 10).
 
 Inputs found escaping the contract are kept at the end as strict xfails naming the input and the
-exception (``PLANNER_BUGS``): once the planner is fixed, strict xfail reports XPASS and the marker goes.
+exception (``PLANNER_BUGS``), each now a regression test.
 """
 
 from __future__ import annotations
@@ -463,8 +463,8 @@ def _huge_int(argument):
     return case
 
 
-# Inputs the fuzz property found escaping the contract in pitom/planning (the planner work's, not this
-# branch's): (id, builder of (call, positional arguments, keywords), the exception raised today, reason).
+# Inputs the fuzz property found escaping the contract in pitom/planning, fixed since (regressions):
+# (id, builder of (call, positional arguments, keywords), the exception raised before the fix, reason).
 PLANNER_BUGS = [
     ("sd0=10**400", _huge_int("sd0"), OverflowError,
      "tvp._check_scalar: float(10**400) raises OverflowError 'int too large to convert to float' (sd0=10**400)"),
@@ -484,11 +484,10 @@ PLANNER_BUGS = [
 ]
 
 
-@pytest.mark.parametrize("build", [
-    pytest.param(b, marks=pytest.mark.xfail(strict=True, raises=exc, reason=reason), id=i)
-    for i, b, exc, reason in PLANNER_BUGS])
+@pytest.mark.parametrize("build", [pytest.param(b, id=i) for i, b, _exc, _reason in PLANNER_BUGS])
 def test_planner_bug_regressions(build):
-    """Each found input gets a PitomError within the time contract (xfail until the planner is fixed)."""
+    """Each input the fuzzing found escaping (the exception it raised before the fix is kept in
+    PLANNER_BUGS) now gets a PitomError within the time contract."""
     fn, args, kw = build()
     _, err = call(fn, *args, **kw)
     assert isinstance(err, PitomError), err

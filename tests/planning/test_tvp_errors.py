@@ -39,7 +39,8 @@ def test_dof_mismatch(planar2, puma560):
 def test_non_positive_limits(planar2, field, value):
     lim = {"tau_max": np.array(planar2.limits.tau_max), "qd_max": np.array(planar2.limits.qd_max)}
     lim[field][1] = value
-    fake = types.SimpleNamespace(dof=2, name="fake", limits=types.SimpleNamespace(**lim))
+    fake = types.SimpleNamespace(dof=2, name="fake", model=planar2.model, drive=planar2.drive,
+                                 limits=types.SimpleNamespace(**lim))
     with pytest.raises(PlanningError, match=field):
         plan_segment(fake, JointLine([0.0, 1.0], [0.5, 0.5]))
 
