@@ -49,7 +49,7 @@ import pinocchio as pin
 from scipy.linalg.lapack import dgesv as _gesv, dgetrf as _getrf, dgetrs as _getrs
 
 from ..errors import PathError
-from ..robot import _kernels
+from ..robot import Robot, _kernels
 from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, _pose_residual, pose_error, solver_for
 from . import _compiled
 from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp, hermite
@@ -57,7 +57,7 @@ from .segment import Segment, check_s, check_scalar, check_vector, real_array
 
 
 #: the largest construction grid (a 10⁵-point check takes about a second; issue 10: 10⁷ never returned)
-CHECK_POINTS_MAX = 100_001
+CHECK_POINTS_MAX = 10_001  # 0.11 s of CPU on puma560 (OPW); beyond it a call may exceed the 1 s contract
 _DEFAULTS = dict(check_points=201, rotation_length=0.1, singular_tol=1e-3, method=IKMethod.AUTO, start_tol=1e-6,
                  lazy_check=False)
 #: construction grid of a lazily checked segment: 9 even points, the planner's 5 KLC knots among them
@@ -739,6 +739,9 @@ def _orientation(X0, X1, position_only):
 
 
 def _pose_arg(robot, X, what):
+    if not isinstance(robot, Robot):  # every Cartesian constructor reads its poses here first
+        raise PathError(f"{what.split()[0]}: robot must be a pitom Robot (pitom.load_robot), got "
+                        f"{type(robot).__name__} {robot!r:.60}")
     X = real_array(X, f"{what} must be a (4, 4) pose of real numbers")
     if solver_for(robot).kind == "planar2r" and X.shape == (3,):
         T = np.eye(4)

@@ -1,6 +1,6 @@
-"""Inputs the fuzz properties found escaping the contract in code this branch does not own (issue 10,
-item 3; pitom/path/cartesian.py belongs to the motion work). Each is xfail(strict=True) with the exception
-it raises today: once fixed, the test passes, strict xfail reports it, and the marker is removed."""
+"""Inputs the fuzz properties found escaping the contract in pitom/path/cartesian.py (issue 10, item 3),
+fixed since: regression tests (before the fix: TypeError from solver_for, and a 10**5-point check that ran
+past the 1 s contract)."""
 
 from __future__ import annotations
 
@@ -39,8 +39,6 @@ def _line_args():
     return r, r.fk(q), r.fk(q + 0.1), q
 
 
-@pytest.mark.xfail(strict=True, raises=TypeError,
-                   reason="cartesian.py: a robot that is not a Robot reaches weakref/solver_for (TypeError)")
 @pytest.mark.parametrize("bad", ["puma560", None, 3])
 def test_cartesian_segments_with_a_robot_that_is_not_a_robot(bad):
     _, X0, X1, q = _line_args()
@@ -52,9 +50,6 @@ def test_cartesian_segments_with_a_robot_that_is_not_a_robot(bad):
         CartesianBezier(bad, X0, X1, [0.5 * (X0[:3, 3] + X1[:3, 3]) + 0.01], q)
 
 
-@pytest.mark.xfail(strict=True, raises=Overran,
-                   reason="cartesian.py: check_points = 10**5 is accepted (uncapped here, CHECK_POINTS_MAX = 100001 "
-                          "on main) and takes longer than the 1 s contract (the cap is the motion work's)")
 def test_an_absurd_check_point_count_is_refused_up_front():
     r, X0, X1, q = _line_args()
     t0 = time.perf_counter()

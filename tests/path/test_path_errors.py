@@ -152,11 +152,11 @@ def test_options_are_validated(robots):
         with pytest.raises(PathError, match="singular_tol must be a finite number > 0"):
             CartesianLine(robot, X0, X1, q0, singular_tol=tol)
     for n in (3.9, 2, "a", 201.0, None, True, -5):
-        with pytest.raises(PathError, match=r"check_points must be an integer in \[3, 100001\]"):
+        with pytest.raises(PathError, match=r"check_points must be an integer in \[3, 10001\]"):
             CartesianLine(robot, X0, X1, q0, check_points=n)
     # issue 10: an absurd grid is refused up front with the allowed range (10**7 never returned)
     for n in (10**7, 10**5 + 2, 2**63):
-        with pytest.raises(PathError, match=r"check_points must be an integer in \[3, 100001\], got"):
+        with pytest.raises(PathError, match=r"check_points must be an integer in \[3, 10001\], got"):
             CartesianLine(robot, X0, X1, q0, check_points=n)
     for ell in (np.nan, 0.0, "a"):
         with pytest.raises(PathError, match="rotation_length must be a finite number > 0"):
