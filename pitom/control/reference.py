@@ -60,6 +60,13 @@ class TrajectoryReference:
 
     ``sample(t)`` returns the row nearest t/period (t < 0 raises); after the table the final pose
     at rest. ``duration`` [s]: when the reference is at rest (filter delay and lag included).
+    ``planned`` (3, K, dof): the unfiltered q, q̇, q̈ on the grid ``t`` (with a filter: its input,
+    held at the final pose over the rows after the end). ``planned_end`` [s]: t_{K−1}, the first
+    tick ≥ the source's duration, from which the planned samples are at rest. ``rest_time`` [s]:
+    the first tick from which the served q is at its final pose, ``planned_end`` + the filter's
+    delay and lag (``duration`` ≤ ``rest_time`` < ``duration`` + period); the derivatives the
+    double SMA's central differences give come to rest up to 2·lag ticks after it, and the table
+    holds rows until all carried orders are at rest.
     ``start_state(robot)``: the static plant state [q, 0, q_m, 0] holding the first sample's q
     against gravity (q_m = r(q + K⁻¹G(q)), the springs carry G), the state a plant at rest there has.
     """
@@ -108,7 +115,12 @@ class TrajectoryReference:
         self.t = t
         self.derivs = derivs[: self.order + 1]
         self.derivs.setflags(write=False)
-        self.duration = float(dur + ((n_len + lag) * T if filter is not None else 0.0))
+        self.planned = planned if filter is None else padded
+        self.planned.setflags(write=False)
+        delay = (n_len + lag) * T if filter is not None else 0.0
+        self.duration = float(dur + delay)
+        self.planned_end = float(t[K - 1])
+        self.rest_time = float(self.planned_end + delay)
         self._rest = [self.derivs[0, -1].copy()] + [np.zeros_like(self.derivs[0, -1])] * self.order
 
     def sample(self, t: float) -> ReferenceSample:

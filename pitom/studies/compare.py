@@ -194,35 +194,6 @@ class Setup:
 
 
 @dataclass(frozen=True, eq=False)
-class ReferenceTable:
-    """A joint reference on the trajectory grid: ``t`` (K,) [s], ``derivs`` (orders, K, dof) with
-    q [rad], q̇ [rad/s], q̈ [rad/s²] (and q⁽³⁾, q⁽⁴⁾); ``planned`` (3, K, dof) the unfiltered q, q̇, q̈
-    on the same grid; ``t_end`` when the filtered reference is at rest; ``planned_end`` when the
-    planned one is."""
-
-    t: np.ndarray
-    derivs: np.ndarray
-    planned: np.ndarray
-    t_end: float
-    planned_end: float
-
-    def function(self):
-        """``fn(t) -> (q, q̇, q̈, ...)`` for :class:`pitom.control.FunctionReference` (t on the grid;
-        after the end the final pose at rest)."""
-        T = self.t[1] - self.t[0]
-        last = self.derivs.shape[1] - 1
-        rest = [self.derivs[0, -1]] + [np.zeros_like(self.derivs[0, -1])] * (self.derivs.shape[0] - 1)
-
-        def fn(t):
-            k = int(round(t / T))
-            if k > last:
-                return tuple(rest)
-            return tuple(self.derivs[:, k])
-
-        return fn
-
-
-@dataclass(frozen=True, eq=False)
 class CaseResult:
     """One case: the metrics (see the module docstring) and what the figures need."""
 
@@ -242,7 +213,7 @@ class CaseResult:
     ref_distortion: float  # [m]
     completed: bool
     stop_message: str
-    reference: ReferenceTable
+    reference: object  # the pitom.control.TrajectoryReference served to the servo
     log: object = field(repr=False)
     tcp: np.ndarray = field(repr=False)  # (N, 3) TCP relative to its start, shifted onto the planned start
     motor_error: np.ndarray = field(repr=False)  # (K, dof) e_m / r at the trajectory ticks
@@ -301,47 +272,6 @@ def setup(options: StudyOptions = StudyOptions()) -> Setup:
     return Setup(robot=robot, path=path, q0=q0, tvp=tvp, scurve=sc, f_n1=f_n1, planned_tcp=planned_tcp)
 
 
-def planned_samples(path, law, duration: float, T: float = TRAJECTORY_PERIOD):
-    """(t (K,), [q, q̇, q̈] (3, K, dof)) of q(t) = f(s(t)) on the grid t_k = kT up to the first tick
-    ≥ duration: q̇ = f′ṡ, q̈ = f′s̈ + f″ṡ² (5.2)."""
-    K = int(math.ceil(duration / T - 1e-9)) + 1
-    t = np.arange(K) * T
-    s, sd, sdd = law(np.minimum(t, duration))[:3]
-    s = np.clip(s, 0.0, 1.0)
-    done = t >= duration
-    sd = np.where(done, 0.0, sd)
-    sdd = np.where(done, 0.0, sdd)
-    q, dq, ddq = path.evaluate(s)
-    return t, np.stack([q, dq * sd[:, None], dq * sdd[:, None] + ddq * (sd**2)[:, None]])
-
-
-def filtered_reference(planned_t, planned, filt, *, four_derivatives: bool = False) -> ReferenceTable:
-    """Apply a :class:`pitom.shaping.Filter` to the planned samples (held at the end until the
-    filter is at rest), causally: row k uses planned samples 0..k only, as a streaming filter in
-    the controller would. Without ``four_derivatives`` each of q, q̇, q̈ is filtered (a linear
-    filter commutes with d/dt); with it (a :class:`~pitom.shaping.DoubleSma`) q is filtered and
-    q…q⁽⁴⁾ come from :meth:`DoubleSma.derivatives` / ``step_derivatives``, which describe the output
-    at t_k − 2T (central differences need y[k−4..k]): the reference served at t_k is that of
-    t_k − 2T, so the double-SMA reference comes to rest ``DERIVATIVE_LAG_SAMPLES`` · T later than
-    the filter's delay alone (``t_end`` includes it)."""
-    T = planned_t[1] - planned_t[0]
-    n_len = int(round(filt.delay / T))
-    # rows after the end: the filter's length, plus (central differences) twice its derivative lag
-    # (q at rest 2T after the filter output, all derivatives 2T after that)
-    lag = filt.DERIVATIVE_LAG_SAMPLES if four_derivatives else 0
-    K = planned_t.size + n_len + 2 * lag
-    t = np.arange(K) * T
-    hold = np.zeros((3, n_len + 2 * lag) + planned.shape[2:])
-    hold[0] = planned[0, -1]
-    padded = np.concatenate([planned, hold], axis=1)
-    if four_derivatives:
-        derivs = filt.derivatives(padded[0], order=4)  # row k: the output at t_k − lag·T (causal)
-    else:
-        derivs = np.stack([filt.apply(padded[i]) for i in range(3)])
-    return ReferenceTable(t=t, derivs=derivs, planned=padded, t_end=float(planned_t[-1] + (n_len + lag) * T),
-                          planned_end=float(planned_t[-1]))
-
-
 def reading_of(options: StudyOptions) -> FilterReading:
     r = options.filter_reading
     if r is None:
@@ -360,18 +290,19 @@ def double_sma_windows(options: StudyOptions) -> tuple:
     return double_sma_windows_for(options.double_sma_hz, reading_of(options))
 
 
-def reference_for(case: Case, st: Setup, options: StudyOptions) -> ReferenceTable:
+def reference_for(case: Case, st: Setup, options: StudyOptions):
+    """The case's :class:`pitom.control.TrajectoryReference` (Table 4.1): the S-curve through an SMA
+    (I), the TVP through the ZV+SMA (II) or the double SMA with q⁽³⁾, q⁽⁴⁾ (III/IV)."""
+    from ..control import TrajectoryReference
     from ..shaping import DoubleSma, Sma, ZvSma
 
     T = TRAJECTORY_PERIOD
     if case is Case.I:
-        t, planned = planned_samples(st.path, lambda x: st.scurve.at_time(x), st.scurve.duration, T)
-        return filtered_reference(t, planned, Sma(T, sma_window_for(options.sma_hz, reading_of(options))))
-    t, planned = planned_samples(st.path, lambda x: st.tvp.at_time(x), st.tvp.duration, T)
+        filt = Sma(T, sma_window_for(options.sma_hz, reading_of(options)))
+        return TrajectoryReference(st.scurve, filt, T, derivatives=2, path=st.path)
     if case is Case.II:
-        return filtered_reference(t, planned, ZvSma(T, st.f_n1))
-    w1, w2 = double_sma_windows(options)
-    return filtered_reference(t, planned, DoubleSma(T, w1, w2), four_derivatives=True)
+        return TrajectoryReference(st.tvp, ZvSma(T, st.f_n1), T, derivatives=2, path=st.path)
+    return TrajectoryReference(st.tvp, DoubleSma(T, *double_sma_windows(options)), T, derivatives=4, path=st.path)
 
 
 def controller_for(case: Case, st: Setup, options: StudyOptions):
@@ -497,7 +428,6 @@ def oscillation(t, y, t_stop: float, period: float) -> float:
 def run_case(case: Case, st: Setup, options: StudyOptions = StudyOptions()) -> CaseResult:
     """Simulate one case on the elastic plant (3.1) and measure it."""
     from ..analysis.metrics import residual_vibration, tcp_positions
-    from ..control import FunctionReference
     from ..shaping import path_distortion
     from ..sim import ElasticPlant, Simulator
 
@@ -510,21 +440,21 @@ def run_case(case: Case, st: Setup, options: StudyOptions = StudyOptions()) -> C
     else:  # at rest under the elastic motor reference (4.29): links at q0
         x0 = plant.static_equilibrium(st.q0)[0]
     ctrl = controller_for(case, st, options)
-    sim = Simulator(plant, ctrl, FunctionReference(ref.function(), TRAJECTORY_PERIOD))
-    res = sim.run(ref.t_end + options.settle, x0)
+    sim = Simulator(plant, ctrl, ref)
+    res = sim.run(ref.rest_time + options.settle, x0)
     log = res.log
 
     # TCP relative to its rest position at t = 0, put on the planned start (a tracker aligned there)
     tcp_raw = tcp_positions(robot, log.q_r)
     tcp = tcp_raw - tcp_raw[0] + st.planned_tcp[0]
-    moving = log.t <= ref.t_end
+    moving = log.t <= ref.rest_time
     dist = path_distortion(st.planned_tcp, tcp[moving])
     dist_raw = path_distortion(st.planned_tcp, tcp_raw[moving])
     ref_tcp = tcp_positions(robot, ref.derivs[0])
     ref_dist = path_distortion(st.planned_tcp, ref_tcp)
-    settle = residual_vibration(log.t, tcp, ref.t_end, tail=0.1) if res.completed else None
-    vib = oscillation(log.t, tcp, ref.t_end, 1.0 / st.f_n1) if res.completed else float("nan")
-    vib1 = first_mode_amplitude(log.t, tcp, ref.t_end, st.f_n1) if res.completed else float("nan")
+    settle = residual_vibration(log.t, tcp, ref.rest_time, tail=0.1) if res.completed else None
+    vib = oscillation(log.t, tcp, ref.rest_time, 1.0 / st.f_n1) if res.completed else float("nan")
+    vib1 = first_mode_amplitude(log.t, tcp, ref.rest_time, st.f_n1) if res.completed else float("nan")
 
     # motor tracking error at the trajectory ticks
     every = int(round(TRAJECTORY_PERIOD / sim.h))
@@ -534,7 +464,7 @@ def run_case(case: Case, st: Setup, options: StudyOptions = StudyOptions()) -> C
     e_m = (qm_d - log.q_m[rows]) / r
     norm = np.abs(e_m)
     return CaseResult(
-        case=case, label=LABELS[case], cycle_time=ref.t_end, motor_err_j2=float(norm[:, 1].max()),
+        case=case, label=LABELS[case], cycle_time=ref.rest_time, motor_err_j2=float(norm[:, 1].max()),
         motor_err_peak=float(norm.max()), motor_err_rms=float(np.sqrt(np.mean(e_m**2))), vibration=vib, vibration_f1=vib1,
         settling=float(settle.amplitude) if settle else float("nan"),
         path_err_peak=dist.max, path_err_rms=dist.rms, path_err_raw_peak=dist_raw.max,

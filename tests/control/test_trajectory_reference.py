@@ -71,3 +71,26 @@ def test_reference_from_one_plan_and_its_path():
     smp = ref.sample(0.1)
     assert np.allclose(smp.q, q) and np.allclose(smp.qd, dq * sd) and smp.higher == ()
     assert np.allclose(ref.sample(plan.duration + 0.5).q, path.q_end)
+
+
+def test_planned_samples_and_rest_time(case):
+    """``planned`` is the (held) filter input, ``planned_end`` the first tick ≥ the duration and
+    ``rest_time`` the first tick with q at its final pose; the table ends with every order at rest."""
+    r, q0, tr = case
+    T = 0.002
+    plain = TrajectoryReference(tr)
+    k_end = int(np.ceil(tr.duration / T - 1e-9))
+    assert plain.planned_end == pytest.approx(k_end * T, abs=1e-12) and plain.rest_time == plain.planned_end
+    assert plain.planned.shape == (3, k_end + 1, 2) and np.array_equal(plain.planned, plain.derivs[:3])
+    for filt in (DoubleSma(T, 0.05, 0.03), DoubleSma(T, 0.02)):
+        ref = TrajectoryReference(tr, filter=filt)
+        d, q_end = ref.derivs, tr.waypoints[-1]
+        assert ref.planned.shape == (3, d.shape[1], 2) and np.allclose(ref.planned[0, k_end:], q_end, atol=1e-12)
+        assert np.array_equal(ref.planned[:, : k_end + 1], plain.planned)
+        assert ref.planned_end == plain.planned_end
+        assert ref.duration <= ref.rest_time < ref.duration + T
+        k = int(round(ref.rest_time / T))
+        assert np.abs(d[0, k:] - q_end).max() <= 1e-12 and np.abs(d[0, k - 1] - q_end).max() > 1e-13
+        # rounding of q (≈ 1e-15 rad) amplified by the stencil's 1/T^m
+        for m in range(1, 5):
+            assert np.abs(d[m, -1]).max() <= 16 * 1e-14 / T**m

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from pitom.cli import main
+from pitom.control import TrajectoryReference
 from pitom.errors import ControlDesignError, PitomError
 from pitom.shaping import DoubleSma, Sma, ZvSma
 from pitom.studies import compare as C
@@ -257,6 +258,18 @@ def test_table_4_1_readings(arc, arc_duration):
         C.sma_window_for(-1.0)
 
 
+class _Table:
+    """Given samples (3, K, dof) on t_k = kT as a trajectory of ``duration`` (t in (t_{K−2}, t_{K−1}]
+    reads row K−1), to feed altered samples to :class:`TrajectoryReference`."""
+
+    def __init__(self, rows, duration, T):
+        self.rows, self.duration, self.T = rows, duration, T
+
+    def at_time(self, t):
+        k = np.minimum(np.ceil(np.asarray(t) / self.T - 1e-9).astype(int), self.rows.shape[1] - 1)
+        return tuple(self.rows[i, k].copy() for i in range(3))
+
+
 def test_references_are_causal(arc):
     """Review finding 6: row k of every case's reference depends on the planned samples 0..k only
     (a streaming filter in the controller): changing the planned samples after tick k changes no
@@ -264,13 +277,13 @@ def test_references_are_causal(arc):
     filter output 2T back, not shifted forward."""
     st, res = arc
     T = C.TRAJECTORY_PERIOD
-    t, planned = C.planned_samples(st.path, st.tvp.at_time, st.tvp.duration, T)
-    k = t.size // 2
+    planned = TrajectoryReference(st.tvp, period=T, derivatives=2, path=st.path).planned
+    k = planned.shape[1] // 2
     bent = planned.copy()
     bent[:, k + 1 :] += 0.01
     for filt, four in ((ZvSma(T, st.f_n1), False), (Sma(T, 0.02), False), (DoubleSma(T, 0.05), True)):
-        a = C.filtered_reference(t, planned, filt, four_derivatives=four).derivs
-        b = C.filtered_reference(t, bent, filt, four_derivatives=four).derivs
+        a = TrajectoryReference(_Table(planned, st.tvp.duration, T), filt, T, 4 if four else 2).derivs
+        b = TrajectoryReference(_Table(bent, st.tvp.duration, T), filt, T, 4 if four else 2).derivs
         np.testing.assert_array_equal(a[:, : k + 1], b[:, : k + 1])
         assert np.max(np.abs(a[0, k + 1 :] - b[0, k + 1 :])) > 0
     # the double SMA's table is the streaming filter's output row by row
@@ -288,10 +301,10 @@ def test_case_i_is_slowest_on_short_moves():
     SMA and 19 % with the duration reading's 20 ms (references only, no simulation)."""
     opt = C.StudyOptions(radius=0.01)
     st = C.setup(opt)
-    t = {c: C.reference_for(c, st, opt).t_end for c in C.Case}
+    t = {c: C.reference_for(c, st, opt).rest_time for c in C.Case}
     assert st.scurve.duration >= 3 * st.scurve.t_j * (1 - 1e-12)
     assert t[C.Case.I] > 1.12 * t[C.Case.II] and t[C.Case.II] > t[C.Case.III] == t[C.Case.IV]  # 0.312 vs 0.272 s
-    t_dur = C.reference_for(C.Case.I, st, C.StudyOptions(radius=0.01, filter_reading=DUR)).t_end
+    t_dur = C.reference_for(C.Case.I, st, C.StudyOptions(radius=0.01, filter_reading=DUR)).rest_time
     assert t_dur > 1.15 * t[C.Case.II]                                             # 0.324 vs 0.272 s
 
 
@@ -395,7 +408,8 @@ def _torque_rate_spectrum(st, plan, f_hz, T=2e-4):
     """|∫ τ̇^d(t) e^{−j2πft} dt| per joint [N·m], τ^d the link torque (M_r q̈ + C + G) along the
     planned q(t) = f(s(t)): under a stiff motor servo the link deflection obeys M_r δ̈ + K δ ≈ τ^d(t)
     ((4.2) with the nonlinear terms kept), so this is what rings the first mode after the stop."""
-    t, pl = C.planned_samples(st.path, plan.at_time, plan.duration, T)
+    ref = TrajectoryReference(plan, period=T, derivatives=2, path=st.path)
+    t, pl = ref.t, ref.planned
     tau = st.robot.link_torque(pl[0], pl[1], pl[2])
     rate = np.gradient(tau, T, axis=0)
     return np.abs(np.trapezoid(rate * np.exp(-2j * np.pi * f_hz * t)[:, None], t, axis=0))
