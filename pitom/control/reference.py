@@ -102,7 +102,10 @@ class TrajectoryReference:
             n_len = int(round(filter.delay / T))
             use_derivs = hasattr(filter, "derivatives") and self.order > 2
             lag = int(getattr(filter, "DERIVATIVE_LAG_SAMPLES", 0)) if use_derivs else 0
-            hold = np.zeros((3, n_len + 2 * lag + 1) + planned.shape[2:])
+            # rows after the end until every carried order is at rest: the filter's output rests
+            # n_len ticks after its input; the double SMA's stencil y[k−2·lag..k] then rests 2·lag
+            # ticks later; the central differences of a filtered q̈ need one more rest row after it
+            hold = np.zeros((3, n_len + (2 * lag if use_derivs else 1)) + planned.shape[2:])
             hold[0] = planned[0, -1]
             padded = np.concatenate([planned, hold], axis=1)
             if use_derivs:
