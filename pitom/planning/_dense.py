@@ -247,10 +247,13 @@ def _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
             g0, g1, m0, m1 = DQ[r, i], DQ[r + 1, i], DDQ[r, i], DDQ[r + 1, i]
             # Hermite error h⁴/384·|g''''| with g'''' ≈ the jump of H''' to the neighbouring intervals / h
             d3 = (12 * (g0 - g1) + 6 * h * (m0 + m1)) / (h * h * h)
-            jump = 0.0  # f' is the path's: the neighbouring intervals in s, in any phase (zero-length ones skipped)
+            # f' is the path's: the neighbouring intervals in s, in any phase. Intervals shorter than
+            # 1e-3·h are skipped: their H''' is rounding, 12 ε|f'|/h_q³ (a first ramp of 2.3e-9 next to a
+            # cruise of 0.016 gave a margin 5e3 × |f'| and lowered a planar2 blend by λ = 1.9e-4)
+            jump = 0.0
             for step in (-1, 1):
                 q = r + step
-                while 0 <= q and q + 1 < R_ and not rs[q + 1] - rs[q] > 0.0:
+                while 0 <= q and q + 1 < R_ and not rs[q + 1] - rs[q] >= 1e-3 * h:
                     q += step
                 if 0 <= q and q + 1 < R_:
                     hq = rs[q + 1] - rs[q]

@@ -256,3 +256,28 @@ def test_boundary_speed_below_the_floor_is_rest(planar2, tiny):
         assert plan.sd0 == plan.sdf == 0.0 and plan.duration == ref.duration
         assert performance_measures(planar2, path, plan).R_tau == performance_measures(planar2, path, ref).R_tau
     assert plan_segment(planar2, path, 1e-12, 0.0).sd0 == 1e-12  # at the floor: a speed
+
+
+def test_speed_bound_is_not_inflated_by_a_near_zero_ramp_next_to_an_interval():
+    """The Hermite error margin of _dense._speed_points estimates f'''' from the jump of H''' to the
+    neighbouring intervals; an interval of 2.3e-9 (a first ramp snapped almost onto the start) has an
+    H''' that is pure rounding (12 ε|f'|/h³) and once made the bound 5140 × the exact speed, lowering a
+    planar2 blend by λ = 1.9e-4 (the motion stage then nearly stopped at the junction). f' linear in s:
+    the Hermite is exact, so the bound must be the exact max of ṡ|f'_i|/q̇_max,i."""
+    from pitom.planning import _dense
+
+    # the shape (sd0, sdf, a1, a2, v, s_a, s_c) of that plan; rows as knot_rows gives them
+    sh = np.array([6.84579812, 9.21447506, 42.676706, 19.3354846, 6.84579814, 2.26914977e-09, 1.62750160e-02])
+    rs = np.array([0.0, sh[5], sh[5], sh[6], sh[6], 0.25, 0.5, 0.75, 1.0])
+    rph = np.array([0, 0, 1, 1, 2, 2, 2, 2, 2], dtype=np.int64)
+    a, b = np.array([0.13, -0.09]), np.array([-0.05, 0.21])  # f'(s) = a + b s, f'' = b
+    DQ = a + rs[:, None] * b
+    DDQ = np.repeat(b[None, :], rs.size, axis=0)
+    s = np.linspace(0.0, 1.0, 200001)
+    u = np.where(s <= sh[5], sh[0] ** 2 + 2 * sh[2] * s,
+                 np.where(s <= sh[6], sh[4] ** 2, sh[1] ** 2 - 2 * sh[3] * (1.0 - s)))
+    ratio = np.sqrt(u)[:, None] * np.abs(a + s[:, None] * b)
+    qd = 0.98 * ratio.max(axis=0)  # the joints' limits just below the peak: the bound must be checked
+    exact = (ratio / qd).max()
+    got = _dense.speed_bound(sh, rs, rph, np.ascontiguousarray(DQ), DDQ, qd, 16)
+    assert exact * (1 - 1e-6) <= got <= exact * (1 + 1e-6)
