@@ -42,7 +42,13 @@ def test_a_short_program_runs_with_rc0_and_a_complete_record(short_run):
     # the cycle time is the motion plus the filter's delay (+ 2 periods of the derivative lag)
     assert conv["metrics"]["cycle_time_s"] == pytest.approx(run["motion_time_s"] + 0.160 + 0.004, abs=2.5e-3)
     assert prop["metrics"]["cycle_time_s"] == pytest.approx(run["motion_time_s"] + 0.080 + 0.004, abs=2.5e-3)
-    assert all(s["dynamics_evaluations"] <= 4 for s in run["segments"] if s["dynamics_evaluations"] is not None)
+    # the record reports the planner's counts of every planned segment; `pitom run` plans with the safe default
+    # (PlannerMode.GUARANTEED): the thesis' 4 DT plus the dense check's sample DTs (>= 2 per phase), so > 4
+    planned = [s for s in run["segments"] if s["kind"] != "wait"]
+    assert planned and all(isinstance(s["dynamics_evaluations"], int) and s["dynamics_evaluations"] > 4
+                           and isinstance(s["jacobian_evaluations"], int) and s["jacobian_evaluations"] >= 0
+                           for s in planned)
+    assert all(s["t_end_s"] >= s["t_start_s"] for s in run["segments"])
     assert (d / "out" / "index.html").stat().st_size > 50_000
 
 

@@ -38,7 +38,7 @@ def test_figure_5_14_moves_at_0_01_042_s_no_stop_between_a_stop_at_the_end():
     solo = plan_motion(r, q0, moves[:1])
     tt = np.linspace(0.0, 0.1, 30)
     assert np.abs(tr.at_time(tt)[0] - solo.at_time(tt)[0]).max() < 1e-12
-    assert np.abs(qd[t <= 0.1] / r.limits.qd_max).max() <= 1.02
+    assert np.abs(qd[t <= 0.1] / r.limits.qd_max).max() <= 1.0 + 1e-9
 
 
 def test_executor_equals_plan_motion_for_the_same_arrivals():

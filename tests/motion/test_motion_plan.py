@@ -10,9 +10,9 @@ from pitom.motion import MoveC, MoveJ, MoveL, Trajectory, Wait, plan_motion
 
 from motion_support import max_tcp_speed_ratio, offset, puma_program, robot, switch_jumps, thesis_jll
 
-# the planner's stated default tolerance on dense samples for puma560 Cartesian segments
-# (docs/planning.md, section 3: speed 1.05 ×, torque 1.50 ×)
-PLANNER_SPEED_TOL, PLANNER_TORQUE_TOL = 1.05, 1.50
+# the default planner's guaranteed contract on dense samples (PlannerMode.GUARANTEED, docs/planning.md 1.7:
+# joint speed ≤ q̇_max to 1e-9, torque ≤ 1.005 τ_max)
+PLANNER_SPEED_TOL, PLANNER_TORQUE_TOL = 1.0 + 1e-9, 1.005
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ from pitom.motion import MoveC, MoveJ, MoveL, Wait, plan_motion
 
 from motion_support import max_tcp_speed_ratio, offset, robot, switch_jumps
 
-SPEED_TOL, TORQUE_TOL = 1.05, 1.50  # the planner's stated default tolerance (docs/planning.md, section 3)
+SPEED_TOL, TORQUE_TOL = 1.0 + 1e-9, 1.005  # the default planner's guaranteed contract (docs/planning.md, 1.7)
 
 
 def random_program(rng):
