@@ -41,15 +41,10 @@ def _fmt(values) -> str:
 def skeleton(urdf_path, *, name: str | None = None, urdf_ref: str | None = None) -> str:
     """The robot TOML text wrapping ``urdf_path`` (see the module docstring). ``urdf_ref`` is the
     ``file`` entry written (default: the URDF's absolute path)."""
-    import pinocchio as pin
+    from ..robot.loader import urdf_model
 
     urdf = Path(urdf_path)
-    if not urdf.is_file():
-        raise RobotFileError(f"URDF file {urdf} does not exist")
-    try:
-        model = pin.buildModelFromUrdf(str(urdf))
-    except Exception as exc:  # Pinocchio raises plain exceptions on parse errors
-        raise RobotFileError(f"Pinocchio could not parse {urdf}: {exc}") from None
+    model = urdf_model(urdf)
     if model.nv == 0:
         raise RobotFileError(f"{urdf} has no actuated joints")
     if model.nq != model.nv:

@@ -94,6 +94,18 @@ _BOUNDS = {
 }
 
 
+
+def urdf_model(urdf, where: str = ""):
+    """The Pinocchio model of the URDF file ``urdf``; RobotFileError (prefixed by ``where``) if the file is
+    missing or Pinocchio cannot parse it."""
+    urdf = Path(urdf)
+    if not urdf.is_file():
+        raise RobotFileError(f"{where}URDF file {urdf} not found")
+    try:
+        return pin.buildModelFromUrdf(str(urdf))
+    except Exception as exc:  # Pinocchio raises plain exceptions on parse errors
+        raise RobotFileError(f"{where}Pinocchio could not parse {urdf}: {exc}") from None
+
 def _unknown(key: str, known, where: str, path: Path) -> RobotFileError:
     hint = difflib.get_close_matches(key, list(known), n=1)
     also = f"; did you mean '{hint[0]}'?" if hint else f"; known: {', '.join(known)}"
@@ -319,13 +331,7 @@ def load_robot(name_or_path) -> Robot:
             raise RobotFileError(f"{path}: the DH model could not be built: {exc}") from None
         tcp_joint = n
     elif kind == "urdf":
-        urdf = path.parent / str(_get(kin, "file", "kinematics", path))
-        if not urdf.is_file():
-            raise RobotFileError(f"{path}: URDF file {urdf} not found")
-        try:
-            model = pin.buildModelFromUrdf(str(urdf))
-        except Exception as exc:  # Pinocchio raises plain exceptions on parse errors
-            raise RobotFileError(f"{path}: Pinocchio could not parse {urdf}: {exc}") from None
+        model = urdf_model(path.parent / str(_get(kin, "file", "kinematics", path)), f"{path}: ")
         joints = kin.get("joints")
         if joints is not None:
             names = [model.names[i] for i in range(1, model.njoints)]
