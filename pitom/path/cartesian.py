@@ -49,11 +49,11 @@ import pinocchio as pin
 from scipy.linalg.lapack import dgesv as _gesv, dgetrf as _getrf, dgetrs as _getrs
 
 from ..errors import PathError
-from ..robot import Robot, _kernels
+from ..robot import _kernels
 from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, _pose_residual, pose_error, solver_for
 from . import _compiled
 from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp, hermite
-from .segment import Segment, check_s, check_scalar, check_vector, real_array
+from .segment import Segment, check_robot, check_s, check_scalar, check_vector, real_array
 
 
 #: the largest construction grid (a 10⁵-point check takes about a second; issue 10: 10⁷ never returned)
@@ -739,9 +739,7 @@ def _orientation(X0, X1, position_only):
 
 
 def _pose_arg(robot, X, what):
-    if not isinstance(robot, Robot):  # every Cartesian constructor reads its poses here first
-        raise PathError(f"{what.split()[0]}: robot must be a pitom Robot (pitom.load_robot), got "
-                        f"{type(robot).__name__} {robot!r:.60}")
+    check_robot(robot, what.split()[0])  # every Cartesian constructor reads its poses here first
     X = real_array(X, f"{what} must be a (4, 4) pose of real numbers")
     if solver_for(robot).kind == "planar2r" and X.shape == (3,):
         T = np.eye(4)

@@ -15,8 +15,7 @@ from math import comb
 import numpy as np
 
 from ..errors import PathError
-from ..robot.model import Robot
-from .segment import Segment, check_s, check_vector, real_array
+from .segment import Segment, check_robot, check_s, check_vector, real_array
 
 
 JOINT_POSITION_MAX = 1e3
@@ -45,11 +44,9 @@ def check_joint_range(ctrl: np.ndarray, robot, name: str,
     Exact, not sampled: each joint's extremes are at s = 0, 1 or at the roots in (0, 1) of its
     hodograph f'_j (degree ≤ 2, solved in closed form).
     """
+    check_robot(robot, name, optional=True)
     if robot is None:
         return
-    if not isinstance(robot, Robot):
-        raise PathError(f"{name}: robot must be a pitom Robot (pitom.load_robot) or None, got {type(robot).__name__} "
-                        f"{robot!r:.60}")
     if robot.dof != ctrl.shape[1]:
         raise PathError(f"{name}: the segment has {ctrl.shape[1]} joints, {robot.name} has {robot.dof}")
     lo, hi = robot.limits.q_min, robot.limits.q_max

@@ -14,6 +14,7 @@ import abc
 import numpy as np
 
 from ..errors import PathError
+from ..robot.model import Robot
 
 
 def real_array(x, what: str) -> np.ndarray:
@@ -112,3 +113,11 @@ class Segment(abc.ABC):
         if not s1 > s0:
             raise PathError(f"{where}: need s0 < s1, got {s0}, {s1}")
         return s0, s1
+
+
+def check_robot(robot, name: str, *, optional: bool = False) -> None:
+    """PathError naming the segment ``name`` unless ``robot`` is a pitom Robot (or None where ``optional``)."""
+    if (robot is None and optional) or isinstance(robot, Robot):
+        return
+    raise PathError(f"{name}: robot must be a pitom Robot (pitom.load_robot){' or None' if optional else ''}, got "
+                    f"{type(robot).__name__} {robot!r:.60}")
