@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from ..errors import SimulationError
+from ..path import joint_states
 from .base import TRAJECTORY_PERIOD, ReferenceSample
 
 
@@ -26,8 +27,7 @@ class _PlanSource:
         s, sd, sdd = (np.asarray(a, dtype=float).reshape(t.size) for a in self.plan.at_time(np.minimum(t, self.duration)))
         done = t >= self.duration
         sd, sdd = np.where(done, 0.0, sd), np.where(done, 0.0, sdd)
-        q, dq, ddq = self.path.evaluate(np.clip(s, 0.0, 1.0))
-        return q, dq * sd[:, None], dq * sdd[:, None] + ddq * (sd * sd)[:, None]
+        return joint_states(self.path, s, sd, sdd)
 
 
 def _differences(qdd, T):

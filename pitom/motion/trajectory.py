@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import MotionError
+from ..path import joint_states
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,8 +87,7 @@ class Trajectory:
             return q, z, z.copy()
         tau = np.clip(t - seg.t_start, 0.0, min(seg.t_end - seg.t_start, seg.plan.duration))
         s, sd, sdd = (np.asarray(a, dtype=float).reshape(n) for a in seg.plan.at_time(tau))
-        q, dq, ddq = seg.path.evaluate(np.clip(s, 0.0, 1.0))
-        return q, dq * sd[:, None], dq * sdd[:, None] + ddq * (sd * sd)[:, None]
+        return joint_states(seg.path, s, sd, sdd)
 
     def at_time(self, t):
         """(q, q̇, q̈) [rad, rad/s, rad/s²] at t [s]: (dof,) each for a scalar t, (N, dof) for t (N,).

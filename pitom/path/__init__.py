@@ -9,7 +9,7 @@ Segments: :class:`JointLine`, :class:`JointBezier` (joint space), :class:`Cartes
 from .blend import BlendReport, TransitionKind, blend, blend_transition, speed_handover
 from .cartesian import CartesianArc, CartesianBezier, CartesianLine, CartesianSegment, CartesianTransition
 from .joint import JointBezier, JointLine
-from .segment import Segment
+from .segment import Segment, joint_states
 
 __all__ = [
     "BlendReport",
@@ -21,6 +21,7 @@ __all__ = [
     "JointBezier",
     "JointLine",
     "Segment",
+    "joint_states",
     "TransitionKind",
     "blend",
     "blend_transition",

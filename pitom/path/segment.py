@@ -121,3 +121,10 @@ def check_robot(robot, name: str, *, optional: bool = False) -> None:
         return
     raise PathError(f"{name}: robot must be a pitom Robot (pitom.load_robot){' or None' if optional else ''}, got "
                     f"{type(robot).__name__} {robot!r:.60}")
+
+
+def joint_states(path, s, sd, sdd):
+    """(q, q̇, q̈) (N, dof) along ``path`` at path states s, ṡ, s̈ (N,) (s clipped to [0, 1] for rounding):
+    q = f(s), q̇ = f′ṡ, q̈ = f′s̈ + f″ṡ² (5.2)."""
+    q, dq, ddq = path.evaluate(np.clip(s, 0.0, 1.0))
+    return q, dq * sd[:, None], dq * sdd[:, None] + ddq * (sd * sd)[:, None]
