@@ -19,6 +19,7 @@ Run:  .venv/bin/python benchmarks/study_sensitivity.py                 (compare 
       .venv/bin/python benchmarks/study_sensitivity.py --study spc     (Chapter 6 residuals)
       .venv/bin/python benchmarks/study_sensitivity.py --friction sign (the plain law of (3.1))
       .venv/bin/python benchmarks/study_sensitivity.py --friction off  (mechanism check)
+      .venv/bin/python benchmarks/study_sensitivity.py --study hunting (Controller 3 on the observer)
 Prints, per configuration / case / metric: the unperturbed value, min and max over all members,
 and max/min.
 """
@@ -196,6 +197,66 @@ def mechanism(scale: float = 1e-12) -> str:
     return "\n".join(lines)
 
 
+def _c3_observer_run(args):
+    """One member of ``hunting``: Controller 3 on the 500 Hz observer (or the truth), the plant at
+    ``substeps`` RK4 steps per 0.4 ms, optionally with joint damping of ratio ``damping`` on the
+    plant only; returns (t, q_r of joints 1-3, stuck fraction of motors 1-3 after t_stop + 0.2 s,
+    joint-1 p2p metric of spc_member)."""
+    member, observer, substeps, damping, scale = args
+    from pitom import load_robot
+    from pitom.control.base import FunctionReference
+    from pitom.control.observer import LinkObserver
+    from pitom.control.spc import GainMethod
+    from pitom.sim import ElasticPlant, SafetyLimits, Simulator
+    from pitom.studies import spc as study
+
+    with perturbed(member, scale):
+        robot = load_robot("heavy6")
+        q0 = study.start_pose(robot)
+        fn, prof = study.fastest_line_reference(robot, q0, [0.1, 0.1, -0.1])
+        model = study.perturbed_model(robot, inertia=1.1, stiffness=0.9)
+        real = robot
+        if damping:
+            real = robot.with_drive(damping=2 * damping * np.sqrt(robot.drive.stiffness * np.diag(robot.link_mass_matrix(q0))))
+        plant = ElasticPlant(real, substeps=substeps)
+        ctrl = study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5,
+                          link_states=LinkObserver(model) if observer else None)
+        res = Simulator(plant, ctrl, FunctionReference(fn), safety=SafetyLimits(following_error=0.01)).run(
+            3.0, plant.static_equilibrium(q0)[0])
+    t, n = res.log.t, robot.dof
+    after = t > prof.duration + 0.2
+    stuck = [float(np.mean(res.log.x[after, 3 * n + j] == 0.0)) for j in range(3)]
+
+    def p2p(lo):
+        m = (t >= lo) & (t < lo + 0.2)
+        return 1e3 * float(np.ptp(res.log.q_r[m, 0]))
+
+    return t, res.log.q_r[:, :3], stuck, max(p2p(lo) for lo in (1.0, 2.0, 2.8))
+
+
+def hunting(scale: float = 1e-12, jobs: int = 2) -> str:
+    """Controller 3 on the observer (Section 6.5 line, 10 % model error): unperturbed vs member 1
+    with the truth and with the observer, at the servo step h and at h/4, and with 1 % joint damping
+    in the plant: how far the link traces of joints 1–3 part per 0.25 s window after the stop, and
+    the fraction of the post-stop time motors 1–3 are stuck (q̇_m exactly 0)."""
+    cfgs = [("truth", False, 1, 0.0), ("observer", True, 1, 0.0), ("observer, h/4", True, 4, 0.0),
+            ("observer, plant D 1 %", True, 1, 0.01)]
+    args = [(m, obs, sub, damp, scale) for _, obs, sub, damp in cfgs for m in (0, 1)]
+    if jobs <= 1:
+        runs = [_c3_observer_run(a) for a in args]
+    else:
+        with ProcessPoolExecutor(jobs) as ex:
+            runs = list(ex.map(_c3_observer_run, args))
+    lines = []
+    for i, (name, *_rest) in enumerate(cfgs):
+        (t, qa, sa, ma), (_, qb, sb, mb) = runs[2 * i], runs[2 * i + 1]
+        d = np.abs(qa - qb).max(axis=1)
+        win = " ".join(f"{d[(t >= lo) & (t < lo + 0.25)].max():.1e}" for lo in np.arange(0.75, 3.0, 0.25))
+        lines.append(f"{name:22s} max |Δq_r| [rad] per 0.25 s from 0.75 s: {win}; stuck after the stop "
+                     f"{np.round(sa, 2).tolist()} / {np.round(sb, 2).tolist()}; joint-1 p2p {ma:.4f} / {mb:.4f} mrad")
+    return "\n".join(lines)
+
+
 def _joint1():
     """The one-joint HS165 robot of tests/control/conftest.py (Figure 6.2)."""
     import importlib.util
@@ -239,7 +300,7 @@ def table(results: list[dict], metrics=None) -> str:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--study", choices=["compare", "spc", "mechanism"], default="compare")
+    p.add_argument("--study", choices=["compare", "spc", "mechanism", "hunting"], default="compare")
     p.add_argument("--members", type=int, default=6, help="perturbed runs (besides the unperturbed one)")
     p.add_argument("--scale", type=float, default=1e-12, help="std of the initial-state perturbation")
     p.add_argument("--friction", choices=["karnopp", "sign", "off"], default="karnopp",
@@ -249,6 +310,9 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     if a.study == "mechanism":
         print(mechanism(a.scale))
+        return 0
+    if a.study == "hunting":
+        print(hunting(a.scale, a.jobs))
         return 0
     res = ensemble(a.study, a.members, a.scale, a.friction, a.jobs)
     print(f"{a.study} study, {a.members} members + unperturbed, x0 + {a.scale:g}·N(0, I), friction {a.friction}")

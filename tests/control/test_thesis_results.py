@@ -116,8 +116,14 @@ def test_section_6_5_claims_hold_on_the_ensemble():
     """Issue 10's figure for Chapter 6: over the perturbed ensemble (benchmarks/study_sensitivity.py
     --study spc, unperturbed + 6 runs from x0 + 1e-12·N(0, I)) max/min of every metric is ≤ 1.02
     (measured 1.000; under the sign() law C3's residual spread 1.37×) except Controller 3's
-    post-stop peak-to-peak on the observer, which still spreads 1.49× (2.0× before; not solved),
-    and the claims of the Section 6.5 tests hold on every member."""
+    post-stop peak-to-peak on the observer, and the claims of the Section 6.5 tests hold on every
+    member. That entry is excluded, not loosened: after the stop Controller 3 on the observer (10 %
+    model error) hunts in an irregular stick–slip oscillation on joints 2–3 (motors stuck only
+    6–11 % of the time), and two runs 1e-12 apart part to the oscillation's own size (1.6e-12 →
+    1.5e-6 → 1.6e-4 rad within 0.5 s) at the servo step h, at h/4 and with 1 % joint damping in the
+    plant alike, while with the link truth the motors stick (≥ 97 %) and the traces stay 1e-11
+    apart (benchmarks/study_sensitivity.py --study hunting). The spread is the model's regime, not
+    a step artefact; its bound (< 0.05 mrad on joint 1) is asserted on every member."""
     import importlib.util
     import sys
     from pathlib import Path
@@ -140,7 +146,7 @@ def test_section_6_5_claims_hold_on_the_ensemble():
     for key in members[0]:
         for metric, v0 in members[0][key].items():
             if key == ("6.5 observer", "C3"):
-                continue  # still spreads 1.49× (0.0116–0.0172 mrad): left undone, docs/control.md Section 9
+                continue  # the observer loop's stick–slip hunting (docstring): sensitive in the model itself
             v = np.array([m[key][metric] for m in members])
             if v0 == 0:
                 assert np.all(v == 0), (key, metric)
