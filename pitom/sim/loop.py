@@ -94,12 +94,14 @@ class SimLog:
     dof: int
 
     @classmethod
-    def allocate(cls, rows: int, dof: int) -> "SimLog":
+    def allocate(cls, rows: int, dof: int, states: int | None = None) -> "SimLog":
+        """Empty log of ``rows`` ticks; ``states``: the plant's state length (default 4·dof; a plant
+        variant's extra states follow the four (N, dof) parts in ``x``)."""
         z = lambda k=dof: np.full((rows, k), np.nan)  # noqa: E731
         return cls(
             t=np.full(rows, np.nan),
             t_ref=np.full(rows, np.nan),
-            x=z(4 * dof),
+            x=z(states or 4 * dof),
             u=z(),
             q_ref=z(),
             qd_ref=z(),
@@ -224,15 +226,16 @@ class Simulator:
         if not (duration > 0 and math.isfinite(duration)):
             raise SimulationError(f"duration must be a positive finite time, got {duration}")
         n = self.plant.dof
+        size = getattr(self.plant, "state_size", 4 * n)
         x = np.array(x0, dtype=float)
-        if x.shape != (4 * n,) or not np.all(np.isfinite(x)):
-            raise SimulationError(f"x0 must be a finite array of shape ({4 * n},), got {x.shape}")
+        if x.shape != (size,) or not np.all(np.isfinite(x)):
+            raise SimulationError(f"x0 must be a finite array of shape ({size},), got {x.shape}")
         h = self.h
         ratio = duration / h
         steps = int(round(ratio))
         if abs(ratio - steps) > 1e-9 * max(1.0, ratio) or steps < 1:  # off the base grid: round up, never cut
             steps = max(math.ceil(ratio), 1)
-        log = SimLog.allocate(steps + 1, n)
+        log = SimLog.allocate(steps + 1, n, size)
         log.t[:] = np.arange(steps + 1) * h
         ref_rows = np.empty((steps // self.ref_every + 1, 3, n))
         sensor, ctrl, ref_src, plant = self.sensor, self.controller, self.reference, self.plant
@@ -339,7 +342,7 @@ class Simulator:
         log.t_ref[:] = idx * (ref_every * h)
         if not log_meas:
             log.q_m_meas[:] = log.x[:, 2 * n : 3 * n]
-            log.qd_m_meas[:] = log.x[:, 3 * n :]
+            log.qd_m_meas[:] = log.x[:, 3 * n : 4 * n]
         log = log.truncate(rows)
         t_end = float(log.t[-1])
         if integrate_stop:  # the state that failed is x(t_k + h), one tick after the last row

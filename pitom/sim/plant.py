@@ -96,6 +96,7 @@ class ElasticPlant:
         self.robot = robot
         self.options = PlantOptions(friction=friction, substeps=int(substeps), backend=backend)
         self.dof = n = robot.dof
+        self.state_size = 4 * n  # the simulator's state length (a plant variant may carry more)
         d = robot.drive
         self._r = d.gear_ratio
         self._rinv = 1.0 / d.gear_ratio
@@ -204,9 +205,9 @@ class ElasticPlant:
     def step(self, x, u, dt: float) -> np.ndarray:
         """Advance x by dt [s] under constant (zero-order-held) u with ``substeps`` RK4 steps (under
         KARNOPP each with its stick–slip decision, module docstring)."""
-        n = self.dof
-        if type(x) is not np.ndarray or x.dtype != np.float64 or x.shape != (4 * n,):
-            x = np.ascontiguousarray(self._vector(x, 4 * n, "state x"))
+        n, size = self.dof, self.state_size
+        if type(x) is not np.ndarray or x.dtype != np.float64 or x.shape != (size,):
+            x = np.ascontiguousarray(self._vector(x, size, "state x"))
         if type(u) is not np.ndarray or u.dtype != np.float64 or u.shape != (n,):
             u = np.ascontiguousarray(self._vector(u, n, "motor torque u"))
         if not (dt > 0 and math.isfinite(dt)):
@@ -232,7 +233,7 @@ class ElasticPlant:
                 forced[:] = False
                 left, xs = h, x.copy()
                 for _cut in range(n + 1):  # the stick–slip substep of pitom.sim._compiled.rk4
-                    _compiled.decide_modes(self._drv, xs, u, h, forced, mode)
+                    self._decide_modes(xs, u, h, forced, mode)
                     y = interval(xs, left)
                     tc, jc = _compiled.first_crossing(self._drv, mode, forced, xs, y, left)
                     if jc < 0:
@@ -243,6 +244,11 @@ class ElasticPlant:
                     xs, left = y, left - tc
                 x = y
         return x
+
+    def _decide_modes(self, x, u, h: float, forced, mode) -> None:
+        """Karnopp's stick–slip decision of every motor for a step h from x (in place, as
+        :func:`pitom.sim._compiled.decide_modes`)."""
+        _compiled.decide_modes(self._drv, x, u, h, forced, mode)
 
     def step_checked(self, x, u, dt: float, qd_runaway: np.ndarray) -> tuple[np.ndarray, int, int]:
         """:meth:`step`, then (x_new, code, joint): code 0 ok, 1 non-finite state, 2 a motor speed

@@ -93,7 +93,7 @@ class MotorEncoder:
 
     def measure(self, t: float, x: np.ndarray) -> Measurement:
         n = self.dof
-        q_r, qd_r, q_m, qd_m = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
+        q_r, qd_r, q_m, qd_m = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n : 4 * n]
         pos = self._position(q_m) if (self.position_noise or self.resolution is not None) else q_m
         if self.velocity is VelocityEstimate.DIFFERENCE:
             if self._last is None or t <= self._last[0]:

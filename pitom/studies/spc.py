@@ -238,6 +238,11 @@ def configure(parser) -> None:
                         help="condition: servo periods of platform delay between every controller and the drive")
     parser.add_argument("--encoder-counts", type=int, default=None,
                         help="condition: motor encoder resolution [counts/rev], speed by backward difference")
+    parser.add_argument("--extra-mode", type=float, default=None, metavar="RATIO",
+                        help="condition: plant with one unmodeled mode per joint (second elasticity, gearbox "
+                             "output inertia) at RATIO x the joint's locked-motor frequency (pitom.sim.extramode)")
+    parser.add_argument("--extra-mode-damping", type=float, default=0.02,
+                        help="damping ratio of the --extra-mode ring")
 
 
 def fspc(robot, model, q0, method, bandwidth, zeta, a, *, link_states=None, friction=None, joints=(0, 1, 2),
@@ -255,9 +260,11 @@ def fspc(robot, model, q0, method, bandwidth, zeta, a, *, link_states=None, fric
                 friction=FrictionCompensation.MEASURED if friction is None else friction)
 
 
-def sampled_loop_map(robot, controller, q_hold, *, rel_step: float = 1e-6) -> np.ndarray:
-    """The one-period map x_k → x_{k+1} [4·dof × 4·dof] of the sampled closed loop linearized about
-    the rest at q_hold [rad]: the elastic plant (3.1) of ``robot`` (friction off), RK4 over one
+def sampled_loop_map(robot, controller, q_hold, *, rel_step: float = 1e-6, plant=None) -> np.ndarray:
+    """The one-period map x_k → x_{k+1} [m × m] of the sampled closed loop linearized about
+    the rest at q_hold [rad]: the elastic plant (3.1) of ``robot`` (friction off; or ``plant``, a
+    plant variant built without friction, e.g. :class:`~pitom.sim.extramode.ExtraModePlant`, whose
+    state length m may exceed 4·dof), RK4 over one
     controller period T under the zero-order-held command of ``controller`` (which must read the
     link truth and keep no state of its own, e.g. an f-SPC on
     :class:`~pitom.control.observer.TrueLinkStates`), the reference held at q_hold with zero
@@ -266,8 +273,9 @@ def sampled_loop_map(robot, controller, q_hold, *, rel_step: float = 1e-6) -> np
     from ..sim import ElasticPlant
     from ..sim.sensors import Measurement
 
-    plant = ElasticPlant(robot, friction=False)
+    plant = ElasticPlant(robot, friction=False) if plant is None else plant
     n = robot.dof
+    m = plant.state_size
     q_hold = np.asarray(q_hold, dtype=float)
     z = np.zeros(n)
     ref = ReferenceSample(0.0, q_hold, z, z, (z, z))
@@ -275,7 +283,7 @@ def sampled_loop_map(robot, controller, q_hold, *, rel_step: float = 1e-6) -> np
     x0 = plant.static_equilibrium(q_hold)[0]
 
     def meas(x):
-        return Measurement(0.0, x[2 * n:3 * n].copy(), x[3 * n:].copy(), x[:n].copy(), x[n:2 * n].copy())
+        return Measurement(0.0, x[2 * n:3 * n].copy(), x[3 * n:4 * n].copy(), x[:n].copy(), x[n:2 * n].copy())
 
     controller.reset(0.0, meas(x0))
 
@@ -283,20 +291,21 @@ def sampled_loop_map(robot, controller, q_hold, *, rel_step: float = 1e-6) -> np
         return plant.step(x, np.asarray(controller.command(0.0, meas(x), ref), dtype=float), T)
 
     r = robot.drive.gear_ratio
-    h = np.concatenate([np.full(n, rel_step), np.full(n, 100 * rel_step), r * rel_step, r * 100 * rel_step])
-    phi = np.empty((4 * n, 4 * n))
-    for i in range(4 * n):
-        d = np.zeros(4 * n)
+    h = np.concatenate([np.full(n, rel_step), np.full(n, 100 * rel_step), r * rel_step, r * 100 * rel_step]
+                       + [np.full(n, rel_step), np.full(n, 100 * rel_step)] * ((m - 4 * n) // (2 * n)))
+    phi = np.empty((m, m))
+    for i in range(m):
+        d = np.zeros(m)
         d[i] = h[i]
         phi[:, i] = (step(x0 + d) - step(x0 - d)) / (2 * h[i])
     return phi
 
 
-def sampled_loop_poles(robot, controller, q_hold, *, rel_step: float = 1e-6) -> np.ndarray:
+def sampled_loop_poles(robot, controller, q_hold, *, rel_step: float = 1e-6, plant=None) -> np.ndarray:
     """Poles [1/s] of the sampled closed loop linearized about the rest at q_hold
-    (:func:`sampled_loop_map`): its eigenvalues λ as s = ln(λ)/T (principal branch), so
-    Re s > 0 ⇔ |λ| > 1: the loop is unstable. Shape (4·dof,)."""
-    phi = sampled_loop_map(robot, controller, q_hold, rel_step=rel_step)
+    (:func:`sampled_loop_map`, ``plant`` as there): its eigenvalues λ as s = ln(λ)/T (principal
+    branch), so Re s > 0 ⇔ |λ| > 1: the loop is unstable. Shape (m,), m the state length."""
+    phi = sampled_loop_map(robot, controller, q_hold, rel_step=rel_step, plant=plant)
     return np.log(np.linalg.eigvals(phi).astype(complex)) / float(controller.period)
 
 
@@ -413,7 +422,13 @@ def run(args) -> list[dict]:
     fn, prof = fastest_line_reference(robot, q0, [0.1, 0.1, -0.1])
     err = args.model_error
     model = perturbed_model(robot, inertia=1 + err, stiffness=1 - err) if err else robot
-    plant = ElasticPlant(robot)
+    extra = getattr(args, "extra_mode", None)
+    if extra is not None:
+        from ..sim.extramode import ExtraMode, ExtraModePlant
+
+        plant = ExtraModePlant(robot, ExtraMode(extra, getattr(args, "extra_mode_damping", 0.02)), at=q0)
+    else:
+        plant = ElasticPlant(robot)
     x0 = plant.static_equilibrium(q0)[0]
     ref = FunctionReference(fn)
     t_stop = prof.duration
@@ -437,7 +452,9 @@ def run(args) -> list[dict]:
     delay = getattr(args, "delay_samples", 0)
     counts = getattr(args, "encoder_counts", None)
     condition = ", ".join(([f"platform delay {delay} samples"] if delay else [])
-                          + ([f"encoder {counts} counts/rev, differenced speed"] if counts else [])) or "none"
+                          + ([f"encoder {counts} counts/rev, differenced speed"] if counts else [])
+                          + ([f"extra mode at {extra:g}x the locked-motor frequency, zeta "
+                              f"{getattr(args, 'extra_mode_damping', 0.02):g}"] if extra is not None else [])) or "none"
     rows = []
     for name, states, a_used, ctrl in cases:
         sensor = None
