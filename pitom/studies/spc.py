@@ -309,19 +309,20 @@ def sampled_loop_poles(robot, controller, q_hold, *, rel_step: float = 1e-6, pla
     return np.log(np.linalg.eigvals(phi).astype(complex)) / float(controller.period)
 
 
-def joint_poles(robot, controller, q_hold, joints, *, share: float = 0.5, rel_step: float = 1e-6):
+def joint_poles(robot, controller, q_hold, joints, *, share: float = 0.5, rel_step: float = 1e-6, plant=None):
     """The poles [1/s] of the sampled loop (:func:`sampled_loop_poles`) that belong to ``joints``
     (0-based): those whose participation on the joints' states (q_r, q̇_r, q_m, q̇_m of each)
     is ≥ ``share``. Participation of state k in mode i: |v_ki w_ik| with v_i, w_i the right and left
     eigenvectors of the one-period map, w_i·v_i = 1 (Pérez-Arriaga, Verghese & Schweppe, IEEE
     Trans. PAS-101(9), 1982) — invariant to the scaling of the states; summed over all states it is
-    ≥ 1 and equals 1 for a normal map. Returns (poles, shares) sorted by decreasing real part."""
-    phi = sampled_loop_map(robot, controller, q_hold, rel_step=rel_step)
+    ≥ 1 and equals 1 for a normal map. ``plant``: as :func:`sampled_loop_map` (a variant's extra
+    per-joint states count as the joint's). Returns (poles, shares) sorted by decreasing real part."""
+    phi = sampled_loop_map(robot, controller, q_hold, rel_step=rel_step, plant=plant)
     lam, V = np.linalg.eig(phi)
     W = np.linalg.inv(V)  # rows: left eigenvectors, normalized w_i·v_i = 1
     part = np.abs(V * W.T)  # part[k, i] = |v_ki w_ik|
     n = robot.dof
-    idx = np.concatenate([np.asarray(joints) + m * n for m in range(4)])
+    idx = np.concatenate([np.asarray(joints) + m * n for m in range(phi.shape[0] // n)])
     sh = part[idx].sum(axis=0) / part.sum(axis=0)
     s = np.log(lam.astype(complex)) / float(controller.period)
     keep = sh >= share
@@ -427,8 +428,10 @@ def run(args) -> list[dict]:
         from ..sim.extramode import ExtraMode, ExtraModePlant
 
         plant = ExtraModePlant(robot, ExtraMode(extra, getattr(args, "extra_mode_damping", 0.02)), at=q0)
+        linear = ExtraModePlant(robot, plant.mode, at=q0, friction=False)  # the loop-pole columns' plant
     else:
         plant = ElasticPlant(robot)
+        linear = None
     x0 = plant.static_equilibrium(q0)[0]
     ref = FunctionReference(fn)
     t_stop = prof.duration
@@ -473,10 +476,11 @@ def run(args) -> list[dict]:
             # the same controller without friction terms, linearized about the rest at the start
             twin = fspc(robot, model, q0, methods[int(name[1])], bw, z, a_used,
                         **dict(fs, friction=FrictionCompensation.NONE))
-            row["loop_max_re_1_s"] = float(sampled_loop_poles(robot, twin, q0).real.max())
+            row["loop_max_re_1_s"] = float(sampled_loop_poles(robot, twin, q0, plant=linear).real.max())
             # the poles of the f-SPC joints themselves (the column above is the wrist's lightly
             # damped PD pair for every stable f-SPC row; issue 14, item 4)
-            jp, _ = joint_poles(robot, twin, q0, fs["joints"] if fs["joints"] is not None else range(robot.dof))
+            jp, _ = joint_poles(robot, twin, q0, fs["joints"] if fs["joints"] is not None else range(robot.dof),
+                                plant=linear)
             row["fspc_max_re_1_s"] = float(jp.real.max())
             row["fspc_poles_1_s"] = " ".join(f"{p.real:.1f}{p.imag:+.1f}j" for p in jp[:6] if p.imag >= 0)
         row.update({"model_error": err, "t_motion": t_stop})

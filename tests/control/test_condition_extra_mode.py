@@ -129,3 +129,21 @@ def test_chapter_6_condition_extra_mode(heavy6):
         res = Simulator(plant, study.fspc(heavy6, model, q0, method, 7.0, 0.7, 2.5), FunctionReference(fn),
                         safety=SafetyLimits(following_error=0.01)).run(0.3, x0)
         assert res.reason is StopReason.FOLLOWING_ERROR and res.t_end < 0.2, method
+
+
+@pytest.mark.slow
+def test_study_rows_under_the_extra_mode_condition():
+    """`pitom study spc --extra-mode 6 --extra-mode-damping 0.1 --no-observer`: the rows carry the
+    condition, their loop-pole columns are the extra-mode plant's (C1 +7.5, C2 +3.3, C3 −2.8 1/s;
+    measured), C1 and C2 stop on the following error, C3, C4 and C5 complete."""
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    study.configure(parser)
+    rows = study.run(parser.parse_args(["--extra-mode", "6", "--extra-mode-damping", "0.1", "--no-observer",
+                                        "--settle", "0.2"]))
+    assert all("extra mode at 6x" in r["condition"] for r in rows)
+    c1, c2, c3, c4, c5 = rows[:5]
+    assert c1["loop_max_re_1_s"] > 3.0 and c2["loop_max_re_1_s"] > 1.0 and c3["loop_max_re_1_s"] < -1.0
+    assert c1["stopped"] == c2["stopped"] == StopReason.FOLLOWING_ERROR.value
+    assert c3["stopped"] == c4["stopped"] == c5["stopped"] == StopReason.COMPLETED.value
