@@ -436,6 +436,25 @@ def test_why_the_s_curve_vibrates_on_the_arc(arc, line):
     mistuned_claims(res_l[C.Case.I].row(), mis["line"], res_a[C.Case.I].row(), mis["arc"])  # 0.0786 vs 0.0377 mm; 2.91 vs 2.85 mm
 
 
+def test_the_stretched_deceleration_ramp_is_not_why_case_i_vibrates_on_the_arc(arc):
+    """Issue 14, item 1: the half circle's S-curve stretches the TVP's deceleration ramp to T_j
+    (74 → 57 1/s²). Rebuilt on the TVP's own ramps (`C.unstretched_scurve`) Case I is faster
+    (cycle 0.398 → 0.386 s; Case II 0.412 s stays the slowest) and vibrates a little *more*
+    (2.85 → 3.09 mm, first mode 2.62 → 2.77 mm), so the stretch neither makes Case I the
+    vibrating case nor costs it the "longest duration" ordering by itself."""
+    st, res = arc
+    sc = st.scurve
+    assert any("sdd_end" in note for note in sc.lowered)  # the ramp was stretched
+    un = C.unstretched_scurve(sc)
+    assert un.sdd_end < sc.sdd_end * 1.2 and un.duration < sc.duration - 0.005  # −74 vs −57; 0.377 vs 0.389 s
+    np.testing.assert_allclose(un.at_time(un.duration)[0], 1.0, atol=1e-12)
+    r = C.run_case(C.Case.I, dataclasses.replace(st, scurve=un))
+    base = res[C.Case.I]
+    assert r.completed and r.cycle_time < base.cycle_time < res[C.Case.II].cycle_time
+    assert r.vibration > 0.95 * base.vibration                                   # 3.09 vs 2.85 mm
+    assert r.vibration > 10 * max(res[C.Case.III].vibration, res[C.Case.IV].vibration)
+
+
 def test_small_double_sma_variant(arc_duration):
     """With a double SMA of 2 × 20 ms (Figure 4.5's "50 Hz" read as the first zero of one SMA)
     Cases III/IV are faster than with the duration reading's 2 × 50 ms and their path error drops
