@@ -455,6 +455,21 @@ def test_the_stretched_deceleration_ramp_is_not_why_case_i_vibrates_on_the_arc(a
     assert r.vibration > 10 * max(res[C.Case.III].vibration, res[C.Case.IV].vibration)
 
 
+def test_figure_4_5_bandwidth_50_hz_double_sma_excites_the_structure(arc):
+    """Figure 4.5's "bandwidth 50 Hz" double SMA under the bandwidth reading (2 × 6.4 ms) is too
+    short for this model, the thesis' warning: under Karnopp friction Case III vibrates 1.29 mm
+    after the stop (its default filter: 0.051 mm), Case IV 0.254 mm — its link feedback damps the
+    first mode (0.114 vs 1.28 mm); motor error on joint 2 1.45 / 1.66 mrad (sign() law: 1.26 /
+    0.25 mm, 1.45 / 1.67 mrad)."""
+    st, res = arc
+    opt = C.StudyOptions(double_sma_hz=50.0)
+    fast = {c: C.run_case(c, st, opt) for c in (C.Case.III, C.Case.IV)}
+    assert all(r.completed for r in fast.values())
+    assert fast[C.Case.III].vibration > 10 * res[C.Case.III].vibration          # 1.29 vs 0.051 mm
+    assert fast[C.Case.IV].vibration < 0.4 * fast[C.Case.III].vibration          # 0.254 vs 1.29 mm
+    assert fast[C.Case.III].motor_err_j2 > 5 * res[C.Case.III].motor_err_j2      # 1.45 vs 0.020 mrad
+
+
 def test_small_double_sma_variant(arc_duration):
     """With a double SMA of 2 × 20 ms (Figure 4.5's "50 Hz" read as the first zero of one SMA)
     Cases III/IV are faster than with the duration reading's 2 × 50 ms and their path error drops
