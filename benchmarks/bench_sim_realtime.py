@@ -3,7 +3,9 @@
 Motor-side cascaded PD + rigid feedforward at 2.5 kHz, reference at 500 Hz (a smooth 0.5 Hz sweep of
 all joints), RK4 at the servo period, logging on, 2 s of motion. The anchor, run in the same process,
 is the same loop with the plant evaluated by Pinocchio's ``aba`` from numpy code; a second anchor
-line times one Pinocchio ``aba`` call against one compiled ABA call.
+line times one Pinocchio ``aba`` call against one compiled ABA call. The plant's motor friction is
+its default, Karnopp's stick–slip law; the compiled loop is also timed under the sign() law of (3.1)
+(the ratio Karnopp / sign is the cost of the stick–slip decision).
 
     .venv/bin/python benchmarks/bench_sim_realtime.py [--repeat 5]
 
@@ -25,10 +27,10 @@ from pitom.sim import ElasticPlant, Simulator
 from pitom.sim import _compiled
 
 
-def closed_loop(backend: str):
+def closed_loop(backend: str, friction: str = "karnopp"):
     robot = pitom.load_robot("puma560")
     q0 = robot.configuration("qn")
-    plant = ElasticPlant(robot, backend=backend)
+    plant = ElasticPlant(robot, backend=backend, friction=friction)
     x0 = plant.rest_state_for_motor(robot.drive.gear_ratio * q0)
     ctrl = CascadedPD(robot, CascadedPDGains.by_bandwidth(robot, q0))
     s6 = np.array([1.0, 1.0, -1.0, 1.0, 1.0, 1.0])
@@ -42,8 +44,8 @@ def closed_loop(backend: str):
     return Simulator(plant, ctrl, FunctionReference(ref)), x0
 
 
-def best_rtf(backend: str, repeat: int, duration: float = 2.0) -> tuple[float, str]:
-    sim, x0 = closed_loop(backend)
+def best_rtf(backend: str, repeat: int, duration: float = 2.0, friction: str = "karnopp") -> tuple[float, str]:
+    sim, x0 = closed_loop(backend, friction)
     sim.run(0.01, x0)  # warm-up (numba's cached compile is loaded here)
     best = 0.0
     for _ in range(repeat):
@@ -60,8 +62,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     rtf_c, msg = best_rtf("compiled", args.repeat)
     rtf_p, _ = best_rtf("pinocchio", max(1, args.repeat // 2))
-    print("puma560 closed loop, cascaded PD + rigid FF at 2.5 kHz, RK4, logging on, 2 s of motion")
+    rtf_s, _ = best_rtf("compiled", args.repeat, friction="sign")
+    print("puma560 closed loop, cascaded PD + rigid FF at 2.5 kHz, RK4, logging on, 2 s of motion, Karnopp friction")
     print(f"  compiled plant   : real-time factor {rtf_c:6.1f}x   ({msg})")
+    print(f"  compiled, sign() : real-time factor {rtf_s:6.1f}x   (the plain law of (3.1); ratio Karnopp / sign "
+          f"{rtf_c / rtf_s:4.2f})")
     print(f"  pinocchio plant  : real-time factor {rtf_p:6.1f}x   (anchor, same loop, pin.aba from numpy)")
     print(f"  ratio compiled / pinocchio: {rtf_c / rtf_p:5.2f}")
     robot = pitom.load_robot("puma560")
