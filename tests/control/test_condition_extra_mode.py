@@ -104,7 +104,8 @@ def test_chapter_6_condition_extra_mode(heavy6):
     controller is stable (C1 −3.0). On the line with ρ = 5, ζ_g = 0.02 (`pitom study spc
     --extra-mode 5`), C1 and C2 trip the 10 mrad stop within 0.15 s of the start (measured 0.138 s,
     0.070 s) — the thesis' "unstable immediately after the control action was initiated" — where
-    on the nominal plant they run to 0.62 s (C2) or complete (C1)."""
+    on the nominal plant they run to 0.62 s (C2) or complete (C1). With the same mode C2 is stable at
+    the low-inertia 'home' pose and unstable outstretched (thesis: C2 stable at low inertia)."""
     q0 = study.start_pose(heavy6)
     model = study.perturbed_model(heavy6, inertia=1.1, stiffness=0.9)
     none = FrictionCompensation.NONE
@@ -121,6 +122,15 @@ def test_chapter_6_condition_extra_mode(heavy6):
     assert slowest(fspc(GainMethod.FULL), 6.0, 0.1) < -1.0               # −2.8
     assert slowest(study.pd(heavy6, model, q0, Feedforward.ELASTIC), 6.0, 0.1) < -0.5  # −1.7
     assert slowest(fspc(GainMethod.REDUCED_M0), 10.0, 0.1) < -1.0        # −3.0
+    # the same hardware mode (J_g sized at the line's start, ρ = 6, ζ_g = 0.1) at other poses: at
+    # 'home' (low inertia, M_r,11 514 vs 1604 kg·m²) C2 is stable (−4.5 1/s), outstretched it is not
+    # (+25.9; C1 +28.9) — the thesis' "C2 stable at low inertia" on the robot
+    plant = ExtraModePlant(heavy6, ExtraMode(6.0, 0.1), at=q0, friction=False)
+    for pose, stable in (("home", True), ("outstretched", False)):
+        q = np.array(heavy6.configuration(pose))
+        c2 = study.fspc(heavy6, model, q, GainMethod.REDUCED_MEPS, 7.0, 0.7, 2.5, friction=none)
+        worst = study.sampled_loop_poles(heavy6, c2, q, plant=plant).real.max()
+        assert (worst < -1.0) if stable else (worst > 5.0), pose
 
     fn, prof = study.fastest_line_reference(heavy6, q0, [0.1, 0.1, -0.1])
     plant = ExtraModePlant(heavy6, ExtraMode(5.0, 0.02), at=q0)
