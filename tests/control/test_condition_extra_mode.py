@@ -132,6 +132,20 @@ def test_chapter_6_condition_extra_mode(heavy6):
         worst = study.sampled_loop_poles(heavy6, c2, q, plant=plant).real.max()
         assert (worst < -1.0) if stable else (worst > 5.0), pose
 
+    # "even when the gain is very small (< 1 Hz)": with gravity off (so ∂G/∂q, the nominal plant's
+    # low-gain cause, is out) the 0.8 Hz C1 is stable on the nominal plant (−0.17 1/s, exact model;
+    # test_chapter_6_controller_1_unstable_at_low_gain_through_gravity) but diverges with the mode:
+    # a real pole at +66.5 1/s (10 % model error; exact model +125; C2, C3 alike), ρ = 8 +6.4, ρ = 10
+    # stable — the gain-independent term −(I + J M_r⁻¹)μ of (6.39) acts on the extra mode's deflection
+    import pinocchio as pin
+
+    flat = heavy6.copy()
+    flat.model.gravity = pin.Motion.Zero()
+    fmodel = study.perturbed_model(flat, inertia=1.1, stiffness=0.9)
+    c1 = study.fspc(flat, fmodel, q0, GainMethod.REDUCED_M0, 0.8, 0.7, 2.5, friction=none)
+    bent = ExtraModePlant(flat, ExtraMode(6.0, 0.1), at=q0, friction=False)
+    assert study.sampled_loop_poles(flat, c1, q0, plant=bent).real.max() > 20.0  # +66.5
+
     fn, prof = study.fastest_line_reference(heavy6, q0, [0.1, 0.1, -0.1])
     plant = ExtraModePlant(heavy6, ExtraMode(5.0, 0.02), at=q0)
     x0 = plant.static_equilibrium(q0)[0]
