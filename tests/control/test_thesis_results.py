@@ -111,6 +111,30 @@ def test_section_6_5_controller_3_residual_far_below_4_and_5(section_6_5):
     section_6_5_residual_claims(r3, r4, r5)
 
 
+def _sensitivity_module():
+    from sensitivity_support import sensitivity_module
+
+    return sensitivity_module()
+
+
+@pytest.mark.slow
+def test_controller_3_on_the_observer_hunts_after_the_stop():
+    """Why the ensemble test leaves Controller 3's post-stop figure on the observer out (issue 10):
+    with the observer the motors of joints 2–3 are stuck less than a third of the post-stop time
+    (measured 6–11 %) and two runs 1e-12 apart part by more than 10 µrad after the stop (1.6e-4 rad),
+    also at h/4 (1.4e-4 rad); with the link truth the motors stick (≥ 97 %) and the runs stay within
+    1e-9 rad (1.1e-11). benchmarks/study_sensitivity.py --study hunting."""
+    sens = _sensitivity_module()
+    t_after = 1.25
+    for observer, substeps in ((True, 1), (True, 4), (False, 1)):
+        (t, qa, sa, _), (_, qb, sb, _) = (sens._c3_observer_run((m, observer, substeps, 0.0, 1e-12)) for m in (0, 1))
+        apart = np.abs(qa - qb)[t > t_after].max()
+        if observer:
+            assert apart > 1e-5 and max(sa[1:] + sb[1:]) < 0.33, substeps
+        else:
+            assert apart < 1e-9 and min(sa + sb) > 0.9
+
+
 @pytest.mark.slow
 def test_section_6_5_claims_hold_on_the_ensemble():
     """Issue 10's figure for Chapter 6: over the perturbed ensemble (benchmarks/study_sensitivity.py
@@ -124,15 +148,7 @@ def test_section_6_5_claims_hold_on_the_ensemble():
     plant alike, while with the link truth the motors stick (≥ 97 %) and the traces stay 1e-11
     apart (benchmarks/study_sensitivity.py --study hunting). The spread is the model's regime, not
     a step artefact; its bound (< 0.05 mrad on joint 1) is asserted on every member."""
-    import importlib.util
-    import sys
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[2] / "benchmarks" / "study_sensitivity.py"
-    spec = importlib.util.spec_from_file_location("study_sensitivity", path)
-    sens = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = sens  # its worker processes unpickle the member functions by name
-    spec.loader.exec_module(sens)
+    sens = _sensitivity_module()
     members = sens.ensemble("spc", members=6)
     for m in members:
         section_6_5_residual_claims(m["6.5 heavy6", "C3 f-SPC"], m["6.5 heavy6", "C4 PD rigid FF"],

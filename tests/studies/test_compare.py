@@ -553,16 +553,9 @@ def test_cli_json_and_figures(tmp_path, arc):
 
 
 def _sensitivity_module():
-    import importlib.util
-    import sys
-    from pathlib import Path
+    from sensitivity_support import sensitivity_module
 
-    path = Path(__file__).resolve().parents[2] / "benchmarks" / "study_sensitivity.py"
-    spec = importlib.util.spec_from_file_location("study_sensitivity", path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod  # its worker processes unpickle the member functions by name
-    spec.loader.exec_module(mod)
-    return mod
+    return sensitivity_module()
 
 
 @pytest.mark.slow
