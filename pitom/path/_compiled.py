@@ -37,7 +37,8 @@ import numba as nb
 import numpy as np
 
 from ..robot import _kernels
-from ..robot._kernels import lu_factor, lu_solve, opw_branch, pose_residual, tcp_jacobian_dot, tcp_kinematics
+from ..robot._kernels import (lu_factor, lu_solve, opw_branch, opw_branch_frame, opw_frame, pose_residual,
+                              tcp_jacobian_dot, tcp_kinematics)
 
 _JIT = dict(cache=True)
 TWO_PI = 2.0 * math.pi
@@ -301,3 +302,100 @@ def _build_cartesian_points(kernels_sha256):
 
 
 cartesian_points = _build_cartesian_points(KERNELS_SHA256)
+
+
+# --------------------------------------------------------------------------- construction check
+CHECK_OK, CHECK_START, CHECK_WORKSPACE, CHECK_FLIP = 0, 1, 2, 3
+
+
+def _build_check_grid(kernels_sha256):
+    @nb.njit(**_JIT)
+    def check_grid(s, parent, geom, prm, geo, q0, start_tol, nearest):
+        """The construction check of a Cartesian segment on an OPW arm at the grid s (N,), one call
+        (the tests of :meth:`pitom.path.cartesian.CartesianSegment._check`, in its order):
+
+        * the start pose: fk(q0) against the pose at s = 0 (code 1, detail: the residual, > start_tol);
+        * the IK continuation from q0: at each point all 8 OPW branches (θ4 from the previous point at
+          the wrist singularity), each shifted by 2π to the representation nearest the previous point;
+          the branch of q0 must exist (code 2, detail: the largest why code of the 8 if none exists)
+          and be the nearest (code 3, detail: the nearest branch); with ``nearest`` False only q0's
+          branch is solved and must exist (code 2, detail: its why code) — the knots of a lazy check,
+          too far apart for the nearest-branch test, which the dense check makes;
+        * then for every point, into the outputs: q on the kept branch (N, 6), the singularity margins
+          (N, 3) of :meth:`_OPWSolver.branch_and_margin` (|X1|/(|c2| + k), |sin(θ3 + ψ3)|, |sin θ5|) and
+          the fk residual (N,) of that solution (the chain's TCP pose against the target pose).
+
+        Returns (code, index, detail, branch, qs, margins, resid); ``prm[2]`` is not read (the branch is
+        q0's)."""
+        kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
+        N = s.shape[0]
+        n = q0.shape[0]
+        qs = np.empty((N, n))
+        margins = np.empty((N, 3))
+        resid = np.empty(N)
+        X = np.empty((4, 4))
+        Xq = np.empty((4, 4))
+        xp = np.empty(6)
+        xpp = np.empty(6)
+        Ro = np.empty((n, 3, 3))
+        po = np.empty((n, 3))
+        J = np.empty((6, n))
+        cand = np.empty((8, n))
+        qb = np.empty(n)
+        T = np.empty((3, 4))
+        frame = prm[3:16]
+        opw = prm[16:69]
+        a1, c2, k, psi3 = opw[0], opw[4], opw[7], opw[8]
+        reach = abs(c2) + k
+        # q0's branch (branch_and_margin): 4·(X1 < 0) + 2·(sin(θ3 + ψ3) < 0) + (sin θ5 < 0)
+        t2, t3, t5 = opw[10] * (q0[1] - opw[16]), opw[11] * (q0[2] - opw[17]), opw[13] * (q0[4] - opw[19])
+        x1 = a1 + c2 * math.sin(t2) + k * math.sin(t2 + t3 + psi3)
+        branch = 4 * (x1 < 0.0) + 2 * (math.sin(t3 + psi3) < 0.0) + (math.sin(t5) < 0.0)
+        _pose_law(s[0], prm, geo, 0, X, xp, xpp)
+        tcp_kinematics(parent, geom, frame, q0, Ro, po, Xq, J)
+        err0 = pose_residual(X, Xq)
+        if not err0 <= start_tol:
+            return CHECK_START, 0, err0, branch, qs, margins, resid
+        prev = q0.copy()
+        for i in range(N):
+            _pose_law(s[i], prm, geo, i, X, xp, xpp)
+            opw_frame(opw, X, T)
+            t4_ref = opw[12] * (prev[3] - opw[18])
+            w_ref = -1.0 if math.sin(opw[13] * (prev[4] - opw[19])) < 0 else 1.0
+            best, d_best, d_own, why_max = -1, math.inf, math.inf, 0
+            for b in range(8):
+                if not nearest and b != branch:
+                    continue
+                why = opw_branch_frame(opw, T, b, t4_ref, w_ref, qb)
+                if why != 0:
+                    why_max = max(why_max, why)
+                    continue
+                d = 0.0
+                for j in range(n):
+                    qb[j] = qb[j] + TWO_PI * np.round((prev[j] - qb[j]) / TWO_PI)
+                    cand[b, j] = qb[j]
+                    d += (qb[j] - prev[j]) ** 2
+                if d < d_best:
+                    best, d_best = b, d
+                if b == branch:
+                    d_own = d
+            if best < 0:
+                return CHECK_WORKSPACE, i, float(why_max), branch, qs, margins, resid
+            if best != branch and not d_own <= d_best:
+                return CHECK_FLIP, i, float(best), branch, qs, margins, resid
+            for j in range(n):
+                prev[j] = cand[branch, j]
+                qs[i, j] = prev[j]
+            t2, t3, t5 = opw[10] * (prev[1] - opw[16]), opw[11] * (prev[2] - opw[17]), opw[13] * (prev[4] - opw[19])
+            x1 = a1 + c2 * math.sin(t2) + k * math.sin(t2 + t3 + psi3)
+            margins[i, 0] = abs(x1) / reach
+            margins[i, 1] = abs(math.sin(t3 + psi3))
+            margins[i, 2] = abs(math.sin(t5))
+            tcp_kinematics(parent, geom, frame, prev, Ro, po, Xq, J)
+            resid[i] = pose_residual(X, Xq)
+        return CHECK_OK, -1, 0.0, branch, qs, margins, resid
+
+    return check_grid
+
+
+check_grid = _build_check_grid(KERNELS_SHA256)

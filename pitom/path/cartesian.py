@@ -62,6 +62,7 @@ _DEFAULTS = dict(check_points=201, rotation_length=0.1, singular_tol=1e-3, metho
                  lazy_check=False)
 #: construction grid of a lazily checked segment: 9 even points, the planner's 5 KLC knots among them
 LAZY_CHECK_POINTS = 9
+_LAZY_GRID = np.linspace(0.0, 1.0, LAZY_CHECK_POINTS)
 
 
 def _real(x):
@@ -105,6 +106,12 @@ def _singular_text(ratio) -> str:
     """The PathError text of a (near) singular J (LU pivot ratio below ``PIVOT_RATIO_MIN``)."""
     return (f"the Jacobian is singular or nearly so (LU pivot ratio min|U_jj|/max|U_jj| = {ratio:.2e} < "
             f"{_compiled.PIVOT_RATIO_MIN:g}, f' = J⁻¹x' would be rounding noise); move the path away from the singularity")
+
+
+def _start_text(name, err) -> str:
+    """The PathError text of a q_start that is not at the start pose (TCP error err [m, rad])."""
+    return (f"{name}: q_start is not at the start pose (TCP error {err:.3e} m/rad); pass the "
+            "configuration at the start pose, e.g. pitom.robot.ik.ik(robot, X0, q_near)")
 
 
 def _interp_rows(s, grid_s, grid_q):
@@ -199,9 +206,11 @@ class CartesianSegment(Segment):
 
     robot = None
 
-    def _setup(self, robot, pos, orient, q_start, *, name=None, **options):
+    def _setup(self, robot, pos, orient, q_start, opts, *, name=None):
+        """The segment on the pose law (pos, orient) from q_start, with the options ``opts`` (of
+        :func:`_options`, already checked), and its construction check."""
         self._name = name or type(self).__name__
-        self._opts = opts = _options(self._name, options)
+        self._opts = opts
         check_points, rotation_length = opts["check_points"], opts["rotation_length"]
         singular_tol, method, start_tol = opts["singular_tol"], opts["method"], opts["start_tol"]
         self.robot = robot
@@ -217,27 +226,22 @@ class CartesianSegment(Segment):
         if self.length < 1e-9:
             raise PathError(f"{self._name}: zero-length segment (start and end pose coincide); drop it or move the target")
         q0 = check_vector(q_start, robot.dof, f"{self._name} q_start")
+        self._kin = _kinematics(robot)
+        self._all_rows = self._rows == list(range(6))
+        self._dense = not opts["lazy_check"]
+        grid = _LAZY_GRID.copy() if opts["lazy_check"] else np.linspace(0.0, 1.0, int(check_points))
+        self._branch = 0  # q0's, set by the check
+        self._prm = self._compiled_data()
+        if self._prm is not None:  # OPW arm, compiled chain: the whole check in one kernel call
+            self._check_compiled(q0, grid, singular_tol, start_tol, nearest=not opts["lazy_check"])
+            self._grid_list = self._grid_s.tolist()
+            return
         X0 = self._poses(np.array([0.0]))[0]
         err = pose_error(X0, robot.fk(q0))[self._rows]
         if np.abs(err).max() > start_tol:
-            raise PathError(
-                f"{self._name}: q_start is not at the start pose (TCP error {np.abs(err).max():.3e} m/rad); pass the "
-                "configuration at the start pose, e.g. pitom.robot.ik.ik(robot, X0, q_near)"
-            )
-        self._kin = _kinematics(robot)
-        # with the compiled evaluation the fk check of the grid solutions is its own (below), one kernel call
-        self._defer_verify = self._kin.chain is not None and self._solver.kind == "opw"
-        self._dense = not opts["lazy_check"]
-        grid = np.linspace(0.0, 1.0, LAZY_CHECK_POINTS if opts["lazy_check"] else int(check_points))
+            raise PathError(_start_text(self._name, np.abs(err).max()))
         self._check(q0, grid, singular_tol)
         self._grid_list = self._grid_s.tolist()
-        self._all_rows = self._rows == list(range(6))
-        self._prm = self._compiled_data()
-        if self._defer_verify:
-            if self._prm is None:
-                self._verify(grid, self._poses(grid), self._grid_q)
-            else:  # the kernel solves each grid pose on the kept branch and checks fk (1e-9)
-                self._verify_compiled(grid)
 
     def _compiled_data(self):
         """The segment array of :func:`pitom.path._compiled.cartesian_points`, or None where the
@@ -325,16 +329,15 @@ class CartesianSegment(Segment):
                 else:
                     sol, valid, why = solver.solve(X)
                 qs = self._continuation(grid, sol, valid, why, q0, start_branch)
-            _, margins = solver.branch_and_margin(qs)
-            k, m = np.unravel_index(int(np.argmin(margins)), margins.shape)
-            if margins[k, m] < singular_tol:
-                raise PathError(
-                    f"{self._where(grid[k])}: within {margins[k, m]:.2e} of a singularity ({solver.margin_names[m]}, "
-                    f"joint {solver.margin_joints[m] + 1}); move the path away from it (singular_tol = {singular_tol})"
-                )
+            self._check_margins(grid, solver.branch_and_margin(qs)[1], singular_tol)
             self._branch = start_branch
-            if not getattr(self, "_defer_verify", False):
-                self._verify(grid, X, qs)
+            self._verify(grid, X, qs)
+        self._check_range(grid, qs)
+        self._grid_s, self._grid_q = grid, qs
+
+    def _check_range(self, grid, qs):
+        """PathError naming s and the joint where a grid solution leaves the joint range."""
+        lo, hi = self.robot.limits.q_min, self.robot.limits.q_max
         out = (qs < lo - 1e-12) | (qs > hi + 1e-12)
         if np.any(out):
             k, j = np.argwhere(out)[0]
@@ -343,7 +346,55 @@ class CartesianSegment(Segment):
                 f"{self._where(grid[k])}: joint {j + 1} = {qs[k, j]:.6f} rad leaves its range (limit {lim:.6f} rad); "
                 "move the segment or start on another branch"
             )
+
+    def _check_margins(self, grid, margins, singular_tol):
+        """PathError naming s and the singularity where the smallest margin (N, 3) is below singular_tol."""
+        solver = self._solver
+        k, m = np.unravel_index(int(np.argmin(margins)), margins.shape)
+        if margins[k, m] < singular_tol:
+            raise PathError(
+                f"{self._where(grid[k])}: within {margins[k, m]:.2e} of a singularity ({solver.margin_names[m]}, "
+                f"joint {solver.margin_joints[m] + 1}); move the path away from it (singular_tol = {singular_tol})"
+            )
+
+    def _check_compiled(self, q0, grid, singular_tol, start_tol, nearest):
+        """The construction check in one call of :func:`pitom.path._compiled.check_grid` (OPW arms with
+        the compiled chain): the start pose, the IK continuation (``nearest``: the kept branch must be the
+        nearest solution at every point, as :meth:`_continuation`; else it must exist), then the
+        singularity margins, the joint range and the fk check of the solutions, in the order and with the
+        messages of the Python check. Sets the grid and the branch (q0's) and ``prm[2]``."""
+        parent, geom, prm = self._kargs
+        geo = _compiled.NO_GEO
+        if self._given:
+            geo = np.concatenate([np.reshape(a, (grid.size, -1)) for a in self._geometry(grid)], axis=1)
+        q0 = np.array(q0, dtype=float)  # a writable contiguous copy (one kernel specialization)
+        code, k, detail, branch, qs, margins, resid = _compiled.check_grid(
+            grid, parent, geom, prm, geo, q0, start_tol, nearest)
+        if code == _compiled.CHECK_START:
+            raise PathError(_start_text(self._name, detail))
+        if code == _compiled.CHECK_WORKSPACE:
+            reason = self._solver.why_text.get(int(detail), "unreachable")
+            raise PathError(f"{self._where(grid[k])}: the path leaves the workspace ({reason}); move the segment")
+        if code == _compiled.CHECK_FLIP:
+            raise PathError(self._flip_text(grid[k], int(branch), int(detail)))
+        self._check_margins(grid, margins, singular_tol)
+        self._check_range(grid, qs)
+        j = int(np.argmax(resid))
+        if not resid[j] <= _VERIFY_TOL:
+            raise PathError(f"{self._where(grid[j])}: the IK solution misses the pose (fk residual {resid[j]:.2e} "
+                            "m/rad); move the path away from the singularity")
+        self._branch = int(branch)
+        prm[2] = branch
         self._grid_s, self._grid_q = grid, qs
+
+    def _flip_text(self, s, start_branch, b):
+        """The PathError text of a continuation that would flip from IK branch start_branch to b at s."""
+        solver = self._solver
+        bit = b ^ start_branch
+        idx = {4: 0, 2: 1, 1: 2}.get(bit & -bit, 0) if solver.kind == "opw" else 0
+        j = solver.margin_joints[idx]
+        return (f"{self._where(s)}: the path crosses a singularity ({solver.margin_names[idx]}) and would "
+                f"flip IK branch {start_branch} → {b} at joint {j + 1}; move the path away or split it there")
 
     def check_dense(self):
         """The construction check of a ``lazy_check`` segment on its full ``check_points`` grid (the same
@@ -356,22 +407,19 @@ class CartesianSegment(Segment):
         if whole is not None:
             whole.check_dense()
             return
-        saved = (self._grid_s, self._grid_q, self._branch, getattr(self, "_grid_dq", None), self._prm)
+        saved = (self._grid_s, self._grid_q, self._branch, getattr(self, "_grid_dq", None))
         grid = np.linspace(0.0, 1.0, self._opts["check_points"])
         try:
-            self._check(self._grid_q[0], grid, self._opts["singular_tol"])
-            if self._defer_verify:
-                self._prm = self._compiled_data()
-                if self._prm is None:
-                    self._verify(grid, self._poses(grid), self._grid_q)
-                else:
-                    self._verify_compiled(grid)
+            if self._prm is not None:  # the kernel's check; prm (the branch) is restored below
+                self._check_compiled(self._grid_q[0], grid, self._opts["singular_tol"], math.inf, nearest=True)
+            else:
+                self._check(self._grid_q[0], grid, self._opts["singular_tol"])
         finally:
-            self._grid_s, self._grid_q, self._branch, dq, self._prm = saved
+            self._grid_s, self._grid_q, self._branch, dq = saved
             if dq is not None:
                 self._grid_dq = dq
             if self._prm is not None:
-                self._kargs = (self._kargs[0], self._kargs[1], self._prm)
+                self._prm[2] = self._branch
         self._dense = True
 
     @property
@@ -413,14 +461,7 @@ class CartesianSegment(Segment):
             if missing[k]:
                 reason = solver.why_text.get(int(why[k].max()), "unreachable")
                 raise PathError(f"{self._where(grid[k])}: the path leaves the workspace ({reason}); move the segment")
-            b = int(best[k])
-            bit = b ^ start_branch
-            idx = {4: 0, 2: 1, 1: 2}.get(bit & -bit, 0) if solver.kind == "opw" else 0
-            j = solver.margin_joints[idx]
-            raise PathError(
-                f"{self._where(grid[k])}: the path crosses a singularity ({solver.margin_names[idx]}) and would "
-                f"flip IK branch {start_branch} → {b} at joint {j + 1}; move the path away or split it there"
-            )
+            raise PathError(self._flip_text(grid[k], start_branch, int(best[k])))
         return qs
 
     # ------------------------------------------------------------------ evaluation (5.3)
@@ -555,20 +596,6 @@ class CartesianSegment(Segment):
         if scalar:
             return out[0, 0], out[1, 0], out[2, 0]
         return out[0], out[1], out[2]
-
-    def _verify_compiled(self, grid):
-        """The construction's fk check of the grid solutions in one kernel call (it solves each pose on
-        the kept branch from the grid itself and checks fk to 1e-9). The kernel also refuses a nearly
-        singular J, which construction leaves to ``singular_tol``: there the Python check runs instead."""
-        parent, geom, prm = self._kargs
-        geo = _compiled.NO_GEO
-        if self._given:
-            geo = np.concatenate([np.reshape(a, (grid.size, -1)) for a in self._geometry(grid)], axis=1)
-        code, k, detail, out = _compiled.cartesian_points(grid, parent, geom, prm, geo, self._grid_s, self._grid_q)
-        if code == 3:
-            self._verify(grid, self._poses(grid), self._grid_q)
-        elif code:
-            self._compiled_error(code, float(grid[k]), detail, out[0, k])
 
     def _compiled_error(self, code, s, detail, q):
         where = self._where(s)
@@ -707,7 +734,6 @@ class CartesianSegment(Segment):
         self._kin = parent._kin
         self._grid_list = self._grid_s.tolist()
         self._all_rows = parent._all_rows
-        self._defer_verify = parent._defer_verify
         self._dense = parent.dense_checked
         self._whole = getattr(parent, "_whole", parent)  # a lazy part is checked by checking its whole
         self._prm = self._compiled_data()
@@ -764,7 +790,7 @@ class CartesianLine(CartesianSegment):
         method = options["method"]
         X0, X1 = _pose_arg(robot, X0, "CartesianLine X0"), _pose_arg(robot, X1, "CartesianLine X1")
         po = _pos_only(robot, method)
-        self._setup(robot, LineCurve(X0[:3, 3], X1[:3, 3]), _orientation(X0, X1, po), q_start, **options)
+        self._setup(robot, LineCurve(X0[:3, 3], X1[:3, 3]), _orientation(X0, X1, po), q_start, options)
 
 
 class CartesianArc(CartesianSegment):
@@ -801,7 +827,7 @@ class CartesianArc(CartesianSegment):
         if not 0 < phi_v < phi_1:
             raise PathError("CartesianArc: could not order start, via and end on the circle (numerical degeneracy)")
         po = _pos_only(robot, method)
-        self._setup(robot, ArcCurve(c, u, v, r, phi_1, start=p0), _orientation(X0, X1, po), q_start, **options)
+        self._setup(robot, ArcCurve(c, u, v, r, phi_1, start=p0), _orientation(X0, X1, po), q_start, options)
 
     @classmethod
     def from_centre(cls, robot, X0, centre, normal, angle, q_start, *, R_end=None, **options):
@@ -839,7 +865,7 @@ class CartesianArc(CartesianSegment):
         po = _pos_only(robot, method)
         centre_pt = c + (d @ n) * n
         arc = ArcCurve(centre_pt, u, v, r, float(angle), start=X0[:3, 3])
-        obj._setup(robot, arc, _orientation(X0, X1, po), q_start, **options)
+        obj._setup(robot, arc, _orientation(X0, X1, po), q_start, options)
         return obj
 
 
@@ -858,7 +884,7 @@ class CartesianBezier(CartesianSegment):
             raise PathError("CartesianBezier: inner_pts has non-finite entries (NaN/inf)")
         ctrl = np.vstack([X0[:3, 3], inner, X1[:3, 3]])
         po = _pos_only(robot, method)
-        self._setup(robot, BezierCurve(ctrl), _orientation(X0, X1, po), q_start, **options)
+        self._setup(robot, BezierCurve(ctrl), _orientation(X0, X1, po), q_start, options)
 
     @property
     def ctrl_pts(self) -> np.ndarray:
@@ -870,7 +896,7 @@ class CartesianTransition(CartesianSegment):
     position, :class:`~pitom.path.curves.Superposed` orientation)."""
 
     def __init__(self, robot, pos, orient, q_start, **options):
-        self._setup(robot, pos, orient, q_start, name="CartesianTransition", **options)
+        self._setup(robot, pos, orient, q_start, _options("CartesianTransition", options), name="CartesianTransition")
 
     def sub(self, s0, s1):
         raise PathError("a blend transition cannot be cut; blend the original segments instead")

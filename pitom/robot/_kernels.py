@@ -252,23 +252,28 @@ def opw_branch(opw, X, branch, t4_ref, w_ref, q):
     θ4 = t4_ref (flipped by π off the wrist branch w_ref) at the wrist singularity. Returns the
     why code of ``_solve_lists``: 0 solved, 1 wrist centre inside the shoulder offset, 3 out of reach.
     ``opw``: :func:`opw_array`."""
+    T = np.empty((3, 4))
+    opw_frame(opw, X, T)
+    return opw_branch_frame(opw, T, branch, t4_ref, w_ref, q)
+
+
+@nb.njit(**_JIT)
+def opw_frame(opw, X, T):
+    """Rows 0..2 of T = B⁻¹ X E⁻¹ (the OPW frame of the TCP pose X (4,4)) into T (3,4)."""
+    for r in range(3):
+        t0 = opw[21 + 4 * r] * X[0, 0] + opw[22 + 4 * r] * X[1, 0] + opw[23 + 4 * r] * X[2, 0] + opw[24 + 4 * r] * X[3, 0]
+        t1 = opw[21 + 4 * r] * X[0, 1] + opw[22 + 4 * r] * X[1, 1] + opw[23 + 4 * r] * X[2, 1] + opw[24 + 4 * r] * X[3, 1]
+        t2 = opw[21 + 4 * r] * X[0, 2] + opw[22 + 4 * r] * X[1, 2] + opw[23 + 4 * r] * X[2, 2] + opw[24 + 4 * r] * X[3, 2]
+        t3 = opw[21 + 4 * r] * X[0, 3] + opw[22 + 4 * r] * X[1, 3] + opw[23 + 4 * r] * X[2, 3] + opw[24 + 4 * r] * X[3, 3]
+        for c in range(4):
+            T[r, c] = t0 * opw[37 + c] + t1 * opw[41 + c] + t2 * opw[45 + c] + t3 * opw[49 + c]
+
+
+@nb.njit(**_JIT)
+def opw_branch_frame(opw, T, branch, t4_ref, w_ref, q):
+    """:func:`opw_branch` for the pose already in the OPW frame, T (3,4) of :func:`opw_frame`."""
     a1, b, c1, c2, c4, k, psi3 = opw[0], opw[2], opw[3], opw[4], opw[6], opw[7], opw[8]
     pi = math.pi
-    # T = B⁻¹ X E⁻¹ (the OPW frame), rows 0..2
-    T = np.empty((3, 4))
-    tmp = np.empty((3, 4))
-    for r in range(3):
-        for c in range(4):
-            acc = 0.0
-            for m in range(4):
-                acc += opw[21 + 4 * r + m] * X[m, c]
-            tmp[r, c] = acc
-    for r in range(3):
-        for c in range(4):
-            acc = 0.0
-            for m in range(4):
-                acc += tmp[r, m] * opw[37 + 4 * m + c]
-            T[r, c] = acc
     r00, r02, r10, r12, r20, r22 = T[0, 0], T[0, 2], T[1, 0], T[1, 2], T[2, 0], T[2, 2]
     wx, wy, wz = T[0, 3] - c4 * r02, T[1, 3] - c4 * r12, T[2, 3] - c4 * r22
     disc = wx * wx + wy * wy - b * b

@@ -131,6 +131,15 @@ def _inv_h(T: np.ndarray) -> np.ndarray:
 def rotation_log(R: np.ndarray) -> np.ndarray:
     """Rotation vector r (…, 3) with R = Exp(r), |r| ≤ π [rad] (Rodrigues, robust near 0 and π)."""
     R = np.asarray(R, dtype=float)
+    if R.shape == (3, 3):  # one rotation (the segment constructors'): the same formulas in plain floats
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+        t = min(max((r00 + r11 + r22 - 1.0) / 2.0, -1.0), 1.0)
+        w0, w1, w2 = r21 - r12, r02 - r20, r10 - r01
+        sin_t = 0.5 * math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+        if not (sin_t < 1e-7 and t < 0):  # θ ≈ π: the symmetric-part branch below
+            theta = math.atan2(sin_t, t)
+            scale = 0.5 + theta * theta / 12.0 if sin_t < 1e-7 else theta / (2.0 * sin_t)
+            return np.array([w0 * scale, w1 * scale, w2 * scale])
     tr = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
     w = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1)
     sin_t = 0.5 * np.linalg.norm(w, axis=-1)

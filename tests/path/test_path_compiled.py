@@ -241,3 +241,75 @@ def test_read_only_s_uses_the_compiled_specialization(robots, gen):
     assert len(_compiled.cartesian_points.signatures) == n
     assert all(np.array_equal(a, b) for a, b in zip(got, want))
     assert not ro.flags.writeable and np.array_equal(ro, s)
+
+
+def _python_check(monkeypatch):
+    """Force the Python construction check (and evaluation) on OPW arms: no compiled segment data."""
+    monkeypatch.setattr(CartesianLine, "_compiled_data", lambda self: None)
+
+
+_Q_WRIST = np.array([0.2, 0.7, -2.5, 0.4, 0.0, 0.3])  # puma560 with joint 5 at 0
+
+
+def _shifted(X, d):
+    Y = X.copy()
+    Y[:3, 3] += d
+    return Y
+
+
+def _failing_lines(robot):
+    """(X0, X1, q0, options) of lines that fail each test of the construction check on puma560."""
+    Xs = robot.fk(_Q_WRIST)
+    X0 = _shifted(Xs, [-0.05, 0.0, 0.0])
+    q_range = np.array([0.2, 0.7, -2.5, 0.4, 1.6, 0.3])
+    q_end = q_range.copy()
+    q_end[4] = 1.9  # beyond the +100° limit of joint 5
+    q_ok = np.array([0.1, 0.6, -2.4, 0.3, 1.0, 0.2])
+    return {
+        "singularity": (X0, _shifted(Xs, [0.05, 0.0, 0.0]), IK.ik(robot, X0, _Q_WRIST), {}),
+        "joint range": (robot.fk(q_range), robot.fk(q_end), q_range, {}),
+        "workspace": (robot.fk(q_ok), _shifted(robot.fk(q_ok), [3.0, 0.0, 0.0]), q_ok, {}),
+        "start pose": (robot.fk(q_ok), _shifted(robot.fk(q_ok), [0.05, 0.0, 0.0]), q_ok + 1e-3, {}),
+        # a loose margin lets the continuation reach the wrist singularity: the branch test (or the
+        # fk check of the solution there) is what fails
+        "flip": (X0, _shifted(Xs, [0.05, 0.0, 0.0]), IK.ik(robot, X0, _Q_WRIST), {"singular_tol": 1e-300}),
+    }
+
+
+# not ("flip", lazy): a knot exactly on the wrist singularity, where the Python knot solver takes θ4 = 0 and
+# the kernel the previous knot's θ4 (the continuation's): both refuse the line, with other joint values
+@pytest.mark.parametrize("case, lazy", [(c, lazy) for c in ("singularity", "joint range", "workspace", "start pose", "flip")
+                                        for lazy in (False, True) if (c, lazy) != ("flip", True)])
+def test_compiled_construction_check_raises_as_the_python_check(robots, monkeypatch, case, lazy):
+    """The one-kernel construction check (_compiled.check_grid) refuses every failing line with the
+    message of the Python check (the same test, s and joint), at construction or — lazily — at
+    check_dense."""
+    robot = robots["puma560"]
+    X0, X1, q0, opts = _failing_lines(robot)[case]
+
+    def message():
+        try:
+            seg = CartesianLine(robot, X0, X1, q0, lazy_check=lazy, **opts)
+            seg.check_dense()
+        except PathError as exc:
+            return str(exc)
+        return None
+
+    compiled = message()
+    _python_check(monkeypatch)
+    python = message()
+    assert compiled is not None and compiled == python
+
+
+def test_compiled_construction_check_keeps_the_python_grid(robots, gen, monkeypatch):
+    """On accepted segments the kernel's grid solutions and branch are the Python continuation's
+    (to rounding of the same formulas), lazily and densely."""
+    rng = np.random.default_rng(75)
+    segs = [gen.random_segment("line", robots[name], rng) for name in ("puma560", "heavy6") for _ in range(3)]
+    args = [(s.robot, s.pose(0.0), s.pose(1.0), s.q_start) for s in segs]
+    compiled = [CartesianLine(*a, lazy_check=lazy) for a in args for lazy in (False, True)]
+    _python_check(monkeypatch)
+    python = [CartesianLine(*a, lazy_check=lazy) for a in args for lazy in (False, True)]
+    for c, p in zip(compiled, python):
+        assert c.branch == p.branch and c._grid_s.size == p._grid_s.size
+        assert np.abs(c._grid_q - p._grid_q).max() <= 1e-12
