@@ -599,8 +599,14 @@ F_DLC, F_DLC_EQUAL, F_LAMBDA, F_ACC_START, F_BRAKE_START, F_BRAKE_END, F_ACC_END
 
 @nb.njit(**_JIT)
 def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern, ex):
-    """_Planner.shape with (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1 and the
-    ramp caps (2,) (nan = none). Returns (status, side, reason, kb, out), out = (a1, a2, v, x_a, x_c, kind)."""
+    """_Planner.shape with (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1, the
+    ramp caps caps[0:2] (nan = none) and the scalar speed cap caps[2] = sd_max (inf = none; sd0, sdf ≤ it).
+    Returns (status, side, reason, kb, out), out = (a1, a2, v, x_a, x_c, kind).
+
+    The speed cap: the limit curve is min(KLC, sd_max). With ṡ_0, ṡ_f ≤ sd_max the cruise level of 5.2.1.3
+    over it is min(v_KLC, sd_max) (v_KLC the KLC's minimum between its intersections with μDLC), and where
+    μDLC alone is the trajectory but peaks above sd_max, a cruise at sd_max: both ramps are monotone in ṡ,
+    so the TVP never exceeds the cap."""
     out = np.zeros(6)
     bb = np.empty(4)
     for w in range(2):  # a loop variable, not a literal: one compiled boundary_bounds
@@ -645,14 +651,17 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     if first < 0:
         xw = mu_xs
         hw = _hfun(xw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
-        if hw >= -1e-12 * (1.0 + mu_us):
+        peak_ok = hw >= -1e-12 * (1.0 + mu_us)
+        if peak_ok and mu_us <= caps[2] * caps[2]:
             xw = snap_unit(mu_xs, mu_us == 0.0)
             a1 = 0.0 if xw == 0.0 else mu_a0  # a ramp of zero length has no acceleration (as the plan reports)
             a2 = 0.0 if xw == 1.0 else mu_af
             out[0], out[1], out[2], out[3], out[4], out[5] = a1, a2, np.sqrt(mu_us), xw, xw, kind
             return SH_OK, 0, 0, 0, out
         k = _left(xs, xw)
-        if k == 0:
+        if peak_ok:  # μDLC under the KLC, over the cap: cruise at the cap (s_1, s_2 not needed)
+            s1 = s2 = -1.0
+        elif k == 0:
             s1 = 0.0
         else:
             hk = k2[k - 1] - _bb_u(xs[k - 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
@@ -678,7 +687,10 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
             ha = k2[k2i] - _bb_u(xs[k2i], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
             hb = k2[k2i + 1] - _bb_u(xs[k2i + 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
             s2 = _illinois(xs[k2i], xs[k2i + 1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
-    vmin, _ = klc_min_on(knots, coef, crit, s1, s2)
+    vmin = caps[2]
+    if s1 >= 0.0:
+        vk, _ = klc_min_on(knots, coef, crit, s1, s2)
+        vmin = min(vk, vmin)
     V = vmin * vmin
     eps = 1e-12 * (V + u0 + uf + 1e-300)
     if V > u0 + eps:
@@ -1369,13 +1381,14 @@ def state_feasible(m, b, d, e, g, tau, at_rest):
 
 
 @nb.njit(**_JIT)
-def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit, bern, ex):
+def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit, bern, ex, sd_max):
     """_Planner.predict_ramps (one pass of _recap) and the comparison of the predicted durations in
     plan_segment: (code, shape (6,) as _core.shape's out, caps (2,), nan = none); code 0: keep the
-    initial shape (no caps), 1: the capped shape is shorter, 2: run the Python code (a shape the kernel
+    initial shape (no caps), 1: the capped shape is shorter (sd_max: the speed cap of shape), 2: run the Python code (a shape the kernel
     does not reproduce, or a tuning error to be raised there)."""
     out = np.zeros(6)
-    caps = np.full(2, np.nan)
+    caps = np.full(3, np.nan)
+    caps[2] = sd_max
     a1, a2, v, x_a, x_c = shv[2], shv[3], shv[4], shv[5], shv[6]
     if x_a > 0 and a1 > 0:
         lo, hi = interp_bounds(bterms, x_a, v, tau)

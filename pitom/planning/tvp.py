@@ -333,6 +333,13 @@ def _boundary_speed(name, value):
     return 0.0 if v < SPEED_FLOOR else v
 
 
+def _speed_cap(value):
+    """sd_max of plan_segment: a real > 0 [1/s], or +inf (no cap)."""
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)) and value == math.inf:
+        return math.inf
+    return _check_scalar("sd_max", value, 0.0, inclusive=False)
+
+
 def _check_path_output(path, out, s):
     """(q, f', f'') of ``path.evaluate(s)`` as float arrays of the shapes the planner needs, else PathError."""
     dof = path.dof
@@ -380,8 +387,10 @@ def _short(x, n=60):
 
 # ----------------------------------------------------------------------------------------- planner
 class _Planner:
-    def __init__(self, robot, path, tau, qd, klc: KinematicLimitCurve, dyn0: PathDynamics, dyn1: PathDynamics, ev):
+    def __init__(self, robot, path, tau, qd, klc: KinematicLimitCurve, dyn0: PathDynamics, dyn1: PathDynamics, ev,
+                 sd_max=math.inf):
         self.robot, self.path, self.tau, self.qd = robot, path, tau, qd
+        self.sd_max = float(sd_max)  # the scalar path-speed cap (the limit curve is min(KLC, sd_max))
         self.klc, self.dyn0, self.dyn1 = klc, dyn0, dyn1
         nk = len(klc.knots)
         n = max(nk - 1, 1) * _GRID_PER_INTERVAL + 1
@@ -526,7 +535,7 @@ class _Planner:
         the side to lower: compiled (:func:`_core.shape`, the arithmetic of :meth:`_shape_py`); the Python
         code runs where the kernel cannot reproduce it bit for bit (a root solve of ramp_excess)."""
         c0, c1 = self.cap
-        caps = np.array([np.nan if c0 is None else c0, np.nan if c1 is None else c1])
+        caps = np.array([np.nan if c0 is None else c0, np.nan if c1 is None else c1, self.sd_max])
         klc = self.klc
         st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), self._bterms, self.tau, caps, self.xs, self.k2,
                                                 self._k2s, self._nslack, klc._k, klc._c, klc._cr, BERNSTEIN,
@@ -594,23 +603,28 @@ class _Planner:
             return (((c0 * t + c1) * t + c2) * t + c3) ** 2 - u
 
         neg = np.flatnonzero(h < self._nslack)
+        s1 = -1.0  # the cap alone: s_1, s_2 not needed
         if neg.size == 0:
             # μDLC peaks at its switch, which can lie above the KLC between two grid points
             xw = float(mu.x_switch)
             hw = hfun(xw)
-            if hw >= -1e-12 * (1.0 + mu.u_switch):  # Figure 5.6(a): μDLC is the trajectory
+            peak_ok = hw >= -1e-12 * (1.0 + mu.u_switch)
+            if peak_ok and mu.u_switch <= self.sd_max * self.sd_max:  # Figure 5.6(a): μDLC is the trajectory
                 xw = _snap_unit(float(mu.x_switch), mu.u_switch == 0.0)
                 a1 = 0.0 if xw == 0.0 else float(mu.a0)  # a ramp of zero length has no acceleration
                 a2 = 0.0 if xw == 1.0 else float(mu.af)
                 return _Shape(sd0, sdf, a1, a2, float(np.sqrt(mu.u_switch)), xw, xw, reg.kind)
             k = int(np.searchsorted(xs, xw))  # xs[k - 1] < xw <= xs[k]
-            s1 = 0.0 if k == 0 else _illinois(hfun, xs[k - 1], xw, h[k - 1], hw)
-            s2 = 1.0 if k >= xs.size else _illinois(hfun, xw, xs[k], hw, h[k]) if xw < xs[k] else xw
+            if not peak_ok:
+                s1 = 0.0 if k == 0 else _illinois(hfun, xs[k - 1], xw, h[k - 1], hw)
+                s2 = 1.0 if k >= xs.size else _illinois(hfun, xw, xs[k], hw, h[k]) if xw < xs[k] else xw
         else:
             k1, k2i = neg[0], neg[-1]
             s1 = 0.0 if k1 == 0 else _illinois(hfun, xs[k1 - 1], xs[k1], h[k1 - 1], h[k1])
             s2 = 1.0 if k2i == xs.size - 1 else _illinois(hfun, xs[k2i], xs[k2i + 1], h[k2i], h[k2i + 1])
-        vmin, _ = klc.min_on(s1, s2)  # smallest local minimum between the intersections (Fig. 5.6(b,c))
+        vmin = self.sd_max  # the cruise level of min(KLC, sd_max) (see _core.shape)
+        if s1 >= 0.0:
+            vmin = min(klc.min_on(s1, s2)[0], vmin)  # smallest local minimum between the intersections (Fig. 5.6(b,c))
         V = vmin * vmin
         eps = 1e-12 * (V + u0 + uf + 1e-300)
         # first ramp: from u0 to V
@@ -808,6 +822,7 @@ def plan_segment(
     predict_ramps: bool = True,
     interior_check: bool = True,
     boundary_slopes: bool = False,
+    sd_max: float = math.inf,
     **unknown,
 ) -> TVPPlan:
     """Plan the near time-optimal TVP s(t) along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s].
@@ -830,6 +845,10 @@ def plan_segment(
     boundary_slopes : beyond the 4-DT budget — 2 more DT at s = 1e-4 and 1 − 1e-4 give the slopes of the
         dynamic terms at the boundaries; the ramps are then capped so the torque predicted along each whole
         ramp (cubic Hermite) is within the limits (≤ 6 DT). Needs predict_ramps.
+    sd_max : a cap on the path speed [1/s], > 0 (default inf: none): the plan has ṡ ≤ sd_max everywhere, in
+        both modes. The limit curve becomes min(KLC, sd_max): the cruise is at most sd_max, and boundary
+        requests above it are lowered to it (reported in ``lowered``). A programmed TCP speed v [m/s] on a
+        Cartesian segment is sd_max = v / ‖p'‖ (p' = dp/ds, constant on a line).
 
     Raises
     ------
@@ -839,12 +858,13 @@ def plan_segment(
     if unknown:
         raise PlanningError(f"plan_segment: unknown keyword argument(s) {', '.join(sorted(unknown))} (allowed: "
                             "torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, "
-                            "boundary_slopes)")
+                            "boundary_slopes, sd_max)")
     if not all(hasattr(robot, a) for a in ("limits", "dof", "model", "drive")):  # what the planner reads
         raise PlanningError(f"plan_segment: robot must be a pitom Robot (load_robot(...)), got {type(robot).__name__}")
     sd0 = _boundary_speed("sd0", sd0)
     sdf = _boundary_speed("sdf", sdf)
     ts = _check_scalar("torque_scale", torque_scale, 0.0, inclusive=False)
+    vmax = _speed_cap(sd_max)
     if ts > 1.0:
         raise PlanningError(f"torque_scale must be in (0, 1], got {torque_scale}")
     if not isinstance(tuning, TuningMode):
@@ -896,12 +916,15 @@ def plan_segment(
         dyn0h, dyn1h = _dyn_at(ev, path, [_SLOPE_STEP, 1.0 - _SLOPE_STEP])
         n_slope = 2
 
-    pl = _Planner(robot, path, tau, qd, klc, dyn0, dyn1, ev)
+    pl = _Planner(robot, path, tau, qd, klc, dyn0, dyn1, ev, vmax)
     lowered: list[str] = []
     req0, reqf = sd0, sdf
     for which, name in ((0, "sd0"), (1, "sdf")):
         val = sd0 if which == 0 else sdf
         kl = float(klc.values[0] if which == 0 else klc.values[-1])
+        if val > vmax:
+            lowered.append(f"{name} lowered from {val:.9g} to sd_max {vmax:.9g} 1/s")
+            val = vmax
         if val > kl:
             lowered.append(f"{name} lowered from {val:.9g} to the KLC {kl:.9g} 1/s (5.7)")
             val = kl
@@ -924,7 +947,7 @@ def plan_segment(
         else:
             code, new, caps = _core.predict_caps(float(sd0), float(sdf), _shape_array(sh), pl._bterms, tau, pl.xs, pl.k2,
                                                  pl._k2s, pl._nslack, klc._k, klc._c, klc._cr, BERNSTEIN,
-                                                 _core.EXPONENTS)  # compiled: the arithmetic of the lines below
+                                                 _core.EXPONENTS, pl.sd_max)  # compiled: the arithmetic of the lines below
             if code == 2:
                 alt = pl.predict_ramps(sh, sd0, sdf, lowered)
                 better = alt is not sh and _predicted_duration(alt, pl, dyn0, dyn1, tau) < _predicted_duration(sh, pl, dyn0, dyn1, tau)
@@ -933,7 +956,7 @@ def plan_segment(
                 if better:
                     a1, a2, v, x_a, x_c, kind = new.tolist()
                     alt = _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
-                    pl.cap = [None if c != c else c for c in caps.tolist()]
+                    pl.cap = [None if c != c else c for c in caps[:2].tolist()]
                 if _core.CROSS_CHECK:
                     kept = list(pl.cap)
                     pl.cap = [None, None]
