@@ -58,6 +58,9 @@ from .segment import Segment, check_robot, check_s, check_scalar, check_vector, 
 
 #: the largest construction grid (a 10⁵-point check takes about a second; issue 10: 10⁷ never returned)
 CHECK_POINTS_MAX = 10_001  # 0.11 s of CPU on puma560 (OPW); beyond it a call may exceed the 1 s contract
+#: the largest construction grid with the DLS solver (Newton per point, ~0.2 ms a point at load 2 on 2 cores:
+#: 2001 points take ~0.4 s, inside the 1 s contract of issue 10 with a margin for a loaded machine)
+DLS_CHECK_POINTS_MAX = 2001
 _DEFAULTS = dict(check_points=201, rotation_length=0.1, singular_tol=1e-3, method=IKMethod.AUTO, start_tol=1e-6,
                  lazy_check=False)
 #: construction grid of a lazily checked segment: 9 even points, the planner's 5 KLC knots among them
@@ -217,6 +220,9 @@ class CartesianSegment(Segment):
         self.dof = robot.dof
         self._pos, self._orient = pos, orient
         self._solver = solver_for(robot, method)
+        if self._solver.kind == "dls" and check_points > DLS_CHECK_POINTS_MAX:
+            raise PathError(f"{self._name}: check_points must be an integer in [3, {DLS_CHECK_POINTS_MAX}] with the DLS "
+                            f"solver ({robot.name} has no analytic IK; each point is a Newton solve), got {check_points}")
         self._rows = list(self._solver.task_rows)
         self._position_only = len(self._rows) < 6
         self.translation_length = float(pos.length)
@@ -285,13 +291,16 @@ class CartesianSegment(Segment):
         lo, hi = robot.limits.q_min, robot.limits.q_max
         qs = np.empty((grid.size, robot.dof))
         if solver.kind == "dls":
-            q_prev = q0
+            q_prev, step = q0, np.zeros(robot.dof)
             for k, s in enumerate(grid):
-                q, ok, e = solver.newton(X[k], q_prev)
+                q, ok, e = self._newton_predicted(X[k], q_prev + step)
+                if not ok:  # the damped least squares solver from the previous point
+                    q, ok, e = solver.newton(X[k], q_prev)
                 if not ok:
                     raise PathError(f"{self._where(s)}: the pose is unreachable (IK residual {e:.2e}); "
                                     "move the segment into the workspace")
                 q = q + TWO_PI * np.round((q_prev - q) / TWO_PI)
+                step = q - q_prev if k else step  # the next point's predictor: the last step repeated
                 qs[k] = q_prev = q
             steps = np.linalg.norm(np.diff(qs, axis=0), axis=1)
             big = np.flatnonzero(steps > max(0.2, 20.0 * np.median(steps)))
@@ -395,6 +404,27 @@ class CartesianSegment(Segment):
         j = solver.margin_joints[idx]
         return (f"{self._where(s)}: the path crosses a singularity ({solver.margin_names[idx]}) and would "
                 f"flip IK branch {start_branch} → {b} at joint {j + 1}; move the path away or split it there")
+
+    def _newton_predicted(self, X, q, steps=4, tol=1e-13):
+        """(q, converged, residual): Newton steps q ← q + J⁺e on fk(q) = X (task rows; J⁺ the
+        pseudo-inverse, J⁻¹ for a square J) from a predicted q — the construction continuation of DLS
+        segments, where the previous points predict the next to O(Δs²) and two steps reach ``tol``
+        (the tolerance of the damped least squares solver, which takes over where this fails)."""
+        rows, kin = self._rows, self._kin
+        q = np.array(q, dtype=float)
+        e = math.inf
+        for _ in range(steps + 1):
+            Xq, J = kin.pose_jacobian(q)
+            err = pose_error(X, Xq)[rows]
+            e = float(np.linalg.norm(err))
+            if e < tol or not math.isfinite(e):
+                break
+            J = J[rows]
+            try:
+                q += np.linalg.solve(J, err) if J.shape[0] == J.shape[1] else np.linalg.lstsq(J, err, rcond=None)[0]
+            except np.linalg.LinAlgError:  # a singular J: the damped solver's case
+                break
+        return q, e < tol, e
 
     def check_dense(self):
         """The construction check of a ``lazy_check`` segment on its full ``check_points`` grid (the same

@@ -158,6 +158,14 @@ def test_options_are_validated(robots):
     for n in (10**7, 10**5 + 2, 2**63):
         with pytest.raises(PathError, match=r"check_points must be an integer in \[3, 10001\], got"):
             CartesianLine(robot, X0, X1, q0, check_points=n)
+    # with the DLS solver (a Newton solve per point) the grid is capped lower, the range stated
+    from pitom.path.cartesian import DLS_CHECK_POINTS_MAX
+    from pitom.robot.ik import IKMethod
+
+    assert DLS_CHECK_POINTS_MAX == 2001
+    for n in (2002, 10001):
+        with pytest.raises(PathError, match=r"check_points must be an integer in \[3, 2001\] with the DLS solver.*got"):
+            CartesianLine(robot, X0, X1, q0, check_points=n, method=IKMethod.DLS)
     for ell in (np.nan, 0.0, "a"):
         with pytest.raises(PathError, match="rotation_length must be a finite number > 0"):
             CartesianLine(robot, X0, X1, q0, rotation_length=ell)
