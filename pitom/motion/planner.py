@@ -54,10 +54,8 @@ from .trajectory import MotionEvent, MotionSegment, Trajectory
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
 _START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
 _BACKOFF = 2e-3  # a junction lowered again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
-_K_MARGIN = 2e-3  # a scale k that met a speed cap is kept 2e-3 lower for the piece's later plans
 _REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
 _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
-_CAP_TOL = 1e-11  # a peak ṡ within cap·(1 + _CAP_TOL) meets the cap (then TCP speed < v)
 _FIXED_TOL = 1e-10  # the present speed kept by a replan to this relative error (|Δq̇| ≤ 1e-10·|q̇|)
 _JOINT_CAP_MARGIN = 1e-3  # joint pieces under a TCP speed: max‖p'‖ from 33 samples + a parabola
 _CHECK_POINTS = 201  # construction check of a move's Cartesian segment (the path default)
@@ -78,10 +76,6 @@ class _LimitsView:
         return getattr(self._robot, key)
 
 
-class _StartConflict(Exception):
-    """A replan from the present speed needs a joint-speed scale the TCP cap does not allow."""
-
-
 class _ScaledLimits:
     """The robot's limits with qd_max replaced (already validated: a scaled copy of valid limits)."""
 
@@ -96,7 +90,7 @@ class _Piece:
     """A piece of the program being planned (mutable while planning; frozen into a MotionSegment)."""
 
     __slots__ = ("kind", "raw", "s0", "s1", "path", "move_index", "fraction", "tcp_speed", "sd_cap",
-                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "dq0", "dq1", "fixed_sd0", "k")
+                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "dq0", "dq1", "fixed_sd0")
 
     def __init__(self, kind, path, move_index, *, raw=None, s0=0.0, s1=1.0, fraction=1.0, tcp_speed=None):
         self.kind, self.path, self.move_index = kind, path, move_index
@@ -105,7 +99,6 @@ class _Piece:
         self.plan, self.t_start, self.t_end = None, 0.0, 0.0
         self.q_hold, self.duration, self.sd_cap = None, 0.0, math.inf
         self.fixed_sd0 = None
-        self.k = fraction
 
 
 class _Move:
@@ -275,11 +268,6 @@ class MotionPlanner:
                 L = self._max_tcp_rate(path)
                 if L > 1e-12:
                     p.sd_cap = p.tcp_speed / L * (1.0 - _JOINT_CAP_MARGIN)
-        p.k = p.fraction
-        if p.sd_cap < math.inf:  # start with the KLC scaled to the cap at the ends and the middle (at least)
-            qd1 = np.asarray(self.robot.limits.qd_max, dtype=float)
-            klc_min = min(_klc(p.dq0, qd1), _klc(p.dq1, qd1), _klc(path.evaluate(0.5)[1], qd1))
-            p.k = min(p.fraction, p.sd_cap / klc_min)
 
     def _max_tcp_rate(self, path):
         """max over s of ‖p'(s)‖ = ‖J_v(f(s)) f'(s)‖ [m] for a joint-space piece: 33 samples and the
@@ -299,54 +287,25 @@ class MotionPlanner:
         return best
 
     # ------------------------------------------------------------------ one plan with the speed cap
-    def _plan(self, p: _Piece, sd0, sdf, k_floor=0.0):
-        """plan_segment on the piece with qd_max scaled by its fraction, replanned with a lower scale
-        until the peak ṡ is ≤ the piece's cap (see the module docstring).
-
-        Scale updates: k·cap/peak where the plan cruises (a KLC-limited cruise scales with k); where it
-        does not, or the peak did not move, the scale that puts the KLC at the peak's s on the cap;
-        where even that leaves the plan unchanged, k halves. A request the planner refuses
-        (PlanningError, e.g. a stop a hair before the end) is retried with the boundary speeds at
-        0.9×, 0.5× and 0 (the chain then lowers the junctions) before it is a MotionError."""
+    def _plan(self, p: _Piece, sd0, sdf):
+        """plan_segment on the piece: qd_max scaled by its fraction (MoveJ), ṡ ≤ its cap (``sd_max``,
+        the programmed TCP speed), boundary requests above the cap lowered to it. A request the planner
+        refuses (PlanningError, e.g. a stop a hair before the end) is retried with 9 KLC knots, then with
+        the boundary speeds at 0.9×, 0.5× and 0 (the chain then lowers the junctions) before it is a
+        MotionError."""
         cap = p.sd_cap
-        lim = cap * (1.0 + _CAP_TOL)
-        sd0, sdf = min(sd0, lim), min(sdf, lim)
-        qd = np.asarray(self.robot.limits.qd_max, dtype=float)
-        k = max(p.k, k_floor)  # the scale that met the cap last time (the chain replans with lower speeds)
-        prev = None
-        for _ in range(16):
-            plan = self._plan_once(p, k, qd, sd0, sdf)
-            peak, s_peak = _peak_sd(plan)
-            if peak <= lim:
-                # lower boundary speeds change the cruise region: keep a margin so that the chain's later
-                # plans of this piece meet the cap at once (only where the cap bound the scale)
-                p.k = k if k >= p.fraction else k * (1.0 - _K_MARGIN)
-                return plan
-            t_a, t_c = getattr(plan, "t_a", 0.0), getattr(plan, "t_c", 0.0)
-            stuck = prev is not None and peak >= prev * (1.0 - 1e-9)
-            if t_c - t_a > 1e-6 * plan.duration and not stuck:
-                # the cruise region widens as k falls, so the cruise falls a little less than k: step
-                # 2e-3 further (a geometric approach to the cap would take many plans)
-                k_new = k * cap / peak * (1.0 - 2e-3)
-            else:
-                klc_peak = _klc(p.path.evaluate(min(max(s_peak, 0.0), 1.0))[1], qd)
-                k_new = min(k * cap / peak, cap / klc_peak)
-                if stuck and k_new >= k * (1.0 - 1e-6):
-                    k_new = 0.5 * k
-            if k <= k_floor:  # the present speed needs this scale and the cap a lower one
-                raise _StartConflict()
-            k, prev = max(k_new * (1.0 - 1e-9), k_floor), peak
-        raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the speed cap of the {p.kind} piece "
-                          "could not be met")
-
-    def _plan_once(self, p, k, qd, sd0, sdf):
-        """One plan_segment call with qd_max·k, with the retries of :meth:`_plan` on a PlanningError."""
-        self._view.limits = _ScaledLimits(self.robot.limits, k * qd)
+        sd0, sdf = min(sd0, cap), min(sdf, cap)
+        if p.fraction < 1.0:
+            self._view.limits = _ScaledLimits(self.robot.limits, p.fraction * np.asarray(self.robot.limits.qd_max,
+                                                                                         dtype=float))
+            robot = self._view
+        else:
+            robot = self.robot
         try:
             for factor, knots in ((1.0, 5), (1.0, 9), (0.9, 9), (0.5, 9), (0.0, 9)):
                 try:
-                    plan = plan_segment(self._view, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
-                                        klc_knots=knots)
+                    plan = plan_segment(robot, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
+                                        klc_knots=knots, sd_max=cap)
                     _check_boundaries(plan)
                     break
                 except PlanningError:
@@ -385,10 +344,6 @@ class MotionPlanner:
         lowered = [0] * (n - 1)
         start_tries = 0
         done = [None] * n  # the boundary requests each piece was last planned with
-        k_floor = 0.0  # a replan from the present speed: the KLC at its start must admit that speed
-        if fixed_start and sd_start > 0.0:
-            qd1 = np.asarray(self.robot.limits.qd_max, dtype=float)
-            k_floor = min(pieces[0].fraction, sd_start / _klc(pieces[0].dq0, qd1))
 
         def request(j):
             return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
@@ -416,10 +371,7 @@ class MotionPlanner:
                 req = request(j)
                 if settled(j):
                     continue
-                try:
-                    plan = self._plan(pieces[j], *req, k_floor=k_floor if j == 0 else 0.0)
-                except _StartConflict:
-                    return False
+                plan = self._plan(pieces[j], *req)
                 pieces[j].plan, done[j] = plan, req
                 while j == 0 and fixed_start and plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
                     # cannot keep the present speed with this end speed: (5.25) scaled both ends; ask for
@@ -429,10 +381,7 @@ class MotionPlanner:
                     start_tries += 1
                     v[0] = min(v[0], plan.sdf) * max(0.0, 1.0 - _BACKOFF * 4.0 ** start_tries)
                     req = request(0)
-                    try:
-                        plan = self._plan(pieces[0], *req, k_floor=k_floor)
-                    except _StartConflict:
-                        return False
+                    plan = self._plan(pieces[0], *req)
                     pieces[0].plan, done[0] = plan, req
                 low0 = j > 0 and plan.sd0 < req[0] * (1.0 - _REL)
                 low1 = j < n - 1 and plan.sdf < req[1] * (1.0 - _REL)
@@ -451,7 +400,7 @@ class MotionPlanner:
                 v[j] = 0.0
             for j in range(n):
                 req = request(j)
-                plan = self._plan(pieces[j], *req, k_floor=k_floor if j == 0 else 0.0)
+                plan = self._plan(pieces[j], *req)
                 if plan.sd0 < req[0] * (1.0 - _FIXED_TOL) or plan.sdf != 0.0:
                     if fixed_start and j == 0:
                         return False
@@ -617,7 +566,6 @@ class MotionPlanner:
                 reason = "the robot is past the blend entry"
             else:
                 Pn = self._new_piece(prev, s_now, s_a)
-                Pn.k = P.k  # the scale the robot runs with now (KLC' of P, in Pn's parameter the same k)
                 C = self._transition_piece(trans, prev, m)
                 N = self._new_piece(m, rep.s_cut_b, 1.0)
                 sd_start = sd_raw / (s_a - s_now)
@@ -689,18 +637,6 @@ def _check_boundaries(plan):
     for got, want, where in ((float(a), plan.sd0, "start"), (float(b), plan.sdf, "end")):
         if abs(got - want) > 1e-10 * max(1.0, abs(want)):
             raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
-
-
-def _peak_sd(plan):
-    """(largest ṡ, s where it is) of a plan. ṡ is piecewise linear in t for a TVP, so its largest value
-    is at a phase boundary (``phase_times``); a plan without them is sampled at 129 even times."""
-    T = float(plan.duration)
-    phases = getattr(plan, "phase_times", None)
-    ts = [0.0, *phases] if phases is not None else list(np.linspace(0.0, T, 129))
-    ts = [min(max(t, 0.0), T) for t in ts]
-    s, sd, _ = (np.asarray(a, dtype=float) for a in plan.at_time(np.array(ts)))
-    k = int(np.argmax(sd))
-    return float(sd[k]), float(s[k])
 
 
 def plan_motion(robot, q_start, moves, arrivals=None, *, torque_scale=1.0) -> Trajectory:
