@@ -367,7 +367,11 @@ class MotionPlanner:
                         v[j] = 0.0
                         self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event,
                                                        {"reason": "the junction speed did not settle; stopped there"}))
-            for j in reversed(range(n)):
+            order = list(reversed(range(n)))
+            if sweep == 0:  # the transitions first: short, they set most junction speeds (each lowering
+                # they make would otherwise replan the neighbour already planned)
+                order = [j for j in order if pieces[j].kind == "blend"] + [j for j in order if pieces[j].kind != "blend"]
+            for j in order:
                 req = request(j)
                 if settled(j):
                     continue
@@ -632,8 +636,7 @@ def _check_boundaries(plan):
     1e-10 relative; plans ending on their first ramp reach the end speed to ~3e-12): the junctions rely
     on both. (Seen once: a degenerate plan with t_a = t_c = t_f whose
     at_time(t_f) gave ṡ = 1.7e-5 1/s with sdf = 0 reported; planar2, random program seed 1127.)"""
-    _, a, _ = plan.at_time(0.0)
-    _, b, _ = plan.at_time(plan.duration)
+    _, (a, b), _ = plan.at_time(np.array([0.0, plan.duration]))
     for got, want, where in ((float(a), plan.sd0, "start"), (float(b), plan.sdf, "end")):
         if abs(got - want) > 1e-10 * max(1.0, abs(want)):
             raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
