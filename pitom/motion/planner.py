@@ -53,6 +53,8 @@ from .trajectory import MotionEvent, MotionSegment, Trajectory
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
 _START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
+_JUNCTION_FLOOR = 1e-2  # a junction lowered below this fraction of its first request becomes a fine point
+_RAISE_STEPS = 5  # bisection steps of the look-ahead's junction raise (the gap to the first request / 32)
 _BACKOFF = 2e-3  # a junction lowered again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
 _REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
 _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
@@ -74,6 +76,14 @@ class _LimitsView:
 
     def __getattr__(self, key):  # anything else the planner may read: the robot's
         return getattr(self._robot, key)
+
+
+class _PieceRefused(MotionError):
+    """The planner refused a piece (the MotionError naming its move); ``piece`` is the refused piece."""
+
+    def __init__(self, piece, message):
+        super().__init__(message)
+        self.piece = piece
 
 
 class _ScaledLimits:
@@ -312,8 +322,8 @@ class MotionPlanner:
                     if factor == 0.0 or (sd0 == sdf == 0.0 and knots == 9):
                         raise
         except PitomError as exc:
-            raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
-                              f"planned: {exc}") from exc
+            raise _PieceRefused(p, f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
+                                   f"planned: {exc}") from exc
         finally:
             self._view.limits = self.robot.limits
         self.plans_made += 1
@@ -324,7 +334,7 @@ class MotionPlanner:
         return self.moves[index].move.name if 0 <= index < len(self.moves) else None
 
     # ------------------------------------------------------------------ the junction-speed chain
-    def solve_chain(self, pieces, sd_start=0.0, fixed_start=False, t_event=0.0):
+    def solve_chain(self, pieces, sd_start=0.0, fixed_start=False, t_event=0.0, refine=False):
         """Plan ``pieces`` (continuous junctions) from ṡ = sd_start to rest (see the module docstring).
 
         Backward sweeps (the thesis' order: the next segment, the transition, then the current one):
@@ -342,6 +352,7 @@ class MotionPlanner:
             v.append(max(0.0, min(a.sd_cap, a.klc1, b.sd_cap / h[j], b.klc0 / h[j])))
         first = list(v)
         lowered = [0] * (n - 1)
+        floored = {}  # junction -> the speed below the floor that made it a fine point
         start_tries = 0
         done = [None] * n  # the boundary requests each piece was last planned with
 
@@ -356,7 +367,11 @@ class MotionPlanner:
         def lower(j, value):
             value *= max(0.0, 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0))
             lowered[j] += 1
-            v[j] = value if value > 1e-9 * max(first[j], 1e-300) else 0.0
+            if value >= _JUNCTION_FLOOR * first[j]:
+                v[j] = value
+            else:  # crawling through the corner: a fine point instead (reported below)
+                v[j] = 0.0
+                floored[j] = value
 
         for sweep in range(_MAX_ROUNDS + n):
             if all(settled(j) for j in range(n)):
@@ -411,12 +426,54 @@ class MotionPlanner:
                     raise MotionError(f"{_label(pieces[j].move_index, self._name(pieces[j].move_index))}: the "
                                       f"{pieces[j].kind} piece cannot be planned between stops")
                 pieces[j].plan = plan
+        elif refine:
+            self._raise_junctions(pieces, v, first, h, request)
+        for j, value in floored.items():
+            if v[j] == 0.0:
+                self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event, {
+                    "junction": f"{pieces[j].kind} → {pieces[j + 1].kind}", "requested": first[j], "lowered_to": value,
+                    "reason": f"the junction speed fell below {_JUNCTION_FLOOR:g} of its request; stopped there"}))
         for j in range(n - 1):
-            if v[j] < first[j] * (1.0 - 1e-6):
+            if v[j] < first[j] * (1.0 - 1e-6) and not (v[j] == 0.0 and j in floored):
                 self.events.append(MotionEvent("speed_lowered", pieces[j].move_index, t_event,
                                                {"junction": f"{pieces[j].kind} → {pieces[j + 1].kind}",
                                                 "requested": first[j], "used": v[j], "units": "1/s (s of the piece)"}))
         return True
+
+    def _raise_junctions(self, pieces, v, first, h, request):
+        """Look-ahead only: raise each settled junction speed (in order) towards its first request by
+        bisection (``_RAISE_STEPS`` steps), keeping a value only where both neighbours' plans meet it
+        and their other boundary exactly (fixed boundaries: the chain stays consistent). The free-boundary
+        tuning (5.25) that settled the junction lowers a boundary it cannot meet by a factor λ, often far
+        below the highest speed the piece can take (e.g. a transition asked 21 1/s returns 17, asked
+        19.6 keeps 19.6), and the planner's answer is not monotone in the request, so the settled value
+        is a floor, not the optimum."""
+        for j in range(len(pieces) - 1):
+            a, b = pieces[j], pieces[j + 1]
+            lo, hi = v[j], first[j]
+            if not (lo > 0.0 and hi > lo * (1.0 + 1e-3)):
+                continue
+            best = None
+            for _ in range(_RAISE_STEPS):
+                x = math.sqrt(lo * hi)  # geometric: the first requests can be many times the settled value
+                v[j] = x
+                got = self._meet(a, request(j)), self._meet(b, request(j + 1))
+                if got[0] is not None and got[1] is not None:
+                    lo, best = x, got
+                else:
+                    hi = x
+            v[j] = lo
+            if best is not None:
+                a.plan, b.plan = best
+
+    def _meet(self, p, req):
+        """The plan of piece p with boundary speeds req, or None where the planner does not keep both."""
+        try:
+            plan = self._plan(p, *req)
+        except MotionError:
+            return None
+        ok = all(abs(got - want) <= _REL * max(abs(want), 1e-300) for got, want in ((plan.sd0, req[0]), (plan.sdf, req[1])))
+        return plan if ok else None
 
     # ------------------------------------------------------------------ look-ahead (all moves known)
     def plan_all(self, moves):
@@ -450,6 +507,28 @@ class MotionPlanner:
             s_exit[k], s_entry[k + 1] = rep.s_cut_a, rep.s_cut_b
             trans[k] = tr
         del cuts
+        n_pieces, n_events, n_pending = len(self.pieces), len(self.events), len(self.pending)
+        while True:
+            try:
+                self._plan_runs(resolved, s_entry, s_exit, trans)
+                return
+            except _PieceRefused as exc:
+                # a transition the planner refuses: that corner becomes a fine point and the runs are planned
+                # again (the neighbours then run to the corner); any other refusal is the move's MotionError
+                k = next((k for k in trans if resolved[k].index == exc.piece.move_index), None)
+                if exc.piece.kind != "blend" or k is None:
+                    raise
+                del self.pieces[n_pieces:], self.events[n_events:], self.pending[n_pending:]
+                self.events.append(MotionEvent("fine_point_fallback", resolved[k].index, 0.0, {
+                    "reason": f"the planner refused the transition ({exc}); stopped at the target instead"}))
+                n_events = len(self.events)
+                del trans[k]
+                resolved[k].zone_used = 0.0
+                s_exit[k], s_entry[k + 1] = 1.0, 0.0
+
+    def _plan_runs(self, resolved, s_entry, s_exit, trans):
+        """Plan the look-ahead program: the pieces of every move between its cuts, the transitions, in
+        runs between stops (each run one junction chain)."""
         t = 0.0
         run: list[_Piece] = []
         for k, m in enumerate(resolved):
@@ -473,7 +552,7 @@ class MotionPlanner:
     def _commit_run(self, run, t):
         if not run:
             return t
-        self.solve_chain(run, 0.0, t_event=t)
+        self.solve_chain(run, 0.0, t_event=t, refine=True)
         for p in run:
             p.t_start, p.t_end = t, t + p.plan.duration
             t = p.t_end

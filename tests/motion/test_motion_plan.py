@@ -174,3 +174,91 @@ def test_public_names():
     for name in ("MoveJ", "MoveL", "MoveC", "Wait", "plan_motion", "Trajectory", "Executor", "MotionEvent",
                  "TrajectoryReference", "MotionError"):
         assert hasattr(pitom, name)
+
+
+def _blend_paths_patched(monkeypatch, change):
+    """plan_segment in pitom.motion.planner replaced: on transition paths (a blend piece's path: a
+    CartesianTransition or a joint Bézier) ``change(real, robot, path, sd0, sdf, kw)`` runs instead."""
+    import pitom.motion.planner as mp
+    from pitom.path import CartesianTransition, JointBezier
+
+    real = mp.plan_segment
+
+    def patched(robot, path, sd0, sdf, **kw):
+        if isinstance(path, (CartesianTransition, JointBezier)):
+            return change(real, robot, path, sd0, sdf, kw)
+        return real(robot, path, sd0, sdf, **kw)
+
+    monkeypatch.setattr(mp, "plan_segment", patched)
+
+
+def _at_rest_at_targets(traj, moves, indices):
+    """(|q − target|, |q̇|) worst at the times where each move in ``indices`` reaches its target."""
+    worst_q = worst_qd = 0.0
+    for k in indices:
+        seg = [s for s in traj.segments if s.move_index == k and s.kind != "blend"][-1]
+        q, qd, _ = traj.at_time(seg.t_end)
+        worst_q = max(worst_q, float(np.abs(q - traj.waypoints[k]).max()))
+        worst_qd = max(worst_qd, float(np.abs(qd).max()))
+    return worst_q, worst_qd
+
+
+def test_a_refused_transition_becomes_a_reported_fine_point(monkeypatch):
+    """Look-ahead: a transition the planner refuses (PlanningError) turns its corner into a fine point
+    with a fine_point_fallback event; the neighbours then run to the corner and stop there."""
+    def refuse(real, robot, path, sd0, sdf, kw):
+        raise pitom.errors.PlanningError("refused (test)")
+
+    _blend_paths_patched(monkeypatch, refuse)
+    r, q0, moves = thesis_jll(0.5)
+    traj = plan_motion(r, q0, moves)
+    fallbacks = [e for e in traj.events if e.kind == "fine_point_fallback"]
+    assert sorted(e.move_index for e in fallbacks) == [0, 1]
+    assert all("refused the transition" in e.detail["reason"] for e in fallbacks)
+    assert [s.kind for s in traj.segments] == ["joint", "line", "line"] and list(traj.zones) == [0.0, 0.0, 0.0]
+    dq, dqd = switch_jumps(traj)
+    assert dq <= 1e-9 and dqd <= 1e-9
+    q_err, qd = _at_rest_at_targets(traj, moves, [0, 1])
+    assert q_err <= 1e-9 and qd <= 1e-9
+
+
+def test_a_junction_crawling_below_the_floor_becomes_a_reported_fine_point(monkeypatch):
+    """A junction the plans lower below _JUNCTION_FLOOR of its first request is not crawled through at
+    that speed: it becomes a stop (fine_point_fallback naming the junction), and q̇ stays continuous."""
+    from pitom.motion.planner import _JUNCTION_FLOOR
+
+    def crawl(real, robot, path, sd0, sdf, kw):  # the transition keeps at most 1e-4 1/s at its ends
+        return real(robot, path, min(sd0, 1e-4), min(sdf, 1e-4), **kw)
+
+    _blend_paths_patched(monkeypatch, crawl)
+    r, q0, moves = thesis_jll(0.5)
+    traj = plan_motion(r, q0, moves)
+    floored = [e for e in traj.events if e.kind == "fine_point_fallback"]
+    assert floored and all("fell below" in e.detail["reason"] for e in floored)
+    assert all(e.detail["lowered_to"] < _JUNCTION_FLOOR * e.detail["requested"] for e in floored)
+    dq, dqd = switch_jumps(traj)
+    assert dq <= 1e-9 and dqd <= 1e-9
+    for seg in traj.segments:  # every junction is either a stop or at least the floor of its request
+        _, sd0, _ = seg.plan.at_time(0.0)
+        assert float(sd0) == 0.0 or float(sd0) >= 1e-4
+
+
+def test_look_ahead_raises_settled_junctions_and_keeps_them_consistent():
+    """The look-ahead raise: every junction is met exactly by both neighbours (the (5.32) handover of
+    the plans' own end speeds), and the thesis' J–L–L program is faster than with the settled values."""
+    import pitom.motion.planner as mp
+    from pitom.path import speed_handover
+
+    r, q0, moves = thesis_jll(5.0)
+    traj = plan_motion(r, q0, moves)
+    segs = traj.segments
+    for a, b in zip(segs[:-1], segs[1:]):
+        want = speed_handover(a.path, b.path) * a.plan.sdf
+        assert abs(b.plan.sd0 - want) <= 1e-9 * max(1.0, want)
+    saved = mp._RAISE_STEPS
+    try:
+        mp._RAISE_STEPS = 0
+        settled = plan_motion(r, q0, moves)
+    finally:
+        mp._RAISE_STEPS = saved
+    assert traj.duration < settled.duration
