@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from ..errors import MotionError
-from .planner import MotionPlanner
+from .planner import CheckFailed, MotionPlanner
 
 
 class Executor:
@@ -45,15 +45,24 @@ class Executor:
 
         Cartesian paths are built with a lazy reachability check (at the knots when submitted); their
         dense check runs here, one path per step, and at the latest in the step where the robot
-        reaches them. A path failing it raises MotionError naming the move (the caller must stop)."""
-        traj = self.trajectory()
+        reaches them. Where a path fails it, the executor plans its own stop before that path (from the
+        present state, to rest; :meth:`MotionPlanner.stop_before`), reports a ``stop`` event naming the
+        moves not reached, and goes on (the next submitted move starts from the stop). Only where no stop
+        short of the path exists (the robot is already on it) it raises the MotionError naming the move."""
         planner = self._planner
-        if planner.pending:
+        while planner.pending:
+            traj = self.trajectory()
             t1 = self.t + self.period
             soon = [seg.path for seg in traj.segments if seg.path is not None and seg.t_start <= t1]
-            planner.check_pending(paths=soon)
-            planner.check_pending(limit=1)
-        out = traj.at_time(self.t)
+            try:
+                planner.check_pending(paths=soon)
+                planner.check_pending(limit=1)
+                break
+            except CheckFailed as exc:  # stop before the failed path; raise only where that is impossible
+                self._traj = None
+                if not planner.stop_before(exc.path, self.t, str(exc)):
+                    raise
+        out = self.trajectory().at_time(self.t)
         self._n += 1
         return out
 

@@ -86,6 +86,15 @@ class _PieceRefused(MotionError):
         self.piece = piece
 
 
+class CheckFailed(MotionError):
+    """A lazily checked path failed its dense check (the MotionError naming the move); ``path`` is the
+    path, ``move_index`` the move it was built for (for a transition: the move whose corner it rounds)."""
+
+    def __init__(self, path, move_index, message):
+        super().__init__(message)
+        self.path, self.move_index = path, move_index
+
+
 class _ScaledLimits:
     """The robot's limits with qd_max replaced (already validated: a scaled copy of valid limits)."""
 
@@ -169,6 +178,7 @@ class MotionPlanner:
         self.plans_made = 0
         self.dt_count = 0
         self.pending = []  # (path, move index): Cartesian paths built with lazy_check, not yet checked densely
+        self.resume_q = None  # after a stop before a failed path: where the next move starts (no blend into it)
 
     # ------------------------------------------------------------------ geometry
     def _pose(self, target, label, what="target"):
@@ -188,7 +198,7 @@ class MotionPlanner:
             raise MotionError(f"move {len(self.moves)}: expected MoveJ, MoveL, MoveC or Wait, got {type(move).__name__}")
         index = len(self.moves)
         label = _label(index, move.name)
-        q_from = self.moves[-1].q_to if self.moves else self.q_start
+        q_from = self.resume_q if self.resume_q is not None else (self.moves[-1].q_to if self.moves else self.q_start)
         robot = self.robot
         if isinstance(move, Wait):
             return _Move(index, move, q_from, q_from, None)
@@ -580,11 +590,11 @@ class MotionPlanner:
         start = time.perf_counter()
         plans0, dt0, n_events, n_pending = self.plans_made, self.dt_count, len(self.events), len(self.pending)
         m = self.resolve(move)
-        last = self.last_arrival
+        last, resume = self.last_arrival, self.resume_q
         try:
             self._arrive(m, move, t, start, plans0, dt0)
         except BaseException:
-            self.last_arrival = last
+            self.last_arrival, self.resume_q = last, resume
             del self.moves[m.index:]
             del self.events[n_events:]
             del self.pending[n_pending:]
@@ -600,7 +610,8 @@ class MotionPlanner:
             else:
                 self.events.append(MotionEvent("empty_move", m.index, t, {"reason": "the target equals the previous one"}))
             return
-        zone = getattr(prev.move, "zone", 0.0) if prev is not None else 0.0
+        zone = getattr(prev.move, "zone", 0.0) if prev is not None and self.resume_q is None else 0.0
+        self.resume_q = None
         blended = False
         if prev is not None and prev.raw is not None and zone > 0.0:
             if t >= self.end_time:
@@ -688,10 +699,88 @@ class MotionPlanner:
             try:
                 path.check_dense()
             except PitomError as exc:
-                raise MotionError(f"{_label(k, self._name(k))}: the path fails the dense reachability check "
-                                  f"between the checked knots: {exc}") from exc
+                raise CheckFailed(path, k, f"{_label(k, self._name(k))}: the path fails the dense reachability "
+                                           f"check between the checked knots: {exc}") from exc
             finally:
                 self.pending = [(p, i) for p, i in self.pending if p is not path]
+
+    def stop_before(self, bad, t, reason) -> bool:
+        """Stop the robot at rest before it reaches the path ``bad`` (which failed its dense check), from
+        its state at t [s]; True if done, False if no stop is possible without entering it.
+
+        The pieces to avoid start at the first piece on ``bad`` (or a part of it), or at the transition
+        into such a piece. The pieces from the one active at t up to them are replanned as one chain from
+        the present (s, ṡ) — fixed start, the active piece cut at its present s (a transition, which cannot
+        be cut, keeps its plan and the chain starts after it) — to rest at the end of the last piece kept.
+        Pieces and pending checks after it are dropped; the moves not reached are reported in a ``stop``
+        event with the reason, and the next move starts from the stop, at rest."""
+        def uses(p):
+            return p.path is not None and (p.path is bad or getattr(p.path, "_whole", None) is bad)
+
+        pieces = self.pieces
+        f = next((i for i, p in enumerate(pieces) if uses(p)
+                  or (p.kind == "blend" and i + 1 < len(pieces) and uses(pieces[i + 1]))), None)
+        if f is None:  # no piece on it (e.g. its move was already replaced): nothing to avoid
+            return True
+        i = max([j for j, p in enumerate(pieces) if p.t_start <= t] or [0])
+        if f <= i and pieces[f].t_start <= t:
+            return False  # the robot is already on it
+        saved = [(p.plan, p.t_start, p.t_end) for p in pieces]
+        chain, t0, sd_start, split = [], pieces[i].t_start, 0.0, False
+        first = pieces[i]
+        if first.kind == "wait" or (first.plan is not None and t >= first.t_end):
+            chain_from = i + 1  # at rest (a wait, or after the end): the pieces after it start from rest
+            t0 = pieces[i + 1].t_start if i + 1 < len(pieces) else t
+        elif t > first.t_start and first.raw is not None:  # cut the active piece at the present state
+            s_p, sd_p, _ = first.plan.at_time(t - first.t_start)
+            s_now = first.s0 + float(s_p) * (first.s1 - first.s0)
+            if first.s1 - s_now <= 1e-9:
+                return False
+            m = self.moves[first.move_index]
+            cut = self._new_piece(m, s_now, first.s1)
+            sd_start = float(sd_p) * (first.s1 - first.s0) / (first.s1 - s_now)
+            chain, chain_from, t0, split = [cut], i + 1, t, True
+        elif t > first.t_start:  # a transition in progress: kept; the chain starts at its end speed
+            if i + 1 >= f:
+                return False
+            chain_from, t0 = i + 1, first.t_end
+            sd_start = speed_handover(first.path, pieces[i + 1].path) * first.plan.sdf
+        else:  # not started yet: from its planned start speed
+            chain_from, sd_start = i, (first.plan.sd0 if first.plan is not None else 0.0)
+        chain += [p for p in pieces[chain_from:f]]
+        if any(p.kind == "wait" for p in chain):  # the robot stops before a wait anyway: keep up to it
+            w = next(j for j, p in enumerate(pieces[chain_from:f], chain_from) if p.kind == "wait")
+            del pieces[w + 1:]
+            ok, chain = True, []
+        else:
+            try:
+                ok = not chain or self.solve_chain(chain, sd_start, fixed_start=sd_start > 0.0, t_event=t)
+            except MotionError:
+                ok = False
+        if not ok:
+            for p, (plan, a, b) in zip(pieces, saved):
+                p.plan, p.t_start, p.t_end = plan, a, b
+            return False
+        if chain:
+            if split:
+                first.t_end = t
+                del pieces[i + 1:]
+            else:
+                del pieces[chain_from:]
+            for p in chain:
+                p.t_start, p.t_end = t0, t0 + p.plan.duration
+                t0 = p.t_end
+                pieces.append(p)
+        last = pieces[-1]
+        self.resume_q = (np.array(last.q_hold) if last.kind == "wait" else last.path.evaluate(1.0)[0])
+        reached = last.move_index if (last.kind == "wait" or (last.kind != "blend" and last.s1 == 1.0)) else None
+        dropped = [m.index for m in self.moves if m.index > last.move_index or (m.index == last.move_index
+                                                                                 and reached is None)]
+        keep = {id(p.path) for p in pieces if p.path is not None} | {id(getattr(p.path, "_whole", None)) for p in pieces}
+        self.pending = [(p, k) for p, k in self.pending if id(p) in keep]
+        self.events.append(MotionEvent("stop", last.move_index, t, {
+            "reason": reason, "t_rest": self.end_time, "moves_not_reached": dropped}))
+        return True
 
     # ------------------------------------------------------------------ result
     def trajectory(self) -> Trajectory:

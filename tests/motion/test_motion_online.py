@@ -120,3 +120,59 @@ def test_executor_survives_a_refused_move():
     while not ex.done:
         ex.step()
     assert np.allclose(ex.q_now(), ex.trajectory().waypoints[-1], atol=1e-9)
+
+
+def _fail_dense_check(path):
+    """Make ``path``'s dense check fail (as a path leaving the workspace between its knots would)."""
+    from pitom.errors import PathError
+
+    def fail():
+        raise PathError(f"{path._name} at s = 0.6: the path leaves the workspace (test)")
+
+    path.check_dense = fail
+
+
+def _run(ex, steps=None):
+    out = []
+    while not ex.done if steps is None else len(out) < steps:
+        out.append(ex.step())
+    return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+
+
+@pytest.mark.parametrize("bad_move, steps_before", [(2, 0), (2, 40), (1, 0), (1, 40)])
+def test_executor_stops_itself_before_a_path_failing_its_dense_check(bad_move, steps_before):
+    """A lazily checked path that fails its dense check in step(): the executor plans the stop itself —
+    at rest before any piece on that path, from the present state (no jump in q or q̇), inside the
+    speed limits and the programmed TCP speed — reports a ``stop`` event naming the moves not reached,
+    and takes the next move from the stop."""
+    r, q0, moves = thesis_jll(0.5)
+    ex = Executor(r, q0)
+    ex.submit(moves[0])
+    q_a, qd_a = _run(ex, steps_before)  # moving (for steps_before > 0) when the other moves arrive
+    ex.submit(moves[1])
+    ex.submit(moves[2])
+    bad = ex._planner.moves[bad_move].raw
+    _fail_dense_check(bad)
+    q_b, qd_b = _run(ex)
+    traj = ex.trajectory()
+    stops = [e for e in traj.events if e.kind == "stop"]
+    assert len(stops) == 1 and "dense reachability check" in stops[0].detail["reason"]
+    assert stops[0].detail["moves_not_reached"] == list(range(bad_move, 3)) or \
+        stops[0].detail["moves_not_reached"] == list(range(bad_move - 1, 3))
+    assert all(s.path is not bad and getattr(s.path, "_whole", None) is not bad for s in traj.segments)
+    q = np.concatenate([q_a, q_b]) if steps_before else q_b
+    qd = np.concatenate([qd_a, qd_b]) if steps_before else qd_b
+    qd_max = np.asarray(r.limits.qd_max)
+    assert np.all(np.abs(qd) <= qd_max * (1.0 + 1e-9))
+    assert np.abs(np.diff(q, axis=0)).max() <= qd_max.max() * ex.period * (1.0 + 1e-9)  # no jump in q
+    dq, dqd = switch_jumps(traj)
+    assert dq <= 1e-9 and dqd <= 1e-9  # q̇ continuous at the replanned switches
+    assert max_tcp_speed_ratio(traj, moves) <= 1.0 + 1e-9
+    q_stop, qd_stop, _ = ex.step()  # done: the sample after the end
+    assert np.abs(qd_stop).max() <= 1e-9 and np.abs(q_stop - q_b[-1]).max() <= qd_max.max() * ex.period
+    # the next move starts from the stop, at rest
+    ex.submit(MoveJ(q0, 0.5, name="home"))
+    _run(ex)
+    assert np.allclose(ex.q_now(), q0, atol=1e-9)
+    home = [s for s in ex.trajectory().segments if s.move_index == 3]
+    assert np.allclose(home[0].path.evaluate(0.0)[0], q_stop, atol=1e-9)

@@ -99,9 +99,16 @@ def test_a_failing_dense_check_is_a_motion_error_naming_the_move(monkeypatch):
     monkeypatch.setattr(CartesianSegment, "check_dense", fail)
     with pytest.raises(MotionError, match=r'move 1 \("L p2"\): the path fails the dense reachability check'):
         plan_motion(r, q0, moves)
+    # the Executor stops before the failing path itself (tests/motion/test_motion_online.py) and raises
+    # only where the robot is already on it: here a path re-queued for its check while the robot runs it
+    monkeypatch.undo()
     ex = Executor(r, q0)
     ex.submit(moves[0])
     ex.submit(moves[1])
-    with pytest.raises(MotionError, match="dense reachability"):
-        for _ in range(10_000):
-            ex.step()
+    line = ex._planner.moves[1].raw
+    while not any(s.kind == "line" and s.t_start < ex.t for s in ex.trajectory().segments):
+        ex.step()
+    monkeypatch.setattr(CartesianSegment, "check_dense", fail)
+    ex._planner.pending.append((line, 1))
+    with pytest.raises(MotionError, match=r'move 1 \("L p2"\): the path fails the dense reachability'):
+        ex.step()
