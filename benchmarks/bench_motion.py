@@ -29,7 +29,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "motion")
 import pitom  # noqa: E402
 from pitom.motion import MoveJ, MoveL, plan_motion  # noqa: E402
 from pitom.motion.planner import MotionPlanner  # noqa: E402
-from pitom.path import CartesianLine, speed_handover  # noqa: E402
+from pitom.path import CartesianLine, blend_transition, speed_handover  # noqa: E402
 from pitom.planning import plan_segment  # noqa: E402
 from pitom.planning.reference import toppra_reference  # noqa: E402
 
@@ -112,7 +112,16 @@ def anchor(robot, n=50):
         t = time.perf_counter()
         CartesianLine(robot, X0, offset(X0, [0.08, 0.02, 0.0]), q0)
         full.append(time.perf_counter() - t)
-    return statistics.median(ts), statistics.median(build), statistics.median(full)
+    # an L-L corner (20 mm zone) of lazily checked lines: the transition (arc + superposed orientation)
+    X1 = offset(X0, [0.08, 0.02, 0.0])
+    a = CartesianLine(robot, X0, X1, q0, lazy_check=True)
+    b = CartesianLine(robot, X1, offset(X1, [0.0, 0.08, 0.02]), a.q_end, lazy_check=True)
+    blends = []
+    for _ in range(10):
+        t = time.perf_counter()
+        blend_transition(a, b, 0.02, robot=robot)
+        blends.append(time.perf_counter() - t)
+    return statistics.median(ts), statistics.median(build), statistics.median(full), statistics.median(blends)
 
 
 class Concatenated:
@@ -146,12 +155,13 @@ class Concatenated:
 
 
 def cycle_ratio(robot, q0, moves, gridpoints):
+    """(T_pitom / T_TOPP-RA, T_pitom, T_TOPP-RA, stops): stops counts the fine-point fallbacks (corners
+    where pitom stops and TOPP-RA, on the same concatenated path, does not)."""
     tr = plan_motion(robot, q0, moves)
-    if any(e.kind == "fine_point_fallback" for e in tr.events):
-        return None
+    stops = sum(e.kind == "fine_point_fallback" for e in tr.events)
     path = Concatenated(tr.segments)
     ref = toppra_reference(robot, path, gridpoints=gridpoints, n_dense=0)
-    return tr.duration / ref.duration, tr.duration, ref.duration
+    return tr.duration / ref.duration, tr.duration, ref.duration, stops
 
 
 def main(argv=None):
@@ -163,7 +173,7 @@ def main(argv=None):
     rng = np.random.default_rng(11)
     programs = [cartesian_program(rng, robot) for _ in range(n_prog)]
     latency(robot, programs[:2])  # warm-up (numba caches, first-use checks)
-    t_plan, t_build, t_full = anchor(robot)
+    t_plan, t_build, t_full, t_blend = anchor(robot)
     lat, checks, plans, dts, rel = latency(robot, programs, anchor_line(robot))
     lat = np.array(lat)
     print("1. Replanning latency (puma560 Cartesian programs, arrivals early on the current segment)")
@@ -176,12 +186,13 @@ def main(argv=None):
     print(f"   scaled to the planner's recorded 0.139 ms per plan (docs/planning.md, benchmark 2, quiet machine): "
           f"median {0.139 * np.median(rel):.2f} ms, p99 {0.139 * np.quantile(rel, 0.99):.2f} ms")
     print(f"   CartesianLine build: lazy (9 knots) {1e3 * t_build:.3f} ms = {t_build / t_plan:.1f} plans, "
-          f"full (201 points) {1e3 * t_full:.3f} ms = {t_full / t_plan:.1f} plans")
+          f"full (201 points) {1e3 * t_full:.3f} ms = {t_full / t_plan:.1f} plans; "
+          f"L-L transition (blend_transition, lazy) {1e3 * t_blend:.3f} ms = {t_blend / t_plan:.1f} plans")
     print(f"   lazy dense checks after an arrival: median {1e3 * np.median(checks):.3f} ms")
 
     print("2. Cycle time / TOPP-RA on the concatenated blended path (joint limits only)")
     r, q0, moves = thesis_jll(5.0)
-    ratio, t_m, t_t = cycle_ratio(robot, q0, moves, 600)
+    ratio, t_m, t_t, _ = cycle_ratio(robot, q0, moves, 600)
     print(f"   thesis J-L-L (20 mm zones): T = {t_m:.4f} s, TOPP-RA {t_t:.4f} s, ratio {ratio:.3f}")
     ratios = []
     rng = np.random.default_rng(5)
@@ -194,10 +205,13 @@ def main(argv=None):
             out = cycle_ratio(robot, q0, moves, 800)
         except pitom.PitomError:
             continue
-        if out is not None:
-            ratios.append(out[0])
-    print(f"   seeded J+5L programs: {len(ratios)} compared, ratio median {np.median(ratios):.3f}, "
-          f"min {min(ratios):.3f}, max {max(ratios):.3f}")
+        ratios.append((out[0], out[3]))
+    clean = [r for r, st in ratios if st == 0]
+    every = [r for r, _ in ratios]
+    print(f"   seeded J+5L programs without a fine-point fallback: {len(clean)}, ratio median {np.median(clean):.3f}, "
+          f"min {min(clean):.3f}, max {max(clean):.3f}")
+    print(f"   all {len(every)} planned programs (with {len(every) - len(clean)} that stop at a corner): "
+          f"ratio median {np.median(every):.3f}, max {max(every):.3f}")
 
 
 if __name__ == "__main__":

@@ -14,16 +14,15 @@ Speeds. Every piece gets a TVP from :func:`pitom.planning.plan_segment`. Consecu
 over with (5.32): ṡ_{j+1}(0) = h_j ṡ_j(1), h_j = ‖f'_j(1)‖/‖f'_{j+1}(0)‖, so q̇ is continuous.
 The junction speeds start at the largest value both sides admit (their KLC ends and speed caps) and
 are lowered wherever a plan lowers a boundary (free boundary) until every plan meets its
-neighbours' (fixed boundary); a junction that does not settle in ``_MAX_ROUNDS`` rounds is set to 0
-("fine_point_fallback").
+neighbours' (fixed boundary); the first sweep plans the transitions first. A junction lowered below
+``_JUNCTION_FLOOR`` of its first request, or one that does not settle in ``_MAX_ROUNDS`` rounds, is a
+stop ("fine_point_fallback"). With every move known (look-ahead) each settled junction is then raised
+towards its first request by bisection where both neighbours still meet it exactly.
 
-Programmed speeds. plan_segment has no input for an extra ṡ cap, so the cap is applied through the
-joint speed limits it is given: each plan gets a view of the robot whose qd_max is k·qd_max. MoveJ:
-k = its speed fraction. A TCP speed v (MoveL, MoveC, and transitions touching them) is the cap
-ṡ ≤ c = v/max‖p'(s)‖ (for Cartesian pieces ‖p'‖ is the constant translation length); the plan is
-made with the move's k, and if its peak ṡ exceeds c, replanned with k ← k·c/peak (the TVP's peak is
-its cruise speed, which scales with the KLC), until the peak is ≤ c. Boundary requests are ≤ c.
-Lowering qd_max never exceeds a limit, so the planner's own contract holds.
+Programmed speeds. MoveJ: qd_max scaled by its fraction (the planner sees a view of the robot with
+those limits; lowering a limit never exceeds one). A TCP speed v (MoveL, MoveC, and transitions
+touching them) is the planner's ``sd_max`` = v/max‖p'(s)‖ (for Cartesian pieces ‖p'‖ is the constant
+translation length): one plan, ṡ ≤ sd_max guaranteed by the planner.
 
 Online (arrivals). When move m arrives at t while the robot is on or before the last known
 segment P (planned to rest at its target L), three plans run (Section 5.5): the new segment from
@@ -53,6 +52,8 @@ from .trajectory import MotionEvent, MotionSegment, Trajectory
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
 _START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
+#: (boundary-speed factor, KLC knots) tried in turn for a request the planner refuses (PlanningError)
+_RETRIES = ((1.0, 5), (1.0, 9), (0.9, 9), (0.7, 9), (0.5, 9), (0.3, 9), (0.1, 9), (0.0, 9))
 _JUNCTION_FLOOR = 1e-2  # a junction lowered below this fraction of its first request becomes a fine point
 _RAISE_STEPS = 5  # bisection steps of the look-ahead's junction raise (the gap to the first request / 32)
 _BACKOFF = 2e-3  # a junction lowered again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
@@ -322,7 +323,7 @@ class MotionPlanner:
         else:
             robot = self.robot
         try:
-            for factor, knots in ((1.0, 5), (1.0, 9), (0.9, 9), (0.5, 9), (0.0, 9)):
+            for factor, knots in _RETRIES:
                 try:
                     plan = plan_segment(robot, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
                                         klc_knots=knots, sd_max=cap)

@@ -106,10 +106,24 @@ def speed_handover(seg_from: Segment, seg_to: Segment) -> float:
     return float(np.linalg.norm(dqa) / np.linalg.norm(dqb))
 
 
+def _cross(a, b):
+    """a × b of two (3,) vectors (np.cross' formula, without its axis handling)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def _pos_point(pos, s: float):
+    """(p, p') (3,) of a position curve at one float s (its ``eval1`` where it has one)."""
+    if hasattr(pos, "eval1"):
+        return pos.eval1(s)[:2]
+    p, dp, _ = pos.eval(np.array([s]))
+    return p[0], dp[0]
+
+
 def _tcp_fn(seg, robot):
-    """TCP position (or joint position without a robot) along seg, vectorized in s."""
+    """TCP position (or joint position without a robot) along seg, vectorized in s (a float s: (1, 3))."""
     if isinstance(seg, CartesianSegment):
-        return lambda s: seg._pos.eval(np.atleast_1d(s))[0]
+        pos = seg._pos
+        return lambda s: _pos_point(pos, s)[0][None] if isinstance(s, float) else pos.eval(np.atleast_1d(s))[0]
     if robot is None:
         return lambda s: seg.evaluate(np.atleast_1d(s))[0]
     return lambda s: robot.fk(seg.evaluate(np.atleast_1d(s))[0])[:, :3, 3]
@@ -264,21 +278,21 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
     robot = seg_a.robot
     if seg_a.translation_length < 1e-9 or seg_b.translation_length < 1e-9:
         raise PathError("blend: a pure reorientation segment has no TCP path to blend along; stop at the waypoint")
-    P0 = seg_a._pos.eval(np.array([s_a]))[0][0]
-    P3 = seg_b._pos.eval(np.array([s_b]))[0][0]
-    ta, tb = seg_a.tangent(s_a), seg_b.tangent(s_b)
+    P0, da = _pos_point(seg_a._pos, float(s_a))
+    P3, db = _pos_point(seg_b._pos, float(s_b))
+    ta, tb = da / np.linalg.norm(da), db / np.linalg.norm(db)  # the unit TCP directions (tangent())
     if isinstance(seg_a, CartesianLine) and isinstance(seg_b, CartesianLine):
         # turning angle δ = atan2(|t_a × t_b|, t_a·t_b): full precision at any δ (arccos(t_a·t_b) has an
         # error of ~1e-8 rad near 0 and π, which bends the arc's end tangent off t_b by as much)
-        delta = float(np.arctan2(np.linalg.norm(np.cross(ta, tb)), ta @ tb))
+        n = _cross(ta, tb)
+        delta = float(np.arctan2(np.linalg.norm(n), ta @ tb))
         if delta > np.pi - 1e-6:
             raise PathError("blend: the path reverses direction at the waypoint (turn of 180°); stop there instead")
         if delta < 1e-9:
             pos = LineCurve(P0, P3)
         else:
-            n = np.cross(ta, tb)
             n /= np.linalg.norm(n)
-            m = np.cross(n, ta)
+            m = _cross(n, ta)
             rc = rho / np.tan(delta / 2.0)
             c = P0 + rc * m
             pos = ArcCurve(c, -m, ta, rc, delta, start=P0)
