@@ -724,8 +724,14 @@ class MotionPlanner:
         if f is None:  # no piece on it (e.g. its move was already replaced): nothing to avoid
             return True
         i = max([j for j, p in enumerate(pieces) if p.t_start <= t] or [0])
-        if f <= i and pieces[f].t_start <= t:
-            return False  # the robot is already on it
+        if pieces[f].t_start <= t:
+            if not (t <= pieces[f].t_start and pieces[f].plan.sd0 == 0.0):
+                return False  # the robot is already on it
+            # at rest at its start (t = its start, from rest): it is not started
+            q_stop = pieces[f].path.evaluate(0.0)[0]
+            del pieces[f:]
+            self._stopped(q_stop, t, reason)
+            return True
         saved = [(p.plan, p.t_start, p.t_end) for p in pieces]
         chain, t0, sd_start, split = [], pieces[i].t_start, 0.0, False
         first = pieces[i]
@@ -749,9 +755,9 @@ class MotionPlanner:
         else:  # not started yet: from its planned start speed
             chain_from, sd_start = i, (first.plan.sd0 if first.plan is not None else 0.0)
         chain += [p for p in pieces[chain_from:f]]
-        if any(p.kind == "wait" for p in chain):  # the robot stops before a wait anyway: keep up to it
-            w = next(j for j, p in enumerate(pieces[chain_from:f], chain_from) if p.kind == "wait")
-            del pieces[w + 1:]
+        rest = next((j for j in range(i, f) if pieces[j].kind == "wait" or pieces[j].plan.sdf == 0.0), None)
+        if rest is not None:  # the robot stops there anyway (a fine point or a wait): keep up to it
+            del pieces[rest + 1:]
             ok, chain = True, []
         else:
             try:
@@ -773,15 +779,25 @@ class MotionPlanner:
                 t0 = p.t_end
                 pieces.append(p)
         last = pieces[-1]
-        self.resume_q = (np.array(last.q_hold) if last.kind == "wait" else last.path.evaluate(1.0)[0])
-        reached = last.move_index if (last.kind == "wait" or (last.kind != "blend" and last.s1 == 1.0)) else None
-        dropped = [m.index for m in self.moves if m.index > last.move_index or (m.index == last.move_index
-                                                                                 and reached is None)]
+        self._stopped(np.array(last.q_hold) if last.kind == "wait" else last.path.evaluate(1.0)[0], t, reason)
+        return True
+
+    def _stopped(self, q_stop, t, reason):
+        """After :meth:`stop_before` truncated the pieces: the next move starts at q_stop (at rest), the
+        pending checks of dropped paths go, and a ``stop`` event names the moves not reached."""
+        pieces = self.pieces
+        self.resume_q = np.array(q_stop)
+        last = pieces[-1] if pieces else None
+        if last is None:
+            done = -1
+        else:  # the last piece's move is reached if that piece ends at its target
+            done = last.move_index if (last.kind == "wait" or (last.kind != "blend" and last.s1 == 1.0)) \
+                else last.move_index - 1
+        dropped = [m.index for m in self.moves if m.index > done]
         keep = {id(p.path) for p in pieces if p.path is not None} | {id(getattr(p.path, "_whole", None)) for p in pieces}
         self.pending = [(p, k) for p, k in self.pending if id(p) in keep]
-        self.events.append(MotionEvent("stop", last.move_index, t, {
-            "reason": reason, "t_rest": self.end_time, "moves_not_reached": dropped}))
-        return True
+        self.events.append(MotionEvent("stop", dropped[0] if dropped else done, t, {
+            "reason": reason, "t_rest": max(t, self.end_time), "moves_not_reached": dropped}))
 
     # ------------------------------------------------------------------ result
     def trajectory(self) -> Trajectory:

@@ -296,7 +296,7 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
             rc = rho / np.tan(delta / 2.0)
             c = P0 + rc * m
             pos = ArcCurve(c, -m, ta, rc, delta, start=P0)
-            end = pos.eval(np.array([1.0]))[0][0]
+            end = pos.eval1(1.0)[0]
             if np.linalg.norm(end - P3) > 1e-9 * max(1.0, rho):
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
         kind = TransitionKind.ARC
@@ -305,7 +305,8 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
         pos, kind = BezierCurve(ctrl), TransitionKind.CARTESIAN_BEZIER
     A = pos.length
     r_a, r_b = _slerp_parts(seg_a), _slerp_parts(seg_b)
-    R_w = seg_a._orient.eval(np.array([1.0]))[0][0]
+    o_a = seg_a._orient
+    R_w = o_a.eval1(1.0)[0] if hasattr(o_a, "eval1") else o_a.eval(np.array([1.0]))[0][0]
     if max(np.linalg.norm(r_a), np.linalg.norm(r_b)) < 1e-12:  # neither segment turns (to rounding)
         orient = Slerp(R_w, R_w)  # Superposed with r_a = r_b = 0: R_w throughout (the compiled kernel's own law)
     else:

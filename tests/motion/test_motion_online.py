@@ -176,3 +176,53 @@ def test_executor_stops_itself_before_a_path_failing_its_dense_check(bad_move, s
     assert np.allclose(ex.q_now(), q0, atol=1e-9)
     home = [s for s in ex.trajectory().segments if s.move_index == 3]
     assert np.allclose(home[0].path.evaluate(0.0)[0], q_stop, atol=1e-9)
+
+
+@pytest.mark.parametrize("chunk", range(2))
+def test_seeded_programs_with_a_failing_dense_check_stop_in_the_executor(chunk):
+    """Seeded puma560 programs (tests/motion/test_motion_random.py's generator) streamed through the
+    Executor, one Cartesian move's path made to fail its dense check right after it is submitted: a
+    MotionError naming a move (at submit) or a run that meets the step contracts — q̇ within the limits,
+    no jump in q from step to step, q̇ continuous at every switch, the TCP speed within the programmed
+    one, at rest at the end — with a ``stop`` event whenever the failing path was still ahead."""
+    from test_motion_random import random_program
+
+    stops = runs = 0
+    for seed in range(5000 + 400 * chunk, 5400 + 400 * chunk):
+        rng = np.random.default_rng(seed)
+        r, q0, moves, arrivals = random_program(rng)
+        cart = [k for k, m in enumerate(moves) if isinstance(m, (MoveL,)) or type(m).__name__ == "MoveC"]
+        if r.name != "puma560" or not cart or runs >= 6:
+            continue
+        bad_k = int(rng.choice(cart))
+        arrivals = arrivals or [0.0] * len(moves)
+        ex = Executor(r, q0)
+        qd_max = np.asarray(r.limits.qd_max)
+        q_prev, k = None, 0
+        try:
+            while k < len(moves) or not ex.done:
+                while k < len(moves) and arrivals[k] <= ex.t + 1e-12:
+                    try:
+                        ex.submit(moves[k])
+                    except MotionError as exc:
+                        assert "move " in str(exc)
+                    else:
+                        m = ex._planner.moves[-1]
+                        if m.index == bad_k and m.raw is not None and any(p is m.raw for p, _ in ex._planner.pending):
+                            _fail_dense_check(m.raw)
+                    k += 1
+                q, qd, _ = ex.step()
+                assert np.all(np.abs(qd) <= qd_max * (1.0 + 1e-9))
+                if q_prev is not None:
+                    assert np.abs(q - q_prev).max() <= qd_max.max() * ex.period * (1.0 + 1e-9)
+                q_prev = q
+        except MotionError as exc:  # only where no stop short of the path exists (not expected here)
+            pytest.fail(f"seed {seed}: {exc}")
+        traj = ex.trajectory()
+        dq, dqd = switch_jumps(traj)
+        assert dq <= 1e-9 and dqd <= 1e-9, seed
+        assert max_tcp_speed_ratio(traj, moves + [None] * 0, n=30) <= 1.0 + 1e-9
+        assert np.abs(traj.at_time(traj.duration)[1]).max() == 0.0
+        stops += any(e.kind == "stop" for e in traj.events)
+        runs += 1
+    assert runs == 6 and stops >= 1
