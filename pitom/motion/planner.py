@@ -244,7 +244,9 @@ class MotionPlanner:
         return _Move(index, move, q_from, q_end, raw)
 
     def _chord(self, seg):
-        """TCP distance between the end points of a segment [m]."""
+        """TCP distance between the end points of a segment [m] (a Cartesian segment's from its pose law)."""
+        if isinstance(seg, CartesianSegment) and hasattr(seg._pos, "eval1"):
+            return float(np.linalg.norm(seg._pos.eval1(1.0)[0] - seg._pos.eval1(0.0)[0]))
         p = self.robot.fk(np.array([seg.q_start, seg.q_end]))[:, :3, 3]
         return float(np.linalg.norm(p[1] - p[0]))
 

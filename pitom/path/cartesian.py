@@ -123,6 +123,7 @@ def _interp_rows(s, grid_s, grid_q):
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _KINEMATICS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_OPW_ARRAYS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()  # OPW solver -> its opw_array
 _SCALARS = (float, int, np.float64, np.float32, np.int64, np.int32)  # s types of the scalar fast path
 # evaluate loops the one-point path up to this many points and vectorizes beyond (measured on puma560:
 # the loop costs ~30 µs a point, the vectorized path ~150 µs + ~8 µs a point; equal near 6-8 points)
@@ -261,7 +262,11 @@ class CartesianSegment(Segment):
         pos_kind = {LineCurve: _compiled.POS_LINE, ArcCurve: _compiled.POS_ARC,
                     BezierCurve: _compiled.POS_BEZIER}.get(type(pos), _compiled.POS_GIVEN)
         orient_kind = _compiled.ORIENT_SLERP if type(orient) is Slerp else _compiled.ORIENT_GIVEN
-        opw = _kernels.opw_array(solver.p, solver.k, solver.psi3, solver.base_inv, solver.tool_inv)
+        opw = _OPW_ARRAYS.get(solver)
+        if opw is None:  # the solver's constants, once per solver (read-only: segment_array copies them)
+            opw = _OPW_ARRAYS[solver] = _kernels.opw_array(solver.p, solver.k, solver.psi3, solver.base_inv,
+                                                           solver.tool_inv)
+            opw.setflags(write=False)
         prm = _compiled.segment_array(pos_kind, orient_kind, self._branch, frame, opw, pos, orient)
         self._kargs = (parent, geom, prm)
         self._given = pos_kind == _compiled.POS_GIVEN or orient_kind == _compiled.ORIENT_GIVEN
@@ -778,9 +783,8 @@ def _orient_part(orient, s0, s1):
     [s0, s1] is Exp(σ (s1 − s0) r) R(s0), the same axis (so the same K), r and angle scaled by s1 − s0."""
     if type(orient) is not Slerp:
         return orient.sub(s0, s1)
-    R = orient.eval(np.array([float(s0), float(s1)]))[0]
     part = object.__new__(Slerp)
-    part.R0, part.R1 = R[0], R[1]
+    part.R0, part.R1 = orient.eval1(float(s0))[0], orient.eval1(float(s1))[0]
     part.r = orient.r * (s1 - s0)
     part.angle = orient.angle * (s1 - s0)
     n = orient.r / orient.angle if orient.angle > 0 else np.zeros(3)
