@@ -14,16 +14,15 @@ Speeds. Every piece gets a TVP from :func:`pitom.planning.plan_segment`. Consecu
 over with (5.32): ṡ_{j+1}(0) = h_j ṡ_j(1), h_j = ‖f'_j(1)‖/‖f'_{j+1}(0)‖, so q̇ is continuous.
 The junction speeds start at the largest value both sides admit (their KLC ends and speed caps) and
 are lowered wherever a plan lowers a boundary (free boundary) until every plan meets its
-neighbours' (fixed boundary); a junction that does not settle in ``_MAX_ROUNDS`` rounds is set to 0
-("fine_point_fallback").
+neighbours' (fixed boundary); the first sweep plans the transitions first. A junction lowered below
+``_JUNCTION_FLOOR`` of its first request, or one that does not settle in ``_MAX_ROUNDS`` rounds, is a
+stop ("fine_point_fallback"). With every move known (look-ahead) each settled junction is then raised
+towards its first request by bisection where both neighbours still meet it exactly.
 
-Programmed speeds. plan_segment has no input for an extra ṡ cap, so the cap is applied through the
-joint speed limits it is given: each plan gets a view of the robot whose qd_max is k·qd_max. MoveJ:
-k = its speed fraction. A TCP speed v (MoveL, MoveC, and transitions touching them) is the cap
-ṡ ≤ c = v/max‖p'(s)‖ (for Cartesian pieces ‖p'‖ is the constant translation length); the plan is
-made with the move's k, and if its peak ṡ exceeds c, replanned with k ← k·c/peak (the TVP's peak is
-its cruise speed, which scales with the KLC), until the peak is ≤ c. Boundary requests are ≤ c.
-Lowering qd_max never exceeds a limit, so the planner's own contract holds.
+Programmed speeds. MoveJ: qd_max scaled by its fraction (the planner sees a view of the robot with
+those limits; lowering a limit never exceeds one). A TCP speed v (MoveL, MoveC, and transitions
+touching them) is the planner's ``sd_max`` = v/max‖p'(s)‖ (for Cartesian pieces ‖p'‖ is the constant
+translation length): one plan, ṡ ≤ sd_max guaranteed by the planner.
 
 Online (arrivals). When move m arrives at t while the robot is on or before the last known
 segment P (planned to rest at its target L), three plans run (Section 5.5): the new segment from
@@ -53,11 +52,13 @@ from .trajectory import MotionEvent, MotionSegment, Trajectory
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
 _START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
+#: (boundary-speed factor, KLC knots) tried in turn for a request the planner refuses (PlanningError)
+_RETRIES = ((1.0, 5), (1.0, 9), (0.9, 9), (0.7, 9), (0.5, 9), (0.3, 9), (0.1, 9), (0.0, 9))
+_JUNCTION_FLOOR = 1e-2  # a junction lowered below this fraction of its first request becomes a fine point
+_RAISE_STEPS = 5  # bisection steps of the look-ahead's junction raise (the gap to the first request / 32)
 _BACKOFF = 2e-3  # a junction lowered again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
-_K_MARGIN = 2e-3  # a scale k that met a speed cap is kept 2e-3 lower for the piece's later plans
 _REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
 _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
-_CAP_TOL = 1e-11  # a peak ṡ within cap·(1 + _CAP_TOL) meets the cap (then TCP speed < v)
 _FIXED_TOL = 1e-10  # the present speed kept by a replan to this relative error (|Δq̇| ≤ 1e-10·|q̇|)
 _JOINT_CAP_MARGIN = 1e-3  # joint pieces under a TCP speed: max‖p'‖ from 33 samples + a parabola
 _CHECK_POINTS = 201  # construction check of a move's Cartesian segment (the path default)
@@ -78,8 +79,21 @@ class _LimitsView:
         return getattr(self._robot, key)
 
 
-class _StartConflict(Exception):
-    """A replan from the present speed needs a joint-speed scale the TCP cap does not allow."""
+class _PieceRefused(MotionError):
+    """The planner refused a piece (the MotionError naming its move); ``piece`` is the refused piece."""
+
+    def __init__(self, piece, message):
+        super().__init__(message)
+        self.piece = piece
+
+
+class CheckFailed(MotionError):
+    """A lazily checked path failed its dense check (the MotionError naming the move); ``path`` is the
+    path, ``move_index`` the move it was built for (for a transition: the move whose corner it rounds)."""
+
+    def __init__(self, path, move_index, message):
+        super().__init__(message)
+        self.path, self.move_index = path, move_index
 
 
 class _ScaledLimits:
@@ -96,7 +110,7 @@ class _Piece:
     """A piece of the program being planned (mutable while planning; frozen into a MotionSegment)."""
 
     __slots__ = ("kind", "raw", "s0", "s1", "path", "move_index", "fraction", "tcp_speed", "sd_cap",
-                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "dq0", "dq1", "fixed_sd0", "k")
+                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "dq0", "dq1", "fixed_sd0")
 
     def __init__(self, kind, path, move_index, *, raw=None, s0=0.0, s1=1.0, fraction=1.0, tcp_speed=None):
         self.kind, self.path, self.move_index = kind, path, move_index
@@ -105,7 +119,6 @@ class _Piece:
         self.plan, self.t_start, self.t_end = None, 0.0, 0.0
         self.q_hold, self.duration, self.sd_cap = None, 0.0, math.inf
         self.fixed_sd0 = None
-        self.k = fraction
 
 
 class _Move:
@@ -166,6 +179,7 @@ class MotionPlanner:
         self.plans_made = 0
         self.dt_count = 0
         self.pending = []  # (path, move index): Cartesian paths built with lazy_check, not yet checked densely
+        self.resume_q = None  # after a stop before a failed path: where the next move starts (no blend into it)
 
     # ------------------------------------------------------------------ geometry
     def _pose(self, target, label, what="target"):
@@ -185,7 +199,7 @@ class MotionPlanner:
             raise MotionError(f"move {len(self.moves)}: expected MoveJ, MoveL, MoveC or Wait, got {type(move).__name__}")
         index = len(self.moves)
         label = _label(index, move.name)
-        q_from = self.moves[-1].q_to if self.moves else self.q_start
+        q_from = self.resume_q if self.resume_q is not None else (self.moves[-1].q_to if self.moves else self.q_start)
         robot = self.robot
         if isinstance(move, Wait):
             return _Move(index, move, q_from, q_from, None)
@@ -230,7 +244,9 @@ class MotionPlanner:
         return _Move(index, move, q_from, q_end, raw)
 
     def _chord(self, seg):
-        """TCP distance between the end points of a segment [m]."""
+        """TCP distance between the end points of a segment [m] (a Cartesian segment's from its pose law)."""
+        if isinstance(seg, CartesianSegment) and hasattr(seg._pos, "eval1"):
+            return float(np.linalg.norm(seg._pos.eval1(1.0)[0] - seg._pos.eval1(0.0)[0]))
         p = self.robot.fk(np.array([seg.q_start, seg.q_end]))[:, :3, 3]
         return float(np.linalg.norm(p[1] - p[0]))
 
@@ -275,11 +291,6 @@ class MotionPlanner:
                 L = self._max_tcp_rate(path)
                 if L > 1e-12:
                     p.sd_cap = p.tcp_speed / L * (1.0 - _JOINT_CAP_MARGIN)
-        p.k = p.fraction
-        if p.sd_cap < math.inf:  # start with the KLC scaled to the cap at the ends and the middle (at least)
-            qd1 = np.asarray(self.robot.limits.qd_max, dtype=float)
-            klc_min = min(_klc(p.dq0, qd1), _klc(p.dq1, qd1), _klc(path.evaluate(0.5)[1], qd1))
-            p.k = min(p.fraction, p.sd_cap / klc_min)
 
     def _max_tcp_rate(self, path):
         """max over s of ‖p'(s)‖ = ‖J_v(f(s)) f'(s)‖ [m] for a joint-space piece: 33 samples and the
@@ -299,62 +310,33 @@ class MotionPlanner:
         return best
 
     # ------------------------------------------------------------------ one plan with the speed cap
-    def _plan(self, p: _Piece, sd0, sdf, k_floor=0.0):
-        """plan_segment on the piece with qd_max scaled by its fraction, replanned with a lower scale
-        until the peak ṡ is ≤ the piece's cap (see the module docstring).
-
-        Scale updates: k·cap/peak where the plan cruises (a KLC-limited cruise scales with k); where it
-        does not, or the peak did not move, the scale that puts the KLC at the peak's s on the cap;
-        where even that leaves the plan unchanged, k halves. A request the planner refuses
-        (PlanningError, e.g. a stop a hair before the end) is retried with the boundary speeds at
-        0.9×, 0.5× and 0 (the chain then lowers the junctions) before it is a MotionError."""
+    def _plan(self, p: _Piece, sd0, sdf):
+        """plan_segment on the piece: qd_max scaled by its fraction (MoveJ), ṡ ≤ its cap (``sd_max``,
+        the programmed TCP speed), boundary requests above the cap lowered to it. A request the planner
+        refuses (PlanningError, e.g. a stop a hair before the end) is retried with 9 KLC knots, then with
+        the boundary speeds at 0.9×, 0.5× and 0 (the chain then lowers the junctions) before it is a
+        MotionError."""
         cap = p.sd_cap
-        lim = cap * (1.0 + _CAP_TOL)
-        sd0, sdf = min(sd0, lim), min(sdf, lim)
-        qd = np.asarray(self.robot.limits.qd_max, dtype=float)
-        k = max(p.k, k_floor)  # the scale that met the cap last time (the chain replans with lower speeds)
-        prev = None
-        for _ in range(16):
-            plan = self._plan_once(p, k, qd, sd0, sdf)
-            peak, s_peak = _peak_sd(plan)
-            if peak <= lim:
-                # lower boundary speeds change the cruise region: keep a margin so that the chain's later
-                # plans of this piece meet the cap at once (only where the cap bound the scale)
-                p.k = k if k >= p.fraction else k * (1.0 - _K_MARGIN)
-                return plan
-            t_a, t_c = getattr(plan, "t_a", 0.0), getattr(plan, "t_c", 0.0)
-            stuck = prev is not None and peak >= prev * (1.0 - 1e-9)
-            if t_c - t_a > 1e-6 * plan.duration and not stuck:
-                # the cruise region widens as k falls, so the cruise falls a little less than k: step
-                # 2e-3 further (a geometric approach to the cap would take many plans)
-                k_new = k * cap / peak * (1.0 - 2e-3)
-            else:
-                klc_peak = _klc(p.path.evaluate(min(max(s_peak, 0.0), 1.0))[1], qd)
-                k_new = min(k * cap / peak, cap / klc_peak)
-                if stuck and k_new >= k * (1.0 - 1e-6):
-                    k_new = 0.5 * k
-            if k <= k_floor:  # the present speed needs this scale and the cap a lower one
-                raise _StartConflict()
-            k, prev = max(k_new * (1.0 - 1e-9), k_floor), peak
-        raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the speed cap of the {p.kind} piece "
-                          "could not be met")
-
-    def _plan_once(self, p, k, qd, sd0, sdf):
-        """One plan_segment call with qd_max·k, with the retries of :meth:`_plan` on a PlanningError."""
-        self._view.limits = _ScaledLimits(self.robot.limits, k * qd)
+        sd0, sdf = min(sd0, cap), min(sdf, cap)
+        if p.fraction < 1.0:
+            self._view.limits = _ScaledLimits(self.robot.limits, p.fraction * np.asarray(self.robot.limits.qd_max,
+                                                                                         dtype=float))
+            robot = self._view
+        else:
+            robot = self.robot
         try:
-            for factor, knots in ((1.0, 5), (1.0, 9), (0.9, 9), (0.5, 9), (0.0, 9)):
+            for factor, knots in _RETRIES:
                 try:
-                    plan = plan_segment(self._view, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
-                                        klc_knots=knots)
+                    plan = plan_segment(robot, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
+                                        klc_knots=knots, sd_max=cap)
                     _check_boundaries(plan)
                     break
                 except PlanningError:
                     if factor == 0.0 or (sd0 == sdf == 0.0 and knots == 9):
                         raise
         except PitomError as exc:
-            raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
-                              f"planned: {exc}") from exc
+            raise _PieceRefused(p, f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
+                                   f"planned: {exc}") from exc
         finally:
             self._view.limits = self.robot.limits
         self.plans_made += 1
@@ -365,7 +347,7 @@ class MotionPlanner:
         return self.moves[index].move.name if 0 <= index < len(self.moves) else None
 
     # ------------------------------------------------------------------ the junction-speed chain
-    def solve_chain(self, pieces, sd_start=0.0, fixed_start=False, t_event=0.0):
+    def solve_chain(self, pieces, sd_start=0.0, fixed_start=False, t_event=0.0, refine=False):
         """Plan ``pieces`` (continuous junctions) from ṡ = sd_start to rest (see the module docstring).
 
         Backward sweeps (the thesis' order: the next segment, the transition, then the current one):
@@ -383,12 +365,9 @@ class MotionPlanner:
             v.append(max(0.0, min(a.sd_cap, a.klc1, b.sd_cap / h[j], b.klc0 / h[j])))
         first = list(v)
         lowered = [0] * (n - 1)
+        floored = {}  # junction -> the speed below the floor that made it a fine point
         start_tries = 0
         done = [None] * n  # the boundary requests each piece was last planned with
-        k_floor = 0.0  # a replan from the present speed: the KLC at its start must admit that speed
-        if fixed_start and sd_start > 0.0:
-            qd1 = np.asarray(self.robot.limits.qd_max, dtype=float)
-            k_floor = min(pieces[0].fraction, sd_start / _klc(pieces[0].dq0, qd1))
 
         def request(j):
             return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
@@ -401,7 +380,11 @@ class MotionPlanner:
         def lower(j, value):
             value *= max(0.0, 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0))
             lowered[j] += 1
-            v[j] = value if value > 1e-9 * max(first[j], 1e-300) else 0.0
+            if value >= _JUNCTION_FLOOR * first[j]:
+                v[j] = value
+            else:  # crawling through the corner: a fine point instead (reported below)
+                v[j] = 0.0
+                floored[j] = value
 
         for sweep in range(_MAX_ROUNDS + n):
             if all(settled(j) for j in range(n)):
@@ -412,14 +395,15 @@ class MotionPlanner:
                         v[j] = 0.0
                         self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event,
                                                        {"reason": "the junction speed did not settle; stopped there"}))
-            for j in reversed(range(n)):
+            order = list(reversed(range(n)))
+            if sweep == 0:  # the transitions first: short, they set most junction speeds (each lowering
+                # they make would otherwise replan the neighbour already planned)
+                order = [j for j in order if pieces[j].kind == "blend"] + [j for j in order if pieces[j].kind != "blend"]
+            for j in order:
                 req = request(j)
                 if settled(j):
                     continue
-                try:
-                    plan = self._plan(pieces[j], *req, k_floor=k_floor if j == 0 else 0.0)
-                except _StartConflict:
-                    return False
+                plan = self._plan(pieces[j], *req)
                 pieces[j].plan, done[j] = plan, req
                 while j == 0 and fixed_start and plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
                     # cannot keep the present speed with this end speed: (5.25) scaled both ends; ask for
@@ -429,10 +413,7 @@ class MotionPlanner:
                     start_tries += 1
                     v[0] = min(v[0], plan.sdf) * max(0.0, 1.0 - _BACKOFF * 4.0 ** start_tries)
                     req = request(0)
-                    try:
-                        plan = self._plan(pieces[0], *req, k_floor=k_floor)
-                    except _StartConflict:
-                        return False
+                    plan = self._plan(pieces[0], *req)
                     pieces[0].plan, done[0] = plan, req
                 low0 = j > 0 and plan.sd0 < req[0] * (1.0 - _REL)
                 low1 = j < n - 1 and plan.sdf < req[1] * (1.0 - _REL)
@@ -451,19 +432,61 @@ class MotionPlanner:
                 v[j] = 0.0
             for j in range(n):
                 req = request(j)
-                plan = self._plan(pieces[j], *req, k_floor=k_floor if j == 0 else 0.0)
+                plan = self._plan(pieces[j], *req)
                 if plan.sd0 < req[0] * (1.0 - _FIXED_TOL) or plan.sdf != 0.0:
                     if fixed_start and j == 0:
                         return False
                     raise MotionError(f"{_label(pieces[j].move_index, self._name(pieces[j].move_index))}: the "
                                       f"{pieces[j].kind} piece cannot be planned between stops")
                 pieces[j].plan = plan
+        elif refine:
+            self._raise_junctions(pieces, v, first, h, request)
+        for j, value in floored.items():
+            if v[j] == 0.0:
+                self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event, {
+                    "junction": f"{pieces[j].kind} → {pieces[j + 1].kind}", "requested": first[j], "lowered_to": value,
+                    "reason": f"the junction speed fell below {_JUNCTION_FLOOR:g} of its request; stopped there"}))
         for j in range(n - 1):
-            if v[j] < first[j] * (1.0 - 1e-6):
+            if v[j] < first[j] * (1.0 - 1e-6) and not (v[j] == 0.0 and j in floored):
                 self.events.append(MotionEvent("speed_lowered", pieces[j].move_index, t_event,
                                                {"junction": f"{pieces[j].kind} → {pieces[j + 1].kind}",
                                                 "requested": first[j], "used": v[j], "units": "1/s (s of the piece)"}))
         return True
+
+    def _raise_junctions(self, pieces, v, first, h, request):
+        """Look-ahead only: raise each settled junction speed (in order) towards its first request by
+        bisection (``_RAISE_STEPS`` steps), keeping a value only where both neighbours' plans meet it
+        and their other boundary exactly (fixed boundaries: the chain stays consistent). The free-boundary
+        tuning (5.25) that settled the junction lowers a boundary it cannot meet by a factor λ, often far
+        below the highest speed the piece can take (e.g. a transition asked 21 1/s returns 17, asked
+        19.6 keeps 19.6), and the planner's answer is not monotone in the request, so the settled value
+        is a floor, not the optimum."""
+        for j in range(len(pieces) - 1):
+            a, b = pieces[j], pieces[j + 1]
+            lo, hi = v[j], first[j]
+            if not (lo > 0.0 and hi > lo * (1.0 + 1e-3)):
+                continue
+            best = None
+            for _ in range(_RAISE_STEPS):
+                x = math.sqrt(lo * hi)  # geometric: the first requests can be many times the settled value
+                v[j] = x
+                got = self._meet(a, request(j)), self._meet(b, request(j + 1))
+                if got[0] is not None and got[1] is not None:
+                    lo, best = x, got
+                else:
+                    hi = x
+            v[j] = lo
+            if best is not None:
+                a.plan, b.plan = best
+
+    def _meet(self, p, req):
+        """The plan of piece p with boundary speeds req, or None where the planner does not keep both."""
+        try:
+            plan = self._plan(p, *req)
+        except MotionError:
+            return None
+        ok = all(abs(got - want) <= _REL * max(abs(want), 1e-300) for got, want in ((plan.sd0, req[0]), (plan.sdf, req[1])))
+        return plan if ok else None
 
     # ------------------------------------------------------------------ look-ahead (all moves known)
     def plan_all(self, moves):
@@ -497,6 +520,28 @@ class MotionPlanner:
             s_exit[k], s_entry[k + 1] = rep.s_cut_a, rep.s_cut_b
             trans[k] = tr
         del cuts
+        n_pieces, n_events, n_pending = len(self.pieces), len(self.events), len(self.pending)
+        while True:
+            try:
+                self._plan_runs(resolved, s_entry, s_exit, trans)
+                return
+            except _PieceRefused as exc:
+                # a transition the planner refuses: that corner becomes a fine point and the runs are planned
+                # again (the neighbours then run to the corner); any other refusal is the move's MotionError
+                k = next((k for k in trans if resolved[k].index == exc.piece.move_index), None)
+                if exc.piece.kind != "blend" or k is None:
+                    raise
+                del self.pieces[n_pieces:], self.events[n_events:], self.pending[n_pending:]
+                self.events.append(MotionEvent("fine_point_fallback", resolved[k].index, 0.0, {
+                    "reason": f"the planner refused the transition ({exc}); stopped at the target instead"}))
+                n_events = len(self.events)
+                del trans[k]
+                resolved[k].zone_used = 0.0
+                s_exit[k], s_entry[k + 1] = 1.0, 0.0
+
+    def _plan_runs(self, resolved, s_entry, s_exit, trans):
+        """Plan the look-ahead program: the pieces of every move between its cuts, the transitions, in
+        runs between stops (each run one junction chain)."""
         t = 0.0
         run: list[_Piece] = []
         for k, m in enumerate(resolved):
@@ -520,7 +565,7 @@ class MotionPlanner:
     def _commit_run(self, run, t):
         if not run:
             return t
-        self.solve_chain(run, 0.0, t_event=t)
+        self.solve_chain(run, 0.0, t_event=t, refine=True)
         for p in run:
             p.t_start, p.t_end = t, t + p.plan.duration
             t = p.t_end
@@ -548,11 +593,11 @@ class MotionPlanner:
         start = time.perf_counter()
         plans0, dt0, n_events, n_pending = self.plans_made, self.dt_count, len(self.events), len(self.pending)
         m = self.resolve(move)
-        last = self.last_arrival
+        last, resume = self.last_arrival, self.resume_q
         try:
             self._arrive(m, move, t, start, plans0, dt0)
         except BaseException:
-            self.last_arrival = last
+            self.last_arrival, self.resume_q = last, resume
             del self.moves[m.index:]
             del self.events[n_events:]
             del self.pending[n_pending:]
@@ -568,7 +613,8 @@ class MotionPlanner:
             else:
                 self.events.append(MotionEvent("empty_move", m.index, t, {"reason": "the target equals the previous one"}))
             return
-        zone = getattr(prev.move, "zone", 0.0) if prev is not None else 0.0
+        zone = getattr(prev.move, "zone", 0.0) if prev is not None and self.resume_q is None else 0.0
+        self.resume_q = None
         blended = False
         if prev is not None and prev.raw is not None and zone > 0.0:
             if t >= self.end_time:
@@ -617,7 +663,6 @@ class MotionPlanner:
                 reason = "the robot is past the blend entry"
             else:
                 Pn = self._new_piece(prev, s_now, s_a)
-                Pn.k = P.k  # the scale the robot runs with now (KLC' of P, in Pn's parameter the same k)
                 C = self._transition_piece(trans, prev, m)
                 N = self._new_piece(m, rep.s_cut_b, 1.0)
                 sd_start = sd_raw / (s_a - s_now)
@@ -657,10 +702,104 @@ class MotionPlanner:
             try:
                 path.check_dense()
             except PitomError as exc:
-                raise MotionError(f"{_label(k, self._name(k))}: the path fails the dense reachability check "
-                                  f"between the checked knots: {exc}") from exc
+                raise CheckFailed(path, k, f"{_label(k, self._name(k))}: the path fails the dense reachability "
+                                           f"check between the checked knots: {exc}") from exc
             finally:
                 self.pending = [(p, i) for p, i in self.pending if p is not path]
+
+    def stop_before(self, bad, t, reason) -> bool:
+        """Stop the robot at rest before it reaches the path ``bad`` (which failed its dense check), from
+        its state at t [s]; True if done, False if no stop is possible without entering it.
+
+        The pieces to avoid start at the first piece on ``bad`` (or a part of it), or at the transition
+        into such a piece. The pieces from the one active at t up to them are replanned as one chain from
+        the present (s, ṡ) — fixed start, the active piece cut at its present s (a transition, which cannot
+        be cut, keeps its plan and the chain starts after it) — to rest at the end of the last piece kept.
+        Pieces and pending checks after it are dropped; the moves not reached are reported in a ``stop``
+        event with the reason, and the next move starts from the stop, at rest."""
+        def uses(p):
+            return p.path is not None and (p.path is bad or getattr(p.path, "_whole", None) is bad)
+
+        pieces = self.pieces
+        f = next((i for i, p in enumerate(pieces) if uses(p)
+                  or (p.kind == "blend" and i + 1 < len(pieces) and uses(pieces[i + 1]))), None)
+        if f is None:  # no piece on it (e.g. its move was already replaced): nothing to avoid
+            return True
+        i = max([j for j, p in enumerate(pieces) if p.t_start <= t] or [0])
+        if pieces[f].t_start <= t:
+            if not (t <= pieces[f].t_start and pieces[f].plan.sd0 == 0.0):
+                return False  # the robot is already on it
+            # at rest at its start (t = its start, from rest): it is not started
+            q_stop = pieces[f].path.evaluate(0.0)[0]
+            del pieces[f:]
+            self._stopped(q_stop, t, reason)
+            return True
+        saved = [(p.plan, p.t_start, p.t_end) for p in pieces]
+        chain, t0, sd_start, split = [], pieces[i].t_start, 0.0, False
+        first = pieces[i]
+        if first.kind == "wait" or (first.plan is not None and t >= first.t_end):
+            chain_from = i + 1  # at rest (a wait, or after the end): the pieces after it start from rest
+            t0 = pieces[i + 1].t_start if i + 1 < len(pieces) else t
+        elif t > first.t_start and first.raw is not None:  # cut the active piece at the present state
+            s_p, sd_p, _ = first.plan.at_time(t - first.t_start)
+            s_now = first.s0 + float(s_p) * (first.s1 - first.s0)
+            if first.s1 - s_now <= 1e-9:
+                return False
+            m = self.moves[first.move_index]
+            cut = self._new_piece(m, s_now, first.s1)
+            sd_start = float(sd_p) * (first.s1 - first.s0) / (first.s1 - s_now)
+            chain, chain_from, t0, split = [cut], i + 1, t, True
+        elif t > first.t_start:  # a transition in progress: kept; the chain starts at its end speed
+            if i + 1 >= f:
+                return False
+            chain_from, t0 = i + 1, first.t_end
+            sd_start = speed_handover(first.path, pieces[i + 1].path) * first.plan.sdf
+        else:  # not started yet: from its planned start speed
+            chain_from, sd_start = i, (first.plan.sd0 if first.plan is not None else 0.0)
+        chain += [p for p in pieces[chain_from:f]]
+        rest = next((j for j in range(i, f) if pieces[j].kind == "wait" or pieces[j].plan.sdf == 0.0), None)
+        if rest is not None:  # the robot stops there anyway (a fine point or a wait): keep up to it
+            del pieces[rest + 1:]
+            ok, chain = True, []
+        else:
+            try:
+                ok = not chain or self.solve_chain(chain, sd_start, fixed_start=sd_start > 0.0, t_event=t)
+            except MotionError:
+                ok = False
+        if not ok:
+            for p, (plan, a, b) in zip(pieces, saved):
+                p.plan, p.t_start, p.t_end = plan, a, b
+            return False
+        if chain:
+            if split:
+                first.t_end = t
+                del pieces[i + 1:]
+            else:
+                del pieces[chain_from:]
+            for p in chain:
+                p.t_start, p.t_end = t0, t0 + p.plan.duration
+                t0 = p.t_end
+                pieces.append(p)
+        last = pieces[-1]
+        self._stopped(np.array(last.q_hold) if last.kind == "wait" else last.path.evaluate(1.0)[0], t, reason)
+        return True
+
+    def _stopped(self, q_stop, t, reason):
+        """After :meth:`stop_before` truncated the pieces: the next move starts at q_stop (at rest), the
+        pending checks of dropped paths go, and a ``stop`` event names the moves not reached."""
+        pieces = self.pieces
+        self.resume_q = np.array(q_stop)
+        last = pieces[-1] if pieces else None
+        if last is None:
+            done = -1
+        else:  # the last piece's move is reached if that piece ends at its target
+            done = last.move_index if (last.kind == "wait" or (last.kind != "blend" and last.s1 == 1.0)) \
+                else last.move_index - 1
+        dropped = [m.index for m in self.moves if m.index > done]
+        keep = {id(p.path) for p in pieces if p.path is not None} | {id(getattr(p.path, "_whole", None)) for p in pieces}
+        self.pending = [(p, k) for p, k in self.pending if id(p) in keep]
+        self.events.append(MotionEvent("stop", dropped[0] if dropped else done, t, {
+            "reason": reason, "t_rest": max(t, self.end_time), "moves_not_reached": dropped}))
 
     # ------------------------------------------------------------------ result
     def trajectory(self) -> Trajectory:
@@ -684,23 +823,10 @@ def _check_boundaries(plan):
     1e-10 relative; plans ending on their first ramp reach the end speed to ~3e-12): the junctions rely
     on both. (Seen once: a degenerate plan with t_a = t_c = t_f whose
     at_time(t_f) gave ṡ = 1.7e-5 1/s with sdf = 0 reported; planar2, random program seed 1127.)"""
-    _, a, _ = plan.at_time(0.0)
-    _, b, _ = plan.at_time(plan.duration)
+    _, (a, b), _ = plan.at_time(np.array([0.0, plan.duration]))
     for got, want, where in ((float(a), plan.sd0, "start"), (float(b), plan.sdf, "end")):
         if abs(got - want) > 1e-10 * max(1.0, abs(want)):
             raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
-
-
-def _peak_sd(plan):
-    """(largest ṡ, s where it is) of a plan. ṡ is piecewise linear in t for a TVP, so its largest value
-    is at a phase boundary (``phase_times``); a plan without them is sampled at 129 even times."""
-    T = float(plan.duration)
-    phases = getattr(plan, "phase_times", None)
-    ts = [0.0, *phases] if phases is not None else list(np.linspace(0.0, T, 129))
-    ts = [min(max(t, 0.0), T) for t in ts]
-    s, sd, _ = (np.asarray(a, dtype=float) for a in plan.at_time(np.array(ts)))
-    k = int(np.argmax(sd))
-    return float(sd[k]), float(s[k])
 
 
 def plan_motion(robot, q_start, moves, arrivals=None, *, torque_scale=1.0) -> Trajectory:

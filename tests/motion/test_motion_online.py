@@ -120,3 +120,109 @@ def test_executor_survives_a_refused_move():
     while not ex.done:
         ex.step()
     assert np.allclose(ex.q_now(), ex.trajectory().waypoints[-1], atol=1e-9)
+
+
+def _fail_dense_check(path):
+    """Make ``path``'s dense check fail (as a path leaving the workspace between its knots would)."""
+    from pitom.errors import PathError
+
+    def fail():
+        raise PathError(f"{path._name} at s = 0.6: the path leaves the workspace (test)")
+
+    path.check_dense = fail
+
+
+def _run(ex, steps=None):
+    out = []
+    while not ex.done if steps is None else len(out) < steps:
+        out.append(ex.step())
+    return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+
+
+@pytest.mark.parametrize("bad_move, steps_before", [(2, 0), (2, 40), (1, 0), (1, 40)])
+def test_executor_stops_itself_before_a_path_failing_its_dense_check(bad_move, steps_before):
+    """A lazily checked path that fails its dense check in step(): the executor plans the stop itself —
+    at rest before any piece on that path, from the present state (no jump in q or q̇), inside the
+    speed limits and the programmed TCP speed — reports a ``stop`` event naming the moves not reached,
+    and takes the next move from the stop."""
+    r, q0, moves = thesis_jll(0.5)
+    ex = Executor(r, q0)
+    ex.submit(moves[0])
+    q_a, qd_a = _run(ex, steps_before)  # moving (for steps_before > 0) when the other moves arrive
+    ex.submit(moves[1])
+    ex.submit(moves[2])
+    bad = ex._planner.moves[bad_move].raw
+    _fail_dense_check(bad)
+    q_b, qd_b = _run(ex)
+    traj = ex.trajectory()
+    stops = [e for e in traj.events if e.kind == "stop"]
+    assert len(stops) == 1 and "dense reachability check" in stops[0].detail["reason"]
+    assert stops[0].detail["moves_not_reached"] == list(range(bad_move, 3)) or \
+        stops[0].detail["moves_not_reached"] == list(range(bad_move - 1, 3))
+    assert all(s.path is not bad and getattr(s.path, "_whole", None) is not bad for s in traj.segments)
+    q = np.concatenate([q_a, q_b]) if steps_before else q_b
+    qd = np.concatenate([qd_a, qd_b]) if steps_before else qd_b
+    qd_max = np.asarray(r.limits.qd_max)
+    assert np.all(np.abs(qd) <= qd_max * (1.0 + 1e-9))
+    assert np.abs(np.diff(q, axis=0)).max() <= qd_max.max() * ex.period * (1.0 + 1e-9)  # no jump in q
+    dq, dqd = switch_jumps(traj)
+    assert dq <= 1e-9 and dqd <= 1e-9  # q̇ continuous at the replanned switches
+    assert max_tcp_speed_ratio(traj, moves) <= 1.0 + 1e-9
+    q_stop, qd_stop, _ = ex.step()  # done: the sample after the end
+    assert np.abs(qd_stop).max() <= 1e-9 and np.abs(q_stop - q_b[-1]).max() <= qd_max.max() * ex.period
+    # the next move starts from the stop, at rest
+    ex.submit(MoveJ(q0, 0.5, name="home"))
+    _run(ex)
+    assert np.allclose(ex.q_now(), q0, atol=1e-9)
+    home = [s for s in ex.trajectory().segments if s.move_index == 3]
+    assert np.allclose(home[0].path.evaluate(0.0)[0], q_stop, atol=1e-9)
+
+
+@pytest.mark.parametrize("chunk", range(2))
+def test_seeded_programs_with_a_failing_dense_check_stop_in_the_executor(chunk):
+    """Seeded puma560 programs (tests/motion/test_motion_random.py's generator) streamed through the
+    Executor, one Cartesian move's path made to fail its dense check right after it is submitted: a
+    MotionError naming a move (at submit) or a run that meets the step contracts — q̇ within the limits,
+    no jump in q from step to step, q̇ continuous at every switch, the TCP speed within the programmed
+    one, at rest at the end — with a ``stop`` event whenever the failing path was still ahead."""
+    from test_motion_random import random_program
+
+    stops = runs = 0
+    for seed in range(5000 + 400 * chunk, 5400 + 400 * chunk):
+        rng = np.random.default_rng(seed)
+        r, q0, moves, arrivals = random_program(rng)
+        cart = [k for k, m in enumerate(moves) if isinstance(m, (MoveL,)) or type(m).__name__ == "MoveC"]
+        if r.name != "puma560" or not cart or runs >= 6:
+            continue
+        bad_k = int(rng.choice(cart))
+        arrivals = arrivals or [0.0] * len(moves)
+        ex = Executor(r, q0)
+        qd_max = np.asarray(r.limits.qd_max)
+        q_prev, k = None, 0
+        try:
+            while k < len(moves) or not ex.done:
+                while k < len(moves) and arrivals[k] <= ex.t + 1e-12:
+                    try:
+                        ex.submit(moves[k])
+                    except MotionError as exc:
+                        assert "move " in str(exc)
+                    else:
+                        m = ex._planner.moves[-1]
+                        if m.index == bad_k and m.raw is not None and any(p is m.raw for p, _ in ex._planner.pending):
+                            _fail_dense_check(m.raw)
+                    k += 1
+                q, qd, _ = ex.step()
+                assert np.all(np.abs(qd) <= qd_max * (1.0 + 1e-9))
+                if q_prev is not None:
+                    assert np.abs(q - q_prev).max() <= qd_max.max() * ex.period * (1.0 + 1e-9)
+                q_prev = q
+        except MotionError as exc:  # only where no stop short of the path exists (not expected here)
+            pytest.fail(f"seed {seed}: {exc}")
+        traj = ex.trajectory()
+        dq, dqd = switch_jumps(traj)
+        assert dq <= 1e-9 and dqd <= 1e-9, seed
+        assert max_tcp_speed_ratio(traj, moves + [None] * 0, n=30) <= 1.0 + 1e-9
+        assert np.abs(traj.at_time(traj.duration)[1]).max() == 0.0
+        stops += any(e.kind == "stop" for e in traj.events)
+        runs += 1
+    assert runs == 6 and stops >= 1
