@@ -1,79 +1,24 @@
-"""Compiled (numba) kernels of the online TVP planner (issue 4, Benchmark 2).
+"""The online TVP planner's arithmetic, compiled (numba): the one implementation of Section 5.2.
 
-The same arithmetic as the Python reference of :mod:`pitom.planning.tvp`, :mod:`~pitom.planning.klc`
-and :mod:`~pitom.planning.dlc`, operation for operation, on flat float arrays, so that the plans are
-bit-for-bit those of the Python planner: the KLC spline (5.2.1.1) and its tangent-peak check, the
-admissible region (5.9)–(5.12), the switching points (5.2.1.3, Illinois), the tuning (5.20)–(5.27)
-with the interior predictor, the exact largest-feasible solves and the interior gravity check.
-
-Three details keep the results identical to the Python/numpy code:
-
-* ``x ** 2`` on a Python float is libm ``pow``, which differs from ``x * x`` in ~0.1 % of the
-  values; the kernels call ``pow`` with the exponent passed in at run time (:data:`EXPONENTS`), so
-  LLVM cannot turn it into a multiplication.
-* numpy's matrix product (OpenBLAS dgemm) accumulates with fused multiply-adds; the predictor's
-  Lagrange products use the same FMA chain (:func:`fma`, checked bit-exact for ≥ 2 rows).
-* Division by zero follows numpy (``error_model="numpy"``: inf/nan, no exception); no fastmath, so
-  NaN and inf behave as in numpy.
-
-Kernels return status codes; messages and typed errors are built by the Python callers. Where a
-kernel meets a case it does not reproduce exactly (a degree-6 root solve of
-:meth:`KinematicLimitCurve.ramp_excess`, np.roots), it says so and the caller runs the Python code.
+On flat float arrays: the KLC spline (5.2.1.1) and its tangent-peak check, the admissible region
+(5.9)–(5.12), the switching points (5.2.1.3, Illinois regula falsi), the tuning (5.20)–(5.27) with the
+interior predictor, the exact largest-feasible solves and the interior gravity check. Division by zero
+follows numpy (``error_model="numpy"``: inf/nan, no exception); no fastmath, so NaN and inf behave as in
+numpy. Kernels return status codes; messages and typed errors are built by the Python callers in
+:mod:`pitom.planning.tvp` and :mod:`~pitom.planning.klc`. Checked by the recorded plans (to 1e-12), the
+dense physical contracts on seeded sets and hand-derived cases (tests/planning).
 """
 
 from __future__ import annotations
 
 import numba as nb
 import numpy as np
-from llvmlite import ir
-from numba import types
-from numba.extending import intrinsic
 
 _JIT = dict(cache=True, error_model="numpy")  # no fastmath: NaN and inf must behave as in numpy
-
-# When True (tests/planning/test_tvp_compiled.py), every call site of a kernel in tvp/klc also runs the
-# Python reference it replaces and asserts bit-identical results (slow; never on in normal use).
-CROSS_CHECK = False
-
-
-def same(a, b, what):
-    """Assert that a kernel's result equals its Python reference's bit for bit (NaN equal to NaN; None
-    of the reference stands for the kernel's nan). Raises AssertionError naming ``what``."""
-    if b is None and isinstance(a, float) and a != a:
-        return
-    if isinstance(a, (tuple, list)):
-        if not (isinstance(b, (tuple, list)) and len(a) == len(b)):
-            raise AssertionError(f"{what}: compiled {a!r} != Python {b!r}")
-        for k, (x, y) in enumerate(zip(a, b)):
-            same(x, y, f"{what}[{k}]")
-        return
-    if isinstance(a, (np.ndarray, np.floating, float)):
-        x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-        if x.shape != y.shape or not np.array_equal(x, y, equal_nan=True):
-            raise AssertionError(f"{what}: compiled {a!r} != Python {b!r}")
-        return
-    if a != b:
-        raise AssertionError(f"{what}: compiled {a!r} != Python {b!r}")
-
-EXPONENTS = np.array([2.0, 0.5])  # passed to the kernels so that pow(x, 2.0) stays a libm pow call
-# (kernel inputs are kept writable: a read-only array is another type, i.e. another compilation)
 
 GRID_PER_INTERVAL = 32
 INTERIOR = 8
 NODE_MIN_GAP = 1e-3
-
-
-@intrinsic
-def fma(typingctx, a, b, c):
-    """a·b + c with one rounding (llvm.fma), as OpenBLAS's dgemm kernels accumulate."""
-    sig = types.float64(types.float64, types.float64, types.float64)
-
-    def codegen(context, builder, signature, args):
-        d = ir.DoubleType()
-        f = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d, d, d]))
-        return builder.call(f, args)
-
-    return sig, codegen
 
 
 SNAP = 1e-12  # switching points within SNAP outside [0, 1] (rounding of (5.9)-(5.10)) are put on the interval
@@ -84,7 +29,7 @@ def snap_unit(x, stop):
     """x moved onto [0, 1] if it lies within SNAP outside (a rounding excursion of a switching point); with
     ``stop`` (cruise speed 0) also from within SNAP inside an end onto it: a ramp that brakes to rest at s = 1
     up to rounding must not leave a last phase of ~1e-13 at zero speed (no finite time covers it). Other x
-    unchanged (the Python reference is tvp._snap_unit)."""
+    unchanged."""
     if -SNAP <= x < 0.0 or (stop and 0.0 < x <= SNAP):
         return 0.0
     if 1.0 < x <= 1.0 + SNAP or (stop and 1.0 - SNAP <= x < 1.0):
@@ -277,10 +222,9 @@ def klc_min_on(knots, coef, crit, a, b):
 
 
 @nb.njit(**_JIT)
-def ramp_excess_bound(knots, coef, bern, a, b, u_a, slope, tol):
-    """KinematicLimitCurve.ramp_excess where every cubic piece is decided by its Bernstein bound:
-    (max excess, location, 1); (nan, nan, 0) when some piece needs the root solve (the caller then runs
-    the Python method, whose np.roots this kernel does not reproduce bit for bit)."""
+def ramp_excess(knots, coef, bern, a, b, u_a, slope, tol):
+    """KinematicLimitCurve.ramp_excess: (max excess of u − KLC², location) — every cubic piece settled by its
+    Bernstein bound when that leaves an excess ≤ tol, else maximised exactly (ends and real roots of h')."""
     K1 = knots.size - 1
     k0 = _right(knots, a) - 1
     k0 = min(max(k0, 0), K1 - 1)
@@ -318,8 +262,29 @@ def ramp_excess_bound(knots, coef, bern, a, b, u_a, slope, tol):
             if -bmin > best:
                 best, best_s = -bmin, lo
             continue
-        return np.nan, np.nan, 0
-    return best, best_s, 1
+        # not settled by the bound: the exact maximum of u − KLC² = −h on the piece, at its ends and at the
+        # real roots of h' (np.roots; a near-double root may come back with a small imaginary part: its real
+        # part is sampled too, which can only raise the maximum towards the truth)
+        top = 6
+        while top > 0 and h[top] == 0.0:
+            top -= 1
+        ncand = 2
+        cand = np.zeros(2 + 6)
+        cand[1] = 1.0
+        if top >= 2:
+            dh = np.empty(top, dtype=np.complex128)  # complex: numba's np.roots keeps the input's domain
+            for j in range(top, 0, -1):  # h'(τ), highest power first
+                dh[top - j] = j * h[j]
+            for z in np.roots(dh):
+                if 0.0 < z.real < 1.0:
+                    cand[ncand] = z.real
+                    ncand += 1
+        for c in range(ncand):
+            t = cand[c]
+            ex = -(((((h[6] * t + h[5]) * t + h[4]) * t + h[3]) * t + h[2]) * t + h[1]) * t - h[0]
+            if ex > best:
+                best, best_s = ex, lo + w * t
+    return best, best_s
 
 
 @nb.njit(**_JIT)
@@ -343,10 +308,10 @@ def klc_grid(xs, knots, coef):
 
 
 @nb.njit(**_JIT)
-def klc_build(knots, values, ex):
+def klc_build(knots, values):
     """KinematicLimitCurve.__init__: coefficients, critical points and the smallest value at the knots
     and critical points with its location (the dip check)."""
-    # klc.not_a_knot_coefficients: (4, K-1), highest power first
+    # the not-a-knot cubic spline through (knots, values): (4, K-1), highest power first (scipy's CubicSpline.c)
     n = knots.size
     h = np.empty(n - 1)
     delta = np.empty(n - 1)
@@ -372,10 +337,10 @@ def klc_build(knots, values, ex):
             r[k] = 3.0 * (h[k] * delta[k - 1] + h[k - 1] * delta[k])
         d0 = h[0] + h[1]
         dia[0], sup[0] = h[1], d0
-        r[0] = ((h[0] + 2.0 * d0) * h[1] * delta[0] + h[0] ** ex[0] * delta[1]) / d0
+        r[0] = ((h[0] + 2.0 * d0) * h[1] * delta[0] + h[0] ** 2 * delta[1]) / d0
         d1 = h[n - 2] + h[n - 3]
         sub[n - 1], dia[n - 1] = d1, h[n - 3]
-        r[n - 1] = (h[n - 2] ** ex[0] * delta[n - 3] + (2.0 * d1 + h[n - 2]) * h[n - 3] * delta[n - 2]) / d1
+        r[n - 1] = (h[n - 2] ** 2 * delta[n - 3] + (2.0 * d1 + h[n - 2]) * h[n - 3] * delta[n - 2]) / d1
         for k in range(1, n):
             w = sub[k] / dia[k - 1]
             dia[k] -= w * sup[k - 1]
@@ -404,7 +369,7 @@ def klc_build(knots, values, ex):
         else:
             disc = B * B - 4 * A * C
             if disc >= 0:
-                sq = disc ** ex[1]
+                sq = np.sqrt(disc)
                 qq = -0.5 * (B + (sq if B >= 0 else -sq))
                 r0 = qq / A
                 if qq != 0:
@@ -563,19 +528,19 @@ def _bb_u(x, u0, uf, a0, af, D, xsw):
 
 
 @nb.njit(**_JIT)
-def _hfun(x, knots, coef, u0, uf, a0, af, xsw, ex):
+def _hfun(x, knots, coef, u0, uf, a0, af, xsw):
     k = _interval(knots, x)
     t = x - knots[k]
     u = u0 + 2 * a0 * x if x <= xsw else uf - 2 * af * (1.0 - x)
-    return (((coef[0, k] * t + coef[1, k]) * t + coef[2, k]) * t + coef[3, k]) ** ex[0] - u
+    return (((coef[0, k] * t + coef[1, k]) * t + coef[2, k]) * t + coef[3, k]) ** 2 - u
 
 
 @nb.njit(**_JIT)
-def _illinois(a, b, fa, fb, knots, coef, u0, uf, a0, af, xsw, ex):
+def _illinois(a, b, fa, fb, knots, coef, u0, uf, a0, af, xsw):
     side = 0
     for _ in range(60):
         c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
-        fc = _hfun(c, knots, coef, u0, uf, a0, af, xsw, ex)
+        fc = _hfun(c, knots, coef, u0, uf, a0, af, xsw)
         if abs(b - a) < 1e-13 or fc == 0.0:
             return c
         if (fc > 0) == (fb > 0):
@@ -592,13 +557,13 @@ def _illinois(a, b, fa, fb, knots, coef, u0, uf, a0, af, xsw, ex):
 
 
 # shape status codes
-SH_OK, SH_FAIL, SH_PYTHON = 0, 1, 2
+SH_OK, SH_FAIL = 0, 1
 # failure reasons (tvp._SHAPE_REASONS holds the messages in this order)
 F_DLC, F_DLC_EQUAL, F_LAMBDA, F_ACC_START, F_BRAKE_START, F_BRAKE_END, F_ACC_END, F_OVERLAP, F_RAMP1, F_RAMP2 = range(10)
 
 
 @nb.njit(**_JIT)
-def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern, ex):
+def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
     """_Planner.shape with (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1, the
     ramp caps caps[0:2] (nan = none) and the scalar speed cap caps[2] = sd_max (inf = none; sd0, sdf ≤ it).
     Returns (status, side, reason, kb, out), out = (a1, a2, v, x_a, x_c, kind).
@@ -650,7 +615,7 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
             last = i
     if first < 0:
         xw = mu_xs
-        hw = _hfun(xw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+        hw = _hfun(xw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         peak_ok = hw >= -1e-12 * (1.0 + mu_us)
         if peak_ok and mu_us <= caps[2] * caps[2]:
             xw = snap_unit(mu_xs, mu_us == 0.0)
@@ -665,12 +630,12 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
             s1 = 0.0
         else:
             hk = k2[k - 1] - _bb_u(xs[k - 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
-            s1 = _illinois(xs[k - 1], xw, hk, hw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+            s1 = _illinois(xs[k - 1], xw, hk, hw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         if k >= n:
             s2 = 1.0
         elif xw < xs[k]:
             hk = k2[k] - _bb_u(xs[k], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
-            s2 = _illinois(xw, xs[k], hw, hk, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+            s2 = _illinois(xw, xs[k], hw, hk, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         else:
             s2 = xw
     else:
@@ -680,13 +645,13 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
         else:
             ha = k2[k1 - 1] - _bb_u(xs[k1 - 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
             hb = k2[k1] - _bb_u(xs[k1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
-            s1 = _illinois(xs[k1 - 1], xs[k1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+            s1 = _illinois(xs[k1 - 1], xs[k1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         if k2i == n - 1:
             s2 = 1.0
         else:
             ha = k2[k2i] - _bb_u(xs[k2i], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
             hb = k2[k2i + 1] - _bb_u(xs[k2i + 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
-            s2 = _illinois(xs[k2i], xs[k2i + 1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+            s2 = _illinois(xs[k2i], xs[k2i + 1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
     vmin = caps[2]
     if s1 >= 0.0:
         vk, _ = klc_min_on(knots, coef, crit, s1, s2)
@@ -728,25 +693,21 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     for i in range(n1):
         if u0 + 2 * a1 * xs[i] > k2s[i]:
             return SH_FAIL, 0, F_RAMP1, 0, out
-    if u0 + 2 * a1 * x_a > klc_at(knots, coef, x_a) ** ex[0] * (1 + 1e-12):
+    if u0 + 2 * a1 * x_a > klc_at(knots, coef, x_a) ** 2 * (1 + 1e-12):
         return SH_FAIL, 0, F_RAMP1, 0, out
     n2 = _left(xs, x_c)
     for i in range(n2, n):
         if uf - 2 * a2 * (1.0 - xs[i]) > k2s[i]:
             return SH_FAIL, 1, F_RAMP2, 0, out
-    if uf - 2 * a2 * (1 - x_c) > klc_at(knots, coef, x_c) ** ex[0] * (1 + 1e-12):
+    if uf - 2 * a2 * (1 - x_c) > klc_at(knots, coef, x_c) ** 2 * (1 + 1e-12):
         return SH_FAIL, 1, F_RAMP2, 0, out
     tol = 1e-12 * (1.0 + V) + 1e-12
     if x_a > 0:
-        r, _, dec = ramp_excess_bound(knots, coef, bern, 0.0, x_a, u0, 2 * a1, tol)
-        if dec == 0:
-            return SH_PYTHON, 0, 0, 0, out
+        r, _ = ramp_excess(knots, coef, bern, 0.0, x_a, u0, 2 * a1, tol)
         if r > tol:
             return SH_FAIL, 0, F_RAMP1, 0, out
     if x_c < 1:
-        r, _, dec = ramp_excess_bound(knots, coef, bern, x_c, 1.0, uf - 2 * a2 * (1.0 - x_c), 2 * a2, tol)
-        if dec == 0:
-            return SH_PYTHON, 0, 0, 0, out
+        r, _ = ramp_excess(knots, coef, bern, x_c, 1.0, uf - 2 * a2 * (1.0 - x_c), 2 * a2, tol)
         if r > tol:
             return SH_FAIL, 1, F_RAMP2, 0, out
     out[0], out[1], out[2], out[3], out[4], out[5] = a1, a2, np.sqrt(V), x_a, x_c, kind
@@ -898,7 +859,8 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
 # dyn table: (4, 6, dof) rows dyn0, dA, dC, dyn1; fields m, b, d, e, g, f'; node positions sv (4,)
 @nb.njit(**_JIT)
 def pred_nodes(sv, dyn, use):
-    """_Predictor.__init__ on the rows ``use`` of the dyn table: nodes sorted by s (stable), closer than
+    """The interior predictor's nodes (pitom's addition to 5.2.2: m, b, G, f' by the Lagrange polynomial
+    through the DT points) from the rows ``use`` of the dyn table: nodes sorted by s (stable), closer than
     1e-3 merged; (x (K,), vall (K, 4 dof) = m, b, G, f', 1/denominators (K,))."""
     nu = use.size
     order = np.arange(nu)  # stable insertion sort of the rows by s (np.argsort kind="mergesort")
@@ -937,10 +899,9 @@ def pred_nodes(sv, dyn, use):
 
 @nb.njit(**_JIT)
 def _lagrange_t(x, invl, s, vall, c0, c1):
-    """(W @ vall)[:, c0:c1] transposed, (c1 − c0, N): W (N, K) the Lagrange weights of _Predictor.weights,
-    L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) with the factors in ascending k, and the product with the
-    accumulation of OpenBLAS's dgemm (an FMA chain over the nodes, in node order; checked bit-exact against
-    numpy's matmul for ≥ 2 points). The inner loops run over the points and vectorize."""
+    """(W @ vall)[:, c0:c1] transposed, (c1 − c0, N): W (N, K) the Lagrange weights
+    L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) of the interior predictor. The inner loops run over the points
+    and vectorize."""
     K, N = x.size, s.size
     Wt = np.empty((K, N))
     for j in range(K):
@@ -971,13 +932,13 @@ def _lagrange_t(x, invl, s, vall, c0, c1):
             v = vall[k, c0 + c]
             wk = Wt[k]
             for n in range(N):
-                o[n] = fma(wk[n], v, o[n])
+                o[n] += wk[n] * v
     return out
 
 
 @nb.njit(**_JIT)
 def pred_at(x, vall, invl, fric, s):
-    """_Predictor.at: predicted m, b, d, e at s (N ≥ 2), each (N, dof); fric (3, dof) = r²f_v, r f_c+, r f_c−."""
+    """The predicted m, b, d, e of (5.4) at s (N ≥ 2; d = r²f_v f', e = G + r f_c(sign f')), each (N, dof); fric (3, dof) = r²f_v, r f_c+, r f_c−."""
     dof = fric.shape[1]
     At = _lagrange_t(x, invl, s, vall, 0 * dof, 4 * dof)
     N = s.size
@@ -1036,7 +997,7 @@ def pred_reversals(x, vall, invl, rgrid, dof, a, b):
 
 @nb.njit(**_JIT)
 def pred_rho(rev, base, a, b):
-    """_Predictor.rho: the even fractions plus both sides (±1e-6) of every reversal inside (a, b)."""
+    """The fractions ρ of a phase [a, b] the interior check samples: the even fractions plus both sides (±1e-6) of every reversal inside (a, b)."""
     if b <= a:
         return base.copy()
     ni = 0
@@ -1068,11 +1029,11 @@ def pred_rho(rev, base, a, b):
 
 
 @nb.njit(**_JIT)
-def interior_samples(sh, which, rev, base, ex):
+def interior_samples(sh, which, rev, base):
     """tvp._interior_samples (without the predicted terms): s, ṡ² as planned, s̈ and the phase of each
     sample (0 ramp 1, 1 cruise, 2 ramp 2) with its ρ; which = (ramp1, cruise, ramp2) flags."""
     sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
-    u0, uf, x2 = sd0 ** ex[0], sdf ** ex[0], 1.0 - x_c
+    u0, uf, x2 = sd0 ** 2, sdf ** 2, 1.0 - x_c
     V = v * v
     r1 = pred_rho(rev, base, 0.0, x_a) if which[0] and x_a > 0 else np.empty(0)
     rc = pred_rho(rev, base, x_a, x_c) if which[1] and x_c > x_a else np.empty(0)
@@ -1121,10 +1082,10 @@ def free_rows(m, b, d, e, u, sdd):
 
 
 @nb.njit(**_JIT)
-def fixed_rows(m, b, d, e, ph, rho, sh, ex):
+def fixed_rows(m, b, d, e, ph, rho, sh):
     """tvp._interior_fixed_rows: (A, B, C, α, β) of τ = A w² + B σ + C, σ = sqrt(α w² + β)."""
     N, dof = m.shape
-    u0, uf, x_a, x2 = sh[0] ** ex[0], sh[1] ** ex[0], sh[5], 1.0 - sh[6]
+    u0, uf, x_a, x2 = sh[0] ** 2, sh[1] ** 2, sh[5], 1.0 - sh[6]
     A = np.empty((N, dof))
     C = np.empty((N, dof))
     al = np.empty((N, dof))
@@ -1158,7 +1119,7 @@ def _pack3(a, b, c):
 
 
 @nb.njit(**_JIT)
-def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
+def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     """tvp._tune_rows. terms (4, ≥ 4, dof): m, b, d, e (, ...) of dyn0, dA, dC, dyn1; sh (7,) = sd0, sdf, a1, a2, v,
     x_a, x_c; with ``interior`` the predicted rows (free P, Q, R; fixed A, B, C, α, β).
     Returns (case, out shape (7,), λ)."""
@@ -1166,7 +1127,7 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
     interior = fP.shape[0] > 0  # predicted rows given (never empty when a predictor runs)
     sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
     cruise = x_c > x_a
-    u0, uf = sd0 ** ex[0], sdf ** ex[0]
+    u0, uf = sd0 ** 2, sdf ** 2
     nsw = 4 if cruise else 2
     nr = 2 + nsw
     rid = np.empty(nr, dtype=np.int64)  # dyn0, dyn1, then the switching rows
@@ -1249,13 +1210,13 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
     lam = largest_feasible(P, Q, R, tau, 1e-9, 1.0)
     if not (lam == lam) or lam <= 1e-9:
         return T_ERROR, out, lam
-    l2 = lam ** ex[0]
+    l2 = lam ** 2
     out[0], out[1], out[2], out[3], out[4] = sd0 * lam, sdf * lam, a1 * l2, a2 * l2, v * lam
     return T_FREE, out, lam
 
 
 @nb.njit(**_JIT)
-def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
+def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
     """The tuning on the dyn table tab (4, 6, dof) of 0, s_a, s_c, 1 (one compiled function for both steps,
     so that the predictor and the solves are compiled once).
 
@@ -1273,7 +1234,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
     e2 = np.empty((0, dof))
     if step == 1:
         sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
-        u0 = sd0 ** ex[0]
+        u0 = sd0 ** 2
         cruise0 = x_c > x_a
         dA, d0 = tab[1], tab[0]
         worst = -np.inf  # tvp._worst of the two rows at s_a
@@ -1293,7 +1254,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
             rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, x_a)
             which = np.zeros(3, dtype=np.bool_)
             which[0] = True
-            s, u, sdd, ph, rho = interior_samples(sh, which, rev, base, ex)
+            s, u, sdd, ph, rho = interior_samples(sh, which, rev, base)
             if s.size:
                 have_int = True
                 m, b, d, e = pred_at(x, vall, invl, fric, s)
@@ -1311,13 +1272,13 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
             Q = np.empty((3, dof))
             R = np.empty((3, dof))
             for i in range(dof):
-                c = d0[1, i] * sd0 ** ex[0] + d0[2, i] * sd0 + d0[3, i]
+                c = d0[1, i] * sd0 ** 2 + d0[2, i] * sd0 + d0[3, i]
                 P[0, i], Q[0, i], R[0, i] = d0[0, i] * A2, 0.0, d0[0, i] * A0 + c
                 P[1, i], Q[1, i], R[1, i] = dA[0, i] * A2 + dA[1, i], dA[2, i], dA[0, i] * A0 + dA[3, i]
                 P[2, i], Q[2, i], R[2, i] = dA[0, i] * 0.0 + dA[1, i], dA[2, i], dA[0, i] * 0.0 + dA[3, i]
             ww = np.nan
             if have_int:
-                iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh, ex)
+                iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh)
                 al = np.ones((3, dof))
                 for i in range(dof):
                     al[0, i] = 0.0
@@ -1354,15 +1315,15 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
         static = pred_static(x, vall, invl, fric, sgrid, tau)
         rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, 1.0)
         which = np.ones(3, dtype=np.bool_)
-        s, u, sdd, ph, rho = interior_samples(sh, which, rev, base, ex)
+        s, u, sdd, ph, rho = interior_samples(sh, which, rev, base)
         if s.size:
             m, b, d, e = pred_at(x, vall, invl, fric, s)
             fP, fQ, fR = free_rows(m, b, d, e, u, sdd)
-            iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh, ex)
-            case, out, lam = tune_rows(sh, tab, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex)
+            iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh)
+            case, out, lam = tune_rows(sh, tab, tau, fP, fQ, fR, iA, iB, iC, ial, ibe)
             if case != T_ERROR:
                 return case, out, lam, static
-    case, out, lam = tune_rows(sh, tab, tau, e2, e2, e2, e2, e2, e2, e2, e2, ex)
+    case, out, lam = tune_rows(sh, tab, tau, e2, e2, e2, e2, e2, e2, e2, e2)
     return case, out, lam, static
 
 
@@ -1381,11 +1342,13 @@ def state_feasible(m, b, d, e, g, tau, at_rest):
 
 
 @nb.njit(**_JIT)
-def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit, bern, ex, sd_max):
-    """_Planner.predict_ramps (one pass of _recap) and the comparison of the predicted durations in
-    plan_segment: (code, shape (6,) as _core.shape's out, caps (2,), nan = none); code 0: keep the
-    initial shape (no caps), 1: the capped shape is shorter (sd_max: the speed cap of shape), 2: run the Python code (a shape the kernel
-    does not reproduce, or a tuning error to be raised there)."""
+def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit, bern, sd_max):
+    """``predict_ramps`` of plan_segment (beyond the seed): cap the ramp accelerations by (5.8) with m, b, d, e
+    interpolated linearly between the boundary DTs at the predicted switching points, and keep the capped
+    shape if its tuned duration, predicted the same way (tune_rows on the interpolated terms), is shorter.
+    Returns (code, out, caps (3,): first, last ramp cap (nan = none), sd_max); code 0: keep the initial
+    shape, 1: the capped shape ``out`` (6,) as shape's; 3: the predicted tuning has no scale (5.27);
+    4: a predicted tuned plan is degenerate (zero speed over a finite distance), ``out`` (7,) its shape."""
     out = np.zeros(6)
     caps = np.full(3, np.nan)
     caps[2] = sd_max
@@ -1400,11 +1363,14 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
             caps[1] = lo
     if not (caps[0] == caps[0]) and not (caps[1] == caps[1]):
         return 0, out, caps  # alt is sh: not better
-    st, side, reason, kb, new = shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern, ex)
-    if st != SH_OK:
-        return 2, out, caps
+    st, side, reason, kb, new = shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern)
+    failed = st != SH_OK  # no capped shape: the initial one, whose predicted tuning must still exist
     alt = np.empty(7)
-    alt[0], alt[1], alt[2], alt[3], alt[4], alt[5], alt[6] = sd0, sdf, new[0], new[1], new[2], new[3], new[4]
+    if failed:
+        for k in range(7):
+            alt[k] = shv[k]
+    else:
+        alt[0], alt[1], alt[2], alt[3], alt[4], alt[5], alt[6] = sd0, sdf, new[0], new[1], new[2], new[3], new[4]
     # the tuning of tvp._predicted_duration without a predictor, for both shapes: m, b, d, e at the switching
     # points interpolated linearly between the boundary DTs (_interp_dyn), then tune_rows
     dof = tau.size
@@ -1424,13 +1390,13 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
             for f in range(4):
                 for i in range(dof):
                     terms[r, f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
-        cq, oq, lq = tune_rows(shq, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2, ex)
+        cq, oq, lq = tune_rows(shq, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2)
         cases[q] = cq
         for k in range(7):
             outs[q, k] = oq[k]
     ca, cs, o1, o2 = cases[0], cases[1], outs[0], outs[1]
     if ca == T_ERROR or cs == T_ERROR:
-        return 2, out, caps
+        return 3, out, caps
     tf = np.empty(2)
     for r in range(2):  # tvp._phase_times(...)[2] of both tuned shapes
         o = o1 if r == 0 else o2
@@ -1440,20 +1406,20 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
         t_d = 0.0 if xc_ >= 1.0 else 2 * (1.0 - xc_) / (v_ + sdf_)
         tf[r] = t_a + t_cr + t_d
         if not np.isfinite(tf[r]):
-            return 2, out, caps  # raised in Python
+            return 4, o.copy(), caps
     ta, ts = tf[0], tf[1]
-    if ta < ts:
+    if not failed and ta < ts:
         return 1, new, caps
     return 0, out, caps
 
 
 @nb.njit(**_JIT)
-def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern, ex):
+def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern):
     """Step 2 of tvp._tune_sequential after a rescaling at s_a: the last ramp from the cruise speed w with
     the end's extreme acceleration (5.8). Returns (code, x_c, a_2); code 1: placed, 2: not admissible
-    (the simultaneous tuning follows), 3: run the Python code (a root solve of ramp_excess)."""
+    (the simultaneous tuning follows)."""
     sdf, x_a = shv[1], shv[5]
-    uf = sdf ** ex[0]
+    uf = sdf ** 2
     afmin, afmax = boundary_bounds(bterms, 1 + 0 * shv.size, tau, sdf, cap1)
     W = w * w
     if W > uf * (1 + 1e-12) and afmin < 0:
@@ -1471,9 +1437,7 @@ def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern, ex):
         ok = w <= vmin * (1 + 1e-12)
     if ok and xc < 1.0:
         tol = 1e-12 * (1.0 + uf) + 1e-12
-        r, _, dec = ramp_excess_bound(knots, coef, bern, xc, 1.0, uf - 2 * a2 * (1.0 - xc), 2 * a2, tol)
-        if dec == 0:
-            return 3, np.nan, np.nan
+        r, _ = ramp_excess(knots, coef, bern, xc, 1.0, uf - 2 * a2 * (1.0 - xc), 2 * a2, tol)
         ok = r <= tol
     if ok:
         return 1, xc, a2

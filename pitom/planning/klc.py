@@ -20,8 +20,8 @@ issue 4): the cubic Hermite of f'_i from (f'_i, f''_i) at the interval's knots �
 cost — predicts (5.7) inside, and where it falls > 5 % below both knot values a knot is inserted at the
 predicted minimum (counted), at most 8 times (:func:`_tangent_peak_knots`).
 
-The spline build, its evaluation, min_on and the Bernstein screen of ramp_excess run compiled
-(:mod:`pitom.planning._core`); the Python versions here are their reference (``_core.CROSS_CHECK``).
+The spline build (the not-a-knot system, checked against scipy to 1e-10), its evaluation, min_on and
+ramp_excess run compiled (:mod:`pitom.planning._core`).
 
 A not-a-knot spline through widely varying values can dip to ≤ 0 between knots; then the interval of
 the dip is halved (one more tangent evaluation, counted) up to six times before `PlanningError`.
@@ -29,7 +29,6 @@ the dip is halved (one more tangent evaluation, counted) up to six times before 
 
 from __future__ import annotations
 
-import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,11 +41,11 @@ _MAX_DIP_REFINEMENTS = 6  # knot insertions allowed where the spline dips to <= 
 _DIP_TOL = 0.05  # insert a knot where the predicted ṡ_max (5.7) dips > 5 % below both knots of its interval
 _PEAK_GRID = 32  # check points per knot interval (the planner's switching-point grid)
 _MAX_PEAK_KNOTS = 8  # knot insertions allowed for tangent peaks between knots
-# C(m, j)/C(6, j): power (ascending, on [0, 1]) to Bernstein coefficients of a degree-6 polynomial
-_BERN = [[float(np.prod(range(m - j + 1, m + 1)) / np.prod(range(7 - j, 7))) for j in range(m + 1)] for m in range(7)]
-BERNSTEIN = np.zeros((7, 7))  # _BERN as a (7, 7) array for the compiled screen
-for _m, _row in enumerate(_BERN):
-    BERNSTEIN[_m, :len(_row)] = _row
+# C(m, j)/C(6, j): power (ascending, on [0, 1]) to Bernstein coefficients of a degree-6 polynomial, (7, 7)
+BERNSTEIN = np.zeros((7, 7))
+for _m in range(7):
+    for _j in range(_m + 1):
+        BERNSTEIN[_m, _j] = float(np.prod(range(_m - _j + 1, _m + 1)) / np.prod(range(7 - _j, 7)))
 # BERNSTEIN stays writable (a kernel input; read-only would be another compiled type); never written
 
 
@@ -78,103 +77,6 @@ class CurvatureKnots:
                                 f"{self.max_halvings}")
 
 
-def not_a_knot_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Coefficients (4, K-1) of the not-a-knot cubic spline through (x, y), highest power first
-    (the layout of scipy's ``CubicSpline.c``): on [x_k, x_k+1], y = c0 t³ + c1 t² + c2 t + c3."""
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    n = x.size
-    h = np.diff(x)
-    delta = np.diff(y) / h
-    if n == 2:
-        slopes = np.array([delta[0], delta[0]])
-    elif n == 3:  # not-a-knot at both ends of 3 points: the parabola through them (as scipy)
-        c2 = (delta[1] - delta[0]) / (x[2] - x[0])
-        slopes = np.array([delta[0] - c2 * h[0], delta[0] + c2 * h[0], delta[1] + c2 * h[1]])
-    else:
-        hl, dl = h.tolist(), delta.tolist()
-        sub, dia, sup, r = [0.0] * n, [0.0] * n, [0.0] * n, [0.0] * n
-        for k in range(1, n - 1):  # C² continuity at interior knots
-            sub[k], dia[k], sup[k] = hl[k], 2.0 * (hl[k - 1] + hl[k]), hl[k - 1]
-            r[k] = 3.0 * (hl[k] * dl[k - 1] + hl[k - 1] * dl[k])
-        d0 = hl[0] + hl[1]  # not-a-knot: third derivative continuous at x_1 ...
-        dia[0], sup[0] = hl[1], d0
-        r[0] = ((hl[0] + 2.0 * d0) * hl[1] * dl[0] + hl[0] ** 2 * dl[1]) / d0
-        d1 = hl[-1] + hl[-2]  # ... and at x_{n-2}
-        sub[-1], dia[-1] = d1, hl[-2]
-        r[-1] = (hl[-1] ** 2 * dl[-2] + (2.0 * d1 + hl[-1]) * hl[-2] * dl[-1]) / d1
-        for k in range(1, n):  # the system is tridiagonal: Thomas elimination (checked against scipy)
-            w = sub[k] / dia[k - 1]
-            dia[k] -= w * sup[k - 1]
-            r[k] -= w * r[k - 1]
-        sl = [0.0] * n
-        sl[-1] = r[-1] / dia[-1]
-        for k in range(n - 2, -1, -1):
-            sl[k] = (r[k] - sup[k] * sl[k + 1]) / dia[k]
-        slopes = np.array(sl)
-    t = (slopes[:-1] + slopes[1:] - 2.0 * delta) / h  # cubic Hermite on each interval
-    c = np.empty((4, n - 1))
-    c[0] = t / h
-    c[1] = (delta - slopes[:-1]) / h - t
-    c[2] = slopes[:-1]
-    c[3] = y[:-1]
-    return c
-
-
-def _critical_py(knots, coef):
-    """The spline's critical points inside each interval, in Python (the reference of the kernel)."""
-    kl, h = knots.tolist(), np.diff(knots).tolist()
-    crit = []
-    for k, (c0, c1, c2, _) in enumerate(coef.T.tolist()):
-        A, B, C = 3.0 * c0, 2.0 * c1, c2  # KLC'(t) = A t² + B t + C on interval k
-        if abs(A) <= 1e-14 * (abs(B) + abs(C) + 1e-300):
-            roots = [-C / B] if B != 0 else []
-        else:
-            disc = B * B - 4 * A * C
-            if disc < 0:
-                roots = []
-            else:
-                qq = -0.5 * (B + (disc**0.5 if B >= 0 else -(disc**0.5)))
-                roots = [qq / A] + ([C / qq] if qq != 0 else [])
-        for r in roots:
-            if 0.0 < r < h[k]:
-                crit.append(kl[k] + r)
-    return np.array(sorted(crit))
-
-
-def _eval_py(knots, coef, s):
-    """The spline at an array s with numpy (the reference of the kernels)."""
-    s = np.asarray(s, dtype=float)
-    k = np.clip(np.searchsorted(knots, s, side="right") - 1, 0, coef.shape[1] - 1)
-    t = s - knots[k]
-    c = coef[:, k]
-    return ((c[0] * t + c[1]) * t + c[2]) * t + c[3]
-
-
-def _eval1_py(kl, cl, s):
-    k = min(max(bisect.bisect_right(kl, s) - 1, 0), len(cl) - 1)
-    c0, c1, c2, c3 = cl[k]
-    t = s - kl[k]
-    return ((c0 * t + c1) * t + c2) * t + c3
-
-
-def _peak_knot_py(s_arr, dq, ddq, v_arr, qd_max):
-    """One pass of the tangent-peak check with numpy (the reference of _core.knot_pass): (k, s_new)."""
-    qd = np.abs(np.asarray(qd_max, dtype=float))
-    tau = (np.arange(1, _PEAK_GRID) / _PEAK_GRID)[None, :, None]
-    h00, h10 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau
-    h01, h11 = -2 * tau**3 + 3 * tau**2, tau**3 - tau**2
-    h = np.diff(s_arr)[:, None, None]
-    H = h00 * dq[:-1, None] + h10 * h * ddq[:-1, None] + h01 * dq[1:, None] + h11 * h * ddq[1:, None]
-    with np.errstate(divide="ignore"):
-        pred = np.min(qd / np.abs(H), axis=2)
-    depth = pred / np.minimum(v_arr[:-1], v_arr[1:])[:, None]
-    k, j = np.unravel_index(int(np.argmin(depth)), depth.shape)
-    if not depth[k, j] * (1.0 + _DIP_TOL) < 1.0:
-        return -1, 0.0
-    return int(k), float(s_arr[k] + tau[0, j, 0] * h[k, 0, 0])
-
-
 def _readonly(a):
     v = a.view()
     v.setflags(write=False)
@@ -199,46 +101,22 @@ class KinematicLimitCurve:
         self._k = np.array(knots, dtype=float)
         values = np.array(values, dtype=float)
         self.path_evaluations = int(path_evaluations)
-        # coefficients (not_a_knot_coefficients), the critical points (local extrema) inside each interval
+        # not-a-knot coefficients (4, K-1), the critical points (local extrema) inside each interval
         # (roots of 3c0 t² + 2c1 t + c2) and the smallest value at knots and critical points: compiled
-        self._c, self._cr, vmin, s_bad = _core.klc_build(self._k, values, _core.EXPONENTS)
+        self._c, self._cr, vmin, s_bad = _core.klc_build(self._k, values)
         self.knots, self.values, self.coef, self.critical = (_readonly(a) for a in (self._k, values, self._c, self._cr))
-        if _core.CROSS_CHECK:
-            coef = not_a_knot_coefficients(self._k, values)
-            crit = _critical_py(self._k, coef)
-            pts = np.concatenate([self._k, crit])
-            vals = np.concatenate([values, _eval_py(self._k, coef, crit)]) if crit.size else values
-            _core.same((self._c, self._cr, vmin, s_bad), (coef, crit, vals.min(), pts[int(np.argmin(vals))]), "klc_build")
         if vmin <= 0:
             raise KLCDipError(s_bad,
                 f"the KLC spline through {self.knots.size} knots dips to {vmin:.3g} <= 0 near s = {s_bad:.4g}; "
                 "use more knots"
             )
 
-    @property
-    def _kl(self):
-        return self.knots.tolist()
-
-    @property
-    def _cl(self):
-        return self.coef.T.tolist()
-
-    @property
-    def _crit_list(self):
-        return self.critical.tolist()
-
     def __call__(self, s):
         """KLC at s (scalar -> float, array -> array), s in [knots[0], knots[-1]]."""
         if isinstance(s, float) or np.ndim(s) == 0:
-            v = float(_core.klc_at(self._k, self._c, float(s)))
-            if _core.CROSS_CHECK:
-                _core.same(v, _eval1_py(self._kl, self._cl, float(s)), "klc_at")
-            return v
+            return float(_core.klc_at(self._k, self._c, float(s)))
         s = np.asarray(s, dtype=float)
-        v = _core.klc_many(self._k, self._c, np.ascontiguousarray(s.ravel())).reshape(s.shape)
-        if _core.CROSS_CHECK:
-            _core.same(v, _eval_py(self._k, self._c, s), "klc_many")
-        return v
+        return _core.klc_many(self._k, self._c, np.ascontiguousarray(s.ravel())).reshape(s.shape)
 
     def derivative(self, s):
         """dKLC/ds at s (array)."""
@@ -251,24 +129,7 @@ class KinematicLimitCurve:
     def min_on(self, a: float, b: float) -> tuple[float, float]:
         """(min KLC on [a, b], its location): exact, from the end points and the spline's critical points."""
         best, best_s = _core.klc_min_on(self._k, self._c, self._cr, float(a), float(b))
-        if _core.CROSS_CHECK:
-            _core.same((best, best_s), self._min_on_py(a, b), "klc_min_on")
         return float(best), float(best_s)
-
-    def _min_on_py(self, a, b):
-        """min_on in Python (the reference of the kernel)."""
-        best_s, best = a, _eval1_py(self._kl, self._cl, a)
-        vb = _eval1_py(self._kl, self._cl, b)
-        if vb < best:
-            best_s, best = b, vb
-        lo = bisect.bisect_right(self._crit_list, a)
-        for s in self._crit_list[lo:]:
-            if s >= b:
-                break
-            v = _eval1_py(self._kl, self._cl, s)
-            if v < best:
-                best_s, best = float(s), v
-        return best, best_s
 
     def ramp_excess(self, a: float, b: float, u_a: float, slope: float, tol: float = 0.0) -> tuple[float, float]:
         """(max of u(s) − KLC(s)² on [a, b], its location) for a ramp that is linear in ṡ²:
@@ -282,57 +143,9 @@ class KinematicLimitCurve:
         a, b = float(a), float(b)
         if not b >= a:
             raise PlanningError(f"ramp_excess: empty interval [{a:.6g}, {b:.6g}]")
-        best, best_s, decided = _core.ramp_excess_bound(self._k, self._c, BERNSTEIN, a, b, float(u_a),
-                                                        float(slope), float(tol))
-        if decided:  # every piece settled by its Bernstein bound (the same arithmetic as below)
-            if _core.CROSS_CHECK:
-                _core.same((best, best_s), self._ramp_excess_py(a, b, u_a, slope, tol), "ramp_excess_bound")
-            return float(best), float(best_s)
-        return self._ramp_excess_py(a, b, u_a, slope, tol)
-
-    def _ramp_excess_py(self, a, b, u_a, slope, tol):
-        kl, cl = self._kl, self._cl
-        k0 = min(max(bisect.bisect_right(kl, a) - 1, 0), len(cl) - 1)
-        k1 = min(max(bisect.bisect_left(kl, b) - 1, 0), len(cl) - 1)
-        best, best_s = -np.inf, a
-        for k in range(k0, max(k0, k1) + 1):
-            lo = a if k == k0 else kl[k]
-            hi = b if k == k1 else kl[k + 1]
-            if hi < lo:
-                continue
-            c0, c1, c2, c3 = cl[k]  # KLC = c0 t³ + c1 t² + c2 t + c3, t = s − knot_k
-            t0, w = lo - kl[k], hi - lo
-            # the cubic in τ ∈ [0, 1], s = lo + w τ (ascending powers)
-            p0 = ((c0 * t0 + c1) * t0 + c2) * t0 + c3
-            p1 = ((3 * c0 * t0 + 2 * c1) * t0 + c2) * w
-            p2 = (3 * c0 * t0 + c1) * w * w
-            p3 = c0 * w * w * w
-            P = (p0, p1, p2, p3)
-            h = [0.0] * 7  # KLC² − u in τ
-            for i in range(4):
-                for j in range(4):
-                    h[i + j] += P[i] * P[j]
-            h[0] -= u_a + slope * (lo - a)
-            h[1] -= slope * w
-            # Bernstein coefficients of degree 6: β_m = Σ_{j ≤ m} C(m, j)/C(6, j) h_j
-            bmin = min(sum(_BERN[m][j] * h[j] for j in range(m + 1)) for m in range(7))
-            if -bmin <= tol:
-                if -bmin > best:
-                    best, best_s = -bmin, lo
-                continue
-            cand = [0.0, 1.0]
-            dh = [j * h[j] for j in range(6, 0, -1)]  # h'(τ), highest power first
-            while dh and dh[0] == 0.0:
-                dh.pop(0)
-            # every root's real part in range is a candidate: a near-double root (tangency) may come back
-            # with a small imaginary part, and an extra sample can only raise the maximum towards the truth
-            if len(dh) > 1:
-                cand += [float(z.real) for z in np.roots(dh) if 0.0 < z.real < 1.0]
-            for tau in cand:
-                ex = -(((((h[6] * tau + h[5]) * tau + h[4]) * tau + h[3]) * tau + h[2]) * tau + h[1]) * tau - h[0]
-                if ex > best:
-                    best, best_s = ex, lo + w * tau
+        best, best_s = _core.ramp_excess(self._k, self._c, BERNSTEIN, a, b, float(u_a), float(slope), float(tol))
         return float(best), float(best_s)
+
 
 def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dict]:
     """KLC for ``path`` with link velocity limits ``qd_max`` (dof,).
@@ -369,12 +182,6 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
                 fast = KinematicLimitCurve(s_arr, v_arr, s_arr.size)
             except KLCDipError:
                 fast = None
-            if _core.CROSS_CHECK:  # the production fast path against the general route below
-                ref = _klc_refined(path, qd_max, *_tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq))
-                if fast is not None:
-                    _core.same((fast.knots, fast.values, fast.coef, fast.critical, float(fast.path_evaluations)),
-                               (ref.knots, ref.values, ref.coef, ref.critical, float(ref.path_evaluations)),
-                               "build_klc fast path")
             if fast is not None:
                 return fast, samples
             s_list, v_list, evals = s_arr, v_arr, s_arr.size
@@ -432,11 +239,6 @@ def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples=None):
     for _ in range(_MAX_PEAK_KNOTS):
         # compiled (same arithmetic): ṡ_max at the knots and the deepest predicted dip
         status, v_k, k, s_new = _core.knot_pass(s_arr, q, dq, ddq, qd, _PEAK_BASIS, _PEAK_TAU)
-        if _core.CROSS_CHECK:
-            _core.same(v_k, v_arr, "knot_pass velocity_limit")
-            if status != 3:
-                ref = _peak_knot_py(s_arr, dq, ddq, v_arr, qd_max)
-                _core.same((float(k), s_new if k >= 0 else 0.0), (float(ref[0]), ref[1]), "knot_pass")
         if status == 3:
             break  # a zero tangent: reported by build_klc
         if k < 0:

@@ -25,10 +25,8 @@ The plan s(t) on s ∈ [0, 1] is ramp (constant s̈ = a_1) – cruise (ṡ = v) 
    sees torque ≤ 1.001 × limit (margin for the 1.005 contract on any dense sampling); the extra
    evaluations are reported.
 
-The arithmetic runs in compiled kernels (:mod:`pitom.planning._core`, numba), operation for operation
-the Python code kept here as their reference (``_shape_py``, ``_tune``, ``_tune_first_py``,
-``_last_ramp_py``, ``_Predictor``, ...; ``_core.CROSS_CHECK`` runs both and asserts identical results);
-Python keeps the argument checks, the path and DT callbacks, the messages and the frozen plan.
+The arithmetic runs once, in compiled kernels (:mod:`pitom.planning._core`, numba); Python keeps the
+argument checks, the path and DT callbacks, the lowering loop, the messages and the frozen plan.
 
 Re-derivations (the extracted text lost marks): in (5.24), γ = e* − m*ṡ_0²/(2(s* − s_0)) (the print
 has γ = e*, exact only for ṡ_0 = 0); in (5.27), τ = λ²(m*s̈* + b*ṡ*²) + λd*ṡ* + e* (the print has
@@ -38,7 +36,6 @@ back after a joint lowering, :meth:`_Planner.initial`) is reported in ``lowered`
 
 from __future__ import annotations
 
-import bisect
 import math
 import numbers
 import weakref
@@ -50,8 +47,8 @@ import numpy as np
 from ..errors import PathError, PlanningError
 from ..path.segment import Segment as _Segment
 from . import _core, _dense
-from .dlc import RegionType, admissible_region
-from .dynamics import DynamicsEvaluator, PathDynamics, bounds_lists, check_state_feasible, evaluator_for
+from .dlc import RegionType
+from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
 from .klc import BERNSTEIN, CurvatureKnots, KinematicLimitCurve, build_klc
 
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
@@ -225,32 +222,6 @@ class _Fail:
     reason: str
 
 
-def _illinois(fun, a, b, fa, fb, tol=1e-13, it=60):
-    """Root of fun in [a, b] with fa, fb of opposite sign (Illinois regula falsi)."""
-    side = 0
-    for _ in range(it):
-        c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
-        fc = fun(c)
-        if abs(b - a) < tol or fc == 0.0:
-            return c
-        if (fc > 0) == (fb > 0):
-            b, fb = c, fc
-            if side == -1:
-                fa *= 0.5
-            side = -1
-        else:
-            a, fa = c, fc
-            if side == 1:
-                fb *= 0.5
-            side = 1
-    return 0.5 * (a + b)
-
-
-def _div(a, b):
-    """a / b elementwise; nan where b = 0 (such quotients are dropped as non-finite candidates)."""
-    return np.divide(a, b, out=np.full(a.shape, np.nan), where=b != 0)
-
-
 _GRIDS: dict = {}
 
 
@@ -260,46 +231,6 @@ def _even_grid(n):
     if g is None:
         g = _GRIDS[n] = np.linspace(0.0, 1.0, n)  # writable (a kernel input), never written
     return g
-
-
-def _largest_feasible(P, Q, R, T, lo, hi):
-    """Largest x in [lo, hi] with −T ≤ P x² + Q x + R ≤ T for every row (arrays of equal shape), or None.
-
-    The feasible set is a union of closed intervals whose ends are roots of P x² + Q x + R = ±T or
-    lo/hi, so its maximum is the largest such candidate at which every row holds."""
-    P, Q, R, T = P.ravel(), Q.ravel(), R.ravel(), T.ravel()
-    tol = T * (1.0 + 1e-12)
-    PP = np.concatenate([P, P])
-    QQ = np.concatenate([Q, Q])
-    RR = np.concatenate([R - T, R + T])
-    disc = QQ * QQ - 4.0 * PP * RR
-    ok = disc >= 0.0
-    sq = np.sqrt(np.where(ok, disc, 0.0))
-    qq = -0.5 * (QQ + np.where(QQ >= 0.0, sq, -sq))  # stable roots: qq/P and RR/qq
-    r1 = qq[ok] / PP[ok] if PP[ok].all() else _div(qq[ok], PP[ok])
-    q2 = qq[ok]
-    r2 = RR[ok] / q2 if q2.all() else _div(RR[ok], q2)
-    c = np.concatenate([r1, r2, [hi, lo]])
-    c = c[np.isfinite(c) & (c >= lo) & (c <= hi)]
-    c[::-1].sort()  # descending
-    val = np.abs((P[None, :] * c[:, None] + Q[None, :]) * c[:, None] + R[None, :])
-    good = np.flatnonzero((val <= tol[None, :]).all(axis=1))  # a tight root holds to rounding (1e-12 slack)
-    if good.size:
-        return float(c[good[0]])
-    c = c * (1 - 1e-10)  # rounding pushed a tight root out: step inward once
-    val = np.abs((P[None, :] * c[:, None] + Q[None, :]) * c[:, None] + R[None, :])
-    good = np.flatnonzero((val <= tol[None, :]).all(axis=1) & (c >= lo))
-    return float(c[good[0]]) if good.size else None
-
-
-def _snap_unit(x, stop):
-    """x moved onto [0, 1] if it lies within _core.SNAP outside, with ``stop`` (cruise speed 0) also from
-    within _core.SNAP inside an end (the reference of _core.snap_unit)."""
-    if -_core.SNAP <= x < 0.0 or (stop and 0.0 < x <= _core.SNAP):
-        return 0.0
-    if 1.0 < x <= 1.0 + _core.SNAP or (stop and 1.0 - _core.SNAP <= x < 1.0):
-        return 1.0
-    return x
 
 
 def _check_scalar(name, value, lo=0.0, inclusive=True):
@@ -407,22 +338,6 @@ class _Planner:
         self._bterms = self._tab[0::3, :4].copy()  # (2, 4, dof): m, b, d, e at s = 0 and 1
         self._fric = _friction(ev)
         self.cap = [None, None]
-        if _core.CROSS_CHECK:
-            k2 = klc(xs) ** 2
-            slack = 1e-12 * (1.0 + k2)
-            _core.same((self.k2, self._k2s, self._nslack), (k2, k2 + slack, -slack), "klc_grid")
-
-    def _bounds_py(self, which, sd):
-        """bounds in Python (dynamics.bounds_lists; the reference of _core.boundary_bounds)."""
-        dy = self.dyn0 if which == 0 else self.dyn1
-        lo, hi = bounds_lists(dy.m.tolist(), dy.b.tolist(), dy.d.tolist(), dy.e.tolist(), self.tau.tolist(), sd)
-        cap = self.cap[which]
-        if cap is not None:
-            if which == 0:
-                hi = min(hi, cap)
-            else:
-                lo = max(lo, cap)
-        return lo, hi
 
     def table(self, dA, dC):
         """The dyn table (:class:`_Table`) of dyn0, dA, dC, dyn1 (one buffer, refilled per call)."""
@@ -433,45 +348,9 @@ class _Planner:
 
     def bounds(self, which, sd):
         """(5.8) at the boundary ``which`` (0: s = 0, 1: s = 1) and ṡ = sd, narrowed by the ramp cap
-        (compiled: the arithmetic of dynamics.bounds_lists)."""
+        (:func:`_core.boundary_bounds`)."""
         cap = self.cap[which]
-        out = _core.boundary_bounds(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
-        if _core.CROSS_CHECK:
-            _core.same(out, self._bounds_py(which, sd), "boundary_bounds")
-        return out
-
-    def interp_bounds(self, x, sd):
-        """(5.8) at (x, ṡ) with m, b, d, e interpolated linearly between the two boundary DTs (no DT)."""
-        out = _core.interp_bounds(self._bterms, float(x), float(sd), self.tau)  # compiled (same arithmetic)
-        if _core.CROSS_CHECK:
-            l0, l1 = [[a.tolist() for a in (dy.m, dy.b, dy.d, dy.e)] for dy in (self.dyn0, self.dyn1)]
-            terms = [[(1.0 - x) * a + x * b for a, b in zip(t0, t1)] for t0, t1 in zip(l0, l1)]
-            _core.same(out, bounds_lists(*terms, self.tau.tolist(), sd), "interp_bounds")
-        return out
-
-    def predict_ramps(self, sh, sd0, sdf, lowered_probe):
-        """Narrow the ramp accelerations to what the boundary-interpolated dynamics allow at the predicted
-        switching points, so the (exact) tuning at the real switching points has less to cut.
-
-        Beyond the seed, in the spirit of its assumption that the dynamic terms are piecewise linear
-        between waypoints: m, b, d, e at a switching point are predicted by linear interpolation of the
-        two boundary DTs, and s̈_max,0 (s̈_min,f) is capped by (5.8) evaluated with them at the predicted
-        first (last) switching point (3 fixed-point passes). The caps only narrow the boundary
-        intervals of (5.8), so every exact check downstream is unchanged; the caller keeps the capped
-        shape only if its tuned duration, predicted the same way, is shorter."""
-        def caps(sh):
-            c0 = c1 = None
-            if sh.x_a > 0 and sh.a1 > 0:
-                lo, hi = self.interp_bounds(sh.x_a, sh.v)
-                if 0 < hi < sh.a1 * (1 - 1e-9):
-                    c0 = hi
-            if sh.x_c < 1 and sh.a2 < 0:
-                lo, hi = self.interp_bounds(sh.x_c, sh.v)
-                if sh.a2 * (1 - 1e-9) < lo < 0:
-                    c1 = lo
-            return c0, c1
-
-        return self._recap(sh, sd0, sdf, _PREDICT_PASSES, caps)
+        return _core.boundary_bounds(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
 
     def predict_ramps_along(self, sh, sd0, sdf, pred, passes=4):
         """Cap the ramp accelerations so the torque predicted by ``pred`` stays within the limits along each
@@ -514,166 +393,22 @@ class _Planner:
         """Largest ṡ' ≤ ṡ at the boundary where (5.8) leaves a non-empty acceleration interval (compiled
         bisection)."""
         cap = self.cap[which]
-        out = _core.feasible_speed(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
-        if _core.CROSS_CHECK:
-            _core.same(out, self._feasible_speed_py(which, sd), "feasible_speed")
-        return out
-
-    def _feasible_speed_py(self, which, sd):
-        lo, hi = self._bounds_py(which, sd)
-        if lo <= hi:
-            return sd
-        a, b = 0.0, sd
-        for _ in range(60):
-            mid = 0.5 * (a + b)
-            l_, h_ = self._bounds_py(which, mid)
-            a, b = (mid, b) if l_ <= h_ else (a, mid)
-        return a
+        return _core.feasible_speed(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
 
     def shape(self, sd0, sdf):
         """The initial trajectory for boundary speeds (sd0, sdf) (5.9)–(5.13), 5.2.1.3, or a _Fail naming
-        the side to lower: compiled (:func:`_core.shape`, the arithmetic of :meth:`_shape_py`); the Python
-        code runs where the kernel cannot reproduce it bit for bit (a root solve of ramp_excess)."""
+        the side to lower (:func:`_core.shape`)."""
         c0, c1 = self.cap
         caps = np.array([np.nan if c0 is None else c0, np.nan if c1 is None else c1, self.sd_max])
         klc = self.klc
         st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), self._bterms, self.tau, caps, self.xs, self.k2,
-                                                self._k2s, self._nslack, klc._k, klc._c, klc._cr, BERNSTEIN,
-                                                _core.EXPONENTS)
+                                                self._k2s, self._nslack, klc._k, klc._c, klc._cr, BERNSTEIN)
         if st == _core.SH_OK:
             a1, a2, v, x_a, x_c, kind = out.tolist()
-            res = _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
-        elif st == _core.SH_FAIL:
-            if reason == _core.F_LAMBDA:
-                res = _Fail(side, f"KLC below lambdaDLC at s = {self.xs[kb]:.4g} (5.13)")
-            else:
-                res = _Fail(side, _SHAPE_REASONS[reason])
-        else:
-            return self._shape_py(sd0, sdf)
-        if _core.CROSS_CHECK:
-            ref = self._shape_py(sd0, sdf)
-            _core.same(type(res).__name__, type(ref).__name__, "shape")
-            _core.same(list(vars(res).values()), list(vars(ref).values()), "shape")
-            _core.same([type(x).__name__ for x in vars(res).values()], [type(x).__name__ for x in vars(ref).values()],
-                       "shape types")  # a float and an np.float64 divide by zero differently
-        return res
-
-    def _shape_py(self, sd0, sdf):
-        """shape in Python (the reference of _core.shape)."""
-        u0, uf = sd0 * sd0, sdf * sdf
-        a0min, a0max = self._bounds_py(0, sd0)
-        afmin, afmax = self._bounds_py(1, sdf)
-        reg = admissible_region(u0, uf, a0max, a0min, afmin, afmax, 1.0)
-        if reg is None:  # (5.11) fails: lower the higher boundary speed (both when they are equal)
-            if sd0 > sdf * (1 + 1e-9):
-                return _Fail(0, "no single-switch DLC (5.11)")
-            if sdf > sd0 * (1 + 1e-9):
-                return _Fail(1, "no single-switch DLC (5.11)")
-            return _Fail(2, "no single-switch DLC (5.11) with equal boundary speeds")
-        xs, k2, k2s = self.xs, self.k2, self._k2s
-        lo_o = u0 + 2 * a0min * xs  # L_o: strongest braking from the start
-        lo_f = uf - 2 * afmax * (1.0 - xs)  # L_f: strongest acceleration into the end
-        if reg.lower.name in ("DLC12", "DLC21"):
-            lam = reg.lower.u(xs)
-        else:  # DLC22, or DLC22 crossing below u = 0 (a stop): the envelope max(L_o, L_f, 0)
-            lam = np.maximum(np.maximum(lo_o, lo_f), 0.0)
-        bad = lam > k2s
-        if bad.any():  # (5.13) / Figure 5.5: lower the boundary speed that forces λDLC up
-            kb = int(np.flatnonzero(bad)[0])
-            if reg.lower.name == "DLC12":  # o1 only leads up to L_f: the end speed is the cause
-                side = 1
-            elif reg.lower.name == "DLC21":
-                side = 0
-            else:
-                side = 0 if lo_o[kb] >= lo_f[kb] else 1
-            return _Fail(side, f"KLC below lambdaDLC at s = {xs[kb]:.4g} (5.13)")
-        mu = reg.upper
-        h = k2 - mu.u(xs)
-        klc = self.klc
-
-        kl, cl, last = klc._kl, klc._cl, len(klc._cl) - 1
-        mu_u0, mu_a0, mu_uf, mu_af, mu_D, mu_xs = mu.u0, mu.a0, mu.uf, mu.af, mu.D, mu.x_switch
-
-        def hfun(x):  # KLC(x)² − μDLC(x): KinematicLimitCurve.__call__ and BangBang.u inlined (same arithmetic)
-            x = float(x)
-            k = min(max(bisect.bisect_right(kl, x) - 1, 0), last)
-            c0, c1, c2, c3 = cl[k]
-            t = x - kl[k]
-            u = mu_u0 + 2 * mu_a0 * x if x <= mu_xs else mu_uf - 2 * mu_af * (mu_D - x)
-            return (((c0 * t + c1) * t + c2) * t + c3) ** 2 - u
-
-        neg = np.flatnonzero(h < self._nslack)
-        s1 = -1.0  # the cap alone: s_1, s_2 not needed
-        if neg.size == 0:
-            # μDLC peaks at its switch, which can lie above the KLC between two grid points
-            xw = float(mu.x_switch)
-            hw = hfun(xw)
-            peak_ok = hw >= -1e-12 * (1.0 + mu.u_switch)
-            if peak_ok and mu.u_switch <= self.sd_max * self.sd_max:  # Figure 5.6(a): μDLC is the trajectory
-                xw = _snap_unit(float(mu.x_switch), mu.u_switch == 0.0)
-                a1 = 0.0 if xw == 0.0 else float(mu.a0)  # a ramp of zero length has no acceleration
-                a2 = 0.0 if xw == 1.0 else float(mu.af)
-                return _Shape(sd0, sdf, a1, a2, float(np.sqrt(mu.u_switch)), xw, xw, reg.kind)
-            k = int(np.searchsorted(xs, xw))  # xs[k - 1] < xw <= xs[k]
-            if not peak_ok:
-                s1 = 0.0 if k == 0 else _illinois(hfun, xs[k - 1], xw, h[k - 1], hw)
-                s2 = 1.0 if k >= xs.size else _illinois(hfun, xw, xs[k], hw, h[k]) if xw < xs[k] else xw
-        else:
-            k1, k2i = neg[0], neg[-1]
-            s1 = 0.0 if k1 == 0 else _illinois(hfun, xs[k1 - 1], xs[k1], h[k1 - 1], h[k1])
-            s2 = 1.0 if k2i == xs.size - 1 else _illinois(hfun, xs[k2i], xs[k2i + 1], h[k2i], h[k2i + 1])
-        vmin = self.sd_max  # the cruise level of min(KLC, sd_max) (see _core.shape)
-        if s1 >= 0.0:
-            vmin = min(klc.min_on(s1, s2)[0], vmin)  # smallest local minimum between the intersections (Fig. 5.6(b,c))
-        V = vmin * vmin
-        eps = 1e-12 * (V + u0 + uf + 1e-300)
-        # first ramp: from u0 to V
-        if V > u0 + eps:
-            a1 = a0max
-            if a1 <= 0:
-                return _Fail(0, "cannot accelerate from the start to the cruise speed")
-        elif V < u0 - eps:
-            a1 = mu.a0 if mu.a0 < 0 else a0min
-            if a1 >= 0:
-                return _Fail(0, "cannot brake from the start speed to the cruise speed")
-        else:
-            a1, V_ = 0.0, u0
-            V = V_
-        x_a = 0.0 if a1 == 0.0 else (V - u0) / (2 * a1)
-        if V > uf + eps:
-            a2 = mu.af if mu.af < 0 else afmin
-            if a2 >= 0:
-                return _Fail(1, "cannot brake from the cruise speed to the end speed")
-        elif V < uf - eps:
-            a2 = afmax
-            if a2 <= 0:
-                return _Fail(1, "cannot accelerate from the cruise speed to the end speed")
-        else:
-            a2 = 0.0
-        x_c = 1.0 if a2 == 0.0 else 1.0 - (uf - V) / (2 * a2)
-        x_a, x_c = _snap_unit(x_a, V == 0.0), _snap_unit(x_c, V == 0.0)
-        if x_a > x_c + 1e-12:
-            return _Fail(0 if sd0 >= sdf else 1, "ramps overlap")
-        x_a = min(x_a, x_c)
-        if x_a == 0.0:  # a ramp of zero length has no acceleration (as the plan reports; the tuning checks that row)
-            a1 = 0.0
-        if x_c == 1.0:
-            a2 = 0.0
-        # the ramps must stay under the KLC (they may not when a ramp brakes, Figure 5.5)
-        n1 = int(np.searchsorted(xs, x_a, side="right"))  # the grid is ascending: xs[:n1] = xs[xs <= x_a]
-        if (u0 + 2 * a1 * xs[:n1] > k2s[:n1]).any() or u0 + 2 * a1 * x_a > klc(x_a) ** 2 * (1 + 1e-12):
-            return _Fail(0, "first ramp above the KLC")
-        n2 = int(np.searchsorted(xs, x_c, side="left"))  # xs[n2:] = xs[xs >= x_c]
-        if (uf - 2 * a2 * (1.0 - xs[n2:]) > k2s[n2:]).any() or uf - 2 * a2 * (1 - x_c) > klc(x_c) ** 2 * (1 + 1e-12):
-            return _Fail(1, "last ramp above the KLC")
-        # and exactly on the spline between the grid points (a ramp nearly tangent to the KLC can cross it
-        # there: 7.8e-7 1/s on a seeded planar2 Bézier); cheap unless the ramp comes close to the KLC
-        tol = 1e-12 * (1.0 + V) + 1e-12
-        if x_a > 0 and klc.ramp_excess(0.0, x_a, u0, 2 * a1, tol)[0] > tol:
-            return _Fail(0, "first ramp above the KLC")
-        if x_c < 1 and klc.ramp_excess(x_c, 1.0, uf - 2 * a2 * (1.0 - x_c), 2 * a2, tol)[0] > tol:
-            return _Fail(1, "last ramp above the KLC")
-        return _Shape(sd0, sdf, float(a1), float(a2), float(np.sqrt(V)), float(x_a), float(x_c), reg.kind)
+            return _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
+        if reason == _core.F_LAMBDA:
+            return _Fail(side, f"KLC below lambdaDLC at s = {self.xs[kb]:.4g} (5.13)")
+        return _Fail(side, _SHAPE_REASONS[reason])
 
     def _exists(self, sd0, sdf):
         return isinstance(self.shape(sd0, sdf), _Shape)
@@ -795,19 +530,6 @@ class _Planner:
         return self.shape(sd0, sdf), sd0, sdf
 
 
-def _checkpoints(sh: _Shape, dyn0, dynA, dynC, x_a, x_c):
-    """(s, ṡ, s̈, dyn rows) at the boundaries and switching points, one row per adjoining acceleration."""
-    rows = [(0.0, sh.sd0, sh.a1, dyn0, 0)]
-    cruise = x_c > x_a
-    if cruise:
-        rows += [(x_a, sh.v, sh.a1, dynA, 0), (x_a, sh.v, 0.0, dynA, 0)]
-        rows += [(x_c, sh.v, 0.0, dynC, 0), (x_c, sh.v, sh.a2, dynC, 0)]
-    else:
-        rows += [(x_a, sh.v, sh.a1, dynA, 0), (x_a, sh.v, sh.a2, dynA, 0)]
-    rows.append((1.0, sh.sdf, sh.a2, None, 1))
-    return rows
-
-
 def plan_segment(
     robot,
     path,
@@ -905,10 +627,7 @@ def plan_segment(
     dyn0 = ev.at(np.float64(0.0), q0, dq0, ddq0)  # one DT each (the single-point arithmetic equals the batch's)
     dyn1 = ev.at(np.float64(1.0), q1, dq1, ddq1)
     for dy, where, rest in ((dyn0, "segment start", sd0 == 0.0), (dyn1, "segment end", sdf == 0.0)):
-        ok = _core.state_feasible(dy.m, dy.b, dy.d, dy.e, dy.g, tau, rest)  # compiled screen of the same test
-        if _core.CROSS_CHECK and ok:
-            check_state_feasible(dy, tau, where, at_rest=rest)  # must not raise
-        if not ok:
+        if not _core.state_feasible(dy.m, dy.b, dy.d, dy.e, dy.g, tau, rest):  # compiled screen of the same test
             check_state_feasible(dy, tau, where, at_rest=rest)  # raises with its message
             raise AssertionError("state_feasible disagrees with check_state_feasible")  # pragma: no cover
     n_slope = 0
@@ -942,31 +661,19 @@ def plan_segment(
         if boundary_slopes:
             pred2 = _SlopePredictor(dyn0, dyn0h, dyn1h, dyn1, ev)
             alt = pl.predict_ramps_along(sh, sd0, sdf, pred2)
-            better = alt is not sh and (_predicted_duration(alt, pl, dyn0, dyn1, tau, pred2)
-                                        < _predicted_duration(sh, pl, dyn0, dyn1, tau, pred2))
+            better = alt is not sh and _predicted_duration(alt, pl, tau, pred2) < _predicted_duration(sh, pl, tau, pred2)
         else:
             code, new, caps = _core.predict_caps(float(sd0), float(sdf), _shape_array(sh), pl._bterms, tau, pl.xs, pl.k2,
-                                                 pl._k2s, pl._nslack, klc._k, klc._c, klc._cr, BERNSTEIN,
-                                                 _core.EXPONENTS, pl.sd_max)  # compiled: the arithmetic of the lines below
-            if code == 2:
-                alt = pl.predict_ramps(sh, sd0, sdf, lowered)
-                better = alt is not sh and _predicted_duration(alt, pl, dyn0, dyn1, tau) < _predicted_duration(sh, pl, dyn0, dyn1, tau)
-            else:
-                better = code == 1
-                if better:
-                    a1, a2, v, x_a, x_c, kind = new.tolist()
-                    alt = _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
-                    pl.cap = [None if c != c else c for c in caps[:2].tolist()]
-                if _core.CROSS_CHECK:
-                    kept = list(pl.cap)
-                    pl.cap = [None, None]
-                    alt_r = pl.predict_ramps(sh, sd0, sdf, [])
-                    better_r = alt_r is not sh and _predicted_duration(alt_r, pl, dyn0, dyn1, tau) < _predicted_duration(sh, pl, dyn0, dyn1, tau)
-                    _core.same(better, better_r, "predict_caps")
-                    if better:
-                        _core.same(list(vars(alt).values()), list(vars(alt_r).values()), "predict_caps")
-                        _core.same(kept, pl.cap, "predict_caps caps")
-                    pl.cap = kept
+                                                 pl._k2s, pl._nslack, klc._k, klc._c, klc._cr, BERNSTEIN, pl.sd_max)
+            if code == 3:
+                _raise_no_scale(sh)
+            if code == 4:
+                _phase_times(_Shape(*new.tolist(), sh.region))  # raises: a degenerate predicted plan
+            better = code == 1
+            if better:
+                a1, a2, v, x_a, x_c, kind = new.tolist()
+                alt = _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
+                pl.cap = [None if c != c else c for c in caps[:2].tolist()]
         if better:
             sh = alt
         else:
@@ -981,18 +688,18 @@ def plan_segment(
         dA, dC = dsw[0], dsw[-1]
         path_evals = klc.path_evaluations + len(pts) + n_slope
         table = pl.table(dA, dC)
-        sh, tuning, sd0, sdf = _tune_fast(sh, table, tau, lowered, interior_check, (dyn0, dA, dC, dyn1, ev))
+        sh, tuning, sd0, sdf = _tune_fast(sh, table, tau, lowered, interior_check)
     else:
         sh, tuning, sd0, sdf, dA, dC, n_sw, table = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered,
                                                                      interior_check)
         path_evals = klc.path_evaluations + n_sw + n_slope
-    if tuning is TuningCase.FREE_BOUNDARY:
-        reg = admissible_region(sd0**2, sdf**2, *_ordered_bounds(pl, sd0, sdf))
-        region = reg.kind if reg is not None else region
+    if tuning is TuningCase.FREE_BOUNDARY:  # the region (5.12) of the rescaled boundary states
+        ok, kind, _, _ = _core.admissible(sd0 * sd0, sdf * sdf, *_ordered_bounds(pl, sd0, sdf))
+        region = _REGIONS[int(kind)] if ok else region
 
     if interior_check:  # e = G + Coulomb beyond the limit inside, not carried by the motion (no DT)
         if table.static:  # the compiled screen of the final tuning saw |e| beyond a limit somewhere
-            _check_interior_static(_Predictor([dyn0, dA, dC, dyn1], ev), sh, tau)
+            _check_interior_static(table, sh, tau)
 
     extra_dt = 0
     vratio = float("nan")
@@ -1018,7 +725,7 @@ _STATIC_GRID = np.linspace(0.0, 1.0, 65)[1:-1]  # interior s where _check_interi
 _STATIC_GRID = _STATIC_GRID.copy()  # contiguous and writable: a kernel input, never written
 
 
-def _check_interior_static(pred, sh: _Shape, tau):
+def _check_interior_static(table, sh: _Shape, tau):
     """Raise PlanningError where the velocity-independent torque e_i(s) = G_i + Coulomb_i of (5.4) alone
     exceeds τ_max,i inside the segment and the planned motion does not cancel it: predicted (no DT) at 63
     even s, with the plan's own ṡ, s̈ there (a Coulomb jump at a joint reversal is seen at the grid
@@ -1030,8 +737,9 @@ def _check_interior_static(pred, sh: _Shape, tau):
     is within the limit is not an error (the acceleration carries the excess; boundary states with
     ṡ > 0 do so routinely). The boundaries themselves are checked exactly by check_state_feasible."""
     s = _STATIC_GRID
-    t = pred.at(s)
-    r_e = np.abs(t.e) / tau
+    x, vall, invl = _core.pred_nodes(table.sv, table.tab, _USE_ALL)  # the tuning's 4-point predictor
+    tm, tb, td, te = _core.pred_at(x, vall, invl, table.fric, s)
+    r_e = np.abs(te) / tau
     if not (r_e > 1.0 + 1e-9).any():
         return
     # the plan's ṡ², s̈ at s: first ramp, cruise, last ramp (5.14)
@@ -1039,13 +747,13 @@ def _check_interior_static(pred, sh: _Shape, tau):
     u = np.where(ramp1, sh.sd0**2 + 2 * sh.a1 * s, np.where(ramp2, sh.sdf**2 - 2 * sh.a2 * (1.0 - s), sh.v**2))
     sdd = np.where(ramp1, sh.a1, np.where(ramp2, sh.a2, 0.0))[:, None]
     u = np.maximum(u, 0.0)[:, None]
-    tq = t.m * sdd + t.b * u + t.d * np.sqrt(u) + t.e
+    tq = tm * sdd + tb * u + td * np.sqrt(u) + te
     bad = (r_e > 1.0 + 1e-9) & (np.abs(tq) > tau * (1.0 + 1e-9))
     if bad.any():
         k, j = np.unravel_index(int(np.argmax(np.where(bad, r_e, 0.0))), r_e.shape)
         raise PlanningError(
             f"gravity and Coulomb friction alone (e of 5.4, predicted) exceed the torque limit inside the segment: "
-            f"joint {j + 1} needs |e| = {abs(t.e[k, j]):.6g} N·m at s = {s[k]:.4g} against the limit {tau[j]:.6g} N·m "
+            f"joint {j + 1} needs |e| = {abs(te[k, j]):.6g} N·m at s = {s[k]:.4g} against the limit {tau[j]:.6g} N·m "
             f"({r_e[k, j]:.3g} x), and the planned motion there needs {abs(tq[k, j]):.6g} N·m "
             "(lowering the speeds leaves the torque at e)"
         )
@@ -1060,10 +768,6 @@ def _dyn_at(ev, path, pts):
     d = ev.at(np.array(pts, dtype=float), qs, dqs, ddqs)
     fields = (d.q, d.dq_ds, d.d2q_ds2, d.m, d.b, d.d, d.e, d.g)
     return [PathDynamics(np.float64(x), *(np.asarray(a)[k] for a in fields)) for k, x in enumerate(pts)]
-
-
-def _worst(rows, tau):
-    return max(float((np.abs(dyn.m * sdd + dyn.b * (sd * sd) + dyn.d * sd + dyn.e) / tau).max()) for sd, sdd, dyn in rows)
 
 
 def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interior=True):
@@ -1094,11 +798,11 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
         return ev.at(np.float64(pts0[k]), *smp[k])
 
     dA = dyn_sample(0)
-    # step 1, compiled (the arithmetic of _tune_first_py): torque at s_a, and inside the first ramp as
+    # step 1 (_core.tune, step 1): torque at s_a (5.20), and inside the first ramp as
     # predicted from the DTs at 0, s_a, 1; fixed-boundary rescaling at s_a, else free boundary on [0, s_a]
     t1 = pl.table(dA, dA)
     code, first, lam, _ = _core.tune(1, _shape_array(sh), t1.tab, tau, t1.sv, _USE_FIRST if interior else _USE_NONE,
-                                     t1.fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID, _core.EXPONENTS)
+                                     t1.fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID)
     w, sd0, a1 = first[0], first[1], first[2]
     if code == _core.T_ERROR:
         raise PlanningError(
@@ -1109,12 +813,7 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     if caseA is TuningCase.FREE_BOUNDARY and sd0 < sh.sd0:
         lowered.append(f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, "
                        f"lambda = {lam:.9g}")
-    if _core.CROSS_CHECK:
-        ref = _tune_first_py(sh, dyn0, dA, dyn1, tau, ev, interior)
-        _core.same((caseA.name, w, sd0, a1), (ref[0].name, *ref[1:4]), "tune_first")
-        _core.same(lowered[-len(ref[4]):] if ref[4] else [], ref[4], "tune_first lowered")
-    # the last ramp from w with the end's extreme acceleration (compiled: _core.last_ramp; Python where the
-    # kernel defers to the root solve of ramp_excess)
+    # the last ramp from w with the end's extreme acceleration (_core.last_ramp)
     x_c = None
     keep_c = False
     if caseA is TuningCase.NONE:
@@ -1123,20 +822,13 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
         c1 = pl.cap[1]
         klc = pl.klc
         code2, xc, a2 = _core.last_ramp(float(w), _shape_array(sh), pl._bterms, tau, np.nan if c1 is None else float(c1),
-                                        klc._k, klc._c, klc._cr, BERNSTEIN, _core.EXPONENTS)
+                                        klc._k, klc._c, klc._cr, BERNSTEIN)
         if code2 == 1:
             x_c = xc
-        elif code2 == 3:
-            x_c, a2 = _last_ramp_py(pl, sh, w, uf, x_a)
-        if _core.CROSS_CHECK and code2 != 3:
-            ref = _last_ramp_py(pl, sh, w, uf, x_a)
-            _core.same(x_c is None, ref[0] is None, "last_ramp")
-            if x_c is not None:
-                _core.same((x_c, a2), ref, "last_ramp")
         if x_c is None:  # fall back to the initial s_c: the simultaneous tuning
             dC = dyn_sample(1) if cruise0 else dA
             table = pl.table(dA, dC)
-            out, case, sd0n, sdfn = _tune_fast(sh, table, tau, lowered, interior, (dyn0, dA, dC, dyn1, ev))
+            out, case, sd0n, sdfn = _tune_fast(sh, table, tau, lowered, interior)
             return out, case, sd0n, sdfn, dA, dC, n_path, table
     if keep_c:
         dC = dyn_sample(1) if cruise0 else dA
@@ -1149,99 +841,9 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
         n_path += 1
     cur = _Shape(sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region)
     table = pl.table(dA, dC)
-    out, caseC, sd0n, sdfn = _tune_fast(cur, table, tau, lowered, interior, (dyn0, dA, dC, dyn1, ev))
+    out, caseC, sd0n, sdfn = _tune_fast(cur, table, tau, lowered, interior)
     case = caseA if _CASES.index(caseA) >= _CASES.index(caseC) else caseC  # the stronger rescaling of the two
     return out, case, sd0n, sdfn, dA, dC, n_path, table
-
-
-def _tune_first_py(sh: _Shape, dyn0, dA, dyn1, tau, ev, interior):
-    """Step 1 of _tune_sequential in Python (the reference of _core.tune, step 1): (case, w, ṡ_0, a_1, lowered)."""
-    lowered = []
-    u0 = sh.sd0**2
-    x_a = sh.x_a
-    cruise0 = sh.x_c > x_a
-    rowsA = [(sh.v, sh.a1, dA), (sh.v, 0.0 if cruise0 else sh.a2, dA)]
-    caseA = TuningCase.NONE
-    w, sd0, a1 = sh.v, sh.sd0, sh.a1
-    worstA = _worst(rowsA, tau)
-    fr1 = fx1 = None
-    if interior:  # the predicted torque inside the first ramp, from the DTs at 0, s_a and 1 (no DT)
-        pred3 = _Predictor([dyn0, dA, dyn1], ev)
-        fr1 = _interior_free_rows(pred3, sh, ("ramp1",))
-        if fr1 is not None:
-            worstA = max(worstA, float(np.max(np.abs(fr1[0] + fr1[1] + fr1[2]) / tau)))
-    if worstA > 1.0 + 1e-12:
-        done = False
-        if x_a > 0:  # fixed boundary at s_a: s̈_1(w) = (w² − ṡ_0²)/(2 s_a), cruise after s_a
-            A2, A0 = 1 / (2 * x_a), -u0 / (2 * x_a)
-            pts = [(dyn0, sh.sd0, False), (dA, None, True)]
-            P, Q, R = (np.concatenate(z) for z in zip(*(_point_coeffs_fixed(d, sdv, A2, A0, isw) for d, sdv, isw in pts)))
-            zP, zQ, zR = _point_coeffs_fixed(dA, None, 0.0, 0.0, True)
-            P, Q, R = np.concatenate([P, zP]), np.concatenate([Q, zQ]), np.concatenate([R, zR])
-            ww = None
-            fx1 = _interior_fixed_rows(pred3, sh, ("ramp1",)) if interior else None
-            if fx1 is not None:  # exact rows (σ = the boundary speed at s_0, w at s_a) and predicted ones
-                n = tau.size
-                al = np.concatenate([np.zeros(n), np.ones(2 * n)])
-                ww = _largest_feasible_speed(np.concatenate([P, fx1[0].ravel()]), np.concatenate([Q, fx1[1].ravel()]),
-                                             np.concatenate([R, fx1[2].ravel()]), np.concatenate([al, fx1[3].ravel()]),
-                                             np.concatenate([np.zeros(3 * n), fx1[4].ravel()]),
-                                             np.concatenate([np.tile(tau, 3), np.tile(tau, fx1[0].shape[0])]),
-                                             1e-9 * sh.v, sh.v)
-            if ww is None:
-                ww = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9 * sh.v, sh.v)
-            if ww is not None and ww > 0:
-                w, a1, caseA, done = ww, (ww * ww - u0) / (2 * x_a), TuningCase.FIXED_BOUNDARY, True
-        if not done:  # free boundary on [0, s_a]: ṡ -> λṡ, s̈ -> λ²s̈
-            rows = [(sh.sd0, sh.a1, dyn0), (sh.v, sh.a1, dA), (sh.v, 0.0, dA)]
-            P = np.concatenate([d.m * sdd + d.b * sd * sd for sd, sdd, d in rows])
-            Q = np.concatenate([d.d * sd for sd, sdd, d in rows])
-            R = np.concatenate([d.e for sd, sdd, d in rows])
-            lam = None
-            if fr1 is not None:
-                lam = _largest_feasible(np.concatenate([P, fr1[0].ravel()]), np.concatenate([Q, fr1[1].ravel()]),
-                                        np.concatenate([R, fr1[2].ravel()]),
-                                        np.concatenate([np.tile(tau, 3), np.tile(tau, fr1[0].shape[0])]), 1e-9, 1.0)
-            if lam is None or lam <= 1e-9:
-                lam = _largest_feasible(P, Q, R, np.tile(tau, 3), 1e-9, 1.0)
-            if lam is None or lam <= 1e-9:
-                raise PlanningError(
-                    f"tuning (5.25)-(5.27) found no scale at the switching point s = {x_a:.6g}: gravity and "
-                    "friction alone exceed a torque limit there"
-                )
-            w, sd0, a1, caseA = sh.v * lam, sh.sd0 * lam, sh.a1 * lam * lam, TuningCase.FREE_BOUNDARY
-            if sd0 < sh.sd0:
-                lowered.append(f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, "
-                               f"lambda = {lam:.9g}")
-    return caseA, w, sd0, a1, lowered
-
-
-def _last_ramp_py(pl, sh, w, uf, x_a):
-    """Step 2 of _tune_sequential in Python (the reference of _core.last_ramp): (x_c or None, a_2)."""
-    afmin, afmax = pl._bounds_py(1, sh.sdf)
-    x_c = None
-    W = w * w
-    if W > uf * (1 + 1e-12) and afmin < 0:
-        a2 = afmin
-    elif W < uf * (1 - 1e-12) and afmax > 0:
-        a2 = afmax
-    elif abs(W - uf) <= 1e-12 * (uf + W):
-        a2 = 0.0
-    else:
-        a2 = None
-    if a2 is not None:
-        xc = 1.0 if a2 == 0.0 else 1.0 - (uf - W) / (2 * a2)
-        ok = x_a <= xc <= 1.0
-        if ok and xc > x_a:  # the new cruise and the new last ramp must stay under the KLC
-            vmin, _ = pl.klc.min_on(x_a, xc)
-            ok = w <= vmin * (1 + 1e-12)
-        if ok and xc < 1.0:  # the new last ramp ṡ² = ṡ_f² − 2 s̈_2 (1 − s), checked on the spline itself
-            # (exact per cubic piece; the grid pl.xs alone missed crossings between its points)
-            tol = 1e-12 * (1.0 + uf) + 1e-12
-            ok = pl.klc.ramp_excess(xc, 1.0, uf - 2 * a2 * (1.0 - xc), 2 * a2, tol)[0] <= tol
-        if ok:
-            x_c = xc
-    return x_c, a2
 
 
 def _ramp_cap(pred, tau, u_from, V, a, first, iters=30):
@@ -1255,9 +857,9 @@ def _ramp_cap(pred, tau, u_from, V, a, first, iters=30):
         if not 0 < x <= 1:
             return False
         s = rho * x if first else 1.0 - rho * x
-        t = pred.at(s)
+        m, b, d, e = pred.terms(s)
         u = (u_from + rho * (V - u_from))[:, None]
-        tq = t.m * acc + t.b * u + t.d * np.sqrt(np.maximum(u, 0.0)) + t.e
+        tq = m * acc + b * u + d * np.sqrt(np.maximum(u, 0.0)) + e
         return bool(np.all(np.abs(tq) <= tau * (1 + 1e-12)))
 
     if ok(a):
@@ -1271,338 +873,85 @@ def _ramp_cap(pred, tau, u_from, V, a, first, iters=30):
         lo, hi = (mid, hi) if ok(mid * a) else (lo, mid)
     return lo * a
 
-@dataclass(frozen=True)
-class _Terms:
-    """m, b, d, e only: the predicted dynamic terms of (5.4) at a point (no DT behind them)."""
-
-    m: np.ndarray
-    b: np.ndarray
-    d: np.ndarray
-    e: np.ndarray
-
-
-def _interp_dyn(dyn0, dyn1, x):
-    """m, b, d, e interpolated linearly between the boundary DTs (the seed's piecewise-linear assumption)."""
-    w0, w1 = 1.0 - x, x
-    return _Terms(w0 * dyn0.m + w1 * dyn1.m, w0 * dyn0.b + w1 * dyn1.b, w0 * dyn0.d + w1 * dyn1.d, w0 * dyn0.e + w1 * dyn1.e)
-
-
-def _predicted_duration(sh, pl, dyn0, dyn1, tau, pred=None):
-    """t_f after the simultaneous tuning with dynamics interpolated between the boundary DTs (no DT);
-    with a :class:`_Predictor` the switching-point terms and the interior check come from it."""
-    if pred is None:  # compiled: the same interpolation and _tune_rows arithmetic
-        b0, b1 = pl._bterms
-        terms = np.array([b0, (1.0 - sh.x_a) * b0 + sh.x_a * b1, (1.0 - sh.x_c) * b0 + sh.x_c * b1, b1])  # _interp_dyn
-        e2 = np.empty((0, tau.size))
-        case, out, lam = _core.tune_rows(_shape_array(sh), terms, tau, e2, e2, e2, e2, e2, e2, e2, e2, _core.EXPONENTS)
-        if _core.CROSS_CHECK:
-            try:
-                ref = _tune(sh, dyn0, dyn1, _interp_dyn(dyn0, dyn1, sh.x_a), _interp_dyn(dyn0, dyn1, sh.x_c), tau, [], None)
-                _core.same((float(case), out), (float(_CASES.index(ref[1])), _shape_array(ref[0])), "predicted_tuning")
-            except PlanningError:
-                _core.same(case, _core.T_ERROR, "predicted_tuning error")
-        if case == _core.T_ERROR:
-            _raise_no_scale(sh)
-        return _phase_times(_Shape(*out.tolist(), sh.region))[2]
+def _predicted_duration(sh, pl, tau, pred=None):
+    """t_f after the simultaneous tuning (5.20)–(5.27) with predicted dynamics (no DT): m, b, d, e at the
+    switching points interpolated linearly between the boundary DTs, or with a :class:`_SlopePredictor`
+    ``pred`` from it, which then also gives the interior rows of every phase (as the tuning's own check)."""
+    shv = _shape_array(sh)
+    b0, b1 = pl._bterms
+    e2 = np.empty((0, tau.size))
+    if pred is None:
+        terms = np.array([b0, (1.0 - sh.x_a) * b0 + sh.x_a * b1, (1.0 - sh.x_c) * b0 + sh.x_c * b1, b1])
+        case, out, _ = _core.tune_rows(shv, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2)
     else:
-        tA, tC = (pred.at(np.array([x])) for x in (sh.x_a, sh.x_c))
-        dA, dC = (_Terms(t.m[0], t.b[0], t.d[0], t.e[0]) for t in (tA, tC))
-    out, _, _, _ = _tune(sh, dyn0, dyn1, dA, dC, tau, [], pred)
-    return _phase_times(out)[2]
+        mA, mC = (np.array(pred.terms(np.array([x])))[:, 0] for x in (sh.x_a, sh.x_c))  # (4, dof) each
+        terms = np.array([b0, mA, mC, b1])
+        s, u, sdd, ph, rho = _core.interior_samples(shv, np.ones(3, dtype=np.bool_), pred.reversals(), _RHO_EVEN)
+        case = _core.T_ERROR
+        if s.size:
+            m, b, d, e = pred.terms(s)
+            fP, fQ, fR = _core.free_rows(m, b, d, e, u, sdd)
+            iA, iB, iC, ial, ibe = _core.fixed_rows(m, b, d, e, ph, rho, shv)
+            case, out, _ = _core.tune_rows(shv, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe)
+        if case == _core.T_ERROR:  # no rescaling meets the predicted rows: the exact rows alone decide
+            case, out, _ = _core.tune_rows(shv, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2)
+    if case == _core.T_ERROR:
+        _raise_no_scale(sh)
+    return _phase_times(_Shape(*out.tolist(), sh.region))[2]
 
 
-_INTERIOR = 8  # predicted samples inside each phase checked by the tuning (no DT; see _Predictor)
+_INTERIOR = 8  # predicted samples inside each phase checked by the tuning (no DT; _core.interior_samples)
 _SLOPE_STEP = 1e-4  # the difference step in s of boundary_slopes
-_NODE_MIN_GAP = 1e-3  # DT points closer than this (in s) are one interpolation node
-
-
-def _frozen(a):
-    a.setflags(write=False)
-    return a
 
 
 # kernel inputs stay writable (a read-only array is another numba type, i.e. another compilation); never written
-_RHO_EVEN = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)  # the even fractions of rho()
-_REV_GRID = np.linspace(0.0, 1.0, 257)  # where rho() looks for predicted joint reversals
+_RHO_EVEN = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)  # the even fractions ρ of every phase checked
+_REV_GRID = np.linspace(0.0, 1.0, 257)  # where the predictors look for joint reversals (f'_i = 0)
 
 
-class _Predictor:
-    """m, b, d, e of (5.4) predicted between the DT points, without a DT (pitom's addition to 5.2.2).
+class _SlopePredictor:
+    """m, b, G, f' of (5.4) as cubic Hermite polynomials on [0, 1] from their values and slopes at the two
+    boundaries (the slopes by a forward / backward difference with one more DT at s = h and 1 − h); d and the
+    Coulomb part of e follow from the predicted f' (pitom's addition; ``boundary_slopes=True``).
 
-    The seed checks the torque only at the boundaries and switching points, assuming the dynamic terms
-    vary little in between; with gravity and long segments the torque inside a ramp is larger (planar2:
-    up to 5 % on the benchmark lines). The terms are smooth in s except the Coulomb part, so m, b,
-    G (the gravity part of e) and f' are interpolated by the Lagrange polynomial through the distinct
-    DT points (degree ≤ 3: exact at every DT point), and d = r²f_v f', e = G + r f_c(sign f') follow
-    from the predicted f' (a joint reversal inside a phase switches its Coulomb term there)."""
-
-    def __init__(self, dyns, ev: DynamicsEvaluator):
-        nodes = []
-        for dy in sorted(dyns, key=lambda d: float(d.s)):
-            if not nodes or float(dy.s) - float(nodes[-1].s) > _NODE_MIN_GAP:
-                nodes.append(dy)
-        xl = [float(d.s) for d in nodes]
-        self.x = np.array(xl)
-        K = len(xl)
-        dof = nodes[0].m.shape[-1]
-        # m, b, G, f' of the nodes side by side, (K, 4 dof): one product with the weights gives all four
-        fields = ("m", "b", "g", "dq_ds")
-        self._vall = np.concatenate([np.array([getattr(d, f) for d in nodes]) for f in fields], axis=1)
-        self._vals = [self._vall[:, k * dof:(k + 1) * dof] for k in range(4)]
-        self._dof = dof
-        self._ev = ev
-        self._others = [[k for k in range(K) if k != j] for j in range(K)]
-        den = []
-        for j, o in enumerate(self._others):
-            p = 1.0
-            for k in o:
-                p *= xl[j] - xl[k]
-            den.append(p)
-        self._denom = np.array(den)
-        self._invl = (1.0 / self._denom).tolist()
-        self._xl = xl
-        self._cache: dict = {}
-
-    def weights(self, s):
-        """(N, K) Lagrange weights of the nodes at s (N,): L_j(s) = Π_{k≠j} (s − x_k)/(x_j − x_k)."""
-        s = np.asarray(s, dtype=float)
-        Dt = [s - x for x in self._xl]  # s − x_k, (N,) each
-        Wt = np.empty((len(Dt), s.size))
-        for j, o in enumerate(self._others):  # 1/denom_j times the factors in ascending k ≠ j
-            if not o:  # a single node: the constant 1
-                Wt[j] = self._invl[j]
-                continue
-            w = self._invl[j] * Dt[o[0]]
-            for k in o[1:]:
-                w *= Dt[k]
-            Wt[j] = w
-        return Wt.T
-
-    def rho(self, a, b):
-        """Fractions ρ ∈ (0, 1] of the phase [a, b] to check: ``_INTERIOR`` even ones, plus both sides
-        of every predicted joint reversal (f'_i = 0 switches the Coulomb term, so the torque jumps)."""
-        key = ("rho", a, b)
-        if key in self._cache:
-            return self._cache[key]
-        base = _RHO_EVEN
-        if b <= a:
-            return base
-        rev = self._cache.get("reversals")
-        if rev is None:  # once per predictor: where a predicted f'_i crosses zero on [0, 1]
-            r = _REV_GRID
-            F = self._dq(r)
-            i, j = np.nonzero(F[:-1] * F[1:] < 0)
-            f0, f1 = F[i, j], F[i + 1, j]
-            rev = self._cache["reversals"] = r[i] + (r[i + 1] - r[i]) * f0 / (f0 - f1)
-        inside = rev[(rev > a) & (rev < b)]
-        if inside.size:
-            rc = (inside - a) / (b - a)
-            h = 1e-6
-            extra = np.concatenate([rc - h, rc + h])
-            base = np.unique(np.concatenate([base, extra[(extra > 0) & (extra < 1)]]))
-        self._cache[key] = base
-        return base
-
-    def _fields(self, s):
-        """Predicted m, b, G, f' at s (N,), each (N, dof)."""
-        A = self.weights(s) @ self._vall
-        n = self._dof
-        return A[:, :n], A[:, n:2 * n], A[:, 2 * n:3 * n], A[:, 3 * n:]
-
-    def _dq(self, s):
-        """Predicted f' alone at s (N,), (N, dof)."""
-        return self.weights(s) @ self._vals[3]
-
-    def at(self, s) -> "_Terms":
-        s = np.atleast_1d(np.asarray(s, dtype=float))
-        key = s.tobytes()
-        hit = self._cache.get(key)
-        if hit is None:
-            m, b, g, dq = self._fields(s)
-            d, coul = self._ev.friction_parts(dq)
-            hit = self._cache[key] = _Terms(m, b, d, g + coul)
-        return hit
-
-
-class _SlopePredictor(_Predictor):
-    """m, b, G, f' as cubic Hermite polynomials on [0, 1] from their values and slopes at the two
-    boundaries (the slopes by a forward / backward difference with one more DT at s = h and 1 − h).
-
-    Used by ``boundary_slopes=True`` to place the ramps before any switching-point DT: the boundary
-    values alone (linear interpolation) miss the curvature of gravity along long segments."""
+    Places the ramps before any switching-point DT: the boundary values alone (linear interpolation) miss
+    the curvature of gravity along long segments."""
 
     def __init__(self, d0, d0h, d1h, d1, ev: DynamicsEvaluator):
-        super().__init__([d0, d1], ev)
-        self._h = (float(d0h.s) - float(d0.s), float(d1.s) - float(d1h.s))
+        h0, h1 = float(d0h.s) - float(d0.s), float(d1.s) - float(d1h.s)
         names = ("m", "b", "g", "dq_ds")
         self._v = [(getattr(d0, f), getattr(d1, f)) for f in names]
-        self._dv = [((getattr(d0h, f) - getattr(d0, f)) / self._h[0], (getattr(d1, f) - getattr(d1h, f)) / self._h[1])
-                    for f in names]
+        self._dv = [((getattr(d0h, f) - getattr(d0, f)) / h0, (getattr(d1, f) - getattr(d1h, f)) / h1) for f in names]
+        self._ev = ev
+        self._rev = None
 
     def _fields(self, s):
         t = np.asarray(s, dtype=float)[:, None]
         h00, h10 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t  # cubic Hermite basis on [0, 1]
         h01, h11 = -2 * t**3 + 3 * t**2, t**3 - t**2
-        return tuple(h00 * v0 + h10 * s0 + h01 * v1 + h11 * s1 for (v0, v1), (s0, s1) in zip(self._v, self._dv))
+        return [h00 * v0 + h10 * s0 + h01 * v1 + h11 * s1 for (v0, v1), (s0, s1) in zip(self._v, self._dv)]
 
-    def _dq(self, s):
-        return self._fields(s)[3]
+    def terms(self, s):
+        """Predicted (m, b, d, e) at s (N,), each (N, dof)."""
+        m, b, g, dq = self._fields(np.atleast_1d(s))
+        d, coul = self._ev.friction_parts(dq)
+        return m, b, d, g + coul
 
-
-def _interior_samples(pred, sh: _Shape, which):
-    """The predicted samples inside the phases of ``which`` (subset of "ramp1", "cruise", "ramp2") for
-    the shape ``sh``: ([(phase, ρ, n) per phase], s, ṡ² (as planned), s̈, predicted terms at s), or
-    None. Computed once per (shape, phases) and shared by the two row families below."""
-    key = ("samples", sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.x_a, sh.x_c, which)
-    hit = pred._cache.get(key)
-    if hit is not None:
-        return hit
-    u0, uf, x_a, x2 = sh.sd0**2, sh.sdf**2, sh.x_a, 1.0 - sh.x_c
-    V = sh.v * sh.v
-    segs = []
-    if "ramp1" in which and x_a > 0:
-        rho = pred.rho(0.0, x_a)
-        segs.append(("ramp1", rho, rho * x_a, u0 + rho * (V - u0), sh.a1))
-    if "cruise" in which and sh.x_c > x_a:
-        rho = pred.rho(x_a, sh.x_c)
-        segs.append(("cruise", rho, x_a + rho * (sh.x_c - x_a), np.full(rho.size, V), 0.0))
-    if "ramp2" in which and x2 > 0:
-        rho = 1.0 - pred.rho(sh.x_c, 1.0)  # s = 1 − ρ(1 − s_c)
-        rho = rho[rho > 0]
-        segs.append(("ramp2", rho, 1.0 - rho * x2, uf + rho * (V - uf), sh.a2))
-    if not segs:
-        out = None
-    else:
-        s = np.concatenate([g[2] for g in segs]) if len(segs) > 1 else segs[0][2]
-        u = np.concatenate([g[3] for g in segs]) if len(segs) > 1 else segs[0][3]
-        sdd = np.concatenate([np.full(g[2].size, g[4]) for g in segs])
-        out = ([(g[0], g[1], g[2].size) for g in segs], s, u, sdd, pred.at(s))
-    pred._cache[key] = out
-    return out
-
-
-def _interior_fixed_rows(pred, sh: _Shape, which):
-    """Predicted rows τ = A w² + B σ + C, σ = sqrt(α w² + β), of the fixed-boundary family (5.23)
-    inside the phases listed in ``which`` (subset of "ramp1", "cruise", "ramp2"), at the seed's fixed
-    switching positions: on ramp 1 at s = ρ s_a, s̈ = (w² − ṡ_0²)/(2 s_a) and ṡ² = ṡ_0²(1 − ρ) + ρ w²;
-    on ramp 2 at s = 1 − ρ(1 − s_c), s̈ = (ṡ_f² − w²)/(2(1 − s_c)), ṡ² = ṡ_f²(1 − ρ) + ρ w²;
-    in the cruise ṡ = w, s̈ = 0. Returns (A, B, C, α, β) as (K, dof) arrays (K = 0 if none)."""
-    smp = _interior_samples(pred, sh, which)
-    if smp is None:
-        return None
-    u0, uf, x_a, x2 = sh.sd0**2, sh.sdf**2, sh.x_a, 1.0 - sh.x_c
-    parts, _, _, _, tt = smp
-    out = []
-    i0 = 0
-    for phase, rho, n in parts:
-        tm, tb, td, te = tt.m[i0:i0 + n], tt.b[i0:i0 + n], tt.d[i0:i0 + n], tt.e[i0:i0 + n]
-        i0 += n
-        if phase == "cruise":
-            out.append((tb, td, te, np.ones_like(tm), np.zeros_like(tm)))
-            continue
-        r = rho[:, None]
-        if phase == "ramp1":
-            out.append((tm / (2 * x_a) + tb * r, td, te - tm * u0 / (2 * x_a) + tb * u0 * (1 - r), r + 0 * tm,
-                        u0 * (1 - r) + 0 * tm))
-        else:
-            out.append((-tm / (2 * x2) + tb * r, td, te + tm * uf / (2 * x2) + tb * uf * (1 - r), r + 0 * tm,
-                        uf * (1 - r) + 0 * tm))
-    if len(out) == 1:
-        return out[0]
-    return tuple(np.concatenate([o[k] for o in out]) for k in range(5))
-
-
-def _interior_free_rows(pred, sh: _Shape, which):
-    """Predicted rows τ = λ²(m s̈ + b ṡ²) + λ d ṡ + e (5.27) inside the phases of ``which`` (the shape's
-    own ṡ, s̈ at the samples, scaled by λ as in (5.25)). Returns (P, Q, R) (K, dof) or None."""
-    smp = _interior_samples(pred, sh, which)
-    if smp is None:
-        return None
-    _, _, u, sdd, t = smp
-    u = np.maximum(u, 0.0)[:, None]
-    sd = np.sqrt(u)
-    return t.m * sdd[:, None] + t.b * u, t.d * sd, t.e
-
-
-def _largest_feasible_speed(A, B, C, al, be, T, lo, hi):
-    """Largest w in [lo, hi] with −T ≤ A w² + B σ + C ≤ T, σ = sqrt(α w² + β) (α ≥ 0, β ≥ 0), every row.
-
-    With σ as the unknown (α > 0) a row is a quadratic (A/α)σ² + Bσ + C − Aβ/α = ±T; with α = 0 it is
-    linear in w². The feasible set is a union of intervals whose ends are these roots or lo/hi, so
-    its maximum is the largest candidate at which every row holds (an exact solve, as
-    :func:`_largest_feasible`)."""
-    shp = np.shape(A)
-    A, B, C, al, be = A.ravel(), B.ravel(), C.ravel(), al.ravel(), be.ravel()
-    T = T.ravel() if np.shape(T) == shp else np.broadcast_to(T, shp).ravel()
-    cands = [np.array([hi, lo])]
-    pos = al > 0
-    z = ~pos
-    Ap, alp, bep, Cp, Tp, b1 = A[pos], al[pos], be[pos], C[pos], T[pos], B[pos]
-    a2 = Ap / alp
-    c0base = Cp - Ap * bep / alp
-    Az, Tz = A[z], T[z]
-    Fz = B[z] * np.sqrt(be[z]) + C[z]
-    Az_ok = Az.all()
-    for sgn in (1.0, -1.0):
-        # α > 0: quadratic in σ
-        c0 = c0base - sgn * Tp
-        disc = b1 * b1 - 4 * a2 * c0
-        ok = disc >= 0
-        sq = np.sqrt(np.where(ok, disc, 0.0))
-        qq = -0.5 * (b1 + np.where(b1 >= 0, sq, -sq))
-        for sig in (qq / a2 if a2.all() else _div(qq, a2), c0 / qq if qq.all() else _div(c0, qq)):
-            W = (sig * sig - bep) / alp
-            sel = ok & (sig >= 0) & (W >= 0)
-            Ws = W[sel]
-            cands.append(np.sqrt(Ws[np.isfinite(Ws)]))
-        # α = 0: A w² + B sqrt(β) + C = ±T
-        W = -(Fz - sgn * Tz) / Az if Az_ok else _div(-(Fz - sgn * Tz), Az)
-        cands.append(np.sqrt(W[np.isfinite(W) & (W >= 0)]))
-    c = np.concatenate(cands)
-    c = c[np.isfinite(c) & (c >= lo) & (c <= hi)]
-    c = np.sort(c)[::-1]  # descending (repeated values test the same speed twice)
-    tol = T * (1.0 + 1e-12)
-
-    def first_good(cc):
-        """The first (largest) candidate at which every row holds. Rows that rejected earlier candidates
-        screen each chunk first (the same per-row test, so the same answer, at a fraction of the work)."""
-        sub = None
-        for k in range(0, cc.size, 32):
-            ch = cc[k:k + 32]
-            if sub is not None:
-                cs = ch[:, None]
-                vs = np.abs(A[sub] * cs * cs + B[sub] * np.sqrt(al[sub] * cs * cs + be[sub]) + C[sub])
-                ch = ch[(vs <= tol[sub]).all(axis=1)]
-                if not ch.size:
-                    continue
-            cs = ch[:, None]
-            val = np.abs(A[None, :] * cs * cs + B[None, :] * np.sqrt(al[None, :] * cs * cs + be[None, :]) + C[None, :])
-            okm = val <= tol[None, :]
-            good = np.flatnonzero(okm.all(axis=1))
-            if good.size:
-                return float(ch[good[0]])
-            bad = np.flatnonzero(~okm.all(axis=0))  # rows violated by some candidate of this chunk
-            sub = bad if sub is None else np.union1d(sub, bad)
-        return None
-
-    w = first_good(c)
-    if w is None:
-        w = first_good(c[c * (1 - 1e-10) >= lo] * (1 - 1e-10))  # rounding pushed a tight root out: step inward
-    return w
+    def reversals(self):
+        """Where a predicted f'_i crosses zero on [0, 1] (linear between the points of _REV_GRID)."""
+        if self._rev is None:
+            r = _REV_GRID
+            F = self._fields(r)[3]
+            i, j = np.nonzero(F[:-1] * F[1:] < 0)
+            f0, f1 = F[i, j], F[i + 1, j]
+            self._rev = np.ascontiguousarray(r[i] + (r[i + 1] - r[i]) * f0 / (f0 - f1))
+        return self._rev
 
 
 def _ordered_bounds(pl, sd0, sdf):
     a0min, a0max = pl.bounds(0, sd0)
     afmin, afmax = pl.bounds(1, sdf)
     return a0max, a0min, afmin, afmax
-
-
-def _point_coeffs_fixed(dyn, sd_fixed, A2, A0, speed_is_w):
-    """τ(w) = p w² + q w + r at a point where s̈ = A2 w² + A0 and ṡ = w (or fixed)."""
-    if speed_is_w:
-        return dyn.m * A2 + dyn.b, dyn.d, dyn.m * A0 + dyn.e
-    c = dyn.b * sd_fixed**2 + dyn.d * sd_fixed + dyn.e
-    return dyn.m * A2, np.zeros_like(dyn.m), dyn.m * A0 + c
 
 
 _CASES = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]  # the case codes of _core
@@ -1644,27 +993,16 @@ def _raise_no_scale(sh: _Shape):
     )
 
 
-def _tune_fast(sh: _Shape, table: _Table, tau, lowered, interior, dyns=None):
-    """:func:`_tune` compiled (:func:`_core.tune`, the same arithmetic) on the DT points of ``table``, with
-    the 4-point predictor when ``interior``; also sets ``table.static`` (the screen of _check_interior_static)."""
+def _tune_fast(sh: _Shape, table: _Table, tau, lowered, interior):
+    """Section 5.2.2 (:func:`_core.tune`): rescale at the switching points with the dynamics of ``table``
+    computed once (5.20); with the 4-point interior predictor when ``interior`` (m, b, G, f' by the Lagrange
+    polynomial through the DT points), its predicted rows inside every phase constrained too, in the same
+    two families: fixed boundary speeds (5.22)–(5.24), else free boundary speeds (5.25)–(5.27). Also sets
+    ``table.static`` (the screen of _check_interior_static)."""
     code, out, lam, static = _core.tune(0, _shape_array(sh), table.tab, tau, table.sv, _USE_ALL if interior else _USE_NONE,
-                                        table.fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID, _core.EXPONENTS)
+                                        table.fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID)
     table.static = bool(static)
-    n_low = len(lowered)
     res = _tune_result(sh, code, out, lam, lowered)
-    if _core.CROSS_CHECK:  # the Python reference: _tune with the _Predictor of the same DT points
-        dyn0, dA, dC, dyn1, ev = dyns
-        pred = _Predictor([dyn0, dA, dC, dyn1], ev) if interior else None
-        try:
-            ref = _tune(sh, dyn0, dyn1, dA, dC, tau, ref_low := [], pred)
-        except PlanningError:
-            ref = None
-        _core.same(res is None, ref is None, "tune error")
-        if ref is not None:
-            _core.same((res[1].name, _shape_array(res[0]), lowered[n_low:]), (ref[1].name, _shape_array(ref[0]), ref_low),
-                       "tune")
-        if interior:
-            _core.same(table.static, bool((np.abs(pred.at(_STATIC_GRID).e) / tau > 1.0 + 1e-9).any()), "static")
     if res is None:
         _raise_no_scale(sh)
     return res
@@ -1684,93 +1022,6 @@ def _tune_result(sh, code, out, lam, lowered):
                 lowered.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25), "
                                f"lambda = {lam:.9g}")
     return out, case, out.sd0, out.sdf
-
-
-def _tune(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, pred=None):
-    """Section 5.2.2: rescale at the switching points with the dynamics computed once.
-
-    Rows (one per point and adjoining acceleration) are stacked so the torque of every row is
-    τ = m s̈ + b ṡ² + d ṡ + e (5.21) on (K, dof) arrays. With a :class:`_Predictor` ``pred`` the
-    predicted torque at ``_INTERIOR`` samples inside every phase is constrained too, in the same two
-    families (no DT); if no rescaling meets the predicted rows, the exact rows alone decide."""
-    if pred is not None:
-        phases = ("ramp1", "cruise", "ramp2")
-        fr = _interior_free_rows(pred, sh, phases)
-        if fr is not None:
-            try:
-                fixed = lambda: _interior_fixed_rows(pred, sh, phases)  # noqa: E731 (built only if needed)
-                return _tune_rows(sh, dyn0, dyn1, dA, dC, tau, lowered, fr, fixed)
-            except PlanningError:
-                pass
-    return _tune_rows(sh, dyn0, dyn1, dA, dC, tau, lowered, None, None)
-
-
-def _tune_rows(sh: _Shape, dyn0, dyn1, dA, dC, tau, lowered, free_int, fixed_int):
-    """:func:`_tune` with optional predicted interior rows (free family (P, Q, R), fixed family
-    (A, B, C, α, β), the latter as a callable evaluated only when needed); raises PlanningError when
-    neither family has a solution."""
-    x_a, x_c = sh.x_a, sh.x_c
-    cruise = x_c > x_a
-    v, u0, uf = sh.v, sh.sd0**2, sh.sdf**2
-    sw = [dA, dA, dC, dC] if cruise else [dA, dA]
-    sw_sdd = np.array([sh.a1, 0.0, 0.0, sh.a2] if cruise else [sh.a1, sh.a2])
-    rows = [dyn0, dyn1] + sw
-    M = np.array([d.m for d in rows])
-    B = np.array([d.b for d in rows])
-    D = np.array([d.d for d in rows])
-    E = np.array([d.e for d in rows])
-    Ms, Bs, Ds, Es = M[2:], B[2:], D[2:], E[2:]
-    worst = float(np.max(np.abs(Ms * sw_sdd[:, None] + Bs * (v * v) + Ds * v + Es) / tau))
-    if free_int is not None:  # the predicted torque inside the phases as planned (λ = 1)
-        worst = max(worst, float(np.max(np.abs(free_int[0] + free_int[1] + free_int[2]) / tau)))
-    if worst <= 1.0 + 1e-12:
-        return sh, TuningCase.NONE, sh.sd0, sh.sdf
-    T = np.repeat(tau[None, :], M.shape[0], axis=0)
-    x2 = 1.0 - x_c
-    # --- fixed boundary velocity (5.22)-(5.24): keep ṡ_0, ṡ_f, s_a, s_c; unknown cruise speed w
-    if x_a > 0 and x2 > 0:
-        # s̈ = A2 w² + A0 per row: ramp 1 (w² − ṡ_0²)/(2 s_a) (5.23), cruise 0, ramp 2 (ṡ_f² − w²)/(2 (1 − s_c))
-        r1, r2 = (1 / (2 * x_a), -u0 / (2 * x_a)), (-1 / (2 * x2), uf / (2 * x2))
-        acc = [r1, r2] + ([r1, (0.0, 0.0), (0.0, 0.0), r2] if cruise else [r1, r2])
-        A2 = np.array([a[0] for a in acc])[:, None]
-        A0 = np.array([a[1] for a in acc])[:, None]
-        isw = np.array([0.0, 0.0] + [1.0] * len(sw))[:, None]  # boundary rows keep their speed
-        sdb = np.array([sh.sd0, sh.sdf] + [0.0] * len(sw))[:, None]
-        # τ(w) = (m A2 + b·isw) w² + d·isw w + m A0 + e + (1 − isw)(b ṡ_b² + d ṡ_b)   (5.24, γ corrected)
-        P = M * A2 + B * isw
-        Q = D * isw
-        R = M * A0 + E + (1 - isw) * (B * sdb**2 + D * sdb)
-        fixed_rows = fixed_int() if fixed_int is not None else None
-        if fixed_rows is None:
-            w = _largest_feasible(P, Q, R, T, 1e-9 * v, v)
-        else:  # exact rows: σ = w (α = 1) or the fixed boundary speed (α = 0, folded into R)
-            iA, iB, iC, ial, ibe = fixed_rows
-            alpha = np.broadcast_to(isw, P.shape)
-            w = _largest_feasible_speed(np.vstack([P, iA]), np.vstack([Q, iB]), np.vstack([R, iC]),
-                                        np.vstack([alpha, ial]), np.vstack([np.zeros_like(P), ibe]),
-                                        np.repeat(tau[None, :], P.shape[0] + iA.shape[0], axis=0), 1e-9 * v, v)
-        if w is not None and w > 0:
-            a1 = (w * w - u0) / (2 * x_a)
-            a2 = (uf - w * w) / (2 * x2)
-            return _Shape(sh.sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region), TuningCase.FIXED_BOUNDARY, sh.sd0, sh.sdf
-    # --- free boundary velocity (5.25)-(5.27): ṡ -> λṡ, s̈ -> λ²s̈ everywhere; positions unchanged
-    sd = np.array([sh.sd0, sh.sdf] + [v] * len(sw))[:, None]
-    sdd = np.concatenate([[sh.a1, sh.a2], sw_sdd])[:, None]
-    P, Q, R = M * sdd + B * sd * sd, D * sd, E
-    if free_int is not None:
-        P, Q, R = np.vstack([P, free_int[0]]), np.vstack([Q, free_int[1]]), np.vstack([R, free_int[2]])
-        T = np.repeat(tau[None, :], P.shape[0], axis=0)
-    lam = _largest_feasible(P, Q, R, T, 1e-9, 1.0)  # (5.27)
-    if lam is None or lam <= 1e-9:
-        raise PlanningError(
-            "tuning (5.25)-(5.27) found no scale: gravity and friction alone exceed a torque limit at a switching point "
-            f"(s = {x_a:.6g}, {x_c:.6g})"
-        )
-    out = _Shape(sh.sd0 * lam, sh.sdf * lam, sh.a1 * lam**2, sh.a2 * lam**2, v * lam, x_a, x_c, sh.region)
-    for old, new, name in ((sh.sd0, out.sd0, "sd0"), (sh.sdf, out.sdf, "sdf")):
-        if new < old:
-            lowered.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25), lambda = {lam:.9g}")
-    return out, TuningCase.FREE_BOUNDARY, out.sd0, out.sdf
 
 
 def _phase_times(sh: _Shape):
@@ -1797,7 +1048,7 @@ def _phase_times(sh: _Shape):
 
 def _new_plan(fields: dict) -> TVPPlan:
     """TVPPlan(**fields) without the 29 object.__setattr__ calls of a frozen dataclass's __init__ (the
-    instance is the same: every field set once, frozen afterwards; test_tvp_compiled checks the fields)."""
+    instance is the same: every field set once, frozen afterwards)."""
     plan = object.__new__(TVPPlan)
     plan.__dict__.update(fields)
     return plan
@@ -1812,14 +1063,6 @@ def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, 
     cp = _core.checkpoints(table.tab, float(sh.sd0), float(sh.sdf), float(a1), float(a2), float(sh.v),
                            float(sh.x_a), float(sh.x_c))  # (K, 3 + dof): s, ṡ, s̈, torque
     cs, csd, csdd, ctau = cp[:, 0], cp[:, 1], cp[:, 2], cp[:, 3:]
-    if _core.CROSS_CHECK:
-        shc = _Shape(sh.sd0, sh.sdf, a1, a2, sh.v, sh.x_a, sh.x_c, sh.region)
-        rows = _checkpoints(shc, 0, 1, 2, sh.x_a, sh.x_c)
-        ref = [(s, sd, sdd, table.tab[3 if end else k]) for s, sd, sdd, k, end in rows]
-        _core.same((cs, csd, csdd, ctau), (np.array([r[0] for r in ref]), np.array([r[1] for r in ref]),
-                                           np.array([r[2] for r in ref]),
-                                           np.array([t[0] * sdd + t[1] * (sd * sd) + t[2] * sd + t[3] for _, sd, sdd, t in ref])),
-                   "checkpoints")
     frozen = []
     for a in (cs, csd, csdd, ctau, tau.copy(), qd.copy()):
         a.setflags(write=False)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import pytest
 
 import pitom
-from pitom.planning import _core
 
 
 @pytest.fixture(scope="session")
@@ -23,13 +22,3 @@ def planar2_vertical():
 @pytest.fixture(scope="session")
 def puma560():
     return pitom.load_robot("puma560")
-
-
-@pytest.fixture
-def cross_check():
-    """Every compiled planner call also runs its Python reference and asserts identical results."""
-    _core.CROSS_CHECK = True
-    try:
-        yield
-    finally:
-        _core.CROSS_CHECK = False

@@ -10,7 +10,15 @@ from pitom.planning import PlannerMode, performance_measures, plan_segment
 
 THESIS = PlannerMode.THESIS
 from pitom.planning.dynamics import PathDynamics, evaluator_for
-from pitom.planning.tvp import _largest_feasible_speed, _Predictor
+from pitom.planning import _core
+from pitom.planning.tvp import _REV_GRID, _RHO_EVEN, _USE_ALL, _friction
+
+
+def _largest_feasible_speed(A, B, C, al, be, T, lo, hi):
+    """_core.largest_feasible_speed on one-joint rows (N,) with limits T (N,) (one column per distinct T)."""
+    w = _core.largest_feasible_speed(A[:, None] / T[:, None], B[:, None] / T[:, None], C[:, None] / T[:, None],
+                                     al[:, None], be[:, None], np.ones(1), lo, hi)
+    return None if w != w else w
 
 
 def _pd(s, m, b, g, dq):
@@ -27,17 +35,20 @@ def test_predictor_is_exact_for_cubics_and_switches_coulomb(planar2):
     for x in xs:
         d = _pd(x, x**3 - x, 3.0, 2 - x * x, 0.5 - x)
         dyn.append(PathDynamics(d.s, *(np.repeat(a, 2) for a in (d.q, d.dq_ds, d.d2q_ds2, d.m, d.b, d.d, d.e, d.g))))
-    pred = _Predictor(dyn, ev)
+    tab = np.array([[d.m, d.b, d.d, d.e, d.g, d.dq_ds] for d in dyn])
+    x, vall, invl = _core.pred_nodes(np.array(xs), tab, _USE_ALL)  # the tuning's 4-point predictor
+    fric = _friction(ev)
     s = np.array([0.1, 0.45, 0.55, 0.9])
-    t = pred.at(s)
-    assert np.allclose(t.m[:, 0], s**3 - s, atol=1e-13)
-    assert np.allclose(t.b[:, 0], 3.0, atol=1e-13)
+    m, b, d, e = _core.pred_at(x, vall, invl, fric, s)
+    assert np.allclose(m[:, 0], s**3 - s, atol=1e-13)
+    assert np.allclose(b[:, 0], 3.0, atol=1e-13)
     r, fv = planar2.drive.gear_ratio[0], planar2.drive.viscous[0]
-    assert np.allclose(t.d[:, 0], r * r * fv * (0.5 - s), atol=1e-11)
+    assert np.allclose(d[:, 0], r * r * fv * (0.5 - s), atol=1e-11)
     coul = np.where(0.5 - s > 0, r * planar2.drive.coulomb_pos[0], r * planar2.drive.coulomb_neg[0])
-    assert np.allclose(t.e[:, 0], 2 - s * s + coul, atol=1e-11)
+    assert np.allclose(e[:, 0], 2 - s * s + coul, atol=1e-11)
     # the checked fractions of a phase include both sides of the reversal
-    rho = pred.rho(0.0, 1.0)
+    rev = _core.pred_reversals(x, vall, invl, _REV_GRID, 2, 0.0, 1.0)
+    rho = _core.pred_rho(rev, _RHO_EVEN, 0.0, 1.0)
     assert np.any(np.abs(rho - (0.5 - 1e-6)) < 1e-9) and np.any(np.abs(rho - (0.5 + 1e-6)) < 1e-9)
 
 
@@ -96,10 +107,10 @@ def test_slope_predictor_is_exact_for_cubics(planar2):
 
     pred = _SlopePredictor(pd2(0.0, 0.0, 1.0), pd2(h, 0.0, 1.0 + 2 * h), pd2(1 - h, 1.0 - 3 * h, 2.0), pd2(1.0, 1.0, 2.0), ev)
     s = np.array([0.1, 0.37, 0.8])
-    t = pred.at(s)
-    assert np.allclose(t.m[:, 0], s**3, atol=1e-12)
+    m, _, _, e = pred.terms(s)
+    assert np.allclose(m[:, 0], s**3, atol=1e-12)
     r = planar2.drive.gear_ratio[0]
-    assert np.allclose(t.e[:, 0], 1 + 2 * s - s * s + r * planar2.drive.coulomb_pos[0], atol=1e-10)
+    assert np.allclose(e[:, 0], 1 + 2 * s - s * s + r * planar2.drive.coulomb_pos[0], atol=1e-10)
 
 
 def test_boundary_slopes_option(planar2_vertical):

@@ -10,7 +10,7 @@ from pitom.errors import PathError, PlanningError
 from pitom.path import JointBezier, JointLine
 from pitom.planning import CurvatureKnots
 from pitom.planning.dynamics import velocity_limit
-from pitom.planning.klc import KinematicLimitCurve, build_klc, not_a_knot_coefficients
+from pitom.planning.klc import KinematicLimitCurve, build_klc
 
 
 @pytest.mark.parametrize("n", [2, 3, 4, 5, 7, 12])
@@ -21,10 +21,9 @@ def test_spline_equals_scipy(n):
         if np.min(np.diff(x)) < 0.05:
             continue
         y = rng.uniform(2.0, 2.5, n)  # mild data: the spline stays > 0 (a dip <= 0 raises, tested below)
-        c = not_a_knot_coefficients(x, y)
         ref = CubicSpline(x, y)  # not-a-knot is scipy's default
-        np.testing.assert_allclose(c, ref.c, rtol=1e-10, atol=1e-10 * np.abs(ref.c).max())
         klc = KinematicLimitCurve(x, y, n)
+        np.testing.assert_allclose(klc.coef, ref.c, rtol=1e-10, atol=1e-10 * np.abs(ref.c).max())
         xs = np.linspace(0, 1, 301)
         np.testing.assert_allclose(klc(xs), ref(xs), rtol=1e-11)
         np.testing.assert_allclose([klc(float(v)) for v in xs[::17]], ref(xs[::17]), rtol=1e-11)

@@ -27,7 +27,7 @@ def _contract(robot, plan, req0, reqf):
 
 
 # ------------------------------------------------------------------ 1. division by zero -> typed error
-def test_brake_to_rest_at_the_end_plans(cross_check):
+def test_brake_to_rest_at_the_end_plans():
     """31337 #127 (puma560 arc, 21.4999 -> 0, CurvatureKnots, SIMULTANEOUS): μDLC brakes to rest at
     s = 1 − 7.1e-13; the last phase of 7e-13 at zero speed raised a bare ZeroDivisionError (the kernel's
     float v, where the reference's np.float64 gave inf). With v = 0 the switching point snaps onto s = 1."""
@@ -38,7 +38,7 @@ def test_brake_to_rest_at_the_end_plans(cross_check):
     assert plan.at_time(plan.duration) == (1.0, 0.0, 0.0) or plan.at_time(plan.duration)[:2] == (1.0, 0.0)
 
 
-def test_zero_cruise_speed_is_a_planning_error(cross_check):
+def test_zero_cruise_speed_is_a_planning_error():
     """9001 #34 (puma560 arc, 16.33/85.09, 3 knots): the tuned plan cruises at ṡ = 0 over s ∈ [0.116, 0.886]
     (the initial trajectory stops there and restarts); ZeroDivisionError before, now a PlanningError naming
     the phase."""
@@ -60,46 +60,29 @@ def test_phase_times_guards_are_explicit(num):
             tvp._phase_times(bad)
 
 
-def test_shape_cross_check_compares_types(planar2, cross_check, monkeypatch):
-    """The cross-check of shape now also compares the value types (a float v against an np.float64 v was
-    accepted although they divide by zero differently)."""
-    real = tvp._Planner._shape_py
-
-    def np_v(self, sd0, sdf):
-        r = real(self, sd0, sdf)
-        if isinstance(r, tvp._Shape):
-            r.v = np.float64(r.v)
-        return r
-
-    monkeypatch.setattr(tvp._Planner, "_shape_py", np_v)
-    with pytest.raises(AssertionError, match="shape types"):
-        plan_segment(planar2, JointLine([-0.5, 1.2], [0.8, 0.4]))
-
-
 # ------------------------------------------------------------------ 2. switching points just outside [0, 1]
-def test_switching_point_rounding_below_zero(cross_check):
+def test_switching_point_rounding_below_zero():
     """31337 #162 (planar2 Bézier, 13.14/43.87, 3 knots): x_a = x_c = −7.5e-13 reached path.evaluate, whose
-    PathError blamed the path. Snapped onto 0 in the kernel and the reference (the cross-check runs)."""
+    PathError blamed the path. Snapped onto 0 in the kernel."""
     robot, path, sd0, sdf, opts = sweep_case(31337, 162)
     plan = plan_segment(robot, path, sd0, sdf, **opts)
     _contract(robot, plan, sd0, sdf)
     assert plan.s_a == plan.s_c == 0.0 and plan.sdd_start == 0.0
 
 
-def test_snap_unit_kernel_equals_reference():
+def test_snap_unit_window():
     eps = _core.SNAP
     xs = [-2 * eps, -eps, -0.5 * eps, -5e-324, 0.0, 5e-324, 0.5 * eps, eps, 2 * eps, 0.5, 1 - 2 * eps,
           1 - eps, 1 - 0.5 * eps, np.nextafter(1.0, 0.0), 1.0, np.nextafter(1.0, 2.0), 1 + 0.5 * eps, 1 + eps, 1 + 2 * eps]
     for stop in (False, True):
         for x in xs:
-            assert _core.snap_unit(x, stop) == tvp._snap_unit(x, stop)
-            got = tvp._snap_unit(x, stop)
+            got = _core.snap_unit(x, stop)
             if 0.0 <= x <= 1.0 and not stop:
                 assert got == x  # points on the interval never move (existing plans unchanged)
             if -eps <= x < 0 or 1 < x <= 1 + eps:
                 assert 0.0 <= got <= 1.0
-        assert tvp._snap_unit(-2 * eps, stop) == -2 * eps  # beyond the window: left to the callers' checks
-    assert tvp._snap_unit(1 - 0.5 * eps, True) == 1.0 and tvp._snap_unit(0.5 * eps, True) == 0.0
+        assert _core.snap_unit(-2 * eps, stop) == -2 * eps  # beyond the window: left to the callers' checks
+    assert _core.snap_unit(1 - 0.5 * eps, True) == 1.0 and _core.snap_unit(0.5 * eps, True) == 0.0
 
 
 # ------------------------------------------------------------------ 3. boundary-speed lowering
@@ -116,7 +99,7 @@ def _messages_lower(plan):
     assert len(set(plan.lowered)) == len(plan.lowered)
 
 
-def test_no_op_lowering_not_reported(cross_check):
+def test_no_op_lowering_not_reported():
     """31337 #113 (heavy6 arc, torque scale 0.6): the old loop reported "sdf lowered from 0.253054153 to
     0.253054153" (no progress) and repeated such rounds. Now a round without progress ends the loop and every
     reported lowering lowers."""
@@ -137,7 +120,7 @@ def _raises_back(plan, side):
     return out
 
 
-def test_joint_lowering_raises_each_side_back(cross_check):
+def test_joint_lowering_raises_each_side_back():
     """After lowering both speeds by one factor, each side is raised back by bisection as far as a shape
     exists (never above what entered the lowering): 31337 #274 (puma560 arc) sdf 9.574 -> 9.815 (plan
     0.1429 -> 0.1399 s); 31337 #403, the (5.11) equal-speed branch, (1.079, 1.079) -> (4.131, 1.544)
@@ -165,7 +148,7 @@ def test_joint_lowering_raises_each_side_back(cross_check):
     assert plan.duration < 2.0
 
 
-def test_zero_length_ramp_has_no_acceleration(cross_check):
+def test_zero_length_ramp_has_no_acceleration():
     """31337 #418 (puma560 line, torque scale 0.3): with the raise-back the shape has x_a = min(x_a, x_c) = 0
     and a1 ≠ 0; the tuning checked the s = 0 row with that a1 while the plan reports s̈ = 0 there (torque
     1.0077 × limit). A ramp of zero length now has zero acceleration in the shape (kernel and reference)."""
@@ -173,37 +156,6 @@ def test_zero_length_ramp_has_no_acceleration(cross_check):
     plan = plan_segment(robot, path, sd0, sdf, **opts)
     _contract(robot, plan, sd0, sdf)
     assert plan.s_a == 0.0 and plan.sdd_start == 0.0
-
-
-# ------------------------------------------------------------------ 4. the KLC fast path under CROSS_CHECK
-def test_klc_fast_path_taken_and_compared(planar2, cross_check, monkeypatch):
-    """With CROSS_CHECK on, build_klc used to skip its production fast return (so the cross-check tests
-    never ran it). Now it returns the fast-path curve and compares it with the general route."""
-    from pitom.planning import klc as klc_mod
-
-    path = JointLine([-0.5, 1.2], [0.8, 0.4])
-    qd = np.array(planar2.limits.qd_max, dtype=float)
-    refs = []
-    real = klc_mod._klc_refined
-
-    def spy(*a):
-        refs.append(real(*a))
-        return refs[-1]
-
-    monkeypatch.setattr(klc_mod, "_klc_refined", spy)
-    curve, _ = klc_mod.build_klc(path, qd, 5)
-    assert len(refs) == 1 and curve is not refs[0]  # the fast path's own curve, the reference beside it
-    assert np.array_equal(curve.coef, refs[0].coef)
-
-    def off(*a):  # the general route one ulp away: the comparison must fail
-        c = real(*a)
-        v = c.values.copy()
-        v[2] = np.nextafter(v[2], np.inf)
-        return klc_mod.KinematicLimitCurve(c.knots.copy(), v, c.path_evaluations)
-
-    monkeypatch.setattr(klc_mod, "_klc_refined", off)
-    with pytest.raises(AssertionError, match="build_klc fast path"):
-        klc_mod.build_klc(path, qd, 5)
 
 
 # ------------------------------------------------------------------ 5. non-finite q, f', f'' at a knot
@@ -260,17 +212,16 @@ def test_knot_pass_status_names_the_knot():
     assert _core.knot_pass(s, q, dq, ddq, np.ones(2), _PEAK_BASIS, _PEAK_TAU)[0] == 0
 
 
-# ------------------------------------------------------------------ 6. coverage under CROSS_CHECK
+# ------------------------------------------------------------------ 6. coverage of the region types and tuning cases
 # hand-made planar2 joint lines (direction, length L, sd0·L, sdf·L) found to produce each region type
 _REGION_CASES = [((0.8, -0.6), 0.3, 0.0, 0.0), ((0.8, -0.6), 0.3, 0.0, 3.0), ((0.8, -0.6), 0.1, 1.0, 3.0),
                  ((0.8, -0.6), 0.03, 3.0, 0.2), ((-0.8, 0.6), 0.1, 3.0, 1.0), ((0.0, 1.0), 0.1, 1.0, 3.0),
                  ((0.8, -0.6), 0.3, 1.0, 0.0)]
 
 
-def test_every_region_type_and_tuning_case_under_cross_check(planar2_vertical, cross_check):
+def test_every_region_type_and_tuning_case(planar2_vertical):
     """Every admissible-region type a plan can end in (U11_L12, U11_L21, U11_L22, U12_L22, U21_L22,
-    COLLAPSED) and every tuning case (NONE, FIXED_BOUNDARY, FREE_BOUNDARY) occurs with the kernels and their
-    Python references run side by side. (OTHER is the label of an upper/lower pair outside Figure 5.4; no
+    COLLAPSED) and every tuning case (NONE, FIXED_BOUNDARY, FREE_BOUNDARY) occurs. (OTHER is the label of an upper/lower pair outside Figure 5.4; no
     plan of the sweeps ended in it.)"""
     planar2 = planar2_vertical  # found on the arm with gravity in the plane
     regions, cases = set(), set()

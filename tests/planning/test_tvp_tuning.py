@@ -7,7 +7,7 @@ import pytest
 
 from pitom.planning import RegionType, TuningCase
 from pitom.planning.dynamics import PathDynamics
-from pitom.planning.tvp import _Shape, _phase_times, _tune
+from pitom.planning.tvp import _Shape, _Table, _phase_times, _tune_fast
 
 
 def _dyn(s, m=1.0, b=0.0, d=0.0, e=0.0):
@@ -16,6 +16,14 @@ def _dyn(s, m=1.0, b=0.0, d=0.0, e=0.0):
 
 
 TAU = np.array([1.0])
+
+
+def _tune(sh, dyn0, dyn1, dA, dC, tau, lowered):
+    """The compiled tuning (5.2.2) on the DT table of dyn0, dA, dC, dyn1 (no interior predictor)."""
+    rows = (dyn0, dA, dC, dyn1)
+    tab = np.array([[d.m, d.b, d.d, d.e, d.g, d.dq_ds] for d in rows])
+    table = _Table(np.array([float(d.s) for d in rows]), tab, np.zeros((3, tau.size)))
+    return _tune_fast(sh, table, tau, lowered, False)
 
 
 def test_fixed_boundary_with_start_speed():
