@@ -16,7 +16,7 @@ PORTABLE_ENV = NUMBA_CPU_NAME=generic NUMBA_CACHE_DIR=$(abspath $(VENV))/numba-g
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet -e '.[test,bench]'
 	touch $(STAMP)
 
 # the default job: the thesis' Chapter 5 experiment (report: demo-out/index.html, record: demo-out/run.json)

@@ -7,8 +7,10 @@
    segment (median, max) per family: thesis (≤ 4 DT), thesis with boundary_slopes (≤ 6 DT), default.
 2. Planning time per segment on puma560 Cartesian lines and arcs (the path evaluations, i.e. the IK,
    included), median over the segments, thesis' mode and default (guaranteed) mode, with TOPP-RA (100
-   grid points) on the same segments in the same run (CPU time of the process: the machine is shared), and
-   the DT/JT counts.
+   grid points) and Ruckig's 6-DOF state-to-state solve (rest to rest between the segment's end
+   configurations, q̇_max of the robot, 10 rad/s², 100 rad/s³: only its computing time is compared) on the
+   same segments in the same run (CPU time of the process: the machine is shared), and the DT/JT counts.
+   Ruckig comes with the ``bench`` extra (``pip install -e '.[bench]'``, done by ``make .venv/.installed``).
 
 Run:  .venv/bin/python benchmarks/bench_tvp.py            (add --quick for fewer puma segments)
 Prints ratios; absolute times are printed for information only.
@@ -154,17 +156,42 @@ def _timed(fn, reps=5):
     return statistics.median(out), res
 
 
+def _ruckig_time(robot, path, reps=5, calls=200):
+    """Median CPU time of one Ruckig offline state-to-state calculation (6 DOF, rest to rest from f(0) to f(1)),
+    from ``calls`` calls per repeat; nan without the ruckig package."""
+    try:
+        import ruckig
+    except ImportError:
+        return float("nan")
+    dof = robot.dof
+    inp = ruckig.InputParameter(dof)
+    inp.current_position = [float(x) for x in path.evaluate(0.0)[0]]
+    inp.target_position = [float(x) for x in path.evaluate(1.0)[0]]
+    inp.current_velocity = inp.current_acceleration = inp.target_velocity = inp.target_acceleration = [0.0] * dof
+    inp.max_velocity = [float(x) for x in robot.limits.qd_max]
+    inp.max_acceleration = [10.0] * dof
+    inp.max_jerk = [100.0] * dof
+    otg, traj = ruckig.Ruckig(dof), ruckig.Trajectory(dof)
+
+    def run():
+        for _ in range(calls):
+            otg.calculate(inp, traj)
+    t, _ = _timed(run, reps)
+    return t / calls
+
+
 def study_puma(n_segments):
     """Benchmark 2: planning time per puma560 Cartesian segment (path evaluations included), the thesis'
     mode and the default (guaranteed) mode, with TOPP-RA(100 grid points, 1 solve) on the same segments in
-    the same run; median CPU time of 5 repeats per segment (3 for TOPP-RA), then the median over the segments."""
+    the same run, and Ruckig's state-to-state solve; median CPU time of 5 repeats per segment (3 for TOPP-RA),
+    then the median over the segments."""
     robot = pitom.load_robot("puma560")
     med = statistics.median
     out = {}
     for kind in ("line", "arc"):
         segs = puma_segments(robot, n_segments, kind=kind)
         print(f"== 2. puma560 Cartesian {kind}s ({len(segs)} segments, chord 0.1-0.3 m, zero boundary speeds)")
-        r = {k: [] for k in ("thesis", "guar", "topp", "dt", "dt_g", "jt", "ratio", "ratio_g")}
+        r = {k: [] for k in ("thesis", "guar", "topp", "ruckig", "dt", "dt_g", "jt", "ratio", "ratio_g")}
         for p in segs:
             t, plan = _timed(lambda: plan_segment(robot, p, mode=PlannerMode.THESIS))
             r["thesis"].append(t)
@@ -172,6 +199,7 @@ def study_puma(n_segments):
             r["guar"].append(t)
             t, _ = _timed(lambda: toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=0), reps=3)
             r["topp"].append(t)
+            r["ruckig"].append(_ruckig_time(robot, p))
             ref3 = toppra_reference(robot, p, gridpoints=100, viscous_passes=2, n_dense=0)
             r["dt"].append(plan.dynamics_evaluations)
             r["dt_g"].append(guar.dynamics_evaluations)
@@ -183,6 +211,8 @@ def study_puma(n_segments):
         print(f"  default (GUARANTEED): median {1e6 * med(r['guar']):.0f} us per segment; DT median {med(r['dt_g']):.0f}, "
               f"max {max(r['dt_g'])}; TOPP-RA/pitom {med(r['topp']) / med(r['guar']):.1f}x")
         print(f"  TOPP-RA 100 grid points, 1 solve: median {1e6 * med(r['topp']):.0f} us")
+        print(f"  Ruckig 6-DOF state-to-state: median {1e6 * med(r['ruckig']):.1f} us; thesis mode / Ruckig "
+              f"{med(r['thesis']) / med(r['ruckig']):.1f}x, default / Ruckig {med(r['guar']) / med(r['ruckig']):.1f}x")
         print(f"  T/T_TOPP-RA(3 solves): thesis median {np.median(r['ratio']):.3f}, max {np.max(r['ratio']):.3f}; "
               f"default median {np.median(r['ratio_g']):.3f}, max {np.max(r['ratio_g']):.3f}")
         out[kind] = r

@@ -1,6 +1,7 @@
 """Time laws along path segments (Chapter 5.1–5.2 of the thesis).
 
-* :func:`plan_segment` — the online near time-optimal TVP (5.2) with ≤ 4 dynamics evaluations;
+* :func:`plan_segment` / :class:`TVPPlanner` — the online near time-optimal TVP (5.2) with ≤ 4 dynamics
+  evaluations (the one-call form, and the planner object that keeps its evaluator and grids);
 * :mod:`~pitom.planning.dynamics` — path dynamics (5.4), velocity limit (5.7), acceleration bounds (5.8);
 * :mod:`~pitom.planning.klc` — kinematic limit curve (5.2.1.1);
 * :mod:`~pitom.planning.dlc` — dynamic limit curves and admissible region (5.9)–(5.12);
@@ -15,7 +16,7 @@ from .dlc import AdmissibleRegion, RegionType, admissible_region
 from .dynamics import PathDynamics, acceleration_bounds, path_dynamics, velocity_limit
 from .klc import CurvatureKnots, KinematicLimitCurve
 from .metrics import JointSamples, PerformanceMeasures, joint_samples, performance_measures
-from .tvp import PlannerMode, TuningCase, TuningMode, TVPPlan, plan_segment
+from .tvp import Lowering, PlanReport, PlannerMode, TuningCase, TuningMode, TVPPlan, TVPPlanner, plan_segment
 from .scurve import ModeAt, SCurvePlan, plan_scurve  # noqa: E402  (uses plan_segment)
 
 __all__ = [
@@ -23,12 +24,15 @@ __all__ = [
     "CurvatureKnots",
     "JointSamples",
     "KinematicLimitCurve",
+    "Lowering",
+    "PlanReport",
     "ModeAt",
     "PathDynamics",
     "PerformanceMeasures",
     "RegionType",
     "SCurvePlan",
     "TVPPlan",
+    "TVPPlanner",
     "TuningCase",
     "TuningMode",
     "PlannerMode",

@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import math
 import numbers
-import weakref
 from dataclasses import dataclass
 from enum import Enum
 
@@ -98,9 +97,63 @@ class TuningCase(Enum):
     FREE_BOUNDARY = "free boundary velocity (5.25)-(5.27)"
 
 
+@dataclass(frozen=True)
+class Lowering:
+    """One change of a requested or planned path speed, as data.
+
+    ``what``: "sd0", "sdf", "sd0 and sdf" (then ``old``/``new`` are pairs) or "cruise"; ``old``, ``new`` [1/s];
+    ``cause``: what forced it ("sd_max", "KLC (5.7)", "no torque-feasible acceleration (5.8)", a (5.11)/(5.13)
+    shape failure, "raised back", "free-boundary tuning (5.25)", "joint speed between the KLC knots (5.5)",
+    "dense guarantee"); ``message``: the same as one line of text."""
+
+    what: str
+    old: float | tuple
+    new: float | tuple
+    cause: str
+    message: str
+
+
+def _note(events: list, what, old, new, cause, message):
+    """Append the :class:`Lowering` (speeds as floats, pairs as tuples of floats) to ``events``."""
+    num = lambda x: tuple(float(y) for y in x) if isinstance(x, tuple) else float(x)  # noqa: E731
+    events.append(Lowering(what, num(old), num(new), cause, message))
+
+
+@dataclass(frozen=True)
+class PlanReport:
+    """How a :class:`TVPPlan` was found: the counters of Table 5.2 and every lowering, as data.
+
+    dynamics_evaluations : DT count (all of them, the dense guarantee included); ``extra_dynamics_evaluations``
+        the part spent by the dense guarantee.
+    jacobian_evaluations : tangent evaluations at the KLC knots (JT of Table 5.2: one Jacobian each for a
+        Cartesian path, (5.3)); ``path_evaluations`` all path evaluations (knots, switching points, guarantee).
+    lowerings : (:class:`Lowering`, ...) in the order they happened.
+    region : the admissible-region type (Figure 5.4) of the final boundary states; tuning : which rescaling
+        (5.2.2) was applied.
+    verified : whether the dense guarantee ran (``PlannerMode.GUARANTEED``); verify_torque_ratio : the worst
+        torque ratio max |τ_i|/τ_limit,i of its final check, including its estimate between samples (≤ 1.004
+        when accepted; nan in THESIS mode); verify_speed_ratio : its bound of max |q̇_i|/q̇_max,i (≤ 1 + 1e-12).
+    """
+
+    dynamics_evaluations: int
+    extra_dynamics_evaluations: int
+    jacobian_evaluations: int
+    path_evaluations: int
+    lowerings: tuple
+    region: RegionType
+    tuning: TuningCase
+    verified: bool
+    verify_torque_ratio: float
+    verify_speed_ratio: float
+
+
+def _from_report(name, doc):
+    return property(lambda self: getattr(self.report, name), doc=doc)
+
+
 @dataclass(frozen=True, eq=False)
 class TVPPlan:
-    """A planned TVP s(t) on s ∈ [0, 1]. Times [s], path speed ṡ [1/s], path acceleration s̈ [1/s²].
+    """A planned TVP s(t) on s ∈ [0, 1] (the time law). Times [s], path speed ṡ [1/s], path acceleration s̈ [1/s²].
 
     Attributes
     ----------
@@ -110,22 +163,14 @@ class TVPPlan:
     sd0, sdf : boundary path speeds as achieved (≤ the requested ones).
     sd0_requested, sdf_requested : as asked.
     sd_cruise : cruise speed v; sdd_start, sdd_end : ramp accelerations a_1, a_2.
-    lowered : human-readable reasons for every lowering of a boundary speed.
-    region : the admissible-region type (Figure 5.4) of the final boundary states.
-    tuning : which rescaling (5.2.2) was applied.
-    dynamics_evaluations : DT count (all of them, verify included); ``extra_dynamics_evaluations`` the
-        part spent by ``verify``.
-    jacobian_evaluations : tangent evaluations at the KLC knots (JT of Table 5.2: one Jacobian each for a
-        Cartesian path, (5.3)); ``path_evaluations`` all path evaluations (knots, switching points, verify).
     klc : the kinematic limit curve the plan used.
     tau_limit : (dof,) torque limit used [N·m] (torque_scale × robot tau_max); qd_limit (dof,) [rad/s].
     checkpoint_s : (K,) s of boundaries and switching points (a switching point appears once per
         adjoining acceleration); checkpoint_sd, checkpoint_sdd (K,); checkpoint_torque (K, dof) [N·m]
         from the computed dynamic terms (5.20)/(5.21).
-    verified : whether the dense guarantee ran (``PlannerMode.GUARANTEED``); verify_torque_ratio : the
-        worst torque ratio max |τ_i|/τ_limit,i of its final check, including its estimate between samples
-        (≤ 1.004 when accepted; nan in THESIS mode); verify_speed_ratio : its bound of max |q̇_i|/q̇_max,i
-        between and at the samples (≤ 1 + 1e-12).
+    report : :class:`PlanReport` — counters, lowering events, region, tuning case, the guarantee's ratios; also
+        readable as attributes of the plan (``plan.lowered`` the lowering messages, ``plan.region``,
+        ``plan.tuning``, ``plan.dynamics_evaluations``, ``plan.verify_torque_ratio``, ...).
     """
 
     duration: float
@@ -141,13 +186,6 @@ class TVPPlan:
     sd_cruise: float
     sdd_start: float
     sdd_end: float
-    lowered: tuple
-    region: RegionType
-    tuning: TuningCase
-    dynamics_evaluations: int
-    extra_dynamics_evaluations: int
-    jacobian_evaluations: int
-    path_evaluations: int
     klc: KinematicLimitCurve
     tau_limit: np.ndarray
     qd_limit: np.ndarray
@@ -155,9 +193,19 @@ class TVPPlan:
     checkpoint_sd: np.ndarray
     checkpoint_sdd: np.ndarray
     checkpoint_torque: np.ndarray
-    verified: bool = False
-    verify_torque_ratio: float = float("nan")
-    verify_speed_ratio: float = float("nan")
+    report: PlanReport
+
+    lowered = property(lambda self: tuple(e.message for e in self.report.lowerings),
+                       doc="human-readable reasons for every lowering (the messages of report.lowerings)")
+    region = _from_report("region", "report.region")
+    tuning = _from_report("tuning", "report.tuning")
+    dynamics_evaluations = _from_report("dynamics_evaluations", "report.dynamics_evaluations")
+    extra_dynamics_evaluations = _from_report("extra_dynamics_evaluations", "report.extra_dynamics_evaluations")
+    jacobian_evaluations = _from_report("jacobian_evaluations", "report.jacobian_evaluations")
+    path_evaluations = _from_report("path_evaluations", "report.path_evaluations")
+    verified = _from_report("verified", "report.verified")
+    verify_torque_ratio = _from_report("verify_torque_ratio", "report.verify_torque_ratio")
+    verify_speed_ratio = _from_report("verify_speed_ratio", "report.verify_speed_ratio")
 
     @property
     def phase_times(self) -> tuple[float, float, float]:
@@ -220,17 +268,6 @@ class _Shape:
 class _Fail:
     side: int  # 0: lower sd0, 1: lower sdf
     reason: str
-
-
-_GRIDS: dict = {}
-
-
-def _even_grid(n):
-    """np.linspace(0, 1, n), read-only and built once per n."""
-    g = _GRIDS.get(n)
-    if g is None:
-        g = _GRIDS[n] = np.linspace(0.0, 1.0, n)  # writable (a kernel input), never written
-    return g
 
 
 def _check_scalar(name, value, lo=0.0, inclusive=True):
@@ -318,14 +355,15 @@ def _short(x, n=60):
 
 # ----------------------------------------------------------------------------------------- planner
 class _Planner:
+    """One plan's state: the boundary DTs, the KLC on the switching-point grid, the ramp caps; the shape
+    (5.9)–(5.13) and the boundary-speed lowering loop (grid and friction coefficients from the TVPPlanner)."""
+
     def __init__(self, robot, path, tau, qd, klc: KinematicLimitCurve, dyn0: PathDynamics, dyn1: PathDynamics, ev,
-                 sd_max=math.inf):
+                 sd_max, grid, fric):
         self.robot, self.path, self.tau, self.qd = robot, path, tau, qd
         self.sd_max = float(sd_max)  # the scalar path-speed cap (the limit curve is min(KLC, sd_max))
         self.klc, self.dyn0, self.dyn1 = klc, dyn0, dyn1
-        nk = len(klc.knots)
-        n = max(nk - 1, 1) * _GRID_PER_INTERVAL + 1
-        xs = _even_grid(n)
+        xs = grid
         if not klc.knots.tolist() == xs[:: _GRID_PER_INTERVAL].tolist():  # uneven knots: put them on the grid
             xs = np.unique(np.concatenate([xs, klc.knots]))
         self.xs = xs
@@ -336,7 +374,7 @@ class _Planner:
         self._tab[0] = (dyn0.m, dyn0.b, dyn0.d, dyn0.e, dyn0.g, dyn0.dq_ds)
         self._tab[3] = (dyn1.m, dyn1.b, dyn1.d, dyn1.e, dyn1.g, dyn1.dq_ds)
         self._bterms = self._tab[0::3, :4].copy()  # (2, 4, dof): m, b, d, e at s = 0 and 1
-        self._fric = _friction(ev)
+        self._fric = fric
         self.cap = [None, None]
 
     def table(self, dA, dC):
@@ -436,8 +474,9 @@ class _Planner:
             if not new > cur * (1.0 + 1e-9):
                 continue  # no report of a no-op
             name = "sd0" if side == 0 else "sdf"
-            lowered.append(f"{name} raised back from {cur:.9g} to {new:.9g} 1/s (bisection towards the {top:.9g} 1/s "
-                           f"that entered the (5.11)/(5.13) lowering, as far as a TVP exists)")
+            _note(lowered, name, cur, new, "raised back",
+                  f"{name} raised back from {cur:.9g} to {new:.9g} 1/s (bisection towards the {top:.9g} 1/s "
+                  f"that entered the (5.11)/(5.13) lowering, as far as a TVP exists)")
             if side == 0:
                 sd0 = new
             else:
@@ -477,7 +516,8 @@ class _Planner:
                 new0, newf = a * sd0, a * sdf
                 if not self._progress((sd0, sdf), (new0, newf)):
                     break
-                lowered.append(f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {new0:.9g}, {newf:.9g} 1/s: {res.reason}")
+                _note(lowered, "sd0 and sdf", (sd0, sdf), (new0, newf), res.reason,
+                      f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {new0:.9g}, {newf:.9g} 1/s: {res.reason}")
                 sd0, sdf = self._raise_back(new0, newf, req0, reqf, lowered)
                 continue
             cur = sd0 if side == 0 else sdf
@@ -506,7 +546,7 @@ class _Planner:
             new = a
             if not self._progress((cur,), (new,)):
                 break  # no progress (the failure moved to where the sides meet): to the joint lowering below
-            lowered.append(f"{name} lowered from {cur:.9g} to {new:.9g} 1/s: {res.reason}")
+            _note(lowered, name, cur, new, res.reason, f"{name} lowered from {cur:.9g} to {new:.9g} 1/s: {res.reason}")
             if side == 0:
                 sd0 = new
             else:
@@ -524,10 +564,198 @@ class _Planner:
         for _ in range(50):
             mid = 0.5 * (a + b)
             a, b = (mid, b) if self._exists(mid * sd0, mid * sdf) else (a, mid)
-        lowered.append(f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {a * sd0:.9g}, {a * sdf:.9g} 1/s: {res.reason} "
-                       f"(lowering one side at a time did not converge)")
+        _note(lowered, "sd0 and sdf", (sd0, sdf), (a * sd0, a * sdf), res.reason,
+              f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {a * sd0:.9g}, {a * sdf:.9g} 1/s: {res.reason} "
+              f"(lowering one side at a time did not converge)")
         sd0, sdf = self._raise_back(a * sd0, a * sdf, req0, reqf, lowered)
         return self.shape(sd0, sdf), sd0, sdf
+
+
+class TVPPlanner:
+    """The online TVP planner of Section 5.2 for one robot and one set of options: owns the dynamics
+    evaluator, the friction coefficients of the kernels and the switching-point grids, so a sequence of
+    segments is planned without rebuilding them (:meth:`plan`). :func:`plan_segment` is the one-call form.
+
+    Options (keywords, as :func:`plan_segment`): torque_scale, klc_knots, mode, verify, tuning, predict_ramps,
+    interior_check, boundary_slopes, sd_max. Bad options raise PlanningError naming them. ``evaluator``: a
+    :class:`DynamicsEvaluator` of ``robot`` to use (default: a new one); like the robot, not to be shared
+    between threads.
+    """
+
+    def __init__(self, robot, *, torque_scale: float = 1.0, klc_knots: int | CurvatureKnots = 5,
+                 mode: PlannerMode | None = None, verify: bool | None = None, tuning: TuningMode = TuningMode.SEQUENTIAL,
+                 predict_ramps: bool = True, interior_check: bool = True, boundary_slopes: bool = False,
+                 sd_max: float = math.inf, evaluator: DynamicsEvaluator | None = None):
+        _check_robot(robot)
+        ts = _check_scalar("torque_scale", torque_scale, 0.0, inclusive=False)
+        vmax = _speed_cap(sd_max)
+        if ts > 1.0:
+            raise PlanningError(f"torque_scale must be in (0, 1], got {torque_scale}")
+        if not isinstance(tuning, TuningMode):
+            raise PlanningError(f"tuning must be a TuningMode, got {tuning!r}")
+        if not isinstance(predict_ramps, (bool, np.bool_)):
+            raise PlanningError(f"predict_ramps must be True or False, got {predict_ramps!r}")
+        if not isinstance(boundary_slopes, (bool, np.bool_)):
+            raise PlanningError(f"boundary_slopes must be True or False, got {boundary_slopes!r}")
+        if boundary_slopes and not predict_ramps:
+            raise PlanningError("boundary_slopes=True refines predict_ramps; it needs predict_ramps=True")
+        if not isinstance(interior_check, (bool, np.bool_)):
+            raise PlanningError(f"interior_check must be True or False, got {interior_check!r}")
+        if verify is not None and not isinstance(verify, (bool, np.bool_)):
+            raise PlanningError(f"verify must be True or False, got {verify!r}")
+        if mode is not None and not isinstance(mode, PlannerMode):
+            raise PlanningError(f"mode must be a PlannerMode, got {mode!r}")
+        if mode is not None and verify is not None and (mode is PlannerMode.GUARANTEED) != bool(verify):
+            raise PlanningError(f"mode={mode} and verify={verify} contradict each other; give one of them")
+        guarantee = bool(verify) if verify is not None else mode is not PlannerMode.THESIS
+        tau = ts * np.asarray(robot.limits.tau_max, dtype=float)
+        qd = np.array(robot.limits.qd_max, dtype=float)  # a writable copy (kernel input)
+        for name, arr in (("tau_max", tau), ("qd_max", qd)):
+            if not _core.finite_positive(arr):
+                raise PlanningError(f"robot {robot.name}: limits.{name} must be finite and > 0, got {arr}")
+        self.robot, self.tau, self.qd = robot, tau, qd
+        self.klc_knots, self.tuning, self.predict_ramps, self.interior_check = klc_knots, tuning, predict_ramps, interior_check
+        self.boundary_slopes, self.guarantee, self.sd_max = boundary_slopes, guarantee, vmax
+        if evaluator is _SHARED:  # plan_segment: the robot's evaluator of dynamics.evaluator_for
+            evaluator = evaluator_for(robot)
+        elif evaluator is not None and getattr(evaluator, "robot", None) is not robot:
+            raise PlanningError("TVPPlanner: evaluator must be a DynamicsEvaluator of this robot")
+        self.evaluator = evaluator if evaluator is not None else DynamicsEvaluator(robot)
+        self._fric = _friction(self.evaluator)
+        self._grids: dict = {}
+
+    def _grid(self, nk):
+        """The switching-point grid of even KLC knots (np.linspace, _GRID_PER_INTERVAL per interval), built once."""
+        g = self._grids.get(nk)
+        if g is None:
+            g = self._grids[nk] = np.linspace(0.0, 1.0, max(nk - 1, 1) * _GRID_PER_INTERVAL + 1)  # kernel input
+        return g
+
+    def plan(self, path, sd0: float = 0.0, sdf: float = 0.0) -> TVPPlan:
+        """The TVP along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s] (see :func:`plan_segment`)."""
+        sd0 = _boundary_speed("sd0", sd0)
+        sdf = _boundary_speed("sdf", sdf)
+        robot, tau, qd, klc_knots, vmax = self.robot, self.tau, self.qd, self.klc_knots, self.sd_max
+        tuning_mode, predict_ramps, interior_check = self.tuning, self.predict_ramps, self.interior_check
+        boundary_slopes, guarantee = self.boundary_slopes, self.guarantee
+        if not isinstance(path, _Segment):
+            if not callable(getattr(path, "evaluate", None)):
+                raise PlanningError(f"plan_segment: path must have dof and evaluate(s) -> (q, f', f''), got "
+                                    f"{type(path).__name__}")
+            path = _CheckedPath(path)  # a user path: every evaluate checked (shapes, finite), PathError naming it
+        if getattr(path, "dof", None) != robot.dof:
+            raise PlanningError(f"path has dof {getattr(path, 'dof', None)}, robot {robot.name} has {robot.dof}")
+
+        klc, samples = build_klc(path, qd, klc_knots)
+        ev = self.evaluator
+        ev.count = 0
+        q0, dq0, ddq0 = samples[0.0]
+        q1, dq1, ddq1 = samples[1.0]
+        dyn0 = ev.at(np.float64(0.0), q0, dq0, ddq0)  # one DT each (the single-point arithmetic equals the batch's)
+        dyn1 = ev.at(np.float64(1.0), q1, dq1, ddq1)
+        for dy, where, rest in ((dyn0, "segment start", sd0 == 0.0), (dyn1, "segment end", sdf == 0.0)):
+            if not _core.state_feasible(dy.m, dy.b, dy.d, dy.e, dy.g, tau, rest):  # compiled screen of the same test
+                check_state_feasible(dy, tau, where, at_rest=rest)  # raises with its message
+                raise AssertionError("state_feasible disagrees with check_state_feasible")  # pragma: no cover
+        n_slope = 0
+        if boundary_slopes:  # 2 more DT: the slopes of the terms at the boundaries (see _SlopePredictor)
+            dyn0h, dyn1h = _dyn_at(ev, path, [_SLOPE_STEP, 1.0 - _SLOPE_STEP])
+            n_slope = 2
+
+        pl = _Planner(robot, path, tau, qd, klc, dyn0, dyn1, ev, vmax, self._grid(len(klc.knots)), self._fric)
+        lowered: list[Lowering] = []
+        req0, reqf = sd0, sdf
+        for which, name in ((0, "sd0"), (1, "sdf")):
+            val = sd0 if which == 0 else sdf
+            kl = float(klc.values[0] if which == 0 else klc.values[-1])
+            if val > vmax:
+                _note(lowered, name, val, vmax, "sd_max", f"{name} lowered from {val:.9g} to sd_max {vmax:.9g} 1/s")
+                val = vmax
+            if val > kl:
+                _note(lowered, name, val, kl, "KLC (5.7)", f"{name} lowered from {val:.9g} to the KLC {kl:.9g} 1/s (5.7)")
+                val = kl
+            new = pl.feasible_speed(which, val)
+            if new < val:
+                _note(lowered, name, val, new, "no torque-feasible acceleration (5.8)",
+                      f"{name} lowered from {val:.9g} to {new:.9g} 1/s: no torque-feasible acceleration (5.8)")
+                val = new
+            if which == 0:
+                sd0 = val
+            else:
+                sdf = val
+
+        sh, sd0, sdf = pl.initial(sd0, sdf, lowered)
+        if predict_ramps:  # beyond the seed: see _Planner.predict_ramps
+            if boundary_slopes:
+                pred2 = _SlopePredictor(dyn0, dyn0h, dyn1h, dyn1, ev)
+                alt = pl.predict_ramps_along(sh, sd0, sdf, pred2)
+                better = alt is not sh and _predicted_duration(alt, pl, tau, pred2) < _predicted_duration(sh, pl, tau, pred2)
+            else:
+                code, new, caps = _core.predict_caps(float(sd0), float(sdf), _shape_array(sh), pl._bterms, tau, pl.xs, pl.k2,
+                                                     pl._k2s, pl._nslack, klc._k, klc._c, klc._cr, BERNSTEIN, pl.sd_max)
+                if code == 3:
+                    _raise_no_scale(sh)
+                if code == 4:
+                    _phase_times(_Shape(*new.tolist(), sh.region))  # raises: a degenerate predicted plan
+                better = code == 1
+                if better:
+                    a1, a2, v, x_a, x_c, kind = new.tolist()
+                    alt = _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
+                    pl.cap = [None if c != c else c for c in caps[:2].tolist()]
+            if better:
+                sh = alt
+            else:
+                pl.cap = [None, None]
+        region = sh.region
+
+        # dynamics at the switching points, once each (5.20)
+        if tuning_mode is TuningMode.SIMULTANEOUS:
+            x_a, x_c = sh.x_a, sh.x_c
+            pts = [x_a] if x_c <= x_a else [x_a, x_c]
+            dsw = _dyn_at(ev, path, pts)
+            dA, dC = dsw[0], dsw[-1]
+            path_evals = klc.path_evaluations + len(pts) + n_slope
+            table = pl.table(dA, dC)
+            sh, tuning, sd0, sdf = _tune_fast(sh, table, tau, lowered, interior_check)
+        else:
+            sh, tuning, sd0, sdf, dA, dC, n_sw, table = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered,
+                                                                         interior_check)
+            path_evals = klc.path_evaluations + n_sw + n_slope
+        if tuning is TuningCase.FREE_BOUNDARY:  # the region (5.12) of the rescaled boundary states
+            ok, kind, _, _ = _core.admissible(sd0 * sd0, sdf * sdf, *_ordered_bounds(pl, sd0, sdf))
+            region = _REGIONS[int(kind)] if ok else region
+
+        if interior_check:  # e = G + Coulomb beyond the limit inside, not carried by the motion (no DT)
+            if table.static:  # the compiled screen of the final tuning saw |e| beyond a limit somewhere
+                _check_interior_static(table, sh, tau)
+
+        extra_dt = 0
+        vratio = float("nan")
+        sh = _consistent_ends(sh)
+        sh = _knot_speed_bound(sh, samples.get("knots"), table, dA, dC, tau, qd, lowered)
+        vspeed = float("nan")
+        if guarantee:
+            _phase_times(sh)  # a degenerate thesis plan (zero speed over a finite distance) raises here
+            before = ev.count
+            sh, vratio, vspeed, n_path = _guarantee(sh, ev, path, tau, qd)
+            extra_dt = ev.count - before
+            path_evals += n_path
+            for old, new, name in ((sd0, sh.sd0, "sd0"), (sdf, sh.sdf, "sdf")):
+                if new < old:
+                    _note(lowered, name, old, new, "dense guarantee",
+                          f"{name} lowered from {old:.9g} to {new:.9g} 1/s by the dense guarantee")
+            sd0, sdf = sh.sd0, sh.sdf
+
+        return _assemble(sh, table, tau, qd, klc, lowered, region, tuning, ev.count, extra_dt,
+                         klc.path_evaluations, path_evals, req0, reqf, guarantee, vratio, vspeed)
+
+
+_SHARED = object()  # TVPPlanner(evaluator=_SHARED): the per-robot evaluator plan_segment uses (50 µs to build)
+
+
+def _check_robot(robot):
+    if not all(hasattr(robot, a) for a in ("limits", "dof", "model", "drive")):  # what the planner reads
+        raise PlanningError(f"plan_segment: robot must be a pitom Robot (load_robot(...)), got {type(robot).__name__}")
 
 
 def plan_segment(
@@ -581,144 +809,13 @@ def plan_segment(
         raise PlanningError(f"plan_segment: unknown keyword argument(s) {', '.join(sorted(unknown))} (allowed: "
                             "torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, "
                             "boundary_slopes, sd_max)")
-    if not all(hasattr(robot, a) for a in ("limits", "dof", "model", "drive")):  # what the planner reads
-        raise PlanningError(f"plan_segment: robot must be a pitom Robot (load_robot(...)), got {type(robot).__name__}")
+    _check_robot(robot)
     sd0 = _boundary_speed("sd0", sd0)
     sdf = _boundary_speed("sdf", sdf)
-    ts = _check_scalar("torque_scale", torque_scale, 0.0, inclusive=False)
-    vmax = _speed_cap(sd_max)
-    if ts > 1.0:
-        raise PlanningError(f"torque_scale must be in (0, 1], got {torque_scale}")
-    if not isinstance(tuning, TuningMode):
-        raise PlanningError(f"tuning must be a TuningMode, got {tuning!r}")
-    tuning_mode = tuning
-    if not isinstance(predict_ramps, (bool, np.bool_)):
-        raise PlanningError(f"predict_ramps must be True or False, got {predict_ramps!r}")
-    if not isinstance(boundary_slopes, (bool, np.bool_)):
-        raise PlanningError(f"boundary_slopes must be True or False, got {boundary_slopes!r}")
-    if boundary_slopes and not predict_ramps:
-        raise PlanningError("boundary_slopes=True refines predict_ramps; it needs predict_ramps=True")
-    if not isinstance(interior_check, (bool, np.bool_)):
-        raise PlanningError(f"interior_check must be True or False, got {interior_check!r}")
-    if verify is not None and not isinstance(verify, (bool, np.bool_)):
-        raise PlanningError(f"verify must be True or False, got {verify!r}")
-    if mode is not None and not isinstance(mode, PlannerMode):
-        raise PlanningError(f"mode must be a PlannerMode, got {mode!r}")
-    if mode is not None and verify is not None and (mode is PlannerMode.GUARANTEED) != bool(verify):
-        raise PlanningError(f"mode={mode} and verify={verify} contradict each other; give one of them")
-    guarantee = bool(verify) if verify is not None else mode is not PlannerMode.THESIS
-    if not isinstance(path, _Segment):
-        if not callable(getattr(path, "evaluate", None)):
-            raise PlanningError(f"plan_segment: path must have dof and evaluate(s) -> (q, f', f''), got "
-                                f"{type(path).__name__}")
-        path = _CheckedPath(path)  # a user path: every evaluate checked (shapes, finite), PathError naming it
-    if getattr(path, "dof", None) != robot.dof:
-        raise PlanningError(f"path has dof {getattr(path, 'dof', None)}, robot {robot.name} has {robot.dof}")
-    tau = ts * np.asarray(robot.limits.tau_max, dtype=float)
-    qd = np.array(robot.limits.qd_max, dtype=float)  # a writable copy (kernel input)
-    for name, arr in (("tau_max", tau), ("qd_max", qd)):
-        if not _core.finite_positive(arr):
-            raise PlanningError(f"robot {robot.name}: limits.{name} must be finite and > 0, got {arr}")
-
-    klc, samples = build_klc(path, qd, klc_knots)
-    ev = evaluator_for(robot)
-    q0, dq0, ddq0 = samples[0.0]
-    q1, dq1, ddq1 = samples[1.0]
-    dyn0 = ev.at(np.float64(0.0), q0, dq0, ddq0)  # one DT each (the single-point arithmetic equals the batch's)
-    dyn1 = ev.at(np.float64(1.0), q1, dq1, ddq1)
-    for dy, where, rest in ((dyn0, "segment start", sd0 == 0.0), (dyn1, "segment end", sdf == 0.0)):
-        if not _core.state_feasible(dy.m, dy.b, dy.d, dy.e, dy.g, tau, rest):  # compiled screen of the same test
-            check_state_feasible(dy, tau, where, at_rest=rest)  # raises with its message
-            raise AssertionError("state_feasible disagrees with check_state_feasible")  # pragma: no cover
-    n_slope = 0
-    if boundary_slopes:  # 2 more DT: the slopes of the terms at the boundaries (see _SlopePredictor)
-        dyn0h, dyn1h = _dyn_at(ev, path, [_SLOPE_STEP, 1.0 - _SLOPE_STEP])
-        n_slope = 2
-
-    pl = _Planner(robot, path, tau, qd, klc, dyn0, dyn1, ev, vmax)
-    lowered: list[str] = []
-    req0, reqf = sd0, sdf
-    for which, name in ((0, "sd0"), (1, "sdf")):
-        val = sd0 if which == 0 else sdf
-        kl = float(klc.values[0] if which == 0 else klc.values[-1])
-        if val > vmax:
-            lowered.append(f"{name} lowered from {val:.9g} to sd_max {vmax:.9g} 1/s")
-            val = vmax
-        if val > kl:
-            lowered.append(f"{name} lowered from {val:.9g} to the KLC {kl:.9g} 1/s (5.7)")
-            val = kl
-        new = pl.feasible_speed(which, val)
-        if new < val:
-            lowered.append(f"{name} lowered from {val:.9g} to {new:.9g} 1/s: no torque-feasible acceleration (5.8)")
-            val = new
-        if which == 0:
-            sd0 = val
-        else:
-            sdf = val
-
-    sh, sd0, sdf = pl.initial(sd0, sdf, lowered)
-    if predict_ramps:  # beyond the seed: see _Planner.predict_ramps
-        if boundary_slopes:
-            pred2 = _SlopePredictor(dyn0, dyn0h, dyn1h, dyn1, ev)
-            alt = pl.predict_ramps_along(sh, sd0, sdf, pred2)
-            better = alt is not sh and _predicted_duration(alt, pl, tau, pred2) < _predicted_duration(sh, pl, tau, pred2)
-        else:
-            code, new, caps = _core.predict_caps(float(sd0), float(sdf), _shape_array(sh), pl._bterms, tau, pl.xs, pl.k2,
-                                                 pl._k2s, pl._nslack, klc._k, klc._c, klc._cr, BERNSTEIN, pl.sd_max)
-            if code == 3:
-                _raise_no_scale(sh)
-            if code == 4:
-                _phase_times(_Shape(*new.tolist(), sh.region))  # raises: a degenerate predicted plan
-            better = code == 1
-            if better:
-                a1, a2, v, x_a, x_c, kind = new.tolist()
-                alt = _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
-                pl.cap = [None if c != c else c for c in caps[:2].tolist()]
-        if better:
-            sh = alt
-        else:
-            pl.cap = [None, None]
-    region = sh.region
-
-    # dynamics at the switching points, once each (5.20)
-    if tuning_mode is TuningMode.SIMULTANEOUS:
-        x_a, x_c = sh.x_a, sh.x_c
-        pts = [x_a] if x_c <= x_a else [x_a, x_c]
-        dsw = _dyn_at(ev, path, pts)
-        dA, dC = dsw[0], dsw[-1]
-        path_evals = klc.path_evaluations + len(pts) + n_slope
-        table = pl.table(dA, dC)
-        sh, tuning, sd0, sdf = _tune_fast(sh, table, tau, lowered, interior_check)
-    else:
-        sh, tuning, sd0, sdf, dA, dC, n_sw, table = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered,
-                                                                     interior_check)
-        path_evals = klc.path_evaluations + n_sw + n_slope
-    if tuning is TuningCase.FREE_BOUNDARY:  # the region (5.12) of the rescaled boundary states
-        ok, kind, _, _ = _core.admissible(sd0 * sd0, sdf * sdf, *_ordered_bounds(pl, sd0, sdf))
-        region = _REGIONS[int(kind)] if ok else region
-
-    if interior_check:  # e = G + Coulomb beyond the limit inside, not carried by the motion (no DT)
-        if table.static:  # the compiled screen of the final tuning saw |e| beyond a limit somewhere
-            _check_interior_static(table, sh, tau)
-
-    extra_dt = 0
-    vratio = float("nan")
-    sh = _consistent_ends(sh)
-    sh = _knot_speed_bound(sh, samples.get("knots"), table, dA, dC, tau, qd, lowered)
-    vspeed = float("nan")
-    if guarantee:
-        _phase_times(sh)  # a degenerate thesis plan (zero speed over a finite distance) raises here
-        before = ev.count
-        sh, vratio, vspeed, n_path = _guarantee(sh, ev, path, tau, qd)
-        extra_dt = ev.count - before
-        path_evals += n_path
-        for old, new, name in ((sd0, sh.sd0, "sd0"), (sdf, sh.sdf, "sdf")):
-            if new < old:
-                lowered.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s by the dense guarantee")
-        sd0, sdf = sh.sd0, sh.sdf
-
-    return _assemble(sh, table, tau, qd, klc, lowered, region, tuning, ev.count, extra_dt,
-                     klc.path_evaluations, path_evals, req0, reqf, guarantee, vratio, vspeed)
+    planner = TVPPlanner(robot, torque_scale=torque_scale, klc_knots=klc_knots, mode=mode, verify=verify, tuning=tuning,
+                         predict_ramps=predict_ramps, interior_check=interior_check, boundary_slopes=boundary_slopes,
+                         sd_max=sd_max, evaluator=_SHARED)
+    return planner.plan(path, sd0, sdf)
 
 
 _STATIC_GRID = np.linspace(0.0, 1.0, 65)[1:-1]  # interior s where _check_interior_static looks
@@ -811,8 +908,8 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
         )
     caseA = _CASES[code]
     if caseA is TuningCase.FREE_BOUNDARY and sd0 < sh.sd0:
-        lowered.append(f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, "
-                       f"lambda = {lam:.9g}")
+        _note(lowered, "sd0", sh.sd0, sd0, "free-boundary tuning (5.25)",
+              f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, lambda = {lam:.9g}")
     # the last ramp from w with the end's extreme acceleration (_core.last_ramp)
     x_c = None
     keep_c = False
@@ -958,17 +1055,15 @@ _CASES = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY] 
 _USE_ALL = np.arange(4)  # dyn-table rows of the 4-point predictor (0, s_a, s_c, 1); kernel inputs, never written
 _USE_FIRST = np.array([0, 1, 3])  # the 3-point predictor of the first switching point (0, s_a, 1)
 _USE_NONE = np.zeros(0, dtype=np.int64)
-_FRICTION: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
 def _friction(ev):
-    """(3, dof): r²f_v, r f_c(+), r f_c(−) of the evaluator, read through its friction_parts (5.4)."""
-    fr = _FRICTION.get(ev)
+    """(3, dof): r²f_v, r f_c(+), r f_c(−) of the evaluator, read through its friction_parts (5.4); kept on the
+    evaluator (``_planner_fric``) once computed."""
+    fr = getattr(ev, "_planner_fric", None)
     if fr is None:
         one = np.ones(ev.robot.dof)
         d, cp = ev.friction_parts(one)
         _, cn = ev.friction_parts(-one)
-        fr = _FRICTION[ev] = np.array([d, cp, cn], dtype=float)  # a kernel input, never written
+        fr = ev._planner_fric = np.array([d, cp, cn], dtype=float)  # a kernel input, never written
     return fr
 
 
@@ -1019,8 +1114,8 @@ def _tune_result(sh, code, out, lam, lowered):
     if case is TuningCase.FREE_BOUNDARY:
         for old, new, name in ((sh.sd0, out.sd0, "sd0"), (sh.sdf, out.sdf, "sdf")):
             if new < old:
-                lowered.append(f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25), "
-                               f"lambda = {lam:.9g}")
+                _note(lowered, name, old, new, "free-boundary tuning (5.25)",
+                      f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25), lambda = {lam:.9g}")
     return out, case, out.sd0, out.sdf
 
 
@@ -1070,11 +1165,11 @@ def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, 
     return _new_plan(dict(
         duration=float(t_f), t_a=float(t_a), t_c=float(t_c), t_f=float(t_f), s_a=float(sh.x_a), s_c=float(sh.x_c),
         sd0=float(sh.sd0), sdf=float(sh.sdf), sd0_requested=float(req0), sdf_requested=float(reqf),
-        sd_cruise=float(sh.v), sdd_start=float(a1), sdd_end=float(a2), lowered=tuple(lowered), region=region,
-        tuning=tuning, dynamics_evaluations=int(n_dt), extra_dynamics_evaluations=int(extra_dt),
-        jacobian_evaluations=int(n_jt), path_evaluations=int(n_path), klc=klc, tau_limit=frozen[4], qd_limit=frozen[5],
-        checkpoint_s=frozen[0], checkpoint_sd=frozen[1], checkpoint_sdd=frozen[2], checkpoint_torque=frozen[3],
-        verified=bool(verified), verify_torque_ratio=float(vratio), verify_speed_ratio=float(vspeed),
+        sd_cruise=float(sh.v), sdd_start=float(a1), sdd_end=float(a2), klc=klc, tau_limit=frozen[4],
+        qd_limit=frozen[5], checkpoint_s=frozen[0], checkpoint_sd=frozen[1], checkpoint_sdd=frozen[2],
+        checkpoint_torque=frozen[3],
+        report=PlanReport(int(n_dt), int(extra_dt), int(n_jt), int(n_path), tuple(lowered), region, tuning,
+                          bool(verified), float(vratio), float(vspeed)),
     ))
 
 
@@ -1150,8 +1245,9 @@ def _knot_speed_bound(sh: _Shape, knots, table, dA, dC, tau, qd, lowered):
         w = _core.largest_feasible_speed(A, Bc, C, al, be, tau, 1e-12 * v, w_cap)
         if w == w and w > 0.0:
             new = _dense.fixed_shape(shp, w)
-            lowered.append(f"cruise speed lowered from {v:.9g} to {w:.9g} 1/s: joint speed between the KLC knots "
-                           "(5.5), bounded by the Hermite of f'")
+            _note(lowered, "cruise", v, w, "joint speed between the KLC knots (5.5)",
+                  f"cruise speed lowered from {v:.9g} to {w:.9g} 1/s: joint speed between the KLC knots "
+                  "(5.5), bounded by the Hermite of f'")
     if new is None and lam_cap < 1.0:
         lam = _core.largest_feasible(P, Qc, R, tau, 1e-12, lam_cap)
         if not lam == lam:
@@ -1160,8 +1256,9 @@ def _knot_speed_bound(sh: _Shape, knots, table, dA, dC, tau, qd, lowered):
         new = _dense.free_shape(shp, lam)
         for name, old, nw in (("sd0", shp[0], new[0]), ("sdf", shp[1], new[1])):
             if nw < old:
-                lowered.append(f"{name} lowered from {old:.9g} to {nw:.9g} 1/s: joint speed between the KLC knots "
-                               f"(5.5), lambda = {lam:.9g}")
+                _note(lowered, name, old, nw, "joint speed between the KLC knots (5.5)",
+                      f"{name} lowered from {old:.9g} to {nw:.9g} 1/s: joint speed between the KLC knots "
+                      f"(5.5), lambda = {lam:.9g}")
     if new is None:
         return sh
     sd0, sdf, a1, a2, v, x_a, x_c = (float(x) for x in new)

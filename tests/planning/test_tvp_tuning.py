@@ -66,7 +66,9 @@ def test_free_boundary():
     assert sd0 == pytest.approx(1.0, rel=1e-12) and sdf == 0.0
     assert out.v == pytest.approx(1.0, rel=1e-12) and out.a2 == pytest.approx(-1.0, rel=1e-12)
     assert (out.x_a, out.x_c) == (0.0, 0.5)
-    assert any("sd0 lowered" in m and "lambda = 0.5" in m for m in lowered)
+    assert any("sd0 lowered" in m.message and "lambda = 0.5" in m.message for m in lowered)
+    assert [(e.what, e.old, e.new, e.cause) for e in lowered] == [("sd0", 2.0, pytest.approx(1.0, rel=1e-12),
+                                                                   "free-boundary tuning (5.25)")]
 
 
 def test_no_tuning_when_within_limits():
