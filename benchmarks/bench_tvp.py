@@ -27,7 +27,7 @@ import numpy as np
 
 import pitom
 from pitom.path import CartesianArc, CartesianLine, JointBezier, JointLine
-from pitom.planning import PlannerMode, TuningMode, performance_measures, plan_segment
+from pitom.planning import PlannerMode, TuningMode, TVPPlanner, performance_measures, plan_segment
 from pitom.planning.reference import toppra_reference
 
 
@@ -191,10 +191,13 @@ def study_puma(n_segments):
     for kind in ("line", "arc"):
         segs = puma_segments(robot, n_segments, kind=kind)
         print(f"== 2. puma560 Cartesian {kind}s ({len(segs)} segments, chord 0.1-0.3 m, zero boundary speeds)")
-        r = {k: [] for k in ("thesis", "guar", "topp", "ruckig", "dt", "dt_g", "jt", "ratio", "ratio_g")}
+        r = {k: [] for k in ("thesis", "reused", "guar", "topp", "ruckig", "dt", "dt_g", "jt", "ratio", "ratio_g")}
+        planner = TVPPlanner(robot, mode=PlannerMode.THESIS)  # the online form: one planner for all segments
         for p in segs:
             t, plan = _timed(lambda: plan_segment(robot, p, mode=PlannerMode.THESIS))
             r["thesis"].append(t)
+            t, _ = _timed(lambda: planner.plan(p))
+            r["reused"].append(t)
             t, guar = _timed(lambda: plan_segment(robot, p))
             r["guar"].append(t)
             t, _ = _timed(lambda: toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=0), reps=3)
@@ -208,11 +211,14 @@ def study_puma(n_segments):
             r["ratio_g"].append(guar.duration / ref3.duration)
         print(f"  THESIS mode: median {1e6 * med(r['thesis']):.0f} us per segment; DT max {max(r['dt'])}, JT max {max(r['jt'])}; "
               f"TOPP-RA/pitom {med(r['topp']) / med(r['thesis']):.1f}x")
+        print(f"  THESIS mode, one TVPPlanner reused: median {1e6 * med(r['reused']):.0f} us; TOPP-RA/pitom "
+              f"{med(r['topp']) / med(r['reused']):.1f}x")
         print(f"  default (GUARANTEED): median {1e6 * med(r['guar']):.0f} us per segment; DT median {med(r['dt_g']):.0f}, "
               f"max {max(r['dt_g'])}; TOPP-RA/pitom {med(r['topp']) / med(r['guar']):.1f}x")
         print(f"  TOPP-RA 100 grid points, 1 solve: median {1e6 * med(r['topp']):.0f} us")
         print(f"  Ruckig 6-DOF state-to-state: median {1e6 * med(r['ruckig']):.1f} us; thesis mode / Ruckig "
-              f"{med(r['thesis']) / med(r['ruckig']):.1f}x, default / Ruckig {med(r['guar']) / med(r['ruckig']):.1f}x")
+              f"{med(r['thesis']) / med(r['ruckig']):.1f}x (reused planner {med(r['reused']) / med(r['ruckig']):.1f}x), "
+              f"default / Ruckig {med(r['guar']) / med(r['ruckig']):.1f}x")
         print(f"  T/T_TOPP-RA(3 solves): thesis median {np.median(r['ratio']):.3f}, max {np.max(r['ratio']):.3f}; "
               f"default median {np.median(r['ratio_g']):.3f}, max {np.max(r['ratio_g']):.3f}")
         out[kind] = r

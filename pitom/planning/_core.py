@@ -205,7 +205,7 @@ def klc_many(knots, coef, s):
 
 @nb.njit(**_JIT)
 def klc_min_on(knots, coef, crit, a, b):
-    """KinematicLimitCurve.min_on: (min KLC on [a, b], its location)."""
+    """The cruise level of 5.2.1.3: (min KLC on [a, b], its location), exact from the ends and the critical points."""
     best_s, best = a, klc_at(knots, coef, a)
     vb = klc_at(knots, coef, b)
     if vb < best:
@@ -289,7 +289,8 @@ def ramp_excess(knots, coef, bern, a, b, u_a, slope, tol):
 
 @nb.njit(**_JIT)
 def klc_grid(xs, knots, coef):
-    """KLC² on the planner's switching-point grid xs, and the slack arrays k2 + slack, −slack of _Planner."""
+    """KLC² on the switching-point grid xs (the bracketing of 5.2.1.3), and the slack arrays k2 + slack, −slack
+    (slack = 1e-12 (1 + KLC²), the rounding allowance of the comparisons with the KLC)."""
     k2 = np.empty(xs.size)
     k2s = np.empty(xs.size)
     nsl = np.empty(xs.size)
@@ -309,8 +310,8 @@ def klc_grid(xs, knots, coef):
 
 @nb.njit(**_JIT)
 def klc_build(knots, values):
-    """KinematicLimitCurve.__init__: coefficients, critical points and the smallest value at the knots
-    and critical points with its location (the dip check)."""
+    """The KLC of 5.2.1.1: the not-a-knot cubic spline through ṡ_max (5.7) at the knots (coefficients), its
+    critical points and the smallest value at the knots and critical points with its location (the dip check)."""
     # the not-a-knot cubic spline through (knots, values): (4, K-1), highest power first (scipy's CubicSpline.c)
     n = knots.size
     h = np.empty(n - 1)
@@ -419,7 +420,7 @@ def bounds(m, b, d, e, tau, sd):
 
 @nb.njit(**_JIT)
 def boundary_bounds(bterms, which, tau, sd, cap):
-    """_Planner.bounds: (5.8) at boundary ``which`` of bterms (2, 4, dof), narrowed by the cap (nan = none)."""
+    """The boundary accelerations (5.8) at boundary ``which`` of bterms (2, 4, dof), narrowed by the cap (nan = none)."""
     t = bterms[which]
     lo, hi = bounds(t[0], t[1], t[2], t[3], tau, sd)
     if cap == cap:
@@ -432,7 +433,8 @@ def boundary_bounds(bterms, which, tau, sd, cap):
 
 @nb.njit(**_JIT)
 def feasible_speed(bterms, which, tau, sd, cap):
-    """_Planner.feasible_speed (bisection on (5.8) at the boundary; cap nan = none)."""
+    """The largest boundary speed ≤ sd at which (5.8) leaves a non-empty acceleration interval (bisection; cap
+    nan = none)."""
     lo, hi = boundary_bounds(bterms, which, tau, sd, cap)
     if lo <= hi:
         return sd
@@ -454,7 +456,8 @@ R_U11_L12, R_U11_L21, R_U11_L22, R_U12_L22, R_U21_L22, R_COLLAPSED, R_OTHER = 0,
 
 @nb.njit(**_JIT)
 def _bang_bang(u0, uf, a0, af, D, tol):
-    """dlc.bang_bang: (exists, x_switch, u_switch)."""
+    """A single-switch DLC_ij (5.9): the lines u = u_0 + 2a_0 x (5.10a) and u = u_f − 2a_f (D − x) (5.10b) meet in
+    [0, D] with u ≥ 0 (5.11): (exists, x_switch, u_switch)."""
     g0 = u0 - (uf - 2 * af * D)
     gD = (u0 + 2 * a0 * D) - uf
     scale = tol * (abs(u0) + abs(uf) + abs(a0 * D) + abs(af * D) + 1e-300)
@@ -474,7 +477,8 @@ def _bang_bang(u0, uf, a0, af, D, tol):
 
 @nb.njit(**_JIT)
 def admissible(u0, uf, a0max, a0min, afmin, afmax):
-    """dlc.admissible_region with D = 1: (ok, kind, upper (i, j, a0, af, x_sw, u_sw), lower (same)) as
+    """The admissible region (5.12) of Figure 5.4 with D = 1 (μDLC the highest existing DLC_ij (5.9)–(5.11), λDLC
+    the lowest): (ok, kind, upper (i, j, a0, af, x_sw, u_sw), lower (same)) as
     arrays; ok = False when (5.11) fails."""
     D = 1.0
     found = np.zeros((4, 7))  # i, j, a0, af, x_switch, u_switch, area
@@ -564,7 +568,7 @@ F_DLC, F_DLC_EQUAL, F_LAMBDA, F_ACC_START, F_BRAKE_START, F_BRAKE_END, F_ACC_END
 
 @nb.njit(**_JIT)
 def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
-    """_Planner.shape with (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1, the
+    """The initial trajectory (5.9)–(5.13), 5.2.1.3: (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1, the
     ramp caps caps[0:2] (nan = none) and the scalar speed cap caps[2] = sd_max (inf = none; sd0, sdf ≤ it).
     Returns (status, side, reason, kb, out), out = (a1, a2, v, x_a, x_c, kind).
 
@@ -716,7 +720,7 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
 
 @nb.njit(**_JIT)
 def interp_bounds(bterms, x, sd, tau):
-    """_Planner.interp_bounds: (5.8) at (x, ṡ) with m, b, d, e interpolated linearly between s = 0, 1."""
+    """(5.8) at (x, ṡ) with m, b, d, e interpolated linearly between s = 0, 1."""
     dof = tau.size
     t = np.empty((4, dof))
     w0, w1 = 1.0 - x, x
@@ -755,8 +759,9 @@ def _pop_max(x, end):
 
 @nb.njit(**_JIT)
 def largest_feasible(P, Q, R, tau, lo, hi):
-    """tvp._largest_feasible on rows (K, dof) with the limit tau (dof,) per column: the largest x in
-    [lo, hi] with −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. Candidates (roots of
+    """The free-boundary scale λ of (5.27): on rows τ = λ²P + λQ + R (K, dof), P = m s̈* + b ṡ*², Q = d ṡ*,
+    R = e* (5.25)–(5.26), with the limit tau (dof,) per column, the largest x in [lo, hi] with
+    −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. (Also the fixed-boundary cruise speed w of (5.24) when σ = w.) Candidates (roots of
     P x² + Q x + R = ±τ and lo, hi) are tried largest first, then, if none holds, stepped inward by 1e-10."""
     K, dof = P.shape
     c = np.empty(4 * K * dof + 2)
@@ -801,8 +806,10 @@ def largest_feasible(P, Q, R, tau, lo, hi):
 
 @nb.njit(**_JIT)
 def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
-    """tvp._largest_feasible_speed on rows (K, dof): the largest w in [lo, hi] with
-    −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row; nan if none."""
+    """The fixed-boundary cruise speed w of (5.22)–(5.24) on rows (K, dof): the largest w in [lo, hi] with
+    −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row (σ = w at a switching point, α = 0 at a boundary
+    whose speed is fixed, ρ-blends inside a ramp); nan if none. Exact: the candidates are the roots of the
+    quadratics in σ (or in w² for α = 0) and lo, hi, tried largest first."""
     K, dof = A.shape
     c = np.empty(6 * K * dof + 2)
     c[0], c[1] = hi, lo
@@ -1030,8 +1037,8 @@ def pred_rho(rev, base, a, b):
 
 @nb.njit(**_JIT)
 def interior_samples(sh, which, rev, base):
-    """tvp._interior_samples (without the predicted terms): s, ṡ² as planned, s̈ and the phase of each
-    sample (0 ramp 1, 1 cruise, 2 ramp 2) with its ρ; which = (ramp1, cruise, ramp2) flags."""
+    """The samples of the interior check inside the phases of the TVP (5.14): s, ṡ² as planned, s̈ and the phase
+    of each sample (0 ramp 1, 1 cruise, 2 ramp 2) with its ρ; which = (ramp1, cruise, ramp2) flags."""
     sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
     u0, uf, x2 = sd0 ** 2, sdf ** 2, 1.0 - x_c
     V = v * v
@@ -1068,7 +1075,7 @@ def interior_samples(sh, which, rev, base):
 
 @nb.njit(**_JIT)
 def free_rows(m, b, d, e, u, sdd):
-    """tvp._interior_free_rows: P = m s̈ + b ṡ², Q = d ṡ, R = e at the samples."""
+    """The free-boundary rows (5.27) at the interior samples: P = m s̈ + b ṡ², Q = d ṡ, R = e (scaled by λ², λ, 1)."""
     N, dof = m.shape
     P = np.empty((N, dof))
     Q = np.empty((N, dof))
@@ -1083,7 +1090,9 @@ def free_rows(m, b, d, e, u, sdd):
 
 @nb.njit(**_JIT)
 def fixed_rows(m, b, d, e, ph, rho, sh):
-    """tvp._interior_fixed_rows: (A, B, C, α, β) of τ = A w² + B σ + C, σ = sqrt(α w² + β)."""
+    """The fixed-boundary rows (5.23)/(5.24) at the interior samples, s_a and s_c kept: (A, B, C, α, β) of
+    τ = A w² + B σ + C, σ = sqrt(α w² + β) — on ramp 1 s̈ = (w² − ṡ_0²)/(2 s_a), ṡ² = ṡ_0²(1 − ρ) + ρ w²; on
+    ramp 2 s̈ = (ṡ_f² − w²)/(2(1 − s_c)), ṡ² = ṡ_f²(1 − ρ) + ρ w²; in the cruise ṡ = w, s̈ = 0."""
     N, dof = m.shape
     u0, uf, x_a, x2 = sh[0] ** 2, sh[1] ** 2, sh[5], 1.0 - sh[6]
     A = np.empty((N, dof))
@@ -1120,9 +1129,13 @@ def _pack3(a, b, c):
 
 @nb.njit(**_JIT)
 def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
-    """tvp._tune_rows. terms (4, ≥ 4, dof): m, b, d, e (, ...) of dyn0, dA, dC, dyn1; sh (7,) = sd0, sdf, a1, a2, v,
-    x_a, x_c; with ``interior`` the predicted rows (free P, Q, R; fixed A, B, C, α, β).
-    Returns (case, out shape (7,), λ)."""
+    """The tuning of Section 5.2.2 at the switching points: the torque (5.20)/(5.21) τ = m s̈ + b ṡ² + d ṡ + e of
+    every row (boundaries, both sides of s_a and s_c), and if a limit is exceeded the rescaling with fixed
+    boundary speeds (5.22)–(5.24), γ = e* − m*ṡ_0²/(2(s* − s_0)) re-derived: the largest cruise speed w with
+    s_a, s_c kept (:func:`largest_feasible_speed`), else free boundary speeds (5.25)–(5.27): ṡ → λṡ, s̈ → λ²s̈,
+    the largest λ (:func:`largest_feasible`). terms (4, ≥ 4, dof): m, b, d, e (, ...) of dyn0, dA, dC, dyn1;
+    sh (7,) = sd0, sdf, a1, a2, v, x_a, x_c; with ``interior`` the predicted rows inside the phases (free P, Q,
+    R; fixed A, B, C, α, β) in the same two families. Returns (case, out shape (7,), λ)."""
     dof = tau.size
     interior = fP.shape[0] > 0  # predicted rows given (never empty when a predictor runs)
     sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
@@ -1220,9 +1233,9 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
     """The tuning on the dyn table tab (4, 6, dof) of 0, s_a, s_c, 1 (one compiled function for both steps,
     so that the predictor and the solves are compiled once).
 
-    step 0: tvp._tune — with a predictor on the rows ``use`` (empty: none) the predicted interior rows of
+    step 0: the tuning (5.20)–(5.27) of :func:`tune_rows` — with a predictor on the rows ``use`` (empty: none) the predicted interior rows of
     every phase are constrained too; if no rescaling meets them, the exact rows alone decide. Also the
-    screen of tvp._check_interior_static with the same predictor on sgrid (False without one).
+    screen of the interior gravity check (tvp._check_interior_static) with the same predictor on sgrid (False without one).
     Returns (case, shape (7,), λ, static).
 
     step 1: step 1 of tvp._tune_sequential — the torque at s_a (row 1) with the first ramp and the
@@ -1237,7 +1250,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
         u0 = sd0 ** 2
         cruise0 = x_c > x_a
         dA, d0 = tab[1], tab[0]
-        worst = -np.inf  # tvp._worst of the two rows at s_a
+        worst = -np.inf  # the worst torque ratio (5.20) of the two rows at s_a
         for r in range(2):
             sdd_r = a1 if r == 0 else (0.0 if cruise0 else a2)
             for i in range(dof):
@@ -1446,8 +1459,8 @@ def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern):
 
 @nb.njit(**_JIT)
 def checkpoints(tab, sd0, sdf, a1, a2, v, x_a, x_c):
-    """tvp._assemble's checkpoint rows (tvp._checkpoints) and their torque (5.4) from the dyn table, as one
-    (K, 3 + dof) array: s, ṡ, s̈, torque."""
+    """The plan's checkpoints — boundaries and switching points, one row per adjoining acceleration — and their
+    torque (5.4)/(5.20) from the dyn table, as one (K, 3 + dof) array: s, ṡ, s̈, torque."""
     cruise = x_c > x_a
     n = 6 if cruise else 4
     cs = np.empty(n)
