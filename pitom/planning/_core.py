@@ -16,6 +16,10 @@ import numpy as np
 
 _JIT = dict(cache=True, error_model="numpy")  # no fastmath: NaN and inf must behave as in numpy
 
+# the shape vector (7,) of a TVP, as the kernels pass it: ṡ_0, ṡ_f, a_1, a_2 (ramp accelerations), v (cruise),
+# s_a, s_c (switching points, Figure 5.7)
+I_SD0, I_SDF, I_A1, I_A2, I_V, I_SA, I_SC = range(7)
+
 GRID_PER_INTERVAL = 32
 INTERIOR = 8
 NODE_MIN_GAP = 1e-3
@@ -570,7 +574,7 @@ F_DLC, F_DLC_EQUAL, F_LAMBDA, F_ACC_START, F_BRAKE_START, F_BRAKE_END, F_ACC_END
 def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
     """The initial trajectory (5.9)–(5.13), 5.2.1.3: (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1, the
     ramp caps caps[0:2] (nan = none) and the scalar speed cap caps[2] = sd_max (inf = none; sd0, sdf ≤ it).
-    Returns (status, side, reason, kb, out), out = (a1, a2, v, x_a, x_c, kind).
+    Returns (status, side, reason, kb, out), out = (a1, a2, v, s_a, s_c, kind).
 
     The speed cap: the limit curve is min(KLC, sd_max). With ṡ_0, ṡ_f ≤ sd_max the cruise level of 5.2.1.3
     over it is min(v_KLC, sd_max) (v_KLC the KLC's minimum between its intersections with μDLC), and where
@@ -673,7 +677,7 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     else:
         a1 = 0.0
         V = u0
-    x_a = 0.0 if a1 == 0.0 else (V - u0) / (2 * a1)
+    s_a = 0.0 if a1 == 0.0 else (V - u0) / (2 * a1)
     if V > uf + eps:
         a2 = mu_af if mu_af < 0 else afmin
         if a2 >= 0:
@@ -684,37 +688,37 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
             return SH_FAIL, 1, F_ACC_END, 0, out
     else:
         a2 = 0.0
-    x_c = 1.0 if a2 == 0.0 else 1.0 - (uf - V) / (2 * a2)
-    x_a, x_c = snap_unit(x_a, V == 0.0), snap_unit(x_c, V == 0.0)
-    if x_a > x_c + 1e-12:
+    s_c = 1.0 if a2 == 0.0 else 1.0 - (uf - V) / (2 * a2)
+    s_a, s_c = snap_unit(s_a, V == 0.0), snap_unit(s_c, V == 0.0)
+    if s_a > s_c + 1e-12:
         return SH_FAIL, 0 if sd0 >= sdf else 1, F_OVERLAP, 0, out
-    x_a = min(x_a, x_c)
-    if x_a == 0.0:  # a ramp of zero length has no acceleration (as the plan reports; the tuning checks that row)
+    s_a = min(s_a, s_c)
+    if s_a == 0.0:  # a ramp of zero length has no acceleration (as the plan reports; the tuning checks that row)
         a1 = 0.0
-    if x_c == 1.0:
+    if s_c == 1.0:
         a2 = 0.0
-    n1 = _right(xs, x_a)
+    n1 = _right(xs, s_a)
     for i in range(n1):
         if u0 + 2 * a1 * xs[i] > k2s[i]:
             return SH_FAIL, 0, F_RAMP1, 0, out
-    if u0 + 2 * a1 * x_a > klc_at(knots, coef, x_a) ** 2 * (1 + 1e-12):
+    if u0 + 2 * a1 * s_a > klc_at(knots, coef, s_a) ** 2 * (1 + 1e-12):
         return SH_FAIL, 0, F_RAMP1, 0, out
-    n2 = _left(xs, x_c)
+    n2 = _left(xs, s_c)
     for i in range(n2, n):
         if uf - 2 * a2 * (1.0 - xs[i]) > k2s[i]:
             return SH_FAIL, 1, F_RAMP2, 0, out
-    if uf - 2 * a2 * (1 - x_c) > klc_at(knots, coef, x_c) ** 2 * (1 + 1e-12):
+    if uf - 2 * a2 * (1 - s_c) > klc_at(knots, coef, s_c) ** 2 * (1 + 1e-12):
         return SH_FAIL, 1, F_RAMP2, 0, out
     tol = 1e-12 * (1.0 + V) + 1e-12
-    if x_a > 0:
-        r, _ = ramp_excess(knots, coef, bern, 0.0, x_a, u0, 2 * a1, tol)
+    if s_a > 0:
+        r, _ = ramp_excess(knots, coef, bern, 0.0, s_a, u0, 2 * a1, tol)
         if r > tol:
             return SH_FAIL, 0, F_RAMP1, 0, out
-    if x_c < 1:
-        r, _ = ramp_excess(knots, coef, bern, x_c, 1.0, uf - 2 * a2 * (1.0 - x_c), 2 * a2, tol)
+    if s_c < 1:
+        r, _ = ramp_excess(knots, coef, bern, s_c, 1.0, uf - 2 * a2 * (1.0 - s_c), 2 * a2, tol)
         if r > tol:
             return SH_FAIL, 1, F_RAMP2, 0, out
-    out[0], out[1], out[2], out[3], out[4], out[5] = a1, a2, np.sqrt(V), x_a, x_c, kind
+    out[0], out[1], out[2], out[3], out[4], out[5] = a1, a2, np.sqrt(V), s_a, s_c, kind
     return SH_OK, 0, 0, 0, out
 
 
@@ -1039,14 +1043,14 @@ def pred_rho(rev, base, a, b):
 def interior_samples(sh, which, rev, base):
     """The samples of the interior check inside the phases of the TVP (5.14): s, ṡ² as planned, s̈ and the phase
     of each sample (0 ramp 1, 1 cruise, 2 ramp 2) with its ρ; which = (ramp1, cruise, ramp2) flags."""
-    sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
-    u0, uf, x2 = sd0 ** 2, sdf ** 2, 1.0 - x_c
+    sd0, sdf, a1, a2, v, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC]
+    u0, uf, x2 = sd0 ** 2, sdf ** 2, 1.0 - s_c
     V = v * v
-    r1 = pred_rho(rev, base, 0.0, x_a) if which[0] and x_a > 0 else np.empty(0)
-    rc = pred_rho(rev, base, x_a, x_c) if which[1] and x_c > x_a else np.empty(0)
+    r1 = pred_rho(rev, base, 0.0, s_a) if which[0] and s_a > 0 else np.empty(0)
+    rc = pred_rho(rev, base, s_a, s_c) if which[1] and s_c > s_a else np.empty(0)
     r2 = np.empty(0)
     if which[2] and x2 > 0:
-        rr = pred_rho(rev, base, x_c, 1.0)
+        rr = pred_rho(rev, base, s_c, 1.0)
         r2 = np.empty(rr.size)
         n2 = 0
         for r in rr:
@@ -1062,10 +1066,10 @@ def interior_samples(sh, which, rev, base):
     rho = np.empty(n)
     k = 0
     for r in r1:
-        s[k], u[k], sdd[k], ph[k], rho[k] = r * x_a, u0 + r * (V - u0), a1, 0, r
+        s[k], u[k], sdd[k], ph[k], rho[k] = r * s_a, u0 + r * (V - u0), a1, 0, r
         k += 1
     for r in rc:
-        s[k], u[k], sdd[k], ph[k], rho[k] = x_a + r * (x_c - x_a), V, 0.0, 1, r
+        s[k], u[k], sdd[k], ph[k], rho[k] = s_a + r * (s_c - s_a), V, 0.0, 1, r
         k += 1
     for r in r2:
         s[k], u[k], sdd[k], ph[k], rho[k] = 1.0 - r * x2, uf + r * (V - uf), a2, 2, r
@@ -1094,7 +1098,7 @@ def fixed_rows(m, b, d, e, ph, rho, sh):
     τ = A w² + B σ + C, σ = sqrt(α w² + β) — on ramp 1 s̈ = (w² − ṡ_0²)/(2 s_a), ṡ² = ṡ_0²(1 − ρ) + ρ w²; on
     ramp 2 s̈ = (ṡ_f² − w²)/(2(1 − s_c)), ṡ² = ṡ_f²(1 − ρ) + ρ w²; in the cruise ṡ = w, s̈ = 0."""
     N, dof = m.shape
-    u0, uf, x_a, x2 = sh[0] ** 2, sh[1] ** 2, sh[5], 1.0 - sh[6]
+    u0, uf, s_a, x2 = sh[I_SD0] ** 2, sh[I_SDF] ** 2, sh[I_SA], 1.0 - sh[I_SC]
     A = np.empty((N, dof))
     C = np.empty((N, dof))
     al = np.empty((N, dof))
@@ -1106,8 +1110,8 @@ def fixed_rows(m, b, d, e, ph, rho, sh):
             if ph[n] == 1:
                 A[n, i], C[n, i], al[n, i], be[n, i] = tb, te, 1.0, 0.0
             elif ph[n] == 0:
-                A[n, i] = tm / (2 * x_a) + tb * r
-                C[n, i] = te - tm * u0 / (2 * x_a) + tb * u0 * (1 - r)
+                A[n, i] = tm / (2 * s_a) + tb * r
+                C[n, i] = te - tm * u0 / (2 * s_a) + tb * u0 * (1 - r)
                 al[n, i], be[n, i] = r, u0 * (1 - r)
             else:
                 A[n, i] = -tm / (2 * x2) + tb * r
@@ -1134,12 +1138,12 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     boundary speeds (5.22)–(5.24), γ = e* − m*ṡ_0²/(2(s* − s_0)) re-derived: the largest cruise speed w with
     s_a, s_c kept (:func:`largest_feasible_speed`), else free boundary speeds (5.25)–(5.27): ṡ → λṡ, s̈ → λ²s̈,
     the largest λ (:func:`largest_feasible`). terms (4, ≥ 4, dof): m, b, d, e (, ...) of dyn0, dA, dC, dyn1;
-    sh (7,) = sd0, sdf, a1, a2, v, x_a, x_c; with ``interior`` the predicted rows inside the phases (free P, Q,
+    sh (7,) = sd0, sdf, a1, a2, v, s_a, s_c; with ``interior`` the predicted rows inside the phases (free P, Q,
     R; fixed A, B, C, α, β) in the same two families. Returns (case, out shape (7,), λ)."""
     dof = tau.size
     interior = fP.shape[0] > 0  # predicted rows given (never empty when a predictor runs)
-    sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
-    cruise = x_c > x_a
+    sd0, sdf, a1, a2, v, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC]
+    cruise = s_c > s_a
     u0, uf = sd0 ** 2, sdf ** 2
     nsw = 4 if cruise else 2
     nr = 2 + nsw
@@ -1168,11 +1172,11 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     out = sh.copy()
     if worst <= 1.0 + 1e-12:
         return T_NONE, out, 1.0
-    x2 = 1.0 - x_c
-    if x_a > 0 and x2 > 0:
+    x2 = 1.0 - s_c
+    if s_a > 0 and x2 > 0:
         A2 = np.empty(nr)
         A0 = np.empty(nr)
-        r1a, r1b, r2a, r2b = 1 / (2 * x_a), -u0 / (2 * x_a), -1 / (2 * x2), uf / (2 * x2)
+        r1a, r1b, r2a, r2b = 1 / (2 * s_a), -u0 / (2 * s_a), -1 / (2 * x2), uf / (2 * x2)
         A2[0], A0[0], A2[1], A0[1] = r1a, r1b, r2a, r2b
         if cruise:
             A2[2], A0[2], A2[3], A0[3], A2[4], A0[4], A2[5], A0[5] = r1a, r1b, 0.0, 0.0, 0.0, 0.0, r2a, r2b
@@ -1200,7 +1204,7 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
             w = largest_feasible_speed(_vstack(P, iA), _vstack(Q, iB), _vstack(R, iC), _vstack(alpha, ial),
                                        _vstack(np.zeros((nr, dof)), ibe), tau, 1e-9 * v, v)
         if w == w and w > 0:
-            out[2] = (w * w - u0) / (2 * x_a)
+            out[2] = (w * w - u0) / (2 * s_a)
             out[3] = (uf - w * w) / (2 * x2)
             out[4] = w
             return T_FIXED, out, 1.0
@@ -1246,9 +1250,9 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
     dof = tau.size
     e2 = np.empty((0, dof))
     if step == 1:
-        sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
+        sd0, sdf, a1, a2, v, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC]
         u0 = sd0 ** 2
-        cruise0 = x_c > x_a
+        cruise0 = s_c > s_a
         dA, d0 = tab[1], tab[0]
         worst = -np.inf  # the worst torque ratio (5.20) of the two rows at s_a
         for r in range(2):
@@ -1264,7 +1268,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
         rho = np.empty(0)
         if use.size:
             x, vall, invl = pred_nodes(sv, tab, use)
-            rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, x_a)
+            rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, s_a)
             which = np.zeros(3, dtype=np.bool_)
             which[0] = True
             s, u, sdd, ph, rho = interior_samples(sh, which, rev, base)
@@ -1279,8 +1283,8 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
                             worst = val
         if not worst > 1.0 + 1e-12:
             return T_NONE, _pack3(v, sd0, a1), 1.0, False
-        if x_a > 0:
-            A2, A0 = 1 / (2 * x_a), -u0 / (2 * x_a)
+        if s_a > 0:
+            A2, A0 = 1 / (2 * s_a), -u0 / (2 * s_a)
             P = np.empty((3, dof))
             Q = np.empty((3, dof))
             R = np.empty((3, dof))
@@ -1300,7 +1304,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
             if not (ww == ww):
                 ww = largest_feasible(P, Q, R, tau, 1e-9 * v, v)
             if ww == ww and ww > 0:
-                return T_FIXED, _pack3(ww, sd0, (ww * ww - u0) / (2 * x_a)), 1.0, False
+                return T_FIXED, _pack3(ww, sd0, (ww * ww - u0) / (2 * s_a)), 1.0, False
         P = np.empty((3, dof))
         Q = np.empty((3, dof))
         R = np.empty((3, dof))
@@ -1365,13 +1369,13 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
     out = np.zeros(6)
     caps = np.full(3, np.nan)
     caps[2] = sd_max
-    a1, a2, v, x_a, x_c = shv[2], shv[3], shv[4], shv[5], shv[6]
-    if x_a > 0 and a1 > 0:
-        lo, hi = interp_bounds(bterms, x_a, v, tau)
+    a1, a2, v, s_a, s_c = shv[I_A1], shv[I_A2], shv[I_V], shv[I_SA], shv[I_SC]
+    if s_a > 0 and a1 > 0:
+        lo, hi = interp_bounds(bterms, s_a, v, tau)
         if 0 < hi < a1 * (1 - 1e-9):
             caps[0] = hi
-    if x_c < 1 and a2 < 0:
-        lo, hi = interp_bounds(bterms, x_c, v, tau)
+    if s_c < 1 and a2 < 0:
+        lo, hi = interp_bounds(bterms, s_c, v, tau)
         if a2 * (1 - 1e-9) < lo < 0:
             caps[1] = lo
     if not (caps[0] == caps[0]) and not (caps[1] == caps[1]):
@@ -1429,9 +1433,9 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
 @nb.njit(**_JIT)
 def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern):
     """Step 2 of tvp._tune_sequential after a rescaling at s_a: the last ramp from the cruise speed w with
-    the end's extreme acceleration (5.8). Returns (code, x_c, a_2); code 1: placed, 2: not admissible
+    the end's extreme acceleration (5.8). Returns (code, s_c, a_2); code 1: placed, 2: not admissible
     (the simultaneous tuning follows)."""
-    sdf, x_a = shv[1], shv[5]
+    sdf, s_a = shv[I_SDF], shv[I_SA]
     uf = sdf ** 2
     afmin, afmax = boundary_bounds(bterms, 1 + 0 * shv.size, tau, sdf, cap1)
     W = w * w
@@ -1444,9 +1448,9 @@ def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern):
     else:
         return 2, np.nan, np.nan
     xc = 1.0 if a2 == 0.0 else 1.0 - (uf - W) / (2 * a2)
-    ok = x_a <= xc <= 1.0
-    if ok and xc > x_a:
-        vmin, _ = klc_min_on(knots, coef, crit, x_a, xc)
+    ok = s_a <= xc <= 1.0
+    if ok and xc > s_a:
+        vmin, _ = klc_min_on(knots, coef, crit, s_a, xc)
         ok = w <= vmin * (1 + 1e-12)
     if ok and xc < 1.0:
         tol = 1e-12 * (1.0 + uf) + 1e-12
@@ -1458,10 +1462,10 @@ def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern):
 
 
 @nb.njit(**_JIT)
-def checkpoints(tab, sd0, sdf, a1, a2, v, x_a, x_c):
+def checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c):
     """The plan's checkpoints — boundaries and switching points, one row per adjoining acceleration — and their
     torque (5.4)/(5.20) from the dyn table, as one (K, 3 + dof) array: s, ṡ, s̈, torque."""
-    cruise = x_c > x_a
+    cruise = s_c > s_a
     n = 6 if cruise else 4
     cs = np.empty(n)
     csd = np.empty(n)
@@ -1469,13 +1473,13 @@ def checkpoints(tab, sd0, sdf, a1, a2, v, x_a, x_c):
     row = np.empty(n, dtype=np.int64)
     cs[0], csd[0], csdd[0], row[0] = 0.0, sd0, a1, 0
     if cruise:
-        cs[1], csd[1], csdd[1], row[1] = x_a, v, a1, 1
-        cs[2], csd[2], csdd[2], row[2] = x_a, v, 0.0, 1
-        cs[3], csd[3], csdd[3], row[3] = x_c, v, 0.0, 2
-        cs[4], csd[4], csdd[4], row[4] = x_c, v, a2, 2
+        cs[1], csd[1], csdd[1], row[1] = s_a, v, a1, 1
+        cs[2], csd[2], csdd[2], row[2] = s_a, v, 0.0, 1
+        cs[3], csd[3], csdd[3], row[3] = s_c, v, 0.0, 2
+        cs[4], csd[4], csdd[4], row[4] = s_c, v, a2, 2
     else:
-        cs[1], csd[1], csdd[1], row[1] = x_a, v, a1, 1
-        cs[2], csd[2], csdd[2], row[2] = x_a, v, a2, 1
+        cs[1], csd[1], csdd[1], row[1] = s_a, v, a1, 1
+        cs[2], csd[2], csdd[2], row[2] = s_a, v, a2, 1
     cs[n - 1], csd[n - 1], csdd[n - 1], row[n - 1] = 1.0, sdf, a2, 3
     dof = tab.shape[2]
     out = np.empty((n, 3 + dof))

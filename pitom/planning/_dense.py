@@ -17,7 +17,7 @@ the largest, plus the Hermite's error estimated from the jump of its third deriv
 The torque between samples is estimated from the second differences of the sampled torque ratios; the
 caller refines the samples while that estimate exceeds its bound.
 
-Shape arrays ``sh`` are (sd0, sdf, a1, a2, v, x_a, x_c): boundary speeds, ramp accelerations, cruise speed
+Shape arrays ``sh`` are (sd0, sdf, a1, a2, v, s_a, s_c): boundary speeds, ramp accelerations, cruise speed
 and switching points of the TVP [1/s, 1/s², 1/s, -].
 """
 
@@ -27,6 +27,8 @@ import math
 
 import numba as nb
 import numpy as np
+
+from ._core import I_A1, I_A2, I_SA, I_SC, I_SD0, I_SDF, I_V
 
 _JIT = dict(cache=True, error_model="numpy")
 _MIN_INTERVALS = 2  # sample intervals per phase at least
@@ -39,10 +41,10 @@ def positions(sh, k):
 
     Returns (pos (P,) sorted unique s, rpos (R,) row → index in pos, rph (R,) row → phase 0/1/2). A
     switching point is one position and a row of each adjoining phase."""
-    sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
-    t1 = 2.0 * x_a / (sd0 + v) if x_a > 0.0 else 0.0
-    t2 = (x_c - x_a) / v if x_c > x_a else 0.0
-    t3 = 2.0 * (1.0 - x_c) / (v + sdf) if x_c < 1.0 else 0.0
+    sd0, sdf, a1, a2, v, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC]
+    t1 = 2.0 * s_a / (sd0 + v) if s_a > 0.0 else 0.0
+    t2 = (s_c - s_a) / v if s_c > s_a else 0.0
+    t3 = 2.0 * (1.0 - s_c) / (v + sdf) if s_c < 1.0 else 0.0
     T = t1 + t2 + t3
     n1 = max(_MIN_INTERVALS, int(math.ceil(k * t1 / T))) if t1 > 0.0 else 0
     n2 = max(_MIN_INTERVALS, int(math.ceil(k * t2 / T))) if t2 > 0.0 else 0
@@ -59,7 +61,7 @@ def positions(sh, k):
         r += 1
         for j in range(1, n1 + 1):
             t = t1 * j / n1
-            s = min(max(sd0 * t + 0.5 * a1 * t * t, pos[n - 1]), x_a) if j < n1 else x_a
+            s = min(max(sd0 * t + 0.5 * a1 * t * t, pos[n - 1]), s_a) if j < n1 else s_a
             pos[n] = s
             rpos[r], rph[r] = n, 0
             n += 1
@@ -68,17 +70,17 @@ def positions(sh, k):
         rpos[r], rph[r] = n - 1, 1
         r += 1
         for j in range(1, n2 + 1):
-            s = x_a + (x_c - x_a) * j / n2 if j < n2 else x_c
+            s = s_a + (s_c - s_a) * j / n2 if j < n2 else s_c
             pos[n] = s
             rpos[r], rph[r] = n, 1
             n += 1
             r += 1
-    if n3 > 0:  # last ramp: s = x_c + v τ + a2 τ²/2, τ uniform in [0, t_f − t_c]
+    if n3 > 0:  # last ramp: s = s_c + v τ + a2 τ²/2, τ uniform in [0, t_f − t_c]
         rpos[r], rph[r] = n - 1, 2
         r += 1
         for j in range(1, n3 + 1):
             t = t3 * j / n3
-            s = min(max(x_c + v * t + 0.5 * a2 * t * t, pos[n - 1]), 1.0) if j < n3 else 1.0
+            s = min(max(s_c + v * t + 0.5 * a2 * t * t, pos[n - 1]), 1.0) if j < n3 else 1.0
             pos[n] = s
             rpos[r], rph[r] = n, 2
             n += 1
@@ -158,22 +160,22 @@ def reversals(pos, DQ, DDQ, nsub):
 def _u_at(sh, ph, s):
     """(u = ṡ², du/ds, s̈) of the TVP sh on phase ph at s."""
     if ph == 0:
-        return sh[0] * sh[0] + 2.0 * sh[2] * s, 2.0 * sh[2], sh[2]
+        return sh[I_SD0] * sh[I_SD0] + 2.0 * sh[I_A1] * s, 2.0 * sh[I_A1], sh[I_A1]
     if ph == 1:
-        return sh[4] * sh[4], 0.0, 0.0
-    return sh[1] * sh[1] - 2.0 * sh[3] * (1.0 - s), 2.0 * sh[3], sh[3]
+        return sh[I_V] * sh[I_V], 0.0, 0.0
+    return sh[I_SDF] * sh[I_SDF] - 2.0 * sh[I_A2] * (1.0 - s), 2.0 * sh[I_A2], sh[I_A2]
 
 
 @nb.njit(**_JIT)
 def _rho_beta(sh, ph, s):
     """Fixed family (cruise speed w, s_a and s_c kept): ṡ² = ρ w² + β at s on phase ph."""
     if ph == 0:
-        rho = s / sh[5]
-        return rho, sh[0] * sh[0] * (1.0 - rho)
+        rho = s / sh[I_SA]
+        return rho, sh[I_SD0] * sh[I_SD0] * (1.0 - rho)
     if ph == 1:
         return 1.0, 0.0
-    rho = (1.0 - s) / (1.0 - sh[6])
-    return rho, sh[1] * sh[1] * (1.0 - rho)
+    rho = (1.0 - s) / (1.0 - sh[I_SC])
+    return rho, sh[I_SDF] * sh[I_SDF] * (1.0 - rho)
 
 
 @nb.njit(**_JIT)
@@ -191,14 +193,14 @@ def torque_rows(sh, rs, rph, M, B, D, E):
     C = np.empty((R_, dof))
     al = np.empty((R_, dof))
     be = np.empty((R_, dof))
-    x_a, x2 = sh[5], 1.0 - sh[6]
-    u0, uf = sh[0] * sh[0], sh[1] * sh[1]
+    s_a, x2 = sh[I_SA], 1.0 - sh[I_SC]
+    u0, uf = sh[I_SD0] * sh[I_SD0], sh[I_SDF] * sh[I_SDF]
     for r in range(R_):
         ph = rph[r]
         u, _, sdd = _u_at(sh, ph, rs[r])
         u = max(u, 0.0)
         sd = math.sqrt(u)
-        rho, beta = _rho_beta(sh, ph, rs[r]) if (ph == 1 or (ph == 0 and x_a > 0) or (ph == 2 and x2 > 0)) \
+        rho, beta = _rho_beta(sh, ph, rs[r]) if (ph == 1 or (ph == 0 and s_a > 0) or (ph == 2 and x2 > 0)) \
             else (1.0, 0.0)
         for i in range(dof):
             m, b, d, e = M[r, i], B[r, i], D[r, i], E[r, i]
@@ -208,8 +210,8 @@ def torque_rows(sh, rs, rph, M, B, D, E):
             if ph == 1:
                 A[r, i], C[r, i] = b, e
             elif ph == 0:
-                A[r, i] = m / (2 * x_a) + b * rho
-                C[r, i] = e - m * u0 / (2 * x_a) + b * beta
+                A[r, i] = m / (2 * s_a) + b * rho
+                C[r, i] = e - m * u0 / (2 * s_a) + b * beta
             else:
                 A[r, i] = -m / (2 * x2) + b * rho
                 C[r, i] = e + m * uf / (2 * x2) + b * beta
@@ -314,8 +316,8 @@ def speed_caps(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
         u = max(_u_at(sh, Ph[n], S[n])[0], 0.0)
         if u > 0.0:
             lam = min(lam, lim / math.sqrt(u))
-        rho, beta = _rho_beta(sh, Ph[n], S[n]) if Ph[n] == 1 or (Ph[n] == 0 and sh[5] > 0) or \
-            (Ph[n] == 2 and sh[6] < 1) else (0.0, u)
+        rho, beta = _rho_beta(sh, Ph[n], S[n]) if Ph[n] == 1 or (Ph[n] == 0 and sh[I_SA] > 0) or \
+            (Ph[n] == 2 and sh[I_SC] < 1) else (0.0, u)
         if rho > 0.0:
             w2 = min(w2, (lim * lim - beta) / rho)
         elif beta > lim * lim * (1.0 + 1e-12):
@@ -328,9 +330,9 @@ def speed_caps(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
 def fixed_shape(sh, w):
     """The TVP of the fixed family at cruise speed w (s_a, s_c, ṡ_0, ṡ_f kept; ramps from (5.23))."""
     out = sh.copy()
-    out[4] = w
-    out[2] = (w * w - sh[0] * sh[0]) / (2.0 * sh[5]) if sh[5] > 0.0 else 0.0
-    out[3] = (sh[1] * sh[1] - w * w) / (2.0 * (1.0 - sh[6])) if sh[6] < 1.0 else 0.0
+    out[I_V] = w
+    out[I_A1] = (w * w - sh[I_SD0] * sh[I_SD0]) / (2.0 * sh[I_SA]) if sh[I_SA] > 0.0 else 0.0
+    out[I_A2] = (sh[I_SDF] * sh[I_SDF] - w * w) / (2.0 * (1.0 - sh[I_SC])) if sh[I_SC] < 1.0 else 0.0
     return out
 
 
@@ -338,8 +340,8 @@ def fixed_shape(sh, w):
 def free_shape(sh, lam):
     """The TVP scaled by λ (5.25): speeds × λ, accelerations × λ²."""
     out = sh.copy()
-    out[0], out[1], out[4] = sh[0] * lam, sh[1] * lam, sh[4] * lam
-    out[2], out[3] = sh[2] * lam * lam, sh[3] * lam * lam
+    out[I_SD0], out[I_SDF], out[I_V] = sh[I_SD0] * lam, sh[I_SDF] * lam, sh[I_V] * lam
+    out[I_A1], out[I_A2] = sh[I_A1] * lam * lam, sh[I_A2] * lam * lam
     return out
 
 
@@ -484,7 +486,7 @@ def newton_points(Su, jj, DQ, DDQ, lo, hi):
 
 
 @nb.njit(**_JIT)
-def reversal_rows(Su, J, inv, Mr, Br, Dr, Gr, Er, cpos, cneg, x_a, x_c):
+def reversal_rows(Su, J, inv, Mr, Br, Dr, Gr, Er, cpos, cneg, s_a, s_c):
     """Two torque rows per reversal (joint j at Su[inv[k]]): the terms there with joint j's Coulomb torque
     r f_c of either sign (and no viscous term: f'_j = 0). Returns (s, phase, m, b, d, e) of the rows."""
     K = J.size
@@ -498,7 +500,7 @@ def reversal_rows(Su, J, inv, Mr, Br, Dr, Gr, Er, cpos, cneg, x_a, x_c):
     for k in range(K):
         u, j = inv[k], J[k]
         s = Su[u]
-        ph = 0 if s < x_a else (2 if s > x_c else 1)
+        ph = 0 if s < s_a else (2 if s > s_c else 1)
         for h in range(2):
             r = 2 * k + h
             xs[r], xph[r] = s, ph
@@ -530,7 +532,7 @@ def stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE):
 
 
 @nb.njit(**_JIT)
-def knot_rows(ks, kd, kdd, x_a, fa, fa2, x_c, fc, fc2):
+def knot_rows(ks, kd, kdd, s_a, fa, fa2, s_c, fc, fc2):
     """Rows (s, phase, f', f'') of the thesis mode's speed bound: the knots and the switching points s_a, s_c
     (f', f'' from their DTs), per phase in order of s, a switching point a row of both adjoining phases."""
     K = ks.size
@@ -541,7 +543,7 @@ def knot_rows(ks, kd, kdd, x_a, fa, fa2, x_c, fc, fc2):
     F1 = np.empty((cap, dof))
     F2 = np.empty((cap, dof))
     n = 0
-    bounds = ((0.0, x_a), (x_a, x_c), (x_c, 1.0))
+    bounds = ((0.0, s_a), (s_a, s_c), (s_c, 1.0))
     for ph in range(3):
         a, b = bounds[ph]
         if not b > a:
@@ -558,10 +560,10 @@ def knot_rows(ks, kd, kdd, x_a, fa, fa2, x_c, fc, fc2):
                 continue
             x = a if side == 0 else b
             rs[n], rph[n] = x, ph
-            if x == x_a and x_a > 0.0 and x_a < 1.0:
+            if x == s_a and s_a > 0.0 and s_a < 1.0:
                 for i in range(dof):
                     F1[n, i], F2[n, i] = fa[i], fa2[i]
-            elif x == x_c and x_c > 0.0 and x_c < 1.0:
+            elif x == s_c and s_c > 0.0 and s_c < 1.0:
                 for i in range(dof):
                     F1[n, i], F2[n, i] = fc[i], fc2[i]
             else:  # s = 0 or 1: a knot

@@ -259,8 +259,8 @@ class _Shape:
     a1: float
     a2: float
     v: float
-    x_a: float
-    x_c: float
+    s_a: float
+    s_c: float
     region: RegionType
 
 
@@ -396,11 +396,11 @@ class _Planner:
         def caps(sh):
             c0 = c1 = None
             V = sh.v * sh.v
-            if sh.x_a > 0 and sh.a1 > 0:
+            if sh.s_a > 0 and sh.a1 > 0:
                 c = _ramp_cap(pred, self.tau, sd0 * sd0, V, sh.a1, True)
                 if c is not None:
                     c0 = c if self.cap[0] is None else min(c, self.cap[0])
-            if sh.x_c < 1 and sh.a2 < 0:
+            if sh.s_c < 1 and sh.a2 < 0:
                 c = _ramp_cap(pred, self.tau, sdf * sdf, V, sh.a2, False)
                 if c is not None:
                     c1 = c if self.cap[1] is None else max(c, self.cap[1])
@@ -442,8 +442,8 @@ class _Planner:
         st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), self._bterms, self.tau, caps, self.xs, self.k2,
                                                 self._k2s, self._nslack, klc._k, klc._c, klc._cr, BERNSTEIN)
         if st == _core.SH_OK:
-            a1, a2, v, x_a, x_c, kind = out.tolist()
-            return _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
+            a1, a2, v, s_a, s_c, kind = out.tolist()
+            return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, _REGIONS[int(kind)])
         if reason == _core.F_LAMBDA:
             return _Fail(side, f"KLC below lambdaDLC at s = {self.xs[kb]:.4g} (5.13)")
         return _Fail(side, _SHAPE_REASONS[reason])
@@ -699,8 +699,8 @@ class TVPPlanner:
                     _phase_times(_Shape(*new.tolist(), sh.region))  # raises: a degenerate predicted plan
                 better = code == 1
                 if better:
-                    a1, a2, v, x_a, x_c, kind = new.tolist()
-                    alt = _Shape(sd0, sdf, a1, a2, v, x_a, x_c, _REGIONS[int(kind)])
+                    a1, a2, v, s_a, s_c, kind = new.tolist()
+                    alt = _Shape(sd0, sdf, a1, a2, v, s_a, s_c, _REGIONS[int(kind)])
                     pl.cap = [None if c != c else c for c in caps[:2].tolist()]
             if better:
                 sh = alt
@@ -710,8 +710,8 @@ class TVPPlanner:
 
         # dynamics at the switching points, once each (5.20)
         if tuning_mode is TuningMode.SIMULTANEOUS:
-            x_a, x_c = sh.x_a, sh.x_c
-            pts = [x_a] if x_c <= x_a else [x_a, x_c]
+            s_a, s_c = sh.s_a, sh.s_c
+            pts = [s_a] if s_c <= s_a else [s_a, s_c]
             dsw = _dyn_at(ev, path, pts)
             dA, dC = dsw[0], dsw[-1]
             path_evals = klc.path_evaluations + len(pts) + n_slope
@@ -840,7 +840,7 @@ def _check_interior_static(table, sh: _Shape, tau):
     if not (r_e > 1.0 + 1e-9).any():
         return
     # the plan's ṡ², s̈ at s: first ramp, cruise, last ramp (5.14)
-    ramp1, ramp2 = s < sh.x_a, s > sh.x_c
+    ramp1, ramp2 = s < sh.s_a, s > sh.s_c
     u = np.where(ramp1, sh.sd0**2 + 2 * sh.a1 * s, np.where(ramp2, sh.sdf**2 - 2 * sh.a2 * (1.0 - s), sh.v**2))
     sdd = np.where(ramp1, sh.a1, np.where(ramp2, sh.a2, 0.0))[:, None]
     u = np.maximum(u, 0.0)[:, None]
@@ -884,10 +884,10 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     initial s_c is used and this is the simultaneous tuning.
     """
     u0, uf = sh.sd0**2, sh.sdf**2
-    x_a = sh.x_a
-    cruise0 = sh.x_c > x_a
+    s_a = sh.s_a
+    cruise0 = sh.s_c > s_a
     # the path at both initial switching points; the DT at the initial s_c is only spent if s_c is kept
-    pts0 = [x_a, sh.x_c] if cruise0 else [x_a]
+    pts0 = [s_a, sh.s_c] if cruise0 else [s_a]
     smp = [path.evaluate(float(x)) for x in pts0]  # scalar calls: a Cartesian path pays per point
     n_path = len(pts0)
 
@@ -903,7 +903,7 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
     w, sd0, a1 = first[0], first[1], first[2]
     if code == _core.T_ERROR:
         raise PlanningError(
-            f"tuning (5.25)-(5.27) found no scale at the switching point s = {x_a:.6g}: gravity and "
+            f"tuning (5.25)-(5.27) found no scale at the switching point s = {s_a:.6g}: gravity and "
             "friction alone exceed a torque limit there"
         )
     caseA = _CASES[code]
@@ -911,32 +911,32 @@ def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interio
         _note(lowered, "sd0", sh.sd0, sd0, "free-boundary tuning (5.25)",
               f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, lambda = {lam:.9g}")
     # the last ramp from w with the end's extreme acceleration (_core.last_ramp)
-    x_c = None
+    s_c = None
     keep_c = False
     if caseA is TuningCase.NONE:
-        x_c, a2, keep_c = sh.x_c, sh.a2, True
+        s_c, a2, keep_c = sh.s_c, sh.a2, True
     else:
         c1 = pl.cap[1]
         klc = pl.klc
         code2, xc, a2 = _core.last_ramp(float(w), _shape_array(sh), pl._bterms, tau, np.nan if c1 is None else float(c1),
                                         klc._k, klc._c, klc._cr, BERNSTEIN)
         if code2 == 1:
-            x_c = xc
-        if x_c is None:  # fall back to the initial s_c: the simultaneous tuning
+            s_c = xc
+        if s_c is None:  # fall back to the initial s_c: the simultaneous tuning
             dC = dyn_sample(1) if cruise0 else dA
             table = pl.table(dA, dC)
             out, case, sd0n, sdfn = _tune_fast(sh, table, tau, lowered, interior)
             return out, case, sd0n, sdfn, dA, dC, n_path, table
     if keep_c:
         dC = dyn_sample(1) if cruise0 else dA
-    elif x_c >= 1.0:
+    elif s_c >= 1.0:
         dC = dyn1
-    elif x_c <= x_a:
+    elif s_c <= s_a:
         dC = dA
     else:
-        (dC,) = _dyn_at(ev, path, [x_c])
+        (dC,) = _dyn_at(ev, path, [s_c])
         n_path += 1
-    cur = _Shape(sd0, sh.sdf, a1, a2, w, x_a, x_c, sh.region)
+    cur = _Shape(sd0, sh.sdf, a1, a2, w, s_a, s_c, sh.region)
     table = pl.table(dA, dC)
     out, caseC, sd0n, sdfn = _tune_fast(cur, table, tau, lowered, interior)
     case = caseA if _CASES.index(caseA) >= _CASES.index(caseC) else caseC  # the stronger rescaling of the two
@@ -978,10 +978,10 @@ def _predicted_duration(sh, pl, tau, pred=None):
     b0, b1 = pl._bterms
     e2 = np.empty((0, tau.size))
     if pred is None:
-        terms = np.array([b0, (1.0 - sh.x_a) * b0 + sh.x_a * b1, (1.0 - sh.x_c) * b0 + sh.x_c * b1, b1])
+        terms = np.array([b0, (1.0 - sh.s_a) * b0 + sh.s_a * b1, (1.0 - sh.s_c) * b0 + sh.s_c * b1, b1])
         case, out, _ = _core.tune_rows(shv, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2)
     else:
-        mA, mC = (np.array(pred.terms(np.array([x])))[:, 0] for x in (sh.x_a, sh.x_c))  # (4, dof) each
+        mA, mC = (np.array(pred.terms(np.array([x])))[:, 0] for x in (sh.s_a, sh.s_c))  # (4, dof) each
         terms = np.array([b0, mA, mC, b1])
         s, u, sdd, ph, rho = _core.interior_samples(shv, np.ones(3, dtype=np.bool_), pred.reversals(), _RHO_EVEN)
         case = _core.T_ERROR
@@ -1078,13 +1078,13 @@ class _Table:
 
 
 def _shape_array(sh: _Shape):
-    return np.array([sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.x_a, sh.x_c])
+    return np.array([sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.s_a, sh.s_c])
 
 
 def _raise_no_scale(sh: _Shape):
     raise PlanningError(
         "tuning (5.25)-(5.27) found no scale: gravity and friction alone exceed a torque limit at a switching point "
-        f"(s = {sh.x_a:.6g}, {sh.x_c:.6g})"
+        f"(s = {sh.s_a:.6g}, {sh.s_c:.6g})"
     )
 
 
@@ -1123,9 +1123,9 @@ def _phase_times(sh: _Shape):
     """(t_a, t_c, t_f) [s]: each phase's length over its mean speed (a phase of zero length takes no time,
     whatever its speeds). A phase of positive length at zero mean speed (or a non-finite time) is a degenerate
     plan: PlanningError (explicit guards, not the float/np.float64 behaviour of a division by zero)."""
-    x_a, x_c, v = float(sh.x_a), float(sh.x_c), float(sh.v)
-    legs = ((x_a, 0.5 * (float(sh.sd0) + v), "first ramp"), (x_c - x_a, v, "cruise"),
-            (1.0 - x_c, 0.5 * (v + float(sh.sdf)), "last ramp"))
+    s_a, s_c, v = float(sh.s_a), float(sh.s_c), float(sh.v)
+    legs = ((s_a, 0.5 * (float(sh.sd0) + v), "first ramp"), (s_c - s_a, v, "cruise"),
+            (1.0 - s_c, 0.5 * (v + float(sh.sdf)), "last ramp"))
     t = []
     for length, speed, name in legs:
         if length <= 0.0:
@@ -1134,7 +1134,7 @@ def _phase_times(sh: _Shape):
         dt = length / speed if speed > 0.0 else math.inf
         if not math.isfinite(dt):
             raise PlanningError(f"the plan has a zero speed over a finite distance ({name} of length {length:.6g} "
-                                f"on s in [{x_a:.6g}, {x_c:.6g}], boundary speeds {float(sh.sd0):.6g}, "
+                                f"on s in [{s_a:.6g}, {s_c:.6g}], boundary speeds {float(sh.sd0):.6g}, "
                                 f"{float(sh.sdf):.6g}, cruise speed {v:.6g} 1/s)")
         t.append(dt)
     t_a, t_cr, t_d = t
@@ -1156,14 +1156,14 @@ def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, 
     a2 = 0.0 if t_f == t_c else (sh.sdf - sh.v) / (t_f - t_c)
     # checkpoints (_checkpoints) and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
     cp = _core.checkpoints(table.tab, float(sh.sd0), float(sh.sdf), float(a1), float(a2), float(sh.v),
-                           float(sh.x_a), float(sh.x_c))  # (K, 3 + dof): s, ṡ, s̈, torque
+                           float(sh.s_a), float(sh.s_c))  # (K, 3 + dof): s, ṡ, s̈, torque
     cs, csd, csdd, ctau = cp[:, 0], cp[:, 1], cp[:, 2], cp[:, 3:]
     frozen = []
     for a in (cs, csd, csdd, ctau, tau.copy(), qd.copy()):
         a.setflags(write=False)
         frozen.append(a)
     return _new_plan(dict(
-        duration=float(t_f), t_a=float(t_a), t_c=float(t_c), t_f=float(t_f), s_a=float(sh.x_a), s_c=float(sh.x_c),
+        duration=float(t_f), t_a=float(t_a), t_c=float(t_c), t_f=float(t_f), s_a=float(sh.s_a), s_c=float(sh.s_c),
         sd0=float(sh.sd0), sdf=float(sh.sdf), sd0_requested=float(req0), sdf_requested=float(reqf),
         sd_cruise=float(sh.v), sdd_start=float(a1), sdd_end=float(a2), klc=klc, tau_limit=frozen[4],
         qd_limit=frozen[5], checkpoint_s=frozen[0], checkpoint_sd=frozen[1], checkpoint_sdd=frozen[2],
@@ -1183,7 +1183,7 @@ _DENSE_VMARGIN = 1e-10  # relative margin on |f'| between samples (on top of the
 
 
 def _shape_vec(sh: _Shape) -> np.ndarray:
-    return np.array([sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.x_a, sh.x_c], dtype=float)
+    return np.array([sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.s_a, sh.s_c], dtype=float)
 
 
 def _consistent_ends(sh: _Shape) -> _Shape:
@@ -1194,15 +1194,15 @@ def _consistent_ends(sh: _Shape) -> _Shape:
     sdf = 0, so at_time(t_f) reported ṡ = 5.9e-5. The cruise speed is then the end's speed, and the ramp
     into it is rebuilt from (5.23) (a relative change of the acceleration below 1e-11 there)."""
     sd0, sdf, v, a1, a2 = float(sh.sd0), float(sh.sdf), float(sh.v), float(sh.a1), float(sh.a2)
-    if sh.x_c >= 1.0 and sh.x_a >= 1.0 and v != sdf:
+    if sh.s_c >= 1.0 and sh.s_a >= 1.0 and v != sdf:
         v = sdf
-        a1 = (v * v - sd0 * sd0) / (2.0 * sh.x_a)
-    elif sh.x_a <= 0.0 and sh.x_c <= 0.0 and v != sd0:
+        a1 = (v * v - sd0 * sd0) / (2.0 * sh.s_a)
+    elif sh.s_a <= 0.0 and sh.s_c <= 0.0 and v != sd0:
         v = sd0
-        a2 = (sdf * sdf - v * v) / (2.0 * (1.0 - sh.x_c))
+        a2 = (sdf * sdf - v * v) / (2.0 * (1.0 - sh.s_c))
     else:
         return sh
-    return _Shape(sd0, sdf, a1, a2, v, sh.x_a, sh.x_c, sh.region)
+    return _Shape(sd0, sdf, a1, a2, v, sh.s_a, sh.s_c, sh.region)
 
 
 _KNOT_NSUB = 16  # Hermite sub-samples per interval of the thesis mode's joint-speed bound
@@ -1223,8 +1223,8 @@ def _knot_speed_bound(sh: _Shape, knots, table, dA, dC, tau, qd, lowered):
     if knots is None:
         return sh
     ks, kd, kdd = knots
-    x_a, x_c = float(sh.x_a), float(sh.x_c)
-    rs, rph, F1, F2 = _dense.knot_rows(ks, kd, kdd, x_a, dA.dq_ds, dA.d2q_ds2, x_c, dC.dq_ds, dC.d2q_ds2)
+    s_a, s_c = float(sh.s_a), float(sh.s_c)
+    rs, rph, F1, F2 = _dense.knot_rows(ks, kd, kdd, s_a, dA.dq_ds, dA.d2q_ds2, s_c, dC.dq_ds, dC.d2q_ds2)
     shp = _shape_vec(sh)
     if _dense.speed_bound(shp, rs, rph, F1, F2, qd, _KNOT_NSUB) <= _KNOT_SPEED_TOL:
         return sh
@@ -1232,16 +1232,16 @@ def _knot_speed_bound(sh: _Shape, knots, table, dA, dC, tau, qd, lowered):
     # the exact torque rows: boundaries and both sides of each switching point (the DTs of the table)
     tab = table.tab
     cs, cph, ck = [], [], []
-    for ph, (a, b, ka, kb) in enumerate(((0.0, x_a, 0, 1), (x_a, x_c, 1, 2), (x_c, 1.0, 2, 3))):
+    for ph, (a, b, ka, kb) in enumerate(((0.0, s_a, 0, 1), (s_a, s_c, 1, 2), (s_c, 1.0, 2, 3))):
         if b > a:
             cs += [a, b]
             cph += [ph, ph]
             ck += [ka, kb]
     M, B, D, E = (np.ascontiguousarray(tab[ck, f]) for f in range(4))
     P, Qc, R, A, Bc, C, al, be = _dense.torque_rows(shp, np.array(cs), np.array(cph, dtype=np.int64), M, B, D, E)
-    v = shp[4]
+    v = shp[_core.I_V]
     new = None
-    if shp[5] > 0.0 and shp[6] < 1.0 and v > 0.0 and w_cap == w_cap and w_cap < v:
+    if shp[_core.I_SA] > 0.0 and shp[_core.I_SC] < 1.0 and v > 0.0 and w_cap == w_cap and w_cap < v:
         w = _core.largest_feasible_speed(A, Bc, C, al, be, tau, 1e-12 * v, w_cap)
         if w == w and w > 0.0:
             new = _dense.fixed_shape(shp, w)
@@ -1254,15 +1254,15 @@ def _knot_speed_bound(sh: _Shape, knots, table, dA, dC, tau, qd, lowered):
             raise PlanningError("no rescaling of the TVP keeps the joint speed between the KLC knots within q_max "
                                 "and the torque at the switching points within the limits")
         new = _dense.free_shape(shp, lam)
-        for name, old, nw in (("sd0", shp[0], new[0]), ("sdf", shp[1], new[1])):
+        for name, old, nw in (("sd0", shp[_core.I_SD0], new[0]), ("sdf", shp[_core.I_SDF], new[1])):
             if nw < old:
                 _note(lowered, name, old, nw, "joint speed between the KLC knots (5.5)",
                       f"{name} lowered from {old:.9g} to {nw:.9g} 1/s: joint speed between the KLC knots "
                       f"(5.5), lambda = {lam:.9g}")
     if new is None:
         return sh
-    sd0, sdf, a1, a2, v, x_a, x_c = (float(x) for x in new)
-    return _Shape(sd0, sdf, a1, a2, v, x_a, x_c, sh.region)
+    sd0, sdf, a1, a2, v, s_a, s_c = (float(x) for x in new)
+    return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, sh.region)
 
 
 def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
@@ -1300,7 +1300,7 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
                 n_path += Sn.size
                 Su = Sn
             Mr, Br, Dr, Er, Gr = ev.many(Qr, DQr, DDQr)
-            xs, xph, XM, XB, XD, XE = _dense.reversal_rows(Su, J, inv, Mr, Br, Dr, Gr, Er, cpos, cneg, shp[5], shp[6])
+            xs, xph, XM, XB, XD, XE = _dense.reversal_rows(Su, J, inv, Mr, Br, Dr, Gr, Er, cpos, cneg, shp[_core.I_SA], shp[_core.I_SC])
         else:
             xs, xph = _EMPTY, _EMPTY_INT
             XM = XB = XD = XE = np.empty((0, M.shape[1]))
@@ -1320,8 +1320,8 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     else:
         raise PlanningError(f"the dense guarantee did not converge: torque ratio {est:.6g} (with the estimate between "
                             f"samples), joint speed ratio {vr:.6g} after {_DENSE_ROUNDS} rounds")
-    sd0, sdf, a1, a2, v, x_a, x_c = (float(x) for x in shp)
-    return _Shape(sd0, sdf, a1, a2, v, x_a, x_c, sh.region), float(est), float(vr), n_path
+    sd0, sdf, a1, a2, v, s_a, s_c = (float(x) for x in shp)
+    return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, sh.region), float(est), float(vr), n_path
 
 
 _EMPTY = np.empty(0)
@@ -1351,8 +1351,8 @@ def _dense_solve(shp, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B
         P, Qc, R, A, Bc, C, al, be = _dense.torque_rows(shp, alls, allph, allM, allB, allD, allE)
         lam_cap, w_cap = _dense.speed_caps(shp, rs, rph, F1, F2, qd, _DENSE_NSUB, _DENSE_VMARGIN)
         new = None
-        v = shp[4]
-        if shp[5] > 0.0 and shp[6] < 1.0 and v > 0.0 and w_cap == w_cap:
+        v = shp[_core.I_V]
+        if shp[_core.I_SA] > 0.0 and shp[_core.I_SC] < 1.0 and v > 0.0 and w_cap == w_cap:
             w = _core.largest_feasible_speed(A, Bc, C, al, be, lim, 1e-12 * v, min(v, w_cap))
             if w == w and w > 0.0:
                 new = _dense.fixed_shape(shp, w) if w < v else shp

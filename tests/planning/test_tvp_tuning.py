@@ -29,7 +29,7 @@ def _tune(sh, dyn0, dyn1, dA, dC, tau, lowered):
 def test_fixed_boundary_with_start_speed():
     """ṡ_0 = ṡ_f = 1, cruise 2 on [0.25, 0.75], s̈ = ±6; m = 1, b = 0.5, |τ| ≤ 1.
 
-    Fixed boundary (5.23)/(5.24) with γ = e − m ṡ_0²/(2 x_a): at s_a 2.5w² − 2 ∈ [−1, 1] -> w² ≤ 1.2;
+    Fixed boundary (5.23)/(5.24) with γ = e − m ṡ_0²/(2 s_a): at s_a 2.5w² − 2 ∈ [−1, 1] -> w² ≤ 1.2;
     cruise 0.5w² ≤ 1; at s_c 2 − 1.5w² ∈ [−1, 1] -> w² ≥ 2/3; at s_0 2w² − 1.5 -> w² ≤ 1.25; at s_f
     2.5 − 2w² -> w² ≥ 0.75. Largest: w² = 1.2 (the printed γ = e* would give 0.4), s̈ = ±0.4.
     """
@@ -39,7 +39,7 @@ def test_fixed_boundary_with_start_speed():
     assert case is TuningCase.FIXED_BOUNDARY
     assert out.v == pytest.approx(np.sqrt(1.2), rel=1e-12)
     assert out.a1 == pytest.approx(0.4, rel=1e-10) and out.a2 == pytest.approx(-0.4, rel=1e-10)
-    assert (sd0, sdf, out.x_a, out.x_c) == (1.0, 1.0, 0.25, 0.75)  # boundaries and switching points kept
+    assert (sd0, sdf, out.s_a, out.s_c) == (1.0, 1.0, 0.25, 0.75)  # boundaries and switching points kept
     assert lowered == []
 
 
@@ -65,7 +65,7 @@ def test_free_boundary():
     assert case is TuningCase.FREE_BOUNDARY
     assert sd0 == pytest.approx(1.0, rel=1e-12) and sdf == 0.0
     assert out.v == pytest.approx(1.0, rel=1e-12) and out.a2 == pytest.approx(-1.0, rel=1e-12)
-    assert (out.x_a, out.x_c) == (0.0, 0.5)
+    assert (out.s_a, out.s_c) == (0.0, 0.5)
     assert any("sd0 lowered" in m.message and "lambda = 0.5" in m.message for m in lowered)
     assert [(e.what, e.old, e.new, e.cause) for e in lowered] == [("sd0", 2.0, pytest.approx(1.0, rel=1e-12),
                                                                    "free-boundary tuning (5.25)")]
