@@ -401,7 +401,7 @@ def klc_build(knots, values):
 # ---------------------------------------------------------------------------- (5.8) at a state
 @nb.njit(**_JIT)
 def bounds(m, b, d, e, tau, sd):
-    """dynamics.bounds_lists on arrays: (s̈_min, s̈_max) of (5.8)."""
+    """(s̈_min, s̈_max) of (5.8) on arrays: the bounds every joint's |m s̈ + b ṡ² + d ṡ + e| ≤ τ leaves."""
     lo, hi = -np.inf, np.inf
     for i in range(m.size):
         mi, bi, di, ei, ti = m[i], b[i], d[i], e[i], tau[i]

@@ -41,6 +41,7 @@ import pinocchio as pin
 
 from ..errors import PathError, PlanningError
 from ..robot import _kernels
+from . import _core
 
 
 @dataclass(frozen=True)
@@ -275,7 +276,9 @@ def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str, at_
                 f"{where}: gravity alone exceeds the torque limit at s = {float(dyn.s):.6g}: joint {j + 1} needs "
                 f"|G| = {abs(dyn.g[j]):.6g} N·m against the limit {tau_max[j]:.6g} N·m"
             )
-    lo, hi = bounds_lists(dyn.m.tolist(), dyn.b.tolist(), dyn.d.tolist(), dyn.e.tolist(), tau_max.tolist(), 0.0)
+    lo, hi = _core.bounds(np.ascontiguousarray(dyn.m, dtype=float), np.ascontiguousarray(dyn.b, dtype=float),
+                          np.ascontiguousarray(dyn.d, dtype=float), np.ascontiguousarray(dyn.e, dtype=float),
+                          np.ascontiguousarray(tau_max, dtype=float), 0.0)
     if lo == -np.inf or hi == np.inf:  # every |m_i| = |(M f')_i| below the resolution of (5.8): no bound on s̈
         raise PlanningError(
             f"{where}: degenerate (zero-length) path at s = {float(dyn.s):.6g}: the tangent |f'| = "
@@ -288,23 +291,3 @@ def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str, at_
             f"{where}: no path acceleration satisfies the torque limits at s = {float(dyn.s):.6g} even at rest "
             f"(joints {jlo + 1} and {jhi + 1} conflict; limits {tau_max} N·m)"
         )
-
-def bounds_lists(m, b, d, e, tau_max, sd):
-    """(s̈_min, s̈_max) of (5.8) on plain lists (the planner's hot path; equals :func:`acceleration_bounds`)."""
-    lo, hi = -float("inf"), float("inf")
-    for mi, bi, di, ei, ti in zip(m, b, d, e, tau_max):
-        c = (bi * sd + di) * sd + ei
-        scale = 1e-12 * (abs(bi) + abs(ei) + abs(mi) + 1.0)
-        if mi > scale:
-            up, dn = (ti - c) / mi, (-ti - c) / mi
-        elif mi < -scale:
-            up, dn = (-ti - c) / mi, (ti - c) / mi
-        else:
-            if abs(c) > ti:
-                return float("inf"), -float("inf")
-            continue
-        if up < hi:
-            hi = up
-        if dn > lo:
-            lo = dn
-    return lo, hi

@@ -8,11 +8,11 @@ import pytest
 from pitom.planning.dynamics import (
     DynamicsEvaluator,
     acceleration_bounds,
-    bounds_lists,
     check_state_feasible,
     velocity_limit,
 )
 from pitom.errors import PlanningError
+from pitom.planning import _core
 
 
 @pytest.mark.parametrize("name", ["planar2", "puma560"])
@@ -65,7 +65,7 @@ def test_acceleration_bounds_brute_force(name, planar2, puma560):
         dyn = ev.at(0.0, rng.uniform(-2, 2, robot.dof), rng.uniform(-1, 1, robot.dof), rng.uniform(-1, 1, robot.dof))
         sd = rng.uniform(0, 1.0)
         lo, hi, jlo, jhi = acceleration_bounds(dyn, sd, tau)
-        assert (lo, hi) == pytest.approx(bounds_lists(dyn.m.tolist(), dyn.b.tolist(), dyn.d.tolist(), dyn.e.tolist(), tau.tolist(), sd), rel=1e-14)
+        assert (lo, hi) == pytest.approx(_core.bounds(dyn.m, dyn.b, dyn.d, dyn.e, tau, sd), rel=1e-14)
         if lo > hi:
             continue
         n_checked += 1
