@@ -627,8 +627,10 @@ class TVPPlanner:
     def _grid(self, nk):
         """The switching-point grid of even KLC knots (np.linspace, _GRID_PER_INTERVAL per interval), built once."""
         g = self._grids.get(nk)
-        if g is None:
-            g = self._grids[nk] = np.linspace(0.0, 1.0, max(nk - 1, 1) * _GRID_PER_INTERVAL + 1)  # kernel input
+        if g is None:  # np.linspace(0, 1, n) as numpy computes it (arange × 1/(n − 1), last point 1), at a tenth of its cost
+            n = max(nk - 1, 1) * _GRID_PER_INTERVAL + 1
+            g = self._grids[nk] = np.arange(n, dtype=float) * (1.0 / (n - 1))  # a kernel input, never written
+            g[-1] = 1.0
         return g
 
     def plan(self, path, sd0: float = 0.0, sdf: float = 0.0) -> TVPPlan:
