@@ -20,6 +20,12 @@ _JIT = dict(cache=True, error_model="numpy")  # no fastmath: NaN and inf must be
 # s_a, s_c (switching points, Figure 5.7)
 I_SD0, I_SDF, I_A1, I_A2, I_V, I_SA, I_SC = range(7)
 
+# the fields of a dyn-table row (tab (4, 6, dof): the DT points 0, s_a, s_c, 1; bterms (2, 4, dof): s = 0, 1):
+# m, b, d, e of (5.4), G (the gravity part of e) and f'
+F_M, F_B, F_D, F_E, F_G, F_DQ = range(6)
+# the rows of the friction coefficients fric (3, dof): r²f_v, r·f_c for q̇ > 0, r·f_c for q̇ < 0
+FR_VISC, FR_CPOS, FR_CNEG = range(3)
+
 GRID_PER_INTERVAL = 32
 INTERIOR = 8
 NODE_MIN_GAP = 1e-3
@@ -426,7 +432,7 @@ def bounds(m, b, d, e, tau, sd):
 def boundary_bounds(bterms, which, tau, sd, cap):
     """The boundary accelerations (5.8) at boundary ``which`` of bterms (2, 4, dof), narrowed by the cap (nan = none)."""
     t = bterms[which]
-    lo, hi = bounds(t[0], t[1], t[2], t[3], tau, sd)
+    lo, hi = bounds(t[F_M], t[F_B], t[F_D], t[F_E], tau, sd)
     if cap == cap:
         if which == 0:
             hi = min(hi, cap)
@@ -731,7 +737,7 @@ def interp_bounds(bterms, x, sd, tau):
     for f in range(4):
         for i in range(dof):
             t[f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
-    return bounds(t[0], t[1], t[2], t[3], tau, sd)
+    return bounds(t[F_M], t[F_B], t[F_D], t[F_E], tau, sd)
 
 
 # ------------------------------------------------------------------------- exact largest-feasible solves
@@ -894,10 +900,10 @@ def pred_nodes(sv, dyn, use):
         idx = keep[j]
         x[j] = sv[idx]
         for i in range(dof):
-            vall[j, i] = dyn[idx, 0, i]
-            vall[j, dof + i] = dyn[idx, 1, i]
-            vall[j, 2 * dof + i] = dyn[idx, 4, i]
-            vall[j, 3 * dof + i] = dyn[idx, 5, i]
+            vall[j, i] = dyn[idx, F_M, i]
+            vall[j, dof + i] = dyn[idx, F_B, i]
+            vall[j, 2 * dof + i] = dyn[idx, F_G, i]
+            vall[j, 3 * dof + i] = dyn[idx, F_DQ, i]
     invl = np.empty(K)
     for j in range(K):
         p = 1.0
@@ -962,8 +968,8 @@ def pred_at(x, vall, invl, fric, s):
             m[n, i] = At[i, n]
             b[n, i] = At[dof + i, n]
             dq = At[3 * dof + i, n]
-            d[n, i] = fric[0, i] * dq
-            coul = fric[1, i] if dq > 0 else (fric[2, i] if dq < 0 else 0.0)
+            d[n, i] = fric[FR_VISC, i] * dq
+            coul = fric[FR_CPOS, i] if dq > 0 else (fric[FR_CNEG, i] if dq < 0 else 0.0)
             e[n, i] = At[2 * dof + i, n] + coul
     return m, b, d, e
 
@@ -976,7 +982,7 @@ def pred_static(x, vall, invl, fric, s, tau):
     for n in range(s.size):
         for i in range(dof):
             dq = At[dof + i, n]
-            coul = fric[1, i] if dq > 0 else (fric[2, i] if dq < 0 else 0.0)
+            coul = fric[FR_CPOS, i] if dq > 0 else (fric[FR_CNEG, i] if dq < 0 else 0.0)
             if abs(At[i, n] + coul) / tau[i] > 1.0 + 1e-9:
                 return True
     return False
@@ -1160,7 +1166,7 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     for r in range(nsw):
         t = terms[rid[2 + r]]
         for i in range(dof):
-            val = abs(t[0, i] * sw_sdd[r] + t[1, i] * (v * v) + t[2, i] * v + t[3, i]) / tau[i]
+            val = abs(t[F_M, i] * sw_sdd[r] + t[F_B, i] * (v * v) + t[F_D, i] * v + t[F_E, i]) / tau[i]
             if val > worst:
                 worst = val
     if interior:
@@ -1190,7 +1196,7 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
             isw = 0.0 if r < 2 else 1.0
             sdb = sd0 if r == 0 else (sdf if r == 1 else 0.0)
             for i in range(dof):
-                M, Bv, Dv, E = t[0, i], t[1, i], t[2, i], t[3, i]
+                M, Bv, Dv, E = t[F_M, i], t[F_B, i], t[F_D, i], t[F_E, i]
                 P[r, i] = M * A2[r] + Bv * isw
                 Q[r, i] = Dv * isw
                 R[r, i] = M * A0[r] + E + (1 - isw) * (Bv * (sdb * sdb) + Dv * sdb)
@@ -1204,9 +1210,9 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
             w = largest_feasible_speed(_vstack(P, iA), _vstack(Q, iB), _vstack(R, iC), _vstack(alpha, ial),
                                        _vstack(np.zeros((nr, dof)), ibe), tau, 1e-9 * v, v)
         if w == w and w > 0:
-            out[2] = (w * w - u0) / (2 * s_a)
-            out[3] = (uf - w * w) / (2 * x2)
-            out[4] = w
+            out[I_A1] = (w * w - u0) / (2 * s_a)
+            out[I_A2] = (uf - w * w) / (2 * x2)
+            out[I_V] = w
             return T_FIXED, out, 1.0
     nP = nr + (fP.shape[0] if interior else 0)
     P = np.empty((nP, dof))
@@ -1217,9 +1223,9 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
         sd = sd0 if r == 0 else (sdf if r == 1 else v)
         sdd = a1 if r == 0 else (a2 if r == 1 else sw_sdd[r - 2])
         for i in range(dof):
-            P[r, i] = t[0, i] * sdd + t[1, i] * sd * sd
-            Q[r, i] = t[2, i] * sd
-            R[r, i] = t[3, i]
+            P[r, i] = t[F_M, i] * sdd + t[F_B, i] * sd * sd
+            Q[r, i] = t[F_D, i] * sd
+            R[r, i] = t[F_E, i]
     if interior:
         for n in range(fP.shape[0]):
             for i in range(dof):
@@ -1228,7 +1234,7 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     if not (lam == lam) or lam <= 1e-9:
         return T_ERROR, out, lam
     l2 = lam ** 2
-    out[0], out[1], out[2], out[3], out[4] = sd0 * lam, sdf * lam, a1 * l2, a2 * l2, v * lam
+    out[I_SD0], out[I_SDF], out[I_A1], out[I_A2], out[I_V] = sd0 * lam, sdf * lam, a1 * l2, a2 * l2, v * lam
     return T_FREE, out, lam
 
 
@@ -1258,7 +1264,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
         for r in range(2):
             sdd_r = a1 if r == 0 else (0.0 if cruise0 else a2)
             for i in range(dof):
-                val = abs(dA[0, i] * sdd_r + dA[1, i] * (v * v) + dA[2, i] * v + dA[3, i]) / tau[i]
+                val = abs(dA[F_M, i] * sdd_r + dA[F_B, i] * (v * v) + dA[F_D, i] * v + dA[F_E, i]) / tau[i]
                 if val > worst:
                     worst = val
         have_int = False
@@ -1289,10 +1295,10 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
             Q = np.empty((3, dof))
             R = np.empty((3, dof))
             for i in range(dof):
-                c = d0[1, i] * sd0 ** 2 + d0[2, i] * sd0 + d0[3, i]
-                P[0, i], Q[0, i], R[0, i] = d0[0, i] * A2, 0.0, d0[0, i] * A0 + c
-                P[1, i], Q[1, i], R[1, i] = dA[0, i] * A2 + dA[1, i], dA[2, i], dA[0, i] * A0 + dA[3, i]
-                P[2, i], Q[2, i], R[2, i] = dA[0, i] * 0.0 + dA[1, i], dA[2, i], dA[0, i] * 0.0 + dA[3, i]
+                c = d0[F_B, i] * sd0 ** 2 + d0[F_D, i] * sd0 + d0[F_E, i]
+                P[0, i], Q[0, i], R[0, i] = d0[F_M, i] * A2, 0.0, d0[F_M, i] * A0 + c
+                P[1, i], Q[1, i], R[1, i] = dA[F_M, i] * A2 + dA[F_B, i], dA[F_D, i], dA[F_M, i] * A0 + dA[F_E, i]
+                P[2, i], Q[2, i], R[2, i] = dA[F_M, i] * 0.0 + dA[F_B, i], dA[F_D, i], dA[F_M, i] * 0.0 + dA[F_E, i]
             ww = np.nan
             if have_int:
                 iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh)
@@ -1313,9 +1319,9 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
             sd = sd0 if r == 0 else v
             sdd_r = 0.0 if r == 2 else a1
             for i in range(dof):
-                P[r, i] = t[0, i] * sdd_r + t[1, i] * sd * sd
-                Q[r, i] = t[2, i] * sd
-                R[r, i] = t[3, i]
+                P[r, i] = t[F_M, i] * sdd_r + t[F_B, i] * sd * sd
+                Q[r, i] = t[F_D, i] * sd
+                R[r, i] = t[F_E, i]
         lam = np.nan
         if have_int:
             lam = largest_feasible(_vstack(P, fP), _vstack(Q, fQ), _vstack(R, fR), tau, 1e-9, 1.0)
@@ -1488,5 +1494,5 @@ def checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c):
         sd, sdd = csd[k], csdd[k]
         out[k, 0], out[k, 1], out[k, 2] = cs[k], sd, sdd
         for i in range(dof):
-            out[k, 3 + i] = t[0, i] * sdd + t[1, i] * (sd * sd) + t[2, i] * sd + t[3, i]
+            out[k, 3 + i] = t[F_M, i] * sdd + t[F_B, i] * (sd * sd) + t[F_D, i] * sd + t[F_E, i]
     return out
