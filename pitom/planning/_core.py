@@ -1,79 +1,34 @@
-"""Compiled (numba) kernels of the online TVP planner (issue 4, Benchmark 2).
+"""The online TVP planner's arithmetic, compiled (numba): the one implementation of Section 5.2.
 
-The same arithmetic as the Python reference of :mod:`pitom.planning.tvp`, :mod:`~pitom.planning.klc`
-and :mod:`~pitom.planning.dlc`, operation for operation, on flat float arrays, so that the plans are
-bit-for-bit those of the Python planner: the KLC spline (5.2.1.1) and its tangent-peak check, the
-admissible region (5.9)–(5.12), the switching points (5.2.1.3, Illinois), the tuning (5.20)–(5.27)
-with the interior predictor, the exact largest-feasible solves and the interior gravity check.
-
-Three details keep the results identical to the Python/numpy code:
-
-* ``x ** 2`` on a Python float is libm ``pow``, which differs from ``x * x`` in ~0.1 % of the
-  values; the kernels call ``pow`` with the exponent passed in at run time (:data:`EXPONENTS`), so
-  LLVM cannot turn it into a multiplication.
-* numpy's matrix product (OpenBLAS dgemm) accumulates with fused multiply-adds; the predictor's
-  Lagrange products use the same FMA chain (:func:`fma`, checked bit-exact for ≥ 2 rows).
-* Division by zero follows numpy (``error_model="numpy"``: inf/nan, no exception); no fastmath, so
-  NaN and inf behave as in numpy.
-
-Kernels return status codes; messages and typed errors are built by the Python callers. Where a
-kernel meets a case it does not reproduce exactly (a degree-6 root solve of
-:meth:`KinematicLimitCurve.ramp_excess`, np.roots), it says so and the caller runs the Python code.
+On flat float arrays: the KLC spline (5.2.1.1) and its tangent-peak check, the admissible region
+(5.9)–(5.12), the switching points (5.2.1.3, Illinois regula falsi), the tuning (5.20)–(5.27) with the
+interior predictor, the exact largest-feasible solves and the interior gravity check. Division by zero
+follows numpy (``error_model="numpy"``: inf/nan, no exception); no fastmath, so NaN and inf behave as in
+numpy. Kernels return status codes; messages and typed errors are built by the Python callers in
+:mod:`pitom.planning.tvp` and :mod:`~pitom.planning.klc`. Checked by the recorded plans (to 1e-12), the
+dense physical contracts on seeded sets and hand-derived cases (tests/planning).
 """
 
 from __future__ import annotations
 
 import numba as nb
 import numpy as np
-from llvmlite import ir
-from numba import types
-from numba.extending import intrinsic
 
 _JIT = dict(cache=True, error_model="numpy")  # no fastmath: NaN and inf must behave as in numpy
 
-# When True (tests/planning/test_tvp_compiled.py), every call site of a kernel in tvp/klc also runs the
-# Python reference it replaces and asserts bit-identical results (slow; never on in normal use).
-CROSS_CHECK = False
+# the shape vector (7,) of a TVP, as the kernels pass it: ṡ_0, ṡ_f, a_1, a_2 (ramp accelerations), v (cruise),
+# s_a, s_c (switching points, Figure 5.7)
+I_SD0, I_SDF, I_A1, I_A2, I_V, I_SA, I_SC = range(7)
 
-
-def same(a, b, what):
-    """Assert that a kernel's result equals its Python reference's bit for bit (NaN equal to NaN; None
-    of the reference stands for the kernel's nan). Raises AssertionError naming ``what``."""
-    if b is None and isinstance(a, float) and a != a:
-        return
-    if isinstance(a, (tuple, list)):
-        if not (isinstance(b, (tuple, list)) and len(a) == len(b)):
-            raise AssertionError(f"{what}: compiled {a!r} != Python {b!r}")
-        for k, (x, y) in enumerate(zip(a, b)):
-            same(x, y, f"{what}[{k}]")
-        return
-    if isinstance(a, (np.ndarray, np.floating, float)):
-        x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-        if x.shape != y.shape or not np.array_equal(x, y, equal_nan=True):
-            raise AssertionError(f"{what}: compiled {a!r} != Python {b!r}")
-        return
-    if a != b:
-        raise AssertionError(f"{what}: compiled {a!r} != Python {b!r}")
-
-EXPONENTS = np.array([2.0, 0.5])  # passed to the kernels so that pow(x, 2.0) stays a libm pow call
-# (kernel inputs are kept writable: a read-only array is another type, i.e. another compilation)
+# the fields of a dyn-table row (tab (4, 6, dof): the DT points 0, s_a, s_c, 1; bterms (2, 4, dof): s = 0, 1):
+# m, b, d, e of (5.4), G (the gravity part of e) and f'
+F_M, F_B, F_D, F_E, F_G, F_DQ = range(6)
+# the rows of the friction coefficients fric (3, dof): r²f_v, r·f_c for q̇ > 0, r·f_c for q̇ < 0
+FR_VISC, FR_CPOS, FR_CNEG = range(3)
 
 GRID_PER_INTERVAL = 32
 INTERIOR = 8
 NODE_MIN_GAP = 1e-3
-
-
-@intrinsic
-def fma(typingctx, a, b, c):
-    """a·b + c with one rounding (llvm.fma), as OpenBLAS's dgemm kernels accumulate."""
-    sig = types.float64(types.float64, types.float64, types.float64)
-
-    def codegen(context, builder, signature, args):
-        d = ir.DoubleType()
-        f = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d, d, d]))
-        return builder.call(f, args)
-
-    return sig, codegen
 
 
 SNAP = 1e-12  # switching points within SNAP outside [0, 1] (rounding of (5.9)-(5.10)) are put on the interval
@@ -84,7 +39,7 @@ def snap_unit(x, stop):
     """x moved onto [0, 1] if it lies within SNAP outside (a rounding excursion of a switching point); with
     ``stop`` (cruise speed 0) also from within SNAP inside an end onto it: a ramp that brakes to rest at s = 1
     up to rounding must not leave a last phase of ~1e-13 at zero speed (no finite time covers it). Other x
-    unchanged (the Python reference is tvp._snap_unit)."""
+    unchanged."""
     if -SNAP <= x < 0.0 or (stop and 0.0 < x <= SNAP):
         return 0.0
     if 1.0 < x <= 1.0 + SNAP or (stop and 1.0 - SNAP <= x < 1.0):
@@ -260,7 +215,7 @@ def klc_many(knots, coef, s):
 
 @nb.njit(**_JIT)
 def klc_min_on(knots, coef, crit, a, b):
-    """KinematicLimitCurve.min_on: (min KLC on [a, b], its location)."""
+    """The cruise level of 5.2.1.3: (min KLC on [a, b], its location), exact from the ends and the critical points."""
     best_s, best = a, klc_at(knots, coef, a)
     vb = klc_at(knots, coef, b)
     if vb < best:
@@ -277,10 +232,9 @@ def klc_min_on(knots, coef, crit, a, b):
 
 
 @nb.njit(**_JIT)
-def ramp_excess_bound(knots, coef, bern, a, b, u_a, slope, tol):
-    """KinematicLimitCurve.ramp_excess where every cubic piece is decided by its Bernstein bound:
-    (max excess, location, 1); (nan, nan, 0) when some piece needs the root solve (the caller then runs
-    the Python method, whose np.roots this kernel does not reproduce bit for bit)."""
+def ramp_excess(knots, coef, bern, a, b, u_a, slope, tol):
+    """KinematicLimitCurve.ramp_excess: (max excess of u − KLC², location) — every cubic piece settled by its
+    Bernstein bound when that leaves an excess ≤ tol, else maximised exactly (ends and real roots of h')."""
     K1 = knots.size - 1
     k0 = _right(knots, a) - 1
     k0 = min(max(k0, 0), K1 - 1)
@@ -318,13 +272,35 @@ def ramp_excess_bound(knots, coef, bern, a, b, u_a, slope, tol):
             if -bmin > best:
                 best, best_s = -bmin, lo
             continue
-        return np.nan, np.nan, 0
-    return best, best_s, 1
+        # not settled by the bound: the exact maximum of u − KLC² = −h on the piece, at its ends and at the
+        # real roots of h' (np.roots; a near-double root may come back with a small imaginary part: its real
+        # part is sampled too, which can only raise the maximum towards the truth)
+        top = 6
+        while top > 0 and h[top] == 0.0:
+            top -= 1
+        ncand = 2
+        cand = np.zeros(2 + 6)
+        cand[1] = 1.0
+        if top >= 2:
+            dh = np.empty(top, dtype=np.complex128)  # complex: numba's np.roots keeps the input's domain
+            for j in range(top, 0, -1):  # h'(τ), highest power first
+                dh[top - j] = j * h[j]
+            for z in np.roots(dh):
+                if 0.0 < z.real < 1.0:
+                    cand[ncand] = z.real
+                    ncand += 1
+        for c in range(ncand):
+            t = cand[c]
+            ex = -(((((h[6] * t + h[5]) * t + h[4]) * t + h[3]) * t + h[2]) * t + h[1]) * t - h[0]
+            if ex > best:
+                best, best_s = ex, lo + w * t
+    return best, best_s
 
 
 @nb.njit(**_JIT)
 def klc_grid(xs, knots, coef):
-    """KLC² on the planner's switching-point grid xs, and the slack arrays k2 + slack, −slack of _Planner."""
+    """KLC² on the switching-point grid xs (the bracketing of 5.2.1.3), and the slack arrays k2 + slack, −slack
+    (slack = 1e-12 (1 + KLC²), the rounding allowance of the comparisons with the KLC)."""
     k2 = np.empty(xs.size)
     k2s = np.empty(xs.size)
     nsl = np.empty(xs.size)
@@ -343,10 +319,10 @@ def klc_grid(xs, knots, coef):
 
 
 @nb.njit(**_JIT)
-def klc_build(knots, values, ex):
-    """KinematicLimitCurve.__init__: coefficients, critical points and the smallest value at the knots
-    and critical points with its location (the dip check)."""
-    # klc.not_a_knot_coefficients: (4, K-1), highest power first
+def klc_build(knots, values):
+    """The KLC of 5.2.1.1: the not-a-knot cubic spline through ṡ_max (5.7) at the knots (coefficients), its
+    critical points and the smallest value at the knots and critical points with its location (the dip check)."""
+    # the not-a-knot cubic spline through (knots, values): (4, K-1), highest power first (scipy's CubicSpline.c)
     n = knots.size
     h = np.empty(n - 1)
     delta = np.empty(n - 1)
@@ -372,10 +348,10 @@ def klc_build(knots, values, ex):
             r[k] = 3.0 * (h[k] * delta[k - 1] + h[k - 1] * delta[k])
         d0 = h[0] + h[1]
         dia[0], sup[0] = h[1], d0
-        r[0] = ((h[0] + 2.0 * d0) * h[1] * delta[0] + h[0] ** ex[0] * delta[1]) / d0
+        r[0] = ((h[0] + 2.0 * d0) * h[1] * delta[0] + h[0] ** 2 * delta[1]) / d0
         d1 = h[n - 2] + h[n - 3]
         sub[n - 1], dia[n - 1] = d1, h[n - 3]
-        r[n - 1] = (h[n - 2] ** ex[0] * delta[n - 3] + (2.0 * d1 + h[n - 2]) * h[n - 3] * delta[n - 2]) / d1
+        r[n - 1] = (h[n - 2] ** 2 * delta[n - 3] + (2.0 * d1 + h[n - 2]) * h[n - 3] * delta[n - 2]) / d1
         for k in range(1, n):
             w = sub[k] / dia[k - 1]
             dia[k] -= w * sup[k - 1]
@@ -404,7 +380,7 @@ def klc_build(knots, values, ex):
         else:
             disc = B * B - 4 * A * C
             if disc >= 0:
-                sq = disc ** ex[1]
+                sq = np.sqrt(disc)
                 qq = -0.5 * (B + (sq if B >= 0 else -sq))
                 r0 = qq / A
                 if qq != 0:
@@ -431,7 +407,7 @@ def klc_build(knots, values, ex):
 # ---------------------------------------------------------------------------- (5.8) at a state
 @nb.njit(**_JIT)
 def bounds(m, b, d, e, tau, sd):
-    """dynamics.bounds_lists on arrays: (s̈_min, s̈_max) of (5.8)."""
+    """(s̈_min, s̈_max) of (5.8) on arrays: the bounds every joint's |m s̈ + b ṡ² + d ṡ + e| ≤ τ leaves."""
     lo, hi = -np.inf, np.inf
     for i in range(m.size):
         mi, bi, di, ei, ti = m[i], b[i], d[i], e[i], tau[i]
@@ -454,9 +430,9 @@ def bounds(m, b, d, e, tau, sd):
 
 @nb.njit(**_JIT)
 def boundary_bounds(bterms, which, tau, sd, cap):
-    """_Planner.bounds: (5.8) at boundary ``which`` of bterms (2, 4, dof), narrowed by the cap (nan = none)."""
+    """The boundary accelerations (5.8) at boundary ``which`` of bterms (2, 4, dof), narrowed by the cap (nan = none)."""
     t = bterms[which]
-    lo, hi = bounds(t[0], t[1], t[2], t[3], tau, sd)
+    lo, hi = bounds(t[F_M], t[F_B], t[F_D], t[F_E], tau, sd)
     if cap == cap:
         if which == 0:
             hi = min(hi, cap)
@@ -467,7 +443,8 @@ def boundary_bounds(bterms, which, tau, sd, cap):
 
 @nb.njit(**_JIT)
 def feasible_speed(bterms, which, tau, sd, cap):
-    """_Planner.feasible_speed (bisection on (5.8) at the boundary; cap nan = none)."""
+    """The largest boundary speed ≤ sd at which (5.8) leaves a non-empty acceleration interval (bisection; cap
+    nan = none)."""
     lo, hi = boundary_bounds(bterms, which, tau, sd, cap)
     if lo <= hi:
         return sd
@@ -489,7 +466,8 @@ R_U11_L12, R_U11_L21, R_U11_L22, R_U12_L22, R_U21_L22, R_COLLAPSED, R_OTHER = 0,
 
 @nb.njit(**_JIT)
 def _bang_bang(u0, uf, a0, af, D, tol):
-    """dlc.bang_bang: (exists, x_switch, u_switch)."""
+    """A single-switch DLC_ij (5.9): the lines u = u_0 + 2a_0 x (5.10a) and u = u_f − 2a_f (D − x) (5.10b) meet in
+    [0, D] with u ≥ 0 (5.11): (exists, x_switch, u_switch)."""
     g0 = u0 - (uf - 2 * af * D)
     gD = (u0 + 2 * a0 * D) - uf
     scale = tol * (abs(u0) + abs(uf) + abs(a0 * D) + abs(af * D) + 1e-300)
@@ -509,7 +487,8 @@ def _bang_bang(u0, uf, a0, af, D, tol):
 
 @nb.njit(**_JIT)
 def admissible(u0, uf, a0max, a0min, afmin, afmax):
-    """dlc.admissible_region with D = 1: (ok, kind, upper (i, j, a0, af, x_sw, u_sw), lower (same)) as
+    """The admissible region (5.12) of Figure 5.4 with D = 1 (μDLC the highest existing DLC_ij (5.9)–(5.11), λDLC
+    the lowest): (ok, kind, upper (i, j, a0, af, x_sw, u_sw), lower (same)) as
     arrays; ok = False when (5.11) fails."""
     D = 1.0
     found = np.zeros((4, 7))  # i, j, a0, af, x_switch, u_switch, area
@@ -563,19 +542,19 @@ def _bb_u(x, u0, uf, a0, af, D, xsw):
 
 
 @nb.njit(**_JIT)
-def _hfun(x, knots, coef, u0, uf, a0, af, xsw, ex):
+def _hfun(x, knots, coef, u0, uf, a0, af, xsw):
     k = _interval(knots, x)
     t = x - knots[k]
     u = u0 + 2 * a0 * x if x <= xsw else uf - 2 * af * (1.0 - x)
-    return (((coef[0, k] * t + coef[1, k]) * t + coef[2, k]) * t + coef[3, k]) ** ex[0] - u
+    return (((coef[0, k] * t + coef[1, k]) * t + coef[2, k]) * t + coef[3, k]) ** 2 - u
 
 
 @nb.njit(**_JIT)
-def _illinois(a, b, fa, fb, knots, coef, u0, uf, a0, af, xsw, ex):
+def _illinois(a, b, fa, fb, knots, coef, u0, uf, a0, af, xsw):
     side = 0
     for _ in range(60):
         c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
-        fc = _hfun(c, knots, coef, u0, uf, a0, af, xsw, ex)
+        fc = _hfun(c, knots, coef, u0, uf, a0, af, xsw)
         if abs(b - a) < 1e-13 or fc == 0.0:
             return c
         if (fc > 0) == (fb > 0):
@@ -592,16 +571,16 @@ def _illinois(a, b, fa, fb, knots, coef, u0, uf, a0, af, xsw, ex):
 
 
 # shape status codes
-SH_OK, SH_FAIL, SH_PYTHON = 0, 1, 2
+SH_OK, SH_FAIL = 0, 1
 # failure reasons (tvp._SHAPE_REASONS holds the messages in this order)
 F_DLC, F_DLC_EQUAL, F_LAMBDA, F_ACC_START, F_BRAKE_START, F_BRAKE_END, F_ACC_END, F_OVERLAP, F_RAMP1, F_RAMP2 = range(10)
 
 
 @nb.njit(**_JIT)
-def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern, ex):
-    """_Planner.shape with (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1, the
+def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
+    """The initial trajectory (5.9)–(5.13), 5.2.1.3: (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1, the
     ramp caps caps[0:2] (nan = none) and the scalar speed cap caps[2] = sd_max (inf = none; sd0, sdf ≤ it).
-    Returns (status, side, reason, kb, out), out = (a1, a2, v, x_a, x_c, kind).
+    Returns (status, side, reason, kb, out), out = (a1, a2, v, s_a, s_c, kind).
 
     The speed cap: the limit curve is min(KLC, sd_max). With ṡ_0, ṡ_f ≤ sd_max the cruise level of 5.2.1.3
     over it is min(v_KLC, sd_max) (v_KLC the KLC's minimum between its intersections with μDLC), and where
@@ -650,7 +629,7 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
             last = i
     if first < 0:
         xw = mu_xs
-        hw = _hfun(xw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+        hw = _hfun(xw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         peak_ok = hw >= -1e-12 * (1.0 + mu_us)
         if peak_ok and mu_us <= caps[2] * caps[2]:
             xw = snap_unit(mu_xs, mu_us == 0.0)
@@ -665,12 +644,12 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
             s1 = 0.0
         else:
             hk = k2[k - 1] - _bb_u(xs[k - 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
-            s1 = _illinois(xs[k - 1], xw, hk, hw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+            s1 = _illinois(xs[k - 1], xw, hk, hw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         if k >= n:
             s2 = 1.0
         elif xw < xs[k]:
             hk = k2[k] - _bb_u(xs[k], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
-            s2 = _illinois(xw, xs[k], hw, hk, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+            s2 = _illinois(xw, xs[k], hw, hk, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         else:
             s2 = xw
     else:
@@ -680,13 +659,13 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
         else:
             ha = k2[k1 - 1] - _bb_u(xs[k1 - 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
             hb = k2[k1] - _bb_u(xs[k1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
-            s1 = _illinois(xs[k1 - 1], xs[k1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+            s1 = _illinois(xs[k1 - 1], xs[k1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         if k2i == n - 1:
             s2 = 1.0
         else:
             ha = k2[k2i] - _bb_u(xs[k2i], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
             hb = k2[k2i + 1] - _bb_u(xs[k2i + 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
-            s2 = _illinois(xs[k2i], xs[k2i + 1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs, ex)
+            s2 = _illinois(xs[k2i], xs[k2i + 1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
     vmin = caps[2]
     if s1 >= 0.0:
         vk, _ = klc_min_on(knots, coef, crit, s1, s2)
@@ -704,7 +683,7 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     else:
         a1 = 0.0
         V = u0
-    x_a = 0.0 if a1 == 0.0 else (V - u0) / (2 * a1)
+    s_a = 0.0 if a1 == 0.0 else (V - u0) / (2 * a1)
     if V > uf + eps:
         a2 = mu_af if mu_af < 0 else afmin
         if a2 >= 0:
@@ -715,54 +694,50 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
             return SH_FAIL, 1, F_ACC_END, 0, out
     else:
         a2 = 0.0
-    x_c = 1.0 if a2 == 0.0 else 1.0 - (uf - V) / (2 * a2)
-    x_a, x_c = snap_unit(x_a, V == 0.0), snap_unit(x_c, V == 0.0)
-    if x_a > x_c + 1e-12:
+    s_c = 1.0 if a2 == 0.0 else 1.0 - (uf - V) / (2 * a2)
+    s_a, s_c = snap_unit(s_a, V == 0.0), snap_unit(s_c, V == 0.0)
+    if s_a > s_c + 1e-12:
         return SH_FAIL, 0 if sd0 >= sdf else 1, F_OVERLAP, 0, out
-    x_a = min(x_a, x_c)
-    if x_a == 0.0:  # a ramp of zero length has no acceleration (as the plan reports; the tuning checks that row)
+    s_a = min(s_a, s_c)
+    if s_a == 0.0:  # a ramp of zero length has no acceleration (as the plan reports; the tuning checks that row)
         a1 = 0.0
-    if x_c == 1.0:
+    if s_c == 1.0:
         a2 = 0.0
-    n1 = _right(xs, x_a)
+    n1 = _right(xs, s_a)
     for i in range(n1):
         if u0 + 2 * a1 * xs[i] > k2s[i]:
             return SH_FAIL, 0, F_RAMP1, 0, out
-    if u0 + 2 * a1 * x_a > klc_at(knots, coef, x_a) ** ex[0] * (1 + 1e-12):
+    if u0 + 2 * a1 * s_a > klc_at(knots, coef, s_a) ** 2 * (1 + 1e-12):
         return SH_FAIL, 0, F_RAMP1, 0, out
-    n2 = _left(xs, x_c)
+    n2 = _left(xs, s_c)
     for i in range(n2, n):
         if uf - 2 * a2 * (1.0 - xs[i]) > k2s[i]:
             return SH_FAIL, 1, F_RAMP2, 0, out
-    if uf - 2 * a2 * (1 - x_c) > klc_at(knots, coef, x_c) ** ex[0] * (1 + 1e-12):
+    if uf - 2 * a2 * (1 - s_c) > klc_at(knots, coef, s_c) ** 2 * (1 + 1e-12):
         return SH_FAIL, 1, F_RAMP2, 0, out
     tol = 1e-12 * (1.0 + V) + 1e-12
-    if x_a > 0:
-        r, _, dec = ramp_excess_bound(knots, coef, bern, 0.0, x_a, u0, 2 * a1, tol)
-        if dec == 0:
-            return SH_PYTHON, 0, 0, 0, out
+    if s_a > 0:
+        r, _ = ramp_excess(knots, coef, bern, 0.0, s_a, u0, 2 * a1, tol)
         if r > tol:
             return SH_FAIL, 0, F_RAMP1, 0, out
-    if x_c < 1:
-        r, _, dec = ramp_excess_bound(knots, coef, bern, x_c, 1.0, uf - 2 * a2 * (1.0 - x_c), 2 * a2, tol)
-        if dec == 0:
-            return SH_PYTHON, 0, 0, 0, out
+    if s_c < 1:
+        r, _ = ramp_excess(knots, coef, bern, s_c, 1.0, uf - 2 * a2 * (1.0 - s_c), 2 * a2, tol)
         if r > tol:
             return SH_FAIL, 1, F_RAMP2, 0, out
-    out[0], out[1], out[2], out[3], out[4], out[5] = a1, a2, np.sqrt(V), x_a, x_c, kind
+    out[0], out[1], out[2], out[3], out[4], out[5] = a1, a2, np.sqrt(V), s_a, s_c, kind
     return SH_OK, 0, 0, 0, out
 
 
 @nb.njit(**_JIT)
 def interp_bounds(bterms, x, sd, tau):
-    """_Planner.interp_bounds: (5.8) at (x, ṡ) with m, b, d, e interpolated linearly between s = 0, 1."""
+    """(5.8) at (x, ṡ) with m, b, d, e interpolated linearly between s = 0, 1."""
     dof = tau.size
     t = np.empty((4, dof))
     w0, w1 = 1.0 - x, x
     for f in range(4):
         for i in range(dof):
             t[f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
-    return bounds(t[0], t[1], t[2], t[3], tau, sd)
+    return bounds(t[F_M], t[F_B], t[F_D], t[F_E], tau, sd)
 
 
 # ------------------------------------------------------------------------- exact largest-feasible solves
@@ -794,8 +769,9 @@ def _pop_max(x, end):
 
 @nb.njit(**_JIT)
 def largest_feasible(P, Q, R, tau, lo, hi):
-    """tvp._largest_feasible on rows (K, dof) with the limit tau (dof,) per column: the largest x in
-    [lo, hi] with −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. Candidates (roots of
+    """The free-boundary scale λ of (5.27): on rows τ = λ²P + λQ + R (K, dof), P = m s̈* + b ṡ*², Q = d ṡ*,
+    R = e* (5.25)–(5.26), with the limit tau (dof,) per column, the largest x in [lo, hi] with
+    −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. (Also the fixed-boundary cruise speed w of (5.24) when σ = w.) Candidates (roots of
     P x² + Q x + R = ±τ and lo, hi) are tried largest first, then, if none holds, stepped inward by 1e-10."""
     K, dof = P.shape
     c = np.empty(4 * K * dof + 2)
@@ -840,8 +816,10 @@ def largest_feasible(P, Q, R, tau, lo, hi):
 
 @nb.njit(**_JIT)
 def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
-    """tvp._largest_feasible_speed on rows (K, dof): the largest w in [lo, hi] with
-    −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row; nan if none."""
+    """The fixed-boundary cruise speed w of (5.22)–(5.24) on rows (K, dof): the largest w in [lo, hi] with
+    −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row (σ = w at a switching point, α = 0 at a boundary
+    whose speed is fixed, ρ-blends inside a ramp); nan if none. Exact: the candidates are the roots of the
+    quadratics in σ (or in w² for α = 0) and lo, hi, tried largest first."""
     K, dof = A.shape
     c = np.empty(6 * K * dof + 2)
     c[0], c[1] = hi, lo
@@ -898,7 +876,8 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
 # dyn table: (4, 6, dof) rows dyn0, dA, dC, dyn1; fields m, b, d, e, g, f'; node positions sv (4,)
 @nb.njit(**_JIT)
 def pred_nodes(sv, dyn, use):
-    """_Predictor.__init__ on the rows ``use`` of the dyn table: nodes sorted by s (stable), closer than
+    """The interior predictor's nodes (pitom's addition to 5.2.2: m, b, G, f' by the Lagrange polynomial
+    through the DT points) from the rows ``use`` of the dyn table: nodes sorted by s (stable), closer than
     1e-3 merged; (x (K,), vall (K, 4 dof) = m, b, G, f', 1/denominators (K,))."""
     nu = use.size
     order = np.arange(nu)  # stable insertion sort of the rows by s (np.argsort kind="mergesort")
@@ -921,10 +900,10 @@ def pred_nodes(sv, dyn, use):
         idx = keep[j]
         x[j] = sv[idx]
         for i in range(dof):
-            vall[j, i] = dyn[idx, 0, i]
-            vall[j, dof + i] = dyn[idx, 1, i]
-            vall[j, 2 * dof + i] = dyn[idx, 4, i]
-            vall[j, 3 * dof + i] = dyn[idx, 5, i]
+            vall[j, i] = dyn[idx, F_M, i]
+            vall[j, dof + i] = dyn[idx, F_B, i]
+            vall[j, 2 * dof + i] = dyn[idx, F_G, i]
+            vall[j, 3 * dof + i] = dyn[idx, F_DQ, i]
     invl = np.empty(K)
     for j in range(K):
         p = 1.0
@@ -937,10 +916,9 @@ def pred_nodes(sv, dyn, use):
 
 @nb.njit(**_JIT)
 def _lagrange_t(x, invl, s, vall, c0, c1):
-    """(W @ vall)[:, c0:c1] transposed, (c1 − c0, N): W (N, K) the Lagrange weights of _Predictor.weights,
-    L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) with the factors in ascending k, and the product with the
-    accumulation of OpenBLAS's dgemm (an FMA chain over the nodes, in node order; checked bit-exact against
-    numpy's matmul for ≥ 2 points). The inner loops run over the points and vectorize."""
+    """(W @ vall)[:, c0:c1] transposed, (c1 − c0, N): W (N, K) the Lagrange weights
+    L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) of the interior predictor. The inner loops run over the points
+    and vectorize."""
     K, N = x.size, s.size
     Wt = np.empty((K, N))
     for j in range(K):
@@ -971,13 +949,13 @@ def _lagrange_t(x, invl, s, vall, c0, c1):
             v = vall[k, c0 + c]
             wk = Wt[k]
             for n in range(N):
-                o[n] = fma(wk[n], v, o[n])
+                o[n] += wk[n] * v
     return out
 
 
 @nb.njit(**_JIT)
 def pred_at(x, vall, invl, fric, s):
-    """_Predictor.at: predicted m, b, d, e at s (N ≥ 2), each (N, dof); fric (3, dof) = r²f_v, r f_c+, r f_c−."""
+    """The predicted m, b, d, e of (5.4) at s (N ≥ 2; d = r²f_v f', e = G + r f_c(sign f')), each (N, dof); fric (3, dof) = r²f_v, r f_c+, r f_c−."""
     dof = fric.shape[1]
     At = _lagrange_t(x, invl, s, vall, 0 * dof, 4 * dof)
     N = s.size
@@ -990,8 +968,8 @@ def pred_at(x, vall, invl, fric, s):
             m[n, i] = At[i, n]
             b[n, i] = At[dof + i, n]
             dq = At[3 * dof + i, n]
-            d[n, i] = fric[0, i] * dq
-            coul = fric[1, i] if dq > 0 else (fric[2, i] if dq < 0 else 0.0)
+            d[n, i] = fric[FR_VISC, i] * dq
+            coul = fric[FR_CPOS, i] if dq > 0 else (fric[FR_CNEG, i] if dq < 0 else 0.0)
             e[n, i] = At[2 * dof + i, n] + coul
     return m, b, d, e
 
@@ -1004,7 +982,7 @@ def pred_static(x, vall, invl, fric, s, tau):
     for n in range(s.size):
         for i in range(dof):
             dq = At[dof + i, n]
-            coul = fric[1, i] if dq > 0 else (fric[2, i] if dq < 0 else 0.0)
+            coul = fric[FR_CPOS, i] if dq > 0 else (fric[FR_CNEG, i] if dq < 0 else 0.0)
             if abs(At[i, n] + coul) / tau[i] > 1.0 + 1e-9:
                 return True
     return False
@@ -1036,7 +1014,7 @@ def pred_reversals(x, vall, invl, rgrid, dof, a, b):
 
 @nb.njit(**_JIT)
 def pred_rho(rev, base, a, b):
-    """_Predictor.rho: the even fractions plus both sides (±1e-6) of every reversal inside (a, b)."""
+    """The fractions ρ of a phase [a, b] the interior check samples: the even fractions plus both sides (±1e-6) of every reversal inside (a, b)."""
     if b <= a:
         return base.copy()
     ni = 0
@@ -1068,17 +1046,17 @@ def pred_rho(rev, base, a, b):
 
 
 @nb.njit(**_JIT)
-def interior_samples(sh, which, rev, base, ex):
-    """tvp._interior_samples (without the predicted terms): s, ṡ² as planned, s̈ and the phase of each
-    sample (0 ramp 1, 1 cruise, 2 ramp 2) with its ρ; which = (ramp1, cruise, ramp2) flags."""
-    sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
-    u0, uf, x2 = sd0 ** ex[0], sdf ** ex[0], 1.0 - x_c
+def interior_samples(sh, which, rev, base):
+    """The samples of the interior check inside the phases of the TVP (5.14): s, ṡ² as planned, s̈ and the phase
+    of each sample (0 ramp 1, 1 cruise, 2 ramp 2) with its ρ; which = (ramp1, cruise, ramp2) flags."""
+    sd0, sdf, a1, a2, v, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC]
+    u0, uf, x2 = sd0 ** 2, sdf ** 2, 1.0 - s_c
     V = v * v
-    r1 = pred_rho(rev, base, 0.0, x_a) if which[0] and x_a > 0 else np.empty(0)
-    rc = pred_rho(rev, base, x_a, x_c) if which[1] and x_c > x_a else np.empty(0)
+    r1 = pred_rho(rev, base, 0.0, s_a) if which[0] and s_a > 0 else np.empty(0)
+    rc = pred_rho(rev, base, s_a, s_c) if which[1] and s_c > s_a else np.empty(0)
     r2 = np.empty(0)
     if which[2] and x2 > 0:
-        rr = pred_rho(rev, base, x_c, 1.0)
+        rr = pred_rho(rev, base, s_c, 1.0)
         r2 = np.empty(rr.size)
         n2 = 0
         for r in rr:
@@ -1094,10 +1072,10 @@ def interior_samples(sh, which, rev, base, ex):
     rho = np.empty(n)
     k = 0
     for r in r1:
-        s[k], u[k], sdd[k], ph[k], rho[k] = r * x_a, u0 + r * (V - u0), a1, 0, r
+        s[k], u[k], sdd[k], ph[k], rho[k] = r * s_a, u0 + r * (V - u0), a1, 0, r
         k += 1
     for r in rc:
-        s[k], u[k], sdd[k], ph[k], rho[k] = x_a + r * (x_c - x_a), V, 0.0, 1, r
+        s[k], u[k], sdd[k], ph[k], rho[k] = s_a + r * (s_c - s_a), V, 0.0, 1, r
         k += 1
     for r in r2:
         s[k], u[k], sdd[k], ph[k], rho[k] = 1.0 - r * x2, uf + r * (V - uf), a2, 2, r
@@ -1107,7 +1085,7 @@ def interior_samples(sh, which, rev, base, ex):
 
 @nb.njit(**_JIT)
 def free_rows(m, b, d, e, u, sdd):
-    """tvp._interior_free_rows: P = m s̈ + b ṡ², Q = d ṡ, R = e at the samples."""
+    """The free-boundary rows (5.27) at the interior samples: P = m s̈ + b ṡ², Q = d ṡ, R = e (scaled by λ², λ, 1)."""
     N, dof = m.shape
     P = np.empty((N, dof))
     Q = np.empty((N, dof))
@@ -1121,10 +1099,12 @@ def free_rows(m, b, d, e, u, sdd):
 
 
 @nb.njit(**_JIT)
-def fixed_rows(m, b, d, e, ph, rho, sh, ex):
-    """tvp._interior_fixed_rows: (A, B, C, α, β) of τ = A w² + B σ + C, σ = sqrt(α w² + β)."""
+def fixed_rows(m, b, d, e, ph, rho, sh):
+    """The fixed-boundary rows (5.23)/(5.24) at the interior samples, s_a and s_c kept: (A, B, C, α, β) of
+    τ = A w² + B σ + C, σ = sqrt(α w² + β) — on ramp 1 s̈ = (w² − ṡ_0²)/(2 s_a), ṡ² = ṡ_0²(1 − ρ) + ρ w²; on
+    ramp 2 s̈ = (ṡ_f² − w²)/(2(1 − s_c)), ṡ² = ṡ_f²(1 − ρ) + ρ w²; in the cruise ṡ = w, s̈ = 0."""
     N, dof = m.shape
-    u0, uf, x_a, x2 = sh[0] ** ex[0], sh[1] ** ex[0], sh[5], 1.0 - sh[6]
+    u0, uf, s_a, x2 = sh[I_SD0] ** 2, sh[I_SDF] ** 2, sh[I_SA], 1.0 - sh[I_SC]
     A = np.empty((N, dof))
     C = np.empty((N, dof))
     al = np.empty((N, dof))
@@ -1136,8 +1116,8 @@ def fixed_rows(m, b, d, e, ph, rho, sh, ex):
             if ph[n] == 1:
                 A[n, i], C[n, i], al[n, i], be[n, i] = tb, te, 1.0, 0.0
             elif ph[n] == 0:
-                A[n, i] = tm / (2 * x_a) + tb * r
-                C[n, i] = te - tm * u0 / (2 * x_a) + tb * u0 * (1 - r)
+                A[n, i] = tm / (2 * s_a) + tb * r
+                C[n, i] = te - tm * u0 / (2 * s_a) + tb * u0 * (1 - r)
                 al[n, i], be[n, i] = r, u0 * (1 - r)
             else:
                 A[n, i] = -tm / (2 * x2) + tb * r
@@ -1158,15 +1138,19 @@ def _pack3(a, b, c):
 
 
 @nb.njit(**_JIT)
-def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
-    """tvp._tune_rows. terms (4, ≥ 4, dof): m, b, d, e (, ...) of dyn0, dA, dC, dyn1; sh (7,) = sd0, sdf, a1, a2, v,
-    x_a, x_c; with ``interior`` the predicted rows (free P, Q, R; fixed A, B, C, α, β).
-    Returns (case, out shape (7,), λ)."""
+def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
+    """The tuning of Section 5.2.2 at the switching points: the torque (5.20)/(5.21) τ = m s̈ + b ṡ² + d ṡ + e of
+    every row (boundaries, both sides of s_a and s_c), and if a limit is exceeded the rescaling with fixed
+    boundary speeds (5.22)–(5.24), γ = e* − m*ṡ_0²/(2(s* − s_0)) re-derived: the largest cruise speed w with
+    s_a, s_c kept (:func:`largest_feasible_speed`), else free boundary speeds (5.25)–(5.27): ṡ → λṡ, s̈ → λ²s̈,
+    the largest λ (:func:`largest_feasible`). terms (4, ≥ 4, dof): m, b, d, e (, ...) of dyn0, dA, dC, dyn1;
+    sh (7,) = sd0, sdf, a1, a2, v, s_a, s_c; with ``interior`` the predicted rows inside the phases (free P, Q,
+    R; fixed A, B, C, α, β) in the same two families. Returns (case, out shape (7,), λ)."""
     dof = tau.size
     interior = fP.shape[0] > 0  # predicted rows given (never empty when a predictor runs)
-    sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
-    cruise = x_c > x_a
-    u0, uf = sd0 ** ex[0], sdf ** ex[0]
+    sd0, sdf, a1, a2, v, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC]
+    cruise = s_c > s_a
+    u0, uf = sd0 ** 2, sdf ** 2
     nsw = 4 if cruise else 2
     nr = 2 + nsw
     rid = np.empty(nr, dtype=np.int64)  # dyn0, dyn1, then the switching rows
@@ -1182,7 +1166,7 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
     for r in range(nsw):
         t = terms[rid[2 + r]]
         for i in range(dof):
-            val = abs(t[0, i] * sw_sdd[r] + t[1, i] * (v * v) + t[2, i] * v + t[3, i]) / tau[i]
+            val = abs(t[F_M, i] * sw_sdd[r] + t[F_B, i] * (v * v) + t[F_D, i] * v + t[F_E, i]) / tau[i]
             if val > worst:
                 worst = val
     if interior:
@@ -1194,11 +1178,11 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
     out = sh.copy()
     if worst <= 1.0 + 1e-12:
         return T_NONE, out, 1.0
-    x2 = 1.0 - x_c
-    if x_a > 0 and x2 > 0:
+    x2 = 1.0 - s_c
+    if s_a > 0 and x2 > 0:
         A2 = np.empty(nr)
         A0 = np.empty(nr)
-        r1a, r1b, r2a, r2b = 1 / (2 * x_a), -u0 / (2 * x_a), -1 / (2 * x2), uf / (2 * x2)
+        r1a, r1b, r2a, r2b = 1 / (2 * s_a), -u0 / (2 * s_a), -1 / (2 * x2), uf / (2 * x2)
         A2[0], A0[0], A2[1], A0[1] = r1a, r1b, r2a, r2b
         if cruise:
             A2[2], A0[2], A2[3], A0[3], A2[4], A0[4], A2[5], A0[5] = r1a, r1b, 0.0, 0.0, 0.0, 0.0, r2a, r2b
@@ -1212,7 +1196,7 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
             isw = 0.0 if r < 2 else 1.0
             sdb = sd0 if r == 0 else (sdf if r == 1 else 0.0)
             for i in range(dof):
-                M, Bv, Dv, E = t[0, i], t[1, i], t[2, i], t[3, i]
+                M, Bv, Dv, E = t[F_M, i], t[F_B, i], t[F_D, i], t[F_E, i]
                 P[r, i] = M * A2[r] + Bv * isw
                 Q[r, i] = Dv * isw
                 R[r, i] = M * A0[r] + E + (1 - isw) * (Bv * (sdb * sdb) + Dv * sdb)
@@ -1226,9 +1210,9 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
             w = largest_feasible_speed(_vstack(P, iA), _vstack(Q, iB), _vstack(R, iC), _vstack(alpha, ial),
                                        _vstack(np.zeros((nr, dof)), ibe), tau, 1e-9 * v, v)
         if w == w and w > 0:
-            out[2] = (w * w - u0) / (2 * x_a)
-            out[3] = (uf - w * w) / (2 * x2)
-            out[4] = w
+            out[I_A1] = (w * w - u0) / (2 * s_a)
+            out[I_A2] = (uf - w * w) / (2 * x2)
+            out[I_V] = w
             return T_FIXED, out, 1.0
     nP = nr + (fP.shape[0] if interior else 0)
     P = np.empty((nP, dof))
@@ -1239,9 +1223,9 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
         sd = sd0 if r == 0 else (sdf if r == 1 else v)
         sdd = a1 if r == 0 else (a2 if r == 1 else sw_sdd[r - 2])
         for i in range(dof):
-            P[r, i] = t[0, i] * sdd + t[1, i] * sd * sd
-            Q[r, i] = t[2, i] * sd
-            R[r, i] = t[3, i]
+            P[r, i] = t[F_M, i] * sdd + t[F_B, i] * sd * sd
+            Q[r, i] = t[F_D, i] * sd
+            R[r, i] = t[F_E, i]
     if interior:
         for n in range(fP.shape[0]):
             for i in range(dof):
@@ -1249,19 +1233,19 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex):
     lam = largest_feasible(P, Q, R, tau, 1e-9, 1.0)
     if not (lam == lam) or lam <= 1e-9:
         return T_ERROR, out, lam
-    l2 = lam ** ex[0]
-    out[0], out[1], out[2], out[3], out[4] = sd0 * lam, sdf * lam, a1 * l2, a2 * l2, v * lam
+    l2 = lam ** 2
+    out[I_SD0], out[I_SDF], out[I_A1], out[I_A2], out[I_V] = sd0 * lam, sdf * lam, a1 * l2, a2 * l2, v * lam
     return T_FREE, out, lam
 
 
 @nb.njit(**_JIT)
-def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
+def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
     """The tuning on the dyn table tab (4, 6, dof) of 0, s_a, s_c, 1 (one compiled function for both steps,
     so that the predictor and the solves are compiled once).
 
-    step 0: tvp._tune — with a predictor on the rows ``use`` (empty: none) the predicted interior rows of
+    step 0: the tuning (5.20)–(5.27) of :func:`tune_rows` — with a predictor on the rows ``use`` (empty: none) the predicted interior rows of
     every phase are constrained too; if no rescaling meets them, the exact rows alone decide. Also the
-    screen of tvp._check_interior_static with the same predictor on sgrid (False without one).
+    screen of the interior gravity check (tvp._check_interior_static) with the same predictor on sgrid (False without one).
     Returns (case, shape (7,), λ, static).
 
     step 1: step 1 of tvp._tune_sequential — the torque at s_a (row 1) with the first ramp and the
@@ -1272,15 +1256,15 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
     dof = tau.size
     e2 = np.empty((0, dof))
     if step == 1:
-        sd0, sdf, a1, a2, v, x_a, x_c = sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6]
-        u0 = sd0 ** ex[0]
-        cruise0 = x_c > x_a
+        sd0, sdf, a1, a2, v, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC]
+        u0 = sd0 ** 2
+        cruise0 = s_c > s_a
         dA, d0 = tab[1], tab[0]
-        worst = -np.inf  # tvp._worst of the two rows at s_a
+        worst = -np.inf  # the worst torque ratio (5.20) of the two rows at s_a
         for r in range(2):
             sdd_r = a1 if r == 0 else (0.0 if cruise0 else a2)
             for i in range(dof):
-                val = abs(dA[0, i] * sdd_r + dA[1, i] * (v * v) + dA[2, i] * v + dA[3, i]) / tau[i]
+                val = abs(dA[F_M, i] * sdd_r + dA[F_B, i] * (v * v) + dA[F_D, i] * v + dA[F_E, i]) / tau[i]
                 if val > worst:
                     worst = val
         have_int = False
@@ -1290,10 +1274,10 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
         rho = np.empty(0)
         if use.size:
             x, vall, invl = pred_nodes(sv, tab, use)
-            rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, x_a)
+            rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, s_a)
             which = np.zeros(3, dtype=np.bool_)
             which[0] = True
-            s, u, sdd, ph, rho = interior_samples(sh, which, rev, base, ex)
+            s, u, sdd, ph, rho = interior_samples(sh, which, rev, base)
             if s.size:
                 have_int = True
                 m, b, d, e = pred_at(x, vall, invl, fric, s)
@@ -1305,19 +1289,19 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
                             worst = val
         if not worst > 1.0 + 1e-12:
             return T_NONE, _pack3(v, sd0, a1), 1.0, False
-        if x_a > 0:
-            A2, A0 = 1 / (2 * x_a), -u0 / (2 * x_a)
+        if s_a > 0:
+            A2, A0 = 1 / (2 * s_a), -u0 / (2 * s_a)
             P = np.empty((3, dof))
             Q = np.empty((3, dof))
             R = np.empty((3, dof))
             for i in range(dof):
-                c = d0[1, i] * sd0 ** ex[0] + d0[2, i] * sd0 + d0[3, i]
-                P[0, i], Q[0, i], R[0, i] = d0[0, i] * A2, 0.0, d0[0, i] * A0 + c
-                P[1, i], Q[1, i], R[1, i] = dA[0, i] * A2 + dA[1, i], dA[2, i], dA[0, i] * A0 + dA[3, i]
-                P[2, i], Q[2, i], R[2, i] = dA[0, i] * 0.0 + dA[1, i], dA[2, i], dA[0, i] * 0.0 + dA[3, i]
+                c = d0[F_B, i] * sd0 ** 2 + d0[F_D, i] * sd0 + d0[F_E, i]
+                P[0, i], Q[0, i], R[0, i] = d0[F_M, i] * A2, 0.0, d0[F_M, i] * A0 + c
+                P[1, i], Q[1, i], R[1, i] = dA[F_M, i] * A2 + dA[F_B, i], dA[F_D, i], dA[F_M, i] * A0 + dA[F_E, i]
+                P[2, i], Q[2, i], R[2, i] = dA[F_M, i] * 0.0 + dA[F_B, i], dA[F_D, i], dA[F_M, i] * 0.0 + dA[F_E, i]
             ww = np.nan
             if have_int:
-                iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh, ex)
+                iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh)
                 al = np.ones((3, dof))
                 for i in range(dof):
                     al[0, i] = 0.0
@@ -1326,7 +1310,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
             if not (ww == ww):
                 ww = largest_feasible(P, Q, R, tau, 1e-9 * v, v)
             if ww == ww and ww > 0:
-                return T_FIXED, _pack3(ww, sd0, (ww * ww - u0) / (2 * x_a)), 1.0, False
+                return T_FIXED, _pack3(ww, sd0, (ww * ww - u0) / (2 * s_a)), 1.0, False
         P = np.empty((3, dof))
         Q = np.empty((3, dof))
         R = np.empty((3, dof))
@@ -1335,9 +1319,9 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
             sd = sd0 if r == 0 else v
             sdd_r = 0.0 if r == 2 else a1
             for i in range(dof):
-                P[r, i] = t[0, i] * sdd_r + t[1, i] * sd * sd
-                Q[r, i] = t[2, i] * sd
-                R[r, i] = t[3, i]
+                P[r, i] = t[F_M, i] * sdd_r + t[F_B, i] * sd * sd
+                Q[r, i] = t[F_D, i] * sd
+                R[r, i] = t[F_E, i]
         lam = np.nan
         if have_int:
             lam = largest_feasible(_vstack(P, fP), _vstack(Q, fQ), _vstack(R, fR), tau, 1e-9, 1.0)
@@ -1354,15 +1338,15 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid, ex):
         static = pred_static(x, vall, invl, fric, sgrid, tau)
         rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, 1.0)
         which = np.ones(3, dtype=np.bool_)
-        s, u, sdd, ph, rho = interior_samples(sh, which, rev, base, ex)
+        s, u, sdd, ph, rho = interior_samples(sh, which, rev, base)
         if s.size:
             m, b, d, e = pred_at(x, vall, invl, fric, s)
             fP, fQ, fR = free_rows(m, b, d, e, u, sdd)
-            iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh, ex)
-            case, out, lam = tune_rows(sh, tab, tau, fP, fQ, fR, iA, iB, iC, ial, ibe, ex)
+            iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh)
+            case, out, lam = tune_rows(sh, tab, tau, fP, fQ, fR, iA, iB, iC, ial, ibe)
             if case != T_ERROR:
                 return case, out, lam, static
-    case, out, lam = tune_rows(sh, tab, tau, e2, e2, e2, e2, e2, e2, e2, e2, ex)
+    case, out, lam = tune_rows(sh, tab, tau, e2, e2, e2, e2, e2, e2, e2, e2)
     return case, out, lam, static
 
 
@@ -1381,30 +1365,35 @@ def state_feasible(m, b, d, e, g, tau, at_rest):
 
 
 @nb.njit(**_JIT)
-def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit, bern, ex, sd_max):
-    """_Planner.predict_ramps (one pass of _recap) and the comparison of the predicted durations in
-    plan_segment: (code, shape (6,) as _core.shape's out, caps (2,), nan = none); code 0: keep the
-    initial shape (no caps), 1: the capped shape is shorter (sd_max: the speed cap of shape), 2: run the Python code (a shape the kernel
-    does not reproduce, or a tuning error to be raised there)."""
+def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit, bern, sd_max):
+    """``predict_ramps`` of plan_segment (beyond the seed): cap the ramp accelerations by (5.8) with m, b, d, e
+    interpolated linearly between the boundary DTs at the predicted switching points, and keep the capped
+    shape if its tuned duration, predicted the same way (tune_rows on the interpolated terms), is shorter.
+    Returns (code, out, caps (3,): first, last ramp cap (nan = none), sd_max); code 0: keep the initial
+    shape, 1: the capped shape ``out`` (6,) as shape's; 3: the predicted tuning has no scale (5.27);
+    4: a predicted tuned plan is degenerate (zero speed over a finite distance), ``out`` (7,) its shape."""
     out = np.zeros(6)
     caps = np.full(3, np.nan)
     caps[2] = sd_max
-    a1, a2, v, x_a, x_c = shv[2], shv[3], shv[4], shv[5], shv[6]
-    if x_a > 0 and a1 > 0:
-        lo, hi = interp_bounds(bterms, x_a, v, tau)
+    a1, a2, v, s_a, s_c = shv[I_A1], shv[I_A2], shv[I_V], shv[I_SA], shv[I_SC]
+    if s_a > 0 and a1 > 0:
+        lo, hi = interp_bounds(bterms, s_a, v, tau)
         if 0 < hi < a1 * (1 - 1e-9):
             caps[0] = hi
-    if x_c < 1 and a2 < 0:
-        lo, hi = interp_bounds(bterms, x_c, v, tau)
+    if s_c < 1 and a2 < 0:
+        lo, hi = interp_bounds(bterms, s_c, v, tau)
         if a2 * (1 - 1e-9) < lo < 0:
             caps[1] = lo
     if not (caps[0] == caps[0]) and not (caps[1] == caps[1]):
         return 0, out, caps  # alt is sh: not better
-    st, side, reason, kb, new = shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern, ex)
-    if st != SH_OK:
-        return 2, out, caps
+    st, side, reason, kb, new = shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern)
+    failed = st != SH_OK  # no capped shape: the initial one, whose predicted tuning must still exist
     alt = np.empty(7)
-    alt[0], alt[1], alt[2], alt[3], alt[4], alt[5], alt[6] = sd0, sdf, new[0], new[1], new[2], new[3], new[4]
+    if failed:
+        for k in range(7):
+            alt[k] = shv[k]
+    else:
+        alt[0], alt[1], alt[2], alt[3], alt[4], alt[5], alt[6] = sd0, sdf, new[0], new[1], new[2], new[3], new[4]
     # the tuning of tvp._predicted_duration without a predictor, for both shapes: m, b, d, e at the switching
     # points interpolated linearly between the boundary DTs (_interp_dyn), then tune_rows
     dof = tau.size
@@ -1424,13 +1413,13 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
             for f in range(4):
                 for i in range(dof):
                     terms[r, f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
-        cq, oq, lq = tune_rows(shq, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2, ex)
+        cq, oq, lq = tune_rows(shq, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2)
         cases[q] = cq
         for k in range(7):
             outs[q, k] = oq[k]
     ca, cs, o1, o2 = cases[0], cases[1], outs[0], outs[1]
     if ca == T_ERROR or cs == T_ERROR:
-        return 2, out, caps
+        return 3, out, caps
     tf = np.empty(2)
     for r in range(2):  # tvp._phase_times(...)[2] of both tuned shapes
         o = o1 if r == 0 else o2
@@ -1440,20 +1429,20 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
         t_d = 0.0 if xc_ >= 1.0 else 2 * (1.0 - xc_) / (v_ + sdf_)
         tf[r] = t_a + t_cr + t_d
         if not np.isfinite(tf[r]):
-            return 2, out, caps  # raised in Python
+            return 4, o.copy(), caps
     ta, ts = tf[0], tf[1]
-    if ta < ts:
+    if not failed and ta < ts:
         return 1, new, caps
     return 0, out, caps
 
 
 @nb.njit(**_JIT)
-def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern, ex):
+def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern):
     """Step 2 of tvp._tune_sequential after a rescaling at s_a: the last ramp from the cruise speed w with
-    the end's extreme acceleration (5.8). Returns (code, x_c, a_2); code 1: placed, 2: not admissible
-    (the simultaneous tuning follows), 3: run the Python code (a root solve of ramp_excess)."""
-    sdf, x_a = shv[1], shv[5]
-    uf = sdf ** ex[0]
+    the end's extreme acceleration (5.8). Returns (code, s_c, a_2); code 1: placed, 2: not admissible
+    (the simultaneous tuning follows)."""
+    sdf, s_a = shv[I_SDF], shv[I_SA]
+    uf = sdf ** 2
     afmin, afmax = boundary_bounds(bterms, 1 + 0 * shv.size, tau, sdf, cap1)
     W = w * w
     if W > uf * (1 + 1e-12) and afmin < 0:
@@ -1465,15 +1454,13 @@ def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern, ex):
     else:
         return 2, np.nan, np.nan
     xc = 1.0 if a2 == 0.0 else 1.0 - (uf - W) / (2 * a2)
-    ok = x_a <= xc <= 1.0
-    if ok and xc > x_a:
-        vmin, _ = klc_min_on(knots, coef, crit, x_a, xc)
+    ok = s_a <= xc <= 1.0
+    if ok and xc > s_a:
+        vmin, _ = klc_min_on(knots, coef, crit, s_a, xc)
         ok = w <= vmin * (1 + 1e-12)
     if ok and xc < 1.0:
         tol = 1e-12 * (1.0 + uf) + 1e-12
-        r, _, dec = ramp_excess_bound(knots, coef, bern, xc, 1.0, uf - 2 * a2 * (1.0 - xc), 2 * a2, tol)
-        if dec == 0:
-            return 3, np.nan, np.nan
+        r, _ = ramp_excess(knots, coef, bern, xc, 1.0, uf - 2 * a2 * (1.0 - xc), 2 * a2, tol)
         ok = r <= tol
     if ok:
         return 1, xc, a2
@@ -1481,10 +1468,10 @@ def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern, ex):
 
 
 @nb.njit(**_JIT)
-def checkpoints(tab, sd0, sdf, a1, a2, v, x_a, x_c):
-    """tvp._assemble's checkpoint rows (tvp._checkpoints) and their torque (5.4) from the dyn table, as one
-    (K, 3 + dof) array: s, ṡ, s̈, torque."""
-    cruise = x_c > x_a
+def checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c):
+    """The plan's checkpoints — boundaries and switching points, one row per adjoining acceleration — and their
+    torque (5.4)/(5.20) from the dyn table, as one (K, 3 + dof) array: s, ṡ, s̈, torque."""
+    cruise = s_c > s_a
     n = 6 if cruise else 4
     cs = np.empty(n)
     csd = np.empty(n)
@@ -1492,13 +1479,13 @@ def checkpoints(tab, sd0, sdf, a1, a2, v, x_a, x_c):
     row = np.empty(n, dtype=np.int64)
     cs[0], csd[0], csdd[0], row[0] = 0.0, sd0, a1, 0
     if cruise:
-        cs[1], csd[1], csdd[1], row[1] = x_a, v, a1, 1
-        cs[2], csd[2], csdd[2], row[2] = x_a, v, 0.0, 1
-        cs[3], csd[3], csdd[3], row[3] = x_c, v, 0.0, 2
-        cs[4], csd[4], csdd[4], row[4] = x_c, v, a2, 2
+        cs[1], csd[1], csdd[1], row[1] = s_a, v, a1, 1
+        cs[2], csd[2], csdd[2], row[2] = s_a, v, 0.0, 1
+        cs[3], csd[3], csdd[3], row[3] = s_c, v, 0.0, 2
+        cs[4], csd[4], csdd[4], row[4] = s_c, v, a2, 2
     else:
-        cs[1], csd[1], csdd[1], row[1] = x_a, v, a1, 1
-        cs[2], csd[2], csdd[2], row[2] = x_a, v, a2, 1
+        cs[1], csd[1], csdd[1], row[1] = s_a, v, a1, 1
+        cs[2], csd[2], csdd[2], row[2] = s_a, v, a2, 1
     cs[n - 1], csd[n - 1], csdd[n - 1], row[n - 1] = 1.0, sdf, a2, 3
     dof = tab.shape[2]
     out = np.empty((n, 3 + dof))
@@ -1507,5 +1494,5 @@ def checkpoints(tab, sd0, sdf, a1, a2, v, x_a, x_c):
         sd, sdd = csd[k], csdd[k]
         out[k, 0], out[k, 1], out[k, 2] = cs[k], sd, sdd
         for i in range(dof):
-            out[k, 3 + i] = t[0, i] * sdd + t[1, i] * (sd * sd) + t[2, i] * sd + t[3, i]
+            out[k, 3 + i] = t[F_M, i] * sdd + t[F_B, i] * (sd * sd) + t[F_D, i] * sd + t[F_E, i]
     return out
