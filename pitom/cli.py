@@ -348,7 +348,8 @@ def summary_text(result, record) -> str:
         pf.append(s)
     lines.append("pre-filter (double moving average): " + "; ".join(pf))
     plan = ", ".join(f"{r.label} {1e3 * r.planning_time:.0f} ms" for r in result.runs)
-    lines.append(f"planning time: {plan}")
+    first = ", ".join(f"{1e3 * r.first_planning_time:.0f}" for r in result.runs)
+    lines.append(f"planning time (warm): {plan}; first call, kernels loaded or compiled: {first} ms")
     for r, c in result.stopped:
         lines.append(f"SAFETY STOP: {c.scheme.name} at {r.label}: {c.stop_reason} at t = {c.stop_time:.3f} s "
                      f"({c.stop_message})")

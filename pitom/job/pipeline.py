@@ -125,7 +125,8 @@ class SpeedRun:
     speed: float | None
     compiled: object
     traj: object
-    planning_time: float  # [s] wall time of plan_motion
+    planning_time: float  # [s] wall time of plan_motion, warm (the second of two identical calls)
+    first_planning_time: float  # [s] wall time of the first call (kernel loading / JIT compilation included)
     planned_t: np.ndarray
     planned_tcp: np.ndarray  # (M, 3) [m]
     planned_along: np.ndarray  # (M,) [m]
@@ -181,15 +182,20 @@ def _plan(program, robot, speed, options):
     from ..robot.modes import locked_motor_modes
 
     compiled = compile_program(program, robot, speed=speed)
-    t0 = time.perf_counter()
-    traj = plan_motion(robot, compiled.q_start, motion_moves(compiled), torque_scale=options.torque_scale)
-    planning = time.perf_counter() - t0
+    # planned twice: the first call of a process also loads (on a fresh machine: compiles) the numba
+    # kernels, so the figure reported is the second, warm one; the first is kept beside it
+    times = []
+    for _ in range(2):
+        t0 = time.perf_counter()
+        traj = plan_motion(robot, compiled.q_start, motion_moves(compiled), torque_scale=options.torque_scale)
+        times.append(time.perf_counter() - t0)
+    first, planning = times
     n = max(2, int(math.ceil(traj.duration / 1e-3)) + 1)
     t = np.linspace(0.0, traj.duration, n)
     tcp = np.asarray(traj.tcp(t), dtype=float)
     along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(tcp, axis=0), axis=1))])
     f_n1 = float(locked_motor_modes(robot, compiled.q_targets[-1]).frequencies[0])
-    return SpeedRun(speed=speed, compiled=compiled, traj=traj, planning_time=planning, planned_t=t,
+    return SpeedRun(speed=speed, compiled=compiled, traj=traj, planning_time=planning, first_planning_time=first, planned_t=t,
                     planned_tcp=tcp, planned_along=along, f_n1=f_n1)
 
 

@@ -83,6 +83,7 @@ def build_record(result: JobResult, *, program_arg: str, robot_arg: str, version
         runs.append({
             "speed_mm_s": None if r.speed is None else 1e3 * r.speed,
             "planning_time_s": r.planning_time,
+            "first_planning_time_s": r.first_planning_time,
             "motion_time_s": float(r.traj.duration),
             "lowest_mode_hz": r.f_n1,
             "segments": segment_rows(r),

@@ -356,7 +356,11 @@ def render_html(result, record: dict) -> str:
                          f"<td class=num>{'' if seg['jacobian_evaluations'] is None else seg['jacobian_evaluations']}</td></tr>")
     parts.append("</table><p>Planning time (the whole program, each speed): " + ", ".join(
         f'{e(result.runs[ri].label)} <span data-key="runs.{ri}.planning_time_s" data-value="{rec["planning_time_s"]!r}">'
-        f'{1e3 * rec["planning_time_s"]:.1f}</span> ms' for ri, rec in enumerate(record["runs"])) + ".</p>")
+        f'{1e3 * rec["planning_time_s"]:.1f}</span> ms' for ri, rec in enumerate(record["runs"]))
+        + " (warm: the second of two identical calls; the first, which also loads or compiles the compiled "
+        "kernels: " + ", ".join(
+            f'<span data-key="runs.{ri}.first_planning_time_s" data-value="{rec["first_planning_time_s"]!r}">'
+            f'{1e3 * rec["first_planning_time_s"]:.1f}</span> ms' for ri, rec in enumerate(record["runs"])) + ").</p>")
     events = [(result.runs[ri].label, ev) for ri, rec in enumerate(record["runs"]) for ev in rec["events"]]
     if events:
         parts.append("<p>Planner events:</p><ul>" + "".join(

@@ -49,6 +49,8 @@ def test_a_short_program_runs_with_rc0_and_a_complete_record(short_run):
                            and isinstance(s["jacobian_evaluations"], int) and s["jacobian_evaluations"] >= 0
                            for s in planned)
     assert all(s["t_end_s"] >= s["t_start_s"] for s in run["segments"])
+    # both planning times are recorded (warm and first call); both positive wall times
+    assert run["planning_time_s"] > 0 and run["first_planning_time_s"] > 0
     assert (d / "out" / "index.html").stat().st_size > 50_000
 
 
