@@ -247,7 +247,7 @@ class CartesianSegment(Segment):
         err = pose_error(X0, robot.fk(q0))[self._rows]
         if np.abs(err).max() > start_tol:
             raise PathError(_start_text(self._name, np.abs(err).max()))
-        self._check(q0, grid, singular_tol)
+        self._check(q0, grid, singular_tol, knots=opts["lazy_check"])
         self._grid_list = self._grid_s.tolist()
 
     def _compiled_data(self):
@@ -290,7 +290,9 @@ class CartesianSegment(Segment):
         return f"{self._name} ({self.robot.name}) at s = {s:.6g}"
 
     # ------------------------------------------------------------------ construction check
-    def _check(self, q0, grid, singular_tol):
+    def _check(self, q0, grid, singular_tol, knots=False):
+        """The construction check on ``grid`` from q0; ``knots``: the knots of a lazy check (OPW: the
+        kept branch only, no nearest-branch test — the dense check, ``knots`` False, makes it)."""
         robot, solver = self.robot, self._solver
         X = self._poses(grid)
         lo, hi = robot.limits.q_min, robot.limits.q_max
@@ -330,7 +332,7 @@ class CartesianSegment(Segment):
         else:
             start_branch, _ = solver.branch_and_margin(q0)
             start_branch = int(start_branch[0])
-            if self._opts["lazy_check"] and grid.size <= _LOOP_SOLVE_MAX and solver.kind == "opw":
+            if knots and grid.size <= _LOOP_SOLVE_MAX and solver.kind == "opw":
                 # the knots of a lazy check: the kept branch only, pose by pose in floats (the branch test
                 # against the other branches is the dense check's; the margins below still apply)
                 parts = [solver.solve_branch(X[k:k + 1], start_branch) for k in range(grid.size)]

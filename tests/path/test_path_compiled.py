@@ -313,3 +313,27 @@ def test_compiled_construction_check_keeps_the_python_grid(robots, gen, monkeypa
     for c, p in zip(compiled, python):
         assert c.branch == p.branch and c._grid_s.size == p._grid_s.size
         assert np.abs(c._grid_q - p._grid_q).max() <= 1e-12
+
+
+@pytest.mark.parametrize("python", [False, True])
+def test_dense_check_of_a_small_lazy_grid_makes_the_branch_test(robots, monkeypatch, python):
+    """check_dense of a lazy segment whose check_points grid is small (here 9, the lazy knots' size)
+    refuses what the construction check without lazy_check refuses: a line on heavy6 that crosses the
+    wrist singularity (joint 5 from +0.017 to −0.169 rad) between s = 0 and 0.125. (The Python check
+    once took every grid of ≤ 16 points of a lazy segment for its knots and skipped the nearest-branch
+    test in check_dense, accepting the line.)"""
+    robot = robots["heavy6"]
+    q0 = np.array([2.548890912428279, 2.2457772355679673, 0.5385725474828882, -4.910516216860703,
+                   0.01657793537027159, 5.7867395631555905])
+    q1 = np.array([2.79521687251316, 2.17501761774751, 0.8183928636675404, -4.8886956601091915,
+                   -0.1690156378641307, 6.317512282432177])
+    X0, X1 = robot.fk(q0), robot.fk(q1)
+    if python:
+        _python_check(monkeypatch)
+    opts = dict(check_points=9, singular_tol=1e-6)
+    with pytest.raises(PathError, match="would flip IK branch") as eager:
+        CartesianLine(robot, X0, X1, q0, **opts)
+    seg = CartesianLine(robot, X0, X1, q0, lazy_check=True, **opts)  # the knots: the kept branch exists
+    with pytest.raises(PathError, match="would flip IK branch") as dense:
+        seg.check_dense()
+    assert str(dense.value) == str(eager.value)
