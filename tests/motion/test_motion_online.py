@@ -221,7 +221,8 @@ def test_seeded_programs_with_a_failing_dense_check_stop_in_the_executor(chunk):
         traj = ex.trajectory()
         dq, dqd = switch_jumps(traj)
         assert dq <= 1e-9 and dqd <= 1e-9, seed
-        assert max_tcp_speed_ratio(traj, moves + [None] * 0, n=30) <= 1.0 + 1e-9
+        # the planner's moves: a move refused at submit leaves no trace, so later indices shift
+        assert max_tcp_speed_ratio(traj, [m.move for m in ex._planner.moves], n=30) <= 1.0 + 1e-9
         assert np.abs(traj.at_time(traj.duration)[1]).max() == 0.0
         stops += any(e.kind == "stop" for e in traj.events)
         runs += 1
