@@ -103,3 +103,24 @@ def point_to_polyline(points, poly):
         dist = np.linalg.norm(chunk[:, None, :] - proj, axis=2).min(axis=1)
         worst = max(worst, float(dist.max()))
     return worst
+
+
+def target_misses(traj, moves, n=200):
+    """(worst |q − target| [rad] at the fine points, worst (TCP distance to the target) / zone at the
+    blended targets) over the moves that move: a fine point must be passed exactly (a segment ends
+    there), a blended target within its zone as used. Sampled on the move's and the next move's pieces
+    (their ends included)."""
+    r = traj.robot
+    fine = ratio = 0.0
+    for k, m in enumerate(moves):
+        segs = [s for s in traj.segments if s.move_index in (k, k + 1) and s.plan is not None]
+        if m is None or type(m).__name__ == "Wait" or not any(s.move_index == k for s in segs):
+            continue  # a wait, or an empty move (no piece of its own)
+        t = np.concatenate([np.linspace(s.t_start, s.t_end, n) for s in segs])
+        q = traj.at_time(t)[0]
+        if traj.zones[k] == 0.0:
+            fine = max(fine, float(np.abs(q - traj.waypoints[k]).max(axis=1).min()))
+        else:
+            d = np.linalg.norm(r.fk(q)[:, :3, 3] - r.fk(traj.waypoints[k])[:3, 3], axis=1).min()
+            ratio = max(ratio, float(d / traj.zones[k]))
+    return fine, ratio

@@ -7,7 +7,7 @@ import pytest
 from pitom.errors import MotionError, PitomError
 from pitom.motion import MoveC, MoveJ, MoveL, Wait, plan_motion
 
-from motion_support import max_tcp_speed_ratio, offset, robot, switch_jumps
+from motion_support import max_tcp_speed_ratio, offset, robot, switch_jumps, target_misses
 
 SPEED_TOL, TORQUE_TOL = 1.0 + 1e-9, 1.005  # the default planner's guaranteed contract (docs/planning.md, 1.7)
 
@@ -74,6 +74,8 @@ def check_contracts(r, q0, moves, tr):
     moving = [k for k, m in enumerate(moves) if not isinstance(m, Wait)]
     assert len(tr.waypoints) == len(moves) and all(0.0 <= z for z in tr.zones)
     assert moving
+    fine, blended = target_misses(tr, moves, n=40)
+    assert fine <= 1e-9 and blended <= 1.0 + 1e-9, (fine, blended)
 
 
 def run_programs(seeds):
