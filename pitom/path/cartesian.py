@@ -394,11 +394,11 @@ class CartesianSegment(Segment):
         if code == _compiled.CHECK_FLIP:
             raise PathError(self._flip_text(grid[k], int(branch), int(detail)))
         self._check_margins(grid, margins, singular_tol)
-        self._check_range(grid, qs)
-        j = int(np.argmax(resid))
+        j = int(np.argmax(resid))  # the fk check before the joint range, as in _check (_verify, _check_range)
         if not resid[j] <= _VERIFY_TOL:
             raise PathError(f"{self._where(grid[j])}: the IK solution misses the pose (fk residual {resid[j]:.2e} "
                             "m/rad); move the path away from the singularity")
+        self._check_range(grid, qs)
         self._branch = int(branch)
         prm[2] = branch
         self._grid_s, self._grid_q = grid, qs

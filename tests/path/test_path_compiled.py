@@ -337,3 +337,40 @@ def test_dense_check_of_a_small_lazy_grid_makes_the_branch_test(robots, monkeypa
     with pytest.raises(PathError, match="would flip IK branch") as dense:
         seg.check_dense()
     assert str(dense.value) == str(eager.value)
+
+
+def test_compiled_check_reports_an_fk_miss_before_the_joint_range_as_the_python_check(robots, gen, monkeypatch):
+    """The order of the construction check's tests is the Python check's: the fk check of the grid
+    solutions before the joint range. The same fault injected into both — the last grid solution's
+    joint 5 put 0.5 rad beyond its limit (out of its range, and so off the pose) — gives the same message, the fk
+    one, both ways."""
+    import pitom.path.cartesian as cart
+
+    robot = robots["puma560"]
+    seg = gen.random_segment("line", robot, np.random.default_rng(76))
+    args = (robot, seg.pose(0.0), seg.pose(1.0), seg.q_start)
+    real_grid, real_cont = _compiled.check_grid, cart.CartesianSegment._continuation
+
+    def faulty_grid(*a):
+        code, k, detail, branch, qs, margins, resid = real_grid(*a)
+        qs[-1, 4] = robot.limits.q_max[4] + 0.5
+        resid[-1] = 1.0
+        return code, k, detail, branch, qs, margins, resid
+
+    def faulty_cont(self, *a):
+        qs = real_cont(self, *a)
+        qs[-1, 4] = robot.limits.q_max[4] + 0.5
+        return qs
+
+    def message():
+        with pytest.raises(PathError) as err:
+            CartesianLine(*args)
+        return str(err.value)
+
+    monkeypatch.setattr(_compiled, "check_grid", faulty_grid)
+    compiled = message()
+    _python_check(monkeypatch)
+    monkeypatch.setattr(cart.CartesianSegment, "_continuation", faulty_cont)
+    python = message()
+    assert "fk residual" in python and "at s = 1:" in python
+    assert compiled.split("(fk residual")[0] == python.split("(fk residual")[0]
