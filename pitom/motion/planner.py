@@ -33,7 +33,9 @@ the robot switches to the transition at the entry. Fallbacks, in this order: (1)
 entry or P cannot keep its present speed ("zone_shrunk"); (3) a fine point at L: P is kept as
 planned, the new move starts from rest at L ("fine_point_fallback"). A move arriving after the
 robot stopped at L starts from rest at the arrival (reported as a fine point fallback when L had a
-zone). Nothing is ever dropped; q and q̇ never jump.
+zone). No arrival drops a move; q and q̇ never jump. (Only the Executor's own stop before a path
+that failed its dense check, :meth:`MotionPlanner.stop_before`, leaves moves unreached, named in its
+``stop`` event.)
 """
 
 from __future__ import annotations
