@@ -451,7 +451,7 @@ def test_the_stretched_deceleration_ramp_is_not_why_case_i_vibrates_on_the_arc(a
     r = C.run_case(C.Case.I, dataclasses.replace(st, scurve=un))
     base = res[C.Case.I]
     assert r.completed and r.cycle_time < base.cycle_time < res[C.Case.II].cycle_time
-    assert r.vibration > 0.95 * base.vibration                                   # 3.09 vs 2.85 mm
+    assert r.vibration > base.vibration  # 3.09 vs 2.85 mm: the stretch reduces it (docs/compare.md 1b says so, asserted)
     assert r.vibration > 10 * max(res[C.Case.III].vibration, res[C.Case.IV].vibration)
 
 
