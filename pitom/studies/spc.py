@@ -264,7 +264,7 @@ def sampled_loop_map(robot, controller, q_hold, *, rel_step: float = 1e-6, plant
     """The one-period map x_k → x_{k+1} [m × m] of the sampled closed loop linearized about
     the rest at q_hold [rad]: the elastic plant (3.1) of ``robot`` (friction off; or ``plant``, a
     plant variant built without friction, e.g. :class:`~pitom.sim.extramode.ExtraModePlant`, whose
-    state length m may exceed 4·dof), RK4 over one
+    state length m may exceed 4·dof; one with friction is a SimulationError), RK4 over one
     controller period T under the zero-order-held command of ``controller`` (which must read the
     link truth and keep no state of its own, e.g. an f-SPC on
     :class:`~pitom.control.observer.TrueLinkStates`), the reference held at q_hold with zero
@@ -273,8 +273,15 @@ def sampled_loop_map(robot, controller, q_hold, *, rel_step: float = 1e-6, plant
     from ..sim import ElasticPlant
     from ..sim.sensors import Measurement
 
+    from ..control.friction import FrictionModel
+    from ..errors import SimulationError
+
     plant = ElasticPlant(robot, friction=False) if plant is None else plant
     n = robot.dof
+    if plant.options.friction is not FrictionModel.OFF or plant.dof != n:
+        # a Karnopp plant sticks at the rest: its differences would be the stick band's, not the loop's
+        raise SimulationError(f"sampled_loop_map: plant= must be built for {robot.name} without friction "
+                              f"(friction=False), got friction {plant.options.friction.name} on {plant.dof} joints")
     m = plant.state_size
     q_hold = np.asarray(q_hold, dtype=float)
     z = np.zeros(n)

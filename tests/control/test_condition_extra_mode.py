@@ -171,3 +171,14 @@ def test_study_rows_under_the_extra_mode_condition():
     assert c1["loop_max_re_1_s"] > 3.0 and c2["loop_max_re_1_s"] > 1.0 and c3["loop_max_re_1_s"] < -1.0
     assert c1["stopped"] == c2["stopped"] == StopReason.FOLLOWING_ERROR.value
     assert c3["stopped"] == c4["stopped"] == c5["stopped"] == StopReason.COMPLETED.value
+
+
+def test_sampled_loop_map_refuses_a_plant_with_friction(heavy6):
+    """plant= of the sampled-loop linearization must be frictionless: a Karnopp plant sticks at the
+    rest, so its central differences would measure the stick band, not the loop — a typed error."""
+    q0 = study.start_pose(heavy6)
+    ctrl = study.pd(heavy6, heavy6, q0, Feedforward.ELASTIC)
+    with pytest.raises(SimulationError, match="without friction"):
+        study.sampled_loop_poles(heavy6, ctrl, q0, plant=ExtraModePlant(heavy6, at=q0))
+    poles = study.sampled_loop_poles(heavy6, ctrl, q0, plant=ExtraModePlant(heavy6, at=q0, friction=False))
+    assert poles.shape == (36,)
