@@ -313,3 +313,64 @@ def test_compiled_construction_check_keeps_the_python_grid(robots, gen, monkeypa
     for c, p in zip(compiled, python):
         assert c.branch == p.branch and c._grid_s.size == p._grid_s.size
         assert np.abs(c._grid_q - p._grid_q).max() <= 1e-12
+
+
+@pytest.mark.parametrize("python", [False, True])
+def test_dense_check_of_a_small_lazy_grid_makes_the_branch_test(robots, monkeypatch, python):
+    """check_dense of a lazy segment whose check_points grid is small (here 9, the lazy knots' size)
+    refuses what the construction check without lazy_check refuses: a line on heavy6 that crosses the
+    wrist singularity (joint 5 from +0.017 to −0.169 rad) between s = 0 and 0.125. (The Python check
+    once took every grid of ≤ 16 points of a lazy segment for its knots and skipped the nearest-branch
+    test in check_dense, accepting the line.)"""
+    robot = robots["heavy6"]
+    q0 = np.array([2.548890912428279, 2.2457772355679673, 0.5385725474828882, -4.910516216860703,
+                   0.01657793537027159, 5.7867395631555905])
+    q1 = np.array([2.79521687251316, 2.17501761774751, 0.8183928636675404, -4.8886956601091915,
+                   -0.1690156378641307, 6.317512282432177])
+    X0, X1 = robot.fk(q0), robot.fk(q1)
+    if python:
+        _python_check(monkeypatch)
+    opts = dict(check_points=9, singular_tol=1e-6)
+    with pytest.raises(PathError, match="would flip IK branch") as eager:
+        CartesianLine(robot, X0, X1, q0, **opts)
+    seg = CartesianLine(robot, X0, X1, q0, lazy_check=True, **opts)  # the knots: the kept branch exists
+    with pytest.raises(PathError, match="would flip IK branch") as dense:
+        seg.check_dense()
+    assert str(dense.value) == str(eager.value)
+
+
+def test_compiled_check_reports_an_fk_miss_before_the_joint_range_as_the_python_check(robots, gen, monkeypatch):
+    """The order of the construction check's tests is the Python check's: the fk check of the grid
+    solutions before the joint range. The same fault injected into both — the last grid solution's
+    joint 5 put 0.5 rad beyond its limit (out of its range, and so off the pose) — gives the same message, the fk
+    one, both ways."""
+    import pitom.path.cartesian as cart
+
+    robot = robots["puma560"]
+    seg = gen.random_segment("line", robot, np.random.default_rng(76))
+    args = (robot, seg.pose(0.0), seg.pose(1.0), seg.q_start)
+    real_grid, real_cont = _compiled.check_grid, cart.CartesianSegment._continuation
+
+    def faulty_grid(*a):
+        code, k, detail, branch, qs, margins, resid = real_grid(*a)
+        qs[-1, 4] = robot.limits.q_max[4] + 0.5
+        resid[-1] = 1.0
+        return code, k, detail, branch, qs, margins, resid
+
+    def faulty_cont(self, *a):
+        qs = real_cont(self, *a)
+        qs[-1, 4] = robot.limits.q_max[4] + 0.5
+        return qs
+
+    def message():
+        with pytest.raises(PathError) as err:
+            CartesianLine(*args)
+        return str(err.value)
+
+    monkeypatch.setattr(_compiled, "check_grid", faulty_grid)
+    compiled = message()
+    _python_check(monkeypatch)
+    monkeypatch.setattr(cart.CartesianSegment, "_continuation", faulty_cont)
+    python = message()
+    assert "fk residual" in python and "at s = 1:" in python
+    assert compiled.split("(fk residual")[0] == python.split("(fk residual")[0]
