@@ -241,8 +241,8 @@ def configure(parser) -> None:
     parser.add_argument("--extra-mode", type=float, default=None, metavar="RATIO",
                         help="condition: plant with one unmodeled mode per joint (second elasticity, gearbox "
                              "output inertia) at RATIO x the joint's locked-motor frequency (pitom.sim.extramode)")
-    parser.add_argument("--extra-mode-damping", type=float, default=0.02,
-                        help="damping ratio of the --extra-mode ring")
+    parser.add_argument("--extra-mode-damping", type=float, default=None,
+                        help="damping ratio of the --extra-mode ring (default 0.02; only with --extra-mode)")
 
 
 def fspc(robot, model, q0, method, bandwidth, zeta, a, *, link_states=None, friction=None, joints=(0, 1, 2),
@@ -422,6 +422,7 @@ def run(args) -> list[dict]:
     from ..control.observer import LinkObserver
     from ..control.pd import Feedforward
     from ..control.spc import GainMethod
+    from ..errors import SimulationError
     from ..robot import load_robot
     from ..sim import ElasticPlant, SafetyLimits, Simulator
 
@@ -431,10 +432,15 @@ def run(args) -> list[dict]:
     err = args.model_error
     model = perturbed_model(robot, inertia=1 + err, stiffness=1 - err) if err else robot
     extra = getattr(args, "extra_mode", None)
+    damping = getattr(args, "extra_mode_damping", None)
+    if damping is not None and extra is None:
+        raise SimulationError(f"--extra-mode-damping {damping:g} given without --extra-mode: it sets the damping "
+                              "of the extra mode's ring and has no effect on the nominal plant")
+    damping = 0.02 if damping is None else damping
     if extra is not None:
         from ..sim.extramode import ExtraMode, ExtraModePlant
 
-        plant = ExtraModePlant(robot, ExtraMode(extra, getattr(args, "extra_mode_damping", 0.02)), at=q0)
+        plant = ExtraModePlant(robot, ExtraMode(extra, damping), at=q0)
         linear = ExtraModePlant(robot, plant.mode, at=q0, friction=False)  # the loop-pole columns' plant
     else:
         plant = ElasticPlant(robot)
@@ -464,7 +470,7 @@ def run(args) -> list[dict]:
     condition = ", ".join(([f"platform delay {delay} samples"] if delay else [])
                           + ([f"encoder {counts} counts/rev, differenced speed"] if counts else [])
                           + ([f"extra mode at {extra:g}x the locked-motor frequency, zeta "
-                              f"{getattr(args, 'extra_mode_damping', 0.02):g}"] if extra is not None else [])) or "none"
+                              f"{damping:g}"] if extra is not None else [])) or "none"
     rows = []
     for name, states, a_used, ctrl in cases:
         sensor = None

@@ -51,6 +51,14 @@ def test_bad_run_and_study_values_give_rc2_naming_flag_and_value(argv, flag, val
     assert flag in err and value in err, err
 
 
+def test_a_study_option_without_the_option_it_modifies_is_refused(capsys, monkeypatch, tmp_path):
+    # --extra-mode-damping only shapes the --extra-mode plant; alone it would be silently ignored
+    monkeypatch.chdir(tmp_path)
+    assert main(["study", "spc", "--extra-mode-damping", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "--extra-mode-damping" in err and "without --extra-mode" in err, err
+
+
 def test_outputs_are_checked_before_the_work(tmp_path, capsys, monkeypatch):
     import pitom.job
     from pitom.studies import available
