@@ -25,6 +25,11 @@ class PathError(PitomError, ValueError):
     """A geometric path cannot be built or evaluated (unreachable, singular, bad parameters)."""
 
 
+class ZeroLengthPathError(PathError):
+    """A segment shorter than the path stage's floor (start and end coincide to 1e-9 m/rad for Cartesian
+    segments, 1e-12 rad for joint lines); the caller may drop it (pitom.motion reports an empty move)."""
+
+
 class PlanningError(PitomError, ValueError):
     """A time law cannot be planned under the given limits (e.g. gravity alone exceeds a limit)."""
 

@@ -45,7 +45,7 @@ import time
 
 import numpy as np
 
-from ..errors import MotionError, PathError, PitomError, PlanningError
+from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLengthPathError
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
 from ..planning import plan_segment
 from ..robot.ik import ik, solver_for
@@ -59,6 +59,8 @@ _RETRIES = ((1.0, 5), (1.0, 9), (0.9, 9), (0.7, 9), (0.5, 9), (0.3, 9), (0.1, 9)
 _JUNCTION_FLOOR = 1e-2  # a junction lowered below this fraction of its first request becomes a fine point
 _RAISE_STEPS = 5  # bisection steps of the look-ahead's junction raise (the gap to the first request / 32)
 _BACKOFF = 2e-3  # a junction lowered again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
+_EMPTY_JOINT = 1e-9  # [rad] a MoveJ whose target is this close to the previous one on every joint is empty
+# (below it the planner cannot bound s̈, (5.8)); MoveL/MoveC: the path stage's floor, sigma < 1e-9
 _REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
 _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
 _FIXED_TOL = 1e-10  # the present speed kept by a replan to this relative error (|Δq̇| ≤ 1e-10·|q̇|)
@@ -129,6 +131,7 @@ class _Move:
     def __init__(self, index, move, q_from, q_to, raw):
         self.index, self.move, self.q_from, self.q_to, self.raw = index, move, q_from, q_to, raw
         self.zone_used = 0.0
+        self.offset = None  # an empty move: how far the programmed target is from where the robot stays
 
     @property
     def kind(self):
@@ -145,6 +148,23 @@ class _Move:
     @property
     def tcp_speed(self):
         return self.move.speed if isinstance(self.move, (MoveL, MoveC)) else None
+
+
+def _empty(index, move, q_from, q_to, X_from, X_to) -> _Move:
+    """An empty move: the robot stays at ``q_from``; the programmed target's offset is kept for its event."""
+    m = _Move(index, move, q_from, q_from, None)
+    m.offset = {"joint_offset_rad": float(np.abs(q_to - q_from).max()),
+                "tcp_offset_m": float(np.linalg.norm(X_to[:3, 3] - X_from[:3, 3]))}
+    return m
+
+
+def _empty_detail(m: _Move) -> dict:
+    """The event detail of an empty move (its target within the floor of the previous one)."""
+    detail = {"reason": "the target equals the previous one to within the floor (MoveJ: 1e-9 rad on every joint; "
+                        "MoveL/MoveC: the path stage's 1e-9), so the robot stays at the previous target"}
+    if m.offset is not None:
+        detail.update(m.offset)
+    return detail
 
 
 def _min_opt(*vals):
@@ -226,15 +246,15 @@ class MotionPlanner:
         X_from = robot.fk(q_from)
         try:
             if isinstance(move, MoveJ):
-                if np.abs(q_to - q_from).max() < 1e-12:
-                    return _Move(index, move, q_from, q_from, None)
+                if np.abs(q_to - q_from).max() < _EMPTY_JOINT:
+                    return _empty(index, move, q_from, q_to, X_from, X_to)
                 raw = JointLine(q_from, q_to, robot=robot)
             elif isinstance(move, MoveL):
-                if np.abs(X_to - X_from).max() < 1e-12:
-                    return _Move(index, move, q_from, q_from, None)
                 raw = CartesianLine(robot, X_from, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
             else:
                 raw = CartesianArc(robot, X_from, move.via, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
+        except ZeroLengthPathError:  # below the Cartesian floor (sigma < 1e-9): an empty move
+            return _empty(index, move, q_from, q_to, X_from, X_to)
         except PitomError as exc:
             raise MotionError(f"{label}: the path to the target cannot be followed: {exc}") from exc
         q_end = raw.q_end
@@ -498,7 +518,7 @@ class MotionPlanner:
             self.moves.append(m)
             resolved.append(m)
             if m.raw is None and not isinstance(mv, Wait):
-                self.events.append(MotionEvent("empty_move", m.index, 0.0, {"reason": "the target equals the previous one"}))
+                self.events.append(MotionEvent("empty_move", m.index, 0.0, _empty_detail(m)))
         # corners: blend where a zone > 0 joins two motions
         cuts = {}  # index -> (transition piece or None)
         s_entry = [0.0] * len(resolved)
@@ -613,7 +633,7 @@ class MotionPlanner:
             if isinstance(move, Wait):
                 self._append_wait(m, max(t, self.end_time))
             else:
-                self.events.append(MotionEvent("empty_move", m.index, t, {"reason": "the target equals the previous one"}))
+                self.events.append(MotionEvent("empty_move", m.index, t, _empty_detail(m)))
             return
         zone = getattr(prev.move, "zone", 0.0) if prev is not None and self.resume_q is None else 0.0
         self.resume_q = None

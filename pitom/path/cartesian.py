@@ -48,7 +48,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dgesv as _gesv, dgetrf as _getrf, dgetrs as _getrs
 
-from ..errors import PathError
+from ..errors import PathError, ZeroLengthPathError
 from ..robot import _kernels
 from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, _pose_residual, pose_error, solver_for
 from . import _compiled
@@ -231,7 +231,8 @@ class CartesianSegment(Segment):
         self.rotation_length = float(rotation_length)
         self.length = float(np.hypot(self.translation_length, rotation_length * self.rotation_angle))
         if self.length < 1e-9:
-            raise PathError(f"{self._name}: zero-length segment (start and end pose coincide); drop it or move the target")
+            raise ZeroLengthPathError(f"{self._name}: zero-length segment (start and end pose coincide to 1e-9: "
+                                      f"sigma = {self.length:.3g}); drop it or move the target")
         q0 = check_vector(q_start, robot.dof, f"{self._name} q_start")
         self._kin = _kinematics(robot)
         self._all_rows = self._rows == list(range(6))

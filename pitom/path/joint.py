@@ -14,7 +14,7 @@ from math import comb
 
 import numpy as np
 
-from ..errors import PathError
+from ..errors import PathError, ZeroLengthPathError
 from .segment import Segment, check_robot, check_s, check_vector, real_array
 
 
@@ -95,7 +95,7 @@ class JointLine(Segment):
         check_joint_magnitude(np.array([self._q0, self._q1]), "JointLine", ("q0", "q1"))
         self._d = self._q1 - self._q0
         if np.linalg.norm(self._d) < 1e-12:
-            raise PathError("JointLine: zero-length segment (q0 == q1); drop it or give a different target")
+            raise ZeroLengthPathError("JointLine: zero-length segment (q0 == q1); drop it or give a different target")
         self.dof = int(self._q0.size)
         check_joint_range(np.array([self._q0, self._q1]), robot, "JointLine")
         self.robot = robot

@@ -262,3 +262,33 @@ def test_look_ahead_raises_settled_junctions_and_keeps_them_consistent():
     finally:
         mp._RAISE_STEPS = saved
     assert traj.duration < settled.duration
+
+
+@pytest.mark.parametrize("d", [2e-12, 1e-11, 5e-10])
+def test_a_move_below_the_floor_is_a_reported_empty_move_and_the_program_goes_on(d):
+    """A target within the floor of the previous one (MoveJ: 1e-9 rad; MoveL: the path stage's 1e-9) is an
+    empty move, not a refusal of the whole program (below ~1e-11 rad the planner cannot bound s̈ (5.8), a
+    Cartesian segment below 1e-9 is a ZeroLengthPathError); the robot stays at the previous target, the
+    event states the offset, and the next move runs from there."""
+    r, q0, moves = thesis_jll(0.5)
+    X0 = r.fk(q0)
+    for tiny in (MoveJ(q0 + d, 0.5), MoveL(offset(X0, [d, 0, 0]), 0.5)):
+        traj = plan_motion(r, q0, [tiny, moves[0]])
+        (ev,) = [e for e in traj.events if e.kind == "empty_move"]
+        assert ev.move_index == 0
+        if isinstance(tiny, MoveJ):
+            assert ev.detail["joint_offset_rad"] == pytest.approx(d, rel=1e-6)
+        else:
+            assert ev.detail["tcp_offset_m"] == pytest.approx(d, rel=1e-3)
+        alone = plan_motion(r, q0, [moves[0]])  # the next move runs from the previous target, q0
+        np.testing.assert_allclose(traj.at_time(traj.duration)[0], alone.at_time(alone.duration)[0], rtol=0, atol=1e-12)
+        q, qd, _ = traj.at_time(0.0)
+        np.testing.assert_array_equal(q, q0)
+        assert traj.duration > 0 and switch_jumps(traj)[1] <= 1e-9
+
+
+def test_a_move_above_the_floor_is_planned():
+    r, q0, _ = thesis_jll(0.5)
+    traj = plan_motion(r, q0, [MoveJ(q0 + 1e-8, 0.5)])
+    assert not [e for e in traj.events if e.kind == "empty_move"]
+    np.testing.assert_allclose(traj.at_time(traj.duration)[0], q0 + 1e-8, rtol=0, atol=1e-15)
