@@ -61,6 +61,7 @@ _RAISE_STEPS = 5  # bisection steps of the look-ahead's junction raise (the gap 
 _BACKOFF = 2e-3  # a junction lowered again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
 _EMPTY_JOINT = 1e-9  # [rad] a MoveJ whose target is this close to the previous one on every joint is empty
 # (below it the planner cannot bound s̈, (5.8)); MoveL/MoveC: the path stage's floor, sigma < 1e-9
+_SD_FLOOR = 1e-6  # [1/s] the slowest path speed a piece may be programmed to (a MotionError below it)
 _REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
 _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
 _FIXED_TOL = 1e-10  # the present speed kept by a replan to this relative error (|Δq̇| ≤ 1e-10·|q̇|)
@@ -313,6 +314,14 @@ class MotionPlanner:
                 L = self._max_tcp_rate(path)
                 if L > 1e-12:
                     p.sd_cap = p.tcp_speed / L * (1.0 - _JOINT_CAP_MARGIN)
+        best = min(p.sd_cap, max(p.klc0, p.klc1))
+        if best < _SD_FLOOR:  # the planner's resolution in s: its ramps would be shorter than ~1e-14
+            what = (f"TCP speed {p.tcp_speed:.3g} m/s" if p.tcp_speed is not None and p.sd_cap <= max(p.klc0, p.klc1)
+                    else f"speed fraction {p.fraction:.3g}")
+            raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the {what} gives a path speed of at "
+                              f"most {best:.3g} 1/s on its {p.kind} piece, below the floor {_SD_FLOOR:g} 1/s (the "
+                              f"piece would take more than 1e6 s); program at least {_SD_FLOOR / best:.3g} times "
+                              "that speed")
 
     def _max_tcp_rate(self, path):
         """max over s of ‖p'(s)‖ = ‖J_v(f(s)) f'(s)‖ [m] for a joint-space piece: 33 samples and the

@@ -292,3 +292,14 @@ def test_a_move_above_the_floor_is_planned():
     traj = plan_motion(r, q0, [MoveJ(q0 + 1e-8, 0.5)])
     assert not [e for e in traj.events if e.kind == "empty_move"]
     np.testing.assert_allclose(traj.at_time(traj.duration)[0], q0 + 1e-8, rtol=0, atol=1e-15)
+
+
+def test_a_speed_below_the_path_speed_floor_is_refused_naming_the_move_and_the_factor():
+    # MoveJ at 1e-8 of qd_max: a path speed of ~3e-7 1/s (the joint piece would take ~3e6 s), below the
+    # stated floor of 1e-6 1/s: a MotionError naming the move, the floor and the factor to program
+    r, q0, moves = thesis_jll(0.5)
+    with pytest.raises(MotionError, match=r"move 0.*speed fraction 1e-08.*below the floor 1e-06 1/s.*at least") as exc:
+        plan_motion(r, q0, [MoveJ(moves[0].target, 1e-8)])
+    factor = float(str(exc.value).split("at least ")[1].split(" ")[0])
+    traj = plan_motion(r, q0, [MoveJ(moves[0].target, 1e-8 * factor * 10)])  # 10x above the floor: planned
+    assert traj.duration > 1e4
