@@ -1440,7 +1440,8 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
 def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern):
     """Step 2 of tvp._tune_sequential after a rescaling at s_a: the last ramp from the cruise speed w with
     the end's extreme acceleration (5.8). Returns (code, s_c, a_2); code 1: placed, 2: not admissible
-    (the simultaneous tuning follows)."""
+    (the simultaneous tuning follows): x_c outside [s_a, 1], the cruise above the KLC, the ramp crossing it,
+    or w = 0 with x_c > s_a (a plan through rest at s_a keeps its last ramp from s_a)."""
     sdf, s_a = shv[I_SDF], shv[I_SA]
     uf = sdf ** 2
     afmin, afmax = boundary_bounds(bterms, 1 + 0 * shv.size, tau, sdf, cap1)
@@ -1455,6 +1456,10 @@ def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern):
         return 2, np.nan, np.nan
     xc = 1.0 if a2 == 0.0 else 1.0 - (uf - W) / (2 * a2)
     ok = s_a <= xc <= 1.0
+    if ok and xc > s_a and w <= 0.0:
+        # step 1 left a plan through rest at s_a (w = 0): a last ramp from rest placed after s_a would leave a
+        # cruise at ṡ = 0 over [s_a, x_c] (never traversed; also x_c − s_a ~ 1e-12 by rounding) — not a TVP
+        ok = False
     if ok and xc > s_a:
         vmin, _ = klc_min_on(knots, coef, crit, s_a, xc)
         ok = w <= vmin * (1 + 1e-12)
