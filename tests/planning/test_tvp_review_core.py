@@ -14,6 +14,7 @@ from pitom.planning import RegionType, TuningCase, plan_segment
 from pitom.planning import _core, tvp
 
 from review_cases import sweep_case
+from test_tvp_guarantee import check_guaranteed
 
 
 def _contract(robot, plan, req0, reqf):
@@ -38,13 +39,15 @@ def test_brake_to_rest_at_the_end_plans():
     assert plan.at_time(plan.duration) == (1.0, 0.0, 0.0) or plan.at_time(plan.duration)[:2] == (1.0, 0.0)
 
 
-def test_zero_cruise_speed_is_a_planning_error():
-    """9001 #34 (puma560 arc, 16.33/85.09, 3 knots): the tuned plan cruises at ṡ = 0 over s ∈ [0.116, 0.886]
-    (the initial trajectory stops there and restarts); ZeroDivisionError before, now a PlanningError naming
-    the phase."""
+def test_zero_cruise_speed_case_is_planned_through_rest():
+    """9001 #34 (puma560 arc, 16.33/85.09, 3 knots): the tuned plan cruised at ṡ = 0 over s ∈ [0.116, 0.886]
+    (ZeroDivisionError first, then a PlanningError naming the phase): the sequential tuning's last ramp from
+    w = 0 was placed at s_c' > s_a. A last ramp from rest now starts at s_a (_core.last_ramp; reproducer in
+    test_tvp_through_rest.py): a TVP through rest that meets the default mode's contracts."""
     robot, path, sd0, sdf, opts = sweep_case(9001, 34)
-    with pytest.raises(PlanningError, match="zero speed over a finite distance .cruise"):
-        plan_segment(robot, path, sd0, sdf, **opts)
+    plan = plan_segment(robot, path, sd0, sdf, **opts)
+    assert plan.s_c == plan.s_a or plan.sd_cruise > 0.0
+    check_guaranteed(robot, path, plan)
 
 
 @pytest.mark.parametrize("num", [float, np.float64])
