@@ -103,7 +103,7 @@ class Lowering:
 
     ``what``: "sd0", "sdf", "sd0 and sdf" (then ``old``/``new`` are pairs) or "cruise"; ``old``, ``new`` [1/s];
     ``cause``: what forced it ("sd_max", "KLC (5.7)", "no torque-feasible acceleration (5.8)", a (5.11)/(5.13)
-    shape failure, "raised back", "free-boundary tuning (5.25)", "joint speed between the KLC knots (5.5)",
+    shape failure, "raised back", "back-off from rest", "free-boundary tuning (5.25)", "joint speed between the KLC knots (5.5)",
     "dense guarantee"); ``message``: the same as one line of text."""
 
     what: str
@@ -354,6 +354,11 @@ def _short(x, n=60):
 
 
 # ----------------------------------------------------------------------------------------- planner
+# Factors tried by _Planner.back_off (geometric towards 1: the cruise speed rises steeply just below the edge)
+_BACK_OFF = (0.9999, 0.9995, 0.999, 0.998, 0.995, 0.99, 0.98, 0.95, 0.9, 0.8, 0.6, 0.4, 0.2, 0.0)
+_BACK_OFF_SLACK = 0.05  # relative: a factor predicted within 5 % of the fastest one keeps the higher junction speed
+
+
 class _Planner:
     """One plan's state: the boundary DTs, the KLC on the switching-point grid, the ramp caps; the shape
     (5.9)–(5.13) and the boundary-speed lowering loop (grid and friction coefficients from the TVPPlanner)."""
@@ -482,6 +487,44 @@ class _Planner:
             else:
                 sdf = new
         return sd0, sdf
+
+    def back_off(self, sh, sd0, sdf, lowered):
+        """Do not settle on a shape through rest when lower boundary speeds give a faster one (beyond the
+        seed; docs/planning.md section 5).
+
+        Near the boundaries' torque limit curve the cruise speed of the shape falls continuously to 0 as the
+        boundary speeds approach the edge of existence (the region (5.12) collapses onto the DLC that brakes
+        to rest and restarts), and the lowering/raise-back of :meth:`initial` ends on that edge. If ``sh``
+        goes through rest inside the segment (v = 0, 0 < s_a ≤ s_c < 1), both speeds are scaled by a factor
+        k of :data:`_BACK_OFF`: among the factors whose shape exists and whose predicted tuned duration
+        (:func:`_predicted_duration`, no DT) is below that of ``sh``, the largest one within
+        :data:`_BACK_OFF_SLACK` of the fastest. The change is reported (cause "back-off from rest");
+        otherwise ``sh`` is returned unchanged."""
+        def predicted(a, b):
+            r = self.shape(a, b)
+            if not isinstance(r, _Shape):
+                return r, math.inf
+            try:
+                return r, _predicted_duration(r, self, self.tau)
+            except PlanningError:  # no rescaling of this shape: not a candidate
+                return r, math.inf
+
+        if not isinstance(sh, _Shape) or not (sd0 > 0.0 or sdf > 0.0):
+            return sh, sd0, sdf
+        if sh.v > 0.0 or not (0.0 < sh.s_a and sh.s_c < 1.0):  # not at rest strictly inside the segment
+            return sh, sd0, sdf
+        own = predicted(sd0, sdf)[1]
+        cands = [(k, *predicted(k * sd0, k * sdf)) for k in _BACK_OFF]
+        cands = [c for c in cands if c[2] < own]
+        if not cands:
+            return sh, sd0, sdf
+        fastest = min(c[2] for c in cands)
+        k, r, t = next(c for c in cands if c[2] <= fastest * (1.0 + _BACK_OFF_SLACK))
+        new0, newf = k * sd0, k * sdf
+        _note(lowered, "sd0 and sdf", (sd0, sdf), (new0, newf), "back-off from rest",
+              f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {new0:.9g}, {newf:.9g} 1/s: the shape there "
+              f"goes through rest (predicted {own:.6g} s), {t:.6g} s at the factor {k:.6g}")
+        return r, new0, newf
 
     @staticmethod
     def _progress(old, new):
@@ -687,6 +730,7 @@ class TVPPlanner:
                 sdf = val
 
         sh, sd0, sdf = pl.initial(sd0, sdf, lowered)
+        sh, sd0, sdf = pl.back_off(sh, sd0, sdf, lowered)
         if predict_ramps:  # beyond the seed: see _Planner.predict_ramps
             if boundary_slopes:
                 pred2 = _SlopePredictor(dyn0, dyn0h, dyn1h, dyn1, ev)

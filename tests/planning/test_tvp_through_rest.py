@@ -78,3 +78,29 @@ def test_transition_through_rest_other_modes(puma560, transition, req):
     simul = plan_segment(puma560, transition, *req, sd_max=_SD_MAX, tuning=TuningMode.SIMULTANEOUS)
     _no_rest_cruise(simul)
     check_guaranteed(puma560, transition, simul)
+
+
+# The free-boundary sweep of docs/planning.md section 5 (benchmarks/free_boundary_sweep.py): sd0 = sdf = r.
+SWEEP = (1.0, 10.0, 19.5, 19.8, 19.9, 20.0, 21.0, 22.0, 25.0, 30.0, 40.0, 98.4)
+
+
+def test_free_boundary_answer_not_slower_than_rest_where_a_lower_request_is_faster(puma560, transition):
+    """On the reproducer family (sd0 = sdf = r), no answer is slower than the rest-to-rest plan when a lower
+    request of the family has an answer faster than it, and no answer stops inside the segment: for r in
+    SWEEP, t_f(r) < t_f(0, 0) whenever t_f(r') < t_f(0, 0) for some r' < r, and ṡ > 0 on the open segment
+    (cruise speed > 0 unless the cruise is at s = 0 or 1). Monotone-ish: t_f(r) ≤ 1.25 min_{r' < r} t_f(r')
+    (1.074 measured, at r = 19.8, where the request is kept). Before _Planner.back_off, r in 19.9–98.4 braked
+    to rest at s_a = s_c ≈ 0.17–0.53 (t_f 0.096–0.108 s against 0.086 s rest to rest, 0.042 s at r = 19.5)."""
+    rest = plan_segment(puma560, transition, 0.0, 0.0, sd_max=_SD_MAX).duration
+    best = np.inf
+    for r in SWEEP:
+        plan = plan_segment(puma560, transition, r, r, sd_max=_SD_MAX)
+        assert 0.0 < plan.sd0 <= r and 0.0 < plan.sdf <= r
+        assert plan.sd_cruise > 0.0 or plan.s_c in (0.0, 1.0) or plan.s_a in (0.0, 1.0), (r, plan.s_a, plan.s_c)
+        if best < rest:
+            assert plan.duration < rest, (r, plan.duration, rest)
+        if np.isfinite(best):
+            assert plan.duration <= 1.25 * best, (r, plan.duration, best)
+        best = min(best, plan.duration)
+        if r in (19.9, 40.0):  # answers that went through rest before: the default mode's contracts
+            check_guaranteed(puma560, transition, plan)
