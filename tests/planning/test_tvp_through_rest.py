@@ -7,6 +7,9 @@ from w = 0 with the end's extreme acceleration at s_c' > s_a, i.e. a "cruise" at
 (0.37 long for one request, 1.02e-12 — rounding — for another), which _phase_times refused
 (PlanningError), for every boundary factor the motion planner retried but 0. Now a last ramp from rest
 after s_a is not admissible there (_core.last_ramp) and the simultaneous tuning (5.25) keeps s_c = s_a.
+Since the back-off from rest (_Planner.back_off, docs/planning.md 1.4 (vii)) such a through-rest shape is
+replaced by scaled-down boundary speeds predicted faster, so the default answers here no longer stop; the
+last-ramp fix is still what makes a through-rest plan (a thesis-mode or back-off-free one) valid.
 """
 
 from __future__ import annotations
