@@ -9,7 +9,8 @@ from w = 0 with the end's extreme acceleration at s_c' > s_a, i.e. a "cruise" at
 after s_a is not admissible there (_core.last_ramp) and the simultaneous tuning (5.25) keeps s_c = s_a.
 Since the back-off from rest (_Planner.back_off, docs/planning.md 1.4 (vii)) such a through-rest shape is
 replaced by scaled-down boundary speeds predicted faster, so the default answers here no longer stop; the
-last-ramp fix is still what makes a through-rest plan (a thesis-mode or back-off-free one) valid.
+last-ramp fix is still what makes a through-rest plan valid where one remains (no factor predicted faster,
+or the tuning itself reaching rest); test_through_rest_shape_is_planned_without_back_off keeps that covered.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 import pytest
 
 from pitom.path import CartesianLine, blend_transition
-from pitom.planning import PlannerMode, TuningMode, plan_segment
+from pitom.planning import PlannerMode, TuningMode, plan_segment, tvp
 
 from test_tvp_guarantee import check_guaranteed, check_thesis
 
@@ -81,6 +82,18 @@ def test_transition_through_rest_other_modes(puma560, transition, req):
     simul = plan_segment(puma560, transition, *req, sd_max=_SD_MAX, tuning=TuningMode.SIMULTANEOUS)
     _no_rest_cruise(simul)
     check_guaranteed(puma560, transition, simul)
+
+
+@pytest.mark.parametrize("tuning", [TuningMode.SEQUENTIAL, TuningMode.SIMULTANEOUS])
+def test_through_rest_shape_is_planned_without_back_off(puma560, transition, monkeypatch, tuning):
+    """The last-ramp fix on a shape that really goes through rest: with the back-off from rest disabled the
+    initial shape of REQUESTS[0] brakes to rest at s_a = s_c inside the segment (what the tests above
+    exercised before the back-off); the tuned plan keeps s_c = s_a and meets the default mode's contracts."""
+    monkeypatch.setattr(tvp._Planner, "back_off", lambda self, sh, sd0, sdf, lowered: (sh, sd0, sdf))
+    plan = plan_segment(puma560, transition, *REQUESTS[0], sd_max=_SD_MAX, tuning=tuning)
+    assert plan.sd_cruise == 0.0 and plan.s_a == plan.s_c and 0.0 < plan.s_a < 1.0
+    _no_rest_cruise(plan)
+    check_guaranteed(puma560, transition, plan)
 
 
 # The free-boundary sweep of docs/planning.md section 5 (benchmarks/free_boundary_sweep.py): sd0 = sdf = r.
