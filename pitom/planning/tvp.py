@@ -103,7 +103,8 @@ class Lowering:
 
     ``what``: "sd0", "sdf", "sd0 and sdf" (then ``old``/``new`` are pairs) or "cruise"; ``old``, ``new`` [1/s];
     ``cause``: what forced it ("sd_max", "KLC (5.7)", "no torque-feasible acceleration (5.8)", a (5.11)/(5.13)
-    shape failure, "raised back", "back-off from rest", "free-boundary tuning (5.25)", "joint speed between the KLC knots (5.5)",
+    shape failure, "raised back", "back-off from rest", "free-boundary tuning (5.25)", "joint speed between the
+    KLC knots (5.5)",
     "dense guarantee"); ``message``: the same as one line of text."""
 
     what: str
