@@ -100,9 +100,12 @@ class ExtraModePlant(ElasticPlant):
 
     def spring_torque(self, x) -> np.ndarray:
         """τ_2 [N·m], the torque the transmission exerts on the link."""
+        return self._tau2(self._vector(x, self.state_size, "state x"))
+
+    def _tau2(self, x) -> np.ndarray:
+        """τ_2 = K_2(q_r − q_g) + D_2(q̇_r − q̇_g) of a checked state x."""
         n = self.dof
-        x = self._vector(x, self.state_size, "state x")
-        return self.k2 * (x[:n] - x[4 * n :5 * n]) + self.d2 * (x[n : 2 * n] - x[5 * n :])
+        return self.k2 * (x[:n] - x[4 * n : 5 * n]) + self.d2 * (x[n : 2 * n] - x[5 * n :])
 
     def derivatives(self, x, u) -> np.ndarray:
         x, u = self._vector(x, self.state_size, "state x"), self._vector(u, self.dof, "motor torque u")
@@ -124,7 +127,7 @@ class ExtraModePlant(ElasticPlant):
         dv = np.empty(4 * n)
         minus_tau1 = np.empty(n)
         _compiled.motor_into(self._drv, self._code, mode, v, u, minus_tau1, dv)  # motor half, spring 1
-        tau2 = self.k2 * (x[:n] - x[4 * n : 5 * n]) + self.d2 * (x[n : 2 * n] - x[5 * n :])
+        tau2 = self._tau2(x)
         out = np.empty(6 * n)
         out[:n] = x[n : 2 * n]
         out[n : 2 * n] = self._aba(self._model, self._data, x[:n], x[n : 2 * n], -tau2)
