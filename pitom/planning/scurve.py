@@ -45,7 +45,7 @@ Construction (rest to rest along s ∈ [0, 1]):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
 
 import numpy as np
@@ -358,4 +358,19 @@ def plan_scurve(
     )
 
 
-__all__ = ["ModeAt", "SCurvePlan", "plan_scurve"]
+def unstretched_scurve(plan: SCurvePlan) -> SCurvePlan:
+    """The S-curve ``plan`` rebuilt on its TVP's own ramps (issue 14, item 1, the experiment of
+    docs/compare.md verdict 1b that isolates the ramp stretching): same T_j, speed and scale λ, but no
+    ramp stretched to T_j — a ramp shorter than T_j then leaves a jerk pulse shorter than T_j and an
+    acceleration below the TVP's peak. The box average of (4.4) keeps its zeros at N/T_j either way.
+    Not limit-checked (the caller measures its torque); the plan's ``lowered`` says what was undone."""
+    lam, tvp = plan.scale, plan.tvp
+    v, a1, a2 = lam * tvp.sd_cruise, lam * lam * tvp.sdd_start, -lam * lam * tvp.sdd_end
+    pp, ph = _tvp_ppoly(v, a1, a2, plan.t_j)
+    return replace(plan, sd_max=v, sdd_start=a1, sdd_end=-a2, tvp_phase_times=tuple(float(x) for x in ph),
+                   duration=float(ph[2] + plan.t_j), _pp=pp, _ppi=pp.antiderivative(),
+                   lowered=(f"ramps of the TVP kept ({a1:.6g}, {-a2:.6g} 1/s^2; T_j {plan.t_j:.6g} s), "
+                            "not stretched",))
+
+
+__all__ = ["ModeAt", "SCurvePlan", "plan_scurve", "unstretched_scurve"]

@@ -272,25 +272,6 @@ def setup(options: StudyOptions = StudyOptions()) -> Setup:
     return Setup(robot=robot, path=path, q0=q0, tvp=tvp, scurve=sc, f_n1=f_n1, planned_tcp=planned_tcp)
 
 
-def unstretched_scurve(plan):
-    """The S-curve ``plan`` rebuilt on its TVP's own ramps (issue 14, item 1: the experiment that
-    isolates the ramp stretching): same T_j, speed and scale λ, but no ramp stretched to T_j — a
-    ramp shorter than T_j then leaves a jerk pulse shorter than T_j and an acceleration below the
-    TVP's peak. The box average of (4.4) keeps its zeros at N/T_j either way. Not limit-checked
-    (the caller measures its torque); the plan's ``lowered`` says what was undone."""
-    import dataclasses
-
-    from ..planning.scurve import _tvp_ppoly
-
-    lam, tvp = plan.scale, plan.tvp
-    v, a1, a2 = lam * tvp.sd_cruise, lam * lam * tvp.sdd_start, -lam * lam * tvp.sdd_end
-    pp, ph = _tvp_ppoly(v, a1, a2, plan.t_j)
-    return dataclasses.replace(plan, sd_max=v, sdd_start=a1, sdd_end=-a2, tvp_phase_times=tuple(float(x) for x in ph),
-                               duration=float(ph[2] + plan.t_j), _pp=pp, _ppi=pp.antiderivative(),
-                               lowered=(f"ramps of the TVP kept ({a1:.6g}, {-a2:.6g} 1/s^2; T_j {plan.t_j:.6g} s), "
-                                        "not stretched",))
-
-
 def reading_of(options: StudyOptions) -> FilterReading:
     r = options.filter_reading
     if r is None:

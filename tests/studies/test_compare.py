@@ -12,6 +12,7 @@ import pytest
 from pitom.cli import main
 from pitom.control import TrajectoryReference
 from pitom.errors import ControlDesignError, PitomError
+from pitom.planning.scurve import unstretched_scurve
 from pitom.shaping import DoubleSma, Sma, ZvSma
 from pitom.studies import compare as C
 
@@ -438,14 +439,14 @@ def test_why_the_s_curve_vibrates_on_the_arc(arc, line):
 
 def test_the_stretched_deceleration_ramp_is_not_why_case_i_vibrates_on_the_arc(arc):
     """Issue 14, item 1: the half circle's S-curve stretches the TVP's deceleration ramp to T_j
-    (74 → 57 1/s²). Rebuilt on the TVP's own ramps (`C.unstretched_scurve`) Case I is faster
+    (74 → 57 1/s²). Rebuilt on the TVP's own ramps (`pitom.planning.scurve.unstretched_scurve`) Case I is faster
     (cycle 0.398 → 0.386 s; Case II 0.412 s stays the slowest) and vibrates a little *more*
     (2.85 → 3.09 mm, first mode 2.62 → 2.77 mm), so the stretch neither makes Case I the
     vibrating case nor costs it the "longest duration" ordering by itself."""
     st, res = arc
     sc = st.scurve
     assert any("sdd_end" in note for note in sc.lowered)  # the ramp was stretched
-    un = C.unstretched_scurve(sc)
+    un = unstretched_scurve(sc)
     assert un.sdd_end < sc.sdd_end * 1.2 and un.duration < sc.duration - 0.005  # −74 vs −57; 0.377 vs 0.389 s
     np.testing.assert_allclose(un.at_time(un.duration)[0], 1.0, atol=1e-12)
     r = C.run_case(C.Case.I, dataclasses.replace(st, scurve=un))
