@@ -119,8 +119,7 @@ def main(argv=None):
                             "rnea", "dyn", "py_dyn")}
     diff = diff_py = diff_dyn = 0.0
     ev = DynamicsEvaluator(robot)
-    ev_py = DynamicsEvaluator(robot)
-    ev_py._kargs = None  # the Pinocchio fallback
+    ev_py = DynamicsEvaluator(robot, backend="pinocchio")  # the Pinocchio backend
     zero = np.zeros(robot.dof)
     s5, s100 = np.linspace(0.0, 1.0, 5), np.linspace(0.0, 1.0, 100)
     for seg, X0, X1, q0 in segments(robot, args.segments):

@@ -71,7 +71,7 @@ def main(argv=None) -> int:
     print(f"  ratio compiled / pinocchio: {rtf_c / rtf_p:5.2f}")
     robot = pitom.load_robot("puma560")
     data = robot.model.createData()
-    parent, geom = _compiled.model_arrays(robot.model)
+    parent, geom = robot.kernels.dynamics.arrays[:2]  # the compiled chain's model arrays
     W = np.zeros(_compiled.workspace_size(6))
     q, qd, tau = np.random.default_rng(0).normal(size=(3, 6))
     _compiled.aba(parent, geom, q, qd, tau, W)

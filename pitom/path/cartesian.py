@@ -26,11 +26,13 @@ at s = 0 is kept for every later ``evaluate``. Options (keywords): ``check_point
 ``singular_tol``, ``rotation_length`` [m/rad], ``start_tol`` [m, rad] (finite, > 0), ``method``
 (:class:`~pitom.robot.ik.IKMethod`); anything else raises PathError.
 
-**Evaluation.** On OPW arms whose joints all turn about z (every DH robot), any s is one call of
-the compiled :func:`pitom.path._compiled.cartesian_points`: the pose law, the kept OPW branch, the
-chain's fk, the 1e-9 fk check, J, one LU, f', J̇ and f'' per point (5.3); its failure codes raise the
-PathErrors below. Elsewhere (planar 2R and DLS solvers, other joints), and as the tests' reference,
-the Pinocchio implementation: a scalar s (and arrays of up to ``_LOOP_MAX`` points, point by point)
+**Evaluation.** On OPW arms whose compiled chain runs the kinematics (``robot.kernels.kinematics``,
+:func:`pitom.robot.compiled_chain`: under the default backend AUTO every DH robot, whose kernels are
+checked against Pinocchio once per robot), any s is one call of the compiled
+:func:`pitom.path._compiled.cartesian_points`: the pose law, the kept OPW branch, the chain's fk, the
+1e-9 fk check, J, one LU, f', J̇ and f'' per point (5.3); its failure codes raise the PathErrors below.
+Elsewhere (planar 2R and DLS solvers, other joints, a robot with
+``with_kernel_backend('pinocchio')``), and as the tests' reference, the Pinocchio implementation: a scalar s (and arrays of up to ``_LOOP_MAX`` points, point by point)
 takes a one-point path: the OPW or planar IK on the kept branch in plain floats, the TCP pose and J
 from one Pinocchio pass (``computeJointJacobians``), the 1e-9 fk check of the IK solution on that
 pose, J̇ from ``computeJointJacobiansTimeVariation`` and one LU of J for f' and f''. Longer arrays use
@@ -50,6 +52,7 @@ from scipy.linalg.lapack import dgesv as _gesv, dgetrf as _getrf, dgetrs as _get
 
 from ..errors import PathError, ZeroLengthPathError
 from ..robot import _kernels
+from ..robot.chain import compiled_chain
 from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, _pose_residual, pose_error, solver_for
 from . import _compiled
 from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp, hermite
@@ -137,7 +140,9 @@ class _Kinematics:
     forward kinematics, so the pose verified against the IK target and J come from one pass; J̇
     needs f' = J⁻¹x' first and runs ``computeJointJacobiansTimeVariation``. Checked at creation
     against :meth:`Robot.fk`, :meth:`Robot.jacobian` and :meth:`Robot.jacobian_dot` (1e-12) on seeded
-    configurations; if the TCP frame cannot be matched the Robot's methods are used instead."""
+    configurations; if the TCP frame cannot be matched the Robot's methods are used instead.
+    ``chain``: the compiled chain's arrays (parent, geom, frame) when the robot's compiled chain runs the
+    kinematics (``backend`` COMPILED, ``backend_reason`` why), else None."""
 
     def __init__(self, robot):
         self._robot = weakref.ref(robot)  # not a strong reference: the cache is keyed weakly by the robot
@@ -156,14 +161,11 @@ class _Kinematics:
                         or np.abs(Jd - robot.jacobian_dot(q, dq)).max() > 1e-12):
                     self.fid = None
                     break
-        # the compiled chain (pitom.robot._kernels) where every joint is revolute about its z axis, and
-        # only if its fk, J and J̇ reproduce Pinocchio's (just checked against the Robot) on the same
-        # configurations: supports() looks at the joint types only
-        self.chain = None
-        if self.fid is not None and _kernels.supports(model, dynamics=False):
-            chain = (*_kernels.model_arrays(model), _kernels.frame_array(model, self.fid))
-            if all(_chain_agrees(chain, q, dq, *self.pose_jacobian(q), self.jacobian_dot(q, dq)) for q, dq in checks):
-                self.chain = chain
+        # the compiled chain (pitom.robot._kernels) as the robot's compiled chain decides (its backend and
+        # why: robot.kernels.kinematics); None: the Pinocchio implementation below
+        part = compiled_chain(robot).kinematics
+        self.backend, self.backend_reason = part.backend, part.reason
+        self.chain = None if part.arrays is None else (part.arrays.parent, part.arrays.geom, part.arrays.frame)
 
     def pose_jacobian(self, q):
         """TCP pose (4, 4) and Jacobian (6, dof), rows [v; ω], base frame, as Robot.fk / Robot.jacobian."""
@@ -183,19 +185,6 @@ class _Kinematics:
         pin.computeJointJacobiansTimeVariation(m, d, q, dq)
         pin.updateFramePlacement(m, d, f)
         return pin.getFrameJacobianTimeVariation(m, d, f, _LWA)
-
-
-def _chain_agrees(chain, q, dq, X, J, Jd, tol=1e-12) -> bool:
-    """True if the compiled chain's TCP pose, J and J̇ at (q, q̇) equal X, J, Jd (Pinocchio) to tol,
-    relative to each one's size (at least 1)."""
-    parent, geom, frame = chain
-    n = q.size
-    if parent.size != n or not 0 <= int(frame[0]) < n:
-        return False
-    Ro, po, Xk, Jk, Jdk = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((4, 4)), np.empty((6, n)), np.empty((6, n))
-    _kernels.tcp_kinematics(parent, geom, frame, np.ascontiguousarray(q, dtype=float), Ro, po, Xk, Jk)
-    _kernels.tcp_jacobian_dot(parent, frame, Ro, po, Xk, np.ascontiguousarray(dq, dtype=float), Jdk)
-    return all(np.abs(a - b).max() <= tol * max(1.0, np.abs(b).max()) for a, b in ((Xk, X), (Jk, J), (Jdk, Jd)))
 
 
 def _kinematics(robot) -> _Kinematics:

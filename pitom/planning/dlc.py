@@ -31,6 +31,8 @@ from enum import Enum
 
 import numpy as np
 
+from . import _core
+
 
 class RegionType(Enum):
     U11_L12 = "mu=DLC11, lambda=DLC12"
@@ -77,25 +79,6 @@ class BangBang:
         return 0.5 * (self.u0 + us) * xs + 0.5 * (us + self.uf) * (self.D - xs)
 
 
-def bang_bang(i: int, j: int, u0: float, uf: float, a0: float, af: float, D: float, tol: float = 1e-12):
-    """DLC_ij if the two lines meet in [0, D] with u ≥ 0 (5.11), else None (internal helper)."""
-    g0 = u0 - (uf - 2 * af * D)  # first line minus last line at x = 0
-    gD = (u0 + 2 * a0 * D) - uf  # ... and at x = D
-    scale = tol * (abs(u0) + abs(uf) + abs(a0 * D) + abs(af * D) + 1e-300)
-    if abs(a0 - af) * D <= 1e-15 * (abs(a0) + abs(af)) * D + 1e-300:
-        if abs(g0) <= scale:  # the same line: any switch point, take x = 0
-            return BangBang(i, j, u0, uf, a0, af, D, 0.0, u0)
-        return None
-    if not ((g0 <= scale and gD >= -scale) or (g0 >= -scale and gD <= scale)):
-        return None
-    x = (uf - u0 - 2 * af * D) / (2 * (a0 - af))
-    x = min(max(x, 0.0), D)
-    us = u0 + 2 * a0 * x
-    if us < -scale:
-        return None
-    return BangBang(i, j, u0, uf, a0, af, D, x, max(us, 0.0))
-
-
 @dataclass(frozen=True)
 class AdmissibleRegion:
     """μDLC (upper), λDLC (lower) and the region type; ``candidates`` lists every DLC_ij that exists."""
@@ -106,37 +89,36 @@ class AdmissibleRegion:
     candidates: tuple
 
 
-_KINDS = {
-    ("DLC11", "DLC12"): RegionType.U11_L12,
-    ("DLC11", "DLC21"): RegionType.U11_L21,
-    ("DLC11", "DLC22"): RegionType.U11_L22,
-    ("DLC12", "DLC22"): RegionType.U12_L22,
-    ("DLC21", "DLC22"): RegionType.U21_L22,
-}
+_KINDS = tuple(RegionType)  # in the order of the region codes of pitom.planning._core (R_U11_L12 … R_OTHER)
+
+
+def _curve(i: int, j: int, u0: float, uf: float, a0: float, af: float, D: float, x_sw: float, u_sw: float) -> BangBang:
+    """DLC_ij on [0, D] from the kernel's result on [0, 1] (x scales by D, u does not)."""
+    return BangBang(i, j, u0, uf, a0, af, D, float(x_sw) * D, float(u_sw))
 
 
 def admissible_region(u0, uf, a0max, a0min, afmin, afmax, D=1.0) -> AdmissibleRegion | None:
     """The admissible region (5.12) between the boundary states, or None when (5.11) fails.
 
-    u0 = ṡ_0², uf = ṡ_f² [1/s²]; a0max/a0min the bounds (5.8) at the start, afmin/afmax at the end.
+    u0 = ṡ_0², uf = ṡ_f² [1/s²]; a0max/a0min the bounds (5.8) at the start, afmin/afmax at the end; D the
+    length of the s interval (s_f − s_0).
+
+    A readable wrapper of the planner's one implementation, :func:`pitom.planning._core.admissible`
+    (μDLC, λDLC and the region type) and its single-switch test ``_core._bang_bang`` (5.11) for the
+    candidate list, both on D = 1: with x = D·x̂ the lines u = u_0 + 2a x become u = u_0 + 2(aD) x̂, so
+    the region on [0, D] is the one on [0, 1] with the accelerations times D and x_switch times D.
     """
-    a0 = {1: a0max, 2: a0min}
-    af = {1: afmin, 2: afmax}
+    u0, uf, D = float(u0), float(uf), float(D)
+    a0 = {1: float(a0max), 2: float(a0min)}
+    af = {1: float(afmin), 2: float(afmax)}
+    ok, kind, up, lo = _core.admissible(u0, uf, a0[1] * D, a0[2] * D, af[1] * D, af[2] * D)
+    if not ok:
+        return None
     found = []
     for i in (1, 2):
         for j in (1, 2):
-            bb = bang_bang(i, j, u0, uf, a0[i], af[j], D)
-            if bb is not None:
-                found.append(bb)
-    if not found:
-        return None
-    keys = [(c.area, c.i + c.j) for c in found]  # each area once
-    ku = max(range(len(found)), key=lambda k: (keys[k][0], -keys[k][1]))  # first of the largest, as max()
-    kl = min(range(len(found)), key=lambda k: keys[k])
-    upper, lower = found[ku], found[kl]
-    au, al = keys[ku][0], keys[kl][0]
-    if ku == kl or abs(au - al) <= 1e-12 * (abs(au) + 1e-300):
-        kind = RegionType.COLLAPSED
-    else:
-        kind = _KINDS.get((upper.name, lower.name), RegionType.OTHER)
-    return AdmissibleRegion(upper, lower, kind, tuple(found))
+            exists, x_sw, u_sw = _core._bang_bang(u0, uf, a0[i] * D, af[j] * D, 1.0, 1e-12)
+            if exists:
+                found.append(_curve(i, j, u0, uf, a0[i], af[j], D, x_sw, u_sw))
+    upper, lower = (_curve(int(c[0]), int(c[1]), u0, uf, a0[int(c[0])], af[int(c[1])], D, c[4], c[5]) for c in (up, lo))
+    return AdmissibleRegion(upper, lower, _KINDS[kind], tuple(found))

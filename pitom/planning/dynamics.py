@@ -14,15 +14,16 @@ of motion; a joint with f'_i = 0 carries no Coulomb term). At ṡ = 0 the Coulom
 set-valued; pitom uses the one-sided value of the direction of motion (the torque just after a
 start or just before a stop), which is the value the planned motion needs.
 
-One *dynamics evaluation* (the seed's "DT", Table 5.2) computes m, b, d, e at one s. For one point
-on a robot whose joints all turn about their z axis (every DH robot) it is one call of the compiled
-kernel :func:`pitom.robot._kernels.path_dynamics_point`: the three recursive Newton–Euler passes
-G(q), M_r f', M_r f'' + C(q, f')f' in one sweep plus the drive terms, used only where the model has no
-armature and the kernel reproduces the Pinocchio evaluation on three seeded configurations (checked at
-the first use per robot, 1e-10 relative). Otherwise, and for batches, it is three Pinocchio RNEA passes
-per point on the robot's link model plus the drive terms. Both are
-the arithmetic of :meth:`pitom.robot.Robot.inverse_dynamics` (tests check the identity to 1e-12)
-without its per-call validation overhead.
+One *dynamics evaluation* (the seed's "DT", Table 5.2) computes m, b, d, e at one s. Under the
+COMPILED backend of the robot's compiled chain (:func:`pitom.robot.compiled_chain`, ``robot.kernels``;
+AUTO picks it where the model has revolute-z joints, no armature, and the kernel reproduces Pinocchio on
+three seeded configurations to 1e-10 relative, checked once per robot) one point is one call of the
+compiled kernel :func:`pitom.robot._kernels.path_dynamics_point`: the three recursive Newton–Euler
+passes G(q), M_r f', M_r f'' + C(q, f')f' in one sweep plus the drive terms, and a batch one call of
+:func:`~pitom.robot._kernels.path_dynamics_many`. Under PINOCCHIO (and for the one-call batches of
+:meth:`DynamicsEvaluator.at`) it is three Pinocchio RNEA passes per point on the robot's link model plus
+the drive terms. Both are the arithmetic of :meth:`pitom.robot.Robot.inverse_dynamics` (tests check the
+identity to 1e-12) without its per-call validation overhead.
 
 Also here: the velocity limit ṡ_max(s) (5.7) and the acceleration bounds s̈_min/s̈_max (5.8) at a
 state (s, ṡ), re-derived: for joint i with c_i = b_iṡ² + d_iṡ + e_i, |m_i s̈ + c_i| ≤ τ_max,i gives
@@ -41,6 +42,7 @@ import pinocchio as pin
 
 from ..errors import PathError, PlanningError
 from ..robot import _kernels
+from ..robot.chain import compiled_chain
 from . import _core
 
 
@@ -76,10 +78,14 @@ class PathDynamics:
 class DynamicsEvaluator:
     """Computes :class:`PathDynamics` for one robot; owns its Pinocchio scratch data.
 
-    Counts every evaluation point in ``count`` (one DT per s).
+    ``backend``: a :class:`pitom.robot.KernelBackend` (or its value); None or AUTO follow the robot's
+    choice (:attr:`pitom.robot.Robot.kernel_backend`). The backend in use and why: ``backend`` (COMPILED
+    or PINOCCHIO) and ``backend_reason``, from the robot's compiled chain. A bad value, or COMPILED where
+    the kernel cannot be used, raises PlanningError. Counts every evaluation point in ``count`` (one DT
+    per s).
     """
 
-    def __init__(self, robot):
+    def __init__(self, robot, backend=None):
         self.robot = robot
         self._model = robot.model
         self._data = self._model.createData()
@@ -90,9 +96,10 @@ class DynamicsEvaluator:
         r = np.asarray(drive.gear_ratio, dtype=float)
         self._cpos = r * np.asarray(drive.coulomb_pos, dtype=float)  # r·f_c for q̇_m > 0 (link side)
         self._cneg = r * np.asarray(drive.coulomb_neg, dtype=float)  # r·f_c for q̇_m < 0
-        # the compiled single-point path (None: Pinocchio, for joints that are not revolute about z, a
-        # model with armature, or a kernel that disagrees with Pinocchio on the robot: _kernel_args)
-        self._kargs = _kernel_args(robot, self)
+        # the compiled path (None: Pinocchio), as the robot's compiled chain decides
+        part = compiled_chain(robot).select("dynamics", backend, error=PlanningError)
+        self.backend, self.backend_reason = part.backend, part.reason
+        self._kargs = None if part.arrays is None else (part.arrays.parent, part.arrays.geom, part.arrays.drive)
         self.count = 0
 
     def friction_parts(self, dq_ds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -158,8 +165,8 @@ class DynamicsEvaluator:
     def many(self, Q, DQ, DDQ):
         """One DT per row of Q, DQ, DDQ (N, dof): (m, b, d, e, g), each (N, dof), of (5.4).
 
-        The compiled chain (:func:`pitom.robot._kernels.path_dynamics_many`, one call) where the robot
-        qualifies (see :func:`_kernel_args`), else three Pinocchio RNEA passes per point. Used by the
+        The compiled chain (:func:`pitom.robot._kernels.path_dynamics_many`, one call) under the COMPILED
+        backend, else three Pinocchio RNEA passes per point. Used by the
         dense guarantee of :func:`pitom.planning.plan_segment` (the planner's own DTs keep :meth:`at`)."""
         kargs = self._kargs
         if kargs is not None:
@@ -174,37 +181,6 @@ class DynamicsEvaluator:
 
 
 _EVALUATORS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-_KERNEL_CHECKED: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()  # robot -> (model, drive, kargs)
-KERNEL_CHECK_TOL = 1e-10  # relative: the kernel's m, b, d, e, g against Pinocchio's (rounding is ~1e-15)
-
-
-def _kernel_args(robot, ev: DynamicsEvaluator):
-    """The arguments of :func:`pitom.robot._kernels.path_dynamics_point` for the robot, or None.
-
-    None where the model does not qualify (:func:`pitom.robot._kernels.supports`: joints revolute
-    about z, no armature) or where the kernel disagrees with the Pinocchio evaluation
-    (:meth:`DynamicsEvaluator._point_pinocchio`) on three seeded configurations (q = 0 and two
-    random; random f', f''): then every point takes Pinocchio. Checked once per robot (and model and
-    drive objects)."""
-    model, drive = robot.model, robot.drive
-    hit = _KERNEL_CHECKED.get(robot)
-    if hit is not None and hit[0] is model and hit[1] is drive:
-        return hit[2]
-    kargs = None
-    if _kernels.supports(model):
-        kargs = (*_kernels.model_arrays(model), _kernels.drive_rows(drive))
-        rng = np.random.default_rng(504)
-        n = robot.dof
-        for q in (np.zeros(n), *rng.uniform(-np.pi, np.pi, (2, n))):
-            dq, ddq = rng.uniform(-1.0, 1.0, (2, n))
-            code, out = _kernels.path_dynamics_point(kargs[0], kargs[1], kargs[2], q, dq, ddq)
-            want = ev._point_pinocchio(q, dq, ddq)
-            if code or any(np.abs(out[i] - w).max() > KERNEL_CHECK_TOL * max(1.0, np.abs(w).max())
-                           for i, w in enumerate(want)):
-                kargs = None
-                break
-    _KERNEL_CHECKED[robot] = (model, drive, kargs)
-    return kargs
 
 
 def evaluator_for(robot) -> DynamicsEvaluator:
@@ -240,24 +216,25 @@ def acceleration_bounds(dyn: PathDynamics, sd: float, tau_max: np.ndarray) -> tu
 
     For a single-point ``dyn``. When some joint with m_i = 0 has |c_i| > τ_max,i the state is
     infeasible for every s̈: returns (+inf, -inf, i, i). Joints are 0-based here.
+
+    A readable wrapper of the planner's one implementation of (5.8), :func:`pitom.planning._core.bounds`:
+    called on each joint alone it gives that joint's interval; s̈_max is the smallest upper end and
+    s̈_min the largest lower end (the first joint on ties), which is what ``bounds`` returns on all
+    joints at once.
     """
-    c = dyn.b * sd * sd + dyn.d * sd + dyn.e  # c(s, ṡ) of (5.8)
-    m = dyn.m
-    scale = np.abs(dyn.b) + np.abs(dyn.e) + np.abs(m) + 1.0
-    pos = m > 1e-12 * scale
-    neg = m < -1e-12 * scale
-    zero = ~(pos | neg)
-    if np.any(zero & (np.abs(c) > tau_max)):
-        j = int(np.flatnonzero(zero & (np.abs(c) > tau_max))[0])
-        return np.inf, -np.inf, j, j
-    with np.errstate(divide="ignore", invalid="ignore"):
-        up = (tau_max - c) / m  # from τ_i = +τ_max
-        lo = (-tau_max - c) / m  # from τ_i = −τ_max
-    hi = np.where(pos, up, np.where(neg, lo, np.inf))
-    lw = np.where(pos, lo, np.where(neg, up, -np.inf))
-    jmax = int(np.argmin(hi))
-    jmin = int(np.argmax(lw))
-    return float(lw[jmin]), float(hi[jmax]), jmin, jmax
+    m, b, d, e = (np.ascontiguousarray(a, dtype=float) for a in (dyn.m, dyn.b, dyn.d, dyn.e))
+    tau = np.ascontiguousarray(tau_max, dtype=float)
+    lo, hi, jlo, jhi = -np.inf, np.inf, 0, 0
+    for i in range(m.size):
+        one = slice(i, i + 1)
+        lo_i, hi_i = _core.bounds(m[one], b[one], d[one], e[one], tau[one], float(sd))
+        if lo_i == np.inf:  # m_i = 0 and |c_i| > τ_max,i: no s̈ at all
+            return np.inf, -np.inf, i, i
+        if hi_i < hi:
+            hi, jhi = hi_i, i
+        if lo_i > lo:
+            lo, jlo = lo_i, i
+    return float(lo), float(hi), jlo, jhi
 
 
 def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str, at_rest: bool = True) -> None:

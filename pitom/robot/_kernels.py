@@ -15,12 +15,13 @@ code replaces dozens of small Pinocchio/numpy calls:
   (5.4), G(q), M_r f' and M_r f'' + C(q, f')f' in one forward/backward sweep, plus the drive terms.
 
 Model data: :func:`model_arrays` (joint tree, joint placements, body inertias, gravity) — shared with
-the compiled plant of :mod:`pitom.sim._compiled`; :func:`supports` says whether a model qualifies
-(otherwise callers use Pinocchio). No fastmath: NaN and inf must propagate to the checks.
+the compiled plant of :mod:`pitom.sim._compiled`; :func:`supports` says whether a model qualifies.
+No fastmath: NaN and inf must propagate to the checks.
 
-Callers check these kernels against Pinocchio on seeded configurations at their first use per robot
-and fall back to Pinocchio when they disagree (:class:`pitom.path.cartesian._Kinematics`,
-:class:`pitom.planning.dynamics.DynamicsEvaluator`).
+One owner decides whether these kernels are used: :func:`pitom.robot.chain.compiled_chain` (``robot.kernels``)
+checks them against Pinocchio once per robot on seeded configurations and records the backend in use
+and why (:class:`pitom.robot.chain.KernelBackend`); the Cartesian paths, the planner's
+:class:`~pitom.planning.dynamics.DynamicsEvaluator` and the elastic plant take its arrays and its decision.
 
 Note: numba's on-disk cache of a function is keyed by its own source file only; a compiled function
 in another module that calls these must carry this file's hash in its cache key, as

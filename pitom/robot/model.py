@@ -26,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import RobotModelError
+from .chain import CompiledChain, KernelBackend, compiled_chain
 from .drive import Drive, Limits
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -56,6 +57,7 @@ class Robot:
         configurations: Mapping[str, np.ndarray] | None = None,
         description: str = "",
         provenance: Provenance | None = None,
+        kernel_backend: KernelBackend | str = KernelBackend.AUTO,
     ):
         if model.nq != model.nv:
             raise RobotModelError(f"{name}: only joints with nq == nv are supported (got {model.nq}, {model.nv})")
@@ -64,6 +66,7 @@ class Robot:
                 f"{name}: model has {model.nv} joints but drive has {drive.dof} and limits {limits.q_min.size}"
             )
         self.name = name
+        self.kernel_backend = KernelBackend.resolve(kernel_backend, f"{name}: Robot kernel_backend")
         self.description = description
         model = pin.Model(model)  # our own copy: the tcp frame is added to it below
         self._model = model
@@ -121,6 +124,25 @@ class Robot:
         clone = Robot.__new__(Robot)
         clone.__dict__.update(self.__dict__)
         clone.__dict__.update(_model=model, _data=model.createData())
+        return clone
+
+    @property
+    def kernels(self) -> CompiledChain:
+        """The robot's compiled chain (:func:`pitom.robot.chain.compiled_chain`): which backend its
+        kinematics and dynamics use under :attr:`kernel_backend`, and why."""
+        return compiled_chain(self)
+
+    def with_kernel_backend(self, backend: KernelBackend | str) -> "Robot":
+        """An independent Robot whose Cartesian paths, planner dynamics and elastic plant use ``backend``
+        (:class:`pitom.robot.chain.KernelBackend` or its value: 'auto', 'compiled', 'pinocchio'; a bad value
+        raises RobotModelError naming them). COMPILED is checked here: RobotModelError with the reason
+        if the kernels cannot be used for both the kinematics and the dynamics."""
+        backend = KernelBackend.resolve(backend, f"{self.name}: with_kernel_backend")
+        clone = self.copy()
+        clone.__dict__["kernel_backend"] = backend
+        if backend is KernelBackend.COMPILED:
+            chain = compiled_chain(clone)
+            chain.kinematics, chain.dynamics  # noqa: B018  (raise now, not at the first use)
         return clone
 
     def with_drive(self, **changes) -> "Robot":

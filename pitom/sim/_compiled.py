@@ -3,17 +3,16 @@
 The articulated-body algorithm (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, Table 7.1) in
 body coordinates with spatial vectors ordered [angular; linear], and the RK4 step of (3.1) around it,
 so that a servo-rate simulation step costs one call into compiled code instead of dozens of small
-numpy operations. It is checked against Pinocchio's ``aba`` (tests/sim/test_plant.py) and is used only
-when every joint of the model is a revolute-z joint (all DH robots); otherwise the plant falls back to
-Pinocchio.
+numpy operations. It is checked against Pinocchio's ``aba`` (tests/sim/test_plant.py) and runs on the
+model arrays of the robot's compiled chain (:func:`pitom.robot.compiled_chain`), where the chain's
+dynamics are compiled (revolute-z joints, no armature, checked against Pinocchio once per robot);
+otherwise the plant uses Pinocchio.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import numba as nb
-
-from ..robot._kernels import model_arrays, supports  # noqa: F401  (the model data, shared with path/ and planning/)
 
 _JIT = dict(cache=True)  # no fastmath: the checks below must see NaN and inf
 

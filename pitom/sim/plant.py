@@ -39,24 +39,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import Enum
 
 import numpy as np
 import pinocchio as pin
 
 from ..control.friction import FrictionModel, motor_friction
 from ..errors import PitomError, SimulationError
+from ..robot.chain import KernelBackend, compiled_chain
 from . import _compiled
 
 
-class PlantBackend(Enum):
-    """How (3.1) is evaluated: PINOCCHIO calls ``pin.aba`` from numpy code (any joint type);
-    COMPILED runs the numba kernel of :mod:`pitom.sim._compiled` (revolute-z joints, i.e. every DH
-    robot; the same equations, checked against Pinocchio); AUTO picks COMPILED where it applies."""
-
-    AUTO = "auto"
-    PINOCCHIO = "pinocchio"
-    COMPILED = "compiled"
+#: How (3.1) is evaluated — the robot's :class:`pitom.robot.KernelBackend` (one enum for path, planning
+#: and sim): PINOCCHIO calls ``pin.aba`` from numpy code (any joint type); COMPILED runs the numba kernel
+#: of :mod:`pitom.sim._compiled` on the model arrays of the robot's compiled chain (revolute-z joints, no
+#: armature, i.e. every DH robot; checked against Pinocchio once per robot by
+#: :func:`pitom.robot.compiled_chain`, the ABA itself in the tests); AUTO follows the robot's
+#: ``kernel_backend``, which by default picks COMPILED where the chain's dynamics are compiled.
+PlantBackend = KernelBackend
 
 
 @dataclass(frozen=True)
@@ -82,17 +81,10 @@ class ElasticPlant:
             raise SimulationError(str(e)) from None
         if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
             raise SimulationError(f"substeps must be a positive integer, got {substeps!r}")
-        try:
-            backend = PlantBackend(backend)
-        except ValueError:
-            names = ", ".join(repr(b.value) for b in PlantBackend)
-            raise SimulationError(f"unknown plant backend {backend!r}; one of {names}") from None
-        if backend is PlantBackend.AUTO:
-            backend = PlantBackend.COMPILED if _compiled.supports(robot.model) else PlantBackend.PINOCCHIO
-        elif backend is PlantBackend.COMPILED and not _compiled.supports(robot.model):
-            raise SimulationError(
-                f"{robot.name}: the compiled plant needs revolute-z joints only; use backend='pinocchio'"
-            )
+        backend = PlantBackend.resolve(backend, f"{robot.name}: ElasticPlant backend", SimulationError)
+        part = compiled_chain(robot).select("dynamics", backend, error=SimulationError)
+        backend = part.backend
+        self.backend_reason = part.reason  # why this backend (the robot's compiled chain)
         self.robot = robot
         self.options = PlantOptions(friction=friction, substeps=int(substeps), backend=backend)
         self.dof = n = robot.dof
@@ -112,7 +104,7 @@ class ElasticPlant:
         self._mode = np.full(n, _compiled.FREE)
         self._forced = np.zeros(n, dtype=bool)
         if backend is PlantBackend.COMPILED:
-            self._kernel_args = _compiled.model_arrays(robot.model) + (_compiled.drive_array(d), friction.code)
+            self._kernel_args = (part.arrays.parent, part.arrays.geom, _compiled.drive_array(d), friction.code)
             self._work = np.zeros(_compiled.workspace_size(n))
 
     # ------------------------------------------------------------------ state helpers

@@ -8,6 +8,7 @@ from scipy.integrate import solve_ivp
 import pitom
 from pitom.errors import SimulationError
 from pitom.sim import ElasticPlant
+from pitom.robot._kernels import model_arrays
 from pitom.sim import _compiled
 from pitom.sim.plant import PlantBackend
 
@@ -17,7 +18,7 @@ ROBOTS = ["planar2", "puma560", "heavy6"]
 @pytest.mark.parametrize("name", ROBOTS)
 def test_compiled_aba_matches_pinocchio(name):
     r = pitom.load_robot(name)
-    parent, geom = _compiled.model_arrays(r.model)
+    parent, geom = model_arrays(r.model)
     W = np.zeros(_compiled.workspace_size(r.dof))
     data = r.model.createData()
     rng = np.random.default_rng(4)
@@ -136,7 +137,7 @@ def test_rk4_agrees_with_dop853_on_a_driven_motion():
     p = ElasticPlant(r)
     d = r.drive
     # Coulomb friction is a discontinuity no fixed-step or adaptive method resolves; turn it off
-    p._kernel_args = _compiled.model_arrays(r.model) + (
+    p._kernel_args = model_arrays(r.model) + (
         np.ascontiguousarray(np.vstack([d.gear_ratio, d.stiffness, d.damping, d.motor_inertia, d.viscous, 0 * d.viscous, 0 * d.viscous])),
         True,
     )
