@@ -13,6 +13,7 @@ from pitom.planning.dynamics import (
 )
 from pitom.errors import PlanningError
 from pitom.planning import _core
+from pitom.robot import KernelBackend
 
 
 @pytest.mark.parametrize("name", ["planar2", "puma560"])
@@ -95,12 +96,12 @@ def test_gravity_beyond_limit_raises(planar2_vertical):
 @pytest.mark.parametrize("name", ["planar2", "puma560"])
 def test_compiled_single_point_equals_the_pinocchio_path(name, planar2, puma560):
     """The compiled one-point DT (pitom.robot._kernels) against the Pinocchio passes it replaced (the
-    evaluator's fallback, forced here): same PathDynamics fields to 1e-12 relative to each quantity (m and
+    evaluator's PINOCCHIO backend, forced here): same PathDynamics fields to 1e-12 relative to each quantity (m and
     b of the fallback carry the rounding of G, rnea(q, 0, f') − G), same count, same inputs kept."""
     robot = planar2 if name == "planar2" else puma560
-    fast, slow = DynamicsEvaluator(robot), DynamicsEvaluator(robot)
-    assert fast._kargs is not None
-    slow._kargs = None
+    fast, slow = DynamicsEvaluator(robot), DynamicsEvaluator(robot, backend="pinocchio")
+    assert fast._kargs is not None and fast.backend is KernelBackend.COMPILED
+    assert slow._kargs is None and slow.backend is KernelBackend.PINOCCHIO
     rng = np.random.default_rng(9)
     for k in range(30):
         q, dq, ddq = rng.uniform(-3, 3, (3, robot.dof))
