@@ -11,6 +11,8 @@ otherwise the plant uses Pinocchio.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import numba as nb
 
@@ -218,6 +220,17 @@ def drive_array(drive) -> np.ndarray:
     )
 
 
+class PlantData(NamedTuple):
+    """The model data of the compiled plant, one record for the kernels: ``parent`` and ``geom`` — the
+    link model of the robot's compiled chain (:class:`pitom.robot.ChainArrays`), ``drv`` — the drive rows
+    of :func:`drive_array`, ``friction`` — the friction code (:attr:`FrictionModel.code`: OFF, SIGN, KARNOPP)."""
+
+    parent: np.ndarray
+    geom: np.ndarray
+    drv: np.ndarray
+    friction: int
+
+
 # friction codes (pitom.control.friction.FrictionModel.code) and the per-step motor modes
 OFF, SIGN, KARNOPP = 0, 1, 2
 STUCK, SLIP_POS, SLIP_NEG, FREE = 0, 1, -1, 2
@@ -293,28 +306,28 @@ def decide_modes(drv, x, u, h, forced, mode):
 
 
 @nb.njit(**_JIT)
-def derivatives_into(parent, geom, drv, friction, mode, x, u, W, out):
-    """ẋ of (3.1a)/(3.1b) written into ``out`` (see pitom.sim.plant for the equations)."""
-    n = drv.shape[1]
+def derivatives_into(plant, mode, x, u, W, out):
+    """ẋ of (3.1a)/(3.1b) written into ``out`` (see pitom.sim.plant for the equations); ``plant``: :class:`PlantData`."""
+    n = plant.drv.shape[1]
     tau = out[n : 2 * n]  # used as scratch for the joint torque, overwritten by q̈ below
-    motor_into(drv, friction, mode, x, u, tau, out)
-    qdd = aba(parent, geom, x[:n], x[n : 2 * n], tau, W)
+    motor_into(plant.drv, plant.friction, mode, x, u, tau, out)
+    qdd = aba(plant.parent, plant.geom, x[:n], x[n : 2 * n], tau, W)
     for i in range(n):
         out[n + i] = qdd[i]
 
 
 @nb.njit(**_JIT)
-def derivatives(parent, geom, drv, friction, x, u, W):
+def derivatives(plant, x, u, W):
     """ẋ at x; under KARNOPP the continuous-time law (band 0): a motor at exactly q̇_m = 0 sticks
     while its net torque is within [f_c⁻, f_c⁺]."""
-    n = drv.shape[1]
+    n = plant.drv.shape[1]
     out = np.empty(x.shape[0])
     mode = np.full(n, FREE)
     y = x
-    if friction == KARNOPP:
+    if plant.friction == KARNOPP:
         y = x.copy()
-        decide_modes(drv, y, u, 0.0, np.zeros(n, dtype=np.bool_), mode)
-    derivatives_into(parent, geom, drv, friction, mode, y, u, W, out)
+        decide_modes(plant.drv, y, u, 0.0, np.zeros(n, dtype=np.bool_), mode)
+    derivatives_into(plant, mode, y, u, W, out)
     return out
 
 
@@ -344,39 +357,39 @@ def first_crossing(drv, mode, forced, x, y, h):
 
 
 @nb.njit(**_JIT)
-def _rk4_interval(parent, geom, drv, friction, mode, x, u, h, W, k1, k2, k3, k4, y):
-    """One classical RK4 step of length h from x under constant u and held modes, into y."""
+def _rk4_interval(plant, mode, x, u, h, W, K):
+    """One classical RK4 step of length h from x under constant u and held modes, into y = K[4]
+    (K (5, m): the stages k1..k4 and y)."""
     m = x.shape[0]
-    derivatives_into(parent, geom, drv, friction, mode, x, u, W, k1)
+    k1, k2, k3, k4, y = K[0], K[1], K[2], K[3], K[4]
+    derivatives_into(plant, mode, x, u, W, k1)
     for j in range(m):
         y[j] = x[j] + 0.5 * h * k1[j]
-    derivatives_into(parent, geom, drv, friction, mode, y, u, W, k2)
+    derivatives_into(plant, mode, y, u, W, k2)
     for j in range(m):
         y[j] = x[j] + 0.5 * h * k2[j]
-    derivatives_into(parent, geom, drv, friction, mode, y, u, W, k3)
+    derivatives_into(plant, mode, y, u, W, k3)
     for j in range(m):
         y[j] = x[j] + h * k3[j]
-    derivatives_into(parent, geom, drv, friction, mode, y, u, W, k4)
+    derivatives_into(plant, mode, y, u, W, k4)
     for j in range(m):
         y[j] = x[j] + (h / 6.0) * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
 
 
 @nb.njit(**_JIT)
-def rk4(parent, geom, drv, friction, x, u, h, substeps, W):
+def rk4(plant, x, u, h, substeps, W):
     """``substeps`` classical RK4 steps of size h/substeps under constant u; returns the new state.
 
     Under KARNOPP every motor's mode is decided at the start of each substep (:func:`decide_modes`,
     band of the substep) and held through its four stages; if a slipping motor comes to rest inside
     the substep (:func:`first_crossing`), the substep is cut at that time, the motor's speed set to 0,
     the modes decided again there (that motor at rest: stuck, or breakaway by its net torque) and
-    the rest of the substep integrated the same way — at most one cut per motor."""
+    the rest of the substep integrated the same way — at most one cut per motor. ``plant``: :class:`PlantData`."""
     m = x.shape[0]
+    drv, friction = plant.drv, plant.friction
     n = drv.shape[1]
-    k1 = np.empty(m)
-    k2 = np.empty(m)
-    k3 = np.empty(m)
-    k4 = np.empty(m)
-    y = np.empty(m)
+    K = np.empty((5, m))  # the RK4 stages and their result y
+    y = K[4]
     xs = np.empty(m)
     mode = np.full(n, FREE)
     forced = np.zeros(n, dtype=np.bool_)
@@ -384,7 +397,7 @@ def rk4(parent, geom, drv, friction, x, u, h, substeps, W):
     hs = h / substeps
     for _ in range(substeps):
         if friction != KARNOPP:
-            _rk4_interval(parent, geom, drv, friction, mode, xn, u, hs, W, k1, k2, k3, k4, y)
+            _rk4_interval(plant, mode, xn, u, hs, W, K)
             xn[:] = y
             continue
         forced[:] = False
@@ -392,11 +405,11 @@ def rk4(parent, geom, drv, friction, x, u, h, substeps, W):
         xs[:] = xn
         for _cut in range(n + 1):
             decide_modes(drv, xs, u, hs, forced, mode)
-            _rk4_interval(parent, geom, drv, friction, mode, xs, u, left, W, k1, k2, k3, k4, y)
+            _rk4_interval(plant, mode, xs, u, left, W, K)
             tc, jc = first_crossing(drv, mode, forced, xs, y, left)
             if jc < 0:
                 break
-            _rk4_interval(parent, geom, drv, friction, mode, xs, u, tc, W, k1, k2, k3, k4, y)
+            _rk4_interval(plant, mode, xs, u, tc, W, K)
             y[3 * n + jc] = 0.0
             forced[jc] = True
             xs[:] = y
@@ -476,8 +489,8 @@ def state_check(x, n, qd_runaway):
 
 
 @nb.njit(**_JIT)
-def rk4_checked(parent, geom, drv, friction, x, u, h, substeps, W, qd_runaway):
+def rk4_checked(plant, x, u, h, substeps, W, qd_runaway):
     """:func:`rk4` followed by :func:`state_check`: (x_new, code, joint)."""
-    xn = rk4(parent, geom, drv, friction, x, u, h, substeps, W)
-    code, j = state_check(xn, drv.shape[1], qd_runaway)
+    xn = rk4(plant, x, u, h, substeps, W)
+    code, j = state_check(xn, plant.drv.shape[1], qd_runaway)
     return xn, code, j

@@ -104,7 +104,8 @@ class ElasticPlant:
         self._mode = np.full(n, _compiled.FREE)
         self._forced = np.zeros(n, dtype=bool)
         if backend is PlantBackend.COMPILED:
-            self._kernel_args = (part.arrays.parent, part.arrays.geom, _compiled.drive_array(d), friction.code)
+            self._kernel_data = _compiled.PlantData(part.arrays.parent, part.arrays.geom, _compiled.drive_array(d),
+                                                    friction.code)
             self._work = np.zeros(_compiled.workspace_size(n))
 
     # ------------------------------------------------------------------ state helpers
@@ -176,7 +177,7 @@ class ElasticPlant:
         """ẋ of (3.1a)/(3.1b) for state x (4·dof,) and motor torque u (dof,)."""
         x, u = self._vector(x, 4 * self.dof, "state x"), self._vector(u, self.dof, "motor torque u")
         if self.options.backend is PlantBackend.COMPILED:
-            return _compiled.derivatives(*self._kernel_args, x, u, self._work)
+            return _compiled.derivatives(self._kernel_data, x, u, self._work)
         return self._derivatives_numpy(x, u)
 
     def _derivatives_numpy(self, x, u, mode=None) -> np.ndarray:
@@ -205,7 +206,7 @@ class ElasticPlant:
         if not (dt > 0 and math.isfinite(dt)):
             raise SimulationError(f"step: dt must be a positive finite time [s], got {dt}")
         if self.options.backend is PlantBackend.COMPILED:
-            return _compiled.rk4(*self._kernel_args, x, u, dt, self.options.substeps, self._work)
+            return _compiled.rk4(self._kernel_data, x, u, dt, self.options.substeps, self._work)
         h = dt / self.options.substeps
         f = self._derivatives_numpy
         mode, forced = np.full(n, _compiled.FREE), self._forced
@@ -246,7 +247,7 @@ class ElasticPlant:
         """:meth:`step`, then (x_new, code, joint): code 0 ok, 1 non-finite state, 2 a motor speed
         beyond ``qd_runaway`` [rad/s]; joint 0-based or -1."""
         if self.options.backend is PlantBackend.COMPILED:
-            return _compiled.rk4_checked(*self._kernel_args, x, u, dt, self.options.substeps, self._work, qd_runaway)
+            return _compiled.rk4_checked(self._kernel_data, x, u, dt, self.options.substeps, self._work, qd_runaway)
         xn = self.step(x, u, dt)
         code, j = _compiled.state_check(xn, self.dof, qd_runaway)
         return xn, code, j
