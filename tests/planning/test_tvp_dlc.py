@@ -72,3 +72,12 @@ def test_curves_evaluate_lines():
     assert up.u(0.0) == 1.0 and up.u(0.25) == pytest.approx(2.0) and up.u(0.75) == pytest.approx(2.0)
     assert up.u(1.0) == pytest.approx(1.0)
     assert up.area == pytest.approx(0.5 * (1 + 3) * 0.5 * 2)
+
+
+def test_an_interval_of_length_D():
+    # the open region on D = 0.5: DLC11 x = (0 + 2·2·0.5)/(2·4) = 0.25, u = 1 + 4·0.25 = 2;
+    # DLC22 x = (0 − 2·0.5·0.5)/(2(−0.5 − 0.5)) = 0.25, u = 1 − 0.25 = 0.75 (the kernel runs on D = 1, scaled)
+    reg = admissible_region(1.0, 1.0, a0max=2.0, a0min=-0.5, afmin=-2.0, afmax=0.5, D=0.5)
+    _check(reg, RegionType.U11_L22, ("DLC11", 0.25, 2.0), ("DLC22", 0.25, 0.75))
+    assert reg.upper.D == 0.5 and reg.upper.a0 == 2.0 and reg.upper.u(0.5) == pytest.approx(1.0, abs=1e-14)
+    assert reg.upper.area == pytest.approx(0.5 * (1 + 2) * 0.25 * 2)
