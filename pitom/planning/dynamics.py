@@ -99,6 +99,7 @@ class DynamicsEvaluator:
         # the compiled path (None: Pinocchio), as the robot's compiled chain decides
         part = compiled_chain(robot).select("dynamics", backend, error=PlanningError)
         self.backend, self.backend_reason = part.backend, part.reason
+        # (parent, geom, drive) of pitom.robot.ChainArrays: the arguments of the kernels, as before; None: Pinocchio
         self._kargs = None if part.arrays is None else (part.arrays.parent, part.arrays.geom, part.arrays.drive)
         self.count = 0
 
