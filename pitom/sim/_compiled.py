@@ -11,8 +11,6 @@ otherwise the plant uses Pinocchio.
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 import numba as nb
 
@@ -220,15 +218,14 @@ def drive_array(drive) -> np.ndarray:
     )
 
 
-class PlantData(NamedTuple):
-    """The model data of the compiled plant, one record for the kernels: ``parent`` and ``geom`` — the
-    link model of the robot's compiled chain (:class:`pitom.robot.ChainArrays`), ``drv`` — the drive rows
-    of :func:`drive_array`, ``friction`` — the friction code (:attr:`FrictionModel.code`: OFF, SIGN, KARNOPP)."""
-
-    parent: np.ndarray
-    geom: np.ndarray
-    drv: np.ndarray
-    friction: int
+def plant_data(parent, geom, drv, friction) -> tuple:
+    """The model data of the compiled plant as the one record its kernels take, ``plant`` =
+    (parent, geom, drv, friction): the link model of the robot's compiled chain
+    (:class:`pitom.robot.ChainArrays`), the drive rows of :func:`drive_array` and the friction code
+    (:attr:`FrictionModel.code`: OFF, SIGN, KARNOPP); the kernels unpack it by these names. A plain tuple:
+    numba unboxes it in ~0.1 µs, a NamedTuple in ~1.3 µs (typing its class on every call), a tenth of a
+    plant step."""
+    return (parent, geom, np.ascontiguousarray(drv, dtype=float), int(friction))
 
 
 # friction codes (pitom.control.friction.FrictionModel.code) and the per-step motor modes
@@ -307,11 +304,12 @@ def decide_modes(drv, x, u, h, forced, mode):
 
 @nb.njit(**_JIT)
 def derivatives_into(plant, mode, x, u, W, out):
-    """ẋ of (3.1a)/(3.1b) written into ``out`` (see pitom.sim.plant for the equations); ``plant``: :class:`PlantData`."""
-    n = plant.drv.shape[1]
+    """ẋ of (3.1a)/(3.1b) written into ``out`` (see pitom.sim.plant for the equations); ``plant``: :func:`plant_data`."""
+    parent, geom, drv, friction = plant
+    n = drv.shape[1]
     tau = out[n : 2 * n]  # used as scratch for the joint torque, overwritten by q̈ below
-    motor_into(plant.drv, plant.friction, mode, x, u, tau, out)
-    qdd = aba(plant.parent, plant.geom, x[:n], x[n : 2 * n], tau, W)
+    motor_into(drv, friction, mode, x, u, tau, out)
+    qdd = aba(parent, geom, x[:n], x[n : 2 * n], tau, W)
     for i in range(n):
         out[n + i] = qdd[i]
 
@@ -320,13 +318,14 @@ def derivatives_into(plant, mode, x, u, W, out):
 def derivatives(plant, x, u, W):
     """ẋ at x; under KARNOPP the continuous-time law (band 0): a motor at exactly q̇_m = 0 sticks
     while its net torque is within [f_c⁻, f_c⁺]."""
-    n = plant.drv.shape[1]
+    _, _, drv, friction = plant
+    n = drv.shape[1]
     out = np.empty(x.shape[0])
     mode = np.full(n, FREE)
     y = x
-    if plant.friction == KARNOPP:
+    if friction == KARNOPP:
         y = x.copy()
-        decide_modes(plant.drv, y, u, 0.0, np.zeros(n, dtype=np.bool_), mode)
+        decide_modes(drv, y, u, 0.0, np.zeros(n, dtype=np.bool_), mode)
     derivatives_into(plant, mode, y, u, W, out)
     return out
 
@@ -384,9 +383,9 @@ def rk4(plant, x, u, h, substeps, W):
     band of the substep) and held through its four stages; if a slipping motor comes to rest inside
     the substep (:func:`first_crossing`), the substep is cut at that time, the motor's speed set to 0,
     the modes decided again there (that motor at rest: stuck, or breakaway by its net torque) and
-    the rest of the substep integrated the same way — at most one cut per motor. ``plant``: :class:`PlantData`."""
+    the rest of the substep integrated the same way — at most one cut per motor. ``plant``: :func:`plant_data`."""
     m = x.shape[0]
-    drv, friction = plant.drv, plant.friction
+    _, _, drv, friction = plant
     n = drv.shape[1]
     K = np.empty((5, m))  # the RK4 stages and their result y
     y = K[4]
@@ -492,5 +491,5 @@ def state_check(x, n, qd_runaway):
 def rk4_checked(plant, x, u, h, substeps, W, qd_runaway):
     """:func:`rk4` followed by :func:`state_check`: (x_new, code, joint)."""
     xn = rk4(plant, x, u, h, substeps, W)
-    code, j = state_check(xn, plant.drv.shape[1], qd_runaway)
+    code, j = state_check(xn, plant[2].shape[1], qd_runaway)
     return xn, code, j

@@ -104,8 +104,8 @@ class ElasticPlant:
         self._mode = np.full(n, _compiled.FREE)
         self._forced = np.zeros(n, dtype=bool)
         if backend is PlantBackend.COMPILED:
-            self._kernel_data = _compiled.PlantData(part.arrays.parent, part.arrays.geom, _compiled.drive_array(d),
-                                                    friction.code)
+            self._kernel_data = _compiled.plant_data(part.arrays.parent, part.arrays.geom, _compiled.drive_array(d),
+                                                     friction.code)
             self._work = np.zeros(_compiled.workspace_size(n))
 
     # ------------------------------------------------------------------ state helpers

@@ -137,7 +137,7 @@ def test_rk4_agrees_with_dop853_on_a_driven_motion():
     p = ElasticPlant(r)
     d = r.drive
     # Coulomb friction is a discontinuity no fixed-step or adaptive method resolves; turn it off
-    p._kernel_data = _compiled.PlantData(
+    p._kernel_data = _compiled.plant_data(
         *model_arrays(r.model),
         np.ascontiguousarray(np.vstack([d.gear_ratio, d.stiffness, d.damping, d.motor_inertia, d.viscous, 0 * d.viscous, 0 * d.viscous])),
         _compiled.SIGN,  # viscous friction, no Coulomb (its rows are 0)
