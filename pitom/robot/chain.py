@@ -10,7 +10,7 @@ is decided here, once per Robot object, and recorded with the reason:
   choice (:attr:`pitom.robot.Robot.kernel_backend`, set with :meth:`pitom.robot.Robot.with_kernel_backend`);
   the consumers follow it: the Cartesian segments of :mod:`pitom.path.cartesian`, the planner's
   :class:`pitom.planning.dynamics.DynamicsEvaluator` and :class:`pitom.sim.ElasticPlant` (whose
-  ``backend=`` option, :class:`pitom.sim.PlantBackend`, is this enum; AUTO there defers to the robot).
+  ``backend=`` option, :class:`pitom.sim.plant.PlantBackend`, is this enum; AUTO there defers to the robot).
 * :func:`compiled_chain` (``robot.kernels``) — the per-robot :class:`CompiledChain`, whose two
   :class:`ChainPart` records ``kinematics`` and ``dynamics`` say which backend each part uses and why,
   and hold the model arrays (:class:`ChainArrays`) the kernels take.
