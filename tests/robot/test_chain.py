@@ -37,6 +37,11 @@ def test_auto_compiles_a_dh_robot_and_says_why(puma560):
     assert a.parent.shape == (6,) and a.frame.shape == (13,) and a.drive.shape == (4, 6)
     np.testing.assert_array_equal(a.geom, _kernels.model_arrays(puma560.model)[1])
     assert puma560.copy().kernels is not ch  # another robot object: its own record
+    forced = puma560.with_kernel_backend("compiled")
+    assert forced.kernel_backend is COMPILED and forced.kernels.requested is COMPILED
+    assert all(p.backend is COMPILED and p.requested is COMPILED for p in (forced.kernels.kinematics, forced.kernels.dynamics))
+    assert forced.kernels.select("dynamics", "pinocchio").backend is PINOCCHIO  # a consumer's own choice wins
+    assert puma560.kernel_backend is KernelBackend.AUTO  # the original is unchanged (Robot is immutable)
 
 
 def test_a_model_supports_refuses_takes_pinocchio_under_auto_and_compiled_raises(puma560):
