@@ -20,6 +20,7 @@ Run:  .venv/bin/python benchmarks/study_sensitivity.py                 (compare 
       .venv/bin/python benchmarks/study_sensitivity.py --friction sign (the plain law of (3.1))
       .venv/bin/python benchmarks/study_sensitivity.py --friction off  (mechanism check)
       .venv/bin/python benchmarks/study_sensitivity.py --study hunting (Controller 3 on the observer)
+      .venv/bin/python benchmarks/study_sensitivity.py --study windows (its statistics vs window length)
 Prints, per configuration / case / metric: the unperturbed value, min and max over all members,
 and max/min.
 """
@@ -197,13 +198,42 @@ def mechanism(scale: float = 1e-12) -> str:
     return "\n".join(lines)
 
 
+class _GravityFrom:
+    """The robot ``model`` (what a LinkObserver is built on) with the gravity G(q) of ``truth``:
+    link_forward_dynamics(q, q̇, τ) = M̂⁻¹(τ − Ĉq̇ − G) — to tell the observer's gravity error from
+    the rest of the 10 % model error (``hunting``). Everything else is the model's."""
+
+    def __init__(self, model, truth):
+        self._model, self._truth = model, truth
+
+    def __getattr__(self, name):
+        return getattr(self._model, name)
+
+    def gravity(self, q):
+        return self._truth.gravity(q)
+
+    def link_forward_dynamics(self, q, qd, tau):
+        return self._model.link_forward_dynamics(q, qd, tau + self._model.gravity(q) - self._truth.gravity(q))
+
+
 def _c3_observer_run(args):
-    """One member of ``hunting``: Controller 3 on the 500 Hz observer (or the truth), the plant at
-    ``substeps`` RK4 steps per 0.4 ms, optionally with joint damping of ratio ``damping`` on the
-    plant only; returns (t, q_r of joints 1-3, stuck fraction of motors 1-3 after t_stop + 0.2 s,
-    joint-1 p2p metric of spc_member)."""
-    member, observer, substeps, damping, scale = args
+    """One member of ``hunting`` / ``windows``: Controller 3 on the 500 Hz observer (or the truth)
+    on the Section 6.5 line, the plant at ``substeps`` RK4 steps per 0.4 ms, optionally with joint
+    damping of ratio ``damping`` on the plant only, for ``duration`` s (default 3.0), the
+    controllers' and the observer's model off by ``model_error`` (default 0.1: +10 % inertia,
+    −10 % stiffness); with ``observer_gravity_exact`` the observer's model keeps that error but
+    takes G(q) from the true robot (``_GravityFrom``). args = (member, observer, substeps, damping,
+    scale[, duration[, model_error[, observer_gravity_exact]]]).
+    Returns a dict: t, q_r of joints 1–3, the TCP [m], ``stuck`` (motors 1–3 at exactly zero speed,
+    per step), ``saturated`` (per step), t_stop, ``stuck_after`` (stuck fraction of motors 1–3
+    after t_stop + 0.2 s) and ``p2p_metric`` (joint 1's figure of spc_member, max peak-to-peak over
+    1.0–1.2, 2.0–2.2, 2.8–3.0 s [mrad])."""
+    member, observer, substeps, damping, scale, *rest = args
+    duration = rest[0] if rest else 3.0
+    error = rest[1] if len(rest) > 1 else 0.1
+    gravity_exact = rest[2] if len(rest) > 2 else False
     from pitom import load_robot
+    from pitom.analysis.metrics import tcp_positions
     from pitom.control.base import FunctionReference
     from pitom.control.observer import LinkObserver
     from pitom.control.spc import GainMethod
@@ -214,34 +244,43 @@ def _c3_observer_run(args):
         robot = load_robot("heavy6")
         q0 = study.start_pose(robot)
         fn, prof = study.fastest_line_reference(robot, q0, [0.1, 0.1, -0.1])
-        model = study.perturbed_model(robot, inertia=1.1, stiffness=0.9)
+        model = study.perturbed_model(robot, inertia=1.0 + error, stiffness=1.0 - error)
         real = robot
         if damping:
             real = robot.with_drive(damping=2 * damping * np.sqrt(robot.drive.stiffness * np.diag(robot.link_mass_matrix(q0))))
         plant = ElasticPlant(real, substeps=substeps)
+        om = _GravityFrom(model, robot) if gravity_exact else model
         ctrl = study.fspc(robot, model, q0, GainMethod.FULL, 7.0, 0.7, 2.5,
-                          link_states=LinkObserver(model) if observer else None)
+                          link_states=LinkObserver(om) if observer else None)
         res = Simulator(plant, ctrl, FunctionReference(fn), safety=SafetyLimits(following_error=0.01)).run(
-            3.0, plant.static_equilibrium(q0)[0])
+            duration, plant.static_equilibrium(q0)[0])
     t, n = res.log.t, robot.dof
+    stuck = res.log.x[:, 3 * n:3 * n + 3] == 0.0
     after = t > prof.duration + 0.2
-    stuck = [float(np.mean(res.log.x[after, 3 * n + j] == 0.0)) for j in range(3)]
 
     def p2p(lo):
         m = (t >= lo) & (t < lo + 0.2)
         return 1e3 * float(np.ptp(res.log.q_r[m, 0]))
 
-    return t, res.log.q_r[:, :3], stuck, max(p2p(lo) for lo in (1.0, 2.0, 2.8))
+    return {"t": t, "q_r": res.log.q_r[:, :3], "tcp": tcp_positions(robot, res.log.q_r), "stuck": stuck,
+            "saturated": np.asarray(res.log.saturated, dtype=bool), "t_stop": prof.duration,
+            "completed": bool(res.completed),
+            "stuck_after": [float(np.mean(stuck[after, j])) for j in range(3)],
+            "p2p_metric": max(p2p(lo) for lo in (1.0, 2.0, 2.8)) if duration >= 3.0 else float("nan")}
 
 
 def hunting(scale: float = 1e-12, jobs: int = 2) -> str:
     """Controller 3 on the observer (Section 6.5 line, 10 % model error): unperturbed vs member 1
     with the truth and with the observer, at the servo step h and at h/4, and with 1 % joint damping
-    in the plant: how far the link traces of joints 1–3 part per 0.25 s window after the stop, and
-    the fraction of the post-stop time motors 1–3 are stuck (q̇_m exactly 0)."""
-    cfgs = [("truth", False, 1, 0.0), ("observer", True, 1, 0.0), ("observer, h/4", True, 4, 0.0),
-            ("observer, plant D 1 %", True, 1, 0.01)]
-    args = [(m, obs, sub, damp, scale) for _, obs, sub, damp in cfgs for m in (0, 1)]
+    in the plant, and on the observer with an exact model and with the model's error but the true
+    gravity in the observer (``_GravityFrom``): how far the link traces of joints 1–3
+    part per 0.25 s window after the stop, and the fraction of the post-stop time motors 1–3 are
+    stuck (q̇_m exactly 0)."""
+    cfgs = [("truth", False, 1, 0.0, 0.1, False), ("observer", True, 1, 0.0, 0.1, False),
+            ("observer, h/4", True, 4, 0.0, 0.1, False),
+            ("observer, plant D 1 %", True, 1, 0.01, 0.1, False), ("observer, exact model", True, 1, 0.0, 0.0, False),
+            ("observer, exact G", True, 1, 0.0, 0.1, True)]
+    args = [(m, obs, sub, damp, scale, 3.0, err, g) for _, obs, sub, damp, err, g in cfgs for m in (0, 1)]
     if jobs <= 1:
         runs = [_c3_observer_run(a) for a in args]
     else:
@@ -249,11 +288,113 @@ def hunting(scale: float = 1e-12, jobs: int = 2) -> str:
             runs = list(ex.map(_c3_observer_run, args))
     lines = []
     for i, (name, *_rest) in enumerate(cfgs):
-        (t, qa, sa, ma), (_, qb, sb, mb) = runs[2 * i], runs[2 * i + 1]
-        d = np.abs(qa - qb).max(axis=1)
+        a, b = runs[2 * i], runs[2 * i + 1]
+        t = a["t"]
+        d = np.abs(a["q_r"] - b["q_r"]).max(axis=1)
         win = " ".join(f"{d[(t >= lo) & (t < lo + 0.25)].max():.1e}" for lo in np.arange(0.75, 3.0, 0.25))
         lines.append(f"{name:22s} max |Δq_r| [rad] per 0.25 s from 0.75 s: {win}; stuck after the stop "
-                     f"{np.round(sa, 2).tolist()} / {np.round(sb, 2).tolist()}; joint-1 p2p {ma:.4f} / {mb:.4f} mrad")
+                     f"{np.round(a['stuck_after'], 2).tolist()} / {np.round(b['stuck_after'], 2).tolist()}; "
+                     f"joint-1 p2p {a['p2p_metric']:.4f} / {b['p2p_metric']:.4f} mrad")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------ window statistics of the hunting (issue 10)
+WINDOW_START = 1.0                              # s: the first window of spc_member's figure (stop 0.76 s)
+WINDOW_LENGTHS = (0.2, 0.5, 1.0, 2.0, 4.0, 8.0)  # s
+WINDOW_STATS = ("p2p", "rms", "envelope")
+PLATEAU = (5.0, 9.0)                            # s: joint 1's late window (motor 1 stuck for good)
+
+
+def window_ensemble(members: int = 6, scale: float = 1e-12, jobs: int = 2, duration: float = 9.0,
+                    model_error: float = 0.1, damping: float = 0.0) -> list[dict]:
+    """[member 0 (unperturbed), 1..members] runs of Controller 3 on the observer for ``duration`` s
+    (``_c3_observer_run``; every member's one run starts from x0 + scale·ξ, ξ the first draw of
+    ``default_rng(member)`` — not the same draws as spc_member, whose sixth run it is)."""
+    args = [(m, True, 1, damping, scale, duration, model_error) for m in range(members + 1)]
+    if jobs <= 1:
+        return [_c3_observer_run(a) for a in args]
+    with ProcessPoolExecutor(jobs) as ex:
+        return list(ex.map(_c3_observer_run, args))
+
+
+def window_statistic(t, q, lo: float, length: float, kind: str, sub: float = 0.2) -> float:
+    """A statistic of the link trace q over [lo, lo + length): ``p2p`` the peak-to-peak, ``rms``
+    the RMS about the window's mean, ``envelope`` the mean of the peak-to-peak over consecutive
+    ``sub``-second pieces (the oscillation's mean size, insensitive to a slow drift of its centre)."""
+    m = (t >= lo) & (t < lo + length - 1e-9)
+    x = q[m]
+    if kind == "p2p":
+        return float(np.ptp(x))
+    if kind == "rms":
+        return float(np.sqrt(np.mean((x - x.mean()) ** 2)))
+    if kind == "envelope":
+        return float(np.mean([np.ptp(q[(t >= a) & (t < a + sub - 1e-9)]) for a in np.arange(lo, lo + length - 1e-9, sub)]))
+    raise ValueError(kind)
+
+
+def window_spreads(runs: list[dict], lengths=WINDOW_LENGTHS, start: float = WINDOW_START) -> dict:
+    """{(joint 1..3, statistic, length): array over the members [rad]} of ``window_statistic``."""
+    out = {}
+    for j in range(3):
+        for kind in WINDOW_STATS:
+            for length in lengths:
+                out[j + 1, kind, length] = np.array([window_statistic(r["t"], r["q_r"][:, j], start, length, kind)
+                                                     for r in runs])
+    return out
+
+
+def window_residuals(runs: list[dict]) -> tuple[np.ndarray, np.ndarray]:
+    """Over the members: the study row's TCP residual [mm] (``evaluate``: max ‖p − p_settled‖ over
+    [t_stop + 0.1, t_stop + 1.0], settled = mean of the last 0.1 s), and the same over
+    [t_stop + 0.1, end of the run]."""
+    from pitom.analysis.metrics import residual_vibration
+
+    row, long = [], []
+    for r in runs:
+        t, p, ts = r["t"], r["tcp"], r["t_stop"]
+        m = t <= ts + 1.0 + 1e-9
+        row.append(1e3 * residual_vibration(t[m], p[m], ts + 0.1).amplitude)
+        long.append(1e3 * residual_vibration(t, p, ts + 0.1).amplitude)
+    return np.array(row), np.array(long)
+
+
+def windows(members: int = 6, scale: float = 1e-12, jobs: int = 2, model_error: float = 0.1,
+            damping: float = 0.0) -> str:
+    """Is there a well-posed statistic of Controller 3's post-stop hunting on the observer? Per joint
+    1–3 and statistic (``window_statistic``) over [1.0, 1.0 + L] s, L = 0.2 … 8 s: min, max and
+    max/min over the ensemble (``window_ensemble``, 9 s runs); joint 1's late plateau (5–9 s) per
+    member; the stuck fractions; the TCP residual; spc_member's joint-1 figure on this ensemble."""
+    runs = window_ensemble(members, scale, jobs, model_error=model_error, damping=damping)
+    lines = [f"Controller 3 on the observer, {members} members + unperturbed, 9 s, model error {model_error:g}, "
+             f"plant damping {damping:g}; all completed: {all(r['completed'] for r in runs)}, "
+             f"saturated steps after the stop: {sum(int(r['saturated'][r['t'] > r['t_stop']].sum()) for r in runs)}",
+             f"{'joint':5s} {'statistic':9s} " + " ".join(f"{f'[1, {WINDOW_START + L:g}] s':>27s}" for L in WINDOW_LENGTHS)]
+    sp = window_spreads(runs)
+    for j in (1, 2, 3):
+        for kind in WINDOW_STATS:
+            cells = []
+            for L in WINDOW_LENGTHS:
+                v = 1e6 * sp[j, kind, L]
+                cells.append(f"{v.min():8.2f}–{v.max():8.2f} ({v.max() / v.min():5.3f})")
+            lines.append(f"{j:<5d} {kind:9s} " + " ".join(f"{c:>27s}" for c in cells))
+    lines.append("[µrad: min–max over the members (max/min)]")
+    lo, hi = PLATEAU
+    for i, r in enumerate(runs):
+        t, q = r["t"], r["q_r"][:, 0]
+        late = (t >= lo) & (t < hi)
+        pieces = [np.ptp(q[(t >= a) & (t < a + 0.4 - 1e-9)]) for a in np.arange(lo, hi - 1e-9, 0.4)]
+        x = q[late] - q[late].mean()
+        f = np.fft.rfftfreq(x.size, t[1] - t[0])[np.argmax(np.abs(np.fft.rfft(x)))]
+        lines.append(f"member {i}: joint 1 over {lo:g}–{hi:g} s p2p {1e6 * np.ptp(q[late]):6.2f} µrad, 0.4 s pieces "
+                     f"{1e6 * min(pieces):6.2f}–{1e6 * max(pieces):6.2f} µrad, at {f:.2f} Hz; motors 1–3 stuck "
+                     f"{np.round(r['stuck'][late].mean(axis=0), 3).tolist()}; spc_member's joint-1 figure "
+                     f"{r['p2p_metric']:.5f} mrad")
+    v = np.array([r["p2p_metric"] for r in runs])
+    lines.append(f"spc_member's joint-1 figure on this ensemble: {v.min():.5f}–{v.max():.5f} mrad ({v.max() / v.min():.3f})")
+    row, long = window_residuals(runs)
+    lines.append(f"TCP residual, study row (t_stop + 0.1 … t_stop + 1 s): {row.min():.4f}–{row.max():.4f} mm "
+                 f"({row.max() / row.min():.3f}); over t_stop + 0.1 … 9 s: {long.min():.4f}–{long.max():.4f} mm "
+                 f"({long.max() / long.min():.3f})")
     return "\n".join(lines)
 
 
@@ -300,12 +441,16 @@ def table(results: list[dict], metrics=None) -> str:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--study", choices=["compare", "spc", "mechanism", "hunting"], default="compare")
+    p.add_argument("--study", choices=["compare", "spc", "mechanism", "hunting", "windows"], default="compare")
     p.add_argument("--members", type=int, default=6, help="perturbed runs (besides the unperturbed one)")
     p.add_argument("--scale", type=float, default=1e-12, help="std of the initial-state perturbation")
     p.add_argument("--friction", choices=["karnopp", "sign", "off"], default="karnopp",
                    help="motor friction law of the plants (pitom.control.friction.FrictionModel)")
     p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--model-error", type=float, default=0.1,
+                   help="--study windows: the controllers' and observer's model error (+e inertia, −e stiffness)")
+    p.add_argument("--plant-damping", type=float, default=0.0,
+                   help="--study windows: joint damping ratio added to the plant only")
     p.add_argument("--json", metavar="FILE", help="also write every member's rows to FILE")
     a = p.parse_args(argv)
     if a.study == "mechanism":
@@ -313,6 +458,9 @@ def main(argv=None) -> int:
         return 0
     if a.study == "hunting":
         print(hunting(a.scale, a.jobs))
+        return 0
+    if a.study == "windows":
+        print(windows(a.members, a.scale, a.jobs, a.model_error, a.plant_damping))
         return 0
     res = ensemble(a.study, a.members, a.scale, a.friction, a.jobs)
     print(f"{a.study} study, {a.members} members + unperturbed, x0 + {a.scale:g}·N(0, I), friction {a.friction}")

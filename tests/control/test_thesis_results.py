@@ -122,17 +122,73 @@ def test_controller_3_on_the_observer_hunts_after_the_stop():
     """Why the ensemble test leaves Controller 3's post-stop figure on the observer out (issue 10):
     with the observer the motors of joints 2–3 are stuck less than a third of the post-stop time
     (measured 6–11 %) and two runs 1e-12 apart part by more than 10 µrad after the stop (1.6e-4 rad),
-    also at h/4 (1.4e-4 rad); with the link truth the motors stick (≥ 97 %) and the runs stay within
-    1e-9 rad (1.1e-11). benchmarks/study_sensitivity.py --study hunting."""
+    also at h/4 (1.4e-4 rad); with the link truth, and on the observer with an exact model, the
+    motors stick (≥ 97 %) and the runs stay within 1e-9 rad (1.1e-11 / 1.5e-12) — the hunting needs
+    the model error. Of that error it is the observer's gravity: with G(q) exact in the observer
+    (inertia and stiffness still off) motors 2–3 are stuck all of 1.25–3 s (measured 100 %).
+    benchmarks/study_sensitivity.py --study hunting."""
     sens = _sensitivity_module()
     t_after = 1.25
-    for observer, substeps in ((True, 1), (True, 4), (False, 1)):
-        (t, qa, sa, _), (_, qb, sb, _) = (sens._c3_observer_run((m, observer, substeps, 0.0, 1e-12)) for m in (0, 1))
-        apart = np.abs(qa - qb)[t > t_after].max()
-        if observer:
+    for observer, substeps, error, exact_g in ((True, 1, 0.1, False), (True, 4, 0.1, False), (False, 1, 0.1, False),
+                                               (True, 1, 0.0, False), (True, 1, 0.1, True)):
+        a, b = (sens._c3_observer_run((m, observer, substeps, 0.0, 1e-12, 3.0, error, exact_g)) for m in (0, 1))
+        t, sa, sb = a["t"], a["stuck_after"], b["stuck_after"]
+        apart = np.abs(a["q_r"] - b["q_r"])[t > t_after].max()
+        if exact_g:
+            late = t > t_after
+            assert min(a["stuck"][late, 1:].mean(), b["stuck"][late, 1:].mean()) > 0.97
+        elif observer and error:
             assert apart > 1e-5 and max(sa[1:] + sb[1:]) < 0.33, substeps
         else:
-            assert apart < 1e-9 and min(sa + sb) > 0.9
+            assert apart < 1e-9 and min(sa + sb) > 0.9, (observer, error)
+
+
+@pytest.mark.slow
+def test_controller_3_on_the_observer_no_window_statistic_converges(section_6_5):
+    """Issue 10: is there a well-posed statistic for Controller 3's post-stop figure on the observer
+    that the ≤ 1.02 ensemble assertion could cover? Measured, no (benchmarks/study_sensitivity.py
+    --study windows; docs/compare.md "Sensitivity"). 9 s runs, unperturbed + 6 from x0 + 1e-12·ξ:
+
+    * joint 1 (the figure's joint): from ≈ 3 s motor 1 is stuck for good and its link rings in the
+      lossless (D = 0) 7.0 Hz locked-motor mode at the amplitude it had when the motor last stuck —
+      constant within a member (0.4 s pieces over 5–9 s within ≤ 0.4 µrad), but 0.86–11.7 µrad
+      from member to member: a frozen sample of the hunting, no window statistic converges (the
+      spread of its p2p / RMS / mean 0.2 s p2p over [1, 1 + L] grows with L: 1.43 / 1.36 / 1.49 at
+      0.5 s to 1.66 / 3.36 / 4.00 at 8 s);
+    * joints 2–3 hunt to the end (motors stuck 5–8 % of 5–9 s), stationary but chaotic: their
+      statistics' spread shrinks only slowly (mean 0.2 s p2p 1.16 → 1.09 from 0.5 to 8 s, RMS 1.22
+      at both);
+    * the study row's TCP residual (t_stop + 0.1 … + 1 s) is a sample too: 0.071–0.117 mm.
+
+    Asserted on every member: the bound (completed, never saturated after the stop, peak-to-peak
+    from 1 s on below 0.05 / 0.6 / 1.2 mrad on joints 1/2/3, measured ≤ 0.026 / 0.26 / 0.52) and the
+    residual below Controller 5's (measured ≤ 0.84×); the hunting and the frozen joint-1 ring as
+    above; and no candidate statistic over any window ≥ 0.5 s within 1.02 (measured ≥ 1.09). If this
+    fails because the spreads closed, the entry may have become well posed: put it back into the
+    ≤ 1.02 assertion of the next test."""
+    robot, model, q0, run = section_6_5
+    r5 = run(study.pd(robot, model, q0, Feedforward.ELASTIC))[1]["residual_mm"]   # 0.139 mm, deterministic
+    sens = _sensitivity_module()
+    runs = sens.window_ensemble(members=6)
+    lo, hi = sens.PLATEAU
+    plateau, wobble = [], []
+    for r in runs:
+        t, q = r["t"], r["q_r"]
+        assert r["completed"] and not r["saturated"][t > r["t_stop"]].any()
+        assert np.all(np.ptp(q[t >= 1.0], axis=0) < [5e-5, 6e-4, 1.2e-3])
+        late = (t >= lo) & (t < hi)
+        assert r["stuck"][late, 1:].mean(axis=0).max() < 1 / 3      # joints 2–3 hunt to the end
+        assert r["stuck"][late, 0].mean() > 0.9                     # motor 1 stuck for good
+        pieces = [np.ptp(q[(t >= a) & (t < a + 0.4 - 1e-9), 0]) for a in np.arange(lo, hi - 1e-9, 0.4)]
+        plateau.append(np.ptp(q[late, 0]))
+        wobble.append(max(pieces) - min(pieces))
+    # joint 1's late ring differs between members far more than it varies within one
+    assert max(plateau) - min(plateau) > 5 * max(wobble)             # measured 10.9 vs 0.39 µrad
+    row, _ = sens.window_residuals(runs)
+    assert row.max() < r5 and row.max() / row.min() > 1.02            # 0.071–0.117 vs 0.139 mm
+    for (joint, kind, length), v in sens.window_spreads(runs).items():
+        if length >= 0.5:
+            assert v.min() > 0 and v.max() / v.min() > 1.02, (joint, kind, length)
 
 
 @pytest.mark.slow
@@ -141,13 +197,17 @@ def test_section_6_5_claims_hold_on_the_ensemble():
     --study spc, unperturbed + 6 runs from x0 + 1e-12·N(0, I)) max/min of every metric is ≤ 1.02
     (measured 1.000; under the sign() law C3's residual spread 1.37×) except Controller 3's
     post-stop peak-to-peak on the observer, and the claims of the Section 6.5 tests hold on every
-    member. That entry is excluded, not loosened: after the stop Controller 3 on the observer (10 %
-    model error) hunts in an irregular stick–slip oscillation on joints 2–3 (motors stuck only
-    6–11 % of the time), and two runs 1e-12 apart part to the oscillation's own size (1.6e-12 →
-    1.5e-6 → 1.6e-4 rad within 0.5 s) at the servo step h, at h/4 and with 1 % joint damping in the
-    plant alike, while with the link truth the motors stick (≥ 97 %) and the traces stay 1e-11
-    apart (benchmarks/study_sensitivity.py --study hunting). The spread is the model's regime, not
-    a step artefact; its bound (< 0.05 mrad on joint 1) is asserted on every member."""
+    member. That one entry is excluded, not loosened, and its bound (< 0.05 mrad on joint 1) is
+    asserted on every member: after the stop Controller 3 on the observer (10 % model error) hunts
+    in an irregular stick–slip oscillation on joints 2–3 (motors stuck only 6–11 % of the time), and
+    two runs 1e-12 apart part to the oscillation's own size (1.6e-12 → 1.5e-6 → 1.6e-4 rad within
+    0.5 s) at the servo step h, at h/4 and with 1 % joint damping in the plant alike, while with the
+    link truth or an exact model the motors stick (≥ 97 %) and the traces stay ≤ 1.1e-11 apart
+    (test_controller_3_on_the_observer_hunts_after_the_stop). No longer or other window makes it
+    well posed: joint 1's late ring is a frozen sample of the hunting (0.86–11.7 µrad from member to
+    member, constant within one) and the spreads of p2p, RMS and mean envelope over [1, 1 + L] s
+    stay ≥ 1.09 for L = 0.5 … 8 s (test_controller_3_on_the_observer_no_window_statistic_converges;
+    benchmarks/study_sensitivity.py --study windows)."""
     sens = _sensitivity_module()
     members = sens.ensemble("spc", members=6)
     for m in members:
@@ -159,15 +219,20 @@ def test_section_6_5_claims_hold_on_the_ensemble():
         assert c1["t_end_s"] > 1.5 and c1["saturated_0.8-1.0"] == 0.0 and c1["saturated_1.2-1.4"] > 0.03
         assert c1["p2p_1.2-1.4_mrad"] > 2.0 * c1["p2p_0.8-1.0_mrad"] and c1["p2p_1.2-1.4_mrad"] > 3.0
         assert m["6.5 observer", "C3"]["p2p_max_1-3s_mrad"] < 0.05
+    excluded = ("6.5 observer", "C3", "p2p_max_1-3s_mrad")   # the hunting (docstring): a sample, not a result
+    assert list(members[0][excluded[:2]]) == [excluded[2]]
     for key in members[0]:
         for metric, v0 in members[0][key].items():
-            if key == ("6.5 observer", "C3"):
-                continue  # the observer loop's stick–slip hunting (docstring): sensitive in the model itself
+            if (*key, metric) == excluded:
+                continue
             v = np.array([m[key][metric] for m in members])
             if v0 == 0:
                 assert np.all(v == 0), (key, metric)
             else:
                 assert v.min() > 0 and v.max() / v.min() <= 1.02, (key, metric)
+    # the exclusion checks itself: if the entry ever agreed over the ensemble it would belong above
+    v = np.array([m[excluded[:2]][excluded[2]] for m in members])
+    assert v.max() / v.min() > 1.02                                # measured 1.487
 
 
 def test_section_6_5_controller_1(section_6_5):
