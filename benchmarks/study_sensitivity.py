@@ -320,15 +320,17 @@ def window_ensemble(members: int = 6, scale: float = 1e-12, jobs: int = 2, durat
 def window_statistic(t, q, lo: float, length: float, kind: str, sub: float = 0.2) -> float:
     """A statistic of the link trace q over [lo, lo + length): ``p2p`` the peak-to-peak, ``rms``
     the RMS about the window's mean, ``envelope`` the mean of the peak-to-peak over consecutive
-    ``sub``-second pieces (the oscillation's mean size, insensitive to a slow drift of its centre)."""
-    m = (t >= lo) & (t < lo + length - 1e-9)
+    ``sub``-second pieces, the last one cut at the window's end (the oscillation's mean size,
+    insensitive to a slow drift of its centre)."""
+    hi = lo + length - 1e-9
+    m = (t >= lo) & (t < hi)
     x = q[m]
     if kind == "p2p":
         return float(np.ptp(x))
     if kind == "rms":
         return float(np.sqrt(np.mean((x - x.mean()) ** 2)))
     if kind == "envelope":
-        return float(np.mean([np.ptp(q[(t >= a) & (t < a + sub - 1e-9)]) for a in np.arange(lo, lo + length - 1e-9, sub)]))
+        return float(np.mean([np.ptp(q[(t >= a) & (t < min(a + sub - 1e-9, hi))]) for a in np.arange(lo, hi, sub)]))
     raise ValueError(kind)
 
 

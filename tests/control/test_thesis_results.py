@@ -153,10 +153,10 @@ def test_controller_3_on_the_observer_no_window_statistic_converges(section_6_5)
       lossless (D = 0) 7.0 Hz locked-motor mode at the amplitude it had when the motor last stuck —
       constant within a member (0.4 s pieces over 5–9 s within ≤ 0.4 µrad), but 0.86–11.7 µrad
       from member to member: a frozen sample of the hunting, no window statistic converges (the
-      spread of its p2p / RMS / mean 0.2 s p2p over [1, 1 + L] grows with L: 1.43 / 1.36 / 1.49 at
+      spread of its p2p / RMS / mean 0.2 s p2p over [1, 1 + L] grows with L: 1.43 / 1.36 / 1.52 at
       0.5 s to 1.66 / 3.36 / 4.00 at 8 s);
     * joints 2–3 hunt to the end (motors stuck 5–8 % of 5–9 s), stationary but chaotic: their
-      statistics' spread shrinks only slowly (mean 0.2 s p2p 1.16 → 1.09 from 0.5 to 8 s, RMS 1.22
+      statistics' spread shrinks only slowly (mean 0.2 s p2p 1.22 → 1.09 from 0.5 to 8 s, RMS 1.22
       at both);
     * the study row's TCP residual (t_stop + 0.1 … + 1 s) is a sample too: 0.071–0.117 mm.
 
