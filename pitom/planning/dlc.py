@@ -26,11 +26,13 @@ pair outside the five, which the tests have not produced.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
 
+from ..errors import PlanningError
 from . import _core
 
 
@@ -101,7 +103,7 @@ def admissible_region(u0, uf, a0max, a0min, afmin, afmax, D=1.0) -> AdmissibleRe
     """The admissible region (5.12) between the boundary states, or None when (5.11) fails.
 
     u0 = ṡ_0², uf = ṡ_f² [1/s²]; a0max/a0min the bounds (5.8) at the start, afmin/afmax at the end; D the
-    length of the s interval (s_f − s_0).
+    length of the s interval (s_f − s_0), finite and > 0 (else PlanningError).
 
     A readable wrapper of the planner's one implementation, :func:`pitom.planning._core.admissible`
     (μDLC, λDLC and the region type) and its single-switch test ``_core._bang_bang`` (5.11) for the
@@ -109,6 +111,9 @@ def admissible_region(u0, uf, a0max, a0min, afmin, afmax, D=1.0) -> AdmissibleRe
     the region on [0, D] is the one on [0, 1] with the accelerations times D and x_switch times D.
     """
     u0, uf, D = float(u0), float(uf), float(D)
+    if not (math.isfinite(D) and D > 0.0):  # the scaling x = D·x̂ below needs an interval of positive length
+        raise PlanningError(f"admissible_region: D (the length s_f − s_0 of the interval) must be finite and > 0, "
+                            f"got {D!r}")
     a0 = {1: float(a0max), 2: float(a0min)}
     af = {1: float(afmin), 2: float(afmax)}
     ok, kind, up, lo = _core.admissible(u0, uf, a0[1] * D, a0[2] * D, af[1] * D, af[2] * D)

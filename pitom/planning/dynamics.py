@@ -215,7 +215,8 @@ def velocity_limit(dq_ds, qd_max) -> np.ndarray:
 def acceleration_bounds(dyn: PathDynamics, sd: float, tau_max: np.ndarray) -> tuple[float, float, int, int]:
     """(s̈_min, s̈_max, joint of s̈_min, joint of s̈_max) at the state (dyn.s, ṡ), (5.8) [1/s²].
 
-    For a single-point ``dyn``. When some joint with m_i = 0 has |c_i| > τ_max,i the state is
+    For a single-point ``dyn``; ``tau_max`` one limit per joint (dof,) or a scalar (any other shape raises
+    PlanningError). When some joint with m_i = 0 has |c_i| > τ_max,i the state is
     infeasible for every s̈: returns (+inf, -inf, i, i). Joints are 0-based here.
 
     A readable wrapper of the planner's one implementation of (5.8), :func:`pitom.planning._core.bounds`:
@@ -224,7 +225,11 @@ def acceleration_bounds(dyn: PathDynamics, sd: float, tau_max: np.ndarray) -> tu
     joints at once.
     """
     m, b, d, e = (np.ascontiguousarray(a, dtype=float) for a in (dyn.m, dyn.b, dyn.d, dyn.e))
-    tau = np.ascontiguousarray(tau_max, dtype=float)
+    try:  # one limit per joint (a scalar: every joint's); the kernel is called on slices and does not check lengths
+        tau = np.ascontiguousarray(np.broadcast_to(np.asarray(tau_max, dtype=float), m.shape))
+    except ValueError:
+        raise PlanningError(f"acceleration_bounds: tau_max has shape {np.shape(tau_max)}, expected a scalar or "
+                            f"{m.shape} (one limit per joint)") from None
     lo, hi, jlo, jhi = -np.inf, np.inf, 0, 0
     for i in range(m.size):
         one = slice(i, i + 1)
