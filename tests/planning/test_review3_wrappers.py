@@ -113,3 +113,22 @@ def test_REVIEW3_DEFECT_acceleration_bounds_refuses_a_tau_max_of_the_wrong_lengt
     assert acceleration_bounds(dyn, 1.0, 5.0)[1] == pytest.approx(0.4, rel=1e-14)  # a scalar: every joint's limit
     with pytest.raises(PlanningError, match="tau_max"):
         acceleration_bounds(dyn, 1.0, np.array([100.0, 5.0]))
+
+
+@pytest.mark.parametrize("what", ["sd nan", "sd inf", "tau nan", "b nan"])
+def test_REVIEW3_DEFECT_acceleration_bounds_refuses_non_finite_input(what):
+    """Fails on 3a497e8: the kernel's comparisons skip a NaN, so ṡ = NaN returns (−inf, +inf, 0, 0), no limit at all,
+    and a NaN τ_max,1 drops joint 1 (197ec73: NaN bounds, which the callers' checks see); a NaN b_1 was dropped
+    by 197ec73 too."""
+    dyn = SimpleNamespace(s=0.5, m=np.array([1.0, 3.0, 2.0]), b=np.ones(3), d=np.zeros(3), e=np.zeros(3))
+    sd, tau = 1.0, np.full(3, 5.0)
+    if what == "sd nan":
+        sd = math.nan
+    elif what == "sd inf":
+        sd = math.inf
+    elif what == "tau nan":
+        tau[1] = math.nan
+    else:
+        dyn.b = np.array([1.0, math.nan, 1.0])
+    with pytest.raises(PlanningError, match="non-finite"):
+        acceleration_bounds(dyn, sd, tau)
