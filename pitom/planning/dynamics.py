@@ -34,6 +34,7 @@ m_i = 0.
 
 from __future__ import annotations
 
+import math
 import weakref
 from dataclasses import dataclass
 
@@ -216,7 +217,7 @@ def acceleration_bounds(dyn: PathDynamics, sd: float, tau_max: np.ndarray) -> tu
     """(s̈_min, s̈_max, joint of s̈_min, joint of s̈_max) at the state (dyn.s, ṡ), (5.8) [1/s²].
 
     For a single-point ``dyn``; ``tau_max`` one limit per joint (dof,) or a scalar (any other shape raises
-    PlanningError). When some joint with m_i = 0 has |c_i| > τ_max,i the state is
+    PlanningError, as does a non-finite ṡ, m, b, d, e or a NaN limit). When some joint with m_i = 0 has |c_i| > τ_max,i the state is
     infeasible for every s̈: returns (+inf, -inf, i, i). Joints are 0-based here.
 
     A readable wrapper of the planner's one implementation of (5.8), :func:`pitom.planning._core.bounds`:
@@ -230,6 +231,10 @@ def acceleration_bounds(dyn: PathDynamics, sd: float, tau_max: np.ndarray) -> tu
     except ValueError:
         raise PlanningError(f"acceleration_bounds: tau_max has shape {np.shape(tau_max)}, expected a scalar or "
                             f"{m.shape} (one limit per joint)") from None
+    # the kernel's comparisons skip a NaN (a NaN ṡ would give (−inf, +inf): no limit at all), so refuse it here
+    if not math.isfinite(sd) or np.isnan(tau).any() or not all(np.isfinite(a).all() for a in (m, b, d, e)):
+        raise PlanningError(f"acceleration_bounds: non-finite input (ṡ = {sd!r}, or NaN in tau_max or in m, b, d, e "
+                            f"at s = {getattr(dyn, 's', '?')})")
     lo, hi, jlo, jhi = -np.inf, np.inf, 0, 0
     for i in range(m.size):
         one = slice(i, i + 1)
