@@ -132,3 +132,13 @@ def test_REVIEW3_DEFECT_acceleration_bounds_refuses_non_finite_input(what):
         dyn.b = np.array([1.0, math.nan, 1.0])
     with pytest.raises(PlanningError, match="non-finite"):
         acceleration_bounds(dyn, sd, tau)
+
+
+@pytest.mark.parametrize("bad", [dict(u0=-1.0), dict(uf=math.nan), dict(u0=math.inf), dict(a0max=math.nan),
+                                 dict(afmax=math.nan)])
+def test_REVIEW3_DEFECT_admissible_region_refuses_bad_boundary_states(bad):
+    """Fails on 3a497e8 (and on 197ec73: pre-existing): u0 = ṡ_0² = −1 gives a U11_L12 region, a NaN
+    acceleration bound is skipped by the comparisons (a COLLAPSED region of the other lines)."""
+    args = dict(u0=1.0, uf=1.0, a0max=2.0, a0min=-0.5, afmin=-2.0, afmax=0.5) | bad
+    with pytest.raises(PlanningError):
+        admissible_region(**args)
