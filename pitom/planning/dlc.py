@@ -103,7 +103,7 @@ def admissible_region(u0, uf, a0max, a0min, afmin, afmax, D=1.0) -> AdmissibleRe
     """The admissible region (5.12) between the boundary states, or None when (5.11) fails.
 
     u0 = ṡ_0², uf = ṡ_f² [1/s²]; a0max/a0min the bounds (5.8) at the start, afmin/afmax at the end; D the
-    length of the s interval (s_f − s_0), finite and > 0 (else PlanningError).
+    length of the s interval (s_f − s_0), finite and > 0; u0, uf finite ≥ 0 and no bound NaN (else PlanningError).
 
     A readable wrapper of the planner's one implementation, :func:`pitom.planning._core.admissible`
     (μDLC, λDLC and the region type) and its single-switch test ``_core._bang_bang`` (5.11) for the
@@ -116,6 +116,12 @@ def admissible_region(u0, uf, a0max, a0min, afmin, afmax, D=1.0) -> AdmissibleRe
                             f"got {D!r}")
     a0 = {1: float(a0max), 2: float(a0min)}
     af = {1: float(afmin), 2: float(afmax)}
+    if not (math.isfinite(u0) and math.isfinite(uf) and u0 >= 0.0 and uf >= 0.0):
+        raise PlanningError(f"admissible_region: u0 = ṡ_0², uf = ṡ_f² must be finite and ≥ 0, "
+                            f"got {u0!r}, {uf!r}")
+    if any(math.isnan(a) for a in (*a0.values(), *af.values())):  # the kernel's comparisons would skip a NaN line
+        raise PlanningError(f"admissible_region: NaN acceleration bound (a0max, a0min, afmin, afmax = "
+                            f"{a0[1]!r}, {a0[2]!r}, {af[1]!r}, {af[2]!r})")
     ok, kind, up, lo = _core.admissible(u0, uf, a0[1] * D, a0[2] * D, af[1] * D, af[2] * D)
     if not ok:
         return None
