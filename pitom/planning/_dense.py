@@ -28,7 +28,11 @@ import math
 import numba as nb
 import numpy as np
 
-from ._core import I_A1, I_A2, I_SA, I_SC, I_SD0, I_SDF, I_V
+# The shape-vector offsets, as pitom.planning._core defines them. Held here, not imported: numba freezes a
+# global into the machine code and keys this file's on-disk cache by this file alone, so offsets imported
+# from _core would stay stale in the cached kernels after an edit of _core.py (review 3). Kept equal to
+# _core's by tests/planning/test_review3_dense_cache.py.
+I_SD0, I_SDF, I_A1, I_A2, I_V, I_SA, I_SC = range(7)
 
 _JIT = dict(cache=True, error_model="numpy")
 _MIN_INTERVALS = 2  # sample intervals per phase at least
