@@ -27,25 +27,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "motion"))
 
 import pitom  # noqa: E402
-from pitom.motion import MoveJ, MoveL, plan_motion  # noqa: E402
+from pitom.motion import plan_motion  # noqa: E402
 from pitom.motion.planner import MotionPlanner  # noqa: E402
 from pitom.path import CartesianLine, blend_transition, speed_handover  # noqa: E402
 from pitom.planning import plan_segment  # noqa: E402
 from pitom.planning.reference import toppra_reference  # noqa: E402
 
-from motion_support import offset, thesis_jll  # noqa: E402
-
-
-def cartesian_program(rng, robot, n=8, speed=0.5):
-    q0 = np.array(robot.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1]) + rng.uniform(-0.1, 0.1, 6)
-    X = robot.fk(q0)
-    moves = []
-    for _ in range(n):
-        d = rng.uniform(-0.08, 0.08, 3)
-        d[rng.integers(0, 3)] = 0.0
-        X = offset(X, d)
-        moves.append(MoveL(X, speed, zone=float(rng.uniform(0.005, 0.02))))
-    return q0, moves
+from motion_support import cartesian_program, j5l_program, offset, thesis_jll  # noqa: E402
 
 
 def _anchor_plan(robot, line):
@@ -197,10 +185,7 @@ def main(argv=None):
     ratios = []
     rng = np.random.default_rng(5)
     for _ in range(8 if args.quick else 20):
-        q0, moves = cartesian_program(rng, robot, n=5, speed=5.0)
-        qj = q0 + rng.uniform(-0.2, 0.2, 6)
-        moves = [MoveJ(qj, 1.0, zone=0.02)] + [MoveL(offset(robot.fk(qj), m.target[:3, 3] - robot.fk(q0)[:3, 3]),
-                                                      5.0, zone=m.zone) for m in moves]
+        q0, moves = j5l_program(rng, robot)
         try:
             out = cycle_ratio(robot, q0, moves, 800)
         except pitom.PitomError:

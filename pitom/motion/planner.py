@@ -58,7 +58,9 @@ _START_TRIES = 8  # end speeds tried for a replan that must keep the present spe
 _RETRIES = ((1.0, 5), (1.0, 9), (0.9, 9), (0.7, 9), (0.5, 9), (0.3, 9), (0.1, 9), (0.0, 9))
 _JUNCTION_FLOOR = 1e-2  # a junction lowered below this fraction of its first request becomes a fine point
 _RAISE_STEPS = 5  # bisection steps of the look-ahead's junction raise (the gap to the first request / 32)
-_BACKOFF = 2e-3  # a junction lowered again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
+_BACKOFF = 2e-3  # a junction crawling again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, … (≤ _BACKOFF_MAX)
+_BACKOFF_MAX = 0.5  # the largest back-off of a crawl (never to 0: the floor and _MAX_ROUNDS end a chain that does not settle)
+_CRAWL = 1e-2  # a lowering by less than this fraction of the junction's speed is a crawl (the λ ≈ 1 − 1e-4 of (5.25))
 _EMPTY_JOINT = 1e-9  # [rad] a MoveJ whose target is this close to the previous one on every joint is empty
 # (below it the planner cannot bound s̈, (5.8)); MoveL/MoveC: the path stage's floor, sigma < 1e-9
 _SD_FLOOR = 1e-6  # [1/s] the slowest path speed a piece may be programmed to (a MotionError below it)
@@ -383,10 +385,11 @@ class MotionPlanner:
 
         Backward sweeps (the thesis' order: the next segment, the transition, then the current one):
         each piece is planned when its requested boundaries changed; a plan that lowers a boundary
-        lowers that junction — to the plan's value the first time (the plan then holds for it and only
-        the neighbour is replanned), later backed off below it, geometrically more each time (a
-        free-boundary tuning (5.25) keeps its switching point at the torque limit and lowers by a factor
-        λ ≈ 1 again at every lower request) — which marks the neighbour. Returns
+        lowers that junction — to the plan's value (the plan then holds for it and only the neighbour
+        is replanned), except at a repeated crawl (a lowering by less than ``_CRAWL``: a free-boundary
+        tuning (5.25) keeps its switching point at the torque limit and lowers by a factor λ ≈ 1 again
+        at every lower request), which is backed off below it, geometrically more at each crawl of the
+        junction (at most ``_BACKOFF_MAX``) — which marks the neighbour. Returns
         False if ``fixed_start`` and the first piece cannot keep sd_start."""
         n = len(pieces)
         h = [speed_handover(pieces[j].path, pieces[j + 1].path) for j in range(n - 1)]
@@ -395,7 +398,7 @@ class MotionPlanner:
             a, b = pieces[j], pieces[j + 1]
             v.append(max(0.0, min(a.sd_cap, a.klc1, b.sd_cap / h[j], b.klc0 / h[j])))
         first = list(v)
-        lowered = [0] * (n - 1)
+        crawls = [0] * (n - 1)  # crawls seen at each junction (lower())
         floored = {}  # junction -> the speed below the floor that made it a fine point
         start_tries = 0
         done = [None] * n  # the boundary requests each piece was last planned with
@@ -409,8 +412,14 @@ class MotionPlanner:
             return all(abs(a - b) <= _REL * max(abs(a), abs(b)) for a, b in zip(done[j], request(j)))
 
         def lower(j, value):
-            value *= max(0.0, 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0))
-            lowered[j] += 1
+            # a real lowering (the neighbour cannot brake or accelerate to the junction speed) is taken as the
+            # plan gives it; only a crawl (a free-boundary λ ≈ 1 of (5.25) again) is backed off below it, more at
+            # each crawl of the junction. (Backing off every lowering sent a cascade of real lowerings — a short
+            # blend between a line that brakes and one that accelerates — to 0 at the 6th: a stop.)
+            if value >= v[j] * (1.0 - _CRAWL):
+                if crawls[j]:
+                    value *= 1.0 - min(_BACKOFF_MAX, _BACKOFF * 4.0 ** (crawls[j] - 1))
+                crawls[j] += 1
             if value >= _JUNCTION_FLOOR * first[j]:
                 v[j] = value
             else:  # crawling through the corner: a fine point instead (reported below)

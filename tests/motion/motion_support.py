@@ -52,6 +52,29 @@ def thesis_jll(v, zone=0.02):
     return r, q0, moves
 
 
+def cartesian_program(rng, r, n=8, speed=0.5):
+    """(q0, moves): n puma560 MoveL of up to 8 cm along two random axes, 5–20 mm zones (benchmark 1's programs)."""
+    q0 = np.array(r.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1]) + rng.uniform(-0.1, 0.1, 6)
+    X = r.fk(q0)
+    moves = []
+    for _ in range(n):
+        d = rng.uniform(-0.08, 0.08, 3)
+        d[rng.integers(0, 3)] = 0.0
+        X = offset(X, d)
+        moves.append(MoveL(X, speed, zone=float(rng.uniform(0.005, 0.02))))
+    return q0, moves
+
+
+def j5l_program(rng, r, speed=5.0):
+    """(q0, moves): a MoveJ (20 mm zone) and five MoveL of cartesian_program moved onto its target
+    (benchmark 2's seeded programs; at 5 m/s only the joint limits bind)."""
+    q0, moves = cartesian_program(rng, r, n=5, speed=speed)
+    qj = q0 + rng.uniform(-0.2, 0.2, 6)
+    Xj, X0 = r.fk(qj), r.fk(q0)
+    return q0, [MoveJ(qj, 1.0, zone=0.02)] + [MoveL(offset(Xj, m.target[:3, 3] - X0[:3, 3]), speed, zone=m.zone)
+                                              for m in moves]
+
+
 def piece_ends(traj, seg):
     """(q, q̇) of a segment's own law at its start and end times."""
     a = traj._piece(seg, np.array([seg.t_start]))

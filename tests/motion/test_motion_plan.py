@@ -8,7 +8,7 @@ import pitom
 from pitom.errors import MotionError, PitomError
 from pitom.motion import MoveC, MoveJ, MoveL, Trajectory, Wait, plan_motion
 
-from motion_support import max_tcp_speed_ratio, offset, puma_program, robot, switch_jumps, thesis_jll
+from motion_support import j5l_program, max_tcp_speed_ratio, offset, puma_program, robot, switch_jumps, thesis_jll
 
 # the default planner's guaranteed contract on dense samples (PlannerMode.GUARANTEED, docs/planning.md 1.7:
 # joint speed ≤ q̇_max to 1e-9, torque ≤ 1.005 τ_max)
@@ -241,6 +241,37 @@ def test_a_junction_crawling_below_the_floor_becomes_a_reported_fine_point(monke
     for seg in traj.segments:  # every junction is either a stop or at least the floor of its request
         _, sd0, _ = seg.plan.at_time(0.0)
         assert float(sd0) == 0.0 or float(sd0) >= 1e-4
+
+
+@pytest.mark.parametrize("index", [14, 17])
+def test_a_junction_lowered_by_both_neighbours_in_turn_is_blended_not_stopped(index):
+    """Benchmark 2's seeded J+5L programs 14 and 17 (rng seed 5): a short blend between a line that must
+    brake and one that can only accelerate so far lowers its junctions many times in turn, each time for
+    real (not a free-boundary crawl). Backing off every such lowering took the junction to 0 at the
+    6th (a fine_point_fallback "fell below 0.01 of its request") although a blended trajectory within the
+    contracts exists: no stop inside, q and q̇ continuous, joint speed and torque within the planner's
+    contract on dense samples, the TCP speed within the programmed one."""
+    r = robot("puma560")
+    rng = np.random.default_rng(5)
+    for _ in range(index + 1):
+        q0, moves = j5l_program(rng, r)
+    tr = plan_motion(r, q0, moves)
+    assert not [e for e in tr.events if e.kind == "fine_point_fallback"]
+    assert all(tr.zones[k] > 0.0 for k in range(len(moves) - 1))
+    for seg in tr.segments[1:]:  # no stop at any switch (the switch speeds are tens of 1/s, > 1e-3)
+        assert np.linalg.norm(tr.at_time(seg.t_start)[1]) > 1e-3
+    dq, dqd = switch_jumps(tr)
+    assert dq <= 1e-9 and dqd <= 1e-9
+    assert max_tcp_speed_ratio(tr, moves, n=40) <= 1.0 + 1e-9
+    for seg in tr.segments:
+        t = np.linspace(seg.t_start, seg.t_end, 200)
+        q, qd, qdd = tr._piece(seg, t)
+        assert np.max(np.abs(qd) / r.limits.qd_max) <= PLANNER_SPEED_TOL
+        moving = np.abs(qd).max(axis=1) > 1e-6
+        tau = r.inverse_dynamics(q[moving], qd[moving], qdd[moving])
+        assert np.max(np.abs(tau) / r.limits.tau_max) <= PLANNER_TORQUE_TOL
+    q, qd, _ = tr.at_time(tr.duration)
+    assert np.abs(qd).max() == 0.0 and np.allclose(q, tr.waypoints[-1], atol=1e-9)
 
 
 def test_look_ahead_raises_settled_junctions_and_keeps_them_consistent():
