@@ -47,6 +47,7 @@ import numpy as np
 
 from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLengthPathError
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
+from ..path.blend import speed_handover_at
 from ..planning import plan_segment
 from ..robot.ik import ik, solver_for
 from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
@@ -117,7 +118,8 @@ class _Piece:
     """A piece of the program being planned (mutable while planning; frozen into a MotionSegment)."""
 
     __slots__ = ("kind", "raw", "s0", "s1", "path", "move_index", "fraction", "tcp_speed", "sd_cap",
-                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "dq0", "dq1", "fixed_sd0")
+                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "q0", "q1", "dq0", "dq1",
+                 "fixed_sd0")
 
     def __init__(self, kind, path, move_index, *, raw=None, s0=0.0, s1=1.0, fraction=1.0, tcp_speed=None):
         self.kind, self.path, self.move_index = kind, path, move_index
@@ -229,23 +231,17 @@ class MotionPlanner:
         if isinstance(move, Wait):
             return _Move(index, move, q_from, q_from, None)
         target = move.target
-        try:
-            if target.shape == (robot.dof,):
-                q_to = np.array(target)
-                X_to = robot.fk(q_to)
-            else:
-                X_to = self._pose(target, label)
-                q_to = ik(robot, X_to, q_from)
-        except MotionError:
-            raise
-        except PitomError as exc:
-            raise MotionError(f"{label}: the target is unreachable: {exc}") from exc
-        lo, hi = robot.limits.q_min, robot.limits.q_max
-        out = np.flatnonzero((q_to < lo - 1e-12) | (q_to > hi + 1e-12))
-        if out.size:
-            j = int(out[0])
-            raise MotionError(f"{label}: the target has joint {j + 1} = {q_to[j]:.6g} rad outside its range "
-                              f"[{lo[j]:.6g}, {hi[j]:.6g}]")
+        joint_target = target.shape == (robot.dof,)
+        if joint_target:
+            q_to = np.array(target)
+            X_to = robot.fk(q_to)
+            self._check_target_range(q_to, label)
+        else:
+            X_to = self._pose(target, label)
+            # MoveL/MoveC: the target's IK is the Cartesian path's own end (its construction solves the IK on
+            # the kept branch at its checked knots, s = 1 among them); the nearest-branch IK of the target is
+            # solved only to name the reason when the path cannot be built (0.4 plans less per arrival)
+            q_to = self._target_ik(X_to, q_from, label) if isinstance(move, MoveJ) else None
         X_from = robot.fk(q_from)
         try:
             if isinstance(move, MoveJ):
@@ -257,16 +253,39 @@ class MotionPlanner:
             else:
                 raw = CartesianArc(robot, X_from, move.via, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
         except ZeroLengthPathError:  # below the Cartesian floor (sigma < 1e-9): an empty move
+            if q_to is None:
+                q_to = self._target_ik(X_to, q_from, label)
             return _empty(index, move, q_from, q_to, X_from, X_to)
         except PitomError as exc:
+            if q_to is None:  # the target itself first: unreachable, or outside the joint range
+                self._target_ik(X_to, q_from, label)
             raise MotionError(f"{label}: the path to the target cannot be followed: {exc}") from exc
         q_end = raw.q_end
+        if q_to is None:
+            self._check_target_range(q_end, label)
         if target.shape == (robot.dof,) and np.abs(q_end - q_to).max() > 1e-6:
             raise MotionError(f"{label}: the Cartesian path ends on another IK branch than the joint target "
                               f"(|Δq| = {np.abs(q_end - q_to).max():.3g} rad); give the target as a pose or use MoveJ")
         if isinstance(raw, CartesianSegment) and not raw.dense_checked:
             self.pending.append((raw, index))
         return _Move(index, move, q_from, q_end, raw)
+
+    def _target_ik(self, X_to, q_from, label):
+        """The target's joint vector: the IK branch nearest q_from, within the joint range (MotionError)."""
+        try:
+            q_to = ik(self.robot, X_to, q_from)
+        except PitomError as exc:
+            raise MotionError(f"{label}: the target is unreachable: {exc}") from exc
+        self._check_target_range(q_to, label)
+        return q_to
+
+    def _check_target_range(self, q_to, label):
+        lo, hi = self.robot.limits.q_min, self.robot.limits.q_max
+        out = np.flatnonzero((q_to < lo - 1e-12) | (q_to > hi + 1e-12))
+        if out.size:
+            j = int(out[0])
+            raise MotionError(f"{label}: the target has joint {j + 1} = {q_to[j]:.6g} rad outside its range "
+                              f"[{lo[j]:.6g}, {hi[j]:.6g}]")
 
     def _chord(self, seg):
         """TCP distance between the end points of a segment [m] (a Cartesian segment's from its pose law)."""
@@ -302,8 +321,8 @@ class MotionPlanner:
     def _prepare(self, p: _Piece):
         """The piece's end tangents, the KLC at its ends (with its fraction) and its ṡ cap."""
         path = p.path
-        _, p.dq0, _ = path.evaluate(0.0)
-        _, p.dq1, _ = path.evaluate(1.0)
+        p.q0, p.dq0, _ = path.evaluate(0.0)
+        p.q1, p.dq1, _ = path.evaluate(1.0)
         qd = p.fraction * np.asarray(self.robot.limits.qd_max, dtype=float)
         p.klc0, p.klc1 = _klc(p.dq0, qd), _klc(p.dq1, qd)
         p.sd_cap = math.inf
@@ -392,7 +411,7 @@ class MotionPlanner:
         junction (at most ``_BACKOFF_MAX``) — which marks the neighbour. Returns
         False if ``fixed_start`` and the first piece cannot keep sd_start."""
         n = len(pieces)
-        h = [speed_handover(pieces[j].path, pieces[j + 1].path) for j in range(n - 1)]
+        h = [speed_handover_at(a.q1, a.dq1, b.q0, b.dq0) for a, b in zip(pieces[:-1], pieces[1:])]  # (5.32)
         v = []
         for j in range(n - 1):
             a, b = pieces[j], pieces[j + 1]
@@ -447,8 +466,13 @@ class MotionPlanner:
                 pieces[j].plan, done[j] = plan, req
                 while j == 0 and fixed_start and plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
                     # cannot keep the present speed with this end speed: (5.25) scaled both ends; ask for
-                    # its scaled end speed, backed off, until it keeps sd_start or gives up
+                    # its scaled end speed, backed off, until it keeps sd_start or gives up. Where the piece
+                    # brakes (end ≤ present speed) and the plan lowered the present speed for real (not a
+                    # crawl), a lower end speed only asks for more braking over the same distance: give up at
+                    # once (the caller shrinks the zone: more distance to brake in).
                     if n == 1 or start_tries >= _START_TRIES or v[0] == 0.0:
+                        return False
+                    if req[1] <= sd_start and plan.sd0 < sd_start * (1.0 - _CRAWL):
                         return False
                     start_tries += 1
                     v[0] = min(v[0], plan.sdf) * max(0.0, 1.0 - _BACKOFF * 4.0 ** start_tries)
@@ -862,9 +886,22 @@ def _check_boundaries(plan):
     """PlanningError unless the plan's time law starts at ṡ = plan.sd0 and ends at ṡ = plan.sdf (to
     1e-10 relative; plans ending on their first ramp reach the end speed to ~3e-12): the junctions rely
     on both. (Seen once: a degenerate plan with t_a = t_c = t_f whose
-    at_time(t_f) gave ṡ = 1.7e-5 1/s with sdf = 0 reported; planar2, random program seed 1127.)"""
-    _, (a, b), _ = plan.at_time(np.array([0.0, plan.duration]))
-    for got, want, where in ((float(a), plan.sd0, "start"), (float(b), plan.sdf, "end")):
+    at_time(t_f) gave ṡ = 1.7e-5 1/s with sdf = 0 reported; planar2, random program seed 1127.)
+
+    The TVP law (5.14) in time, as ``TVPPlan.at_time`` evaluates it: ṡ(0) = sd0 on the first ramp; at
+    t_f, sdf where a last ramp exists (t_f > t_c), else the end of the cruise (v) or of the first ramp
+    (sd0 + s̈_start t_f) — evaluated here in floats (``at_time`` on two points cost ~12 % of a plan)."""
+    def speed(t):  # ṡ(t) of at_time, for one t in [0, duration]
+        if t <= plan.t_a:
+            sd = plan.sd0 + plan.sdd_start * t
+        elif t <= plan.t_c:
+            sd = plan.sd_cruise
+        else:
+            sd = plan.sd_cruise + plan.sdd_end * (t - plan.t_c)
+        sd = max(sd, 0.0)
+        return plan.sdf if plan.t_f > plan.t_c and t >= plan.t_f else sd
+
+    for got, want, where in ((speed(0.0), plan.sd0, "start"), (speed(plan.duration), plan.sdf, "end")):
         if abs(got - want) > 1e-10 * max(1.0, abs(want)):
             raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
 

@@ -93,17 +93,23 @@ def speed_handover(seg_from: Segment, seg_to: Segment) -> float:
     """
     qa, dqa, _ = seg_from.evaluate(1.0)
     qb, dqb, _ = seg_to.evaluate(0.0)
-    gap = float(np.abs(qa - qb).max())
+    return speed_handover_at(qa, dqa, qb, dqb)
+
+
+def speed_handover_at(q_from, dq_from, q_to, dq_to) -> float:
+    """:func:`speed_handover` from the end point and tangent (q, f') of ``seg_from`` at 1 and of ``seg_to``
+    at 0 already evaluated (pitom.motion keeps them per piece: no evaluation here)."""
+    gap = float(np.abs(q_from - q_to).max())
     if gap > _JOINT_TOL:
         raise PathError(f"speed_handover: the segments do not meet (|q_end − q_start| = {gap:.3e} rad)")
-    ua, ub = _unit(dqa, "speed_handover (end of seg_from)"), _unit(dqb, "speed_handover (start of seg_to)")
+    ua, ub = _unit(dq_from, "speed_handover (end of seg_from)"), _unit(dq_to, "speed_handover (start of seg_to)")
     mis = float(np.linalg.norm(ua - ub))
     if mis > _DIR_TOL:
         raise PathError(
             f"speed_handover: tangent directions differ by {mis:.3e} (5.30 violated); q̇ cannot be continuous "
             "at any speed — blend the segments or stop at the junction"
         )
-    return float(np.linalg.norm(dqa) / np.linalg.norm(dqb))
+    return float(np.linalg.norm(dq_from) / np.linalg.norm(dq_to))
 
 
 def _cross(a, b):
