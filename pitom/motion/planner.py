@@ -55,6 +55,9 @@ from .trajectory import MotionEvent, MotionSegment, Trajectory
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
 _START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
+_REPLAN_BUDGET = 12  # plans an online arrival may spend on blend attempts before the fine point (≈ 1.7 ms at
+# 0.139 ms a plan: inside a 2 ms cycle); a zone is tried again only if its 3 plans fit
+_BRAKE_CRAWL_TRIES = 1  # … where it brakes to the blend entry and the plan lowered its start by a crawl only
 #: (boundary-speed factor, KLC knots) tried in turn for a request the planner refuses (PlanningError)
 _RETRIES = ((1.0, 5), (1.0, 9), (0.9, 9), (0.7, 9), (0.5, 9), (0.3, 9), (0.1, 9), (0.0, 9))
 _JUNCTION_FLOOR = 1e-2  # a junction lowered below this fraction of its first request becomes a fine point
@@ -470,12 +473,18 @@ class MotionPlanner:
                     # brakes (end ≤ present speed) and the plan lowered the present speed for real (not a
                     # crawl), a lower end speed only asks for more braking over the same distance: give up at
                     # once (the caller shrinks the zone: more distance to brake in).
-                    if n == 1 or start_tries >= _START_TRIES or v[0] == 0.0:
+                    # A crawl (λ ≈ 1 again) while braking gets at most _BRAKE_CRAWL_TRIES lower end speeds (on
+                    # benchmark 1 none above rest was kept); an entry speed below _JUNCTION_FLOOR of its first
+                    # request would stop the robot at the blend entry: not a blend (the caller shrinks the zone).
+                    braking = req[1] <= sd_start
+                    if n == 1 or start_tries >= (_BRAKE_CRAWL_TRIES if braking else _START_TRIES) or v[0] == 0.0:
                         return False
-                    if req[1] <= sd_start and plan.sd0 < sd_start * (1.0 - _CRAWL):
+                    if braking and plan.sd0 < sd_start * (1.0 - _CRAWL):
                         return False
                     start_tries += 1
-                    v[0] = min(v[0], plan.sdf) * max(0.0, 1.0 - _BACKOFF * 4.0 ** start_tries)
+                    v[0] = min(v[0], plan.sdf) * (1.0 - min(_BACKOFF_MAX, _BACKOFF * 4.0 ** start_tries))
+                    if v[0] < _JUNCTION_FLOOR * first[0]:
+                        return False
                     req = request(0)
                     plan = self._plan(pieces[0], *req)
                     pieces[0].plan, done[0] = plan, req
@@ -714,7 +723,12 @@ class MotionPlanner:
             self.events.append(MotionEvent("zone_shrunk", prev.index, t, {
                 "requested": zone, "used": rep.radius_used, "reason": f"larger than half of {rep.limited_by}"}))
         rho = rep.radius_used
+        plans0 = self.plans_made
         for attempt in range(4):
+            if attempt and self.plans_made - plans0 + 3 > _REPLAN_BUDGET:  # another zone: 3 plans at least
+                reason = (f"the online replan budget of {_REPLAN_BUDGET} plans is spent ({self.plans_made - plans0} "
+                          f"plans; the last attempt: {reason})")
+                break
             if attempt:
                 rho *= 0.5
                 try:
@@ -735,7 +749,7 @@ class MotionPlanner:
                     prev.zone_used = rho
                     return True
                 reason = "the current segment cannot be replanned to the blend at its present speed"
-            if attempt < 3:
+            if attempt < 3 and self.plans_made - plans0 + 3 <= _REPLAN_BUDGET:
                 self.events.append(MotionEvent("zone_shrunk", prev.index, t,
                                                {"requested": rho, "used": rho * 0.5, "reason": reason}))
         self.events.append(MotionEvent("fine_point_fallback", prev.index, t, {"reason": reason}))

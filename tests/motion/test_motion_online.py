@@ -227,3 +227,32 @@ def test_seeded_programs_with_a_failing_dense_check_stop_in_the_executor(chunk):
         stops += any(e.kind == "stop" for e in traj.events)
         runs += 1
     assert runs == 6 and stops >= 1
+
+
+def test_an_arrival_stops_trying_zones_when_its_replan_budget_is_spent(monkeypatch):
+    """Each zone tried for an arrival costs at least 3 plans; when the next one would exceed the budget the
+    arrival falls back to the fine point at once (reported, naming the budget) instead of trying on. The
+    current segment is made unable to keep its present speed (every fixed-start chain refused after its
+    plans), the budget lowered to 6 plans: two zones are tried, then the fine point."""
+    import pitom.motion.planner as mp
+
+    real = mp.MotionPlanner.solve_chain
+
+    def refuse_fixed_start(self, pieces, sd_start=0.0, fixed_start=False, **kw):
+        ok = real(self, pieces, sd_start, fixed_start, **kw)
+        return ok and not fixed_start
+
+    monkeypatch.setattr(mp.MotionPlanner, "solve_chain", refuse_fixed_start)
+    monkeypatch.setattr(mp, "_REPLAN_BUDGET", 6)
+    r, q0, moves = thesis_jll(0.5)
+    tr = plan_motion(r, q0, moves[:2], arrivals=[0.0, 0.05])
+    replan = [e for e in tr.events if e.kind == "replan"][1]
+    fallback = [e for e in tr.events if e.kind == "fine_point_fallback"]
+    shrunk = [e for e in tr.events if e.kind == "zone_shrunk" and "present speed" in e.detail["reason"]]
+    assert len(fallback) == 1 and "budget of 6 plans is spent" in fallback[0].detail["reason"]
+    assert len(shrunk) == 1  # the requested zone and one halving were tried
+    assert not replan.detail["blended"] and replan.detail["plans"] <= 6 + 1  # + the next move from rest
+    assert "blend" not in [s.kind for s in tr.segments]
+    dq, dqd = switch_jumps(tr)
+    assert dq <= 1e-9 and dqd <= 1e-9
+    assert np.allclose(tr.at_time(tr.segments[0].t_end)[0], tr.waypoints[0], atol=1e-9)
