@@ -64,7 +64,8 @@ _JUNCTION_FLOOR = 1e-2  # a junction lowered below this fraction of its first re
 _RAISE_STEPS = 5  # bisection steps of the look-ahead's junction raise (the gap to the first request / 32)
 _BACKOFF = 2e-3  # a junction crawling again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, … (≤ _BACKOFF_MAX)
 _BACKOFF_MAX = 0.5  # the largest back-off of a crawl (never to 0: the floor and _MAX_ROUNDS end a chain that does not settle)
-_CRAWL = 1e-2  # a lowering by less than this fraction of the junction's speed is a crawl (the λ ≈ 1 − 1e-4 of (5.25))
+_ASYM = 2.0  # a piece whose boundary requests differ by more than this factor brakes or accelerates (solve_chain)
+_CRAWL = 5e-2  # a lowering by less than this fraction of the junction's speed is a crawl (λ ≈ 1 of (5.25), again)
 _EMPTY_JOINT = 1e-9  # [rad] a MoveJ whose target is this close to the previous one on every joint is empty
 # (below it the planner cannot bound s̈, (5.8)); MoveL/MoveC: the path stage's floor, sigma < 1e-9
 _SD_FLOOR = 1e-6  # [1/s] the slowest path speed a piece may be programmed to (a MotionError below it)
@@ -411,7 +412,9 @@ class MotionPlanner:
         is replanned), except at a repeated crawl (a lowering by less than ``_CRAWL``: a free-boundary
         tuning (5.25) keeps its switching point at the torque limit and lowers by a factor λ ≈ 1 again
         at every lower request), which is backed off below it, geometrically more at each crawl of the
-        junction (at most ``_BACKOFF_MAX``) — which marks the neighbour. Returns
+        junction (at most ``_BACKOFF_MAX``) — which marks the neighbour. In look-ahead (``refine``) a
+        piece that brakes or accelerates (ends requested ``_ASYM`` apart) and had both ends scaled
+        lowers its larger end only. Returns
         False if ``fixed_start`` and the first piece cannot keep sd_start."""
         n = len(pieces)
         h = [speed_handover_at(a.q1, a.dq1, b.q0, b.dq0) for a, b in zip(pieces[:-1], pieces[1:])]  # (5.32)
@@ -490,13 +493,23 @@ class MotionPlanner:
                     pieces[0].plan, done[0] = plan, req
                 low0 = j > 0 and plan.sd0 < req[0] * (1.0 - _REL)
                 low1 = j < n - 1 and plan.sdf < req[1] * (1.0 - _REL)
+                keep = None
+                if refine and low0 and low1 and min(req) > 0.0 and max(req) > _ASYM * min(req):
+                    # (5.25) scaled both ends of a piece that brakes (or accelerates) by a factor: the larger end
+                    # is what it cannot meet (too little distance to brake or accelerate); lowering the smaller
+                    # end too only asks for more of it and makes the chain spiral down both junctions (two
+                    # blends meeting at a slow point, planar2 seed 1168). Lower the larger end only and keep
+                    # the smaller one, which the neighbour has met; this piece is planned again with it. Look-ahead
+                    # only (``refine``): it costs a plan of the piece each time, which online arrivals do not spend.
+                    keep = 1 if req[0] > req[1] else 0
+                    low0, low1 = low0 and keep != 0, low1 and keep != 1
                 if low0:
                     lower(j - 1, plan.sd0 / h[j - 1])
                 if low1:
                     lower(j, plan.sdf)
                 # the plan holds for the speeds it achieved: where a junction took them unchanged (its first
                 # lowering) it is not replanned for it — only the neighbour is (fixed boundary)
-                done[j] = (plan.sd0 if low0 else req[0], plan.sdf if low1 else req[1])
+                done[j] = None if keep is not None else (plan.sd0 if low0 else req[0], plan.sdf if low1 else req[1])
         if not all(settled(j) for j in range(n)):  # the last sweep still moved: stop at every junction
             for j in range(n - 1):
                 if v[j] > 0.0:

@@ -104,3 +104,17 @@ def test_random_programs(chunk):
 def test_random_programs_many():
     planned, refused = run_programs(range(100_000, 110_000))
     assert planned >= 5000
+
+
+def test_two_blends_meeting_at_a_slow_junction_settle_without_a_stop():
+    """Seed 1168 (planar2, look-ahead): two transitions meet at a junction far slower than their other ends
+    (one brakes into it, the other accelerates out). The free-boundary answers (5.25) scale both ends of
+    each, so lowering both junctions every time spiralled them down together (to the floor with a growing
+    back-off, or 24 rounds at ~1 % a round without it: a stop either way). The chain lowers the larger end
+    of such a piece only and settles: no corner of the program stops, and the contracts hold."""
+    r, q0, moves, arrivals = random_program(np.random.default_rng(1168))
+    assert arrivals is None
+    tr = plan_motion(r, q0, moves, arrivals)
+    stops = [e for e in tr.events if e.kind == "fine_point_fallback"]
+    assert not stops, [e.detail["reason"] for e in stops]
+    check_contracts(r, q0, moves, tr)
