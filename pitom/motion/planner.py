@@ -903,10 +903,11 @@ class MotionPlanner:
 
 def _klc(dq, qd):
     """ṡ_max = min_i qd_i/|f'_i| (5.7) at one point (inf where f' = 0)."""
-    a = np.abs(dq)
-    with np.errstate(divide="ignore"):
-        r = np.where(a > 0, qd / np.where(a > 0, a, 1.0), np.inf)
-    return float(r.min())
+    best = math.inf
+    for q, d in zip(qd.tolist(), dq.tolist()):  # floats: a tenth of the numpy form's cost on 6 joints
+        if d != 0.0:
+            best = min(best, q / abs(d))
+    return best
 
 
 def _check_boundaries(plan):

@@ -35,6 +35,8 @@ import dataclasses
 import enum
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 from scipy.optimize import brentq
 
@@ -78,8 +80,14 @@ class BlendReport:
     sd_factor_out: float
 
 
+def _norm(v) -> float:
+    """‖v‖ of a 1-D vector: what np.linalg.norm computes for it (sqrt(v·v)), without its dispatch (≈ 2 µs a
+    call, a dozen calls per transition)."""
+    return math.sqrt(float(v @ v))
+
+
 def _unit(v, what):
-    n = float(np.linalg.norm(v))
+    n = float(_norm(v))
     if n < 1e-12:
         raise PathError(f"{what}: the tangent f' is zero, its direction (5.30) is undefined; move the control points")
     return v / n
@@ -103,13 +111,13 @@ def speed_handover_at(q_from, dq_from, q_to, dq_to) -> float:
     if gap > _JOINT_TOL:
         raise PathError(f"speed_handover: the segments do not meet (|q_end − q_start| = {gap:.3e} rad)")
     ua, ub = _unit(dq_from, "speed_handover (end of seg_from)"), _unit(dq_to, "speed_handover (start of seg_to)")
-    mis = float(np.linalg.norm(ua - ub))
+    mis = float(_norm(ua - ub))
     if mis > _DIR_TOL:
         raise PathError(
             f"speed_handover: tangent directions differ by {mis:.3e} (5.30 violated); q̇ cannot be continuous "
             "at any speed — blend the segments or stop at the junction"
         )
-    return float(np.linalg.norm(dq_from) / np.linalg.norm(dq_to))
+    return float(_norm(dq_from) / _norm(dq_to))
 
 
 def _cross(a, b):
@@ -149,7 +157,7 @@ def _cut(fn, w, rho, from_end: bool):
         a, b = grid[k - 1], grid[k]
     if d[k] == 0.0:
         return float(grid[k])
-    f = lambda s: float(np.linalg.norm(fn(np.array([s]))[0] - w) - rho)
+    f = lambda s: float(_norm(fn(np.array([s]))[0] - w) - rho)
     return float(brentq(f, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200))
 
 
@@ -214,8 +222,8 @@ def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=Non
     wb = fb(0.0)[0]
     if np.abs(w - wb).max() > 1e-9:
         raise PathError(f"blend: the segments' waypoints differ by {np.abs(w - wb).max():.3e} {units}")
-    chord_a = float(np.linalg.norm(fa(0.0)[0] - w))
-    chord_b = float(np.linalg.norm(fb(1.0)[0] - w))
+    chord_a = float(_norm(fa(0.0)[0] - w))
+    chord_b = float(_norm(fb(1.0)[0] - w))
     rho, limited_by = rho_req, ""
     if rho > 0.5 * chord_a:
         rho, limited_by = 0.5 * chord_a, f"seg_a (chord {chord_a:.6g} {units})"
@@ -242,8 +250,8 @@ def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=Non
         trans, kind = _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, qa)
     else:
         ua, ub = _unit(dqa, "blend (seg_a at the cut)"), _unit(dqb, "blend (seg_b at the cut)")
-        ctrl = np.array([qa, qa + (2.0 / 3.0) * np.linalg.norm(qw - qa) * ua,
-                         qb - (2.0 / 3.0) * np.linalg.norm(qb - qw) * ub, qb])
+        ctrl = np.array([qa, qa + (2.0 / 3.0) * _norm(qw - qa) * ua,
+                         qb - (2.0 / 3.0) * _norm(qb - qw) * ub, qb])
         # the joint range: of robot= / the Cartesian segment's robot, else of the joint segments' own
         limit_robot = robot if robot is not None else (seg_a.robot if seg_a.robot is not None else seg_b.robot)
         check_joint_range(ctrl, limit_robot, "blend: the joint-space transition",
@@ -254,8 +262,8 @@ def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=Non
     report = BlendReport(
         radius_requested=rho_req, radius_used=rho, reduced=rho < rho_req, limited_by=limited_by, units=units,
         s_cut_a=s_a, s_cut_b=s_b, kind=kind,
-        sd_factor_in=float(np.linalg.norm(dqa) / np.linalg.norm(dc0)),
-        sd_factor_out=float(np.linalg.norm(dc1) / np.linalg.norm(dqb)),
+        sd_factor_in=float(_norm(dqa) / _norm(dc0)),
+        sd_factor_out=float(_norm(dc1) / _norm(dqb)),
     )
     return trans, report
 
@@ -286,24 +294,24 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
         raise PathError("blend: a pure reorientation segment has no TCP path to blend along; stop at the waypoint")
     P0, da = _pos_point(seg_a._pos, float(s_a))
     P3, db = _pos_point(seg_b._pos, float(s_b))
-    ta, tb = da / np.linalg.norm(da), db / np.linalg.norm(db)  # the unit TCP directions (tangent())
+    ta, tb = da / _norm(da), db / _norm(db)  # the unit TCP directions (tangent())
     if isinstance(seg_a, CartesianLine) and isinstance(seg_b, CartesianLine):
         # turning angle δ = atan2(|t_a × t_b|, t_a·t_b): full precision at any δ (arccos(t_a·t_b) has an
         # error of ~1e-8 rad near 0 and π, which bends the arc's end tangent off t_b by as much)
         n = _cross(ta, tb)
-        delta = float(np.arctan2(np.linalg.norm(n), ta @ tb))
+        delta = float(np.arctan2(_norm(n), ta @ tb))
         if delta > np.pi - 1e-6:
             raise PathError("blend: the path reverses direction at the waypoint (turn of 180°); stop there instead")
         if delta < 1e-9:
             pos = LineCurve(P0, P3)
         else:
-            n /= np.linalg.norm(n)
+            n /= _norm(n)
             m = _cross(n, ta)
             rc = rho / np.tan(delta / 2.0)
             c = P0 + rc * m
             pos = ArcCurve(c, -m, ta, rc, delta, start=P0)
             end = pos.eval1(1.0)[0]
-            if np.linalg.norm(end - P3) > 1e-9 * max(1.0, rho):
+            if _norm(end - P3) > 1e-9 * max(1.0, rho):
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
         kind = TransitionKind.ARC
     else:
@@ -313,7 +321,7 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
     r_a, r_b = _slerp_parts(seg_a), _slerp_parts(seg_b)
     o_a = seg_a._orient
     R_w = o_a.eval1(1.0)[0] if hasattr(o_a, "eval1") else o_a.eval(np.array([1.0]))[0][0]
-    if max(np.linalg.norm(r_a), np.linalg.norm(r_b)) < 1e-12:  # neither segment turns (to rounding)
+    if max(_norm(r_a), _norm(r_b)) < 1e-12:  # neither segment turns (to rounding)
         orient = Slerp(R_w, R_w)  # Superposed with r_a = r_b = 0: R_w throughout (the compiled kernel's own law)
     else:
         orient = Superposed(R_w, r_a, r_b, s_a, A / seg_a.translation_length, s_b, A / seg_b.translation_length)
