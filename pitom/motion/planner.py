@@ -54,10 +54,12 @@ from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
 from .trajectory import MotionEvent, MotionSegment, Trajectory
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
-_START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
+_START_TRIES = 8  # end speeds tried for a replan that must keep the present speed (accelerating to the entry)
+_BRAKE_CRAWL_TRIES = 1  # … braking to the entry, where the plan lowered the start by a crawl only (< _START_CRAWL;
+# a real lowering there gives up at once)
+_START_CRAWL = 1e-3  # (the one braking replan rescued by a lower entry speed on benchmark 1 had crawled by 3e-5)
 _REPLAN_BUDGET = 12  # plans an online arrival may spend on blend attempts before the fine point (≈ 1.7 ms at
 # 0.139 ms a plan: inside a 2 ms cycle); a zone is tried again only if its 3 plans fit
-_BRAKE_CRAWL_TRIES = 1  # … where it brakes to the blend entry and the plan lowered its start by a crawl only
 #: (boundary-speed factor, KLC knots) tried in turn for a request the planner refuses (PlanningError)
 _RETRIES = ((1.0, 5), (1.0, 9), (0.9, 9), (0.7, 9), (0.5, 9), (0.3, 9), (0.1, 9), (0.0, 9))
 _JUNCTION_FLOOR = 1e-2  # a junction lowered below this fraction of its first request becomes a fine point
@@ -482,7 +484,7 @@ class MotionPlanner:
                     braking = req[1] <= sd_start
                     if n == 1 or start_tries >= (_BRAKE_CRAWL_TRIES if braking else _START_TRIES) or v[0] == 0.0:
                         return False
-                    if braking and plan.sd0 < sd_start * (1.0 - _CRAWL):
+                    if braking and plan.sd0 < sd_start * (1.0 - _START_CRAWL):
                         return False
                     start_tries += 1
                     v[0] = min(v[0], plan.sdf) * (1.0 - min(_BACKOFF_MAX, _BACKOFF * 4.0 ** start_tries))
