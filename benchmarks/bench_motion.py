@@ -36,42 +36,50 @@ from pitom.planning.reference import toppra_reference  # noqa: E402
 from motion_support import cartesian_program, j5l_program, offset, thesis_jll  # noqa: E402
 
 
-def _anchor_plan(robot, line):
-    t = time.perf_counter()
+def _anchor_plan(robot, line, clock=time.perf_counter):
+    t = clock()
     plan_segment(robot, line, 0.0, 0.0)
-    return time.perf_counter() - t
+    return clock() - t
 
 
 def latency(robot, programs, line=None):
-    """(arrival latencies [s], dense-check times [s], plans per arrival, DT per arrival, latency / anchor):
-    the anchor is one plan_segment call on a Cartesian line timed right after each arrival (the
-    machine's load changes within a run; the ratio is what compares)."""
-    lat, checks, plans, dts, rel = [], [], [], [], []
+    """Per arrival while the robot moves (blended, or fallen back to a fine point while moving): dict of
+    lists — ``wall`` [s] (the replan event's planning time), ``rel`` (wall / the anchor: one plan_segment
+    on a Cartesian line timed right after the arrival, min of 3; the machine's load changes within a run),
+    ``cpu_rel`` (the same ratio in this thread's CPU time, time.thread_time around ``arrive`` and the
+    anchor: insensitive to the other processes of a shared machine), ``plans``, ``dts``, ``blended``;
+    and ``checks`` [s], the lazy dense checks after every arrival."""
+    out = {k: [] for k in ("wall", "rel", "cpu_rel", "plans", "dts", "blended", "checks")}
     for q0, moves in programs:
         planner = MotionPlanner(robot, q0)
         t = 0.0
         try:
             for k, mv in enumerate(moves):
                 n_ev = len(planner.events)
+                c0 = time.thread_time()
                 planner.arrive(mv, t)
-                if line is not None:
-                    a = min(_anchor_plan(robot, line) for _ in range(3))
-                    for e in planner.events[n_ev:]:
-                        if e.kind == "replan" and e.detail["blended"]:
-                            rel.append(e.detail["planning_time"] / a)
+                cpu = time.thread_time() - c0
+                evs = planner.events[n_ev:]
+                rep = next(e for e in evs if e.kind == "replan")
+                moving = rep.detail["blended"] or any(
+                    e.kind == "fine_point_fallback" and "after the robot stopped" not in e.detail.get("reason", "")
+                    for e in evs)
+                if moving and k > 0:
+                    out["wall"].append(rep.detail["planning_time"])
+                    out["plans"].append(rep.detail["plans"])
+                    out["dts"].append(rep.detail["dynamics_evaluations"])
+                    out["blended"].append(rep.detail["blended"])
+                    if line is not None:
+                        out["rel"].append(rep.detail["planning_time"] / min(_anchor_plan(robot, line) for _ in range(3)))
+                        out["cpu_rel"].append(cpu / min(_anchor_plan(robot, line, time.thread_time) for _ in range(3)))
                 c0 = time.perf_counter()
                 planner.check_pending()
-                checks.append(time.perf_counter() - c0)
+                out["checks"].append(time.perf_counter() - c0)
                 last = planner.pieces[-1]
                 t = last.t_start + 0.25 * (last.t_end - last.t_start)  # the next move: early on this segment
         except pitom.PitomError:
             pass
-        for e in planner.events:
-            if e.kind == "replan" and e.detail["blended"]:
-                lat.append(e.detail["planning_time"])
-                plans.append(e.detail["plans"])
-                dts.append(e.detail["dynamics_evaluations"])
-    return lat, checks, plans, dts, rel
+    return {k: np.array(v) for k, v in out.items()}
 
 
 def anchor_line(robot):
@@ -162,21 +170,29 @@ def main(argv=None):
     programs = [cartesian_program(rng, robot) for _ in range(n_prog)]
     latency(robot, programs[:2])  # warm-up (numba caches, first-use checks)
     t_plan, t_build, t_full, t_blend = anchor(robot)
-    lat, checks, plans, dts, rel = latency(robot, programs, anchor_line(robot))
-    lat = np.array(lat)
+    r = latency(robot, programs, anchor_line(robot))
+    b = r["blended"].astype(bool)
+    lat, plans, dts, rel, crel = r["wall"][b], r["plans"][b], r["dts"][b], r["rel"][b], r["cpu_rel"][b]
     print("1. Replanning latency (puma560 Cartesian programs, arrivals early on the current segment)")
     print(f"   blended arrivals: {lat.size} over {n_prog} programs of 8 MoveL")
     print(f"   latency median {1e3 * np.median(lat):.3f} ms, p99 {1e3 * np.quantile(lat, 0.99):.3f} ms, "
           f"max {1e3 * lat.max():.3f} ms")
-    print(f"   plans per arrival median {np.median(plans):.0f} (max {max(plans)}), DT median {np.median(dts):.0f}")
+    print(f"   plans per arrival median {np.median(plans):.0f} (max {plans.max()}), DT median {np.median(dts):.0f}")
     print(f"   anchor: one plan_segment on a Cartesian line {1e3 * t_plan:.3f} ms (median of 50 at the start); "
           f"latency / the anchor timed after each arrival: median {np.median(rel):.1f}, p99 {np.quantile(rel, 0.99):.1f} plans")
+    print(f"   the same ratio in CPU time (thread_time; the shared machine's load left out): median {np.median(crel):.2f}, "
+          f"p99 {np.quantile(crel, 0.99):.2f}, max {crel.max():.2f} plans")
     print(f"   scaled to the planner's recorded 0.139 ms per plan (docs/planning.md, benchmark 2, quiet machine): "
-          f"median {0.139 * np.median(rel):.2f} ms, p99 {0.139 * np.quantile(rel, 0.99):.2f} ms")
+          f"median {0.139 * np.median(rel):.2f} ms, p99 {0.139 * np.quantile(rel, 0.99):.2f} ms (wall); "
+          f"CPU: median {0.139 * np.median(crel):.2f} ms, p99 {0.139 * np.quantile(crel, 0.99):.2f} ms")
+    fa = r["cpu_rel"]
+    print(f"   every arrival while moving ({fa.size}: the blended ones and {int((~b).sum())} fallen back to a fine point), "
+          f"CPU ratio: median {np.median(fa):.2f}, p99 {np.quantile(fa, 0.99):.2f}, max {fa.max():.2f}; "
+          f"plans max {r['plans'].max()}")
     print(f"   CartesianLine build: lazy (9 knots) {1e3 * t_build:.3f} ms = {t_build / t_plan:.1f} plans, "
           f"full (201 points) {1e3 * t_full:.3f} ms = {t_full / t_plan:.1f} plans; "
           f"L-L transition (blend_transition, lazy) {1e3 * t_blend:.3f} ms = {t_blend / t_plan:.1f} plans")
-    print(f"   lazy dense checks after an arrival: median {1e3 * np.median(checks):.3f} ms")
+    print(f"   lazy dense checks after an arrival: median {1e3 * np.median(r['checks']):.3f} ms")
 
     print("2. Cycle time / TOPP-RA on the concatenated blended path (joint limits only)")
     r, q0, moves = thesis_jll(5.0)
