@@ -58,8 +58,9 @@ _START_TRIES = 8  # end speeds tried for a replan that must keep the present spe
 _BRAKE_CRAWL_TRIES = 1  # … braking to the entry, where the plan lowered the start by a crawl only (< _START_CRAWL;
 # a real lowering there gives up at once)
 _START_CRAWL = 1e-3  # (the one braking replan rescued by a lower entry speed on benchmark 1 had crawled by 3e-5)
-_REPLAN_BUDGET = 12  # plans an online arrival may spend on blend attempts before the fine point (≈ 1.7 ms at
-# 0.139 ms a plan: inside a 2 ms cycle); a zone is tried again only if its 3 plans fit
+_REPLAN_BUDGET = 9  # plans an online arrival may spend on blend attempts before the fine point (≈ 1.3 ms at
+# 0.139 ms a plan: inside a 2 ms cycle); a zone is tried again only if its 3 plans fit. (12 gave the same
+# outcomes on benchmark 1 and the 200 CI programs, the worst fallback at 13 plans instead of 9.)
 #: (boundary-speed factor, KLC knots) tried in turn for a request the planner refuses (PlanningError)
 _RETRIES = ((1.0, 5), (1.0, 9), (0.9, 9), (0.7, 9), (0.5, 9), (0.3, 9), (0.1, 9), (0.0, 9))
 _JUNCTION_FLOOR = 1e-2  # a junction lowered below this fraction of its first request becomes a fine point
