@@ -14,7 +14,8 @@ Speeds. Every piece gets a TVP from :func:`pitom.planning.plan_segment`. Consecu
 over with (5.32): ṡ_{j+1}(0) = h_j ṡ_j(1), h_j = ‖f'_j(1)‖/‖f'_{j+1}(0)‖, so q̇ is continuous.
 The junction speeds start at the largest value both sides admit (their KLC ends and speed caps) and
 are lowered wherever a plan lowers a boundary (free boundary) until every plan meets its
-neighbours' (fixed boundary); the first sweep plans the transitions first. A junction lowered below
+neighbours' (fixed boundary): to the plan's value, backed off only where it crawls (λ ≈ 1 of (5.25)
+again); the first sweep plans the transitions first. A junction lowered below
 ``_JUNCTION_FLOOR`` of its first request, or one that does not settle in ``_MAX_ROUNDS`` rounds, is a
 stop ("fine_point_fallback"). With every move known (look-ahead) each settled junction is then raised
 towards its first request by bisection where both neighbours still meet it exactly.
@@ -30,7 +31,8 @@ its blend exit to rest, the transition with the (5.32) boundaries, and P (from t
 (s, ṡ) when it is active, else from its fixed start speed) to the handover speed at the blend entry;
 the robot switches to the transition at the entry. Fallbacks, in this order: (1) the requested zone
 (after the half-chord rule); (2) the zone halved, up to 3 times, when the robot is already past the
-entry or P cannot keep its present speed ("zone_shrunk"); (3) a fine point at L: P is kept as
+entry or P cannot keep its present speed ("zone_shrunk"), while another zone's plans fit the arrival's
+budget (``_REPLAN_BUDGET``); (3) a fine point at L: P is kept as
 planned, the new move starts from rest at L ("fine_point_fallback"). A move arriving after the
 robot stopped at L starts from rest at the arrival (reported as a fine point fallback when L had a
 zone). No arrival drops a move; q and q̇ never jump. (Only the Executor's own stop before a path
