@@ -256,3 +256,67 @@ def test_an_arrival_stops_trying_zones_when_its_replan_budget_is_spent(monkeypat
     dq, dqd = switch_jumps(tr)
     assert dq <= 1e-9 and dqd <= 1e-9
     assert np.allclose(tr.at_time(tr.segments[0].t_end)[0], tr.waypoints[0], atol=1e-9)
+
+
+class _Answer:
+    """A stand-in for a plan: only the boundary speeds the junction chain reads."""
+
+    def __init__(self, sd0, sdf):
+        self.sd0, self.sdf, self.dynamics_evaluations, self.duration = sd0, sdf, 0, 1.0
+
+
+def _online_chain(monkeypatch, answer_p):
+    """The three pieces of an online arrival on the thesis' J–L–L (P: the rest of the first line from
+    s = 0.2, C: the L–L transition, N: the second line), with the planner replaced by ``answer_p`` for P
+    (a function (sd0, sdf) -> (sd0, sdf)) and by "kept" for C and N; returns (chain result, the requests
+    P was planned with, sd_start)."""
+    import pitom.motion.planner as mp
+
+    r, q0, moves = thesis_jll(0.5)
+    pl = mp.MotionPlanner(r, q0)
+    for mv in moves[:3]:
+        pl.moves.append(pl.resolve(mv))
+    a, b = pl.moves[1], pl.moves[2]
+    trans, rep = pl._blend(a, b, 0.02)
+    P, C, N = pl._new_piece(a, 0.2, rep.s_cut_a), pl._transition_piece(trans, a, b), pl._new_piece(b, rep.s_cut_b, 1.0)
+    asked = []
+
+    def fake(self, p, sd0, sdf):
+        if p is P:
+            asked.append((sd0, sdf))
+            return _Answer(*answer_p(sd0, sdf))
+        return _Answer(sd0, sdf)
+
+    monkeypatch.setattr(mp.MotionPlanner, "_plan", fake)
+    h = mp.speed_handover_at(P.q1, P.dq1, C.q0, C.dq0)
+    v0 = min(P.sd_cap, P.klc1, C.sd_cap / h, C.klc0 / h)  # the chain's first request at the blend entry
+    return pl, [P, C, N], asked, v0
+
+
+def test_a_braking_replan_that_cannot_keep_its_present_speed_gives_up_without_a_ladder(monkeypatch):
+    """P brakes to the blend entry (its present speed above the entry request) and the plan lowers the
+    present speed for real: a lower entry speed only asks for more braking, so the chain gives up after
+    that one plan (the caller shrinks the zone) instead of lowering the entry speed again and again."""
+    pl, pieces, asked, v0 = _online_chain(monkeypatch, lambda a, b: (0.9 * a, 0.9 * b))
+    assert not pl.solve_chain(pieces, 2.0 * v0, fixed_start=True)
+    assert len(asked) == 1 and asked[0][1] < asked[0][0]
+
+
+def test_a_braking_crawl_gets_one_lower_entry_speed(monkeypatch):
+    """The same, but the plan lowers the present speed by a crawl (λ = 1 − 1e-5, the free-boundary
+    tuning's tiny lowering): one lower entry speed is tried, then the chain gives up."""
+    pl, pieces, asked, v0 = _online_chain(monkeypatch, lambda a, b: ((1 - 1e-5) * a, (1 - 1e-5) * b))
+    assert not pl.solve_chain(pieces, 2.0 * v0, fixed_start=True)
+    assert len(asked) == 2 and asked[1][1] < asked[0][1]
+
+
+def test_an_accelerating_replan_lowers_its_entry_speed_until_it_keeps_the_present_speed(monkeypatch):
+    """P accelerates to the blend entry and cannot reach it: lowering the entry speed is what helps, so the
+    chain lowers it (to the plan's, backed off) until P keeps its present speed, and the chain is planned."""
+    def answer(a, b):  # P keeps its start when the end is at most 1.2 × the start
+        return (a, b) if b <= 1.2 * a * (1 + 1e-12) else (0.95 * a, 0.95 * 1.2 * a)
+
+    pl, pieces, asked, v0 = _online_chain(monkeypatch, answer)
+    assert pl.solve_chain(pieces, 0.5 * v0, fixed_start=True)
+    assert len(asked) >= 2 and asked[0][1] > asked[0][0]  # it accelerates to the entry
+    assert pieces[0].plan.sd0 == 0.5 * v0 and pieces[0].plan.sdf <= 1.2 * 0.5 * v0 * (1 + 1e-12)
