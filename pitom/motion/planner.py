@@ -14,7 +14,8 @@ Speeds. Every piece gets a TVP from :func:`pitom.planning.plan_segment`. Consecu
 over with (5.32): ṡ_{j+1}(0) = h_j ṡ_j(1), h_j = ‖f'_j(1)‖/‖f'_{j+1}(0)‖, so q̇ is continuous.
 The junction speeds start at the largest value both sides admit (their KLC ends and speed caps) and
 are lowered wherever a plan lowers a boundary (free boundary) until every plan meets its
-neighbours' (fixed boundary); the first sweep plans the transitions first. A junction lowered below
+neighbours' (fixed boundary): to the plan's value, backed off only where it crawls (λ ≈ 1 of (5.25)
+again); the first sweep plans the transitions first. A junction lowered below
 ``_JUNCTION_FLOOR`` of its first request, or one that does not settle in ``_MAX_ROUNDS`` rounds, is a
 stop ("fine_point_fallback"). With every move known (look-ahead) each settled junction is then raised
 towards its first request by bisection where both neighbours still meet it exactly.
@@ -30,7 +31,8 @@ its blend exit to rest, the transition with the (5.32) boundaries, and P (from t
 (s, ṡ) when it is active, else from its fixed start speed) to the handover speed at the blend entry;
 the robot switches to the transition at the entry. Fallbacks, in this order: (1) the requested zone
 (after the half-chord rule); (2) the zone halved, up to 3 times, when the robot is already past the
-entry or P cannot keep its present speed ("zone_shrunk"); (3) a fine point at L: P is kept as
+entry or P cannot keep its present speed ("zone_shrunk"), while another zone's plans fit the arrival's
+budget (``_REPLAN_BUDGET``); (3) a fine point at L: P is kept as
 planned, the new move starts from rest at L ("fine_point_fallback"). A move arriving after the
 robot stopped at L starts from rest at the arrival (reported as a fine point fallback when L had a
 zone). No arrival drops a move; q and q̇ never jump. (Only the Executor's own stop before a path
@@ -47,18 +49,28 @@ import numpy as np
 
 from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLengthPathError
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
+from ..path.blend import speed_handover_at
 from ..planning import plan_segment
 from ..robot.ik import ik, solver_for
 from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
 from .trajectory import MotionEvent, MotionSegment, Trajectory
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
-_START_TRIES = 8  # end speeds tried for a replan that must keep the present speed
+_START_TRIES = 8  # end speeds tried for a replan that must keep the present speed (accelerating to the entry)
+_BRAKE_CRAWL_TRIES = 1  # … braking to the entry, where the plan lowered the start by a crawl only (< _START_CRAWL;
+# a real lowering there gives up at once)
+_START_CRAWL = 1e-3  # (the one braking replan rescued by a lower entry speed on benchmark 1 had crawled by 3e-5)
+_REPLAN_BUDGET = 9  # plans an online arrival may spend on blend attempts before the fine point (≈ 1.3 ms at
+# 0.139 ms a plan: inside a 2 ms cycle); a zone is tried again only if its 3 plans fit. (12 gave the same
+# outcomes on benchmark 1 and the 200 CI programs, the worst fallback at 13 plans instead of 9.)
 #: (boundary-speed factor, KLC knots) tried in turn for a request the planner refuses (PlanningError)
 _RETRIES = ((1.0, 5), (1.0, 9), (0.9, 9), (0.7, 9), (0.5, 9), (0.3, 9), (0.1, 9), (0.0, 9))
 _JUNCTION_FLOOR = 1e-2  # a junction lowered below this fraction of its first request becomes a fine point
 _RAISE_STEPS = 5  # bisection steps of the look-ahead's junction raise (the gap to the first request / 32)
-_BACKOFF = 2e-3  # a junction lowered again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, …
+_BACKOFF = 2e-3  # a junction crawling again goes 2e-3 below the plan's value, then 8e-3, 3.2e-2, … (≤ _BACKOFF_MAX)
+_BACKOFF_MAX = 0.5  # the largest back-off of a crawl (never to 0: the floor and _MAX_ROUNDS end a chain that does not settle)
+_ASYM = 2.0  # a piece whose boundary requests differ by more than this factor brakes or accelerates (solve_chain)
+_CRAWL = 5e-2  # a lowering by less than this fraction of the junction's speed is a crawl (λ ≈ 1 of (5.25), again)
 _EMPTY_JOINT = 1e-9  # [rad] a MoveJ whose target is this close to the previous one on every joint is empty
 # (below it the planner cannot bound s̈, (5.8)); MoveL/MoveC: the path stage's floor, sigma < 1e-9
 _SD_FLOOR = 1e-6  # [1/s] the slowest path speed a piece may be programmed to (a MotionError below it)
@@ -115,7 +127,8 @@ class _Piece:
     """A piece of the program being planned (mutable while planning; frozen into a MotionSegment)."""
 
     __slots__ = ("kind", "raw", "s0", "s1", "path", "move_index", "fraction", "tcp_speed", "sd_cap",
-                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "dq0", "dq1", "fixed_sd0")
+                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "q0", "q1", "dq0", "dq1",
+                 "fixed_sd0")
 
     def __init__(self, kind, path, move_index, *, raw=None, s0=0.0, s1=1.0, fraction=1.0, tcp_speed=None):
         self.kind, self.path, self.move_index = kind, path, move_index
@@ -227,23 +240,17 @@ class MotionPlanner:
         if isinstance(move, Wait):
             return _Move(index, move, q_from, q_from, None)
         target = move.target
-        try:
-            if target.shape == (robot.dof,):
-                q_to = np.array(target)
-                X_to = robot.fk(q_to)
-            else:
-                X_to = self._pose(target, label)
-                q_to = ik(robot, X_to, q_from)
-        except MotionError:
-            raise
-        except PitomError as exc:
-            raise MotionError(f"{label}: the target is unreachable: {exc}") from exc
-        lo, hi = robot.limits.q_min, robot.limits.q_max
-        out = np.flatnonzero((q_to < lo - 1e-12) | (q_to > hi + 1e-12))
-        if out.size:
-            j = int(out[0])
-            raise MotionError(f"{label}: the target has joint {j + 1} = {q_to[j]:.6g} rad outside its range "
-                              f"[{lo[j]:.6g}, {hi[j]:.6g}]")
+        joint_target = target.shape == (robot.dof,)
+        if joint_target:
+            q_to = np.array(target)
+            X_to = robot.fk(q_to)
+            self._check_target_range(q_to, label)
+        else:
+            X_to = self._pose(target, label)
+            # MoveL/MoveC: the target's IK is the Cartesian path's own end (its construction solves the IK on
+            # the kept branch at its checked knots, s = 1 among them); the nearest-branch IK of the target is
+            # solved only to name the reason when the path cannot be built (0.4 plans less per arrival)
+            q_to = self._target_ik(X_to, q_from, label) if isinstance(move, MoveJ) else None
         X_from = robot.fk(q_from)
         try:
             if isinstance(move, MoveJ):
@@ -255,16 +262,39 @@ class MotionPlanner:
             else:
                 raw = CartesianArc(robot, X_from, move.via, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
         except ZeroLengthPathError:  # below the Cartesian floor (sigma < 1e-9): an empty move
+            if q_to is None:
+                q_to = self._target_ik(X_to, q_from, label)
             return _empty(index, move, q_from, q_to, X_from, X_to)
         except PitomError as exc:
+            if q_to is None:  # the target itself first: unreachable, or outside the joint range
+                self._target_ik(X_to, q_from, label)
             raise MotionError(f"{label}: the path to the target cannot be followed: {exc}") from exc
         q_end = raw.q_end
+        if q_to is None:
+            self._check_target_range(q_end, label)
         if target.shape == (robot.dof,) and np.abs(q_end - q_to).max() > 1e-6:
             raise MotionError(f"{label}: the Cartesian path ends on another IK branch than the joint target "
                               f"(|Δq| = {np.abs(q_end - q_to).max():.3g} rad); give the target as a pose or use MoveJ")
         if isinstance(raw, CartesianSegment) and not raw.dense_checked:
             self.pending.append((raw, index))
         return _Move(index, move, q_from, q_end, raw)
+
+    def _target_ik(self, X_to, q_from, label):
+        """The target's joint vector: the IK branch nearest q_from, within the joint range (MotionError)."""
+        try:
+            q_to = ik(self.robot, X_to, q_from)
+        except PitomError as exc:
+            raise MotionError(f"{label}: the target is unreachable: {exc}") from exc
+        self._check_target_range(q_to, label)
+        return q_to
+
+    def _check_target_range(self, q_to, label):
+        lo, hi = self.robot.limits.q_min, self.robot.limits.q_max
+        out = np.flatnonzero((q_to < lo - 1e-12) | (q_to > hi + 1e-12))
+        if out.size:
+            j = int(out[0])
+            raise MotionError(f"{label}: the target has joint {j + 1} = {q_to[j]:.6g} rad outside its range "
+                              f"[{lo[j]:.6g}, {hi[j]:.6g}]")
 
     def _chord(self, seg):
         """TCP distance between the end points of a segment [m] (a Cartesian segment's from its pose law)."""
@@ -300,8 +330,8 @@ class MotionPlanner:
     def _prepare(self, p: _Piece):
         """The piece's end tangents, the KLC at its ends (with its fraction) and its ṡ cap."""
         path = p.path
-        _, p.dq0, _ = path.evaluate(0.0)
-        _, p.dq1, _ = path.evaluate(1.0)
+        p.q0, p.dq0, _ = path.evaluate(0.0)
+        p.q1, p.dq1, _ = path.evaluate(1.0)
         qd = p.fraction * np.asarray(self.robot.limits.qd_max, dtype=float)
         p.klc0, p.klc1 = _klc(p.dq0, qd), _klc(p.dq1, qd)
         p.sd_cap = math.inf
@@ -383,19 +413,22 @@ class MotionPlanner:
 
         Backward sweeps (the thesis' order: the next segment, the transition, then the current one):
         each piece is planned when its requested boundaries changed; a plan that lowers a boundary
-        lowers that junction — to the plan's value the first time (the plan then holds for it and only
-        the neighbour is replanned), later backed off below it, geometrically more each time (a
-        free-boundary tuning (5.25) keeps its switching point at the torque limit and lowers by a factor
-        λ ≈ 1 again at every lower request) — which marks the neighbour. Returns
+        lowers that junction — to the plan's value (the plan then holds for it and only the neighbour
+        is replanned), except at a repeated crawl (a lowering by less than ``_CRAWL``: a free-boundary
+        tuning (5.25) keeps its switching point at the torque limit and lowers by a factor λ ≈ 1 again
+        at every lower request), which is backed off below it, geometrically more at each crawl of the
+        junction (at most ``_BACKOFF_MAX``) — which marks the neighbour. In look-ahead (``refine``) a
+        piece that brakes or accelerates (ends requested ``_ASYM`` apart) and had both ends scaled
+        lowers its larger end only. Returns
         False if ``fixed_start`` and the first piece cannot keep sd_start."""
         n = len(pieces)
-        h = [speed_handover(pieces[j].path, pieces[j + 1].path) for j in range(n - 1)]
+        h = [speed_handover_at(a.q1, a.dq1, b.q0, b.dq0) for a, b in zip(pieces[:-1], pieces[1:])]  # (5.32)
         v = []
         for j in range(n - 1):
             a, b = pieces[j], pieces[j + 1]
             v.append(max(0.0, min(a.sd_cap, a.klc1, b.sd_cap / h[j], b.klc0 / h[j])))
         first = list(v)
-        lowered = [0] * (n - 1)
+        crawls = [0] * (n - 1)  # crawls seen at each junction (lower())
         floored = {}  # junction -> the speed below the floor that made it a fine point
         start_tries = 0
         done = [None] * n  # the boundary requests each piece was last planned with
@@ -409,8 +442,14 @@ class MotionPlanner:
             return all(abs(a - b) <= _REL * max(abs(a), abs(b)) for a, b in zip(done[j], request(j)))
 
         def lower(j, value):
-            value *= max(0.0, 1.0 - (_BACKOFF * 4.0 ** (lowered[j] - 1) if lowered[j] else 0.0))
-            lowered[j] += 1
+            # a real lowering (the neighbour cannot brake or accelerate to the junction speed) is taken as the
+            # plan gives it; only a crawl (a free-boundary λ ≈ 1 of (5.25) again) is backed off below it, more at
+            # each crawl of the junction. (Backing off every lowering sent a cascade of real lowerings — a short
+            # blend between a line that brakes and one that accelerates — to 0 at the 6th: a stop.)
+            if value >= v[j] * (1.0 - _CRAWL):
+                if crawls[j]:
+                    value *= 1.0 - min(_BACKOFF_MAX, _BACKOFF * 4.0 ** (crawls[j] - 1))
+                crawls[j] += 1
             if value >= _JUNCTION_FLOOR * first[j]:
                 v[j] = value
             else:  # crawling through the corner: a fine point instead (reported below)
@@ -438,23 +477,44 @@ class MotionPlanner:
                 pieces[j].plan, done[j] = plan, req
                 while j == 0 and fixed_start and plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
                     # cannot keep the present speed with this end speed: (5.25) scaled both ends; ask for
-                    # its scaled end speed, backed off, until it keeps sd_start or gives up
-                    if n == 1 or start_tries >= _START_TRIES or v[0] == 0.0:
+                    # its scaled end speed, backed off, until it keeps sd_start or gives up. Where the piece
+                    # brakes (end ≤ present speed) and the plan lowered the present speed for real (not a
+                    # crawl), a lower end speed only asks for more braking over the same distance: give up at
+                    # once (the caller shrinks the zone: more distance to brake in).
+                    # A crawl (λ ≈ 1 again) while braking gets at most _BRAKE_CRAWL_TRIES lower end speeds (on
+                    # benchmark 1 none above rest was kept); an entry speed below _JUNCTION_FLOOR of its first
+                    # request would stop the robot at the blend entry: not a blend (the caller shrinks the zone).
+                    braking = req[1] <= sd_start
+                    if n == 1 or start_tries >= (_BRAKE_CRAWL_TRIES if braking else _START_TRIES) or v[0] == 0.0:
+                        return False
+                    if braking and plan.sd0 < sd_start * (1.0 - _START_CRAWL):
                         return False
                     start_tries += 1
-                    v[0] = min(v[0], plan.sdf) * max(0.0, 1.0 - _BACKOFF * 4.0 ** start_tries)
+                    v[0] = min(v[0], plan.sdf) * (1.0 - min(_BACKOFF_MAX, _BACKOFF * 4.0 ** start_tries))
+                    if v[0] < _JUNCTION_FLOOR * first[0]:
+                        return False
                     req = request(0)
                     plan = self._plan(pieces[0], *req)
                     pieces[0].plan, done[0] = plan, req
                 low0 = j > 0 and plan.sd0 < req[0] * (1.0 - _REL)
                 low1 = j < n - 1 and plan.sdf < req[1] * (1.0 - _REL)
+                keep = None
+                if refine and low0 and low1 and min(req) > 0.0 and max(req) > _ASYM * min(req):
+                    # (5.25) scaled both ends of a piece that brakes (or accelerates) by a factor: the larger end
+                    # is what it cannot meet (too little distance to brake or accelerate); lowering the smaller
+                    # end too only asks for more of it and makes the chain spiral down both junctions (two
+                    # blends meeting at a slow point, planar2 seed 1168). Lower the larger end only and keep
+                    # the smaller one, which the neighbour has met; this piece is planned again with it. Look-ahead
+                    # only (``refine``): it costs a plan of the piece each time, which online arrivals do not spend.
+                    keep = 1 if req[0] > req[1] else 0
+                    low0, low1 = low0 and keep != 0, low1 and keep != 1
                 if low0:
                     lower(j - 1, plan.sd0 / h[j - 1])
                 if low1:
                     lower(j, plan.sdf)
                 # the plan holds for the speeds it achieved: where a junction took them unchanged (its first
                 # lowering) it is not replanned for it — only the neighbour is (fixed boundary)
-                done[j] = (plan.sd0 if low0 else req[0], plan.sdf if low1 else req[1])
+                done[j] = None if keep is not None else (plan.sd0 if low0 else req[0], plan.sdf if low1 else req[1])
         if not all(settled(j) for j in range(n)):  # the last sweep still moved: stop at every junction
             for j in range(n - 1):
                 if v[j] > 0.0:
@@ -681,7 +741,12 @@ class MotionPlanner:
             self.events.append(MotionEvent("zone_shrunk", prev.index, t, {
                 "requested": zone, "used": rep.radius_used, "reason": f"larger than half of {rep.limited_by}"}))
         rho = rep.radius_used
+        plans0 = self.plans_made
         for attempt in range(4):
+            if attempt and self.plans_made - plans0 + 3 > _REPLAN_BUDGET:  # another zone: 3 plans at least
+                reason = (f"the online replan budget of {_REPLAN_BUDGET} plans is spent ({self.plans_made - plans0} "
+                          f"plans; the last attempt: {reason})")
+                break
             if attempt:
                 rho *= 0.5
                 try:
@@ -702,7 +767,7 @@ class MotionPlanner:
                     prev.zone_used = rho
                     return True
                 reason = "the current segment cannot be replanned to the blend at its present speed"
-            if attempt < 3:
+            if attempt < 3 and self.plans_made - plans0 + 3 <= _REPLAN_BUDGET:
                 self.events.append(MotionEvent("zone_shrunk", prev.index, t,
                                                {"requested": rho, "used": rho * 0.5, "reason": reason}))
         self.events.append(MotionEvent("fine_point_fallback", prev.index, t, {"reason": reason}))
@@ -843,19 +908,33 @@ class MotionPlanner:
 
 def _klc(dq, qd):
     """ṡ_max = min_i qd_i/|f'_i| (5.7) at one point (inf where f' = 0)."""
-    a = np.abs(dq)
-    with np.errstate(divide="ignore"):
-        r = np.where(a > 0, qd / np.where(a > 0, a, 1.0), np.inf)
-    return float(r.min())
+    best = math.inf
+    for q, d in zip(qd.tolist(), dq.tolist()):  # floats: a tenth of the numpy form's cost on 6 joints
+        if d != 0.0:
+            best = min(best, q / abs(d))
+    return best
 
 
 def _check_boundaries(plan):
     """PlanningError unless the plan's time law starts at ṡ = plan.sd0 and ends at ṡ = plan.sdf (to
     1e-10 relative; plans ending on their first ramp reach the end speed to ~3e-12): the junctions rely
     on both. (Seen once: a degenerate plan with t_a = t_c = t_f whose
-    at_time(t_f) gave ṡ = 1.7e-5 1/s with sdf = 0 reported; planar2, random program seed 1127.)"""
-    _, (a, b), _ = plan.at_time(np.array([0.0, plan.duration]))
-    for got, want, where in ((float(a), plan.sd0, "start"), (float(b), plan.sdf, "end")):
+    at_time(t_f) gave ṡ = 1.7e-5 1/s with sdf = 0 reported; planar2, random program seed 1127.)
+
+    The TVP law (5.14) in time, as ``TVPPlan.at_time`` evaluates it: ṡ(0) = sd0 on the first ramp; at
+    t_f, sdf where a last ramp exists (t_f > t_c), else the end of the cruise (v) or of the first ramp
+    (sd0 + s̈_start t_f) — evaluated here in floats (``at_time`` on two points cost ~12 % of a plan)."""
+    def speed(t):  # ṡ(t) of at_time, for one t in [0, duration]
+        if t <= plan.t_a:
+            sd = plan.sd0 + plan.sdd_start * t
+        elif t <= plan.t_c:
+            sd = plan.sd_cruise
+        else:
+            sd = plan.sd_cruise + plan.sdd_end * (t - plan.t_c)
+        sd = max(sd, 0.0)
+        return plan.sdf if plan.t_f > plan.t_c and t >= plan.t_f else sd
+
+    for got, want, where in ((speed(0.0), plan.sd0, "start"), (speed(plan.duration), plan.sdf, "end")):
         if abs(got - want) > 1e-10 * max(1.0, abs(want)):
             raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
 

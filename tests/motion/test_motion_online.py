@@ -227,3 +227,96 @@ def test_seeded_programs_with_a_failing_dense_check_stop_in_the_executor(chunk):
         stops += any(e.kind == "stop" for e in traj.events)
         runs += 1
     assert runs == 6 and stops >= 1
+
+
+def test_an_arrival_stops_trying_zones_when_its_replan_budget_is_spent(monkeypatch):
+    """Each zone tried for an arrival costs at least 3 plans; when the next one would exceed the budget the
+    arrival falls back to the fine point at once (reported, naming the budget) instead of trying on. The
+    current segment is made unable to keep its present speed (every fixed-start chain refused after its
+    plans), the budget lowered to 6 plans: two zones are tried, then the fine point."""
+    import pitom.motion.planner as mp
+
+    real = mp.MotionPlanner.solve_chain
+
+    def refuse_fixed_start(self, pieces, sd_start=0.0, fixed_start=False, **kw):
+        ok = real(self, pieces, sd_start, fixed_start, **kw)
+        return ok and not fixed_start
+
+    monkeypatch.setattr(mp.MotionPlanner, "solve_chain", refuse_fixed_start)
+    monkeypatch.setattr(mp, "_REPLAN_BUDGET", 6)
+    r, q0, moves = thesis_jll(0.5)
+    tr = plan_motion(r, q0, moves[:2], arrivals=[0.0, 0.05])
+    replan = [e for e in tr.events if e.kind == "replan"][1]
+    fallback = [e for e in tr.events if e.kind == "fine_point_fallback"]
+    shrunk = [e for e in tr.events if e.kind == "zone_shrunk" and "present speed" in e.detail["reason"]]
+    assert len(fallback) == 1 and "budget of 6 plans is spent" in fallback[0].detail["reason"]
+    assert len(shrunk) == 1  # the requested zone and one halving were tried
+    assert not replan.detail["blended"] and replan.detail["plans"] <= 6 + 1  # + the next move from rest
+    assert "blend" not in [s.kind for s in tr.segments]
+    dq, dqd = switch_jumps(tr)
+    assert dq <= 1e-9 and dqd <= 1e-9
+    assert np.allclose(tr.at_time(tr.segments[0].t_end)[0], tr.waypoints[0], atol=1e-9)
+
+
+class _Answer:
+    """A stand-in for a plan: only the boundary speeds the junction chain reads."""
+
+    def __init__(self, sd0, sdf):
+        self.sd0, self.sdf, self.dynamics_evaluations, self.duration = sd0, sdf, 0, 1.0
+
+
+def _online_chain(monkeypatch, answer_p):
+    """The three pieces of an online arrival on the thesis' J–L–L (P: the rest of the first line from
+    s = 0.2, C: the L–L transition, N: the second line), with the planner replaced by ``answer_p`` for P
+    (a function (sd0, sdf) -> (sd0, sdf)) and by "kept" for C and N; returns (chain result, the requests
+    P was planned with, sd_start)."""
+    import pitom.motion.planner as mp
+
+    r, q0, moves = thesis_jll(0.5)
+    pl = mp.MotionPlanner(r, q0)
+    for mv in moves[:3]:
+        pl.moves.append(pl.resolve(mv))
+    a, b = pl.moves[1], pl.moves[2]
+    trans, rep = pl._blend(a, b, 0.02)
+    P, C, N = pl._new_piece(a, 0.2, rep.s_cut_a), pl._transition_piece(trans, a, b), pl._new_piece(b, rep.s_cut_b, 1.0)
+    asked = []
+
+    def fake(self, p, sd0, sdf):
+        if p is P:
+            asked.append((sd0, sdf))
+            return _Answer(*answer_p(sd0, sdf))
+        return _Answer(sd0, sdf)
+
+    monkeypatch.setattr(mp.MotionPlanner, "_plan", fake)
+    h = mp.speed_handover_at(P.q1, P.dq1, C.q0, C.dq0)
+    v0 = min(P.sd_cap, P.klc1, C.sd_cap / h, C.klc0 / h)  # the chain's first request at the blend entry
+    return pl, [P, C, N], asked, v0
+
+
+def test_a_braking_replan_that_cannot_keep_its_present_speed_gives_up_without_a_ladder(monkeypatch):
+    """P brakes to the blend entry (its present speed above the entry request) and the plan lowers the
+    present speed for real: a lower entry speed only asks for more braking, so the chain gives up after
+    that one plan (the caller shrinks the zone) instead of lowering the entry speed again and again."""
+    pl, pieces, asked, v0 = _online_chain(monkeypatch, lambda a, b: (0.9 * a, 0.9 * b))
+    assert not pl.solve_chain(pieces, 2.0 * v0, fixed_start=True)
+    assert len(asked) == 1 and asked[0][1] < asked[0][0]
+
+
+def test_a_braking_crawl_gets_one_lower_entry_speed(monkeypatch):
+    """The same, but the plan lowers the present speed by a crawl (λ = 1 − 1e-5, the free-boundary
+    tuning's tiny lowering): one lower entry speed is tried, then the chain gives up."""
+    pl, pieces, asked, v0 = _online_chain(monkeypatch, lambda a, b: ((1 - 1e-5) * a, (1 - 1e-5) * b))
+    assert not pl.solve_chain(pieces, 2.0 * v0, fixed_start=True)
+    assert len(asked) == 2 and asked[1][1] < asked[0][1]
+
+
+def test_an_accelerating_replan_lowers_its_entry_speed_until_it_keeps_the_present_speed(monkeypatch):
+    """P accelerates to the blend entry and cannot reach it: lowering the entry speed is what helps, so the
+    chain lowers it (to the plan's, backed off) until P keeps its present speed, and the chain is planned."""
+    def answer(a, b):  # P keeps its start when the end is at most 1.2 × the start
+        return (a, b) if b <= 1.2 * a * (1 + 1e-12) else (0.95 * a, 0.95 * 1.2 * a)
+
+    pl, pieces, asked, v0 = _online_chain(monkeypatch, answer)
+    assert pl.solve_chain(pieces, 0.5 * v0, fixed_start=True)
+    assert len(asked) >= 2 and asked[0][1] > asked[0][0]  # it accelerates to the entry
+    assert pieces[0].plan.sd0 == 0.5 * v0 and pieces[0].plan.sdf <= 1.2 * 0.5 * v0 * (1 + 1e-12)
