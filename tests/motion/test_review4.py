@@ -1,0 +1,90 @@
+"""Review 4 of the merge 08f12ee (issue 11): reproducers of defects found in the online arrivals.
+
+Each test names the contract it checks; the programs are prefixes of the seeded random programs of
+test_motion_random.py (seeds ≥ 200000, beyond CI's), cut right after the arrival that shows the defect."""
+
+import numpy as np
+
+import pitom.motion.planner as mp
+from pitom.errors import PathError
+from pitom.motion import Wait, plan_motion
+from pitom.path import CartesianSegment
+
+from motion_support import switch_jumps
+from test_motion_random import random_program
+
+
+def _prefix(seed, n):
+    r, q0, moves, arrivals = random_program(np.random.default_rng(seed))
+    assert arrivals is not None
+    return r, q0, moves[:n], arrivals[:n]
+
+
+def test_REVIEW4_DEFECT_an_online_transition_the_planner_refuses_is_a_fallback_not_a_refused_move():
+    """planar2 seed 200013, moves 0–6 arriving online: at the arrival of move 6 the planner refuses the
+    transition at move 5's target (its KLC spline dips below 0). The robot can stop at move 5's target
+    (its segment is planned to rest): the documented fallback (a shrunk zone or a fine point, reported)
+    exists, as in look-ahead. On 08f12ee the arrival raised "move 5: the blend piece cannot be planned":
+    plan_motion refused the whole program and Executor.submit refused move 6 (dropped from the queue)."""
+    r, q0, moves, arrivals = _prefix(200013, 7)
+    tr = plan_motion(r, q0, moves, arrivals)
+    assert len(tr.waypoints) == len(moves)
+    kinds = {e.kind for e in tr.events if e.move_index == 5}
+    assert kinds & {"zone_shrunk", "fine_point_fallback"}
+    dq, dqd = switch_jumps(tr)
+    assert dq <= 1e-9 and dqd <= 1e-9
+    q, qd, _ = tr.at_time(tr.duration)
+    assert np.all(qd == 0) and np.allclose(q, tr.waypoints[-1], atol=1e-8)
+
+
+def test_REVIEW4_DEFECT_a_discarded_zone_attempt_leaves_no_pending_check(monkeypatch):
+    """An online zone attempt that fails (here: the first fixed-start chain refused, as in the budget
+    test) discards its transition, but on 08f12ee the transition stayed in the planner's pending dense
+    checks: plan_motion then ran the dense check of a path that is not in the trajectory, and raised a
+    MotionError if that unused path failed it. Here the discarded transition is made to fail its dense
+    check: the trajectory (blended with the halved zone) must still be returned."""
+    from motion_support import thesis_jll
+
+    real = mp.MotionPlanner.solve_chain
+    calls = {"fixed": 0}
+
+    def refuse_first_fixed_start(self, pieces, sd_start=0.0, fixed_start=False, **kw):
+        if fixed_start and calls["fixed"] == 0 and isinstance(pieces[1].path, CartesianSegment):
+            calls["fixed"] += 1
+            bad = pieces[1].path  # the L–L transition of this (discarded) attempt, lazily checked
+
+            def fail():
+                raise PathError("made to fail (review test)")
+            bad.check_dense = fail
+            return False
+        return real(self, pieces, sd_start, fixed_start, **kw)
+
+    monkeypatch.setattr(mp.MotionPlanner, "solve_chain", refuse_first_fixed_start)
+    r, q0, moves = thesis_jll(0.5)
+    tr = plan_motion(r, q0, moves, arrivals=[0.0, 0.05, 0.2])
+    assert calls["fixed"] == 1
+    assert [s.kind for s in tr.segments].count("blend") == 2
+
+
+def test_REVIEW4_DEFECT_the_replan_budget_bounds_the_plans_of_an_arrival():
+    """docs/motion.md section 4 and ``_REPLAN_BUDGET``: an online arrival may spend 9 plans on blend
+    attempts (≈ 1.3 ms, one 2 ms cycle). The budget only gates a *further* zone: the first zone's chain
+    is not bounded. planar2 seed 200009, moves 0–5 online: the arrival of move 5 spends 25 plans (649 DT)
+    and the arrival of move 1 22 — reported in the replan event, nowhere as a budget overrun."""
+    r, q0, moves, arrivals = _prefix(200009, 6)
+    tr = plan_motion(r, q0, moves, arrivals)
+    worst = max(e.detail["plans"] for e in tr.events if e.kind == "replan")
+    assert worst <= mp._REPLAN_BUDGET + 1, worst  # + the new move from rest after a fallback
+
+
+def test_REVIEW4_DEFECT_every_arrival_is_a_replan_event():
+    """docs/motion.md section 4: "Each arrival is an event `replan` with its measured planning time [s],
+    DT count and number of plans". A Wait (or an empty move) arriving gives none on 08f12ee."""
+    from test_motion_online import _fig514
+
+    r, q0, moves = _fig514()
+    arrivals = [0.0, 0.05, 0.06]
+    tr = plan_motion(r, q0, [moves[0], Wait(0.2), moves[1]], arrivals=arrivals)
+    replans = [e for e in tr.events if e.kind == "replan"]
+    assert [e.t for e in replans] == arrivals
+    assert all(e.detail["planning_time"] >= 0 for e in replans)
