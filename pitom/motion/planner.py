@@ -703,6 +703,9 @@ class MotionPlanner:
                 self._append_wait(m, max(t, self.end_time))
             else:
                 self.events.append(MotionEvent("empty_move", m.index, t, _empty_detail(m)))
+            self.events.append(MotionEvent("replan", m.index, t, {  # every arrival is reported (docs 4)
+                "planning_time": time.perf_counter() - start, "dynamics_evaluations": self.dt_count - dt0,
+                "plans": self.plans_made - plans0, "blended": False}))
             return
         zone = getattr(prev.move, "zone", 0.0) if prev is not None and self.resume_q is None else 0.0
         self.resume_q = None
@@ -758,15 +761,21 @@ class MotionPlanner:
             if s_a - s_now <= 1e-6:
                 reason = "the robot is past the blend entry"
             else:
+                n_pending = len(self.pending)  # a discarded attempt's transition is not checked (not used)
                 Pn = self._new_piece(prev, s_now, s_a)
                 C = self._transition_piece(trans, prev, m)
                 N = self._new_piece(m, rep.s_cut_b, 1.0)
                 sd_start = sd_raw / (s_a - s_now)
-                if self.solve_chain([Pn, C, N], sd_start, fixed_start=True, t_event=t):
+                try:
+                    ok = self.solve_chain([Pn, C, N], sd_start, fixed_start=True, t_event=t)
+                    reason = "the current segment cannot be replanned to the blend at its present speed"
+                except _PieceRefused as exc:  # as in look-ahead: a refused piece of the blend is a fallback
+                    ok, reason = False, f"the planner refused the {exc.piece.kind} piece ({exc})"
+                if ok:
                     self._install(P, Pn, C, N, t, split)
                     prev.zone_used = rho
                     return True
-                reason = "the current segment cannot be replanned to the blend at its present speed"
+                del self.pending[n_pending:]
             if attempt < 3 and self.plans_made - plans0 + 3 <= _REPLAN_BUDGET:
                 self.events.append(MotionEvent("zone_shrunk", prev.index, t,
                                                {"requested": rho, "used": rho * 0.5, "reason": reason}))
