@@ -88,3 +88,34 @@ def test_REVIEW4_DEFECT_every_arrival_is_a_replan_event():
     replans = [e for e in tr.events if e.kind == "replan"]
     assert [e.t for e in replans] == arrivals
     assert all(e.detail["planning_time"] >= 0 for e in replans)
+
+
+def test_REVIEW4_DEFECT_the_replan_event_counts_the_plans_and_dts_of_retried_requests(monkeypatch):
+    """The replan event's ``plans`` and ``dynamics_evaluations`` (and the budget that reads ``plans``) must
+    count every plan the arrival ran. A request the planner refuses is retried (``_RETRIES``: 9 knots, lower
+    boundary speeds); on 08f12ee only the last, accepted plan of the retries was counted. Here the first
+    plan_segment call of the arrival's transition is refused once: the arrival ran one plan more than
+    the events (and its DTs must include the refused request's accepted-then-rejected plan)."""
+    from pitom.errors import PlanningError
+    from motion_support import thesis_jll
+
+    real = mp.plan_segment
+    seen = {"n": 0, "dt": 0, "refused": 0}
+
+    def once_refused(robot, path, *a, **k):
+        seen["n"] += 1
+        plan = real(robot, path, *a, **k)
+        seen["dt"] += plan.dynamics_evaluations
+        if seen["refused"] == 0 and seen["n"] > 1 and isinstance(path, CartesianSegment) and path.dense_checked is False:
+            seen["refused"] += 1  # the lazily checked L–L transition's first request: as if _check_boundaries refused it
+            raise PlanningError("refused once (review test)")
+        return plan
+
+    r, q0, moves = thesis_jll(0.5)
+    monkeypatch.setattr(mp, "plan_segment", once_refused)
+    before = dict(seen)
+    tr = plan_motion(r, q0, moves, arrivals=[0.0, 0.05, 0.2])
+    assert seen["refused"] == 1
+    got = [e.detail for e in tr.events if e.kind == "replan"]
+    assert sum(d["plans"] for d in got) == seen["n"] - before["n"]
+    assert sum(d["dynamics_evaluations"] for d in got) == seen["dt"] - before["dt"]
