@@ -94,9 +94,10 @@ def test_REVIEW4_DEFECT_the_replan_event_counts_the_plans_and_dts_of_retried_req
     """The replan event's ``plans`` and ``dynamics_evaluations`` (and the budget that reads ``plans``) must
     count every plan the arrival ran. A request the planner refuses is retried (``_RETRIES``: 9 knots, lower
     boundary speeds); on 08f12ee only the last, accepted plan of the retries was counted. Here the first
-    plan_segment call of the arrival's transition is refused once: the arrival ran one plan more than
+    plan of the arrival's transition is refused once by the boundary check: the arrival ran one plan more than
     the events (and its DTs must include the refused request's accepted-then-rejected plan)."""
-    from pitom.errors import PlanningError
+    import dataclasses
+
     from motion_support import thesis_jll
 
     real = mp.plan_segment
@@ -107,8 +108,9 @@ def test_REVIEW4_DEFECT_the_replan_event_counts_the_plans_and_dts_of_retried_req
         plan = real(robot, path, *a, **k)
         seen["dt"] += plan.dynamics_evaluations
         if seen["refused"] == 0 and seen["n"] > 1 and isinstance(path, CartesianSegment) and path.dense_checked is False:
-            seen["refused"] += 1  # the lazily checked L–L transition's first request: as if _check_boundaries refused it
-            raise PlanningError("refused once (review test)")
+            seen["refused"] += 1  # the lazily checked L–L transition's first request: a plan whose time law (one
+            # ramp to t_f) misses its reported end speed by 1 1/s, which _check_boundaries refuses and _plan retries
+            return dataclasses.replace(plan, t_a=plan.t_f, t_c=plan.t_f, sdd_start=plan.sdd_start + 1.0 / plan.t_f)
         return plan
 
     r, q0, moves = thesis_jll(0.5)
