@@ -388,8 +388,10 @@ class MotionPlanner:
         try:
             for factor, knots in _RETRIES:
                 try:
+                    self.plans_made += 1  # every request run counts (the replan event, the budget), refused ones too
                     plan = plan_segment(robot, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
                                         klc_knots=knots, sd_max=cap)
+                    self.dt_count += int(plan.dynamics_evaluations)  # (a PlanningError inside carries no count)
                     _check_boundaries(plan)
                     break
                 except PlanningError:
@@ -400,8 +402,6 @@ class MotionPlanner:
                                    f"planned: {exc}") from exc
         finally:
             self._view.limits = self.robot.limits
-        self.plans_made += 1
-        self.dt_count += int(plan.dynamics_evaluations)
         return plan
 
     def _name(self, index):
