@@ -4,6 +4,7 @@ Each test names the contract it checks; the programs are prefixes of the seeded 
 test_motion_random.py (seeds ≥ 200000, beyond CI's), cut right after the arrival that shows the defect."""
 
 import numpy as np
+import pytest
 
 import pitom.motion.planner as mp
 from pitom.errors import PathError
@@ -66,6 +67,8 @@ def test_REVIEW4_DEFECT_a_discarded_zone_attempt_leaves_no_pending_check(monkeyp
     assert [s.kind for s in tr.segments].count("blend") == 2
 
 
+@pytest.mark.xfail(strict=True, reason="review 4, not fixed: the budget gates further zones only (a design choice "
+                   "for the lead: bound the first zone's chain too, or document the budget as a zone gate)")
 def test_REVIEW4_DEFECT_the_replan_budget_bounds_the_plans_of_an_arrival():
     """docs/motion.md section 4 and ``_REPLAN_BUDGET``: an online arrival may spend 9 plans on blend
     attempts (≈ 1.3 ms, one 2 ms cycle). The budget only gates a *further* zone: the first zone's chain
