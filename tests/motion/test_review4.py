@@ -124,3 +124,24 @@ def test_REVIEW4_DEFECT_the_replan_event_counts_the_plans_and_dts_of_retried_req
     got = [e.detail for e in tr.events if e.kind == "replan"]
     assert sum(d["plans"] for d in got) == seen["n"] - before["n"]
     assert sum(d["dynamics_evaluations"] for d in got) == seen["dt"] - before["dt"]
+
+
+def test_REVIEW4_DEFECT_the_boundary_check_refuses_a_plan_whose_speeds_are_not_numbers():
+    """_check_boundaries (the plans' boundary check, in floats since 08f12ee, as at_time before) compares
+    |ṡ(t) − reported| > tol: a NaN on either side compares False and the plan passes. A plan reporting
+    sdf = NaN (or whose law gives NaN) must be refused like any other mismatch (PlanningError)."""
+    import dataclasses
+
+    from pitom.errors import PlanningError
+    from pitom.path import JointLine
+    from pitom.planning import plan_segment
+    from motion_support import robot
+
+    r = robot("planar2")
+    q0 = np.array(r.configurations["start"])
+    plan = plan_segment(r, JointLine(q0, q0 + np.array([0.5, -0.3])), 0.0, 0.0)
+    mp._check_boundaries(plan)  # a real plan passes
+    for bad in (dataclasses.replace(plan, sdf=float("nan")),
+                dataclasses.replace(plan, t_a=plan.t_f, t_c=plan.t_f, sdd_start=float("nan"))):
+        with pytest.raises(PlanningError):
+            mp._check_boundaries(bad)
