@@ -944,7 +944,7 @@ def _check_boundaries(plan):
         return plan.sdf if plan.t_f > plan.t_c and t >= plan.t_f else sd
 
     for got, want, where in ((speed(0.0), plan.sd0, "start"), (speed(plan.duration), plan.sdf, "end")):
-        if abs(got - want) > 1e-10 * max(1.0, abs(want)):
+        if not abs(got - want) <= 1e-10 * max(1.0, abs(want)):  # (a NaN on either side is a miss too)
             raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
 
 
