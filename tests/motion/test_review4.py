@@ -145,3 +145,21 @@ def test_REVIEW4_DEFECT_the_boundary_check_refuses_a_plan_whose_speeds_are_not_n
                 dataclasses.replace(plan, t_a=plan.t_f, t_c=plan.t_f, sdd_start=float("nan"))):
         with pytest.raises(PlanningError):
             mp._check_boundaries(bad)
+
+
+def test_REVIEW4_DEFECT_at_rest_between_a_stop_and_a_later_arrival_the_acceleration_is_zero():
+    """A move arriving after the robot stopped starts at its arrival: between the stop and the arrival the
+    robot is at rest, so q̈ = 0 there (as the Executor streams it: at that time its trajectory has ended).
+    On 08f12ee Trajectory.at_time held the stopped piece's last s̈ in that gap (q̈ = f'·s̈_end ≠ 0 with
+    q̇ = 0), so plan_motion and the Executor differed by up to 110 rad/s² on puma560 seed 200062 (steps
+    99–103), and TrajectoryReference would difference that q̈ into q⁽³⁾, q⁽⁴⁾."""
+    from motion_support import thesis_jll
+
+    r, q0, moves = thesis_jll(0.5)
+    solo = plan_motion(r, q0, moves[:1])
+    late = solo.duration + 0.05
+    tr = plan_motion(r, q0, moves[:2], arrivals=[0.0, late])
+    gap = np.linspace(solo.duration + 1e-6, late - 1e-6, 7)
+    q, qd, qdd = tr.at_time(gap)
+    assert np.all(qd == 0.0) and np.all(qdd == 0.0), np.abs(qdd).max()
+    assert np.allclose(q, tr.waypoints[0], atol=1e-9)
