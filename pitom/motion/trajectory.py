@@ -87,8 +87,11 @@ class Trajectory:
             q = np.broadcast_to(seg.q_hold, (n, self._robot.dof)).copy()
             z = np.zeros_like(q)
             return q, z, z.copy()
-        tau = np.clip(t - seg.t_start, 0.0, min(seg.t_end - seg.t_start, seg.plan.duration))
+        raw = t - seg.t_start
+        tau = np.clip(raw, 0.0, min(seg.t_end - seg.t_start, seg.plan.duration))
         s, sd, sdd = (np.asarray(a, dtype=float).reshape(n) for a in seg.plan.at_time(tau))
+        if seg.plan.sdf == 0.0:  # past a plan that ended at rest (a gap before a later arrival): at rest, s̈ = 0
+            sdd = np.where(raw > seg.plan.duration, 0.0, sdd)
         return joint_states(seg.path, s, sd, sdd)
 
     def at_time(self, t):
