@@ -388,8 +388,10 @@ class MotionPlanner:
         try:
             for factor, knots in _RETRIES:
                 try:
+                    self.plans_made += 1  # every request run counts (the replan event, the budget), refused ones too
                     plan = plan_segment(robot, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
                                         klc_knots=knots, sd_max=cap)
+                    self.dt_count += int(plan.dynamics_evaluations)  # (a PlanningError inside carries no count)
                     _check_boundaries(plan)
                     break
                 except PlanningError:
@@ -400,8 +402,6 @@ class MotionPlanner:
                                    f"planned: {exc}") from exc
         finally:
             self._view.limits = self.robot.limits
-        self.plans_made += 1
-        self.dt_count += int(plan.dynamics_evaluations)
         return plan
 
     def _name(self, index):
@@ -703,6 +703,9 @@ class MotionPlanner:
                 self._append_wait(m, max(t, self.end_time))
             else:
                 self.events.append(MotionEvent("empty_move", m.index, t, _empty_detail(m)))
+            self.events.append(MotionEvent("replan", m.index, t, {  # every arrival is reported (docs 4)
+                "planning_time": time.perf_counter() - start, "dynamics_evaluations": self.dt_count - dt0,
+                "plans": self.plans_made - plans0, "blended": False}))
             return
         zone = getattr(prev.move, "zone", 0.0) if prev is not None and self.resume_q is None else 0.0
         self.resume_q = None
@@ -758,15 +761,21 @@ class MotionPlanner:
             if s_a - s_now <= 1e-6:
                 reason = "the robot is past the blend entry"
             else:
+                n_pending = len(self.pending)  # a discarded attempt's transition is not checked (not used)
                 Pn = self._new_piece(prev, s_now, s_a)
                 C = self._transition_piece(trans, prev, m)
                 N = self._new_piece(m, rep.s_cut_b, 1.0)
                 sd_start = sd_raw / (s_a - s_now)
-                if self.solve_chain([Pn, C, N], sd_start, fixed_start=True, t_event=t):
+                try:
+                    ok = self.solve_chain([Pn, C, N], sd_start, fixed_start=True, t_event=t)
+                    reason = "the current segment cannot be replanned to the blend at its present speed"
+                except _PieceRefused as exc:  # as in look-ahead: a refused piece of the blend is a fallback
+                    ok, reason = False, f"the planner refused the {exc.piece.kind} piece ({exc})"
+                if ok:
                     self._install(P, Pn, C, N, t, split)
                     prev.zone_used = rho
                     return True
-                reason = "the current segment cannot be replanned to the blend at its present speed"
+                del self.pending[n_pending:]
             if attempt < 3 and self.plans_made - plans0 + 3 <= _REPLAN_BUDGET:
                 self.events.append(MotionEvent("zone_shrunk", prev.index, t,
                                                {"requested": rho, "used": rho * 0.5, "reason": reason}))
@@ -935,7 +944,7 @@ def _check_boundaries(plan):
         return plan.sdf if plan.t_f > plan.t_c and t >= plan.t_f else sd
 
     for got, want, where in ((speed(0.0), plan.sd0, "start"), (speed(plan.duration), plan.sdf, "end")):
-        if abs(got - want) > 1e-10 * max(1.0, abs(want)):
+        if not abs(got - want) <= 1e-10 * max(1.0, abs(want)):  # (a NaN on either side is a miss too)
             raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
 
 
