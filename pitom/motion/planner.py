@@ -104,6 +104,10 @@ class _PieceRefused(MotionError):
         self.piece = piece
 
 
+class _BudgetSpent(MotionError):
+    """An online arrival's blend attempts reached the replan budget (``_REPLAN_BUDGET`` plans)."""
+
+
 class CheckFailed(MotionError):
     """A lazily checked path failed its dense check (the MotionError naming the move); ``path`` is the
     path, ``move_index`` the move it was built for (for a transition: the move whose corner it rounds)."""
@@ -213,6 +217,7 @@ class MotionPlanner:
         self.events: list[MotionEvent] = []
         self.last_arrival = 0.0
         self.plans_made = 0
+        self._plan_limit = None  # plans_made at which an online arrival's blend attempts stop (_arrive_blend)
         self.dt_count = 0
         self.pending = []  # (path, move index): Cartesian paths built with lazy_check, not yet checked densely
         self.resume_q = None  # after a stop before a failed path: where the next move starts (no blend into it)
@@ -387,6 +392,8 @@ class MotionPlanner:
             robot = self.robot
         try:
             for factor, knots in _RETRIES:
+                if self._plan_limit is not None and self.plans_made >= self._plan_limit:
+                    raise _BudgetSpent(f"the online replan budget of {_REPLAN_BUDGET} plans is spent")
                 try:
                     self.plans_made += 1  # every request run counts (the replan event, the budget), refused ones too
                     plan = plan_segment(robot, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
@@ -397,6 +404,8 @@ class MotionPlanner:
                 except PlanningError:
                     if factor == 0.0 or (sd0 == sdf == 0.0 and knots == 9):
                         raise
+        except _BudgetSpent:
+            raise
         except PitomError as exc:
             raise _PieceRefused(p, f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
                                    f"planned: {exc}") from exc
@@ -766,11 +775,19 @@ class MotionPlanner:
                 C = self._transition_piece(trans, prev, m)
                 N = self._new_piece(m, rep.s_cut_b, 1.0)
                 sd_start = sd_raw / (s_a - s_now)
+                self._plan_limit = plans0 + _REPLAN_BUDGET  # a bound on the arrival, the first zone's chain included
                 try:
                     ok = self.solve_chain([Pn, C, N], sd_start, fixed_start=True, t_event=t)
                     reason = "the current segment cannot be replanned to the blend at its present speed"
                 except _PieceRefused as exc:  # as in look-ahead: a refused piece of the blend is a fallback
                     ok, reason = False, f"the planner refused the {exc.piece.kind} piece ({exc})"
+                except _BudgetSpent:
+                    del self.pending[n_pending:]
+                    reason = (f"the online replan budget of {_REPLAN_BUDGET} plans is spent "
+                              f"({self.plans_made - plans0} plans)")
+                    break
+                finally:
+                    self._plan_limit = None
                 if ok:
                     self._install(P, Pn, C, N, t, split)
                     prev.zone_used = rho

@@ -67,17 +67,17 @@ def test_REVIEW4_DEFECT_a_discarded_zone_attempt_leaves_no_pending_check(monkeyp
     assert [s.kind for s in tr.segments].count("blend") == 2
 
 
-@pytest.mark.xfail(strict=True, reason="review 4, not fixed: the budget gates further zones only (a design choice "
-                   "for the lead: bound the first zone's chain too, or document the budget as a zone gate)")
 def test_REVIEW4_DEFECT_the_replan_budget_bounds_the_plans_of_an_arrival():
-    """docs/motion.md section 4 and ``_REPLAN_BUDGET``: an online arrival may spend 9 plans on blend
-    attempts (≈ 1.3 ms, one 2 ms cycle). The budget only gates a *further* zone: the first zone's chain
-    is not bounded. planar2 seed 200009, moves 0–5 online: the arrival of move 5 spends 25 plans (649 DT)
-    and the arrival of move 1 22 — reported in the replan event, nowhere as a budget overrun."""
+    """docs/motion.md section 4 and ``_REPLAN_BUDGET``: an online arrival spends at most 9 plans on blend
+    attempts (≈ 1.3 ms, one 2 ms cycle), the first zone's chain included. On 08f12ee the budget only gated a
+    *further* zone: planar2 seed 200009, moves 0–5 online, the arrival of move 5 spent 25 plans (649 DT) and
+    the arrival of move 1 22. Now the chain stops at the budget and the arrival is a reported fine point."""
     r, q0, moves, arrivals = _prefix(200009, 6)
     tr = plan_motion(r, q0, moves, arrivals)
     worst = max(e.detail["plans"] for e in tr.events if e.kind == "replan")
     assert worst <= mp._REPLAN_BUDGET + 1, worst  # + the new move from rest after a fallback
+    spent = [e for e in tr.events if e.kind == "fine_point_fallback" and "budget" in e.detail.get("reason", "")]
+    assert spent, [e for e in tr.events if e.kind != "replan"]
 
 
 def test_REVIEW4_DEFECT_every_arrival_is_a_replan_event():
