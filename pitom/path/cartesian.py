@@ -273,6 +273,15 @@ class CartesianSegment(Segment):
         self._given = pos_kind == _compiled.POS_GIVEN or orient_kind == _compiled.ORIENT_GIVEN
         return prm
 
+    def compiled_args(self):
+        """(parent, geom, prm, grid_s, grid_q): the arguments of :func:`pitom.path._compiled.cartesian_points`
+        after s, for compiled callers that evaluate this segment themselves (the planner's driver), or None where
+        the kernel alone cannot evaluate it (no compiled chain, or pose laws evaluated in Python first)."""
+        if self._prm is None or self._given:
+            return None
+        parent, geom, prm = self._kargs
+        return parent, geom, prm, self._grid_s, self._grid_q
+
     # ------------------------------------------------------------------ geometry
     def _geometry(self, s):
         p, dp, ddp = self._pos.eval(s)

@@ -99,7 +99,7 @@ class KinematicLimitCurve:
     def __init__(self, knots, values, path_evaluations: int):
         # private writable arrays for the kernels (one compiled type), public read-only views of them
         self._k = np.array(knots, dtype=float)
-        values = np.array(values, dtype=float)
+        self._v = values = np.array(values, dtype=float)
         self.path_evaluations = int(path_evaluations)
         # not-a-knot coefficients (4, K-1), the critical points (local extrema) inside each interval
         # (roots of 3c0 t² + 2c1 t + c2) and the smallest value at knots and critical points: compiled
@@ -110,6 +110,16 @@ class KinematicLimitCurve:
                 f"the KLC spline through {self.knots.size} knots dips to {vmin:.3g} <= 0 near s = {s_bad:.4g}; "
                 "use more knots"
             )
+
+    @classmethod
+    def _from_parts(cls, knots, values, coef, crit, path_evaluations: int):
+        """The KLC from the arrays :func:`pitom.planning._core.klc_build` returned for these knots and values
+        (the compiled planner's, whose dip check passed); the arrays are kept, not copied (never written)."""
+        self = object.__new__(cls)
+        self._k, self._v, self._c, self._cr = knots, values, coef, crit
+        self.path_evaluations = int(path_evaluations)
+        self.knots, self.values, self.coef, self.critical = (_readonly(a) for a in (knots, values, coef, crit))
+        return self
 
     def __call__(self, s):
         """KLC at s (scalar -> float, array -> array), s in [knots[0], knots[-1]]."""

@@ -45,10 +45,10 @@ import numpy as np
 
 from ..errors import PathError, PlanningError
 from ..path.segment import Segment as _Segment
-from . import _core, _dense
+from . import _core, _dense, _driver
 from .dlc import RegionType
 from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
-from .klc import BERNSTEIN, CurvatureKnots, KinematicLimitCurve, build_klc
+from .klc import BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
 
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
 _PREDICT_PASSES = 1  # fixed-point passes of predict_ramps
@@ -364,31 +364,15 @@ class _Planner:
     """One plan's state: the boundary DTs, the KLC on the switching-point grid, the ramp caps; the shape
     (5.9)–(5.13) and the boundary-speed lowering loop (grid and friction coefficients from the TVPPlanner)."""
 
-    def __init__(self, robot, path, tau, qd, klc: KinematicLimitCurve, dyn0: PathDynamics, dyn1: PathDynamics, ev,
-                 sd_max, grid, fric):
+    def __init__(self, robot, path, tau, qd, klc: KinematicLimitCurve, tab, sd_max, xs):
         self.robot, self.path, self.tau, self.qd = robot, path, tau, qd
         self.sd_max = float(sd_max)  # the scalar path-speed cap (the limit curve is min(KLC, sd_max))
-        self.klc, self.dyn0, self.dyn1 = klc, dyn0, dyn1
-        xs = grid
-        if not klc.knots.tolist() == xs[:: _GRID_PER_INTERVAL].tolist():  # uneven knots: put them on the grid
-            xs = np.unique(np.concatenate([xs, klc.knots]))
-        self.xs = xs
+        self.klc = klc
+        self.xs = xs  # the switching-point grid (the knots on it)
         # KLC² on the grid, and with the rounding slack 1e-12 (1 + KLC²) of the comparisons with the KLC
         self.k2, self._k2s, self._nslack = _core.klc_grid(xs, klc._k, klc._c)
-        # m, b, d, e, G, f' of the DT points 0, s_a, s_c, 1 (rows 1, 2 filled by table()) for the kernels
-        self._tab = np.empty((4, 6, tau.size))
-        self._tab[0] = (dyn0.m, dyn0.b, dyn0.d, dyn0.e, dyn0.g, dyn0.dq_ds)
-        self._tab[3] = (dyn1.m, dyn1.b, dyn1.d, dyn1.e, dyn1.g, dyn1.dq_ds)
-        self._bterms = self._tab[0::3, :4].copy()  # (2, 4, dof): m, b, d, e at s = 0 and 1
-        self._fric = fric
+        self._bterms = tab[0::3, :4].copy()  # (2, 4, dof): m, b, d, e at s = 0 and 1 (rows 0, 3 of the dyn table)
         self.cap = [None, None]
-
-    def table(self, dA, dC):
-        """The dyn table (:class:`_Table`) of dyn0, dA, dC, dyn1 (one buffer, refilled per call)."""
-        tab = self._tab
-        tab[1] = (dA.m, dA.b, dA.d, dA.e, dA.g, dA.dq_ds)
-        tab[2] = (dC.m, dC.b, dC.d, dC.e, dC.g, dC.dq_ds)
-        return _Table(np.array([0.0, float(dA.s), float(dC.s), 1.0]), tab, self._fric)
 
     def bounds(self, which, sd):
         """(5.8) at the boundary ``which`` (0: s = 0, 1: s = 1) and ṡ = sd, narrowed by the ramp cap
@@ -678,12 +662,15 @@ class TVPPlanner:
         return g
 
     def plan(self, path, sd0: float = 0.0, sdf: float = 0.0) -> TVPPlan:
-        """The TVP along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s] (see :func:`plan_segment`)."""
+        """The TVP along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s] (see :func:`plan_segment`).
+
+        The thesis' planner runs as one compiled driver (:func:`._driver.plan`), with the path and the dynamics
+        evaluated inside it where both have compiled kernels; Python validates, answers the driver's requests
+        (path points of other paths, the lowering loop of :class:`_Planner`, error messages) and builds the plan."""
         sd0 = _boundary_speed("sd0", sd0)
         sdf = _boundary_speed("sdf", sdf)
+        req0, reqf = sd0, sdf
         robot, tau, qd, klc_knots, vmax = self.robot, self.tau, self.qd, self.klc_knots, self.sd_max
-        tuning_mode, predict_ramps, interior_check = self.tuning, self.predict_ramps, self.interior_check
-        boundary_slopes, guarantee = self.boundary_slopes, self.guarantee
         if not isinstance(path, _Segment):
             if not callable(getattr(path, "evaluate", None)):
                 raise PlanningError(f"plan_segment: path must have dof and evaluate(s) -> (q, f', f''), got "
@@ -691,26 +678,120 @@ class TVPPlanner:
             path = _CheckedPath(path)  # a user path: every evaluate checked (shapes, finite), PathError naming it
         if getattr(path, "dof", None) != robot.dof:
             raise PlanningError(f"path has dof {getattr(path, 'dof', None)}, robot {robot.name} has {robot.dof}")
-
-        klc, samples = build_klc(path, qd, klc_knots)
         ev = self.evaluator
         ev.count = 0
-        q0, dq0, ddq0 = samples[0.0]
-        q1, dq1, ddq1 = samples[1.0]
-        dyn0 = ev.at(np.float64(0.0), q0, dq0, ddq0)  # one DT each (the single-point arithmetic equals the batch's)
-        dyn1 = ev.at(np.float64(1.0), q1, dq1, ddq1)
-        for dy, where, rest in ((dyn0, "segment start", sd0 == 0.0), (dyn1, "segment end", sdf == 0.0)):
-            if not _core.state_feasible(dy.m, dy.b, dy.d, dy.e, dy.g, tau, rest):  # compiled screen of the same test
-                check_state_feasible(dy, tau, where, at_rest=rest)  # raises with its message
-                raise AssertionError("state_feasible disagrees with check_state_feasible")  # pragma: no cover
-        n_slope = 0
-        if boundary_slopes:  # 2 more DT: the slopes of the terms at the boundaries (see _SlopePredictor)
-            dyn0h, dyn1h = _dyn_at(ev, path, [_SLOPE_STEP, 1.0 - _SLOPE_STEP])
-            n_slope = 2
-
-        pl = _Planner(robot, path, tau, qd, klc, dyn0, dyn1, ev, vmax, self._grid(len(klc.knots)), self._fric)
+        dof = robot.dof
+        D = _driver
+        st = np.zeros(D.N_ST)
+        tab = np.zeros((4, 6, dof))  # the dyn table: m, b, d, e, G, f' of the DT points 0, s_a, s_c, 1
+        f2 = np.zeros((4, dof))  # f'' of the same points
+        events = np.zeros((D.N_EVENTS, 6))
+        kin = getattr(path, "compiled_args", None)
+        kin = kin() if kin is not None else None
+        dyn = ev._kargs
+        compiled = kin is not None and dyn is not None
+        st[D.S_COMPILED] = compiled
+        st[D.S_SEQUENTIAL] = self.tuning is TuningMode.SEQUENTIAL
+        st[D.S_INTERIOR], st[D.S_PREDICT], st[D.S_SLOPES] = self.interior_check, self.predict_ramps, self.boundary_slopes
+        st[D.S_SD0], st[D.S_SDF], st[D.S_SD_MAX] = sd0, sdf, vmax
+        st[D.S_CAP0] = st[D.S_CAP1] = np.nan
+        knots = values = coef = crit = kdq = kddq = xs = None
+        klc = None
+        n_jt = 0
+        if compiled and type(klc_knots) is int and 2 <= klc_knots <= MAX_KNOTS:  # all of it in the driver
+            knots = _even_knots(klc_knots)
+            values, crit, coef = _EMPTY, _EMPTY, np.empty((4, 0))
+            kdq = kddq = np.empty((0, dof))
+            xs = self._grid(klc_knots)
+            st[D.S_STAGE] = D.ST_KNOTS
+            n_jt = klc_knots
+        else:
+            klc, knots, values, coef, crit, kdq, kddq, xs = self._knots(path, tab, f2, sd0, sdf)
+            st[D.S_STAGE] = D.ST_SHAPE
+        if not compiled:
+            kin, dyn = _no_kin(dof)
         lowered: list[Lowering] = []
-        req0, reqf = sd0, sdf
+        n_slope = 0
+        while True:
+            code, values, coef, crit, kdq, kddq, cp = D.plan(st, tab, f2, events, knots, values, coef, crit, kdq, kddq,
+                                                             xs, tau, qd, self._fric, *kin, *dyn)
+            if code == D.C_DONE:
+                break
+            if code == D.C_POINT:  # a path without compiled kernels: the point and its DT here
+                s, row = float(st[D.S_NEED_S]), int(st[D.S_NEED_ROW])
+                q, dq, ddq = path.evaluate(s)
+                d = ev.at(np.float64(s), q, dq, ddq)
+                tab[row] = (d.m, d.b, d.d, d.e, d.g, d.dq_ds)
+                f2[row] = d.d2q_ds2
+                st[D.S_SV + row] = s
+                st[D.S_NPATH] += 1
+            elif code == D.C_KNOTS:  # not in one compiled pass: the KLC and the boundary DTs here
+                klc, knots, values, coef, crit, kdq, kddq, xs = self._knots(path, tab, f2, sd0, sdf)
+                n_jt = 0
+                st[D.S_STAGE] = D.ST_SHAPE
+            elif code == D.C_LOWER:  # lowering, back-off or boundary_slopes: the Python loop of _Planner
+                if klc is None:
+                    klc = KinematicLimitCurve._from_parts(knots, values, coef, crit, n_jt)
+                n_slope = self._lower(path, klc, tab, xs, st, lowered)
+            else:
+                self._fail(code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt)
+        if klc is None:
+            klc = KinematicLimitCurve._from_parts(knots, values, coef, crit, n_jt)
+        _event_notes(events, int(st[D.S_NEV]), lowered)
+        if self.interior_check and st[D.S_STATIC]:  # the compiled screen of the final tuning saw |e| beyond a limit
+            _check_interior_static(_Table(st[D.S_SV:D.S_SV + 4].copy(), tab, self._fric), _shape_at(st, D.S_TUNED), tau)
+        sh = _shape_at(st, D.S_SH, _REGIONS[int(st[D.S_KIND])])
+        tuning = _CASES[int(st[D.S_CASE])]
+        n_dt = ev.count + int(st[D.S_NDT])
+        n_path = klc.path_evaluations + int(st[D.S_NPATH]) + n_slope
+        extra_dt = 0
+        vratio = vspeed = float("nan")
+        times = (st[D.S_TA], st[D.S_TC], st[D.S_TF], st[D.S_A1], st[D.S_A2])
+        if self.guarantee:
+            sd0, sdf = sh.sd0, sh.sdf
+            before = ev.count
+            sh, vratio, vspeed, n_extra = _guarantee(sh, ev, path, tau, qd)
+            extra_dt = ev.count - before
+            n_dt += extra_dt
+            n_path += n_extra
+            for old, new, name in ((sd0, sh.sd0, "sd0"), (sdf, sh.sdf, "sdf")):
+                if new < old:
+                    _note(lowered, name, old, new, "dense guarantee",
+                          f"{name} lowered from {old:.9g} to {new:.9g} 1/s by the dense guarantee")
+            times = cp = None
+        return _assemble(sh, tab, cp, times, tau, qd, klc, lowered, sh.region, tuning, n_dt, extra_dt,
+                         klc.path_evaluations, n_path, req0, reqf, self.guarantee, vratio,
+                         vspeed)
+
+    def _knots(self, path, tab, f2, sd0, sdf):
+        """The KLC (:func:`.klc.build_klc`) and the boundary DTs into rows 0 and 3 of the dyn table, with the
+        boundary states checked (PlanningError naming them); the driver's KLC arrays and switching-point grid."""
+        klc, samples = build_klc(path, self.qd, self.klc_knots)
+        ev = self.evaluator
+        for row, s, where, rest in ((0, 0.0, "segment start", sd0 == 0.0), (3, 1.0, "segment end", sdf == 0.0)):
+            q, dq, ddq = samples[s]
+            dy = ev.at(np.float64(s), q, dq, ddq)  # one DT each
+            if not _core.state_feasible(dy.m, dy.b, dy.d, dy.e, dy.g, self.tau, rest):  # compiled screen
+                check_state_feasible(dy, self.tau, where, at_rest=rest)  # raises with its message
+                raise AssertionError("state_feasible disagrees with check_state_feasible")  # pragma: no cover
+            tab[row] = (dy.m, dy.b, dy.d, dy.e, dy.g, dy.dq_ds)
+            f2[row] = dy.d2q_ds2
+        ks, kd, kdd = samples["knots"]
+        xs = self._grid(len(klc.knots))
+        if not klc.knots.tolist() == xs[:: _GRID_PER_INTERVAL].tolist():  # uneven knots: put them on the grid
+            xs = np.unique(np.concatenate([xs, klc.knots]))
+        kd, kdd = (np.array(a, dtype=float) for a in (kd, kdd))  # writable, contiguous: kernel inputs
+        return klc, klc._k, klc._v, klc._c, klc._cr, kd, kdd, xs
+
+    def _lower(self, path, klc, tab, xs, st, lowered):
+        """The boundary speeds as far as a shape exists (sd_max, the KLC (5.7), (5.8), then :meth:`_Planner.initial`
+        and :meth:`_Planner.back_off`, each lowering reported), and with ``boundary_slopes`` the ramps placed by
+        the predicted torque along them (2 more DT); the shape and caps into the driver state. Returns the
+        extra path evaluations (2 with boundary_slopes)."""
+        D = _driver
+        tau, vmax = self.tau, self.sd_max
+        sd0, sdf = float(st[D.S_SD0]), float(st[D.S_SDF])
+        pl = _Planner(self.robot, path, tau, self.qd, klc, tab, vmax, xs)
         for which, name in ((0, "sd0"), (1, "sdf")):
             val = sd0 if which == 0 else sdf
             kl = float(klc.values[0] if which == 0 else klc.values[-1])
@@ -729,72 +810,96 @@ class TVPPlanner:
                 sd0 = val
             else:
                 sdf = val
-
         sh, sd0, sdf = pl.initial(sd0, sdf, lowered)
         sh, sd0, sdf = pl.back_off(sh, sd0, sdf, lowered)
-        if predict_ramps:  # beyond the seed: see _Planner.predict_ramps
-            if boundary_slopes:
-                pred2 = _SlopePredictor(dyn0, dyn0h, dyn1h, dyn1, ev)
-                alt = pl.predict_ramps_along(sh, sd0, sdf, pred2)
-                better = alt is not sh and _predicted_duration(alt, pl, tau, pred2) < _predicted_duration(sh, pl, tau, pred2)
-            else:
-                code, new, caps = _core.predict_caps(float(sd0), float(sdf), _shape_array(sh), pl._bterms, tau, pl.xs, pl.k2,
-                                                     pl._k2s, pl._nslack, klc._k, klc._c, klc._cr, BERNSTEIN, pl.sd_max)
-                if code == 3:
-                    _raise_no_scale(sh)
-                if code == 4:
-                    _phase_times(_Shape(*new.tolist(), sh.region))  # raises: a degenerate predicted plan
-                better = code == 1
-                if better:
-                    a1, a2, v, s_a, s_c, kind = new.tolist()
-                    alt = _Shape(sd0, sdf, a1, a2, v, s_a, s_c, _REGIONS[int(kind)])
-                    pl.cap = [None if c != c else c for c in caps[:2].tolist()]
-            if better:
+        n_slope = 0
+        st[D.S_STAGE] = D.ST_PREDICT
+        if self.boundary_slopes:  # beyond the seed: 2 more DT, the ramps placed by the torque predicted along them
+            ev = self.evaluator
+            dyn0, dyn1 = (PathDynamics(np.float64(s), None, tab[r, 5].copy(), None, *tab[r, :5].copy())
+                          for r, s in ((0, 0.0), (3, 1.0)))
+            dyn0h, dyn1h = _dyn_at(ev, path, [_SLOPE_STEP, 1.0 - _SLOPE_STEP])
+            n_slope = 2
+            pred2 = _SlopePredictor(dyn0, dyn0h, dyn1h, dyn1, ev)
+            alt = pl.predict_ramps_along(sh, sd0, sdf, pred2)
+            if alt is not sh and _predicted_duration(alt, pl, tau, pred2) < _predicted_duration(sh, pl, tau, pred2):
                 sh = alt
             else:
                 pl.cap = [None, None]
-        region = sh.region
+            st[D.S_STAGE] = D.ST_TUNE
+        st[D.S_SD0], st[D.S_SDF] = sd0, sdf
+        st[D.S_SH:D.S_SH + 7] = _shape_vec(sh)
+        st[D.S_KIND] = _REGIONS.index(sh.region)
+        st[D.S_CAP0], st[D.S_CAP1] = (np.nan if c is None else c for c in pl.cap)
+        return n_slope
 
-        # dynamics at the switching points, once each (5.20)
-        if tuning_mode is TuningMode.SIMULTANEOUS:
-            s_a, s_c = sh.s_a, sh.s_c
-            pts = [s_a] if s_c <= s_a else [s_a, s_c]
-            dsw = _dyn_at(ev, path, pts)
-            dA, dC = dsw[0], dsw[-1]
-            path_evals = klc.path_evaluations + len(pts) + n_slope
-            table = pl.table(dA, dC)
-            sh, tuning, sd0, sdf = _tune_fast(sh, table, tau, lowered, interior_check)
-        else:
-            sh, tuning, sd0, sdf, dA, dC, n_sw, table = _tune_sequential(pl, sh, ev, path, dyn0, dyn1, tau, lowered,
-                                                                         interior_check)
-            path_evals = klc.path_evaluations + n_sw + n_slope
-        if tuning is TuningCase.FREE_BOUNDARY:  # the region (5.12) of the rescaled boundary states
-            ok, kind, _, _ = _core.admissible(sd0 * sd0, sdf * sdf, *_ordered_bounds(pl, sd0, sdf))
-            region = _REGIONS[int(kind)] if ok else region
+    def _fail(self, code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt):
+        """Raise the typed error of a driver status (the messages live here)."""
+        D = _driver
+        sh = _shape_at(st, D.S_SH)
+        if code == D.C_ERR_PATH:  # the compiled path or DT failed at s: the same evaluation here raises its message
+            s = float(st[D.S_ERR_S])
+            q, dq, ddq = path.evaluate(s)
+            ev.at(np.float64(s), q, dq, ddq)
+            raise AssertionError(f"the compiled evaluation failed at s = {s} but the path evaluates")  # pragma: no cover
+        if code == D.C_ERR_SA:
+            raise PlanningError(f"tuning (5.25)-(5.27) found no scale at the switching point s = "
+                                f"{st[D.S_SH0 + _core.I_SA]:.6g}: gravity and friction alone exceed a torque limit there")
+        if code in (D.C_ERR_SCALE, D.C_ERR_PREDICT_SCALE):
+            _raise_no_scale(sh)
+        if code == D.C_ERR_DEGENERATE:
+            _phase_times(sh)  # raises: a degenerate plan
+        if code == D.C_ERR_KNOT_SPEED:
+            if self.interior_check and st[D.S_STATIC]:
+                _check_interior_static(_Table(st[D.S_SV:D.S_SV + 4].copy(), tab, self._fric), _shape_at(st, D.S_TUNED),
+                                       self.tau)
+            raise PlanningError("no rescaling of the TVP keeps the joint speed between the KLC knots within q_max "
+                                "and the torque at the switching points within the limits")
+        raise AssertionError(f"driver status {code} not handled")  # pragma: no cover
 
-        if interior_check:  # e = G + Coulomb beyond the limit inside, not carried by the motion (no DT)
-            if table.static:  # the compiled screen of the final tuning saw |e| beyond a limit somewhere
-                _check_interior_static(table, sh, tau)
 
-        extra_dt = 0
-        vratio = float("nan")
-        sh = _consistent_ends(sh)
-        sh = _knot_speed_bound(sh, samples.get("knots"), table, dA, dC, tau, qd, lowered)
-        vspeed = float("nan")
-        if guarantee:
-            _phase_times(sh)  # a degenerate thesis plan (zero speed over a finite distance) raises here
-            before = ev.count
-            sh, vratio, vspeed, n_path = _guarantee(sh, ev, path, tau, qd)
-            extra_dt = ev.count - before
-            path_evals += n_path
-            for old, new, name in ((sd0, sh.sd0, "sd0"), (sdf, sh.sdf, "sdf")):
-                if new < old:
-                    _note(lowered, name, old, new, "dense guarantee",
-                          f"{name} lowered from {old:.9g} to {new:.9g} 1/s by the dense guarantee")
-            sd0, sdf = sh.sd0, sh.sdf
+def _no_kin(dof):
+    """Empty kernel arguments of the driver's types (a path or robot without compiled kernels): (path, dynamics)."""
+    got = _NO_KIN.get(dof)
+    if got is None:
+        got = _NO_KIN[dof] = ((np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, dof))),
+                              (np.zeros(0, np.int64), np.zeros(0), np.zeros((4, 0))))
+    return got
 
-        return _assemble(sh, table, tau, qd, klc, lowered, region, tuning, ev.count, extra_dt,
-                         klc.path_evaluations, path_evals, req0, reqf, guarantee, vratio, vspeed)
+
+_NO_KIN: dict = {}  # dof -> the empty arguments of _no_kin (never written)
+
+
+def _shape_at(st, at, region=RegionType.OTHER) -> _Shape:
+    """The shape stored at st[at : at + 7] (the I_* order of _core)."""
+    sd0, sdf, a1, a2, v, s_a, s_c = st[at:at + 7].tolist()
+    return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, region)
+
+
+def _event_notes(events, n, lowered):
+    """The driver's lowering events (rows of ``events``, kinds _driver.E_*) as :class:`Lowering` records."""
+    D = _driver
+    for row in events[:n].tolist():
+        kind, o0, n0, of, nf, lam = row
+        if kind == D.E_KNOT_CRUISE:
+            _note(lowered, "cruise", o0, n0, "joint speed between the KLC knots (5.5)",
+                  f"cruise speed lowered from {o0:.9g} to {n0:.9g} 1/s: joint speed between the KLC knots "
+                  "(5.5), bounded by the Hermite of f'")
+            continue
+        for name, old, new in (("sd0", o0, n0), ("sdf", of, nf)):
+            if not new < old:
+                continue
+            if kind == D.E_FREE_SA:
+                _note(lowered, name, old, new, "free-boundary tuning (5.25)",
+                      f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25) at s_a, "
+                      f"lambda = {lam:.9g}")
+            elif kind == D.E_FREE:
+                _note(lowered, name, old, new, "free-boundary tuning (5.25)",
+                      f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25), lambda = {lam:.9g}")
+            else:
+                _note(lowered, name, old, new, "joint speed between the KLC knots (5.5)",
+                      f"{name} lowered from {old:.9g} to {new:.9g} 1/s: joint speed between the KLC knots "
+                      f"(5.5), lambda = {lam:.9g}")
 
 
 _SHARED = object()  # TVPPlanner(evaluator=_SHARED): the per-robot evaluator plan_segment uses (50 µs to build)
@@ -903,91 +1008,11 @@ def _check_interior_static(table, sh: _Shape, tau):
         )
 
 def _dyn_at(ev, path, pts):
-    """One DT per point of ``pts`` (one path evaluation call); a list of single-point PathDynamics."""
-    if len(pts) == 1:  # the scalar path and DT calls (the same arithmetic as the batched ones)
-        x = float(pts[0])
-        q, dq, ddq = path.evaluate(x)
-        return [ev.at(np.float64(x), q, dq, ddq)]
+    """One DT per point of ``pts`` (one batched path evaluation); a list of single-point PathDynamics."""
     qs, dqs, ddqs = path.evaluate(np.array(pts, dtype=float))
     d = ev.at(np.array(pts, dtype=float), qs, dqs, ddqs)
     fields = (d.q, d.dq_ds, d.d2q_ds2, d.m, d.b, d.d, d.e, d.g)
     return [PathDynamics(np.float64(x), *(np.asarray(a)[k] for a in fields)) for k, x in enumerate(pts)]
-
-
-def _tune_sequential(pl, sh: _Shape, ev, path, dyn0, dyn1, tau, lowered, interior=True):
-    """Section 5.2.2 one switching point after the other (pitom's default), still ≤ 4 DT.
-
-    1. DT at s_a; if the torque there (5.20) with the first ramp and the following cruise exceeds a
-       limit, rescale with s_a fixed: fixed boundary (5.23)/(5.24), else free boundary (5.25)–(5.27)
-       on [0, s_a]. This gives the cruise speed w.
-    2. Place the last ramp with the end's own extreme acceleration (5.8) from w, at s_c' (which is
-       the initial s_c when step 1 changed nothing); DT at s_c'.
-    3. If the torque at s_c' exceeds a limit, rescale with s_a and s_c' fixed (fixed boundary, else
-       free boundary on the whole plan), exactly as the simultaneous tuning.
-
-    The simultaneous reading of the seed (both switching points pinned, ``TuningMode.SIMULTANEOUS``)
-    lowers the last ramp's deceleration together with the cruise when only s_a needed tuning; here the
-    last ramp keeps its boundary extreme. If s_c' is not admissible (before s_a, or above the KLC) the
-    initial s_c is used and this is the simultaneous tuning.
-    """
-    u0, uf = sh.sd0**2, sh.sdf**2
-    s_a = sh.s_a
-    cruise0 = sh.s_c > s_a
-    # the path at both initial switching points; the DT at the initial s_c is only spent if s_c is kept
-    pts0 = [s_a, sh.s_c] if cruise0 else [s_a]
-    smp = [path.evaluate(float(x)) for x in pts0]  # scalar calls: a Cartesian path pays per point
-    n_path = len(pts0)
-
-    def dyn_sample(k):
-        return ev.at(np.float64(pts0[k]), *smp[k])
-
-    dA = dyn_sample(0)
-    # step 1 (_core.tune, step 1): torque at s_a (5.20), and inside the first ramp as
-    # predicted from the DTs at 0, s_a, 1; fixed-boundary rescaling at s_a, else free boundary on [0, s_a]
-    t1 = pl.table(dA, dA)
-    code, first, lam, _ = _core.tune(1, _shape_array(sh), t1.tab, tau, t1.sv, _USE_FIRST if interior else _USE_NONE,
-                                     t1.fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID)
-    w, sd0, a1 = first[0], first[1], first[2]
-    if code == _core.T_ERROR:
-        raise PlanningError(
-            f"tuning (5.25)-(5.27) found no scale at the switching point s = {s_a:.6g}: gravity and "
-            "friction alone exceed a torque limit there"
-        )
-    caseA = _CASES[code]
-    if caseA is TuningCase.FREE_BOUNDARY and sd0 < sh.sd0:
-        _note(lowered, "sd0", sh.sd0, sd0, "free-boundary tuning (5.25)",
-              f"sd0 lowered from {sh.sd0:.9g} to {sd0:.9g} 1/s by free-boundary tuning (5.25) at s_a, lambda = {lam:.9g}")
-    # the last ramp from w with the end's extreme acceleration (_core.last_ramp)
-    s_c = None
-    keep_c = False
-    if caseA is TuningCase.NONE:
-        s_c, a2, keep_c = sh.s_c, sh.a2, True
-    else:
-        c1 = pl.cap[1]
-        klc = pl.klc
-        code2, xc, a2 = _core.last_ramp(float(w), _shape_array(sh), pl._bterms, tau, np.nan if c1 is None else float(c1),
-                                        klc._k, klc._c, klc._cr, BERNSTEIN)
-        if code2 == 1:
-            s_c = xc
-        if s_c is None:  # fall back to the initial s_c: the simultaneous tuning
-            dC = dyn_sample(1) if cruise0 else dA
-            table = pl.table(dA, dC)
-            out, case, sd0n, sdfn = _tune_fast(sh, table, tau, lowered, interior)
-            return out, case, sd0n, sdfn, dA, dC, n_path, table
-    if keep_c:
-        dC = dyn_sample(1) if cruise0 else dA
-    elif s_c >= 1.0:
-        dC = dyn1
-    elif s_c <= s_a:
-        dC = dA
-    else:
-        (dC,) = _dyn_at(ev, path, [s_c])
-        n_path += 1
-    cur = _Shape(sd0, sh.sdf, a1, a2, w, s_a, s_c, sh.region)
-    table = pl.table(dA, dC)
-    out, caseC, sd0n, sdfn = _tune_fast(cur, table, tau, lowered, interior)
-    case = caseA if _CASES.index(caseA) >= _CASES.index(caseC) else caseC  # the stronger rescaling of the two
-    return out, case, sd0n, sdfn, dA, dC, n_path, table
 
 
 def _ramp_cap(pred, tau, u_from, V, a, first, iters=30):
@@ -1021,7 +1046,7 @@ def _predicted_duration(sh, pl, tau, pred=None):
     """t_f after the simultaneous tuning (5.20)–(5.27) with predicted dynamics (no DT): m, b, d, e at the
     switching points interpolated linearly between the boundary DTs, or with a :class:`_SlopePredictor`
     ``pred`` from it, which then also gives the interior rows of every phase (as the tuning's own check)."""
-    shv = _shape_array(sh)
+    shv = _shape_vec(sh)
     b0, b1 = pl._bterms
     e2 = np.empty((0, tau.size))
     if pred is None:
@@ -1100,8 +1125,6 @@ def _ordered_bounds(pl, sd0, sdf):
 
 _CASES = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]  # the case codes of _core
 _USE_ALL = np.arange(4)  # dyn-table rows of the 4-point predictor (0, s_a, s_c, 1); kernel inputs, never written
-_USE_FIRST = np.array([0, 1, 3])  # the 3-point predictor of the first switching point (0, s_a, 1)
-_USE_NONE = np.zeros(0, dtype=np.int64)
 def _friction(ev):
     """(3, dof): r²f_v, r f_c(+), r f_c(−) of the evaluator, read through its friction_parts (5.4); kept on the
     evaluator (``_planner_fric``) once computed."""
@@ -1124,46 +1147,11 @@ class _Table:
         self.sv, self.tab, self.fric, self.static = sv, tab, fric, False
 
 
-def _shape_array(sh: _Shape):
-    return np.array([sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.s_a, sh.s_c])
-
-
 def _raise_no_scale(sh: _Shape):
     raise PlanningError(
         "tuning (5.25)-(5.27) found no scale: gravity and friction alone exceed a torque limit at a switching point "
         f"(s = {sh.s_a:.6g}, {sh.s_c:.6g})"
     )
-
-
-def _tune_fast(sh: _Shape, table: _Table, tau, lowered, interior):
-    """Section 5.2.2 (:func:`_core.tune`): rescale at the switching points with the dynamics of ``table``
-    computed once (5.20); with the 4-point interior predictor when ``interior`` (m, b, G, f' by the Lagrange
-    polynomial through the DT points), its predicted rows inside every phase constrained too, in the same
-    two families: fixed boundary speeds (5.22)–(5.24), else free boundary speeds (5.25)–(5.27). Also sets
-    ``table.static`` (the screen of _check_interior_static)."""
-    code, out, lam, static = _core.tune(0, _shape_array(sh), table.tab, tau, table.sv, _USE_ALL if interior else _USE_NONE,
-                                        table.fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID)
-    table.static = bool(static)
-    res = _tune_result(sh, code, out, lam, lowered)
-    if res is None:
-        _raise_no_scale(sh)
-    return res
-
-
-def _tune_result(sh, code, out, lam, lowered):
-    """The (shape, case, ṡ_0, ṡ_f) of a compiled tuning, lowering messages appended; None for no scale."""
-    if code == _core.T_ERROR:
-        return None
-    case = _CASES[code]
-    if case is TuningCase.NONE:
-        return sh, case, sh.sd0, sh.sdf
-    out = _Shape(*out.tolist(), sh.region)
-    if case is TuningCase.FREE_BOUNDARY:
-        for old, new, name in ((sh.sd0, out.sd0, "sd0"), (sh.sdf, out.sdf, "sdf")):
-            if new < old:
-                _note(lowered, name, old, new, "free-boundary tuning (5.25)",
-                      f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25), lambda = {lam:.9g}")
-    return out, case, out.sd0, out.sdf
 
 
 def _phase_times(sh: _Shape):
@@ -1196,14 +1184,19 @@ def _new_plan(fields: dict) -> TVPPlan:
     return plan
 
 
-def _assemble(sh, table, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, n_jt, n_path,
+def _assemble(sh, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, n_jt, n_path,
               req0, reqf, verified, vratio, vspeed=float("nan")):
-    t_a, t_c, t_f = _phase_times(sh)
-    a1 = 0.0 if t_a == 0 else (sh.v - sh.sd0) / t_a
-    a2 = 0.0 if t_f == t_c else (sh.sdf - sh.v) / (t_f - t_c)
-    # checkpoints (_checkpoints) and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
-    cp = _core.checkpoints(table.tab, float(sh.sd0), float(sh.sdf), float(a1), float(a2), float(sh.v),
-                           float(sh.s_a), float(sh.s_c))  # (K, 3 + dof): s, ṡ, s̈, torque
+    """The frozen TVPPlan of shape ``sh``: ``times`` (t_a, t_c, t_f, a_1, a_2) and the checkpoints ``cp`` as the
+    driver computed them, or (None, None) to compute them here (after the dense guarantee)."""
+    if times is None:
+        t_a, t_c, t_f = _phase_times(sh)
+        a1 = 0.0 if t_a == 0 else (sh.v - sh.sd0) / t_a
+        a2 = 0.0 if t_f == t_c else (sh.sdf - sh.v) / (t_f - t_c)
+        # checkpoints and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
+        cp = _core.checkpoints(tab, float(sh.sd0), float(sh.sdf), float(a1), float(a2), float(sh.v),
+                               float(sh.s_a), float(sh.s_c))  # (K, 3 + dof): s, ṡ, s̈, torque
+    else:
+        t_a, t_c, t_f, a1, a2 = (float(x) for x in times)
     cs, csd, csdd, ctau = cp[:, 0], cp[:, 1], cp[:, 2], cp[:, 3:]
     frozen = []
     for a in (cs, csd, csdd, ctau, tau.copy(), qd.copy()):
@@ -1231,85 +1224,6 @@ _DENSE_VMARGIN = 1e-10  # relative margin on |f'| between samples (on top of the
 
 def _shape_vec(sh: _Shape) -> np.ndarray:
     return np.array([sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.s_a, sh.s_c], dtype=float)
-
-
-def _consistent_ends(sh: _Shape) -> _Shape:
-    """The TVP with a phase of zero length ending at the speed it starts with.
-
-    A switching point snapped onto an end (within 1e-12, 1.5) leaves a last (first) ramp of zero length whose
-    speeds differ by its rounding: sd0 = 143.8 on a short planar2 line braked to v = 5.9e-5 at s_c = 1 with
-    sdf = 0, so at_time(t_f) reported ṡ = 5.9e-5. The cruise speed is then the end's speed, and the ramp
-    into it is rebuilt from (5.23) (a relative change of the acceleration below 1e-11 there)."""
-    sd0, sdf, v, a1, a2 = float(sh.sd0), float(sh.sdf), float(sh.v), float(sh.a1), float(sh.a2)
-    if sh.s_c >= 1.0 and sh.s_a >= 1.0 and v != sdf:
-        v = sdf
-        a1 = (v * v - sd0 * sd0) / (2.0 * sh.s_a)
-    elif sh.s_a <= 0.0 and sh.s_c <= 0.0 and v != sd0:
-        v = sd0
-        a2 = (sdf * sdf - v * v) / (2.0 * (1.0 - sh.s_c))
-    else:
-        return sh
-    return _Shape(sd0, sdf, a1, a2, v, sh.s_a, sh.s_c, sh.region)
-
-
-_KNOT_NSUB = 16  # Hermite sub-samples per interval of the thesis mode's joint-speed bound
-_KNOT_SPEED_TOL = 1.0 + 1e-9
-
-
-def _knot_speed_bound(sh: _Shape, knots, table, dA, dC, tau, qd, lowered):
-    """The joint speed (5.5) between the KLC knots, from the data the plan already has (issue 13, item 2).
-
-    The cubic spline through ṡ_max at the knots can overshoot the true ṡ_max (5.7) between them: where the
-    joint active in (5.7) changes just before a knot, the true ṡ_max has a kink the spline rings past
-    (planar2 Béziers reached 1.04–1.12 × q̇_max). With f', f'' known at the knots (and at s_a, s_c from
-    their DTs), the cubic Hermite of every f'_i bounds |f'_i| ṡ on each interval — exact for joint lines and
-    quadratic Béziers (f' linear in s), so no tangent evaluation is added — and, where it exceeds q̇_max,
-    the TVP is lowered within the families of 5.2.2: the cruise speed w (fixed boundary speeds, s_a and s_c
-    kept), else λ (5.25), each the largest value at which the torque at the boundaries and switching points
-    (their exact DT rows) stays within the limits. Returns the (possibly lowered) shape."""
-    if knots is None:
-        return sh
-    ks, kd, kdd = knots
-    s_a, s_c = float(sh.s_a), float(sh.s_c)
-    rs, rph, F1, F2 = _dense.knot_rows(ks, kd, kdd, s_a, dA.dq_ds, dA.d2q_ds2, s_c, dC.dq_ds, dC.d2q_ds2)
-    shp = _shape_vec(sh)
-    if _dense.speed_bound(shp, rs, rph, F1, F2, qd, _KNOT_NSUB) <= _KNOT_SPEED_TOL:
-        return sh
-    lam_cap, w_cap = _dense.speed_caps(shp, rs, rph, F1, F2, qd, _KNOT_NSUB, 0.0)
-    # the exact torque rows: boundaries and both sides of each switching point (the DTs of the table)
-    tab = table.tab
-    cs, cph, ck = [], [], []
-    for ph, (a, b, ka, kb) in enumerate(((0.0, s_a, 0, 1), (s_a, s_c, 1, 2), (s_c, 1.0, 2, 3))):
-        if b > a:
-            cs += [a, b]
-            cph += [ph, ph]
-            ck += [ka, kb]
-    M, B, D, E = (np.ascontiguousarray(tab[ck, f]) for f in range(4))
-    P, Qc, R, A, Bc, C, al, be = _dense.torque_rows(shp, np.array(cs), np.array(cph, dtype=np.int64), M, B, D, E)
-    v = shp[_core.I_V]
-    new = None
-    if shp[_core.I_SA] > 0.0 and shp[_core.I_SC] < 1.0 and v > 0.0 and w_cap == w_cap and w_cap < v:
-        w = _core.largest_feasible_speed(A, Bc, C, al, be, tau, 1e-12 * v, w_cap)
-        if w == w and w > 0.0:
-            new = _dense.fixed_shape(shp, w)
-            _note(lowered, "cruise", v, w, "joint speed between the KLC knots (5.5)",
-                  f"cruise speed lowered from {v:.9g} to {w:.9g} 1/s: joint speed between the KLC knots "
-                  "(5.5), bounded by the Hermite of f'")
-    if new is None and lam_cap < 1.0:
-        lam = _core.largest_feasible(P, Qc, R, tau, 1e-12, lam_cap)
-        if not lam == lam:
-            raise PlanningError("no rescaling of the TVP keeps the joint speed between the KLC knots within q_max "
-                                "and the torque at the switching points within the limits")
-        new = _dense.free_shape(shp, lam)
-        for name, old, nw in (("sd0", shp[_core.I_SD0], new[0]), ("sdf", shp[_core.I_SDF], new[1])):
-            if nw < old:
-                _note(lowered, name, old, nw, "joint speed between the KLC knots (5.5)",
-                      f"{name} lowered from {old:.9g} to {nw:.9g} 1/s: joint speed between the KLC knots "
-                      f"(5.5), lambda = {lam:.9g}")
-    if new is None:
-        return sh
-    sd0, sdf, a1, a2, v, s_a, s_c = (float(x) for x in new)
-    return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, sh.region)
 
 
 def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):

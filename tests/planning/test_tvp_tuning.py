@@ -7,7 +7,8 @@ import pytest
 
 from pitom.planning import RegionType, TuningCase
 from pitom.planning.dynamics import PathDynamics
-from pitom.planning.tvp import _Shape, _Table, _phase_times, _tune_fast
+from pitom.planning import _core, _driver
+from pitom.planning.tvp import _CASES, _REV_GRID, _RHO_EVEN, _STATIC_GRID, _Shape, _event_notes, _phase_times, _shape_vec
 
 
 def _dyn(s, m=1.0, b=0.0, d=0.0, e=0.0):
@@ -19,11 +20,21 @@ TAU = np.array([1.0])
 
 
 def _tune(sh, dyn0, dyn1, dA, dC, tau, lowered):
-    """The compiled tuning (5.2.2) on the DT table of dyn0, dA, dC, dyn1 (no interior predictor)."""
+    """The compiled tuning (5.2.2, :func:`_core.tune` as the driver calls it) on the DT table of dyn0, dA, dC,
+    dyn1 (no interior predictor): (shape, case, ṡ_0, ṡ_f), the free-boundary lowerings appended to ``lowered``."""
     rows = (dyn0, dA, dC, dyn1)
     tab = np.array([[d.m, d.b, d.d, d.e, d.g, d.dq_ds] for d in rows])
-    table = _Table(np.array([float(d.s) for d in rows]), tab, np.zeros((3, tau.size)))
-    return _tune_fast(sh, table, tau, lowered, False)
+    sv = np.array([float(d.s) for d in rows])
+    code, out, lam, _ = _core.tune(0, _shape_vec(sh), tab, tau, sv, np.zeros(0, np.int64), np.zeros((3, tau.size)),
+                                   _REV_GRID, _RHO_EVEN, _STATIC_GRID)
+    assert code != _core.T_ERROR
+    case = _CASES[code]
+    if code == _core.T_NONE:
+        return sh, case, sh.sd0, sh.sdf
+    new = _Shape(*out.tolist(), sh.region)
+    if code == _core.T_FREE:
+        _event_notes(np.array([[_driver.E_FREE, sh.sd0, new.sd0, sh.sdf, new.sdf, lam]]), 1, lowered)
+    return new, case, new.sd0, new.sdf
 
 
 def test_fixed_boundary_with_start_speed():

@@ -1,0 +1,420 @@
+"""The thesis-mode planner of Section 5.2 as one compiled driver (numba): the orchestration of one plan.
+
+:func:`plan` runs the stages of :meth:`pitom.planning.tvp.TVPPlanner.plan` in one call, on the kernels of
+:mod:`._core` and :mod:`._dense` — the KLC (5.2.1.1), the boundary dynamics and (5.8), the initial
+trajectory (5.9)–(5.13), the ramp prediction, the tuning (5.20)–(5.27) one switching point after the other
+(or both at once), the joint-speed bound between the knots (5.5) and the checkpoints (5.20) — with the path
+evaluation (5.3, :func:`pitom.path._compiled.cartesian_points`) and the dynamics evaluation (5.4,
+:func:`pitom.robot._kernels.path_dynamics_point`) called from inside when the segment and the robot have
+compiled kernels. It is a resumable state machine: it returns to Python, with a status code, where Python
+must act, and Python calls it again with the same state to go on:
+
+* ``C_POINT``: the path and the dynamics at ``st[S_NEED_S]`` are needed in dyn-table row ``st[S_NEED_ROW]``
+  (a path or robot without compiled kernels: Python evaluates, fills the row, resumes);
+* ``C_KNOTS``: the KLC from the compiled knots did not come out in one pass (a tangent-peak knot to insert,
+  a spline dip, an infeasible or non-finite boundary): Python builds it (:func:`.klc.build_klc`), raises the
+  error if there is one, and resumes at ``ST_SHAPE``;
+* ``C_LOWER``: the requested boundary speeds need a lowering (sd_max, the KLC, (5.8), (5.11)/(5.13), the
+  back-off from rest) or ``boundary_slopes`` is on: Python's lowering loop (:class:`.tvp._Planner`) finds the
+  shape and resumes at ``ST_PREDICT`` (or ``ST_TUNE``);
+* ``C_ERR_*``: an error whose message Python builds; ``C_DONE``: the plan, its shape and checkpoints.
+
+The lowering events of the tuning and of the speed bound are returned as rows of ``events`` (E_* kinds);
+Python turns them into :class:`.tvp.Lowering` records. The state ``st`` is one float array with the named
+slots S_* below.
+
+numba keys a function's on-disk cache by its own source file only: the driver is built in a factory whose
+closure holds the sha256 of every module whose kernels it calls (see :mod:`pitom.robot._kernels`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+
+import numba as nb
+import numpy as np
+
+from ..path import _compiled as _pathc
+from ..robot import _kernels
+from . import _core, _dense
+from ._core import (F_DQ, I_A1, I_A2, I_SA, I_SC, I_SD0, I_SDF, I_V, SH_OK, T_ERROR, T_FIXED, T_FREE, T_NONE,
+                    admissible, boundary_bounds, checkpoints, feasible_speed, klc_build, klc_grid, knot_pass,
+                    largest_feasible, largest_feasible_speed, last_ramp, predict_caps, shape, state_feasible, tune)
+from ._dense import fixed_shape, free_shape, knot_rows, speed_bound, speed_caps, torque_rows
+from .klc import _PEAK_BASIS, _PEAK_TAU, BERNSTEIN
+
+# stages (st[S_STAGE])
+ST_KNOTS, ST_SHAPE, ST_PREDICT, ST_TUNE, ST_TUNE_A, ST_TUNE_C, ST_FINAL = range(7)
+# status codes
+(C_DONE, C_POINT, C_KNOTS, C_LOWER, C_ERR_PATH, C_ERR_SA, C_ERR_SCALE, C_ERR_PREDICT_SCALE, C_ERR_DEGENERATE,
+ C_ERR_KNOT_SPEED) = range(10)
+# event kinds (rows of ``events`` (N_EVENTS, 6): kind, old sd0, new sd0, old sdf, new sdf, λ; E_KNOT_CRUISE: kind,
+# old, new cruise speed)
+E_FREE_SA, E_FREE, E_KNOT_CRUISE, E_KNOT_FREE = range(4)
+N_EVENTS = 8
+
+# named slots of the state array st
+(S_STAGE, S_COMPILED, S_SEQUENTIAL, S_INTERIOR, S_PREDICT, S_SLOPES, S_SD0, S_SDF, S_SD_MAX, S_CAP0, S_CAP1,
+ S_KIND, S_NDT, S_NPATH, S_NEED_S, S_NEED_ROW, S_CASE_A, S_CASE, S_FALLBACK, S_NEV, S_STATIC, S_TA, S_TC,
+ S_TF, S_A1, S_A2, S_ERR_S) = range(27)
+S_SH = 27  # the current shape (7): sd0, sdf, a1, a2, v, s_a, s_c (the I_* order of _core)
+S_SH0 = 34  # the shape that entered the tuning (7)
+S_STEP1 = 41  # step 1 of the sequential tuning: w, sd0, a1, s_c, a2 (5)
+S_SV = 46  # s of the dyn-table rows 0, s_a, s_c, 1 (4)
+S_TUNED = 50  # the tuned shape before the ends and the speed bound (7; the interior gravity check's)
+N_ST = 57
+
+_KNOT_NSUB = 16  # Hermite sub-samples per interval of the joint-speed bound (as tvp._KNOT_NSUB)
+_KNOT_SPEED_TOL = 1.0 + 1e-9
+# kernel constants (frozen into the compiled code): as in tvp
+_INTERIOR = 8
+_RHO_EVEN = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)
+_REV_GRID = np.linspace(0.0, 1.0, 257)
+_STATIC_GRID = np.linspace(0.0, 1.0, 65)[1:-1].copy()
+_USE_ALL = np.arange(4)
+_USE_FIRST = np.array([0, 1, 3])
+_USE_NONE = np.zeros(0, dtype=np.int64)
+_BERN = BERNSTEIN.copy()
+_PB, _PT = _PEAK_BASIS.copy(), _PEAK_TAU.copy()
+_NO_GEO = np.zeros((0, 24))
+
+
+def _sha(module) -> str:
+    with open(module.__file__, "rb") as fh:
+        return hashlib.sha256(fh.read()).hexdigest()
+
+
+# the sources of every kernel the driver calls (the cache key, see the module docstring)
+SOURCES_SHA256 = "".join(_sha(m) for m in (_kernels, _pathc, _core, _dense))
+
+
+def _build(sources_sha256):
+    @nb.njit(cache=True, error_model="numpy")
+    def _row(st, tab, f2, row, s, kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive):
+        """Path (5.3) and dynamics (5.4) at s into dyn-table row ``row``: 0 done, else the status to return
+        (C_POINT: Python evaluates; C_ERR_PATH: the path failed at s, Python re-evaluates to raise)."""
+        if st[S_COMPILED] == 0.0:
+            st[S_NEED_S], st[S_NEED_ROW] = s, row
+            return C_POINT
+        sa = np.empty(1)
+        sa[0] = s
+        code, k, detail, out = _pathc.cartesian_points(sa, kin_parent, kin_geom, prm, _NO_GEO, grid_s, grid_q)
+        st[S_NPATH] += 1
+        if code != 0:
+            st[S_ERR_S] = s
+            return C_ERR_PATH
+        q, dq, ddq = out[0, 0], out[1, 0], out[2, 0]
+        c2, d = _kernels.path_dynamics_point(dyn_parent, dyn_geom, drive, q, dq, ddq)
+        if c2 != 0:
+            st[S_ERR_S] = s
+            return C_ERR_PATH
+        st[S_NDT] += 1
+        for i in range(q.size):
+            tab[row, 0, i], tab[row, 1, i], tab[row, 2, i], tab[row, 3, i] = d[0, i], d[1, i], d[2, i], d[3, i]
+            tab[row, 4, i], tab[row, F_DQ, i], f2[row, i] = d[4, i], dq[i], ddq[i]
+        st[S_SV + row] = s
+        return 0
+
+    @nb.njit(cache=True, error_model="numpy")
+    def _copy_row(st, tab, f2, dst, src):
+        tab[dst] = tab[src]
+        f2[dst] = f2[src]
+        st[S_SV + dst] = st[S_SV + src]
+
+    @nb.njit(cache=True, error_model="numpy")
+    def _event(st, events, kind, a, b, c, d, e):
+        n = int(st[S_NEV])
+        if n < events.shape[0]:
+            events[n, 0], events[n, 1], events[n, 2], events[n, 3], events[n, 4], events[n, 5] = kind, a, b, c, d, e
+            st[S_NEV] = n + 1
+
+    @nb.njit(cache=True, error_model="numpy")
+    def _bterms(tab):
+        bt = np.empty((2, 4, tab.shape[2]))
+        for f in range(4):
+            bt[0, f] = tab[0, f]
+            bt[1, f] = tab[3, f]
+        return bt
+
+    @nb.njit(cache=True, error_model="numpy")
+    def _tune_final(st, tab, tau, fric, events, cur):
+        """Section 5.2.2 on the whole table (tvp._tune_fast): the tuning (5.20)–(5.27) of ``cur`` with the 4-point
+        interior predictor (if on); the free-boundary lowerings as events. Returns the case (T_ERROR: no scale)."""
+        sv = st[S_SV:S_SV + 4].copy()
+        use = _USE_ALL if st[S_INTERIOR] != 0.0 else _USE_NONE
+        code, out, lam, static = tune(0, cur, tab, tau, sv, use, fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID)
+        st[S_STATIC] = 1.0 if static else 0.0
+        if code == T_ERROR:
+            return T_ERROR
+        if code == T_NONE:
+            out = cur
+        if code == T_FREE and (out[I_SD0] < cur[I_SD0] or out[I_SDF] < cur[I_SDF]):
+            _event(st, events, E_FREE, cur[I_SD0], out[I_SD0], cur[I_SDF], out[I_SDF], lam)
+        for k in range(7):
+            st[S_SH + k] = out[k]
+        return code
+
+    @nb.njit(cache=True, error_model="numpy")
+    def _knot_speed(st, tab, f2, kdq, kddq, knots, tau, qd, events):
+        """The joint speed (5.5) between the KLC knots (tvp docs, 1.7): the cubic Hermite of every f'_i through
+        the knots and switching points bounds |f'_i| ṡ; where it exceeds q̇_max the TVP is lowered in the
+        families of 5.2.2 — the cruise speed w (s_a, s_c kept), else λ (5.25) — to the largest value at which
+        the torque at the boundaries and switching points (their DT rows) stays within the limits. Returns 0
+        or C_ERR_KNOT_SPEED."""
+        shp = st[S_SH:S_SH + 7].copy()
+        s_a, s_c = shp[I_SA], shp[I_SC]
+        rs, rph, F1, F2 = knot_rows(knots, kdq, kddq, s_a, tab[1, F_DQ], f2[1], s_c, tab[2, F_DQ], f2[2])
+        if speed_bound(shp, rs, rph, F1, F2, qd, _KNOT_NSUB) <= _KNOT_SPEED_TOL:
+            return 0
+        lam_cap, w_cap = speed_caps(shp, rs, rph, F1, F2, qd, _KNOT_NSUB, 0.0)
+        dof = tau.size
+        cs = np.empty(6)
+        cph = np.empty(6, np.int64)
+        ck = np.empty(6, np.int64)
+        n = 0
+        for ph in range(3):  # the exact torque rows: boundaries and both sides of each switching point
+            a = 0.0 if ph == 0 else (s_a if ph == 1 else s_c)
+            b = s_a if ph == 0 else (s_c if ph == 1 else 1.0)
+            if b > a:
+                cs[n], cph[n], ck[n] = a, ph, ph
+                cs[n + 1], cph[n + 1], ck[n + 1] = b, ph, ph + 1
+                n += 2
+        M = np.empty((n, dof))
+        B = np.empty((n, dof))
+        D = np.empty((n, dof))
+        E = np.empty((n, dof))
+        for r in range(n):
+            M[r], B[r], D[r], E[r] = tab[ck[r], 0], tab[ck[r], 1], tab[ck[r], 2], tab[ck[r], 3]
+        P, Qc, R, A, Bc, C, al, be = torque_rows(shp, cs[:n].copy(), cph[:n].copy(), M, B, D, E)
+        v = shp[I_V]
+        done = False
+        if s_a > 0.0 and s_c < 1.0 and v > 0.0 and w_cap == w_cap and w_cap < v:
+            w = largest_feasible_speed(A, Bc, C, al, be, tau, 1e-12 * v, w_cap)
+            if w == w and w > 0.0:
+                new = fixed_shape(shp, w)
+                _event(st, events, E_KNOT_CRUISE, v, w, 0.0, 0.0, 0.0)
+                for k in range(7):
+                    st[S_SH + k] = new[k]
+                done = True
+        if not done and lam_cap < 1.0:
+            lam = largest_feasible(P, Qc, R, tau, 1e-12, lam_cap)
+            if not lam == lam:
+                return C_ERR_KNOT_SPEED
+            new = free_shape(shp, lam)
+            _event(st, events, E_KNOT_FREE, shp[I_SD0], new[I_SD0], shp[I_SDF], new[I_SDF], lam)
+            for k in range(7):
+                st[S_SH + k] = new[k]
+        return 0
+
+    @nb.njit(cache=True, error_model="numpy")
+    def plan(st, tab, f2, events, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric,
+             kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive):
+        """Run the planner from stage st[S_STAGE] until it is done or needs Python (see the module docstring).
+
+        Returns (code, values, coef, crit, kdq, kddq, cp): the KLC at the knots (ṡ_max, spline coefficients,
+        critical points) and f', f'' at the knots (computed at ST_KNOTS, else the arguments), and the
+        checkpoints (K, 3 + dof) — s, ṡ, s̈, torque (5.20) — when done."""
+        sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
+        dof = tau.size
+        cp = np.empty((0, 3 + dof))
+        args = (kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive)
+        while True:
+            stage = int(st[S_STAGE])
+            if stage == ST_KNOTS:  # 5.2.1.1: f at the even knots, (5.7), the spline; the boundary DTs (5.4)
+                code, k, detail, out = _pathc.cartesian_points(knots, kin_parent, kin_geom, prm, _NO_GEO, grid_s,
+                                                               grid_q)
+                if code != 0:
+                    return C_KNOTS, values, coef, crit, kdq, kddq, cp
+                q, dq, ddq = out[0], out[1], out[2]
+                status, v_arr, kk, s_new = knot_pass(knots, q, dq, ddq, qd, _PB, _PT)
+                if status != 0:
+                    return C_KNOTS, values, coef, crit, kdq, kddq, cp
+                c_, cr_, vmin, s_bad = klc_build(knots, v_arr)
+                if not vmin > 0:
+                    return C_KNOTS, values, coef, crit, kdq, kddq, cp
+                K = knots.size
+                for w in range(2):
+                    kw = 0 if w == 0 else K - 1
+                    c2, d = _kernels.path_dynamics_point(dyn_parent, dyn_geom, drive, q[kw], dq[kw], ddq[kw])
+                    if c2 != 0:
+                        return C_KNOTS, values, coef, crit, kdq, kddq, cp
+                    row = 0 if w == 0 else 3
+                    for i in range(dof):
+                        tab[row, 0, i], tab[row, 1, i], tab[row, 2, i], tab[row, 3, i] = d[0, i], d[1, i], d[2, i], d[3, i]
+                        tab[row, 4, i], tab[row, F_DQ, i], f2[row, i] = d[4, i], dq[kw, i], ddq[kw, i]
+                    rest = st[S_SD0] == 0.0 if w == 0 else st[S_SDF] == 0.0
+                    if not state_feasible(d[0], d[1], d[2], d[3], d[4], tau, rest):
+                        return C_KNOTS, values, coef, crit, kdq, kddq, cp
+                st[S_NDT] += 2
+                values, coef, crit, kdq, kddq = v_arr, c_, cr_, dq.copy(), ddq.copy()
+                st[S_STAGE] = ST_SHAPE
+            elif stage == ST_SHAPE:  # the requested speeds as they are: no lowering (else Python's loop)
+                sd0, sdf, vmax = st[S_SD0], st[S_SDF], st[S_SD_MAX]
+                if st[S_SLOPES] != 0.0 or sd0 > vmax or sdf > vmax or sd0 > values[0] or sdf > values[-1]:
+                    return C_LOWER, values, coef, crit, kdq, kddq, cp
+                bt = _bterms(tab)
+                if feasible_speed(bt, 0, tau, sd0, np.nan) < sd0 or feasible_speed(bt, 1, tau, sdf, np.nan) < sdf:
+                    return C_LOWER, values, coef, crit, kdq, kddq, cp
+                k2, k2s, nsl = klc_grid(xs, knots, coef)
+                caps = np.array([np.nan, np.nan, vmax])
+                sts, side, reason, kb, out6 = shape(sd0, sdf, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, _BERN)
+                if sts != SH_OK:
+                    return C_LOWER, values, coef, crit, kdq, kddq, cp
+                a1, a2, v, s_a, s_c, kind = out6[0], out6[1], out6[2], out6[3], out6[4], out6[5]
+                if (sd0 > 0.0 or sdf > 0.0) and not v > 0.0 and 0.0 < s_a and s_c < 1.0:
+                    return C_LOWER, values, coef, crit, kdq, kddq, cp  # through rest inside: the back-off
+                sh = st[S_SH:S_SH + 7]
+                sh[I_SD0], sh[I_SDF], sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC] = sd0, sdf, a1, a2, v, s_a, s_c
+                st[S_KIND] = kind
+                st[S_CAP0], st[S_CAP1] = np.nan, np.nan
+                st[S_STAGE] = ST_PREDICT
+            elif stage == ST_PREDICT:  # predict_ramps (beyond the seed): the capped shape if predicted shorter
+                if st[S_PREDICT] != 0.0:
+                    sd0, sdf = st[S_SD0], st[S_SDF]
+                    bt = _bterms(tab)
+                    k2, k2s, nsl = klc_grid(xs, knots, coef)
+                    shv = st[S_SH:S_SH + 7].copy()
+                    code, new, pc = predict_caps(sd0, sdf, shv, bt, tau, xs, k2, k2s, nsl, knots, coef, crit, _BERN,
+                                                 st[S_SD_MAX])
+                    if code == 3:
+                        return C_ERR_PREDICT_SCALE, values, coef, crit, kdq, kddq, cp
+                    if code == 4:
+                        for k in range(7):
+                            st[S_SH + k] = new[k]
+                        return C_ERR_DEGENERATE, values, coef, crit, kdq, kddq, cp
+                    if code == 1:
+                        sh = st[S_SH:S_SH + 7]
+                        sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC] = new[0], new[1], new[2], new[3], new[4]
+                        st[S_KIND] = new[5]
+                        st[S_CAP0], st[S_CAP1] = pc[0], pc[1]
+                    else:
+                        st[S_CAP0], st[S_CAP1] = np.nan, np.nan
+                st[S_STAGE] = ST_TUNE
+            elif stage == ST_TUNE:  # 5.2.2: the DT at s_a (and at s_c for the simultaneous tuning), once each (5.20)
+                for k in range(7):
+                    st[S_SH0 + k] = st[S_SH + k]
+                st[S_SV], st[S_SV + 3] = 0.0, 1.0
+                st[S_FALLBACK] = 0.0
+                st[S_STAGE] = ST_TUNE_A
+                c = _row(st, tab, f2, 1, st[S_SH + I_SA], *args)
+                if c != 0:
+                    return c, values, coef, crit, kdq, kddq, cp
+            elif stage == ST_TUNE_A:
+                sh0 = st[S_SH0:S_SH0 + 7].copy()
+                s_a, s_c = sh0[I_SA], sh0[I_SC]
+                cruise0 = s_c > s_a
+                st[S_STAGE] = ST_TUNE_C
+                if st[S_SEQUENTIAL] == 0.0:  # both switching points pinned (TuningMode.SIMULTANEOUS)
+                    st[S_CASE_A] = T_NONE
+                    st[S_FALLBACK] = 1.0
+                    if cruise0:
+                        c = _row(st, tab, f2, 2, s_c, *args)
+                        if c != 0:
+                            return c, values, coef, crit, kdq, kddq, cp
+                    else:
+                        _copy_row(st, tab, f2, 2, 1)
+                    continue
+                # step 1 (tvp docs 1.5): torque at s_a (5.20) and inside the first ramp predicted from the DTs at
+                # 0, s_a, 1; fixed-boundary rescaling at s_a, else free boundary on [0, s_a]
+                _copy_row(st, tab, f2, 2, 1)
+                sv = st[S_SV:S_SV + 4].copy()
+                use = _USE_FIRST if st[S_INTERIOR] != 0.0 else _USE_NONE
+                code, first, lam, _ = tune(1, sh0, tab, tau, sv, use, fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID)
+                if code == T_ERROR:
+                    return C_ERR_SA, values, coef, crit, kdq, kddq, cp
+                w, sd0, a1 = first[0], first[1], first[2]
+                st[S_CASE_A] = code
+                if code == T_FREE and sd0 < sh0[I_SD0]:
+                    _event(st, events, E_FREE_SA, sh0[I_SD0], sd0, sh0[I_SDF], sh0[I_SDF], lam)
+                keep_c = False
+                if code == T_NONE:
+                    xc, a2, keep_c = s_c, sh0[I_A2], True
+                else:  # the last ramp from w with the end's extreme acceleration (5.8)
+                    bt = _bterms(tab)
+                    code2, xc, a2 = last_ramp(w, sh0, bt, tau, st[S_CAP1], knots, coef, crit, _BERN)
+                    if code2 != 1:  # not admissible: the simultaneous tuning on the initial switching points
+                        st[S_FALLBACK] = 1.0
+                        if cruise0:
+                            c = _row(st, tab, f2, 2, s_c, *args)
+                            if c != 0:
+                                return c, values, coef, crit, kdq, kddq, cp
+                        continue
+                step = st[S_STEP1:S_STEP1 + 5]
+                step[0], step[1], step[2], step[3], step[4] = w, sd0, a1, xc, a2
+                if keep_c:
+                    if cruise0:
+                        c = _row(st, tab, f2, 2, s_c, *args)
+                        if c != 0:
+                            return c, values, coef, crit, kdq, kddq, cp
+                elif xc >= 1.0:
+                    _copy_row(st, tab, f2, 2, 3)
+                elif xc <= s_a:
+                    pass  # row 2 is dA already
+                else:
+                    c = _row(st, tab, f2, 2, xc, *args)
+                    if c != 0:
+                        return c, values, coef, crit, kdq, kddq, cp
+            elif stage == ST_TUNE_C:  # the tuning with the DTs of 0, s_a, s_c, 1
+                sh0 = st[S_SH0:S_SH0 + 7].copy()
+                if st[S_FALLBACK] != 0.0:
+                    cur = sh0
+                else:
+                    step = st[S_STEP1:S_STEP1 + 5]
+                    cur = sh0.copy()
+                    cur[I_SD0], cur[I_A1], cur[I_A2], cur[I_V], cur[I_SC] = step[1], step[2], step[4], step[0], step[3]
+                case = _tune_final(st, tab, tau, fric, events, cur)
+                if case == T_ERROR:
+                    for k in range(7):
+                        st[S_SH + k] = cur[k]
+                    return C_ERR_SCALE, values, coef, crit, kdq, kddq, cp
+                caseA = int(st[S_CASE_A]) if st[S_FALLBACK] == 0.0 else T_NONE
+                st[S_CASE] = max(caseA, case)
+                st[S_STAGE] = ST_FINAL
+            else:  # ST_FINAL: region, the ends, the joint-speed bound between knots, phase times, checkpoints
+                sh = st[S_SH:S_SH + 7]
+                if st[S_CASE] == T_FREE:  # the region (5.12) of the rescaled boundary states
+                    bt = _bterms(tab)
+                    sd0, sdf = sh[I_SD0], sh[I_SDF]
+                    a0min, a0max = boundary_bounds(bt, 0, tau, sd0, st[S_CAP0])
+                    afmin, afmax = boundary_bounds(bt, 1, tau, sdf, st[S_CAP1])
+                    ok, kind, _, _ = admissible(sd0 * sd0, sdf * sdf, a0max, a0min, afmin, afmax)
+                    if ok:
+                        st[S_KIND] = kind
+                for k in range(7):
+                    st[S_TUNED + k] = sh[k]
+                # a phase of zero length ends at the speed it starts with (tvp._consistent_ends)
+                sd0, sdf, v, a1, a2, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_V], sh[I_A1], sh[I_A2], sh[I_SA], sh[I_SC]
+                if s_c >= 1.0 and s_a >= 1.0 and v != sdf:
+                    sh[I_V] = sdf
+                    sh[I_A1] = (sdf * sdf - sd0 * sd0) / (2.0 * s_a)
+                elif s_a <= 0.0 and s_c <= 0.0 and v != sd0:
+                    sh[I_V] = sd0
+                    sh[I_A2] = (sdf * sdf - sd0 * sd0) / (2.0 * (1.0 - s_c))
+                c = _knot_speed(st, tab, f2, kdq, kddq, knots, tau, qd, events)
+                if c != 0:
+                    return c, values, coef, crit, kdq, kddq, cp
+                sd0, sdf, v, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_V], sh[I_SA], sh[I_SC]
+                # (t_a, t_c, t_f): each phase's length over its mean speed (tvp._phase_times)
+                t = np.zeros(3)
+                for ph in range(3):
+                    length = s_a if ph == 0 else (s_c - s_a if ph == 1 else 1.0 - s_c)
+                    speed = 0.5 * (sd0 + v) if ph == 0 else (v if ph == 1 else 0.5 * (v + sdf))
+                    if length <= 0.0:
+                        continue
+                    dt = length / speed if speed > 0.0 else np.inf
+                    if not np.isfinite(dt):
+                        return C_ERR_DEGENERATE, values, coef, crit, kdq, kddq, cp
+                    t[ph] = dt
+                t_a = t[0]
+                t_c = t_a + t[1]
+                t_f = t_c + t[2]
+                a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
+                a2 = 0.0 if t_f == t_c else (sdf - v) / (t_f - t_c)
+                st[S_TA], st[S_TC], st[S_TF], st[S_A1], st[S_A2] = t_a, t_c, t_f, a1, a2
+                cp = checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c)
+                return C_DONE, values, coef, crit, kdq, kddq, cp
+
+    return plan
+
+
+plan = _build(SOURCES_SHA256)
