@@ -218,6 +218,7 @@ def _build(sources_sha256):
         dof = tau.size
         cp = np.empty((0, 3 + dof))
         args = (kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive)
+        k2 = k2s = nsl = np.empty(0)  # KLC² on the grid xs (klc_grid), once per call
         while True:
             stage = int(st[S_STAGE])
             if stage == ST_KNOTS:  # 5.2.1.1: f at the even knots, (5.7), the spline; the boundary DTs (5.4)
@@ -255,7 +256,8 @@ def _build(sources_sha256):
                 bt = _bterms(tab)
                 if feasible_speed(bt, 0, tau, sd0, np.nan) < sd0 or feasible_speed(bt, 1, tau, sdf, np.nan) < sdf:
                     return C_LOWER, values, coef, crit, kdq, kddq, cp
-                k2, k2s, nsl = klc_grid(xs, knots, coef)
+                if k2.size == 0:
+                    k2, k2s, nsl = klc_grid(xs, knots, coef)
                 caps = np.array([np.nan, np.nan, vmax])
                 sts, side, reason, kb, out6 = shape(sd0, sdf, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, _BERN)
                 if sts != SH_OK:
@@ -272,7 +274,8 @@ def _build(sources_sha256):
                 if st[S_PREDICT] != 0.0:
                     sd0, sdf = st[S_SD0], st[S_SDF]
                     bt = _bterms(tab)
-                    k2, k2s, nsl = klc_grid(xs, knots, coef)
+                    if k2.size == 0:
+                        k2, k2s, nsl = klc_grid(xs, knots, coef)
                     shv = st[S_SH:S_SH + 7].copy()
                     code, new, pc = predict_caps(sd0, sdf, shv, bt, tau, xs, k2, k2s, nsl, knots, coef, crit, _BERN,
                                                  st[S_SD_MAX])

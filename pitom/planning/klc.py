@@ -29,6 +29,7 @@ the dip is halved (one more tangent evaluation, counted) up to six times before 
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -104,7 +105,6 @@ class KinematicLimitCurve:
         # not-a-knot coefficients (4, K-1), the critical points (local extrema) inside each interval
         # (roots of 3c0 t² + 2c1 t + c2) and the smallest value at knots and critical points: compiled
         self._c, self._cr, vmin, s_bad = _core.klc_build(self._k, values)
-        self.knots, self.values, self.coef, self.critical = (_readonly(a) for a in (self._k, values, self._c, self._cr))
         if vmin <= 0:
             raise KLCDipError(s_bad,
                 f"the KLC spline through {self.knots.size} knots dips to {vmin:.3g} <= 0 near s = {s_bad:.4g}; "
@@ -118,8 +118,17 @@ class KinematicLimitCurve:
         self = object.__new__(cls)
         self._k, self._v, self._c, self._cr = knots, values, coef, crit
         self.path_evaluations = int(path_evaluations)
-        self.knots, self.values, self.coef, self.critical = (_readonly(a) for a in (knots, values, coef, crit))
         return self
+
+    # public read-only views of the private kernel inputs, made on first access
+    knots = functools.cached_property(lambda self: _readonly(self._k))
+    knots.__doc__ = "(K,) the knots s_k"
+    values = functools.cached_property(lambda self: _readonly(self._v))
+    values.__doc__ = "(K,) ṡ_max (5.7) at the knots [1/s]"
+    coef = functools.cached_property(lambda self: _readonly(self._c))
+    coef.__doc__ = "(4, K − 1) the not-a-knot spline's coefficients per interval, highest power first"
+    critical = functools.cached_property(lambda self: _readonly(self._cr))
+    critical.__doc__ = "the spline's critical points (local extrema) inside the intervals, sorted"
 
     def __call__(self, s):
         """KLC at s (scalar -> float, array -> array), s in [knots[0], knots[-1]]."""

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import weakref
 from dataclasses import dataclass
 from enum import Enum
 
@@ -642,6 +643,17 @@ class TVPPlanner:
             if not _core.finite_positive(arr):
                 raise PlanningError(f"robot {robot.name}: limits.{name} must be finite and > 0, got {arr}")
         self.robot, self.tau, self.qd = robot, tau, qd
+        self._limits_ro = tuple(_frozen_copy(a) for a in (tau, qd))  # the plans' tau_limit, qd_limit (shared)
+        self._dof = robot.dof
+        D = _driver
+        st0 = np.zeros(D.N_ST)  # the driver state of every plan before its boundary speeds (kernel input)
+        st0[D.S_SEQUENTIAL] = tuning is TuningMode.SEQUENTIAL
+        st0[D.S_INTERIOR], st0[D.S_PREDICT], st0[D.S_SLOPES] = interior_check, predict_ramps, boundary_slopes
+        st0[D.S_SD_MAX] = vmax
+        st0[D.S_CAP0] = st0[D.S_CAP1] = np.nan
+        self._st0 = st0
+        n = robot.dof  # the empty KLC arrays of a plan whose KLC the driver computes (kernel inputs, never written)
+        self._no_klc = (np.empty(0), np.empty(0), np.empty((4, 0)), np.empty((0, n)), np.empty((0, n)))
         self.klc_knots, self.tuning, self.predict_ramps, self.interior_check = klc_knots, tuning, predict_ramps, interior_check
         self.boundary_slopes, self.guarantee, self.sd_max = boundary_slopes, guarantee, vmax
         if evaluator is _SHARED:  # plan_segment: the robot's evaluator of dynamics.evaluator_for
@@ -670,44 +682,44 @@ class TVPPlanner:
         sd0 = _boundary_speed("sd0", sd0)
         sdf = _boundary_speed("sdf", sdf)
         req0, reqf = sd0, sdf
-        robot, tau, qd, klc_knots, vmax = self.robot, self.tau, self.qd, self.klc_knots, self.sd_max
-        if not isinstance(path, _Segment):
-            if not callable(getattr(path, "evaluate", None)):
-                raise PlanningError(f"plan_segment: path must have dof and evaluate(s) -> (q, f', f''), got "
-                                    f"{type(path).__name__}")
-            path = _CheckedPath(path)  # a user path: every evaluate checked (shapes, finite), PathError naming it
-        if getattr(path, "dof", None) != robot.dof:
+        robot, tau, qd, klc_knots = self.robot, self.tau, self.qd, self.klc_knots
+        kind = type(path)
+        if kind not in _SEGMENT_TYPES:
+            if isinstance(path, _Segment):
+                _SEGMENT_TYPES.add(kind)
+            else:
+                if not callable(getattr(path, "evaluate", None)):
+                    raise PlanningError(f"plan_segment: path must have dof and evaluate(s) -> (q, f', f''), got "
+                                        f"{type(path).__name__}")
+                path = _CheckedPath(path)  # a user path: every evaluate checked (shapes, finite), PathError naming it
+        dof = self._dof
+        if getattr(path, "dof", None) != dof:
             raise PlanningError(f"path has dof {getattr(path, 'dof', None)}, robot {robot.name} has {robot.dof}")
         ev = self.evaluator
         ev.count = 0
-        dof = robot.dof
         D = _driver
-        st = np.zeros(D.N_ST)
-        tab = np.zeros((4, 6, dof))  # the dyn table: m, b, d, e, G, f' of the DT points 0, s_a, s_c, 1
-        f2 = np.zeros((4, dof))  # f'' of the same points
-        events = np.zeros((D.N_EVENTS, 6))
+        st = self._st0.copy()  # the driver state, the options set (TVPPlanner.__init__)
+        st[D.S_SD0] = sd0
+        st[D.S_SDF] = sdf
+        tab = np.empty((4, 6, dof))  # the dyn table: m, b, d, e, G, f' of the DT points 0, s_a, s_c, 1
+        f2 = np.empty((4, dof))  # f'' of the same points
+        events = np.empty((D.N_EVENTS, 6))
         kin = getattr(path, "compiled_args", None)
         kin = kin() if kin is not None else None
         dyn = ev._kargs
         compiled = kin is not None and dyn is not None
-        st[D.S_COMPILED] = compiled
-        st[D.S_SEQUENTIAL] = self.tuning is TuningMode.SEQUENTIAL
-        st[D.S_INTERIOR], st[D.S_PREDICT], st[D.S_SLOPES] = self.interior_check, self.predict_ramps, self.boundary_slopes
-        st[D.S_SD0], st[D.S_SDF], st[D.S_SD_MAX] = sd0, sdf, vmax
-        st[D.S_CAP0] = st[D.S_CAP1] = np.nan
-        knots = values = coef = crit = kdq = kddq = xs = None
         klc = None
         n_jt = 0
         if compiled and type(klc_knots) is int and 2 <= klc_knots <= MAX_KNOTS:  # all of it in the driver
-            knots = _even_knots(klc_knots)
-            values, crit, coef = _EMPTY, _EMPTY, np.empty((4, 0))
-            kdq = kddq = np.empty((0, dof))
-            xs = self._grid(klc_knots)
+            st[D.S_COMPILED] = 1.0
             st[D.S_STAGE] = D.ST_KNOTS
+            knots, xs = _even_knots(klc_knots), self._grid(klc_knots)
+            values, crit, coef, kdq, kddq = self._no_klc
             n_jt = klc_knots
         else:
-            klc, knots, values, coef, crit, kdq, kddq, xs = self._knots(path, tab, f2, sd0, sdf)
+            st[D.S_COMPILED] = compiled
             st[D.S_STAGE] = D.ST_SHAPE
+            klc, knots, values, coef, crit, kdq, kddq, xs = self._knots(path, tab, f2, sd0, sdf)
         if not compiled:
             kin, dyn = _no_kin(dof)
         lowered: list[Lowering] = []
@@ -737,31 +749,33 @@ class TVPPlanner:
                 self._fail(code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt)
         if klc is None:
             klc = KinematicLimitCurve._from_parts(knots, values, coef, crit, n_jt)
-        _event_notes(events, int(st[D.S_NEV]), lowered)
-        if self.interior_check and st[D.S_STATIC]:  # the compiled screen of the final tuning saw |e| beyond a limit
+        v = st.tolist()
+        if v[D.S_NEV]:
+            _event_notes(events, int(v[D.S_NEV]), lowered)
+        if v[D.S_STATIC] and self.interior_check:  # the compiled screen of the final tuning saw |e| beyond a limit
             _check_interior_static(_Table(st[D.S_SV:D.S_SV + 4].copy(), tab, self._fric), _shape_at(st, D.S_TUNED), tau)
-        sh = _shape_at(st, D.S_SH, _REGIONS[int(st[D.S_KIND])])
-        tuning = _CASES[int(st[D.S_CASE])]
-        n_dt = ev.count + int(st[D.S_NDT])
-        n_path = klc.path_evaluations + int(st[D.S_NPATH]) + n_slope
+        shv = v[D.S_SH:D.S_SH + 7]
+        region = _REGIONS[int(v[D.S_KIND])]
+        n_dt = ev.count + int(v[D.S_NDT])
+        n_path = klc.path_evaluations + int(v[D.S_NPATH]) + n_slope
         extra_dt = 0
-        vratio = vspeed = float("nan")
-        times = (st[D.S_TA], st[D.S_TC], st[D.S_TF], st[D.S_A1], st[D.S_A2])
+        vratio = vspeed = math.nan
+        times = v[D.S_TA:D.S_A2 + 1]
         if self.guarantee:
-            sd0, sdf = sh.sd0, sh.sdf
+            sh = _Shape(*shv, region)
             before = ev.count
-            sh, vratio, vspeed, n_extra = _guarantee(sh, ev, path, tau, qd)
+            new, vratio, vspeed, n_extra = _guarantee(sh, ev, path, tau, qd)
             extra_dt = ev.count - before
             n_dt += extra_dt
             n_path += n_extra
-            for old, new, name in ((sd0, sh.sd0, "sd0"), (sdf, sh.sdf, "sdf")):
-                if new < old:
-                    _note(lowered, name, old, new, "dense guarantee",
-                          f"{name} lowered from {old:.9g} to {new:.9g} 1/s by the dense guarantee")
+            for old, nw, name in ((sh.sd0, new.sd0, "sd0"), (sh.sdf, new.sdf, "sdf")):
+                if nw < old:
+                    _note(lowered, name, old, nw, "dense guarantee",
+                          f"{name} lowered from {old:.9g} to {nw:.9g} 1/s by the dense guarantee")
+            shv = [new.sd0, new.sdf, new.a1, new.a2, new.v, new.s_a, new.s_c]
             times = cp = None
-        return _assemble(sh, tab, cp, times, tau, qd, klc, lowered, sh.region, tuning, n_dt, extra_dt,
-                         klc.path_evaluations, n_path, req0, reqf, self.guarantee, vratio,
-                         vspeed)
+        return _assemble(shv, tab, cp, times, *self._limits_ro, klc, lowered, region, _CASES[int(v[D.S_CASE])], n_dt,
+                         extra_dt, klc.path_evaluations, n_path, req0, reqf, self.guarantee, vratio, vspeed)
 
     def _knots(self, path, tab, f2, sd0, sdf):
         """The KLC (:func:`.klc.build_klc`) and the boundary DTs into rows 0 and 3 of the dyn table, with the
@@ -902,7 +916,14 @@ def _event_notes(events, n, lowered):
                       f"(5.5), lambda = {lam:.9g}")
 
 
+_SEGMENT_TYPES: set = set()  # the pitom.path Segment classes met (an isinstance of the ABC costs a microsecond)
 _SHARED = object()  # TVPPlanner(evaluator=_SHARED): the per-robot evaluator plan_segment uses (50 µs to build)
+
+
+def _frozen_copy(a):
+    c = a.copy()
+    c.setflags(write=False)
+    return c
 
 
 def _check_robot(robot):
@@ -961,13 +982,29 @@ def plan_segment(
         raise PlanningError(f"plan_segment: unknown keyword argument(s) {', '.join(sorted(unknown))} (allowed: "
                             "torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, "
                             "boundary_slopes, sd_max)")
-    _check_robot(robot)
-    sd0 = _boundary_speed("sd0", sd0)
-    sdf = _boundary_speed("sdf", sdf)
-    planner = TVPPlanner(robot, torque_scale=torque_scale, klc_knots=klc_knots, mode=mode, verify=verify, tuning=tuning,
-                         predict_ramps=predict_ramps, interior_check=interior_check, boundary_slopes=boundary_slopes,
-                         sd_max=sd_max, evaluator=_SHARED)
+    opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes, sd_max)
+    key = tuple((type(x), x) for x in opts)  # the types too: True == 1 must not reuse the planner of 1
+    try:
+        planner = _PLANNERS[robot][key]
+    except (KeyError, TypeError):  # not built yet; or a robot or option that is no cache key (validated below)
+        _check_robot(robot)
+        planner = TVPPlanner(robot, torque_scale=torque_scale, klc_knots=klc_knots, mode=mode, verify=verify,
+                             tuning=tuning, predict_ramps=predict_ramps, interior_check=interior_check,
+                             boundary_slopes=boundary_slopes, sd_max=sd_max, evaluator=_SHARED)
+        try:
+            per_robot = _PLANNERS.setdefault(robot, {})
+            if len(per_robot) >= _MAX_PLANNERS:
+                per_robot.clear()
+            per_robot[key] = planner
+        except TypeError:  # an option that is no dict key (it passed validation, so it is a valid value)
+            pass
     return planner.plan(path, sd0, sdf)
+
+
+# plan_segment's planners: robot -> {options: TVPPlanner} (a Robot is immutable, so a planner built for it and the
+# same options is the same planner; like evaluator_for's evaluator, not to be shared between threads)
+_PLANNERS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_MAX_PLANNERS = 32  # option sets kept per robot
 
 
 _STATIC_GRID = np.linspace(0.0, 1.0, 65)[1:-1]  # interior s where _check_interior_static looks
@@ -1184,32 +1221,31 @@ def _new_plan(fields: dict) -> TVPPlan:
     return plan
 
 
-def _assemble(sh, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, n_jt, n_path,
-              req0, reqf, verified, vratio, vspeed=float("nan")):
-    """The frozen TVPPlan of shape ``sh``: ``times`` (t_a, t_c, t_f, a_1, a_2) and the checkpoints ``cp`` as the
-    driver computed them, or (None, None) to compute them here (after the dense guarantee)."""
+def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, n_jt, n_path,
+              req0, reqf, verified, vratio, vspeed):
+    """The frozen TVPPlan of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as floats): ``times`` (t_a, t_c, t_f,
+    a_1, a_2) and the checkpoints ``cp`` as the driver computed them, or (None, None) to compute them here (after
+    the dense guarantee). ``tau``, ``qd``: read-only."""
+    sd0, sdf, _, _, v, s_a, s_c = shv
     if times is None:
-        t_a, t_c, t_f = _phase_times(sh)
-        a1 = 0.0 if t_a == 0 else (sh.v - sh.sd0) / t_a
-        a2 = 0.0 if t_f == t_c else (sh.sdf - sh.v) / (t_f - t_c)
+        t_a, t_c, t_f = _phase_times(_Shape(*shv, region))
+        a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
+        a2 = 0.0 if t_f == t_c else (sdf - v) / (t_f - t_c)
         # checkpoints and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
-        cp = _core.checkpoints(tab, float(sh.sd0), float(sh.sdf), float(a1), float(a2), float(sh.v),
-                               float(sh.s_a), float(sh.s_c))  # (K, 3 + dof): s, ṡ, s̈, torque
+        cp = _core.checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c)  # (K, 3 + dof): s, ṡ, s̈, torque
     else:
-        t_a, t_c, t_f, a1, a2 = (float(x) for x in times)
-    cs, csd, csdd, ctau = cp[:, 0], cp[:, 1], cp[:, 2], cp[:, 3:]
-    frozen = []
-    for a in (cs, csd, csdd, ctau, tau.copy(), qd.copy()):
-        a.setflags(write=False)
-        frozen.append(a)
+        t_a, t_c, t_f, a1, a2 = times
+    cp.setflags(write=False)  # its column views below are read-only too
+    report = object.__new__(PlanReport)  # PlanReport(...) without the frozen dataclass's 10 __setattr__ calls
+    report.__dict__.update(dynamics_evaluations=int(n_dt), extra_dynamics_evaluations=int(extra_dt),
+                           jacobian_evaluations=int(n_jt), path_evaluations=int(n_path), lowerings=tuple(lowered),
+                           region=region, tuning=tuning, verified=bool(verified), verify_torque_ratio=float(vratio),
+                           verify_speed_ratio=float(vspeed))
     return _new_plan(dict(
-        duration=float(t_f), t_a=float(t_a), t_c=float(t_c), t_f=float(t_f), s_a=float(sh.s_a), s_c=float(sh.s_c),
-        sd0=float(sh.sd0), sdf=float(sh.sdf), sd0_requested=float(req0), sdf_requested=float(reqf),
-        sd_cruise=float(sh.v), sdd_start=float(a1), sdd_end=float(a2), klc=klc, tau_limit=frozen[4],
-        qd_limit=frozen[5], checkpoint_s=frozen[0], checkpoint_sd=frozen[1], checkpoint_sdd=frozen[2],
-        checkpoint_torque=frozen[3],
-        report=PlanReport(int(n_dt), int(extra_dt), int(n_jt), int(n_path), tuple(lowered), region, tuning,
-                          bool(verified), float(vratio), float(vspeed)),
+        duration=t_f, t_a=t_a, t_c=t_c, t_f=t_f, s_a=s_a, s_c=s_c, sd0=sd0, sdf=sdf, sd0_requested=req0,
+        sdf_requested=reqf, sd_cruise=v, sdd_start=a1, sdd_end=a2, klc=klc, tau_limit=tau, qd_limit=qd,
+        checkpoint_s=cp[:, 0], checkpoint_sd=cp[:, 1], checkpoint_sdd=cp[:, 2], checkpoint_torque=cp[:, 3:],
+        report=report,
     ))
 
 
