@@ -62,7 +62,9 @@ S_SH0 = 34  # the shape that entered the tuning (7)
 S_STEP1 = 41  # step 1 of the sequential tuning: w, sd0, a1, s_c, a2 (5)
 S_SV = 46  # s of the dyn-table rows 0, s_a, s_c, 1 (4)
 S_TUNED = 50  # the tuned shape before the ends and the speed bound (7; the interior gravity check's)
-N_ST = 57
+S_NCRIT = 57  # the KLC's critical points: crit[:st[S_NCRIT]]
+S_NCP = 58  # the checkpoints: cp[:st[S_NCP]]
+N_ST = 59
 
 _KNOT_NSUB = 16  # Hermite sub-samples per interval of the joint-speed bound (as tvp._KNOT_NSUB)
 _KNOT_SPEED_TOL = 1.0 + 1e-9
@@ -207,16 +209,16 @@ def _build(sources_sha256):
         return 0
 
     @nb.njit(cache=True, error_model="numpy")
-    def plan(st, tab, f2, events, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric,
+    def plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric,
              kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive):
-        """Run the planner from stage st[S_STAGE] until it is done or needs Python (see the module docstring).
-
-        Returns (code, values, coef, crit, kdq, kddq, cp): the KLC at the knots (ṡ_max, spline coefficients,
-        critical points) and f', f'' at the knots (computed at ST_KNOTS, else the arguments), and the
-        checkpoints (K, 3 + dof) — s, ṡ, s̈, torque (5.20) — when done."""
+        """Run the planner from stage st[S_STAGE] until it is done or needs Python (see the module docstring);
+        returns the status code. Written in place (no arrays returned: boxing one costs about a microsecond):
+        at ST_KNOTS the KLC at the knots — ṡ_max ``values`` (K,), spline coefficients ``coef`` (4, K − 1),
+        critical points ``crit[:st[S_NCRIT]]`` (buffer ≥ 2(K − 1)) — and f', f'' at the knots ``kdq``, ``kddq``
+        (K, dof); when done the checkpoints ``cp[:st[S_NCP]]`` (buffer (6, 3 + dof)): s, ṡ, s̈, torque (5.20)."""
         sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
         dof = tau.size
-        cp = np.empty((0, 3 + dof))
+        cv = crit[:int(st[S_NCRIT])]
         args = (kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive)
         k2 = k2s = nsl = np.empty(0)  # KLC² on the grid xs (klc_grid), once per call
         while True:
@@ -225,46 +227,52 @@ def _build(sources_sha256):
                 code, k, detail, out = _pathc.cartesian_points(knots, kin_parent, kin_geom, prm, _NO_GEO, grid_s,
                                                                grid_q)
                 if code != 0:
-                    return C_KNOTS, values, coef, crit, kdq, kddq, cp
+                    return C_KNOTS
                 q, dq, ddq = out[0], out[1], out[2]
                 status, v_arr, kk, s_new = knot_pass(knots, q, dq, ddq, qd, _PB, _PT)
                 if status != 0:
-                    return C_KNOTS, values, coef, crit, kdq, kddq, cp
+                    return C_KNOTS
                 c_, cr_, vmin, s_bad = klc_build(knots, v_arr)
                 if not vmin > 0:
-                    return C_KNOTS, values, coef, crit, kdq, kddq, cp
+                    return C_KNOTS
                 K = knots.size
                 for w in range(2):
                     kw = 0 if w == 0 else K - 1
                     c2, d = _kernels.path_dynamics_point(dyn_parent, dyn_geom, drive, q[kw], dq[kw], ddq[kw])
                     if c2 != 0:
-                        return C_KNOTS, values, coef, crit, kdq, kddq, cp
+                        return C_KNOTS
                     row = 0 if w == 0 else 3
                     for i in range(dof):
                         tab[row, 0, i], tab[row, 1, i], tab[row, 2, i], tab[row, 3, i] = d[0, i], d[1, i], d[2, i], d[3, i]
                         tab[row, 4, i], tab[row, F_DQ, i], f2[row, i] = d[4, i], dq[kw, i], ddq[kw, i]
                     rest = st[S_SD0] == 0.0 if w == 0 else st[S_SDF] == 0.0
                     if not state_feasible(d[0], d[1], d[2], d[3], d[4], tau, rest):
-                        return C_KNOTS, values, coef, crit, kdq, kddq, cp
+                        return C_KNOTS
                 st[S_NDT] += 2
-                values, coef, crit, kdq, kddq = v_arr, c_, cr_, dq.copy(), ddq.copy()
+                values[:] = v_arr
+                coef[:, :] = c_
+                crit[:cr_.size] = cr_
+                st[S_NCRIT] = cr_.size
+                cv = crit[:cr_.size]
+                kdq[:, :] = dq
+                kddq[:, :] = ddq
                 st[S_STAGE] = ST_SHAPE
             elif stage == ST_SHAPE:  # the requested speeds as they are: no lowering (else Python's loop)
                 sd0, sdf, vmax = st[S_SD0], st[S_SDF], st[S_SD_MAX]
                 if st[S_SLOPES] != 0.0 or sd0 > vmax or sdf > vmax or sd0 > values[0] or sdf > values[-1]:
-                    return C_LOWER, values, coef, crit, kdq, kddq, cp
+                    return C_LOWER
                 bt = _bterms(tab)
                 if feasible_speed(bt, 0, tau, sd0, np.nan) < sd0 or feasible_speed(bt, 1, tau, sdf, np.nan) < sdf:
-                    return C_LOWER, values, coef, crit, kdq, kddq, cp
+                    return C_LOWER
                 if k2.size == 0:
                     k2, k2s, nsl = klc_grid(xs, knots, coef)
                 caps = np.array([np.nan, np.nan, vmax])
-                sts, side, reason, kb, out6 = shape(sd0, sdf, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, _BERN)
+                sts, side, reason, kb, out6 = shape(sd0, sdf, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, cv, _BERN)
                 if sts != SH_OK:
-                    return C_LOWER, values, coef, crit, kdq, kddq, cp
+                    return C_LOWER
                 a1, a2, v, s_a, s_c, kind = out6[0], out6[1], out6[2], out6[3], out6[4], out6[5]
                 if (sd0 > 0.0 or sdf > 0.0) and not v > 0.0 and 0.0 < s_a and s_c < 1.0:
-                    return C_LOWER, values, coef, crit, kdq, kddq, cp  # through rest inside: the back-off
+                    return C_LOWER  # through rest inside: the back-off
                 sh = st[S_SH:S_SH + 7]
                 sh[I_SD0], sh[I_SDF], sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC] = sd0, sdf, a1, a2, v, s_a, s_c
                 st[S_KIND] = kind
@@ -277,14 +285,14 @@ def _build(sources_sha256):
                     if k2.size == 0:
                         k2, k2s, nsl = klc_grid(xs, knots, coef)
                     shv = st[S_SH:S_SH + 7].copy()
-                    code, new, pc = predict_caps(sd0, sdf, shv, bt, tau, xs, k2, k2s, nsl, knots, coef, crit, _BERN,
+                    code, new, pc = predict_caps(sd0, sdf, shv, bt, tau, xs, k2, k2s, nsl, knots, coef, cv, _BERN,
                                                  st[S_SD_MAX])
                     if code == 3:
-                        return C_ERR_PREDICT_SCALE, values, coef, crit, kdq, kddq, cp
+                        return C_ERR_PREDICT_SCALE
                     if code == 4:
                         for k in range(7):
                             st[S_SH + k] = new[k]
-                        return C_ERR_DEGENERATE, values, coef, crit, kdq, kddq, cp
+                        return C_ERR_DEGENERATE
                     if code == 1:
                         sh = st[S_SH:S_SH + 7]
                         sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC] = new[0], new[1], new[2], new[3], new[4]
@@ -301,7 +309,7 @@ def _build(sources_sha256):
                 st[S_STAGE] = ST_TUNE_A
                 c = _row(st, tab, f2, 1, st[S_SH + I_SA], *args)
                 if c != 0:
-                    return c, values, coef, crit, kdq, kddq, cp
+                    return c
             elif stage == ST_TUNE_A:
                 sh0 = st[S_SH0:S_SH0 + 7].copy()
                 s_a, s_c = sh0[I_SA], sh0[I_SC]
@@ -313,7 +321,7 @@ def _build(sources_sha256):
                     if cruise0:
                         c = _row(st, tab, f2, 2, s_c, *args)
                         if c != 0:
-                            return c, values, coef, crit, kdq, kddq, cp
+                            return c
                     else:
                         _copy_row(st, tab, f2, 2, 1)
                     continue
@@ -324,7 +332,7 @@ def _build(sources_sha256):
                 use = _USE_FIRST if st[S_INTERIOR] != 0.0 else _USE_NONE
                 code, first, lam, _ = tune(1, sh0, tab, tau, sv, use, fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID)
                 if code == T_ERROR:
-                    return C_ERR_SA, values, coef, crit, kdq, kddq, cp
+                    return C_ERR_SA
                 w, sd0, a1 = first[0], first[1], first[2]
                 st[S_CASE_A] = code
                 if code == T_FREE and sd0 < sh0[I_SD0]:
@@ -334,13 +342,13 @@ def _build(sources_sha256):
                     xc, a2, keep_c = s_c, sh0[I_A2], True
                 else:  # the last ramp from w with the end's extreme acceleration (5.8)
                     bt = _bterms(tab)
-                    code2, xc, a2 = last_ramp(w, sh0, bt, tau, st[S_CAP1], knots, coef, crit, _BERN)
+                    code2, xc, a2 = last_ramp(w, sh0, bt, tau, st[S_CAP1], knots, coef, cv, _BERN)
                     if code2 != 1:  # not admissible: the simultaneous tuning on the initial switching points
                         st[S_FALLBACK] = 1.0
                         if cruise0:
                             c = _row(st, tab, f2, 2, s_c, *args)
                             if c != 0:
-                                return c, values, coef, crit, kdq, kddq, cp
+                                return c
                         continue
                 step = st[S_STEP1:S_STEP1 + 5]
                 step[0], step[1], step[2], step[3], step[4] = w, sd0, a1, xc, a2
@@ -348,7 +356,7 @@ def _build(sources_sha256):
                     if cruise0:
                         c = _row(st, tab, f2, 2, s_c, *args)
                         if c != 0:
-                            return c, values, coef, crit, kdq, kddq, cp
+                            return c
                 elif xc >= 1.0:
                     _copy_row(st, tab, f2, 2, 3)
                 elif xc <= s_a:
@@ -356,7 +364,7 @@ def _build(sources_sha256):
                 else:
                     c = _row(st, tab, f2, 2, xc, *args)
                     if c != 0:
-                        return c, values, coef, crit, kdq, kddq, cp
+                        return c
             elif stage == ST_TUNE_C:  # the tuning with the DTs of 0, s_a, s_c, 1
                 sh0 = st[S_SH0:S_SH0 + 7].copy()
                 if st[S_FALLBACK] != 0.0:
@@ -369,7 +377,7 @@ def _build(sources_sha256):
                 if case == T_ERROR:
                     for k in range(7):
                         st[S_SH + k] = cur[k]
-                    return C_ERR_SCALE, values, coef, crit, kdq, kddq, cp
+                    return C_ERR_SCALE
                 caseA = int(st[S_CASE_A]) if st[S_FALLBACK] == 0.0 else T_NONE
                 st[S_CASE] = max(caseA, case)
                 st[S_STAGE] = ST_FINAL
@@ -395,7 +403,7 @@ def _build(sources_sha256):
                     sh[I_A2] = (sdf * sdf - sd0 * sd0) / (2.0 * (1.0 - s_c))
                 c = _knot_speed(st, tab, f2, kdq, kddq, knots, tau, qd, events)
                 if c != 0:
-                    return c, values, coef, crit, kdq, kddq, cp
+                    return c
                 sd0, sdf, v, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_V], sh[I_SA], sh[I_SC]
                 # (t_a, t_c, t_f): each phase's length over its mean speed (tvp._phase_times)
                 t = np.zeros(3)
@@ -406,7 +414,7 @@ def _build(sources_sha256):
                         continue
                     dt = length / speed if speed > 0.0 else np.inf
                     if not np.isfinite(dt):
-                        return C_ERR_DEGENERATE, values, coef, crit, kdq, kddq, cp
+                        return C_ERR_DEGENERATE
                     t[ph] = dt
                 t_a = t[0]
                 t_c = t_a + t[1]
@@ -414,8 +422,10 @@ def _build(sources_sha256):
                 a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
                 a2 = 0.0 if t_f == t_c else (sdf - v) / (t_f - t_c)
                 st[S_TA], st[S_TC], st[S_TF], st[S_A1], st[S_A2] = t_a, t_c, t_f, a1, a2
-                cp = checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c)
-                return C_DONE, values, coef, crit, kdq, kddq, cp
+                out = checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c)
+                cp[:out.shape[0]] = out
+                st[S_NCP] = out.shape[0]
+                return C_DONE
 
     return plan
 

@@ -652,8 +652,7 @@ class TVPPlanner:
         st0[D.S_SD_MAX] = vmax
         st0[D.S_CAP0] = st0[D.S_CAP1] = np.nan
         self._st0 = st0
-        n = robot.dof  # the empty KLC arrays of a plan whose KLC the driver computes (kernel inputs, never written)
-        self._no_klc = (np.empty(0), np.empty(0), np.empty((4, 0)), np.empty((0, n)), np.empty((0, n)))
+        self._kbuf: dict = {}
         self.klc_knots, self.tuning, self.predict_ramps, self.interior_check = klc_knots, tuning, predict_ramps, interior_check
         self.boundary_slopes, self.guarantee, self.sd_max = boundary_slopes, guarantee, vmax
         if evaluator is _SHARED:  # plan_segment: the robot's evaluator of dynamics.evaluator_for
@@ -663,6 +662,13 @@ class TVPPlanner:
         self.evaluator = evaluator if evaluator is not None else DynamicsEvaluator(robot)
         self._fric = _friction(self.evaluator)
         self._grids: dict = {}
+
+    def _knot_buffers(self, n):
+        """The driver's scratch for f', f'' at n knots ((n, dof) each; the planner's, reused by every plan)."""
+        b = self._kbuf.get(n)
+        if b is None:
+            b = self._kbuf[n] = (np.empty((n, self._dof)), np.empty((n, self._dof)))
+        return b
 
     def _grid(self, nk):
         """The switching-point grid of even KLC knots (np.linspace, _GRID_PER_INTERVAL per interval), built once."""
@@ -704,6 +710,7 @@ class TVPPlanner:
         tab = np.empty((4, 6, dof))  # the dyn table: m, b, d, e, G, f' of the DT points 0, s_a, s_c, 1
         f2 = np.empty((4, dof))  # f'' of the same points
         events = np.empty((D.N_EVENTS, 6))
+        cp = np.empty((6, 3 + dof))  # the checkpoints: s, ṡ, s̈, torque (5.20), cp[:st[S_NCP]] when done
         kin = getattr(path, "compiled_args", None)
         kin = kin() if kin is not None else None
         dyn = ev._kargs
@@ -714,19 +721,22 @@ class TVPPlanner:
             st[D.S_COMPILED] = 1.0
             st[D.S_STAGE] = D.ST_KNOTS
             knots, xs = _even_knots(klc_knots), self._grid(klc_knots)
-            values, crit, coef, kdq, kddq = self._no_klc
+            n = klc_knots  # the driver's output buffers of the KLC (kept by the plan) and of f', f'' at the knots
+            values, coef, crit = np.empty(n), np.empty((4, n - 1)), np.empty(2 * (n - 1))
+            kdq, kddq = self._knot_buffers(n)
             n_jt = klc_knots
         else:
             st[D.S_COMPILED] = compiled
             st[D.S_STAGE] = D.ST_SHAPE
             klc, knots, values, coef, crit, kdq, kddq, xs = self._knots(path, tab, f2, sd0, sdf)
+            st[D.S_NCRIT] = crit.size
         if not compiled:
             kin, dyn = _no_kin(dof)
         lowered: list[Lowering] = []
         n_slope = 0
         while True:
-            code, values, coef, crit, kdq, kddq, cp = D.plan(st, tab, f2, events, knots, values, coef, crit, kdq, kddq,
-                                                             xs, tau, qd, self._fric, *kin, *dyn)
+            code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric, *kin,
+                          *dyn)
             if code == D.C_DONE:
                 break
             if code == D.C_POINT:  # a path without compiled kernels: the point and its DT here
@@ -740,16 +750,18 @@ class TVPPlanner:
             elif code == D.C_KNOTS:  # not in one compiled pass: the KLC and the boundary DTs here
                 klc, knots, values, coef, crit, kdq, kddq, xs = self._knots(path, tab, f2, sd0, sdf)
                 n_jt = 0
+                st[D.S_NCRIT] = crit.size
                 st[D.S_STAGE] = D.ST_SHAPE
             elif code == D.C_LOWER:  # lowering, back-off or boundary_slopes: the Python loop of _Planner
                 if klc is None:
-                    klc = KinematicLimitCurve._from_parts(knots, values, coef, crit, n_jt)
+                    klc = KinematicLimitCurve._from_parts(knots, values, coef, crit[:int(st[D.S_NCRIT])], n_jt)
                 n_slope = self._lower(path, klc, tab, xs, st, lowered)
             else:
                 self._fail(code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt)
         if klc is None:
-            klc = KinematicLimitCurve._from_parts(knots, values, coef, crit, n_jt)
+            klc = KinematicLimitCurve._from_parts(knots, values, coef, crit[:int(st[D.S_NCRIT])], n_jt)
         v = st.tolist()
+        cp = cp[:int(v[D.S_NCP])]
         if v[D.S_NEV]:
             _event_notes(events, int(v[D.S_NEV]), lowered)
         if v[D.S_STATIC] and self.interior_check:  # the compiled screen of the final tuning saw |e| beyond a limit
@@ -983,7 +995,7 @@ def plan_segment(
                             "torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, "
                             "boundary_slopes, sd_max)")
     opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes, sd_max)
-    key = tuple((type(x), x) for x in opts)  # the types too: True == 1 must not reuse the planner of 1
+    key = (opts, tuple(map(type, opts)))  # the types too: True == 1 must not reuse the planner of 1
     try:
         planner = _PLANNERS[robot][key]
     except (KeyError, TypeError):  # not built yet; or a robot or option that is no cache key (validated below)
