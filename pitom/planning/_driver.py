@@ -68,14 +68,14 @@ N_ST = 59
 
 _KNOT_NSUB = 16  # Hermite sub-samples per interval of the joint-speed bound (as tvp._KNOT_NSUB)
 _KNOT_SPEED_TOL = 1.0 + 1e-9
-# kernel constants (frozen into the compiled code): as in tvp
-_INTERIOR = 8
-_RHO_EVEN = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)
-_REV_GRID = np.linspace(0.0, 1.0, 257)
-_STATIC_GRID = np.linspace(0.0, 1.0, 65)[1:-1].copy()
-_USE_ALL = np.arange(4)
-_USE_FIRST = np.array([0, 1, 3])
-_USE_NONE = np.zeros(0, dtype=np.int64)
+# kernel constants (frozen into the compiled code; tvp's Python uses the same arrays)
+_INTERIOR = 8  # predicted samples inside each phase checked by the tuning (no DT; _core.interior_samples)
+_RHO_EVEN = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)  # the even fractions ρ of every phase checked
+_REV_GRID = np.linspace(0.0, 1.0, 257)  # where the predictors look for joint reversals (f'_i = 0)
+_STATIC_GRID = np.linspace(0.0, 1.0, 65)[1:-1].copy()  # interior s of the static (gravity + Coulomb) screen
+_USE_ALL = np.arange(4)  # dyn-table rows of the 4-point predictor (0, s_a, s_c, 1)
+_USE_FIRST = np.array([0, 1, 3])  # the 3-point predictor of the first switching point (0, s_a, 1)
+_USE_NONE = np.zeros(0, dtype=np.int64)  # no predictor (interior_check=False)
 _BERN = BERNSTEIN.copy()
 _PB, _PT = _PEAK_BASIS.copy(), _PEAK_TAU.copy()
 _NO_GEO = np.zeros((0, 24))

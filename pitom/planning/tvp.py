@@ -20,13 +20,15 @@ The plan s(t) on s ∈ [0, 1] is ramp (constant s̈ = a_1) – cruise (ṡ = v) 
    by the Lagrange polynomial through the DT points, Coulomb by the predicted sign of f' — in the
    same rescaling families (no extra DT). ``boundary_slopes`` (off; 2 more DT, outside the seed's
    budget) places the ramps by the torque predicted along them from boundary values and slopes.
-6. Optional ``verify=True`` (beyond the seed): dynamics at extra points on every phase, rescaling
-   until the sampled torque is ≤ the limit and joint speed ≤ the limit, refined until a denser check
-   sees torque ≤ 1.001 × limit (margin for the 1.005 contract on any dense sampling); the extra
-   evaluations are reported.
+6. The default mode (``PlannerMode.GUARANTEED``, beyond the seed): the plan is sampled densely on the compiled
+   chain and rescaled within the families of 5.2.2 so that the joint speed and the torque hold on any dense
+   sampling (:func:`_guarantee`, :mod:`pitom.planning._dense`); the extra evaluations are reported.
 
-The arithmetic runs once, in compiled kernels (:mod:`pitom.planning._core`, numba); Python keeps the
-argument checks, the path and DT callbacks, the lowering loop, the messages and the frozen plan.
+Steps 1–5 run as one compiled driver (:mod:`pitom.planning._driver`, numba) on the kernels of
+:mod:`pitom.planning._core`, with the path (5.3) and the dynamics (5.4) evaluated inside it where the segment and
+the robot have compiled kernels. Python keeps the argument checks, the answers to the driver's requests (the
+points of other paths, the boundary-speed lowering loop of :class:`_Planner`, ``boundary_slopes``), the messages
+and the frozen plan.
 
 Re-derivations (the extracted text lost marks): in (5.24), γ = e* − m*ṡ_0²/(2(s* − s_0)) (the print
 has γ = e*, exact only for ṡ_0 = 0); in (5.27), τ = λ²(m*s̈* + b*ṡ*²) + λd*ṡ* + e* (the print has
@@ -47,14 +49,14 @@ import numpy as np
 from ..errors import PathError, PlanningError
 from ..path.segment import Segment as _Segment
 from . import _core, _dense, _driver
+# the predictor's grids (kernel inputs, writable, never written): interior fractions ρ, reversal and static grids
+from ._driver import _INTERIOR, _REV_GRID, _RHO_EVEN, _STATIC_GRID, _USE_ALL
 from .dlc import RegionType
 from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
 from .klc import BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
 
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
-_PREDICT_PASSES = 1  # fixed-point passes of predict_ramps
 _MAX_LOWERINGS = 8  # boundary-speed lowerings of _Planner.initial before it gives up
-_VERIFY_ACCEPT = 1.001  # verify accepts a plan when its densest check sees torque ≤ this × limit
 
 
 _REGIONS = [RegionType.U11_L12, RegionType.U11_L21, RegionType.U11_L22, RegionType.U12_L22, RegionType.U21_L22,
@@ -1019,8 +1021,6 @@ _PLANNERS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _MAX_PLANNERS = 32  # option sets kept per robot
 
 
-_STATIC_GRID = np.linspace(0.0, 1.0, 65)[1:-1]  # interior s where _check_interior_static looks
-_STATIC_GRID = _STATIC_GRID.copy()  # contiguous and writable: a kernel input, never written
 
 
 def _check_interior_static(table, sh: _Shape, tau):
@@ -1118,13 +1118,9 @@ def _predicted_duration(sh, pl, tau, pred=None):
     return _phase_times(_Shape(*out.tolist(), sh.region))[2]
 
 
-_INTERIOR = 8  # predicted samples inside each phase checked by the tuning (no DT; _core.interior_samples)
 _SLOPE_STEP = 1e-4  # the difference step in s of boundary_slopes
 
 
-# kernel inputs stay writable (a read-only array is another numba type, i.e. another compilation); never written
-_RHO_EVEN = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)  # the even fractions ρ of every phase checked
-_REV_GRID = np.linspace(0.0, 1.0, 257)  # where the predictors look for joint reversals (f'_i = 0)
 
 
 class _SlopePredictor:
@@ -1173,7 +1169,6 @@ def _ordered_bounds(pl, sd0, sdf):
 
 
 _CASES = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]  # the case codes of _core
-_USE_ALL = np.arange(4)  # dyn-table rows of the 4-point predictor (0, s_a, s_c, 1); kernel inputs, never written
 def _friction(ev):
     """(3, dof): r²f_v, r f_c(+), r f_c(−) of the evaluator, read through its friction_parts (5.4); kept on the
     evaluator (``_planner_fric``) once computed."""
