@@ -24,7 +24,8 @@ Python turns them into :class:`.tvp.Lowering` records. The state ``st`` is one f
 slots S_* below.
 
 numba keys a function's on-disk cache by its own source file only: the driver is built in a factory whose
-closure holds the sha256 of every module whose kernels it calls (see :mod:`pitom.robot._kernels`).
+closure holds the sha256 of every module whose kernels or constants it uses (``SOURCE_MODULES``; see
+:mod:`pitom.robot._kernels`).
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ import numpy as np
 
 from ..path import _compiled as _pathc
 from ..robot import _kernels
-from . import _core, _dense
+from . import _core, _dense, klc as _klc
 from ._core import (F_DQ, I_A1, I_A2, I_SA, I_SC, I_SD0, I_SDF, I_V, SH_OK, T_ERROR, T_FIXED, T_FREE, T_NONE,
                     admissible, boundary_bounds, checkpoints, feasible_speed, klc_build, klc_grid, knot_pass,
                     largest_feasible, largest_feasible_speed, last_ramp, predict_caps, shape, state_feasible, tune)
@@ -86,8 +87,10 @@ def _sha(module) -> str:
         return hashlib.sha256(fh.read()).hexdigest()
 
 
-# the sources of every kernel the driver calls (the cache key, see the module docstring)
-SOURCES_SHA256 = "".join(_sha(m) for m in (_kernels, _pathc, _core, _dense))
+# the sources of every kernel the driver calls and of the constants it freezes (klc: the Bernstein matrix and
+# the tangent-peak basis) — the cache key, see the module docstring
+SOURCE_MODULES = (_kernels, _pathc, _core, _dense, _klc)
+SOURCES_SHA256 = "".join(_sha(m) for m in SOURCE_MODULES)
 
 
 def _build(sources_sha256):
