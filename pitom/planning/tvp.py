@@ -964,6 +964,9 @@ def plan_segment(
 ) -> TVPPlan:
     """Plan the near time-optimal TVP s(t) along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s].
 
+    The one-call form of :class:`TVPPlanner`: one planner per robot and option set is built on first use and
+    reused (a Robot is immutable), so the options are validated once.
+
     Parameters
     ----------
     robot : :class:`pitom.robot.Robot` (limits qd_max [rad/s], tau_max [N·m], link side).
