@@ -1248,7 +1248,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
     screen of the interior gravity check (tvp._check_interior_static) with the same predictor on sgrid (False without one).
     Returns (case, shape (7,), λ, static).
 
-    step 1: step 1 of tvp._tune_sequential — the torque at s_a (row 1) with the first ramp and the
+    step 1: step 1 of the sequential tuning (:mod:`._driver`, stage ST_TUNE_A) — the torque at s_a (row 1) with the first ramp and the
     following phase, and inside the first ramp predicted from the DTs at 0, s_a, 1 (use = [0, 1, 3], empty
     without the interior check); if a limit is exceeded, the fixed-boundary rescaling with s_a pinned,
     else the free-boundary one on [0, s_a]. Returns (case, (w, ṡ_0, a_1, 0, ...), λ, False); case T_ERROR
@@ -1438,7 +1438,7 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
 
 @nb.njit(**_JIT)
 def last_ramp(w, shv, bterms, tau, cap1, knots, coef, crit, bern):
-    """Step 2 of tvp._tune_sequential after a rescaling at s_a: the last ramp from the cruise speed w with
+    """Step 2 of the sequential tuning (:mod:`._driver`) after a rescaling at s_a: the last ramp from the cruise speed w with
     the end's extreme acceleration (5.8). Returns (code, s_c, a_2); code 1: placed, 2: not admissible
     (the simultaneous tuning follows): x_c outside [s_a, 1], the cruise above the KLC, the ramp crossing it,
     or w = 0 with x_c > s_a (a plan through rest at s_a keeps its last ramp from s_a)."""

@@ -143,7 +143,7 @@ def _build(sources_sha256):
 
     @nb.njit(cache=True, error_model="numpy")
     def _tune_final(st, tab, tau, fric, events, cur):
-        """Section 5.2.2 on the whole table (tvp._tune_fast): the tuning (5.20)–(5.27) of ``cur`` with the 4-point
+        """Section 5.2.2 on the whole table: the tuning (5.20)–(5.27) of ``cur`` with the 4-point
         interior predictor (if on); the free-boundary lowerings as events. Returns the case (T_ERROR: no scale)."""
         sv = st[S_SV:S_SV + 4].copy()
         use = _USE_ALL if st[S_INTERIOR] != 0.0 else _USE_NONE
@@ -246,8 +246,9 @@ def _build(sources_sha256):
                         return C_KNOTS
                     row = 0 if w == 0 else 3
                     for i in range(dof):
-                        tab[row, 0, i], tab[row, 1, i], tab[row, 2, i], tab[row, 3, i] = d[0, i], d[1, i], d[2, i], d[3, i]
-                        tab[row, 4, i], tab[row, F_DQ, i], f2[row, i] = d[4, i], dq[kw, i], ddq[kw, i]
+                        for f in range(5):  # m, b, d, e, G
+                            tab[row, f, i] = d[f, i]
+                        tab[row, F_DQ, i], f2[row, i] = dq[kw, i], ddq[kw, i]
                     rest = st[S_SD0] == 0.0 if w == 0 else st[S_SDF] == 0.0
                     if not state_feasible(d[0], d[1], d[2], d[3], d[4], tau, rest):
                         return C_KNOTS
@@ -328,8 +329,13 @@ def _build(sources_sha256):
                     else:
                         _copy_row(st, tab, f2, 2, 1)
                     continue
-                # step 1 (tvp docs 1.5): torque at s_a (5.20) and inside the first ramp predicted from the DTs at
-                # 0, s_a, 1; fixed-boundary rescaling at s_a, else free boundary on [0, s_a]
+                # the sequential tuning (docs/planning.md 1.6), still ≤ 4 DT. Step 1: the torque at s_a (5.20) with
+                # the first ramp and the following phase, and inside the first ramp predicted from the DTs at 0, s_a,
+                # 1; if a limit is exceeded, the fixed-boundary rescaling with s_a pinned (5.23)/(5.24), else the free
+                # one on [0, s_a] (5.25)-(5.27): the cruise speed w. Step 2: the last ramp from w with the end's
+                # extreme acceleration (5.8), at s_c' (the initial s_c when step 1 changed nothing), DT there. Step 3
+                # (ST_TUNE_C): the tuning with s_a, s_c' fixed. If s_c' is not admissible, the simultaneous tuning
+                # on the initial switching points.
                 _copy_row(st, tab, f2, 2, 1)
                 sv = st[S_SV:S_SV + 4].copy()
                 use = _USE_FIRST if st[S_INTERIOR] != 0.0 else _USE_NONE
@@ -396,7 +402,10 @@ def _build(sources_sha256):
                         st[S_KIND] = kind
                 for k in range(7):
                     st[S_TUNED + k] = sh[k]
-                # a phase of zero length ends at the speed it starts with (tvp._consistent_ends)
+                # a phase of zero length ends at the speed it starts with: a switching point snapped onto an
+                # end (docs 1.5)
+                # leaves a ramp of zero length whose speeds differ by rounding; the cruise is the end's speed then,
+                # the ramp into it rebuilt from (5.23)
                 sd0, sdf, v, a1, a2, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_V], sh[I_A1], sh[I_A2], sh[I_SA], sh[I_SC]
                 if s_c >= 1.0 and s_a >= 1.0 and v != sdf:
                     sh[I_V] = sdf

@@ -978,7 +978,9 @@ def plan_segment(
     mode : :class:`PlannerMode` — GUARANTEED (default: dense joint speed ≤ limit, torque ≤ 1.005 × limit on
         any sampling) or THESIS (the seed's budget planner alone, ≤ 4 DT).
     verify : the former name of the choice (True ≡ GUARANTEED, False ≡ THESIS); give at most one of the two.
-    tuning : :class:`TuningMode` — SEQUENTIAL (default) or SIMULTANEOUS (see :func:`_tune_sequential`).
+    tuning : :class:`TuningMode` — SEQUENTIAL (default: s_a tuned first, then the last ramp
+        placed from the tuned cruise speed with the end's extreme acceleration and tuned; docs/planning.md 1.6) or
+        SIMULTANEOUS (both switching points pinned at once, the seed read literally).
     predict_ramps : narrow the initial ramp accelerations with the dynamics interpolated linearly between
         the two boundary DTs, kept only if the predicted tuned duration is shorter (no extra DT).
     interior_check : also bound the torque predicted inside every phase from the DTs in the tuning (no DT).
