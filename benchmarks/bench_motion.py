@@ -42,6 +42,20 @@ def _anchor_plan(robot, line, clock=time.perf_counter):
     return clock() - t
 
 
+TOPP_IDLE = 3.5e-3  # s: TOPP-RA(100) on a puma560 Cartesian line on an idle machine (docs/planning.md, benchmark 2)
+
+
+def toppra_cpu(robot, line, reps=5):
+    """CPU time [s] of TOPP-RA(100) on ``line`` (rest to rest, no dense output), min of ``reps``: a machine-speed
+    anchor that does not change with pitom's own planner."""
+    best = np.inf
+    for _ in range(reps):
+        c0 = time.thread_time()
+        toppra_reference(robot, line, gridpoints=100, viscous_passes=0, n_dense=0)
+        best = min(best, time.thread_time() - c0)
+    return best
+
+
 def latency(robot, programs, line=None):
     """Per arrival while the robot moves (blended, or fallen back to a fine point while moving): dict of
     lists — ``wall`` [s] (the replan event's planning time), ``rel`` (wall / the anchor: one plan_segment
@@ -49,7 +63,7 @@ def latency(robot, programs, line=None):
     ``cpu_rel`` (the same ratio in this thread's CPU time, time.thread_time around ``arrive`` and the
     anchor: insensitive to the other processes of a shared machine), ``plans``, ``dts``, ``blended``;
     and ``checks`` [s], the lazy dense checks after every arrival."""
-    out = {k: [] for k in ("wall", "rel", "cpu_rel", "plans", "dts", "blended", "checks")}
+    out = {k: [] for k in ("wall", "cpu", "rel", "cpu_rel", "plans", "dts", "blended", "checks")}
     for q0, moves in programs:
         planner = MotionPlanner(robot, q0)
         t = 0.0
@@ -66,6 +80,7 @@ def latency(robot, programs, line=None):
                     for e in evs)
                 if moving and k > 0:
                     out["wall"].append(rep.detail["planning_time"])
+                    out["cpu"].append(cpu)
                     out["plans"].append(rep.detail["plans"])
                     out["dts"].append(rep.detail["dynamics_evaluations"])
                     out["blended"].append(rep.detail["blended"])
@@ -170,7 +185,9 @@ def main(argv=None):
     programs = [cartesian_program(rng, robot) for _ in range(n_prog)]
     latency(robot, programs[:2])  # warm-up (numba caches, first-use checks)
     t_plan, t_build, t_full, t_blend = anchor(robot)
+    topp0 = toppra_cpu(robot, anchor_line(robot))
     r = latency(robot, programs, anchor_line(robot))
+    topp = min(topp0, toppra_cpu(robot, anchor_line(robot)))
     b = r["blended"].astype(bool)
     lat, plans, dts, rel, crel = r["wall"][b], r["plans"][b], r["dts"][b], r["rel"][b], r["cpu_rel"][b]
     print("1. Replanning latency (puma560 Cartesian programs, arrivals early on the current segment)")
@@ -185,6 +202,12 @@ def main(argv=None):
     print(f"   scaled to the planner's recorded 0.139 ms per plan (docs/planning.md, benchmark 2, quiet machine): "
           f"median {0.139 * np.median(rel):.2f} ms, p99 {0.139 * np.quantile(rel, 0.99):.2f} ms (wall); "
           f"CPU: median {0.139 * np.median(crel):.2f} ms, p99 {0.139 * np.quantile(crel, 0.99):.2f} ms")
+    cpu = r["cpu"][b]
+    print(f"   CPU time per blended arrival: median {1e3 * np.median(cpu):.3f} ms, p99 {1e3 * np.quantile(cpu, 0.99):.3f} ms; "
+          f"TOPP-RA(100) on the anchor line {1e3 * topp:.3f} ms CPU (min of 5 before and 5 after): latency / TOPP-RA "
+          f"median {np.median(cpu) / topp:.3f}, p99 {np.quantile(cpu, 0.99) / topp:.3f}; idle-equivalent (x {1e3 * TOPP_IDLE:.1f} ms, "
+          f"TOPP-RA(100) on an idle machine, docs/planning.md benchmark 2): median {1e3 * TOPP_IDLE * np.median(cpu) / topp:.2f} ms, "
+          f"p99 {1e3 * TOPP_IDLE * np.quantile(cpu, 0.99) / topp:.2f} ms")
     fa = r["cpu_rel"]
     print(f"   every arrival while moving ({fa.size}: the blended ones and {int((~b).sum())} fallen back to a fine point), "
           f"CPU ratio: median {np.median(fa):.2f}, p99 {np.quantile(fa, 0.99):.2f}, max {fa.max():.2f}; "
