@@ -645,6 +645,8 @@ class TVPPlanner:
             if not _core.finite_positive(arr):
                 raise PlanningError(f"robot {robot.name}: limits.{name} must be finite and > 0, got {arr}")
         self.robot, self.tau, self.qd = robot, tau, qd
+        # the limits objects read (plan_segment reuses this planner only while the robot still has them)
+        self._limits_src, self._qd_src, self._tau_src = robot.limits, robot.limits.qd_max, robot.limits.tau_max
         self._limits_ro = tuple(_frozen_copy(a) for a in (tau, qd))  # the plans' tau_limit, qd_limit (shared)
         self._dof = robot.dof
         D = _driver
@@ -1005,6 +1007,9 @@ def plan_segment(
     key = (opts, tuple(map(type, opts)))  # the types too: True == 1 must not reuse the planner of 1
     try:
         planner = _PLANNERS[robot][key]
+        lim = robot.limits  # a robot-like view may replace its limits between calls (pitom.motion's MoveJ fractions)
+        if planner._limits_src is not lim or planner._qd_src is not lim.qd_max or planner._tau_src is not lim.tau_max:
+            raise KeyError(key)
     except (KeyError, TypeError):  # not built yet; or a robot or option that is no cache key (validated below)
         _check_robot(robot)
         planner = TVPPlanner(robot, torque_scale=torque_scale, klc_knots=klc_knots, mode=mode, verify=verify,
@@ -1020,8 +1025,9 @@ def plan_segment(
     return planner.plan(path, sd0, sdf)
 
 
-# plan_segment's planners: robot -> {options: TVPPlanner} (a Robot is immutable, so a planner built for it and the
-# same options is the same planner; like evaluator_for's evaluator, not to be shared between threads)
+# plan_segment's planners: robot -> {options: TVPPlanner}, reused while the robot still has the limits objects the
+# planner was built from (a Robot is immutable; a robot-like view may replace its limits between calls); like
+# evaluator_for's evaluator, not to be shared between threads
 _PLANNERS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _MAX_PLANNERS = 32  # option sets kept per robot
 
