@@ -94,10 +94,16 @@ SOURCES_SHA256 = "".join(_sha(m) for m in SOURCE_MODULES)
 
 
 def _build(sources_sha256):
+    # the helpers are module globals, not closure cells of plan: numba pickles closure cells into the cache index
+    # key, and a dispatcher pickles with a per-process uuid (the key would never match: a compile per process);
+    # each helper holds sources_sha256 itself, as the kernels of the other modules are compiled into it too
+    global _row, _copy_row, _event, _bterms, _tune_final, _knot_speed
+
     @nb.njit(cache=True, error_model="numpy")
     def _row(st, tab, f2, row, s, kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive):
         """Path (5.3) and dynamics (5.4) at s into dyn-table row ``row``: 0 done, else the status to return
         (C_POINT: Python evaluates; C_ERR_PATH: the path failed at s, Python re-evaluates to raise)."""
+        sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
         if st[S_COMPILED] == 0.0:
             st[S_NEED_S], st[S_NEED_ROW] = s, row
             return C_POINT
@@ -122,12 +128,14 @@ def _build(sources_sha256):
 
     @nb.njit(cache=True, error_model="numpy")
     def _copy_row(st, tab, f2, dst, src):
+        sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
         tab[dst] = tab[src]
         f2[dst] = f2[src]
         st[S_SV + dst] = st[S_SV + src]
 
     @nb.njit(cache=True, error_model="numpy")
     def _event(st, events, kind, a, b, c, d, e):
+        sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
         n = int(st[S_NEV])
         if n < events.shape[0]:
             events[n, 0], events[n, 1], events[n, 2], events[n, 3], events[n, 4], events[n, 5] = kind, a, b, c, d, e
@@ -135,6 +143,7 @@ def _build(sources_sha256):
 
     @nb.njit(cache=True, error_model="numpy")
     def _bterms(tab):
+        sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
         bt = np.empty((2, 4, tab.shape[2]))
         for f in range(4):
             bt[0, f] = tab[0, f]
@@ -145,6 +154,7 @@ def _build(sources_sha256):
     def _tune_final(st, tab, tau, fric, events, cur):
         """Section 5.2.2 on the whole table: the tuning (5.20)–(5.27) of ``cur`` with the 4-point
         interior predictor (if on); the free-boundary lowerings as events. Returns the case (T_ERROR: no scale)."""
+        sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
         sv = st[S_SV:S_SV + 4].copy()
         use = _USE_ALL if st[S_INTERIOR] != 0.0 else _USE_NONE
         code, out, lam, static = tune(0, cur, tab, tau, sv, use, fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID)
@@ -166,6 +176,7 @@ def _build(sources_sha256):
         families of 5.2.2 — the cruise speed w (s_a, s_c kept), else λ (5.25) — to the largest value at which
         the torque at the boundaries and switching points (their DT rows) stays within the limits. Returns 0
         or C_ERR_KNOT_SPEED."""
+        sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
         shp = st[S_SH:S_SH + 7].copy()
         s_a, s_c = shp[I_SA], shp[I_SC]
         rs, rph, F1, F2 = knot_rows(knots, kdq, kddq, s_a, tab[1, F_DQ], f2[1], s_c, tab[2, F_DQ], f2[2])
