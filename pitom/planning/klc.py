@@ -76,6 +76,10 @@ class CurvatureKnots:
         if int(self.max_halvings) != self.max_halvings or not 0 <= self.max_halvings <= MAX_HALVINGS:
             raise PlanningError(f"CurvatureKnots.max_halvings must be an integer in [0, {MAX_HALVINGS}], got "
                                 f"{self.max_halvings}")
+        # one type per field, so equal rules (== and hash: plan_segment's planner cache) behave the same
+        object.__setattr__(self, "ds0", float(self.ds0))
+        object.__setattr__(self, "tol", float(self.tol))
+        object.__setattr__(self, "max_halvings", int(self.max_halvings))
 
 
 def _readonly(a):
