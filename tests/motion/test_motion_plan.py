@@ -334,3 +334,28 @@ def test_a_speed_below_the_path_speed_floor_is_refused_naming_the_move_and_the_f
     factor = float(str(exc.value).split("at least ")[1].split(" ")[0])
     traj = plan_motion(r, q0, [MoveJ(moves[0].target, 1e-8 * factor * 10)])  # 10x above the floor: planned
     assert traj.duration > 1e4
+
+
+def test_each_movej_keeps_its_own_speed_fraction_on_dense_samples():
+    """A program of joint moves at different speed fractions: every sample of a move's segment has
+    |q̇_i| ≤ fraction·qd_max_i (1e-9 relative). Review 5: with the planner cached per robot object, the
+    motion stage's limits view kept the first fraction's limits, and a MoveJ at 0.2 after one at 0.8 ran at
+    3.2 × its limit (the plans' own qd_limit was the stale one, so a check against the plan did not see it)."""
+    r = pitom.load_robot("puma560")
+    q0 = np.array([0.0, 0.8, -1.6, 0.0, 0.7, 0.0])
+    fracs = (0.8, 0.2, 0.5, 0.1)
+    moves, q = [], q0
+    for k, f in enumerate(fracs):
+        q = q + 0.3 * np.array([1.0, -0.5, 0.4, 1.0, -0.6, 0.8]) * (-1) ** k
+        moves.append(MoveJ(q.copy(), speed=f))
+    tr = plan_motion(r, q0, moves)
+    qd_max = np.asarray(r.limits.qd_max, dtype=float)
+    seen = set()
+    for seg in tr.segments:
+        t = np.linspace(seg.t_start, seg.t_end, 801)
+        _, qd, _ = tr.at_time(t)
+        f = fracs[seg.move_index]
+        assert np.all(np.abs(qd) <= f * qd_max * (1 + 1e-9)), (seg.move_index, f, np.max(np.abs(qd) / qd_max))
+        # the limit binds: a slow fraction is not met by planning every move at the slowest
+        seen.add((seg.move_index, bool(np.max(np.abs(qd) / (f * qd_max)) > 0.99)))
+    assert {m for m, binds in seen if binds} >= {k for k, f in enumerate(fracs) if f <= 0.5}  # (0.8 is torque-bound)
