@@ -728,6 +728,42 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     return SH_OK, 0, 0, 0, out
 
 
+# what the bisection of :func:`bisect_speeds` varies: the first speed (v, ṡ_f), the last one (ṡ_0, v), or both by
+# one factor (v ṡ_0, v ṡ_f); and, as ``accept``, the failure side that still counts as a pass (EXISTS: none)
+V_FIRST, V_LAST, V_BOTH = 0, 1, 2
+EXISTS = -1
+
+
+@nb.njit(**_JIT)
+def speeds_pass(vary, accept, sd0, sdf, v, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
+    """The predicate of the lowering loop's bisections at v: the boundary speeds (``vary``: (v, sdf), (sd0, v) or
+    (v sd0, v sdf)) pass if :func:`shape` (same further arguments) finds the trajectory there or, with ``accept``
+    ≥ 0 a side (0, 1, 2 = both), fails naming another side than ``accept``."""
+    if vary == V_FIRST:
+        x0, xf = v, sdf
+    elif vary == V_LAST:
+        x0, xf = sd0, v
+    else:
+        x0, xf = v * sd0, v * sdf
+    st, side, _, _, _ = shape(x0, xf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern)
+    return st == SH_OK or (accept != EXISTS and side != accept)
+
+
+@nb.njit(**_JIT)
+def bisect_speeds(vary, accept, sd0, sdf, lo, hi, steps, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
+    """The boundary-speed bisection of the lowering loop (tvp._Planner.initial and _raise_back) in one call: from
+    [lo, hi], ``steps`` halvings at mid = (lo + hi)/2, mid the new lo where :func:`speeds_pass` (the same
+    ``vary``, ``accept``) holds at it, the new hi otherwise. Returns lo."""
+    a, b = lo, hi
+    for _ in range(steps):
+        mid = 0.5 * (a + b)
+        if speeds_pass(vary, accept, sd0, sdf, mid, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
+            a = mid
+        else:
+            b = mid
+    return a
+
+
 @nb.njit(**_JIT)
 def interp_bounds(bterms, x, sd, tau):
     """(5.8) at (x, ṡ) with m, b, d, e interpolated linearly between s = 0, 1."""

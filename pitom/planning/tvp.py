@@ -426,14 +426,17 @@ class _Planner:
         cap = self.cap[which]
         return _core.feasible_speed(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
 
+    def _caps(self):
+        """The kernels' caps (3,): the ramp caps (nan = none) and sd_max."""
+        c0, c1 = self.cap
+        return np.array([np.nan if c0 is None else c0, np.nan if c1 is None else c1, self.sd_max])
+
     def shape(self, sd0, sdf):
         """The initial trajectory for boundary speeds (sd0, sdf) (5.9)–(5.13), 5.2.1.3, or a _Fail naming
         the side to lower (:func:`_core.shape`)."""
-        c0, c1 = self.cap
-        caps = np.array([np.nan if c0 is None else c0, np.nan if c1 is None else c1, self.sd_max])
         klc = self.klc
-        st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), self._bterms, self.tau, caps, self.xs, self.k2,
-                                                self._k2s, self._nslack, klc._k, klc._c, klc._cr, BERNSTEIN)
+        st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), self._bterms, self.tau, self._caps(), self.xs,
+                                                self.k2, self._k2s, self._nslack, klc._k, klc._c, klc._cr, BERNSTEIN)
         if st == _core.SH_OK:
             a1, a2, v, s_a, s_c, kind = out.tolist()
             return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, _REGIONS[int(kind)])
@@ -443,6 +446,22 @@ class _Planner:
 
     def _exists(self, sd0, sdf):
         return isinstance(self.shape(sd0, sdf), _Shape)
+
+    def _kargs(self):
+        """The shape kernel's arguments after the boundary speeds."""
+        klc = self.klc
+        return (self._bterms, self.tau, self._caps(), self.xs, self.k2, self._k2s, self._nslack, klc._k, klc._c, klc._cr,
+                BERNSTEIN)
+
+    def _passes(self, vary, accept, sd0, sdf, v):
+        """The lowering predicate at v (:func:`_core.speeds_pass`: ``vary`` _core.V_FIRST (v, sdf), V_LAST (sd0, v) or
+        V_BOTH (v sd0, v sdf); a pass is a shape there or, with ``accept`` a side, a failure naming another side)."""
+        return _core.speeds_pass(vary, accept, float(sd0), float(sdf), float(v), *self._kargs())
+
+    def _bisect(self, vary, accept, sd0, sdf, lo, hi):
+        """50 halvings of [lo, hi] towards the largest v where :meth:`_passes` holds, in one compiled call
+        (:func:`_core.bisect_speeds`). Returns the lower end."""
+        return _core.bisect_speeds(vary, accept, float(sd0), float(sdf), float(lo), float(hi), 50, *self._kargs())
 
     def _raise_back(self, sd0, sdf, req0, reqf, lowered):
         """After a both-sides lowering to (sd0, sdf): if a shape exists there, raise sd0, then sdf, by bisection
@@ -455,15 +474,10 @@ class _Planner:
             cur, top = (sd0, req0) if side == 0 else (sdf, reqf)
             if not top > cur:
                 continue
-            ok = (lambda v: self._exists(v, sdf)) if side == 0 else (lambda v: self._exists(sd0, v))
-            if ok(top):
+            if self._passes(side, _core.EXISTS, sd0, sdf, top):  # side 0, 1: V_FIRST, V_LAST
                 new = top
             else:
-                a, b = cur, top
-                for _ in range(50):
-                    mid = 0.5 * (a + b)
-                    a, b = (mid, b) if ok(mid) else (a, mid)
-                new = a
+                new = self._bisect(side, _core.EXISTS, sd0, sdf, cur, top)  # side 0, 1: V_FIRST, V_LAST
             if not new > cur * (1.0 + 1e-9):
                 continue  # no report of a no-op
             name = "sd0" if side == 0 else "sdf"
@@ -534,16 +548,9 @@ class _Planner:
                 return res, sd0, sdf
             side = res.side
             if side == 2:  # lower both boundary speeds by one factor
-                def both(k):
-                    r = self.shape(k * sd0, k * sdf)
-                    return isinstance(r, _Shape) or r.side != 2
-
-                if not both(0.0):
+                if not self._passes(_core.V_BOTH, 2, sd0, sdf, 0.0):
                     raise PlanningError(f"no TVP exists along this segment: {res.reason} even at rest")
-                a, b = 0.0, 1.0
-                for _ in range(50):
-                    mid = 0.5 * (a + b)
-                    a, b = (mid, b) if both(mid) else (a, mid)
+                a = self._bisect(_core.V_BOTH, 2, sd0, sdf, 0.0, 1.0)
                 new0, newf = a * sd0, a * sdf
                 if not self._progress((sd0, sdf), (new0, newf)):
                     break
@@ -554,9 +561,8 @@ class _Planner:
             cur = sd0 if side == 0 else sdf
             name = "sd0" if side == 0 else "sdf"
 
-            def passes(val):
-                r = self.shape(val, sdf) if side == 0 else self.shape(sd0, val)
-                return isinstance(r, _Shape) or r.side != side
+            def passes(val):  # side 0, 1: V_FIRST, V_LAST; a pass is a shape or a failure of the other side
+                return self._passes(side, side, sd0, sdf, val)
 
             if cur <= 0.0 or not passes(0.0):
                 other = sdf if side == 0 else sd0
@@ -570,11 +576,7 @@ class _Planner:
                         f"no TVP exists along this segment: {res.reason} even with {name} = 0 "
                         f"(torque limits {self.tau}, velocity limits {self.qd})"
                     )
-            a, b = 0.0, cur
-            for _ in range(50):
-                mid = 0.5 * (a + b)
-                a, b = (mid, b) if passes(mid) else (a, mid)
-            new = a
+            new = self._bisect(side, side, sd0, sdf, 0.0, cur)  # passes(mid) 50 times, compiled
             if not self._progress((cur,), (new,)):
                 break  # no progress (the failure moved to where the sides meet): to the joint lowering below
             _note(lowered, name, cur, new, res.reason, f"{name} lowered from {cur:.9g} to {new:.9g} 1/s: {res.reason}")
@@ -591,10 +593,7 @@ class _Planner:
             return res, sd0, sdf
         if not self._exists(0.0, 0.0):
             raise PlanningError(f"no TVP exists along this segment: {res.reason} even at rest")
-        a, b = 0.0, 1.0
-        for _ in range(50):
-            mid = 0.5 * (a + b)
-            a, b = (mid, b) if self._exists(mid * sd0, mid * sdf) else (a, mid)
+        a = self._bisect(_core.V_BOTH, _core.EXISTS, sd0, sdf, 0.0, 1.0)
         _note(lowered, "sd0 and sdf", (sd0, sdf), (a * sd0, a * sdf), res.reason,
               f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {a * sd0:.9g}, {a * sdf:.9g} 1/s: {res.reason} "
               f"(lowering one side at a time did not converge)")
