@@ -1401,6 +1401,74 @@ def state_feasible(m, b, d, e, g, tau, at_rest):
 
 
 @nb.njit(**_JIT)
+def predicted_tune(shv, bterms, tau):
+    """The simultaneous tuning (5.20)–(5.27) of the shape ``shv`` (7,) with predicted dynamics (no DT): m, b, d, e
+    at the switching points interpolated linearly between the boundary DTs ``bterms``, no interior rows.
+    Returns (case, tuned shape (7,)) of :func:`tune_rows`."""
+    dof = tau.size
+    e2 = np.empty((0, dof))
+    terms = np.empty((4, 4, dof))
+    for f in range(4):
+        for i in range(dof):
+            terms[0, f, i] = bterms[0, f, i]
+            terms[3, f, i] = bterms[1, f, i]
+    for r in range(1, 3):
+        x = shv[I_SA] if r == 1 else shv[I_SC]
+        w0, w1 = 1.0 - x, x
+        for f in range(4):
+            for i in range(dof):
+                terms[r, f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
+    case, out, _ = tune_rows(shv, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2)
+    return case, out
+
+
+@nb.njit(**_JIT)
+def predicted_duration(shv, bterms, tau):
+    """t_f [s] of the shape ``shv`` after :func:`predicted_tune`, each phase its length over its mean speed (as
+    tvp._phase_times); inf where the tuning finds no scale (5.27) or the tuned plan is degenerate (a phase of
+    positive length at zero mean speed, or a non-finite time)."""
+    case, o = predicted_tune(shv, bterms, tau)
+    if case == T_ERROR:
+        return np.inf
+    s_a, s_c, v = o[I_SA], o[I_SC], o[I_V]
+    tf = 0.0
+    for leg in range(3):
+        if leg == 0:
+            length, speed = s_a, 0.5 * (o[I_SD0] + v)
+        elif leg == 1:
+            length, speed = s_c - s_a, v
+        else:
+            length, speed = 1.0 - s_c, 0.5 * (v + o[I_SDF])
+        if length <= 0.0:
+            continue
+        dt = length / speed if speed > 0.0 else np.inf
+        if not np.isfinite(dt):
+            return np.inf
+        tf += dt
+    return tf
+
+
+@nb.njit(**_JIT)
+def back_off_durations(sd0, sdf, factors, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
+    """The candidates of the back-off from rest (tvp._Planner.back_off) in one call: for k = 1 and each k of
+    ``factors``, :func:`predicted_duration` of the shape (:func:`shape`, the same further arguments) at
+    (k sd0, k sdf); inf where there is no shape. Returns (1 + factors.size,): k = 1 first."""
+    n = factors.size
+    res = np.empty(n + 1)
+    shv = np.empty(7)
+    for j in range(n + 1):
+        k = 1.0 if j == 0 else factors[j - 1]
+        x0, xf = (sd0, sdf) if j == 0 else (k * sd0, k * sdf)
+        st, _, _, _, out = shape(x0, xf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern)
+        if st != SH_OK:
+            res[j] = np.inf
+            continue
+        shv[0], shv[1], shv[2], shv[3], shv[4], shv[5], shv[6] = x0, xf, out[0], out[1], out[2], out[3], out[4]
+        res[j] = predicted_duration(shv, bterms, tau)
+    return res
+
+
+@nb.njit(**_JIT)
 def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit, bern, sd_max):
     """``predict_ramps`` of plan_segment (beyond the seed): cap the ramp accelerations by (5.8) with m, b, d, e
     interpolated linearly between the boundary DTs at the predicted switching points, and keep the capped
@@ -1430,26 +1498,12 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
             alt[k] = shv[k]
     else:
         alt[0], alt[1], alt[2], alt[3], alt[4], alt[5], alt[6] = sd0, sdf, new[0], new[1], new[2], new[3], new[4]
-    # the tuning of tvp._predicted_duration without a predictor, for both shapes: m, b, d, e at the switching
-    # points interpolated linearly between the boundary DTs (_interp_dyn), then tune_rows
-    dof = tau.size
-    e2 = np.empty((0, dof))
+    # the predicted tuning (predicted_tune) of both shapes
     cases = np.empty(2, dtype=np.int64)
     outs = np.empty((2, 7))
     for q in range(2):
         shq = alt if q == 0 else shv
-        terms = np.empty((4, 4, dof))
-        for f in range(4):
-            for i in range(dof):
-                terms[0, f, i] = bterms[0, f, i]
-                terms[3, f, i] = bterms[1, f, i]
-        for r in range(1, 3):
-            x = shq[5] if r == 1 else shq[6]
-            w0, w1 = 1.0 - x, x
-            for f in range(4):
-                for i in range(dof):
-                    terms[r, f, i] = w0 * bterms[0, f, i] + w1 * bterms[1, f, i]
-        cq, oq, lq = tune_rows(shq, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2)
+        cq, oq = predicted_tune(shq, bterms, tau)
         cases[q] = cq
         for k in range(7):
             outs[q, k] = oq[k]

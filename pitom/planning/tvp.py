@@ -360,6 +360,7 @@ def _short(x, n=60):
 # ----------------------------------------------------------------------------------------- planner
 # Factors tried by _Planner.back_off (geometric towards 1: the cruise speed rises steeply just below the edge)
 _BACK_OFF = (0.9999, 0.9995, 0.999, 0.998, 0.995, 0.99, 0.98, 0.95, 0.9, 0.8, 0.6, 0.4, 0.2, 0.0)
+_BACK_OFF_ARR = np.array(_BACK_OFF)  # the kernel's copy
 _BACK_OFF_SLACK = 0.05  # relative: a factor predicted within 5 % of the fastest one keeps the higher junction speed
 
 
@@ -499,30 +500,22 @@ class _Planner:
         to rest and restarts), and the lowering/raise-back of :meth:`initial` ends on that edge. If ``sh``
         goes through rest inside the segment (v = 0, 0 < s_a ≤ s_c < 1), both speeds are scaled by a factor
         k of :data:`_BACK_OFF`: among the factors whose shape exists and whose predicted tuned duration
-        (:func:`_predicted_duration`, no DT) is below that of ``sh``, the largest one within
-        :data:`_BACK_OFF_SLACK` of the fastest. The change is reported (cause "back-off from rest");
-        otherwise ``sh`` is returned unchanged."""
-        def predicted(a, b):
-            r = self.shape(a, b)
-            if not isinstance(r, _Shape):
-                return r, math.inf
-            try:
-                return r, _predicted_duration(r, self, self.tau)
-            except PlanningError:  # no rescaling of this shape: not a candidate
-                return r, math.inf
-
+        (:func:`_core.predicted_duration`, no DT; inf where there is no shape, no rescaling or a degenerate
+        tuned plan) is below that of ``sh``, the largest one within :data:`_BACK_OFF_SLACK` of the fastest. The
+        candidates are one compiled call (:func:`_core.back_off_durations`). The change is reported (cause
+        "back-off from rest"); otherwise ``sh`` is returned unchanged."""
         if not isinstance(sh, _Shape) or not (sd0 > 0.0 or sdf > 0.0):
             return sh, sd0, sdf
         if sh.v > 0.0 or not (0.0 < sh.s_a and sh.s_c < 1.0):  # not at rest strictly inside the segment
             return sh, sd0, sdf
-        own = predicted(sd0, sdf)[1]
-        cands = [(k, *predicted(k * sd0, k * sdf)) for k in _BACK_OFF]
-        cands = [c for c in cands if c[2] < own]
+        own, *tf = _core.back_off_durations(float(sd0), float(sdf), _BACK_OFF_ARR, *self._kargs()).tolist()
+        cands = [(k, t) for k, t in zip(_BACK_OFF, tf) if t < own]
         if not cands:
             return sh, sd0, sdf
-        fastest = min(c[2] for c in cands)
-        k, r, t = next(c for c in cands if c[2] <= fastest * (1.0 + _BACK_OFF_SLACK))
+        fastest = min(t for _, t in cands)
+        k, t = next(c for c in cands if c[1] <= fastest * (1.0 + _BACK_OFF_SLACK))
         new0, newf = k * sd0, k * sdf
+        r = self.shape(new0, newf)  # the candidate's shape (it exists: its duration is finite)
         _note(lowered, "sd0 and sdf", (sd0, sdf), (new0, newf), "back-off from rest",
               f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {new0:.9g}, {newf:.9g} 1/s: the shape there "
               f"goes through rest (predicted {own:.6g} s), {t:.6g} s at the factor {k:.6g}")
@@ -1095,28 +1088,24 @@ def _ramp_cap(pred, tau, u_from, V, a, first, iters=30):
         lo, hi = (mid, hi) if ok(mid * a) else (lo, mid)
     return lo * a
 
-def _predicted_duration(sh, pl, tau, pred=None):
-    """t_f after the simultaneous tuning (5.20)–(5.27) with predicted dynamics (no DT): m, b, d, e at the
-    switching points interpolated linearly between the boundary DTs, or with a :class:`_SlopePredictor`
-    ``pred`` from it, which then also gives the interior rows of every phase (as the tuning's own check)."""
+def _predicted_duration(sh, pl, tau, pred):
+    """t_f after the simultaneous tuning (5.20)–(5.27) with dynamics predicted by the :class:`_SlopePredictor`
+    ``pred`` (no DT), which also gives the interior rows of every phase (as the tuning's own check). Without a
+    predictor (m, b, d, e interpolated linearly between the boundary DTs): :func:`_core.predicted_duration`."""
     shv = _shape_vec(sh)
     b0, b1 = pl._bterms
     e2 = np.empty((0, tau.size))
-    if pred is None:
-        terms = np.array([b0, (1.0 - sh.s_a) * b0 + sh.s_a * b1, (1.0 - sh.s_c) * b0 + sh.s_c * b1, b1])
+    mA, mC = (np.array(pred.terms(np.array([x])))[:, 0] for x in (sh.s_a, sh.s_c))  # (4, dof) each
+    terms = np.array([b0, mA, mC, b1])
+    s, u, sdd, ph, rho = _core.interior_samples(shv, np.ones(3, dtype=np.bool_), pred.reversals(), _RHO_EVEN)
+    case = _core.T_ERROR
+    if s.size:
+        m, b, d, e = pred.terms(s)
+        fP, fQ, fR = _core.free_rows(m, b, d, e, u, sdd)
+        iA, iB, iC, ial, ibe = _core.fixed_rows(m, b, d, e, ph, rho, shv)
+        case, out, _ = _core.tune_rows(shv, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe)
+    if case == _core.T_ERROR:  # no rescaling meets the predicted rows: the exact rows alone decide
         case, out, _ = _core.tune_rows(shv, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2)
-    else:
-        mA, mC = (np.array(pred.terms(np.array([x])))[:, 0] for x in (sh.s_a, sh.s_c))  # (4, dof) each
-        terms = np.array([b0, mA, mC, b1])
-        s, u, sdd, ph, rho = _core.interior_samples(shv, np.ones(3, dtype=np.bool_), pred.reversals(), _RHO_EVEN)
-        case = _core.T_ERROR
-        if s.size:
-            m, b, d, e = pred.terms(s)
-            fP, fQ, fR = _core.free_rows(m, b, d, e, u, sdd)
-            iA, iB, iC, ial, ibe = _core.fixed_rows(m, b, d, e, ph, rho, shv)
-            case, out, _ = _core.tune_rows(shv, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe)
-        if case == _core.T_ERROR:  # no rescaling meets the predicted rows: the exact rows alone decide
-            case, out, _ = _core.tune_rows(shv, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2)
     if case == _core.T_ERROR:
         _raise_no_scale(sh)
     return _phase_times(_Shape(*out.tolist(), sh.region))[2]
