@@ -360,6 +360,7 @@ def _short(x, n=60):
 # ----------------------------------------------------------------------------------------- planner
 # Factors tried by _Planner.back_off (geometric towards 1: the cruise speed rises steeply just below the edge)
 _BACK_OFF = (0.9999, 0.9995, 0.999, 0.998, 0.995, 0.99, 0.98, 0.95, 0.9, 0.8, 0.6, 0.4, 0.2, 0.0)
+_BACK_OFF_ARR = np.array(_BACK_OFF)  # the kernel's copy
 _BACK_OFF_SLACK = 0.05  # relative: a factor predicted within 5 % of the fastest one keeps the higher junction speed
 
 
@@ -426,14 +427,17 @@ class _Planner:
         cap = self.cap[which]
         return _core.feasible_speed(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
 
+    def _caps(self):
+        """The kernels' caps (3,): the ramp caps (nan = none) and sd_max."""
+        c0, c1 = self.cap
+        return np.array([np.nan if c0 is None else c0, np.nan if c1 is None else c1, self.sd_max])
+
     def shape(self, sd0, sdf):
         """The initial trajectory for boundary speeds (sd0, sdf) (5.9)–(5.13), 5.2.1.3, or a _Fail naming
         the side to lower (:func:`_core.shape`)."""
-        c0, c1 = self.cap
-        caps = np.array([np.nan if c0 is None else c0, np.nan if c1 is None else c1, self.sd_max])
         klc = self.klc
-        st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), self._bterms, self.tau, caps, self.xs, self.k2,
-                                                self._k2s, self._nslack, klc._k, klc._c, klc._cr, BERNSTEIN)
+        st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), self._bterms, self.tau, self._caps(), self.xs,
+                                                self.k2, self._k2s, self._nslack, klc._k, klc._c, klc._cr, BERNSTEIN)
         if st == _core.SH_OK:
             a1, a2, v, s_a, s_c, kind = out.tolist()
             return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, _REGIONS[int(kind)])
@@ -443,6 +447,22 @@ class _Planner:
 
     def _exists(self, sd0, sdf):
         return isinstance(self.shape(sd0, sdf), _Shape)
+
+    def _kargs(self):
+        """The shape kernel's arguments after the boundary speeds."""
+        klc = self.klc
+        return (self._bterms, self.tau, self._caps(), self.xs, self.k2, self._k2s, self._nslack, klc._k, klc._c, klc._cr,
+                BERNSTEIN)
+
+    def _passes(self, vary, accept, sd0, sdf, v):
+        """The lowering predicate at v (:func:`_core.speeds_pass`: ``vary`` _core.V_FIRST (v, sdf), V_LAST (sd0, v) or
+        V_BOTH (v sd0, v sdf); a pass is a shape there or, with ``accept`` a side, a failure naming another side)."""
+        return _core.speeds_pass(vary, accept, float(sd0), float(sdf), float(v), *self._kargs())
+
+    def _bisect(self, vary, accept, sd0, sdf, lo, hi):
+        """50 halvings of [lo, hi] towards the largest v where :meth:`_passes` holds, in one compiled call
+        (:func:`_core.bisect_speeds`). Returns the lower end."""
+        return _core.bisect_speeds(vary, accept, float(sd0), float(sdf), float(lo), float(hi), 50, *self._kargs())
 
     def _raise_back(self, sd0, sdf, req0, reqf, lowered):
         """After a both-sides lowering to (sd0, sdf): if a shape exists there, raise sd0, then sdf, by bisection
@@ -455,15 +475,10 @@ class _Planner:
             cur, top = (sd0, req0) if side == 0 else (sdf, reqf)
             if not top > cur:
                 continue
-            ok = (lambda v: self._exists(v, sdf)) if side == 0 else (lambda v: self._exists(sd0, v))
-            if ok(top):
+            if self._passes(side, _core.EXISTS, sd0, sdf, top):  # side 0, 1: V_FIRST, V_LAST
                 new = top
             else:
-                a, b = cur, top
-                for _ in range(50):
-                    mid = 0.5 * (a + b)
-                    a, b = (mid, b) if ok(mid) else (a, mid)
-                new = a
+                new = self._bisect(side, _core.EXISTS, sd0, sdf, cur, top)  # side 0, 1: V_FIRST, V_LAST
             if not new > cur * (1.0 + 1e-9):
                 continue  # no report of a no-op
             name = "sd0" if side == 0 else "sdf"
@@ -485,30 +500,22 @@ class _Planner:
         to rest and restarts), and the lowering/raise-back of :meth:`initial` ends on that edge. If ``sh``
         goes through rest inside the segment (v = 0, 0 < s_a ≤ s_c < 1), both speeds are scaled by a factor
         k of :data:`_BACK_OFF`: among the factors whose shape exists and whose predicted tuned duration
-        (:func:`_predicted_duration`, no DT) is below that of ``sh``, the largest one within
-        :data:`_BACK_OFF_SLACK` of the fastest. The change is reported (cause "back-off from rest");
-        otherwise ``sh`` is returned unchanged."""
-        def predicted(a, b):
-            r = self.shape(a, b)
-            if not isinstance(r, _Shape):
-                return r, math.inf
-            try:
-                return r, _predicted_duration(r, self, self.tau)
-            except PlanningError:  # no rescaling of this shape: not a candidate
-                return r, math.inf
-
+        (:func:`_core.predicted_duration`, no DT; inf where there is no shape, no rescaling or a degenerate
+        tuned plan) is below that of ``sh``, the largest one within :data:`_BACK_OFF_SLACK` of the fastest. The
+        candidates are one compiled call (:func:`_core.back_off_durations`). The change is reported (cause
+        "back-off from rest"); otherwise ``sh`` is returned unchanged."""
         if not isinstance(sh, _Shape) or not (sd0 > 0.0 or sdf > 0.0):
             return sh, sd0, sdf
         if sh.v > 0.0 or not (0.0 < sh.s_a and sh.s_c < 1.0):  # not at rest strictly inside the segment
             return sh, sd0, sdf
-        own = predicted(sd0, sdf)[1]
-        cands = [(k, *predicted(k * sd0, k * sdf)) for k in _BACK_OFF]
-        cands = [c for c in cands if c[2] < own]
+        own, *tf = _core.back_off_durations(float(sd0), float(sdf), _BACK_OFF_ARR, *self._kargs()).tolist()
+        cands = [(k, t) for k, t in zip(_BACK_OFF, tf) if t < own]
         if not cands:
             return sh, sd0, sdf
-        fastest = min(c[2] for c in cands)
-        k, r, t = next(c for c in cands if c[2] <= fastest * (1.0 + _BACK_OFF_SLACK))
+        fastest = min(t for _, t in cands)
+        k, t = next(c for c in cands if c[1] <= fastest * (1.0 + _BACK_OFF_SLACK))
         new0, newf = k * sd0, k * sdf
+        r = self.shape(new0, newf)  # the candidate's shape (it exists: its duration is finite)
         _note(lowered, "sd0 and sdf", (sd0, sdf), (new0, newf), "back-off from rest",
               f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {new0:.9g}, {newf:.9g} 1/s: the shape there "
               f"goes through rest (predicted {own:.6g} s), {t:.6g} s at the factor {k:.6g}")
@@ -534,16 +541,9 @@ class _Planner:
                 return res, sd0, sdf
             side = res.side
             if side == 2:  # lower both boundary speeds by one factor
-                def both(k):
-                    r = self.shape(k * sd0, k * sdf)
-                    return isinstance(r, _Shape) or r.side != 2
-
-                if not both(0.0):
+                if not self._passes(_core.V_BOTH, 2, sd0, sdf, 0.0):
                     raise PlanningError(f"no TVP exists along this segment: {res.reason} even at rest")
-                a, b = 0.0, 1.0
-                for _ in range(50):
-                    mid = 0.5 * (a + b)
-                    a, b = (mid, b) if both(mid) else (a, mid)
+                a = self._bisect(_core.V_BOTH, 2, sd0, sdf, 0.0, 1.0)
                 new0, newf = a * sd0, a * sdf
                 if not self._progress((sd0, sdf), (new0, newf)):
                     break
@@ -554,9 +554,8 @@ class _Planner:
             cur = sd0 if side == 0 else sdf
             name = "sd0" if side == 0 else "sdf"
 
-            def passes(val):
-                r = self.shape(val, sdf) if side == 0 else self.shape(sd0, val)
-                return isinstance(r, _Shape) or r.side != side
+            def passes(val):  # side 0, 1: V_FIRST, V_LAST; a pass is a shape or a failure of the other side
+                return self._passes(side, side, sd0, sdf, val)
 
             if cur <= 0.0 or not passes(0.0):
                 other = sdf if side == 0 else sd0
@@ -570,11 +569,7 @@ class _Planner:
                         f"no TVP exists along this segment: {res.reason} even with {name} = 0 "
                         f"(torque limits {self.tau}, velocity limits {self.qd})"
                     )
-            a, b = 0.0, cur
-            for _ in range(50):
-                mid = 0.5 * (a + b)
-                a, b = (mid, b) if passes(mid) else (a, mid)
-            new = a
+            new = self._bisect(side, side, sd0, sdf, 0.0, cur)  # passes(mid) 50 times, compiled
             if not self._progress((cur,), (new,)):
                 break  # no progress (the failure moved to where the sides meet): to the joint lowering below
             _note(lowered, name, cur, new, res.reason, f"{name} lowered from {cur:.9g} to {new:.9g} 1/s: {res.reason}")
@@ -591,10 +586,7 @@ class _Planner:
             return res, sd0, sdf
         if not self._exists(0.0, 0.0):
             raise PlanningError(f"no TVP exists along this segment: {res.reason} even at rest")
-        a, b = 0.0, 1.0
-        for _ in range(50):
-            mid = 0.5 * (a + b)
-            a, b = (mid, b) if self._exists(mid * sd0, mid * sdf) else (a, mid)
+        a = self._bisect(_core.V_BOTH, _core.EXISTS, sd0, sdf, 0.0, 1.0)
         _note(lowered, "sd0 and sdf", (sd0, sdf), (a * sd0, a * sdf), res.reason,
               f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {a * sd0:.9g}, {a * sdf:.9g} 1/s: {res.reason} "
               f"(lowering one side at a time did not converge)")
@@ -1102,28 +1094,24 @@ def _ramp_cap(pred, tau, u_from, V, a, first, iters=30):
         lo, hi = (mid, hi) if ok(mid * a) else (lo, mid)
     return lo * a
 
-def _predicted_duration(sh, pl, tau, pred=None):
-    """t_f after the simultaneous tuning (5.20)–(5.27) with predicted dynamics (no DT): m, b, d, e at the
-    switching points interpolated linearly between the boundary DTs, or with a :class:`_SlopePredictor`
-    ``pred`` from it, which then also gives the interior rows of every phase (as the tuning's own check)."""
+def _predicted_duration(sh, pl, tau, pred):
+    """t_f after the simultaneous tuning (5.20)–(5.27) with dynamics predicted by the :class:`_SlopePredictor`
+    ``pred`` (no DT), which also gives the interior rows of every phase (as the tuning's own check). Without a
+    predictor (m, b, d, e interpolated linearly between the boundary DTs): :func:`_core.predicted_duration`."""
     shv = _shape_vec(sh)
     b0, b1 = pl._bterms
     e2 = np.empty((0, tau.size))
-    if pred is None:
-        terms = np.array([b0, (1.0 - sh.s_a) * b0 + sh.s_a * b1, (1.0 - sh.s_c) * b0 + sh.s_c * b1, b1])
+    mA, mC = (np.array(pred.terms(np.array([x])))[:, 0] for x in (sh.s_a, sh.s_c))  # (4, dof) each
+    terms = np.array([b0, mA, mC, b1])
+    s, u, sdd, ph, rho = _core.interior_samples(shv, np.ones(3, dtype=np.bool_), pred.reversals(), _RHO_EVEN)
+    case = _core.T_ERROR
+    if s.size:
+        m, b, d, e = pred.terms(s)
+        fP, fQ, fR = _core.free_rows(m, b, d, e, u, sdd)
+        iA, iB, iC, ial, ibe = _core.fixed_rows(m, b, d, e, ph, rho, shv)
+        case, out, _ = _core.tune_rows(shv, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe)
+    if case == _core.T_ERROR:  # no rescaling meets the predicted rows: the exact rows alone decide
         case, out, _ = _core.tune_rows(shv, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2)
-    else:
-        mA, mC = (np.array(pred.terms(np.array([x])))[:, 0] for x in (sh.s_a, sh.s_c))  # (4, dof) each
-        terms = np.array([b0, mA, mC, b1])
-        s, u, sdd, ph, rho = _core.interior_samples(shv, np.ones(3, dtype=np.bool_), pred.reversals(), _RHO_EVEN)
-        case = _core.T_ERROR
-        if s.size:
-            m, b, d, e = pred.terms(s)
-            fP, fQ, fR = _core.free_rows(m, b, d, e, u, sdd)
-            iA, iB, iC, ial, ibe = _core.fixed_rows(m, b, d, e, ph, rho, shv)
-            case, out, _ = _core.tune_rows(shv, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe)
-        if case == _core.T_ERROR:  # no rescaling meets the predicted rows: the exact rows alone decide
-            case, out, _ = _core.tune_rows(shv, terms, tau, e2, e2, e2, e2, e2, e2, e2, e2)
     if case == _core.T_ERROR:
         _raise_no_scale(sh)
     return _phase_times(_Shape(*out.tolist(), sh.region))[2]
