@@ -1002,6 +1002,9 @@ def plan_segment(
                             "torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, "
                             "boundary_slopes, sd_max)")
     opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes, sd_max)
+    last = _LAST
+    if robot is last[0] and _same_options(opts, last[1]):  # the planner of the previous call (a sequence of segments)
+        return last[2].plan(path, sd0, sdf)
     key = (opts, tuple(map(type, opts)))  # the types too: True == 1 must not reuse the planner of 1
     try:
         planner = _PLANNERS[robot][key]
@@ -1017,13 +1020,26 @@ def plan_segment(
             per_robot[key] = planner
         except TypeError:  # an option that is no dict key (it passed validation, so it is a valid value)
             pass
+    _LAST[:] = (robot, opts, planner)
     return planner.plan(path, sd0, sdf)
+
+
+def _same_options(a, b):
+    """Whether the option tuples ``a`` and ``b`` select the same planner: every value equal and of the same type
+    (True == 1 must not reuse the planner of 1; as the key of _PLANNERS), or identical (a nan sd_max object)."""
+    for x, y in zip(a, b):
+        if x is not y and (type(x) is not type(y) or not x == y):
+            return False
+    return True
 
 
 # plan_segment's planners: robot -> {options: TVPPlanner} (a Robot is immutable, so a planner built for it and the
 # same options is the same planner; like evaluator_for's evaluator, not to be shared between threads)
 _PLANNERS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _MAX_PLANNERS = 32  # option sets kept per robot
+# plan_segment's previous (robot, options, planner): a repeated call skips the key and the weak-dict lookup. It
+# holds the robot, as the cached planner (a value of _PLANNERS) does anyway.
+_LAST: list = [None, None, None]
 
 
 
@@ -1226,10 +1242,10 @@ def _phase_times(sh: _Shape):
 
 
 def _new_plan(fields: dict) -> TVPPlan:
-    """TVPPlan(**fields) without the 29 object.__setattr__ calls of a frozen dataclass's __init__ (the
-    instance is the same: every field set once, frozen afterwards)."""
+    """TVPPlan(**fields) without the 21 object.__setattr__ calls of a frozen dataclass's __init__ (the
+    instance is the same: every field set once, frozen afterwards; ``fields`` becomes its __dict__)."""
     plan = object.__new__(TVPPlan)
-    plan.__dict__.update(fields)
+    object.__setattr__(plan, "__dict__", fields)
     return plan
 
 
@@ -1237,7 +1253,8 @@ def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, 
               req0, reqf, verified, vratio, vspeed):
     """The frozen TVPPlan of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as floats): ``times`` (t_a, t_c, t_f,
     a_1, a_2) and the checkpoints ``cp`` as the driver computed them, or (None, None) to compute them here (after
-    the dense guarantee). ``tau``, ``qd``: read-only."""
+    the dense guarantee). ``tau``, ``qd``: read-only. The counters are ints, ``verified`` a bool and the ratios
+    floats already (the callers'); the objects are built without the frozen dataclasses' __setattr__ calls."""
     sd0, sdf, _, _, v, s_a, s_c = shv
     if times is None:
         t_a, t_c, t_f = _phase_times(_Shape(*shv, region))
@@ -1249,16 +1266,15 @@ def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, 
         t_a, t_c, t_f, a1, a2 = times
     cp.setflags(write=False)  # its column views below are read-only too
     report = object.__new__(PlanReport)  # PlanReport(...) without the frozen dataclass's 10 __setattr__ calls
-    report.__dict__.update(dynamics_evaluations=int(n_dt), extra_dynamics_evaluations=int(extra_dt),
-                           jacobian_evaluations=int(n_jt), path_evaluations=int(n_path), lowerings=tuple(lowered),
-                           region=region, tuning=tuning, verified=bool(verified), verify_torque_ratio=float(vratio),
-                           verify_speed_ratio=float(vspeed))
-    return _new_plan(dict(
-        duration=t_f, t_a=t_a, t_c=t_c, t_f=t_f, s_a=s_a, s_c=s_c, sd0=sd0, sdf=sdf, sd0_requested=req0,
-        sdf_requested=reqf, sd_cruise=v, sdd_start=a1, sdd_end=a2, klc=klc, tau_limit=tau, qd_limit=qd,
-        checkpoint_s=cp[:, 0], checkpoint_sd=cp[:, 1], checkpoint_sdd=cp[:, 2], checkpoint_torque=cp[:, 3:],
-        report=report,
-    ))
+    object.__setattr__(report, "__dict__", {
+        "dynamics_evaluations": n_dt, "extra_dynamics_evaluations": extra_dt, "jacobian_evaluations": n_jt,
+        "path_evaluations": n_path, "lowerings": tuple(lowered), "region": region, "tuning": tuning,
+        "verified": verified, "verify_torque_ratio": vratio, "verify_speed_ratio": vspeed})
+    return _new_plan({
+        "duration": t_f, "t_a": t_a, "t_c": t_c, "t_f": t_f, "s_a": s_a, "s_c": s_c, "sd0": sd0, "sdf": sdf,
+        "sd0_requested": req0, "sdf_requested": reqf, "sd_cruise": v, "sdd_start": a1, "sdd_end": a2, "klc": klc,
+        "tau_limit": tau, "qd_limit": qd, "checkpoint_s": cp[:, 0], "checkpoint_sd": cp[:, 1],
+        "checkpoint_sdd": cp[:, 2], "checkpoint_torque": cp[:, 3:], "report": report})
 
 
 # ----------------------------------------------------------------------------------------- dense guarantee
