@@ -215,6 +215,21 @@ class TVPPlan:
     def phase_times(self) -> tuple[float, float, float]:
         return (self.t_a, self.t_c, self.t_f)
 
+    def __getattr__(self, name):
+        """The fields the planner leaves to first access (``klc``, ``checkpoint_*``): built from the arrays the
+        driver filled, kept in the instance afterwards, so every access returns the same object. Only called
+        for an attribute the instance does not hold."""
+        lazy = self.__dict__.get("_lazy")
+        if lazy is None or name not in _LAZY_FIELDS:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        cp, klc_parts = lazy
+        if name == "klc":
+            val = KinematicLimitCurve._from_parts(*klc_parts)
+        else:  # read-only column views of the checkpoint array (itself read-only)
+            val = cp[:, 3:] if name == "checkpoint_torque" else cp[:, _LAZY_FIELDS[name]]
+        self.__dict__[name] = val
+        return val
+
     def at_time(self, t):
         """(s, ṡ, s̈) at time(s) t ∈ [0, duration]; scalar t -> floats, array t -> arrays of t's shape.
 
@@ -253,6 +268,10 @@ class TVPPlan:
         if scalar:
             return float(s), float(sd), float(sdd)
         return s, sd, sdd
+
+
+# TVPPlan's fields built on first access (TVPPlan.__getattr__), with the checkpoint column of each view
+_LAZY_FIELDS = {"klc": None, "checkpoint_s": 0, "checkpoint_sd": 1, "checkpoint_sdd": 2, "checkpoint_torque": None}
 
 
 # ----------------------------------------------------------------------------------------- helpers
@@ -760,9 +779,12 @@ class TVPPlanner:
                 n_slope = self._lower(path, klc, tab, xs, st, lowered)
             else:
                 self._fail(code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt)
-        if klc is None:
-            klc = KinematicLimitCurve._from_parts(knots, values, coef, crit[:int(st[D.S_NCRIT])], n_jt)
         v = st.tolist()
+        if klc is None:  # the driver's KLC: built on first access of plan.klc (the arrays are the plan's)
+            klc = (knots, values, coef, crit[:int(v[D.S_NCRIT])], n_jt)
+            n_knot_path = n_jt
+        else:
+            n_knot_path = klc.path_evaluations
         cp = cp[:int(v[D.S_NCP])]
         if v[D.S_NEV]:
             _event_notes(events, int(v[D.S_NEV]), lowered)
@@ -771,7 +793,7 @@ class TVPPlanner:
         shv = v[D.S_SH:D.S_SH + 7]
         region = _REGIONS[int(v[D.S_KIND])]
         n_dt = ev.count + int(v[D.S_NDT])
-        n_path = klc.path_evaluations + int(v[D.S_NPATH]) + n_slope
+        n_path = n_knot_path + int(v[D.S_NPATH]) + n_slope
         extra_dt = 0
         vratio = vspeed = math.nan
         times = v[D.S_TA:D.S_A2 + 1]
@@ -789,7 +811,7 @@ class TVPPlanner:
             shv = [new.sd0, new.sdf, new.a1, new.a2, new.v, new.s_a, new.s_c]
             times = cp = None
         return _assemble(shv, tab, cp, times, *self._limits_ro, klc, lowered, region, _CASES[int(v[D.S_CASE])], n_dt,
-                         extra_dt, klc.path_evaluations, n_path, req0, reqf, self.guarantee, vratio, vspeed)
+                         extra_dt, n_knot_path, n_path, req0, reqf, self.guarantee, vratio, vspeed)
 
     def _knots(self, path, tab, f2, sd0, sdf):
         """The KLC (:func:`.klc.build_klc`) and the boundary DTs into rows 0 and 3 of the dyn table, with the
@@ -1253,7 +1275,8 @@ def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, 
               req0, reqf, verified, vratio, vspeed):
     """The frozen TVPPlan of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as floats): ``times`` (t_a, t_c, t_f,
     a_1, a_2) and the checkpoints ``cp`` as the driver computed them, or (None, None) to compute them here (after
-    the dense guarantee). ``tau``, ``qd``: read-only. The counters are ints, ``verified`` a bool and the ratios
+    the dense guarantee). ``klc``: the KLC, or the arguments of KinematicLimitCurve._from_parts to build it on first
+    access. ``tau``, ``qd``: read-only. The counters are ints, ``verified`` a bool and the ratios
     floats already (the callers'); the objects are built without the frozen dataclasses' __setattr__ calls."""
     sd0, sdf, _, _, v, s_a, s_c = shv
     if times is None:
@@ -1270,11 +1293,13 @@ def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, 
         "dynamics_evaluations": n_dt, "extra_dynamics_evaluations": extra_dt, "jacobian_evaluations": n_jt,
         "path_evaluations": n_path, "lowerings": tuple(lowered), "region": region, "tuning": tuning,
         "verified": verified, "verify_torque_ratio": vratio, "verify_speed_ratio": vspeed})
-    return _new_plan({
+    fields = {
         "duration": t_f, "t_a": t_a, "t_c": t_c, "t_f": t_f, "s_a": s_a, "s_c": s_c, "sd0": sd0, "sdf": sdf,
-        "sd0_requested": req0, "sdf_requested": reqf, "sd_cruise": v, "sdd_start": a1, "sdd_end": a2, "klc": klc,
-        "tau_limit": tau, "qd_limit": qd, "checkpoint_s": cp[:, 0], "checkpoint_sd": cp[:, 1],
-        "checkpoint_sdd": cp[:, 2], "checkpoint_torque": cp[:, 3:], "report": report})
+        "sd0_requested": req0, "sdf_requested": reqf, "sd_cruise": v, "sdd_start": a1, "sdd_end": a2,
+        "tau_limit": tau, "qd_limit": qd, "report": report, "_lazy": (cp, klc)}  # klc and checkpoint_*: TVPPlan.__getattr__
+    if isinstance(klc, KinematicLimitCurve):
+        fields["klc"] = klc
+    return _new_plan(fields)
 
 
 # ----------------------------------------------------------------------------------------- dense guarantee

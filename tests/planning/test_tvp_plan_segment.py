@@ -281,3 +281,37 @@ def test_region_types_seen_by_the_planner(planar2_vertical):
         plan = plan_segment(planar2, path, rng.uniform(0, 1.5), rng.uniform(0, 1.5), mode=THESIS)
         seen.add(plan.region)
     assert {RegionType.COLLAPSED, RegionType.U11_L22, RegionType.U11_L12} <= seen
+
+
+def test_lazy_plan_fields_and_repeated_options(puma560):
+    """The thesis-mode plan builds ``klc`` and the checkpoint views on first access (TVPPlan.__getattr__): each
+    is the same object on every access, read-only, equal after pickling and dataclasses.replace, and the KLC is
+    the spline through its knots. plan_segment's reuse of the previous call's planner still refuses an option
+    of the wrong type (True == 1 must not reuse the planner of True)."""
+    import dataclasses
+    import pickle
+
+    from pitom.planning import KinematicLimitCurve
+
+    rng = np.random.default_rng(13)
+    path = random_cartesian_segment("line", puma560, rng)
+    plan = plan_segment(puma560, path, mode=THESIS)
+    assert isinstance(plan.klc, KinematicLimitCurve) and plan.klc is plan.klc
+    ref = KinematicLimitCurve(plan.klc.knots, plan.klc.values, plan.klc.path_evaluations)
+    s = np.linspace(0.0, 1.0, 41)
+    np.testing.assert_allclose(plan.klc(s), ref(s), rtol=1e-12, atol=0.0)
+    assert plan.klc.path_evaluations == plan.jacobian_evaluations == 5
+    for name in ("checkpoint_s", "checkpoint_sd", "checkpoint_sdd", "checkpoint_torque"):
+        a = getattr(plan, name)
+        assert a is getattr(plan, name) and not a.flags.writeable
+    assert plan.checkpoint_torque.shape == (plan.checkpoint_s.size, puma560.dof)
+    assert plan.checkpoint_s[0] == 0.0 and plan.checkpoint_s[-1] == 1.0
+    with pytest.raises(AttributeError):
+        plan.no_such_field  # noqa: B018
+    fresh = plan_segment(puma560, path, mode=THESIS)  # a plan whose lazy fields were never read
+    for other in (pickle.loads(pickle.dumps(fresh)), dataclasses.replace(fresh)):
+        assert other.duration == plan.duration
+        np.testing.assert_array_equal(other.checkpoint_torque, plan.checkpoint_torque)
+        np.testing.assert_array_equal(other.klc.values, plan.klc.values)
+    with pytest.raises(PlanningError, match="interior_check"):
+        plan_segment(puma560, path, mode=THESIS, interior_check=1)  # the previous call's options but for a type
