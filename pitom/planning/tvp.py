@@ -674,6 +674,9 @@ class TVPPlanner:
         st0[D.S_CAP0] = st0[D.S_CAP1] = np.nan
         self._st0 = st0
         self._kbuf: dict = {}
+        # per-plan scratch of the driver, read only while its plan runs (never kept by a plan): the dyn table, f''
+        # at its points, the lowering events
+        self._scratch = (np.empty((4, 6, robot.dof)), np.empty((4, robot.dof)), np.empty((D.N_EVENTS, 6)))
         self.klc_knots, self.tuning, self.predict_ramps, self.interior_check = klc_knots, tuning, predict_ramps, interior_check
         self.boundary_slopes, self.guarantee, self.sd_max = boundary_slopes, guarantee, vmax
         if evaluator is _SHARED:  # plan_segment: the robot's evaluator of dynamics.evaluator_for
@@ -728,9 +731,8 @@ class TVPPlanner:
         st = self._st0.copy()  # the driver state, the options set (TVPPlanner.__init__)
         st[D.S_SD0] = sd0
         st[D.S_SDF] = sdf
-        tab = np.empty((4, 6, dof))  # the dyn table: m, b, d, e, G, f' of the DT points 0, s_a, s_c, 1
-        f2 = np.empty((4, dof))  # f'' of the same points
-        events = np.empty((D.N_EVENTS, 6))
+        tab, f2, events = self._scratch  # the dyn table (4, 6, dof): m, b, d, e, G, f' of the DT points 0, s_a, s_c,
+        # 1; f'' of the same points (4, dof); the driver's lowering events — the planner's, rewritten by every plan
         cp = np.empty((6, 3 + dof))  # the checkpoints: s, ṡ, s̈, torque (5.20), cp[:st[S_NCP]] when done
         kin = getattr(path, "compiled_args", None)
         kin = kin() if kin is not None else None
