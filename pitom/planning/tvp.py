@@ -215,6 +215,21 @@ class TVPPlan:
     def phase_times(self) -> tuple[float, float, float]:
         return (self.t_a, self.t_c, self.t_f)
 
+    def __getattr__(self, name):
+        """The fields the planner leaves to first access (``klc``, ``checkpoint_*``): built from the arrays the
+        driver filled, kept in the instance afterwards, so every access returns the same object. Only called
+        for an attribute the instance does not hold."""
+        lazy = self.__dict__.get("_lazy")
+        if lazy is None or name not in _LAZY_FIELDS:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        cp, klc_parts = lazy
+        if name == "klc":
+            val = KinematicLimitCurve._from_parts(*klc_parts)
+        else:  # read-only column views of the checkpoint array (itself read-only)
+            val = cp[:, 3:] if name == "checkpoint_torque" else cp[:, _LAZY_FIELDS[name]]
+        self.__dict__[name] = val
+        return val
+
     def at_time(self, t):
         """(s, ṡ, s̈) at time(s) t ∈ [0, duration]; scalar t -> floats, array t -> arrays of t's shape.
 
@@ -253,6 +268,10 @@ class TVPPlan:
         if scalar:
             return float(s), float(sd), float(sdd)
         return s, sd, sdd
+
+
+# TVPPlan's fields built on first access (TVPPlan.__getattr__), with the checkpoint column of each view
+_LAZY_FIELDS = {"klc": None, "checkpoint_s": 0, "checkpoint_sd": 1, "checkpoint_sdd": 2, "checkpoint_torque": None}
 
 
 # ----------------------------------------------------------------------------------------- helpers
@@ -649,6 +668,9 @@ class TVPPlanner:
         st0[D.S_CAP0] = st0[D.S_CAP1] = np.nan
         self._st0 = st0
         self._kbuf: dict = {}
+        # per-plan scratch of the driver, read only while its plan runs (never kept by a plan): the dyn table, f''
+        # at its points, the lowering events
+        self._scratch = (np.empty((4, 6, robot.dof)), np.empty((4, robot.dof)), np.empty((D.N_EVENTS, 6)))
         self.klc_knots, self.tuning, self.predict_ramps, self.interior_check = klc_knots, tuning, predict_ramps, interior_check
         self.boundary_slopes, self.guarantee, self.sd_max = boundary_slopes, guarantee, vmax
         if evaluator is _SHARED:  # plan_segment: the robot's evaluator of dynamics.evaluator_for
@@ -703,9 +725,8 @@ class TVPPlanner:
         st = self._st0.copy()  # the driver state, the options set (TVPPlanner.__init__)
         st[D.S_SD0] = sd0
         st[D.S_SDF] = sdf
-        tab = np.empty((4, 6, dof))  # the dyn table: m, b, d, e, G, f' of the DT points 0, s_a, s_c, 1
-        f2 = np.empty((4, dof))  # f'' of the same points
-        events = np.empty((D.N_EVENTS, 6))
+        tab, f2, events = self._scratch  # the dyn table (4, 6, dof): m, b, d, e, G, f' of the DT points 0, s_a, s_c,
+        # 1; f'' of the same points (4, dof); the driver's lowering events — the planner's, rewritten by every plan
         cp = np.empty((6, 3 + dof))  # the checkpoints: s, ṡ, s̈, torque (5.20), cp[:st[S_NCP]] when done
         kin = getattr(path, "compiled_args", None)
         kin = kin() if kin is not None else None
@@ -754,9 +775,12 @@ class TVPPlanner:
                 n_slope = self._lower(path, klc, tab, xs, st, lowered)
             else:
                 self._fail(code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt)
-        if klc is None:
-            klc = KinematicLimitCurve._from_parts(knots, values, coef, crit[:int(st[D.S_NCRIT])], n_jt)
         v = st.tolist()
+        if klc is None:  # the driver's KLC: built on first access of plan.klc (the arrays are the plan's)
+            klc = (knots, values, coef, crit[:int(v[D.S_NCRIT])], n_jt)
+            n_knot_path = n_jt
+        else:
+            n_knot_path = klc.path_evaluations
         cp = cp[:int(v[D.S_NCP])]
         if v[D.S_NEV]:
             _event_notes(events, int(v[D.S_NEV]), lowered)
@@ -765,7 +789,7 @@ class TVPPlanner:
         shv = v[D.S_SH:D.S_SH + 7]
         region = _REGIONS[int(v[D.S_KIND])]
         n_dt = ev.count + int(v[D.S_NDT])
-        n_path = klc.path_evaluations + int(v[D.S_NPATH]) + n_slope
+        n_path = n_knot_path + int(v[D.S_NPATH]) + n_slope
         extra_dt = 0
         vratio = vspeed = math.nan
         times = v[D.S_TA:D.S_A2 + 1]
@@ -783,7 +807,7 @@ class TVPPlanner:
             shv = [new.sd0, new.sdf, new.a1, new.a2, new.v, new.s_a, new.s_c]
             times = cp = None
         return _assemble(shv, tab, cp, times, *self._limits_ro, klc, lowered, region, _CASES[int(v[D.S_CASE])], n_dt,
-                         extra_dt, klc.path_evaluations, n_path, req0, reqf, self.guarantee, vratio, vspeed)
+                         extra_dt, n_knot_path, n_path, req0, reqf, self.guarantee, vratio, vspeed)
 
     def _knots(self, path, tab, f2, sd0, sdf):
         """The KLC (:func:`.klc.build_klc`) and the boundary DTs into rows 0 and 3 of the dyn table, with the
@@ -996,11 +1020,13 @@ def plan_segment(
                             "torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, "
                             "boundary_slopes, sd_max)")
     opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes, sd_max)
+    last = _LAST
+    if robot is last[0] and _same_options(opts, last[1]) and _limits_current(last[2], robot):
+        return last[2].plan(path, sd0, sdf)  # the planner of the previous call (a sequence of segments)
     key = (opts, tuple(map(type, opts)))  # the types too: True == 1 must not reuse the planner of 1
     try:
         planner = _PLANNERS[robot][key]
-        lim = robot.limits  # a robot-like view may replace its limits between calls (pitom.motion's MoveJ fractions)
-        if planner._limits_src is not lim or planner._qd_src is not lim.qd_max or planner._tau_src is not lim.tau_max:
+        if not _limits_current(planner, robot):
             raise KeyError(key)
     except (KeyError, TypeError):  # not built yet; or a robot or option that is no cache key (validated below)
         _check_robot(robot)
@@ -1014,14 +1040,33 @@ def plan_segment(
             per_robot[key] = planner
         except TypeError:  # an option that is no dict key (it passed validation, so it is a valid value)
             pass
+    _LAST[:] = (robot, opts, planner)
     return planner.plan(path, sd0, sdf)
 
 
+def _same_options(a, b):
+    """Whether the option tuples ``a`` and ``b`` select the same planner: every value equal and of the same type
+    (True == 1 must not reuse the planner of 1; as the key of _PLANNERS), or identical (a nan sd_max object)."""
+    for x, y in zip(a, b):
+        if x is not y and (type(x) is not type(y) or not x == y):
+            return False
+    return True
+
+
+def _limits_current(planner, robot):
+    """Whether ``robot`` still has the limits objects ``planner`` was built from (a Robot is immutable; a robot-like
+    view may replace its limits between calls: pitom.motion's MoveJ speed fractions, review 5)."""
+    lim = robot.limits
+    return planner._limits_src is lim and planner._qd_src is lim.qd_max and planner._tau_src is lim.tau_max
+
+
 # plan_segment's planners: robot -> {options: TVPPlanner}, reused while the robot still has the limits objects the
-# planner was built from (a Robot is immutable; a robot-like view may replace its limits between calls); like
-# evaluator_for's evaluator, not to be shared between threads
+# planner was built from (_limits_current); like evaluator_for's evaluator, not to be shared between threads
 _PLANNERS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _MAX_PLANNERS = 32  # option sets kept per robot
+# plan_segment's previous (robot, options, planner): a repeated call skips the key and the weak-dict lookup. It
+# holds the robot, as the cached planner (a value of _PLANNERS) does anyway.
+_LAST: list = [None, None, None]
 
 
 
@@ -1220,10 +1265,10 @@ def _phase_times(sh: _Shape):
 
 
 def _new_plan(fields: dict) -> TVPPlan:
-    """TVPPlan(**fields) without the 29 object.__setattr__ calls of a frozen dataclass's __init__ (the
-    instance is the same: every field set once, frozen afterwards)."""
+    """TVPPlan(**fields) without the 21 object.__setattr__ calls of a frozen dataclass's __init__ (the
+    instance is the same: every field set once, frozen afterwards; ``fields`` becomes its __dict__)."""
     plan = object.__new__(TVPPlan)
-    plan.__dict__.update(fields)
+    object.__setattr__(plan, "__dict__", fields)
     return plan
 
 
@@ -1231,7 +1276,9 @@ def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, 
               req0, reqf, verified, vratio, vspeed):
     """The frozen TVPPlan of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as floats): ``times`` (t_a, t_c, t_f,
     a_1, a_2) and the checkpoints ``cp`` as the driver computed them, or (None, None) to compute them here (after
-    the dense guarantee). ``tau``, ``qd``: read-only."""
+    the dense guarantee). ``klc``: the KLC, or the arguments of KinematicLimitCurve._from_parts to build it on first
+    access. ``tau``, ``qd``: read-only. The counters are ints, ``verified`` a bool and the ratios
+    floats already (the callers'); the objects are built without the frozen dataclasses' __setattr__ calls."""
     sd0, sdf, _, _, v, s_a, s_c = shv
     if times is None:
         t_a, t_c, t_f = _phase_times(_Shape(*shv, region))
@@ -1243,16 +1290,17 @@ def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, 
         t_a, t_c, t_f, a1, a2 = times
     cp.setflags(write=False)  # its column views below are read-only too
     report = object.__new__(PlanReport)  # PlanReport(...) without the frozen dataclass's 10 __setattr__ calls
-    report.__dict__.update(dynamics_evaluations=int(n_dt), extra_dynamics_evaluations=int(extra_dt),
-                           jacobian_evaluations=int(n_jt), path_evaluations=int(n_path), lowerings=tuple(lowered),
-                           region=region, tuning=tuning, verified=bool(verified), verify_torque_ratio=float(vratio),
-                           verify_speed_ratio=float(vspeed))
-    return _new_plan(dict(
-        duration=t_f, t_a=t_a, t_c=t_c, t_f=t_f, s_a=s_a, s_c=s_c, sd0=sd0, sdf=sdf, sd0_requested=req0,
-        sdf_requested=reqf, sd_cruise=v, sdd_start=a1, sdd_end=a2, klc=klc, tau_limit=tau, qd_limit=qd,
-        checkpoint_s=cp[:, 0], checkpoint_sd=cp[:, 1], checkpoint_sdd=cp[:, 2], checkpoint_torque=cp[:, 3:],
-        report=report,
-    ))
+    object.__setattr__(report, "__dict__", {
+        "dynamics_evaluations": n_dt, "extra_dynamics_evaluations": extra_dt, "jacobian_evaluations": n_jt,
+        "path_evaluations": n_path, "lowerings": tuple(lowered), "region": region, "tuning": tuning,
+        "verified": verified, "verify_torque_ratio": vratio, "verify_speed_ratio": vspeed})
+    fields = {
+        "duration": t_f, "t_a": t_a, "t_c": t_c, "t_f": t_f, "s_a": s_a, "s_c": s_c, "sd0": sd0, "sdf": sdf,
+        "sd0_requested": req0, "sdf_requested": reqf, "sd_cruise": v, "sdd_start": a1, "sdd_end": a2,
+        "tau_limit": tau, "qd_limit": qd, "report": report, "_lazy": (cp, klc)}  # klc and checkpoint_*: TVPPlan.__getattr__
+    if isinstance(klc, KinematicLimitCurve):
+        fields["klc"] = klc
+    return _new_plan(fields)
 
 
 # ----------------------------------------------------------------------------------------- dense guarantee
