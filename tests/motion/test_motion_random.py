@@ -69,7 +69,10 @@ def check_contracts(r, q0, moves, tr):
             continue
         t = np.linspace(seg.t_start, seg.t_end, 12)
         _, qd, _ = tr._piece(seg, t)
-        assert np.max(np.abs(qd) / r.limits.qd_max) <= SPEED_TOL
+        # a MoveJ's own segment keeps its speed fraction of qd_max (review 5: a stale planner once ran a fraction
+        # at the previous one's limit); blends and Cartesian moves the full limit
+        frac = moves[seg.move_index].speed if seg.kind == "joint" else 1.0
+        assert np.max(np.abs(qd) / (frac * np.asarray(r.limits.qd_max))) <= SPEED_TOL, (seg.move_index, frac)
     # every move's target is passed (fine points) or blended within its zone
     moving = [k for k, m in enumerate(moves) if not isinstance(m, Wait)]
     assert len(tr.waypoints) == len(moves) and all(0.0 <= z for z in tr.zones)
