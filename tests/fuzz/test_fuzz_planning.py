@@ -69,6 +69,20 @@ def warm():
                 plan_segment(r, path, 0.3, 0.0, mode=mode)
             plan_segment(r, path, tuning=TuningMode.SIMULTANEOUS, boundary_slopes=True)
             plan_segment(r, path, klc_knots=CurvatureKnots()).at_time(np.linspace(0.0, 0.01, 3))
+        # the lowering loop's compiled bisections and the dense check of arcs (joint reversals), both modes
+        d = np.resize([0.3, -0.2, 0.25, 0.2, -0.3, 0.2], r.dof)
+        arc = build_path(("cartesian_arc", name, q, q + d, q + 0.5 * d + 0.4))
+        for mode in PlannerMode:
+            for sd0, sdf, knots in ((8.0, 8.0, 5), (3.6, 0.8, 14), (0.0, 8.0, 5)):
+                plan_segment(r, arc, sd0, sdf, mode=mode, klc_knots=knots)
+    # the back-off from a shape through rest (tvp._Planner.back_off, _core.back_off_durations): a request this
+    # fuzz test found compiling it inside its timed call on a fresh clone (4.1 s against the 1 s contract)
+    r = robot("planar2-vertical")
+    arc = build_path(("cartesian_arc", "planar2-vertical", np.array([-2.4, -2.26194671]),
+                      np.array([-2.4, -2.26162381]), np.array([-2.52788645, -2.26178526])))
+    for mode in PlannerMode:
+        plan_segment(r, arc, 3.585613936404031, 0.7716613050286869, torque_scale=0.9570878623817071, klc_knots=14,
+                     mode=mode)
 
 
 # ---------------------------------------------------------------------------------------------- paths
