@@ -43,7 +43,7 @@ import pinocchio as pin
 
 from ..errors import PathError, PlanningError
 from ..robot import _kernels
-from ..robot.chain import compiled_chain
+from ..robot.chain import DriveTerms, compiled_chain, pinocchio_path_dynamics
 from . import _core
 
 
@@ -90,13 +90,8 @@ class DynamicsEvaluator:
         self.robot = robot
         self._model = robot.model
         self._data = self._model.createData()
-        drive = robot.drive
-        self._jr = np.asarray(drive.reflected_inertia, dtype=float)  # r²J_m, (5.1)
-        self._visc = np.asarray(drive.gear_ratio**2 * drive.viscous, dtype=float)  # r²f_v, d = r²f_v f'
+        self._terms = DriveTerms.of(robot.drive)  # r²J_m, r²f_v, r·f_c(±) of (5.1) on the link side
         self._zero = np.zeros(robot.dof)
-        r = np.asarray(drive.gear_ratio, dtype=float)
-        self._cpos = r * np.asarray(drive.coulomb_pos, dtype=float)  # r·f_c for q̇_m > 0 (link side)
-        self._cneg = r * np.asarray(drive.coulomb_neg, dtype=float)  # r·f_c for q̇_m < 0
         # the compiled path (None: Pinocchio), as the robot's compiled chain decides
         part = compiled_chain(robot).select("dynamics", backend, error=PlanningError)
         self.backend, self.backend_reason = part.backend, part.reason
@@ -106,19 +101,12 @@ class DynamicsEvaluator:
 
     def friction_parts(self, dq_ds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(d, e_coulomb) of (5.4) for tangent(s) f': d = r²f_v f', e_c = r·f_c(r f') (motion ṡ > 0)."""
-        d = self._visc * dq_ds
-        # r·f_c(sign(r f')): the Coulomb part of r f_m(r q̇) for q̇ = f'ṡ, ṡ > 0 (r > 0, so sign(r f') = sign f')
-        coul = np.where(dq_ds > 0, self._cpos, np.where(dq_ds < 0, self._cneg, 0.0))
-        return d, coul
+        return self._terms.friction(dq_ds)
 
     def _point_pinocchio(self, q, dq, ddq):
-        """(m, b, d, e, g) of (5.4) at one point by three Pinocchio RNEA passes plus the drive terms."""
-        model, data, zero = self._model, self._data, self._zero
-        g = pin.rnea(model, data, q, zero, zero).copy()
-        m = pin.rnea(model, data, q, zero, dq) - g + self._jr * dq  # M f' = M_r f' + r²J_m f'
-        b = pin.rnea(model, data, q, dq, ddq) - g + self._jr * ddq  # M f'' + C(q, f') f'
-        d, coul = self.friction_parts(dq)
-        return m, b, d, g + coul, g
+        """(m, b, d, e, g) of (5.4) at one point by three Pinocchio RNEA passes plus the drive terms
+        (:func:`pitom.robot.chain.pinocchio_path_dynamics`, the reference of the compiled chain's check)."""
+        return pinocchio_path_dynamics(self._model, self._data, self._terms, q, dq, ddq)
 
     def at(self, s, q, dq_ds, d2q_ds2) -> PathDynamics:
         """One DT per point: m, b, d, e at (q, f', f'') given as (dof,) or (N, dof)."""
@@ -154,8 +142,8 @@ class DynamicsEvaluator:
             g[k] = gk
             m[k] = pin.rnea(model, data, Q[k], zero, DQ[k]) - gk  # M_r f'
             b[k] = pin.rnea(model, data, Q[k], DQ[k], DDQ[k]) - gk  # M_r f'' + C(q, f') f'
-        m += self._jr * DQ  # + r²J_m f'   (M = M_r + r²J_m, (5.1))
-        b += self._jr * DDQ
+        m += self._terms.reflected_inertia * DQ  # + r²J_m f'   (M = M_r + r²J_m, (5.1))
+        b += self._terms.reflected_inertia * DDQ
         d, coul = self.friction_parts(DQ)
         e = g + coul
         self.count += n

@@ -123,7 +123,7 @@ class _PathAdapter:
 def _rigid_no_friction(ev: DynamicsEvaluator):
     import pinocchio as pin
 
-    model, data, jr = ev._model, ev._data, ev._jr
+    model, data, jr = ev._model, ev._data, ev._terms.reflected_inertia
 
     def inv_dyn(q, qd, qdd):
         # (5.1) without friction: rnea gives M_r q̈ + C q̇ + G; add r²J_m q̈

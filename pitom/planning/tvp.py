@@ -1330,7 +1330,7 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     shp = _shape_vec(sh)
     k = _DENSE_K
     n_path = 0
-    cpos, cneg = ev._cpos, ev._cneg
+    cpos, cneg = ev._terms.coulomb_pos, ev._terms.coulomb_neg
     est = vr = float("nan")
     for _ in range(_DENSE_ROUNDS):
         pos, rpos, rph = _dense.positions(shp, k)

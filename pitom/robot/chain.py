@@ -217,7 +217,7 @@ class CompiledChain:
             code, out = _kernels.path_dynamics_point(arrays.parent, arrays.geom, arrays.drive, q, dq, ddq)
             if code:
                 return False, f"the dynamics kernel failed (code {code}) at check configuration {k}"
-            want = pinocchio_path_dynamics(model, data, self._drive, q, dq, ddq)
+            want = pinocchio_path_dynamics(model, data, DriveTerms.of(self._drive), q, dq, ddq)
             for i, w in enumerate(want):
                 err = float(np.abs(out[i] - w).max()) / max(1.0, float(np.abs(w).max()))
                 if not err <= DYNAMICS_CHECK_TOL:
@@ -227,19 +227,37 @@ class CompiledChain:
                       f"{DYNAMICS_CHECK_TOL:g} on 3 seeded configurations")
 
 
-def pinocchio_path_dynamics(model, data, drive, q, dq, ddq):
+class DriveTerms(NamedTuple):
+    """The drive's link-side terms of (5.1) used by (5.4), per joint: r²J_m, r²f_v, r·f_c for q̇_m > 0 and < 0."""
+
+    reflected_inertia: np.ndarray
+    viscous: np.ndarray
+    coulomb_pos: np.ndarray
+    coulomb_neg: np.ndarray
+
+    @classmethod
+    def of(cls, drive) -> "DriveTerms":
+        r = np.asarray(drive.gear_ratio, dtype=float)
+        return cls(np.asarray(drive.reflected_inertia, dtype=float), np.asarray(r**2 * drive.viscous, dtype=float),
+                   r * np.asarray(drive.coulomb_pos, dtype=float), r * np.asarray(drive.coulomb_neg, dtype=float))
+
+    def friction(self, dq):
+        """(d, e_coulomb) of (5.4) for tangent(s) f': d = r²f_v f', e_c = r·f_c(sign f') (none where f'_i = 0; the
+        motion's direction ṡ > 0, and r > 0, so sign(r f') = sign f')."""
+        coul = np.where(dq > 0, self.coulomb_pos, np.where(dq < 0, self.coulomb_neg, 0.0))
+        return self.viscous * dq, coul
+
+
+def pinocchio_path_dynamics(model, data, terms: DriveTerms, q, dq, ddq):
     """(m, b, d, e, g) of (5.4) at one point by three Pinocchio RNEA passes plus the drive terms of (5.1):
     g = G(q), m = M_r f' + r²J_m f', b = M_r f'' + C(q, f')f' + r²J_m f'', d = r²f_v f',
-    e = G + r·f_c(sign f') (none where f'_i = 0) — the reference of the dynamics check."""
+    e = G + r·f_c(sign f') — the reference of the dynamics check, and the Pinocchio backend of
+    :class:`pitom.planning.dynamics.DynamicsEvaluator`."""
     zero = np.zeros(model.nv)
-    r = np.asarray(drive.gear_ratio, dtype=float)
-    jr = np.asarray(drive.reflected_inertia, dtype=float)
     g = pin.rnea(model, data, q, zero, zero).copy()
-    m = pin.rnea(model, data, q, zero, dq) - g + jr * dq
-    b = pin.rnea(model, data, q, dq, ddq) - g + jr * ddq
-    d = np.asarray(r**2 * drive.viscous, dtype=float) * dq
-    coul = np.where(dq > 0, r * np.asarray(drive.coulomb_pos, dtype=float),
-                    np.where(dq < 0, r * np.asarray(drive.coulomb_neg, dtype=float), 0.0))
+    m = pin.rnea(model, data, q, zero, dq) - g + terms.reflected_inertia * dq
+    b = pin.rnea(model, data, q, dq, ddq) - g + terms.reflected_inertia * ddq
+    d, coul = terms.friction(dq)
     return m, b, d, g + coul, g
 
 
