@@ -1423,29 +1423,37 @@ def predicted_tune(shv, bterms, tau):
 
 
 @nb.njit(**_JIT)
-def predicted_duration(shv, bterms, tau):
-    """t_f [s] of the shape ``shv`` after :func:`predicted_tune`, each phase its length over its mean speed (as
-    tvp._phase_times); inf where the tuning finds no scale (5.27) or the tuned plan is degenerate (a phase of
-    positive length at zero mean speed, or a non-finite time)."""
-    case, o = predicted_tune(shv, bterms, tau)
-    if case == T_ERROR:
-        return np.inf
-    s_a, s_c, v = o[I_SA], o[I_SC], o[I_V]
-    tf = 0.0
+def phase_times(shv):
+    """(t_a, t_c, t_f) [s] of the TVP ``shv`` (7,): each phase's length over its mean speed, (sd0 + v)/2 on the
+    first ramp, v on the cruise, (v + sdf)/2 on the last ramp ((5.14) integrated; a phase of zero length takes
+    no time). t_f is inf (or nan) where a phase of positive length has zero mean speed or a non-finite time."""
+    s_a, s_c, v = shv[I_SA], shv[I_SC], shv[I_V]
+    t = np.zeros(3)
     for leg in range(3):
         if leg == 0:
-            length, speed = s_a, 0.5 * (o[I_SD0] + v)
+            length, speed = s_a, 0.5 * (shv[I_SD0] + v)
         elif leg == 1:
             length, speed = s_c - s_a, v
         else:
-            length, speed = 1.0 - s_c, 0.5 * (v + o[I_SDF])
+            length, speed = 1.0 - s_c, 0.5 * (v + shv[I_SDF])
         if length <= 0.0:
             continue
-        dt = length / speed if speed > 0.0 else np.inf
-        if not np.isfinite(dt):
-            return np.inf
-        tf += dt
-    return tf
+        t[leg] = length / speed if speed > 0.0 else np.inf
+    t_a = t[0]
+    t_c = t_a + t[1]
+    return t_a, t_c, t_c + t[2]
+
+
+@nb.njit(**_JIT)
+def predicted_duration(shv, bterms, tau):
+    """t_f [s] of the shape ``shv`` after :func:`predicted_tune` (:func:`phase_times`); inf where the tuning finds
+    no scale (5.27) or the tuned plan is degenerate (a phase of positive length at zero mean speed, or a
+    non-finite time)."""
+    case, o = predicted_tune(shv, bterms, tau)
+    if case == T_ERROR:
+        return np.inf
+    tf = phase_times(o)[2]
+    return tf if np.isfinite(tf) else np.inf
 
 
 @nb.njit(**_JIT)
@@ -1511,7 +1519,8 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
     if ca == T_ERROR or cs == T_ERROR:
         return 3, out, caps
     tf = np.empty(2)
-    for r in range(2):  # tvp._phase_times(...)[2] of both tuned shapes
+    for r in range(2):  # t_f of both tuned shapes (phase_times' sum, written as 2x/(sd0 + v): kept, the recorded
+        # plans depend on this comparison's rounding)
         o = o1 if r == 0 else o2
         sd0_, sdf_, v_, xa_, xc_ = o[0], o[1], o[4], o[5], o[6]
         t_a = 0.0 if xa_ <= 0 else 2 * xa_ / (sd0_ + v_)

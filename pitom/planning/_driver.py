@@ -40,7 +40,8 @@ from ..robot import _kernels
 from . import _core, _dense, klc as _klc
 from ._core import (F_DQ, I_A1, I_A2, I_SA, I_SC, I_SD0, I_SDF, I_V, SH_OK, T_ERROR, T_FIXED, T_FREE, T_NONE,
                     admissible, boundary_bounds, checkpoints, feasible_speed, klc_build, klc_grid, knot_pass,
-                    largest_feasible, largest_feasible_speed, last_ramp, predict_caps, shape, state_feasible, tune)
+                    largest_feasible, largest_feasible_speed, last_ramp, phase_times, predict_caps, shape, state_feasible,
+                    tune)
 from ._dense import fixed_shape, free_shape, knot_rows, speed_bound, speed_caps, torque_rows
 from .klc import _PEAK_BASIS, _PEAK_TAU, BERNSTEIN
 
@@ -428,20 +429,9 @@ def _build(sources_sha256):
                 if c != 0:
                     return c
                 sd0, sdf, v, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_V], sh[I_SA], sh[I_SC]
-                # (t_a, t_c, t_f): each phase's length over its mean speed (tvp._phase_times)
-                t = np.zeros(3)
-                for ph in range(3):
-                    length = s_a if ph == 0 else (s_c - s_a if ph == 1 else 1.0 - s_c)
-                    speed = 0.5 * (sd0 + v) if ph == 0 else (v if ph == 1 else 0.5 * (v + sdf))
-                    if length <= 0.0:
-                        continue
-                    dt = length / speed if speed > 0.0 else np.inf
-                    if not np.isfinite(dt):
-                        return C_ERR_DEGENERATE
-                    t[ph] = dt
-                t_a = t[0]
-                t_c = t_a + t[1]
-                t_f = t_c + t[2]
+                t_a, t_c, t_f = phase_times(sh)
+                if not np.isfinite(t_f):
+                    return C_ERR_DEGENERATE
                 a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
                 a2 = 0.0 if t_f == t_c else (sdf - v) / (t_f - t_c)
                 st[S_TA], st[S_TC], st[S_TF], st[S_A1], st[S_A2] = t_a, t_c, t_f, a1, a2

@@ -454,9 +454,7 @@ class _Planner:
     def shape(self, sd0, sdf):
         """The initial trajectory for boundary speeds (sd0, sdf) (5.9)–(5.13), 5.2.1.3, or a _Fail naming
         the side to lower (:func:`_core.shape`)."""
-        klc = self.klc
-        st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), self._bterms, self.tau, self._caps(), self.xs,
-                                                self.k2, self._k2s, self._nslack, klc._k, klc._c, klc._cr, BERNSTEIN)
+        st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), *self._kargs())
         if st == _core.SH_OK:
             a1, a2, v, s_a, s_c, kind = out.tolist()
             return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, _REGIONS[int(kind)])
@@ -1243,25 +1241,19 @@ def _raise_no_scale(sh: _Shape):
 
 
 def _phase_times(sh: _Shape):
-    """(t_a, t_c, t_f) [s]: each phase's length over its mean speed (a phase of zero length takes no time,
-    whatever its speeds). A phase of positive length at zero mean speed (or a non-finite time) is a degenerate
-    plan: PlanningError (explicit guards, not the float/np.float64 behaviour of a division by zero)."""
+    """(t_a, t_c, t_f) [s] of :func:`._core.phase_times` (each phase's length over its mean speed; a phase of
+    zero length takes no time, whatever its speeds). A phase of positive length at zero mean speed (or a
+    non-finite time) is a degenerate plan: PlanningError naming the phase."""
+    t_a, t_c, t_f = _core.phase_times(_shape_vec(sh))
+    if math.isfinite(t_f):
+        return t_a, t_c, t_f
     s_a, s_c, v = float(sh.s_a), float(sh.s_c), float(sh.v)
-    legs = ((s_a, 0.5 * (float(sh.sd0) + v), "first ramp"), (s_c - s_a, v, "cruise"),
-            (1.0 - s_c, 0.5 * (v + float(sh.sdf)), "last ramp"))
-    t = []
-    for length, speed, name in legs:
-        if length <= 0.0:
-            t.append(0.0)
-            continue
-        dt = length / speed if speed > 0.0 else math.inf
-        if not math.isfinite(dt):
-            raise PlanningError(f"the plan has a zero speed over a finite distance ({name} of length {length:.6g} "
-                                f"on s in [{s_a:.6g}, {s_c:.6g}], boundary speeds {float(sh.sd0):.6g}, "
-                                f"{float(sh.sdf):.6g}, cruise speed {v:.6g} 1/s)")
-        t.append(dt)
-    t_a, t_cr, t_d = t
-    return t_a, t_a + t_cr, t_a + t_cr + t_d
+    times = (t_a, t_c - t_a, t_f - t_c)
+    name, length = next((n, x) for n, x, dt in zip(("first ramp", "cruise", "last ramp"), (s_a, s_c - s_a, 1.0 - s_c),
+                                                    times) if not math.isfinite(dt))
+    raise PlanningError(f"the plan has a zero speed over a finite distance ({name} of length {length:.6g} "
+                        f"on s in [{s_a:.6g}, {s_c:.6g}], boundary speeds {float(sh.sd0):.6g}, "
+                        f"{float(sh.sdf):.6g}, cruise speed {v:.6g} 1/s)")
 
 
 def _new_plan(fields: dict) -> TVPPlan:
