@@ -20,7 +20,6 @@ from pitom.errors import PathError, PitomError, PlanningError
 from pitom.path import CartesianArc, CartesianLine, JointBezier, JointLine
 from pitom.planning import CurvatureKnots, PlannerMode, joint_samples, performance_measures, plan_segment
 
-from planning_segments import random_cartesian_segment, random_joint_segment
 
 GUARANTEED, THESIS = PlannerMode.GUARANTEED, PlannerMode.THESIS
 SPEED_TOL = 1e-9  # default mode, relative
@@ -43,8 +42,8 @@ def check_end_state(plan):
     assert s0 == 0.0 and abs(sd0 - plan.sd0) <= 1e-12 * max(1.0, plan.sd0)
 
 
-def check_guaranteed(robot, path, plan):
-    vr, tr = dense_ratios(robot, path, plan)
+def check_guaranteed(robot, path, plan, *, ratios=dense_ratios):
+    vr, tr = ratios(robot, path, plan)
     assert plan.verified
     assert vr <= 1.0 + SPEED_TOL, vr
     assert tr <= TORQUE_TOL, tr
@@ -56,8 +55,8 @@ def check_guaranteed(robot, path, plan):
     return vr, tr
 
 
-def check_thesis(robot, path, plan):
-    vr, tr = dense_ratios(robot, path, plan)
+def check_thesis(robot, path, plan, *, ratios=dense_ratios):
+    vr, tr = ratios(robot, path, plan)
     assert not plan.verified and plan.dynamics_evaluations <= 4
     assert vr <= THESIS_SPEED, vr
     check_end_state(plan)
@@ -131,65 +130,7 @@ def test_issue_bezier_spline_overshoot_bounded_in_thesis_mode(name, mid, q1, sd0
     check_guaranteed(robot, path, plan_segment(robot, path, sd0, sdf))
 
 
-# ------------------------------------------------------------------ seeded sweeps
-_FAMILIES = [("planar2", "line"), ("planar2", "bezier"), ("planar2-vertical", "line"), ("planar2-vertical", "bezier"),
-             ("puma560", "line"), ("puma560", "arc")]
-
-
-def _rest_torque_ratio(robot, path, ts):
-    """max_i,s |e_i(s)| / (ts τ_max,i): the torque at (ṡ, s̈) = (0+, 0) from robot.inverse_dynamics, dense s."""
-    s = np.linspace(0.0, 1.0, 4001)
-    q, dq, _ = path.evaluate(s)
-    tau = robot.inverse_dynamics(q, 1e-9 * dq, np.zeros_like(dq))
-    return float(np.max(np.abs(tau) / (ts * robot.limits.tau_max)))
-
-
-def _sweep(n, seed, modes=(GUARANTEED, THESIS)):
-    """n draws per family: boundary speeds uniform in [0, 5] 1/s (30 % at rest), torque scale in [0.6, 1].
-    Returns the worst (speed, torque) per (robot, kind, mode) and the number planned."""
-    robots = {name: pitom.load_robot(name) for name in ("planar2", "planar2-vertical", "puma560")}
-    rng = np.random.default_rng(seed)
-    worst, planned = {}, 0
-    for name, kind in _FAMILIES:
-        robot = robots[name]
-        gen = random_joint_segment if robot.dof == 2 else random_cartesian_segment
-        for _ in range(n):
-            path = gen(kind, robot, rng)
-            sd0 = rng.uniform(0, 5) if rng.random() < 0.7 else 0.0
-            sdf = rng.uniform(0, 5) if rng.random() < 0.7 else 0.0
-            ts = float(rng.uniform(0.6, 1.0))
-            try:
-                plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)
-            except PlanningError:  # no thesis plan (e.g. gravity + Coulomb beyond the scaled limit): none by default
-                with pytest.raises(PlanningError):
-                    plan_segment(robot, path, sd0, sdf, torque_scale=ts)
-                continue
-            for mode in modes:
-                try:
-                    plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=mode)
-                except PlanningError as exc:  # default mode: only where e = G + Coulomb alone exceeds the limit
-                    assert mode is GUARANTEED and "alone" in str(exc), str(exc)
-                    assert _rest_torque_ratio(robot, path, ts) > 1.0
-                    continue
-                planned += 1
-                assert plan.sd0 <= sd0 + 1e-12 and plan.sdf <= sdf + 1e-12
-                vr, tr = (check_guaranteed if mode is GUARANTEED else check_thesis)(robot, path, plan)
-                w = worst.setdefault((name, kind, mode.name), [0.0, 0.0])
-                w[0], w[1] = max(w[0], vr), max(w[1], tr)
-    return worst, planned
-
-
-def test_seeded_sweep_small():
-    worst, planned = _sweep(4, 1313)
-    assert planned >= 40
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("seed", [1, 2, 3, 4])
-def test_seeded_sweep_large(seed):
-    worst, planned = _sweep(60, 20260 + seed)
-    print(seed, planned, {k: [round(x, 6) for x in v] for k, v in sorted(worst.items())})
-    assert planned >= 500
+# The seeded sweeps (CI and the 10⁵-draw slow sweep) are in test_tvp_sweep.py.
 
 
 # ------------------------------------------------------------------ issue 10: planner inputs

@@ -1,0 +1,318 @@
+"""Issue 13's seeded sweeps: the default mode's guarantee and the thesis mode's velocity bound on 3001 dense samples.
+
+Families: joint lines and quadratic Béziers on planar2 and planar2-vertical, Cartesian lines and arcs on puma560;
+per draw ṡ_0, ṡ_f uniform in [0, 5] 1/s (30 % at rest each) and the torque scale uniform in [0.6, 1]; both modes
+are planned on every draw (a "segment" is one draw). Draw k of family f under seed S is drawn with
+``np.random.default_rng([S, f, k])`` alone, so every request is reproducible by its (seed, family, index):
+``_request(robots, S, f, k)``.
+
+Contracts, on 3001 samples uniform in t (the checks of test_tvp_guarantee, with the fast dense evaluation below):
+* default mode: joint speed ≤ q̇_max (1e-9 relative), torque ≤ 1.005 × the scaled τ_max, ``verify_torque_ratio``
+  honest, at_time(t_f) = (1, sdf) to 1e-12;
+* thesis mode: joint speed ≤ 1.005 × q̇_max, ≤ 4 DT, the end state;
+* a request without a thesis plan raises PlanningError in both modes; the default mode refuses only with the
+  typed "alone" error, where e = G + Coulomb alone exceeds the scaled limit (checked with Pinocchio).
+
+The dense evaluation does not reuse the planner's dense check (tvp._guarantee samples ṡ(s) on its own grid through
+the DynamicsEvaluator's (5.4) rows): it samples the plan's ``at_time`` on 3001 times, evaluates the path's own
+batch ``evaluate`` (q, f', f'') and computes τ = M q̈ + C q̇ + G + r·f_m(r q̇) by the compiled chain's batch RNEA
+(`_kernels.path_dynamics_many` fed (q, q̇, q̈): its b + d + e rows are exactly inverse dynamics), 5–7 × faster than
+Pinocchio's per-sample calls. Pinocchio stays the reference: every ``PINOCCHIO_EVERY``-th plan is evaluated with
+both (``joint_samples``, i.e. ``robot.inverse_dynamics``) and must agree to 1e-9 of τ_max, and the worst plan of
+every (family, mode) is re-evaluated with Pinocchio at the end; the figures reported are Pinocchio's.
+
+The large sweep (``-m slow``) runs ``PITOM_SWEEP_SEGMENTS`` draws (default 10⁵, split evenly over the families),
+prints progress with ``-s`` and appends JSON lines (progress, every violation, the summary) to
+``PITOM_SWEEP_LOG`` (default /tmp/pitom_sweep_<pid>.jsonl), so a long run never loses what it found. Violations are
+collected (not raised at the first) and asserted at the end, each with its request.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import numpy as np
+import pytest
+
+import pitom
+from pitom.errors import PlanningError
+from pitom.planning import PlannerMode, plan_segment
+from pitom.robot import _kernels
+
+from planning_segments import random_cartesian_segment, random_joint_segment
+from test_tvp_guarantee import check_guaranteed, check_thesis, dense_ratios
+
+GUARANTEED, THESIS = PlannerMode.GUARANTEED, PlannerMode.THESIS
+FAMILIES = [("planar2", "line"), ("planar2", "bezier"), ("planar2-vertical", "line"), ("planar2-vertical", "bezier"),
+            ("puma560", "line"), ("puma560", "arc")]
+N_DENSE = 3001
+PINOCCHIO_EVERY = 97  # every 97th plan: the compiled torque against Pinocchio's on all its samples
+KERNEL_AGREE = 1e-9  # |τ_kernel − τ_Pinocchio| / τ_max: the chain is checked to 1e-10 relative on (5.4)'s rows
+
+
+def load_robots():
+    return {name: pitom.load_robot(name) for name in ("planar2", "planar2-vertical", "puma560")}
+
+
+def _request(robots, seed, f, k):
+    """Draw k of family f under seed: (robot, path, sd0, sdf, torque_scale), from default_rng([seed, f, k]) alone."""
+    name, kind = FAMILIES[f]
+    robot = robots[name]
+    rng = np.random.default_rng([seed, f, k])
+    path = (random_joint_segment if robot.dof == 2 else random_cartesian_segment)(kind, robot, rng)
+    sd0 = rng.uniform(0, 5) if rng.random() < 0.7 else 0.0
+    sdf = rng.uniform(0, 5) if rng.random() < 0.7 else 0.0
+    return robot, path, float(sd0), float(sdf), float(rng.uniform(0.6, 1.0))
+
+
+def _batch_torque(robot, q, qd, qdd, dq, rest):
+    """τ = M(q)q̈ + C(q, q̇)q̇ + G(q) + r·f_m(r·q̇) (5.1) at N samples by the compiled chain's RNEA, with the
+    one-sided Coulomb term of joint_samples at ṡ = 0 (direction of f'); None if the chain is not compiled.
+
+    path_dynamics_point at (q, q̇, q̈) in place of (q, f', f''): b = M_r q̈ + C(q, q̇)q̇ + r²J_m q̈, d = r²f_v q̇,
+    e = G + r·f_c(sign q̇), so b + d + e is the inverse dynamics of Robot.inverse_dynamics."""
+    part = robot.kernels.dynamics
+    if not part.compiled:
+        return None
+    a = part.arrays
+    code, out = _kernels.path_dynamics_many(a.parent, a.geom, a.drive, np.ascontiguousarray(q),
+                                            np.ascontiguousarray(qd), np.ascontiguousarray(qdd))
+    assert code == 0, f"non-finite sample {code - 1}"
+    tau = out[1] + out[2] + out[3]
+    if np.any(rest):  # at rest: Coulomb in the direction of motion f' (q̇ = 0 gave none); no viscous term
+        drive = robot.drive
+        tau[rest] += drive.link_friction(dq[rest]) - drive.gear_ratio**2 * drive.viscous * dq[rest]
+    return tau
+
+
+def fast_ratios(robot, path, plan, n=N_DENSE, *, with_tau=False):
+    """dense_ratios (max joint speed ratio, max torque ratio on n samples uniform in t) by the compiled chain."""
+    t = np.linspace(0.0, plan.duration, n)
+    s, sd, sdd = plan.at_time(t)
+    q, dq, ddq = (np.asarray(x, dtype=float) for x in path.evaluate(s))
+    qd = dq * sd[:, None]
+    qdd = dq * sdd[:, None] + ddq * (sd**2)[:, None]
+    tau = _batch_torque(robot, q, qd, qdd, dq, sd == 0.0)
+    if tau is None:
+        return dense_ratios(robot, path, plan, n)
+    r = float(np.max(np.abs(qd) / plan.qd_limit)), float(np.max(np.abs(tau) / plan.tau_limit))
+    return (r, tau) if with_tau else r
+
+
+def _rest_torque_ratio(robot, path, ts):
+    """max_i,s |e_i(s)| / (ts τ_max,i): the torque at (ṡ, s̈) = (0+, 0) from robot.inverse_dynamics, dense s."""
+    s = np.linspace(0.0, 1.0, 4001)
+    q, dq, _ = path.evaluate(s)
+    tau = robot.inverse_dynamics(q, 1e-9 * dq, np.zeros_like(dq))
+    return float(np.max(np.abs(tau) / (ts * robot.limits.tau_max)))
+
+
+class SweepResult:
+    """Counts per family and mode, the worst (speed, torque) per (family, mode) with its request, violations."""
+
+    def __init__(self, seed):
+        self.seed = seed
+        self.draws = [0] * len(FAMILIES)
+        self.planned = {}  # (f, mode) → plans
+        self.no_plan = [0] * len(FAMILIES)  # no thesis plan: PlanningError in both modes
+        self.alone = [0] * len(FAMILIES)  # thesis plan, default mode refused ("alone exceed")
+        self.worst = {}  # (f, mode, "speed"|"torque") → [value, k, sd0, sdf, ts]
+        self.honest_gap = {}  # f → max(dense torque − verify_torque_ratio) of the default mode
+        self.pinocchio_checks = 0
+        self.kernel_gap = 0.0  # max |τ_kernel − τ_Pinocchio| / τ_max over the Pinocchio checks
+        self.violations = []
+
+    def note(self, f, mode, k, req, vr, tr):
+        self.planned[(f, mode)] = self.planned.get((f, mode), 0) + 1
+        for what, v in (("speed", vr), ("torque", tr)):
+            w = self.worst.get((f, mode, what))
+            if w is None or v > w[0]:
+                self.worst[(f, mode, what)] = [v, k, *req]
+
+    def table(self):
+        rows = []
+        for f, (name, kind) in enumerate(FAMILIES):
+            row = {"family": f"{name} {kind}", "f": f, "draws": self.draws[f], "no_plan": self.no_plan[f],
+                   "alone": self.alone[f], "honest_gap": self.honest_gap.get(f)}
+            for mode in (GUARANTEED, THESIS):
+                row[f"planned_{mode.name}"] = self.planned.get((f, mode.name), 0)
+                for what in ("speed", "torque"):
+                    row[f"{mode.name}_{what}"] = self.worst.get((f, mode.name, what))
+            rows.append(row)
+        return rows
+
+
+def _draw(robots, res, f, k, log):
+    seed = res.seed
+    robot, path, sd0, sdf, ts = _request(robots, seed, f, k)
+    req = (sd0, sdf, ts)
+    where = dict(seed=seed, f=f, family=" ".join(FAMILIES[f]), k=k, sd0=sd0, sdf=sdf, torque_scale=ts)
+    res.draws[f] += 1
+
+    def violation(mode, exc):
+        res.violations.append(dict(where, mode=mode, error=f"{type(exc).__name__}: {exc}"))
+        if log is not None:
+            log(dict(event="violation", **res.violations[-1]))
+
+    try:
+        thesis = plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)
+    except PlanningError:  # no thesis plan (e.g. gravity + Coulomb beyond the scaled limit): none by default
+        res.no_plan[f] += 1
+        try:
+            with pytest.raises(PlanningError):
+                plan_segment(robot, path, sd0, sdf, torque_scale=ts)
+        except BaseException as exc:  # noqa: BLE001  (pytest's Failed is a BaseException)
+            violation("GUARANTEED", exc)
+        return
+    for mode in (GUARANTEED, THESIS):
+        try:
+            if mode is THESIS:
+                plan = thesis
+            else:
+                try:
+                    plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
+                except PlanningError as exc:  # only where e = G + Coulomb alone exceeds the limit
+                    assert "alone" in str(exc), str(exc)
+                    assert _rest_torque_ratio(robot, path, ts) > 1.0
+                    res.alone[f] += 1
+                    continue
+            assert plan.sd0 <= sd0 + 1e-12 and plan.sdf <= sdf + 1e-12
+            vr, tr = fast_ratios(robot, path, plan)
+            res.note(f, mode.name, k, req, vr, tr)  # recorded before the checks: a violation's figures count too
+            if mode is GUARANTEED:
+                res.honest_gap[f] = max(res.honest_gap.get(f, -np.inf), tr - plan.verify_torque_ratio)
+            (check_guaranteed if mode is GUARANTEED else check_thesis)(robot, path, plan, ratios=lambda *_: (vr, tr))
+            if sum(res.planned.values()) % PINOCCHIO_EVERY == 0:
+                (_, tr_k), tau_k = fast_ratios(robot, path, plan, with_tau=True)
+                tau_p = dense_ratios_tau(robot, path, plan)
+                gap = float(np.max(np.abs(tau_k - tau_p) / robot.limits.tau_max))
+                res.pinocchio_checks += 1
+                res.kernel_gap = max(res.kernel_gap, gap)
+                assert gap <= KERNEL_AGREE, gap
+        except BaseException as exc:  # noqa: BLE001  (AssertionError, or an unexpected error: recorded)
+            if isinstance(exc, KeyboardInterrupt):
+                raise
+            violation(mode.name, exc)
+
+
+def dense_ratios_tau(robot, path, plan, n=N_DENSE):
+    """The torque samples of dense_ratios (joint_samples: Pinocchio's robot.inverse_dynamics)."""
+    from pitom.planning import joint_samples
+
+    return joint_samples(robot, path, plan, np.linspace(0.0, plan.duration, n)).tau
+
+
+def sweep(n_total, seed, *, log=None, progress_every=0, robots=None):
+    """n_total draws split evenly over the families (family f gets n_total // 6, the first n_total % 6 one more),
+    interleaved so that a partial run covers every family. Returns a SweepResult."""
+    robots = robots or load_robots()
+    nf = len(FAMILIES)
+    per = [n_total // nf + (f < n_total % nf) for f in range(nf)]
+    res = SweepResult(seed)
+    t0 = time.time()
+    done = 0
+    for k in range(max(per)):
+        for f in range(nf):
+            if k < per[f]:
+                _draw(robots, res, f, k, log)
+                done += 1
+                if progress_every and done % progress_every == 0:
+                    rate = (time.time() - t0) / done
+                    msg = dict(event="progress", seed=seed, done=done, of=n_total, elapsed_s=round(time.time() - t0, 1),
+                               eta_s=round(rate * (n_total - done), 1), violations=len(res.violations),
+                               table=res.table())
+                    print(f"[sweep] {done}/{n_total} draws, {msg['elapsed_s']:.0f} s, eta {msg['eta_s']:.0f} s, "
+                          f"{len(res.violations)} violations", flush=True)
+                    if log is not None:
+                        log(msg)
+    return res
+
+
+def pinocchio_worst(robots, res):
+    """Re-plan the worst request of every (family, mode, figure) and evaluate it with Pinocchio (joint_samples):
+    {(f, mode, what): (pinocchio value, kernel value, request)}; the two must agree to KERNEL_AGREE."""
+    out = {}
+    for (f, mode, what), (v, k, sd0, sdf, ts) in sorted(res.worst.items()):
+        robot, path, *_ = _request(robots, res.seed, f, k)
+        plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=PlannerMode[mode])
+        vr, tr = dense_ratios(robot, path, plan)
+        pv = vr if what == "speed" else tr
+        assert abs(pv - v) <= KERNEL_AGREE * max(1.0, v), (f, mode, what, pv, v)
+        out[(f, mode, what)] = (pv, v, dict(seed=res.seed, f=f, k=k, sd0=sd0, sdf=sdf, torque_scale=ts))
+    return out
+
+
+def _assert_contracts(res, pin_worst):
+    assert not res.violations, json.dumps(res.violations[:5], indent=1)
+    for (f, mode, what), (pv, _, req) in pin_worst.items():
+        if mode == "GUARANTEED":
+            assert pv <= (1.0 + 1e-9 if what == "speed" else 1.005), (FAMILIES[f], mode, what, pv, req)
+        elif what == "speed":
+            assert pv <= 1.005, (FAMILIES[f], mode, what, pv, req)
+
+
+def test_seeded_sweep_small():
+    """CI: 24 draws (4 per family), seed 1313."""
+    robots = load_robots()
+    res = sweep(24, 1313, robots=robots)
+    _assert_contracts(res, pinocchio_worst(robots, res))
+    assert sum(res.planned.values()) >= 40
+    assert res.pinocchio_checks == 0 or res.kernel_gap <= KERNEL_AGREE
+
+
+def test_fast_ratios_equal_pinocchio():
+    """The compiled dense evaluation equals joint_samples' (Pinocchio) on the first planned draw of every family,
+    both modes, from rest (ṡ_0 = 0: the one-sided Coulomb term) to the drawn ṡ_f."""
+    robots = load_robots()
+    for f in range(len(FAMILIES)):
+        for k in range(20):
+            robot, path, _, sdf, ts = _request(robots, 77, f, k)
+            try:
+                plans = [plan_segment(robot, path, 0.0, sdf, torque_scale=ts, mode=mode) for mode in PlannerMode]
+            except PlanningError:
+                continue
+            break
+        else:
+            raise AssertionError(f"no plan in 20 draws of {FAMILIES[f]}")
+        assert robot.kernels.dynamics.compiled
+        for plan in plans:
+            (vr, tr), tau = fast_ratios(robot, path, plan, with_tau=True)
+            vr_p, tr_p = dense_ratios(robot, path, plan)
+            assert np.max(np.abs(tau - dense_ratios_tau(robot, path, plan)) / robot.limits.tau_max) <= KERNEL_AGREE
+            assert abs(vr - vr_p) <= 1e-12 * vr_p and abs(tr - tr_p) <= KERNEL_AGREE
+
+
+@pytest.mark.slow
+def test_seeded_sweep_large():
+    """10⁵ draws (PITOM_SWEEP_SEGMENTS), seed PITOM_SWEEP_SEED (default 202613); progress with -s, JSON lines in
+    PITOM_SWEEP_LOG. Prints the worst figures per family and mode (Pinocchio's) with their requests."""
+    n = int(os.environ.get("PITOM_SWEEP_SEGMENTS", "100000"))
+    seed = int(os.environ.get("PITOM_SWEEP_SEED", "202613"))
+    path = os.environ.get("PITOM_SWEEP_LOG", f"/tmp/pitom_sweep_{os.getpid()}.jsonl")
+    t0 = time.time()
+
+    def log(rec):
+        with open(path, "a") as fh:
+            fh.write(json.dumps(rec, default=str) + "\n")
+
+    log(dict(event="start", n=n, seed=seed, time=time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())))
+    print(f"[sweep] {n} draws, seed {seed}, log {path}", flush=True)
+    robots = load_robots()
+    res = sweep(n, seed, log=log, progress_every=max(1, min(1000, n // 20)), robots=robots)
+    pin = pinocchio_worst(robots, res)
+    summary = dict(event="summary", n=n, seed=seed, wall_s=round(time.time() - t0, 1), table=res.table(),
+                   pinocchio_worst={f"{FAMILIES[f][0]} {FAMILIES[f][1]} {m} {w}": v for (f, m, w), v in pin.items()},
+                   pinocchio_checks=res.pinocchio_checks, kernel_gap=res.kernel_gap, violations=res.violations,
+                   time=time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()))
+    log(summary)
+    for row in res.table():
+        print(f"[sweep] {row['family']}: {row['draws']} draws, planned G {row['planned_GUARANTEED']} "
+              f"T {row['planned_THESIS']}, no plan {row['no_plan']}, default 'alone' {row['alone']}")
+    for (f, m, w), (pv, _, req) in pin.items():
+        print(f"[sweep]   {FAMILIES[f][0]} {FAMILIES[f][1]} {m} {w}: {pv:.6f} at {req}")
+    print(f"[sweep] Pinocchio checks {res.pinocchio_checks}, kernel gap {res.kernel_gap:.2e}, "
+          f"{len(res.violations)} violations, {time.time() - t0:.0f} s", flush=True)
+    _assert_contracts(res, pin)
+    assert sum(res.planned.values()) >= n  # most draws plan in both modes
