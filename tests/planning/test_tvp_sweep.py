@@ -38,11 +38,12 @@ import pytest
 
 import pitom
 from pitom.errors import PlanningError
+from pitom.path import CartesianArc, JointBezier
 from pitom.planning import PlannerMode, plan_segment
 from pitom.robot import _kernels
 
 from planning_segments import random_cartesian_segment, random_joint_segment
-from test_tvp_guarantee import check_guaranteed, check_thesis, dense_ratios
+from test_tvp_guarantee import check_end_state, check_guaranteed, check_thesis, dense_ratios
 
 GUARANTEED, THESIS = PlannerMode.GUARANTEED, PlannerMode.THESIS
 FAMILIES = [("planar2", "line"), ("planar2", "bezier"), ("planar2-vertical", "line"), ("planar2-vertical", "bezier"),
@@ -316,3 +317,157 @@ def test_seeded_sweep_large():
           f"{len(res.violations)} violations, {time.time() - t0:.0f} s", flush=True)
     _assert_contracts(res, pin)
     assert sum(res.planned.values()) >= n  # most draws plan in both modes
+
+
+# ------------------------------------------------------------------ violations the sweep found (reproducers)
+# The requests written out (constructor arguments captured from planning_segments; X0 = fk(q0), X1 = X0 with the
+# translation X1p), so that they do not depend on the generator. Found by the 10⁵-draw sweep of seed 202613
+# (docs/planning.md, section 3); (f, k) is the draw: _request(load_robots(), 202613, f, k) gives the same request.
+def _build(robots, d):
+    robot = robots[d["robot"]]
+    if d["cls"] == "CartesianArc":
+        q0 = np.array(d["q0"])
+        X0 = robot.fk(q0)
+        X1 = X0.copy()
+        X1[:3, 3] = d["X1p"]
+        path = CartesianArc(robot, X0, d["via"], X1, q0)
+    else:
+        path = JointBezier(d["ctrl"])
+    return robot, path, d["sd0"], d["sdf"], d["ts"]
+
+
+_ARC_8634 = dict(
+    robot='puma560', cls='CartesianArc', f=5, k=8634, sd0=0.0, sdf=2.600010509015828,
+    ts=0.6130056956311611,
+    q0=[0.19237922364477056, 0.7721332331535976, -3.5424737531750354, 0.41628861228565917, 0.4210063897314953,
+        -0.27622016857000464],
+    via=[0.6076801398998597, -0.10952933762814689, 0.6131407087826207],
+    X1p=[0.6962084812945372, 0.017659453860081872, 0.593450140625865],
+)
+_BEZ_15394 = dict(
+    robot='planar2', cls='JointBezier', f=1, k=15394, sd0=4.54216038911404, sdf=4.8417356465715775,
+    ts=0.6027717549838559,
+    ctrl=[[0.1349972291928001, -0.6456250499391991], [-0.24178276184201788, -0.3376728154385254],
+        [-0.6604107168667193, -0.5857622663428153]],
+)
+_ARC_98 = dict(
+    robot='puma560', cls='CartesianArc', f=5, k=98, sd0=0.0, sdf=0.0,
+    ts=0.8294677401466014,
+    q0=[0.06404895713651892, 0.650893807648656, -3.0504802046371093, -0.19275899328938007, 0.8565709293807127,
+        -0.18663110641832847],
+    via=[0.5000786337956821, -0.15545223379412376, 0.5494756594226984],
+    X1p=[0.45930201920468255, -0.04468918293053302, 0.4636186767528807],
+)
+_ARC_10187 = dict(
+    robot='puma560', cls='CartesianArc', f=5, k=10187, sd0=0.0, sdf=0.0,
+    ts=0.7591246611865226,
+    q0=[-0.3647357808944145, 0.8883741459266317, -3.378992006681904, 0.3900990606924519, 0.441281394426833,
+        0.02987717230498199],
+    via=[0.47872795109185623, -0.3629369928005785, 0.7685856544640298],
+    X1p=[0.41575178077114555, -0.47763478312674656, 0.7903094634101373],
+)
+_BEZ_6680 = dict(
+    robot='planar2', cls='JointBezier', f=1, k=6680, sd0=1.1230173964024726, sdf=4.592024903875686,
+    ts=0.7255092312716191,
+    ctrl=[[0.3309157420264337, -0.5108171816294598], [0.9991273020333158, -0.5060243645949111], [1.2738674506529475,
+        0.10311232840463269]],
+)
+_VBEZ_16117 = dict(
+    robot='planar2-vertical', cls='JointBezier', f=3, k=16117, sd0=2.8101572525225045, sdf=0.0,
+    ts=0.6174004987355908,
+    ctrl=[[1.0062533693134865, 1.955767388885556], [0.5432107090257074, 2.2361848023865596], [0.5528231677419351,
+        2.777433388230814]],
+)
+_VBEZ_241 = dict(
+    robot='planar2-vertical', cls='JointBezier', f=3, k=241, sd0=0.0009340003849800382, sdf=4.190474561597959,
+    ts=0.6233591748695869,
+    ctrl=[[-0.90393900045711, 1.6692824238019952], [-0.443514400202219, 2.268146341032746], [0.11438837576964178,
+        2.777433388230814]],
+)
+_ARC_6285 = dict(
+    robot='puma560', cls='CartesianArc', f=5, k=6285, sd0=4.756147401854292, sdf=0.0,
+    ts=0.9318491672030231,
+    q0=[-0.0060730053859706645, 1.1698656362573425, -3.6030363809381267, 0.32487940567494744, 0.3512670758016637,
+        0.39294058093605244],
+    via=[0.44977892065477504, -0.16226805996782556, 0.8174555756274127],
+    X1p=[0.38943405657791985, -0.2259910830931876, 0.8423564978023153],
+)
+_BEZ_3560 = dict(
+    robot='planar2', cls='JointBezier', f=1, k=3560, sd0=3.3114688643275576, sdf=2.670094431058618,
+    ts=0.7545314789938726,
+    ctrl=[[-1.3554234667605625, -1.2879848625936807], [-1.596352846675425, -0.759579319260534], [-2.141382608128493,
+        -0.5590750962083249]],
+)
+
+
+@pytest.fixture(scope="module")
+def robots():
+    return load_robots()
+
+
+def _plan(robots, d, mode=GUARANTEED):
+    robot, path, sd0, sdf, ts = _build(robots, d)
+    return robot, path, plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=mode)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13 sweep, the only default-mode torque violation in 10⁵ draws: a puma560 "
+                   "arc from rest, torque scale 0.613, reaches 1.0110 × the scaled τ_max on 3001 dense samples "
+                   "(Pinocchio) while verify_torque_ratio reports 1.0030; the guarantee is 1.005 ×")
+def test_sweep_default_torque_above_the_guarantee(robots):
+    robot, path, plan = _plan(robots, _ARC_8634)
+    vr, tr = dense_ratios(robot, path, plan)
+    assert vr <= 1.0 + 1e-9  # the speed holds
+    assert tr <= 1.005, tr
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13 sweep: verify_torque_ratio under-reports the dense torque by more than "
+                   "4e-3 on 65 of 10⁵ draws (puma560 arcs 50, planar2-vertical 12, planar2 Béziers 3), the dense torque "
+                   "itself ≤ 1.005 ×; worst: this planar2 Bézier, dense 1.0000 × reported 0.9120")
+@pytest.mark.parametrize("d", [_BEZ_15394, _ARC_98], ids=["planar2-bezier-15394", "puma560-arc-98"])
+def test_sweep_verify_torque_ratio_underreported(robots, d):
+    robot, path, plan = _plan(robots, d)
+    vr, tr = dense_ratios(robot, path, plan)  # Pinocchio
+    assert tr <= 1.005 and vr <= 1.0 + 1e-9  # the guarantee holds
+    assert tr <= plan.verify_torque_ratio + 4e-3, (tr, plan.verify_torque_ratio)  # its report does not
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13 sweep: the thesis mode's joint speed above 1.005 × q̇_max on 22 of 10⁵ "
+                   "draws: puma560 arcs (16; worst 16.7 ×, this rest-to-rest arc, where its torque reaches 39.7 ×: the "
+                   "Hermite of f' between the 5 KLC knots misses a sharp peak of f'), and joint Béziers, where the "
+                   "docs state a bound (planar2 2, worst 1.0111 ×; planar2-vertical 4, worst 1.0124 ×)")
+@pytest.mark.parametrize("d", [_ARC_10187, _BEZ_6680, _VBEZ_16117],
+                         ids=["puma560-arc-10187", "planar2-bezier-6680", "planar2-vertical-bezier-16117"])
+def test_sweep_thesis_speed_above_its_bound(robots, d):
+    robot, path, plan = _plan(robots, d, THESIS)
+    vr, _ = dense_ratios(robot, path, plan)
+    assert vr <= 1.005, vr
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13 sweep: the default mode refuses 9 requests that have a thesis plan with "
+                   "'gravity and Coulomb friction alone exceed the torque limit' although e = G + Coulomb is within the "
+                   "scaled limit (Pinocchio, 4001 samples: 0.99955 × here); the message's limit, 313.5 N·m, is the "
+                   "dense guarantee's tightened sample limit, not the scaled τ_max 316.35 N·m")
+def test_sweep_default_refusal_alone_misstated(robots):
+    robot, path, sd0, sdf, ts = _build(robots, _VBEZ_241)
+    plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)  # a thesis plan exists
+    assert _rest_torque_ratio(robot, path, ts) < 1.0
+    plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts)  # raises PlanningError ("alone")
+    check_guaranteed(robot, path, plan)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13 sweep: the default mode refuses a puma560 arc that has a thesis plan: "
+                   "'the dense guarantee did not converge: torque ratio 1.00661 ... after 4 rounds' (1 of 10⁵ draws)")
+def test_sweep_default_guarantee_did_not_converge(robots):
+    robot, path, sd0, sdf, ts = _build(robots, _ARC_6285)
+    plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)  # a thesis plan exists
+    check_guaranteed(robot, path, plan_segment(robot, path, sd0, sdf, torque_scale=ts))
+
+
+@pytest.mark.xfail(strict=False, reason="issue 13 sweep: at_time(t_f) ṡ = 1.982580768052853 against plan.sdf = "
+                   "1.98258076805602 (1.6e-12 relative, the contract is 1e-12), both modes, a planar2 Bézier "
+                   "(free boundary speeds, t_c = t_f); not strict: a rounding-level margin that another machine's "
+                   "libm may not reproduce")
+@pytest.mark.parametrize("mode", list(PlannerMode))
+def test_sweep_end_state_off_by_1_6e_12(robots, mode):
+    robot, path, plan = _plan(robots, _BEZ_3560, mode)
+    check_end_state(plan)
