@@ -421,14 +421,26 @@ def test_sweep_default_torque_above_the_guarantee(robots):
 
 
 @pytest.mark.xfail(strict=True, reason="issue 13 sweep: verify_torque_ratio under-reports the dense torque by more than "
-                   "4e-3 on 65 of 10⁵ draws (puma560 arcs 50, planar2-vertical 12, planar2 Béziers 3), the dense torque "
-                   "itself ≤ 1.005 ×; worst: this planar2 Bézier, dense 1.0000 × reported 0.9120")
-@pytest.mark.parametrize("d", [_BEZ_15394, _ARC_98], ids=["planar2-bezier-15394", "puma560-arc-98"])
-def test_sweep_verify_torque_ratio_underreported(robots, d):
-    robot, path, plan = _plan(robots, d)
+                   "4e-3 inside the segment on 39 of 10⁵ draws (40 with the 1.011 × one), all puma560 arcs in the "
+                   "collapsed region (mu = lambda), the peak in the final ramp (s ≈ 0.92–0.955) but one (s = 0.022); "
+                   "the dense torque itself ≤ 1.0019 × on these: here 1.0012 × reported 0.9756")
+def test_sweep_verify_torque_ratio_underreported(robots):
+    robot, path, plan = _plan(robots, _ARC_98)
     vr, tr = dense_ratios(robot, path, plan)  # Pinocchio
     assert tr <= 1.005 and vr <= 1.0 + 1e-9  # the guarantee holds
     assert tr <= plan.verify_torque_ratio + 4e-3, (tr, plan.verify_torque_ratio)  # its report does not
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13 sweep, 26 of 10⁵ draws (planar2 and planar2-vertical 15, puma560 arcs "
+                   "11): a plan whose first two phases are empty (t_a = t_c = 0) gives at_time(0) = (0, ṡ_0, 0), the "
+                   "empty cruise's s̈, not the ramp's (−0.841 here, at_time(1e-9)); the torque at that state is 1.0000 × "
+                   "while verify_torque_ratio, for the motion, reports 0.9120 (with the ramp's s̈: 0.9119 ×)")
+def test_sweep_at_time_zero_of_an_empty_first_phase(robots):
+    robot, path, plan = _plan(robots, _BEZ_15394)
+    assert plan.t_a == plan.t_c == 0.0
+    assert plan.at_time(0.0)[2] == pytest.approx(plan.at_time(1e-12)[2], abs=1e-6)  # s̈ continuous from the right
+    vr, tr = dense_ratios(robot, path, plan)
+    assert tr <= plan.verify_torque_ratio + 4e-3, (tr, plan.verify_torque_ratio)
 
 
 @pytest.mark.xfail(strict=True, reason="issue 13 sweep: the thesis mode's joint speed above 1.005 × q̇_max on 22 of 10⁵ "
