@@ -741,9 +741,9 @@ class MotionPlanner:
         if t <= P.t_start:
             s_now, sd_raw, split = P.s0, P.plan.sd0 * (P.s1 - P.s0), False
         else:
-            s_p, sd_p, _ = P.plan.at_time(min(t - P.t_start, P.plan.duration))
-            s_now = P.s0 + float(s_p) * (P.s1 - P.s0)
-            sd_raw, split = float(sd_p) * (P.s1 - P.s0), True
+            s_p, sd_p = _state_at(P.plan, t - P.t_start)
+            s_now = P.s0 + s_p * (P.s1 - P.s0)
+            sd_raw, split = sd_p * (P.s1 - P.s0), True
         try:
             trans, rep = self._blend(prev, m, zone)
         except PathError as exc:
@@ -939,6 +939,24 @@ def _klc(dq, qd):
         if d != 0.0:
             best = min(best, q / abs(d))
     return best
+
+
+def _state_at(plan, t):
+    """(s, ṡ) of ``plan.at_time(min(t, duration))`` for one t ≥ 0, in floats (the same operations in the same
+    order as TVPPlan.at_time's arrays, so the same values; at_time on a scalar cost ≈ 40–90 µs)."""
+    tt = min(max(float(t), 0.0), plan.duration)
+    t_a, t_c = plan.t_a, plan.t_c
+    if tt <= t_a:
+        s, sd = plan.sd0 * tt + 0.5 * plan.sdd_start * tt**2, plan.sd0 + plan.sdd_start * tt
+    elif tt <= t_c:
+        s, sd = plan.s_a + plan.sd_cruise * (tt - t_a), plan.sd_cruise
+    else:
+        t3 = tt - t_c
+        s, sd = plan.s_c + plan.sd_cruise * t3 + 0.5 * plan.sdd_end * t3**2, plan.sd_cruise + plan.sdd_end * t3
+    sd = max(sd, 0.0)
+    if plan.t_f > t_c and tt >= plan.t_f:
+        s, sd = 1.0, plan.sdf
+    return min(s, 1.0), sd
 
 
 def _check_boundaries(plan):

@@ -131,6 +131,7 @@ _SCALARS = (float, int, np.float64, np.float32, np.int64, np.int32)  # s types o
 # evaluate loops the one-point path up to this many points and vectorizes beyond (measured on puma560:
 # the loop costs ~30 µs a point, the vectorized path ~150 µs + ~8 µs a point; equal near 6-8 points)
 _LOOP_MAX = 6
+_MEMO_MAX = 8  # scalar evaluations kept per segment (the planner asks for its ends and cuts several times)
 _LOOP_SOLVE_MAX = 16  # construction grids up to this size solve pose by pose (lazy checks)
 
 
@@ -259,6 +260,7 @@ class CartesianSegment(Segment):
             opw.setflags(write=False)
         prm = _compiled.segment_array(pos_kind, orient_kind, self._branch, frame, opw, pos, orient)
         self._kargs = (parent, geom, prm)
+        self._memo = {}  # float s -> (q, f', f'') of the scalar compiled evaluation (a pure function of s)
         self._given = pos_kind == _compiled.POS_GIVEN or orient_kind == _compiled.ORIENT_GIVEN
         return prm
 
@@ -401,6 +403,7 @@ class CartesianSegment(Segment):
         self._branch = int(branch)
         prm[2] = branch
         self._grid_s, self._grid_q = grid, qs
+        self._memo.clear()  # (the branch and the IK references may have changed)
 
     def _flip_text(self, s, start_branch, b):
         """The PathError text of a continuation that would flip from IK branch start_branch to b at s."""
@@ -565,8 +568,13 @@ class CartesianSegment(Segment):
         if type(s) in _SCALARS:  # the planner's scalar calls: no array conversion, no re-validation
             sv = float(s)
             if 0.0 <= sv <= 1.0:
-                if self._prm is not None:
-                    return self._compiled_eval(np.array((sv,)), True)
+                if self._prm is not None:  # memoized: the same s is asked for again (ends, cuts, sub, q_end)
+                    hit = self._memo.get(sv)
+                    if hit is None:
+                        hit = self._compiled_eval(np.array((sv,)), True)
+                        if len(self._memo) < _MEMO_MAX:
+                            self._memo[sv] = hit
+                    return hit[0].copy(), hit[1].copy(), hit[2].copy()
                 return self._evaluate1(sv)
         elif type(s) is np.ndarray and self._prm is not None and s.dtype == np.float64 and s.ndim == 1 \
                 and s.size and s.flags.c_contiguous:  # the planner's knot arrays: the kernel checks s itself

@@ -23,10 +23,15 @@ and switching points of the TVP [1/s, 1/s², 1/s, -].
 
 from __future__ import annotations
 
+import hashlib
 import math
 
 import numba as nb
 import numpy as np
+
+from ..path import _compiled as _pathc
+from ..robot import _kernels
+from . import _core
 
 # The shape-vector offsets, as pitom.planning._core defines them. Held here, not imported: numba freezes a
 # global into the machine code and keys this file's on-disk cache by this file alone, so offsets imported
@@ -576,3 +581,124 @@ def knot_rows(ks, kd, kdd, s_a, fa, fa2, s_c, fc, fc2):
                     F1[n, i], F2[n, i] = kd[kk, i], kdd[kk, i]
             n += 1
     return rs[:n].copy(), rph[:n].copy(), F1[:n].copy(), F2[:n].copy()
+
+
+@nb.njit(**_JIT)
+def rows_and_reversals(pos, rpos, DQ, DDQ, M, B, D, E, nsub):
+    """:func:`gather` and :func:`reversals` in one call: (rs, F1, F2, M, B, D, E, S, J)."""
+    rs, F1, F2, Mr, Br, Dr, Er = gather(pos, rpos, DQ, DDQ, M, B, D, E)
+    S, J = reversals(pos, DQ, DDQ, nsub)
+    return rs, F1, F2, Mr, Br, Dr, Er, S, J
+
+
+def _build_solve(core_sha256):
+    # the rescaling solve calls pitom.planning._core's kernels, compiled into it: numba keys this file's cache by
+    # this file alone, so the hash of _core.py is a closure cell of each function (in the cache key; as _driver).
+    # The helper is a module global, not a closure cell (a dispatcher in a closure pickles with a per-process uuid).
+    global _solve_once
+
+    @nb.njit(**_JIT)
+    def _solve_once(shp, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE,
+                    lim, tau, qd, cpos, cneg, nsub, vmargin):
+        """The rescaling for one limit ``lim``: (ok, shape, sampled ratio, estimate, speed ratio,
+        estimate per joint); ok False where no free scale fits (the caller raises)."""
+        core_sha256  # noqa: B018  (the hash of _core.py: a closure cell, so in the cache key)
+        worst, est, vr = 0.0, 0.0, 0.0
+        est_j = np.zeros(tau.size)
+        for _step in range(3):  # the speed caps depend (weakly) on the shape: repeat until they hold
+            P, Qc, R, A, Bc, C, al, be = torque_rows(shp, alls, allph, allM, allB, allD, allE)
+            lam_cap, w_cap = speed_caps(shp, rs, rph, F1, F2, qd, nsub, vmargin)
+            found = False
+            changed = False
+            new = shp
+            v = shp[I_V]
+            if shp[I_SA] > 0.0 and shp[I_SC] < 1.0 and v > 0.0 and w_cap == w_cap:
+                w = _core.largest_feasible_speed(A, Bc, C, al, be, lim, 1e-12 * v, min(v, w_cap))
+                if w == w and w > 0.0:
+                    found = True
+                    if w < v:
+                        new, changed = fixed_shape(shp, w), True
+            if not found:
+                lam = _core.largest_feasible(P, Qc, R, lim, 1e-12, min(1.0, lam_cap))
+                if not lam == lam:
+                    return False, shp, worst, est, vr, est_j
+                if lam < 1.0:
+                    new, changed = free_shape(shp, lam), True
+            shp = new
+            worst, est, vr, est_j = measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, nsub,
+                                            cpos, cneg)
+            if not changed or vr <= 1.0 + 1e-12:
+                break
+        if 1.0 + 1e-12 < vr <= 1.0 + 1e-6:  # the Newton-refined speed maxima moved with the shape: scale by λ (5.25)
+            shp = free_shape(shp, (1.0 - 1e-12) / vr)
+            worst, est, vr, est_j = measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, nsub,
+                                            cpos, cneg)
+        return True, shp, worst, est, vr, est_j
+
+    @nb.njit(**_JIT)
+    def solve(base, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, cpos, cneg, nsub, vmargin,
+              accept, tighten):
+        """One round of the dense guarantee after its samples (:func:`pitom.planning.tvp._guarantee`): the rows
+        stacked (:func:`stack_rows`), the largest TVP of the fixed (else free) family within the sampled limits
+        (:func:`_solve_once`), the limits tightened per joint by the inter-sample estimate while it exceeds
+        ``accept`` (4 solves at most). One call where there were 5–10. Returns (ok, shape, estimate, speed
+        ratio, the last limits); ok False where no rescaling fits (the caller raises with the last limits)."""
+        core_sha256  # noqa: B018  (the hash of _core.py: a closure cell, so in the cache key)
+        alls, allph, allM, allB, allD, allE = stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
+        lim = tau.copy()
+        shp = base
+        est, vr = math.nan, math.nan
+        for _step in range(4):  # solve; while the estimate between samples exceeds the bound, tighten and solve again
+            ok, shp, worst, est, vr, est_j = _solve_once(base, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M,
+                                                         B, D, E, xs, xph, XM, XB, XD, XE, lim, tau, qd, cpos, cneg,
+                                                         nsub, vmargin)
+            if not ok:
+                return False, shp, est, vr, lim
+            if est <= accept and vr <= 1.0 + 1e-12:
+                break
+            # the samples' own limit lowered by the estimated excess between them, per joint (no new samples)
+            lim = lim * np.minimum(1.0, tighten / np.maximum(est_j, 1e-300))
+        return True, shp, est, vr, lim
+
+    return solve
+
+
+def _build_sample(sources_sha256):
+    # calls the compiled path (5.3) and dynamics (5.4) kernels of pitom.path._compiled and pitom.robot._kernels:
+    # their files' hashes are a closure cell (the cache key; as _driver)
+    @nb.njit(**_JIT)
+    def sample(shp, k, nsub, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q, dyn_parent, dyn_geom, drive):
+        """One round's samples of the dense guarantee in one call, for a segment and a robot with compiled
+        kernels: :func:`positions` of the TVP ``shp`` (about k intervals), f, f', f'' there
+        (:func:`pitom.path._compiled.cartesian_points`), the terms of (5.4)
+        (:func:`pitom.robot._kernels.path_dynamics_many`), then :func:`rows_and_reversals`. Returns (code, pos,
+        rpos, rph, rs, F1, F2, M, B, D, E, S, J); code ≠ 0 where the path or the dynamics failed at a sample
+        (the caller evaluates again in Python, which raises the error with its message)."""
+        sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
+        pos, rpos, rph = positions(shp, k)
+        code, _k, _detail, out = _pathc.cartesian_points(pos, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)
+        dof = grid_q.shape[1]
+        if code == 0:
+            code2, dyn = _kernels.path_dynamics_many(dyn_parent, dyn_geom, drive, out[0], out[1], out[2])
+            if code2 == 0:
+                rs, F1, F2, M, B, D, E, S, J = rows_and_reversals(pos, rpos, out[1], out[2], dyn[0], dyn[1], dyn[2],
+                                                                  dyn[3], nsub)
+                return 0, pos, rpos, rph, rs, F1, F2, M, B, D, E, S, J
+            code = -1
+        z = np.empty((0, dof))
+        return code, pos, rpos, rph, np.empty(0), z, z, z, z, z, z, np.empty(0), np.empty(0, np.int64)
+
+    return sample
+
+
+def _sha256(module) -> str:
+    with open(module.__file__, "rb") as fh:
+        return hashlib.sha256(fh.read()).hexdigest()
+
+
+def _core_sha256() -> str:
+    return _sha256(_core)
+
+
+sample = _build_sample(_sha256(_pathc) + _sha256(_kernels))
+solve = _build_solve(_core_sha256())

@@ -1324,13 +1324,23 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     n_path = 0
     cpos, cneg = ev._terms.coulomb_pos, ev._terms.coulomb_neg
     est = vr = float("nan")
+    # a Cartesian segment and a robot with compiled kernels: each round's samples in one compiled call
+    cargs = path.compiled_args() if hasattr(path, "compiled_args") else None
+    dargs = ev._kargs if cargs is not None else None
     for _ in range(_DENSE_ROUNDS):
-        pos, rpos, rph = _dense.positions(shp, k)
-        Q, DQ, DDQ = path.evaluate(pos)
-        n_path += pos.size
-        Mp, Bp, Dp, Ep, _ = ev.many(Q, DQ, DDQ)
-        rs, F1, F2, M, B, D, E = _dense.gather(pos, rpos, DQ, DDQ, Mp, Bp, Dp, Ep)
-        S, J = _dense.reversals(pos, DQ, DDQ, _DENSE_NSUB)
+        code = 1
+        if dargs is not None:
+            code, pos, rpos, rph, rs, F1, F2, M, B, D, E, S, J = _dense.sample(
+                shp, k, _DENSE_NSUB, cargs[0], cargs[1], cargs[2], _NO_GEO, cargs[3], cargs[4], *dargs)
+            if code == 0:
+                n_path += pos.size
+                ev.count += pos.size
+        if code:  # no compiled kernels (or a sample failed: evaluated again here, which raises its error)
+            pos, rpos, rph = _dense.positions(shp, k)
+            Q, DQ, DDQ = path.evaluate(pos)
+            n_path += pos.size
+            Mp, Bp, Dp, Ep, _ = ev.many(Q, DQ, DDQ)
+            rs, F1, F2, M, B, D, E, S, J = _dense.rows_and_reversals(pos, rpos, DQ, DDQ, Mp, Bp, Dp, Ep, _DENSE_NSUB)
         if S.size:  # both sides of each reversal: the Coulomb torque of joint j with either sign
             Su, jj, inv, lo, hi = _dense.unique_points(S, J, pos)
             Qr, DQr, DDQr = path.evaluate(Su)
@@ -1347,16 +1357,13 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
         else:
             xs, xph = _EMPTY, _EMPTY_INT
             XM = XB = XD = XE = np.empty((0, M.shape[1]))
-        alls, allph, allM, allB, allD, allE = _dense.stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
-        base = shp
-        lim = tau
-        for _step in range(4):  # solve; while the estimate between samples exceeds the bound, tighten and solve again
-            shp, worst, est, vr, est_j = _dense_solve(base, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B,
-                                                      D, E, xs, xph, XM, XB, XD, XE, lim, tau, qd, cpos, cneg)
-            if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
-                break
-            # the samples' own limit lowered by the estimated excess between them, per joint (no new samples)
-            lim = lim * np.minimum(1.0, _DENSE_TIGHTEN / np.maximum(est_j, 1e-300))
+        # the rows stacked, then the largest TVP of the fixed (else free) family within the sampled limits, tightened
+        # per joint by the inter-sample estimate while it exceeds the bound (4 solves at most): one compiled call
+        ok, shp, est, vr, lim = _dense.solve(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, cpos,
+                                             cneg, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN)
+        if not ok:
+            alls, _, _, _, _, allE = _dense.stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
+            _raise_no_dense_scale(alls, allE, lim)
         if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
             break
         k *= 2
@@ -1369,6 +1376,7 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
 
 _EMPTY = np.empty(0)
 _EMPTY_INT = np.empty(0, np.int64)
+_NO_GEO = np.zeros((0, 24))  # no pose laws evaluated in Python (compiled_args() is None for those)
 
 
 def _raise_no_dense_scale(s, E, lim):
@@ -1383,38 +1391,6 @@ def _raise_no_dense_scale(s, E, lim):
     raise PlanningError("the dense guarantee found no rescaling of the TVP (fixed or free boundary speeds, 5.2.2) "
                         "that meets the sampled torque and joint-speed limits; mode=PlannerMode.THESIS gives the "
                         "thesis' plan unchecked")
-
-
-def _dense_solve(shp, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, lim,
-                 tau, qd, cpos, cneg):
-    """The largest TVP of the fixed (else free) family of ``shp`` whose sampled torques are within ``lim``
-    and whose joint-speed bound is within q̇_max, and its measure against ``tau``:
-    (shape, sampled ratio, ratio with the inter-sample estimate, speed ratio, estimate per joint)."""
-    for _step in range(3):  # the speed caps depend (weakly) on the shape: repeat until they hold
-        P, Qc, R, A, Bc, C, al, be = _dense.torque_rows(shp, alls, allph, allM, allB, allD, allE)
-        lam_cap, w_cap = _dense.speed_caps(shp, rs, rph, F1, F2, qd, _DENSE_NSUB, _DENSE_VMARGIN)
-        new = None
-        v = shp[_core.I_V]
-        if shp[_core.I_SA] > 0.0 and shp[_core.I_SC] < 1.0 and v > 0.0 and w_cap == w_cap:
-            w = _core.largest_feasible_speed(A, Bc, C, al, be, lim, 1e-12 * v, min(v, w_cap))
-            if w == w and w > 0.0:
-                new = _dense.fixed_shape(shp, w) if w < v else shp
-        if new is None:
-            lam = _core.largest_feasible(P, Qc, R, lim, 1e-12, min(1.0, lam_cap))
-            if not lam == lam:
-                _raise_no_dense_scale(alls, allE, lim)
-            new = _dense.free_shape(shp, lam) if lam < 1.0 else shp
-        done = new is shp
-        shp = new
-        worst, est, vr, est_j = _dense.measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd,
-                                               _DENSE_NSUB, cpos, cneg)
-        if done or vr <= 1.0 + 1e-12:
-            break
-    if 1.0 + 1e-12 < vr <= 1.0 + 1e-6:  # the Newton-refined speed maxima moved with the shape: scale by λ (5.25)
-        shp = _dense.free_shape(shp, (1.0 - 1e-12) / vr)
-        worst, est, vr, est_j = _dense.measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd,
-                                               _DENSE_NSUB, cpos, cneg)
-    return shp, worst, est, vr, est_j
 
 
 def _path_eval(path, s):
