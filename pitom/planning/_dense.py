@@ -591,18 +591,19 @@ def rows_and_reversals(pos, rpos, DQ, DDQ, M, B, D, E, nsub):
     return rs, F1, F2, Mr, Br, Dr, Er, S, J
 
 
-def _build_solve(core_sha256):
-    # the rescaling solve calls pitom.planning._core's kernels, compiled into it: numba keys this file's cache by
-    # this file alone, so the hash of _core.py is a closure cell of each function (in the cache key; as _driver).
-    # The helper is a module global, not a closure cell (a dispatcher in a closure pickles with a per-process uuid).
-    global _solve_once
+def _build(sources_sha256):
+    # these call the kernels of pitom.planning._core (the rescaling), pitom.path._compiled (5.3) and
+    # pitom.robot._kernels (5.4), compiled into them: numba keys this file's cache by this file alone, so the hashes
+    # of those files are a closure cell of each function (in the cache key; as _driver). The functions are module
+    # globals, not closure cells of each other (a dispatcher in a closure pickles with a per-process uuid).
+    global _solve_once, solve, guarantee_round
 
     @nb.njit(**_JIT)
     def _solve_once(shp, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE,
                     lim, tau, qd, cpos, cneg, nsub, vmargin):
         """The rescaling for one limit ``lim``: (ok, shape, sampled ratio, estimate, speed ratio,
         estimate per joint); ok False where no free scale fits (the caller raises)."""
-        core_sha256  # noqa: B018  (the hash of _core.py: a closure cell, so in the cache key)
+        sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
         worst, est, vr = 0.0, 0.0, 0.0
         est_j = np.zeros(tau.size)
         for _step in range(3):  # the speed caps depend (weakly) on the shape: repeat until they hold
@@ -643,7 +644,7 @@ def _build_solve(core_sha256):
         (:func:`_solve_once`), the limits tightened per joint by the inter-sample estimate while it exceeds
         ``accept`` (4 solves at most). One call where there were 5–10. Returns (ok, shape, estimate, speed
         ratio, the last limits); ok False where no rescaling fits (the caller raises with the last limits)."""
-        core_sha256  # noqa: B018  (the hash of _core.py: a closure cell, so in the cache key)
+        sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
         alls, allph, allM, allB, allD, allE = stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
         lim = tau.copy()
         shp = base
@@ -660,35 +661,64 @@ def _build_solve(core_sha256):
             lim = lim * np.minimum(1.0, tighten / np.maximum(est_j, 1e-300))
         return True, shp, est, vr, lim
 
-    return solve
-
-
-def _build_sample(sources_sha256):
-    # calls the compiled path (5.3) and dynamics (5.4) kernels of pitom.path._compiled and pitom.robot._kernels:
-    # their files' hashes are a closure cell (the cache key; as _driver)
     @nb.njit(**_JIT)
-    def sample(shp, k, nsub, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q, dyn_parent, dyn_geom, drive):
-        """One round's samples of the dense guarantee in one call, for a segment and a robot with compiled
-        kernels: :func:`positions` of the TVP ``shp`` (about k intervals), f, f', f'' there
-        (:func:`pitom.path._compiled.cartesian_points`), the terms of (5.4)
-        (:func:`pitom.robot._kernels.path_dynamics_many`), then :func:`rows_and_reversals`. Returns (code, pos,
-        rpos, rph, rs, F1, F2, M, B, D, E, S, J); code ≠ 0 where the path or the dynamics failed at a sample
-        (the caller evaluates again in Python, which raises the error with its message)."""
+    def guarantee_round(shp, k, nsub, vmargin, accept, tighten, tau, qd, cpos, cneg, kin_parent, kin_geom, prm, no_geo,
+                        grid_s, grid_q, dyn_parent, dyn_geom, drive):
+        """A whole round of the dense guarantee (:func:`pitom.planning.tvp._guarantee`) in one call, for a segment
+        and a robot with compiled kernels: :func:`positions` of the TVP ``shp`` (about k intervals), f, f', f''
+        there (:func:`pitom.path._compiled.cartesian_points`, 5.3), the terms of (5.4)
+        (:func:`pitom.robot._kernels.path_dynamics_many`), the rows and the joint reversals
+        (:func:`rows_and_reversals`), both sides of each reversal after one Newton step on f'_j = 0
+        (:func:`unique_points`, :func:`newton_points`, :func:`reversal_rows`), then :func:`solve`. The same
+        kernels in the same order as the Python round. Returns (code, ok, shape, estimate, speed ratio, the last
+        limits, stacked s, stacked e, path evaluations, DTs); code ≠ 0 where the path or the dynamics failed at a
+        sample (the caller runs the round in Python, which raises the error with its message)."""
         sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
+        dof = grid_q.shape[1]
+        z1 = np.empty(0)
+        z2 = np.empty((0, dof))
         pos, rpos, rph = positions(shp, k)
         code, _k, _detail, out = _pathc.cartesian_points(pos, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)
-        dof = grid_q.shape[1]
-        if code == 0:
-            code2, dyn = _kernels.path_dynamics_many(dyn_parent, dyn_geom, drive, out[0], out[1], out[2])
-            if code2 == 0:
-                rs, F1, F2, M, B, D, E, S, J = rows_and_reversals(pos, rpos, out[1], out[2], dyn[0], dyn[1], dyn[2],
-                                                                  dyn[3], nsub)
-                return 0, pos, rpos, rph, rs, F1, F2, M, B, D, E, S, J
-            code = -1
-        z = np.empty((0, dof))
-        return code, pos, rpos, rph, np.empty(0), z, z, z, z, z, z, np.empty(0), np.empty(0, np.int64)
-
-    return sample
+        if code != 0:
+            return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0
+        n_path = pos.size
+        code, dyn = _kernels.path_dynamics_many(dyn_parent, dyn_geom, drive, out[0], out[1], out[2])
+        if code != 0:
+            return -1, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0
+        n_dt = pos.size
+        rs, F1, F2, M, B, D, E, S, J = rows_and_reversals(pos, rpos, out[1], out[2], dyn[0], dyn[1], dyn[2], dyn[3],
+                                                          nsub)
+        if S.size:  # both sides of each reversal: the Coulomb torque of joint j with either sign
+            Su, jj, inv, lo, hi = unique_points(S, J, pos)
+            code, _k, _detail, outr = _pathc.cartesian_points(Su, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)
+            if code != 0:
+                return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0
+            n_path += Su.size
+            # one Newton step on f'_j(s) = 0 with the path's own f', f''
+            Sn, moved = newton_points(Su, jj, outr[1], outr[2], lo, hi)
+            if moved:
+                code, _k, _detail, outr = _pathc.cartesian_points(Sn, kin_parent, kin_geom, prm, no_geo, grid_s,
+                                                                  grid_q)
+                if code != 0:
+                    return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0
+                n_path += Sn.size
+                Su = Sn
+            code, dynr = _kernels.path_dynamics_many(dyn_parent, dyn_geom, drive, outr[0], outr[1], outr[2])
+            if code != 0:
+                return -1, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0
+            n_dt += Su.size
+            xs, xph, XM, XB, XD, XE = reversal_rows(Su, J, inv, dynr[0], dynr[1], dynr[2], dynr[4], dynr[3], cpos, cneg,
+                                                    shp[I_SA], shp[I_SC])
+        else:
+            xs, xph = z1, np.empty(0, np.int64)
+            XM, XB, XD, XE = z2, z2, z2, z2
+        ok, shp2, est, vr, lim = solve(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, cpos, cneg,
+                                       nsub, vmargin, accept, tighten)
+        alls = z1
+        allE = z2
+        if not ok:  # the rows the caller's message names
+            alls, _ph, _m, _b, _d, allE = stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
+        return 0, ok, shp2, est, vr, lim, alls, allE, n_path, n_dt
 
 
 def _sha256(module) -> str:
@@ -696,9 +726,4 @@ def _sha256(module) -> str:
         return hashlib.sha256(fh.read()).hexdigest()
 
 
-def _core_sha256() -> str:
-    return _sha256(_core)
-
-
-sample = _build_sample(_sha256(_pathc) + _sha256(_kernels))
-solve = _build_solve(_core_sha256())
+_build(_sha256(_core) + _sha256(_pathc) + _sha256(_kernels))

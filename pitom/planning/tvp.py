@@ -1324,23 +1324,30 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     n_path = 0
     cpos, cneg = ev._terms.coulomb_pos, ev._terms.coulomb_neg
     est = vr = float("nan")
-    # a Cartesian segment and a robot with compiled kernels: each round's samples in one compiled call
+    # a Cartesian segment and a robot with compiled kernels: each round in one compiled call (the same kernels)
     cargs = path.compiled_args() if hasattr(path, "compiled_args") else None
     dargs = ev._kargs if cargs is not None else None
     for _ in range(_DENSE_ROUNDS):
-        code = 1
         if dargs is not None:
-            code, pos, rpos, rph, rs, F1, F2, M, B, D, E, S, J = _dense.sample(
-                shp, k, _DENSE_NSUB, cargs[0], cargs[1], cargs[2], _NO_GEO, cargs[3], cargs[4], *dargs)
+            code, ok, shp_new, est, vr, lim, alls, allE, n_p, n_dt = _dense.guarantee_round(
+                shp, k, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN, tau, qd, cpos, cneg, cargs[0],
+                cargs[1], cargs[2], _NO_GEO, cargs[3], cargs[4], *dargs)
             if code == 0:
-                n_path += pos.size
-                ev.count += pos.size
-        if code:  # no compiled kernels (or a sample failed: evaluated again here, which raises its error)
-            pos, rpos, rph = _dense.positions(shp, k)
-            Q, DQ, DDQ = path.evaluate(pos)
-            n_path += pos.size
-            Mp, Bp, Dp, Ep, _ = ev.many(Q, DQ, DDQ)
-            rs, F1, F2, M, B, D, E, S, J = _dense.rows_and_reversals(pos, rpos, DQ, DDQ, Mp, Bp, Dp, Ep, _DENSE_NSUB)
+                n_path += n_p
+                ev.count += n_dt
+                if not ok:
+                    _raise_no_dense_scale(alls, allE, lim)
+                shp = shp_new
+                if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
+                    break
+                k *= 2
+                continue
+        # no compiled kernels (or a sample failed there: evaluated again here, which raises its error)
+        pos, rpos, rph = _dense.positions(shp, k)
+        Q, DQ, DDQ = path.evaluate(pos)
+        n_path += pos.size
+        Mp, Bp, Dp, Ep, _ = ev.many(Q, DQ, DDQ)
+        rs, F1, F2, M, B, D, E, S, J = _dense.rows_and_reversals(pos, rpos, DQ, DDQ, Mp, Bp, Dp, Ep, _DENSE_NSUB)
         if S.size:  # both sides of each reversal: the Coulomb torque of joint j with either sign
             Su, jj, inv, lo, hi = _dense.unique_points(S, J, pos)
             Qr, DQr, DDQr = path.evaluate(Su)

@@ -1,0 +1,78 @@
+"""The dense guarantee's round in one compiled call (:func:`pitom.planning._dense.guarantee_round`, used for a
+Cartesian segment and a robot with compiled kernels) gives the plan of the Python round (the same kernels called
+one by one from :func:`pitom.planning.tvp._guarantee`, the route of paths without ``compiled_args``): on a line, an
+arc with joint reversals (both sides of each reversal, the Newton step) and an L–L blend transition, with and
+without boundary speeds. The two routes run the same float operations in the same order; the tolerance is a
+rounding margin."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pitom
+from pitom.path import CartesianArc, CartesianLine, blend_transition
+from pitom.planning import plan_segment, tvp
+
+FIELDS = ("duration", "t_a", "t_c", "t_f", "s_a", "s_c", "sd0", "sdf", "sd_cruise", "sdd_start", "sdd_end",
+          "verify_torque_ratio")
+
+
+class _PythonRoute:
+    """The path without ``compiled_args``: _guarantee then evaluates in Python and calls the kernels one by one."""
+
+    def __init__(self, path):
+        self._path = path
+
+    def evaluate(self, s):
+        return self._path.evaluate(s)
+
+
+def _paths():
+    r = pitom.load_robot("puma560")
+    q = np.array(r.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
+    X0 = r.fk(q)
+    X1, X2 = X0.copy(), X0.copy()
+    X1[:3, 3] += [0.08, 0.02, 0.0]
+    X2[:3, 3] = X1[:3, 3] + [0.0, 0.08, 0.02]
+    a = CartesianLine(r, X0, X1, q, lazy_check=True)
+    b = CartesianLine(r, X1, X2, a.q_end, lazy_check=True)
+    trans, _ = blend_transition(a, b, 0.02, robot=r)
+    X3 = X0.copy()
+    X3[:3, 3] += [0.12, 0.0, 0.0]
+    arc = CartesianArc(r, X0, X0[:3, 3] + [0.06, 0.06, 0.0], X3, q)
+    return r, {"line": a, "transition": trans, "arc": arc}
+
+
+@pytest.mark.parametrize("sd0, sdf", [(0.0, 0.0), (3.0, 1.0), (8.0, 8.0)])
+def test_compiled_round_equals_the_python_round(monkeypatch, sd0, sdf):
+    r, paths = _paths()
+    original = tvp._guarantee
+    seen = {"compiled": 0}
+
+    def counting(sh, ev, path, tau, qd):
+        seen["compiled"] += path.compiled_args() is not None
+        return original(sh, ev, path, tau, qd)
+
+    for name, path in paths.items():
+        monkeypatch.setattr(tvp, "_guarantee", counting)
+        fast = plan_segment(r, path, sd0, sdf)
+        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd: original(sh, ev, _PythonRoute(p), tau, qd))
+        slow = plan_segment(r, path, sd0, sdf)
+        for f in FIELDS:
+            a, b = float(getattr(fast, f)), float(getattr(slow, f))
+            assert abs(a - b) <= 1e-12 * max(1.0, abs(b)), (name, f, a, b)
+        assert fast.dynamics_evaluations == slow.dynamics_evaluations, name
+    assert seen["compiled"] == len(paths)  # the compiled route ran on every path
+
+
+def test_arc_has_joint_reversals_in_its_dense_round():
+    """The arc above exercises the reversal rows (both Coulomb signs) of the compiled round."""
+    from pitom.planning import _dense
+
+    _, paths = _paths()
+    arc = paths["arc"]
+    s = np.linspace(0.0, 1.0, 41)
+    _, dq, ddq = arc.evaluate(s)
+    S, _ = _dense.reversals(s, dq, ddq, 8)
+    assert S.size > 0
