@@ -46,7 +46,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from pitom import plan_segment
-from pitom.errors import PitomError
+from pitom.errors import PitomError, PlanningError
 from pitom.path import CartesianArc, CartesianLine, JointBezier, JointLine
 from pitom.planning import CurvatureKnots, PlannerMode, TuningMode, TVPPlan
 from pitom.planning.tvp import SPEED_FLOOR
@@ -83,6 +83,12 @@ def warm():
     for mode in PlannerMode:
         plan_segment(r, arc, 3.585613936404031, 0.7716613050286869, torque_scale=0.9570878623817071, klc_knots=14,
                      mode=mode)
+    # the predictor's refusal (_core.pred_nodes, pred_at: "gravity and Coulomb friction alone ... predicted"): a
+    # request this fuzz test found compiling them inside its timed call on an empty cache (1.0 s CPU)
+    arc = build_path(("cartesian_arc", "planar2-vertical", np.array([-2.4, -2.26194671]),
+                      np.array([-2.81768559, -2.26194671]), np.array([-2.49350984, -2.35021618])))
+    with pytest.raises(PlanningError):
+        plan_segment(r, arc, 0.0, 0.0, torque_scale=0.5, klc_knots=2)
 
 
 # ---------------------------------------------------------------------------------------------- paths
