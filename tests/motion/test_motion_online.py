@@ -320,3 +320,25 @@ def test_an_accelerating_replan_lowers_its_entry_speed_until_it_keeps_the_presen
     assert pl.solve_chain(pieces, 0.5 * v0, fixed_start=True)
     assert len(asked) >= 2 and asked[0][1] > asked[0][0]  # it accelerates to the entry
     assert pieces[0].plan.sd0 == 0.5 * v0 and pieces[0].plan.sdf <= 1.2 * 0.5 * v0 * (1 + 1e-12)
+
+
+def test_present_state_in_floats_equals_at_time():
+    """The arrival's present (s, ṡ) (planner._state_at, floats) is the plan's at_time at that t (clipped to the
+    duration), on every phase and past the end; the junction then starts where the old piece's law is."""
+    from pitom.motion.planner import _state_at
+    from pitom.path import CartesianLine
+    from pitom.planning import plan_segment
+
+    r = robot("puma560")
+    q = np.array(r.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
+    X0 = r.fk(q)
+    X1 = X0.copy()
+    X1[:3, 3] += [0.08, 0.02, 0.0]
+    line = CartesianLine(r, X0, X1, q, lazy_check=True)
+    for sd0, sdf in ((0.0, 0.0), (1.0, 0.5), (2.0, 0.0), (0.0, 1.5)):
+        plan = plan_segment(r, line, sd0, sdf)
+        ts = np.concatenate([np.linspace(0.0, plan.duration, 301), [plan.t_a, plan.t_c, plan.t_f, 1.5 * plan.duration]])
+        for t in ts:
+            s_ref, sd_ref, _ = plan.at_time(min(float(t), plan.duration))
+            s, sd = _state_at(plan, float(t))
+            assert abs(s - s_ref) <= 1e-15 and abs(sd - sd_ref) <= 1e-15 * max(1.0, abs(sd_ref)), (t, s, s_ref, sd, sd_ref)
