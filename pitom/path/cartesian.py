@@ -75,8 +75,26 @@ def _real(x):
     return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
 
 
+_OPTIONS_SEEN: dict = {}  # (name, (key, type, value) …) -> the checked options (the planner passes the same ones)
+
+
 def _options(name, options) -> dict:
-    """The Cartesian segment options with defaults, each checked (PathError naming the option)."""
+    """The Cartesian segment options with defaults, each checked (PathError naming the option); options seen
+    before (the same keys, types and values) are not checked again."""
+    try:
+        key = (name, tuple(sorted((k, type(v), v) for k, v in options.items())))
+        hit = _OPTIONS_SEEN.get(key)
+    except TypeError:  # an unhashable value: checked below (and refused there)
+        key = hit = None
+    if hit is not None:
+        return dict(hit)
+    opts = _check_options(name, options)
+    if key is not None and len(_OPTIONS_SEEN) < 256:
+        _OPTIONS_SEEN[key] = dict(opts)
+    return opts
+
+
+def _check_options(name, options) -> dict:
     unknown = sorted(set(options) - set(_DEFAULTS))
     if unknown:
         raise PathError(f"{name}: unknown option(s) {', '.join(unknown)}; the options are {', '.join(_DEFAULTS)}")
@@ -748,7 +766,8 @@ class CartesianSegment(Segment):
         the part's grid is this one's points inside (s0, s1) with the solutions there (the same
         branch, the same IK references) and the two new ends, evaluated on this segment. Costs two
         evaluations instead of a ``check_points`` continuation."""
-        s0, s1 = self._check_sub(s0, s1)
+        if not (type(s0) is float and type(s1) is float and 0.0 <= s0 < s1 <= 1.0):  # (the planner's floats: valid)
+            s0, s1 = self._check_sub(s0, s1)
         q0, dq0, _ = self.evaluate(s0)
         q1, dq1, _ = self.evaluate(s1)
         obj = object.__new__(type(self))
@@ -767,13 +786,13 @@ class CartesianSegment(Segment):
         self.length = float(np.hypot(self.translation_length, self.rotation_length * self.rotation_angle))
         if self.length < 1e-9:
             raise PathError(f"{self._name}.sub({s0}, {s1}): zero-length part; take a longer part")
-        gs = parent._grid_s
-        inner = np.flatnonzero((gs > s0) & (gs < s1))
+        gs, gl = parent._grid_s, parent._grid_list
+        inner = slice(bisect.bisect_right(gl, s0), bisect.bisect_left(gl, s1))  # the grid points in (s0, s1)
         span = s1 - s0
-        self._grid_s = np.concatenate([[0.0], (gs[inner] - s0) / span, [1.0]])
-        self._grid_q = np.vstack([q0, parent._grid_q[inner], q1])
+        self._grid_s = np.concatenate(((0.0,), (gs[inner] - s0) / span, (1.0,)))
+        self._grid_q = np.concatenate((q0[None], parent._grid_q[inner], q1[None]))
         if hasattr(parent, "_grid_dq"):  # DLS: f' on the grid, in the part's parameter (× span)
-            self._grid_dq = np.vstack([dq0, parent._grid_dq[inner], dq1]) * span
+            self._grid_dq = np.concatenate((dq0[None], parent._grid_dq[inner], dq1[None])) * span
         self._branch = parent._branch
         self._kin = parent._kin
         self._grid_list = self._grid_s.tolist()
