@@ -199,9 +199,6 @@ def main(argv=None):
           f"latency / the anchor timed after each arrival: median {np.median(rel):.1f}, p99 {np.quantile(rel, 0.99):.1f} plans")
     print(f"   the same ratio in CPU time (thread_time; the shared machine's load left out): median {np.median(crel):.2f}, "
           f"p99 {np.quantile(crel, 0.99):.2f}, max {crel.max():.2f} plans")
-    print(f"   scaled to the planner's recorded 0.139 ms per plan (docs/planning.md, benchmark 2, quiet machine): "
-          f"median {0.139 * np.median(rel):.2f} ms, p99 {0.139 * np.quantile(rel, 0.99):.2f} ms (wall); "
-          f"CPU: median {0.139 * np.median(crel):.2f} ms, p99 {0.139 * np.quantile(crel, 0.99):.2f} ms")
     cpu = r["cpu"][b]
     print(f"   CPU time per blended arrival: median {1e3 * np.median(cpu):.3f} ms, p99 {1e3 * np.quantile(cpu, 0.99):.3f} ms; "
           f"TOPP-RA(100) on the anchor line {1e3 * topp:.3f} ms CPU (min of 5 before and 5 after): latency / TOPP-RA "
