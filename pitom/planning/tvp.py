@@ -1312,7 +1312,8 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     """Dense check and rescale of the planned TVP (PlannerMode.GUARANTEED; kernels in :mod:`._dense`).
 
     Samples every phase uniformly in time, computes (5.4) there with the compiled chain (one batched path
-    evaluation and one kernel call per round), adds both sides of every joint reversal, and takes the
+    evaluation and one kernel call per round; for a Cartesian segment on a robot with compiled kernels the whole
+    round is one call, :func:`._dense.guarantee_round`), adds both sides of every joint reversal, and takes the
     largest cruise speed w of the fixed-boundary family (s_a, s_c, ṡ_0, ṡ_f kept), else the largest λ of
     the free family (5.25), at which every sampled torque is within τ_max and the joint-speed bound is
     within q̇_max (exact solves of the quadratic inequalities, :func:`_core.largest_feasible_speed` and
