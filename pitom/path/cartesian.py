@@ -75,8 +75,26 @@ def _real(x):
     return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
 
 
+_OPTIONS_SEEN: dict = {}  # (name, (key, type, value) …) -> the checked options (the planner passes the same ones)
+
+
 def _options(name, options) -> dict:
-    """The Cartesian segment options with defaults, each checked (PathError naming the option)."""
+    """The Cartesian segment options with defaults, each checked (PathError naming the option); options seen
+    before (the same keys, types and values) are not checked again."""
+    try:
+        key = (name, tuple(sorted((k, type(v), v) for k, v in options.items())))
+        hit = _OPTIONS_SEEN.get(key)
+    except TypeError:  # an unhashable value: checked below (and refused there)
+        key = hit = None
+    if hit is not None:
+        return dict(hit)
+    opts = _check_options(name, options)
+    if key is not None and len(_OPTIONS_SEEN) < 256:
+        _OPTIONS_SEEN[key] = dict(opts)
+    return opts
+
+
+def _check_options(name, options) -> dict:
     unknown = sorted(set(options) - set(_DEFAULTS))
     if unknown:
         raise PathError(f"{name}: unknown option(s) {', '.join(unknown)}; the options are {', '.join(_DEFAULTS)}")
@@ -131,6 +149,7 @@ _SCALARS = (float, int, np.float64, np.float32, np.int64, np.int32)  # s types o
 # evaluate loops the one-point path up to this many points and vectorizes beyond (measured on puma560:
 # the loop costs ~30 µs a point, the vectorized path ~150 µs + ~8 µs a point; equal near 6-8 points)
 _LOOP_MAX = 6
+_MEMO_MAX = 8  # scalar evaluations kept per segment (the planner asks for its ends and cuts several times)
 _LOOP_SOLVE_MAX = 16  # construction grids up to this size solve pose by pose (lazy checks)
 
 
@@ -259,6 +278,7 @@ class CartesianSegment(Segment):
             opw.setflags(write=False)
         prm = _compiled.segment_array(pos_kind, orient_kind, self._branch, frame, opw, pos, orient)
         self._kargs = (parent, geom, prm)
+        self._memo = {}  # float s -> (q, f', f'') of the scalar compiled evaluation (a pure function of s)
         self._given = pos_kind == _compiled.POS_GIVEN or orient_kind == _compiled.ORIENT_GIVEN
         return prm
 
@@ -401,6 +421,7 @@ class CartesianSegment(Segment):
         self._branch = int(branch)
         prm[2] = branch
         self._grid_s, self._grid_q = grid, qs
+        self._memo.clear()  # (the branch and the IK references may have changed)
 
     def _flip_text(self, s, start_branch, b):
         """The PathError text of a continuation that would flip from IK branch start_branch to b at s."""
@@ -565,8 +586,13 @@ class CartesianSegment(Segment):
         if type(s) in _SCALARS:  # the planner's scalar calls: no array conversion, no re-validation
             sv = float(s)
             if 0.0 <= sv <= 1.0:
-                if self._prm is not None:
-                    return self._compiled_eval(np.array((sv,)), True)
+                if self._prm is not None:  # memoized: the same s is asked for again (ends, cuts, sub, q_end)
+                    hit = self._memo.get(sv)
+                    if hit is None:
+                        hit = self._compiled_eval(np.array((sv,)), True)
+                        if len(self._memo) < _MEMO_MAX:
+                            self._memo[sv] = hit
+                    return hit[0].copy(), hit[1].copy(), hit[2].copy()
                 return self._evaluate1(sv)
         elif type(s) is np.ndarray and self._prm is not None and s.dtype == np.float64 and s.ndim == 1 \
                 and s.size and s.flags.c_contiguous:  # the planner's knot arrays: the kernel checks s itself
@@ -740,7 +766,8 @@ class CartesianSegment(Segment):
         the part's grid is this one's points inside (s0, s1) with the solutions there (the same
         branch, the same IK references) and the two new ends, evaluated on this segment. Costs two
         evaluations instead of a ``check_points`` continuation."""
-        s0, s1 = self._check_sub(s0, s1)
+        if not (type(s0) is float and type(s1) is float and 0.0 <= s0 < s1 <= 1.0):  # (the planner's floats: valid)
+            s0, s1 = self._check_sub(s0, s1)
         q0, dq0, _ = self.evaluate(s0)
         q1, dq1, _ = self.evaluate(s1)
         obj = object.__new__(type(self))
@@ -759,13 +786,13 @@ class CartesianSegment(Segment):
         self.length = float(np.hypot(self.translation_length, self.rotation_length * self.rotation_angle))
         if self.length < 1e-9:
             raise PathError(f"{self._name}.sub({s0}, {s1}): zero-length part; take a longer part")
-        gs = parent._grid_s
-        inner = np.flatnonzero((gs > s0) & (gs < s1))
+        gs, gl = parent._grid_s, parent._grid_list
+        inner = slice(bisect.bisect_right(gl, s0), bisect.bisect_left(gl, s1))  # the grid points in (s0, s1)
         span = s1 - s0
-        self._grid_s = np.concatenate([[0.0], (gs[inner] - s0) / span, [1.0]])
-        self._grid_q = np.vstack([q0, parent._grid_q[inner], q1])
+        self._grid_s = np.concatenate(((0.0,), (gs[inner] - s0) / span, (1.0,)))
+        self._grid_q = np.concatenate((q0[None], parent._grid_q[inner], q1[None]))
         if hasattr(parent, "_grid_dq"):  # DLS: f' on the grid, in the part's parameter (× span)
-            self._grid_dq = np.vstack([dq0, parent._grid_dq[inner], dq1]) * span
+            self._grid_dq = np.concatenate((dq0[None], parent._grid_dq[inner], dq1[None])) * span
         self._branch = parent._branch
         self._kin = parent._kin
         self._grid_list = self._grid_s.tolist()
