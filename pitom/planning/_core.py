@@ -11,6 +11,8 @@ dense physical contracts on seeded sets and hand-derived cases (tests/planning).
 
 from __future__ import annotations
 
+import math
+
 import numba as nb
 import numpy as np
 
@@ -1025,27 +1027,115 @@ def pred_static(x, vall, invl, fric, s, tau):
 
 
 @nb.njit(**_JIT)
-def pred_reversals(x, vall, invl, rgrid, dof, a, b):
-    """Where a predicted f'_i crosses zero on rgrid, in the order of np.nonzero on (grid, joint), for the
-    grid intervals that meet (a, b) (a reversal found in an interval lies inside it; rho() only uses the
-    ones inside its phase, so [0, 1] for all phases, [0, s_a] for the first ramp alone)."""
-    N = rgrid.size
-    i0, i1 = 0, N - 1  # grid intervals i0 .. i1 − 1
-    while i0 < N - 2 and rgrid[i0 + 1] <= a:
-        i0 += 1
-    while i1 > i0 + 1 and rgrid[i1 - 1] >= b:
-        i1 -= 1
-    sub = rgrid[i0:i1 + 1]
-    F = _lagrange_t(x, invl, sub, vall, 3 * dof, 4 * dof)  # (dof, points)
-    out = np.empty(sub.size * dof)
+def _horner(c, j, s):
+    """c[j, 0] + c[j, 1] s + c[j, 2] s² + c[j, 3] s³."""
+    return ((c[j, 3] * s + c[j, 2]) * s + c[j, 1]) * s + c[j, 0]
+
+
+@nb.njit(**_JIT)
+def pred_dq_coef(x, vall, invl, dof):
+    """The predicted f'_i of the interior predictor as monomials, (dof, 4): c_0 + c_1 s + c_2 s² + c_3 s³ =
+    Σ_j f'_i(x_j) L_j(s), L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) (the Lagrange form of :func:`_lagrange_t`;
+    K ≤ 4 nodes, so degree ≤ 3)."""
+    K = x.size
+    c = np.zeros((dof, 4))
+    basis = np.empty(4)
+    for j in range(K):
+        basis[0] = invl[j]  # the monomial coefficients of L_j, built one factor (s − x_k) at a time
+        basis[1] = basis[2] = basis[3] = 0.0
+        deg = 0
+        for k in range(K):
+            if k == j:
+                continue
+            xk = x[k]
+            for p in range(deg + 1, 0, -1):
+                basis[p] = basis[p - 1] - xk * basis[p]
+            basis[0] = -xk * basis[0]
+            deg += 1
+        for i in range(dof):
+            v = vall[j, 3 * dof + i]
+            for p in range(4):
+                c[i, p] += v * basis[p]
+    return c
+
+
+@nb.njit(**_JIT)
+def _root_between(c, i, lo, hi, plo):
+    """The root of the monotone polynomial c[i] in (lo, hi), where it changes sign (plo = its value at lo):
+    Newton steps kept inside the bracket, bisection where a step leaves it (rtsafe), to the last bits."""
+    d1, d2, d3 = c[i, 1], 2.0 * c[i, 2], 3.0 * c[i, 3]
+    neg_lo = plo < 0.0
+    r = 0.5 * (lo + hi)
+    for _ in range(100):
+        p = ((c[i, 3] * r + c[i, 2]) * r + c[i, 1]) * r + c[i, 0]
+        if p == 0.0:
+            return r
+        if (p < 0.0) == neg_lo:
+            lo = r
+        else:
+            hi = r
+        dp = (d3 * r + d2) * r + d1
+        nr = r - p / dp if dp != 0.0 else 0.5 * (lo + hi)
+        if not (lo < nr < hi):
+            nr = 0.5 * (lo + hi)
+        if nr == r or hi - lo <= 4.0 * 2.220446049250313e-16 * max(abs(lo), abs(hi)):
+            return nr
+        r = nr
+    return r
+
+
+@nb.njit(**_JIT)
+def poly_sign_changes(c, a, b):
+    """Every s in (a, b) where one of the cubics c (dof, 4) (monomials, :func:`_horner`) changes sign: its real
+    roots of odd multiplicity, found exactly — a cubic is monotone between the zeros of its derivative (a
+    quadratic, closed form), so each monotone piece holds at most one root, where the piece's end values differ
+    in sign; that root is bracketed and polished (:func:`_root_between`). Order: by row, then by s."""
+    dof = c.shape[0]
+    out = np.empty(3 * dof)
     n = 0
-    for i in range(sub.size - 1):  # the order of np.nonzero on (grid, joint)
-        for j in range(dof):
-            if F[j, i] * F[j, i + 1] < 0:
-                f0, f1 = F[j, i], F[j, i + 1]
-                out[n] = sub[i] + (sub[i + 1] - sub[i]) * f0 / (f0 - f1)
+    br = np.empty(4)
+    pv = np.empty(4)
+    if not b > a:
+        return out[:0]
+    for i in range(dof):
+        br[0] = a
+        nb_ = 1
+        # zeros of f''_i = c1 + 2 c2 s + 3 c3 s² inside (a, b), ascending
+        A, B, Cq = 3.0 * c[i, 3], 2.0 * c[i, 2], c[i, 1]
+        r1 = r2 = np.nan
+        if A != 0.0:
+            disc = B * B - 4.0 * A * Cq
+            if disc > 0.0:
+                qq = -0.5 * (B + math.copysign(math.sqrt(disc), B))
+                r1, r2 = qq / A, (Cq / qq if qq != 0.0 else np.nan)
+                if r2 < r1:
+                    r1, r2 = r2, r1
+        elif B != 0.0:
+            r1 = -Cq / B
+        for r in (r1, r2):
+            if r == r and a < r < b:
+                br[nb_] = r
+                nb_ += 1
+        br[nb_] = b
+        nb_ += 1
+        for k in range(nb_):
+            pv[k] = _horner(c, i, br[k])
+        for k in range(nb_ - 1):
+            if pv[k] * pv[k + 1] < 0.0:
+                out[n] = _root_between(c, i, br[k], br[k + 1], pv[k])
+                n += 1
+            elif pv[k + 1] == 0.0 and 0 < k + 1 < nb_ - 1 and pv[k] * pv[k + 2] < 0.0:
+                out[n] = br[k + 1]  # a zero exactly at an extremum of f'_i that still changes sign (an inflection)
                 n += 1
     return out[:n]
+
+
+@nb.njit(**_JIT)
+def pred_reversals(x, vall, invl, dof, a, b):
+    """The joint reversals of the interior check in (a, b): where a predicted f'_i changes sign, so that the
+    Coulomb term r·f_c(sign f'_i) of e in (5.4) switches (:func:`pred_at`) — all of them, as the sign changes of
+    the predictor's polynomial f'_i (:func:`pred_dq_coef`, :func:`poly_sign_changes`)."""
+    return poly_sign_changes(pred_dq_coef(x, vall, invl, dof), a, b)
 
 
 @nb.njit(**_JIT)
@@ -1275,7 +1365,7 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
 
 
 @nb.njit(**_JIT)
-def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
+def tune(step, sh, tab, tau, sv, use, fric, base, sgrid):
     """The tuning on the dyn table tab (4, 6, dof) of 0, s_a, s_c, 1 (one compiled function for both steps,
     so that the predictor and the solves are compiled once).
 
@@ -1310,7 +1400,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
         rho = np.empty(0)
         if use.size:
             x, vall, invl = pred_nodes(sv, tab, use)
-            rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, s_a)
+            rev = pred_reversals(x, vall, invl, dof, 0.0, s_a)
             which = np.zeros(3, dtype=np.bool_)
             which[0] = True
             s, u, sdd, ph, rho = interior_samples(sh, which, rev, base)
@@ -1372,7 +1462,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
     if use.size:
         x, vall, invl = pred_nodes(sv, tab, use)
         static = pred_static(x, vall, invl, fric, sgrid, tau)
-        rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, 1.0)
+        rev = pred_reversals(x, vall, invl, dof, 0.0, 1.0)
         which = np.ones(3, dtype=np.bool_)
         s, u, sdd, ph, rho = interior_samples(sh, which, rev, base)
         if s.size:

@@ -73,7 +73,6 @@ _KNOT_SPEED_TOL = 1.0 + 1e-9
 # kernel constants (frozen into the compiled code; tvp's Python uses the same arrays)
 _INTERIOR = 8  # predicted samples inside each phase checked by the tuning (no DT; _core.interior_samples)
 _RHO_EVEN = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)  # the even fractions ρ of every phase checked
-_REV_GRID = np.linspace(0.0, 1.0, 257)  # where the predictors look for joint reversals (f'_i = 0)
 _STATIC_GRID = np.linspace(0.0, 1.0, 65)[1:-1].copy()  # interior s of the static (gravity + Coulomb) screen
 _USE_ALL = np.arange(4)  # dyn-table rows of the 4-point predictor (0, s_a, s_c, 1)
 _USE_FIRST = np.array([0, 1, 3])  # the 3-point predictor of the first switching point (0, s_a, 1)
@@ -158,7 +157,7 @@ def _build(sources_sha256):
         sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
         sv = st[S_SV:S_SV + 4].copy()
         use = _USE_ALL if st[S_INTERIOR] != 0.0 else _USE_NONE
-        code, out, lam, static = tune(0, cur, tab, tau, sv, use, fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID)
+        code, out, lam, static = tune(0, cur, tab, tau, sv, use, fric, _RHO_EVEN, _STATIC_GRID)
         st[S_STATIC] = 1.0 if static else 0.0
         if code == T_ERROR:
             return T_ERROR
@@ -351,7 +350,7 @@ def _build(sources_sha256):
                 _copy_row(st, tab, f2, 2, 1)
                 sv = st[S_SV:S_SV + 4].copy()
                 use = _USE_FIRST if st[S_INTERIOR] != 0.0 else _USE_NONE
-                code, first, lam, _ = tune(1, sh0, tab, tau, sv, use, fric, _REV_GRID, _RHO_EVEN, _STATIC_GRID)
+                code, first, lam, _ = tune(1, sh0, tab, tau, sv, use, fric, _RHO_EVEN, _STATIC_GRID)
                 if code == T_ERROR:
                     return C_ERR_SA
                 w, sd0, a1 = first[0], first[1], first[2]

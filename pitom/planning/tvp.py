@@ -50,7 +50,7 @@ from ..errors import PathError, PlanningError
 from ..path.segment import Segment as _Segment
 from . import _core, _dense, _driver
 # the predictor's grids (kernel inputs, writable, never written): interior fractions ρ, reversal and static grids
-from ._driver import _INTERIOR, _REV_GRID, _RHO_EVEN, _STATIC_GRID, _USE_ALL
+from ._driver import _INTERIOR, _RHO_EVEN, _STATIC_GRID, _USE_ALL
 from .dlc import RegionType
 from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
 from .klc import BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
@@ -1194,13 +1194,14 @@ class _SlopePredictor:
         return m, b, d, g + coul
 
     def reversals(self):
-        """Where a predicted f'_i crosses zero on [0, 1] (linear between the points of _REV_GRID)."""
+        """Every s in (0, 1) where a predicted f'_i changes sign (the Coulomb switch of (5.4)): the sign changes of
+        its cubic Hermite, h00 v0 + h10 s0 + h01 v1 + h11 s1 = v0 + s0 t + (3(v1 − v0) − 2s0 − s1) t² +
+        (2(v0 − v1) + s0 + s1) t³, found exactly (:func:`._core.poly_sign_changes`)."""
         if self._rev is None:
-            r = _REV_GRID
-            F = self._fields(r)[3]
-            i, j = np.nonzero(F[:-1] * F[1:] < 0)
-            f0, f1 = F[i, j], F[i + 1, j]
-            self._rev = np.ascontiguousarray(r[i] + (r[i + 1] - r[i]) * f0 / (f0 - f1))
+            (v0, v1), (s0, s1) = self._v[3], self._dv[3]
+            c = np.ascontiguousarray(np.stack([v0, s0, 3 * (v1 - v0) - 2 * s0 - s1, 2 * (v0 - v1) + s0 + s1], axis=1),
+                                     dtype=float)
+            self._rev = _core.poly_sign_changes(c, 0.0, 1.0)
         return self._rev
 
 

@@ -11,7 +11,7 @@ from pitom.planning import PlannerMode, performance_measures, plan_segment
 THESIS = PlannerMode.THESIS
 from pitom.planning.dynamics import PathDynamics, evaluator_for
 from pitom.planning import _core
-from pitom.planning.tvp import _REV_GRID, _RHO_EVEN, _USE_ALL, _friction
+from pitom.planning.tvp import _RHO_EVEN, _USE_ALL, _friction
 
 
 def _largest_feasible_speed(A, B, C, al, be, T, lo, hi):
@@ -47,9 +47,44 @@ def test_predictor_is_exact_for_cubics_and_switches_coulomb(planar2):
     coul = np.where(0.5 - s > 0, r * planar2.drive.coulomb_pos[0], r * planar2.drive.coulomb_neg[0])
     assert np.allclose(e[:, 0], 2 - s * s + coul, atol=1e-11)
     # the checked fractions of a phase include both sides of the reversal
-    rev = _core.pred_reversals(x, vall, invl, _REV_GRID, 2, 0.0, 1.0)
+    rev = _core.pred_reversals(x, vall, invl, 2, 0.0, 1.0)
+    assert np.allclose(rev, 0.5, atol=1e-15)  # the root of f' = 0.5 − s, exactly (both joints)
     rho = _core.pred_rho(rev, _RHO_EVEN, 0.0, 1.0)
     assert np.any(np.abs(rho - (0.5 - 1e-6)) < 1e-9) and np.any(np.abs(rho - (0.5 + 1e-6)) < 1e-9)
+
+
+def test_reversals_are_every_sign_change_of_the_predicted_dq():
+    """pred_reversals finds the sign changes of the cubic Lagrange f'_i exactly: on seeded random node values
+    (4 nodes, 6 joints) against a dense scan (2·10⁵ points, each sign change bracketed to 1e-5), including
+    two sign changes closer than the former 257-point grid's spacing; a double root (no sign change) is not
+    a reversal; restricted to (a, b)."""
+    rng = np.random.default_rng(11)
+    xs = np.array([0.0, 0.3, 0.62, 1.0])
+    grid = np.linspace(0.0, 1.0, 200001)
+    for trial in range(40):
+        dof = 6
+        tab = np.zeros((4, 6, dof))
+        if trial == 0:  # f'_0 = (s − 0.4)(s − 0.4015)(s − 0.9): two reversals 1.5e-3 apart; f'_1 = (s − 0.5)²
+            tab[:, 5, 0] = (xs - 0.4) * (xs - 0.4015) * (xs - 0.9)
+            tab[:, 5, 1] = (xs - 0.5) ** 2
+            tab[:, 5, 2:] = 1.0
+        else:
+            tab[:, 5, :] = rng.normal(size=(4, dof))
+        x, vall, invl = _core.pred_nodes(xs, tab, _USE_ALL)
+        for a, b in ((0.0, 1.0), (0.2, 0.7)):
+            rev = np.sort(_core.pred_reversals(x, vall, invl, dof, a, b))
+            want = []
+            for i in range(dof):
+                F = np.polyval(np.polyfit(xs, tab[:, 5, i], 3), grid)
+                k = np.nonzero(F[:-1] * F[1:] < 0)[0]
+                want += [grid[j] for j in k if a < grid[j] and grid[j + 1] < b]
+            assert rev.size == len(want), (trial, a, b, rev, want)
+            assert np.allclose(rev, np.sort(want), atol=1e-5)
+            for r in rev:  # each is a root of its polynomial to rounding
+                assert np.min(np.abs(np.polyval(np.polyfit(xs, tab[:, 5, :], 3), r))) < 1e-12
+        if trial == 0:
+            rev = np.sort(_core.pred_reversals(x, vall, invl, dof, 0.0, 1.0))
+            assert np.allclose(rev, [0.4, 0.4015, 0.9], atol=1e-14)
 
 
 def test_largest_feasible_speed_by_hand():

@@ -12,6 +12,12 @@ sd0, sdf, tuning case). The test regenerates the segments the same way.
 The planar2 rows were recorded on the arm in a vertical plane, bundled as ``planar2-vertical`` since
 issue 13 (``planar2`` is horizontal now), and with the planner of Section 5.2 alone, which is
 ``mode=PlannerMode.THESIS`` since the default became the dense guarantee.
+
+Recorded anew (issue 13 item 4, branch chainfast): the two SIMULTANEOUS puma560 arc rows, by 9.0e-8 and 4.8e-8
+relative in t_f. The interior check samples both sides (ρ ± 1e-6) of every predicted joint reversal; the
+reversals were the zeros of a linear interpolation on a 257-point grid, up to 1.4e-5 in ρ off the predicted
+f'_i = 0 on these arcs — both samples on one side of it. They are now the exact sign changes of the predictor's
+cubic (``_core.pred_reversals``), and the straddling samples constrain the tuning on these two plans.
 """
 
 from __future__ import annotations
@@ -46,9 +52,9 @@ RECORDED = [
     ('puma560', 'line', 0.0, 0.0, 'SEQUENTIAL', 0.12393077730569263, 0.07326341013833122, 0.0774011187593543, 0.0, 0.0, 'FIXED_BOUNDARY'),
     ('puma560', 'line', 0.0, 0.0, 'SIMULTANEOUS', 0.12453868202912707, 0.07325263924631865, 0.07676361502998898, 0.0, 0.0, 'FIXED_BOUNDARY'),
     ('puma560', 'arc', 0.817, 0.238, 'SEQUENTIAL', 0.3264801121009011, 0.061089103292260846, 0.27156850359901347, 0.817, 0.238, 'FIXED_BOUNDARY'),
-    ('puma560', 'arc', 0.817, 0.238, 'SIMULTANEOUS', 0.32818442582683005, 0.06039610051454641, 0.2610810007194229, 0.817, 0.238, 'FIXED_BOUNDARY'),
+    ('puma560', 'arc', 0.817, 0.238, 'SIMULTANEOUS', 0.32818445536233887, 0.06039610517234655, 0.26108102431079905, 0.817, 0.238, 'FIXED_BOUNDARY'),
     ('puma560', 'arc', 0.0, 0.0, 'SEQUENTIAL', 0.3451215609910957, 0.07822287015654102, 0.2861641943476736, 0.0, 0.0, 'FIXED_BOUNDARY'),
-    ('puma560', 'arc', 0.0, 0.0, 'SIMULTANEOUS', 0.3476580519110043, 0.07729766986019906, 0.2761610154022932, 0.0, 0.0, 'FIXED_BOUNDARY'),
+    ('puma560', 'arc', 0.0, 0.0, 'SIMULTANEOUS', 0.34765803533948986, 0.07729766617571815, 0.27616100223876605, 0.0, 0.0, 'FIXED_BOUNDARY'),
 ]
 
 KINDS = [("planar2", "line"), ("planar2", "bezier"), ("planar2", "line"), ("puma560", "line"), ("puma560", "line"),

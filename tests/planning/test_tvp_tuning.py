@@ -8,7 +8,7 @@ import pytest
 from pitom.planning import RegionType, TuningCase
 from pitom.planning.dynamics import PathDynamics
 from pitom.planning import _core, _driver
-from pitom.planning.tvp import _CASES, _REV_GRID, _RHO_EVEN, _STATIC_GRID, _Shape, _event_notes, _phase_times, _shape_vec
+from pitom.planning.tvp import _CASES, _RHO_EVEN, _STATIC_GRID, _Shape, _event_notes, _phase_times, _shape_vec
 
 
 def _dyn(s, m=1.0, b=0.0, d=0.0, e=0.0):
@@ -26,7 +26,7 @@ def _tune(sh, dyn0, dyn1, dA, dC, tau, lowered):
     tab = np.array([[d.m, d.b, d.d, d.e, d.g, d.dq_ds] for d in rows])
     sv = np.array([float(d.s) for d in rows])
     code, out, lam, _ = _core.tune(0, _shape_vec(sh), tab, tau, sv, np.zeros(0, np.int64), np.zeros((3, tau.size)),
-                                   _REV_GRID, _RHO_EVEN, _STATIC_GRID)
+                                   _RHO_EVEN, _STATIC_GRID)
     assert code != _core.T_ERROR
     case = _CASES[code]
     if code == _core.T_NONE:
