@@ -37,8 +37,8 @@ import numba as nb
 import numpy as np
 
 from ..robot import _kernels
-from ..robot._kernels import (lu_factor, lu_solve, opw_branch, opw_branch_frame, opw_frame, pose_residual,
-                              tcp_jacobian_dot, tcp_kinematics)
+from ..robot._kernels import (lu_factor, lu_solve, opw_branch_frame, opw_frame, pose_residual, tcp_jacobian_dot,
+                              tcp_kinematics)
 
 _JIT = dict(cache=True)
 TWO_PI = 2.0 * math.pi
@@ -229,73 +229,91 @@ def _source_sha256(module) -> str:
 KERNELS_SHA256 = _source_sha256(_kernels)
 
 
+def cart_work_size(n: int) -> int:
+    """Floats of scratch :func:`cartesian_point` needs for n joints."""
+    return 62 + 24 * n
+
+
 def _build_cartesian_points(kernels_sha256):
+    # cartesian_point is a module global, not a closure cell of cartesian_points (numba pickles closure cells into
+    # the cache index key; a dispatcher pickles with a per-process uuid); it holds kernels_sha256 itself
+    global cartesian_point
+
     @nb.njit(**_JIT)
-    def cartesian_points(s, parent, geom, prm, geo, grid_s, grid_q):
-        """(code, index, detail, out): f, f', f'' at every s (N,) into out (3, N, dof) (5.3); stops at
-        the first point that fails (code ≠ 0, see the module docstring)."""
+    def cartesian_point(sk, k, parent, geom, prm, geo, grid_s, grid_q, work, piv, q, dq, ddq):
+        """(code, detail): f, f', f'' at one s = sk (5.3) into q, dq, ddq (n,) — the pose law (``geo`` row k for
+        the "given" laws), INV on the kept branch, the fk check, f' = J⁻¹x', f'' = J⁻¹(x'' − J̇ f'); ``work`` (≥
+        :func:`cart_work_size`) and ``piv`` (6, int) are the caller's scratch, so the call allocates nothing.
+        code as :func:`cartesian_points` (see the module docstring); on code 2, q holds the IK solution."""
         kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
-        N = s.shape[0]
         n = grid_q.shape[1]
         G = grid_s.shape[0]
-        out = np.empty((3, N, n))
-        X = np.empty((4, 4))
-        Xq = np.empty((4, 4))
-        xp = np.empty(6)
-        xpp = np.empty(6)
-        q = np.empty(n)
-        dq = np.empty(n)
-        rhs = np.empty(6)
-        Ro = np.empty((n, 3, 3))
-        po = np.empty((n, 3))
-        J = np.empty((6, n))
-        Jd = np.empty((6, n))
-        piv = np.empty(6, dtype=np.int64)
+        X = work[0:16].reshape((4, 4))
+        Xq = work[16:32].reshape((4, 4))
+        xp = work[32:38]
+        xpp = work[38:44]
+        rhs = work[44:50]
+        T = work[50:62].reshape((3, 4))
+        o = 62
+        Ro = work[o : o + 9 * n].reshape((n, 3, 3))
+        po = work[o + 9 * n : o + 12 * n].reshape((n, 3))
+        J = work[o + 12 * n : o + 18 * n].reshape((6, n))
+        Jd = work[o + 18 * n : o + 24 * n].reshape((6, n))
         frame = prm[3:16]
         opw = prm[16:69]
         branch = int(prm[2])
+        if not (0.0 <= sk <= 1.0):  # NaN too: the caller's check_s raises the message
+            return 4, sk
+        _pose_law(sk, prm, geo, k, X, xp, xpp)
+        # IK reference: the construction grid interpolated linearly (bisect_right, as _q_ref1)
+        j = np.searchsorted(grid_s, sk, side="right") - 1
+        j = min(max(j, 0), G - 2)
+        u = (sk - grid_s[j]) / (grid_s[j + 1] - grid_s[j])
+        q3 = grid_q[j, 3] + u * (grid_q[j + 1, 3] - grid_q[j, 3])
+        q4 = grid_q[j, 4] + u * (grid_q[j + 1, 4] - grid_q[j, 4])
+        t4_ref = opw[12] * (q3 - opw[18])
+        w_ref = -1.0 if math.sin(opw[13] * (q4 - opw[19])) < 0 else 1.0
+        opw_frame(opw, X, T)
+        why = opw_branch_frame(opw, T, branch, t4_ref, w_ref, q)
+        if why != 0:
+            return 1, float(why)
+        for i in range(n):  # the 2π representation nearest the reference
+            r = grid_q[j, i] + u * (grid_q[j + 1, i] - grid_q[j, i])
+            q[i] = q[i] + TWO_PI * np.round((r - q[i]) / TWO_PI)
+        tcp_kinematics(parent, geom, frame, q, Ro, po, Xq, J)
+        err = pose_residual(X, Xq)
+        if not err <= VERIFY_TOL:
+            return 2, err
+        info = lu_factor(J, piv)  # J now holds its LU factors
+        ratio = 0.0 if info != 0 else _pivot_ratio(J)
+        if not ratio >= PIVOT_RATIO_MIN:  # (near) singular J: f' = J⁻¹x' would be rounding noise
+            return 3, ratio
+        lu_solve(J, piv, xp, dq)  # (5.3) f' = J⁻¹ x'
+        tcp_jacobian_dot(parent, frame, Ro, po, Xq, dq, Jd)
+        for r in range(6):
+            acc = 0.0
+            for c in range(n):
+                acc += Jd[r, c] * dq[c]
+            rhs[r] = xpp[r] - acc
+        lu_solve(J, piv, rhs, ddq)  # (5.3) f'' = J⁻¹ (x'' − J̇ f')
+        return 0, 0.0
+
+    @nb.njit(**_JIT)
+    def cartesian_points(s, parent, geom, prm, geo, grid_s, grid_q):
+        """(code, index, detail, out): f, f', f'' at every s (N,) into out (3, N, dof) (5.3), by
+        :func:`cartesian_point` with one scratch; stops at the first point that fails (code ≠ 0, see the module
+        docstring; on code 2 out[0, index] holds the IK solution)."""
+        kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
+        N = s.shape[0]
+        n = grid_q.shape[1]
+        out = np.empty((3, N, n))
+        work = np.empty(62 + 24 * n)
+        piv = np.empty(6, dtype=np.int64)
         for k in range(N):
-            sk = s[k]
-            if not (0.0 <= sk <= 1.0):  # NaN too: the caller's check_s raises the message
-                return 4, k, sk, out
-            _pose_law(sk, prm, geo, k, X, xp, xpp)
-            # IK reference: the construction grid interpolated linearly (bisect_right, as _q_ref1)
-            j = np.searchsorted(grid_s, sk, side="right") - 1
-            j = min(max(j, 0), G - 2)
-            u = (sk - grid_s[j]) / (grid_s[j + 1] - grid_s[j])
-            q3 = grid_q[j, 3] + u * (grid_q[j + 1, 3] - grid_q[j, 3])
-            q4 = grid_q[j, 4] + u * (grid_q[j + 1, 4] - grid_q[j, 4])
-            t4_ref = opw[12] * (q3 - opw[18])
-            w_ref = -1.0 if math.sin(opw[13] * (q4 - opw[19])) < 0 else 1.0
-            why = opw_branch(opw, X, branch, t4_ref, w_ref, q)
-            if why != 0:
-                return 1, k, float(why), out
-            for i in range(n):  # the 2π representation nearest the reference
-                r = grid_q[j, i] + u * (grid_q[j + 1, i] - grid_q[j, i])
-                q[i] = q[i] + TWO_PI * np.round((r - q[i]) / TWO_PI)
-            tcp_kinematics(parent, geom, frame, q, Ro, po, Xq, J)
-            err = pose_residual(X, Xq)
-            if not err <= VERIFY_TOL:
-                for i in range(n):
-                    out[0, k, i] = q[i]
-                return 2, k, err, out
-            info = lu_factor(J, piv)  # J now holds its LU factors
-            ratio = 0.0 if info != 0 else _pivot_ratio(J)
-            if not ratio >= PIVOT_RATIO_MIN:  # (near) singular J: f' = J⁻¹x' would be rounding noise
-                return 3, k, ratio, out
-            lu_solve(J, piv, xp, dq)  # (5.3) f' = J⁻¹ x'
-            tcp_jacobian_dot(parent, frame, Ro, po, Xq, dq, Jd)
-            for r in range(6):
-                acc = 0.0
-                for c in range(n):
-                    acc += Jd[r, c] * dq[c]
-                rhs[r] = xpp[r] - acc
-            for i in range(n):
-                out[0, k, i] = q[i]
-                out[1, k, i] = dq[i]
-            lu_solve(J, piv, rhs, dq)  # (5.3) f'' = J⁻¹ (x'' − J̇ f')
-            for i in range(n):
-                out[2, k, i] = dq[i]
+            q, dq, ddq = out[0, k], out[1, k], out[2, k]
+            code, detail = cartesian_point(s[k], k, parent, geom, prm, geo, grid_s, grid_q, work, piv, q, dq, ddq)
+            if code != 0:
+                return code, k, detail, out
         return 0, -1, 0.0, out
 
     return cartesian_points

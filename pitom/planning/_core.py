@@ -806,7 +806,7 @@ def _pop_max(x, end):
 
 
 @nb.njit(**_JIT)
-def largest_feasible(P, Q, R, tau, lo, hi):
+def _largest_feasible_scan(P, Q, R, tau, lo, hi):
     """The free-boundary scale λ of (5.27): on rows τ = λ²P + λQ + R (K, dof), P = m s̈* + b ṡ*², Q = d ṡ*,
     R = e* (5.25)–(5.26), with the limit tau (dof,) per column, the largest x in [lo, hi] with
     −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. (Also the fixed-boundary cruise speed w of (5.24) when σ = w.) Candidates (roots of
@@ -853,7 +853,7 @@ def largest_feasible(P, Q, R, tau, lo, hi):
 
 
 @nb.njit(**_JIT)
-def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
+def _largest_feasible_speed_scan(A, B, C, al, be, tau, lo, hi):
     """The fixed-boundary cruise speed w of (5.22)–(5.24) on rows (K, dof): the largest w in [lo, hi] with
     −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row (σ = w at a switching point, α = 0 at a boundary
     whose speed is fixed, ρ-blends inside a ramp); nan if none. Exact: the candidates are the roots of the
@@ -908,6 +908,123 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
             if ok:
                 return x
     return np.nan
+
+
+@nb.njit(**_JIT)
+def _quad_row_below(p, q, R, t, lo, hi, x):
+    """The largest root in [lo, hi] and below x of p x² + q x + R = ±t (:func:`_largest_feasible_scan`'s
+    formulas, so the same floats), −inf if none."""
+    best = -np.inf
+    for sgn in (-1.0, 1.0):
+        rr = R + sgn * t
+        disc = q * q - 4.0 * p * rr
+        if disc >= 0.0:
+            sq = np.sqrt(disc)
+            qq = -0.5 * (q + (sq if q >= 0.0 else -sq))
+            for r in range(2):
+                if r == 0:
+                    c = qq / p if p != 0 else np.nan
+                else:
+                    c = rr / qq if qq != 0 else np.nan
+                if np.isfinite(c) and c >= lo and c <= hi and c < x and c > best:
+                    best = c
+    return best
+
+
+@nb.njit(**_JIT)
+def largest_feasible(P, Q, R, tau, lo, hi):
+    """The free-boundary scale λ of (5.27): on rows τ = λ²P + λQ + R (K, dof), P = m s̈* + b ṡ*², Q = d ṡ*,
+    R = e* (5.25)–(5.26), with the limit tau (dof,) per column, the largest x in [lo, hi] with
+    −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. (Also the fixed-boundary cruise speed w of (5.24) when
+    σ = w.) The candidates are hi and the roots of P x² + Q x + R = ±τ in [lo, hi]; the answer is the largest
+    candidate at which every row holds. Found by descent: from x = hi, while a row fails at x, x moves to that
+    row's largest root below x — the row holds at the answer and fails at x, so one of its roots lies in between
+    and no candidate at or above the answer is skipped. Where the failing row has no root below x, the scan of
+    every candidate decides (:func:`_largest_feasible_scan`, which also steps inward by 1e-10)."""
+    K, dof = P.shape
+    nrow = K * dof
+    x = hi
+    last = 0
+    for _ in range(4 * nrow + 2):  # each step moves to a smaller candidate (at most 4 per row)
+        fail = -1
+        for f in range(-1, nrow):  # the row that failed last first
+            idx = last if f < 0 else f
+            k, i = idx // dof, idx % dof
+            if not abs((P[k, i] * x + Q[k, i]) * x + R[k, i]) <= tau[i] * (1.0 + 1e-12):
+                fail = idx
+                break
+        if fail < 0:
+            return x
+        last = fail
+        k, i = fail // dof, fail % dof
+        x = _quad_row_below(P[k, i], Q[k, i], R[k, i], tau[i], lo, hi, x)
+        if x == -np.inf:
+            break
+    return _largest_feasible_scan(P, Q, R, tau, lo, hi)
+
+
+@nb.njit(**_JIT)
+def _speed_row_below(a, b1, ck, alk, bek, t, lo, hi, x):
+    """The largest candidate in [lo, hi] and below x of one row of :func:`largest_feasible_speed`
+    (:func:`_largest_feasible_speed_scan`'s formulas, so the same floats), −inf if none."""
+    best = -np.inf
+    for sgn in (1.0, -1.0):
+        if alk > 0:
+            a2 = a / alk
+            c0 = (ck - a * bek / alk) - sgn * t
+            disc = b1 * b1 - 4 * a2 * c0
+            if disc >= 0:
+                sq = np.sqrt(disc)
+                qq = -0.5 * (b1 + (sq if b1 >= 0 else -sq))
+                for r in range(2):
+                    if r == 0:
+                        sig = qq / a2 if a2 != 0 else np.nan
+                    else:
+                        sig = c0 / qq if qq != 0 else np.nan
+                    W = (sig * sig - bek) / alk
+                    if sig >= 0 and W >= 0 and np.isfinite(W):
+                        c = np.sqrt(W)
+                        if np.isfinite(c) and c >= lo and c <= hi and c < x and c > best:
+                            best = c
+        else:
+            fz = b1 * np.sqrt(bek) + ck
+            W = -(fz - sgn * t) / a if a != 0 else np.nan
+            if np.isfinite(W) and W >= 0:
+                c = np.sqrt(W)
+                if np.isfinite(c) and c >= lo and c <= hi and c < x and c > best:
+                    best = c
+    return best
+
+
+@nb.njit(**_JIT)
+def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
+    """The fixed-boundary cruise speed w of (5.22)–(5.24) on rows (K, dof): the largest w in [lo, hi] with
+    −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row (σ = w at a switching point, α = 0 at a boundary
+    whose speed is fixed, ρ-blends inside a ramp); nan if none. Exact: the candidates are hi and the roots of
+    the quadratics in σ (or in w² for α = 0); the answer, the largest candidate where every row holds, is found
+    by the descent of :func:`largest_feasible` (the scan of every candidate,
+    :func:`_largest_feasible_speed_scan`, where a failing row has no candidate below)."""
+    K, dof = A.shape
+    nrow = K * dof
+    x = hi
+    last = 0
+    for _ in range(4 * nrow + 2):
+        fail = -1
+        for f in range(-1, nrow):
+            idx = last if f < 0 else f
+            k, i = idx // dof, idx % dof
+            v = A[k, i] * x * x + B[k, i] * np.sqrt(al[k, i] * x * x + be[k, i]) + C[k, i]
+            if not abs(v) <= tau[i] * (1.0 + 1e-12):
+                fail = idx
+                break
+        if fail < 0:
+            return x
+        last = fail
+        k, i = fail // dof, fail % dof
+        x = _speed_row_below(A[k, i], B[k, i], C[k, i], al[k, i], be[k, i], tau[i], lo, hi, x)
+        if x == -np.inf:
+            break
+    return _largest_feasible_speed_scan(A, B, C, al, be, tau, lo, hi)
 
 
 # ------------------------------------------------------------------------------------------ predictor

@@ -4,8 +4,8 @@
 :mod:`._core` and :mod:`._dense` — the KLC (5.2.1.1), the boundary dynamics and (5.8), the initial
 trajectory (5.9)–(5.13), the ramp prediction, the tuning (5.20)–(5.27) one switching point after the other
 (or both at once), the joint-speed bound between the knots (5.5) and the checkpoints (5.20) — with the path
-evaluation (5.3, :func:`pitom.path._compiled.cartesian_points`) and the dynamics evaluation (5.4,
-:func:`pitom.robot._kernels.path_dynamics_point`) called from inside when the segment and the robot have
+evaluation (5.3, :func:`pitom.path._compiled.cartesian_points`, ``cartesian_point``) and the dynamics evaluation (5.4,
+:func:`pitom.robot._kernels.path_dynamics_into`) called from inside when the segment and the robot have
 compiled kernels. It is a resumable state machine: it returns to Python, with a status code, where Python
 must act, and Python calls it again with the same state to go on:
 
@@ -100,29 +100,28 @@ def _build(sources_sha256):
     global _row, _copy_row, _event, _bterms, _tune_final, _knot_speed
 
     @nb.njit(cache=True, error_model="numpy")
-    def _row(st, tab, f2, row, s, kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive):
-        """Path (5.3) and dynamics (5.4) at s into dyn-table row ``row``: 0 done, else the status to return
-        (C_POINT: Python evaluates; C_ERR_PATH: the path failed at s, Python re-evaluates to raise)."""
+    def _row(st, tab, f2, row, s, kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive, cw, dw, piv,
+             qv):
+        """Path (5.3) and dynamics (5.4) at s into dyn-table row ``row`` (the kernels' allocation-free forms, on the
+        plan's scratch cw, dw, piv, qv): 0 done, else the status to return (C_POINT: Python evaluates;
+        C_ERR_PATH: the path failed at s, Python re-evaluates to raise)."""
         sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
         if st[S_COMPILED] == 0.0:
             st[S_NEED_S], st[S_NEED_ROW] = s, row
             return C_POINT
-        sa = np.empty(1)
-        sa[0] = s
-        code, k, detail, out = _pathc.cartesian_points(sa, kin_parent, kin_geom, prm, _NO_GEO, grid_s, grid_q)
+        q, dq, ddq = qv[0], qv[1], qv[2]
+        code, detail = _pathc.cartesian_point(s, 0, kin_parent, kin_geom, prm, _NO_GEO, grid_s, grid_q, cw, piv, q, dq,
+                                              ddq)
         st[S_NPATH] += 1
         if code != 0:
             st[S_ERR_S] = s
             return C_ERR_PATH
-        q, dq, ddq = out[0, 0], out[1, 0], out[2, 0]
-        c2, d = _kernels.path_dynamics_point(dyn_parent, dyn_geom, drive, q, dq, ddq)
-        if c2 != 0:
+        if _kernels.path_dynamics_into(dyn_parent, dyn_geom, drive, q, dq, ddq, dw, tab[row]) != 0:  # m, b, d, e, G
             st[S_ERR_S] = s
             return C_ERR_PATH
         st[S_NDT] += 1
         for i in range(q.size):
-            tab[row, 0, i], tab[row, 1, i], tab[row, 2, i], tab[row, 3, i] = d[0, i], d[1, i], d[2, i], d[3, i]
-            tab[row, 4, i], tab[row, F_DQ, i], f2[row, i] = d[4, i], dq[i], ddq[i]
+            tab[row, F_DQ, i], f2[row, i] = dq[i], ddq[i]
         st[S_SV + row] = s
         return 0
 
@@ -233,7 +232,13 @@ def _build(sources_sha256):
         sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
         dof = tau.size
         cv = crit[:int(st[S_NCRIT])]
-        args = (kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive)
+        # the scratch of the path and dynamics kernels (pitom.path._compiled.cart_work_size,
+        # pitom.robot._kernels.dyn_work_size), allocated once per call
+        cw = np.empty(62 + 24 * dof)
+        dw = np.empty(51 * dof + 12)
+        piv = np.empty(6, dtype=np.int64)
+        qv = np.empty((3, dof))
+        args = (kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive, cw, dw, piv, qv)
         k2 = k2s = nsl = np.empty(0)  # KLC² on the grid xs (klc_grid), once per call
         while True:
             stage = int(st[S_STAGE])
@@ -252,13 +257,11 @@ def _build(sources_sha256):
                 K = knots.size
                 for w in range(2):
                     kw = 0 if w == 0 else K - 1
-                    c2, d = _kernels.path_dynamics_point(dyn_parent, dyn_geom, drive, q[kw], dq[kw], ddq[kw])
-                    if c2 != 0:
-                        return C_KNOTS
                     row = 0 if w == 0 else 3
+                    d = tab[row]  # m, b, d, e, G
+                    if _kernels.path_dynamics_into(dyn_parent, dyn_geom, drive, q[kw], dq[kw], ddq[kw], dw, d) != 0:
+                        return C_KNOTS
                     for i in range(dof):
-                        for f in range(5):  # m, b, d, e, G
-                            tab[row, f, i] = d[f, i]
                         tab[row, F_DQ, i], f2[row, i] = dq[kw, i], ddq[kw, i]
                     rest = st[S_SD0] == 0.0 if w == 0 else st[S_SDF] == 0.0
                     if not state_feasible(d[0], d[1], d[2], d[3], d[4], tau, rest):

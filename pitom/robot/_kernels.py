@@ -11,8 +11,10 @@ code replaces dozens of small Pinocchio/numpy calls:
   :meth:`pitom.robot.ik._OPWSolver._solve_lists` (Brandstötter et al. 2014);
 * :func:`pose_residual` — the fk check of an IK solution (max |pose_error|, as ``_pose_residual``);
 * :func:`lu_factor` / :func:`lu_solve` — LU with partial pivoting (LAPACK getrf/getrs order) for J⁻¹;
-* :func:`path_dynamics_point` — the three recursive Newton–Euler passes of one dynamics evaluation
-  (5.4), G(q), M_r f' and M_r f'' + C(q, f')f' in one forward/backward sweep, plus the drive terms.
+* :func:`path_dynamics_into` — the three recursive Newton–Euler passes of one dynamics evaluation
+  (5.4), G(q), M_r f' and M_r f'' + C(q, f')f' in one forward/backward sweep, plus the drive terms, into the
+  caller's output and scratch (no allocation; :func:`path_dynamics_point` and :func:`path_dynamics_many`
+  allocate them once per call).
 
 Model data: :func:`model_arrays` (joint tree, joint placements, body inertias, gravity) — shared with
 the compiled plant of :mod:`pitom.sim._compiled`; :func:`supports` says whether a model qualifies.
@@ -376,9 +378,17 @@ def lu_solve(LU, piv, b, x):
 
 
 # --------------------------------------------------------------------------- dynamics (5.4)
+def dyn_work_size(n: int) -> int:
+    """Floats of scratch :func:`path_dynamics_into` needs for n joints."""
+    return 51 * n + 12
+
+
 @nb.njit(**_JIT)
-def path_dynamics_point(parent, geom, drv, q, dq, ddq):
-    """One dynamics evaluation (5.4) at (q, f', f''): (code, out) with out (5, n) rows m, b, d, e, g.
+def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out):
+    """One dynamics evaluation (5.4) at (q, f', f''), written into out (≥ 5, n) rows m, b, d, e, g (out may be a
+    strided view: a row of the dyn table, a point of :func:`path_dynamics_many`); ``work`` (≥
+    :func:`dyn_work_size`) is the caller's scratch, so the call allocates nothing. Returns 0, or 1 (out unset)
+    if q, f' or f'' is not finite.
 
     Three recursive Newton–Euler passes (Featherstone 2008, Table 5.1; body coordinates, spatial
     vectors [angular; linear]) share one forward/backward sweep and the joint transforms:
@@ -386,23 +396,21 @@ def path_dynamics_point(parent, geom, drv, q, dq, ddq):
     M_r f'' + C(q, f')f' (v = f', q̈ = f'', no gravity) — rnea is linear in q̈ and in the base
     acceleration, so these equal rnea(q, 0, f') − G and rnea(q, f', f'') − G. Then (5.1)/(5.4):
     m = M_r f' + r²J_m f', b = M_r f'' + C f' + r²J_m f'', d = r²f_v f', e = G + r·f_c(sign f').
-    ``drv``: :func:`drive_rows`. code 1 (and out unset) if q, f' or f'' is not finite."""
+    ``drv``: :func:`drive_rows`."""
     n = q.shape[0]
-    out = np.empty((5, n))
     for i in range(n):
         if not (math.isfinite(q[i]) and math.isfinite(dq[i]) and math.isfinite(ddq[i])):
-            return 1, out
+            return 1
     Rp = geom[: 9 * n].reshape((n, 3, 3))
     pp = geom[9 * n : 12 * n].reshape((n, 3))
     I6 = geom[12 * n : 48 * n].reshape((n, 6, 6))
     g = geom[48 * n : 48 * n + 3]
-    E = np.empty((n, 3, 3))
-    vb = np.empty((n, 6))  # velocity of the C pass (v = f')
-    acc = np.empty((3, n, 6))  # accelerations of the G, M and B passes
-    frc = np.empty((3, n, 6))  # forces
-    t0 = np.empty(3)
-    ipv = np.empty(6)
-    ia = np.empty(6)
+    E = work[: 9 * n].reshape((n, 3, 3))
+    vb = work[9 * n : 15 * n].reshape((n, 6))  # velocity of the C pass (v = f')
+    acc = work[15 * n : 33 * n].reshape((3, n, 6))  # accelerations of the G, M and B passes
+    frc = work[33 * n : 51 * n].reshape((3, n, 6))  # forces
+    ipv = work[51 * n : 51 * n + 6]
+    ia = work[51 * n + 6 : 51 * n + 12]
     for i in range(n):
         cq, sq = math.cos(q[i]), math.sin(q[i])
         for r in range(3):  # E = (Rp Rz)ᵀ: parent → body coordinates
@@ -414,20 +422,20 @@ def path_dynamics_point(parent, geom, drv, q, dq, ddq):
         if lam >= 0:
             # v = X v_λ: ω = E ω_λ, v_lin = E (v_λ − p × ω_λ)
             wx, wy, wz = vb[lam, 0], vb[lam, 1], vb[lam, 2]
-            t0[0] = vb[lam, 3] - (py * wz - pz * wy)
-            t0[1] = vb[lam, 4] - (pz * wx - px * wz)
-            t0[2] = vb[lam, 5] - (px * wy - py * wx)
+            t0 = vb[lam, 3] - (py * wz - pz * wy)
+            t1 = vb[lam, 4] - (pz * wx - px * wz)
+            t2 = vb[lam, 5] - (px * wy - py * wx)
             for r in range(3):
                 vb[i, r] = E[i, r, 0] * wx + E[i, r, 1] * wy + E[i, r, 2] * wz
-                vb[i, 3 + r] = E[i, r, 0] * t0[0] + E[i, r, 1] * t0[1] + E[i, r, 2] * t0[2]
+                vb[i, 3 + r] = E[i, r, 0] * t0 + E[i, r, 1] * t1 + E[i, r, 2] * t2
             for k in range(3):
                 ax, ay, az = acc[k, lam, 0], acc[k, lam, 1], acc[k, lam, 2]
-                t0[0] = acc[k, lam, 3] - (py * az - pz * ay)
-                t0[1] = acc[k, lam, 4] - (pz * ax - px * az)
-                t0[2] = acc[k, lam, 5] - (px * ay - py * ax)
+                t0 = acc[k, lam, 3] - (py * az - pz * ay)
+                t1 = acc[k, lam, 4] - (pz * ax - px * az)
+                t2 = acc[k, lam, 5] - (px * ay - py * ax)
                 for r in range(3):
                     acc[k, i, r] = E[i, r, 0] * ax + E[i, r, 1] * ay + E[i, r, 2] * az
-                    acc[k, i, 3 + r] = E[i, r, 0] * t0[0] + E[i, r, 1] * t0[1] + E[i, r, 2] * t0[2]
+                    acc[k, i, 3 + r] = E[i, r, 0] * t0 + E[i, r, 1] * t1 + E[i, r, 2] * t2
         else:
             for r in range(6):
                 vb[i, r] = 0.0
@@ -456,9 +464,7 @@ def path_dynamics_point(parent, geom, drv, q, dq, ddq):
                 s = 0.0
                 for c in range(6):
                     s += I6[i, r, c] * acc[k, i, c]
-                ia[r] = s
-            for r in range(6):
-                frc[k, i, r] = ia[r]
+                frc[k, i, r] = s
         w0, w1, w2, l0, l1, l2 = vb[i, 0], vb[i, 1], vb[i, 2], vb[i, 3], vb[i, 4], vb[i, 5]
         # v ×* (I v) = [ω × n + v_lin × f_lin ; ω × f_lin]
         frc[2, i, 0] += (w1 * ipv[2] - w2 * ipv[1]) + (l1 * ipv[5] - l2 * ipv[4])
@@ -496,20 +502,28 @@ def path_dynamics_point(parent, geom, drv, q, dq, ddq):
         # e = G + r·f_c(sign(r f')): Coulomb friction in the direction of motion, none where f'_i = 0
         coul = drv[2, i] if dq[i] > 0 else (drv[3, i] if dq[i] < 0 else 0.0)
         out[3, i] = out[4, i] + coul
-    return 0, out
+    return 0
+
+
+@nb.njit(**_JIT)
+def path_dynamics_point(parent, geom, drv, q, dq, ddq):
+    """:func:`path_dynamics_into` with its own output and scratch: (code, out), out (5, n) rows m, b, d, e, g of
+    (5.4); code 1 (and out unset) if q, f' or f'' is not finite."""
+    n = q.shape[0]
+    out = np.empty((5, n))
+    work = np.empty(51 * n + 12)
+    return path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out), out
 
 
 @nb.njit(**_JIT)
 def path_dynamics_many(parent, geom, drv, Q, DQ, DDQ):
-    """:func:`path_dynamics_point` at N points (rows of Q, DQ, DDQ, each (N, n)): (code, out) with out
-    (5, N, n) = m, b, d, e, g of (5.4) per point. code k + 1 if point k has a non-finite q, f' or f''."""
+    """:func:`path_dynamics_into` at N points (rows of Q, DQ, DDQ, each (N, n)), one scratch for all: (code,
+    out) with out (5, N, n) = m, b, d, e, g of (5.4) per point. code k + 1 if point k has a non-finite q, f' or
+    f''."""
     N, n = Q.shape
     out = np.empty((5, N, n))
+    work = np.empty(51 * n + 12)
     for k in range(N):
-        code, o = path_dynamics_point(parent, geom, drv, Q[k], DQ[k], DDQ[k])
-        if code:
+        if path_dynamics_into(parent, geom, drv, Q[k], DQ[k], DDQ[k], work, out[:, k, :]):
             return k + 1, out
-        for r in range(5):
-            for i in range(n):
-                out[r, k, i] = o[r, i]
     return 0, out

@@ -68,6 +68,16 @@ def test_compiled_evaluate_equals_the_pinocchio_path(robots, gen, name, kind):
     small = seg.evaluate(few)
     for k in range(few.size):  # up to _LOOP_MAX points: the scalar results exactly
         assert all(np.array_equal(a[k], b) for a, b in zip(small, seg.evaluate(float(few[k]))))
+    # the allocation-free one-point kernel (the planner's driver calls it) on a reused scratch full of NaN: the
+    # array kernel's numbers exactly
+    kargs = seg.compiled_args()  # None for the pose laws evaluated in Python first
+    parent, geom, prm, grid_s, grid_q = kargs if kargs is not None else (None,) * 5
+    work, piv = np.full(_compiled.cart_work_size(robot.dof), np.nan), np.zeros(6, dtype=np.int64)
+    qv = np.full((3, robot.dof), np.nan)
+    for k in range(0, s.size if kargs is not None else 0, 3):
+        code, _ = _compiled.cartesian_point(float(s[k]), 0, parent, geom, prm, _compiled.NO_GEO, grid_s, grid_q, work,
+                                            piv, qv[0], qv[1], qv[2])
+        assert code == 0 and all(np.array_equal(a[k], b) for a, b in zip(arr, qv))
     sub = seg.sub(0.2, 0.7)  # a sub-segment is compiled too
     assert sub._prm is not None
     _close(sub.evaluate(0.4), _python(sub)._evaluate1(0.4), 1e-12)

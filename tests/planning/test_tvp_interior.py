@@ -192,3 +192,27 @@ def test_boundary_slopes_contract(robot_name, kind, n, planar2, puma560):
         assert np.all(np.abs(tau_cp) <= plan.tau_limit * (1 + 1e-9))
         pm = performance_measures(robot, path, plan, n=3001, tau_max=plan.tau_limit, qd_max=plan.qd_limit)
         assert pm.R_v <= THESIS_SPEED, pm.R_v
+
+
+def test_largest_feasible_descent_equals_the_scan_of_every_candidate():
+    """The descent of largest_feasible / largest_feasible_speed returns the scan's answer (the largest candidate
+    where every row holds, the scan trying all of them largest first) on seeded random rows of the tuning's
+    size, feasible and infeasible ones, including α = 0 rows (fixed boundary speeds)."""
+    rng = np.random.default_rng(5)
+    n_nan = 0
+    for trial in range(400):
+        K, dof = int(rng.integers(1, 40)), 6
+        tau = rng.uniform(0.5, 2.0, dof)
+        P, Q, R = (rng.normal(size=(K, dof)) * s for s in (2.0, 0.5, 0.25))
+        lo, hi = 1e-9, float(rng.uniform(0.5, 3.0))
+        a = _core.largest_feasible(P, Q, R, tau, lo, hi)
+        b = _core._largest_feasible_scan(P, Q, R, tau, lo, hi)
+        assert (a == b) or (a != a and b != b), (trial, a, b)
+        al = rng.uniform(0.0, 1.0, (K, dof))
+        al[rng.uniform(size=(K, dof)) < 0.2] = 0.0
+        be = rng.uniform(0.0, 0.5, (K, dof))
+        a = _core.largest_feasible_speed(P, Q, R, al, be, tau, lo, hi)
+        b = _core._largest_feasible_speed_scan(P, Q, R, al, be, tau, lo, hi)
+        assert (a == b) or (a != a and b != b), (trial, a, b)
+        n_nan += a != a
+    assert 100 < n_nan < 300  # both outcomes exercised (with an interior answer on the others)

@@ -143,8 +143,9 @@ def test_pinocchio_forced_runs_pinocchio_in_path_planning_and_sim(puma560, monke
     def boom(*a, **k):
         raise AssertionError("a compiled kernel ran under backend PINOCCHIO")
 
-    for mod, names in ((_kernels, ("path_dynamics_point", "path_dynamics_many", "tcp_kinematics", "tcp_jacobian_dot")),
-                       (path_compiled, ("cartesian_points", "check_grid")),
+    for mod, names in ((_kernels, ("path_dynamics_point", "path_dynamics_many", "path_dynamics_into", "tcp_kinematics",
+                                   "tcp_jacobian_dot")),
+                       (path_compiled, ("cartesian_points", "cartesian_point", "check_grid")),
                        (sim_compiled, ("aba", "rk4", "rk4_checked", "derivatives"))):
         for name in names:
             monkeypatch.setattr(mod, name, boom)

@@ -227,9 +227,21 @@ def test_path_dynamics_point_equals_pinocchio_rnea(robots, name):
         sd, sdd = 0.8, -1.7
         tau = out[0] * sdd + out[1] * sd**2 + out[2] * sd + out[3]
         assert np.abs(tau - robot.inverse_dynamics(q, dq * sd, dq * sdd + ddq * sd**2)).max() <= 1e-11 * np.abs(tau).max()
+    # the allocation-free form on a reused scratch full of NaN, into a strided view (a point of path_dynamics_many),
+    # and the batch: the same numbers as the single point
+    Q, DQ, DDQ = rng.uniform(-3, 3, (3, 7, robot.dof))
+    work = np.full(K.dyn_work_size(robot.dof), np.nan)
+    big = np.full((5, 7, robot.dof), np.nan)
+    code_m, many = K.path_dynamics_many(parent, geom, drv, Q, DQ, DDQ)
+    assert code_m == 0
+    for k in range(7):
+        assert K.path_dynamics_into(parent, geom, drv, Q[k], DQ[k], DDQ[k], work, big[:, k, :]) == 0
+        code, out = K.path_dynamics_point(parent, geom, drv, Q[k], DQ[k], DDQ[k])
+        assert np.array_equal(big[:, k, :], out) and np.array_equal(many[:, k, :], out)
     for bad in (np.nan, np.inf):
         q = rng.uniform(-1, 1, robot.dof)
         q[0] = bad
+        assert K.path_dynamics_into(parent, geom, drv, q, z, z, work, big[:, 0, :]) == 1
         assert K.path_dynamics_point(parent, geom, drv, q, z, z)[0] == 1
         assert K.path_dynamics_point(parent, geom, drv, z, q, z)[0] == 1
         assert K.path_dynamics_point(parent, geom, drv, z, z, q)[0] == 1
