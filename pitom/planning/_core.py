@@ -1130,6 +1130,13 @@ def pred_at(x, vall, invl, fric, s):
 
 
 @nb.njit(**_JIT)
+def _over(v, t, tol):
+    """|torque| v / limit t > 1 + tol, the ratio test of (5.20)/(5.21), with the division only where it can hold
+    (v ≤ t gives v / t ≤ 1 in correctly rounded arithmetic; NaN fails both, as it failed the ratio alone)."""
+    return v > t and v / t > 1.0 + tol
+
+
+@nb.njit(**_JIT)
 def pred_static(x, vall, invl, fric, s, tau):
     """Whether |e_i| = |G_i + Coulomb_i| predicted at s exceeds τ_i (1e-9) anywhere (pred_at's e only)."""
     dof = fric.shape[1]
@@ -1138,7 +1145,7 @@ def pred_static(x, vall, invl, fric, s, tau):
         for i in range(dof):
             dq = At[dof + i, n]
             coul = fric[FR_CPOS, i] if dq > 0 else (fric[FR_CNEG, i] if dq < 0 else 0.0)
-            if abs(At[i, n] + coul) / tau[i] > 1.0 + 1e-9:
+            if _over(abs(At[i, n] + coul), tau[i], 1e-9):
                 return True
     return False
 
@@ -1405,21 +1412,18 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     else:
         rid[2], rid[3] = 1, 1
         sw_sdd[0], sw_sdd[1] = a1, a2
-    worst = -np.inf
+    over = False  # a torque ratio (5.20) above 1 + 1e-12 at a switching row or a predicted interior row
     for r in range(nsw):
         t = terms[rid[2 + r]]
         for i in range(dof):
-            val = abs(t[F_M, i] * sw_sdd[r] + t[F_B, i] * (v * v) + t[F_D, i] * v + t[F_E, i]) / tau[i]
-            if val > worst:
-                worst = val
-    if interior:
+            over = over or _over(abs(t[F_M, i] * sw_sdd[r] + t[F_B, i] * (v * v) + t[F_D, i] * v + t[F_E, i]), tau[i],
+                                 1e-12)
+    if interior and not over:
         for n in range(fP.shape[0]):
             for i in range(dof):
-                val = abs(fP[n, i] + fQ[n, i] + fR[n, i]) / tau[i]
-                if val > worst:
-                    worst = val
+                over = over or _over(abs(fP[n, i] + fQ[n, i] + fR[n, i]), tau[i], 1e-12)
     out = sh.copy()
-    if worst <= 1.0 + 1e-12:
+    if not over:
         return T_NONE, out, 1.0
     x2 = 1.0 - s_c
     if s_a > 0 and x2 > 0:
@@ -1503,13 +1507,12 @@ def tune(step, sh, tab, tau, sv, use, fric, base, sgrid):
         u0 = sd0 ** 2
         cruise0 = s_c > s_a
         dA, d0 = tab[1], tab[0]
-        worst = -np.inf  # the worst torque ratio (5.20) of the two rows at s_a
+        over = False  # a torque ratio (5.20) above 1 + 1e-12 at the two rows at s_a (or inside the first ramp)
         for r in range(2):
             sdd_r = a1 if r == 0 else (0.0 if cruise0 else a2)
             for i in range(dof):
-                val = abs(dA[F_M, i] * sdd_r + dA[F_B, i] * (v * v) + dA[F_D, i] * v + dA[F_E, i]) / tau[i]
-                if val > worst:
-                    worst = val
+                over = over or _over(abs(dA[F_M, i] * sdd_r + dA[F_B, i] * (v * v) + dA[F_D, i] * v + dA[F_E, i]),
+                                     tau[i], 1e-12)
         have_int = False
         fP, fQ, fR = e2, e2, e2
         m = b = d = e = e2
@@ -1525,12 +1528,10 @@ def tune(step, sh, tab, tau, sv, use, fric, base, sgrid):
                 have_int = True
                 m, b, d, e = pred_at(x, vall, invl, fric, s)
                 fP, fQ, fR = free_rows(m, b, d, e, u, sdd)
-                for n in range(fP.shape[0]):
+                for n in range(fP.shape[0] if not over else 0):
                     for i in range(dof):
-                        val = abs(fP[n, i] + fQ[n, i] + fR[n, i]) / tau[i]
-                        if val > worst:
-                            worst = val
-        if not worst > 1.0 + 1e-12:
+                        over = over or _over(abs(fP[n, i] + fQ[n, i] + fR[n, i]), tau[i], 1e-12)
+        if not over:
             return T_NONE, _pack3(v, sd0, a1), 1.0, False
         if s_a > 0:
             A2, A0 = 1 / (2 * s_a), -u0 / (2 * s_a)
