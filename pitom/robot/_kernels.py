@@ -453,18 +453,20 @@ def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out):
         acc[2, i, 1] += -vb[i, 0] * dq[i]
         acc[2, i, 3] += vb[i, 4] * dq[i]
         acc[2, i, 4] += -vb[i, 3] * dq[i]
-        # f = I a (+ v ×* I v in the B pass)
+        # f = I a (+ v ×* I v in the B pass): the four products I v, I a_G, I a_M, I a_B in one pass over I
+        # (each sum in the order of c, four independent chains)
         for r in range(6):
-            s = 0.0
+            s0 = s1 = s2 = s3 = 0.0
             for c in range(6):
-                s += I6[i, r, c] * vb[i, c]
-            ipv[r] = s
-        for k in range(3):
-            for r in range(6):
-                s = 0.0
-                for c in range(6):
-                    s += I6[i, r, c] * acc[k, i, c]
-                frc[k, i, r] = s
+                Irc = I6[i, r, c]
+                s0 += Irc * vb[i, c]
+                s1 += Irc * acc[0, i, c]
+                s2 += Irc * acc[1, i, c]
+                s3 += Irc * acc[2, i, c]
+            ipv[r] = s0
+            frc[0, i, r] = s1
+            frc[1, i, r] = s2
+            frc[2, i, r] = s3
         w0, w1, w2, l0, l1, l2 = vb[i, 0], vb[i, 1], vb[i, 2], vb[i, 3], vb[i, 4], vb[i, 5]
         # v ×* (I v) = [ω × n + v_lin × f_lin ; ω × f_lin]
         frc[2, i, 0] += (w1 * ipv[2] - w2 * ipv[1]) + (l1 * ipv[5] - l2 * ipv[4])
