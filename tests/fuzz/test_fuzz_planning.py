@@ -83,6 +83,16 @@ def warm():
     for mode in PlannerMode:
         plan_segment(r, arc, 3.585613936404031, 0.7716613050286869, torque_scale=0.9570878623817071, klc_knots=14,
                      mode=mode)
+    # the interior static check from Python (tvp._check_interior_static: _core.pred_nodes / pred_at on the planner's
+    # own arrays, other types than inside the driver), which this arc reaches (it raises there, both modes): found
+    # compiling inside a timed call on an empty cache (1.5 s)
+    arc = build_path(("cartesian_arc", "planar2-vertical", np.array([-2.4, -2.26194671]),
+                      np.array([-2.81768559, -2.26194671]), np.array([-2.49350984, -2.35021618])))
+    for mode in PlannerMode:
+        try:
+            plan_segment(r, arc, 0.0, 0.0, torque_scale=0.5, klc_knots=2, mode=mode)
+        except PitomError:
+            pass
 
 
 # ---------------------------------------------------------------------------------------------- paths
