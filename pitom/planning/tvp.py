@@ -49,7 +49,7 @@ import numpy as np
 from ..errors import PathError, PlanningError
 from ..path.segment import Segment as _Segment
 from . import _core, _dense, _driver
-# the predictor's grids (kernel inputs, writable, never written): interior fractions ρ, reversal and static grids
+# the predictor's grids (kernel inputs, writable, never written): interior fractions ρ and the static grid
 from ._driver import _INTERIOR, _RHO_EVEN, _STATIC_GRID, _USE_ALL
 from .dlc import RegionType
 from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
