@@ -1140,6 +1140,21 @@ def _over(v, t, tol):
 def pred_static(x, vall, invl, fric, s, tau):
     """Whether |e_i| = |G_i + Coulomb_i| predicted at s exceeds τ_i (1e-9) anywhere (pred_at's e only)."""
     dof = fric.shape[1]
+    # a joint whose predicted |G_i| on [0, 1] — bounded by the Bernstein coefficients of the cubic, with 1e-9
+    # for rounding (nodes ≥ 1e-3 apart keep the evaluation's rounding below 1e-10 of the values) — plus its
+    # larger Coulomb term stays within τ_i cannot exceed it at any s: the grid is evaluated only if one may
+    cg = pred_coef(x, vall, invl, 2 * dof, dof)
+    may = False
+    for i in range(dof):
+        b0, b1 = cg[i, 0], cg[i, 0] + cg[i, 1] / 3.0
+        b2, b3 = cg[i, 0] + (2.0 * cg[i, 1] + cg[i, 2]) / 3.0, cg[i, 0] + cg[i, 1] + cg[i, 2] + cg[i, 3]
+        bound = max(max(abs(b0), abs(b1)), max(abs(b2), abs(b3)))
+        cmax = max(abs(fric[FR_CPOS, i]), abs(fric[FR_CNEG, i]))
+        if not bound * (1.0 + 1e-9) + cmax <= tau[i]:
+            may = True
+            break
+    if not may:
+        return False
     At = _lagrange_t(x, invl, s, vall, 2 * dof, 4 * dof)
     for n in range(s.size):
         for i in range(dof):
@@ -1161,6 +1176,13 @@ def pred_dq_coef(x, vall, invl, dof):
     """The predicted f'_i of the interior predictor as monomials, (dof, 4): c_0 + c_1 s + c_2 s² + c_3 s³ =
     Σ_j f'_i(x_j) L_j(s), L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) (the Lagrange form of :func:`_lagrange_t`;
     K ≤ 4 nodes, so degree ≤ 3)."""
+    return pred_coef(x, vall, invl, 3 * dof, dof)
+
+
+@nb.njit(**_JIT)
+def pred_coef(x, vall, invl, c0, dof):
+    """Columns c0 .. c0 + dof − 1 of the predictor (vall's m, b, G, f' blocks) as monomials (dof, 4), as
+    :func:`pred_dq_coef`."""
     K = x.size
     c = np.zeros((dof, 4))
     basis = np.empty(4)
@@ -1177,7 +1199,7 @@ def pred_dq_coef(x, vall, invl, dof):
             basis[0] = -xk * basis[0]
             deg += 1
         for i in range(dof):
-            v = vall[j, 3 * dof + i]
+            v = vall[j, c0 + i]
             for p in range(4):
                 c[i, p] += v * basis[p]
     return c

@@ -216,3 +216,25 @@ def test_largest_feasible_descent_equals_the_scan_of_every_candidate():
         assert (a == b) or (a != a and b != b), (trial, a, b)
         n_nan += a != a
     assert 100 < n_nan < 300  # both outcomes exercised (with an interior answer on the others)
+
+
+def test_static_screen_equals_the_grid_test_of_every_joint():
+    """pred_static (which skips the grid when the Bernstein bound of every joint's predicted G plus its Coulomb term
+    is within τ) answers as the grid test on pred_at's e, |e| / τ > 1 + 1e-9 at one of the 63 points, on seeded
+    random tables with G near the limit (both answers exercised)."""
+    from pitom.planning.tvp import _STATIC_GRID
+    rng = np.random.default_rng(23)
+    fric = np.abs(rng.normal(size=(3, 6))) * 0.05
+    tau = np.ones(6)
+    answers = set()
+    for trial in range(300):
+        xs = np.sort(np.concatenate([[0.0, 1.0], rng.uniform(0.05, 0.95, 2)]))
+        tab = np.zeros((4, 6, 6))
+        tab[:, 4, :] = rng.uniform(-1.0, 1.0, (4, 6)) * rng.uniform(0.3, 1.1)  # G
+        tab[:, 5, :] = rng.normal(size=(4, 6))  # f'
+        x, vall, invl = _core.pred_nodes(xs, tab, _USE_ALL)
+        got = _core.pred_static(x, vall, invl, fric, _STATIC_GRID, tau)
+        e = _core.pred_at(x, vall, invl, fric, _STATIC_GRID)[3]
+        assert got == bool((np.abs(e) / tau > 1.0 + 1e-9).any()), trial
+        answers.add(got)
+    assert answers == {True, False}
