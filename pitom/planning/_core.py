@@ -939,8 +939,10 @@ def largest_feasible(P, Q, R, tau, lo, hi):
     σ = w.) The candidates are hi and the roots of P x² + Q x + R = ±τ in [lo, hi]; the answer is the largest
     candidate at which every row holds. Found by descent: from x = hi, while a row fails at x, x moves to that
     row's largest root below x — the row holds at the answer and fails at x, so one of its roots lies in between
-    and no candidate at or above the answer is skipped. Where the failing row has no root below x, the scan of
-    every candidate decides (:func:`_largest_feasible_scan`, which also steps inward by 1e-10)."""
+    and no candidate at or above the answer is skipped (up to the test's 1e-12 allowance: a candidate of another
+    row that passes the failing row only by it, within 1e-12 beyond that row's root, is stepped over). Where the
+    failing row has no root below x, the scan of every candidate decides (:func:`_largest_feasible_scan`, which
+    also steps inward by 1e-10)."""
     K, dof = P.shape
     nrow = K * dof
     x = hi
