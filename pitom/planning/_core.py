@@ -11,6 +11,8 @@ dense physical contracts on seeded sets and hand-derived cases (tests/planning).
 
 from __future__ import annotations
 
+import math
+
 import numba as nb
 import numpy as np
 
@@ -804,7 +806,7 @@ def _pop_max(x, end):
 
 
 @nb.njit(**_JIT)
-def largest_feasible(P, Q, R, tau, lo, hi):
+def _largest_feasible_scan(P, Q, R, tau, lo, hi):
     """The free-boundary scale λ of (5.27): on rows τ = λ²P + λQ + R (K, dof), P = m s̈* + b ṡ*², Q = d ṡ*,
     R = e* (5.25)–(5.26), with the limit tau (dof,) per column, the largest x in [lo, hi] with
     −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. (Also the fixed-boundary cruise speed w of (5.24) when σ = w.) Candidates (roots of
@@ -851,7 +853,7 @@ def largest_feasible(P, Q, R, tau, lo, hi):
 
 
 @nb.njit(**_JIT)
-def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
+def _largest_feasible_speed_scan(A, B, C, al, be, tau, lo, hi):
     """The fixed-boundary cruise speed w of (5.22)–(5.24) on rows (K, dof): the largest w in [lo, hi] with
     −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row (σ = w at a switching point, α = 0 at a boundary
     whose speed is fixed, ρ-blends inside a ramp); nan if none. Exact: the candidates are the roots of the
@@ -906,6 +908,125 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
             if ok:
                 return x
     return np.nan
+
+
+@nb.njit(**_JIT)
+def _quad_row_below(p, q, R, t, lo, hi, x):
+    """The largest root in [lo, hi] and below x of p x² + q x + R = ±t (:func:`_largest_feasible_scan`'s
+    formulas, so the same floats), −inf if none."""
+    best = -np.inf
+    for sgn in (-1.0, 1.0):
+        rr = R + sgn * t
+        disc = q * q - 4.0 * p * rr
+        if disc >= 0.0:
+            sq = np.sqrt(disc)
+            qq = -0.5 * (q + (sq if q >= 0.0 else -sq))
+            for r in range(2):
+                if r == 0:
+                    c = qq / p if p != 0 else np.nan
+                else:
+                    c = rr / qq if qq != 0 else np.nan
+                if np.isfinite(c) and c >= lo and c <= hi and c < x and c > best:
+                    best = c
+    return best
+
+
+@nb.njit(**_JIT)
+def largest_feasible(P, Q, R, tau, lo, hi):
+    """The free-boundary scale λ of (5.27): on rows τ = λ²P + λQ + R (K, dof), P = m s̈* + b ṡ*², Q = d ṡ*,
+    R = e* (5.25)–(5.26), with the limit tau (dof,) per column, the largest x in [lo, hi] with
+    −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. (Also the fixed-boundary cruise speed w of (5.24) when
+    σ = w.) The candidates are hi and the roots of P x² + Q x + R = ±τ in [lo, hi]; the answer is the largest
+    candidate at which every row holds. Found by descent: from x = hi, while a row fails at x, x moves to that
+    row's largest root below x — the row holds at the answer and fails at x, so one of its roots lies in between
+    and no candidate at or above the answer is skipped (up to the test's 1e-12 allowance: a candidate of another
+    row that passes the failing row only by it, within 1e-12 beyond that row's root, is stepped over). Where the
+    failing row has no root below x, the scan of every candidate decides (:func:`_largest_feasible_scan`, which
+    also steps inward by 1e-10)."""
+    K, dof = P.shape
+    nrow = K * dof
+    x = hi
+    last = 0
+    for _ in range(4 * nrow + 2):  # each step moves to a smaller candidate (at most 4 per row)
+        fail = -1
+        for f in range(-1, nrow):  # the row that failed last first
+            idx = last if f < 0 else f
+            k, i = idx // dof, idx % dof
+            if not abs((P[k, i] * x + Q[k, i]) * x + R[k, i]) <= tau[i] * (1.0 + 1e-12):
+                fail = idx
+                break
+        if fail < 0:
+            return x
+        last = fail
+        k, i = fail // dof, fail % dof
+        x = _quad_row_below(P[k, i], Q[k, i], R[k, i], tau[i], lo, hi, x)
+        if x == -np.inf:
+            break
+    return _largest_feasible_scan(P, Q, R, tau, lo, hi)
+
+
+@nb.njit(**_JIT)
+def _speed_row_below(a, b1, ck, alk, bek, t, lo, hi, x):
+    """The largest candidate in [lo, hi] and below x of one row of :func:`largest_feasible_speed`
+    (:func:`_largest_feasible_speed_scan`'s formulas, so the same floats), −inf if none."""
+    best = -np.inf
+    for sgn in (1.0, -1.0):
+        if alk > 0:
+            a2 = a / alk
+            c0 = (ck - a * bek / alk) - sgn * t
+            disc = b1 * b1 - 4 * a2 * c0
+            if disc >= 0:
+                sq = np.sqrt(disc)
+                qq = -0.5 * (b1 + (sq if b1 >= 0 else -sq))
+                for r in range(2):
+                    if r == 0:
+                        sig = qq / a2 if a2 != 0 else np.nan
+                    else:
+                        sig = c0 / qq if qq != 0 else np.nan
+                    W = (sig * sig - bek) / alk
+                    if sig >= 0 and W >= 0 and np.isfinite(W):
+                        c = np.sqrt(W)
+                        if np.isfinite(c) and c >= lo and c <= hi and c < x and c > best:
+                            best = c
+        else:
+            fz = b1 * np.sqrt(bek) + ck
+            W = -(fz - sgn * t) / a if a != 0 else np.nan
+            if np.isfinite(W) and W >= 0:
+                c = np.sqrt(W)
+                if np.isfinite(c) and c >= lo and c <= hi and c < x and c > best:
+                    best = c
+    return best
+
+
+@nb.njit(**_JIT)
+def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
+    """The fixed-boundary cruise speed w of (5.22)–(5.24) on rows (K, dof): the largest w in [lo, hi] with
+    −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row (σ = w at a switching point, α = 0 at a boundary
+    whose speed is fixed, ρ-blends inside a ramp); nan if none. Exact: the candidates are hi and the roots of
+    the quadratics in σ (or in w² for α = 0); the answer, the largest candidate where every row holds, is found
+    by the descent of :func:`largest_feasible` (the scan of every candidate,
+    :func:`_largest_feasible_speed_scan`, where a failing row has no candidate below)."""
+    K, dof = A.shape
+    nrow = K * dof
+    x = hi
+    last = 0
+    for _ in range(4 * nrow + 2):
+        fail = -1
+        for f in range(-1, nrow):
+            idx = last if f < 0 else f
+            k, i = idx // dof, idx % dof
+            v = A[k, i] * x * x + B[k, i] * np.sqrt(al[k, i] * x * x + be[k, i]) + C[k, i]
+            if not abs(v) <= tau[i] * (1.0 + 1e-12):
+                fail = idx
+                break
+        if fail < 0:
+            return x
+        last = fail
+        k, i = fail // dof, fail % dof
+        x = _speed_row_below(A[k, i], B[k, i], C[k, i], al[k, i], be[k, i], tau[i], lo, hi, x)
+        if x == -np.inf:
+            break
+    return _largest_feasible_speed_scan(A, B, C, al, be, tau, lo, hi)
 
 
 # ------------------------------------------------------------------------------------------ predictor
@@ -1011,41 +1132,158 @@ def pred_at(x, vall, invl, fric, s):
 
 
 @nb.njit(**_JIT)
+def _over(v, t, tol):
+    """|torque| v / limit t > 1 + tol, the ratio test of (5.20)/(5.21), with the division only where it can hold
+    (v ≤ t gives v / t ≤ 1 in correctly rounded arithmetic; NaN fails both, as it failed the ratio alone)."""
+    return v > t and v / t > 1.0 + tol
+
+
+@nb.njit(**_JIT)
 def pred_static(x, vall, invl, fric, s, tau):
     """Whether |e_i| = |G_i + Coulomb_i| predicted at s exceeds τ_i (1e-9) anywhere (pred_at's e only)."""
     dof = fric.shape[1]
+    # a joint whose predicted |G_i| on [0, 1] — bounded by the Bernstein coefficients of the cubic, with 1e-9
+    # for rounding (nodes ≥ 1e-3 apart keep the evaluation's rounding below 1e-10 of the values) — plus its
+    # larger Coulomb term stays within τ_i cannot exceed it at any s: the grid is evaluated only if one may
+    cg = pred_coef(x, vall, invl, 2 * dof, dof)
+    may = False
+    for i in range(dof):
+        b0, b1 = cg[i, 0], cg[i, 0] + cg[i, 1] / 3.0
+        b2, b3 = cg[i, 0] + (2.0 * cg[i, 1] + cg[i, 2]) / 3.0, cg[i, 0] + cg[i, 1] + cg[i, 2] + cg[i, 3]
+        bound = max(max(abs(b0), abs(b1)), max(abs(b2), abs(b3)))
+        cmax = max(abs(fric[FR_CPOS, i]), abs(fric[FR_CNEG, i]))
+        if not bound * (1.0 + 1e-9) + cmax <= tau[i]:
+            may = True
+            break
+    if not may:
+        return False
     At = _lagrange_t(x, invl, s, vall, 2 * dof, 4 * dof)
     for n in range(s.size):
         for i in range(dof):
             dq = At[dof + i, n]
             coul = fric[FR_CPOS, i] if dq > 0 else (fric[FR_CNEG, i] if dq < 0 else 0.0)
-            if abs(At[i, n] + coul) / tau[i] > 1.0 + 1e-9:
+            if _over(abs(At[i, n] + coul), tau[i], 1e-9):
                 return True
     return False
 
 
 @nb.njit(**_JIT)
-def pred_reversals(x, vall, invl, rgrid, dof, a, b):
-    """Where a predicted f'_i crosses zero on rgrid, in the order of np.nonzero on (grid, joint), for the
-    grid intervals that meet (a, b) (a reversal found in an interval lies inside it; rho() only uses the
-    ones inside its phase, so [0, 1] for all phases, [0, s_a] for the first ramp alone)."""
-    N = rgrid.size
-    i0, i1 = 0, N - 1  # grid intervals i0 .. i1 − 1
-    while i0 < N - 2 and rgrid[i0 + 1] <= a:
-        i0 += 1
-    while i1 > i0 + 1 and rgrid[i1 - 1] >= b:
-        i1 -= 1
-    sub = rgrid[i0:i1 + 1]
-    F = _lagrange_t(x, invl, sub, vall, 3 * dof, 4 * dof)  # (dof, points)
-    out = np.empty(sub.size * dof)
+def _horner(c, j, s):
+    """c[j, 0] + c[j, 1] s + c[j, 2] s² + c[j, 3] s³."""
+    return ((c[j, 3] * s + c[j, 2]) * s + c[j, 1]) * s + c[j, 0]
+
+
+@nb.njit(**_JIT)
+def pred_dq_coef(x, vall, invl, dof):
+    """The predicted f'_i of the interior predictor as monomials, (dof, 4): c_0 + c_1 s + c_2 s² + c_3 s³ =
+    Σ_j f'_i(x_j) L_j(s), L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) (the Lagrange form of :func:`_lagrange_t`;
+    K ≤ 4 nodes, so degree ≤ 3)."""
+    return pred_coef(x, vall, invl, 3 * dof, dof)
+
+
+@nb.njit(**_JIT)
+def pred_coef(x, vall, invl, c0, dof):
+    """Columns c0 .. c0 + dof − 1 of the predictor (vall's m, b, G, f' blocks) as monomials (dof, 4), as
+    :func:`pred_dq_coef`."""
+    K = x.size
+    c = np.zeros((dof, 4))
+    basis = np.empty(4)
+    for j in range(K):
+        basis[0] = invl[j]  # the monomial coefficients of L_j, built one factor (s − x_k) at a time
+        basis[1] = basis[2] = basis[3] = 0.0
+        deg = 0
+        for k in range(K):
+            if k == j:
+                continue
+            xk = x[k]
+            for p in range(deg + 1, 0, -1):
+                basis[p] = basis[p - 1] - xk * basis[p]
+            basis[0] = -xk * basis[0]
+            deg += 1
+        for i in range(dof):
+            v = vall[j, c0 + i]
+            for p in range(4):
+                c[i, p] += v * basis[p]
+    return c
+
+
+@nb.njit(**_JIT)
+def _root_between(c, i, lo, hi, plo):
+    """The root of the monotone polynomial c[i] in (lo, hi), where it changes sign (plo = its value at lo):
+    Newton steps kept inside the bracket, bisection where a step leaves it (rtsafe), to the last bits."""
+    d1, d2, d3 = c[i, 1], 2.0 * c[i, 2], 3.0 * c[i, 3]
+    neg_lo = plo < 0.0
+    r = 0.5 * (lo + hi)
+    for _ in range(100):
+        p = ((c[i, 3] * r + c[i, 2]) * r + c[i, 1]) * r + c[i, 0]
+        if p == 0.0:
+            return r
+        if (p < 0.0) == neg_lo:
+            lo = r
+        else:
+            hi = r
+        dp = (d3 * r + d2) * r + d1
+        nr = r - p / dp if dp != 0.0 else 0.5 * (lo + hi)
+        if not (lo < nr < hi):
+            nr = 0.5 * (lo + hi)
+        if nr == r or hi - lo <= 4.0 * 2.220446049250313e-16 * max(abs(lo), abs(hi)):
+            return nr
+        r = nr
+    return r
+
+
+@nb.njit(**_JIT)
+def poly_sign_changes(c, a, b):
+    """Every s in (a, b) where one of the cubics c (dof, 4) (monomials, :func:`_horner`) changes sign: its real
+    roots of odd multiplicity, found exactly — a cubic is monotone between the zeros of its derivative (a
+    quadratic, closed form), so each monotone piece holds at most one root, where the piece's end values differ
+    in sign; that root is bracketed and polished (:func:`_root_between`). Order: by row, then by s."""
+    dof = c.shape[0]
+    out = np.empty(3 * dof)
     n = 0
-    for i in range(sub.size - 1):  # the order of np.nonzero on (grid, joint)
-        for j in range(dof):
-            if F[j, i] * F[j, i + 1] < 0:
-                f0, f1 = F[j, i], F[j, i + 1]
-                out[n] = sub[i] + (sub[i + 1] - sub[i]) * f0 / (f0 - f1)
+    br = np.empty(4)
+    pv = np.empty(4)
+    if not b > a:
+        return out[:0]
+    for i in range(dof):
+        br[0] = a
+        nb_ = 1
+        # zeros of f''_i = c1 + 2 c2 s + 3 c3 s² inside (a, b), ascending
+        A, B, Cq = 3.0 * c[i, 3], 2.0 * c[i, 2], c[i, 1]
+        r1 = r2 = np.nan
+        if A != 0.0:
+            disc = B * B - 4.0 * A * Cq
+            if disc > 0.0:
+                qq = -0.5 * (B + math.copysign(math.sqrt(disc), B))
+                r1, r2 = qq / A, (Cq / qq if qq != 0.0 else np.nan)
+                if r2 < r1:
+                    r1, r2 = r2, r1
+        elif B != 0.0:
+            r1 = -Cq / B
+        for r in (r1, r2):
+            if r == r and a < r < b:
+                br[nb_] = r
+                nb_ += 1
+        br[nb_] = b
+        nb_ += 1
+        for k in range(nb_):
+            pv[k] = _horner(c, i, br[k])
+        for k in range(nb_ - 1):
+            if pv[k] * pv[k + 1] < 0.0:
+                out[n] = _root_between(c, i, br[k], br[k + 1], pv[k])
+                n += 1
+            elif pv[k + 1] == 0.0 and 0 < k + 1 < nb_ - 1 and pv[k] * pv[k + 2] < 0.0:
+                out[n] = br[k + 1]  # a zero exactly at an extremum of f'_i that still changes sign (an inflection)
                 n += 1
     return out[:n]
+
+
+@nb.njit(**_JIT)
+def pred_reversals(x, vall, invl, dof, a, b):
+    """The joint reversals of the interior check in (a, b): where a predicted f'_i changes sign, so that the
+    Coulomb term r·f_c(sign f'_i) of e in (5.4) switches (:func:`pred_at`) — all of them, as the sign changes of
+    the predictor's polynomial f'_i (:func:`pred_dq_coef`, :func:`poly_sign_changes`)."""
+    return poly_sign_changes(pred_dq_coef(x, vall, invl, dof), a, b)
 
 
 @nb.njit(**_JIT)
@@ -1198,21 +1436,18 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     else:
         rid[2], rid[3] = 1, 1
         sw_sdd[0], sw_sdd[1] = a1, a2
-    worst = -np.inf
+    over = False  # a torque ratio (5.20) above 1 + 1e-12 at a switching row or a predicted interior row
     for r in range(nsw):
         t = terms[rid[2 + r]]
         for i in range(dof):
-            val = abs(t[F_M, i] * sw_sdd[r] + t[F_B, i] * (v * v) + t[F_D, i] * v + t[F_E, i]) / tau[i]
-            if val > worst:
-                worst = val
-    if interior:
+            over = over or _over(abs(t[F_M, i] * sw_sdd[r] + t[F_B, i] * (v * v) + t[F_D, i] * v + t[F_E, i]), tau[i],
+                                 1e-12)
+    if interior and not over:
         for n in range(fP.shape[0]):
             for i in range(dof):
-                val = abs(fP[n, i] + fQ[n, i] + fR[n, i]) / tau[i]
-                if val > worst:
-                    worst = val
+                over = over or _over(abs(fP[n, i] + fQ[n, i] + fR[n, i]), tau[i], 1e-12)
     out = sh.copy()
-    if worst <= 1.0 + 1e-12:
+    if not over:
         return T_NONE, out, 1.0
     x2 = 1.0 - s_c
     if s_a > 0 and x2 > 0:
@@ -1275,7 +1510,7 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
 
 
 @nb.njit(**_JIT)
-def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
+def tune(step, sh, tab, tau, sv, use, fric, base, sgrid):
     """The tuning on the dyn table tab (4, 6, dof) of 0, s_a, s_c, 1 (one compiled function for both steps,
     so that the predictor and the solves are compiled once).
 
@@ -1296,13 +1531,12 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
         u0 = sd0 ** 2
         cruise0 = s_c > s_a
         dA, d0 = tab[1], tab[0]
-        worst = -np.inf  # the worst torque ratio (5.20) of the two rows at s_a
+        over = False  # a torque ratio (5.20) above 1 + 1e-12 at the two rows at s_a (or inside the first ramp)
         for r in range(2):
             sdd_r = a1 if r == 0 else (0.0 if cruise0 else a2)
             for i in range(dof):
-                val = abs(dA[F_M, i] * sdd_r + dA[F_B, i] * (v * v) + dA[F_D, i] * v + dA[F_E, i]) / tau[i]
-                if val > worst:
-                    worst = val
+                over = over or _over(abs(dA[F_M, i] * sdd_r + dA[F_B, i] * (v * v) + dA[F_D, i] * v + dA[F_E, i]),
+                                     tau[i], 1e-12)
         have_int = False
         fP, fQ, fR = e2, e2, e2
         m = b = d = e = e2
@@ -1310,7 +1544,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
         rho = np.empty(0)
         if use.size:
             x, vall, invl = pred_nodes(sv, tab, use)
-            rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, s_a)
+            rev = pred_reversals(x, vall, invl, dof, 0.0, s_a)
             which = np.zeros(3, dtype=np.bool_)
             which[0] = True
             s, u, sdd, ph, rho = interior_samples(sh, which, rev, base)
@@ -1318,12 +1552,10 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
                 have_int = True
                 m, b, d, e = pred_at(x, vall, invl, fric, s)
                 fP, fQ, fR = free_rows(m, b, d, e, u, sdd)
-                for n in range(fP.shape[0]):
+                for n in range(fP.shape[0] if not over else 0):
                     for i in range(dof):
-                        val = abs(fP[n, i] + fQ[n, i] + fR[n, i]) / tau[i]
-                        if val > worst:
-                            worst = val
-        if not worst > 1.0 + 1e-12:
+                        over = over or _over(abs(fP[n, i] + fQ[n, i] + fR[n, i]), tau[i], 1e-12)
+        if not over:
             return T_NONE, _pack3(v, sd0, a1), 1.0, False
         if s_a > 0:
             A2, A0 = 1 / (2 * s_a), -u0 / (2 * s_a)
@@ -1372,7 +1604,7 @@ def tune(step, sh, tab, tau, sv, use, fric, rgrid, base, sgrid):
     if use.size:
         x, vall, invl = pred_nodes(sv, tab, use)
         static = pred_static(x, vall, invl, fric, sgrid, tau)
-        rev = pred_reversals(x, vall, invl, rgrid, dof, 0.0, 1.0)
+        rev = pred_reversals(x, vall, invl, dof, 0.0, 1.0)
         which = np.ones(3, dtype=np.bool_)
         s, u, sdd, ph, rho = interior_samples(sh, which, rev, base)
         if s.size:

@@ -83,12 +83,14 @@ def warm():
     for mode in PlannerMode:
         plan_segment(r, arc, 3.585613936404031, 0.7716613050286869, torque_scale=0.9570878623817071, klc_knots=14,
                      mode=mode)
-    # the predictor's refusal (_core.pred_nodes, pred_at: "gravity and Coulomb friction alone ... predicted"): a
-    # request this fuzz test found compiling them inside its timed call on an empty cache (1.0 s CPU)
+    # the predictor's refusal from Python (tvp._check_interior_static: _core.pred_nodes / pred_at, "gravity and
+    # Coulomb friction alone ... predicted", other types than inside the driver), which this arc reaches in both
+    # modes: found compiling inside a timed call on an empty cache (1.0-1.5 s CPU)
     arc = build_path(("cartesian_arc", "planar2-vertical", np.array([-2.4, -2.26194671]),
                       np.array([-2.81768559, -2.26194671]), np.array([-2.49350984, -2.35021618])))
-    with pytest.raises(PlanningError):
-        plan_segment(r, arc, 0.0, 0.0, torque_scale=0.5, klc_knots=2)
+    for mode in PlannerMode:
+        with pytest.raises(PlanningError):
+            plan_segment(r, arc, 0.0, 0.0, torque_scale=0.5, klc_knots=2, mode=mode)
 
 
 # ---------------------------------------------------------------------------------------------- paths

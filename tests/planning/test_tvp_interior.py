@@ -11,7 +11,7 @@ from pitom.planning import PlannerMode, performance_measures, plan_segment
 THESIS = PlannerMode.THESIS
 from pitom.planning.dynamics import PathDynamics, evaluator_for
 from pitom.planning import _core
-from pitom.planning.tvp import _REV_GRID, _RHO_EVEN, _USE_ALL, _friction
+from pitom.planning.tvp import _RHO_EVEN, _USE_ALL, _friction
 
 
 def _largest_feasible_speed(A, B, C, al, be, T, lo, hi):
@@ -47,9 +47,44 @@ def test_predictor_is_exact_for_cubics_and_switches_coulomb(planar2):
     coul = np.where(0.5 - s > 0, r * planar2.drive.coulomb_pos[0], r * planar2.drive.coulomb_neg[0])
     assert np.allclose(e[:, 0], 2 - s * s + coul, atol=1e-11)
     # the checked fractions of a phase include both sides of the reversal
-    rev = _core.pred_reversals(x, vall, invl, _REV_GRID, 2, 0.0, 1.0)
+    rev = _core.pred_reversals(x, vall, invl, 2, 0.0, 1.0)
+    assert np.allclose(rev, 0.5, atol=1e-15)  # the root of f' = 0.5 − s, exactly (both joints)
     rho = _core.pred_rho(rev, _RHO_EVEN, 0.0, 1.0)
     assert np.any(np.abs(rho - (0.5 - 1e-6)) < 1e-9) and np.any(np.abs(rho - (0.5 + 1e-6)) < 1e-9)
+
+
+def test_reversals_are_every_sign_change_of_the_predicted_dq():
+    """pred_reversals finds the sign changes of the cubic Lagrange f'_i exactly: on seeded random node values
+    (4 nodes, 6 joints) against a dense scan (2·10⁵ points, each sign change bracketed to 1e-5), including
+    two sign changes closer than the former 257-point grid's spacing; a double root (no sign change) is not
+    a reversal; restricted to (a, b)."""
+    rng = np.random.default_rng(11)
+    xs = np.array([0.0, 0.3, 0.62, 1.0])
+    grid = np.linspace(0.0, 1.0, 200001)
+    for trial in range(40):
+        dof = 6
+        tab = np.zeros((4, 6, dof))
+        if trial == 0:  # f'_0 = (s − 0.4)(s − 0.4015)(s − 0.9): two reversals 1.5e-3 apart; f'_1 = (s − 0.5)²
+            tab[:, 5, 0] = (xs - 0.4) * (xs - 0.4015) * (xs - 0.9)
+            tab[:, 5, 1] = (xs - 0.5) ** 2
+            tab[:, 5, 2:] = 1.0
+        else:
+            tab[:, 5, :] = rng.normal(size=(4, dof))
+        x, vall, invl = _core.pred_nodes(xs, tab, _USE_ALL)
+        for a, b in ((0.0, 1.0), (0.2, 0.7)):
+            rev = np.sort(_core.pred_reversals(x, vall, invl, dof, a, b))
+            want = []
+            for i in range(dof):
+                F = np.polyval(np.polyfit(xs, tab[:, 5, i], 3), grid)
+                k = np.nonzero(F[:-1] * F[1:] < 0)[0]
+                want += [grid[j] for j in k if a < grid[j] and grid[j + 1] < b]
+            assert rev.size == len(want), (trial, a, b, rev, want)
+            assert np.allclose(rev, np.sort(want), atol=1e-5)
+            for r in rev:  # each is a root of its polynomial to rounding
+                assert np.min(np.abs(np.polyval(np.polyfit(xs, tab[:, 5, :], 3), r))) < 1e-12
+        if trial == 0:
+            rev = np.sort(_core.pred_reversals(x, vall, invl, dof, 0.0, 1.0))
+            assert np.allclose(rev, [0.4, 0.4015, 0.9], atol=1e-14)
 
 
 def test_largest_feasible_speed_by_hand():
@@ -157,3 +192,49 @@ def test_boundary_slopes_contract(robot_name, kind, n, planar2, puma560):
         assert np.all(np.abs(tau_cp) <= plan.tau_limit * (1 + 1e-9))
         pm = performance_measures(robot, path, plan, n=3001, tau_max=plan.tau_limit, qd_max=plan.qd_limit)
         assert pm.R_v <= THESIS_SPEED, pm.R_v
+
+
+def test_largest_feasible_descent_equals_the_scan_of_every_candidate():
+    """The descent of largest_feasible / largest_feasible_speed returns the scan's answer (the largest candidate
+    where every row holds, the scan trying all of them largest first) on seeded random rows of the tuning's
+    size, feasible and infeasible ones, including α = 0 rows (fixed boundary speeds)."""
+    rng = np.random.default_rng(5)
+    n_nan = 0
+    for trial in range(400):
+        K, dof = int(rng.integers(1, 40)), 6
+        tau = rng.uniform(0.5, 2.0, dof)
+        P, Q, R = (rng.normal(size=(K, dof)) * s for s in (2.0, 0.5, 0.25))
+        lo, hi = 1e-9, float(rng.uniform(0.5, 3.0))
+        a = _core.largest_feasible(P, Q, R, tau, lo, hi)
+        b = _core._largest_feasible_scan(P, Q, R, tau, lo, hi)
+        assert (a == b) or (a != a and b != b), (trial, a, b)
+        al = rng.uniform(0.0, 1.0, (K, dof))
+        al[rng.uniform(size=(K, dof)) < 0.2] = 0.0
+        be = rng.uniform(0.0, 0.5, (K, dof))
+        a = _core.largest_feasible_speed(P, Q, R, al, be, tau, lo, hi)
+        b = _core._largest_feasible_speed_scan(P, Q, R, al, be, tau, lo, hi)
+        assert (a == b) or (a != a and b != b), (trial, a, b)
+        n_nan += a != a
+    assert 100 < n_nan < 300  # both outcomes exercised (with an interior answer on the others)
+
+
+def test_static_screen_equals_the_grid_test_of_every_joint():
+    """pred_static (which skips the grid when the Bernstein bound of every joint's predicted G plus its Coulomb term
+    is within τ) answers as the grid test on pred_at's e, |e| / τ > 1 + 1e-9 at one of the 63 points, on seeded
+    random tables with G near the limit (both answers exercised)."""
+    from pitom.planning.tvp import _STATIC_GRID
+    rng = np.random.default_rng(23)
+    fric = np.abs(rng.normal(size=(3, 6))) * 0.05
+    tau = np.ones(6)
+    answers = set()
+    for trial in range(300):
+        xs = np.sort(np.concatenate([[0.0, 1.0], rng.uniform(0.05, 0.95, 2)]))
+        tab = np.zeros((4, 6, 6))
+        tab[:, 4, :] = rng.uniform(-1.0, 1.0, (4, 6)) * rng.uniform(0.3, 1.1)  # G
+        tab[:, 5, :] = rng.normal(size=(4, 6))  # f'
+        x, vall, invl = _core.pred_nodes(xs, tab, _USE_ALL)
+        got = _core.pred_static(x, vall, invl, fric, _STATIC_GRID, tau)
+        e = _core.pred_at(x, vall, invl, fric, _STATIC_GRID)[3]
+        assert got == bool((np.abs(e) / tau > 1.0 + 1e-9).any()), trial
+        answers.add(got)
+    assert answers == {True, False}
