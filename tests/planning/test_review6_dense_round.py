@@ -135,3 +135,15 @@ def test_a_sample_the_compiled_round_cannot_evaluate_raises_the_python_rounds_er
     assert fast == slow
     assert fast[0] == "PathError"
     assert re.search(message, fast[1]), fast
+
+
+def test_the_non_converged_guarantee_fails_alike_on_both_rounds(monkeypatch):
+    """The sweep's one non-converged guarantee (issue 13, draw 6285 of the puma560 arcs): the compiled rounds and
+    the Python rounds end in the same PlanningError with the same figures (at d852dd0: "did not converge: torque
+    ratio 1.00661 … after 4 rounds"; a fix of issue 13 may plan it, then both routes must give the same plan)."""
+    from test_tvp_sweep import _ARC_6285, _build, load_robots
+
+    robot, path, sd0, sdf, ts = _build(load_robots(), _ARC_6285)
+    fast = _outcome(robot, path, sd0, sdf, ts, monkeypatch, python=False)
+    slow = _outcome(robot, path, sd0, sdf, ts, monkeypatch, python=True)
+    assert fast == slow
