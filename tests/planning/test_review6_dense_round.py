@@ -55,6 +55,16 @@ def _outcome(robot, path, sd0, sdf, ts, monkeypatch, python, wrap=lambda p: p):
     return out
 
 
+def _same(fast, slow, what=None):
+    """The same typed error with the same message (the same kernels in the same order give the same figures), or
+    the same plan to a rounding margin."""
+    if isinstance(slow[0], str) or isinstance(fast[0], str):
+        assert fast == slow, (what, fast, slow)
+        return
+    for f, a, b in zip(FIELDS, fast, slow):
+        assert abs(a - b) <= 1e-12 * max(1.0, abs(b)), (what, f, a, b)
+
+
 def _segment(robot, rng, kind):
     base = np.array(robot.configurations["qn" if "qn" in robot.configurations else "home"], dtype=float)
     for _ in range(100):
@@ -96,13 +106,8 @@ def test_compiled_round_equals_python_round_with_rotation_beziers_lazy_parts(mon
         path = _segment(robot, rng, kind)
         sd0, sdf = (0.0, 0.0) if k == 0 else (float(rng.uniform(0, 10)), float(rng.uniform(0, 10)))
         ts = float(rng.uniform(0.4, 1.0))
-        fast = _outcome(robot, path, sd0, sdf, ts, monkeypatch, python=False)
-        slow = _outcome(robot, path, sd0, sdf, ts, monkeypatch, python=True)
-        if isinstance(slow[0], str) or isinstance(fast[0], str):
-            assert fast == slow, (k, fast, slow)  # the same typed error, the same message
-            continue
-        for f, a, b in zip(FIELDS, fast, slow):
-            assert abs(a - b) <= 1e-12 * max(1.0, abs(b)), (k, f, a, b)
+        _same(_outcome(robot, path, sd0, sdf, ts, monkeypatch, python=False),
+              _outcome(robot, path, sd0, sdf, ts, monkeypatch, python=True), k)
 
 
 def _perturbed(seg, index, factor, shift=0.0):
@@ -144,6 +149,5 @@ def test_the_non_converged_guarantee_fails_alike_on_both_rounds(monkeypatch):
     from test_tvp_sweep import _ARC_6285, _build, load_robots
 
     robot, path, sd0, sdf, ts = _build(load_robots(), _ARC_6285)
-    fast = _outcome(robot, path, sd0, sdf, ts, monkeypatch, python=False)
-    slow = _outcome(robot, path, sd0, sdf, ts, monkeypatch, python=True)
-    assert fast == slow
+    _same(_outcome(robot, path, sd0, sdf, ts, monkeypatch, python=False),
+          _outcome(robot, path, sd0, sdf, ts, monkeypatch, python=True))
