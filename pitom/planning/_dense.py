@@ -35,7 +35,7 @@ import numpy as np
 I_SD0, I_SDF, I_A1, I_A2, I_V, I_SA, I_SC = range(7)
 
 _JIT = dict(cache=True, error_model="numpy")
-_MIN_INTERVALS = 2  # sample intervals per phase at least
+_MIN_INTERVALS = 4  # sample intervals per phase at least
 
 
 @nb.njit(**_JIT)

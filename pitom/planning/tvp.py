@@ -1324,7 +1324,7 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     n_path = 0
     cpos, cneg = ev._terms.coulomb_pos, ev._terms.coulomb_neg
     est = vr = float("nan")
-    for _ in range(_DENSE_ROUNDS):
+    for rnd in range(_DENSE_ROUNDS):
         pos, rpos, rph = _dense.positions(shp, k)
         Q, DQ, DDQ = path.evaluate(pos)
         n_path += pos.size
@@ -1351,14 +1351,25 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
         base = shp
         lim = tau
         for _step in range(4):  # solve; while the estimate between samples exceeds the bound, tighten and solve again
-            shp, worst, est, vr, est_j = _dense_solve(base, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B,
-                                                      D, E, xs, xph, XM, XB, XD, XE, lim, tau, qd, cpos, cneg)
+            out = _dense_solve(base, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB,
+                               XD, XE, lim, tau, qd, cpos, cneg, last=rnd == _DENSE_ROUNDS - 1 or lim is tau)
+            if out is None:  # no rescale fits the tightened limits: more samples instead (issue 13 sweep, item 4)
+                est = float("inf")
+                break
+            shp, worst, est, vr, est_j = out
             if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
                 break
             # the samples' own limit lowered by the estimated excess between them, per joint (no new samples)
             lim = lim * np.minimum(1.0, _DENSE_TIGHTEN / np.maximum(est_j, 1e-300))
         if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
-            break
+            # the estimate holds on samples uniform in time for the accepted shape only: a cruise speed lowered in
+            # the fixed family (5.23) moves the ramps' times, so the rows, placed for `base`, are no longer uniform
+            # in time for it (a start of the last ramp from ṡ ≈ 0, where τ grows like d ṡ ∝ √(s − s_c), was
+            # then under-estimated: 1.0032 reported, 1.0057 dense; issue 13 sweep). Accept once they still are.
+            if _same_positions(pos, _dense.positions(shp, k)[0]):
+                break
+            if rnd < _DENSE_ROUNDS - 1:
+                continue  # the same k, placed for the new shape
         k *= 2
     else:
         raise PlanningError(f"the dense guarantee did not converge: torque ratio {est:.6g} (with the estimate between "
@@ -1371,9 +1382,20 @@ _EMPTY = np.empty(0)
 _EMPTY_INT = np.empty(0, np.int64)
 
 
+def _same_positions(a, b):
+    """Whether sample positions b are a's up to 1 % of the local spacing (the inter-sample estimate's rows)."""
+    if a.size != b.size:
+        return False
+    h = np.diff(a)
+    gap = np.minimum(np.append(h, np.inf), np.insert(h, 0, np.inf))
+    return bool(np.all(np.abs(a - b) <= 0.01 * gap + 1e-15))
+
+
 def _raise_no_dense_scale(s, E, lim):
     """PlanningError for a TVP that no rescaling fits: naming the joint and s where the velocity-independent
-    torque e = G + Coulomb of (5.4) alone exceeds the limit (ṡ, s̈ → 0 leave τ → e), if there is one."""
+    torque e = G + Coulomb of (5.4) alone exceeds the limit τ_max (ṡ, s̈ → 0 leave τ → e), if there is one.
+    ``lim`` is the true limit, not the tightened sample limit (that quoted 313.5 N·m for a scaled τ_max of
+    316.35 N·m and refused requests whose e is within it; issue 13 sweep, item 4)."""
     r = np.abs(E) / lim
     k, j = np.unravel_index(int(np.argmax(r)), r.shape)
     if r[k, j] > 1.0:
@@ -1386,10 +1408,11 @@ def _raise_no_dense_scale(s, E, lim):
 
 
 def _dense_solve(shp, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, lim,
-                 tau, qd, cpos, cneg):
+                 tau, qd, cpos, cneg, last=True):
     """The largest TVP of the fixed (else free) family of ``shp`` whose sampled torques are within ``lim``
     and whose joint-speed bound is within q̇_max, and its measure against ``tau``:
-    (shape, sampled ratio, ratio with the inter-sample estimate, speed ratio, estimate per joint)."""
+    (shape, sampled ratio, ratio with the inter-sample estimate, speed ratio, estimate per joint). Where none
+    fits: PlanningError if ``last``, else None (the caller samples more densely)."""
     for _step in range(3):  # the speed caps depend (weakly) on the shape: repeat until they hold
         P, Qc, R, A, Bc, C, al, be = _dense.torque_rows(shp, alls, allph, allM, allB, allD, allE)
         lam_cap, w_cap = _dense.speed_caps(shp, rs, rph, F1, F2, qd, _DENSE_NSUB, _DENSE_VMARGIN)
@@ -1402,7 +1425,9 @@ def _dense_solve(shp, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B
         if new is None:
             lam = _core.largest_feasible(P, Qc, R, lim, 1e-12, min(1.0, lam_cap))
             if not lam == lam:
-                _raise_no_dense_scale(alls, allE, lim)
+                if not last:
+                    return None
+                _raise_no_dense_scale(alls, allE, tau)
             new = _dense.free_shape(shp, lam) if lam < 1.0 else shp
         done = new is shp
         shp = new
