@@ -419,10 +419,12 @@ def _build(sources_sha256):
                 # leaves a ramp of zero length whose speeds differ by rounding; the cruise is the end's speed then,
                 # the ramp into it rebuilt from (5.23)
                 sd0, sdf, v, a1, a2, s_a, s_c = sh[I_SD0], sh[I_SDF], sh[I_V], sh[I_A1], sh[I_A2], sh[I_SA], sh[I_SC]
-                if s_c >= 1.0 and s_a >= 1.0 and v != sdf:
+                # (also a cruise to an end: s_c = 1 with s_a < 1 left ṡ(t_f) = v off sdf by 1.6e-12 relative on a
+                # planar2 Bézier, issue 13 sweep item 6)
+                if s_c >= 1.0 and v != sdf:
                     sh[I_V] = sdf
                     sh[I_A1] = (sdf * sdf - sd0 * sd0) / (2.0 * s_a)
-                elif s_a <= 0.0 and s_c <= 0.0 and v != sd0:
+                elif s_a <= 0.0 and v != sd0:
                     sh[I_V] = sd0
                     sh[I_A2] = (sdf * sdf - sd0 * sd0) / (2.0 * (1.0 - s_c))
                 c = _knot_speed(st, tab, f2, kdq, kddq, knots, tau, qd, events)

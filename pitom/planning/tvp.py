@@ -259,11 +259,16 @@ class TVPPlan:
         )
         sd = np.where(tt <= self.t_a, sd0 + a1 * t1, np.where(tt <= self.t_c, v, v + a2 * t3))
         sd = np.maximum(sd, 0.0)  # ṡ ≥ 0 by construction; this removes −1e-16 rounding at a stop
-        sdd = np.where(tt <= self.t_a, a1, np.where(tt <= self.t_c, 0.0, a2))
-        if self.t_f > self.t_c:
-            end = tt >= self.t_f
-            s = np.where(end, 1.0, s)
-            sd = np.where(end, sdf, sd)
+        # s̈ is right-continuous: at a switching time (and at t = 0) the acceleration of the phase that starts
+        # there, what a sampled controller applies from t on; at t_f that of the last non-empty phase. (With
+        # `<=`, a plan whose first phases are empty, t_a = t_c = 0, gave at_time(0) the empty phases' s̈ = 0,
+        # not the ramp's: issue 13 sweep item 2.)
+        sdd = np.where(tt < self.t_a, a1, np.where(tt < self.t_c, 0.0, a2))
+        end = tt >= self.t_f
+        if self.t_f == self.t_c:  # no last ramp: the cruise's, else the first ramp's
+            sdd = np.where(end, 0.0 if self.t_c > self.t_a else a1, sdd)
+        s = np.where(end, 1.0, s)  # the end state exactly (1, sdf)
+        sd = np.where(end, sdf, sd)
         s = np.minimum(s, 1.0)
         if scalar:
             return float(s), float(sd), float(sdd)

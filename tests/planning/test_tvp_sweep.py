@@ -410,32 +410,31 @@ def _plan(robots, d, mode=GUARANTEED):
     return robot, path, plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=mode)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 sweep, the only default-mode torque violation in 10⁵ draws: a puma560 "
-                   "arc from rest, torque scale 0.613, reaches 1.0110 × the scaled τ_max on 3001 dense samples "
-                   "(Pinocchio) while verify_torque_ratio reports 1.0030; the guarantee is 1.005 ×")
 def test_sweep_default_torque_above_the_guarantee(robots):
+    """Issue 13 sweep, the only default-mode torque violation in 10⁵ draws (fixed): a puma560 arc from rest, torque
+    scale 0.613, reached 1.0110 × the scaled τ_max on 3001 dense samples (Pinocchio) while verify_torque_ratio
+    reported 1.0030. Cause: the last ramp (0.15 of 1.91 s) had 2 sample intervals, one triple, whose second
+    difference missed its interior peak; now ≥ 4 per phase."""
     robot, path, plan = _plan(robots, _ARC_8634)
     vr, tr = dense_ratios(robot, path, plan)
     assert vr <= 1.0 + 1e-9  # the speed holds
     assert tr <= 1.005, tr
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 sweep: verify_torque_ratio under-reports the dense torque by more than "
-                   "4e-3 inside the segment on 39 of 10⁵ draws (40 with the 1.011 × one), all puma560 arcs in the "
-                   "collapsed region (mu = lambda), the peak in the final ramp (s ≈ 0.92–0.955) but one (s = 0.022); "
-                   "the dense torque itself ≤ 1.0019 × on these: here 1.0012 × reported 0.9756")
 def test_sweep_verify_torque_ratio_underreported(robots):
+    """Issue 13 sweep (fixed): verify_torque_ratio under-reported the dense torque by more than 4e-3 inside the
+    segment on 39 of 10⁵ draws, puma560 arcs in the collapsed region, the peak in a final ramp sampled with 2
+    intervals: here 1.0012 × reported 0.9756."""
     robot, path, plan = _plan(robots, _ARC_98)
     vr, tr = dense_ratios(robot, path, plan)  # Pinocchio
     assert tr <= 1.005 and vr <= 1.0 + 1e-9  # the guarantee holds
     assert tr <= plan.verify_torque_ratio + 4e-3, (tr, plan.verify_torque_ratio)  # its report does not
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 sweep, 26 of 10⁵ draws (planar2 and planar2-vertical 15, puma560 arcs "
-                   "11): a plan whose first two phases are empty (t_a = t_c = 0) gives at_time(0) = (0, ṡ_0, 0), the "
-                   "empty cruise's s̈, not the ramp's (−0.841 here, at_time(1e-9)); the torque at that state is 1.0000 × "
-                   "while verify_torque_ratio, for the motion, reports 0.9120 (with the ramp's s̈: 0.9119 ×)")
 def test_sweep_at_time_zero_of_an_empty_first_phase(robots):
+    """Issue 13 sweep, 26 of 10⁵ draws (fixed): a plan whose first two phases are empty (t_a = t_c = 0) gave
+    at_time(0) = (0, ṡ_0, 0), the empty phases' s̈, not the ramp's (−0.841 here); at_time's s̈ is now
+    right-continuous (the phase that starts at t)."""
     robot, path, plan = _plan(robots, _BEZ_15394)
     assert plan.t_a == plan.t_c == 0.0
     assert plan.at_time(0.0)[2] == pytest.approx(plan.at_time(1e-12)[2], abs=1e-6)  # s̈ continuous from the right
@@ -455,31 +454,32 @@ def test_sweep_thesis_speed_above_its_bound(robots, d):
     assert vr <= 1.005, vr
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 sweep: the default mode refuses 9 requests that have a thesis plan with "
-                   "'gravity and Coulomb friction alone exceed the torque limit' although e = G + Coulomb is within the "
-                   "scaled limit (Pinocchio, 4001 samples: 0.99955 × here); the message's limit, 313.5 N·m, is the "
-                   "dense guarantee's tightened sample limit, not the scaled τ_max 316.35 N·m")
 def test_sweep_default_refusal_alone_misstated(robots):
+    """Issue 13 sweep, 9 of 10⁵ draws (fixed): the default mode refused requests that have a thesis plan with
+    'gravity and Coulomb friction alone exceed the torque limit' although e = G + Coulomb is within the scaled
+    limit (0.99955 × here): the dense guarantee's tightened sample limit (313.5 N·m against the scaled τ_max
+    316.35 N·m) left no rescale and was quoted as the limit. Now more samples are taken instead, and a refusal
+    quotes the true limit."""
     robot, path, sd0, sdf, ts = _build(robots, _VBEZ_241)
     plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)  # a thesis plan exists
     assert _rest_torque_ratio(robot, path, ts) < 1.0
-    plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts)  # raises PlanningError ("alone")
+    plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
     check_guaranteed(robot, path, plan)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 sweep: the default mode refuses a puma560 arc that has a thesis plan: "
-                   "'the dense guarantee did not converge: torque ratio 1.00661 ... after 4 rounds' (1 of 10⁵ draws)")
 def test_sweep_default_guarantee_did_not_converge(robots):
+    """Issue 13 sweep, 1 of 10⁵ draws (fixed): the default mode refused a puma560 arc that has a thesis plan, 'the
+    dense guarantee did not converge: torque ratio 1.00661 ... after 4 rounds': its short ramps (2 intervals each)
+    kept the estimate above 1.004 while the tightening lowered the samples; with ≥ 4 intervals per phase it plans."""
     robot, path, sd0, sdf, ts = _build(robots, _ARC_6285)
     plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)  # a thesis plan exists
     check_guaranteed(robot, path, plan_segment(robot, path, sd0, sdf, torque_scale=ts))
 
 
-@pytest.mark.xfail(strict=False, reason="issue 13 sweep: at_time(t_f) ṡ = 1.982580768052853 against plan.sdf = "
-                   "1.98258076805602 (1.6e-12 relative, the contract is 1e-12), both modes, a planar2 Bézier "
-                   "(free boundary speeds, t_c = t_f); not strict: a rounding-level margin that another machine's "
-                   "libm may not reproduce")
 @pytest.mark.parametrize("mode", list(PlannerMode))
 def test_sweep_end_state_off_by_1_6e_12(robots, mode):
+    """Issue 13 sweep (fixed): at_time(t_f) ṡ = 1.982580768052853 against plan.sdf = 1.98258076805602 (1.6e-12
+    relative), both modes, a planar2 Bézier cruising to the end (s_c = 1, t_c = t_f): the cruise speed and sdf
+    differed by rounding. The driver now sets the cruise to the end's speed, and at_time(t_f) is (1, sdf)."""
     robot, path, plan = _plan(robots, _BEZ_3560, mode)
     check_end_state(plan)
