@@ -392,6 +392,14 @@ _ARC_6285 = dict(
     via=[0.44977892065477504, -0.16226805996782556, 0.8174555756274127],
     X1p=[0.38943405657791985, -0.2259910830931876, 0.8423564978023153],
 )
+_ARC_11514 = dict(
+    robot='puma560', cls='CartesianArc', f=5, k=11514, sd0=0.5950892481106801, sdf=0.0,
+    ts=0.6895167103595161,
+    q0=[0.45905565060638265, 0.30081967845389324, -2.889772822946003, 0.4123320181496095, 0.49930514548516436,
+        -0.1580448222860693],
+    via=[0.5150629215533672, 0.09693301357229665, 0.4052219980078583],
+    X1p=[0.45709616591346247, 0.13423979382653162, 0.5016924164666996],
+)
 _BEZ_3560 = dict(
     robot='planar2', cls='JointBezier', f=1, k=3560, sd0=3.3114688643275576, sdf=2.670094431058618,
     ts=0.7545314789938726,
@@ -429,6 +437,18 @@ def test_sweep_verify_torque_ratio_underreported(robots):
     vr, tr = dense_ratios(robot, path, plan)  # Pinocchio
     assert tr <= 1.005 and vr <= 1.0 + 1e-9  # the guarantee holds
     assert tr <= plan.verify_torque_ratio + 4e-3, (tr, plan.verify_torque_ratio)  # its report does not
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13 sweep, the one under-report left of item 2 after the fixes: a "
+                   "puma560 arc decelerating to rest, 0.99649 × dense (within the guarantee), verify_torque_ratio "
+                   "0.99218 (4.3e-3 below; the tests allow 4e-3): the peak lies in the first of the last ramp's 4 "
+                   "intervals (uniform in time, longest in s where ṡ is largest), whose curvature the phase's first "
+                   "second difference under-estimates")
+def test_sweep_verify_torque_ratio_underreported_residual(robots):
+    robot, path, plan = _plan(robots, _ARC_11514)
+    vr, tr = dense_ratios(robot, path, plan)
+    assert tr <= 1.005 and vr <= 1.0 + 1e-9  # the guarantee holds
+    assert tr <= plan.verify_torque_ratio + 4e-3, (tr, plan.verify_torque_ratio)
 
 
 def test_sweep_at_time_zero_of_an_empty_first_phase(robots):
