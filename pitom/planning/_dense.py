@@ -390,9 +390,19 @@ def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, 
     for r in range(1, R_ - 1):
         if rph[r - 1] != rph[r] or rph[r + 1] != rph[r] or rs[r - 1] >= rs[r] or rs[r] >= rs[r + 1]:
             continue
+        # a phase's first (last) triple also covers its end interval, where the curvature can be larger than at
+        # the triple's centre: there the second difference extrapolated linearly from the neighbouring triple,
+        # 2Δ²_r − Δ²_(r±1) (a puma560 arc decelerating to rest: the peak in the last ramp's first interval,
+        # 0.99649 dense, estimated 0.99218; issue 13 sweep)
+        first = not (r >= 2 and rph[r - 2] == rph[r] and rs[r - 2] < rs[r - 1])
+        last = not (r + 2 < R_ and rph[r + 2] == rph[r] and rs[r + 1] < rs[r + 2])
+        nb_ = r + 1 if first and not last else (r - 1 if last and not first else -1)
         for i in range(dof):
             a, b, c = DQ[r - 1, i], DQ[r, i], DQ[r + 1, i]
-            curv = abs(sm[r - 1, i] - 2 * sm[r, i] + sm[r + 1, i]) / 8.0
+            d2 = sm[r - 1, i] - 2 * sm[r, i] + sm[r + 1, i]
+            curv = abs(d2) / 8.0
+            if nb_ >= 0:
+                curv = max(curv, abs(2 * d2 - (sm[nb_ - 1, i] - 2 * sm[nb_, i] + sm[nb_ + 1, i])) / 8.0)
             x = max(abs(r_[r - 1, i]), abs(r_[r, i]), abs(r_[r + 1, i])) + curv
             if not ((a > 0 and b > 0 and c > 0) or (a < 0 and b < 0 and c < 0) or (a == 0 and b == 0 and c == 0)):
                 # a reversal among the three: its one-sided rows (below) carry the jump; the curvature here

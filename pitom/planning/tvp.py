@@ -1301,7 +1301,7 @@ def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, 
 
 
 # ----------------------------------------------------------------------------------------- dense guarantee
-_DENSE_K = 18  # sample intervals over the motion in the first dense round (uniform in time per phase, ≥ 2 each)
+_DENSE_K = 18  # sample intervals over the motion in the first dense round (uniform in time per phase, ≥ 4 each)
 _DENSE_ROUNDS = 4  # rounds, doubling the samples per phase while the inter-sample estimate exceeds _DENSE_ACCEPT
 _DENSE_ACCEPT = 1.004  # accepted torque ratio including the inter-sample estimate (the contract is 1.005)
 _DENSE_TIGHTEN = 1.003  # target of the tightened sample limits: lim_i = τ_i × 1.003 / (joint i's estimate)

@@ -439,12 +439,12 @@ def test_sweep_verify_torque_ratio_underreported(robots):
     assert tr <= plan.verify_torque_ratio + 4e-3, (tr, plan.verify_torque_ratio)  # its report does not
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 sweep, the one under-report left of item 2 after the fixes: a "
-                   "puma560 arc decelerating to rest, 0.99649 × dense (within the guarantee), verify_torque_ratio "
-                   "0.99218 (4.3e-3 below; the tests allow 4e-3): the peak lies in the first of the last ramp's 4 "
-                   "intervals (uniform in time, longest in s where ṡ is largest), whose curvature the phase's first "
-                   "second difference under-estimates")
-def test_sweep_verify_torque_ratio_underreported_residual(robots):
+def test_sweep_verify_torque_ratio_underreported_at_a_phase_end(robots):
+    """Issue 13 sweep (fixed): with ≥ 4 intervals per phase one under-report of item 2 was left, a puma560 arc
+    decelerating to rest, 0.99649 × dense, verify_torque_ratio 0.99218: the peak lies in the first of the last
+    ramp's intervals (uniform in time, longest in s where ṡ is largest), whose curvature the phase's first second
+    difference under-estimated; the end triples now take the second difference extrapolated from their
+    neighbour."""
     robot, path, plan = _plan(robots, _ARC_11514)
     vr, tr = dense_ratios(robot, path, plan)
     assert tr <= 1.005 and vr <= 1.0 + 1e-9  # the guarantee holds
