@@ -41,7 +41,9 @@ _MIN_INTERVALS = 4  # sample intervals per phase at least
 @nb.njit(**_JIT)
 def positions(sh, k):
     """Sample positions of the TVP ``sh``: about k intervals over the whole motion, uniform in time on each
-    phase (ends included), shared among the phases in proportion to their durations, at least 2 per phase.
+    phase (ends included), shared among the phases in proportion to their durations, at least 4 per phase
+    (with 2, one triple of rows, the second-difference estimate of :func:`measure` missed a phase's interior
+    peak; issue 13 sweep).
 
     Returns (pos (P,) sorted unique s, rpos (R,) row → index in pos, rph (R,) row → phase 0/1/2). A
     switching point is one position and a row of each adjoining phase."""
