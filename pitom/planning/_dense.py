@@ -40,13 +40,15 @@ from . import _core
 I_SD0, I_SDF, I_A1, I_A2, I_V, I_SA, I_SC = range(7)
 
 _JIT = dict(cache=True, error_model="numpy")
-_MIN_INTERVALS = 2  # sample intervals per phase at least
+_MIN_INTERVALS = 4  # sample intervals per phase at least
 
 
 @nb.njit(**_JIT)
 def positions(sh, k):
     """Sample positions of the TVP ``sh``: about k intervals over the whole motion, uniform in time on each
-    phase (ends included), shared among the phases in proportion to their durations, at least 2 per phase.
+    phase (ends included), shared among the phases in proportion to their durations, at least 4 per phase
+    (with 2, one triple of rows, the second-difference estimate of :func:`measure` missed a phase's interior
+    peak; issue 13 sweep).
 
     Returns (pos (P,) sorted unique s, rpos (R,) row → index in pos, rph (R,) row → phase 0/1/2). A
     switching point is one position and a row of each adjoining phase."""
@@ -395,9 +397,19 @@ def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, 
     for r in range(1, R_ - 1):
         if rph[r - 1] != rph[r] or rph[r + 1] != rph[r] or rs[r - 1] >= rs[r] or rs[r] >= rs[r + 1]:
             continue
+        # a phase's first (last) triple also covers its end interval, where the curvature can be larger than at
+        # the triple's centre: there the second difference extrapolated linearly from the neighbouring triple,
+        # 2Δ²_r − Δ²_(r±1) (a puma560 arc decelerating to rest: the peak in the last ramp's first interval,
+        # 0.99649 dense, estimated 0.99218; issue 13 sweep)
+        first = not (r >= 2 and rph[r - 2] == rph[r] and rs[r - 2] < rs[r - 1])
+        last = not (r + 2 < R_ and rph[r + 2] == rph[r] and rs[r + 1] < rs[r + 2])
+        nb_ = r + 1 if first and not last else (r - 1 if last and not first else -1)
         for i in range(dof):
             a, b, c = DQ[r - 1, i], DQ[r, i], DQ[r + 1, i]
-            curv = abs(sm[r - 1, i] - 2 * sm[r, i] + sm[r + 1, i]) / 8.0
+            d2 = sm[r - 1, i] - 2 * sm[r, i] + sm[r + 1, i]
+            curv = abs(d2) / 8.0
+            if nb_ >= 0:
+                curv = max(curv, abs(2 * d2 - (sm[nb_ - 1, i] - 2 * sm[nb_, i] + sm[nb_ + 1, i])) / 8.0)
             x = max(abs(r_[r - 1, i]), abs(r_[r, i]), abs(r_[r + 1, i])) + curv
             if not ((a > 0 and b > 0 and c > 0) or (a < 0 and b < 0 and c < 0) or (a == 0 and b == 0 and c == 0)):
                 # a reversal among the three: its one-sided rows (below) carry the jump; the curvature here

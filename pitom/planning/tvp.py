@@ -259,11 +259,16 @@ class TVPPlan:
         )
         sd = np.where(tt <= self.t_a, sd0 + a1 * t1, np.where(tt <= self.t_c, v, v + a2 * t3))
         sd = np.maximum(sd, 0.0)  # ṡ ≥ 0 by construction; this removes −1e-16 rounding at a stop
-        sdd = np.where(tt <= self.t_a, a1, np.where(tt <= self.t_c, 0.0, a2))
-        if self.t_f > self.t_c:
-            end = tt >= self.t_f
-            s = np.where(end, 1.0, s)
-            sd = np.where(end, sdf, sd)
+        # s̈ is right-continuous: at a switching time (and at t = 0) the acceleration of the phase that starts
+        # there, what a sampled controller applies from t on; at t_f that of the last non-empty phase. (With
+        # `<=`, a plan whose first phases are empty, t_a = t_c = 0, gave at_time(0) the empty phases' s̈ = 0,
+        # not the ramp's: issue 13 sweep item 2.)
+        sdd = np.where(tt < self.t_a, a1, np.where(tt < self.t_c, 0.0, a2))
+        end = tt >= self.t_f
+        if self.t_f == self.t_c:  # no last ramp: the cruise's, else the first ramp's
+            sdd = np.where(end, 0.0 if self.t_c > self.t_a else a1, sdd)
+        s = np.where(end, 1.0, s)  # the end state exactly (1, sdf)
+        sd = np.where(end, sdf, sd)
         s = np.minimum(s, 1.0)
         if scalar:
             return float(s), float(sd), float(sdd)
@@ -1297,7 +1302,7 @@ def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, 
 
 
 # ----------------------------------------------------------------------------------------- dense guarantee
-_DENSE_K = 18  # sample intervals over the motion in the first dense round (uniform in time per phase, ≥ 2 each)
+_DENSE_K = 18  # sample intervals over the motion in the first dense round (uniform in time per phase, ≥ 4 each)
 _DENSE_ROUNDS = 4  # rounds, doubling the samples per phase while the inter-sample estimate exceeds _DENSE_ACCEPT
 _DENSE_ACCEPT = 1.004  # accepted torque ratio including the inter-sample estimate (the contract is 1.005)
 _DENSE_TIGHTEN = 1.003  # target of the tightened sample limits: lim_i = τ_i × 1.003 / (joint i's estimate)
@@ -1329,7 +1334,8 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     # a Cartesian segment and a robot with compiled kernels: each round in one compiled call (the same kernels)
     cargs = path.compiled_args() if hasattr(path, "compiled_args") else None
     dargs = ev._kargs if cargs is not None else None
-    for _ in range(_DENSE_ROUNDS):
+    for rnd in range(_DENSE_ROUNDS):
+        code = -1
         if dargs is not None:
             code, ok, shp_new, est, vr, lim, alls, allE, n_p, n_dt = _dense.guarantee_round(
                 shp, k, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN, tau, qd, cpos, cneg, cargs[0],
@@ -1337,44 +1343,26 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
             if code == 0:
                 n_path += n_p
                 ev.count += n_dt
-                if not ok:
-                    _raise_no_dense_scale(alls, allE, lim)
-                shp = shp_new
-                if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
-                    break
+        if code != 0:  # no compiled kernels (or a sample failed there: evaluated again here, which raises its error)
+            ok, shp_new, est, vr, lim, alls, allE, n_p = _python_round(shp, k, ev, path, tau, qd, cpos, cneg)
+            n_path += n_p
+        if not ok:
+            if rnd < _DENSE_ROUNDS - 1 and np.any(lim < tau):
+                # no rescale fits the limits tightened by the inter-sample estimate: more samples instead of a
+                # refusal (issue 13 sweep, item 4)
                 k *= 2
                 continue
-        # no compiled kernels (or a sample failed there: evaluated again here, which raises its error)
-        pos, rpos, rph = _dense.positions(shp, k)
-        Q, DQ, DDQ = path.evaluate(pos)
-        n_path += pos.size
-        Mp, Bp, Dp, Ep, _ = ev.many(Q, DQ, DDQ)
-        rs, F1, F2, M, B, D, E, S, J = _dense.rows_and_reversals(pos, rpos, DQ, DDQ, Mp, Bp, Dp, Ep, _DENSE_NSUB)
-        if S.size:  # both sides of each reversal: the Coulomb torque of joint j with either sign
-            Su, jj, inv, lo, hi = _dense.unique_points(S, J, pos)
-            Qr, DQr, DDQr = path.evaluate(Su)
-            n_path += Su.size
-            # one Newton step on f'_j(s) = 0 with the path's own f', f'' (the Hermite root is off by up to
-            # ~5e-4 in s on a long cruise; the torque beside a reversal can change by 1 % over that)
-            Sn, moved = _dense.newton_points(Su, jj, DQr, DDQr, lo, hi)
-            if moved:
-                Qr, DQr, DDQr = path.evaluate(Sn)
-                n_path += Sn.size
-                Su = Sn
-            Mr, Br, Dr, Er, Gr = ev.many(Qr, DQr, DDQr)
-            xs, xph, XM, XB, XD, XE = _dense.reversal_rows(Su, J, inv, Mr, Br, Dr, Gr, Er, cpos, cneg, shp[_core.I_SA], shp[_core.I_SC])
-        else:
-            xs, xph = _EMPTY, _EMPTY_INT
-            XM = XB = XD = XE = np.empty((0, M.shape[1]))
-        # the rows stacked, then the largest TVP of the fixed (else free) family within the sampled limits, tightened
-        # per joint by the inter-sample estimate while it exceeds the bound (4 solves at most): one compiled call
-        ok, shp, est, vr, lim = _dense.solve(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, cpos,
-                                             cneg, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN)
-        if not ok:
-            alls, _, _, _, _, allE = _dense.stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
-            _raise_no_dense_scale(alls, allE, lim)
+            _raise_no_dense_scale(alls, allE, tau)
+        base, shp = shp, shp_new
         if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
-            break
+            # the estimate holds on samples uniform in time for the accepted shape only: a cruise speed lowered in
+            # the fixed family (5.23) moves the ramps' times, so the rows, placed for `base`, are no longer uniform
+            # in time for it (a start of the last ramp from ṡ ≈ 0, where τ grows like d ṡ ∝ √(s − s_c), was
+            # then under-estimated: 1.0032 reported, 1.0057 dense; issue 13 sweep). Accept once they still are.
+            if _same_positions(_dense.positions(base, k)[0], _dense.positions(shp, k)[0]):
+                break
+            if rnd < _DENSE_ROUNDS - 1:
+                continue  # the same k, placed for the new shape
         k *= 2
     else:
         raise PlanningError(f"the dense guarantee did not converge: torque ratio {est:.6g} (with the estimate between "
@@ -1383,14 +1371,61 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, sh.region), float(est), float(vr), n_path
 
 
+def _python_round(shp, k, ev, path, tau, qd, cpos, cneg):
+    """One round of :func:`_guarantee` with the path's own ``evaluate`` and the evaluator's batch (5.4) (paths
+    without compiled kernels; the kernels of :func:`._dense.guarantee_round` in the same order). Returns (ok,
+    shape, estimate, speed ratio, the last limits, stacked s, stacked e, path evaluations)."""
+    pos, rpos, rph = _dense.positions(shp, k)
+    Q, DQ, DDQ = path.evaluate(pos)
+    n_path = pos.size
+    Mp, Bp, Dp, Ep, _ = ev.many(Q, DQ, DDQ)
+    rs, F1, F2, M, B, D, E, S, J = _dense.rows_and_reversals(pos, rpos, DQ, DDQ, Mp, Bp, Dp, Ep, _DENSE_NSUB)
+    if S.size:  # both sides of each reversal: the Coulomb torque of joint j with either sign
+        Su, jj, inv, lo, hi = _dense.unique_points(S, J, pos)
+        Qr, DQr, DDQr = path.evaluate(Su)
+        n_path += Su.size
+        # one Newton step on f'_j(s) = 0 with the path's own f', f'' (the Hermite root is off by up to
+        # ~5e-4 in s on a long cruise; the torque beside a reversal can change by 1 % over that)
+        Sn, moved = _dense.newton_points(Su, jj, DQr, DDQr, lo, hi)
+        if moved:
+            Qr, DQr, DDQr = path.evaluate(Sn)
+            n_path += Sn.size
+            Su = Sn
+        Mr, Br, Dr, Er, Gr = ev.many(Qr, DQr, DDQr)
+        xs, xph, XM, XB, XD, XE = _dense.reversal_rows(Su, J, inv, Mr, Br, Dr, Gr, Er, cpos, cneg, shp[_core.I_SA],
+                                                       shp[_core.I_SC])
+    else:
+        xs, xph = _EMPTY, _EMPTY_INT
+        XM = XB = XD = XE = np.empty((0, M.shape[1]))
+    # the rows stacked, then the largest TVP of the fixed (else free) family within the sampled limits, tightened
+    # per joint by the inter-sample estimate while it exceeds the bound (4 solves at most): one compiled call
+    ok, shp_new, est, vr, lim = _dense.solve(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, cpos,
+                                             cneg, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN)
+    alls = allE = None
+    if not ok:
+        alls, _, _, _, _, allE = _dense.stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
+    return ok, shp_new, est, vr, lim, alls, allE, n_path
+
+
 _EMPTY = np.empty(0)
 _EMPTY_INT = np.empty(0, np.int64)
 _NO_GEO = np.zeros((0, 24))  # no pose laws evaluated in Python (compiled_args() is None for those)
 
 
+def _same_positions(a, b):
+    """Whether sample positions b are a's up to 1 % of the local spacing (the inter-sample estimate's rows)."""
+    if a.size != b.size:
+        return False
+    h = np.diff(a)
+    gap = np.minimum(np.append(h, np.inf), np.insert(h, 0, np.inf))
+    return bool(np.all(np.abs(a - b) <= 0.01 * gap + 1e-15))
+
+
 def _raise_no_dense_scale(s, E, lim):
     """PlanningError for a TVP that no rescaling fits: naming the joint and s where the velocity-independent
-    torque e = G + Coulomb of (5.4) alone exceeds the limit (ṡ, s̈ → 0 leave τ → e), if there is one."""
+    torque e = G + Coulomb of (5.4) alone exceeds the limit τ_max (ṡ, s̈ → 0 leave τ → e), if there is one.
+    ``lim`` is the true limit, not the tightened sample limit (that quoted 313.5 N·m for a scaled τ_max of
+    316.35 N·m and refused requests whose e is within it; issue 13 sweep, item 4)."""
     r = np.abs(E) / lim
     k, j = np.unravel_index(int(np.argmax(r)), r.shape)
     if r[k, j] > 1.0:
