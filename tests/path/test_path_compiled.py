@@ -121,6 +121,7 @@ def _perturbed(seg, index, factor, shift=0.0):
     prm = prm.copy()
     prm[index] = prm[index] * factor + shift
     bad._kargs = (parent, geom, prm)
+    bad._memo = {}  # its own scalar memo (copy.copy shares the original's: a value evaluated before would hide the change)
     return bad
 
 
