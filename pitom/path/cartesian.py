@@ -285,8 +285,9 @@ class CartesianSegment(Segment):
     def compiled_args(self):
         """(parent, geom, prm, grid_s, grid_q): the arguments of :func:`pitom.path._compiled.cartesian_points`
         after s, for compiled callers that evaluate this segment themselves (the planner's driver), or None where
-        the kernel alone cannot evaluate it (no compiled chain, or pose laws evaluated in Python first)."""
-        if self._prm is None or self._given:
+        the kernel alone cannot evaluate it (no compiled chain, pose laws evaluated in Python first, or a subclass
+        whose own ``evaluate`` the kernel would bypass)."""
+        if self._prm is None or self._given or type(self).evaluate is not CartesianSegment.evaluate:
             return None
         parent, geom, prm = self._kargs
         return parent, geom, prm, self._grid_s, self._grid_q
