@@ -423,10 +423,10 @@ def _build(sources_sha256):
                 # planar2 Bézier, issue 13 sweep item 6)
                 if s_c >= 1.0 and v != sdf:
                     sh[I_V] = sdf
-                    sh[I_A1] = (sdf * sdf - sd0 * sd0) / (2.0 * s_a)
+                    sh[I_A1] = (sdf * sdf - sd0 * sd0) / (2.0 * s_a) if s_a > 0.0 else 0.0
                 elif s_a <= 0.0 and v != sd0:
                     sh[I_V] = sd0
-                    sh[I_A2] = (sdf * sdf - sd0 * sd0) / (2.0 * (1.0 - s_c))
+                    sh[I_A2] = (sdf * sdf - sd0 * sd0) / (2.0 * (1.0 - s_c)) if s_c < 1.0 else 0.0
                 c = _knot_speed(st, tab, f2, kdq, kddq, knots, tau, qd, events)
                 if c != 0:
                     return c
