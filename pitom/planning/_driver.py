@@ -70,6 +70,7 @@ N_ST = 59
 
 _KNOT_NSUB = 16  # Hermite sub-samples per interval of the joint-speed bound (as tvp._KNOT_NSUB)
 _KNOT_SPEED_TOL = 1.0 + 1e-9
+_KNOT_ITER = 8  # Newton steps of the fixed family in the joint-speed bound (_knot_speed)
 # kernel constants (frozen into the compiled code; tvp's Python uses the same arrays)
 _INTERIOR = 8  # predicted samples inside each phase checked by the tuning (no DT; _core.interior_samples)
 _RHO_EVEN = np.arange(1, _INTERIOR + 1) / (_INTERIOR + 1)  # the even fractions ρ of every phase checked
@@ -98,7 +99,7 @@ def _build(sources_sha256):
     # the helpers are module globals, not closure cells of plan: numba pickles closure cells into the cache index
     # key, and a dispatcher pickles with a per-process uuid (the key would never match: a compile per process);
     # each helper holds sources_sha256 itself, as the kernels of the other modules are compiled into it too
-    global _row, _copy_row, _event, _bterms, _tune_final, _knot_speed
+    global _row, _copy_row, _event, _bterms, _tune_final, _end_cap, _knot_speed
 
     @nb.njit(cache=True, error_model="numpy")
     def _row(st, tab, f2, row, s, kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive):
@@ -171,19 +172,58 @@ def _build(sources_sha256):
         return code
 
     @nb.njit(cache=True, error_model="numpy")
+    def _end_cap(shp, kdq, kddq, qd):
+        """The fixed family's cap w² on the joint speed (5.5) at the ends of the ramps, where the boundary speed
+        is the joint's ṡ_max (5.7) (the KLC lowering puts it there): with K_i = ṡ_max,i² = q̇_max,i²/f'_i² and
+        ṡ² = ṡ_0² + (w² − ṡ_0²) s/s_a on the first ramp (5.23), ṡ² ≤ K_i near s = 0 needs
+        (w² − ṡ_0²)/s_a ≤ K_i'(0), K_i' = −2 q̇_max,i² sign(f'_i) f''_i/|f'_i|³ (mirrored at s = 1 on the last
+        ramp). The sampled maxima approach such an end only in the limit (a double root of the bound: linear
+        convergence of the caps of :func:`_dense.speed_caps`). Returns the cap on w² (inf if none)."""
+        sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
+        cap = np.inf
+        for end in range(2):
+            x = shp[I_SA] if end == 0 else 1.0 - shp[I_SC]
+            u0 = shp[I_SD0] ** 2 if end == 0 else shp[I_SDF] ** 2
+            if not x > 0.0:
+                continue
+            k = 0 if end == 0 else kdq.shape[0] - 1
+            for i in range(qd.size):
+                g, m = kdq[k, i], kddq[k, i]
+                if g == 0.0:
+                    continue
+                F = abs(g)
+                K = qd[i] * qd[i] / (F * F)
+                if u0 < K * (1.0 - 1e-9):
+                    continue  # not at the joint's limit: the maximum is inside the ramp, the sampled caps find it
+                dK = -2.0 * qd[i] * qd[i] * (m if g > 0.0 else -m) / (F * F * F)  # dK/ds at the end
+                if end == 1:
+                    dK = -dK  # towards the inside of the last ramp
+                cap = min(cap, u0 + x * dK)
+        return cap
+
+    @nb.njit(cache=True, error_model="numpy")
     def _knot_speed(st, tab, f2, kdq, kddq, knots, tau, qd, events):
         """The joint speed (5.5) between the KLC knots (tvp docs, 1.7): the cubic Hermite of every f'_i through
         the knots and switching points bounds |f'_i| ṡ; where it exceeds q̇_max the TVP is lowered in the
         families of 5.2.2 — the cruise speed w (s_a, s_c kept), else λ (5.25) — to the largest value at which
         the torque at the boundaries and switching points (their DT rows) stays within the limits. Returns 0
-        or C_ERR_KNOT_SPEED."""
+        or C_ERR_KNOT_SPEED.
+
+        The fixed family moves the speed maxima: on a ramp ṡ² = ρ w² + β (5.23) with β = ṡ_0²(1 − ρ) fixed, so
+        lowering w lowers ṡ least where ρ is small, and the cap w² = (q̇_max,i²/F² − β)/ρ taken at the old
+        maximum can leave another point of the ramp too fast (issue 13 sweep: planar2 Béziers up to 1.0124 ×
+        q̇_max). The bound B(x)² = max over the points of (ρ x + β) F²/q̇_max² is convex and increasing in
+        x = w², and that cap is the Newton step on B(x)² = 1 from the right, so it is repeated at the new
+        maxima until the bound holds (≤ _KNOT_ITER steps; monotone, quadratic near the root), then λ (5.25),
+        which scales ṡ² uniformly and leaves the maxima in place, for what is left. Where the bound is reached at an
+        end of a ramp whose boundary speed is at the limit, the maxima converge to that end only linearly (a
+        double root); :func:`_end_cap` gives that cap exactly."""
         sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
         shp = st[S_SH:S_SH + 7].copy()
         s_a, s_c = shp[I_SA], shp[I_SC]
         rs, rph, F1, F2 = knot_rows(knots, kdq, kddq, s_a, tab[1, F_DQ], f2[1], s_c, tab[2, F_DQ], f2[2])
         if speed_bound(shp, rs, rph, F1, F2, qd, _KNOT_NSUB) <= _KNOT_SPEED_TOL:
             return 0
-        lam_cap, w_cap = speed_caps(shp, rs, rph, F1, F2, qd, _KNOT_NSUB, 0.0)
         dof = tau.size
         cs = np.empty(6)
         cph = np.empty(6, np.int64)
@@ -202,25 +242,41 @@ def _build(sources_sha256):
         E = np.empty((n, dof))
         for r in range(n):
             M[r], B[r], D[r], E[r] = tab[ck[r], 0], tab[ck[r], 1], tab[ck[r], 2], tab[ck[r], 3]
-        P, Qc, R, A, Bc, C, al, be = torque_rows(shp, cs[:n].copy(), cph[:n].copy(), M, B, D, E)
+        cs, cph = cs[:n].copy(), cph[:n].copy()
+        # the fixed family's rows (A w² + B σ + C, σ = sqrt(α w² + β)) do not depend on w: s_a, s_c, ṡ_0, ṡ_f kept
+        _, _, _, A, Bc, C, al, be = torque_rows(shp, cs, cph, M, B, D, E)
         v = shp[I_V]
-        done = False
-        if s_a > 0.0 and s_c < 1.0 and v > 0.0 and w_cap == w_cap and w_cap < v:
-            w = largest_feasible_speed(A, Bc, C, al, be, tau, 1e-12 * v, w_cap)
-            if w == w and w > 0.0:
-                new = fixed_shape(shp, w)
-                _event(st, events, E_KNOT_CRUISE, v, w, 0.0, 0.0, 0.0)
-                for k in range(7):
-                    st[S_SH + k] = new[k]
-                done = True
-        if not done and lam_cap < 1.0:
-            lam = largest_feasible(P, Qc, R, tau, 1e-12, lam_cap)
-            if not lam == lam:
-                return C_ERR_KNOT_SPEED
-            new = free_shape(shp, lam)
-            _event(st, events, E_KNOT_FREE, shp[I_SD0], new[I_SD0], shp[I_SDF], new[I_SDF], lam)
-            for k in range(7):
-                st[S_SH + k] = new[k]
+        ok = False
+        if s_a > 0.0 and s_c < 1.0 and v > 0.0:
+            w2_end = _end_cap(shp, kdq, kddq, qd)
+            w_end = np.sqrt(w2_end) if w2_end > 0.0 else np.nan
+            for _ in range(_KNOT_ITER):  # Newton on B(w²)² = 1 from the right (docstring)
+                w_cap = speed_caps(shp, rs, rph, F1, F2, qd, _KNOT_NSUB, 0.0)[1]
+                if not w_end >= w_cap:  # nan (no cruise speed keeps an end within) wins too
+                    w_cap = w_end
+                if not (w_cap == w_cap and w_cap < shp[I_V]):
+                    break
+                w = largest_feasible_speed(A, Bc, C, al, be, tau, 1e-12 * v, w_cap)
+                if not (w == w and w > 0.0):
+                    break
+                shp = fixed_shape(shp, w)
+                if speed_bound(shp, rs, rph, F1, F2, qd, _KNOT_NSUB) <= _KNOT_SPEED_TOL:
+                    ok = True
+                    break
+            if shp[I_V] < v:
+                _event(st, events, E_KNOT_CRUISE, v, shp[I_V], 0.0, 0.0, 0.0)
+        if not ok:  # λ (5.25) from the current shape: the maxima stay where they are
+            lam_cap = speed_caps(shp, rs, rph, F1, F2, qd, _KNOT_NSUB, 0.0)[0]
+            if lam_cap < 1.0:
+                P, Qc, R, _, _, _, _, _ = torque_rows(shp, cs, cph, M, B, D, E)
+                lam = largest_feasible(P, Qc, R, tau, 1e-12, lam_cap)
+                if not lam == lam:
+                    return C_ERR_KNOT_SPEED
+                new = free_shape(shp, lam)
+                _event(st, events, E_KNOT_FREE, shp[I_SD0], new[I_SD0], shp[I_SDF], new[I_SDF], lam)
+                shp = new
+        for k in range(7):
+            st[S_SH + k] = shp[k]
         return 0
 
     @nb.njit(cache=True, error_model="numpy")

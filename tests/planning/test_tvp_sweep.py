@@ -443,16 +443,27 @@ def test_sweep_at_time_zero_of_an_empty_first_phase(robots):
     assert tr <= plan.verify_torque_ratio + 4e-3, (tr, plan.verify_torque_ratio)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 sweep: the thesis mode's joint speed above 1.005 × q̇_max on 22 of 10⁵ "
-                   "draws: puma560 arcs (16; worst 16.7 ×, this rest-to-rest arc, where its torque reaches 39.7 ×: the "
-                   "Hermite of f' between the 5 KLC knots misses a sharp peak of f'), and joint Béziers, where the "
-                   "docs state a bound (planar2 2, worst 1.0111 ×; planar2-vertical 4, worst 1.0124 ×)")
-@pytest.mark.parametrize("d", [_ARC_10187, _BEZ_6680, _VBEZ_16117],
-                         ids=["puma560-arc-10187", "planar2-bezier-6680", "planar2-vertical-bezier-16117"])
+@pytest.mark.xfail(strict=True, reason="issue 13 sweep: the thesis mode's joint speed above 1.005 × q̇_max on 16 of 10⁵ "
+                   "draws, puma560 arcs (worst 16.7 ×, this rest-to-rest arc, where its torque reaches 39.7 ×: the "
+                   "Hermite of f' between the 5 KLC knots misses a sharp peak of f')")
+@pytest.mark.parametrize("d", [_ARC_10187], ids=["puma560-arc-10187"])
 def test_sweep_thesis_speed_above_its_bound(robots, d):
     robot, path, plan = _plan(robots, d, THESIS)
     vr, _ = dense_ratios(robot, path, plan)
     assert vr <= 1.005, vr
+
+
+@pytest.mark.parametrize("d", [_BEZ_6680, _VBEZ_16117], ids=["planar2-bezier-6680", "planar2-vertical-bezier-16117"])
+def test_sweep_thesis_speed_bound_on_beziers(robots, d):
+    """The sweep's joint Béziers above 1.005 × q̇_max in the thesis mode (1.0111 ×, 1.0124 ×; 6 of 10⁵ draws): the
+    speed bound between the knots lowered the cruise by one cap taken at the old speed maximum, and on a ramp
+    ṡ² = ρ w² + β (5.23) the maximum moves as w falls. The bound is now iterated to hold (f' is exact between
+    the knots of a Bézier, so 1 + 1e-9 on the dense samples), with no tangent evaluation beyond the 5 knots."""
+    robot, path, plan = _plan(robots, d, THESIS)
+    vr, _ = dense_ratios(robot, path, plan)
+    assert vr <= 1.0 + 1e-9, vr
+    assert plan.jacobian_evaluations == 5 and plan.dynamics_evaluations <= 4
+    assert any("between the KLC knots" in m for m in plan.lowered)
 
 
 @pytest.mark.xfail(strict=True, reason="issue 13 sweep: the default mode refuses 9 requests that have a thesis plan with "
