@@ -31,6 +31,7 @@ INTERIOR = 8
 NODE_MIN_GAP = 1e-3
 
 
+CHORD_TOL = 0.05  # knot_pass: the Hermite of f' and the knots' Δq disagree by > 5 % of the tangent budget
 SNAP = 1e-12  # switching points within SNAP outside [0, 1] (rounding of (5.9)-(5.10)) are put on the interval
 
 
@@ -156,9 +157,26 @@ def knot_pass(s_arr, q, dq, ddq, qd, basis, tau):
             depth = pred / vmin
             if depth < best or (k == 0 and j == 0):  # np.argmin: the first minimum
                 best, bk, bj = depth, k, j
-    if not best * (1.0 + 0.05) < 1.0:
+    if best * (1.0 + 0.05) < 1.0:
+        return 1, v_arr, bk, s_arr[bk] + tau[bj] * (s_arr[bk + 1] - s_arr[bk])
+    # klc._tangent_peak_knots, the chord check: the Hermite H_i of f'_i integrates to
+    # h (f'_i,k + f'_i,k+1)/2 + h² (f''_i,k − f''_i,k+1)/12, which must match the knots' own Δq_i = ∫ f'_i ds (5.3);
+    # a mean deviation |Δq_i − ∫H_i|/h above CHORD_TOL of the joint's tangent budget q̇_max,i / min(ṡ_max,k,
+    # ṡ_max,k+1) (5.7) is a peak of |f'_i| that the Hermite does not show (a wrist near its singularity): the
+    # worst interval is halved
+    worst = CHORD_TOL
+    bk = -1
+    for k in range(K - 1):
+        h = s_arr[k + 1] - s_arr[k]
+        vmin = min(v_arr[k], v_arr[k + 1])
+        for i in range(dof):
+            integ = h * 0.5 * (dq[k, i] + dq[k + 1, i]) + h * h * (ddq[k, i] - ddq[k + 1, i]) / 12.0
+            dev = abs(q[k + 1, i] - q[k, i] - integ) / h * vmin / abs(qd[i])
+            if dev > worst:
+                worst, bk = dev, k
+    if bk < 0:
         return 0, v_arr, -1, 0.0
-    return 1, v_arr, bk, s_arr[bk] + tau[bj] * (s_arr[bk + 1] - s_arr[bk])
+    return 1, v_arr, bk, 0.5 * (s_arr[bk] + s_arr[bk + 1])
 
 
 @nb.njit(**_JIT)

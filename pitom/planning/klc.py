@@ -18,7 +18,12 @@ solve and one Jacobian, (5.3)); all are counted.
 Evenly spaced knots are complemented where ṡ_max itself dips between two knots (a peak of some |f'_i|,
 issue 4): the cubic Hermite of f'_i from (f'_i, f''_i) at the interval's knots — data the knots already
 cost — predicts (5.7) inside, and where it falls > 5 % below both knot values a knot is inserted at the
-predicted minimum (counted), at most 8 times (:func:`_tangent_peak_knots`).
+predicted minimum (counted), at most 8 times (:func:`_tangent_peak_knots`). A peak the Hermite does not
+show (f', f'' at the knots unremarkable, as beside a wrist singularity) still shows in the knots' own q: the
+Hermite of f'_i integrates to h(f'_i,k + f'_i,k+1)/2 + h²(f''_i,k − f''_i,k+1)/12, and where that misses Δq_i
+by more than 5 % of the joint's tangent budget q̇_max,i/min(ṡ_max,k, ṡ_max,k+1) (mean over the interval) the
+interval is halved (the chord check, same count and cap; exact for f' of degree ≤ 3, so never on joint lines
+and quadratic Béziers).
 
 The spline build (the not-a-knot system, checked against scipy to 1e-10), its evaluation, min_on and
 ramp_excess run compiled (:mod:`pitom.planning._core`).
@@ -252,7 +257,9 @@ def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples=None):
     two knot values by more than ``_DIP_TOL`` — a dip no spline through the knots can show — one knot is
     inserted at the predicted minimum (one more tangent evaluation, counted) and the check repeats, at most
     ``_MAX_PEAK_KNOTS`` times. For joint lines (f' constant) and quadratic Béziers (f' linear) H_i = f'_i,
-    each q̇_max,i/|f'_i| is smallest at an end of the interval, so the rule never adds a knot there.
+    each q̇_max,i/|f'_i| is smallest at an end of the interval, so the rule never adds a knot there. Where no dip
+    is predicted, the chord check (``_core.knot_pass``: ∫H_i against the knots' Δq_i) halves the interval of a
+    peak the Hermite misses, in the same loop.
     Returns (knots, ṡ_max at them, tangent evaluations)."""
     # no copies: the arrays are only replaced (np.insert), never written
     s_arr, q, dq, ddq = (np.ascontiguousarray(a, dtype=float) for a in (s_arr, q, dq, ddq))

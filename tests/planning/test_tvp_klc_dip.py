@@ -116,3 +116,48 @@ def test_seeded_cartesian_sweep_speed_within_tolerance_long(seed, puma560):
             sdf = rng.uniform(0, 1.5) if rng.random() < 0.7 else 0.0
             plan = plan_segment(puma560, path, sd0, sdf, torque_scale=rng.uniform(0.6, 1.0), mode=PlannerMode.THESIS)
             assert _dense_speed_ratio(puma560, path, plan) <= THESIS_SPEED
+
+
+class _BumpPath:
+    """A joint path whose f'_1 has a narrow bump (height A, width w) at s = c, between the knots 0.25 and 0.5:
+    invisible in f', f'' at the knots (exp(−39) there), so no Hermite of f' shows it; the knots' q does (Δq_1
+    carries the bump's integral A w √π)."""
+
+    dof = 2
+
+    def __init__(self, A=3.0, c=0.375, w=0.02):
+        self.A, self.c, self.w = A, c, w
+
+    def evaluate(self, s):
+        from math import erf, sqrt, pi
+        s_arr = np.atleast_1d(np.asarray(s, dtype=float))
+        z = (s_arr - self.c) / self.w
+        g = np.exp(-z * z)
+        erf_v = np.vectorize(erf)
+        q = np.stack([0.1 + s_arr + self.A * self.w * sqrt(pi) / 2 * (erf_v(z) + erf(self.c / self.w)),
+                      0.2 + 0.5 * s_arr], axis=1)
+        dq = np.stack([1.0 + self.A * g, np.full_like(s_arr, 0.5)], axis=1)
+        ddq = np.stack([-2.0 * z / self.w * self.A * g, np.zeros_like(s_arr)], axis=1)
+        if np.ndim(s) == 0:
+            return q[0], dq[0], ddq[0]
+        return q, dq, ddq
+
+
+def test_chord_check_finds_a_peak_the_hermite_misses(planar2):
+    """Issue 13 sweep (puma560 arc k = 10187 at 16.7 × q̇_max in the thesis mode): a peak of |f'_i| between two knots
+    whose f', f'' show nothing. The knots' own q tells: ∫ of the Hermite of f'_i over the interval (end-corrected
+    trapezoid) against Δq_i — here a mean deviation of 0.42 of the tangent budget, above the 5 % of
+    _core.CHORD_TOL, so the interval is halved (counted in JT) until the peak is resolved."""
+    path = _BumpPath()
+    qd = planar2.limits.qd_max
+    s = np.linspace(0.0, 1.0, 20001)
+    true = velocity_limit(path.evaluate(s)[1], qd)
+    assert true.min() < 0.3 * true.max()  # the bump: ṡ_max falls to 1/4
+    plan = plan_segment(planar2, path, 0.0, 0.0, mode=PlannerMode.THESIS)
+    knots = plan.klc.knots
+    assert knots.size > 5 and plan.jacobian_evaluations == knots.size  # knots added, counted
+    assert np.any((knots > 0.25) & (knots < 0.5)) and plan.dynamics_evaluations <= 4
+    assert _dense_speed_ratio(planar2, path, plan, n=20001) <= THESIS_SPEED
+    # without the bump: no knot is added (the chord check is exact for f' of degree ≤ 3)
+    flat = plan_segment(planar2, _BumpPath(A=0.0), 0.0, 0.0, mode=PlannerMode.THESIS)
+    assert flat.jacobian_evaluations == 5

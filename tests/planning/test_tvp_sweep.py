@@ -443,14 +443,18 @@ def test_sweep_at_time_zero_of_an_empty_first_phase(robots):
     assert tr <= plan.verify_torque_ratio + 4e-3, (tr, plan.verify_torque_ratio)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 sweep: the thesis mode's joint speed above 1.005 × q̇_max on 16 of 10⁵ "
-                   "draws, puma560 arcs (worst 16.7 ×, this rest-to-rest arc, where its torque reaches 39.7 ×: the "
-                   "Hermite of f' between the 5 KLC knots misses a sharp peak of f')")
-@pytest.mark.parametrize("d", [_ARC_10187], ids=["puma560-arc-10187"])
-def test_sweep_thesis_speed_above_its_bound(robots, d):
-    robot, path, plan = _plan(robots, d, THESIS)
+def test_sweep_thesis_speed_arc_near_the_wrist_singularity(robots):
+    """The sweep's worst thesis-mode speed (16.7 × q̇_max, torque 39.7 ×; 16 puma560 arcs above 1.005 × in 10⁵
+    draws): this rest-to-rest arc passes the wrist near its singularity (|q_5| ≥ 0.0065) at s ≈ 0.856, between the
+    knots 0.75 and 1, where |f'_4|, |f'_6| peak at 63 while f', f'' at the knots are unremarkable, so neither the
+    KLC nor the Hermite of f' showed it. The chord check of the knots (∫ Hermite of f'_i against Δq_i, 1.3) halves
+    that interval until the peak is resolved (8 knots added, counted in JT; no DT). The other 15 arcs were the
+    fixed-family cap of the speed bound (test_sweep_thesis_speed_bound_on_beziers)."""
+    robot, path, plan = _plan(robots, _ARC_10187, THESIS)
     vr, _ = dense_ratios(robot, path, plan)
     assert vr <= 1.005, vr
+    assert plan.jacobian_evaluations == plan.klc.knots.size > 5 and plan.dynamics_evaluations <= 4
+    assert np.sum((plan.klc.knots > 0.75) & (plan.klc.knots < 1.0)) >= 2
 
 
 @pytest.mark.parametrize("d", [_BEZ_6680, _VBEZ_16117], ids=["planar2-bezier-6680", "planar2-vertical-bezier-16117"])
