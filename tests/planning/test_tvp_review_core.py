@@ -203,7 +203,7 @@ def test_non_finite_knot_values_curvature_knots(planar2):
 
 def test_knot_pass_status_names_the_knot():
     s = np.linspace(0, 1, 5)
-    q = np.zeros((5, 2))
+    q = np.outer(s, np.ones(2))  # consistent with f' = 1 (the chord check compares Δq with ∫f')
     dq = np.ones((5, 2))
     ddq = np.zeros((5, 2))
     ddq[3, 1] = np.inf
@@ -213,6 +213,9 @@ def test_knot_pass_status_names_the_knot():
     assert (st, k, s_bad) == (2, 3, 0.75)
     ddq[3, 1] = 0.0
     assert _core.knot_pass(s, q, dq, ddq, np.ones(2), _PEAK_BASIS, _PEAK_TAU)[0] == 0
+    q[2:] += 0.1  # a jump of q between the knots 0.25 and 0.5 that f' does not show: the chord check halves it
+    st, _, k, s_new = _core.knot_pass(s, q, dq, ddq, np.ones(2), _PEAK_BASIS, _PEAK_TAU)
+    assert (st, k, s_new) == (1, 1, 0.375)
 
 
 # ------------------------------------------------------------------ 6. coverage of the region types and tuning cases
