@@ -83,6 +83,15 @@ def warm():
     for mode in PlannerMode:
         plan_segment(r, arc, 3.585613936404031, 0.7716613050286869, torque_scale=0.9570878623817071, klc_knots=14,
                      mode=mode)
+    # the chord check of the KLC knots (_core.knot_pass) inserting knots on a Cartesian arc with 2 knots: the Python
+    # knot loop and the resumed driver, found compiling inside the timed call on an empty cache (3.2 s)
+    arc = build_path(("cartesian_arc", "planar2-vertical", np.array([-2.4, -2.26194671]),
+                      np.array([-2.81768559, -2.26194671]), np.array([-2.49350984, -2.35021618])))
+    for mode in PlannerMode:
+        try:  # raises PlanningError (its predicted static torque), after the knot loop
+            plan_segment(r, arc, 0.0, 0.0, torque_scale=0.5, klc_knots=2, mode=mode)
+        except PitomError:
+            pass
 
 
 # ---------------------------------------------------------------------------------------------- paths
