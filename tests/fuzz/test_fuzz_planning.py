@@ -85,7 +85,8 @@ def warm():
                      mode=mode)
     # the predictor's refusal from Python (tvp._check_interior_static: _core.pred_nodes / pred_at, "gravity and
     # Coulomb friction alone ... predicted", other types than inside the driver), which this arc reaches in both
-    # modes: found compiling inside a timed call on an empty cache (1.0-1.5 s CPU)
+    # modes, after the chord check of the KLC knots (_core.knot_pass) inserted knots on its 2: found compiling
+    # inside a timed call on an empty cache (1.0-3.2 s CPU)
     arc = build_path(("cartesian_arc", "planar2-vertical", np.array([-2.4, -2.26194671]),
                       np.array([-2.81768559, -2.26194671]), np.array([-2.49350984, -2.35021618])))
     for mode in PlannerMode:
