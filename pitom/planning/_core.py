@@ -1233,6 +1233,29 @@ def _root_between(c, i, lo, hi, plo):
 
 
 @nb.njit(**_JIT)
+def _pow2_scaled(v):
+    """v · 2^−e, e the exponent of max |v| (math.frexp), so that the largest |entry| is in [0.5, 1); v itself if
+    that is 0 or not finite."""
+    m = 0.0
+    for x in v:
+        m = max(m, abs(x))
+    if not (m > 0.0 and math.isfinite(m)):
+        return v
+    e = math.frexp(m)[1]
+    out = np.empty_like(v)
+    for j in range(v.size):
+        out[j] = math.ldexp(v[j], -e)
+    return out
+
+
+@nb.njit(**_JIT)
+def _opposite(u, v):
+    """u and v non-zero and of opposite signs (NaN: False) — by comparisons, not u·v < 0, whose product
+    underflows to ∓0 for |u v| below 1e-323 (f' values below 1e-162 would lose their sign change)."""
+    return (u < 0.0 and v > 0.0) or (u > 0.0 and v < 0.0)
+
+
+@nb.njit(**_JIT)
 def poly_sign_changes(c, a, b):
     """Every s in (a, b) where one of the cubics c (dof, 4) (monomials, :func:`_horner`) changes sign: its real
     roots of odd multiplicity, found exactly — a cubic is monotone between the zeros of its derivative (a
@@ -1245,11 +1268,15 @@ def poly_sign_changes(c, a, b):
     pv = np.empty(4)
     if not b > a:
         return out[:0]
+    c = c.copy()  # each row scaled by a power of 2 (exact: the same roots, the same floats in the normal range)
+    for i in range(dof):  # to its largest coefficient in [0.5, 1), so that no product under- or overflows
+        c[i] = _pow2_scaled(c[i])
     for i in range(dof):
         br[0] = a
         nb_ = 1
-        # zeros of f''_i = c1 + 2 c2 s + 3 c3 s² inside (a, b), ascending
-        A, B, Cq = 3.0 * c[i, 3], 2.0 * c[i, 2], c[i, 1]
+        # zeros of f''_i = c1 + 2 c2 s + 3 c3 s² inside (a, b), ascending (the quadratic scaled as the rows)
+        q3 = _pow2_scaled(np.array([3.0 * c[i, 3], 2.0 * c[i, 2], c[i, 1]]))
+        A, B, Cq = q3[0], q3[1], q3[2]
         r1 = r2 = np.nan
         if A != 0.0:
             disc = B * B - 4.0 * A * Cq
@@ -1269,10 +1296,10 @@ def poly_sign_changes(c, a, b):
         for k in range(nb_):
             pv[k] = _horner(c, i, br[k])
         for k in range(nb_ - 1):
-            if pv[k] * pv[k + 1] < 0.0:
+            if _opposite(pv[k], pv[k + 1]):
                 out[n] = _root_between(c, i, br[k], br[k + 1], pv[k])
                 n += 1
-            elif pv[k + 1] == 0.0 and 0 < k + 1 < nb_ - 1 and pv[k] * pv[k + 2] < 0.0:
+            elif pv[k + 1] == 0.0 and 0 < k + 1 < nb_ - 1 and _opposite(pv[k], pv[k + 2]):
                 out[n] = br[k + 1]  # a zero exactly at an extremum of f'_i that still changes sign (an inflection)
                 n += 1
     return out[:n]

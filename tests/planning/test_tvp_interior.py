@@ -238,3 +238,14 @@ def test_static_screen_equals_the_grid_test_of_every_joint():
         assert got == bool((np.abs(e) / tau > 1.0 + 1e-9).any()), trial
         answers.add(got)
     assert answers == {True, False}
+
+
+@pytest.mark.parametrize("scale", [1e-200, 1e-170, 1.0, 1e200])
+def test_poly_sign_changes_at_any_scale(scale):
+    """poly_sign_changes finds the sign changes of a cubic whatever its scale: f = scale·(s − 0.25)(s − 0.5)(s − 2)
+    and the linear scale·(s − 0.5) — a sign test by u·v < 0 loses them below |f| ≈ 1e-162 (the product underflows
+    to −0), review 7."""
+    c = scale * np.array([[-0.25 * 0.5 * 2.0, 0.25 * 0.5 + 0.25 * 2.0 + 0.5 * 2.0, -(0.25 + 0.5 + 2.0), 1.0],
+                          [-0.5, 1.0, 0.0, 0.0]])
+    got = _core.poly_sign_changes(c, 0.0, 1.0)
+    assert np.allclose(got, [0.25, 0.5, 0.5], rtol=0.0, atol=1e-14), got
