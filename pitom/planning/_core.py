@@ -910,6 +910,11 @@ def _largest_feasible_speed_scan(A, B, C, al, be, tau, lo, hi):
     return np.nan
 
 
+# a row's failure at x is sure (its exact value beyond the allowance too) only if the computed excess exceeds the
+# evaluation's rounding, bounded by this many units of 2^-52 of the sum of the terms' magnitudes
+_FAIL_ULPS = 16.0 * 2.220446049250313e-16
+
+
 @nb.njit(**_JIT)
 def _quad_row_below(p, q, R, t, lo, hi, x):
     """The largest root in [lo, hi] and below x of p x² + q x + R = ±t (:func:`_largest_feasible_scan`'s
@@ -941,8 +946,10 @@ def largest_feasible(P, Q, R, tau, lo, hi):
     row's largest root below x — the row holds at the answer and fails at x, so one of its roots lies in between
     and no candidate at or above the answer is skipped (up to the test's 1e-12 allowance: a candidate of another
     row that passes the failing row only by it, within 1e-12 beyond that row's root, is stepped over). Where the
-    failing row has no root below x, the scan of every candidate decides (:func:`_largest_feasible_scan`, which
-    also steps inward by 1e-10)."""
+    failing row has no root below x, or fails at x by no more than its evaluation's rounding (``_FAIL_ULPS``: x at
+    or near its own root, where the computed root of an ill-conditioned row, large terms that cancel, may lie
+    just outside the band it bounds — the step to the row's next root would skip the band), the scan of every
+    candidate decides (:func:`_largest_feasible_scan`, which also steps inward by 1e-10)."""
     K, dof = P.shape
     nrow = K * dof
     x = hi
@@ -959,7 +966,10 @@ def largest_feasible(P, Q, R, tau, lo, hi):
             return x
         last = fail
         k, i = fail // dof, fail % dof
-        x = _quad_row_below(P[k, i], Q[k, i], R[k, i], tau[i], lo, hi, x)
+        p, q, r = P[k, i], Q[k, i], R[k, i]
+        if abs((p * x + q) * x + r) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * ((abs(p) * x + abs(q)) * x + abs(r)):
+            break  # a failure within the row's rounding (x at its own root): not a sure one, the scan decides
+        x = _quad_row_below(p, q, r, tau[i], lo, hi, x)
         if x == -np.inf:
             break
     return _largest_feasible_scan(P, Q, R, tau, lo, hi)
@@ -1023,6 +1033,10 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
             return x
         last = fail
         k, i = fail // dof, fail % dof
+        sig = np.sqrt(al[k, i] * x * x + be[k, i])
+        v = A[k, i] * x * x + B[k, i] * sig + C[k, i]
+        if abs(v) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * (abs(A[k, i]) * x * x + abs(B[k, i]) * sig + abs(C[k, i])):
+            break  # as in largest_feasible: a failure within the row's rounding, the scan decides
         x = _speed_row_below(A[k, i], B[k, i], C[k, i], al[k, i], be[k, i], tau[i], lo, hi, x)
         if x == -np.inf:
             break

@@ -249,3 +249,28 @@ def test_poly_sign_changes_at_any_scale(scale):
                           [-0.5, 1.0, 0.0, 0.0]])
     got = _core.poly_sign_changes(c, 0.0, 1.0)
     assert np.allclose(got, [0.25, 0.5, 0.5], rtol=0.0, atol=1e-14), got
+
+
+def test_largest_feasible_descent_equals_the_scan_on_ill_conditioned_rows():
+    """The descent returns the scan's answer on rows whose terms are 10³–10⁸ times the limit and cancel near the
+    answer (x ≈ 0.7): there the computed root of a row may lie just outside the band it bounds (the row fails at its
+    own root by more than the 1e-12 allowance), and a step to that row's next root skipped a strictly feasible
+    candidate (up to 2.6e-6 below the scan before review 7); such failures within the row's rounding go to the
+    scan."""
+    rng = np.random.default_rng(7)
+    for trial in range(1500):
+        K, dof = int(rng.integers(1, 8)), 3
+        tau = rng.uniform(0.5, 2.0, dof)
+        P, Q = (rng.normal(size=(K, dof)) * s * 10 ** rng.uniform(3, 8) for s in (2.0, 0.5))
+        R = -(P * 0.7**2 + Q * 0.7) + rng.normal(size=(K, dof)) * 0.5
+        lo, hi = 1e-9, float(rng.uniform(0.5, 3.0))
+        a = _core.largest_feasible(P, Q, R, tau, lo, hi)
+        b = _core._largest_feasible_scan(P, Q, R, tau, lo, hi)
+        assert (a == b) or (a != a and b != b), (trial, a, b)
+        al = rng.uniform(0.0, 1.0, (K, dof))
+        al[rng.uniform(size=(K, dof)) < 0.2] = 0.0
+        be = rng.uniform(0.0, 0.5, (K, dof))
+        C = -(P * 0.7**2 + Q * np.sqrt(al * 0.7**2 + be)) + rng.normal(size=(K, dof)) * 0.5
+        a = _core.largest_feasible_speed(P, Q, C, al, be, tau, lo, hi)
+        b = _core._largest_feasible_speed_scan(P, Q, C, al, be, tau, lo, hi)
+        assert (a == b) or (a != a and b != b), (trial, a, b)
