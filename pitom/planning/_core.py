@@ -928,6 +928,11 @@ def _largest_feasible_speed_scan(A, B, C, al, be, tau, lo, hi):
     return np.nan
 
 
+# a row's failure at x is sure (its exact value beyond the allowance too) only if the computed excess exceeds the
+# evaluation's rounding, bounded by this many units of 2^-52 of the sum of the terms' magnitudes
+_FAIL_ULPS = 16.0 * 2.220446049250313e-16
+
+
 @nb.njit(**_JIT)
 def _quad_row_below(p, q, R, t, lo, hi, x):
     """The largest root in [lo, hi] and below x of p x² + q x + R = ±t (:func:`_largest_feasible_scan`'s
@@ -959,8 +964,10 @@ def largest_feasible(P, Q, R, tau, lo, hi):
     row's largest root below x — the row holds at the answer and fails at x, so one of its roots lies in between
     and no candidate at or above the answer is skipped (up to the test's 1e-12 allowance: a candidate of another
     row that passes the failing row only by it, within 1e-12 beyond that row's root, is stepped over). Where the
-    failing row has no root below x, the scan of every candidate decides (:func:`_largest_feasible_scan`, which
-    also steps inward by 1e-10)."""
+    failing row has no root below x, or fails at x by no more than its evaluation's rounding (``_FAIL_ULPS``: x at
+    or near its own root, where the computed root of an ill-conditioned row, large terms that cancel, may lie
+    just outside the band it bounds — the step to the row's next root would skip the band), the scan of every
+    candidate decides (:func:`_largest_feasible_scan`, which also steps inward by 1e-10)."""
     K, dof = P.shape
     nrow = K * dof
     x = hi
@@ -977,7 +984,10 @@ def largest_feasible(P, Q, R, tau, lo, hi):
             return x
         last = fail
         k, i = fail // dof, fail % dof
-        x = _quad_row_below(P[k, i], Q[k, i], R[k, i], tau[i], lo, hi, x)
+        p, q, r = P[k, i], Q[k, i], R[k, i]
+        if abs((p * x + q) * x + r) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * ((abs(p) * x + abs(q)) * x + abs(r)):
+            break  # a failure within the row's rounding (x at its own root): not a sure one, the scan decides
+        x = _quad_row_below(p, q, r, tau[i], lo, hi, x)
         if x == -np.inf:
             break
     return _largest_feasible_scan(P, Q, R, tau, lo, hi)
@@ -1041,6 +1051,10 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
             return x
         last = fail
         k, i = fail // dof, fail % dof
+        sig = np.sqrt(al[k, i] * x * x + be[k, i])
+        v = A[k, i] * x * x + B[k, i] * sig + C[k, i]
+        if abs(v) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * (abs(A[k, i]) * x * x + abs(B[k, i]) * sig + abs(C[k, i])):
+            break  # as in largest_feasible: a failure within the row's rounding, the scan decides
         x = _speed_row_below(A[k, i], B[k, i], C[k, i], al[k, i], be[k, i], tau[i], lo, hi, x)
         if x == -np.inf:
             break
@@ -1251,6 +1265,29 @@ def _root_between(c, i, lo, hi, plo):
 
 
 @nb.njit(**_JIT)
+def _pow2_scaled(v):
+    """v · 2^−e, e the exponent of max |v| (math.frexp), so that the largest |entry| is in [0.5, 1); v itself if
+    that is 0 or not finite."""
+    m = 0.0
+    for x in v:
+        m = max(m, abs(x))
+    if not (m > 0.0 and math.isfinite(m)):
+        return v
+    e = math.frexp(m)[1]
+    out = np.empty_like(v)
+    for j in range(v.size):
+        out[j] = math.ldexp(v[j], -e)
+    return out
+
+
+@nb.njit(**_JIT)
+def _opposite(u, v):
+    """u and v non-zero and of opposite signs (NaN: False) — by comparisons, not u·v < 0, whose product
+    underflows to ∓0 for |u v| below 1e-323 (f' values below 1e-162 would lose their sign change)."""
+    return (u < 0.0 and v > 0.0) or (u > 0.0 and v < 0.0)
+
+
+@nb.njit(**_JIT)
 def poly_sign_changes(c, a, b):
     """Every s in (a, b) where one of the cubics c (dof, 4) (monomials, :func:`_horner`) changes sign: its real
     roots of odd multiplicity, found exactly — a cubic is monotone between the zeros of its derivative (a
@@ -1263,11 +1300,15 @@ def poly_sign_changes(c, a, b):
     pv = np.empty(4)
     if not b > a:
         return out[:0]
+    c = c.copy()  # each row scaled by a power of 2 (exact: the same roots, the same floats in the normal range)
+    for i in range(dof):  # to its largest coefficient in [0.5, 1), so that no product under- or overflows
+        c[i] = _pow2_scaled(c[i])
     for i in range(dof):
         br[0] = a
         nb_ = 1
-        # zeros of f''_i = c1 + 2 c2 s + 3 c3 s² inside (a, b), ascending
-        A, B, Cq = 3.0 * c[i, 3], 2.0 * c[i, 2], c[i, 1]
+        # zeros of f''_i = c1 + 2 c2 s + 3 c3 s² inside (a, b), ascending (the quadratic scaled as the rows)
+        q3 = _pow2_scaled(np.array([3.0 * c[i, 3], 2.0 * c[i, 2], c[i, 1]]))
+        A, B, Cq = q3[0], q3[1], q3[2]
         r1 = r2 = np.nan
         if A != 0.0:
             disc = B * B - 4.0 * A * Cq
@@ -1287,10 +1328,10 @@ def poly_sign_changes(c, a, b):
         for k in range(nb_):
             pv[k] = _horner(c, i, br[k])
         for k in range(nb_ - 1):
-            if pv[k] * pv[k + 1] < 0.0:
+            if _opposite(pv[k], pv[k + 1]):
                 out[n] = _root_between(c, i, br[k], br[k + 1], pv[k])
                 n += 1
-            elif pv[k + 1] == 0.0 and 0 < k + 1 < nb_ - 1 and pv[k] * pv[k + 2] < 0.0:
+            elif pv[k + 1] == 0.0 and 0 < k + 1 < nb_ - 1 and _opposite(pv[k], pv[k + 2]):
                 out[n] = br[k + 1]  # a zero exactly at an extremum of f'_i that still changes sign (an inflection)
                 n += 1
     return out[:n]
