@@ -954,7 +954,7 @@ def _state_at(plan, t):
         t3 = tt - t_c
         s, sd = plan.s_c + plan.sd_cruise * t3 + 0.5 * plan.sdd_end * t3**2, plan.sd_cruise + plan.sdd_end * t3
     sd = max(sd, 0.0)
-    if plan.t_f > t_c and tt >= plan.t_f:
+    if tt >= plan.t_f:  # the end state exactly (1, sdf), as at_time gives it for every plan (issue 13)
         s, sd = 1.0, plan.sdf
     return min(s, 1.0), sd
 
@@ -965,9 +965,11 @@ def _check_boundaries(plan):
     on both. (Seen once: a degenerate plan with t_a = t_c = t_f whose
     at_time(t_f) gave ṡ = 1.7e-5 1/s with sdf = 0 reported; planar2, random program seed 1127.)
 
-    The TVP law (5.14) in time, as ``TVPPlan.at_time`` evaluates it: ṡ(0) = sd0 on the first ramp; at
-    t_f, sdf where a last ramp exists (t_f > t_c), else the end of the cruise (v) or of the first ramp
-    (sd0 + s̈_start t_f) — evaluated here in floats (``at_time`` on two points cost ~12 % of a plan)."""
+    The TVP law (5.14) in time: ṡ(0) = sd0 on the first ramp; at t_f, sdf where a last ramp exists
+    (t_f > t_c), else the end of the cruise (v) or of the first ramp (sd0 + s̈_start t_f), i.e. the law's
+    left limit at t_f (``TVPPlan.at_time`` gives (1, sdf) at t_f for every plan since issue 13, so a miss
+    here is a jump of ṡ just before t_f) — evaluated here in floats (``at_time`` on two points cost ~12 %
+    of a plan)."""
     def speed(t):  # ṡ(t) of at_time, for one t in [0, duration]
         if t <= plan.t_a:
             sd = plan.sd0 + plan.sdd_start * t
