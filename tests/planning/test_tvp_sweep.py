@@ -392,6 +392,13 @@ _ARC_6285 = dict(
     via=[0.44977892065477504, -0.16226805996782556, 0.8174555756274127],
     X1p=[0.38943405657791985, -0.2259910830931876, 0.8423564978023153],
 )
+_ARC_3760 = dict(
+    robot='puma560', cls='CartesianArc', f=5, k=3760, sd0=3.5944182337284873, sdf=0.0, ts=0.6176002974841995,
+    q0=[0.32306955310397356, 0.445676130665808, -3.095312327423085, -0.407675454960152, 0.43747439711831504,
+        0.2769745449080171],
+    via=[0.7341638329854823, 0.011388269411542168, 0.5143223000094922],
+    X1p=[0.750006780360766, -0.13526224247399443, 0.4822492204046815],
+)
 _ARC_11514 = dict(
     robot='puma560', cls='CartesianArc', f=5, k=11514, sd0=0.5950892481106801, sdf=0.0,
     ts=0.6895167103595161,
@@ -509,6 +516,24 @@ def test_sweep_default_guarantee_did_not_converge(robots):
     robot, path, sd0, sdf, ts = _build(robots, _ARC_6285)
     plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)  # a thesis plan exists
     check_guaranteed(robot, path, plan_segment(robot, path, sd0, sdf, torque_scale=ts))
+
+
+def test_sweep_default_refusal_after_rows_moved_is_typed(robots):
+    """The 10⁵ re-run after the fixes (commit c397651): a puma560 arc braking from ṡ_0 = 3.59 that has a thesis plan,
+    refused by the default mode with 'the dense guarantee did not converge' (not the 'alone' reason the sweep
+    expects). Cause: lowering the cruise w of the fixed family (5.23) steepens the first ramp's braking from ṡ_0, so
+    every round placed for the lowered shape finds more torque there and lowers w again (0.90 → 0.59 → 0.37) until
+    the rounds run out. Not fixed: the outcome asserted here is the safety contract — a plan within the guarantee
+    or the typed refusal, never an unsafe plan or another error (a refusal is the rounding-sensitive branch, so
+    either answer passes on any machine)."""
+    robot, path, sd0, sdf, ts = _build(robots, _ARC_3760)
+    plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)  # a thesis plan exists
+    try:
+        plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
+    except PlanningError as e:
+        assert "did not converge" in str(e) or "alone" in str(e)
+    else:
+        check_guaranteed(robot, path, plan)
 
 
 @pytest.mark.parametrize("mode", list(PlannerMode))
