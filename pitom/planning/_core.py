@@ -832,18 +832,9 @@ def _largest_feasible_scan(P, Q, R, tau, lo, hi):
     K, dof = P.shape
     c = np.empty(4 * K * dof + 2)
     n = 0
-    for sgn in (-1.0, 1.0):  # R − T first, then R + T (the order does not change the answer)
-        for k in range(K):
-            for i in range(dof):
-                p, q = P[k, i], Q[k, i]
-                rr = R[k, i] + sgn * tau[i]
-                disc = q * q - 4.0 * p * rr
-                if disc >= 0.0:
-                    sq = np.sqrt(disc)
-                    qq = -0.5 * (q + (sq if q >= 0.0 else -sq))
-                    c[n] = qq / p if p != 0 else np.nan
-                    c[n + 1] = rr / qq if qq != 0 else np.nan
-                    n += 2
+    for k in range(K):  # (the order of the candidates does not change the answer: the largest holding one)
+        for i in range(dof):
+            n = _quad_row_roots(P[k, i], Q[k, i], R[k, i], tau[i], c, n)
     c[n] = hi
     c[n + 1] = lo
     n += 2
@@ -880,32 +871,9 @@ def _largest_feasible_speed_scan(A, B, C, al, be, tau, lo, hi):
     c = np.empty(6 * K * dof + 2)
     c[0], c[1] = hi, lo
     n = 2
-    for sgn in (1.0, -1.0):
-        for k in range(K):
-            for i in range(dof):
-                a, alk, bek, ck, t, b1 = A[k, i], al[k, i], be[k, i], C[k, i], tau[i], B[k, i]
-                if alk > 0:
-                    a2 = a / alk
-                    c0 = (ck - a * bek / alk) - sgn * t
-                    disc = b1 * b1 - 4 * a2 * c0
-                    if disc >= 0:
-                        sq = np.sqrt(disc)
-                        qq = -0.5 * (b1 + (sq if b1 >= 0 else -sq))
-                        for r in range(2):
-                            if r == 0:
-                                sig = qq / a2 if a2 != 0 else np.nan
-                            else:
-                                sig = c0 / qq if qq != 0 else np.nan
-                            W = (sig * sig - bek) / alk
-                            if sig >= 0 and W >= 0 and np.isfinite(W):
-                                c[n] = np.sqrt(W)
-                                n += 1
-                else:
-                    fz = b1 * np.sqrt(bek) + ck
-                    W = -(fz - sgn * t) / a if a != 0 else np.nan
-                    if np.isfinite(W) and W >= 0:
-                        c[n] = np.sqrt(W)
-                        n += 1
+    for k in range(K):  # (the order of the candidates does not change the answer: the largest holding one)
+        for i in range(dof):
+            n = _speed_row_roots(A[k, i], B[k, i], C[k, i], al[k, i], be[k, i], tau[i], c, n)
     for step in range(2):
         h = _candidates(c[:n], lo, hi)
         last = 0
@@ -934,24 +902,38 @@ _FAIL_ULPS = 16.0 * 2.220446049250313e-16
 
 
 @nb.njit(**_JIT)
-def _quad_row_below(p, q, R, t, lo, hi, x):
-    """The largest root in [lo, hi] and below x of p x² + q x + R = ±t (:func:`_largest_feasible_scan`'s
-    formulas, so the same floats), −inf if none."""
-    best = -np.inf
+def _quad_row_roots(p, q, R, t, out, n):
+    """The roots of one row's p x² + q x + R = ∓t (5.27; the numerically stable pair qq/p, (R ± t)/qq, nan where
+    undefined) written to out[n:]; returns the new n. The one formula of the scan and the descent, so both see
+    the same floats."""
     for sgn in (-1.0, 1.0):
         rr = R + sgn * t
         disc = q * q - 4.0 * p * rr
         if disc >= 0.0:
             sq = np.sqrt(disc)
             qq = -0.5 * (q + (sq if q >= 0.0 else -sq))
-            for r in range(2):
-                if r == 0:
-                    c = qq / p if p != 0 else np.nan
-                else:
-                    c = rr / qq if qq != 0 else np.nan
-                if np.isfinite(c) and c >= lo and c <= hi and c < x and c > best:
-                    best = c
+            out[n] = qq / p if p != 0 else np.nan
+            out[n + 1] = rr / qq if qq != 0 else np.nan
+            n += 2
+    return n
+
+
+@nb.njit(**_JIT)
+def _below(c, n, lo, hi, x):
+    """The largest finite c[:n] in [lo, hi] and below x, −inf if none."""
+    best = -np.inf
+    for m in range(n):
+        v = c[m]
+        if np.isfinite(v) and v >= lo and v <= hi and v < x and v > best:
+            best = v
     return best
+
+
+@nb.njit(**_JIT)
+def _quad_row_below(p, q, R, t, lo, hi, x):
+    """The largest root in [lo, hi] and below x of p x² + q x + R = ±t (:func:`_quad_row_roots`), −inf if none."""
+    c = np.empty(4)
+    return _below(c, _quad_row_roots(p, q, R, t, c, 0), lo, hi, x)
 
 
 @nb.njit(**_JIT)
@@ -994,10 +976,10 @@ def largest_feasible(P, Q, R, tau, lo, hi):
 
 
 @nb.njit(**_JIT)
-def _speed_row_below(a, b1, ck, alk, bek, t, lo, hi, x):
-    """The largest candidate in [lo, hi] and below x of one row of :func:`largest_feasible_speed`
-    (:func:`_largest_feasible_speed_scan`'s formulas, so the same floats), −inf if none."""
-    best = -np.inf
+def _speed_row_roots(a, b1, ck, alk, bek, t, out, n):
+    """The candidate cruise speeds w ≥ 0 of one row of (5.24), A w² + B σ + C = ±t with σ = sqrt(α w² + β): the
+    roots of the quadratic in σ mapped to w (or of the one in w² for α = 0), written to out[n:]; returns the new
+    n. The one formula of the scan and the descent, so both see the same floats."""
     for sgn in (1.0, -1.0):
         if alk > 0:
             a2 = a / alk
@@ -1013,17 +995,23 @@ def _speed_row_below(a, b1, ck, alk, bek, t, lo, hi, x):
                         sig = c0 / qq if qq != 0 else np.nan
                     W = (sig * sig - bek) / alk
                     if sig >= 0 and W >= 0 and np.isfinite(W):
-                        c = np.sqrt(W)
-                        if np.isfinite(c) and c >= lo and c <= hi and c < x and c > best:
-                            best = c
+                        out[n] = np.sqrt(W)
+                        n += 1
         else:
             fz = b1 * np.sqrt(bek) + ck
             W = -(fz - sgn * t) / a if a != 0 else np.nan
             if np.isfinite(W) and W >= 0:
-                c = np.sqrt(W)
-                if np.isfinite(c) and c >= lo and c <= hi and c < x and c > best:
-                    best = c
-    return best
+                out[n] = np.sqrt(W)
+                n += 1
+    return n
+
+
+@nb.njit(**_JIT)
+def _speed_row_below(a, b1, ck, alk, bek, t, lo, hi, x):
+    """The largest candidate in [lo, hi] and below x of one row of :func:`largest_feasible_speed`
+    (:func:`_speed_row_roots`), −inf if none."""
+    c = np.empty(4)
+    return _below(c, _speed_row_roots(a, b1, ck, alk, bek, t, c, 0), lo, hi, x)
 
 
 @nb.njit(**_JIT)

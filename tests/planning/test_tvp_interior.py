@@ -87,6 +87,20 @@ def test_reversals_are_every_sign_change_of_the_predicted_dq():
             assert np.allclose(rev, [0.4, 0.4015, 0.9], atol=1e-14)
 
 
+def _descent_equals_scan(trial, descent, scan, *args):
+    """descent(*args) == scan(*args) (both nan counts as equal); returns whether the answer is nan."""
+    a, b = descent(*args), scan(*args)
+    assert (a == b) or (a != a and b != b), (trial, a, b)
+    return a != a
+
+
+def _speed_rows(rng, K, dof):
+    """Seeded α, β rows of largest_feasible_speed, 20 % with α = 0 (a fixed boundary speed)."""
+    al = rng.uniform(0.0, 1.0, (K, dof))
+    al[rng.uniform(size=(K, dof)) < 0.2] = 0.0
+    return al, rng.uniform(0.0, 0.5, (K, dof))
+
+
 def test_largest_feasible_speed_by_hand():
     """Ramp from rest to s_a = 0.5, sample at ρ = 1/4 (ṡ² = w²/4, σ = w/2): m = 1, d = 1 ->
     τ = w² (s̈ = w²/(2·0.5)) + σ = w² + w/2 ≤ 1 -> w = (−1/2 + sqrt(1/4 + 4))/2; with a second row
@@ -205,16 +219,10 @@ def test_largest_feasible_descent_equals_the_scan_of_every_candidate():
         tau = rng.uniform(0.5, 2.0, dof)
         P, Q, R = (rng.normal(size=(K, dof)) * s for s in (2.0, 0.5, 0.25))
         lo, hi = 1e-9, float(rng.uniform(0.5, 3.0))
-        a = _core.largest_feasible(P, Q, R, tau, lo, hi)
-        b = _core._largest_feasible_scan(P, Q, R, tau, lo, hi)
-        assert (a == b) or (a != a and b != b), (trial, a, b)
-        al = rng.uniform(0.0, 1.0, (K, dof))
-        al[rng.uniform(size=(K, dof)) < 0.2] = 0.0
-        be = rng.uniform(0.0, 0.5, (K, dof))
-        a = _core.largest_feasible_speed(P, Q, R, al, be, tau, lo, hi)
-        b = _core._largest_feasible_speed_scan(P, Q, R, al, be, tau, lo, hi)
-        assert (a == b) or (a != a and b != b), (trial, a, b)
-        n_nan += a != a
+        _descent_equals_scan(trial, _core.largest_feasible, _core._largest_feasible_scan, P, Q, R, tau, lo, hi)
+        al, be = _speed_rows(rng, K, dof)
+        n_nan += _descent_equals_scan(trial, _core.largest_feasible_speed, _core._largest_feasible_speed_scan, P, Q,
+                                      R, al, be, tau, lo, hi)
     assert 100 < n_nan < 300  # both outcomes exercised (with an interior answer on the others)
 
 
@@ -264,13 +272,8 @@ def test_largest_feasible_descent_equals_the_scan_on_ill_conditioned_rows():
         P, Q = (rng.normal(size=(K, dof)) * s * 10 ** rng.uniform(3, 8) for s in (2.0, 0.5))
         R = -(P * 0.7**2 + Q * 0.7) + rng.normal(size=(K, dof)) * 0.5
         lo, hi = 1e-9, float(rng.uniform(0.5, 3.0))
-        a = _core.largest_feasible(P, Q, R, tau, lo, hi)
-        b = _core._largest_feasible_scan(P, Q, R, tau, lo, hi)
-        assert (a == b) or (a != a and b != b), (trial, a, b)
-        al = rng.uniform(0.0, 1.0, (K, dof))
-        al[rng.uniform(size=(K, dof)) < 0.2] = 0.0
-        be = rng.uniform(0.0, 0.5, (K, dof))
+        _descent_equals_scan(trial, _core.largest_feasible, _core._largest_feasible_scan, P, Q, R, tau, lo, hi)
+        al, be = _speed_rows(rng, K, dof)
         C = -(P * 0.7**2 + Q * np.sqrt(al * 0.7**2 + be)) + rng.normal(size=(K, dof)) * 0.5
-        a = _core.largest_feasible_speed(P, Q, C, al, be, tau, lo, hi)
-        b = _core._largest_feasible_speed_scan(P, Q, C, al, be, tau, lo, hi)
-        assert (a == b) or (a != a and b != b), (trial, a, b)
+        _descent_equals_scan(trial, _core.largest_feasible_speed, _core._largest_feasible_speed_scan, P, Q, C, al, be,
+                             tau, lo, hi)
