@@ -936,6 +936,53 @@ def _quad_row_below(p, q, R, t, lo, hi, x):
     return _below(c, _quad_row_roots(p, q, R, t, c, 0), lo, hi, x)
 
 
+_QUAD, _SPEED = 0, 1  # the row kinds of _descent: (5.27) P x² + Q x + R; (5.24) A w² + B σ + C, σ = sqrt(α w² + β)
+
+
+@nb.njit(**_JIT)
+def _row_value(kind, A, B, C, al, be, k, i, x):
+    """Row (k, i) at x, and the sum of its terms' magnitudes (the scale of its rounding), for the row ``kind``."""
+    if kind == _QUAD:
+        p, q, r = A[k, i], B[k, i], C[k, i]
+        return (p * x + q) * x + r, (abs(p) * x + abs(q)) * x + abs(r)
+    sig = np.sqrt(al[k, i] * x * x + be[k, i])
+    return A[k, i] * x * x + B[k, i] * sig + C[k, i], abs(A[k, i]) * x * x + abs(B[k, i]) * sig + abs(C[k, i])
+
+
+@nb.njit(**_JIT)
+def _descent(kind, A, B, C, al, be, tau, lo, hi):
+    """The descent of :func:`largest_feasible` and :func:`largest_feasible_speed` (rows of ``kind``; al, be unused
+    for _QUAD): from x = hi, while a row fails at x, x moves to that row's largest candidate below x. Returns
+    the answer, or nan where the scan must decide (a failing row without a candidate below, or failing by no
+    more than its rounding)."""
+    K, dof = A.shape
+    nrow = K * dof
+    x = hi
+    last = 0
+    for _ in range(4 * nrow + 2):  # each step moves to a smaller candidate (at most 4 per row)
+        fail = -1
+        for f in range(-1, nrow):  # the row that failed last first
+            idx = last if f < 0 else f
+            k, i = idx // dof, idx % dof
+            if not abs(_row_value(kind, A, B, C, al, be, k, i, x)[0]) <= tau[i] * (1.0 + 1e-12):
+                fail = idx
+                break
+        if fail < 0:
+            return x
+        last = fail
+        k, i = fail // dof, fail % dof
+        v, mag = _row_value(kind, A, B, C, al, be, k, i, x)
+        if abs(v) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * mag:
+            break  # a failure within the row's rounding (x at its own root): not a sure one, the scan decides
+        if kind == _QUAD:
+            x = _quad_row_below(A[k, i], B[k, i], C[k, i], tau[i], lo, hi, x)
+        else:
+            x = _speed_row_below(A[k, i], B[k, i], C[k, i], al[k, i], be[k, i], tau[i], lo, hi, x)
+        if x == -np.inf:
+            break
+    return np.nan
+
+
 @nb.njit(**_JIT)
 def largest_feasible(P, Q, R, tau, lo, hi):
     """The free-boundary scale λ of (5.27): on rows τ = λ²P + λQ + R (K, dof), P = m s̈* + b ṡ*², Q = d ṡ*,
@@ -950,29 +997,8 @@ def largest_feasible(P, Q, R, tau, lo, hi):
     or near its own root, where the computed root of an ill-conditioned row, large terms that cancel, may lie
     just outside the band it bounds — the step to the row's next root would skip the band), the scan of every
     candidate decides (:func:`_largest_feasible_scan`, which also steps inward by 1e-10)."""
-    K, dof = P.shape
-    nrow = K * dof
-    x = hi
-    last = 0
-    for _ in range(4 * nrow + 2):  # each step moves to a smaller candidate (at most 4 per row)
-        fail = -1
-        for f in range(-1, nrow):  # the row that failed last first
-            idx = last if f < 0 else f
-            k, i = idx // dof, idx % dof
-            if not abs((P[k, i] * x + Q[k, i]) * x + R[k, i]) <= tau[i] * (1.0 + 1e-12):
-                fail = idx
-                break
-        if fail < 0:
-            return x
-        last = fail
-        k, i = fail // dof, fail % dof
-        p, q, r = P[k, i], Q[k, i], R[k, i]
-        if abs((p * x + q) * x + r) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * ((abs(p) * x + abs(q)) * x + abs(r)):
-            break  # a failure within the row's rounding (x at its own root): not a sure one, the scan decides
-        x = _quad_row_below(p, q, r, tau[i], lo, hi, x)
-        if x == -np.inf:
-            break
-    return _largest_feasible_scan(P, Q, R, tau, lo, hi)
+    x = _descent(_QUAD, P, Q, R, P, P, tau, lo, hi)
+    return x if x == x else _largest_feasible_scan(P, Q, R, tau, lo, hi)
 
 
 @nb.njit(**_JIT)
@@ -1022,31 +1048,8 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
     the quadratics in σ (or in w² for α = 0); the answer, the largest candidate where every row holds, is found
     by the descent of :func:`largest_feasible` (the scan of every candidate,
     :func:`_largest_feasible_speed_scan`, where a failing row has no candidate below)."""
-    K, dof = A.shape
-    nrow = K * dof
-    x = hi
-    last = 0
-    for _ in range(4 * nrow + 2):
-        fail = -1
-        for f in range(-1, nrow):
-            idx = last if f < 0 else f
-            k, i = idx // dof, idx % dof
-            v = A[k, i] * x * x + B[k, i] * np.sqrt(al[k, i] * x * x + be[k, i]) + C[k, i]
-            if not abs(v) <= tau[i] * (1.0 + 1e-12):
-                fail = idx
-                break
-        if fail < 0:
-            return x
-        last = fail
-        k, i = fail // dof, fail % dof
-        sig = np.sqrt(al[k, i] * x * x + be[k, i])
-        v = A[k, i] * x * x + B[k, i] * sig + C[k, i]
-        if abs(v) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * (abs(A[k, i]) * x * x + abs(B[k, i]) * sig + abs(C[k, i])):
-            break  # as in largest_feasible: a failure within the row's rounding, the scan decides
-        x = _speed_row_below(A[k, i], B[k, i], C[k, i], al[k, i], be[k, i], tau[i], lo, hi, x)
-        if x == -np.inf:
-            break
-    return _largest_feasible_speed_scan(A, B, C, al, be, tau, lo, hi)
+    x = _descent(_SPEED, A, B, C, al, be, tau, lo, hi)
+    return x if x == x else _largest_feasible_speed_scan(A, B, C, al, be, tau, lo, hi)
 
 
 # ------------------------------------------------------------------------------------------ predictor
