@@ -942,21 +942,9 @@ def _klc(dq, qd):
 
 
 def _state_at(plan, t):
-    """(s, ṡ) of ``plan.at_time(min(t, duration))`` for one t ≥ 0, in floats (the same operations in the same
-    order as TVPPlan.at_time's arrays, so the same values; at_time on a scalar cost ≈ 40–90 µs)."""
-    tt = min(max(float(t), 0.0), plan.duration)
-    t_a, t_c = plan.t_a, plan.t_c
-    if tt <= t_a:
-        s, sd = plan.sd0 * tt + 0.5 * plan.sdd_start * tt**2, plan.sd0 + plan.sdd_start * tt
-    elif tt <= t_c:
-        s, sd = plan.s_a + plan.sd_cruise * (tt - t_a), plan.sd_cruise
-    else:
-        t3 = tt - t_c
-        s, sd = plan.s_c + plan.sd_cruise * t3 + 0.5 * plan.sdd_end * t3**2, plan.sd_cruise + plan.sdd_end * t3
-    sd = max(sd, 0.0)
-    if tt >= plan.t_f:  # the end state exactly (1, sdf), as at_time gives it for every plan (issue 13)
-        s, sd = 1.0, plan.sdf
-    return min(s, 1.0), sd
+    """(s, ṡ) of ``plan.at_time(min(t, duration))`` for one t ≥ 0 (the plan's float law, TVPPlan._law_at)."""
+    s, sd, _ = plan.at_time(min(max(float(t), 0.0), plan.duration))
+    return s, sd
 
 
 def _check_boundaries(plan):

@@ -235,6 +235,12 @@ class TVPPlan:
 
         Raises PlanningError for t outside [0, duration] (beyond 1e-12 relative) or non-finite t.
         """
+        if type(t) is float or type(t) is int or type(t) is np.float64:  # one time: the law in floats (_law_at)
+            tt = float(t)
+            if not (math.isfinite(tt) and -1e-12 * max(self.duration, 1.0) <= tt
+                    <= self.duration + 1e-12 * max(self.duration, 1.0)):
+                raise PlanningError(f"at_time: t must lie in [0, {self.duration:.9g}] s, got {t}")
+            return self._law_at(min(max(tt, 0.0), self.duration))
         try:
             raw = np.asarray(t)
         except (TypeError, ValueError):  # e.g. a ragged list
@@ -273,6 +279,26 @@ class TVPPlan:
         if scalar:
             return float(s), float(sd), float(sdd)
         return s, sd, sdd
+
+    def _law_at(self, tt):
+        """at_time's law for one float tt ∈ [0, duration]: the array expressions above in floats, in the same
+        order (so the same values; numpy on a 0-d array cost ≈ 40–90 µs, the online arrival's present state and
+        other single-time callers)."""
+        sd0, v, a1, a2 = self.sd0, self.sd_cruise, self.sdd_start, self.sdd_end
+        if tt <= self.t_a:
+            s, sd = sd0 * tt + 0.5 * a1 * (tt * tt), sd0 + a1 * tt
+        elif tt <= self.t_c:
+            s, sd = self.s_a + v * (tt - self.t_a), v
+        else:
+            t3 = tt - self.t_c
+            s, sd = self.s_c + v * t3 + 0.5 * a2 * (t3 * t3), v + a2 * t3
+        sd = max(sd, 0.0)
+        sdd = a1 if tt < self.t_a else (0.0 if tt < self.t_c else a2)
+        if tt >= self.t_f:
+            if self.t_f == self.t_c:
+                sdd = 0.0 if self.t_c > self.t_a else a1
+            s, sd = 1.0, self.sdf
+        return min(s, 1.0), sd, sdd
 
 
 # TVPPlan's fields built on first access (TVPPlan.__getattr__), with the checkpoint column of each view

@@ -339,6 +339,6 @@ def test_present_state_in_floats_equals_at_time():
         plan = plan_segment(r, line, sd0, sdf)
         ts = np.concatenate([np.linspace(0.0, plan.duration, 301), [plan.t_a, plan.t_c, plan.t_f, 1.5 * plan.duration]])
         for t in ts:
-            s_ref, sd_ref, _ = plan.at_time(min(float(t), plan.duration))
+            s_ref, sd_ref, _ = (float(x[0]) for x in plan.at_time(np.array([min(float(t), plan.duration)])))
             s, sd = _state_at(plan, float(t))
             assert abs(s - s_ref) <= 1e-15 and abs(sd - sd_ref) <= 1e-15 * max(1.0, abs(sd_ref)), (t, s, s_ref, sd, sd_ref)
