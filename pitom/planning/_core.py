@@ -33,6 +33,7 @@ INTERIOR = 8
 NODE_MIN_GAP = 1e-3
 
 
+DIP_TOL = 0.05  # knot_pass: insert a knot where the predicted ṡ_max (5.7) dips > 5 % below both knots of its interval
 CHORD_TOL = 0.05  # knot_pass: the Hermite of f' and the knots' Δq disagree by > 5 % of the tangent budget
 SNAP = 1e-12  # switching points within SNAP outside [0, 1] (rounding of (5.9)-(5.10)) are put on the interval
 
@@ -98,15 +99,6 @@ def _vstack(a, b):
 
 # ---------------------------------------------------------------------------------------------- KLC
 @nb.njit(**_JIT)
-def all_finite(a):
-    """np.isfinite(a).all() for a 1-d or 2-d array."""
-    for x in a.ravel():
-        if not np.isfinite(x):
-            return False
-    return True
-
-
-@nb.njit(**_JIT)
 def finite_positive(a):
     """np.isfinite(a).all() and (a > 0).all()."""
     for x in a:
@@ -159,7 +151,7 @@ def knot_pass(s_arr, q, dq, ddq, qd, basis, tau):
             depth = pred / vmin
             if depth < best or (k == 0 and j == 0):  # np.argmin: the first minimum
                 best, bk, bj = depth, k, j
-    if best * (1.0 + 0.05) < 1.0:
+    if best * (1.0 + DIP_TOL) < 1.0:
         return 1, v_arr, bk, s_arr[bk] + tau[bj] * (s_arr[bk + 1] - s_arr[bk])
     # klc._tangent_peak_knots, the chord check: the Hermite H_i of f'_i integrates to
     # h (f'_i,k + f'_i,k+1)/2 + h² (f''_i,k − f''_i,k+1)/12, which must match the knots' own Δq_i = ∫ f'_i ds (5.3);
@@ -256,8 +248,7 @@ def ramp_excess(knots, coef, bern, a, b, u_a, slope, tol):
     """KinematicLimitCurve.ramp_excess: (max excess of u − KLC², location) — every cubic piece settled by its
     Bernstein bound when that leaves an excess ≤ tol, else maximised exactly (ends and real roots of h')."""
     K1 = knots.size - 1
-    k0 = _right(knots, a) - 1
-    k0 = min(max(k0, 0), K1 - 1)
+    k0 = _interval(knots, a)
     k1 = _left(knots, b) - 1
     k1 = min(max(k1, 0), K1 - 1)
     best, best_s = -np.inf, a
@@ -557,16 +548,15 @@ def admissible(u0, uf, a0max, a0min, afmin, afmax):
 
 
 @nb.njit(**_JIT)
-def _bb_u(x, u0, uf, a0, af, D, xsw):
-    return u0 + 2 * a0 * x if x <= xsw else uf - 2 * af * (D - x)
+def _bb_u(x, u0, uf, a0, af, xsw):
+    """u = ṡ² on the single-switch DLC (5.10a)/(5.10b) of D = 1 at x."""
+    return u0 + 2 * a0 * x if x <= xsw else uf - 2 * af * (1.0 - x)
 
 
 @nb.njit(**_JIT)
 def _hfun(x, knots, coef, u0, uf, a0, af, xsw):
-    k = _interval(knots, x)
-    t = x - knots[k]
-    u = u0 + 2 * a0 * x if x <= xsw else uf - 2 * af * (1.0 - x)
-    return (((coef[0, k] * t + coef[1, k]) * t + coef[2, k]) * t + coef[3, k]) ** 2 - u
+    """KLC² − u on that DLC: the function whose zero is the switching point of 5.2.1.3."""
+    return klc_at(knots, coef, x) ** 2 - _bb_u(x, u0, uf, a0, af, xsw)
 
 
 @nb.njit(**_JIT)
@@ -628,7 +618,7 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
         lo_o = u0 + 2 * a0min * x
         lo_f = uf - 2 * afmax * (1.0 - x)
         if low_12 or low_21:
-            lam = _bb_u(x, u0, uf, lw[2], lw[3], 1.0, lw[4])
+            lam = _bb_u(x, u0, uf, lw[2], lw[3], lw[4])
         else:
             lam = max(max(lo_o, lo_f), 0.0)
         if lam > k2s[kb]:
@@ -642,7 +632,7 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     mu_a0, mu_af, mu_xs, mu_us = up[2], up[3], up[4], up[5]
     first, last = -1, -1
     for i in range(n):
-        hi_ = k2[i] - _bb_u(xs[i], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+        hi_ = k2[i] - _bb_u(xs[i], u0, uf, mu_a0, mu_af, mu_xs)
         if hi_ < nsl[i]:
             if first < 0:
                 first = i
@@ -663,12 +653,12 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
         elif k == 0:
             s1 = 0.0
         else:
-            hk = k2[k - 1] - _bb_u(xs[k - 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+            hk = k2[k - 1] - _bb_u(xs[k - 1], u0, uf, mu_a0, mu_af, mu_xs)
             s1 = _illinois(xs[k - 1], xw, hk, hw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         if k >= n:
             s2 = 1.0
         elif xw < xs[k]:
-            hk = k2[k] - _bb_u(xs[k], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+            hk = k2[k] - _bb_u(xs[k], u0, uf, mu_a0, mu_af, mu_xs)
             s2 = _illinois(xw, xs[k], hw, hk, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         else:
             s2 = xw
@@ -677,14 +667,14 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
         if k1 == 0:
             s1 = 0.0
         else:
-            ha = k2[k1 - 1] - _bb_u(xs[k1 - 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
-            hb = k2[k1] - _bb_u(xs[k1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+            ha = k2[k1 - 1] - _bb_u(xs[k1 - 1], u0, uf, mu_a0, mu_af, mu_xs)
+            hb = k2[k1] - _bb_u(xs[k1], u0, uf, mu_a0, mu_af, mu_xs)
             s1 = _illinois(xs[k1 - 1], xs[k1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         if k2i == n - 1:
             s2 = 1.0
         else:
-            ha = k2[k2i] - _bb_u(xs[k2i], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
-            hb = k2[k2i + 1] - _bb_u(xs[k2i + 1], u0, uf, mu_a0, mu_af, 1.0, mu_xs)
+            ha = k2[k2i] - _bb_u(xs[k2i], u0, uf, mu_a0, mu_af, mu_xs)
+            hb = k2[k2i + 1] - _bb_u(xs[k2i + 1], u0, uf, mu_a0, mu_af, mu_xs)
             s2 = _illinois(xs[k2i], xs[k2i + 1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
     vmin = caps[2]
     if s1 >= 0.0:
@@ -823,82 +813,10 @@ def _pop_max(x, end):
     return top
 
 
-@nb.njit(**_JIT)
-def _largest_feasible_scan(P, Q, R, tau, lo, hi):
-    """The free-boundary scale λ of (5.27): on rows τ = λ²P + λQ + R (K, dof), P = m s̈* + b ṡ*², Q = d ṡ*,
-    R = e* (5.25)–(5.26), with the limit tau (dof,) per column, the largest x in [lo, hi] with
-    −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. (Also the fixed-boundary cruise speed w of (5.24) when σ = w.) Candidates (roots of
-    P x² + Q x + R = ±τ and lo, hi) are tried largest first, then, if none holds, stepped inward by 1e-10."""
-    K, dof = P.shape
-    c = np.empty(4 * K * dof + 2)
-    n = 0
-    for k in range(K):  # (the order of the candidates does not change the answer: the largest holding one)
-        for i in range(dof):
-            n = _quad_row_roots(P[k, i], Q[k, i], R[k, i], tau[i], c, n)
-    c[n] = hi
-    c[n + 1] = lo
-    n += 2
-    for step in range(2):
-        h = _candidates(c[:n], lo, hi)
-        last = 0
-        for m in range(h.size, 0, -1):
-            x = _pop_max(h, m)
-            if step == 1:
-                x = x * (1 - 1e-10)
-                if not x >= lo:
-                    continue
-            # every row holds? The row that failed last is tested first (the same per-row test, so the
-            # same answer, with fewer rows evaluated)
-            ok = True
-            for f in range(-1, K * dof):
-                idx = last if f < 0 else f
-                k, i = idx // dof, idx % dof
-                if not abs((P[k, i] * x + Q[k, i]) * x + R[k, i]) <= tau[i] * (1.0 + 1e-12):
-                    ok, last = False, idx
-                    break
-            if ok:
-                return x
-    return np.nan
-
-
-@nb.njit(**_JIT)
-def _largest_feasible_speed_scan(A, B, C, al, be, tau, lo, hi):
-    """The fixed-boundary cruise speed w of (5.22)–(5.24) on rows (K, dof): the largest w in [lo, hi] with
-    −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row (σ = w at a switching point, α = 0 at a boundary
-    whose speed is fixed, ρ-blends inside a ramp); nan if none. Exact: the candidates are the roots of the
-    quadratics in σ (or in w² for α = 0) and lo, hi, tried largest first."""
-    K, dof = A.shape
-    c = np.empty(6 * K * dof + 2)
-    c[0], c[1] = hi, lo
-    n = 2
-    for k in range(K):  # (the order of the candidates does not change the answer: the largest holding one)
-        for i in range(dof):
-            n = _speed_row_roots(A[k, i], B[k, i], C[k, i], al[k, i], be[k, i], tau[i], c, n)
-    for step in range(2):
-        h = _candidates(c[:n], lo, hi)
-        last = 0
-        for m in range(h.size, 0, -1):
-            x = _pop_max(h, m)
-            if step == 1:
-                x = x * (1 - 1e-10)
-                if not x >= lo:
-                    continue
-            ok = True  # as in largest_feasible, the last failing row first
-            for f in range(-1, K * dof):
-                idx = last if f < 0 else f
-                k, i = idx // dof, idx % dof
-                v = A[k, i] * x * x + B[k, i] * np.sqrt(al[k, i] * x * x + be[k, i]) + C[k, i]
-                if not abs(v) <= tau[i] * (1.0 + 1e-12):
-                    ok, last = False, idx
-                    break
-            if ok:
-                return x
-    return np.nan
-
-
 # a row's failure at x is sure (its exact value beyond the allowance too) only if the computed excess exceeds the
 # evaluation's rounding, bounded by this many units of 2^-52 of the sum of the terms' magnitudes
 _FAIL_ULPS = 16.0 * 2.220446049250313e-16
+_QUAD, _SPEED = 0, 1  # the row kinds: (5.27) P x² + Q x + R; (5.24) A w² + B σ + C, σ = sqrt(α w² + β)
 
 
 @nb.njit(**_JIT)
@@ -919,93 +837,10 @@ def _quad_row_roots(p, q, R, t, out, n):
 
 
 @nb.njit(**_JIT)
-def _below(c, n, lo, hi, x):
-    """The largest finite c[:n] in [lo, hi] and below x, −inf if none."""
-    best = -np.inf
-    for m in range(n):
-        v = c[m]
-        if np.isfinite(v) and v >= lo and v <= hi and v < x and v > best:
-            best = v
-    return best
-
-
-@nb.njit(**_JIT)
-def _quad_row_below(p, q, R, t, lo, hi, x):
-    """The largest root in [lo, hi] and below x of p x² + q x + R = ±t (:func:`_quad_row_roots`), −inf if none."""
-    c = np.empty(4)
-    return _below(c, _quad_row_roots(p, q, R, t, c, 0), lo, hi, x)
-
-
-_QUAD, _SPEED = 0, 1  # the row kinds of _descent: (5.27) P x² + Q x + R; (5.24) A w² + B σ + C, σ = sqrt(α w² + β)
-
-
-@nb.njit(**_JIT)
-def _row_value(kind, A, B, C, al, be, k, i, x):
-    """Row (k, i) at x, and the sum of its terms' magnitudes (the scale of its rounding), for the row ``kind``."""
-    if kind == _QUAD:
-        p, q, r = A[k, i], B[k, i], C[k, i]
-        return (p * x + q) * x + r, (abs(p) * x + abs(q)) * x + abs(r)
-    sig = np.sqrt(al[k, i] * x * x + be[k, i])
-    return A[k, i] * x * x + B[k, i] * sig + C[k, i], abs(A[k, i]) * x * x + abs(B[k, i]) * sig + abs(C[k, i])
-
-
-@nb.njit(**_JIT)
-def _descent(kind, A, B, C, al, be, tau, lo, hi):
-    """The descent of :func:`largest_feasible` and :func:`largest_feasible_speed` (rows of ``kind``; al, be unused
-    for _QUAD): from x = hi, while a row fails at x, x moves to that row's largest candidate below x. Returns
-    the answer, or nan where the scan must decide (a failing row without a candidate below, or failing by no
-    more than its rounding)."""
-    K, dof = A.shape
-    nrow = K * dof
-    x = hi
-    last = 0
-    for _ in range(4 * nrow + 2):  # each step moves to a smaller candidate (at most 4 per row)
-        fail = -1
-        for f in range(-1, nrow):  # the row that failed last first
-            idx = last if f < 0 else f
-            k, i = idx // dof, idx % dof
-            if not abs(_row_value(kind, A, B, C, al, be, k, i, x)[0]) <= tau[i] * (1.0 + 1e-12):
-                fail = idx
-                break
-        if fail < 0:
-            return x
-        last = fail
-        k, i = fail // dof, fail % dof
-        v, mag = _row_value(kind, A, B, C, al, be, k, i, x)
-        if abs(v) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * mag:
-            break  # a failure within the row's rounding (x at its own root): not a sure one, the scan decides
-        if kind == _QUAD:
-            x = _quad_row_below(A[k, i], B[k, i], C[k, i], tau[i], lo, hi, x)
-        else:
-            x = _speed_row_below(A[k, i], B[k, i], C[k, i], al[k, i], be[k, i], tau[i], lo, hi, x)
-        if x == -np.inf:
-            break
-    return np.nan
-
-
-@nb.njit(**_JIT)
-def largest_feasible(P, Q, R, tau, lo, hi):
-    """The free-boundary scale λ of (5.27): on rows τ = λ²P + λQ + R (K, dof), P = m s̈* + b ṡ*², Q = d ṡ*,
-    R = e* (5.25)–(5.26), with the limit tau (dof,) per column, the largest x in [lo, hi] with
-    −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. (Also the fixed-boundary cruise speed w of (5.24) when
-    σ = w.) The candidates are hi and the roots of P x² + Q x + R = ±τ in [lo, hi]; the answer is the largest
-    candidate at which every row holds. Found by descent: from x = hi, while a row fails at x, x moves to that
-    row's largest root below x — the row holds at the answer and fails at x, so one of its roots lies in between
-    and no candidate at or above the answer is skipped (up to the test's 1e-12 allowance: a candidate of another
-    row that passes the failing row only by it, within 1e-12 beyond that row's root, is stepped over). Where the
-    failing row has no root below x, or fails at x by no more than its evaluation's rounding (``_FAIL_ULPS``: x at
-    or near its own root, where the computed root of an ill-conditioned row, large terms that cancel, may lie
-    just outside the band it bounds — the step to the row's next root would skip the band), the scan of every
-    candidate decides (:func:`_largest_feasible_scan`, which also steps inward by 1e-10)."""
-    x = _descent(_QUAD, P, Q, R, P, P, tau, lo, hi)
-    return x if x == x else _largest_feasible_scan(P, Q, R, tau, lo, hi)
-
-
-@nb.njit(**_JIT)
 def _speed_row_roots(a, b1, ck, alk, bek, t, out, n):
     """The candidate cruise speeds w ≥ 0 of one row of (5.24), A w² + B σ + C = ±t with σ = sqrt(α w² + β): the
-    roots of the quadratic in σ mapped to w (or of the one in w² for α = 0), written to out[n:]; returns the new
-    n. The one formula of the scan and the descent, so both see the same floats."""
+    roots of the quadratic in σ mapped to w (or of the one in w² for α = 0), at most 4, written to out[n:];
+    returns the new n. The one formula of the scan and the descent, so both see the same floats."""
     for sgn in (1.0, -1.0):
         if alk > 0:
             a2 = a / alk
@@ -1033,11 +868,114 @@ def _speed_row_roots(a, b1, ck, alk, bek, t, out, n):
 
 
 @nb.njit(**_JIT)
-def _speed_row_below(a, b1, ck, alk, bek, t, lo, hi, x):
-    """The largest candidate in [lo, hi] and below x of one row of :func:`largest_feasible_speed`
-    (:func:`_speed_row_roots`), −inf if none."""
+def _row_roots(kind, A, B, C, al, be, t, k, i, out, n):
+    """The candidates of row (k, i) of ``kind`` (at most 4) written to out[n:]; returns the new n."""
+    if kind == _QUAD:
+        return _quad_row_roots(A[k, i], B[k, i], C[k, i], t, out, n)
+    return _speed_row_roots(A[k, i], B[k, i], C[k, i], al[k, i], be[k, i], t, out, n)
+
+
+@nb.njit(**_JIT)
+def _row_value(kind, A, B, C, al, be, k, i, x):
+    """Row (k, i) at x, and the sum of its terms' magnitudes (the scale of its rounding), for the row ``kind``."""
+    if kind == _QUAD:
+        p, q, r = A[k, i], B[k, i], C[k, i]
+        return (p * x + q) * x + r, (abs(p) * x + abs(q)) * x + abs(r)
+    sig = np.sqrt(al[k, i] * x * x + be[k, i])
+    return A[k, i] * x * x + B[k, i] * sig + C[k, i], abs(A[k, i]) * x * x + abs(B[k, i]) * sig + abs(C[k, i])
+
+
+@nb.njit(**_JIT)
+def _failing_row(kind, A, B, C, al, be, tau, x, last):
+    """The first row (flat index) with |value at x| > τ (1 + 1e-12), the row ``last`` (the one that failed last)
+    tested first: the same per-row test, so the same answer, with fewer rows evaluated; −1 if every row holds."""
+    K, dof = A.shape
+    for f in range(-1, K * dof):
+        idx = last if f < 0 else f
+        k, i = idx // dof, idx % dof
+        if not abs(_row_value(kind, A, B, C, al, be, k, i, x)[0]) <= tau[i] * (1.0 + 1e-12):
+            return idx
+    return -1
+
+
+@nb.njit(**_JIT)
+def _scan(kind, A, B, C, al, be, tau, lo, hi):
+    """The scan that decides where the descent cannot (rows of ``kind``; al, be unused for _QUAD): every candidate
+    (the rows' roots, lo, hi) tried largest first, then, if none holds, each stepped inward by 1e-10; nan if none."""
+    K, dof = A.shape
+    c = np.empty(4 * K * dof + 2)
+    c[0], c[1] = hi, lo
+    n = 2
+    for k in range(K):  # (the order of the candidates does not change the answer: the largest holding one)
+        for i in range(dof):
+            n = _row_roots(kind, A, B, C, al, be, tau[i], k, i, c, n)
+    for step in range(2):
+        h = _candidates(c[:n], lo, hi)
+        last = 0
+        for m in range(h.size, 0, -1):
+            x = _pop_max(h, m)
+            if step == 1:
+                x = x * (1 - 1e-10)
+                if not x >= lo:
+                    continue
+            last = _failing_row(kind, A, B, C, al, be, tau, x, last)
+            if last < 0:
+                return x
+    return np.nan
+
+
+@nb.njit(**_JIT)
+def _below(c, n, lo, hi, x):
+    """The largest finite c[:n] in [lo, hi] and below x, −inf if none."""
+    best = -np.inf
+    for m in range(n):
+        v = c[m]
+        if np.isfinite(v) and v >= lo and v <= hi and v < x and v > best:
+            best = v
+    return best
+
+
+@nb.njit(**_JIT)
+def _descent(kind, A, B, C, al, be, tau, lo, hi):
+    """The descent of :func:`largest_feasible` and :func:`largest_feasible_speed` (rows of ``kind``; al, be unused
+    for _QUAD): from x = hi, while a row fails at x, x moves to that row's largest candidate below x. Returns
+    the answer, or nan where the scan must decide (a failing row without a candidate below, or failing by no
+    more than its rounding)."""
+    K, dof = A.shape
+    x = hi
+    last = 0
     c = np.empty(4)
-    return _below(c, _speed_row_roots(a, b1, ck, alk, bek, t, c, 0), lo, hi, x)
+    for _ in range(4 * K * dof + 2):  # each step moves to a smaller candidate (at most 4 per row)
+        fail = _failing_row(kind, A, B, C, al, be, tau, x, last)
+        if fail < 0:
+            return x
+        last = fail
+        k, i = fail // dof, fail % dof
+        v, mag = _row_value(kind, A, B, C, al, be, k, i, x)
+        if abs(v) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * mag:
+            break  # a failure within the row's rounding (x at its own root): not a sure one, the scan decides
+        x = _below(c, _row_roots(kind, A, B, C, al, be, tau[i], k, i, c, 0), lo, hi, x)
+        if x == -np.inf:
+            break
+    return np.nan
+
+
+@nb.njit(**_JIT)
+def largest_feasible(P, Q, R, tau, lo, hi):
+    """The free-boundary scale λ of (5.27): on rows τ = λ²P + λQ + R (K, dof), P = m s̈* + b ṡ*², Q = d ṡ*,
+    R = e* (5.25)–(5.26), with the limit tau (dof,) per column, the largest x in [lo, hi] with
+    −τ ≤ P x² + Q x + R ≤ τ for every row; nan if none. (Also the fixed-boundary cruise speed w of (5.24) when
+    σ = w.) The candidates are hi and the roots of P x² + Q x + R = ±τ in [lo, hi]; the answer is the largest
+    candidate at which every row holds. Found by descent: from x = hi, while a row fails at x, x moves to that
+    row's largest root below x — the row holds at the answer and fails at x, so one of its roots lies in between
+    and no candidate at or above the answer is skipped (up to the test's 1e-12 allowance: a candidate of another
+    row that passes the failing row only by it, within 1e-12 beyond that row's root, is stepped over). Where the
+    failing row has no root below x, or fails at x by no more than its evaluation's rounding (``_FAIL_ULPS``: x at
+    or near its own root, where the computed root of an ill-conditioned row, large terms that cancel, may lie
+    just outside the band it bounds — the step to the row's next root would skip the band), the scan of every
+    candidate decides (:func:`_scan`, which also steps inward by 1e-10)."""
+    x = _descent(_QUAD, P, Q, R, P, P, tau, lo, hi)
+    return x if x == x else _scan(_QUAD, P, Q, R, P, P, tau, lo, hi)
 
 
 @nb.njit(**_JIT)
@@ -1046,10 +984,10 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
     −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row (σ = w at a switching point, α = 0 at a boundary
     whose speed is fixed, ρ-blends inside a ramp); nan if none. Exact: the candidates are hi and the roots of
     the quadratics in σ (or in w² for α = 0); the answer, the largest candidate where every row holds, is found
-    by the descent of :func:`largest_feasible` (the scan of every candidate,
-    :func:`_largest_feasible_speed_scan`, where a failing row has no candidate below)."""
+    by the descent of :func:`largest_feasible` (the scan of every candidate, :func:`_scan`, where it cannot
+    decide)."""
     x = _descent(_SPEED, A, B, C, al, be, tau, lo, hi)
-    return x if x == x else _largest_feasible_speed_scan(A, B, C, al, be, tau, lo, hi)
+    return x if x == x else _scan(_SPEED, A, B, C, al, be, tau, lo, hi)
 
 
 # ------------------------------------------------------------------------------------------ predictor
@@ -1197,17 +1135,10 @@ def _horner(c, j, s):
 
 
 @nb.njit(**_JIT)
-def pred_dq_coef(x, vall, invl, dof):
-    """The predicted f'_i of the interior predictor as monomials, (dof, 4): c_0 + c_1 s + c_2 s² + c_3 s³ =
-    Σ_j f'_i(x_j) L_j(s), L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) (the Lagrange form of :func:`_lagrange_t`;
-    K ≤ 4 nodes, so degree ≤ 3)."""
-    return pred_coef(x, vall, invl, 3 * dof, dof)
-
-
-@nb.njit(**_JIT)
 def pred_coef(x, vall, invl, c0, dof):
-    """Columns c0 .. c0 + dof − 1 of the predictor (vall's m, b, G, f' blocks) as monomials (dof, 4), as
-    :func:`pred_dq_coef`."""
+    """Columns c0 .. c0 + dof − 1 of the predictor (vall's m, b, G, f' blocks) as monomials (dof, 4): for the
+    f' block c_0 + c_1 s + c_2 s² + c_3 s³ = Σ_j f'_i(x_j) L_j(s), L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) (the
+    Lagrange form of :func:`_lagrange_t`; K ≤ 4 nodes, so degree ≤ 3)."""
     K = x.size
     c = np.zeros((dof, 4))
     basis = np.empty(4)
@@ -1332,8 +1263,8 @@ def poly_sign_changes(c, a, b):
 def pred_reversals(x, vall, invl, dof, a, b):
     """The joint reversals of the interior check in (a, b): where a predicted f'_i changes sign, so that the
     Coulomb term r·f_c(sign f'_i) of e in (5.4) switches (:func:`pred_at`) — all of them, as the sign changes of
-    the predictor's polynomial f'_i (:func:`pred_dq_coef`, :func:`poly_sign_changes`)."""
-    return poly_sign_changes(pred_dq_coef(x, vall, invl, dof), a, b)
+    the predictor's polynomial f'_i (:func:`pred_coef` of the f' block, :func:`poly_sign_changes`)."""
+    return poly_sign_changes(pred_coef(x, vall, invl, 3 * dof, dof), a, b)
 
 
 @nb.njit(**_JIT)

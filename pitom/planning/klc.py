@@ -44,7 +44,6 @@ from . import _core
 from .dynamics import velocity_limit
 
 _MAX_DIP_REFINEMENTS = 6  # knot insertions allowed where the spline dips to <= 0
-_DIP_TOL = 0.05  # insert a knot where the predicted ṡ_max (5.7) dips > 5 % below both knots of its interval
 _PEAK_GRID = 32  # check points per knot interval (the planner's switching-point grid)
 _MAX_PEAK_KNOTS = 8  # knot insertions allowed for tangent peaks between knots
 # C(m, j)/C(6, j): power (ascending, on [0, 1]) to Bernstein coefficients of a degree-6 polynomial, (7, 7)
@@ -218,13 +217,13 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
     return _klc_refined(path, qd_max, s_list, v_list, evals, samples), samples
 
 
-def _klc_refined(path, qd_max, s_list, v_list, evals, samples=None):
+def _klc_refined(path, qd_max, s_list, v_list, evals, samples):
     """The KLC through the knots s_list (ṡ_max v_list), halving a knot interval wherever the spline dips
     (KLCDipError), at most _MAX_DIP_REFINEMENTS times; ``evals`` tangent evaluations so far."""
     v_arr = np.ascontiguousarray(v_list, dtype=float)
     s_arr = np.ascontiguousarray(s_list, dtype=float)
     for _ in range(_MAX_DIP_REFINEMENTS + 1):
-        if not _core.all_finite(np.atleast_2d(v_arr)):
+        if not np.isfinite(v_arr).all():
             k = int(np.flatnonzero(~np.isfinite(v_arr))[0])
             raise PathError(f"path tangent f'(s) is zero for every joint at s = {s_arr[k]:.6g}; the KLC (5.7) is unbounded there")
         try:
@@ -239,22 +238,21 @@ def _klc_refined(path, qd_max, s_list, v_list, evals, samples=None):
             evals += 1
             s_arr = np.insert(s_arr, k + 1, mid)
             v_arr = np.insert(v_arr, k + 1, velocity_limit(dq, qd_max))
-            if samples is not None and "knots" in samples:
-                ks, kd, kdd = samples["knots"]
-                j = int(np.searchsorted(ks, mid))
-                samples["knots"] = (np.insert(ks, j, mid), np.insert(kd, j, dq, axis=0),
-                                    np.insert(kdd, j, np.asarray(ddq_m, dtype=float), axis=0))
+            ks, kd, kdd = samples["knots"]
+            j = int(np.searchsorted(ks, mid))
+            samples["knots"] = (np.insert(ks, j, mid), np.insert(kd, j, dq, axis=0),
+                                np.insert(kdd, j, np.asarray(ddq_m, dtype=float), axis=0))
     raise last
 
 
-def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples=None):
+def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples):
     """Evenly spaced knots plus a knot wherever ṡ_max dips between two knots (issue 4).
 
     ṡ_max(s) = min_i q̇_max,i/|f'_i(s)| (5.7) dips where some |f'_i| peaks. The knot data already hold
     f'(s_k) and f''(s_k), so on each interval the cubic Hermite H_i(s) of f'_i (matching f'_i and its
     derivative f''_i at both knots) predicts f'_i between the knots at no cost. Where the predicted limit
     min_i q̇_max,i/|H_i(s)| (on ``_PEAK_GRID`` points per interval) falls below the lower of the interval's
-    two knot values by more than ``_DIP_TOL`` — a dip no spline through the knots can show — one knot is
+    two knot values by more than ``_core.DIP_TOL`` — a dip no spline through the knots can show — one knot is
     inserted at the predicted minimum (one more tangent evaluation, counted) and the check repeats, at most
     ``_MAX_PEAK_KNOTS`` times. For joint lines (f' constant) and quadratic Béziers (f' linear) H_i = f'_i,
     each q̇_max,i/|f'_i| is smallest at an end of the interval, so the rule never adds a knot there. Where no dip
@@ -283,19 +281,14 @@ def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples=None):
         dq = np.insert(dq, k + 1, dq_n, axis=0)
         ddq = np.insert(ddq, k + 1, np.asarray(ddq_n, dtype=float), axis=0)
         v_arr = np.insert(v_arr, k + 1, velocity_limit(dq_n, qd_max))
-    if samples is not None:
-        samples["knots"] = (s_arr, dq, ddq)
+    samples["knots"] = (s_arr, dq, ddq)
     return s_arr, v_arr, evals
 
 
-def _peak_basis():
-    """The cubic Hermite basis h00, h10, h01, h11 at the interior fractions j/_PEAK_GRID (numpy, as before)."""
-    tau = np.arange(1, _PEAK_GRID) / _PEAK_GRID
-    basis = np.array([2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2, tau**3 - tau**2])
-    return basis, tau  # kernel inputs, never written
-
-
-_PEAK_BASIS, _PEAK_TAU = _peak_basis()
+# the cubic Hermite basis h00, h10, h01, h11 at the interior fractions j/_PEAK_GRID (kernel inputs, never written)
+_PEAK_TAU = np.arange(1, _PEAK_GRID) / _PEAK_GRID
+_PEAK_BASIS = np.array([2 * _PEAK_TAU**3 - 3 * _PEAK_TAU**2 + 1, _PEAK_TAU**3 - 2 * _PEAK_TAU**2 + _PEAK_TAU,
+                        -2 * _PEAK_TAU**3 + 3 * _PEAK_TAU**2, _PEAK_TAU**3 - _PEAK_TAU**2])
 
 
 _EVEN_KNOTS: dict = {}

@@ -94,6 +94,16 @@ def _descent_equals_scan(trial, descent, scan, *args):
     return a != a
 
 
+def _quad_scan(P, Q, R, tau, lo, hi):
+    """The scan of every candidate alone (_core._scan), on the rows of largest_feasible."""
+    return _core._scan(_core._QUAD, P, Q, R, P, P, tau, lo, hi)
+
+
+def _speed_scan(A, B, C, al, be, tau, lo, hi):
+    """The scan of every candidate alone (_core._scan), on the rows of largest_feasible_speed."""
+    return _core._scan(_core._SPEED, A, B, C, al, be, tau, lo, hi)
+
+
 def _speed_rows(rng, K, dof):
     """Seeded α, β rows of largest_feasible_speed, 20 % with α = 0 (a fixed boundary speed)."""
     al = rng.uniform(0.0, 1.0, (K, dof))
@@ -219,9 +229,9 @@ def test_largest_feasible_descent_equals_the_scan_of_every_candidate():
         tau = rng.uniform(0.5, 2.0, dof)
         P, Q, R = (rng.normal(size=(K, dof)) * s for s in (2.0, 0.5, 0.25))
         lo, hi = 1e-9, float(rng.uniform(0.5, 3.0))
-        _descent_equals_scan(trial, _core.largest_feasible, _core._largest_feasible_scan, P, Q, R, tau, lo, hi)
+        _descent_equals_scan(trial, _core.largest_feasible, _quad_scan, P, Q, R, tau, lo, hi)
         al, be = _speed_rows(rng, K, dof)
-        n_nan += _descent_equals_scan(trial, _core.largest_feasible_speed, _core._largest_feasible_speed_scan, P, Q,
+        n_nan += _descent_equals_scan(trial, _core.largest_feasible_speed, _speed_scan, P, Q,
                                       R, al, be, tau, lo, hi)
     assert 100 < n_nan < 300  # both outcomes exercised (with an interior answer on the others)
 
@@ -272,8 +282,8 @@ def test_largest_feasible_descent_equals_the_scan_on_ill_conditioned_rows():
         P, Q = (rng.normal(size=(K, dof)) * s * 10 ** rng.uniform(3, 8) for s in (2.0, 0.5))
         R = -(P * 0.7**2 + Q * 0.7) + rng.normal(size=(K, dof)) * 0.5
         lo, hi = 1e-9, float(rng.uniform(0.5, 3.0))
-        _descent_equals_scan(trial, _core.largest_feasible, _core._largest_feasible_scan, P, Q, R, tau, lo, hi)
+        _descent_equals_scan(trial, _core.largest_feasible, _quad_scan, P, Q, R, tau, lo, hi)
         al, be = _speed_rows(rng, K, dof)
         C = -(P * 0.7**2 + Q * np.sqrt(al * 0.7**2 + be)) + rng.normal(size=(K, dof)) * 0.5
-        _descent_equals_scan(trial, _core.largest_feasible_speed, _core._largest_feasible_speed_scan, P, Q, C, al, be,
+        _descent_equals_scan(trial, _core.largest_feasible_speed, _speed_scan, P, Q, C, al, be,
                              tau, lo, hi)
