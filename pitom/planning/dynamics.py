@@ -39,7 +39,6 @@ import weakref
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from ..errors import PathError, PlanningError
 from ..robot import _kernels
@@ -103,11 +102,6 @@ class DynamicsEvaluator:
         """(d, e_coulomb) of (5.4) for tangent(s) f': d = r²f_v f', e_c = r·f_c(r f') (motion ṡ > 0)."""
         return self._terms.friction(dq_ds)
 
-    def _point_pinocchio(self, q, dq, ddq):
-        """(m, b, d, e, g) of (5.4) at one point by three Pinocchio RNEA passes plus the drive terms
-        (:func:`pitom.robot.chain.pinocchio_path_dynamics`, the reference of the compiled chain's check)."""
-        return pinocchio_path_dynamics(self._model, self._data, self._terms, q, dq, ddq)
-
     def at(self, s, q, dq_ds, d2q_ds2) -> PathDynamics:
         """One DT per point: m, b, d, e at (q, f', f'') given as (dof,) or (N, dof)."""
         q = np.asarray(q, dtype=float)
@@ -126,29 +120,18 @@ class DynamicsEvaluator:
         if single:  # one point, no stacking
             if not (np.isfinite(q).all() and np.isfinite(dq).all() and np.isfinite(ddq).all()):
                 raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
-            m, b, d, e, g = self._point_pinocchio(q, dq, ddq)
+            m, b, d, e, g = pinocchio_path_dynamics(self._model, self._data, self._terms, q, dq, ddq)
             self.count += 1
             return PathDynamics(np.float64(s), q, dq, ddq, m, b, d, e, g)
         Q, DQ, DDQ = np.atleast_2d(q), np.atleast_2d(dq), np.atleast_2d(ddq)
         if not (np.isfinite(Q).all() and np.isfinite(DQ).all() and np.isfinite(DDQ).all()):
             raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
         n = Q.shape[0]
-        m = np.empty_like(Q)
-        b = np.empty_like(Q)
-        g = np.empty_like(Q)
-        model, data, zero = self._model, self._data, self._zero
+        out = np.empty((5, n, Q.shape[1]))  # per point the one Pinocchio path of the single call above
         for k in range(n):
-            gk = pin.rnea(model, data, Q[k], zero, zero)
-            g[k] = gk
-            m[k] = pin.rnea(model, data, Q[k], zero, DQ[k]) - gk  # M_r f'
-            b[k] = pin.rnea(model, data, Q[k], DQ[k], DDQ[k]) - gk  # M_r f'' + C(q, f') f'
-        m += self._terms.reflected_inertia * DQ  # + r²J_m f'   (M = M_r + r²J_m, (5.1))
-        b += self._terms.reflected_inertia * DDQ
-        d, coul = self.friction_parts(DQ)
-        e = g + coul
+            out[:, k] = pinocchio_path_dynamics(self._model, self._data, self._terms, Q[k], DQ[k], DDQ[k])
+        m, b, d, e, g = out
         self.count += n
-        if single:
-            return PathDynamics(np.float64(s), q, dq, ddq, m[0], b[0], d[0], e[0], g[0])
         return PathDynamics(np.asarray(s, dtype=float), Q, DQ, DDQ, m, b, d, e, g)
 
 

@@ -35,14 +35,7 @@ class JointSamples:
 def joint_samples(robot, path, plan, t) -> JointSamples:
     """Sample any plan with ``at_time`` (a TVP, or a reference) on times t (N,)."""
     t = np.atleast_1d(np.asarray(t, dtype=float))
-    s, sd, sdd = plan.at_time(t)
-    return joint_samples_from_s(robot, path, t, s, sd, sdd)
-
-
-def joint_samples_from_s(robot, path, t, s, sd, sdd) -> JointSamples:
-    s = np.asarray(s, dtype=float)
-    sd = np.asarray(sd, dtype=float)
-    sdd = np.asarray(sdd, dtype=float)
+    s, sd, sdd = (np.asarray(a, dtype=float) for a in plan.at_time(t))
     q, dq, ddq = path.evaluate(s)
     q, dq, ddq = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (q, dq, ddq))
     qd = dq * sd[:, None]

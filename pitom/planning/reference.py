@@ -23,12 +23,13 @@ The time law between grid points is TOPP-RA's constant-acceleration parameteriza
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..errors import PlanningError
 from .dynamics import DynamicsEvaluator
+from .metrics import joint_samples
 
 
 def _toppra():
@@ -85,39 +86,22 @@ class ReferencePlan:
         return s, sd, sdd
 
 
-class _PathAdapter:
-    """The pitom path contract as a toppra geometric path (one evaluate per grid, cached)."""
+def _toppra_path(path, base):
+    """The pitom path contract as a toppra geometric path (subclass of ``base``; one evaluate per grid, cached)."""
 
-    def __init__(self, path, base):
-        self._path = path
-        self._key = None
-        self._val = None
-        self.base = base
+    class P(base):
+        _key = _val = None
+        dof = property(lambda self: path.dof)
+        path_interval = property(lambda self: np.array([0.0, 1.0]))
 
-    def make(self):
-        adapter = self
+        def __call__(self, ss, order=0):
+            arr = np.asarray(ss, dtype=float)
+            key = arr.tobytes() + bytes([arr.ndim])
+            if key != self._key:
+                self._val, self._key = path.evaluate(arr), key
+            return np.asarray(self._val[order])
 
-        class P(self.base):
-            @property
-            def dof(self):
-                return adapter._path.dof
-
-            @property
-            def path_interval(self):
-                return np.array([0.0, 1.0])
-
-            def __call__(self, ss, order=0):
-                return adapter.eval(ss, order)
-
-        return P()
-
-    def eval(self, ss, order):
-        arr = np.asarray(ss, dtype=float)
-        key = arr.tobytes() + bytes([arr.ndim])
-        if key != self._key:
-            self._val = self._path.evaluate(arr)
-            self._key = key
-        return np.asarray(self._val[order])
+    return P()
 
 
 def _rigid_no_friction(ev: DynamicsEvaluator):
@@ -167,8 +151,7 @@ def toppra_reference(
     tau = torque_scale * np.asarray(robot.limits.tau_max, dtype=float)
     qd = np.asarray(robot.limits.qd_max, dtype=float)
     grid = np.linspace(0.0, 1.0, n)
-    adapter = _PathAdapter(path, Base)
-    tpath = adapter.make()
+    tpath = _toppra_path(path, Base)
     ev = DynamicsEvaluator(robot)
     q, dq, ddq = path.evaluate(grid)
     d_visc, coul = ev.friction_parts(np.asarray(dq))
@@ -210,13 +193,6 @@ def toppra_reference(
     plan = ReferencePlan(grid, sd, times, float(times[-1]), np.nan, np.nan, int(n_dense), passes)
     if int(n_dense) == 0:  # timing runs: no dense check
         return plan
-    tr, vr = _dense_ratios(robot, path, plan, tau, qd, int(n_dense))
-    return ReferencePlan(grid, sd, times, float(times[-1]), tr, vr, int(n_dense), passes)
-
-
-def _dense_ratios(robot, path, plan, tau, qd, n_dense):
-    from .metrics import joint_samples
-
-    t = np.linspace(0.0, plan.duration, n_dense)
-    js = joint_samples(robot, path, plan, t)
-    return float(np.max(np.abs(js.tau) / tau)), float(np.max(np.abs(js.qd) / qd))
+    js = joint_samples(robot, path, plan, np.linspace(0.0, plan.duration, int(n_dense)))
+    return replace(plan, torque_ratio=float(np.max(np.abs(js.tau) / tau)),
+                   velocity_ratio=float(np.max(np.abs(js.qd) / qd)))

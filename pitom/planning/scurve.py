@@ -288,16 +288,18 @@ def plan_scurve(
     ev = DynamicsEvaluator(robot)
     spline = _DynamicsSpline(ev, path, int(dynamics_grid))
 
-    def build(lam):
+    def sampled(lam):
+        """The S-curve of the TVP scaled by λ, (v, a1, a2, notes, pp, ppi, phase times), and its check samples
+        t, s (clipped to [0, 1]), ṡ (≥ 0), s̈."""
         v, a1, a2, notes = _stretched(lam * v0, lam * lam * a10, lam * lam * a20, tj)
         pp, ph = _tvp_ppoly(v, a1, a2, tj)
-        return v, a1, a2, notes, pp, pp.antiderivative(), ph
-
-    def spline_ok(lam):
-        v, a1, a2, notes, pp, ppi, ph = build(lam)
+        ppi = pp.antiderivative()
         t = _times(ph[2] + tj, tj, int(check_samples), ph)
         s, sd, sdd = _evaluate(pp, ppi, tj, t, 2)
-        tr, vr = spline.ratios(np.clip(s, 0.0, 1.0), np.maximum(sd, 0.0), sdd, tau, qd)
+        return (v, a1, a2, notes, pp, ppi, ph), t, np.clip(s, 0.0, 1.0), np.maximum(sd, 0.0), sdd
+
+    def spline_ok(lam):
+        tr, vr = spline.ratios(*sampled(lam)[2:], tau, qd)
         return tr <= 1.0 and vr <= 1.0
 
     lam = 1.0
@@ -313,20 +315,13 @@ def plan_scurve(
         lowered.append(f"TVP slowed by lambda = {lam:.9g} (speed), lambda^2 (acceleration) to meet the limits on the S-curve")
     # final check with the exact dynamics (5.4) at every sample, enforced (module docstring, step 4)
     def exact(lam):
-        v, a1, a2, notes, pp, ppi, ph = build(lam)
-        duration = ph[2] + tj
-        t = _times(duration, tj, int(check_samples), ph)
-        s, sd, sdd = _evaluate(pp, ppi, tj, t, 2)
-        s = np.clip(s, 0.0, 1.0)
-        sd = np.maximum(sd, 0.0)
-        q, dq, ddq = path.evaluate(s)
-        dyn = ev.at(s, q, dq, ddq)
-        torque = dyn.torque(sd, sdd)
-        tr = float(np.max(np.abs(torque) / tau))
+        built, t, s, sd, sdd = sampled(lam)
+        dyn = ev.at(s, *path.evaluate(s))
+        tr = float(np.max(np.abs(dyn.torque(sd, sdd)) / tau))
         vr = float(np.max(np.abs(dyn.dq_ds) * sd[:, None] / qd))
-        return (v, a1, a2, notes, pp, ppi, ph), duration, t, tr, vr
+        return built, t, tr, vr
 
-    built, duration, t, tr, vr = exact(lam)
+    built, t, tr, vr = exact(lam)
     tries = 0
     while max(tr, vr) > 1.0 + LIMIT_TOLERANCE:
         tries += 1
@@ -344,14 +339,14 @@ def plan_scurve(
             f"exact-dynamics check: torque ratio {tr:.9g}, speed ratio {vr:.9g} above 1 + {LIMIT_TOLERANCE:g}; "
             f"lambda lowered from {old_lam:.9g} to {lam:.9g}"
         )
-        built, duration, t, tr, vr = exact(lam)
+        built, t, tr, vr = exact(lam)
     v, a1, a2, notes, pp, ppi, ph = built
     lowered = notes + lowered
     tau_c, qd_c = tau.copy(), qd.copy()
     tau_c.setflags(write=False)
     qd_c.setflags(write=False)
     return SCurvePlan(
-        duration=float(duration), t_j=float(tj), f_n1=float(f1), sd_max=float(v), sdd_start=float(a1),
+        duration=float(ph[2] + tj), t_j=float(tj), f_n1=float(f1), sd_max=float(v), sdd_start=float(a1),
         sdd_end=float(-a2), tvp_phase_times=tuple(float(x) for x in ph), scale=float(lam), tvp=tvp,
         lowered=tuple(lowered), torque_ratio=tr, speed_ratio=vr, check_samples=int(t.size),
         dynamics_evaluations=int(ev.count), tau_limit=tau_c, qd_limit=qd_c, _pp=pp, _ppi=ppi,
