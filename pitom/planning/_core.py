@@ -631,9 +631,10 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
             return SH_FAIL, side, F_LAMBDA, kb, out
     mu_a0, mu_af, mu_xs, mu_us = up[2], up[3], up[4], up[5]
     first, last = -1, -1
+    gap = np.empty(n)  # KLC² − μDLC on the grid (below −slack: μDLC above the KLC)
     for i in range(n):
-        hi_ = k2[i] - _bb_u(xs[i], u0, uf, mu_a0, mu_af, mu_xs)
-        if hi_ < nsl[i]:
+        gap[i] = k2[i] - _bb_u(xs[i], u0, uf, mu_a0, mu_af, mu_xs)
+        if gap[i] < nsl[i]:
             if first < 0:
                 first = i
             last = i
@@ -653,29 +654,23 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
         elif k == 0:
             s1 = 0.0
         else:
-            hk = k2[k - 1] - _bb_u(xs[k - 1], u0, uf, mu_a0, mu_af, mu_xs)
-            s1 = _illinois(xs[k - 1], xw, hk, hw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
+            s1 = _illinois(xs[k - 1], xw, gap[k - 1], hw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         if k >= n:
             s2 = 1.0
         elif xw < xs[k]:
-            hk = k2[k] - _bb_u(xs[k], u0, uf, mu_a0, mu_af, mu_xs)
-            s2 = _illinois(xw, xs[k], hw, hk, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
+            s2 = _illinois(xw, xs[k], hw, gap[k], knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         else:
             s2 = xw
     else:
-        k1, k2i = first, last
-        if k1 == 0:
+        if first == 0:
             s1 = 0.0
         else:
-            ha = k2[k1 - 1] - _bb_u(xs[k1 - 1], u0, uf, mu_a0, mu_af, mu_xs)
-            hb = k2[k1] - _bb_u(xs[k1], u0, uf, mu_a0, mu_af, mu_xs)
-            s1 = _illinois(xs[k1 - 1], xs[k1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
-        if k2i == n - 1:
+            s1 = _illinois(xs[first - 1], xs[first], gap[first - 1], gap[first], knots, coef, u0, uf, mu_a0, mu_af,
+                           mu_xs)
+        if last == n - 1:
             s2 = 1.0
         else:
-            ha = k2[k2i] - _bb_u(xs[k2i], u0, uf, mu_a0, mu_af, mu_xs)
-            hb = k2[k2i + 1] - _bb_u(xs[k2i + 1], u0, uf, mu_a0, mu_af, mu_xs)
-            s2 = _illinois(xs[k2i], xs[k2i + 1], ha, hb, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
+            s2 = _illinois(xs[last], xs[last + 1], gap[last], gap[last + 1], knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
     vmin = caps[2]
     if s1 >= 0.0:
         vk, _ = klc_min_on(knots, coef, crit, s1, s2)
@@ -1393,6 +1388,22 @@ def _pack3(a, b, c):
 
 
 @nb.njit(**_JIT)
+def _torque(t, i, sd, sdd):
+    """Joint i's torque (5.4)/(5.20), m s̈ + b ṡ² + d ṡ + e, from the dyn-table row t."""
+    return t[F_M, i] * sdd + t[F_B, i] * (sd * sd) + t[F_D, i] * sd + t[F_E, i]
+
+
+@nb.njit(**_JIT)
+def _rows_over(P, Q, R, tau):
+    """Whether a predicted interior row's torque ratio (5.20), |P + Q + R| / τ, exceeds 1 + 1e-12."""
+    for n in range(P.shape[0]):
+        for i in range(tau.size):
+            if _over(abs(P[n, i] + Q[n, i] + R[n, i]), tau[i], 1e-12):
+                return True
+    return False
+
+
+@nb.njit(**_JIT)
 def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     """The tuning of Section 5.2.2 at the switching points: the torque (5.20)/(5.21) τ = m s̈ + b ṡ² + d ṡ + e of
     every row (boundaries, both sides of s_a and s_c), and if a limit is exceeded the rescaling with fixed
@@ -1421,12 +1432,9 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     for r in range(nsw):
         t = terms[rid[2 + r]]
         for i in range(dof):
-            over = over or _over(abs(t[F_M, i] * sw_sdd[r] + t[F_B, i] * (v * v) + t[F_D, i] * v + t[F_E, i]), tau[i],
-                                 1e-12)
+            over = over or _over(abs(_torque(t, i, v, sw_sdd[r])), tau[i], 1e-12)
     if interior and not over:
-        for n in range(fP.shape[0]):
-            for i in range(dof):
-                over = over or _over(abs(fP[n, i] + fQ[n, i] + fR[n, i]), tau[i], 1e-12)
+        over = _rows_over(fP, fQ, fR, tau)
     out = sh.copy()
     if not over:
         return T_NONE, out, 1.0
@@ -1516,8 +1524,7 @@ def tune(step, sh, tab, tau, sv, use, fric, base, sgrid):
         for r in range(2):
             sdd_r = a1 if r == 0 else (0.0 if cruise0 else a2)
             for i in range(dof):
-                over = over or _over(abs(dA[F_M, i] * sdd_r + dA[F_B, i] * (v * v) + dA[F_D, i] * v + dA[F_E, i]),
-                                     tau[i], 1e-12)
+                over = over or _over(abs(_torque(dA, i, v, sdd_r)), tau[i], 1e-12)
         have_int = False
         fP, fQ, fR = e2, e2, e2
         m = b = d = e = e2
@@ -1533,9 +1540,7 @@ def tune(step, sh, tab, tau, sv, use, fric, base, sgrid):
                 have_int = True
                 m, b, d, e = pred_at(x, vall, invl, fric, s)
                 fP, fQ, fR = free_rows(m, b, d, e, u, sdd)
-                for n in range(fP.shape[0] if not over else 0):
-                    for i in range(dof):
-                        over = over or _over(abs(fP[n, i] + fQ[n, i] + fR[n, i]), tau[i], 1e-12)
+                over = over or _rows_over(fP, fQ, fR, tau)
         if not over:
             return T_NONE, _pack3(v, sd0, a1), 1.0, False
         if s_a > 0:
@@ -1811,5 +1816,5 @@ def checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c):
         sd, sdd = csd[k], csdd[k]
         out[k, 0], out[k, 1], out[k, 2] = cs[k], sd, sdd
         for i in range(dof):
-            out[k, 3 + i] = t[F_M, i] * sdd + t[F_B, i] * (sd * sd) + t[F_D, i] * sd + t[F_E, i]
+            out[k, 3 + i] = _torque(t, i, sd, sdd)
     return out

@@ -1,27 +1,14 @@
-"""Dynamic limit curves (DLC, (5.9)–(5.11)) and the admissible region (5.12), Figure 5.4.
+"""Dynamic limit curves (DLC, (5.9)–(5.11)) and the admissible region (5.12), Figure 5.4 (docs/planning.md 1.4).
 
-With the boundary accelerations of (5.8) held constant, a DLC is a straight line in the phase plane
-of u = ṡ² (u(s) = u_0 + 2s̈(s − s_0)), so everything here is exact arithmetic on lines:
-
-* DLC_o,i(s) = sqrt(ṡ_0² + 2 s̈*_0,i (s − s_0)), s̈*_0 = [s̈_max,0, s̈_min,0]   (5.10a)
-* DLC_f,j(s) = sqrt(ṡ_f² + 2 s̈*_f,j (s − s_f)), s̈*_f = [s̈_min,f, s̈_max,f]   (5.10b)
-* DLC_ij = [DLC_o,i, DLC_f,j] switching where they meet (5.9); it exists when they meet in
-  [s_0, s_f] (5.11): with x = s − s_0, D = s_f − s_0, a = s̈*_0,i, c = s̈*_f,j, the meeting point is
-  x* = (u_f − u_0 − 2cD) / (2(a − c)).
-
-μDLC is the highest existing DLC_ij (largest ∫u ds), λDLC the lowest; the pair names the region
-type of Figure 5.4. The seed's observation — "if DLC11 is the upper bound one of the others is the
-lower bound, otherwise DLC12 or DLC21 is the upper bound and DLC22 the lower" — gives five types:
-
-* ``U11_L12``: u_0 below the max-acceleration line into the end; region collapses onto o1 at the start
-* ``U11_L21``: u_f below the max-deceleration line from the start; collapses onto f1 at the end
-* ``U11_L22``: the open region (Figure 5.4(d)), the generic case for moderate boundary speeds
-* ``U12_L22``: u_f above what o1 reaches; the fastest curve ends accelerating at s̈_max,f
-* ``U21_L22``: u_0 above what f1 can brake; the fastest curve starts braking at s̈_min,0
-
-(The figure itself is not in the extracted text; the names are the DLC pairs, which is what the
-seed's text fixes.) ``COLLAPSED`` marks a region that is a single curve (μ = λ) and ``OTHER`` a
-pair outside the five, which the tests have not produced.
+With the boundary accelerations of (5.8) held constant, a DLC is a straight line in u = ṡ²
+(u(s) = u_0 + 2s̈(s − s_0)), so everything here is exact arithmetic on lines: DLC_o,i (5.10a) with
+s̈*_0 = [s̈_max,0, s̈_min,0], DLC_f,j (5.10b) with s̈*_f = [s̈_min,f, s̈_max,f], DLC_ij switching where they meet
+(5.9), x* = (u_f − u_0 − 2cD) / (2(a − c)) for x = s − s_0, D = s_f − s_0, a = s̈*_0,i, c = s̈*_f,j; it exists
+when they meet in [s_0, s_f] with u ≥ 0 (5.11). μDLC is the highest existing DLC_ij (largest ∫u ds), λDLC the
+lowest; the pair names the region type of Figure 5.4 (the figure is not in the extracted text; the seed's
+text — "if DLC11 is the upper bound one of the others is the lower bound, otherwise DLC12 or DLC21 is the
+upper bound and DLC22 the lower" — fixes five types). ``COLLAPSED`` marks a region that is a single curve
+(μ = λ) and ``OTHER`` a pair outside the five, which the tests have not produced.
 """
 
 from __future__ import annotations

@@ -1,35 +1,21 @@
-"""Path dynamics: the rigid model (5.1) written along a path, (5.2)–(5.4), and its limits (5.7)/(5.8).
+"""Path dynamics: the rigid model (5.1) written along a path, (5.2)–(5.4), and its limits (5.7)/(5.8)
+(docs/planning.md 1.1–1.2).
 
-Along a path q = f(s) with q̇ = f'ṡ and q̈ = f's̈ + f''ṡ² (5.2), the rigid model (5.1)
+Along q = f(s), q̇ = f'ṡ, q̈ = f's̈ + f''ṡ² (5.2), the model τ = M(q)q̈ + C(q, q̇)q̇ + G(q) + r·f_m(r·q̇),
+M = M_r + r²J_m, becomes for ṡ > 0 τ = m(s)s̈ + b(s)ṡ² + d(s)ṡ + e(s) (5.4), with m = M f',
+b = M f'' + C(q, f') f' (C(q, q̇)q̇ is quadratic in q̇), d = r²f_v f' and e = G + r·f_c(sign(r f')) (no Coulomb
+term where f'_i = 0). At ṡ = 0 the Coulomb torque is set-valued; pitom uses the one-sided value of the
+direction of motion, the value the planned motion needs.
 
-    τ = M(q)q̈ + C(q, q̇)q̇ + G(q) + r·f_m(r·q̇),   M = M_r + r²J_m,   f_m = f_v q̇_m + f_c(q̇_m)
+One *dynamics evaluation* (the seed's "DT", Table 5.2) computes m, b, d, e at one s: under the COMPILED
+backend of the robot's compiled chain (:func:`pitom.robot.compiled_chain`) one call of
+:func:`pitom.robot._kernels.path_dynamics_point` (a batch: :func:`~pitom.robot._kernels.path_dynamics_many`),
+under PINOCCHIO three RNEA passes plus the drive terms — both the arithmetic of
+:meth:`pitom.robot.Robot.inverse_dynamics` (tests: to 1e-12) without its per-call validation.
 
-becomes, for forward motion ṡ > 0, (5.4)
-
-    τ = m(s)s̈ + b(s)ṡ² + d(s)ṡ + e(s)
-
-with m = M f', b = M f'' + C(q, f') f' (C(q, q̇)q̇ is quadratic in q̇, so C(q, f'ṡ)f'ṡ = ṡ²C(q, f')f'),
-d = r²f_v f' (viscous) and e = G + r·f_c(sign(r f')) (gravity plus Coulomb friction in the direction
-of motion; a joint with f'_i = 0 carries no Coulomb term). At ṡ = 0 the Coulomb torque is
-set-valued; pitom uses the one-sided value of the direction of motion (the torque just after a
-start or just before a stop), which is the value the planned motion needs.
-
-One *dynamics evaluation* (the seed's "DT", Table 5.2) computes m, b, d, e at one s. Under the
-COMPILED backend of the robot's compiled chain (:func:`pitom.robot.compiled_chain`, ``robot.kernels``;
-AUTO picks it where the model has revolute-z joints, no armature, and the kernel reproduces Pinocchio on
-three seeded configurations to 1e-10 relative, checked once per robot) one point is one call of the
-compiled kernel :func:`pitom.robot._kernels.path_dynamics_point`: the three recursive Newton–Euler
-passes G(q), M_r f', M_r f'' + C(q, f')f' in one sweep plus the drive terms, and a batch one call of
-:func:`~pitom.robot._kernels.path_dynamics_many`. Under PINOCCHIO (and for the one-call batches of
-:meth:`DynamicsEvaluator.at`) it is three Pinocchio RNEA passes per point on the robot's link model plus
-the drive terms. Both are the arithmetic of :meth:`pitom.robot.Robot.inverse_dynamics` (tests check the
-identity to 1e-12) without its per-call validation overhead.
-
-Also here: the velocity limit ṡ_max(s) (5.7) and the acceleration bounds s̈_min/s̈_max (5.8) at a
-state (s, ṡ), re-derived: for joint i with c_i = b_iṡ² + d_iṡ + e_i, |m_i s̈ + c_i| ≤ τ_max,i gives
-s̈ ≤ (τ_max,i − c_i)/m_i and s̈ ≥ (−τ_max,i − c_i)/m_i when m_i > 0, the two swapped when m_i < 0
-(the PDF lost the minus sign of −τ_max in the lower bound), and no bound but |c_i| ≤ τ_max,i when
-m_i = 0.
+(5.8) at a state (s, ṡ), re-derived: with c_i = b_iṡ² + d_iṡ + e_i, |m_i s̈ + c_i| ≤ τ_max,i gives
+s̈ ≤ (τ_max,i − c_i)/m_i and s̈ ≥ (−τ_max,i − c_i)/m_i for m_i > 0, the two swapped for m_i < 0 (the PDF lost
+the minus sign of −τ_max in the lower bound), and no bound but |c_i| ≤ τ_max,i for m_i = 0.
 """
 
 from __future__ import annotations

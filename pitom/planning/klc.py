@@ -1,35 +1,19 @@
-"""The kinematic limit curve (KLC, Section 5.2.1.1): ṡ_max(s) of (5.7) at knots, joined by a cubic spline.
+"""The kinematic limit curve (KLC, Section 5.2.1.1): ṡ_max(s) of (5.7) at knots, joined by a cubic spline
+(docs/planning.md 1.3).
 
-Knots are either ``n`` evenly spaced points (the seed's experiment used five) or chosen by path
-curvature (:class:`CurvatureKnots`, the OptimalKnot idea of Figure 5.2). The spline is scipy's
-``CubicSpline`` with not-a-knot end conditions; it is rebuilt here in closed form (slopes from the
-same linear system scipy solves; tests check the coefficients against scipy to 1e-12) because
-scipy's constructor alone costs ~110 µs, half of the online planning budget.
+Knots: ``n`` evenly spaced (the seed's experiment used five) or chosen by path curvature
+(:class:`CurvatureKnots`, Figure 5.2). The figure as printed compares f'' with itself (a hat was lost), and a
+prediction of f'' from f''' would never refine a quadratic Bézier (f''' = 0), so the rule predicts the KLC
+itself, ṡ_max(s_n + Δs) ≈ ṡ_max(s_n) + Δs·dṡ_max/ds (:func:`_klc_slope`), accepted within ``tol``·ṡ_max(s_n).
+Every trial costs one path evaluation (for a Cartesian path one IK solve and one Jacobian, (5.3)), counted.
 
-Figure 5.2 as printed compares f'' with itself (a hat was lost), and a prediction of f'' from f'''
-would never refine a quadratic Bézier (f''' = 0) although its KLC is far from linear. pitom's rule
-keeps the figure's loop — shrink the step Δs = Δs_0/(k+1) until a first-order prediction made with
-the curvature at the last knot is good — and predicts the KLC itself:
-ṡ_max(s_n + Δs) ≈ ṡ_max(s_n) + Δs·dṡ_max/ds(s_n), with dṡ_max/ds = −|q̇_max,i| sign(f'_i) f''_i/f'_i² for the
-joint i active in (5.7), accepting when the evaluated ṡ_max(s_n + Δs) is within ``tol``·ṡ_max(s_n) of
-the prediction. Every trial costs one path evaluation (for a Cartesian path one inverse-kinematics
-solve and one Jacobian, (5.3)); all are counted.
-
-Evenly spaced knots are complemented where ṡ_max itself dips between two knots (a peak of some |f'_i|,
-issue 4): the cubic Hermite of f'_i from (f'_i, f''_i) at the interval's knots — data the knots already
-cost — predicts (5.7) inside, and where it falls > 5 % below both knot values a knot is inserted at the
-predicted minimum (counted), at most 8 times (:func:`_tangent_peak_knots`). A peak the Hermite does not
-show (f', f'' at the knots unremarkable, as beside a wrist singularity) still shows in the knots' own q: the
-Hermite of f'_i integrates to h(f'_i,k + f'_i,k+1)/2 + h²(f''_i,k − f''_i,k+1)/12, and where that misses Δq_i
-by more than 5 % of the joint's tangent budget q̇_max,i/min(ṡ_max,k, ṡ_max,k+1) (mean over the interval) the
-interval is halved (the chord check, same count and cap; exact for f' of degree ≤ 3, so never on joint lines
-and quadratic Béziers).
-
-The spline build (the not-a-knot system, checked against scipy to 1e-10), its evaluation, min_on and
-ramp_excess run compiled (:mod:`pitom.planning._core`).
-
-A not-a-knot spline through widely varying values can dip to ≤ 0 between knots; then the interval of
-the dip is halved (one more tangent evaluation, counted) up to six times before `PlanningError`.
+The spline is scipy's not-a-knot ``CubicSpline`` rebuilt in closed form and compiled (:mod:`._core`; checked
+against scipy to 1e-10) because scipy's constructor alone costs ~110 µs, half of the online planning budget.
+Between evenly spaced knots ṡ_max can dip where some |f'_i| peaks (issue 4): the cubic Hermite of f'_i from
+the knots' f', f'' predicts (5.7) inside, and its integral is checked against the knots' own Δq_i (5.3) for
+a peak the Hermite misses (the chord check); a knot goes in where either fires, at most 8 times
+(:func:`_tangent_peak_knots`). A spline that dips to ≤ 0 between knots has the interval of the dip halved
+(counted) up to six times before `PlanningError`.
 """
 
 from __future__ import annotations

@@ -1,46 +1,25 @@
-"""The time-optimal S-curve along a path with the jerk period tuned to the first mode (Section 4.1.1).
+"""The time-optimal S-curve along a path with the jerk period tuned to the first mode (Section 4.1.1;
+docs/compare.md).
 
 The thesis' argument, eqs (4.1)–(4.10): with a stiff motor servo q_m ≈ r q^d (4.1), the links obey
 M_r q̈ + K q = K q^d (4.2), whose natural frequencies solve K⁻¹M_r x = ω⁻² x (4.8). An S-curve whose
 jerk is a pulse of height J and length T_j (4.4) has the spectrum J ω⁻⁴ (1 − e^{−jωT_j}) (4.5)/(4.6),
-which is zero at f = N/T_j; with
+zero at f = N/T_j; with T_j = 1 / f_n1 (4.9) the first mode of (4.2) cannot be excited and the higher
+ones are attenuated by ω⁻⁴ (4.7); the TVP's spectrum ω⁻³ (1 − e^{−jωT_a}) A (4.10) has no such zero under
+a time-optimal T_a. "The acceleration and speed can still be chosen in a time-optimal manner by utilizing
+the rigid-body dynamic model, while the jerk period is selected as the period of the first mode."
 
-    T_j = 1 / f_n1                                                                   (4.9)
-
-the first mode of (4.2) cannot be excited and the higher ones are attenuated by ω⁻⁴ (4.7); the TVP's
-spectrum ω⁻³ (1 − e^{−jωT_a}) A (4.10) has no such zero under a time-optimal (torque-limited) T_a.
-"The acceleration and speed can still be chosen in a time-optimal manner by utilizing the
-rigid-body dynamic model, while the jerk period is selected as the period of the first mode."
-
-Construction (rest to rest along s ∈ [0, 1]):
-
-1. the time-optimal TVP of :func:`pitom.planning.plan_segment` (5.2) gives the cruise speed v (KLC,
-   (5.7)) and the ramp accelerations a_1, a_2 (torque limits, (5.8), tuned by (5.20)–(5.27));
-2. f_n1 from the locked-motor eigenproblem (4.8) (:func:`pitom.robot.locked_motor_modes`) at the
-   segment's configuration (:class:`ModeAt`: the end pose by default, where the residual vibration
-   is measured), T_j = 1/f_n1 (4.9);
-3. the S-curve is that TVP s_tvp(t) averaged over a window T_j,
-
-       s(t) = T_j⁻¹ ∫_{t−T_j}^{t} s_tvp(τ) dτ,   so   s̈(t) = [ṡ_tvp(t) − ṡ_tvp(t − T_j)]/T_j,
-       s⃛(t) = [s̈_tvp(t) − s̈_tvp(t − T_j)]/T_j :
-
-   every change of the TVP's acceleration becomes a jerk pulse of length exactly T_j, as (4.4). In
-   the frequency domain s(jω) = s_tvp(jω)(1 − e^{−jωT_j})/(jωT_j) — the factor of (4.5), zero at
-   N/T_j — and the peak speed and acceleration are those of the TVP. A ramp of the TVP shorter than
-   T_j would leave a jerk pulse shorter than T_j (an acceleration that never reaches its plateau);
-   so each ramp is stretched to last at least T_j (its acceleration lowered to v/T_j), and on a short
-   segment the cruise speed is lowered until both ramps fit (then each ramp lasts exactly T_j). The
-   S-curve lasts t_f,tvp + T_j ≥ 3 T_j: the three jerk periods of a short move (Section 4.1.2/4.4);
-4. along the S-curve the speeds and torques differ from the TVP's, so the rigid model (5.4) is
-   checked on a dense time grid and, if a torque or joint-speed limit is exceeded, the underlying
-   TVP is slowed by λ (ṡ → λṡ, s̈ → λ²s̈, the scaling of (5.25)) with T_j kept, λ the largest that
-   passes (bisection). The check runs on a cubic spline in s of the path dynamics m, b, d, e (5.4)
-   (computed once on ``dynamics_grid`` points); the accepted plan is then checked with the exact
-   dynamics at every sample and *enforced*: if a torque or speed ratio exceeds 1 + LIMIT_TOLERANCE
-   (1e-6, relative; the excess between check samples was measured ≤ 6e-7 on 40 001-sample grids)
-   λ is multiplied by 1/ratio (conservative: speed ∝ λ, the velocity-dependent torque ∝ λ²,
-   gravity fixed) and the plan re-checked exactly, up to 30 times, else PlanningError. The
-   accepted ratios are reported.
+Construction (rest to rest along s ∈ [0, 1]): (1) the TVP of :func:`pitom.planning.plan_segment` (5.2)
+gives v and a_1, a_2; (2) f_n1 from (4.8) (:func:`pitom.robot.locked_motor_modes`) at the :class:`ModeAt`
+configuration, T_j = 1/f_n1 (4.9); (3) the S-curve is that TVP averaged over a window T_j,
+s(t) = T_j⁻¹ ∫_{t−T_j}^{t} s_tvp(τ) dτ, so every change of the TVP's acceleration becomes a jerk pulse of
+length exactly T_j, as (4.4) (its factor (1 − e^{−jωT_j})/(jωT_j) of (4.5)); a ramp shorter than T_j is
+stretched to T_j (else its jerk pulse would be shorter), the cruise speed lowered until both fit; (4) the
+torque (5.4) and joint speed are checked on a dense time grid and the TVP slowed by λ (ṡ → λṡ, s̈ → λ²s̈,
+as (5.25)), λ by bisection on a cubic spline of m, b, d, e, then re-checked with the exact dynamics and
+enforced: a ratio above 1 + LIMIT_TOLERANCE (1e-6; the excess between check samples was measured ≤ 6e-7
+on 40 001-sample grids) lowers λ by 1/ratio (conservative: speed ∝ λ, the velocity-dependent torque ∝ λ²,
+gravity fixed), up to 30 times, else PlanningError.
 """
 
 from __future__ import annotations
