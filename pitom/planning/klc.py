@@ -176,10 +176,7 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
         if not 2 <= n <= MAX_KNOTS:
             raise PlanningError(f"klc_knots must be an int in [2, {MAX_KNOTS}], got {n}")
         s_arr = _even_knots(n)
-        q, dq, ddq = path.evaluate(s_arr)
-        q = np.ascontiguousarray(q, dtype=float)
-        dq = np.ascontiguousarray(dq, dtype=float)
-        ddq = np.ascontiguousarray(ddq, dtype=float)
+        q, dq, ddq = (np.ascontiguousarray(a, dtype=float) for a in path.evaluate(s_arr))
         _check_shapes(q, dq, ddq, s_arr)
         qd = np.ascontiguousarray(qd_max, dtype=float)
         status, v_arr, k, s_new = _core.knot_pass(s_arr, q, dq, ddq, qd, _PEAK_BASIS, _PEAK_TAU)  # compiled
@@ -189,12 +186,6 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
         samples[1.0] = (q[-1], dq[-1], ddq[-1])
         samples["knots"] = (s_arr, dq, ddq)
         if status == 0:  # finite ṡ_max at the knots and no knot to add (the common case)
-            try:  # finite ṡ_max: the check of the loop below is known to pass
-                fast = KinematicLimitCurve(s_arr, v_arr, s_arr.size)
-            except KLCDipError:
-                fast = None
-            if fast is not None:
-                return fast, samples
             s_list, v_list, evals = s_arr, v_arr, s_arr.size
         else:
             s_list, v_list, evals = _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples)

@@ -34,9 +34,8 @@ from .metrics import joint_samples
 
 def _toppra():
     try:
-        import toppra  # noqa: F401
-        import toppra.algorithm
-        import toppra.constraint
+        import toppra.algorithm as algo
+        import toppra.constraint as constraint
         from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
         from toppra.interpolator import AbstractGeometricPath
     except ImportError as exc:  # pragma: no cover - toppra is a declared dependency
@@ -44,7 +43,7 @@ def _toppra():
     import logging
 
     logging.getLogger("toppra").setLevel(logging.ERROR)
-    return toppra, AbstractGeometricPath, canlinear_colloc_to_interpolate
+    return algo, constraint, AbstractGeometricPath, canlinear_colloc_to_interpolate
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,9 +133,7 @@ def toppra_reference(
     of the dense check (0: no check, ratios nan — for timing). Raises
     PlanningError if TOPP-RA finds the problem infeasible.
     """
-    toppra, Base, colloc_to_interp = _toppra()
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
+    algo, constraint, Base, colloc_to_interp = _toppra()
 
     n = int(gridpoints)
     if n < 3:
@@ -181,7 +178,7 @@ def toppra_reference(
         inst.compute_parameterization(float(sd0), float(sdf))
         passes += 1
         data = inst.problem_data
-        if data.return_code != toppra.algorithm.ParameterizationReturnCode.Ok or data.sd_vec is None:
+        if data.return_code != algo.ParameterizationReturnCode.Ok or data.sd_vec is None:
             raise PlanningError(f"TOPP-RA found no parameterization (pass {k + 1}): {data.return_code}")
         sd = np.asarray(data.sd_vec, dtype=float)
         sd_prev = sd
