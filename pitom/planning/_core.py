@@ -1718,22 +1718,11 @@ def predict_caps(sd0, sdf, shv, bterms, tau, xs, k2, k2s, nsl, knots, coef, crit
         return 0, out, caps  # alt is sh: not better
     st, side, reason, kb, new = shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern)
     failed = st != SH_OK  # no capped shape: the initial one, whose predicted tuning must still exist
-    alt = np.empty(7)
-    if failed:
-        for k in range(7):
-            alt[k] = shv[k]
-    else:
+    alt = shv.copy()
+    if not failed:
         alt[0], alt[1], alt[2], alt[3], alt[4], alt[5], alt[6] = sd0, sdf, new[0], new[1], new[2], new[3], new[4]
-    # the predicted tuning (predicted_tune) of both shapes
-    cases = np.empty(2, dtype=np.int64)
-    outs = np.empty((2, 7))
-    for q in range(2):
-        shq = alt if q == 0 else shv
-        cq, oq = predicted_tune(shq, bterms, tau)
-        cases[q] = cq
-        for k in range(7):
-            outs[q, k] = oq[k]
-    ca, cs, o1, o2 = cases[0], cases[1], outs[0], outs[1]
+    ca, o1 = predicted_tune(alt, bterms, tau)  # the predicted tuning of both shapes
+    cs, o2 = predicted_tune(shv, bterms, tau)
     if ca == T_ERROR or cs == T_ERROR:
         return 3, out, caps
     tf = np.empty(2)
