@@ -476,20 +476,20 @@ R_U11_L12, R_U11_L21, R_U11_L22, R_U12_L22, R_U21_L22, R_COLLAPSED, R_OTHER = 0,
 
 
 @nb.njit(**_JIT)
-def _bang_bang(u0, uf, a0, af, D, tol):
-    """A single-switch DLC_ij (5.9): the lines u = u_0 + 2a_0 x (5.10a) and u = u_f − 2a_f (D − x) (5.10b) meet in
-    [0, D] with u ≥ 0 (5.11): (exists, x_switch, u_switch)."""
-    g0 = u0 - (uf - 2 * af * D)
-    gD = (u0 + 2 * a0 * D) - uf
-    scale = tol * (abs(u0) + abs(uf) + abs(a0 * D) + abs(af * D) + 1e-300)
-    if abs(a0 - af) * D <= 1e-15 * (abs(a0) + abs(af)) * D + 1e-300:
+def _bang_bang(u0, uf, a0, af):
+    """A single-switch DLC_ij (5.9) on D = 1: the lines u = u_0 + 2a_0 x (5.10a) and u = u_f − 2a_f (1 − x) (5.10b)
+    meet in [0, 1] with u ≥ 0 (5.11), to 1e-12 relative: (exists, x_switch, u_switch)."""
+    g0 = u0 - (uf - 2 * af)
+    gD = (u0 + 2 * a0) - uf
+    scale = 1e-12 * (abs(u0) + abs(uf) + abs(a0) + abs(af) + 1e-300)
+    if abs(a0 - af) <= 1e-15 * (abs(a0) + abs(af)) + 1e-300:
         if abs(g0) <= scale:
             return True, 0.0, u0
         return False, 0.0, 0.0
     if not ((g0 <= scale and gD >= -scale) or (g0 >= -scale and gD <= scale)):
         return False, 0.0, 0.0
-    x = (uf - u0 - 2 * af * D) / (2 * (a0 - af))
-    x = min(max(x, 0.0), D)
+    x = (uf - u0 - 2 * af) / (2 * (a0 - af))
+    x = min(max(x, 0.0), 1.0)
     us = u0 + 2 * a0 * x
     if us < -scale:
         return False, 0.0, 0.0
@@ -501,18 +501,17 @@ def admissible(u0, uf, a0max, a0min, afmin, afmax):
     """The admissible region (5.12) of Figure 5.4 with D = 1 (μDLC the highest existing DLC_ij (5.9)–(5.11), λDLC
     the lowest): (ok, kind, upper (i, j, a0, af, x_sw, u_sw), lower (same)) as
     arrays; ok = False when (5.11) fails."""
-    D = 1.0
     found = np.zeros((4, 7))  # i, j, a0, af, x_switch, u_switch, area
     nf = 0
     for i in (1, 2):
         for j in (1, 2):
             a0 = a0max if i == 1 else a0min
             af = afmin if j == 1 else afmax
-            ok, xs, us = _bang_bang(u0, uf, a0, af, D, 1e-12)
+            ok, xs, us = _bang_bang(u0, uf, a0, af)
             if ok:
                 found[nf, 0], found[nf, 1], found[nf, 2], found[nf, 3] = i, j, a0, af
                 found[nf, 4], found[nf, 5] = xs, us
-                found[nf, 6] = 0.5 * (u0 + us) * xs + 0.5 * (us + uf) * (D - xs)
+                found[nf, 6] = 0.5 * (u0 + us) * xs + 0.5 * (us + uf) * (1.0 - xs)
                 nf += 1
     if nf == 0:
         return False, R_OTHER, found[0], found[0]
@@ -1164,7 +1163,7 @@ def _root_between(c, i, lo, hi, plo):
     neg_lo = plo < 0.0
     r = 0.5 * (lo + hi)
     for _ in range(100):
-        p = ((c[i, 3] * r + c[i, 2]) * r + c[i, 1]) * r + c[i, 0]
+        p = _horner(c, i, r)
         if p == 0.0:
             return r
         if (p < 0.0) == neg_lo:

@@ -115,7 +115,7 @@ def admissible_region(u0, uf, a0max, a0min, afmin, afmax, D=1.0) -> AdmissibleRe
     found = []
     for i in (1, 2):
         for j in (1, 2):
-            exists, x_sw, u_sw = _core._bang_bang(u0, uf, a0[i] * D, af[j] * D, 1.0, 1e-12)
+            exists, x_sw, u_sw = _core._bang_bang(u0, uf, a0[i] * D, af[j] * D)
             if exists:
                 found.append(_curve(i, j, u0, uf, a0[i], af[j], D, x_sw, u_sw))
     upper, lower = (_curve(int(c[0]), int(c[1]), u0, uf, a0[int(c[0])], af[int(c[1])], D, c[4], c[5]) for c in (up, lo))
