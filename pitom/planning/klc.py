@@ -302,7 +302,7 @@ def _curvature_knots(path, qd_max, rule: CurvatureKnots, samples):
     evals = 1
     cur = ev(0.0)
     samples[0.0] = cur
-    ks, kd, kdd = [0.0], [cur[1]], [cur[2]]
+    kd, kdd = [cur[1]], [cur[2]]  # f', f'' at the knots s_list
     s_n = 0.0
     s_list, v_list = [0.0], [velocity_limit(cur[1], qd_max)]
     while s_n < 1.0 - 1e-12:
@@ -322,11 +322,10 @@ def _curvature_knots(path, qd_max, rule: CurvatureKnots, samples):
                                 f"{MAX_KNOTS} KLC knots on this path (at s = {s_n:.6g}); raise tol or ds0")
         s_list.append(s_n)
         v_list.append(v_try)
-        ks.append(s_n)
         kd.append(trial[1])
         kdd.append(trial[2])
     samples[1.0] = cur
-    samples["knots"] = (np.array(ks), np.array(kd), np.array(kdd))
+    samples["knots"] = (np.array(s_list), np.array(kd), np.array(kdd))
     return np.array(s_list), np.array(v_list), evals
 
 
