@@ -1,35 +1,19 @@
-"""The kinematic limit curve (KLC, Section 5.2.1.1): ṡ_max(s) of (5.7) at knots, joined by a cubic spline.
+"""The kinematic limit curve (KLC, Section 5.2.1.1): ṡ_max(s) of (5.7) at knots, joined by a cubic spline
+(docs/planning.md 1.3).
 
-Knots are either ``n`` evenly spaced points (the seed's experiment used five) or chosen by path
-curvature (:class:`CurvatureKnots`, the OptimalKnot idea of Figure 5.2). The spline is scipy's
-``CubicSpline`` with not-a-knot end conditions; it is rebuilt here in closed form (slopes from the
-same linear system scipy solves; tests check the coefficients against scipy to 1e-12) because
-scipy's constructor alone costs ~110 µs, half of the online planning budget.
+Knots: ``n`` evenly spaced (the seed's experiment used five) or chosen by path curvature
+(:class:`CurvatureKnots`, Figure 5.2). The figure as printed compares f'' with itself (a hat was lost), and a
+prediction of f'' from f''' would never refine a quadratic Bézier (f''' = 0), so the rule predicts the KLC
+itself, ṡ_max(s_n + Δs) ≈ ṡ_max(s_n) + Δs·dṡ_max/ds (:func:`_klc_slope`), accepted within ``tol``·ṡ_max(s_n).
+Every trial costs one path evaluation (for a Cartesian path one IK solve and one Jacobian, (5.3)), counted.
 
-Figure 5.2 as printed compares f'' with itself (a hat was lost), and a prediction of f'' from f'''
-would never refine a quadratic Bézier (f''' = 0) although its KLC is far from linear. pitom's rule
-keeps the figure's loop — shrink the step Δs = Δs_0/(k+1) until a first-order prediction made with
-the curvature at the last knot is good — and predicts the KLC itself:
-ṡ_max(s_n + Δs) ≈ ṡ_max(s_n) + Δs·dṡ_max/ds(s_n), with dṡ_max/ds = −|q̇_max,i| sign(f'_i) f''_i/f'_i² for the
-joint i active in (5.7), accepting when the evaluated ṡ_max(s_n + Δs) is within ``tol``·ṡ_max(s_n) of
-the prediction. Every trial costs one path evaluation (for a Cartesian path one inverse-kinematics
-solve and one Jacobian, (5.3)); all are counted.
-
-Evenly spaced knots are complemented where ṡ_max itself dips between two knots (a peak of some |f'_i|,
-issue 4): the cubic Hermite of f'_i from (f'_i, f''_i) at the interval's knots — data the knots already
-cost — predicts (5.7) inside, and where it falls > 5 % below both knot values a knot is inserted at the
-predicted minimum (counted), at most 8 times (:func:`_tangent_peak_knots`). A peak the Hermite does not
-show (f', f'' at the knots unremarkable, as beside a wrist singularity) still shows in the knots' own q: the
-Hermite of f'_i integrates to h(f'_i,k + f'_i,k+1)/2 + h²(f''_i,k − f''_i,k+1)/12, and where that misses Δq_i
-by more than 5 % of the joint's tangent budget q̇_max,i/min(ṡ_max,k, ṡ_max,k+1) (mean over the interval) the
-interval is halved (the chord check, same count and cap; exact for f' of degree ≤ 3, so never on joint lines
-and quadratic Béziers).
-
-The spline build (the not-a-knot system, checked against scipy to 1e-10), its evaluation, min_on and
-ramp_excess run compiled (:mod:`pitom.planning._core`).
-
-A not-a-knot spline through widely varying values can dip to ≤ 0 between knots; then the interval of
-the dip is halved (one more tangent evaluation, counted) up to six times before `PlanningError`.
+The spline is scipy's not-a-knot ``CubicSpline`` rebuilt in closed form and compiled (:mod:`._core`; checked
+against scipy to 1e-10) because scipy's constructor alone costs ~110 µs, half of the online planning budget.
+Between evenly spaced knots ṡ_max can dip where some |f'_i| peaks (issue 4): the cubic Hermite of f'_i from
+the knots' f', f'' predicts (5.7) inside, and its integral is checked against the knots' own Δq_i (5.3) for
+a peak the Hermite misses (the chord check); a knot goes in where either fires, at most 8 times
+(:func:`_tangent_peak_knots`). A spline that dips to ≤ 0 between knots has the interval of the dip halved
+(counted) up to six times before `PlanningError`.
 """
 
 from __future__ import annotations
@@ -44,7 +28,6 @@ from . import _core
 from .dynamics import velocity_limit
 
 _MAX_DIP_REFINEMENTS = 6  # knot insertions allowed where the spline dips to <= 0
-_DIP_TOL = 0.05  # insert a knot where the predicted ṡ_max (5.7) dips > 5 % below both knots of its interval
 _PEAK_GRID = 32  # check points per knot interval (the planner's switching-point grid)
 _MAX_PEAK_KNOTS = 8  # knot insertions allowed for tangent peaks between knots
 # C(m, j)/C(6, j): power (ascending, on [0, 1]) to Bernstein coefficients of a degree-6 polynomial, (7, 7)
@@ -193,10 +176,7 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
         if not 2 <= n <= MAX_KNOTS:
             raise PlanningError(f"klc_knots must be an int in [2, {MAX_KNOTS}], got {n}")
         s_arr = _even_knots(n)
-        q, dq, ddq = path.evaluate(s_arr)
-        q = np.ascontiguousarray(q, dtype=float)
-        dq = np.ascontiguousarray(dq, dtype=float)
-        ddq = np.ascontiguousarray(ddq, dtype=float)
+        q, dq, ddq = (np.ascontiguousarray(a, dtype=float) for a in path.evaluate(s_arr))
         _check_shapes(q, dq, ddq, s_arr)
         qd = np.ascontiguousarray(qd_max, dtype=float)
         status, v_arr, k, s_new = _core.knot_pass(s_arr, q, dq, ddq, qd, _PEAK_BASIS, _PEAK_TAU)  # compiled
@@ -206,25 +186,19 @@ def build_klc(path, qd_max: np.ndarray, knots) -> tuple[KinematicLimitCurve, dic
         samples[1.0] = (q[-1], dq[-1], ddq[-1])
         samples["knots"] = (s_arr, dq, ddq)
         if status == 0:  # finite ṡ_max at the knots and no knot to add (the common case)
-            try:  # finite ṡ_max: the check of the loop below is known to pass
-                fast = KinematicLimitCurve(s_arr, v_arr, s_arr.size)
-            except KLCDipError:
-                fast = None
-            if fast is not None:
-                return fast, samples
             s_list, v_list, evals = s_arr, v_arr, s_arr.size
         else:
             s_list, v_list, evals = _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples)
     return _klc_refined(path, qd_max, s_list, v_list, evals, samples), samples
 
 
-def _klc_refined(path, qd_max, s_list, v_list, evals, samples=None):
+def _klc_refined(path, qd_max, s_list, v_list, evals, samples):
     """The KLC through the knots s_list (ṡ_max v_list), halving a knot interval wherever the spline dips
     (KLCDipError), at most _MAX_DIP_REFINEMENTS times; ``evals`` tangent evaluations so far."""
     v_arr = np.ascontiguousarray(v_list, dtype=float)
     s_arr = np.ascontiguousarray(s_list, dtype=float)
     for _ in range(_MAX_DIP_REFINEMENTS + 1):
-        if not _core.all_finite(np.atleast_2d(v_arr)):
+        if not np.isfinite(v_arr).all():
             k = int(np.flatnonzero(~np.isfinite(v_arr))[0])
             raise PathError(f"path tangent f'(s) is zero for every joint at s = {s_arr[k]:.6g}; the KLC (5.7) is unbounded there")
         try:
@@ -239,22 +213,21 @@ def _klc_refined(path, qd_max, s_list, v_list, evals, samples=None):
             evals += 1
             s_arr = np.insert(s_arr, k + 1, mid)
             v_arr = np.insert(v_arr, k + 1, velocity_limit(dq, qd_max))
-            if samples is not None and "knots" in samples:
-                ks, kd, kdd = samples["knots"]
-                j = int(np.searchsorted(ks, mid))
-                samples["knots"] = (np.insert(ks, j, mid), np.insert(kd, j, dq, axis=0),
-                                    np.insert(kdd, j, np.asarray(ddq_m, dtype=float), axis=0))
+            ks, kd, kdd = samples["knots"]
+            j = int(np.searchsorted(ks, mid))
+            samples["knots"] = (np.insert(ks, j, mid), np.insert(kd, j, dq, axis=0),
+                                np.insert(kdd, j, np.asarray(ddq_m, dtype=float), axis=0))
     raise last
 
 
-def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples=None):
+def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples):
     """Evenly spaced knots plus a knot wherever ṡ_max dips between two knots (issue 4).
 
     ṡ_max(s) = min_i q̇_max,i/|f'_i(s)| (5.7) dips where some |f'_i| peaks. The knot data already hold
     f'(s_k) and f''(s_k), so on each interval the cubic Hermite H_i(s) of f'_i (matching f'_i and its
     derivative f''_i at both knots) predicts f'_i between the knots at no cost. Where the predicted limit
     min_i q̇_max,i/|H_i(s)| (on ``_PEAK_GRID`` points per interval) falls below the lower of the interval's
-    two knot values by more than ``_DIP_TOL`` — a dip no spline through the knots can show — one knot is
+    two knot values by more than ``_core.DIP_TOL`` — a dip no spline through the knots can show — one knot is
     inserted at the predicted minimum (one more tangent evaluation, counted) and the check repeats, at most
     ``_MAX_PEAK_KNOTS`` times. For joint lines (f' constant) and quadratic Béziers (f' linear) H_i = f'_i,
     each q̇_max,i/|f'_i| is smallest at an end of the interval, so the rule never adds a knot there. Where no dip
@@ -283,19 +256,14 @@ def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples=None):
         dq = np.insert(dq, k + 1, dq_n, axis=0)
         ddq = np.insert(ddq, k + 1, np.asarray(ddq_n, dtype=float), axis=0)
         v_arr = np.insert(v_arr, k + 1, velocity_limit(dq_n, qd_max))
-    if samples is not None:
-        samples["knots"] = (s_arr, dq, ddq)
+    samples["knots"] = (s_arr, dq, ddq)
     return s_arr, v_arr, evals
 
 
-def _peak_basis():
-    """The cubic Hermite basis h00, h10, h01, h11 at the interior fractions j/_PEAK_GRID (numpy, as before)."""
-    tau = np.arange(1, _PEAK_GRID) / _PEAK_GRID
-    basis = np.array([2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2, tau**3 - tau**2])
-    return basis, tau  # kernel inputs, never written
-
-
-_PEAK_BASIS, _PEAK_TAU = _peak_basis()
+# the cubic Hermite basis h00, h10, h01, h11 at the interior fractions j/_PEAK_GRID (kernel inputs, never written)
+_PEAK_TAU = np.arange(1, _PEAK_GRID) / _PEAK_GRID
+_PEAK_BASIS = np.array([2 * _PEAK_TAU**3 - 3 * _PEAK_TAU**2 + 1, _PEAK_TAU**3 - 2 * _PEAK_TAU**2 + _PEAK_TAU,
+                        -2 * _PEAK_TAU**3 + 3 * _PEAK_TAU**2, _PEAK_TAU**3 - _PEAK_TAU**2])
 
 
 _EVEN_KNOTS: dict = {}
@@ -334,7 +302,7 @@ def _curvature_knots(path, qd_max, rule: CurvatureKnots, samples):
     evals = 1
     cur = ev(0.0)
     samples[0.0] = cur
-    ks, kd, kdd = [0.0], [cur[1]], [cur[2]]
+    kd, kdd = [cur[1]], [cur[2]]  # f', f'' at the knots s_list
     s_n = 0.0
     s_list, v_list = [0.0], [velocity_limit(cur[1], qd_max)]
     while s_n < 1.0 - 1e-12:
@@ -354,11 +322,10 @@ def _curvature_knots(path, qd_max, rule: CurvatureKnots, samples):
                                 f"{MAX_KNOTS} KLC knots on this path (at s = {s_n:.6g}); raise tol or ds0")
         s_list.append(s_n)
         v_list.append(v_try)
-        ks.append(s_n)
         kd.append(trial[1])
         kdd.append(trial[2])
     samples[1.0] = cur
-    samples["knots"] = (np.array(ks), np.array(kd), np.array(kdd))
+    samples["knots"] = (np.array(s_list), np.array(kd), np.array(kdd))
     return np.array(s_list), np.array(v_list), evals
 
 
