@@ -216,16 +216,20 @@ class TVPPlan:
         return (self.t_a, self.t_c, self.t_f)
 
     def __getattr__(self, name):
-        """The fields the planner leaves to first access (``klc``, ``checkpoint_*``): built from the arrays the
-        driver filled, kept in the instance afterwards, so every access returns the same object. Only called
-        for an attribute the instance does not hold."""
+        """The fields the planner leaves to first access (``klc``, ``checkpoint_*``, ``report``): built from the
+        arrays the driver filled and the counters, kept in the instance afterwards, so every access returns the
+        same object. Only called for an attribute the instance does not hold."""
         lazy = self.__dict__.get("_lazy")
         if lazy is None or name not in _LAZY_FIELDS:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-        cp, klc_parts = lazy
+        cp, klc_parts, counts = lazy
         if name == "klc":
             val = KinematicLimitCurve._from_parts(*klc_parts)
-        else:  # read-only column views of the checkpoint array (itself read-only)
+        elif name == "report":  # PlanReport(...) without the frozen dataclass's 10 __setattr__ calls
+            val = object.__new__(PlanReport)
+            object.__setattr__(val, "__dict__", dict(zip(_REPORT_FIELDS, counts)))
+        else:  # read-only column views of the checkpoint array (read-only from its first view on)
+            cp.setflags(write=False)
             val = cp[:, 3:] if name == "checkpoint_torque" else cp[:, _LAZY_FIELDS[name]]
         self.__dict__[name] = val
         return val
@@ -302,7 +306,11 @@ class TVPPlan:
 
 
 # TVPPlan's fields built on first access (TVPPlan.__getattr__), with the checkpoint column of each view
-_LAZY_FIELDS = {"klc": None, "checkpoint_s": 0, "checkpoint_sd": 1, "checkpoint_sdd": 2, "checkpoint_torque": None}
+_LAZY_FIELDS = {"klc": None, "checkpoint_s": 0, "checkpoint_sd": 1, "checkpoint_sdd": 2, "checkpoint_torque": None,
+                "report": None}
+# PlanReport's fields in the order of the counters a plan keeps for it (TVPPlan._lazy[2])
+_REPORT_FIELDS = ("dynamics_evaluations", "extra_dynamics_evaluations", "jacobian_evaluations", "path_evaluations",
+                  "lowerings", "region", "tuning", "verified", "verify_torque_ratio", "verify_speed_ratio")
 
 
 # ----------------------------------------------------------------------------------------- helpers
@@ -709,6 +717,11 @@ class TVPPlanner:
         self.evaluator = evaluator if evaluator is not None else DynamicsEvaluator(robot)
         self._fric = _friction(self.evaluator)
         self._grids: dict = {}
+        # the even knots of an int klc_knots, built once: the knots, the switching-point grid, the driver's scratch
+        # for f', f'' at them (None: CurvatureKnots or a count the driver does not take, the KLC built in Python)
+        self._even = None
+        if type(klc_knots) is int and 2 <= klc_knots <= MAX_KNOTS:
+            self._even = (_even_knots(klc_knots), self._grid(klc_knots), *self._knot_buffers(klc_knots))
 
     def _knot_buffers(self, n):
         """The driver's scratch for f', f'' at n knots ((n, dof) each; the planner's, reused by every plan)."""
@@ -732,10 +745,13 @@ class TVPPlanner:
         The thesis' planner runs as one compiled driver (:func:`._driver.plan`), with the path and the dynamics
         evaluated inside it where both have compiled kernels; Python validates, answers the driver's requests
         (path points of other paths, the lowering loop of :class:`_Planner`, error messages) and builds the plan."""
-        sd0 = _boundary_speed("sd0", sd0)
-        sdf = _boundary_speed("sdf", sdf)
+        # the boundary speeds as _boundary_speed returns them; a float ≥ SPEED_FLOOR (or exactly 0) as it is
+        if not (type(sd0) is float and SPEED_FLOOR <= sd0 < math.inf):
+            sd0 = _boundary_speed("sd0", sd0)
+        if not (type(sdf) is float and SPEED_FLOOR <= sdf < math.inf):
+            sdf = _boundary_speed("sdf", sdf)
         req0, reqf = sd0, sdf
-        robot, tau, qd, klc_knots = self.robot, self.tau, self.qd, self.klc_knots
+        robot, tau, qd = self.robot, self.tau, self.qd
         kind = type(path)
         if kind not in _SEGMENT_TYPES:
             if isinstance(path, _Segment):
@@ -763,14 +779,12 @@ class TVPPlanner:
         compiled = kin is not None and dyn is not None
         klc = None
         n_jt = 0
-        if compiled and type(klc_knots) is int and 2 <= klc_knots <= MAX_KNOTS:  # all of it in the driver
+        if compiled and self._even is not None:  # all of it in the driver
             st[D.S_COMPILED] = 1.0
             st[D.S_STAGE] = D.ST_KNOTS
-            knots, xs = _even_knots(klc_knots), self._grid(klc_knots)
-            n = klc_knots  # the driver's output buffers of the KLC (kept by the plan) and of f', f'' at the knots
+            knots, xs, kdq, kddq = self._even  # and the driver's output buffers of the KLC (kept by the plan)
+            n_jt = n = knots.size
             values, coef, crit = np.empty(n), np.empty((4, n - 1)), np.empty(2 * (n - 1))
-            kdq, kddq = self._knot_buffers(n)
-            n_jt = klc_knots
         else:
             st[D.S_COMPILED] = compiled
             st[D.S_STAGE] = D.ST_SHAPE
@@ -1050,8 +1064,11 @@ def plan_segment(
                             "boundary_slopes, sd_max)")
     opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes, sd_max)
     last = _LAST
-    if robot is last[0] and _same_options(opts, last[1]) and _limits_current(last[2], robot):
-        return last[2].plan(path, sd0, sdf)  # the planner of the previous call (a sequence of segments)
+    # the planner of the previous call (a sequence of segments) if the options are the same: every value identical,
+    # else equal and of the same type (True == 1 must not reuse the planner of 1; as the key of _PLANNERS) — the
+    # tuple comparison is identity, else ==, per element, so an identical nan sd_max is the same option too
+    if robot is last[0] and opts == last[1] and tuple(map(type, opts)) == last[3] and _limits_current(last[2], robot):
+        return last[2].plan(path, sd0, sdf)
     key = (opts, tuple(map(type, opts)))  # the types too: True == 1 must not reuse the planner of 1
     try:
         planner = _PLANNERS[robot][key]
@@ -1069,17 +1086,8 @@ def plan_segment(
             per_robot[key] = planner
         except TypeError:  # an option that is no dict key (it passed validation, so it is a valid value)
             pass
-    _LAST[:] = (robot, opts, planner)
+    _LAST[:] = (robot, opts, planner, key[1])
     return planner.plan(path, sd0, sdf)
-
-
-def _same_options(a, b):
-    """Whether the option tuples ``a`` and ``b`` select the same planner: every value equal and of the same type
-    (True == 1 must not reuse the planner of 1; as the key of _PLANNERS), or identical (a nan sd_max object)."""
-    for x, y in zip(a, b):
-        if x is not y and (type(x) is not type(y) or not x == y):
-            return False
-    return True
 
 
 def _limits_current(planner, robot):
@@ -1095,7 +1103,7 @@ _PLANNERS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _MAX_PLANNERS = 32  # option sets kept per robot
 # plan_segment's previous (robot, options, planner): a repeated call skips the key and the weak-dict lookup. It
 # holds the robot, as the cached planner (a value of _PLANNERS) does anyway.
-_LAST: list = [None, None, None]
+_LAST: list = [None, None, None, None]  # robot, options, planner, the options' types
 
 
 
@@ -1288,14 +1296,6 @@ def _phase_times(sh: _Shape):
                         f"{float(sh.sdf):.6g}, cruise speed {v:.6g} 1/s)")
 
 
-def _new_plan(fields: dict) -> TVPPlan:
-    """TVPPlan(**fields) without the 21 object.__setattr__ calls of a frozen dataclass's __init__ (the
-    instance is the same: every field set once, frozen afterwards; ``fields`` becomes its __dict__)."""
-    plan = object.__new__(TVPPlan)
-    object.__setattr__(plan, "__dict__", fields)
-    return plan
-
-
 def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, n_jt, n_path,
               req0, reqf, verified, vratio, vspeed):
     """The frozen TVPPlan of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as floats): ``times`` (t_a, t_c, t_f,
@@ -1312,19 +1312,18 @@ def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, 
         cp = _core.checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c)  # (K, 3 + dof): s, ṡ, s̈, torque
     else:
         t_a, t_c, t_f, a1, a2 = times
-    cp.setflags(write=False)  # its column views below are read-only too
-    report = object.__new__(PlanReport)  # PlanReport(...) without the frozen dataclass's 10 __setattr__ calls
-    object.__setattr__(report, "__dict__", {
-        "dynamics_evaluations": n_dt, "extra_dynamics_evaluations": extra_dt, "jacobian_evaluations": n_jt,
-        "path_evaluations": n_path, "lowerings": tuple(lowered), "region": region, "tuning": tuning,
-        "verified": verified, "verify_torque_ratio": vratio, "verify_speed_ratio": vspeed})
+    # klc, checkpoint_* and report: built on first access (TVPPlan.__getattr__; cp made read-only there), the
+    # counters in the order of _REPORT_FIELDS
+    counts = (n_dt, extra_dt, n_jt, n_path, tuple(lowered), region, tuning, verified, vratio, vspeed)
     fields = {
         "duration": t_f, "t_a": t_a, "t_c": t_c, "t_f": t_f, "s_a": s_a, "s_c": s_c, "sd0": sd0, "sdf": sdf,
         "sd0_requested": req0, "sdf_requested": reqf, "sd_cruise": v, "sdd_start": a1, "sdd_end": a2,
-        "tau_limit": tau, "qd_limit": qd, "report": report, "_lazy": (cp, klc)}  # klc and checkpoint_*: TVPPlan.__getattr__
-    if isinstance(klc, KinematicLimitCurve):
+        "tau_limit": tau, "qd_limit": qd, "_lazy": (cp, klc, counts)}
+    if type(klc) is not tuple:  # a KinematicLimitCurve built in Python (not the driver's arrays)
         fields["klc"] = klc
-    return _new_plan(fields)
+    plan = object.__new__(TVPPlan)  # TVPPlan(**fields) without a frozen dataclass's 21 __setattr__ calls (the same
+    object.__setattr__(plan, "__dict__", fields)  # instance: every field set once, frozen afterwards)
+    return plan
 
 
 # ----------------------------------------------------------------------------------------- dense guarantee
