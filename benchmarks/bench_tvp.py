@@ -144,10 +144,19 @@ def puma_segments(robot, n, seed=7, kind="line"):
     return out
 
 
+WARM = 1  # untimed calls before the timed ones (--warm; 0: the method of the runs before 2026-12-23 19:30 UTC)
+
+
 def _timed(fn, reps=5):
     """Median CPU time of the process (time.process_time) over reps calls, and the last result. CPU time, not
     wall time: on the shared 2-core machine the wall time of a long call (TOPP-RA) grows with the others'
-    load far more than a short one's, which skews the in-run ratio."""
+    load far more than a short one's, which skews the in-run ratio. First WARM untimed calls: each variant is
+    timed after another one's (TOPP-RA's, for the first), whose data and code have left the caches; the first
+    one or two calls of a ≈ 50 µs plan run on cold caches (≈ 250 and ≈ 110 µs against ≈ 85 µs steady on the
+    loaded machine), and without a warm call they were 2 of the 5 repeats of the first variant timed (a
+    median at its edge), not of the next one."""
+    for _ in range(WARM):
+        fn()
     out = []
     for _ in range(reps):
         t0 = time.process_time()
@@ -229,8 +238,13 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="10 puma segments of each kind instead of 30")
     ap.add_argument("--part", choices=("1", "2", "all"), default="all", help="run benchmark 1, 2 or both")
+    ap.add_argument("--warm", type=int, default=1, help="untimed calls before each timed variant (default 1; 0: "
+                    "the method of the earlier runs, its first repeats on cold caches)")
     args = ap.parse_args(argv)
-    print(f"pitom {pitom.__version__}, numpy {np.__version__}, python {sys.version.split()[0]}")
+    global WARM
+    WARM = args.warm
+    print(f"pitom {pitom.__version__} ({pitom.__file__}), numpy {np.__version__}, python {sys.version.split()[0]}, "
+          f"warm calls {WARM}")
     if args.part in ("1", "all"):
         study_planar2("planar2")
         study_planar2("planar2-vertical")

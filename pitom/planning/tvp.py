@@ -51,6 +51,11 @@ from ..path.segment import Segment as _Segment
 from . import _core, _dense, _driver
 # the predictor's grids (kernel inputs, writable, never written): interior fractions ρ and the static grid
 from ._driver import _INTERIOR, _RHO_EVEN, _STATIC_GRID, _USE_ALL
+from ._driver import C_DONE as _C_DONE, ST_KNOTS as _ST_KNOTS  # the hot path's names, bound once
+from ._driver import (S_A2 as _S_A2, S_CASE as _S_CASE, S_COMPILED as _S_COMPILED, S_KIND as _S_KIND,
+                      S_NCP as _S_NCP, S_NCRIT as _S_NCRIT, S_NDT as _S_NDT, S_NEV as _S_NEV, S_NPATH as _S_NPATH,
+                      S_SD0 as _S_SD0, S_SDF as _S_SDF, S_SH as _S_SH, S_STAGE as _S_STAGE, S_STATIC as _S_STATIC,
+                      S_TA as _S_TA)
 from .dlc import RegionType
 from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
 from .klc import BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
@@ -222,15 +227,16 @@ class TVPPlan:
         lazy = self.__dict__.get("_lazy")
         if lazy is None or name not in _LAZY_FIELDS:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-        cp, klc_parts, counts = lazy
-        if name == "klc":
-            val = KinematicLimitCurve._from_parts(*klc_parts)
+        cp, ncp, klc_parts, counts = lazy
+        if name == "klc":  # the driver's arrays, the critical points crit[:ncrit]
+            knots, values, coef, crit, ncrit, n_jt = klc_parts
+            val = KinematicLimitCurve._from_parts(knots, values, coef, crit[:ncrit], n_jt)
         elif name == "report":  # PlanReport(...) without the frozen dataclass's 10 __setattr__ calls
             val = object.__new__(PlanReport)
             object.__setattr__(val, "__dict__", dict(zip(_REPORT_FIELDS, counts)))
-        else:  # read-only column views of the checkpoint array (read-only from its first view on)
+        else:  # read-only column views of the checkpoints cp[:ncp] (read-only from the first view on)
             cp.setflags(write=False)
-            val = cp[:, 3:] if name == "checkpoint_torque" else cp[:, _LAZY_FIELDS[name]]
+            val = cp[:ncp, 3:] if name == "checkpoint_torque" else cp[:ncp, _LAZY_FIELDS[name]]
         self.__dict__[name] = val
         return val
 
@@ -353,6 +359,7 @@ def _check_scalar(name, value, lo=0.0, inclusive=True):
 
 
 SPEED_FLOOR = 1e-12  # [1/s] boundary path speeds below this count as 0 (rest): friction terms, measures
+_INF = math.inf
 
 
 def _boundary_speed(name, value):
@@ -745,10 +752,14 @@ class TVPPlanner:
         The thesis' planner runs as one compiled driver (:func:`._driver.plan`), with the path and the dynamics
         evaluated inside it where both have compiled kernels; Python validates, answers the driver's requests
         (path points of other paths, the lowering loop of :class:`_Planner`, error messages) and builds the plan."""
-        # the boundary speeds as _boundary_speed returns them; a float ≥ SPEED_FLOOR (or exactly 0) as it is
-        if not (type(sd0) is float and SPEED_FLOOR <= sd0 < math.inf):
+        # the boundary speeds as _boundary_speed returns them: a float 0 or in [SPEED_FLOOR, inf) as it is (−0.0 as 0.0)
+        if type(sd0) is float and (sd0 == 0.0 or SPEED_FLOOR <= sd0 < _INF):
+            sd0 = sd0 if sd0 else 0.0
+        else:
             sd0 = _boundary_speed("sd0", sd0)
-        if not (type(sdf) is float and SPEED_FLOOR <= sdf < math.inf):
+        if type(sdf) is float and (sdf == 0.0 or SPEED_FLOOR <= sdf < _INF):
+            sdf = sdf if sdf else 0.0
+        else:
             sdf = _boundary_speed("sdf", sdf)
         req0, reqf = sd0, sdf
         robot, tau, qd = self.robot, self.tau, self.qd
@@ -768,8 +779,8 @@ class TVPPlanner:
         ev.count = 0
         D = _driver
         st = self._st0.copy()  # the driver state, the options set (TVPPlanner.__init__)
-        st[D.S_SD0] = sd0
-        st[D.S_SDF] = sdf
+        st[_S_SD0] = sd0
+        st[_S_SDF] = sdf
         tab, f2, events = self._scratch  # the dyn table (4, 6, dof): m, b, d, e, G, f' of the DT points 0, s_a, s_c,
         # 1; f'' of the same points (4, dof); the driver's lowering events — the planner's, rewritten by every plan
         cp = np.empty((6, 3 + dof))  # the checkpoints: s, ṡ, s̈, torque (5.20), cp[:st[S_NCP]] when done
@@ -780,8 +791,8 @@ class TVPPlanner:
         klc = None
         n_jt = 0
         if compiled and self._even is not None:  # all of it in the driver
-            st[D.S_COMPILED] = 1.0
-            st[D.S_STAGE] = D.ST_KNOTS
+            st[_S_COMPILED] = 1.0
+            st[_S_STAGE] = _ST_KNOTS
             knots, xs, kdq, kddq = self._even  # and the driver's output buffers of the KLC (kept by the plan)
             n_jt = n = knots.size
             values, coef, crit = np.empty(n), np.empty((4, n - 1)), np.empty(2 * (n - 1))
@@ -797,7 +808,7 @@ class TVPPlanner:
         while True:
             code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric, *kin,
                           *dyn)
-            if code == D.C_DONE:
+            if code == _C_DONE:
                 break
             if code == D.C_POINT:  # a path without compiled kernels: the point and its DT here
                 s, row = float(st[D.S_NEED_S]), int(st[D.S_NEED_ROW])
@@ -819,23 +830,22 @@ class TVPPlanner:
             else:
                 self._fail(code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt)
         v = st.tolist()
-        if klc is None:  # the driver's KLC: built on first access of plan.klc (the arrays are the plan's)
-            klc = (knots, values, coef, crit[:int(v[D.S_NCRIT])], n_jt)
+        if klc is None:  # the driver's KLC: built on first access of plan.klc (the arrays are the plan's; the
+            klc = (knots, values, coef, crit, int(v[_S_NCRIT]), n_jt)  # critical points crit[:ncrit])
             n_knot_path = n_jt
         else:
             n_knot_path = klc.path_evaluations
-        cp = cp[:int(v[D.S_NCP])]
-        if v[D.S_NEV]:
-            _event_notes(events, int(v[D.S_NEV]), lowered)
-        if v[D.S_STATIC] and self.interior_check:  # the compiled screen of the final tuning saw |e| beyond a limit
+        ncp = int(v[_S_NCP])  # the checkpoints: cp[:ncp]
+        if v[_S_NEV]:
+            _event_notes(events, int(v[_S_NEV]), lowered)
+        if v[_S_STATIC] and self.interior_check:  # the compiled screen of the final tuning saw |e| beyond a limit
             _check_interior_static(_Table(st[D.S_SV:D.S_SV + 4].copy(), tab, self._fric), _shape_at(st, D.S_TUNED), tau)
-        shv = v[D.S_SH:D.S_SH + 7]
-        region = _REGIONS[int(v[D.S_KIND])]
-        n_dt = ev.count + int(v[D.S_NDT])
-        n_path = n_knot_path + int(v[D.S_NPATH]) + n_slope
+        shv = v[_S_SH:_S_SH + 7]
+        region = _REGIONS[int(v[_S_KIND])]
+        n_dt = ev.count + int(v[_S_NDT])
+        n_path = n_knot_path + int(v[_S_NPATH]) + n_slope
         extra_dt = 0
         vratio = vspeed = math.nan
-        times = v[D.S_TA:D.S_A2 + 1]
         if self.guarantee:
             sh = _Shape(*shv, region)
             before = ev.count
@@ -848,9 +858,25 @@ class TVPPlanner:
                     _note(lowered, name, old, nw, "dense guarantee",
                           f"{name} lowered from {old:.9g} to {nw:.9g} 1/s by the dense guarantee")
             shv = [new.sd0, new.sdf, new.a1, new.a2, new.v, new.s_a, new.s_c]
-            times = cp = None
-        return _assemble(shv, tab, cp, times, *self._limits_ro, klc, lowered, region, _CASES[int(v[D.S_CASE])], n_dt,
-                         extra_dt, n_knot_path, n_path, req0, reqf, self.guarantee, vratio, vspeed)
+            t_a, t_c, t_f, a1, a2, cp = _times_checkpoints(shv, tab, region)
+            ncp = cp.shape[0]
+        else:  # as the driver computed them
+            t_a, t_c, t_f, a1, a2 = v[_S_TA:_S_A2 + 1]
+        sd0, sdf, _, _, vc, s_a, s_c = shv
+        tau_ro, qd_ro = self._limits_ro
+        # the frozen TVPPlan (the counters ints, the ratios floats already); klc, checkpoint_* and report are built
+        # on first access (TVPPlan.__getattr__; cp made read-only there), the counters in the order of _REPORT_FIELDS
+        counts = (n_dt, extra_dt, n_knot_path, n_path, tuple(lowered), region, _CASES[int(v[_S_CASE])],
+                  self.guarantee, vratio, vspeed)
+        fields = {
+            "duration": t_f, "t_a": t_a, "t_c": t_c, "t_f": t_f, "s_a": s_a, "s_c": s_c, "sd0": sd0, "sdf": sdf,
+            "sd0_requested": req0, "sdf_requested": reqf, "sd_cruise": vc, "sdd_start": a1, "sdd_end": a2,
+            "tau_limit": tau_ro, "qd_limit": qd_ro, "_lazy": (cp, ncp, klc, counts)}
+        if type(klc) is not tuple:  # a KinematicLimitCurve built in Python (not the driver's arrays)
+            fields["klc"] = klc
+        plan = object.__new__(TVPPlan)  # TVPPlan(**fields) without a frozen dataclass's 21 __setattr__ calls (the
+        object.__setattr__(plan, "__dict__", fields)  # same instance: every field set once, frozen afterwards)
+        return plan
 
     def _knots(self, path, tab, f2, sd0, sdf):
         """The KLC (:func:`.klc.build_klc`) and the boundary DTs into rows 0 and 3 of the dyn table, with the
@@ -1296,34 +1322,15 @@ def _phase_times(sh: _Shape):
                         f"{float(sh.sdf):.6g}, cruise speed {v:.6g} 1/s)")
 
 
-def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, n_jt, n_path,
-              req0, reqf, verified, vratio, vspeed):
-    """The frozen TVPPlan of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as floats): ``times`` (t_a, t_c, t_f,
-    a_1, a_2) and the checkpoints ``cp`` as the driver computed them, or (None, None) to compute them here (after
-    the dense guarantee). ``klc``: the KLC, or the arguments of KinematicLimitCurve._from_parts to build it on first
-    access. ``tau``, ``qd``: read-only. The counters are ints, ``verified`` a bool and the ratios
-    floats already (the callers'); the objects are built without the frozen dataclasses' __setattr__ calls."""
+def _times_checkpoints(shv, tab, region):
+    """The phase times, ramp accelerations and checkpoints of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as
+    floats; after the dense guarantee): t_a, t_c, t_f, a_1, a_2 and cp (K, 3 + dof): s, ṡ, s̈, torque (5.20)."""
     sd0, sdf, _, _, v, s_a, s_c = shv
-    if times is None:
-        t_a, t_c, t_f = _phase_times(_Shape(*shv, region))
-        a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
-        a2 = 0.0 if t_f == t_c else (sdf - v) / (t_f - t_c)
-        # checkpoints and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
-        cp = _core.checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c)  # (K, 3 + dof): s, ṡ, s̈, torque
-    else:
-        t_a, t_c, t_f, a1, a2 = times
-    # klc, checkpoint_* and report: built on first access (TVPPlan.__getattr__; cp made read-only there), the
-    # counters in the order of _REPORT_FIELDS
-    counts = (n_dt, extra_dt, n_jt, n_path, tuple(lowered), region, tuning, verified, vratio, vspeed)
-    fields = {
-        "duration": t_f, "t_a": t_a, "t_c": t_c, "t_f": t_f, "s_a": s_a, "s_c": s_c, "sd0": sd0, "sdf": sdf,
-        "sd0_requested": req0, "sdf_requested": reqf, "sd_cruise": v, "sdd_start": a1, "sdd_end": a2,
-        "tau_limit": tau, "qd_limit": qd, "_lazy": (cp, klc, counts)}
-    if type(klc) is not tuple:  # a KinematicLimitCurve built in Python (not the driver's arrays)
-        fields["klc"] = klc
-    plan = object.__new__(TVPPlan)  # TVPPlan(**fields) without a frozen dataclass's 21 __setattr__ calls (the same
-    object.__setattr__(plan, "__dict__", fields)  # instance: every field set once, frozen afterwards)
-    return plan
+    t_a, t_c, t_f = _phase_times(_Shape(*shv, region))
+    a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
+    a2 = 0.0 if t_f == t_c else (sdf - v) / (t_f - t_c)
+    # checkpoints and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
+    return t_a, t_c, t_f, a1, a2, _core.checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c)
 
 
 # ----------------------------------------------------------------------------------------- dense guarantee
