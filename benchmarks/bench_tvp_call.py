@@ -14,8 +14,9 @@ mode=PlannerMode.THESIS)`` call on puma560 Cartesian lines and arcs (the segment
 The "interference" is ``TVPPlanner.plan`` − driver alone − Python alone: the driver runs slower when Python runs
 between its calls than back to back (caches); it is measured, not modelled. Times are thread CPU time
 (``time.thread_time_ns``) of loops of ``--calls`` calls, the minimum of ``--reps`` loops per segment, then the
-median over the segments, with TOPP-RA(100 grid points, 1 solve) on the first segment of each kind as the anchor
-in the same run (idle-equivalent: scaled by TOPP-RA's 3.5 ms on an idle machine, docs/planning.md).
+median over the segments, with TOPP-RA(100 grid points, 1 solve; the minimum of 3 per segment, the median over
+them) as the anchor in the same run (idle-equivalent: scaled by TOPP-RA's 3.5 ms on an idle machine, as
+docs/planning.md does).
 
 Run:  .venv/bin/python benchmarks/bench_tvp_call.py [--segments 10] [--calls 200] [--reps 9]
 """
@@ -127,14 +128,14 @@ def main(argv=None):
     for kind in ("line", "arc"):
         segs = puma_segments(robot, args.segments, kind=kind)
         rows = [_split(robot, p, args.calls, args.reps) for p in segs]
-        toppra_reference(robot, segs[0], gridpoints=100, viscous_passes=0, n_dense=0)
-        topp = _loop(lambda: toppra_reference(robot, segs[0], gridpoints=100, viscous_passes=0, n_dense=0), 1, 3)
+        topp = statistics.median(_loop(lambda: toppra_reference(robot, p, gridpoints=100, viscous_passes=0,
+                                                                n_dense=0), 1, 3) for p in segs)
         scale = TOPPRA_IDLE_S * 1e6 / topp
         print(f"== puma560 Cartesian {kind}s ({len(segs)} segments): median µs per call, CPU (idle-equivalent); "
               f"TOPP-RA(100) {topp:.0f} µs")
         for name in rows[0]:
             m = statistics.median(r[name] for r in rows)
-            print(f"  {name:24s} {m:7.2f} ({m * scale:6.2f})")
+            print(f"  {name:28s} {m:7.2f} ({m * scale:6.2f})")
     print(f"load average {os.getloadavg()[0]:.2f}")
 
 

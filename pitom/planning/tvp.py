@@ -233,7 +233,11 @@ class TVPPlan:
             val = KinematicLimitCurve._from_parts(knots, values, coef, crit[:ncrit], n_jt)
         elif name == "report":  # PlanReport(...) without the frozen dataclass's 10 __setattr__ calls
             val = object.__new__(PlanReport)
-            object.__setattr__(val, "__dict__", dict(zip(_REPORT_FIELDS, counts)))
+            n_dt, extra_dt, n_jt, n_path, lowerings, region, tuning, verified, vratio, vspeed = counts
+            object.__setattr__(val, "__dict__", {
+                "dynamics_evaluations": n_dt, "extra_dynamics_evaluations": extra_dt, "jacobian_evaluations": n_jt,
+                "path_evaluations": n_path, "lowerings": lowerings, "region": region, "tuning": tuning,
+                "verified": verified, "verify_torque_ratio": vratio, "verify_speed_ratio": vspeed})
         else:  # read-only column views of the checkpoints cp[:ncp] (read-only from the first view on)
             cp.setflags(write=False)
             val = cp[:ncp, 3:] if name == "checkpoint_torque" else cp[:ncp, _LAZY_FIELDS[name]]
@@ -314,9 +318,6 @@ class TVPPlan:
 # TVPPlan's fields built on first access (TVPPlan.__getattr__), with the checkpoint column of each view
 _LAZY_FIELDS = {"klc": None, "checkpoint_s": 0, "checkpoint_sd": 1, "checkpoint_sdd": 2, "checkpoint_torque": None,
                 "report": None}
-# PlanReport's fields in the order of the counters a plan keeps for it (TVPPlan._lazy[2])
-_REPORT_FIELDS = ("dynamics_evaluations", "extra_dynamics_evaluations", "jacobian_evaluations", "path_evaluations",
-                  "lowerings", "region", "tuning", "verified", "verify_torque_ratio", "verify_speed_ratio")
 
 
 # ----------------------------------------------------------------------------------------- helpers
@@ -865,7 +866,7 @@ class TVPPlanner:
         sd0, sdf, _, _, vc, s_a, s_c = shv
         tau_ro, qd_ro = self._limits_ro
         # the frozen TVPPlan (the counters ints, the ratios floats already); klc, checkpoint_* and report are built
-        # on first access (TVPPlan.__getattr__; cp made read-only there), the counters in the order of _REPORT_FIELDS
+        # on first access (TVPPlan.__getattr__; cp made read-only there), the counters in PlanReport's field order
         counts = (n_dt, extra_dt, n_knot_path, n_path, tuple(lowered), region, _CASES[int(v[_S_CASE])],
                   self.guarantee, vratio, vspeed)
         fields = {

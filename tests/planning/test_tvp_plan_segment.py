@@ -17,6 +17,8 @@ for both tuning modes (sequential, the default, and simultaneous).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -308,10 +310,22 @@ def test_lazy_plan_fields_and_repeated_options(puma560):
     assert plan.checkpoint_s[0] == 0.0 and plan.checkpoint_s[-1] == 1.0
     with pytest.raises(AttributeError):
         plan.no_such_field  # noqa: B018
+    from pitom.planning import PlanReport
+
+    assert isinstance(plan.report, PlanReport) and plan.report is plan.report
+    assert plan.dynamics_evaluations == plan.report.dynamics_evaluations == 4 and plan.report.verified is False
+    assert plan.lowered == () and plan.report.lowerings == ()
     fresh = plan_segment(puma560, path, mode=THESIS)  # a plan whose lazy fields were never read
     for other in (pickle.loads(pickle.dumps(fresh)), dataclasses.replace(fresh)):
         assert other.duration == plan.duration
         np.testing.assert_array_equal(other.checkpoint_torque, plan.checkpoint_torque)
+        assert not other.checkpoint_s.flags.writeable
         np.testing.assert_array_equal(other.klc.values, plan.klc.values)
+        assert repr(other.report) == repr(plan.report)  # the same counters (the ratios nan in THESIS mode)
+    # a boundary speed of −0.0 or below the speed floor is rest, as before the fast path of floats
+    for tiny in (-0.0, 1e-13, 5e-324):
+        p0 = plan_segment(puma560, path, tiny, tiny, mode=THESIS)
+        assert math.copysign(1.0, p0.sd0_requested) == 1.0 and p0.sd0_requested == p0.sdf_requested == 0.0
+        assert p0.duration == plan.duration
     with pytest.raises(PlanningError, match="interior_check"):
         plan_segment(puma560, path, mode=THESIS, interior_check=1)  # the previous call's options but for a type
