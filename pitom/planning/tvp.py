@@ -51,6 +51,11 @@ from ..path.segment import Segment as _Segment
 from . import _core, _dense, _driver
 # the predictor's grids (kernel inputs, writable, never written): interior fractions ρ and the static grid
 from ._driver import _INTERIOR, _RHO_EVEN, _STATIC_GRID, _USE_ALL
+from ._driver import C_DONE as _C_DONE, ST_KNOTS as _ST_KNOTS  # the hot path's names, bound once
+from ._driver import (S_A2 as _S_A2, S_CASE as _S_CASE, S_COMPILED as _S_COMPILED, S_KIND as _S_KIND,
+                      S_NCP as _S_NCP, S_NCRIT as _S_NCRIT, S_NDT as _S_NDT, S_NEV as _S_NEV, S_NPATH as _S_NPATH,
+                      S_SD0 as _S_SD0, S_SDF as _S_SDF, S_SH as _S_SH, S_STAGE as _S_STAGE, S_STATIC as _S_STATIC,
+                      S_TA as _S_TA)
 from .dlc import RegionType
 from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
 from .klc import BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
@@ -216,17 +221,26 @@ class TVPPlan:
         return (self.t_a, self.t_c, self.t_f)
 
     def __getattr__(self, name):
-        """The fields the planner leaves to first access (``klc``, ``checkpoint_*``): built from the arrays the
-        driver filled, kept in the instance afterwards, so every access returns the same object. Only called
-        for an attribute the instance does not hold."""
+        """The fields the planner leaves to first access (``klc``, ``checkpoint_*``, ``report``): built from the
+        arrays the driver filled and the counters, kept in the instance afterwards, so every access returns the
+        same object. Only called for an attribute the instance does not hold."""
         lazy = self.__dict__.get("_lazy")
         if lazy is None or name not in _LAZY_FIELDS:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-        cp, klc_parts = lazy
-        if name == "klc":
-            val = KinematicLimitCurve._from_parts(*klc_parts)
-        else:  # read-only column views of the checkpoint array (itself read-only)
-            val = cp[:, 3:] if name == "checkpoint_torque" else cp[:, _LAZY_FIELDS[name]]
+        cp, ncp, klc_parts, counts = lazy
+        if name == "klc":  # the driver's arrays, the critical points crit[:ncrit]
+            knots, values, coef, crit, ncrit, n_jt = klc_parts
+            val = KinematicLimitCurve._from_parts(knots, values, coef, crit[:ncrit], n_jt)
+        elif name == "report":  # PlanReport(...) without the frozen dataclass's 10 __setattr__ calls
+            val = object.__new__(PlanReport)
+            n_dt, extra_dt, n_jt, n_path, lowerings, region, tuning, verified, vratio, vspeed = counts
+            object.__setattr__(val, "__dict__", {
+                "dynamics_evaluations": n_dt, "extra_dynamics_evaluations": extra_dt, "jacobian_evaluations": n_jt,
+                "path_evaluations": n_path, "lowerings": lowerings, "region": region, "tuning": tuning,
+                "verified": verified, "verify_torque_ratio": vratio, "verify_speed_ratio": vspeed})
+        else:  # read-only column views of the checkpoints cp[:ncp] (read-only from the first view on)
+            cp.setflags(write=False)
+            val = cp[:ncp, 3:] if name == "checkpoint_torque" else cp[:ncp, _LAZY_FIELDS[name]]
         self.__dict__[name] = val
         return val
 
@@ -302,7 +316,8 @@ class TVPPlan:
 
 
 # TVPPlan's fields built on first access (TVPPlan.__getattr__), with the checkpoint column of each view
-_LAZY_FIELDS = {"klc": None, "checkpoint_s": 0, "checkpoint_sd": 1, "checkpoint_sdd": 2, "checkpoint_torque": None}
+_LAZY_FIELDS = {"klc": None, "checkpoint_s": 0, "checkpoint_sd": 1, "checkpoint_sdd": 2, "checkpoint_torque": None,
+                "report": None}
 
 
 # ----------------------------------------------------------------------------------------- helpers
@@ -345,6 +360,7 @@ def _check_scalar(name, value, lo=0.0, inclusive=True):
 
 
 SPEED_FLOOR = 1e-12  # [1/s] boundary path speeds below this count as 0 (rest): friction terms, measures
+_INF = math.inf
 
 
 def _boundary_speed(name, value):
@@ -709,6 +725,11 @@ class TVPPlanner:
         self.evaluator = evaluator if evaluator is not None else DynamicsEvaluator(robot)
         self._fric = _friction(self.evaluator)
         self._grids: dict = {}
+        # the even knots of an int klc_knots, built once: the knots, the switching-point grid, the driver's scratch
+        # for f', f'' at them (None: CurvatureKnots or a count the driver does not take, the KLC built in Python)
+        self._even = None
+        if type(klc_knots) is int and 2 <= klc_knots <= MAX_KNOTS:
+            self._even = (_even_knots(klc_knots), self._grid(klc_knots), *self._knot_buffers(klc_knots))
 
     def _knot_buffers(self, n):
         """The driver's scratch for f', f'' at n knots ((n, dof) each; the planner's, reused by every plan)."""
@@ -732,10 +753,17 @@ class TVPPlanner:
         The thesis' planner runs as one compiled driver (:func:`._driver.plan`), with the path and the dynamics
         evaluated inside it where both have compiled kernels; Python validates, answers the driver's requests
         (path points of other paths, the lowering loop of :class:`_Planner`, error messages) and builds the plan."""
-        sd0 = _boundary_speed("sd0", sd0)
-        sdf = _boundary_speed("sdf", sdf)
+        # the boundary speeds as _boundary_speed returns them: a float 0 or in [SPEED_FLOOR, inf) as it is (−0.0 as 0.0)
+        if type(sd0) is float and (sd0 == 0.0 or SPEED_FLOOR <= sd0 < _INF):
+            sd0 = sd0 if sd0 else 0.0
+        else:
+            sd0 = _boundary_speed("sd0", sd0)
+        if type(sdf) is float and (sdf == 0.0 or SPEED_FLOOR <= sdf < _INF):
+            sdf = sdf if sdf else 0.0
+        else:
+            sdf = _boundary_speed("sdf", sdf)
         req0, reqf = sd0, sdf
-        robot, tau, qd, klc_knots = self.robot, self.tau, self.qd, self.klc_knots
+        robot, tau, qd = self.robot, self.tau, self.qd
         kind = type(path)
         if kind not in _SEGMENT_TYPES:
             if isinstance(path, _Segment):
@@ -752,8 +780,8 @@ class TVPPlanner:
         ev.count = 0
         D = _driver
         st = self._st0.copy()  # the driver state, the options set (TVPPlanner.__init__)
-        st[D.S_SD0] = sd0
-        st[D.S_SDF] = sdf
+        st[_S_SD0] = sd0
+        st[_S_SDF] = sdf
         tab, f2, events = self._scratch  # the dyn table (4, 6, dof): m, b, d, e, G, f' of the DT points 0, s_a, s_c,
         # 1; f'' of the same points (4, dof); the driver's lowering events — the planner's, rewritten by every plan
         cp = np.empty((6, 3 + dof))  # the checkpoints: s, ṡ, s̈, torque (5.20), cp[:st[S_NCP]] when done
@@ -763,14 +791,12 @@ class TVPPlanner:
         compiled = kin is not None and dyn is not None
         klc = None
         n_jt = 0
-        if compiled and type(klc_knots) is int and 2 <= klc_knots <= MAX_KNOTS:  # all of it in the driver
-            st[D.S_COMPILED] = 1.0
-            st[D.S_STAGE] = D.ST_KNOTS
-            knots, xs = _even_knots(klc_knots), self._grid(klc_knots)
-            n = klc_knots  # the driver's output buffers of the KLC (kept by the plan) and of f', f'' at the knots
+        if compiled and self._even is not None:  # all of it in the driver
+            st[_S_COMPILED] = 1.0
+            st[_S_STAGE] = _ST_KNOTS
+            knots, xs, kdq, kddq = self._even  # and the driver's output buffers of the KLC (kept by the plan)
+            n_jt = n = knots.size
             values, coef, crit = np.empty(n), np.empty((4, n - 1)), np.empty(2 * (n - 1))
-            kdq, kddq = self._knot_buffers(n)
-            n_jt = klc_knots
         else:
             st[D.S_COMPILED] = compiled
             st[D.S_STAGE] = D.ST_SHAPE
@@ -783,7 +809,7 @@ class TVPPlanner:
         while True:
             code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric, *kin,
                           *dyn)
-            if code == D.C_DONE:
+            if code == _C_DONE:
                 break
             if code == D.C_POINT:  # a path without compiled kernels: the point and its DT here
                 s, row = float(st[D.S_NEED_S]), int(st[D.S_NEED_ROW])
@@ -805,23 +831,22 @@ class TVPPlanner:
             else:
                 self._fail(code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt)
         v = st.tolist()
-        if klc is None:  # the driver's KLC: built on first access of plan.klc (the arrays are the plan's)
-            klc = (knots, values, coef, crit[:int(v[D.S_NCRIT])], n_jt)
+        if klc is None:  # the driver's KLC: built on first access of plan.klc (the arrays are the plan's; the
+            klc = (knots, values, coef, crit, int(v[_S_NCRIT]), n_jt)  # critical points crit[:ncrit])
             n_knot_path = n_jt
         else:
             n_knot_path = klc.path_evaluations
-        cp = cp[:int(v[D.S_NCP])]
-        if v[D.S_NEV]:
-            _event_notes(events, int(v[D.S_NEV]), lowered)
-        if v[D.S_STATIC] and self.interior_check:  # the compiled screen of the final tuning saw |e| beyond a limit
+        ncp = int(v[_S_NCP])  # the checkpoints: cp[:ncp]
+        if v[_S_NEV]:
+            _event_notes(events, int(v[_S_NEV]), lowered)
+        if v[_S_STATIC] and self.interior_check:  # the compiled screen of the final tuning saw |e| beyond a limit
             _check_interior_static(_Table(st[D.S_SV:D.S_SV + 4].copy(), tab, self._fric), _shape_at(st, D.S_TUNED), tau)
-        shv = v[D.S_SH:D.S_SH + 7]
-        region = _REGIONS[int(v[D.S_KIND])]
-        n_dt = ev.count + int(v[D.S_NDT])
-        n_path = n_knot_path + int(v[D.S_NPATH]) + n_slope
+        shv = v[_S_SH:_S_SH + 7]
+        region = _REGIONS[int(v[_S_KIND])]
+        n_dt = ev.count + int(v[_S_NDT])
+        n_path = n_knot_path + int(v[_S_NPATH]) + n_slope
         extra_dt = 0
         vratio = vspeed = math.nan
-        times = v[D.S_TA:D.S_A2 + 1]
         if self.guarantee:
             sh = _Shape(*shv, region)
             before = ev.count
@@ -834,9 +859,25 @@ class TVPPlanner:
                     _note(lowered, name, old, nw, "dense guarantee",
                           f"{name} lowered from {old:.9g} to {nw:.9g} 1/s by the dense guarantee")
             shv = [new.sd0, new.sdf, new.a1, new.a2, new.v, new.s_a, new.s_c]
-            times = cp = None
-        return _assemble(shv, tab, cp, times, *self._limits_ro, klc, lowered, region, _CASES[int(v[D.S_CASE])], n_dt,
-                         extra_dt, n_knot_path, n_path, req0, reqf, self.guarantee, vratio, vspeed)
+            t_a, t_c, t_f, a1, a2, cp = _times_checkpoints(shv, tab, region)
+            ncp = cp.shape[0]
+        else:  # as the driver computed them
+            t_a, t_c, t_f, a1, a2 = v[_S_TA:_S_A2 + 1]
+        sd0, sdf, _, _, vc, s_a, s_c = shv
+        tau_ro, qd_ro = self._limits_ro
+        # the frozen TVPPlan (the counters ints, the ratios floats already); klc, checkpoint_* and report are built
+        # on first access (TVPPlan.__getattr__; cp made read-only there), the counters in PlanReport's field order
+        counts = (n_dt, extra_dt, n_knot_path, n_path, tuple(lowered), region, _CASES[int(v[_S_CASE])],
+                  self.guarantee, vratio, vspeed)
+        fields = {
+            "duration": t_f, "t_a": t_a, "t_c": t_c, "t_f": t_f, "s_a": s_a, "s_c": s_c, "sd0": sd0, "sdf": sdf,
+            "sd0_requested": req0, "sdf_requested": reqf, "sd_cruise": vc, "sdd_start": a1, "sdd_end": a2,
+            "tau_limit": tau_ro, "qd_limit": qd_ro, "_lazy": (cp, ncp, klc, counts)}
+        if type(klc) is not tuple:  # a KinematicLimitCurve built in Python (not the driver's arrays)
+            fields["klc"] = klc
+        plan = object.__new__(TVPPlan)  # TVPPlan(**fields) without a frozen dataclass's 21 __setattr__ calls (the
+        object.__setattr__(plan, "__dict__", fields)  # same instance: every field set once, frozen afterwards)
+        return plan
 
     def _knots(self, path, tab, f2, sd0, sdf):
         """The KLC (:func:`.klc.build_klc`) and the boundary DTs into rows 0 and 3 of the dyn table, with the
@@ -1050,8 +1091,11 @@ def plan_segment(
                             "boundary_slopes, sd_max)")
     opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes, sd_max)
     last = _LAST
-    if robot is last[0] and _same_options(opts, last[1]) and _limits_current(last[2], robot):
-        return last[2].plan(path, sd0, sdf)  # the planner of the previous call (a sequence of segments)
+    # the planner of the previous call (a sequence of segments) if the options are the same: every value identical,
+    # else equal and of the same type (True == 1 must not reuse the planner of 1; as the key of _PLANNERS) — the
+    # tuple comparison is identity, else ==, per element, so an identical nan sd_max is the same option too
+    if robot is last[0] and opts == last[1] and tuple(map(type, opts)) == last[3] and _limits_current(last[2], robot):
+        return last[2].plan(path, sd0, sdf)
     key = (opts, tuple(map(type, opts)))  # the types too: True == 1 must not reuse the planner of 1
     try:
         planner = _PLANNERS[robot][key]
@@ -1069,17 +1113,8 @@ def plan_segment(
             per_robot[key] = planner
         except TypeError:  # an option that is no dict key (it passed validation, so it is a valid value)
             pass
-    _LAST[:] = (robot, opts, planner)
+    _LAST[:] = (robot, opts, planner, key[1])
     return planner.plan(path, sd0, sdf)
-
-
-def _same_options(a, b):
-    """Whether the option tuples ``a`` and ``b`` select the same planner: every value equal and of the same type
-    (True == 1 must not reuse the planner of 1; as the key of _PLANNERS), or identical (a nan sd_max object)."""
-    for x, y in zip(a, b):
-        if x is not y and (type(x) is not type(y) or not x == y):
-            return False
-    return True
 
 
 def _limits_current(planner, robot):
@@ -1095,7 +1130,7 @@ _PLANNERS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _MAX_PLANNERS = 32  # option sets kept per robot
 # plan_segment's previous (robot, options, planner): a repeated call skips the key and the weak-dict lookup. It
 # holds the robot, as the cached planner (a value of _PLANNERS) does anyway.
-_LAST: list = [None, None, None]
+_LAST: list = [None, None, None, None]  # robot, options, planner, the options' types
 
 
 
@@ -1288,43 +1323,15 @@ def _phase_times(sh: _Shape):
                         f"{float(sh.sdf):.6g}, cruise speed {v:.6g} 1/s)")
 
 
-def _new_plan(fields: dict) -> TVPPlan:
-    """TVPPlan(**fields) without the 21 object.__setattr__ calls of a frozen dataclass's __init__ (the
-    instance is the same: every field set once, frozen afterwards; ``fields`` becomes its __dict__)."""
-    plan = object.__new__(TVPPlan)
-    object.__setattr__(plan, "__dict__", fields)
-    return plan
-
-
-def _assemble(shv, tab, cp, times, tau, qd, klc, lowered, region, tuning, n_dt, extra_dt, n_jt, n_path,
-              req0, reqf, verified, vratio, vspeed):
-    """The frozen TVPPlan of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as floats): ``times`` (t_a, t_c, t_f,
-    a_1, a_2) and the checkpoints ``cp`` as the driver computed them, or (None, None) to compute them here (after
-    the dense guarantee). ``klc``: the KLC, or the arguments of KinematicLimitCurve._from_parts to build it on first
-    access. ``tau``, ``qd``: read-only. The counters are ints, ``verified`` a bool and the ratios
-    floats already (the callers'); the objects are built without the frozen dataclasses' __setattr__ calls."""
+def _times_checkpoints(shv, tab, region):
+    """The phase times, ramp accelerations and checkpoints of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as
+    floats; after the dense guarantee): t_a, t_c, t_f, a_1, a_2 and cp (K, 3 + dof): s, ṡ, s̈, torque (5.20)."""
     sd0, sdf, _, _, v, s_a, s_c = shv
-    if times is None:
-        t_a, t_c, t_f = _phase_times(_Shape(*shv, region))
-        a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
-        a2 = 0.0 if t_f == t_c else (sdf - v) / (t_f - t_c)
-        # checkpoints and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
-        cp = _core.checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c)  # (K, 3 + dof): s, ṡ, s̈, torque
-    else:
-        t_a, t_c, t_f, a1, a2 = times
-    cp.setflags(write=False)  # its column views below are read-only too
-    report = object.__new__(PlanReport)  # PlanReport(...) without the frozen dataclass's 10 __setattr__ calls
-    object.__setattr__(report, "__dict__", {
-        "dynamics_evaluations": n_dt, "extra_dynamics_evaluations": extra_dt, "jacobian_evaluations": n_jt,
-        "path_evaluations": n_path, "lowerings": tuple(lowered), "region": region, "tuning": tuning,
-        "verified": verified, "verify_torque_ratio": vratio, "verify_speed_ratio": vspeed})
-    fields = {
-        "duration": t_f, "t_a": t_a, "t_c": t_c, "t_f": t_f, "s_a": s_a, "s_c": s_c, "sd0": sd0, "sdf": sdf,
-        "sd0_requested": req0, "sdf_requested": reqf, "sd_cruise": v, "sdd_start": a1, "sdd_end": a2,
-        "tau_limit": tau, "qd_limit": qd, "report": report, "_lazy": (cp, klc)}  # klc and checkpoint_*: TVPPlan.__getattr__
-    if isinstance(klc, KinematicLimitCurve):
-        fields["klc"] = klc
-    return _new_plan(fields)
+    t_a, t_c, t_f = _phase_times(_Shape(*shv, region))
+    a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
+    a2 = 0.0 if t_f == t_c else (sdf - v) / (t_f - t_c)
+    # checkpoints and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
+    return t_a, t_c, t_f, a1, a2, _core.checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c)
 
 
 # ----------------------------------------------------------------------------------------- dense guarantee
