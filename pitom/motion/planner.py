@@ -49,6 +49,7 @@ import numpy as np
 
 from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLengthPathError
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
+from ..path.curves import LineCurve
 from ..path.blend import speed_handover_at
 from ..planning import plan_segment
 from ..robot.ik import ik, solver_for
@@ -295,6 +296,8 @@ class MotionPlanner:
 
     def _check_target_range(self, q_to, label):
         lo, hi = self.robot.limits.q_min, self.robot.limits.q_max
+        if all(a - 1e-12 <= q <= b + 1e-12 for q, a, b in zip(q_to.tolist(), lo.tolist(), hi.tolist())):
+            return  # (in floats: the numpy form below costs ~10× more on 6 joints; the same comparisons)
         out = np.flatnonzero((q_to < lo - 1e-12) | (q_to > hi + 1e-12))
         if out.size:
             j = int(out[0])
@@ -303,6 +306,8 @@ class MotionPlanner:
 
     def _chord(self, seg):
         """TCP distance between the end points of a segment [m] (a Cartesian segment's from its pose law)."""
+        if isinstance(seg, CartesianSegment) and type(seg._pos) is LineCurve:  # |p(1) − p(0)| = |d|
+            return seg._pos.length
         if isinstance(seg, CartesianSegment) and hasattr(seg._pos, "eval1"):
             return float(np.linalg.norm(seg._pos.eval1(1.0)[0] - seg._pos.eval1(0.0)[0]))
         p = self.robot.fk(np.array([seg.q_start, seg.q_end]))[:, :3, 3]
@@ -319,9 +324,17 @@ class MotionPlanner:
 
     # ------------------------------------------------------------------ pieces
     def _new_piece(self, m: _Move, s0, s1):
-        path = m.raw if (s0 == 0.0 and s1 == 1.0) else m.raw.sub(s0, s1)
-        p = _Piece(m.kind, path, m.index, raw=m.raw, s0=s0, s1=s1, fraction=m.fraction, tcp_speed=m.tcp_speed)
-        self._prepare(p)
+        raw, ends = m.raw, None
+        if s0 == 0.0 and s1 == 1.0:
+            path = raw
+        elif isinstance(raw, CartesianSegment):  # a part f_p(σ) = f(s0 + σ(s1 − s0)): its ends are the whole's at
+            # s0 and s1 with f_p' = (s1 − s0) f' (chain rule), which ``sub`` evaluates anyway — not the part's own law
+            # again (two compiled calls); equal to it to rounding (tests/motion)
+            path, ends = raw.sub_ends(s0, s1)
+        else:
+            path = raw.sub(s0, s1)
+        p = _Piece(m.kind, path, m.index, raw=raw, s0=s0, s1=s1, fraction=m.fraction, tcp_speed=m.tcp_speed)
+        self._prepare(p, ends)
         return p
 
     def _transition_piece(self, trans, ma: _Move, mb: _Move):
@@ -332,12 +345,16 @@ class MotionPlanner:
         self._prepare(p)
         return p
 
-    def _prepare(self, p: _Piece):
-        """The piece's end tangents, the KLC at its ends (with its fraction) and its ṡ cap."""
+    def _prepare(self, p: _Piece, ends=None):
+        """The piece's end tangents (``ends``: (q0, f'(0), q1, f'(1)) already known), the KLC at its ends (with its
+        fraction) and its ṡ cap."""
         path = p.path
-        p.q0, p.dq0, _ = path.evaluate(0.0)
-        p.q1, p.dq1, _ = path.evaluate(1.0)
-        qd = p.fraction * np.asarray(self.robot.limits.qd_max, dtype=float)
+        if ends is None:
+            p.q0, p.dq0, _ = path.evaluate(0.0)
+            p.q1, p.dq1, _ = path.evaluate(1.0)
+        else:
+            p.q0, p.dq0, p.q1, p.dq1 = ends
+        qd = [p.fraction * v for v in self.robot.limits.qd_max.tolist()]
         p.klc0, p.klc1 = _klc(p.dq0, qd), _klc(p.dq1, qd)
         p.sd_cap = math.inf
         if p.tcp_speed is not None:
@@ -935,7 +952,7 @@ class MotionPlanner:
 def _klc(dq, qd):
     """ṡ_max = min_i qd_i/|f'_i| (5.7) at one point (inf where f' = 0)."""
     best = math.inf
-    for q, d in zip(qd.tolist(), dq.tolist()):  # floats: a tenth of the numpy form's cost on 6 joints
+    for q, d in zip(qd, dq.tolist()):  # floats: a tenth of the numpy form's cost on 6 joints
         if d != 0.0:
             best = min(best, q / abs(d))
     return best

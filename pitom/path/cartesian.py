@@ -206,6 +206,21 @@ class _Kinematics:
         return pin.getFrameJacobianTimeVariation(m, d, f, _LWA)
 
 
+_RANGE: dict = {}  # id(limits) -> (limits, q_min, q_max, q_min − 1e-12, q_max + 1e-12)
+
+
+def _range_bounds(robot):
+    """(q_min − 1e-12, q_max + 1e-12) of the robot's limits (:meth:`CartesianSegment._check_range`'s bounds),
+    computed once per limits object (and again if its arrays are replaced)."""
+    lim = robot.limits
+    hit = _RANGE.get(id(lim))
+    if hit is None or hit[0] is not lim or hit[1] is not lim.q_min or hit[2] is not lim.q_max:
+        if len(_RANGE) >= 64:
+            _RANGE.clear()
+        hit = _RANGE[id(lim)] = (lim, lim.q_min, lim.q_max, lim.q_min - 1e-12, lim.q_max + 1e-12)
+    return hit[3], hit[4]
+
+
 def _kinematics(robot) -> _Kinematics:
     kin = _KINEMATICS.get(robot)
     if kin is None:
@@ -241,7 +256,12 @@ class CartesianSegment(Segment):
         if self.length < 1e-9:
             raise ZeroLengthPathError(f"{self._name}: zero-length segment (start and end pose coincide to 1e-9: "
                                       f"sigma = {self.length:.3g}); drop it or move the target")
-        q0 = check_vector(q_start, robot.dof, f"{self._name} q_start")
+        if type(q_start) is np.ndarray and q_start.dtype == np.float64 and q_start.shape == (self.dof,) \
+                and all(map(math.isfinite, q_start.tolist())):  # (the planner's joint vectors: check_vector's tests)
+            q0 = q_start.copy()
+            q0.setflags(write=False)
+        else:
+            q0 = check_vector(q_start, robot.dof, f"{self._name} q_start")
         self._kin = _kinematics(robot)
         self._all_rows = self._rows == list(range(6))
         self._dense = not opts["lazy_check"]
@@ -413,12 +433,17 @@ class CartesianSegment(Segment):
             raise PathError(f"{self._where(grid[k])}: the path leaves the workspace ({reason}); move the segment")
         if code == _compiled.CHECK_FLIP:
             raise PathError(self._flip_text(grid[k], int(branch), int(detail)))
-        self._check_margins(grid, margins, singular_tol)
-        j = int(np.argmax(resid))  # the fk check before the joint range, as in _check (_verify, _check_range)
-        if not resid[j] <= _VERIFY_TOL:
+        # the margins, the fk check and the joint range in this order, as in _check (_verify, _check_range); each
+        # test first as one reduction, the search for the failing point only where it fails
+        if not margins.min() >= singular_tol:
+            self._check_margins(grid, margins, singular_tol)
+        if not resid.max() <= _VERIFY_TOL:
+            j = int(np.argmax(resid))
             raise PathError(f"{self._where(grid[j])}: the IK solution misses the pose (fk residual {resid[j]:.2e} "
                             "m/rad); move the path away from the singularity")
-        self._check_range(grid, qs)
+        lo, hi = _range_bounds(self.robot)
+        if not (qs.min(axis=0) >= lo).all() or not (qs.max(axis=0) <= hi).all():
+            self._check_range(grid, qs)
         self._branch = int(branch)
         prm[2] = branch
         self._grid_s, self._grid_q = grid, qs
@@ -767,13 +792,20 @@ class CartesianSegment(Segment):
         the part's grid is this one's points inside (s0, s1) with the solutions there (the same
         branch, the same IK references) and the two new ends, evaluated on this segment. Costs two
         evaluations instead of a ``check_points`` continuation."""
+        return self.sub_ends(s0, s1)[0]
+
+    def sub_ends(self, s0, s1):
+        """(``sub(s0, s1)``, (q(s0), (s1 − s0) f'(s0), q(s1), (s1 − s0) f'(s1))): the part and its end points and
+        tangents in its own parameter σ (chain rule of f_p(σ) = f(s0 + σ(s1 − s0))), from the two evaluations of
+        this segment that :meth:`sub` makes anyway — equal to the part's own evaluation at σ = 0, 1 to rounding."""
         if not (type(s0) is float and type(s1) is float and 0.0 <= s0 < s1 <= 1.0):  # (the planner's floats: valid)
             s0, s1 = self._check_sub(s0, s1)
         q0, dq0, _ = self.evaluate(s0)
         q1, dq1, _ = self.evaluate(s1)
         obj = object.__new__(type(self))
         obj._setup_part(self, s0, s1, q0, q1, dq0, dq1)
-        return obj
+        span = s1 - s0
+        return obj, (q0, dq0 * span, q1, dq1 * span)
 
     def _setup_part(self, parent, s0, s1, q0, q1, dq0, dq1):
         """The state of ``parent.sub(s0, s1)`` from the parent's construction grid (see :meth:`sub`)."""
@@ -816,8 +848,11 @@ def _orient_part(orient, s0, s1):
     part.R0, part.R1 = orient.eval1(float(s0))[0], orient.eval1(float(s1))[0]
     part.r = orient.r * (s1 - s0)
     part.angle = orient.angle * (s1 - s0)
-    n = orient.r / orient.angle if orient.angle > 0 else np.zeros(3)
-    K = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
+    K = getattr(orient, "_K", None)  # the same axis n = r/θ, so the same K (computed once per whole Slerp)
+    if K is None:
+        n = orient.r / orient.angle if orient.angle > 0 else np.zeros(3)
+        K = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
+    part._K = K
     part._KR0 = K @ part.R0
     part._K2R0 = K @ part._KR0
     return part
@@ -963,3 +998,6 @@ class CartesianTransition(CartesianSegment):
 
     def sub(self, s0, s1):
         raise PathError("a blend transition cannot be cut; blend the original segments instead")
+
+    def sub_ends(self, s0, s1):
+        return self.sub(s0, s1), None

@@ -239,6 +239,10 @@ class Slerp:
     def __init__(self, R0, R1):
         self.R0 = np.asarray(R0, float)
         self.R1 = np.asarray(R1, float)
+        if R1 is R0:  # one rotation given twice (a transition between segments that do not turn): R(s) = R0
+            self.r, self.angle = np.zeros(3), 0.0  # Log(R0 R0ᵀ) = 0 exactly, without the rounding of R0 R0ᵀ
+            self._K = self._KR0 = self._K2R0 = np.zeros((3, 3))
+            return
         self.r = rotation_log(self.R1 @ self.R0.T)
         self.angle = float(np.linalg.norm(self.r))
         if self.angle > np.pi - 1e-6:
@@ -249,7 +253,9 @@ class Slerp:
         # Exp(s r) = I + sin(sθ) K + (1 − cos(sθ)) K² (Rodrigues, K = [n]×, n = r/θ), so
         # R(s) = R0 + sin(sθ) K R0 + 2 sin²(sθ/2) K² R0 with K R0 and K² R0 computed once
         n = self.r / self.angle if self.angle > 0 else np.zeros(3)
-        K = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
+        n0, n1, n2 = n.tolist()
+        K = np.array([[0.0, -n2, n1], [n2, 0.0, -n0], [-n1, n0, 0.0]])
+        self._K = K  # the axis' cross-product matrix, shared by every part (sub) of the same geodesic
         self._KR0 = K @ self.R0
         self._K2R0 = K @ self._KR0
 
