@@ -257,7 +257,15 @@ class MotionPlanner:
             # the kept branch at its checked knots, s = 1 among them); the nearest-branch IK of the target is
             # solved only to name the reason when the path cannot be built (0.4 plans less per arrival)
             q_to = self._target_ik(X_to, q_from, label) if isinstance(move, MoveJ) else None
-        X_from = robot.fk(q_from)
+        prev = self.moves[-1] if self.moves and self.resume_q is None else None
+        if (prev is not None and isinstance(prev.raw, CartesianSegment) and isinstance(prev.move, (MoveL, MoveC))
+                and prev.move.target.shape == (4, 4)):
+            # from the previous target itself: the Cartesian path that ends there was built to it (its end pose
+            # is the target to rounding, its q_end the IK solution there, checked by fk to 1e-9) — fk(q_from)
+            # would only give the same pose again, to that rounding
+            X_from = prev.move.target
+        else:
+            X_from = robot.fk(q_from)
         try:
             if isinstance(move, MoveJ):
                 if np.abs(q_to - q_from).max() < _EMPTY_JOINT:

@@ -257,8 +257,11 @@ def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=Non
         check_joint_range(ctrl, limit_robot, "blend: the joint-space transition",
                           hint="use a smaller radius or move the waypoint away from the limit")
         trans, kind = JointBezier(ctrl, robot=limit_robot), TransitionKind.JOINT_BEZIER
-    _, dc0, _ = trans.evaluate(0.0)
-    _, dc1, _ = trans.evaluate(1.0)
+    if isinstance(trans, CartesianSegment):
+        (_, dc0, _), (_, dc1, _) = trans.evaluate_ends()  # (one compiled call; memoized for the planner's ends)
+    else:
+        _, dc0, _ = trans.evaluate(0.0)
+        _, dc1, _ = trans.evaluate(1.0)
     report = BlendReport(
         radius_requested=rho_req, radius_used=rho, reduced=rho < rho_req, limited_by=limited_by, units=units,
         s_cut_a=s_a, s_cut_b=s_b, kind=kind,

@@ -661,6 +661,15 @@ class CartesianSegment(Segment):
         ddq = np.linalg.solve(J, (xpp - np.einsum("nij,nj->ni", Jd, dq))[..., None])[..., 0]  # (5.3) f''
         return q, dq, ddq
 
+    def evaluate_ends(self):
+        """(q, f', f'') at s = 0 and at s = 1, as ``evaluate(0.0)`` and ``evaluate(1.0)`` (memoized): on the compiled
+        route in one kernel call for both (the same per-point computation as two scalar calls)."""
+        if self._prm is not None and 0.0 not in self._memo and 1.0 not in self._memo and len(self._memo) + 2 <= _MEMO_MAX:
+            q, dq, ddq = self._compiled_eval(np.array((0.0, 1.0)), False)
+            self._memo[0.0] = (q[0], dq[0], ddq[0])
+            self._memo[1.0] = (q[1], dq[1], ddq[1])
+        return self.evaluate(0.0), self.evaluate(1.0)
+
     def _compiled_eval(self, s, scalar):
         """(5.3) at s (N,) in one call of :func:`pitom.path._compiled.cartesian_points`; the pose laws
         the kernel does not have (blend orientations) are evaluated here first (``eval1`` point by

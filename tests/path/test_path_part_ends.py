@@ -86,3 +86,21 @@ def test_a_slerp_part_keeps_its_wholes_axis(r):
     u = np.linspace(0.0, 1.0, 9)
     np.testing.assert_allclose(part.eval(u)[0], whole.eval(0.25 + 0.5 * u)[0], rtol=0.0, atol=1e-15)
     np.testing.assert_allclose(part.r, 0.5 * whole.r, rtol=1e-15, atol=0.0)
+
+
+def test_evaluate_ends_is_the_two_scalar_evaluations(r):
+    q = _q(r)
+    X0 = r.fk(q)
+    X1 = _turned(X0, [0.0, 0.0, 0.0], [0.08, 0.02, 0.0])
+    a = CartesianLine(r, X0, X1, q, lazy_check=True)
+    b = CartesianLine(r, X1, _turned(X1, [0.0, 0.1, 0.0], [0.0, 0.08, 0.02]), a.q_end, lazy_check=True)
+    trans, _ = blend_transition(a, b, 0.02, robot=r)  # (its ends were asked for by evaluate_ends)
+    for seg in (trans, b):
+        ends = seg.evaluate_ends()
+        for s, got in zip((0.0, 1.0), ends):
+            fresh = seg._compiled_eval(np.array([s]), True)
+            for x, y in zip(got, fresh):
+                np.testing.assert_array_equal(x, y)
+            again = seg.evaluate(s)
+            for x, y in zip(again, fresh):
+                np.testing.assert_array_equal(x, y)
