@@ -205,7 +205,7 @@ def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=Non
                             f"got {type(seg).__name__}")
     if seg_a.dof != seg_b.dof:
         raise PathError(f"blend: segments have {seg_a.dof} and {seg_b.dof} joints")
-    rho_req = check_scalar(radius, "blend: radius")
+    rho_req = radius if type(radius) is float else check_scalar(radius, "blend: radius")
     if not np.isfinite(rho_req) or rho_req <= 0.0:
         raise PathError(f"blend: radius must be finite and > 0 (got {radius}); for a stop at the waypoint do not blend")
     qw = seg_a.q_end
@@ -295,29 +295,37 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
     robot = seg_a.robot
     if seg_a.translation_length < 1e-9 or seg_b.translation_length < 1e-9:
         raise PathError("blend: a pure reorientation segment has no TCP path to blend along; stop at the waypoint")
-    P0, da = _pos_point(seg_a._pos, float(s_a))
-    P3, db = _pos_point(seg_b._pos, float(s_b))
-    ta, tb = da / _norm(da), db / _norm(db)  # the unit TCP directions (tangent())
-    if isinstance(seg_a, CartesianLine) and isinstance(seg_b, CartesianLine):
+    pa, pb = seg_a._pos, seg_b._pos
+    if type(pa) is LineCurve and type(pb) is LineCurve and isinstance(seg_a, CartesianLine) \
+            and isinstance(seg_b, CartesianLine):
+        # two lines (the common corner): the same construction in plain floats (numpy's per-call cost dominates
+        # on 3-vectors); p(s) = p0 + s d, p' = d
+        P0, P3 = pa.p0 + float(s_a) * pa.d, pb.p0 + float(s_b) * pb.d
+        (a0, a1, a2), (b0, b1, b2) = pa.d.tolist(), pb.d.tolist()
+        na, nb = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2), math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
+        a0, a1, a2, b0, b1, b2 = a0 / na, a1 / na, a2 / na, b0 / nb, b1 / nb, b2 / nb  # t_a, t_b (tangent())
         # turning angle δ = atan2(|t_a × t_b|, t_a·t_b): full precision at any δ (arccos(t_a·t_b) has an
         # error of ~1e-8 rad near 0 and π, which bends the arc's end tangent off t_b by as much)
-        n = _cross(ta, tb)
-        delta = float(np.arctan2(_norm(n), ta @ tb))
-        if delta > np.pi - 1e-6:
+        n0, n1, n2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+        nn = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+        delta = math.atan2(nn, a0 * b0 + a1 * b1 + a2 * b2)
+        if delta > math.pi - 1e-6:
             raise PathError("blend: the path reverses direction at the waypoint (turn of 180°); stop there instead")
         if delta < 1e-9:
             pos = LineCurve(P0, P3)
         else:
-            n /= _norm(n)
-            m = _cross(n, ta)
-            rc = rho / np.tan(delta / 2.0)
-            c = P0 + rc * m
-            pos = ArcCurve(c, -m, ta, rc, delta, start=P0)
+            n0, n1, n2 = n0 / nn, n1 / nn, n2 / nn
+            m = np.array([n1 * a2 - n2 * a1, n2 * a0 - n0 * a2, n0 * a1 - n1 * a0])  # n × t_a: towards the centre
+            rc = rho / math.tan(delta / 2.0)
+            pos = ArcCurve(P0 + rc * m, -m, np.array([a0, a1, a2]), rc, delta, start=P0)
             end = pos.eval1(1.0)[0]
             if _norm(end - P3) > 1e-9 * max(1.0, rho):
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
         kind = TransitionKind.ARC
     else:
+        P0, da = _pos_point(pa, float(s_a))
+        P3, db = _pos_point(pb, float(s_b))
+        ta, tb = da / _norm(da), db / _norm(db)  # the unit TCP directions (tangent())
         ctrl = np.array([P0, P0 + (2.0 / 3.0) * rho * ta, P3 - (2.0 / 3.0) * rho * tb, P3])
         pos, kind = BezierCurve(ctrl), TransitionKind.CARTESIAN_BEZIER
     A = pos.length
