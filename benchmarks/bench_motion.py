@@ -12,6 +12,7 @@
    bind, as TOPP-RA has no TCP-speed constraint here.
 
 Run:  .venv/bin/python benchmarks/bench_motion.py [--quick]
+      .venv/bin/python benchmarks/bench_motion.py --profile [--quick]   # where benchmark 1's arrivals spend their time
 """
 
 from __future__ import annotations
@@ -97,6 +98,88 @@ def latency(robot, programs, line=None):
     return {k: np.array(v) for k, v in out.items()}
 
 
+def profile(robot, programs):
+    """Where an arrival's CPU time goes (benchmark 1's programs, every arrival): thread_time wrappers around the
+    pieces of ``MotionPlanner.arrive`` — the new move's path (``resolve``: the lazily checked CartesianLine), the
+    transition (``blend_transition``), the parts of segments (``sub_ends``), the pieces' ends and caps (``_prepare``),
+    the present state (``_state_at``), the planner calls (``plan_segment``: its compiled thesis driver, its dense
+    guarantee, the rest of the call) — and the motion stage's own Python as the remainder (the junction chain, the
+    fallbacks, events, the pieces' bookkeeping). Then the top of a cProfile of the same arrivals (a second pass:
+    cProfile's overhead does not enter the table). Returns the table as (name, share, calls per arrival, µs per call)."""
+    import cProfile
+    import importlib
+    import io
+    import pstats
+
+    mp = importlib.import_module("pitom.motion.planner")
+    cart = importlib.import_module("pitom.path.cartesian")
+    tvp = importlib.import_module("pitom.planning.tvp")
+    drv = importlib.import_module("pitom.planning._driver")
+    total, calls, saved = {}, {}, []
+
+    def wrap(owner, name, label):
+        f = getattr(owner, name)
+        saved.append((owner, name, f))
+
+        def timed(*a, **k):
+            c = time.thread_time_ns()
+            try:
+                return f(*a, **k)
+            finally:
+                total[label] = total.get(label, 0) + time.thread_time_ns() - c
+                calls[label] = calls.get(label, 0) + 1
+        setattr(owner, name, timed)
+
+    pieces = [(mp.MotionPlanner, "arrive", "arrival"),
+              (mp.MotionPlanner, "resolve", "the new move's path (resolve: lazy CartesianLine, 9 knots)"),
+              (mp, "blend_transition", "the transition (blend_transition: arc, lazy check)"),
+              (cart.CartesianSegment, "sub_ends" if hasattr(cart.CartesianSegment, "sub_ends") else "sub",
+               "parts of segments (sub_ends)"),  # (sub before sub_ends existed: the A/B runs on older trees)
+              (mp.MotionPlanner, "_prepare", "the pieces' ends, KLC, caps (_prepare)"),
+              (mp, "_state_at", "the present (s, ṡ) (_state_at)"),
+              (mp, "plan_segment", "planner calls (plan_segment)"),
+              (drv, "plan", "  of which the compiled thesis driver (_driver.plan)"),
+              (tvp, "_guarantee", "  of which the dense guarantee (_guarantee)")]
+    try:
+        for owner, name, label in pieces:
+            wrap(owner, name, label)
+        latency(robot, programs)
+    finally:
+        for owner, name, f in reversed(saved):
+            setattr(owner, name, f)
+    n = calls["arrival"]
+    top = [label for _, _, label in pieces[1:] if not label.startswith("  ")]
+    total["the motion stage's own Python (chain, fallbacks, events, bookkeeping)"] = (
+        total["arrival"] - sum(total.get(label, 0) for label in top))
+    calls["the motion stage's own Python (chain, fallbacks, events, bookkeeping)"] = n
+    plan = "planner calls (plan_segment)"
+    total["  of which the rest of plan_segment (set-up, validation, assembly)"] = (
+        total.get(plan, 0) - total.get(pieces[7][2], 0) - total.get(pieces[8][2], 0))
+    calls["  of which the rest of plan_segment (set-up, validation, assembly)"] = calls.get(plan, 0)
+    rows = []
+    for label in [p[2] for p in pieces[1:]] + ["  of which the rest of plan_segment (set-up, validation, assembly)",
+                                                 "the motion stage's own Python (chain, fallbacks, events, bookkeeping)"]:
+        if label in total:
+            rows.append((label, total[label] / total["arrival"], calls[label] / n, total[label] / calls[label] / 1e3))
+    pr = cProfile.Profile()
+    arrive = mp.MotionPlanner.arrive
+
+    def profiled(self, move, t):  # the arrivals only (not the lazy dense checks that latency() runs after them)
+        pr.enable()
+        try:
+            return arrive(self, move, t)
+        finally:
+            pr.disable()
+    mp.MotionPlanner.arrive = profiled
+    try:
+        latency(robot, programs)
+    finally:
+        mp.MotionPlanner.arrive = arrive
+    out = io.StringIO()
+    pstats.Stats(pr, stream=out).sort_stats("tottime").print_stats(15)
+    return rows, n, total["arrival"] / n * 1e-9, out.getvalue()
+
+
 def anchor_line(robot):
     q0 = np.array(robot.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
     X0 = robot.fk(q0)
@@ -178,12 +261,24 @@ def cycle_ratio(robot, q0, moves, gridpoints):
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--profile", action="store_true", help="benchmark 1's arrivals: where the time goes (no benchmarks)")
     args = ap.parse_args(argv)
     robot = pitom.load_robot("puma560")
     n_prog = 10 if args.quick else 40
     rng = np.random.default_rng(11)
     programs = [cartesian_program(rng, robot) for _ in range(n_prog)]
     latency(robot, programs[:2])  # warm-up (numba caches, first-use checks)
+    if args.profile:
+        topp = toppra_cpu(robot, anchor_line(robot), reps=10)
+        rows, n, mean, prof = profile(robot, programs)
+        topp = min(topp, toppra_cpu(robot, anchor_line(robot), reps=10))
+        print(f"Benchmark 1's arrivals ({n} over {n_prog} programs, all of them): mean CPU {1e3 * mean:.3f} ms an arrival "
+              f"= {mean / topp:.3f} TOPP-RA(100) ({1e3 * topp:.3f} ms CPU, min of 20)")
+        print(f"   {'piece':<72s} {'share':>6s} {'calls/arrival':>13s} {'µs/call':>8s} {'/ TOPP-RA':>9s}")
+        for label, share, per, us in rows:
+            print(f"   {label:<72s} {100 * share:5.1f}% {per:13.2f} {us:8.1f} {1e-6 * us / topp:9.4f}")
+        print(prof)
+        return
     t_plan, t_build, t_full, t_blend = anchor(robot)
     topp0 = toppra_cpu(robot, anchor_line(robot))
     r = latency(robot, programs, anchor_line(robot))
