@@ -107,17 +107,27 @@ def speed_handover(seg_from: Segment, seg_to: Segment) -> float:
 def speed_handover_at(q_from, dq_from, q_to, dq_to) -> float:
     """:func:`speed_handover` from the end point and tangent (q, f') of ``seg_from`` at 1 and of ``seg_to``
     at 0 already evaluated (pitom.motion keeps them per piece: no evaluation here)."""
-    gap = float(np.abs(q_from - q_to).max())
+    # in plain floats (the junction chain calls this for every junction of every arrival; numpy's per-call cost
+    # dominated on 6 joints): the same tests and the same ratio
+    qa, qb = np.asarray(q_from, dtype=float).tolist(), np.asarray(q_to, dtype=float).tolist()
+    if len(qa) != len(qb):
+        raise PathError(f"speed_handover: the segments have {len(qa)} and {len(qb)} joints")
+    gap = max(abs(a - b) for a, b in zip(qa, qb))
     if gap > _JOINT_TOL:
         raise PathError(f"speed_handover: the segments do not meet (|q_end − q_start| = {gap:.3e} rad)")
-    ua, ub = _unit(dq_from, "speed_handover (end of seg_from)"), _unit(dq_to, "speed_handover (start of seg_to)")
-    mis = float(_norm(ua - ub))
+    da, db = np.asarray(dq_from, dtype=float).tolist(), np.asarray(dq_to, dtype=float).tolist()
+    na, nb = math.sqrt(sum(x * x for x in da)), math.sqrt(sum(x * x for x in db))
+    for n, where in ((na, "end of seg_from"), (nb, "start of seg_to")):
+        if n < 1e-12:  # (_unit's test and message)
+            raise PathError(f"speed_handover ({where}): the tangent f' is zero, its direction (5.30) is undefined; "
+                            "move the control points")
+    mis = math.sqrt(sum((x / na - y / nb) ** 2 for x, y in zip(da, db)))
     if mis > _DIR_TOL:
         raise PathError(
             f"speed_handover: tangent directions differ by {mis:.3e} (5.30 violated); q̇ cannot be continuous "
             "at any speed — blend the segments or stop at the junction"
         )
-    return float(_norm(dq_from) / _norm(dq_to))
+    return na / nb
 
 
 def _cross(a, b):

@@ -104,3 +104,18 @@ def test_evaluate_ends_is_the_two_scalar_evaluations(r):
             again = seg.evaluate(s)
             for x, y in zip(again, fresh):
                 np.testing.assert_array_equal(x, y)
+
+
+def test_speed_handover_at_in_floats_keeps_its_tests():
+    from pitom.path.blend import speed_handover_at
+    q = np.array([0.1, -0.2, 0.3])
+    d = np.array([0.3, 0.4, 1.2])
+    assert speed_handover_at(q, 2.0 * d, q, d) == pytest.approx(2.0, rel=1e-15)  # (5.32) ‖f'_from‖ / ‖f'_to‖
+    with pytest.raises(PathError, match="do not meet"):
+        speed_handover_at(q, d, q + 1e-6, d)
+    with pytest.raises(PathError, match="directions differ"):
+        speed_handover_at(q, d, q, d + np.array([0.0, 1e-3, 0.0]))
+    with pytest.raises(PathError, match="tangent f' is zero"):
+        speed_handover_at(q, np.zeros(3), q, d)
+    with pytest.raises(PathError, match="3 and 2 joints"):
+        speed_handover_at(q, d, q[:2], d[:2])
