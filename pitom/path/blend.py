@@ -346,6 +346,8 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
         orient = Slerp(R_w, R_w)  # Superposed with r_a = r_b = 0: R_w throughout (the compiled kernel's own law)
     else:
         orient = Superposed(R_w, r_a, r_b, s_a, A / seg_a.translation_length, s_b, A / seg_b.translation_length)
-    opts = dict(seg_a._opts)
-    trans = CartesianTransition(robot, pos, orient, q_a, **opts)
+    # CartesianTransition(robot, pos, orient, q_a, **seg_a._opts) without checking seg_a's options again (they are
+    # _options' checked dict already; parts share their whole's the same way)
+    trans = object.__new__(CartesianTransition)
+    trans._setup(robot, pos, orient, q_a, seg_a._opts, name="CartesianTransition")
     return trans, kind

@@ -45,7 +45,11 @@ class LineCurve:
         return self.p0 + s * self.d, self.d.copy(), np.zeros(3)
 
     def sub(self, s0, s1):
-        return LineCurve(self.p0 + s0 * self.d, self.p0 + s1 * self.d)
+        part = object.__new__(LineCurve)  # LineCurve(p0 + s0 d, p0 + s1 d) without re-converting its points
+        part.p0, part.p1 = self.p0 + s0 * self.d, self.p0 + s1 * self.d
+        part.d = part.p1 - part.p0
+        part.length = math.sqrt(float(part.d @ part.d))  # (np.linalg.norm's sqrt(d·d) for a vector)
+        return part
 
 
 class ArcCurve:
