@@ -107,17 +107,27 @@ def speed_handover(seg_from: Segment, seg_to: Segment) -> float:
 def speed_handover_at(q_from, dq_from, q_to, dq_to) -> float:
     """:func:`speed_handover` from the end point and tangent (q, f') of ``seg_from`` at 1 and of ``seg_to``
     at 0 already evaluated (pitom.motion keeps them per piece: no evaluation here)."""
-    gap = float(np.abs(q_from - q_to).max())
+    # in plain floats (the junction chain calls this for every junction of every arrival; numpy's per-call cost
+    # dominated on 6 joints): the same tests and the same ratio
+    qa, qb = np.asarray(q_from, dtype=float).tolist(), np.asarray(q_to, dtype=float).tolist()
+    if len(qa) != len(qb):
+        raise PathError(f"speed_handover: the segments have {len(qa)} and {len(qb)} joints")
+    gap = max(abs(a - b) for a, b in zip(qa, qb))
     if gap > _JOINT_TOL:
         raise PathError(f"speed_handover: the segments do not meet (|q_end − q_start| = {gap:.3e} rad)")
-    ua, ub = _unit(dq_from, "speed_handover (end of seg_from)"), _unit(dq_to, "speed_handover (start of seg_to)")
-    mis = float(_norm(ua - ub))
+    da, db = np.asarray(dq_from, dtype=float).tolist(), np.asarray(dq_to, dtype=float).tolist()
+    na, nb = math.sqrt(sum(x * x for x in da)), math.sqrt(sum(x * x for x in db))
+    for n, where in ((na, "end of seg_from"), (nb, "start of seg_to")):
+        if n < 1e-12:  # (_unit's test and message)
+            raise PathError(f"speed_handover ({where}): the tangent f' is zero, its direction (5.30) is undefined; "
+                            "move the control points")
+    mis = math.sqrt(sum((x / na - y / nb) ** 2 for x, y in zip(da, db)))
     if mis > _DIR_TOL:
         raise PathError(
             f"speed_handover: tangent directions differ by {mis:.3e} (5.30 violated); q̇ cannot be continuous "
             "at any speed — blend the segments or stop at the junction"
         )
-    return float(_norm(dq_from) / _norm(dq_to))
+    return na / nb
 
 
 def _cross(a, b):
@@ -205,7 +215,7 @@ def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=Non
                             f"got {type(seg).__name__}")
     if seg_a.dof != seg_b.dof:
         raise PathError(f"blend: segments have {seg_a.dof} and {seg_b.dof} joints")
-    rho_req = check_scalar(radius, "blend: radius")
+    rho_req = radius if type(radius) is float else check_scalar(radius, "blend: radius")
     if not np.isfinite(rho_req) or rho_req <= 0.0:
         raise PathError(f"blend: radius must be finite and > 0 (got {radius}); for a stop at the waypoint do not blend")
     qw = seg_a.q_end
@@ -257,8 +267,11 @@ def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=Non
         check_joint_range(ctrl, limit_robot, "blend: the joint-space transition",
                           hint="use a smaller radius or move the waypoint away from the limit")
         trans, kind = JointBezier(ctrl, robot=limit_robot), TransitionKind.JOINT_BEZIER
-    _, dc0, _ = trans.evaluate(0.0)
-    _, dc1, _ = trans.evaluate(1.0)
+    if isinstance(trans, CartesianSegment):
+        (_, dc0, _), (_, dc1, _) = trans.evaluate_ends()  # (one compiled call; memoized for the planner's ends)
+    else:
+        _, dc0, _ = trans.evaluate(0.0)
+        _, dc1, _ = trans.evaluate(1.0)
     report = BlendReport(
         radius_requested=rho_req, radius_used=rho, reduced=rho < rho_req, limited_by=limited_by, units=units,
         s_cut_a=s_a, s_cut_b=s_b, kind=kind,
@@ -292,29 +305,37 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
     robot = seg_a.robot
     if seg_a.translation_length < 1e-9 or seg_b.translation_length < 1e-9:
         raise PathError("blend: a pure reorientation segment has no TCP path to blend along; stop at the waypoint")
-    P0, da = _pos_point(seg_a._pos, float(s_a))
-    P3, db = _pos_point(seg_b._pos, float(s_b))
-    ta, tb = da / _norm(da), db / _norm(db)  # the unit TCP directions (tangent())
-    if isinstance(seg_a, CartesianLine) and isinstance(seg_b, CartesianLine):
+    pa, pb = seg_a._pos, seg_b._pos
+    if type(pa) is LineCurve and type(pb) is LineCurve and isinstance(seg_a, CartesianLine) \
+            and isinstance(seg_b, CartesianLine):
+        # two lines (the common corner): the same construction in plain floats (numpy's per-call cost dominates
+        # on 3-vectors); p(s) = p0 + s d, p' = d
+        P0, P3 = pa.p0 + float(s_a) * pa.d, pb.p0 + float(s_b) * pb.d
+        (a0, a1, a2), (b0, b1, b2) = pa.d.tolist(), pb.d.tolist()
+        na, nb = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2), math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
+        a0, a1, a2, b0, b1, b2 = a0 / na, a1 / na, a2 / na, b0 / nb, b1 / nb, b2 / nb  # t_a, t_b (tangent())
         # turning angle δ = atan2(|t_a × t_b|, t_a·t_b): full precision at any δ (arccos(t_a·t_b) has an
         # error of ~1e-8 rad near 0 and π, which bends the arc's end tangent off t_b by as much)
-        n = _cross(ta, tb)
-        delta = float(np.arctan2(_norm(n), ta @ tb))
-        if delta > np.pi - 1e-6:
+        n0, n1, n2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+        nn = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+        delta = math.atan2(nn, a0 * b0 + a1 * b1 + a2 * b2)
+        if delta > math.pi - 1e-6:
             raise PathError("blend: the path reverses direction at the waypoint (turn of 180°); stop there instead")
         if delta < 1e-9:
             pos = LineCurve(P0, P3)
         else:
-            n /= _norm(n)
-            m = _cross(n, ta)
-            rc = rho / np.tan(delta / 2.0)
-            c = P0 + rc * m
-            pos = ArcCurve(c, -m, ta, rc, delta, start=P0)
+            n0, n1, n2 = n0 / nn, n1 / nn, n2 / nn
+            m = np.array([n1 * a2 - n2 * a1, n2 * a0 - n0 * a2, n0 * a1 - n1 * a0])  # n × t_a: towards the centre
+            rc = rho / math.tan(delta / 2.0)
+            pos = ArcCurve(P0 + rc * m, -m, np.array([a0, a1, a2]), rc, delta, start=P0)
             end = pos.eval1(1.0)[0]
             if _norm(end - P3) > 1e-9 * max(1.0, rho):
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
         kind = TransitionKind.ARC
     else:
+        P0, da = _pos_point(pa, float(s_a))
+        P3, db = _pos_point(pb, float(s_b))
+        ta, tb = da / _norm(da), db / _norm(db)  # the unit TCP directions (tangent())
         ctrl = np.array([P0, P0 + (2.0 / 3.0) * rho * ta, P3 - (2.0 / 3.0) * rho * tb, P3])
         pos, kind = BezierCurve(ctrl), TransitionKind.CARTESIAN_BEZIER
     A = pos.length
@@ -325,6 +346,8 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
         orient = Slerp(R_w, R_w)  # Superposed with r_a = r_b = 0: R_w throughout (the compiled kernel's own law)
     else:
         orient = Superposed(R_w, r_a, r_b, s_a, A / seg_a.translation_length, s_b, A / seg_b.translation_length)
-    opts = dict(seg_a._opts)
-    trans = CartesianTransition(robot, pos, orient, q_a, **opts)
+    # CartesianTransition(robot, pos, orient, q_a, **seg_a._opts) without checking seg_a's options again (they are
+    # _options' checked dict already; parts share their whole's the same way)
+    trans = object.__new__(CartesianTransition)
+    trans._setup(robot, pos, orient, q_a, seg_a._opts, name="CartesianTransition")
     return trans, kind
