@@ -54,8 +54,8 @@ from ._driver import _INTERIOR, _RHO_EVEN, _STATIC_GRID, _USE_ALL
 from ._driver import C_DONE as _C_DONE, ST_KNOTS as _ST_KNOTS  # the hot path's names, bound once
 from ._driver import (S_A2 as _S_A2, S_CASE as _S_CASE, S_COMPILED as _S_COMPILED, S_KIND as _S_KIND,
                       S_NCP as _S_NCP, S_NCRIT as _S_NCRIT, S_NDT as _S_NDT, S_NEV as _S_NEV, S_NPATH as _S_NPATH,
-                      S_SD0 as _S_SD0, S_SDF as _S_SDF, S_SH as _S_SH, S_STAGE as _S_STAGE, S_STATIC as _S_STATIC,
-                      S_TA as _S_TA)
+                      S_SD0 as _S_SD0, S_SDF as _S_SDF, S_SD_MAX as _S_SD_MAX, S_SH as _S_SH, S_STAGE as _S_STAGE,
+                      S_STATIC as _S_STATIC, S_TA as _S_TA)
 from .dlc import RegionType
 from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
 from .klc import BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
@@ -747,12 +747,23 @@ class TVPPlanner:
             g[-1] = 1.0
         return g
 
-    def plan(self, path, sd0: float = 0.0, sdf: float = 0.0) -> TVPPlan:
+    def plan(self, path, sd0: float = 0.0, sdf: float = 0.0, *, sd_max: float | None = None) -> TVPPlan:
         """The TVP along ``path`` from ṡ(0) = sd0 to ṡ(t_f) = sdf [1/s] (see :func:`plan_segment`).
+
+        ``sd_max``: this plan's path-speed cap [1/s] (as plan_segment's; default None: the planner's own,
+        ``TVPPlanner(sd_max=)``). The cap is a per-plan input — nothing the planner builds depends on it — so one
+        planner serves pieces of different caps (the motion stage's v/‖p'‖ per piece) with the same plans as a
+        planner built with that cap.
 
         The thesis' planner runs as one compiled driver (:func:`._driver.plan`), with the path and the dynamics
         evaluated inside it where both have compiled kernels; Python validates, answers the driver's requests
         (path points of other paths, the lowering loop of :class:`_Planner`, error messages) and builds the plan."""
+        if sd_max is None:
+            vmax = self.sd_max
+        elif type(sd_max) is float and sd_max > 0.0:  # _speed_cap's value for a float > 0 (inf included; nan not)
+            vmax = sd_max
+        else:
+            vmax = _speed_cap(sd_max)  # the value, or PlanningError naming sd_max
         # the boundary speeds as _boundary_speed returns them: a float 0 or in [SPEED_FLOOR, inf) as it is (−0.0 as 0.0)
         if type(sd0) is float and (sd0 == 0.0 or SPEED_FLOOR <= sd0 < _INF):
             sd0 = sd0 if sd0 else 0.0
@@ -782,6 +793,7 @@ class TVPPlanner:
         st = self._st0.copy()  # the driver state, the options set (TVPPlanner.__init__)
         st[_S_SD0] = sd0
         st[_S_SDF] = sdf
+        st[_S_SD_MAX] = vmax
         tab, f2, events = self._scratch  # the dyn table (4, 6, dof): m, b, d, e, G, f' of the DT points 0, s_a, s_c,
         # 1; f'' of the same points (4, dof); the driver's lowering events — the planner's, rewritten by every plan
         cp = np.empty((6, 3 + dof))  # the checkpoints: s, ṡ, s̈, torque (5.20), cp[:st[S_NCP]] when done
@@ -827,7 +839,7 @@ class TVPPlanner:
             elif code == D.C_LOWER:  # lowering, back-off or boundary_slopes: the Python loop of _Planner
                 if klc is None:
                     klc = KinematicLimitCurve._from_parts(knots, values, coef, crit[:int(st[D.S_NCRIT])], n_jt)
-                n_slope = self._lower(path, klc, tab, xs, st, lowered)
+                n_slope = self._lower(path, klc, tab, xs, st, lowered, vmax)
             else:
                 self._fail(code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt)
         v = st.tolist()
@@ -899,13 +911,13 @@ class TVPPlanner:
         kd, kdd = (np.array(a, dtype=float) for a in (kd, kdd))  # writable, contiguous: kernel inputs
         return klc, klc._k, klc._v, klc._c, klc._cr, kd, kdd, xs
 
-    def _lower(self, path, klc, tab, xs, st, lowered):
+    def _lower(self, path, klc, tab, xs, st, lowered, vmax):
         """The boundary speeds as far as a shape exists (sd_max, the KLC (5.7), (5.8), then :meth:`_Planner.initial`
         and :meth:`_Planner.back_off`, each lowering reported), and with ``boundary_slopes`` the ramps placed by
         the predicted torque along them (2 more DT); the shape and caps into the driver state. Returns the
-        extra path evaluations (2 with boundary_slopes)."""
+        extra path evaluations (2 with boundary_slopes). ``vmax``: this plan's sd_max."""
         D = _driver
-        tau, vmax = self.tau, self.sd_max
+        tau = self.tau
         sd0, sdf = float(st[D.S_SD0]), float(st[D.S_SDF])
         pl = _Planner(self.robot, path, tau, self.qd, klc, tab, vmax, xs)
         for which, name in ((0, "sd0"), (1, "sdf")):
@@ -1089,13 +1101,17 @@ def plan_segment(
         raise PlanningError(f"plan_segment: unknown keyword argument(s) {', '.join(sorted(unknown))} (allowed: "
                             "torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, "
                             "boundary_slopes, sd_max)")
-    opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes, sd_max)
+    # sd_max is no planner option: a per-plan input of TVPPlanner.plan (the motion stage's caps differ per piece);
+    # checked here, as None (TVPPlanner.plan's "the planner's own") is no cap of plan_segment
+    if not (type(sd_max) is float and sd_max > 0.0):
+        sd_max = _speed_cap(sd_max)
+    opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes)
     last = _LAST
     # the planner of the previous call (a sequence of segments) if the options are the same: every value identical,
     # else equal and of the same type (True == 1 must not reuse the planner of 1; as the key of _PLANNERS) — the
-    # tuple comparison is identity, else ==, per element, so an identical nan sd_max is the same option too
+    # tuple comparison is identity, else ==, per element, so an identical nan option is the same option too
     if robot is last[0] and opts == last[1] and tuple(map(type, opts)) == last[3] and _limits_current(last[2], robot):
-        return last[2].plan(path, sd0, sdf)
+        return last[2].plan(path, sd0, sdf, sd_max=sd_max)
     key = (opts, tuple(map(type, opts)))  # the types too: True == 1 must not reuse the planner of 1
     try:
         planner = _PLANNERS[robot][key]
@@ -1105,7 +1121,7 @@ def plan_segment(
         _check_robot(robot)
         planner = TVPPlanner(robot, torque_scale=torque_scale, klc_knots=klc_knots, mode=mode, verify=verify,
                              tuning=tuning, predict_ramps=predict_ramps, interior_check=interior_check,
-                             boundary_slopes=boundary_slopes, sd_max=sd_max, evaluator=_SHARED)
+                             boundary_slopes=boundary_slopes, evaluator=_SHARED)
         try:
             per_robot = _PLANNERS.setdefault(robot, {})
             if len(per_robot) >= _MAX_PLANNERS:
@@ -1114,7 +1130,7 @@ def plan_segment(
         except TypeError:  # an option that is no dict key (it passed validation, so it is a valid value)
             pass
     _LAST[:] = (robot, opts, planner, key[1])
-    return planner.plan(path, sd0, sdf)
+    return planner.plan(path, sd0, sdf, sd_max=sd_max)
 
 
 def _limits_current(planner, robot):

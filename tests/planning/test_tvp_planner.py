@@ -49,3 +49,37 @@ def test_planner_rejects_bad_options_and_foreign_evaluator(planar2, puma560):
         TVPPlanner(planar2, evaluator=DynamicsEvaluator(puma560))
     with pytest.raises(PlanningError, match="robot"):
         TVPPlanner(None)
+
+
+@pytest.mark.parametrize("mode", list(PlannerMode))
+def test_sd_max_per_plan_equals_a_planner_built_with_it(puma560, mode):
+    """sd_max is a per-plan input: one planner asked with caps that change from plan to plan (the motion stage's
+    v/‖p'‖ per piece; the cap binding, lowering a boundary request or not binding) gives the plans of a planner built
+    with each cap, and plan_segment's; None is the planner's own cap."""
+    from planning_segments import random_cartesian_segment
+
+    robot = puma560
+    rng = np.random.default_rng(77)
+    shared = TVPPlanner(robot, mode=mode, sd_max=3.0)
+    for k in range(6):
+        path = random_cartesian_segment("line" if k % 2 else "arc", robot, rng)
+        free = plan_segment(robot, path, 0.0, 0.0, mode=mode).sd_cruise
+        for frac, sd0, sdf in ((0.5, 0.0, 0.0), (0.8, 0.9, 0.2), (2.0, 0.3, 0.0)):  # binding, lowering, not binding
+            cap = frac * free
+            req0, reqf = sd0 * free, sdf * free
+            a = shared.plan(path, req0, reqf, sd_max=cap)
+            b = TVPPlanner(robot, mode=mode, sd_max=cap).plan(path, req0, reqf)
+            c = plan_segment(robot, path, req0, reqf, mode=mode, sd_max=cap)
+            t = np.linspace(0.0, a.duration, 41)
+            for other in (b, c):
+                for f in _FIELDS:
+                    assert getattr(a, f) == getattr(other, f), (k, frac, f)
+                assert np.array_equal(a.checkpoint_torque, other.checkpoint_torque)
+                assert all(np.array_equal(x, y) for x, y in zip(a.at_time(t), other.at_time(t)))
+            assert a.sd_cruise <= cap
+        own = shared.plan(path, 0.0, 0.0)
+        assert own.sd_cruise <= 3.0 and own.duration == TVPPlanner(robot, mode=mode, sd_max=3.0).plan(path).duration
+    with pytest.raises(PlanningError, match="sd_max"):
+        shared.plan(path, sd_max=-1.0)
+    with pytest.raises(PlanningError, match="sd_max"):
+        plan_segment(robot, path, sd_max=None)
