@@ -212,6 +212,8 @@ class MotionPlanner:
             raise MotionError(f"plan_motion: torque_scale must be in (0, 1], got {torque_scale!r}")
         self.robot, self.q_start, self.torque_scale = robot, q0, float(torque_scale)
         self._view = _LimitsView(robot)
+        self._scaled: dict = {}  # MoveJ fraction -> its _ScaledLimits, one object per fraction (plan_segment reuses
+        # its planner while the limits objects are the same: a new object every plan rebuilt the planner)
         self._position_only = len(solver_for(robot).task_rows) < 6
         self.moves: list[_Move] = []
         self.pieces: list[_Piece] = []
@@ -410,8 +412,11 @@ class MotionPlanner:
         cap = p.sd_cap
         sd0, sdf = min(sd0, cap), min(sdf, cap)
         if p.fraction < 1.0:
-            self._view.limits = _ScaledLimits(self.robot.limits, p.fraction * np.asarray(self.robot.limits.qd_max,
-                                                                                         dtype=float))
+            lim = self._scaled.get(p.fraction)
+            if lim is None:
+                lim = self._scaled[p.fraction] = _ScaledLimits(
+                    self.robot.limits, p.fraction * np.asarray(self.robot.limits.qd_max, dtype=float))
+            self._view.limits = lim
             robot = self._view
         else:
             robot = self.robot
