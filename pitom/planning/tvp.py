@@ -664,9 +664,9 @@ class TVPPlanner:
     segments is planned without rebuilding them (:meth:`plan`). :func:`plan_segment` is the one-call form.
 
     Options (keywords, as :func:`plan_segment`): torque_scale, klc_knots, mode, verify, tuning, predict_ramps,
-    interior_check, boundary_slopes, sd_max. Bad options raise PlanningError naming them. ``evaluator``: a
-    :class:`DynamicsEvaluator` of ``robot`` to use (default: a new one); like the robot, not to be shared
-    between threads.
+    interior_check, boundary_slopes, sd_max (the default cap of :meth:`plan`, which takes one per plan). Bad options
+    raise PlanningError naming them. ``evaluator``: a :class:`DynamicsEvaluator` of ``robot`` to use (default: a new
+    one); like the robot, not to be shared between threads.
     """
 
     def __init__(self, robot, *, torque_scale: float = 1.0, klc_knots: int | CurvatureKnots = 5,
