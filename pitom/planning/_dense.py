@@ -612,9 +612,11 @@ def _build(sources_sha256):
 
     @nb.njit(**_JIT)
     def _solve_once(shp, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE,
-                    lim, tau, qd, cpos, cneg, nsub, vmargin):
+                    lim, tau, qd, cpos, cneg, nsub, vmargin, free_only):
         """The rescaling for one limit ``lim``: (ok, shape, sampled ratio, estimate, speed ratio,
-        estimate per joint); ok False where no free scale fits (the caller raises)."""
+        estimate per joint); ok False where no free scale fits (the caller raises). ``free_only``: the free
+        family (5.25) alone, the fixed one (5.23) not tried (the fallback of :func:`pitom.planning.tvp._guarantee`
+        where the fixed family does not converge)."""
         sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
         worst, est, vr = 0.0, 0.0, 0.0
         est_j = np.zeros(tau.size)
@@ -625,7 +627,7 @@ def _build(sources_sha256):
             changed = False
             new = shp
             v = shp[I_V]
-            if shp[I_SA] > 0.0 and shp[I_SC] < 1.0 and v > 0.0 and w_cap == w_cap:
+            if not free_only and shp[I_SA] > 0.0 and shp[I_SC] < 1.0 and v > 0.0 and w_cap == w_cap:
                 w = _core.largest_feasible_speed(A, Bc, C, al, be, lim, 1e-12 * v, min(v, w_cap))
                 if w == w and w > 0.0:
                     found = True
@@ -650,11 +652,11 @@ def _build(sources_sha256):
 
     @nb.njit(**_JIT)
     def solve(base, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, cpos, cneg, nsub, vmargin,
-              accept, tighten):
+              accept, tighten, free_only):
         """One round of the dense guarantee after its samples (:func:`pitom.planning.tvp._guarantee`): the rows
         stacked (:func:`stack_rows`), the largest TVP of the fixed (else free) family within the sampled limits
         (:func:`_solve_once`), the limits tightened per joint by the inter-sample estimate while it exceeds
-        ``accept`` (4 solves at most). One call where there were 5–10. Returns (ok, shape, estimate, speed
+        ``accept`` (4 solves at most); ``free_only`` as :func:`_solve_once`. One call where there were 5–10. Returns (ok, shape, estimate, speed
         ratio, the last limits); ok False where no rescaling fits (the caller raises with the last limits)."""
         sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
         alls, allph, allM, allB, allD, allE = stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
@@ -664,7 +666,7 @@ def _build(sources_sha256):
         for _step in range(4):  # solve; while the estimate between samples exceeds the bound, tighten and solve again
             ok, shp, worst, est, vr, est_j = _solve_once(base, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M,
                                                          B, D, E, xs, xph, XM, XB, XD, XE, lim, tau, qd, cpos, cneg,
-                                                         nsub, vmargin)
+                                                         nsub, vmargin, free_only)
             if not ok:
                 return False, shp, est, vr, lim
             if est <= accept and vr <= 1.0 + 1e-12:
@@ -674,8 +676,8 @@ def _build(sources_sha256):
         return True, shp, est, vr, lim
 
     @nb.njit(**_JIT)
-    def guarantee_round(shp, k, nsub, vmargin, accept, tighten, tau, qd, cpos, cneg, kin_parent, kin_geom, prm, no_geo,
-                        grid_s, grid_q, dyn_parent, dyn_geom, drive):
+    def guarantee_round(shp, k, nsub, vmargin, accept, tighten, free_only, tau, qd, cpos, cneg, kin_parent, kin_geom, prm,
+                        no_geo, grid_s, grid_q, dyn_parent, dyn_geom, drive):
         """A whole round of the dense guarantee (:func:`pitom.planning.tvp._guarantee`) in one call, for a segment
         and a robot with compiled kernels: :func:`positions` of the TVP ``shp`` (about k intervals), f, f', f''
         there (:func:`pitom.path._compiled.cartesian_points`, 5.3), the terms of (5.4)
@@ -725,7 +727,7 @@ def _build(sources_sha256):
             xs, xph = z1, np.empty(0, np.int64)
             XM, XB, XD, XE = z2, z2, z2, z2
         ok, shp2, est, vr, lim = solve(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, cpos, cneg,
-                                       nsub, vmargin, accept, tighten)
+                                       nsub, vmargin, accept, tighten, free_only)
         alls = z1
         allE = z2
         if not ok:  # the rows the caller's message names

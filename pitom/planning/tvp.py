@@ -1357,9 +1357,41 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     the free family (5.25), at which every sampled torque is within τ_max and the joint-speed bound is
     within q̇_max (exact solves of the quadratic inequalities, :func:`_core.largest_feasible_speed` and
     :func:`_core.largest_feasible`). Repeats with twice the samples per phase while the torque ratio
-    including the inter-sample estimate exceeds 1.004. Returns (shape, torque ratio, speed ratio, path
-    evaluations)."""
-    shp = _shape_vec(sh)
+    including the inter-sample estimate exceeds 1.004 (:func:`_rounds`).
+
+    Fallback: where those rounds do not converge or find no rescale (and e = G + Coulomb alone is within the
+    limit), the rounds run again from the thesis plan with the free family (5.25) alone. Lowering w in the fixed
+    family steepens a first ramp that brakes from ṡ_0 (s̈_1 = (w² − ṡ_0²)/(2 s_a), 5.23) and moves its samples
+    uniform in time, so each round can find more torque and lower w again (issue 13 sweep, puma560 arc
+    k = 3760: w 0.90 → 0.59 → 0.37, then refused); λ scales every speed and the times by 1/λ, so the samples
+    uniform in time stay at the same s (the switching configurations of (5.26), and every sample with them) and
+    the rounds converge. ṡ_0, ṡ_f are then lowered by λ, which the caller reports. Returns (shape, torque ratio,
+    speed ratio, path evaluations)."""
+    shp0 = _shape_vec(sh)
+    n_path = 0
+    fail = None
+    for free_only in (False, True):
+        shp, est, vr, n_p, fail = _rounds(shp0, free_only, ev, path, tau, qd)
+        n_path += n_p
+        if fail is None:
+            break
+        if fail[0] == "no scale":
+            _raise_if_alone(*fail[1:])  # e alone beyond the limit: no family helps
+    else:
+        if fail[0] == "no scale":
+            _raise_no_dense_scale(*fail[1:])
+        raise PlanningError(f"the dense guarantee did not converge: torque ratio {fail[1]:.6g} (with the estimate "
+                            f"between samples), joint speed ratio {fail[2]:.6g} after {_DENSE_ROUNDS} rounds of the "
+                            f"fixed family (5.23) and {_DENSE_ROUNDS} of the free family (5.25)")
+    sd0, sdf, a1, a2, v, s_a, s_c = (float(x) for x in shp)
+    return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, sh.region), float(est), float(vr), n_path
+
+
+def _rounds(shp, free_only, ev, path, tau, qd):
+    """The rounds of :func:`_guarantee` from the shape vector ``shp``: the fixed family (5.23), else the free one
+    (5.25), or the free one alone (``free_only``). Returns (shape, estimate, speed ratio, path evaluations, fail):
+    fail None when accepted, else ("no scale", stacked s, stacked e, τ_max) where no rescale fits the samples, or
+    ("no convergence", estimate, speed ratio) after _DENSE_ROUNDS rounds."""
     k = _DENSE_K
     n_path = 0
     cpos, cneg = ev._terms.coulomb_pos, ev._terms.coulomb_neg
@@ -1371,13 +1403,13 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
         code = -1
         if dargs is not None:
             code, ok, shp_new, est, vr, lim, alls, allE, n_p, n_dt = _dense.guarantee_round(
-                shp, k, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN, tau, qd, cpos, cneg, cargs[0],
-                cargs[1], cargs[2], _NO_GEO, cargs[3], cargs[4], *dargs)
+                shp, k, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN, free_only, tau, qd, cpos, cneg,
+                cargs[0], cargs[1], cargs[2], _NO_GEO, cargs[3], cargs[4], *dargs)
             if code == 0:
                 n_path += n_p
                 ev.count += n_dt
         if code != 0:  # no compiled kernels (or a sample failed there: evaluated again here, which raises its error)
-            ok, shp_new, est, vr, lim, alls, allE, n_p = _python_round(shp, k, ev, path, tau, qd, cpos, cneg)
+            ok, shp_new, est, vr, lim, alls, allE, n_p = _python_round(shp, k, ev, path, tau, qd, cpos, cneg, free_only)
             n_path += n_p
         if not ok:
             if rnd < _DENSE_ROUNDS - 1 and np.any(lim < tau):
@@ -1385,7 +1417,7 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
                 # refusal (issue 13 sweep, item 4)
                 k *= 2
                 continue
-            _raise_no_dense_scale(alls, allE, tau)
+            return shp, est, vr, n_path, ("no scale", alls, allE, tau)
         base, shp = shp, shp_new
         if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
             # the estimate holds on samples uniform in time for the accepted shape only: a cruise speed lowered in
@@ -1393,18 +1425,14 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
             # in time for it (a start of the last ramp from ṡ ≈ 0, where τ grows like d ṡ ∝ √(s − s_c), was
             # then under-estimated: 1.0032 reported, 1.0057 dense; issue 13 sweep). Accept once they still are.
             if _same_positions(_dense.positions(base, k)[0], _dense.positions(shp, k)[0]):
-                break
+                return shp, est, vr, n_path, None
             if rnd < _DENSE_ROUNDS - 1:
                 continue  # the same k, placed for the new shape
         k *= 2
-    else:
-        raise PlanningError(f"the dense guarantee did not converge: torque ratio {est:.6g} (with the estimate between "
-                            f"samples), joint speed ratio {vr:.6g} after {_DENSE_ROUNDS} rounds")
-    sd0, sdf, a1, a2, v, s_a, s_c = (float(x) for x in shp)
-    return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, sh.region), float(est), float(vr), n_path
+    return shp, est, vr, n_path, ("no convergence", est, vr)
 
 
-def _python_round(shp, k, ev, path, tau, qd, cpos, cneg):
+def _python_round(shp, k, ev, path, tau, qd, cpos, cneg, free_only):
     """One round of :func:`_guarantee` with the path's own ``evaluate`` and the evaluator's batch (5.4) (paths
     without compiled kernels; the kernels of :func:`._dense.guarantee_round` in the same order). Returns (ok,
     shape, estimate, speed ratio, the last limits, stacked s, stacked e, path evaluations)."""
@@ -1433,7 +1461,8 @@ def _python_round(shp, k, ev, path, tau, qd, cpos, cneg):
     # the rows stacked, then the largest TVP of the fixed (else free) family within the sampled limits, tightened
     # per joint by the inter-sample estimate while it exceeds the bound (4 solves at most): one compiled call
     ok, shp_new, est, vr, lim = _dense.solve(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, cpos,
-                                             cneg, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN)
+                                             cneg, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN,
+                                             free_only)
     alls = allE = None
     if not ok:
         alls, _, _, _, _, allE = _dense.stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
@@ -1454,9 +1483,9 @@ def _same_positions(a, b):
     return bool(np.all(np.abs(a - b) <= 0.01 * gap + 1e-15))
 
 
-def _raise_no_dense_scale(s, E, lim):
-    """PlanningError for a TVP that no rescaling fits: naming the joint and s where the velocity-independent
-    torque e = G + Coulomb of (5.4) alone exceeds the limit τ_max (ṡ, s̈ → 0 leave τ → e), if there is one.
+def _raise_if_alone(s, E, lim):
+    """PlanningError naming the joint and s where the velocity-independent torque e = G + Coulomb of (5.4) alone
+    exceeds the limit τ_max (ṡ, s̈ → 0 leave τ → e, so no rescaling of either family fits), if there is one.
     ``lim`` is the true limit, not the tightened sample limit (that quoted 313.5 N·m for a scaled τ_max of
     316.35 N·m and refused requests whose e is within it; issue 13 sweep, item 4)."""
     r = np.abs(E) / lim
@@ -1465,6 +1494,12 @@ def _raise_no_dense_scale(s, E, lim):
         raise PlanningError(f"gravity and Coulomb friction alone (e of 5.4) exceed the torque limit inside the segment: "
                             f"joint {j + 1} needs |e| = {abs(E[k, j]):.6g} N·m at s = {s[k]:.4g} against the limit "
                             f"{lim[j]:.6g} N·m ({r[k, j]:.4g} x; found by the dense guarantee)")
+
+
+def _raise_no_dense_scale(s, E, lim):
+    """PlanningError for a TVP that no rescaling fits: :func:`_raise_if_alone`'s where e alone exceeds the limit,
+    else that neither family (nor the free family alone, the fallback of :func:`_guarantee`) fits."""
+    _raise_if_alone(s, E, lim)
     raise PlanningError("the dense guarantee found no rescaling of the TVP (fixed or free boundary speeds, 5.2.2) "
                         "that meets the sampled torque and joint-speed limits; mode=PlannerMode.THESIS gives the "
                         "thesis' plan unchecked")

@@ -518,22 +518,24 @@ def test_sweep_default_guarantee_did_not_converge(robots):
     check_guaranteed(robot, path, plan_segment(robot, path, sd0, sdf, torque_scale=ts))
 
 
-def test_sweep_default_refusal_after_rows_moved_is_typed(robots):
-    """The 10⁵ re-run after the fixes (commit c397651): a puma560 arc braking from ṡ_0 = 3.59 that has a thesis plan,
-    refused by the default mode with 'the dense guarantee did not converge' (not the 'alone' reason the sweep
-    expects). Cause: lowering the cruise w of the fixed family (5.23) steepens the first ramp's braking from ṡ_0, so
-    every round placed for the lowered shape finds more torque there and lowers w again (0.90 → 0.59 → 0.37) until
-    the rounds run out. Not fixed: the outcome asserted here is the safety contract — a plan within the guarantee
-    or the typed refusal, never an unsafe plan or another error (a refusal is the rounding-sensitive branch, so
-    either answer passes on any machine)."""
+def test_sweep_default_plans_where_the_fixed_family_does_not_converge(robots):
+    """The 10⁵ re-run after the fixes (commit c397651, fixed): a puma560 arc braking from ṡ_0 = 3.59 (2.69 after the
+    thesis' own free-boundary tuning) that has a thesis plan, refused by the default mode with 'the dense guarantee
+    did not converge'. Lowering the cruise w of the fixed family (5.23) steepens the first ramp's braking from ṡ_0,
+    so every round placed for the lowered shape found more torque there and lowered w again (0.90 → 0.59 → 0.37)
+    until the rounds ran out. Now the rounds run again from the thesis plan with the free family (5.25) alone,
+    whose samples uniform in time stay at the same s (every time scales by 1/λ): a plan within the contract (dense,
+    Pinocchio), ṡ_0 lowered by λ and reported."""
     robot, path, sd0, sdf, ts = _build(robots, _ARC_3760)
-    plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)  # a thesis plan exists
-    try:
-        plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
-    except PlanningError as e:
-        assert "did not converge" in str(e) or "alone" in str(e)
+    thesis = plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)  # a thesis plan exists
+    plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
+    check_guaranteed(robot, path, plan)
+    assert plan.sd0 <= thesis.sd0 and plan.sdf <= thesis.sdf
+    by_guarantee = [ev for ev in plan.report.lowerings if ev.cause == "dense guarantee"]
+    if plan.sd0 < thesis.sd0:  # never a silent lowering
+        assert any(ev.what == "sd0" and ev.old == thesis.sd0 and ev.new == plan.sd0 for ev in by_guarantee)
     else:
-        check_guaranteed(robot, path, plan)
+        assert not any(ev.what == "sd0" for ev in by_guarantee)
 
 
 @pytest.mark.parametrize("mode", list(PlannerMode))
