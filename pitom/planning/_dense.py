@@ -40,15 +40,15 @@ from . import _core
 I_SD0, I_SDF, I_A1, I_A2, I_V, I_SA, I_SC = range(7)
 
 _JIT = dict(cache=True, error_model="numpy")
-_MIN_INTERVALS = 4  # sample intervals per phase at least
+MIN_INTERVALS = 4  # sample intervals per phase at least (the first round's; tvp._guarantee's fallback doubles it)
 
 
 @nb.njit(**_JIT)
-def positions(sh, k):
+def positions(sh, k, nmin):
     """Sample positions of the TVP ``sh``: about k intervals over the whole motion, uniform in time on each
-    phase (ends included), shared among the phases in proportion to their durations, at least 4 per phase
-    (with 2, one triple of rows, the second-difference estimate of :func:`measure` missed a phase's interior
-    peak; issue 13 sweep).
+    phase (ends included), shared among the phases in proportion to their durations, at least nmin per phase
+    (:data:`MIN_INTERVALS` = 4 by default: with 2, one triple of rows, the second-difference estimate of
+    :func:`measure` missed a phase's interior peak; issue 13 sweep).
 
     Returns (pos (P,) sorted unique s, rpos (R,) row → index in pos, rph (R,) row → phase 0/1/2). A
     switching point is one position and a row of each adjoining phase."""
@@ -57,9 +57,9 @@ def positions(sh, k):
     t2 = (s_c - s_a) / v if s_c > s_a else 0.0
     t3 = 2.0 * (1.0 - s_c) / (v + sdf) if s_c < 1.0 else 0.0
     T = t1 + t2 + t3
-    n1 = max(_MIN_INTERVALS, int(math.ceil(k * t1 / T))) if t1 > 0.0 else 0
-    n2 = max(_MIN_INTERVALS, int(math.ceil(k * t2 / T))) if t2 > 0.0 else 0
-    n3 = max(_MIN_INTERVALS, int(math.ceil(k * t3 / T))) if t3 > 0.0 else 0
+    n1 = max(nmin, int(math.ceil(k * t1 / T))) if t1 > 0.0 else 0
+    n2 = max(nmin, int(math.ceil(k * t2 / T))) if t2 > 0.0 else 0
+    n3 = max(nmin, int(math.ceil(k * t3 / T))) if t3 > 0.0 else 0
     cap = n1 + n2 + n3 + 1
     pos = np.empty(cap)
     rpos = np.empty(cap + 3, np.int64)
@@ -676,10 +676,11 @@ def _build(sources_sha256):
         return True, shp, est, vr, lim
 
     @nb.njit(**_JIT)
-    def guarantee_round(shp, k, nsub, vmargin, accept, tighten, free_only, tau, qd, cpos, cneg, kin_parent, kin_geom, prm,
-                        no_geo, grid_s, grid_q, dyn_parent, dyn_geom, drive):
+    def guarantee_round(shp, k, nmin, nsub, vmargin, accept, tighten, free_only, tau, qd, cpos, cneg, kin_parent, kin_geom,
+                        prm, no_geo, grid_s, grid_q, dyn_parent, dyn_geom, drive):
         """A whole round of the dense guarantee (:func:`pitom.planning.tvp._guarantee`) in one call, for a segment
-        and a robot with compiled kernels: :func:`positions` of the TVP ``shp`` (about k intervals), f, f', f''
+        and a robot with compiled kernels: :func:`positions` of the TVP ``shp`` (about k intervals, ≥ nmin per
+        phase), f, f', f''
         there (:func:`pitom.path._compiled.cartesian_points`, 5.3), the terms of (5.4)
         (:func:`pitom.robot._kernels.path_dynamics_many`), the rows and the joint reversals
         (:func:`rows_and_reversals`), both sides of each reversal after one Newton step on f'_j = 0
@@ -691,7 +692,7 @@ def _build(sources_sha256):
         dof = grid_q.shape[1]
         z1 = np.empty(0)
         z2 = np.empty((0, dof))
-        pos, rpos, rph = positions(shp, k)
+        pos, rpos, rph = positions(shp, k, nmin)
         code, _k, _detail, out = _pathc.cartesian_points(pos, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)
         if code != 0:
             return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0

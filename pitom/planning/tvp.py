@@ -1365,13 +1365,16 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     uniform in time, so each round can find more torque and lower w again (issue 13 sweep, puma560 arc
     k = 3760: w 0.90 → 0.59 → 0.37, then refused); λ scales every speed and the times by 1/λ, so the samples
     uniform in time stay at the same s (the switching configurations of (5.26), and every sample with them) and
-    the rounds converge. ṡ_0, ṡ_f are then lowered by λ, which the caller reports. Returns (shape, torque ratio,
-    speed ratio, path evaluations)."""
+    the rounds converge. ṡ_0, ṡ_f are then lowered by λ, which the caller reports. The fallback's rounds also
+    double the minimum of 4 intervals per phase: a short ramp held at that minimum is not refined by doubling k
+    (a puma560 arc braking from ṡ_0 = 2.5 over s_a = 0.05, 0.8 % of t_f, kept 4 intervals and its estimate
+    1.00871 in every round of both families), and the second-difference estimate's error falls like h². Returns
+    (shape, torque ratio, speed ratio, path evaluations)."""
     shp0 = _shape_vec(sh)
     n_path = 0
     fail = None
-    for free_only in (False, True):
-        shp, est, vr, n_p, fail = _rounds(shp0, free_only, ev, path, tau, qd)
+    for fallback in (False, True):
+        shp, est, vr, n_p, fail = _rounds(shp0, fallback, ev, path, tau, qd)
         n_path += n_p
         if fail is None:
             break
@@ -1387,12 +1390,13 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, sh.region), float(est), float(vr), n_path
 
 
-def _rounds(shp, free_only, ev, path, tau, qd):
+def _rounds(shp, fallback, ev, path, tau, qd):
     """The rounds of :func:`_guarantee` from the shape vector ``shp``: the fixed family (5.23), else the free one
-    (5.25), or the free one alone (``free_only``). Returns (shape, estimate, speed ratio, path evaluations, fail):
+    (5.25), each round with twice the sample intervals k of the last; or (``fallback``) the free family alone,
+    each round with twice k and twice the minimum of intervals per phase. Returns (shape, estimate, speed ratio, path evaluations, fail):
     fail None when accepted, else ("no scale", stacked s, stacked e, τ_max) where no rescale fits the samples, or
     ("no convergence", estimate, speed ratio) after _DENSE_ROUNDS rounds."""
-    k = _DENSE_K
+    k, nmin = _DENSE_K, _dense.MIN_INTERVALS
     n_path = 0
     cpos, cneg = ev._terms.coulomb_pos, ev._terms.coulomb_neg
     est = vr = float("nan")
@@ -1403,19 +1407,20 @@ def _rounds(shp, free_only, ev, path, tau, qd):
         code = -1
         if dargs is not None:
             code, ok, shp_new, est, vr, lim, alls, allE, n_p, n_dt = _dense.guarantee_round(
-                shp, k, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN, free_only, tau, qd, cpos, cneg,
+                shp, k, nmin, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN, fallback, tau, qd, cpos, cneg,
                 cargs[0], cargs[1], cargs[2], _NO_GEO, cargs[3], cargs[4], *dargs)
             if code == 0:
                 n_path += n_p
                 ev.count += n_dt
         if code != 0:  # no compiled kernels (or a sample failed there: evaluated again here, which raises its error)
-            ok, shp_new, est, vr, lim, alls, allE, n_p = _python_round(shp, k, ev, path, tau, qd, cpos, cneg, free_only)
+            ok, shp_new, est, vr, lim, alls, allE, n_p = _python_round(shp, k, nmin, ev, path, tau, qd, cpos, cneg,
+                                                                       fallback)
             n_path += n_p
         if not ok:
             if rnd < _DENSE_ROUNDS - 1 and np.any(lim < tau):
                 # no rescale fits the limits tightened by the inter-sample estimate: more samples instead of a
                 # refusal (issue 13 sweep, item 4)
-                k *= 2
+                k, nmin = 2 * k, (2 * nmin if fallback else nmin)
                 continue
             return shp, est, vr, n_path, ("no scale", alls, allE, tau)
         base, shp = shp, shp_new
@@ -1424,19 +1429,19 @@ def _rounds(shp, free_only, ev, path, tau, qd):
             # the fixed family (5.23) moves the ramps' times, so the rows, placed for `base`, are no longer uniform
             # in time for it (a start of the last ramp from ṡ ≈ 0, where τ grows like d ṡ ∝ √(s − s_c), was
             # then under-estimated: 1.0032 reported, 1.0057 dense; issue 13 sweep). Accept once they still are.
-            if _same_positions(_dense.positions(base, k)[0], _dense.positions(shp, k)[0]):
+            if _same_positions(_dense.positions(base, k, nmin)[0], _dense.positions(shp, k, nmin)[0]):
                 return shp, est, vr, n_path, None
             if rnd < _DENSE_ROUNDS - 1:
                 continue  # the same k, placed for the new shape
-        k *= 2
+        k, nmin = 2 * k, (2 * nmin if fallback else nmin)
     return shp, est, vr, n_path, ("no convergence", est, vr)
 
 
-def _python_round(shp, k, ev, path, tau, qd, cpos, cneg, free_only):
+def _python_round(shp, k, nmin, ev, path, tau, qd, cpos, cneg, free_only):
     """One round of :func:`_guarantee` with the path's own ``evaluate`` and the evaluator's batch (5.4) (paths
     without compiled kernels; the kernels of :func:`._dense.guarantee_round` in the same order). Returns (ok,
     shape, estimate, speed ratio, the last limits, stacked s, stacked e, path evaluations)."""
-    pos, rpos, rph = _dense.positions(shp, k)
+    pos, rpos, rph = _dense.positions(shp, k, nmin)
     Q, DQ, DDQ = path.evaluate(pos)
     n_path = pos.size
     Mp, Bp, Dp, Ep, _ = ev.many(Q, DQ, DDQ)
