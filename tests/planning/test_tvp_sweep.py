@@ -414,6 +414,16 @@ _BEZ_3560 = dict(
         -0.5590750962083249]],
 )
 
+# found by a biased hunt after the fix of k = 3760 (not a sweep draw): the sweep's arc generator fed
+# default_rng([9, k]), then sd0 ~ U(2.5, 5), sdf 0 (60 %) else ~ U(0, 5), torque scale ~ U(0.6, 0.7); k = 17955
+_ARC_HUNT_17955 = dict(
+    robot='puma560', cls='CartesianArc', f=5, k=17955, sd0=2.6501079627354667, sdf=4.410313993702286,
+    ts=0.6961399906772561,
+    q0=[-0.3071059758598754, 0.7333388725399337, -3.2085450944319236, 0.3081551605098606, 0.31532187460152494,
+        -0.25151214253336307],
+    via=[0.5155879475645389, -0.3449678938858555, 0.73626350812218],
+    X1p=[0.6296387225604128, -0.41067258761295894, 0.7368434965282886],
+)
 
 @pytest.fixture(scope="module")
 def robots():
@@ -536,6 +546,50 @@ def test_sweep_default_plans_where_the_fixed_family_does_not_converge(robots):
         assert any(ev.what == "sd0" and ev.old == thesis.sd0 and ev.new == plan.sd0 for ev in by_guarantee)
     else:
         assert not any(ev.what == "sd0" for ev in by_guarantee)
+
+
+def test_sweep_default_plans_where_a_short_ramp_never_refined(robots):
+    """Found by a biased hunt of 20,000 puma560 arcs (after the fix above): braking from ṡ_0 = 2.52 to the cruise
+    0.17 over s_a = 0.05 (0.8 % of t_f = 4.6 s), a thesis plan, refused with 'did not converge': the short ramps
+    kept the minimum of 4 intervals while k doubled (18 → 144), so the estimate between samples stayed at 1.00871 in
+    every round of both families. The fallback's rounds double that minimum as well: a plan within the contract."""
+    robot, path, sd0, sdf, ts = _build(robots, _ARC_HUNT_17955)
+    thesis = plan_segment(robot, path, sd0, sdf, torque_scale=ts, mode=THESIS)
+    plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
+    check_guaranteed(robot, path, plan)
+    assert plan.sd0 <= thesis.sd0 and plan.sdf <= thesis.sdf
+    for what, old, new in (("sd0", thesis.sd0, plan.sd0), ("sdf", thesis.sdf, plan.sdf)):  # reported iff lowered
+        assert (new < old) == any(ev.cause == "dense guarantee" and ev.what == what for ev in plan.report.lowerings)
+
+
+class _PythonRoute:
+    """The path without ``compiled_args``: _guarantee then evaluates in Python and calls the kernels one by one."""
+
+    def __init__(self, path):
+        self._path = path
+
+    def evaluate(self, s):
+        return self._path.evaluate(s)
+
+
+@pytest.mark.parametrize("d", [_ARC_3760, _ARC_HUNT_17955], ids=["arc-3760", "arc-hunt-17955"])
+def test_sweep_fallback_compiled_round_equals_the_python_round(robots, monkeypatch, d):
+    """The fallback (free family alone, the minimum per phase doubled) runs on both requests above, and the compiled
+    round (_dense.guarantee_round) gives the Python round's plan there (the same kernels one by one)."""
+    from pitom.planning import tvp
+
+    robot, path, sd0, sdf, ts = _build(robots, d)
+    rounds, guarantee = tvp._rounds, tvp._guarantee
+    seen = []
+    monkeypatch.setattr(tvp, "_rounds", lambda shp, fallback, *a: seen.append(fallback) or rounds(shp, fallback, *a))
+    fast = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
+    assert seen == [False, True]  # the fixed family's rounds failed, the fallback's accepted
+    monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd: guarantee(sh, ev, _PythonRoute(p), tau, qd))
+    slow = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
+    assert seen == [False, True, False, True]
+    for f in ("duration", "t_a", "t_c", "sd0", "sdf", "sd_cruise", "verify_torque_ratio"):
+        a, b = float(getattr(fast, f)), float(getattr(slow, f))
+        assert abs(a - b) <= 1e-12 * max(1.0, abs(b)), (f, a, b)
 
 
 @pytest.mark.parametrize("mode", list(PlannerMode))
