@@ -1384,8 +1384,8 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
         if fail[0] == "no scale":
             _raise_no_dense_scale(*fail[1:])
         raise PlanningError(f"the dense guarantee did not converge: torque ratio {fail[1]:.6g} (with the estimate "
-                            f"between samples), joint speed ratio {fail[2]:.6g} after {_DENSE_ROUNDS} rounds of the "
-                            f"fixed family (5.23) and {_DENSE_ROUNDS} of the free family (5.25)")
+                            f"between samples), joint speed ratio {fail[2]:.6g} after the rounds of the fixed family "
+                            f"(5.23) and {_DENSE_ROUNDS} of the free family (5.25) alone")
     sd0, sdf, a1, a2, v, s_a, s_c = (float(x) for x in shp)
     return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, sh.region), float(est), float(vr), n_path
 
