@@ -656,8 +656,9 @@ def _build(sources_sha256):
         """One round of the dense guarantee after its samples (:func:`pitom.planning.tvp._guarantee`): the rows
         stacked (:func:`stack_rows`), the largest TVP of the fixed (else free) family within the sampled limits
         (:func:`_solve_once`), the limits tightened per joint by the inter-sample estimate while it exceeds
-        ``accept`` (4 solves at most); ``free_only`` as :func:`_solve_once`. One call where there were 5–10. Returns (ok, shape, estimate, speed
-        ratio, the last limits); ok False where no rescaling fits (the caller raises with the last limits)."""
+        ``accept`` (4 solves at most); ``free_only`` as :func:`_solve_once`. One call where there were 5–10.
+        Returns (ok, shape, estimate, speed ratio, the last limits); ok False where no rescaling fits (the caller
+        raises with the last limits)."""
         sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
         alls, allph, allM, allB, allD, allE = stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
         lim = tau.copy()
@@ -676,12 +677,11 @@ def _build(sources_sha256):
         return True, shp, est, vr, lim
 
     @nb.njit(**_JIT)
-    def guarantee_round(shp, k, nmin, nsub, vmargin, accept, tighten, free_only, tau, qd, cpos, cneg, kin_parent, kin_geom,
-                        prm, no_geo, grid_s, grid_q, dyn_parent, dyn_geom, drive):
+    def guarantee_round(shp, k, nmin, nsub, vmargin, accept, tighten, free_only, tau, qd, cpos, cneg, kin_parent,
+                        kin_geom, prm, no_geo, grid_s, grid_q, dyn_parent, dyn_geom, drive):
         """A whole round of the dense guarantee (:func:`pitom.planning.tvp._guarantee`) in one call, for a segment
         and a robot with compiled kernels: :func:`positions` of the TVP ``shp`` (about k intervals, ≥ nmin per
-        phase), f, f', f''
-        there (:func:`pitom.path._compiled.cartesian_points`, 5.3), the terms of (5.4)
+        phase), f, f', f'' there (:func:`pitom.path._compiled.cartesian_points`, 5.3), the terms of (5.4)
         (:func:`pitom.robot._kernels.path_dynamics_many`), the rows and the joint reversals
         (:func:`rows_and_reversals`), both sides of each reversal after one Newton step on f'_j = 0
         (:func:`unique_points`, :func:`newton_points`, :func:`reversal_rows`), then :func:`solve`. The same

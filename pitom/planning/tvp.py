@@ -1393,9 +1393,9 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
 def _rounds(shp, fallback, ev, path, tau, qd):
     """The rounds of :func:`_guarantee` from the shape vector ``shp``: the fixed family (5.23), else the free one
     (5.25), each round with twice the sample intervals k of the last; or (``fallback``) the free family alone,
-    each round with twice k and twice the minimum of intervals per phase. Returns (shape, estimate, speed ratio, path evaluations, fail):
-    fail None when accepted, else ("no scale", stacked s, stacked e, τ_max) where no rescale fits the samples, or
-    ("no convergence", estimate, speed ratio) after _DENSE_ROUNDS rounds."""
+    each round with twice k and twice the minimum of intervals per phase. Returns (shape, estimate, speed ratio,
+    path evaluations, fail): fail None when accepted, else ("no scale", stacked s, stacked e, τ_max) where no rescale
+    fits the samples, or ("no convergence", estimate, speed ratio) after _DENSE_ROUNDS rounds."""
     k, nmin = _DENSE_K, _dense.MIN_INTERVALS
     n_path = 0
     cpos, cneg = ev._terms.coulomb_pos, ev._terms.coulomb_neg
