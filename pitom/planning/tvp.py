@@ -1497,11 +1497,18 @@ _NO_GEO = np.zeros((0, 24))  # no pose laws evaluated in Python (compiled_args()
 
 def _same_positions(a, b):
     """Whether sample positions b are a's up to 1 % of the local spacing (the inter-sample estimate's rows)."""
-    if a.size != b.size:
+    n = a.size
+    if n != b.size:
         return False
-    h = np.diff(a)
-    gap = np.minimum(np.append(h, np.inf), np.insert(h, 0, np.inf))
-    return bool(np.all(np.abs(a - b) <= 0.01 * gap + 1e-15))
+    if n < 2:  # no spacing: the gap is inf
+        return bool((np.abs(a - b) <= np.inf).all())
+    # the local spacing min(h_{i-1}, h_i) (h = np.diff(a), inf beyond the ends) without np.append/np.insert (≈ 6 ×
+    # cheaper; the same values, so the same decision)
+    h = a[1:] - a[:-1]
+    gap = np.empty(n)
+    gap[0], gap[-1] = h[0], h[-1]
+    np.minimum(h[1:], h[:-1], out=gap[1:-1])
+    return bool((np.abs(a - b) <= 0.01 * gap + 1e-15).all())
 
 
 def _raise_if_alone(s, E, lim):
