@@ -1091,10 +1091,12 @@ def plan_segment(
                             "boundary_slopes, sd_max)")
     opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes, sd_max)
     last = _LAST
-    # the planner of the previous call (a sequence of segments) if the options are the same: every value identical,
-    # else equal and of the same type (True == 1 must not reuse the planner of 1; as the key of _PLANNERS) — the
-    # tuple comparison is identity, else ==, per element, so an identical nan sd_max is the same option too
-    if robot is last[0] and opts == last[1] and tuple(map(type, opts)) == last[3] and _limits_current(last[2], robot):
+    # the planner of the previous call (a sequence of segments) if the options are the same: of the same types
+    # (True == 1 must not reuse the planner of 1; as the key of _PLANNERS), then every value identical, else equal
+    # (the tuple comparison is identity, else ==, per element). The types first: == of an array option against
+    # the previous float is an array, whose truth value raised ValueError instead of the option's PlanningError
+    # (review 10). _LAST holds hashable options only (below), so no == here is one of arrays.
+    if robot is last[0] and tuple(map(type, opts)) == last[3] and opts == last[1] and _limits_current(last[2], robot):
         return last[2].plan(path, sd0, sdf)
     key = (opts, tuple(map(type, opts)))  # the types too: True == 1 must not reuse the planner of 1
     try:
@@ -1113,7 +1115,11 @@ def plan_segment(
             per_robot[key] = planner
         except TypeError:  # an option that is no dict key (it passed validation, so it is a valid value)
             pass
-    _LAST[:] = (robot, opts, planner, key[1])
+    try:  # a hashable option set only: an unhashable one (a 0-d array torque_scale, valid) may be changed in place
+        hash(opts)  # between calls, and the identity test above then reused the planner of its old value (review 10)
+        _LAST[:] = (robot, opts, planner, key[1])
+    except TypeError:
+        _LAST[:] = (None, None, None, None)
     return planner.plan(path, sd0, sdf)
 
 

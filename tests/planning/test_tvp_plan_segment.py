@@ -329,3 +329,21 @@ def test_lazy_plan_fields_and_repeated_options(puma560):
         assert p0.duration == plan.duration
     with pytest.raises(PlanningError, match="interior_check"):
         plan_segment(puma560, path, mode=THESIS, interior_check=1)  # the previous call's options but for a type
+
+
+def test_repeated_call_with_array_options(planar2):
+    """plan_segment's reuse of the previous call's planner (review 10): an array option after a float one is the
+    option's PlanningError (the tuple comparison's == of an array against the float raised ValueError), and a
+    0-d array torque_scale changed in place between two calls plans with its new value (the identity test reused
+    the planner of the old one: the plan kept the old torque limits)."""
+    path = random_joint_segment("line", planar2, np.random.default_rng(5))
+    plan_segment(planar2, path, 1.0, 0.5, mode=THESIS, torque_scale=0.7)
+    with pytest.raises(PlanningError, match="torque_scale"):
+        plan_segment(planar2, path, 1.0, 0.5, mode=THESIS, torque_scale=np.array([0.7, 0.7]))
+    scale = np.array(0.7)
+    first = plan_segment(planar2, path, 1.0, 0.5, mode=THESIS, torque_scale=scale)
+    np.testing.assert_allclose(first.tau_limit, 0.7 * np.asarray(planar2.limits.tau_max), rtol=1e-15)
+    scale[...] = 0.4
+    again = plan_segment(planar2, path, 1.0, 0.5, mode=THESIS, torque_scale=scale)
+    np.testing.assert_allclose(again.tau_limit, 0.4 * np.asarray(planar2.limits.tau_max), rtol=1e-15)
+    assert again.duration == plan_segment(planar2, path, 1.0, 0.5, mode=THESIS, torque_scale=0.4).duration
