@@ -260,10 +260,12 @@ class MotionPlanner:
         prev = self.moves[-1] if self.moves and self.resume_q is None else None
         if (prev is not None and isinstance(prev.raw, CartesianSegment) and isinstance(prev.move, (MoveL, MoveC))
                 and prev.move.target.shape == (4, 4)):
-            # from the previous target itself: the Cartesian path that ends there was built to it (its end pose
-            # is the target to rounding, its q_end the IK solution there, checked by fk to 1e-9) — fk(q_from)
-            # would only give the same pose again, to that rounding
-            X_from = prev.move.target
+            # from the previous path's own end pose (its pose law at s = 1: the pose its q_end solves, checked by
+            # fk to 1e-9) — fk(q_from) would only give the same pose again, to rounding. Not the previous target
+            # itself: a target rotation is accepted up to |RᵀR − I| = 1e-9, the path ends at its orthonormal
+            # geodesic end Exp(r) R0, and the IK of the unprojected target jumps q by up to ~1e-8 rad at the
+            # fine point near a wrist singularity (review11)
+            X_from = prev.raw._poses(_S_END)[0]
         else:
             X_from = robot.fk(q_from)
         try:
@@ -955,6 +957,10 @@ class MotionPlanner:
         waypoints = [m.q_to for m in self.moves]
         zones = [m.zone_used for m in self.moves]
         return Trajectory(self.robot, self.q_start, segs, self.events, waypoints, zones)
+
+
+_S_END = np.array([1.0])  # (read-only: the s of a path's end pose)
+_S_END.setflags(write=False)
 
 
 def _klc(dq, qd):
