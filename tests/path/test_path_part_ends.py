@@ -54,13 +54,19 @@ def test_sub_ends_equal_the_parts_own_evaluation(r, lazy):
                 np.testing.assert_array_equal(a, b)
 
 
-def test_a_transition_has_no_part_ends(r):
+def _corner(r, turn):
+    """Two lazily checked lines meeting at a corner (the second turned by ``turn``) and their transition."""
     q = _q(r)
     X0 = r.fk(q)
     X1 = _turned(X0, [0.0, 0.0, 0.0], [0.08, 0.02, 0.0])
     a = CartesianLine(r, X0, X1, q, lazy_check=True)
-    b = CartesianLine(r, X1, _turned(X1, [0.0, 0.0, 0.0], [0.0, 0.08, 0.02]), a.q_end, lazy_check=True)
+    b = CartesianLine(r, X1, _turned(X1, turn, [0.0, 0.08, 0.02]), a.q_end, lazy_check=True)
     trans, _ = blend_transition(a, b, 0.02, robot=r)
+    return a, b, trans
+
+
+def test_a_transition_has_no_part_ends(r):
+    _, _, trans = _corner(r, [0.0, 0.0, 0.0])
     with pytest.raises(PathError, match="cannot be cut"):
         trans.sub_ends(0.2, 0.6)
 
@@ -89,12 +95,7 @@ def test_a_slerp_part_keeps_its_wholes_axis(r):
 
 
 def test_evaluate_ends_is_the_two_scalar_evaluations(r):
-    q = _q(r)
-    X0 = r.fk(q)
-    X1 = _turned(X0, [0.0, 0.0, 0.0], [0.08, 0.02, 0.0])
-    a = CartesianLine(r, X0, X1, q, lazy_check=True)
-    b = CartesianLine(r, X1, _turned(X1, [0.0, 0.1, 0.0], [0.0, 0.08, 0.02]), a.q_end, lazy_check=True)
-    trans, _ = blend_transition(a, b, 0.02, robot=r)  # (its ends were asked for by evaluate_ends)
+    _, b, trans = _corner(r, [0.0, 0.1, 0.0])  # (the transition's ends were asked for by evaluate_ends)
     for seg in (trans, b):
         ends = seg.evaluate_ends()
         for s, got in zip((0.0, 1.0), ends):
