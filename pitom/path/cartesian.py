@@ -256,12 +256,7 @@ class CartesianSegment(Segment):
         if self.length < 1e-9:
             raise ZeroLengthPathError(f"{self._name}: zero-length segment (start and end pose coincide to 1e-9: "
                                       f"sigma = {self.length:.3g}); drop it or move the target")
-        if type(q_start) is np.ndarray and q_start.dtype == np.float64 and q_start.shape == (self.dof,) \
-                and all(map(math.isfinite, q_start.tolist())):  # (the planner's joint vectors: check_vector's tests)
-            q0 = q_start.copy()
-            q0.setflags(write=False)
-        else:
-            q0 = check_vector(q_start, robot.dof, f"{self._name} q_start")
+        q0 = check_vector(q_start, robot.dof, f"{self._name} q_start")
         self._kin = _kinematics(robot)
         self._all_rows = self._rows == list(range(6))
         self._dense = not opts["lazy_check"]

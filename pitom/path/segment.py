@@ -10,6 +10,7 @@ dimensionless.
 from __future__ import annotations
 
 import abc
+import math
 
 import numpy as np
 
@@ -65,6 +66,11 @@ def check_s(s, where: str) -> tuple[np.ndarray, bool]:
 
 def check_vector(x, n: int | None, what: str) -> np.ndarray:
     """x as a read-only float vector of shape (n,) (any length if n is None), finite; else PathError."""
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == 1 and (n is None or x.shape == (n,)) \
+            and all(map(math.isfinite, x.tolist())):  # the common case (the planner's joint vectors), as below
+        arr = x.copy()
+        arr.setflags(write=False)
+        return arr
     arr = real_array(x, f"{what} must be a vector of real numbers").copy()
     if arr.ndim != 1 or (n is not None and arr.shape != (n,)):
         raise PathError(f"{what} must have shape ({n if n is not None else 'dof'},), got {arr.shape}")

@@ -367,12 +367,16 @@ def _boundary_speed(name, value):
     """A requested boundary speed: a finite real ≥ 0; below SPEED_FLOOR it is rest (0.0). A speed of 5e-324
     would otherwise underflow the joint speeds f'ṡ to 0 in some terms and not in others (the Coulomb term of
     (5.4) at a stop is the one-sided value; issue 10: R_τ 1.2234 against 1.0000 at sdf = 0)."""
+    if type(value) is float and (value == 0.0 or SPEED_FLOOR <= value < _INF):
+        return value if value else 0.0  # the common case, as below (−0.0 as 0.0)
     v = _check_scalar(name, value)
     return 0.0 if v < SPEED_FLOOR else v
 
 
 def _speed_cap(value):
     """sd_max of plan_segment: a real > 0 [1/s], or +inf (no cap)."""
+    if type(value) is float and value > 0.0:  # the common case, as below (inf included; nan not)
+        return value
     if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)) and value == math.inf:
         return math.inf
     return _check_scalar("sd_max", value, 0.0, inclusive=False)
@@ -758,21 +762,9 @@ class TVPPlanner:
         The thesis' planner runs as one compiled driver (:func:`._driver.plan`), with the path and the dynamics
         evaluated inside it where both have compiled kernels; Python validates, answers the driver's requests
         (path points of other paths, the lowering loop of :class:`_Planner`, error messages) and builds the plan."""
-        if sd_max is None:
-            vmax = self.sd_max
-        elif type(sd_max) is float and sd_max > 0.0:  # _speed_cap's value for a float > 0 (inf included; nan not)
-            vmax = sd_max
-        else:
-            vmax = _speed_cap(sd_max)  # the value, or PlanningError naming sd_max
-        # the boundary speeds as _boundary_speed returns them: a float 0 or in [SPEED_FLOOR, inf) as it is (−0.0 as 0.0)
-        if type(sd0) is float and (sd0 == 0.0 or SPEED_FLOOR <= sd0 < _INF):
-            sd0 = sd0 if sd0 else 0.0
-        else:
-            sd0 = _boundary_speed("sd0", sd0)
-        if type(sdf) is float and (sdf == 0.0 or SPEED_FLOOR <= sdf < _INF):
-            sdf = sdf if sdf else 0.0
-        else:
-            sdf = _boundary_speed("sdf", sdf)
+        vmax = self.sd_max if sd_max is None else _speed_cap(sd_max)  # the value, or PlanningError naming sd_max
+        sd0 = _boundary_speed("sd0", sd0)
+        sdf = _boundary_speed("sdf", sdf)
         req0, reqf = sd0, sdf
         robot, tau, qd = self.robot, self.tau, self.qd
         kind = type(path)
@@ -1103,8 +1095,7 @@ def plan_segment(
                             "boundary_slopes, sd_max)")
     # sd_max is no planner option: a per-plan input of TVPPlanner.plan (the motion stage's caps differ per piece);
     # checked here, as None (TVPPlanner.plan's "the planner's own") is no cap of plan_segment
-    if not (type(sd_max) is float and sd_max > 0.0):
-        sd_max = _speed_cap(sd_max)
+    sd_max = _speed_cap(sd_max)
     opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes)
     last = _LAST
     # the planner of the previous call (a sequence of segments) if the options are the same: of the same types
