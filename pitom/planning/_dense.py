@@ -100,6 +100,28 @@ def positions(sh, k, nmin):
 
 
 @nb.njit(**_JIT)
+def same_positions(a, b):
+    """Whether sample positions b are a's up to 1 % of the local spacing min(h_{i-1}, h_i) (h the differences of a,
+    inf beyond the ends; no spacing for fewer than 2 points): :func:`pitom.planning.tvp._same_positions`, the same
+    comparisons in the same float operations (so the same decision, NaN included: a NaN gap or distance fails)."""
+    n = a.size
+    if n != b.size:
+        return False
+    for i in range(n):
+        if n < 2:
+            gap = math.inf
+        elif i == 0:
+            gap = a[1] - a[0]
+        elif i == n - 1:
+            gap = a[n - 1] - a[n - 2]
+        else:
+            gap = min(a[i + 1] - a[i], a[i] - a[i - 1])
+        if not abs(a[i] - b[i]) <= 0.01 * gap + 1e-15:
+            return False
+    return True
+
+
+@nb.njit(**_JIT)
 def _chord_dev(g0, g1, m0, m1, h):
     """Bound on |H(s) − chord(s)| of the cubic Hermite through (g0, m0), (g1, m1) on an interval of length
     h: H − L = h t(1 − t)[(m0 − Δ)(1 − t) − (m1 − Δ)t], Δ = (g1 − g0)/h, and max t(1 − t)² = 4/27."""
@@ -686,8 +708,11 @@ def _build(sources_sha256):
         (:func:`rows_and_reversals`), both sides of each reversal after one Newton step on f'_j = 0
         (:func:`unique_points`, :func:`newton_points`, :func:`reversal_rows`), then :func:`solve`. The same
         kernels in the same order as the Python round. Returns (code, ok, shape, estimate, speed ratio, the last
-        limits, stacked s, stacked e, path evaluations, DTs); code ≠ 0 where the path or the dynamics failed at a
-        sample (the caller runs the round in Python, which raises the error with its message)."""
+        limits, stacked s, stacked e, path evaluations, DTs, same); code ≠ 0 where the path or the dynamics failed at
+        a sample (the caller runs the round in Python, which raises the error with its message). ``same``: where the
+        round is accepted (ok, estimate ≤ ``accept``, speed ratio ≤ 1 + 1e-12), whether the samples of ``shp`` are
+        still those of the new shape (:func:`same_positions` of both :func:`positions`; the caller's acceptance test,
+        :func:`pitom.planning.tvp._rounds`), else False."""
         sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
         dof = grid_q.shape[1]
         z1 = np.empty(0)
@@ -695,11 +720,11 @@ def _build(sources_sha256):
         pos, rpos, rph = positions(shp, k, nmin)
         code, _k, _detail, out = _pathc.cartesian_points(pos, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)
         if code != 0:
-            return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0
+            return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
         n_path = pos.size
         code, dyn = _kernels.path_dynamics_many(dyn_parent, dyn_geom, drive, out[0], out[1], out[2])
         if code != 0:
-            return -1, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0
+            return -1, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
         n_dt = pos.size
         rs, F1, F2, M, B, D, E, S, J = rows_and_reversals(pos, rpos, out[1], out[2], dyn[0], dyn[1], dyn[2], dyn[3],
                                                           nsub)
@@ -707,7 +732,7 @@ def _build(sources_sha256):
             Su, jj, inv, lo, hi = unique_points(S, J, pos)
             code, _k, _detail, outr = _pathc.cartesian_points(Su, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)
             if code != 0:
-                return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0
+                return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
             n_path += Su.size
             # one Newton step on f'_j(s) = 0 with the path's own f', f''
             Sn, moved = newton_points(Su, jj, outr[1], outr[2], lo, hi)
@@ -715,12 +740,12 @@ def _build(sources_sha256):
                 code, _k, _detail, outr = _pathc.cartesian_points(Sn, kin_parent, kin_geom, prm, no_geo, grid_s,
                                                                   grid_q)
                 if code != 0:
-                    return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0
+                    return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
                 n_path += Sn.size
                 Su = Sn
             code, dynr = _kernels.path_dynamics_many(dyn_parent, dyn_geom, drive, outr[0], outr[1], outr[2])
             if code != 0:
-                return -1, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0
+                return -1, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
             n_dt += Su.size
             xs, xph, XM, XB, XD, XE = reversal_rows(Su, J, inv, dynr[0], dynr[1], dynr[2], dynr[4], dynr[3], cpos, cneg,
                                                     shp[I_SA], shp[I_SC])
@@ -731,9 +756,12 @@ def _build(sources_sha256):
                                        nsub, vmargin, accept, tighten, free_only)
         alls = z1
         allE = z2
+        same = False
         if not ok:  # the rows the caller's message names
             alls, _ph, _m, _b, _d, allE = stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE)
-        return 0, ok, shp2, est, vr, lim, alls, allE, n_path, n_dt
+        elif est <= accept and vr <= 1.0 + 1e-12:  # the caller's acceptance: the samples of shp still those of shp2
+            same = same_positions(pos, positions(shp2, k, nmin)[0])
+        return 0, ok, shp2, est, vr, lim, alls, allE, n_path, n_dt, same
 
 
 def _sha256(module) -> str:

@@ -1419,7 +1419,7 @@ def _rounds(shp, fallback, ev, path, tau, qd):
     for rnd in range(_DENSE_ROUNDS):
         code = -1
         if dargs is not None:
-            code, ok, shp_new, est, vr, lim, alls, allE, n_p, n_dt = _dense.guarantee_round(
+            code, ok, shp_new, est, vr, lim, alls, allE, n_p, n_dt, same = _dense.guarantee_round(
                 shp, k, nmin, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN, fallback, tau, qd, cpos, cneg,
                 cargs[0], cargs[1], cargs[2], _NO_GEO, cargs[3], cargs[4], *dargs)
             if code == 0:
@@ -1429,23 +1429,26 @@ def _rounds(shp, fallback, ev, path, tau, qd):
             ok, shp_new, est, vr, lim, alls, allE, n_p = _python_round(shp, k, nmin, ev, path, tau, qd, cpos, cneg,
                                                                        fallback)
             n_path += n_p
+            same = None
         if not ok:
-            if rnd < _DENSE_ROUNDS - 1 and np.any(lim < tau):
-                # no rescale fits the limits tightened by the inter-sample estimate: more samples instead of a
-                # refusal (issue 13 sweep, item 4)
-                k, nmin = 2 * k, (2 * nmin if fallback else nmin)
-                continue
-            return shp, est, vr, n_path, ("no scale", alls, allE, tau)
-        base, shp = shp, shp_new
-        if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
-            # the estimate holds on samples uniform in time for the accepted shape only: a cruise speed lowered in
-            # the fixed family (5.23) moves the ramps' times, so the rows, placed for `base`, are no longer uniform
-            # in time for it (a start of the last ramp from ṡ ≈ 0, where τ grows like d ṡ ∝ √(s − s_c), was
-            # then under-estimated: 1.0032 reported, 1.0057 dense; issue 13 sweep). Accept once they still are.
-            if _same_positions(_dense.positions(base, k, nmin)[0], _dense.positions(shp, k, nmin)[0]):
-                return shp, est, vr, n_path, None
-            if rnd < _DENSE_ROUNDS - 1:
-                continue  # the same k, placed for the new shape
+            if not (rnd < _DENSE_ROUNDS - 1 and np.any(lim < tau)):
+                return shp, est, vr, n_path, ("no scale", alls, allE, tau)
+            # no rescale fits the limits tightened by the inter-sample estimate: more samples instead of a
+            # refusal (issue 13 sweep, item 4)
+        else:
+            base, shp = shp, shp_new
+            if est <= _DENSE_ACCEPT and vr <= 1.0 + 1e-12:
+                # the estimate holds on samples uniform in time for the accepted shape only: a cruise speed lowered
+                # in the fixed family (5.23) moves the ramps' times, so the rows, placed for `base`, are no longer
+                # uniform in time for it (a start of the last ramp from ṡ ≈ 0, where τ grows like d ṡ ∝ √(s − s_c),
+                # was then under-estimated: 1.0032 reported, 1.0057 dense; issue 13 sweep). Accept once they still
+                # are (the compiled round tested it already: ``same``).
+                if same is None:
+                    same = _same_positions(_dense.positions(base, k, nmin)[0], _dense.positions(shp, k, nmin)[0])
+                if same:
+                    return shp, est, vr, n_path, None
+                if rnd < _DENSE_ROUNDS - 1:
+                    continue  # the same k, placed for the new shape
         k, nmin = 2 * k, (2 * nmin if fallback else nmin)
     return shp, est, vr, n_path, ("no convergence", est, vr)
 

@@ -76,3 +76,26 @@ def test_arc_has_joint_reversals_in_its_dense_round():
     _, dq, ddq = arc.evaluate(s)
     S, _ = _dense.reversals(s, dq, ddq, 8)
     assert S.size > 0
+
+
+def test_compiled_same_positions_decides_as_the_python_test():
+    """The compiled round's acceptance test (:func:`pitom.planning._dense.same_positions`, returned by
+    guarantee_round) takes the decision of :func:`pitom.planning.tvp._same_positions` (the Python round's): random
+    sorted positions, perturbed around 1 % of the local spacing, with NaN, inf, other lengths and 0–1 points."""
+    from pitom.planning import _dense
+
+    rng = np.random.default_rng(20261223)
+    seen = set()
+    for i in range(3000):
+        n = int(rng.integers(0, 12))
+        a = np.sort(rng.uniform(0.0, 1.0, n))
+        h = np.diff(a) if n > 1 else np.ones(1)
+        b = a + rng.uniform(-0.02, 0.02, n) * (h.min() if h.size else 1.0)
+        if i % 7 == 0 and n:
+            (a if i % 2 else b)[int(rng.integers(0, n))] = [np.nan, np.inf, -np.inf][i % 3]
+        if i % 11 == 0:
+            b = b[:-1]
+        want = tvp._same_positions(a, b)
+        assert _dense.same_positions(a, b) is want, (a, b)
+        seen.add(want)
+    assert seen == {True, False}
