@@ -180,6 +180,19 @@ def profile(robot, programs):
     return rows, n, total["arrival"] / n * 1e-9, out.getvalue()
 
 
+def warm_python_klc(robot):
+    """Load the kernels of the planner's Python KLC route (``TVPPlanner._knots``: ``_core.knot_pass``, ``klc_build``,
+    ``state_feasible``) and of the Python dense round from numba's cache: benchmark 1's first two programs do not reach
+    them, and a few of its arrivals later do (the driver hands their KLC back to Python, ``C_KNOTS``), where each
+    first use loaded a kernel inside the timed arrival (≈ 30 ms of CPU, three arrivals of a run; NUMBA_DEBUG_CACHE=1).
+    A JointLine has no compiled path kernel, so its plans take that route."""
+    from pitom.path import JointLine
+
+    q = np.array(robot.configurations["qn"])
+    for knots in (5, 9):
+        plan_segment(robot, JointLine(q, q + 0.2, robot=robot), 0.5, 0.5, klc_knots=knots)
+
+
 def anchor_line(robot):
     q0 = np.array(robot.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
     X0 = robot.fk(q0)
@@ -268,6 +281,7 @@ def main(argv=None):
     rng = np.random.default_rng(11)
     programs = [cartesian_program(rng, robot) for _ in range(n_prog)]
     latency(robot, programs[:2])  # warm-up (numba caches, first-use checks)
+    warm_python_klc(robot)
     if args.profile:
         topp = toppra_cpu(robot, anchor_line(robot), reps=10)
         rows, n, mean, prof = profile(robot, programs)

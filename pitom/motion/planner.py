@@ -478,9 +478,11 @@ class MotionPlanner:
             return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
 
         def settled(j):  # planned with (to rounding) the boundary speeds the junctions now ask for
-            if done[j] is None:
+            d = done[j]
+            if d is None:
                 return False
-            return all(abs(a - b) <= _REL * max(abs(a), abs(b)) for a, b in zip(done[j], request(j)))
+            (a0, a1), (b0, b1) = d, request(j)  # (both ends; the second only if the first holds, as all() did)
+            return (abs(a0 - b0) <= _REL * max(abs(a0), abs(b0))) and abs(a1 - b1) <= _REL * max(abs(a1), abs(b1))
 
         def lower(j, value):
             # a real lowering (the neighbour cannot brake or accelerate to the junction speed) is taken as the
@@ -972,8 +974,11 @@ def _klc(dq, qd):
     """ṡ_max = min_i qd_i/|f'_i| (5.7) at one point (inf where f' = 0)."""
     best = math.inf
     for q, d in zip(qd, dq.tolist()):  # floats: a tenth of the numpy form's cost on 6 joints
-        if d != 0.0:
-            best = min(best, q / abs(d))
+        # q/|d| without the abs and min calls: -q/d is q/(-d) exactly (negation is exact, division rounds
+        # symmetrically), and `r < best` keeps best where min(best, r) does (a NaN r included)
+        r = q / d if d > 0.0 else (-q / d if d < 0.0 else math.inf)
+        if r < best:
+            best = r
     return best
 
 

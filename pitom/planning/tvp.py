@@ -1399,7 +1399,7 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
         raise PlanningError(f"the dense guarantee did not converge: torque ratio {fail[1]:.6g} (with the estimate "
                             f"between samples), joint speed ratio {fail[2]:.6g} after the rounds of the fixed family "
                             f"(5.23) and {_DENSE_ROUNDS} of the free family (5.25) alone")
-    sd0, sdf, a1, a2, v, s_a, s_c = (float(x) for x in shp)
+    sd0, sdf, a1, a2, v, s_a, s_c = shp.tolist()  # (the same floats as float() of each element)
     return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, sh.region), float(est), float(vr), n_path
 
 
