@@ -314,7 +314,14 @@ class CartesianSegment(Segment):
         return p, dp, ddp, R, w, dw
 
     def _poses(self, s):
-        p, _, _, R, _, _ = self._geometry(s)
+        pos, orient = self._pos, self._orient
+        if type(pos) is LineCurve and type(orient) is Slerp:  # the p and R of their eval (the same expressions),
+            p = pos.p0 + s[:, None] * pos.d  # without the tangents the pose does not use (~10 µs: the end pose
+            a = s * orient.angle  # of every previous line an arrival starts from)
+            h = np.sin(0.5 * a)
+            R = orient.R0 + np.sin(a)[:, None, None] * orient._KR0 + (2.0 * h * h)[:, None, None] * orient._K2R0
+        else:
+            p, _, _, R, _, _ = self._geometry(s)
         X = np.zeros((s.size, 4, 4))
         X[:, :3, :3] = R
         X[:, :3, 3] = p
