@@ -14,12 +14,13 @@ must act, and Python calls it again with the same state to go on:
 * ``C_KNOTS``: the KLC from the compiled knots did not come out in one pass (a tangent-peak knot to insert,
   a spline dip, an infeasible or non-finite boundary): Python builds it (:func:`.klc.build_klc`), raises the
   error if there is one, and resumes at ``ST_SHAPE``;
-* ``C_LOWER``: the requested boundary speeds need a lowering (sd_max, the KLC, (5.8), (5.11)/(5.13), the
-  back-off from rest) or ``boundary_slopes`` is on: Python's lowering loop (:class:`.tvp._Planner`) finds the
-  shape and resumes at ``ST_PREDICT`` (or ``ST_TUNE``);
+* ``C_LOWER``: ``boundary_slopes`` is on: Python lowers the boundary speeds (:func:`._lower.lower`), places the
+  ramps by the torque predicted along them (2 more DT) and resumes at ``ST_TUNE``;
 * ``C_ERR_*``: an error whose message Python builds; ``C_DONE``: the plan, its shape and checkpoints.
 
-The lowering events of the tuning and of the speed bound are returned as rows of ``events`` (E_* kinds);
+Requested boundary speeds that need a lowering (sd_max, the KLC, (5.8), (5.11)/(5.13), the back-off from rest) are
+lowered inside (:func:`._lower.lower`). The lowering events — of the boundary speeds, the tuning and the speed
+bound — are returned as rows of ``events`` (E_* kinds here and in :mod:`._lower`), in the order they happened;
 Python turns them into :class:`.tvp.Lowering` records. The state ``st`` is one float array with the named
 slots S_* below.
 
@@ -37,7 +38,7 @@ import numpy as np
 
 from ..path import _compiled as _pathc
 from ..robot import _kernels
-from . import _core, _dense, klc as _klc
+from . import _core, _dense, _lower, klc as _klc
 from ._core import (F_DQ, I_A1, I_A2, I_SA, I_SC, I_SD0, I_SDF, I_V, SH_OK, T_ERROR, T_FIXED, T_FREE, T_NONE,
                     admissible, boundary_bounds, checkpoints, feasible_speed, klc_build, klc_grid, knot_pass,
                     largest_feasible, largest_feasible_speed, last_ramp, phase_times, predict_caps, shape, state_feasible,
@@ -49,11 +50,11 @@ from .klc import _PEAK_BASIS, _PEAK_TAU, BERNSTEIN
 ST_KNOTS, ST_SHAPE, ST_PREDICT, ST_TUNE, ST_TUNE_A, ST_TUNE_C, ST_FINAL = range(7)
 # status codes
 (C_DONE, C_POINT, C_KNOTS, C_LOWER, C_ERR_PATH, C_ERR_SA, C_ERR_SCALE, C_ERR_PREDICT_SCALE, C_ERR_DEGENERATE,
- C_ERR_KNOT_SPEED) = range(10)
-# event kinds (rows of ``events`` (N_EVENTS, 6): kind, old sd0, new sd0, old sdf, new sdf, λ; E_KNOT_CRUISE: kind,
-# old, new cruise speed)
+ C_ERR_KNOT_SPEED, C_ERR_LOWER) = range(11)
+# event kinds (rows of ``events`` (N_EVENTS, _lower.N_COLS): kind, old sd0, new sd0, old sdf, new sdf, λ;
+# E_KNOT_CRUISE: kind, old, new cruise speed; the boundary-speed lowering's kinds 4–11: see _lower)
 E_FREE_SA, E_FREE, E_KNOT_CRUISE, E_KNOT_FREE = range(4)
-N_EVENTS = 8
+N_EVENTS = _lower.MAX_ROWS + 4  # the lowering's rows, then ≤ 4 of the tuning and the speed bound
 
 # named slots of the state array st
 (S_STAGE, S_COMPILED, S_SEQUENTIAL, S_INTERIOR, S_PREDICT, S_SLOPES, S_SD0, S_SDF, S_SD_MAX, S_CAP0, S_CAP1,
@@ -66,7 +67,9 @@ S_SV = 46  # s of the dyn-table rows 0, s_a, s_c, 1 (4)
 S_TUNED = 50  # the tuned shape before the ends and the speed bound (7; the interior gravity check's)
 S_NCRIT = 57  # the KLC's critical points: crit[:st[S_NCRIT]]
 S_NCP = 58  # the checkpoints: cp[:st[S_NCP]]
-N_ST = 59
+S_BACK_OFF = 59  # 1: the lowering's back-off from rest on (_lower.lower; 0 only for tests of a plan through rest)
+S_LERR = 60  # a failed lowering (C_ERR_LOWER): its status (_lower.L_*), side, the shape's failure code and its s
+N_ST = 64
 
 _KNOT_NSUB = 16  # Hermite sub-samples per interval of the joint-speed bound (as tvp._KNOT_NSUB)
 _KNOT_SPEED_TOL = 1.0 + 1e-9
@@ -90,7 +93,7 @@ def _sha(module) -> str:
 
 # the sources of every kernel the driver calls and of the constants it freezes (klc: the Bernstein matrix and
 # the tangent-peak basis) — the cache key, see the module docstring
-SOURCE_MODULES = (_kernels, _pathc, _core, _dense, _klc)
+SOURCE_MODULES = (_kernels, _pathc, _core, _dense, _lower, _klc)
 SOURCES_SHA256 = "".join(_sha(m) for m in SOURCE_MODULES)
 
 
@@ -331,24 +334,35 @@ def _build(sources_sha256):
                 kdq[:, :] = dq
                 kddq[:, :] = ddq
                 st[S_STAGE] = ST_SHAPE
-            elif stage == ST_SHAPE:  # the requested speeds as they are: no lowering (else Python's loop)
+            elif stage == ST_SHAPE:  # the requested speeds as they are if they have a shape, else lowered
                 sd0, sdf, vmax = st[S_SD0], st[S_SDF], st[S_SD_MAX]
-                if st[S_SLOPES] != 0.0 or sd0 > vmax or sdf > vmax or sd0 > values[0] or sdf > values[-1]:
+                if st[S_SLOPES] != 0.0:
                     return C_LOWER
                 bt = _bterms(tab)
-                if feasible_speed(bt, 0, tau, sd0, np.nan) < sd0 or feasible_speed(bt, 1, tau, sdf, np.nan) < sdf:
-                    return C_LOWER
                 if k2.size == 0:
                     k2, k2s, nsl = klc_grid(xs, knots, coef)
-                caps = np.array([np.nan, np.nan, vmax])
-                sts, side, reason, kb, out6 = shape(sd0, sdf, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, cv, _BERN)
-                if sts != SH_OK:
-                    return C_LOWER
+                low = sd0 > vmax or sdf > vmax or sd0 > values[0] or sdf > values[-1]
+                if not low:
+                    low = feasible_speed(bt, 0, tau, sd0, np.nan) < sd0 or feasible_speed(bt, 1, tau, sdf, np.nan) < sdf
+                if not low:
+                    caps = np.array([np.nan, np.nan, vmax])
+                    sts, side, reason, kb, out6 = shape(sd0, sdf, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, cv,
+                                                        _BERN)
+                    # no shape, or one through rest inside (the back-off): the lowering
+                    low = sts != SH_OK or ((sd0 > 0.0 or sdf > 0.0) and not out6[2] > 0.0 and 0.0 < out6[3]
+                                           and out6[4] < 1.0)
+                if low:
+                    code, nev, sd0, sdf, out6, side, reason, rs = _lower.lower(
+                        sd0, sdf, vmax, values[0], values[-1], bt, tau, xs, k2, k2s, nsl, knots, coef, cv, _BERN,
+                        st[S_BACK_OFF] != 0.0, events, int(st[S_NEV]))
+                    st[S_NEV] = nev
+                    if code != _lower.L_OK:
+                        st[S_LERR], st[S_LERR + 1], st[S_LERR + 2], st[S_LERR + 3] = code, side, reason, rs
+                        return C_ERR_LOWER
                 a1, a2, v, s_a, s_c, kind = out6[0], out6[1], out6[2], out6[3], out6[4], out6[5]
-                if (sd0 > 0.0 or sdf > 0.0) and not v > 0.0 and 0.0 < s_a and s_c < 1.0:
-                    return C_LOWER  # through rest inside: the back-off
                 sh = st[S_SH:S_SH + 7]
                 sh[I_SD0], sh[I_SDF], sh[I_A1], sh[I_A2], sh[I_V], sh[I_SA], sh[I_SC] = sd0, sdf, a1, a2, v, s_a, s_c
+                st[S_SD0], st[S_SDF] = sd0, sdf
                 st[S_KIND] = kind
                 st[S_CAP0], st[S_CAP1] = np.nan, np.nan
                 st[S_STAGE] = ST_PREDICT

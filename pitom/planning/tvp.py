@@ -26,14 +26,14 @@ The plan s(t) on s ∈ [0, 1] is ramp (constant s̈ = a_1) – cruise (ṡ = v) 
 
 Steps 1–5 run as one compiled driver (:mod:`pitom.planning._driver`, numba) on the kernels of
 :mod:`pitom.planning._core`, with the path (5.3) and the dynamics (5.4) evaluated inside it where the segment and
-the robot have compiled kernels. Python keeps the argument checks, the answers to the driver's requests (the
-points of other paths, the boundary-speed lowering loop of :class:`_Planner`, ``boundary_slopes``), the messages
-and the frozen plan.
+the robot have compiled kernels, and the boundary-speed lowering loop inside it (:mod:`pitom.planning._lower`). Python
+keeps the argument checks, the answers to the driver's requests (the points of other paths, the KLC of knots the
+driver does not take, ``boundary_slopes``), the messages and the frozen plan.
 
 Re-derivations (the extracted text lost marks): in (5.24), γ = e* − m*ṡ_0²/(2(s* − s_0)) (the print
 has γ = e*, exact only for ṡ_0 = 0); in (5.27), τ = λ²(m*s̈* + b*ṡ*²) + λd*ṡ* + e* (the print has
 m*ṡ). Boundary speeds are lowered, never raised above the request, and every lowering (and every raise
-back after a joint lowering, :meth:`_Planner.initial`) is reported in ``lowered``.
+back after a joint lowering, :func:`._lower.lower`) is reported in ``lowered``.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ import numpy as np
 
 from ..errors import PathError, PlanningError
 from ..path.segment import Segment as _Segment
-from . import _core, _dense, _driver
+from . import _core, _dense, _driver, _lower as _lowerk
 # the predictor's grids (kernel inputs, writable, never written): interior fractions ρ and the static grid
 from ._driver import _INTERIOR, _RHO_EVEN, _STATIC_GRID, _USE_ALL
 from ._driver import C_DONE as _C_DONE, ST_KNOTS as _ST_KNOTS  # the hot path's names, bound once
@@ -61,7 +61,6 @@ from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, eva
 from .klc import BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
 
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
-_MAX_LOWERINGS = 8  # boundary-speed lowerings of _Planner.initial before it gives up
 
 
 _REGIONS = [RegionType.U11_L12, RegionType.U11_L21, RegionType.U11_L22, RegionType.U12_L22, RegionType.U21_L22,
@@ -428,24 +427,18 @@ def _short(x, n=60):
 
 
 # ----------------------------------------------------------------------------------------- planner
-# Factors tried by _Planner.back_off (geometric towards 1: the cruise speed rises steeply just below the edge)
-_BACK_OFF = (0.9999, 0.9995, 0.999, 0.998, 0.995, 0.99, 0.98, 0.95, 0.9, 0.8, 0.6, 0.4, 0.2, 0.0)
-_BACK_OFF_ARR = np.array(_BACK_OFF)  # the kernel's copy
-_BACK_OFF_SLACK = 0.05  # relative: a factor predicted within 5 % of the fastest one keeps the higher junction speed
-
-
 class _Planner:
-    """One plan's state: the boundary DTs, the KLC on the switching-point grid, the ramp caps; the shape
-    (5.9)–(5.13) and the boundary-speed lowering loop (grid and friction coefficients from the TVPPlanner)."""
+    """``boundary_slopes``' state after the lowering (:func:`._lower.lower`): the boundary DTs, the KLC on the
+    switching-point grid, the ramp caps; the shape (5.9)–(5.13) under those caps."""
 
-    def __init__(self, robot, path, tau, qd, klc: KinematicLimitCurve, tab, sd_max, xs):
-        self.robot, self.path, self.tau, self.qd = robot, path, tau, qd
+    def __init__(self, tau, klc: KinematicLimitCurve, bterms, sd_max, xs, k2):
+        self.tau = tau
         self.sd_max = float(sd_max)  # the scalar path-speed cap (the limit curve is min(KLC, sd_max))
         self.klc = klc
         self.xs = xs  # the switching-point grid (the knots on it)
         # KLC² on the grid, and with the rounding slack 1e-12 (1 + KLC²) of the comparisons with the KLC
-        self.k2, self._k2s, self._nslack = _core.klc_grid(xs, klc._k, klc._c)
-        self._bterms = tab[0::3, :4].copy()  # (2, 4, dof): m, b, d, e at s = 0 and 1 (rows 0, 3 of the dyn table)
+        self.k2, self._k2s, self._nslack = k2
+        self._bterms = bterms  # (2, 4, dof): m, b, d, e at s = 0 and 1 (rows 0, 3 of the dyn table)
         self.cap = [None, None]
 
     def bounds(self, which, sd):
@@ -491,12 +484,6 @@ class _Planner:
             sh = new
         return sh
 
-    def feasible_speed(self, which, sd):
-        """Largest ṡ' ≤ ṡ at the boundary where (5.8) leaves a non-empty acceleration interval (compiled
-        bisection)."""
-        cap = self.cap[which]
-        return _core.feasible_speed(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
-
     def _caps(self):
         """The kernels' caps (3,): the ramp caps (nan = none) and sd_max."""
         c0, c1 = self.cap
@@ -513,153 +500,11 @@ class _Planner:
             return _Fail(side, f"KLC below lambdaDLC at s = {self.xs[kb]:.4g} (5.13)")
         return _Fail(side, _SHAPE_REASONS[reason])
 
-    def _exists(self, sd0, sdf):
-        return isinstance(self.shape(sd0, sdf), _Shape)
-
     def _kargs(self):
         """The shape kernel's arguments after the boundary speeds."""
         klc = self.klc
         return (self._bterms, self.tau, self._caps(), self.xs, self.k2, self._k2s, self._nslack, klc._k, klc._c, klc._cr,
                 BERNSTEIN)
-
-    def _passes(self, vary, accept, sd0, sdf, v):
-        """The lowering predicate at v (:func:`_core.speeds_pass`: ``vary`` _core.V_FIRST (v, sdf), V_LAST (sd0, v) or
-        V_BOTH (v sd0, v sdf); a pass is a shape there or, with ``accept`` a side, a failure naming another side)."""
-        return _core.speeds_pass(vary, accept, float(sd0), float(sdf), float(v), *self._kargs())
-
-    def _bisect(self, vary, accept, sd0, sdf, lo, hi):
-        """50 halvings of [lo, hi] towards the largest v where :meth:`_passes` holds, in one compiled call
-        (:func:`_core.bisect_speeds`). Returns the lower end."""
-        return _core.bisect_speeds(vary, accept, float(sd0), float(sdf), float(lo), float(hi), 50, *self._kargs())
-
-    def _raise_back(self, sd0, sdf, req0, reqf, lowered):
-        """After a both-sides lowering to (sd0, sdf): if a shape exists there, raise sd0, then sdf, by bisection
-        towards (req0, reqf), the speeds that entered :meth:`initial` (never above them), as far as a shape exists;
-        each raise is reported. Bisection keeps a value where a shape exists, so the result has one; the set of
-        such speeds need not be an interval, so it is the value bisection finds, not necessarily the largest."""
-        if not self._exists(sd0, sdf):
-            return sd0, sdf
-        for side in (0, 1):
-            cur, top = (sd0, req0) if side == 0 else (sdf, reqf)
-            if not top > cur:
-                continue
-            if self._passes(side, _core.EXISTS, sd0, sdf, top):  # side 0, 1: V_FIRST, V_LAST
-                new = top
-            else:
-                new = self._bisect(side, _core.EXISTS, sd0, sdf, cur, top)  # side 0, 1: V_FIRST, V_LAST
-            if not new > cur * (1.0 + 1e-9):
-                continue  # no report of a no-op
-            name = "sd0" if side == 0 else "sdf"
-            _note(lowered, name, cur, new, "raised back",
-                  f"{name} raised back from {cur:.9g} to {new:.9g} 1/s (bisection towards the {top:.9g} 1/s "
-                  f"that entered the (5.11)/(5.13) lowering, as far as a TVP exists)")
-            if side == 0:
-                sd0 = new
-            else:
-                sdf = new
-        return sd0, sdf
-
-    def back_off(self, sh, sd0, sdf, lowered):
-        """Do not settle on a shape through rest when lower boundary speeds give a faster one (beyond the
-        seed; docs/planning.md section 5).
-
-        Near the boundaries' torque limit curve the cruise speed of the shape falls continuously to 0 as the
-        boundary speeds approach the edge of existence (the region (5.12) collapses onto the DLC that brakes
-        to rest and restarts), and the lowering/raise-back of :meth:`initial` ends on that edge. If ``sh``
-        goes through rest inside the segment (v = 0, 0 < s_a ≤ s_c < 1), both speeds are scaled by a factor
-        k of :data:`_BACK_OFF`: among the factors whose shape exists and whose predicted tuned duration
-        (:func:`_core.predicted_duration`, no DT; inf where there is no shape, no rescaling or a degenerate
-        tuned plan) is below that of ``sh``, the largest one within :data:`_BACK_OFF_SLACK` of the fastest. The
-        candidates are one compiled call (:func:`_core.back_off_durations`). The change is reported (cause
-        "back-off from rest"); otherwise ``sh`` is returned unchanged."""
-        if not isinstance(sh, _Shape) or not (sd0 > 0.0 or sdf > 0.0):
-            return sh, sd0, sdf
-        if sh.v > 0.0 or not (0.0 < sh.s_a and sh.s_c < 1.0):  # not at rest strictly inside the segment
-            return sh, sd0, sdf
-        own, *tf = _core.back_off_durations(float(sd0), float(sdf), _BACK_OFF_ARR, *self._kargs()).tolist()
-        cands = [(k, t) for k, t in zip(_BACK_OFF, tf) if t < own]
-        if not cands:
-            return sh, sd0, sdf
-        fastest = min(t for _, t in cands)
-        k, t = next(c for c in cands if c[1] <= fastest * (1.0 + _BACK_OFF_SLACK))
-        new0, newf = k * sd0, k * sdf
-        r = self.shape(new0, newf)  # the candidate's shape (it exists: its duration is finite)
-        _note(lowered, "sd0 and sdf", (sd0, sdf), (new0, newf), "back-off from rest",
-              f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {new0:.9g}, {newf:.9g} 1/s: the shape there "
-              f"goes through rest (predicted {own:.6g} s), {t:.6g} s at the factor {k:.6g}")
-        return r, new0, newf
-
-    @staticmethod
-    def _progress(old, new):
-        """A lowering round made progress: some side fell by more than 1e-9 relative (the 9-digit message)."""
-        return any(n < o * (1.0 - 1e-9) for o, n in zip(old, new))
-
-    def initial(self, sd0, sdf, lowered):
-        """Lower the boundary speeds (never raise them above the request sd0, sdf) until a shape exists.
-
-        Rounds of one-sided lowering (the side the failure names, by bisection as far as that failure goes
-        away); with equal speeds and no single switch (5.11), both by one factor. A round without progress
-        ends them (and is not reported): both are then lowered by one factor to the largest at which a shape
-        exists. After every both-sides lowering that reaches a shape, each side is raised back by bisection
-        towards the request as far as a shape exists. Every lowering is reported with its reason."""
-        req0, reqf = sd0, sdf
-        for _ in range(_MAX_LOWERINGS):
-            res = self.shape(sd0, sdf)
-            if isinstance(res, _Shape):
-                return res, sd0, sdf
-            side = res.side
-            if side == 2:  # lower both boundary speeds by one factor
-                if not self._passes(_core.V_BOTH, 2, sd0, sdf, 0.0):
-                    raise PlanningError(f"no TVP exists along this segment: {res.reason} even at rest")
-                a = self._bisect(_core.V_BOTH, 2, sd0, sdf, 0.0, 1.0)
-                new0, newf = a * sd0, a * sdf
-                if not self._progress((sd0, sdf), (new0, newf)):
-                    break
-                _note(lowered, "sd0 and sdf", (sd0, sdf), (new0, newf), res.reason,
-                      f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {new0:.9g}, {newf:.9g} 1/s: {res.reason}")
-                sd0, sdf = self._raise_back(new0, newf, req0, reqf, lowered)
-                continue
-            cur = sd0 if side == 0 else sdf
-            name = "sd0" if side == 0 else "sdf"
-
-            def passes(val):  # side 0, 1: V_FIRST, V_LAST; a pass is a shape or a failure of the other side
-                return self._passes(side, side, sd0, sdf, val)
-
-            if cur <= 0.0 or not passes(0.0):
-                other = sdf if side == 0 else sd0
-                if other > 0.0:  # lowering this side cannot help: try the other one
-                    side = 1 - side
-                    cur, name = other, ("sd0" if side == 0 else "sdf")
-                    if passes(0.0):
-                        res = _Fail(side, res.reason)
-                if cur <= 0.0 or not passes(0.0):
-                    raise PlanningError(
-                        f"no TVP exists along this segment: {res.reason} even with {name} = 0 "
-                        f"(torque limits {self.tau}, velocity limits {self.qd})"
-                    )
-            new = self._bisect(side, side, sd0, sdf, 0.0, cur)  # passes(mid) 50 times, compiled
-            if not self._progress((cur,), (new,)):
-                break  # no progress (the failure moved to where the sides meet): to the joint lowering below
-            _note(lowered, name, cur, new, res.reason, f"{name} lowered from {cur:.9g} to {new:.9g} 1/s: {res.reason}")
-            if side == 0:
-                sd0 = new
-            else:
-                sdf = new
-        # One side at a time can ping-pong without progress where the failures of the two sides meet (a
-        # seeded puma560 arc: sd0 and sdf re-lowered to the same values, alternating (5.11) and (5.13)):
-        # lower both by one factor to the largest one (bisection) at which the shape exists, then raise each
-        # side back towards the request as far as a shape exists.
-        res = self.shape(sd0, sdf)
-        if isinstance(res, _Shape):
-            return res, sd0, sdf
-        if not self._exists(0.0, 0.0):
-            raise PlanningError(f"no TVP exists along this segment: {res.reason} even at rest")
-        a = self._bisect(_core.V_BOTH, _core.EXISTS, sd0, sdf, 0.0, 1.0)
-        _note(lowered, "sd0 and sdf", (sd0, sdf), (a * sd0, a * sdf), res.reason,
-              f"sd0 and sdf lowered from {sd0:.9g}, {sdf:.9g} to {a * sd0:.9g}, {a * sdf:.9g} 1/s: {res.reason} "
-              f"(lowering one side at a time did not converge)")
-        sd0, sdf = self._raise_back(a * sd0, a * sdf, req0, reqf, lowered)
-        return self.shape(sd0, sdf), sd0, sdf
 
 
 class TVPPlanner:
@@ -715,11 +560,12 @@ class TVPPlanner:
         st0[D.S_INTERIOR], st0[D.S_PREDICT], st0[D.S_SLOPES] = interior_check, predict_ramps, boundary_slopes
         st0[D.S_SD_MAX] = vmax
         st0[D.S_CAP0] = st0[D.S_CAP1] = np.nan
+        st0[D.S_BACK_OFF] = 1.0
         self._st0 = st0
         self._kbuf: dict = {}
         # per-plan scratch of the driver, read only while its plan runs (never kept by a plan): the dyn table, f''
         # at its points, the lowering events
-        self._scratch = (np.empty((4, 6, robot.dof)), np.empty((4, robot.dof)), np.empty((D.N_EVENTS, 6)))
+        self._scratch = (np.empty((4, 6, robot.dof)), np.empty((4, robot.dof)), np.empty((D.N_EVENTS, _lowerk.N_COLS)))
         self.klc_knots, self.tuning, self.predict_ramps, self.interior_check = klc_knots, tuning, predict_ramps, interior_check
         self.boundary_slopes, self.guarantee, self.sd_max = boundary_slopes, guarantee, vmax
         if evaluator is _SHARED:  # plan_segment: the robot's evaluator of dynamics.evaluator_for
@@ -761,7 +607,7 @@ class TVPPlanner:
 
         The thesis' planner runs as one compiled driver (:func:`._driver.plan`), with the path and the dynamics
         evaluated inside it where both have compiled kernels; Python validates, answers the driver's requests
-        (path points of other paths, the lowering loop of :class:`_Planner`, error messages) and builds the plan."""
+        (path points of other paths, the KLC of other knots, ``boundary_slopes``, error messages) and builds the plan."""
         vmax = self.sd_max if sd_max is None else _speed_cap(sd_max)  # the value, or PlanningError naming sd_max
         sd0 = _boundary_speed("sd0", sd0)
         sdf = _boundary_speed("sdf", sdf)
@@ -828,10 +674,10 @@ class TVPPlanner:
                 n_jt = 0
                 st[D.S_NCRIT] = crit.size
                 st[D.S_STAGE] = D.ST_SHAPE
-            elif code == D.C_LOWER:  # lowering, back-off or boundary_slopes: the Python loop of _Planner
+            elif code == D.C_LOWER:  # boundary_slopes: the lowering and the ramps placed here
                 if klc is None:
                     klc = KinematicLimitCurve._from_parts(knots, values, coef, crit[:int(st[D.S_NCRIT])], n_jt)
-                n_slope = self._lower(path, klc, tab, xs, st, lowered, vmax)
+                n_slope = self._lower(path, klc, tab, xs, st, events, vmax)
             else:
                 self._fail(code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt)
         v = st.tolist()
@@ -903,55 +749,50 @@ class TVPPlanner:
         kd, kdd = (np.array(a, dtype=float) for a in (kd, kdd))  # writable, contiguous: kernel inputs
         return klc, klc._k, klc._v, klc._c, klc._cr, kd, kdd, xs
 
-    def _lower(self, path, klc, tab, xs, st, lowered, vmax):
-        """The boundary speeds as far as a shape exists (sd_max, the KLC (5.7), (5.8), then :meth:`_Planner.initial`
-        and :meth:`_Planner.back_off`, each lowering reported), and with ``boundary_slopes`` the ramps placed by
-        the predicted torque along them (2 more DT); the shape and caps into the driver state. Returns the
-        extra path evaluations (2 with boundary_slopes). ``vmax``: this plan's sd_max."""
+    def _lower(self, path, klc, tab, xs, st, events, vmax):
+        """``boundary_slopes``: the boundary speeds as far as a shape exists (:func:`._lower.lower`, as the driver
+        does without it: sd_max, the KLC (5.7), (5.8), (5.11)/(5.13), the back-off, each lowering an event row), then
+        the ramps placed by the predicted torque along them (2 more DT); the shape and caps into the driver state.
+        Returns the extra path evaluations (2). ``vmax``: this plan's sd_max."""
         D = _driver
         tau = self.tau
-        sd0, sdf = float(st[D.S_SD0]), float(st[D.S_SDF])
-        pl = _Planner(self.robot, path, tau, self.qd, klc, tab, vmax, xs)
-        for which, name in ((0, "sd0"), (1, "sdf")):
-            val = sd0 if which == 0 else sdf
-            kl = float(klc.values[0] if which == 0 else klc.values[-1])
-            if val > vmax:
-                _note(lowered, name, val, vmax, "sd_max", f"{name} lowered from {val:.9g} to sd_max {vmax:.9g} 1/s")
-                val = vmax
-            if val > kl:
-                _note(lowered, name, val, kl, "KLC (5.7)", f"{name} lowered from {val:.9g} to the KLC {kl:.9g} 1/s (5.7)")
-                val = kl
-            new = pl.feasible_speed(which, val)
-            if new < val:
-                _note(lowered, name, val, new, "no torque-feasible acceleration (5.8)",
-                      f"{name} lowered from {val:.9g} to {new:.9g} 1/s: no torque-feasible acceleration (5.8)")
-                val = new
-            if which == 0:
-                sd0 = val
-            else:
-                sdf = val
-        sh, sd0, sdf = pl.initial(sd0, sdf, lowered)
-        sh, sd0, sdf = pl.back_off(sh, sd0, sdf, lowered)
-        n_slope = 0
-        st[D.S_STAGE] = D.ST_PREDICT
-        if self.boundary_slopes:  # beyond the seed: 2 more DT, the ramps placed by the torque predicted along them
-            ev = self.evaluator
-            dyn0, dyn1 = (PathDynamics(np.float64(s), None, tab[r, 5].copy(), None, *tab[r, :5].copy())
-                          for r, s in ((0, 0.0), (3, 1.0)))
-            dyn0h, dyn1h = _dyn_at(ev, path, [_SLOPE_STEP, 1.0 - _SLOPE_STEP])
-            n_slope = 2
-            pred2 = _SlopePredictor(dyn0, dyn0h, dyn1h, dyn1, ev)
-            alt = pl.predict_ramps_along(sh, sd0, sdf, pred2)
-            if alt is not sh and _predicted_duration(alt, pl, tau, pred2) < _predicted_duration(sh, pl, tau, pred2):
-                sh = alt
-            else:
-                pl.cap = [None, None]
-            st[D.S_STAGE] = D.ST_TUNE
+        bt = tab[0::3, :4].copy()  # (2, 4, dof): m, b, d, e at s = 0 and 1 (rows 0, 3 of the dyn table)
+        k2 = _core.klc_grid(xs, klc._k, klc._c)
+        code, nev, sd0, sdf, out, side, reason, rs = _lowerk.lower(
+            float(st[D.S_SD0]), float(st[D.S_SDF]), vmax, float(klc._v[0]), float(klc._v[-1]), bt, tau, xs, *k2, klc._k,
+            klc._c, klc._cr, BERNSTEIN, st[D.S_BACK_OFF] != 0.0, events, int(st[D.S_NEV]))
+        st[D.S_NEV] = nev
+        if code != _lowerk.L_OK:
+            self._lower_error(code, side, reason, rs)
+        a1, a2, v, s_a, s_c, kind = out.tolist()
+        sh = _Shape(sd0, sdf, a1, a2, v, s_a, s_c, _REGIONS[int(kind)])
+        pl = _Planner(tau, klc, bt, vmax, xs, k2)
+        ev = self.evaluator
+        dyn0, dyn1 = (PathDynamics(np.float64(s), None, tab[r, 5].copy(), None, *tab[r, :5].copy())
+                      for r, s in ((0, 0.0), (3, 1.0)))
+        dyn0h, dyn1h = _dyn_at(ev, path, [_SLOPE_STEP, 1.0 - _SLOPE_STEP])
+        pred2 = _SlopePredictor(dyn0, dyn0h, dyn1h, dyn1, ev)
+        alt = pl.predict_ramps_along(sh, sd0, sdf, pred2)
+        if alt is not sh and _predicted_duration(alt, pl, tau, pred2) < _predicted_duration(sh, pl, tau, pred2):
+            sh = alt
+        else:
+            pl.cap = [None, None]
+        st[D.S_STAGE] = D.ST_TUNE
         st[D.S_SD0], st[D.S_SDF] = sd0, sdf
         st[D.S_SH:D.S_SH + 7] = _shape_vec(sh)
         st[D.S_KIND] = _REGIONS.index(sh.region)
         st[D.S_CAP0], st[D.S_CAP1] = (np.nan if c is None else c for c in pl.cap)
-        return n_slope
+        return 2
+
+    def _lower_error(self, code, side, reason, rs):
+        """The PlanningError of a failed lowering (:func:`._lower.lower`'s status, the side and the shape's failure)."""
+        why = _reason(reason, rs)
+        if code == _lowerk.L_AT_REST:
+            raise PlanningError(f"no TVP exists along this segment: {why} even at rest")
+        if code == _lowerk.L_SIDE_ZERO:
+            raise PlanningError(f"no TVP exists along this segment: {why} even with {('sd0', 'sdf')[side]} = 0 "
+                                f"(torque limits {self.tau}, velocity limits {self.qd})")
+        raise AssertionError(f"the lowering ended without a shape ({why})")  # pragma: no cover
 
     def _fail(self, code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt):
         """Raise the typed error of a driver status (the messages live here)."""
@@ -962,6 +803,8 @@ class TVPPlanner:
             q, dq, ddq = path.evaluate(s)
             ev.at(np.float64(s), q, dq, ddq)
             raise AssertionError(f"the compiled evaluation failed at s = {s} but the path evaluates")  # pragma: no cover
+        if code == D.C_ERR_LOWER:
+            self._lower_error(*(int(x) for x in st[D.S_LERR:D.S_LERR + 3]), float(st[D.S_LERR + 3]))
         if code == D.C_ERR_SA:
             raise PlanningError(f"tuning (5.25)-(5.27) found no scale at the switching point s = "
                                 f"{st[D.S_SH0 + _core.I_SA]:.6g}: gravity and friction alone exceed a torque limit there")
@@ -996,16 +839,52 @@ def _shape_at(st, at, region=RegionType.OTHER) -> _Shape:
     return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, region)
 
 
+def _reason(code, s):
+    """The text of a shape failure (_core.F_*; ``s`` the grid point of a (5.13) failure)."""
+    return f"KLC below lambdaDLC at s = {s:.4g} (5.13)" if code == _core.F_LAMBDA else _SHAPE_REASONS[code]
+
+
 def _event_notes(events, n, lowered):
-    """The driver's lowering events (rows of ``events``, kinds _driver.E_*) as :class:`Lowering` records."""
-    D = _driver
+    """The driver's lowering events (rows of ``events``, kinds _driver.E_* and _lower.E_*, in the order they
+    happened) as :class:`Lowering` records."""
+    D, L = _driver, _lowerk
     for row in events[:n].tolist():
-        kind, o0, n0, of, nf, lam = row
+        kind, o0, n0, of, nf, x, y, z = row
+        kind = int(kind)
+        if kind >= L.E_SD_MAX:  # the boundary-speed lowering (_lower.lower)
+            if kind in (L.E_BOTH, L.E_BOTH_NC, L.E_BACK_OFF):
+                msg = f"sd0 and sdf lowered from {o0:.9g}, {of:.9g} to {n0:.9g}, {nf:.9g} 1/s: "
+                if kind == L.E_BACK_OFF:
+                    _note(lowered, "sd0 and sdf", (o0, of), (n0, nf), "back-off from rest",
+                          msg + f"the shape there goes through rest (predicted {x:.6g} s), {y:.6g} s at the factor "
+                          f"{z:.6g}")
+                else:
+                    why = _reason(int(x), y)
+                    _note(lowered, "sd0 and sdf", (o0, of), (n0, nf), why, msg + why + (
+                        " (lowering one side at a time did not converge)" if kind == L.E_BOTH_NC else ""))
+                continue
+            name = ("sd0", "sdf")[int(x)]
+            if kind == L.E_SD_MAX:
+                _note(lowered, name, o0, n0, "sd_max", f"{name} lowered from {o0:.9g} to sd_max {n0:.9g} 1/s")
+            elif kind == L.E_KLC:
+                _note(lowered, name, o0, n0, "KLC (5.7)", f"{name} lowered from {o0:.9g} to the KLC {n0:.9g} 1/s (5.7)")
+            elif kind == L.E_ACC:
+                _note(lowered, name, o0, n0, "no torque-feasible acceleration (5.8)",
+                      f"{name} lowered from {o0:.9g} to {n0:.9g} 1/s: no torque-feasible acceleration (5.8)")
+            elif kind == L.E_SIDE:
+                why = _reason(int(y), z)
+                _note(lowered, name, o0, n0, why, f"{name} lowered from {o0:.9g} to {n0:.9g} 1/s: {why}")
+            else:  # E_RAISE
+                _note(lowered, name, o0, n0, "raised back",
+                      f"{name} raised back from {o0:.9g} to {n0:.9g} 1/s (bisection towards the {y:.9g} 1/s "
+                      f"that entered the (5.11)/(5.13) lowering, as far as a TVP exists)")
+            continue
         if kind == D.E_KNOT_CRUISE:
             _note(lowered, "cruise", o0, n0, "joint speed between the KLC knots (5.5)",
                   f"cruise speed lowered from {o0:.9g} to {n0:.9g} 1/s: joint speed between the KLC knots "
                   "(5.5), bounded by the Hermite of f'")
             continue
+        lam = x
         for name, old, new in (("sd0", o0, n0), ("sdf", of, nf)):
             if not new < old:
                 continue

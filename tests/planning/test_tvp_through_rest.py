@@ -7,7 +7,7 @@ from w = 0 with the end's extreme acceleration at s_c' > s_a, i.e. a "cruise" at
 (0.37 long for one request, 1.02e-12 — rounding — for another), which _phase_times refused
 (PlanningError), for every boundary factor the motion planner retried but 0. Now a last ramp from rest
 after s_a is not admissible there (_core.last_ramp) and the simultaneous tuning (5.25) keeps s_c = s_a.
-Since the back-off from rest (_Planner.back_off, docs/planning.md 1.4 (vii)) such a through-rest shape is
+Since the back-off from rest (_lower.lower, docs/planning.md 1.4 (vii)) such a through-rest shape is
 replaced by scaled-down boundary speeds predicted faster, so the default answers here no longer stop; the
 last-ramp fix is still what makes a through-rest plan valid where one remains (no factor predicted faster,
 or the tuning itself reaching rest); test_through_rest_shape_is_planned_without_back_off keeps that covered.
@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from pitom.path import CartesianLine, blend_transition
-from pitom.planning import PlannerMode, TuningMode, plan_segment, tvp
+from pitom.planning import PlannerMode, TuningMode, _driver, plan_segment, tvp
 
 from test_tvp_guarantee import check_guaranteed, check_thesis
 
@@ -85,12 +85,13 @@ def test_transition_through_rest_other_modes(puma560, transition, req):
 
 
 @pytest.mark.parametrize("tuning", [TuningMode.SEQUENTIAL, TuningMode.SIMULTANEOUS])
-def test_through_rest_shape_is_planned_without_back_off(puma560, transition, monkeypatch, tuning):
+def test_through_rest_shape_is_planned_without_back_off(puma560, transition, tuning):
     """The last-ramp fix on a shape that really goes through rest: with the back-off from rest disabled the
     initial shape of REQUESTS[0] brakes to rest at s_a = s_c inside the segment (what the tests above
     exercised before the back-off); the tuned plan keeps s_c = s_a and meets the default mode's contracts."""
-    monkeypatch.setattr(tvp._Planner, "back_off", lambda self, sh, sd0, sdf, lowered: (sh, sd0, sdf))
-    plan = plan_segment(puma560, transition, *REQUESTS[0], sd_max=_SD_MAX, tuning=tuning)
+    planner = tvp.TVPPlanner(puma560, tuning=tuning)
+    planner._st0[_driver.S_BACK_OFF] = 0.0  # the compiled lowering (_lower.lower) without its back-off
+    plan = planner.plan(transition, *REQUESTS[0], sd_max=_SD_MAX)
     assert plan.sd_cruise == 0.0 and plan.s_a == plan.s_c and 0.0 < plan.s_a < 1.0
     _no_rest_cruise(plan)
     check_guaranteed(puma560, transition, plan)
@@ -105,7 +106,7 @@ def test_free_boundary_answer_not_slower_than_rest_where_a_lower_request_is_fast
     request of the family has an answer faster than it, and no answer stops inside the segment: for r in
     SWEEP, t_f(r) < t_f(0, 0) whenever t_f(r') < t_f(0, 0) for some r' < r, and ṡ > 0 on the open segment
     (cruise speed > 0 unless the cruise is at s = 0 or 1). Monotone-ish: t_f(r) ≤ 1.25 min_{r' < r} t_f(r')
-    (1.074 measured, at r = 19.8, where the request is kept). Before _Planner.back_off, r in 19.9–98.4 braked
+    (1.074 measured, at r = 19.8, where the request is kept). Before the back-off, r in 19.9–98.4 braked
     to rest at s_a = s_c ≈ 0.17–0.53 (t_f 0.096–0.108 s against 0.086 s rest to rest, 0.042 s at r = 19.5)."""
     rest = plan_segment(puma560, transition, 0.0, 0.0, sd_max=_SD_MAX).duration
     best = np.inf
