@@ -27,6 +27,7 @@ from pitom.path import CartesianArc, CartesianLine, JointBezier, JointLine, blen
 from pitom.planning import CurvatureKnots, PlannerMode, TuningMode, plan_segment, tvp  # noqa: E402
 
 RECORDS: list = []
+N_SEEDED = 4000
 
 
 def _record(plan_fn):
@@ -55,7 +56,7 @@ def _seeded():
     rng = np.random.default_rng(20261223)
     robots = {n: pitom.load_robot(n) for n in ("puma560", "planar2", "planar2-vertical")}
     n_done = 0
-    while n_done < 1500:
+    while n_done < N_SEEDED:
         name = rng.choice(list(robots))
         r = robots[name]
         lo, hi = np.maximum(r.limits.q_min, -3.0), np.minimum(r.limits.q_max, 3.0)
@@ -134,6 +135,10 @@ def compare(a, b):
             errors[rec[3].split(":")[0][:70]] += 1
     print(f"plans {sum(r[1] == 'plan' for r in ra)} (with lowerings {n_low}), errors {sum(r[1] == 'error' for r in ra)}")
     print("lowering causes:", dict(causes))
+    msgs = [lw[4] for rec in ra if rec[1] == "plan" for lw in rec[-1]]
+    print("joint lowerings after one-sided rounds without progress:", sum("did not converge" in m for m in msgs))
+    print("no TVP: even at rest", sum(r[1] == "error" and "even at rest" in r[3] for r in ra),
+          "even with a side = 0", sum(r[1] == "error" and " = 0 (torque limits" in r[3] for r in ra))
     print("errors:", dict(errors))
     print(f"differing records: {len(diff)}" + (f", first at {diff[0]}: {ra[diff[0]]} vs {rb[diff[0]]}" if diff else ""))
     return 1 if diff or len(ra) != len(rb) else 0
