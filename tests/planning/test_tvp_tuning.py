@@ -33,7 +33,7 @@ def _tune(sh, dyn0, dyn1, dA, dC, tau, lowered):
         return sh, case, sh.sd0, sh.sdf
     new = _Shape(*out.tolist(), sh.region)
     if code == _core.T_FREE:
-        _event_notes(np.array([[_driver.E_FREE, sh.sd0, new.sd0, sh.sdf, new.sdf, lam]]), 1, lowered)
+        _event_notes(np.array([[_driver.E_FREE, sh.sd0, new.sd0, sh.sdf, new.sdf, lam, 0.0, 0.0]]), 1, lowered)
     return new, case, new.sd0, new.sdf
 
 
