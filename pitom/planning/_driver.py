@@ -11,9 +11,12 @@ must act, and Python calls it again with the same state to go on:
 
 * ``C_POINT``: the path and the dynamics at ``st[S_NEED_S]`` are needed in dyn-table row ``st[S_NEED_ROW]``
   (a path or robot without compiled kernels: Python evaluates, fills the row, resumes);
-* ``C_KNOTS``: the KLC from the compiled knots did not come out in one pass (a tangent-peak knot to insert,
-  a spline dip, an infeasible or non-finite boundary): Python builds it (:func:`.klc.build_klc`), raises the
-  error if there is one, and resumes at ``ST_SHAPE``;
+* ``C_GROWN``: the tangent-peak check (:func:`._core.knot_pass`) inserted knots, evaluated inside as
+  :func:`.klc._tangent_peak_knots` does (rows of ``grow``: s, ṡ_max (5.7), q, f', f''; ``st[S_NK]`` of them):
+  Python sizes the KLC arrays and the switching-point grid to them and resumes at ``ST_KLC``;
+* ``C_KNOTS``: the KLC from the compiled knots did not come out (a spline dip, a non-finite or zero tangent, an
+  infeasible boundary, a failed evaluation): Python builds it (:func:`.klc.build_klc`), raises the error if there
+  is one, and resumes at ``ST_SHAPE``;
 * ``C_LOWER``: ``boundary_slopes`` is on: Python lowers the boundary speeds (:func:`._lower.lower`), places the
   ramps by the torque predicted along them (2 more DT) and resumes at ``ST_TUNE``;
 * ``C_ERR_*``: an error whose message Python builds; ``C_DONE``: the plan, its shape and checkpoints.
@@ -44,13 +47,13 @@ from ._core import (F_DQ, I_A1, I_A2, I_SA, I_SC, I_SD0, I_SDF, I_V, SH_OK, T_ER
                     largest_feasible, largest_feasible_speed, last_ramp, phase_times, predict_caps, shape, state_feasible,
                     tune)
 from ._dense import fixed_shape, free_shape, knot_rows, speed_bound, speed_caps, torque_rows
-from .klc import _PEAK_BASIS, _PEAK_TAU, BERNSTEIN
+from .klc import _MAX_PEAK_KNOTS, _PEAK_BASIS, _PEAK_TAU, BERNSTEIN
 
 # stages (st[S_STAGE])
-ST_KNOTS, ST_SHAPE, ST_PREDICT, ST_TUNE, ST_TUNE_A, ST_TUNE_C, ST_FINAL = range(7)
+ST_KNOTS, ST_SHAPE, ST_PREDICT, ST_TUNE, ST_TUNE_A, ST_TUNE_C, ST_FINAL, ST_KLC = range(8)
 # status codes
 (C_DONE, C_POINT, C_KNOTS, C_LOWER, C_ERR_PATH, C_ERR_SA, C_ERR_SCALE, C_ERR_PREDICT_SCALE, C_ERR_DEGENERATE,
- C_ERR_KNOT_SPEED, C_ERR_LOWER) = range(11)
+ C_ERR_KNOT_SPEED, C_ERR_LOWER, C_GROWN) = range(12)
 # event kinds (rows of ``events`` (N_EVENTS, _lower.N_COLS): kind, old sd0, new sd0, old sdf, new sdf, λ;
 # E_KNOT_CRUISE: kind, old, new cruise speed; the boundary-speed lowering's kinds 4–11: see _lower)
 E_FREE_SA, E_FREE, E_KNOT_CRUISE, E_KNOT_FREE = range(4)
@@ -69,7 +72,8 @@ S_NCRIT = 57  # the KLC's critical points: crit[:st[S_NCRIT]]
 S_NCP = 58  # the checkpoints: cp[:st[S_NCP]]
 S_BACK_OFF = 59  # 1: the lowering's back-off from rest on (_lower.lower; 0 only for tests of a plan through rest)
 S_LERR = 60  # a failed lowering (C_ERR_LOWER): its status (_lower.L_*), side, the shape's failure code and its s
-N_ST = 64
+S_NK = 64  # knots after the tangent-peak insertions of ST_KNOTS (C_GROWN)
+N_ST = 65
 
 _KNOT_NSUB = 16  # Hermite sub-samples per interval of the joint-speed bound (as tvp._KNOT_NSUB)
 _KNOT_SPEED_TOL = 1.0 + 1e-9
@@ -101,7 +105,7 @@ def _build(sources_sha256):
     # the helpers are module globals, not closure cells of plan: numba pickles closure cells into the cache index
     # key, and a dispatcher pickles with a per-process uuid (the key would never match: a compile per process);
     # each helper holds sources_sha256 itself, as the kernels of the other modules are compiled into it too
-    global _row, _copy_row, _event, _bterms, _tune_final, _end_cap, _knot_speed
+    global _row, _copy_row, _event, _bterms, _tune_final, _end_cap, _knot_speed, _peak_knots
 
     @nb.njit(cache=True, error_model="numpy")
     def _row(st, tab, f2, row, s, kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive, cw, dw, piv,
@@ -281,13 +285,63 @@ def _build(sources_sha256):
         return 0
 
     @nb.njit(cache=True, error_model="numpy")
-    def plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric,
+    def _peak_knots(knots, q, dq, ddq, qd, grow, kin_parent, kin_geom, prm, grid_s, grid_q, cw, piv):
+        """:func:`.klc._tangent_peak_knots` on the compiled path: up to _MAX_PEAK_KNOTS times, the knot the
+        tangent-peak or chord check (:func:`._core.knot_pass`) asks for, evaluated (5.3) and inserted, with its
+        ṡ_max (5.7) as :func:`.dynamics.velocity_limit`. Writes the rows s, ṡ_max, q, f', f'' into ``grow`` and
+        returns their count, or 0 where Python must build the KLC (a failed or non-finite evaluation, a zero
+        tangent)."""
+        sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
+        dof = qd.size
+        sa, qa, da, dda = knots.copy(), q.copy(), dq.copy(), ddq.copy()
+        qn, dqn, ddqn = np.empty(dof), np.empty(dof), np.empty(dof)
+        for _ in range(_MAX_PEAK_KNOTS):
+            status, _, k, s_new = knot_pass(sa, qa, da, dda, qd, _PB, _PT)
+            if status == 2 or status == 3:
+                return 0
+            if k < 0:
+                break
+            code, _ = _pathc.cartesian_point(s_new, 0, kin_parent, kin_geom, prm, _NO_GEO, grid_s, grid_q, cw, piv,
+                                             qn, dqn, ddqn)
+            if code != 0:
+                return 0
+            for i in range(dof):
+                if not (np.isfinite(qn[i]) and np.isfinite(dqn[i]) and np.isfinite(ddqn[i])):
+                    return 0
+            K = sa.size
+            s2, q2, d2, dd2 = np.empty(K + 1), np.empty((K + 1, dof)), np.empty((K + 1, dof)), np.empty((K + 1, dof))
+            for j in range(K + 1):  # np.insert at k + 1
+                src = j if j <= k else j - 1
+                if j == k + 1:
+                    s2[j], q2[j], d2[j], dd2[j] = s_new, qn, dqn, ddqn
+                else:
+                    s2[j], q2[j], d2[j], dd2[j] = sa[src], qa[src], da[src], dda[src]
+            sa, qa, da, dda = s2, q2, d2, dd2
+        K = sa.size
+        for j in range(K):
+            best = np.inf  # (5.7): min_i |q̇_max,i|/|f'_i|, inf where f' = 0 (velocity_limit)
+            for i in range(dof):
+                a = abs(da[j, i])
+                r = abs(qd[i]) / a if a > 0 else np.inf
+                if r < best:
+                    best = r
+            if not np.isfinite(best):
+                return 0
+            grow[j, 0], grow[j, 1] = sa[j], best
+            grow[j, 2:2 + dof] = qa[j]
+            grow[j, 2 + dof:2 + 2 * dof] = da[j]
+            grow[j, 2 + 2 * dof:2 + 3 * dof] = dda[j]
+        return K
+
+    @nb.njit(cache=True, error_model="numpy")
+    def plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric, grow,
              kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive):
         """Run the planner from stage st[S_STAGE] until it is done or needs Python (see the module docstring);
         returns the status code. Written in place (no arrays returned: boxing one costs about a microsecond):
         at ST_KNOTS the KLC at the knots — ṡ_max ``values`` (K,), spline coefficients ``coef`` (4, K − 1),
         critical points ``crit[:st[S_NCRIT]]`` (buffer ≥ 2(K − 1)) — and f', f'' at the knots ``kdq``, ``kddq``
-        (K, dof); when done the checkpoints ``cp[:st[S_NCP]]`` (buffer (6, 3 + dof)): s, ṡ, s̈, torque (5.20)."""
+        (K, dof); when done the checkpoints ``cp[:st[S_NCP]]`` (buffer (6, 3 + dof)): s, ṡ, s̈, torque (5.20).
+        ``grow`` (K + _MAX_PEAK_KNOTS, 2 + 3 dof): the knots of C_GROWN."""
         sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
         dof = tau.size
         cv = crit[:int(st[S_NCRIT])]
@@ -308,10 +362,12 @@ def _build(sources_sha256):
                     return C_KNOTS
                 q, dq, ddq = out[0], out[1], out[2]
                 status, v_arr, kk, s_new = knot_pass(knots, q, dq, ddq, qd, _PB, _PT)
-                if status != 0:
-                    return C_KNOTS
-                c_, cr_, vmin, s_bad = klc_build(knots, v_arr)
-                if not vmin > 0:
+                nk = 0
+                if status == 1 and grow.shape[0] > 0:  # knots to insert: evaluated here (C_GROWN)
+                    nk = _peak_knots(knots, q, dq, ddq, qd, grow, kin_parent, kin_geom, prm, grid_s, grid_q, cw, piv)
+                    if nk == 0:
+                        return C_KNOTS
+                elif status != 0:
                     return C_KNOTS
                 K = knots.size
                 for w in range(2):
@@ -325,6 +381,13 @@ def _build(sources_sha256):
                     rest = st[S_SD0] == 0.0 if w == 0 else st[S_SDF] == 0.0
                     if not state_feasible(d[0], d[1], d[2], d[3], d[4], tau, rest):
                         return C_KNOTS
+                if nk > 0:  # the ends are the even knots' (insertions are interior): Python sizes the arrays
+                    st[S_NK] = nk
+                    st[S_STAGE] = ST_KLC
+                    return C_GROWN
+                c_, cr_, vmin, s_bad = klc_build(knots, v_arr)
+                if not vmin > 0:
+                    return C_KNOTS
                 st[S_NDT] += 2
                 values[:] = v_arr
                 coef[:, :] = c_
@@ -333,6 +396,16 @@ def _build(sources_sha256):
                 cv = crit[:cr_.size]
                 kdq[:, :] = dq
                 kddq[:, :] = ddq
+                st[S_STAGE] = ST_SHAPE
+            elif stage == ST_KLC:  # after C_GROWN: the spline through the grown knots (values: ṡ_max there, 5.7)
+                c_, cr_, vmin, s_bad = klc_build(knots, values)
+                if not vmin > 0:
+                    return C_KNOTS  # a dip: Python's refinement (klc._klc_refined)
+                st[S_NDT] += 2
+                coef[:, :] = c_
+                crit[:cr_.size] = cr_
+                st[S_NCRIT] = cr_.size
+                cv = crit[:cr_.size]
                 st[S_STAGE] = ST_SHAPE
             elif stage == ST_SHAPE:  # the requested speeds as they are if they have a shape, else lowered
                 sd0, sdf, vmax = st[S_SD0], st[S_SDF], st[S_SD_MAX]

@@ -58,7 +58,7 @@ from ._driver import (S_A2 as _S_A2, S_CASE as _S_CASE, S_COMPILED as _S_COMPILE
                       S_STATIC as _S_STATIC, S_TA as _S_TA)
 from .dlc import RegionType
 from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
-from .klc import BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
+from .klc import _MAX_PEAK_KNOTS, BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
 
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
 
@@ -580,6 +580,8 @@ class TVPPlanner:
         self._even = None
         if type(klc_knots) is int and 2 <= klc_knots <= MAX_KNOTS:
             self._even = (_even_knots(klc_knots), self._grid(klc_knots), *self._knot_buffers(klc_knots))
+        # the driver's rows of the knots it inserts (C_GROWN): s, ṡ_max, q, f', f'' (none without even knots)
+        self._grow = np.empty((klc_knots + _MAX_PEAK_KNOTS if self._even is not None else 0, 2 + 3 * robot.dof))
 
     def _knot_buffers(self, n):
         """The driver's scratch for f', f'' at n knots ((n, dof) each; the planner's, reused by every plan)."""
@@ -654,10 +656,11 @@ class TVPPlanner:
             st[D.S_NCRIT] = crit.size
         if not compiled:
             kin, dyn = _no_kin(dof)
+        grow = self._grow
         lowered: list[Lowering] = []
         n_slope = 0
         while True:
-            code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric, *kin,
+            code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric, grow, *kin,
                           *dyn)
             if code == _C_DONE:
                 break
@@ -669,6 +672,15 @@ class TVPPlanner:
                 f2[row] = d.d2q_ds2
                 st[D.S_SV + row] = s
                 st[D.S_NPATH] += 1
+            elif code == D.C_GROWN:  # knots inserted by the driver: the KLC arrays and the grid sized to them
+                K, g = int(st[D.S_NK]), grow
+                knots, values = g[:K, 0].copy(), g[:K, 1].copy()
+                kdq, kddq = g[:K, 2 + dof:2 + 2 * dof].copy(), g[:K, 2 + 2 * dof:].copy()
+                coef, crit = np.empty((4, K - 1)), np.empty(2 * (K - 1))
+                xs = self._grid(K)
+                if not knots.tolist() == xs[:: _GRID_PER_INTERVAL].tolist():  # uneven knots: put them on the grid
+                    xs = np.unique(np.concatenate([xs, knots]))
+                n_jt = K
             elif code == D.C_KNOTS:  # not in one compiled pass: the KLC and the boundary DTs here
                 klc, knots, values, coef, crit, kdq, kddq, xs = self._knots(path, tab, f2, sd0, sdf)
                 n_jt = 0
