@@ -92,6 +92,13 @@ def warm():
     for mode in PlannerMode:
         with pytest.raises(PlanningError):
             plan_segment(r, arc, 0.0, 0.0, torque_scale=0.5, klc_knots=2, mode=mode)
+    # the boundary check's refusal from Python after the driver's C_KNOTS (dynamics.check_state_feasible naming the
+    # conflicting joints: acceleration_bounds' per-joint _core.bounds on slices): found compiling inside a timed
+    # call on an empty cache (0.22 s CPU, 1.3 s wall at load 5; task lower, 22:40 UTC)
+    arc = build_path(("cartesian_arc", "planar2-vertical", np.array([1.10929918, -1.27085449]),
+                      np.array([1.10936022, -1.11776001]), np.array([0.92542361, -1.03637191])))
+    with pytest.raises(PlanningError):
+        plan_segment(r, arc, 0.0, 0.0, torque_scale=0.5813815617421193, klc_knots=7, predict_ramps=False)
 
 
 # ---------------------------------------------------------------------------------------------- paths
