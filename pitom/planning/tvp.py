@@ -332,12 +332,6 @@ class _Shape:
     region: RegionType
 
 
-@dataclass
-class _Fail:
-    side: int  # 0: lower sd0, 1: lower sdf
-    reason: str
-
-
 def _check_scalar(name, value, lo=0.0, inclusive=True):
     # a real number only: int, float, numpy real scalars or 0-d real arrays — not str ("1" would pass
     # float()), bool, complex or anything else float() happens to accept
@@ -441,12 +435,6 @@ class _Planner:
         self._bterms = bterms  # (2, 4, dof): m, b, d, e at s = 0 and 1 (rows 0, 3 of the dyn table)
         self.cap = [None, None]
 
-    def bounds(self, which, sd):
-        """(5.8) at the boundary ``which`` (0: s = 0, 1: s = 1) and ṡ = sd, narrowed by the ramp cap
-        (:func:`_core.boundary_bounds`)."""
-        cap = self.cap[which]
-        return _core.boundary_bounds(self._bterms, which, self.tau, float(sd), np.nan if cap is None else float(cap))
-
     def predict_ramps_along(self, sh, sd0, sdf, pred, passes=4):
         """Cap the ramp accelerations so the torque predicted by ``pred`` stays within the limits along each
         whole ramp (:func:`_ramp_cap`); a few passes, as capping can move the cruise speed."""
@@ -490,15 +478,13 @@ class _Planner:
         return np.array([np.nan if c0 is None else c0, np.nan if c1 is None else c1, self.sd_max])
 
     def shape(self, sd0, sdf):
-        """The initial trajectory for boundary speeds (sd0, sdf) (5.9)–(5.13), 5.2.1.3, or a _Fail naming
-        the side to lower (:func:`_core.shape`)."""
+        """The initial trajectory for boundary speeds (sd0, sdf) (5.9)–(5.13), 5.2.1.3, under the ramp caps, or None
+        (:func:`_core.shape`)."""
         st, side, reason, kb, out = _core.shape(float(sd0), float(sdf), *self._kargs())
-        if st == _core.SH_OK:
-            a1, a2, v, s_a, s_c, kind = out.tolist()
-            return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, _REGIONS[int(kind)])
-        if reason == _core.F_LAMBDA:
-            return _Fail(side, f"KLC below lambdaDLC at s = {self.xs[kb]:.4g} (5.13)")
-        return _Fail(side, _SHAPE_REASONS[reason])
+        if st != _core.SH_OK:
+            return None
+        a1, a2, v, s_a, s_c, kind = out.tolist()
+        return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, _REGIONS[int(kind)])
 
     def _kargs(self):
         """The shape kernel's arguments after the boundary speeds."""
@@ -1173,12 +1159,6 @@ class _SlopePredictor:
                                      dtype=float)
             self._rev = _core.poly_sign_changes(c, 0.0, 1.0)
         return self._rev
-
-
-def _ordered_bounds(pl, sd0, sdf):
-    a0min, a0max = pl.bounds(0, sd0)
-    afmin, afmax = pl.bounds(1, sdf)
-    return a0max, a0min, afmin, afmax
 
 
 _CASES = [TuningCase.NONE, TuningCase.FIXED_BOUNDARY, TuningCase.FREE_BOUNDARY]  # the case codes of _core
