@@ -37,8 +37,8 @@ import numba as nb
 import numpy as np
 
 from ..robot import _kernels
-from ..robot._kernels import (lu_factor, lu_solve, opw_branch_frame, opw_frame, pose_residual, tcp_jacobian_dot,
-                              tcp_kinematics)
+from ..robot._kernels import (lu_factor, lu_solve, opw_branch_frame, opw_frame, pose_residual,
+                              tcp_jacobian_dot_into, tcp_kinematics)
 
 _JIT = dict(cache=True)
 TWO_PI = 2.0 * math.pi
@@ -231,7 +231,7 @@ KERNELS_SHA256 = _source_sha256(_kernels)
 
 def cart_work_size(n: int) -> int:
     """Floats of scratch :func:`cartesian_point` needs for n joints."""
-    return 62 + 24 * n
+    return 62 + 30 * n
 
 
 def _build_cartesian_points(kernels_sha256):
@@ -259,6 +259,7 @@ def _build_cartesian_points(kernels_sha256):
         po = work[o + 9 * n : o + 12 * n].reshape((n, 3))
         J = work[o + 12 * n : o + 18 * n].reshape((6, n))
         Jd = work[o + 18 * n : o + 24 * n].reshape((6, n))
+        wv = work[o + 24 * n : o + 30 * n].reshape((2, n, 3))  # J̇'s scratch: the bodies' ω and v
         frame = prm[3:16]
         opw = prm[16:69]
         branch = int(prm[2])
@@ -266,8 +267,15 @@ def _build_cartesian_points(kernels_sha256):
             return 4, sk
         _pose_law(sk, prm, geo, k, X, xp, xpp)
         # IK reference: the construction grid interpolated linearly (bisect_right, as _q_ref1)
-        j = np.searchsorted(grid_s, sk, side="right") - 1
-        j = min(max(j, 0), G - 2)
+        # bisect_right(grid_s, sk) − 1 (np.searchsorted(side="right"), without its array call)
+        lo, hi = 0, G
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if sk < grid_s[mid]:
+                hi = mid
+            else:
+                lo = mid + 1
+        j = min(max(lo - 1, 0), G - 2)
         u = (sk - grid_s[j]) / (grid_s[j + 1] - grid_s[j])
         q3 = grid_q[j, 3] + u * (grid_q[j + 1, 3] - grid_q[j, 3])
         q4 = grid_q[j, 4] + u * (grid_q[j + 1, 4] - grid_q[j, 4])
@@ -289,7 +297,7 @@ def _build_cartesian_points(kernels_sha256):
         if not ratio >= PIVOT_RATIO_MIN:  # (near) singular J: f' = J⁻¹x' would be rounding noise
             return 3, ratio
         lu_solve(J, piv, xp, dq)  # (5.3) f' = J⁻¹ x'
-        tcp_jacobian_dot(parent, frame, Ro, po, Xq, dq, Jd)
+        tcp_jacobian_dot_into(parent, frame, Ro, po, Xq, dq, Jd, wv[0], wv[1])
         for r in range(6):
             acc = 0.0
             for c in range(n):
@@ -307,7 +315,7 @@ def _build_cartesian_points(kernels_sha256):
         N = s.shape[0]
         n = grid_q.shape[1]
         out = np.empty((3, N, n))
-        work = np.empty(62 + 24 * n)
+        work = np.empty(62 + 30 * n)  # cart_work_size(n)
         piv = np.empty(6, dtype=np.int64)
         for k in range(N):
             q, dq, ddq = out[0, k], out[1, k], out[2, k]

@@ -86,14 +86,12 @@ def _sort(a):
 
 
 @nb.njit(**_JIT)
-def _vstack(a, b):
-    out = np.empty((a.shape[0] + b.shape[0], a.shape[1]))
-    for k in range(a.shape[0]):
+def _head3(a):
+    """The first 3 rows of a (a copy: the rows of tune's step 1 without the predicted ones)."""
+    out = np.empty((3, a.shape[1]))
+    for k in range(3):
         for i in range(a.shape[1]):
             out[k, i] = a[k, i]
-    for k in range(b.shape[0]):
-        for i in range(a.shape[1]):
-            out[a.shape[0] + k, i] = b[k, i]
     return out
 
 
@@ -1181,19 +1179,12 @@ def _root_between(c, i, lo, hi, plo):
 
 
 @nb.njit(**_JIT)
-def _pow2_scaled(v):
-    """v · 2^−e, e the exponent of max |v| (math.frexp), so that the largest |entry| is in [0.5, 1); v itself if
-    that is 0 or not finite."""
-    m = 0.0
-    for x in v:
-        m = max(m, abs(x))
+def _pow2_exponent(m):
+    """The exponent e of math.frexp(m) (m · 2^−e in [0.5, 1)) for a largest |entry| m > 0 and finite, else 0 (no
+    scaling: ldexp(x, 0) is x)."""
     if not (m > 0.0 and math.isfinite(m)):
-        return v
-    e = math.frexp(m)[1]
-    out = np.empty_like(v)
-    for j in range(v.size):
-        out[j] = math.ldexp(v[j], -e)
-    return out
+        return 0
+    return math.frexp(m)[1]
 
 
 @nb.njit(**_JIT)
@@ -1218,13 +1209,19 @@ def poly_sign_changes(c, a, b):
         return out[:0]
     c = c.copy()  # each row scaled by a power of 2 (exact: the same roots, the same floats in the normal range)
     for i in range(dof):  # to its largest coefficient in [0.5, 1), so that no product under- or overflows
-        c[i] = _pow2_scaled(c[i])
+        m = 0.0
+        for p in range(4):
+            m = max(m, abs(c[i, p]))
+        e = _pow2_exponent(m)  # in place, no array per row
+        for p in range(4):
+            c[i, p] = math.ldexp(c[i, p], -e)
     for i in range(dof):
         br[0] = a
         nb_ = 1
         # zeros of f''_i = c1 + 2 c2 s + 3 c3 s² inside (a, b), ascending (the quadratic scaled as the rows)
-        q3 = _pow2_scaled(np.array([3.0 * c[i, 3], 2.0 * c[i, 2], c[i, 1]]))
-        A, B, Cq = q3[0], q3[1], q3[2]
+        A, B, Cq = 3.0 * c[i, 3], 2.0 * c[i, 2], c[i, 1]
+        e = _pow2_exponent(max(max(max(0.0, abs(A)), abs(B)), abs(Cq)))  # the order of a loop from 0 (NaN)
+        A, B, Cq = math.ldexp(A, -e), math.ldexp(B, -e), math.ldexp(Cq, -e)
         r1 = r2 = np.nan
         if A != 0.0:
             disc = B * B - 4.0 * A * Cq
@@ -1265,13 +1262,13 @@ def pred_reversals(x, vall, invl, dof, a, b):
 def pred_rho(rev, base, a, b):
     """The fractions ρ of a phase [a, b] the interior check samples: the even fractions plus both sides (±1e-6) of every reversal inside (a, b)."""
     if b <= a:
-        return base.copy()
+        return base  # (base itself, not a copy: the callers only read the fractions)
     ni = 0
     for r in rev:
         if r > a and r < b:
             ni += 1
     if ni == 0:
-        return base.copy()
+        return base
     extra = np.empty(base.size + 2 * ni)
     for i in range(base.size):
         extra[i] = base[i]
@@ -1447,9 +1444,10 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
             A2[2], A0[2], A2[3], A0[3], A2[4], A0[4], A2[5], A0[5] = r1a, r1b, 0.0, 0.0, 0.0, 0.0, r2a, r2b
         else:
             A2[2], A0[2], A2[3], A0[3] = r1a, r1b, r2a, r2b
-        P = np.empty((nr, dof))
-        Q = np.empty((nr, dof))
-        R = np.empty((nr, dof))
+        ni = iA.shape[0] if interior else 0  # the exact rows, then the predicted ones (one array each)
+        P = np.empty((nr + ni, dof))
+        Q = np.empty((nr + ni, dof))
+        R = np.empty((nr + ni, dof))
         for r in range(nr):
             t = terms[rid[r]]
             isw = 0.0 if r < 2 else 1.0
@@ -1462,12 +1460,17 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
         if not interior:
             w = largest_feasible(P, Q, R, tau, 1e-9 * v, v)
         else:
-            alpha = np.empty((nr, dof))
+            alpha = np.empty((nr + ni, dof))
+            beta = np.empty((nr + ni, dof))
             for r in range(nr):
                 for i in range(dof):
                     alpha[r, i] = 0.0 if r < 2 else 1.0
-            w = largest_feasible_speed(_vstack(P, iA), _vstack(Q, iB), _vstack(R, iC), _vstack(alpha, ial),
-                                       _vstack(np.zeros((nr, dof)), ibe), tau, 1e-9 * v, v)
+                    beta[r, i] = 0.0
+            for n in range(ni):
+                for i in range(dof):
+                    P[nr + n, i], Q[nr + n, i], R[nr + n, i] = iA[n, i], iB[n, i], iC[n, i]
+                    alpha[nr + n, i], beta[nr + n, i] = ial[n, i], ibe[n, i]
+            w = largest_feasible_speed(P, Q, R, alpha, beta, tau, 1e-9 * v, v)
         if w == w and w > 0:
             out[I_A1] = (w * w - u0) / (2 * s_a)
             out[I_A2] = (uf - w * w) / (2 * x2)
@@ -1544,9 +1547,10 @@ def tune(step, sh, tab, tau, sv, use, fric, base, sgrid):
             return T_NONE, _pack3(v, sd0, a1), 1.0, False
         if s_a > 0:
             A2, A0 = 1 / (2 * s_a), -u0 / (2 * s_a)
-            P = np.empty((3, dof))
-            Q = np.empty((3, dof))
-            R = np.empty((3, dof))
+            ni = m.shape[0] if have_int else 0  # the 3 exact rows, then the predicted ones (one array each)
+            P = np.empty((3 + ni, dof))
+            Q = np.empty((3 + ni, dof))
+            R = np.empty((3 + ni, dof))
             for i in range(dof):
                 c = d0[F_B, i] * sd0 ** 2 + d0[F_D, i] * sd0 + d0[F_E, i]
                 P[0, i], Q[0, i], R[0, i] = d0[F_M, i] * A2, 0.0, d0[F_M, i] * A0 + c
@@ -1555,18 +1559,26 @@ def tune(step, sh, tab, tau, sv, use, fric, base, sgrid):
             ww = np.nan
             if have_int:
                 iA, iB, iC, ial, ibe = fixed_rows(m, b, d, e, ph, rho, sh)
-                al = np.ones((3, dof))
+                al = np.empty((3 + ni, dof))
+                be = np.empty((3 + ni, dof))
                 for i in range(dof):
-                    al[0, i] = 0.0
-                ww = largest_feasible_speed(_vstack(P, iA), _vstack(Q, iB), _vstack(R, iC), _vstack(al, ial),
-                                            _vstack(np.zeros((3, dof)), ibe), tau, 1e-9 * v, v)
+                    al[0, i], al[1, i], al[2, i] = 0.0, 1.0, 1.0
+                    be[0, i], be[1, i], be[2, i] = 0.0, 0.0, 0.0
+                for n in range(ni):
+                    for i in range(dof):
+                        P[3 + n, i], Q[3 + n, i], R[3 + n, i] = iA[n, i], iB[n, i], iC[n, i]
+                        al[3 + n, i], be[3 + n, i] = ial[n, i], ibe[n, i]
+                ww = largest_feasible_speed(P, Q, R, al, be, tau, 1e-9 * v, v)
             if not (ww == ww):
+                if ni:  # the exact rows alone
+                    P, Q, R = _head3(P), _head3(Q), _head3(R)
                 ww = largest_feasible(P, Q, R, tau, 1e-9 * v, v)
             if ww == ww and ww > 0:
                 return T_FIXED, _pack3(ww, sd0, (ww * ww - u0) / (2 * s_a)), 1.0, False
-        P = np.empty((3, dof))
-        Q = np.empty((3, dof))
-        R = np.empty((3, dof))
+        ni = fP.shape[0] if have_int else 0  # the 3 exact rows, then the predicted ones (one array each)
+        P = np.empty((3 + ni, dof))
+        Q = np.empty((3 + ni, dof))
+        R = np.empty((3 + ni, dof))
         for r in range(3):
             t = d0 if r == 0 else dA
             sd = sd0 if r == 0 else v
@@ -1575,10 +1587,15 @@ def tune(step, sh, tab, tau, sv, use, fric, base, sgrid):
                 P[r, i] = t[F_M, i] * sdd_r + t[F_B, i] * sd * sd
                 Q[r, i] = t[F_D, i] * sd
                 R[r, i] = t[F_E, i]
+        for n in range(ni):
+            for i in range(dof):
+                P[3 + n, i], Q[3 + n, i], R[3 + n, i] = fP[n, i], fQ[n, i], fR[n, i]
         lam = np.nan
         if have_int:
-            lam = largest_feasible(_vstack(P, fP), _vstack(Q, fQ), _vstack(R, fR), tau, 1e-9, 1.0)
+            lam = largest_feasible(P, Q, R, tau, 1e-9, 1.0)
         if not (lam == lam) or lam <= 1e-9:
+            if ni:  # the exact rows alone
+                P, Q, R = _head3(P), _head3(Q), _head3(R)
             lam = largest_feasible(P, Q, R, tau, 1e-9, 1.0)
         if not (lam == lam) or lam <= 1e-9:
             return T_ERROR, _pack3(v, sd0, a1), lam, False

@@ -290,7 +290,7 @@ def _build(sources_sha256):
         cv = crit[:int(st[S_NCRIT])]
         # the scratch of the path and dynamics kernels (pitom.path._compiled.cart_work_size,
         # pitom.robot._kernels.dyn_work_size), allocated once per call
-        cw = np.empty(62 + 24 * dof)
+        cw = np.empty(62 + 30 * dof)
         dw = np.empty(51 * dof + 12)
         piv = np.empty(6, dtype=np.int64)
         qv = np.empty((3, dof))

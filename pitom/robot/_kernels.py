@@ -173,15 +173,22 @@ def tcp_kinematics(parent, geom, frame, q, Ro, po, X, J):
 
 @nb.njit(**_JIT)
 def tcp_jacobian_dot(parent, frame, Ro, po, X, dq, Jd):
-    """dJ/dt (6,n) of :func:`tcp_kinematics`' J along q̇ = dq (after that call: Ro, po, X at q).
+    """dJ/dt (6,n) of :func:`tcp_kinematics`' J along q̇ = dq (after that call: Ro, po, X at q):
+    :func:`tcp_jacobian_dot_into` with its own scratch."""
+    n = dq.shape[0]
+    tcp_jacobian_dot_into(parent, frame, Ro, po, X, dq, Jd, np.empty((n, 3)), np.empty((n, 3)))
+
+
+@nb.njit(**_JIT)
+def tcp_jacobian_dot_into(parent, frame, Ro, po, X, dq, Jd, w, v):
+    """dJ/dt (6,n) of :func:`tcp_kinematics`' J along q̇ = dq (after that call: Ro, po, X at q), on the caller's
+    scratch w, v (n, 3) (the bodies' angular velocities and their origins' velocities; every row written).
 
     With ω_j the angular velocity of body j and v_j the velocity of its origin o_j (forward
     recursion ω_j = ω_λ + z_j q̇_j, v_j = v_λ + ω_λ × (o_j − o_λ)), the TCP velocity
     ṗ = v_t + ω_t × (p − o_t) (t the TCP's joint) and ż_j = ω_j × z_j, differentiating
     J_j = [z_j × (p − o_j); z_j] gives J̇_j = [ż_j × (p − o_j) + z_j × (ṗ − v_j); ż_j]."""
     n = dq.shape[0]
-    w = np.zeros((n, 3))
-    v = np.zeros((n, 3))
     for i in range(n):
         lam = parent[i]
         if lam >= 0:
@@ -195,6 +202,7 @@ def tcp_jacobian_dot(parent, frame, Ro, po, X, dq, Jd):
         else:
             for r in range(3):
                 w[i, r] = Ro[i, r, 2] * dq[i]
+                v[i, r] = 0.0
     jt = int(frame[0])
     px, py, pz = X[0, 3] - po[jt, 0], X[1, 3] - po[jt, 1], X[2, 3] - po[jt, 2]
     vpx = v[jt, 0] + w[jt, 1] * pz - w[jt, 2] * py
