@@ -1400,6 +1400,15 @@ def _rows_over(P, Q, R, tau):
 
 
 @nb.njit(**_JIT)
+def _sw_sdd(r, cruise, a1, a2):
+    """s̈ of switching row r of :func:`tune_rows`: (a1, 0, 0, a2) with a cruise (both sides of s_a and s_c), else
+    (a1, a2)."""
+    if cruise:
+        return a1 if r == 0 else (a2 if r == 3 else 0.0)
+    return a1 if r == 0 else a2
+
+
+@nb.njit(**_JIT)
 def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     """The tuning of Section 5.2.2 at the switching points: the torque (5.20)/(5.21) τ = m s̈ + b ṡ² + d ṡ + e of
     every row (boundaries, both sides of s_a and s_c), and if a limit is exceeded the rescaling with fixed
@@ -1415,20 +1424,15 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     u0, uf = sd0 ** 2, sdf ** 2
     nsw = 4 if cruise else 2
     nr = 2 + nsw
-    rid = np.empty(nr, dtype=np.int64)  # dyn0, dyn1, then the switching rows
-    rid[0], rid[1] = 0, 3
-    sw_sdd = np.empty(nsw)
-    if cruise:
-        rid[2], rid[3], rid[4], rid[5] = 1, 1, 2, 2
-        sw_sdd[0], sw_sdd[1], sw_sdd[2], sw_sdd[3] = a1, 0.0, 0.0, a2
-    else:
-        rid[2], rid[3] = 1, 1
-        sw_sdd[0], sw_sdd[1] = a1, a2
+    # the rows: dyn0, dyn1, then the switching rows — table rows (0, 3, 1, 1, 2, 2) (the first 4 without a cruise),
+    # s̈ of the switching rows (a1, 0, 0, a2) with a cruise, (a1, a2) without (_sw_sdd); constants, not arrays
+    rid = (0, 3, 1, 1, 2, 2)
     over = False  # a torque ratio (5.20) above 1 + 1e-12 at a switching row or a predicted interior row
     for r in range(nsw):
         t = terms[rid[2 + r]]
+        sdd_r = _sw_sdd(r, cruise, a1, a2)
         for i in range(dof):
-            over = over or _over(abs(_torque(t, i, v, sw_sdd[r])), tau[i], 1e-12)
+            over = over or _over(abs(_torque(t, i, v, sdd_r)), tau[i], 1e-12)
     if interior and not over:
         over = _rows_over(fP, fQ, fR, tau)
     out = sh.copy()
@@ -1436,14 +1440,7 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
         return T_NONE, out, 1.0
     x2 = 1.0 - s_c
     if s_a > 0 and x2 > 0:
-        A2 = np.empty(nr)
-        A0 = np.empty(nr)
         r1a, r1b, r2a, r2b = 1 / (2 * s_a), -u0 / (2 * s_a), -1 / (2 * x2), uf / (2 * x2)
-        A2[0], A0[0], A2[1], A0[1] = r1a, r1b, r2a, r2b
-        if cruise:
-            A2[2], A0[2], A2[3], A0[3], A2[4], A0[4], A2[5], A0[5] = r1a, r1b, 0.0, 0.0, 0.0, 0.0, r2a, r2b
-        else:
-            A2[2], A0[2], A2[3], A0[3] = r1a, r1b, r2a, r2b
         ni = iA.shape[0] if interior else 0  # the exact rows, then the predicted ones (one array each)
         P = np.empty((nr + ni, dof))
         Q = np.empty((nr + ni, dof))
@@ -1452,11 +1449,17 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
             t = terms[rid[r]]
             isw = 0.0 if r < 2 else 1.0
             sdb = sd0 if r == 0 else (sdf if r == 1 else 0.0)
+            # the coefficients of w² and 1 in s̈ of the row: rows dyn0, dyn1, then the switching rows (the first
+            # ramp's at s_a, the cruise's 0, the last ramp's at s_c)
+            first = r == 0 or r == 2
+            last = r == 1 or (r == 5 if cruise else r == 3)
+            a2r = r1a if first else (r2a if last else 0.0)
+            a0r = r1b if first else (r2b if last else 0.0)
             for i in range(dof):
                 M, Bv, Dv, E = t[F_M, i], t[F_B, i], t[F_D, i], t[F_E, i]
-                P[r, i] = M * A2[r] + Bv * isw
+                P[r, i] = M * a2r + Bv * isw
                 Q[r, i] = Dv * isw
-                R[r, i] = M * A0[r] + E + (1 - isw) * (Bv * (sdb * sdb) + Dv * sdb)
+                R[r, i] = M * a0r + E + (1 - isw) * (Bv * (sdb * sdb) + Dv * sdb)
         if not interior:
             w = largest_feasible(P, Q, R, tau, 1e-9 * v, v)
         else:
@@ -1483,7 +1486,7 @@ def tune_rows(sh, terms, tau, fP, fQ, fR, iA, iB, iC, ial, ibe):
     for r in range(nr):
         t = terms[rid[r]]
         sd = sd0 if r == 0 else (sdf if r == 1 else v)
-        sdd = a1 if r == 0 else (a2 if r == 1 else sw_sdd[r - 2])
+        sdd = a1 if r == 0 else (a2 if r == 1 else _sw_sdd(r - 2, cruise, a1, a2))
         for i in range(dof):
             P[r, i] = t[F_M, i] * sdd + t[F_B, i] * sd * sd
             Q[r, i] = t[F_D, i] * sd

@@ -409,85 +409,100 @@ def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out):
     for i in range(n):
         if not (math.isfinite(q[i]) and math.isfinite(dq[i]) and math.isfinite(ddq[i])):
             return 1
-    Rp = geom[: 9 * n].reshape((n, 3, 3))
-    pp = geom[9 * n : 12 * n].reshape((n, 3))
-    I6 = geom[12 * n : 48 * n].reshape((n, 6, 6))
-    g = geom[48 * n : 48 * n + 3]
-    E = work[: 9 * n].reshape((n, 3, 3))
-    vb = work[9 * n : 15 * n].reshape((n, 6))  # velocity of the C pass (v = f')
-    acc = work[15 * n : 33 * n].reshape((3, n, 6))  # accelerations of the G, M and B passes
-    frc = work[33 * n : 51 * n].reshape((3, n, 6))  # forces
-    ipv = work[51 * n : 51 * n + 6]
-    ia = work[51 * n + 6 : 51 * n + 12]
+    # flat offsets instead of reshaped views (a view is a reshape call and a reference count each; the same
+    # arithmetic): geom = Rp (n,3,3), pp (n,3), I6 (n,6,6), g (3); work = E (n,3,3) (E[i] = (Rp_i Rz(q_i))ᵀ:
+    # parent → body coordinates), vb (n,6) (velocity of the C pass, v = f'), acc and frc (3,n,6) (accelerations and
+    # forces of the G, M and B passes), ipv (6), ia (6)
+    oPP, oI6, oG = 9 * n, 12 * n, 48 * n
+    oVB, oACC, oFRC, oIPV, oIA = 9 * n, 15 * n, 33 * n, 51 * n, 51 * n + 6
+    n6 = 6 * n
     for i in range(n):
         cq, sq = math.cos(q[i]), math.sin(q[i])
+        e0 = 9 * i
         for r in range(3):  # E = (Rp Rz)ᵀ: parent → body coordinates
-            E[i, 0, r] = Rp[i, r, 0] * cq + Rp[i, r, 1] * sq
-            E[i, 1, r] = -Rp[i, r, 0] * sq + Rp[i, r, 1] * cq
-            E[i, 2, r] = Rp[i, r, 2]
+            rp0, rp1, rp2 = geom[e0 + 3 * r], geom[e0 + 3 * r + 1], geom[e0 + 3 * r + 2]
+            work[e0 + r] = rp0 * cq + rp1 * sq
+            work[e0 + 3 + r] = -rp0 * sq + rp1 * cq
+            work[e0 + 6 + r] = rp2
         lam = parent[i]
-        px, py, pz = pp[i, 0], pp[i, 1], pp[i, 2]
+        px, py, pz = geom[oPP + 3 * i], geom[oPP + 3 * i + 1], geom[oPP + 3 * i + 2]
+        vi = oVB + 6 * i
         if lam >= 0:
             # v = X v_λ: ω = E ω_λ, v_lin = E (v_λ − p × ω_λ)
-            wx, wy, wz = vb[lam, 0], vb[lam, 1], vb[lam, 2]
-            t0 = vb[lam, 3] - (py * wz - pz * wy)
-            t1 = vb[lam, 4] - (pz * wx - px * wz)
-            t2 = vb[lam, 5] - (px * wy - py * wx)
+            vl = oVB + 6 * lam
+            wx, wy, wz = work[vl], work[vl + 1], work[vl + 2]
+            t0 = work[vl + 3] - (py * wz - pz * wy)
+            t1 = work[vl + 4] - (pz * wx - px * wz)
+            t2 = work[vl + 5] - (px * wy - py * wx)
             for r in range(3):
-                vb[i, r] = E[i, r, 0] * wx + E[i, r, 1] * wy + E[i, r, 2] * wz
-                vb[i, 3 + r] = E[i, r, 0] * t0 + E[i, r, 1] * t1 + E[i, r, 2] * t2
+                E0, E1, E2 = work[e0 + 3 * r], work[e0 + 3 * r + 1], work[e0 + 3 * r + 2]
+                work[vi + r] = E0 * wx + E1 * wy + E2 * wz
+                work[vi + 3 + r] = E0 * t0 + E1 * t1 + E2 * t2
             for k in range(3):
-                ax, ay, az = acc[k, lam, 0], acc[k, lam, 1], acc[k, lam, 2]
-                t0 = acc[k, lam, 3] - (py * az - pz * ay)
-                t1 = acc[k, lam, 4] - (pz * ax - px * az)
-                t2 = acc[k, lam, 5] - (px * ay - py * ax)
+                al = oACC + n6 * k + 6 * lam
+                ai = oACC + n6 * k + 6 * i
+                ax, ay, az = work[al], work[al + 1], work[al + 2]
+                t0 = work[al + 3] - (py * az - pz * ay)
+                t1 = work[al + 4] - (pz * ax - px * az)
+                t2 = work[al + 5] - (px * ay - py * ax)
                 for r in range(3):
-                    acc[k, i, r] = E[i, r, 0] * ax + E[i, r, 1] * ay + E[i, r, 2] * az
-                    acc[k, i, 3 + r] = E[i, r, 0] * t0 + E[i, r, 1] * t1 + E[i, r, 2] * t2
+                    E0, E1, E2 = work[e0 + 3 * r], work[e0 + 3 * r + 1], work[e0 + 3 * r + 2]
+                    work[ai + r] = E0 * ax + E1 * ay + E2 * az
+                    work[ai + 3 + r] = E0 * t0 + E1 * t1 + E2 * t2
         else:
+            a1i, a2i = oACC + n6 + 6 * i, oACC + 2 * n6 + 6 * i
             for r in range(6):
-                vb[i, r] = 0.0
-                acc[1, i, r] = 0.0
-                acc[2, i, r] = 0.0
+                work[vi + r] = 0.0
+                work[a1i + r] = 0.0
+                work[a2i + r] = 0.0
             # G pass: the base accelerates upwards, a_0 = [0; −g]
+            a0i = oACC + 6 * i
             for r in range(3):
-                acc[0, i, r] = 0.0
-                acc[0, i, 3 + r] = -(E[i, r, 0] * g[0] + E[i, r, 1] * g[1] + E[i, r, 2] * g[2])
-        vb[i, 2] += dq[i]
+                work[a0i + r] = 0.0
+                work[a0i + 3 + r] = -(work[e0 + 3 * r] * geom[oG] + work[e0 + 3 * r + 1] * geom[oG + 1]
+                                      + work[e0 + 3 * r + 2] * geom[oG + 2])
+        a0i, a1i, a2i = oACC + 6 * i, oACC + n6 + 6 * i, oACC + 2 * n6 + 6 * i
+        work[vi + 2] += dq[i]
         # a += S q̈ + v ×m S q̇ (S = e_z angular); only the B pass has v ≠ 0
-        acc[1, i, 2] += dq[i]
-        acc[2, i, 2] += ddq[i]
-        acc[2, i, 0] += vb[i, 1] * dq[i]
-        acc[2, i, 1] += -vb[i, 0] * dq[i]
-        acc[2, i, 3] += vb[i, 4] * dq[i]
-        acc[2, i, 4] += -vb[i, 3] * dq[i]
+        work[a1i + 2] += dq[i]
+        work[a2i + 2] += ddq[i]
+        work[a2i + 0] += work[vi + 1] * dq[i]
+        work[a2i + 1] += -work[vi + 0] * dq[i]
+        work[a2i + 3] += work[vi + 4] * dq[i]
+        work[a2i + 4] += -work[vi + 3] * dq[i]
         # f = I a (+ v ×* I v in the B pass): the four products I v, I a_G, I a_M, I a_B in one pass over I
         # (each sum in the order of c, four independent chains)
+        f0i, f1i, f2i = oFRC + 6 * i, oFRC + n6 + 6 * i, oFRC + 2 * n6 + 6 * i
         for r in range(6):
             s0 = s1 = s2 = s3 = 0.0
+            ir = oI6 + 36 * i + 6 * r
             for c in range(6):
-                Irc = I6[i, r, c]
-                s0 += Irc * vb[i, c]
-                s1 += Irc * acc[0, i, c]
-                s2 += Irc * acc[1, i, c]
-                s3 += Irc * acc[2, i, c]
-            ipv[r] = s0
-            frc[0, i, r] = s1
-            frc[1, i, r] = s2
-            frc[2, i, r] = s3
-        w0, w1, w2, l0, l1, l2 = vb[i, 0], vb[i, 1], vb[i, 2], vb[i, 3], vb[i, 4], vb[i, 5]
+                Irc = geom[ir + c]
+                s0 += Irc * work[vi + c]
+                s1 += Irc * work[a0i + c]
+                s2 += Irc * work[a1i + c]
+                s3 += Irc * work[a2i + c]
+            work[oIPV + r] = s0
+            work[f0i + r] = s1
+            work[f1i + r] = s2
+            work[f2i + r] = s3
+        w0, w1, w2, l0, l1, l2 = work[vi], work[vi + 1], work[vi + 2], work[vi + 3], work[vi + 4], work[vi + 5]
+        p0, p1, p2 = work[oIPV], work[oIPV + 1], work[oIPV + 2]
+        p3, p4, p5 = work[oIPV + 3], work[oIPV + 4], work[oIPV + 5]
         # v ×* (I v) = [ω × n + v_lin × f_lin ; ω × f_lin]
-        frc[2, i, 0] += (w1 * ipv[2] - w2 * ipv[1]) + (l1 * ipv[5] - l2 * ipv[4])
-        frc[2, i, 1] += (w2 * ipv[0] - w0 * ipv[2]) + (l2 * ipv[3] - l0 * ipv[5])
-        frc[2, i, 2] += (w0 * ipv[1] - w1 * ipv[0]) + (l0 * ipv[4] - l1 * ipv[3])
-        frc[2, i, 3] += w1 * ipv[5] - w2 * ipv[4]
-        frc[2, i, 4] += w2 * ipv[3] - w0 * ipv[5]
-        frc[2, i, 5] += w0 * ipv[4] - w1 * ipv[3]
+        work[f2i + 0] += (w1 * p2 - w2 * p1) + (l1 * p5 - l2 * p4)
+        work[f2i + 1] += (w2 * p0 - w0 * p2) + (l2 * p3 - l0 * p5)
+        work[f2i + 2] += (w0 * p1 - w1 * p0) + (l0 * p4 - l1 * p3)
+        work[f2i + 3] += w1 * p5 - w2 * p4
+        work[f2i + 4] += w2 * p3 - w0 * p5
+        work[f2i + 5] += w0 * p4 - w1 * p3
     for i in range(n - 1, -1, -1):
         lam = parent[i]
-        px, py, pz = pp[i, 0], pp[i, 1], pp[i, 2]
+        px, py, pz = geom[oPP + 3 * i], geom[oPP + 3 * i + 1], geom[oPP + 3 * i + 2]
+        e0 = 9 * i
         for k in range(3):
-            out[(4, 0, 1)[k], i] = frc[k, i, 2]  # τ_i = Sᵀ f_i
+            fi = oFRC + n6 * k + 6 * i
+            out[(4, 0, 1)[k], i] = work[fi + 2]  # τ_i = Sᵀ f_i
             if lam < 0:
                 continue
             # f_λ += Xᵀ f = [Eᵀn + p × (Eᵀf); Eᵀf]
@@ -495,16 +510,20 @@ def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out):
                 sn = 0.0
                 sf = 0.0
                 for c in range(3):
-                    sn += E[i, c, r] * frc[k, i, c]
-                    sf += E[i, c, r] * frc[k, i, 3 + c]
-                ia[r] = sn
-                ia[3 + r] = sf
-            frc[k, lam, 0] += ia[0] + (py * ia[5] - pz * ia[4])
-            frc[k, lam, 1] += ia[1] + (pz * ia[3] - px * ia[5])
-            frc[k, lam, 2] += ia[2] + (px * ia[4] - py * ia[3])
-            frc[k, lam, 3] += ia[3]
-            frc[k, lam, 4] += ia[4]
-            frc[k, lam, 5] += ia[5]
+                    Ecr = work[e0 + 3 * c + r]
+                    sn += Ecr * work[fi + c]
+                    sf += Ecr * work[fi + 3 + c]
+                work[oIA + r] = sn
+                work[oIA + 3 + r] = sf
+            i0, i1, i2 = work[oIA], work[oIA + 1], work[oIA + 2]
+            i3, i4, i5 = work[oIA + 3], work[oIA + 4], work[oIA + 5]
+            fl = oFRC + n6 * k + 6 * lam
+            work[fl + 0] += i0 + (py * i5 - pz * i4)
+            work[fl + 1] += i1 + (pz * i3 - px * i5)
+            work[fl + 2] += i2 + (px * i4 - py * i3)
+            work[fl + 3] += i3
+            work[fl + 4] += i4
+            work[fl + 5] += i5
     for i in range(n):
         out[0, i] += drv[0, i] * dq[i]  # M f' = M_r f' + r²J_m f'
         out[1, i] += drv[0, i] * ddq[i]
