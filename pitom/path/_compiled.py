@@ -235,31 +235,29 @@ def cart_work_size(n: int) -> int:
 
 
 def _build_cartesian_points(kernels_sha256):
-    # cartesian_point is a module global, not a closure cell of cartesian_points (numba pickles closure cells into
-    # the cache index key; a dispatcher pickles with a per-process uuid); it holds kernels_sha256 itself
-    global cartesian_point
+    # cartesian_point, _point and _views are module globals, not closure cells of cartesian_points (numba pickles closure
+    # cells into the cache index key; a dispatcher pickles with a per-process uuid); each holds kernels_sha256 itself
+    global cartesian_point, _point, _views
 
     @nb.njit(**_JIT)
-    def cartesian_point(sk, k, parent, geom, prm, geo, grid_s, grid_q, work, piv, q, dq, ddq):
-        """(code, detail): f, f', f'' at one s = sk (5.3) into q, dq, ddq (n,) — the pose law (``geo`` row k for
-        the "given" laws), INV on the kept branch, the fk check, f' = J⁻¹x', f'' = J⁻¹(x'' − J̇ f'); ``work`` (≥
-        :func:`cart_work_size`) and ``piv`` (6, int) are the caller's scratch, so the call allocates nothing.
-        code as :func:`cartesian_points` (see the module docstring); on code 2, q holds the IK solution."""
+    def _views(work, n):
+        """The scratch views of :func:`_point` in ``work`` (≥ :func:`cart_work_size`): X, Xq (4, 4), x', x'', the
+        right-hand side (6,), T (3, 4), Ro (n, 3, 3), po (n, 3), J, J̇ (6, n), J̇'s ω and v (2, n, 3)."""
         kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
+        o = 62
+        return (work[0:16].reshape((4, 4)), work[16:32].reshape((4, 4)), work[32:38], work[38:44], work[44:50],
+                work[50:62].reshape((3, 4)), work[o : o + 9 * n].reshape((n, 3, 3)),
+                work[o + 9 * n : o + 12 * n].reshape((n, 3)), work[o + 12 * n : o + 18 * n].reshape((6, n)),
+                work[o + 18 * n : o + 24 * n].reshape((6, n)), work[o + 24 * n : o + 30 * n].reshape((2, n, 3)))
+
+    @nb.njit(**_JIT)
+    def _point(sk, k, parent, geom, prm, geo, grid_s, grid_q, views, piv, q, dq, ddq):
+        """:func:`cartesian_point` on the scratch views of :func:`_views` (made once by a caller that evaluates
+        many points: each view is a reshape call and a reference count)."""
+        kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
+        X, Xq, xp, xpp, rhs, T, Ro, po, J, Jd, wv = views
         n = grid_q.shape[1]
         G = grid_s.shape[0]
-        X = work[0:16].reshape((4, 4))
-        Xq = work[16:32].reshape((4, 4))
-        xp = work[32:38]
-        xpp = work[38:44]
-        rhs = work[44:50]
-        T = work[50:62].reshape((3, 4))
-        o = 62
-        Ro = work[o : o + 9 * n].reshape((n, 3, 3))
-        po = work[o + 9 * n : o + 12 * n].reshape((n, 3))
-        J = work[o + 12 * n : o + 18 * n].reshape((6, n))
-        Jd = work[o + 18 * n : o + 24 * n].reshape((6, n))
-        wv = work[o + 24 * n : o + 30 * n].reshape((2, n, 3))  # J̇'s scratch: the bodies' ω and v
         frame = prm[3:16]
         opw = prm[16:69]
         branch = int(prm[2])
@@ -307,6 +305,15 @@ def _build_cartesian_points(kernels_sha256):
         return 0, 0.0
 
     @nb.njit(**_JIT)
+    def cartesian_point(sk, k, parent, geom, prm, geo, grid_s, grid_q, work, piv, q, dq, ddq):
+        """(code, detail): f, f', f'' at one s = sk (5.3) into q, dq, ddq (n,) — the pose law (``geo`` row k for
+        the "given" laws), INV on the kept branch, the fk check, f' = J⁻¹x', f'' = J⁻¹(x'' − J̇ f'); ``work`` (≥
+        :func:`cart_work_size`) and ``piv`` (6, int) are the caller's scratch, so the call allocates nothing.
+        code as :func:`cartesian_points` (see the module docstring); on code 2, q holds the IK solution."""
+        kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
+        return _point(sk, k, parent, geom, prm, geo, grid_s, grid_q, _views(work, grid_q.shape[1]), piv, q, dq, ddq)
+
+    @nb.njit(**_JIT)
     def cartesian_points(s, parent, geom, prm, geo, grid_s, grid_q):
         """(code, index, detail, out): f, f', f'' at every s (N,) into out (3, N, dof) (5.3), by
         :func:`cartesian_point` with one scratch; stops at the first point that fails (code ≠ 0, see the module
@@ -316,10 +323,11 @@ def _build_cartesian_points(kernels_sha256):
         n = grid_q.shape[1]
         out = np.empty((3, N, n))
         work = np.empty(62 + 30 * n)  # cart_work_size(n)
+        views = _views(work, n)  # once for all points
         piv = np.empty(6, dtype=np.int64)
         for k in range(N):
             q, dq, ddq = out[0, k], out[1, k], out[2, k]
-            code, detail = cartesian_point(s[k], k, parent, geom, prm, geo, grid_s, grid_q, work, piv, q, dq, ddq)
+            code, detail = _point(s[k], k, parent, geom, prm, geo, grid_s, grid_q, views, piv, q, dq, ddq)
             if code != 0:
                 return code, k, detail, out
         return 0, -1, 0.0, out
