@@ -1803,26 +1803,27 @@ def checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c):
     torque (5.4)/(5.20) from the dyn table, as one (K, 3 + dof) array: s, ṡ, s̈, torque."""
     cruise = s_c > s_a
     n = 6 if cruise else 4
-    cs = np.empty(n)
-    csd = np.empty(n)
-    csdd = np.empty(n)
-    row = np.empty(n, dtype=np.int64)
-    cs[0], csd[0], csdd[0], row[0] = 0.0, sd0, a1, 0
-    if cruise:
-        cs[1], csd[1], csdd[1], row[1] = s_a, v, a1, 1
-        cs[2], csd[2], csdd[2], row[2] = s_a, v, 0.0, 1
-        cs[3], csd[3], csdd[3], row[3] = s_c, v, 0.0, 2
-        cs[4], csd[4], csdd[4], row[4] = s_c, v, a2, 2
-    else:
-        cs[1], csd[1], csdd[1], row[1] = s_a, v, a1, 1
-        cs[2], csd[2], csdd[2], row[2] = s_a, v, a2, 1
-    cs[n - 1], csd[n - 1], csdd[n - 1], row[n - 1] = 1.0, sdf, a2, 3
     dof = tab.shape[2]
     out = np.empty((n, 3 + dof))
+    # rows (s, ṡ, s̈, dyn-table row): 0; s_a of the first ramp; (with a cruise: s_a and s_c of the cruise; s_c of the
+    # last ramp); without one s_a of the last ramp; 1 — written into out directly (no arrays per row field)
     for k in range(n):
-        t = tab[row[k]]
-        sd, sdd = csd[k], csdd[k]
-        out[k, 0], out[k, 1], out[k, 2] = cs[k], sd, sdd
+        if k == 0:
+            c_s, sd, sdd, r = 0.0, sd0, a1, 0
+        elif k == n - 1:
+            c_s, sd, sdd, r = 1.0, sdf, a2, 3
+        elif k == 1:
+            c_s, sd, sdd, r = s_a, v, a1, 1
+        elif not cruise:
+            c_s, sd, sdd, r = s_a, v, a2, 1
+        elif k == 2:
+            c_s, sd, sdd, r = s_a, v, 0.0, 1
+        elif k == 3:
+            c_s, sd, sdd, r = s_c, v, 0.0, 2
+        else:
+            c_s, sd, sdd, r = s_c, v, a2, 2
+        t = tab[r]
+        out[k, 0], out[k, 1], out[k, 2] = c_s, sd, sdd
         for i in range(dof):
             out[k, 3 + i] = _torque(t, i, sd, sdd)
     return out
