@@ -37,8 +37,8 @@ import numba as nb
 import numpy as np
 
 from ..robot import _kernels
-from ..robot._kernels import (lu_factor, lu_solve, opw_branch_frame, opw_frame, pose_residual, tcp_jacobian_dot,
-                              tcp_kinematics)
+from ..robot._kernels import (lu_factor, lu_solve, opw_branch_frame, opw_frame, pose_residual,
+                              tcp_jacobian_dot_into, tcp_kinematics)
 
 _JIT = dict(cache=True)
 TWO_PI = 2.0 * math.pi
@@ -231,34 +231,33 @@ KERNELS_SHA256 = _source_sha256(_kernels)
 
 def cart_work_size(n: int) -> int:
     """Floats of scratch :func:`cartesian_point` needs for n joints."""
-    return 62 + 24 * n
+    return 62 + 30 * n
 
 
 def _build_cartesian_points(kernels_sha256):
-    # cartesian_point is a module global, not a closure cell of cartesian_points (numba pickles closure cells into
-    # the cache index key; a dispatcher pickles with a per-process uuid); it holds kernels_sha256 itself
-    global cartesian_point
+    # cartesian_point, _point and _views are module globals, not closure cells of cartesian_points (numba pickles closure
+    # cells into the cache index key; a dispatcher pickles with a per-process uuid); each holds kernels_sha256 itself
+    global cartesian_point, _point, _views
 
     @nb.njit(**_JIT)
-    def cartesian_point(sk, k, parent, geom, prm, geo, grid_s, grid_q, work, piv, q, dq, ddq):
-        """(code, detail): f, f', f'' at one s = sk (5.3) into q, dq, ddq (n,) — the pose law (``geo`` row k for
-        the "given" laws), INV on the kept branch, the fk check, f' = J⁻¹x', f'' = J⁻¹(x'' − J̇ f'); ``work`` (≥
-        :func:`cart_work_size`) and ``piv`` (6, int) are the caller's scratch, so the call allocates nothing.
-        code as :func:`cartesian_points` (see the module docstring); on code 2, q holds the IK solution."""
+    def _views(work, n):
+        """The scratch views of :func:`_point` in ``work`` (≥ :func:`cart_work_size`): X, Xq (4, 4), x', x'', the
+        right-hand side (6,), T (3, 4), Ro (n, 3, 3), po (n, 3), J, J̇ (6, n), J̇'s ω and v (2, n, 3)."""
         kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
+        o = 62
+        return (work[0:16].reshape((4, 4)), work[16:32].reshape((4, 4)), work[32:38], work[38:44], work[44:50],
+                work[50:62].reshape((3, 4)), work[o : o + 9 * n].reshape((n, 3, 3)),
+                work[o + 9 * n : o + 12 * n].reshape((n, 3)), work[o + 12 * n : o + 18 * n].reshape((6, n)),
+                work[o + 18 * n : o + 24 * n].reshape((6, n)), work[o + 24 * n : o + 30 * n].reshape((2, n, 3)))
+
+    @nb.njit(**_JIT)
+    def _point(sk, k, parent, geom, prm, geo, grid_s, grid_q, views, piv, q, dq, ddq):
+        """:func:`cartesian_point` on the scratch views of :func:`_views` (made once by a caller that evaluates
+        many points: each view is a reshape call and a reference count)."""
+        kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
+        X, Xq, xp, xpp, rhs, T, Ro, po, J, Jd, wv = views
         n = grid_q.shape[1]
         G = grid_s.shape[0]
-        X = work[0:16].reshape((4, 4))
-        Xq = work[16:32].reshape((4, 4))
-        xp = work[32:38]
-        xpp = work[38:44]
-        rhs = work[44:50]
-        T = work[50:62].reshape((3, 4))
-        o = 62
-        Ro = work[o : o + 9 * n].reshape((n, 3, 3))
-        po = work[o + 9 * n : o + 12 * n].reshape((n, 3))
-        J = work[o + 12 * n : o + 18 * n].reshape((6, n))
-        Jd = work[o + 18 * n : o + 24 * n].reshape((6, n))
         frame = prm[3:16]
         opw = prm[16:69]
         branch = int(prm[2])
@@ -266,8 +265,15 @@ def _build_cartesian_points(kernels_sha256):
             return 4, sk
         _pose_law(sk, prm, geo, k, X, xp, xpp)
         # IK reference: the construction grid interpolated linearly (bisect_right, as _q_ref1)
-        j = np.searchsorted(grid_s, sk, side="right") - 1
-        j = min(max(j, 0), G - 2)
+        # bisect_right(grid_s, sk) − 1 (np.searchsorted(side="right"), without its array call)
+        lo, hi = 0, G
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if sk < grid_s[mid]:
+                hi = mid
+            else:
+                lo = mid + 1
+        j = min(max(lo - 1, 0), G - 2)
         u = (sk - grid_s[j]) / (grid_s[j + 1] - grid_s[j])
         q3 = grid_q[j, 3] + u * (grid_q[j + 1, 3] - grid_q[j, 3])
         q4 = grid_q[j, 4] + u * (grid_q[j + 1, 4] - grid_q[j, 4])
@@ -289,7 +295,7 @@ def _build_cartesian_points(kernels_sha256):
         if not ratio >= PIVOT_RATIO_MIN:  # (near) singular J: f' = J⁻¹x' would be rounding noise
             return 3, ratio
         lu_solve(J, piv, xp, dq)  # (5.3) f' = J⁻¹ x'
-        tcp_jacobian_dot(parent, frame, Ro, po, Xq, dq, Jd)
+        tcp_jacobian_dot_into(parent, frame, Ro, po, Xq, dq, Jd, wv[0], wv[1])
         for r in range(6):
             acc = 0.0
             for c in range(n):
@@ -297,6 +303,15 @@ def _build_cartesian_points(kernels_sha256):
             rhs[r] = xpp[r] - acc
         lu_solve(J, piv, rhs, ddq)  # (5.3) f'' = J⁻¹ (x'' − J̇ f')
         return 0, 0.0
+
+    @nb.njit(**_JIT)
+    def cartesian_point(sk, k, parent, geom, prm, geo, grid_s, grid_q, work, piv, q, dq, ddq):
+        """(code, detail): f, f', f'' at one s = sk (5.3) into q, dq, ddq (n,) — the pose law (``geo`` row k for
+        the "given" laws), INV on the kept branch, the fk check, f' = J⁻¹x', f'' = J⁻¹(x'' − J̇ f'); ``work`` (≥
+        :func:`cart_work_size`) and ``piv`` (6, int) are the caller's scratch, so the call allocates nothing.
+        code as :func:`cartesian_points` (see the module docstring); on code 2, q holds the IK solution."""
+        kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
+        return _point(sk, k, parent, geom, prm, geo, grid_s, grid_q, _views(work, grid_q.shape[1]), piv, q, dq, ddq)
 
     @nb.njit(**_JIT)
     def cartesian_points(s, parent, geom, prm, geo, grid_s, grid_q):
@@ -307,11 +322,12 @@ def _build_cartesian_points(kernels_sha256):
         N = s.shape[0]
         n = grid_q.shape[1]
         out = np.empty((3, N, n))
-        work = np.empty(62 + 24 * n)
+        work = np.empty(62 + 30 * n)  # cart_work_size(n)
+        views = _views(work, n)  # once for all points
         piv = np.empty(6, dtype=np.int64)
         for k in range(N):
             q, dq, ddq = out[0, k], out[1, k], out[2, k]
-            code, detail = cartesian_point(s[k], k, parent, geom, prm, geo, grid_s, grid_q, work, piv, q, dq, ddq)
+            code, detail = _point(s[k], k, parent, geom, prm, geo, grid_s, grid_q, views, piv, q, dq, ddq)
             if code != 0:
                 return code, k, detail, out
         return 0, -1, 0.0, out
