@@ -67,9 +67,14 @@ def plan_record(p):
         rec[name] = None if v is None else fl(v)
     k = p.klc
     rec["klc"] = (fl(k.knots), fl(k.values)) if hasattr(k, "knots") else repr(k)
-    t = np.concatenate([np.linspace(0.0, p.duration, 41), [-0.1, p.duration * 1.5]])
+    t = np.linspace(0.0, p.duration, 41)
     s, sd, sdd = p.at_time(t)
-    rec["at_time"] = (s.tobytes(), sd.tobytes(), sdd.tobytes())
+    rec["at_time"] = (s.tobytes(), sd.tobytes(), sdd.tobytes(), fl(p.at_time(0.37 * p.duration)))
+    try:
+        p.at_time(p.duration * 1.5)
+        rec["beyond"] = "no error"
+    except PitomError as e:
+        rec["beyond"] = (type(e).__name__, str(e))
     rep = p.report
     rec["report"] = (rep.dynamics_evaluations, rep.extra_dynamics_evaluations, rep.jacobian_evaluations,
                      rep.path_evaluations, str(rep.region), str(rep.tuning), rep.verified,
@@ -119,8 +124,8 @@ def make_path(rng, r, kind):
     return UserPath(inner, bad=kind[5:] or None)  # "user", "user_nan", ...
 
 
-KINDS = ["jline", "jbez3", "jbez4", "cline", "carc", "trans", "jtrans", "user", "user", "user_nan", "user_shape",
-         "user_raise", "user_nanarr"]
+KINDS = ["jline", "jbez3", "jbez4", "cline", "carc", "trans", "jtrans", "user"] * 3 + ["user_nan", "user_shape",
+                                                                                   "user_raise", "user_nanarr"]
 SCALES = [0.0, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0, 1e3, 1e6]
 
 
@@ -153,7 +158,7 @@ def segments(n, rng, out):
         else:
             knots = int(kk)
         opts = dict(mode=list(PlannerMode)[int(rng.integers(2))], tuning=list(TuningMode)[int(rng.integers(2))],
-                    torque_scale=float(rng.choice([1.0, 1.0, 0.7, 0.3, 0.1, 0.03, 0.01])), klc_knots=knots)
+                    torque_scale=float(rng.choice([1.0, 1.0, 1.0, 0.7, 0.5, 0.3, 0.1, 0.03])), klc_knots=knots)
         if rng.random() < 0.15:
             opts["boundary_slopes"] = True
         if rng.random() < 0.1:
@@ -182,10 +187,10 @@ def segments(n, rng, out):
         out.append((i, name, kind, repr(sd0), repr(sdf), repr(cap), repr(opts), reuse, res))
 
 
-def programs(n, out):
+def programs(n, out, first=500_000):
     from test_motion_random import random_program
     from pitom.motion import plan_motion
-    for seed in range(500_000, 500_000 + n):
+    for seed in range(first, first + n):
         rng = np.random.default_rng(seed)
         r, q0, moves, arrivals = random_program(rng)
         try:
@@ -195,14 +200,16 @@ def programs(n, out):
             continue
         t = np.concatenate([np.linspace(0.0, tr.duration, 301), [tr.duration + 0.5]])
         q, qd, qdd = tr.at_time(t)
-        out.append((seed, "traj", repr(tr.duration), repr(tr.events), len(tr.segments), q.tobytes(), qd.tobytes(),
+        evs = tuple((e.kind, e.move_index, repr(e.t), repr({k: v for k, v in e.detail.items() if k != "planning_time"}))
+                    for e in tr.events)  # planning_time: wall clock
+        out.append((seed, "traj", repr(tr.duration), evs, len(tr.segments), q.tobytes(), qd.tobytes(),
                     qdd.tobytes()))
 
 
-def dump(path_out, n_seg=3000, n_prog=150):
+def dump(path_out, n_seg=3000, n_prog=150, seed=7121):
     seg, prog = [], []
-    segments(n_seg, np.random.default_rng(7121), seg)
-    programs(n_prog, prog)
+    segments(n_seg, np.random.default_rng(seed), seg)
+    programs(n_prog, prog, 500_000 + 1000 * (seed - 7121))
     with open(path_out, "wb") as fh:
         pickle.dump({"seg": seg, "prog": prog, "tree": pitom.__file__}, fh)
     print(pitom.__file__, len(seg), "segment records,", len(prog), "programs")
@@ -243,6 +250,6 @@ def compare(a, b):
 
 if __name__ == "__main__":
     if sys.argv[1] == "dump":
-        dump(sys.argv[2], *(int(x) for x in sys.argv[3:5]))
+        dump(sys.argv[2], *(int(x) for x in sys.argv[3:6]))
     else:
         compare(sys.argv[2], sys.argv[3])
