@@ -17,6 +17,7 @@ duration, events, segment count, at_time samples (q, q̇, q̈), or the error.
 
 from __future__ import annotations
 
+import os
 import pickle
 import sys
 from collections import Counter
@@ -130,7 +131,8 @@ SCALES = [0.0, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0, 1e3, 1e6]
 
 
 def segments(n, rng, out):
-    robots = {m: pitom.load_robot(m) for m in ("planar2", "planar2-vertical", "puma560")}
+    names = os.environ.get("R12_ROBOTS", "planar2,planar2-vertical,puma560").split(",")  # e.g. heavy6 too
+    robots = {m: pitom.load_robot(m) for m in names}
     planners: dict = {}
     for i in range(n):
         name = str(rng.choice(list(robots)))
