@@ -753,7 +753,7 @@ def speeds_pass(vary, accept, sd0, sdf, v, bterms, tau, caps, xs, k2, k2s, nsl, 
 
 @nb.njit(**_JIT)
 def bisect_speeds(vary, accept, sd0, sdf, lo, hi, steps, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
-    """The boundary-speed bisection of the lowering loop (tvp._Planner.initial and _raise_back) in one call: from
+    """The boundary-speed bisection of the lowering loop (:func:`._lower.lower` and its raise back) in one call: from
     [lo, hi], ``steps`` halvings at mid = (lo + hi)/2, mid the new lo where :func:`speeds_pass` (the same
     ``vary``, ``accept``) holds at it, the new hi otherwise. Returns lo."""
     a, b = lo, hi
@@ -1695,7 +1695,7 @@ def predicted_duration(shv, bterms, tau):
 
 @nb.njit(**_JIT)
 def back_off_durations(sd0, sdf, factors, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
-    """The candidates of the back-off from rest (tvp._Planner.back_off) in one call: for k = 1 and each k of
+    """The candidates of the back-off from rest (step 3 of :func:`._lower.lower`) in one call: for k = 1 and each k of
     ``factors``, :func:`predicted_duration` of the shape (:func:`shape`, the same further arguments) at
     (k sd0, k sdf); inf where there is no shape. Returns (1 + factors.size,): k = 1 first."""
     n = factors.size

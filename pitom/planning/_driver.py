@@ -75,7 +75,7 @@ S_LERR = 60  # a failed lowering (C_ERR_LOWER): its status (_lower.L_*), side, t
 S_NK = 64  # knots after the tangent-peak insertions of ST_KNOTS (C_GROWN)
 N_ST = 65
 
-_KNOT_NSUB = 16  # Hermite sub-samples per interval of the joint-speed bound (as tvp._KNOT_NSUB)
+_KNOT_NSUB = 16  # Hermite sub-samples per interval of the joint-speed bound (_dense.speed_bound, speed_caps)
 _KNOT_SPEED_TOL = 1.0 + 1e-9
 _KNOT_ITER = 8  # Newton steps of the fixed family in the joint-speed bound (_knot_speed)
 # kernel constants (frozen into the compiled code; tvp's Python uses the same arrays)
