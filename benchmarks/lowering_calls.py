@@ -120,8 +120,8 @@ def _counting():
 
 
 # the functions between lower() and shape() (their Python sources run while counting)
-_LOWERING_HELPERS = {"speeds_pass", "bisect_speeds", "back_off_durations", "_raise_back", "lower", "bisect_bracketed",
-                     "_settled"}
+_LOWERING_HELPERS = {"speeds_pass", "bisect_speeds", "back_off_durations", "_raise_back", "lower", "bisect_verified",
+                     "head_pass", "cheap_pass", "_settled"}
 
 
 def _outcome(res, args):
