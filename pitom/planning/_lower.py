@@ -12,9 +12,7 @@ trajectory (5.9)–(5.13) of 5.2.1.3 exists (:func:`._core.shape`):
    single switch (5.11), both by one factor; after every both-sides lowering each side is raised back towards
    the request as far as a shape exists (:func:`_raise_back`). A round without progress (1e-9 relative: the
    9-digit message) ends them; both are then lowered by one factor to the largest at which a shape exists, and
-   raised back. Each bisection whose result would be thrown away is settled by one shape call first
-   (:func:`_settled`): at the mid the bisection reaches within 1e-9 of where it starts if every mid before it
-   goes that way (a pass when lowering, a failure when raising), there is no progress to make;
+   raised back;
 3. the back-off from rest (beyond the seed, docs/planning.md 1.4 (vii)): a shape through rest inside the segment
    (v = 0, 0 < s_a ≤ s_c < 1) is replaced by the one at k ṡ_0, k ṡ_f for the largest factor k of
    :data:`BACK_OFF` whose predicted tuned duration (:func:`._core.back_off_durations`) is within
@@ -71,7 +69,7 @@ SOURCES_SHA256 = _sha(_core)
 def _build(sources_sha256):
     # module globals, not closure cells of each other (a dispatcher in a closure pickles with a per-process uuid);
     # each holds sources_sha256 itself (the kernels of _core are compiled into it)
-    global _ev, _settled, _raise_back, lower
+    global _ev, _raise_back, lower
 
     @nb.njit(**_JIT)
     def _ev(events, n, kind, o0, n0, of, nf, x, y, z):
@@ -80,34 +78,6 @@ def _build(sources_sha256):
         r = events[n]
         r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7] = kind, o0, n0, of, nf, x, y, z
         return n + 1
-
-    @nb.njit(**_JIT)
-    def _settled(vary, accept, sd0, sdf, lo, hi, up, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
-        """Whether the bisection of :func:`._core.bisect_speeds` from [lo, hi] (the same vary, accept) makes no
-        progress of more than 1e-9 relative, by one :func:`._core.speeds_pass` call: ``up`` (a raise from lo) — the
-        first mid within 1e-9 of lo, with every mid before it failing, fails; else (a lowering from hi, V_BOTH: a
-        factor from hi = 1 for both speeds) — the first such mid within 1e-9 of hi, with every mid before it
-        passing, passes. The bisection then ends at most that mid (up) or at least it; where the speeds that pass
-        are an interval, the mids before it go the same way. False where that call does not settle it (the
-        bisection is then run)."""
-        sources_sha256  # noqa: B018
-        a, b = lo, hi
-        for _ in range(_STEPS):
-            mid = 0.5 * (a + b)
-            if up:
-                b = mid
-                close = mid <= lo * (1.0 + 1e-9)
-            elif vary == V_BOTH:
-                a = mid
-                close = not (mid * sd0 < sd0 * (1.0 - 1e-9) or mid * sdf < sdf * (1.0 - 1e-9))
-            else:
-                a = mid
-                close = not mid < hi * (1.0 - 1e-9)
-            if close:
-                ok = speeds_pass(vary, accept, sd0, sdf, mid, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit,
-                                 bern)
-                return not ok if up else ok
-        return False
 
     @nb.njit(**_JIT)
     def _raise_back(sd0, sdf, req0, reqf, events, n, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
@@ -126,9 +96,6 @@ def _build(sources_sha256):
                 continue
             if speeds_pass(side, EXISTS, sd0, sdf, top, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
                 new = top
-            elif _settled(side, EXISTS, sd0, sdf, cur, top, True, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit,
-                          bern):
-                continue  # no raise of more than 1e-9
             else:
                 new = bisect_speeds(side, EXISTS, sd0, sdf, cur, top, _STEPS, bt, tau, caps, xs, k2, k2s, nsl, knots,
                                     coef, crit, bern)
@@ -177,10 +144,6 @@ def _build(sources_sha256):
             if side == 2:  # lower both boundary speeds by one factor
                 if not speeds_pass(V_BOTH, 2, sd0, sdf, 0.0, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
                     return L_AT_REST, n, sd0, sdf, out, 2, reason, rs
-                if _settled(V_BOTH, 2, sd0, sdf, 0.0, 1.0, False, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit,
-                            bern):
-                    sts = -1
-                    break  # no progress: to the joint lowering below
                 a = bisect_speeds(V_BOTH, 2, sd0, sdf, 0.0, 1.0, _STEPS, bt, tau, caps, xs, k2, k2s, nsl, knots, coef,
                                   crit, bern)
                 new0, newf = a * sd0, a * sdf
@@ -202,10 +165,6 @@ def _build(sources_sha256):
                 if cur <= 0.0 or not speeds_pass(side, side, sd0, sdf, 0.0, bt, tau, caps, xs, k2, k2s, nsl, knots,
                                                  coef, crit, bern):
                     return L_SIDE_ZERO, n, sd0, sdf, out, side, reason, rs
-            if _settled(side, side, sd0, sdf, 0.0, cur, False, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit,
-                        bern):
-                sts = -1
-                break  # no progress, as below
             new = bisect_speeds(side, side, sd0, sdf, 0.0, cur, _STEPS, bt, tau, caps, xs, k2, k2s, nsl, knots, coef,
                                 crit, bern)
             if not new < cur * (1.0 - 1e-9):
