@@ -584,12 +584,16 @@ F_DLC, F_DLC_EQUAL, F_LAMBDA, F_ACC_START, F_BRAKE_START, F_BRAKE_END, F_ACC_END
 
 
 @nb.njit(**_JIT)
-def shape_head(sd0, sdf, bterms, tau, caps, xs, k2s):
-    """The first two checks of :func:`shape` (the same arguments): (5.8) at the boundaries, the admissible region
-    (5.11) and the λDLC under the KLC on the grid (5.13). Returns (status, side, reason, kb, bb, kind, up): on a
-    failure shape's; else SH_OK, bb = (s̈_0,min, s̈_0,max, s̈_f,min, s̈_f,max) and the region's kind and μDLC
-    (:func:`admissible`). The cheap part of shape: the lowering's bisections (:func:`bisect_verified`) run on it
-    before they check their result with shape."""
+def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
+    """The initial trajectory (5.9)–(5.13), 5.2.1.3: (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1, the
+    ramp caps caps[0:2] (nan = none) and the scalar speed cap caps[2] = sd_max (inf = none; sd0, sdf ≤ it).
+    Returns (status, side, reason, kb, out), out = (a1, a2, v, s_a, s_c, kind).
+
+    The speed cap: the limit curve is min(KLC, sd_max). With ṡ_0, ṡ_f ≤ sd_max the cruise level of 5.2.1.3
+    over it is min(v_KLC, sd_max) (v_KLC the KLC's minimum between its intersections with μDLC), and where
+    μDLC alone is the trajectory but peaks above sd_max, a cruise at sd_max: both ramps are monotone in ṡ,
+    so the TVP never exceeds the cap."""
+    out = np.zeros(6)
     bb = np.empty(4)
     for w in range(2):  # a loop variable, not a literal: one compiled boundary_bounds
         bb[2 * w], bb[2 * w + 1] = boundary_bounds(bterms, w, tau, sd0 if w == 0 else sdf, caps[w])
@@ -598,10 +602,10 @@ def shape_head(sd0, sdf, bterms, tau, caps, xs, k2s):
     ok, kind, up, lw = admissible(u0, uf, a0max, a0min, afmin, afmax)
     if not ok:
         if sd0 > sdf * (1 + 1e-9):
-            return SH_FAIL, 0, F_DLC, 0, bb, kind, up
+            return SH_FAIL, 0, F_DLC, 0, out
         if sdf > sd0 * (1 + 1e-9):
-            return SH_FAIL, 1, F_DLC, 0, bb, kind, up
-        return SH_FAIL, 2, F_DLC_EQUAL, 0, bb, kind, up
+            return SH_FAIL, 1, F_DLC, 0, out
+        return SH_FAIL, 2, F_DLC_EQUAL, 0, out
     n = xs.size
     li, lj = lw[0], lw[1]
     low_12 = li == 1 and lj == 2
@@ -621,41 +625,7 @@ def shape_head(sd0, sdf, bterms, tau, caps, xs, k2s):
                 side = 0
             else:
                 side = 0 if lo_o >= lo_f else 1
-            return SH_FAIL, side, F_LAMBDA, kb, bb, kind, up
-    return SH_OK, 0, 0, 0, bb, kind, up
-
-
-@nb.njit(**_JIT)
-def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
-    """The initial trajectory (5.9)–(5.13), 5.2.1.3: (5.8) at the boundaries from bterms (2, 4, dof) = m, b, d, e at s = 0, 1, the
-    ramp caps caps[0:2] (nan = none) and the scalar speed cap caps[2] = sd_max (inf = none; sd0, sdf ≤ it).
-    Returns (status, side, reason, kb, out), out = (a1, a2, v, s_a, s_c, kind).
-
-    The speed cap: the limit curve is min(KLC, sd_max). With ṡ_0, ṡ_f ≤ sd_max the cruise level of 5.2.1.3
-    over it is min(v_KLC, sd_max) (v_KLC the KLC's minimum between its intersections with μDLC), and where
-    μDLC alone is the trajectory but peaks above sd_max, a cruise at sd_max: both ramps are monotone in ṡ,
-    so the TVP never exceeds the cap."""
-    return _shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern, True)
-
-
-@nb.njit(**_JIT)
-def shape_cheap(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
-    """:func:`shape` without the exact ramp checks (:func:`ramp_excess`, the costly part near the KLC): where it
-    fails, shape fails the same way (shape runs the same checks in the same order and returns at the first
-    failure); where it passes, shape may still fail on a ramp above the KLC between the grid points."""
-    return _shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern, False)
-
-
-@nb.njit(**_JIT)
-def _shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern, full):
-    """:func:`shape`; ``full`` False: :func:`shape_cheap`."""
-    out = np.zeros(6)
-    st, side, reason, kb, bb, kind, up = shape_head(sd0, sdf, bterms, tau, caps, xs, k2s)
-    if st != SH_OK:
-        return st, side, reason, kb, out
-    a0min, a0max, afmin, afmax = bb[0], bb[1], bb[2], bb[3]
-    u0, uf = sd0 * sd0, sdf * sdf
-    n = xs.size
+            return SH_FAIL, side, F_LAMBDA, kb, out
     mu_a0, mu_af, mu_xs, mu_us = up[2], up[3], up[4], up[5]
     first, last = -1, -1
     gap = np.empty(n)  # KLC² − μDLC on the grid (below −slack: μDLC above the KLC)
@@ -748,11 +718,11 @@ def _shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, ber
     if uf - 2 * a2 * (1 - s_c) > klc_at(knots, coef, s_c) ** 2 * (1 + 1e-12):
         return SH_FAIL, 1, F_RAMP2, 0, out
     tol = 1e-12 * (1.0 + V) + 1e-12
-    if full and s_a > 0:
+    if s_a > 0:
         r, _ = ramp_excess(knots, coef, bern, 0.0, s_a, u0, 2 * a1, tol)
         if r > tol:
             return SH_FAIL, 0, F_RAMP1, 0, out
-    if full and s_c < 1:
+    if s_c < 1:
         r, _ = ramp_excess(knots, coef, bern, s_c, 1.0, uf - 2 * a2 * (1.0 - s_c), 2 * a2, tol)
         if r > tol:
             return SH_FAIL, 1, F_RAMP2, 0, out
@@ -764,7 +734,6 @@ def _shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, ber
 # one factor (v ṡ_0, v ṡ_f); and, as ``accept``, the failure side that still counts as a pass (EXISTS: none)
 V_FIRST, V_LAST, V_BOTH = 0, 1, 2
 EXISTS = -1
-SURROGATE = 0
 
 
 @nb.njit(**_JIT)
@@ -784,10 +753,9 @@ def speeds_pass(vary, accept, sd0, sdf, v, bterms, tau, caps, xs, k2, k2s, nsl, 
 
 @nb.njit(**_JIT)
 def bisect_speeds(vary, accept, sd0, sdf, lo, hi, steps, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
-    """The boundary-speed bisection of the lowering loop in one call: from [lo, hi], ``steps`` halvings at
-    mid = (lo + hi)/2, mid the new lo where :func:`speeds_pass` (the same ``vary``, ``accept``) holds at it, the new
-    hi otherwise. Returns lo. :func:`._lower.lower` and its raise back run :func:`bisect_verified` (the same result
-    with fewer shape calls), which falls back to this one."""
+    """The boundary-speed bisection of the lowering loop (:func:`._lower.lower` and its raise back) in one call: from
+    [lo, hi], ``steps`` halvings at mid = (lo + hi)/2, mid the new lo where :func:`speeds_pass` (the same
+    ``vary``, ``accept``) holds at it, the new hi otherwise. Returns lo."""
     a, b = lo, hi
     for _ in range(steps):
         mid = 0.5 * (a + b)
@@ -796,87 +764,6 @@ def bisect_speeds(vary, accept, sd0, sdf, lo, hi, steps, bterms, tau, caps, xs, 
         else:
             b = mid
     return a
-
-
-@nb.njit(**_JIT)
-def head_pass(vary, accept, sd0, sdf, v, bterms, tau, caps, xs, k2s):
-    """:func:`speeds_pass` with :func:`shape_head` in place of shape: the boundary speeds pass unless (5.8), (5.11)
-    or (5.13) fails naming ``accept`` (EXISTS: any failure). Cheaper than speeds_pass and never stricter: where it
-    fails, speeds_pass fails too (shape returns the head's failure)."""
-    if vary == V_FIRST:
-        x0, xf = v, sdf
-    elif vary == V_LAST:
-        x0, xf = sd0, v
-    else:
-        x0, xf = v * sd0, v * sdf
-    st, side, _, _, _, _, _ = shape_head(x0, xf, bterms, tau, caps, xs, k2s)
-    return st == SH_OK or (accept != EXISTS and side != accept)
-
-
-@nb.njit(**_JIT)
-def cheap_pass(vary, accept, sd0, sdf, v, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
-    """:func:`speeds_pass` with :func:`shape_cheap` in place of shape: never stricter (where it fails, speeds_pass
-    fails)."""
-    if vary == V_FIRST:
-        x0, xf = v, sdf
-    elif vary == V_LAST:
-        x0, xf = sd0, v
-    else:
-        x0, xf = v * sd0, v * sdf
-    st, side, _, _, _ = shape_cheap(x0, xf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern)
-    return st == SH_OK or (accept != EXISTS and side != accept)
-
-
-@nb.njit(**_JIT)
-def bisect_verified(vary, accept, sd0, sdf, lo, hi, steps, known_lo, known_hi, bterms, tau, caps, xs, k2, k2s, nsl,
-                    knots, coef, crit, bern):
-    """:func:`bisect_speeds` (the same mid points, the same result where :func:`speeds_pass` P holds below one
-    speed and fails above it) with fewer shape calls. A mid ≤ ``known_lo`` counts as a pass and one ≥ ``known_hi`` as
-    a failure without a call (the caller has seen P there: −inf, inf for none). The halvings run first on the cheap
-    :func:`head_pass` Q, whose failures are P's (shape returns them), to the final lo a; then P is called at a: if it
-    holds, each mid Q passed is ≤ a, so P holds there too and a is P's bisection's result — 1 shape call instead
-    of ``steps``. Otherwise (P's boundary is a later check of shape than Q's: the cruise, the ramps) the halvings
-    run again on P, with a as a failure. The result is lo, ``known_lo`` or a speed at which P was called and held,
-    as in bisect_speeds: a mid only counted as a pass that ends the P halvings is called, and if P fails there (P
-    not monotone) the plain bisection runs. Returns (result, shape calls)."""
-    a, b = lo, hi
-    for _ in range(steps):
-        mid = 0.5 * (a + b)
-        if mid <= known_lo:
-            a = mid
-        elif mid >= known_hi:
-            b = mid
-        elif (cheap_pass(vary, accept, sd0, sdf, mid, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern)
-              if SURROGATE else head_pass(vary, accept, sd0, sdf, mid, bterms, tau, caps, xs, k2s)):
-            a = mid
-        else:
-            b = mid
-    if a == lo or a == known_lo:
-        return a, 0
-    if speeds_pass(vary, accept, sd0, sdf, a, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
-        return a, 1
-    calls = 1
-    known_hi = min(known_hi, a)
-    a, b = lo, hi
-    seen = True  # a is lo or a mid at which P was called
-    for _ in range(steps):
-        mid = 0.5 * (a + b)
-        if mid <= known_lo:
-            a, seen = mid, False
-        elif mid >= known_hi:
-            b = mid
-        else:
-            calls += 1
-            if speeds_pass(vary, accept, sd0, sdf, mid, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
-                a, seen = mid, True
-            else:
-                b = mid
-    if not seen and a != known_lo:
-        calls += 1
-        if not speeds_pass(vary, accept, sd0, sdf, a, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
-            return bisect_speeds(vary, accept, sd0, sdf, lo, hi, steps, bterms, tau, caps, xs, k2, k2s, nsl, knots,
-                                 coef, crit, bern), calls + steps
-    return a, calls
 
 
 @nb.njit(**_JIT)

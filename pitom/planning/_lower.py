@@ -8,12 +8,9 @@ trajectory (5.9)–(5.13) of 5.2.1.3 exists (:func:`._core.shape`):
 1. at each boundary, in this order: the path-speed cap ``sd_max``, the KLC at the boundary (5.7), the largest
    speed at which (5.8) leaves a torque-feasible acceleration (:func:`._core.feasible_speed`);
 2. rounds (≤ :data:`MAX_LOWERINGS`) of one-sided lowering — the side the shape's failure names, by 50 bisection
-   steps as far as that failure goes away (:func:`._core.bisect_verified`: the halvings of
-   :func:`._core.bisect_speeds` on the shape's (5.8)/(5.11)/(5.13) checks, then one shape call at their end, and
-   bisect_speeds' halvings on shape only where that call fails) — or, for equal speeds with no single switch
-   (5.11), both by one factor; after every both-sides lowering each side is raised back towards the request as
-   far as a shape exists (:func:`_raise_back`; a raise whose first bisection mid within 1e-9 of the start has no
-   shape is not tried further). A round without progress (1e-9 relative: the
+   steps as far as that failure goes away (:func:`._core.bisect_speeds`) — or, for equal speeds with no
+   single switch (5.11), both by one factor; after every both-sides lowering each side is raised back towards
+   the request as far as a shape exists (:func:`_raise_back`). A round without progress (1e-9 relative: the
    9-digit message) ends them; both are then lowered by one factor to the largest at which a shape exists, and
    raised back;
 3. the back-off from rest (beyond the seed, docs/planning.md 1.4 (vii)): a shape through rest inside the segment
@@ -41,8 +38,7 @@ import numba as nb
 import numpy as np
 
 from . import _core
-from ._core import (EXISTS, F_LAMBDA, SH_OK, V_BOTH, back_off_durations, bisect_verified, feasible_speed, shape,
-                    speeds_pass)
+from ._core import EXISTS, F_LAMBDA, SH_OK, V_BOTH, back_off_durations, bisect_speeds, feasible_speed, shape, speeds_pass
 
 _JIT = dict(cache=True, error_model="numpy")  # no fastmath: NaN and inf as in numpy
 
@@ -89,10 +85,7 @@ def _build(sources_sha256):
         towards (req0, reqf), the speeds that entered step 2 (never above them), as far as a shape exists; each
         raise by more than 1e-9 relative is an event. Bisection keeps a value where a shape exists, so the result
         has one; the set of such speeds need not be an interval, so it is the value bisection finds, not
-        necessarily the largest. Before it, one shape call at the mid the bisection reaches within 1e-9 of the
-        start if every mid before fails: no shape there, no raise (where the speeds with a shape are an interval,
-        none of more than 1e-9 exists); a shape there, a pass the bisection need not call again. Returns (sd0, sdf,
-        n)."""
+        necessarily the largest. Returns (sd0, sdf, n)."""
         sources_sha256  # noqa: B018
         ok = shape(sd0, sdf, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern)[0]
         if ok != SH_OK:
@@ -104,21 +97,8 @@ def _build(sources_sha256):
             if speeds_pass(side, EXISTS, sd0, sdf, top, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
                 new = top
             else:
-                # the bisection's first mid within 1e-9 of cur if every mid before it fails: if there is no shape
-                # there, none above it either where the speeds with a shape are an interval, so no raise to report
-                p, thr = top, cur * (1.0 + 1e-9)
-                for _ in range(_STEPS):
-                    p = 0.5 * (cur + p)
-                    if p <= thr:
-                        break
-                known_lo = -np.inf
-                if p <= thr and p > cur:
-                    if not speeds_pass(side, EXISTS, sd0, sdf, p, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit,
-                                       bern):
-                        continue
-                    known_lo = p
-                new = bisect_verified(side, EXISTS, sd0, sdf, cur, top, _STEPS, known_lo, top, bt, tau, caps, xs, k2,
-                                      k2s, nsl, knots, coef, crit, bern)[0]
+                new = bisect_speeds(side, EXISTS, sd0, sdf, cur, top, _STEPS, bt, tau, caps, xs, k2, k2s, nsl, knots,
+                                    coef, crit, bern)
             if not new > cur * (1.0 + 1e-9):
                 continue  # no report of a no-op
             n = _ev(events, n, E_RAISE, cur, new, np.nan, np.nan, side, top, np.nan)
@@ -164,8 +144,8 @@ def _build(sources_sha256):
             if side == 2:  # lower both boundary speeds by one factor
                 if not speeds_pass(V_BOTH, 2, sd0, sdf, 0.0, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern):
                     return L_AT_REST, n, sd0, sdf, out, 2, reason, rs
-                a = bisect_verified(V_BOTH, 2, sd0, sdf, 0.0, 1.0, _STEPS, -np.inf, np.inf, bt, tau, caps, xs, k2, k2s,
-                                    nsl, knots, coef, crit, bern)[0]
+                a = bisect_speeds(V_BOTH, 2, sd0, sdf, 0.0, 1.0, _STEPS, bt, tau, caps, xs, k2, k2s, nsl, knots, coef,
+                                  crit, bern)
                 new0, newf = a * sd0, a * sdf
                 if not (new0 < sd0 * (1.0 - 1e-9) or newf < sdf * (1.0 - 1e-9)):
                     sts = -1
@@ -185,8 +165,8 @@ def _build(sources_sha256):
                 if cur <= 0.0 or not speeds_pass(side, side, sd0, sdf, 0.0, bt, tau, caps, xs, k2, k2s, nsl, knots,
                                                  coef, crit, bern):
                     return L_SIDE_ZERO, n, sd0, sdf, out, side, reason, rs
-            new = bisect_verified(side, side, sd0, sdf, 0.0, cur, _STEPS, -np.inf, np.inf, bt, tau, caps, xs, k2, k2s,
-                                  nsl, knots, coef, crit, bern)[0]
+            new = bisect_speeds(side, side, sd0, sdf, 0.0, cur, _STEPS, bt, tau, caps, xs, k2, k2s, nsl, knots, coef,
+                                crit, bern)
             if not new < cur * (1.0 - 1e-9):
                 sts = -1
                 break  # no progress (the failure moved to where the sides meet): to the joint lowering below
@@ -205,8 +185,8 @@ def _build(sources_sha256):
             rs = xs[kb] if reason == F_LAMBDA else np.nan
             if shape(0.0, 0.0, bt, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern)[0] != SH_OK:
                 return L_AT_REST, n, sd0, sdf, out, side, reason, rs
-            a = bisect_verified(V_BOTH, EXISTS, sd0, sdf, 0.0, 1.0, _STEPS, -np.inf, np.inf, bt, tau, caps, xs, k2,
-                                k2s, nsl, knots, coef, crit, bern)[0]
+            a = bisect_speeds(V_BOTH, EXISTS, sd0, sdf, 0.0, 1.0, _STEPS, bt, tau, caps, xs, k2, k2s, nsl, knots, coef,
+                              crit, bern)
             n = _ev(events, n, E_BOTH_NC, sd0, a * sd0, sdf, a * sdf, reason, rs, np.nan)
             sd0, sdf, n = _raise_back(a * sd0, a * sdf, req0, reqf, events, n, bt, tau, caps, xs, k2, k2s, nsl, knots,
                                       coef, crit, bern)
