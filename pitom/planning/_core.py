@@ -557,6 +557,12 @@ def _hfun(x, knots, coef, u0, uf, a0, af, xsw):
 
 
 @nb.njit(**_JIT)
+def _gap(k2, xs, i, u0, uf, a0, af, xsw):
+    """KLC² − u at grid point i on that DLC (k2 = KLC² on the grid xs): :func:`_hfun` from the grid's table."""
+    return k2[i] - _bb_u(xs[i], u0, uf, a0, af, xsw)
+
+
+@nb.njit(**_JIT)
 def _illinois(a, b, fa, fb, knots, coef, u0, uf, a0, af, xsw):
     side = 0
     for _ in range(60):
@@ -594,10 +600,8 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     μDLC alone is the trajectory but peaks above sd_max, a cruise at sd_max: both ramps are monotone in ṡ,
     so the TVP never exceeds the cap."""
     out = np.zeros(6)
-    bb = np.empty(4)
-    for w in range(2):  # a loop variable, not a literal: one compiled boundary_bounds
-        bb[2 * w], bb[2 * w + 1] = boundary_bounds(bterms, w, tau, sd0 if w == 0 else sdf, caps[w])
-    a0min, a0max, afmin, afmax = bb[0], bb[1], bb[2], bb[3]
+    a0min, a0max = boundary_bounds(bterms, 0, tau, sd0, caps[0])
+    afmin, afmax = boundary_bounds(bterms, 1, tau, sdf, caps[1])
     u0, uf = sd0 * sd0, sdf * sdf
     ok, kind, up, lw = admissible(u0, uf, a0max, a0min, afmin, afmax)
     if not ok:
@@ -628,10 +632,10 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
             return SH_FAIL, side, F_LAMBDA, kb, out
     mu_a0, mu_af, mu_xs, mu_us = up[2], up[3], up[4], up[5]
     first, last = -1, -1
-    gap = np.empty(n)  # KLC² − μDLC on the grid (below −slack: μDLC above the KLC)
+    # KLC² − μDLC on the grid (below −slack: μDLC above the KLC); not stored: the few used again are recomputed
+    # below, the same floats
     for i in range(n):
-        gap[i] = k2[i] - _bb_u(xs[i], u0, uf, mu_a0, mu_af, mu_xs)
-        if gap[i] < nsl[i]:
+        if _gap(k2, xs, i, u0, uf, mu_a0, mu_af, mu_xs) < nsl[i]:
             if first < 0:
                 first = i
             last = i
@@ -651,23 +655,27 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
         elif k == 0:
             s1 = 0.0
         else:
-            s1 = _illinois(xs[k - 1], xw, gap[k - 1], hw, knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
+            s1 = _illinois(xs[k - 1], xw, _gap(k2, xs, k - 1, u0, uf, mu_a0, mu_af, mu_xs), hw, knots, coef, u0, uf,
+                           mu_a0, mu_af, mu_xs)
         if k >= n:
             s2 = 1.0
         elif xw < xs[k]:
-            s2 = _illinois(xw, xs[k], hw, gap[k], knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
+            s2 = _illinois(xw, xs[k], hw, _gap(k2, xs, k, u0, uf, mu_a0, mu_af, mu_xs), knots, coef, u0, uf, mu_a0,
+                           mu_af, mu_xs)
         else:
             s2 = xw
     else:
         if first == 0:
             s1 = 0.0
         else:
-            s1 = _illinois(xs[first - 1], xs[first], gap[first - 1], gap[first], knots, coef, u0, uf, mu_a0, mu_af,
-                           mu_xs)
+            s1 = _illinois(xs[first - 1], xs[first], _gap(k2, xs, first - 1, u0, uf, mu_a0, mu_af, mu_xs),
+                           _gap(k2, xs, first, u0, uf, mu_a0, mu_af, mu_xs), knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
         if last == n - 1:
             s2 = 1.0
         else:
-            s2 = _illinois(xs[last], xs[last + 1], gap[last], gap[last + 1], knots, coef, u0, uf, mu_a0, mu_af, mu_xs)
+            s2 = _illinois(xs[last], xs[last + 1], _gap(k2, xs, last, u0, uf, mu_a0, mu_af, mu_xs),
+                           _gap(k2, xs, last + 1, u0, uf, mu_a0, mu_af, mu_xs), knots, coef, u0, uf, mu_a0, mu_af,
+                           mu_xs)
     vmin = caps[2]
     if s1 >= 0.0:
         vk, _ = klc_min_on(knots, coef, crit, s1, s2)
