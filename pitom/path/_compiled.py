@@ -344,7 +344,7 @@ CHECK_OK, CHECK_START, CHECK_WORKSPACE, CHECK_FLIP = 0, 1, 2, 3
 
 def _build_check_grid(kernels_sha256):
     @nb.njit(**_JIT)
-    def check_grid(s, parent, geom, prm, geo, q0, start_tol, nearest):
+    def check_grid(s, parent, geom, prm, geo, q0, start_tol, nearest, singular_tol, lo, hi):
         """The construction check of a Cartesian segment on an OPW arm at the grid s (N,), one call
         (the tests of :meth:`pitom.path.cartesian.CartesianSegment._check`, in its order):
 
@@ -359,8 +359,12 @@ def _build_check_grid(kernels_sha256):
           (N, 3) of :meth:`_OPWSolver.branch_and_margin` (|X1|/(|c2| + k), |sin(θ3 + ψ3)|, |sin θ5|) and
           the fk residual (N,) of that solution (the chain's TCP pose against the target pose).
 
-        Returns (code, index, detail, branch, qs, margins, resid); ``prm[2]`` is not read (the branch is
-        q0's)."""
+        Returns (code, index, detail, branch, qs, margins, resid, fails); ``prm[2]`` is not read (the branch is
+        q0's). ``fails`` (code 0 only) says which of the tests the caller makes on the outputs fail, as bits: 1 a margin
+        not ≥ ``singular_tol``, 2 a residual not ≤ ``VERIFY_TOL``, 4 a solution outside [lo, hi] (N, n bounds, NaN
+        fails each test) — the same decisions as ``margins.min() >= singular_tol``, ``resid.max() <= VERIFY_TOL`` and
+        ``(qs.min(0) >= lo).all() and (qs.max(0) <= hi).all()`` (min/max are exact: no rounding), so the caller
+        searches for the failing point only where one fails."""
         kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
         N = s.shape[0]
         n = q0.shape[0]
@@ -389,7 +393,7 @@ def _build_check_grid(kernels_sha256):
         tcp_kinematics(parent, geom, frame, q0, Ro, po, Xq, J)
         err0 = pose_residual(X, Xq)
         if not err0 <= start_tol:
-            return CHECK_START, 0, err0, branch, qs, margins, resid
+            return CHECK_START, 0, err0, branch, qs, margins, resid, 0
         prev = q0.copy()
         for i in range(N):
             _pose_law(s[i], prm, geo, i, X, xp, xpp)
@@ -414,9 +418,9 @@ def _build_check_grid(kernels_sha256):
                 if b == branch:
                     d_own = d
             if best < 0:
-                return CHECK_WORKSPACE, i, float(why_max), branch, qs, margins, resid
+                return CHECK_WORKSPACE, i, float(why_max), branch, qs, margins, resid, 0
             if best != branch and not d_own <= d_best:
-                return CHECK_FLIP, i, float(best), branch, qs, margins, resid
+                return CHECK_FLIP, i, float(best), branch, qs, margins, resid, 0
             for j in range(n):
                 prev[j] = cand[branch, j]
                 qs[i, j] = prev[j]
@@ -427,7 +431,17 @@ def _build_check_grid(kernels_sha256):
             margins[i, 2] = abs(math.sin(t5))
             tcp_kinematics(parent, geom, frame, prev, Ro, po, Xq, J)
             resid[i] = pose_residual(X, Xq)
-        return CHECK_OK, -1, 0.0, branch, qs, margins, resid
+        fails = 0
+        for i in range(N):
+            for m in range(3):
+                if not margins[i, m] >= singular_tol:
+                    fails |= 1
+            if not resid[i] <= VERIFY_TOL:
+                fails |= 2
+            for j in range(n):
+                if not (qs[i, j] >= lo[j] and qs[i, j] <= hi[j]):
+                    fails |= 4
+        return CHECK_OK, -1, 0.0, branch, qs, margins, resid, fails
 
     return check_grid
 

@@ -41,12 +41,13 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import PathError
-from .cartesian import CartesianLine, CartesianSegment, CartesianTransition
+from .cartesian import CartesianArc, CartesianBezier, CartesianLine, CartesianSegment, CartesianTransition
 from .curves import ArcCurve, BezierCurve, LineCurve, Slerp, Superposed
 from .joint import JointBezier, JointLine, check_joint_range
 from .segment import Segment, check_scalar
 
 _JOINT_TOL = 1e-8  # [rad] waypoint configurations must agree this well
+_CART_TYPES = frozenset((CartesianLine, CartesianArc, CartesianBezier))  # blend_transition's Cartesian fast route
 _DIR_TOL = 1e-6  # unit-tangent mismatch accepted by speed_handover
 
 
@@ -209,6 +210,8 @@ def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=Non
     """
     if joint_cut not in ("tcp", "fraction"):
         raise PathError(f"blend: joint_cut must be 'tcp' or 'fraction', got {joint_cut!r}")
+    if type(seg_a) in _CART_TYPES and type(seg_b) in _CART_TYPES and type(radius) is float:
+        return _cartesian_blend(seg_a, seg_b, radius, robot)
     for name, seg in (("seg_a", seg_a), ("seg_b", seg_b)):
         if not isinstance(seg, (JointLine, JointBezier, CartesianSegment)) or isinstance(seg, CartesianTransition):
             raise PathError(f"blend: {name} must be a JointLine, JointBezier or Cartesian segment (not a transition), "
@@ -272,6 +275,67 @@ def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=Non
     else:
         _, dc0, _ = trans.evaluate(0.0)
         _, dc1, _ = trans.evaluate(1.0)
+    report = BlendReport(
+        radius_requested=rho_req, radius_used=rho, reduced=rho < rho_req, limited_by=limited_by, units=units,
+        s_cut_a=s_a, s_cut_b=s_b, kind=kind,
+        sd_factor_in=float(_norm(dqa) / _norm(dc0)),
+        sd_factor_out=float(_norm(dc1) / _norm(dqb)),
+    )
+    return trans, report
+
+
+def _tcp_point(pos, s: float):
+    """The TCP position (3,) of a Cartesian segment's position curve at one float s: ``_tcp_fn``'s value (a line's
+    p0 + s d, the other curves' ``eval1``) without its closure and (1, 3) wrapping."""
+    if type(pos) is LineCurve:
+        return pos.p0 + s * pos.d
+    return _pos_point(pos, s)[0]
+
+
+def _cartesian_blend(seg_a, seg_b, rho_req: float, robot):
+    """:func:`blend_transition` of two Cartesian segments (of the classes in ``_CART_TYPES``, not transitions) at a
+    float radius: the same tests, messages and floats in the same order, without the general route's type tests and
+    callables (joint_cut does not apply: Cartesian segments are always cut on the sphere)."""
+    if seg_a.dof != seg_b.dof:
+        raise PathError(f"blend: segments have {seg_a.dof} and {seg_b.dof} joints")
+    if not (rho_req > 0.0 and rho_req < math.inf):  # (not finite or ≤ 0; NaN too)
+        raise PathError(f"blend: radius must be finite and > 0 (got {rho_req}); for a stop at the waypoint do not blend")
+    qw = seg_a.evaluate(1.0)[0]  # (q_end)
+    gap = max(abs(x - y) for x, y in zip(qw.tolist(), seg_b._grid_q[0].tolist()))  # |q_end − q_start|, in floats
+    if gap > _JOINT_TOL:
+        raise PathError(f"blend: seg_a ends at a different configuration than seg_b starts (|Δq| = {gap:.3e} rad); "
+                        "build seg_b from seg_a.q_end")
+    if robot is None:
+        robot = seg_a.robot
+    units = "m"
+    pa, pb = seg_a._pos, seg_b._pos
+    w = _tcp_point(pa, 1.0)
+    wb = _tcp_point(pb, 0.0)
+    dw = max(abs(x - y) for x, y in zip(w.tolist(), wb.tolist()))
+    if dw > 1e-9:
+        raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
+    chord_a = float(_norm(_tcp_point(pa, 0.0) - w))
+    chord_b = float(_norm(_tcp_point(pb, 1.0) - w))
+    rho, limited_by = rho_req, ""
+    if rho > 0.5 * chord_a:
+        rho, limited_by = 0.5 * chord_a, f"seg_a (chord {chord_a:.6g} {units})"
+    if rho > 0.5 * chord_b:
+        rho, limited_by = 0.5 * chord_b, f"seg_b (chord {chord_b:.6g} {units})"
+    if rho < 1e-6:
+        raise PathError(
+            f"blend: radius {rho_req} {units} reduced to {rho:.3e} by {limited_by}, too small to blend; "
+            "the segment barely moves the TCP — stop at the waypoint (no blend) or lengthen the segment"
+        )
+    s_a = _closed_form_cut(seg_a, rho, True)
+    if s_a is None:
+        s_a = _cut(_tcp_fn(seg_a, robot), w, rho, from_end=True)
+    s_b = _closed_form_cut(seg_b, rho, False)
+    if s_b is None:
+        s_b = _cut(_tcp_fn(seg_b, robot), w, rho, from_end=False)
+    qa, dqa, _ = seg_a.evaluate(s_a)
+    _, dqb, _ = seg_b.evaluate(s_b)
+    trans, kind = _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, qa)
+    (_, dc0, _), (_, dc1, _) = trans.evaluate_ends()  # (one compiled call; memoized for the planner's ends)
     report = BlendReport(
         radius_requested=rho_req, radius_used=rho, reduced=rho < rho_req, limited_by=limited_by, units=units,
         s_cut_a=s_a, s_cut_b=s_b, kind=kind,

@@ -53,7 +53,8 @@ from scipy.linalg.lapack import dgesv as _gesv, dgetrf as _getrf, dgetrs as _get
 from ..errors import PathError, ZeroLengthPathError
 from ..robot import _kernels
 from ..robot.chain import compiled_chain
-from ..robot.ik import _VERIFY_TOL, IKMethod, TWO_PI, _check_pose, _pose_residual, pose_error, solver_for
+from ..robot.ik import (_VERIFY_TOL, IKMethod, TWO_PI, _check_pose, _pose_ok, _pose_residual, pose_error,
+                       solver_for)
 from . import _compiled
 from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp, hermite
 from .segment import Segment, check_robot, check_s, check_scalar, check_vector, real_array
@@ -206,6 +207,7 @@ class _Kinematics:
         return pin.getFrameJacobianTimeVariation(m, d, f, _LWA)
 
 
+_POS_KINDS = {LineCurve: _compiled.POS_LINE, ArcCurve: _compiled.POS_ARC, BezierCurve: _compiled.POS_BEZIER}
 _RANGE: dict = {}  # id(limits) -> (limits, q_min, q_max, q_min − 1e-12, q_max + 1e-12)
 
 
@@ -228,6 +230,44 @@ def _kinematics(robot) -> _Kinematics:
     return kin
 
 
+class _Context:
+    """What a Cartesian segment takes from its robot and IK method and that never changes for them (the solver, the
+    task rows, the kinematics, the compiled chain's arrays and OPW constants), gathered once per (robot, method):
+    a construction or a part looks it up once instead of a dozen look-ups (``solver_for``, ``_kinematics``, …)."""
+
+    __slots__ = ("solver", "rows", "position_only", "all_rows", "kin", "dof", "chain", "opw")
+
+    def __init__(self, robot, method):
+        self.solver = solver = solver_for(robot, method)
+        self.rows = tuple(solver.task_rows)
+        self.position_only = len(self.rows) < 6
+        self.all_rows = list(self.rows) == list(range(6))
+        self.kin = kin = _kinematics(robot)
+        self.dof = robot.dof
+        self.chain = kin.chain if solver.kind == "opw" else None
+        self.opw = None
+        if self.chain is not None:
+            opw = _OPW_ARRAYS.get(solver)
+            if opw is None:  # the solver's constants, once per solver (read-only: segment_array copies them)
+                opw = _OPW_ARRAYS[solver] = _kernels.opw_array(solver.p, solver.k, solver.psi3, solver.base_inv,
+                                                               solver.tool_inv)
+                opw.setflags(write=False)
+            self.opw = opw
+
+
+_CONTEXTS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()  # robot -> {IKMethod: _Context}
+
+
+def _context(robot, method) -> _Context:
+    per = _CONTEXTS.get(robot)
+    if per is None:
+        per = _CONTEXTS[robot] = {}
+    ctx = per.get(method)
+    if ctx is None:
+        ctx = per[method] = _Context(robot, method)
+    return ctx
+
+
 class CartesianSegment(Segment):
     """Common machinery of the Cartesian segments (do not build directly)."""
 
@@ -241,14 +281,15 @@ class CartesianSegment(Segment):
         check_points, rotation_length = opts["check_points"], opts["rotation_length"]
         singular_tol, method, start_tol = opts["singular_tol"], opts["method"], opts["start_tol"]
         self.robot = robot
-        self.dof = robot.dof
+        ctx = _context(robot, method)
+        self.dof = ctx.dof
         self._pos, self._orient = pos, orient
-        self._solver = solver_for(robot, method)
+        self._solver = ctx.solver
         if self._solver.kind == "dls" and check_points > DLS_CHECK_POINTS_MAX:
             raise PathError(f"{self._name}: check_points must be an integer in [3, {DLS_CHECK_POINTS_MAX}] with the DLS "
                             f"solver ({robot.name} has no analytic IK; each point is a Newton solve), got {check_points}")
-        self._rows = list(self._solver.task_rows)
-        self._position_only = len(self._rows) < 6
+        self._rows = list(ctx.rows)
+        self._position_only = ctx.position_only
         self.translation_length = float(pos.length)
         self.rotation_angle = 0.0 if self._position_only else float(orient.angle)
         self.rotation_length = float(rotation_length)
@@ -256,12 +297,13 @@ class CartesianSegment(Segment):
         if self.length < 1e-9:
             raise ZeroLengthPathError(f"{self._name}: zero-length segment (start and end pose coincide to 1e-9: "
                                       f"sigma = {self.length:.3g}); drop it or move the target")
-        q0 = check_vector(q_start, robot.dof, f"{self._name} q_start")
-        self._kin = _kinematics(robot)
-        self._all_rows = self._rows == list(range(6))
+        q0 = check_vector(q_start, ctx.dof, f"{self._name} q_start")
+        self._kin = ctx.kin
+        self._all_rows = ctx.all_rows
         self._dense = not opts["lazy_check"]
         grid = _LAZY_GRID.copy() if opts["lazy_check"] else np.linspace(0.0, 1.0, int(check_points))
         self._branch = 0  # q0's, set by the check
+        self._ctx = ctx
         self._prm = self._compiled_data()
         if self._prm is not None:  # OPW arm, compiled chain: the whole check in one kernel call
             self._check_compiled(q0, grid, singular_tol, start_tol, nearest=not opts["lazy_check"])
@@ -278,20 +320,15 @@ class CartesianSegment(Segment):
         """The segment array of :func:`pitom.path._compiled.cartesian_points`, or None where the
         compiled path does not apply (not an OPW arm, a joint not revolute about z, no matched TCP
         frame): then the Pinocchio implementation below evaluates."""
-        chain, solver = self._kin.chain, self._solver
-        if chain is None or solver.kind != "opw":
+        ctx = self._ctx
+        chain = ctx.chain
+        if chain is None:
             return None
         parent, geom, frame = chain
         pos, orient = self._pos, self._orient
-        pos_kind = {LineCurve: _compiled.POS_LINE, ArcCurve: _compiled.POS_ARC,
-                    BezierCurve: _compiled.POS_BEZIER}.get(type(pos), _compiled.POS_GIVEN)
+        pos_kind = _POS_KINDS.get(type(pos), _compiled.POS_GIVEN)
         orient_kind = _compiled.ORIENT_SLERP if type(orient) is Slerp else _compiled.ORIENT_GIVEN
-        opw = _OPW_ARRAYS.get(solver)
-        if opw is None:  # the solver's constants, once per solver (read-only: segment_array copies them)
-            opw = _OPW_ARRAYS[solver] = _kernels.opw_array(solver.p, solver.k, solver.psi3, solver.base_inv,
-                                                           solver.tool_inv)
-            opw.setflags(write=False)
-        prm = _compiled.segment_array(pos_kind, orient_kind, self._branch, frame, opw, pos, orient)
+        prm = _compiled.segment_array(pos_kind, orient_kind, self._branch, frame, ctx.opw, pos, orient)
         self._kargs = (parent, geom, prm)
         self._memo = {}  # float s -> (q, f', f'') of the scalar compiled evaluation (a pure function of s)
         self._given = pos_kind == _compiled.POS_GIVEN or orient_kind == _compiled.ORIENT_GIVEN
@@ -316,6 +353,15 @@ class CartesianSegment(Segment):
     def _poses(self, s):
         pos, orient = self._pos, self._orient
         if type(pos) is LineCurve and type(orient) is Slerp:  # the p and R of their eval (the same expressions),
+            if s.size == 1:  # one pose (the end pose every next move starts from): the same float operations on
+                s0 = s[0]  # numpy scalars, without the (N, …) broadcasting (np.sin as for the arrays)
+                a = s0 * orient.angle
+                h = np.sin(0.5 * a)
+                X = np.zeros((1, 4, 4))
+                X[0, :3, :3] = orient.R0 + np.sin(a) * orient._KR0 + (2.0 * h * h) * orient._K2R0
+                X[0, :3, 3] = pos.p0 + s0 * pos.d
+                X[0, 3, 3] = 1.0
+                return X
             p = pos.p0 + s[:, None] * pos.d  # without the tangents the pose does not use (~10 µs: the end pose
             a = s * orient.angle  # of every previous line an arrival starts from)
             h = np.sin(0.5 * a)
@@ -426,26 +472,28 @@ class CartesianSegment(Segment):
         if self._given:
             geo = np.concatenate([np.reshape(a, (grid.size, -1)) for a in self._geometry(grid)], axis=1)
         q0 = np.array(q0, dtype=float)  # a writable contiguous copy (one kernel specialization)
-        code, k, detail, branch, qs, margins, resid = _compiled.check_grid(
-            grid, parent, geom, prm, geo, q0, start_tol, nearest)
-        if code == _compiled.CHECK_START:
-            raise PathError(_start_text(self._name, detail))
-        if code == _compiled.CHECK_WORKSPACE:
-            reason = self._solver.why_text.get(int(detail), "unreachable")
-            raise PathError(f"{self._where(grid[k])}: the path leaves the workspace ({reason}); move the segment")
-        if code == _compiled.CHECK_FLIP:
-            raise PathError(self._flip_text(grid[k], int(branch), int(detail)))
-        # the margins, the fk check and the joint range in this order, as in _check (_verify, _check_range); each
-        # test first as one reduction, the search for the failing point only where it fails
-        if not margins.min() >= singular_tol:
-            self._check_margins(grid, margins, singular_tol)
-        if not resid.max() <= _VERIFY_TOL:
-            j = int(np.argmax(resid))
-            raise PathError(f"{self._where(grid[j])}: the IK solution misses the pose (fk residual {resid[j]:.2e} "
-                            "m/rad); move the path away from the singularity")
         lo, hi = _range_bounds(self.robot)
-        if not (qs.min(axis=0) >= lo).all() or not (qs.max(axis=0) <= hi).all():
-            self._check_range(grid, qs)
+        code, k, detail, branch, qs, margins, resid, fails = _compiled.check_grid(
+            grid, parent, geom, prm, geo, q0, start_tol, nearest, singular_tol, lo, hi)
+        if code:
+            if code == _compiled.CHECK_START:
+                raise PathError(_start_text(self._name, detail))
+            if code == _compiled.CHECK_WORKSPACE:
+                reason = self._solver.why_text.get(int(detail), "unreachable")
+                raise PathError(f"{self._where(grid[k])}: the path leaves the workspace ({reason}); move the segment")
+            raise PathError(self._flip_text(grid[k], int(branch), int(detail)))  # CHECK_FLIP
+        # the margins, the fk check and the joint range in this order, as in _check (_verify, _check_range); the
+        # kernel made each test (``fails``: margins.min() >= singular_tol, resid.max() <= 1e-9, qs inside
+        # [lo, hi]), the search for the failing point and its message only where one fails
+        if fails:
+            if fails & 1:
+                self._check_margins(grid, margins, singular_tol)
+            if fails & 2:
+                j = int(np.argmax(resid))
+                raise PathError(f"{self._where(grid[j])}: the IK solution misses the pose (fk residual {resid[j]:.2e} "
+                                "m/rad); move the path away from the singularity")
+            if fails & 4:
+                self._check_range(grid, qs)
         self._branch = int(branch)
         prm[2] = branch
         self._grid_s, self._grid_q = grid, qs
@@ -831,15 +879,17 @@ class CartesianSegment(Segment):
         if self.length < 1e-9:
             raise PathError(f"{self._name}.sub({s0}, {s1}): zero-length part; take a longer part")
         gs, gl = parent._grid_s, parent._grid_list
-        inner = slice(bisect.bisect_right(gl, s0), bisect.bisect_left(gl, s1))  # the grid points in (s0, s1)
+        i0, i1 = bisect.bisect_right(gl, s0), bisect.bisect_left(gl, s1)  # the grid points in (s0, s1)
         span = s1 - s0
-        self._grid_s = np.concatenate(((0.0,), (gs[inner] - s0) / span, (1.0,)))
-        self._grid_q = np.concatenate((q0[None], parent._grid_q[inner], q1[None]))
+        # the part's grid: 0, (gs[i0:i1] − s0)/span, 1 (the same float operations, in floats: a handful of points)
+        self._grid_list = grid = [0.0, *[(x - s0) / span for x in gl[i0:i1]], 1.0]
+        self._grid_s = np.array(grid)
+        gq = self._grid_q = np.empty((i1 - i0 + 2, q0.shape[0]))
+        gq[0], gq[1:-1], gq[-1] = q0, parent._grid_q[i0:i1], q1
         if hasattr(parent, "_grid_dq"):  # DLS: f' on the grid, in the part's parameter (× span)
-            self._grid_dq = np.concatenate((dq0[None], parent._grid_dq[inner], dq1[None])) * span
+            self._grid_dq = np.concatenate((dq0[None], parent._grid_dq[i0:i1], dq1[None])) * span
         self._branch = parent._branch
-        self._kin = parent._kin
-        self._grid_list = self._grid_s.tolist()
+        self._kin, self._ctx = parent._kin, parent._ctx
         self._all_rows = parent._all_rows
         self._dense = parent.dense_checked
         self._whole = getattr(parent, "_whole", parent)  # a lazy part is checked by checking its whole
@@ -875,8 +925,11 @@ def _orientation(X0, X1, position_only):
 
 def _pose_arg(robot, X, what):
     check_robot(robot, what.split()[0])  # every Cartesian constructor reads its poses here first
+    kind = _context(robot, IKMethod.AUTO).solver.kind  # (solver_for(robot).kind, cached per robot)
+    if type(X) is np.ndarray and X.dtype == np.float64 and X.shape == (4, 4) and _pose_ok(X):
+        return X.copy()  # the common case (a float pose that passes): what the general route below returns
     X = real_array(X, f"{what} must be a (4, 4) pose of real numbers")
-    if solver_for(robot).kind == "planar2r" and X.shape == (3,):
+    if kind == "planar2r" and X.shape == (3,):
         T = np.eye(4)
         T[:3, 3] = check_vector(X, 3, what)
         return T
@@ -884,7 +937,7 @@ def _pose_arg(robot, X, what):
 
 
 def _pos_only(robot, method):
-    return len(solver_for(robot, method).task_rows) < 6
+    return _context(robot, method).position_only  # len(solver_for(robot, method).task_rows) < 6
 
 
 class CartesianLine(CartesianSegment):

@@ -34,7 +34,8 @@ class LineCurve:
     def __init__(self, p0, p1):
         self.p0, self.p1 = np.asarray(p0, float), np.asarray(p1, float)
         self.d = self.p1 - self.p0
-        self.length = float(np.linalg.norm(self.d))
+        # np.linalg.norm of a vector is sqrt(d·d) (its own code: x.dot(x), then sqrt), without its dispatch
+        self.length = math.sqrt(float(self.d.dot(self.d))) if self.d.ndim == 1 else float(np.linalg.norm(self.d))
 
     def eval(self, s):
         p = self.p0 + s[:, None] * self.d
@@ -248,7 +249,7 @@ class Slerp:
             self._K = self._KR0 = self._K2R0 = np.zeros((3, 3))
             return
         self.r = rotation_log(self.R1 @ self.R0.T)
-        self.angle = float(np.linalg.norm(self.r))
+        self.angle = math.sqrt(float(self.r.dot(self.r))) if self.r.ndim == 1 else float(np.linalg.norm(self.r))
         if self.angle > np.pi - 1e-6:
             raise PathError(
                 f"orientation change of {np.degrees(self.angle):.4f}° is (nearly) 180°, where the rotation axis is "

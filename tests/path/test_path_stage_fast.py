@@ -1,0 +1,167 @@
+"""The online path stage's shortcuts (task pathc) decide and compute as the general routes they bypass.
+
+* ``check_grid``'s ``fails`` bits = the Python reductions the construction check made on the kernel's outputs
+  (``margins.min() >= singular_tol``, ``resid.max() <= 1e-9``, the joint range), NaN included;
+* ``blend_transition``'s Cartesian route (two Cartesian segments, a float radius) = the general route (an integer
+  radius takes it, as does a subclass): the same transition, report, floats and errors;
+* a part's grid from ``sub`` in floats = the numpy expression it replaced;
+* a one-point ``_poses`` = the array expression (the end pose an arrival starts from);
+* ``_pose_arg``'s float fast route = the general check, and refuses what it refuses with its message.
+"""
+import numpy as np
+import pytest
+
+import pitom
+from pitom.errors import PathError
+from pitom.path import CartesianArc, CartesianLine, blend_transition
+from pitom.path import _compiled
+from pitom.path import cartesian as cart
+from pitom.robot.ik import rotation_exp
+
+
+@pytest.fixture(scope="module")
+def puma():
+    return pitom.load_robot("puma560")
+
+
+def _line_pair(robot, rng, turn=True):
+    q0 = np.array(robot.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1]) + rng.uniform(-0.1, 0.1, 6)
+    X0 = robot.fk(q0)
+    X1, X2 = X0.copy(), X0.copy()
+    X1[:3, 3] += rng.uniform(-0.08, 0.08, 3)
+    X2[:3, 3] = X1[:3, 3] + rng.uniform(-0.08, 0.08, 3)
+    if turn:
+        X1[:3, :3] = rotation_exp(rng.uniform(-0.3, 0.3, 3)) @ X0[:3, :3]
+        X2[:3, :3] = rotation_exp(rng.uniform(-0.3, 0.3, 3)) @ X1[:3, :3]
+    a = CartesianLine(robot, X0, X1, q0, lazy_check=True)
+    b = CartesianLine(robot, X1, X2, a.q_end, lazy_check=True)
+    return a, b
+
+
+def test_check_grid_fails_bits_are_the_python_reductions(puma):
+    """The kernel's verdicts on its own outputs against the reductions on the same outputs, over random segments
+    with thresholds and bounds drawn around the actual values (so that each test passes and fails), NaN bounds too."""
+    rng = np.random.default_rng(5)
+    seen = set()
+    n = 0
+    while n < 60:
+        try:
+            a, _ = _line_pair(puma, rng, turn=bool(n % 2))
+        except pitom.PitomError:
+            continue
+        n += 1
+        parent, geom, prm = a._kargs
+        q0 = np.array(a._grid_q[0])
+        _, _, _, _, qs, margins, resid, _ = _compiled.check_grid(
+            cart._LAZY_GRID, parent, geom, prm, _compiled.NO_GEO, q0, 1e-6, False, 0.0, np.full(6, -np.inf),
+            np.full(6, np.inf))
+        for _ in range(6):
+            tol = float(rng.choice([margins.min(), np.nextafter(margins.min(), 1.0), rng.uniform(0.0, 1.0)]))
+            lo = qs.min(axis=0) - rng.choice([0.0, 1e-3, -1e-3], 6)
+            hi = qs.max(axis=0) + rng.choice([0.0, 1e-3, -1e-3], 6)
+            if rng.uniform() < 0.2:
+                lo[rng.integers(6)] = np.nan
+            code, _, _, _, qs2, margins2, resid2, fails = _compiled.check_grid(
+                cart._LAZY_GRID, parent, geom, prm, _compiled.NO_GEO, q0, 1e-6, False, tol, lo, hi)
+            assert code == 0 and np.array_equal(qs2, qs) and np.array_equal(margins2, margins)
+            expect = ((0 if margins2.min() >= tol else 1) | (0 if resid2.max() <= _compiled.VERIFY_TOL else 2)
+                      | (0 if (qs2.min(axis=0) >= lo).all() and (qs2.max(axis=0) <= hi).all() else 4))
+            assert fails == expect
+            seen.add(fails)
+    assert {0, 1, 4, 5} <= seen  # both outcomes of the margin and the range test were exercised
+
+
+def _same(x, y):
+    assert repr(x) == repr(y)
+
+
+def _record(trans, rep):
+    q, dq, ddq = trans.evaluate(np.linspace(0.0, 1.0, 7))
+    return (repr(rep), q.tolist(), dq.tolist(), ddq.tolist(), trans._grid_q.tolist(), trans.length)
+
+
+@pytest.mark.parametrize("turn", [False, True])
+def test_cartesian_blend_route_equals_the_general_route(puma, turn, monkeypatch):
+    """Lines and arcs, with and without rotation: the fast route's transition and report bit for bit those of the
+    general route (forced by giving the radius as a numpy float, which the fast route does not take)."""
+    import pitom.path.blend as bl
+
+    rng = np.random.default_rng(17 + turn)
+    n = 0
+    while n < 25:
+        try:
+            a, b = _line_pair(puma, rng, turn)
+            if n % 3 == 2:  # an arc into a line: the Bézier transition
+                via = 0.5 * (a.pose(0.0)[:3, 3] + a.pose(1.0)[:3, 3]) + rng.uniform(-0.01, 0.01, 3)
+                a = CartesianArc(puma, a.pose(0.0), via, a.pose(1.0), a.q_start, lazy_check=True)
+                b = CartesianLine(puma, a.pose(1.0), b.pose(1.0), a.q_end, lazy_check=True)
+            rho = float(rng.uniform(0.002, 0.05))
+            fast = blend_transition(a, b, rho, robot=puma, joint_cut="fraction")
+        except pitom.PitomError:
+            continue
+        n += 1
+        for seg in (a, b):
+            seg._memo.clear()
+        slow = blend_transition(a, b, np.float64(rho), robot=puma, joint_cut="fraction")
+        assert type(slow[0]) is type(fast[0])
+        _same(_record(*fast), _record(*slow))
+
+
+def test_cartesian_blend_route_errors_as_the_general_route(puma):
+    """The refusals of the fast route (radius, meeting configuration, too small a radius) carry the general route's
+    messages."""
+    rng = np.random.default_rng(3)
+    a, b = _line_pair(puma, rng, turn=False)
+    d_pose = b.pose(0.0)
+    d_pose[:3, 3] += 1e-6  # seg_b starts 1 µm off seg_a's end: its first knot's IK is 2.5e-6 rad away
+    d = CartesianLine(puma, d_pose, b.pose(1.0), b.q_start, lazy_check=True, start_tol=1.0)
+    cases = [(a, b, np.nan), (a, b, -1.0), (a, b, np.inf), (a, d, 0.01), (a, b, 1e-7)]
+    for x, y, rho in cases:
+        with pytest.raises(PathError) as fast:
+            blend_transition(x, y, float(rho), robot=puma)
+        with pytest.raises(PathError) as slow:
+            blend_transition(x, y, np.float64(rho), robot=puma)
+        assert str(fast.value) == str(slow.value)
+
+
+def test_part_grid_and_one_point_poses_as_the_array_expressions(puma):
+    rng = np.random.default_rng(9)
+    n = 0
+    while n < 40:
+        try:
+            a, _ = _line_pair(puma, rng, turn=bool(n % 2))
+        except pitom.PitomError:
+            continue
+        n += 1
+        s0, s1 = sorted(rng.uniform(0.0, 1.0, 2).tolist())
+        part = a.sub(s0, s1)
+        gs, gl = a._grid_s, a._grid_list
+        inner = slice(np.searchsorted(gs, s0, side="right"), np.searchsorted(gs, s1, side="left"))
+        expect = np.concatenate(((0.0,), (gs[inner] - s0) / (s1 - s0), (1.0,)))
+        assert np.array_equal(part._grid_s, expect) and part._grid_list == expect.tolist()
+        q0, q1 = a.evaluate(s0)[0], a.evaluate(s1)[0]
+        assert np.array_equal(part._grid_q, np.concatenate((q0[None], a._grid_q[inner], q1[None])))
+        for s in (0.0, 1.0, s0):
+            one = a._poses(np.array([s]))[0]
+            two = a._poses(np.array([s, 0.5]))[0]
+            assert np.array_equal(one, two)
+
+
+def test_pose_arg_fast_route_as_the_general_check(puma):
+    X = puma.fk(np.array(puma.configurations["qn"]))
+    out = cart._pose_arg(puma, X, "CartesianLine X1")
+    assert out is not X and np.array_equal(out, X)
+    bad = X.copy()
+    bad[:3, :3] *= 1.001  # not orthonormal
+    with pytest.raises(PathError, match="not a proper rotation"):
+        cart._pose_arg(puma, bad, "CartesianLine X1")
+    nan = X.copy()
+    nan[0, 3] = np.nan
+    with pytest.raises(PathError, match="non-finite"):
+        cart._pose_arg(puma, nan, "CartesianLine X1")
+    row = X.copy()
+    row[3, 0] = 1e-6
+    with pytest.raises(PathError, match="last row"):
+        cart._pose_arg(puma, row, "CartesianLine X1")
+    with pytest.raises(PathError, match="robot must be a pitom Robot"):
+        cart._pose_arg("puma", X, "CartesianLine X1")
