@@ -344,7 +344,7 @@ CHECK_OK, CHECK_START, CHECK_WORKSPACE, CHECK_FLIP = 0, 1, 2, 3
 
 def _build_check_grid(kernels_sha256):
     @nb.njit(**_JIT)
-    def check_grid(s, parent, geom, prm, geo, q0, start_tol, nearest, singular_tol, lo, hi):
+    def check_grid(s, parent, geom, prm, geo, q0, start_tol, nearest, singular_tol, lo, hi, ends):
         """The construction check of a Cartesian segment on an OPW arm at the grid s (N,), one call
         (the tests of :meth:`pitom.path.cartesian.CartesianSegment._check`, in its order):
 
@@ -364,10 +364,18 @@ def _build_check_grid(kernels_sha256):
         not ≥ ``singular_tol``, 2 a residual not ≤ ``VERIFY_TOL``, 4 a solution outside [lo, hi] (N, n bounds, NaN
         fails each test) — the same decisions as ``margins.min() >= singular_tol``, ``resid.max() <= VERIFY_TOL`` and
         ``(qs.min(0) >= lo).all() and (qs.max(0) <= hi).all()`` (min/max are exact: no rounding), so the caller
-        searches for the failing point only where one fails."""
+        searches for the failing point only where one fails.
+
+        ``ends`` (M,): where a check that passes every test (code 0, ``fails`` 0) is followed by the evaluation of
+        the segment on its new grid (s, qs) and branch — :func:`cartesian_point` at each, as
+        :func:`cartesian_points` would give them (the caller's memo of its ends); ``prm[2]`` is set to the branch
+        for it (as the caller sets it after the check). Returns ``ecode`` (:func:`cartesian_points`' code of the
+        first failing point, −1 where not evaluated) and ``out`` (3, M, n) after ``fails``; M = 0 (or any failure)
+        evaluates nothing."""
         kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
         N = s.shape[0]
         n = q0.shape[0]
+        out = np.empty((3, ends.shape[0], n))
         qs = np.empty((N, n))
         margins = np.empty((N, 3))
         resid = np.empty(N)
@@ -393,7 +401,7 @@ def _build_check_grid(kernels_sha256):
         tcp_kinematics(parent, geom, frame, q0, Ro, po, Xq, J)
         err0 = pose_residual(X, Xq)
         if not err0 <= start_tol:
-            return CHECK_START, 0, err0, branch, qs, margins, resid, 0
+            return CHECK_START, 0, err0, branch, qs, margins, resid, 0, -1, out
         prev = q0.copy()
         for i in range(N):
             _pose_law(s[i], prm, geo, i, X, xp, xpp)
@@ -418,9 +426,9 @@ def _build_check_grid(kernels_sha256):
                 if b == branch:
                     d_own = d
             if best < 0:
-                return CHECK_WORKSPACE, i, float(why_max), branch, qs, margins, resid, 0
+                return CHECK_WORKSPACE, i, float(why_max), branch, qs, margins, resid, 0, -1, out
             if best != branch and not d_own <= d_best:
-                return CHECK_FLIP, i, float(best), branch, qs, margins, resid, 0
+                return CHECK_FLIP, i, float(best), branch, qs, margins, resid, 0, -1, out
             for j in range(n):
                 prev[j] = cand[branch, j]
                 qs[i, j] = prev[j]
@@ -441,7 +449,19 @@ def _build_check_grid(kernels_sha256):
             for j in range(n):
                 if not (qs[i, j] >= lo[j] and qs[i, j] <= hi[j]):
                     fails |= 4
-        return CHECK_OK, -1, 0.0, branch, qs, margins, resid, fails
+        ecode = -1
+        if fails == 0 and ends.shape[0] > 0:
+            prm[2] = branch
+            work = np.empty(62 + 30 * n)  # cart_work_size(n)
+            piv = np.empty(6, dtype=np.int64)
+            ecode = 0
+            for k in range(ends.shape[0]):
+                c, _ = cartesian_point(ends[k], k, parent, geom, prm, geo, s, qs, work, piv, out[0, k], out[1, k],
+                                       out[2, k])
+                if c != 0:
+                    ecode = c
+                    break
+        return CHECK_OK, -1, 0.0, branch, qs, margins, resid, fails, ecode, out
 
     return check_grid
 

@@ -151,6 +151,9 @@ _SCALARS = (float, int, np.float64, np.float32, np.int64, np.int32)  # s types o
 # the loop costs ~30 µs a point, the vectorized path ~150 µs + ~8 µs a point; equal near 6-8 points)
 _LOOP_MAX = 6
 _MEMO_MAX = 8  # scalar evaluations kept per segment (the planner asks for its ends and cuts several times)
+_ENDS_LIST = (0.0, 1.0)  # the ends a lazy construction check evaluates in its kernel call (memoized)
+_ENDS = np.array(_ENDS_LIST)
+_NO_ENDS = np.zeros(0)
 _LOOP_SOLVE_MAX = 16  # construction grids up to this size solve pose by pose (lazy checks)
 
 
@@ -306,7 +309,8 @@ class CartesianSegment(Segment):
         self._ctx = ctx
         self._prm = self._compiled_data()
         if self._prm is not None:  # OPW arm, compiled chain: the whole check in one kernel call
-            self._check_compiled(q0, grid, singular_tol, start_tol, nearest=not opts["lazy_check"])
+            self._check_compiled(q0, grid, singular_tol, start_tol, nearest=not opts["lazy_check"],
+                                 memo_ends=opts["lazy_check"])
             self._grid_list = self._grid_s.tolist()
             return
         X0 = self._poses(np.array([0.0]))[0]
@@ -461,20 +465,23 @@ class CartesianSegment(Segment):
                 f"joint {solver.margin_joints[m] + 1}); move the path away from it (singular_tol = {singular_tol})"
             )
 
-    def _check_compiled(self, q0, grid, singular_tol, start_tol, nearest):
+    def _check_compiled(self, q0, grid, singular_tol, start_tol, nearest, memo_ends=False):
         """The construction check in one call of :func:`pitom.path._compiled.check_grid` (OPW arms with
         the compiled chain): the start pose, the IK continuation (``nearest``: the kept branch must be the
         nearest solution at every point, as :meth:`_continuation`; else it must exist), then the
         singularity margins, the joint range and the fk check of the solutions, in the order and with the
-        messages of the Python check. Sets the grid and the branch (q0's) and ``prm[2]``."""
+        messages of the Python check. Sets the grid and the branch (q0's) and ``prm[2]``; ``memo_ends``: the same call
+        evaluates the segment at s = 0 and 1 on the new grid (the memo of ``evaluate(0.0)``, ``evaluate(1.0)``: the
+        ends every planner asks for; not for the pose laws evaluated in Python, ``_given``)."""
         parent, geom, prm = self._kargs
         geo = _compiled.NO_GEO
         if self._given:
             geo = np.concatenate([np.reshape(a, (grid.size, -1)) for a in self._geometry(grid)], axis=1)
         q0 = np.array(q0, dtype=float)  # a writable contiguous copy (one kernel specialization)
         lo, hi = _range_bounds(self.robot)
-        code, k, detail, branch, qs, margins, resid, fails = _compiled.check_grid(
-            grid, parent, geom, prm, geo, q0, start_tol, nearest, singular_tol, lo, hi)
+        ends = _NO_ENDS if self._given or not memo_ends else _ENDS
+        code, k, detail, branch, qs, margins, resid, fails, ecode, out = _compiled.check_grid(
+            grid, parent, geom, prm, geo, q0, start_tol, nearest, singular_tol, lo, hi, ends)
         if code:
             if code == _compiled.CHECK_START:
                 raise PathError(_start_text(self._name, detail))
@@ -498,6 +505,10 @@ class CartesianSegment(Segment):
         prm[2] = branch
         self._grid_s, self._grid_q = grid, qs
         self._memo.clear()  # (the branch and the IK references may have changed)
+        if ecode == 0:  # the ends evaluated on the new grid by the same kernel call: the memo of evaluate(0.0), (1.0)
+            memo = self._memo
+            for i, sv in enumerate(_ENDS_LIST):
+                memo[sv] = (out[0, i], out[1, i], out[2, i])
 
     def _flip_text(self, s, start_branch, b):
         """The PathError text of a continuation that would flip from IK branch start_branch to b at s."""

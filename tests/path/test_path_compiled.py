@@ -363,10 +363,11 @@ def test_compiled_check_reports_an_fk_miss_before_the_joint_range_as_the_python_
     real_grid, real_cont = _compiled.check_grid, cart.CartesianSegment._continuation
 
     def faulty_grid(*a):
-        code, k, detail, branch, qs, margins, resid, fails = real_grid(*a)
+        code, k, detail, branch, qs, margins, resid, fails, ecode, out = real_grid(*a)
         qs[-1, 4] = robot.limits.q_max[4] + 0.5
         resid[-1] = 1.0
-        return code, k, detail, branch, qs, margins, resid, fails | 2 | 4  # (the kernel's verdicts on the fault)
+        # (the kernel's verdicts on the fault: both tests fail, so it evaluates no ends)
+        return code, k, detail, branch, qs, margins, resid, fails | 2 | 4, -1, out[:, :0]
 
     def faulty_cont(self, *a):
         qs = real_cont(self, *a)

@@ -52,21 +52,22 @@ def test_check_grid_fails_bits_are_the_python_reductions(puma):
         n += 1
         parent, geom, prm = a._kargs
         q0 = np.array(a._grid_q[0])
-        _, _, _, _, qs, margins, resid, _ = _compiled.check_grid(
+        _, _, _, _, qs, margins, resid, _, _, _ = _compiled.check_grid(
             cart._LAZY_GRID, parent, geom, prm, _compiled.NO_GEO, q0, 1e-6, False, 0.0, np.full(6, -np.inf),
-            np.full(6, np.inf))
+            np.full(6, np.inf), cart._NO_ENDS)
         for _ in range(6):
             tol = float(rng.choice([margins.min(), np.nextafter(margins.min(), 1.0), rng.uniform(0.0, 1.0)]))
             lo = qs.min(axis=0) - rng.choice([0.0, 1e-3, -1e-3], 6)
             hi = qs.max(axis=0) + rng.choice([0.0, 1e-3, -1e-3], 6)
             if rng.uniform() < 0.2:
                 lo[rng.integers(6)] = np.nan
-            code, _, _, _, qs2, margins2, resid2, fails = _compiled.check_grid(
-                cart._LAZY_GRID, parent, geom, prm, _compiled.NO_GEO, q0, 1e-6, False, tol, lo, hi)
+            code, _, _, _, qs2, margins2, resid2, fails, ecode, out = _compiled.check_grid(
+                cart._LAZY_GRID, parent, geom, prm, _compiled.NO_GEO, q0, 1e-6, False, tol, lo, hi, cart._ENDS)
             assert code == 0 and np.array_equal(qs2, qs) and np.array_equal(margins2, margins)
             expect = ((0 if margins2.min() >= tol else 1) | (0 if resid2.max() <= _compiled.VERIFY_TOL else 2)
                       | (0 if (qs2.min(axis=0) >= lo).all() and (qs2.max(axis=0) <= hi).all() else 4))
             assert fails == expect
+            assert (ecode == -1) == (fails != 0) and out.shape == (3, 2, 6)  # the ends: only after a clean check
             seen.add(fails)
     assert {0, 1, 4, 5} <= seen  # both outcomes of the margin and the range test were exercised
 
@@ -165,3 +166,33 @@ def test_pose_arg_fast_route_as_the_general_check(puma):
         cart._pose_arg(puma, row, "CartesianLine X1")
     with pytest.raises(PathError, match="robot must be a pitom Robot"):
         cart._pose_arg("puma", X, "CartesianLine X1")
+
+
+def test_lazy_construction_memoizes_its_ends_as_evaluate_computes_them(puma):
+    """A lazy construction's kernel call evaluates s = 0 and 1 on its new grid: the memo it leaves equals the
+    evaluation of the same segment with the memo cleared (the compiled evaluate), bit for bit — lines, arcs and the
+    L–L and Bézier transitions, with and without rotation; an eager construction memoizes nothing."""
+    rng = np.random.default_rng(23)
+    n = 0
+    while n < 30:
+        try:
+            a, b = _line_pair(puma, rng, turn=bool(n % 2))
+            if n % 3 == 2:
+                via = 0.5 * (a.pose(0.0)[:3, 3] + a.pose(1.0)[:3, 3]) + rng.uniform(-0.01, 0.01, 3)
+                a = CartesianArc(puma, a.pose(0.0), via, a.pose(1.0), a.q_start, lazy_check=True)
+                b = CartesianLine(puma, a.pose(1.0), b.pose(1.0), a.q_end, lazy_check=True)
+            trans, _ = blend_transition(a, b, float(rng.uniform(0.002, 0.03)), robot=puma)
+        except pitom.PitomError:
+            continue
+        n += 1
+        for seg in (a, trans):
+            if seg._given:
+                continue
+            memo = {k: tuple(x.copy() for x in v) for k, v in seg._memo.items() if k in (0.0, 1.0)}
+            assert set(memo) == {0.0, 1.0}
+            seg._memo.clear()
+            for sv in (0.0, 1.0):
+                fresh = seg._compiled_eval(np.array((sv,)), True)
+                assert all(np.array_equal(x, y) for x, y in zip(memo[sv], fresh))
+    eager = CartesianLine(puma, a.pose(0.0), a.pose(1.0), a.q_start)
+    assert not eager._memo
