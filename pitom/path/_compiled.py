@@ -54,12 +54,26 @@ PIVOT_RATIO_MIN = 1e-10
 NO_GEO = np.zeros((0, 24))
 
 
-def segment_array(pos_kind, orient_kind, branch, frame, opw, pos=None, orient=None) -> np.ndarray:
-    """The ``prm`` array of :func:`cartesian_points` (see the module docstring)."""
+def segment_template(frame, opw) -> np.ndarray:
+    """A ``prm`` array with only the robot's part filled (``[3:69]``: the TCP frame and the OPW data), zeros elsewhere:
+    :func:`segment_array`'s start for every segment of the robot (read-only; each segment copies it)."""
     prm = np.zeros(PRM_SIZE)
-    prm[0], prm[1], prm[2] = pos_kind, orient_kind, branch
     prm[3:16] = frame
     prm[16:69] = opw
+    prm.setflags(write=False)
+    return prm
+
+
+def segment_array(pos_kind, orient_kind, branch, frame, opw, pos=None, orient=None, template=None) -> np.ndarray:
+    """The ``prm`` array of :func:`cartesian_points` (see the module docstring); ``template``: the robot's
+    :func:`segment_template` of (frame, opw), copied instead of filling those."""
+    if template is None:
+        prm = np.zeros(PRM_SIZE)
+        prm[3:16] = frame
+        prm[16:69] = opw
+    else:
+        prm = template.copy()
+    prm[0], prm[1], prm[2] = pos_kind, orient_kind, branch
     if pos_kind == POS_LINE:
         prm[69:72], prm[72:75] = pos.p0, pos.d
     elif pos_kind == POS_ARC:

@@ -360,7 +360,7 @@ def blend(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None, joint_cu
 
 def _slerp_parts(seg):
     o = seg._orient
-    if isinstance(o, Slerp):
+    if type(o) is Slerp or isinstance(o, Slerp):
         return o.r
     return np.zeros(3)  # position-only robots: orientation is not part of the task
 
@@ -391,8 +391,9 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
             n0, n1, n2 = n0 / nn, n1 / nn, n2 / nn
             m = np.array([n1 * a2 - n2 * a1, n2 * a0 - n0 * a2, n0 * a1 - n1 * a0])  # n × t_a: towards the centre
             rc = rho / math.tan(delta / 2.0)
-            pos = ArcCurve(P0 + rc * m, -m, np.array([a0, a1, a2]), rc, delta, start=P0)
-            end = pos.eval1(1.0)[0]
+            # ArcCurve(P0 + rc m, −m, t_a, rc, δ, start=P0): its arguments are float arrays and floats already
+            pos = ArcCurve._of(P0 + rc * m, -m, np.array([a0, a1, a2]), float(rc), float(delta), 0.0, P0)
+            end = pos.point1(1.0)
             if _norm(end - P3) > 1e-9 * max(1.0, rho):
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
         kind = TransitionKind.ARC
@@ -405,7 +406,10 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
     A = pos.length
     r_a, r_b = _slerp_parts(seg_a), _slerp_parts(seg_b)
     o_a = seg_a._orient
-    R_w = o_a.eval1(1.0)[0] if hasattr(o_a, "eval1") else o_a.eval(np.array([1.0]))[0][0]
+    if type(o_a) is Slerp:
+        R_w = o_a.rot1(1.0)  # (eval1's R)
+    else:
+        R_w = o_a.eval1(1.0)[0] if hasattr(o_a, "eval1") else o_a.eval(np.array([1.0]))[0][0]
     if max(_norm(r_a), _norm(r_b)) < 1e-12:  # neither segment turns (to rounding)
         orient = Slerp(R_w, R_w)  # Superposed with r_a = r_b = 0: R_w throughout (the compiled kernel's own law)
     else:

@@ -238,7 +238,7 @@ class _Context:
     task rows, the kinematics, the compiled chain's arrays and OPW constants), gathered once per (robot, method):
     a construction or a part looks it up once instead of a dozen look-ups (``solver_for``, ``_kinematics``, …)."""
 
-    __slots__ = ("solver", "rows", "position_only", "all_rows", "kin", "dof", "chain", "opw")
+    __slots__ = ("solver", "rows", "position_only", "all_rows", "kin", "dof", "chain", "opw", "template")
 
     def __init__(self, robot, method):
         self.solver = solver = solver_for(robot, method)
@@ -248,7 +248,7 @@ class _Context:
         self.kin = kin = _kinematics(robot)
         self.dof = robot.dof
         self.chain = kin.chain if solver.kind == "opw" else None
-        self.opw = None
+        self.opw = self.template = None
         if self.chain is not None:
             opw = _OPW_ARRAYS.get(solver)
             if opw is None:  # the solver's constants, once per solver (read-only: segment_array copies them)
@@ -256,6 +256,7 @@ class _Context:
                                                                solver.tool_inv)
                 opw.setflags(write=False)
             self.opw = opw
+            self.template = _compiled.segment_template(self.chain[2], opw)  # prm's robot part, copied per segment
 
 
 _CONTEXTS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()  # robot -> {IKMethod: _Context}
@@ -332,7 +333,7 @@ class CartesianSegment(Segment):
         pos, orient = self._pos, self._orient
         pos_kind = _POS_KINDS.get(type(pos), _compiled.POS_GIVEN)
         orient_kind = _compiled.ORIENT_SLERP if type(orient) is Slerp else _compiled.ORIENT_GIVEN
-        prm = _compiled.segment_array(pos_kind, orient_kind, self._branch, frame, ctx.opw, pos, orient)
+        prm = _compiled.segment_array(pos_kind, orient_kind, self._branch, frame, ctx.opw, pos, orient, ctx.template)
         self._kargs = (parent, geom, prm)
         self._memo = {}  # float s -> (q, f', f'') of the scalar compiled evaluation (a pure function of s)
         self._given = pos_kind == _compiled.POS_GIVEN or orient_kind == _compiled.ORIENT_GIVEN
@@ -917,7 +918,7 @@ def _orient_part(orient, s0, s1):
     if type(orient) is not Slerp:
         return orient.sub(s0, s1)
     part = object.__new__(Slerp)
-    part.R0, part.R1 = orient.eval1(float(s0))[0], orient.eval1(float(s1))[0]
+    part.R0, part.R1 = orient.rot1(float(s0)), orient.rot1(float(s1))  # (eval1's R)
     part.r = orient.r * (s1 - s0)
     part.angle = orient.angle * (s1 - s0)
     K = getattr(orient, "_K", None)  # the same axis n = r/θ, so the same K (computed once per whole Slerp)

@@ -100,6 +100,24 @@ class ArcCurve:
         ddp = -self.r * self.angle**2 * (c * self.u + sn * self.v)
         return p, dp, ddp
 
+    def point1(self, s: float):
+        """p (3,) of :meth:`eval1` alone (the same expression; no p', p'')."""
+        half = 0.5 * s * self.angle
+        mid = self.phi0 + half
+        sh = math.sin(half)
+        return self.start + self.r * ((-2.0 * math.sin(mid) * sh) * self.u + (2.0 * math.cos(mid) * sh) * self.v)
+
+    @classmethod
+    def _of(cls, centre, u, v, radius: float, angle: float, phi0: float, start):
+        """``ArcCurve(centre, u, v, radius, angle, phi0, start)`` from float (3,) arrays and floats already (what
+        the constructor's conversions return unchanged), without them."""
+        arc = object.__new__(cls)
+        arc.c, arc.u, arc.v = centre, u, v
+        arc.r, arc.angle, arc.phi0 = radius, angle, phi0
+        arc.length = abs(radius * angle)
+        arc.start = start
+        return arc
+
     def sub(self, s0, s1):
         start = self.eval(np.array([float(s0)]))[0][0]
         return ArcCurve(self.c, self.u, self.v, self.r, (s1 - s0) * self.angle, self.phi0 + s0 * self.angle, start)
@@ -276,6 +294,12 @@ class Slerp:
         a = s * self.angle
         h = math.sin(0.5 * a)
         return self.R0 + math.sin(a) * self._KR0 + (2.0 * h * h) * self._K2R0, self.r.copy(), np.zeros(3)
+
+    def rot1(self, s: float):
+        """R (3, 3) of :meth:`eval1` alone (the same expression; no ω, ω' arrays)."""
+        a = s * self.angle
+        h = math.sin(0.5 * a)
+        return self.R0 + math.sin(a) * self._KR0 + (2.0 * h * h) * self._K2R0
 
     def sub(self, s0, s1):
         R = self.eval(np.array([float(s0), float(s1)]))[0]
