@@ -360,10 +360,13 @@ class CartesianSegment(Segment):
         if type(pos) is LineCurve and type(orient) is Slerp:  # the p and R of their eval (the same expressions),
             if s.size == 1:  # one pose (the end pose every next move starts from): the same float operations on
                 s0 = s[0]  # numpy scalars, without the (N, …) broadcasting (np.sin as for the arrays)
-                a = s0 * orient.angle
-                h = np.sin(0.5 * a)
                 X = np.zeros((1, 4, 4))
-                X[0, :3, :3] = orient.R0 + np.sin(a) * orient._KR0 + (2.0 * h * h) * orient._K2R0
+                if orient.angle == 0.0 and s0 > 0.0:  # a = +0, sin(+0) = +0: the Slerp's constant R (Slerp.constant)
+                    X[0, :3, :3] = orient.constant()[0]
+                else:
+                    a = s0 * orient.angle
+                    h = np.sin(0.5 * a)
+                    X[0, :3, :3] = orient.R0 + np.sin(a) * orient._KR0 + (2.0 * h * h) * orient._K2R0
                 X[0, :3, 3] = pos.p0 + s0 * pos.d
                 X[0, 3, 3] = 1.0
                 return X
@@ -918,10 +921,18 @@ def _orient_part(orient, s0, s1):
     if type(orient) is not Slerp:
         return orient.sub(s0, s1)
     part = object.__new__(Slerp)
-    part.R0, part.R1 = orient.rot1(float(s0)), orient.rot1(float(s1))  # (eval1's R)
+    s0, s1 = float(s0), float(s1)
     part.r = orient.r * (s1 - s0)
     part.angle = orient.angle * (s1 - s0)
     K = getattr(orient, "_K", None)  # the same axis n = r/θ, so the same K (computed once per whole Slerp)
+    if K is not None and orient.angle == 0.0 and math.copysign(1.0, s0) > 0.0:
+        # a Slerp that does not turn: R(s0) = R(s1) and the products K R(s0), K² R(s0) are its constant()'s (the same
+        # expressions on the same matrix: computed once per whole instead of per part)
+        R, KR, K2R = orient.constant()
+        part.R0, part.R1 = R.copy(), R.copy()
+        part._K, part._KR0, part._K2R0 = K, KR.copy(), K2R.copy()
+        return part
+    part.R0, part.R1 = orient.rot1(s0), orient.rot1(s1)  # (eval1's R)
     if K is None:
         n = orient.r / orient.angle if orient.angle > 0 else np.zeros(3)
         K = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])

@@ -301,6 +301,21 @@ class Slerp:
         h = math.sin(0.5 * a)
         return self.R0 + math.sin(a) * self._KR0 + (2.0 * h * h) * self._K2R0
 
+    def constant(self):
+        """For a Slerp of angle exactly 0 (the segments that do not turn): (R, K R, K² R) with R = ``rot1(s)`` for
+        every s ≥ +0 (a = s·0 = +0, sin(+0) = +0: R0 + 0·KR0 + 0·K²R0, one matrix) and K its axis matrix, computed
+        once — the end rotations of every part and the products a part's evaluation needs (the same matmuls on the
+        same matrix); None for a turning Slerp."""
+        c = getattr(self, "_const", False)
+        if c is False:
+            c = None
+            if self.angle == 0.0:
+                R = self.rot1(0.0)
+                KR = self._K @ R
+                c = (R, KR, self._K @ KR)
+            self._const = c
+        return c
+
     def sub(self, s0, s1):
         R = self.eval(np.array([float(s0), float(s1)]))[0]
         return Slerp(R[0], R[1])

@@ -196,3 +196,33 @@ def test_lazy_construction_memoizes_its_ends_as_evaluate_computes_them(puma):
                 assert all(np.array_equal(x, y) for x, y in zip(memo[sv], fresh))
     eager = CartesianLine(puma, a.pose(0.0), a.pose(1.0), a.q_start)
     assert not eager._memo
+
+
+def test_parts_of_a_slerp_that_does_not_turn_as_the_general_formulas(puma):
+    """A part of a non-turning Slerp (angle exactly 0: benchmark 1's lines) takes the whole's constant rotation and
+    its products (Slerp.constant) — bit for bit the part's own rot1 and matmuls; a one-point pose and the segment array
+    from the robot's template equal the general expressions too."""
+    from pitom.path.curves import Slerp
+
+    rng = np.random.default_rng(31)
+    n = 0
+    while n < 30:
+        try:
+            a, _ = _line_pair(puma, rng, turn=False)
+        except pitom.PitomError:
+            continue
+        n += 1
+        o = a._orient
+        assert type(o) is Slerp and o.angle == 0.0
+        s0, s1 = sorted(rng.uniform(0.0, 1.0, 2).tolist())
+        part = cart._orient_part(o, s0, s1)
+        R0, R1 = o.rot1(s0), o.rot1(s1)
+        for x, y in ((part.R0, R0), (part.R1, R1), (part._KR0, o._K @ R0), (part._K2R0, o._K @ (o._K @ R0))):
+            assert repr(x.tolist()) == repr(y.tolist())
+        assert part.angle == 0.0 and np.array_equal(part.r, o.r * (s1 - s0))
+        X = a._poses(np.array([1.0]))[0]
+        assert repr(X.tolist()) == repr(a._poses(np.array([1.0, 0.5]))[0].tolist())
+        ctx = a._ctx
+        pos_kind = cart._POS_KINDS[type(a._pos)]
+        plain = _compiled.segment_array(pos_kind, _compiled.ORIENT_SLERP, a._branch, ctx.chain[2], ctx.opw, a._pos, o)
+        assert np.array_equal(a._prm, plain)
