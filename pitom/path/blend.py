@@ -326,10 +326,13 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot):
             f"blend: radius {rho_req} {units} reduced to {rho:.3e} by {limited_by}, too small to blend; "
             "the segment barely moves the TCP — stop at the waypoint (no blend) or lengthen the segment"
         )
-    s_a = _closed_form_cut(seg_a, rho, True)
+    # _closed_form_cut (a line: s = 1 − ρ/L, ρ/L; its type tests are known here), else the root search
+    frac = rho / pa.length if type(pa) is LineCurve else None
+    s_a = (1.0 - frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_a, rho, True)
     if s_a is None:
         s_a = _cut(_tcp_fn(seg_a, robot), w, rho, from_end=True)
-    s_b = _closed_form_cut(seg_b, rho, False)
+    frac = rho / pb.length if type(pb) is LineCurve else None
+    s_b = (frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_b, rho, False)
     if s_b is None:
         s_b = _cut(_tcp_fn(seg_b, robot), w, rho, from_end=False)
     qa, dqa, _ = seg_a.evaluate(s_a)
