@@ -950,7 +950,7 @@ def _pose_arg(robot, X, what):
     check_robot(robot, what.split()[0])  # every Cartesian constructor reads its poses here first
     kind = _context(robot, IKMethod.AUTO).solver.kind  # (solver_for(robot).kind, cached per robot)
     if type(X) is np.ndarray and X.dtype == np.float64 and X.shape == (4, 4) and _pose_ok(X):
-        return X.copy()  # the common case (a float pose that passes): what the general route below returns
+        return X.astype(float)  # the common case (a float pose that passes): what the general route below returns
     X = real_array(X, f"{what} must be a (4, 4) pose of real numbers")
     if kind == "planar2r" and X.shape == (3,):
         T = np.eye(4)
