@@ -566,8 +566,14 @@ class _DLSSolver:
     why_text = {}
 
     def __init__(self, robot, task_rows):
-        self.robot = robot
+        # a weak reference: the solver lives in _SOLVERS, keyed weakly by this robot, so a strong one would keep
+        # every robot a DLS solver was built for alive
+        self._robot = weakref.ref(robot)
         self.task_rows = tuple(task_rows)
+
+    @property
+    def robot(self):
+        return self._robot()
 
     def newton(self, X, q0, tol=1e-13, max_iter=200):
         """Solve fk(q) = X on the task rows from q0; returns (q, converged, residual)."""

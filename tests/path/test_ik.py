@@ -276,3 +276,23 @@ def test_ik_raises_when_a_returned_solution_misses_the_pose(robots, monkeypatch)
         IK.ik(robot, X, q)
     with pytest.raises(PathError, match="residual"):
         IK.ik_solutions(robot, X)
+
+
+def test_a_dls_solver_does_not_keep_its_robot_alive(tmp_path):
+    """The solver cache is keyed weakly by the robot; a DLS solver that held its robot strongly kept every robot it
+    was built for alive (found by task pathc): the robot goes when its last user does, and its cache entry with it."""
+    import gc
+    import weakref
+
+    robot = _non_opw_robot(tmp_path)
+    solver = IK.solver_for(robot)
+    assert solver.kind == "dls"
+    q = np.array([0.1, -0.2, 0.3, 0.2, 0.4, -0.1])
+    q_sol = IK.ik(robot, robot.fk(q), q + 0.05)  # the solver still works through its weak reference
+    assert np.abs(IK.pose_error(robot.fk(q), robot.fk(q_sol))).max() <= 1e-9
+    n_before = len(IK._SOLVERS)
+    ref = weakref.ref(robot)
+    del robot, solver
+    gc.collect()
+    assert ref() is None
+    assert len(IK._SOLVERS) == n_before - 1
