@@ -249,7 +249,10 @@ class TVPPlan:
         Raises PlanningError for t outside [0, duration] (beyond 1e-12 relative) or non-finite t.
         """
         if type(t) is float or type(t) is int or type(t) is np.float64:  # one time: the law in floats (_law_at)
-            tt = float(t)
+            try:
+                tt = float(t)
+            except OverflowError:  # an int beyond the floats (10**400): not a time of this plan
+                raise PlanningError(f"at_time: t must lie in [0, {self.duration:.9g}] s, got {_short(t)}") from None
             if not (math.isfinite(tt) and -1e-12 * max(self.duration, 1.0) <= tt
                     <= self.duration + 1e-12 * max(self.duration, 1.0)):
                 raise PlanningError(f"at_time: t must lie in [0, {self.duration:.9g}] s, got {t}")

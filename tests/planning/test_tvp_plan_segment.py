@@ -176,6 +176,9 @@ def test_at_time_vectorized_equals_scalar(planar2):
         plan.at_time(plan.duration * 1.01)
     with pytest.raises(PlanningError):
         plan.at_time(np.nan)
+    for huge in (10**400, -(10**400)):  # beyond the floats: float(t) overflows on the one-time path
+        with pytest.raises(PlanningError, match="at_time: t must lie in"):
+            plan.at_time(huge)
 
 
 def test_only_typed_errors_on_hard_random_requests(planar2):
