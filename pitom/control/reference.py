@@ -127,7 +127,10 @@ class TrajectoryReference:
         self._rest = [self.derivs[0, -1].copy()] + [np.zeros_like(self.derivs[0, -1])] * self.order
 
     def sample(self, t: float) -> ReferenceSample:
-        t = float(t)
+        try:
+            t = float(t)
+        except (TypeError, ValueError, OverflowError):
+            raise SimulationError(f"TrajectoryReference.sample: t must be a real number [s], got {repr(t)[:60]}") from None
         if not math.isfinite(t) or t < 0.0:
             raise SimulationError(f"TrajectoryReference.sample: t must be finite and ≥ 0, got {t!r}")
         k = int(round(t / self.period))

@@ -97,7 +97,14 @@ class Trajectory:
     def at_time(self, t):
         """(q, q̇, q̈) [rad, rad/s, rad/s²] at t [s]: (dof,) each for a scalar t, (N, dof) for t (N,).
         At rest at the final configuration for t ≥ duration; t < 0 or NaN raises MotionError."""
-        arr = np.asarray(t, dtype=float)
+        try:
+            raw = np.asarray(t)
+        except (TypeError, ValueError):  # e.g. a ragged list
+            raw = np.asarray(None)
+        if raw.dtype.kind not in "iuf":  # complex, bool, str, object (an int beyond int64 too): not a time
+            raise MotionError(f"Trajectory.at_time: t must be a real number or a 1-D array of them [s], got "
+                              f"{type(t).__name__} {repr(t)[:60]}")
+        arr = raw.astype(float)
         scalar = arr.ndim == 0
         arr = np.atleast_1d(arr)
         if arr.ndim != 1:

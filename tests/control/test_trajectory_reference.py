@@ -37,6 +37,9 @@ def test_unfiltered_reference_samples_the_trajectory(case):
     assert np.allclose(ref.derivs[3, k], (ref.derivs[2, k + 1] - ref.derivs[2, k - 1]) / 0.004)
     with pytest.raises(SimulationError):
         ref.sample(-0.1)
+    for bad in ("x", None, 1j, 10**400):  # typed errors, not float()'s
+        with pytest.raises(SimulationError, match="TrajectoryReference.sample"):
+            ref.sample(bad)
 
 
 def test_double_sma_reference_has_consistent_derivatives(case):

@@ -127,6 +127,10 @@ def test_trajectory_result_shapes_and_rest_after_the_end(puma_runs):
     assert np.allclose(tr.at_time(0.0)[0], q0, atol=1e-12)
     with pytest.raises(MotionError):
         tr.at_time(-1.0)
+    for bad in ("0.1", 1j, 10**400, [0.0, "a"], None, np.array([0.5j]), True):  # each a typed error, not numpy's
+        with pytest.raises(MotionError, match="Trajectory.at_time"):
+            tr.at_time(bad)
+    assert np.array_equal(tr.at_time(np.int64(0))[0], tr.at_time(0.0)[0])  # integer times are times
 
 
 def test_wait_and_fine_points():
