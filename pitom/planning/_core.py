@@ -241,6 +241,96 @@ def klc_min_on(knots, coef, crit, a, b):
     return best, best_s
 
 
+# scratch layout of ramp_excess (one array per call): h (7), P (4), the derivatives h^(k), k = 1..6 (6 each, ascending
+# powers), the candidate points (the ends and the roots of every derivative, 2 + 15)
+_RX_H, _RX_P, _RX_D, _RX_C = 0, 7, 11, 47
+_RX_SIZE = _RX_C + 2 + 15
+
+
+@nb.njit(**_JIT)
+def _horner_up(c, o, n, x):
+    """Σ_{j ≤ n} c[o + j] x^j (coefficients in ascending powers)."""
+    v = c[o + n]
+    for j in range(n - 1, -1, -1):
+        v = v * x + c[o + j]
+    return v
+
+
+@nb.njit(**_JIT)
+def _monotone_root(c, o, n, do, l, r, fl):
+    """The root of p(x) = Σ c[o + j] x^j (degree n) in [l, r] where p is monotone (p' — its coefficients at
+    c[do:] — has no root inside) and p(l), p(r) differ in sign (fl = p(l) ≠ 0): Newton's method safeguarded by
+    bisection (rtsafe: a Newton step leaving the bracket or not halving the step before last is a bisection),
+    the bracket kept by sign. To |step| ≤ 4e-16 on [0, 1], at most 100 steps."""
+    x = 0.5 * (l + r)
+    dxold = r - l
+    dx = dxold
+    neg = fl < 0.0
+    for _ in range(100):
+        f = _horner_up(c, o, n, x)
+        if f == 0.0:
+            return x
+        if (f < 0.0) == neg:
+            l = x
+        else:
+            r = x
+        df = _horner_up(c, do, n - 1, x)
+        if not (df != 0.0 and abs(2.0 * f) < abs(dxold * df)):
+            dxold, dx = dx, 0.5 * (r - l)
+            xn = l + dx
+        else:
+            dxold, dx = dx, f / df
+            xn = x - dx
+            if not (l < xn < r):
+                dx = 0.5 * (r - l)
+                xn = l + dx
+        if abs(dx) <= 4e-16 or xn == x:
+            return xn
+        x = xn
+    return x
+
+
+@nb.njit(**_JIT)
+def _unit_critical_points(w, top):
+    """The real roots in (0, 1) of every derivative h^(k), k = 1 … top − 1, of h(τ) = Σ_{j ≤ top} w[j] τ^j
+    (ascending, top ≤ 6), by the derivative cascade: h^(k) is monotone between consecutive roots of h^(k+1)
+    (and the ends 0, 1), so each of those brackets holds at most one root of h^(k), found where the ends differ
+    in sign (:func:`_monotone_root`). Writes the derivatives' coefficients at w[_RX_D + 6(k − 1):] and the points
+    0, 1 and then the roots (level top − 1 first, each level ascending) at w[_RX_C:]; returns their count."""
+    for k in range(1, top + 1):  # h^(k)[j] = (j + k)!/j! · h[j + k], one rounding
+        o = _RX_D + 6 * (k - 1)
+        for j in range(top - k + 1):
+            f = 1.0
+            for m in range(j + 1, j + k + 1):
+                f *= m
+            w[o + j] = f * w[_RX_H + j + k]
+    w[_RX_C], w[_RX_C + 1] = 0.0, 1.0
+    n = 2
+    ps, pe = n, n  # the roots of h^(k+1) (none for the constant h^(top))
+    for k in range(top - 1, 0, -1):
+        o, do, deg = _RX_D + 6 * (k - 1), _RX_D + 6 * k, top - k
+        start = n
+        l = 0.0
+        fl = _horner_up(w, o, deg, l)
+        for i in range(ps, pe + 1):
+            r = w[_RX_C + i] if i < pe else 1.0
+            if not r > l:
+                continue
+            fr = _horner_up(w, o, deg, r)
+            if fr == 0.0:
+                if r < 1.0:
+                    w[_RX_C + n] = r
+                    n += 1
+            elif fl != 0.0 and (fl < 0.0) != (fr < 0.0):
+                x = _monotone_root(w, o, deg, do, l, r, fl)
+                if 0.0 < x < 1.0:
+                    w[_RX_C + n] = x
+                    n += 1
+            l, fl = r, fr
+        ps, pe = start, n
+    return n
+
+
 @nb.njit(**_JIT)
 def ramp_excess(knots, coef, bern, a, b, u_a, slope, tol):
     """KinematicLimitCurve.ramp_excess: (max excess of u − KLC², location) — every cubic piece settled by its
@@ -250,8 +340,7 @@ def ramp_excess(knots, coef, bern, a, b, u_a, slope, tol):
     k1 = _left(knots, b) - 1
     k1 = min(max(k1, 0), K1 - 1)
     best, best_s = -np.inf, a
-    h = np.empty(7)
-    P = np.empty(4)
+    h = np.empty(_RX_SIZE)  # the one scratch array: h, P, the derivatives and the candidates (_RX_*)
     for k in range(k0, max(k0, k1) + 1):
         lo = a if k == k0 else knots[k]
         hi = b if k == k1 else knots[k + 1]
@@ -259,15 +348,15 @@ def ramp_excess(knots, coef, bern, a, b, u_a, slope, tol):
             continue
         c0, c1, c2, c3 = coef[0, k], coef[1, k], coef[2, k], coef[3, k]
         t0, w = lo - knots[k], hi - lo
-        P[0] = ((c0 * t0 + c1) * t0 + c2) * t0 + c3
-        P[1] = ((3 * c0 * t0 + 2 * c1) * t0 + c2) * w
-        P[2] = (3 * c0 * t0 + c1) * w * w
-        P[3] = c0 * w * w * w
+        h[_RX_P] = ((c0 * t0 + c1) * t0 + c2) * t0 + c3
+        h[_RX_P + 1] = ((3 * c0 * t0 + 2 * c1) * t0 + c2) * w
+        h[_RX_P + 2] = (3 * c0 * t0 + c1) * w * w
+        h[_RX_P + 3] = c0 * w * w * w
         for m in range(7):
             h[m] = 0.0
         for i in range(4):
             for j in range(4):
-                h[i + j] += P[i] * P[j]
+                h[i + j] += h[_RX_P + i] * h[_RX_P + j]
         h[0] -= u_a + slope * (lo - a)
         h[1] -= slope * w
         bmin = np.inf
@@ -281,25 +370,20 @@ def ramp_excess(knots, coef, bern, a, b, u_a, slope, tol):
             if -bmin > best:
                 best, best_s = -bmin, lo
             continue
-        # not settled by the bound: the exact maximum of u − KLC² = −h on the piece, at its ends and at the
-        # real roots of h' (np.roots; a near-double root may come back with a small imaginary part: its real
-        # part is sampled too, which can only raise the maximum towards the truth)
+        # not settled by the bound: the exact maximum of u − KLC² = −h on the piece, at its ends and the real roots
+        # of h' in (0, 1) — found with the roots of every higher derivative (the derivative cascade,
+        # :func:`_unit_critical_points`, no allocation); those extra points can only raise the maximum towards the
+        # truth, and they hold h' at a double root that rounding leaves without a sign change
         top = 6
         while top > 0 and h[top] == 0.0:
             top -= 1
         ncand = 2
-        cand = np.zeros(2 + 6)
-        cand[1] = 1.0
         if top >= 2:
-            dh = np.empty(top, dtype=np.complex128)  # complex: numba's np.roots keeps the input's domain
-            for j in range(top, 0, -1):  # h'(τ), highest power first
-                dh[top - j] = j * h[j]
-            for z in np.roots(dh):
-                if 0.0 < z.real < 1.0:
-                    cand[ncand] = z.real
-                    ncand += 1
+            ncand = _unit_critical_points(h, top)
+        else:
+            h[_RX_C], h[_RX_C + 1] = 0.0, 1.0
         for c in range(ncand):
-            t = cand[c]
+            t = h[_RX_C + c]
             ex = -(((((h[6] * t + h[5]) * t + h[4]) * t + h[3]) * t + h[2]) * t + h[1]) * t - h[0]
             if ex > best:
                 best, best_s = ex, lo + w * t

@@ -149,8 +149,10 @@ class KinematicLimitCurve:
         Exact on the spline, not on a grid. On each cubic piece h = KLC² − u is a degree-6 polynomial;
         its Bernstein coefficients on the piece bound it from below (min h ≥ min coefficient). A piece
         whose bound leaves an excess ≤ ``tol`` is not refined and contributes that bound; any other piece
-        is maximized exactly at its ends and the real roots of h' (np.roots). So the value returned is
-        never below the true maximum, and equals it whenever it exceeds ``tol``."""
+        is maximized exactly at its ends and the real roots of h' in (0, 1) (the derivative cascade of
+        :func:`._core._unit_critical_points`: h^(k) is monotone between the roots of h^(k+1), each bracket
+        solved by safeguarded Newton; the roots of the higher derivatives are sampled too). So the value
+        returned is never below the true maximum, and equals it whenever it exceeds ``tol``."""
         a, b = float(a), float(b)
         if not b >= a:
             raise PlanningError(f"ramp_excess: empty interval [{a:.6g}, {b:.6g}]")
