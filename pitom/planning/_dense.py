@@ -457,15 +457,68 @@ def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, 
 @nb.njit(**_JIT)
 def speed_bound(sh, rs, rph, DQ, DDQ, qd, nsub):
     """max_i ṡ|f'_i|/q̇_max,i of the TVP sh at the rows and, between consecutive rows of a phase, on the
-    cubic Hermite of f'_i (refined at its largest sub-sample by Newton's method; :func:`_speed_points`)."""
+    cubic Hermite of f'_i (refined at its largest sub-sample by Newton's method): the points of
+    :func:`_speed_points` with ``vmargin`` = 0, their speed ratios taken as they are found (no arrays; the
+    same floats — a NaN ratio is passed over by ``max`` in either form, so the rows' second pass of
+    :func:`_speed_points`, which repeats the first loop's ratios, changes nothing and is left out)."""
     vr = 0.0
-    for r in range(rs.size):
+    R_, dof = DQ.shape
+    for r in range(R_):
         sd = math.sqrt(max(_u_at(sh, rph[r], rs[r])[0], 0.0))
-        for i in range(DQ.shape[1]):
+        for i in range(dof):
             vr = max(vr, sd * abs(DQ[r, i]) / qd[i])
-    S, Ph, F, Jn = _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0)
-    for n in range(S.size):
-        vr = max(vr, math.sqrt(max(_u_at(sh, Ph[n], S[n])[0], 0.0)) * F[n] / qd[Jn[n]])
+    # the interval points of _speed_points (vmargin = 0), in its order
+    for r in range(R_ - 1):
+        if rph[r + 1] != rph[r]:
+            continue
+        h = rs[r + 1] - rs[r]
+        if h <= 0.0:
+            continue
+        ph = rph[r]
+        for i in range(dof):
+            g0, g1, m0, m1 = DQ[r, i], DQ[r + 1, i], DDQ[r, i], DDQ[r + 1, i]
+            d3 = (12 * (g0 - g1) + 6 * h * (m0 + m1)) / (h * h * h)
+            jump = 0.0
+            for step in (-1, 1):
+                q = r + step
+                while 0 <= q and q + 1 < R_ and not rs[q + 1] - rs[q] >= 1e-3 * h:
+                    q += step
+                if 0 <= q and q + 1 < R_:
+                    hq = rs[q + 1] - rs[q]
+                    d3q = (12 * (DQ[q, i] - DQ[q + 1, i]) + 6 * hq * (DDQ[q, i] + DDQ[q + 1, i])) / (hq * hq * hq)
+                    jump = max(jump, abs(d3q - d3))
+            marg = 8.0 * h * h * h * jump / 384.0 + 0.0 * max(abs(g0), abs(g1))  # vmargin = 0
+            umax = max(_u_at(sh, ph, rs[r])[0], _u_at(sh, ph, rs[r + 1])[0], 0.0)
+            if umax * (max(abs(g0), abs(g1)) + _chord_dev(g0, g1, m0, m1, h) + marg) ** 2 < 0.81 * qd[i] * qd[i]:
+                continue
+            best, tb = -1.0, 0.0
+            for j in range(1, nsub + 1):
+                t = j / (nsub + 1)
+                H = _hermite(g0, g1, m0, m1, h, t)[0]
+                u = max(_u_at(sh, ph, rs[r] + t * h)[0], 0.0)
+                val = u * (abs(H) + marg) ** 2
+                if val > best:
+                    best, tb = val, t
+            if best < 0.81 * qd[i] * qd[i]:
+                continue
+            t = tb
+            for _ in range(6):
+                H, H1, H2 = _hermite(g0, g1, m0, m1, h, t)
+                sg = 1.0 if H >= 0 else -1.0
+                G, G1, G2 = abs(H) + marg, sg * H1, sg * H2
+                u, du, _ = _u_at(sh, ph, rs[r] + t * h)
+                d1 = du * G * G + 2 * u * G * G1
+                d2 = 4 * du * G * G1 + 2 * u * (G1 * G1 + G * G2)
+                if not d2 < 0.0:
+                    break
+                tn = min(max(t - d1 / d2 / h, 0.0), 1.0)
+                if abs(tn - t) < 1e-15:
+                    t = tn
+                    break
+                t = tn
+            for t_ in (tb, t):
+                F = abs(_hermite(g0, g1, m0, m1, h, t_)[0]) + marg
+                vr = max(vr, math.sqrt(max(_u_at(sh, ph, rs[r] + t_ * h)[0], 0.0)) * F / qd[i])
     return vr
 
 
@@ -577,18 +630,27 @@ def stack_rows(rs, rph, M, B, D, E, xs, xph, XM, XB, XD, XE):
 @nb.njit(**_JIT)
 def knot_rows(ks, kd, kdd, s_a, fa, fa2, s_c, fc, fc2):
     """Rows (s, phase, f', f'') of the thesis mode's speed bound: the knots and the switching points s_a, s_c
-    (f', f'' from their DTs), per phase in order of s, a switching point a row of both adjoining phases."""
+    (f', f'' from their DTs), per phase in order of s, a switching point a row of both adjoining phases. The
+    rows are counted first and the four arrays made at their size (no copies)."""
     K = ks.size
     dof = kd.shape[1]
-    cap = 3 * (K + 2)
-    rs = np.empty(cap)
-    rph = np.empty(cap, np.int64)
-    F1 = np.empty((cap, dof))
-    F2 = np.empty((cap, dof))
     n = 0
-    bounds = ((0.0, s_a), (s_a, s_c), (s_c, 1.0))
     for ph in range(3):
-        a, b = bounds[ph]
+        a = 0.0 if ph == 0 else (s_a if ph == 1 else s_c)
+        b = s_a if ph == 0 else (s_c if ph == 1 else 1.0)
+        if b > a:
+            n += 2
+            for k in range(K):
+                if a < ks[k] < b:
+                    n += 1
+    rs = np.empty(n)
+    rph = np.empty(n, np.int64)
+    F1 = np.empty((n, dof))
+    F2 = np.empty((n, dof))
+    n = 0
+    for ph in range(3):
+        a = 0.0 if ph == 0 else (s_a if ph == 1 else s_c)
+        b = s_a if ph == 0 else (s_c if ph == 1 else 1.0)
         if not b > a:
             continue
         # the phase's points in order: its start, the knots strictly inside, its end
@@ -614,7 +676,7 @@ def knot_rows(ks, kd, kdd, s_a, fa, fa2, s_c, fc, fc2):
                 for i in range(dof):
                     F1[n, i], F2[n, i] = kd[kk, i], kdd[kk, i]
             n += 1
-    return rs[:n].copy(), rph[:n].copy(), F1[:n].copy(), F2[:n].copy()
+    return rs, rph, F1, F2
 
 
 @nb.njit(**_JIT)
