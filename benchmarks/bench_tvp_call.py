@@ -8,7 +8,7 @@ mode=PlannerMode.THESIS)`` call on puma560 Cartesian lines and arcs (the segment
   planner: the path and dynamics kernels, the KLC, the tuning; its dispatch included);
 * the Python alone: ``TVPPlanner.plan`` with the driver replaced by a copy of its finished state (validation, the
   state, the output buffers, reading the state, the plan object: no kernel runs);
-* the dispatch: a compiled no-op of the driver's 23 arguments;
+* the dispatch: a compiled no-op of the driver's 24 arguments;
 * the first access of the plan's lazy fields (``report``, ``klc``, ``checkpoint_torque``), paid only by a reader.
 
 The "interference" is ``TVPPlanner.plan`` − driver alone − Python alone: the driver runs slower when Python runs
@@ -47,7 +47,7 @@ _tc = time.thread_time_ns
 
 
 @nb.njit(cache=False)
-def _noop23(a, b, c, d, e, f, g, h, i, j, k, l, m, n, o, p, q, r, s, t, u, v, w):  # noqa: E741
+def _noop24(a, b, c, d, e, f, g, h, i, j, k, l, m, n, o, p, q, r, s, t, u, v, w, x):  # noqa: E741
     return 0
 
 
@@ -104,8 +104,8 @@ def _split(robot, path, calls, reps):
         out["Python alone"] = _loop(lambda: planner.plan(path), calls, reps)
     finally:
         _driver.plan = inner
-    _noop23(st0, *rest)
-    out["dispatch (23 args)"] = _loop(lambda: _noop23(st0, *rest), calls, reps)
+    _noop24(st0, *rest)
+    out["dispatch (24 args)"] = _loop(lambda: _noop24(st0, *rest), calls, reps)
     for name in ("report", "klc", "checkpoint_torque"):
         plans = [planner.plan(path) for _ in range(calls)]
         t0 = _tc()
