@@ -13,6 +13,8 @@ import pytest
 
 from pitom.planning import _dense
 
+pytestmark = pytest.mark.portable
+
 
 def _reference_bound(sh, rs, rph, DQ, DDQ, qd, nsub):
     """speed_bound as it was: the rows, then every point of _speed_points (vmargin 0)."""
