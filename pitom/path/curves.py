@@ -34,7 +34,8 @@ class LineCurve:
     def __init__(self, p0, p1):
         self.p0, self.p1 = np.asarray(p0, float), np.asarray(p1, float)
         self.d = self.p1 - self.p0
-        self.length = float(np.linalg.norm(self.d))
+        # np.linalg.norm of a vector is sqrt(d·d) (its own code: x.dot(x), then sqrt), without its dispatch
+        self.length = math.sqrt(float(self.d.dot(self.d))) if self.d.ndim == 1 else float(np.linalg.norm(self.d))
 
     def eval(self, s):
         p = self.p0 + s[:, None] * self.d
@@ -98,6 +99,24 @@ class ArcCurve:
         dp = self.r * self.angle * (-sn * self.u + c * self.v)
         ddp = -self.r * self.angle**2 * (c * self.u + sn * self.v)
         return p, dp, ddp
+
+    def point1(self, s: float):
+        """p (3,) of :meth:`eval1` alone (the same expression; no p', p'')."""
+        half = 0.5 * s * self.angle
+        mid = self.phi0 + half
+        sh = math.sin(half)
+        return self.start + self.r * ((-2.0 * math.sin(mid) * sh) * self.u + (2.0 * math.cos(mid) * sh) * self.v)
+
+    @classmethod
+    def _of(cls, centre, u, v, radius: float, angle: float, phi0: float, start):
+        """``ArcCurve(centre, u, v, radius, angle, phi0, start)`` from float (3,) arrays and floats already (what
+        the constructor's conversions return unchanged), without them."""
+        arc = object.__new__(cls)
+        arc.c, arc.u, arc.v = centre, u, v
+        arc.r, arc.angle, arc.phi0 = radius, angle, phi0
+        arc.length = abs(radius * angle)
+        arc.start = start
+        return arc
 
     def sub(self, s0, s1):
         start = self.eval(np.array([float(s0)]))[0][0]
@@ -248,7 +267,7 @@ class Slerp:
             self._K = self._KR0 = self._K2R0 = np.zeros((3, 3))
             return
         self.r = rotation_log(self.R1 @ self.R0.T)
-        self.angle = float(np.linalg.norm(self.r))
+        self.angle = math.sqrt(float(self.r.dot(self.r))) if self.r.ndim == 1 else float(np.linalg.norm(self.r))
         if self.angle > np.pi - 1e-6:
             raise PathError(
                 f"orientation change of {np.degrees(self.angle):.4f}° is (nearly) 180°, where the rotation axis is "
@@ -275,6 +294,27 @@ class Slerp:
         a = s * self.angle
         h = math.sin(0.5 * a)
         return self.R0 + math.sin(a) * self._KR0 + (2.0 * h * h) * self._K2R0, self.r.copy(), np.zeros(3)
+
+    def rot1(self, s: float):
+        """R (3, 3) of :meth:`eval1` alone (the same expression; no ω, ω' arrays)."""
+        a = s * self.angle
+        h = math.sin(0.5 * a)
+        return self.R0 + math.sin(a) * self._KR0 + (2.0 * h * h) * self._K2R0
+
+    def constant(self):
+        """For a Slerp of angle exactly 0 (the segments that do not turn): (R, K R, K² R) with R = ``rot1(s)`` for
+        every s ≥ +0 (a = s·0 = +0, sin(+0) = +0: R0 + 0·KR0 + 0·K²R0, one matrix) and K its axis matrix, computed
+        once — the end rotations of every part and the products a part's evaluation needs (the same matmuls on the
+        same matrix); None for a turning Slerp."""
+        c = getattr(self, "_const", False)
+        if c is False:
+            c = None
+            if self.angle == 0.0:
+                R = self.rot1(0.0)
+                KR = self._K @ R
+                c = (R, KR, self._K @ KR)
+            self._const = c
+        return c
 
     def sub(self, s0, s1):
         R = self.eval(np.array([float(s0), float(s1)]))[0]
