@@ -75,7 +75,7 @@ def warm():
         for mode in PlannerMode:
             for sd0, sdf, knots in ((8.0, 8.0, 5), (3.6, 0.8, 14), (0.0, 8.0, 5)):
                 plan_segment(r, arc, sd0, sdf, mode=mode, klc_knots=knots)
-    # the back-off from a shape through rest (tvp._Planner.back_off, _core.back_off_durations): a request this
+    # the back-off from a shape through rest (_lower.lower via _core.back_off_durations): a request this
     # fuzz test found compiling it inside its timed call on a fresh clone (4.1 s against the 1 s contract)
     r = robot("planar2-vertical")
     arc = build_path(("cartesian_arc", "planar2-vertical", np.array([-2.4, -2.26194671]),
