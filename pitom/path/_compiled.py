@@ -14,9 +14,10 @@ reference of the tests.
 
 Segment data (:func:`segment_array`), offsets in ``prm``:
 ``[0]`` position law (0 line, 1 arc, 2 given, 3 Bézier), ``[1]`` orientation law (0 slerp, 1
-given), ``[2]`` the IK branch, ``[3:16]`` the TCP frame (:func:`pitom.robot._kernels.frame_array`),
+given, 2 superposed), ``[2]`` the IK branch, ``[3:16]`` the TCP frame (:func:`pitom.robot._kernels.frame_array`),
 ``[16:69]`` OPW data (:func:`pitom.robot._kernels.opw_array`), ``[69:81]`` position law (line:
-p0, d; arc: start, u, v, r, angle, φ0), ``[81:112]`` slerp (R0, K R0, K² R0 row-major, angle, r);
+p0, d; arc: start, u, v, r, angle, φ0), ``[81:112]`` slerp (R0, K R0, K² R0 row-major, angle, r) or
+superposed (``[81:100]``: R_w row-major, r_a, r_b, s_a, m_a, s_b, m_b of :class:`pitom.path.curves.Superposed`);
 for a Bézier curve ``[112:]``: degree n, length L, table size M, the control points, the first and
 second hodograph's points (B' = n Δ ctrl, B'' = (n − 1) Δ B'), the arc-length table u (M + 1), L(u)
 (M + 1), the 10 Gauss–Legendre nodes and weights (:class:`pitom.path.curves.BezierCurve`).
@@ -44,7 +45,7 @@ _JIT = dict(cache=True)
 TWO_PI = 2.0 * math.pi
 VERIFY_TOL = 1e-9  # as pitom.robot.ik._VERIFY_TOL (checked equal in the tests)
 POS_LINE, POS_ARC, POS_GIVEN, POS_BEZIER = 0, 1, 2, 3
-ORIENT_SLERP, ORIENT_GIVEN = 0, 1
+ORIENT_SLERP, ORIENT_GIVEN, ORIENT_SUPERPOSED = 0, 1, 2
 PRM_SIZE = 112
 # J counts as singular where its LU pivots' ratio min|U_jj| / max|U_jj| (an estimate of 1/cond(J)) is
 # below this: f' = J⁻¹x' carries a relative rounding error of about 2.2e-16 / ratio, 2e-6 at the threshold.
@@ -82,6 +83,9 @@ def segment_array(pos_kind, orient_kind, branch, frame, opw, pos=None, orient=No
     if orient_kind == ORIENT_SLERP:
         prm[81:90], prm[90:99], prm[99:108] = orient.R0.ravel(), orient._KR0.ravel(), orient._K2R0.ravel()
         prm[108], prm[109:112] = orient.angle, orient.r
+    elif orient_kind == ORIENT_SUPERPOSED:
+        prm[81:90], prm[90:93], prm[93:96] = orient.R_w.ravel(), orient.r_a, orient.r_b
+        prm[96], prm[97], prm[98], prm[99] = orient.ha[0], orient.ha[1], orient.hb[2], orient.hb[3]
     if pos_kind == POS_BEZIER:
         n = pos.ctrl.shape[0] - 1
         d1 = n * np.diff(pos.ctrl, axis=0)
@@ -166,6 +170,65 @@ def _bezier_law(s, prm, X, xp, xpp):
 
 
 @nb.njit(**_JIT)
+def _hermite(y0, m0, y1, m1, u):
+    """Cubic Hermite h, h', h'' at u (the expressions of :func:`pitom.path.curves.hermite`)."""
+    u2, u3 = u * u, u * u * u
+    h = (2 * u3 - 3 * u2 + 1) * y0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * y1 + (u3 - u2) * m1
+    dh = (6 * u2 - 6 * u) * y0 + (3 * u2 - 4 * u + 1) * m0 + (-6 * u2 + 6 * u) * y1 + (3 * u2 - 2 * u) * m1
+    ddh = (12 * u - 6) * y0 + (6 * u - 4) * m0 + (-12 * u + 6) * y1 + (6 * u - 2) * m1
+    return h, dh, ddh
+
+
+@nb.njit(**_JIT)
+def _rodrigues(r0, r1, r2, E):
+    """E (3, 3) = Exp(r) = I + a K + b K², K = [r]×, a = sin θ / θ, b = (1 − cos θ) / θ² (θ = |r|; the series
+    1 − θ²/6, 1/2 − θ²/24 below θ = 1e-8): the Rodrigues formula as :func:`pitom.robot.ik.rotation_exp`."""
+    th = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    if th < 1e-8:
+        a, b = 1.0 - th**2 / 6.0, 0.5 - th**2 / 24.0
+    else:
+        a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th**2
+    # K² = r rᵀ − θ² I entry by entry as the product K K (k00 = k11 = k22 = 0)
+    E[0, 0] = 1.0 + b * (-r2 * r2 - r1 * r1)
+    E[1, 1] = 1.0 + b * (-r2 * r2 - r0 * r0)
+    E[2, 2] = 1.0 + b * (-r1 * r1 - r0 * r0)
+    E[0, 1] = -a * r2 + b * (r1 * r0)
+    E[1, 0] = a * r2 + b * (r0 * r1)
+    E[0, 2] = a * r1 + b * (r2 * r0)
+    E[2, 0] = -a * r1 + b * (r0 * r2)
+    E[1, 2] = -a * r0 + b * (r2 * r1)
+    E[2, 1] = a * r0 + b * (r1 * r2)
+
+
+@nb.njit(**_JIT)
+def _superposed_law(s, prm, X, xp, xpp):
+    """R(s) into X[:3, :3], ω into xp[3:], ω' into xpp[3:] of :class:`pitom.path.curves.Superposed` (Section 5.3's
+    blend orientation) from prm[81:100]: R = Exp(h_b r_b) Exp((h_a − 1) r_a) R_w, ω = h_b' r_b + h_a' Exp(h_b r_b) r_a,
+    ω' = h_b'' r_b + h_a'' Exp(h_b r_b) r_a + h_a' (h_b' r_b) × (Exp(h_b r_b) r_a)."""
+    ha, dha, ddha = _hermite(prm[96], prm[97], 1.0, 0.0, s)
+    hb, dhb, ddhb = _hermite(0.0, 0.0, prm[98], prm[99], s)
+    A = np.empty((3, 3))
+    C = np.empty((3, 3))
+    _rodrigues(hb * prm[93], hb * prm[94], hb * prm[95], A)
+    ham = ha - 1.0
+    _rodrigues(ham * prm[90], ham * prm[91], ham * prm[92], C)
+    for r in range(3):  # X = (A C) R_w
+        ac0 = A[r, 0] * C[0, 0] + A[r, 1] * C[1, 0] + A[r, 2] * C[2, 0]
+        ac1 = A[r, 0] * C[0, 1] + A[r, 1] * C[1, 1] + A[r, 2] * C[2, 1]
+        ac2 = A[r, 0] * C[0, 2] + A[r, 1] * C[1, 2] + A[r, 2] * C[2, 2]
+        for c in range(3):
+            X[r, c] = ac0 * prm[81 + c] + ac1 * prm[84 + c] + ac2 * prm[87 + c]
+    a0 = A[0, 0] * prm[90] + A[0, 1] * prm[91] + A[0, 2] * prm[92]  # A r_a
+    a1 = A[1, 0] * prm[90] + A[1, 1] * prm[91] + A[1, 2] * prm[92]
+    a2 = A[2, 0] * prm[90] + A[2, 1] * prm[91] + A[2, 2] * prm[92]
+    wb0, wb1, wb2 = dhb * prm[93], dhb * prm[94], dhb * prm[95]
+    xp[3], xp[4], xp[5] = wb0 + dha * a0, wb1 + dha * a1, wb2 + dha * a2
+    xpp[3] = ddhb * prm[93] + ddha * a0 + dha * (wb1 * a2 - wb2 * a1)
+    xpp[4] = ddhb * prm[94] + ddha * a1 + dha * (wb2 * a0 - wb0 * a2)
+    xpp[5] = ddhb * prm[95] + ddha * a2 + dha * (wb0 * a1 - wb1 * a0)
+
+
+@nb.njit(**_JIT)
 def _pose_law(s, prm, geo, k, X, xp, xpp):
     """Target pose X (4,4), x' = [p'; ω], x'' = [p''; ω'] at s (the curves' eval1 formulas)."""
     kind = int(prm[0])
@@ -195,7 +258,8 @@ def _pose_law(s, prm, geo, k, X, xp, xpp):
             X[r, 3] = geo[k, r]
             xp[r] = geo[k, 3 + r]
             xpp[r] = geo[k, 6 + r]
-    if int(prm[1]) == ORIENT_SLERP:
+    okind = int(prm[1])
+    if okind == ORIENT_SLERP:
         a = s * prm[108]
         h = math.sin(0.5 * a)
         sa, h2 = math.sin(a), 2.0 * h * h
@@ -205,6 +269,8 @@ def _pose_law(s, prm, geo, k, X, xp, xpp):
                 X[r, c] = prm[81 + i] + sa * prm[90 + i] + h2 * prm[99 + i]
             xp[3 + r] = prm[109 + r]
             xpp[3 + r] = 0.0
+    elif okind == ORIENT_SUPERPOSED:
+        _superposed_law(s, prm, X, xp, xpp)
     else:
         for r in range(3):
             for c in range(3):

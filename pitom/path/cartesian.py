@@ -56,7 +56,7 @@ from ..robot.chain import compiled_chain
 from ..robot.ik import (_VERIFY_TOL, IKMethod, TWO_PI, _check_pose, _pose_ok, _pose_residual, pose_error,
                        solver_for)
 from . import _compiled
-from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp, hermite
+from .curves import ArcCurve, BezierCurve, Fixed, LineCurve, Slerp, Superposed, hermite
 from .segment import Segment, check_robot, check_s, check_scalar, check_vector, real_array
 
 
@@ -332,7 +332,9 @@ class CartesianSegment(Segment):
         parent, geom, frame = chain
         pos, orient = self._pos, self._orient
         pos_kind = _POS_KINDS.get(type(pos), _compiled.POS_GIVEN)
-        orient_kind = _compiled.ORIENT_SLERP if type(orient) is Slerp else _compiled.ORIENT_GIVEN
+        otype = type(orient)
+        orient_kind = (_compiled.ORIENT_SLERP if otype is Slerp else
+                       _compiled.ORIENT_SUPERPOSED if otype is Superposed else _compiled.ORIENT_GIVEN)
         prm = _compiled.segment_array(pos_kind, orient_kind, self._branch, frame, ctx.opw, pos, orient, ctx.template)
         self._kargs = (parent, geom, prm)
         self._memo = {}  # float s -> (q, f', f'') of the scalar compiled evaluation (a pure function of s)
