@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pitom.path import CartesianArc, CartesianBezier, CartesianLine, JointBezier, JointLine
+from pitom.path import CartesianArc, CartesianBezier, CartesianLine, JointBezier, JointLine, blend_transition
 
 from fuzz_support import (FAST, SLOW, cartesian_args, check_evaluation, fuzz_settings, joint_bezier_args,
                           joint_line_args, robot, s_values, within_contract)
@@ -29,6 +29,10 @@ def warm():
             X0, X1 = X0[:3, 3], X1[:3, 3]
         CartesianLine(r, X0, X1, q).evaluate(np.linspace(0.0, 1.0, 9))
         CartesianBezier(r, X0, X1, [r.fk(q + [0.06, 0.04] * (r.dof // 2))[:3, 3]], q).evaluate(0.5)
+        if r.dof == 6:  # a blend transition whose corner turns the tool (the kernel's Superposed orientation)
+            a = CartesianLine(r, X0, X1, q)
+            X2 = r.fk(q + np.array([0.1, -0.1, 0.1, 0.1, 0.05, 0.1]))
+            blend_transition(a, CartesianLine(r, X1, X2, a.q_end), 0.01, robot=r)[0].evaluate(np.linspace(0.0, 1.0, 3))
 
 
 def _check_segment(seg, s, part):

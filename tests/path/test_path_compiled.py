@@ -85,14 +85,15 @@ def test_compiled_evaluate_equals_the_pinocchio_path(robots, gen, name, kind):
 
 
 def test_compiled_blend_transition_equals_the_pinocchio_path(robots, gen):
-    """Blend transitions: arc or Bézier position with the superposed orientation (given to the kernel)."""
+    """Blend transitions: arc or Bézier position with the superposed orientation (the kernel's ORIENT_SUPERPOSED)."""
     robot = robots["puma560"]
     rng = np.random.default_rng(72)
     n = 0
     for kinds in (("line", "line"), ("line", "arc")):
         a, b = gen.random_pair(*kinds, robot, rng)
         _, trans, _, _ = blend(a, b, 0.02)
-        assert trans._prm is not None and trans._given
+        assert trans._prm is not None and not trans._given and trans.compiled_args() is not None
+        assert trans._prm[1] == _compiled.ORIENT_SUPERPOSED
         ref = _python(trans)
         for x in np.linspace(0.0, 1.0, 9).tolist():
             _close(trans.evaluate(x), ref._evaluate1(x), 1e-12)
