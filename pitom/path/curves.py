@@ -366,9 +366,19 @@ class Superposed:
         self.R_w, self.r_a, self.r_b = (np.asarray(x, float) for x in (R_w, r_a, r_b))
         self.ha = (float(s_a), float(m_a), 1.0, 0.0)
         self.hb = (0.0, 0.0, float(s_b), float(m_b))
-        R0 = self.eval(np.array([0.0]))[0][0]
-        R1 = self.eval(np.array([1.0]))[0][0]
+        R0, R1 = self.end_rotations()
         self.angle = float(np.linalg.norm(rotation_log(R1 @ R0.T)))
+
+    def end_rotations(self):
+        """R(0), R(1) (3, 3): the floats of ``eval(np.array([0.0]))[0][0]`` and ``eval(np.array([1.0]))[0][0]``
+        without its Hermite polynomials and identity factors. The Hermite values at the ends are exact
+        (h_a(0) = s_a, h_b(0) = 0, h_a(1) = 1, h_b(1) = s_b: every other term is 0·y), so R(0) = I Exp((s_a − 1) r_a) R_w
+        and R(1) = Exp(s_b r_b) Exp(0 r_a) R_w with Exp(0) = I exactly (Rodrigues: I + K + K²/2 of K = 0), and a
+        product with an exact identity is exact: R(0) = Exp((s_a − 1) r_a) R_w, R(1) = Exp(s_b r_b) R_w, with eval's
+        shapes ((1, 3) rotation vectors, (1, 3, 3) @ (3, 3)) so numpy runs the same loops."""
+        C0 = rotation_exp((self.ha[0] - 1.0) * self.r_a[None, :])
+        A1 = rotation_exp(self.hb[2] * self.r_b[None, :])
+        return (C0 @ self.R_w)[0], (A1 @ self.R_w)[0]
 
     def eval(self, u):
         ha, dha, ddha = hermite(*self.ha, u)

@@ -189,3 +189,15 @@ def test_turning_transition_plans_on_the_compiled_round(monkeypatch):
             assert abs(x - y) <= 1e-12 * max(1.0, abs(y)), (f, x, y)
         monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd: seen.append(p.compiled_args() is not None)
                             or original(sh, ev, p, tau, qd))
+
+
+def test_end_rotations_are_eval_at_the_ends():
+    """Superposed.end_rotations (its angle's R(0), R(1)) are eval's floats at s = 0 and 1: the Hermite values there
+    and the identity factors are exact, and the remaining products run in eval's shapes."""
+    n = 0
+    for o in _cases():
+        R0, R1 = o.end_rotations()
+        assert np.array_equal(R0, o.eval(np.array([0.0]))[0][0])
+        assert np.array_equal(R1, o.eval(np.array([1.0]))[0][0])
+        n += 1
+    assert n == len(MAGNITUDES) ** 2 - 1
