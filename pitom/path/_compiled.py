@@ -180,8 +180,8 @@ def _hermite(y0, m0, y1, m1, u):
 
 
 @nb.njit(**_JIT)
-def _rodrigues(r0, r1, r2, E):
-    """E (3, 3) = Exp(r) = I + a K + b K², K = [r]×, a = sin θ / θ, b = (1 − cos θ) / θ² (θ = |r|; the series
+def _rodrigues(r0, r1, r2):
+    """Exp(r) = I + a K + b K² row-major (9 floats), K = [r]×, a = sin θ / θ, b = (1 − cos θ) / θ² (θ = |r|; the series
     1 − θ²/6, 1/2 − θ²/24 below θ = 1e-8): the Rodrigues formula as :func:`pitom.robot.ik.rotation_exp`."""
     th = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
     if th < 1e-8:
@@ -189,15 +189,9 @@ def _rodrigues(r0, r1, r2, E):
     else:
         a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th**2
     # K² = r rᵀ − θ² I entry by entry as the product K K (k00 = k11 = k22 = 0)
-    E[0, 0] = 1.0 + b * (-r2 * r2 - r1 * r1)
-    E[1, 1] = 1.0 + b * (-r2 * r2 - r0 * r0)
-    E[2, 2] = 1.0 + b * (-r1 * r1 - r0 * r0)
-    E[0, 1] = -a * r2 + b * (r1 * r0)
-    E[1, 0] = a * r2 + b * (r0 * r1)
-    E[0, 2] = a * r1 + b * (r2 * r0)
-    E[2, 0] = -a * r1 + b * (r0 * r2)
-    E[1, 2] = -a * r0 + b * (r2 * r1)
-    E[2, 1] = a * r0 + b * (r1 * r2)
+    return (1.0 + b * (-r2 * r2 - r1 * r1), -a * r2 + b * (r1 * r0), a * r1 + b * (r2 * r0),
+            a * r2 + b * (r0 * r1), 1.0 + b * (-r2 * r2 - r0 * r0), -a * r0 + b * (r2 * r1),
+            -a * r1 + b * (r0 * r2), a * r0 + b * (r1 * r2), 1.0 + b * (-r1 * r1 - r0 * r0))
 
 
 @nb.njit(**_JIT)
@@ -207,20 +201,19 @@ def _superposed_law(s, prm, X, xp, xpp):
     ω' = h_b'' r_b + h_a'' Exp(h_b r_b) r_a + h_a' (h_b' r_b) × (Exp(h_b r_b) r_a)."""
     ha, dha, ddha = _hermite(prm[96], prm[97], 1.0, 0.0, s)
     hb, dhb, ddhb = _hermite(0.0, 0.0, prm[98], prm[99], s)
-    A = np.empty((3, 3))
-    C = np.empty((3, 3))
-    _rodrigues(hb * prm[93], hb * prm[94], hb * prm[95], A)
+    A = _rodrigues(hb * prm[93], hb * prm[94], hb * prm[95])  # (row-major tuples: no allocation per point)
     ham = ha - 1.0
-    _rodrigues(ham * prm[90], ham * prm[91], ham * prm[92], C)
+    C = _rodrigues(ham * prm[90], ham * prm[91], ham * prm[92])
     for r in range(3):  # X = (A C) R_w
-        ac0 = A[r, 0] * C[0, 0] + A[r, 1] * C[1, 0] + A[r, 2] * C[2, 0]
-        ac1 = A[r, 0] * C[0, 1] + A[r, 1] * C[1, 1] + A[r, 2] * C[2, 1]
-        ac2 = A[r, 0] * C[0, 2] + A[r, 1] * C[1, 2] + A[r, 2] * C[2, 2]
+        ar0, ar1, ar2 = A[3 * r], A[3 * r + 1], A[3 * r + 2]
+        ac0 = ar0 * C[0] + ar1 * C[3] + ar2 * C[6]
+        ac1 = ar0 * C[1] + ar1 * C[4] + ar2 * C[7]
+        ac2 = ar0 * C[2] + ar1 * C[5] + ar2 * C[8]
         for c in range(3):
             X[r, c] = ac0 * prm[81 + c] + ac1 * prm[84 + c] + ac2 * prm[87 + c]
-    a0 = A[0, 0] * prm[90] + A[0, 1] * prm[91] + A[0, 2] * prm[92]  # A r_a
-    a1 = A[1, 0] * prm[90] + A[1, 1] * prm[91] + A[1, 2] * prm[92]
-    a2 = A[2, 0] * prm[90] + A[2, 1] * prm[91] + A[2, 2] * prm[92]
+    a0 = A[0] * prm[90] + A[1] * prm[91] + A[2] * prm[92]  # A r_a
+    a1 = A[3] * prm[90] + A[4] * prm[91] + A[5] * prm[92]
+    a2 = A[6] * prm[90] + A[7] * prm[91] + A[8] * prm[92]
     wb0, wb1, wb2 = dhb * prm[93], dhb * prm[94], dhb * prm[95]
     xp[3], xp[4], xp[5] = wb0 + dha * a0, wb1 + dha * a1, wb2 + dha * a2
     xpp[3] = ddhb * prm[93] + ddha * a0 + dha * (wb1 * a2 - wb2 * a1)
