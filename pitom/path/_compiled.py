@@ -2,7 +2,8 @@
 
 One call evaluates f, f', f'' at every s of an array: the TCP pose law (line, arc or arc-length
 parameterized Bézier position and slerp orientation in the formulas of :mod:`pitom.path.curves`'
-``eval1``, or the pose and its derivatives precomputed by the caller for the other laws), INV on the segment's kept OPW branch
+``eval1``, the blend orientation of :class:`pitom.path.curves.Superposed` in ``eval``'s, or the pose and its
+derivatives precomputed by the caller for the other laws), INV on the segment's kept OPW branch
 with θ4 and the 2π representation from the linearly interpolated construction grid (as
 :meth:`CartesianSegment._q_ref1`), the fk check of that solution (1e-9 m/rad), and
 

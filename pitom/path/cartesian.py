@@ -739,7 +739,8 @@ class CartesianSegment(Segment):
 
     def _compiled_eval(self, s, scalar):
         """(5.3) at s (N,) in one call of :func:`pitom.path._compiled.cartesian_points`; the pose laws
-        the kernel does not have (blend orientations) are evaluated here first (``eval1`` point by
+        the kernel does not have (a position curve or an orientation law other than line, arc, Bézier, slerp and the
+        blend orientation ``Superposed``) are evaluated here first (``eval1`` point by
         point up to ``_LOOP_MAX`` points, as the Python path, vectorized beyond)."""
         if not s.flags.writeable:  # a read-only s would compile (and cache) a second specialization
             s = s.copy()
