@@ -195,6 +195,22 @@ def _closed_form_cut(seg, rho, from_end):
     return 1.0 - frac if from_end else frac
 
 
+def _shrunk_radius(rho_req, chord_a, chord_b, units):
+    """The zone radius used: at most half of either segment's chord (docs/motion.md 2), and which segment limited it ("" if
+    none); PathError if that leaves less than 1 µm (or µrad)."""
+    rho, limited_by = rho_req, ""
+    if rho > 0.5 * chord_a:
+        rho, limited_by = 0.5 * chord_a, f"seg_a (chord {chord_a:.6g} {units})"
+    if rho > 0.5 * chord_b:
+        rho, limited_by = 0.5 * chord_b, f"seg_b (chord {chord_b:.6g} {units})"
+    if rho < 1e-6:
+        raise PathError(
+            f"blend: radius {rho_req} {units} reduced to {rho:.3e} by {limited_by}, too small to blend; "
+            "the segment barely moves the TCP — stop at the waypoint (no blend) or lengthen the segment"
+        )
+    return rho, limited_by
+
+
 def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None, joint_cut: str = "tcp"):
     """The transition of :func:`blend` without building the cut segments: (transition, BlendReport).
 
@@ -237,16 +253,7 @@ def blend_transition(seg_a: Segment, seg_b: Segment, radius: float, *, robot=Non
         raise PathError(f"blend: the segments' waypoints differ by {np.abs(w - wb).max():.3e} {units}")
     chord_a = float(_norm(fa(0.0)[0] - w))
     chord_b = float(_norm(fb(1.0)[0] - w))
-    rho, limited_by = rho_req, ""
-    if rho > 0.5 * chord_a:
-        rho, limited_by = 0.5 * chord_a, f"seg_a (chord {chord_a:.6g} {units})"
-    if rho > 0.5 * chord_b:
-        rho, limited_by = 0.5 * chord_b, f"seg_b (chord {chord_b:.6g} {units})"
-    if rho < 1e-6:
-        raise PathError(
-            f"blend: radius {rho_req} {units} reduced to {rho:.3e} by {limited_by}, too small to blend; "
-            "the segment barely moves the TCP — stop at the waypoint (no blend) or lengthen the segment"
-        )
+    rho, limited_by = _shrunk_radius(rho_req, chord_a, chord_b, units)
 
     def cut(seg, fn, chord, from_end):
         if joint_cut == "fraction" and not isinstance(seg, CartesianSegment):
@@ -316,16 +323,7 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot):
         raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
     chord_a = float(_norm(_tcp_point(pa, 0.0) - w))
     chord_b = float(_norm(_tcp_point(pb, 1.0) - w))
-    rho, limited_by = rho_req, ""
-    if rho > 0.5 * chord_a:
-        rho, limited_by = 0.5 * chord_a, f"seg_a (chord {chord_a:.6g} {units})"
-    if rho > 0.5 * chord_b:
-        rho, limited_by = 0.5 * chord_b, f"seg_b (chord {chord_b:.6g} {units})"
-    if rho < 1e-6:
-        raise PathError(
-            f"blend: radius {rho_req} {units} reduced to {rho:.3e} by {limited_by}, too small to blend; "
-            "the segment barely moves the TCP — stop at the waypoint (no blend) or lengthen the segment"
-        )
+    rho, limited_by = _shrunk_radius(rho_req, chord_a, chord_b, units)
     # _closed_form_cut (a line: s = 1 − ρ/L, ρ/L; its type tests are known here), else the root search
     frac = rho / pa.length if type(pa) is LineCurve else None
     s_a = (1.0 - frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_a, rho, True)
