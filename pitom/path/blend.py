@@ -196,8 +196,8 @@ def _closed_form_cut(seg, rho, from_end):
 
 
 def _shrunk_radius(rho_req, chord_a, chord_b, units):
-    """The zone radius used: at most half of either segment's chord (docs/motion.md 2), and which segment limited it ("" if
-    none); PathError if that leaves less than 1 µm (or µrad)."""
+    """The zone radius used: at most half of either segment's chord (docs/motion.md 2), and which segment limited
+    it ("" if none); PathError if that leaves less than 1 µm (or µrad)."""
     rho, limited_by = rho_req, ""
     if rho > 0.5 * chord_a:
         rho, limited_by = 0.5 * chord_a, f"seg_a (chord {chord_a:.6g} {units})"
