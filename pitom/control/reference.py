@@ -127,7 +127,9 @@ class TrajectoryReference:
         self._rest = [self.derivs[0, -1].copy()] + [np.zeros_like(self.derivs[0, -1])] * self.order
 
     def sample(self, t: float) -> ReferenceSample:
-        try:
+        try:  # a str ("0.1") or a bool would pass float(): not times either (as Trajectory.at_time refuses them)
+            if isinstance(t, (str, bytes, bool, np.bool_)):
+                raise TypeError
             t = float(t)
         except (TypeError, ValueError, OverflowError):
             raise SimulationError(f"TrajectoryReference.sample: t must be a real number [s], got {repr(t)[:60]}") from None
