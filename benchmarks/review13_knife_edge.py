@@ -1,0 +1,44 @@
+"""review13: a knife edge of plan_segment in the boundary speed (pre-existing: the same on 3c1e7ec and on main 9015717).
+
+The last line of a two-MoveL heavy6 program (look-ahead, zone 0.02) planned from rest-free starts sd0 = x0 + k ulp,
+k = 0 … 40, to sdf = 0: the duration is a smooth function of sd0 (±1e-9 over the 40 ulps) except at a few isolated
+ulps, where it is ≈ 2.9e-4 relative longer (1.32549 → 1.32587 s; the cruise 0.758417 → 0.758195 falls below sd0).
+A rounding change of the boundary speed upstream (turnc's compiled Superposed law: ≤ 2.6e-15 on the transition) moves
+the whole program's duration by 2e-4. Run: PYTHONPATH=<tree> .venv/bin/python benchmarks/review13_knife_edge.py
+"""
+import numpy as np
+
+import pitom
+from pitom.motion import MoveL, plan_motion
+from pitom.planning import plan_segment
+
+Q0 = [-0.06087711657322675, 0.16491017091740473, -0.12147750287892342, 0.028916469043745563, -0.18607693740404704,
+      -0.1358304134904064]
+T1 = [[-0.05374837145964687, -0.11306491045612276, 0.9921327726614946, 1.8416497171672974],
+      [0.10798084149398118, -0.988400768272644, -0.10678978953204547, -0.041768388273870444],
+      [0.9926989727181587, 0.10139155438987903, 0.06533377581861217, 1.8139988187076217], [0.0, 0.0, 0.0, 1.0]]
+T2 = [[0.2194710961758124, -0.12587123235074074, 0.9674651780864741, 1.9145607944978869],
+      [0.5130059480118966, -0.8285941801690899, -0.22417979814053018, 0.06828242580283067],
+      [0.8298538035387936, 0.5455163768911244, -0.11727978212709136, 1.9530038526608269], [0.0, 0.0, 0.0, 1.0]]
+
+
+def main():
+    r = pitom.load_robot("heavy6")
+    prog = [MoveL(np.array(T1), 0.9026565488900128, zone=0.02), MoveL(np.array(T2), 1.1092819059981023, zone=0.02)]
+    tr = plan_motion(r, np.array(Q0), prog)
+    print(f"program duration {tr.duration!r}; last segment sd0 {tr.segments[-1].plan.sd0!r}")
+    path = tr.segments[-1].path
+    x = 0.7583270327321245
+    durs = []
+    for k in range(41):
+        p = plan_segment(r, path, float(x), 0.0)
+        durs.append(p.duration)
+        x = np.nextafter(x, 1.0)
+    d = np.array(durs)
+    base = np.median(d)
+    odd = [(k, d[k], float(d[k] / base - 1.0)) for k in range(d.size) if abs(d[k] / base - 1.0) > 1e-9]
+    print(f"41 consecutive ulps of sd0: median duration {base!r}; off the median by > 1e-9 relative: {odd}")
+
+
+if __name__ == "__main__":
+    main()
