@@ -90,10 +90,7 @@ class ArcCurve:
 
     def eval1(self, s: float):
         """eval at one float s: p, p', p'' each (3,) (the same formulas)."""
-        half = 0.5 * s * self.angle
-        mid = self.phi0 + half
-        sh = math.sin(half)
-        p = self.start + self.r * ((-2.0 * math.sin(mid) * sh) * self.u + (2.0 * math.cos(mid) * sh) * self.v)
+        p = self.point1(s)
         phi = self.phi0 + s * self.angle
         c, sn = math.cos(phi), math.sin(phi)
         dp = self.r * self.angle * (-sn * self.u + c * self.v)
@@ -101,7 +98,7 @@ class ArcCurve:
         return p, dp, ddp
 
     def point1(self, s: float):
-        """p (3,) of :meth:`eval1` alone (the same expression; no p', p'')."""
+        """p (3,) at one float s (the chord form of :meth:`eval`'s p; :meth:`eval1` takes it from here)."""
         half = 0.5 * s * self.angle
         mid = self.phi0 + half
         sh = math.sin(half)
@@ -291,12 +288,10 @@ class Slerp:
 
     def eval1(self, s: float):
         """eval at one float s: R (3, 3), ω (3,), ω' (3,)."""
-        a = s * self.angle
-        h = math.sin(0.5 * a)
-        return self.R0 + math.sin(a) * self._KR0 + (2.0 * h * h) * self._K2R0, self.r.copy(), np.zeros(3)
+        return self.rot1(s), self.r.copy(), np.zeros(3)
 
     def rot1(self, s: float):
-        """R (3, 3) of :meth:`eval1` alone (the same expression; no ω, ω' arrays)."""
+        """R (3, 3) at one float s (:meth:`eval`'s R in floats; :meth:`eval1` takes it from here)."""
         a = s * self.angle
         h = math.sin(0.5 * a)
         return self.R0 + math.sin(a) * self._KR0 + (2.0 * h * h) * self._K2R0
