@@ -110,29 +110,39 @@ def chain_placements(parent, geom, q, Ro, po):
     """World rotation Ro (n,3,3) and origin po (n,3) of every joint frame at q, as Pinocchio's
     forwardKinematics: oMi = oMλ · jointPlacement_i · Rz(q_i)."""
     n = q.shape[0]
-    Rp = geom[: 9 * n].reshape((n, 3, 3))
-    pp = geom[9 * n : 12 * n].reshape((n, 3))
-    E = np.empty((3, 3))
+    # geom by flat offsets (Rp (n,3,3) from 0, pp (n,3) from 9n) and E = Rp · Rz(q) in scalars: no views, no scratch
+    # array (each a reshape or an allocation and a reference count per call; the same arithmetic)
+    oPP = 9 * n
     for i in range(n):
         c, s = math.cos(q[i]), math.sin(q[i])
-        for r in range(3):  # E = Rp · Rz(q)
-            E[r, 0] = Rp[i, r, 0] * c + Rp[i, r, 1] * s
-            E[r, 1] = -Rp[i, r, 0] * s + Rp[i, r, 1] * c
-            E[r, 2] = Rp[i, r, 2]
+        e = 9 * i
+        E00 = geom[e] * c + geom[e + 1] * s  # E = Rp · Rz(q)
+        E01 = -geom[e] * s + geom[e + 1] * c
+        E02 = geom[e + 2]
+        E10 = geom[e + 3] * c + geom[e + 4] * s
+        E11 = -geom[e + 3] * s + geom[e + 4] * c
+        E12 = geom[e + 5]
+        E20 = geom[e + 6] * c + geom[e + 7] * s
+        E21 = -geom[e + 6] * s + geom[e + 7] * c
+        E22 = geom[e + 8]
+        p0, p1, p2 = geom[oPP + 3 * i], geom[oPP + 3 * i + 1], geom[oPP + 3 * i + 2]
         lam = parent[i]
         if lam < 0:
-            for r in range(3):
-                po[i, r] = pp[i, r]
-                for k in range(3):
-                    Ro[i, r, k] = E[r, k]
+            po[i, 0], po[i, 1], po[i, 2] = p0, p1, p2
+            Ro[i, 0, 0], Ro[i, 0, 1], Ro[i, 0, 2] = E00, E01, E02
+            Ro[i, 1, 0], Ro[i, 1, 1], Ro[i, 1, 2] = E10, E11, E12
+            Ro[i, 2, 0], Ro[i, 2, 1], Ro[i, 2, 2] = E20, E21, E22
         else:
             for r in range(3):
+                R0, R1, R2 = Ro[lam, r, 0], Ro[lam, r, 1], Ro[lam, r, 2]
                 acc = po[lam, r]
-                for k in range(3):
-                    acc += Ro[lam, r, k] * pp[i, k]
+                acc += R0 * p0
+                acc += R1 * p1
+                acc += R2 * p2
                 po[i, r] = acc
-                for k in range(3):
-                    Ro[i, r, k] = Ro[lam, r, 0] * E[0, k] + Ro[lam, r, 1] * E[1, k] + Ro[lam, r, 2] * E[2, k]
+                Ro[i, r, 0] = R0 * E00 + R1 * E10 + R2 * E20
+                Ro[i, r, 1] = R0 * E01 + R1 * E11 + R2 * E21
+                Ro[i, r, 2] = R0 * E02 + R1 * E12 + R2 * E22
 
 
 @nb.njit(**_JIT)
