@@ -680,6 +680,61 @@ def knot_rows(ks, kd, kdd, s_a, fa, fa2, s_c, fc, fc2):
 
 
 @nb.njit(**_JIT)
+def table_points(pos, sv):
+    """Which sample positions the planner's dyn table already holds: src (P,) the table row r with sv[r] == pos[p]
+    (−1: none) and the positions to evaluate, ``sub`` (those with src −1, in order). ``sv`` (4,): the s of the
+    table's rows 0, s_a, s_c, 1 (:data:`pitom.planning._driver.S_SV`: the thesis plan's DT points, which are sample
+    positions of every round — both rescaling families keep s_a and s_c); the table row is the planner's own
+    evaluation of (5.3) and (5.4) at that s, so it is used instead of a second evaluation. At least one position
+    is evaluated (the first, if the table holds all of them: a degenerate sampling of coincident positions), so
+    ``sub`` is never empty."""
+    P = pos.size
+    src = np.empty(P, np.int64)
+    m = 0
+    for p in range(P):
+        src[p] = -1
+        for r in range(sv.size):
+            if pos[p] == sv[r]:
+                src[p] = r
+                break
+        if src[p] < 0:
+            m += 1
+    if m == 0:
+        src[0] = -1
+        m = 1
+    sub = np.empty(m)
+    m = 0
+    for p in range(P):
+        if src[p] < 0:
+            sub[m] = pos[p]
+            m += 1
+    return src, sub
+
+
+@nb.njit(**_JIT)
+def with_table(src, tab, f2, DQs, DDQs, Ms, Bs, Ds, Es):
+    """f', f'', m, b, d, e (P, dof) at every sample position: the evaluated ones (rows of DQs … Es, in order) where
+    src[p] < 0, the dyn table's row src[p] elsewhere (:func:`table_points`; tab (4, 6, dof) m, b, d, e, G, f' and
+    f2 (4, dof) f'', as :mod:`pitom.planning._driver` keeps them)."""
+    P = src.size
+    dof = DQs.shape[1]
+    out = np.empty((6, P, dof))
+    j = 0
+    for p in range(P):
+        r = src[p]
+        if r < 0:
+            for i in range(dof):
+                out[0, p, i], out[1, p, i] = DQs[j, i], DDQs[j, i]
+                out[2, p, i], out[3, p, i], out[4, p, i], out[5, p, i] = Ms[j, i], Bs[j, i], Ds[j, i], Es[j, i]
+            j += 1
+        else:
+            for i in range(dof):
+                out[0, p, i], out[1, p, i] = tab[r, 5, i], f2[r, i]
+                out[2, p, i], out[3, p, i], out[4, p, i], out[5, p, i] = tab[r, 0, i], tab[r, 1, i], tab[r, 2, i], tab[r, 3, i]
+    return out[0], out[1], out[2], out[3], out[4], out[5]
+
+
+@nb.njit(**_JIT)
 def rows_and_reversals(pos, rpos, DQ, DDQ, M, B, D, E, nsub):
     """:func:`gather` and :func:`reversals` in one call: (rs, F1, F2, M, B, D, E, S, J)."""
     rs, F1, F2, Mr, Br, Dr, Er = gather(pos, rpos, DQ, DDQ, M, B, D, E)
@@ -762,11 +817,12 @@ def _build(sources_sha256):
 
     @nb.njit(**_JIT)
     def guarantee_round(shp, k, nmin, nsub, vmargin, accept, tighten, free_only, tau, qd, cpos, cneg, kin_parent,
-                        kin_geom, prm, no_geo, grid_s, grid_q, dyn_parent, dyn_geom, drive):
+                        kin_geom, prm, no_geo, grid_s, grid_q, dyn_parent, dyn_geom, drive, tab, f2, sv):
         """A whole round of the dense guarantee (:func:`pitom.planning.tvp._guarantee`) in one call, for a segment
         and a robot with compiled kernels: :func:`positions` of the TVP ``shp`` (about k intervals, ≥ nmin per
         phase), f, f', f'' there (:func:`pitom.path._compiled.cartesian_points`, 5.3), the terms of (5.4)
-        (:func:`pitom.robot._kernels.path_dynamics_many`), the rows and the joint reversals
+        (:func:`pitom.robot._kernels.path_dynamics_many`) — except at the positions the planner's dyn table ``tab``,
+        ``f2`` holds (its rows at s = ``sv``: 0, s_a, s_c, 1; :func:`table_points`) — the rows and the joint reversals
         (:func:`rows_and_reversals`), both sides of each reversal after one Newton step on f'_j = 0
         (:func:`unique_points`, :func:`newton_points`, :func:`reversal_rows`), then :func:`solve`. The same
         kernels in the same order as the Python round. Returns (code, ok, shape, estimate, speed ratio, the last
@@ -780,16 +836,17 @@ def _build(sources_sha256):
         z1 = np.empty(0)
         z2 = np.empty((0, dof))
         pos, rpos, rph = positions(shp, k, nmin)
-        code, _k, _detail, out = _pathc.cartesian_points(pos, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)
+        src, sub = table_points(pos, sv)  # the positions the dyn table does not hold
+        code, _k, _detail, out = _pathc.cartesian_points(sub, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)
         if code != 0:
             return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
-        n_path = pos.size
+        n_path = sub.size
         code, dyn = _kernels.path_dynamics_many(dyn_parent, dyn_geom, drive, out[0], out[1], out[2])
         if code != 0:
             return -1, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
-        n_dt = pos.size
-        rs, F1, F2, M, B, D, E, S, J = rows_and_reversals(pos, rpos, out[1], out[2], dyn[0], dyn[1], dyn[2], dyn[3],
-                                                          nsub)
+        n_dt = sub.size
+        DQ, DDQ, Mp, Bp, Dp, Ep = with_table(src, tab, f2, out[1], out[2], dyn[0], dyn[1], dyn[2], dyn[3])
+        rs, F1, F2, M, B, D, E, S, J = rows_and_reversals(pos, rpos, DQ, DDQ, Mp, Bp, Dp, Ep, nsub)
         if S.size:  # both sides of each reversal: the Coulomb torque of joint j with either sign
             Su, jj, inv, lo, hi = unique_points(S, J, pos)
             code, _k, _detail, outr = _pathc.cartesian_points(Su, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)

@@ -701,7 +701,7 @@ class TVPPlanner:
         if self.guarantee:
             sh = _Shape(*shv, region)
             before = ev.count
-            new, vratio, vspeed, n_extra = _guarantee(sh, ev, path, tau, qd)
+            new, vratio, vspeed, n_extra = _guarantee(sh, ev, path, tau, qd, (tab, f2, st[D.S_SV:D.S_SV + 4]))
             extra_dt = ev.count - before
             n_dt += extra_dt
             n_path += n_extra
@@ -1234,7 +1234,7 @@ def _shape_vec(sh: _Shape) -> np.ndarray:
     return np.array([sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.s_a, sh.s_c], dtype=float)
 
 
-def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
+def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd, table):
     """Dense check and rescale of the planned TVP (PlannerMode.GUARANTEED; kernels in :mod:`._dense`).
 
     Samples every phase uniformly in time, computes (5.4) there with the compiled chain (one batched path
@@ -1255,13 +1255,15 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     the rounds converge. ṡ_0, ṡ_f are then lowered by λ, which the caller reports. The fallback's rounds also
     double the minimum of 4 intervals per phase: a short ramp held at that minimum is not refined by doubling k
     (a puma560 arc braking from ṡ_0 = 2.5 over s_a = 0.05, 0.8 % of t_f, kept 4 intervals and its estimate
-    1.00871 in every round of both families), and the second-difference estimate's error falls like h². Returns
-    (shape, torque ratio, speed ratio, path evaluations)."""
+    1.00871 in every round of both families), and the second-difference estimate's error falls like h². ``table``:
+    the driver's dyn table (tab, f2, its rows' s), whose rows at 0, s_a, s_c, 1 are sample positions of every round
+    and are not evaluated again (:func:`._dense.table_points`). Returns (shape, torque ratio, speed ratio, path
+    evaluations)."""
     shp0 = _shape_vec(sh)
     n_path = 0
     fail = None
     for fallback in (False, True):
-        shp, est, vr, n_p, fail = _rounds(shp0, fallback, ev, path, tau, qd)
+        shp, est, vr, n_p, fail = _rounds(shp0, fallback, ev, path, tau, qd, table)
         n_path += n_p
         if fail is None:
             break
@@ -1277,7 +1279,7 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, sh.region), float(est), float(vr), n_path
 
 
-def _rounds(shp, fallback, ev, path, tau, qd):
+def _rounds(shp, fallback, ev, path, tau, qd, table):
     """The rounds of :func:`_guarantee` from the shape vector ``shp``: the fixed family (5.23), else the free one
     (5.25), each round with twice the sample intervals k of the last; or (``fallback``) the free family alone,
     each round with twice k and twice the minimum of intervals per phase. Returns (shape, estimate, speed ratio,
@@ -1295,13 +1297,13 @@ def _rounds(shp, fallback, ev, path, tau, qd):
         if dargs is not None:
             code, ok, shp_new, est, vr, lim, alls, allE, n_p, n_dt, same = _dense.guarantee_round(
                 shp, k, nmin, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN, fallback, tau, qd, cpos, cneg,
-                cargs[0], cargs[1], cargs[2], _NO_GEO, cargs[3], cargs[4], *dargs)
+                cargs[0], cargs[1], cargs[2], _NO_GEO, cargs[3], cargs[4], *dargs, *table)
             if code == 0:
                 n_path += n_p
                 ev.count += n_dt
         if code != 0:  # no compiled kernels (or a sample failed there: evaluated again here, which raises its error)
             ok, shp_new, est, vr, lim, alls, allE, n_p = _python_round(shp, k, nmin, ev, path, tau, qd, cpos, cneg,
-                                                                       fallback)
+                                                                       fallback, table)
             n_path += n_p
             same = None
         if not ok:
@@ -1327,14 +1329,16 @@ def _rounds(shp, fallback, ev, path, tau, qd):
     return shp, est, vr, n_path, ("no convergence", est, vr)
 
 
-def _python_round(shp, k, nmin, ev, path, tau, qd, cpos, cneg, free_only):
+def _python_round(shp, k, nmin, ev, path, tau, qd, cpos, cneg, free_only, table):
     """One round of :func:`_guarantee` with the path's own ``evaluate`` and the evaluator's batch (5.4) (paths
     without compiled kernels; the kernels of :func:`._dense.guarantee_round` in the same order). Returns (ok,
     shape, estimate, speed ratio, the last limits, stacked s, stacked e, path evaluations)."""
     pos, rpos, rph = _dense.positions(shp, k, nmin)
-    Q, DQ, DDQ = path.evaluate(pos)
-    n_path = pos.size
+    src, sub = _dense.table_points(pos, table[2])  # the dyn table's rows (0, s_a, s_c, 1) are not evaluated again
+    Q, DQ, DDQ = path.evaluate(sub)
+    n_path = sub.size
     Mp, Bp, Dp, Ep, _ = ev.many(Q, DQ, DDQ)
+    DQ, DDQ, Mp, Bp, Dp, Ep = _dense.with_table(src, table[0], table[1], DQ, DDQ, Mp, Bp, Dp, Ep)
     rs, F1, F2, M, B, D, E, S, J = _dense.rows_and_reversals(pos, rpos, DQ, DDQ, Mp, Bp, Dp, Ep, _DENSE_NSUB)
     if S.size:  # both sides of each reversal: the Coulomb torque of joint j with either sign
         Su, jj, inv, lo, hi = _dense.unique_points(S, J, pos)

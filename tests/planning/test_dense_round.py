@@ -50,14 +50,15 @@ def test_compiled_round_equals_the_python_round(monkeypatch, sd0, sdf):
     original = tvp._guarantee
     seen = {"compiled": 0}
 
-    def counting(sh, ev, path, tau, qd):
+    def counting(sh, ev, path, tau, qd, table):
         seen["compiled"] += path.compiled_args() is not None
-        return original(sh, ev, path, tau, qd)
+        return original(sh, ev, path, tau, qd, table)
 
     for name, path in paths.items():
         monkeypatch.setattr(tvp, "_guarantee", counting)
         fast = plan_segment(r, path, sd0, sdf)
-        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd: original(sh, ev, _PythonRoute(p), tau, qd))
+        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd, table: original(sh, ev, _PythonRoute(p), tau, qd,
+                                                                                         table))
         slow = plan_segment(r, path, sd0, sdf)
         for f in FIELDS:
             a, b = float(getattr(fast, f)), float(getattr(slow, f))

@@ -38,10 +38,10 @@ def _outcome(robot, path, sd0, sdf, ts, monkeypatch, python, wrap=lambda p: p):
     original = tvp._guarantee
     used = []
 
-    def route(sh, ev, p, tau, qd):
+    def route(sh, ev, p, tau, qd, table):
         p = wrap(p)
         used.append(getattr(p, "compiled_args", lambda: None)() is not None)
-        return original(sh, ev, _PythonRoute(p) if python else p, tau, qd)
+        return original(sh, ev, _PythonRoute(p) if python else p, tau, qd, table)
 
     monkeypatch.setattr(tvp, "_guarantee", route)
     try:
@@ -120,9 +120,11 @@ def _perturbed(seg, index, factor, shift=0.0):
     return bad
 
 
+# the first sample the rounds evaluate: s = 0 is the planner's dyn-table row (the driver's DT there), which the rounds
+# take instead of evaluating it again (_dense.table_points), so the perturbed path first fails at the next sample
 @pytest.mark.parametrize("index, factor, shift, message", [
-    (16 + 6, 1.0, 1e-4, r"at s = 0: the IK solution misses the pose \(fk residual"),  # code 2
-    (16 + 4, 0.2, 0.0, r"at s = 0: the pose is unreachable between the checked points"),  # code 1
+    (16 + 6, 1.0, 1e-4, r"at s = 0\.00[0-9]+: the IK solution misses the pose \(fk residual"),  # code 2
+    (16 + 4, 0.2, 0.0, r"at s = 0\.00[0-9]+: the pose is unreachable between the checked points"),  # code 1
 ])
 def test_a_sample_the_compiled_round_cannot_evaluate_raises_the_python_rounds_error(monkeypatch, index, factor, shift,
                                                                                      message):
