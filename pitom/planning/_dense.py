@@ -252,25 +252,52 @@ def torque_rows(sh, rs, rph, M, B, D, E):
 
 
 @nb.njit(**_JIT)
-def _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
-    """Points (s, phase, |f'_i| bound, joint) at which the joint speed (5.5) is constrained: every sample
-    row (exact f') and, inside every interval between consecutive rows of a phase, the sub-samples of the
-    cubic Hermite of f'_i (plus its error estimate) with the largest value refined by Newton's method on
-    ṡ²·H² for the TVP sh. Returns arrays (s, ph, F, joint) of the points whose speed ratio is ≥ 0.9."""
+def _cap_point(sh, ph, s, F, q, lam, w2, fixed_ok):
+    """One point of :func:`speed_caps`: (λ, w², fixed_ok) after the joint-speed bound ṡ(s)·F ≤ q = q̇_max,i at s on
+    phase ph — λ ≤ q / (ṡ F) (5.25), ρ w² + β ≤ (q / F)² (5.23); a point with ρ = 0 (a boundary) already too fast
+    makes the fixed family infeasible (it cannot change a boundary speed)."""
+    if F <= 0.0:
+        return lam, w2, fixed_ok
+    lim = q / F
+    u = max(_u_at(sh, ph, s)[0], 0.0)
+    if u > 0.0:
+        lam = min(lam, lim / math.sqrt(u))
+    rho, beta = _rho_beta(sh, ph, s) if ph == 1 or (ph == 0 and sh[I_SA] > 0) or \
+        (ph == 2 and sh[I_SC] < 1) else (0.0, u)
+    if rho > 0.0:
+        w2 = min(w2, (lim * lim - beta) / rho)
+    elif beta > lim * lim * (1.0 + 1e-12):
+        fixed_ok = False
+    return lam, w2, fixed_ok
+
+
+@nb.njit(**_JIT)
+def _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
+    """The joint-speed bound (5.5) of the TVP sh on the sample rows and between them, in one pass and without arrays:
+    it is constrained at every row (exact f') and, inside every interval between consecutive rows of a phase, at
+    the sub-samples of the cubic Hermite of f'_i (plus its error estimate and the relative margin ``vmargin``) with
+    the largest value refined by Newton's method on ṡ²·H². Returns (vr, λ cap, w² cap, fixed_ok): vr = max ṡ·F/q̇_max
+    over the rows and the interval points; the caps of :func:`speed_caps` (:func:`_cap_point`) over the rows whose
+    ratio is ≥ 0.9 and the interval points, in that order."""
     R_, dof = DQ.shape
-    cap = R_ * dof * (nsub + 3) + 8
-    Ss = np.empty(cap)
-    Ph = np.empty(cap, np.int64)
-    Fv = np.empty(cap)
-    Jn = np.empty(cap, np.int64)
-    n = 0
+    vr = 0.0
+    lam, w2, fixed_ok = math.inf, math.inf, True
     for r in range(R_):
         u = max(_u_at(sh, rph[r], rs[r])[0], 0.0)
+        sd = math.sqrt(u)
         for i in range(dof):
             F = abs(DQ[r, i])
-            if math.sqrt(u) * F >= 0.9 * qd[i]:
-                Ss[n], Ph[n], Fv[n], Jn[n] = rs[r], rph[r], F, i
-                n += 1
+            vr = max(vr, sd * F / qd[i])
+            if sd * F >= 0.9 * qd[i]:
+                lam, w2, fixed_ok = _cap_point(sh, rph[r], rs[r], F, qd[i], lam, w2, fixed_ok)
+    # H''' of every interval of positive length (the Hermite of f'_i between rows q, q + 1), computed once: the
+    # interval's own and its neighbours' in the error estimate below
+    d3s = np.empty((max(R_ - 1, 0), dof))
+    for q in range(R_ - 1):
+        hq = rs[q + 1] - rs[q]
+        if hq > 0.0:
+            for i in range(dof):
+                d3s[q, i] = (12 * (DQ[q, i] - DQ[q + 1, i]) + 6 * hq * (DDQ[q, i] + DDQ[q + 1, i])) / (hq * hq * hq)
     for r in range(R_ - 1):
         if rph[r + 1] != rph[r]:
             continue
@@ -278,22 +305,24 @@ def _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
         if h <= 0.0:
             continue
         ph = rph[r]
+        # f' is the path's: the neighbouring intervals in s, in any phase. Intervals shorter than
+        # 1e-3·h are skipped: their H''' is rounding, 12 ε|f'|/h_q³ (a first ramp of 2.3e-9 next to a
+        # cruise of 0.016 gave a margin 5e3 × |f'| and lowered a planar2 blend by λ = 1.9e-4)
+        q_lo = r - 1
+        while 0 <= q_lo and not rs[q_lo + 1] - rs[q_lo] >= 1e-3 * h:
+            q_lo -= 1
+        q_hi = r + 1
+        while q_hi + 1 < R_ and not rs[q_hi + 1] - rs[q_hi] >= 1e-3 * h:
+            q_hi += 1
         for i in range(dof):
             g0, g1, m0, m1 = DQ[r, i], DQ[r + 1, i], DDQ[r, i], DDQ[r + 1, i]
             # Hermite error h⁴/384·|g''''| with g'''' ≈ the jump of H''' to the neighbouring intervals / h
-            d3 = (12 * (g0 - g1) + 6 * h * (m0 + m1)) / (h * h * h)
-            # f' is the path's: the neighbouring intervals in s, in any phase. Intervals shorter than
-            # 1e-3·h are skipped: their H''' is rounding, 12 ε|f'|/h_q³ (a first ramp of 2.3e-9 next to a
-            # cruise of 0.016 gave a margin 5e3 × |f'| and lowered a planar2 blend by λ = 1.9e-4)
+            d3 = d3s[r, i]
             jump = 0.0
-            for step in (-1, 1):
-                q = r + step
-                while 0 <= q and q + 1 < R_ and not rs[q + 1] - rs[q] >= 1e-3 * h:
-                    q += step
-                if 0 <= q and q + 1 < R_:
-                    hq = rs[q + 1] - rs[q]
-                    d3q = (12 * (DQ[q, i] - DQ[q + 1, i]) + 6 * hq * (DDQ[q, i] + DDQ[q + 1, i])) / (hq * hq * hq)
-                    jump = max(jump, abs(d3q - d3))
+            if q_lo >= 0:
+                jump = max(jump, abs(d3s[q_lo, i] - d3))
+            if q_hi + 1 < R_:
+                jump = max(jump, abs(d3s[q_hi, i] - d3))
             marg = 8.0 * h * h * h * jump / 384.0 + vmargin * max(abs(g0), abs(g1))  # 4 x the estimate
             umax = max(_u_at(sh, ph, rs[r])[0], _u_at(sh, ph, rs[r + 1])[0], 0.0)  # u is linear on a phase
             if umax * (max(abs(g0), abs(g1)) + _chord_dev(g0, g1, m0, m1, h) + marg) ** 2 < 0.81 * qd[i] * qd[i]:
@@ -324,37 +353,20 @@ def _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
                     break
                 t = tn
             for t_ in (tb, t):
-                H = _hermite(g0, g1, m0, m1, h, t_)[0]
-                if n < cap:
-                    Ss[n], Ph[n], Fv[n], Jn[n] = rs[r] + t_ * h, ph, abs(H) + marg, i
-                    n += 1
-    return Ss[:n].copy(), Ph[:n].copy(), Fv[:n].copy(), Jn[:n].copy()
+                s_ = rs[r] + t_ * h
+                F = abs(_hermite(g0, g1, m0, m1, h, t_)[0]) + marg
+                vr = max(vr, math.sqrt(max(_u_at(sh, ph, s_)[0], 0.0)) * F / qd[i])
+                lam, w2, fixed_ok = _cap_point(sh, ph, s_, F, qd[i], lam, w2, fixed_ok)
+    return vr, lam, w2, fixed_ok
 
 
 @nb.njit(**_JIT)
 def speed_caps(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
     """Largest λ (free family) and w (fixed family) at which the joint speed bound of
-    :func:`_speed_points` holds at every point: λ ≤ q̇_max,i / (ṡ F), ρ w² + β ≤ (q̇_max,i / F)².
+    :func:`_speed_scan` holds at every point: λ ≤ q̇_max,i / (ṡ F), ρ w² + β ≤ (q̇_max,i / F)².
     The fixed cap is nan where a point with ρ = 0 (a boundary) is already too fast (the fixed family cannot
     change the boundary speed)."""
-    S, Ph, F, Jn = _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin)
-    lam = math.inf
-    w2 = math.inf
-    fixed_ok = True
-    for n in range(S.size):
-        if F[n] <= 0.0:
-            continue
-        i = Jn[n]
-        lim = qd[i] / F[n]
-        u = max(_u_at(sh, Ph[n], S[n])[0], 0.0)
-        if u > 0.0:
-            lam = min(lam, lim / math.sqrt(u))
-        rho, beta = _rho_beta(sh, Ph[n], S[n]) if Ph[n] == 1 or (Ph[n] == 0 and sh[I_SA] > 0) or \
-            (Ph[n] == 2 and sh[I_SC] < 1) else (0.0, u)
-        if rho > 0.0:
-            w2 = min(w2, (lim * lim - beta) / rho)
-        elif beta > lim * lim * (1.0 + 1e-12):
-            fixed_ok = False
+    _vr, lam, w2, fixed_ok = _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin)
     wcap = math.sqrt(w2) if (fixed_ok and w2 >= 0.0) else (math.inf if fixed_ok and w2 == math.inf else math.nan)
     return lam, wcap
 
@@ -388,7 +400,6 @@ def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, 
     R_, dof = M.shape
     r_ = np.empty((R_, dof))
     worst = 0.0
-    vr = 0.0
     for r in range(R_):
         u, _, sdd = _u_at(sh, rph[r], rs[r])
         u = max(u, 0.0)
@@ -397,7 +408,6 @@ def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, 
             x = (M[r, i] * sdd + B[r, i] * u + D[r, i] * sd + E[r, i]) / tau[i]
             r_[r, i] = x
             worst = max(worst, abs(x))
-            vr = max(vr, sd * abs(DQ[r, i]) / qd[i])
     for r in range(xs.size):
         u, _, sdd = _u_at(sh, xph[r], xs[r])
         u = max(u, 0.0)
@@ -447,79 +457,16 @@ def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, 
             x = abs((XM[r, i] * sdd + XB[r, i] * u + XD[r, i] * sd + XE[r, i]) / tau[i]) + curv_rev[i]
             est = max(est, x)
             est_j[i] = max(est_j[i], x)
-    S, Ph, F, Jn = _speed_points(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0)
-    for n in range(S.size):
-        u = max(_u_at(sh, Ph[n], S[n])[0], 0.0)
-        vr = max(vr, math.sqrt(u) * F[n] / qd[Jn[n]])
+    vr = _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0)[0]  # the rows' speed ratios, then the interval points'
     return worst, est, vr, est_j
 
 
 @nb.njit(**_JIT)
 def speed_bound(sh, rs, rph, DQ, DDQ, qd, nsub):
     """max_i ṡ|f'_i|/q̇_max,i of the TVP sh at the rows and, between consecutive rows of a phase, on the
-    cubic Hermite of f'_i (refined at its largest sub-sample by Newton's method): the points of
-    :func:`_speed_points` with ``vmargin`` = 0, their speed ratios taken as they are found (no arrays; the
-    same floats — a NaN ratio is passed over by ``max`` in either form, so the rows' second pass of
-    :func:`_speed_points`, which repeats the first loop's ratios, changes nothing and is left out)."""
-    vr = 0.0
-    R_, dof = DQ.shape
-    for r in range(R_):
-        sd = math.sqrt(max(_u_at(sh, rph[r], rs[r])[0], 0.0))
-        for i in range(dof):
-            vr = max(vr, sd * abs(DQ[r, i]) / qd[i])
-    # the interval points of _speed_points (vmargin = 0), in its order
-    for r in range(R_ - 1):
-        if rph[r + 1] != rph[r]:
-            continue
-        h = rs[r + 1] - rs[r]
-        if h <= 0.0:
-            continue
-        ph = rph[r]
-        for i in range(dof):
-            g0, g1, m0, m1 = DQ[r, i], DQ[r + 1, i], DDQ[r, i], DDQ[r + 1, i]
-            d3 = (12 * (g0 - g1) + 6 * h * (m0 + m1)) / (h * h * h)
-            jump = 0.0
-            for step in (-1, 1):
-                q = r + step
-                while 0 <= q and q + 1 < R_ and not rs[q + 1] - rs[q] >= 1e-3 * h:
-                    q += step
-                if 0 <= q and q + 1 < R_:
-                    hq = rs[q + 1] - rs[q]
-                    d3q = (12 * (DQ[q, i] - DQ[q + 1, i]) + 6 * hq * (DDQ[q, i] + DDQ[q + 1, i])) / (hq * hq * hq)
-                    jump = max(jump, abs(d3q - d3))
-            marg = 8.0 * h * h * h * jump / 384.0 + 0.0 * max(abs(g0), abs(g1))  # vmargin = 0
-            umax = max(_u_at(sh, ph, rs[r])[0], _u_at(sh, ph, rs[r + 1])[0], 0.0)
-            if umax * (max(abs(g0), abs(g1)) + _chord_dev(g0, g1, m0, m1, h) + marg) ** 2 < 0.81 * qd[i] * qd[i]:
-                continue
-            best, tb = -1.0, 0.0
-            for j in range(1, nsub + 1):
-                t = j / (nsub + 1)
-                H = _hermite(g0, g1, m0, m1, h, t)[0]
-                u = max(_u_at(sh, ph, rs[r] + t * h)[0], 0.0)
-                val = u * (abs(H) + marg) ** 2
-                if val > best:
-                    best, tb = val, t
-            if best < 0.81 * qd[i] * qd[i]:
-                continue
-            t = tb
-            for _ in range(6):
-                H, H1, H2 = _hermite(g0, g1, m0, m1, h, t)
-                sg = 1.0 if H >= 0 else -1.0
-                G, G1, G2 = abs(H) + marg, sg * H1, sg * H2
-                u, du, _ = _u_at(sh, ph, rs[r] + t * h)
-                d1 = du * G * G + 2 * u * G * G1
-                d2 = 4 * du * G * G1 + 2 * u * (G1 * G1 + G * G2)
-                if not d2 < 0.0:
-                    break
-                tn = min(max(t - d1 / d2 / h, 0.0), 1.0)
-                if abs(tn - t) < 1e-15:
-                    t = tn
-                    break
-                t = tn
-            for t_ in (tb, t):
-                F = abs(_hermite(g0, g1, m0, m1, h, t_)[0]) + marg
-                vr = max(vr, math.sqrt(max(_u_at(sh, ph, rs[r] + t_ * h)[0], 0.0)) * F / qd[i])
-    return vr
+    cubic Hermite of f'_i (refined at its largest sub-sample by Newton's method): :func:`_speed_scan` with
+    ``vmargin`` = 0."""
+    return _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0)[0]
 
 
 @nb.njit(**_JIT)
