@@ -337,62 +337,86 @@ def opw_branch_frame(opw, T, branch, t4_ref, w_ref, q):
 
 
 # --------------------------------------------------------------------------- linear algebra
+def _lu_kernels(N):
+    """LU factor and solve for n × n systems; N > 0 fixes n at compile time (the loops unrolled: the same operations
+    in the same order, so the same floats), N = 0 takes n from the array."""
+
+    @nb.njit(**_JIT)
+    def factor(A, piv):
+        n = A.shape[0] if N == 0 else N
+        info = 0
+        for j in range(n):
+            p = j
+            big = abs(A[j, j])
+            for i in range(j + 1, n):
+                if abs(A[i, j]) > big:
+                    big = abs(A[i, j])
+                    p = i
+            piv[j] = p
+            if A[p, j] != 0.0:
+                if p != j:
+                    for c in range(n):
+                        t = A[j, c]
+                        A[j, c] = A[p, c]
+                        A[p, c] = t
+                d = A[j, j]
+                for i in range(j + 1, n):
+                    A[i, j] /= d
+            elif info == 0:
+                info = j + 1
+            for i in range(j + 1, n):
+                f = A[i, j]
+                if f != 0.0:
+                    for c in range(j + 1, n):
+                        A[i, c] -= f * A[j, c]
+        return info
+
+    @nb.njit(**_JIT)
+    def solve(LU, piv, b, x):
+        n = LU.shape[0] if N == 0 else N
+        for i in range(n):
+            x[i] = b[i]
+        for i in range(n):
+            p = piv[i]
+            if p != i:
+                t = x[i]
+                x[i] = x[p]
+                x[p] = t
+        for i in range(n):
+            acc = x[i]
+            for c in range(i):
+                acc -= LU[i, c] * x[c]
+            x[i] = acc
+        for i in range(n - 1, -1, -1):
+            acc = x[i]
+            for c in range(i + 1, n):
+                acc -= LU[i, c] * x[c]
+            x[i] = acc / LU[i, i]
+
+    return factor, solve
+
+
+_lu_factor_n, _lu_solve_n = _lu_kernels(0)
+_lu_factor_6, _lu_solve_6 = _lu_kernels(6)  # the Jacobian of a 6-joint arm (every path point of (5.3))
+
+
 @nb.njit(**_JIT)
 def lu_factor(A, piv):
     """In-place LU with partial pivoting of A (n,n), row interchanges in piv (as LAPACK getrf: the
     first largest |entry| of the column is the pivot). Returns LAPACK's info: 0, or j + 1 for the
     first exactly zero pivot U[j, j] (the factorization is completed, as LAPACK does)."""
-    n = A.shape[0]
-    info = 0
-    for j in range(n):
-        p = j
-        big = abs(A[j, j])
-        for i in range(j + 1, n):
-            if abs(A[i, j]) > big:
-                big = abs(A[i, j])
-                p = i
-        piv[j] = p
-        if A[p, j] != 0.0:
-            if p != j:
-                for c in range(n):
-                    t = A[j, c]
-                    A[j, c] = A[p, c]
-                    A[p, c] = t
-            d = A[j, j]
-            for i in range(j + 1, n):
-                A[i, j] /= d
-        elif info == 0:
-            info = j + 1
-        for i in range(j + 1, n):
-            f = A[i, j]
-            if f != 0.0:
-                for c in range(j + 1, n):
-                    A[i, c] -= f * A[j, c]
-    return info
+    if A.shape[0] == 6 and A.shape[1] == 6:
+        return _lu_factor_6(A, piv)
+    return _lu_factor_n(A, piv)
 
 
 @nb.njit(**_JIT)
 def lu_solve(LU, piv, b, x):
     """x = A⁻¹ b from :func:`lu_factor`'s LU and piv (b is not changed)."""
-    n = LU.shape[0]
-    for i in range(n):
-        x[i] = b[i]
-    for i in range(n):
-        p = piv[i]
-        if p != i:
-            t = x[i]
-            x[i] = x[p]
-            x[p] = t
-    for i in range(n):
-        acc = x[i]
-        for c in range(i):
-            acc -= LU[i, c] * x[c]
-        x[i] = acc
-    for i in range(n - 1, -1, -1):
-        acc = x[i]
-        for c in range(i + 1, n):
-            acc -= LU[i, c] * x[c]
-        x[i] = acc / LU[i, i]
+    if LU.shape[0] == 6:
+        _lu_solve_6(LU, piv, b, x)
+    else:
+        _lu_solve_n(LU, piv, b, x)
 
 
 # --------------------------------------------------------------------------- dynamics (5.4)

@@ -176,19 +176,20 @@ def test_turning_transition_plans_on_the_compiled_round(monkeypatch):
     trans, _ = blend_transition(a, b, 0.015, robot=r)
     original = tvp._guarantee
     seen = []
-    monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd: seen.append(p.compiled_args() is not None)
-                        or original(sh, ev, p, tau, qd))
+    monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd, table: seen.append(p.compiled_args() is not None)
+                        or original(sh, ev, p, tau, qd, table))
     for sd0, sdf in ((0.0, 0.0), (3.0, 1.0)):
         seen.clear()
         fast = plan_segment(r, trans, sd0, sdf)
         assert seen and all(seen)
-        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd: original(sh, ev, PythonRoute(p), tau, qd))
+        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd, table: original(sh, ev, PythonRoute(p), tau, qd,
+                                                                                         table))
         slow = plan_segment(r, trans, sd0, sdf)
         for f in ("duration", "t_a", "t_c", "t_f", "sd0", "sdf", "sd_cruise", "verify_torque_ratio"):
             x, y = float(getattr(fast, f)), float(getattr(slow, f))
             assert abs(x - y) <= 1e-12 * max(1.0, abs(y)), (f, x, y)
-        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd: seen.append(p.compiled_args() is not None)
-                            or original(sh, ev, p, tau, qd))
+        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd, table: seen.append(p.compiled_args() is not None)
+                            or original(sh, ev, p, tau, qd, table))
 
 
 def test_end_rotations_are_eval_at_the_ends():
