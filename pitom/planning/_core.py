@@ -985,7 +985,12 @@ def _failing_row(kind, A, B, C, al, be, tau, x, last):
 @nb.njit(**_JIT)
 def _scan(kind, A, B, C, al, be, tau, lo, hi):
     """The scan that decides where the descent cannot (rows of ``kind``; al, be unused for _QUAD): every candidate
-    (the rows' roots, lo, hi) tried largest first, then, if none holds, each stepped inward by 1e-10; nan if none."""
+    (the rows' roots, lo, hi) tried largest first — one whose failing row fails by no more than its rounding (as in
+    :func:`_descent`) also stepped inward by 1e-10, and the largest holding point of both kinds taken — then, if
+    none holds, each candidate stepped inward by 1e-10; nan if none. Without the first step inward, the computed
+    root of an ill-conditioned row (large terms that cancel: a first ramp of s_a ~ 1e-5 in (5.24)) failing its own
+    row by rounding lost to a lower candidate that holds exactly: a jump of the answer between neighbouring inputs
+    (benchmarks/review13_knife_edge.py: 2.9e-4 of a plan's duration for sd0 one ulp apart)."""
     K, dof = A.shape
     c = np.empty(4 * K * dof + 2)
     c[0], c[1] = hi, lo
@@ -996,8 +1001,11 @@ def _scan(kind, A, B, C, al, be, tau, lo, hi):
     for step in range(2):
         h = _candidates(c[:n], lo, hi)
         last = 0
+        best = -np.inf  # the largest holding candidate stepped inward so far (step 0)
         for m in range(h.size, 0, -1):
             x = _pop_max(h, m)
+            if best >= x:
+                return best
             if step == 1:
                 x = x * (1 - 1e-10)
                 if not x >= lo:
@@ -1005,6 +1013,15 @@ def _scan(kind, A, B, C, al, be, tau, lo, hi):
             last = _failing_row(kind, A, B, C, al, be, tau, x, last)
             if last < 0:
                 return x
+            if step == 0:
+                k, i = last // dof, last % dof
+                v, mag = _row_value(kind, A, B, C, al, be, k, i, x)
+                y = x * (1 - 1e-10)
+                if abs(v) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * mag and y >= lo and y > best:
+                    if _failing_row(kind, A, B, C, al, be, tau, y, last) < 0:
+                        best = y
+        if best > -np.inf:
+            return best
     return np.nan
 
 
