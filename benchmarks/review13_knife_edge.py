@@ -4,7 +4,10 @@ The last line of a two-MoveL heavy6 program (look-ahead, zone 0.02) planned from
 k = 0 … 40, to sdf = 0: the duration is a smooth function of sd0 (±1e-9 over the 40 ulps) except at a few isolated
 ulps, where it is ≈ 2.9e-4 relative longer (1.32549 → 1.32587 s; the cruise 0.758417 → 0.758195 falls below sd0).
 A rounding change of the boundary speed upstream (turnc's compiled Superposed law: ≤ 2.6e-15 on the transition) moves
-the whole program's duration by 2e-4. Run: PYTHONPATH=<tree> .venv/bin/python benchmarks/review13_knife_edge.py
+the whole program's duration by 2e-4. Cause and fix (2026-12-24, docs/planning.md 1.6): the scan of `_core.largest_feasible_speed` let a lower candidate
+that held exactly win over the band's top root failing its ill-conditioned row (s_a ≈ 7.9e-6) by rounding; the top
+root is now also tried stepped inward. After the fix this prints no odd ulps (tests/planning/test_knife_edge_sd0.py).
+Run: PYTHONPATH=<tree> .venv/bin/python benchmarks/review13_knife_edge.py
 """
 import numpy as np
 
