@@ -156,7 +156,25 @@ class PlanReport:
 
 
 def _from_report(name, doc):
-    return property(lambda self: getattr(self.report, name), doc=doc)
+    """A plan attribute read from its report; a counter of a plan whose report is not built yet (the planner's plans
+    build it on first access, TVPPlan.__getattr__) is read from the same counts without building it."""
+    i = _COUNT_AT.get(name)
+
+    def get(self):
+        if i is not None:
+            d = self.__dict__
+            lazy = d.get("_lazy")
+            if lazy is not None and "report" not in d:
+                return lazy[3][i]
+        return getattr(self.report, name)
+
+    return property(get, doc=doc)
+
+
+# the index of each PlanReport field in the counts of a plan's ``_lazy`` (TVPPlanner._run; lowerings: index 4, raw)
+_COUNT_AT = {"dynamics_evaluations": 0, "extra_dynamics_evaluations": 1, "jacobian_evaluations": 2,
+             "path_evaluations": 3, "region": 5, "tuning": 6, "verified": 7, "verify_torque_ratio": 8,
+             "verify_speed_ratio": 9}
 
 
 @dataclass(frozen=True, eq=False)
@@ -227,12 +245,18 @@ class TVPPlan:
         if lazy is None or name not in _LAZY_FIELDS:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
         cp, ncp, klc_parts, counts = lazy
+        if type(cp) is tuple and name.startswith("checkpoint"):  # the guaranteed plan's: computed on first access
+            cp = _core.checkpoints(*cp)  # (the dyn table copied when planned, the final shape's floats)
+            ncp = cp.shape[0]
+            lazy = self.__dict__["_lazy"] = (cp, ncp, klc_parts, counts)
         if name == "klc":  # the driver's arrays, the critical points crit[:ncrit]
             knots, values, coef, crit, ncrit, n_jt = klc_parts
             val = KinematicLimitCurve._from_parts(knots, values, coef, crit[:ncrit], n_jt)
         elif name == "report":  # PlanReport(...) without the frozen dataclass's 10 __setattr__ calls
             val = object.__new__(PlanReport)
             n_dt, extra_dt, n_jt, n_path, lowerings, region, tuning, verified, vratio, vspeed = counts
+            if type(lowerings) is list:  # the raw records [rows, dense] (TVPPlanner._run): the Lowering records now
+                lowerings = _lowerings(*lowerings)
             object.__setattr__(val, "__dict__", {
                 "dynamics_evaluations": n_dt, "extra_dynamics_evaluations": extra_dt, "jacobian_evaluations": n_jt,
                 "path_evaluations": n_path, "lowerings": lowerings, "region": region, "tuning": tuning,
@@ -602,8 +626,6 @@ class TVPPlanner:
         vmax = self.sd_max if sd_max is None else _speed_cap(sd_max)  # the value, or PlanningError naming sd_max
         sd0 = _boundary_speed("sd0", sd0)
         sdf = _boundary_speed("sdf", sdf)
-        req0, reqf = sd0, sdf
-        robot, tau, qd = self.robot, self.tau, self.qd
         kind = type(path)
         if kind not in _SEGMENT_TYPES:
             if isinstance(path, _Segment):
@@ -613,9 +635,33 @@ class TVPPlanner:
                     raise PlanningError(f"plan_segment: path must have dof and evaluate(s) -> (q, f', f''), got "
                                         f"{type(path).__name__}")
                 path = _CheckedPath(path)  # a user path: every evaluate checked (shapes, finite), PathError naming it
-        dof = self._dof
-        if getattr(path, "dof", None) != dof:
+        if getattr(path, "dof", None) != self._dof:
+            robot = self.robot
             raise PlanningError(f"path has dof {getattr(path, 'dof', None)}, robot {robot.name} has {robot.dof}")
+        return self._run(path, sd0, sdf, vmax)
+
+    def _plan_valid(self, path, sd0, sdf, sd_max):
+        """:meth:`plan` for a caller whose inputs are valid by construction (pitom.motion's pieces): ``path`` a
+        pitom.path Segment of the robot's dof, ``sd0``, ``sdf`` floats ≥ 0, ``sd_max`` a float > 0 or inf. The
+        boundary speeds are read as :meth:`plan` reads them (below SPEED_FLOOR: rest; anything else than a finite
+        float ≥ 0: its PlanningError); the same plan as ``plan(path, sd0, sdf, sd_max=sd_max)``
+        (tests/planning/test_plan_valid.py)."""
+        if not (type(sd0) is float and 0.0 <= sd0 < _INF):
+            sd0 = _boundary_speed("sd0", sd0)
+        elif sd0 < SPEED_FLOOR:
+            sd0 = 0.0
+        if not (type(sdf) is float and 0.0 <= sdf < _INF):
+            sdf = _boundary_speed("sdf", sdf)
+        elif sdf < SPEED_FLOOR:
+            sdf = 0.0
+        return self._run(path, sd0, sdf, sd_max)
+
+    def _run(self, path, sd0, sdf, vmax):
+        """:meth:`plan` after its checks: ``sd0``, ``sdf`` as :func:`_boundary_speed` returns them, ``vmax`` this
+        plan's sd_max, ``path`` a Segment or a checked user path of the robot's dof."""
+        req0, reqf = sd0, sdf
+        tau, qd = self.tau, self.qd
+        dof = self._dof
         ev = self.evaluator
         ev.count = 0
         D = _driver
@@ -646,7 +692,6 @@ class TVPPlanner:
         if not compiled:
             kin, dyn = _no_kin(dof)
         grow = self._grow
-        lowered: list[Lowering] = []
         n_slope = 0
         while True:
             code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric, grow, *kin,
@@ -688,8 +733,10 @@ class TVPPlanner:
         else:
             n_knot_path = klc.path_evaluations
         ncp = int(v[_S_NCP])  # the checkpoints: cp[:ncp]
-        if v[_S_NEV]:
-            _event_notes(events, int(v[_S_NEV]), lowered)
+        # the lowering records are built on first access of plan.report (the driver's rows copied: the scratch is
+        # the next plan's), with the dense guarantee's after them, as they happened (_lowerings)
+        rows = events[:int(v[_S_NEV])].copy() if v[_S_NEV] else None
+        dense = None
         if v[_S_STATIC] and self.interior_check:  # the compiled screen of the final tuning saw |e| beyond a limit
             _check_interior_static(_Table(st[D.S_SV:D.S_SV + 4].copy(), tab, self._fric), _shape_at(st, D.S_TUNED), tau)
         shv = v[_S_SH:_S_SH + 7]
@@ -699,26 +746,26 @@ class TVPPlanner:
         extra_dt = 0
         vratio = vspeed = math.nan
         if self.guarantee:
-            sh = _Shape(*shv, region)
             before = ev.count
-            new, vratio, vspeed, n_extra = _guarantee(sh, ev, path, tau, qd)
+            thesis = shv  # the thesis plan's shape: the floats of st[S_SH:S_SH + 7]
+            shv, vratio, vspeed, n_extra = _guarantee(st[_S_SH:_S_SH + 7].copy(), ev, path, tau, qd)
             extra_dt = ev.count - before
             n_dt += extra_dt
             n_path += n_extra
-            for old, nw, name in ((sh.sd0, new.sd0, "sd0"), (sh.sdf, new.sdf, "sdf")):
-                if nw < old:
-                    _note(lowered, name, old, nw, "dense guarantee",
-                          f"{name} lowered from {old:.9g} to {nw:.9g} 1/s by the dense guarantee")
-            shv = [new.sd0, new.sdf, new.a1, new.a2, new.v, new.s_a, new.s_c]
-            t_a, t_c, t_f, a1, a2, cp = _times_checkpoints(shv, tab, region)
-            ncp = cp.shape[0]
+            if shv[0] < thesis[0] or shv[1] < thesis[1]:
+                dense = [(name, old, nw) for old, nw, name in ((thesis[0], shv[0], "sd0"), (thesis[1], shv[1], "sdf"))
+                         if nw < old]
+            # the times of _times_checkpoints; its checkpoints (5.20) on first access, from a copy of the dyn table
+            t_a, t_c, t_f, a1, a2 = _times(shv, region)
+            cp = (tab.copy(), shv[0], shv[1], a1, a2, shv[4], shv[5], shv[6])
         else:  # as the driver computed them
             t_a, t_c, t_f, a1, a2 = v[_S_TA:_S_A2 + 1]
         sd0, sdf, _, _, vc, s_a, s_c = shv
         tau_ro, qd_ro = self._limits_ro
         # the frozen TVPPlan (the counters ints, the ratios floats already); klc, checkpoint_* and report are built
         # on first access (TVPPlan.__getattr__; cp made read-only there), the counters in PlanReport's field order
-        counts = (n_dt, extra_dt, n_knot_path, n_path, tuple(lowered), region, _CASES[int(v[_S_CASE])],
+        counts = (n_dt, extra_dt, n_knot_path, n_path, () if rows is None and dense is None else [rows, dense],
+                  region, _CASES[int(v[_S_CASE])],
                   self.guarantee, vratio, vspeed)
         fields = {
             "duration": t_f, "t_a": t_a, "t_c": t_c, "t_f": t_f, "s_a": s_a, "s_c": s_c, "sd0": sd0, "sdf": sdf,
@@ -985,6 +1032,20 @@ def plan_segment(
     # (review 10). _LAST holds hashable options only (below), so no == here is one of arrays.
     if robot is last[0] and tuple(map(type, opts)) == last[3] and opts == last[1] and _limits_current(last[2], robot):
         return last[2].plan(path, sd0, sdf, sd_max=sd_max)
+    return _planner_for(robot, opts).plan(path, sd0, sdf, sd_max=sd_max)
+
+
+def _default_planner(robot, torque_scale, klc_knots):
+    """The planner :func:`plan_segment` uses for ``robot`` with ``torque_scale``, ``klc_knots`` and its other options
+    at their defaults (the same cached object; PlanningError for bad ones). pitom.motion keeps it per speed fraction
+    and knot count and plans its pieces with :meth:`TVPPlanner._plan_valid`."""
+    return _planner_for(robot, (torque_scale, klc_knots, None, None, TuningMode.SEQUENTIAL, True, True, False))
+
+
+def _planner_for(robot, opts):
+    """plan_segment's planner for ``robot`` and the option tuple ``opts`` (torque_scale, klc_knots, mode, verify,
+    tuning, predict_ramps, interior_check, boundary_slopes): cached per robot while the robot keeps the limits
+    objects it was built from; built (the options validated) otherwise."""
     key = (opts, tuple(map(type, opts)))  # the types too: True == 1 must not reuse the planner of 1
     try:
         planner = _PLANNERS[robot][key]
@@ -992,6 +1053,7 @@ def plan_segment(
             raise KeyError(key)
     except (KeyError, TypeError):  # not built yet; or a robot or option that is no cache key (validated below)
         _check_robot(robot)
+        torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes = opts
         planner = TVPPlanner(robot, torque_scale=torque_scale, klc_knots=klc_knots, mode=mode, verify=verify,
                              tuning=tuning, predict_ramps=predict_ramps, interior_check=interior_check,
                              boundary_slopes=boundary_slopes, evaluator=_SHARED)
@@ -1007,7 +1069,7 @@ def plan_segment(
         _LAST[:] = (robot, opts, planner, key[1])
     except TypeError:
         _LAST[:] = (None, None, None, None)
-    return planner.plan(path, sd0, sdf, sd_max=sd_max)
+    return planner
 
 
 def _limits_current(planner, robot):
@@ -1210,6 +1272,28 @@ def _phase_times(sh: _Shape):
                         f"{float(sh.sdf):.6g}, cruise speed {v:.6g} 1/s)")
 
 
+def _times(shv, region):
+    """(t_a, t_c, t_f, a_1, a_2) of :func:`_times_checkpoints` (the same floats) without the checkpoints."""
+    sd0, sdf, _, _, v, s_a, s_c = shv
+    t_a, t_c, t_f = _core.phase_times(np.array(shv, dtype=float))  # _phase_times' kernel on _shape_vec's array
+    if not math.isfinite(t_f):
+        t_a, t_c, t_f = _phase_times(_Shape(*shv, region))  # raises (a degenerate plan), naming the phase
+    a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
+    a2 = 0.0 if t_f == t_c else (sdf - v) / (t_f - t_c)
+    return t_a, t_c, t_f, a1, a2
+
+
+def _lowerings(rows, dense):
+    """The :class:`Lowering` records of a plan from its raw records: the driver's event rows (or None) as
+    :func:`_event_notes` reads them, then the dense guarantee's (name, old, new) (or None)."""
+    out = []
+    if rows is not None:
+        _event_notes(rows, rows.shape[0], out)
+    for name, old, nw in dense or ():
+        _note(out, name, old, nw, "dense guarantee", f"{name} lowered from {old:.9g} to {nw:.9g} 1/s by the dense guarantee")
+    return tuple(out)
+
+
 def _times_checkpoints(shv, tab, region):
     """The phase times, ramp accelerations and checkpoints of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as
     floats; after the dense guarantee): t_a, t_c, t_f, a_1, a_2 and cp (K, 3 + dof): s, ṡ, s̈, torque (5.20)."""
@@ -1234,7 +1318,7 @@ def _shape_vec(sh: _Shape) -> np.ndarray:
     return np.array([sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.s_a, sh.s_c], dtype=float)
 
 
-def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
+def _guarantee(shp0, ev: DynamicsEvaluator, path, tau, qd):
     """Dense check and rescale of the planned TVP (PlannerMode.GUARANTEED; kernels in :mod:`._dense`).
 
     Samples every phase uniformly in time, computes (5.4) there with the compiled chain (one batched path
@@ -1256,8 +1340,8 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
     double the minimum of 4 intervals per phase: a short ramp held at that minimum is not refined by doubling k
     (a puma560 arc braking from ṡ_0 = 2.5 over s_a = 0.05, 0.8 % of t_f, kept 4 intervals and its estimate
     1.00871 in every round of both families), and the second-difference estimate's error falls like h². Returns
-    (shape, torque ratio, speed ratio, path evaluations)."""
-    shp0 = _shape_vec(sh)
+    (shape, torque ratio, speed ratio, path evaluations): the shapes as vectors of floats (sd0, sdf, a1, a2, v, s_a,
+    s_c) — ``shp0`` the thesis plan's (an array of the caller's own), the result's a list."""
     n_path = 0
     fail = None
     for fallback in (False, True):
@@ -1273,8 +1357,7 @@ def _guarantee(sh: _Shape, ev: DynamicsEvaluator, path, tau, qd):
         raise PlanningError(f"the dense guarantee did not converge: torque ratio {fail[1]:.6g} (with the estimate "
                             f"between samples), joint speed ratio {fail[2]:.6g} after the rounds of the fixed family "
                             f"(5.23) and {_DENSE_ROUNDS} of the free family (5.25) alone")
-    sd0, sdf, a1, a2, v, s_a, s_c = shp.tolist()  # (the same floats as float() of each element)
-    return _Shape(sd0, sdf, a1, a2, v, s_a, s_c, sh.region), float(est), float(vr), n_path
+    return shp.tolist(), float(est), float(vr), n_path  # (the same floats as float() of each element)
 
 
 def _rounds(shp, fallback, ev, path, tau, qd):
