@@ -137,7 +137,7 @@ def profile(robot, programs):
                "parts of segments (sub_ends)"),  # (sub before sub_ends existed: the A/B runs on older trees)
               (mp.MotionPlanner, "_prepare", "the pieces' ends, KLC, caps (_prepare)"),
               (mp, "_state_at", "the present (s, ṡ) (_state_at)"),
-              (mp, "plan_segment", "planner calls (plan_segment)"),
+              (mp, "_plan_piece" if hasattr(mp, "_plan_piece") else "plan_segment", "planner calls (plan_segment)"),
               (drv, "plan", "  of which the compiled thesis driver (_driver.plan)"),
               (tvp, "_guarantee", "  of which the dense guarantee (_guarantee)")]
     try:

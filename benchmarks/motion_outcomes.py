@@ -35,7 +35,10 @@ from pitom.motion import plan_motion
 from motion_support import cartesian_program, j5l_program, thesis_jll
 
 out = {"plans": [], "arrivals": [], "traj": []}
-orig = mp.plan_segment
+# the motion stage's planner call: _plan_piece (its planner, path, sd0, sdf, sd_max=) since the lean entry, plan_segment
+# before (the A/B runs this script on older trees too)
+SEAM = "_plan_piece" if hasattr(mp, "_plan_piece") else "plan_segment"
+orig = getattr(mp, SEAM)
 TS = np.linspace(0, 1, 37)
 
 def rec(plan):
@@ -52,7 +55,7 @@ def wrapped(robot, path, sd0=0.0, sdf=0.0, **kw):
         raise
     out["plans"].append(rec(p))
     return p
-mp.plan_segment = wrapped
+setattr(mp, SEAM, wrapped)
 
 def ev_rec(evs):
     res = []

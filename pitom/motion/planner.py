@@ -51,7 +51,7 @@ from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLeng
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
 from ..path.curves import LineCurve
 from ..path.blend import speed_handover_at
-from ..planning import plan_segment
+from ..planning.tvp import TVPPlanner, _default_planner
 from ..robot.ik import ik, solver_for
 from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
 from .trajectory import MotionEvent, MotionSegment, Trajectory
@@ -80,6 +80,12 @@ _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a roundin
 _FIXED_TOL = 1e-10  # the present speed kept by a replan to this relative error (|Δq̇| ≤ 1e-10·|q̇|)
 _JOINT_CAP_MARGIN = 1e-3  # joint pieces under a TCP speed: max‖p'‖ from 33 samples + a parabola
 _CHECK_POINTS = 201  # construction check of a move's Cartesian segment (the path default)
+
+
+#: the planner call of every piece: ``plan_segment``'s plan for inputs the motion stage built (TVPPlanner._plan_valid:
+#: the same plan, without plan_segment's checks of user input and its option lookup; the planner per speed fraction
+#: and knot count is plan_segment's own, MotionPlanner._planner). A module name, so tests can wrap it.
+_plan_piece = TVPPlanner._plan_valid
 
 
 class _LimitsView:
@@ -214,6 +220,8 @@ class MotionPlanner:
         self._view = _LimitsView(robot)
         self._scaled: dict = {}  # MoveJ fraction -> its _ScaledLimits, one object per fraction (plan_segment reuses
         # its planner while the limits objects are the same: a new object every plan rebuilt the planner)
+        self._planners: dict = {}  # (fraction < 1 or 1.0, KLC knots) -> plan_segment's planner for them (_plan)
+        self._qd_lists: dict = {}  # fraction -> [fraction × qd_max_i] as floats (_prepare)
         self._position_only = len(solver_for(robot).task_rows) < 6
         self.moves: list[_Move] = []
         self.pieces: list[_Piece] = []
@@ -366,7 +374,9 @@ class MotionPlanner:
             p.q1, p.dq1, _ = path.evaluate(1.0)
         else:
             p.q0, p.dq0, p.q1, p.dq1 = ends
-        qd = [p.fraction * v for v in self.robot.limits.qd_max.tolist()]
+        qd = self._qd_lists.get(p.fraction)
+        if qd is None:
+            qd = self._qd_lists[p.fraction] = [p.fraction * v for v in self.robot.limits.qd_max.tolist()]
         p.klc0, p.klc1 = _klc(p.dq0, qd), _klc(p.dq1, qd)
         p.sd_cap = math.inf
         if p.tcp_speed is not None:
@@ -413,23 +423,17 @@ class MotionPlanner:
         MotionError."""
         cap = p.sd_cap
         sd0, sdf = min(sd0, cap), min(sdf, cap)
-        if p.fraction < 1.0:
-            lim = self._scaled.get(p.fraction)
-            if lim is None:
-                lim = self._scaled[p.fraction] = _ScaledLimits(
-                    self.robot.limits, p.fraction * np.asarray(self.robot.limits.qd_max, dtype=float))
-            self._view.limits = lim
-            robot = self._view
-        else:
-            robot = self.robot
+        fraction = p.fraction if p.fraction < 1.0 else 1.0
         try:
             for factor, knots in _RETRIES:
                 if self._plan_limit is not None and self.plans_made >= self._plan_limit:
                     raise _BudgetSpent(f"the online replan budget of {_REPLAN_BUDGET} plans is spent")
                 try:
                     self.plans_made += 1  # every request run counts (the replan event, the budget), refused ones too
-                    plan = plan_segment(robot, p.path, sd0 * factor, sdf * factor, torque_scale=self.torque_scale,
-                                        klc_knots=knots, sd_max=cap)
+                    planner = self._planners.get((fraction, knots))
+                    if planner is None:
+                        planner = self._planner(fraction, knots)
+                    plan = _plan_piece(planner, p.path, sd0 * factor, sdf * factor, sd_max=cap)
                     self.dt_count += int(plan.dynamics_evaluations)  # (a PlanningError inside carries no count)
                     _check_boundaries(plan)
                     break
@@ -441,9 +445,26 @@ class MotionPlanner:
         except PitomError as exc:
             raise _PieceRefused(p, f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
                                    f"planned: {exc}") from exc
-        finally:
-            self._view.limits = self.robot.limits
         return plan
+
+    def _planner(self, fraction, knots):
+        """plan_segment's planner (:func:`pitom.planning.tvp._default_planner`) for the robot — with qd_max scaled by
+        ``fraction`` < 1 (MoveJ) the robot's view with those limits — and ``knots`` KLC knots, kept for the program
+        (a planner reads the limits when it is built only); PlanningError as plan_segment's."""
+        if fraction < 1.0:
+            lim = self._scaled.get(fraction)
+            if lim is None:
+                lim = self._scaled[fraction] = _ScaledLimits(
+                    self.robot.limits, fraction * np.asarray(self.robot.limits.qd_max, dtype=float))
+            self._view.limits = lim
+            try:
+                planner = _default_planner(self._view, self.torque_scale, knots)
+            finally:
+                self._view.limits = self.robot.limits
+        else:
+            planner = _default_planner(self.robot, self.torque_scale, knots)
+        self._planners[(fraction, knots)] = planner
+        return planner
 
     def _name(self, index):
         return self.moves[index].move.name if 0 <= index < len(self.moves) else None
@@ -477,12 +498,16 @@ class MotionPlanner:
         def request(j):
             return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
 
-        def settled(j):  # planned with (to rounding) the boundary speeds the junctions now ask for
+        def settled(j):  # planned with (to rounding) the boundary speeds the junctions now ask for (request(j))
             d = done[j]
             if d is None:
                 return False
-            (a0, a1), (b0, b1) = d, request(j)  # (both ends; the second only if the first holds, as all() did)
-            return (abs(a0 - b0) <= _REL * max(abs(a0), abs(b0))) and abs(a1 - b1) <= _REL * max(abs(a1), abs(b1))
+            a0, a1 = d
+            b0 = sd_start if j == 0 else h[j - 1] * v[j - 1]
+            if not abs(a0 - b0) <= _REL * max(abs(a0), abs(b0)):
+                return False
+            b1 = 0.0 if j == n - 1 else v[j]  # (the second end only if the first holds)
+            return abs(a1 - b1) <= _REL * max(abs(a1), abs(b1))
 
         def lower(j, value):
             # a real lowering (the neighbour cannot brake or accelerate to the junction speed) is taken as the
@@ -984,7 +1009,10 @@ def _klc(dq, qd):
 
 def _state_at(plan, t):
     """(s, ṡ) of ``plan.at_time(min(t, duration))`` for one t ≥ 0 (the plan's float law, TVPPlan._law_at)."""
-    s, sd, _ = plan.at_time(min(max(float(t), 0.0), plan.duration))
+    t = float(t)
+    if not math.isfinite(t):
+        plan.at_time(t)  # raises its PlanningError
+    s, sd, _ = plan._law_at(min(max(t, 0.0), plan.duration))  # at_time's law for a time in [0, duration]
     return s, sd
 
 
@@ -999,17 +1027,19 @@ def _check_boundaries(plan):
     left limit at t_f (``TVPPlan.at_time`` gives (1, sdf) at t_f for every plan since issue 13, so a miss
     here is a jump of ṡ just before t_f) — evaluated here in floats (``at_time`` on two points cost ~12 %
     of a plan)."""
-    def speed(t):  # ṡ(t) of at_time, for one t in [0, duration]
-        if t <= plan.t_a:
-            sd = plan.sd0 + plan.sdd_start * t
-        elif t <= plan.t_c:
-            sd = plan.sd_cruise
+    sd0, sdf, t_a, t_c, t_f = plan.sd0, plan.sdf, plan.t_a, plan.t_c, plan.t_f
+    v, a1, a2 = plan.sd_cruise, plan.sdd_start, plan.sdd_end
+    for t, want, where in ((0.0, sd0, "start"), (plan.duration, sdf, "end")):
+        # ṡ(t) of at_time, for one t in [0, duration]
+        if t <= t_a:
+            got = sd0 + a1 * t
+        elif t <= t_c:
+            got = v
         else:
-            sd = plan.sd_cruise + plan.sdd_end * (t - plan.t_c)
-        sd = max(sd, 0.0)
-        return plan.sdf if plan.t_f > plan.t_c and t >= plan.t_f else sd
-
-    for got, want, where in ((speed(0.0), plan.sd0, "start"), (speed(plan.duration), plan.sdf, "end")):
+            got = v + a2 * (t - t_c)
+        got = max(got, 0.0)
+        if t_f > t_c and t >= t_f:
+            got = sdf
         if not abs(got - want) <= 1e-10 * max(1.0, abs(want)):  # (a NaN on either side is a miss too)
             raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
 

@@ -181,19 +181,19 @@ def test_public_names():
 
 
 def _blend_paths_patched(monkeypatch, change):
-    """plan_segment in pitom.motion.planner replaced: on transition paths (a blend piece's path: a
+    """The planner call in pitom.motion.planner (_plan_piece: its planner, path, sd0, sdf, sd_max) replaced: on transition paths (a blend piece's path: a
     CartesianTransition or a joint Bézier) ``change(real, robot, path, sd0, sdf, kw)`` runs instead."""
     import pitom.motion.planner as mp
     from pitom.path import CartesianTransition, JointBezier
 
-    real = mp.plan_segment
+    real = mp._plan_piece
 
     def patched(robot, path, sd0, sdf, **kw):
         if isinstance(path, (CartesianTransition, JointBezier)):
             return change(real, robot, path, sd0, sdf, kw)
         return real(robot, path, sd0, sdf, **kw)
 
-    monkeypatch.setattr(mp, "plan_segment", patched)
+    monkeypatch.setattr(mp, "_plan_piece", patched)
 
 
 def _at_rest_at_targets(traj, moves, indices):

@@ -103,7 +103,7 @@ def test_REVIEW4_DEFECT_the_replan_event_counts_the_plans_and_dts_of_retried_req
 
     from motion_support import thesis_jll
 
-    real = mp.plan_segment
+    real = mp._plan_piece
     seen = {"n": 0, "dt": 0, "refused": 0}
 
     def once_refused(robot, path, *a, **k):
@@ -117,7 +117,7 @@ def test_REVIEW4_DEFECT_the_replan_event_counts_the_plans_and_dts_of_retried_req
         return plan
 
     r, q0, moves = thesis_jll(0.5)
-    monkeypatch.setattr(mp, "plan_segment", once_refused)
+    monkeypatch.setattr(mp, "_plan_piece", once_refused)
     before = dict(seen)
     tr = plan_motion(r, q0, moves, arrivals=[0.0, 0.05, 0.2])
     assert seen["refused"] == 1
