@@ -1,6 +1,6 @@
-"""Benchmark 1's planner calls alone: every TVPPlanner.plan request of its arrivals and lazy checks (895) recorded,
-then replanned 5 times each (min CPU time per plan, time.thread_time), against TOPP-RA(100) on the anchor line in the
-same run. The planner's share of the latency without the path stage's and the motion stage's work (task lower).
+"""Benchmark 1's planner calls alone: every planner request of its arrivals (TVPPlanner.plan; TVPPlanner._plan_valid, the
+motion stage's call, where it exists) recorded (895), then replanned 5 times each (min CPU time per plan, time.thread_time),
+against TOPP-RA(100) on the anchor line in the same run. The planner's share of the latency without the path stage's and the motion stage's work (task lower).
 
 Run:  [PYTHONPATH=<tree>] .venv/bin/python benchmarks/replay_plans.py
 """
@@ -12,16 +12,21 @@ import numpy as np, pitom
 from pitom.planning import tvp
 import bench_motion
 from motion_support import cartesian_program
-orig = tvp.TVPPlanner.plan
+# the motion stage's planner call: TVPPlanner._plan_valid since the lean entry (latplan), TVPPlanner.plan before
+# (this script runs on older trees too, for A/B)
+SEAM = "_plan_valid" if hasattr(tvp.TVPPlanner, "_plan_valid") else "plan"
+orig_seam = getattr(tvp.TVPPlanner, SEAM)
+orig = (lambda self, path, sd0, sdf, sd_max=None: orig_seam(self, path, sd0, sdf, sd_max)) if SEAM == "_plan_valid" \
+    else orig_seam
 calls = []
-def rec(self, path, sd0=0.0, sdf=0.0, *, sd_max=None):
+def rec(self, path, sd0=0.0, sdf=0.0, sd_max=None):
     calls.append((self, path, sd0, sdf, sd_max))
     return orig(self, path, sd0, sdf, sd_max=sd_max)
-tvp.TVPPlanner.plan = rec
+setattr(tvp.TVPPlanner, SEAM, rec)
 robot = pitom.load_robot("puma560")
 rng = np.random.default_rng(11)
 bench_motion.latency(robot, [cartesian_program(rng, robot) for _ in range(40)])
-tvp.TVPPlanner.plan = orig
+setattr(tvp.TVPPlanner, SEAM, orig_seam)
 def one(c):
     try: orig(c[0], c[1], c[2], c[3], sd_max=c[4])
     except pitom.PitomError: pass

@@ -755,9 +755,12 @@ class TVPPlanner:
             if shv[0] < thesis[0] or shv[1] < thesis[1]:
                 dense = [(name, old, nw) for old, nw, name in ((thesis[0], shv[0], "sd0"), (thesis[1], shv[1], "sdf"))
                          if nw < old]
-            # the times of _times_checkpoints; its checkpoints (5.20) on first access, from a copy of the dyn table
-            t_a, t_c, t_f, a1, a2 = _times(shv, region)
-            cp = (tab.copy(), shv[0], shv[1], a1, a2, shv[4], shv[5], shv[6])
+            if _same_floats(shv, thesis):  # the thesis plan kept: its times, ramps and checkpoints are the driver's
+                # (the driver's final stage computed them from this shape, st[S_SH:S_SH + 7], as _times_checkpoints)
+                t_a, t_c, t_f, a1, a2 = v[_S_TA:_S_A2 + 1]
+            else:  # the times of _times_checkpoints; its checkpoints (5.20) on first access, from a copy of the dyn table
+                t_a, t_c, t_f, a1, a2 = _times(shv, region)
+                cp = (tab.copy(), shv[0], shv[1], a1, a2, shv[4], shv[5], shv[6])
         else:  # as the driver computed them
             t_a, t_c, t_f, a1, a2 = v[_S_TA:_S_A2 + 1]
         sd0, sdf, _, _, vc, s_a, s_c = shv
@@ -1281,6 +1284,13 @@ def _times(shv, region):
     a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
     a2 = 0.0 if t_f == t_c else (sdf - v) / (t_f - t_c)
     return t_a, t_c, t_f, a1, a2
+
+
+def _same_floats(a, b):
+    """Whether the float sequences a and b are the same floats (== and, for zeros, the same sign)."""
+    if a != b:
+        return False
+    return 0.0 not in a or all(x != 0.0 or math.copysign(1.0, x) == math.copysign(1.0, y) for x, y in zip(a, b))
 
 
 def _lowerings(rows, dense):

@@ -166,3 +166,10 @@ def test_lazy_parts_agree_in_any_order_of_access(puma560):
     assert second.checkpoint_torque.tolist() == cp_first
     assert second.checkpoint_torque is second.checkpoint_torque  # built once
     assert not second.checkpoint_torque.flags.writeable
+
+
+def test_same_floats_tells_the_sign_of_zero():
+    assert tvp._same_floats([0.5, 0.0, 1.0], [0.5, 0.0, 1.0])
+    assert not tvp._same_floats([0.5, -0.0, 1.0], [0.5, 0.0, 1.0])
+    assert not tvp._same_floats([0.5, 0.0], [0.5, -0.0])
+    assert not tvp._same_floats([0.5, 1.0], [0.5, math.nextafter(1.0, 2.0)])
