@@ -1379,7 +1379,7 @@ def _rounds(shp, fallback, ev, path, tau, qd):
     k, nmin = _DENSE_K, _dense.MIN_INTERVALS
     n_path = 0
     cpos, cneg = ev._terms.coulomb_pos, ev._terms.coulomb_neg
-    est = vr = float("nan")
+    est = vr = math.nan
     # a Cartesian segment and a robot with compiled kernels: each round in one compiled call (the same kernels)
     cargs = path.compiled_args() if hasattr(path, "compiled_args") else None
     dargs = ev._kargs if cargs is not None else None
