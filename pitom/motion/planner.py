@@ -524,8 +524,10 @@ class MotionPlanner:
                 v[j] = 0.0
                 floored[j] = value
 
+        converged = False  # the sweeps ended at a check that found every piece settled (nothing planned since)
         for sweep in range(_MAX_ROUNDS + n):
             if all(settled(j) for j in range(n)):
+                converged = True
                 break
             if sweep >= _MAX_ROUNDS:  # unsettled: stop at the junctions still moving
                 for j in range(n - 1):
@@ -583,7 +585,7 @@ class MotionPlanner:
                 # the plan holds for the speeds it achieved: where a junction took them unchanged (its first
                 # lowering) it is not replanned for it — only the neighbour is (fixed boundary)
                 done[j] = None if keep is not None else (plan.sd0 if low0 else req[0], plan.sdf if low1 else req[1])
-        if not all(settled(j) for j in range(n)):  # the last sweep still moved: stop at every junction
+        if not (converged or all(settled(j) for j in range(n))):  # the last sweep still moved: stop at every junction
             for j in range(n - 1):
                 if v[j] > 0.0:
                     self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event,
