@@ -1,5 +1,5 @@
-"""Benchmark 1's planner calls alone: every planner request of its arrivals (TVPPlanner.plan; TVPPlanner._plan_valid, the
-motion stage's call, where it exists) recorded (895), then replanned 5 times each (min CPU time per plan, time.thread_time),
+"""Benchmark 1's planner calls alone: every planner request of its arrivals (TVPPlanner.plan; pitom.motion.planner._plan_piece,
+the motion stage's call, where it exists) recorded (895), then replanned 5 times each (min CPU time per plan, time.thread_time),
 against TOPP-RA(100) on the anchor line in the same run. The planner's share of the latency without the path stage's and the motion stage's work (task lower).
 
 Run:  [PYTHONPATH=<tree>] .venv/bin/python benchmarks/replay_plans.py
@@ -12,21 +12,25 @@ import numpy as np, pitom
 from pitom.planning import tvp
 import bench_motion
 from motion_support import cartesian_program
-# the motion stage's planner call: TVPPlanner._plan_valid since the lean entry (latplan), TVPPlanner.plan before
-# (this script runs on older trees too, for A/B)
-SEAM = "_plan_valid" if hasattr(tvp.TVPPlanner, "_plan_valid") else "plan"
-orig_seam = getattr(tvp.TVPPlanner, SEAM)
-orig = (lambda self, path, sd0, sdf, sd_max=None: orig_seam(self, path, sd0, sdf, sd_max)) if SEAM == "_plan_valid" \
-    else orig_seam
+# the motion stage's planner call: pitom.motion.planner._plan_piece (TVPPlanner._plan_valid) since the lean entry
+# (latplan), TVPPlanner.plan before (this script runs on older trees too, for A/B)
+import pitom.motion.planner as mp
+if hasattr(mp, "_plan_piece"):
+    owner, SEAM = mp, "_plan_piece"
+    orig_seam = mp._plan_piece
+    orig = lambda self, path, sd0, sdf, sd_max=None: orig_seam(self, path, sd0, sdf, sd_max=sd_max)  # noqa: E731
+else:
+    owner, SEAM = tvp.TVPPlanner, "plan"
+    orig = orig_seam = tvp.TVPPlanner.plan
 calls = []
 def rec(self, path, sd0=0.0, sdf=0.0, sd_max=None):
     calls.append((self, path, sd0, sdf, sd_max))
     return orig(self, path, sd0, sdf, sd_max=sd_max)
-setattr(tvp.TVPPlanner, SEAM, rec)
+setattr(owner, SEAM, rec)
 robot = pitom.load_robot("puma560")
 rng = np.random.default_rng(11)
 bench_motion.latency(robot, [cartesian_program(rng, robot) for _ in range(40)])
-setattr(tvp.TVPPlanner, SEAM, orig_seam)
+setattr(owner, SEAM, orig_seam)
 def one(c):
     try: orig(c[0], c[1], c[2], c[3], sd_max=c[4])
     except pitom.PitomError: pass
