@@ -911,7 +911,35 @@ class CartesianSegment(Segment):
         self._all_rows = parent._all_rows
         self._dense = parent.dense_checked
         self._whole = getattr(parent, "_whole", parent)  # a lazy part is checked by checking its whole
-        self._prm = self._compiled_data()
+        self._prm = self._part_data(parent)
+
+    def _part_data(self, parent):
+        """:meth:`_compiled_data` of a part of ``parent`` whose laws are a line or an arc and a Slerp (the parent's
+        kinds): the parent's segment array (its robot part, kinds and branch: the part's) copied, with the position
+        and orientation laws written as :func:`pitom.path._compiled.segment_array` writes them (the orientation block
+        of a Slerp that does not turn from its whole's ``constant_block``: the same floats); else the general route."""
+        pprm, pos, orient = parent._prm, self._pos, self._orient
+        ptype = type(pos)
+        if (pprm is None or type(orient) is not Slerp or pprm.shape[0] != _compiled.PRM_SIZE
+                or (ptype is not LineCurve and ptype is not ArcCurve)):
+            return self._compiled_data()
+        prm = pprm.copy()
+        prm[2] = self._branch
+        if ptype is LineCurve:
+            prm[69:72], prm[72:75] = pos.p0, pos.d
+        else:
+            prm[69:72], prm[72:75], prm[75:78] = pos.start, pos.u, pos.v
+            prm[78], prm[79], prm[80] = pos.r, pos.angle, pos.phi0
+        block = getattr(orient, "_block", None)
+        if block is None:
+            prm[81:90], prm[90:99], prm[99:108] = orient.R0.ravel(), orient._KR0.ravel(), orient._K2R0.ravel()
+        else:
+            prm[81:108] = block
+        prm[108], prm[109:112] = orient.angle, orient.r
+        self._kargs = (parent._kargs[0], parent._kargs[1], prm)
+        self._memo = {}
+        self._given = False
+        return prm
 
     def __repr__(self):
         return (f"{self._name}({self.robot.name}, length={self.length:.6g} m, "
@@ -931,9 +959,10 @@ def _orient_part(orient, s0, s1):
     if K is not None and orient.angle == 0.0 and math.copysign(1.0, s0) > 0.0:
         # a Slerp that does not turn: R(s0) = R(s1) and the products K R(s0), K² R(s0) are its constant()'s (the same
         # expressions on the same matrix: computed once per whole instead of per part)
-        R, KR, K2R = orient.constant()
-        part.R0, part.R1 = R.copy(), R.copy()
-        part._K, part._KR0, part._K2R0 = K, KR.copy(), K2R.copy()
+        R, KR, K2R = orient.constant()  # (read-only: shared by the parts, as K is)
+        part.R0 = part.R1 = R
+        part._K, part._KR0, part._K2R0 = K, KR, K2R
+        part._block = orient.constant_block()  # the segment array's orientation block of these three
         return part
     part.R0, part.R1 = orient.rot1(s0), orient.rot1(s1)  # (eval1's R)
     if K is None:

@@ -253,6 +253,13 @@ class BezierCurve:
         return BezierCurve(bezier_split(self.ctrl, float(u0), float(u1)))
 
 
+#: (R0 bytes, R1 bytes) -> (r, angle, K, K R0, K² R0) of the Slerps built so far (read-only arrays): a program whose
+#: moves keep the tool's orientation builds the Slerp of the same two rotations at every move (benchmark 1: each
+#: line's, from the previous line's end rotation); the floats are a function of the two rotations' values only
+_SLERP_MEMO: dict = {}
+_SLERP_MEMO_MAX = 64
+
+
 class Slerp:
     """R(s) = Exp(s r) R0, r = Log(R1 R0ᵀ) (base-frame axis): geodesic orientation, angle linear in s."""
 
@@ -263,6 +270,14 @@ class Slerp:
             self.r, self.angle = np.zeros(3), 0.0  # Log(R0 R0ᵀ) = 0 exactly, without the rounding of R0 R0ᵀ
             self._K = self._KR0 = self._K2R0 = np.zeros((3, 3))
             return
+        if self.R0.shape == (3, 3) and self.R1.shape == (3, 3):
+            key = (self.R0.tobytes(), self.R1.tobytes())  # the two rotations' values (C order, every bit)
+            hit = _SLERP_MEMO.get(key)
+            if hit is not None:  # the same two rotations as a Slerp built before: its floats (a pure function of them)
+                self.r, self.angle, self._K, self._KR0, self._K2R0 = hit
+                return
+        else:
+            key = None
         self.r = rotation_log(self.R1 @ self.R0.T)
         self.angle = math.sqrt(float(self.r.dot(self.r))) if self.r.ndim == 1 else float(np.linalg.norm(self.r))
         if self.angle > np.pi - 1e-6:
@@ -278,6 +293,12 @@ class Slerp:
         self._K = K  # the axis' cross-product matrix, shared by every part (sub) of the same geodesic
         self._KR0 = K @ self.R0
         self._K2R0 = K @ self._KR0
+        if key is not None:
+            for a in (self.r, K, self._KR0, self._K2R0):  # shared by the Slerps of the same rotations: read-only
+                a.setflags(write=False)
+            if len(_SLERP_MEMO) >= _SLERP_MEMO_MAX:
+                _SLERP_MEMO.clear()
+            _SLERP_MEMO[key] = (self.r, self.angle, K, self._KR0, self._K2R0)
 
     def eval(self, s):
         a = s * self.angle
@@ -308,8 +329,19 @@ class Slerp:
                 R = self.rot1(0.0)
                 KR = self._K @ R
                 c = (R, KR, self._K @ KR)
+                for a in c:  # (shared by the parts: read-only)
+                    a.setflags(write=False)
             self._const = c
         return c
+
+    def constant_block(self):
+        """(27,) R, K R, K² R of :meth:`constant` row-major, one after the other (the orientation block of a segment
+        array, :func:`pitom.path._compiled.segment_array`, of every part of a Slerp that does not turn), read-only."""
+        b = getattr(self, "_cblock", None)
+        if b is None:
+            b = self._cblock = np.concatenate([a.ravel() for a in self.constant()])
+            b.setflags(write=False)
+        return b
 
     def sub(self, s0, s1):
         R = self.eval(np.array([float(s0), float(s1)]))[0]
