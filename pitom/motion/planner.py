@@ -51,6 +51,7 @@ from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLeng
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
 from ..path.curves import LineCurve
 from ..path.blend import speed_handover_at
+from ..path.cartesian import lazy_options
 from ..planning import plan_segment
 from ..robot.ik import ik, solver_for
 from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
@@ -276,7 +277,9 @@ class MotionPlanner:
                     return _empty(index, move, q_from, q_to, X_from, X_to)
                 raw = JointLine(q_from, q_to, robot=robot)
             elif isinstance(move, MoveL):
-                raw = CartesianLine(robot, X_from, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
+                # CartesianLine(robot, X_from, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True): X_from and
+                # q_from are the planner's own (not checked again), the target is checked as the constructor does
+                raw = CartesianLine._lazy(robot, X_from, X_to, q_from, lazy_options("CartesianLine", _CHECK_POINTS))
             else:
                 raw = CartesianArc(robot, X_from, move.via, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
         except ZeroLengthPathError:  # below the Cartesian floor (sigma < 1e-9): an empty move

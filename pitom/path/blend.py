@@ -307,7 +307,7 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot):
         raise PathError(f"blend: segments have {seg_a.dof} and {seg_b.dof} joints")
     if not (rho_req > 0.0 and rho_req < math.inf):  # (not finite or ≤ 0; NaN too)
         raise PathError(f"blend: radius must be finite and > 0 (got {rho_req}); for a stop at the waypoint do not blend")
-    qw = seg_a.evaluate(1.0)[0]  # (q_end)
+    qw = seg_a._eval_shared(1.0)[0]  # (q_end; read only)
     gap = max(abs(x - y) for x, y in zip(qw.tolist(), seg_b._grid_q[0].tolist()))  # |q_end − q_start|, in floats
     if gap > _JOINT_TOL:
         raise PathError(f"blend: seg_a ends at a different configuration than seg_b starts (|Δq| = {gap:.3e} rad); "
@@ -333,17 +333,24 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot):
     s_b = (frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_b, rho, False)
     if s_b is None:
         s_b = _cut(_tcp_fn(seg_b, robot), w, rho, from_end=False)
-    qa, dqa, _ = seg_a.evaluate(s_a)
-    _, dqb, _ = seg_b.evaluate(s_b)
+    qa, dqa, _ = seg_a._eval_shared(s_a)  # (read only: the transition's check copies qa; the norms below)
+    _, dqb, _ = seg_b._eval_shared(s_b)
     trans, kind = _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, qa)
-    (_, dc0, _), (_, dc1, _) = trans.evaluate_ends()  # (one compiled call; memoized for the planner's ends)
-    report = BlendReport(
-        radius_requested=rho_req, radius_used=rho, reduced=rho < rho_req, limited_by=limited_by, units=units,
-        s_cut_a=s_a, s_cut_b=s_b, kind=kind,
-        sd_factor_in=float(_norm(dqa) / _norm(dc0)),
-        sd_factor_out=float(_norm(dc1) / _norm(dqb)),
-    )
+    dc0, dc1 = trans._eval_shared(0.0)[1], trans._eval_shared(1.0)[1]  # (memoized by its construction check)
+    report = _report(rho_req, rho, rho < rho_req, limited_by, units, s_a, s_b, kind, float(_norm(dqa) / _norm(dc0)),
+                     float(_norm(dc1) / _norm(dqb)))
     return trans, report
+
+
+_REPORT_FIELDS = tuple(f.name for f in dataclasses.fields(BlendReport))
+
+
+def _report(*values) -> BlendReport:
+    """``BlendReport(*values)`` (its fields in order) without the frozen dataclass' per-field ``object.__setattr__``:
+    the same object (fields, equality, repr)."""
+    rep = object.__new__(BlendReport)
+    rep.__dict__.update(zip(_REPORT_FIELDS, values))
+    return rep
 
 
 def blend(seg_a: Segment, seg_b: Segment, radius: float, *, robot=None, joint_cut: str = "tcp"):
@@ -364,6 +371,12 @@ def _slerp_parts(seg):
     if type(o) is Slerp or isinstance(o, Slerp):
         return o.r
     return np.zeros(3)  # position-only robots: orientation is not part of the task
+
+
+def _internal_q(q, dof) -> bool:
+    """Whether q (seg_a's evaluation at the cut) is a float64 (dof,) array: the transition takes it as its start
+    without another copy and test (:meth:`CartesianSegment._setup`'s ``q_internal``; finite: an evaluation)."""
+    return type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (dof,)
 
 
 def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
@@ -406,17 +419,23 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
         pos, kind = BezierCurve(ctrl), TransitionKind.CARTESIAN_BEZIER
     A = pos.length
     r_a, r_b = _slerp_parts(seg_a), _slerp_parts(seg_b)
-    o_a = seg_a._orient
+    o_a, o_b = seg_a._orient, seg_b._orient
     if type(o_a) is Slerp:
-        R_w = o_a.rot1(1.0)  # (eval1's R)
+        # (eval1's R; for a Slerp that does not turn rot1(1.0) = rot1(0.0): a = 1.0·0 = 0·0 — its constant R, read-only)
+        R_w = o_a.constant()[0] if o_a.angle == 0.0 else o_a.rot1(1.0)
     else:
         R_w = o_a.eval1(1.0)[0] if hasattr(o_a, "eval1") else o_a.eval(np.array([1.0]))[0][0]
-    if max(_norm(r_a), _norm(r_b)) < 1e-12:  # neither segment turns (to rounding)
+    if type(o_a) is Slerp and type(o_b) is Slerp and o_a.angle == 0.0 and o_b.angle == 0.0:
+        still = True  # angle 0: r·r is 0 (r = 0, or its squares underflow as in |r|'s), so |r| = 0 for both
+    else:
+        still = max(_norm(r_a), _norm(r_b)) < 1e-12
+    if still:  # neither segment turns (to rounding)
         orient = Slerp(R_w, R_w)  # Superposed with r_a = r_b = 0: R_w throughout (the compiled kernel's own law)
     else:
         orient = Superposed(R_w, r_a, r_b, s_a, A / seg_a.translation_length, s_b, A / seg_b.translation_length)
     # CartesianTransition(robot, pos, orient, q_a, **seg_a._opts) without checking seg_a's options again (they are
     # _options' checked dict already; parts share their whole's the same way)
     trans = object.__new__(CartesianTransition)
-    trans._setup(robot, pos, orient, q_a, seg_a._opts, name="CartesianTransition")
+    trans._setup(robot, pos, orient, q_a, seg_a._opts, name="CartesianTransition", ctx=getattr(seg_a, "_ctx", None),
+                 q_internal=_internal_q(q_a, seg_a.dof))
     return trans, kind

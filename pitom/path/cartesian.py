@@ -139,6 +139,14 @@ def _start_text(name, err) -> str:
             "configuration at the start pose, e.g. pitom.robot.ik.ik(robot, X0, q_near)")
 
 
+def _sigma(L: float, rot: float) -> float:
+    """The equivalent arc length √(L² + rot²) as ``float(np.hypot(L, rot))``; hypot(x, ±0) is |x| exactly (C99 F.9.4.3,
+    NaN and ∞ included), so a segment that does not turn (rot = 0) takes it without the ufunc call."""
+    if rot == 0.0:
+        return abs(L)
+    return float(np.hypot(L, rot))
+
+
 def _interp_rows(s, grid_s, grid_q):
     return np.stack([np.interp(s, grid_s, grid_q[:, j]) for j in range(grid_q.shape[1])], -1)
 
@@ -277,15 +285,19 @@ class CartesianSegment(Segment):
 
     robot = None
 
-    def _setup(self, robot, pos, orient, q_start, opts, *, name=None):
+    def _setup(self, robot, pos, orient, q_start, opts, *, name=None, ctx=None, q_internal=False):
         """The segment on the pose law (pos, orient) from q_start, with the options ``opts`` (of
-        :func:`_options`, already checked), and its construction check."""
+        :func:`_options`, already checked), and its construction check. ``ctx``: ``_context(robot, opts["method"])``
+        already looked up; ``q_internal``: q_start is the planner's own joint vector (a previous segment's end or
+        cut, a checked start: finite, float64, shape (dof,)), taken without :func:`check_vector`'s copy and tests (the
+        check's kernel copies it; tests/path/test_path_stage_fast.py)."""
         self._name = name or type(self).__name__
         self._opts = opts
         check_points, rotation_length = opts["check_points"], opts["rotation_length"]
         singular_tol, method, start_tol = opts["singular_tol"], opts["method"], opts["start_tol"]
         self.robot = robot
-        ctx = _context(robot, method)
+        if ctx is None:
+            ctx = _context(robot, method)
         self.dof = ctx.dof
         self._pos, self._orient = pos, orient
         self._solver = ctx.solver
@@ -297,11 +309,11 @@ class CartesianSegment(Segment):
         self.translation_length = float(pos.length)
         self.rotation_angle = 0.0 if self._position_only else float(orient.angle)
         self.rotation_length = float(rotation_length)
-        self.length = float(np.hypot(self.translation_length, rotation_length * self.rotation_angle))
+        self.length = _sigma(self.translation_length, rotation_length * self.rotation_angle)
         if self.length < 1e-9:
             raise ZeroLengthPathError(f"{self._name}: zero-length segment (start and end pose coincide to 1e-9: "
                                       f"sigma = {self.length:.3g}); drop it or move the target")
-        q0 = check_vector(q_start, ctx.dof, f"{self._name} q_start")
+        q0 = q_start if q_internal else check_vector(q_start, ctx.dof, f"{self._name} q_start")
         self._kin = ctx.kin
         self._all_rows = ctx.all_rows
         self._dense = not opts["lazy_check"]
@@ -728,6 +740,19 @@ class CartesianSegment(Segment):
         ddq = np.linalg.solve(J, (xpp - np.einsum("nij,nj->ni", Jd, dq))[..., None])[..., 0]  # (5.3) f''
         return q, dq, ddq
 
+    def _eval_shared(self, s: float):
+        """``evaluate(s)`` at a float s without its three copies: on the compiled route the memo's own arrays (the path
+        stage's reads — the blend's cuts and ends, ``sub_ends`` — which never write them; the same floats, memoized as
+        ``evaluate`` memoizes them); elsewhere (and for a subclass with its own ``evaluate``) ``evaluate(s)``."""
+        if self._prm is not None and 0.0 <= s <= 1.0 and type(self).evaluate is CartesianSegment.evaluate:
+            hit = self._memo.get(s)
+            if hit is None:
+                hit = self._compiled_eval(np.array((s,)), True)
+                if len(self._memo) < _MEMO_MAX:
+                    self._memo[s] = hit
+            return hit
+        return self.evaluate(s)
+
     def evaluate_ends(self):
         """(q, f', f'') at s = 0 and at s = 1, as ``evaluate(0.0)`` and ``evaluate(1.0)`` (memoized): on the compiled
         route in one kernel call for both (the same per-point computation as two scalar calls)."""
@@ -877,12 +902,12 @@ class CartesianSegment(Segment):
         this segment that :meth:`sub` makes anyway — equal to the part's own evaluation at σ = 0, 1 to rounding."""
         if not (type(s0) is float and type(s1) is float and 0.0 <= s0 < s1 <= 1.0):  # (the planner's floats: valid)
             s0, s1 = self._check_sub(s0, s1)
-        q0, dq0, _ = self.evaluate(s0)
-        q1, dq1, _ = self.evaluate(s1)
+        q0, dq0, _ = self._eval_shared(s0)  # (read only: the part's grid and the ends below copy them)
+        q1, dq1, _ = self._eval_shared(s1)
         obj = object.__new__(type(self))
         obj._setup_part(self, s0, s1, q0, q1, dq0, dq1)
         span = s1 - s0
-        return obj, (q0, dq0 * span, q1, dq1 * span)
+        return obj, (q0.copy(), dq0 * span, q1.copy(), dq1 * span)
 
     def _setup_part(self, parent, s0, s1, q0, q1, dq0, dq1):
         """The state of ``parent.sub(s0, s1)`` from the parent's construction grid (see :meth:`sub`)."""
@@ -893,7 +918,7 @@ class CartesianSegment(Segment):
         self.translation_length = float(self._pos.length)
         self.rotation_angle = 0.0 if self._position_only else float(self._orient.angle)
         self.rotation_length = parent.rotation_length
-        self.length = float(np.hypot(self.translation_length, self.rotation_length * self.rotation_angle))
+        self.length = _sigma(self.translation_length, self.rotation_length * self.rotation_angle)
         if self.length < 1e-9:
             raise PathError(f"{self._name}.sub({s0}, {s1}): zero-length part; take a longer part")
         gs, gl = parent._grid_s, parent._grid_list
@@ -1008,6 +1033,37 @@ class CartesianLine(CartesianSegment):
         X0, X1 = _pose_arg(robot, X0, "CartesianLine X0"), _pose_arg(robot, X1, "CartesianLine X1")
         po = _pos_only(robot, method)
         self._setup(robot, LineCurve(X0[:3, 3], X1[:3, 3]), _orientation(X0, X1, po), q_start, options)
+
+
+    @classmethod
+    def _lazy(cls, robot, X0, X1, q_start, opts):
+        """``CartesianLine(robot, X0, X1, q_start, **options)`` for the motion planner's moves (pitom.motion
+        ``resolve``): ``opts`` its options as :func:`_options` returns them (checked once, :func:`lazy_options`); X0
+        the previous path's end pose or fk(q_start) and q_start the previous move's end or the planner's checked
+        start (internal: a float (4, 4) pose that passes the pose test, a finite float (dof,) vector — the
+        constructor's route would return a copy of each); X1, the move's target, checked as the constructor checks it
+        (the same messages). The same segment as the constructor (tests/path/test_path_stage_fast.py)."""
+        X1 = _pose_arg(robot, X1, "CartesianLine X1")
+        X0 = X0.copy()
+        ctx = _context(robot, opts["method"])
+        obj = object.__new__(cls)
+        internal = type(q_start) is np.ndarray and q_start.dtype == np.float64 and q_start.shape == (ctx.dof,)
+        obj._setup(robot, LineCurve(X0[:3, 3], X1[:3, 3]), _orientation(X0, X1, ctx.position_only), q_start, opts,
+                   ctx=ctx, q_internal=internal)
+        return obj
+
+
+_LAZY_OPTIONS: dict = {}  # (name, check_points) -> the checked options of the planner's lazily checked moves
+
+
+def lazy_options(name, check_points):
+    """``_options(name, {"check_points": check_points, "lazy_check": True})``, checked once per (name, check_points)
+    (the dict is shared by the segments built with it, as their parts and transitions share their options)."""
+    key = (name, check_points)
+    opts = _LAZY_OPTIONS.get(key)
+    if opts is None:
+        opts = _LAZY_OPTIONS[key] = _options(name, {"check_points": check_points, "lazy_check": True})
+    return opts
 
 
 class CartesianArc(CartesianSegment):
