@@ -293,7 +293,7 @@ class MotionPlanner:
         q_end = raw.q_end
         if q_to is None:
             self._check_target_range(q_end, label)
-        if target.shape == (robot.dof,) and np.abs(q_end - q_to).max() > 1e-6:
+        if joint_target and np.abs(q_end - q_to).max() > 1e-6:
             raise MotionError(f"{label}: the Cartesian path ends on another IK branch than the joint target "
                               f"(|Δq| = {np.abs(q_end - q_to).max():.3g} rad); give the target as a pose or use MoveJ")
         if isinstance(raw, CartesianSegment) and not raw.dense_checked:
@@ -310,8 +310,12 @@ class MotionPlanner:
         return q_to
 
     def _check_target_range(self, q_to, label):
-        lo, hi = self.robot.limits.q_min, self.robot.limits.q_max
-        if all(a - 1e-12 <= q <= b + 1e-12 for q, a, b in zip(q_to.tolist(), lo.tolist(), hi.tolist())):
+        lim = self.robot.limits
+        lo, hi = lim.q_min, lim.q_max
+        bounds = getattr(self, "_bounds", None)  # (q_min, q_max, their floats as pairs)
+        if bounds is None or bounds[0] is not lo or bounds[1] is not hi:  # (the limits' arrays as floats, once)
+            bounds = self._bounds = (lo, hi, list(zip(lo.tolist(), hi.tolist())))
+        if all(a - 1e-12 <= q <= b + 1e-12 for q, (a, b) in zip(q_to.tolist(), bounds[2])):
             return  # (in floats: the numpy form below costs ~10× more on 6 joints; the same comparisons)
         out = np.flatnonzero((q_to < lo - 1e-12) | (q_to > hi + 1e-12))
         if out.size:

@@ -877,7 +877,7 @@ class CartesianSegment(Segment):
 
     @property
     def q_end(self):
-        return self.evaluate(1.0)[0]
+        return self._eval_shared(1.0)[0].copy()  # (evaluate(1.0)[0]: its q alone copied)
 
     def tangent(self, s):
         """Unit TCP direction p'/|p'| at scalar s (3,)."""

@@ -274,7 +274,8 @@ class Slerp:
             key = (self.R0.tobytes(), self.R1.tobytes())  # the two rotations' values (C order, every bit)
             hit = _SLERP_MEMO.get(key)
             if hit is not None:  # the same two rotations as a Slerp built before: its floats (a pure function of them)
-                self.r, self.angle, self._K, self._KR0, self._K2R0 = hit
+                self.r, self.angle, self._K, self._KR0, self._K2R0 = hit[:5]
+                self._shared = hit  # (and its constant() / constant_block() once computed: functions of the same)
                 return
         else:
             key = None
@@ -298,7 +299,7 @@ class Slerp:
                 a.setflags(write=False)
             if len(_SLERP_MEMO) >= _SLERP_MEMO_MAX:
                 _SLERP_MEMO.clear()
-            _SLERP_MEMO[key] = (self.r, self.angle, K, self._KR0, self._K2R0)
+            self._shared = _SLERP_MEMO[key] = [self.r, self.angle, K, self._KR0, self._K2R0, False, None]
 
     def eval(self, s):
         a = s * self.angle
@@ -324,13 +325,18 @@ class Slerp:
         same matrix); None for a turning Slerp."""
         c = getattr(self, "_const", False)
         if c is False:
-            c = None
-            if self.angle == 0.0:
-                R = self.rot1(0.0)
-                KR = self._K @ R
-                c = (R, KR, self._K @ KR)
-                for a in c:  # (shared by the parts: read-only)
-                    a.setflags(write=False)
+            shared = getattr(self, "_shared", None)  # the memo entry of this Slerp's rotations (Slerp.__init__)
+            c = shared[5] if shared is not None else False
+            if c is False:
+                c = None
+                if self.angle == 0.0:
+                    R = self.rot1(0.0)
+                    KR = self._K @ R
+                    c = (R, KR, self._K @ KR)
+                    for a in c:  # (shared by the parts: read-only)
+                        a.setflags(write=False)
+                if shared is not None:
+                    shared[5] = c
             self._const = c
         return c
 
@@ -339,8 +345,14 @@ class Slerp:
         array, :func:`pitom.path._compiled.segment_array`, of every part of a Slerp that does not turn), read-only."""
         b = getattr(self, "_cblock", None)
         if b is None:
-            b = self._cblock = np.concatenate([a.ravel() for a in self.constant()])
-            b.setflags(write=False)
+            shared = getattr(self, "_shared", None)
+            b = shared[6] if shared is not None else None
+            if b is None:
+                b = np.concatenate([a.ravel() for a in self.constant()])
+                b.setflags(write=False)
+                if shared is not None:
+                    shared[6] = b
+            self._cblock = b
         return b
 
     def sub(self, s0, s1):
