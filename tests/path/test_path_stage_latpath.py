@@ -23,6 +23,8 @@ from pitom.path.blend import BlendReport, TransitionKind, _report
 from pitom.path.cartesian import CartesianTransition
 from pitom.robot.ik import rotation_exp
 
+pytestmark = pytest.mark.portable  # (BLAS products and libm's hypot compared within one environment: rerun in another)
+
 
 @pytest.fixture(scope="module")
 def puma():
