@@ -414,10 +414,12 @@ class Superposed:
         (h_a(0) = s_a, h_b(0) = 0, h_a(1) = 1, h_b(1) = s_b: every other term is 0·y), so R(0) = I Exp((s_a − 1) r_a) R_w
         and R(1) = Exp(s_b r_b) Exp(0 r_a) R_w with Exp(0) = I exactly (Rodrigues: I + K + K²/2 of K = 0), and a
         product with an exact identity is exact: R(0) = Exp((s_a − 1) r_a) R_w, R(1) = Exp(s_b r_b) R_w, with eval's
-        shapes ((1, 3) rotation vectors, (1, 3, 3) @ (3, 3)) so numpy runs the same loops."""
-        C0 = rotation_exp((self.ha[0] - 1.0) * self.r_a[None, :])
-        A1 = rotation_exp(self.hb[2] * self.r_b[None, :])
-        return (C0 @ self.R_w)[0], (A1 @ self.R_w)[0]
+        shapes ((1, 3) rotation vectors, (1, 3, 3) @ (3, 3)) so numpy runs the same loops — both ends in one call of
+        each, (2, 3) rotation vectors and (2, 3, 3) @ (3, 3): numpy's loops are elementwise and the products one 3 × 3
+        per matrix, so each row gets the floats of its own (1, 3) call (tests/path/test_path_stage_latpath.py)."""
+        E = rotation_exp(np.array([(self.ha[0] - 1.0) * self.r_a, self.hb[2] * self.r_b]))  # Exp of both, (2, 3, 3)
+        P = E @ self.R_w
+        return P[0], P[1]
 
     def eval(self, u):
         ha, dha, ddha = hermite(*self.ha, u)

@@ -258,3 +258,24 @@ def test_planner_target_range_as_the_range_test(puma):
                 planner._check_target_range(q, "move 1 (x)")
         else:
             planner._check_target_range(q, "move 1 (x)")
+
+
+def test_superposed_end_rotations_in_one_call_as_two(puma):
+    """``Superposed.end_rotations`` with both ends in one (2, 3) ``rotation_exp`` and one (2, 3, 3) @ (3, 3) product =
+    the two (1, 3) calls it replaced and ``eval`` at 0 and 1, every bit: random, tiny (the series branch below 1e-8),
+    zero and large rotation vectors."""
+    from pitom.path.curves import Superposed
+
+    rng = np.random.default_rng(71)
+    scales = [0.0, 1e-12, 3e-9, 2e-8, 1e-4, 0.05, 0.7, 2.0]
+    for k in range(80):
+        R_w = rotation_exp(rng.uniform(-2.0, 2.0, 3))
+        r_a = rng.normal(size=3) * scales[k % len(scales)]
+        r_b = rng.normal(size=3) * scales[(k // len(scales)) % len(scales)]
+        s_a, m_a, s_b, m_b = rng.uniform(0.5, 0.99), rng.uniform(0.01, 1.0), rng.uniform(0.01, 0.5), rng.uniform(0.01, 1.0)
+        S = Superposed(R_w, r_a, r_b, s_a, m_a, s_b, m_b)
+        R0, R1 = S.end_rotations()
+        C0 = rotation_exp((S.ha[0] - 1.0) * S.r_a[None, :])  # the two calls of the route replaced
+        A1 = rotation_exp(S.hb[2] * S.r_b[None, :])
+        assert _bits(R0) == _bits((C0 @ S.R_w)[0]) and _bits(R1) == _bits((A1 @ S.R_w)[0])
+        assert _bits(R0) == _bits(S.eval(np.array([0.0]))[0][0]) and _bits(R1) == _bits(S.eval(np.array([1.0]))[0][0])
