@@ -253,6 +253,13 @@ class BezierCurve:
         return BezierCurve(bezier_split(self.ctrl, float(u0), float(u1)))
 
 
+#: (R0 bytes, R1 bytes) -> (r, angle, K, K R0, K² R0) of the Slerps built so far (read-only arrays): a program whose
+#: moves keep the tool's orientation builds the Slerp of the same two rotations at every move (benchmark 1: each
+#: line's, from the previous line's end rotation); the floats are a function of the two rotations' values only
+_SLERP_MEMO: dict = {}
+_SLERP_MEMO_MAX = 64
+
+
 class Slerp:
     """R(s) = Exp(s r) R0, r = Log(R1 R0ᵀ) (base-frame axis): geodesic orientation, angle linear in s."""
 
@@ -263,6 +270,15 @@ class Slerp:
             self.r, self.angle = np.zeros(3), 0.0  # Log(R0 R0ᵀ) = 0 exactly, without the rounding of R0 R0ᵀ
             self._K = self._KR0 = self._K2R0 = np.zeros((3, 3))
             return
+        if self.R0.shape == (3, 3) and self.R1.shape == (3, 3):
+            key = (self.R0.tobytes(), self.R1.tobytes())  # the two rotations' values (C order, every bit)
+            hit = _SLERP_MEMO.get(key)
+            if hit is not None:  # the same two rotations as a Slerp built before: its floats (a pure function of them)
+                self.r, self.angle, self._K, self._KR0, self._K2R0 = hit[:5]
+                self._shared = hit  # (and its constant() / constant_block() once computed: functions of the same)
+                return
+        else:
+            key = None
         self.r = rotation_log(self.R1 @ self.R0.T)
         self.angle = math.sqrt(float(self.r.dot(self.r))) if self.r.ndim == 1 else float(np.linalg.norm(self.r))
         if self.angle > np.pi - 1e-6:
@@ -278,6 +294,12 @@ class Slerp:
         self._K = K  # the axis' cross-product matrix, shared by every part (sub) of the same geodesic
         self._KR0 = K @ self.R0
         self._K2R0 = K @ self._KR0
+        if key is not None:
+            for a in (self.r, K, self._KR0, self._K2R0):  # shared by the Slerps of the same rotations: read-only
+                a.setflags(write=False)
+            if len(_SLERP_MEMO) >= _SLERP_MEMO_MAX:
+                _SLERP_MEMO.clear()
+            self._shared = _SLERP_MEMO[key] = [self.r, self.angle, K, self._KR0, self._K2R0, False, None]
 
     def eval(self, s):
         a = s * self.angle
@@ -303,13 +325,35 @@ class Slerp:
         same matrix); None for a turning Slerp."""
         c = getattr(self, "_const", False)
         if c is False:
-            c = None
-            if self.angle == 0.0:
-                R = self.rot1(0.0)
-                KR = self._K @ R
-                c = (R, KR, self._K @ KR)
+            shared = getattr(self, "_shared", None)  # the memo entry of this Slerp's rotations (Slerp.__init__)
+            c = shared[5] if shared is not None else False
+            if c is False:
+                c = None
+                if self.angle == 0.0:
+                    R = self.rot1(0.0)
+                    KR = self._K @ R
+                    c = (R, KR, self._K @ KR)
+                    for a in c:  # (shared by the parts: read-only)
+                        a.setflags(write=False)
+                if shared is not None:
+                    shared[5] = c
             self._const = c
         return c
+
+    def constant_block(self):
+        """(27,) R, K R, K² R of :meth:`constant` row-major, one after the other (the orientation block of a segment
+        array, :func:`pitom.path._compiled.segment_array`, of every part of a Slerp that does not turn), read-only."""
+        b = getattr(self, "_cblock", None)
+        if b is None:
+            shared = getattr(self, "_shared", None)
+            b = shared[6] if shared is not None else None
+            if b is None:
+                b = np.concatenate([a.ravel() for a in self.constant()])
+                b.setflags(write=False)
+                if shared is not None:
+                    shared[6] = b
+            self._cblock = b
+        return b
 
     def sub(self, s0, s1):
         R = self.eval(np.array([float(s0), float(s1)]))[0]
@@ -370,10 +414,12 @@ class Superposed:
         (h_a(0) = s_a, h_b(0) = 0, h_a(1) = 1, h_b(1) = s_b: every other term is 0·y), so R(0) = I Exp((s_a − 1) r_a) R_w
         and R(1) = Exp(s_b r_b) Exp(0 r_a) R_w with Exp(0) = I exactly (Rodrigues: I + K + K²/2 of K = 0), and a
         product with an exact identity is exact: R(0) = Exp((s_a − 1) r_a) R_w, R(1) = Exp(s_b r_b) R_w, with eval's
-        shapes ((1, 3) rotation vectors, (1, 3, 3) @ (3, 3)) so numpy runs the same loops."""
-        C0 = rotation_exp((self.ha[0] - 1.0) * self.r_a[None, :])
-        A1 = rotation_exp(self.hb[2] * self.r_b[None, :])
-        return (C0 @ self.R_w)[0], (A1 @ self.R_w)[0]
+        shapes ((1, 3) rotation vectors, (1, 3, 3) @ (3, 3)) so numpy runs the same loops — both ends in one call of
+        each, (2, 3) rotation vectors and (2, 3, 3) @ (3, 3): numpy's loops are elementwise and the products one 3 × 3
+        per matrix, so each row gets the floats of its own (1, 3) call (tests/path/test_path_stage_latpath.py)."""
+        E = rotation_exp(np.array([(self.ha[0] - 1.0) * self.r_a, self.hb[2] * self.r_b]))  # Exp of both, (2, 3, 3)
+        P = E @ self.R_w
+        return P[0], P[1]
 
     def eval(self, u):
         ha, dha, ddha = hermite(*self.ha, u)
