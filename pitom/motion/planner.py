@@ -50,12 +50,12 @@ import numpy as np
 from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLengthPathError
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
 from ..path.curves import LineCurve
-from ..path.blend import speed_handover_at
+from ..path.blend import speed_handover_at, speed_handover_floats  # noqa: F401 (speed_handover_at: tests)
 from ..path.cartesian import lazy_options
 from ..planning.tvp import TVPPlanner, _default_planner
 from ..robot.ik import ik, solver_for
 from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
-from .trajectory import MotionEvent, MotionSegment, Trajectory
+from .trajectory import MotionEvent, MotionSegment, Trajectory, _event
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
 _START_TRIES = 8  # end speeds tried for a replan that must keep the present speed (accelerating to the entry)
@@ -140,7 +140,7 @@ class _Piece:
 
     __slots__ = ("kind", "raw", "s0", "s1", "path", "move_index", "fraction", "tcp_speed", "sd_cap",
                  "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "q0", "q1", "dq0", "dq1",
-                 "fixed_sd0")
+                 "fixed_sd0", "floats")
 
     def __init__(self, kind, path, move_index, *, raw=None, s0=0.0, s1=1.0, fraction=1.0, tcp_speed=None):
         self.kind, self.path, self.move_index = kind, path, move_index
@@ -369,7 +369,12 @@ class MotionPlanner:
             self.pending.append((trans, ma.index))
         p = _Piece("blend", trans, ma.index, fraction=min(ma.fraction, mb.fraction),
                    tcp_speed=_min_opt(ma.tcp_speed, mb.tcp_speed))
-        self._prepare(p)
+        ends = None
+        if isinstance(trans, CartesianSegment):  # evaluate(0.0), evaluate(1.0) without their copies (the memo's
+            # arrays, which the blend's construction check filled; _prepare only reads them)
+            (q0, dq0, _), (q1, dq1, _) = trans._eval_shared(0.0), trans._eval_shared(1.0)
+            ends = (q0, dq0, q1, dq1)
+        self._prepare(p, ends)
         return p
 
     def _prepare(self, p: _Piece, ends=None):
@@ -384,7 +389,9 @@ class MotionPlanner:
         qd = self._qd_lists.get(p.fraction)
         if qd is None:
             qd = self._qd_lists[p.fraction] = [p.fraction * v for v in self.robot.limits.qd_max.tolist()]
-        p.klc0, p.klc1 = _klc(p.dq0, qd), _klc(p.dq1, qd)
+        # the ends as floats, once: the KLC (5.7) here and the junctions' (5.32) (speed_handover_floats) read them
+        p.floats = ends_l = (p.q0.tolist(), p.dq0.tolist(), p.q1.tolist(), p.dq1.tolist())
+        p.klc0, p.klc1 = _klc(ends_l[1], qd), _klc(ends_l[3], qd)
         p.sd_cap = math.inf
         if p.tcp_speed is not None:
             if isinstance(path, CartesianSegment):
@@ -491,7 +498,9 @@ class MotionPlanner:
         lowers its larger end only. Returns
         False if ``fixed_start`` and the first piece cannot keep sd_start."""
         n = len(pieces)
-        h = [speed_handover_at(a.q1, a.dq1, b.q0, b.dq0) for a, b in zip(pieces[:-1], pieces[1:])]  # (5.32)
+        # (5.32): speed_handover_at(a.q1, a.dq1, b.q0, b.dq0) from the floats _prepare kept
+        h = [speed_handover_floats(a.floats[2], a.floats[3], b.floats[0], b.floats[1])
+             for a, b in zip(pieces[:-1], pieces[1:])]
         v = []
         for j in range(n - 1):
             a, b = pieces[j], pieces[j + 1]
@@ -540,7 +549,7 @@ class MotionPlanner:
                 for j in range(n - 1):
                     if v[j] > 0.0 and not (settled(j) and settled(j + 1)):
                         v[j] = 0.0
-                        self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event,
+                        self.events.append(_event("fine_point_fallback", pieces[j].move_index, t_event,
                                                        {"reason": "the junction speed did not settle; stopped there"}))
             order = list(reversed(range(n)))
             if sweep == 0:  # the transitions first: short, they set most junction speeds (each lowering
@@ -595,7 +604,7 @@ class MotionPlanner:
         if not (converged or all(settled(j) for j in range(n))):  # the last sweep still moved: stop at every junction
             for j in range(n - 1):
                 if v[j] > 0.0:
-                    self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event,
+                    self.events.append(_event("fine_point_fallback", pieces[j].move_index, t_event,
                                                    {"reason": "the junction speeds did not settle; stopped there"}))
                 v[j] = 0.0
             for j in range(n):
@@ -611,12 +620,12 @@ class MotionPlanner:
             self._raise_junctions(pieces, v, first, h, request)
         for j, value in floored.items():
             if v[j] == 0.0:
-                self.events.append(MotionEvent("fine_point_fallback", pieces[j].move_index, t_event, {
+                self.events.append(_event("fine_point_fallback", pieces[j].move_index, t_event, {
                     "junction": f"{pieces[j].kind} → {pieces[j + 1].kind}", "requested": first[j], "lowered_to": value,
                     "reason": f"the junction speed fell below {_JUNCTION_FLOOR:g} of its request; stopped there"}))
         for j in range(n - 1):
             if v[j] < first[j] * (1.0 - 1e-6) and not (v[j] == 0.0 and j in floored):
-                self.events.append(MotionEvent("speed_lowered", pieces[j].move_index, t_event,
+                self.events.append(_event("speed_lowered", pieces[j].move_index, t_event,
                                                {"junction": f"{pieces[j].kind} → {pieces[j + 1].kind}",
                                                 "requested": first[j], "used": v[j], "units": "1/s (s of the piece)"}))
         return True
@@ -664,7 +673,7 @@ class MotionPlanner:
             self.moves.append(m)
             resolved.append(m)
             if m.raw is None and not isinstance(mv, Wait):
-                self.events.append(MotionEvent("empty_move", m.index, 0.0, _empty_detail(m)))
+                self.events.append(_event("empty_move", m.index, 0.0, _empty_detail(m)))
         # corners: blend where a zone > 0 joins two motions
         cuts = {}  # index -> (transition piece or None)
         s_entry = [0.0] * len(resolved)
@@ -678,10 +687,10 @@ class MotionPlanner:
             try:
                 tr, rep = self._blend(ma, mb, zone)
             except PathError as exc:
-                self.events.append(MotionEvent("fine_point_fallback", ma.index, 0.0, {"reason": str(exc)}))
+                self.events.append(_event("fine_point_fallback", ma.index, 0.0, {"reason": str(exc)}))
                 continue
             if rep.reduced:
-                self.events.append(MotionEvent("zone_shrunk", ma.index, 0.0,
+                self.events.append(_event("zone_shrunk", ma.index, 0.0,
                                                {"requested": zone, "used": rep.radius_used,
                                                 "reason": f"larger than half of {rep.limited_by}"}))
             ma.zone_used = rep.radius_used
@@ -700,7 +709,7 @@ class MotionPlanner:
                 if exc.piece.kind != "blend" or k is None:
                     raise
                 del self.pieces[n_pieces:], self.events[n_events:], self.pending[n_pending:]
-                self.events.append(MotionEvent("fine_point_fallback", resolved[k].index, 0.0, {
+                self.events.append(_event("fine_point_fallback", resolved[k].index, 0.0, {
                     "reason": f"the planner refused the transition ({exc}); stopped at the target instead"}))
                 n_events = len(self.events)
                 del trans[k]
@@ -779,8 +788,8 @@ class MotionPlanner:
             if isinstance(move, Wait):
                 self._append_wait(m, max(t, self.end_time))
             else:
-                self.events.append(MotionEvent("empty_move", m.index, t, _empty_detail(m)))
-            self.events.append(MotionEvent("replan", m.index, t, {  # every arrival is reported (docs 4)
+                self.events.append(_event("empty_move", m.index, t, _empty_detail(m)))
+            self.events.append(_event("replan", m.index, t, {  # every arrival is reported (docs 4)
                 "planning_time": time.perf_counter() - start, "dynamics_evaluations": self.dt_count - dt0,
                 "plans": self.plans_made - plans0, "blended": False}))
             return
@@ -789,14 +798,14 @@ class MotionPlanner:
         blended = False
         if prev is not None and prev.raw is not None and zone > 0.0:
             if t >= self.end_time:
-                self.events.append(MotionEvent("fine_point_fallback", prev.index, t,
+                self.events.append(_event("fine_point_fallback", prev.index, t,
                                                {"reason": "the move arrived after the robot stopped at the target"}))
             else:
                 blended = self._arrive_blend(prev, m, zone, t)
         if not blended:
             p = self._new_piece(m, 0.0, 1.0)
             self._commit_run([p], max(t, self.end_time))
-        self.events.append(MotionEvent("replan", m.index, t, {
+        self.events.append(_event("replan", m.index, t, {
             "planning_time": time.perf_counter() - start, "dynamics_evaluations": self.dt_count - dt0,
             "plans": self.plans_made - plans0, "blended": blended}))
 
@@ -815,10 +824,10 @@ class MotionPlanner:
         try:
             trans, rep = self._blend(prev, m, zone)
         except PathError as exc:
-            self.events.append(MotionEvent("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
+            self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
             return False
         if rep.reduced:
-            self.events.append(MotionEvent("zone_shrunk", prev.index, t, {
+            self.events.append(_event("zone_shrunk", prev.index, t, {
                 "requested": zone, "used": rep.radius_used, "reason": f"larger than half of {rep.limited_by}"}))
         rho = rep.radius_used
         plans0 = self.plans_made
@@ -832,7 +841,7 @@ class MotionPlanner:
                 try:
                     trans, rep = blend_transition(prev.raw, m.raw, rho, robot=self.robot, joint_cut="fraction")
                 except PathError as exc:
-                    self.events.append(MotionEvent("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
+                    self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
                     return False
             s_a = rep.s_cut_a
             if s_a - s_now <= 1e-6:
@@ -862,9 +871,9 @@ class MotionPlanner:
                     return True
                 del self.pending[n_pending:]
             if attempt < 3 and self.plans_made - plans0 + 3 <= _REPLAN_BUDGET:
-                self.events.append(MotionEvent("zone_shrunk", prev.index, t,
+                self.events.append(_event("zone_shrunk", prev.index, t,
                                                {"requested": rho, "used": rho * 0.5, "reason": reason}))
-        self.events.append(MotionEvent("fine_point_fallback", prev.index, t, {"reason": reason}))
+        self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": reason}))
         return False
 
     def _install(self, P, Pn, C, N, t, split):
@@ -988,7 +997,7 @@ class MotionPlanner:
         dropped = [m.index for m in self.moves if m.index > done]
         keep = {id(p.path) for p in pieces if p.path is not None} | {id(getattr(p.path, "_whole", None)) for p in pieces}
         self.pending = [(p, k) for p, k in self.pending if id(p) in keep]
-        self.events.append(MotionEvent("stop", dropped[0] if dropped else done, t, {
+        self.events.append(_event("stop", dropped[0] if dropped else done, t, {
             "reason": reason, "t_rest": max(t, self.end_time), "moves_not_reached": dropped}))
 
     # ------------------------------------------------------------------ result
@@ -1005,9 +1014,9 @@ _S_END.setflags(write=False)
 
 
 def _klc(dq, qd):
-    """ṡ_max = min_i qd_i/|f'_i| (5.7) at one point (inf where f' = 0)."""
+    """ṡ_max = min_i qd_i/|f'_i| (5.7) at one point (inf where f' = 0); dq: f' as a list of floats."""
     best = math.inf
-    for q, d in zip(qd, dq.tolist()):  # floats: a tenth of the numpy form's cost on 6 joints
+    for q, d in zip(qd, dq):  # floats: a tenth of the numpy form's cost on 6 joints
         # q/|d| without the abs and min calls: -q/d is q/(-d) exactly (negation is exact, division rounds
         # symmetrically), and `r < best` keeps best where min(best, r) does (a NaN r included)
         r = q / d if d > 0.0 else (-q / d if d < 0.0 else math.inf)

@@ -54,6 +54,14 @@ class MotionEvent:
     detail: dict = field(default_factory=dict)
 
 
+def _event(kind, move_index, t, detail) -> MotionEvent:
+    """``MotionEvent(kind, move_index, t, detail)`` without the frozen dataclass' per-field ``object.__setattr__``
+    (the planner makes one to a few per arrival): the same object (fields in order, equality, repr)."""
+    ev = object.__new__(MotionEvent)
+    ev.__dict__.update(kind=kind, move_index=move_index, t=t, detail=detail)
+    return ev
+
+
 class Trajectory:
     """A frozen multi-segment joint trajectory (see the module docstring).
 

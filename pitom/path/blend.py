@@ -131,6 +131,29 @@ def speed_handover_at(q_from, dq_from, q_to, dq_to) -> float:
     return na / nb
 
 
+def speed_handover_floats(qa: list, da: list, qb: list, db: list) -> float:
+    """:func:`speed_handover_at` from (q, f') of both ends as lists of floats (``ndarray.tolist()`` of float64
+    (dof,) arrays): the same tests, messages and float operations in the same order, without the four conversions.
+    pitom.motion keeps these lists per piece (its KLC (5.7) reads the same f' lists), so a junction costs none."""
+    if len(qa) != len(qb):
+        raise PathError(f"speed_handover: the segments have {len(qa)} and {len(qb)} joints")
+    gap = max([abs(a - b) for a, b in zip(qa, qb)])
+    if gap > _JOINT_TOL:
+        raise PathError(f"speed_handover: the segments do not meet (|q_end − q_start| = {gap:.3e} rad)")
+    na, nb = math.sqrt(sum([x * x for x in da])), math.sqrt(sum([x * x for x in db]))
+    if na < 1e-12 or nb < 1e-12:  # (_unit's test and message; seg_from's end first)
+        where = "end of seg_from" if na < 1e-12 else "start of seg_to"
+        raise PathError(f"speed_handover ({where}): the tangent f' is zero, its direction (5.30) is undefined; "
+                        "move the control points")
+    mis = math.sqrt(sum([(x / na - y / nb) ** 2 for x, y in zip(da, db)]))
+    if mis > _DIR_TOL:
+        raise PathError(
+            f"speed_handover: tangent directions differ by {mis:.3e} (5.30 violated); q̇ cannot be continuous "
+            "at any speed — blend the segments or stop at the junction"
+        )
+    return na / nb  # (5.32)
+
+
 def _cross(a, b):
     """a × b of two (3,) vectors (np.cross' formula, without its axis handling)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
