@@ -137,15 +137,30 @@ def speed_handover_floats(qa: list, da: list, qb: list, db: list) -> float:
     pitom.motion keeps these lists per piece (its KLC (5.7) reads the same f' lists), so a junction costs none."""
     if len(qa) != len(qb):
         raise PathError(f"speed_handover: the segments have {len(qa)} and {len(qb)} joints")
-    gap = max([abs(a - b) for a, b in zip(qa, qb)])
+    # one pass for the gap and both squared norms: max()'s result (the first item, then each larger one; a NaN
+    # first stays) and sum()'s (0 + the first square, then each square added in order: 3.11's float sum)
+    gap, sa, sb = None, 0.0, 0.0
+    for a, b, x, y in zip(qa, qb, da, db):
+        d = abs(a - b)
+        if gap is None or d > gap:
+            gap = d
+        sa += x * x
+        sb += y * y
+    if len(da) != len(qa) or len(db) != len(qb):  # (zip stopped at the shortest: the remaining squares too)
+        sa, sb = sum([x * x for x in da]), sum([x * x for x in db])
+    if gap is None:
+        raise ValueError("max() arg is an empty sequence")  # (0 joints: max()'s own error)
     if gap > _JOINT_TOL:
         raise PathError(f"speed_handover: the segments do not meet (|q_end − q_start| = {gap:.3e} rad)")
-    na, nb = math.sqrt(sum([x * x for x in da])), math.sqrt(sum([x * x for x in db]))
+    na, nb = math.sqrt(sa), math.sqrt(sb)
     if na < 1e-12 or nb < 1e-12:  # (_unit's test and message; seg_from's end first)
         where = "end of seg_from" if na < 1e-12 else "start of seg_to"
         raise PathError(f"speed_handover ({where}): the tangent f' is zero, its direction (5.30) is undefined; "
                         "move the control points")
-    mis = math.sqrt(sum([(x / na - y / nb) ** 2 for x, y in zip(da, db)]))
+    m = 0.0
+    for x, y in zip(da, db):
+        m += (x / na - y / nb) ** 2
+    mis = math.sqrt(m)
     if mis > _DIR_TOL:
         raise PathError(
             f"speed_handover: tangent directions differ by {mis:.3e} (5.30 violated); q̇ cannot be continuous "
