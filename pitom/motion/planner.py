@@ -158,6 +158,9 @@ class _Move:
         self.index, self.move, self.q_from, self.q_to, self.raw = index, move, q_from, q_to, raw
         self.zone_used = 0.0
         self.offset = None  # an empty move: how far the programmed target is from where the robot stays
+        # the pieces' speed fraction (MoveJ) and TCP speed (MoveL, MoveC), read for every piece: once (moves are frozen)
+        self.fraction = move.speed if isinstance(move, MoveJ) else 1.0
+        self.tcp_speed = move.speed if isinstance(move, (MoveL, MoveC)) else None
 
     @property
     def kind(self):
@@ -166,14 +169,6 @@ class _Move:
     @property
     def label(self):
         return _label(self.index, self.move.name)
-
-    @property
-    def fraction(self):
-        return self.move.speed if isinstance(self.move, MoveJ) else 1.0
-
-    @property
-    def tcp_speed(self):
-        return self.move.speed if isinstance(self.move, (MoveL, MoveC)) else None
 
 
 def _empty(index, move, q_from, q_to, X_from, X_to) -> _Move:

@@ -124,3 +124,18 @@ def test_event_equals_the_frozen_motion_event():
         assert _bits(got.t) == _bits(want.t) and got.detail is args[3]
         with pytest.raises(AttributeError):  # still frozen
             got.kind = "x"
+
+
+def test_a_moves_fraction_and_tcp_speed_are_the_formulas_they_replace():
+    """_Move keeps fraction (MoveJ's speed, else 1.0) and tcp_speed (MoveL's / MoveC's speed, else None) as attributes
+    instead of properties re-reading the move for every piece."""
+    from pitom.motion import MoveC, MoveJ, MoveL, Wait
+
+    r = robot("puma560")
+    q = np.array(r.configurations["qn"])
+    X = r.fk(q)
+    for mv in (MoveJ(q + 0.1, 0.35), MoveL(X, 0.27), MoveC(X[:3, 3] + 0.01, X, 0.4), Wait(0.5)):
+        m = mp._Move(0, mv, q, q, None)
+        assert m.fraction == (mv.speed if isinstance(mv, MoveJ) else 1.0)
+        assert m.tcp_speed == (mv.speed if isinstance(mv, (MoveL, MoveC)) else None)
+        assert type(m.fraction) is float and (m.tcp_speed is None or type(m.tcp_speed) is float)
