@@ -984,45 +984,38 @@ def _failing_row(kind, A, B, C, al, be, tau, x, last):
 
 @nb.njit(**_JIT)
 def _scan(kind, A, B, C, al, be, tau, lo, hi):
-    """The scan that decides where the descent cannot (rows of ``kind``; al, be unused for _QUAD): every candidate
-    (the rows' roots, lo, hi) tried largest first — one whose failing row fails by no more than its rounding (as in
-    :func:`_descent`) also stepped inward by 1e-10, and the largest holding point of both kinds taken — then, if
-    none holds, each candidate stepped inward by 1e-10; nan if none. Without the first step inward, the computed
-    root of an ill-conditioned row (large terms that cancel: a first ramp of s_a ~ 1e-5 in (5.24)) failing its own
-    row by rounding lost to a lower candidate that holds exactly: a jump of the answer between neighbouring inputs
-    (benchmarks/review13_knife_edge.py: 2.9e-4 of a plan's duration for sd0 one ulp apart)."""
+    """The scan that decides where the descent cannot (rows of ``kind``; al, be unused for _QUAD): the largest
+    holding point of every candidate (the rows' roots, lo, hi) and every candidate stepped inward by 1e-10 (one
+    that fails, x (1 − 1e-10) ≥ lo); nan if none. The candidates are tried largest first; a failing one's step
+    inward is kept as the best so far, returned once no candidate left is above it. The computed root of an
+    ill-conditioned row (large terms that cancel: a first ramp of s_a ~ 1e-5 in (5.24)) can fail its own row — by
+    its rounding or, with the root's own error, by a few times more (review 14) — where the row holds 1e-10 inward:
+    that step inward then competes with the candidates below it on equal terms (until 2026-12-24 a lower candidate
+    holding exactly won: a jump of the answer between neighbouring inputs, benchmarks/review13_knife_edge.py: 2.9e-4
+    of a plan's duration for sd0 one ulp apart; fabc7f9 counted the step only where the failing row the scan met
+    first failed within ``_FAIL_ULPS``, an answer that depended on the order the rows were tested in and could
+    lie below the old one, review 14)."""
     K, dof = A.shape
     c = np.empty(4 * K * dof + 2)
     c[0], c[1] = hi, lo
     n = 2
-    for k in range(K):  # (the order of the candidates does not change the answer: the largest holding one)
+    for k in range(K):  # (the order of the candidates does not change the answer: the largest holding point)
         for i in range(dof):
             n = _row_roots(kind, A, B, C, al, be, tau[i], k, i, c, n)
-    for step in range(2):
-        h = _candidates(c[:n], lo, hi)
-        last = 0
-        best = -np.inf  # the largest holding candidate stepped inward so far (step 0)
-        for m in range(h.size, 0, -1):
-            x = _pop_max(h, m)
-            if best >= x:
-                return best
-            if step == 1:
-                x = x * (1 - 1e-10)
-                if not x >= lo:
-                    continue
-            last = _failing_row(kind, A, B, C, al, be, tau, x, last)
-            if last < 0:
-                return x
-            if step == 0:
-                k, i = last // dof, last % dof
-                v, mag = _row_value(kind, A, B, C, al, be, k, i, x)
-                y = x * (1 - 1e-10)
-                if abs(v) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * mag and y >= lo and y > best:
-                    if _failing_row(kind, A, B, C, al, be, tau, y, last) < 0:
-                        best = y
-        if best > -np.inf:
+    h = _candidates(c[:n], lo, hi)
+    last = 0
+    best = -np.inf  # the largest holding candidate stepped inward so far
+    for m in range(h.size, 0, -1):
+        x = _pop_max(h, m)
+        if best >= x:
             return best
-    return np.nan
+        last = _failing_row(kind, A, B, C, al, be, tau, x, last)
+        if last < 0:
+            return x
+        y = x * (1 - 1e-10)
+        if y >= lo and y > best and _failing_row(kind, A, B, C, al, be, tau, y, last) < 0:
+            best = y
+    return best if best > -np.inf else np.nan
 
 
 @nb.njit(**_JIT)
@@ -1055,6 +1048,8 @@ def _descent(kind, A, B, C, al, be, tau, lo, hi):
         v, mag = _row_value(kind, A, B, C, al, be, k, i, x)
         if abs(v) - tau[i] * (1.0 + 1e-12) <= _FAIL_ULPS * mag:
             break  # a failure within the row's rounding (x at its own root): not a sure one, the scan decides
+        if abs(_row_value(kind, A, B, C, al, be, k, i, x * (1 - 1e-10))[0]) <= tau[i] * (1.0 + 1e-12):
+            break  # the row holds 1e-10 inward (its computed root off by more than its rounding): the scan decides
         x = _below(c, _row_roots(kind, A, B, C, al, be, tau[i], k, i, c, 0), lo, hi, x)
         if x == -np.inf:
             break
