@@ -1068,8 +1068,9 @@ def largest_feasible(P, Q, R, tau, lo, hi):
     row that passes the failing row only by it, within 1e-12 beyond that row's root, is stepped over). Where the
     failing row has no root below x, or fails at x by no more than its evaluation's rounding (``_FAIL_ULPS``: x at
     or near its own root, where the computed root of an ill-conditioned row, large terms that cancel, may lie
-    just outside the band it bounds — the step to the row's next root would skip the band), the scan of every
-    candidate decides (:func:`_scan`, which also steps inward by 1e-10)."""
+    just outside the band it bounds — the step to the row's next root would skip the band), or holds 1e-10 below x
+    (a root, of a speed row, off by more than that rounding: review 14), the scan of every candidate decides
+    (:func:`_scan`, which also steps inward by 1e-10)."""
     x = _descent(_QUAD, P, Q, R, P, P, tau, lo, hi)
     return x if x == x else _scan(_QUAD, P, Q, R, P, P, tau, lo, hi)
 
