@@ -9,20 +9,17 @@ that held exactly win over the band's top root failing its ill-conditioned row (
 root is now also tried stepped inward. After the fix this prints no odd ulps (tests/planning/test_knife_edge_sd0.py).
 Run: PYTHONPATH=<tree> .venv/bin/python benchmarks/review13_knife_edge.py
 """
+import sys
+from pathlib import Path
+
 import numpy as np
 
 import pitom
 from pitom.motion import MoveL, plan_motion
 from pitom.planning import plan_segment
 
-Q0 = [-0.06087711657322675, 0.16491017091740473, -0.12147750287892342, 0.028916469043745563, -0.18607693740404704,
-      -0.1358304134904064]
-T1 = [[-0.05374837145964687, -0.11306491045612276, 0.9921327726614946, 1.8416497171672974],
-      [0.10798084149398118, -0.988400768272644, -0.10678978953204547, -0.041768388273870444],
-      [0.9926989727181587, 0.10139155438987903, 0.06533377581861217, 1.8139988187076217], [0.0, 0.0, 0.0, 1.0]]
-T2 = [[0.2194710961758124, -0.12587123235074074, 0.9674651780864741, 1.9145607944978869],
-      [0.5130059480118966, -0.8285941801690899, -0.22417979814053018, 0.06828242580283067],
-      [0.8298538035387936, 0.5455163768911244, -0.11727978212709136, 1.9530038526608269], [0.0, 0.0, 0.0, 1.0]]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "planning"))
+from test_knife_edge_sd0 import Q0, T1, T2  # noqa: E402  (the program of the regression test)
 
 
 def main():

@@ -16,26 +16,13 @@ from pitom.errors import PathError
 from pitom.path import CartesianArc, CartesianLine, blend_transition
 from pitom.path import _compiled
 from pitom.path import cartesian as cart
-from pitom.robot.ik import rotation_exp
+
+from path_stage_support import line_pair
 
 
 @pytest.fixture(scope="module")
 def puma():
     return pitom.load_robot("puma560")
-
-
-def _line_pair(robot, rng, turn=True):
-    q0 = np.array(robot.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1]) + rng.uniform(-0.1, 0.1, 6)
-    X0 = robot.fk(q0)
-    X1, X2 = X0.copy(), X0.copy()
-    X1[:3, 3] += rng.uniform(-0.08, 0.08, 3)
-    X2[:3, 3] = X1[:3, 3] + rng.uniform(-0.08, 0.08, 3)
-    if turn:
-        X1[:3, :3] = rotation_exp(rng.uniform(-0.3, 0.3, 3)) @ X0[:3, :3]
-        X2[:3, :3] = rotation_exp(rng.uniform(-0.3, 0.3, 3)) @ X1[:3, :3]
-    a = CartesianLine(robot, X0, X1, q0, lazy_check=True)
-    b = CartesianLine(robot, X1, X2, a.q_end, lazy_check=True)
-    return a, b
 
 
 def test_check_grid_fails_bits_are_the_python_reductions(puma):
@@ -46,7 +33,7 @@ def test_check_grid_fails_bits_are_the_python_reductions(puma):
     n = 0
     while n < 60:
         try:
-            a, _ = _line_pair(puma, rng, turn=bool(n % 2))
+            a, _ = line_pair(puma, rng, turn=bool(n % 2))
         except pitom.PitomError:
             continue
         n += 1
@@ -91,7 +78,7 @@ def test_cartesian_blend_route_equals_the_general_route(puma, turn, monkeypatch)
     n = 0
     while n < 25:
         try:
-            a, b = _line_pair(puma, rng, turn)
+            a, b = line_pair(puma, rng, turn)
             if n % 3 == 2:  # an arc into a line: the Bézier transition
                 via = 0.5 * (a.pose(0.0)[:3, 3] + a.pose(1.0)[:3, 3]) + rng.uniform(-0.01, 0.01, 3)
                 a = CartesianArc(puma, a.pose(0.0), via, a.pose(1.0), a.q_start, lazy_check=True)
@@ -112,7 +99,7 @@ def test_cartesian_blend_route_errors_as_the_general_route(puma):
     """The refusals of the fast route (radius, meeting configuration, too small a radius) carry the general route's
     messages."""
     rng = np.random.default_rng(3)
-    a, b = _line_pair(puma, rng, turn=False)
+    a, b = line_pair(puma, rng, turn=False)
     d_pose = b.pose(0.0)
     d_pose[:3, 3] += 1e-6  # seg_b starts 1 µm off seg_a's end: its first knot's IK is 2.5e-6 rad away
     d = CartesianLine(puma, d_pose, b.pose(1.0), b.q_start, lazy_check=True, start_tol=1.0)
@@ -130,7 +117,7 @@ def test_part_grid_and_one_point_poses_as_the_array_expressions(puma):
     n = 0
     while n < 40:
         try:
-            a, _ = _line_pair(puma, rng, turn=bool(n % 2))
+            a, _ = line_pair(puma, rng, turn=bool(n % 2))
         except pitom.PitomError:
             continue
         n += 1
@@ -176,7 +163,7 @@ def test_lazy_construction_memoizes_its_ends_as_evaluate_computes_them(puma):
     n = 0
     while n < 30:
         try:
-            a, b = _line_pair(puma, rng, turn=bool(n % 2))
+            a, b = line_pair(puma, rng, turn=bool(n % 2))
             if n % 3 == 2:
                 via = 0.5 * (a.pose(0.0)[:3, 3] + a.pose(1.0)[:3, 3]) + rng.uniform(-0.01, 0.01, 3)
                 a = CartesianArc(puma, a.pose(0.0), via, a.pose(1.0), a.q_start, lazy_check=True)
@@ -208,7 +195,7 @@ def test_parts_of_a_slerp_that_does_not_turn_as_the_general_formulas(puma):
     n = 0
     while n < 30:
         try:
-            a, _ = _line_pair(puma, rng, turn=False)
+            a, _ = line_pair(puma, rng, turn=False)
         except pitom.PitomError:
             continue
         n += 1

@@ -23,6 +23,8 @@ from pitom.path.blend import BlendReport, TransitionKind, _report
 from pitom.path.cartesian import CartesianTransition
 from pitom.robot.ik import rotation_exp
 
+from path_stage_support import line_pair
+
 pytestmark = pytest.mark.portable  # (BLAS products and libm's hypot compared within one environment: rerun in another)
 
 
@@ -34,20 +36,6 @@ def puma():
 def _bits(x):
     """Every bit of a float array (−0.0 ≠ +0.0, NaN payloads), as a comparable list."""
     return np.ascontiguousarray(np.asarray(x, dtype=np.float64)).view(np.int64).ravel().tolist()
-
-
-def _line_pair(robot, rng, turn=True):
-    q0 = np.array(robot.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1]) + rng.uniform(-0.1, 0.1, 6)
-    X0 = robot.fk(q0)
-    X1, X2 = X0.copy(), X0.copy()
-    X1[:3, 3] += rng.uniform(-0.08, 0.08, 3)
-    X2[:3, 3] = X1[:3, 3] + rng.uniform(-0.08, 0.08, 3)
-    if turn:
-        X1[:3, :3] = rotation_exp(rng.uniform(-0.3, 0.3, 3)) @ X0[:3, :3]
-        X2[:3, :3] = rotation_exp(rng.uniform(-0.3, 0.3, 3)) @ X1[:3, :3]
-    a = CartesianLine(robot, X0, X1, q0, lazy_check=True)
-    b = CartesianLine(robot, X1, X2, a.q_end, lazy_check=True)
-    return a, b
 
 
 def _slerp_fields(o):
@@ -107,7 +95,7 @@ def test_part_segment_array_as_segment_array(puma):
     n = 0
     while n < 40:
         try:
-            a, _ = _line_pair(puma, rng, turn=bool(n % 2))
+            a, _ = line_pair(puma, rng, turn=bool(n % 2))
             if n % 4 == 3:
                 via = 0.5 * (a.pose(0.0)[:3, 3] + a.pose(1.0)[:3, 3]) + rng.uniform(-0.01, 0.01, 3)
                 a = CartesianArc(puma, a.pose(0.0), via, a.pose(1.0), a.q_start, lazy_check=True)
@@ -136,7 +124,7 @@ def test_planner_line_as_the_constructor(puma):
     n = 0
     while n < 30:
         try:
-            a, b = _line_pair(puma, rng, turn=bool(n % 2))
+            a, b = line_pair(puma, rng, turn=bool(n % 2))
         except pitom.PitomError:
             continue
         n += 1
@@ -180,7 +168,7 @@ def test_transition_from_seg_a_context_as_the_constructor(puma, turn):
     n = 0
     while n < 20:
         try:
-            a, b = _line_pair(puma, rng, turn)
+            a, b = line_pair(puma, rng, turn)
             if n % 3 == 2:
                 via = 0.5 * (a.pose(0.0)[:3, 3] + a.pose(1.0)[:3, 3]) + rng.uniform(-0.01, 0.01, 3)
                 a = CartesianArc(puma, a.pose(0.0), via, a.pose(1.0), a.q_start, lazy_check=True)
@@ -218,7 +206,7 @@ class _Doubled(CartesianLine):
 
 def test_eval_shared_as_evaluate(puma):
     rng = np.random.default_rng(61)
-    a, b = _line_pair(puma, rng)
+    a, b = line_pair(puma, rng)
     for s in (0.0, 1.0, 0.37, 0.37, 0.9):
         want = a.evaluate(s)
         got = a._eval_shared(s)
