@@ -801,13 +801,16 @@ def shape(sd0, sdf, bterms, tau, caps, xs, k2, k2s, nsl, knots, coef, crit, bern
     for i in range(n1):
         if u0 + 2 * a1 * xs[i] > k2s[i]:
             return SH_FAIL, 0, F_RAMP1, 0, out
-    if u0 + 2 * a1 * s_a > klc_at(knots, coef, s_a) ** 2 * (1 + 1e-12):
+    # the ramps' speed at their switching point is V by construction; the allowance adds the rounding of s_a, 1 − s_c
+    # (an ulp of s ≤ 1 times the ramp's slope 2|a|): a short last ramp (1 − s_c ≈ 5e-9, a slow MoveJ) carries a relative
+    # error 1e-16/(1 − s_c) ≫ 1e-12 into uf − 2 a2 (1 − s_c), which refused such segments at some speeds and not others
+    if u0 + 2 * a1 * s_a > klc_at(knots, coef, s_a) ** 2 * (1 + 1e-12) + 8.9e-16 * abs(a1):
         return SH_FAIL, 0, F_RAMP1, 0, out
     n2 = _left(xs, s_c)
     for i in range(n2, n):
         if uf - 2 * a2 * (1.0 - xs[i]) > k2s[i]:
             return SH_FAIL, 1, F_RAMP2, 0, out
-    if uf - 2 * a2 * (1 - s_c) > klc_at(knots, coef, s_c) ** 2 * (1 + 1e-12):
+    if uf - 2 * a2 * (1 - s_c) > klc_at(knots, coef, s_c) ** 2 * (1 + 1e-12) + 8.9e-16 * abs(a2):
         return SH_FAIL, 1, F_RAMP2, 0, out
     tol = 1e-12 * (1.0 + V) + 1e-12
     if s_a > 0:
