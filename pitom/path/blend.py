@@ -108,33 +108,15 @@ def speed_handover(seg_from: Segment, seg_to: Segment) -> float:
 def speed_handover_at(q_from, dq_from, q_to, dq_to) -> float:
     """:func:`speed_handover` from the end point and tangent (q, f') of ``seg_from`` at 1 and of ``seg_to``
     at 0 already evaluated (pitom.motion keeps them per piece: no evaluation here)."""
-    # in plain floats (the junction chain calls this for every junction of every arrival; numpy's per-call cost
-    # dominated on 6 joints): the same tests and the same ratio
-    qa, qb = np.asarray(q_from, dtype=float).tolist(), np.asarray(q_to, dtype=float).tolist()
-    if len(qa) != len(qb):
-        raise PathError(f"speed_handover: the segments have {len(qa)} and {len(qb)} joints")
-    gap = max(abs(a - b) for a, b in zip(qa, qb))
-    if gap > _JOINT_TOL:
-        raise PathError(f"speed_handover: the segments do not meet (|q_end − q_start| = {gap:.3e} rad)")
-    da, db = np.asarray(dq_from, dtype=float).tolist(), np.asarray(dq_to, dtype=float).tolist()
-    na, nb = math.sqrt(sum(x * x for x in da)), math.sqrt(sum(x * x for x in db))
-    for n, where in ((na, "end of seg_from"), (nb, "start of seg_to")):
-        if n < 1e-12:  # (_unit's test and message)
-            raise PathError(f"speed_handover ({where}): the tangent f' is zero, its direction (5.30) is undefined; "
-                            "move the control points")
-    mis = math.sqrt(sum((x / na - y / nb) ** 2 for x, y in zip(da, db)))
-    if mis > _DIR_TOL:
-        raise PathError(
-            f"speed_handover: tangent directions differ by {mis:.3e} (5.30 violated); q̇ cannot be continuous "
-            "at any speed — blend the segments or stop at the junction"
-        )
-    return na / nb
+    # in plain floats (numpy's per-call cost dominated on 6 joints): the same tests and the same ratio
+    return speed_handover_floats(np.asarray(q_from, dtype=float).tolist(), np.asarray(dq_from, dtype=float).tolist(),
+                                 np.asarray(q_to, dtype=float).tolist(), np.asarray(dq_to, dtype=float).tolist())
 
 
 def speed_handover_floats(qa: list, da: list, qb: list, db: list) -> float:
-    """:func:`speed_handover_at` from (q, f') of both ends as lists of floats (``ndarray.tolist()`` of float64
-    (dof,) arrays): the same tests, messages and float operations in the same order, without the four conversions.
-    pitom.motion keeps these lists per piece (its KLC (5.7) reads the same f' lists), so a junction costs none."""
+    """:func:`speed_handover` from (q, f') of both ends as lists of floats (``ndarray.tolist()`` of float64 (dof,)
+    arrays; :func:`speed_handover_at` converts its arrays and calls this). pitom.motion keeps these lists per piece
+    (its KLC (5.7) reads the same f' lists), so a junction costs none."""
     if len(qa) != len(qb):
         raise PathError(f"speed_handover: the segments have {len(qa)} and {len(qb)} joints")
     # one pass for the gap and both squared norms: max()'s result (the first item, then each larger one; a NaN

@@ -19,7 +19,7 @@ import pytest
 import pitom.motion.planner as mp
 from pitom.errors import PathError
 from pitom.motion.trajectory import MotionEvent, _event
-from pitom.path.blend import speed_handover_at, speed_handover_floats
+from pitom.path.blend import _DIR_TOL, _JOINT_TOL, speed_handover_at, speed_handover_floats
 
 from motion_support import cartesian_program, robot
 
@@ -67,13 +67,38 @@ def _cases(rng):
     yield q[:0], d[:0], q[:0], d[:0]  # no joints
 
 
+def _reference_handover(q_from, dq_from, q_to, dq_to):
+    """speed_handover_at as it was written before it called speed_handover_floats (the comparison's independent side):
+    max() of the gap, sum() of the squares, the direction mismatch by a generator — the same tests and messages."""
+    qa, qb = np.asarray(q_from, dtype=float).tolist(), np.asarray(q_to, dtype=float).tolist()
+    if len(qa) != len(qb):
+        raise PathError(f"speed_handover: the segments have {len(qa)} and {len(qb)} joints")
+    gap = max(abs(a - b) for a, b in zip(qa, qb))
+    if gap > _JOINT_TOL:
+        raise PathError(f"speed_handover: the segments do not meet (|q_end − q_start| = {gap:.3e} rad)")
+    da, db = np.asarray(dq_from, dtype=float).tolist(), np.asarray(dq_to, dtype=float).tolist()
+    na, nb = math.sqrt(sum(x * x for x in da)), math.sqrt(sum(x * x for x in db))
+    for n, where in ((na, "end of seg_from"), (nb, "start of seg_to")):
+        if n < 1e-12:
+            raise PathError(f"speed_handover ({where}): the tangent f' is zero, its direction (5.30) is undefined; "
+                            "move the control points")
+    mis = math.sqrt(sum((x / na - y / nb) ** 2 for x, y in zip(da, db)))
+    if mis > _DIR_TOL:
+        raise PathError(
+            f"speed_handover: tangent directions differ by {mis:.3e} (5.30 violated); q̇ cannot be continuous "
+            "at any speed — blend the segments or stop at the junction"
+        )
+    return na / nb
+
+
 def test_speed_handover_floats_equals_speed_handover_at_bit_for_bit():
     rng = np.random.default_rng(5)
     kinds = set()
     for qa, da, qb, db in _cases(rng):
-        want = _outcome(speed_handover_at, qa, da, qb, db)
+        want = _outcome(_reference_handover, qa, da, qb, db)
         got = _outcome(speed_handover_floats, qa.tolist(), da.tolist(), qb.tolist(), db.tolist())
         assert got == want, (qa, da, qb, db)
+        assert _outcome(speed_handover_at, qa, da, qb, db) == want, (qa, da, qb, db)
         kinds.add(want[0] if want[0] != "PathError" else want[1].split(":")[0].split("(")[0].strip()
                   + ("/zero" if "zero" in want[1] else "/dir" if "directions" in want[1] else ""))
     # every branch was reached: ratios, non-meeting ends, zero tangents, direction mismatches, joint counts, 0 joints
