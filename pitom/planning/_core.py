@@ -1036,8 +1036,8 @@ def _below(c, n, lo, hi, x):
 def _descent(kind, A, B, C, al, be, tau, lo, hi):
     """The descent of :func:`largest_feasible` and :func:`largest_feasible_speed` (rows of ``kind``; al, be unused
     for _QUAD): from x = hi, while a row fails at x, x moves to that row's largest candidate below x. Returns
-    the answer, or nan where the scan must decide (a failing row without a candidate below, or failing by no
-    more than its rounding)."""
+    the answer, or nan where the scan must decide (a failing row without a candidate below, failing by no more
+    than its rounding, or holding 1e-10 inward)."""
     K, dof = A.shape
     x = hi
     last = 0
