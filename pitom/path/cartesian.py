@@ -1079,18 +1079,27 @@ class CartesianArc(CartesianSegment):
         via = check_vector(via, 3, "CartesianArc via")
         p0, p1 = X0[:3, 3], X1[:3, 3]
         a, b = via - p0, p1 - p0
-        n = np.cross(a, b)
-        nn = np.linalg.norm(n)
-        scale = max(np.linalg.norm(a), np.linalg.norm(b), 1e-300)
-        if nn < 1e-9 * scale**2:
-            raise PathError("CartesianArc: start, via and end points are collinear (or coincide); "
-                            "use a CartesianLine or move the via point off the line")
-        n /= nn
-        # circumcentre of (p0, via, p1)
-        c = p0 + (np.dot(a, a) * np.cross(b, np.cross(a, b)) + np.dot(b, b) * np.cross(np.cross(a, b), a)) / (2 * nn**2)
-        r = float(np.linalg.norm(p0 - c))
-        u = (p0 - c) / r
-        v = np.cross(n, u)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # far points: checked below
+            n = np.cross(a, b)
+            nn = np.linalg.norm(n)
+            scale = max(np.linalg.norm(a), np.linalg.norm(b), 1e-300)
+            if nn < 1e-9 * scale**2:
+                raise PathError("CartesianArc: start, via and end points are collinear (or coincide); "
+                                "use a CartesianLine or move the via point off the line")
+            n /= nn
+            # circumcentre of (p0, via, p1)
+            c = p0 + (np.dot(a, a) * np.cross(b, np.cross(a, b)) + np.dot(b, b) * np.cross(np.cross(a, b), a)) / (
+                2 * nn**2)
+            r = float(np.linalg.norm(p0 - c))
+            u = (p0 - c) / r
+            v = np.cross(n, u)
+        if not (math.isfinite(nn) and math.isfinite(r) and r > 0.0 and np.isfinite(c).all() and np.isfinite(u).all()
+                and np.isfinite(v).all()):
+            with np.errstate(over="ignore"):
+                na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+            raise PathError(f"CartesianArc: the circle through start, via and end cannot be computed in floating "
+                            f"point (|via − start| = {na:.3g} m, |end − start| = {nb:.3g} m); give points within "
+                            f"the robot's workspace")
 
         def ang(pt):
             d = pt - c

@@ -219,8 +219,10 @@ def _check_pose(X, what="X") -> np.ndarray:
     if not np.all(np.isfinite(X)):
         raise PathError(f"{what} has non-finite entries (NaN/inf); pass a finite (4, 4) pose")
     R = X[..., :3, :3]
-    orth = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max()
-    if orth > 1e-9 or np.any(np.linalg.det(R) < 0):
+    with np.errstate(over="ignore", invalid="ignore"):  # huge entries: orth is inf or NaN, refused below
+        orth = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max()
+        det_negative = np.any(np.linalg.det(R) < 0)
+    if not orth <= 1e-9 or det_negative:
         raise PathError(f"{what}: rotation part is not a proper rotation (|RᵀR − I| = {orth:.2e}); re-orthonormalise it")
     if np.abs(X[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max() > 1e-12:
         raise PathError(f"{what}: last row must be [0, 0, 0, 1]")
