@@ -8,7 +8,8 @@ on ṡ. The plan → servo reference chain is :class:`pitom.control.TrajectoryRe
 
 from .executor import Executor
 from .moves import MoveC, MoveJ, MoveL, Wait
-from .planner import plan_motion
+from .planner import CheckFailed, PieceRefused, plan_motion
 from .trajectory import MotionEvent, MotionSegment, Trajectory
 
-__all__ = ["Executor", "MotionEvent", "MotionSegment", "MoveC", "MoveJ", "MoveL", "Trajectory", "Wait", "plan_motion"]
+__all__ = ["CheckFailed", "Executor", "MotionEvent", "MotionSegment", "MoveC", "MoveJ", "MoveL", "PieceRefused", "Trajectory",
+           "Wait", "plan_motion"]

@@ -104,12 +104,15 @@ class _LimitsView:
         return getattr(self._robot, key)
 
 
-class _PieceRefused(MotionError):
-    """The planner refused a piece (the MotionError naming its move); ``piece`` is the refused piece."""
+class PieceRefused(MotionError):
+    """The planner refused a piece of the program (a MotionError naming its move; ``__cause__`` is the planner's
+    PitomError). ``move_index`` is the index of the move the piece belongs to (for a transition: the move whose
+    corner it rounds), ``kind`` the piece's kind as in :class:`MotionSegment` (``"joint"``, ``"line"``, ``"arc"``,
+    ``"blend"``). A refused transition is a fallback (fine point), never raised to the user."""
 
     def __init__(self, piece, message):
         super().__init__(message)
-        self.piece = piece
+        self.move_index, self.kind = piece.move_index, piece.kind
 
 
 class _BudgetSpent(MotionError):
@@ -452,7 +455,7 @@ class MotionPlanner:
         except _BudgetSpent:
             raise
         except PitomError as exc:
-            raise _PieceRefused(p, f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
+            raise PieceRefused(p, f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
                                    f"planned: {exc}") from exc
         return plan
 
@@ -697,11 +700,11 @@ class MotionPlanner:
             try:
                 self._plan_runs(resolved, s_entry, s_exit, trans)
                 return
-            except _PieceRefused as exc:
+            except PieceRefused as exc:
                 # a transition the planner refuses: that corner becomes a fine point and the runs are planned
                 # again (the neighbours then run to the corner); any other refusal is the move's MotionError
-                k = next((k for k in trans if resolved[k].index == exc.piece.move_index), None)
-                if exc.piece.kind != "blend" or k is None:
+                k = next((k for k in trans if resolved[k].index == exc.move_index), None)
+                if exc.kind != "blend" or k is None:
                     raise
                 del self.pieces[n_pieces:], self.events[n_events:], self.pending[n_pending:]
                 self.events.append(_event("fine_point_fallback", resolved[k].index, 0.0, {
@@ -851,8 +854,8 @@ class MotionPlanner:
                 try:
                     ok = self.solve_chain([Pn, C, N], sd_start, fixed_start=True, t_event=t)
                     reason = "the current segment cannot be replanned to the blend at its present speed"
-                except _PieceRefused as exc:  # as in look-ahead: a refused piece of the blend is a fallback
-                    ok, reason = False, f"the planner refused the {exc.piece.kind} piece ({exc})"
+                except PieceRefused as exc:  # as in look-ahead: a refused piece of the blend is a fallback
+                    ok, reason = False, f"the planner refused the {exc.kind} piece ({exc})"
                 except _BudgetSpent:
                     del self.pending[n_pending:]
                     reason = (f"the online replan budget of {_REPLAN_BUDGET} plans is spent "
