@@ -7,9 +7,12 @@
    segment (median, max) per family: thesis (≤ 4 DT), thesis with boundary_slopes (≤ 6 DT), default.
 2. Planning time per segment on puma560 Cartesian lines and arcs (the path evaluations, i.e. the IK,
    included), median over the segments, thesis' mode and default (guaranteed) mode, with TOPP-RA (100
-   grid points) and Ruckig's 6-DOF state-to-state solve (rest to rest between the segment's end
-   configurations, q̇_max of the robot, 10 rad/s², 100 rad/s³: only its computing time is compared) on the
-   same segments in the same run (CPU time of the process: the machine is shared), and the DT/JT counts.
+   grid points) and Ruckig's 6-DOF state-to-state solve (q̇_max of the robot, 10 rad/s², 100 rad/s³: only its
+   computing time is compared) on the same segments in the same run (CPU time of the process: the machine is
+   shared), and the DT/JT counts. Ruckig twice: rest to rest between the segment's end configurations (the
+   planner at zero boundary speeds), and state to state with the joint velocities f'(0) ṡ_0, f'(1) ṡ_f of
+   boundary speeds at half the velocity limit curve, or the lower ones the planner's torque check gives (the
+   planner with the same ṡ_0, ṡ_f): Ruckig's general case costs about twice its rest-to-rest one.
    Ruckig comes with the ``bench`` extra (``pip install -e '.[bench]'``, done by ``make .venv/.installed``).
 
 Run:  .venv/bin/python benchmarks/bench_tvp.py            (add --quick for fewer puma segments)
@@ -165,28 +168,46 @@ def _timed(fn, reps=5):
     return statistics.median(out), res
 
 
-def _ruckig_time(robot, path, reps=5, calls=200):
-    """Median CPU time of one Ruckig offline state-to-state calculation (6 DOF, rest to rest from f(0) to f(1)),
+def _ruckig_time(robot, path, reps=5, calls=200, sd0=0.0, sdf=0.0):
+    """Median CPU time of one Ruckig offline state-to-state calculation (6 DOF from f(0) to f(1); rest to rest by
+    default, else the joint velocities f'(0) ṡ_0 and f'(1) ṡ_f of the path's boundary speeds, accelerations 0),
     from ``calls`` calls per repeat; nan without the ruckig package."""
     try:
         import ruckig
     except ImportError:
         return float("nan")
     dof = robot.dof
+    (q0, dq0, _), (q1, dq1, _) = path.evaluate(0.0), path.evaluate(1.0)
     inp = ruckig.InputParameter(dof)
-    inp.current_position = [float(x) for x in path.evaluate(0.0)[0]]
-    inp.target_position = [float(x) for x in path.evaluate(1.0)[0]]
-    inp.current_velocity = inp.current_acceleration = inp.target_velocity = inp.target_acceleration = [0.0] * dof
+    inp.current_position = [float(x) for x in q0]
+    inp.target_position = [float(x) for x in q1]
+    inp.current_velocity = [float(x) * sd0 for x in dq0]
+    inp.target_velocity = [float(x) * sdf for x in dq1]
+    inp.current_acceleration = inp.target_acceleration = [0.0] * dof
     inp.max_velocity = [float(x) for x in robot.limits.qd_max]
     inp.max_acceleration = [10.0] * dof
     inp.max_jerk = [100.0] * dof
     otg, traj = ruckig.Ruckig(dof), ruckig.Trajectory(dof)
+
+    if otg.calculate(inp, traj) not in (ruckig.Result.Working, ruckig.Result.Finished):
+        raise RuntimeError(f"Ruckig refused the request (sd0 {sd0}, sdf {sdf})")
 
     def run():
         for _ in range(calls):
             otg.calculate(inp, traj)
     t, _ = _timed(run, reps)
     return t / calls
+
+
+def _boundary_speeds(robot, path):
+    """ṡ_0, ṡ_f at half the velocity limit curve (5.7) at the ends: min_j q̇_max,j / |f'_j| at s = 0 and 1 — the
+    state-to-state comparison's boundary speeds (joint speeds ≤ q̇_max / 2 there)."""
+    qd = np.asarray(robot.limits.qd_max, float)
+    out = []
+    for s in (0.0, 1.0):
+        dq = np.abs(path.evaluate(s)[1])
+        out.append(0.5 * float(np.min(qd[dq > 0] / dq[dq > 0])))
+    return tuple(out)
 
 
 def study_puma(n_segments):
@@ -200,7 +221,8 @@ def study_puma(n_segments):
     for kind in ("line", "arc"):
         segs = puma_segments(robot, n_segments, kind=kind)
         print(f"== 2. puma560 Cartesian {kind}s ({len(segs)} segments, chord 0.1-0.3 m, zero boundary speeds)")
-        r = {k: [] for k in ("thesis", "reused", "guar", "topp", "ruckig", "dt", "dt_g", "jt", "ratio", "ratio_g")}
+        r = {k: [] for k in ("thesis", "reused", "guar", "topp", "ruckig", "dt", "dt_g", "jt", "ratio", "ratio_g",
+                             "thesis_sd", "ruckig_sd", "lowered")}
         planner = TVPPlanner(robot, mode=PlannerMode.THESIS)  # the online form: one planner for all segments
         for p in segs:
             t, plan = _timed(lambda: plan_segment(robot, p, mode=PlannerMode.THESIS))
@@ -212,6 +234,13 @@ def study_puma(n_segments):
             t, _ = _timed(lambda: toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=0), reps=3)
             r["topp"].append(t)
             r["ruckig"].append(_ruckig_time(robot, p))
+            sd0, sdf = _boundary_speeds(robot, p)  # state to state: the same boundary speeds for both
+            first = plan_segment(robot, p, sd0, sdf, mode=PlannerMode.THESIS)
+            r["lowered"].append(first.sd0 != sd0 or first.sdf != sdf)
+            sd0, sdf = first.sd0, first.sdf  # speeds the torque limit lowered at an end: the lowered ones for both
+            t, _ = _timed(lambda: plan_segment(robot, p, sd0, sdf, mode=PlannerMode.THESIS))
+            r["thesis_sd"].append(t)
+            r["ruckig_sd"].append(_ruckig_time(robot, p, sd0=sd0, sdf=sdf))
             ref3 = toppra_reference(robot, p, gridpoints=100, viscous_passes=2, n_dense=0)
             r["dt"].append(plan.dynamics_evaluations)
             r["dt_g"].append(guar.dynamics_evaluations)
@@ -225,9 +254,13 @@ def study_puma(n_segments):
         print(f"  default (GUARANTEED): median {1e6 * med(r['guar']):.0f} us per segment; DT median {med(r['dt_g']):.0f}, "
               f"max {max(r['dt_g'])}; TOPP-RA/pitom {med(r['topp']) / med(r['guar']):.1f}x")
         print(f"  TOPP-RA 100 grid points, 1 solve: median {1e6 * med(r['topp']):.0f} us")
-        print(f"  Ruckig 6-DOF state-to-state: median {1e6 * med(r['ruckig']):.1f} us; thesis mode / Ruckig "
+        print(f"  Ruckig 6-DOF rest to rest: median {1e6 * med(r['ruckig']):.1f} us; thesis mode / Ruckig "
               f"{med(r['thesis']) / med(r['ruckig']):.1f}x (reused planner {med(r['reused']) / med(r['ruckig']):.1f}x), "
               f"default / Ruckig {med(r['guar']) / med(r['ruckig']):.1f}x")
+        print(f"  state to state (ṡ_0, ṡ_f at half the velocity limit curve at the ends, Ruckig from f'(0) ṡ_0 to "
+              f"f'(1) ṡ_f): thesis mode median {1e6 * med(r['thesis_sd']):.0f} us, Ruckig {1e6 * med(r['ruckig_sd']):.1f} "
+              f"us; thesis mode / Ruckig {med(r['thesis_sd']) / med(r['ruckig_sd']):.1f}x (on {sum(r['lowered'])} of "
+              f"{len(segs)} segments the torque limit lowered a boundary speed: both then from the lowered speeds)")
         print(f"  T/T_TOPP-RA(3 solves): thesis median {np.median(r['ratio']):.3f}, max {np.max(r['ratio']):.3f}; "
               f"default median {np.median(r['ratio_g']):.3f}, max {np.max(r['ratio_g']):.3f}")
         out[kind] = r
