@@ -102,10 +102,11 @@ SOURCES_SHA256 = "".join(_sha(m) for m in SOURCE_MODULES)
 
 
 def _build(sources_sha256):
-    # the helpers are module globals, not closure cells of plan: numba pickles closure cells into the cache index
-    # key, and a dispatcher pickles with a per-process uuid (the key would never match: a compile per process);
+    # the helpers (and plan, which plan_dense calls) are module globals, not closure cells of plan: numba pickles
+    # closure cells into the cache index key, and a dispatcher pickles with a per-process uuid (the key would never
+    # match: a compile per process);
     # each helper holds sources_sha256 itself, as the kernels of the other modules are compiled into it too
-    global _row, _copy_row, _event, _bterms, _tune_final, _end_cap, _knot_speed, _peak_knots
+    global _row, _copy_row, _event, _bterms, _tune_final, _end_cap, _knot_speed, _peak_knots, plan, plan_dense
 
     @nb.njit(cache=True, error_model="numpy")
     def _row(st, tab, f2, row, s, kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive, cw, dw, piv,
@@ -587,7 +588,40 @@ def _build(sources_sha256):
                 st[S_NCP] = out.shape[0]
                 return C_DONE
 
-    return plan
+    @nb.njit(cache=True, error_model="numpy")
+    def plan_dense(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric, grow,
+                   kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive, gout, k, nmin, nsub,
+                   vmargin, accept, tighten, cpos, cneg):
+        """:func:`plan`, and where it is done (C_DONE) the first round of the default mode's dense guarantee
+        (:func:`._dense.guarantee_round`, the fixed family (5.23) else the free one (5.25), ``k`` intervals, ≥ ``nmin``
+        per phase) on the plan's shape ``st[S_SH:S_SH + 7]`` and its dyn table (tab, f2, the rows' s
+        ``st[S_SV:S_SV + 4]``), in the same call — what :func:`pitom.planning.tvp._rounds` passes for the first round,
+        for a segment and a robot with compiled kernels. One call instead of two: no Python and no second dispatch
+        between them, and one compiled library holding the path (5.3) and dynamics (5.4) kernels both use. Returns
+        :func:`plan`'s status; when it is C_DONE the round's outcome is in ``gout`` (the G_* slots below); any other
+        status leaves ``gout`` as it was (Python goes on as after :func:`plan`, and calls this again to resume)."""
+        sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
+        code = plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric, grow, kin_parent,
+                    kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive)
+        if code != C_DONE:
+            return code
+        shp = st[S_SH:S_SH + 7].copy()
+        rc, ok, shp2, est, vr, _lim, _alls, _allE, n_p, n_dt, same = _dense.guarantee_round(
+            shp, k, nmin, nsub, vmargin, accept, tighten, False, tau, qd, cpos, cneg, kin_parent, kin_geom, prm, _NO_GEO,
+            grid_s, grid_q, dyn_parent, dyn_geom, drive, tab, f2, st[S_SV:S_SV + 4])
+        gout[G_CODE], gout[G_OK], gout[G_EST], gout[G_VR] = rc, 1.0 if ok else 0.0, est, vr
+        gout[G_NPATH], gout[G_NDT], gout[G_SAME] = n_p, n_dt, 1.0 if same else 0.0
+        for i in range(7):
+            gout[G_SH + i] = shp2[i]
+        return code
+
+    return plan, plan_dense
 
 
-plan = _build(SOURCES_SHA256)
+# the slots of plan_dense's gout (the first dense round, _dense.guarantee_round's outputs): its code (≠ 0: a sample
+# failed), ok, the estimate, the speed ratio, path evaluations, DTs, same (1: accepted as it is, tvp._rounds' test),
+# the new shape (7)
+G_CODE, G_OK, G_EST, G_VR, G_NPATH, G_NDT, G_SAME, G_SH = range(8)
+N_GOUT = G_SH + 7
+
+plan, plan_dense = _build(SOURCES_SHA256)

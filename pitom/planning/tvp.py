@@ -52,6 +52,8 @@ from . import _core, _dense, _driver, _lower as _lowerk
 # the predictor's grids (kernel inputs, writable, never written): interior fractions ρ and the static grid
 from ._driver import _INTERIOR, _RHO_EVEN, _STATIC_GRID, _USE_ALL
 from ._driver import C_DONE as _C_DONE, ST_KNOTS as _ST_KNOTS  # the hot path's names, bound once
+from ._driver import (G_CODE as _G_CODE, G_EST as _G_EST, G_NDT as _G_NDT, G_NPATH as _G_NPATH, G_OK as _G_OK,
+                      G_SAME as _G_SAME, G_SH as _G_SH, G_VR as _G_VR, plan_dense as _plan_dense)
 from ._driver import (S_A2 as _S_A2, S_CASE as _S_CASE, S_COMPILED as _S_COMPILED, S_KIND as _S_KIND,
                       S_NCP as _S_NCP, S_NCRIT as _S_NCRIT, S_NDT as _S_NDT, S_NEV as _S_NEV, S_NPATH as _S_NPATH,
                       S_SD0 as _S_SD0, S_SDF as _S_SDF, S_SD_MAX as _S_SD_MAX, S_SH as _S_SH, S_STAGE as _S_STAGE,
@@ -579,6 +581,7 @@ class TVPPlanner:
         # per-plan scratch of the driver, read only while its plan runs (never kept by a plan): the dyn table, f''
         # at its points, the lowering events
         self._scratch = (np.empty((4, 6, robot.dof)), np.empty((4, robot.dof)), np.empty((D.N_EVENTS, _lowerk.N_COLS)))
+        self._gout = np.empty(D.N_GOUT)  # the first dense round's outcome from _driver.plan_dense (read at once)
         self.klc_knots, self.tuning, self.predict_ramps, self.interior_check = klc_knots, tuning, predict_ramps, interior_check
         self.boundary_slopes, self.guarantee, self.sd_max = boundary_slopes, guarantee, vmax
         if evaluator is _SHARED:  # plan_segment: the robot's evaluator of dynamics.evaluator_for
@@ -693,9 +696,21 @@ class TVPPlanner:
             kin, dyn = _no_kin(dof)
         grow = self._grow
         n_slope = 0
+        # the default mode on compiled kernels: the driver and the first dense round in one call (_driver.plan_dense;
+        # the round's outcome in gout), the rest of the guarantee, if any, in _guarantee below
+        fused = compiled and self.guarantee and _FUSE
+        if fused:
+            gout = self._gout
+            terms = ev._terms
+            cpos, cneg = terms.coulomb_pos, terms.coulomb_neg
         while True:
-            code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric, grow, *kin,
-                          *dyn)
+            if fused:
+                code = _plan_dense(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric,
+                                   grow, *kin, *dyn, gout, _DENSE_K, _MIN_INTERVALS, _DENSE_NSUB, _DENSE_VMARGIN,
+                                   _DENSE_ACCEPT, _DENSE_TIGHTEN, cpos, cneg)
+            else:
+                code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric,
+                              grow, *kin, *dyn)
             if code == _C_DONE:
                 break
             if code == D.C_POINT:  # a path without compiled kernels: the point and its DT here
@@ -748,8 +763,18 @@ class TVPPlanner:
         if self.guarantee:
             before = ev.count
             thesis = shv  # the thesis plan's shape: the floats of st[S_SH:S_SH + 7]
-            shv, vratio, vspeed, n_extra = _guarantee(st[_S_SH:_S_SH + 7].copy(), ev, path, tau, qd,
-                                                      (tab, f2, st[D.S_SV:D.S_SV + 4]))
+            first = None
+            if fused:  # the first round ran in the driver's call: its outcome (gout, the G_* slots of _driver)
+                g = gout.tolist()
+                if g[_G_CODE] == 0.0 and g[_G_OK] != 0.0:  # a rescale found (else: round 0 again in _guarantee)
+                    first = (gout[_G_SH:].copy(), g[_G_EST], g[_G_VR], int(g[_G_NPATH]), int(g[_G_NDT]))
+                    if g[_G_SAME] != 0.0:  # accepted as it is (_rounds' test, made in the kernel): the guarantee done
+                        ev.count += first[4]
+                        shv, vratio, vspeed, n_extra = g[_G_SH:], first[1], first[2], first[3]
+                        first = False
+            if first is not False:
+                shv, vratio, vspeed, n_extra = _guarantee(st[_S_SH:_S_SH + 7].copy(), ev, path, tau, qd,
+                                                          (tab, f2, st[D.S_SV:D.S_SV + 4]), first)
             extra_dt = ev.count - before
             n_dt += extra_dt
             n_path += n_extra
@@ -1323,13 +1348,18 @@ _DENSE_ACCEPT = 1.004  # accepted torque ratio including the inter-sample estima
 _DENSE_TIGHTEN = 1.003  # target of the tightened sample limits: lim_i = τ_i × 1.003 / (joint i's estimate)
 _DENSE_NSUB = 8  # Hermite sub-samples of f' per interval for the joint-speed bound
 _DENSE_VMARGIN = 1e-10  # relative margin on |f'| between samples (on top of the Hermite error estimate)
+_MIN_INTERVALS = _dense.MIN_INTERVALS
+# private switch (tests only): False runs the default mode's driver and its first dense round as two calls (the
+# driver, then _guarantee's rounds, which tests can wrap to force the Python round), True (the default) as one compiled
+# call (_driver.plan_dense) where the segment and the robot have compiled kernels. The plans are the same floats.
+_FUSE = True
 
 
 def _shape_vec(sh: _Shape) -> np.ndarray:
     return np.array([sh.sd0, sh.sdf, sh.a1, sh.a2, sh.v, sh.s_a, sh.s_c], dtype=float)
 
 
-def _guarantee(shp0, ev: DynamicsEvaluator, path, tau, qd, table):
+def _guarantee(shp0, ev: DynamicsEvaluator, path, tau, qd, table, first=None):
     """Dense check and rescale of the planned TVP (PlannerMode.GUARANTEED; kernels in :mod:`._dense`).
 
     Samples every phase uniformly in time, computes (5.4) there with the compiled chain (one batched path
@@ -1354,11 +1384,13 @@ def _guarantee(shp0, ev: DynamicsEvaluator, path, tau, qd, table):
     the driver's dyn table (tab, f2, its rows' s), whose rows at 0, s_a, s_c, 1 are sample positions of every round
     and are not evaluated again (:func:`._dense.table_points`). Returns (shape, torque ratio, speed ratio, path
     evaluations): the shapes as vectors of floats (sd0, sdf, a1, a2, v, s_a, s_c) — ``shp0`` the thesis plan's (an
-    array of the caller's own), the result's a list."""
+    array of the caller's own), the result's a list. ``first``: the first round's outcome where it ran already and
+    found a rescale (the compiled call of :func:`._driver.plan_dense`: new shape, estimate, speed ratio, path
+    evaluations, DTs; :func:`_rounds` goes on from there), else None."""
     n_path = 0
     fail = None
     for fallback in (False, True):
-        shp, est, vr, n_p, fail = _rounds(shp0, fallback, ev, path, tau, qd, table)
+        shp, est, vr, n_p, fail = _rounds(shp0, fallback, ev, path, tau, qd, table, None if fallback else first)
         n_path += n_p
         if fail is None:
             break
@@ -1373,12 +1405,14 @@ def _guarantee(shp0, ev: DynamicsEvaluator, path, tau, qd, table):
     return shp.tolist(), float(est), float(vr), n_path  # (the same floats as float() of each element)
 
 
-def _rounds(shp, fallback, ev, path, tau, qd, table):
+def _rounds(shp, fallback, ev, path, tau, qd, table, first=None):
     """The rounds of :func:`_guarantee` from the shape vector ``shp``: the fixed family (5.23), else the free one
     (5.25), each round with twice the sample intervals k of the last; or (``fallback``) the free family alone,
     each round with twice k and twice the minimum of intervals per phase. Returns (shape, estimate, speed ratio,
     path evaluations, fail): fail None when accepted, else ("no scale", stacked s, stacked e, τ_max) where no rescale
-    fits the samples, or ("no convergence", estimate, speed ratio) after _DENSE_ROUNDS rounds."""
+    fits the samples, or ("no convergence", estimate, speed ratio) after _DENSE_ROUNDS rounds. ``first``: the outcome
+    of round 0 (the compiled round with ok, run by :func:`._driver.plan_dense`: shape, estimate, speed ratio, path
+    evaluations, DTs) instead of running it here."""
     k, nmin = _DENSE_K, _dense.MIN_INTERVALS
     n_path = 0
     cpos, cneg = ev._terms.coulomb_pos, ev._terms.coulomb_neg
@@ -1388,7 +1422,12 @@ def _rounds(shp, fallback, ev, path, tau, qd, table):
     dargs = ev._kargs if cargs is not None else None
     for rnd in range(_DENSE_ROUNDS):
         code = -1
-        if dargs is not None:
+        if first is not None and rnd == 0:  # round 0 ran in the driver's call and found a rescale; not accepted as it
+            shp_new, est, vr, n_p, n_dt = first  # is (same False, or the test below fails): go on from it
+            ok, same, code = True, False, 0
+            n_path += n_p
+            ev.count += n_dt
+        elif dargs is not None:
             code, ok, shp_new, est, vr, lim, alls, allE, n_p, n_dt, same = _dense.guarantee_round(
                 shp, k, nmin, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT, _DENSE_TIGHTEN, fallback, tau, qd, cpos, cneg,
                 cargs[0], cargs[1], cargs[2], _NO_GEO, cargs[3], cargs[4], *dargs, *table)

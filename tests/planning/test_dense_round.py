@@ -2,8 +2,10 @@
 Cartesian segment and a robot with compiled kernels) gives the plan of the Python round (the same kernels called
 one by one from :func:`pitom.planning.tvp._guarantee`, the route of paths without ``compiled_args``): on a line, an
 arc with joint reversals (both sides of each reversal, the Newton step) and an L–L blend transition, with and
-without boundary speeds. The two routes run the same float operations in the same order; the tolerance is a
-rounding margin."""
+without boundary speeds. The default route runs the driver and the first round in one compiled call
+(:func:`pitom.planning._driver.plan_dense`); ``tvp._FUSE = False`` (the private switch for tests) runs them as two
+calls, through ``tvp._guarantee``, which the test wraps (``*args``: any signature) to give it a path without
+``compiled_args``. The routes run the same float operations in the same order; the tolerance is a rounding margin."""
 
 from __future__ import annotations
 
@@ -44,27 +46,46 @@ def _paths():
     return r, {"line": a, "transition": trans, "arc": arc}
 
 
+_GUARANTEE, _PLAN_DENSE = tvp._guarantee, tvp._plan_dense  # the functions themselves (routed wraps them anew)
+
+
+def routed(monkeypatch, route):
+    """Set the dense guarantee's route for the plans that follow: "fused" (the default: the driver and the first round
+    in one compiled call), "compiled" (two calls, every round compiled) or "python" (two calls, every round in Python).
+    Returns the counts of the calls seen: plan_dense (fused), _guarantee with a compiled path (compiled)."""
+    seen = {"fused": 0, "compiled": 0}
+    original, dense = _GUARANTEE, _PLAN_DENSE
+
+    def counting_dense(*args):
+        seen["fused"] += 1
+        return dense(*args)
+
+    def guarantee(shp, ev, path, *rest, **kw):
+        seen["compiled"] += path.compiled_args() is not None
+        return original(shp, ev, _PythonRoute(path) if route == "python" else path, *rest, **kw)
+
+    monkeypatch.setattr(tvp, "_FUSE", route == "fused")
+    monkeypatch.setattr(tvp, "_plan_dense", counting_dense)
+    monkeypatch.setattr(tvp, "_guarantee", guarantee)
+    return seen
+
+
 @pytest.mark.parametrize("sd0, sdf", [(0.0, 0.0), (3.0, 1.0), (8.0, 8.0)])
 def test_compiled_round_equals_the_python_round(monkeypatch, sd0, sdf):
     r, paths = _paths()
-    original = tvp._guarantee
-    seen = {"compiled": 0}
-
-    def counting(sh, ev, path, tau, qd, table):
-        seen["compiled"] += path.compiled_args() is not None
-        return original(sh, ev, path, tau, qd, table)
-
     for name, path in paths.items():
-        monkeypatch.setattr(tvp, "_guarantee", counting)
-        fast = plan_segment(r, path, sd0, sdf)
-        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd, table: original(sh, ev, _PythonRoute(p), tau, qd,
-                                                                                         table))
-        slow = plan_segment(r, path, sd0, sdf)
-        for f in FIELDS:
-            a, b = float(getattr(fast, f)), float(getattr(slow, f))
-            assert abs(a - b) <= 1e-12 * max(1.0, abs(b)), (name, f, a, b)
-        assert fast.dynamics_evaluations == slow.dynamics_evaluations, name
-    assert seen["compiled"] == len(paths)  # the compiled route ran on every path
+        plans, seen = {}, {}
+        for route in ("fused", "compiled", "python"):
+            seen[route] = routed(monkeypatch, route)
+            plans[route] = plan_segment(r, path, sd0, sdf)
+        for route in ("compiled", "python"):
+            for f in FIELDS:
+                a, b = float(getattr(plans["fused"], f)), float(getattr(plans[route], f))
+                assert abs(a - b) <= 1e-12 * max(1.0, abs(b)), (name, route, f, a, b)
+            assert plans["fused"].dynamics_evaluations == plans[route].dynamics_evaluations, (name, route)
+        assert seen["fused"]["fused"] >= 1  # the one-call route ran
+        assert seen["compiled"] == {"fused": 0, "compiled": 1}  # the two-call route's rounds compiled
+        assert seen["python"] == {"fused": 0, "compiled": 1}  # (the path handed to them without compiled_args)
 
 
 def test_arc_has_joint_reversals_in_its_dense_round():

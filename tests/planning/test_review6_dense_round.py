@@ -2,7 +2,10 @@
 equals the Python round's (the same kernels called one by one from :func:`pitom.planning.tvp._guarantee`) on
 segments the first tests of test_dense_round.py do not cover — orientation changes, Béziers, lazily checked
 segments, parts of parts, a second OPW robot (heavy6) — and a sample the compiled round cannot evaluate falls
-back to the Python round, which raises the same typed error with the same message as the Python route."""
+back to the Python round, which raises the same typed error with the same message as the Python route. Three routes:
+"fused" (the default: the driver and the first round in one compiled call, :func:`pitom.planning._driver.plan_dense`),
+"compiled" and "python" (``tvp._FUSE = False``, the private switch for tests: two calls, the rounds through
+``tvp._guarantee``, wrapped here with ``*args`` so that any signature passes)."""
 
 from __future__ import annotations
 
@@ -33,17 +36,20 @@ class _PythonRoute:
         return self._path.evaluate(s)
 
 
-def _outcome(robot, path, sd0, sdf, ts, monkeypatch, python, wrap=lambda p: p):
-    """The plan's fields, or (error type, message), by the compiled round (python False) or the Python one."""
+def _outcome(robot, path, sd0, sdf, ts, monkeypatch, route, wrap=lambda p: p):
+    """The plan's fields, or (error type, message), by ``route``: "fused", "compiled" or "python" (the module
+    docstring). ``wrap``: applied to the path the rounds see (two-call routes only)."""
     original = tvp._guarantee
     used = []
 
-    def route(sh, ev, p, tau, qd, table):
+    def guarantee(sh, ev, p, *rest, **kw):
         p = wrap(p)
         used.append(getattr(p, "compiled_args", lambda: None)() is not None)
-        return original(sh, ev, _PythonRoute(p) if python else p, tau, qd, table)
+        return original(sh, ev, _PythonRoute(p) if route == "python" else p, *rest, **kw)
 
-    monkeypatch.setattr(tvp, "_guarantee", route)
+    assert route == "fused" and wrap(path) is path or route in ("compiled", "python")
+    monkeypatch.setattr(tvp, "_FUSE", route == "fused")
+    monkeypatch.setattr(tvp, "_guarantee", guarantee)
     try:
         plan = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
         out = tuple(float(getattr(plan, f)) for f in FIELDS)
@@ -51,7 +57,9 @@ def _outcome(robot, path, sd0, sdf, ts, monkeypatch, python, wrap=lambda p: p):
         out = (type(exc).__name__, str(exc))
     finally:
         monkeypatch.setattr(tvp, "_guarantee", original)
-    assert used and all(used)  # the segment has compiled_args: the compiled round is the default route
+        monkeypatch.setattr(tvp, "_FUSE", True)
+    if route != "fused":
+        assert used and all(used)  # the segment has compiled_args: the compiled round is the default route
     return out
 
 
@@ -106,8 +114,9 @@ def test_compiled_round_equals_python_round_with_rotation_beziers_lazy_parts(mon
         path = _segment(robot, rng, kind)
         sd0, sdf = (0.0, 0.0) if k == 0 else (float(rng.uniform(0, 10)), float(rng.uniform(0, 10)))
         ts = float(rng.uniform(0.4, 1.0))
-        _same(_outcome(robot, path, sd0, sdf, ts, monkeypatch, python=False),
-              _outcome(robot, path, sd0, sdf, ts, monkeypatch, python=True), k)
+        slow = _outcome(robot, path, sd0, sdf, ts, monkeypatch, "python")
+        _same(_outcome(robot, path, sd0, sdf, ts, monkeypatch, "compiled"), slow, k)
+        _same(_outcome(robot, path, sd0, sdf, ts, monkeypatch, "fused"), slow, k)
 
 
 def _perturbed(seg, index, factor, shift=0.0):
@@ -137,8 +146,8 @@ def test_a_sample_the_compiled_round_cannot_evaluate_raises_the_python_rounds_er
     X1[:3, 3] += [0.08, 0.02, 0.0]
     arc = CartesianArc(robot, X0, X0[:3, 3] + [0.06, 0.06, 0.0], X1, q)
     wrap = lambda p: _perturbed(p, index, factor, shift)  # noqa: E731  (the guarantee's path only)
-    fast = _outcome(robot, arc, 0.0, 0.0, 1.0, monkeypatch, python=False, wrap=wrap)
-    slow = _outcome(robot, arc, 0.0, 0.0, 1.0, monkeypatch, python=True, wrap=wrap)
+    fast = _outcome(robot, arc, 0.0, 0.0, 1.0, monkeypatch, "compiled", wrap=wrap)
+    slow = _outcome(robot, arc, 0.0, 0.0, 1.0, monkeypatch, "python", wrap=wrap)
     assert fast == slow
     assert fast[0] == "PathError"
     assert re.search(message, fast[1]), fast
@@ -151,5 +160,6 @@ def test_the_non_converged_guarantee_fails_alike_on_both_rounds(monkeypatch):
     from test_tvp_sweep import _ARC_6285, _build, load_robots
 
     robot, path, sd0, sdf, ts = _build(load_robots(), _ARC_6285)
-    _same(_outcome(robot, path, sd0, sdf, ts, monkeypatch, python=False),
-          _outcome(robot, path, sd0, sdf, ts, monkeypatch, python=True))
+    slow = _outcome(robot, path, sd0, sdf, ts, monkeypatch, "python")
+    _same(_outcome(robot, path, sd0, sdf, ts, monkeypatch, "compiled"), slow)
+    _same(_outcome(robot, path, sd0, sdf, ts, monkeypatch, "fused"), slow)
