@@ -1,13 +1,16 @@
 """The dense guarantee's compiled round (issue 13 item 1, issue 11 benchmark 1): ``_dense.guarantee_round`` per call.
 
-Records every ``guarantee_round`` call (its arguments, whatever this tree passes) of benchmark 1's arrivals
+Records every ``guarantee_round`` call (its arguments, whatever this tree passes; on a tree with ``tvp._FUSE`` the
+two-call route is set while recording, so that the first rounds are calls from Python too) of benchmark 1's arrivals
 (``bench_motion.latency`` on ``--programs`` seeded puma560 Cartesian programs) and of benchmark 2's default-mode plans
 (``bench_tvp.puma_segments``, ``--segments`` lines and arcs), then replays them:
 
 * ``round``: the call from Python as ``tvp._rounds`` makes it (dispatch included), the minimum of ``--reps`` loops of
   ``--calls`` calls per recorded request, the median over the requests;
 * ``plan``: ``plan_segment`` in the default mode on benchmark 2's segments (the whole plan, the guarantee included)
-  and in the thesis mode (the difference is the guarantee's share), the same statistics;
+  and in the thesis mode (the difference is the guarantee's share), the same statistics; on a tree with the one-call
+  route (``tvp._FUSE``: the driver and the first round in one compiled call, ``_driver.plan_dense``) the default mode
+  also with ``tvp._FUSE = False`` (two calls), alternating with it segment by segment;
 * the round's parts in numba loops (no dispatch), where this tree has them: the sample positions, the path (5.3) at
   the positions evaluated, the dynamics (5.4) there, the rows and the reversals, the rescaling ``solve``.
 
@@ -36,7 +39,7 @@ sys.path.insert(0, os.path.join(_HERE, "..", "tests", "motion"))
 
 import pitom  # noqa: E402
 from pitom.path import _compiled as _pathc  # noqa: E402
-from pitom.planning import PlannerMode, _dense, plan_segment  # noqa: E402
+from pitom.planning import PlannerMode, _dense, plan_segment, tvp  # noqa: E402
 from pitom.planning.reference import toppra_reference  # noqa: E402
 from pitom.robot import _kernels  # noqa: E402
 
@@ -70,6 +73,9 @@ def record(robot, programs, segments):
         return orig(*a)
 
     _dense.guarantee_round = rec
+    fuse = getattr(tvp, "_FUSE", None)
+    if fuse is not None:
+        tvp._FUSE = False
     try:
         bench_motion.latency(robot, programs)
         n1 = len(calls)
@@ -77,6 +83,8 @@ def record(robot, programs, segments):
             plan_segment(robot, p)
     finally:
         _dense.guarantee_round = orig
+        if fuse is not None:
+            tvp._FUSE = fuse
     return calls[:n1], calls[n1:]
 
 
@@ -207,6 +215,17 @@ def main(argv=None):
                 plan_segment(robot, p, mode=mode)
             plans[(mode.name, kind)] = [_best(lambda p=p: plan_segment(robot, p, mode=mode), args.calls, args.reps)
                                         for p in segs]
+    if hasattr(tvp, "_FUSE"):  # the one-call route against two calls, alternating per segment (same process)
+        for kind, segs in (("lines", lines), ("arcs", arcs)):
+            one, two = [], []
+            for p in segs:
+                for fuse, out in ((True, one), (False, two)) if len(one) % 2 == 0 else ((False, two), (True, one)):
+                    tvp._FUSE = fuse
+                    plan_segment(robot, p)
+                    out.append(_best(lambda p=p: plan_segment(robot, p), args.calls, args.reps))
+            tvp._FUSE = True
+            plans[("GUARANTEED one call", kind)] = one
+            plans[("GUARANTEED two calls", kind)] = two
     topp = min(topp, _anchor(lines[0]))
     idle = TOPPRA_IDLE_S / topp
     print(f"pitom {pitom.__file__}; TOPP-RA(100) anchor {1e3 * topp:.3f} ms CPU (idle-equivalent factor {idle:.3f})")
@@ -217,12 +236,16 @@ def main(argv=None):
               f" {m * idle:10.1f}")
     for (mode, kind), t in plans.items():
         m = statistics.median(t)
-        print(f"   plan_segment {mode:9s} {kind:22s} {len(t):5d} {m:10.1f} {np.mean(t):8.1f} {topp / (m * 1e-6):10.1f}"
+        print(f"   plan_segment {mode:20s} {kind:11s} {len(t):5d} {m:10.1f} {np.mean(t):8.1f} {topp / (m * 1e-6):10.1f}"
               f" {m * idle:10.1f}")
     for kind in ("lines", "arcs"):
         g = [a - b for a, b in zip(plans[("GUARANTEED", kind)], plans[("THESIS", kind)])]
         print(f"   default − thesis per segment ({kind}): median {statistics.median(g):.1f} µs "
               f"(idle-eq {statistics.median(g) * idle:.1f})")
+        if ("GUARANTEED one call", kind) in plans:
+            r = [a / b for a, b in zip(plans[("GUARANTEED one call", kind)], plans[("GUARANTEED two calls", kind)])]
+            print(f"   default one call / two calls per segment ({kind}): median {statistics.median(r):.3f} "
+                  f"(min {min(r):.3f}, max {max(r):.3f})")
     if args.no_parts:
         return
     print("   the round's parts in numba loops (no dispatch), median over the calls [µs]:")

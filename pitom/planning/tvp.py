@@ -767,11 +767,12 @@ class TVPPlanner:
             if fused:  # the first round ran in the driver's call: its outcome (gout, the G_* slots of _driver)
                 g = gout.tolist()
                 if g[_G_CODE] == 0.0 and g[_G_OK] != 0.0:  # a rescale found (else: round 0 again in _guarantee)
-                    first = (gout[_G_SH:].copy(), g[_G_EST], g[_G_VR], int(g[_G_NPATH]), int(g[_G_NDT]))
                     if g[_G_SAME] != 0.0:  # accepted as it is (_rounds' test, made in the kernel): the guarantee done
-                        ev.count += first[4]
-                        shv, vratio, vspeed, n_extra = g[_G_SH:], first[1], first[2], first[3]
+                        ev.count += int(g[_G_NDT])
+                        shv, vratio, vspeed, n_extra = g[_G_SH:], g[_G_EST], g[_G_VR], int(g[_G_NPATH])
                         first = False
+                    else:  # _rounds goes on from this round
+                        first = (gout[_G_SH:].copy(), g[_G_EST], g[_G_VR], int(g[_G_NPATH]), int(g[_G_NDT]))
             if first is not False:
                 shv, vratio, vspeed, n_extra = _guarantee(st[_S_SH:_S_SH + 7].copy(), ev, path, tau, qd,
                                                           (tab, f2, st[D.S_SV:D.S_SV + 4]), first)

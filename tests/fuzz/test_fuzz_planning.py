@@ -75,6 +75,17 @@ def warm():
         for mode in PlannerMode:
             for sd0, sdf, knots in ((8.0, 8.0, 5), (3.6, 0.8, 14), (0.0, 8.0, 5)):
                 plan_segment(r, arc, sd0, sdf, mode=mode, klc_knots=knots)
+    # the dense guarantee's compiled round called from Python (tvp._rounds: the rounds after the first, which runs
+    # inside the driver's call, _driver.plan_dense): the two-call route (tvp._FUSE off) loads it on a line
+    from pitom.planning import tvp
+
+    r = robot("puma560")
+    q = r.configuration("home")
+    tvp._FUSE = False
+    try:
+        plan_segment(r, _cartesian_line(r, q, q + 0.1), 0.3, 0.0)
+    finally:
+        tvp._FUSE = True
     # the back-off from a shape through rest (_lower.lower via _core.back_off_durations): a request this
     # fuzz test found compiling it inside its timed call on a fresh clone (4.1 s against the 1 s contract)
     r = robot("planar2-vertical")
