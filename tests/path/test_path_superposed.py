@@ -176,20 +176,20 @@ def test_turning_transition_plans_on_the_compiled_round(monkeypatch):
     trans, _ = blend_transition(a, b, 0.015, robot=r)
     original = tvp._guarantee
     seen = []
-    monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd, table: seen.append(p.compiled_args() is not None)
-                        or original(sh, ev, p, tau, qd, table))
+    monkeypatch.setattr(tvp, "_FUSE", False)  # the two-call route: every round through _guarantee (the switch for tests)
+    monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, *a, **kw: seen.append(p.compiled_args() is not None)
+                        or original(sh, ev, p, *a, **kw))
     for sd0, sdf in ((0.0, 0.0), (3.0, 1.0)):
         seen.clear()
         fast = plan_segment(r, trans, sd0, sdf)
         assert seen and all(seen)
-        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd, table: original(sh, ev, PythonRoute(p), tau, qd,
-                                                                                         table))
+        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, *a, **kw: original(sh, ev, PythonRoute(p), *a, **kw))
         slow = plan_segment(r, trans, sd0, sdf)
         for f in ("duration", "t_a", "t_c", "t_f", "sd0", "sdf", "sd_cruise", "verify_torque_ratio"):
             x, y = float(getattr(fast, f)), float(getattr(slow, f))
             assert abs(x - y) <= 1e-12 * max(1.0, abs(y)), (f, x, y)
-        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd, table: seen.append(p.compiled_args() is not None)
-                            or original(sh, ev, p, tau, qd, table))
+        monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, *a, **kw: seen.append(p.compiled_args() is not None)
+                            or original(sh, ev, p, *a, **kw))
 
 
 def test_end_rotations_are_eval_at_the_ends():

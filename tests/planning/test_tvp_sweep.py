@@ -584,8 +584,9 @@ def test_sweep_fallback_compiled_round_equals_the_python_round(robots, monkeypat
     monkeypatch.setattr(tvp, "_rounds", lambda shp, fallback, *a: seen.append(fallback) or rounds(shp, fallback, *a))
     fast = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
     assert seen == [False, True]  # the fixed family's rounds failed, the fallback's accepted
-    monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, tau, qd, table: guarantee(sh, ev, _PythonRoute(p), tau, qd,
-                                                                                        table))
+    # the Python round from the start: the two-call route (tvp._FUSE off; on, the first round runs in the driver's call)
+    monkeypatch.setattr(tvp, "_FUSE", False)
+    monkeypatch.setattr(tvp, "_guarantee", lambda sh, ev, p, *a, **kw: guarantee(sh, ev, _PythonRoute(p), *a, **kw))
     slow = plan_segment(robot, path, sd0, sdf, torque_scale=ts)
     assert seen == [False, True, False, True]
     for f in ("duration", "t_a", "t_c", "sd0", "sdf", "sd_cruise", "verify_torque_ratio"):
