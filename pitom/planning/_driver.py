@@ -591,13 +591,15 @@ def _build(sources_sha256):
     @nb.njit(cache=True, error_model="numpy")
     def plan_dense(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric, grow,
                    kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive, gout, k, nmin, nsub,
-                   vmargin, accept, tighten, cpos, cneg):
+                   vmargin, accept, tighten, free_only, cpos, cneg, no_geo):
         """:func:`plan`, and where it is done (C_DONE) the first round of the default mode's dense guarantee
         (:func:`._dense.guarantee_round`, the fixed family (5.23) else the free one (5.25), ``k`` intervals, ≥ ``nmin``
         per phase) on the plan's shape ``st[S_SH:S_SH + 7]`` and its dyn table (tab, f2, the rows' s
         ``st[S_SV:S_SV + 4]``), in the same call — what :func:`pitom.planning.tvp._rounds` passes for the first round,
-        for a segment and a robot with compiled kernels. One call instead of two: no Python and no second dispatch
-        between them, and one compiled library holding the path (5.3) and dynamics (5.4) kernels both use. Returns
+        for a segment and a robot with compiled kernels (``free_only`` False; ``no_geo`` tvp's empty pose-law rows: passed,
+        not frozen here, so the round is the specialization Python's calls use, not a second one of a readonly array and
+        a literal). One call instead of two: no Python and no second dispatch between them, and one compiled library
+        holding the path (5.3) and dynamics (5.4) kernels both use. Returns
         :func:`plan`'s status; when it is C_DONE the round's outcome is in ``gout`` (the G_* slots below); any other
         status leaves ``gout`` as it was (Python goes on as after :func:`plan`, and calls this again to resume)."""
         sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
@@ -607,7 +609,7 @@ def _build(sources_sha256):
             return code
         shp = st[S_SH:S_SH + 7].copy()
         rc, ok, shp2, est, vr, _lim, _alls, _allE, n_p, n_dt, same = _dense.guarantee_round(
-            shp, k, nmin, nsub, vmargin, accept, tighten, False, tau, qd, cpos, cneg, kin_parent, kin_geom, prm, _NO_GEO,
+            shp, k, nmin, nsub, vmargin, accept, tighten, free_only, tau, qd, cpos, cneg, kin_parent, kin_geom, prm, no_geo,
             grid_s, grid_q, dyn_parent, dyn_geom, drive, tab, f2, st[S_SV:S_SV + 4])
         gout[G_CODE], gout[G_OK], gout[G_EST], gout[G_VR] = rc, 1.0 if ok else 0.0, est, vr
         gout[G_NPATH], gout[G_NDT], gout[G_SAME] = n_p, n_dt, 1.0 if same else 0.0

@@ -707,7 +707,7 @@ class TVPPlanner:
             if fused:
                 code = _plan_dense(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric,
                                    grow, *kin, *dyn, gout, _DENSE_K, _MIN_INTERVALS, _DENSE_NSUB, _DENSE_VMARGIN,
-                                   _DENSE_ACCEPT, _DENSE_TIGHTEN, cpos, cneg)
+                                   _DENSE_ACCEPT, _DENSE_TIGHTEN, False, cpos, cneg, _NO_GEO)
             else:
                 code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric,
                               grow, *kin, *dyn)
