@@ -27,6 +27,10 @@ bound — are returned as rows of ``events`` (E_* kinds here and in :mod:`._lowe
 Python turns them into :class:`.tvp.Lowering` records. The state ``st`` is one float array with the named
 slots S_* below.
 
+:func:`plan_dense` is :func:`plan` followed, where it is done, by the first round of the default mode's dense guarantee
+(:func:`._dense.guarantee_round`) in the same compiled call, its outcome in the G_* slots of a buffer; Python takes the
+round from there or goes on with the rounds after it (:func:`pitom.planning.tvp._rounds`).
+
 numba keys a function's on-disk cache by its own source file only: the driver is built in a factory whose
 closure holds the sha256 of every module whose kernels or constants it uses (``SOURCE_MODULES``; see
 :mod:`pitom.robot._kernels`).

@@ -22,7 +22,8 @@ The plan s(t) on s ∈ [0, 1] is ramp (constant s̈ = a_1) – cruise (ṡ = v) 
    budget) places the ramps by the torque predicted along them from boundary values and slopes.
 6. The default mode (``PlannerMode.GUARANTEED``, beyond the seed): the plan is sampled densely on the compiled
    chain and rescaled within the families of 5.2.2 so that the joint speed and the torque hold on any dense
-   sampling (:func:`_guarantee`, :mod:`pitom.planning._dense`); the extra evaluations are reported.
+   sampling (:func:`_guarantee`, :mod:`pitom.planning._dense`; on compiled kernels its first round runs in the driver's
+   call, :func:`._driver.plan_dense`); the extra evaluations are reported.
 
 Steps 1–5 run as one compiled driver (:mod:`pitom.planning._driver`, numba) on the kernels of
 :mod:`pitom.planning._core`, with the path (5.3) and the dynamics (5.4) evaluated inside it where the segment and
