@@ -5,7 +5,8 @@ dynamics (5.4) kernels linked once, no Python between them) than as two calls fr
 its own copies of those kernels)?
 
 Records, from benchmark 1's arrivals (``bench_motion.latency`` on ``--programs`` seeded puma560 Cartesian programs) and
-benchmark 2's default plans (``bench_tvp.puma_segments``, lines and arcs), every plan whose driver finished in one call
+benchmark 2's default plans (``bench_tvp.puma_segments``, lines and arcs; on a tree with ``tvp._FUSE`` on its two-call
+route), every plan whose driver finished in one call
 (C_DONE) and whose guarantee then ran its first compiled round: the driver's arguments (its initial state) and the
 round's constants. Then replays each request as
 
@@ -89,6 +90,9 @@ def record(robot, programs, segments):
                 got.append((cur["plans"][0], cur["round"]))
 
     _driver.plan, _dense.guarantee_round, tvp.TVPPlanner._run = plan_spy, round_spy, run_spy
+    fuse = getattr(tvp, "_FUSE", None)  # a tree with the one-call route: recorded on the two-call route (same plans)
+    if fuse is not None:
+        tvp._FUSE = False
     try:
         bench_motion.latency(robot, programs)
         n1 = len(got)
@@ -96,6 +100,8 @@ def record(robot, programs, segments):
             plan_segment(robot, p)
     finally:
         _driver.plan, _dense.guarantee_round, tvp.TVPPlanner._run = inner_plan, inner_round, inner_run
+        if fuse is not None:
+            tvp._FUSE = fuse
     return got[:n1], got[n1:]
 
 
