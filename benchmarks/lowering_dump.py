@@ -1,4 +1,4 @@
-"""Dump every TVPPlanner.plan outcome of benchmark 1's arrivals and of a seeded set of lowering requests, to compare
+"""Dump every TVPPlanner.plan (and _plan_valid) outcome of benchmark 1's arrivals and of a seeded set of lowering requests, to compare
 two trees bit for bit (the compiled lowering loop, task "lower").
 
     PYTHONPATH=<tree> .venv/bin/python benchmarks/lowering_dump.py dump OUT.pkl
@@ -108,6 +108,10 @@ def dump(out):
     import bench_motion
     from motion_support import cartesian_program
     tvp.TVPPlanner.plan = _record(tvp.TVPPlanner.plan)
+    # the motion stage plans its pieces by TVPPlanner._plan_valid (plan() without the user-input checks), bound at
+    # its import as pitom.motion.planner._plan_piece
+    import pitom.motion.planner as mp
+    mp._plan_piece = _record(mp._plan_piece)
     robot = pitom.load_robot("puma560")
     rng = np.random.default_rng(11)
     programs = [cartesian_program(rng, robot) for _ in range(40)]
