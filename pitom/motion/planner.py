@@ -42,6 +42,7 @@ that failed its dense check, :meth:`MotionPlanner.stop_before`, leaves moves unr
 
 from __future__ import annotations
 
+import copyreg
 import math
 import time
 
@@ -104,6 +105,13 @@ class _LimitsView:
         return getattr(self._robot, key)
 
 
+def _reduce_error(exc):
+    """``__reduce__`` of an exception whose ``__init__`` takes more than its message (pickle, copy.copy, copy.deepcopy):
+    BaseException's calls ``cls(*args)`` with ``args = (message,)``, a TypeError for such an ``__init__``; here the
+    object is rebuilt with ``cls.__new__`` and its attributes and ``args`` set back (BaseException.__setstate__)."""
+    return copyreg.__newobj__, (type(exc),), {**exc.__dict__, "args": exc.args}
+
+
 class PieceRefused(MotionError):
     """The planner refused a piece of the program (a MotionError naming its move; ``__cause__`` is the planner's
     PitomError). ``move_index`` is the index of the move the piece belongs to (for a transition: the move whose
@@ -113,6 +121,8 @@ class PieceRefused(MotionError):
     def __init__(self, piece, message):
         super().__init__(message)
         self.move_index, self.kind = piece.move_index, piece.kind
+
+    __reduce__ = _reduce_error  # (review 15: picklable and copyable, tests/motion/test_review15_errors_events.py)
 
 
 class _BudgetSpent(MotionError):
@@ -126,6 +136,8 @@ class CheckFailed(MotionError):
     def __init__(self, path, move_index, message):
         super().__init__(message)
         self.path, self.move_index = path, move_index
+
+    __reduce__ = _reduce_error
 
 
 class _ScaledLimits:
