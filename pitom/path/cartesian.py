@@ -1013,7 +1013,10 @@ def _pose_arg(robot, X, what):
         T = np.eye(4)
         T[:3, 3] = check_vector(X, 3, what)
         return T
-    return _check_pose(X, what)
+    X = _check_pose(X, what)
+    if X.ndim != 2:  # (_check_pose takes a stack (N, 4, 4) too; a segment's pose is one: review 15)
+        raise PathError(f"{what} must be one (4, 4) pose, got a stack of shape {X.shape}")
+    return X
 
 
 def _pos_only(robot, method):
