@@ -67,9 +67,21 @@ def _cases(rng):
     yield q[:0], d[:0], q[:0], d[:0]  # no joints
 
 
+def _sum_311(xs):
+    """``sum()`` of floats as Python ≤ 3.11 computes it — 0 + the first, then each added in order, rounded at every
+    step — which is what speed_handover_floats reproduces. Python 3.12 made ``sum()`` of floats compensated (Neumaier;
+    cpython gh-100425): with the builtin here the comparison failed on 3.12 in 1 ulp of the factor (review 15, 3.12.1),
+    though the implementation was the same; the former route itself moved by that ulp on 3.12."""
+    total = 0
+    for x in xs:
+        total = total + x
+    return total
+
+
 def _reference_handover(q_from, dq_from, q_to, dq_to):
     """speed_handover_at as it was written before it called speed_handover_floats (the comparison's independent side):
-    max() of the gap, sum() of the squares, the direction mismatch by a generator — the same tests and messages."""
+    max() of the gap, sum() (as of 3.11: _sum_311) of the squares, the direction mismatch by a generator — the same
+    tests and messages."""
     qa, qb = np.asarray(q_from, dtype=float).tolist(), np.asarray(q_to, dtype=float).tolist()
     if len(qa) != len(qb):
         raise PathError(f"speed_handover: the segments have {len(qa)} and {len(qb)} joints")
@@ -77,12 +89,12 @@ def _reference_handover(q_from, dq_from, q_to, dq_to):
     if gap > _JOINT_TOL:
         raise PathError(f"speed_handover: the segments do not meet (|q_end − q_start| = {gap:.3e} rad)")
     da, db = np.asarray(dq_from, dtype=float).tolist(), np.asarray(dq_to, dtype=float).tolist()
-    na, nb = math.sqrt(sum(x * x for x in da)), math.sqrt(sum(x * x for x in db))
+    na, nb = math.sqrt(_sum_311(x * x for x in da)), math.sqrt(_sum_311(x * x for x in db))
     for n, where in ((na, "end of seg_from"), (nb, "start of seg_to")):
         if n < 1e-12:
             raise PathError(f"speed_handover ({where}): the tangent f' is zero, its direction (5.30) is undefined; "
                             "move the control points")
-    mis = math.sqrt(sum((x / na - y / nb) ** 2 for x, y in zip(da, db)))
+    mis = math.sqrt(_sum_311((x / na - y / nb) ** 2 for x, y in zip(da, db)))
     if mis > _DIR_TOL:
         raise PathError(
             f"speed_handover: tangent directions differ by {mis:.3e} (5.30 violated); q̇ cannot be continuous "
