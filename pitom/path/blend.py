@@ -131,7 +131,7 @@ def speed_handover_floats(qa: list, da: list, qb: list, db: list) -> float:
     if len(da) != len(qa) or len(db) != len(qb):  # (zip stopped at the shortest: the remaining squares too)
         sa, sb = sum([x * x for x in da]), sum([x * x for x in db])
     if gap is None:
-        raise ValueError("max() arg is an empty sequence")  # (0 joints: max()'s own error)
+        max(())  # (0 joints: max()'s own ValueError, in this Python's words — 3.12 changed them; review 15)
     if gap > _JOINT_TOL:
         raise PathError(f"speed_handover: the segments do not meet (|q_end − q_start| = {gap:.3e} rad)")
     na, nb = math.sqrt(sa), math.sqrt(sb)
