@@ -18,6 +18,7 @@ a peak the Hermite misses (the chord check); a knot goes in where either fires, 
 
 from __future__ import annotations
 
+import copyreg
 import functools
 from dataclasses import dataclass
 
@@ -82,6 +83,9 @@ class KLCDipError(PlanningError):
     def __init__(self, s, message):
         super().__init__(message)
         self.s = float(s)
+
+    def __reduce__(self):  # pickle / copy: BaseException's would call cls(message) (review 15)
+        return copyreg.__newobj__, (type(self),), {**self.__dict__, "args": self.args}
 
 
 class KinematicLimitCurve:
