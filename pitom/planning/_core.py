@@ -28,11 +28,7 @@ F_M, F_B, F_D, F_E, F_G, F_DQ = range(6)
 # the rows of the friction coefficients fric (3, dof): r²f_v, r·f_c for q̇ > 0, r·f_c for q̇ < 0
 FR_VISC, FR_CPOS, FR_CNEG = range(3)
 
-GRID_PER_INTERVAL = 32
-INTERIOR = 8
-NODE_MIN_GAP = 1e-3
-
-
+NODE_MIN_GAP = 1e-3  # pred_nodes: DT points closer than this in s are one node of the interior predictor
 DIP_TOL = 0.05  # knot_pass: insert a knot where the predicted ṡ_max (5.7) dips > 5 % below both knots of its interval
 CHORD_TOL = 0.05  # knot_pass: the Hermite of f' and the knots' Δq disagree by > 5 % of the tangent budget
 SNAP = 1e-12  # switching points within SNAP outside [0, 1] (rounding of (5.9)-(5.10)) are put on the interval

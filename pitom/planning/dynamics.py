@@ -214,13 +214,11 @@ def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str, at_
     degenerate, zero-length path and raises here, before any division by its vanishing terms.
     """
     if at_rest and (np.abs(dyn.g) > tau_max).any():
-        bad = np.flatnonzero(np.abs(dyn.g) > tau_max)
-        if bad.size:
-            j = int(bad[0])
-            raise PlanningError(
-                f"{where}: gravity alone exceeds the torque limit at s = {float(dyn.s):.6g}: joint {j + 1} needs "
-                f"|G| = {abs(dyn.g[j]):.6g} N·m against the limit {tau_max[j]:.6g} N·m"
-            )
+        j = int(np.flatnonzero(np.abs(dyn.g) > tau_max)[0])
+        raise PlanningError(
+            f"{where}: gravity alone exceeds the torque limit at s = {float(dyn.s):.6g}: joint {j + 1} needs "
+            f"|G| = {abs(dyn.g[j]):.6g} N·m against the limit {tau_max[j]:.6g} N·m"
+        )
     lo, hi = _core.bounds(np.ascontiguousarray(dyn.m, dtype=float), np.ascontiguousarray(dyn.b, dtype=float),
                           np.ascontiguousarray(dyn.d, dtype=float), np.ascontiguousarray(dyn.e, dtype=float),
                           np.ascontiguousarray(tau_max, dtype=float), 0.0)

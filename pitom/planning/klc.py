@@ -243,11 +243,9 @@ def _tangent_peak_knots(path, qd_max, s_arr, q, dq, ddq, samples):
     evals = s_arr.size
     for _ in range(_MAX_PEAK_KNOTS):
         # compiled (same arithmetic): ṡ_max at the knots and the deepest predicted dip
-        status, v_k, k, s_new = _core.knot_pass(s_arr, q, dq, ddq, qd, _PEAK_BASIS, _PEAK_TAU)
-        if status == 3:
-            break  # a zero tangent: reported by build_klc
+        _, _, k, s_new = _core.knot_pass(s_arr, q, dq, ddq, qd, _PEAK_BASIS, _PEAK_TAU)
         if k < 0:
-            break
+            break  # no knot to insert, or a zero tangent (status 3: reported by build_klc)
         s_new = float(s_new)
         q_n, dq_n, ddq_n = path.evaluate(s_new)
         dq_n = np.asarray(dq_n, dtype=float)

@@ -6,6 +6,7 @@ from x* = (u_f − u_0 − 2cD)/(2(a − c)) (a: first line's acceleration, c: l
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from pitom.planning import RegionType, admissible_region
@@ -71,6 +72,8 @@ def test_curves_evaluate_lines():
     up = reg.upper
     assert up.u(0.0) == 1.0 and up.u(0.25) == pytest.approx(2.0) and up.u(0.75) == pytest.approx(2.0)
     assert up.u(1.0) == pytest.approx(1.0)
+    xs = [0.0, 0.25, 0.5, 0.75, 1.0]  # an array: the same two lines, element by element
+    np.testing.assert_array_equal(up.u(np.array(xs)), [up.u(x) for x in xs])
     assert up.area == pytest.approx(0.5 * (1 + 3) * 0.5 * 2)
 
 

@@ -135,6 +135,32 @@ def test_single_point_non_finite_input_raises(bad, puma560):
     assert ev.count == 0
 
 
+def test_many_equals_on_both_backends_and_refuses_non_finite_rows(puma560):
+    """DynamicsEvaluator.many (the dense guarantee's batch DT): the compiled batch and the Pinocchio passes per row
+    (the PINOCCHIO backend's fallback through ``at``) give the same m, b, d, e, g to 1e-12 (relative to each
+    quantity, m and b to G's scale as above) and count one DT per row; a non-finite row raises PathError on both
+    backends, and on the Pinocchio single-point path too, before any DT is counted."""
+    from pitom.errors import PathError
+
+    fast, slow = DynamicsEvaluator(puma560), DynamicsEvaluator(puma560, backend="pinocchio")
+    rng = np.random.default_rng(12)
+    Q, DQ, DDQ = rng.uniform(-2, 2, (3, 7, 6))
+    DQ[3, 2] = 0.0  # a joint at rest in one row: no Coulomb term there
+    a, b = fast.many(Q, DQ, DDQ), slow.many(Q, DQ, DDQ)
+    for k, f in enumerate("mbdeg"):
+        assert a[k].shape == b[k].shape == (7, 6)
+        scale = max(np.abs(b[k]).max(), np.abs(b[4]).max()) if f in "mb" else max(np.abs(b[k]).max(), 1e-300)
+        assert np.abs(a[k] - b[k]).max() <= 1e-12 * scale, f
+    assert fast.count == slow.count == 7
+    DQ[4, 1] = np.nan
+    for ev in (fast, slow):
+        with pytest.raises(PathError, match="non-finite"):
+            ev.many(Q, DQ, DDQ)
+    with pytest.raises(PathError, match="non-finite"):
+        slow.at(0.5, Q[4], DQ[4], DDQ[4])
+    assert fast.count == slow.count == 7
+
+
 def test_other_joint_types_use_the_pinocchio_passes(puma560):
     """A model with JointModelRevoluteUnaligned joints about z (the same dynamics, not the kernels' joint
     type): the evaluator falls back to Pinocchio and agrees with the compiled evaluation of puma560."""

@@ -58,6 +58,10 @@ def test_ramp_excess_matches_dense_sampling():
             assert ex == pytest.approx(dense.max(), abs=1e-7)
             assert a <= s_ex <= b
     assert n_pos > 50  # both outcomes exercised
+    from pitom.errors import PlanningError
+
+    with pytest.raises(PlanningError, match="empty interval"):  # b < a: no interval to bound
+        c.ramp_excess(0.6, 0.4, 1.0, 0.0)
 
 
 def test_review_case_sequential_stays_under_klc(puma560):

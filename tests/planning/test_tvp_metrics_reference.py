@@ -48,9 +48,13 @@ def test_reference_is_near_optimal_and_feasible(planar2, path):
     assert ref.passes == 3
 
 
-def test_reference_rejects_bad_grid(planar2):
-    with pytest.raises(PlanningError):
-        toppra_reference(planar2, JointLine([0.0, 1.0], [0.5, 0.5]), gridpoints=2)
+@pytest.mark.parametrize("kw, what", [(dict(gridpoints=2), "gridpoints"), (dict(n_dense=1), "n_dense"),
+                                      (dict(torque_scale=0.0), "torque_scale"), (dict(torque_scale=1.5), "torque_scale"),
+                                      (dict(sd0=-1.0), "sd0"), (dict(sdf=np.nan), "sdf"), (dict(sd0=np.inf), "sd0")])
+def test_reference_rejects_bad_arguments(planar2, kw, what):
+    """Each bad argument a PlanningError naming it, before any TOPP-RA solve."""
+    with pytest.raises(PlanningError, match=what):
+        toppra_reference(planar2, JointLine([0.0, 1.0], [0.5, 0.5]), **kw)
 
 
 def test_reference_at_time_hits_grid(planar2):
@@ -59,6 +63,9 @@ def test_reference_at_time_hits_grid(planar2):
     s, sd, _ = ref.at_time(ref.times)
     np.testing.assert_allclose(s, ref.gridpoints, atol=1e-12)
     np.testing.assert_allclose(sd, ref.sd, atol=1e-9)
+    t = 0.37 * ref.duration  # a scalar time: floats, the values of the array call
+    one = ref.at_time(t)
+    assert all(type(x) is float for x in one) and one == tuple(float(a[0]) for a in ref.at_time(np.array([t])))
     with pytest.raises(PlanningError):
         ref.at_time(-1.0)
 
