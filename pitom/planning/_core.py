@@ -989,11 +989,8 @@ def _scan(kind, A, B, C, al, be, tau, lo, hi):
     inward is kept as the best so far, returned once no candidate left is above it. The computed root of an
     ill-conditioned row (large terms that cancel: a first ramp of s_a ~ 1e-5 in (5.24)) can fail its own row — by
     its rounding or, with the root's own error, by a few times more (review 14) — where the row holds 1e-10 inward:
-    that step inward then competes with the candidates below it on equal terms (until 2026-12-24 a lower candidate
-    holding exactly won: a jump of the answer between neighbouring inputs, benchmarks/review13_knife_edge.py: 2.9e-4
-    of a plan's duration for sd0 one ulp apart; fabc7f9 counted the step only where the failing row the scan met
-    first failed within ``_FAIL_ULPS``, an answer that depended on the order the rows were tested in and could
-    lie below the old one, review 14)."""
+    that step inward then competes with the candidates below it on equal terms, so the answer does not jump between
+    neighbouring inputs nor depend on the order the rows are tested in (the history: docs/planning.md 4, review 14)."""
     K, dof = A.shape
     c = np.empty(4 * K * dof + 2)
     c[0], c[1] = hi, lo
@@ -1225,12 +1222,6 @@ def pred_static(x, vall, invl, fric, s, tau):
 
 
 @nb.njit(**_JIT)
-def _horner(c, j, s):
-    """c[j, 0] + c[j, 1] s + c[j, 2] s² + c[j, 3] s³."""
-    return ((c[j, 3] * s + c[j, 2]) * s + c[j, 1]) * s + c[j, 0]
-
-
-@nb.njit(**_JIT)
 def pred_coef(x, vall, invl, c0, dof):
     """Columns c0 .. c0 + dof − 1 of the predictor (vall's m, b, G, f' blocks) as monomials (dof, 4): for the
     f' block c_0 + c_1 s + c_2 s² + c_3 s³ = Σ_j f'_i(x_j) L_j(s), L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) (the
@@ -1265,7 +1256,7 @@ def _root_between(c, i, lo, hi, plo):
     neg_lo = plo < 0.0
     r = 0.5 * (lo + hi)
     for _ in range(100):
-        p = _horner(c, i, r)
+        p = _horner_up(c[i], 0, 3, r)
         if p == 0.0:
             return r
         if (p < 0.0) == neg_lo:
@@ -1300,8 +1291,8 @@ def _opposite(u, v):
 
 @nb.njit(**_JIT)
 def poly_sign_changes(c, a, b):
-    """Every s in (a, b) where one of the cubics c (dof, 4) (monomials, :func:`_horner`) changes sign: its real
-    roots of odd multiplicity, found exactly — a cubic is monotone between the zeros of its derivative (a
+    """Every s in (a, b) where one of the cubics c (dof, 4) (monomials, ascending: :func:`_horner_up`) changes
+    sign: its real roots of odd multiplicity, found exactly — a cubic is monotone between the zeros of its derivative (a
     quadratic, closed form), so each monotone piece holds at most one root, where the piece's end values differ
     in sign; that root is bracketed and polished (:func:`_root_between`). Order: by row, then by s."""
     dof = c.shape[0]
@@ -1343,7 +1334,7 @@ def poly_sign_changes(c, a, b):
         br[nb_] = b
         nb_ += 1
         for k in range(nb_):
-            pv[k] = _horner(c, i, br[k])
+            pv[k] = _horner_up(c[i], 0, 3, br[k])
         for k in range(nb_ - 1):
             if _opposite(pv[k], pv[k + 1]):
                 out[n] = _root_between(c, i, br[k], br[k + 1], pv[k])
@@ -1365,13 +1356,11 @@ def pred_reversals(x, vall, invl, dof, a, b):
 @nb.njit(**_JIT)
 def pred_rho(rev, base, a, b):
     """The fractions ρ of a phase [a, b] the interior check samples: the even fractions plus both sides (±1e-6) of every reversal inside (a, b)."""
-    if b <= a:
-        return base  # (base itself, not a copy: the callers only read the fractions)
     ni = 0
     for r in rev:
         if r > a and r < b:
             ni += 1
-    if ni == 0:
+    if ni == 0:  # (also b ≤ a) base itself, not a copy: the callers only read the fractions
         return base
     extra = np.empty(base.size + 2 * ni)
     for i in range(base.size):
@@ -1404,16 +1393,7 @@ def interior_samples(sh, which, rev, base):
     V = v * v
     r1 = pred_rho(rev, base, 0.0, s_a) if which[0] and s_a > 0 else np.empty(0)
     rc = pred_rho(rev, base, s_a, s_c) if which[1] and s_c > s_a else np.empty(0)
-    r2 = np.empty(0)
-    if which[2] and x2 > 0:
-        rr = pred_rho(rev, base, s_c, 1.0)
-        r2 = np.empty(rr.size)
-        n2 = 0
-        for r in rr:
-            if 1.0 - r > 0:
-                r2[n2] = 1.0 - r
-                n2 += 1
-        r2 = r2[:n2]
+    r2 = 1.0 - pred_rho(rev, base, s_c, 1.0) if which[2] and x2 > 0 else np.empty(0)  # ρ in (0, 1): 1 − ρ > 0
     n = r1.size + rc.size + r2.size
     s = np.empty(n)
     u = np.empty(n)
