@@ -1027,10 +1027,8 @@ def _below(c, n, lo, hi, x):
 
 @nb.njit(**_JIT)
 def _descent(kind, A, B, C, al, be, tau, lo, hi):
-    """The descent of :func:`largest_feasible` and :func:`largest_feasible_speed` (rows of ``kind``; al, be unused
-    for _QUAD): from x = hi, while a row fails at x, x moves to that row's largest candidate below x. Returns
-    the answer, or nan where the scan must decide (a failing row without a candidate below, failing by no more
-    than its rounding, or holding 1e-10 inward)."""
+    """The descent of :func:`largest_feasible` (its docstring: the steps and the three exits to the scan) on rows
+    of ``kind`` (al, be unused for _QUAD): the answer, or nan where the scan must decide."""
     K, dof = A.shape
     x = hi
     last = 0
@@ -1076,9 +1074,7 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
     """The fixed-boundary cruise speed w of (5.22)–(5.24) on rows (K, dof): the largest w in [lo, hi] with
     −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row (σ = w at a switching point, α = 0 at a boundary
     whose speed is fixed, ρ-blends inside a ramp); nan if none. Exact: the candidates are hi and the roots of
-    the quadratics in σ (or in w² for α = 0); the answer, the largest candidate where every row holds, is found
-    by the descent of :func:`largest_feasible` (the scan of every candidate, :func:`_scan`, where it cannot
-    decide)."""
+    the quadratics in σ (or in w² for α = 0); the answer is found as in :func:`largest_feasible`."""
     x = _descent(_SPEED, A, B, C, al, be, tau, lo, hi)
     return x if x == x else _scan(_SPEED, A, B, C, al, be, tau, lo, hi)
 

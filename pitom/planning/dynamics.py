@@ -103,22 +103,17 @@ class DynamicsEvaluator:
                 raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
             self.count += 1
             return PathDynamics(np.float64(s), q, dq, ddq, out[0], out[1], out[2], out[3], out[4])
-        if single:  # one point, no stacking
-            if not (np.isfinite(q).all() and np.isfinite(dq).all() and np.isfinite(ddq).all()):
-                raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
-            m, b, d, e, g = pinocchio_path_dynamics(self._model, self._data, self._terms, q, dq, ddq)
-            self.count += 1
-            return PathDynamics(np.float64(s), q, dq, ddq, m, b, d, e, g)
         Q, DQ, DDQ = np.atleast_2d(q), np.atleast_2d(dq), np.atleast_2d(ddq)
         if not (np.isfinite(Q).all() and np.isfinite(DQ).all() and np.isfinite(DDQ).all()):
             raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
         n = Q.shape[0]
-        out = np.empty((5, n, Q.shape[1]))  # per point the one Pinocchio path of the single call above
+        out = np.empty((5, n, Q.shape[1]))  # per point three Pinocchio RNEA passes and the drive terms
         for k in range(n):
             out[:, k] = pinocchio_path_dynamics(self._model, self._data, self._terms, Q[k], DQ[k], DDQ[k])
-        m, b, d, e, g = out
         self.count += n
-        return PathDynamics(np.asarray(s, dtype=float), Q, DQ, DDQ, m, b, d, e, g)
+        if single:  # one point: the inputs and (dof,) fields, as the compiled call above
+            return PathDynamics(np.float64(s), q, dq, ddq, *out[:, 0])
+        return PathDynamics(np.asarray(s, dtype=float), Q, DQ, DDQ, *out)
 
 
     def many(self, Q, DQ, DDQ):
