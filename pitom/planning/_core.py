@@ -28,11 +28,7 @@ F_M, F_B, F_D, F_E, F_G, F_DQ = range(6)
 # the rows of the friction coefficients fric (3, dof): r²f_v, r·f_c for q̇ > 0, r·f_c for q̇ < 0
 FR_VISC, FR_CPOS, FR_CNEG = range(3)
 
-GRID_PER_INTERVAL = 32
-INTERIOR = 8
-NODE_MIN_GAP = 1e-3
-
-
+NODE_MIN_GAP = 1e-3  # pred_nodes: DT points closer than this in s are one node of the interior predictor
 DIP_TOL = 0.05  # knot_pass: insert a knot where the predicted ṡ_max (5.7) dips > 5 % below both knots of its interval
 CHORD_TOL = 0.05  # knot_pass: the Hermite of f' and the knots' Δq disagree by > 5 % of the tangent budget
 SNAP = 1e-12  # switching points within SNAP outside [0, 1] (rounding of (5.9)-(5.10)) are put on the interval
@@ -993,11 +989,8 @@ def _scan(kind, A, B, C, al, be, tau, lo, hi):
     inward is kept as the best so far, returned once no candidate left is above it. The computed root of an
     ill-conditioned row (large terms that cancel: a first ramp of s_a ~ 1e-5 in (5.24)) can fail its own row — by
     its rounding or, with the root's own error, by a few times more (review 14) — where the row holds 1e-10 inward:
-    that step inward then competes with the candidates below it on equal terms (until 2026-12-24 a lower candidate
-    holding exactly won: a jump of the answer between neighbouring inputs, benchmarks/review13_knife_edge.py: 2.9e-4
-    of a plan's duration for sd0 one ulp apart; fabc7f9 counted the step only where the failing row the scan met
-    first failed within ``_FAIL_ULPS``, an answer that depended on the order the rows were tested in and could
-    lie below the old one, review 14)."""
+    that step inward then competes with the candidates below it on equal terms, so the answer does not jump between
+    neighbouring inputs nor depend on the order the rows are tested in (the history: docs/planning.md 4, review 14)."""
     K, dof = A.shape
     c = np.empty(4 * K * dof + 2)
     c[0], c[1] = hi, lo
@@ -1034,10 +1027,8 @@ def _below(c, n, lo, hi, x):
 
 @nb.njit(**_JIT)
 def _descent(kind, A, B, C, al, be, tau, lo, hi):
-    """The descent of :func:`largest_feasible` and :func:`largest_feasible_speed` (rows of ``kind``; al, be unused
-    for _QUAD): from x = hi, while a row fails at x, x moves to that row's largest candidate below x. Returns
-    the answer, or nan where the scan must decide (a failing row without a candidate below, failing by no more
-    than its rounding, or holding 1e-10 inward)."""
+    """The descent of :func:`largest_feasible` (its docstring: the steps and the three exits to the scan) on rows
+    of ``kind`` (al, be unused for _QUAD): the answer, or nan where the scan must decide."""
     K, dof = A.shape
     x = hi
     last = 0
@@ -1083,9 +1074,7 @@ def largest_feasible_speed(A, B, C, al, be, tau, lo, hi):
     """The fixed-boundary cruise speed w of (5.22)–(5.24) on rows (K, dof): the largest w in [lo, hi] with
     −τ ≤ A w² + B σ + C ≤ τ, σ = sqrt(α w² + β), every row (σ = w at a switching point, α = 0 at a boundary
     whose speed is fixed, ρ-blends inside a ramp); nan if none. Exact: the candidates are hi and the roots of
-    the quadratics in σ (or in w² for α = 0); the answer, the largest candidate where every row holds, is found
-    by the descent of :func:`largest_feasible` (the scan of every candidate, :func:`_scan`, where it cannot
-    decide)."""
+    the quadratics in σ (or in w² for α = 0); the answer is found as in :func:`largest_feasible`."""
     x = _descent(_SPEED, A, B, C, al, be, tau, lo, hi)
     return x if x == x else _scan(_SPEED, A, B, C, al, be, tau, lo, hi)
 
@@ -1229,12 +1218,6 @@ def pred_static(x, vall, invl, fric, s, tau):
 
 
 @nb.njit(**_JIT)
-def _horner(c, j, s):
-    """c[j, 0] + c[j, 1] s + c[j, 2] s² + c[j, 3] s³."""
-    return ((c[j, 3] * s + c[j, 2]) * s + c[j, 1]) * s + c[j, 0]
-
-
-@nb.njit(**_JIT)
 def pred_coef(x, vall, invl, c0, dof):
     """Columns c0 .. c0 + dof − 1 of the predictor (vall's m, b, G, f' blocks) as monomials (dof, 4): for the
     f' block c_0 + c_1 s + c_2 s² + c_3 s³ = Σ_j f'_i(x_j) L_j(s), L_j(s) = 1/denom_j · Π_{k≠j} (s − x_k) (the
@@ -1269,7 +1252,7 @@ def _root_between(c, i, lo, hi, plo):
     neg_lo = plo < 0.0
     r = 0.5 * (lo + hi)
     for _ in range(100):
-        p = _horner(c, i, r)
+        p = _horner_up(c[i], 0, 3, r)
         if p == 0.0:
             return r
         if (p < 0.0) == neg_lo:
@@ -1304,8 +1287,8 @@ def _opposite(u, v):
 
 @nb.njit(**_JIT)
 def poly_sign_changes(c, a, b):
-    """Every s in (a, b) where one of the cubics c (dof, 4) (monomials, :func:`_horner`) changes sign: its real
-    roots of odd multiplicity, found exactly — a cubic is monotone between the zeros of its derivative (a
+    """Every s in (a, b) where one of the cubics c (dof, 4) (monomials, ascending: :func:`_horner_up`) changes
+    sign: its real roots of odd multiplicity, found exactly — a cubic is monotone between the zeros of its derivative (a
     quadratic, closed form), so each monotone piece holds at most one root, where the piece's end values differ
     in sign; that root is bracketed and polished (:func:`_root_between`). Order: by row, then by s."""
     dof = c.shape[0]
@@ -1347,7 +1330,7 @@ def poly_sign_changes(c, a, b):
         br[nb_] = b
         nb_ += 1
         for k in range(nb_):
-            pv[k] = _horner(c, i, br[k])
+            pv[k] = _horner_up(c[i], 0, 3, br[k])
         for k in range(nb_ - 1):
             if _opposite(pv[k], pv[k + 1]):
                 out[n] = _root_between(c, i, br[k], br[k + 1], pv[k])
@@ -1369,13 +1352,11 @@ def pred_reversals(x, vall, invl, dof, a, b):
 @nb.njit(**_JIT)
 def pred_rho(rev, base, a, b):
     """The fractions ρ of a phase [a, b] the interior check samples: the even fractions plus both sides (±1e-6) of every reversal inside (a, b)."""
-    if b <= a:
-        return base  # (base itself, not a copy: the callers only read the fractions)
     ni = 0
     for r in rev:
         if r > a and r < b:
             ni += 1
-    if ni == 0:
+    if ni == 0:  # (also b ≤ a) base itself, not a copy: the callers only read the fractions
         return base
     extra = np.empty(base.size + 2 * ni)
     for i in range(base.size):
@@ -1408,16 +1389,7 @@ def interior_samples(sh, which, rev, base):
     V = v * v
     r1 = pred_rho(rev, base, 0.0, s_a) if which[0] and s_a > 0 else np.empty(0)
     rc = pred_rho(rev, base, s_a, s_c) if which[1] and s_c > s_a else np.empty(0)
-    r2 = np.empty(0)
-    if which[2] and x2 > 0:
-        rr = pred_rho(rev, base, s_c, 1.0)
-        r2 = np.empty(rr.size)
-        n2 = 0
-        for r in rr:
-            if 1.0 - r > 0:
-                r2[n2] = 1.0 - r
-                n2 += 1
-        r2 = r2[:n2]
+    r2 = 1.0 - pred_rho(rev, base, s_c, 1.0) if which[2] and x2 > 0 else np.empty(0)  # ρ in (0, 1): 1 − ρ > 0
     n = r1.size + rc.size + r2.size
     s = np.empty(n)
     u = np.empty(n)

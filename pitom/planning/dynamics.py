@@ -103,22 +103,17 @@ class DynamicsEvaluator:
                 raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
             self.count += 1
             return PathDynamics(np.float64(s), q, dq, ddq, out[0], out[1], out[2], out[3], out[4])
-        if single:  # one point, no stacking
-            if not (np.isfinite(q).all() and np.isfinite(dq).all() and np.isfinite(ddq).all()):
-                raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
-            m, b, d, e, g = pinocchio_path_dynamics(self._model, self._data, self._terms, q, dq, ddq)
-            self.count += 1
-            return PathDynamics(np.float64(s), q, dq, ddq, m, b, d, e, g)
         Q, DQ, DDQ = np.atleast_2d(q), np.atleast_2d(dq), np.atleast_2d(ddq)
         if not (np.isfinite(Q).all() and np.isfinite(DQ).all() and np.isfinite(DDQ).all()):
             raise PathError(f"path returned non-finite q, f' or f'' at s = {s}")
         n = Q.shape[0]
-        out = np.empty((5, n, Q.shape[1]))  # per point the one Pinocchio path of the single call above
+        out = np.empty((5, n, Q.shape[1]))  # per point three Pinocchio RNEA passes and the drive terms
         for k in range(n):
             out[:, k] = pinocchio_path_dynamics(self._model, self._data, self._terms, Q[k], DQ[k], DDQ[k])
-        m, b, d, e, g = out
         self.count += n
-        return PathDynamics(np.asarray(s, dtype=float), Q, DQ, DDQ, m, b, d, e, g)
+        if single:  # one point: the inputs and (dof,) fields, as the compiled call above
+            return PathDynamics(np.float64(s), q, dq, ddq, *out[:, 0])
+        return PathDynamics(np.asarray(s, dtype=float), Q, DQ, DDQ, *out)
 
 
     def many(self, Q, DQ, DDQ):
@@ -214,13 +209,11 @@ def check_state_feasible(dyn: PathDynamics, tau_max: np.ndarray, where: str, at_
     degenerate, zero-length path and raises here, before any division by its vanishing terms.
     """
     if at_rest and (np.abs(dyn.g) > tau_max).any():
-        bad = np.flatnonzero(np.abs(dyn.g) > tau_max)
-        if bad.size:
-            j = int(bad[0])
-            raise PlanningError(
-                f"{where}: gravity alone exceeds the torque limit at s = {float(dyn.s):.6g}: joint {j + 1} needs "
-                f"|G| = {abs(dyn.g[j]):.6g} N·m against the limit {tau_max[j]:.6g} N·m"
-            )
+        j = int(np.flatnonzero(np.abs(dyn.g) > tau_max)[0])
+        raise PlanningError(
+            f"{where}: gravity alone exceeds the torque limit at s = {float(dyn.s):.6g}: joint {j + 1} needs "
+            f"|G| = {abs(dyn.g[j]):.6g} N·m against the limit {tau_max[j]:.6g} N·m"
+        )
     lo, hi = _core.bounds(np.ascontiguousarray(dyn.m, dtype=float), np.ascontiguousarray(dyn.b, dtype=float),
                           np.ascontiguousarray(dyn.d, dtype=float), np.ascontiguousarray(dyn.e, dtype=float),
                           np.ascontiguousarray(tau_max, dtype=float), 0.0)
