@@ -18,6 +18,7 @@ Run:  PYTHONPATH=<tree> .venv/bin/python benchmarks/bench_path_stage.py [--reps 
 from __future__ import annotations
 
 import argparse
+import inspect
 import pickle
 import sys
 import time
@@ -58,6 +59,9 @@ def corners(robot, n):
     return out
 
 
+_BLEND_S_NOW = "s_now" in inspect.signature(MotionPlanner._blend).parameters  # (lat7's planner; main before it: no)
+
+
 def path_work(planner, move_a, move_b, zone, s_now, clock=None, parts=None):
     """The path work of the arrival of move_b on move_a (the previous move resolved afresh first, untimed);
     returns (CPU seconds, the pieces). ``parts``: a dict that collects the pieces' own times."""
@@ -70,7 +74,8 @@ def path_work(planner, move_a, move_b, zone, s_now, clock=None, parts=None):
     t0 = clock()
     mb = planner.resolve(move_b)
     t1 = clock()
-    trans, rep = planner._blend(ma, mb, zone)
+    # (as _arrive_blend: with the present s where the tree's _blend takes it — the cut and s_now in one call)
+    trans, rep = planner._blend(ma, mb, zone, s_now) if _BLEND_S_NOW else planner._blend(ma, mb, zone)
     t2 = clock()
     Pn = planner._new_piece(ma, s_now, rep.s_cut_a)
     t3 = clock()

@@ -50,7 +50,7 @@ import numpy as np
 from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLengthPathError
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
 from ..path.curves import LineCurve
-from ..path.blend import speed_handover_at, speed_handover_floats  # noqa: F401 (speed_handover_at: tests)
+from ..path.blend import blend_transition_from, speed_handover_at, speed_handover_floats  # noqa: F401 (…_at: tests)
 from ..path.cartesian import lazy_options
 from ..planning.tvp import TVPPlanner, _default_planner
 from ..robot.ik import ik, solver_for
@@ -231,6 +231,7 @@ class MotionPlanner:
         self.dt_count = 0
         self.pending = []  # (path, move index): Cartesian paths built with lazy_check, not yet checked densely
         self.resume_q = None  # after a stop before a failed path: where the next move starts (no blend into it)
+        self._line_ctx = None  # the path stage's context of the robot for the MoveL lines (CartesianLine._lazy)
 
     # ------------------------------------------------------------------ geometry
     def _pose(self, target, label, what="target"):
@@ -285,7 +286,10 @@ class MotionPlanner:
             elif isinstance(move, MoveL):
                 # CartesianLine(robot, X_from, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True): X_from and
                 # q_from are the planner's own (not checked again), the target is checked as the constructor does
-                raw = CartesianLine._lazy(robot, X_from, X_to, q_from, lazy_options("CartesianLine", _CHECK_POINTS))
+                # (the robot's context once: the first line's, after its robot test passed)
+                raw = CartesianLine._lazy(robot, X_from, X_to, q_from, lazy_options("CartesianLine", _CHECK_POINTS),
+                                          self._line_ctx)
+                self._line_ctx = raw._ctx
             else:
                 raw = CartesianArc(robot, X_from, move.via, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
         except ZeroLengthPathError:  # below the Cartesian floor (sigma < 1e-9): an empty move
@@ -338,13 +342,16 @@ class MotionPlanner:
         p = self.robot.fk(np.array([seg.q_start, seg.q_end]))[:, :3, 3]
         return float(np.linalg.norm(p[1] - p[0]))
 
-    def _blend(self, ma: _Move, mb: _Move, zone):
+    def _blend(self, ma: _Move, mb: _Move, zone, s_now=None):
         """(transition, report) for the corner at ma's target with radius ``zone``; MotionError for a
-        zone larger than both segments; PathError (→ fine point) when no blend is possible."""
+        zone larger than both segments; PathError (→ fine point) when no blend is possible. ``s_now``: the present s
+        on ma's segment, where the caller's part of it starts (evaluated with the cut: blend_transition_from)."""
         ca, cb = self._chord(ma.raw), self._chord(mb.raw)
         if zone > ca and zone > cb:
             raise MotionError(f"{ma.label}: zone {zone:g} m is larger than both segments at its target "
                               f"(chords {ca:.6g} m and {cb:.6g} m); zones are radii in metres")
+        if s_now is not None:
+            return blend_transition_from(ma.raw, mb.raw, zone, s_now, robot=self.robot, joint_cut="fraction")
         return blend_transition(ma.raw, mb.raw, zone, robot=self.robot, joint_cut="fraction")
 
     # ------------------------------------------------------------------ pieces
@@ -820,7 +827,7 @@ class MotionPlanner:
             s_now = P.s0 + s_p * (P.s1 - P.s0)
             sd_raw, split = sd_p * (P.s1 - P.s0), True
         try:
-            trans, rep = self._blend(prev, m, zone)
+            trans, rep = self._blend(prev, m, zone, s_now)
         except PathError as exc:
             self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
             return False

@@ -82,8 +82,12 @@ def segment_array(pos_kind, orient_kind, branch, frame, opw, pos=None, orient=No
         prm[69:72], prm[72:75], prm[75:78] = pos.start, pos.u, pos.v
         prm[78], prm[79], prm[80] = pos.r, pos.angle, pos.phi0
     if orient_kind == ORIENT_SLERP:
-        prm[81:90], prm[90:99], prm[99:108] = orient.R0.ravel(), orient._KR0.ravel(), orient._K2R0.ravel()
-        prm[108], prm[109:112] = orient.angle, orient.r
+        block = getattr(orient, "block", None)  # (pitom.path.curves.Slerp: these floats, kept once per Slerp)
+        if block is not None:
+            prm[81:112] = block()
+        else:
+            prm[81:90], prm[90:99], prm[99:108] = orient.R0.ravel(), orient._KR0.ravel(), orient._K2R0.ravel()
+            prm[108], prm[109:112] = orient.angle, orient.r
     elif orient_kind == ORIENT_SUPERPOSED:
         prm[81:90], prm[90:93], prm[93:96] = orient.R_w.ravel(), orient.r_a, orient.r_b
         prm[96], prm[97], prm[98], prm[99] = orient.ha[0], orient.ha[1], orient.hb[2], orient.hb[3]

@@ -319,7 +319,19 @@ def _tcp_point(pos, s: float):
     return _pos_point(pos, s)[0]
 
 
-def _cartesian_blend(seg_a, seg_b, rho_req: float, robot):
+def blend_transition_from(seg_a: Segment, seg_b: Segment, radius: float, s_from: float, *, robot=None,
+                          joint_cut: str = "tcp"):
+    """:func:`blend_transition` for a caller that evaluates ``seg_a`` at ``s_from`` next (the motion planner's present
+    s on the current segment, where its part to the blend entry starts): on the Cartesian route that evaluation and
+    the cut's share one kernel call (:meth:`CartesianSegment._prefetch`; the same floats, memoized). The same
+    transition, report and errors as :func:`blend_transition` (tests/path/test_path_stage_lat7.py)."""
+    if joint_cut in ("tcp", "fraction") and type(seg_a) in _CART_TYPES and type(seg_b) in _CART_TYPES \
+            and type(radius) is float:
+        return _cartesian_blend(seg_a, seg_b, radius, robot, s_from)
+    return blend_transition(seg_a, seg_b, radius, robot=robot, joint_cut=joint_cut)
+
+
+def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
     """:func:`blend_transition` of two Cartesian segments (of the classes in ``_CART_TYPES``, not transitions) at a
     float radius: the same tests, messages and floats in the same order, without the general route's type tests and
     callables (joint_cut does not apply: Cartesian segments are always cut on the sphere)."""
@@ -353,6 +365,8 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot):
     s_b = (frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_b, rho, False)
     if s_b is None:
         s_b = _cut(_tcp_fn(seg_b, robot), w, rho, from_end=False)
+    if s_from is not None:  # (seg_a at s_a and at the caller's s_from in one kernel call, both memoized)
+        seg_a._prefetch(s_a, s_from)
     qa, dqa, _ = seg_a._eval_shared(s_a)  # (read only: the transition's check copies qa; the norms below)
     _, dqb, _ = seg_b._eval_shared(s_b)
     trans, kind = _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, qa)

@@ -381,7 +381,10 @@ class CartesianSegment(Segment):
                     a = s0 * orient.angle
                     h = np.sin(0.5 * a)
                     X[0, :3, :3] = orient.R0 + np.sin(a) * orient._KR0 + (2.0 * h * h) * orient._K2R0
-                X[0, :3, 3] = pos.p0 + s0 * pos.d
+                # p0 + s0 d in floats: numpy's multiply and add on each component are these two IEEE roundings
+                # (tests/path/test_path_stage_lat7.py)
+                (a0, a1, a2), (d0, d1, d2), sf = pos.p0.tolist(), pos.d.tolist(), float(s0)
+                X[0, :3, 3] = (a0 + sf * d0, a1 + sf * d1, a2 + sf * d2)
                 X[0, 3, 3] = 1.0
                 return X
             p = pos.p0 + s[:, None] * pos.d  # without the tangents the pose does not use (~10 µs: the end pose
@@ -753,6 +756,24 @@ class CartesianSegment(Segment):
             return hit
         return self.evaluate(s)
 
+    def _prefetch(self, s: float, t: float):
+        """Memoize the compiled evaluations at two float s, t ∈ [0, 1] (neither memoized yet) in one kernel call — the
+        values ``_eval_shared`` would memoize one call each (:func:`pitom.path._compiled.cartesian_points` computes each
+        point alone: the same floats, tests/path/test_path_stage_lat7.py). Never raises: a point the kernel refuses
+        (and those after it) is left out, so its own evaluation raises as before. A no-op off the compiled route (and
+        for pose laws evaluated in Python), for a subclass with its own ``evaluate``, or without room in the memo."""
+        if (self._prm is None or self._given or type(self).evaluate is not CartesianSegment.evaluate
+                or type(s) is not float or type(t) is not float or not (0.0 <= s <= 1.0 and 0.0 <= t <= 1.0)):
+            return
+        memo = self._memo
+        if s == t or s in memo or t in memo or len(memo) + 2 > _MEMO_MAX:
+            return
+        parent, geom, prm = self._kargs
+        code, k, _, out = _compiled.cartesian_points(np.array((s, t)), parent, geom, prm, _compiled.NO_GEO,
+                                                     self._grid_s, self._grid_q)
+        for i, sv in enumerate((s, t)[: 2 if code == 0 else k]):
+            memo[sv] = (out[0, i], out[1, i], out[2, i])
+
     def evaluate_ends(self):
         """(q, f', f'') at s = 0 and at s = 1, as ``evaluate(0.0)`` and ``evaluate(1.0)`` (memoized): on the compiled
         route in one kernel call for both (the same per-point computation as two scalar calls)."""
@@ -1036,16 +1057,24 @@ class CartesianLine(CartesianSegment):
 
 
     @classmethod
-    def _lazy(cls, robot, X0, X1, q_start, opts):
+    def _lazy(cls, robot, X0, X1, q_start, opts, ctx=None):
         """``CartesianLine(robot, X0, X1, q_start, **options)`` for the motion planner's moves (pitom.motion
         ``resolve``): ``opts`` its options as :func:`_options` returns them (checked once, :func:`lazy_options`); X0
         the previous path's end pose or fk(q_start) and q_start the previous move's end or the planner's checked
         start (internal: a float (4, 4) pose that passes the pose test, a finite float (dof,) vector — the
         constructor's route would return a copy of each); X1, the move's target, checked as the constructor checks it
-        (the same messages). The same segment as the constructor (tests/path/test_path_stage_fast.py)."""
-        X1 = _pose_arg(robot, X1, "CartesianLine X1")
+        (the same messages). The same segment as the constructor (tests/path/test_path_stage_fast.py).
+        ``ctx``: the ``_context(robot, opts["method"])`` of a segment built by this route for the same robot and options
+        before (so ``robot`` passed :func:`check_robot`, a pure test of it): neither is looked up again (the context
+        lookup is a WeakKeyDictionary's, ≈ 1 µs hot, ≈ 8 µs inside an arrival; tests/path/test_path_stage_lat7.py)."""
+        if ctx is None:
+            X1 = _pose_arg(robot, X1, "CartesianLine X1")
+            ctx = _context(robot, opts["method"])
+        elif type(X1) is np.ndarray and X1.dtype == np.float64 and X1.shape == (4, 4) and _pose_ok(X1):
+            X1 = X1.astype(float)  # (_pose_arg's common case: its robot test passed for this robot before, ctx)
+        else:
+            X1 = _pose_arg(robot, X1, "CartesianLine X1")
         X0 = X0.copy()
-        ctx = _context(robot, opts["method"])
         obj = object.__new__(cls)
         internal = type(q_start) is np.ndarray and q_start.dtype == np.float64 and q_start.shape == (ctx.dof,)
         obj._setup(robot, LineCurve(X0[:3, 3], X1[:3, 3]), _orientation(X0, X1, ctx.position_only), q_start, opts,

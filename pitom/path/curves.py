@@ -47,9 +47,20 @@ class LineCurve:
 
     def sub(self, s0, s1):
         part = object.__new__(LineCurve)  # LineCurve(p0 + s0 d, p0 + s1 d) without re-converting its points
-        part.p0, part.p1 = self.p0 + s0 * self.d, self.p0 + s1 * self.d
-        part.d = part.p1 - part.p0
-        part.length = math.sqrt(float(part.d @ part.d))  # (np.linalg.norm's sqrt(d·d) for a vector)
+        # p0 + s0 d, p0 + s1 d and their difference in floats: numpy's elementwise multiply and add are the same two
+        # IEEE roundings per component (no fused multiply-add between two ufunc calls), so the same floats
+        # (tests/path/test_path_stage_lat7.py); the length stays numpy's d·d (its dot is not a plain float sum)
+        if self.d.shape != (3,) or self.p0.shape != (3,):
+            part.p0, part.p1 = self.p0 + s0 * self.d, self.p0 + s1 * self.d
+            part.d = part.p1 - part.p0
+            part.length = math.sqrt(float(part.d @ part.d))
+            return part
+        (a0, a1, a2), (d0, d1, d2) = self.p0.tolist(), self.d.tolist()
+        b0, b1, b2 = a0 + s0 * d0, a1 + s0 * d1, a2 + s0 * d2
+        c0, c1, c2 = a0 + s1 * d0, a1 + s1 * d1, a2 + s1 * d2
+        part.p0, part.p1 = np.array((b0, b1, b2)), np.array((c0, c1, c2))
+        part.d = d = np.array((c0 - b0, c1 - b1, c2 - b2))
+        part.length = math.sqrt(float(d @ d))  # (np.linalg.norm's sqrt(d·d) for a vector)
         return part
 
 
@@ -299,7 +310,7 @@ class Slerp:
                 a.setflags(write=False)
             if len(_SLERP_MEMO) >= _SLERP_MEMO_MAX:
                 _SLERP_MEMO.clear()
-            self._shared = _SLERP_MEMO[key] = [self.r, self.angle, K, self._KR0, self._K2R0, False, None]
+            self._shared = _SLERP_MEMO[key] = [self.r, self.angle, K, self._KR0, self._K2R0, False, None, None]
 
     def eval(self, s):
         a = s * self.angle
@@ -353,6 +364,23 @@ class Slerp:
                 if shared is not None:
                     shared[6] = b
             self._cblock = b
+        return b
+
+    def block(self):
+        """(31,) R0, K R0, K² R0 row-major, the angle, r: the orientation block ``prm[81:112]`` of a segment array
+        (:func:`pitom.path._compiled.segment_array` of a Slerp writes these floats one by one), read-only; kept per
+        Slerp and shared through the memo by the Slerps of the same two rotations (functions of them: R0's values are
+        the memo key's)."""
+        b = getattr(self, "_oblock", None)
+        if b is None:
+            shared = getattr(self, "_shared", None)
+            b = shared[7] if shared is not None else None
+            if b is None:
+                b = np.concatenate((self.R0.ravel(), self._KR0.ravel(), self._K2R0.ravel(), (self.angle,), self.r))
+                b.setflags(write=False)
+                if shared is not None:
+                    shared[7] = b
+            self._oblock = b
         return b
 
     def sub(self, s0, s1):
