@@ -256,7 +256,7 @@ class MotionPlanner:
         if isinstance(move, Wait):
             return _Move(index, move, q_from, q_from, None)
         target = move.target
-        joint_target = target.shape == (robot.dof,)
+        joint_target = target.shape == (self._view.dof,)  # (robot.dof, read once: a Pinocchio attribute behind it)
         if joint_target:
             q_to = np.array(target)
             X_to = robot.fk(q_to)

@@ -348,23 +348,37 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
         robot = seg_a.robot
     units = "m"
     pa, pb = seg_a._pos, seg_b._pos
-    w = _tcp_point(pa, 1.0)
-    wb = _tcp_point(pb, 0.0)
-    dw = max(abs(x - y) for x, y in zip(w.tolist(), wb.tolist()))
-    if dw > 1e-9:
-        raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
-    chord_a = float(_norm(_tcp_point(pa, 0.0) - w))
-    chord_b = float(_norm(_tcp_point(pb, 1.0) - w))
+    if type(pa) is LineCurve and type(pb) is LineCurve and pa.d.shape == pb.d.shape == (3,):
+        # two lines: _tcp_point's p0 + s d (s = 1, 0, 0, 1) and the differences in floats — numpy's multiply and add
+        # per component are the same roundings; the chords' norms stay numpy's dot (_norm)
+        (a0, a1, a2), (d0, d1, d2) = pa.p0.tolist(), pa.d.tolist()
+        (b0, b1, b2), (e0, e1, e2) = pb.p0.tolist(), pb.d.tolist()
+        w = (a0 + 1.0 * d0, a1 + 1.0 * d1, a2 + 1.0 * d2)
+        wb = (b0 + 0.0 * e0, b1 + 0.0 * e1, b2 + 0.0 * e2)
+        dw = max(abs(x - y) for x, y in zip(w, wb))
+        if dw > 1e-9:
+            raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
+        w0, w1, w2 = w
+        chord_a = float(_norm(np.array((a0 + 0.0 * d0 - w0, a1 + 0.0 * d1 - w1, a2 + 0.0 * d2 - w2))))
+        chord_b = float(_norm(np.array((b0 + 1.0 * e0 - w0, b1 + 1.0 * e1 - w1, b2 + 1.0 * e2 - w2))))
+    else:
+        w = _tcp_point(pa, 1.0)
+        wb = _tcp_point(pb, 0.0)
+        dw = max(abs(x - y) for x, y in zip(w.tolist(), wb.tolist()))
+        if dw > 1e-9:
+            raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
+        chord_a = float(_norm(_tcp_point(pa, 0.0) - w))
+        chord_b = float(_norm(_tcp_point(pb, 1.0) - w))
     rho, limited_by = _shrunk_radius(rho_req, chord_a, chord_b, units)
     # _closed_form_cut (a line: s = 1 − ρ/L, ρ/L; its type tests are known here), else the root search
     frac = rho / pa.length if type(pa) is LineCurve else None
     s_a = (1.0 - frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_a, rho, True)
     if s_a is None:
-        s_a = _cut(_tcp_fn(seg_a, robot), w, rho, from_end=True)
+        s_a = _cut(_tcp_fn(seg_a, robot), np.asarray(w, float), rho, from_end=True)
     frac = rho / pb.length if type(pb) is LineCurve else None
     s_b = (frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_b, rho, False)
     if s_b is None:
-        s_b = _cut(_tcp_fn(seg_b, robot), w, rho, from_end=False)
+        s_b = _cut(_tcp_fn(seg_b, robot), np.asarray(w, float), rho, from_end=False)
     if s_from is not None:  # (seg_a at s_a and at the caller's s_from in one kernel call, both memoized)
         seg_a._prefetch(s_a, s_from)
     qa, dqa, _ = seg_a._eval_shared(s_a)  # (read only: the transition's check copies qa; the norms below)
@@ -422,8 +436,12 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
             and isinstance(seg_b, CartesianLine):
         # two lines (the common corner): the same construction in plain floats (numpy's per-call cost dominates
         # on 3-vectors); p(s) = p0 + s d, p' = d
-        P0, P3 = pa.p0 + float(s_a) * pa.d, pb.p0 + float(s_b) * pb.d
+        # P0 = p_a(s_a), P3 = p_b(s_b) in floats: numpy's multiply and add per component are the same two roundings
+        sa_, sb_ = float(s_a), float(s_b)
         (a0, a1, a2), (b0, b1, b2) = pa.d.tolist(), pb.d.tolist()
+        (x0, x1, x2), (y0, y1, y2) = pa.p0.tolist(), pb.p0.tolist()
+        P0l = (x0 + sa_ * a0, x1 + sa_ * a1, x2 + sa_ * a2)
+        P3l = (y0 + sb_ * b0, y1 + sb_ * b1, y2 + sb_ * b2)
         na, nb = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2), math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
         a0, a1, a2, b0, b1, b2 = a0 / na, a1 / na, a2 / na, b0 / nb, b1 / nb, b2 / nb  # t_a, t_b (tangent())
         # turning angle δ = atan2(|t_a × t_b|, t_a·t_b): full precision at any δ (arccos(t_a·t_b) has an
@@ -434,15 +452,26 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
         if delta > math.pi - 1e-6:
             raise PathError("blend: the path reverses direction at the waypoint (turn of 180°); stop there instead")
         if delta < 1e-9:
-            pos = LineCurve(P0, P3)
+            pos = LineCurve(np.array(P0l), np.array(P3l))
         else:
             n0, n1, n2 = n0 / nn, n1 / nn, n2 / nn
-            m = np.array([n1 * a2 - n2 * a1, n2 * a0 - n0 * a2, n0 * a1 - n1 * a0])  # n × t_a: towards the centre
+            m0, m1, m2 = n1 * a2 - n2 * a1, n2 * a0 - n0 * a2, n0 * a1 - n1 * a0  # n × t_a: towards the centre
             rc = rho / math.tan(delta / 2.0)
-            # ArcCurve(P0 + rc m, −m, t_a, rc, δ, start=P0): its arguments are float arrays and floats already
-            pos = ArcCurve._of(P0 + rc * m, -m, np.array([a0, a1, a2]), float(rc), float(delta), 0.0, P0)
-            end = pos.point1(1.0)
-            if _norm(end - P3) > 1e-9 * max(1.0, rho):
+            # ArcCurve(P0 + rc m, −m, t_a, rc, δ, start=P0): its arguments as float arrays (P0 + rc m and −m in
+            # floats: the same roundings as numpy's per component; negation is exact)
+            p0_, p1_, p2_ = P0l
+            pos = ArcCurve._of(np.array((p0_ + rc * m0, p1_ + rc * m1, p2_ + rc * m2)), np.array((-m0, -m1, -m2)),
+                               np.array((a0, a1, a2)), float(rc), float(delta), 0.0, np.array(P0l))
+            # its end, ArcCurve.point1(1.0) in floats: start + r((−2 sin(mid) sh) u + (2 cos(mid) sh) v) per component
+            # with the same scalar factors and roundings (u = −m, v = t_a)
+            half = 0.5 * 1.0 * pos.angle
+            mid = 0.0 + half
+            sh = math.sin(half)
+            cu, cv, r_ = -2.0 * math.sin(mid) * sh, 2.0 * math.cos(mid) * sh, pos.r
+            q0_, q1_, q2_ = P3l
+            gap = np.array((p0_ + r_ * (cu * -m0 + cv * a0) - q0_, p1_ + r_ * (cu * -m1 + cv * a1) - q1_,
+                            p2_ + r_ * (cu * -m2 + cv * a2) - q2_))
+            if _norm(gap) > 1e-9 * max(1.0, rho):  # (|end − P3|: numpy's dot, as before)
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
         kind = TransitionKind.ARC
     else:
