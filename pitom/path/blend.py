@@ -427,6 +427,17 @@ def _internal_q(q, dof) -> bool:
     return type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (dof,)
 
 
+def _arc_end_gap(start, u, v, r: float, angle: float, phi0: float, p3):
+    """``ArcCurve.point1(1.0) − p3`` (3,) of the arc (start, u, v, r, angle, phi0) from floats (3-tuples): the chord form
+    start + r((−2 sin(mid) sh) u + (2 cos(mid) sh) v) per component, with point1's scalar factors and the same roundings
+    as numpy's per-component operations (tests/path/test_path_stage_lat7.py)."""
+    half = 0.5 * 1.0 * angle
+    mid = phi0 + half
+    sh = math.sin(half)
+    cu, cv = -2.0 * math.sin(mid) * sh, 2.0 * math.cos(mid) * sh
+    return np.array([s_ + r * (cu * u_ + cv * v_) - p_ for s_, u_, v_, p_ in zip(start, u, v, p3)])
+
+
 def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
     robot = seg_a.robot
     if seg_a.translation_length < 1e-9 or seg_b.translation_length < 1e-9:
@@ -462,15 +473,7 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
             p0_, p1_, p2_ = P0l
             pos = ArcCurve._of(np.array((p0_ + rc * m0, p1_ + rc * m1, p2_ + rc * m2)), np.array((-m0, -m1, -m2)),
                                np.array((a0, a1, a2)), float(rc), float(delta), 0.0, np.array(P0l))
-            # its end, ArcCurve.point1(1.0) in floats: start + r((−2 sin(mid) sh) u + (2 cos(mid) sh) v) per component
-            # with the same scalar factors and roundings (u = −m, v = t_a)
-            half = 0.5 * 1.0 * pos.angle
-            mid = 0.0 + half
-            sh = math.sin(half)
-            cu, cv, r_ = -2.0 * math.sin(mid) * sh, 2.0 * math.cos(mid) * sh, pos.r
-            q0_, q1_, q2_ = P3l
-            gap = np.array((p0_ + r_ * (cu * -m0 + cv * a0) - q0_, p1_ + r_ * (cu * -m1 + cv * a1) - q1_,
-                            p2_ + r_ * (cu * -m2 + cv * a2) - q2_))
+            gap = _arc_end_gap(P0l, (-m0, -m1, -m2), (a0, a1, a2), pos.r, pos.angle, 0.0, P3l)
             if _norm(gap) > 1e-9 * max(1.0, rho):  # (|end − P3|: numpy's dot, as before)
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
         kind = TransitionKind.ARC
