@@ -51,7 +51,7 @@ from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLeng
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
 from ..path.curves import LineCurve
 from ..path.blend import blend_transition_from, speed_handover_at, speed_handover_floats  # noqa: F401 (…_at: tests)
-from ..path.cartesian import lazy_options
+from ..path.cartesian import CartesianTransition, lazy_options
 from ..planning.tvp import TVPPlanner, _default_planner
 from ..robot.ik import ik, solver_for
 from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
@@ -268,7 +268,8 @@ class MotionPlanner:
             # solved only to name the reason when the path cannot be built (0.4 plans less per arrival)
             q_to = self._target_ik(X_to, q_from, label) if isinstance(move, MoveJ) else None
         prev = self.moves[-1] if self.moves and self.resume_q is None else None
-        if (prev is not None and isinstance(prev.raw, CartesianSegment) and isinstance(prev.move, (MoveL, MoveC))
+        if (prev is not None and (type(prev.raw) in _CART or isinstance(prev.raw, CartesianSegment))
+                and isinstance(prev.move, (MoveL, MoveC))
                 and prev.move.target.shape == (4, 4)):
             # from the previous path's own end pose (its pose law at s = 1: the pose its q_end solves, checked by
             # fk to 1e-9) — fk(q_from) would only give the same pose again, to rounding. Not the previous target
@@ -306,7 +307,7 @@ class MotionPlanner:
         if joint_target and np.abs(q_end - q_to).max() > 1e-6:
             raise MotionError(f"{label}: the Cartesian path ends on another IK branch than the joint target "
                               f"(|Δq| = {np.abs(q_end - q_to).max():.3g} rad); give the target as a pose or use MoveJ")
-        if isinstance(raw, CartesianSegment) and not raw.dense_checked:
+        if (type(raw) in _CART or isinstance(raw, CartesianSegment)) and not raw.dense_checked:
             self.pending.append((raw, index))
         return _Move(index, move, q_from, q_end, raw)
 
@@ -359,7 +360,7 @@ class MotionPlanner:
         raw, ends = m.raw, None
         if s0 == 0.0 and s1 == 1.0:
             path = raw
-        elif isinstance(raw, CartesianSegment):  # a part f_p(σ) = f(s0 + σ(s1 − s0)): its ends are the whole's at
+        elif type(raw) in _CART or isinstance(raw, CartesianSegment):  # a part f_p(σ) = f(s0 + σ(s1 − s0)): its ends are the whole's at
             # s0 and s1 with f_p' = (s1 − s0) f' (chain rule), which ``sub`` evaluates anyway — not the part's own law
             # again (two compiled calls); equal to it to rounding (tests/motion)
             path, ends = raw.sub_ends(s0, s1)
@@ -370,12 +371,13 @@ class MotionPlanner:
         return p
 
     def _transition_piece(self, trans, ma: _Move, mb: _Move):
-        if isinstance(trans, CartesianSegment) and not trans.dense_checked:
+        cart = type(trans) in _CART or isinstance(trans, CartesianSegment)
+        if cart and not trans.dense_checked:
             self.pending.append((trans, ma.index))
         p = _Piece("blend", trans, ma.index, fraction=min(ma.fraction, mb.fraction),
                    tcp_speed=_min_opt(ma.tcp_speed, mb.tcp_speed))
         ends = None
-        if isinstance(trans, CartesianSegment):  # evaluate(0.0), evaluate(1.0) without their copies (the memo's
+        if cart:  # evaluate(0.0), evaluate(1.0) without their copies (the memo's
             # arrays, which the blend's construction check filled; _prepare only reads them)
             (q0, dq0, _), (q1, dq1, _) = trans._eval_shared(0.0), trans._eval_shared(1.0)
             ends = (q0, dq0, q1, dq1)
@@ -399,7 +401,7 @@ class MotionPlanner:
         p.klc0, p.klc1 = _klc(ends_l[1], qd), _klc(ends_l[3], qd)
         p.sd_cap = math.inf
         if p.tcp_speed is not None:
-            if isinstance(path, CartesianSegment):
+            if type(path) in _CART or isinstance(path, CartesianSegment):
                 L = path.translation_length
                 if L > 1e-12:
                     p.sd_cap = p.tcp_speed / L * (1.0 - _CAP_MARGIN)
@@ -1013,6 +1015,10 @@ class MotionPlanner:
         zones = [m.zone_used for m in self.moves]
         return Trajectory(self.robot, self.q_start, segs, self.events, waypoints, zones)
 
+
+# the Cartesian segment classes the planner builds: ``type(x) in _CART or isinstance(x, CartesianSegment)`` is the
+# isinstance test without the ABC's __instancecheck__ for them (≈ 0.2 µs a test, a dozen an arrival)
+_CART = frozenset((CartesianLine, CartesianArc, CartesianTransition))
 
 _S_END = np.array([1.0])  # (read-only: the s of a path's end pose)
 _S_END.setflags(write=False)
