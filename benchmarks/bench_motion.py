@@ -143,6 +143,8 @@ def profile(robot, programs):
     try:
         for owner, name, label in pieces:
             wrap(owner, name, label)
+        if hasattr(mp, "blend_transition_from"):  # (lat7: the arrival's first blend attempt; its row is the same)
+            wrap(mp, "blend_transition_from", pieces[2][2])
         latency(robot, programs)
     finally:
         for owner, name, f in reversed(saved):
