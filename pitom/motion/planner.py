@@ -360,9 +360,10 @@ class MotionPlanner:
         raw, ends = m.raw, None
         if s0 == 0.0 and s1 == 1.0:
             path = raw
-        elif type(raw) in _CART or isinstance(raw, CartesianSegment):  # a part f_p(σ) = f(s0 + σ(s1 − s0)): its ends are the whole's at
-            # s0 and s1 with f_p' = (s1 − s0) f' (chain rule), which ``sub`` evaluates anyway — not the part's own law
-            # again (two compiled calls); equal to it to rounding (tests/motion)
+        elif type(raw) in _CART or isinstance(raw, CartesianSegment):
+            # a part f_p(σ) = f(s0 + σ(s1 − s0)): its ends are the whole's at s0 and s1 with f_p' = (s1 − s0) f'
+            # (chain rule), which ``sub`` evaluates anyway — not the part's own law again (two compiled calls); equal
+            # to it to rounding (tests/motion)
             path, ends = raw.sub_ends(s0, s1)
         else:
             path = raw.sub(s0, s1)
@@ -377,8 +378,8 @@ class MotionPlanner:
         p = _Piece("blend", trans, ma.index, fraction=min(ma.fraction, mb.fraction),
                    tcp_speed=_min_opt(ma.tcp_speed, mb.tcp_speed))
         ends = None
-        if cart:  # evaluate(0.0), evaluate(1.0) without their copies (the memo's
-            # arrays, which the blend's construction check filled; _prepare only reads them)
+        if cart:  # evaluate(0.0), evaluate(1.0) without their copies (the memo's arrays, which the blend's
+            # construction check filled; _prepare only reads them)
             (q0, dq0, _), (q1, dq1, _) = trans._eval_shared(0.0), trans._eval_shared(1.0)
             ends = (q0, dq0, q1, dq1)
         self._prepare(p, ends)

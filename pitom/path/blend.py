@@ -443,7 +443,8 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
     if seg_a.translation_length < 1e-9 or seg_b.translation_length < 1e-9:
         raise PathError("blend: a pure reorientation segment has no TCP path to blend along; stop at the waypoint")
     pa, pb = seg_a._pos, seg_b._pos
-    if type(pa) is LineCurve and type(pb) is LineCurve and (type(seg_a) is CartesianLine or isinstance(seg_a, CartesianLine)) \
+    if type(pa) is LineCurve and type(pb) is LineCurve \
+            and (type(seg_a) is CartesianLine or isinstance(seg_a, CartesianLine)) \
             and (type(seg_b) is CartesianLine or isinstance(seg_b, CartesianLine)):  # (the exact class: no ABC check)
         # two lines (the common corner): the same construction in plain floats (numpy's per-call cost dominates
         # on 3-vectors); p(s) = p0 + s d, p' = d
