@@ -27,7 +27,8 @@ class Executor:
         self._planner = MotionPlanner(robot, q_start, torque_scale=torque_scale)
         self.period = float(period)
         self._n = 0
-        self._traj = None
+        self._traj = None  # the whole trajectory (built when asked for)
+        self._win = None  # the pieces from the one active at its build time on (what step reads)
 
     @property
     def t(self) -> float:
@@ -38,7 +39,7 @@ class Executor:
         """Make ``move`` known now (at :attr:`t`); raises MotionError naming the move if it cannot be
         planned (the executor then continues as before)."""
         self._planner.arrive(move, self.t)
-        self._traj = None
+        self._traj = self._win = None
 
     def step(self):
         """(q, q̇, q̈) at t [rad, rad/s, rad/s²], each (dof,); then t advances by one period.
@@ -51,20 +52,28 @@ class Executor:
         short of the path exists (the robot is already on it) it raises the MotionError naming the move."""
         planner = self._planner
         while planner.pending:
-            traj = self.trajectory()
+            # the paths the robot reaches by the next sample; the pieces before the window's are not pending
+            # (each was checked by the step that reached it, or is a part of such a path)
             t1 = self.t + self.period
-            soon = [seg.path for seg in traj.segments if seg.path is not None and seg.t_start <= t1]
+            soon = [seg.path for seg in self._window().segments if seg.path is not None and seg.t_start <= t1]
             try:
                 planner.check_pending(paths=soon)
                 planner.check_pending(limit=1)
                 break
             except CheckFailed as exc:  # stop before the failed path; raise only where that is impossible
-                self._traj = None
+                self._traj = self._win = None
                 if not planner.stop_before(exc.path, self.t, str(exc)):
                     raise
-        out = self.trajectory().at_time(self.t)
+        out = self._window().at_time(self.t)
         self._n += 1
         return out
+
+    def _window(self):
+        """:meth:`MotionPlanner.window` at the time of the first step after a change of the plan: the samples
+        of :meth:`trajectory` at every later time, at a cost that does not grow with the program's length."""
+        if self._win is None:
+            self._win = self._planner.window(self.t)
+        return self._win
 
     def trajectory(self):
         """The :class:`Trajectory` planned so far."""
@@ -73,13 +82,19 @@ class Executor:
         return self._traj
 
     @property
+    def t_end(self) -> float:
+        """The time [s] at which the robot comes to rest at the end of the moves submitted so far."""
+        return self._window().duration
+
+    @property
     def done(self) -> bool:
         """True once every submitted move has been executed (the robot is at rest at the end)."""
-        return self.t >= self.trajectory().duration
+        return self.t >= self.t_end
 
     @property
     def events(self):
-        return self.trajectory().events
+        """The events so far (as :attr:`Trajectory.events`)."""
+        return tuple(self._planner.events)
 
     def q_now(self) -> np.ndarray:
-        return self.trajectory().at_time(self.t)[0]
+        return self._window().at_time(self.t)[0]

@@ -1028,6 +1028,19 @@ class MotionPlanner:
         zones = [m.zone_used for m in self.moves]
         return Trajectory(self.robot, self.q_start, segs, self.events, waypoints, zones)
 
+    def window(self, t) -> Trajectory:
+        """The pieces from the one active at t [s] on, as a Trajectory without events, waypoints or zones: its
+        ``at_time`` equals :meth:`trajectory`'s for every time ≥ t (both take the last piece starting at or before
+        the time; the pieces are in time order), its duration too — built from the last few pieces, not from
+        all of them (Executor.step on a long program)."""
+        pieces = self.pieces
+        i = len(pieces) - 1
+        while i > 0 and pieces[i].t_start > t:
+            i -= 1
+        segs = [MotionSegment(p.kind, p.path, p.plan, p.t_start, p.t_end, p.move_index, p.q_hold)
+                for p in pieces[max(i, 0):]]
+        return Trajectory(self.robot, self.q_start, segs, (), (), ())
+
 
 # the Cartesian segment classes the planner builds: ``type(x) in _CART or isinstance(x, CartesianSegment)`` is the
 # isinstance test without the ABC's __instancecheck__ for them (≈ 0.2 µs a test, a dozen an arrival)
