@@ -104,7 +104,8 @@ class Trajectory:
 
     def at_time(self, t):
         """(q, q̇, q̈) [rad, rad/s, rad/s²] at t [s]: (dof,) each for a scalar t, (N, dof) for t (N,).
-        At rest at the final configuration for t ≥ duration; t < 0 or NaN raises MotionError."""
+        At rest at the final configuration for t ≥ duration, at the start before the first piece (a first move
+        that arrives after 0); t < 0 or NaN raises MotionError."""
         try:
             raw = np.asarray(t)
         except (TypeError, ValueError):  # e.g. a ragged list
@@ -125,6 +126,10 @@ class Trajectory:
         qdd = np.zeros((arr.size, dof))
         after = arr >= self.duration
         q[after] = self._q_end
+        if self.segments and self._t0[0] > 0.0:  # before the first move's arrival: at rest at the start
+            before = arr < self._t0[0]
+            q[before] = self._q_start
+            after |= before
         live = np.flatnonzero(~after)
         if live.size:
             idx = np.clip(np.searchsorted(self._t0, arr[live], side="right") - 1, 0, len(self.segments) - 1)
