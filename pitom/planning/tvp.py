@@ -784,9 +784,9 @@ class TVPPlanner:
                 dense = [(name, old, nw) for old, nw, name in ((thesis[0], shv[0], "sd0"), (thesis[1], shv[1], "sdf"))
                          if nw < old]
             if _same_floats(shv, thesis):  # the thesis plan kept: its times, ramps and checkpoints are the driver's
-                # (the driver's final stage computed them from this shape, st[S_SH:S_SH + 7], as _times_checkpoints)
+                # (the driver's final stage computed them from this shape, st[S_SH:S_SH + 7])
                 t_a, t_c, t_f, a1, a2 = v[_S_TA:_S_A2 + 1]
-            else:  # the times of _times_checkpoints; its checkpoints (5.20) on first access, from a copy of the dyn table
+            else:  # the times of the new shape; its checkpoints (5.20) on first access, from a copy of the dyn table
                 t_a, t_c, t_f, a1, a2 = _times(shv, region)
                 cp = (tab.copy(), shv[0], shv[1], a1, a2, shv[4], shv[5], shv[6])
         else:  # as the driver computed them
@@ -1304,7 +1304,9 @@ def _phase_times(sh: _Shape):
 
 
 def _times(shv, region):
-    """(t_a, t_c, t_f, a_1, a_2) of :func:`_times_checkpoints` (the same floats) without the checkpoints."""
+    """(t_a, t_c, t_f, a_1, a_2) of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as floats; after the dense
+    guarantee): the phase times of the law (5.14) (the kernel :func:`._core.phase_times`) and the two ramps'
+    accelerations."""
     sd0, sdf, _, _, v, s_a, s_c = shv
     t_a, t_c, t_f = _core.phase_times(np.array(shv, dtype=float))  # _phase_times' kernel on _shape_vec's array
     if not math.isfinite(t_f):
@@ -1330,17 +1332,6 @@ def _lowerings(rows, dense):
     for name, old, nw in dense or ():
         _note(out, name, old, nw, "dense guarantee", f"{name} lowered from {old:.9g} to {nw:.9g} 1/s by the dense guarantee")
     return tuple(out)
-
-
-def _times_checkpoints(shv, tab, region):
-    """The phase times, ramp accelerations and checkpoints of the shape ``shv`` (sd0, sdf, a1, a2, v, s_a, s_c as
-    floats; after the dense guarantee): t_a, t_c, t_f, a_1, a_2 and cp (K, 3 + dof): s, ṡ, s̈, torque (5.20)."""
-    sd0, sdf, _, _, v, s_a, s_c = shv
-    t_a, t_c, t_f = _phase_times(_Shape(*shv, region))
-    a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
-    a2 = 0.0 if t_f == t_c else (sdf - v) / (t_f - t_c)
-    # checkpoints and their torque (5.4) from the DT points 0, s_a, s_c, 1 of the table
-    return t_a, t_c, t_f, a1, a2, _core.checkpoints(tab, sd0, sdf, a1, a2, v, s_a, s_c)
 
 
 # ----------------------------------------------------------------------------------------- dense guarantee
@@ -1546,7 +1537,3 @@ def _raise_no_dense_scale(s, E, lim):
                         "thesis' plan unchecked")
 
 
-def _path_eval(path, s):
-    """path.evaluate on a sample array, its output checked (shapes, finite) with a message naming the path."""
-    out = path.evaluate(s)
-    return _check_path_output(path, out, s)
