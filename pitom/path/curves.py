@@ -34,6 +34,9 @@ class LineCurve:
     def __init__(self, p0, p1):
         self.p0, self.p1 = np.asarray(p0, float), np.asarray(p1, float)
         self.d = self.p1 - self.p0
+        if self.d.ndim == 1 and not max(map(abs, self.d.tolist()), default=0.0) < 1e150:  # d·d would overflow
+            raise PathError(f"line from {self.p0.tolist()} to {self.p1.tolist()} m: the end lies beyond 1e150 m of the "
+                            f"start (or is not finite); give points within the robot's workspace")
         # np.linalg.norm of a vector is sqrt(d·d) (its own code: x.dot(x), then sqrt), without its dispatch
         self.length = math.sqrt(float(self.d.dot(self.d))) if self.d.ndim == 1 else float(np.linalg.norm(self.d))
 

@@ -56,3 +56,15 @@ def test_pose_with_overflowing_rotation_is_refused(batched):
         warnings.simplefilter("error")
         with pytest.raises(PathError, match="not a proper rotation"):
             _check_pose(X, "X")
+
+
+@pytest.mark.parametrize("far", [1e155, 1e200, 1e300])
+def test_line_to_a_far_target_is_a_path_error_without_warnings(puma, far):
+    from pitom.path import CartesianLine
+    r, q, X0, _ = puma
+    X1 = X0.copy()
+    X1[0, 3] = far
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(PathError):
+            CartesianLine(r, X0, X1, q)
