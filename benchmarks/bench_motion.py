@@ -103,7 +103,7 @@ def profile(robot, programs):
     pieces of ``MotionPlanner.arrive`` — the new move's path (``resolve``: the lazily checked CartesianLine), the
     transition (``blend_transition``), the parts of segments (``sub_ends``), the pieces' ends and caps (``_prepare``),
     the present state (``_state_at``), the planner calls (``plan_segment``: its compiled thesis driver, its dense
-    guarantee, the rest of the call) — and the motion stage's own Python as the remainder (the junction chain, the
+    guarantee, the one compiled call of both where the tree has it, the rest of the call) — and the motion stage's own Python as the remainder (the junction chain, the
     fallbacks, events, the pieces' bookkeeping). Then the top of a cProfile of the same arrivals (a second pass:
     cProfile's overhead does not enter the table). Returns the table as (name, share, calls per arrival, µs per call)."""
     import cProfile
@@ -140,6 +140,8 @@ def profile(robot, programs):
               (mp, "_plan_piece" if hasattr(mp, "_plan_piece") else "plan_segment", "planner calls (plan_segment)"),
               (drv, "plan", "  of which the compiled thesis driver (_driver.plan)"),
               (tvp, "_guarantee", "  of which the dense guarantee (_guarantee)")]
+    if hasattr(drv, "plan_dense"):  # (fuse: the default mode's driver and first dense round in one compiled call)
+        pieces.append((drv, "plan_dense", "  of which the driver and the first dense round (_driver.plan_dense)"))
     try:
         for owner, name, label in pieces:
             wrap(owner, name, label)
@@ -156,7 +158,7 @@ def profile(robot, programs):
     calls["the motion stage's own Python (chain, fallbacks, events, bookkeeping)"] = n
     plan = "planner calls (plan_segment)"
     total["  of which the rest of plan_segment (set-up, validation, assembly)"] = (
-        total.get(plan, 0) - total.get(pieces[7][2], 0) - total.get(pieces[8][2], 0))
+        total.get(plan, 0) - sum(total.get(label, 0) for _, _, label in pieces[7:]))
     calls["  of which the rest of plan_segment (set-up, validation, assembly)"] = calls.get(plan, 0)
     rows = []
     for label in [p[2] for p in pieces[1:]] + ["  of which the rest of plan_segment (set-up, validation, assembly)",
