@@ -11,12 +11,15 @@ Run:  .venv/bin/python benchmarks/bench_executor_long.py [--moves 1500] [--block
 from __future__ import annotations
 
 import argparse
+import sys
 import time
-
-import numpy as np
+from pathlib import Path
 
 import pitom
 from pitom.motion import Executor, MoveL
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "motion"))
+from motion_support import square_corners  # noqa: E402
 
 
 def main(argv=None):
@@ -25,13 +28,7 @@ def main(argv=None):
     ap.add_argument("--block", type=int, default=250)
     args = ap.parse_args(argv)
     r = pitom.load_robot("puma560")
-    q0 = np.array(r.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
-    X0 = r.fk(q0)
-    corners = []
-    for d in ([0.06, 0, 0], [0.06, 0.06, 0], [0, 0.06, 0], [0, 0, 0]):
-        X = X0.copy()
-        X[:3, 3] += d
-        corners.append(X)
+    q0, corners = square_corners(r)
     ex = Executor(r, q0)
     ex.step()
     rows, block_cpu, block_steps, worst = [], 0.0, 0, 0.0

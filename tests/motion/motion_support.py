@@ -22,6 +22,14 @@ def offset(X, d):
     return Y
 
 
+def square_corners(r):
+    """(q0, corners): a puma560 start near ``qn`` and the four poses of a 6 cm square in x, y from its TCP
+    (orientation kept), the last one the start pose — the long streamed program of bench_executor_long."""
+    q0 = np.array(r.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
+    X0 = r.fk(q0)
+    return q0, [offset(X0, d) for d in ([0.06, 0, 0], [0.06, 0.06, 0], [0, 0.06, 0], [0, 0, 0])]
+
+
 def puma_program(v, zone=0.02):
     """A puma560 program of joint moves, lines and an arc with zones; Cartesian speed v [m/s]."""
     r = robot("puma560")

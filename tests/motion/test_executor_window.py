@@ -9,23 +9,12 @@ import numpy as np
 from pitom.motion import Executor, MoveL
 from pitom.motion.planner import MotionPlanner
 
-from motion_support import robot
-
-
-def _square(r):
-    q0 = np.array(r.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
-    X0 = r.fk(q0)
-    corners = []
-    for d in ([0.06, 0, 0], [0.06, 0.06, 0], [0, 0.06, 0], [0, 0, 0]):
-        X = X0.copy()
-        X[:3, 3] += d
-        corners.append(X)
-    return q0, corners
+from motion_support import robot, square_corners
 
 
 def _run(monkeypatch, n_moves, forbid_whole):
     r = robot("puma560")
-    q0, corners = _square(r)
+    q0, corners = square_corners(r)
     ex = Executor(r, q0)
     if forbid_whole:  # a step that builds the whole trajectory fails the test
         def whole(self):
@@ -56,7 +45,7 @@ def test_steps_do_not_build_the_whole_trajectory_and_equal_it(monkeypatch):
 
 def test_the_window_equals_the_whole_trajectory_from_its_time_on():
     r = robot("puma560")
-    q0, corners = _square(r)
+    q0, corners = square_corners(r)
     p = MotionPlanner(r, q0)
     for k in range(6):
         p.arrive(MoveL(corners[k % 4], 0.3, zone=0.01), 0.25 * k)
