@@ -4,8 +4,9 @@ two-call route (``tvp._FUSE = False``: :func:`pitom.planning._driver.plan`, then
 quadratic / cubic Béziers on puma560, heavy6 and planar2-vertical, boundary speeds in [0, 5] 1/s, torque scales in
 [0.6, 1], the default planner and ``boundary_slopes`` (the driver's C_LOWER resume), the driver's C_GROWN and C_KNOTS
 resumes. Each plan's fields and lowering records equal the other route's (the same kernels in the same order; the
-tolerance is a rounding margin), every continuation of :meth:`TVPPlanner._run` is reached (accepted in the call,
-``_rounds`` from the call's round 0, round 0 again), and the one-call plans hold the dense contract (joint speed
+tolerance is a rounding margin), two continuations of :meth:`TVPPlanner._run` are reached (accepted in the call,
+``_rounds`` from the call's round 0; the third, round 0 again after a failed sample or no rescale in the call, was
+reached by none of ≈ 1,100 seeded plans and is forced in test_fused_round), and the one-call plans hold the dense contract (joint speed
 ≤ q̇_max 1e-9 relative, torque ≤ 1.005 × on 3001 samples uniform in t)."""
 
 from __future__ import annotations
