@@ -7,12 +7,15 @@ superseded by an online replan keeps its plan and is cut at t_end (the plan then
 
 from __future__ import annotations
 
+import bisect
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import MotionError
 from ..path import joint_states
+from ..planning.tvp import TVPPlan
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,6 +83,7 @@ class Trajectory:
         self.zones.setflags(write=False)
         q0 = np.array(q_start, dtype=float)
         self._t0 = np.array([seg.t_start for seg in self.segments])
+        self._t0_list = self._t0.tolist()  # the same start times as floats, for the one-time route's bisect
         self.duration = float(self.segments[-1].t_end) if self.segments else 0.0
         if self.segments:
             last = self.segments[-1]
@@ -102,10 +106,46 @@ class Trajectory:
             sdd = np.where(raw > seg.plan.duration, 0.0, sdd)
         return joint_states(seg.path, s, sd, sdd)
 
+    def _at1(self, t: float):
+        """``at_time`` for one float t: the array route's steps for one time in floats (Executor.step's sample: the
+        array route on a 0-d time cost ≈ 100 µs of numpy calls). The same floats: the piece is the last one starting
+        at or before t (``bisect_right`` as ``searchsorted(side="right")``), τ = clip(t − t_start, 0, min(t_end −
+        t_start, duration)), the plan's law in floats (:meth:`TVPPlan._law_at`, the array law's expressions in the
+        same order), s̈ = 0 past a plan that ended at rest, and the path evaluated at the one-point array [clip(s, 0,
+        1)] as ``joint_states`` evaluates it, so q̇ = f′ṡ, q̈ = f′s̈ + f″ṡ² (5.2) are the same products
+        (tests/motion/test_trajectory_scalar.py compares both routes bit for bit)."""
+        if not (0.0 <= t < math.inf):  # NaN, ±inf, t < 0 (−0.0 is a time, as on the array route)
+            raise MotionError("Trajectory.at_time: t must be finite and ≥ 0 [s]")
+        dof = self._robot.dof
+        t0 = self._t0_list
+        if t0 and t0[0] > 0.0 and t < t0[0]:  # before the first move's arrival: at rest at the start
+            return self._q_start.copy(), np.zeros(dof), np.zeros(dof)
+        if t >= self.duration:  # at rest at the end
+            return self._q_end.copy(), np.zeros(dof), np.zeros(dof)
+        k = min(max(bisect.bisect_right(t0, t) - 1, 0), len(t0) - 1)
+        seg = self.segments[k]
+        plan = seg.plan
+        if plan is None:  # a wait: held
+            return np.array(seg.q_hold, dtype=float).reshape(dof), np.zeros(dof), np.zeros(dof)
+        if type(plan) is not TVPPlan:  # another plan type (its at_time's scalar law is not known here)
+            q, qd, qdd = self._piece(seg, np.array((t,)))
+            return q[0], qd[0], qdd[0]
+        raw = t - seg.t_start
+        tau = min(max(raw, 0.0), min(seg.t_end - seg.t_start, plan.duration))  # np.clip's max, then min
+        s, sd, sdd = plan._law_at(min(max(tau, 0.0), plan.duration))  # TVPPlan.at_time's clip and law
+        if plan.sdf == 0.0 and raw > plan.duration:  # past a plan that ended at rest: at rest, s̈ = 0
+            sdd = 0.0
+        q, dq, ddq = seg.path.evaluate(np.array((min(max(s, 0.0), 1.0),)))  # joint_states' call on one point
+        q, dq, ddq = q[0], dq[0], ddq[0]
+        return q, dq * sd, dq * sdd + ddq * (sd * sd)
+
     def at_time(self, t):
         """(q, q̇, q̈) [rad, rad/s, rad/s²] at t [s]: (dof,) each for a scalar t, (N, dof) for t (N,).
         At rest at the final configuration for t ≥ duration, at the start before the first piece (a first move
-        that arrives after 0); t < 0 or NaN raises MotionError."""
+        that arrives after 0); t < 0 or NaN raises MotionError. A float t takes the one-time route (:meth:`_at1`, the
+        same floats)."""
+        if type(t) is float or type(t) is np.float64:
+            return self._at1(float(t))
         try:
             raw = np.asarray(t)
         except (TypeError, ValueError):  # e.g. a ragged list
