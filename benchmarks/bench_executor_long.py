@@ -1,8 +1,9 @@
 """A long streamed program (issue 11: continuous motion): ``Executor`` on puma560 with MoveL submitted one at a
 time while the robot moves (a square of 6 cm sides around the start pose, 10 mm zones, 0.3 m/s), stepped at
 500 Hz; each move is submitted when the robot is 0.1 s before the end of what it knows. Prints, per block of
-``--block`` moves, the CPU time per move (its submit and its ≈ 50 steps) and per step, and the largest single
-step, so a cost that grows with the program's length shows. Ruckig/TOPP-RA are not the anchor here: the figure
+``--block`` moves, the CPU time per move (its submit and its ≈ 50 steps), per step (the block's CPU over its steps,
+submits included), the CPU of ``step`` alone (the mean over the block's steps: its sample, and the dense checks and
+window builds it runs) and the largest single step, so a cost that grows with the program's length shows. Ruckig/TOPP-RA are not the anchor here: the figure
 that matters is the ratio of the last block to the first (≈ 1 when nothing grows).
 
 Run:  .venv/bin/python benchmarks/bench_executor_long.py [--moves 1500] [--block 250]
@@ -34,7 +35,7 @@ def main(argv=None):
         corners.append(X)
     ex = Executor(r, q0)
     ex.step()
-    rows, block_cpu, block_steps, worst = [], 0.0, 0, 0.0
+    rows, block_cpu, block_steps, worst, step_cpu = [], 0.0, 0, 0.0, 0.0
     for k in range(args.moves):
         t0 = time.thread_time()
         ex.submit(MoveL(corners[k % 4], 0.3, zone=0.01))
@@ -43,14 +44,18 @@ def main(argv=None):
         while ex.t < end - 0.1:
             a = time.thread_time()
             ex.step()
-            worst = max(worst, time.thread_time() - a)
+            d = time.thread_time() - a
+            worst = max(worst, d)
+            step_cpu += d
             block_steps += 1
         block_cpu += time.thread_time() - t0
         if (k + 1) % args.block == 0:
-            rows.append((k + 1, block_cpu / args.block, block_cpu / max(block_steps, 1), worst))
+            rows.append((k + 1, block_cpu / args.block, block_cpu / max(block_steps, 1), worst,
+                         step_cpu / max(block_steps, 1)))
             print(f"moves {k + 2 - args.block:5d}-{k + 1:5d}: {1e3 * rows[-1][1]:7.2f} ms CPU per move, "
-                  f"{1e6 * rows[-1][2]:8.1f} us per step, largest step {1e3 * worst:6.2f} ms", flush=True)
-            block_cpu, block_steps, worst = 0.0, 0, 0.0
+                  f"{1e6 * rows[-1][2]:8.1f} us per step, step alone {1e6 * rows[-1][4]:7.1f} us, "
+                  f"largest step {1e3 * worst:6.2f} ms", flush=True)
+            block_cpu, block_steps, worst, step_cpu = 0.0, 0, 0.0, 0.0
     if len(rows) > 1:
         print(f"last block / first block, CPU per move: {rows[-1][1] / rows[0][1]:.2f}")
 
