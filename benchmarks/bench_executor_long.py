@@ -6,6 +6,10 @@ submits included), the CPU of ``step`` alone (the mean over the block's steps: i
 window builds it runs) and the largest single step, so a cost that grows with the program's length shows. Ruckig/TOPP-RA are not the anchor here: the figure
 that matters is the ratio of the last block to the first (≈ 1 when nothing grows).
 
+At the end, the sample alone: ``Trajectory.at_time`` at 2000 float times of the last window (the one-float route
+``step`` takes) against the array route at the same times as one-point arrays (the anchor, the same floats), in
+alternating rounds.
+
 Run:  .venv/bin/python benchmarks/bench_executor_long.py [--moves 1500] [--block 250]
 """
 
@@ -58,6 +62,20 @@ def main(argv=None):
             block_cpu, block_steps, worst, step_cpu = 0.0, 0, 0.0, 0.0
     if len(rows) > 1:
         print(f"last block / first block, CPU per move: {rows[-1][1] / rows[0][1]:.2f}")
+    win = ex._window()
+    ts = np.linspace(win.segments[0].t_start, win.duration, 2000).tolist()
+    one, arr = [], []
+    for _ in range(3):  # alternating rounds: the float route, then the one-point array route
+        a = time.thread_time()
+        for t in ts:
+            win.at_time(t)
+        b = time.thread_time()
+        for t in ts:
+            win.at_time(np.array([t]))
+        one.append((b - a) / len(ts))
+        arr.append((time.thread_time() - b) / len(ts))
+    print(f"sample alone (Trajectory.at_time, best of 3 rounds of {len(ts)}): float {1e6 * min(one):.1f} us, "
+          f"one-point array {1e6 * min(arr):.1f} us, array / float {min(arr) / min(one):.1f}")
 
 
 if __name__ == "__main__":
