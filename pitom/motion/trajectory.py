@@ -108,7 +108,7 @@ class Trajectory:
 
     def _at1(self, t: float):
         """``at_time`` for one float t: the array route's steps for one time in floats (Executor.step's sample: the
-        array route on a 0-d time cost ≈ 100 µs of numpy calls). The same floats: the piece is the last one starting
+        array route on one time costs ≈ 170 µs of numpy calls, this one ≈ 15 µs, benchmarks/bench_executor_long.py). The same floats: the piece is the last one starting
         at or before t (``bisect_right`` as ``searchsorted(side="right")``), τ = clip(t − t_start, 0, min(t_end −
         t_start, duration)), the plan's law in floats (:meth:`TVPPlan._law_at`, the array law's expressions in the
         same order), s̈ = 0 past a plan that ended at rest, and the path evaluated at the one-point array [clip(s, 0,
@@ -127,17 +127,17 @@ class Trajectory:
         plan = seg.plan
         if plan is None:  # a wait: held
             return np.array(seg.q_hold, dtype=float).reshape(dof), np.zeros(dof), np.zeros(dof)
-        if type(plan) is not TVPPlan:  # another plan type (its at_time's scalar law is not known here)
-            q, qd, qdd = self._piece(seg, np.array((t,)))
-            return q[0], qd[0], qdd[0]
         raw = t - seg.t_start
-        tau = min(max(raw, 0.0), min(seg.t_end - seg.t_start, plan.duration))  # np.clip's max, then min
+        tau = min(max(raw, 0.0), min(seg.t_end - seg.t_start, plan.duration))
+        if type(plan) is not TVPPlan or not tau >= 0.0:  # another plan type (its scalar law is not known here), or
+            q, qd, qdd = self._piece(seg, np.array((t,)))  # a piece ending before it starts (at_time's error)
+            return q[0], qd[0], qdd[0]
         s, sd, sdd = plan._law_at(min(max(tau, 0.0), plan.duration))  # TVPPlan.at_time's clip and law
         if plan.sdf == 0.0 and raw > plan.duration:  # past a plan that ended at rest: at rest, s̈ = 0
             sdd = 0.0
         q, dq, ddq = seg.path.evaluate(np.array((min(max(s, 0.0), 1.0),)))  # joint_states' call on one point
         q, dq, ddq = q[0], dq[0], ddq[0]
-        return q, dq * sd, dq * sdd + ddq * (sd * sd)
+        return q.copy(), dq * sd, dq * sdd + ddq * (sd * sd)  # (q copied: the caller's, as on the array route)
 
     def at_time(self, t):
         """(q, q̇, q̈) [rad, rad/s, rad/s²] at t [s]: (dof,) each for a scalar t, (N, dof) for t (N,).

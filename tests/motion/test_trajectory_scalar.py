@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from pitom.errors import MotionError
+from pitom.errors import MotionError, PitomError
 from pitom.motion import Executor, MoveJ, MoveL, Wait, plan_motion
 from pitom.motion.trajectory import MotionSegment, Trajectory
 
@@ -146,3 +146,20 @@ def test_executor_samples_equal_the_array_route_of_its_trajectory():
     got = np.array([np.concatenate(o) for o in out])
     want = np.concatenate(ref.at_time(np.arange(n) * 0.002), axis=1)
     assert np.abs(got - want).max() <= 1e-12
+
+
+def test_a_piece_ending_before_it_starts_fails_as_on_the_array_route():
+    """(Not built by the planner.) τ clips to t_end − t_start < 0: both routes give the plan's typed error."""
+    r = robot("planar2")
+    q0 = np.array(r.configurations["start"])
+    tr = plan_motion(r, q0, [MoveJ(q0 + [0.5, -0.3], 1.0, zone=0.1), MoveJ(q0 + [0.9, 0.2], 0.8)])
+    a, b = tr.segments[:2]
+    bad = MotionSegment(a.kind, a.path, a.plan, a.t_start, a.t_start - 0.1, a.move_index)
+    other = Trajectory(r, q0, [bad, b], (), tr.waypoints, tr.zones)
+    t = 0.5 * (a.t_start + b.t_start)
+    errors = []
+    for x in (t, np.array([t])):
+        with pytest.raises(PitomError) as info:
+            other.at_time(x)
+        errors.append((type(info.value), str(info.value)))
+    assert errors[0] == errors[1]
