@@ -20,6 +20,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 import pitom
 from pitom.motion import Executor, MoveL
 

@@ -8,22 +8,19 @@ Run:  PYTHONPATH=<tree> .venv/bin/python benchmarks/executor_samples_hash.py    
 from __future__ import annotations
 
 import hashlib
-
-import numpy as np
+import sys
+from pathlib import Path
 
 import pitom
 from pitom.motion import Executor, MoveJ, MoveL, Wait
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "motion"))
+from motion_support import square_corners  # noqa: E402
+
 
 def main():
     r = pitom.load_robot("puma560")
-    q0 = np.array(r.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
-    X0 = r.fk(q0)
-    corners = []
-    for d in ([0.06, 0, 0], [0.06, 0.06, 0], [0, 0.06, 0], [0, 0, 0]):
-        X = X0.copy()
-        X[:3, 3] += d
-        corners.append(X)
+    q0, corners = square_corners(r)  # bench_executor_long's square
     ex = Executor(r, q0)
     h = hashlib.sha256()
     n = 0
