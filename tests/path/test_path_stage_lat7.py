@@ -39,6 +39,21 @@ def puma():
     return pitom.load_robot("puma560")
 
 
+def _pairs(puma, rng, count):
+    """``count`` line pairs (a, b) of ``path_stage_support.line_pair``, every second one turning the tool, the draws
+    that raise a PitomError skipped (at most 40 draws a pair)."""
+    n = tries = 0
+    while n < count:
+        tries += 1
+        assert tries < 40 * count, "the draws keep failing"
+        try:
+            a, b = line_pair(puma, rng, turn=bool(n % 2))
+        except pitom.PitomError:
+            continue
+        n += 1
+        yield a, b
+
+
 def _bits(x):
     """Every bit of a float array (−0.0 ≠ +0.0), as a comparable list."""
     return np.ascontiguousarray(np.asarray(x, dtype=np.float64)).view(np.int64).ravel().tolist()
@@ -82,15 +97,7 @@ def test_one_point_pose_as_numpy(puma):
     """The one-point pose of a line with a Slerp (the end pose an arrival starts from) = the numpy formulas (p0 + s d
     with numpy's scalar) and the general route's row, every bit, turning or not."""
     rng = np.random.default_rng(73)
-    n = tries = 0
-    while n < 12:
-        tries += 1
-        assert tries < 480, "the draws keep failing"
-        try:
-            a, _ = line_pair(puma, rng, turn=bool(n % 2))
-        except pitom.PitomError:
-            continue
-        n += 1
+    for a, _ in _pairs(puma, rng, 12):
         for s in _params(rng):
             X = a._poses(np.array([s]))
             s0 = np.array([s])[0]
@@ -129,15 +136,7 @@ def test_lazy_with_the_kept_context_as_without(puma):
     rng = np.random.default_rng(83)
     opts = cart.lazy_options("CartesianLine", 201)
     ctx = cart._context(puma, opts["method"])
-    n = tries = 0
-    while n < 20:
-        tries += 1
-        assert tries < 800, "the draws keep failing"
-        try:
-            a, b = line_pair(puma, rng, turn=bool(n % 2))
-        except pitom.PitomError:
-            continue
-        n += 1
+    for a, b in _pairs(puma, rng, 20):
         X_from, X_to, q_from = a._poses(np.array([1.0]))[0], b.pose(1.0), a.q_end
         try:
             ref = CartesianLine._lazy(puma, X_from, X_to, q_from, opts)
@@ -177,15 +176,7 @@ def test_prefetch_as_two_evaluations(puma, monkeypatch):
     """_prefetch(s, t) memoizes what _eval_shared(s), (t) compute one call each, every bit; a no-op where it does not
     apply; a point the kernel refuses (and the points after it) is left out, without raising."""
     rng = np.random.default_rng(89)
-    n = tries = 0
-    while n < 12:
-        tries += 1
-        assert tries < 480, "the draws keep failing"
-        try:
-            a, _ = line_pair(puma, rng, turn=bool(n % 2))
-        except pitom.PitomError:
-            continue
-        n += 1
+    for a, _ in _pairs(puma, rng, 12):
         for s, t in zip(rng.uniform(0.0, 1.0, 4).tolist(), rng.uniform(0.0, 1.0, 4).tolist()):
             seg, ref = _fresh(a), _fresh(a)
             seg._prefetch(s, t)
