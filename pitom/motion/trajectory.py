@@ -108,12 +108,13 @@ class Trajectory:
 
     def _at1(self, t: float):
         """``at_time`` for one float t: the array route's steps for one time in floats (Executor.step's sample: the
-        array route on one time costs ≈ 170 µs of numpy calls, this one ≈ 15 µs, benchmarks/bench_executor_long.py). The same floats: the piece is the last one starting
-        at or before t (``bisect_right`` as ``searchsorted(side="right")``), τ = clip(t − t_start, 0, min(t_end −
-        t_start, duration)), the plan's law in floats (:meth:`TVPPlan._law_at`, the array law's expressions in the
-        same order), s̈ = 0 past a plan that ended at rest, and the path evaluated at the one-point array [clip(s, 0,
-        1)] as ``joint_states`` evaluates it, so q̇ = f′ṡ, q̈ = f′s̈ + f″ṡ² (5.2) are the same products
-        (tests/motion/test_trajectory_scalar.py compares both routes bit for bit)."""
+        array route on one time costs ≈ 170 µs of numpy calls, this one ≈ 15 µs, benchmarks/bench_executor_long.py).
+        The same floats: the piece is the last one starting at or before t (``bisect_right`` as
+        ``searchsorted(side="right")``), τ = clip(t − t_start, 0, min(t_end − t_start, duration)), the plan's law in
+        floats (:meth:`TVPPlan._law_at`, the array law's expressions in the same order), s̈ = 0 past a plan that ended
+        at rest, and the path evaluated at the one-point array [clip(s, 0, 1)] as ``joint_states`` evaluates it, so
+        q̇ = f′ṡ, q̈ = f′s̈ + f″ṡ² (5.2) are the same products (tests/motion/test_trajectory_scalar.py compares both
+        routes bit for bit)."""
         if not (0.0 <= t < math.inf):  # NaN, ±inf, t < 0 (−0.0 is a time, as on the array route)
             raise MotionError("Trajectory.at_time: t must be finite and ≥ 0 [s]")
         dof = self._robot.dof
@@ -132,7 +133,7 @@ class Trajectory:
         if type(plan) is not TVPPlan or not tau >= 0.0:  # another plan type (its scalar law is not known here), or
             q, qd, qdd = self._piece(seg, np.array((t,)))  # a piece ending before it starts (at_time's error)
             return q[0], qd[0], qdd[0]
-        s, sd, sdd = plan._law_at(min(max(tau, 0.0), plan.duration))  # TVPPlan.at_time's clip and law
+        s, sd, sdd = plan._law_at(tau)  # (tau lies in [0, duration]: TVPPlan.at_time's clip leaves it as it is)
         if plan.sdf == 0.0 and raw > plan.duration:  # past a plan that ended at rest: at rest, s̈ = 0
             sdd = 0.0
         q, dq, ddq = seg.path.evaluate(np.array((min(max(s, 0.0), 1.0),)))  # joint_states' call on one point
