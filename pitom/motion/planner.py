@@ -1022,8 +1022,7 @@ class MotionPlanner:
 
     # ------------------------------------------------------------------ result
     def trajectory(self) -> Trajectory:
-        segs = [MotionSegment(p.kind, p.path, p.plan, p.t_start, p.t_end, p.move_index, p.q_hold)
-                for p in self.pieces]
+        segs = _frozen(self.pieces)
         waypoints = [m.q_to for m in self.moves]
         zones = [m.zone_used for m in self.moves]
         return Trajectory(self.robot, self.q_start, segs, self.events, waypoints, zones)
@@ -1037,9 +1036,12 @@ class MotionPlanner:
         i = len(pieces) - 1
         while i > 0 and pieces[i].t_start > t:
             i -= 1
-        segs = [MotionSegment(p.kind, p.path, p.plan, p.t_start, p.t_end, p.move_index, p.q_hold)
-                for p in pieces[max(i, 0):]]
-        return Trajectory(self.robot, self.q_start, segs, (), (), ())
+        return Trajectory(self.robot, self.q_start, _frozen(pieces[max(i, 0):]), (), (), ())
+
+
+def _frozen(pieces):
+    """The MotionSegments of planned pieces (what a Trajectory holds)."""
+    return [MotionSegment(p.kind, p.path, p.plan, p.t_start, p.t_end, p.move_index, p.q_hold) for p in pieces]
 
 
 # the Cartesian segment classes the planner builds: ``type(x) in _CART or isinstance(x, CartesianSegment)`` is the
