@@ -707,7 +707,7 @@ class TVPPlanner:
         while True:
             if fused:
                 code = _plan_dense(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric,
-                                   grow, *kin, *dyn, gout, _DENSE_K, _MIN_INTERVALS, _DENSE_NSUB, _DENSE_VMARGIN,
+                                   grow, *kin, *dyn, gout, _DENSE_K, _dense.MIN_INTERVALS, _DENSE_NSUB, _DENSE_VMARGIN,
                                    _DENSE_ACCEPT, _DENSE_TIGHTEN, False, cpos, cneg, _NO_GEO)
             else:
                 code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric,
@@ -1341,7 +1341,6 @@ _DENSE_ACCEPT = 1.004  # accepted torque ratio including the inter-sample estima
 _DENSE_TIGHTEN = 1.003  # target of the tightened sample limits: lim_i = τ_i × 1.003 / (joint i's estimate)
 _DENSE_NSUB = 8  # Hermite sub-samples of f' per interval for the joint-speed bound
 _DENSE_VMARGIN = 1e-10  # relative margin on |f'| between samples (on top of the Hermite error estimate)
-_MIN_INTERVALS = _dense.MIN_INTERVALS
 # private switch (tests only): False runs the default mode's driver and its first dense round as two calls (the
 # driver, then _guarantee's rounds, which tests can wrap to force the Python round), True (the default) as one compiled
 # call (_driver.plan_dense) where the segment and the robot have compiled kernels. The plans are the same floats.
