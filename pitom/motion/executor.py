@@ -19,13 +19,28 @@ class Executor:
     :meth:`step` returns (q, q̇, q̈) at t and advances the clock. The samples equal
     ``plan_motion(robot, q_start, moves, arrivals)`` evaluated at the same times when the arrivals are
     the submit times n · period (the same planner code runs).
+
+    ``history``: None (the default) keeps the whole history — every piece, plan, move and event —, so memory grows
+    with the program. A horizon H [s] (a finite number ≥ 0) bounds it for a controller that runs for days: after
+    every step, what ended more than H before the present time :attr:`t` is dropped
+    (:meth:`MotionPlanner.prune`: the pieces with their plans and paths, the moves before the first kept piece's,
+    the events older than t − H; the active piece and the one before it always stay). The samples of :meth:`step`
+    are the same floats with or without a horizon; move indices count on from the program's start;
+    :attr:`dropped` counts what went. :meth:`trajectory` is then the kept part: its ``t_kept`` is the first kept
+    segment's start and ``at_time`` before it raises MotionError (the past is not guessed), ``first_move`` the
+    index of ``waypoints[0]``; :attr:`events` the kept events.
     """
 
-    def __init__(self, robot, q_start, period: float = 0.002, *, torque_scale: float = 1.0):
+    def __init__(self, robot, q_start, period: float = 0.002, *, torque_scale: float = 1.0, history=None):
         if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
             raise MotionError(f"Executor: period must be a finite number > 0 [s], got {period!r}")
+        if history is not None and not (isinstance(history, (int, float)) and not isinstance(history, bool)
+                                        and math.isfinite(history) and history >= 0):
+            raise MotionError(f"Executor: history must be None (keep everything) or a finite number ≥ 0 [s], "
+                              f"got {history!r}")
         self._planner = MotionPlanner(robot, q_start, torque_scale=torque_scale)
         self.period = float(period)
+        self.history = None if history is None else float(history)
         self._n = 0
         self._traj = None  # the whole trajectory (built when asked for)
         self._win = None  # the pieces from the one active at its build time on (what step reads)
@@ -66,6 +81,8 @@ class Executor:
                     raise
         out = self._window().at_time(self.t)
         self._n += 1
+        if self.history is not None and planner.prune(self.t, self.history):
+            self._traj = None  # (the window holds the pieces from the active one on: pruning keeps them all)
         return out
 
     def _window(self):
@@ -76,7 +93,7 @@ class Executor:
         return self._win
 
     def trajectory(self):
-        """The :class:`Trajectory` planned so far."""
+        """The :class:`Trajectory` planned so far (with a history horizon: its kept part, from ``t_kept`` on)."""
         if self._traj is None:
             self._traj = self._planner.trajectory()
         return self._traj
@@ -93,8 +110,17 @@ class Executor:
 
     @property
     def events(self):
-        """The events so far (as :attr:`Trajectory.events`)."""
+        """The events so far (as :attr:`Trajectory.events`; with a history horizon the kept ones, :attr:`dropped`
+        counts the others)."""
         return tuple(self._planner.events)
+
+    @property
+    def dropped(self) -> dict:
+        """What the history horizon dropped so far: ``{"pieces": n, "moves": n, "events": n, "event_kinds":
+        {kind: n}}`` (all 0 without a horizon), so no event is lost silently."""
+        d = self._planner.dropped
+        return {"pieces": d["pieces"], "moves": d["moves"], "events": d["events"],
+                "event_kinds": dict(d["event_kinds"])}
 
     def q_now(self) -> np.ndarray:
         return self._window().at_time(self.t)[0]

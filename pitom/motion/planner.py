@@ -234,9 +234,13 @@ class MotionPlanner:
         self._planners: dict = {}  # (fraction < 1 or 1.0, KLC knots) -> plan_segment's planner for them (_plan)
         self._qd_lists: dict = {}  # fraction -> [fraction × qd_max_i] as floats (_prepare)
         self._position_only = len(solver_for(robot).task_rows) < 6
-        self.moves: list[_Move] = []
+        self.moves: list[_Move] = []  # moves[i] is move move0 + i (prune drops the oldest; indices are not renumbered)
+        self.move0 = 0
         self.pieces: list[_Piece] = []
         self.events: list[MotionEvent] = []
+        self.dropped = {"pieces": 0, "moves": 0, "events": 0, "event_kinds": {}}  # what prune dropped
+        self.t_kept = 0.0  # the earliest time the kept pieces describe (0 until prune drops a piece)
+        self._ev_len, self._ev_min = 0, math.inf  # len(events) at the last prune and the earliest time among them
         self.last_arrival = 0.0
         self.plans_made = 0
         self._plan_limit = None  # plans_made at which an online arrival's blend attempts stop (_arrive_blend)
@@ -260,8 +264,8 @@ class MotionPlanner:
     def resolve(self, move) -> _Move:
         """The raw segment of the next move (from the previous target); MotionError naming the move."""
         if not isinstance(move, MOVES):
-            raise MotionError(f"move {len(self.moves)}: expected MoveJ, MoveL, MoveC or Wait, got {type(move).__name__}")
-        index = len(self.moves)
+            raise MotionError(f"move {self.n_moves}: expected MoveJ, MoveL, MoveC or Wait, got {type(move).__name__}")
+        index = self.n_moves
         label = _label(index, move.name)
         q_from = self.resume_q if self.resume_q is not None else (self.moves[-1].q_to if self.moves else self.q_start)
         robot = self.robot
@@ -501,7 +505,8 @@ class MotionPlanner:
         return planner
 
     def _name(self, index):
-        return self.moves[index].move.name if 0 <= index < len(self.moves) else None
+        i = index - self.move0
+        return self.moves[i].move.name if 0 <= i < len(self.moves) else None
 
     # ------------------------------------------------------------------ the junction-speed chain
     def solve_chain(self, pieces, sd_start=0.0, fixed_start=False, t_event=0.0, refine=False):
@@ -778,6 +783,11 @@ class MotionPlanner:
 
     # ------------------------------------------------------------------ online arrivals (Section 5.5)
     @property
+    def n_moves(self):
+        """The number of moves taken so far (the index of the next one), the dropped ones included."""
+        return self.move0 + len(self.moves)
+
+    @property
     def end_time(self):
         return self.pieces[-1].t_end if self.pieces else 0.0
 
@@ -785,7 +795,7 @@ class MotionPlanner:
         """Move ``move`` becomes known at time t [s] (≥ the previous arrival)."""
         t = float(t)
         if not math.isfinite(t) or t < self.last_arrival:
-            raise MotionError(f"move {len(self.moves)}: arrival time {t!r} s is before the previous arrival "
+            raise MotionError(f"move {self.n_moves}: arrival time {t!r} s is before the previous arrival "
                               f"({self.last_arrival} s); arrivals must be non-decreasing")
         start = time.perf_counter()
         plans0, dt0, n_events, n_pending = self.plans_made, self.dt_count, len(self.events), len(self.pending)
@@ -795,7 +805,7 @@ class MotionPlanner:
             self._arrive(m, move, t, start, plans0, dt0)
         except BaseException:
             self.last_arrival, self.resume_q = last, resume
-            del self.moves[m.index:]
+            del self.moves[m.index - self.move0:]
             del self.events[n_events:]
             del self.pending[n_pending:]
             raise
@@ -964,7 +974,7 @@ class MotionPlanner:
             s_now = first.s0 + float(s_p) * (first.s1 - first.s0)
             if first.s1 - s_now <= 1e-9:
                 return False
-            m = self.moves[first.move_index]
+            m = self.moves[first.move_index - self.move0]
             cut = self._new_piece(m, s_now, first.s1)
             sd_start = float(sd_p) * (first.s1 - first.s0) / (first.s1 - s_now)
             chain, chain_from, t0, split = [cut], i + 1, t, True
@@ -1020,12 +1030,75 @@ class MotionPlanner:
         self.events.append(_event("stop", dropped[0] if dropped else done, t, {
             "reason": reason, "t_rest": max(t, self.end_time), "moves_not_reached": dropped}))
 
+    # ------------------------------------------------------------------ the history horizon (Executor(history=H))
+    def prune(self, t, horizon) -> bool:
+        """Drop the history that ended more than ``horizon`` [s] before the present time t [s]; True if anything
+        was dropped (counted in ``dropped``: pieces, moves, events and the events' kinds).
+
+        Dropped: the pieces (with their plans and paths) that ended before t − horizon, except the piece active at
+        t, the one before it (:meth:`stop_before` may cut the plan back to the active piece's start and then reads
+        the piece before it: the last move reached) and any piece whose path still waits for its dense check
+        (``pending``: never dropped unchecked); the moves before the first kept piece's move (never the last move:
+        the next one starts from its target); the events whose time is before t − horizon. Nothing is renumbered:
+        ``moves[i]`` is move ``move0 + i``, pieces and events keep their move indices, and the next move's index
+        counts on from the program's start. Every reader of old pieces and moves works on the kept ones (the
+        active piece and all later ones are kept, the moves from the first kept piece's on): ``window``,
+        ``stop_before`` and ``_stopped`` (the moves not reached are after the last piece kept), ``arrive`` (the
+        last piece and the last move), ``_name`` (offset), ``resume_q`` and ``last_arrival`` (values, not
+        indices). ``t_kept`` becomes the first kept piece's start: :meth:`trajectory` describes t ≥ t_kept.
+
+        The test that nothing is to drop costs a few comparisons (the Executor calls it every step)."""
+        t_keep = t - horizon
+        pieces, events = self.pieces, self.events
+        dropped = False
+        # pieces: a prefix; piece j may go if it ended before t_keep and the piece two after it has started
+        # (then j is before the one before the active piece: starts are in time order)
+        if len(pieces) > 2 and pieces[0].t_end < t_keep and pieces[2].t_start <= t:
+            busy = {id(p) for p, _ in self.pending}
+            k = 0
+            while (k + 2 < len(pieces) and pieces[k].t_end < t_keep and pieces[k + 2].t_start <= t
+                   and not (busy and (id(pieces[k].path) in busy
+                                      or id(getattr(pieces[k].path, "_whole", None)) in busy))):
+                k += 1
+            if k:
+                del pieces[:k]
+                self.dropped["pieces"] += k
+                self.t_kept = pieces[0].t_start
+                # the moves before the first kept piece's (its move and every later one stay, the last move too)
+                j = min(pieces[0].move_index, self.n_moves - 1) - self.move0
+                if j > 0:
+                    del self.moves[:j]
+                    self.move0 += j
+                    self.dropped["moves"] += j
+                dropped = True
+        # events: those before t_keep (in any order: a chain's events carry the time its run starts, which may
+        # lie after a later arrival's); the earliest time is recomputed only when the list changed
+        if len(events) != self._ev_len:
+            self._ev_len, self._ev_min = len(events), min((e.t for e in events), default=math.inf)
+        if self._ev_min < t_keep:
+            kinds = self.dropped["event_kinds"]
+            kept = []
+            for e in events:
+                if e.t < t_keep:
+                    kinds[e.kind] = kinds.get(e.kind, 0) + 1
+                else:
+                    kept.append(e)
+            self.dropped["events"] += len(events) - len(kept)
+            events[:] = kept
+            self._ev_len, self._ev_min = len(kept), min((e.t for e in kept), default=math.inf)
+            dropped = True
+        return dropped
+
     # ------------------------------------------------------------------ result
     def trajectory(self) -> Trajectory:
+        """The Trajectory of the kept pieces, events and moves (all of them unless :meth:`prune` dropped some: then
+        ``first_move`` is the index of the first kept move, ``waypoints[i]`` move first_move + i, and ``t_kept`` the
+        first kept piece's start, before which ``at_time`` raises)."""
         segs = _frozen(self.pieces)
         waypoints = [m.q_to for m in self.moves]
         zones = [m.zone_used for m in self.moves]
-        return Trajectory(self.robot, self.q_start, segs, self.events, waypoints, zones)
+        return Trajectory(self.robot, self.q_start, segs, self.events, waypoints, zones, first_move=self.move0,
+                          t_kept=self.t_kept)
 
     def window(self, t) -> Trajectory:
         """The pieces from the one active at t [s] on, as a Trajectory without events, waypoints or zones: its

@@ -71,9 +71,14 @@ class Trajectory:
     duration [s]; at_time(t) → (q, q̇, q̈); segments, events, waypoints (n_moves, dof) [rad] (the
     joint target of every move; a Wait's is where it waits), zones (n_moves,) [m] as used (0 at fine
     points), tcp(t) → (N, 3) [m].
+
+    The kept part of an Executor's history (``Executor(..., history=H)``, docs/motion.md section 4): ``t_kept`` [s]
+    is the start of the first kept segment, before which ``at_time`` raises MotionError (that part was dropped;
+    0.0 when nothing was); ``first_move`` is the index of the move of ``waypoints[0]`` and ``zones[0]`` (0 when no
+    move was dropped); segments and events keep their move indices from the program's start.
     """
 
-    def __init__(self, robot, q_start, segments, events, waypoints, zones):
+    def __init__(self, robot, q_start, segments, events, waypoints, zones, *, first_move=0, t_kept=0.0):
         self._robot = robot
         self.segments = tuple(segments)
         self.events = tuple(events)
@@ -81,6 +86,7 @@ class Trajectory:
         self.zones = np.array(zones, dtype=float)
         self.waypoints.setflags(write=False)
         self.zones.setflags(write=False)
+        self.first_move, self.t_kept = int(first_move), float(t_kept)
         q0 = np.array(q_start, dtype=float)
         self._t0 = np.array([seg.t_start for seg in self.segments])
         self._t0_list = self._t0.tolist()  # the same start times as floats, for the one-time route's bisect
@@ -115,7 +121,9 @@ class Trajectory:
         at rest, and the path evaluated at the one-point array [clip(s, 0, 1)] as ``joint_states`` evaluates it, so
         q̇ = f′ṡ, q̈ = f′s̈ + f″ṡ² (5.2) are the same products (tests/motion/test_trajectory_scalar.py compares both
         routes bit for bit)."""
-        if not (0.0 <= t < math.inf):  # NaN, ±inf, t < 0 (−0.0 is a time, as on the array route)
+        if not (self.t_kept <= t < math.inf):  # NaN, ±inf, t < 0 (−0.0 is a time, as on the array route), dropped
+            if 0.0 <= t < math.inf:
+                raise MotionError(self._dropped_message(t))
             raise MotionError("Trajectory.at_time: t must be finite and ≥ 0 [s]")
         dof = self._robot.dof
         t0 = self._t0_list
@@ -161,6 +169,8 @@ class Trajectory:
             raise MotionError(f"Trajectory.at_time: t must be a scalar or a 1-D array, got shape {arr.shape}")
         if not np.all(np.isfinite(arr)) or np.any(arr < 0.0):
             raise MotionError("Trajectory.at_time: t must be finite and ≥ 0 [s]")
+        if self.t_kept > 0.0 and np.any(arr < self.t_kept):
+            raise MotionError(self._dropped_message(float(arr[arr < self.t_kept][0])))
         dof = self._robot.dof
         q = np.empty((arr.size, dof))
         qd = np.zeros((arr.size, dof))
@@ -180,6 +190,10 @@ class Trajectory:
         if scalar:
             return q[0], qd[0], qdd[0]
         return q, qd, qdd
+
+    def _dropped_message(self, t):
+        return (f"Trajectory.at_time: t = {t!r} s is before t_kept = {self.t_kept!r} s, the start of the kept history "
+                "(the Executor's history horizon dropped what ended before; Executor.dropped counts it)")
 
     def tcp(self, t):
         """TCP positions [m] of the reference at t: (N, 3) (t scalar or (N,))."""
