@@ -41,6 +41,7 @@ class Executor:
         self._planner = MotionPlanner(robot, q_start, torque_scale=torque_scale)
         self.period = float(period)
         self.history = None if history is None else float(history)
+        self._prune_next = -math.inf  # the time from which the next step prunes (a horizon only)
         self._n = 0
         self._traj = None  # the whole trajectory (built when asked for)
         self._win = None  # the pieces from the one active at its build time on (what step reads)
@@ -53,6 +54,7 @@ class Executor:
     def submit(self, move) -> None:
         """Make ``move`` known now (at :attr:`t`); raises MotionError naming the move if it cannot be
         planned (the executor then continues as before)."""
+        self._prune_next = -math.inf  # (prune at the next step: the plan changed)
         self._planner.arrive(move, self.t)
         self._traj = self._win = None
 
@@ -77,12 +79,15 @@ class Executor:
                 break
             except CheckFailed as exc:  # stop before the failed path; raise only where that is impossible
                 self._traj = self._win = None
+                self._prune_next = -math.inf
                 if not planner.stop_before(exc.path, self.t, str(exc)):
                     raise
         out = self._window().at_time(self.t)
         self._n += 1
-        if self.history is not None and planner.prune(self.t, self.history):
-            self._traj = None  # (the window holds the pieces from the active one on: pruning keeps them all)
+        if self.history is not None and self.t >= self._prune_next:  # (planner.prune_next after the last prune)
+            if planner.prune(self.t, self.history):
+                self._traj = None  # (the window holds the pieces from the active one on: pruning keeps them all)
+            self._prune_next = planner.prune_next
         return out
 
     def _window(self):

@@ -241,6 +241,7 @@ class MotionPlanner:
         self.dropped = {"pieces": 0, "moves": 0, "events": 0, "event_kinds": {}}  # what prune dropped
         self.t_kept = 0.0  # the earliest time the kept pieces describe (0 until prune drops a piece)
         self._ev_len, self._ev_min = 0, math.inf  # len(events) at the last prune and the earliest time among them
+        self.prune_next = -math.inf  # prune(t) drops nothing for t < prune_next while pieces, events, pending stay
         self.last_arrival = 0.0
         self.plans_made = 0
         self._plan_limit = None  # plans_made at which an online arrival's blend attempts stop (_arrive_blend)
@@ -1047,10 +1048,14 @@ class MotionPlanner:
         last piece and the last move), ``_name`` (offset), ``resume_q`` and ``last_arrival`` (values, not
         indices). ``t_kept`` becomes the first kept piece's start: :meth:`trajectory` describes t ≥ t_kept.
 
-        The test that nothing is to drop costs a few comparisons (the Executor calls it every step)."""
+        Afterwards ``prune_next`` is a time before which prune drops nothing as long as the pieces, the events and
+        the pending checks do not change (the conditions only become true as t grows; a margin of 1e-9 relative
+        covers the rounding of t − horizon): the Executor calls prune only from then on, and after a submit or a
+        stop."""
         t_keep = t - horizon
         pieces, events = self.pieces, self.events
         dropped = False
+        blocked = False
         # pieces: a prefix; piece j may go if it ended before t_keep and the piece two after it has started
         # (then j is before the one before the active piece: starts are in time order)
         if len(pieces) > 2 and pieces[0].t_end < t_keep and pieces[2].t_start <= t:
@@ -1060,6 +1065,7 @@ class MotionPlanner:
                    and not (busy and (id(pieces[k].path) in busy
                                       or id(getattr(pieces[k].path, "_whole", None)) in busy))):
                 k += 1
+            blocked = k + 2 < len(pieces) and pieces[k].t_end < t_keep and pieces[k + 2].t_start <= t
             if k:
                 del pieces[:k]
                 self.dropped["pieces"] += k
@@ -1087,6 +1093,12 @@ class MotionPlanner:
             events[:] = kept
             self._ev_len, self._ev_min = len(kept), min((e.t for e in kept), default=math.inf)
             dropped = True
+        nxt = self._ev_min + horizon
+        if blocked:  # a piece waits for its dense check (the next step runs it): try again then
+            nxt = t
+        elif len(pieces) > 2:
+            nxt = min(nxt, max(pieces[0].t_end + horizon, pieces[2].t_start))
+        self.prune_next = nxt - 1e-9 * max(1.0, abs(nxt)) if nxt < math.inf else nxt
         return dropped
 
     # ------------------------------------------------------------------ result
