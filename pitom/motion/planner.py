@@ -1078,9 +1078,16 @@ class MotionPlanner:
                     self.dropped["moves"] += j
                 dropped = True
         # events: those before t_keep (in any order: a chain's events carry the time its run starts, which may
-        # lie after a later arrival's); the earliest time is recomputed only when the list changed
-        if len(events) != self._ev_len:
-            self._ev_len, self._ev_min = len(events), min((e.t for e in events), default=math.inf)
+        # lie after a later arrival's). The earliest time: over the events added since the last prune only (the
+        # first _ev_len are the same: events are only appended, and a refused arrival's rollback truncates them to
+        # their number at its start, never below the number at the last prune)
+        n_ev = len(events)
+        if n_ev != self._ev_len:
+            if n_ev > self._ev_len:
+                self._ev_min = min(self._ev_min, min(e.t for e in events[self._ev_len:]))
+            else:  # (not reached by the planner's own code: recomputed)
+                self._ev_min = min((e.t for e in events), default=math.inf)
+            self._ev_len = n_ev
         if self._ev_min < t_keep:
             kinds = self.dropped["event_kinds"]
             kept = []
