@@ -18,7 +18,10 @@ configuration in turn on a fresh Executor under ``tracemalloc`` (after a short w
 planner's caches are not counted), the traced memory after every block of moves (current, after gc.collect(),
 minus the traced memory before the Executor was built), so a growth shows as the rise from block to block.
 
-Run:  .venv/bin/python benchmarks/bench_executor_long.py [--moves 1500] [--block 250] [--history 0.5]
+``--history H --alone``: the blocks of the first form for ``Executor(..., history=H)`` alone (the first form without
+``--history`` is the run without a horizon): for alternating pairs in separate processes.
+
+Run:  .venv/bin/python benchmarks/bench_executor_long.py [--moves 1500] [--block 250] [--history 0.5 [--alone]]
 """
 
 from __future__ import annotations
@@ -46,12 +49,13 @@ def main(argv=None):
     ap.add_argument("--block", type=int, default=250)
     ap.add_argument("--history", type=float, default=None,
                     help="compare Executor(history=H) with the default (no horizon): CPU, samples, memory")
+    ap.add_argument("--alone", action="store_true", help="with --history: the blocks for Executor(history=H) only")
     args = ap.parse_args(argv)
     r = pitom.load_robot("puma560")
     q0, corners = square_corners(r)
-    if args.history is not None:
+    if args.history is not None and not args.alone:
         return compare_history(r, q0, corners, args)
-    ex = Executor(r, q0)
+    ex = Executor(r, q0) if args.history is None else Executor(r, q0, history=args.history)
     ex.step()
     rows, block_cpu, block_steps, worst, step_cpu = [], 0.0, 0, 0.0, 0.0
     for k in range(args.moves):

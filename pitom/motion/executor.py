@@ -66,7 +66,9 @@ class Executor:
         reaches them. Where a path fails it, the executor plans its own stop before that path (from the
         present state, to rest; :meth:`MotionPlanner.stop_before`), reports a ``stop`` event naming the
         moves not reached, and goes on (the next submitted move starts from the stop). Only where no stop
-        short of the path exists (the robot is already on it) it raises the MotionError naming the move."""
+        short of the path exists (the robot is already on it) it raises the MotionError naming the move.
+        With a history horizon the step then drops what ended more than ``history`` before the new t
+        (:meth:`MotionPlanner.prune`, run only from ``prune_next`` on: one comparison a step otherwise)."""
         planner = self._planner
         while planner.pending:
             # the paths the robot reaches by the next sample; the pieces before the window's are not pending
@@ -84,8 +86,8 @@ class Executor:
                     raise
         out = self._window().at_time(self.t)
         self._n += 1
-        if self.history is not None and self.t >= self._prune_next:  # (planner.prune_next after the last prune)
-            if planner.prune(self.t, self.history):
+        if self.history is not None and self._n * self.period >= self._prune_next:  # (t; prune_next: the last prune's)
+            if planner.prune(self._n * self.period, self.history):
                 self._traj = None  # (the window holds the pieces from the active one on: pruning keeps them all)
             self._prune_next = planner.prune_next
         return out
