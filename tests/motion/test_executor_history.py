@@ -173,8 +173,7 @@ def test_seeded_programs_step_the_same_samples_with_a_horizon(chunk):
         stops += any(e.kind == "stop" for e in runs[None][0].events)
         planar += r.name == "planar2"
         puma += r.name == "puma560"
-    assert pruned == 6 and planar >= 1 and puma >= 1
-    assert stops >= 1 or not chunk  # (chunk 1's seeds include an Executor stop)
+    assert pruned == 6 and planar >= 1 and puma >= 1 and stops >= 1  # (each chunk: 2–3 Executor stops)
 
 
 def test_a_stop_before_a_failed_path_at_rest_and_while_moving():
