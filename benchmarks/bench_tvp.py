@@ -210,6 +210,15 @@ def _boundary_speeds(robot, path):
     return tuple(out)
 
 
+def state_speeds(robot, path):
+    """The state-to-state request of ``path``: ṡ_0, ṡ_f of :func:`_boundary_speeds`, or the lower ones a thesis-mode
+    plan from them keeps (the torque limit lowered an end: both sides then compare from the lowered speeds), and
+    whether they were lowered."""
+    sd0, sdf = _boundary_speeds(robot, path)
+    first = plan_segment(robot, path, sd0, sdf, mode=PlannerMode.THESIS)
+    return first.sd0, first.sdf, first.sd0 != sd0 or first.sdf != sdf
+
+
 def study_puma(n_segments):
     """Benchmark 2: planning time per puma560 Cartesian segment (path evaluations included), the thesis'
     mode and the default (guaranteed) mode, with TOPP-RA(100 grid points, 1 solve) on the same segments in
@@ -234,10 +243,8 @@ def study_puma(n_segments):
             t, _ = _timed(lambda: toppra_reference(robot, p, gridpoints=100, viscous_passes=0, n_dense=0), reps=3)
             r["topp"].append(t)
             r["ruckig"].append(_ruckig_time(robot, p))
-            sd0, sdf = _boundary_speeds(robot, p)  # state to state: the same boundary speeds for both
-            first = plan_segment(robot, p, sd0, sdf, mode=PlannerMode.THESIS)
-            r["lowered"].append(first.sd0 != sd0 or first.sdf != sdf)
-            sd0, sdf = first.sd0, first.sdf  # speeds the torque limit lowered at an end: the lowered ones for both
+            sd0, sdf, lowered = state_speeds(robot, p)  # state to state: the same boundary speeds for both
+            r["lowered"].append(lowered)
             t, _ = _timed(lambda: plan_segment(robot, p, sd0, sdf, mode=PlannerMode.THESIS))
             r["thesis_sd"].append(t)
             r["ruckig_sd"].append(_ruckig_time(robot, p, sd0=sd0, sdf=sdf))
