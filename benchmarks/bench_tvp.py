@@ -12,7 +12,10 @@
    shared), and the DT/JT counts. Ruckig twice: rest to rest between the segment's end configurations (the
    planner at zero boundary speeds), and state to state with the joint velocities f'(0) ṡ_0, f'(1) ṡ_f of
    boundary speeds at half the velocity limit curve, or the lower ones the planner's torque check gives (the
-   planner with the same ṡ_0, ṡ_f): Ruckig's general case costs about twice its rest-to-rest one.
+   planner with the same ṡ_0, ṡ_f): Ruckig's general case costs about twice its rest-to-rest one. Ruckig is timed
+   in loops of LOOP_CALLS calls (hot caches), the planner per single call (after WARM untimed ones, between the
+   other variants: colder); the state-to-state comparison is also printed like for like, both in loops and both
+   per single call.
    Ruckig comes with the ``bench`` extra (``pip install -e '.[bench]'``, done by ``make .venv/.installed``).
 
 Run:  .venv/bin/python benchmarks/bench_tvp.py            (add --quick for fewer puma segments)
@@ -147,6 +150,7 @@ def puma_segments(robot, n, seed=7, kind="line"):
     return out
 
 
+LOOP_CALLS = 200  # calls per timed repeat of Ruckig (its one solve is ≈ 4–9 µs) and of the planner's loop timing
 WARM = 1  # untimed calls before the timed ones (--warm; 0: the method of the runs before 2026-12-23 19:30 UTC)
 
 
@@ -168,7 +172,7 @@ def _timed(fn, reps=5):
     return statistics.median(out), res
 
 
-def _ruckig_time(robot, path, reps=5, calls=200, sd0=0.0, sdf=0.0):
+def _ruckig_time(robot, path, reps=5, calls=LOOP_CALLS, sd0=0.0, sdf=0.0):
     """Median CPU time of one Ruckig offline state-to-state calculation (6 DOF from f(0) to f(1); rest to rest by
     default, else the joint velocities f'(0) ṡ_0 and f'(1) ṡ_f of the path's boundary speeds, accelerations 0),
     from ``calls`` calls per repeat; nan without the ruckig package."""
@@ -231,7 +235,7 @@ def study_puma(n_segments):
         segs = puma_segments(robot, n_segments, kind=kind)
         print(f"== 2. puma560 Cartesian {kind}s ({len(segs)} segments, chord 0.1-0.3 m, zero boundary speeds)")
         r = {k: [] for k in ("thesis", "reused", "guar", "topp", "ruckig", "dt", "dt_g", "jt", "ratio", "ratio_g",
-                             "thesis_sd", "ruckig_sd", "lowered")}
+                             "thesis_sd", "ruckig_sd", "lowered", "thesis_sd_loop", "ruckig_sd_one")}
         planner = TVPPlanner(robot, mode=PlannerMode.THESIS)  # the online form: one planner for all segments
         for p in segs:
             t, plan = _timed(lambda: plan_segment(robot, p, mode=PlannerMode.THESIS))
@@ -248,6 +252,11 @@ def study_puma(n_segments):
             t, _ = _timed(lambda: plan_segment(robot, p, sd0, sdf, mode=PlannerMode.THESIS))
             r["thesis_sd"].append(t)
             r["ruckig_sd"].append(_ruckig_time(robot, p, sd0=sd0, sdf=sdf))
+            # like for like: the planner timed as Ruckig is (loops of LOOP_CALLS calls), Ruckig as the planner is
+            # (single calls after WARM untimed ones; its first call right after the planner's loop)
+            t, _ = _timed(lambda: [plan_segment(robot, p, sd0, sdf, mode=PlannerMode.THESIS) for _ in range(LOOP_CALLS)])
+            r["thesis_sd_loop"].append(t / LOOP_CALLS)
+            r["ruckig_sd_one"].append(_ruckig_time(robot, p, sd0=sd0, sdf=sdf, calls=1))
             ref3 = toppra_reference(robot, p, gridpoints=100, viscous_passes=2, n_dense=0)
             r["dt"].append(plan.dynamics_evaluations)
             r["dt_g"].append(guar.dynamics_evaluations)
@@ -268,6 +277,11 @@ def study_puma(n_segments):
               f"f'(1) ṡ_f): thesis mode median {1e6 * med(r['thesis_sd']):.0f} us, Ruckig {1e6 * med(r['ruckig_sd']):.1f} "
               f"us; thesis mode / Ruckig {med(r['thesis_sd']) / med(r['ruckig_sd']):.1f}x (on {sum(r['lowered'])} of "
               f"{len(segs)} segments the torque limit lowered a boundary speed: both then from the lowered speeds)")
+        print(f"  state to state, like for like: both in loops of {LOOP_CALLS} calls: "
+              f"thesis mode {1e6 * med(r['thesis_sd_loop']):.0f} us, Ruckig {1e6 * med(r['ruckig_sd']):.1f} us, "
+              f"thesis mode / Ruckig {med(r['thesis_sd_loop']) / med(r['ruckig_sd']):.1f}x; both as single calls "
+              f"({WARM} warm): thesis mode {1e6 * med(r['thesis_sd']):.0f} us, Ruckig {1e6 * med(r['ruckig_sd_one']):.1f} "
+              f"us, thesis mode / Ruckig {med(r['thesis_sd']) / med(r['ruckig_sd_one']):.1f}x")
         print(f"  T/T_TOPP-RA(3 solves): thesis median {np.median(r['ratio']):.3f}, max {np.max(r['ratio']):.3f}; "
               f"default median {np.median(r['ratio_g']):.3f}, max {np.max(r['ratio_g']):.3f}")
         out[kind] = r
