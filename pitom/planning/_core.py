@@ -136,24 +136,12 @@ def knot_pass(s_arr, q, dq, ddq, qd, basis, tau):
         for j in range(G):
             h10h = basis[1, j] * h
             h11h = basis[3, j] * h
-            # pred = min_i |q̇_max,i| / |H_i| as the quotients round, with one division: rounding is monotone, so the
-            # smallest rounded quotient is the rounded quotient of the exactly smallest, whose joint the products
-            # decide where they are sure (q_i |H_c| against q_c |H_i|, 1e-15 apart: beyond their rounding) and the
-            # rounded quotients themselves where not (a near tie, or |H| too small for exact products); |H| = 0: inf
-            num, den = 1.0, 0.0
+            pred = np.inf
             for i in range(dof):
                 H = basis[0, j] * dq[k, i] + h10h * ddq[k, i] + basis[2, j] * dq[k + 1, i] + h11h * ddq[k + 1, i]
-                a, qi = abs(H), abs(qd[i])
-                if i == 0 or den == 0.0:
-                    num, den = qi, a
-                elif a != 0.0:
-                    lhs, rhs = qi * den, num * a
-                    if a < 1e-280 or den < 1e-280 or not (lhs < rhs * (1.0 - 1e-15) or lhs > rhs * (1.0 + 1e-15)):
-                        if qi / a < num / den:
-                            num, den = qi, a
-                    elif lhs < rhs:
-                        num, den = qi, a
-            pred = num / den
+                r = abs(qd[i]) / abs(H)
+                if r < pred:
+                    pred = r
             depth = pred / vmin
             if depth < best or (k == 0 and j == 0):  # np.argmin: the first minimum
                 best, bk, bj = depth, k, j
