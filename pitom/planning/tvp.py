@@ -1062,15 +1062,9 @@ def plan_segment(
     # (the tuple comparison is identity, else ==, per element). The types first: == of an array option against
     # the previous float is an array, whose truth value raised ValueError instead of the option's PlanningError
     # (review 10). _LAST holds hashable options only (below), so no == here is one of arrays.
-    # No cap (inf) is the planner's own (plan_segment's planners are built without one): plan's sd_max=None, which
-    # skips the keyword and a second check of the value.
     if robot is last[0] and tuple(map(type, opts)) == last[3] and opts == last[1] and _limits_current(last[2], robot):
-        planner = last[2]
-    else:
-        planner = _planner_for(robot, opts)
-    if sd_max == _INF:
-        return planner.plan(path, sd0, sdf)
-    return planner.plan(path, sd0, sdf, sd_max=sd_max)
+        return last[2].plan(path, sd0, sdf, sd_max=sd_max)
+    return _planner_for(robot, opts).plan(path, sd0, sdf, sd_max=sd_max)
 
 
 def _default_planner(robot, torque_scale, klc_knots):
