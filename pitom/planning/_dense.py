@@ -272,13 +272,14 @@ def _cap_point(sh, ph, s, F, q, lam, w2, fixed_ok):
 
 
 @nb.njit(**_JIT)
-def _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
+def _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin, caps):
     """The joint-speed bound (5.5) of the TVP sh on the sample rows and between them, in one pass and without arrays:
     it is constrained at every row (exact f') and, inside every interval between consecutive rows of a phase, at
     the sub-samples of the cubic Hermite of f'_i (plus its error estimate and the relative margin ``vmargin``) with
     the largest value refined by Newton's method on ṡ²·H². Returns (vr, λ cap, w² cap, fixed_ok): vr = max ṡ·F/q̇_max
-    over the rows and the interval points; the caps of :func:`speed_caps` (:func:`_cap_point`) over the rows whose
-    ratio is ≥ 0.9 and the interval points, in that order."""
+    over the rows and the interval points; with ``caps`` the caps of :func:`speed_caps` (:func:`_cap_point`) over the
+    rows whose ratio is ≥ 0.9 and the interval points, in that order (else inf, inf, True: a caller of vr alone; vr
+    does not depend on them)."""
     R_, dof = DQ.shape
     vr = 0.0
     lam, w2, fixed_ok = math.inf, math.inf, True
@@ -288,7 +289,7 @@ def _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
         for i in range(dof):
             F = abs(DQ[r, i])
             vr = max(vr, sd * F / qd[i])
-            if sd * F >= 0.9 * qd[i]:
+            if caps and sd * F >= 0.9 * qd[i]:
                 lam, w2, fixed_ok = _cap_point(sh, rph[r], rs[r], F, qd[i], lam, w2, fixed_ok)
     # H''' of every interval of positive length (the Hermite of f'_i between rows q, q + 1), computed once: the
     # interval's own and its neighbours' in the error estimate below
@@ -356,8 +357,15 @@ def _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
                 s_ = rs[r] + t_ * h
                 F = abs(_hermite(g0, g1, m0, m1, h, t_)[0]) + marg
                 vr = max(vr, math.sqrt(max(_u_at(sh, ph, s_)[0], 0.0)) * F / qd[i])
-                lam, w2, fixed_ok = _cap_point(sh, ph, s_, F, qd[i], lam, w2, fixed_ok)
+                if caps:
+                    lam, w2, fixed_ok = _cap_point(sh, ph, s_, F, qd[i], lam, w2, fixed_ok)
     return vr, lam, w2, fixed_ok
+
+
+@nb.njit(**_JIT)
+def w_cap(w2, fixed_ok):
+    """The fixed family's cap w of :func:`speed_caps` from :func:`_speed_scan`'s w² cap and fixed_ok."""
+    return math.sqrt(w2) if (fixed_ok and w2 >= 0.0) else (math.inf if fixed_ok and w2 == math.inf else math.nan)
 
 
 @nb.njit(**_JIT)
@@ -366,9 +374,8 @@ def speed_caps(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin):
     :func:`_speed_scan` holds at every point: λ ≤ q̇_max,i / (ṡ F), ρ w² + β ≤ (q̇_max,i / F)².
     The fixed cap is nan where a point with ρ = 0 (a boundary) is already too fast (the fixed family cannot
     change the boundary speed)."""
-    _vr, lam, w2, fixed_ok = _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin)
-    wcap = math.sqrt(w2) if (fixed_ok and w2 >= 0.0) else (math.inf if fixed_ok and w2 == math.inf else math.nan)
-    return lam, wcap
+    _vr, lam, w2, fixed_ok = _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin, True)
+    return lam, w_cap(w2, fixed_ok)
 
 
 @nb.njit(**_JIT)
@@ -457,7 +464,7 @@ def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, 
             x = abs((XM[r, i] * sdd + XB[r, i] * u + XD[r, i] * sd + XE[r, i]) / tau[i]) + curv_rev[i]
             est = max(est, x)
             est_j[i] = max(est_j[i], x)
-    vr = _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0)[0]  # the rows' speed ratios, then the interval points'
+    vr = _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0, False)[0]  # the rows' speed ratios, then the interval points'
     return worst, est, vr, est_j
 
 
@@ -466,7 +473,7 @@ def speed_bound(sh, rs, rph, DQ, DDQ, qd, nsub):
     """max_i ṡ|f'_i|/q̇_max,i of the TVP sh at the rows and, between consecutive rows of a phase, on the
     cubic Hermite of f'_i (refined at its largest sub-sample by Newton's method): :func:`_speed_scan` with
     ``vmargin`` = 0."""
-    return _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0)[0]
+    return _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0, False)[0]
 
 
 @nb.njit(**_JIT)

@@ -50,7 +50,7 @@ from ._core import (F_DQ, I_A1, I_A2, I_SA, I_SC, I_SD0, I_SDF, I_V, SH_OK, T_ER
                     admissible, boundary_bounds, checkpoints, feasible_speed, klc_build, klc_grid, knot_pass,
                     largest_feasible, largest_feasible_speed, last_ramp, phase_times, predict_caps, shape, state_feasible,
                     tune)
-from ._dense import fixed_shape, free_shape, knot_rows, speed_bound, speed_caps, torque_rows
+from ._dense import _speed_scan, fixed_shape, free_shape, knot_rows, speed_bound, speed_caps, torque_rows, w_cap
 from .klc import _MAX_PEAK_KNOTS, _PEAK_BASIS, _PEAK_TAU, BERNSTEIN
 
 # stages (st[S_STAGE])
@@ -257,26 +257,31 @@ def _build(sources_sha256):
         _, _, _, A, Bc, C, al, be = torque_rows(shp, cs, cph, M, B, D, E)
         v = shp[I_V]
         ok = False
+        # the caps of speed_caps (vmargin 0) of the current shape: one scan per shape gives the bound and the caps
+        have, lam_c = False, np.nan
         if s_a > 0.0 and s_c < 1.0 and v > 0.0:
             w2_end = _end_cap(shp, kdq, kddq, qd)
             w_end = np.sqrt(w2_end) if w2_end > 0.0 else np.nan
+            _, lam_c, w2_c, fok = _speed_scan(shp, rs, rph, F1, F2, qd, _KNOT_NSUB, 0.0, True)
+            have = True
             for _ in range(_KNOT_ITER):  # Newton on B(w²)² = 1 from the right (docstring)
-                w_cap = speed_caps(shp, rs, rph, F1, F2, qd, _KNOT_NSUB, 0.0)[1]
-                if not w_end >= w_cap:  # nan (no cruise speed keeps an end within) wins too
-                    w_cap = w_end
-                if not (w_cap == w_cap and w_cap < shp[I_V]):
+                wc = w_cap(w2_c, fok)
+                if not w_end >= wc:  # nan (no cruise speed keeps an end within) wins too
+                    wc = w_end
+                if not (wc == wc and wc < shp[I_V]):
                     break
-                w = largest_feasible_speed(A, Bc, C, al, be, tau, 1e-12 * v, w_cap)
+                w = largest_feasible_speed(A, Bc, C, al, be, tau, 1e-12 * v, wc)
                 if not (w == w and w > 0.0):
                     break
                 shp = fixed_shape(shp, w)
-                if speed_bound(shp, rs, rph, F1, F2, qd, _KNOT_NSUB) <= _KNOT_SPEED_TOL:
+                vr, lam_c, w2_c, fok = _speed_scan(shp, rs, rph, F1, F2, qd, _KNOT_NSUB, 0.0, True)
+                if vr <= _KNOT_SPEED_TOL:
                     ok = True
                     break
             if shp[I_V] < v:
                 _event(st, events, E_KNOT_CRUISE, v, shp[I_V], 0.0, 0.0, 0.0)
         if not ok:  # λ (5.25) from the current shape: the maxima stay where they are
-            lam_cap = speed_caps(shp, rs, rph, F1, F2, qd, _KNOT_NSUB, 0.0)[0]
+            lam_cap = lam_c if have else speed_caps(shp, rs, rph, F1, F2, qd, _KNOT_NSUB, 0.0)[0]
             if lam_cap < 1.0:
                 P, Qc, R, _, _, _, _, _ = torque_rows(shp, cs, cph, M, B, D, E)
                 lam = largest_feasible(P, Qc, R, tau, 1e-12, lam_cap)
