@@ -400,7 +400,7 @@ _lu_factor_n, _lu_solve_n = _lu_kernels(0)
 _lu_factor_6, _lu_solve_6 = _lu_kernels(6)  # the Jacobian of a 6-joint arm (every path point of (5.3))
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)  # a dispatch on n: inlined into its callers (no call of 4 reference-counted arrays)
 def lu_factor(A, piv):
     """In-place LU with partial pivoting of A (n,n), row interchanges in piv (as LAPACK getrf: the
     first largest |entry| of the column is the pivot). Returns LAPACK's info: 0, or j + 1 for the
@@ -410,7 +410,7 @@ def lu_factor(A, piv):
     return _lu_factor_n(A, piv)
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)  # a dispatch on n: inlined into its callers (no call of 4 reference-counted arrays)
 def lu_solve(LU, piv, b, x):
     """x = A⁻¹ b from :func:`lu_factor`'s LU and piv (b is not changed)."""
     if LU.shape[0] == 6:
