@@ -973,11 +973,13 @@ def _failing_row(kind, A, B, C, al, be, tau, x, last):
     """The first row (flat index) with |value at x| > τ (1 + 1e-12), the row ``last`` (the one that failed last)
     tested first: the same per-row test, so the same answer, with fewer rows evaluated; −1 if every row holds."""
     K, dof = A.shape
-    for f in range(-1, K * dof):
-        idx = last if f < 0 else f
-        k, i = idx // dof, idx % dof
-        if not abs(_row_value(kind, A, B, C, al, be, k, i, x)[0]) <= tau[i] * (1.0 + 1e-12):
-            return idx
+    k, i = last // dof, last % dof
+    if not abs(_row_value(kind, A, B, C, al, be, k, i, x)[0]) <= tau[i] * (1.0 + 1e-12):
+        return last
+    for k in range(K):  # then in flat order (row k, joint i: the flat index k·dof + i), without a division per row
+        for i in range(dof):
+            if not abs(_row_value(kind, A, B, C, al, be, k, i, x)[0]) <= tau[i] * (1.0 + 1e-12):
+                return k * dof + i
     return -1
 
 

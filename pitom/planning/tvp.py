@@ -1053,7 +1053,8 @@ def plan_segment(
                             "boundary_slopes, sd_max)")
     # sd_max is no planner option: a per-plan input of TVPPlanner.plan (the motion stage's caps differ per piece);
     # checked here, as None (TVPPlanner.plan's "the planner's own") is no cap of plan_segment
-    sd_max = _speed_cap(sd_max)
+    if type(sd_max) is not float or not sd_max > 0.0:  # a float > 0 (inf included) as it is, else checked
+        sd_max = _speed_cap(sd_max)
     opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes)
     last = _LAST
     # the planner of the previous call (a sequence of segments) if the options are the same: of the same types
