@@ -154,7 +154,7 @@ class _Piece:
     """A piece of the program being planned (mutable while planning; frozen into a MotionSegment)."""
 
     __slots__ = ("kind", "raw", "s0", "s1", "path", "move_index", "fraction", "tcp_speed", "sd_cap",
-                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "q0", "q1", "dq0", "dq1",
+                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "_ends",
                  "fixed_sd0", "floats")
 
     def __init__(self, kind, path, move_index, *, raw=None, s0=0.0, s1=1.0, fraction=1.0, tcp_speed=None):
@@ -164,6 +164,17 @@ class _Piece:
         self.plan, self.t_start, self.t_end = None, 0.0, 0.0
         self.q_hold, self.duration, self.sd_cap = None, 0.0, math.inf
         self.fixed_sd0 = None
+        self._ends = None
+
+    # the ends q(0), f'(0), q(1), f'(1) (dof,) as _prepare got them; a part of a Cartesian segment keeps their floats
+    # only (``floats``, what the planner reads): these arrays are built from them when asked (tests, benchmarks)
+    def _end(self, i):
+        return self._ends[i] if self._ends is not None else np.array(self.floats[i])
+
+    q0 = property(lambda self: self._end(0))
+    dq0 = property(lambda self: self._end(1))
+    q1 = property(lambda self: self._end(2))
+    dq1 = property(lambda self: self._end(3))
 
 
 class _Move:
@@ -376,7 +387,10 @@ class MotionPlanner:
             # a part f_p(σ) = f(s0 + σ(s1 − s0)): its ends are the whole's at s0 and s1 with f_p' = (s1 − s0) f'
             # (chain rule), which ``sub`` evaluates anyway — not the part's own law again (two compiled calls); equal
             # to it to rounding (tests/motion)
-            path, ends = raw.sub_ends(s0, s1)
+            path, floats = raw._sub_floats(s0, s1)  # (sub_ends' four arrays as floats: the lists _prepare keeps)
+            p = _Piece(m.kind, path, m.index, raw=raw, s0=s0, s1=s1, fraction=m.fraction, tcp_speed=m.tcp_speed)
+            self._prepare(p, floats=floats)
+            return p
         else:
             path = raw.sub(s0, s1)
         p = _Piece(m.kind, path, m.index, raw=raw, s0=s0, s1=s1, fraction=m.fraction, tcp_speed=m.tcp_speed)
@@ -397,20 +411,22 @@ class MotionPlanner:
         self._prepare(p, ends)
         return p
 
-    def _prepare(self, p: _Piece, ends=None):
-        """The piece's end tangents (``ends``: (q0, f'(0), q1, f'(1)) already known), the KLC at its ends (with its
-        fraction) and its ṡ cap."""
+    def _prepare(self, p: _Piece, ends=None, floats=None):
+        """The piece's end tangents (``ends``: (q0, f'(0), q1, f'(1)) already known; ``floats``: the same as lists of
+        floats), the KLC at its ends (with its fraction) and its ṡ cap."""
         path = p.path
-        if ends is None:
-            p.q0, p.dq0, _ = path.evaluate(0.0)
-            p.q1, p.dq1, _ = path.evaluate(1.0)
-        else:
-            p.q0, p.dq0, p.q1, p.dq1 = ends
+        if floats is None:
+            if ends is None:
+                q0, dq0, _ = path.evaluate(0.0)
+                q1, dq1, _ = path.evaluate(1.0)
+                ends = (q0, dq0, q1, dq1)
+            p._ends = ends
+            # the ends as floats, once: the KLC (5.7) here and the junctions' (5.32) (speed_handover_floats) read them
+            floats = (ends[0].tolist(), ends[1].tolist(), ends[2].tolist(), ends[3].tolist())
+        p.floats = ends_l = floats
         qd = self._qd_lists.get(p.fraction)
         if qd is None:
             qd = self._qd_lists[p.fraction] = [p.fraction * v for v in self.robot.limits.qd_max.tolist()]
-        # the ends as floats, once: the KLC (5.7) here and the junctions' (5.32) (speed_handover_floats) read them
-        p.floats = ends_l = (p.q0.tolist(), p.dq0.tolist(), p.q1.tolist(), p.dq1.tolist())
         p.klc0, p.klc1 = _klc(ends_l[1], qd), _klc(ends_l[3], qd)
         p.sd_cap = math.inf
         if p.tcp_speed is not None:

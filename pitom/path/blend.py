@@ -83,8 +83,10 @@ class BlendReport:
 
 def _norm(v) -> float:
     """‖v‖ of a 1-D vector: what np.linalg.norm computes for it (sqrt(v·v)), without its dispatch (≈ 2 µs a
-    call, a dozen calls per transition)."""
-    return math.sqrt(float(v @ v))
+    call, a dozen calls per transition). ``v.dot(v)`` for an ndarray: the same BLAS ddot call as ``v @ v`` (numpy's
+    vector–vector matmul and ndarray.dot both reach cblas_ddot, or the same DOUBLE_dot loop without BLAS) at half of
+    matmul's dispatch cost (≈ 0.45 against 1.0 µs; tests/path/test_path_stage_lat8.py compares the bits)."""
+    return math.sqrt(float(v.dot(v) if type(v) is np.ndarray else v @ v))
 
 
 def _unit(v, what):

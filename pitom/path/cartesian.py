@@ -921,14 +921,89 @@ class CartesianSegment(Segment):
         """(``sub(s0, s1)``, (q(s0), (s1 − s0) f'(s0), q(s1), (s1 − s0) f'(s1))): the part and its end points and
         tangents in its own parameter σ (chain rule of f_p(σ) = f(s0 + σ(s1 − s0))), from the two evaluations of
         this segment that :meth:`sub` makes anyway — equal to the part's own evaluation at σ = 0, 1 to rounding."""
+        obj, q0, dq0, q1, dq1, span = self._part(s0, s1)
+        return obj, (q0.copy(), dq0 * span, q1.copy(), dq1 * span)
+
+    def _sub_floats(self, s0, s1):
+        """:meth:`sub_ends` with the ends as lists of floats (``ndarray.tolist()`` of its four arrays: q(s0), (s1 − s0)
+        f'(s0), q(s1), (s1 − s0) f'(s1) — numpy's elementwise product by the float span is the IEEE product of each
+        component, so the same floats), without the four arrays (pitom.motion keeps the floats of a piece's ends)."""
+        obj, q0, dq0, q1, dq1, span = self._part(s0, s1)
+        return obj, (q0.tolist(), [x * span for x in dq0.tolist()], q1.tolist(), [x * span for x in dq1.tolist()])
+
+    def _part(self, s0, s1):
+        """(``sub(s0, s1)``, q(s0), f'(s0), q(s1), f'(s1), s1 − s0) with this segment's memoized (read-only) end arrays."""
         if not (type(s0) is float and type(s1) is float and 0.0 <= s0 < s1 <= 1.0):  # (the planner's floats: valid)
             s0, s1 = self._check_sub(s0, s1)
-        q0, dq0, _ = self._eval_shared(s0)  # (read only: the part's grid and the ends below copy them)
+        q0, dq0, _ = self._eval_shared(s0)  # (read only: the part's grid and the ends copy them)
         q1, dq1, _ = self._eval_shared(s1)
         obj = object.__new__(type(self))
-        obj._setup_part(self, s0, s1, q0, q1, dq0, dq1)
+        pos, orient = self._pos, self._orient
+        if (type(self) is CartesianLine and type(pos) is LineCurve and type(orient) is Slerp and orient.angle == 0.0
+                and type(s0) is float and math.copysign(1.0, s0) > 0.0 and getattr(orient, "_K", None) is not None
+                and self._prm is not None and self._prm.shape[0] == _compiled.PRM_SIZE
+                and pos.d.shape == (3,) and pos.p0.shape == (3,) and not hasattr(self, "_grid_dq")):
+            obj._setup_still_line_part(self, s0, s1, q0, q1)  # (the parts of benchmark 1's lines: one route, lat8)
+        else:
+            obj._setup_part(self, s0, s1, q0, q1, dq0, dq1)
+        return obj, q0, dq0, q1, dq1, s1 - s0
+
+    def _setup_still_line_part(self, parent, s0: float, s1: float, q0, q1):
+        """:meth:`_setup_part` of a part [s0, s1] (floats, 0 ≤ +s0 < s1 ≤ 1) of a CartesianLine whose Slerp does not turn
+        (angle exactly 0; its axis matrix K known), on the compiled route with a whole segment array: the same state
+        and floats in one function — ``LineCurve.sub``'s points and chord in floats, ``_orient_part``'s non-turning
+        Slerp part, the grid, and ``_part_data``'s array with the line's six floats in one write — without the general
+        route's calls and type tests (tests/path/test_path_stage_lat8.py checks every attribute against it)."""
+        self._name, self._opts = parent._name, parent._opts
+        self.robot, self.dof = parent.robot, parent.dof
+        ppos, porient = parent._pos, parent._orient
+        # LineCurve.sub (its float branch): p0 + s0 d, p0 + s1 d and their difference, the length by numpy's d·d
+        (a0, a1, a2), (d0, d1, d2) = ppos.p0.tolist(), ppos.d.tolist()
+        b0, b1, b2 = a0 + s0 * d0, a1 + s0 * d1, a2 + s0 * d2
+        c0, c1, c2 = a0 + s1 * d0, a1 + s1 * d1, a2 + s1 * d2
+        e0, e1, e2 = c0 - b0, c1 - b1, c2 - b2
+        pos = object.__new__(LineCurve)
+        pos.p0, pos.p1 = np.array((b0, b1, b2)), np.array((c0, c1, c2))
+        pos.d = d = np.array((e0, e1, e2))
+        pos.length = L = math.sqrt(float(d.dot(d)))  # (d @ d's BLAS ddot without matmul's dispatch)
+        # _orient_part of a Slerp that does not turn (+s0): its constant R, K R, K² R and block, r and angle scaled
         span = s1 - s0
-        return obj, (q0.copy(), dq0 * span, q1.copy(), dq1 * span)
+        R, KR, K2R = porient.constant()
+        orient = object.__new__(Slerp)
+        orient.r = r = porient.r * span
+        orient.angle = angle = porient.angle * span
+        orient.R0 = orient.R1 = R
+        orient._K, orient._KR0, orient._K2R0 = porient._K, KR, K2R
+        orient._block = block = porient.constant_block()
+        self._pos, self._orient = pos, orient
+        self._solver, self._rows, self._position_only = parent._solver, parent._rows, parent._position_only
+        self.translation_length = L
+        self.rotation_angle = 0.0 if self._position_only else angle
+        self.rotation_length = parent.rotation_length
+        self.length = _sigma(L, self.rotation_length * self.rotation_angle)
+        if self.length < 1e-9:
+            raise PathError(f"{self._name}.sub({s0}, {s1}): zero-length part; take a longer part")
+        gl = parent._grid_list
+        i0, i1 = bisect.bisect_right(gl, s0), bisect.bisect_left(gl, s1)  # the grid points in (s0, s1)
+        self._grid_list = grid = [0.0, *[(x - s0) / span for x in gl[i0:i1]], 1.0]
+        self._grid_s = np.array(grid)
+        gq = self._grid_q = np.empty((i1 - i0 + 2, q0.shape[0]))
+        gq[0], gq[1:-1], gq[-1] = q0, parent._grid_q[i0:i1], q1
+        self._branch = branch = parent._branch
+        self._kin, self._ctx = parent._kin, parent._ctx
+        self._all_rows = parent._all_rows
+        self._dense = parent.dense_checked
+        self._whole = getattr(parent, "_whole", parent)
+        # _part_data: the whole's array with the part's line (p0, d) and Slerp block, angle, r
+        prm = parent._prm.copy()
+        prm[2] = branch
+        prm[69:75] = (b0, b1, b2, e0, e1, e2)
+        prm[81:108] = block
+        prm[108], prm[109:112] = angle, r
+        self._prm = prm
+        self._kargs = (parent._kargs[0], parent._kargs[1], prm)
+        self._memo = {}
+        self._given = False
 
     def _setup_part(self, parent, s0, s1, q0, q1, dq0, dq1):
         """The state of ``parent.sub(s0, s1)`` from the parent's construction grid (see :meth:`sub`)."""
@@ -1217,3 +1292,6 @@ class CartesianTransition(CartesianSegment):
 
     def sub_ends(self, s0, s1):
         return self.sub(s0, s1), None
+
+    def _part(self, s0, s1):
+        return self.sub(s0, s1)  # (raises, as sub: _sub_floats too)

@@ -63,7 +63,7 @@ class LineCurve:
         c0, c1, c2 = a0 + s1 * d0, a1 + s1 * d1, a2 + s1 * d2
         part.p0, part.p1 = np.array((b0, b1, b2)), np.array((c0, c1, c2))
         part.d = d = np.array((c0 - b0, c1 - b1, c2 - b2))
-        part.length = math.sqrt(float(d @ d))  # (np.linalg.norm's sqrt(d·d) for a vector)
+        part.length = math.sqrt(float(d.dot(d)))  # (np.linalg.norm's sqrt(d·d) for a vector; .dot: @'s ddot, lat8)
         return part
 
 
@@ -272,6 +272,8 @@ class BezierCurve:
 #: line's, from the previous line's end rotation); the floats are a function of the two rotations' values only
 _SLERP_MEMO: dict = {}
 _SLERP_MEMO_MAX = 64
+#: R0 bytes -> (r = 0, K = 0, block) of ``Slerp(R0, R0)`` (read-only), as :meth:`Slerp.block` would compute the block
+_STILL_MEMO: dict = {}
 
 
 class Slerp:
@@ -281,7 +283,22 @@ class Slerp:
         self.R0 = np.asarray(R0, float)
         self.R1 = np.asarray(R1, float)
         if R1 is R0:  # one rotation given twice (a transition between segments that do not turn): R(s) = R0
-            self.r, self.angle = np.zeros(3), 0.0  # Log(R0 R0ᵀ) = 0 exactly, without the rounding of R0 R0ᵀ
+            self.angle = 0.0  # Log(R0 R0ᵀ) = 0 exactly, without the rounding of R0 R0ᵀ
+            if self.R0.shape == (3, 3):  # r = 0, K = K R0 = K² R0 = 0 and the block R0, 0, 0, 0, 0 of these floats,
+                key = self.R0.tobytes()  # kept per rotation value (read-only; benchmark 1 builds one per transition)
+                hit = _STILL_MEMO.get(key)
+                if hit is None:
+                    if len(_STILL_MEMO) >= _SLERP_MEMO_MAX:
+                        _STILL_MEMO.clear()
+                    zero3, zero33 = np.zeros(3), np.zeros((3, 3))
+                    block = np.concatenate((self.R0.ravel(), zero33.ravel(), zero33.ravel(), (0.0,), zero3))
+                    for a in (zero3, zero33, block):
+                        a.setflags(write=False)
+                    hit = _STILL_MEMO[key] = (zero3, zero33, block)
+                self.r, self._K, self._oblock = hit
+                self._KR0 = self._K2R0 = self._K
+                return
+            self.r = np.zeros(3)
             self._K = self._KR0 = self._K2R0 = np.zeros((3, 3))
             return
         if self.R0.shape == (3, 3) and self.R1.shape == (3, 3):
