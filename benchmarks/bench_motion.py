@@ -133,8 +133,10 @@ def profile(robot, programs):
     pieces = [(mp.MotionPlanner, "arrive", "arrival"),
               (mp.MotionPlanner, "resolve", "the new move's path (resolve: lazy CartesianLine, 9 knots)"),
               (mp, "blend_transition", "the transition (blend_transition: arc, lazy check)"),
-              (cart.CartesianSegment, "sub_ends" if hasattr(cart.CartesianSegment, "sub_ends") else "sub",
-               "parts of segments (sub_ends)"),  # (sub before sub_ends existed: the A/B runs on older trees)
+              (cart.CartesianSegment, "_sub_floats" if hasattr(cart.CartesianSegment, "_sub_floats") else
+               "sub_ends" if hasattr(cart.CartesianSegment, "sub_ends") else "sub",
+               "parts of segments (sub_ends)"),  # (the planner's call: _sub_floats since lat8, sub_ends before, sub
+              # before sub_ends existed: the A/B runs on older trees)
               (mp.MotionPlanner, "_prepare", "the pieces' ends, KLC, caps (_prepare)"),
               (mp, "_state_at", "the present (s, ṡ) (_state_at)"),
               (mp, "_plan_piece" if hasattr(mp, "_plan_piece") else "plan_segment", "planner calls (plan_segment)"),
