@@ -214,11 +214,6 @@ def _empty_detail(m: _Move) -> dict:
     return detail
 
 
-def _min_opt(*vals):
-    vals = [v for v in vals if v is not None]
-    return min(vals) if vals else None
-
-
 class MotionPlanner:
     """The planning state shared by :func:`plan_motion` and :class:`Executor` (internal)."""
 
@@ -346,11 +341,15 @@ class MotionPlanner:
     def _check_target_range(self, q_to, label):
         lim = self.robot.limits
         lo, hi = lim.q_min, lim.q_max
-        bounds = getattr(self, "_bounds", None)  # (q_min, q_max, their floats as pairs)
-        if bounds is None or bounds[0] is not lo or bounds[1] is not hi:  # (the limits' arrays as floats, once)
-            bounds = self._bounds = (lo, hi, list(zip(lo.tolist(), hi.tolist())))
-        if all(a - 1e-12 <= q <= b + 1e-12 for q, (a, b) in zip(q_to.tolist(), bounds[2])):
-            return  # (in floats: the numpy form below costs ~10× more on 6 joints; the same comparisons)
+        bounds = getattr(self, "_bounds", None)  # (q_min, q_max, [(q_min_i − 1e-12, q_max_i + 1e-12)] as floats)
+        if bounds is None or bounds[0] is not lo or bounds[1] is not hi:  # (the limits' arrays as floats, once: the
+            # bounds a − 1e-12, b + 1e-12 as the float expressions give them, computed once)
+            bounds = self._bounds = (lo, hi, [(a - 1e-12, b + 1e-12) for a, b in zip(lo.tolist(), hi.tolist())])
+        for q, (a, b) in zip(q_to.tolist(), bounds[2]):  # (in floats: the numpy form below costs ~10× more on 6
+            if not a <= q <= b:  # joints; the same comparisons)
+                break
+        else:
+            return
         out = np.flatnonzero((q_to < lo - 1e-12) | (q_to > hi + 1e-12))
         if out.size:
             j = int(out[0])
@@ -359,7 +358,7 @@ class MotionPlanner:
 
     def _chord(self, seg):
         """TCP distance between the end points of a segment [m] (a Cartesian segment's from its pose law)."""
-        if isinstance(seg, CartesianSegment) and type(seg._pos) is LineCurve:  # |p(1) − p(0)| = |d|
+        if (type(seg) in _CART or isinstance(seg, CartesianSegment)) and type(seg._pos) is LineCurve:  # |p(1) − p(0)| = |d|
             return seg._pos.length
         if isinstance(seg, CartesianSegment) and hasattr(seg._pos, "eval1"):
             return float(np.linalg.norm(seg._pos.eval1(1.0)[0] - seg._pos.eval1(0.0)[0]))
@@ -401,8 +400,9 @@ class MotionPlanner:
         cart = type(trans) in _CART or isinstance(trans, CartesianSegment)
         if cart and not trans.dense_checked:
             self.pending.append((trans, ma.index))
+        va, vb = ma.tcp_speed, mb.tcp_speed  # (the smaller of those given: min([va, vb]) when both are)
         p = _Piece("blend", trans, ma.index, fraction=min(ma.fraction, mb.fraction),
-                   tcp_speed=_min_opt(ma.tcp_speed, mb.tcp_speed))
+                   tcp_speed=vb if va is None else (va if vb is None else min(va, vb)))
         ends = None
         if cart:  # evaluate(0.0), evaluate(1.0) without their copies (the memo's arrays, which the blend's
             # construction check filled; _prepare only reads them)

@@ -321,3 +321,41 @@ def test_cuts_and_check_errors_in_order(puma, monkeypatch):
         mp.setattr(ArcCurve, "_of", classmethod(lambda cls, *x: (_ for _ in ()).throw(PathError("blend: refused"))))
         outs = [_run(route, monkeypatch, _fresh(a), _fresh(b), rho, 0.05) for route in ("ref", "fast")]
     assert outs[0] == outs[1] == (PathError, "blend: refused")
+
+
+def test_planner_float_tests_as_numpy(puma):
+    """The planner's target-range test with its bounds computed once = the numpy form's decisions and message (NaN, ±∞,
+    the bounds ± 1e-12 and one ulp beyond); a transition piece's TCP speed = the smaller of those given."""
+    planner = MotionPlanner(puma, np.array(puma.configurations["qn"]))
+    lo, hi = puma.limits.q_min, puma.limits.q_max
+    rng = np.random.default_rng(163)
+    qs = [rng.uniform(lo - 0.1, hi + 0.1) for _ in range(200)]
+    for j in range(puma.dof):
+        for v in (lo[j] - 1e-12, hi[j] + 1e-12, np.nextafter(lo[j] - 1e-12, -np.inf),
+                  np.nextafter(hi[j] + 1e-12, np.inf), np.nan, np.inf, -np.inf):
+            q = np.array(puma.configurations["qn"], dtype=float)
+            q[j] = v
+            qs.append(q)
+    for q in qs:
+        out = np.flatnonzero((q < lo - 1e-12) | (q > hi + 1e-12))
+        if out.size:
+            with pytest.raises(pitom.MotionError) as exc:
+                planner._check_target_range(q, "move 0")
+            k = int(out[0])
+            assert f"joint {k + 1} = {q[k]:.6g} rad" in str(exc.value)
+        else:
+            assert planner._check_target_range(q, "move 0") is None
+    a, b = next(_pairs(puma, rng, 1, turn=False))
+    trans = blend_transition(a, b, 0.01, robot=puma)[0]
+    for va, vb in ((None, None), (None, 0.3), (0.2, None), (0.2, 0.3), (0.3, 0.2), (0.25, 0.25)):
+        ma, mb = types_move(va, 0, a), types_move(vb, 1, b)
+        got = planner._transition_piece(trans, ma, mb).tcp_speed
+        given = [v for v in (va, vb) if v is not None]
+        assert got == (min(given) if given else None)
+
+
+def types_move(tcp_speed, index, raw):
+    """A stand-in of a resolved move for _transition_piece (its fraction, TCP speed, index)."""
+    import types
+
+    return types.SimpleNamespace(fraction=1.0, tcp_speed=tcp_speed, index=index, raw=raw)
