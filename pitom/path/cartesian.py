@@ -582,6 +582,9 @@ class CartesianSegment(Segment):
             whole.check_dense()
             return
         saved = (self._grid_s, self._grid_q, self._branch, getattr(self, "_grid_dq", None))
+        # the memoized evaluations (functions of the grid and branch restored below: kept, as before the check — the
+        # next arrival reads this segment's end and cuts; the check itself clears the memo, _check_compiled)
+        memo = dict(self._memo) if self._prm is not None else None
         grid = np.linspace(0.0, 1.0, self._opts["check_points"])
         try:
             if self._prm is not None:  # the kernel's check; prm (the branch) is restored below
@@ -594,6 +597,8 @@ class CartesianSegment(Segment):
                 self._grid_dq = dq
             if self._prm is not None:
                 self._prm[2] = self._branch
+                self._memo.clear()
+                self._memo.update(memo)
         self._dense = True
 
     @property

@@ -359,3 +359,27 @@ def types_move(tcp_speed, index, raw):
     import types
 
     return types.SimpleNamespace(fraction=1.0, tcp_speed=tcp_speed, index=index, raw=raw)
+
+
+def test_dense_check_keeps_the_memo(puma):
+    """check_dense leaves the memoized evaluations as they were (the next arrival's end and cuts, read without a kernel
+    call), and they are the evaluations of a segment never checked densely, every bit; a failing check too."""
+    rng = np.random.default_rng(167)
+    for a, b in _pairs(puma, rng, 6):
+        seg, ref = _fresh(a), _fresh(a)
+        for s in (0.3, 0.71):
+            seg._eval_shared(s)
+        before = {k: tuple(_bits(x) for x in v) for k, v in seg._memo.items()}
+        seg.check_dense()
+        assert seg.dense_checked
+        assert {k: tuple(_bits(x) for x in v) for k, v in seg._memo.items()} == before and len(before) == 4
+        for s in (0.0, 0.3, 0.71, 1.0, 0.5):
+            assert [_bits(x) for x in seg.evaluate(s)] == [_bits(x) for x in ref.evaluate(s)]
+        assert _bits(seg._grid_s) == _bits(ref._grid_s) and _bits(seg._prm) == _bits(ref._prm)
+    bad = _fresh(a)
+    bad._eval_shared(0.4)
+    keys = list(bad._memo)
+    bad._opts = dict(bad._opts, singular_tol=0.99)  # (every margin fails: the dense check raises)
+    with pytest.raises(PathError):
+        bad.check_dense()
+    assert list(bad._memo) == keys
