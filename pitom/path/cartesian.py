@@ -981,10 +981,13 @@ class CartesianSegment(Segment):
         pos.d = d = np.array((e0, e1, e2))
         pos.length = L = math.sqrt(float(d.dot(d)))  # (d @ d's BLAS ddot without matmul's dispatch)
         # _orient_part of a Slerp that does not turn (+s0): its constant R, K R, K² R and block, r and angle scaled
+        # (r · span in floats: numpy's elementwise product is the IEEE product of each component)
         span = s1 - s0
         R, KR, K2R = porient.constant()
         orient = object.__new__(Slerp)
-        orient.r = r = porient.r * span
+        r0, r1, r2 = porient.r.tolist()
+        r0, r1, r2 = r0 * span, r1 * span, r2 * span
+        orient.r = np.array((r0, r1, r2))
         orient.angle = angle = porient.angle * span
         orient.R0 = orient.R1 = R
         orient._K, orient._KR0, orient._K2R0 = porient._K, KR, K2R
@@ -1013,7 +1016,7 @@ class CartesianSegment(Segment):
         prm[2] = branch
         prm[69:75] = (b0, b1, b2, e0, e1, e2)
         prm[81:108] = block
-        prm[108], prm[109:112] = angle, r
+        prm[108:112] = (angle, r0, r1, r2)
         self._prm = prm
         self._kargs = (parent._kargs[0], parent._kargs[1], prm)
         self._memo = {}
