@@ -52,7 +52,7 @@ from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLeng
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
 from ..path.curves import LineCurve
 from ..path.blend import blend_transition_from, speed_handover_at, speed_handover_floats  # noqa: F401 (…_at: tests)
-from ..path.cartesian import CartesianTransition, lazy_options
+from ..path.cartesian import CartesianTransition, _still_end, lazy_options
 from ..planning.tvp import TVPPlanner, _default_planner
 from ..robot.ik import ik, solver_for
 from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
@@ -286,6 +286,7 @@ class MotionPlanner:
             # solved only to name the reason when the path cannot be built (0.4 plans less per arrival)
             q_to = self._target_ik(X_to, q_from, label) if isinstance(move, MoveJ) else None
         prev = self.moves[-1] if self.moves and self.resume_q is None else None
+        after = end = None  # a previous line whose end pose the next MoveL line takes as floats (_lazy_after)
         if (prev is not None and (type(prev.raw) in _CART or isinstance(prev.raw, CartesianSegment))
                 and isinstance(prev.move, (MoveL, MoveC))
                 and prev.move.target.shape == (4, 4)):
@@ -294,7 +295,11 @@ class MotionPlanner:
             # itself: a target rotation is accepted up to |RᵀR − I| = 1e-9, the path ends at its orthonormal
             # geodesic end Exp(r) R0, and the IK of the unprojected target jumps q by up to ~1e-8 rad at the
             # fine point near a wrist singularity (review11)
-            X_from = prev.raw._poses(_S_END)[0]
+            end = _still_end(prev.raw) if type(move) is MoveL and self._line_ctx is not None else None
+            if end is not None:
+                after, X_from = prev.raw, None  # (its pose only where an empty move reports its offset, below)
+            else:
+                X_from = prev.raw._poses(_S_END)[0]
         else:
             X_from = robot.fk(q_from)
         try:
@@ -306,12 +311,17 @@ class MotionPlanner:
                 # CartesianLine(robot, X_from, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True): X_from and
                 # q_from are the planner's own (not checked again), the target is checked as the constructor does
                 # (the robot's context once: the first line's, after its robot test passed)
-                raw = CartesianLine._lazy(robot, X_from, X_to, q_from, lazy_options("CartesianLine", _CHECK_POINTS),
-                                          self._line_ctx)
+                opts = lazy_options("CartesianLine", _CHECK_POINTS)
+                if after is not None:  # (the same segment from the previous line's end pose as floats)
+                    raw = CartesianLine._lazy_after(robot, end, X_to, q_from, opts, self._line_ctx)
+                else:
+                    raw = CartesianLine._lazy(robot, X_from, X_to, q_from, opts, self._line_ctx)
                 self._line_ctx = raw._ctx
             else:
                 raw = CartesianArc(robot, X_from, move.via, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
         except ZeroLengthPathError:  # below the Cartesian floor (sigma < 1e-9): an empty move
+            if X_from is None:
+                X_from = after._poses(_S_END)[0]
             if q_to is None:
                 q_to = self._target_ik(X_to, q_from, label)
             return _empty(index, move, q_from, q_to, X_from, X_to)

@@ -1177,6 +1177,42 @@ class CartesianLine(CartesianSegment):
         return obj
 
 
+    @classmethod
+    def _lazy_after(cls, robot, end, X1, q_start, opts, ctx):
+        """``_lazy(robot, prev._poses(np.array([1.0]))[0], X1, q_start, opts, ctx)`` for ``end = _still_end(prev)`` (a
+        line whose Slerp does not turn: its end point p0 + 1·d in floats and its constant R, the floats of that pose)
+        and ``ctx`` not None, without the (4, 4) pose and its copy: the same segment (the line's and the Slerp's floats;
+        the Slerp's R0 is the shared read-only R, whose floats do not depend on its layout: review 15;
+        tests/path/test_path_stage_lat8.py)."""
+        p_end, R = end
+        if type(X1) is np.ndarray and X1.dtype == np.float64 and X1.shape == (4, 4) and _pose_ok(X1):
+            X1 = X1.astype(float)  # (_pose_arg's common case: its robot test passed for this robot before, ctx)
+        else:
+            X1 = _pose_arg(robot, X1, "CartesianLine X1")
+        obj = object.__new__(cls)
+        internal = type(q_start) is np.ndarray and q_start.dtype == np.float64 and q_start.shape == (ctx.dof,)
+        orient = Fixed() if ctx.position_only else Slerp(R, X1[:3, :3])
+        obj._setup(robot, LineCurve(np.array(p_end), X1[:3, 3]), orient, q_start, opts, ctx=ctx, q_internal=internal)
+        return obj
+
+
+def _still_end(seg):
+    """(p(1) as three floats, R(1)) of a CartesianLine whose Slerp does not turn (angle exactly 0): the position and
+    rotation :meth:`CartesianSegment._poses` gives at s = 1 (p0 + 1·d per component; the Slerp's constant R, read-only),
+    or None for any other segment."""
+    if type(seg) is not CartesianLine:
+        return None
+    pos, orient = seg._pos, seg._orient
+    if (type(pos) is not LineCurve or type(orient) is not Slerp or orient.angle != 0.0 or pos.p0.shape != (3,)
+            or pos.d.shape != (3,)):
+        return None
+    const = orient.constant()
+    if const is None:
+        return None
+    (a0, a1, a2), (d0, d1, d2) = pos.p0.tolist(), pos.d.tolist()
+    return (a0 + 1.0 * d0, a1 + 1.0 * d1, a2 + 1.0 * d2), const[0]
+
+
 _LAZY_OPTIONS: dict = {}  # (name, check_points) -> the checked options of the planner's lazily checked moves
 
 

@@ -383,3 +383,57 @@ def test_dense_check_keeps_the_memo(puma):
     with pytest.raises(PathError):
         bad.check_dense()
     assert list(bad._memo) == keys
+
+
+def _seg_state(seg):
+    return {k: v for k, v in vars(seg).items() if k not in ("_kargs", "robot", "_ctx", "_kin", "_solver", "_opts")}
+
+
+def test_lazy_after_as_the_pose_route(puma, monkeypatch):
+    """CartesianLine._lazy_after (the previous line's end pose as floats) = _lazy from that line's end pose
+    (``_poses`` at s = 1): every attribute of the segment, every bit — its line, Slerp (memoized or not: the memo
+    cleared first), grid, segment array and memoized ends —, refusals with the same text; the planner's MoveL after a
+    line that does not turn takes it."""
+    rng = np.random.default_rng(173)
+    opts = cart.lazy_options("CartesianLine", 201)
+    for a, b in _pairs(puma, rng, 10, turn=False):
+        end = cart._still_end(a)
+        assert end is not None
+        X0 = a._poses(np.array([1.0]))[0]
+        assert _bits(end[0]) == _bits(X0[:3, 3]) and _bits(end[1]) == _bits(X0[:3, :3])
+        for clear in (True, False):
+            targets = [b.pose(1.0)]
+            T = b.pose(1.0)
+            T[:3, :3] = rotation_exp(rng.uniform(-0.3, 0.3, 3)) @ T[:3, :3]  # a target that turns the tool
+            targets.append(T)
+            for X1 in targets:
+                if clear:
+                    curves._SLERP_MEMO.clear()
+                got = cart.CartesianLine._lazy_after(puma, end, X1, a.q_end, opts, a._ctx)
+                if clear:
+                    curves._SLERP_MEMO.clear()
+                want = cart.CartesianLine._lazy(puma, X0, X1, a.q_end, opts, a._ctx)
+                assert sorted(vars(got)) == sorted(vars(want))
+                for k, v in _seg_state(want).items():
+                    _same_state(getattr(got, k), v, k)
+                assert _bits(got._kargs[2]) == _bits(want._kargs[2])
+    bad = b.pose(1.0)
+    bad[0, 0] = np.nan
+    for X1 in (bad, np.eye(3), "x", b.pose(1.0)[None]):
+        with pytest.raises(PathError) as want:
+            cart.CartesianLine._lazy(puma, X0, X1, a.q_end, opts, a._ctx)
+        with pytest.raises(PathError) as got:
+            cart.CartesianLine._lazy_after(puma, end, X1, a.q_end, opts, a._ctx)
+        assert str(got.value) == str(want.value)
+    turning, _ = next(_pairs(puma, rng, 1, turn=True))
+    assert cart._still_end(turning) is None and cart._still_end(blend_transition(a, b, 0.01)[0]) is None
+    calls = []
+    orig = cart.CartesianLine._lazy_after.__func__
+    monkeypatch.setattr(cart.CartesianLine, "_lazy_after", classmethod(lambda cls, *x: calls.append(1) or orig(cls, *x)))
+    planner = MotionPlanner(puma, a.q_start)
+    T1, T2 = puma.fk(a.q_start), puma.fk(a.q_start)  # (benchmark 1's targets: the start's rotation, moved)
+    T1[:3, 3] += (0.04, 0.0, 0.02)
+    T2[:3, 3] += (0.04, 0.05, 0.02)
+    for mv in (pitom.motion.MoveL(T1, 0.5, 0.01), pitom.motion.MoveL(T2, 0.5, 0.0)):
+        planner.moves.append(planner.resolve(mv))
+    assert calls == [1] and planner.moves[0].raw._orient.angle == 0.0
