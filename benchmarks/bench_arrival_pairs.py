@@ -11,7 +11,6 @@ Shortcuts (``SHORTCUT``):
   memo        check_dense keeps the segment's memoized evaluations (bypassed: the memo emptied by the dense check)
   part        the part of a line that does not turn in one route (bypassed: ``_setup_part``)
   lazy_after  the next line from the previous line's end pose as floats (bypassed: ``_poses`` + ``_lazy``)
-  cuts        the blend's cuts in its transition's check call (bypassed: ``_prefetch``, two evaluations, ``check_grid``)
 
 Run:  .venv/bin/python benchmarks/bench_arrival_pairs.py SHORTCUT [REPS]     (REPS: repetitions of the 40 programs)
 """
@@ -33,7 +32,6 @@ from bench_motion import anchor_line, latency, toppra_cpu, warm_python_klc  # no
 from motion_support import cartesian_program  # noqa: E402
 
 cart = importlib.import_module("pitom.path.cartesian")
-blend = importlib.import_module("pitom.path.blend")
 planner_mod = importlib.import_module("pitom.motion.planner")
 
 
@@ -58,9 +56,6 @@ def install(name, on):
     elif name == "lazy_after":
         still_end = planner_mod._still_end
         planner_mod._still_end = lambda seg: still_end(seg) if on[0] else None
-    elif name == "cuts":
-        of = blend._CutsAndCheck.of.__func__
-        blend._CutsAndCheck.of = classmethod(lambda cls, *a: of(cls, *a) if on[0] else None)
     else:
         sys.exit(__doc__)
 

@@ -545,34 +545,3 @@ def _build_check_grid(kernels_sha256):
 
 
 check_grid = _build_check_grid(KERNELS_SHA256)
-
-
-# --------------------------------------------------------------------------- a blend's cuts and its transition's check
-def _build_blend_check(kernels_sha256):
-    @nb.njit(**_JIT)
-    def blend_check(sa, prm_a, gsa, gqa, sb, prm_b, gsb, gqb, q0, cut_in_sa, s, parent, geom, prm, geo, start_tol,
-                    nearest, singular_tol, lo, hi, ends):
-        """The cut evaluations of a blend and its transition's construction check in one call: :func:`cartesian_points`
-        of segment a at ``sa`` (M_a,) (its arrays ``prm_a``, ``gsa``, ``gqa``) and of segment b at ``sb`` (M_b,), then,
-        where both cuts evaluated, :func:`check_grid` of the transition (``s`` … ``ends``, its arguments) from q0 = a's
-        q at ``sa[0]`` (``cut_in_sa``: a's cut is its first point) or the given ``q0`` (a's cut evaluated before). The
-        same floats as
-        the three calls (each point and the check are computed alone; a's points after its first are the caller's
-        prefetch: one that fails stops a's evaluation there, not the check). Returns a's (code, index, detail, out),
-        b's, and check_grid's ten values; the check's code is −1 (nothing checked) where a cut failed."""
-        kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
-        ca, ia, da, outa = cartesian_points(sa, parent, geom, prm_a, NO_GEO, gsa, gqa)
-        cb, ib, db, outb = cartesian_points(sb, parent, geom, prm_b, NO_GEO, gsb, gqb)
-        n = q0.shape[0]
-        if (cut_in_sa and ca != 0 and ia == 0) or cb != 0:  # a's cut (its first point) or b's failed: no check
-            return (ca, ia, da, outa, cb, ib, db, outb, -1, -1, 0.0, 0, np.empty((0, n)), np.empty((0, 3)),
-                    np.empty(0), 0, -1, np.empty((3, 0, n)))
-        qs0 = outa[0, 0].copy() if cut_in_sa else q0
-        code, k, detail, branch, qs, margins, resid, fails, ecode, out = check_grid(
-            s, parent, geom, prm, geo, qs0, start_tol, nearest, singular_tol, lo, hi, ends)
-        return ca, ia, da, outa, cb, ib, db, outb, code, k, detail, branch, qs, margins, resid, fails, ecode, out
-
-    return blend_check
-
-
-blend_check = _build_blend_check(KERNELS_SHA256)

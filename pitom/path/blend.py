@@ -41,8 +41,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import PathError
-from . import _compiled
-from .cartesian import _MEMO_MAX, CartesianArc, CartesianBezier, CartesianLine, CartesianSegment, CartesianTransition
+from .cartesian import CartesianArc, CartesianBezier, CartesianLine, CartesianSegment, CartesianTransition
 from .curves import ArcCurve, BezierCurve, LineCurve, Slerp, Superposed
 from .joint import JointBezier, JointLine, check_joint_range
 from .segment import Segment, check_scalar
@@ -382,23 +381,11 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
     s_b = (frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_b, rho, False)
     if s_b is None:
         s_b = _cut(_tcp_fn(seg_b, robot), np.asarray(w, float), rho, from_end=False)
-    runner = _CutsAndCheck.of(seg_a, seg_b, s_a, s_b, s_from)
-    if runner is None:
-        if s_from is not None:  # (seg_a at s_a and at the caller's s_from in one kernel call, both memoized)
-            seg_a._prefetch(s_a, s_from)
-        qa, dqa, _ = seg_a._eval_shared(s_a)  # (read only: the transition's check copies qa; the norms below)
-        _, dqb, _ = seg_b._eval_shared(s_b)
-        trans, kind = _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, qa)
-    else:  # the cuts (and s_from) evaluated in the transition's check call (_CutsAndCheck): the same order of errors
-        try:
-            trans, kind = _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, None, runner)
-        except PathError:
-            if not runner.ran:  # the transition failed before its check: the cuts' errors came first
-                seg_a._eval_shared(s_a)
-                seg_b._eval_shared(s_b)
-            raise
-        dqa = seg_a._eval_shared(s_a)[1]  # (memoized by the runner)
-        dqb = seg_b._eval_shared(s_b)[1]
+    if s_from is not None:  # (seg_a at s_a and at the caller's s_from in one kernel call, both memoized)
+        seg_a._prefetch(s_a, s_from)
+    qa, dqa, _ = seg_a._eval_shared(s_a)  # (read only: the transition's check copies qa; the norms below)
+    _, dqb, _ = seg_b._eval_shared(s_b)
+    trans, kind = _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, qa)
     dc0, dc1 = trans._eval_shared(0.0)[1], trans._eval_shared(1.0)[1]  # (memoized by its construction check)
     report = _report(rho_req, rho, rho < rho_req, limited_by, units, s_a, s_b, kind, float(_norm(dqa) / _norm(dc0)),
                      float(_norm(dc1) / _norm(dqb)))
@@ -453,70 +440,7 @@ def _arc_end_gap(start, u, v, r: float, angle: float, phi0: float, p3):
     return np.array([s_ + r * (cu * u_ + cv * v_) - p_ for s_, u_, v_, p_ in zip(start, u, v, p3)])
 
 
-class _CutsAndCheck:
-    """The runner of a transition's compiled check (:meth:`CartesianSegment._check_compiled`'s ``runner``) that evaluates
-    the blend's cuts in the same kernel call (:func:`pitom.path._compiled.blend_check`): seg_a at s_a (and at the
-    caller's s_from, as :meth:`CartesianSegment._prefetch`), seg_b at s_b, then the check from q = seg_a(s_a) — the calls
-    ``_prefetch``, ``seg_a._eval_shared(s_a)``, ``seg_b._eval_shared(s_b)`` and ``check_grid`` made in one, with their
-    floats (every point and the check computed alone), memoized as they memoize, and their errors in their order
-    (tests/path/test_path_stage_lat8.py)."""
-
-    __slots__ = ("seg_a", "seg_b", "s_a", "s_b", "pts_a", "cut_in", "ran")
-
-    @classmethod
-    def of(cls, seg_a, seg_b, s_a, s_b, s_from):
-        """The runner, or None where the route does not apply (a segment off the compiled route or with Python pose
-        laws, two robots' chains, a cut not a float in [0, 1]): then the separate calls."""
-        ka, kb = seg_a._prm, seg_b._prm
-        if (ka is None or kb is None or seg_a._given or seg_b._given or type(s_a) is not float or type(s_b) is not float
-                or not (0.0 <= s_a <= 1.0 and 0.0 <= s_b <= 1.0) or seg_a._kargs[0] is not seg_b._kargs[0]
-                or seg_a._kargs[1] is not seg_b._kargs[1] or seg_a._ctx is not seg_b._ctx):
-            return None
-        r = object.__new__(cls)
-        r.seg_a, r.seg_b, r.s_a, r.s_b, r.ran = seg_a, seg_b, s_a, s_b, False
-        memo = seg_a._memo
-        r.cut_in = s_a not in memo
-        pts = [s_a] if r.cut_in else []
-        if (type(s_from) is float and 0.0 <= s_from <= 1.0 and s_from != s_a and s_from not in memo
-                and len(memo) + 2 <= _MEMO_MAX):  # (_prefetch's: s_from with the cut, where both have room)
-            pts.append(s_from)
-        r.pts_a = pts
-        return r
-
-    def q_start(self):
-        return self.seg_a._eval_shared(self.s_a)[0]  # (the transition off the compiled route: the cut alone)
-
-    def __call__(self, grid, parent, geom, prm, geo, start_tol, nearest, singular_tol, lo, hi, ends):
-        self.ran = True
-        seg_a, seg_b, s_a, s_b, pts = self.seg_a, self.seg_b, self.s_a, self.s_b, self.pts_a
-        memo_a, memo_b = seg_a._memo, seg_b._memo
-        hit_b = memo_b.get(s_b)
-        cut_in = self.cut_in
-        q0 = seg_a._grid_q[0] if cut_in else memo_a[s_a][0]
-        _, _, prm_a = seg_a._kargs
-        _, _, prm_b = seg_b._kargs
-        r = _compiled.blend_check(np.array(pts), prm_a, seg_a._grid_s, seg_a._grid_q,
-                                  _NO_POINT if hit_b is not None else np.array((s_b,)), prm_b, seg_b._grid_s,
-                                  seg_b._grid_q, q0, cut_in, grid, parent, geom, prm, geo, start_tol, nearest,
-                                  singular_tol, lo, hi, ends)
-        ca, ia, da, outa, cb, ib, db, outb = r[:8]
-        for i in range(len(pts) if ca == 0 else ia):  # a's points up to its first failure (_prefetch, _eval_shared)
-            if len(memo_a) < _MEMO_MAX:
-                memo_a[pts[i]] = (outa[0, i], outa[1, i], outa[2, i])
-        if cut_in and ca != 0 and ia == 0:  # seg_a._eval_shared(s_a)'s error
-            seg_a._compiled_error(ca, s_a, da, outa[0, 0])
-        if hit_b is None:
-            if cb != 0:  # seg_b._eval_shared(s_b)'s error
-                seg_b._compiled_error(cb, s_b, db, outb[0, 0])
-            if len(memo_b) < _MEMO_MAX:
-                memo_b[s_b] = (outb[0, 0], outb[1, 0], outb[2, 0])
-        return r[8:]
-
-
-_NO_POINT = np.zeros(0)
-
-
-def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a, runner=None):
+def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
     robot = seg_a.robot
     if seg_a.translation_length < 1e-9 or seg_b.translation_length < 1e-9:
         raise PathError("blend: a pure reorientation segment has no TCP path to blend along; stop at the waypoint")
@@ -582,5 +506,5 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a, runner=None):
     # _options' checked dict already; parts share their whole's the same way)
     trans = object.__new__(CartesianTransition)
     trans._setup(robot, pos, orient, q_a, seg_a._opts, name="CartesianTransition", ctx=getattr(seg_a, "_ctx", None),
-                 q_internal=runner is not None or _internal_q(q_a, seg_a.dof), runner=runner)
+                 q_internal=_internal_q(q_a, seg_a.dof))
     return trans, kind

@@ -285,13 +285,12 @@ class CartesianSegment(Segment):
 
     robot = None
 
-    def _setup(self, robot, pos, orient, q_start, opts, *, name=None, ctx=None, q_internal=False, runner=None):
+    def _setup(self, robot, pos, orient, q_start, opts, *, name=None, ctx=None, q_internal=False):
         """The segment on the pose law (pos, orient) from q_start, with the options ``opts`` (of
         :func:`_options`, already checked), and its construction check. ``ctx``: ``_context(robot, opts["method"])``
         already looked up; ``q_internal``: q_start is the planner's own joint vector (a previous segment's end or
         cut, a checked start: finite, float64, shape (dof,)), taken without :func:`check_vector`'s copy and tests (the
-        check's kernel copies it; tests/path/test_path_stage_fast.py). ``runner``: the compiled check's call made by the
-        caller instead (:meth:`_check_compiled`; q_start None: the runner's kernel computes it — a blend's cut)."""
+        check's kernel copies it; tests/path/test_path_stage_fast.py)."""
         self._name = name or type(self).__name__
         self._opts = opts
         check_points, rotation_length = opts["check_points"], opts["rotation_length"]
@@ -322,11 +321,9 @@ class CartesianSegment(Segment):
         self._branch = 0  # q0's, set by the check
         self._ctx = ctx
         self._prm = self._compiled_data()
-        if self._prm is None and runner is not None:  # (the runner is the compiled route's: q_start the old way)
-            q0, runner = runner.q_start(), None
         if self._prm is not None:  # OPW arm, compiled chain: the whole check in one kernel call
             self._check_compiled(q0, grid, singular_tol, start_tol, nearest=not opts["lazy_check"],
-                                 memo_ends=opts["lazy_check"], runner=runner)
+                                 memo_ends=opts["lazy_check"])
             self._grid_list = self._grid_s.tolist()
             return
         X0 = self._poses(np.array([0.0]))[0]
@@ -489,29 +486,23 @@ class CartesianSegment(Segment):
                 f"joint {solver.margin_joints[m] + 1}); move the path away from it (singular_tol = {singular_tol})"
             )
 
-    def _check_compiled(self, q0, grid, singular_tol, start_tol, nearest, memo_ends=False, runner=None):
+    def _check_compiled(self, q0, grid, singular_tol, start_tol, nearest, memo_ends=False):
         """The construction check in one call of :func:`pitom.path._compiled.check_grid` (OPW arms with
         the compiled chain): the start pose, the IK continuation (``nearest``: the kept branch must be the
         nearest solution at every point, as :meth:`_continuation`; else it must exist), then the
         singularity margins, the joint range and the fk check of the solutions, in the order and with the
         messages of the Python check. Sets the grid and the branch (q0's) and ``prm[2]``; ``memo_ends``: the same call
         evaluates the segment at s = 0 and 1 on the new grid (the memo of ``evaluate(0.0)``, ``evaluate(1.0)``: the
-        ends every planner asks for; not for the pose laws evaluated in Python, ``_given``). ``runner``: a callable
-        that makes check_grid's call with q0 its own (pitom.path.blend: the transition's start, the cut evaluated in the
-        same kernel call, :func:`pitom.path._compiled.blend_check`) and returns its ten values."""
+        ends every planner asks for; not for the pose laws evaluated in Python, ``_given``)."""
         parent, geom, prm = self._kargs
         geo = _compiled.NO_GEO
         if self._given:
             geo = np.concatenate([np.reshape(a, (grid.size, -1)) for a in self._geometry(grid)], axis=1)
+        q0 = np.array(q0, dtype=float)  # a writable contiguous copy (one kernel specialization)
         lo, hi = _range_bounds(self.robot)
         ends = _NO_ENDS if self._given or not memo_ends else _ENDS
-        if runner is None:
-            q0 = np.array(q0, dtype=float)  # a writable contiguous copy (one kernel specialization)
-            code, k, detail, branch, qs, margins, resid, fails, ecode, out = _compiled.check_grid(
-                grid, parent, geom, prm, geo, q0, start_tol, nearest, singular_tol, lo, hi, ends)
-        else:
-            code, k, detail, branch, qs, margins, resid, fails, ecode, out = runner(
-                grid, parent, geom, prm, geo, start_tol, nearest, singular_tol, lo, hi, ends)
+        code, k, detail, branch, qs, margins, resid, fails, ecode, out = _compiled.check_grid(
+            grid, parent, geom, prm, geo, q0, start_tol, nearest, singular_tol, lo, hi, ends)
         if code:
             if code == _compiled.CHECK_START:
                 raise PathError(_start_text(self._name, detail))

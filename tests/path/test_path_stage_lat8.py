@@ -6,9 +6,8 @@
   pieces give those arrays back (``_Piece.q0`` …);
 * ``blend._norm`` and ``LineCurve.sub``'s length by ``ndarray.dot`` = by ``@`` (the same ddot);
 * ``Slerp(R, R)``'s zeros and block, kept per rotation value = the fresh construction and ``block``'s concatenation;
-* ``_CutsAndCheck`` (the blend's cuts evaluated in its transition's check call, ``_compiled.blend_check``) = the
-  separate calls (``_prefetch``, the two cut evaluations, ``check_grid``): transitions, reports, memos, errors and
-  their order.
+* ``check_dense`` keeps the memoized evaluations; ``CartesianLine._lazy_after`` = ``_lazy`` from the end pose; the
+  planner's target-range test and transition piece's TCP speed.
 """
 import importlib
 
@@ -21,7 +20,6 @@ from pitom.motion.planner import MotionPlanner, _Piece
 from pitom.path import CartesianArc, CartesianLine, blend_transition
 from pitom.path import cartesian as cart
 from pitom.path import curves
-from pitom.path.blend import blend_transition_from
 from pitom.path.curves import ArcCurve, LineCurve, Slerp
 from pitom.robot.ik import rotation_exp
 
@@ -229,98 +227,6 @@ def _fresh(seg):
         return CartesianLine(seg.robot, seg.pose(0.0), seg.pose(1.0), seg.q_start, lazy_check=True)
     via = seg._pos.point1(0.5)
     return CartesianArc(seg.robot, seg.pose(0.0), via, seg.pose(1.0), seg.q_start, lazy_check=True)
-
-
-def _far(seg):
-    """A copy of seg whose line law starts 10 m away: every evaluation off its grid fails (unreachable)."""
-    bad = _fresh(seg)
-    bad._prm[69] += 10.0
-    return bad
-
-
-def _run(route, monkeypatch, a, b, rho, s_from):
-    """blend_transition_from by the shortcut (``route`` "fast") or by the separate calls ("ref"): the result or the
-    error's (type, text)."""
-    with monkeypatch.context() as mp:
-        if route == "ref":
-            mp.setattr(blend_mod._CutsAndCheck, "of", classmethod(lambda cls, *a: None))
-        try:
-            return blend_transition_from(a, b, rho, s_from, robot=a.robot)
-        except PathError as exc:
-            return type(exc), str(exc)
-
-
-def test_cuts_and_check_as_separate_calls(puma, monkeypatch):
-    """The blend's cuts in its transition's check call = _prefetch, the two cut evaluations and check_grid: the
-    transition (grid, branch, segment array, memoized ends), the report, both segments' memoized cuts and s_from, every
-    bit; lines turning or not and arcs."""
-    rng = np.random.default_rng(151)
-    n, fast_seen = 0, [0]
-    for a, b in _pairs(puma, rng, 16):
-        if n % 4 == 3:
-            via = 0.5 * (a.pose(0.0)[:3, 3] + a.pose(1.0)[:3, 3]) + rng.uniform(-0.01, 0.01, 3)
-            try:
-                a = CartesianArc(puma, a.pose(0.0), via, a.pose(1.0), a.q_start, lazy_check=True)
-                b = CartesianLine(puma, a.pose(1.0), b.pose(1.0), a.q_end, lazy_check=True)
-            except pitom.PitomError:
-                continue
-        n += 1
-        rho = float(rng.uniform(0.002, 0.05))
-        for s_from in (None, 0.0, float(rng.uniform(0.0, 0.3))):
-            a1, b1, a2, b2 = _fresh(a), _fresh(b), _fresh(a), _fresh(b)
-            if s_from is None:
-                with monkeypatch.context() as mp:
-                    mp.setattr(blend_mod._CutsAndCheck, "of", classmethod(lambda cls, *x: None))
-                    ref = blend_transition(a1, b1, rho, robot=puma)
-                got = blend_transition(a2, b2, rho, robot=puma)
-            else:
-                ref = _run("ref", monkeypatch, a1, b1, rho, s_from)
-                got = _run("fast", monkeypatch, a2, b2, rho, s_from)
-            if isinstance(ref[0], type):
-                assert got == ref
-                continue
-            (tr, rr), (tg, rg) = ref, got
-            assert repr(rg) == repr(rr)
-            for k in ("_grid_s", "_grid_q", "_prm", "_branch", "_memo", "_pos", "_orient", "length"):
-                _same_state(getattr(tg, k), getattr(tr, k), k)
-            assert list(a2._memo) == list(a1._memo) and list(b2._memo) == list(b1._memo)
-            for s in a1._memo:
-                _same_state(a2._memo[s], a1._memo[s], f"seg_a at {s}")
-            for s in b1._memo:
-                _same_state(b2._memo[s], b1._memo[s], f"seg_b at {s}")
-            if s_from is not None and s_from != rr.s_cut_a and type(rr.s_cut_a) is float:
-                assert s_from in a2._memo  # (as _prefetch; an arc's cut is a numpy float: neither route applies)
-                fast_seen[0] += 1
-    assert fast_seen[0] >= 10
-
-
-def test_cuts_and_check_errors_in_order(puma, monkeypatch):
-    """Where a cut fails (seg_a's, seg_b's, both) or the transition fails before its check (its geometry, with or
-    without a failing cut), the shortcut raises the separate calls' error: the same type, text and order."""
-    rng = np.random.default_rng(157)
-    a, b = next(_pairs(puma, rng, 1, turn=True))
-    rho = 0.01
-    cases = [(_far(a), _fresh(b)), (_fresh(a), _far(b)), (_far(a), _far(b))]
-    seen = set()
-    for make in range(3):
-        for geometry_fails in (False, True):
-            with monkeypatch.context() as mp:
-                if geometry_fails:
-                    def refuse(*args, **kw):
-                        raise PathError("blend: a refused arc (test)")
-                    mp.setattr(ArcCurve, "_of", classmethod(lambda cls, *x: refuse()))
-                outs = []
-                for route in ("ref", "fast"):
-                    sa, sb = (_far(a) if make in (0, 2) else _fresh(a)), (_far(b) if make in (1, 2) else _fresh(b))
-                    outs.append(_run(route, monkeypatch, sa, sb, rho, 0.05))
-            assert outs[0] == outs[1] and isinstance(outs[0][0], type)
-            seen.add(outs[0][1])
-    del cases
-    assert len(seen) >= 2  # (seg_a's and seg_b's messages differ: the order is tested)
-    with monkeypatch.context() as mp:  # the geometry alone fails: its own error in both
-        mp.setattr(ArcCurve, "_of", classmethod(lambda cls, *x: (_ for _ in ()).throw(PathError("blend: refused"))))
-        outs = [_run(route, monkeypatch, _fresh(a), _fresh(b), rho, 0.05) for route in ("ref", "fast")]
-    assert outs[0] == outs[1] == (PathError, "blend: refused")
 
 
 def test_planner_float_tests_as_numpy(puma):
