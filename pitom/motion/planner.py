@@ -368,7 +368,8 @@ class MotionPlanner:
 
     def _chord(self, seg):
         """TCP distance between the end points of a segment [m] (a Cartesian segment's from its pose law)."""
-        if (type(seg) in _CART or isinstance(seg, CartesianSegment)) and type(seg._pos) is LineCurve:  # |p(1) − p(0)| = |d|
+        cart = type(seg) in _CART or isinstance(seg, CartesianSegment)
+        if cart and type(seg._pos) is LineCurve:  # |p(1) − p(0)| = |d|
             return seg._pos.length
         if isinstance(seg, CartesianSegment) and hasattr(seg._pos, "eval1"):
             return float(np.linalg.norm(seg._pos.eval1(1.0)[0] - seg._pos.eval1(0.0)[0]))
