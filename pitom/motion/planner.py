@@ -52,7 +52,7 @@ from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLeng
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
 from ..path.curves import LineCurve
 from ..path.blend import blend_transition_from, speed_handover_at, speed_handover_floats  # noqa: F401 (…_at: tests)
-from ..path.cartesian import CartesianTransition, lazy_options
+from ..path.cartesian import CartesianTransition, _still_end, lazy_options
 from ..planning.tvp import TVPPlanner, _default_planner
 from ..robot.ik import ik, solver_for
 from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
@@ -154,7 +154,7 @@ class _Piece:
     """A piece of the program being planned (mutable while planning; frozen into a MotionSegment)."""
 
     __slots__ = ("kind", "raw", "s0", "s1", "path", "move_index", "fraction", "tcp_speed", "sd_cap",
-                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "q0", "q1", "dq0", "dq1",
+                 "klc0", "klc1", "plan", "t_start", "t_end", "q_hold", "duration", "_ends",
                  "fixed_sd0", "floats")
 
     def __init__(self, kind, path, move_index, *, raw=None, s0=0.0, s1=1.0, fraction=1.0, tcp_speed=None):
@@ -164,6 +164,17 @@ class _Piece:
         self.plan, self.t_start, self.t_end = None, 0.0, 0.0
         self.q_hold, self.duration, self.sd_cap = None, 0.0, math.inf
         self.fixed_sd0 = None
+        self._ends = None
+
+    # the ends q(0), f'(0), q(1), f'(1) (dof,) as _prepare got them; a part of a Cartesian segment keeps their floats
+    # only (``floats``, what the planner reads): these arrays are built from them when asked (tests, benchmarks)
+    def _end(self, i):
+        return self._ends[i] if self._ends is not None else np.array(self.floats[i])
+
+    q0 = property(lambda self: self._end(0))
+    dq0 = property(lambda self: self._end(1))
+    q1 = property(lambda self: self._end(2))
+    dq1 = property(lambda self: self._end(3))
 
 
 class _Move:
@@ -201,11 +212,6 @@ def _empty_detail(m: _Move) -> dict:
     if m.offset is not None:
         detail.update(m.offset)
     return detail
-
-
-def _min_opt(*vals):
-    vals = [v for v in vals if v is not None]
-    return min(vals) if vals else None
 
 
 class MotionPlanner:
@@ -285,6 +291,7 @@ class MotionPlanner:
             # solved only to name the reason when the path cannot be built (0.4 plans less per arrival)
             q_to = self._target_ik(X_to, q_from, label) if isinstance(move, MoveJ) else None
         prev = self.moves[-1] if self.moves and self.resume_q is None else None
+        after = end = None  # a previous line whose end pose the next MoveL line takes as floats (_lazy_after)
         if (prev is not None and (type(prev.raw) in _CART or isinstance(prev.raw, CartesianSegment))
                 and isinstance(prev.move, (MoveL, MoveC))
                 and prev.move.target.shape == (4, 4)):
@@ -293,7 +300,11 @@ class MotionPlanner:
             # itself: a target rotation is accepted up to |RᵀR − I| = 1e-9, the path ends at its orthonormal
             # geodesic end Exp(r) R0, and the IK of the unprojected target jumps q by up to ~1e-8 rad at the
             # fine point near a wrist singularity (review11)
-            X_from = prev.raw._poses(_S_END)[0]
+            end = _still_end(prev.raw) if type(move) is MoveL and self._line_ctx is not None else None
+            if end is not None:
+                after, X_from = prev.raw, None  # (its pose only where an empty move reports its offset, below)
+            else:
+                X_from = prev.raw._poses(_S_END)[0]
         else:
             X_from = robot.fk(q_from)
         try:
@@ -305,12 +316,17 @@ class MotionPlanner:
                 # CartesianLine(robot, X_from, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True): X_from and
                 # q_from are the planner's own (not checked again), the target is checked as the constructor does
                 # (the robot's context once: the first line's, after its robot test passed)
-                raw = CartesianLine._lazy(robot, X_from, X_to, q_from, lazy_options("CartesianLine", _CHECK_POINTS),
-                                          self._line_ctx)
+                opts = lazy_options("CartesianLine", _CHECK_POINTS)
+                if after is not None:  # (the same segment from the previous line's end pose as floats)
+                    raw = CartesianLine._lazy_after(robot, end, X_to, q_from, opts, self._line_ctx)
+                else:
+                    raw = CartesianLine._lazy(robot, X_from, X_to, q_from, opts, self._line_ctx)
                 self._line_ctx = raw._ctx
             else:
                 raw = CartesianArc(robot, X_from, move.via, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
         except ZeroLengthPathError:  # below the Cartesian floor (sigma < 1e-9): an empty move
+            if X_from is None:
+                X_from = after._poses(_S_END)[0]
             if q_to is None:
                 q_to = self._target_ik(X_to, q_from, label)
             return _empty(index, move, q_from, q_to, X_from, X_to)
@@ -340,11 +356,15 @@ class MotionPlanner:
     def _check_target_range(self, q_to, label):
         lim = self.robot.limits
         lo, hi = lim.q_min, lim.q_max
-        bounds = getattr(self, "_bounds", None)  # (q_min, q_max, their floats as pairs)
-        if bounds is None or bounds[0] is not lo or bounds[1] is not hi:  # (the limits' arrays as floats, once)
-            bounds = self._bounds = (lo, hi, list(zip(lo.tolist(), hi.tolist())))
-        if all(a - 1e-12 <= q <= b + 1e-12 for q, (a, b) in zip(q_to.tolist(), bounds[2])):
-            return  # (in floats: the numpy form below costs ~10× more on 6 joints; the same comparisons)
+        bounds = getattr(self, "_bounds", None)  # (q_min, q_max, [(q_min_i − 1e-12, q_max_i + 1e-12)] as floats)
+        if bounds is None or bounds[0] is not lo or bounds[1] is not hi:  # (the limits' arrays as floats, once: the
+            # bounds a − 1e-12, b + 1e-12 as the float expressions give them, computed once)
+            bounds = self._bounds = (lo, hi, [(a - 1e-12, b + 1e-12) for a, b in zip(lo.tolist(), hi.tolist())])
+        for q, (a, b) in zip(q_to.tolist(), bounds[2]):  # (in floats: the numpy form below costs ~10× more on 6
+            if not a <= q <= b:  # joints; the same comparisons)
+                break
+        else:
+            return
         out = np.flatnonzero((q_to < lo - 1e-12) | (q_to > hi + 1e-12))
         if out.size:
             j = int(out[0])
@@ -353,7 +373,8 @@ class MotionPlanner:
 
     def _chord(self, seg):
         """TCP distance between the end points of a segment [m] (a Cartesian segment's from its pose law)."""
-        if isinstance(seg, CartesianSegment) and type(seg._pos) is LineCurve:  # |p(1) − p(0)| = |d|
+        cart = type(seg) in _CART or isinstance(seg, CartesianSegment)
+        if cart and type(seg._pos) is LineCurve:  # |p(1) − p(0)| = |d|
             return seg._pos.length
         if isinstance(seg, CartesianSegment) and hasattr(seg._pos, "eval1"):
             return float(np.linalg.norm(seg._pos.eval1(1.0)[0] - seg._pos.eval1(0.0)[0]))
@@ -381,7 +402,10 @@ class MotionPlanner:
             # a part f_p(σ) = f(s0 + σ(s1 − s0)): its ends are the whole's at s0 and s1 with f_p' = (s1 − s0) f'
             # (chain rule), which ``sub`` evaluates anyway — not the part's own law again (two compiled calls); equal
             # to it to rounding (tests/motion)
-            path, ends = raw.sub_ends(s0, s1)
+            path, floats = raw._sub_floats(s0, s1)  # (sub_ends' four arrays as floats: the lists _prepare keeps)
+            p = _Piece(m.kind, path, m.index, raw=raw, s0=s0, s1=s1, fraction=m.fraction, tcp_speed=m.tcp_speed)
+            self._prepare(p, floats=floats)
+            return p
         else:
             path = raw.sub(s0, s1)
         p = _Piece(m.kind, path, m.index, raw=raw, s0=s0, s1=s1, fraction=m.fraction, tcp_speed=m.tcp_speed)
@@ -392,8 +416,9 @@ class MotionPlanner:
         cart = type(trans) in _CART or isinstance(trans, CartesianSegment)
         if cart and not trans.dense_checked:
             self.pending.append((trans, ma.index))
+        va, vb = ma.tcp_speed, mb.tcp_speed  # (the smaller of those given: min([va, vb]) when both are)
         p = _Piece("blend", trans, ma.index, fraction=min(ma.fraction, mb.fraction),
-                   tcp_speed=_min_opt(ma.tcp_speed, mb.tcp_speed))
+                   tcp_speed=vb if va is None else (va if vb is None else min(va, vb)))
         ends = None
         if cart:  # evaluate(0.0), evaluate(1.0) without their copies (the memo's arrays, which the blend's
             # construction check filled; _prepare only reads them)
@@ -402,20 +427,22 @@ class MotionPlanner:
         self._prepare(p, ends)
         return p
 
-    def _prepare(self, p: _Piece, ends=None):
-        """The piece's end tangents (``ends``: (q0, f'(0), q1, f'(1)) already known), the KLC at its ends (with its
-        fraction) and its ṡ cap."""
+    def _prepare(self, p: _Piece, ends=None, floats=None):
+        """The piece's end tangents (``ends``: (q0, f'(0), q1, f'(1)) already known; ``floats``: the same as lists of
+        floats), the KLC at its ends (with its fraction) and its ṡ cap."""
         path = p.path
-        if ends is None:
-            p.q0, p.dq0, _ = path.evaluate(0.0)
-            p.q1, p.dq1, _ = path.evaluate(1.0)
-        else:
-            p.q0, p.dq0, p.q1, p.dq1 = ends
+        if floats is None:
+            if ends is None:
+                q0, dq0, _ = path.evaluate(0.0)
+                q1, dq1, _ = path.evaluate(1.0)
+                ends = (q0, dq0, q1, dq1)
+            p._ends = ends
+            # the ends as floats, once: the KLC (5.7) here and the junctions' (5.32) (speed_handover_floats) read them
+            floats = (ends[0].tolist(), ends[1].tolist(), ends[2].tolist(), ends[3].tolist())
+        p.floats = ends_l = floats
         qd = self._qd_lists.get(p.fraction)
         if qd is None:
             qd = self._qd_lists[p.fraction] = [p.fraction * v for v in self.robot.limits.qd_max.tolist()]
-        # the ends as floats, once: the KLC (5.7) here and the junctions' (5.32) (speed_handover_floats) read them
-        p.floats = ends_l = (p.q0.tolist(), p.dq0.tolist(), p.q1.tolist(), p.dq1.tolist())
         p.klc0, p.klc1 = _klc(ends_l[1], qd), _klc(ends_l[3], qd)
         p.sd_cap = math.inf
         if p.tcp_speed is not None:
