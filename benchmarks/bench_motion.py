@@ -143,7 +143,10 @@ def profile(robot, programs):
               (drv, "plan", "  of which the compiled thesis driver (_driver.plan)"),
               (tvp, "_guarantee", "  of which the dense guarantee (_guarantee)")]
     if hasattr(drv, "plan_dense"):  # (fuse: the default mode's driver and first dense round in one compiled call)
-        pieces.append((drv, "plan_dense", "  of which the driver and the first dense round (_driver.plan_dense)"))
+        # (tvp calls it through its alias _plan_dense, bound at import: wrap that name, else no call is seen)
+        pieces.append((tvp, "_plan_dense", "  of which the driver and the first dense round (_driver.plan_dense)")
+                      if hasattr(tvp, "_plan_dense") else
+                      (drv, "plan_dense", "  of which the driver and the first dense round (_driver.plan_dense)"))
     try:
         for owner, name, label in pieces:
             wrap(owner, name, label)

@@ -209,7 +209,7 @@ def _closed_form_cut(seg, rho, from_end):
         x = rho / (2.0 * pos.r)
         if not x <= 1.0:
             return None
-        frac = 2.0 * np.arcsin(x) / abs(pos.angle)
+        frac = float(2.0 * np.arcsin(x) / abs(pos.angle))  # (a Python float, as a line's: the cut's type is the same)
     else:
         return None
     if not 0.0 < frac < 1.0:
