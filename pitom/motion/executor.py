@@ -87,7 +87,7 @@ class Executor:
         out = self._window().at_time(self.t)
         self._n += 1
         if self.history is not None and self._n * self.period >= self._prune_next:  # (t; prune_next: the last prune's)
-            if planner.prune(self._n * self.period, self.history):
+            if planner.prune(self._n * self.period, self.history, keep_new=True):
                 self._traj = None  # (the window holds the pieces from the active one on: pruning keeps them all)
             self._prune_next = planner.prune_next
         return out
@@ -118,7 +118,8 @@ class Executor:
     @property
     def events(self):
         """The events so far (as :attr:`Trajectory.events`; with a history horizon the kept ones, :attr:`dropped`
-        counts the others)."""
+        counts the others: each event is here from the submit or step that reported it until the next step at least,
+        whatever the horizon)."""
         return tuple(self._planner.events)
 
     @property

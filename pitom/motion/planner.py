@@ -1032,7 +1032,7 @@ class MotionPlanner:
             "reason": reason, "t_rest": max(t, self.end_time), "moves_not_reached": dropped}))
 
     # ------------------------------------------------------------------ the history horizon (Executor(history=H))
-    def prune(self, t, horizon) -> bool:
+    def prune(self, t, horizon, *, keep_new=False) -> bool:
         """Drop the history that ended more than ``horizon`` [s] before the present time t [s]; True if anything
         was dropped (counted in ``dropped``: pieces, moves, events and the events' kinds).
 
@@ -1040,7 +1040,10 @@ class MotionPlanner:
         t, the one before it (:meth:`stop_before` may cut the plan back to the active piece's start and then reads
         the piece before it: the last move reached) and any piece whose path still waits for its dense check
         (``pending``: never dropped unchecked); the moves before the first kept piece's move (never the last move:
-        the next one starts from its target); the events whose time is before t − horizon. Nothing is renumbered:
+        the next one starts from its target); the events whose time is before t − horizon (with ``keep_new``, the Executor's call, not those added
+        since the previous prune: each event stays in ``events`` from the submit or step that reported it until the
+        next step at least — a ``stop`` reported inside a step too, which a horizon below the period dropped before
+        the step returned, review 17). Nothing is renumbered:
         ``moves[i]`` is move ``move0 + i``, pieces and events keep their move indices, and the next move's index
         counts on from the program's start. Every reader of old pieces and moves works on the kept ones (the
         active piece and all later ones are kept, the moves from the first kept piece's on): ``window``,
@@ -1080,26 +1083,30 @@ class MotionPlanner:
         # events: those before t_keep (in any order: a chain's events carry the time its run starts, which may
         # lie after a later arrival's). The earliest time: over the events added since the last prune only (the
         # first _ev_len are the same: events are only appended, and a refused arrival's rollback truncates them to
-        # their number at its start, never below the number at the last prune)
+        # their number at its start, never below the number at the last prune); with keep_new the added ones are
+        # not candidates in this call (they join _ev_min for prune_next: the next step drops them if old enough)
         n_ev = len(events)
-        if n_ev != self._ev_len:
-            if n_ev > self._ev_len:
-                self._ev_min = min(self._ev_min, min(e.t for e in events[self._ev_len:]))
-            else:  # (not reached by the planner's own code: recomputed)
-                self._ev_min = min((e.t for e in events), default=math.inf)
+        if n_ev < self._ev_len:  # (not reached by the planner's own code: recomputed)
+            self._ev_len, self._ev_min = n_ev, min((e.t for e in events), default=math.inf)
+        if not keep_new and n_ev > self._ev_len:  # the new ones may go now too
+            self._ev_min = min(self._ev_min, min(e.t for e in events[self._ev_len:]))
             self._ev_len = n_ev
+        n_old = self._ev_len  # events[:n_old]: the ones that may go now, _ev_min the earliest time among them
         if self._ev_min < t_keep:
             kinds = self.dropped["event_kinds"]
             kept = []
-            for e in events:
+            for e in events[:n_old]:
                 if e.t < t_keep:
                     kinds[e.kind] = kinds.get(e.kind, 0) + 1
                 else:
                     kept.append(e)
-            self.dropped["events"] += len(events) - len(kept)
-            events[:] = kept
-            self._ev_len, self._ev_min = len(kept), min((e.t for e in kept), default=math.inf)
+            self.dropped["events"] += n_old - len(kept)
+            events[:n_old] = kept
+            n_old, self._ev_min = len(kept), min((e.t for e in kept), default=math.inf)
             dropped = True
+        if len(events) > n_old:  # (keep_new: the events added since the last prune, kept by this one)
+            self._ev_min = min(self._ev_min, min(e.t for e in events[n_old:]))
+        self._ev_len = len(events)
         nxt = self._ev_min + horizon
         if blocked:  # a piece waits for its dense check (the next step runs it): try again then
             nxt = t

@@ -58,7 +58,7 @@ def _drive(r, q0, script, history, fail_at=None, tail=20, **kw):
                 log.append(e)
 
     prune = ex._planner.prune
-    ex._planner.prune = lambda t, h: (collect(), prune(t, h))[1]
+    ex._planner.prune = lambda t, h, **kw: (collect(), prune(t, h, **kw))[1]
     last = max(script) if script else 0
     while n <= last or not ex.done or tail > 0:
         for mv in script.get(n, ()):

@@ -1,0 +1,95 @@
+"""Review 17 of the Executor's history horizon (issue 11): what a user sees through the public API.
+
+Every event is in ``Executor.events`` from the submit or step that reported it until the next step at least, with any
+horizon (a ``stop`` reported inside a step, with its ``moves_not_reached``, included: with a horizon below the period
+the step that reported it used to drop it before it returned)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pitom.errors import MotionError, PathError
+from pitom.motion import Executor
+
+from motion_support import thesis_jll
+from test_executor_history import _events, _script_of
+from test_motion_random import random_program
+
+
+def _fail(path):
+    def fail():
+        raise PathError(f"{path._name} at s = 0.6: the path leaves the workspace (test)")
+
+    path.check_dense = fail
+
+
+def _public_log(r, q0, script, history, fail_at=None, tail=20):
+    """Drive an Executor through ``script`` (step → moves) and collect every event it shows in ``events`` after each
+    submit and each step (the public API only). Returns (executor, events in order of appearance, samples bytes)."""
+    ex = Executor(r, q0, history=history)
+    seen, log, out, pos, n = set(), [], [], 0, 0
+
+    def collect():
+        for e in ex.events:
+            if id(e) not in seen:
+                seen.add(id(e))
+                log.append(e)
+
+    last = max(script)
+    while n <= last or not ex.done or tail > 0:
+        for mv in script.get(n, ()):
+            try:
+                ex.submit(mv)
+            except MotionError:
+                pass
+            else:
+                m = ex._planner.moves[-1]
+                if pos == fail_at and m.raw is not None and any(p is m.raw for p, _ in ex._planner.pending):
+                    _fail(m.raw)
+            collect()
+            pos += 1
+        out.append(np.concatenate(ex.step()))
+        collect()
+        if n > last and ex.done:
+            tail -= 1
+        n += 1
+    return ex, log, np.array(out).tobytes()
+
+
+@pytest.mark.parametrize("history", [0.0, 0.001])
+def test_a_stop_reported_inside_a_step_is_seen_in_events(history):
+    """A Cartesian line failing its dense check: the Executor stops before it inside a step and reports a ``stop``
+    naming the moves not reached. With a horizon below the period (0 and 1 ms at 2 ms) the event is in
+    ``Executor.events`` after that step (as without a horizon), and the next steps drop it (counted)."""
+    r, q0, moves = thesis_jll(0.5)
+    script = {0: list(moves)}
+    runs = {h: _public_log(r, q0, script, h, fail_at=2) for h in (None, history)}
+    (ex0, log0, raw0), (ex, log, raw) = runs[None], runs[history]
+    stops0 = [e for e in log0 if e.kind == "stop"]
+    assert len(stops0) == 1 and stops0[0].detail["moves_not_reached"] == [1, 2]  # (short of the first line's target)
+    assert raw == raw0
+    assert _events(log) == _events(log0)  # every event seen, the stop with its detail among them
+    assert ex.dropped["event_kinds"].get("stop") == 1 and not any(e.kind == "stop" for e in ex.events)
+
+
+def test_every_event_is_seen_in_events_with_a_zero_horizon():
+    """Seeded programs (refusals, fine points, waits, submits at rest and moving, an Executor stop on puma560): with
+    history = 0 every event the run without a horizon reports appears in ``Executor.events`` after the submit or
+    step that reported it, in the same order with the same move indices and details."""
+    stops = 0
+    for seed in (7300, 7302, 7303):
+        rng = np.random.default_rng(seed)
+        r, q0, moves, arrivals = random_program(rng)
+        script = _script_of(rng, r, q0, moves, arrivals)
+        cart = [k for k, m in enumerate(moves) if type(m).__name__ in ("MoveL", "MoveC")]
+        fail_at = None
+        if cart:
+            k = int(rng.choice(cart))
+            fail_at = k + (k > len(moves) // 2)
+        (ex0, log0, raw0), (ex, log, raw) = (_public_log(r, q0, script, h, fail_at) for h in (None, 0.0))
+        assert raw == raw0
+        assert _events(log) == _events(log0)
+        assert ex.dropped["events"] + len(ex.events) == len(ex0.events)
+        stops += any(e.kind == "stop" for e in log0)
+    assert stops >= 1
