@@ -193,7 +193,9 @@ class Trajectory:
 
     def _dropped_message(self, t):
         return (f"Trajectory.at_time: t = {t!r} s is before t_kept = {self.t_kept!r} s, the start of the kept history "
-                "(the Executor's history horizon dropped what ended before; Executor.dropped counts it)")
+                "(the Executor's history horizon dropped what ended before; Executor.dropped counts it); a consumer that "
+                "samples from t = 0, as pitom.control.TrajectoryReference does, needs the whole trajectory: plan_motion, "
+                "or an Executor without a history horizon")
 
     def tcp(self, t):
         """TCP positions [m] of the reference at t: (N, 3) (t scalar or (N,))."""

@@ -93,3 +93,31 @@ def test_every_event_is_seen_in_events_with_a_zero_horizon():
         assert ex.dropped["events"] + len(ex.events) == len(ex0.events)
         stops += any(e.kind == "stop" for e in log0)
     assert stops >= 1
+
+
+def test_a_reference_from_a_pruned_trajectory_raises_a_clear_motion_error():
+    """``pitom.control.TrajectoryReference`` samples its source from t = 0: on the kept part of an Executor's history
+    (t_kept > 0) it raises the Trajectory's MotionError, which names t_kept, the horizon and what to use instead; the
+    same for ``tcp`` before t_kept; from t_kept on the kept trajectory answers (as the whole one)."""
+    from pitom.control import TrajectoryReference
+
+    from motion_support import robot, square_corners
+    from pitom.motion import MoveL
+
+    r = robot("puma560")
+    q0, corners = square_corners(r)
+    exs = {h: Executor(r, q0, history=h) for h in (None, 0.05)}
+    for k in range(6):
+        for ex in exs.values():
+            ex.submit(MoveL(corners[k % 4], 0.3, zone=0.01))
+        while exs[None].t < exs[None].t_end - 0.1:
+            for ex in exs.values():
+                ex.step()
+    tr, tr0 = exs[0.05].trajectory(), exs[None].trajectory()
+    assert tr.t_kept > 0.0 and exs[0.05].dropped["pieces"] > 0
+    with pytest.raises(MotionError, match=r"before t_kept .*TrajectoryReference.*without a history horizon"):
+        TrajectoryReference(tr)
+    with pytest.raises(MotionError, match="before t_kept"):
+        tr.tcp(0.0)
+    assert np.array_equal(tr.tcp([tr.t_kept, tr.duration]), tr0.tcp([tr.t_kept, tr.duration]))
+    TrajectoryReference(tr0)  # (the whole trajectory: from t = 0)
