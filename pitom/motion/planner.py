@@ -76,6 +76,8 @@ _ASYM = 2.0  # a piece whose boundary requests differ by more than this factor b
 _CRAWL = 5e-2  # a lowering by less than this fraction of the junction's speed is a crawl (λ ≈ 1 of (5.25), again)
 _EMPTY_JOINT = 1e-9  # [rad] a MoveJ whose target is this close to the previous one on every joint is empty
 # (below it the planner cannot bound s̈, (5.8)); MoveL/MoveC: the path stage's floor, sigma < 1e-9
+_MAX_FRACTIONS = 32  # MoveJ speed fractions < 1 whose planners a MotionPlanner keeps (_planner: the oldest goes first;
+# ≈ 11 KB each, a rebuild ≈ 0.1 ms, the same plans: review 17)
 _SD_FLOOR = 1e-6  # [1/s] the slowest path speed a piece may be programmed to (a MotionError below it)
 _REL = 1e-12  # relative tolerance of "the plan met the requested boundary speed"
 _CAP_MARGIN = 1e-10  # Cartesian pieces: ‖p'‖ = L exactly, so only a rounding margin
@@ -489,10 +491,17 @@ class MotionPlanner:
     def _planner(self, fraction, knots):
         """plan_segment's planner (:func:`pitom.planning.tvp._default_planner`) for the robot — with qd_max scaled by
         ``fraction`` < 1 (MoveJ) the robot's view with those limits — and ``knots`` KLC knots, kept for the program
-        (a planner reads the limits when it is built only); PlanningError as plan_segment's."""
+        (a planner reads the limits when it is built only; at most ``_MAX_FRACTIONS`` fractions < 1, the oldest dropped
+        first); PlanningError as plan_segment's."""
         if fraction < 1.0:
             lim = self._scaled.get(fraction)
             if lim is None:
+                if len(self._scaled) >= _MAX_FRACTIONS:  # bounded (a program of ever new fractions: an operator's
+                    # override): the oldest fraction's limits and planners go; a rebuilt planner plans the same floats
+                    old = next(iter(self._scaled))
+                    del self._scaled[old]
+                    for key in [key for key in self._planners if key[0] == old]:
+                        del self._planners[key]
                 lim = self._scaled[fraction] = _ScaledLimits(
                     self.robot.limits, fraction * np.asarray(self.robot.limits.qd_max, dtype=float))
             self._view.limits = lim

@@ -121,3 +121,41 @@ def test_a_reference_from_a_pruned_trajectory_raises_a_clear_motion_error():
         tr.tcp(0.0)
     assert np.array_equal(tr.tcp([tr.t_kept, tr.duration]), tr0.tcp([tr.t_kept, tr.duration]))
     TrajectoryReference(tr0)  # (the whole trajectory: from t = 0)
+
+
+def test_the_speed_fraction_caches_are_bounded_and_a_rebuilt_planner_plans_the_same(monkeypatch):
+    """The planners kept per MoveJ speed fraction (``MotionPlanner._planners``, ``_scaled``) are bounded by
+    ``_MAX_FRACTIONS`` (a long run of ever new fractions, an operator's speed override, grew them by ≈ 11 KB a
+    fraction, review 17): with the bound at 2 a program cycling over 6 fractions (evicting and rebuilding planners
+    all the time) steps the same samples bit for bit as with the default bound (no eviction), and keeps ≤ 2
+    fractions; with the default bound 40 distinct fractions keep ≤ 32."""
+    from pitom.motion import MoveJ
+    from pitom.motion import planner as planner_mod
+
+    from motion_support import robot
+
+    r = robot("puma560")
+    q0 = np.array(r.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1])
+    qa = q0 + np.array([0.1, -0.05, 0.1, 0.05, 0.05, 0.05])
+    fractions = [0.31, 0.47, 0.52, 0.66, 0.73, 0.89]
+
+    def run(bound, fracs):
+        monkeypatch.setattr(planner_mod, "_MAX_FRACTIONS", bound, raising=False)
+        ex = Executor(r, q0, history=0.5)
+        out = []
+        for k, f in enumerate(fracs):
+            ex.submit(MoveJ(qa if k % 2 == 0 else q0, f, zone=0.02 if k % 3 else 0.0))
+            for _ in range(60):  # (the next move arrives while this one moves: blends at the lower fraction)
+                out.append(np.concatenate(ex.step()))
+        while not ex.done:
+            out.append(np.concatenate(ex.step()))
+        p = ex._planner
+        return np.array(out).tobytes(), len(p._scaled), sum(1 for key in p._planners if key[0] < 1.0)
+
+    program = fractions * 3
+    raw32, n32, _ = run(32, program)
+    raw2, n2, np2 = run(2, program)
+    assert n32 == len(fractions) and raw2 == raw32
+    assert n2 <= 2 and np2 <= 2 * 2
+    _, n, npl = run(32, [0.3 + 0.01 * k for k in range(40)])
+    assert n == 32 and npl <= 2 * 32
