@@ -89,6 +89,11 @@ class Executor:
         if self.history is not None and self._n * self.period >= self._prune_next:  # (t; prune_next: the last prune's)
             if planner.prune(self._n * self.period, self.history, keep_new=True):
                 self._traj = None  # (the window holds the pieces from the active one on: pruning keeps them all)
+                if self._win is not None and len(self._win.segments) > 2 * len(planner.pieces) + 2:
+                    # a window built long ago (a program submitted at once) holds the dropped pieces too: rebuilt at
+                    # the next step from the active piece on (the same samples), when its dropped part outgrows the
+                    # kept one (a cost of the kept pieces, as a submit's, at most once per as many dropped)
+                    self._win = None
             self._prune_next = planner.prune_next
         return out
 

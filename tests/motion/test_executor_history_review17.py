@@ -159,3 +159,36 @@ def test_the_speed_fraction_caches_are_bounded_and_a_rebuilt_planner_plans_the_s
     assert n2 <= 2 and np2 <= 2 * 2
     _, n, npl = run(32, [0.3 + 0.01 * k for k in range(40)])
     assert n == 32 and npl <= 2 * 32
+
+
+def test_a_program_submitted_at_once_is_freed_as_it_runs():
+    """100 puma560 MoveL submitted at once, then stepped to the end with history = 0.5 s and no other submit: the
+    plans of the first pieces are freed as the robot passes them (the step's window, built at the submit from every
+    piece, held them all until the next submit), the samples are the same bytes as without a horizon."""
+    import gc
+    import weakref
+
+    from pitom.motion import MoveL
+
+    from motion_support import robot, square_corners
+
+    r = robot("puma560")
+    q0, corners = square_corners(r)
+    out, refs = {}, []
+    for h in (None, 0.5):
+        ex = Executor(r, q0, history=h)
+        for k in range(100):
+            ex.submit(MoveL(corners[k % 4], 0.3, zone=0.01))
+        if h is not None:
+            refs = [weakref.ref(p.plan) for p in ex._planner.pieces[:50]]
+        samples = []
+        while not ex.done:
+            samples.append(np.concatenate(ex.step()))
+        for _ in range(300):
+            samples.append(np.concatenate(ex.step()))
+        out[h] = np.array(samples).tobytes()
+    gc.collect()
+    assert out[0.5] == out[None]
+    assert ex.dropped["pieces"] >= 190 and len(ex._planner.pieces) <= 3
+    assert len(ex._window().segments) <= 2 * len(ex._planner.pieces) + 2
+    assert refs and all(ref() is None for ref in refs)
