@@ -529,6 +529,7 @@ class MotionPlanner:
                     del self._scaled[old]
                     for key in [key for key in self._planners if key[0] == old]:
                         del self._planners[key]
+                    self._qd_lists.pop(old, None)  # (_prepare's speed limits of that fraction: rebuilt if asked again)
                 lim = self._scaled[fraction] = _ScaledLimits(
                     self.robot.limits, fraction * np.asarray(self.robot.limits.qd_max, dtype=float))
             self._view.limits = lim

@@ -125,7 +125,7 @@ def test_a_reference_from_a_pruned_trajectory_raises_a_clear_motion_error():
 
 def test_the_speed_fraction_caches_are_bounded_and_a_rebuilt_planner_plans_the_same(monkeypatch):
     """The planners kept per MoveJ speed fraction (``MotionPlanner._planners``, ``_scaled``) are bounded by
-    ``_MAX_FRACTIONS`` (a long run of ever new fractions, an operator's speed override, grew them by ≈ 11 KB a
+    ``_MAX_FRACTIONS`` (``_qd_lists`` with them; a long run of ever new fractions, an operator's speed override, grew them by ≈ 11 KB a
     fraction, review 17): with the bound at 2 a program cycling over 6 fractions (evicting and rebuilding planners
     all the time) steps the same samples bit for bit as with the default bound (no eviction), and keeps ≤ 2
     fractions; with the default bound 40 distinct fractions keep ≤ 32."""
@@ -150,6 +150,7 @@ def test_the_speed_fraction_caches_are_bounded_and_a_rebuilt_planner_plans_the_s
         while not ex.done:
             out.append(np.concatenate(ex.step()))
         p = ex._planner
+        assert sum(1 for f in p._qd_lists if f < 1.0) == len(p._scaled)  # (_prepare's limits go with their fraction)
         return np.array(out).tobytes(), len(p._scaled), sum(1 for key in p._planners if key[0] < 1.0)
 
     program = fractions * 3
