@@ -104,6 +104,8 @@ class _LimitsView:
         self.limits = robot.limits
 
     def __getattr__(self, key):  # anything else the planner may read: the robot's
+        if key == "_robot":  # (not set yet: an instance being unpickled or copied looks its hooks up first)
+            raise AttributeError(key)
         return getattr(self._robot, key)
 
 

@@ -175,6 +175,9 @@ class _Kinematics:
     ``chain``: the compiled chain's arrays (parent, geom, frame) when the robot's compiled chain runs the
     kinematics (``backend`` COMPILED, ``backend_reason`` why), else None."""
 
+    def __reduce__(self):  # (the weak reference does not pickle: the robot's own kinematics, looked up again)
+        return _kinematics, (self._robot(),)
+
     def __init__(self, robot):
         self._robot = weakref.ref(robot)  # not a strong reference: the cache is keyed weakly by the robot
         model = robot.model

@@ -109,6 +109,9 @@ class CompiledChain:
     :meth:`select` resolves a request; :attr:`kinematics` and :attr:`dynamics` are the robot's own
     choice (:attr:`pitom.robot.Robot.kernel_backend`) resolved."""
 
+    def __reduce__(self):  # (the weak reference does not pickle: the robot's own chain, looked up again)
+        return compiled_chain, (self._robot(),)
+
     def __init__(self, robot):
         self._robot = weakref.ref(robot)  # not a strong reference: the cache is keyed weakly by the robot
         self.robot_name = getattr(robot, "name", type(robot).__name__)

@@ -577,6 +577,9 @@ class _DLSSolver:
     def robot(self):
         return self._robot()
 
+    def __reduce__(self):  # (the weak reference does not pickle: the same solver of the same robot)
+        return _DLSSolver, (self._robot(), self.task_rows)
+
     def newton(self, X, q0, tol=1e-13, max_iter=200):
         """Solve fk(q) = X on the task rows from q0; returns (q, converged, residual)."""
         r = self.robot

@@ -126,6 +126,12 @@ class Robot:
         clone.__dict__.update(_model=model, _data=model.createData())
         return clone
 
+    def __reduce__(self):
+        """Pickle as :meth:`copy` builds a clone: the same fields, the configurations as a plain dict (a mappingproxy
+        does not pickle), the Pinocchio model by its own pickling; the scratch data is made anew."""
+        state = {k: v for k, v in self.__dict__.items() if k not in ("_data", "configurations", "_sealed")}
+        return _unpickle_robot, (state, dict(self.configurations))
+
     @property
     def kernels(self) -> CompiledChain:
         """The robot's compiled chain (:func:`pitom.robot.chain.compiled_chain`): which backend its
@@ -315,3 +321,12 @@ class Robot:
             return pin.getFrameJacobianTimeVariation(self._model, self._data, self._tcp_frame, _LWA).copy()
 
         return self._map(one, q, qd)
+
+
+def _unpickle_robot(state, configurations):
+    """A Robot from :meth:`Robot.__reduce__`'s fields (immutable again; own scratch data)."""
+    robot = Robot.__new__(Robot)
+    robot.__dict__.update(state)
+    robot.__dict__.update(_data=state["_model"].createData(), configurations=MappingProxyType(configurations))
+    object.__setattr__(robot, "_sealed", True)
+    return robot
