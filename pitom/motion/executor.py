@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
@@ -32,9 +33,10 @@ class Executor:
     """
 
     def __init__(self, robot, q_start, period: float = 0.002, *, torque_scale: float = 1.0, history=None):
-        if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
+        if not (isinstance(period, numbers.Real) and not isinstance(period, bool) and math.isfinite(period)
+                and period > 0):  # (numpy numbers too)
             raise MotionError(f"Executor: period must be a finite number > 0 [s], got {period!r}")
-        if history is not None and not (isinstance(history, (int, float)) and not isinstance(history, bool)
+        if history is not None and not (isinstance(history, numbers.Real) and not isinstance(history, bool)
                                         and math.isfinite(history) and history >= 0):
             raise MotionError(f"Executor: history must be None (keep everything) or a finite number ≥ 0 [s], "
                               f"got {history!r}")

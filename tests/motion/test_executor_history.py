@@ -322,3 +322,11 @@ def test_history_must_be_none_or_a_finite_number_at_least_0():
         with pytest.raises(MotionError, match="history must be None"):
             Executor(r, q0, history=bad)
     assert Executor(r, q0, history=0).history == 0.0 and Executor(r, q0).history is None
+    # numpy numbers are numbers (review 17: np.int64 was refused), for the period too; bools are not
+    assert Executor(r, q0, period=np.float32(0.004), history=np.int64(2)).history == 2.0
+    for bad in (np.float64(-1.0), np.float64(math.nan), np.bool_(True)):
+        with pytest.raises(MotionError, match="history must be None"):
+            Executor(r, q0, history=bad)
+    for bad in (True, np.int64(0), np.float64(math.inf)):
+        with pytest.raises(MotionError, match="period must be"):
+            Executor(r, q0, period=bad)
