@@ -207,5 +207,6 @@ class Trajectory:
         return self._robot
 
     def __repr__(self):
+        kept = f", kept from t = {self.t_kept:.6g} s (move {self.first_move} on)" if self.t_kept > 0.0 else ""
         return (f"Trajectory({self._robot.name}, duration={self.duration:.6g} s, {len(self.segments)} segments, "
-                f"{len(self.events)} events)")
+                f"{len(self.events)} events{kept})")

@@ -136,6 +136,7 @@ def _compare(runs):
         assert tr.duration == tr0.duration
         if d["pieces"]:
             assert tr.t_kept == tr.segments[0].t_start > 0.0
+            assert f"kept from t = {tr.t_kept:.6g} s (move {tr.first_move} on)" in repr(tr)
             with pytest.raises(MotionError, match="before t_kept"):
                 tr.at_time(float(np.nextafter(tr.t_kept, 0.0)))
             with pytest.raises(MotionError, match="before t_kept"):
