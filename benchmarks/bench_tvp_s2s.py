@@ -30,11 +30,9 @@ from __future__ import annotations
 
 import argparse
 import collections
-import math
 import os
 import statistics
 import sys
-import time
 
 import numba as nb
 import numpy as np
@@ -47,24 +45,13 @@ from pitom.planning import _lower as _lowerk  # noqa: E402
 from pitom.planning.reference import toppra_reference  # noqa: E402
 
 from bench_tvp import puma_segments, state_speeds  # noqa: E402
+from bench_tvp_call import _loop  # noqa: E402  (the same timing loop)
 
 THESIS = PlannerMode.THESIS
 TOPPRA_IDLE_S = 3.5e-3  # TOPP-RA(100) on puma560 on an idle machine (docs/planning.md, benchmark 2)
-_tc = time.thread_time_ns
 D = _driver
 STAGES = ("knots", "shape", "predict", "tune", "tune_c", "final")
 _CASE = {0: "none", 1: "fixed", 2: "free", 3: "error"}
-
-
-def _loop(fn, calls, reps):
-    """Minimum over reps loops of the thread CPU time per call [µs]."""
-    best = math.inf
-    for _ in range(reps):
-        t0 = _tc()
-        for _ in range(calls):
-            fn()
-        best = min(best, (_tc() - t0) / calls / 1e3)
-    return best
 
 
 def _capture(planner, path, sd0, sdf):
