@@ -317,7 +317,7 @@ def _build_cartesian_points(kernels_sha256):
     # cells into the cache index key; a dispatcher pickles with a per-process uuid); each holds kernels_sha256 itself
     global cartesian_point, _point, _views
 
-    @nb.njit(**_JIT)
+    @nb.njit(inline="always", **_JIT)  # inlined: its 11 views are no call's reference-counted return tuple
     def _views(work, n):
         """The scratch views of :func:`_point` in ``work`` (≥ :func:`cart_work_size`): X, Xq (4, 4), x', x'', the
         right-hand side (6,), T (3, 4), Ro (n, 3, 3), po (n, 3), J, J̇ (6, n), J̇'s ω and v (2, n, 3)."""
@@ -328,7 +328,7 @@ def _build_cartesian_points(kernels_sha256):
                 work[o + 9 * n : o + 12 * n].reshape((n, 3)), work[o + 12 * n : o + 18 * n].reshape((6, n)),
                 work[o + 18 * n : o + 24 * n].reshape((6, n)), work[o + 24 * n : o + 30 * n].reshape((2, n, 3)))
 
-    @nb.njit(**_JIT)
+    @nb.njit(inline="always", **_JIT)  # inlined into cartesian_point(s): no call of 11 views and 9 arrays
     def _point(sk, k, parent, geom, prm, geo, grid_s, grid_q, views, piv, q, dq, ddq):
         """:func:`cartesian_point` on the scratch views of :func:`_views` (made once by a caller that evaluates
         many points: each view is a reshape call and a reference count)."""
