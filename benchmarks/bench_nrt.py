@@ -21,10 +21,8 @@ import os
 os.environ.setdefault("NUMBA_NRT_STATS", "1")
 
 import argparse  # noqa: E402
-import math  # noqa: E402
 import statistics  # noqa: E402
 import sys  # noqa: E402
-import time  # noqa: E402
 
 import numba as nb  # noqa: E402
 import numpy as np  # noqa: E402
@@ -36,41 +34,11 @@ import pitom  # noqa: E402
 from pitom.planning import PlannerMode, TVPPlanner, _driver, plan_segment  # noqa: E402
 
 from bench_tvp import puma_segments, state_speeds  # noqa: E402
+from bench_tvp_call import _loop  # noqa: E402  (the same timing loop)
+from bench_tvp_s2s import _capture  # noqa: E402  (the driver's arguments and entry state of a plan)
 
 THESIS = PlannerMode.THESIS
 D = _driver
-_tc = time.thread_time_ns
-
-
-def _loop(fn, calls, reps):
-    """Minimum over reps loops of the thread CPU time per call [µs]."""
-    best = math.inf
-    for _ in range(reps):
-        t0 = _tc()
-        for _ in range(calls):
-            fn()
-        best = min(best, (_tc() - t0) / calls / 1e3)
-    return best
-
-
-def _capture(planner, path, sd0, sdf):
-    got = {"calls": 0}
-    inner = D.plan
-
-    def spy(*args):
-        got["st_in"] = args[0].copy()
-        got["args"] = args
-        got["calls"] += 1
-        return inner(*args)
-
-    D.plan = spy
-    try:
-        planner.plan(path, sd0, sdf)
-    finally:
-        D.plan = inner
-    return got
-
-
 def _allocs(fn):
     a0 = rtsys.get_allocation_stats()
     fn()
