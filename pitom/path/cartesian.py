@@ -946,11 +946,8 @@ class CartesianSegment(Segment):
         q0, dq0, _ = self._eval_shared(s0)  # (read only: the part's grid and the ends copy them)
         q1, dq1, _ = self._eval_shared(s1)
         obj = object.__new__(type(self))
-        pos, orient = self._pos, self._orient
-        if (type(self) is CartesianLine and type(pos) is LineCurve and type(orient) is Slerp and orient.angle == 0.0
-                and type(s0) is float and math.copysign(1.0, s0) > 0.0 and getattr(orient, "_K", None) is not None
-                and self._prm is not None and self._prm.shape[0] == _compiled.PRM_SIZE
-                and pos.d.shape == (3,) and pos.p0.shape == (3,) and not hasattr(self, "_grid_dq")):
+        if (_still_line(self) and type(s0) is float and math.copysign(1.0, s0) > 0.0
+                and self._prm is not None and self._prm.shape[0] == _compiled.PRM_SIZE and not hasattr(self, "_grid_dq")):
             obj._setup_still_line_part(self, s0, s1, q0, q1)  # (the parts of benchmark 1's lines: one route, lat8)
         else:
             obj._setup_part(self, s0, s1, q0, q1, dq0, dq1)
@@ -1190,21 +1187,25 @@ class CartesianLine(CartesianSegment):
         return obj
 
 
-def _still_end(seg):
-    """(p(1) as three floats, R(1)) of a CartesianLine whose Slerp does not turn (angle exactly 0): the position and
-    rotation :meth:`CartesianSegment._poses` gives at s = 1 (p0 + 1·d per component; the Slerp's constant R, read-only),
-    or None for any other segment."""
+def _still_line(seg) -> bool:
+    """True for a CartesianLine (exactly) on a LineCurve of 3-vectors whose Slerp does not turn (angle exactly 0, its
+    axis matrix K known): the segments whose parts and end pose take the float routes (``_part``, :func:`_still_end`)."""
     if type(seg) is not CartesianLine:
-        return None
+        return False
     pos, orient = seg._pos, seg._orient
-    if (type(pos) is not LineCurve or type(orient) is not Slerp or orient.angle != 0.0 or pos.p0.shape != (3,)
-            or pos.d.shape != (3,)):
+    return (type(pos) is LineCurve and type(orient) is Slerp and orient.angle == 0.0
+            and getattr(orient, "_K", None) is not None and pos.d.shape == (3,) and pos.p0.shape == (3,))
+
+
+def _still_end(seg):
+    """(p(1) as three floats, R(1)) of a line of :func:`_still_line`: the position and rotation
+    :meth:`CartesianSegment._poses` gives at s = 1 (p0 + 1·d per component; the Slerp's constant R, read-only), or None
+    for any other segment."""
+    if not _still_line(seg):
         return None
-    const = orient.constant()
-    if const is None:
-        return None
+    pos = seg._pos
     (a0, a1, a2), (d0, d1, d2) = pos.p0.tolist(), pos.d.tolist()
-    return (a0 + 1.0 * d0, a1 + 1.0 * d1, a2 + 1.0 * d2), const[0]
+    return (a0 + 1.0 * d0, a1 + 1.0 * d1, a2 + 1.0 * d2), seg._orient.constant()[0]
 
 
 _LAZY_OPTIONS: dict = {}  # (name, check_points) -> the checked options of the planner's lazily checked moves
