@@ -88,8 +88,9 @@ class Executor:
                     raise
         out = self._window().at_time(self.t)
         self._n += 1
-        if self.history is not None and self._n * self.period >= self._prune_next:  # (t; prune_next: the last prune's)
-            if planner.prune(self._n * self.period, self.history, keep_new=True):
+        t = self._n * self.period  # (the new t)
+        if self.history is not None and t >= self._prune_next:  # (prune_next: the last prune's)
+            if planner.prune(t, self.history, keep_new=True):
                 self._traj = None  # (the window holds the pieces from the active one on: pruning keeps them all)
                 if self._win is not None and len(self._win.segments) > 2 * len(planner.pieces) + 2:
                     # a window built long ago (a program submitted at once) holds the dropped pieces too: rebuilt at

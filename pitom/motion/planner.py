@@ -1100,14 +1100,16 @@ class MotionPlanner:
         blocked = False
         # pieces: a prefix; piece j may go if it ended before t_keep and the piece two after it has started
         # (then j is before the one before the active piece: starts are in time order)
-        if len(pieces) > 2 and pieces[0].t_end < t_keep and pieces[2].t_start <= t:
+        def old(j):
+            return j + 2 < len(pieces) and pieces[j].t_end < t_keep and pieces[j + 2].t_start <= t
+
+        if old(0):
             busy = {id(p) for p, _ in self.pending}
             k = 0
-            while (k + 2 < len(pieces) and pieces[k].t_end < t_keep and pieces[k + 2].t_start <= t
-                   and not (busy and (id(pieces[k].path) in busy
-                                      or id(getattr(pieces[k].path, "_whole", None)) in busy))):
+            while old(k) and not (busy and (id(pieces[k].path) in busy
+                                            or id(getattr(pieces[k].path, "_whole", None)) in busy)):
                 k += 1
-            blocked = k + 2 < len(pieces) and pieces[k].t_end < t_keep and pieces[k + 2].t_start <= t
+            blocked = old(k)  # (a piece that may go by time waits for its dense check)
             if k:
                 del pieces[:k]
                 self.dropped["pieces"] += k
