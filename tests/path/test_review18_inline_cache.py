@@ -10,16 +10,11 @@ the caller and run the edited code: the evaluation's f' changes. Slow: three pro
 
 from __future__ import annotations
 
-import json
-import os
-import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-import pitom
+from cache_support import package_copy, run_script
 
 SCRIPT = r"""
 import json, sys
@@ -41,17 +36,12 @@ print(json.dumps(res))
 
 
 def _run(root: Path) -> dict:
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "NUMBA_CACHE_DIR", "NUMBA_DISABLE_JIT")}
-    out = subprocess.run([sys.executable, "-c", SCRIPT, str(root)], env=env, cwd=root, capture_output=True,
-                         text=True, timeout=600)
-    assert out.returncode == 0, out.stderr[-3000:]
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return run_script(SCRIPT, root)
 
 
 @pytest.mark.slow
 def test_editing_the_inlined_lu_recompiles_its_callers(tmp_path):
-    src = Path(pitom.__file__).parent
-    shutil.copytree(src, tmp_path / "pitom", ignore=shutil.ignore_patterns("__pycache__"))
+    package_copy(tmp_path)
     warm = _run(tmp_path)  # compiles and writes the caches
     assert warm["compiled"]
     again = _run(tmp_path)  # unchanged files: the cache is used (so the next step tests the cache)
