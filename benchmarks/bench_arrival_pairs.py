@@ -11,6 +11,10 @@ Shortcuts (``SHORTCUT``):
   memo        check_dense keeps the segment's memoized evaluations (bypassed: the memo emptied by the dense check)
   part        the part of a line that does not turn in one route (bypassed: ``_setup_part``)
   lazy_after  the next line from the previous line's end pose as floats (bypassed: ``_poses`` + ``_lazy``)
+  end_only    a line after a line memoizes its end alone in its check's call, not s = 0 (bypassed: both ends; lat9)
+  zone_cut    the line's check also evaluates its blend cut s_b = zone / L (bypassed: no zone given: blend's own call);
+              the planner's call with the zone as the motion stage would make it (a wrapper of ``resolve``; lat9)
+  lazy_report the blend report's (5.32) factors on their first read (bypassed: computed at once; lat9)
 
 Run:  .venv/bin/python benchmarks/bench_arrival_pairs.py SHORTCUT [REPS]     (REPS: repetitions of the 40 programs)
 """
@@ -56,8 +60,46 @@ def install(name, on):
     elif name == "lazy_after":
         still_end = planner_mod._still_end
         planner_mod._still_end = lambda seg: still_end(seg) if on[0] else None
+    elif name == "end_only":
+        one, both = cart._END_LIST, cart._ENDS_LIST
+        resolve = planner_mod.MotionPlanner.resolve
+
+        def toggled(self, move):
+            cart._END_LIST = one if on[0] else both
+            return resolve(self, move)
+        planner_mod.MotionPlanner.resolve = toggled
+    elif name == "zone_cut":
+        install_zone(lambda: on[0])
+    elif name == "lazy_report":
+        blend_mod = importlib.import_module("pitom.path.blend")
+        lazy, eager = blend_mod._lazy_report, blend_mod._report
+        norm = blend_mod._norm
+
+        def toggled(*values):
+            if on[0]:
+                return lazy(*values)
+            dqa, dc0, dc1, dqb = values[8]
+            return eager(*values[:8], float(norm(dqa) / norm(dc0)), float(norm(dc1) / norm(dqb)))
+        blend_mod._lazy_report = toggled
     else:
         sys.exit(__doc__)
+
+
+def install_zone(enabled=lambda: True):
+    """The motion stage's call of ``CartesianLine._lazy_after`` with the previous move's zone (``zone=``), as ``resolve``
+    would pass it (the zone ``_arrive`` blends the corner with): a wrapper of ``resolve`` keeps it for the call."""
+    resolve, after = planner_mod.MotionPlanner.resolve, cart.CartesianLine._lazy_after
+    cur = [0.0]
+
+    def resolve_zone(self, move):
+        prev = self.moves[-1] if self.moves and self.resume_q is None else None
+        cur[0] = getattr(prev.move, "zone", 0.0) if prev is not None else 0.0
+        return resolve(self, move)
+
+    def lazy_after(robot, end, X1, q_start, opts, ctx, zone=0.0):
+        return after(robot, end, X1, q_start, opts, ctx, zone=cur[0] if enabled() else zone)
+    planner_mod.MotionPlanner.resolve = resolve_zone
+    cart.CartesianLine._lazy_after = lazy_after
 
 
 def main(argv):

@@ -80,6 +80,20 @@ class BlendReport:
     sd_factor_in: float
     sd_factor_out: float
 
+    def __getattr__(self, name):
+        # (only for an attribute not found: the two factors of a report built by _lazy_report, computed on the first
+        # read — the same expressions on the same arrays, which are the segments' memoized evaluations, never written)
+        if name == "sd_factor_in" or name == "sd_factor_out":
+            d = self.__dict__
+            lazy = d.get("_factors")
+            if lazy is not None:
+                dqa, dc0, dc1, dqb = lazy
+                d["sd_factor_in"] = float(_norm(dqa) / _norm(dc0))
+                d["sd_factor_out"] = float(_norm(dc1) / _norm(dqb))
+                del d["_factors"]
+                return d[name]
+        raise AttributeError(f"'{type(self).__name__}' object has no attribute '{name}'", name=name, obj=self)
+
 
 def _norm(v) -> float:
     """‖v‖ of a 1-D vector: what np.linalg.norm computes for it (sqrt(v·v)), without its dispatch (≈ 2 µs a
@@ -363,7 +377,9 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
         w0, w1, w2 = w
         chord_a = float(_norm(np.array((a0 + 0.0 * d0 - w0, a1 + 0.0 * d1 - w1, a2 + 0.0 * d2 - w2))))
         chord_b = float(_norm(np.array((b0 + 1.0 * e0 - w0, b1 + 1.0 * e1 - w1, b2 + 1.0 * e2 - w2))))
+        lines = ((d0, d1, d2), (e0, e1, e2), (a0, a1, a2), (b0, b1, b2))  # (the transition's: its tolist() again)
     else:
+        lines = None
         w = _tcp_point(pa, 1.0)
         wb = _tcp_point(pb, 0.0)
         dw = max(abs(x - y) for x, y in zip(w.tolist(), wb.tolist()))
@@ -385,10 +401,12 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
         seg_a._prefetch(s_a, s_from)
     qa, dqa, _ = seg_a._eval_shared(s_a)  # (read only: the transition's check copies qa; the norms below)
     _, dqb, _ = seg_b._eval_shared(s_b)
-    trans, kind = _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, qa)
+    trans, kind = _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, qa, lines)
     dc0, dc1 = trans._eval_shared(0.0)[1], trans._eval_shared(1.0)[1]  # (memoized by its construction check)
-    report = _report(rho_req, rho, rho < rho_req, limited_by, units, s_a, s_b, kind, float(_norm(dqa) / _norm(dc0)),
-                     float(_norm(dc1) / _norm(dqb)))
+    # (the (5.32) factors float(|f_a'(s_a)| / |f_c'(0)|), float(|f_c'(1)| / |f_b'(s_b)|) on their first read: the motion
+    # stage never reads them, its junctions take the pieces' own ends; each norm is nonzero — f' = J⁻¹x' of a finite,
+    # checked evaluation with x' ≠ 0 on a segment of length ≥ 1e-9 —, so the divisions raise nowhere, eager or lazy)
+    report = _lazy_report(rho_req, rho, rho < rho_req, limited_by, units, s_a, s_b, kind, (dqa, dc0, dc1, dqb))
     return trans, report
 
 
@@ -400,6 +418,21 @@ def _report(*values) -> BlendReport:
     the same object (fields, equality, repr)."""
     rep = object.__new__(BlendReport)
     rep.__dict__.update(zip(_REPORT_FIELDS, values))
+    return rep
+
+
+_LAZY_FIELDS = _REPORT_FIELDS[:8]
+_ARC = TransitionKind.ARC  # (the member itself, without the enum class' attribute lookup: ≈ 1 µs inside an arrival)
+
+
+def _lazy_report(*values) -> BlendReport:
+    """``_report(*values[:8], float(_norm(dqa) / _norm(dc0)), float(_norm(dc1) / _norm(dqb)))`` for values[8] = (dqa,
+    dc0, dc1, dqb): the two factors computed when first read (``BlendReport.__getattr__``), the same floats, so the same
+    object for its fields, equality, repr, hash, copies and pickles (tests/path/test_path_stage_lat9.py)."""
+    rep = object.__new__(BlendReport)
+    d = rep.__dict__
+    d.update(zip(_LAZY_FIELDS, values))
+    d["_factors"] = values[8]
     return rep
 
 
@@ -440,7 +473,9 @@ def _arc_end_gap(start, u, v, r: float, angle: float, phi0: float, p3):
     return np.array([s_ + r * (cu * u_ + cv * v_) - p_ for s_, u_, v_, p_ in zip(start, u, v, p3)])
 
 
-def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
+def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a, lines=None):
+    """(transition, kind) of the corner cut at s_a, s_b with radius rho from q_a = seg_a's q(s_a); ``lines``: for two
+    LineCurves, (pa.d, pb.d, pa.p0, pb.p0) as the float triples their ``tolist()`` gives (the caller's)."""
     robot = seg_a.robot
     if seg_a.translation_length < 1e-9 or seg_b.translation_length < 1e-9:
         raise PathError("blend: a pure reorientation segment has no TCP path to blend along; stop at the waypoint")
@@ -452,8 +487,9 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
         # on 3-vectors); p(s) = p0 + s d, p' = d
         # P0 = p_a(s_a), P3 = p_b(s_b) in floats: numpy's multiply and add per component are the same two roundings
         sa_, sb_ = float(s_a), float(s_b)
-        (a0, a1, a2), (b0, b1, b2) = pa.d.tolist(), pb.d.tolist()
-        (x0, x1, x2), (y0, y1, y2) = pa.p0.tolist(), pb.p0.tolist()
+        if lines is None:
+            lines = pa.d.tolist(), pb.d.tolist(), pa.p0.tolist(), pb.p0.tolist()
+        (a0, a1, a2), (b0, b1, b2), (x0, x1, x2), (y0, y1, y2) = lines
         P0l = (x0 + sa_ * a0, x1 + sa_ * a1, x2 + sa_ * a2)
         P3l = (y0 + sb_ * b0, y1 + sb_ * b1, y2 + sb_ * b2)
         na, nb = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2), math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
@@ -479,7 +515,7 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a):
             gap = _arc_end_gap(P0l, (-m0, -m1, -m2), (a0, a1, a2), pos.r, pos.angle, 0.0, P3l)
             if _norm(gap) > 1e-9 * max(1.0, rho):  # (|end − P3|: numpy's dot, as before)
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
-        kind = TransitionKind.ARC
+        kind = _ARC
     else:
         P0, da = _pos_point(pa, float(s_a))
         P3, db = _pos_point(pb, float(s_b))

@@ -161,6 +161,9 @@ _LOOP_MAX = 6
 _MEMO_MAX = 8  # scalar evaluations kept per segment (the planner asks for its ends and cuts several times)
 _ENDS_LIST = (0.0, 1.0)  # the ends a lazy construction check evaluates in its kernel call (memoized)
 _ENDS = np.array(_ENDS_LIST)
+_END_LIST = (1.0,)  # the end alone: a MoveL line after a line (_lazy_after), whose s = 0 a blended arrival never asks for
+_END = np.array(_END_LIST)
+_ENDS_ARRAYS = {_ENDS_LIST: _ENDS, _END_LIST: _END}
 _NO_ENDS = np.zeros(0)
 _LOOP_SOLVE_MAX = 16  # construction grids up to this size solve pose by pose (lazy checks)
 
@@ -288,12 +291,14 @@ class CartesianSegment(Segment):
 
     robot = None
 
-    def _setup(self, robot, pos, orient, q_start, opts, *, name=None, ctx=None, q_internal=False):
+    def _setup(self, robot, pos, orient, q_start, opts, *, name=None, ctx=None, q_internal=False, ends=_ENDS_LIST):
         """The segment on the pose law (pos, orient) from q_start, with the options ``opts`` (of
         :func:`_options`, already checked), and its construction check. ``ctx``: ``_context(robot, opts["method"])``
         already looked up; ``q_internal``: q_start is the planner's own joint vector (a previous segment's end or
         cut, a checked start: finite, float64, shape (dof,)), taken without :func:`check_vector`'s copy and tests (the
-        check's kernel copies it; tests/path/test_path_stage_fast.py)."""
+        check's kernel copies it; tests/path/test_path_stage_fast.py). ``ends``: the s a lazy check evaluates in its
+        kernel call (memoized: ``_ENDS_LIST`` both ends, ``_END_LIST`` s = 1 alone; the memo is a pure function of s,
+        so an end left out is evaluated, to the same floats, by its own call if asked for)."""
         self._name = name or type(self).__name__
         self._opts = opts
         check_points, rotation_length = opts["check_points"], opts["rotation_length"]
@@ -326,7 +331,7 @@ class CartesianSegment(Segment):
         self._prm = self._compiled_data()
         if self._prm is not None:  # OPW arm, compiled chain: the whole check in one kernel call
             self._check_compiled(q0, grid, singular_tol, start_tol, nearest=not opts["lazy_check"],
-                                 memo_ends=opts["lazy_check"])
+                                 memo_ends=ends if opts["lazy_check"] else ())
             self._grid_list = self._grid_s.tolist()
             return
         X0 = self._poses(np.array([0.0]))[0]
@@ -489,21 +494,26 @@ class CartesianSegment(Segment):
                 f"joint {solver.margin_joints[m] + 1}); move the path away from it (singular_tol = {singular_tol})"
             )
 
-    def _check_compiled(self, q0, grid, singular_tol, start_tol, nearest, memo_ends=False):
+    def _check_compiled(self, q0, grid, singular_tol, start_tol, nearest, memo_ends=()):
         """The construction check in one call of :func:`pitom.path._compiled.check_grid` (OPW arms with
         the compiled chain): the start pose, the IK continuation (``nearest``: the kept branch must be the
         nearest solution at every point, as :meth:`_continuation`; else it must exist), then the
         singularity margins, the joint range and the fk check of the solutions, in the order and with the
         messages of the Python check. Sets the grid and the branch (q0's) and ``prm[2]``; ``memo_ends``: the same call
         evaluates the segment at s = 0 and 1 on the new grid (the memo of ``evaluate(0.0)``, ``evaluate(1.0)``: the
-        ends every planner asks for; not for the pose laws evaluated in Python, ``_given``)."""
+        ends every planner asks for, ``_ENDS_LIST``, or s = 1 alone, ``_END_LIST``; () none; not for the pose laws evaluated
+        in Python, ``_given``)."""
         parent, geom, prm = self._kargs
         geo = _compiled.NO_GEO
         if self._given:
             geo = np.concatenate([np.reshape(a, (grid.size, -1)) for a in self._geometry(grid)], axis=1)
         q0 = np.array(q0, dtype=float)  # a writable contiguous copy (one kernel specialization)
         lo, hi = _range_bounds(self.robot)
-        ends = _NO_ENDS if self._given or not memo_ends else _ENDS
+        if self._given:
+            memo_ends = ()
+        ends = _ENDS_ARRAYS.get(memo_ends) if memo_ends else _NO_ENDS
+        if ends is None:
+            ends = np.array(memo_ends)
         code, k, detail, branch, qs, margins, resid, fails, ecode, out = _compiled.check_grid(
             grid, parent, geom, prm, geo, q0, start_tol, nearest, singular_tol, lo, hi, ends)
         if code:
@@ -531,7 +541,7 @@ class CartesianSegment(Segment):
         self._memo.clear()  # (the branch and the IK references may have changed)
         if ecode == 0:  # the ends evaluated on the new grid by the same kernel call: the memo of evaluate(0.0), (1.0)
             memo = self._memo
-            for i, sv in enumerate(_ENDS_LIST):
+            for i, sv in enumerate(memo_ends):
                 memo[sv] = (out[0, i], out[1, i], out[2, i])
 
     def _flip_text(self, s, start_branch, b):
@@ -1169,12 +1179,16 @@ class CartesianLine(CartesianSegment):
 
 
     @classmethod
-    def _lazy_after(cls, robot, end, X1, q_start, opts, ctx):
+    def _lazy_after(cls, robot, end, X1, q_start, opts, ctx, zone=0.0):
         """``_lazy(robot, prev._poses(np.array([1.0]))[0], X1, q_start, opts, ctx)`` for ``end = _still_end(prev)`` (a
         line whose Slerp does not turn: its end point p0 + 1·d in floats and its constant R, the floats of that pose)
         and ``ctx`` not None, without the (4, 4) pose and its copy: the same segment (the line's and the Slerp's floats;
         the Slerp's R0 is the shared read-only R, whose floats do not depend on its layout: review 15;
-        tests/path/test_path_stage_lat8.py)."""
+        tests/path/test_path_stage_lat8.py). ``zone``: the blend radius of the corner this line starts at (the previous
+        move's zone, 0 for none): its check's kernel call also evaluates the line at s = zone / length — the cut
+        ``blend_transition`` takes on it where the zone is not shrunk (``_cartesian_blend``: s_b = ρ/L) — into the memo,
+        one kernel call less per blended arrival; a pure function of s, so a cut elsewhere (a shrunk zone) only misses
+        the memo (tests/path/test_path_stage_lat9.py)."""
         p_end, R = end
         if type(X1) is np.ndarray and X1.dtype == np.float64 and X1.shape == (4, 4) and _pose_ok(X1):
             X1 = X1.astype(float)  # (_pose_arg's common case: its robot test passed for this robot before, ctx)
@@ -1183,7 +1197,15 @@ class CartesianLine(CartesianSegment):
         obj = object.__new__(cls)
         internal = type(q_start) is np.ndarray and q_start.dtype == np.float64 and q_start.shape == (ctx.dof,)
         orient = Fixed() if ctx.position_only else Slerp(R, X1[:3, :3])
-        obj._setup(robot, LineCurve(np.array(p_end), X1[:3, 3]), orient, q_start, opts, ctx=ctx, q_internal=internal)
+        pos = LineCurve(np.array(p_end), X1[:3, 3])
+        # (its end memoized by the check's call, not s = 0: a line after a line is entered by a blend, s_cut_b > 0, so
+        # evaluate(0.0) comes only where the arrival does not blend — its own kernel call then, the same floats)
+        ends = _END_LIST
+        if zone > 0.0 and pos.length > 0.0:
+            s_b = zone / pos.length  # (_cartesian_blend's s_b = ρ / L for ρ = the zone, the same division)
+            if 0.0 < s_b < 1.0:
+                ends = (s_b, 1.0)
+        obj._setup(robot, pos, orient, q_start, opts, ctx=ctx, q_internal=internal, ends=ends)
         return obj
 
 

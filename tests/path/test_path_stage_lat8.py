@@ -321,7 +321,8 @@ def test_lazy_after_as_the_pose_route(puma, monkeypatch):
                 want = cart.CartesianLine._lazy(puma, X0, X1, a.q_end, opts, a._ctx)
                 assert sorted(vars(got)) == sorted(vars(want))
                 for k, v in _seg_state(want).items():
-                    _same_state(getattr(got, k), v, k)
+                    # (lat9: _lazy_after's check call memoizes s = 1 alone, _lazy's both ends — the same bits at s = 1)
+                    _same_state(getattr(got, k), {1.0: v[1.0]} if k == "_memo" else v, k)
                 assert _bits(got._kargs[2]) == _bits(want._kargs[2])
     bad = b.pose(1.0)
     bad[0, 0] = np.nan
