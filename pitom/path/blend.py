@@ -36,6 +36,7 @@ import enum
 from dataclasses import dataclass
 
 import math
+from operator import sub as _sub
 
 import numpy as np
 from scipy.optimize import brentq
@@ -356,7 +357,8 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
     if not (rho_req > 0.0 and rho_req < math.inf):  # (not finite or ≤ 0; NaN too)
         raise PathError(f"blend: radius must be finite and > 0 (got {rho_req}); for a stop at the waypoint do not blend")
     qw = seg_a._eval_shared(1.0)[0]  # (q_end; read only)
-    gap = max(abs(x - y) for x, y in zip(qw.tolist(), seg_b._grid_q[0].tolist()))  # |q_end − q_start|, in floats
+    # |q_end − q_start| in floats (map(abs, map(sub, …)): the generator's abs(x − y) item by item, without its frame)
+    gap = max(map(abs, map(_sub, qw.tolist(), seg_b._grid_q[0].tolist())))
     if gap > _JOINT_TOL:
         raise PathError(f"blend: seg_a ends at a different configuration than seg_b starts (|Δq| = {gap:.3e} rad); "
                         "build seg_b from seg_a.q_end")
@@ -371,7 +373,7 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
         (b0, b1, b2), (e0, e1, e2) = pb.p0.tolist(), pb.d.tolist()
         w = (a0 + 1.0 * d0, a1 + 1.0 * d1, a2 + 1.0 * d2)
         wb = (b0 + 0.0 * e0, b1 + 0.0 * e1, b2 + 0.0 * e2)
-        dw = max(abs(x - y) for x, y in zip(w, wb))
+        dw = max(map(abs, map(_sub, w, wb)))
         if dw > 1e-9:
             raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
         w0, w1, w2 = w

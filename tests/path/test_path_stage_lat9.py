@@ -197,3 +197,27 @@ def test_transition_with_the_line_floats_as_without(puma):
                                                                                want._pos.length])
         assert _bits(got._kargs[2]) == _bits(want._kargs[2]) and _bits(got._grid_q) == _bits(want._grid_q)
         _same_memo(got._memo, want._memo)
+
+
+def test_gap_by_map_as_the_generator(puma):
+    """The blend's joint gap and waypoint gap as max(map(abs, map(sub, x, y))) = the generator of abs(x − y) (NaN where
+    it comes, ±0, ∞), and the blend's refusal of a seg_b that does not start at seg_a's end has the general route's
+    text."""
+    rng = np.random.default_rng(905)
+    specials = [0.0, -0.0, math.nan, math.inf, -math.inf, 1e-300, -5e-324, 1e300]
+    for _ in range(300):
+        n = int(rng.integers(1, 8))
+        x = [float(v) if rng.random() < 0.8 else specials[rng.integers(len(specials))] for v in rng.normal(size=n)]
+        y = [float(v) if rng.random() < 0.8 else specials[rng.integers(len(specials))] for v in rng.normal(size=n)]
+        got = max(map(abs, map(blend_mod._sub, x, y)))
+        want = max(abs(a - b) for a, b in zip(x, y))
+        assert _bits(got) == _bits(want)
+    a, b = line_pair(puma, rng, turn=False)
+    X0 = b.pose(0.0)
+    X0[:3, 3] += 2e-7  # (inside start_tol of a.q_end, its IK 1e-7 rad away: the joint gap refuses it first)
+    off = cart.CartesianLine(puma, X0, b.pose(1.0), a.q_end, lazy_check=True)
+    with pytest.raises(pitom.PitomError) as got:
+        blend_transition(a, off, 0.01, robot=puma, joint_cut="fraction")
+    with pytest.raises(pitom.PitomError) as want:
+        blend_transition(a, off, np.float64(0.01), robot=puma, joint_cut="fraction")
+    assert type(got.value) is type(want.value) and str(got.value) == str(want.value) and "|Δq|" in str(got.value)
