@@ -16,7 +16,8 @@ Shortcuts (``SHORTCUT``):
               the planner's call with the zone as the motion stage would make it (a wrapper of ``resolve``; lat9)
   lazy_report the blend report's (5.32) factors on their first read (bypassed: computed at once; lat9)
 
-Run:  .venv/bin/python benchmarks/bench_arrival_pairs.py SHORTCUT [REPS]     (REPS: repetitions of the 40 programs)
+Run:  .venv/bin/python benchmarks/bench_arrival_pairs.py SHORTCUT[,SHORTCUT…] [REPS]     (REPS: repetitions of the 40
+      programs; several shortcuts: toggled together)
 """
 from __future__ import annotations
 
@@ -107,7 +108,8 @@ def main(argv):
         sys.exit(__doc__)
     name, reps = argv[0], int(argv[1]) if len(argv) > 1 else 3
     on = [True]
-    install(name, on)
+    for one in name.split(","):  # (several shortcuts toggled together: NAME,NAME,…)
+        install(one, on)
     robot = pitom.load_robot("puma560")
     rng = np.random.default_rng(11)
     programs = [cartesian_program(rng, robot) for _ in range(40)]
