@@ -15,6 +15,7 @@ Shortcuts (``SHORTCUT``):
   zone_cut    the line's check also evaluates its blend cut s_b = zone / L (bypassed: no zone given: blend's own call);
               the planner's call with the zone as the motion stage would make it (a wrapper of ``resolve``; lat9)
   lazy_report the blend report's (5.32) factors on their first read (bypassed: computed at once; lat9)
+  part_laws   a still line's part builds its LineCurve and Slerp on their first read (bypassed: at once; lat9)
 
 Run:  .venv/bin/python benchmarks/bench_arrival_pairs.py SHORTCUT[,SHORTCUT…] [REPS]     (REPS: repetitions of the 40
       programs; several shortcuts: toggled together)
@@ -69,6 +70,14 @@ def install(name, on):
             cart._END_LIST = one if on[0] else both
             return resolve(self, move)
         planner_mod.MotionPlanner.resolve = toggled
+    elif name == "part_laws":
+        still = cart.CartesianSegment._setup_still_line_part
+
+        def toggled(self, parent, s0, s1, q0, q1):
+            still(self, parent, s0, s1, q0, q1)
+            if not on[0]:
+                self._pos  # (the laws built at once, as before lat9)
+        cart.CartesianSegment._setup_still_line_part = toggled
     elif name == "zone_cut":
         install_zone(lambda: on[0])
     elif name == "lazy_report":

@@ -286,10 +286,47 @@ def _context(robot, method) -> _Context:
     return ctx
 
 
+class _PartLaws:
+    """``CartesianSegment._pos`` / ``._orient`` at class level: a non-data descriptor, so a segment's own attribute (in
+    its ``__dict__``: every segment but a part of :meth:`CartesianSegment._setup_still_line_part`) is found first, as
+    without it. Such a part keeps the floats of its two laws (``_laws``) and builds them — the ``LineCurve`` and ``Slerp``
+    that method built before, the same objects attribute by attribute — when one is first read: no planner call reads
+    a part's laws (its kernel array, grid and lengths are set), so an arrival builds none (tests/path/
+    test_path_stage_lat9.py)."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name):
+        self.name = name
+
+    def __get__(self, obj, cls=None):
+        if obj is None:
+            return self
+        d = obj.__dict__
+        laws = d.pop("_laws", None)
+        if laws is None:
+            raise AttributeError(f"'{type(obj).__name__}' object has no attribute '{self.name}'", name=self.name, obj=obj)
+        b, c, dv, L, r, angle, R, KR, K2R, K, block = laws
+        pos = object.__new__(LineCurve)
+        pos.p0, pos.p1 = np.array(b), np.array(c)
+        pos.d = dv
+        pos.length = L
+        orient = object.__new__(Slerp)
+        orient.r = np.array(r)
+        orient.angle = angle
+        orient.R0 = orient.R1 = R
+        orient._K, orient._KR0, orient._K2R0 = K, KR, K2R
+        orient._block = block
+        d["_pos"], d["_orient"] = pos, orient
+        return d[self.name]
+
+
 class CartesianSegment(Segment):
     """Common machinery of the Cartesian segments (do not build directly)."""
 
     robot = None
+    _pos = _PartLaws("_pos")  # (found only where a segment has no own _pos: a part whose laws are not built yet)
+    _orient = _PartLaws("_orient")
 
     def _setup(self, robot, pos, orient, q_start, opts, *, name=None, ctx=None, q_internal=False, ends=_ENDS_LIST):
         """The segment on the pose law (pos, orient) from q_start, with the options ``opts`` (of
@@ -977,23 +1014,19 @@ class CartesianSegment(Segment):
         b0, b1, b2 = a0 + s0 * d0, a1 + s0 * d1, a2 + s0 * d2
         c0, c1, c2 = a0 + s1 * d0, a1 + s1 * d1, a2 + s1 * d2
         e0, e1, e2 = c0 - b0, c1 - b1, c2 - b2
-        pos = object.__new__(LineCurve)
-        pos.p0, pos.p1 = np.array((b0, b1, b2)), np.array((c0, c1, c2))
-        pos.d = d = np.array((e0, e1, e2))
-        pos.length = L = math.sqrt(float(d.dot(d)))  # (d @ d's BLAS ddot without matmul's dispatch)
+        d = np.array((e0, e1, e2))
+        L = math.sqrt(float(d.dot(d)))  # (d @ d's BLAS ddot without matmul's dispatch)
         # _orient_part of a Slerp that does not turn (+s0): its constant R, K R, K² R and block, r and angle scaled
         # (r · span in floats: numpy's elementwise product is the IEEE product of each component)
         span = s1 - s0
         R, KR, K2R = porient.constant()
-        orient = object.__new__(Slerp)
         r0, r1, r2 = porient.r.tolist()
         r0, r1, r2 = r0 * span, r1 * span, r2 * span
-        orient.r = np.array((r0, r1, r2))
-        orient.angle = angle = porient.angle * span
-        orient.R0 = orient.R1 = R
-        orient._K, orient._KR0, orient._K2R0 = porient._K, KR, K2R
-        orient._block = block = porient.constant_block()
-        self._pos, self._orient = pos, orient
+        angle = porient.angle * span
+        block = porient.constant_block()
+        # the LineCurve (p0 + s0 d, p0 + s1 d, their difference d, L) and the Slerp part (r, angle, R, K, K R, K² R,
+        # block) built on their first read (_PartLaws): the planner reads the kernel array below, not them
+        self._laws = ((b0, b1, b2), (c0, c1, c2), d, L, (r0, r1, r2), angle, R, KR, K2R, porient._K, block)
         self._solver, self._rows, self._position_only = parent._solver, parent._rows, parent._position_only
         self.translation_length = L
         self.rotation_angle = 0.0 if self._position_only else angle

@@ -106,6 +106,7 @@ def test_still_line_part_as_general_route(puma, monkeypatch):
             cuts += [tuple(sorted(rng.uniform(0.0, 1.0, 2).tolist())) for _ in range(4)]
             for s0, s1 in cuts:
                 fast, ref = _parts_pair(seg, s0, s1)
+                fast._pos  # (lat9: its laws built on their first read, tests/path/test_path_stage_lat9.py)
                 assert sorted(vars(fast)) == sorted(vars(ref))
                 for k in vars(ref):
                     if k in ("_kargs",):

@@ -221,3 +221,38 @@ def test_gap_by_map_as_the_generator(puma):
     with pytest.raises(pitom.PitomError) as want:
         blend_transition(a, off, np.float64(0.01), robot=puma, joint_cut="fraction")
     assert type(got.value) is type(want.value) and str(got.value) == str(want.value) and "|Δq|" in str(got.value)
+
+
+def test_part_laws_built_on_first_read(puma):
+    """A still line's part keeps its laws' floats and builds its LineCurve and Slerp when one is first read (either
+    first): the objects of the general route (``_setup_part``), every attribute and bit; copies and pickles of an unbuilt
+    part build the same; a segment without either raises the plain AttributeError; the planner's pieces build none."""
+    rng = np.random.default_rng(906)
+    for a, b in _still_pairs(puma, rng, 4):
+        for s0, s1, first in ((0.1, 0.7, "_pos"), (0.0, 0.3, "_orient"), (0.55, 1.0, "_pos")):
+            q0, dq0, _ = a._eval_shared(s0)
+            q1, dq1, _ = a._eval_shared(s1)
+            ref = object.__new__(type(a))
+            ref._setup_part(a, s0, s1, q0, q1, dq0, dq1)
+            part = a.sub(s0, s1)
+            assert "_laws" in vars(part) and "_pos" not in vars(part) and "_orient" not in vars(part)
+            copies = [copy.copy(part), copy.deepcopy(part), pickle.loads(pickle.dumps(part))]
+            for p in [part] + copies:
+                getattr(p, first)
+                assert "_laws" not in vars(p) and sorted(vars(p)) == sorted(vars(ref))
+                for law in ("_pos", "_orient"):
+                    got, want = getattr(p, law), getattr(ref, law)
+                    assert type(got) is type(want) and list(vars(got)) == list(vars(want))
+                    for k, v in vars(want).items():
+                        assert _bits(getattr(got, k)) == _bits(v), (law, k)
+            assert part._pos is part._pos and part._orient is part._orient  # (built once)
+    with pytest.raises(AttributeError, match="'CartesianLine' object has no attribute '_pos'"):
+        object.__new__(cart.CartesianLine)._pos
+    planner = pitom.motion.planner.MotionPlanner(puma, a.q_start)
+    T = [puma.fk(a.q_start) for _ in range(4)]
+    for k, dx in enumerate(((0.05, 0.0, 0.02), (0.05, 0.05, 0.02), (0.0, 0.08, 0.0), (-0.04, 0.05, 0.03))):
+        T[k][:3, 3] += dx
+    for k, X in enumerate(T):
+        planner.arrive(pitom.motion.MoveL(X, 0.5, 0.01), 0.05 * k)
+    parts = [p.path for p in planner.pieces if p.kind != "blend" and p.path is not p.raw]
+    assert parts and all("_laws" in vars(x) for x in parts)
