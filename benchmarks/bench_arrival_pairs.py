@@ -96,8 +96,9 @@ def install(name, on):
 
 
 def install_zone(enabled=lambda: True):
-    """The motion stage's call of ``CartesianLine._lazy_after`` with the previous move's zone (``zone=``), as ``resolve``
-    would pass it (the zone ``_arrive`` blends the corner with): a wrapper of ``resolve`` keeps it for the call."""
+    """The motion stage's call of ``CartesianLine._lazy_after`` with the previous move's zone (``zone=``), as
+    ``resolve`` would pass it (the zone ``_arrive`` blends the corner with): a wrapper of ``resolve`` keeps it for the
+    call."""
     resolve, after = planner_mod.MotionPlanner.resolve, cart.CartesianLine._lazy_after
     cur = [0.0]
 

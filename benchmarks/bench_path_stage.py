@@ -15,7 +15,7 @@ Run:  PYTHONPATH=<tree> .venv/bin/python benchmarks/bench_path_stage.py [--reps 
       (``--parts``: the pieces alone — resolve, _blend, the two parts, the transition piece — min of the reps each)
       PYTHONPATH=<tree> .venv/bin/python benchmarks/bench_path_stage.py --dump OUT.pkl   # the pieces' floats
       ``--zone``: ``resolve`` passes the previous move's zone to ``CartesianLine._lazy_after`` (its blend cut memoized
-      by the line's check call, lat9) as the motion stage would (bench_arrival_pairs.install_zone); trees without it: no-op
+      by the line's check call, lat9) as the motion stage would (bench_arrival_pairs.install_zone); older trees: no-op
 """
 from __future__ import annotations
 

@@ -161,7 +161,7 @@ _LOOP_MAX = 6
 _MEMO_MAX = 8  # scalar evaluations kept per segment (the planner asks for its ends and cuts several times)
 _ENDS_LIST = (0.0, 1.0)  # the ends a lazy construction check evaluates in its kernel call (memoized)
 _ENDS = np.array(_ENDS_LIST)
-_END_LIST = (1.0,)  # the end alone: a MoveL line after a line (_lazy_after), whose s = 0 a blended arrival never asks for
+_END_LIST = (1.0,)  # the end alone: a MoveL line after a line (_lazy_after), whose s = 0 a blended arrival never reads
 _END = np.array(_END_LIST)
 _ENDS_ARRAYS = {_ENDS_LIST: _ENDS, _END_LIST: _END}
 _NO_ENDS = np.zeros(0)
@@ -289,8 +289,8 @@ def _context(robot, method) -> _Context:
 class _PartLaws:
     """``CartesianSegment._pos`` / ``._orient`` at class level: a non-data descriptor, so a segment's own attribute (in
     its ``__dict__``: every segment but a part of :meth:`CartesianSegment._setup_still_line_part`) is found first, as
-    without it. Such a part keeps the floats of its two laws (``_laws``) and builds them — the ``LineCurve`` and ``Slerp``
-    that method built before, the same objects attribute by attribute — when one is first read: no planner call reads
+    without it. Such a part keeps the floats of its two laws (``_laws``) and builds them — the ``LineCurve`` and
+    ``Slerp`` that method built before, the same objects attribute by attribute — when one is first read: no planner call reads
     a part's laws (its kernel array, grid and lengths are set), so an arrival builds none (tests/path/
     test_path_stage_lat9.py)."""
 
@@ -305,7 +305,8 @@ class _PartLaws:
         d = obj.__dict__
         laws = d.pop("_laws", None)
         if laws is None:
-            raise AttributeError(f"'{type(obj).__name__}' object has no attribute '{self.name}'", name=self.name, obj=obj)
+            raise AttributeError(f"'{type(obj).__name__}' object has no attribute '{self.name}'", name=self.name,
+                                 obj=obj)
         b, c, dv, L, r, angle, R, KR, K2R, K, block = laws
         pos = object.__new__(LineCurve)
         pos.p0, pos.p1 = np.array(b), np.array(c)
@@ -538,8 +539,8 @@ class CartesianSegment(Segment):
         singularity margins, the joint range and the fk check of the solutions, in the order and with the
         messages of the Python check. Sets the grid and the branch (q0's) and ``prm[2]``; ``memo_ends``: the same call
         evaluates the segment at s = 0 and 1 on the new grid (the memo of ``evaluate(0.0)``, ``evaluate(1.0)``: the
-        ends every planner asks for, ``_ENDS_LIST``, or s = 1 alone, ``_END_LIST``; () none; not for the pose laws evaluated
-        in Python, ``_given``)."""
+        ends every planner asks for, ``_ENDS_LIST``, or s = 1 alone, ``_END_LIST``; () none; not for the pose laws
+        evaluated in Python, ``_given``)."""
         parent, geom, prm = self._kargs
         geo = _compiled.NO_GEO
         if self._given:

@@ -42,7 +42,8 @@ def _bits(x):
 
 
 def _still_pairs(puma, rng, count):
-    """``count`` pairs (a, b) of lines that do not turn the tool (the planner's ``_lazy_after`` case), failures skipped."""
+    """``count`` pairs (a, b) of lines that do not turn the tool (the planner's ``_lazy_after`` case), failures
+    skipped."""
     n = tries = 0
     while n < count:
         tries += 1
@@ -225,8 +226,8 @@ def test_gap_by_map_as_the_generator(puma):
 
 def test_part_laws_built_on_first_read(puma):
     """A still line's part keeps its laws' floats and builds its LineCurve and Slerp when one is first read (either
-    first): the objects of the general route (``_setup_part``), every attribute and bit; copies and pickles of an unbuilt
-    part build the same; a segment without either raises the plain AttributeError; the planner's pieces build none."""
+    first): the objects of the general route (``_setup_part``), every attribute and bit; copies and pickles of an
+    unbuilt part build the same; a segment without either raises the plain AttributeError; the planner's pieces build none."""
     rng = np.random.default_rng(906)
     for a, b in _still_pairs(puma, rng, 4):
         for s0, s1, first in ((0.1, 0.7, "_pos"), (0.0, 0.3, "_orient"), (0.55, 1.0, "_pos")):
