@@ -11,6 +11,9 @@ Shortcuts (``SHORTCUT``):
   memo        check_dense keeps the segment's memoized evaluations (bypassed: the memo emptied by the dense check)
   part        the part of a line that does not turn in one route (bypassed: ``_setup_part``)
   lazy_after  the next line from the previous line's end pose as floats (bypassed: ``_poses`` + ``_lazy``)
+  chain       solve_chain with its settled/request tests written out (bypassed: main 940ea51's, motpy_reference)
+  plan        _plan and _check_boundaries without the min/max calls and repeated look-ups (bypassed: the same)
+  all         every MotionPlanner method task motpy changed (motpy_reference.METHODS, _check_boundaries with _plan)
 
 Run:  .venv/bin/python benchmarks/bench_arrival_pairs.py SHORTCUT [REPS]     (REPS: repetitions of the 40 programs)
 """
@@ -30,6 +33,8 @@ import pitom  # noqa: E402
 
 from bench_motion import anchor_line, latency, toppra_cpu, warm_python_klc  # noqa: E402
 from motion_support import cartesian_program  # noqa: E402
+
+import motpy_reference as ref  # noqa: E402
 
 cart = importlib.import_module("pitom.path.cartesian")
 planner_mod = importlib.import_module("pitom.motion.planner")
@@ -56,6 +61,20 @@ def install(name, on):
     elif name == "lazy_after":
         still_end = planner_mod._still_end
         planner_mod._still_end = lambda seg: still_end(seg) if on[0] else None
+    elif name in ("chain", "plan"):  # a MotionPlanner method against its reference (tests/motion/motpy_reference.py)
+        attr, old = ("solve_chain", ref.solve_chain) if name == "chain" else ("_plan", ref.plan)
+        new = getattr(planner_mod.MotionPlanner, attr)
+
+        def toggled(self, *a, **k):
+            return (new if on[0] else old)(self, *a, **k)
+        setattr(planner_mod.MotionPlanner, attr, toggled)
+    elif name == "all":
+        for attr, old in ref.METHODS.items():
+            new = getattr(planner_mod.MotionPlanner, attr)
+
+            def toggled(self, *a, _new=new, _old=old, **k):
+                return (_new if on[0] else _old)(self, *a, **k)
+            setattr(planner_mod.MotionPlanner, attr, toggled)
     else:
         sys.exit(__doc__)
 

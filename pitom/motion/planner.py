@@ -181,6 +181,22 @@ class _Piece:
     dq1 = property(lambda self: self._end(3))
 
 
+class _LabelOf:
+    """A move's label, ``_label(index, name)``, formatted when a message is (f"{label}: …", str(label)): resolve's
+    messages name the move, and most moves need none."""
+
+    __slots__ = ("index", "name")
+
+    def __init__(self, index, name):
+        self.index, self.name = index, name
+
+    def __str__(self):
+        return _label(self.index, self.name)
+
+    def __format__(self, spec):
+        return format(_label(self.index, self.name), spec)
+
+
 class _Move:
     """A resolved move: its raw segment (None for a wait or an empty move) and its data."""
 
@@ -191,10 +207,7 @@ class _Move:
         # the pieces' speed fraction (MoveJ) and TCP speed (MoveL, MoveC), read for every piece: once (moves are frozen)
         self.fraction = move.speed if isinstance(move, MoveJ) else 1.0
         self.tcp_speed = move.speed if isinstance(move, (MoveL, MoveC)) else None
-
-    @property
-    def kind(self):
-        return self.move.kind
+        self.kind = move.kind  # (a class attribute of the move's class)
 
     @property
     def label(self):
@@ -277,7 +290,7 @@ class MotionPlanner:
         if not isinstance(move, MOVES):
             raise MotionError(f"move {self.n_moves}: expected MoveJ, MoveL, MoveC or Wait, got {type(move).__name__}")
         index = self.n_moves
-        label = _label(index, move.name)
+        label = _LabelOf(index, move.name)  # (formatted only where a message names the move)
         q_from = self.resume_q if self.resume_q is not None else (self.moves[-1].q_to if self.moves else self.q_start)
         robot = self.robot
         if isinstance(move, Wait):
@@ -288,6 +301,9 @@ class MotionPlanner:
             q_to = np.array(target)
             X_to = robot.fk(q_to)
             self._check_target_range(q_to, label)
+        elif type(move) is MoveL and target.shape == (4, 4):  # (a checked read-only float pose: both line routes
+            # copy it, CartesianLine._lazy and _lazy_after; _pose's copy only where the target is handed on below)
+            X_to, q_to = target, None
         else:
             X_to = self._pose(target, label)
             # MoveL/MoveC: the target's IK is the Cartesian path's own end (its construction solves the IK on
@@ -332,11 +348,11 @@ class MotionPlanner:
             if X_from is None:
                 X_from = after._poses(_S_END)[0]
             if q_to is None:
-                q_to = self._target_ik(X_to, q_from, label)
+                q_to = self._target_ik(np.array(X_to), q_from, label)
             return _empty(index, move, q_from, q_to, X_from, X_to)
         except PitomError as exc:
             if q_to is None:  # the target itself first: unreachable, or outside the joint range
-                self._target_ik(X_to, q_from, label)
+                self._target_ik(np.array(X_to), q_from, label)
             raise MotionError(f"{label}: the path to the target cannot be followed: {exc}") from exc
         q_end = raw.q_end
         if q_to is None:
@@ -447,18 +463,19 @@ class MotionPlanner:
         qd = self._qd_lists.get(p.fraction)
         if qd is None:
             qd = self._qd_lists[p.fraction] = [p.fraction * v for v in self.robot.limits.qd_max.tolist()]
-        p.klc0, p.klc1 = _klc(ends_l[1], qd), _klc(ends_l[3], qd)
-        p.sd_cap = math.inf
-        if p.tcp_speed is not None:
+        p.klc0, p.klc1 = k0, k1 = _klc2(ends_l[1], ends_l[3], qd)
+        cap, v = math.inf, p.tcp_speed
+        if v is not None:
             if type(path) in _CART or isinstance(path, CartesianSegment):
                 L = path.translation_length
                 if L > 1e-12:
-                    p.sd_cap = p.tcp_speed / L * (1.0 - _CAP_MARGIN)
+                    cap = v / L * (1.0 - _CAP_MARGIN)
             else:
                 L = self._max_tcp_rate(path)
                 if L > 1e-12:
-                    p.sd_cap = p.tcp_speed / L * (1.0 - _JOINT_CAP_MARGIN)
-        best = min(p.sd_cap, max(p.klc0, p.klc1))
+                    cap = v / L * (1.0 - _JOINT_CAP_MARGIN)
+        p.sd_cap = cap
+        best = min(cap, max(k0, k1))
         if best < _SD_FLOOR:  # the planner's resolution in s: its ramps would be shorter than ~1e-14
             what = (f"TCP speed {p.tcp_speed:.3g} m/s" if p.tcp_speed is not None and p.sd_cap <= max(p.klc0, p.klc1)
                     else f"speed fraction {p.fraction:.3g}")
@@ -492,15 +509,19 @@ class MotionPlanner:
         the boundary speeds at 0.9×, 0.5× and 0 (the chain then lowers the junctions) before it is a
         MotionError."""
         cap = p.sd_cap
-        sd0, sdf = min(sd0, cap), min(sdf, cap)
+        if cap < sd0:  # min(sd0, cap), min(sdf, cap): the first unless the second is smaller
+            sd0 = cap
+        if cap < sdf:
+            sdf = cap
         fraction = p.fraction if p.fraction < 1.0 else 1.0
+        limit, planners = self._plan_limit, self._planners  # (neither changes inside a plan)
         try:
             for factor, knots in _RETRIES:
-                if self._plan_limit is not None and self.plans_made >= self._plan_limit:
+                if limit is not None and self.plans_made >= limit:
                     raise _BudgetSpent(f"the online replan budget of {_REPLAN_BUDGET} plans is spent")
                 try:
                     self.plans_made += 1  # every request run counts (the replan event, the budget), refused ones too
-                    planner = self._planners.get((fraction, knots))
+                    planner = planners.get((fraction, knots))
                     if planner is None:
                         planner = self._planner(fraction, knots)
                     plan = _plan_piece(planner, p.path, sd0 * factor, sdf * factor, sd_max=cap)
@@ -605,9 +626,31 @@ class MotionPlanner:
                 v[j] = 0.0
                 floored[j] = value
 
+        # settled(j) and request(j) written out in the sweeps below (the same comparisons and floats: the closures
+        # stay for the rare branches and _raise_junctions); the sweep orders built once
+        last, rel1 = n - 1, 1.0 - _REL
+        rev = list(range(last, -1, -1))  # (list(reversed(range(n))))
+        order0 = [j for j in rev if pieces[j].kind == "blend"] + [j for j in rev if pieces[j].kind != "blend"]
         converged = False  # the sweeps ended at a check that found every piece settled (nothing planned since)
         for sweep in range(_MAX_ROUNDS + n):
-            if all(settled(j) for j in range(n)):
+            for j in range(n):  # all(settled(j) for j in range(n))
+                d = done[j]
+                if d is None:
+                    break
+                a0, a1 = d
+                b0 = sd_start if j == 0 else h[j - 1] * v[j - 1]
+                # |a − b| ≤ _REL·max(|a|, |b|): true at once for a == b finite (a − a == 0: the test's 0 ≤ _REL·|a|),
+                # else the test itself (max(x, y) is x unless y is larger)
+                if not (a0 == b0 and a0 - a0 == 0.0):
+                    x, y = abs(a0), abs(b0)
+                    if not abs(a0 - b0) <= _REL * (y if y > x else x):
+                        break
+                b1 = 0.0 if j == last else v[j]
+                if not (a1 == b1 and a1 - a1 == 0.0):
+                    x, y = abs(a1), abs(b1)
+                    if not abs(a1 - b1) <= _REL * (y if y > x else x):
+                        break
+            else:
                 converged = True
                 break
             if sweep >= _MAX_ROUNDS:  # unsettled: stop at the junctions still moving
@@ -616,14 +659,19 @@ class MotionPlanner:
                         v[j] = 0.0
                         self.events.append(_event("fine_point_fallback", pieces[j].move_index, t_event,
                                                        {"reason": "the junction speed did not settle; stopped there"}))
-            order = list(reversed(range(n)))
-            if sweep == 0:  # the transitions first: short, they set most junction speeds (each lowering
-                # they make would otherwise replan the neighbour already planned)
-                order = [j for j in order if pieces[j].kind == "blend"] + [j for j in order if pieces[j].kind != "blend"]
-            for j in order:
-                req = request(j)
-                if settled(j):
-                    continue
+            # sweep 0: the transitions first: short, they set most junction speeds (each lowering they make would
+            # otherwise replan the neighbour already planned)
+            for j in (order0 if sweep == 0 else rev):
+                req = (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == last else v[j])  # request(j)
+                d = done[j]
+                if d is not None:  # settled(j), as above
+                    a0, a1 = d
+                    b0, b1 = req
+                    if (a0 == b0 and a0 - a0 == 0.0) or abs(a0 - b0) <= _REL * (
+                            abs(b0) if abs(b0) > abs(a0) else abs(a0)):
+                        if (a1 == b1 and a1 - a1 == 0.0) or abs(a1 - b1) <= _REL * (
+                                abs(b1) if abs(b1) > abs(a1) else abs(a1)):
+                            continue
                 plan = self._plan(pieces[j], *req)
                 pieces[j].plan, done[j] = plan, req
                 while j == 0 and fixed_start and plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
@@ -647,8 +695,8 @@ class MotionPlanner:
                     req = request(0)
                     plan = self._plan(pieces[0], *req)
                     pieces[0].plan, done[0] = plan, req
-                low0 = j > 0 and plan.sd0 < req[0] * (1.0 - _REL)
-                low1 = j < n - 1 and plan.sdf < req[1] * (1.0 - _REL)
+                low0 = j > 0 and plan.sd0 < req[0] * rel1
+                low1 = j < last and plan.sdf < req[1] * rel1
                 keep = None
                 if refine and low0 and low1 and min(req) > 0.0 and max(req) > _ASYM * min(req):
                     # (5.25) scaled both ends of a piece that brakes (or accelerates) by a factor: the larger end
@@ -1204,6 +1252,22 @@ def _klc(dq, qd):
     return best
 
 
+def _klc2(dq0, dq1, qd):
+    """(_klc(dq0, qd), _klc(dq1, qd)) in one pass: the same divisions and comparisons per joint (zip stops at the
+    shortest of the three lists for each, as _klc's zip of two does where dq0 and dq1 have the piece's joint count)."""
+    if len(dq0) != len(dq1):  # (not a piece's ends: each on its own)
+        return _klc(dq0, qd), _klc(dq1, qd)
+    b0 = b1 = math.inf
+    for q, d, e in zip(qd, dq0, dq1):
+        r = q / d if d > 0.0 else (-q / d if d < 0.0 else math.inf)
+        if r < b0:
+            b0 = r
+        r = q / e if e > 0.0 else (-q / e if e < 0.0 else math.inf)
+        if r < b1:
+            b1 = r
+    return b0, b1
+
+
 def _state_at(plan, t):
     """(s, ṡ) of ``plan.at_time(min(t, duration))`` for one t ≥ 0 (the plan's float law, TVPPlan._law_at)."""
     t = float(t)
@@ -1226,18 +1290,22 @@ def _check_boundaries(plan):
     of a plan)."""
     sd0, sdf, t_a, t_c, t_f = plan.sd0, plan.sdf, plan.t_a, plan.t_c, plan.t_f
     v, a1, a2 = plan.sd_cruise, plan.sdd_start, plan.sdd_end
+    last = t_f > t_c  # (a last ramp)
     for t, want, where in ((0.0, sd0, "start"), (plan.duration, sdf, "end")):
-        # ṡ(t) of at_time, for one t in [0, duration]
+        # ṡ(t) of at_time, for one t in [0, duration]; max(got, 0.0) is got unless 0.0 is larger, max(1.0, |want|)
+        # |want| only if larger than 1.0 (the same results, NaN included, without the calls)
         if t <= t_a:
             got = sd0 + a1 * t
         elif t <= t_c:
             got = v
         else:
             got = v + a2 * (t - t_c)
-        got = max(got, 0.0)
-        if t_f > t_c and t >= t_f:
+        if 0.0 > got:
+            got = 0.0
+        if last and t >= t_f:
             got = sdf
-        if not abs(got - want) <= 1e-10 * max(1.0, abs(want)):  # (a NaN on either side is a miss too)
+        w = abs(want)
+        if not abs(got - want) <= 1e-10 * (w if w > 1.0 else 1.0):  # (a NaN on either side is a miss too)
             raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
 
 

@@ -1,0 +1,469 @@
+"""The motion stage's routes as they were before task motpy (main 940ea51), kept verbatim as references: the
+tests (tests/motion/test_motion_latency_motpy.py) run them against the cheaper routes of pitom.motion.planner, and
+benchmarks/bench_arrival_pairs.py restores them to pair each shortcut against the route it bypasses inside benchmark
+1's arrivals. ``solve_chain`` and ``_plan`` are MotionPlanner methods (installed with ``install``)."""
+from __future__ import annotations
+
+import pitom.motion.planner as mp
+
+# the planner module's names (constants, helpers, classes) as these methods read them; the planner call through
+# ``mp._plan_piece`` at call time (tests wrap it)
+globals().update({k: v for k, v in vars(mp).items() if not k.startswith("__")})
+
+
+class _Ref:
+    def _plan(self, p: _Piece, sd0, sdf):
+        """plan_segment on the piece: qd_max scaled by its fraction (MoveJ), ṡ ≤ its cap (``sd_max``,
+        the programmed TCP speed), boundary requests above the cap lowered to it. A request the planner
+        refuses (PlanningError, e.g. a stop a hair before the end) is retried with 9 KLC knots, then with
+        the boundary speeds at 0.9×, 0.5× and 0 (the chain then lowers the junctions) before it is a
+        MotionError."""
+        cap = p.sd_cap
+        sd0, sdf = min(sd0, cap), min(sdf, cap)
+        fraction = p.fraction if p.fraction < 1.0 else 1.0
+        try:
+            for factor, knots in _RETRIES:
+                if self._plan_limit is not None and self.plans_made >= self._plan_limit:
+                    raise _BudgetSpent(f"the online replan budget of {_REPLAN_BUDGET} plans is spent")
+                try:
+                    self.plans_made += 1  # every request run counts (the replan event, the budget), refused ones too
+                    planner = self._planners.get((fraction, knots))
+                    if planner is None:
+                        planner = self._planner(fraction, knots)
+                    plan = mp._plan_piece(planner, p.path, sd0 * factor, sdf * factor, sd_max=cap)
+                    self.dt_count += int(plan.dynamics_evaluations)  # (a PlanningError inside carries no count)
+                    check_boundaries(plan)
+                    break
+                except PlanningError:
+                    if factor == 0.0 or (sd0 == sdf == 0.0 and knots == 9):
+                        raise
+        except _BudgetSpent:
+            raise
+        except PitomError as exc:
+            raise PieceRefused(p, f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
+                                   f"planned: {exc}") from exc
+        return plan
+
+
+    def solve_chain(self, pieces, sd_start=0.0, fixed_start=False, t_event=0.0, refine=False):
+        """Plan ``pieces`` (continuous junctions) from ṡ = sd_start to rest (see the module docstring).
+
+        Backward sweeps (the thesis' order: the next segment, the transition, then the current one):
+        each piece is planned when its requested boundaries changed; a plan that lowers a boundary
+        lowers that junction — to the plan's value (the plan then holds for it and only the neighbour
+        is replanned), except at a repeated crawl (a lowering by less than ``_CRAWL``: a free-boundary
+        tuning (5.25) keeps its switching point at the torque limit and lowers by a factor λ ≈ 1 again
+        at every lower request), which is backed off below it, geometrically more at each crawl of the
+        junction (at most ``_BACKOFF_MAX``) — which marks the neighbour. In look-ahead (``refine``) a
+        piece that brakes or accelerates (ends requested ``_ASYM`` apart) and had both ends scaled
+        lowers its larger end only. Returns
+        False if ``fixed_start`` and the first piece cannot keep sd_start."""
+        n = len(pieces)
+        # (5.32): speed_handover_at(a.q1, a.dq1, b.q0, b.dq0) from the floats _prepare kept
+        h = [speed_handover_floats(a.floats[2], a.floats[3], b.floats[0], b.floats[1])
+             for a, b in zip(pieces[:-1], pieces[1:])]
+        v = []
+        for j in range(n - 1):
+            a, b = pieces[j], pieces[j + 1]
+            v.append(max(0.0, min(a.sd_cap, a.klc1, b.sd_cap / h[j], b.klc0 / h[j])))
+        first = list(v)
+        crawls = [0] * (n - 1)  # crawls seen at each junction (lower())
+        floored = {}  # junction -> the speed below the floor that made it a fine point
+        start_tries = 0
+        done = [None] * n  # the boundary requests each piece was last planned with
+
+        def request(j):
+            return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
+
+        def settled(j):  # planned with (to rounding) the boundary speeds the junctions now ask for (request(j))
+            d = done[j]
+            if d is None:
+                return False
+            a0, a1 = d
+            b0 = sd_start if j == 0 else h[j - 1] * v[j - 1]
+            if not abs(a0 - b0) <= _REL * max(abs(a0), abs(b0)):
+                return False
+            b1 = 0.0 if j == n - 1 else v[j]  # (the second end only if the first holds)
+            return abs(a1 - b1) <= _REL * max(abs(a1), abs(b1))
+
+        def lower(j, value):
+            # a real lowering (the neighbour cannot brake or accelerate to the junction speed) is taken as the
+            # plan gives it; only a crawl (a free-boundary λ ≈ 1 of (5.25) again) is backed off below it, more at
+            # each crawl of the junction. (Backing off every lowering sent a cascade of real lowerings — a short
+            # blend between a line that brakes and one that accelerates — to 0 at the 6th: a stop.)
+            if value >= v[j] * (1.0 - _CRAWL):
+                if crawls[j]:
+                    value *= 1.0 - min(_BACKOFF_MAX, _BACKOFF * 4.0 ** (crawls[j] - 1))
+                crawls[j] += 1
+            if value >= _JUNCTION_FLOOR * first[j]:
+                v[j] = value
+            else:  # crawling through the corner: a fine point instead (reported below)
+                v[j] = 0.0
+                floored[j] = value
+
+        converged = False  # the sweeps ended at a check that found every piece settled (nothing planned since)
+        for sweep in range(_MAX_ROUNDS + n):
+            if all(settled(j) for j in range(n)):
+                converged = True
+                break
+            if sweep >= _MAX_ROUNDS:  # unsettled: stop at the junctions still moving
+                for j in range(n - 1):
+                    if v[j] > 0.0 and not (settled(j) and settled(j + 1)):
+                        v[j] = 0.0
+                        self.events.append(_event("fine_point_fallback", pieces[j].move_index, t_event,
+                                                       {"reason": "the junction speed did not settle; stopped there"}))
+            order = list(reversed(range(n)))
+            if sweep == 0:  # the transitions first: short, they set most junction speeds (each lowering
+                # they make would otherwise replan the neighbour already planned)
+                order = [j for j in order if pieces[j].kind == "blend"] + [j for j in order if pieces[j].kind != "blend"]
+            for j in order:
+                req = request(j)
+                if settled(j):
+                    continue
+                plan = self._plan(pieces[j], *req)
+                pieces[j].plan, done[j] = plan, req
+                while j == 0 and fixed_start and plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
+                    # cannot keep the present speed with this end speed: (5.25) scaled both ends; ask for
+                    # its scaled end speed, backed off, until it keeps sd_start or gives up. Where the piece
+                    # brakes (end ≤ present speed) and the plan lowered the present speed for real (not a
+                    # crawl), a lower end speed only asks for more braking over the same distance: give up at
+                    # once (the caller shrinks the zone: more distance to brake in).
+                    # A crawl (λ ≈ 1 again) while braking gets at most _BRAKE_CRAWL_TRIES lower end speeds (on
+                    # benchmark 1 none above rest was kept); an entry speed below _JUNCTION_FLOOR of its first
+                    # request would stop the robot at the blend entry: not a blend (the caller shrinks the zone).
+                    braking = req[1] <= sd_start
+                    if n == 1 or start_tries >= (_BRAKE_CRAWL_TRIES if braking else _START_TRIES) or v[0] == 0.0:
+                        return False
+                    if braking and plan.sd0 < sd_start * (1.0 - _START_CRAWL):
+                        return False
+                    start_tries += 1
+                    v[0] = min(v[0], plan.sdf) * (1.0 - min(_BACKOFF_MAX, _BACKOFF * 4.0 ** start_tries))
+                    if v[0] < _JUNCTION_FLOOR * first[0]:
+                        return False
+                    req = request(0)
+                    plan = self._plan(pieces[0], *req)
+                    pieces[0].plan, done[0] = plan, req
+                low0 = j > 0 and plan.sd0 < req[0] * (1.0 - _REL)
+                low1 = j < n - 1 and plan.sdf < req[1] * (1.0 - _REL)
+                keep = None
+                if refine and low0 and low1 and min(req) > 0.0 and max(req) > _ASYM * min(req):
+                    # (5.25) scaled both ends of a piece that brakes (or accelerates) by a factor: the larger end
+                    # is what it cannot meet (too little distance to brake or accelerate); lowering the smaller
+                    # end too only asks for more of it and makes the chain spiral down both junctions (two
+                    # blends meeting at a slow point, planar2 seed 1168). Lower the larger end only and keep
+                    # the smaller one, which the neighbour has met; this piece is planned again with it. Look-ahead
+                    # only (``refine``): it costs a plan of the piece each time, which online arrivals do not spend.
+                    keep = 1 if req[0] > req[1] else 0
+                    low0, low1 = low0 and keep != 0, low1 and keep != 1
+                if low0:
+                    lower(j - 1, plan.sd0 / h[j - 1])
+                if low1:
+                    lower(j, plan.sdf)
+                # the plan holds for the speeds it achieved: where a junction took them unchanged (its first
+                # lowering) it is not replanned for it — only the neighbour is (fixed boundary)
+                done[j] = None if keep is not None else (plan.sd0 if low0 else req[0], plan.sdf if low1 else req[1])
+        if not (converged or all(settled(j) for j in range(n))):  # the last sweep still moved: stop at every junction
+            for j in range(n - 1):
+                if v[j] > 0.0:
+                    self.events.append(_event("fine_point_fallback", pieces[j].move_index, t_event,
+                                                   {"reason": "the junction speeds did not settle; stopped there"}))
+                v[j] = 0.0
+            for j in range(n):
+                req = request(j)
+                plan = self._plan(pieces[j], *req)
+                if plan.sd0 < req[0] * (1.0 - _FIXED_TOL) or plan.sdf != 0.0:
+                    if fixed_start and j == 0:
+                        return False
+                    raise MotionError(f"{_label(pieces[j].move_index, self._name(pieces[j].move_index))}: the "
+                                      f"{pieces[j].kind} piece cannot be planned between stops")
+                pieces[j].plan = plan
+        elif refine:
+            self._raise_junctions(pieces, v, first, h, request)
+        for j, value in floored.items():
+            if v[j] == 0.0:
+                self.events.append(_event("fine_point_fallback", pieces[j].move_index, t_event, {
+                    "junction": f"{pieces[j].kind} → {pieces[j + 1].kind}", "requested": first[j], "lowered_to": value,
+                    "reason": f"the junction speed fell below {_JUNCTION_FLOOR:g} of its request; stopped there"}))
+        for j in range(n - 1):
+            if v[j] < first[j] * (1.0 - 1e-6) and not (v[j] == 0.0 and j in floored):
+                self.events.append(_event("speed_lowered", pieces[j].move_index, t_event,
+                                               {"junction": f"{pieces[j].kind} → {pieces[j + 1].kind}",
+                                                "requested": first[j], "used": v[j], "units": "1/s (s of the piece)"}))
+        return True
+
+
+    def resolve(self, move) -> _Move:
+        """The raw segment of the next move (from the previous target); MotionError naming the move."""
+        if not isinstance(move, MOVES):
+            raise MotionError(f"move {self.n_moves}: expected MoveJ, MoveL, MoveC or Wait, got {type(move).__name__}")
+        index = self.n_moves
+        label = _label(index, move.name)
+        q_from = self.resume_q if self.resume_q is not None else (self.moves[-1].q_to if self.moves else self.q_start)
+        robot = self.robot
+        if isinstance(move, Wait):
+            return _Move(index, move, q_from, q_from, None)
+        target = move.target
+        joint_target = target.shape == (self._view.dof,)  # (robot.dof, read once: a Pinocchio attribute behind it)
+        if joint_target:
+            q_to = np.array(target)
+            X_to = robot.fk(q_to)
+            self._check_target_range(q_to, label)
+        else:
+            X_to = self._pose(target, label)
+            # MoveL/MoveC: the target's IK is the Cartesian path's own end (its construction solves the IK on
+            # the kept branch at its checked knots, s = 1 among them); the nearest-branch IK of the target is
+            # solved only to name the reason when the path cannot be built (0.4 plans less per arrival)
+            q_to = self._target_ik(X_to, q_from, label) if isinstance(move, MoveJ) else None
+        prev = self.moves[-1] if self.moves and self.resume_q is None else None
+        after = end = None  # a previous line whose end pose the next MoveL line takes as floats (_lazy_after)
+        if (prev is not None and (type(prev.raw) in _CART or isinstance(prev.raw, CartesianSegment))
+                and isinstance(prev.move, (MoveL, MoveC))
+                and prev.move.target.shape == (4, 4)):
+            # from the previous path's own end pose (its pose law at s = 1: the pose its q_end solves, checked by
+            # fk to 1e-9) — fk(q_from) would only give the same pose again, to rounding. Not the previous target
+            # itself: a target rotation is accepted up to |RᵀR − I| = 1e-9, the path ends at its orthonormal
+            # geodesic end Exp(r) R0, and the IK of the unprojected target jumps q by up to ~1e-8 rad at the
+            # fine point near a wrist singularity (review11)
+            end = _still_end(prev.raw) if type(move) is MoveL and self._line_ctx is not None else None
+            if end is not None:
+                after, X_from = prev.raw, None  # (its pose only where an empty move reports its offset, below)
+            else:
+                X_from = prev.raw._poses(_S_END)[0]
+        else:
+            X_from = robot.fk(q_from)
+        try:
+            if isinstance(move, MoveJ):
+                if np.abs(q_to - q_from).max() < _EMPTY_JOINT:
+                    return _empty(index, move, q_from, q_to, X_from, X_to)
+                raw = JointLine(q_from, q_to, robot=robot)
+            elif isinstance(move, MoveL):
+                # CartesianLine(robot, X_from, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True): X_from and
+                # q_from are the planner's own (not checked again), the target is checked as the constructor does
+                # (the robot's context once: the first line's, after its robot test passed)
+                opts = lazy_options("CartesianLine", _CHECK_POINTS)
+                if after is not None:  # (the same segment from the previous line's end pose as floats)
+                    raw = CartesianLine._lazy_after(robot, end, X_to, q_from, opts, self._line_ctx)
+                else:
+                    raw = CartesianLine._lazy(robot, X_from, X_to, q_from, opts, self._line_ctx)
+                self._line_ctx = raw._ctx
+            else:
+                raw = CartesianArc(robot, X_from, move.via, X_to, q_from, check_points=_CHECK_POINTS, lazy_check=True)
+        except ZeroLengthPathError:  # below the Cartesian floor (sigma < 1e-9): an empty move
+            if X_from is None:
+                X_from = after._poses(_S_END)[0]
+            if q_to is None:
+                q_to = self._target_ik(X_to, q_from, label)
+            return _empty(index, move, q_from, q_to, X_from, X_to)
+        except PitomError as exc:
+            if q_to is None:  # the target itself first: unreachable, or outside the joint range
+                self._target_ik(X_to, q_from, label)
+            raise MotionError(f"{label}: the path to the target cannot be followed: {exc}") from exc
+        q_end = raw.q_end
+        if q_to is None:
+            self._check_target_range(q_end, label)
+        if joint_target and np.abs(q_end - q_to).max() > 1e-6:
+            raise MotionError(f"{label}: the Cartesian path ends on another IK branch than the joint target "
+                              f"(|Δq| = {np.abs(q_end - q_to).max():.3g} rad); give the target as a pose or use MoveJ")
+        if (type(raw) in _CART or isinstance(raw, CartesianSegment)) and not raw.dense_checked:
+            self.pending.append((raw, index))
+        return _Move(index, move, q_from, q_end, raw)
+
+    def _new_piece(self, m: _Move, s0, s1):
+        raw, ends = m.raw, None
+        if s0 == 0.0 and s1 == 1.0:
+            path = raw
+        elif type(raw) in _CART or isinstance(raw, CartesianSegment):
+            # a part f_p(σ) = f(s0 + σ(s1 − s0)): its ends are the whole's at s0 and s1 with f_p' = (s1 − s0) f'
+            # (chain rule), which ``sub`` evaluates anyway — not the part's own law again (two compiled calls); equal
+            # to it to rounding (tests/motion)
+            path, floats = raw._sub_floats(s0, s1)  # (sub_ends' four arrays as floats: the lists _prepare keeps)
+            p = _Piece(m.kind, path, m.index, raw=raw, s0=s0, s1=s1, fraction=m.fraction, tcp_speed=m.tcp_speed)
+            self._prepare(p, floats=floats)
+            return p
+        else:
+            path = raw.sub(s0, s1)
+        p = _Piece(m.kind, path, m.index, raw=raw, s0=s0, s1=s1, fraction=m.fraction, tcp_speed=m.tcp_speed)
+        self._prepare(p, ends)
+        return p
+
+    def _transition_piece(self, trans, ma: _Move, mb: _Move):
+        cart = type(trans) in _CART or isinstance(trans, CartesianSegment)
+        if cart and not trans.dense_checked:
+            self.pending.append((trans, ma.index))
+        va, vb = ma.tcp_speed, mb.tcp_speed  # (the smaller of those given: min([va, vb]) when both are)
+        p = _Piece("blend", trans, ma.index, fraction=min(ma.fraction, mb.fraction),
+                   tcp_speed=vb if va is None else (va if vb is None else min(va, vb)))
+        ends = None
+        if cart:  # evaluate(0.0), evaluate(1.0) without their copies (the memo's arrays, which the blend's
+            # construction check filled; _prepare only reads them)
+            (q0, dq0, _), (q1, dq1, _) = trans._eval_shared(0.0), trans._eval_shared(1.0)
+            ends = (q0, dq0, q1, dq1)
+        self._prepare(p, ends)
+        return p
+
+    def _prepare(self, p: _Piece, ends=None, floats=None):
+        """The piece's end tangents (``ends``: (q0, f'(0), q1, f'(1)) already known; ``floats``: the same as lists of
+        floats), the KLC at its ends (with its fraction) and its ṡ cap."""
+        path = p.path
+        if floats is None:
+            if ends is None:
+                q0, dq0, _ = path.evaluate(0.0)
+                q1, dq1, _ = path.evaluate(1.0)
+                ends = (q0, dq0, q1, dq1)
+            p._ends = ends
+            # the ends as floats, once: the KLC (5.7) here and the junctions' (5.32) (speed_handover_floats) read them
+            floats = (ends[0].tolist(), ends[1].tolist(), ends[2].tolist(), ends[3].tolist())
+        p.floats = ends_l = floats
+        qd = self._qd_lists.get(p.fraction)
+        if qd is None:
+            qd = self._qd_lists[p.fraction] = [p.fraction * v for v in self.robot.limits.qd_max.tolist()]
+        p.klc0, p.klc1 = _klc(ends_l[1], qd), _klc(ends_l[3], qd)
+        p.sd_cap = math.inf
+        if p.tcp_speed is not None:
+            if type(path) in _CART or isinstance(path, CartesianSegment):
+                L = path.translation_length
+                if L > 1e-12:
+                    p.sd_cap = p.tcp_speed / L * (1.0 - _CAP_MARGIN)
+            else:
+                L = self._max_tcp_rate(path)
+                if L > 1e-12:
+                    p.sd_cap = p.tcp_speed / L * (1.0 - _JOINT_CAP_MARGIN)
+        best = min(p.sd_cap, max(p.klc0, p.klc1))
+        if best < _SD_FLOOR:  # the planner's resolution in s: its ramps would be shorter than ~1e-14
+            what = (f"TCP speed {p.tcp_speed:.3g} m/s" if p.tcp_speed is not None and p.sd_cap <= max(p.klc0, p.klc1)
+                    else f"speed fraction {p.fraction:.3g}")
+            raise MotionError(f"{_label(p.move_index, self._name(p.move_index))}: the {what} gives a path speed of at "
+                              f"most {best:.3g} 1/s on its {p.kind} piece, below the floor {_SD_FLOOR:g} 1/s (the "
+                              f"piece would take more than 1e6 s); program at least {_SD_FLOOR / best:.3g} times "
+                              "that speed")
+
+    def _arrive(self, m, move, t, start, plans0, dt0):
+        prev = self.moves[-1] if self.moves else None
+        self.moves.append(m)
+        self.last_arrival = t
+        if m.raw is None:
+            if isinstance(move, Wait):
+                self._append_wait(m, max(t, self.end_time))
+            else:
+                self.events.append(_event("empty_move", m.index, t, _empty_detail(m)))
+            self.events.append(_event("replan", m.index, t, {  # every arrival is reported (docs 4)
+                "planning_time": time.perf_counter() - start, "dynamics_evaluations": self.dt_count - dt0,
+                "plans": self.plans_made - plans0, "blended": False}))
+            return
+        zone = getattr(prev.move, "zone", 0.0) if prev is not None and self.resume_q is None else 0.0
+        self.resume_q = None
+        blended = False
+        if prev is not None and prev.raw is not None and zone > 0.0:
+            if t >= self.end_time:
+                self.events.append(_event("fine_point_fallback", prev.index, t,
+                                               {"reason": "the move arrived after the robot stopped at the target"}))
+            else:
+                blended = self._arrive_blend(prev, m, zone, t)
+        if not blended:
+            p = self._new_piece(m, 0.0, 1.0)
+            self._commit_run([p], max(t, self.end_time))
+        self.events.append(_event("replan", m.index, t, {
+            "planning_time": time.perf_counter() - start, "dynamics_evaluations": self.dt_count - dt0,
+            "plans": self.plans_made - plans0, "blended": blended}))
+
+    def _arrive_blend(self, prev: _Move, m: _Move, zone, t):
+        """The three plans of Section 5.5 with the fallbacks of the module docstring; True if blended."""
+        P = self.pieces[-1]
+        if P.move_index != prev.index or P.raw is None:
+            return False
+        # the state of P at t in the raw segment's parameter
+        if t <= P.t_start:
+            s_now, sd_raw, split = P.s0, P.plan.sd0 * (P.s1 - P.s0), False
+        else:
+            s_p, sd_p = _state_at(P.plan, t - P.t_start)
+            s_now = P.s0 + s_p * (P.s1 - P.s0)
+            sd_raw, split = sd_p * (P.s1 - P.s0), True
+        try:
+            trans, rep = self._blend(prev, m, zone, s_now)
+        except PathError as exc:
+            self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
+            return False
+        if rep.reduced:
+            self.events.append(_event("zone_shrunk", prev.index, t, {
+                "requested": zone, "used": rep.radius_used, "reason": f"larger than half of {rep.limited_by}"}))
+        rho = rep.radius_used
+        plans0 = self.plans_made
+        for attempt in range(4):
+            if attempt and self.plans_made - plans0 + 3 > _REPLAN_BUDGET:  # another zone: 3 plans at least
+                reason = (f"the online replan budget of {_REPLAN_BUDGET} plans is spent ({self.plans_made - plans0} "
+                          f"plans; the last attempt: {reason})")
+                break
+            if attempt:
+                rho *= 0.5
+                try:
+                    trans, rep = blend_transition(prev.raw, m.raw, rho, robot=self.robot, joint_cut="fraction")
+                except PathError as exc:
+                    self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
+                    return False
+            s_a = rep.s_cut_a
+            if s_a - s_now <= 1e-6:
+                reason = "the robot is past the blend entry"
+            else:
+                n_pending = len(self.pending)  # a discarded attempt's transition is not checked (not used)
+                Pn = self._new_piece(prev, s_now, s_a)
+                C = self._transition_piece(trans, prev, m)
+                N = self._new_piece(m, rep.s_cut_b, 1.0)
+                sd_start = sd_raw / (s_a - s_now)
+                self._plan_limit = plans0 + _REPLAN_BUDGET  # a bound on the arrival, the first zone's chain included
+                try:
+                    ok = self.solve_chain([Pn, C, N], sd_start, fixed_start=True, t_event=t)
+                    reason = "the current segment cannot be replanned to the blend at its present speed"
+                except PieceRefused as exc:  # as in look-ahead: a refused piece of the blend is a fallback
+                    ok, reason = False, f"the planner refused the {exc.kind} piece ({exc})"
+                except _BudgetSpent:
+                    del self.pending[n_pending:]
+                    reason = (f"the online replan budget of {_REPLAN_BUDGET} plans is spent "
+                              f"({self.plans_made - plans0} plans)")
+                    break
+                finally:
+                    self._plan_limit = None
+                if ok:
+                    self._install(P, Pn, C, N, t, split)
+                    prev.zone_used = rho
+                    return True
+                del self.pending[n_pending:]
+            if attempt < 3 and self.plans_made - plans0 + 3 <= _REPLAN_BUDGET:
+                self.events.append(_event("zone_shrunk", prev.index, t,
+                                               {"requested": rho, "used": rho * 0.5, "reason": reason}))
+        self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": reason}))
+        return False
+
+
+def check_boundaries(plan):
+    """PlanningError unless the plan's time law starts at ṡ = plan.sd0 and ends at ṡ = plan.sdf (to
+    1e-10 relative; plans ending on their first ramp reach the end speed to ~3e-12): the junctions rely
+    on both. (Seen once: a degenerate plan with t_a = t_c = t_f whose
+    at_time(t_f) gave ṡ = 1.7e-5 1/s with sdf = 0 reported; planar2, random program seed 1127.)
+
+    The TVP law (5.14) in time: ṡ(0) = sd0 on the first ramp; at t_f, sdf where a last ramp exists
+    (t_f > t_c), else the end of the cruise (v) or of the first ramp (sd0 + s̈_start t_f), i.e. the law's
+    left limit at t_f (``TVPPlan.at_time`` gives (1, sdf) at t_f for every plan since issue 13, so a miss
+    here is a jump of ṡ just before t_f) — evaluated here in floats (``at_time`` on two points cost ~12 %
+    of a plan)."""
+    sd0, sdf, t_a, t_c, t_f = plan.sd0, plan.sdf, plan.t_a, plan.t_c, plan.t_f
+    v, a1, a2 = plan.sd_cruise, plan.sdd_start, plan.sdd_end
+    for t, want, where in ((0.0, sd0, "start"), (plan.duration, sdf, "end")):
+        # ṡ(t) of at_time, for one t in [0, duration]
+        if t <= t_a:
+            got = sd0 + a1 * t
+        elif t <= t_c:
+            got = v
+        else:
+            got = v + a2 * (t - t_c)
+        got = max(got, 0.0)
+        if t_f > t_c and t >= t_f:
+            got = sdf
+        if not abs(got - want) <= 1e-10 * max(1.0, abs(want)):  # (a NaN on either side is a miss too)
+            raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
+
+
+
+
+solve_chain, plan = _Ref.solve_chain, _Ref._plan
+#: the MotionPlanner methods this task changed, as they were (bench_arrival_pairs.py 'all', the tests)
+METHODS = {name: getattr(_Ref, name) for name in ("solve_chain", "_plan", "resolve", "_new_piece", "_transition_piece", "_prepare", "_arrive", "_arrive_blend")}
