@@ -463,7 +463,7 @@ class MotionPlanner:
         qd = self._qd_lists.get(p.fraction)
         if qd is None:
             qd = self._qd_lists[p.fraction] = [p.fraction * v for v in self.robot.limits.qd_max.tolist()]
-        p.klc0, p.klc1 = k0, k1 = _klc2(ends_l[1], ends_l[3], qd)
+        p.klc0, p.klc1 = k0, k1 = _klc(ends_l[1], qd), _klc(ends_l[3], qd)
         cap, v = math.inf, p.tcp_speed
         if v is not None:
             if type(path) in _CART or isinstance(path, CartesianSegment):
@@ -1250,22 +1250,6 @@ def _klc(dq, qd):
         if r < best:
             best = r
     return best
-
-
-def _klc2(dq0, dq1, qd):
-    """(_klc(dq0, qd), _klc(dq1, qd)) in one pass: the same divisions and comparisons per joint (zip stops at the
-    shortest of the three lists for each, as _klc's zip of two does where dq0 and dq1 have the piece's joint count)."""
-    if len(dq0) != len(dq1):  # (not a piece's ends: each on its own)
-        return _klc(dq0, qd), _klc(dq1, qd)
-    b0 = b1 = math.inf
-    for q, d, e in zip(qd, dq0, dq1):
-        r = q / d if d > 0.0 else (-q / d if d < 0.0 else math.inf)
-        if r < b0:
-            b0 = r
-        r = q / e if e > 0.0 else (-q / e if e < 0.0 else math.inf)
-        if r < b1:
-            b1 = r
-    return b0, b1
 
 
 def _state_at(plan, t):

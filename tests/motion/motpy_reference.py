@@ -11,6 +11,7 @@ import pitom.motion.planner as mp
 globals().update({k: v for k, v in vars(mp).items() if not k.startswith("__")})
 
 
+
 class _Ref:
     def _plan(self, p: _Piece, sd0, sdf):
         """plan_segment on the piece: qd_max scaled by its fraction (MoveJ), ṡ ≤ its cap (``sd_max``,
