@@ -1275,22 +1275,38 @@ def _check_boundaries(plan):
     sd0, sdf, t_a, t_c, t_f = plan.sd0, plan.sdf, plan.t_a, plan.t_c, plan.t_f
     v, a1, a2 = plan.sd_cruise, plan.sdd_start, plan.sdd_end
     last = t_f > t_c  # (a last ramp)
-    for t, want, where in ((0.0, sd0, "start"), (plan.duration, sdf, "end")):
-        # ṡ(t) of at_time, for one t in [0, duration]; max(got, 0.0) is got unless 0.0 is larger, max(1.0, |want|)
-        # |want| only if larger than 1.0 (the same results, NaN included, without the calls)
-        if t <= t_a:
-            got = sd0 + a1 * t
-        elif t <= t_c:
-            got = v
-        else:
-            got = v + a2 * (t - t_c)
-        if 0.0 > got:
-            got = 0.0
-        if last and t >= t_f:
-            got = sdf
-        w = abs(want)
-        if not abs(got - want) <= 1e-10 * (w if w > 1.0 else 1.0):  # (a NaN on either side is a miss too)
-            raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
+    # ṡ(t) of at_time for one t in [0, duration], at t = 0 (start, want sd0) and t = duration (end, want sdf), written
+    # out (the same float operations in the same order as a loop over both): the law; max(got, 0.0), which is got
+    # unless 0.0 is larger; sdf from t_f on after a last ramp; the test against max(1.0, |want|), which is |want|
+    # only where larger than 1.0 (NaN included: a NaN on either side is a miss)
+    t = 0.0
+    if t <= t_a:
+        got = sd0 + a1 * t
+    elif t <= t_c:
+        got = v
+    else:
+        got = v + a2 * (t - t_c)
+    if 0.0 > got:
+        got = 0.0
+    if last and t >= t_f:
+        got = sdf
+    w = abs(sd0)
+    if not abs(got - sd0) <= 1e-10 * (w if w > 1.0 else 1.0):
+        raise PlanningError(f"the plan's time law misses its start speed (ṡ = {got!r}, reported {sd0!r} 1/s)")
+    t = plan.duration
+    if t <= t_a:
+        got = sd0 + a1 * t
+    elif t <= t_c:
+        got = v
+    else:
+        got = v + a2 * (t - t_c)
+    if 0.0 > got:
+        got = 0.0
+    if last and t >= t_f:
+        got = sdf
+    w = abs(sdf)
+    if not abs(got - sdf) <= 1e-10 * (w if w > 1.0 else 1.0):
+        raise PlanningError(f"the plan's time law misses its end speed (ṡ = {got!r}, reported {sdf!r} 1/s)")
 
 
 def plan_motion(robot, q_start, moves, arrivals=None, *, torque_scale=1.0) -> Trajectory:
