@@ -475,7 +475,8 @@ class MotionPlanner:
                 if L > 1e-12:
                     cap = v / L * (1.0 - _JOINT_CAP_MARGIN)
         p.sd_cap = cap
-        best = min(cap, max(k0, k1))
+        best = k1 if k1 > k0 else k0  # min(cap, max(k0, k1)): max(a, b) is a unless b is larger, min(a, b) a unless
+        best = best if best < cap else cap  # b is smaller (NaN included)
         if best < _SD_FLOOR:  # the planner's resolution in s: its ramps would be shorter than ~1e-14
             what = (f"TCP speed {p.tcp_speed:.3g} m/s" if p.tcp_speed is not None and p.sd_cap <= max(p.klc0, p.klc1)
                     else f"speed fraction {p.fraction:.3g}")
@@ -587,10 +588,7 @@ class MotionPlanner:
         # (5.32): speed_handover_at(a.q1, a.dq1, b.q0, b.dq0) from the floats _prepare kept
         h = [speed_handover_floats(a.floats[2], a.floats[3], b.floats[0], b.floats[1])
              for a, b in zip(pieces[:-1], pieces[1:])]
-        v = []
-        for j in range(n - 1):
-            a, b = pieces[j], pieces[j + 1]
-            v.append(max(0.0, min(a.sd_cap, a.klc1, b.sd_cap / h[j], b.klc0 / h[j])))
+        v = [max(0.0, min(a.sd_cap, a.klc1, b.sd_cap / x, b.klc0 / x)) for a, b, x in zip(pieces, pieces[1:], h)]
         first = list(v)
         crawls = [0] * (n - 1)  # crawls seen at each junction (lower())
         floored = {}  # junction -> the speed below the floor that made it a fine point
@@ -1257,7 +1255,8 @@ def _state_at(plan, t):
     t = float(t)
     if not math.isfinite(t):
         plan.at_time(t)  # raises its PlanningError
-    s, sd, _ = plan._law_at(min(max(t, 0.0), plan.duration))  # at_time's law for a time in [0, duration]
+    x, d = (0.0 if 0.0 > t else t), plan.duration  # min(max(t, 0.0), duration), without the calls
+    s, sd, _ = plan._law_at(d if d < x else x)  # at_time's law for a time in [0, duration]
     return s, sd
 
 

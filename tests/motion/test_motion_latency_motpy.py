@@ -299,3 +299,22 @@ def test_resolve_keeps_the_target():
     s = np.linspace(0.0, 1.0, 7)
     for a, b in zip(m.raw.evaluate(s), line.evaluate(s)):
         assert np.array_equal(a, b)
+
+
+def test_state_at_against_the_calls():
+    """_state_at's clamp without min/max calls: the same (s, ṡ) bits as ``plan._law_at(min(max(t, 0.0), duration))``
+    at times before, at, inside and after the plan (−0 included)."""
+    import struct
+    from pitom.planning import plan_segment
+    from pitom.path import CartesianLine
+    r = robot("puma560")
+    q0 = np.array(r.configurations["qn"])
+    X = r.fk(q0)
+    plan = plan_segment(r, CartesianLine(r, X, offset(X, [0.08, 0.02, 0.0]), q0), 1.5, 0.5)
+    d = plan.duration
+    rng = np.random.default_rng(5)
+    ts = [-0.0, 0.0, -1e-300, 5e-324, d, math.nextafter(d, 0.0), math.nextafter(d, 9.0), 2 * d, 1e300]
+    ts += rng.uniform(-0.1 * d, 1.2 * d, 300).tolist()
+    bits = lambda xs: struct.pack("<2d", *xs)  # noqa: E731
+    for t in ts:
+        assert bits(mp._state_at(plan, t)) == bits(plan._law_at(min(max(t, 0.0), plan.duration))[:2]), t
