@@ -624,31 +624,12 @@ class MotionPlanner:
                 v[j] = 0.0
                 floored[j] = value
 
-        # settled(j) and request(j) written out in the sweeps below (the same comparisons and floats: the closures
-        # stay for the rare branches and _raise_junctions); the sweep orders built once
         last, rel1 = n - 1, 1.0 - _REL
-        rev = list(range(last, -1, -1))  # (list(reversed(range(n))))
+        rev = list(range(last, -1, -1))  # the sweeps' order; sweep 0 takes the transitions first (built once)
         order0 = [j for j in rev if pieces[j].kind == "blend"] + [j for j in rev if pieces[j].kind != "blend"]
         converged = False  # the sweeps ended at a check that found every piece settled (nothing planned since)
         for sweep in range(_MAX_ROUNDS + n):
-            for j in range(n):  # all(settled(j) for j in range(n))
-                d = done[j]
-                if d is None:
-                    break
-                a0, a1 = d
-                b0 = sd_start if j == 0 else h[j - 1] * v[j - 1]
-                # |a − b| ≤ _REL·max(|a|, |b|): true at once for a == b finite (a − a == 0: the test's 0 ≤ _REL·|a|),
-                # else the test itself (max(x, y) is x unless y is larger)
-                if not (a0 == b0 and a0 - a0 == 0.0):
-                    x, y = abs(a0), abs(b0)
-                    if not abs(a0 - b0) <= _REL * (y if y > x else x):
-                        break
-                b1 = 0.0 if j == last else v[j]
-                if not (a1 == b1 and a1 - a1 == 0.0):
-                    x, y = abs(a1), abs(b1)
-                    if not abs(a1 - b1) <= _REL * (y if y > x else x):
-                        break
-            else:
+            if all(settled(j) for j in range(n)):
                 converged = True
                 break
             if sweep >= _MAX_ROUNDS:  # unsettled: stop at the junctions still moving
@@ -660,16 +641,9 @@ class MotionPlanner:
             # sweep 0: the transitions first: short, they set most junction speeds (each lowering they make would
             # otherwise replan the neighbour already planned)
             for j in (order0 if sweep == 0 else rev):
-                req = (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == last else v[j])  # request(j)
-                d = done[j]
-                if d is not None:  # settled(j), as above
-                    a0, a1 = d
-                    b0, b1 = req
-                    if (a0 == b0 and a0 - a0 == 0.0) or abs(a0 - b0) <= _REL * (
-                            abs(b0) if abs(b0) > abs(a0) else abs(a0)):
-                        if (a1 == b1 and a1 - a1 == 0.0) or abs(a1 - b1) <= _REL * (
-                                abs(b1) if abs(b1) > abs(a1) else abs(a1)):
-                            continue
+                req = request(j)
+                if settled(j):
+                    continue
                 plan = self._plan(pieces[j], *req)
                 pieces[j].plan, done[j] = plan, req
                 while j == 0 and fixed_start and plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
@@ -1274,39 +1248,21 @@ def _check_boundaries(plan):
     sd0, sdf, t_a, t_c, t_f = plan.sd0, plan.sdf, plan.t_a, plan.t_c, plan.t_f
     v, a1, a2 = plan.sd_cruise, plan.sdd_start, plan.sdd_end
     last = t_f > t_c  # (a last ramp)
-    # ṡ(t) of at_time for one t in [0, duration], at t = 0 (start, want sd0) and t = duration (end, want sdf), written
-    # out (the same float operations in the same order as a loop over both): the law; max(got, 0.0), which is got
-    # unless 0.0 is larger; sdf from t_f on after a last ramp; the test against max(1.0, |want|), which is |want|
-    # only where larger than 1.0 (NaN included: a NaN on either side is a miss)
-    t = 0.0
-    if t <= t_a:
-        got = sd0 + a1 * t
-    elif t <= t_c:
-        got = v
-    else:
-        got = v + a2 * (t - t_c)
-    if 0.0 > got:
-        got = 0.0
-    if last and t >= t_f:
-        got = sdf
-    w = abs(sd0)
-    if not abs(got - sd0) <= 1e-10 * (w if w > 1.0 else 1.0):
-        raise PlanningError(f"the plan's time law misses its start speed (ṡ = {got!r}, reported {sd0!r} 1/s)")
-    t = plan.duration
-    if t <= t_a:
-        got = sd0 + a1 * t
-    elif t <= t_c:
-        got = v
-    else:
-        got = v + a2 * (t - t_c)
-    if 0.0 > got:
-        got = 0.0
-    if last and t >= t_f:
-        got = sdf
-    w = abs(sdf)
-    if not abs(got - sdf) <= 1e-10 * (w if w > 1.0 else 1.0):
-        raise PlanningError(f"the plan's time law misses its end speed (ṡ = {got!r}, reported {sdf!r} 1/s)")
-
+    for t, want, where in ((0.0, sd0, "start"), (plan.duration, sdf, "end")):
+        # ṡ(t) of at_time, for one t in [0, duration]
+        if t <= t_a:
+            got = sd0 + a1 * t
+        elif t <= t_c:
+            got = v
+        else:
+            got = v + a2 * (t - t_c)
+        if 0.0 > got:  # max(got, 0.0): got unless 0.0 is larger
+            got = 0.0
+        if last and t >= t_f:
+            got = sdf
+        w = abs(want)  # max(1.0, |want|) below; a NaN on either side is a miss
+        if not abs(got - want) <= 1e-10 * (w if w > 1.0 else 1.0):
+            raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
 
 def plan_motion(robot, q_start, moves, arrivals=None, *, torque_scale=1.0) -> Trajectory:
     """Plan a program of moves into one continuous :class:`Trajectory` (see the module docstring).

@@ -1,10 +1,10 @@
 """Task motpy's cheaper routes of an arrival against the routes they replace (main 940ea51's, kept verbatim in
 motpy_reference.py), every bit (issue 11, docs/motion.md 8):
 
-* ``solve_chain`` (its settled/request tests written out, the sweep orders built once) against the reference on
+* ``solve_chain`` (the sweep orders built once) against the reference on
   random chains with a deterministic stand-in planner that meets, lowers (for real and by crawls), refuses and
   settles or not — the same planner requests in the same order, junction events, plans kept and results;
-* ``_check_boundaries`` (written out, without the min/max calls) on random laws (NaN, ±inf, −0, the switching
+* ``_check_boundaries`` (without the min/max calls) on random laws (NaN, ±inf, −0, the switching
   times at the boundaries) — the same pass or the same error message;
 * ``_plan`` and the pieces' routes (``_prepare``, ``_new_piece``, ``_transition_piece``, ``resolve``, ``_arrive``,
   ``_arrive_blend``) against the reference methods on whole programs: online arrivals and look-ahead on puma560
@@ -109,10 +109,11 @@ def test_solve_chain_against_reference(seed):
 
 
 def test_solve_chain_fault_is_seen():
-    """A deliberate fault in the written-out settled tests (the relative tolerance 10⁴ × wider there only) changes the
-    planner requests of some chains (the stand-in's lowerings by 1e-10 relative then count as settled)."""
+    """A deliberate fault in the settled test (its relative tolerance 10⁴ × wider) changes the planner requests of some
+    chains (the stand-in's lowerings by 1e-10 relative then count as settled)."""
     import inspect
-    code = inspect.getsource(mp.MotionPlanner.solve_chain).replace("<= _REL * (", "<= 1e4 * _REL * (")
+    code = inspect.getsource(mp.MotionPlanner.solve_chain).replace("<= _REL * max(", "<= 1e4 * _REL * max(")
+    assert code != inspect.getsource(mp.MotionPlanner.solve_chain)
     ns = dict(vars(mp))
     exec("class _X:\n" + code, ns)
     faulty = ns["_X"].solve_chain
@@ -165,7 +166,7 @@ def test_check_boundaries_against_reference():
 
 
 def test_check_boundaries_fault_is_seen():
-    """max(1.0, |want|) taken as |want| (a deliberate fault of the written-out test) changes some verdict."""
+    """max(1.0, |want|) taken as |want| (a deliberate fault of the conditional form) changes some verdict."""
     src = mp._check_boundaries.__code__
     ns = dict(vars(mp))
     import inspect
@@ -256,11 +257,7 @@ def test_label_of_formats_as_label():
         assert f"{lab:>40}" == f"{_label(index, name):>40}"
 
 
-@pytest.mark.parametrize("reference", [False, True])
-def test_resolve_messages(monkeypatch, reference, request):
-    """resolve's errors name the move as before (a pose of the wrong shape, an unreachable MoveL target, a joint
-    target outside the range)."""
-    _install(monkeypatch, reference)
+def _resolve_messages():
     r = robot("puma560")
     q0 = np.array(r.configurations["qn"])
     X = r.fk(q0)
@@ -272,15 +269,16 @@ def test_resolve_messages(monkeypatch, reference, request):
         with pytest.raises(MotionError) as info:
             pl.resolve(mv)
         msgs.append(str(info.value))
-    key = "motpy_resolve_messages"
-    cache = request.config.cache
-    if not reference:
-        cache.set(key, msgs)
+    return msgs
+
+
+def test_resolve_messages(monkeypatch):
+    """resolve's errors name the move as before (an unreachable MoveL target, a joint target outside the range, a
+    pose of the wrong shape): the same messages as the reference methods'."""
+    msgs = _resolve_messages()
     assert all(m.startswith('move 0 ("') for m in msgs)
-    if reference:
-        stored = cache.get(key, None)
-        if stored is not None:
-            assert stored == msgs
+    _install(monkeypatch, True)
+    assert _resolve_messages() == msgs
 
 
 def test_resolve_keeps_the_target():
