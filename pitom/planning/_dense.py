@@ -213,8 +213,12 @@ def _rho_beta(sh, ph, s):
 
 @nb.njit(**_JIT)
 def torque_rows(sh, rs, rph, M, B, D, E):
-    """Rows of both rescaling families at the sample rows (s rs (R,), phase rph, terms (R, dof)):
-    :func:`_torque_rows_into` on arrays of their own. Returns (P, Q, R, A, B, C, α, β)."""
+    """Rows of both rescaling families at the sample rows (s rs (R,), phase rph, terms (R, dof)).
+
+    Free (5.25)–(5.27): τ = P λ² + Q λ + R with P = m s̈ + b ṡ², Q = d ṡ, R = e.
+    Fixed (5.23)–(5.24) generalised to any s of a phase: τ = A w² + B σ + C, σ = sqrt(α w² + β) = ṡ; on the
+    first ramp s̈ = (w² − ṡ_0²)/(2 s_a), ṡ² = ρ w² + ṡ_0²(1 − ρ) with ρ = s/s_a; on the last ramp
+    s̈ = (ṡ_f² − w²)/(2(1 − s_c)), ρ = (1 − s)/(1 − s_c); in the cruise α = 1, β = 0."""
     R_, dof = M.shape
     P = np.empty((R_, dof))
     Q = np.empty((R_, dof))
@@ -222,21 +226,6 @@ def torque_rows(sh, rs, rph, M, B, D, E):
     C = np.empty((R_, dof))
     al = np.empty((R_, dof))
     be = np.empty((R_, dof))
-    _torque_rows_into(sh, rs, rph, M, B, D, E, P, Q, A, C, al, be)
-    return P, Q, E, A, D, C, al, be
-
-
-@nb.njit(**_JIT)
-def _torque_rows_into(sh, rs, rph, M, B, D, E, P, Q, A, C, al, be):
-    """Rows of both rescaling families at the sample rows (s rs (R,), phase rph, terms (R, dof)), written into the
-    first R rows of P, Q, A, C, al, be (the caller's scratch, ≥ (R, dof); R of the free family is E, B of the fixed
-    one D).
-
-    Free (5.25)–(5.27): τ = P λ² + Q λ + R with P = m s̈ + b ṡ², Q = d ṡ, R = e.
-    Fixed (5.23)–(5.24) generalised to any s of a phase: τ = A w² + B σ + C, σ = sqrt(α w² + β) = ṡ; on the
-    first ramp s̈ = (w² − ṡ_0²)/(2 s_a), ṡ² = ρ w² + ṡ_0²(1 − ρ) with ρ = s/s_a; on the last ramp
-    s̈ = (ṡ_f² − w²)/(2(1 − s_c)), ρ = (1 − s)/(1 − s_c); in the cruise α = 1, β = 0."""
-    R_, dof = M.shape
     s_a, x2 = sh[I_SA], 1.0 - sh[I_SC]
     u0, uf = sh[I_SD0] * sh[I_SD0], sh[I_SDF] * sh[I_SDF]
     for r in range(R_):
@@ -259,6 +248,7 @@ def _torque_rows_into(sh, rs, rph, M, B, D, E, P, Q, A, C, al, be):
             else:
                 A[r, i] = -m / (2 * x2) + b * rho
                 C[r, i] = e + m * uf / (2 * x2) + b * beta
+    return P, Q, E, A, D, C, al, be
 
 
 @nb.njit(**_JIT)
@@ -283,20 +273,13 @@ def _cap_point(sh, ph, s, F, q, lam, w2, fixed_ok):
 
 @nb.njit(**_JIT)
 def _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin, caps):
-    """:func:`_speed_scan_into` with a scratch of its own."""
-    return _speed_scan_into(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin, caps,
-                            np.empty((max(DQ.shape[0] - 1, 0), DQ.shape[1])))
-
-
-@nb.njit(**_JIT)
-def _speed_scan_into(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin, caps, d3s):
     """The joint-speed bound (5.5) of the TVP sh on the sample rows and between them, in one pass and without arrays:
     it is constrained at every row (exact f') and, inside every interval between consecutive rows of a phase, at
     the sub-samples of the cubic Hermite of f'_i (plus its error estimate and the relative margin ``vmargin``) with
     the largest value refined by Newton's method on ṡ²·H². Returns (vr, λ cap, w² cap, fixed_ok): vr = max ṡ·F/q̇_max
     over the rows and the interval points; with ``caps`` the caps of :func:`speed_caps` (:func:`_cap_point`) over the
     rows whose ratio is ≥ 0.9 and the interval points, in that order (else inf, inf, True: a caller of vr alone; vr
-    does not depend on them). ``d3s`` (≥ (R − 1, dof)): the caller's scratch for H''' of the intervals."""
+    does not depend on them)."""
     R_, dof = DQ.shape
     vr = 0.0
     lam, w2, fixed_ok = math.inf, math.inf, True
@@ -309,7 +292,8 @@ def _speed_scan_into(sh, rs, rph, DQ, DDQ, qd, nsub, vmargin, caps, d3s):
             if caps and sd * F >= 0.9 * qd[i]:
                 lam, w2, fixed_ok = _cap_point(sh, rph[r], rs[r], F, qd[i], lam, w2, fixed_ok)
     # H''' of every interval of positive length (the Hermite of f'_i between rows q, q + 1), computed once: the
-    # interval's own and its neighbours' in the error estimate below (rows of d3s left unset are never read)
+    # interval's own and its neighbours' in the error estimate below
+    d3s = np.empty((max(R_ - 1, 0), dof))
     for q in range(R_ - 1):
         hq = rs[q + 1] - rs[q]
         if hq > 0.0:
@@ -415,24 +399,13 @@ def free_shape(sh, lam):
 
 @nb.njit(**_JIT)
 def measure(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, nsub, cpos, cneg):
-    """:func:`_measure_into` with scratch of its own: (sampled torque ratio, the ratio with the inter-sample
-    estimate, joint-speed bound ratio, the estimate per joint (dof,))."""
-    R_, dof = M.shape
-    return _measure_into(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, nsub, cpos, cneg,
-                         np.empty((R_, dof)), np.empty((R_, dof)), np.empty(dof), np.empty(dof),
-                         np.empty((max(R_ - 1, 0), dof)))
-
-
-@nb.njit(**_JIT)
-def _measure_into(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, nsub, cpos, cneg, r_, sm, est_j,
-                  curv_rev, d3s):
     """(sampled torque ratio, torque ratio with the inter-sample estimate, joint-speed bound ratio, the
     estimate per joint (dof,)) of the
     TVP sh on the ordered sample rows (rs, rph, ...) and the extra rows (xs, ...: both sides of the joint
     reversals; torque only). The estimate adds |r_{k−1} − 2 r_k + r_{k+1}|/8 (the interpolation error of
-    a smooth ratio) to the rows of a phase where f'_i keeps its sign over the three rows. Scratch of the caller:
-    r_, sm (≥ (R, dof)), est_j, curv_rev (dof,), d3s (≥ (R − 1, dof)); the estimate per joint returned is est_j."""
+    a smooth ratio) to the rows of a phase where f'_i keeps its sign over the three rows."""
     R_, dof = M.shape
+    r_ = np.empty((R_, dof))
     worst = 0.0
     for r in range(R_):
         u, _, sdd = _u_at(sh, rph[r], rs[r])
@@ -449,12 +422,13 @@ def _measure_into(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau
         for i in range(dof):
             worst = max(worst, abs((XM[r, i] * sdd + XB[r, i] * u + XD[r, i] * sd + XE[r, i]) / tau[i]))
     est = worst
-    est_j[:] = 0.0  # per joint
+    est_j = np.zeros(dof)  # per joint
     for r in range(R_):
         for i in range(dof):
             est_j[i] = max(est_j[i], abs(r_[r, i]))
     # the curvature of the smooth part: the ratio without the Coulomb term r f_c(sign f'_i), which only jumps
-    curv_rev[:] = 0.0
+    curv_rev = np.zeros(dof)
+    sm = np.empty((R_, dof))
     for r in range(R_):
         for i in range(dof):
             f = DQ[r, i]
@@ -490,7 +464,7 @@ def _measure_into(sh, rs, rph, DQ, DDQ, M, B, D, E, xs, xph, XM, XB, XD, XE, tau
             x = abs((XM[r, i] * sdd + XB[r, i] * u + XD[r, i] * sd + XE[r, i]) / tau[i]) + curv_rev[i]
             est = max(est, x)
             est_j[i] = max(est_j[i], x)
-    vr = _speed_scan_into(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0, False, d3s)[0]  # the rows' ratios, then the intervals'
+    vr = _speed_scan(sh, rs, rph, DQ, DDQ, qd, nsub, 0.0, False)[0]  # the rows' speed ratios, then the interval points'
     return worst, est, vr, est_j
 
 
@@ -731,29 +705,23 @@ def _build(sources_sha256):
 
     @nb.njit(**_JIT)
     def _solve_once(shp, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE,
-                    lim, tau, qd, cpos, cneg, nsub, vmargin, free_only, P, Qc, A, C, al, be, r_, sm, est_j, curv_rev,
-                    d3s):
+                    lim, tau, qd, cpos, cneg, nsub, vmargin, free_only):
         """The rescaling for one limit ``lim``: (ok, shape, sampled ratio, estimate, speed ratio,
         estimate per joint); ok False where no free scale fits (the caller raises). ``free_only``: the free
         family (5.25) alone, the fixed one (5.23) not tried (the fallback of :func:`pitom.planning.tvp._guarantee`
-        where the fixed family does not converge). P … be: the scratch of :func:`_torque_rows_into` (≥ the
-        stacked rows), r_ … d3s that of :func:`_measure_into` (≥ the sample rows); the estimate per joint returned
-        is est_j (the caller's array, as the rows of (5.23)–(5.27): one allocation per :func:`solve`, not per
-        step)."""
+        where the fixed family does not converge)."""
         sources_sha256  # noqa: B018  (the kernels' source hashes: a closure cell, so in the cache key)
         worst, est, vr = 0.0, 0.0, 0.0
-        est_j[:] = 0.0
-        R, Bc = allE, allD  # the free family's R = e and the fixed one's B = d (as torque_rows returns them)
+        est_j = np.zeros(tau.size)
         for _step in range(3):  # the speed caps depend (weakly) on the shape: repeat until they hold
-            _torque_rows_into(shp, alls, allph, allM, allB, allD, allE, P, Qc, A, C, al, be)
-            _vr, lam_cap, w2c, fok = _speed_scan_into(shp, rs, rph, F1, F2, qd, nsub, vmargin, True, d3s)
-            w_cap_ = w_cap(w2c, fok)  # speed_caps
+            P, Qc, R, A, Bc, C, al, be = torque_rows(shp, alls, allph, allM, allB, allD, allE)
+            lam_cap, w_cap = speed_caps(shp, rs, rph, F1, F2, qd, nsub, vmargin)
             found = False
             changed = False
             new = shp
             v = shp[I_V]
-            if not free_only and shp[I_SA] > 0.0 and shp[I_SC] < 1.0 and v > 0.0 and w_cap_ == w_cap_:
-                w = _core.largest_feasible_speed(A, Bc, C, al, be, lim, 1e-12 * v, min(v, w_cap_))
+            if not free_only and shp[I_SA] > 0.0 and shp[I_SC] < 1.0 and v > 0.0 and w_cap == w_cap:
+                w = _core.largest_feasible_speed(A, Bc, C, al, be, lim, 1e-12 * v, min(v, w_cap))
                 if w == w and w > 0.0:
                     found = True
                     if w < v:
@@ -765,14 +733,14 @@ def _build(sources_sha256):
                 if lam < 1.0:
                     new, changed = free_shape(shp, lam), True
             shp = new
-            worst, est, vr, est_j = _measure_into(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd,
-                                                  nsub, cpos, cneg, r_, sm, est_j, curv_rev, d3s)
+            worst, est, vr, est_j = measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, nsub,
+                                            cpos, cneg)
             if not changed or vr <= 1.0 + 1e-12:
                 break
         if 1.0 + 1e-12 < vr <= 1.0 + 1e-6:  # the Newton-refined speed maxima moved with the shape: scale by λ (5.25)
             shp = free_shape(shp, (1.0 - 1e-12) / vr)
-            worst, est, vr, est_j = _measure_into(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd,
-                                                  nsub, cpos, cneg, r_, sm, est_j, curv_rev, d3s)
+            worst, est, vr, est_j = measure(shp, rs, rph, F1, F2, M, B, D, E, xs, xph, XM, XB, XD, XE, tau, qd, nsub,
+                                            cpos, cneg)
         return True, shp, worst, est, vr, est_j
 
     @nb.njit(**_JIT)
@@ -789,23 +757,10 @@ def _build(sources_sha256):
         lim = tau.copy()
         shp = base
         est, vr = math.nan, math.nan
-        # the scratch of every solve step, made once: the rows of both families (5.23)–(5.27) on the stacked rows
-        # (P, Q, A, C, α, β) and measure's (the ratios, their smooth part, the estimate per joint, H''' per interval)
-        RA, R_, dof = alls.size, rs.size, tau.size
-        sc = np.empty((6 * RA + 3 * R_) * dof + 2 * dof)
-        P, Qc = sc[0:RA * dof].reshape((RA, dof)), sc[RA * dof:2 * RA * dof].reshape((RA, dof))
-        A, C = sc[2 * RA * dof:3 * RA * dof].reshape((RA, dof)), sc[3 * RA * dof:4 * RA * dof].reshape((RA, dof))
-        al, be = sc[4 * RA * dof:5 * RA * dof].reshape((RA, dof)), sc[5 * RA * dof:6 * RA * dof].reshape((RA, dof))
-        o = 6 * RA * dof
-        r_, sm = sc[o:o + R_ * dof].reshape((R_, dof)), sc[o + R_ * dof:o + 2 * R_ * dof].reshape((R_, dof))
-        d3s = sc[o + 2 * R_ * dof:o + 3 * R_ * dof].reshape((R_, dof))
-        o += 3 * R_ * dof
-        est_j, curv_rev = sc[o:o + dof], sc[o + dof:o + 2 * dof]
         for _step in range(4):  # solve; while the estimate between samples exceeds the bound, tighten and solve again
             ok, shp, worst, est, vr, est_j = _solve_once(base, alls, allph, allM, allB, allD, allE, rs, rph, F1, F2, M,
                                                          B, D, E, xs, xph, XM, XB, XD, XE, lim, tau, qd, cpos, cneg,
-                                                         nsub, vmargin, free_only, P, Qc, A, C, al, be, r_, sm, est_j,
-                                                         curv_rev, d3s)
+                                                         nsub, vmargin, free_only)
             if not ok:
                 return False, shp, est, vr, lim
             if est <= accept and vr <= 1.0 + 1e-12:
