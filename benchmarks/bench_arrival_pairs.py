@@ -16,6 +16,9 @@ Shortcuts (``SHORTCUT``):
               the planner's call with the zone as the motion stage would make it (a wrapper of ``resolve``; lat9)
   lazy_report the blend report's (5.32) factors on their first read (bypassed: computed at once; lat9)
   part_laws   a still line's part builds its LineCurve and Slerp on their first read (bypassed: at once; lat9)
+  chain       solve_chain with its settled/request tests written out (bypassed: main 940ea51's, motpy_reference)
+  plan        _plan and _check_boundaries without the min/max calls and repeated look-ups (bypassed: the same)
+  all         every MotionPlanner method task motpy changed (motpy_reference.METHODS, _check_boundaries with _plan)
 
 Run:  .venv/bin/python benchmarks/bench_arrival_pairs.py SHORTCUT[,SHORTCUT…] [REPS]     (REPS: repetitions of the 40
       programs; several shortcuts: toggled together)
@@ -36,6 +39,8 @@ import pitom  # noqa: E402
 
 from bench_motion import anchor_line, latency, toppra_cpu, warm_python_klc  # noqa: E402
 from motion_support import cartesian_program  # noqa: E402
+
+import motpy_reference as ref  # noqa: E402
 
 cart = importlib.import_module("pitom.path.cartesian")
 planner_mod = importlib.import_module("pitom.motion.planner")
@@ -91,6 +96,20 @@ def install(name, on):
             dqa, dc0, dc1, dqb = values[8]
             return eager(*values[:8], float(norm(dqa) / norm(dc0)), float(norm(dc1) / norm(dqb)))
         blend_mod._lazy_report = toggled
+    elif name in ("chain", "plan"):  # a MotionPlanner method against its reference (tests/motion/motpy_reference.py)
+        attr, old = ("solve_chain", ref.solve_chain) if name == "chain" else ("_plan", ref.plan)
+        new = getattr(planner_mod.MotionPlanner, attr)
+
+        def toggled(self, *a, **k):
+            return (new if on[0] else old)(self, *a, **k)
+        setattr(planner_mod.MotionPlanner, attr, toggled)
+    elif name == "all":
+        for attr, old in ref.METHODS.items():
+            new = getattr(planner_mod.MotionPlanner, attr)
+
+            def toggled(self, *a, _new=new, _old=old, **k):
+                return (_new if on[0] else _old)(self, *a, **k)
+            setattr(planner_mod.MotionPlanner, attr, toggled)
     else:
         sys.exit(__doc__)
 
