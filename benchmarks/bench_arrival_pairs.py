@@ -11,11 +11,17 @@ Shortcuts (``SHORTCUT``):
   memo        check_dense keeps the segment's memoized evaluations (bypassed: the memo emptied by the dense check)
   part        the part of a line that does not turn in one route (bypassed: ``_setup_part``)
   lazy_after  the next line from the previous line's end pose as floats (bypassed: ``_poses`` + ``_lazy``)
+  end_only    a line after a line memoizes its end alone in its check's call, not s = 0 (bypassed: both ends; lat9)
+  zone_cut    the line's check also evaluates its blend cut s_b = zone / L (bypassed: no zone given: blend's own call);
+              the planner's call with the zone as the motion stage would make it (a wrapper of ``resolve``; lat9)
+  lazy_report the blend report's (5.32) factors on their first read (bypassed: computed at once; lat9)
+  part_laws   a still line's part builds its LineCurve and Slerp on their first read (bypassed: at once; lat9)
   chain       solve_chain with its settled/request tests written out (bypassed: main 940ea51's, motpy_reference)
   plan        _plan and _check_boundaries without the min/max calls and repeated look-ups (bypassed: the same)
   all         every MotionPlanner method task motpy changed (motpy_reference.METHODS, _check_boundaries with _plan)
 
-Run:  .venv/bin/python benchmarks/bench_arrival_pairs.py SHORTCUT [REPS]     (REPS: repetitions of the 40 programs)
+Run:  .venv/bin/python benchmarks/bench_arrival_pairs.py SHORTCUT[,SHORTCUT…] [REPS]     (REPS: repetitions of the 40
+      programs; several shortcuts: toggled together)
 """
 from __future__ import annotations
 
@@ -61,6 +67,35 @@ def install(name, on):
     elif name == "lazy_after":
         still_end = planner_mod._still_end
         planner_mod._still_end = lambda seg: still_end(seg) if on[0] else None
+    elif name == "end_only":
+        one, both = cart._END_LIST, cart._ENDS_LIST
+        resolve = planner_mod.MotionPlanner.resolve
+
+        def toggled(self, move):
+            cart._END_LIST = one if on[0] else both
+            return resolve(self, move)
+        planner_mod.MotionPlanner.resolve = toggled
+    elif name == "part_laws":
+        still = cart.CartesianSegment._setup_still_line_part
+
+        def toggled(self, parent, s0, s1, q0, q1):
+            still(self, parent, s0, s1, q0, q1)
+            if not on[0]:
+                self._pos  # (the laws built at once, as before lat9)
+        cart.CartesianSegment._setup_still_line_part = toggled
+    elif name == "zone_cut":
+        install_zone(lambda: on[0])
+    elif name == "lazy_report":
+        blend_mod = importlib.import_module("pitom.path.blend")
+        lazy, eager = blend_mod._lazy_report, blend_mod._report
+        norm = blend_mod._norm
+
+        def toggled(*values):
+            if on[0]:
+                return lazy(*values)
+            dqa, dc0, dc1, dqb = values[8]
+            return eager(*values[:8], float(norm(dqa) / norm(dc0)), float(norm(dc1) / norm(dqb)))
+        blend_mod._lazy_report = toggled
     elif name in ("chain", "plan"):  # a MotionPlanner method against its reference (tests/motion/motpy_reference.py)
         attr, old = ("solve_chain", ref.solve_chain) if name == "chain" else ("_plan", ref.plan)
         new = getattr(planner_mod.MotionPlanner, attr)
@@ -79,12 +114,31 @@ def install(name, on):
         sys.exit(__doc__)
 
 
+def install_zone(enabled=lambda: True):
+    """The motion stage's call of ``CartesianLine._lazy_after`` with the previous move's zone (``zone=``), as
+    ``resolve`` would pass it (the zone ``_arrive`` blends the corner with): a wrapper of ``resolve`` keeps it for the
+    call."""
+    resolve, after = planner_mod.MotionPlanner.resolve, cart.CartesianLine._lazy_after
+    cur = [0.0]
+
+    def resolve_zone(self, move):
+        prev = self.moves[-1] if self.moves and self.resume_q is None else None
+        cur[0] = getattr(prev.move, "zone", 0.0) if prev is not None else 0.0
+        return resolve(self, move)
+
+    def lazy_after(robot, end, X1, q_start, opts, ctx, zone=0.0):
+        return after(robot, end, X1, q_start, opts, ctx, zone=cur[0] if enabled() else zone)
+    planner_mod.MotionPlanner.resolve = resolve_zone
+    cart.CartesianLine._lazy_after = lazy_after
+
+
 def main(argv):
     if not argv:
         sys.exit(__doc__)
     name, reps = argv[0], int(argv[1]) if len(argv) > 1 else 3
     on = [True]
-    install(name, on)
+    for one in name.split(","):  # (several shortcuts toggled together: NAME,NAME,…)
+        install(one, on)
     robot = pitom.load_robot("puma560")
     rng = np.random.default_rng(11)
     programs = [cartesian_program(rng, robot) for _ in range(40)]
