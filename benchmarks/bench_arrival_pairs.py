@@ -12,8 +12,8 @@ Shortcuts (``SHORTCUT``):
   part        the part of a line that does not turn in one route (bypassed: ``_setup_part``)
   lazy_after  the next line from the previous line's end pose as floats (bypassed: ``_poses`` + ``_lazy``)
   end_only    a line after a line memoizes its end alone in its check's call, not s = 0 (bypassed: both ends; lat9)
-  zone_cut    the line's check also evaluates its blend cut s_b = zone / L (bypassed: no zone given: blend's own call);
-              the planner's call with the zone as the motion stage would make it (a wrapper of ``resolve``; lat9)
+  zone_cut    the line's check also evaluates its blend cut s_b = zone / L (bypassed: zone 0 given to ``_lazy_after``:
+              the blend's own call; lat9)
   lazy_report the blend report's (5.32) factors on their first read (bypassed: computed at once; lat9)
   part_laws   a still line's part builds its LineCurve and Slerp on their first read (bypassed: at once; lat9)
   chain       solve_chain with its settled/request tests written out (bypassed: main 940ea51's, motpy_reference)
@@ -84,7 +84,11 @@ def install(name, on):
                 self._pos  # (the laws built at once, as before lat9)
         cart.CartesianSegment._setup_still_line_part = toggled
     elif name == "zone_cut":
-        install_zone(lambda: on[0])
+        after = cart.CartesianLine._lazy_after
+
+        def lazy_after(robot, end, X1, q_start, opts, ctx, zone=0.0):
+            return after(robot, end, X1, q_start, opts, ctx, zone=zone if on[0] else 0.0)
+        cart.CartesianLine._lazy_after = lazy_after
     elif name == "lazy_report":
         blend_mod = importlib.import_module("pitom.path.blend")
         lazy, eager = blend_mod._lazy_report, blend_mod._report
@@ -112,24 +116,6 @@ def install(name, on):
             setattr(planner_mod.MotionPlanner, attr, toggled)
     else:
         sys.exit(__doc__)
-
-
-def install_zone(enabled=lambda: True):
-    """The motion stage's call of ``CartesianLine._lazy_after`` with the previous move's zone (``zone=``), as
-    ``resolve`` would pass it (the zone ``_arrive`` blends the corner with): a wrapper of ``resolve`` keeps it for the
-    call."""
-    resolve, after = planner_mod.MotionPlanner.resolve, cart.CartesianLine._lazy_after
-    cur = [0.0]
-
-    def resolve_zone(self, move):
-        prev = self.moves[-1] if self.moves and self.resume_q is None else None
-        cur[0] = getattr(prev.move, "zone", 0.0) if prev is not None else 0.0
-        return resolve(self, move)
-
-    def lazy_after(robot, end, X1, q_start, opts, ctx, zone=0.0):
-        return after(robot, end, X1, q_start, opts, ctx, zone=cur[0] if enabled() else zone)
-    planner_mod.MotionPlanner.resolve = resolve_zone
-    cart.CartesianLine._lazy_after = lazy_after
 
 
 def main(argv):

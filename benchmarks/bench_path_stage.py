@@ -14,8 +14,6 @@ corners of benchmark 1's programs; TOPP-RA(100) on the anchor line in the same p
 Run:  PYTHONPATH=<tree> .venv/bin/python benchmarks/bench_path_stage.py [--reps 300] [--programs 3] [--parts]
       (``--parts``: the pieces alone — resolve, _blend, the two parts, the transition piece — min of the reps each)
       PYTHONPATH=<tree> .venv/bin/python benchmarks/bench_path_stage.py --dump OUT.pkl   # the pieces' floats
-      ``--zone``: ``resolve`` passes the previous move's zone to ``CartesianLine._lazy_after`` (its blend cut memoized
-      by the line's check call, lat9) as the motion stage would (bench_arrival_pairs.install_zone); older trees: no-op
 """
 from __future__ import annotations
 
@@ -112,11 +110,7 @@ def main(argv=None):
     ap.add_argument("--programs", type=int, default=3)
     ap.add_argument("--parts", action="store_true")
     ap.add_argument("--dump")
-    ap.add_argument("--zone", action="store_true")
     args = ap.parse_args(argv)
-    if args.zone and "zone" in inspect.signature(pitom.path.cartesian.CartesianLine._lazy_after).parameters:
-        from bench_arrival_pairs import install_zone
-        install_zone()
     robot = pitom.load_robot("puma560")
     cs = corners(robot, args.programs if not args.dump else 12)
     if args.dump:

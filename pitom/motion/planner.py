@@ -337,8 +337,10 @@ class MotionPlanner:
                 # q_from are the planner's own (not checked again), the target is checked as the constructor does
                 # (the robot's context once: the first line's, after its robot test passed)
                 opts = lazy_options("CartesianLine", _CHECK_POINTS)
-                if after is not None:  # (the same segment from the previous line's end pose as floats)
-                    raw = CartesianLine._lazy_after(robot, end, X_to, q_from, opts, self._line_ctx)
+                if after is not None:  # (the same segment from the previous line's end pose as floats; its check
+                    # call also memoizes the cut s = zone / length the corner's blend takes where the zone is not
+                    # shrunk: prev's zone, the corner _arrive blends)
+                    raw = CartesianLine._lazy_after(robot, end, X_to, q_from, opts, self._line_ctx, zone=prev.move.zone)
                 else:
                     raw = CartesianLine._lazy(robot, X_from, X_to, q_from, opts, self._line_ctx)
                 self._line_ctx = raw._ctx

@@ -337,11 +337,13 @@ def test_lazy_after_as_the_pose_route(puma, monkeypatch):
     assert cart._still_end(turning) is None and cart._still_end(blend_transition(a, b, 0.01)[0]) is None
     calls = []
     orig = cart.CartesianLine._lazy_after.__func__
-    monkeypatch.setattr(cart.CartesianLine, "_lazy_after", classmethod(lambda cls, *x: calls.append(1) or orig(cls, *x)))
+    monkeypatch.setattr(cart.CartesianLine, "_lazy_after",
+                        classmethod(lambda cls, *x, **k: calls.append(k) or orig(cls, *x, **k)))
     planner = MotionPlanner(puma, a.q_start)
     T1, T2 = puma.fk(a.q_start), puma.fk(a.q_start)  # (benchmark 1's targets: the start's rotation, moved)
     T1[:3, 3] += (0.04, 0.0, 0.02)
     T2[:3, 3] += (0.04, 0.05, 0.02)
     for mv in (pitom.motion.MoveL(T1, 0.5, 0.01), pitom.motion.MoveL(T2, 0.5, 0.0)):
         planner.moves.append(planner.resolve(mv))
-    assert calls == [1] and planner.moves[0].raw._orient.angle == 0.0
+    # (the motion stage passes the previous move's zone, the corner the line starts at: lat9's memoized cut)
+    assert calls == [{"zone": 0.01}] and planner.moves[0].raw._orient.angle == 0.0
