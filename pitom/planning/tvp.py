@@ -60,6 +60,13 @@ from ._driver import (S_A2 as _S_A2, S_CASE as _S_CASE, S_COMPILED as _S_COMPILE
                       S_SD0 as _S_SD0, S_SDF as _S_SDF, S_SD_MAX as _S_SD_MAX, S_SH as _S_SH, S_STAGE as _S_STAGE,
                       S_STATIC as _S_STATIC, S_TA as _S_TA)
 from .dlc import RegionType
+
+# the slots of the finished driver state that TVPPlanner._run reads, read as one list v = st[_V0:_V1].tolist() (a
+# fifth of the cost of the whole state's 65 floats): v[_V_X] is st[S_X]; the KLC's and the checkpoints' counts beside
+_V0 = min(_S_KIND, _S_NDT, _S_NPATH, _S_CASE, _S_NEV, _S_STATIC, _S_TA, _S_A2, _S_SH)
+_V1 = max(_S_KIND, _S_NDT, _S_NPATH, _S_CASE, _S_NEV, _S_STATIC, _S_TA, _S_A2, _S_SH + 6) + 1
+(_V_KIND, _V_NDT, _V_NPATH, _V_CASE, _V_NEV, _V_STATIC, _V_TA, _V_A2, _V_SH) = (
+    x - _V0 for x in (_S_KIND, _S_NDT, _S_NPATH, _S_CASE, _S_NEV, _S_STATIC, _S_TA, _S_A2, _S_SH))
 from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
 from .klc import _MAX_PEAK_KNOTS, BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
 
@@ -577,6 +584,9 @@ class TVPPlanner:
         st0[D.S_SD_MAX] = vmax
         st0[D.S_CAP0] = st0[D.S_CAP1] = np.nan
         st0[D.S_BACK_OFF] = 1.0
+        # the common case set: compiled kernels and even knots, the whole plan in the driver from its first stage (the
+        # other routes set both slots in _run)
+        st0[D.S_COMPILED], st0[D.S_STAGE] = 1.0, D.ST_KNOTS
         self._st0 = st0
         self._kbuf: dict = {}
         # per-plan scratch of the driver, read only while its plan runs (never kept by a plan): the dyn table, f''
@@ -591,12 +601,16 @@ class TVPPlanner:
             raise PlanningError("TVPPlanner: evaluator must be a DynamicsEvaluator of this robot")
         self.evaluator = evaluator if evaluator is not None else DynamicsEvaluator(robot)
         self._fric = _friction(self.evaluator)
+        terms = self.evaluator._terms  # the arguments of _driver.plan_dense after the dynamics' (the first dense round)
+        self._gtail = (self._gout, _DENSE_K, _dense.MIN_INTERVALS, _DENSE_NSUB, _DENSE_VMARGIN, _DENSE_ACCEPT,
+                       _DENSE_TIGHTEN, False, terms.coulomb_pos, terms.coulomb_neg, _NO_GEO)
         self._grids: dict = {}
         # the even knots of an int klc_knots, built once: the knots, the switching-point grid, the driver's scratch
         # for f', f'' at them (None: CurvatureKnots or a count the driver does not take, the KLC built in Python)
         self._even = None
         if type(klc_knots) is int and 2 <= klc_knots <= MAX_KNOTS:
-            self._even = (_even_knots(klc_knots), self._grid(klc_knots), *self._knot_buffers(klc_knots))
+            self._even = (_even_knots(klc_knots), self._grid(klc_knots), *self._knot_buffers(klc_knots), klc_knots,
+                          (4, klc_knots - 1), 2 * (klc_knots - 1))  # and the shapes of the driver's KLC buffers
         # the driver's rows of the knots it inserts (C_GROWN): s, ṡ_max, q, f', f'' (none without even knots)
         self._grow = np.empty((klc_knots + _MAX_PEAK_KNOTS if self._even is not None else 0, 2 + 3 * robot.dof))
 
@@ -627,9 +641,22 @@ class TVPPlanner:
         The thesis' planner runs as one compiled driver (:func:`._driver.plan`), with the path and the dynamics
         evaluated inside it where both have compiled kernels; Python validates, answers the driver's requests
         (path points of other paths, the KLC of other knots, ``boundary_slopes``, error messages) and builds the plan."""
-        vmax = self.sd_max if sd_max is None else _speed_cap(sd_max)  # the value, or PlanningError naming sd_max
-        sd0 = _boundary_speed("sd0", sd0)
-        sdf = _boundary_speed("sdf", sdf)
+        # the checks of _speed_cap and _boundary_speed, their common cases (a float > 0; a float in [0, inf)) inline:
+        # the same values (a boundary speed below SPEED_FLOOR is rest, -0.0 included), else their PlanningError
+        if sd_max is None:
+            vmax = self.sd_max
+        elif type(sd_max) is float and sd_max > 0.0:
+            vmax = sd_max
+        else:
+            vmax = _speed_cap(sd_max)  # the value, or PlanningError naming sd_max
+        if not (type(sd0) is float and 0.0 <= sd0 < _INF):
+            sd0 = _boundary_speed("sd0", sd0)
+        elif sd0 < SPEED_FLOOR:
+            sd0 = 0.0
+        if not (type(sdf) is float and 0.0 <= sdf < _INF):
+            sdf = _boundary_speed("sdf", sdf)
+        elif sdf < SPEED_FLOOR:
+            sdf = 0.0
         kind = type(path)
         if kind not in _SEGMENT_TYPES:
             if isinstance(path, _Segment):
@@ -669,26 +696,24 @@ class TVPPlanner:
         ev = self.evaluator
         ev.count = 0
         D = _driver
-        st = self._st0.copy()  # the driver state, the options set (TVPPlanner.__init__)
+        kin = getattr(path, "compiled_args", None)
+        kin = kin() if kin is not None else None
+        dyn = ev._kargs
+        compiled = kin is not None and dyn is not None
+        even = self._even if compiled else None
+        st = self._st0.copy()  # the driver state, the options set (TVPPlanner.__init__; st[S_COMPILED] = 1, ST_KNOTS)
         st[_S_SD0] = sd0
         st[_S_SDF] = sdf
         st[_S_SD_MAX] = vmax
         tab, f2, events = self._scratch  # the dyn table (4, 6, dof): m, b, d, e, G, f' of the DT points 0, s_a, s_c,
         # 1; f'' of the same points (4, dof); the driver's lowering events — the planner's, rewritten by every plan
         cp = np.empty((6, 3 + dof))  # the checkpoints: s, ṡ, s̈, torque (5.20), cp[:st[S_NCP]] when done
-        kin = getattr(path, "compiled_args", None)
-        kin = kin() if kin is not None else None
-        dyn = ev._kargs
-        compiled = kin is not None and dyn is not None
         klc = None
-        n_jt = 0
-        if compiled and self._even is not None:  # all of it in the driver
-            st[_S_COMPILED] = 1.0
-            st[_S_STAGE] = _ST_KNOTS
-            knots, xs, kdq, kddq = self._even  # and the driver's output buffers of the KLC (kept by the plan)
-            n_jt = n = knots.size
-            values, coef, crit = np.empty(n), np.empty((4, n - 1)), np.empty(2 * (n - 1))
+        if even is not None:  # all of it in the driver
+            knots, xs, kdq, kddq, n_jt, cshape, ncrit = even  # and the driver's output buffers of the KLC (kept by the
+            values, coef, crit = np.empty(n_jt), np.empty(cshape), np.empty(ncrit)  # plan), sized to the knots
         else:
+            n_jt = 0
             st[D.S_COMPILED] = compiled
             st[D.S_STAGE] = D.ST_SHAPE
             klc, knots, values, coef, crit, kdq, kddq, xs = self._knots(path, tab, f2, sd0, sdf)
@@ -700,18 +725,16 @@ class TVPPlanner:
         # the default mode on compiled kernels: the driver and the first dense round in one call (_driver.plan_dense;
         # the round's outcome in gout), the rest of the guarantee, if any, in _guarantee below
         fused = compiled and self.guarantee and _FUSE
+        fric = self._fric
         if fused:
             gout = self._gout
-            terms = ev._terms
-            cpos, cneg = terms.coulomb_pos, terms.coulomb_neg
         while True:
-            if fused:
-                code = _plan_dense(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric,
-                                   grow, *kin, *dyn, gout, _DENSE_K, _dense.MIN_INTERVALS, _DENSE_NSUB, _DENSE_VMARGIN,
-                                   _DENSE_ACCEPT, _DENSE_TIGHTEN, False, cpos, cneg, _NO_GEO)
+            if fused:  # (gout, the round's k, minimum intervals, sub-samples, margins, free_only, Coulomb, no pose laws)
+                code = _plan_dense(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric,
+                                   grow, *kin, *dyn, *self._gtail)
             else:
-                code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, self._fric,
-                              grow, *kin, *dyn)
+                code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric, grow,
+                              *kin, *dyn)
             if code == _C_DONE:
                 break
             if code == D.C_POINT:  # a path without compiled kernels: the point and its DT here
@@ -742,23 +765,24 @@ class TVPPlanner:
                 n_slope = self._lower(path, klc, tab, xs, st, events, vmax)
             else:
                 self._fail(code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt)
-        v = st.tolist()
+        v = st[_V0:_V1].tolist()  # the slots read here (v[_V_X] = st[S_X])
+        ncrit, ncp = st.item(_S_NCRIT), st.item(_S_NCP)
         if klc is None:  # the driver's KLC: built on first access of plan.klc (the arrays are the plan's; the
-            klc = (knots, values, coef, crit, int(v[_S_NCRIT]), n_jt)  # critical points crit[:ncrit])
+            klc = (knots, values, coef, crit, int(ncrit), n_jt)  # critical points crit[:ncrit])
             n_knot_path = n_jt
         else:
             n_knot_path = klc.path_evaluations
-        ncp = int(v[_S_NCP])  # the checkpoints: cp[:ncp]
+        ncp = int(ncp)  # the checkpoints: cp[:ncp]
         # the lowering records are built on first access of plan.report (the driver's rows copied: the scratch is
         # the next plan's), with the dense guarantee's after them, as they happened (_lowerings)
-        rows = events[:int(v[_S_NEV])].copy() if v[_S_NEV] else None
+        rows = events[:int(v[_V_NEV])].copy() if v[_V_NEV] else None
         dense = None
-        if v[_S_STATIC] and self.interior_check:  # the compiled screen of the final tuning saw |e| beyond a limit
+        if v[_V_STATIC] and self.interior_check:  # the compiled screen of the final tuning saw |e| beyond a limit
             _check_interior_static(_Table(st[D.S_SV:D.S_SV + 4].copy(), tab, self._fric), _shape_at(st, D.S_TUNED), tau)
-        shv = v[_S_SH:_S_SH + 7]
-        region = _REGIONS[int(v[_S_KIND])]
-        n_dt = ev.count + int(v[_S_NDT])
-        n_path = n_knot_path + int(v[_S_NPATH]) + n_slope
+        shv = v[_V_SH:_V_SH + 7]
+        region = _REGIONS[int(v[_V_KIND])]
+        n_dt = ev.count + int(v[_V_NDT])
+        n_path = n_knot_path + int(v[_V_NPATH]) + n_slope
         extra_dt = 0
         vratio = vspeed = math.nan
         if self.guarantee:
@@ -785,18 +809,18 @@ class TVPPlanner:
                          if nw < old]
             if _same_floats(shv, thesis):  # the thesis plan kept: its times, ramps and checkpoints are the driver's
                 # (the driver's final stage computed them from this shape, st[S_SH:S_SH + 7])
-                t_a, t_c, t_f, a1, a2 = v[_S_TA:_S_A2 + 1]
+                t_a, t_c, t_f, a1, a2 = v[_V_TA:_V_A2 + 1]
             else:  # the times of the new shape; its checkpoints (5.20) on first access, from a copy of the dyn table
                 t_a, t_c, t_f, a1, a2 = _times(shv, region)
                 cp = (tab.copy(), shv[0], shv[1], a1, a2, shv[4], shv[5], shv[6])
         else:  # as the driver computed them
-            t_a, t_c, t_f, a1, a2 = v[_S_TA:_S_A2 + 1]
+            t_a, t_c, t_f, a1, a2 = v[_V_TA:_V_A2 + 1]
         sd0, sdf, _, _, vc, s_a, s_c = shv
         tau_ro, qd_ro = self._limits_ro
         # the frozen TVPPlan (the counters ints, the ratios floats already); klc, checkpoint_* and report are built
         # on first access (TVPPlan.__getattr__; cp made read-only there), the counters in PlanReport's field order
         counts = (n_dt, extra_dt, n_knot_path, n_path, () if rows is None and dense is None else [rows, dense],
-                  region, _CASES[int(v[_S_CASE])],
+                  region, _CASES[int(v[_V_CASE])],
                   self.guarantee, vratio, vspeed)
         fields = {
             "duration": t_f, "t_a": t_a, "t_c": t_c, "t_f": t_f, "s_a": s_a, "s_c": s_c, "sd0": sd0, "sdf": sdf,
@@ -804,8 +828,8 @@ class TVPPlanner:
             "tau_limit": tau_ro, "qd_limit": qd_ro, "_lazy": (cp, ncp, klc, counts)}
         if type(klc) is not tuple:  # a KinematicLimitCurve built in Python (not the driver's arrays)
             fields["klc"] = klc
-        plan = object.__new__(TVPPlan)  # TVPPlan(**fields) without a frozen dataclass's 21 __setattr__ calls (the
-        object.__setattr__(plan, "__dict__", fields)  # same instance: every field set once, frozen afterwards)
+        plan = _new(TVPPlan)  # TVPPlan(**fields) without a frozen dataclass's 21 __setattr__ calls (the same
+        _setattr(plan, "__dict__", fields)  # instance: every field set once, frozen afterwards)
         return plan
 
     def _knots(self, path, tab, f2, sd0, sdf):
@@ -980,6 +1004,7 @@ def _event_notes(events, n, lowered):
                       f"(5.5), lambda = {lam:.9g}")
 
 
+_new, _setattr = object.__new__, object.__setattr__  # (bound once: TVPPlanner._run's plan object)
 _SEGMENT_TYPES: set = set()  # the pitom.path Segment classes met (an isinstance of the ABC costs a microsecond)
 _SHARED = object()  # TVPPlanner(evaluator=_SHARED): the per-robot evaluator plan_segment uses (50 µs to build)
 
@@ -1055,8 +1080,18 @@ def plan_segment(
     # checked here, as None (TVPPlanner.plan's "the planner's own") is no cap of plan_segment
     if type(sd_max) is not float or not sd_max > 0.0:  # a float > 0 (inf included) as it is, else checked
         sd_max = _speed_cap(sd_max)
-    opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes)
     last = _LAST
+    # the planner of the previous call with the very option objects of that call (the common case: the defaults, or
+    # the caller's same values): identical objects are of the same types and equal, so the planner the test below
+    # picks (the options of _LAST are hashable, and the robot still has the limits objects it was built from)
+    o = last[1]
+    if (robot is last[0] and torque_scale is o[0] and klc_knots is o[1] and mode is o[2] and verify is o[3]
+            and tuning is o[4] and predict_ramps is o[5] and interior_check is o[6] and boundary_slopes is o[7]):
+        planner = last[2]
+        lim = robot.limits
+        if planner._limits_src is lim and planner._qd_src is lim.qd_max and planner._tau_src is lim.tau_max:
+            return planner.plan(path, sd0, sdf, sd_max=sd_max)
+    opts = (torque_scale, klc_knots, mode, verify, tuning, predict_ramps, interior_check, boundary_slopes)
     # the planner of the previous call (a sequence of segments) if the options are the same: of the same types
     # (True == 1 must not reuse the planner of 1; as the key of _PLANNERS), then every value identical, else equal
     # (the tuple comparison is identity, else ==, per element). The types first: == of an array option against
@@ -1100,7 +1135,7 @@ def _planner_for(robot, opts):
         hash(opts)  # between calls, and the identity test above then reused the planner of its old value (review 10)
         _LAST[:] = (robot, opts, planner, key[1])
     except TypeError:
-        _LAST[:] = (None, None, None, None)
+        _LAST[:] = (None, _NO_OPTS, None, None)
     return planner
 
 
@@ -1117,7 +1152,8 @@ _PLANNERS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _MAX_PLANNERS = 32  # option sets kept per robot
 # plan_segment's previous (robot, options, planner): a repeated call skips the key and the weak-dict lookup. It
 # holds the robot, as the cached planner (a value of _PLANNERS) does anyway.
-_LAST: list = [None, None, None, None]  # robot, options, planner, the options' types
+_NO_OPTS = (object(),) * 8  # the options of no call (_LAST before the first plan_segment and after an unhashable one)
+_LAST: list = [None, _NO_OPTS, None, None]  # robot, options, planner, the options' types
 
 
 
