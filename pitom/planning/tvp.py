@@ -254,11 +254,18 @@ class TVPPlan:
         lazy = self.__dict__.get("_lazy")
         if lazy is None or name not in _LAZY_FIELDS:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-        cp, ncp, klc_parts, counts = lazy
+        cp, ncp, klc_parts, counts, packed = lazy
+        if packed is not None:  # the driver's outputs in one copied buffer (TVPPlanner._run): their views now
+            pcp, values, coef, crit = _unpack_out(packed, self.tau_limit.size)
+            if cp is None:
+                cp = pcp
+            if type(klc_parts) is tuple and klc_parts[1] is None:  # (else the driver's grown KLC, or one from Python)
+                klc_parts = (klc_parts[0], values, coef, crit, klc_parts[4], klc_parts[5])
+            lazy = self.__dict__["_lazy"] = (cp, ncp, klc_parts, counts, None)
         if type(cp) is tuple and name.startswith("checkpoint"):  # the guaranteed plan's: computed on first access
             cp = _core.checkpoints(*cp)  # (the dyn table copied when planned, the final shape's floats)
             ncp = cp.shape[0]
-            lazy = self.__dict__["_lazy"] = (cp, ncp, klc_parts, counts)
+            lazy = self.__dict__["_lazy"] = (cp, ncp, klc_parts, counts, None)
         if name == "klc":  # the driver's arrays, the critical points crit[:ncrit]
             knots, values, coef, crit, ncrit, n_jt = klc_parts
             val = KinematicLimitCurve._from_parts(knots, values, coef, crit[:ncrit], n_jt)
@@ -354,6 +361,21 @@ class TVPPlan:
 # TVPPlan's fields built on first access (TVPPlan.__getattr__), with the checkpoint column of each view
 _LAZY_FIELDS = {"klc": None, "checkpoint_s": 0, "checkpoint_sd": 1, "checkpoint_sdd": 2, "checkpoint_torque": None,
                 "report": None}
+
+
+def _out_views(buf, n, dof):
+    """The driver's output buffers as views of one 1-D float buffer ``buf`` (C-contiguous each: the kernels' types of
+    separate arrays), in this order: the checkpoints (6, 3 + dof), the KLC's ṡ_max at the n knots (n,), its spline
+    coefficients (4, n − 1), its critical points (2 (n − 1),) — 6 (3 + dof) + 7 n − 6 floats."""
+    a = 6 * (3 + dof)
+    b = a + n
+    c = b + 4 * (n - 1)
+    return buf[:a].reshape(6, 3 + dof), buf[a:b], buf[b:c].reshape(4, n - 1), buf[c:c + 2 * (n - 1)]
+
+
+def _unpack_out(buf, dof):
+    """:func:`_out_views` of a plan's copy of the planner's buffer (n from its size)."""
+    return _out_views(buf, (buf.size - 6 * (3 + dof) + 6) // 7, dof)
 
 
 # ----------------------------------------------------------------------------------------- helpers
@@ -588,6 +610,10 @@ class TVPPlanner:
         # other routes set both slots in _run)
         st0[D.S_COMPILED], st0[D.S_STAGE] = 1.0, D.ST_KNOTS
         self._st0 = st0
+        # the driver state of the plan that runs (the planner's, reset from _st0 by every plan; never kept by a plan),
+        # written and read through memoryviews (Python floats, no numpy call between two driver calls)
+        self._st = np.empty(D.N_ST)
+        self._stv, self._st0v = memoryview(self._st), memoryview(st0)
         self._kbuf: dict = {}
         # per-plan scratch of the driver, read only while its plan runs (never kept by a plan): the dyn table, f''
         # at its points, the lowering events
@@ -609,8 +635,11 @@ class TVPPlanner:
         # for f', f'' at them (None: CurvatureKnots or a count the driver does not take, the KLC built in Python)
         self._even = None
         if type(klc_knots) is int and 2 <= klc_knots <= MAX_KNOTS:
-            self._even = (_even_knots(klc_knots), self._grid(klc_knots), *self._knot_buffers(klc_knots), klc_knots,
-                          (4, klc_knots - 1), 2 * (klc_knots - 1))  # and the shapes of the driver's KLC buffers
+            # and the driver's output buffers of such a plan: views of one planner buffer (_out_views), which every
+            # plan copies once (a plan keeps its copy: the checkpoints, the KLC; TVPPlan.__getattr__)
+            self._out = np.empty(6 * (3 + robot.dof) + 7 * klc_knots - 6)
+            self._even = (_even_knots(klc_knots), self._grid(klc_knots), *self._knot_buffers(klc_knots),
+                          *_out_views(self._out, klc_knots, robot.dof), klc_knots)
         # the driver's rows of the knots it inserts (C_GROWN): s, ṡ_max, q, f', f'' (none without even knots)
         self._grow = np.empty((klc_knots + _MAX_PEAK_KNOTS if self._even is not None else 0, 2 + 3 * robot.dof))
 
@@ -701,18 +730,19 @@ class TVPPlanner:
         dyn = ev._kargs
         compiled = kin is not None and dyn is not None
         even = self._even if compiled else None
-        st = self._st0.copy()  # the driver state, the options set (TVPPlanner.__init__; st[S_COMPILED] = 1, ST_KNOTS)
-        st[_S_SD0] = sd0
-        st[_S_SDF] = sdf
-        st[_S_SD_MAX] = vmax
+        st, sv = self._st, self._stv  # the driver state (and its memoryview): the options set (TVPPlanner.__init__;
+        sv[:] = self._st0v  # st[S_COMPILED] = 1, ST_KNOTS), the boundary speeds and the cap
+        sv[_S_SD0] = sd0
+        sv[_S_SDF] = sdf
+        sv[_S_SD_MAX] = vmax
         tab, f2, events = self._scratch  # the dyn table (4, 6, dof): m, b, d, e, G, f' of the DT points 0, s_a, s_c,
         # 1; f'' of the same points (4, dof); the driver's lowering events — the planner's, rewritten by every plan
-        cp = np.empty((6, 3 + dof))  # the checkpoints: s, ṡ, s̈, torque (5.20), cp[:st[S_NCP]] when done
         klc = None
-        if even is not None:  # all of it in the driver
-            knots, xs, kdq, kddq, n_jt, cshape, ncrit = even  # and the driver's output buffers of the KLC (kept by the
-            values, coef, crit = np.empty(n_jt), np.empty(cshape), np.empty(ncrit)  # plan), sized to the knots
+        if even is not None:  # all of it in the driver, its outputs in the planner's buffer (_out_views; copied below):
+            # the checkpoints cp (s, ṡ, s̈, torque (5.20), cp[:st[S_NCP]] when done), the KLC's values, coef, crit
+            knots, xs, kdq, kddq, cp, values, coef, crit, n_jt = even
         else:
+            cp = np.empty((6, 3 + dof))  # the checkpoints: s, ṡ, s̈, torque (5.20), cp[:st[S_NCP]] when done
             n_jt = 0
             st[D.S_COMPILED] = compiled
             st[D.S_STAGE] = D.ST_SHAPE
@@ -765,8 +795,14 @@ class TVPPlanner:
                 n_slope = self._lower(path, klc, tab, xs, st, events, vmax)
             else:
                 self._fail(code, path, ev, st, tab, klc, knots, coef, crit, values, n_jt)
-        v = st[_V0:_V1].tolist()  # the slots read here (v[_V_X] = st[S_X])
-        ncrit, ncp = st.item(_S_NCRIT), st.item(_S_NCP)
+        v = sv[_V0:_V1].tolist()  # the slots read here (v[_V_X] = st[S_X])
+        ncrit, ncp = sv[_S_NCRIT], sv[_S_NCP]
+        packed = None
+        if even is not None:  # the planner's output buffer: this plan's copy (the checkpoints, and the KLC arrays
+            packed = self._out.copy()  # where the driver did not insert knots, C_GROWN), its views on first access
+            cp = None
+            if values is even[5]:
+                values = coef = crit = None
         if klc is None:  # the driver's KLC: built on first access of plan.klc (the arrays are the plan's; the
             klc = (knots, values, coef, crit, int(ncrit), n_jt)  # critical points crit[:ncrit])
             n_knot_path = n_jt
@@ -825,7 +861,7 @@ class TVPPlanner:
         fields = {
             "duration": t_f, "t_a": t_a, "t_c": t_c, "t_f": t_f, "s_a": s_a, "s_c": s_c, "sd0": sd0, "sdf": sdf,
             "sd0_requested": req0, "sdf_requested": reqf, "sd_cruise": vc, "sdd_start": a1, "sdd_end": a2,
-            "tau_limit": tau_ro, "qd_limit": qd_ro, "_lazy": (cp, ncp, klc, counts)}
+            "tau_limit": tau_ro, "qd_limit": qd_ro, "_lazy": (cp, ncp, klc, counts, packed)}
         if type(klc) is not tuple:  # a KinematicLimitCurve built in Python (not the driver's arrays)
             fields["klc"] = klc
         plan = _new(TVPPlan)  # TVPPlan(**fields) without a frozen dataclass's 21 __setattr__ calls (the same
