@@ -619,6 +619,7 @@ class TVPPlanner:
         # at its points, the lowering events
         self._scratch = (np.empty((4, 6, robot.dof)), np.empty((4, robot.dof)), np.empty((D.N_EVENTS, _lowerk.N_COLS)))
         self._gout = np.empty(D.N_GOUT)  # the first dense round's outcome from _driver.plan_dense (read at once)
+        self._goutv, self._eventsv = memoryview(self._gout), memoryview(self._scratch[2])  # (read as Python floats)
         self.klc_knots, self.tuning, self.predict_ramps, self.interior_check = klc_knots, tuning, predict_ramps, interior_check
         self.boundary_slopes, self.guarantee, self.sd_max = boundary_slopes, guarantee, vmax
         if evaluator is _SHARED:  # plan_segment: the robot's evaluator of dynamics.evaluator_for
@@ -811,7 +812,7 @@ class TVPPlanner:
         ncp = int(ncp)  # the checkpoints: cp[:ncp]
         # the lowering records are built on first access of plan.report (the driver's rows copied: the scratch is
         # the next plan's), with the dense guarantee's after them, as they happened (_lowerings)
-        rows = events[:int(v[_V_NEV])].copy() if v[_V_NEV] else None
+        rows = self._eventsv[:int(v[_V_NEV])].tolist() if v[_V_NEV] else None  # (the rows' floats, a list each)
         dense = None
         if v[_V_STATIC] and self.interior_check:  # the compiled screen of the final tuning saw |e| beyond a limit
             _check_interior_static(_Table(st[D.S_SV:D.S_SV + 4].copy(), tab, self._fric), _shape_at(st, D.S_TUNED), tau)
@@ -826,7 +827,7 @@ class TVPPlanner:
             thesis = shv  # the thesis plan's shape: the floats of st[S_SH:S_SH + 7]
             first = None
             if fused:  # the first round ran in the driver's call: its outcome (gout, the G_* slots of _driver)
-                g = gout.tolist()
+                g = self._goutv.tolist()
                 if g[_G_CODE] == 0.0 and g[_G_OK] != 0.0:  # a rescale found (else: round 0 again in _guarantee)
                     if g[_G_SAME] != 0.0:  # accepted as it is (_rounds' test, made in the kernel): the guarantee done
                         ev.count += int(g[_G_NDT])
@@ -985,9 +986,9 @@ def _reason(code, s):
 
 def _event_notes(events, n, lowered):
     """The driver's lowering events (rows of ``events``, kinds _driver.E_* and _lower.E_*, in the order they
-    happened) as :class:`Lowering` records."""
+    happened; an array, or a list of the rows as lists) as :class:`Lowering` records."""
     D, L = _driver, _lowerk
-    for row in events[:n].tolist():
+    for row in events[:n].tolist() if isinstance(events, np.ndarray) else events[:n]:
         kind, o0, n0, of, nf, x, y, z = row
         kind = int(kind)
         if kind >= L.E_SD_MAX:  # the boundary-speed lowering (_lower.lower)
@@ -1397,11 +1398,11 @@ def _same_floats(a, b):
 
 
 def _lowerings(rows, dense):
-    """The :class:`Lowering` records of a plan from its raw records: the driver's event rows (or None) as
-    :func:`_event_notes` reads them, then the dense guarantee's (name, old, new) (or None)."""
+    """The :class:`Lowering` records of a plan from its raw records: the driver's event rows (a list of the rows'
+    float lists, or None) as :func:`_event_notes` reads them, then the dense guarantee's (name, old, new) (or None)."""
     out = []
     if rows is not None:
-        _event_notes(rows, rows.shape[0], out)
+        _event_notes(rows, len(rows), out)
     for name, old, nw in dense or ():
         _note(out, name, old, nw, "dense guarantee", f"{name} lowered from {old:.9g} to {nw:.9g} 1/s by the dense guarantee")
     return tuple(out)
