@@ -52,23 +52,23 @@ from ..path.segment import Segment as _Segment
 from . import _core, _dense, _driver, _lower as _lowerk
 # the predictor's grids (kernel inputs, writable, never written): interior fractions ρ and the static grid
 from ._driver import _INTERIOR, _RHO_EVEN, _STATIC_GRID, _USE_ALL
-from ._driver import C_DONE as _C_DONE, ST_KNOTS as _ST_KNOTS  # the hot path's names, bound once
+from ._driver import C_DONE as _C_DONE  # the hot path's names, bound once
 from ._driver import (G_CODE as _G_CODE, G_EST as _G_EST, G_NDT as _G_NDT, G_NPATH as _G_NPATH, G_OK as _G_OK,
                       G_SAME as _G_SAME, G_SH as _G_SH, G_VR as _G_VR, plan_dense as _plan_dense)
-from ._driver import (S_A2 as _S_A2, S_CASE as _S_CASE, S_COMPILED as _S_COMPILED, S_KIND as _S_KIND,
+from ._driver import (S_A2 as _S_A2, S_CASE as _S_CASE, S_KIND as _S_KIND,
                       S_NCP as _S_NCP, S_NCRIT as _S_NCRIT, S_NDT as _S_NDT, S_NEV as _S_NEV, S_NPATH as _S_NPATH,
-                      S_SD0 as _S_SD0, S_SDF as _S_SDF, S_SD_MAX as _S_SD_MAX, S_SH as _S_SH, S_STAGE as _S_STAGE,
+                      S_SD0 as _S_SD0, S_SDF as _S_SDF, S_SD_MAX as _S_SD_MAX, S_SH as _S_SH,
                       S_STATIC as _S_STATIC, S_TA as _S_TA)
 from .dlc import RegionType
+from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
+from .klc import _MAX_PEAK_KNOTS, BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
 
-# the slots of the finished driver state that TVPPlanner._run reads, read as one list v = st[_V0:_V1].tolist() (a
-# fifth of the cost of the whole state's 65 floats): v[_V_X] is st[S_X]; the KLC's and the checkpoints' counts beside
+# the slots of the finished driver state that TVPPlanner._run reads, as one list v = st[_V0:_V1] of Python floats
+# (through the state's memoryview): v[_V_X] is st[S_X]; the KLC's and the checkpoints' counts read beside it
 _V0 = min(_S_KIND, _S_NDT, _S_NPATH, _S_CASE, _S_NEV, _S_STATIC, _S_TA, _S_A2, _S_SH)
 _V1 = max(_S_KIND, _S_NDT, _S_NPATH, _S_CASE, _S_NEV, _S_STATIC, _S_TA, _S_A2, _S_SH + 6) + 1
 (_V_KIND, _V_NDT, _V_NPATH, _V_CASE, _V_NEV, _V_STATIC, _V_TA, _V_A2, _V_SH) = (
     x - _V0 for x in (_S_KIND, _S_NDT, _S_NPATH, _S_CASE, _S_NEV, _S_STATIC, _S_TA, _S_A2, _S_SH))
-from .dynamics import DynamicsEvaluator, PathDynamics, check_state_feasible, evaluator_for
-from .klc import _MAX_PEAK_KNOTS, BERNSTEIN, MAX_KNOTS, CurvatureKnots, KinematicLimitCurve, _even_knots, build_klc
 
 _GRID_PER_INTERVAL = 32  # KLC grid points per knot interval for bracketing intersections
 
@@ -613,13 +613,11 @@ class TVPPlanner:
         # the driver state of the plan that runs (the planner's, reset from _st0 by every plan; never kept by a plan),
         # written and read through memoryviews (Python floats, no numpy call between two driver calls)
         self._st = np.empty(D.N_ST)
-        self._stv, self._st0v = memoryview(self._st), memoryview(st0)
         self._kbuf: dict = {}
         # per-plan scratch of the driver, read only while its plan runs (never kept by a plan): the dyn table, f''
         # at its points, the lowering events
         self._scratch = (np.empty((4, 6, robot.dof)), np.empty((4, robot.dof)), np.empty((D.N_EVENTS, _lowerk.N_COLS)))
         self._gout = np.empty(D.N_GOUT)  # the first dense round's outcome from _driver.plan_dense (read at once)
-        self._goutv, self._eventsv = memoryview(self._gout), memoryview(self._scratch[2])  # (read as Python floats)
         self.klc_knots, self.tuning, self.predict_ramps, self.interior_check = klc_knots, tuning, predict_ramps, interior_check
         self.boundary_slopes, self.guarantee, self.sd_max = boundary_slopes, guarantee, vmax
         if evaluator is _SHARED:  # plan_segment: the robot's evaluator of dynamics.evaluator_for
@@ -639,10 +637,33 @@ class TVPPlanner:
             # and the driver's output buffers of such a plan: views of one planner buffer (_out_views), which every
             # plan copies once (a plan keeps its copy: the checkpoints, the KLC; TVPPlan.__getattr__)
             self._out = np.empty(6 * (3 + robot.dof) + 7 * klc_knots - 6)
-            self._even = (_even_knots(klc_knots), self._grid(klc_knots), *self._knot_buffers(klc_knots),
-                          *_out_views(self._out, klc_knots, robot.dof), klc_knots)
+            self._even = (_even_knots(klc_knots), self._grid(klc_knots), *self._knot_buffers(klc_knots))
         # the driver's rows of the knots it inserts (C_GROWN): s, ṡ_max, q, f', f'' (none without even knots)
         self._grow = np.empty((klc_knots + _MAX_PEAK_KNOTS if self._even is not None else 0, 2 + 3 * robot.dof))
+        self._bind()
+
+    def _bind(self):
+        """The views of the planner's buffers (in __init__, and again after unpickling or a deep copy, which copy a view
+        as an array of its own): memoryviews of the driver state, its template, the first dense round's outcome and the
+        lowering rows (read and written as Python floats); the driver's output buffers of an even-knot plan, views of
+        ``_out`` (:func:`_out_views`), appended to ``_even``."""
+        self._stv, self._st0v = memoryview(self._st), memoryview(self._st0)
+        self._goutv, self._eventsv = memoryview(self._gout), memoryview(self._scratch[2])
+        if self._even is not None:
+            n = self.klc_knots
+            self._even = (*self._even[:4], *_out_views(self._out, n, self._dof), n)
+
+    _VIEWS = ("_stv", "_st0v", "_goutv", "_eventsv")  # the memoryviews (no pickle): rebuilt by _bind
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        for name in self._VIEWS:
+            del state[name]
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._bind()
 
     def _knot_buffers(self, n):
         """The driver's scratch for f', f'' at n knots ((n, dof) each; the planner's, reused by every plan)."""
