@@ -255,17 +255,20 @@ class TVPPlan:
         if lazy is None or name not in _LAZY_FIELDS:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
         cp, ncp, klc_parts, counts, packed = lazy
-        if packed is not None:  # the driver's outputs in one copied buffer (TVPPlanner._run): their views now
-            pcp, values, coef, crit = _unpack_out(packed, self.tau_limit.size)
-            if cp is None:
-                cp = pcp
-            if type(klc_parts) is tuple and klc_parts[1] is None:  # (else the driver's grown KLC, or one from Python)
-                klc_parts = (klc_parts[0], values, coef, crit, klc_parts[4], klc_parts[5])
-            lazy = self.__dict__["_lazy"] = (cp, ncp, klc_parts, counts, None)
+        if packed is not None and name != "report":  # the driver's outputs in one copied buffer (TVPPlanner._run):
+            # the views the field reads, made now (cp None: the checkpoints there; klc_parts[1] None: the KLC arrays)
+            if name == "klc":
+                if type(klc_parts) is tuple and klc_parts[1] is None:  # (else the grown KLC's, or one from Python)
+                    klc_parts = (klc_parts[0], *_klc_views(packed, self.tau_limit.size), klc_parts[4], klc_parts[5])
+            elif cp is None:
+                cp = _cp_view(packed, self.tau_limit.size)
+            left = cp is None or (type(klc_parts) is tuple and klc_parts[1] is None)  # a view still to make
+            lazy = self.__dict__["_lazy"] = (cp, ncp, klc_parts, counts, packed if left else None)
         if type(cp) is tuple and name.startswith("checkpoint"):  # the guaranteed plan's: computed on first access
             cp = _core.checkpoints(*cp)  # (the dyn table copied when planned, the final shape's floats)
             ncp = cp.shape[0]
-            lazy = self.__dict__["_lazy"] = (cp, ncp, klc_parts, counts, None)
+            keep = packed if type(klc_parts) is tuple and klc_parts[1] is None else None  # (the KLC's views to make)
+            lazy = self.__dict__["_lazy"] = (cp, ncp, klc_parts, counts, keep)
         if name == "klc":  # the driver's arrays, the critical points crit[:ncrit]
             knots, values, coef, crit, ncrit, n_jt = klc_parts
             val = KinematicLimitCurve._from_parts(knots, values, coef, crit[:ncrit], n_jt)
@@ -373,9 +376,19 @@ def _out_views(buf, n, dof):
     return buf[:a].reshape(6, 3 + dof), buf[a:b], buf[b:c].reshape(4, n - 1), buf[c:c + 2 * (n - 1)]
 
 
-def _unpack_out(buf, dof):
-    """:func:`_out_views` of a plan's copy of the planner's buffer (n from its size)."""
-    return _out_views(buf, (buf.size - 6 * (3 + dof) + 6) // 7, dof)
+def _cp_view(buf, dof):
+    """The checkpoints' view of :func:`_out_views` in a plan's copy of the planner's buffer."""
+    return buf[:6 * (3 + dof)].reshape(6, 3 + dof)
+
+
+def _klc_views(buf, dof):
+    """The KLC arrays' views of :func:`_out_views` (values, coef, crit) in a plan's copy of the planner's buffer (n from
+    its size)."""
+    a = 6 * (3 + dof)
+    n = (buf.size - a + 6) // 7
+    b = a + n
+    c = b + 4 * (n - 1)
+    return buf[a:b], buf[b:c].reshape(4, n - 1), buf[c:]
 
 
 # ----------------------------------------------------------------------------------------- helpers
