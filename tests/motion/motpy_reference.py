@@ -269,39 +269,6 @@ class _Ref:
             self.pending.append((raw, index))
         return _Move(index, move, q_from, q_end, raw)
 
-    def _new_piece(self, m: _Move, s0, s1):
-        raw, ends = m.raw, None
-        if s0 == 0.0 and s1 == 1.0:
-            path = raw
-        elif type(raw) in _CART or isinstance(raw, CartesianSegment):
-            # a part f_p(σ) = f(s0 + σ(s1 − s0)): its ends are the whole's at s0 and s1 with f_p' = (s1 − s0) f'
-            # (chain rule), which ``sub`` evaluates anyway — not the part's own law again (two compiled calls); equal
-            # to it to rounding (tests/motion)
-            path, floats = raw._sub_floats(s0, s1)  # (sub_ends' four arrays as floats: the lists _prepare keeps)
-            p = _Piece(m.kind, path, m.index, raw=raw, s0=s0, s1=s1, fraction=m.fraction, tcp_speed=m.tcp_speed)
-            self._prepare(p, floats=floats)
-            return p
-        else:
-            path = raw.sub(s0, s1)
-        p = _Piece(m.kind, path, m.index, raw=raw, s0=s0, s1=s1, fraction=m.fraction, tcp_speed=m.tcp_speed)
-        self._prepare(p, ends)
-        return p
-
-    def _transition_piece(self, trans, ma: _Move, mb: _Move):
-        cart = type(trans) in _CART or isinstance(trans, CartesianSegment)
-        if cart and not trans.dense_checked:
-            self.pending.append((trans, ma.index))
-        va, vb = ma.tcp_speed, mb.tcp_speed  # (the smaller of those given: min([va, vb]) when both are)
-        p = _Piece("blend", trans, ma.index, fraction=min(ma.fraction, mb.fraction),
-                   tcp_speed=vb if va is None else (va if vb is None else min(va, vb)))
-        ends = None
-        if cart:  # evaluate(0.0), evaluate(1.0) without their copies (the memo's arrays, which the blend's
-            # construction check filled; _prepare only reads them)
-            (q0, dq0, _), (q1, dq1, _) = trans._eval_shared(0.0), trans._eval_shared(1.0)
-            ends = (q0, dq0, q1, dq1)
-        self._prepare(p, ends)
-        return p
-
     def _prepare(self, p: _Piece, ends=None, floats=None):
         """The piece's end tangents (``ends``: (q0, f'(0), q1, f'(1)) already known; ``floats``: the same as lists of
         floats), the KLC at its ends (with its fraction) and its ṡ cap."""
@@ -338,103 +305,6 @@ class _Ref:
                               f"piece would take more than 1e6 s); program at least {_SD_FLOOR / best:.3g} times "
                               "that speed")
 
-    def _arrive(self, m, move, t, start, plans0, dt0):
-        prev = self.moves[-1] if self.moves else None
-        self.moves.append(m)
-        self.last_arrival = t
-        if m.raw is None:
-            if isinstance(move, Wait):
-                self._append_wait(m, max(t, self.end_time))
-            else:
-                self.events.append(_event("empty_move", m.index, t, _empty_detail(m)))
-            self.events.append(_event("replan", m.index, t, {  # every arrival is reported (docs 4)
-                "planning_time": time.perf_counter() - start, "dynamics_evaluations": self.dt_count - dt0,
-                "plans": self.plans_made - plans0, "blended": False}))
-            return
-        zone = getattr(prev.move, "zone", 0.0) if prev is not None and self.resume_q is None else 0.0
-        self.resume_q = None
-        blended = False
-        if prev is not None and prev.raw is not None and zone > 0.0:
-            if t >= self.end_time:
-                self.events.append(_event("fine_point_fallback", prev.index, t,
-                                               {"reason": "the move arrived after the robot stopped at the target"}))
-            else:
-                blended = self._arrive_blend(prev, m, zone, t)
-        if not blended:
-            p = self._new_piece(m, 0.0, 1.0)
-            self._commit_run([p], max(t, self.end_time))
-        self.events.append(_event("replan", m.index, t, {
-            "planning_time": time.perf_counter() - start, "dynamics_evaluations": self.dt_count - dt0,
-            "plans": self.plans_made - plans0, "blended": blended}))
-
-    def _arrive_blend(self, prev: _Move, m: _Move, zone, t):
-        """The three plans of Section 5.5 with the fallbacks of the module docstring; True if blended."""
-        P = self.pieces[-1]
-        if P.move_index != prev.index or P.raw is None:
-            return False
-        # the state of P at t in the raw segment's parameter
-        if t <= P.t_start:
-            s_now, sd_raw, split = P.s0, P.plan.sd0 * (P.s1 - P.s0), False
-        else:
-            s_p, sd_p = _state_at(P.plan, t - P.t_start)
-            s_now = P.s0 + s_p * (P.s1 - P.s0)
-            sd_raw, split = sd_p * (P.s1 - P.s0), True
-        try:
-            trans, rep = self._blend(prev, m, zone, s_now)
-        except PathError as exc:
-            self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
-            return False
-        if rep.reduced:
-            self.events.append(_event("zone_shrunk", prev.index, t, {
-                "requested": zone, "used": rep.radius_used, "reason": f"larger than half of {rep.limited_by}"}))
-        rho = rep.radius_used
-        plans0 = self.plans_made
-        for attempt in range(4):
-            if attempt and self.plans_made - plans0 + 3 > _REPLAN_BUDGET:  # another zone: 3 plans at least
-                reason = (f"the online replan budget of {_REPLAN_BUDGET} plans is spent ({self.plans_made - plans0} "
-                          f"plans; the last attempt: {reason})")
-                break
-            if attempt:
-                rho *= 0.5
-                try:
-                    trans, rep = blend_transition(prev.raw, m.raw, rho, robot=self.robot, joint_cut="fraction")
-                except PathError as exc:
-                    self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
-                    return False
-            s_a = rep.s_cut_a
-            if s_a - s_now <= 1e-6:
-                reason = "the robot is past the blend entry"
-            else:
-                n_pending = len(self.pending)  # a discarded attempt's transition is not checked (not used)
-                Pn = self._new_piece(prev, s_now, s_a)
-                C = self._transition_piece(trans, prev, m)
-                N = self._new_piece(m, rep.s_cut_b, 1.0)
-                sd_start = sd_raw / (s_a - s_now)
-                self._plan_limit = plans0 + _REPLAN_BUDGET  # a bound on the arrival, the first zone's chain included
-                try:
-                    ok = self.solve_chain([Pn, C, N], sd_start, fixed_start=True, t_event=t)
-                    reason = "the current segment cannot be replanned to the blend at its present speed"
-                except PieceRefused as exc:  # as in look-ahead: a refused piece of the blend is a fallback
-                    ok, reason = False, f"the planner refused the {exc.kind} piece ({exc})"
-                except _BudgetSpent:
-                    del self.pending[n_pending:]
-                    reason = (f"the online replan budget of {_REPLAN_BUDGET} plans is spent "
-                              f"({self.plans_made - plans0} plans)")
-                    break
-                finally:
-                    self._plan_limit = None
-                if ok:
-                    self._install(P, Pn, C, N, t, split)
-                    prev.zone_used = rho
-                    return True
-                del self.pending[n_pending:]
-            if attempt < 3 and self.plans_made - plans0 + 3 <= _REPLAN_BUDGET:
-                self.events.append(_event("zone_shrunk", prev.index, t,
-                                               {"requested": rho, "used": rho * 0.5, "reason": reason}))
-        self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": reason}))
-        return False
-
-
 def check_boundaries(plan):
     """PlanningError unless the plan's time law starts at ṡ = plan.sd0 and ends at ṡ = plan.sdf (to
     1e-10 relative; plans ending on their first ramp reach the end speed to ~3e-12): the junctions rely
@@ -467,4 +337,4 @@ def check_boundaries(plan):
 
 solve_chain, plan = _Ref.solve_chain, _Ref._plan
 #: the MotionPlanner methods this task changed, as they were (bench_arrival_pairs.py 'all', the tests)
-METHODS = {name: getattr(_Ref, name) for name in ("solve_chain", "_plan", "resolve", "_new_piece", "_transition_piece", "_prepare", "_arrive", "_arrive_blend")}
+METHODS = {name: getattr(_Ref, name) for name in ("solve_chain", "_plan", "resolve", "_prepare")}

@@ -6,8 +6,7 @@ motpy_reference.py), every bit (issue 11, docs/motion.md 8):
   settles or not — the same planner requests in the same order, junction events, plans kept and results;
 * ``_check_boundaries`` (without the min/max calls) on random laws (NaN, ±inf, −0, the switching
   times at the boundaries) — the same pass or the same error message;
-* ``_plan`` and the pieces' routes (``_prepare``, ``_new_piece``, ``_transition_piece``, ``resolve``, ``_arrive``,
-  ``_arrive_blend``) against the reference methods on whole programs: online arrivals and look-ahead on puma560
+* ``_plan``, ``_prepare``, ``resolve`` and ``solve_chain`` (the methods motpy changed) against the reference methods on whole programs: online arrivals and look-ahead on puma560
   (lines, a joint move, arcs, a turning target) — the same pieces, plans, events and trajectories;
 * ``resolve``'s label (``_LabelOf``) formats as ``_label``, and its messages are the reference's.
 """
