@@ -1266,6 +1266,7 @@ def _check_boundaries(plan):
         if not abs(got - want) <= 1e-10 * (w if w > 1.0 else 1.0):
             raise PlanningError(f"the plan's time law misses its {where} speed (ṡ = {got!r}, reported {want!r} 1/s)")
 
+
 def plan_motion(robot, q_start, moves, arrivals=None, *, torque_scale=1.0) -> Trajectory:
     """Plan a program of moves into one continuous :class:`Trajectory` (see the module docstring).
 
