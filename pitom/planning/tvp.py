@@ -257,6 +257,8 @@ class TVPPlan:
         cp, ncp, klc_parts, counts, packed = lazy
         if packed is not None and name != "report":  # the driver's outputs in one copied buffer (TVPPlanner._run):
             # the views the field reads, made now (cp None: the checkpoints there; klc_parts[1] None: the KLC arrays)
+            if type(packed) is bytearray:  # the bytes the plan copied: its float array (writable, of the copy's memory)
+                packed = np.frombuffer(packed)
             if name == "klc":
                 if type(klc_parts) is tuple and klc_parts[1] is None:  # (else the grown KLC's, or one from Python)
                     klc_parts = (klc_parts[0], *_klc_views(packed, self.tau_limit.size), klc_parts[4], klc_parts[5])
@@ -663,15 +665,16 @@ class TVPPlanner:
         self._stv, self._st0v = memoryview(self._st), memoryview(self._st0)
         self._goutv, self._eventsv = memoryview(self._gout), memoryview(self._scratch[2])
         if self._even is not None:
+            self._outv = memoryview(self._out)  # (a plan's copy: bytearray(self._outv), no numpy call)
             n = self.klc_knots
             self._even = (*self._even[:4], *_out_views(self._out, n, self._dof), n)
 
-    _VIEWS = ("_stv", "_st0v", "_goutv", "_eventsv")  # the memoryviews (no pickle): rebuilt by _bind
+    _VIEWS = ("_stv", "_st0v", "_goutv", "_eventsv", "_outv")  # the memoryviews (no pickle): rebuilt by _bind
 
     def __getstate__(self):
         state = self.__dict__.copy()
         for name in self._VIEWS:
-            del state[name]
+            state.pop(name, None)  # (_outv: even knots only)
         return state
 
     def __setstate__(self, state):
@@ -834,7 +837,8 @@ class TVPPlanner:
         ncrit, ncp = sv[_S_NCRIT], sv[_S_NCP]
         packed = None
         if even is not None:  # the planner's output buffer: this plan's copy (the checkpoints, and the KLC arrays
-            packed = self._out.copy()  # where the driver did not insert knots, C_GROWN), its views on first access
+            packed = bytearray(self._outv)  # where the driver did not insert knots, C_GROWN), its views on first
+            # access (the bytes of the driver's floats; an array of them on first access, TVPPlan.__getattr__)
             cp = None
             if values is even[5]:
                 values = coef = crit = None
