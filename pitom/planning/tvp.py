@@ -257,8 +257,6 @@ class TVPPlan:
         cp, ncp, klc_parts, counts, packed = lazy
         if packed is not None and name != "report":  # the driver's outputs in one copied buffer (TVPPlanner._run):
             # the views the field reads, made now (cp None: the checkpoints there; klc_parts[1] None: the KLC arrays)
-            if type(packed) is bytearray:  # the bytes the plan copied: its float array (writable, of the copy's memory)
-                packed = np.frombuffer(packed)
             if name == "klc":
                 if type(klc_parts) is tuple and klc_parts[1] is None:  # (else the grown KLC's, or one from Python)
                     klc_parts = (klc_parts[0], *_klc_views(packed, self.tau_limit.size), klc_parts[4], klc_parts[5])
@@ -379,18 +377,24 @@ def _out_views(buf, n, dof):
 
 
 def _cp_view(buf, dof):
-    """The checkpoints' view of :func:`_out_views` in a plan's copy of the planner's buffer."""
-    return buf[:6 * (3 + dof)].reshape(6, 3 + dof)
+    """The checkpoints' view of :func:`_out_views` in a plan's copy of the planner's buffer (``buf``: the bytearray of
+    its floats; the arrays below are float arrays on its memory, C-contiguous and writable as those of _out_views)."""
+    return np.ndarray((6, 3 + dof), _F8, buf)
 
 
 def _klc_views(buf, dof):
-    """The KLC arrays' views of :func:`_out_views` (values, coef, crit) in a plan's copy of the planner's buffer (n from
-    its size)."""
+    """The KLC arrays' views of :func:`_out_views` (values, coef, crit) in a plan's copy of the planner's buffer (the
+    bytearray of its floats; n from its size)."""
     a = 6 * (3 + dof)
-    n = (buf.size - a + 6) // 7
+    m = len(buf) // 8
+    n = (m - a + 6) // 7
     b = a + n
     c = b + 4 * (n - 1)
-    return buf[a:b], buf[b:c].reshape(4, n - 1), buf[c:]
+    return (np.ndarray((n,), _F8, buf, 8 * a), np.ndarray((4, n - 1), _F8, buf, 8 * b),
+            np.ndarray((m - c,), _F8, buf, 8 * c))
+
+
+_F8 = np.dtype(np.float64)
 
 
 # ----------------------------------------------------------------------------------------- helpers
