@@ -377,18 +377,24 @@ def _out_views(buf, n, dof):
 
 
 def _cp_view(buf, dof):
-    """The checkpoints' view of :func:`_out_views` in a plan's copy of the planner's buffer."""
-    return buf[:6 * (3 + dof)].reshape(6, 3 + dof)
+    """The checkpoints' view of :func:`_out_views` in a plan's copy of the planner's buffer (``buf``: the bytearray of
+    its floats; the arrays below are float arrays on its memory, C-contiguous and writable as those of _out_views)."""
+    return np.ndarray((6, 3 + dof), _F8, buf)
 
 
 def _klc_views(buf, dof):
-    """The KLC arrays' views of :func:`_out_views` (values, coef, crit) in a plan's copy of the planner's buffer (n from
-    its size)."""
+    """The KLC arrays' views of :func:`_out_views` (values, coef, crit) in a plan's copy of the planner's buffer (the
+    bytearray of its floats; n from its size)."""
     a = 6 * (3 + dof)
-    n = (buf.size - a + 6) // 7
+    m = len(buf) // 8
+    n = (m - a + 6) // 7
     b = a + n
     c = b + 4 * (n - 1)
-    return buf[a:b], buf[b:c].reshape(4, n - 1), buf[c:]
+    return (np.ndarray((n,), _F8, buf, 8 * a), np.ndarray((4, n - 1), _F8, buf, 8 * b),
+            np.ndarray((m - c,), _F8, buf, 8 * c))
+
+
+_F8 = np.dtype(np.float64)
 
 
 # ----------------------------------------------------------------------------------------- helpers
@@ -663,15 +669,16 @@ class TVPPlanner:
         self._stv, self._st0v = memoryview(self._st), memoryview(self._st0)
         self._goutv, self._eventsv = memoryview(self._gout), memoryview(self._scratch[2])
         if self._even is not None:
+            self._outv = memoryview(self._out)  # (a plan's copy: bytearray(self._outv), no numpy call)
             n = self.klc_knots
             self._even = (*self._even[:4], *_out_views(self._out, n, self._dof), n)
 
-    _VIEWS = ("_stv", "_st0v", "_goutv", "_eventsv")  # the memoryviews (no pickle): rebuilt by _bind
+    _VIEWS = ("_stv", "_st0v", "_goutv", "_eventsv", "_outv")  # the memoryviews (no pickle): rebuilt by _bind
 
     def __getstate__(self):
         state = self.__dict__.copy()
         for name in self._VIEWS:
-            del state[name]
+            state.pop(name, None)  # (_outv: even knots only)
         return state
 
     def __setstate__(self, state):
@@ -834,7 +841,8 @@ class TVPPlanner:
         ncrit, ncp = sv[_S_NCRIT], sv[_S_NCP]
         packed = None
         if even is not None:  # the planner's output buffer: this plan's copy (the checkpoints, and the KLC arrays
-            packed = self._out.copy()  # where the driver did not insert knots, C_GROWN), its views on first access
+            packed = bytearray(self._outv)  # where the driver did not insert knots, C_GROWN), its views on first
+            # access (the bytes of the driver's floats; an array of them on first access, TVPPlan.__getattr__)
             cp = None
             if values is even[5]:
                 values = coef = crit = None
