@@ -847,7 +847,7 @@ class TVPPlanner:
             if values is even[5]:
                 values = coef = crit = None
                 if klc is not None and klc._v is even[5]:  # the KLC the lowering built on the buffer (C_LOWER): the
-                    _, pv, pc, pcr = _out_views(packed, n_jt, dof)  # same arrays of the plan's copy (review 19)
+                    pv, pc, pcr = _klc_views(packed, dof)  # same arrays of the plan's copy (review 19)
                     klc = KinematicLimitCurve._from_parts(knots, pv, pc, pcr[:klc._cr.size], klc.path_evaluations)
         if klc is None:  # the driver's KLC: built on first access of plan.klc (the arrays are the plan's; the
             klc = (knots, values, coef, crit, int(ncrit), n_jt)  # critical points crit[:ncrit])
