@@ -313,13 +313,13 @@ def cart_work_size(n: int) -> int:
 
 
 def _build_cartesian_points(kernels_sha256):
-    # cartesian_point, _point and _views are module globals, not closure cells of cartesian_points (numba pickles closure
+    # cartesian_point, _points and _views are module globals, not closure cells of cartesian_points (numba pickles closure
     # cells into the cache index key; a dispatcher pickles with a per-process uuid); each holds kernels_sha256 itself
-    global cartesian_point, _point, _views
+    global cartesian_point, _points, _views
 
     @nb.njit(inline="always", **_JIT)  # inlined: its 11 views are no call's reference-counted return tuple
     def _views(work, n):
-        """The scratch views of :func:`_point` in ``work`` (≥ :func:`cart_work_size`): X, Xq (4, 4), x', x'', the
+        """The scratch views of :func:`_points` in ``work`` (≥ :func:`cart_work_size`): X, Xq (4, 4), x', x'', the
         right-hand side (6,), T (3, 4), Ro (n, 3, 3), po (n, 3), J, J̇ (6, n), J̇'s ω and v (2, n, 3)."""
         kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
         o = 62
@@ -328,59 +328,80 @@ def _build_cartesian_points(kernels_sha256):
                 work[o + 9 * n : o + 12 * n].reshape((n, 3)), work[o + 12 * n : o + 18 * n].reshape((6, n)),
                 work[o + 18 * n : o + 24 * n].reshape((6, n)), work[o + 24 * n : o + 30 * n].reshape((2, n, 3)))
 
-    @nb.njit(inline="always", **_JIT)  # inlined into cartesian_point(s): no call of 11 views and 9 arrays
-    def _point(sk, k, parent, geom, prm, geo, grid_s, grid_q, views, piv, q, dq, ddq):
-        """:func:`cartesian_point` on the scratch views of :func:`_views` (made once by a caller that evaluates
-        many points: each view is a reshape call and a reference count)."""
+    @nb.njit(inline="always", **_JIT)  # inlined into cartesian_point(s): once per call, not once per point
+    def _points(s, sk0, k0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out, q, dq, ddq):
+        """(code, index, detail): f, f', f'' (5.3) at every s (N,) into out (3, N, n), each point computed in q, dq, ddq
+        (n,; scratch) and copied into out[:, k] by index; or, with s and out empty (N = 0), at the one s = sk0 into q,
+        dq, ddq. ``geo`` row k0 + k for point k. Its scratch views (:func:`_views`), the frame and OPW slices are made
+        once per call and the points evaluated in its own loop (an inlined function's array arguments and a view are a
+        reference count each where it is used, once per call here instead of once per point). Stops at the first
+        point that fails (code ≠ 0, see the module docstring); q (and out[0, index]) then holds the IK solution on
+        codes 2 and 3."""
         kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
-        X, Xq, xp, xpp, rhs, T, Ro, po, J, Jd, wv = views
+        N = s.shape[0]
+        single = N == 0
         n = grid_q.shape[1]
         G = grid_s.shape[0]
+        X, Xq, xp, xpp, rhs, T, Ro, po, J, Jd, wv = _views(work, n)
+        w, v = wv[0], wv[1]
         frame = prm[3:16]
         opw = prm[16:69]
         branch = int(prm[2])
-        if not (0.0 <= sk <= 1.0):  # NaN too: the caller's check_s raises the message
-            return 4, sk
-        _pose_law(sk, prm, geo, k, X, xp, xpp)
-        # IK reference: the construction grid interpolated linearly (bisect_right, as _q_ref1)
-        # bisect_right(grid_s, sk) − 1 (np.searchsorted(side="right"), without its array call)
-        lo, hi = 0, G
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if sk < grid_s[mid]:
-                hi = mid
-            else:
-                lo = mid + 1
-        j = min(max(lo - 1, 0), G - 2)
-        u = (sk - grid_s[j]) / (grid_s[j + 1] - grid_s[j])
-        q3 = grid_q[j, 3] + u * (grid_q[j + 1, 3] - grid_q[j, 3])
-        q4 = grid_q[j, 4] + u * (grid_q[j + 1, 4] - grid_q[j, 4])
-        t4_ref = opw[12] * (q3 - opw[18])
-        w_ref = -1.0 if math.sin(opw[13] * (q4 - opw[19])) < 0 else 1.0
-        opw_frame(opw, X, T)
-        why = opw_branch_frame(opw, T, branch, t4_ref, w_ref, q)
-        if why != 0:
-            return 1, float(why)
-        for i in range(n):  # the 2π representation nearest the reference
-            r = grid_q[j, i] + u * (grid_q[j + 1, i] - grid_q[j, i])
-            q[i] = q[i] + TWO_PI * np.round((r - q[i]) / TWO_PI)
-        tcp_kinematics(parent, geom, frame, q, Ro, po, Xq, J)
-        err = pose_residual(X, Xq)
-        if not err <= VERIFY_TOL:
-            return 2, err
-        info = lu_factor(J, piv)  # J now holds its LU factors
-        ratio = 0.0 if info != 0 else _pivot_ratio(J)
-        if not ratio >= PIVOT_RATIO_MIN:  # (near) singular J: f' = J⁻¹x' would be rounding noise
-            return 3, ratio
-        lu_solve(J, piv, xp, dq)  # (5.3) f' = J⁻¹ x'
-        tcp_jacobian_dot_into(parent, frame, Ro, po, Xq, dq, Jd, wv[0], wv[1])
-        for r in range(6):
-            acc = 0.0
-            for c in range(n):
-                acc += Jd[r, c] * dq[c]
-            rhs[r] = xpp[r] - acc
-        lu_solve(J, piv, rhs, ddq)  # (5.3) f'' = J⁻¹ (x'' − J̇ f')
-        return 0, 0.0
+        for k in range(max(N, 1)):
+            sk = sk0 if single else s[k]
+            if not (0.0 <= sk <= 1.0):  # NaN too: the caller's check_s raises the message
+                return 4, k, sk
+            _pose_law(sk, prm, geo, k0 + k, X, xp, xpp)
+            # IK reference: the construction grid interpolated linearly (bisect_right, as _q_ref1)
+            # bisect_right(grid_s, sk) − 1 (np.searchsorted(side="right"), without its array call)
+            lo, hi = 0, G
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if sk < grid_s[mid]:
+                    hi = mid
+                else:
+                    lo = mid + 1
+            j = min(max(lo - 1, 0), G - 2)
+            u = (sk - grid_s[j]) / (grid_s[j + 1] - grid_s[j])
+            q3 = grid_q[j, 3] + u * (grid_q[j + 1, 3] - grid_q[j, 3])
+            q4 = grid_q[j, 4] + u * (grid_q[j + 1, 4] - grid_q[j, 4])
+            t4_ref = opw[12] * (q3 - opw[18])
+            w_ref = -1.0 if math.sin(opw[13] * (q4 - opw[19])) < 0 else 1.0
+            opw_frame(opw, X, T)
+            why = opw_branch_frame(opw, T, branch, t4_ref, w_ref, q)
+            if why != 0:
+                return 1, k, float(why)
+            for i in range(n):  # the 2π representation nearest the reference
+                r = grid_q[j, i] + u * (grid_q[j + 1, i] - grid_q[j, i])
+                q[i] = q[i] + TWO_PI * np.round((r - q[i]) / TWO_PI)
+            tcp_kinematics(parent, geom, frame, q, Ro, po, Xq, J)
+            err = pose_residual(X, Xq)
+            if not err <= VERIFY_TOL:
+                if not single:
+                    for i in range(n):
+                        out[0, k, i] = q[i]
+                return 2, k, err
+            info = lu_factor(J, piv)  # J now holds its LU factors
+            ratio = 0.0 if info != 0 else _pivot_ratio(J)
+            if not ratio >= PIVOT_RATIO_MIN:  # (near) singular J: f' = J⁻¹x' would be rounding noise
+                if not single:
+                    for i in range(n):
+                        out[0, k, i] = q[i]
+                return 3, k, ratio
+            lu_solve(J, piv, xp, dq)  # (5.3) f' = J⁻¹ x'
+            tcp_jacobian_dot_into(parent, frame, Ro, po, Xq, dq, Jd, w, v)
+            for r in range(6):
+                acc = 0.0
+                for c in range(n):
+                    acc += Jd[r, c] * dq[c]
+                rhs[r] = xpp[r] - acc
+            lu_solve(J, piv, rhs, ddq)  # (5.3) f'' = J⁻¹ (x'' − J̇ f')
+            if not single:
+                for i in range(n):
+                    out[0, k, i] = q[i]
+                    out[1, k, i] = dq[i]
+                    out[2, k, i] = ddq[i]
+        return 0, -1, 0.0
 
     @nb.njit(**_JIT)
     def cartesian_point(sk, k, parent, geom, prm, geo, grid_s, grid_q, work, piv, q, dq, ddq):
@@ -389,26 +410,29 @@ def _build_cartesian_points(kernels_sha256):
         :func:`cart_work_size`) and ``piv`` (6, int) are the caller's scratch, so the call allocates nothing.
         code as :func:`cartesian_points` (see the module docstring); on code 2, q holds the IK solution."""
         kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
-        return _point(sk, k, parent, geom, prm, geo, grid_s, grid_q, _views(work, grid_q.shape[1]), piv, q, dq, ddq)
+        n = grid_q.shape[1]
+        none = work[0:0]  # no s array, no out: the one point sk into q, dq, ddq (views, no allocation)
+        code, _i, detail = _points(none, sk, k, parent, geom, prm, geo, grid_s, grid_q, work, piv,
+                                   none.reshape((3, 0, n)), q, dq, ddq)
+        return code, detail
 
     @nb.njit(**_JIT)
     def cartesian_points(s, parent, geom, prm, geo, grid_s, grid_q):
-        """(code, index, detail, out): f, f', f'' at every s (N,) into out (3, N, dof) (5.3), by
-        :func:`cartesian_point` with one scratch; stops at the first point that fails (code ≠ 0, see the module
-        docstring; on code 2 out[0, index] holds the IK solution)."""
+        """(code, index, detail, out): f, f', f'' at every s (N,) into out (3, N, dof) (5.3), as
+        :func:`cartesian_point` at each, with one scratch; stops at the first point that fails (code ≠ 0, see the
+        module docstring; on code 2 out[0, index] holds the IK solution)."""
         kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
         N = s.shape[0]
         n = grid_q.shape[1]
         out = np.empty((3, N, n))
-        work = np.empty(62 + 30 * n)  # cart_work_size(n)
-        views = _views(work, n)  # once for all points
+        if N == 0:
+            return 0, -1, 0.0, out
+        o = 62 + 30 * n  # cart_work_size(n), then f, f', f'' of the point
+        work = np.empty(o + 3 * n)
         piv = np.empty(6, dtype=np.int64)
-        for k in range(N):
-            q, dq, ddq = out[0, k], out[1, k], out[2, k]
-            code, detail = _point(s[k], k, parent, geom, prm, geo, grid_s, grid_q, views, piv, q, dq, ddq)
-            if code != 0:
-                return code, k, detail, out
-        return 0, -1, 0.0, out
+        code, k, detail = _points(s, 0.0, 0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out, work[o : o + n],
+                                  work[o + n : o + 2 * n], work[o + 2 * n : o + 3 * n])
+        return code, k, detail, out
 
     return cartesian_points
 
