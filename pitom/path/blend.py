@@ -84,14 +84,18 @@ class BlendReport:
     def __getattr__(self, name):
         # (only for an attribute not found: the two factors of a report built by _lazy_report, computed on the first
         # read — the same expressions on the same arrays, which are the segments' memoized evaluations, never written)
+        # (threads reading one report at once, review20: the fields stored before _factors goes, each stored once —
+        # dict.setdefault, atomic — and _factors dropped by pop; a reader that finds no _factors takes the stored field)
         if name == "sd_factor_in" or name == "sd_factor_out":
             d = self.__dict__
             lazy = d.get("_factors")
             if lazy is not None:
                 dqa, dc0, dc1, dqb = lazy
-                d["sd_factor_in"] = float(_norm(dqa) / _norm(dc0))
-                d["sd_factor_out"] = float(_norm(dc1) / _norm(dqb))
-                del d["_factors"]
+                d.setdefault("sd_factor_in", float(_norm(dqa) / _norm(dc0)))
+                d.setdefault("sd_factor_out", float(_norm(dc1) / _norm(dqb)))
+                d.pop("_factors", None)
+                return d[name]
+            if name in d:  # (another thread stored it after this lookup missed)
                 return d[name]
         raise AttributeError(f"'{type(self).__name__}' object has no attribute '{name}'", name=name, obj=self)
 

@@ -303,8 +303,10 @@ class _PartLaws:
         if obj is None:
             return self
         d = obj.__dict__
-        laws = d.pop("_laws", None)
+        laws = d.get("_laws")  # (read, not popped: threads reading one part at once, review20 — see below)
         if laws is None:
+            if self.name in d:  # (another thread stored it after this lookup missed)
+                return d[self.name]
             raise AttributeError(f"'{type(obj).__name__}' object has no attribute '{self.name}'", name=self.name,
                                  obj=obj)
         b, c, dv, L, r, angle, R, KR, K2R, K, block = laws
@@ -318,7 +320,11 @@ class _PartLaws:
         orient.R0 = orient.R1 = R
         orient._K, orient._KR0, orient._K2R0 = K, KR, K2R
         orient._block = block
-        d["_pos"], d["_orient"] = pos, orient
+        # (each stored once — dict.setdefault, atomic: a thread that built them too takes the stored objects — and
+        # _laws dropped only after both are stored, so no reader finds neither)
+        d.setdefault("_pos", pos)
+        d.setdefault("_orient", orient)
+        d.pop("_laws", None)
         return d[self.name]
 
 

@@ -257,3 +257,60 @@ def test_part_laws_built_on_first_read(puma):
         planner.arrive(pitom.motion.MoveL(X, 0.5, 0.01), 0.05 * k)
     parts = [p.path for p in planner.pieces if p.kind != "blend" and p.path is not p.raw]
     assert parts and all("_laws" in vars(x) for x in parts)
+
+
+def _read_at_once(obj, names, threads=4):
+    """``getattr(obj, names[j % len(names)])`` in ``threads`` threads released at once (the interpreter switching
+    threads every µs): what each read (or the exception it raised)."""
+    import sys
+    import threading
+    start, got = threading.Barrier(threads), [None] * threads
+
+    def work(j):
+        start.wait()
+        try:
+            got[j] = getattr(obj, names[j % len(names)])
+        except Exception as exc:  # noqa: BLE001  (the failure is the result)
+            got[j] = exc
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    try:
+        ts = [threading.Thread(target=work, args=(j,)) for j in range(threads)]
+        for t in ts:
+            t.start()
+        for t in ts:
+            t.join()
+    finally:
+        sys.setswitchinterval(old)
+    return got
+
+
+def test_lazy_report_read_from_threads_at_once():
+    """Fresh lazy reports read by 4 threads at once (review20): every thread gets the eager report's factors (no
+    AttributeError, no KeyError of ``_factors``), the same objects as later reads; the report ends as the eager one."""
+    rng = np.random.default_rng(907)
+    head = (0.01, 0.01, False, "", "m", 0.9, 0.1, TransitionKind.ARC)
+    norm = blend_mod._norm
+    for _ in range(300):
+        vecs = tuple(rng.normal(size=6) + 2.0 for _ in range(4))
+        eager = blend_mod._report(*head, float(norm(vecs[0]) / norm(vecs[1])), float(norm(vecs[2]) / norm(vecs[3])))
+        rep = blend_mod._lazy_report(*head, vecs)
+        got = _read_at_once(rep, ("sd_factor_in", "sd_factor_out"))
+        assert not [g for g in got if isinstance(g, BaseException)], got
+        assert all(g is (rep.sd_factor_in, rep.sd_factor_out)[j % 2] for j, g in enumerate(got))
+        assert _bits([rep.sd_factor_in, rep.sd_factor_out]) == _bits([eager.sd_factor_in, eager.sd_factor_out])
+        assert vars(rep) == vars(eager) and list(vars(rep)) == list(vars(eager))
+
+
+def test_part_laws_read_from_threads_at_once(puma):
+    """A still line's unbuilt part read by 4 threads at once, two its ``_pos`` and two its ``_orient`` (review20): every
+    thread gets a law (no AttributeError), the objects the part keeps afterwards; ``_laws`` gone."""
+    rng = np.random.default_rng(908)
+    (a, _), = _still_pairs(puma, rng, 1)
+    for _ in range(200):
+        part = a.sub(0.1, 0.7)
+        assert "_laws" in vars(part)
+        got = _read_at_once(part, ("_pos", "_orient"))
+        assert not [g for g in got if isinstance(g, BaseException)], got
+        assert all(g is (part._pos, part._orient)[j % 2] for j, g in enumerate(got))
+        assert "_laws" not in vars(part)
