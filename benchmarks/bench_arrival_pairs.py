@@ -16,7 +16,6 @@ Shortcuts (``SHORTCUT``):
               the blend's own call; lat9)
   lazy_report the blend report's (5.32) factors on their first read (bypassed: computed at once; lat9)
   part_laws   a still line's part builds its LineCurve and Slerp on their first read (bypassed: at once; lat9)
-  chain       solve_chain with its settled/request tests written out (bypassed: main 940ea51's, motpy_reference)
   plan        _plan and _check_boundaries without the min/max calls and repeated look-ups (bypassed: the same)
   all         every MotionPlanner method task motpy changed (motpy_reference.METHODS, _check_boundaries with _plan)
 
@@ -100,8 +99,8 @@ def install(name, on):
             dqa, dc0, dc1, dqb = values[8]
             return eager(*values[:8], float(norm(dqa) / norm(dc0)), float(norm(dc1) / norm(dqb)))
         blend_mod._lazy_report = toggled
-    elif name in ("chain", "plan"):  # a MotionPlanner method against its reference (tests/motion/motpy_reference.py)
-        attr, old = ("solve_chain", ref.solve_chain) if name == "chain" else ("_plan", ref.plan)
+    elif name == "plan":  # a MotionPlanner method against its reference (tests/motion/motpy_reference.py)
+        attr, old = "_plan", ref.plan
         new = getattr(planner_mod.MotionPlanner, attr)
 
         def toggled(self, *a, **k):

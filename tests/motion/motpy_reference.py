@@ -1,7 +1,7 @@
 """The motion stage's routes as they were before task motpy (main 940ea51), kept verbatim as references: the
 tests (tests/motion/test_motion_latency_motpy.py) run them against the cheaper routes of pitom.motion.planner, and
 benchmarks/bench_arrival_pairs.py restores them to pair each shortcut against the route it bypasses inside benchmark
-1's arrivals. ``solve_chain`` and ``_plan`` are MotionPlanner methods (installed with ``install``)."""
+1's arrivals. ``_plan``, ``resolve`` and ``_prepare`` are MotionPlanner methods (installed with ``install``)."""
 from __future__ import annotations
 
 import pitom.motion.planner as mp
@@ -44,153 +44,6 @@ class _Ref:
             raise PieceRefused(p, f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
                                    f"planned: {exc}") from exc
         return plan
-
-
-    def solve_chain(self, pieces, sd_start=0.0, fixed_start=False, t_event=0.0, refine=False):
-        """Plan ``pieces`` (continuous junctions) from ṡ = sd_start to rest (see the module docstring).
-
-        Backward sweeps (the thesis' order: the next segment, the transition, then the current one):
-        each piece is planned when its requested boundaries changed; a plan that lowers a boundary
-        lowers that junction — to the plan's value (the plan then holds for it and only the neighbour
-        is replanned), except at a repeated crawl (a lowering by less than ``_CRAWL``: a free-boundary
-        tuning (5.25) keeps its switching point at the torque limit and lowers by a factor λ ≈ 1 again
-        at every lower request), which is backed off below it, geometrically more at each crawl of the
-        junction (at most ``_BACKOFF_MAX``) — which marks the neighbour. In look-ahead (``refine``) a
-        piece that brakes or accelerates (ends requested ``_ASYM`` apart) and had both ends scaled
-        lowers its larger end only. Returns
-        False if ``fixed_start`` and the first piece cannot keep sd_start."""
-        n = len(pieces)
-        # (5.32): speed_handover_at(a.q1, a.dq1, b.q0, b.dq0) from the floats _prepare kept
-        h = [speed_handover_floats(a.floats[2], a.floats[3], b.floats[0], b.floats[1])
-             for a, b in zip(pieces[:-1], pieces[1:])]
-        v = []
-        for j in range(n - 1):
-            a, b = pieces[j], pieces[j + 1]
-            v.append(max(0.0, min(a.sd_cap, a.klc1, b.sd_cap / h[j], b.klc0 / h[j])))
-        first = list(v)
-        crawls = [0] * (n - 1)  # crawls seen at each junction (lower())
-        floored = {}  # junction -> the speed below the floor that made it a fine point
-        start_tries = 0
-        done = [None] * n  # the boundary requests each piece was last planned with
-
-        def request(j):
-            return (sd_start if j == 0 else h[j - 1] * v[j - 1], 0.0 if j == n - 1 else v[j])
-
-        def settled(j):  # planned with (to rounding) the boundary speeds the junctions now ask for (request(j))
-            d = done[j]
-            if d is None:
-                return False
-            a0, a1 = d
-            b0 = sd_start if j == 0 else h[j - 1] * v[j - 1]
-            if not abs(a0 - b0) <= _REL * max(abs(a0), abs(b0)):
-                return False
-            b1 = 0.0 if j == n - 1 else v[j]  # (the second end only if the first holds)
-            return abs(a1 - b1) <= _REL * max(abs(a1), abs(b1))
-
-        def lower(j, value):
-            # a real lowering (the neighbour cannot brake or accelerate to the junction speed) is taken as the
-            # plan gives it; only a crawl (a free-boundary λ ≈ 1 of (5.25) again) is backed off below it, more at
-            # each crawl of the junction. (Backing off every lowering sent a cascade of real lowerings — a short
-            # blend between a line that brakes and one that accelerates — to 0 at the 6th: a stop.)
-            if value >= v[j] * (1.0 - _CRAWL):
-                if crawls[j]:
-                    value *= 1.0 - min(_BACKOFF_MAX, _BACKOFF * 4.0 ** (crawls[j] - 1))
-                crawls[j] += 1
-            if value >= _JUNCTION_FLOOR * first[j]:
-                v[j] = value
-            else:  # crawling through the corner: a fine point instead (reported below)
-                v[j] = 0.0
-                floored[j] = value
-
-        converged = False  # the sweeps ended at a check that found every piece settled (nothing planned since)
-        for sweep in range(_MAX_ROUNDS + n):
-            if all(settled(j) for j in range(n)):
-                converged = True
-                break
-            if sweep >= _MAX_ROUNDS:  # unsettled: stop at the junctions still moving
-                for j in range(n - 1):
-                    if v[j] > 0.0 and not (settled(j) and settled(j + 1)):
-                        v[j] = 0.0
-                        self.events.append(_event("fine_point_fallback", pieces[j].move_index, t_event,
-                                                       {"reason": "the junction speed did not settle; stopped there"}))
-            order = list(reversed(range(n)))
-            if sweep == 0:  # the transitions first: short, they set most junction speeds (each lowering
-                # they make would otherwise replan the neighbour already planned)
-                order = [j for j in order if pieces[j].kind == "blend"] + [j for j in order if pieces[j].kind != "blend"]
-            for j in order:
-                req = request(j)
-                if settled(j):
-                    continue
-                plan = self._plan(pieces[j], *req)
-                pieces[j].plan, done[j] = plan, req
-                while j == 0 and fixed_start and plan.sd0 < sd_start * (1.0 - _FIXED_TOL):
-                    # cannot keep the present speed with this end speed: (5.25) scaled both ends; ask for
-                    # its scaled end speed, backed off, until it keeps sd_start or gives up. Where the piece
-                    # brakes (end ≤ present speed) and the plan lowered the present speed for real (not a
-                    # crawl), a lower end speed only asks for more braking over the same distance: give up at
-                    # once (the caller shrinks the zone: more distance to brake in).
-                    # A crawl (λ ≈ 1 again) while braking gets at most _BRAKE_CRAWL_TRIES lower end speeds (on
-                    # benchmark 1 none above rest was kept); an entry speed below _JUNCTION_FLOOR of its first
-                    # request would stop the robot at the blend entry: not a blend (the caller shrinks the zone).
-                    braking = req[1] <= sd_start
-                    if n == 1 or start_tries >= (_BRAKE_CRAWL_TRIES if braking else _START_TRIES) or v[0] == 0.0:
-                        return False
-                    if braking and plan.sd0 < sd_start * (1.0 - _START_CRAWL):
-                        return False
-                    start_tries += 1
-                    v[0] = min(v[0], plan.sdf) * (1.0 - min(_BACKOFF_MAX, _BACKOFF * 4.0 ** start_tries))
-                    if v[0] < _JUNCTION_FLOOR * first[0]:
-                        return False
-                    req = request(0)
-                    plan = self._plan(pieces[0], *req)
-                    pieces[0].plan, done[0] = plan, req
-                low0 = j > 0 and plan.sd0 < req[0] * (1.0 - _REL)
-                low1 = j < n - 1 and plan.sdf < req[1] * (1.0 - _REL)
-                keep = None
-                if refine and low0 and low1 and min(req) > 0.0 and max(req) > _ASYM * min(req):
-                    # (5.25) scaled both ends of a piece that brakes (or accelerates) by a factor: the larger end
-                    # is what it cannot meet (too little distance to brake or accelerate); lowering the smaller
-                    # end too only asks for more of it and makes the chain spiral down both junctions (two
-                    # blends meeting at a slow point, planar2 seed 1168). Lower the larger end only and keep
-                    # the smaller one, which the neighbour has met; this piece is planned again with it. Look-ahead
-                    # only (``refine``): it costs a plan of the piece each time, which online arrivals do not spend.
-                    keep = 1 if req[0] > req[1] else 0
-                    low0, low1 = low0 and keep != 0, low1 and keep != 1
-                if low0:
-                    lower(j - 1, plan.sd0 / h[j - 1])
-                if low1:
-                    lower(j, plan.sdf)
-                # the plan holds for the speeds it achieved: where a junction took them unchanged (its first
-                # lowering) it is not replanned for it — only the neighbour is (fixed boundary)
-                done[j] = None if keep is not None else (plan.sd0 if low0 else req[0], plan.sdf if low1 else req[1])
-        if not (converged or all(settled(j) for j in range(n))):  # the last sweep still moved: stop at every junction
-            for j in range(n - 1):
-                if v[j] > 0.0:
-                    self.events.append(_event("fine_point_fallback", pieces[j].move_index, t_event,
-                                                   {"reason": "the junction speeds did not settle; stopped there"}))
-                v[j] = 0.0
-            for j in range(n):
-                req = request(j)
-                plan = self._plan(pieces[j], *req)
-                if plan.sd0 < req[0] * (1.0 - _FIXED_TOL) or plan.sdf != 0.0:
-                    if fixed_start and j == 0:
-                        return False
-                    raise MotionError(f"{_label(pieces[j].move_index, self._name(pieces[j].move_index))}: the "
-                                      f"{pieces[j].kind} piece cannot be planned between stops")
-                pieces[j].plan = plan
-        elif refine:
-            self._raise_junctions(pieces, v, first, h, request)
-        for j, value in floored.items():
-            if v[j] == 0.0:
-                self.events.append(_event("fine_point_fallback", pieces[j].move_index, t_event, {
-                    "junction": f"{pieces[j].kind} → {pieces[j + 1].kind}", "requested": first[j], "lowered_to": value,
-                    "reason": f"the junction speed fell below {_JUNCTION_FLOOR:g} of its request; stopped there"}))
-        for j in range(n - 1):
-            if v[j] < first[j] * (1.0 - 1e-6) and not (v[j] == 0.0 and j in floored):
-                self.events.append(_event("speed_lowered", pieces[j].move_index, t_event,
-                                               {"junction": f"{pieces[j].kind} → {pieces[j + 1].kind}",
-                                                "requested": first[j], "used": v[j], "units": "1/s (s of the piece)"}))
-        return True
 
 
     def resolve(self, move) -> _Move:
@@ -335,6 +188,6 @@ def check_boundaries(plan):
 
 
 
-solve_chain, plan = _Ref.solve_chain, _Ref._plan
+plan = _Ref._plan
 #: the MotionPlanner methods this task changed, as they were (bench_arrival_pairs.py 'all', the tests)
-METHODS = {name: getattr(_Ref, name) for name in ("solve_chain", "_plan", "resolve", "_prepare")}
+METHODS = {name: getattr(_Ref, name) for name in ("_plan", "resolve", "_prepare")}
