@@ -259,7 +259,8 @@ class TVPPlan:
             # the views the field reads, made now (cp None: the checkpoints there; klc_parts[1] None: the KLC arrays)
             if name == "klc":
                 if type(klc_parts) is tuple and klc_parts[1] is None:  # (else the grown KLC's, or one from Python)
-                    klc_parts = (klc_parts[0], *_klc_views(packed, self.tau_limit.size), klc_parts[4], klc_parts[5])
+                    klc_parts = (klc_parts[0], *_klc_views(packed, klc_parts[0].size, self.tau_limit.size),
+                                 klc_parts[4], klc_parts[5])
             elif cp is None:
                 cp = _cp_view(packed, self.tau_limit.size)
             left = cp is None or (type(klc_parts) is tuple and klc_parts[1] is None)  # a view still to make
@@ -366,14 +367,21 @@ _LAZY_FIELDS = {"klc": None, "checkpoint_s": 0, "checkpoint_sd": 1, "checkpoint_
                 "report": None}
 
 
-def _out_views(buf, n, dof):
-    """The driver's output buffers as views of one 1-D float buffer ``buf`` (C-contiguous each: the kernels' types of
-    separate arrays), in this order: the checkpoints (6, 3 + dof), the KLC's ṡ_max at the n knots (n,), its spline
-    coefficients (4, n − 1), its critical points (2 (n − 1),) — 6 (3 + dof) + 7 n − 6 floats."""
+def _out_layout(n, dof):
+    """The driver's output buffer of a plan on n even knots, one 1-D float buffer, by offsets [floats]: the checkpoints
+    (6, 3 + dof) in [0, a), the KLC's ṡ_max at the n knots (n,) in [a, b), its spline coefficients (4, n − 1) in
+    [b, c), its critical points (2 (n − 1),) in [c, size): (a, b, c, size), size = 6 (3 + dof) + 7 n − 6."""
     a = 6 * (3 + dof)
     b = a + n
     c = b + 4 * (n - 1)
-    return buf[:a].reshape(6, 3 + dof), buf[a:b], buf[b:c].reshape(4, n - 1), buf[c:c + 2 * (n - 1)]
+    return a, b, c, c + 2 * (n - 1)
+
+
+def _out_views(buf, n, dof):
+    """The driver's output buffers as views of the planner's float buffer ``buf`` (:func:`_out_layout`; C-contiguous
+    each: the kernels' types of separate arrays): the checkpoints, the KLC's values, coef and crit."""
+    a, b, c, size = _out_layout(n, dof)
+    return buf[:a].reshape(6, 3 + dof), buf[a:b], buf[b:c].reshape(4, n - 1), buf[c:size]
 
 
 def _cp_view(buf, dof):
@@ -382,16 +390,12 @@ def _cp_view(buf, dof):
     return np.ndarray((6, 3 + dof), _F8, buf)
 
 
-def _klc_views(buf, dof):
+def _klc_views(buf, n, dof):
     """The KLC arrays' views of :func:`_out_views` (values, coef, crit) in a plan's copy of the planner's buffer (the
-    bytearray of its floats; n from its size)."""
-    a = 6 * (3 + dof)
-    m = len(buf) // 8
-    n = (m - a + 6) // 7
-    b = a + n
-    c = b + 4 * (n - 1)
+    bytearray of its floats, n knots)."""
+    a, b, c, size = _out_layout(n, dof)
     return (np.ndarray((n,), _F8, buf, 8 * a), np.ndarray((4, n - 1), _F8, buf, 8 * b),
-            np.ndarray((m - c,), _F8, buf, 8 * c))
+            np.ndarray((size - c,), _F8, buf, 8 * c))
 
 
 _F8 = np.dtype(np.float64)
@@ -655,7 +659,7 @@ class TVPPlanner:
         if type(klc_knots) is int and 2 <= klc_knots <= MAX_KNOTS:
             # and the driver's output buffers of such a plan: views of one planner buffer (_out_views), which every
             # plan copies once (a plan keeps its copy: the checkpoints, the KLC; TVPPlan.__getattr__)
-            self._out = np.empty(6 * (3 + robot.dof) + 7 * klc_knots - 6)
+            self._out = np.empty(_out_layout(klc_knots, robot.dof)[3])
             self._even = (_even_knots(klc_knots), self._grid(klc_knots), *self._knot_buffers(klc_knots))
         # the driver's rows of the knots it inserts (C_GROWN): s, ṡ_max, q, f', f'' (none without even knots)
         self._grow = np.empty((klc_knots + _MAX_PEAK_KNOTS if self._even is not None else 0, 2 + 3 * robot.dof))
@@ -847,7 +851,7 @@ class TVPPlanner:
             if values is even[5]:
                 values = coef = crit = None
                 if klc is not None and klc._v is even[5]:  # the KLC the lowering built on the buffer (C_LOWER): the
-                    pv, pc, pcr = _klc_views(packed, dof)  # same arrays of the plan's copy (review 19)
+                    pv, pc, pcr = _klc_views(packed, n_jt, dof)  # same arrays of the plan's copy (review 19)
                     klc = KinematicLimitCurve._from_parts(knots, pv, pc, pcr[:klc._cr.size], klc.path_evaluations)
         if klc is None:  # the driver's KLC: built on first access of plan.klc (the arrays are the plan's; the
             klc = (knots, values, coef, crit, int(ncrit), n_jt)  # critical points crit[:ncrit])
