@@ -716,22 +716,9 @@ class TVPPlanner:
         The thesis' planner runs as one compiled driver (:func:`._driver.plan`), with the path and the dynamics
         evaluated inside it where both have compiled kernels; Python validates, answers the driver's requests
         (path points of other paths, the KLC of other knots, ``boundary_slopes``, error messages) and builds the plan."""
-        # the checks of _speed_cap and _boundary_speed, their common cases (a float > 0; a float in [0, inf)) inline:
-        # the same values (a boundary speed below SPEED_FLOOR is rest, -0.0 included), else their PlanningError
-        if sd_max is None:
-            vmax = self.sd_max
-        elif type(sd_max) is float and sd_max > 0.0:
-            vmax = sd_max
-        else:
-            vmax = _speed_cap(sd_max)  # the value, or PlanningError naming sd_max
-        if not (type(sd0) is float and 0.0 <= sd0 < _INF):
-            sd0 = _boundary_speed("sd0", sd0)
-        elif sd0 < SPEED_FLOOR:
-            sd0 = 0.0
-        if not (type(sdf) is float and 0.0 <= sdf < _INF):
-            sdf = _boundary_speed("sdf", sdf)
-        elif sdf < SPEED_FLOOR:
-            sdf = 0.0
+        vmax = self.sd_max if sd_max is None else _speed_cap(sd_max)  # the value, or PlanningError naming sd_max
+        sd0 = _boundary_speed("sd0", sd0)
+        sdf = _boundary_speed("sdf", sdf)
         kind = type(path)
         if kind not in _SEGMENT_TYPES:
             if isinstance(path, _Segment):
@@ -752,15 +739,7 @@ class TVPPlanner:
         boundary speeds are read as :meth:`plan` reads them (below SPEED_FLOOR: rest; anything else than a finite
         float ≥ 0: its PlanningError); the same plan as ``plan(path, sd0, sdf, sd_max=sd_max)``
         (tests/planning/test_plan_valid.py)."""
-        if not (type(sd0) is float and 0.0 <= sd0 < _INF):
-            sd0 = _boundary_speed("sd0", sd0)
-        elif sd0 < SPEED_FLOOR:
-            sd0 = 0.0
-        if not (type(sdf) is float and 0.0 <= sdf < _INF):
-            sdf = _boundary_speed("sdf", sdf)
-        elif sdf < SPEED_FLOOR:
-            sdf = 0.0
-        return self._run(path, sd0, sdf, sd_max)
+        return self._run(path, _boundary_speed("sd0", sd0), _boundary_speed("sdf", sdf), sd_max)
 
     def _run(self, path, sd0, sdf, vmax):
         """:meth:`plan` after its checks: ``sd0``, ``sdf`` as :func:`_boundary_speed` returns them, ``vmax`` this
