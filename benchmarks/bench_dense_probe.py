@@ -39,10 +39,9 @@ sys.path.insert(0, os.path.join(_HERE, "..", "tests", "motion"))
 
 import pitom  # noqa: E402
 from pitom.planning import _dense, _driver, tvp  # noqa: E402
-from pitom.planning.reference import toppra_reference  # noqa: E402
 
 import bench_motion  # noqa: E402
-from bench_guarantee import parts  # noqa: E402
+from bench_guarantee import _best, parts  # noqa: E402
 from bench_tvp import puma_segments  # noqa: E402
 from motion_support import cartesian_program  # noqa: E402
 
@@ -81,23 +80,9 @@ def _round_args(a, st):
             kg, prm, no_geo, gs, gq, dp, dg, drv, a[1], a[2], st[D.S_SV:D.S_SV + 4].copy())
 
 
-def _best(fn, calls, reps):
-    best = math.inf
-    for _ in range(reps):
-        t0 = _tc()
-        for _ in range(calls):
-            fn()
-        best = min(best, (_tc() - t0) / calls)
-    return best / 1e3
-
-
 def _anchor(line, robot):
-    best = math.inf
-    for _ in range(5):
-        t0 = _tc()
-        toppra_reference(robot, line, gridpoints=100, viscous_passes=0, n_dense=0)
-        best = min(best, _tc() - t0)
-    return best / 1e3
+    """TOPP-RA(100) on ``line`` [µs of CPU], the minimum of 5 (bench_motion.toppra_cpu)."""
+    return bench_motion.toppra_cpu(robot, line) * 1e6
 
 
 def main(argv=None):

@@ -31,8 +31,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import pitom  # noqa: E402
 from pitom.planning import tvp  # noqa: E402
-from pitom.planning.reference import toppra_reference  # noqa: E402
 
+from bench_motion import toppra_cpu  # noqa: E402
 from bench_tvp import puma_segments, state_speeds  # noqa: E402
 
 _tc = time.thread_time_ns
@@ -94,7 +94,7 @@ def main(argv=None):
                     del keep
             ta.append(statistics.median(xa))
             tb.append(statistics.median(xb))
-            best = min(_timed_topp(robot, p) for _ in range(3))
+            best = toppra_cpu(robot, p, reps=3) * 1e6  # (µs)
             topp.append(best)
         rat = [y / x for x, y in zip(ta, tb)]
         t0, t1, tt = statistics.median(ta), statistics.median(tb), statistics.median(topp)
@@ -102,12 +102,6 @@ def main(argv=None):
               f"{statistics.median(rat):.4f} (per segment {min(rat):.3f}-{max(rat):.3f}); TOPP-RA(100) {tt:.0f} µs: "
               f"TOPP-RA / base {tt / t0:.1f}x, TOPP-RA / this {tt / t1:.1f}x", flush=True)
     print(f"load average {os.getloadavg()[0]:.2f}")
-
-
-def _timed_topp(robot, path):
-    t0 = _tc()
-    toppra_reference(robot, path, gridpoints=100, viscous_passes=0, n_dense=0)
-    return (_tc() - t0) / 1e3
 
 
 if __name__ == "__main__":
