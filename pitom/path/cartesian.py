@@ -405,6 +405,20 @@ class CartesianSegment(Segment):
         self._given = pos_kind == _compiled.POS_GIVEN or orient_kind == _compiled.ORIENT_GIVEN
         return prm
 
+    @property
+    def dense_intervals(self) -> int:
+        """Sample intervals in s the default planner's dense guarantee needs at least on this path (docs/planning.md
+        1.7): for a Bézier position curve 8 per width r_min / L of its tightest bend (the acceleration peak of a bend
+        is ≈ r_min / L wide in s; ceil(8 L / r_min), ≤ 400 as :data:`~pitom.path.curves.BEND_RATIO_MIN` bounds
+        r_min / L from below; with 4 a seeded cubic reached 1.0051 × τ_max on 20,001 samples, with 8 the worst of 60
+        was 1.0009, tests/planning/test_bezier_bend.py); 0 for lines and arcs (constant curvature: the planner's own
+        count)."""
+        pos = self.__dict__.get("_pos")  # (a still line's part keeps no _pos until read: _PartLaws, a line)
+        if type(pos) is not BezierCurve:
+            return 0
+        r = pos.tightest_bend()[0]
+        return 0 if r == math.inf else int(math.ceil(8.0 * pos.length / r))
+
     def compiled_args(self):
         """(parent, geom, prm, grid_s, grid_q): the arguments of :func:`pitom.path._compiled.cartesian_points`
         after s, for compiled callers that evaluate this segment themselves (the planner's driver), or None where
@@ -1383,7 +1397,9 @@ class CartesianBezier(CartesianSegment):
             raise PathError("CartesianBezier: inner_pts has non-finite entries (NaN/inf)")
         ctrl = np.vstack([X0[:3, 3], inner, X1[:3, 3]])
         po = _pos_only(robot, method)
-        self._setup(robot, BezierCurve(ctrl), _orientation(X0, X1, po), q_start, options)
+        curve = BezierCurve(ctrl)
+        curve.check_bend("CartesianBezier")
+        self._setup(robot, curve, _orientation(X0, X1, po), q_start, options)
 
     @property
     def ctrl_pts(self) -> np.ndarray:

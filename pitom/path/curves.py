@@ -266,6 +266,53 @@ class BezierCurve:
         u0, u1 = self.u_of_s(np.array([s0, s1]))
         return BezierCurve(bezier_split(self.ctrl, float(u0), float(u1)))
 
+    def _curvature(self, u):
+        """κ(u) = |B' × B''| / |B'|³ [1/m] (N,): the curvature of the curve, invariant under reparameterization."""
+        _, d1, d2 = bezier_eval(self.ctrl, u)
+        return np.linalg.norm(np.cross(d1, d2), axis=1) / np.linalg.norm(d1, axis=1) ** 3
+
+    def tightest_bend(self):
+        """(r_min [m], s) — the smallest radius of curvature 1/max κ of the curve and the arc-length fraction s where
+        it is: κ on 401 points of u, then twice 201 points on the two grid intervals around the largest (a bend whose
+        peak is narrower than the grid still has its largest grid value next to it: κ grows monotonically towards
+        it). r_min = inf for a straight curve. Memoized (the curve is immutable)."""
+        got = getattr(self, "_bend", None)
+        if got is not None:
+            return got
+        u = np.linspace(0.0, 1.0, 401)
+        for _ in range(3):
+            k = self._curvature(u)
+            i = int(np.argmax(k))
+            lo, hi = u[max(i - 1, 0)], u[min(i + 1, u.size - 1)]
+            best = (float(k[i]), float(u[i]))
+            u = np.linspace(lo, hi, 201)
+        kmax, u_at = best
+        s = float(self.arc_length(np.array([u_at]))[0] / self.length)
+        self._bend = (math.inf if kmax == 0.0 else 1.0 / kmax, s)
+        return self._bend
+
+    def check_bend(self, what: str):
+        """PathError when the curve bends tighter than :data:`BEND_RATIO_MIN` × its length (see there)."""
+        r, s = self.tightest_bend()
+        if r < BEND_RATIO_MIN * self.length:
+            raise PathError(
+                f"{what}: the curve bends to a radius of curvature of {r * 1e3:.3g} mm at s = {s:.4g}, below "
+                f"{BEND_RATIO_MIN:g} × its length ({self.length * 1e3:.3g} mm): the planner's dense limit guarantee does "
+                "not resolve a bend this sharp (the acceleration peak is narrower than its samples); round the bend "
+                "off (move the inner control points apart) or split the curve there")
+
+
+#: The smallest radius of curvature a Bézier position curve may have, as a fraction of its length L (r_min ≥ 0.02 L).
+#: The default planner's dense guarantee (docs/planning.md 1.7) samples 18 intervals of the motion, uniform in time per
+#: phase; a bend's acceleration peak ∝ κ is ≈ r_min / L wide in s, and a peak between the samples escapes it. Measured
+#: with those 18 (2026-12-24, dense torque on 20,001 samples): above 1.005 × τ_max at r_min / L ≤ 4.6e-3 on line–arc
+#: blends near a reversal (puma560 up to 2.3 ×, planar2 up to 4,600 ×) and at 0.042 on a seeded cubic
+#: CartesianBezier (1.07 ×). So a Bézier path asks the planner for 8 intervals per bend width
+#: (``CartesianSegment.dense_intervals``, ≤ 400 with this bound), and sharper bends — which would need thousands of
+#: samples, more than TOPP-RA's work — are refused: a blend then stops at its waypoint (the motion stage's fine-point
+#: fallback), a ``CartesianBezier`` is a PathError (tests/planning/test_bezier_bend.py).
+BEND_RATIO_MIN = 0.02
+
 
 #: (R0 bytes, R1 bytes) -> (r, angle, K, K R0, K² R0) of the Slerps built so far (read-only arrays): a program whose
 #: moves keep the tool's orientation builds the Slerp of the same two rotations at every move (benchmark 1: each

@@ -783,10 +783,14 @@ class TVPPlanner:
         fric = self._fric
         if fused:
             gout = self._gout
+            gtail = self._gtail
+            k_path = getattr(path, "dense_intervals", 0)  # a sharp bend needs more samples than _DENSE_K (curves.py)
+            if k_path > _DENSE_K:
+                gtail = (gtail[0], k_path) + gtail[2:]
         while True:
             if fused:  # (gout, the round's k, minimum intervals, sub-samples, margins, free_only, Coulomb, no pose laws)
                 code = _plan_dense(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric,
-                                   grow, *kin, *dyn, *self._gtail)
+                                   grow, *kin, *dyn, *gtail)
             else:
                 code = D.plan(st, tab, f2, events, cp, knots, values, coef, crit, kdq, kddq, xs, tau, qd, fric, grow,
                               *kin, *dyn)
@@ -1507,7 +1511,7 @@ def _rounds(shp, fallback, ev, path, tau, qd, table, first=None):
     fits the samples, or ("no convergence", estimate, speed ratio) after _DENSE_ROUNDS rounds. ``first``: the outcome
     of round 0 (the compiled round with ok, run by :func:`._driver.plan_dense`: shape, estimate, speed ratio, path
     evaluations, DTs) instead of running it here."""
-    k, nmin = _DENSE_K, _dense.MIN_INTERVALS
+    k, nmin = max(_DENSE_K, getattr(path, "dense_intervals", 0)), _dense.MIN_INTERVALS
     n_path = 0
     cpos, cneg = ev._terms.coulomb_pos, ev._terms.coulomb_neg
     est = vr = math.nan

@@ -46,9 +46,16 @@ def _tcp(robot, seg, s):
 def test_blend_tangents_hull_and_cut(gen, robots, name, kinds):
     robot = robots[name]
     rng = np.random.default_rng(100 + PAIRS.index(kinds))
-    seg_a, seg_b = gen.random_pair(*kinds, robot, rng)
     rho = 0.02
-    a_cut, trans, b_cut, rep = blend(seg_a, seg_b, rho, robot=robot)
+    while True:
+        seg_a, seg_b = gen.random_pair(*kinds, robot, rng)
+        try:
+            a_cut, trans, b_cut, rep = blend(seg_a, seg_b, rho, robot=robot)
+            break
+        except PathError as exc:  # a corner near a reversal whose Bézier would fold into a near cusp is refused
+            # (curves.BEND_RATIO_MIN; tests/planning/test_bezier_bend.py): only there, then another draw
+            assert "to a radius of curvature" in str(exc), exc
+            assert float(str(exc).split("turns by ")[1].split("°")[0]) > 150.0, exc
     assert rep.units == "m"
     if kinds[0].startswith("joint") or kinds[1].startswith("joint"):
         assert rep.kind is TransitionKind.JOINT_BEZIER

@@ -31,6 +31,7 @@ class _PythonRoute:
     def __init__(self, path):
         self._path = path
         self.dof = path.dof
+        self.dense_intervals = path.dense_intervals  # (the path's sample count, not a compiled route)
 
     def evaluate(self, s):
         return self._path.evaluate(s)
