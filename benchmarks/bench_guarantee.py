@@ -104,6 +104,23 @@ def _loop_dyn(reps, dp, dg, drv, Q, DQ, DDQ):
     return c
 
 
+_CS = hasattr(_pathc, "cartesian_points_cs")  # the joint trig shared by the path and the dynamics (task lat10)
+if _CS:
+    @nb.njit(cache=False)
+    def _loop_path_cs(reps, s, kp, kg, prm, nog, gs, gq):
+        c = 0
+        for _ in range(reps):
+            c += _pathc.cartesian_points_cs(s, kp, kg, prm, nog, gs, gq)[0]
+        return c
+
+    @nb.njit(cache=False)
+    def _loop_dyn_cs(reps, dp, dg, drv, Q, DQ, DDQ, CS):
+        c = 0
+        for _ in range(reps):
+            c += _kernels.path_dynamics_many(dp, dg, drv, Q, DQ, DDQ, CS)[0]
+        return c
+
+
 @nb.njit(cache=False)
 def _loop_pos(reps, shp, k, nmin):
     c = 0
@@ -150,9 +167,14 @@ def parts(c, reps=50):
     sub = pos
     if len(c) > 21 and hasattr(_dense, "table_points"):  # the dyn table's rows are not evaluated again
         src, sub = _dense.table_points(pos, c[23])
-    out["path"] = _timed_loop(_loop_path, reps, sub, kp, kg, prm, nog, gs, gq)
-    _, _, _, pv = _pathc.cartesian_points(sub, kp, kg, prm, nog, gs, gq)
-    out["dynamics"] = _timed_loop(_loop_dyn, reps, dp, dg, drv, pv[0], pv[1], pv[2])
+    if _CS:  # the round's kernels: the path's joint trig taken by the dynamics
+        out["path"] = _timed_loop(_loop_path_cs, reps, sub, kp, kg, prm, nog, gs, gq)
+        _, _, _, pv, cs = _pathc.cartesian_points_cs(sub, kp, kg, prm, nog, gs, gq)
+        out["dynamics"] = _timed_loop(_loop_dyn_cs, reps, dp, dg, drv, pv[0], pv[1], pv[2], cs)
+    else:
+        out["path"] = _timed_loop(_loop_path, reps, sub, kp, kg, prm, nog, gs, gq)
+        _, _, _, pv = _pathc.cartesian_points(sub, kp, kg, prm, nog, gs, gq)
+        out["dynamics"] = _timed_loop(_loop_dyn, reps, dp, dg, drv, pv[0], pv[1], pv[2])
     _, dyn = _kernels.path_dynamics_many(dp, dg, drv, pv[0], pv[1], pv[2])
     if sub is not pos:
         DQ, DDQ, M, B, D, E = _dense.with_table(src, c[21], c[22], pv[1], pv[2], dyn[0], dyn[1], dyn[2], dyn[3])

@@ -308,14 +308,15 @@ KERNELS_SHA256 = _source_sha256(_kernels)
 
 
 def cart_work_size(n: int) -> int:
-    """Floats of scratch :func:`cartesian_point` needs for n joints."""
-    return 62 + 30 * n
+    """Floats of scratch :func:`cartesian_point` needs for n joints (its last 2n: the joint trig of the point's q,
+    see :func:`cartesian_point`)."""
+    return 62 + 32 * n
 
 
 def _build_cartesian_points(kernels_sha256):
     # cartesian_point, _points and _views are module globals, not closure cells of cartesian_points (numba pickles closure
     # cells into the cache index key; a dispatcher pickles with a per-process uuid); each holds kernels_sha256 itself
-    global cartesian_point, _points, _views
+    global cartesian_point, cartesian_points_cs, _points, _views
 
     @nb.njit(inline="always", **_JIT)  # inlined: its 11 views are no call's reference-counted return tuple
     def _views(work, n):
@@ -329,12 +330,15 @@ def _build_cartesian_points(kernels_sha256):
                 work[o + 18 * n : o + 24 * n].reshape((6, n)), work[o + 24 * n : o + 30 * n].reshape((2, n, 3)))
 
     @nb.njit(inline="always", **_JIT)  # inlined into cartesian_point(s): once per call, not once per point
-    def _points(s, sk0, k0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out, q, dq, ddq):
+    def _points(s, sk0, k0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out, q, dq, ddq, cs, co, cstride):
         """(code, index, detail): f, f', f'' (5.3) at every s (N,) into out (3, N, n), each point computed in q, dq, ddq
         (n,; scratch) and copied into out[:, k] by index; or, with s and out empty (N = 0), at the one s = sk0 into q,
-        dq, ddq. ``geo`` row k0 + k for point k. Its scratch views (:func:`_views`), the frame and OPW slices are made
-        once per call and the points evaluated in its own loop (an inlined function's array arguments and a view are a
-        reference count each where it is used, once per call here instead of once per point). Stops at the first
+        dq, ddq. ``geo`` row k0 + k for point k. The chain's joint trig of point k's q (cos q_i, then sin q_i: the
+        cos/sin the dynamics (5.4) at that q needs, :func:`pitom.robot._kernels.path_dynamics_into`'s ``cs``) into
+        cs[co + cstride k :][: 2n] (cstride 0: each point over the last one's). Its scratch views (:func:`_views`), the
+        frame and OPW slices are made once per call and the points evaluated in its own loop (an inlined function's
+        array arguments and a view are a reference count each where it is used, once per call here instead of once
+        per point). Stops at the first
         point that fails (code ≠ 0, see the module docstring); q (and out[0, index]) then holds the IK solution on
         codes 2 and 3."""
         kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
@@ -374,7 +378,7 @@ def _build_cartesian_points(kernels_sha256):
             for i in range(n):  # the 2π representation nearest the reference
                 r = grid_q[j, i] + u * (grid_q[j + 1, i] - grid_q[j, i])
                 q[i] = q[i] + TWO_PI * np.round((r - q[i]) / TWO_PI)
-            tcp_kinematics(parent, geom, frame, q, Ro, po, Xq, J)
+            tcp_kinematics(parent, geom, frame, q, Ro, po, Xq, J, cs, co + cstride * k)
             err = pose_residual(X, Xq)
             if not err <= VERIFY_TOL:
                 if not single:
@@ -408,12 +412,14 @@ def _build_cartesian_points(kernels_sha256):
         """(code, detail): f, f', f'' at one s = sk (5.3) into q, dq, ddq (n,) — the pose law (``geo`` row k for
         the "given" laws), INV on the kept branch, the fk check, f' = J⁻¹x', f'' = J⁻¹(x'' − J̇ f'); ``work`` (≥
         :func:`cart_work_size`) and ``piv`` (6, int) are the caller's scratch, so the call allocates nothing.
-        code as :func:`cartesian_points` (see the module docstring); on code 2, q holds the IK solution."""
+        code as :func:`cartesian_points` (see the module docstring); on code 2, q holds the IK solution. On code 0
+        (and 2, 3) ``work[62 + 30n : 62 + 32n]`` holds the joint trig of q, cos q_i then sin q_i (the ``cs`` of
+        :func:`pitom.robot._kernels.path_dynamics_into` at this q, offset 62 + 30n)."""
         kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
         n = grid_q.shape[1]
         none = work[0:0]  # no s array, no out: the one point sk into q, dq, ddq (views, no allocation)
         code, _i, detail = _points(none, sk, k, parent, geom, prm, geo, grid_s, grid_q, work, piv,
-                                   none.reshape((3, 0, n)), q, dq, ddq)
+                                   none.reshape((3, 0, n)), q, dq, ddq, work, 62 + 30 * n, 0)
         return code, detail
 
     @nb.njit(**_JIT)
@@ -427,12 +433,32 @@ def _build_cartesian_points(kernels_sha256):
         out = np.empty((3, N, n))
         if N == 0:
             return 0, -1, 0.0, out
-        o = 62 + 30 * n  # cart_work_size(n), then f, f', f'' of the point
+        o = 62 + 32 * n  # cart_work_size(n) (the trig of each point at 62 + 30n), then f, f', f'' of the point
         work = np.empty(o + 3 * n)
         piv = np.empty(6, dtype=np.int64)
         code, k, detail = _points(s, 0.0, 0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out, work[o : o + n],
-                                  work[o + n : o + 2 * n], work[o + 2 * n : o + 3 * n])
+                                  work[o + n : o + 2 * n], work[o + 2 * n : o + 3 * n], work, 62 + 30 * n, 0)
         return code, k, detail, out
+
+    @nb.njit(**_JIT)
+    def cartesian_points_cs(s, parent, geom, prm, geo, grid_s, grid_q):
+        """(code, index, detail, out, cs): :func:`cartesian_points` and the joint trig of every point's q, cs (2 N n,):
+        point k's cos q_i at 2nk + i, sin q_i at 2nk + n + i, as the chain computed them (the ``CS`` of
+        :func:`pitom.robot._kernels.path_dynamics_many`: the dynamics (5.4) at these points without computing them
+        again). Valid for the points before ``index`` where a point fails (code ≠ 0)."""
+        kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
+        N = s.shape[0]
+        n = grid_q.shape[1]
+        out = np.empty((3, N, n))
+        cs = np.empty(2 * n * N)
+        if N == 0:
+            return 0, -1, 0.0, out, cs
+        o = 62 + 32 * n  # cart_work_size(n), then f, f', f'' of the point
+        work = np.empty(o + 3 * n)
+        piv = np.empty(6, dtype=np.int64)
+        code, k, detail = _points(s, 0.0, 0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out, work[o : o + n],
+                                  work[o + n : o + 2 * n], work[o + 2 * n : o + 3 * n], cs, 0, 2 * n)
+        return code, k, detail, out, cs
 
     return cartesian_points
 
@@ -554,7 +580,7 @@ def _build_check_grid(kernels_sha256):
         ecode = -1
         if fails == 0 and ends.shape[0] > 0:
             prm[2] = branch
-            work = np.empty(62 + 30 * n)  # cart_work_size(n)
+            work = np.empty(62 + 32 * n)  # cart_work_size(n)
             piv = np.empty(6, dtype=np.int64)
             ecode = 0
             for k in range(ends.shape[0]):

@@ -791,11 +791,12 @@ def _build(sources_sha256):
         z2 = np.empty((0, dof))
         pos, rpos, rph = positions(shp, k, nmin)
         src, sub = table_points(pos, sv)  # the positions the dyn table does not hold
-        code, _k, _detail, out = _pathc.cartesian_points(sub, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)
+        # (the path's joint trig of each point, cs, is the dynamics' at the same q: not computed twice)
+        code, _k, _detail, out, cs = _pathc.cartesian_points_cs(sub, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)
         if code != 0:
             return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
         n_path = sub.size
-        code, dyn = _kernels.path_dynamics_many(dyn_parent, dyn_geom, drive, out[0], out[1], out[2])
+        code, dyn = _kernels.path_dynamics_many(dyn_parent, dyn_geom, drive, out[0], out[1], out[2], cs)
         if code != 0:
             return -1, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
         n_dt = sub.size
@@ -803,20 +804,21 @@ def _build(sources_sha256):
         rs, F1, F2, M, B, D, E, S, J = rows_and_reversals(pos, rpos, DQ, DDQ, Mp, Bp, Dp, Ep, nsub)
         if S.size:  # both sides of each reversal: the Coulomb torque of joint j with either sign
             Su, jj, inv, lo, hi = unique_points(S, J, pos)
-            code, _k, _detail, outr = _pathc.cartesian_points(Su, kin_parent, kin_geom, prm, no_geo, grid_s, grid_q)
+            code, _k, _detail, outr, csr = _pathc.cartesian_points_cs(Su, kin_parent, kin_geom, prm, no_geo, grid_s,
+                                                                      grid_q)
             if code != 0:
                 return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
             n_path += Su.size
             # one Newton step on f'_j(s) = 0 with the path's own f', f''
             Sn, moved = newton_points(Su, jj, outr[1], outr[2], lo, hi)
             if moved:
-                code, _k, _detail, outr = _pathc.cartesian_points(Sn, kin_parent, kin_geom, prm, no_geo, grid_s,
-                                                                  grid_q)
+                code, _k, _detail, outr, csr = _pathc.cartesian_points_cs(Sn, kin_parent, kin_geom, prm, no_geo,
+                                                                          grid_s, grid_q)
                 if code != 0:
                     return code, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
                 n_path += Sn.size
                 Su = Sn
-            code, dynr = _kernels.path_dynamics_many(dyn_parent, dyn_geom, drive, outr[0], outr[1], outr[2])
+            code, dynr = _kernels.path_dynamics_many(dyn_parent, dyn_geom, drive, outr[0], outr[1], outr[2], csr)
             if code != 0:
                 return -1, False, shp, math.nan, math.nan, tau, z1, z2, 0, 0, False
             n_dt += Su.size

@@ -129,7 +129,9 @@ def _build(sources_sha256):
         if code != 0:
             st[S_ERR_S] = s
             return C_ERR_PATH
-        if _kernels.path_dynamics_into(dyn_parent, dyn_geom, drive, q, dq, ddq, dw, tab[row]) != 0:  # m, b, d, e, G
+        # m, b, d, e, G; the joint trig of q the path point's chain left in cw (cartesian_point)
+        if _kernels.path_dynamics_into(dyn_parent, dyn_geom, drive, q, dq, ddq, dw, tab[row], cw,
+                                       62 + 30 * q.size) != 0:
             st[S_ERR_S] = s
             return C_ERR_PATH
         st[S_NDT] += 1
@@ -357,7 +359,7 @@ def _build(sources_sha256):
         cv = crit[:int(st[S_NCRIT])]
         # the scratch of the path and dynamics kernels (pitom.path._compiled.cart_work_size,
         # pitom.robot._kernels.dyn_work_size), allocated once per call
-        cw = np.empty(62 + 30 * dof)
+        cw = np.empty(62 + 32 * dof)
         dw = np.empty(51 * dof + 12)
         piv = np.empty(6, dtype=np.int64)
         qv = np.empty((3, dof))
@@ -366,8 +368,8 @@ def _build(sources_sha256):
         while True:
             stage = int(st[S_STAGE])
             if stage == ST_KNOTS:  # 5.2.1.1: f at the even knots, (5.7), the spline; the boundary DTs (5.4)
-                code, k, detail, out = _pathc.cartesian_points(knots, kin_parent, kin_geom, prm, _NO_GEO, grid_s,
-                                                               grid_q)
+                code, k, detail, out, kcs = _pathc.cartesian_points_cs(knots, kin_parent, kin_geom, prm, _NO_GEO,
+                                                                       grid_s, grid_q)
                 if code != 0:
                     return C_KNOTS
                 q, dq, ddq = out[0], out[1], out[2]
@@ -384,7 +386,8 @@ def _build(sources_sha256):
                     kw = 0 if w == 0 else K - 1
                     row = 0 if w == 0 else 3
                     d = tab[row]  # m, b, d, e, G
-                    if _kernels.path_dynamics_into(dyn_parent, dyn_geom, drive, q[kw], dq[kw], ddq[kw], dw, d) != 0:
+                    if _kernels.path_dynamics_into(dyn_parent, dyn_geom, drive, q[kw], dq[kw], ddq[kw], dw, d, kcs,
+                                                   2 * dof * kw) != 0:  # the knot's joint trig from the path's chain
                         return C_KNOTS
                     for i in range(dof):
                         tab[row, F_DQ, i], f2[row, i] = dq[kw, i], ddq[kw, i]

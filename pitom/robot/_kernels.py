@@ -14,7 +14,8 @@ code replaces dozens of small Pinocchio/numpy calls:
 * :func:`path_dynamics_into` — the three recursive Newton–Euler passes of one dynamics evaluation
   (5.4), G(q), M_r f' and M_r f'' + C(q, f')f' in one forward/backward sweep, plus the drive terms, into the
   caller's output and scratch (no allocation; :func:`path_dynamics_point` and :func:`path_dynamics_many`
-  allocate them once per call).
+  allocate them once per call); optionally on the joint trig of q that :func:`chain_placements` left for the
+  same q (the path point's kinematics: cos/sin of each q_i computed once per point, the same floats).
 
 Model data: :func:`model_arrays` (joint tree, joint placements, body inertias, gravity) — shared with
 the compiled plant of :mod:`pitom.sim._compiled`; :func:`supports` says whether a model qualifies.
@@ -106,15 +107,20 @@ def opw_array(p, k: float, psi3: float, base_inv: np.ndarray, tool_inv: np.ndarr
 
 # --------------------------------------------------------------------------- kinematics
 @nb.njit(**_JIT)
-def chain_placements(parent, geom, q, Ro, po):
+def chain_placements(parent, geom, q, Ro, po, cs=None, co=0):
     """World rotation Ro (n,3,3) and origin po (n,3) of every joint frame at q, as Pinocchio's
-    forwardKinematics: oMi = oMλ · jointPlacement_i · Rz(q_i)."""
+    forwardKinematics: oMi = oMλ · jointPlacement_i · Rz(q_i). With ``cs`` (flat) also the joint trig of q:
+    cos q_i into cs[co + i], sin q_i into cs[co + n + i] (:func:`path_dynamics_into`'s ``cs``: the dynamics (5.4)
+    at the same q takes them instead of computing them again; the same floats)."""
     n = q.shape[0]
     # geom by flat offsets (Rp (n,3,3) from 0, pp (n,3) from 9n) and E = Rp · Rz(q) in scalars: no views, no scratch
     # array (each a reshape or an allocation and a reference count per call; the same arithmetic)
     oPP = 9 * n
     for i in range(n):
         c, s = math.cos(q[i]), math.sin(q[i])
+        if cs is not None:  # (a compile-time branch: cs None is its own specialization)
+            cs[co + i] = c
+            cs[co + n + i] = s
         e = 9 * i
         E00 = geom[e] * c + geom[e + 1] * s  # E = Rp · Rz(q)
         E01 = -geom[e] * s + geom[e + 1] * c
@@ -146,13 +152,14 @@ def chain_placements(parent, geom, q, Ro, po):
 
 
 @nb.njit(**_JIT)
-def tcp_kinematics(parent, geom, frame, q, Ro, po, X, J):
-    """TCP pose X (4,4) and Jacobian J (6,n) (rows [v; ω], base frame) at q; fills Ro, po too.
+def tcp_kinematics(parent, geom, frame, q, Ro, po, X, J, cs=None, co=0):
+    """TCP pose X (4,4) and Jacobian J (6,n) (rows [v; ω], base frame) at q; fills Ro, po too (and with ``cs``
+    the joint trig of q, as :func:`chain_placements`).
 
     Column j of J, for joints j on the TCP's branch: [z_j × (p − o_j); z_j] with z_j the world
     joint axis and o_j the joint origin (revolute joints); 0 for the other joints."""
     n = q.shape[0]
-    chain_placements(parent, geom, q, Ro, po)
+    chain_placements(parent, geom, q, Ro, po, cs, co)
     jt = int(frame[0])
     for r in range(3):
         acc = po[jt, r]
@@ -426,11 +433,13 @@ def dyn_work_size(n: int) -> int:
 
 
 @nb.njit(**_JIT)
-def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out):
+def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out, cs=None, co=0):
     """One dynamics evaluation (5.4) at (q, f', f''), written into out (≥ 5, n) rows m, b, d, e, g (out may be a
     strided view: a row of the dyn table, a point of :func:`path_dynamics_many`); ``work`` (≥
     :func:`dyn_work_size`) is the caller's scratch, so the call allocates nothing. Returns 0, or 1 (out unset)
-    if q, f' or f'' is not finite.
+    if q, f' or f'' is not finite. ``cs`` (flat, optional): cos q_i at cs[co + i], sin q_i at cs[co + n + i], as
+    :func:`chain_placements` left them for this q (the path point's kinematics at the same q), taken instead of
+    computing them (the same floats: cos and sin of the same double); without it they are computed here.
 
     Three recursive Newton–Euler passes (Featherstone 2008, Table 5.1; body coordinates, spatial
     vectors [angular; linear]) share one forward/backward sweep and the joint transforms:
@@ -451,7 +460,10 @@ def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out):
     oVB, oACC, oFRC, oIPV, oIA = 9 * n, 15 * n, 33 * n, 51 * n, 51 * n + 6
     n6 = 6 * n
     for i in range(n):
-        cq, sq = math.cos(q[i]), math.sin(q[i])
+        if cs is None:  # (a compile-time branch: cs None is its own specialization)
+            cq, sq = math.cos(q[i]), math.sin(q[i])
+        else:
+            cq, sq = cs[co + i], cs[co + n + i]
         e0 = 9 * i
         for r in range(3):  # E = (Rp Rz)ᵀ: parent → body coordinates
             rp0, rp1, rp2 = geom[e0 + 3 * r], geom[e0 + 3 * r + 1], geom[e0 + 3 * r + 2]
@@ -579,14 +591,15 @@ def path_dynamics_point(parent, geom, drv, q, dq, ddq):
 
 
 @nb.njit(**_JIT)
-def path_dynamics_many(parent, geom, drv, Q, DQ, DDQ):
+def path_dynamics_many(parent, geom, drv, Q, DQ, DDQ, CS=None):
     """:func:`path_dynamics_into` at N points (rows of Q, DQ, DDQ, each (N, n)), one scratch for all: (code,
     out) with out (5, N, n) = m, b, d, e, g of (5.4) per point. code k + 1 if point k has a non-finite q, f' or
-    f''."""
+    f''. ``CS`` (2 N n,; optional): the joint trig of every row of Q, point k's cos q_i at 2nk + i and sin q_i at
+    2nk + n + i (:func:`pitom.path._compiled.cartesian_points_cs`), taken instead of computed."""
     N, n = Q.shape
     out = np.empty((5, N, n))
     work = np.empty(51 * n + 12)
     for k in range(N):
-        if path_dynamics_into(parent, geom, drv, Q[k], DQ[k], DDQ[k], work, out[:, k, :]):
+        if path_dynamics_into(parent, geom, drv, Q[k], DQ[k], DDQ[k], work, out[:, k, :], CS, 2 * n * k):
             return k + 1, out
     return 0, out
