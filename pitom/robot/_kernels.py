@@ -432,14 +432,15 @@ def dyn_work_size(n: int) -> int:
     return 51 * n + 12
 
 
-@nb.njit(**_JIT)
-def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out, cs=None, co=0):
-    """One dynamics evaluation (5.4) at (q, f', f''), written into out (≥ 5, n) rows m, b, d, e, g (out may be a
-    strided view: a row of the dyn table, a point of :func:`path_dynamics_many`); ``work`` (≥
-    :func:`dyn_work_size`) is the caller's scratch, so the call allocates nothing. Returns 0, or 1 (out unset)
-    if q, f' or f'' is not finite. ``cs`` (flat, optional): cos q_i at cs[co + i], sin q_i at cs[co + n + i], as
-    :func:`chain_placements` left them for this q (the path point's kinematics at the same q), taken instead of
-    computing them (the same floats: cos and sin of the same double); without it they are computed here.
+@nb.njit(inline="always", **_JIT)  # inlined: the point loop inside, its array arguments bound once per call
+def _dynamics(parent, geom, drv, Q, DQ, DDQ, work, out, cs, co, cstride):
+    """The dynamics (5.4) at the N points (rows of Q, DQ, DDQ (N, n)) into out[:, k, :] (out (≥ 5, N, n), may be
+    strided) on the scratch ``work`` (≥ :func:`dyn_work_size`): rows m, b, d, e, g; returns 0, or k + 1 where point k
+    has a non-finite q, f' or f'' (out[:, k, :] and the points after it unset). ``cs``: None (cos q_i, sin q_i
+    computed here) or the joint trig of point k at cs[co + cstride k + i] (cos q_i) and cs[co + cstride k + n + i]
+    (sin q_i), as :func:`chain_placements` left them for the same q (the same floats). The one loop of
+    :func:`path_dynamics_into` (N = 1, 1-row views) and :func:`path_dynamics_many` (an inlined function's array
+    arguments and views are a reference count each where it is used: once per call here, not once per point).
 
     Three recursive Newton–Euler passes (Featherstone 2008, Table 5.1; body coordinates, spatial
     vectors [angular; linear]) share one forward/backward sweep and the joint transforms:
@@ -448,10 +449,7 @@ def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out, cs=None, co=0):
     acceleration, so these equal rnea(q, 0, f') − G and rnea(q, f', f'') − G. Then (5.1)/(5.4):
     m = M_r f' + r²J_m f', b = M_r f'' + C f' + r²J_m f'', d = r²f_v f', e = G + r·f_c(sign f').
     ``drv``: :func:`drive_rows`."""
-    n = q.shape[0]
-    for i in range(n):
-        if not (math.isfinite(q[i]) and math.isfinite(dq[i]) and math.isfinite(ddq[i])):
-            return 1
+    N, n = Q.shape
     # flat offsets instead of reshaped views (a view is a reshape call and a reference count each; the same
     # arithmetic): geom = Rp (n,3,3), pp (n,3), I6 (n,6,6), g (3); work = E (n,3,3) (E[i] = (Rp_i Rz(q_i))ᵀ:
     # parent → body coordinates), vb (n,6) (velocity of the C pass, v = f'), acc and frc (3,n,6) (accelerations and
@@ -459,125 +457,142 @@ def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out, cs=None, co=0):
     oPP, oI6, oG = 9 * n, 12 * n, 48 * n
     oVB, oACC, oFRC, oIPV, oIA = 9 * n, 15 * n, 33 * n, 51 * n, 51 * n + 6
     n6 = 6 * n
-    for i in range(n):
-        if cs is None:  # (a compile-time branch: cs None is its own specialization)
-            cq, sq = math.cos(q[i]), math.sin(q[i])
-        else:
-            cq, sq = cs[co + i], cs[co + n + i]
-        e0 = 9 * i
-        for r in range(3):  # E = (Rp Rz)ᵀ: parent → body coordinates
-            rp0, rp1, rp2 = geom[e0 + 3 * r], geom[e0 + 3 * r + 1], geom[e0 + 3 * r + 2]
-            work[e0 + r] = rp0 * cq + rp1 * sq
-            work[e0 + 3 + r] = -rp0 * sq + rp1 * cq
-            work[e0 + 6 + r] = rp2
-        lam = parent[i]
-        px, py, pz = geom[oPP + 3 * i], geom[oPP + 3 * i + 1], geom[oPP + 3 * i + 2]
-        vi = oVB + 6 * i
-        if lam >= 0:
-            # v = X v_λ: ω = E ω_λ, v_lin = E (v_λ − p × ω_λ)
-            vl = oVB + 6 * lam
-            wx, wy, wz = work[vl], work[vl + 1], work[vl + 2]
-            t0 = work[vl + 3] - (py * wz - pz * wy)
-            t1 = work[vl + 4] - (pz * wx - px * wz)
-            t2 = work[vl + 5] - (px * wy - py * wx)
-            for r in range(3):
-                E0, E1, E2 = work[e0 + 3 * r], work[e0 + 3 * r + 1], work[e0 + 3 * r + 2]
-                work[vi + r] = E0 * wx + E1 * wy + E2 * wz
-                work[vi + 3 + r] = E0 * t0 + E1 * t1 + E2 * t2
-            for k in range(3):
-                al = oACC + n6 * k + 6 * lam
-                ai = oACC + n6 * k + 6 * i
-                ax, ay, az = work[al], work[al + 1], work[al + 2]
-                t0 = work[al + 3] - (py * az - pz * ay)
-                t1 = work[al + 4] - (pz * ax - px * az)
-                t2 = work[al + 5] - (px * ay - py * ax)
+    for kp in range(N):  # the points
+        c0 = co + cstride * kp
+        for i in range(n):
+            if not (math.isfinite(Q[kp, i]) and math.isfinite(DQ[kp, i]) and math.isfinite(DDQ[kp, i])):
+                return kp + 1
+        for i in range(n):
+            if cs is None:  # (a compile-time branch: cs None is its own specialization)
+                cq, sq = math.cos(Q[kp, i]), math.sin(Q[kp, i])
+            else:
+                cq, sq = cs[c0 + i], cs[c0 + n + i]
+            e0 = 9 * i
+            for r in range(3):  # E = (Rp Rz)ᵀ: parent → body coordinates
+                rp0, rp1, rp2 = geom[e0 + 3 * r], geom[e0 + 3 * r + 1], geom[e0 + 3 * r + 2]
+                work[e0 + r] = rp0 * cq + rp1 * sq
+                work[e0 + 3 + r] = -rp0 * sq + rp1 * cq
+                work[e0 + 6 + r] = rp2
+            lam = parent[i]
+            px, py, pz = geom[oPP + 3 * i], geom[oPP + 3 * i + 1], geom[oPP + 3 * i + 2]
+            vi = oVB + 6 * i
+            if lam >= 0:
+                # v = X v_λ: ω = E ω_λ, v_lin = E (v_λ − p × ω_λ)
+                vl = oVB + 6 * lam
+                wx, wy, wz = work[vl], work[vl + 1], work[vl + 2]
+                t0 = work[vl + 3] - (py * wz - pz * wy)
+                t1 = work[vl + 4] - (pz * wx - px * wz)
+                t2 = work[vl + 5] - (px * wy - py * wx)
                 for r in range(3):
                     E0, E1, E2 = work[e0 + 3 * r], work[e0 + 3 * r + 1], work[e0 + 3 * r + 2]
-                    work[ai + r] = E0 * ax + E1 * ay + E2 * az
-                    work[ai + 3 + r] = E0 * t0 + E1 * t1 + E2 * t2
-        else:
-            a1i, a2i = oACC + n6 + 6 * i, oACC + 2 * n6 + 6 * i
+                    work[vi + r] = E0 * wx + E1 * wy + E2 * wz
+                    work[vi + 3 + r] = E0 * t0 + E1 * t1 + E2 * t2
+                for k in range(3):
+                    al = oACC + n6 * k + 6 * lam
+                    ai = oACC + n6 * k + 6 * i
+                    ax, ay, az = work[al], work[al + 1], work[al + 2]
+                    t0 = work[al + 3] - (py * az - pz * ay)
+                    t1 = work[al + 4] - (pz * ax - px * az)
+                    t2 = work[al + 5] - (px * ay - py * ax)
+                    for r in range(3):
+                        E0, E1, E2 = work[e0 + 3 * r], work[e0 + 3 * r + 1], work[e0 + 3 * r + 2]
+                        work[ai + r] = E0 * ax + E1 * ay + E2 * az
+                        work[ai + 3 + r] = E0 * t0 + E1 * t1 + E2 * t2
+            else:
+                a1i, a2i = oACC + n6 + 6 * i, oACC + 2 * n6 + 6 * i
+                for r in range(6):
+                    work[vi + r] = 0.0
+                    work[a1i + r] = 0.0
+                    work[a2i + r] = 0.0
+                # G pass: the base accelerates upwards, a_0 = [0; −g]
+                a0i = oACC + 6 * i
+                for r in range(3):
+                    work[a0i + r] = 0.0
+                    work[a0i + 3 + r] = -(work[e0 + 3 * r] * geom[oG] + work[e0 + 3 * r + 1] * geom[oG + 1]
+                                          + work[e0 + 3 * r + 2] * geom[oG + 2])
+            a0i, a1i, a2i = oACC + 6 * i, oACC + n6 + 6 * i, oACC + 2 * n6 + 6 * i
+            work[vi + 2] += DQ[kp, i]
+            # a += S q̈ + v ×m S q̇ (S = e_z angular); only the B pass has v ≠ 0
+            work[a1i + 2] += DQ[kp, i]
+            work[a2i + 2] += DDQ[kp, i]
+            work[a2i + 0] += work[vi + 1] * DQ[kp, i]
+            work[a2i + 1] += -work[vi + 0] * DQ[kp, i]
+            work[a2i + 3] += work[vi + 4] * DQ[kp, i]
+            work[a2i + 4] += -work[vi + 3] * DQ[kp, i]
+            # f = I a (+ v ×* I v in the B pass): the four products I v, I a_G, I a_M, I a_B in one pass over I
+            # (each sum in the order of c, four independent chains)
+            f0i, f1i, f2i = oFRC + 6 * i, oFRC + n6 + 6 * i, oFRC + 2 * n6 + 6 * i
             for r in range(6):
-                work[vi + r] = 0.0
-                work[a1i + r] = 0.0
-                work[a2i + r] = 0.0
-            # G pass: the base accelerates upwards, a_0 = [0; −g]
-            a0i = oACC + 6 * i
-            for r in range(3):
-                work[a0i + r] = 0.0
-                work[a0i + 3 + r] = -(work[e0 + 3 * r] * geom[oG] + work[e0 + 3 * r + 1] * geom[oG + 1]
-                                      + work[e0 + 3 * r + 2] * geom[oG + 2])
-        a0i, a1i, a2i = oACC + 6 * i, oACC + n6 + 6 * i, oACC + 2 * n6 + 6 * i
-        work[vi + 2] += dq[i]
-        # a += S q̈ + v ×m S q̇ (S = e_z angular); only the B pass has v ≠ 0
-        work[a1i + 2] += dq[i]
-        work[a2i + 2] += ddq[i]
-        work[a2i + 0] += work[vi + 1] * dq[i]
-        work[a2i + 1] += -work[vi + 0] * dq[i]
-        work[a2i + 3] += work[vi + 4] * dq[i]
-        work[a2i + 4] += -work[vi + 3] * dq[i]
-        # f = I a (+ v ×* I v in the B pass): the four products I v, I a_G, I a_M, I a_B in one pass over I
-        # (each sum in the order of c, four independent chains)
-        f0i, f1i, f2i = oFRC + 6 * i, oFRC + n6 + 6 * i, oFRC + 2 * n6 + 6 * i
-        for r in range(6):
-            s0 = s1 = s2 = s3 = 0.0
-            ir = oI6 + 36 * i + 6 * r
-            for c in range(6):
-                Irc = geom[ir + c]
-                s0 += Irc * work[vi + c]
-                s1 += Irc * work[a0i + c]
-                s2 += Irc * work[a1i + c]
-                s3 += Irc * work[a2i + c]
-            work[oIPV + r] = s0
-            work[f0i + r] = s1
-            work[f1i + r] = s2
-            work[f2i + r] = s3
-        w0, w1, w2, l0, l1, l2 = work[vi], work[vi + 1], work[vi + 2], work[vi + 3], work[vi + 4], work[vi + 5]
-        p0, p1, p2 = work[oIPV], work[oIPV + 1], work[oIPV + 2]
-        p3, p4, p5 = work[oIPV + 3], work[oIPV + 4], work[oIPV + 5]
-        # v ×* (I v) = [ω × n + v_lin × f_lin ; ω × f_lin]
-        work[f2i + 0] += (w1 * p2 - w2 * p1) + (l1 * p5 - l2 * p4)
-        work[f2i + 1] += (w2 * p0 - w0 * p2) + (l2 * p3 - l0 * p5)
-        work[f2i + 2] += (w0 * p1 - w1 * p0) + (l0 * p4 - l1 * p3)
-        work[f2i + 3] += w1 * p5 - w2 * p4
-        work[f2i + 4] += w2 * p3 - w0 * p5
-        work[f2i + 5] += w0 * p4 - w1 * p3
-    for i in range(n - 1, -1, -1):
-        lam = parent[i]
-        px, py, pz = geom[oPP + 3 * i], geom[oPP + 3 * i + 1], geom[oPP + 3 * i + 2]
-        e0 = 9 * i
-        for k in range(3):
-            fi = oFRC + n6 * k + 6 * i
-            out[(4, 0, 1)[k], i] = work[fi + 2]  # τ_i = Sᵀ f_i
-            if lam < 0:
-                continue
-            # f_λ += Xᵀ f = [Eᵀn + p × (Eᵀf); Eᵀf]
-            for r in range(3):
-                sn = 0.0
-                sf = 0.0
-                for c in range(3):
-                    Ecr = work[e0 + 3 * c + r]
-                    sn += Ecr * work[fi + c]
-                    sf += Ecr * work[fi + 3 + c]
-                work[oIA + r] = sn
-                work[oIA + 3 + r] = sf
-            i0, i1, i2 = work[oIA], work[oIA + 1], work[oIA + 2]
-            i3, i4, i5 = work[oIA + 3], work[oIA + 4], work[oIA + 5]
-            fl = oFRC + n6 * k + 6 * lam
-            work[fl + 0] += i0 + (py * i5 - pz * i4)
-            work[fl + 1] += i1 + (pz * i3 - px * i5)
-            work[fl + 2] += i2 + (px * i4 - py * i3)
-            work[fl + 3] += i3
-            work[fl + 4] += i4
-            work[fl + 5] += i5
-    for i in range(n):
-        out[0, i] += drv[0, i] * dq[i]  # M f' = M_r f' + r²J_m f'
-        out[1, i] += drv[0, i] * ddq[i]
-        out[2, i] = drv[1, i] * dq[i]  # d = r²f_v f'
-        # e = G + r·f_c(sign(r f')): Coulomb friction in the direction of motion, none where f'_i = 0
-        coul = drv[2, i] if dq[i] > 0 else (drv[3, i] if dq[i] < 0 else 0.0)
-        out[3, i] = out[4, i] + coul
+                s0 = s1 = s2 = s3 = 0.0
+                ir = oI6 + 36 * i + 6 * r
+                for c in range(6):
+                    Irc = geom[ir + c]
+                    s0 += Irc * work[vi + c]
+                    s1 += Irc * work[a0i + c]
+                    s2 += Irc * work[a1i + c]
+                    s3 += Irc * work[a2i + c]
+                work[oIPV + r] = s0
+                work[f0i + r] = s1
+                work[f1i + r] = s2
+                work[f2i + r] = s3
+            w0, w1, w2, l0, l1, l2 = work[vi], work[vi + 1], work[vi + 2], work[vi + 3], work[vi + 4], work[vi + 5]
+            p0, p1, p2 = work[oIPV], work[oIPV + 1], work[oIPV + 2]
+            p3, p4, p5 = work[oIPV + 3], work[oIPV + 4], work[oIPV + 5]
+            # v ×* (I v) = [ω × n + v_lin × f_lin ; ω × f_lin]
+            work[f2i + 0] += (w1 * p2 - w2 * p1) + (l1 * p5 - l2 * p4)
+            work[f2i + 1] += (w2 * p0 - w0 * p2) + (l2 * p3 - l0 * p5)
+            work[f2i + 2] += (w0 * p1 - w1 * p0) + (l0 * p4 - l1 * p3)
+            work[f2i + 3] += w1 * p5 - w2 * p4
+            work[f2i + 4] += w2 * p3 - w0 * p5
+            work[f2i + 5] += w0 * p4 - w1 * p3
+        for i in range(n - 1, -1, -1):
+            lam = parent[i]
+            px, py, pz = geom[oPP + 3 * i], geom[oPP + 3 * i + 1], geom[oPP + 3 * i + 2]
+            e0 = 9 * i
+            for k in range(3):
+                fi = oFRC + n6 * k + 6 * i
+                out[(4, 0, 1)[k], kp, i] = work[fi + 2]  # τ_i = Sᵀ f_i
+                if lam < 0:
+                    continue
+                # f_λ += Xᵀ f = [Eᵀn + p × (Eᵀf); Eᵀf]
+                for r in range(3):
+                    sn = 0.0
+                    sf = 0.0
+                    for c in range(3):
+                        Ecr = work[e0 + 3 * c + r]
+                        sn += Ecr * work[fi + c]
+                        sf += Ecr * work[fi + 3 + c]
+                    work[oIA + r] = sn
+                    work[oIA + 3 + r] = sf
+                i0, i1, i2 = work[oIA], work[oIA + 1], work[oIA + 2]
+                i3, i4, i5 = work[oIA + 3], work[oIA + 4], work[oIA + 5]
+                fl = oFRC + n6 * k + 6 * lam
+                work[fl + 0] += i0 + (py * i5 - pz * i4)
+                work[fl + 1] += i1 + (pz * i3 - px * i5)
+                work[fl + 2] += i2 + (px * i4 - py * i3)
+                work[fl + 3] += i3
+                work[fl + 4] += i4
+                work[fl + 5] += i5
+        for i in range(n):
+            out[0, kp, i] += drv[0, i] * DQ[kp, i]  # M f' = M_r f' + r²J_m f'
+            out[1, kp, i] += drv[0, i] * DDQ[kp, i]
+            out[2, kp, i] = drv[1, i] * DQ[kp, i]  # d = r²f_v f'
+            # e = G + r·f_c(sign(r f')): Coulomb friction in the direction of motion, none where f'_i = 0
+            coul = drv[2, i] if DQ[kp, i] > 0 else (drv[3, i] if DQ[kp, i] < 0 else 0.0)
+            out[3, kp, i] = out[4, kp, i] + coul
     return 0
+
+
+@nb.njit(**_JIT)
+def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out, cs=None, co=0):
+    """One dynamics evaluation (5.4) at (q, f', f''), written into out (≥ 5, n) rows m, b, d, e, g (out may be a
+    strided view: a row of the dyn table, a point of :func:`path_dynamics_many`); ``work`` (≥
+    :func:`dyn_work_size`) is the caller's scratch, so the call allocates nothing. Returns 0, or 1 (out unset)
+    if q, f' or f'' is not finite. ``cs`` (flat, optional): cos q_i at cs[co + i], sin q_i at cs[co + n + i], as
+    :func:`chain_placements` left them for this q (the path point's kinematics at the same q), taken instead of
+    computing them (the same floats: cos and sin of the same double); without it they are computed here.
+    :func:`_dynamics` on one-point views (the method there)."""
+    return _dynamics(parent, geom, drv, q[None, :], dq[None, :], ddq[None, :], work, out[:, None, :], cs, co, 0)
 
 
 @nb.njit(**_JIT)
@@ -599,7 +614,4 @@ def path_dynamics_many(parent, geom, drv, Q, DQ, DDQ, CS=None):
     N, n = Q.shape
     out = np.empty((5, N, n))
     work = np.empty(51 * n + 12)
-    for k in range(N):
-        if path_dynamics_into(parent, geom, drv, Q[k], DQ[k], DDQ[k], work, out[:, k, :], CS, 2 * n * k):
-            return k + 1, out
-    return 0, out
+    return _dynamics(parent, geom, drv, Q, DQ, DDQ, work, out, CS, 0, 2 * n), out
