@@ -18,6 +18,8 @@ import pytest
 from pitom.path import _compiled
 from pitom.robot import _kernels as K
 
+pytestmark = pytest.mark.portable  # (exact comparisons of two compiled forms and libm's trig: rerun for a generic CPU)
+
 
 def _dyn_args(robot):
     parent, geom = K.model_arrays(robot.model)
