@@ -168,8 +168,12 @@ class ElasticFeedforward:
         t = {}
         for s in (-2, -1, 1, 2):
             t[s] = pin.rnea(model, data, *taylor_point(ders, s * h)).copy()
-        tau_d = (t[-2] - 8.0 * t[-1] + 8.0 * t[1] - t[2]) / (12.0 * h)
-        tau_dd = (-t[-2] + 16.0 * t[-1] - 30.0 * tau0 + 16.0 * t[1] - t[2]) / (12.0 * h * h)
+        # the stencils grouped by the symmetric pairs (the same sums): at rest (q̇ = q̈ = q⁽³⁾ = q⁽⁴⁾ = 0) every
+        # Taylor point is q itself, τ(±h) = τ(±2h) = τ(0) bit for bit, and the pair differences are exactly 0 (the
+        # left-to-right sum G − 8G + 8G − G left an ulp of G, q̇_m^d ≈ ±1e-15 and a full Coulomb term in u_ff);
+        # 16(τ₁ + τ₋₁) − (τ₂ + τ₋₂) = fl(30G) = 30·τ(0) as well. While moving the same O(h⁴) stencils.
+        tau_d = (8.0 * (t[1] - t[-1]) - (t[2] - t[-2])) / (12.0 * h)
+        tau_dd = (16.0 * (t[1] + t[-1]) - (t[2] + t[-2]) - 30.0 * tau0) / (12.0 * h * h)
         return tau0, tau_d, tau_dd
 
     def motor_reference(self, q, qd, qdd, q3, q4, *, delta=None) -> MotorReference:
