@@ -79,24 +79,36 @@ class Trajectory:
     """
 
     def __init__(self, robot, q_start, segments, events, waypoints, zones, *, first_move=0, t_kept=0.0):
-        self._robot = robot
-        self.segments = tuple(segments)
-        self.events = tuple(events)
-        self.waypoints = np.array(waypoints, dtype=float).reshape(-1, robot.dof)
-        self.zones = np.array(zones, dtype=float)
-        self.waypoints.setflags(write=False)
-        self.zones.setflags(write=False)
-        self.first_move, self.t_kept = int(first_move), float(t_kept)
+        # the fields go into __dict__ at once: __setattr__ refuses every assignment (frozen), and the reads of
+        # at_time are plain instance-dict lookups as before (no property, no per-call check)
+        segments = tuple(segments)
+        waypoints = np.array(waypoints, dtype=float).reshape(-1, robot.dof)
+        zones = np.array(zones, dtype=float)
         q0 = np.array(q_start, dtype=float)
-        self._t0 = np.array([seg.t_start for seg in self.segments])
-        self._t0_list = self._t0.tolist()  # the same start times as floats, for the one-time route's bisect
-        self.duration = float(self.segments[-1].t_end) if self.segments else 0.0
-        if self.segments:
-            last = self.segments[-1]
+        t0 = np.array([seg.t_start for seg in segments])
+        for arr in (waypoints, zones, q0, t0):
+            arr.setflags(write=False)
+        fields = dict(_robot=robot, segments=segments, events=tuple(events), waypoints=waypoints, zones=zones,
+                      first_move=int(first_move), t_kept=float(t_kept), _t0=t0,
+                      _t0_list=t0.tolist(),  # the same start times as floats, for the one-time route's bisect
+                      duration=float(segments[-1].t_end) if segments else 0.0, _q_start=q0)
+        self.__dict__.update(fields)
+        if segments:
+            last = segments[-1]
             q_end = last.q_hold if last.plan is None else self._piece(last, np.array([last.t_end]))[0][0]
         else:
             q_end = q0
-        self._q_start, self._q_end = q0, np.array(q_end, dtype=float)
+        q_end = np.array(q_end, dtype=float)
+        q_end.setflags(write=False)
+        self.__dict__["_q_end"] = q_end
+
+    def __setattr__(self, name, value):
+        """A Trajectory is frozen (the module docstring): every field is fixed by plan_motion / the Executor."""
+        raise MotionError(f"Trajectory is frozen ('{name}' cannot be set): plan the changed motion anew "
+                          "(plan_motion, or an Executor)")
+
+    def __delattr__(self, name):
+        raise MotionError(f"Trajectory is frozen ('{name}' cannot be deleted)")
 
     def _piece(self, seg, t):
         """(q, q̇, q̈) of one piece at times t (N,) inside [t_start, t_end] (5.2)."""
@@ -198,8 +210,10 @@ class Trajectory:
                 "or an Executor without a history horizon")
 
     def tcp(self, t):
-        """TCP positions [m] of the reference at t: (N, 3) (t scalar or (N,))."""
-        q = np.atleast_2d(self.at_time(np.atleast_1d(np.asarray(t, dtype=float)))[0])
+        """TCP positions [m] of the reference at t: (N, 3) (t scalar or (N,)); a t that is not a time raises
+        MotionError as at_time does (t goes to at_time unconverted: a float cast first let a str "0.1" through
+        and raised ValueError on "a")."""
+        q = np.atleast_2d(self.at_time(t)[0])
         return self._robot.fk(q)[:, :3, 3]
 
     @property
