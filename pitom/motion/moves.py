@@ -58,13 +58,14 @@ def _check_target(target, what, kind, name):
     who = _label(None, name) if name else kind
     if isinstance(target, (str, bytes)) or target is None:
         raise MotionError(f"{who}: {what} must be a joint vector or a (4, 4) pose, got {target!r}")
-    try:
-        arr = np.array(target, dtype=float)
+    try:  # the dtype is checked before any float cast (a complex target cast first warned ComplexWarning)
+        raw = np.asarray(target)
+        arr = np.array(raw, dtype=float) if raw.dtype.kind in "iufO" else None
     except (TypeError, ValueError):
         raise MotionError(f"{who}: {what} must be a joint vector or a (4, 4) pose of real numbers, "
                           f"got {type(target).__name__}") from None
-    if np.asarray(target).dtype.kind not in "iuf":
-        raise MotionError(f"{who}: {what} must hold real numbers, got dtype {np.asarray(target).dtype}")
+    if raw.dtype.kind not in "iuf":
+        raise MotionError(f"{who}: {what} must hold real numbers, got dtype {raw.dtype}")
     if not (arr.ndim == 1 and arr.size > 0) and arr.shape != (4, 4):
         raise MotionError(f"{who}: {what} must be a joint vector (dof,) or a (4, 4) pose, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
