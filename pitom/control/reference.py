@@ -13,6 +13,8 @@ import numpy as np
 
 from ..errors import SimulationError
 from ..path import joint_states
+from ..path.cartesian import _real  # (a real number, neither a bool nor a numpy bool: the path stage's check)
+from ..robot import Robot
 from .base import TRAJECTORY_PERIOD, ReferenceSample
 
 
@@ -72,7 +74,7 @@ class TrajectoryReference:
     """
 
     def __init__(self, source, filter=None, period: float = TRAJECTORY_PERIOD, derivatives: int = 4, *, path=None):
-        if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
+        if not (_real(period) and math.isfinite(period) and period > 0):  # numpy real scalars too, bools not
             raise SimulationError(f"TrajectoryReference: period must be a finite number > 0 [s], got {period!r}")
         if derivatives not in (2, 3, 4) or isinstance(derivatives, bool):
             raise SimulationError(f"TrajectoryReference: derivatives must be 2, 3 or 4, got {derivatives!r}")
@@ -80,6 +82,10 @@ class TrajectoryReference:
             source = _PlanSource(source, path)
         if not (hasattr(source, "at_time") and hasattr(source, "duration")):
             raise SimulationError("TrajectoryReference: source must be a Trajectory, or a plan given with path=")
+        if filter is not None and not (all(hasattr(filter, a) for a in ("period", "delay", "apply"))
+                                       and _real(filter.period) and _real(filter.delay)):
+            raise SimulationError(f"TrajectoryReference: filter must be a pitom.shaping filter (period, delay, apply) "
+                                  f"or None, got {type(filter).__name__} {filter!r:.60}")
         self.period = T = float(period)
         self.source, self.filter, self.order = source, filter, int(derivatives)
         dur = float(source.duration)
@@ -87,6 +93,11 @@ class TrajectoryReference:
         t = np.arange(K) * T
         q, qd, qdd = source.at_time(np.minimum(t, dur))
         q, qd, qdd = np.atleast_2d(q), np.atleast_2d(qd), np.atleast_2d(qdd)
+        if not (q.ndim == 2 and q.shape[0] == K and qd.shape == q.shape and qdd.shape == q.shape):
+            # a TVPPlan has at_time and duration too, but its at_time gives (s, ṡ, s̈) of shape (K,) each
+            raise SimulationError(f"TrajectoryReference: source.at_time(t) on {K} times must give q, q̇, q̈ of shape "
+                                  f"({K}, dof), got {q.shape}, {qd.shape}, {qdd.shape}; a plan needs its path= "
+                                  "(TrajectoryReference(plan, path=segment))")
         done = t >= dur
         qd[done], qdd[done] = 0.0, 0.0
         planned = np.stack([q, qd, qdd])
@@ -141,7 +152,13 @@ class TrajectoryReference:
 
     def start_state(self, robot) -> np.ndarray:
         """[q, 0, q_m, 0] (4·dof,) at rest at the first sample's q, the springs carrying gravity."""
+        if not isinstance(robot, Robot):
+            raise SimulationError(f"TrajectoryReference.start_state: robot must be a pitom Robot (pitom.load_robot), "
+                                  f"got {type(robot).__name__} {robot!r:.60}")
         q = np.array(self.derivs[0, 0], dtype=float)
+        if q.shape != (robot.dof,):
+            raise SimulationError(f"TrajectoryReference.start_state: the reference has {q.size} joints, "
+                                  f"{robot.name} {robot.dof}")
         d = robot.drive
         q_m = d.gear_ratio * (q + robot.gravity(q) / d.stiffness)
         z = np.zeros_like(q)
