@@ -11,6 +11,8 @@ printed floats.
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.portable  # exact zeros: rerun under another CPU target and BLAS kernel (make test-portable)
+
 from pitom.control import ElasticFeedforward, SecondDerivative, TrajectoryReference
 from pitom.motion import MoveJ, plan_motion
 from pitom.shaping import DoubleSma
