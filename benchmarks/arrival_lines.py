@@ -39,6 +39,11 @@ def instrumented(mod, qual):
         owner = getattr(owner, p)
     src = textwrap.dedent(inspect.getsource(getattr(owner, parts[-1]))).splitlines()
     fdef = ast.parse("\n".join(src)).body[0]
+    method = isinstance(owner, type) and isinstance(vars(owner).get(parts[-1]), (classmethod, staticmethod))
+    if method:  # (a classmethod or staticmethod: its decorator line(s) dropped, the function instrumented and wrapped again)
+        kind = type(vars(owner)[parts[-1]])
+        src = src[fdef.lineno - 1:]
+        fdef = ast.parse("\n".join(src)).body[0]
     at = {}
     for node in ast.walk(fdef):
         for fld in ("body", "orelse", "finalbody", "handlers"):
@@ -59,7 +64,10 @@ def instrumented(mod, qual):
     ns = dict(vars(mod))
     ns["_TT"], ns["_tn"] = [], time.perf_counter_ns
     exec(compile("\n".join(out), f"<{qual}, instrumented>", "exec"), ns)
-    return owner, parts[-1], ns[parts[-1]], src, ns["_TT"]
+    fn = ns[parts[-1]]
+    if method:
+        fn = kind(fn)
+    return owner, parts[-1], fn, src, ns["_TT"]
 
 
 def main(argv):
@@ -69,10 +77,13 @@ def main(argv):
     acc: dict = {}
     n_calls = [0]
 
+    call = inst.__get__(None, owner) if isinstance(inst, classmethod) else (
+        inst.__func__ if isinstance(inst, staticmethod) else inst)
+
     def wrapper(*a, **k):
         reads.clear()
         try:
-            return inst(*a, **k)
+            return call(*a, **k)
         finally:
             reads.append((None, time.perf_counter_ns()))
             per: dict = {}
@@ -87,8 +98,8 @@ def main(argv):
     programs = [cartesian_program(rng, robot) for _ in range(40)]
     latency(robot, programs[:2])  # warm-up, as bench_motion
     warm_python_klc(robot)
-    original = getattr(owner, name)
-    setattr(owner, name, wrapper)
+    original = vars(owner)[name] if isinstance(owner, type) and name in vars(owner) else getattr(owner, name)
+    setattr(owner, name, staticmethod(wrapper) if isinstance(inst, (classmethod, staticmethod)) else wrapper)
     try:
         latency(robot, programs)
     finally:

@@ -18,6 +18,9 @@ Shortcuts (``SHORTCUT``):
   part_laws   a still line's part builds its LineCurve and Slerp on their first read (bypassed: at once; lat9)
   plan        _plan and _check_boundaries without the min/max calls and repeated look-ups (bypassed: the same)
   all         every MotionPlanner method task motpy changed (motpy_reference.METHODS, _check_boundaries with _plan)
+  lat11       every route task lat11 changed against main 8b5363f's (tests/path/lat11_reference.FUNCTIONS: the blend and
+              the transition, a still line's part and the next line, tvp._same_floats, _times and TVPPlanner._run, MotionPlanner._plan);
+              lat11:NAME one of them
 
 Run:  .venv/bin/python benchmarks/bench_arrival_pairs.py SHORTCUT[,SHORTCUT…] [REPS]     (REPS: repetitions of the 40
       programs; several shortcuts: toggled together)
@@ -40,6 +43,9 @@ from bench_motion import anchor_line, latency, toppra_cpu, warm_python_klc  # no
 from motion_support import cartesian_program  # noqa: E402
 
 import motpy_reference as ref  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "path"))
+import lat11_reference as ref11  # noqa: E402
 
 cart = importlib.import_module("pitom.path.cartesian")
 planner_mod = importlib.import_module("pitom.motion.planner")
@@ -113,6 +119,20 @@ def install(name, on):
             def toggled(self, *a, _new=new, _old=old, **k):
                 return (_new if on[0] else _old)(self, *a, **k)
             setattr(planner_mod.MotionPlanner, attr, toggled)
+    elif name == "lat11" or name.startswith("lat11:"):
+        for owner, attr, old in ref11.FUNCTIONS:
+            if name != "lat11" and attr != name[6:]:
+                continue
+            new = vars(owner)[attr] if isinstance(owner, type) else getattr(owner, attr)
+            if isinstance(new, classmethod):  # (both as classmethods: the class passed on)
+                def toggled(cls, *a, _new=new.__func__, _old=old.__func__, **k):
+                    return (_new if on[0] else _old)(cls, *a, **k)
+                setattr(owner, attr, classmethod(toggled))
+                continue
+
+            def toggled(*a, _new=new, _old=old, **k):
+                return (_new if on[0] else _old)(*a, **k)
+            setattr(owner, attr, toggled)
     else:
         sys.exit(__doc__)
 

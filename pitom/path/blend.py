@@ -381,9 +381,13 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
         if dw > 1e-9:
             raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
         w0, w1, w2 = w
-        chord_a = float(_norm(np.array((a0 + 0.0 * d0 - w0, a1 + 0.0 * d1 - w1, a2 + 0.0 * d2 - w2))))
-        chord_b = float(_norm(np.array((b0 + 1.0 * e0 - w0, b1 + 1.0 * e1 - w1, b2 + 1.0 * e2 - w2))))
+        ca = (a0 + 0.0 * d0 - w0, a1 + 0.0 * d1 - w1, a2 + 0.0 * d2 - w2)  # (p_a(0) − w, p_b(1) − w)
+        cb = (b0 + 1.0 * e0 - w0, b1 + 1.0 * e1 - w1, b2 + 1.0 * e2 - w2)
         lines = ((d0, d1, d2), (e0, e1, e2), (a0, a1, a2), (b0, b1, b2))  # (the transition's: its tolist() again)
+        if _clearly_within(rho_req, ca, cb):  # the zone rule keeps the radius: its chords' values are not needed
+            rho, limited_by = rho_req, ""
+        else:
+            rho, limited_by = _shrunk_radius(rho_req, float(_norm(np.array(ca))), float(_norm(np.array(cb))), units)
     else:
         lines = None
         w = _tcp_point(pa, 1.0)
@@ -393,7 +397,7 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
             raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
         chord_a = float(_norm(_tcp_point(pa, 0.0) - w))
         chord_b = float(_norm(_tcp_point(pb, 1.0) - w))
-    rho, limited_by = _shrunk_radius(rho_req, chord_a, chord_b, units)
+        rho, limited_by = _shrunk_radius(rho_req, chord_a, chord_b, units)
     # _closed_form_cut (a line: s = 1 − ρ/L, ρ/L; its type tests are known here), else the root search
     frac = rho / pa.length if type(pa) is LineCurve else None
     s_a = (1.0 - frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_a, rho, True)
@@ -472,11 +476,46 @@ def _arc_end_gap(start, u, v, r: float, angle: float, phi0: float, p3):
     """``ArcCurve.point1(1.0) − p3`` (3,) of the arc (start, u, v, r, angle, phi0) from floats (3-tuples): the chord form
     start + r((−2 sin(mid) sh) u + (2 cos(mid) sh) v) per component, with point1's scalar factors and the same roundings
     as numpy's per-component operations (tests/path/test_path_stage_lat7.py)."""
+    return np.array(_arc_end_gap_floats(start, u, v, r, angle, phi0, p3))
+
+
+def _arc_end_gap_floats(start, u, v, r: float, angle: float, phi0: float, p3):
+    """:func:`_arc_end_gap`'s three floats (a tuple)."""
     half = 0.5 * 1.0 * angle
     mid = phi0 + half
     sh = math.sin(half)
     cu, cv = -2.0 * math.sin(mid) * sh, 2.0 * math.cos(mid) * sh
-    return np.array([s_ + r * (cu * u_ + cv * v_) - p_ for s_, u_, v_, p_ in zip(start, u, v, p3)])
+    (s0, s1, s2), (u0, u1, u2), (v0, v1, v2), (p0, p1, p2) = start, u, v, p3
+    return (s0 + r * (cu * u0 + cv * v0) - p0, s1 + r * (cu * u1 + cv * v1) - p1, s2 + r * (cu * u2 + cv * v2) - p2)
+
+
+# A norm test decided in floats: sqrt(x² + y² + z²) in Python floats and numpy's ‖v‖ (_norm: BLAS ddot, which may
+# fuse the multiply-adds) are the same sum of three squares to a few ulp (≈ 1e-15 relative), or both below ~1e-150
+# where the squares underflow; so a test whose float norm is more than _NORM_MARGIN (relative) away from its bound
+# (and ≥ 1e-100 away) has numpy's result, and only the tests within it (and NaN, inf) ask numpy
+# (tests/path/test_path_stage_lat11.py)
+_NORM_MARGIN = 1e-9
+
+
+def _norm3_clearly_below(v, bound: float) -> bool:
+    """True where ‖v‖ (3 floats) < ``bound`` (> 0, finite) beyond doubt (so ``_norm(v) <= bound`` as well); False
+    where the float norm cannot tell (numpy's norm decides)."""
+    x, y, z = v
+    return math.sqrt(x * x + y * y + z * z) < bound * (1.0 - _NORM_MARGIN) - 1e-100
+
+
+def _clearly_within(rho: float, ca, cb) -> bool:
+    """True where :func:`_shrunk_radius` keeps ``rho`` (rho ≤ half of either chord ‖ca‖, ‖cb‖ — the vectors from the
+    waypoint to the segments' far ends, 3 floats each — and rho ≥ 1e-6) beyond doubt; False where it may shrink or
+    refuse it (then it runs, on numpy's chords)."""
+    if not 1e-6 <= rho < math.inf:
+        return False
+    x, y, z = ca
+    na = math.sqrt(x * x + y * y + z * z)
+    x, y, z = cb
+    nb = math.sqrt(x * x + y * y + z * z)
+    lim = (1.0 - _NORM_MARGIN) * 0.5
+    return rho < na * lim and rho < nb * lim and na < math.inf and nb < math.inf
 
 
 def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a, lines=None):
@@ -518,8 +557,10 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a, lines=None):
             p0_, p1_, p2_ = P0l
             pos = ArcCurve._of(np.array((p0_ + rc * m0, p1_ + rc * m1, p2_ + rc * m2)), np.array((-m0, -m1, -m2)),
                                np.array((a0, a1, a2)), float(rc), float(delta), 0.0, np.array(P0l))
-            gap = _arc_end_gap(P0l, (-m0, -m1, -m2), (a0, a1, a2), pos.r, pos.angle, 0.0, P3l)
-            if _norm(gap) > 1e-9 * max(1.0, rho):  # (|end − P3|: numpy's dot, as before)
+            gap = _arc_end_gap_floats(P0l, (-m0, -m1, -m2), (a0, a1, a2), pos.r, pos.angle, 0.0, P3l)
+            tol = 1e-9 * max(1.0, rho)
+            if not _norm3_clearly_below(gap, tol) and _norm(np.array(gap)) > tol:  # (|end − P3|: numpy's dot decides
+                # wherever the float norm is not far below the tolerance, as before)
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
         kind = _ARC
     else:

@@ -40,6 +40,24 @@ class LineCurve:
         # np.linalg.norm of a vector is sqrt(d·d) (its own code: x.dot(x), then sqrt), without its dispatch
         self.length = math.sqrt(float(self.d.dot(self.d))) if self.d.ndim == 1 else float(np.linalg.norm(self.d))
 
+    @classmethod
+    def _from(cls, p0: tuple, p1):
+        """``LineCurve(np.array(p0), p1)`` for p0 three floats and p1 a float64 (3,) array (kept as it is, as the
+        constructor's ``np.asarray(p1, float)`` keeps it): d = p1 − p0 per component in floats (numpy's elementwise
+        subtraction is the same IEEE difference), the same overflow test on its floats, the length numpy's d·d — the
+        same object without the constructor's conversions (tests/path/test_path_stage_lat11.py)."""
+        line = object.__new__(cls)
+        a0, a1, a2 = p0
+        b0, b1, b2 = p1.tolist()
+        e = (b0 - a0, b1 - a1, b2 - a2)
+        line.p0, line.p1 = np.array(p0), p1
+        line.d = d = np.array(e)
+        if not max(map(abs, e)) < 1e150:  # d·d would overflow (the constructor's test and message)
+            raise PathError(f"line from {line.p0.tolist()} to {p1.tolist()} m: the end lies beyond 1e150 m of the "
+                            f"start (or is not finite); give points within the robot's workspace")
+        line.length = math.sqrt(d.dot(d))
+        return line
+
     def eval(self, s):
         p = self.p0 + s[:, None] * self.d
         return p, np.broadcast_to(self.d, p.shape).copy(), np.zeros_like(p)

@@ -872,8 +872,9 @@ class TVPPlanner:
             if shv[0] < thesis[0] or shv[1] < thesis[1]:
                 dense = [(name, old, nw) for old, nw, name in ((thesis[0], shv[0], "sd0"), (thesis[1], shv[1], "sdf"))
                          if nw < old]
-            if _same_floats(shv, thesis):  # the thesis plan kept: its times, ramps and checkpoints are the driver's
-                # (the driver's final stage computed them from this shape, st[S_SH:S_SH + 7])
+            # _same_floats(shv, thesis), its first two tests inline (the call only where a zero's sign decides):
+            if shv == thesis and (0.0 not in shv or _same_floats(shv, thesis)):  # the thesis plan kept: its times,
+                # ramps and checkpoints are the driver's (its final stage computed them from this shape, st[S_SH:S_SH + 7])
                 t_a, t_c, t_f, a1, a2 = v[_V_TA:_V_A2 + 1]
             else:  # the times of the new shape; its checkpoints (5.20) on first access, from a copy of the dyn table
                 t_a, t_c, t_f, a1, a2 = _times(shv, region)
@@ -1410,7 +1411,7 @@ def _times(shv, region):
     guarantee): the phase times of the law (5.14) (the kernel :func:`._core.phase_times`) and the two ramps'
     accelerations."""
     sd0, sdf, _, _, v, s_a, s_c = shv
-    t_a, t_c, t_f = _core.phase_times(np.array(shv, dtype=float))  # _phase_times' kernel on _shape_vec's array
+    t_a, t_c, t_f = _phase_times_floats(sd0, sdf, v, s_a, s_c)  # (the kernel _core.phase_times on these floats)
     if not math.isfinite(t_f):
         t_a, t_c, t_f = _phase_times(_Shape(*shv, region))  # raises (a degenerate plan), naming the phase
     a1 = 0.0 if t_a == 0 else (v - sd0) / t_a
@@ -1418,11 +1419,36 @@ def _times(shv, region):
     return t_a, t_c, t_f, a1, a2
 
 
+def _phase_times_floats(sd0, sdf, v, s_a, s_c):
+    """:func:`._core.phase_times` of the shape (sd0, sdf, ·, ·, v, s_a, s_c) in Python floats: each phase's length over
+    its mean speed, a phase of zero length no time, inf where its speed is not > 0 — the kernel's operations in its
+    order (one addition, product, division each, no fused pair), so its floats, without a kernel call for three
+    divisions (tests/planning/test_tvp_lat11.py)."""
+    t0 = t1 = t2 = 0.0
+    if not s_a <= 0.0:  # (the kernel's "length <= 0: no time", so a NaN length is divided as there)
+        speed = 0.5 * (sd0 + v)
+        t0 = s_a / speed if speed > 0.0 else math.inf
+    length = s_c - s_a
+    if not length <= 0.0:
+        t1 = length / v if v > 0.0 else math.inf
+    length = 1.0 - s_c
+    if not length <= 0.0:
+        speed = 0.5 * (v + sdf)
+        t2 = length / speed if speed > 0.0 else math.inf
+    t_c = t0 + t1
+    return t0, t_c, t_c + t2
+
+
 def _same_floats(a, b):
     """Whether the float sequences a and b are the same floats (== and, for zeros, the same sign)."""
     if a != b:
         return False
-    return 0.0 not in a or all(x != 0.0 or math.copysign(1.0, x) == math.copysign(1.0, y) for x, y in zip(a, b))
+    if 0.0 not in a:
+        return True
+    for x, y in zip(a, b):  # (the zeros' signs: a loop, not all() of a generator — the same test, no generator frame)
+        if x == 0.0 and math.copysign(1.0, x) != math.copysign(1.0, y):
+            return False
+    return True
 
 
 def _lowerings(rows, dense):
