@@ -872,9 +872,8 @@ class TVPPlanner:
             if shv[0] < thesis[0] or shv[1] < thesis[1]:
                 dense = [(name, old, nw) for old, nw, name in ((thesis[0], shv[0], "sd0"), (thesis[1], shv[1], "sdf"))
                          if nw < old]
-            # _same_floats(shv, thesis), its first two tests inline (the call only where a zero's sign decides):
-            if shv == thesis and (0.0 not in shv or _same_floats(shv, thesis)):  # the thesis plan kept: its times,
-                # ramps and checkpoints are the driver's (its final stage computed them from this shape, st[S_SH:S_SH + 7])
+            if _same_floats(shv, thesis):  # the thesis plan kept: its times, ramps and checkpoints are the driver's
+                # (the driver's final stage computed them from this shape, st[S_SH:S_SH + 7])
                 t_a, t_c, t_f, a1, a2 = v[_V_TA:_V_A2 + 1]
             else:  # the times of the new shape; its checkpoints (5.20) on first access, from a copy of the dyn table
                 t_a, t_c, t_f, a1, a2 = _times(shv, region)
@@ -1423,7 +1422,7 @@ def _phase_times_floats(sd0, sdf, v, s_a, s_c):
     """:func:`._core.phase_times` of the shape (sd0, sdf, ·, ·, v, s_a, s_c) in Python floats: each phase's length over
     its mean speed, a phase of zero length no time, inf where its speed is not > 0 — the kernel's operations in its
     order (one addition, product, division each, no fused pair), so its floats, without a kernel call for three
-    divisions (tests/planning/test_tvp_lat11.py)."""
+    divisions (tests/path/test_path_stage_lat11.py)."""
     t0 = t1 = t2 = 0.0
     if not s_a <= 0.0:  # (the kernel's "length <= 0: no time", so a NaN length is divided as there)
         speed = 0.5 * (sd0 + v)

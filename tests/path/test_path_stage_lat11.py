@@ -354,7 +354,7 @@ def test_plan_dt_count_as_reference(puma, monkeypatch):
 
 
 def test_run_as_reference(puma, monkeypatch):
-    """TVPPlanner._run (its _same_floats inline, _times in floats) = main's: every field of the plans (the times, the
+    """TVPPlanner._run (its _times in floats, _same_floats a loop) = main's: every field of the plans (the times, the
     shape, the report with its lowerings, the checkpoints and the KLC), both modes, lines and parts, from rest and
     between speeds (the dense guarantee's rescaled shapes, where _times runs, among them)."""
     from pitom.planning import PlannerMode, TVPPlanner
