@@ -18,9 +18,8 @@ Shortcuts (``SHORTCUT``):
   part_laws   a still line's part builds its LineCurve and Slerp on their first read (bypassed: at once; lat9)
   plan        _plan and _check_boundaries without the min/max calls and repeated look-ups (bypassed: the same)
   all         every MotionPlanner method task motpy changed (motpy_reference.METHODS, _check_boundaries with _plan)
-  lat11       every route task lat11 changed against main 8b5363f's (tests/path/lat11_reference.FUNCTIONS: the blend and
-              the transition, a still line's part and the next line, tvp._same_floats, _times and TVPPlanner._run, MotionPlanner._plan);
-              lat11:NAME one of them
+  lat11       every route task lat11 changed against main 8b5363f's (tests/path/lat11_reference.FUNCTIONS: the blend's
+              zone rule, the next line's LineCurve, tvp._same_floats, _times and TVPPlanner._run); lat11:NAME one of them
 
 Run:  .venv/bin/python benchmarks/bench_arrival_pairs.py SHORTCUT[,SHORTCUT…] [REPS]     (REPS: repetitions of the 40
       programs; several shortcuts: toggled together)

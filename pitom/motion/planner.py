@@ -528,13 +528,7 @@ class MotionPlanner:
                     if planner is None:
                         planner = self._planner(fraction, knots)
                     plan = _plan_piece(planner, p.path, sd0 * factor, sdf * factor, sd_max=cap)
-                    # int(plan.dynamics_evaluations) (a PlanningError inside carries no count): for a plan of
-                    # TVPPlanner._run (an int) the first of the counts its report is built from (``_lazy[3]``), read
-                    # without the property; a plan made otherwise (a caller's replace of one) through the property
-                    try:
-                        self.dt_count += plan._lazy[3][0]
-                    except AttributeError:
-                        self.dt_count += int(plan.dynamics_evaluations)
+                    self.dt_count += int(plan.dynamics_evaluations)  # (a PlanningError inside carries no count)
                     _check_boundaries(plan)
                     break
                 except PlanningError:

@@ -476,32 +476,19 @@ def _arc_end_gap(start, u, v, r: float, angle: float, phi0: float, p3):
     """``ArcCurve.point1(1.0) − p3`` (3,) of the arc (start, u, v, r, angle, phi0) from floats (3-tuples): the chord form
     start + r((−2 sin(mid) sh) u + (2 cos(mid) sh) v) per component, with point1's scalar factors and the same roundings
     as numpy's per-component operations (tests/path/test_path_stage_lat7.py)."""
-    return np.array(_arc_end_gap_floats(start, u, v, r, angle, phi0, p3))
-
-
-def _arc_end_gap_floats(start, u, v, r: float, angle: float, phi0: float, p3):
-    """:func:`_arc_end_gap`'s three floats (a tuple)."""
     half = 0.5 * 1.0 * angle
     mid = phi0 + half
     sh = math.sin(half)
     cu, cv = -2.0 * math.sin(mid) * sh, 2.0 * math.cos(mid) * sh
-    (s0, s1, s2), (u0, u1, u2), (v0, v1, v2), (p0, p1, p2) = start, u, v, p3
-    return (s0 + r * (cu * u0 + cv * v0) - p0, s1 + r * (cu * u1 + cv * v1) - p1, s2 + r * (cu * u2 + cv * v2) - p2)
+    return np.array([s_ + r * (cu * u_ + cv * v_) - p_ for s_, u_, v_, p_ in zip(start, u, v, p3)])
 
 
-# A norm test decided in floats: sqrt(x² + y² + z²) in Python floats and numpy's ‖v‖ (_norm: BLAS ddot, which may
-# fuse the multiply-adds) are the same sum of three squares to a few ulp (≈ 1e-15 relative), or both below ~1e-150
-# where the squares underflow; so a test whose float norm is more than _NORM_MARGIN (relative) away from its bound
-# (and ≥ 1e-100 away) has numpy's result, and only the tests within it (and NaN, inf) ask numpy
+# The zone rule decided in floats: sqrt(x² + y² + z²) in Python floats and numpy's ‖v‖ (_norm: BLAS ddot, which may
+# fuse the multiply-adds) are the same sum of three squares to a few ulp (≈ 1e-15 relative) for the chords a zone of
+# ≥ 1 µm can be compared with (≥ 2e-6 m: no underflow); so a radius more than _NORM_MARGIN (relative) inside both half
+# chords is kept by _shrunk_radius on numpy's chords too, and only the others (and NaN, inf) ask numpy
 # (tests/path/test_path_stage_lat11.py)
 _NORM_MARGIN = 1e-9
-
-
-def _norm3_clearly_below(v, bound: float) -> bool:
-    """True where ‖v‖ (3 floats) < ``bound`` (> 0, finite) beyond doubt (so ``_norm(v) <= bound`` as well); False
-    where the float norm cannot tell (numpy's norm decides)."""
-    x, y, z = v
-    return math.sqrt(x * x + y * y + z * z) < bound * (1.0 - _NORM_MARGIN) - 1e-100
 
 
 def _clearly_within(rho: float, ca, cb) -> bool:
@@ -557,10 +544,8 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a, lines=None):
             p0_, p1_, p2_ = P0l
             pos = ArcCurve._of(np.array((p0_ + rc * m0, p1_ + rc * m1, p2_ + rc * m2)), np.array((-m0, -m1, -m2)),
                                np.array((a0, a1, a2)), float(rc), float(delta), 0.0, np.array(P0l))
-            gap = _arc_end_gap_floats(P0l, (-m0, -m1, -m2), (a0, a1, a2), pos.r, pos.angle, 0.0, P3l)
-            tol = 1e-9 * max(1.0, rho)
-            if not _norm3_clearly_below(gap, tol) and _norm(np.array(gap)) > tol:  # (|end − P3|: numpy's dot decides
-                # wherever the float norm is not far below the tolerance, as before)
+            gap = _arc_end_gap(P0l, (-m0, -m1, -m2), (a0, a1, a2), pos.r, pos.angle, 0.0, P3l)
+            if _norm(gap) > 1e-9 * max(1.0, rho):  # (|end − P3|: numpy's dot, as before)
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
         kind = _ARC
     else:

@@ -45,7 +45,6 @@ import bisect
 import math
 import numbers
 import weakref
-from struct import pack_into as _pack_into
 
 import numpy as np
 import pinocchio as pin
@@ -1023,7 +1022,7 @@ class CartesianSegment(Segment):
         c0, c1, c2 = a0 + s1 * d0, a1 + s1 * d1, a2 + s1 * d2
         e0, e1, e2 = c0 - b0, c1 - b1, c2 - b2
         d = np.array((e0, e1, e2))
-        L = math.sqrt(d.dot(d))  # (d @ d's BLAS ddot without matmul's dispatch; math.sqrt of its float64 as of a float)
+        L = math.sqrt(float(d.dot(d)))  # (d @ d's BLAS ddot without matmul's dispatch)
         # _orient_part of a Slerp that does not turn (+s0): its constant R, K R, K² R and block, r and angle scaled
         # (r · span in floats: numpy's elementwise product is the IEEE product of each component)
         span = s1 - s0
@@ -1046,11 +1045,8 @@ class CartesianSegment(Segment):
         i0, i1 = bisect.bisect_right(gl, s0), bisect.bisect_left(gl, s1)  # the grid points in (s0, s1)
         self._grid_list = grid = [0.0, *[(x - s0) / span for x in gl[i0:i1]], 1.0]
         self._grid_s = np.array(grid)
-        # q0, the whole's rows i0 … i1 − 1, q1: the whole's rows i0 − 1 … i1 copied (0 < i0 ≤ i1 < its length: +0 ≤ s0
-        # < s1 ≤ 1 and its grid runs from 0 to 1), their first and last replaced
-        gq = self._grid_q = parent._grid_q[i0 - 1:i1 + 1].copy()
-        gq[0] = q0
-        gq[-1] = q1
+        gq = self._grid_q = np.empty((i1 - i0 + 2, q0.shape[0]))
+        gq[0], gq[1:-1], gq[-1] = q0, parent._grid_q[i0:i1], q1
         self._branch = branch = parent._branch
         self._kin, self._ctx = parent._kin, parent._ctx
         self._all_rows = parent._all_rows
@@ -1059,9 +1055,9 @@ class CartesianSegment(Segment):
         # _part_data: the whole's array with the part's line (p0, d) and Slerp block, angle, r
         prm = parent._prm.copy()
         prm[2] = branch
-        _pack_into("6d", prm, 552, b0, b1, b2, e0, e1, e2)  # prm[69:75] = (b0, …, e2): the same float64s, without
-        prm[81:108] = block  # numpy's conversion of a tuple (prm: a C-contiguous float64 copy; byte offset 8 × index)
-        _pack_into("4d", prm, 864, angle, r0, r1, r2)  # prm[108:112] = (angle, r0, r1, r2)
+        prm[69:75] = (b0, b1, b2, e0, e1, e2)
+        prm[81:108] = block
+        prm[108:112] = (angle, r0, r1, r2)
         self._prm = prm
         self._kargs = (parent._kargs[0], parent._kargs[1], prm)
         self._memo = {}

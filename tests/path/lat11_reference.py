@@ -1,14 +1,14 @@
 """The routes of main 8b5363f that task lat11 made cheaper, kept verbatim as references: the tests
 (tests/path/test_path_stage_lat11.py) run them against the new routes, and benchmarks/bench_arrival_pairs.py (``lat11``)
 restores them to pair the new routes against them inside benchmark 1's arrivals. Each function is compiled in the
-globals of the module it comes from (``BLEND``, ``CART``, ``TVP``, ``PLANNER``: its names as that module has them now,
-so the references call the helpers those modules still have)."""
+globals of the module it comes from (``BLEND``, ``CART``, ``TVP``: its names as that module has them now, so the
+references call the helpers those modules still have; ``_cartesian_transition`` is main's, unchanged, the reference
+blend's own)."""
 from __future__ import annotations
 
 import importlib
 
 # (the modules themselves: ``import pitom.path.blend as m`` gives the package's attribute, the function ``blend``)
-_planner_mod = importlib.import_module("pitom.motion.planner")
 _blend_mod = importlib.import_module("pitom.path.blend")
 _cart_mod = importlib.import_module("pitom.path.cartesian")
 _tvp_mod = importlib.import_module("pitom.planning.tvp")
@@ -183,65 +183,6 @@ def _lazy_after(cls, robot, end, X1, q_start, opts, ctx, zone=0.0):
             ends = (s_b, 1.0)
     obj._setup(robot, pos, orient, q_start, opts, ctx=ctx, q_internal=internal, ends=ends)
     return obj
-
-
-def _setup_still_line_part(self, parent, s0: float, s1: float, q0, q1):
-    """:meth:`_setup_part` of a part [s0, s1] (floats, 0 ≤ +s0 < s1 ≤ 1) of a CartesianLine whose Slerp does not turn
-    (angle exactly 0; its axis matrix K known), on the compiled route with a whole segment array: the same state
-    and floats in one function — ``LineCurve.sub``'s points and chord in floats, ``_orient_part``'s non-turning
-    Slerp part, the grid, and ``_part_data``'s array with the line's six floats in one write — without the general
-    route's calls and type tests (tests/path/test_path_stage_lat8.py checks every attribute against it)."""
-    self._name, self._opts = parent._name, parent._opts
-    self.robot, self.dof = parent.robot, parent.dof
-    ppos, porient = parent._pos, parent._orient
-    # LineCurve.sub (its float branch): p0 + s0 d, p0 + s1 d and their difference, the length by numpy's d·d
-    (a0, a1, a2), (d0, d1, d2) = ppos.p0.tolist(), ppos.d.tolist()
-    b0, b1, b2 = a0 + s0 * d0, a1 + s0 * d1, a2 + s0 * d2
-    c0, c1, c2 = a0 + s1 * d0, a1 + s1 * d1, a2 + s1 * d2
-    e0, e1, e2 = c0 - b0, c1 - b1, c2 - b2
-    d = np.array((e0, e1, e2))
-    L = math.sqrt(float(d.dot(d)))  # (d @ d's BLAS ddot without matmul's dispatch)
-    # _orient_part of a Slerp that does not turn (+s0): its constant R, K R, K² R and block, r and angle scaled
-    # (r · span in floats: numpy's elementwise product is the IEEE product of each component)
-    span = s1 - s0
-    R, KR, K2R = porient.constant()
-    r0, r1, r2 = porient.r.tolist()
-    r0, r1, r2 = r0 * span, r1 * span, r2 * span
-    angle = porient.angle * span
-    block = porient.constant_block()
-    # the LineCurve (p0 + s0 d, p0 + s1 d, their difference d, L) and the Slerp part (r, angle, R, K, K R, K² R,
-    # block) built on their first read (_PartLaws): the planner reads the kernel array below, not them
-    self._laws = ((b0, b1, b2), (c0, c1, c2), d, L, (r0, r1, r2), angle, R, KR, K2R, porient._K, block)
-    self._solver, self._rows, self._position_only = parent._solver, parent._rows, parent._position_only
-    self.translation_length = L
-    self.rotation_angle = 0.0 if self._position_only else angle
-    self.rotation_length = parent.rotation_length
-    self.length = _sigma(L, self.rotation_length * self.rotation_angle)
-    if self.length < 1e-9:
-        raise PathError(f"{self._name}.sub({s0}, {s1}): zero-length part; take a longer part")
-    gl = parent._grid_list
-    i0, i1 = bisect.bisect_right(gl, s0), bisect.bisect_left(gl, s1)  # the grid points in (s0, s1)
-    self._grid_list = grid = [0.0, *[(x - s0) / span for x in gl[i0:i1]], 1.0]
-    self._grid_s = np.array(grid)
-    gq = self._grid_q = np.empty((i1 - i0 + 2, q0.shape[0]))
-    gq[0], gq[1:-1], gq[-1] = q0, parent._grid_q[i0:i1], q1
-    self._branch = branch = parent._branch
-    self._kin, self._ctx = parent._kin, parent._ctx
-    self._all_rows = parent._all_rows
-    self._dense = parent.dense_checked
-    self._whole = getattr(parent, "_whole", parent)
-    # _part_data: the whole's array with the part's line (p0, d) and Slerp block, angle, r
-    prm = parent._prm.copy()
-    prm[2] = branch
-    prm[69:75] = (b0, b1, b2, e0, e1, e2)
-    prm[81:108] = block
-    prm[108:112] = (angle, r0, r1, r2)
-    self._prm = prm
-    self._kargs = (parent._kargs[0], parent._kargs[1], prm)
-    self._memo = {}
-    self._given = False
-
-
 '''
 
 CART = {}
@@ -426,47 +367,6 @@ def _same_floats(a, b):
 '''
 
 TVP = {}
-PLANNER_SRC = r'''
-def _plan(self, p: _Piece, sd0, sdf):
-    """plan_segment on the piece: qd_max scaled by its fraction (MoveJ), ṡ ≤ its cap (``sd_max``,
-    the programmed TCP speed), boundary requests above the cap lowered to it. A request the planner
-    refuses (PlanningError, e.g. a stop a hair before the end) is retried with 9 KLC knots, then with
-    the boundary speeds at 0.9×, 0.5× and 0 (the chain then lowers the junctions) before it is a
-    MotionError."""
-    cap = p.sd_cap
-    if cap < sd0:  # min(sd0, cap), min(sdf, cap): the first unless the second is smaller
-        sd0 = cap
-    if cap < sdf:
-        sdf = cap
-    fraction = p.fraction if p.fraction < 1.0 else 1.0
-    limit, planners = self._plan_limit, self._planners  # (neither changes inside a plan)
-    try:
-        for factor, knots in _RETRIES:
-            if limit is not None and self.plans_made >= limit:
-                raise _BudgetSpent(f"the online replan budget of {_REPLAN_BUDGET} plans is spent")
-            try:
-                self.plans_made += 1  # every request run counts (the replan event, the budget), refused ones too
-                planner = planners.get((fraction, knots))
-                if planner is None:
-                    planner = self._planner(fraction, knots)
-                plan = _plan_piece(planner, p.path, sd0 * factor, sdf * factor, sd_max=cap)
-                self.dt_count += int(plan.dynamics_evaluations)  # (a PlanningError inside carries no count)
-                _check_boundaries(plan)
-                break
-            except PlanningError:
-                if factor == 0.0 or (sd0 == sdf == 0.0 and knots == 9):
-                    raise
-    except _BudgetSpent:
-        raise
-    except PitomError as exc:
-        raise PieceRefused(p, f"{_label(p.move_index, self._name(p.move_index))}: the {p.kind} piece cannot be "
-                               f"planned: {exc}") from exc
-    return plan
-
-
-'''
-
-PLANNER = {}
 
 
 def _compile(src, mod):
@@ -476,18 +376,14 @@ def _compile(src, mod):
 
 
 for _src, _mod, _out, _names in ((BLEND_SRC, _blend_mod, BLEND, ("_cartesian_blend", "_cartesian_transition")),
-                                 (CART_SRC, _cart_mod, CART, ("_setup_still_line_part", "_lazy_after")),
-                                 (TVP_SRC, _tvp_mod, TVP, ("_same_floats", "_times", "_run")),
-                                 (PLANNER_SRC, _planner_mod, PLANNER, ("_plan",))):
+                                 (CART_SRC, _cart_mod, CART, ("_lazy_after",)),
+                                 (TVP_SRC, _tvp_mod, TVP, ("_same_floats", "_times", "_run"))):
     _ns = _compile(_src, _mod)
     _out.update({name: _ns[name] for name in _names})
 
 # (owner, attribute, reference): module functions, and methods as the class holds them (a classmethod as a classmethod)
 FUNCTIONS = [(_blend_mod, "_cartesian_blend", BLEND["_cartesian_blend"]),
-             (_blend_mod, "_cartesian_transition", BLEND["_cartesian_transition"]),
              (_tvp_mod, "_same_floats", TVP["_same_floats"]),
              (_tvp_mod, "_times", TVP["_times"]),
              (_tvp_mod.TVPPlanner, "_run", TVP["_run"]),
-             (_cart_mod.CartesianSegment, "_setup_still_line_part", CART["_setup_still_line_part"]),
-             (_planner_mod.MotionPlanner, "_plan", PLANNER["_plan"]),
              (_cart_mod.CartesianLine, "_lazy_after", classmethod(CART["_lazy_after"]))]

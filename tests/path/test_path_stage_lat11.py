@@ -1,16 +1,12 @@
 """The shortcuts of task lat11 decide and compute as the routes they bypass (main 8b5363f's, kept verbatim in
 tests/path/lat11_reference.py), bit for bit.
 
-* ``blend._clearly_within`` (the zone rule's "the radius is kept" decided on float chords) and
-  ``blend._norm3_clearly_below`` (the arc's end check on a float norm): wherever they decide, numpy's norms decide the
-  same; near their bounds (and for NaN, inf) they leave it to numpy;
-* ``blend._arc_end_gap_floats`` = ``_arc_end_gap``'s floats; ``_cartesian_blend`` / ``_cartesian_transition`` = the
-  references: transitions, reports and errors;
-* ``CartesianSegment._setup_still_line_part`` (the grid rows copied from the whole, the segment array's floats packed)
-  = the reference's and ``_setup_part``'s state, every bit;
+* ``blend._clearly_within`` (the zone rule's "the radius is kept" decided on float chords): wherever it decides,
+  ``_shrunk_radius`` on numpy's chords decides the same; near its bounds (and for NaN, inf, tiny radii) it leaves the
+  rule to them; ``_cartesian_blend`` = the reference: transitions, reports and errors;
 * ``LineCurve._from`` = ``LineCurve(np.array(p0), p1)``, and ``CartesianLine._lazy_after`` = the reference;
-* the planner's (tvp) ``_phase_times_floats`` = the kernel ``_core.phase_times``; ``_times``, ``_same_floats`` = the
-  references; ``MotionPlanner._plan``'s DT count from the plan's counts = ``plan.dynamics_evaluations``.
+* the planner's (tvp) ``_phase_times_floats`` = the kernel ``_core.phase_times``; ``_times``, ``_same_floats`` and
+  ``TVPPlanner._run`` = the references.
 """
 import importlib
 import math
@@ -54,31 +50,6 @@ def _vectors(rng, n):
 def _norm(v):
     with np.errstate(over="ignore", invalid="ignore"):  # (huge components: inf, as in the blend)
         return float(blend_mod._norm(np.array(v)))
-
-
-def test_norm_test_decides_as_numpy():
-    """_norm3_clearly_below(v, b) True only where numpy's ‖v‖ ≤ b (so the end check passes as before), and it is True
-    for the gaps the arc check meets (≪ its bound); False (numpy decides) near the bound, for NaN and inf."""
-    rng = np.random.default_rng(1101)
-    decided = near = 0
-    for v in _vectors(rng, 20000):
-        n = _norm(v)
-        fin = math.isfinite(n) and n > 0
-        for bound in (1e-9, 1e-9 * 2.5, n if fin else 1e-9, n * (1 + 1e-12) if fin else 1e-9,
-                      n * (1 + 2e-9) if fin else 1.0, n * (1 - 1e-12) if fin else 1.0, n * (1 - 1e-8) if fin else 1.0):
-            if not (0.0 < bound < math.inf):
-                continue
-            if blend_mod._norm3_clearly_below(v, bound):
-                decided += 1
-                assert n <= bound, (v, bound)
-            elif math.isfinite(n) and n < 0.5 * bound:
-                raise AssertionError(f"a norm far below its bound left to numpy: {v}, {bound}")
-            else:
-                near += 1
-    assert decided > 10000 and near > 1000
-    assert blend_mod._norm3_clearly_below((1e-16, -2e-16, 3e-17), 1e-9)
-    for v in ((math.nan, 0.0, 0.0), (math.inf, 0.0, 0.0), (1e-9, 0.0, 0.0), (1e200, 1e200, 0.0)):
-        assert not blend_mod._norm3_clearly_below(v, 1e-9)
 
 
 def test_zone_rule_decides_as_numpy():
@@ -132,7 +103,7 @@ def _blend_outcome(fn, a, b, zone, s_from=None):
 
 
 def test_blend_and_transition_as_reference(puma, monkeypatch):
-    """_cartesian_blend (with its _cartesian_transition) = main's: the same transition (every attribute of its laws, its
+    """_cartesian_blend = main's: the same transition (every attribute of its laws, its
     grid, segment array and evaluations), the same report fields, the same errors, with and without s_from; through
     blend_transition and blend_transition_from too."""
     rng = np.random.default_rng(1103)
@@ -164,60 +135,6 @@ def test_blend_and_transition_as_reference(puma, monkeypatch):
         tf, rf = blend_transition_from(a, b, 0.02, s_from, robot=puma)
         assert _bits(tr._prm) == _bits(tf._prm) and rp.s_cut_a == rf.s_cut_a
     assert shrunk > 10 and errors > 5
-
-
-def test_arc_end_gap_floats():
-    """_arc_end_gap_floats = _arc_end_gap's floats (the array route the lat7 test checks against point1(1) − P3)."""
-    rng = np.random.default_rng(1104)
-    for _ in range(2000):
-        start, u, v, p3 = (tuple(rng.standard_normal(3).tolist()) for _ in range(4))
-        r, angle = float(10.0 ** rng.uniform(-3, 6)), float(rng.uniform(1e-9, 3.0))
-        phi0 = float(rng.choice([0.0, rng.uniform(-3, 3)]))
-        got = blend_mod._arc_end_gap_floats(start, u, v, r, angle, phi0, p3)
-        assert type(got) is tuple and _bits(got) == _bits(blend_mod._arc_end_gap(start, u, v, r, angle, phi0, p3))
-
-
-def test_still_line_part_as_reference(puma):
-    """_setup_still_line_part = main's and _setup_part: every attribute, every bit (the grid rows taken from the whole,
-    the segment array's line, block, angle and r written by pack_into), parts at grid points, tiny and whole parts."""
-    rng = np.random.default_rng(1105)
-    for a, b in _pairs(puma, rng, 8, turn=False):
-        for seg in (a, b):
-            g = seg._grid_list
-            cuts = [(0.0, 1.0), (0.0, g[1]), (g[1], g[2]), (g[-2], 1.0), (0.5, float(np.nextafter(0.5, 1.0))),
-                    (g[3], float(np.nextafter(g[3], 1.0)))]
-            cuts += [tuple(sorted(rng.uniform(0.0, 1.0, 2).tolist())) for _ in range(6)]
-            for s0, s1 in cuts:
-                q0, dq0, _ = seg._eval_shared(s0)
-                q1, dq1, _ = seg._eval_shared(s1)
-                outs = []
-                for setup in (cart.CartesianSegment._setup_still_line_part, ref.CART["_setup_still_line_part"]):
-                    obj = object.__new__(type(seg))
-                    try:
-                        setup(obj, seg, s0, s1, q0, q1)
-                    except PathError as exc:
-                        outs.append(str(exc))
-                        continue
-                    outs.append(obj)
-                fast, old = outs
-                if isinstance(old, str):
-                    assert fast == old
-                    continue
-                assert list(vars(fast)) == list(vars(old))
-                for k in vars(old):
-                    x, y = vars(fast)[k], vars(old)[k]
-                    if k == "_kargs":
-                        assert x[0] is y[0] and x[1] is y[1]
-                        _same_state(x[2], y[2], k)
-                        assert x[2] is fast._prm
-                    else:
-                        _same_state(x, y, k)
-                for arr in (fast._grid_q, fast._prm, fast._grid_s):
-                    assert arr.flags.c_contiguous and arr.flags.writeable and arr.flags.owndata
-                gen = object.__new__(type(seg))
-                gen._setup_part(seg, s0, s1, q0, q1, dq0, dq1)
-                _same_state(fast._prm, gen._prm, "prm")
-                _same_state(fast._grid_q, gen._grid_q, "grid_q")
 
 
 def test_line_from_floats():
@@ -316,41 +233,6 @@ def test_same_floats_as_reference():
         cases.append((a, b))
     for a, b in cases:
         assert tvp._same_floats(a, b) == ref.TVP["_same_floats"](a, b), (a, b)
-
-
-def test_plan_dt_count_as_reference(puma, monkeypatch):
-    """MotionPlanner._plan adds each plan's DT count from its counts (``_lazy[3][0]``): the planner's dt_count, plan count
-    and the replan events' counts equal main's _plan (plan.dynamics_evaluations) on benchmark-1 programs, online."""
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "motion"))
-    from motion_support import cartesian_program
-    from pitom.motion.planner import MotionPlanner
-
-    rng = np.random.default_rng(11)
-    programs = [cartesian_program(rng, puma) for _ in range(4)]
-    runs = []
-    for plan_fn in (MotionPlanner._plan, ref.PLANNER["_plan"]):
-        monkeypatch.setattr(MotionPlanner, "_plan", plan_fn)
-        out = []
-        for q0, moves in programs:
-            pl = MotionPlanner(puma, q0)
-            t = 0.0
-            try:
-                for mv in moves:
-                    pl.arrive(mv, t)
-                    pl.check_pending()
-                    last = pl.pieces[-1]
-                    t = last.t_start + 0.25 * (last.t_end - last.t_start)
-                    out.append((pl.dt_count, pl.plans_made, type(pl.dt_count)))
-            except pitom.PitomError as exc:  # (as benchmark 1: a program may end at an unreachable target)
-                out.append(str(exc))
-            out.append([(e.kind, e.detail.get("dynamics_evaluations"), e.detail.get("plans")) for e in pl.events])
-            out.append(sum(p.plan.dynamics_evaluations for p in pl.pieces) <= pl.dt_count)
-        runs.append(out)
-    assert runs[0] == runs[1]
-    assert runs[0][0][0] > 0 and runs[0][0][2] is int
 
 
 def test_run_as_reference(puma, monkeypatch):
