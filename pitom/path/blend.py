@@ -381,9 +381,13 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
         if dw > 1e-9:
             raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
         w0, w1, w2 = w
-        chord_a = float(_norm(np.array((a0 + 0.0 * d0 - w0, a1 + 0.0 * d1 - w1, a2 + 0.0 * d2 - w2))))
-        chord_b = float(_norm(np.array((b0 + 1.0 * e0 - w0, b1 + 1.0 * e1 - w1, b2 + 1.0 * e2 - w2))))
+        ca = (a0 + 0.0 * d0 - w0, a1 + 0.0 * d1 - w1, a2 + 0.0 * d2 - w2)  # (p_a(0) − w, p_b(1) − w)
+        cb = (b0 + 1.0 * e0 - w0, b1 + 1.0 * e1 - w1, b2 + 1.0 * e2 - w2)
         lines = ((d0, d1, d2), (e0, e1, e2), (a0, a1, a2), (b0, b1, b2))  # (the transition's: its tolist() again)
+        if _clearly_within(rho_req, ca, cb):  # the zone rule keeps the radius: its chords' values are not needed
+            rho, limited_by = rho_req, ""
+        else:
+            rho, limited_by = _shrunk_radius(rho_req, float(_norm(np.array(ca))), float(_norm(np.array(cb))), units)
     else:
         lines = None
         w = _tcp_point(pa, 1.0)
@@ -393,7 +397,7 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
             raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
         chord_a = float(_norm(_tcp_point(pa, 0.0) - w))
         chord_b = float(_norm(_tcp_point(pb, 1.0) - w))
-    rho, limited_by = _shrunk_radius(rho_req, chord_a, chord_b, units)
+        rho, limited_by = _shrunk_radius(rho_req, chord_a, chord_b, units)
     # _closed_form_cut (a line: s = 1 − ρ/L, ρ/L; its type tests are known here), else the root search
     frac = rho / pa.length if type(pa) is LineCurve else None
     s_a = (1.0 - frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_a, rho, True)
@@ -477,6 +481,28 @@ def _arc_end_gap(start, u, v, r: float, angle: float, phi0: float, p3):
     sh = math.sin(half)
     cu, cv = -2.0 * math.sin(mid) * sh, 2.0 * math.cos(mid) * sh
     return np.array([s_ + r * (cu * u_ + cv * v_) - p_ for s_, u_, v_, p_ in zip(start, u, v, p3)])
+
+
+# The zone rule decided in floats: sqrt(x² + y² + z²) in Python floats and numpy's ‖v‖ (_norm: BLAS ddot, which may
+# fuse the multiply-adds) are the same sum of three squares to a few ulp (≈ 1e-15 relative) for the chords a zone of
+# ≥ 1 µm can be compared with (≥ 2e-6 m: no underflow); so a radius more than _NORM_MARGIN (relative) inside both half
+# chords is kept by _shrunk_radius on numpy's chords too, and only the others (and NaN, inf) ask numpy
+# (tests/path/test_path_stage_lat11.py)
+_NORM_MARGIN = 1e-9
+
+
+def _clearly_within(rho: float, ca, cb) -> bool:
+    """True where :func:`_shrunk_radius` keeps ``rho`` (rho ≤ half of either chord ‖ca‖, ‖cb‖ — the vectors from the
+    waypoint to the segments' far ends, 3 floats each — and rho ≥ 1e-6) beyond doubt; False where it may shrink or
+    refuse it (then it runs, on numpy's chords)."""
+    if not 1e-6 <= rho < math.inf:
+        return False
+    x, y, z = ca
+    na = math.sqrt(x * x + y * y + z * z)
+    x, y, z = cb
+    nb = math.sqrt(x * x + y * y + z * z)
+    lim = (1.0 - _NORM_MARGIN) * 0.5
+    return rho < na * lim and rho < nb * lim and na < math.inf and nb < math.inf
 
 
 def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a, lines=None):

@@ -1251,7 +1251,7 @@ class CartesianLine(CartesianSegment):
         obj = object.__new__(cls)
         internal = type(q_start) is np.ndarray and q_start.dtype == np.float64 and q_start.shape == (ctx.dof,)
         orient = Fixed() if ctx.position_only else Slerp(R, X1[:3, :3])
-        pos = LineCurve(np.array(p_end), X1[:3, 3])
+        pos = LineCurve._from(p_end, X1[:3, 3])  # (LineCurve(np.array(p_end), X1[:3, 3]))
         # (its end memoized by the check's call, not s = 0: a line after a line is entered by a blend, s_cut_b > 0, so
         # evaluate(0.0) comes only where the arrival does not blend — its own kernel call then, the same floats)
         ends = _END_LIST
