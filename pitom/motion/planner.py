@@ -8,7 +8,8 @@ fraction ρ/c of its parameter from the corner, c its TCP chord (the joint-space
 TCP moves uniformly). Transitions are tangent at both ends (5.30): a circular arc for L–L, a TCP
 Bézier for other Cartesian pairs, a joint-space Bézier for J–L, L–J and J–J. ρ larger than half of
 either segment's chord is shrunk to that half ("zone_shrunk"); ρ larger than both whole chords is a
-MotionError (a programming mistake, e.g. mm for m).
+MotionError (a programming mistake, e.g. mm for m) in look-ahead, online (the move with the zone already running
+when the next arrives) a fine point ("fine_point_fallback").
 
 Speeds. Every piece gets a TVP from :func:`pitom.planning.plan_segment`. Consecutive pieces hand
 over with (5.32): ṡ_{j+1}(0) = h_j ṡ_j(1), h_j = ‖f'_j(1)‖/‖f'_{j+1}(0)‖, so q̇ is continuous.
@@ -52,7 +53,7 @@ from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLeng
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
 from ..path.curves import LineCurve
 from ..path.blend import blend_transition_from, speed_handover_at, speed_handover_floats  # noqa: F401 (…_at: tests)
-from ..path.cartesian import CartesianTransition, _still_end, lazy_options
+from ..path.cartesian import CartesianTransition, _real, _still_end, lazy_options
 from ..planning.tvp import TVPPlanner, _default_planner
 from ..robot.ik import ik, solver_for
 from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
@@ -131,6 +132,10 @@ class PieceRefused(MotionError):
 
 class _BudgetSpent(MotionError):
     """An online arrival's blend attempts reached the replan budget (``_REPLAN_BUDGET`` plans)."""
+
+
+class _ZoneTooLarge(MotionError):
+    """A zone larger than both segments at its target (MotionError in look-ahead; online a fine point)."""
 
 
 class CheckFailed(MotionError):
@@ -248,7 +253,7 @@ class MotionPlanner:
         if np.any(q0 < lo - 1e-12) or np.any(q0 > hi + 1e-12):
             j = int(np.flatnonzero((q0 < lo - 1e-12) | (q0 > hi + 1e-12))[0])
             raise MotionError(f"plan_motion: q_start joint {j + 1} = {q0[j]:.6g} rad is outside its range")
-        if not (isinstance(torque_scale, (int, float)) and 0.0 < float(torque_scale) <= 1.0):
+        if not (_real(torque_scale) and 0.0 < float(torque_scale) <= 1.0):
             raise MotionError(f"plan_motion: torque_scale must be in (0, 1], got {torque_scale!r}")
         self.robot, self.q_start, self.torque_scale = robot, q0, float(torque_scale)
         self._view = _LimitsView(robot)
@@ -404,13 +409,14 @@ class MotionPlanner:
         return float(np.linalg.norm(p[1] - p[0]))
 
     def _blend(self, ma: _Move, mb: _Move, zone, s_now=None):
-        """(transition, report) for the corner at ma's target with radius ``zone``; MotionError for a
-        zone larger than both segments; PathError (→ fine point) when no blend is possible. ``s_now``: the present s
+        """(transition, report) for the corner at ma's target with radius ``zone``; _ZoneTooLarge (a MotionError:
+        look-ahead raises it, an arrival while moving stops at the corner instead) for a zone larger than both
+        segments; PathError (→ fine point) when no blend is possible. ``s_now``: the present s
         on ma's segment, where the caller's part of it starts (evaluated with the cut: blend_transition_from)."""
         ca, cb = self._chord(ma.raw), self._chord(mb.raw)
         if zone > ca and zone > cb:
-            raise MotionError(f"{ma.label}: zone {zone:g} m is larger than both segments at its target "
-                              f"(chords {ca:.6g} m and {cb:.6g} m); zones are radii in metres")
+            raise _ZoneTooLarge(f"{ma.label}: zone {zone:g} m is larger than both segments at its target "
+                                f"(chords {ca:.6g} m and {cb:.6g} m); zones are radii in metres")
         if s_now is not None:
             return blend_transition_from(ma.raw, mb.raw, zone, s_now, robot=self.robot, joint_cut="fraction")
         return blend_transition(ma.raw, mb.raw, zone, robot=self.robot, joint_cut="fraction")
@@ -855,10 +861,15 @@ class MotionPlanner:
 
     def arrive(self, move, t):
         """Move ``move`` becomes known at time t [s] (≥ the previous arrival)."""
+        if not _real(t):
+            raise MotionError(f"move {self.n_moves}: the arrival time must be a real number of seconds, got {t!r}")
         t = float(t)
-        if not math.isfinite(t) or t < self.last_arrival:
+        if not math.isfinite(t):
+            raise MotionError(f"move {self.n_moves}: arrival time {t!r} s is not finite")
+        if t < self.last_arrival:
+            first = "; arrivals start at 0 s" if self.last_arrival == 0.0 else ""
             raise MotionError(f"move {self.n_moves}: arrival time {t!r} s is before the previous arrival "
-                              f"({self.last_arrival} s); arrivals must be non-decreasing")
+                              f"({self.last_arrival} s); arrivals must be non-decreasing{first}")
         start = time.perf_counter()
         plans0, dt0, n_events, n_pending = self.plans_made, self.dt_count, len(self.events), len(self.pending)
         m = self.resolve(move)
@@ -917,6 +928,10 @@ class MotionPlanner:
             trans, rep = self._blend(prev, m, zone, s_now)
         except PathError as exc:
             self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": str(exc)}))
+            return False
+        except _ZoneTooLarge as exc:  # look-ahead refuses the program; online prev runs already and only its stop
+            # can be changed, so the corner is a fine point (the new move is not at fault: no error, nothing blocked)
+            self.events.append(_event("fine_point_fallback", prev.index, t, {"reason": f"{exc}; stopped there"}))
             return False
         if rep.reduced:
             self.events.append(_event("zone_shrunk", prev.index, t, {
@@ -1279,17 +1294,23 @@ def plan_motion(robot, q_start, moves, arrivals=None, *, torque_scale=1.0) -> Tr
     Raises MotionError naming the move (unreachable target, zone larger than both segments, a piece
     that cannot be planned, bad arguments).
     """
-    moves = list(moves) if not isinstance(moves, (str, bytes)) else None
+    try:
+        moves = list(moves) if not isinstance(moves, (str, bytes)) else None
+    except TypeError:  # None, or one move given alone
+        moves = None
     if moves is None:
-        raise MotionError("plan_motion: moves must be a sequence of MoveJ / MoveL / MoveC / Wait")
+        raise MotionError("plan_motion: moves must be a sequence of MoveJ / MoveL / MoveC / Wait (a single move: "
+                          "[move])")
     planner = MotionPlanner(robot, q_start, torque_scale=torque_scale)
     if arrivals is None:
         planner.plan_all(moves)
     else:
         try:
-            arr = [float(a) for a in arrivals]
-        except (TypeError, ValueError):
-            raise MotionError("plan_motion: arrivals must be a sequence of times [s]") from None
+            arr = None if isinstance(arrivals, (str, bytes)) else list(arrivals)
+        except TypeError:
+            arr = None
+        if arr is None or not all(_real(a) for a in arr):  # (a string's characters, bools: not times)
+            raise MotionError("plan_motion: arrivals must be a sequence of times [s] (real numbers), one per move")
         if len(arr) != len(moves):
             raise MotionError(f"plan_motion: {len(moves)} moves but {len(arr)} arrival times")
         for mv, ta in zip(moves, arr):

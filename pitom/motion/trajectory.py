@@ -44,7 +44,7 @@ class MotionEvent:
     """Something the planner did that the program did not say: kind, the move, the time [s], details.
 
     kinds: "zone_shrunk" (detail: requested, used [m], reason), "speed_lowered" (a junction speed below
-    its first request: requested, used [m/s of the TCP or 1/s of s], reason), "replan" (an online
+    its first request: junction, requested, used [1/s: ṡ at the end of the piece before the junction], units), "replan" (an online
     arrival: planning_time [s], dynamics_evaluations, plans), "fine_point_fallback" (the robot stops at
     the move's target instead of blending: reason), "empty_move" (the target within the floor of the previous one: 1e-9 rad, or a Cartesian segment below 1e-9; detail: reason, joint_offset_rad, tcp_offset_m),
     "stop" (the Executor stopped before a path that failed its dense check: reason, t_rest [s] when at

@@ -121,6 +121,9 @@ def speed_handover(seg_from: Segment, seg_to: Segment) -> float:
     k = ‖f'_from(1)‖ / ‖f'_to(0)‖ (joint space). Raises PathError if the segments do not meet
     (q_end ≠ q_start) or their tangent directions differ (5.30), since then no k keeps q̇ continuous.
     """
+    for what, seg in (("seg_from", seg_from), ("seg_to", seg_to)):
+        if not callable(getattr(seg, "evaluate", None)):
+            raise PathError(f"speed_handover: {what} must be a path segment (with evaluate(s)), got {type(seg).__name__}")
     qa, dqa, _ = seg_from.evaluate(1.0)
     qb, dqb, _ = seg_to.evaluate(0.0)
     return speed_handover_at(qa, dqa, qb, dqb)

@@ -46,8 +46,15 @@ def test_bad_and_extreme_moves_never_reach_the_lean_call_unvalidated(spied, how)
     refused = [lambda: [MoveL(T1, math.nan)], lambda: [MoveL(T1, math.inf)], lambda: [MoveL(T1, 0.0)],
                lambda: [MoveJ(q0 + 0.2, -1.0)], lambda: [MoveJ(q0 + 0.2, 1e30)], lambda: [MoveL(T1, True)],
                lambda: [MoveL(T1, 1e-300)], lambda: [MoveJ(q0 + 0.2, 5e-324)], lambda: [MoveJ(q0 + np.nan, 1.0)],
-               lambda: [MoveJ(q0 * 1e30, 1.0)], lambda: [MoveL(T1, 0.5, zone=math.nan), MoveL(T2, 0.5)],
-               lambda: [MoveL(T1, 0.5, zone=1e308), MoveL(T2, 0.5)]]
+               lambda: [MoveJ(q0 * 1e30, 1.0)], lambda: [MoveL(T1, 0.5, zone=math.nan), MoveL(T2, 0.5)]]
+    huge = [MoveL(T1, 0.5, zone=1e308), MoveL(T2, 0.5)]  # a zone larger than both segments: look-ahead refuses it,
+    if how == "plan_motion":  # online (the Executor) the robot stops at that corner instead (docs/motion.md 2)
+        refused.append(lambda: huge)
+    else:
+        ex = Executor(r, q0)
+        for m in huge:
+            ex.submit(m)
+        assert [e.move_index for e in ex.events if e.kind == "fine_point_fallback"] == [0]
     for k, make in enumerate(refused):
         with pytest.raises(MotionError):
             _run(how, r, q0, make())

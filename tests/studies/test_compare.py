@@ -89,10 +89,12 @@ def arc_vibration_claims(rows, reading):
         big = max(vib["III"], vib["IV"]) / min(vib["I"], vib["II"])
         assert big < 0.15, big                                        # 0.0507 / 0.516 = 0.098
     else:
-        assert ratio > 1.1, ratio                                     # 0.0117 / 0.0091 = 1.29
-        assert ratio_f1 > 2.0, ratio_f1                               # 0.00863 / 0.00290 = 2.98
+        # (before fix1's at-rest feedforward, 1.29 / 2.98 / 0.023: a Coulomb term of rounding-set sign after the stop;
+        # docs/compare.md "After fix1")
+        assert ratio > 1.03, ratio                                    # 0.0130 / 0.0121 = 1.07
+        assert ratio_f1 > 2.0, ratio_f1                               # 0.00799 / 0.00346 = 2.31
         big = max(vib["III"], vib["IV"]) / min(vib["I"], vib["II"])
-        assert big < 0.05, big                                        # 0.0117 / 0.516 = 0.023
+        assert big < 0.05, big                                        # 0.0130 / 0.516 = 0.025
 
 
 def line_vibration_claims(rows, reading):
