@@ -291,15 +291,33 @@ class BezierCurve:
 
     def tightest_bend(self):
         """(r_min [m], s) — the smallest radius of curvature 1/max κ of the curve and the arc-length fraction s where
-        it is: κ on 401 points of u, then twice 201 points on the two grid intervals around the largest (a bend whose
-        peak is narrower than the grid still has its largest grid value next to it: κ grows monotonically towards
-        it). r_min = inf for a straight curve. Memoized (the curve is immutable)."""
+        it is: κ on 401 points of u, then twice 201 points on the two grid intervals around the largest, where each
+        point's value is the larger of its κ and the mean curvature θ / ΔL of a grid interval beside it whose mean is
+        more than twice its ends' κ (θ the angle between the tangents at the interval's ends, ΔL its arc length:
+        θ ≤ ∫κ dσ, so θ / ΔL ≤ max κ there; ΔL by the trapezoid rule on |B'|, which over a near cusp, where |B'|
+        dips to ≈ 0 inside the interval, overestimates it by up to 2 ×: the mean is then a lower bound the more). The
+        mean catches a bend narrower than the grid that κ's grid values do not show: a cubic folding back along a line
+        has κ ≈ 0 on both sides of its fold, yet its tangent turns by ≈ 180° between two grid points (tests/path/test_review21_bend.py: r_min / L = 2.8e-18 was reported as 16).
+        r_min = inf for a straight curve, 0 where κ is not defined at a grid point (a zero tangent). Memoized (the
+        curve is immutable)."""
         got = getattr(self, "_bend", None)
         if got is not None:
             return got
         u = np.linspace(0.0, 1.0, 401)
         for _ in range(3):
-            k = self._curvature(u)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                _, d1, d2 = bezier_eval(self.ctrl, u)
+                sp = np.linalg.norm(d1, axis=1)
+                k = np.linalg.norm(np.cross(d1, d2), axis=1) / sp ** 3
+                a, b = d1[:-1], d1[1:]
+                theta = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
+                mean = theta / (0.5 * np.diff(u) * (sp[:-1] + sp[1:]))  # ΔL by the trapezoid rule on |B'|
+            k = np.where(np.isnan(k), np.inf, k)
+            # an interval whose mean curvature is more than twice its ends' κ holds a peak the points do not resolve
+            # (a near cusp turns its tangent by ≈ 180°); only there the mean counts, so a resolved bend is decided by
+            # κ alone as before (the mean's rounding, ~1e-9 relative, would move s on a flat peak)
+            mean = np.where(mean > 2.0 * np.maximum(k[:-1], k[1:]), mean, 0.0)  # (NaN: an interval of no length)
+            k = np.maximum(k, np.maximum(np.concatenate([mean, [0.0]]), np.concatenate([[0.0], mean])))
             i = int(np.argmax(k))
             lo, hi = u[max(i - 1, 0)], u[min(i + 1, u.size - 1)]
             best = (float(k[i]), float(u[i]))
