@@ -53,10 +53,10 @@ from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLeng
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
 from ..path.curves import LineCurve
 from ..path.blend import blend_transition_from, speed_handover_at, speed_handover_floats  # noqa: F401 (…_at: tests)
-from ..path.cartesian import CartesianTransition, _real, _still_end, lazy_options
+from ..path.cartesian import CartesianTransition, _still_end, lazy_options
 from ..planning.tvp import TVPPlanner, _default_planner
 from ..robot.ik import ik, solver_for
-from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label
+from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label, _real
 from .trajectory import MotionEvent, MotionSegment, Trajectory, _event
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0

@@ -1398,7 +1398,8 @@ class CartesianBezier(CartesianSegment):
         ctrl = np.vstack([X0[:3, 3], inner, X1[:3, 3]])
         po = _pos_only(robot, method)
         curve = BezierCurve(ctrl)
-        curve.check_bend("CartesianBezier")
+        curve.check_bend("CartesianBezier: the curve",
+                         "round the bend off (move the inner control points apart) or split the curve there")
         self._setup(robot, curve, _orientation(X0, X1, po), q_start, options)
 
     @property

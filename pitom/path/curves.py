@@ -327,15 +327,15 @@ class BezierCurve:
         self._bend = (math.inf if kmax == 0.0 else 1.0 / kmax, s)
         return self._bend
 
-    def check_bend(self, what: str):
-        """PathError when the curve bends tighter than :data:`BEND_RATIO_MIN` × its length (see there)."""
+    def check_bend(self, what: str, remedy: str):
+        """PathError when the curve bends tighter than :data:`BEND_RATIO_MIN` × its length (see there): "{what} bends
+        to a radius of curvature of … ; {remedy}"."""
         r, s = self.tightest_bend()
         if r < BEND_RATIO_MIN * self.length:
             raise PathError(
-                f"{what}: the curve bends to a radius of curvature of {r * 1e3:.3g} mm at s = {s:.4g}, below "
+                f"{what} bends to a radius of curvature of {r * 1e3:.3g} mm at s = {s:.4g}, below "
                 f"{BEND_RATIO_MIN:g} × its length ({self.length * 1e3:.3g} mm): the planner's dense limit guarantee does "
-                "not resolve a bend this sharp (the acceleration peak is narrower than its samples); round the bend "
-                "off (move the inner control points apart) or split the curve there")
+                f"not resolve a bend this sharp (the acceleration peak is narrower than its samples); {remedy}")
 
 
 #: The smallest radius of curvature a Bézier position curve may have, as a fraction of its length L (r_min ≥ 0.02 L).
