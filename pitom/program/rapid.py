@@ -157,6 +157,24 @@ class Scope:
     def error(self, msg, where) -> ProgramError:
         return ProgramError(msg, where, self.source)
 
+    _TABLES = ("targets", "speeds", "zones", "tools", "nums")  # the data tables (use_conf is a state, not data)
+
+    def tables(self) -> tuple:
+        """The data tables as they are now (copies), for :meth:`restore`."""
+        return tuple(dict(getattr(self, n)) for n in self._TABLES)
+
+    def restore(self, saved: tuple) -> None:
+        for n, table in zip(self._TABLES, saved):
+            setattr(self, n, table)
+
+    def mark_module(self) -> None:
+        """The module's data is declared: what every routine sees (:meth:`enter_routine`)."""
+        self._module = self.tables()
+
+    def enter_routine(self) -> None:
+        """A routine's scope: the module's data and nothing of its caller's routine data."""
+        self.restore(tuple(dict(t) for t in getattr(self, "_module", self.tables())))
+
     def _taken(self, name, where):
         low = name.lower()
         for table in (self.targets, self.speeds, self.zones, self.tools, self.nums):
@@ -308,7 +326,14 @@ def _walk(scope: Scope, items, procs: dict, out: list, depth: int = 0) -> None:
                     raise scope.error(f"unknown instruction '{name}'; pitom runs {known}", name_where)
                 if depth > 20:
                     raise scope.error(f"PROC {name} calls itself too deep (recursion)", name_where)
-                _walk(scope, proc[2], procs, out, depth + 1)
+                # the routine's data is its own (RAPID: created at each call, seen only inside the routine): the
+                # called PROC sees the module's data and declares its own; the caller's tables come back after it
+                saved = scope.tables()
+                scope.enter_routine()
+                try:
+                    _walk(scope, proc[2], procs, out, depth + 1)
+                finally:
+                    scope.restore(saved)
             elif got is not None:
                 out.append(got)
 
@@ -336,6 +361,7 @@ def parse_program(text: str, source: str = "<program>") -> Program:
                 raise scope.error(f"PROC {p[1]} is defined twice", p[3])
             procs[p[1].lower()] = p
         _walk(scope, decls, {}, [])
+        scope.mark_module()
         main = procs.get("main")
         if main is None:
             raise scope.error(f"MODULE {name} has no PROC main() (it has: {', '.join(p[1] for p in procs.values()) or 'none'})",
