@@ -76,6 +76,22 @@ def _writable_dir(path, option: str, create: bool = True) -> None:
         raise PitomError(f"{option}: the folder {p} is not writable")
 
 
+def _creatable_dir(path, option: str) -> None:
+    """A folder that is writable or can be created (nothing made yet): the path is not a file and its nearest
+    existing ancestor is a writable folder; else PitomError naming ``option``."""
+    p = Path(path).resolve()
+    if p.exists():
+        _writable_dir(p, option, create=False)
+        return
+    a = p.parent
+    while not a.exists():
+        a = a.parent
+    if not a.is_dir():
+        raise PitomError(f"{option} {Path(path)}: cannot create the folder: {a} is a file")
+    if not os.access(a, os.W_OK):
+        raise PitomError(f"{option} {Path(path)}: cannot create the folder: {a} is not writable")
+
+
 def _writable_file(path, option: str) -> None:
     """A file that can be written: not a folder, in an existing writable folder."""
     p = Path(path)
@@ -266,13 +282,16 @@ DEFAULT_SPEEDS = "100,500,1000"  # [mm/s] the Chapter 5 experiment's, used with 
 def _cmd_run(args) -> int:
     import json
 
+    import time
+
     from . import __version__
-    from .job import RunOptions, run_job
-    from .job.record import build_record
+    from .job import RunOptions, plan_job, run_job
+    from .job.record import build_record, failure_record
     from .program import load_program
     from .program.robotfile import resolve_robot
 
     # every input and output checked before the work (a --json inside --out is checked once --out exists)
+    _creatable_dir(args.out, "--out")
     if args.json and Path(args.json).resolve().parent != Path(args.out).resolve():
         _writable_file(args.json, "--json")
     program_arg = args.program or DEFAULT_PROGRAM
@@ -284,15 +303,14 @@ def _cmd_run(args) -> int:
         torque_scale=args.torque_scale,
         settle=args.settle,
         following_error=args.following_error,
+        max_sim_time=args.max_sim_time,
     )
     program = load_program(program_arg)
     robot = resolve_robot(args.robot)
+    from .job.pipeline import check_simulated_time
     from .program.compile import compile_program
 
     compile_program(program, robot)  # targets reachable, zones possible: before any output
-    _writable_dir(args.out, "--out")  # created only once the inputs are known good, before the work
-    if args.json:
-        _writable_file(args.json, "--json")
     n_moves = sum(1 for i in program.instructions if i.kind != "WaitTime")
     speeds = "the program's speeds" if options.speeds is None else \
         ", ".join(f"{1e3 * v:g}" for v in options.speeds) + " mm/s"
@@ -300,9 +318,29 @@ def _cmd_run(args) -> int:
           flush=True)
     if not _kernels_cached():
         print("(first run: compiling the numba kernels, about 40 s once)", file=sys.stderr, flush=True)
+    wall0 = time.perf_counter()
+    # the plans at every speed and the simulated time they need: before any output (a path that cannot be followed,
+    # a motion or a pre-filter too long to simulate are errors here, with nothing written)
+    runs = plan_job(program, robot, options)
+    check_simulated_time(runs, options)
+    _writable_dir(args.out, "--out")  # created only once the inputs are known good, before the simulations
+    if args.json:
+        _writable_file(args.json, "--json")
     bar = _RunProgress()
     try:
-        result = run_job(program, robot, options, progress=bar)
+        result = run_job(program, robot, options, progress=bar, runs=runs)
+    except PitomError as exc:  # after the plans (e.g. --prefilter auto finding no filter): keep them and the error
+        bar.close()
+        record = failure_record(program, robot, options, runs, str(exc), program_arg=program_arg,
+                                robot_arg=args.robot, version=__version__, wall_time=time.perf_counter() - wall0)
+        from .report.run_report import write_failure_report
+
+        report = write_failure_report(record, args.out)
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump(record, fh, indent=2)
+        print(f"report of the failed run: {report}" + (f"   record: {args.json}" if args.json else ""), file=sys.stderr)
+        raise
     finally:
         bar.close()
     record = build_record(result, program_arg=program_arg, robot_arg=args.robot, version=__version__)
@@ -423,6 +461,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="time simulated after the reference stops [s] (default 0.6)")
     sp.add_argument("--following-error", type=_number("--following-error", positive=True, unit="rad"), default=0.05,
                     help="safety stop: the largest |reference - motor/r| on any joint [rad] (default 0.05)")
+    sp.add_argument("--max-sim-time", type=_number("--max-sim-time", positive=True, unit="s"), default=600.0,
+                    help="the most time the run may simulate, all cases and the auto search together [s] (default "
+                         "600); checked before any output")
     sp.add_argument("--out", default="pitom-run", help="folder of the report index.html (default pitom-run)")
     sp.add_argument("--json", metavar="FILE", help="also write every metric, the robot, options, program hash as JSON")
     sp.set_defaults(func=_cmd_run)

@@ -48,7 +48,7 @@ def test_demo_is_the_chapter5_experiment(tmp_path, monkeypatch):
 
     seen = {}
 
-    def capture(program, robot, options, progress=None):
+    def capture(program, robot, options, progress=None, runs=None):
         seen.update(program=program, robot=robot, options=options)
         raise cli.PitomError("captured")
 

@@ -69,6 +69,7 @@ class RunOptions:
     vibration_threshold: float = 0.1e-3
     following_error: float = 0.05
     auto_candidates: tuple = tuple(0.02 * k for k in range(1, 16))  # [s] 20 ... 300 ms
+    max_sim_time: float = 600.0  # [s] the most simulated time a run may take (all cases, the auto search included)
 
     def __post_init__(self):
         for s in self.schemes:
@@ -86,12 +87,15 @@ class RunOptions:
             raise PitomError(f"prefilter must be 'auto' or a length > 0 s, got {p!r}")
         if not (self.settle >= 0.3):
             raise PitomError(f"settle must be >= 0.3 s (the vibration is measured there), got {self.settle!r}")
+        m = self.max_sim_time
+        if not (isinstance(m, (int, float)) and not isinstance(m, bool) and math.isfinite(m) and m > 0):
+            raise PitomError(f"max_sim_time must be a time > 0 s, got {m!r}")
 
     def as_dict(self) -> dict:
         return {"schemes": list(self.schemes), "speeds_m_s": None if self.speeds is None else list(self.speeds),
                 "prefilter": self.prefilter, "torque_scale": self.torque_scale, "settle_s": self.settle,
                 "vibration_threshold_mm": 1e3 * self.vibration_threshold,
-                "following_error_rad": self.following_error}
+                "following_error_rad": self.following_error, "max_sim_time_s": self.max_sim_time}
 
 
 @dataclass(eq=False)
@@ -189,6 +193,12 @@ def _plan(program, robot, speed, options):
         t0 = time.perf_counter()
         traj = plan_motion(robot, compiled.q_start, motion_moves(compiled), torque_scale=options.torque_scale)
         times.append(time.perf_counter() - t0)
+        if traj.duration > options.max_sim_time:  # (before the 1 ms samples of the planned path below)
+            where = "" if speed is None else f" at {1e3 * speed:g} mm/s"
+            waits = sum(m.duration for m in compiled.moves if m.kind == "wait")
+            raise PitomError(f"the planned motion{where} lasts {traj.duration:.6g} s ({waits:.6g} s of it WaitTime), "
+                             f"more than the run may simulate (max_sim_time {options.max_sim_time:g} s, "
+                             "--max-sim-time); shorten the program's waits or raise the limit")
     first, planning = times
     n = max(2, int(math.ceil(traj.duration / 1e-3)) + 1)
     t = np.linspace(0.0, traj.duration, n)
@@ -336,14 +346,61 @@ class _Meter:
             self.progress("total", seconds)
 
 
-def run_job(program, robot, options: RunOptions = RunOptions(), progress=None) -> JobResult:
+def plan_job(program, robot, options: RunOptions = RunOptions()) -> list:
+    """The planning stage of :func:`run_job`: the program compiled and planned at each speed (a :class:`SpeedRun`
+    each, no case simulated yet). Raises the PitomError of the first speed whose program cannot be planned (a
+    MotionError naming the move), or whose motion is longer than ``options.max_sim_time``. ``pitom run`` calls it
+    before it creates ``--out``."""
+    speeds = options.speeds if options.speeds is not None else (None,)
+    return [_plan(program, robot, v, options) for v in speeds]
+
+
+def simulated_time(runs, options: RunOptions) -> float:
+    """The most time [s] the cases of ``runs`` simulate: each scheme at each speed (the motion, its pre-filter, the
+    settle time) and, for ``prefilter="auto"``, every candidate of the search at the fastest speed."""
+    schemes = [SCHEMES[s] for s in options.schemes]
+
+    def span(run, windows_total):
+        return run.traj.duration + windows_total + 2 * TRAJECTORY_PERIOD + max(options.settle, 2.0 / run.f_n1)
+
+    if options.prefilter == "auto":
+        worst = max(runs, key=lambda r: -1 if r.speed is None else r.speed)
+        longest = max(options.auto_candidates)
+        search = sum(span(worst, c) for c in options.auto_candidates) * len(schemes)
+        return search + sum(span(r, longest) for r in runs) * len(schemes)
+    total = 0.0
+    for sc in schemes:
+        length = sc.window_total if options.prefilter is None else float(options.prefilter)
+        total += sum(span(r, sum(windows_for(length))) for r in runs)
+    return total
+
+
+def check_simulated_time(runs, options: RunOptions) -> float:
+    """:func:`simulated_time`, or a PitomError naming it when it is above ``options.max_sim_time``."""
+    total = simulated_time(runs, options)
+    if total > options.max_sim_time:
+        longest = max(r.traj.duration for r in runs)
+        pf = ("the auto search's candidates up to " + f"{1e3 * max(options.auto_candidates):.0f} ms"
+              if options.prefilter == "auto" else
+              "each scheme's own pre-filter" if options.prefilter is None else f"a {1e3 * options.prefilter:g} ms pre-filter")
+        raise PitomError(f"the run would simulate up to {total:.6g} s ({len(runs)} speed(s) × {len(options.schemes)} "
+                         f"scheme(s): motion up to {longest:.6g} s, {pf}, {options.settle:g} s settle each), more than "
+                         f"max_sim_time {options.max_sim_time:g} s (--max-sim-time); shorten the program or the "
+                         "pre-filter, or raise the limit")
+    return total
+
+
+def run_job(program, robot, options: RunOptions = RunOptions(), progress=None, runs=None) -> JobResult:
     """Run ``program`` on ``robot`` (see the module docstring). ``progress(kind, value)`` is told
     ``("total", seconds to simulate)`` (may grow as the auto search goes on) and ``("advance",
-    seconds simulated)``."""
+    seconds simulated)``. ``runs``: the planning stage already done (:func:`plan_job` of the same program, robot and
+    options); None plans here. Before any simulation the most simulated time is checked against
+    ``options.max_sim_time`` (:func:`check_simulated_time`)."""
     wall0 = time.perf_counter()
-    speeds = options.speeds if options.speeds is not None else (None,)
     notes: list = []
-    runs = [_plan(program, robot, v, options) for v in speeds]
+    if runs is None:
+        runs = plan_job(program, robot, options)
+    check_simulated_time(runs, options)
     for r in runs:
         for n in r.compiled.notes:
             if n not in notes:

@@ -48,6 +48,8 @@ def reproduce_command(program_arg: str, robot_arg: str, options) -> str:
         parts += ["--prefilter", "auto" if options.prefilter == "auto" else f"{1e3 * options.prefilter:g}"]
     parts += ["--torque-scale", f"{options.torque_scale:g}", "--settle", f"{options.settle:g}",
               "--following-error", f"{options.following_error:g}"]
+    if options.max_sim_time != type(options).max_sim_time:  # (the dataclass default)
+        parts += ["--max-sim-time", f"{options.max_sim_time:g}"]
     return shlex.join(parts)
 
 
@@ -76,18 +78,57 @@ def event_rows(run) -> list[dict]:
              "t_s": float(e.t), "detail": _clean(dict(e.detail))} for e in run.traj.events]
 
 
-def build_record(result: JobResult, *, program_arg: str, robot_arg: str, version: str) -> dict:
-    prog, robot, opts = result.program, result.robot, result.options
-    runs = []
-    for r in result.runs:
-        runs.append({
-            "speed_mm_s": None if r.speed is None else 1e3 * r.speed,
+def _program_rec(prog) -> dict:
+    return {"name": prog.name, "source": prog.source, "sha256": prog.digest,
+            "instructions": [{"where": str(i.where), "what": i.what,
+                              "speed_mm_s": None if i.speed is None else 1e3 * i.speed.tcp,
+                              "zone_mm": None if i.zone is None else 1e3 * i.zone.radius}
+                             for i in prog.instructions]}
+
+
+def _robot_rec(robot, robot_arg) -> dict:
+    return {"name": robot.name, "argument": robot_arg, "dof": robot.dof, "description": robot.description,
+            "file": robot.provenance.file, "file_sha256": _file_digest(robot.provenance.file),
+            "assumptions": dict(robot.provenance.assumptions)}
+
+
+def _plan_rec(r) -> dict:
+    return {"speed_mm_s": None if r.speed is None else 1e3 * r.speed,
             "planning_time_s": r.planning_time,
             "first_planning_time_s": r.first_planning_time,
             "motion_time_s": float(r.traj.duration),
             "lowest_mode_hz": r.f_n1,
             "segments": segment_rows(r),
-            "events": event_rows(r),
+            "events": event_rows(r)}
+
+
+def failure_record(program, robot, options, runs, error: str, *, program_arg: str, robot_arg: str,
+                   version: str, wall_time: float = 0.0) -> dict:
+    """The record of a run that failed after its planning stage (``pitom run`` writes it to ``--json`` and the report
+    folder, so the plans and the error are kept): ``status`` "failed", ``error`` the message, the program, robot and
+    options as in :func:`build_record`, ``runs`` the plans at each speed (no cases), ``exit_code`` 2."""
+    return _clean({
+        "schema": SCHEMA,
+        "status": "failed",
+        "error": error,
+        "pitom_version": version,
+        "command": reproduce_command(program_arg, robot_arg, options),
+        "program": _program_rec(program),
+        "robot": _robot_rec(robot, robot_arg),
+        "options": options.as_dict(),
+        "notes": list(dict.fromkeys(n for r in runs for n in r.compiled.notes)),
+        "runs": [_plan_rec(r) for r in runs],
+        "exit_code": 2,
+        "wall_time_s": wall_time,
+    })
+
+
+def build_record(result: JobResult, *, program_arg: str, robot_arg: str, version: str) -> dict:
+    prog, robot, opts = result.program, result.robot, result.options
+    runs = []
+    for r in result.runs:
+        runs.append({
+            **_plan_rec(r),
             "cases": [{
                 "scheme": c.scheme.name,
                 "label": c.scheme.label,
@@ -103,14 +144,9 @@ def build_record(result: JobResult, *, program_arg: str, robot_arg: str, version
         "schema": SCHEMA,
         "pitom_version": version,
         "command": reproduce_command(program_arg, robot_arg, opts),
-        "program": {"name": prog.name, "source": prog.source, "sha256": prog.digest,
-                    "instructions": [{"where": str(i.where), "what": i.what,
-                                      "speed_mm_s": None if i.speed is None else 1e3 * i.speed.tcp,
-                                      "zone_mm": None if i.zone is None else 1e3 * i.zone.radius}
-                                     for i in prog.instructions]},
-        "robot": {"name": robot.name, "argument": robot_arg, "dof": robot.dof, "description": robot.description,
-                  "file": robot.provenance.file, "file_sha256": _file_digest(robot.provenance.file),
-                  "assumptions": dict(robot.provenance.assumptions)},
+        "status": "completed",
+        "program": _program_rec(prog),
+        "robot": _robot_rec(robot, robot_arg),
         "options": opts.as_dict(),
         "prefilter": result.prefilter,
         "schemes": {name: SCHEMES[name].label for name in opts.schemes},

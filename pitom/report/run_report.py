@@ -387,6 +387,46 @@ def render_html(result, record: dict) -> str:
     return "\n".join(parts)
 
 
+def render_failure_html(record: dict) -> str:
+    """The page of a run that failed after its planning stage (the record of ``pitom.job.record.failure_record``):
+    the error, and what was planned at each speed (motion time, planning time, segments, planner events)."""
+    e = html.escape
+    prog, robot = record["program"], record["robot"]
+    parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+             f"<title>pitom run: {e(prog['name'])} on {e(robot['name'])} (failed)</title>", _ERROR_TRAP,
+             f"<style>{_STYLE}</style></head><body>"]
+    parts.append(f"<h1>{e(prog['name'])} on {e(robot['name'])}: the run failed</h1>")
+    parts.append(f'<p class="small">program {e(str(prog["source"]))} (sha256 {e(prog["sha256"][:12])}…), pitom '
+                 f'{e(record["pitom_version"])}; reproduce with <code>{e(record["command"])}</code></p>')
+    parts.append(f'<h2 class="stop">Error</h2><p class="stop" id="error">{e(record["error"])}</p>')
+    parts.append("<p>No case was simulated to its end, so there are no metrics and no figures. What was planned "
+                 "before the failure:</p>")
+    parts.append("<h2>Planning</h2><table><tr><th>speed</th><th>planned motion [s]</th><th>planning time [ms]</th>"
+                 "<th>segments</th><th>planner events</th></tr>")
+    for ri, rec in enumerate(record["runs"]):
+        speed = "program speeds" if rec["speed_mm_s"] is None else f"{rec['speed_mm_s']:g} mm/s"
+        parts.append(f"<tr><td>{e(speed)}</td><td class=num data-key=\"runs.{ri}.motion_time_s\" "
+                     f"data-value=\"{rec['motion_time_s']!r}\">{rec['motion_time_s']:.3f}</td>"
+                     f"<td class=num>{1e3 * rec['planning_time_s']:.1f}</td><td class=num>{len(rec['segments'])}</td>"
+                     f"<td>{e(', '.join(sorted({ev['kind'] for ev in rec['events']})) or '–')}</td></tr>")
+    parts.append("</table>")
+    if record["notes"]:
+        parts.append("<h2>Notes</h2><ul>" + "".join(f"<li>{e(n)}</li>" for n in record["notes"]) + "</ul>")
+    parts.append('<div id="page-check"></div>')
+    parts.append(_CHECK)
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def write_failure_report(record: dict, out_dir) -> Path:
+    """Write ``out_dir/index.html`` for a failed run (:func:`render_failure_html`); returns its path."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "index.html"
+    path.write_text(render_failure_html(record), encoding="utf-8")
+    return path
+
+
 def write_report(result, record: dict, out_dir) -> Path:
     """Write ``out_dir/index.html``; returns its path."""
     out = Path(out_dir)

@@ -1,0 +1,88 @@
+"""`pitom run` on programs a user trial found mishandled (2026-12-24, usertrial2 D3–D5): a motion or a pre-filter too
+long to simulate, a path that cannot be followed — errors before any output —, and a failure after the plans, which
+keeps the plans and the error in the report folder and the JSON. Each failed before its fix."""
+
+import json
+
+import pytest
+
+import pitom.job.pipeline as pipeline
+from pitom.cli import main
+from pitom.errors import PitomError
+
+Q = "[0.707107, 0, 0.707107, 0]"
+MOVES = (f"MoveJ [[646.3, -150.05, 657.48], {Q}], v300, fine, tool0;\n"
+         f"MoveL [[646.3, -110.05, 657.48], {Q}], v300, fine, tool0;\n")
+
+
+def _run(tmp_path, text, *flags):
+    prog = tmp_path / "p.mod"
+    prog.write_text(text)
+    return main(["run", str(prog), "--scheme", "proposed", "--out", str(tmp_path / "o"), *flags])
+
+
+def test_a_wait_too_long_to_simulate_is_refused_before_any_output(tmp_path, capsys):
+    # before: a numpy MemoryError (7 TiB of planned-path samples) with a traceback, rc 1, --out created
+    rc = _run(tmp_path, MOVES + "WaitTime 1e9;\n" + MOVES.splitlines()[1] + "\n")
+    err = capsys.readouterr().err
+    assert rc == 2 and "Traceback" not in err
+    assert "WaitTime" in err and "--max-sim-time" in err and "600 s" in err, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_prefilter_too_long_to_simulate_is_refused_before_any_output(tmp_path, capsys):
+    # before: --prefilter 1e9 (ms) started a simulation of 2,000,001.9 s
+    rc = _run(tmp_path, MOVES, "--prefilter", "1e9")
+    err = capsys.readouterr().err
+    assert rc == 2 and "--max-sim-time" in err and "a 1e+09 ms pre-filter" in err, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_limit_can_be_raised_and_is_in_the_command_that_reproduces_the_run(tmp_path, capsys):
+    prog = tmp_path / "p.mod"
+    prog.write_text(MOVES + "WaitTime 2;\n")
+    assert main(["run", str(prog), "--scheme", "proposed", "--out", str(tmp_path / "o"), "--max-sim-time", "1"]) == 2
+    assert "max_sim_time 1 s" in capsys.readouterr().err
+    assert main(["run", str(prog), "--scheme", "proposed", "--out", str(tmp_path / "o"), "--max-sim-time", "60",
+                 "--json", str(tmp_path / "r.json")]) == 0
+    rec = json.loads((tmp_path / "r.json").read_text())
+    assert rec["status"] == "completed" and "--max-sim-time 60" in rec["command"]
+    assert rec["options"]["max_sim_time_s"] == 60.0
+
+
+def test_a_path_that_cannot_be_followed_fails_before_any_output(tmp_path, capsys):
+    # a MoveC whose via lies on the chord passes the compile step and fails in planning: before, --out was created
+    # and left empty
+    text = (f"MoveJ [[696.3, -150.05, 657.48], {Q}], v300, fine, tool0;\n"
+            f"MoveL [[696.3, -100.05, 657.48], {Q}], v300, fine, tool0;\n"
+            f"MoveC [[696.3, -50.05, 657.48], {Q}], [[696.3, -0.05, 657.48], {Q}], v300, fine, tool0;\n")
+    rc = _run(tmp_path, text)
+    err = capsys.readouterr().err
+    assert rc == 2 and "collinear" in err and "line 3" in err, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_failure_after_the_plans_keeps_them_and_the_error(tmp_path, capsys, monkeypatch):
+    # e.g. --prefilter auto finding no filter: before, run_job raised after the plans and the simulations of the
+    # search, and nothing was written (an empty --out)
+    def no_filter(run, robot, scheme, options, progress=None):
+        raise PitomError("--prefilter auto: no double SMA up to 300 ms keeps it below 0.1 mm (tried: …)")
+
+    monkeypatch.setattr(pipeline, "auto_prefilter", no_filter)
+    rc = _run(tmp_path, MOVES, "--prefilter", "auto", "--json", str(tmp_path / "r.json"))
+    err = capsys.readouterr().err
+    assert rc == 2 and "no double SMA" in err and "report of the failed run" in err, err
+    rec = json.loads((tmp_path / "r.json").read_text())
+    assert rec["status"] == "failed" and rec["exit_code"] == 2 and "no double SMA" in rec["error"]
+    (run,) = rec["runs"]
+    assert run["motion_time_s"] > 0 and run["segments"] and "cases" not in run
+    page = (tmp_path / "o" / "index.html").read_text()
+    assert "the run failed" in page and "no double SMA" in page
+    assert f'data-value="{run["motion_time_s"]!r}"' in page
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan"])
+def test_a_bad_limit_is_named(tmp_path, capsys, value):
+    with pytest.raises(SystemExit):
+        _run(tmp_path, MOVES, "--max-sim-time", value)
+    assert "--max-sim-time" in capsys.readouterr().err
