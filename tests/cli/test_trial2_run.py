@@ -85,4 +85,5 @@ def test_a_failure_after_the_plans_keeps_them_and_the_error(tmp_path, capsys, mo
 def test_a_bad_limit_is_named(tmp_path, capsys, value):
     with pytest.raises(SystemExit):
         _run(tmp_path, MOVES, "--max-sim-time", value)
-    assert "--max-sim-time" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--max-sim-time must be" in err and f"got '{value}'" in err, err
