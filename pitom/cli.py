@@ -76,6 +76,18 @@ def _writable_dir(path, option: str, create: bool = True) -> None:
         raise PitomError(f"{option}: the folder {p} is not writable")
 
 
+def _not_an_input(args, option: str) -> None:
+    """The file of ``option`` (``--json``) is none of the run's inputs (the program, the robot file) and not the
+    report it writes (``--out``/index.html): writing the record there would destroy it."""
+    target = Path(getattr(args, "json")).resolve()
+    taken = {"the program file": getattr(args, "program", None), "the robot file": getattr(args, "robot", None),
+             "the report (--out/index.html)": str(Path(args.out) / "index.html")}
+    for what, f in taken.items():
+        if f and (Path(f).exists() or what.startswith("the report")) and Path(f).resolve() == target:
+            raise PitomError(f"{option} {getattr(args, 'json')}: is {what}; give the record a file of its own "
+                             f"(e.g. {Path(args.out) / 'run.json'})")
+
+
 def _creatable_dir(path, option: str) -> None:
     """A folder that is writable or can be created (nothing made yet): the path is not a file and its nearest
     existing ancestor is a writable folder; else PitomError naming ``option``."""
@@ -275,13 +287,22 @@ def _parse_prefilter(text):
     return 1e-3 * v
 
 
+def _write_json(path, record) -> None:
+    """The run's record to ``--json``; a failure to write (a full disk, a file system refusing it) names the flag."""
+    import json
+
+    try:
+        with open(path, "w") as fh:
+            json.dump(record, fh, indent=2)
+    except OSError as exc:
+        raise PitomError(f"--json {path}: the record could not be written: {exc.strerror or exc}") from None
+
+
 DEFAULT_PROGRAM = "chapter5"
 DEFAULT_SPEEDS = "100,500,1000"  # [mm/s] the Chapter 5 experiment's, used with the default program
 
 
 def _cmd_run(args) -> int:
-    import json
-
     import time
 
     from . import __version__
@@ -292,10 +313,14 @@ def _cmd_run(args) -> int:
 
     # every input and output checked before the work (a --json inside --out is checked once --out exists)
     _creatable_dir(args.out, "--out")
+    if args.json:
+        _not_an_input(args, "--json")
     if args.json and Path(args.json).resolve().parent != Path(args.out).resolve():
         _writable_file(args.json, "--json")
     program_arg = args.program or DEFAULT_PROGRAM
-    speeds_text = args.speeds if args.speeds is not None else (DEFAULT_SPEEDS if args.program is None else None)
+    # the Chapter 5 experiment's speeds with the bundled chapter5, given by name or left out
+    default = args.program is None or (args.program == DEFAULT_PROGRAM and not Path(args.program).exists())
+    speeds_text = args.speeds if args.speeds is not None else (DEFAULT_SPEEDS if default else None)
     options = RunOptions(
         schemes=_parse_schemes(args.scheme),
         speeds=None if speeds_text is None else _parse_speeds(speeds_text),
@@ -337,8 +362,7 @@ def _cmd_run(args) -> int:
 
         report = write_failure_report(record, args.out)
         if args.json:
-            with open(args.json, "w") as fh:
-                json.dump(record, fh, indent=2)
+            _write_json(args.json, record)
         print(f"report of the failed run: {report}" + (f"   record: {args.json}" if args.json else ""), file=sys.stderr)
         raise
     finally:
@@ -348,8 +372,7 @@ def _cmd_run(args) -> int:
 
     report = write_report(result, record, args.out)
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(record, fh, indent=2)
+        _write_json(args.json, record)
     print(summary_text(result, record))
     print(f"report: {report}" + (f"   record: {args.json}" if args.json else ""))
     return result.exit_code

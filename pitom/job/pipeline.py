@@ -349,10 +349,14 @@ class _Meter:
 def plan_job(program, robot, options: RunOptions = RunOptions()) -> list:
     """The planning stage of :func:`run_job`: the program compiled and planned at each speed (a :class:`SpeedRun`
     each, no case simulated yet). Raises the PitomError of the first speed whose program cannot be planned (a
-    MotionError naming the move), or whose motion is longer than ``options.max_sim_time``. ``pitom run`` calls it
+    MotionError naming the move), or whose motion is longer than ``options.max_sim_time``, and the error of a scheme
+    whose servo the robot cannot have (each scheme's controller is built at the start). ``pitom run`` calls it
     before it creates ``--out``."""
     speeds = options.speeds if options.speeds is not None else (None,)
-    return [_plan(program, robot, v, options) for v in speeds]
+    runs = [_plan(program, robot, v, options) for v in speeds]
+    for name in options.schemes:  # each scheme's servo at the start: one the robot cannot have (f-SPC with joint
+        controller_for(SCHEMES[name], robot, runs[0].compiled.q_start)  # damping) is refused before any simulation
+    return runs
 
 
 def simulated_time(runs, options: RunOptions) -> float:

@@ -39,17 +39,35 @@ def _file_digest(path) -> str | None:
         return None
 
 
+def _exact(v: float, unit: float = 1.0) -> str:
+    """The text of a flag whose value the CLI reads as ``float(text) * unit`` giving back ``v`` (``v`` in SI units; the
+    CLI's mm/s and ms have ``unit`` 1e-3): ``:g`` where that reads back as the same float (0.8, 100), else more digits
+    (0.123456789: ``:g`` gave 0.123457, another planner limit)."""
+    v = float(v)
+    x = v / unit
+    for text in (f"{x:g}", repr(x), f"{x:.17g}"):
+        if float(text) * unit == v if unit != 1.0 else float(text) == v:
+            return text
+    for k in (-2, -1, 1, 2):  # (x's neighbours: the product with the unit rounds to v from one of them)
+        y = x
+        for _ in range(abs(k)):
+            y = math.nextafter(y, math.inf if k > 0 else -math.inf)
+        if float(repr(y)) * unit == v:
+            return repr(y)
+    return repr(x)  # (not reached for the CLI's values: within 2 ulps of x)
+
+
 def reproduce_command(program_arg: str, robot_arg: str, options) -> str:
     """The ``pitom run`` command line of these options (the speeds in mm/s, the pre-filter in ms)."""
     parts = ["pitom", "run", program_arg, "--robot", robot_arg, "--scheme", ",".join(options.schemes)]
     if options.speeds is not None:
-        parts += ["--speeds", ",".join(f"{1e3 * v:g}" for v in options.speeds)]
+        parts += ["--speeds", ",".join(_exact(v, 1e-3) for v in options.speeds)]
     if options.prefilter is not None:
-        parts += ["--prefilter", "auto" if options.prefilter == "auto" else f"{1e3 * options.prefilter:g}"]
-    parts += ["--torque-scale", f"{options.torque_scale:g}", "--settle", f"{options.settle:g}",
-              "--following-error", f"{options.following_error:g}"]
+        parts += ["--prefilter", "auto" if options.prefilter == "auto" else _exact(options.prefilter, 1e-3)]
+    parts += ["--torque-scale", _exact(options.torque_scale), "--settle", _exact(options.settle),
+              "--following-error", _exact(options.following_error)]
     if options.max_sim_time != type(options).max_sim_time:  # (the dataclass default)
-        parts += ["--max-sim-time", f"{options.max_sim_time:g}"]
+        parts += ["--max-sim-time", _exact(options.max_sim_time)]
     return shlex.join(parts)
 
 

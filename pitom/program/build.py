@@ -137,10 +137,10 @@ def speed(node: Node, named: dict) -> Speed:
 
 
 def _speed_checked(name, v_tcp, v_ori, node) -> Speed:
-    if not v_tcp > 0:
-        raise _err(f"speeddata '{name}': the TCP speed must be > 0 mm/s", node)
-    if v_ori is not None and not v_ori > 0:
-        raise _err(f"speeddata '{name}': the orientation speed must be > 0 deg/s", node)
+    if not (math.isfinite(v_tcp) and v_tcp > 0):
+        raise _err(f"speeddata '{name}': the TCP speed must be finite and > 0 mm/s", node)
+    if v_ori is not None and not (math.isfinite(v_ori) and v_ori > 0):
+        raise _err(f"speeddata '{name}': the orientation speed must be finite and > 0 deg/s", node)
     return Speed(name, 1e-3 * v_tcp, None if v_ori is None else math.radians(v_ori))
 
 
@@ -153,12 +153,12 @@ def zone(node: Node, named: dict) -> Zone:
         vals = numbers(Node(items, node.where), None, "zonedata [finep, pzone_tcp, pzone_ori, ...]")
         if len(vals) < 2:
             raise _err(f"zonedata needs at least [finep, pzone_tcp], got '{node.shown()}'", node)
-        if vals[1] < 0:
-            raise _err(f"zonedata '{node.shown()}': pzone_tcp must be >= 0 mm", node)
+        if not (math.isfinite(vals[1]) and vals[1] >= 0):
+            raise _err(f"zonedata '{node.shown()}': pzone_tcp must be finite and >= 0 mm", node)
         return Zone(node.shown(), 0.0 if vals[0] else 1e-3 * vals[1])
     if isinstance(node.value, float):
-        if node.value < 0:
-            raise _err(f"zone '{node.shown()}' must be >= 0 mm", node)
+        if not (math.isfinite(node.value) and node.value >= 0):
+            raise _err(f"zone '{node.shown()}' must be finite and >= 0 mm", node)
         return Zone(f"{node.value:g}", 1e-3 * node.value)
     name = str(node.value)
     low = name.lower()

@@ -137,6 +137,29 @@ def _robot_pose(robot, target: RobTarget, tool) -> np.ndarray:
     return X
 
 
+def _turn(X0, X1) -> float:
+    """The angle [rad] of the rotation from X0's orientation to X1's (0 … π)."""
+    c = 0.5 * (float(np.trace(X0[:3, :3].T @ X1[:3, :3])) - 1.0)
+    return math.acos(min(1.0, max(-1.0, c)))
+
+
+def _path_length(p0, via, p1) -> float:
+    """The TCP path's length [m]: the chord of a line (via None), the arc p0 → via → p1 of a circle (its chord where
+    the three points are collinear: the planner refuses that arc, naming the move)."""
+    chord = float(np.linalg.norm(p1 - p0))
+    if via is None:
+        return chord
+    a, b = p0 - via, p1 - via
+    na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+    if na <= 1e-12 or nb <= 1e-12:
+        return chord
+    inscribed = math.acos(min(1.0, max(-1.0, float(a @ b) / (na * nb))))  # the angle at the via, π − φ/2
+    if math.sin(inscribed) <= 1e-12:
+        return chord
+    radius = chord / (2.0 * math.sin(inscribed))
+    return radius * 2.0 * (math.pi - inscribed)  # the central angle φ of the arc through the via
+
+
 def compile_program(program: Program, robot, q_start=None, *, speed: float | None = None) -> CompiledProgram:
     """The resolved moves of ``program`` on ``robot`` from ``q_start`` [rad] (default: its 'home').
     ``speed`` [m/s] replaces every move's TCP speed. Raises ProgramError naming the instruction."""
@@ -148,7 +171,8 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
     notes: list = list(program.notes)
     state: dict = {}
     moves, instrs, qs, tcps, zones = [], [], [], [], []
-    p_prev = robot.fk(q_prev)[:3, 3]
+    X_prev = robot.fk(q_prev)
+    p_prev = X_prev[:3, 3]
     for ins in program.instructions:
         label = ins.what
         try:
@@ -164,21 +188,39 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
                 else:
                     X = _robot_pose(robot, ins.target, ins.tool)
                     q = _ik(robot, X, q_prev, ins.target, ins.use_conf, label, notes, state)
+                w = ins.speed.ori  # [rad/s] the reorientation speed v_ori (None: not limited by the program)
+                turn = _turn(X_prev, robot.fk(q))  # [rad] the tool's rotation over the move
                 if ins.kind in ("MoveJ", "MoveAbsJ"):
                     chord = float(np.linalg.norm(X[:3, 3] - p_prev))
                     t_full = float(np.max(np.abs(q - q_prev) / qd_max))
+                    # the fraction of the joint speed limits that takes the move's time to chord / v_tcp, or to
+                    # turn / v_ori where the reorientation takes longer (RAPID: the slower of the two)
                     frac = 1.0 if chord <= 1e-9 or t_full <= 0 else v * t_full / chord
-                    if frac > 1.0:
+                    if w is not None and turn > 1e-9 and t_full > 0 and w * t_full / turn < frac:
+                        frac = w * t_full / turn
+                    elif frac > 1.0:
                         notes.append(f"{ins.label}: {1e3 * v:g} mm/s asks more than the joint speed limits "
                                      f"allow on this move (at most {1e3 * chord / t_full:.0f} mm/s); it moves at "
                                      "full joint speed")
-                        frac = 1.0
+                    frac = min(frac, 1.0)
                     moves.append(ResolvedMove("joint", q, X, None, frac, zone, 0.0, ins.label))
-                elif ins.kind == "MoveL":
-                    moves.append(ResolvedMove("line", q, X, None, v, zone, 0.0, ins.label))
                 else:
-                    via = _robot_pose(robot, ins.via, ins.tool)[:3, 3]
-                    moves.append(ResolvedMove("arc", q, X, via, v, zone, 0.0, ins.label))
+                    via = None if ins.kind == "MoveL" else _robot_pose(robot, ins.via, ins.tool)[:3, 3]
+                    length = _path_length(p_prev, via, X[:3, 3])
+                    if w is not None and turn > 1e-9 and turn / w > length / v:
+                        # the tool turns at a constant rate along a line or an arc (the Slerp), as the TCP moves:
+                        # v_ori binds the whole move at the TCP speed length · v_ori / turn
+                        if length > 1e-9:
+                            notes.append(f"{ins.label}: the reorientation ({math.degrees(turn):.1f}° at "
+                                         f"{math.degrees(w):g} deg/s) limits the TCP speed to "
+                                         f"{1e3 * length * w / turn:.4g} mm/s (asked {1e3 * v:g})")
+                            v = length * w / turn
+                        else:
+                            notes.append(f"{ins.label}: the TCP does not move, so the reorientation speed "
+                                         f"{math.degrees(w):g} deg/s is not applied: the tool turns "
+                                         f"{math.degrees(turn):.1f}° as fast as the joint limits allow (use MoveJ "
+                                         "to limit it)")
+                    moves.append(ResolvedMove("line" if via is None else "arc", q, X, via, v, zone, 0.0, ins.label))
         except ProgramError as exc:
             raise ProgramError(exc.detail, ins.where, program.source) from None
         except PitomError as exc:
@@ -188,6 +230,7 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
         tcps.append(robot.fk(q)[:3, 3])
         zones.append(0.0 if ins.kind == "WaitTime" else ins.zone.radius)
         q_prev, p_prev = q, tcps[-1]
+        X_prev = robot.fk(q)
     zones = np.array(zones)
     # a corner needs a following move; before a WaitTime and at the end the robot stops (fine)
     for k in range(len(moves)):

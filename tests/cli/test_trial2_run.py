@@ -86,4 +86,72 @@ def test_a_bad_limit_is_named(tmp_path, capsys, value):
     with pytest.raises(SystemExit):
         _run(tmp_path, MOVES, "--max-sim-time", value)
     err = capsys.readouterr().err
-    assert "--max-sim-time must be" in err and f"got '{value}'" in err, err
+    assert ("--max-sim-time must be" in err or "--max-sim-time needs a finite" in err) and f"got '{value}'" in err, err
+
+
+def test_json_never_overwrites_the_program_or_the_report(tmp_path, capsys):
+    # before: --json progs/small.mod replaced the program with the record (rc 0); --json OUT/index.html the report
+    prog = tmp_path / "p.mod"
+    prog.write_text(MOVES)
+    for target, what in ((prog, "the program file"), (tmp_path / "o" / "index.html", "the report")):
+        rc = main(["run", str(prog), "--scheme", "proposed", "--out", str(tmp_path / "o"), "--json", str(target)])
+        assert rc == 2 and what in capsys.readouterr().err
+    assert prog.read_text() == MOVES and not (tmp_path / "o").exists()
+
+
+def test_a_scheme_the_robot_cannot_have_is_refused_before_any_simulation(tmp_path, capsys):
+    # before: the conventional case was simulated, then "FSPC: … has joint damping", rc 2
+    from pitom.robot.loader import LIBRARY
+
+    text = (LIBRARY / "puma560.toml").read_text()
+    text = text.replace("damping = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]", "damping = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5]", 1)
+    assert "damping = [0.5" in text
+    robot = tmp_path / "damped.toml"
+    robot.write_text(text)
+    prog = tmp_path / "p.mod"
+    prog.write_text(MOVES)
+    rc = main(["run", str(prog), "--robot", str(robot), "--scheme", "conventional,fspc", "--out", str(tmp_path / "o")])
+    assert rc == 2 and "joint damping" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_chapter5_by_name_is_the_default_experiment(tmp_path, monkeypatch):
+    # before: `pitom run chapter5` ran at the program's v1000 only; without a program, at 100, 500, 1000 mm/s
+    import pitom.job
+
+    seen = []
+
+    def capture(program, robot, options):
+        seen.append(options.speeds)
+        raise PitomError("captured")
+
+    monkeypatch.setattr(pitom.job, "plan_job", capture)
+    for argv in (["run"], ["run", "chapter5"]):
+        assert main(argv + ["--out", str(tmp_path / "o")]) == 2
+    assert seen == [pytest.approx((0.1, 0.5, 1.0))] * 2
+
+
+def test_the_reproducing_command_keeps_every_digit():
+    # before: --torque-scale 0.123456789 was written back as 0.123457 (another planner limit)
+    from pitom.job import RunOptions
+    from pitom.job.record import reproduce_command
+
+    import shlex
+
+    import numpy as np
+
+    from pitom.cli import _parse_prefilter, _parse_speeds, build_parser
+
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        # the options as the CLI makes them from what a user types (mm/s and ms read as float(text) × 1e-3)
+        mm_s, ms = (float(x) for x in rng.uniform(10.0, 2000.0, 2)), float(rng.uniform(4.0, 300.0))
+        opts = RunOptions(torque_scale=float(rng.uniform(0.05, 1.0)), speeds=_parse_speeds(",".join(map(repr, mm_s))),
+                          prefilter=_parse_prefilter(repr(ms)), settle=float(rng.uniform(0.3, 2.0)),
+                          following_error=float(rng.uniform(1e-4, 0.1)))
+        args = build_parser().parse_args(shlex.split(reproduce_command("p.mod", "puma560", opts))[1:])
+        back = RunOptions(speeds=_parse_speeds(args.speeds), prefilter=_parse_prefilter(args.prefilter),
+                          torque_scale=args.torque_scale, settle=args.settle, following_error=args.following_error)
+        assert back == opts
+    cmd = reproduce_command("p.mod", "puma560", RunOptions(torque_scale=0.123456789, prefilter=0.08))
+    assert "--torque-scale 0.123456789" in cmd and "--prefilter 80 " in cmd and "--settle 0.6" in cmd

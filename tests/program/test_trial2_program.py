@@ -40,3 +40,60 @@ def test_a_routine_sees_the_module_data_not_its_callers():
         parse_program(_CALLED_TWICE.replace("WaitTime k;", "WaitTime j;"), "x.mod")
     with pytest.raises(ProgramError, match=r"WaitTime .*'k'"):
         parse_program(_CALLED_TWICE.replace("  a;\n ENDPROC", "  a;\n  WaitTime k;\n ENDPROC", 1), "x.mod")
+
+
+# ---------------------------------------------------------------- D2: speeddata's v_ori
+import math  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import pitom  # noqa: E402
+from pitom.program.compile import compile_program  # noqa: E402
+
+_TURN = """VAR speeddata slow := [5, 10, 0, 0];
+MoveJ [[596.3, -150.05, 657.48], [0.5, 0.5, 0.5, 0.5]], slow, fine, tool0;
+"""
+
+
+def test_movej_turning_in_place_is_slowed_by_v_ori():
+    # puma560's home TCP: a 90° turn of the tool in place. Before, 100 % of the joint speed limits (v_ori unread)
+    robot = pitom.load_robot("puma560")
+    c = compile_program(parse_program(_TURN, "r.mod"), robot)
+    (m,) = c.moves
+    q0, q1 = np.asarray(robot.configuration("home")), c.q_targets[0]
+    t_full = float(np.max(np.abs(q1 - q0) / robot.limits.qd_max))
+    assert m.kind == "joint" and m.speed == pytest.approx(math.radians(10.0) * t_full / (math.pi / 2), rel=1e-6)
+    assert m.speed < 0.05
+    # the v_ori of a named speed (500 deg/s) does not bind this move: full joint speed as before
+    fast = compile_program(parse_program(_TURN.replace("slow, fine", "v100, fine"), "r.mod"), robot)
+    assert fast.moves[0].speed == pytest.approx(min(1.0, math.radians(500.0) * t_full / (math.pi / 2)), rel=1e-6)
+
+
+def test_movel_v_ori_lowers_the_tcp_speed_where_the_turn_takes_longer():
+    robot = pitom.load_robot("puma560")
+    text = ("VAR speeddata slow := [50, 10, 0, 0];\n"
+            "MoveL [[646.3, -150.05, 657.48], [0.5, 0.5, 0.5, 0.5]], slow, fine, tool0;\n")
+    c = compile_program(parse_program(text, "r.mod"), robot)
+    # 50 mm with a 60° turn (home's tool is [0.707, 0, 0.707, 0]: to [0.5]*4 is 60°) at 10 deg/s: 6 s, not 1 s
+    turn = math.degrees(2 * math.acos(min(1.0, abs(0.5 * 0.707107 + 0.5 * 0.707107))))
+    assert c.moves[0].speed == pytest.approx(0.05 * 10.0 / turn, rel=1e-4)
+    assert any("limits the TCP speed" in n for n in c.notes)
+    # a MoveL that turns in place but for 50 µm (the target rounded to 0.01 mm): capped through that tiny TCP speed
+    near = compile_program(parse_program(_TURN.replace("MoveJ", "MoveL"), "r.mod"), robot)
+    assert near.moves[0].speed < 1e-4 and any("limits the TCP speed" in n for n in near.notes)
+    # one that only turns (the exact home TCP): the planner cannot cap a TCP speed that is 0; the note says so
+    exact = _TURN.replace("MoveJ", "MoveL").replace("596.3, -150.05, 657.48", "596.30314857, -150.05, 657.47573234")
+    only = compile_program(parse_program(exact, "r.mod"), robot)
+    assert any("is not applied" in n and "MoveJ" in n for n in only.notes)
+
+
+# ---------------------------------------------------------------- D10: infinite speeds and NaN zones
+@pytest.mark.parametrize("speed, zone, what", [("1e999", "fine", "TCP speed must be finite"),
+                                                ("[100, 1e999, 0, 0]", "fine", "is not finite"),  # (lists: refused before too)
+                                                ("v100", "[FALSE, 1e999, 0, 0, 0, 0, 0]", "is not finite"),
+                                                ("v100", "1e999", "must be finite and >= 0 mm")])
+def test_infinite_speeds_and_zones_are_refused_at_their_line(speed, zone, what):
+    text = f"MoveL [[646.3, -150.05, 657.48], [0.707107, 0, 0.707107, 0]], {speed}, {zone}, tool0;\n"
+    with pytest.raises(ProgramError, match=r"x\.mod:1:") as exc:
+        parse_program(text, "x.mod")
+    assert what in str(exc.value)
