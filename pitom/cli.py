@@ -252,7 +252,7 @@ def _parse_speeds(text: str) -> tuple:
         except ValueError:
             raise PitomError(f"--speeds needs TCP speeds in mm/s separated by commas, got {text!r} ({part!r})") from None
         if not (math.isfinite(v) and v > 0):
-            raise PitomError(f"--speeds: every speed must be > 0 mm/s, got {part!r} in {text!r}")
+            raise PitomError(f"--speeds: every speed must be finite and > 0 mm/s, got {part!r} in {text!r}")
         vals.append(1e-3 * v)
     if not vals:
         raise PitomError(f"--speeds must list at least one speed in mm/s, got {text!r}")

@@ -330,9 +330,13 @@ def auto_prefilter(run: SpeedRun, robot, scheme: Scheme, options: RunOptions, pr
         if case.completed and vib is not None and vib < 1e3 * options.vibration_threshold:
             return {"total_s": round(sum(w), 6), "windows_s": [w[0], w[1]], "vibration_mm": vib, "tried": tried,
                     "speed_m_s": run.speed, "threshold_mm": 1e3 * options.vibration_threshold}
+    if all(v is None for _, v in tried):  # every candidate tripped the safety stop: the vibration was never measured
+        raise PitomError(f"--prefilter auto: every double SMA up to {1e3 * options.auto_candidates[-1]:.0f} ms tripped "
+                         f"the {scheme.name} scheme's safety stop ({case.stop_reason}: {case.stop_message}), so no "
+                         "residual vibration could be measured; check --following-error and the program")
     raise PitomError(f"--prefilter auto: no double SMA up to {1e3 * options.auto_candidates[-1]:.0f} ms keeps the "
                      f"{scheme.name} scheme's residual vibration below {1e3 * options.vibration_threshold:g} mm "
-                     f"(tried: {tried})")
+                     f"(tried [total s, vibration mm or None where the safety stop tripped]: {tried})")
 
 
 class _Meter:

@@ -250,6 +250,8 @@ def plan_scurve(
         f1 = {ModeAt.START: f_a, ModeAt.END: f_b, ModeAt.LOWEST: min(f_a, f_b)}[mode_at]
     else:
         try:
+            if isinstance(first_mode_hz, (str, bytes, bool, np.bool_)):  # (float("10"), float(True): not Hz)
+                raise TypeError
             f1 = float(first_mode_hz)
         except (TypeError, ValueError):
             raise PlanningError(f"first_mode_hz must be a positive number [Hz], got {first_mode_hz!r}") from None

@@ -33,7 +33,10 @@ def _node(value, key: str) -> Node:
     if isinstance(value, bool):
         return Node(str(value).upper(), where)
     if isinstance(value, (int, float)):
-        return Node(float(value), where)
+        try:
+            return Node(float(value), where)
+        except OverflowError:  # (a JSON or TOML integer beyond a float's range)
+            raise ProgramError(f"the number {str(value)[:20]}… ({len(str(value))} digits) is too large", where) from None
     if isinstance(value, str):
         return Node(value, where)
     if isinstance(value, list):
@@ -128,7 +131,14 @@ def program_from_dict(doc: dict, source: str = "<document>", digest: str = "") -
     except ProgramError as exc:
         raise exc.in_source(source) from None
     meta = doc.get("program", {})
-    name = meta.get("name", "program") if isinstance(meta, dict) else "program"
+    if not isinstance(meta, dict):
+        raise ProgramError("[program] must be a table (name = \"...\")", Where(key="program"), source)
+    for k in meta:
+        if k != "name":
+            raise ProgramError(f"unknown key '{k}' ([program] has name)", Where(key=f"program.{k}"), source)
+    name = meta.get("name", "program")
+    if not isinstance(name, str) or not name.strip():
+        raise ProgramError(f"program.name must be a non-empty string, got {name!r}", Where(key="program.name"), source)
     return Program(name=str(name), instructions=tuple(out), source=source,
                    digest=digest or digest_of(json.dumps(doc, sort_keys=True)), notes=tuple(scope.notes))
 

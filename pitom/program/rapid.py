@@ -309,6 +309,10 @@ class Scope:
                 raise self.error(f"{name}: optional argument \\{oname} is not supported (supported: {ok})", owhere)
 
 
+#: The most instructions a program may expand to, its PROC calls inlined (a plan of that many moves takes minutes)
+MAX_INSTRUCTIONS = 10_000
+
+
 def _walk(scope: Scope, items, procs: dict, out: list, depth: int = 0) -> None:
     for item in items:
         if item[0] == "decl":
@@ -336,6 +340,9 @@ def _walk(scope: Scope, items, procs: dict, out: list, depth: int = 0) -> None:
                     scope.restore(saved)
             elif got is not None:
                 out.append(got)
+                if len(out) > MAX_INSTRUCTIONS:  # (PROCs calling each other twice a level: 2^depth moves)
+                    raise scope.error(f"the program expands to more than {MAX_INSTRUCTIONS} instructions (its "
+                                      "PROC calls inlined); pitom runs programs up to that size", where)
 
 
 def parse_program(text: str, source: str = "<program>") -> Program:

@@ -25,6 +25,7 @@ Two delays, both in seconds, both of the realized filter:
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -37,11 +38,18 @@ from .errors import ShapingError
 _GRID_SLACK = 1e-9
 
 
+def _is_real(x) -> bool:
+    return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
+
+
 def check_positive(name: str, value: float, where: str) -> float:
-    """Return ``value`` as float if it is finite and > 0, else raise :class:`ShapingError`."""
+    """Return ``value`` as float if it is a real number (not a string or a bool), finite and > 0, else raise
+    :class:`ShapingError`."""
+    if not _is_real(value):  # (float("10") and float(True) would pass: a typo'd unit, a flag)
+        raise ShapingError(f"{where}: {name} must be a number, got {value!r}")
     try:
         v = float(value)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise ShapingError(f"{where}: {name} must be a number, got {value!r}") from exc
     if not math.isfinite(v) or v <= 0.0:
         raise ShapingError(f"{where}: {name} must be finite and > 0, got {value!r}")
@@ -49,7 +57,9 @@ def check_positive(name: str, value: float, where: str) -> float:
 
 
 def check_damping(value: float, where: str) -> float:
-    """Return the damping ratio ζ as float if it is finite and in [0, 1), else raise."""
+    """Return the damping ratio ζ as float if it is a real number, finite and in [0, 1), else raise."""
+    if not _is_real(value):
+        raise ShapingError(f"{where}: damping must be a number, got {value!r}")
     try:
         z = float(value)
     except (TypeError, ValueError) as exc:

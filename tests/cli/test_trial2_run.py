@@ -15,10 +15,10 @@ MOVES = (f"MoveJ [[646.3, -150.05, 657.48], {Q}], v300, fine, tool0;\n"
          f"MoveL [[646.3, -110.05, 657.48], {Q}], v300, fine, tool0;\n")
 
 
-def _run(tmp_path, text, *flags):
+def _run(tmp_path, text, *flags, scheme="proposed"):
     prog = tmp_path / "p.mod"
     prog.write_text(text)
-    return main(["run", str(prog), "--scheme", "proposed", "--out", str(tmp_path / "o"), *flags])
+    return main(["run", str(prog), "--scheme", scheme, "--out", str(tmp_path / "o"), *flags])
 
 
 def test_a_wait_too_long_to_simulate_is_refused_before_any_output(tmp_path, capsys):
@@ -155,3 +155,13 @@ def test_the_reproducing_command_keeps_every_digit():
         assert back == opts
     cmd = reproduce_command("p.mod", "puma560", RunOptions(torque_scale=0.123456789, prefilter=0.08))
     assert "--torque-scale 0.123456789" in cmd and "--prefilter 80 " in cmd and "--settle 0.6" in cmd
+
+
+def test_auto_says_when_every_candidate_tripped_the_safety_stop(tmp_path, capsys):
+    # before: "no double SMA … keeps the residual vibration below 0.1 mm (tried: [[0.02, None], …])" — blaming the
+    # vibration, which was never measured
+    rc = _run(tmp_path, MOVES, "--prefilter", "auto", "--following-error", "1e-6", scheme="conventional")
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "tripped" in err and "safety stop" in err and "--following-error" in err, err
+    assert (tmp_path / "o" / "index.html").exists()  # the failure page (the plans and the error)

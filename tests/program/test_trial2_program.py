@@ -97,3 +97,61 @@ def test_infinite_speeds_and_zones_are_refused_at_their_line(speed, zone, what):
     with pytest.raises(ProgramError, match=r"x\.mod:1:") as exc:
         parse_program(text, "x.mod")
     assert what in str(exc.value)
+
+
+# ---------------------------------------------------------------- D15: program documents
+from pitom.program import program_from_json, program_from_toml  # noqa: E402
+
+_DOC_MOVE = '[[moves]]\ninstr = "MoveL"\nto = [[646.3, -150.05, 657.48], [0.707107, 0, 0.707107, 0]]\nspeed = 100\nzone = "fine"\n'
+
+
+def test_a_huge_json_integer_is_a_program_error():
+    # before: an untyped OverflowError from float()
+    text = ('{"moves": [{"instr": "MoveL", "to": [[646.3, -150.05, 657.48], [0.707107, 0, 0.707107, 0]], '
+            '"speed": 1' + "0" * 400 + ', "zone": "fine"}]}')
+    with pytest.raises(ProgramError, match=r"moves\[0\]\.speed.*too large"):
+        program_from_json(text, "p.json")
+
+
+@pytest.mark.parametrize("meta, what", [('nme = "x"', "unknown key 'nme'"), ("name = 5", "non-empty string"),
+                                        ('name = ""', "non-empty string")])
+def test_the_program_table_is_checked(meta, what):
+    # before: a typo'd key was ignored and name = 5 accepted (docs/programs.md: unknown keys are errors)
+    with pytest.raises(ProgramError, match=what):
+        program_from_toml(f"[program]\n{meta}\n" + _DOC_MOVE, "p.toml")
+    assert program_from_toml('[program]\nname = "cell"\n' + _DOC_MOVE, "p.toml").name == "cell"
+
+
+# ---------------------------------------------------------------- Q7: PROCs expanding exponentially
+def test_a_program_expanding_beyond_the_instruction_limit_is_refused():
+    from pitom.program.rapid import MAX_INSTRUCTIONS
+
+    procs = "".join(f" PROC p{k}()\n  p{k + 1};\n  p{k + 1};\n ENDPROC\n" for k in range(16))
+    text = ("MODULE M\n CONST robtarget a := [[646.3, -150.05, 657.48], [0.707107, 0, 0.707107, 0]];\n"
+            " PROC main()\n  p0;\n ENDPROC\n" + procs + " PROC p16()\n  MoveL a, v100, fine, tool0;\n ENDPROC\nENDMODULE")
+    with pytest.raises(ProgramError, match=f"more than {MAX_INSTRUCTIONS} instructions"):
+        parse_program(text, "x.mod")  # 2^16 = 65,536 moves before: parsed, then planned for minutes
+
+
+# ---------------------------------------------------------------- D16: strings and bools are not frequencies
+@pytest.mark.parametrize("bad", ["10", True, b"10"])
+def test_shapers_refuse_strings_and_bools_as_frequencies(bad):
+    from pitom.shaping import Ei, ShapingError, Zv, Zvd, ZvSma
+
+    for cls in (Zv, Zvd, Ei, ZvSma):
+        with pytest.raises(ShapingError, match="must be a number"):
+            cls(0.002, bad)
+    assert Zv(0.002, np.float32(10.0)).delay == Zv(0.002, 10).delay  # numpy reals stay accepted
+
+
+def test_the_scurve_refuses_a_string_mode_frequency():
+    from pitom.errors import PlanningError
+    from pitom.path import JointLine
+    from pitom.planning import plan_scurve
+
+    robot = pitom.load_robot("planar2")
+    path = JointLine([0.3, 0.5], [0.9, -0.2], robot=robot)
+    assert plan_scurve(robot, path, first_mode_hz=10.0).duration > 0
+    for bad in ("10", True):
+        with pytest.raises(PlanningError, match="first_mode_hz"):
+            plan_scurve(robot, path, first_mode_hz=bad)
