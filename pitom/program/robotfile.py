@@ -142,7 +142,13 @@ def resolve_robot(spec: str, option: str = "--robot"):
     wrapper = WRAPPERS / f"{spec}.toml"
     if not p.exists() and spec not in bundled_robots() and wrapper.is_file():
         return load_wrapper(wrapper)
-    return load_robot(spec)
+    try:
+        return load_robot(spec)
+    except RobotFileError as exc:  # an unknown name: the URDF wrappers are robots of --robot too
+        names = wrapper_names()
+        if "unknown robot" in str(exc) and names:
+            raise RobotFileError(f"{exc}; URDF wrappers: {', '.join(names)}") from None
+        raise
 
 
 def load_wrapper(wrapper: Path):

@@ -467,6 +467,9 @@ def run(args) -> list[dict]:
     methods = {1: GainMethod.REDUCED_M0, 2: GainMethod.REDUCED_MEPS, 3: GainMethod.FULL}
     delay = getattr(args, "delay_samples", 0)
     counts = getattr(args, "encoder_counts", None)
+    if counts is not None and counts <= 0:  # (0 ran the ideal encoder silently: `if counts:`)
+        raise SimulationError(f"--encoder-counts must be a resolution > 0 counts/rev, got {counts}; leave it out for "
+                              "an ideal encoder")
     condition = ", ".join(([f"platform delay {delay} samples"] if delay else [])
                           + ([f"encoder {counts} counts/rev, differenced speed"] if counts else [])
                           + ([f"extra mode at {extra:g}x the locked-motor frequency, zeta "

@@ -165,3 +165,15 @@ def test_auto_says_when_every_candidate_tripped_the_safety_stop(tmp_path, capsys
     err = capsys.readouterr().err
     assert "tripped" in err and "safety stop" in err and "--following-error" in err, err
     assert (tmp_path / "o" / "index.html").exists()  # the failure page (the plans and the error)
+
+
+def test_the_unknown_robot_message_lists_the_urdf_wrappers(tmp_path, capsys):
+    assert _run(tmp_path, MOVES, "--robot", "nosuch") == 2
+    err = capsys.readouterr().err
+    assert "unknown robot 'nosuch'" in err and "URDF wrappers: ur5" in err, err
+
+
+def test_a_zero_encoder_resolution_is_an_error_not_the_ideal_encoder(capsys):
+    # before: `if counts:` ran the study with the ideal encoder for --encoder-counts 0
+    assert main(["study", "spc", "--encoder-counts", "0"]) == 2
+    assert "--encoder-counts must be a resolution > 0" in capsys.readouterr().err
