@@ -38,6 +38,11 @@ from .errors import ShapingError
 _GRID_SLACK = 1e-9
 
 
+#: Up to this many products (taps × taps) a series connection uses np.convolve (every filter of the thesis' periods and
+#: modes, to its rounding); above it the shift-and-add of the sparser kernel's impulses.
+_DENSE_CONVOLVE_MAX = 10_000_000
+
+
 def _is_real(x) -> bool:
     return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
 
@@ -118,7 +123,16 @@ class Kernel:
             raise ShapingError(
                 f"series connection: periods differ ({self.period!r} s vs {other.period!r} s)"
             )
-        return Kernel.from_dense(np.convolve(self.dense(), other.dense()), self.period)
+        a, b = self.dense(), other.dense()
+        if a.size * b.size <= _DENSE_CONVOLVE_MAX:
+            return Kernel.from_dense(np.convolve(a, b), self.period)
+        # long kernels (a slow mode: an SMA of 1/f_n1 = 1000 s is 500,000 taps): np.convolve is O(N·M), minutes;
+        # the sparser kernel's impulses shift-and-add the other one's dense taps instead, O(J·M)
+        sparse, dense = (self, b) if self.lags.size <= other.lags.size else (other, a)
+        out = np.zeros(a.size + b.size - 1)
+        for lag, w in zip(sparse.lags.tolist(), sparse.weights.tolist()):
+            out[lag:lag + dense.size] += w * dense
+        return Kernel.from_dense(out, self.period)
 
 
 @runtime_checkable
