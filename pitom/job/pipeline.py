@@ -275,7 +275,9 @@ def measure(run: SpeedRun, robot, scheme: Scheme, windows, res, t_stop: float, o
     from scipy.spatial import cKDTree
 
     along = run.planned_along[cKDTree(run.planned_tcp).query(tcp)[1]]
-    m: dict = {"cycle_time_s": t_stop, "motion_time_s": float(run.traj.duration)}
+    # the cycle time of a case that completed (a stopped case never reached its last target: None, its stop time is
+    # the record's stop.time_s)
+    m: dict = {"cycle_time_s": t_stop if res.completed else None, "motion_time_s": float(run.traj.duration)}
     dm = dev[moving]
     if dm.size:
         i = int(np.nanargmax(dm))

@@ -177,3 +177,13 @@ def test_a_zero_encoder_resolution_is_an_error_not_the_ideal_encoder(capsys):
     # before: `if counts:` ran the study with the ideal encoder for --encoder-counts 0
     assert main(["study", "spc", "--encoder-counts", "0"]) == 2
     assert "--encoder-counts must be a resolution > 0" in capsys.readouterr().err
+
+
+def test_a_stopped_case_reports_no_cycle_time(tmp_path, capsys):
+    # before: a case stopped at 0.02 s showed the planned reference's cycle time (0.519 s) in the summary and JSON
+    rc = _run(tmp_path, MOVES, "--following-error", "1e-6", "--json", str(tmp_path / "r.json"), scheme="conventional")
+    assert rc == 3
+    (case,) = json.loads((tmp_path / "r.json").read_text())["runs"][0]["cases"]
+    assert not case["completed"] and case["metrics"]["cycle_time_s"] is None and case["stop"]["time_s"] < 0.1
+    row = next(line for line in capsys.readouterr().out.splitlines() if "STOP" in line and "conventional" in line)
+    assert " - " in row or "| -" in row or " -  " in row, row
