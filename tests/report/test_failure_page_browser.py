@@ -9,18 +9,10 @@ import numpy as np
 import pytest
 
 import pitom.job.pipeline as pipeline
-from browser_support import dump_dom, install_browser, screenshot
+from browser_support import dump_dom, screenshot
 from pitom.cli import main
 from pitom.errors import PitomError
 from run_support import corner_program
-
-
-@pytest.fixture(scope="module")
-def browser():
-    path, why = install_browser()
-    if path is None:
-        pytest.skip(f"no headless browser can be had: {why}")
-    return path
 
 
 @pytest.fixture(scope="module")

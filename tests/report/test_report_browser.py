@@ -9,19 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from browser_support import dump_dom, install_browser, screenshot
+from browser_support import dump_dom, screenshot
 from pitom.cli import main
 from run_support import corner_program
 
 PROGRAM = corner_program((0, 0, -1), (0, 1, 0), length=30, speed=200)
-
-
-@pytest.fixture(scope="module")
-def browser():
-    path, why = install_browser()
-    if path is None:
-        pytest.skip(f"no headless browser can be had: {why}")
-    return path
 
 
 @pytest.fixture(scope="module")
