@@ -23,6 +23,7 @@ import numpy as np
 
 from ..errors import PathError
 from ..robot.ik import rotation_exp, rotation_log
+from . import _bezier
 from .joint import bernstein, bezier_eval, bezier_split
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
@@ -160,24 +161,26 @@ class BezierCurve:
 
     def __init__(self, ctrl):
         self.ctrl = np.asarray(ctrl, float)
-        u = np.linspace(0.0, 1.0, 401)
         if not np.all(np.isfinite(self.ctrl)):
             raise PathError("Bézier curve: the control points have non-finite entries (NaN/inf)")
-        with np.errstate(over="ignore", invalid="ignore"):
-            _, d1, d2 = bezier_eval(self.ctrl, u)
-            speed = np.linalg.norm(d1, axis=1)
-            scale = np.abs(self.ctrl - self.ctrl[0]).max()
-        if not (np.all(np.isfinite(speed)) and np.all(np.isfinite(d2)) and np.isfinite(scale)):
+        if self.ctrl.ndim != 2 or self.ctrl.shape[1] != 3 or self.ctrl.shape[0] < 1:
+            raise PathError(f"Bézier curve: the control points must be a (k, 3) array of k ≥ 2 points in R³, got shape "
+                            f"{self.ctrl.shape}")
+        self.u_tab = np.linspace(0.0, 1.0, self._N_TABLE + 1)
+        # the checks on 401 points of u (|B'| and B'' finite, |B'| ≥ 1e-9 × the control points' extent) and the
+        # arc-length table L_tab[j] = L(u_tab[j]) by 10-point Gauss–Legendre per piece, in one compiled call (_bezier)
+        if self.ctrl.shape[0] >= 2:
+            code, self.L_tab = _bezier.table(np.ascontiguousarray(self.ctrl), self.u_tab, _GL_X, _GL_W, 401)
+        else:  # one point: no tangent (the extent is 0)
+            code = _bezier.TABLE_ZERO_TANGENT
+        if code == _bezier.TABLE_OVERFLOW:
             raise PathError(
                 f"Bézier curve: the tangents overflow (control points up to {np.abs(self.ctrl).max():.3g} m); "
                 "give the control points in metres of the robot's workspace"
             )
-        if scale == 0.0 or speed.min() < 1e-9 * max(scale, 1e-300):
+        if code == _bezier.TABLE_ZERO_TANGENT:
             raise PathError("Bézier curve has a zero tangent (cusp or coincident control points); "
                             "move the inner control points off the end points")
-        self.u_tab = np.linspace(0.0, 1.0, self._N_TABLE + 1)
-        pieces = np.array([self._integral(a, b) for a, b in zip(self.u_tab[:-1], self.u_tab[1:])])
-        self.L_tab = np.concatenate([[0.0], np.cumsum(pieces)])
         self.length = float(self.L_tab[-1])
 
     def _speed(self, u):
@@ -186,10 +189,6 @@ class BezierCurve:
         if not hasattr(self, "_d1"):
             self._d1 = n * np.diff(self.ctrl, axis=0)
         return np.linalg.norm(bernstein(n - 1, np.atleast_1d(u)) @ self._d1, axis=1)
-
-    def _integral(self, a, b):
-        x = 0.5 * (b - a) * _GL_X + 0.5 * (a + b)
-        return 0.5 * (b - a) * float(self._speed(x) @ _GL_W)
 
     def arc_length(self, u):
         """L(u) = ∫₀ᵘ |B'(t)| dt for u (N,) [m] (table + 10-point Gauss–Legendre on the last piece)."""
@@ -299,32 +298,13 @@ class BezierCurve:
         mean catches a bend narrower than the grid that κ's grid values do not show: a cubic folding back along a line
         has κ ≈ 0 on both sides of its fold, yet its tangent turns by ≈ 180° between two grid points (tests/path/test_review21_bend.py: r_min / L = 2.8e-18 was reported as 16).
         r_min = inf for a straight curve, 0 where κ is not defined at a grid point (a zero tangent). Memoized (the
-        curve is immutable)."""
+        curve is immutable). One compiled call, :func:`pitom.path._bezier.bend` (the three rounds and s = L(u) / L
+        at the largest value, as :meth:`arc_length`)."""
         got = getattr(self, "_bend", None)
         if got is not None:
             return got
-        u = np.linspace(0.0, 1.0, 401)
-        for _ in range(3):
-            with np.errstate(divide="ignore", invalid="ignore"):
-                _, d1, d2 = bezier_eval(self.ctrl, u)
-                sp = np.linalg.norm(d1, axis=1)
-                k = np.linalg.norm(np.cross(d1, d2), axis=1) / sp ** 3
-                a, b = d1[:-1], d1[1:]
-                theta = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
-                mean = theta / (0.5 * np.diff(u) * (sp[:-1] + sp[1:]))  # ΔL by the trapezoid rule on |B'|
-            k = np.where(np.isnan(k), np.inf, k)
-            # an interval whose mean curvature is more than twice its ends' κ holds a peak the points do not resolve
-            # (a near cusp turns its tangent by ≈ 180°); only there the mean counts, so a resolved bend is decided by
-            # κ alone as before (the mean's rounding, ~1e-9 relative, would move s on a flat peak)
-            mean = np.where(mean > 2.0 * np.maximum(k[:-1], k[1:]), mean, 0.0)  # (NaN: an interval of no length)
-            k = np.maximum(k, np.maximum(np.concatenate([mean, [0.0]]), np.concatenate([[0.0], mean])))
-            i = int(np.argmax(k))
-            lo, hi = u[max(i - 1, 0)], u[min(i + 1, u.size - 1)]
-            best = (float(k[i]), float(u[i]))
-            u = np.linspace(lo, hi, 201)
-        kmax, u_at = best
-        s = float(self.arc_length(np.array([u_at]))[0] / self.length)
-        self._bend = (math.inf if kmax == 0.0 else 1.0 / kmax, s)
+        kmax, _, s = _bezier.bend(np.ascontiguousarray(self.ctrl), self.u_tab, self.L_tab, _GL_X, _GL_W)
+        self._bend = (math.inf if kmax == 0.0 else 1.0 / kmax, float(s))
         return self._bend
 
     def check_bend(self, what: str, remedy: str):
