@@ -143,7 +143,7 @@ def _grid_round(D, E, lo, hi, N, u, sp, k, d):
         s = math.sqrt(x * x + y * y + z * z)
         sp[i] = s
         c0, c1, c2 = y * e2 - z * e1, z * e0 - x * e2, x * e1 - y * e0  # B' × B''
-        num, s3 = math.sqrt(c0 * c0 + c1 * c1 + c2 * c2), s**3.0
+        num, s3 = math.sqrt(c0 * c0 + c1 * c1 + c2 * c2), s * s * s  # (numpy's sp ** 3 is pow: ≤ 1 ulp apart)
         if s3 != 0.0:
             kk = num / s3
         else:  # (numpy's x / 0: inf, or NaN for 0 / 0)

@@ -166,7 +166,7 @@ class BezierCurve:
         if self.ctrl.ndim != 2 or self.ctrl.shape[1] != 3 or self.ctrl.shape[0] < 1:
             raise PathError(f"Bézier curve: the control points must be a (k, 3) array of k ≥ 2 points in R³, got shape "
                             f"{self.ctrl.shape}")
-        self.u_tab = np.linspace(0.0, 1.0, self._N_TABLE + 1)
+        self.u_tab = _U_TAB  # (np.linspace(0.0, 1.0, _N_TABLE + 1); read-only, shared by every curve)
         # the checks on 401 points of u (|B'| and B'' finite, |B'| ≥ 1e-9 × the control points' extent) and the
         # arc-length table L_tab[j] = L(u_tab[j]) by 10-point Gauss–Legendre per piece, in one compiled call (_bezier)
         if self.ctrl.shape[0] >= 2:
@@ -317,6 +317,9 @@ class BezierCurve:
                 f"{BEND_RATIO_MIN:g} × its length ({self.length * 1e3:.3g} mm): the planner's dense limit guarantee does "
                 f"not resolve a bend this sharp (the acceleration peak is narrower than its samples); {remedy}")
 
+
+_U_TAB = np.linspace(0.0, 1.0, BezierCurve._N_TABLE + 1)  # BezierCurve.u_tab: the pieces of its arc-length table
+_U_TAB.setflags(write=False)
 
 #: The smallest radius of curvature a Bézier position curve may have, as a fraction of its length L (r_min ≥ 0.02 L).
 #: The default planner's dense guarantee (docs/planning.md 1.7) samples 18 intervals of the motion, uniform in time per

@@ -11,6 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from pitom.path import CartesianArc, CartesianBezier, CartesianLine, JointBezier, JointLine, blend_transition
+from pitom.path.curves import BezierCurve
 
 from fuzz_support import (FAST, SLOW, cartesian_args, check_evaluation, fuzz_settings, joint_bezier_args,
                           joint_line_args, robot, s_values, within_contract)
@@ -21,6 +22,7 @@ CARTESIAN = {"line": CartesianLine, "arc": CartesianArc, "bezier": CartesianBezi
 @pytest.fixture(scope="module", autouse=True)
 def warm():
     """Compile (or load from numba's cache) the kernels once, outside the timed calls."""
+    BezierCurve(np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.1, 0.1, 0.0], [0.2, 0.1, 0.0]])).tightest_bend()  # _bezier
     for name in ("planar2", "puma560"):
         r = robot(name)
         q = r.configuration("home")
