@@ -1,5 +1,6 @@
 """Compiled (numba) construction of :class:`pitom.path.curves.BezierCurve`: its checks and arc-length table in one call,
-its tightest bend in another (issue 11: an online corner's Bézier transition must cost less to build than to plan).
+its tightest bend in another (issue 11: an online corner's Bézier transition — the connecting segment f_c of Section
+5.3, which needs only (5.30) at its ends — must cost less to build than to plan).
 
 Both kernels evaluate the hodographs point by point in Bernstein form,
 
