@@ -29,19 +29,55 @@ FOLD = np.array([[0.39239911620695844, -6.463121695967601e-05, 0.0],  # tests/pa
                  [0.07508638197505618, 1.7131144881110075e-05, 0.0]])
 
 
-def _blend_cubic(rng, turn_deg):
-    """The control points of a blend's cubic (pitom.path.blend: P0, P0 + ⅔ρ t_a, P3 − ⅔ρ t_b, P3) at a corner turning by
-    ``turn_deg``, with cut points at uneven distances from the waypoint (an arc's cut is not a line's)."""
+def _blend_corner(rng):
+    """turn [deg] → the control points of a blend's cubic (pitom.path.blend: P0, P0 + ⅔ρ t_a, P3 − ⅔ρ t_b, P3) at a
+    seeded corner turning by that angle, with cut points at uneven distances from the waypoint (an arc's cut is not a
+    line's)."""
     ta = rng.normal(size=3)
     ta /= np.linalg.norm(ta)
     n = np.cross(ta, rng.normal(size=3))
     n /= np.linalg.norm(n)
-    t = np.radians(turn_deg)
-    tb = np.cos(t) * ta + np.sin(t) * np.cross(n, ta)
     w = rng.normal(size=3)
     rho = rng.uniform(0.005, 0.05)
-    p0, p3 = w - rho * rng.uniform(0.7, 1.3) * ta, w + rho * rng.uniform(0.7, 1.3) * tb
-    return np.array([p0, p0 + (2.0 / 3.0) * rho * ta, p3 - (2.0 / 3.0) * rho * tb, p3])
+    fa, fb = rng.uniform(0.7, 1.3, size=2)
+
+    def ctrl(turn_deg):
+        t = np.radians(turn_deg)
+        tb = np.cos(t) * ta + np.sin(t) * np.cross(n, ta)
+        p0, p3 = w - rho * fa * ta, w + rho * fb * tb
+        return np.array([p0, p0 + (2.0 / 3.0) * rho * ta, p3 - (2.0 / 3.0) * rho * tb, p3])
+
+    return ctrl
+
+
+def _blend_cubic(rng, turn_deg):
+    return _blend_corner(rng)(turn_deg)
+
+
+def _near_the_bound(n=6, seed=2024):
+    """Blend cubics whose r_min / L lies within 1e-6 of BEND_RATIO_MIN (relative) on either side: the turn angle bisected
+    (on main's route) between a corner that passes and one that is refused until one end is within 1e-7, both ends of
+    the last bracket kept."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < 2 * n:
+        corner = _blend_corner(rng)
+
+        def ratio(turn):
+            c = OldBezierCurve(corner(turn))
+            return c.tightest_bend()[0] / c.length - BEND_RATIO_MIN
+
+        lo, hi = 150.0, 179.99
+        if not (ratio(lo) > 0.0 > ratio(hi)):
+            continue
+        while ratio(lo) > 1e-7 * BEND_RATIO_MIN and -ratio(hi) > 1e-7 * BEND_RATIO_MIN and hi - lo > 1e-12:
+            mid = 0.5 * (lo + hi)
+            if ratio(mid) > 0.0:
+                lo = mid
+            else:
+                hi = mid
+        out += [corner(lo), corner(hi)]
+    return out
 
 
 def _cases(n=240, seed=1124):
@@ -74,6 +110,7 @@ def _pairs(cases):
 
 
 PAIRS = _pairs(_cases())
+NEAR = _pairs(_near_the_bound())
 
 
 def _cond(c, u):
@@ -200,14 +237,16 @@ def test_the_tightest_bend_agrees_within_its_rounding_and_one_point_of_its_last_
 
 def test_the_refusal_decision_is_the_same_away_from_its_knife_edge():
     """r_min < BEND_RATIO_MIN · L on both routes alike, wherever |r/L − 0.02| > 1e-9 · 0.02 (the sweep straddles the
-    bound: near reversals are refused, the rest pass), and check_bend's message (its rounded figures) the same."""
-    refused = passed = 0
-    for old, new in PAIRS:
+    bound: near reversals are refused, the rest pass; NEAR's corners lie within 1e-6 of it on either side), and
+    check_bend's message (its rounded figures) the same."""
+    refused = passed = near = 0
+    for old, new in PAIRS + NEAR:
         ro = old.tightest_bend()[0] / old.length
         if abs(ro - BEND_RATIO_MIN) <= 1e-9 * BEND_RATIO_MIN:
             continue
         rn = new.tightest_bend()[0] / new.length
         assert (rn < BEND_RATIO_MIN) == (ro < BEND_RATIO_MIN)
+        near += abs(ro - BEND_RATIO_MIN) < 1e-6 * BEND_RATIO_MIN
         if ro < BEND_RATIO_MIN:
             refused += 1
             with pytest.raises(PathError) as eo:
@@ -218,7 +257,7 @@ def test_the_refusal_decision_is_the_same_away_from_its_knife_edge():
         else:
             passed += 1
             new.check_bend("the curve", "fix it")
-    assert refused >= 20 and passed >= 100
+    assert refused >= 20 and passed >= 100 and near >= 8  # (NEAR: 12 within 1e-6 of the bound, 6 on each side)
 
 
 @pytest.mark.parametrize("ctrl", [
