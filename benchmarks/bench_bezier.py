@@ -11,7 +11,10 @@ the minimum of ``--reps`` calls:
   stage builds them, or ``CartesianBezier(…)`` with the default options (its construction check on 201 points);
 * ``plan``: ``plan_segment(robot, path)`` of the path just built (rest to rest), the anchor: the construction of an
   online corner should cost less than its plan;
-* TOPP-RA(100) on benchmark 1's anchor line (bench_motion.toppra_cpu) at the start and the end, for the machine.
+* TOPP-RA(100) on benchmark 1's anchor line (bench_motion.toppra_cpu) at the start and the end, for the machine;
+* ``arrival``: ``MotionPlanner.arrive`` of ``--programs`` seeded programs of 8 MoveL / MoveC (5–20 mm zones), each move
+  arriving a quarter into the current piece (bench_motion.latency's rule), CPU µs per blended arrival by corner kind
+  (L–L as benchmark 1's, L–C, C–L, C–C), and its ratio to the smaller TOPP-RA(100) figure.
 
 Cases whose transition the bend check refuses (a PathError: the motion stage would stop at the waypoint) are counted
 and timed as ``curve`` only (the refusal is part of the cost). Prints per kind the median and max over the cases of
@@ -38,6 +41,9 @@ from pitom.path.curves import BezierCurve  # noqa: E402
 from pitom.planning import plan_segment  # noqa: E402
 
 from bench_motion import anchor_line, toppra_cpu  # noqa: E402
+
+from pitom.motion import MoveC, MoveL  # noqa: E402
+from pitom.motion.planner import MotionPlanner  # noqa: E402
 
 
 def cpu_us(fn, reps, setup=None):
@@ -117,11 +123,60 @@ def curve_us(ctrl, reps):
     return cpu_us(run, reps)[0]
 
 
+def arrival_programs(robot, n, rng):
+    """n seeded puma560 programs of 8 moves, each a MoveL (up to 8 cm) or a MoveC (its via off the chord) with a 5–20 mm
+    zone: online corners of every kind L–L, L–C, C–L, C–C."""
+    out = []
+    for _ in range(n):
+        q0 = np.array(robot.configurations["qn"]) + np.array([0.0, -0.3, 0.4, 0.1, 0.3, 0.1]) + rng.uniform(-0.1, 0.1, 6)
+        X = robot.fk(q0)
+        moves = []
+        for _ in range(8):
+            d = rng.uniform(-0.08, 0.08, 3)
+            X1 = _pose(X, d)
+            zone = float(rng.uniform(0.005, 0.02))
+            if rng.uniform() < 0.5:
+                moves.append(MoveL(X1, 0.5, zone=zone))
+            else:
+                side = np.cross(d, rng.normal(size=3))
+                via = X[:3, 3] + 0.5 * d + 0.3 * np.linalg.norm(d) * side / np.linalg.norm(side)
+                moves.append(MoveC(via, X1, 0.5, zone=zone))
+            X = X1
+        out.append((q0, moves))
+    return out
+
+
+def arrivals(robot, programs):
+    """CPU time [µs] of ``MotionPlanner.arrive`` per blended arrival while moving (as bench_motion.latency: each move
+    arriving a quarter into the current piece), by corner kind ("LL", "LC", "CL", "CC")."""
+    out = {k: [] for k in ("LL", "LC", "CL", "CC")}
+    for q0, moves in programs:
+        planner = MotionPlanner(robot, q0)
+        t = 0.0
+        try:
+            for k, mv in enumerate(moves):
+                n_ev = len(planner.events)
+                c0 = time.thread_time()
+                planner.arrive(mv, t)
+                cpu = time.thread_time() - c0
+                rep = next(e for e in planner.events[n_ev:] if e.kind == "replan")
+                if k > 0 and rep.detail["blended"]:
+                    kind = "".join("C" if isinstance(m, MoveC) else "L" for m in (moves[k - 1], mv))
+                    out[kind].append(1e6 * cpu)
+                planner.check_pending()
+                last = planner.pieces[-1]
+                t = last.t_start + 0.25 * (last.t_end - last.t_start)
+        except pitom.PitomError:  # (a program the motion stage refuses: its arrivals so far count)
+            pass
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cases", type=int, default=8, help="seeded cases per kind")
     ap.add_argument("--reps", type=int, default=5, help="calls per timing (their minimum)")
     ap.add_argument("--seed", type=int, default=11)
+    ap.add_argument("--programs", type=int, default=20, help="seeded L/C programs for the online arrivals (0: none)")
     args = ap.parse_args()
     robot = pitom.load_robot("puma560")
     line = anchor_line(robot)
@@ -152,6 +207,7 @@ def main():
         res["curve"].append(curve_us(path._pos.ctrl, args.reps))
         plan_segment(robot, path)
         res["plan"].append(cpu_us(lambda _: plan_segment(robot, path), args.reps)[0])
+    arr = arrivals(robot, arrival_programs(robot, args.programs, rng)) if args.programs else {}
     topp1 = toppra_cpu(robot, line) * 1e6
     print(f"pitom from {Path(pitom.__file__).resolve().parent}; {args.cases} cases per kind, min of {args.reps} calls, "
           f"CPU µs (time.thread_time); TOPP-RA(100) anchor line {topp0:.0f} / {topp1:.0f} µs (start / end)")
@@ -168,6 +224,13 @@ def main():
 
         print(f"{kind:7s} {p.size:3d} {r['refused']:7d} {mm(c):>16s} {mm(b):>16s} {mm(p):>16s} "
               f"{mm(c / p, '{:7.3f}'):>16s} {mm(b / p, '{:7.3f}'):>16s}")
+
+    topp = min(topp0, topp1)
+    for kind, v in arr.items():
+        if v:
+            v = np.array(v)
+            print(f"arrival {kind}: {v.size:3d} blended, CPU median {np.median(v):6.0f} µs, max {v.max():6.0f} µs; "
+                  f"/ TOPP-RA(100) median {np.median(v) / topp:.3f}, max {v.max() / topp:.3f}")
 
 
 if __name__ == "__main__":
