@@ -14,7 +14,9 @@ the minimum of ``--reps`` calls:
 * TOPP-RA(100) on benchmark 1's anchor line (bench_motion.toppra_cpu) at the start and the end, for the machine;
 * ``arrival``: ``MotionPlanner.arrive`` of ``--programs`` seeded programs of 8 MoveL / MoveC (5–20 mm zones), each move
   arriving a quarter into the current piece (bench_motion.latency's rule), CPU µs per blended arrival by corner kind
-  (L–L as benchmark 1's, L–C, C–L, C–C), and its ratio to the smaller TOPP-RA(100) figure.
+  (L–L as benchmark 1's, L–C, C–L, C–C), and its ratio to the smaller TOPP-RA(100) figure; after the first 3 programs
+  once untimed (a process's first blended arrivals load kernels from numba's cache: ``path._compiled.cartesian_points``
+  ≈ 25–40 ms, ``planning._dense.guarantee_round`` ≈ 60–110 ms at the first plan with a second dense round).
 
 Cases whose transition the bend check refuses (a PathError: the motion stage would stop at the waypoint) are counted
 and timed as ``curve`` only (the refusal is part of the cost). Prints per kind the median and max over the cases of
@@ -207,7 +209,11 @@ def main():
         res["curve"].append(curve_us(path._pos.ctrl, args.reps))
         plan_segment(robot, path)
         res["plan"].append(cpu_us(lambda _: plan_segment(robot, path), args.reps)[0])
-    arr = arrivals(robot, arrival_programs(robot, args.programs, rng)) if args.programs else {}
+    arr = {}
+    if args.programs:
+        programs = arrival_programs(robot, args.programs, rng)
+        arrivals(robot, programs[:3])  # (untimed: the kernels a process loads at its first arrivals, below)
+        arr = arrivals(robot, programs)
     topp1 = toppra_cpu(robot, line) * 1e6
     print(f"pitom from {Path(pitom.__file__).resolve().parent}; {args.cases} cases per kind, min of {args.reps} calls, "
           f"CPU µs (time.thread_time); TOPP-RA(100) anchor line {topp0:.0f} / {topp1:.0f} µs (start / end)")
