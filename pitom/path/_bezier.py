@@ -150,7 +150,9 @@ def _grid_round(D, E, lo, hi, N, u, sp, k, d):
         else:  # (numpy's x / 0: inf, or NaN for 0 / 0)
             kk = math.inf if num > 0.0 else math.nan
         k[i] = math.inf if math.isnan(kk) else kk  # (κ undefined, a zero tangent: counted as infinite)
-    # an interval whose mean curvature θ / ΔL exceeds twice its ends' κ counts with that mean at both its ends
+    # an interval whose mean curvature θ / ΔL exceeds twice its ends' κ counts with that mean at both its ends: it holds
+    # a peak the points do not resolve (a near cusp turns its tangent by ≈ 180°); only there, so a resolved bend is
+    # decided by κ alone (the mean's rounding, ~1e-9 relative, would move s on a flat peak)
     prev = 0.0  # the mean of the interval left of point i where it counts, else 0
     best, kbest = 0, -1.0
     for i in range(N):

@@ -164,7 +164,7 @@ class BezierCurve:
         if not np.all(np.isfinite(self.ctrl)):
             raise PathError("Bézier curve: the control points have non-finite entries (NaN/inf)")
         if self.ctrl.ndim != 2 or self.ctrl.shape[1] != 3 or self.ctrl.shape[0] < 1:
-            raise PathError(f"Bézier curve: the control points must be a (k, 3) array of k ≥ 2 points in R³, got shape "
+            raise PathError(f"Bézier curve: the control points must be a (k, 3) array (k points in R³), got shape "
                             f"{self.ctrl.shape}")
         self.u_tab = _U_TAB  # (np.linspace(0.0, 1.0, _N_TABLE + 1); read-only, shared by every curve)
         # the checks on 401 points of u (|B'| and B'' finite, |B'| ≥ 1e-9 × the control points' extent) and the
