@@ -8,6 +8,8 @@ callers that only know the builtins still catch them.
 
 from __future__ import annotations
 
+from dataclasses import FrozenInstanceError
+
 
 class PitomError(Exception):
     """Base class of every error pitom raises on purpose."""
@@ -45,3 +47,46 @@ class SimulationError(PitomError, RuntimeError):
 class MotionError(PitomError, ValueError):
     """A motion program cannot be planned as asked (pitom.motion): an unreachable target, an
     impossible zone, a bad move. The message names the move (its index and its ``name``)."""
+
+
+class FrozenResultError(PitomError, FrozenInstanceError):
+    """An attribute of a frozen public result was assigned or deleted: the results of planning
+    (``TVPPlan``, ``PlanReport``, ``KinematicLimitCurve``) and of motion (``Trajectory``,
+    ``MotionSegment``, ``MotionEvent``) are fixed when they are made. The message names the class, the
+    attribute and how to get a changed result; ``name`` is the attribute.
+
+    One rule for all of them (issue 11): before, a Trajectory raised MotionError, the dataclasses
+    ``dataclasses.FrozenInstanceError`` and a KinematicLimitCurve took the assignment. It is also a
+    ``dataclasses.FrozenInstanceError``, hence an ``AttributeError``, so ``except AttributeError`` (what
+    Python raises on a read-only attribute) and ``except FrozenInstanceError`` keep working; it is not a
+    ``ValueError``: no input value is wrong, the object cannot change."""
+
+    def __reduce__(self):  # pickle / copy keep the attribute's name (AttributeError keeps it outside __dict__)
+        return type(self), self.args, {**self.__dict__, "name": self.name}
+
+
+def frozen_result(remedy: str):
+    """Class decorator: assignment to and deletion of any attribute of an instance raise
+    :class:`FrozenResultError` naming the class, the attribute and ``remedy`` (how to get a changed
+    result). Put it above ``@dataclass(frozen=True)`` (it replaces the dataclass' refusing
+    ``__setattr__``/``__delattr__``) or on a plain class whose own code sets its fields through
+    ``object.__setattr__`` / the instance dict. Pickle, copy and deepcopy restore the instance dict
+    directly, so they work as before."""
+
+    def refuse(cls):
+        label = cls.__name__
+
+        def __setattr__(self, name, value):
+            raise FrozenResultError(f"{label} is frozen ('{name}' cannot be set): {remedy}", name=name)
+
+        def __delattr__(self, name):
+            raise FrozenResultError(f"{label} is frozen ('{name}' cannot be deleted): {remedy}", name=name)
+
+        __setattr__.__qualname__ = f"{cls.__qualname__}.__setattr__"
+        __delattr__.__qualname__ = f"{cls.__qualname__}.__delattr__"
+        __setattr__.__doc__ = f"{label} is frozen: every assignment raises FrozenResultError ({remedy})."
+        __delattr__.__doc__ = f"{label} is frozen: every deletion raises FrozenResultError ({remedy})."
+        cls.__setattr__, cls.__delattr__ = __setattr__, __delattr__
+        return cls
+
+    return refuse

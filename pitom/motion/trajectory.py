@@ -13,11 +13,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import MotionError
+from ..errors import MotionError, frozen_result
 from ..path import joint_states
 from ..planning.tvp import TVPPlan
 
 
+_REPLAN = "plan the changed motion anew (plan_motion, or an Executor)"
+
+
+@frozen_result(_REPLAN)
 @dataclass(frozen=True, eq=False)
 class MotionSegment:
     """One piece of a trajectory.
@@ -39,6 +43,7 @@ class MotionSegment:
     q_hold: np.ndarray | None = None
 
 
+@frozen_result(_REPLAN)
 @dataclass(frozen=True)
 class MotionEvent:
     """Something the planner did that the program did not say: kind, the move, the time [s], details.
@@ -65,6 +70,7 @@ def _event(kind, move_index, t, detail) -> MotionEvent:
     return ev
 
 
+@frozen_result(_REPLAN)
 class Trajectory:
     """A frozen multi-segment joint trajectory (see the module docstring).
 
@@ -79,8 +85,8 @@ class Trajectory:
     """
 
     def __init__(self, robot, q_start, segments, events, waypoints, zones, *, first_move=0, t_kept=0.0):
-        # the fields go into __dict__ at once: __setattr__ refuses every assignment (frozen), and the reads of
-        # at_time are plain instance-dict lookups as before (no property, no per-call check)
+        # the fields go into __dict__ at once: __setattr__ refuses every assignment (frozen_result: FrozenResultError),
+        # and the reads of at_time are plain instance-dict lookups as before (no property, no per-call check)
         segments = tuple(segments)
         waypoints = np.array(waypoints, dtype=float).reshape(-1, robot.dof)
         zones = np.array(zones, dtype=float)
@@ -101,14 +107,6 @@ class Trajectory:
         q_end = np.array(q_end, dtype=float)
         q_end.setflags(write=False)
         self.__dict__["_q_end"] = q_end
-
-    def __setattr__(self, name, value):
-        """A Trajectory is frozen (the module docstring): every field is fixed by plan_motion / the Executor."""
-        raise MotionError(f"Trajectory is frozen ('{name}' cannot be set): plan the changed motion anew "
-                          "(plan_motion, or an Executor)")
-
-    def __delattr__(self, name):
-        raise MotionError(f"Trajectory is frozen ('{name}' cannot be deleted)")
 
     def _piece(self, seg, t):
         """(q, q̇, q̈) of one piece at times t (N,) inside [t_start, t_end] (5.2)."""

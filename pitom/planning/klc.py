@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import PathError, PlanningError
+from ..errors import PathError, PlanningError, frozen_result
 from . import _core
 from .dynamics import velocity_limit
 
@@ -88,19 +88,25 @@ class KLCDipError(PlanningError):
         return copyreg.__newobj__, (type(self),), {**self.__dict__, "args": self.args}
 
 
+@frozen_result("build a new curve (KinematicLimitCurve(knots, values, path_evaluations), or plan the segment anew)")
 class KinematicLimitCurve:
     """KLC(s) [1/s]: the cubic spline through ṡ_max (5.7) at ``knots`` (K,) with ``values`` (K,).
 
-    ``path_evaluations`` counts the tangent evaluations spent on the knots (the seed's JT)."""
+    ``path_evaluations`` counts the tangent evaluations spent on the knots (the seed's JT).
+
+    Frozen (a plan's ``klc`` is part of the plan): assigning or deleting an attribute raises
+    :class:`pitom.errors.FrozenResultError` (before, assigning ``knots`` replaced the public view and
+    ``path_evaluations`` took any value); the fields are set once through the instance dict."""
 
     def __init__(self, knots, values, path_evaluations: int):
         # private writable arrays for the kernels (one compiled type), public read-only views of them
-        self._k = np.array(knots, dtype=float)
-        self._v = values = np.array(values, dtype=float)
-        self.path_evaluations = int(path_evaluations)
+        d = self.__dict__  # (frozen: the fields go into the instance dict, __setattr__ refuses)
+        d["_k"] = k = np.array(knots, dtype=float)
+        d["_v"] = values = np.array(values, dtype=float)
+        d["path_evaluations"] = int(path_evaluations)
         # not-a-knot coefficients (4, K-1), the critical points (local extrema) inside each interval
         # (roots of 3c0 t² + 2c1 t + c2) and the smallest value at knots and critical points: compiled
-        self._c, self._cr, vmin, s_bad = _core.klc_build(self._k, values)
+        d["_c"], d["_cr"], vmin, s_bad = _core.klc_build(k, values)
         if vmin <= 0:
             raise KLCDipError(s_bad,
                 f"the KLC spline through {self.knots.size} knots dips to {vmin:.3g} <= 0 near s = {s_bad:.4g}; "
@@ -112,8 +118,7 @@ class KinematicLimitCurve:
         """The KLC from the arrays :func:`pitom.planning._core.klc_build` returned for these knots and values
         (the compiled planner's, whose dip check passed); the arrays are kept, not copied (never written)."""
         self = object.__new__(cls)
-        self._k, self._v, self._c, self._cr = knots, values, coef, crit
-        self.path_evaluations = int(path_evaluations)
+        self.__dict__.update(_k=knots, _v=values, _c=coef, _cr=crit, path_evaluations=int(path_evaluations))
         return self
 
     # public read-only views of the private kernel inputs, made on first access

@@ -48,6 +48,7 @@ from enum import Enum
 import numpy as np
 
 from ..errors import PathError, PlanningError
+from ..errors import frozen_result  # (TVPPlan, PlanReport: FrozenResultError on assignment)
 from ..path.segment import Segment as _Segment
 from . import _core, _dense, _driver, _lower as _lowerk
 # the predictor's grids (kernel inputs, writable, never written): interior fractions ρ and the static grid
@@ -137,6 +138,7 @@ def _note(events: list, what, old, new, cause, message):
     events.append(Lowering(what, num(old), num(new), cause, message))
 
 
+@frozen_result("plan the segment anew (plan_segment, TVPPlanner.plan)")
 @dataclass(frozen=True)
 class PlanReport:
     """How a :class:`TVPPlan` was found: the counters of Table 5.2 and every lowering, as data.
@@ -187,6 +189,7 @@ _COUNT_AT = {"dynamics_evaluations": 0, "extra_dynamics_evaluations": 1, "jacobi
              "verify_speed_ratio": 9}
 
 
+@frozen_result("plan the segment anew (plan_segment, TVPPlanner.plan)")
 @dataclass(frozen=True, eq=False)
 class TVPPlan:
     """A planned TVP s(t) on s ∈ [0, 1] (the time law). Times [s], path speed ṡ [1/s], path acceleration s̈ [1/s²].

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import pitom
-from pitom.errors import MotionError
+from pitom.errors import FrozenResultError, MotionError
 from pitom.motion import MoveJ, MoveL, plan_motion
 
 
@@ -23,12 +23,12 @@ def traj():
                                    "robot", "_t0", "_q_end", "new_field"])
 def test_trajectory_is_frozen(traj, field):
     """D2: `tr.duration = 0.0` made at_time return rest, `tr.segments = ()` was accepted; every assignment and
-    deletion now raises MotionError and leaves the trajectory as it was."""
+    deletion now raises FrozenResultError (MotionError before issue 11's leftovers) and leaves the trajectory as it was."""
     before = traj.at_time(np.linspace(0.0, traj.duration, 17))
-    with pytest.raises(MotionError, match=f"frozen .'{field}'"):
+    with pytest.raises(FrozenResultError, match=f"frozen .'{field}'"):
         setattr(traj, field, 0.0)
     if field in traj.__dict__:
-        with pytest.raises(MotionError, match="frozen"):
+        with pytest.raises(FrozenResultError, match="frozen"):
             delattr(traj, field)
     after = traj.at_time(np.linspace(0.0, traj.duration, 17))
     for a, b in zip(before, after):
@@ -50,7 +50,7 @@ def test_frozen_trajectory_pickles_and_copies_with_the_same_samples(traj):
         for a, b in zip(traj.at_time(t), other.at_time(t)):
             assert np.array_equal(a, b)
         assert other.at_time(0.3)[1].tolist() == traj.at_time(0.3)[1].tolist()
-        with pytest.raises(MotionError, match="frozen"):
+        with pytest.raises(FrozenResultError, match="frozen"):
             other.duration = 0.0
 
 
