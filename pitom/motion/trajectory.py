@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import MotionError, frozen_result
+from ..errors import FrozenResultError, MotionError, frozen_result
 from ..path import joint_states
 from ..planning.tvp import TVPPlan
 
@@ -43,6 +43,26 @@ class MotionSegment:
     q_hold: np.ndarray | None = None
 
 
+class _Detail(dict):
+    """A :class:`MotionEvent`'s ``detail``: a dict that refuses every change (item assignment and deletion,
+    ``update``, ``pop``, ``popitem``, ``setdefault``, ``clear``, ``|=`` raise :class:`FrozenResultError`), so an
+    event stays what the planner reported. A dict subclass rather than ``types.MappingProxyType``: it reads, prints
+    (``repr`` as a dict), compares equal to the dict it was made from, goes through ``dataclasses.asdict`` and JSON,
+    pickles and deep-copies (a mapping proxy does neither); ``copy()`` and ``|`` give a plain, writable dict. The
+    values are the planner's (floats, strings, lists of move indices) and are not copied."""
+
+    __slots__ = ()
+
+    def _refuse(self, *args, **kwargs):
+        raise FrozenResultError("MotionEvent.detail is read-only: an event is what the planner reported "
+                                "(dict(event.detail) gives a writable copy)", name="detail")
+
+    __setitem__ = __delitem__ = update = pop = popitem = setdefault = clear = __ior__ = _refuse
+
+    def __reduce__(self):  # pickle / copy: dict's own protocol would set the items one by one (refused)
+        return _Detail, (dict(self),)
+
+
 @frozen_result(_REPLAN)
 @dataclass(frozen=True)
 class MotionEvent:
@@ -54,6 +74,9 @@ class MotionEvent:
     the move's target instead of blending: reason), "empty_move" (the target within the floor of the previous one: 1e-9 rad, or a Cartesian segment below 1e-9; detail: reason, joint_offset_rad, tcp_offset_m),
     "stop" (the Executor stopped before a path that failed its dense check: reason, t_rest [s] when at
     rest, moves_not_reached).
+
+    ``detail`` is read-only: a dict that refuses every change with :class:`pitom.errors.FrozenResultError`
+    (a copy of the mapping given; before issue 11's leftovers a plain dict, ``ev.detail["used"] = 0`` was kept).
     """
 
     kind: str
@@ -61,12 +84,21 @@ class MotionEvent:
     t: float
     detail: dict = field(default_factory=dict)
 
+    def __post_init__(self):  # the detail read-only (a copy of the mapping given: the caller's dict stays its own)
+        if type(self.detail) is not _Detail:
+            try:
+                detail = _Detail(self.detail)
+            except (TypeError, ValueError):
+                raise MotionError(f"MotionEvent: detail must be a mapping, got {type(self.detail).__name__}") from None
+            object.__setattr__(self, "detail", detail)
+
 
 def _event(kind, move_index, t, detail) -> MotionEvent:
     """``MotionEvent(kind, move_index, t, detail)`` without the frozen dataclass' per-field ``object.__setattr__``
-    (the planner makes one to a few per arrival): the same object (fields in order, equality, repr)."""
+    (the planner makes one to a few per arrival): the same object (fields in order, equality, repr, the detail
+    read-only as a copy of the planner's dict)."""
     ev = object.__new__(MotionEvent)
-    ev.__dict__.update(kind=kind, move_index=move_index, t=t, detail=detail)
+    ev.__dict__.update(kind=kind, move_index=move_index, t=t, detail=_Detail(detail))
     return ev
 
 

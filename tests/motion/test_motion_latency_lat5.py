@@ -158,7 +158,8 @@ def test_event_equals_the_frozen_motion_event():
         want, got = MotionEvent(*args), _event(*args)
         assert type(got) is MotionEvent and got == want and repr(got) == repr(want)
         assert vars(got) == vars(want) and list(vars(got)) == list(vars(want))
-        assert _bits(got.t) == _bits(want.t) and got.detail is args[3]
+        # (the detail a read-only copy of the planner's dict since issue 11's leftovers, item 2: was `is args[3]`)
+        assert _bits(got.t) == _bits(want.t) and got.detail == args[3] and got.detail is not args[3]
         with pytest.raises(AttributeError):  # still frozen
             got.kind = "x"
 
