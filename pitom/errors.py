@@ -8,7 +8,10 @@ callers that only know the builtins still catch them.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import FrozenInstanceError
+
+import numpy as np
 
 
 class PitomError(Exception):
@@ -90,3 +93,18 @@ def frozen_result(remedy: str):
         return cls
 
     return refuse
+
+
+def is_real(x) -> bool:
+    """Whether ``x`` is a real scalar as pitom's checks of a scalar quantity take it (a period, a speed, a zone, a
+    horizon, a path option): an instance of :class:`numbers.Real` that is not a bool.
+
+    Accepted: int, float, :class:`fractions.Fraction`, numpy integer and floating scalars (``np.int8``,
+    ``np.float32``, ...). Refused: ``bool`` and ``np.bool_`` (``True`` is not a time), str and bytes (``"0.1"``
+    would pass ``float()``), complex and numpy complex, :class:`decimal.Decimal`, 0-d arrays and every other
+    object. Finiteness and range are the caller's check (with its own error naming what and where).
+
+    The one check of the path (``pitom.path.cartesian``), motion (``pitom.motion.moves``, the Executor) and
+    control (``pitom.control.reference``) stages; the planner's hot-path scalar checks (``pitom.planning.tvp``)
+    inline the same test."""
+    return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))

@@ -12,8 +12,8 @@ import math
 import numpy as np
 
 from ..errors import SimulationError
+from ..errors import is_real as _real  # (a real number, neither a bool nor a numpy bool: the one check)
 from ..path import joint_states
-from ..path.cartesian import _real  # (a real number, neither a bool nor a numpy bool: the path stage's check)
 from ..robot import Robot
 from .base import TRAJECTORY_PERIOD, ReferenceSample
 

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import math
-import numbers
 
 import numpy as np
 
-from ..errors import MotionError
+from ..errors import MotionError, is_real
 from .planner import CheckFailed, MotionPlanner
 
 
@@ -33,11 +32,9 @@ class Executor:
     """
 
     def __init__(self, robot, q_start, period: float = 0.002, *, torque_scale: float = 1.0, history=None):
-        if not (isinstance(period, numbers.Real) and not isinstance(period, bool) and math.isfinite(period)
-                and period > 0):  # (numpy numbers too)
+        if not (is_real(period) and math.isfinite(period) and period > 0):  # (numpy numbers too, bools not)
             raise MotionError(f"Executor: period must be a finite number > 0 [s], got {period!r}")
-        if history is not None and not (isinstance(history, numbers.Real) and not isinstance(history, bool)
-                                        and math.isfinite(history) and history >= 0):
+        if history is not None and not (is_real(history) and math.isfinite(history) and history >= 0):
             raise MotionError(f"Executor: history must be None (keep everything) or a finite number ≥ 0 [s], "
                               f"got {history!r}")
         self._planner = MotionPlanner(robot, q_start, torque_scale=torque_scale)

@@ -18,12 +18,11 @@ resolved against the robot only when the program is planned (:func:`pitom.motion
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import MotionError
+from ..errors import MotionError, is_real
 
 
 def _label(index, name) -> str:
@@ -32,8 +31,7 @@ def _label(index, name) -> str:
     return f'{where} ("{name}")' if name else where
 
 
-def _real(x) -> bool:
-    return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
+_real = is_real  # the motion stage's real-number check: pitom.errors.is_real (the planner imports this name)
 
 
 def _check_name(name, kind):

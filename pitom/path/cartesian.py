@@ -73,7 +73,9 @@ _LAZY_GRID = np.linspace(0.0, 1.0, LAZY_CHECK_POINTS)
 
 
 def _real(x):
-    return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
+    from ..errors import is_real  # the one real-number check (pitom.errors.is_real; the rest of the file is lat12's)
+
+    return is_real(x)
 
 
 _OPTIONS_SEEN: dict = {}  # (name, (key, type, value) …) -> the checked options (the planner passes the same ones)

@@ -422,6 +422,7 @@ def _check_scalar(name, value, lo=0.0, inclusive=True):
     # float()), bool, complex or anything else float() happens to accept
     if type(value) is float and math.isfinite(value) and (value >= lo if inclusive else value > lo):
         return value  # the common case, as below
+    # (pitom.errors.is_real's test, inlined on the planner's hot path; here 0-d real arrays are taken too)
     real = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
     if not real and isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
         real = True
@@ -455,6 +456,7 @@ def _speed_cap(value):
     """sd_max of plan_segment: a real > 0 [1/s], or +inf (no cap)."""
     if type(value) is float and value > 0.0:  # the common case, as below (inf included; nan not)
         return value
+    # (pitom.errors.is_real's test, inlined: the hot path)
     if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)) and value == math.inf:
         return math.inf
     return _check_scalar("sd_max", value, 0.0, inclusive=False)
