@@ -84,7 +84,10 @@ class DoubleSma(Cascade):
 
     def reset(self, x0) -> None:
         super().reset(x0)
-        self._yhist = np.tile(np.asarray(x0, dtype=float), (5, 1))
+        # the output history at rest is the filter's output for x0 (what step returns while x0 is held), not x0:
+        # Σ w·x0 rounds (1e-16 on puma560's joint 5), which left q̈ ≈ 7e-9 and q⁽⁴⁾ ≈ 1e-5 in step_derivatives at rest
+        k, n = self._kernel, self.length + 1
+        self._yhist = np.tile(k.weights @ self._buf[(self._pos - k.lags) % n], (5, 1))
 
     def step(self, x) -> np.ndarray:
         y = super().step(x)
@@ -104,8 +107,10 @@ class DoubleSma(Cascade):
         Central differences over the five output samples y[k−4..k] (at rest at x[0] before the
         start, as in streaming), centred at c = k − 2:
         q = y_c, q̇ = (y_{c+1} − y_{c−1})/2T, q̈ = (y_{c+1} − 2y_c + y_{c−1})/T²,
-        q⁽³⁾ = (y_{c+2} − 2y_{c+1} + 2y_{c−1} − y_{c−2})/2T³,
-        q⁽⁴⁾ = (y_{c+2} − 4y_{c+1} + 6y_c − 4y_{c−1} + y_{c−2})/T⁴.
+        q⁽³⁾ = [(y_{c+2} − y_{c−2}) − 2(y_{c+1} − y_{c−1})]/2T³,
+        q⁽⁴⁾ = [(y_{c+2} + y_{c−2}) − 4(y_{c+1} + y_{c−1}) + 6y_c]/T⁴
+        (summed by these symmetric pairs: where the five samples are equal, before the start and after
+        the output rests, every derivative is exactly 0).
         Accuracy against the continuous-time double SMA y_c of the sampled signal (measured in
         tests/shaping on a TVP): each trapezoid SMA adds (T²/12)·ÿ to the output, so
         |q − y_c| ≤ (T²/6) max|y_c''|, |q̇ − ẏ_c| ≤ (T²/3) max|y_c⁽³⁾|,
@@ -127,12 +132,16 @@ def _central(windows: np.ndarray, T: float, order: int) -> np.ndarray:
     if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)) or not 0 <= order <= 4:
         raise ShapingError(f"DoubleSma.derivatives: order must be an integer in 0..4, got {order!r}")
     ym2, ym1, y0, yp1, yp2 = (windows[:, i] for i in range(5))
+    # q⁽³⁾, q⁽⁴⁾ summed by the symmetric pairs (the same stencils): where the five samples are one float Y (at rest
+    # before the start and after the output rests) the pair differences are 0 and fl(2Y − 8Y) = −fl(6Y), so both
+    # are exactly 0; the left-to-right sum Y − 4Y + 6Y − 4Y + Y left the rounding of 3Y and 6Y, ≈ 1–3e-5 rad/s⁴
+    # on the bundled robots (issue 11 leftovers; as the elastic feedforward's stencils, control/feedforward.py)
     out = [
         y0,
         (yp1 - ym1) / (2 * T),
         (yp1 - 2 * y0 + ym1) / T**2,
-        (yp2 - 2 * yp1 + 2 * ym1 - ym2) / (2 * T**3),
-        (yp2 - 4 * yp1 + 6 * y0 - 4 * ym1 + ym2) / T**4,
+        ((yp2 - ym2) - 2 * (yp1 - ym1)) / (2 * T**3),
+        ((yp2 + ym2) - 4 * (yp1 + ym1) + 6 * y0) / T**4,
     ]
     return np.stack(out[: order + 1])
 
