@@ -148,13 +148,15 @@ class ElasticFeedforward:
         self._damped = self._damping > 0
         self.damped = bool(np.any(self._damped))
         self._d_safe = np.where(self._damped, self._damping, 1.0)
-        self._rate = float(np.max(np.where(self._damped, self._k / self._d_safe, 0.0)))  # K/D [1/s]
+        self._kd = self._k / self._d_safe  # K/D per joint [1/s] (the undamped joints' never used)
+        self._rate = float(np.max(np.where(self._damped, self._kd, 0.0)))  # K/D [1/s]
         self.reset()
 
     def reset(self) -> None:
         """Forget the deflection state of the damped joints (the next :meth:`at` starts at rest)."""
         self._delta = None
         self._t_delta = None
+        self._rest_from = None  # (t₀, δ(t₀) − K⁻¹τ, K⁻¹τ, q) where a reference at rest took over (closed form)
 
     def link_torque_derivatives(self, q, qd, qdd, q3, q4) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """τ^d, τ̇^d, τ̈^d [N·m, N·m/s, N·m/s²] along a reference with the given derivatives."""
@@ -187,12 +189,15 @@ class ElasticFeedforward:
             if delta is None:
                 raise SimulationError("ElasticFeedforward with joint damping needs the deflection state δ "
                                       "(use at(), which integrates K δ + D δ̇ = τ^d)")
-            m, D = self._damped, self._d_safe
+            m, kd = self._damped, self._kd
             delta = np.asarray(delta, dtype=float)
-            dl_dot = (tau - k * delta) / D
+            # δ̇ = D⁻¹(τ^d − Kδ) written (K⁻¹τ^d − δ)(K/D), δ̈ = (K⁻¹τ̇^d − δ̇)(K/D): the same ODE, and at the rest value
+            # δ = fl(K⁻¹τ^d) (the first call's, and where the closed form at rest arrives) δ̇ = δ̈ = 0 exactly; the
+            # form τ − K·fl(τ/K) left its rounding, q̇_m^d ≈ ±1e-14 and a Coulomb term in a sign set by rounding
+            dl_dot = (dl - delta) * kd  # (dl = K⁻¹τ^d, dld = K⁻¹τ̇^d here: the undamped joints' (4.29), (4.32))
+            dldd = np.where(m, (dld - dl_dot) * kd, dldd)
             dl = np.where(m, delta, dl)
             dld = np.where(m, dl_dot, dld)
-            dldd = np.where(m, (tau_d - k * dl_dot) / D, dldd)
         q_m = r * (q + dl)
         qd_m = r * (qd + dld)
         qdd_m = r * (qdd + dldd)
@@ -219,7 +224,8 @@ class ElasticFeedforward:
 
     def _deflection(self, reference, tau: float, advance: bool) -> np.ndarray:
         """δ at t = reference.t + tau on the damped joints: RK4 of δ̇ = D⁻¹(τ^d − Kδ) from the last
-        committed time, τ^d along the sample's Taylor polynomial; steps ≤ 0.5/(K/D)."""
+        committed time, τ^d along the sample's Taylor polynomial; steps ≤ 0.5/(K/D). On a sample at rest
+        (τ^d constant) the ODE's closed form from where the rest began instead."""
         t = reference.t + tau
         if self._delta is None:
             self._delta = self._tau_at(reference, tau) / self._k
@@ -232,14 +238,36 @@ class ElasticFeedforward:
                 f"{self._t_delta:.6g} s); call reset() first"
             )
         delta = self._delta
+        if _at_rest(reference):
+            # τ^d is constant along a sample at rest (every Taylor point is q itself), so K δ + D δ̇ = τ^d has the
+            # closed form δ(t) = K⁻¹τ + (δ(t₀) − K⁻¹τ) e^{−(K/D)(t − t₀)} from the state where the rest began: δ
+            # reaches fl(K⁻¹τ) itself (the RK4 state stalled a few ulps from it, its δ̇ the stall's residual)
+            start = self._rest_from
+            if start is None or not np.array_equal(start[3], reference.q):  # (a new rest: from the present state)
+                c = self._tau_at(reference, 0.0) / self._k
+                start = (self._t_delta, delta - c, c, np.array(reference.q, dtype=float))
+            if span > 0:
+                t0, e0, c, _ = start
+                decay = np.exp(-self._kd * (t - t0))
+                # past ln 2⁵³ ≈ 36.7 time constants D/K the transient is below the doubles' resolution of where it
+                # started (2⁻⁵³|δ(t₀) − K⁻¹τ|): δ is the rest value (else a deflection resting at K⁻¹τ = 0, joint 1
+                # of a vertical axis, kept a decaying 1e-200 and its δ̇ a Coulomb sign until e^{−x} underflowed)
+                delta = np.where(decay <= _U, c, c + e0 * decay)
+            if advance:
+                self._rest_from = start
+                if span > 0:
+                    self._delta, self._t_delta = delta, t
+            return delta.copy()
+        if advance:
+            self._rest_from = None
         if span > 0:
             n = max(1, int(np.ceil(span * self._rate / 0.5)))
             h = span / n
-            k, D = self._k, self._d_safe
+            k, kd = self._k, self._kd
             s0 = self._t_delta - reference.t
 
-            def f(s, x):
-                return (self._tau_at(reference, s) - k * x) / D
+            def f(s, x):  # D⁻¹(τ^d − Kx) as (K⁻¹τ^d − x)(K/D) (motor_reference's form)
+                return (self._tau_at(reference, s) / k - x) * kd
 
             for i in range(n):
                 s = s0 + i * h
@@ -251,6 +279,14 @@ class ElasticFeedforward:
         if advance:
             self._delta, self._t_delta = delta, t
         return delta.copy()
+
+
+_U = 2.0**-53  # the unit roundoff of doubles
+
+
+def _at_rest(reference) -> bool:
+    """Whether a held sample is at rest: q̇ = q̈ = q⁽³⁾ = q⁽⁴⁾ = 0 exactly (its Taylor polynomial is constant)."""
+    return not any(np.any(reference.derivative(k)) for k in range(1, 5))
 
 
 def rigid_motor_reference(robot, q, qd, qdd, *, friction: bool = True) -> MotorReference:
