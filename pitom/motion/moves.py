@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import MotionError, is_real
+from ..robot.ik import rotation_log
 
 
 def _label(index, name) -> str:
@@ -32,6 +33,24 @@ def _label(index, name) -> str:
 
 
 _real = is_real  # the motion stage's real-number check: pitom.errors.is_real (the planner imports this name)
+
+
+#: [rad] a pose target's rotation that a position-only robot (planar2: its IK solves the TCP position) misses by more
+#: than this is reported as an ``orientation_ignored`` event (not refused: programs' robtargets always carry one)
+ORIENTATION_TOL = 1e-6
+
+
+def orientation_ignored(robot, target, q, label) -> dict | None:
+    """The ``orientation_ignored`` event detail of a move to the pose ``target`` (4, 4) that a position-only robot
+    ends at ``q``: the angle [rad] of R_target R(q)ᵀ (the rotation the arm does not make, the geodesic angle
+    ‖log(R_target R(q)ᵀ)‖), or None when it is within :data:`ORIENTATION_TOL`."""
+    R = np.asarray(robot.fk(q), dtype=float)[:3, :3]
+    angle = float(np.linalg.norm(rotation_log(np.asarray(target, dtype=float)[:3, :3] @ R.T)))
+    if not angle > ORIENTATION_TOL:
+        return None
+    return {"move": str(label), "angle_rad": angle, "tolerance_rad": ORIENTATION_TOL,
+            "reason": f"{robot.name} reaches the target's position only: its rotation differs by {angle:.6g} rad "
+                      "from the one the arm has there, which the motion keeps"}
 
 
 def _check_name(name, kind):

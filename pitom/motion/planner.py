@@ -56,7 +56,7 @@ from ..path.blend import blend_transition_from, speed_handover_at, speed_handove
 from ..path.cartesian import CartesianTransition, _still_end, lazy_options
 from ..planning.tvp import TVPPlanner, _default_planner
 from ..robot.ik import ik, solver_for
-from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label, _real
+from .moves import MOVES, MoveC, MoveJ, MoveL, Wait, _label, _real, orientation_ignored
 from .trajectory import MotionEvent, MotionSegment, Trajectory, _event
 
 _MAX_ROUNDS = 24  # junction-speed rounds before unsettled junctions are set to 0
@@ -209,6 +209,7 @@ class _Move:
         self.index, self.move, self.q_from, self.q_to, self.raw = index, move, q_from, q_to, raw
         self.zone_used = 0.0
         self.offset = None  # an empty move: how far the programmed target is from where the robot stays
+        self.orientation = None  # a position-only robot's pose target: its orientation_ignored detail (moves.py)
         # the pieces' speed fraction (MoveJ) and TCP speed (MoveL, MoveC), read for every piece: once (moves are frozen)
         self.fraction = move.speed if isinstance(move, MoveJ) else 1.0
         self.tcp_speed = move.speed if isinstance(move, (MoveL, MoveC)) else None
@@ -369,7 +370,10 @@ class MotionPlanner:
                               f"(|Δq| = {np.abs(q_end - q_to).max():.3g} rad); give the target as a pose or use MoveJ")
         if (type(raw) in _CART or isinstance(raw, CartesianSegment)) and not raw.dense_checked:
             self.pending.append((raw, index))
-        return _Move(index, move, q_from, q_end, raw)
+        m = _Move(index, move, q_from, q_end, raw)
+        if self._position_only and target.shape == (4, 4):  # (the rotation its IK does not solve: reported)
+            m.orientation = orientation_ignored(robot, target, q_end, label)
+        return m
 
     def _target_ik(self, X_to, q_from, label):
         """The target's joint vector: the IK branch nearest q_from, within the joint range (MotionError)."""
@@ -767,6 +771,8 @@ class MotionPlanner:
             resolved.append(m)
             if m.raw is None and not isinstance(mv, Wait):
                 self.events.append(_event("empty_move", m.index, 0.0, _empty_detail(m)))
+            if m.orientation is not None:
+                self.events.append(_event("orientation_ignored", m.index, 0.0, m.orientation))
         # corners: blend where a zone > 0 joins two motions
         cuts = {}  # index -> (transition piece or None)
         s_entry = [0.0] * len(resolved)
@@ -887,6 +893,8 @@ class MotionPlanner:
         prev = self.moves[-1] if self.moves else None
         self.moves.append(m)
         self.last_arrival = t
+        if m.orientation is not None:
+            self.events.append(_event("orientation_ignored", m.index, t, m.orientation))
         if m.raw is None:
             if isinstance(move, Wait):
                 self._append_wait(m, max(t, self.end_time))

@@ -73,7 +73,9 @@ class MotionEvent:
     arrival: planning_time [s], dynamics_evaluations, plans), "fine_point_fallback" (the robot stops at
     the move's target instead of blending: reason), "empty_move" (the target within the floor of the previous one: 1e-9 rad, or a Cartesian segment below 1e-9; detail: reason, joint_offset_rad, tcp_offset_m),
     "stop" (the Executor stopped before a path that failed its dense check: reason, t_rest [s] when at
-    rest, moves_not_reached).
+    rest, moves_not_reached), "orientation_ignored" (a position-only robot, planar2, given a pose target whose
+    rotation differs from the one the arm has at the reached position by more than moves.ORIENTATION_TOL = 1e-6 rad;
+    once per move, at its arrival: move, angle_rad, tolerance_rad, reason).
 
     ``detail`` is read-only: a dict that refuses every change with :class:`pitom.errors.FrozenResultError`
     (a copy of the mapping given; before issue 11's leftovers a plain dict, ``ev.detail["used"] = 0`` was kept).

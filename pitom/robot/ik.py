@@ -481,7 +481,11 @@ class _OPWSolver:
 
 
 class _Planar2RSolver:
-    """Two parallel revolute axes; the task is the TCP position in the plane ⟂ the axes."""
+    """Two parallel revolute axes; the task is the TCP position in the plane ⟂ the axes.
+
+    A pose's rotation is not solved (the arm's rotation at a position is fixed by q₁ + q₂): the IK of a
+    (4, 4) pose reaches its position; the motion stage reports a target rotation the arm then misses
+    (``orientation_ignored`` events, pitom.motion)."""
 
     kind = "planar2r"
     n_branches = 2
