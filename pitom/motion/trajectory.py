@@ -13,11 +13,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import MotionError
+from ..errors import FrozenResultError, MotionError, frozen_result
 from ..path import joint_states
 from ..planning.tvp import TVPPlan
 
 
+_REPLAN = "plan the changed motion anew (plan_motion, or an Executor)"
+
+
+@frozen_result(_REPLAN)
 @dataclass(frozen=True, eq=False)
 class MotionSegment:
     """One piece of a trajectory.
@@ -39,6 +43,27 @@ class MotionSegment:
     q_hold: np.ndarray | None = None
 
 
+class _Detail(dict):
+    """A :class:`MotionEvent`'s ``detail``: a dict that refuses every change (item assignment and deletion,
+    ``update``, ``pop``, ``popitem``, ``setdefault``, ``clear``, ``|=`` raise :class:`FrozenResultError`), so an
+    event stays what the planner reported. A dict subclass rather than ``types.MappingProxyType``: it reads, prints
+    (``repr`` as a dict), compares equal to the dict it was made from, goes through ``dataclasses.asdict`` and JSON,
+    pickles and deep-copies (a mapping proxy does neither); ``copy()`` and ``|`` give a plain, writable dict. The
+    values are the planner's (floats, strings, lists of move indices) and are not copied."""
+
+    __slots__ = ()
+
+    def _refuse(self, *args, **kwargs):
+        raise FrozenResultError("MotionEvent.detail is read-only: an event is what the planner reported "
+                                "(dict(event.detail) gives a writable copy)", name="detail")
+
+    __setitem__ = __delitem__ = update = pop = popitem = setdefault = clear = __ior__ = _refuse
+
+    def __reduce__(self):  # pickle / copy: dict's own protocol would set the items one by one (refused)
+        return _Detail, (dict(self),)
+
+
+@frozen_result(_REPLAN)
 @dataclass(frozen=True)
 class MotionEvent:
     """Something the planner did that the program did not say: kind, the move, the time [s], details.
@@ -48,7 +73,12 @@ class MotionEvent:
     arrival: planning_time [s], dynamics_evaluations, plans), "fine_point_fallback" (the robot stops at
     the move's target instead of blending: reason), "empty_move" (the target within the floor of the previous one: 1e-9 rad, or a Cartesian segment below 1e-9; detail: reason, joint_offset_rad, tcp_offset_m),
     "stop" (the Executor stopped before a path that failed its dense check: reason, t_rest [s] when at
-    rest, moves_not_reached).
+    rest, moves_not_reached), "orientation_ignored" (a position-only robot, planar2, given a pose target whose
+    rotation differs from the one the arm has at the reached position by more than moves.ORIENTATION_TOL = 1e-6 rad;
+    once per move, at its arrival: move, angle_rad, tolerance_rad, reason).
+
+    ``detail`` is read-only: a dict that refuses every change with :class:`pitom.errors.FrozenResultError`
+    (a copy of the mapping given; before issue 11's leftovers a plain dict, ``ev.detail["used"] = 0`` was kept).
     """
 
     kind: str
@@ -56,15 +86,25 @@ class MotionEvent:
     t: float
     detail: dict = field(default_factory=dict)
 
+    def __post_init__(self):  # the detail read-only (a copy of the mapping given: the caller's dict stays its own)
+        if type(self.detail) is not _Detail:
+            try:
+                detail = _Detail(self.detail)
+            except (TypeError, ValueError):
+                raise MotionError(f"MotionEvent: detail must be a mapping, got {type(self.detail).__name__}") from None
+            object.__setattr__(self, "detail", detail)
+
 
 def _event(kind, move_index, t, detail) -> MotionEvent:
     """``MotionEvent(kind, move_index, t, detail)`` without the frozen dataclass' per-field ``object.__setattr__``
-    (the planner makes one to a few per arrival): the same object (fields in order, equality, repr)."""
+    (the planner makes one to a few per arrival): the same object (fields in order, equality, repr, the detail
+    read-only as a copy of the planner's dict)."""
     ev = object.__new__(MotionEvent)
-    ev.__dict__.update(kind=kind, move_index=move_index, t=t, detail=detail)
+    ev.__dict__.update(kind=kind, move_index=move_index, t=t, detail=_Detail(detail))
     return ev
 
 
+@frozen_result(_REPLAN)
 class Trajectory:
     """A frozen multi-segment joint trajectory (see the module docstring).
 
@@ -79,8 +119,8 @@ class Trajectory:
     """
 
     def __init__(self, robot, q_start, segments, events, waypoints, zones, *, first_move=0, t_kept=0.0):
-        # the fields go into __dict__ at once: __setattr__ refuses every assignment (frozen), and the reads of
-        # at_time are plain instance-dict lookups as before (no property, no per-call check)
+        # the fields go into __dict__ at once: __setattr__ refuses every assignment (frozen_result: FrozenResultError),
+        # and the reads of at_time are plain instance-dict lookups as before (no property, no per-call check)
         segments = tuple(segments)
         waypoints = np.array(waypoints, dtype=float).reshape(-1, robot.dof)
         zones = np.array(zones, dtype=float)
@@ -101,14 +141,6 @@ class Trajectory:
         q_end = np.array(q_end, dtype=float)
         q_end.setflags(write=False)
         self.__dict__["_q_end"] = q_end
-
-    def __setattr__(self, name, value):
-        """A Trajectory is frozen (the module docstring): every field is fixed by plan_motion / the Executor."""
-        raise MotionError(f"Trajectory is frozen ('{name}' cannot be set): plan the changed motion anew "
-                          "(plan_motion, or an Executor)")
-
-    def __delattr__(self, name):
-        raise MotionError(f"Trajectory is frozen ('{name}' cannot be deleted)")
 
     def _piece(self, seg, t):
         """(q, q̇, q̈) of one piece at times t (N,) inside [t_start, t_end] (5.2)."""

@@ -48,6 +48,7 @@ from enum import Enum
 import numpy as np
 
 from ..errors import PathError, PlanningError
+from ..errors import frozen_result  # (TVPPlan, PlanReport: FrozenResultError on assignment)
 from ..path.segment import Segment as _Segment
 from . import _core, _dense, _driver, _lower as _lowerk
 # the predictor's grids (kernel inputs, writable, never written): interior fractions ρ and the static grid
@@ -137,6 +138,7 @@ def _note(events: list, what, old, new, cause, message):
     events.append(Lowering(what, num(old), num(new), cause, message))
 
 
+@frozen_result("plan the segment anew (plan_segment, TVPPlanner.plan)")
 @dataclass(frozen=True)
 class PlanReport:
     """How a :class:`TVPPlan` was found: the counters of Table 5.2 and every lowering, as data.
@@ -187,6 +189,7 @@ _COUNT_AT = {"dynamics_evaluations": 0, "extra_dynamics_evaluations": 1, "jacobi
              "verify_speed_ratio": 9}
 
 
+@frozen_result("plan the segment anew (plan_segment, TVPPlanner.plan)")
 @dataclass(frozen=True, eq=False)
 class TVPPlan:
     """A planned TVP s(t) on s ∈ [0, 1] (the time law). Times [s], path speed ṡ [1/s], path acceleration s̈ [1/s²].
@@ -419,6 +422,7 @@ def _check_scalar(name, value, lo=0.0, inclusive=True):
     # float()), bool, complex or anything else float() happens to accept
     if type(value) is float and math.isfinite(value) and (value >= lo if inclusive else value > lo):
         return value  # the common case, as below
+    # (pitom.errors.is_real's test, inlined on the planner's hot path; here 0-d real arrays are taken too)
     real = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
     if not real and isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
         real = True
@@ -452,6 +456,7 @@ def _speed_cap(value):
     """sd_max of plan_segment: a real > 0 [1/s], or +inf (no cap)."""
     if type(value) is float and value > 0.0:  # the common case, as below (inf included; nan not)
         return value
+    # (pitom.errors.is_real's test, inlined: the hot path)
     if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)) and value == math.inf:
         return math.inf
     return _check_scalar("sd_max", value, 0.0, inclusive=False)
