@@ -30,7 +30,7 @@ from enum import Enum
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
-from ..errors import PlanningError
+from ..errors import PlanningError, is_real
 from ..robot.modes import locked_motor_modes
 from .dynamics import DynamicsEvaluator
 from .tvp import PlannerMode, TVPPlan, plan_segment
@@ -250,7 +250,7 @@ def plan_scurve(
         f1 = {ModeAt.START: f_a, ModeAt.END: f_b, ModeAt.LOWEST: min(f_a, f_b)}[mode_at]
     else:
         try:
-            if isinstance(first_mode_hz, (str, bytes, bool, np.bool_)):  # (float("10"), float(True): not Hz)
+            if not is_real(first_mode_hz):  # (float("10"), float(True): not Hz)
                 raise TypeError
             f1 = float(first_mode_hz)
         except (TypeError, ValueError):

@@ -25,12 +25,12 @@ Two delays, both in seconds, both of the realized filter:
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from ..errors import is_real
 from .errors import ShapingError
 
 #: Relative slack when rounding a time onto the grid, so that a time that is a whole number of
@@ -43,14 +43,10 @@ _GRID_SLACK = 1e-9
 _DENSE_CONVOLVE_MAX = 10_000_000
 
 
-def _is_real(x) -> bool:
-    return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
-
-
 def check_positive(name: str, value: float, where: str) -> float:
     """Return ``value`` as float if it is a real number (not a string or a bool), finite and > 0, else raise
     :class:`ShapingError`."""
-    if not _is_real(value):  # (float("10") and float(True) would pass: a typo'd unit, a flag)
+    if not is_real(value):  # (float("10") and float(True) would pass: a typo'd unit, a flag)
         raise ShapingError(f"{where}: {name} must be a number, got {value!r}")
     try:
         v = float(value)
@@ -63,7 +59,7 @@ def check_positive(name: str, value: float, where: str) -> float:
 
 def check_damping(value: float, where: str) -> float:
     """Return the damping ratio ζ as float if it is a real number, finite and in [0, 1), else raise."""
-    if not _is_real(value):
+    if not is_real(value):
         raise ShapingError(f"{where}: damping must be a number, got {value!r}")
     try:
         z = float(value)
