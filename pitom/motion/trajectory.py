@@ -164,7 +164,10 @@ class Trajectory:
         floats (:meth:`TVPPlan._law_at`, the array law's expressions in the same order), s̈ = 0 past a plan that ended
         at rest, and the path evaluated at the one-point array [clip(s, 0, 1)] as ``joint_states`` evaluates it, so
         q̇ = f′ṡ, q̈ = f′s̈ + f″ṡ² (5.2) are the same products (tests/motion/test_trajectory_scalar.py compares both
-        routes bit for bit)."""
+        routes bit for bit). Where the path's own evaluation rounds one point differently from many — a
+        ``JointBezier`` (the J–L, L–J, J–J transitions: numpy's Bernstein matrix product, whose BLAS kernel differs
+        between one row and many) — the two routes can differ by an ulp there (≈ 1e-16 rad; a user trial measured
+        4.4e-16 rad on q, 7e-15 rad/s² on q̈); the Executor and ``plan_motion`` sample through this route both."""
         if not (self.t_kept <= t < math.inf):  # NaN, ±inf, t < 0 (−0.0 is a time, as on the array route), dropped
             if 0.0 <= t < math.inf:
                 raise MotionError(self._dropped_message(t))
@@ -196,7 +199,7 @@ class Trajectory:
         """(q, q̇, q̈) [rad, rad/s, rad/s²] at t [s]: (dof,) each for a scalar t, (N, dof) for t (N,).
         At rest at the final configuration for t ≥ duration, at the start before the first piece (a first move
         that arrives after 0); t < 0 or NaN raises MotionError. A float t takes the one-time route (:meth:`_at1`, the
-        same floats)."""
+        same floats but on a JointBezier piece, within an ulp there)."""
         if type(t) is float or type(t) is np.float64:
             return self._at1(float(t))
         try:
