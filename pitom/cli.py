@@ -315,6 +315,10 @@ def _cmd_run(args) -> int:
     _creatable_dir(args.out, "--out")
     if args.json:
         _not_an_input(args, "--json")
+        j, out = Path(args.json).resolve(), Path(args.out).resolve()
+        if j == out or j in out.parents:  # (it would be a folder once --out is made)
+            raise PitomError(f"--json {args.json}: is the --out folder or a folder above it; give the record a file "
+                             f"name (e.g. {Path(args.out) / 'run.json'})")
     if args.json and Path(args.json).resolve().parent != Path(args.out).resolve():
         _writable_file(args.json, "--json")
     program_arg = args.program or DEFAULT_PROGRAM

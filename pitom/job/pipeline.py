@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import PitomError
+from ..errors import PitomError, is_real
 from .schemes import SCHEMES, TRAJECTORY_PERIOD, Scheme, controller_for, start_state, windows_for
 
 # metric key -> (plain label, unit, one sentence); the report and the summary use these
@@ -88,8 +88,11 @@ class RunOptions:
         if not (self.settle >= 0.3):
             raise PitomError(f"settle must be >= 0.3 s (the vibration is measured there), got {self.settle!r}")
         m = self.max_sim_time
-        if not (isinstance(m, (int, float)) and not isinstance(m, bool) and math.isfinite(m) and m > 0):
+        if not (is_real(m) and math.isfinite(m) and m > 0):
             raise PitomError(f"max_sim_time must be a time > 0 s, got {m!r}")
+        c = self.auto_candidates
+        if not (isinstance(c, tuple) and c and all(is_real(x) and math.isfinite(x) and x > 0 for x in c)):
+            raise PitomError(f"auto_candidates must be a non-empty tuple of pre-filter lengths > 0 s, got {c!r}")
 
     def as_dict(self) -> dict:
         return {"schemes": list(self.schemes), "speeds_m_s": None if self.speeds is None else list(self.speeds),

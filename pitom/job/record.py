@@ -13,7 +13,7 @@ import numpy as np
 from .pipeline import METRICS, JobResult
 from .schemes import SCHEMES
 
-SCHEMA = "pitom.run/1"
+SCHEMA = "pitom.run/2"  # 2: "status", a stopped case's cycle_time_s null, the max_sim_time_s option
 
 
 def _clean(v):

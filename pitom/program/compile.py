@@ -138,9 +138,11 @@ def _robot_pose(robot, target: RobTarget, tool) -> np.ndarray:
 
 
 def _turn(X0, X1) -> float:
-    """The angle [rad] of the rotation from X0's orientation to X1's (0 … π)."""
-    c = 0.5 * (float(np.trace(X0[:3, :3].T @ X1[:3, :3])) - 1.0)
-    return math.acos(min(1.0, max(-1.0, c)))
+    """The angle [rad] of the rotation R = R0ᵀR1 from X0's orientation to X1's (0 … π): atan2(|vee(R − Rᵀ)|/2,
+    (tr R − 1)/2), which resolves small angles to rounding (acos of (tr R − 1)/2 gives ≈ 1e-8 rad for equal ones)."""
+    R = X0[:3, :3].T @ X1[:3, :3]
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    return math.atan2(0.5 * float(np.linalg.norm(w)), 0.5 * (float(np.trace(R)) - 1.0))
 
 
 def _path_length(p0, via, p1) -> float:
@@ -198,11 +200,11 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
                     frac = 1.0 if chord <= 1e-9 or t_full <= 0 else v * t_full / chord
                     if w is not None and turn > 1e-9 and t_full > 0 and w * t_full / turn < frac:
                         frac = w * t_full / turn
-                    elif frac > 1.0:
+                    if frac > 1.0:  # (both the TCP speed and v_ori ask more than the joints give)
                         notes.append(f"{ins.label}: {1e3 * v:g} mm/s asks more than the joint speed limits "
                                      f"allow on this move (at most {1e3 * chord / t_full:.0f} mm/s); it moves at "
                                      "full joint speed")
-                    frac = min(frac, 1.0)
+                        frac = 1.0
                     moves.append(ResolvedMove("joint", q, X, None, frac, zone, 0.0, ins.label))
                 else:
                     via = None if ins.kind == "MoveL" else _robot_pose(robot, ins.via, ins.tool)[:3, 3]

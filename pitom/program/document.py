@@ -22,7 +22,7 @@ import tomllib
 
 from .build import Node
 from .model import NO_AXIS, Program, ProgramError, Where, digest_of
-from .rapid import Scope
+from .rapid import MAX_INSTRUCTIONS, Scope
 
 _TOP = ("program", "robtargets", "jointtargets", "speeds", "zones", "tools", "moves")
 _MOVE_KEYS = {"instr", "to", "via", "speed", "zone", "tool", "time", "conf"}
@@ -91,6 +91,9 @@ def program_from_dict(doc: dict, source: str = "<document>", digest: str = "") -
         moves = doc.get("moves")
         if not isinstance(moves, list) or not moves:
             raise ProgramError("the document needs a non-empty [[moves]] list", Where(key="moves"))
+        if len(moves) > MAX_INSTRUCTIONS:
+            raise ProgramError(f"the document has {len(moves)} moves, more than {MAX_INSTRUCTIONS}; pitom runs programs "
+                               "up to that size", Where(key="moves"))
         out = []
         for i, mv in enumerate(moves):
             key = f"moves[{i}]"

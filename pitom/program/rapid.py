@@ -153,6 +153,7 @@ class Scope:
         self.nums: dict = {}
         self.use_conf = {"j": True, "l": True}
         self.notes: list[str] = []
+        self.calls = 0  # PROC calls inlined so far (bounded by MAX_INSTRUCTIONS)
 
     def error(self, msg, where) -> ProgramError:
         return ProgramError(msg, where, self.source)
@@ -332,6 +333,10 @@ def _walk(scope: Scope, items, procs: dict, out: list, depth: int = 0) -> None:
                     raise scope.error(f"PROC {name} calls itself too deep (recursion)", name_where)
                 # the routine's data is its own (RAPID: created at each call, seen only inside the routine): the
                 # called PROC sees the module's data and declares its own; the caller's tables come back after it
+                scope.calls += 1
+                if scope.calls > MAX_INSTRUCTIONS:  # (PROCs that emit nothing still cost their walk: 3^21 calls)
+                    raise scope.error(f"the program makes more than {MAX_INSTRUCTIONS} PROC calls (inlined); pitom runs "
+                                      "programs up to that size", name_where)
                 saved = scope.tables()
                 scope.enter_routine()
                 try:

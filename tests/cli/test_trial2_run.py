@@ -187,3 +187,30 @@ def test_a_stopped_case_reports_no_cycle_time(tmp_path, capsys):
     assert not case["completed"] and case["metrics"]["cycle_time_s"] is None and case["stop"]["time_s"] < 0.1
     row = next(line for line in capsys.readouterr().out.splitlines() if "STOP" in line and "conventional" in line)
     assert " - " in row or "| -" in row or " -  " in row, row
+
+
+def test_json_at_the_out_folder_is_refused_before_any_output(tmp_path, capsys):
+    # review22 F1: --json equal to --out (not made yet) passed the early checks; --out was made, then refused
+    for json_arg in (tmp_path / "o", tmp_path):
+        assert _run(tmp_path, MOVES, "--json", str(json_arg)) == 2
+        assert "is the --out folder or a folder above it" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("bad", [(), (0.02, -0.04), (0.02, float("nan")), [0.02]])
+def test_bad_auto_candidates_are_named(bad):
+    # review22 F7: () raised a bare ValueError from max() inside simulated_time
+    from pitom.job import RunOptions
+
+    with pytest.raises(PitomError, match="auto_candidates"):
+        RunOptions(prefilter="auto", auto_candidates=bad)
+
+
+def test_max_sim_time_takes_numpy_reals():
+    import numpy as np
+
+    from pitom.job import RunOptions
+
+    assert RunOptions(max_sim_time=np.float32(60)).max_sim_time == 60
+    with pytest.raises(PitomError, match="max_sim_time"):
+        RunOptions(max_sim_time=True)

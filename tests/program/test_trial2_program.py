@@ -129,8 +129,14 @@ def test_a_program_expanding_beyond_the_instruction_limit_is_refused():
     procs = "".join(f" PROC p{k}()\n  p{k + 1};\n  p{k + 1};\n ENDPROC\n" for k in range(16))
     text = ("MODULE M\n CONST robtarget a := [[646.3, -150.05, 657.48], [0.707107, 0, 0.707107, 0]];\n"
             " PROC main()\n  p0;\n ENDPROC\n" + procs + " PROC p16()\n  MoveL a, v100, fine, tool0;\n ENDPROC\nENDMODULE")
-    with pytest.raises(ProgramError, match=f"more than {MAX_INSTRUCTIONS} instructions"):
+    with pytest.raises(ProgramError, match=f"more than {MAX_INSTRUCTIONS} PROC calls"):
         parse_program(text, "x.mod")  # 2^16 = 65,536 moves before: parsed, then planned for minutes
+    # a PROC of many moves called a few times: the instruction count's own limit
+    body = "  MoveL a, v100, fine, tool0;\n" * 4000
+    many = ("MODULE M\n CONST robtarget a := [[646.3, -150.05, 657.48], [0.707107, 0, 0.707107, 0]];\n"
+            " PROC main()\n  b;\n  b;\n  b;\n ENDPROC\n PROC b()\n" + body + " ENDPROC\nENDMODULE")
+    with pytest.raises(ProgramError, match=f"more than {MAX_INSTRUCTIONS} instructions"):
+        parse_program(many, "x.mod")
 
 
 # ---------------------------------------------------------------- D16: strings and bools are not frequencies
@@ -155,3 +161,59 @@ def test_the_scurve_refuses_a_string_mode_frequency():
     for bad in ("10", True):
         with pytest.raises(PlanningError, match="first_mode_hz"):
             plan_scurve(robot, path, first_mode_hz=bad)
+
+
+# ---------------------------------------------------------------- review22 (the review of these fixes)
+def test_proc_calls_that_emit_nothing_are_bounded_too():
+    # review22 F2: a call tree of PROCs without moves was walked completely (3^21 calls: hours)
+    from pitom.program.rapid import MAX_INSTRUCTIONS
+
+    procs = "".join(f" PROC p{k}()\n  p{k + 1};\n  p{k + 1};\n  p{k + 1};\n ENDPROC\n" for k in range(12))
+    text = ("MODULE M\n CONST robtarget a := [[646.3, -150.05, 657.48], [0.707107, 0, 0.707107, 0]];\n"
+            " PROC main()\n  MoveL a, v100, fine, tool0;\n  p0;\n ENDPROC\n" + procs
+            + " PROC p12()\n  ConfL \\Off;\n ENDPROC\nENDMODULE")
+    with pytest.raises(ProgramError, match=f"more than {MAX_INSTRUCTIONS} PROC calls"):
+        parse_program(text, "x.mod")
+
+
+def test_a_document_of_too_many_moves_is_refused():
+    from pitom.program.rapid import MAX_INSTRUCTIONS
+
+    with pytest.raises(ProgramError, match=f"more than {MAX_INSTRUCTIONS}"):
+        program_from_toml(_DOC_MOVE * (MAX_INSTRUCTIONS + 1), "p.toml")
+
+
+def test_the_same_orientation_is_no_turn_and_makes_no_note():
+    # review22 F3: acos((tr R − 1)/2) gave ≈ 1e-8 rad for equal orientations (fk/IK rounding), above the 1e-9 test:
+    # a spurious "the TCP does not move … turns 0.0°" note on a MoveL to the target a MoveJ reached
+    robot = pitom.load_robot("puma560")
+    rng = np.random.default_rng(0)
+    spurious = 0
+    for _ in range(40):
+        p = np.array([596.3, -150.05, 657.48]) + rng.uniform(-60, 60, 3)
+        t = f"[[{p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}], [0.707107, 0, 0.707107, 0]]"
+        c = compile_program(parse_program(f"MoveJ {t}, v100, fine, tool0;\nMoveL {t}, v100, fine, tool0;\n", "e.mod"),
+                            robot)
+        spurious += any("reorientation" in n for n in c.notes)
+    assert spurious == 0
+
+
+def test_a_movej_too_fast_for_the_joints_is_noted_with_a_turn_too():
+    # review22 F4: where v_ori lowered the fraction but it stayed above 1, the clamp to full joint speed was silent
+    robot = pitom.load_robot("puma560")
+    text = "MoveJ [[646.3, -100.05, 600.48], [0.5, 0.5, 0.5, 0.5]], v7000, fine, tool0;\n"
+    c = compile_program(parse_program(text, "f.mod"), robot)
+    assert c.moves[0].speed == 1.0 and any("asks more than the joint speed limits" in n for n in c.notes)
+
+
+def test_the_turn_is_the_rotation_angle():
+    from pitom.program.compile import _turn
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        R0, R1 = Rotation.random(random_state=rng), Rotation.random(random_state=rng)
+        X0, X1 = np.eye(4), np.eye(4)
+        X0[:3, :3], X1[:3, :3] = R0.as_matrix(), R1.as_matrix()
+        assert _turn(X0, X1) == pytest.approx((R0.inv() * R1).magnitude(), abs=1e-12)
+    assert _turn(np.eye(4), np.eye(4)) == 0.0
