@@ -59,6 +59,16 @@ class _Detail(dict):
 
     __setitem__ = __delitem__ = update = pop = popitem = setdefault = clear = __ior__ = _refuse
 
+    def __new__(cls, mapping=()):  # the items are set here, once; __init__ (dict's would add keys again) does nothing
+        self = dict.__new__(cls)
+        dict.update(self, mapping)
+        return self
+
+    def __init__(self, *args, **kwargs):  # (called by the construction with its mapping: already set by __new__;
+        # it never adds an item — a later call with other items is refused, an iterator, read by __new__, is ignored)
+        if kwargs or len(args) > 1 or (args and isinstance(args[0], (dict, list, tuple)) and dict(args[0]) != self):
+            self._refuse()
+
     def __reduce__(self):  # pickle / copy: dict's own protocol would set the items one by one (refused)
         return _Detail, (dict(self),)
 

@@ -77,3 +77,16 @@ def test_a_read_only_detail_pickles_copies_and_serializes(events):
         assert dataclasses.asdict(ev)["detail"] == dict(ev.detail)
         assert json.loads(json.dumps(ev.detail)) == json.loads(json.dumps(dict(ev.detail)))
         assert ev == MotionEvent(ev.kind, ev.move_index, ev.t, dict(ev.detail))
+
+
+def test_dicts_init_cannot_add_keys_later():
+    # review22 F6: ev.detail.__init__(z=3) (dict's inherited __init__) added a key to the read-only detail
+    from pitom.errors import FrozenResultError
+    from pitom.motion.trajectory import _event
+
+    ev = _event("replan", 0, 0.0, {"plans": 3})
+    for call in (lambda: ev.detail.__init__(z=3), lambda: ev.detail.__init__({"z": 3}),
+                 lambda: ev.detail.__init__([("z", 3)])):
+        with pytest.raises(FrozenResultError):
+            call()
+    assert ev.detail == {"plans": 3}
