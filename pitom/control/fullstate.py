@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ControlDesignError
+from ._checks import configuration, finite_gains, hurwitz_quartic, real_number
 from .linkstate import LinkStateController
 
 
@@ -44,11 +45,16 @@ class FullStateGains:
     @staticmethod
     def by_polynomial(robot, q, coefficients) -> "FullStateGains":
         """Gains placing the roots of (4.42) of every joint at the monic quartic ``coefficients``
-        [1, a_3, a_2, a_1, a_0] (one row for all joints, or shape (dof, 5)); J_r = M_r,jj(q)."""
+        [1, a_3, a_2, a_1, a_0] (one row for all joints, or shape (dof, 5)); J_r = M_r,jj(q).
+
+        The target must be real and Hurwitz (Routh–Hurwitz, :mod:`pitom.control._checks`): a
+        polynomial with a root in the closed right half plane, complex coefficients (poles without
+        their conjugates), the wrong number of coefficients or a non-finite one is a
+        ControlDesignError naming it."""
+        where = "FullStateGains.by_polynomial"
         n = robot.dof
-        c = np.broadcast_to(np.asarray(coefficients, dtype=float), (n, 5))
-        if np.any(c[:, 0] != 1.0) or np.any(~(c[:, 1:] > 0)):
-            raise ControlDesignError("the target polynomial must be monic with positive coefficients")
+        c = hurwitz_quartic(where, "coefficients", coefficients, rows=n)
+        q = configuration(where, robot, q)
         d = robot.drive
         r, k, J = d.gear_ratio, d.stiffness, d.reflected_inertia
         jr = np.diag(robot.link_mass_matrix(q))
@@ -57,13 +63,18 @@ class FullStateGains:
         ki_h = a0 * J * jr / k
         ks_h = a2 * J - k * (J + jr) / jr - ki_h
         kr_h = a1 * J * jr / k - kv_h
-        return FullStateGains(kv=kv_h / r**2, ki=ki_h / r**2, ks=ks_h / r, kr=kr_h / r)
+        g = FullStateGains(kv=kv_h / r**2, ki=ki_h / r**2, ks=ks_h / r, kr=kr_h / r)
+        finite_gains(where, f"coefficients {c[0].tolist()} overflow", kv=g.kv, ki=g.ki, ks=g.ks, kr=g.kr)
+        return g
 
     @staticmethod
     def by_bandwidth(robot, q, bandwidth: float, zeta: float = 0.7, a: float = 2.5) -> "FullStateGains":
-        """Roots of (s² + 2ζω s + ω²)(s² + 2ζaω s + a²ω²), ω = 2π·bandwidth [Hz] (as the f-SPC's (6.71))."""
-        if not (bandwidth > 0 and 0 < zeta <= 1 and a > 0):
-            raise ControlDesignError(f"need bandwidth > 0, 0 < zeta <= 1, a > 0; got {bandwidth}, {zeta}, {a}")
+        """Roots of (s² + 2ζω s + ω²)(s² + 2ζaω s + a²ω²), ω = 2π·bandwidth [Hz] (as the f-SPC's (6.71)).
+        bandwidth finite > 0, 0 < ζ ≤ 1, a finite > 0 (ControlDesignError naming the argument)."""
+        where = "FullStateGains.by_bandwidth"
+        bandwidth = real_number(where, "bandwidth [Hz]", bandwidth)
+        zeta = real_number(where, "zeta", zeta, maximum=1.0)
+        a = real_number(where, "a", a)
         w = 2 * np.pi * bandwidth
         return FullStateGains.by_polynomial(
             robot, q, np.polymul([1, 2 * zeta * w, w * w], [1, 2 * zeta * a * w, (a * w) ** 2])
@@ -83,6 +94,10 @@ class FullStateFeedback(LinkStateController):
     """(4.39): elastic feedforward + motor PD + link-state feedback (4.40)."""
 
     def __init__(self, robot, gains: FullStateGains, **kwargs):
+        if not isinstance(gains, FullStateGains):
+            raise ControlDesignError(
+                f"FullStateFeedback needs FullStateGains (see FullStateGains.by_bandwidth), got {type(gains).__name__}"
+            )
         super().__init__(robot, **kwargs)
         n = robot.dof
         for name in ("kv", "ki", "ks", "kr"):

@@ -14,7 +14,7 @@ from enum import Enum
 
 import numpy as np
 
-from ..errors import ControlDesignError
+from ._checks import real_number
 from .base import SERVO_PERIOD
 from .friction import measured_compensation, stick_band
 from .feedforward import ElasticFeedforward, SecondDerivative, check_no_joint_damping, rigid_motor_reference, taylor
@@ -64,8 +64,7 @@ class LinkStateController:
     def __init__(self, robot, *, link_states=None, feedforward: LinkFeedforward = LinkFeedforward.ELASTIC,
                  second_derivative: SecondDerivative = SecondDerivative.FULL, friction: bool = True,
                  hold_compensation: bool = True, period: float = SERVO_PERIOD, model=None):
-        if not period > 0:
-            raise ControlDesignError(f"period must be > 0 s, got {period}")
+        period = real_number(type(self).__name__, "period [s]", period)
         self.robot = robot
         self.model = model or robot
         check_no_joint_damping(self.model, type(self).__name__)  # the error model (6.1) has D = 0

@@ -38,9 +38,25 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ControlDesignError, SimulationError
+from ._checks import real_number
 from .base import SERVO_PERIOD, TRAJECTORY_PERIOD
 from .friction import FrictionModel, motor_friction, stick_band
 from .feedforward import check_no_joint_damping
+
+
+def _initial_estimate(where: str, n: int, initial) -> tuple[np.ndarray, np.ndarray]:
+    """``initial`` = (q̂_r, p̂) as two finite float arrays (n,), else ControlDesignError."""
+    try:
+        q_hat, p_hat = initial
+        q_hat, p_hat = np.asarray(q_hat, dtype=float), np.asarray(p_hat, dtype=float)
+    except (TypeError, ValueError):
+        raise ControlDesignError(f"{where}: initial must be (q_hat [rad], p_hat [rad/s]), got {initial!r:.80}") from None
+    for name, v in (("q_hat", q_hat), ("p_hat", p_hat)):
+        if v.shape != (n,) or not np.all(np.isfinite(v)):
+            raise ControlDesignError(
+                f"{where}: initial {name} must be a finite array of shape ({n},), got {v.tolist()!r:.80} (shape {v.shape})"
+            )
+    return q_hat.copy(), p_hat.copy()
 
 
 class TrueLinkStates:
@@ -88,12 +104,12 @@ class LinkObserver:
     def __init__(self, robot, *, bandwidth: float = 40.0, damping: float = 0.7,
                  period: float = TRAJECTORY_PERIOD, friction=FrictionModel.KARNOPP, initial=None,
                  between_ticks: str = "hold"):
-        if not bandwidth > 0:
-            raise ControlDesignError(f"observer bandwidth must be > 0 Hz, got {bandwidth}")
-        if not damping > 0:
-            raise ControlDesignError(f"observer damping must be > 0, got {damping}")
-        if not period > 0:
-            raise ControlDesignError(f"observer period must be > 0 s, got {period}")
+        where = "LinkObserver"
+        bandwidth = real_number(where, "bandwidth [Hz]", bandwidth)
+        damping = real_number(where, "damping", damping)
+        period = real_number(where, "period [s]", period)
+        if initial is not None:
+            initial = _initial_estimate(where, robot.dof, initial)
         check_no_joint_damping(robot, "LinkObserver")  # the innovation β(q_r − q̂_r) assumes D = 0
         self.robot = robot
         self.period = float(period)

@@ -26,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ControlDesignError, SimulationError
+from ._checks import configuration, real_number
 from ._kernels import pd_polynomial
 from .base import SERVO_PERIOD
 from .feedforward import ElasticFeedforward, SecondDerivative
@@ -61,16 +62,19 @@ class CascadedPDGains:
         """
         from ..robot.modes import locked_motor_modes
 
+        where = "CascadedPDGains.by_bandwidth"
         d = robot.drive
-        if not velocity_bandwidth > 0:
-            raise ControlDesignError(f"velocity_bandwidth must be > 0 Hz, got {velocity_bandwidth}")
+        q = configuration(where, robot, q)
+        velocity_bandwidth = real_number(where, "velocity_bandwidth [Hz]", velocity_bandwidth)
         if position_bandwidth is None:
             position_bandwidth = 0.5 * float(locked_motor_modes(robot, q).frequencies[0])
-        if not 0 < position_bandwidth < velocity_bandwidth:
+        position_bandwidth = real_number(where, "position_bandwidth [Hz]", position_bandwidth)
+        if not position_bandwidth < velocity_bandwidth:
             raise ControlDesignError(
-                f"position_bandwidth ({position_bandwidth} Hz) must be positive and below the velocity "
+                f"{where}: position_bandwidth ({position_bandwidth} Hz) must be below the velocity "
                 f"bandwidth ({velocity_bandwidth} Hz)"
             )
+        integral_bandwidth = real_number(where, "integral_bandwidth [Hz]", integral_bandwidth, strict=False)
         j = d.motor_inertia + np.diag(robot.link_mass_matrix(q)) / d.gear_ratio**2
         n = robot.dof
         return CascadedPDGains(
@@ -103,13 +107,16 @@ class CascadedPD:
     def __init__(self, robot, gains: CascadedPDGains, *, feedforward=True, interpolate: bool = True,
                  period: float = SERVO_PERIOD, second_derivative: SecondDerivative = SecondDerivative.FULL,
                  hold_compensation: bool = True, friction: bool = True, model=None):
+        if not isinstance(gains, CascadedPDGains):
+            raise ControlDesignError(
+                f"CascadedPD needs CascadedPDGains (see CascadedPDGains.by_bandwidth), got {type(gains).__name__}"
+            )
         n = robot.dof
         for name in ("kp", "kv", "ki"):
             g = np.asarray(getattr(gains, name), dtype=float)
             if g.shape != (n,) or np.any(~np.isfinite(g)) or np.any(g < 0):
                 raise ControlDesignError(f"gain {name} must be a finite non-negative array of shape ({n},)")
-        if not period > 0:
-            raise ControlDesignError(f"period must be > 0 s, got {period}")
+        period = real_number("CascadedPD", "period [s]", period)
         self.robot = robot
         self.model = model or robot
         self.gains = gains

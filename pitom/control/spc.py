@@ -56,6 +56,7 @@ from enum import Enum
 import numpy as np
 
 from ..errors import ControlDesignError
+from ._checks import configuration, finite_gains, hurwitz_quartic, real_number
 from .linkstate import LinkFeedforward, LinkStateController
 
 
@@ -113,24 +114,28 @@ class SPCGains:
     @staticmethod
     def from_polynomial(c, *, omega_s: float = float("nan"), zeta: float = float("nan"),
                         a: float = float("nan")) -> "SPCGains":
-        """(6.72) from (6.71) s⁴ + c_3 s³ + c_2 s² + c_1 s + c_0, ``c`` = [1, c_3, c_2, c_1, c_0]."""
-        c = np.asarray(c, dtype=float)
-        if c.shape != (5,) or c[0] != 1.0 or np.any(~(c[1:] > 0)):
-            raise ControlDesignError(f"(6.71) must be monic of degree 4 with positive coefficients, got {c}")
+        """(6.72) from (6.71) s⁴ + c_3 s³ + c_2 s² + c_1 s + c_0, ``c`` = [1, c_3, c_2, c_1, c_0].
+
+        (6.71) is the full closed loop (6.63) these gains give, so it must be real and Hurwitz
+        (Routh–Hurwitz): otherwise ControlDesignError naming the roots not in the left half plane."""
+        c = hurwitz_quartic("SPCGains.from_polynomial", "c (6.71)", c)
         return SPCGains(kp=c[4] / c[2], kd=c[3] / c[2], lp=c[2], ld=c[1], method=GainMethod.FULL,
                         omega_s=omega_s, zeta=zeta, a=a)
 
     @staticmethod
     def design(bandwidth: float, zeta: float = 0.7, a: float = 2.5, method: GainMethod = GainMethod.FULL,
                *, check: bool = True) -> "SPCGains":
-        """Gains for a slow bandwidth ω_s = 2π·``bandwidth`` [Hz], damping ζ and time-scale ratio a."""
-        method = GainMethod(method)
-        if not bandwidth > 0:
-            raise ControlDesignError(f"slow bandwidth must be > 0 Hz, got {bandwidth}")
-        if not 0 < zeta <= 1:
-            raise ControlDesignError(f"zeta must be in (0, 1], got {zeta}")
-        if not a > 0:
-            raise ControlDesignError(f"a must be > 0, got {a}")
+        """Gains for a slow bandwidth ω_s = 2π·``bandwidth`` [Hz], damping ζ and time-scale ratio a
+        (bandwidth finite > 0, 0 < ζ ≤ 1, a finite > 0; ControlDesignError naming the argument)."""
+        where = "SPCGains.design"
+        try:
+            method = GainMethod(method)
+        except (ValueError, TypeError):
+            names = ", ".join(f"GainMethod.{m.name}" for m in GainMethod)
+            raise ControlDesignError(f"{where}: method must be one of {names}, got {method!r}") from None
+        bandwidth = real_number(where, "slow bandwidth [Hz]", bandwidth)
+        zeta = real_number(where, "zeta", zeta, maximum=1.0)
+        a = real_number(where, "a", a)
         w = 2 * np.pi * bandwidth
         lp, ld = (a * w) ** 2, 2 * zeta * a * w
         if method is GainMethod.REDUCED_M0:
@@ -147,6 +152,7 @@ class SPCGains:
             g = SPCGains(kp=kp, kd=kd, lp=lp, ld=ld, method=method, omega_s=w, zeta=zeta, a=a)
         else:
             g = SPCGains.from_polynomial(SPCGains.target_polynomial(w, zeta, a), omega_s=w, zeta=zeta, a=a)
+        finite_gains(where, f"bandwidth {bandwidth:g} Hz, a = {a:g} overflow", kp=g.kp, kd=g.kd, lp=g.lp, ld=g.ld)
         if check:
             if method is GainMethod.REDUCED_M0 and not a > 2:
                 raise ControlDesignError(
@@ -180,13 +186,19 @@ class FSPC(LinkStateController):
     def __init__(self, robot, gains: SPCGains, *, joints=None, pd_gains=None, **kwargs):
         if not isinstance(gains, SPCGains):
             raise ControlDesignError("FSPC needs SPCGains (see SPCGains.design)")
+        finite_gains("FSPC", "SPCGains must be finite", kp=gains.kp, kd=gains.kd, lp=gains.lp, ld=gains.ld)
         super().__init__(robot, **kwargs)
         self.gains = gains
         n = robot.dof
         if joints is None:
             self.joints = None
         else:
-            sel = sorted({int(j) for j in joints})
+            try:
+                sel = sorted({int(j) for j in np.atleast_1d(np.asarray(joints)) if int(j) == j})
+                if len(sel) != len(set(np.atleast_1d(np.asarray(joints)).tolist())):
+                    raise ValueError
+            except (TypeError, ValueError):
+                raise ControlDesignError(f"FSPC: joints must be 0-based integer joint indices, got {joints!r}") from None
             if not sel or sel[0] < 0 or sel[-1] >= n:
                 raise ControlDesignError(f"joints must be 0-based indices in [0, {n - 1}], got {joints}")
             self.joints = np.array(sel)
@@ -230,8 +242,11 @@ class CompositeGains:
     def design(robot, q, bandwidth: float, zeta: float = 0.7, a: float = 2.5) -> "CompositeGains":
         """Slow (6.14) at ω_s = 2π·bandwidth, boundary layer (6.11) of each joint at ω_f = aω_s
         (decentralized, J_r = M_r,jj(q)), see the module docstring."""
-        if not (bandwidth > 0 and 0 < zeta <= 1 and a > 0):
-            raise ControlDesignError(f"need bandwidth > 0, 0 < zeta <= 1, a > 0; got {bandwidth}, {zeta}, {a}")
+        where = "CompositeGains.design"
+        bandwidth = real_number(where, "slow bandwidth [Hz]", bandwidth)
+        zeta = real_number(where, "zeta", zeta, maximum=1.0)
+        a = real_number(where, "a", a)
+        q = configuration(where, robot, q)
         n = robot.dof
         w = 2 * np.pi * bandwidth
         wf = a * w
@@ -242,7 +257,9 @@ class CompositeGains:
         bad = np.flatnonzero(lp <= -1)
         if bad.size:
             raise ControlDesignError(f"joint {bad[0] + 1}: the boundary layer cannot be slowed to {wf:.4g} rad/s (L_p <= -1)")
-        return CompositeGains(kp=np.full(n, w * w), kd=np.full(n, 2 * zeta * w), lp=lp, ld=2 * zeta * wf * J / k)
+        g = CompositeGains(kp=np.full(n, w * w), kd=np.full(n, 2 * zeta * w), lp=lp, ld=2 * zeta * wf * J / k)
+        finite_gains(where, f"bandwidth {bandwidth:g} Hz, a = {a:g} overflow", kp=g.kp, kd=g.kd, lp=g.lp, ld=g.ld)
+        return g
 
 
 class CompositeSPC(LinkStateController):
@@ -252,6 +269,15 @@ class CompositeSPC(LinkStateController):
 
     def __init__(self, robot, gains: CompositeGains, *, feedforward: LinkFeedforward = LinkFeedforward.RIGID,
                  **kwargs):
+        if not isinstance(gains, CompositeGains):
+            raise ControlDesignError(
+                f"CompositeSPC needs CompositeGains (see CompositeGains.design), got {type(gains).__name__}"
+            )
+        n = robot.dof
+        for name in ("kp", "kd", "lp", "ld"):
+            g = np.asarray(getattr(gains, name), dtype=float)
+            if g.shape != (n,) or not np.all(np.isfinite(g)):
+                raise ControlDesignError(f"CompositeSPC: gain {name} must be a finite array of shape ({n},), got {g.tolist()}")
         super().__init__(robot, feedforward=feedforward, **kwargs)
         self.gains = gains
 
