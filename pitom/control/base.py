@@ -51,6 +51,12 @@ class Reference(Protocol):
 
 @runtime_checkable
 class Controller(Protocol):
+    """A servo. Optionally it has ``motor_setpoint``: the motor position q_m^d [rad, motor side,
+    (dof,)] its last command tracked, or None. The simulator's safety stop measures the following
+    error against it, |q_m^d − q_m|/r — for the elastic schemes q_m^d = r(q^d + K⁻¹τ^d) of (4.29),
+    so the spring's deflection is no error — and against the link reference, |q^d − q_m/r|,
+    for a controller without one (the rigid scheme's q_m^d = r q^d)."""
+
     period: float
 
     def reset(self, t0: float, measurement) -> None: ...

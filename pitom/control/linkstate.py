@@ -82,7 +82,12 @@ class LinkStateController:
         self._r, self._k, self._jm = d.gear_ratio, d.stiffness, d.motor_inertia
         self._J = d.reflected_inertia  # J = r² M_m of (4.41)/(6.2)
 
+    #: q_m^d [rad, motor side] of the last command: r(q^d + K⁻¹τ^d) of (4.29) (ELASTIC) or its static
+    #: part (RIGID), see base.Controller
+    motor_setpoint = None
+
     def reset(self, t0: float, measurement) -> None:
+        self.motor_setpoint = None
         self.link_states.reset(t0, measurement)
 
     def _motor_reference(self, reference, tau):
@@ -97,6 +102,7 @@ class LinkStateController:
     def errors(self, t: float, measurement, reference) -> Errors:
         tau = max(t - reference.t, 0.0)
         ref = self._motor_reference(reference, tau)
+        self.motor_setpoint = ref.q_m  # the safety stop's following error is against it (base.Controller)
         q_d, qd_d = taylor(reference, tau, min(4, 2 + len(reference.higher)))[:2]
         self.link_states.update(t, measurement)
         q_r, qd_r = self.link_states.estimate(t, measurement)

@@ -147,7 +147,12 @@ class CascadedPD:
         self._poly[4] = np.asarray(gains.kv, dtype=float)
         self._ff = np.zeros(n)
 
+    #: q_m^d [rad, motor side] of the last command with the elastic motor reference (4.29); None with
+    #: RIGID/NONE, whose motor reference is r q^d (see base.Controller)
+    motor_setpoint = None
+
     def reset(self, t0: float, measurement) -> None:
+        self.motor_setpoint = None
         self._integral = np.zeros(self.robot.dof)
         self._ff_for = None
         self._poly_for = None
@@ -229,6 +234,7 @@ class CascadedPD:
     def _command_elastic(self, t: float, measurement, reference) -> np.ndarray:
         tau = max(t - reference.t, 0.0) if self.interpolate else 0.0
         ref = self.elastic.at(reference, tau)  # (4.29), (4.32)
+        self.motor_setpoint = ref.q_m  # the safety stop's following error is against it (base.Controller)
         # (3.9) on the elastic motor reference: K_v (K_p e_m + ė_m)
         v_err = self.gains.kp * (ref.q_m - measurement.q_m) + (ref.qd_m - measurement.qd_m)
         u_ff = (self.elastic.at(reference, tau + 0.5 * self.period, advance=False).u_ff if self.hold_compensation

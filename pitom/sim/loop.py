@@ -12,7 +12,10 @@ Order of events at a base tick t_k = k·h (pinned by tests/sim/test_loop.py):
 4. **hold**       u is held (zero-order) over [t_k, t_k + h)
 5. **log**        (t_k, x(t_k), u, r, y_k) is written
 6. **safety**     a non-finite command, the following error and the saturation time are checked
-                  (a stop ends the run at t_k)
+                  (a stop ends the run at t_k); the following error is |q_m^d − q_m|/r against the
+                  controller's ``motor_setpoint`` q_m^d of its last command where it has one (the
+                  elastic schemes: r(q^d + K⁻¹τ^d), (4.29)), else |q^d − q_m/r| against the held
+                  reference (the rigid scheme, q_m^d = r q^d)
 7. **integrate**  x(t_k + h) = RK4(x(t_k), u, h); a non-finite or runaway state stops the run at t_k + h
 
 The drive saturates the command at ±motor_torque_max as a real amplifier does; saturation is
@@ -48,8 +51,12 @@ class StopReason(Enum):
 class SafetyLimits:
     """Safety stop settings.
 
-    following_error : bound [rad, link side] on |q_ref − q_m/r| per joint (a scalar or (dof,)); the
-        error is formed from the motor encoder as a real controller does. ``math.inf`` disables it.
+    following_error : bound [rad, link side] on the servo's following error per joint (a scalar or
+        (dof,)), formed from the motor encoder as a real drive does: |q_m^d − q_m|/r against the motor
+        position q_m^d the controller tracks (its ``motor_setpoint``, see
+        :class:`pitom.control.base.Controller`; for the elastic schemes r(q^d + K⁻¹τ^d) of (4.29), so
+        the springs' deflection K⁻¹τ^d is no error), or |q_ref − q_m/r| for a controller without one
+        (the rigid scheme, whose motor reference is r q_ref). ``math.inf`` disables it.
     saturation_time : the longest time [s] any motor may stay saturated.
     runaway_factor : the state counts as run away once |q̇_m| exceeds this multiple of the motor's
         peak speed (catches divergence long before a floating-point overflow).
@@ -178,6 +185,21 @@ def _real_command(cmd, n: int, ctrl, t: float):
     return arr.astype(np.float64), None
 
 
+def _setpoint(ctrl, n: int, t: float, rinv: np.ndarray):
+    """The controller's ``motor_setpoint`` q_m^d [rad, motor side] as the link-side q_m^d/r (float64
+    (n,)), or None if it has none at this tick; a setpoint of another shape or kind is a SimulationError."""
+    sp = ctrl.motor_setpoint
+    if sp is None:
+        return None
+    arr = np.asarray(sp)
+    if arr.shape != (n,) or arr.dtype.kind not in "iuf":
+        raise SimulationError(
+            f"controller {type(ctrl).__name__} has a motor_setpoint of shape {arr.shape} and dtype {arr.dtype} at "
+            f"t = {t:.4f} s; a motor position of shape ({n},) [rad] is needed"
+        )
+    return arr.astype(np.float64) * rinv
+
+
 class Simulator:
     """Closed loop of reference → controller → elastic plant (see the module docstring)."""
 
@@ -253,6 +275,8 @@ class Simulator:
         sat = np.zeros(n, dtype=bool)
         reason, message, joint, rows = StopReason.COMPLETED, "", None, steps + 1
         integrate_stop = False
+        has_setpoint = hasattr(ctrl, "motor_setpoint")
+        setpoint = None
         ref_every, ctrl_every = self.ref_every, self.ctrl_every
         log_x, log_u, log_sat = log.x, log.u, log.saturated
         next_progress = 0.1 * duration
@@ -286,9 +310,14 @@ class Simulator:
                         break
                 # u is reused: the log keeps copies, and the plant reads it before the next command
                 held = cmd  # the raw command, held until the next servo tick
-                code, j = servo_checks(ref.q, meas.q_m, limits, cmd, u, sat, sat_count, sat_max)
+                # the following error's reference, link side: the controller's motor setpoint q_m^d/r
+                # (held with the command) or, without one, the held reference q^d
+                setpoint = _setpoint(ctrl, n, t, rinv) if has_setpoint else None
+                code, j = servo_checks(ref.q if setpoint is None else setpoint, meas.q_m, limits, cmd, u, sat,
+                                       sat_count, sat_max)
             else:  # the held raw command again: the same u, and a saturated joint stays saturated
-                code, j = servo_checks(ref.q, meas.q_m, limits, held, u, sat, sat_count, sat_max)
+                code, j = servo_checks(ref.q if setpoint is None else setpoint, meas.q_m, limits, held, u, sat,
+                                       sat_count, sat_max)
             # 5. log
             log_x[k] = x
             log_u[k] = u
@@ -298,9 +327,12 @@ class Simulator:
                 log.qd_m_meas[k] = meas.qd_m
             # 6. safety
             if code == 1:
-                err = abs(ref.q[j] - meas.q_m[j] * rinv[j])
+                against = ref.q if setpoint is None else setpoint
+                err = abs(against[j] - meas.q_m[j] * rinv[j])
                 reason, joint, rows = StopReason.FOLLOWING_ERROR, j + 1, k + 1
                 message = f"joint {j + 1}: following error {err:.4g} rad > {ferr[j]:.4g} rad at t = {t:.4f} s"
+                if setpoint is not None:
+                    message += f" (against the motor setpoint of {type(ctrl).__name__}, link side)"
                 break
             if code == 3:
                 reason, joint, rows = StopReason.NON_FINITE, j + 1, k + 1
