@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Callable, Protocol, runtime_checkable
 
@@ -68,8 +69,9 @@ class FunctionReference:
     """A reference from a function ``fn(t) -> (q, qd, qdd[, q3, q4, ...])`` sampled every ``period``."""
 
     def __init__(self, fn: Callable, period: float = TRAJECTORY_PERIOD):
-        if not period > 0:
-            raise SimulationError(f"reference period must be > 0, got {period}")
+        if isinstance(period, bool) or not isinstance(period, (int, float, np.integer, np.floating)) or not (
+                math.isfinite(period) and period > 0):
+            raise SimulationError(f"reference period must be a finite number > 0 s, got {period!r}")
         self.fn = fn
         self.period = float(period)
 
@@ -85,6 +87,11 @@ class HoldReference(FunctionReference):
     """A constant pose q [rad] with zero derivatives."""
 
     def __init__(self, q, period: float = TRAJECTORY_PERIOD):
-        q = np.asarray(q, dtype=float)
+        try:
+            q = np.asarray(q, dtype=float)
+        except (TypeError, ValueError):
+            raise SimulationError(f"HoldReference: q must be joint angles [rad], got {q!r:.80}") from None
+        if q.ndim != 1 or not np.all(np.isfinite(q)):
+            raise SimulationError(f"HoldReference: q must be a finite vector of joint angles [rad], got {q.tolist()!r:.80}")
         z = np.zeros_like(q)
         super().__init__(lambda t: (q, z, z), period)

@@ -155,7 +155,12 @@ class SimResult:
 
 
 def _ticks(period: float, base: float, what: str) -> int:
-    ratio = period / base
+    try:
+        ratio = float(period) / base
+    except (TypeError, ValueError):
+        raise SimulationError(f"{what} period must be a number of seconds, got {period!r}") from None
+    if not math.isfinite(ratio):
+        raise SimulationError(f"{what} period {period} s is not a finite multiple of the base period {base} s")
     k = int(round(ratio))
     if k < 1 or abs(ratio - k) > 1e-9 * max(1.0, ratio):
         raise SimulationError(f"{what} period {period} s is not an integer multiple of the base period {base} s")
@@ -217,9 +222,14 @@ class Simulator:
         self.controller = controller
         self.reference = reference
         self.sensor = sensor or MotorEncoder(plant.dof)
-        self.h = float(base_period if base_period is not None else controller.period)
-        if not self.h > 0:
-            raise SimulationError(f"base period must be > 0, got {self.h}")
+        try:
+            if isinstance(base_period, (bool, np.bool_, str, bytes)):
+                raise TypeError
+            self.h = float(base_period if base_period is not None else controller.period)
+        except (TypeError, ValueError):
+            raise SimulationError(f"base period must be a number of seconds, got {base_period!r}") from None
+        if not (self.h > 0 and math.isfinite(self.h)):
+            raise SimulationError(f"base period must be a finite number > 0 s, got {self.h}")
         self.ctrl_every = _ticks(controller.period, self.h, "controller")
         self.ref_every = _ticks(reference.period, self.h, "reference")
         self.safety = safety

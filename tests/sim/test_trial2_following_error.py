@@ -110,3 +110,32 @@ def test_a_bad_motor_setpoint_is_a_simulation_error(puma):
     ctrl = Odd(r, CascadedPDGains.by_bandwidth(r, q), feedforward=Feedforward.ELASTIC)
     with pytest.raises(SimulationError, match="motor_setpoint of shape"):
         Simulator(plant, ctrl, _hold(q)).run(0.01, x0)
+
+
+@pytest.mark.parametrize("period", [np.inf, np.nan, "2e-3", True, 0.0])
+def test_reference_and_base_periods_must_be_finite_positive(puma, period):
+    r, q = puma
+    with pytest.raises(SimulationError, match="period"):
+        FunctionReference(lambda t: (q, q, q), period=period)
+    plant = ElasticPlant(r)
+    ctrl = CascadedPD(r, CascadedPDGains.by_bandwidth(r, q))
+    with pytest.raises(SimulationError, match="base period must be a"):
+        Simulator(plant, ctrl, _hold(q), base_period=period)
+
+
+def test_a_controller_period_that_is_not_finite_is_a_simulation_error(puma):
+    r, q = puma
+
+    class Odd:
+        period = np.inf
+
+    with pytest.raises(SimulationError, match="period"):
+        Simulator(ElasticPlant(r), Odd(), _hold(q), base_period=4e-4)
+
+
+@pytest.mark.parametrize("q_bad", ["ab", [[0.0, 1.0], [2.0]], [0.0, np.nan]])
+def test_hold_reference_pose_is_checked(q_bad):
+    from pitom.control import HoldReference
+
+    with pytest.raises(SimulationError, match="HoldReference"):
+        HoldReference(q_bad)
