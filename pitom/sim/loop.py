@@ -342,7 +342,7 @@ class Simulator:
                 reason, joint, rows = StopReason.FOLLOWING_ERROR, j + 1, k + 1
                 message = f"joint {j + 1}: following error {err:.4g} rad > {ferr[j]:.4g} rad at t = {t:.4f} s"
                 if setpoint is not None:
-                    message += f" (against the motor setpoint of {type(ctrl).__name__}, link side)"
+                    message += " (against the motor setpoint)"
                 break
             if code == 3:
                 reason, joint, rows = StopReason.NON_FINITE, j + 1, k + 1
