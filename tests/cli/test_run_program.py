@@ -65,9 +65,11 @@ def test_the_proposed_scheme_leaves_the_path_less_at_the_corner(short_run):
 def test_a_safety_stop_gives_rc3_and_the_report_says_when_and_why(tmp_path, capsys):
     prog = tmp_path / "short.mod"
     prog.write_text(SHORT)
-    # a following-error bound below the springs' gravity deflection (about 4 mrad on joint 2):
-    # the elastic scheme, whose motors lead the links by K⁻¹τ (4.29), is stopped at once
-    rc = main(["run", str(prog), "--scheme", "proposed", "--following-error", "0.001", "--out", str(tmp_path / "o"),
+    # a following-error bound below the servo's tracking error as the motion starts (measured 1e-5 rad
+    # crossed at 0.023 s). (Before usertrial2 Q1 a bound below the springs' gravity deflection, 1 mrad,
+    # stopped the elastic scheme at t = 0: its error was measured against r q^d, not its motor reference
+    # r(q^d + K⁻¹τ^d) (4.29); it no longer does, tests/sim/test_trial2_following_error.py.)
+    rc = main(["run", str(prog), "--scheme", "proposed", "--following-error", "1e-5", "--out", str(tmp_path / "o"),
                "--json", str(tmp_path / "r.json")])
     assert rc == 3
     out = capsys.readouterr().out
@@ -75,7 +77,7 @@ def test_a_safety_stop_gives_rc3_and_the_report_says_when_and_why(tmp_path, caps
     rec = json.loads((tmp_path / "r.json").read_text())
     stop = rec["runs"][0]["cases"][0]["stop"]
     assert rec["exit_code"] == 3 and stop["reason"] == "following error beyond bound"
-    assert 0.0 <= stop["time_s"] < 0.01 and "joint" in stop["message"]
+    assert 0.0 < stop["time_s"] < 0.1 and "joint" in stop["message"] and "motor setpoint" in stop["message"]
     page = (tmp_path / "o" / "index.html").read_text()
     assert "Safety stop" in page and "following error beyond bound" in page
     assert f'data-value="{stop["time_s"]!r}"' in page
