@@ -14,7 +14,7 @@ from enum import Enum
 
 import numpy as np
 
-from ..errors import ControlDesignError
+from ._checks import real_number
 from .base import SERVO_PERIOD
 from .friction import measured_compensation, stick_band
 from .feedforward import ElasticFeedforward, SecondDerivative, check_no_joint_damping, rigid_motor_reference, taylor
@@ -64,8 +64,7 @@ class LinkStateController:
     def __init__(self, robot, *, link_states=None, feedforward: LinkFeedforward = LinkFeedforward.ELASTIC,
                  second_derivative: SecondDerivative = SecondDerivative.FULL, friction: bool = True,
                  hold_compensation: bool = True, period: float = SERVO_PERIOD, model=None):
-        if not period > 0:
-            raise ControlDesignError(f"period must be > 0 s, got {period}")
+        period = real_number(type(self).__name__, "period [s]", period)
         self.robot = robot
         self.model = model or robot
         check_no_joint_damping(self.model, type(self).__name__)  # the error model (6.1) has D = 0
@@ -83,7 +82,12 @@ class LinkStateController:
         self._r, self._k, self._jm = d.gear_ratio, d.stiffness, d.motor_inertia
         self._J = d.reflected_inertia  # J = r² M_m of (4.41)/(6.2)
 
+    #: q_m^d [rad, motor side] of the last command: r(q^d + K⁻¹τ^d) of (4.29) (ELASTIC) or its static
+    #: part (RIGID), see base.Controller
+    motor_setpoint = None
+
     def reset(self, t0: float, measurement) -> None:
+        self.motor_setpoint = None
         self.link_states.reset(t0, measurement)
 
     def _motor_reference(self, reference, tau):
@@ -98,6 +102,7 @@ class LinkStateController:
     def errors(self, t: float, measurement, reference) -> Errors:
         tau = max(t - reference.t, 0.0)
         ref = self._motor_reference(reference, tau)
+        self.motor_setpoint = ref.q_m  # the safety stop's following error is against it (base.Controller)
         q_d, qd_d = taylor(reference, tau, min(4, 2 + len(reference.higher)))[:2]
         self.link_states.update(t, measurement)
         q_r, qd_r = self.link_states.estimate(t, measurement)
