@@ -41,6 +41,7 @@ _GRID_SLACK = 1e-9
 #: Up to this many products (taps × taps) a series connection uses np.convolve (every filter of the thesis' periods and
 #: modes, to its rounding); above it the shift-and-add of the sparser kernel's impulses.
 _DENSE_CONVOLVE_MAX = 10_000_000
+_SHIFT_ADD_MAX = 64  # impulses of the sparser kernel up to which a long series connection shifts and adds
 
 
 def check_positive(name: str, value: float, where: str) -> float:
@@ -122,13 +123,22 @@ class Kernel:
         a, b = self.dense(), other.dense()
         if a.size * b.size <= _DENSE_CONVOLVE_MAX:
             return Kernel.from_dense(np.convolve(a, b), self.period)
-        # long kernels (a slow mode: an SMA of 1/f_n1 = 1000 s is 500,000 taps): np.convolve is O(N·M), minutes;
-        # the sparser kernel's impulses shift-and-add the other one's dense taps instead, O(J·M)
+        # long kernels (a slow mode: an SMA of 1/f_n1 = 1000 s is 500,000 taps): np.convolve is O(N·M), minutes.
         sparse, dense = (self, b) if self.lags.size <= other.lags.size else (other, a)
-        out = np.zeros(a.size + b.size - 1)
-        for lag, w in zip(sparse.lags.tolist(), sparse.weights.tolist()):
-            out[lag:lag + dense.size] += w * dense
-        return Kernel.from_dense(out, self.period)
+        if sparse.lags.size <= _SHIFT_ADD_MAX:  # a few impulses (a ZV, ZVD, EI): each shifts and adds the other's
+            out = np.zeros(a.size + b.size - 1)  # dense taps, O(J·M), every tap a sum of ≤ J products
+            for lag, w in zip(sparse.lags.tolist(), sparse.weights.tolist()):
+                out[lag:lag + dense.size] += w * dense
+            return Kernel.from_dense(out, self.period)
+        # both dense (two long SMAs): by FFT, O((N + M) log(N + M)), each tap to ≈ ε of the largest; the weights are
+        # > 0, so the support is exactly the lags' sums — the FFT of the two supports' indicators (integer counts,
+        # rounding ≪ 0.5) keeps it, and the FFT's rounding noise elsewhere is no tap
+        from scipy.signal import fftconvolve
+
+        out = fftconvolve(a, b)
+        support = fftconvolve((a != 0.0).astype(float), (b != 0.0).astype(float)) > 0.5
+        out = np.where(support, out, 0.0)
+        return Kernel.from_dense(out / out.sum(), self.period)
 
 
 @runtime_checkable
