@@ -166,7 +166,8 @@ class BezierCurve:
         if self.ctrl.ndim != 2 or self.ctrl.shape[1] != 3 or self.ctrl.shape[0] < 1:
             raise PathError(f"Bézier curve: the control points must be a (k, 3) array (k points in R³), got shape "
                             f"{self.ctrl.shape}")
-        self.u_tab = _U_TAB  # (np.linspace(0.0, 1.0, _N_TABLE + 1); read-only, shared by every curve)
+        self.u_tab = _U_TAB  # (np.linspace(0.0, 1.0, _N_TABLE + 1); read-only, shared by every curve; the kernels
+        # take _U_TAB itself: a pickled or copied curve's u_tab is a writable copy, another numba specialization)
         # the checks on 401 points of u (|B'| and B'' finite, |B'| ≥ 1e-9 × the control points' extent) and the
         # arc-length table L_tab[j] = L(u_tab[j]) by 10-point Gauss–Legendre per piece, in one compiled call (_bezier)
         if self.ctrl.shape[0] >= 2:
@@ -303,7 +304,7 @@ class BezierCurve:
         got = getattr(self, "_bend", None)
         if got is not None:
             return got
-        kmax, _, s = _bezier.bend(np.ascontiguousarray(self.ctrl), self.u_tab, self.L_tab, _GL_X, _GL_W)
+        kmax, _, s = _bezier.bend(np.ascontiguousarray(self.ctrl), _U_TAB, self.L_tab, _GL_X, _GL_W)
         self._bend = (math.inf if kmax == 0.0 else 1.0 / kmax, float(s))
         return self._bend
 
