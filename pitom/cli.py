@@ -313,6 +313,10 @@ def _cmd_run(args) -> int:
 
     # every input and output checked before the work (a --json inside --out is checked once --out exists)
     _creatable_dir(args.out, "--out")
+    page = Path(args.out) / "index.html"
+    if page.is_dir() or (page.exists() and not os.access(page, os.W_OK)):
+        raise PitomError(f"--out {args.out}: its index.html is {'a folder' if page.is_dir() else 'not writable'}; "
+                         "the report is written there")
     if args.json:
         _not_an_input(args, "--json")
         j, out = Path(args.json).resolve(), Path(args.out).resolve()
@@ -374,9 +378,13 @@ def _cmd_run(args) -> int:
     record = build_record(result, program_arg=program_arg, robot_arg=args.robot, version=__version__)
     from .report.run_report import write_report
 
-    report = write_report(result, record, args.out)
-    if args.json:
+    if args.json:  # the record first: it is the data (the report is drawn from it)
         _write_json(args.json, record)
+    try:
+        report = write_report(result, record, args.out)
+    except OSError as exc:
+        raise PitomError(f"--out {args.out}: the report could not be written: {exc.strerror or exc}"
+                         + (f" (the record is in {args.json})" if args.json else "")) from None
     print(summary_text(result, record))
     print(f"report: {report}" + (f"   record: {args.json}" if args.json else ""))
     return result.exit_code
@@ -487,7 +495,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--settle", type=_number("--settle", at_least=0.3, unit="s"), default=0.6,
                     help="time simulated after the reference stops [s] (default 0.6)")
     sp.add_argument("--following-error", type=_number("--following-error", positive=True, unit="rad"), default=0.05,
-                    help="safety stop: the largest |reference - motor/r| on any joint [rad] (default 0.05)")
+                    help="safety stop: the largest servo following error on any joint, |motor setpoint - motor|/r "
+                         "(the rigid scheme: |reference - motor/r|) [rad] (default 0.05)")
     sp.add_argument("--max-sim-time", type=_number("--max-sim-time", positive=True, unit="s"), default=600.0,
                     help="the most time the run may simulate, all cases and the auto search together [s] (default "
                          "600); checked before any output")

@@ -77,7 +77,7 @@ class FullStateGains:
         a = real_number(where, "a", a)
         w = 2 * np.pi * bandwidth
         return FullStateGains.by_polynomial(
-            robot, q, np.polymul([1, 2 * zeta * w, w * w], [1, 2 * zeta * a * w, (a * w) ** 2])
+            robot, q, np.polymul([1, 2 * zeta * w, w * w], [1, 2 * zeta * a * w, (a * w) * (a * w)])
         )
 
     def characteristic(self, robot, q) -> np.ndarray:

@@ -55,7 +55,7 @@ from enum import Enum
 
 import numpy as np
 
-from ..errors import ControlDesignError
+from ..errors import ControlDesignError, is_real
 from ._checks import configuration, finite_gains, hurwitz_quartic, real_number
 from .linkstate import LinkFeedforward, LinkStateController
 
@@ -109,7 +109,8 @@ class SPCGains:
     @staticmethod
     def target_polynomial(omega_s: float, zeta: float, a: float) -> np.ndarray:
         """(6.71) as the product of the slow (6.57a) and the fast (6.57b, slow time) polynomials."""
-        return np.polymul([1.0, 2 * zeta * omega_s, omega_s**2], [1.0, 2 * zeta * a * omega_s, (a * omega_s) ** 2])
+        return np.polymul([1.0, 2 * zeta * omega_s, omega_s * omega_s],  # (products: inf, not an OverflowError, for
+                          [1.0, 2 * zeta * a * omega_s, (a * omega_s) * (a * omega_s)])  # an absurd bandwidth)
 
     @staticmethod
     def from_polynomial(c, *, omega_s: float = float("nan"), zeta: float = float("nan"),
@@ -137,7 +138,7 @@ class SPCGains:
         zeta = real_number(where, "zeta", zeta, maximum=1.0)
         a = real_number(where, "a", a)
         w = 2 * np.pi * bandwidth
-        lp, ld = (a * w) ** 2, 2 * zeta * a * w
+        lp, ld = (a * w) * (a * w), 2 * zeta * a * w
         if method is GainMethod.REDUCED_M0:
             kp, kd = w * w, 2 * zeta * w
             g = SPCGains(kp=kp, kd=kd, lp=lp, ld=ld, method=method, omega_s=w, zeta=zeta, a=a)
@@ -194,10 +195,13 @@ class FSPC(LinkStateController):
             self.joints = None
         else:
             try:
-                sel = sorted({int(j) for j in np.atleast_1d(np.asarray(joints)) if int(j) == j})
-                if len(sel) != len(set(np.atleast_1d(np.asarray(joints)).tolist())):
+                given = list(joints) if not isinstance(joints, (str, bytes)) else None
+                if given is None or not all(is_real(j) and int(j) == j for j in given):  # (bools, strings: no index)
                     raise ValueError
-            except (TypeError, ValueError):
+                sel = sorted({int(j) for j in given})
+                if len(sel) != len(given):  # a joint twice: a typo, not a selection
+                    raise ValueError
+            except (TypeError, ValueError, OverflowError):
                 raise ControlDesignError(f"FSPC: joints must be 0-based integer joint indices, got {joints!r}") from None
             if not sel or sel[0] < 0 or sel[-1] >= n:
                 raise ControlDesignError(f"joints must be 0-based indices in [0, {n - 1}], got {joints}")
@@ -253,7 +257,7 @@ class CompositeGains:
         J = robot.drive.reflected_inertia
         k = robot.drive.stiffness
         jr = np.diag(robot.link_mass_matrix(q))
-        lp = J * (wf**2 / k - 1 / jr) - 1
+        lp = J * (wf * wf / k - 1 / jr) - 1
         bad = np.flatnonzero(lp <= -1)
         if bad.size:
             raise ControlDesignError(f"joint {bad[0] + 1}: the boundary layer cannot be slowed to {wf:.4g} rad/s (L_p <= -1)")

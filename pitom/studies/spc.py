@@ -356,10 +356,23 @@ class PlatformDelay:
 
         self.controller.reset(t0, measurement)
         self._queue = deque()
+        self._setpoint = None
 
     def command(self, t: float, measurement, reference) -> np.ndarray:
-        self._queue.append(np.array(self.controller.command(t, measurement, reference), dtype=float))
-        return self._queue.popleft() if len(self._queue) > self.samples else self._queue[0].copy()
+        u = np.array(self.controller.command(t, measurement, reference), dtype=float)
+        sp = getattr(self.controller, "motor_setpoint", None)  # (the setpoint of that command, where it has one)
+        self._queue.append((u, None if sp is None else np.array(sp, dtype=float)))
+        u, self._setpoint = self._queue.popleft() if len(self._queue) > self.samples else \
+            (self._queue[0][0].copy(), self._queue[0][1])
+        return u
+
+    def __getattr__(self, name):
+        # the safety stop's motor setpoint (pitom.sim: |q_m^d − q_m|/r) is that of the command the drive gets now —
+        # the delayed one; a controller without a setpoint gives none (the loop then checks the link reference)
+        inner = self.__dict__.get("controller")
+        if name == "motor_setpoint" and inner is not None and hasattr(inner, "motor_setpoint"):
+            return self.__dict__.get("_setpoint")
+        raise AttributeError(name)
 
 
 def pd(robot, model, q0, feedforward, *, second_derivative="full"):

@@ -214,3 +214,33 @@ def test_max_sim_time_takes_numpy_reals():
     assert RunOptions(max_sim_time=np.float32(60)).max_sim_time == 60
     with pytest.raises(PitomError, match="max_sim_time"):
         RunOptions(max_sim_time=True)
+
+
+def test_the_record_is_kept_when_the_report_cannot_be_written(tmp_path, capsys):
+    # review22 F12: the report was written first; an OSError there lost the simulations' record, naming no flag
+    (tmp_path / "o" / "index.html").mkdir(parents=True)
+    rc = _run(tmp_path, MOVES, "--json", str(tmp_path / "r.json"))
+    assert rc == 2 and "index.html is a folder" in capsys.readouterr().err  # now refused before the work
+    import pitom.report.run_report as rr
+
+    (tmp_path / "o" / "index.html").rmdir()
+
+    def full_disk(result, record, out_dir):
+        raise OSError(28, "No space left on device")
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(rr, "write_report", full_disk)
+    try:
+        rc = _run(tmp_path, MOVES, "--json", str(tmp_path / "r.json"))
+    finally:
+        mp.undo()
+    err = capsys.readouterr().err
+    assert rc == 2 and "--out" in err and "No space left" in err and "the record is in" in err, err
+    assert json.loads((tmp_path / "r.json").read_text())["status"] == "completed"
+
+
+def test_the_following_error_help_says_what_is_measured(capsys):
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "motor setpoint - motor|/r" in out and "the rigid scheme: |reference - motor/r|" in out
