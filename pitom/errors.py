@@ -102,9 +102,18 @@ def is_real(x) -> bool:
     Accepted: int, float, :class:`fractions.Fraction`, numpy integer and floating scalars (``np.int8``,
     ``np.float32``, ...). Refused: ``bool`` and ``np.bool_`` (``True`` is not a time), str and bytes (``"0.1"``
     would pass ``float()``), complex and numpy complex, :class:`decimal.Decimal`, 0-d arrays and every other
-    object. Finiteness and range are the caller's check (with its own error naming what and where).
+    object, and an int or Fraction too large for a float (``10 ** 400``). Finiteness and range are the caller's check
+    (with its own error naming what and where).
 
     The one check of the path (``pitom.path.cartesian``), motion (``pitom.motion.moves``, the Executor) and
     control (``pitom.control.reference``) stages; the planner's hot-path scalar checks (``pitom.planning.tvp``)
     inline the same test."""
-    return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
+    if not isinstance(x, numbers.Real) or isinstance(x, (bool, np.bool_)):
+        return False
+    if type(x) is float:
+        return True
+    try:  # an int or a Fraction beyond a float's range (10 ** 400) is no quantity a float can hold: refused, so the
+        float(x)  # caller's own typed error names it (math.isfinite would raise a bare OverflowError)
+    except (OverflowError, ValueError, TypeError):
+        return False
+    return True

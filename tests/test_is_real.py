@@ -82,3 +82,33 @@ def test_entry_points_refuse_the_rest_with_their_typed_error(planar2, x):
 
     with pytest.raises(PathError, match="rotation_length must be a finite number"):
         _check_options("CartesianLine", {"rotation_length": x})
+
+
+def test_an_int_beyond_a_float_is_not_a_quantity():
+    # review22 F15: is_real(10 ** 400) was True, and the callers' math.isfinite then raised a bare OverflowError
+    from fractions import Fraction
+
+    import pitom
+    from pitom.errors import MotionError, PitomError, is_real
+    from pitom.job import RunOptions
+    from pitom.motion import Executor, MoveL
+
+    assert not is_real(10 ** 400) and not is_real(-(10 ** 400)) and not is_real(Fraction(10 ** 400, 3))
+    assert is_real(10 ** 300) and is_real(Fraction(1, 3)) and is_real(2 ** 1023)
+    robot = pitom.load_robot("puma560")
+    q = robot.configuration("home")
+    for make in (lambda: Executor(robot, q, period=10 ** 400), lambda: RunOptions(max_sim_time=10 ** 400),
+                 lambda: MoveL(robot.fk(q), speed=10 ** 400)):
+        with pytest.raises(PitomError):
+            make()
+    with pytest.raises(MotionError):
+        Executor(robot, q, history=10 ** 400)
+
+
+def test_safety_limits_name_a_following_error_no_float_holds():
+    from pitom.errors import SimulationError
+    from pitom.sim import SafetyLimits
+
+    for bad in (10 ** 400, "0.01", object()):
+        with pytest.raises(SimulationError, match="following_error"):
+            SafetyLimits(following_error=bad)

@@ -67,7 +67,11 @@ class SafetyLimits:
     runaway_factor: float = 10.0
 
     def __post_init__(self):
-        fe = np.asarray(self.following_error, dtype=float)
+        try:  # (numpy would read "0.01" as a number; an int beyond a float, 10 ** 400, is an OverflowError)
+            fe = np.array(np.nan) if isinstance(self.following_error, (str, bytes)) else \
+                np.asarray(self.following_error, dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            fe = np.array(np.nan)
         if fe.ndim > 1 or np.isnan(fe).any() or (fe <= 0).any():
             raise SimulationError(
                 f"SafetyLimits.following_error must be > 0 rad (math.inf disables it), a scalar or one value per "
