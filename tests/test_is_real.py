@@ -112,3 +112,25 @@ def test_safety_limits_name_a_following_error_no_float_holds():
     for bad in (10 ** 400, "0.01", object()):
         with pytest.raises(SimulationError, match="following_error"):
             SafetyLimits(following_error=bad)
+
+
+def test_a_fraction_path_option_is_taken():
+    # left's finding: a Fraction passed _real, then np.isfinite(Fraction) raised a bare TypeError
+    from fractions import Fraction
+
+    import numpy as np
+
+    import pitom
+    from pitom.errors import PathError
+    from pitom.path import CartesianLine
+
+    r = pitom.load_robot("puma560")
+    q = np.array(r.configuration("home"))
+    X = r.fk(q)
+    X1 = X.copy()
+    X1[:3, 3] += [0.05, 0.0, 0.0]
+    a = CartesianLine(r, X, X1, q, rotation_length=Fraction(1, 10))
+    b = CartesianLine(r, X, X1, q, rotation_length=0.1)
+    assert a.length == b.length
+    with pytest.raises(PathError, match="rotation_length"):
+        CartesianLine(r, X, X1, q, rotation_length=Fraction(-1, 10))

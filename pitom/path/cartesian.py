@@ -108,7 +108,7 @@ def _check_options(name, options) -> dict:
     opts["check_points"] = int(n)
     for key, unit in (("singular_tol", ""), ("rotation_length", " [m/rad]"), ("start_tol", " [m, rad]")):
         v = opts[key]
-        if not (_real(v) and np.isfinite(v) and v > 0):
+        if not (_real(v) and math.isfinite(v) and v > 0):  # (math: a Fraction too; np.isfinite raised TypeError)
             raise PathError(f"{name}: {key} must be a finite number > 0{unit}, got {v!r}")
         opts[key] = float(v)
     if not isinstance(opts["lazy_check"], (bool, np.bool_)):
