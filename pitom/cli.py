@@ -378,13 +378,19 @@ def _cmd_run(args) -> int:
     record = build_record(result, program_arg=program_arg, robot_arg=args.robot, version=__version__)
     from .report.run_report import write_report
 
-    if args.json:  # the record first: it is the data (the report is drawn from it)
-        _write_json(args.json, record)
+    failed = None
+    if args.json:  # the record first: it is the data (the report is drawn from it); both are tried
+        try:
+            _write_json(args.json, record)
+        except PitomError as exc:
+            failed = exc
     try:
         report = write_report(result, record, args.out)
     except OSError as exc:
         raise PitomError(f"--out {args.out}: the report could not be written: {exc.strerror or exc}"
-                         + (f" (the record is in {args.json})" if args.json else "")) from None
+                         + (f" (the record is in {args.json})" if args.json and failed is None else "")) from None
+    if failed is not None:
+        raise PitomError(f"{failed} (the report is in {report})")
     print(summary_text(result, record))
     print(f"report: {report}" + (f"   record: {args.json}" if args.json else ""))
     return result.exit_code

@@ -38,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ControlDesignError, SimulationError
-from ._checks import real_number
+from ._checks import finite_gains, real_number
 from .base import SERVO_PERIOD, TRAJECTORY_PERIOD
 from .friction import FrictionModel, motor_friction, stick_band
 from .feedforward import check_no_joint_damping
@@ -128,6 +128,7 @@ class LinkObserver:
         beta = self._k / (self._r * self._jm)
         self.H1 = self.h1 / beta
         self.H2 = self.h2 / beta
+        finite_gains(where, f"bandwidth {bandwidth:g} Hz overflows", h1=self.h1, h2=self.h2, H1=self.H1, H2=self.H2)
         self._u_sum = None
 
     # ------------------------------------------------------------------ model

@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ControlDesignError, SimulationError
-from ._checks import configuration, real_number
+from ._checks import configuration, finite_gains, real_number
 from ._kernels import pd_polynomial
 from .base import SERVO_PERIOD
 from .feedforward import ElasticFeedforward, SecondDerivative
@@ -77,11 +77,13 @@ class CascadedPDGains:
         integral_bandwidth = real_number(where, "integral_bandwidth [Hz]", integral_bandwidth, strict=False)
         j = d.motor_inertia + np.diag(robot.link_mass_matrix(q)) / d.gear_ratio**2
         n = robot.dof
-        return CascadedPDGains(
+        g = CascadedPDGains(
             kp=np.full(n, 2 * np.pi * position_bandwidth),
             kv=2 * np.pi * velocity_bandwidth * j,
             ki=np.full(n, 2 * np.pi * integral_bandwidth),
         )
+        finite_gains(where, f"velocity bandwidth {velocity_bandwidth:g} Hz overflows", kp=g.kp, kv=g.kv, ki=g.ki)
+        return g
 
 
 class CascadedPD:

@@ -195,7 +195,7 @@ class FSPC(LinkStateController):
             self.joints = None
         else:
             try:
-                given = list(joints) if not isinstance(joints, (str, bytes)) else None
+                given = None if isinstance(joints, (str, bytes)) else [joints] if is_real(joints) else list(joints)
                 if given is None or not all(is_real(j) and int(j) == j for j in given):  # (bools, strings: no index)
                     raise ValueError
                 sel = sorted({int(j) for j in given})

@@ -244,3 +244,17 @@ def test_the_following_error_help_says_what_is_measured(capsys):
         main(["run", "--help"])
     out = " ".join(capsys.readouterr().out.split())
     assert "motor setpoint - motor|/r" in out and "the rigid scheme: |reference - motor/r|" in out
+
+
+def test_the_report_is_kept_when_the_record_cannot_be_written(tmp_path, capsys, monkeypatch):
+    # review22 D6: a --json write failing after the work (a full disk) raised before the report was written
+    import pitom.cli as cli
+
+    def full_disk(path, record):
+        raise PitomError(f"--json {path}: the record could not be written: No space left on device")
+
+    monkeypatch.setattr(cli, "_write_json", full_disk)
+    rc = _run(tmp_path, MOVES, "--json", str(tmp_path / "r.json"))
+    err = capsys.readouterr().err
+    assert rc == 2 and "No space left" in err and "the report is in" in err, err
+    assert (tmp_path / "o" / "index.html").exists()

@@ -34,3 +34,19 @@ def test_fspc_joints_are_distinct_integer_indices(planar2, joints):
         FSPC(planar2, SPCGains.design(5.0), joints=joints, pd_gains=CascadedPDGains.by_bandwidth(planar2, q))
     ok = FSPC(planar2, SPCGains.design(5.0), joints=[np.int64(1)], pd_gains=CascadedPDGains.by_bandwidth(planar2, q))
     assert ok.joints.tolist() == [1]
+
+
+def test_overflowing_pd_and_observer_gains_are_refused(planar2):
+    from pitom.control import LinkObserver
+
+    q = np.asarray(planar2.configuration("home"))
+    with pytest.raises(ControlDesignError, match="kv"):
+        CascadedPDGains.by_bandwidth(planar2, q, velocity_bandwidth=1e308, position_bandwidth=1.0)
+    with pytest.raises(ControlDesignError, match="h2"):
+        LinkObserver(planar2, bandwidth=1e200)
+
+
+def test_fspc_takes_one_joint_as_a_scalar(planar2):
+    q = np.asarray(planar2.configuration("home"))
+    f = FSPC(planar2, SPCGains.design(5.0), joints=1, pd_gains=CascadedPDGains.by_bandwidth(planar2, q))
+    assert f.joints.tolist() == [1]
