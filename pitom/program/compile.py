@@ -137,6 +137,16 @@ def _robot_pose(robot, target: RobTarget, tool) -> np.ndarray:
     return X
 
 
+def _position_only(robot) -> bool:
+    """Whether the robot's Cartesian targets are positions only (the planar 2R IK: the TCP's orientation follows)."""
+    from ..robot.ik import solver_for
+
+    try:
+        return solver_for(robot).kind == "planar2r"
+    except PitomError:  # (no Cartesian IK at all: joint targets only, no turn to limit either way)
+        return False
+
+
 def _turn(X0, X1) -> float:
     """The angle [rad] of the rotation R = R0ᵀR1 from X0's orientation to X1's (0 … π): atan2(|vee(R − Rᵀ)|/2,
     (tr R − 1)/2), which resolves small angles to rounding (acos of (tr R − 1)/2 gives ≈ 1e-8 rad for equal ones)."""
@@ -175,6 +185,7 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
     moves, instrs, qs, tcps, zones = [], [], [], [], []
     X_prev = robot.fk(q_prev)
     p_prev = X_prev[:3, 3]
+    position_only = _position_only(robot)
     for ins in program.instructions:
         label = ins.what
         try:
@@ -191,7 +202,9 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
                     X = _robot_pose(robot, ins.target, ins.tool)
                     q = _ik(robot, X, q_prev, ins.target, ins.use_conf, label, notes, state)
                 w = ins.speed.ori  # [rad/s] the reorientation speed v_ori (None: not limited by the program)
-                turn = _turn(X_prev, robot.fk(q))  # [rad] the tool's rotation over the move
+                # [rad] the tool's rotation over the move; a position-only arm (planar 2R) has no commanded
+                # orientation, so v_ori does not apply to the turn its joints happen to make
+                turn = 0.0 if position_only else _turn(X_prev, robot.fk(q))
                 if ins.kind in ("MoveJ", "MoveAbsJ"):
                     chord = float(np.linalg.norm(X[:3, 3] - p_prev))
                     t_full = float(np.max(np.abs(q - q_prev) / qd_max))

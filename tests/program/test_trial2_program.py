@@ -217,3 +217,15 @@ def test_the_turn_is_the_rotation_angle():
         X0[:3, :3], X1[:3, :3] = R0.as_matrix(), R1.as_matrix()
         assert _turn(X0, X1) == pytest.approx((R0.inv() * R1).magnitude(), abs=1e-12)
     assert _turn(np.eye(4), np.eye(4)) == 0.0
+
+
+def test_v_ori_does_not_limit_a_position_only_arm():
+    # review22: on planar2 the tool's rotation is whatever the joints make (the program's orientation is ignored)
+    robot = pitom.load_robot("planar2")
+    text = ("VAR speeddata slow := [100, 1, 0, 0];\n"
+            "MoveJ [[600, 900, 0], [1, 0, 0, 0]], slow, fine, tool0;\n"
+            "MoveL [[700, 900, 0], [1, 0, 0, 0]], slow, fine, tool0;\n")
+    c = compile_program(parse_program(text, "p2.mod"), robot)
+    fast = compile_program(parse_program(text.replace("[100, 1, 0, 0]", "[100, 500, 0, 0]"), "p2.mod"), robot)
+    assert [m.speed for m in c.moves] == [m.speed for m in fast.moves]
+    assert not any("reorientation" in n for n in c.notes)
