@@ -362,9 +362,10 @@ def _cmd_run(args) -> int:
     bar = _RunProgress()
     try:
         result = run_job(program, robot, options, progress=bar, runs=runs)
-    except PitomError as exc:  # after the plans (e.g. --prefilter auto finding no filter): keep them and the error
-        bar.close()
-        record = failure_record(program, robot, options, runs, str(exc), program_arg=program_arg,
+    except (PitomError, KeyboardInterrupt) as exc:  # after the plans (e.g. --prefilter auto finding no filter, or
+        bar.close()  # Ctrl-C during the simulations): keep them and the error
+        why = str(exc) if isinstance(exc, PitomError) else "interrupted (Ctrl-C) during the simulations"
+        record = failure_record(program, robot, options, runs, why, program_arg=program_arg,
                                 robot_arg=args.robot, version=__version__, wall_time=time.perf_counter() - wall0)
         from .report.run_report import write_failure_report
 

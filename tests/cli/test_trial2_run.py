@@ -258,3 +258,16 @@ def test_the_report_is_kept_when_the_record_cannot_be_written(tmp_path, capsys, 
     err = capsys.readouterr().err
     assert rc == 2 and "No space left" in err and "the report is in" in err, err
     assert (tmp_path / "o" / "index.html").exists()
+
+
+def test_an_interrupted_run_keeps_its_plans(tmp_path, capsys, monkeypatch):
+    # review22 D5: Ctrl-C during the simulations left a fresh, empty --out and no record
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pipeline, "simulate", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        _run(tmp_path, MOVES, "--json", str(tmp_path / "r.json"))
+    rec = json.loads((tmp_path / "r.json").read_text())
+    assert rec["status"] == "failed" and "interrupted" in rec["error"] and rec["runs"][0]["segments"]
+    assert "interrupted" in (tmp_path / "o" / "index.html").read_text()
