@@ -368,23 +368,26 @@ def plan_job(program, robot, options: RunOptions = RunOptions()) -> list:
     return runs
 
 
+def _span(options: RunOptions, run, windows_total: float) -> float:
+    """The time [s] one case of ``run`` simulates with a pre-filter of ``windows_total`` [s]: the motion, the filter,
+    the derivatives' lag (2 trajectory periods) and the settle time (at least two periods of the lowest mode)."""
+    return run.traj.duration + windows_total + 2 * TRAJECTORY_PERIOD + max(options.settle, 2.0 / run.f_n1)
+
+
 def simulated_time(runs, options: RunOptions) -> float:
     """The most time [s] the cases of ``runs`` simulate: each scheme at each speed (the motion, its pre-filter, the
     settle time) and, for ``prefilter="auto"``, every candidate of the search at the fastest speed."""
     schemes = [SCHEMES[s] for s in options.schemes]
 
-    def span(run, windows_total):
-        return run.traj.duration + windows_total + 2 * TRAJECTORY_PERIOD + max(options.settle, 2.0 / run.f_n1)
-
     if options.prefilter == "auto":
         worst = max(runs, key=lambda r: -1 if r.speed is None else r.speed)
         longest = max(options.auto_candidates)
-        search = sum(span(worst, c) for c in options.auto_candidates) * len(schemes)
-        return search + sum(span(r, longest) for r in runs) * len(schemes)
+        search = sum(_span(options, worst, c) for c in options.auto_candidates) * len(schemes)
+        return search + sum(_span(options, r, longest) for r in runs) * len(schemes)
     total = 0.0
     for sc in schemes:
         length = sc.window_total if options.prefilter is None else float(options.prefilter)
-        total += sum(span(r, sum(windows_for(length))) for r in runs)
+        total += sum(_span(options, r, sum(windows_for(length))) for r in runs)
     return total
 
 
@@ -421,9 +424,6 @@ def run_job(program, robot, options: RunOptions = RunOptions(), progress=None, r
     schemes = [SCHEMES[s] for s in options.schemes]
     meter = _Meter(progress)
 
-    def span(run, windows_total):
-        return run.traj.duration + windows_total + 2 * TRAJECTORY_PERIOD + max(options.settle, 2.0 / run.f_n1)
-
     chosen: dict = {}
     total = 0.0
     if options.prefilter == "auto":
@@ -431,15 +431,15 @@ def run_job(program, robot, options: RunOptions = RunOptions(), progress=None, r
         for sc in schemes:
             # estimate: the search stops near the scheme's own filter (x 1.5)
             guess = [c for c in options.auto_candidates if c <= 1.5 * sc.window_total] or options.auto_candidates[:1]
-            meter.total(total + sum(span(worst, c) for c in guess))
+            meter.total(total + sum(_span(options, worst, c) for c in guess))
             chosen[sc.name] = auto_prefilter(worst, robot, sc, options, _Step(meter))
-            total += sum(span(worst, t) for t, _ in chosen[sc.name]["tried"])
+            total += sum(_span(options, worst, t) for t, _ in chosen[sc.name]["tried"])
     else:
         for sc in schemes:
             length = sc.window_total if options.prefilter is None else float(options.prefilter)
             w = windows_for(length)
             chosen[sc.name] = {"total_s": round(sum(w), 6), "windows_s": [w[0], w[1]]}
-    meter.total(total + sum(span(r, chosen[sc.name]["total_s"]) for r in runs for sc in schemes))
+    meter.total(total + sum(_span(options, r, chosen[sc.name]["total_s"]) for r in runs for sc in schemes))
     for r in runs:
         for sc in schemes:
             r.cases.append(simulate(r, robot, sc, tuple(chosen[sc.name]["windows_s"]), options, _Step(meter)))

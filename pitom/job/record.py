@@ -46,13 +46,11 @@ def _exact(v: float, unit: float = 1.0) -> str:
     v = float(v)
     x = v / unit
     for text in (f"{x:g}", repr(x), f"{x:.17g}"):
-        if float(text) * unit == v if unit != 1.0 else float(text) == v:
+        if float(text) * unit == v:  # (unit 1.0: x is v, and x · 1.0 is x)
             return text
-    for k in (-2, -1, 1, 2):  # (x's neighbours: the product with the unit rounds to v from one of them)
-        y = x
-        for _ in range(abs(k)):
-            y = math.nextafter(y, math.inf if k > 0 else -math.inf)
-        if float(repr(y)) * unit == v:
+    down, up = math.nextafter(x, -math.inf), math.nextafter(x, math.inf)
+    for y in (math.nextafter(down, -math.inf), down, up, math.nextafter(up, math.inf)):  # x's neighbours: the
+        if float(repr(y)) * unit == v:  # product with the unit rounds to v from one of them
             return repr(y)
     return repr(x)  # (not reached for the CLI's values: within 2 ulps of x)
 
