@@ -190,21 +190,22 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
         label = ins.what
         try:
             if ins.kind == "WaitTime":
-                q = q_prev
+                q, X_now = q_prev, X_prev
                 moves.append(ResolvedMove("wait", q, None, None, 0.0, 0.0, ins.duration, ins.label))
             else:
                 v = speed if speed is not None else ins.speed.tcp
                 zone = ins.zone.radius
                 if isinstance(ins.target, JointTarget):
                     q = _joint_target(robot, ins.target, label)
-                    X = robot.fk(q)
+                    X = X_now = robot.fk(q)
                 else:
                     X = _robot_pose(robot, ins.target, ins.tool)
                     q = _ik(robot, X, q_prev, ins.target, ins.use_conf, label, notes, state)
+                    X_now = robot.fk(q)  # (the pose the robot reaches: the TCP of the next move's start)
                 w = ins.speed.ori  # [rad/s] the reorientation speed v_ori (None: not limited by the program)
                 # [rad] the tool's rotation over the move; a position-only arm (planar 2R) has no commanded
                 # orientation, so v_ori does not apply to the turn its joints happen to make
-                turn = 0.0 if position_only else _turn(X_prev, robot.fk(q))
+                turn = 0.0 if position_only else _turn(X_prev, X_now)
                 if ins.kind in ("MoveJ", "MoveAbsJ"):
                     chord = float(np.linalg.norm(X[:3, 3] - p_prev))
                     t_full = float(np.max(np.abs(q - q_prev) / qd_max))
@@ -242,10 +243,9 @@ def compile_program(program: Program, robot, q_start=None, *, speed: float | Non
             raise ProgramError(f"{label}: {exc}", ins.where, program.source) from None
         instrs.append(ins)
         qs.append(q)
-        tcps.append(robot.fk(q)[:3, 3])
+        tcps.append(X_now[:3, 3])
         zones.append(0.0 if ins.kind == "WaitTime" else ins.zone.radius)
-        q_prev, p_prev = q, tcps[-1]
-        X_prev = robot.fk(q)
+        q_prev, X_prev, p_prev = q, X_now, tcps[-1]
     zones = np.array(zones)
     # a corner needs a following move; before a WaitTime and at the end the robot stops (fine)
     for k in range(len(moves)):

@@ -161,8 +161,9 @@ class Scope:
     _TABLES = ("targets", "speeds", "zones", "tools", "nums")  # the data tables (use_conf is a state, not data)
 
     def tables(self) -> tuple:
-        """The data tables as they are now (copies), for :meth:`restore`."""
-        return tuple(dict(getattr(self, n)) for n in self._TABLES)
+        """The data tables in use now, for :meth:`restore` (a routine's scope gets tables of its own, so the caller's
+        are not changed while it runs)."""
+        return tuple(getattr(self, n) for n in self._TABLES)
 
     def restore(self, saved: tuple) -> None:
         for n, table in zip(self._TABLES, saved):
@@ -170,11 +171,11 @@ class Scope:
 
     def mark_module(self) -> None:
         """The module's data is declared: what every routine sees (:meth:`enter_routine`)."""
-        self._module = self.tables()
+        self._module = tuple(dict(t) for t in self.tables())  # (copies: main declares its own data after it)
 
     def enter_routine(self) -> None:
         """A routine's scope: the module's data and nothing of its caller's routine data."""
-        self.restore(tuple(dict(t) for t in getattr(self, "_module", self.tables())))
+        self.restore(tuple(dict(t) for t in getattr(self, "_module", self.tables())))  # (fresh copies per call)
 
     def _taken(self, name, where):
         low = name.lower()
