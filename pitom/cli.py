@@ -77,14 +77,19 @@ def _writable_dir(path, option: str, create: bool = True) -> None:
 
 
 def _not_an_input(args, option: str) -> None:
-    """The file of ``option`` (``--json``) is none of the run's inputs (the program, the robot file) and not the
-    report it writes (``--out``/index.html): writing the record there would destroy it."""
-    target = Path(getattr(args, "json")).resolve()
-    taken = {"the program file": getattr(args, "program", None), "the robot file": getattr(args, "robot", None),
-             "the report (--out/index.html)": str(Path(args.out) / "index.html")}
+    """The file of ``option`` (``--json``) is none of the run's inputs (the program, the robot file), not the report
+    it writes (``--out``/index.html) and not the ``--out`` folder or one above it: writing the record there would
+    destroy it, or fail after the work."""
+    target, out = Path(args.json).resolve(), Path(args.out).resolve()
+    if target == out or target in out.parents:  # (it would be a folder once --out is made)
+        raise PitomError(f"{option} {args.json}: is the --out folder or a folder above it; give the record a file "
+                         f"name (e.g. {Path(args.out) / 'run.json'})")
+    inputs = {"the program file": args.program, "the robot file": args.robot}
+    taken = {what: Path(f) for what, f in inputs.items() if f and Path(f).exists()}  # (names of bundled ones: no file)
+    taken["the report (--out/index.html)"] = Path(args.out) / "index.html"
     for what, f in taken.items():
-        if f and (Path(f).exists() or what.startswith("the report")) and Path(f).resolve() == target:
-            raise PitomError(f"{option} {getattr(args, 'json')}: is {what}; give the record a file of its own "
+        if f.resolve() == target:
+            raise PitomError(f"{option} {args.json}: is {what}; give the record a file of its own "
                              f"(e.g. {Path(args.out) / 'run.json'})")
 
 
@@ -319,12 +324,8 @@ def _cmd_run(args) -> int:
                          "the report is written there")
     if args.json:
         _not_an_input(args, "--json")
-        j, out = Path(args.json).resolve(), Path(args.out).resolve()
-        if j == out or j in out.parents:  # (it would be a folder once --out is made)
-            raise PitomError(f"--json {args.json}: is the --out folder or a folder above it; give the record a file "
-                             f"name (e.g. {Path(args.out) / 'run.json'})")
-    if args.json and Path(args.json).resolve().parent != Path(args.out).resolve():
-        _writable_file(args.json, "--json")
+        if Path(args.json).resolve().parent != Path(args.out).resolve():
+            _writable_file(args.json, "--json")
     program_arg = args.program or DEFAULT_PROGRAM
     # the Chapter 5 experiment's speeds with the bundled chapter5, given by name or left out
     default = args.program is None or (args.program == DEFAULT_PROGRAM and not Path(args.program).exists())
