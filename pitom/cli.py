@@ -14,6 +14,7 @@ import math
 import os
 import sys
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -121,8 +122,9 @@ def _writable_file(path, option: str) -> None:
 
 # ---------------------------------------------------------------------------- progress
 class _Heartbeat:
-    """Elapsed time on stderr for work that cannot report its own progress (no silent waits):
-    a tqdm counter updated every 0.5 s from a background thread, from ``after`` s on."""
+    """Elapsed time on stderr for work that cannot report its own progress (no silent waits), from ``after`` s on:
+    on a terminal a tqdm counter redrawn every 0.5 s from a background thread; otherwise (a log file, a pipe, stderr
+    merged with stdout) one whole line every ``_LOG_EVERY`` s, so nothing is left without its newline."""
 
     def __init__(self, desc: str, after: float = 1.0):
         self.desc, self.after = desc, after
@@ -130,10 +132,15 @@ class _Heartbeat:
         self._thread = threading.Thread(target=self._run, daemon=True)
 
     def _run(self):
-        from tqdm import tqdm
-
         if self._stop.wait(self.after):
             return
+        if not sys.stderr.isatty():
+            t0 = time.perf_counter() - self.after
+            while not self._stop.wait(_LOG_EVERY):
+                print(f"{self.desc}: {time.perf_counter() - t0:.0f} s elapsed", file=sys.stderr, flush=True)
+            return
+        from tqdm import tqdm
+
         with tqdm(desc=self.desc, bar_format="{desc}: {elapsed}", file=sys.stderr, leave=False) as bar:
             while not self._stop.wait(0.5):
                 bar.refresh()
@@ -148,28 +155,51 @@ class _Heartbeat:
         return False
 
 
+_LOG_EVERY = 10.0  # [s] between the progress lines written where stderr is not a terminal
+
+
 class _RunProgress:
-    """tqdm bar over the simulated seconds of a ``pitom run`` (shown for runs longer than ~1 s)."""
+    """Progress over the simulated seconds of a ``pitom run`` (shown for runs longer than ~1 s): on a terminal a tqdm
+    bar (cleared at the end); otherwise one whole line every ``_LOG_EVERY`` s of wall time (a bar redrawn with carriage
+    returns in a log or a pipe never advanced past 0 % and left the summary glued to its last frame)."""
 
     def __init__(self):
-        from tqdm import tqdm
+        self.tty = sys.stderr.isatty()
+        self.n = self.total = 0.0
+        self.t0 = self.last = time.perf_counter()
+        if self.tty:
+            from tqdm import tqdm
 
-        tty = sys.stderr.isatty()
-        self.bar = tqdm(total=0.0, desc="simulating", unit="s sim", file=sys.stderr, delay=1.0, leave=False,
-                        mininterval=0.5 if tty else 10.0,
-                        bar_format="{desc}: {percentage:3.0f}%|{bar:30}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]")
+            self.bar = tqdm(total=0.0, desc="simulating", unit="s sim", file=sys.stderr, delay=1.0, leave=False,
+                            mininterval=0.5,
+                            bar_format="{desc}: {percentage:3.0f}%|{bar:30}| {n:.1f}/{total:.1f} s simulated "
+                                       "[{elapsed}<{remaining}]")
 
     def __call__(self, kind: str, value: float) -> None:
         if kind == "total":
-            self.bar.total = max(value, self.bar.n)
-            self.bar.refresh()
-        else:
-            if self.bar.n + value > self.bar.total:  # the estimate was short
-                self.bar.total = self.bar.n + value
+            self.total = max(value, self.n)
+            if self.tty:
+                self.bar.total = self.total
+                self.bar.refresh()
+            return
+        if self.n + value > self.total:  # the estimate was short
+            self.total = self.n + value
+            if self.tty:
+                self.bar.total = self.total
+        self.n += value
+        if self.tty:
             self.bar.update(value)
+            return
+        now = time.perf_counter()
+        if now - self.last >= _LOG_EVERY:
+            self.last = now
+            share = 100.0 * self.n / self.total if self.total > 0.0 else 100.0
+            print(f"simulating: {share:3.0f}% ({self.n:.1f}/{self.total:.1f} s simulated, {now - self.t0:.0f} s "
+                  f"elapsed)", file=sys.stderr, flush=True)
 
     def close(self):
-        self.bar.close()
+        if self.tty:
+            self.bar.close()
 
 
 # ---------------------------------------------------------------------------- commands
@@ -308,8 +338,6 @@ DEFAULT_SPEEDS = "100,500,1000"  # [mm/s] the Chapter 5 experiment's, used with 
 
 
 def _cmd_run(args) -> int:
-    import time
-
     from . import __version__
     from .job import RunOptions, plan_job, run_job
     from .job.record import build_record, failure_record
