@@ -26,8 +26,9 @@ TABLE_WIDTH = 100
 
 # ---------------------------------------------------------------------------- flag value types
 def _number(flag: str, *, positive: bool = False, at_least: float | None = None, at_most: float | None = None,
-            unit: str = ""):
-    """An argparse type for a finite float; the error names the flag and the value as typed."""
+            unit: str = "", inside: tuple[float, float] | None = None):
+    """An argparse type for a finite float (in the open interval ``inside`` if given); the error names the flag and
+    the value as typed."""
 
     def parse(text: str) -> float:
         try:
@@ -42,6 +43,8 @@ def _number(flag: str, *, positive: bool = False, at_least: float | None = None,
             raise argparse.ArgumentTypeError(f"{flag} must be >= {at_least:g}{unit and ' ' + unit}, got {text!r}")
         if at_most is not None and v > at_most:
             raise argparse.ArgumentTypeError(f"{flag} must be <= {at_most:g}{unit and ' ' + unit}, got {text!r}")
+        if inside is not None and not inside[0] < v < inside[1]:
+            raise argparse.ArgumentTypeError(f"{flag} must be > {inside[0]:g} and < {inside[1]:g}, got {text!r}")
         return v
 
     parse.__name__ = flag  # argparse names the type in its own messages
@@ -50,6 +53,9 @@ def _number(flag: str, *, positive: bool = False, at_least: float | None = None,
 
 # study flags that are physically positive (their modules declare them as plain floats)
 _POSITIVE_STUDY_FLAGS = {"settle": "s", "bandwidth": "Hz", "zeta": "", "a": "", "following_error": "rad"}
+# and their further bounds: a damping ratio of the poles asked (SPCGains.design: at most 1); the model error e scales
+# the controllers' link inertia by 1 + e and their stiffness by 1 - e (studies/spc.py), both must stay > 0
+_STUDY_FLAG_BOUNDS = {"zeta": {"at_most": 1.0}, "model_error": {"inside": (-1.0, 1.0)}}
 
 
 def _harden_study_flags(parser: argparse.ArgumentParser) -> None:
@@ -59,7 +65,8 @@ def _harden_study_flags(parser: argparse.ArgumentParser) -> None:
         if action.type is float and action.option_strings:
             flag = action.option_strings[-1]
             unit = _POSITIVE_STUDY_FLAGS.get(action.dest)
-            action.type = _number(flag, positive=unit is not None, unit=unit or "")
+            action.type = _number(flag, positive=unit is not None, unit=unit or "",
+                                  **_STUDY_FLAG_BOUNDS.get(action.dest, {}))
 
 
 # ---------------------------------------------------------------------------- output paths
@@ -110,11 +117,12 @@ def _creatable_dir(path, option: str) -> None:
         raise PitomError(f"{option} {Path(path)}: cannot create the folder: {a} is not writable")
 
 
-def _writable_file(path, option: str) -> None:
-    """A file that can be written: not a folder, in an existing writable folder."""
+def _writable_file(path, option: str, example: str = "run.json") -> None:
+    """A file that can be written: not a folder (the advice names ``example`` in it), in an existing writable
+    folder."""
     p = Path(path)
     if p.is_dir():
-        raise PitomError(f"{option} {p}: is a folder; give a file name (e.g. {p / 'run.json'})")
+        raise PitomError(f"{option} {p}: is a folder; give a file name (e.g. {p / example})")
     _writable_dir(p.resolve().parent, option, create=False)
     if p.exists() and not os.access(p, os.W_OK):
         raise PitomError(f"{option} {p}: the file is not writable")
@@ -124,7 +132,8 @@ def _writable_file(path, option: str) -> None:
 class _Heartbeat:
     """Elapsed time on stderr for work that cannot report its own progress (no silent waits), from ``after`` s on:
     on a terminal a tqdm counter redrawn every 0.5 s from a background thread; otherwise (a log file, a pipe, stderr
-    merged with stdout) one whole line every ``_LOG_EVERY`` s, so nothing is left without its newline."""
+    merged with stdout) one whole line at ``after`` and every ``_LOG_EVERY`` s, so nothing is left without its
+    newline."""
 
     def __init__(self, desc: str, after: float = 1.0):
         self.desc, self.after = desc, after
@@ -136,9 +145,10 @@ class _Heartbeat:
             return
         if not sys.stderr.isatty():
             t0 = time.perf_counter() - self.after
-            while not self._stop.wait(_LOG_EVERY):
+            while True:  # a line at ``after``, then one every _LOG_EVERY s
                 print(f"{self.desc}: {time.perf_counter() - t0:.0f} s elapsed", file=sys.stderr, flush=True)
-            return
+                if self._stop.wait(_LOG_EVERY):
+                    return
         from tqdm import tqdm
 
         with tqdm(desc=self.desc, bar_format="{desc}: {elapsed}", file=sys.stderr, leave=False) as bar:
@@ -482,9 +492,9 @@ def _cmd_robot_init(args) -> int:
 
     urdf = Path(args.urdf)
     out = Path(args.output) if args.output else urdf.with_suffix(".toml")
+    _writable_file(out, "-o", example=urdf.with_suffix(".toml").name)  # (a folder first: --force would not help)
     if out.exists() and not args.force:
         raise PitomError(f"-o {out}: the file exists; pass --force to overwrite it")
-    _writable_file(out, "-o")
     text = skeleton(urdf, name=args.name)
     out.write_text(text)
     n = text.count("ASSUMPTION")
@@ -511,7 +521,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = argparse.ArgumentParser(prog="pitom", description="Path-invariant, time-optimal motion for elastic-joint robots")
     p.add_argument("--version", action="version", version=f"pitom {__version__}")
-    sub = p.add_subparsers(dest="command", required=True)
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     sp = sub.add_parser("run", help="run a robot program through motion, pre-filter, servo and elastic plant; "
                                     "write an HTML report",
@@ -541,7 +551,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=_cmd_run)
 
     sp = sub.add_parser("robot", help="robot files")
-    rsub = sp.add_subparsers(dest="robot_command", required=True)
+    rsub = sp.add_subparsers(dest="robot_command", required=True, metavar="ROBOT_COMMAND")
     ri = rsub.add_parser("init", help="write a robot TOML skeleton wrapping a URDF (assumed drives marked)")
     ri.add_argument("urdf", help="the URDF file")
     ri.add_argument("-o", "--output", help="the TOML to write (default: next to the URDF, .toml)")
@@ -563,7 +573,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .studies import available
 
     sp = sub.add_parser("study", help="reproduce one of the thesis' experiments")
-    studies = sp.add_subparsers(dest="study_name", required=True)
+    studies = sp.add_subparsers(dest="study_name", required=True, metavar="STUDY")
     for name, mod in sorted(available().items()):
         st = studies.add_parser(name, help=getattr(mod, "DESCRIPTION", ""))
         st.add_argument("--json", metavar="FILE", help="also write the rows as JSON")

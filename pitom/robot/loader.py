@@ -21,7 +21,10 @@ from __future__ import annotations
 import difflib
 import math
 import os
+import sys
+import tempfile
 import tomllib
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -95,16 +98,52 @@ _BOUNDS = {
 
 
 
+@contextmanager
+def _stderr_fd_captured():
+    """The process's file descriptor 2 into a temporary file for the duration (urdfdom, inside Pinocchio, logs its
+    parse errors from C++ straight to fd 2: lines naming its own source file before pitom's one-line error); yields
+    the file, read after the block."""
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError):  # no fd 2 to redirect (an embedding without one): leave it alone
+        yield None
+        return
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield tmp
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+
+
+def _urdfdom_says(tmp) -> str:
+    """The first line of urdfdom's log that says what is wrong (e.g. "Error=XML_ERROR_PARSING_ELEMENT ... Line
+    number=1"), without its "at line … in /project/urdfdom/…" source location; "" if it logged nothing."""
+    if tmp is None:
+        return ""
+    tmp.seek(0)
+    for line in tmp.read().decode("utf-8", "replace").splitlines():
+        line = line.strip()
+        if line and not line.startswith("at line "):
+            return line.removeprefix("Error:").strip()
+    return ""
+
+
 def urdf_model(urdf, where: str = ""):
     """The Pinocchio model of the URDF file ``urdf``; RobotFileError (prefixed by ``where``) if the file is
-    missing or Pinocchio cannot parse it."""
+    missing or Pinocchio cannot parse it (naming what urdfdom logged, which is kept off the terminal)."""
     urdf = Path(urdf)
     if not urdf.is_file():
         raise RobotFileError(f"{where}URDF file {urdf} not found")
-    try:
-        return pin.buildModelFromUrdf(str(urdf))
-    except Exception as exc:  # Pinocchio raises plain exceptions on parse errors
-        raise RobotFileError(f"{where}Pinocchio could not parse {urdf}: {exc}") from None
+    with _stderr_fd_captured() as log:
+        try:
+            return pin.buildModelFromUrdf(str(urdf))
+        except Exception as exc:  # Pinocchio raises plain exceptions on parse errors
+            failure, said = exc, _urdfdom_says(log)
+    said = f" (urdfdom: {said})" if said else ""
+    raise RobotFileError(f"{where}Pinocchio could not parse {urdf}: {failure}{said}") from None
 
 def _unknown(key: str, known, where: str, path: Path) -> RobotFileError:
     hint = difflib.get_close_matches(key, list(known), n=1)

@@ -161,3 +161,49 @@ def test_the_bundled_ur5_wrapper_loads_from_example_robot_data():
 def test_the_installed_entry_point_runs():
     out = subprocess.run([sys.executable, "-m", "pitom.cli", "--version"], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and "pitom" in out.stdout
+
+
+def test_robot_init_into_a_folder_names_a_toml_file_not_force(tmp_path, capsys):
+    """trial 2 D9: `-o FOLDER` said "the file exists; pass --force", and with --force advised FOLDER/run.json."""
+    folder = tmp_path / "progs"
+    folder.mkdir()
+    for extra in ([], ["--force"]):
+        assert main(["robot", "init", str(tmp_path / "one.urdf"), "-o", str(folder), *extra]) == 2
+        err = capsys.readouterr().err
+        assert "is a folder" in err and str(folder / "one.toml") in err and "--force" not in err
+
+
+def test_a_bad_urdf_is_one_line_naming_what_urdfdom_found(tmp_path, capfd):
+    """trial 2 D9: urdfdom (C++, inside Pinocchio) printed its log with its own source path to the process's stderr
+    before pitom's error; it is kept off the terminal and its finding is in the one-line message."""
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot")
+    assert main(["robot", "init", str(bad)]) == 2
+    err = capfd.readouterr().err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, err
+    assert "could not parse" in lines[0] and "urdfdom: " in lines[0] and "Line number=1" in lines[0]
+    assert "model.cpp" not in err
+
+
+@pytest.mark.parametrize("flag, value, says", [("--zeta", "2", "must be <= 1"),
+                                               ("--model-error", "5", "must be > -1 and < 1"),
+                                               ("--model-error", "-1", "must be > -1 and < 1")])
+def test_study_flags_out_of_range_are_refused_at_once_naming_the_flag(flag, value, says, capsys):
+    """trial 2 D9: `--model-error 5` failed after the study started, naming neither the flag nor the value
+    (stiffness_scale -4.0); `--zeta 2` only in the study's own check."""
+    with pytest.raises(SystemExit) as exc:
+        main(["study", "spc", flag, value])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert f"{flag} {says}, got '{value}'" in err
+
+
+@pytest.mark.parametrize("argv, name", [([], "COMMAND"), (["robot"], "ROBOT_COMMAND"), (["study"], "STUDY")])
+def test_a_missing_command_is_named_as_the_usage_names_it(argv, name, capsys):
+    """trial 2 D9: argparse's internal names leaked ("required: command", "required: robot_command")."""
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert f"the following arguments are required: {name}" in err and "robot_command" not in err
