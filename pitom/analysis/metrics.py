@@ -80,3 +80,15 @@ def tracking_error(t, y_ref, y, *, t0: float = -np.inf, t1: float = np.inf) -> t
 def tcp_positions(robot, q) -> np.ndarray:
     """TCP positions [m], (N, 3), of a joint trajectory q (N, dof)."""
     return robot.fk(np.asarray(q, dtype=float).reshape(-1, robot.dof))[:, :3, 3]
+
+
+def tcp_speeds(robot, q, qd) -> np.ndarray:
+    """TCP speeds [m/s], (N,), of joint states q, q̇ (N, dof): ‖J_v(q) q̇‖, J_v the rows of the TCP's linear velocity
+    of the robot's world-frame Jacobian (the speed the MoveL/MoveC cap ṡ ≤ v/‖p'(s)‖ bounds)."""
+    q = np.asarray(q, dtype=float).reshape(-1, robot.dof)
+    qd = np.asarray(qd, dtype=float).reshape(-1, robot.dof)
+    if q.shape != qd.shape:
+        raise MetricError(f"tcp_speeds: q {q.shape} and q̇ {qd.shape} differ in shape")
+    J = robot.jacobian(q)[:, :3, :]
+    return np.linalg.norm(np.einsum("nij,nj->ni", J, qd), axis=1)
+

@@ -137,6 +137,7 @@ class SpeedRun:
     planned_t: np.ndarray
     planned_tcp: np.ndarray  # (M, 3) [m]
     planned_along: np.ndarray  # (M,) [m]
+    planned_tcp_speed: np.ndarray  # (M,) [m/s] the reference's TCP speed on the same 1 ms grid
     f_n1: float  # [Hz] lowest locked-motor mode at the last target
     cases: list = field(default_factory=list)
 
@@ -184,6 +185,7 @@ def motion_moves(compiled) -> list:
 
 
 def _plan(program, robot, speed, options):
+    from ..analysis.metrics import tcp_positions, tcp_speeds
     from ..motion import plan_motion
     from ..program.compile import compile_program
     from ..robot.modes import locked_motor_modes
@@ -205,11 +207,13 @@ def _plan(program, robot, speed, options):
     first, planning = times
     n = max(2, int(math.ceil(traj.duration / 1e-3)) + 1)
     t = np.linspace(0.0, traj.duration, n)
-    tcp = np.asarray(traj.tcp(t), dtype=float)
+    q, qd = traj.at_time(t)[:2]
+    tcp = tcp_positions(robot, q)
+    speed_tcp = tcp_speeds(robot, q, qd)
     along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(tcp, axis=0), axis=1))])
     f_n1 = float(locked_motor_modes(robot, compiled.q_targets[-1]).frequencies[0])
     return SpeedRun(speed=speed, compiled=compiled, traj=traj, planning_time=planning, first_planning_time=first, planned_t=t,
-                    planned_tcp=tcp, planned_along=along, f_n1=f_n1)
+                    planned_tcp=tcp, planned_along=along, planned_tcp_speed=speed_tcp, f_n1=f_n1)
 
 
 def _where_text(run: SpeedRun, along: float) -> str:

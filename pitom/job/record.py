@@ -70,18 +70,25 @@ def reproduce_command(program_arg: str, robot_arg: str, options) -> str:
 
 
 def segment_rows(run) -> list[dict]:
-    """Per planned segment: kind, the move it belongs to, times [s] and the planner's counts."""
+    """Per planned segment: kind, the move it belongs to, times [s], the planner's counts, the reference's largest
+    TCP speed on the segment [mm/s] (on the run's 1 ms grid, both ends included) and, for a line or an arc, the
+    move's programmed TCP speed [mm/s] (the cap the planner keeps: docs/motion.md section 3)."""
     out = []
-    ins = run.compiled.instructions
+    ins, moves = run.compiled.instructions, run.compiled.moves
+    t, v = run.planned_t, run.planned_tcp_speed
     for seg in run.traj.segments:
         plan = seg.plan
         k = int(seg.move_index)
+        on = (t >= seg.t_start) & (t <= seg.t_end)
+        programmed = moves[k].speed if seg.kind in ("line", "arc") and 0 <= k < len(moves) else None
         out.append({
             "kind": seg.kind,
             "move": ins[k].what if 0 <= k < len(ins) else str(k),
             "line": ins[k].where.line if 0 <= k < len(ins) else None,
             "t_start_s": float(seg.t_start),
             "t_end_s": float(seg.t_end),
+            "tcp_speed_max_mm_s": 1e3 * float(v[on].max()) if on.any() else None,
+            "programmed_mm_s": None if programmed is None else 1e3 * float(programmed),
             "dynamics_evaluations": None if plan is None else int(plan.dynamics_evaluations),
             "jacobian_evaluations": None if plan is None else int(plan.jacobian_evaluations),
         })

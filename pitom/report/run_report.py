@@ -347,11 +347,15 @@ def render_html(result, record: dict) -> str:
                      f'src="data:image/png;base64,{data}"><figcaption>{e(caption)}</figcaption></figure>')
     # planning
     parts.append("<h2>Planning</h2><table><tr><th>speed</th><th>segment</th><th>move</th><th>from [s]</th>"
-                 "<th>to [s]</th><th>dynamics evaluations (DT)</th><th>Jacobian evaluations</th></tr>")
+                 "<th>to [s]</th><th>TCP speed, largest planned [mm/s]</th><th>programmed [mm/s]</th>"
+                 "<th>dynamics evaluations (DT)</th><th>Jacobian evaluations</th></tr>")
     for ri, rec in enumerate(record["runs"]):
         for si, seg in enumerate(rec["segments"]):
+            vmax, vprog = seg["tcp_speed_max_mm_s"], seg["programmed_mm_s"]
             parts.append(f"<tr><td>{e(result.runs[ri].label)}</td><td>{e(seg['kind'])}</td><td>{e(seg['move'])}</td>"
                          f"<td class=num>{seg['t_start_s']:.3f}</td><td class=num>{seg['t_end_s']:.3f}</td>"
+                         + _num(vmax, 1, f"runs.{ri}.segments.{si}.tcp_speed_max_mm_s") +
+                         f"<td class=num>{'' if vprog is None else f'{vprog:g}'}</td>"
                          f"<td class=num>{'' if seg['dynamics_evaluations'] is None else seg['dynamics_evaluations']}</td>"
                          f"<td class=num>{'' if seg['jacobian_evaluations'] is None else seg['jacobian_evaluations']}</td></tr>")
     parts.append("</table><p>Planning time (the whole program, each speed): " + ", ".join(
