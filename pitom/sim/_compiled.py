@@ -418,18 +418,21 @@ def rk4(plant, x, u, h, substeps, W):
 
 
 @nb.njit(**_JIT)
-def servo_checks(q_ref, q_m, limits, cmd, u_out, sat, sat_count, sat_max):
-    """Drive saturation, the following-error check and the saturation-time check of one tick.
+def servo_checks(q_ref, q_link, q_m, limits, cmd, u_out, sat, sat_count, sat_max):
+    """Drive saturation, the following-error checks and the saturation-time check of one tick.
 
     Writes the saturated torque into ``u_out`` and the saturation flags into ``sat``, counts
     consecutive saturated ticks in ``sat_count``. Returns (code, joint): code 0 ok, 1 following
-    error beyond ``ferr`` (joint of the largest excess), 2 a motor saturated for more than
-    ``sat_max`` ticks, 3 a non-finite (NaN) command (the drive outputs 0 N·m on that joint; the
-    caller stops at once). ``limits`` rows: 1/r, following-error bound [rad], peak motor torque [N·m]."""
+    error |q_ref − q_m/r| beyond ``ferr`` (joint of the largest excess), 2 a motor saturated for more
+    than ``sat_max`` ticks, 3 a non-finite (NaN) command (the drive outputs 0 N·m on that joint; the
+    caller stops at once), 4 the link-side error |q_link − q_m/r| beyond the loose bound ``ferr2``
+    (checked after code 1; ``ferr2`` = inf where there is none). ``limits`` rows: 1/r, following-error
+    bound [rad], peak motor torque [N·m], the loose link-side bound [rad]."""
     n = q_ref.shape[0]
     rinv = limits[0]
     ferr = limits[1]
     u_max = limits[2]
+    ferr2 = limits[3]
     worst = 0.0
     jw = -1
     for i in range(n):
@@ -455,6 +458,13 @@ def servo_checks(q_ref, q_m, limits, cmd, u_out, sat, sat_count, sat_max):
             jw = i
     if jw >= 0:
         return 1, jw
+    for i in range(n):
+        e = abs(q_link[i] - q_m[i] * rinv[i]) - ferr2[i]
+        if e > worst or not (e == e):
+            worst = e if e == e else np.inf
+            jw = i
+    if jw >= 0:
+        return 4, jw
     js = count_saturation(sat, sat_count, sat_max)
     if js >= 0:
         return 2, js

@@ -56,7 +56,11 @@ class SafetyLimits:
         position q_m^d the controller tracks (its ``motor_setpoint``, see
         :class:`pitom.control.base.Controller`; for the elastic schemes r(q^d + K⁻¹τ^d) of (4.29), so
         the springs' deflection K⁻¹τ^d is no error), or |q_ref − q_m/r| for a controller without one
-        (the rigid scheme, whose motor reference is r q_ref). ``math.inf`` disables it.
+        (the rigid scheme, whose motor reference is r q_ref). ``math.inf`` disables it. Against a motor
+        setpoint a second, loose bound keeps a gross-error stop on the link side (review 22): |q^d − q_m/r| ≤
+        following_error + r·τ_m,max/K per joint — the setpoint's offset K⁻¹τ^d from r q^d cannot exceed the
+        largest spring deflection the drive can hold, so only a τ^d beyond the drive's peak torque (a wrong
+        model, a runaway feedforward) or a real following error trips it.
     saturation_time : the longest time [s] any motor may stay saturated.
     runaway_factor : the state counts as run away once |q̇_m| exceeds this multiple of the motor's
         peak speed (catches divergence long before a floating-point overflow).
@@ -247,6 +251,9 @@ class Simulator:
                 f"SafetyLimits.following_error must be a scalar or have shape ({plant.dof},), got {fe.shape}"
             )
         self._ferr = np.broadcast_to(fe, (plant.dof,))
+        # the loose link-side bound against a motor setpoint (SafetyLimits): the bound plus the largest deflection
+        # r·τ_m,max/K the drive can hold (0 for a rigid transmission, K = inf)
+        self._ferr_link = self._ferr + d.gear_ratio * d.motor_torque_max / np.asarray(d.stiffness, dtype=float)
 
     def run(
         self,
@@ -277,8 +284,10 @@ class Simulator:
         sensor, ctrl, ref_src, plant = self.sensor, self.controller, self.reference, self.plant
         log_meas = not sensor.ideal
         u_max, rinv, ferr, qd_run = self._u_max, self._rinv, self._ferr, self._qd_runaway
+        has_setpoint = hasattr(self.controller, "motor_setpoint")
         sat_max = self.safety.saturation_time / h
-        limits = np.ascontiguousarray(np.vstack([rinv, ferr, u_max]))
+        limits = np.ascontiguousarray(np.vstack([rinv, ferr, u_max, self._ferr_link if has_setpoint else
+                                                 np.full(n, np.inf)]))
         sat_count = np.zeros(n)
         servo_checks, step_checked = _c.servo_checks, plant.step_checked
         sensor.reset()
@@ -289,7 +298,6 @@ class Simulator:
         sat = np.zeros(n, dtype=bool)
         reason, message, joint, rows = StopReason.COMPLETED, "", None, steps + 1
         integrate_stop = False
-        has_setpoint = hasattr(ctrl, "motor_setpoint")
         setpoint = None
         ref_every, ctrl_every = self.ref_every, self.ctrl_every
         log_x, log_u, log_sat = log.x, log.u, log.saturated
@@ -327,11 +335,11 @@ class Simulator:
                 # the following error's reference, link side: the controller's motor setpoint q_m^d/r
                 # (held with the command) or, without one, the held reference q^d
                 setpoint = _setpoint(ctrl, n, t, rinv) if has_setpoint else None
-                code, j = servo_checks(ref.q if setpoint is None else setpoint, meas.q_m, limits, cmd, u, sat,
-                                       sat_count, sat_max)
+                code, j = servo_checks(ref.q if setpoint is None else setpoint, ref.q, meas.q_m, limits, cmd, u,
+                                       sat, sat_count, sat_max)
             else:  # the held raw command again: the same u, and a saturated joint stays saturated
-                code, j = servo_checks(ref.q if setpoint is None else setpoint, meas.q_m, limits, held, u, sat,
-                                       sat_count, sat_max)
+                code, j = servo_checks(ref.q if setpoint is None else setpoint, ref.q, meas.q_m, limits, held, u,
+                                       sat, sat_count, sat_max)
             # 5. log
             log_x[k] = x
             log_u[k] = u
@@ -347,6 +355,13 @@ class Simulator:
                 message = f"joint {j + 1}: following error {err:.4g} rad > {ferr[j]:.4g} rad at t = {t:.4f} s"
                 if setpoint is not None:
                     message += " (against the motor setpoint)"
+                break
+            if code == 4:  # the loose link-side bound against the reference (only with a motor setpoint)
+                err = abs(ref.q[j] - meas.q_m[j] * rinv[j])
+                reason, joint, rows = StopReason.FOLLOWING_ERROR, j + 1, k + 1
+                message = (f"joint {j + 1}: link-side error |q^d - q_m/r| {err:.4g} rad > {self._ferr_link[j]:.4g} rad "
+                           f"(the following-error bound plus the largest spring deflection r·τ_m,max/K the drive can "
+                           f"hold) at t = {t:.4f} s")
                 break
             if code == 3:
                 reason, joint, rows = StopReason.NON_FINITE, j + 1, k + 1

@@ -5,6 +5,8 @@ keeps its old check, |q^d − q_m/r|; a real following error still stops every s
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -139,3 +141,33 @@ def test_hold_reference_pose_is_checked(q_bad):
 
     with pytest.raises(SimulationError, match="HoldReference"):
         HoldReference(q_bad)
+
+
+def test_a_gross_model_error_still_stops_an_elastic_scheme_on_the_link_side(puma):
+    """Review 22, D4: against the motor setpoint r(q^d + K⁻¹τ^d) a wrong τ^d moves the tracked position away from
+    the link reference unchecked. A controller tracking q^d + c·t on joint 1 (its setpoint follows, so the
+    setpoint error stays small) is stopped by the loose link-side bound following_error + r·τ_m,max/K once
+    c·t exceeds it, with its own message; before, the run completed 25 mrad off the reference."""
+    r, q = puma
+    plant = ElasticPlant(r)
+    x0 = plant.static_equilibrium(q)[0]
+    c = 0.05  # [rad/s] on joint 1
+    drift = np.zeros(r.dof)
+    drift[0] = c
+
+    class WrongModel(CascadedPD):  # tracks a reference that drifts from the true one
+        def command(self, t, measurement, reference):
+            wrong = dataclasses.replace(reference, q=reference.q + drift * t, qd=reference.qd + drift)
+            return super().command(t, measurement, wrong)
+
+    ctrl = WrongModel(r, CascadedPDGains.by_bandwidth(r, q), feedforward=Feedforward.ELASTIC)
+    res = Simulator(plant, ctrl, _hold(q), safety=SafetyLimits(following_error=0.01)).run(0.5, x0)
+    bound = 0.01 + (r.drive.gear_ratio * r.drive.motor_torque_max / r.drive.stiffness)[0]
+    assert res.reason is StopReason.FOLLOWING_ERROR and res.joint == 1, res.message
+    assert "link-side error" in res.message and f"> {bound:.4g} rad" in res.message
+    # the motor is off the drifting setpoint by its tracking error (≈ 30 µrad here, c × the 0.6 ms it is off by):
+    # the stop comes when c·t ≈ bound, within 1.5 mrad of it
+    assert abs(res.t_end - bound / c) <= 0.03
+    # with the bound disabled (following_error = inf disables both) the same run completes, far off the reference
+    res = Simulator(plant, ctrl, _hold(q), safety=SafetyLimits(following_error=np.inf)).run(0.5, x0)
+    assert res.reason is StopReason.COMPLETED
