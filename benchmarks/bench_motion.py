@@ -18,6 +18,7 @@ Run:  .venv/bin/python benchmarks/bench_motion.py [--quick]
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import sys
 import time
@@ -63,11 +64,15 @@ def latency(robot, programs, line=None):
     on a Cartesian line timed right after the arrival, min of 3; the machine's load changes within a run),
     ``cpu_rel`` (the same ratio in this thread's CPU time, time.thread_time around ``arrive`` and the
     anchor: insensitive to the other processes of a shared machine), ``plans``, ``dts``, ``blended``;
-    and ``checks`` [s], the lazy dense checks after every arrival."""
-    out = {k: [] for k in ("wall", "cpu", "rel", "cpu_rel", "plans", "dts", "blended", "checks")}
+    ``topp_local`` [s] (with ``line``: TOPP-RA(100)'s CPU time on ``line`` around the arrival's program, the
+    min of 2 before and 2 after it: the machine-speed anchor of the same minute); and ``checks`` [s], the lazy
+    dense checks after every arrival."""
+    out = {k: [] for k in ("wall", "cpu", "rel", "cpu_rel", "plans", "dts", "blended", "checks", "topp_local")}
     for q0, moves in programs:
         planner = MotionPlanner(robot, q0)
         t = 0.0
+        n_before = len(out["cpu"])
+        topp_before = toppra_cpu(robot, line, reps=2) if line is not None else math.nan
         try:
             for k, mv in enumerate(moves):
                 n_ev = len(planner.events)
@@ -95,6 +100,9 @@ def latency(robot, programs, line=None):
                 t = last.t_start + 0.25 * (last.t_end - last.t_start)  # the next move: early on this segment
         except pitom.PitomError:
             pass
+        if line is not None:
+            local = min(topp_before, toppra_cpu(robot, line, reps=2))
+            out["topp_local"].extend([local] * (len(out["cpu"]) - n_before))
     return {k: np.array(v) for k, v in out.items()}
 
 
@@ -323,6 +331,11 @@ def main(argv=None):
           f"median {np.median(cpu) / topp:.3f}, p99 {np.quantile(cpu, 0.99) / topp:.3f}; idle-equivalent (x {1e3 * TOPP_IDLE:.1f} ms, "
           f"TOPP-RA(100) on an idle machine, docs/planning.md benchmark 2): median {1e3 * TOPP_IDLE * np.median(cpu) / topp:.2f} ms, "
           f"p99 {1e3 * TOPP_IDLE * np.quantile(cpu, 0.99) / topp:.2f} ms")
+    loc = cpu / r["topp_local"][b]
+    print(f"   the same against TOPP-RA(100) timed around each arrival's program (min of 2 before and 2 after it, "
+          f"{1e3 * np.median(r['topp_local']):.3f} ms median): latency / TOPP-RA median {np.median(loc):.3f}, p99 "
+          f"{np.quantile(loc, 0.99):.3f}; idle-equivalent median {1e3 * TOPP_IDLE * np.median(loc):.2f} ms, p99 "
+          f"{1e3 * TOPP_IDLE * np.quantile(loc, 0.99):.2f} ms")
     fa = r["cpu_rel"]
     print(f"   every arrival while moving ({fa.size}: the blended ones and {int((~b).sum())} fallen back to a fine point), "
           f"CPU ratio: median {np.median(fa):.2f}, p99 {np.quantile(fa, 0.99):.2f}, max {fa.max():.2f}; "
