@@ -93,8 +93,9 @@ class SCurvePlan:
     def at_time(self, t, *, order: int = 2):
         """(s, ṡ, s̈[, s⃛]) at time(s) t ∈ [0, duration]: derivatives 0..``order`` (2 or 3).
 
-        Scalar t gives floats, array t arrays of t's shape. Raises PlanningError for t outside
-        [0, duration] (beyond 1e-12 relative) or non-finite t.
+        Scalar t gives floats, array t arrays of t's shape; s ∈ [0, 1] (the path's domain) and at t = duration
+        exactly (1, 0, 0[, 0]). Raises PlanningError for t outside [0, duration] (beyond 1e-12 relative) or
+        non-finite t.
         """
         if order not in (2, 3):
             raise PlanningError(f"SCurvePlan.at_time: order must be 2 or 3, got {order!r}")
@@ -104,6 +105,9 @@ class SCurvePlan:
         if not np.all(np.isfinite(tt)) or np.any(tt < -tol) or np.any(tt > self.duration + tol):
             raise PlanningError(f"SCurvePlan.at_time: t must lie in [0, {self.duration:.9g}] s, got {t}")
         out = _evaluate(self._pp, self._ppi, self.t_j, np.clip(tt, 0.0, self.duration), order)
+        end = tt >= self.duration  # the window [t − T_j, t] past the TVP's end: at rest at s = 1 exactly (the
+        if np.any(end):  # integral's difference gave 1 − 2.2e-16 there)
+            out = tuple(np.where(end, 1.0 if i == 0 else 0.0, x) for i, x in enumerate(out))
         if scalar:
             return tuple(float(x) for x in out)
         return out
@@ -112,7 +116,10 @@ class SCurvePlan:
 def _evaluate(pp: PPoly, ppi: PPoly, tj: float, t: np.ndarray, order: int):
     """Box average of s_tvp over [t − T_j, t] and its derivatives (step 3 of the module docstring)."""
     a = t - tj
-    s = (ppi(t) - ppi(a)) / tj
+    # the average of s_tvp ∈ [0, 1] lies in [0, 1]; the difference of the integral's values leaves it by rounding
+    # (1 + 2.2e-16 at t = duration on a short segment, where the whole window sits at s_tvp = 1): clipped, so the
+    # path is evaluated in its domain (user trial 3, F2)
+    s = np.clip((ppi(t) - ppi(a)) / tj, 0.0, 1.0)
     sd = (pp(t) - pp(a)) / tj  # d/dt of the average: end points of the window
     d1 = pp.derivative(1)
     sdd = (d1(t) - d1(a)) / tj

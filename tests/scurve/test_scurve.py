@@ -267,3 +267,26 @@ def test_exact_limit_check_is_enforced(robots, monkeypatch):
     monkeypatch.setattr(S, "LIMIT_TOLERANCE", -1.0)   # nothing can pass: the loop must give up
     with pytest.raises(PlanningError, match="exact-dynamics check still exceeds"):
         plan_scurve(robot, path)
+
+
+@pytest.mark.parametrize("name", ["planar2", "puma560", "heavy6"])
+def test_s_stays_in_the_path_domain_and_the_path_can_be_sampled(robots, name):
+    """User trial 3, F2: at t = duration s came out 1 + 2.2e-16 (the integral's difference), so path.evaluate of
+    at_time's s raised PathError at the end of a short S-curve. s ∈ [0, 1] on every route (scalar and array), the
+    end exactly 1, and the path evaluates on dense samples."""
+    robot = robots[name]
+    rng = np.random.default_rng(3)
+    lo, hi = robot.limits.q_min, robot.limits.q_max
+    paths = [JointLine(q0, q0 + d) for q0, d in
+             ((rng.uniform(lo + 0.3 * (hi - lo), hi - 0.3 * (hi - lo)), rng.uniform(-0.05, 0.05, robot.dof))
+              for _ in range(12))]
+    if name == "planar2":  # the trial's segment (planar2-vertical's pose), here on the horizontal arm
+        paths.append(JointLine([-1.30172153, -0.74415076], [-1.27761958, -0.7375778]))
+    for path in paths:
+        sc = plan_scurve(robot, path)
+        assert sc.at_time(sc.duration)[0] == 1.0 and sc.at_time(0.0)[0] == 0.0
+        t = np.linspace(0.0, sc.duration, 2001)
+        s = sc.at_time(t)[0]
+        assert s.min() >= 0.0 and s.max() <= 1.0 and s[-1] == 1.0
+        assert all(0.0 <= sc.at_time(float(x))[0] <= 1.0 for x in t[-50:])
+        path.evaluate(s)  # (raised PathError for s > 1)
