@@ -214,7 +214,12 @@ def _setpoint(ctrl, n: int, t: float, rinv: np.ndarray):
 
 
 class Simulator:
-    """Closed loop of reference → controller → elastic plant (see the module docstring)."""
+    """Closed loop of reference → controller → elastic plant (see the module docstring).
+
+    ``max_log_bytes``: the most memory a run's log may take (4 GiB: about an hour of a 6-axis robot at 2.5 kHz); a
+    longer run is a SimulationError before anything is allocated."""
+
+    max_log_bytes: int = 4 * 2**30
 
     def __init__(
         self,
@@ -278,9 +283,16 @@ class Simulator:
         steps = int(round(ratio))
         if abs(ratio - steps) > 1e-9 * max(1.0, ratio) or steps < 1:  # off the base grid: round up, never cut
             steps = max(math.ceil(ratio), 1)
+        ref_n = steps // self.ref_every + 1
+        need = (steps + 1) * (8 * (2 + size + 6 * n) + n) + ref_n * 3 * n * 8  # the log's arrays and the held references
+        if need > self.max_log_bytes:  # (numpy's MemoryError, untyped, after minutes of swapping: user trial 3, F4)
+            raise SimulationError(
+                f"Simulator.run: {duration:.6g} s at the base period {h:g} s is {steps + 1} ticks, whose log would take "
+                f"{need / 2**30:.3g} GiB, more than Simulator.max_log_bytes ({self.max_log_bytes / 2**30:.3g} GiB); "
+                "simulate a shorter time or raise max_log_bytes")
         log = SimLog.allocate(steps + 1, n, size)
         log.t[:] = np.arange(steps + 1) * h
-        ref_rows = np.empty((steps // self.ref_every + 1, 3, n))
+        ref_rows = np.empty((ref_n, 3, n))
         sensor, ctrl, ref_src, plant = self.sensor, self.controller, self.reference, self.plant
         log_meas = not sensor.ideal
         u_max, rinv, ferr, qd_run = self._u_max, self._rinv, self._ferr, self._qd_runaway

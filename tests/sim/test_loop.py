@@ -237,3 +237,19 @@ def test_a_command_of_the_wrong_shape_is_a_typed_error(robot):
     x0, _ = plant.static_equilibrium(robot.configuration("home"))
     with pytest.raises(SimulationError, match=r"shape \(3,\)"):
         Simulator(plant, WrongShape(), HoldReference(x0[:2])).run(0.01, x0)
+
+
+def test_a_run_whose_log_does_not_fit_is_refused_before_allocating(robot):
+    """User trial 3, F4: run(1e9) was numpy's untyped MemoryError (18 TiB); `pitom study … --settle 1e9` a
+    traceback. The log's size is checked against Simulator.max_log_bytes before anything is allocated."""
+    q = robot.configuration("home") if "home" in robot.configurations else np.zeros(robot.dof)
+    plant = ElasticPlant(robot)
+    x0 = plant.static_equilibrium(q)[0]
+    sim = Simulator(plant, CascadedPD(robot, CascadedPDGains.by_bandwidth(robot, q)), HoldReference(q))
+    with pytest.raises(SimulationError, match=r"1e\+09 s at the base period .* GiB, more than Simulator.max_log_bytes"):
+        sim.run(1e9, x0)
+    sim.max_log_bytes = 10_000  # (an instance's own cap) a 0.1 s run of this 2-axis robot needs ≈ 45 kB
+    with pytest.raises(SimulationError, match="max_log_bytes"):
+        sim.run(0.1, x0)
+    sim.max_log_bytes = 100_000
+    assert sim.run(0.1, x0).reason is StopReason.COMPLETED
