@@ -496,6 +496,9 @@ def run(args) -> list[dict]:
         cases = [Case(c.strip()) for c in args.cases.split(",") if c.strip()]
     except ValueError:
         raise PitomError(f"--cases must list I, II, III, IV (comma-separated), got {args.cases!r}") from None
+    twice = sorted({c.value for c in cases if cases.count(c) > 1})
+    if twice:  # (ran and printed the case twice: duplicate columns and JSON rows; user trial 3, F4)
+        raise PitomError(f"--cases names {', '.join(twice)} more than once, got {args.cases!r}")
     options = StudyOptions(settle=args.settle, observer=args.observer, path=PathKind(args.path),
                            filter_reading=FilterReading(getattr(args, "reading", FilterReading.BANDWIDTH.value)))
     st, results = run_study(options, cases)

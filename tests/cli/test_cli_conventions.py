@@ -43,6 +43,7 @@ def test_a_bad_flag_value_is_named_with_what_was_given(argv, flag, value, capsys
     (["run", "--prefilter", "1"], "--prefilter", "'1'"),
     (["study", "compare", "--cases", ""], "--cases", "''"),
     (["study", "compare", "--cases", " , "], "--cases", "' , '"),
+    (["study", "compare", "--cases", "I,II,I"], "--cases names I more than once", "'I,II,I'"),  # trial 3 F4
 ])
 def test_bad_run_and_study_values_give_rc2_naming_flag_and_value(argv, flag, value, capsys, monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)
