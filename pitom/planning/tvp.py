@@ -852,7 +852,8 @@ class TVPPlanner:
         rows = self._eventsv[:int(v[_V_NEV])].tolist() if v[_V_NEV] else None  # (the rows' floats, a list each)
         dense = None
         if v[_V_STATIC] and self.interior_check:  # the compiled screen of the final tuning saw |e| beyond a limit
-            _check_interior_static(_Table(st[D.S_SV:D.S_SV + 4].copy(), tab, self._fric), _shape_at(st, D.S_TUNED), tau)
+            _check_interior_static(_Table(st[D.S_SV:D.S_SV + 4].copy(), tab, self._fric), _shape_at(st, D.S_TUNED), tau,
+                                   (ev, path) if self.guarantee else None)
         shv = v[_V_SH:_V_SH + 7]
         region = _REGIONS[int(v[_V_KIND])]
         n_dt = ev.count + int(v[_V_NDT])
@@ -992,7 +993,7 @@ class TVPPlanner:
         if code == D.C_ERR_KNOT_SPEED:
             if self.interior_check and st[D.S_STATIC]:
                 _check_interior_static(_Table(st[D.S_SV:D.S_SV + 4].copy(), tab, self._fric), _shape_at(st, D.S_TUNED),
-                                       self.tau)
+                                       self.tau, (ev, path) if self.guarantee else None)
             raise PlanningError("no rescaling of the TVP keeps the joint speed between the KLC knots within q_max "
                                 "and the torque at the switching points within the limits")
         raise AssertionError(f"driver status {code} not handled")  # pragma: no cover
@@ -1232,7 +1233,7 @@ _LAST: list = [None, _NO_OPTS, None, None]  # robot, options, planner, the optio
 
 
 
-def _check_interior_static(table, sh: _Shape, tau):
+def _check_interior_static(table, sh: _Shape, tau, exact=None):
     """Raise PlanningError where the velocity-independent torque e_i(s) = G_i + Coulomb_i of (5.4) alone
     exceeds τ_max,i inside the segment and the planned motion does not cancel it: predicted (no DT) at 63
     even s, with the plan's own ṡ, s̈ there (a Coulomb jump at a joint reversal is seen at the grid
@@ -1242,7 +1243,13 @@ def _check_interior_static(table, sh: _Shape, tau):
     switching points does not see it: planar2 with torque scale 0.7 returned 1.29 × the limit on dense
     samples without this check. A point with |e_i| > τ_max,i whose predicted torque m s̈ + b ṡ² + d ṡ + e
     is within the limit is not an error (the acceleration carries the excess; boundary states with
-    ṡ > 0 do so routinely). The boundaries themselves are checked exactly by check_state_feasible."""
+    ṡ > 0 do so routinely). The boundaries themselves are checked exactly by check_state_feasible.
+
+    ``exact`` = (evaluator, path): the points the predictor flags are evaluated (one DT each) and only an excess
+    the exact (5.4) confirms is raised — the default mode, whose dense guarantee checks the plan afterwards anyway.
+    The 4-point predictor is off by 15–140 % of e on a curved Bézier against gravity, and refused segments that
+    TOPP-RA and the planner without this check plan within the limits (user trial 3, F7). Without it (the thesis
+    mode: no DT beyond its four) the prediction decides, and the message says it is one."""
     s = _STATIC_GRID
     x, vall, invl = _core.pred_nodes(table.sv, table.tab, _USE_ALL)  # the tuning's 4-point predictor
     tm, tb, td, te = _core.pred_at(x, vall, invl, table.fric, s)
@@ -1256,12 +1263,26 @@ def _check_interior_static(table, sh: _Shape, tau):
     u = np.maximum(u, 0.0)[:, None]
     tq = tm * sdd + tb * u + td * np.sqrt(u) + te
     bad = (r_e > 1.0 + 1e-9) & (np.abs(tq) > tau * (1.0 + 1e-9))
+    how = "predicted"
+    if bad.any() and exact is not None:  # the flagged points evaluated: only a confirmed excess is raised
+        ev, path = exact
+        rows = np.flatnonzero(bad.any(axis=1))
+        s, u, sdd = s[rows], u[rows], sdd[rows]
+        q, dq, ddq = path.evaluate(s)
+        d = ev.at(s, q, dq, ddq)
+        te = np.asarray(d.e).reshape(s.size, -1)
+        tq = np.asarray(d.m).reshape(te.shape) * sdd + np.asarray(d.b).reshape(te.shape) * u \
+            + np.asarray(d.d).reshape(te.shape) * np.sqrt(u) + te
+        r_e = np.abs(te) / tau
+        bad = (r_e > 1.0 + 1e-9) & (np.abs(tq) > tau * (1.0 + 1e-9))
+        how = "evaluated"
     if bad.any():
         k, j = np.unravel_index(int(np.argmax(np.where(bad, r_e, 0.0))), r_e.shape)
+        needs = "needs" if how == "evaluated" else "is predicted to need"
         raise PlanningError(
-            f"gravity and Coulomb friction alone (e of 5.4, predicted) exceed the torque limit inside the segment: "
-            f"joint {j + 1} needs |e| = {abs(te[k, j]):.6g} N·m at s = {s[k]:.4g} against the limit {tau[j]:.6g} N·m "
-            f"({r_e[k, j]:.3g} x), and the planned motion there needs {abs(tq[k, j]):.6g} N·m "
+            f"gravity and Coulomb friction alone (e of 5.4, {how}) exceed the torque limit inside the segment: "
+            f"joint {j + 1} {needs} |e| = {abs(te[k, j]):.6g} N·m at s = {s[k]:.4g} against the limit {tau[j]:.6g} "
+            f"N·m ({r_e[k, j]:.3g} x), and the planned motion there {needs} {abs(tq[k, j]):.6g} N·m "
             "(lowering the speeds leaves the torque at e)"
         )
 
