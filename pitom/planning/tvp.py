@@ -941,7 +941,7 @@ class TVPPlanner:
             klc._c, klc._cr, BERNSTEIN, st[D.S_BACK_OFF] != 0.0, events, int(st[D.S_NEV]))
         st[D.S_NEV] = nev
         if code != _lowerk.L_OK:
-            self._lower_error(code, side, reason, rs)
+            self._lower_error(code, side, reason, rs, _boundary_static(st[D.S_SV:D.S_SV + 4], tab, tau))
         a1, a2, v, s_a, s_c, kind = out.tolist()
         sh = _Shape(sd0, sdf, a1, a2, v, s_a, s_c, _REGIONS[int(kind)])
         pl = _Planner(tau, klc, bt, vmax, xs, k2)
@@ -962,11 +962,12 @@ class TVPPlanner:
         st[D.S_CAP0], st[D.S_CAP1] = (np.nan if c is None else c for c in pl.cap)
         return 2
 
-    def _lower_error(self, code, side, reason, rs):
-        """The PlanningError of a failed lowering (:func:`._lower.lower`'s status, the side and the shape's failure)."""
+    def _lower_error(self, code, side, reason, rs, cause=""):
+        """The PlanningError of a failed lowering (:func:`._lower.lower`'s status, the side and the shape's failure);
+        ``cause``: what the boundary DTs show (:func:`_boundary_static`), appended to the message at rest."""
         why = _reason(reason, rs)
         if code == _lowerk.L_AT_REST:
-            raise PlanningError(f"no TVP exists along this segment: {why} even at rest")
+            raise PlanningError(f"no TVP exists along this segment: {why} even at rest{cause}")
         if code == _lowerk.L_SIDE_ZERO:
             raise PlanningError(f"no TVP exists along this segment: {why} even with {('sd0', 'sdf')[side]} = 0 "
                                 f"(torque limits {self.tau}, velocity limits {self.qd})")
@@ -982,7 +983,8 @@ class TVPPlanner:
             ev.at(np.float64(s), q, dq, ddq)
             raise AssertionError(f"the compiled evaluation failed at s = {s} but the path evaluates")  # pragma: no cover
         if code == D.C_ERR_LOWER:
-            self._lower_error(*(int(x) for x in st[D.S_LERR:D.S_LERR + 3]), float(st[D.S_LERR + 3]))
+            self._lower_error(*(int(x) for x in st[D.S_LERR:D.S_LERR + 3]), float(st[D.S_LERR + 3]),
+                              _boundary_static(st[D.S_SV:D.S_SV + 4], tab, self.tau))
         if code == D.C_ERR_SA:
             raise PlanningError(f"tuning (5.25)-(5.27) found no scale at the switching point s = "
                                 f"{st[D.S_SH0 + _core.I_SA]:.6g}: gravity and friction alone exceed a torque limit there")
@@ -1669,6 +1671,30 @@ def _same_positions(a, b):
     gap[0], gap[-1] = h[0], h[-1]
     np.minimum(h[1:], h[:-1], out=gap[1:-1])
     return bool((np.abs(a - b) <= 0.01 * gap + 1e-15).all())
+
+
+def _boundary_static(sv, tab, tau) -> str:
+    """Why a segment has no TVP even at rest, where its boundary DTs show it: "" or "; at s = 0 joint j's e = G +
+    Coulomb of (5.4) is x × its limit …" for the largest |e_j|/τ_j > 1 at s = 0 or 1 (the table's rows of those s,
+    where they hold finite values). Starting or ending at rest there, the torque is m s̈ + e with s̈ of one sign: a
+    lower torque scale, not the planner, is the reason (user trial 3, F3: the message named neither joint nor s)."""
+    best = (1.0, None, None)
+    for row, s in ((0, 0.0), (3, 1.0)):
+        if sv[row] != s:
+            continue
+        e = tab[row, 3]
+        if not np.isfinite(e).all():
+            continue
+        r = np.abs(e) / tau
+        j = int(np.argmax(r))
+        if r[j] > best[0]:
+            best = (float(r[j]), s, j)
+    x, s, j = best
+    if j is None:
+        return ""
+    return (f"; at s = {s:g} joint {j + 1}'s e = G + Coulomb of (5.4) is {x:.4g} × its limit (|e| = "
+            f"{abs(float(tab[0 if s == 0.0 else 3, 3, j])):.6g} N·m against {tau[j]:.6g} N·m): holding the path there "
+            "while starting or stopping needs more than the limit (a larger torque_scale or another path)")
 
 
 def _raise_if_alone(s, E, lim):

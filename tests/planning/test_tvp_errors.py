@@ -7,6 +7,7 @@ import types
 import numpy as np
 import pytest
 
+import pitom.planning
 from pitom.errors import PathError, PitomError, PlanningError
 from pitom.path import JointLine
 from pitom.planning import plan_segment
@@ -106,3 +107,18 @@ def test_short_but_resolvable_path_still_plans(planar2):
         warnings.simplefilter("error")
         plan = plan_segment(planar2, JointLine(q0, q0 + 1e-10), 0.0, 0.0)
     assert 0 < plan.duration < 1e-4
+
+
+@pytest.mark.parametrize("kw", [{}, {"mode": pitom.planning.PlannerMode.THESIS}, {"boundary_slopes": True}])
+def test_no_tvp_even_at_rest_names_the_joint_and_s_where_e_alone_exceeds(planar2_vertical, kw):
+    """User trial 3, F3: "no single-switch DLC (5.11) … even at rest" named neither joint nor s, so a too-low
+    torque_scale could not be told from a planner limitation. e = G + Coulomb of (5.4) at s = 0 is 1.0098 × the
+    scaled limit on joint 1 here (independently: Pinocchio's gravity and the drive's Coulomb along f')."""
+    r = planar2_vertical
+    path = JointLine([0.3, -0.5], [0.8, 0.2])
+    q, dq, _ = path.evaluate(0.0)
+    e = r.gravity(q) + r.drive.link_friction(1e-12 * dq)
+    assert abs(e[0]) > 0.8 * r.limits.tau_max[0] and abs(e[1]) < 0.8 * r.limits.tau_max[1]
+    with pytest.raises(PlanningError, match=r"even at rest; at s = 0 joint 1's e = G \+ Coulomb of \(5\.4\) is .* × "
+                                            r"its limit .*torque_scale"):
+        plan_segment(r, path, torque_scale=0.8, **kw)
