@@ -47,6 +47,11 @@ def check_joint_range(ctrl: np.ndarray, robot, name: str,
     check_robot(robot, name, optional=True)
     if robot is None:
         return
+    _check_range_of(ctrl, robot, name, hint)
+
+
+def _check_range_of(ctrl: np.ndarray, robot, name: str, hint: str = "move the control points inside [q_min, q_max]"):
+    """:func:`check_joint_range` for anything with ``dof``, ``name`` and ``limits`` (the planner's robot views)."""
     if robot.dof != ctrl.shape[1]:
         raise PathError(f"{name}: the segment has {ctrl.shape[1]} joints, {robot.name} has {robot.dof}")
     lo, hi = robot.limits.q_min, robot.limits.q_max
@@ -109,6 +114,10 @@ class JointLine(Segment):
     def sub(self, s0, s1):
         s0, s1 = self._check_sub(s0, s1)
         return JointLine(self._q0 + s0 * self._d, self._q0 + s1 * self._d, robot=self.robot)
+
+    def check_range(self, robot) -> None:
+        """Exact: a line's joints are monotone, so its ends decide (PathError naming s and the joint)."""
+        _check_range_of(np.array([self._q0, self._q1]), robot, "JointLine", "move its ends inside [q_min, q_max]")
 
     @property
     def q_start(self):
@@ -198,6 +207,10 @@ class JointBezier(Segment):
     def evaluate(self, s):
         s, scalar = check_s(s, "JointBezier.evaluate")
         return self._shape(scalar, *bezier_eval(self._ctrl, s))
+
+    def check_range(self, robot) -> None:
+        """Exact: each joint's extremes at the ends or at the roots of its hodograph (PathError naming s, joint)."""
+        _check_range_of(self._ctrl, robot, "JointBezier")
 
     def sub(self, s0, s1):
         s0, s1 = self._check_sub(s0, s1)

@@ -104,6 +104,13 @@ class Segment(abc.ABC):
         """f(1) [rad], shape (dof,)."""
         return self.evaluate(1.0)[0]
 
+    def check_range(self, robot) -> None:
+        """PathError naming s and the joint if the segment leaves ``robot``'s joint range [q_min, q_max] (1e-12 rad
+        slack). This default samples 201 even s (a segment type of one's own); JointLine and JointBezier check
+        exactly, and the Cartesian segments check at construction against the robot they are solved for.
+        :func:`pitom.planning.plan_segment` calls it for a segment not checked against the planning robot."""
+        check_range_sampled(self, robot, type(self).__name__)
+
     def _shape(self, scalar: bool, *arrays):
         if scalar:
             return tuple(a[0] for a in arrays)
@@ -134,3 +141,18 @@ def joint_states(path, s, sd, sdd):
     q = f(s), q̇ = f′ṡ, q̈ = f′s̈ + f″ṡ² (5.2)."""
     q, dq, ddq = path.evaluate(np.clip(s, 0.0, 1.0))
     return q, dq * sd[:, None], dq * sdd[:, None] + ddq * (sd * sd)[:, None]
+
+
+def check_range_sampled(path, robot, name: str, n: int = 201) -> None:
+    """PathError naming s and the joint where ``path`` (anything with ``evaluate``) leaves ``robot``'s joint range
+    on ``n`` even s (1e-12 rad slack): the check for paths without an exact one (a user's path type)."""
+    s = np.linspace(0.0, 1.0, n)
+    q = np.asarray(path.evaluate(s)[0], dtype=float).reshape(n, -1)
+    lo, hi = np.asarray(robot.limits.q_min, dtype=float), np.asarray(robot.limits.q_max, dtype=float)
+    viol = np.maximum(q - hi, lo - q)
+    if viol.max() > 1e-12:
+        k, j = np.unravel_index(int(np.argmax(viol)), viol.shape)
+        lim = hi[j] if q[k, j] > hi[j] else lo[j]
+        raise PathError(f"{name} ({robot.name}) at s = {s[k]:.6g}: joint {j + 1} = {q[k, j]:.6f} rad leaves its range "
+                        f"(limit {lim:.6f} rad; checked on {n} even s)")
+

@@ -50,6 +50,7 @@ import numpy as np
 from ..errors import PathError, PlanningError
 from ..errors import frozen_result  # (TVPPlan, PlanReport: FrozenResultError on assignment)
 from ..path.segment import Segment as _Segment
+from ..path.segment import check_range_sampled
 from . import _core, _dense, _driver, _lower as _lowerk
 # the predictor's grids (kernel inputs, writable, never written): interior fractions ρ and the static grid
 from ._driver import _INTERIOR, _RHO_EVEN, _STATIC_GRID, _USE_ALL
@@ -736,6 +737,12 @@ class TVPPlanner:
         if getattr(path, "dof", None) != self._dof:
             robot = self.robot
             raise PlanningError(f"path has dof {getattr(path, 'dof', None)}, robot {robot.name} has {robot.dof}")
+        if getattr(path, "robot", None) is not self.robot:  # not checked against this robot's joint range (a JointLine
+            # built without robot=): checked here — planned through a joint stop before (user trial 3, F11)
+            if isinstance(path, _CheckedPath):
+                check_range_sampled(path, self.robot, f"path {type(path._path).__name__}")
+            else:
+                path.check_range(self.robot)
         return self._run(path, sd0, sdf, vmax)
 
     def _plan_valid(self, path, sd0, sdf, sd_max):
