@@ -262,7 +262,7 @@ class MotionPlanner:
         # its planner while the limits objects are the same: a new object every plan rebuilt the planner)
         self._planners: dict = {}  # (fraction < 1 or 1.0, KLC knots) -> plan_segment's planner for them (_plan)
         self._qd_lists: dict = {}  # fraction -> [fraction × qd_max_i] as floats (_prepare)
-        self._position_only = len(solver_for(robot).task_rows) < 6
+        self._position_only_ = None  # the IK solver's kind, asked for at the first pose (_position_only)
         self.moves: list[_Move] = []  # moves[i] is move move0 + i (prune drops the oldest; indices are not renumbered)
         self.move0 = 0
         self.pieces: list[_Piece] = []
@@ -280,11 +280,22 @@ class MotionPlanner:
         self._line_ctx = None  # the path stage's context of the robot for the MoveL lines (CartesianLine._lazy)
 
     # ------------------------------------------------------------------ geometry
+    def _position_only(self, label) -> bool:
+        """Whether the robot's IK solves the position only (a planar 2R arm); asked at the first pose target, so
+        joint moves plan on any robot (user trial 3, F10: a 1-axis robot and the 9-joint Panda refused every program,
+        MoveJ only too, at plan_motion's start); a robot with no IK solver is a MotionError naming the move."""
+        if self._position_only_ is None:
+            try:
+                self._position_only_ = len(solver_for(self.robot).task_rows) < 6
+            except PitomError as exc:
+                raise MotionError(f"{label}: a pose target needs the robot's inverse kinematics: {exc}") from None
+        return self._position_only_
+
     def _pose(self, target, label, what="target"):
         """A (4, 4) pose from a pose target (a (3,) point for position-only robots)."""
         if target.shape == (4, 4):
             return np.array(target)
-        if target.shape == (3,) and self._position_only:
+        if target.shape == (3,) and self._position_only(label):
             X = np.eye(4)
             X[:3, 3] = target
             return X
@@ -371,7 +382,7 @@ class MotionPlanner:
         if (type(raw) in _CART or isinstance(raw, CartesianSegment)) and not raw.dense_checked:
             self.pending.append((raw, index))
         m = _Move(index, move, q_from, q_end, raw)
-        if self._position_only and target.shape == (4, 4):  # (the rotation its IK does not solve: reported)
+        if target.shape == (4, 4) and self._position_only(label):  # (the rotation its IK does not solve: reported)
             m.orientation = orientation_ignored(robot, target, q_end, label)
         return m
 
