@@ -17,6 +17,21 @@ import numpy as np
 
 from ..errors import PlanningError
 
+MAX_DENSE_SAMPLES = 1_000_000  # time samples of a dense check at most (performance_measures n, toppra_reference n_dense)
+
+
+def check_count(name: str, value, lo: int, hi: int, *, zero: bool = False) -> int:
+    """``value`` as an int in [lo, hi] (or 0 if ``zero``), else PlanningError naming ``name``: a Python or numpy
+    integer only (not bool, not a float: 3.7 would be truncated by int()), bounded above so that a huge count is
+    refused before any work instead of hanging or allocating without end."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise PlanningError(f"{name} must be an integer in [{lo}, {hi}]{' or 0' if zero else ''}, got "
+                            f"{type(value).__name__} {value!r}")
+    v = int(value)
+    if not (lo <= v <= hi or (zero and v == 0)):
+        raise PlanningError(f"{name} must be an integer in [{lo}, {hi}]{' or 0' if zero else ''}, got {v}")
+    return v
+
 
 @dataclass(frozen=True)
 class JointSamples:
@@ -64,9 +79,9 @@ def performance_measures(robot, path, plan, *, n: int = 2001, tau_max=None, qd_m
     """(5.33)–(5.35) on n uniform time samples over [0, plan.duration].
 
     tau_max, qd_max default to the robot's limits (not the plan's torque_scale), as in the seed.
+    n: an integer in [2, MAX_DENSE_SAMPLES] (10⁶), else PlanningError before any work.
     """
-    if int(n) < 2:
-        raise PlanningError(f"performance_measures needs n >= 2 samples, got {n}")
+    n = check_count("performance_measures: n", n, 2, MAX_DENSE_SAMPLES)
     tau_max = np.asarray(robot.limits.tau_max if tau_max is None else tau_max, dtype=float)
     qd_max = np.asarray(robot.limits.qd_max if qd_max is None else qd_max, dtype=float)
     t = np.linspace(0.0, plan.duration, int(n))

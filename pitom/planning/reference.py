@@ -29,7 +29,10 @@ import numpy as np
 
 from ..errors import PlanningError
 from .dynamics import DynamicsEvaluator
-from .metrics import joint_samples
+from .metrics import MAX_DENSE_SAMPLES, check_count, joint_samples
+
+MAX_GRIDPOINTS = 10_000  # TOPP-RA grid points at most (one solve is O(gridpoints); 10⁴ take seconds)
+MAX_VISCOUS_PASSES = 20  # extra TOPP-RA solves of the viscous fixed point at most (2 converge it to < 1e-6)
 
 
 def _toppra():
@@ -128,18 +131,18 @@ def toppra_reference(
 ) -> ReferencePlan:
     """Time-optimal parameterization of ``path`` by TOPP-RA under q̇ ≤ qd_max and |τ| ≤ torque_scale·tau_max.
 
-    ``gridpoints`` uniform points on [0, 1] (≥ 3); ``viscous_passes`` extra solves for the viscous
-    fixed point (0: viscous friction ignored in the constraint, still measured); ``n_dense`` time samples
-    of the dense check (0: no check, ratios nan — for timing). Raises
-    PlanningError if TOPP-RA finds the problem infeasible.
+    ``gridpoints`` uniform points on [0, 1] (an integer in [3, 10⁴]); ``viscous_passes`` extra solves for
+    the viscous fixed point (an integer in [0, 20]; 0: viscous friction ignored in the constraint, still
+    measured); ``n_dense`` time samples of the dense check (0: no check, ratios nan — for timing — or an
+    integer in [2, 10⁶]). Counts outside these bounds (or not integers: 3.7 is not truncated) raise
+    PlanningError naming the argument before any work. Raises PlanningError if TOPP-RA finds the problem
+    infeasible.
     """
+    n = check_count("gridpoints", gridpoints, 3, MAX_GRIDPOINTS)
+    n_dense = check_count("n_dense", n_dense, 2, MAX_DENSE_SAMPLES, zero=True)
+    viscous_passes = check_count("viscous_passes", viscous_passes, 0, MAX_VISCOUS_PASSES)
     algo, constraint, Base, colloc_to_interp = _toppra()
 
-    n = int(gridpoints)
-    if n < 3:
-        raise PlanningError(f"gridpoints must be >= 3, got {gridpoints}")
-    if int(n_dense) != 0 and int(n_dense) < 2:
-        raise PlanningError(f"n_dense must be 0 or >= 2, got {n_dense}")
     if not (0 < torque_scale <= 1):
         raise PlanningError(f"torque_scale must be in (0, 1], got {torque_scale}")
     for name, v in (("sd0", sd0), ("sdf", sdf)):

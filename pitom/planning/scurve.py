@@ -33,6 +33,7 @@ from scipy.interpolate import CubicSpline, PPoly
 from ..errors import PlanningError, is_real
 from ..robot.modes import locked_motor_modes
 from .dynamics import DynamicsEvaluator
+from .metrics import check_count
 from .tvp import PlannerMode, TVPPlan, plan_segment
 
 
@@ -210,6 +211,30 @@ def _times(duration: float, tj: float, n: int, phase_times) -> np.ndarray:
     return np.unique(np.clip(t, 0.0, duration))
 
 
+MAX_CHECK_SAMPLES = 100_000  # time samples of the limit check at most (it runs once per λ of the search)
+MAX_DYNAMICS_GRID = 10_000  # s-grid points of the dynamics spline at most (one inverse dynamics each)
+# [Hz] a given f_n1: T_j = 1/f_n1 of (4.9) between 1 ms (a servo period; no elastic robot's first mode is near
+# 1 kHz) and 100 s. Measured: 1e6 Hz (T_j = 1 µs on a 0.56 s planar2 line) ran 437 s, 1e5 Hz 1.1 s; 0.01–1000 Hz
+# at most 0.44 s (40 values, planar2 and puma560 lines)
+FIRST_MODE_HZ_RANGE = (1e-2, 1e3)
+
+
+def _first_mode(value) -> float:
+    """A given first_mode_hz as a float in FIRST_MODE_HZ_RANGE, else PlanningError naming it (1e-300 Hz made
+    T_j = 1/f overflow to a ZeroDivisionError, 1e-12 Hz a 3e12 s plan)."""
+    lo, hi = FIRST_MODE_HZ_RANGE
+    try:
+        if not is_real(value):  # (float("10"), float(True): not Hz)
+            raise TypeError
+        f1 = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise PlanningError(f"first_mode_hz must be a positive number [Hz], got {value!r}") from None
+    if not (lo <= f1 <= hi):
+        raise PlanningError(f"first_mode_hz must be a finite number in [{lo:g}, {hi:g}] Hz (T_j = 1/f_n1 of (4.9) "
+                            f"between 1 ms and 100 s), got {value!r}")
+    return f1
+
+
 def plan_scurve(
     robot,
     path,
@@ -228,10 +253,11 @@ def plan_scurve(
     robot : :class:`pitom.robot.Robot` (limits link side: qd_max [rad/s], tau_max [N·m]).
     path : object with ``dof`` and ``evaluate(s) -> (q, f', f'')`` for s ∈ [0, 1].
     mode_at : :class:`ModeAt`, the configuration whose first mode (4.8) sets T_j.
-    first_mode_hz : f_n1 [Hz] to use instead of (4.8) (e.g. a measured value); > 0.
+    first_mode_hz : f_n1 [Hz] to use instead of (4.8) (e.g. a measured value); in [0.01, 1000] Hz.
     torque_scale, klc_knots : passed to :func:`plan_segment` (and the check uses the same limits).
-    check_samples : uniform time samples of the limit check (≥ 20).
-    dynamics_grid : s-grid points of the dynamics spline used while searching λ (≥ 8).
+    check_samples : uniform time samples of the limit check, an integer in [20, 10⁵].
+    dynamics_grid : s-grid points of the dynamics spline used while searching λ, an integer in [8, 10⁴].
+    Options outside these bounds raise PlanningError naming the option before any work.
 
     Raises
     ------
@@ -240,10 +266,10 @@ def plan_scurve(
     """
     if not isinstance(mode_at, ModeAt):
         raise PlanningError(f"mode_at must be a ModeAt, got {mode_at!r}")
-    if isinstance(check_samples, bool) or not isinstance(check_samples, (int, np.integer)) or check_samples < 20:
-        raise PlanningError(f"check_samples must be an integer >= 20, got {check_samples!r}")
-    if isinstance(dynamics_grid, bool) or not isinstance(dynamics_grid, (int, np.integer)) or dynamics_grid < 8:
-        raise PlanningError(f"dynamics_grid must be an integer >= 8, got {dynamics_grid!r}")
+    check_samples = check_count("check_samples", check_samples, 20, MAX_CHECK_SAMPLES)
+    dynamics_grid = check_count("dynamics_grid", dynamics_grid, 8, MAX_DYNAMICS_GRID)
+    if first_mode_hz is not None:  # before any work (the TVP below), as the counts
+        first_mode_hz = _first_mode(first_mode_hz)
     # the thesis' TVP gives v and a (its dense torque is not bounded, but the S-curve is checked and scaled
     # on the exact dynamics below, so the guarantee of PlannerMode.GUARANTEED would only cost time here)
     tvp = plan_segment(robot, path, 0.0, 0.0, torque_scale=torque_scale, klc_knots=klc_knots,
@@ -256,14 +282,7 @@ def plan_scurve(
         f_b = float(locked_motor_modes(robot, q_b).frequencies[0])
         f1 = {ModeAt.START: f_a, ModeAt.END: f_b, ModeAt.LOWEST: min(f_a, f_b)}[mode_at]
     else:
-        try:
-            if not is_real(first_mode_hz):  # (float("10"), float(True): not Hz)
-                raise TypeError
-            f1 = float(first_mode_hz)
-        except (TypeError, ValueError):
-            raise PlanningError(f"first_mode_hz must be a positive number [Hz], got {first_mode_hz!r}") from None
-        if not (np.isfinite(f1) and f1 > 0):
-            raise PlanningError(f"first_mode_hz must be finite and > 0 Hz, got {first_mode_hz!r}")
+        f1 = first_mode_hz
     tj = 1.0 / f1  # (4.9)
 
     tau, qd = tvp.tau_limit, tvp.qd_limit

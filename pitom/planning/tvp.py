@@ -460,7 +460,14 @@ def _speed_cap(value):
     # (pitom.errors.is_real's test, inlined: the hot path)
     if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)) and value == math.inf:
         return math.inf
-    return _check_scalar("sd_max", value, 0.0, inclusive=False)
+    try:
+        return _check_scalar("sd_max", value, 0.0, inclusive=False)
+    except PlanningError:  # the same refusals, in the words of the option: inf is its default and a valid value
+        shown = repr(value)
+        if len(shown) > 40:
+            shown = f"{shown[:20]}... ({len(shown)} characters)"
+        raise PlanningError(f"sd_max must be a real number > 0 [1/s] (inf: no cap), got {type(value).__name__} "
+                            f"{shown}") from None
 
 
 def _check_path_output(path, out, s):
@@ -596,7 +603,7 @@ class TVPPlanner:
                  mode: PlannerMode | None = None, verify: bool | None = None, tuning: TuningMode = TuningMode.SEQUENTIAL,
                  predict_ramps: bool = True, interior_check: bool = True, boundary_slopes: bool = False,
                  sd_max: float = math.inf, evaluator: DynamicsEvaluator | None = None):
-        _check_robot(robot)
+        _check_robot(robot, "TVPPlanner")
         ts = _check_scalar("torque_scale", torque_scale, 0.0, inclusive=False)
         vmax = _speed_cap(sd_max)
         if ts > 1.0:
@@ -731,7 +738,7 @@ class TVPPlanner:
                 _SEGMENT_TYPES.add(kind)
             else:
                 if not callable(getattr(path, "evaluate", None)):
-                    raise PlanningError(f"plan_segment: path must have dof and evaluate(s) -> (q, f', f''), got "
+                    raise PlanningError(f"path must have dof and evaluate(s) -> (q, f', f''), got "
                                         f"{type(path).__name__}")
                 path = _CheckedPath(path)  # a user path: every evaluate checked (shapes, finite), PathError naming it
         if getattr(path, "dof", None) != self._dof:
@@ -1099,9 +1106,9 @@ def _frozen_copy(a):
     return c
 
 
-def _check_robot(robot):
+def _check_robot(robot, who="plan_segment"):
     if not all(hasattr(robot, a) for a in ("limits", "dof", "model", "drive")):  # what the planner reads
-        raise PlanningError(f"plan_segment: robot must be a pitom Robot (load_robot(...)), got {type(robot).__name__}")
+        raise PlanningError(f"{who}: robot must be a pitom Robot (load_robot(...)), got {type(robot).__name__}")
 
 
 def plan_segment(
