@@ -68,6 +68,14 @@ class PlantOptions:
     backend: PlantBackend = PlantBackend.PINOCCHIO
 
 
+def _kind_name(arr: np.ndarray) -> str:
+    """What a non-real input holds, for a message: 'str 'abc'', 'complex128 array', ..."""
+    if arr.ndim == 0:
+        v = arr.item()
+        return f"{type(v).__name__} {v!r}"
+    return f"a {arr.dtype} array of shape {arr.shape}"
+
+
 class ElasticPlant:
     """Flexible-joint robot (3.1) integrated with classical RK4.
 
@@ -119,8 +127,13 @@ class ElasticPlant:
         return np.concatenate([q_r, qd_r, q_m, qd_m])
 
     def _vector(self, a, size: int, what: str) -> np.ndarray:
-        """a as a float array of shape (size,), or SimulationError naming it (no broadcasting, no reshaping)."""
-        arr = np.asarray(a, dtype=float)
+        """a as a float array of shape (size,), or SimulationError naming it (no broadcasting, no reshaping, no
+        cast of a string, complex or boolean value: np.asarray(dtype=float) raised an untyped ValueError on "abc"
+        and dropped an imaginary part with only a ComplexWarning; user trial 3, F12)."""
+        arr = np.asarray(a)
+        if arr.dtype.kind not in "iuf":
+            raise SimulationError(f"{self.robot.name}: {what} must be real numbers, got {_kind_name(arr)}")
+        arr = arr.astype(float, copy=False)
         if arr.shape != (size,):
             raise SimulationError(f"{self.robot.name}: {what} must have shape ({size},), got {arr.shape}")
         return arr
@@ -174,8 +187,14 @@ class ElasticPlant:
 
     # ------------------------------------------------------------------ dynamics
     def derivatives(self, x, u) -> np.ndarray:
-        """ẋ of (3.1a)/(3.1b) for state x (4·dof,) and motor torque u (dof,)."""
+        """ẋ of (3.1a)/(3.1b) for state x (4·dof,) and motor torque u (dof,), real and finite (else
+        SimulationError naming x or u: a NaN gave a NaN ẋ without a word). The Simulator does not call this (it
+        steps through :meth:`step_checked`), so the check costs nothing in a run."""
         x, u = self._vector(x, 4 * self.dof, "state x"), self._vector(u, self.dof, "motor torque u")
+        for what, arr in (("state x", x), ("motor torque u", u)):
+            if not np.isfinite(arr).all():
+                bad = int(np.flatnonzero(~np.isfinite(arr))[0])
+                raise SimulationError(f"{self.robot.name}: {what} must be finite, got {arr[bad]} at index {bad}")
         if self.options.backend is PlantBackend.COMPILED:
             return _compiled.derivatives(self._kernel_data, x, u, self._work)
         return self._derivatives_numpy(x, u)
