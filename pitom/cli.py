@@ -26,23 +26,30 @@ TABLE_WIDTH = 100
 
 # ---------------------------------------------------------------------------- flag value types
 def _number(flag: str, *, positive: bool = False, at_least: float | None = None, at_most: float | None = None,
-            unit: str = "", inside: tuple[float, float] | None = None):
-    """An argparse type for a finite float (in the open interval ``inside`` if given); the error names the flag and
-    the value as typed."""
+            unit: str = "", inside: tuple[float, float] | None = None, above: float | None = None,
+            below: float | None = None, integer: bool = False, why: str = ""):
+    """An argparse type for a finite float (an int with ``integer``; in the open interval ``inside``, > ``above``,
+    < ``below`` if given); the error names the flag and the value as typed (and ``why`` a lower bound, if given)."""
 
     def parse(text: str) -> float:
         try:
-            v = float(text)
+            v = int(text) if integer else float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{flag} needs a number{unit and f' [{unit}]'}, got {text!r}") from None
+            what = "an integer" if integer else "a number"
+            raise argparse.ArgumentTypeError(f"{flag} needs {what}{unit and f' [{unit}]'}, got {text!r}") from None
         if not math.isfinite(v):
             raise argparse.ArgumentTypeError(f"{flag} needs a finite number, got {text!r}")
         if positive and not v > 0:
             raise argparse.ArgumentTypeError(f"{flag} must be > 0{unit and ' ' + unit}, got {text!r}")
         if at_least is not None and v < at_least:
-            raise argparse.ArgumentTypeError(f"{flag} must be >= {at_least:g}{unit and ' ' + unit}, got {text!r}")
+            raise argparse.ArgumentTypeError(f"{flag} must be >= {at_least:g}{unit and ' ' + unit}{why and f' ({why})'}, "
+                                             f"got {text!r}")
         if at_most is not None and v > at_most:
             raise argparse.ArgumentTypeError(f"{flag} must be <= {at_most:g}{unit and ' ' + unit}, got {text!r}")
+        if above is not None and not v > above:
+            raise argparse.ArgumentTypeError(f"{flag} must be > {above:g}{unit and ' ' + unit}, got {text!r}")
+        if below is not None and not v < below:
+            raise argparse.ArgumentTypeError(f"{flag} must be < {below:g}{unit and ' ' + unit}, got {text!r}")
         if inside is not None and not inside[0] < v < inside[1]:
             raise argparse.ArgumentTypeError(f"{flag} must be > {inside[0]:g} and < {inside[1]:g}, got {text!r}")
         return v
@@ -54,19 +61,26 @@ def _number(flag: str, *, positive: bool = False, at_least: float | None = None,
 # study flags that are physically positive (their modules declare them as plain floats)
 _POSITIVE_STUDY_FLAGS = {"settle": "s", "bandwidth": "Hz", "zeta": "", "a": "", "following_error": "rad"}
 # and their further bounds: a damping ratio of the poles asked (SPCGains.design: at most 1); the model error e scales
-# the controllers' link inertia by 1 + e and their stiffness by 1 - e (studies/spc.py), both must stay > 0
-_STUDY_FLAG_BOUNDS = {"zeta": {"at_most": 1.0}, "model_error": {"inside": (-1.0, 1.0)}}
+# the controllers' link inertia by 1 + e and their stiffness by 1 - e (studies/spc.py), both must stay > 0; the
+# platform delay is a whole number of servo periods >= 0 (studies/spc.py PlatformDelay); the extra mode sits above
+# the locked-motor frequency (ratio > 1) with a damping ratio in [0, 1) (pitom.sim.extramode.ExtraMode) — refused here
+# naming the flag, not later by the classes naming themselves (user trial 3, F13). A study module's FLAG_BOUNDS adds
+# its own (e.g. the --settle its measures need).
+_STUDY_FLAG_BOUNDS = {"zeta": {"at_most": 1.0}, "model_error": {"inside": (-1.0, 1.0)},
+                      "delay_samples": {"at_least": 0}, "extra_mode": {"above": 1.0},
+                      "extra_mode_damping": {"at_least": 0.0, "below": 1.0}}
 
 
-def _harden_study_flags(parser: argparse.ArgumentParser) -> None:
-    """Give a study's float options value checks that name the flag (`--settle -1` is refused at
-    once, naming --settle and '-1', instead of failing inside the run)."""
+def _harden_study_flags(parser: argparse.ArgumentParser, bounds: dict | None = None) -> None:
+    """Give a study's float and int options value checks that name the flag (`--settle -1` is refused at
+    once, naming --settle and '-1', instead of failing inside the run); ``bounds``: the study's own, by dest
+    (its module's FLAG_BOUNDS), on top of _STUDY_FLAG_BOUNDS."""
     for action in parser._actions:
-        if action.type is float and action.option_strings:
+        if action.type in (float, int) and action.option_strings:
             flag = action.option_strings[-1]
             unit = _POSITIVE_STUDY_FLAGS.get(action.dest)
-            action.type = _number(flag, positive=unit is not None, unit=unit or "",
-                                  **_STUDY_FLAG_BOUNDS.get(action.dest, {}))
+            action.type = _number(flag, positive=unit is not None, unit=unit or "", integer=action.type is int,
+                                  **_STUDY_FLAG_BOUNDS.get(action.dest, {}), **(bounds or {}).get(action.dest, {}))
 
 
 # ---------------------------------------------------------------------------- output paths
@@ -579,7 +593,7 @@ def build_parser() -> argparse.ArgumentParser:
         st.add_argument("--json", metavar="FILE", help="also write the rows as JSON")
         if hasattr(mod, "configure"):
             mod.configure(st)
-        _harden_study_flags(st)
+        _harden_study_flags(st, getattr(mod, "FLAG_BOUNDS", None))
         st.set_defaults(func=_cmd_study, study_module=mod)
     return p
 

@@ -69,6 +69,7 @@ from ..errors import ControlDesignError
 DESCRIPTION = "Chapter 4 / Table 4.1: S-curve, ZV+SMA, elastic feedforward, full-state on puma560, 50 mm half circle"
 
 TRAJECTORY_PERIOD = 2e-3  # [s], 500 Hz (pitom.control.base.TRAJECTORY_PERIOD)
+SETTLED_TAIL = 0.1  # [s] the settled TCP of ``settling`` (and Figure 4.10(b)) is the mean of the log's last SETTLED_TAIL
 
 
 class Case(Enum):
@@ -218,12 +219,15 @@ class CaseResult:
     tcp: np.ndarray = field(repr=False)  # (N, 3) TCP relative to its start, shifted onto the planned start
     motor_error: np.ndarray = field(repr=False)  # (K, dof) e_m / r at the trajectory ticks
     motor_error_t: np.ndarray = field(repr=False)
+    # (3,) [m] the settled TCP of ``settling`` (mean of the log's last SETTLED_TAIL; None if the run stopped early):
+    # Figure 4.10(b) plots the deviation from it (it plotted the deviation from the last sample; user trial 3, F17)
+    settled_tcp: np.ndarray | None = field(default=None, repr=False)
 
     def row(self) -> dict:
         return {
             "case": self.case.value,
             "setup": self.label,
-            "cycle_time_s": self.cycle_time,
+            "cycle_time_s": on_trajectory_grid(self.cycle_time),
             "motor_err_j2_mrad": 1e3 * self.motor_err_j2,
             "motor_err_max_mrad": 1e3 * self.motor_err_peak,
             "vibration_mm": 1e3 * self.vibration,
@@ -452,7 +456,7 @@ def run_case(case: Case, st: Setup, options: StudyOptions = StudyOptions()) -> C
     dist_raw = path_distortion(st.planned_tcp, tcp_raw[moving])
     ref_tcp = tcp_positions(robot, ref.derivs[0])
     ref_dist = path_distortion(st.planned_tcp, ref_tcp)
-    settle = residual_vibration(log.t, tcp, ref.rest_time, tail=0.1) if res.completed else None
+    settle = residual_vibration(log.t, tcp, ref.rest_time, tail=SETTLED_TAIL) if res.completed else None
     vib = oscillation(log.t, tcp, ref.rest_time, 1.0 / st.f_n1) if res.completed else float("nan")
     vib1 = first_mode_amplitude(log.t, tcp, ref.rest_time, st.f_n1) if res.completed else float("nan")
 
@@ -470,11 +474,41 @@ def run_case(case: Case, st: Setup, options: StudyOptions = StudyOptions()) -> C
         path_err_peak=dist.max, path_err_rms=dist.rms, path_err_raw_peak=dist_raw.max,
         path_err_raw_rms=dist_raw.rms, ref_distortion=ref_dist.max, completed=res.completed,
         stop_message=res.message, reference=ref, log=log, tcp=tcp, motor_error=e_m, motor_error_t=log.t[rows],
+        settled_tcp=settle.settled if settle else None,
     )
+
+
+def settle_minimum(st: Setup) -> float:
+    """The shortest ``settle`` [s] the measures can be taken on: :func:`oscillation` needs one first-mode period
+    1/f_n1 after the stop (its centred average spans a period), ``settling`` a SETTLED_TAIL after it; plus one
+    reference period for the sampling of the log's end."""
+    return max(1.0 / st.f_n1, SETTLED_TAIL) + TRAJECTORY_PERIOD
+
+
+def check_settle(settle: float, st: Setup, name: str = "settle") -> None:
+    """MetricError naming ``name`` if ``settle`` is below :func:`settle_minimum` — before any case runs (a short
+    --settle ran the case and then failed with "oscillation: the log ends before ..."; user trial 3, F19)."""
+    need = settle_minimum(st)
+    if not settle >= need:
+        from ..analysis.metrics import MetricError
+
+        raise MetricError(f"{name} must be >= {need:.4g} s, got {settle!r}: the residual vibration is measured over "
+                          f"one first-mode period 1/f_n1 = {1.0 / st.f_n1:.4g} s after the stop ({st.robot.name}, "
+                          f"f_n1 = {st.f_n1:.4g} Hz of (4.8)) and the settled TCP is the mean of the last "
+                          f"{SETTLED_TAIL:g} s")
+
+
+def on_trajectory_grid(t: float) -> float:
+    """A time that lies on the 500 Hz reference grid (k·T, computed in floats as 0.41000000000000003) as the float
+    nearest to k·T, k / 500 (1/T is an integer, so one correctly rounded division); other times unchanged."""
+    rate = round(1.0 / TRAJECTORY_PERIOD)
+    k = round(t * rate)
+    return k / rate if abs(t * rate - k) < 1e-6 else t
 
 
 def run_study(options: StudyOptions = StudyOptions(), cases=tuple(Case)) -> tuple[Setup, list[CaseResult]]:
     st = setup(options)
+    check_settle(options.settle, st, "StudyOptions.settle")
     return st, [run_case(Case(c), st, options) for c in cases]
 
 
@@ -501,7 +535,9 @@ def run(args) -> list[dict]:
         raise PitomError(f"--cases names {', '.join(twice)} more than once, got {args.cases!r}")
     options = StudyOptions(settle=args.settle, observer=args.observer, path=PathKind(args.path),
                            filter_reading=FilterReading(getattr(args, "reading", FilterReading.BANDWIDTH.value)))
-    st, results = run_study(options, cases)
+    st = setup(options)
+    check_settle(options.settle, st, "--settle")  # before the cases run
+    results = [run_case(c, st, options) for c in cases]
     if args.figures:
         from ..report.compare import plot_compare
 

@@ -216,6 +216,16 @@ def start_pose(robot):
     return np.array(robot.configuration("outstretched")) + START_BEND
 
 
+# the CLI's bounds of this study's flags beyond pitom.cli's (by dest): the residual vibration is measured from
+# RESIDUAL_DELAY after the stop about the mean of the log's last RESIDUAL_TAIL (:func:`evaluate`), so the run must go
+# on that long after the stop (--settle 0.05 ran every case and then failed with "no samples in the window";
+# user trial 3, F19)
+def _flag_bounds() -> dict:
+    need = RESIDUAL_DELAY + RESIDUAL_TAIL
+    return {"settle": {"at_least": need, "why": f"the residual vibration is measured from {RESIDUAL_DELAY:g} s after "
+                                                f"the stop about the mean of the last {RESIDUAL_TAIL:g} s"}}
+
+
 def configure(parser) -> None:
     parser.add_argument("--bandwidth", type=float, default=7.0, help="slow bandwidth [Hz] (thesis: 7-8)")
     parser.add_argument("--zeta", type=float, default=0.7)
@@ -384,6 +394,8 @@ def pd(robot, model, q0, feedforward, *, second_derivative="full"):
 
 
 RESIDUAL_DELAY = 0.1  # [s] after the stop before the residual vibration is measured
+RESIDUAL_TAIL = 0.1  # [s] the log's last RESIDUAL_TAIL is the settled pose of the residual vibration
+FLAG_BOUNDS = _flag_bounds()
 
 
 def evaluate(robot, result, fn, t_stop: float, *, delay: float = RESIDUAL_DELAY) -> dict:
@@ -410,8 +422,8 @@ def evaluate(robot, result, fn, t_stop: float, *, delay: float = RESIDUAL_DELAY)
     for j in range(robot.dof):  # over the whole run (motion and after)
         row[f"link_err_peak_j{j + 1}_mrad"] = float(1e3 * q_err[j])
     if result.completed:
-        vib = residual_vibration(log.t, p, t_stop + delay, tail=0.1)
-        full = residual_vibration(log.t, p, t_stop, tail=0.1)
+        vib = residual_vibration(log.t, p, t_stop + delay, tail=RESIDUAL_TAIL)
+        full = residual_vibration(log.t, p, t_stop, tail=RESIDUAL_TAIL)
         dev = np.linalg.norm(p[log.t >= t_stop] - full.settled, axis=1)
         tt = log.t[log.t >= t_stop]
         above = np.flatnonzero(dev > 0.1e-3)
