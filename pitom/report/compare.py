@@ -38,9 +38,22 @@ def plot_trajectories(setup, results, path, joint: int = 1) -> Path:
     return save_figure(fig, path)
 
 
+def settled_deviation(res) -> tuple[np.ndarray, np.ndarray]:
+    """Figure 4.10(b)'s series of one case: (time after the reference stops [s], ‖TCP − settled TCP‖ [m]) over the
+    log from the stop on, about the same settled TCP as the table's ``settling_mm`` (the mean of the log's last
+    0.1 s, :func:`pitom.analysis.metrics.residual_vibration`), so that its peak is that number. (It was the deviation
+    from the last sample: a still-ringing TCP's one instant, every curve pulled to 0 at the end; user trial 3, F17.)
+    A case that stopped early has no settled TCP: empty series."""
+    t = res.log.t
+    if res.settled_tcp is None:
+        return np.empty(0), np.empty(0)
+    after = t >= res.cycle_time
+    return t[after] - res.cycle_time, np.linalg.norm(res.tcp[after] - res.settled_tcp, axis=1)
+
+
 def plot_results(setup, results, path, joint: int = 1) -> Path:
     """Figure 4.10: (a) motor tracking error of ``joint`` (link side, mrad) against time, (b) TCP
-    deviation from its settled position after the reference stops (mm), (c) the TCP paths in the
+    deviation from its settled position after the reference stops (mm; :func:`settled_deviation`), (c) the TCP paths in the
     vertical x–z plane against the planned one (mm)."""
     plt = _plt()
     fig = plt.figure(figsize=(11, 8))
@@ -54,16 +67,14 @@ def plot_results(setup, results, path, joint: int = 1) -> Path:
         c, ls = _STYLE[res.case.value]
         lab = f"{res.case.value}: {res.label}"
         ax_a.plot(res.motor_error_t, 1e3 * res.motor_error[:, joint], color=c, ls=ls, lw=1.2, label=lab)
-        t = res.log.t
-        after = t >= res.cycle_time
-        dev = res.tcp[after] - res.tcp[-1]
-        ax_b.plot(t[after] - res.cycle_time, 1e3 * np.linalg.norm(dev, axis=1), color=c, ls=ls, lw=1.2, label=lab)
+        t_b, dev = settled_deviation(res)
+        ax_b.plot(t_b, 1e3 * dev, color=c, ls=ls, lw=1.2, label=lab)
         ax_c.plot(1e3 * (res.tcp[:, 0] - p0[0]), 1e3 * (res.tcp[:, 2] - p0[2]), color=c, ls=ls, lw=1.2, label=lab)
     ax_a.set_xlabel("t [s]")
     ax_a.set_ylabel(f"e_m{joint + 1} / r [mrad]")
     ax_a.set_title(f"(a) motor tracking error, joint {joint + 1}")
     ax_b.set_xlabel("time after the reference stops [s]")
-    ax_b.set_ylabel("|TCP − settled| [mm]")
+    ax_b.set_ylabel("|TCP − settled| [mm]  (settled: mean of the last 0.1 s)")
     ax_b.set_title("(b) residual TCP vibration")
     ax_c.set_xlabel("x − x0 [mm]")
     ax_c.set_ylabel("z − z0 [mm]")
