@@ -1077,14 +1077,14 @@ def _event_notes(events, n, lowered):
                 continue
             if kind == D.E_FREE_SA:
                 _note(lowered, name, old, new, "free-boundary tuning (5.25)",
-                      f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25) at s_a, "
+                      f"{name} lowered from {_distinct(old, new)[0]} to {_distinct(old, new)[1]} 1/s by free-boundary tuning (5.25) at s_a, "
                       f"lambda = {lam:.9g}")
             elif kind == D.E_FREE:
                 _note(lowered, name, old, new, "free-boundary tuning (5.25)",
-                      f"{name} lowered from {old:.9g} to {new:.9g} 1/s by free-boundary tuning (5.25), lambda = {lam:.9g}")
+                      f"{name} lowered from {_distinct(old, new)[0]} to {_distinct(old, new)[1]} 1/s by free-boundary tuning (5.25), lambda = {lam:.9g}")
             else:
                 _note(lowered, name, old, new, "joint speed between the KLC knots (5.5)",
-                      f"{name} lowered from {old:.9g} to {new:.9g} 1/s: joint speed between the KLC knots "
+                      f"{name} lowered from {_distinct(old, new)[0]} to {_distinct(old, new)[1]} 1/s: joint speed between the KLC knots "
                       f"(5.5), lambda = {lam:.9g}")
 
 
@@ -1496,8 +1496,19 @@ def _lowerings(rows, dense):
     if rows is not None:
         _event_notes(rows, len(rows), out)
     for name, old, nw in dense or ():
-        _note(out, name, old, nw, "dense guarantee", f"{name} lowered from {old:.9g} to {nw:.9g} 1/s by the dense guarantee")
+        a, b = _distinct(old, nw)
+        _note(out, name, old, nw, "dense guarantee", f"{name} lowered from {a} to {b} 1/s by the dense guarantee")
     return tuple(out)
+
+
+def _distinct(old: float, new: float) -> tuple[str, str]:
+    """``old`` and ``new`` with 9 significant digits, or as many more (up to 17) as tell them apart: a lowering by
+    1e-10 relative printed "from 7.28470064 to 7.28470064" (user trial 3, F12)."""
+    for digits in range(9, 18):
+        a, b = f"{old:.{digits}g}", f"{new:.{digits}g}"
+        if a != b:
+            return a, b
+    return a, b
 
 
 # ----------------------------------------------------------------------------------------- dense guarantee

@@ -68,3 +68,13 @@ def test_a_confirmed_interior_excess_is_still_refused_naming_the_joint(robot, k)
     assert _static_ratio(robot, path, ts) > 1.0
     with pytest.raises(PlanningError, match=r"e of 5\.4, evaluated\) exceed the torque limit .*joint \d needs"):
         plan_segment(robot, path, torque_scale=ts)
+
+
+def test_a_tiny_lowering_is_printed_with_the_digits_that_show_it():
+    """User trial 3, F12: the dense guarantee's 1e-10-relative lowering read "from 7.28470064 to 7.28470064 1/s"."""
+    r = pitom.load_robot("puma560")
+    h = r.configuration("home")
+    plan = plan_segment(r, pitom.JointLine(h, h + 0.4), 50.0, 50.0)
+    for low in plan.report.lowerings:
+        a, b = low.message.split(" lowered from ")[1].split(" 1/s")[0].replace("the KLC ", "").split(" to ")
+        assert a != b and float(a) != float(b), low.message
