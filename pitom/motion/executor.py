@@ -6,8 +6,9 @@ import math
 
 import numpy as np
 
-from ..errors import MotionError, is_real
+from ..errors import MotionError, is_real, shown
 from .planner import CheckFailed, MotionPlanner
+from .warm import warm_up
 
 
 class Executor:
@@ -29,15 +30,25 @@ class Executor:
     :attr:`dropped` counts what went. :meth:`trajectory` is then the kept part: its ``t_kept`` is the first kept
     segment's start and ``at_time`` before it raises MotionError (the past is not guessed), ``first_move`` the
     index of ``waypoints[0]``; :attr:`events` the kept events.
+
+    ``warm``: True (the default) runs :func:`pitom.motion.warm_up` for the robot's kind at construction, once per
+    process, so the first :meth:`submit` loads no kernel from numba's cache (docs/motion.md section 4: ≈ 0.6 s CPU
+    for the first Executor of a kind on a warm cache, nothing for the next ones); False leaves the loads to the first
+    arrivals.
     """
 
-    def __init__(self, robot, q_start, period: float = 0.002, *, torque_scale: float = 1.0, history=None):
+    def __init__(self, robot, q_start, period: float = 0.002, *, torque_scale: float = 1.0, history=None,
+                 warm: bool = True):
         if not (is_real(period) and math.isfinite(period) and period > 0):  # (numpy numbers too, bools not)
-            raise MotionError(f"Executor: period must be a finite number > 0 [s], got {period!r}")
+            raise MotionError(f"Executor: period must be a finite number > 0 [s], got {shown(period)}")
         if history is not None and not (is_real(history) and math.isfinite(history) and history >= 0):
             raise MotionError(f"Executor: history must be None (keep everything) or a finite number ≥ 0 [s], "
-                              f"got {history!r}")
+                              f"got {shown(history)}")
+        if not isinstance(warm, (bool, np.bool_)):
+            raise MotionError(f"Executor: warm must be True or False, got {shown(warm)}")
         self._planner = MotionPlanner(robot, q_start, torque_scale=torque_scale)
+        if warm:  # (after the robot's checks: a bad robot is the planner's MotionError, not the warm-up's)
+            warm_up(robot)
         self.period = float(period)
         self.history = None if history is None else float(history)
         self._prune_next = -math.inf  # the time from which the next step prunes (a horizon only)
