@@ -8,8 +8,10 @@ callers that only know the builtins still catch them.
 
 from __future__ import annotations
 
+import math
 import numbers
 from dataclasses import FrozenInstanceError
+from fractions import Fraction
 
 import numpy as np
 
@@ -117,3 +119,37 @@ def is_real(x) -> bool:
     except (OverflowError, ValueError, TypeError):
         return False
     return True
+
+
+SHOWN_MAX = 80  # [characters] the longest shown value of a message (``shown``)
+_DIGITS_SHOWN = 20  # an integer of more digits is shown by its digit count
+
+
+def _digits(n: int) -> str:
+    """The number of decimal digits of |n| as text (exact up to Python's str limit of an int, else "about N")."""
+    n = abs(int(n))
+    try:
+        return str(len(str(n)))
+    except ValueError:  # beyond sys.get_int_max_str_digits (4300 by default): str() refuses
+        return f"about {int(n.bit_length() * math.log10(2)) + 1}"
+
+
+def shown(value, limit: int = SHOWN_MAX) -> str:
+    """``value`` as a typed error's message shows a refused value: ``repr(value)`` for an ordinary one, so a message
+    reads as before; an integer of more than 20 digits as "an integer of N digits" (``10 ** 400``: "an integer of
+    401 digits", where the repr printed all 401); a Fraction of such a numerator or denominator as "a Fraction of N/M
+    digits"; any other repr longer than ``limit`` characters cut there, with "… (K characters)" (a long string, a
+    large container). Never raises: an object whose repr raises is shown by its type."""
+    try:
+        if isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)):
+            n = int(value)
+            if abs(n) >= 10 ** _DIGITS_SHOWN:
+                return f"{'a negative' if n < 0 else 'an'} integer of {_digits(n)} digits"
+        elif isinstance(value, Fraction) and max(abs(value.numerator), value.denominator) >= 10 ** _DIGITS_SHOWN:
+            return f"a Fraction of {_digits(value.numerator)}/{_digits(value.denominator)} digits"
+        text = repr(value)
+    except Exception:  # (a user object's __repr__ or __int__ that raises: the type names it)
+        return f"a {type(value).__name__}"
+    if len(text) > limit:
+        return f"{text[:limit]}… ({len(text)} characters)"
+    return text
