@@ -56,9 +56,13 @@ class MotionError(PitomError, ValueError):
 
 class FrozenResultError(PitomError, FrozenInstanceError):
     """An attribute of a frozen public result was assigned or deleted: the results of planning
-    (``TVPPlan``, ``PlanReport``, ``KinematicLimitCurve``) and of motion (``Trajectory``,
-    ``MotionSegment``, ``MotionEvent``) are fixed when they are made. The message names the class, the
-    attribute and how to get a changed result; ``name`` is the attribute.
+    (``TVPPlan``, ``PlanReport`` and its ``Lowering`` s, ``KinematicLimitCurve``, ``ReferencePlan``, ``SCurvePlan``,
+    ``JointSamples``, ``PerformanceMeasures``, ``PathDynamics``, ``BangBang``, ``AdmissibleRegion``; the KLC knot rule
+    ``CurvatureKnots``, a planner cache key), of motion (``Trajectory``, ``MotionSegment``, ``MotionEvent`` and its
+    ``detail``), the robot's ``IKSolutions``, the simulator's ``SimResult`` and the analysis' ``Vibration`` are fixed
+    when they are made. The message names the class, the attribute and how to get a changed result; ``name`` is the
+    attribute. (The frozen dataclasses a caller makes and passes in — moves, gains, options, limits, program text —
+    keep dataclasses' own FrozenInstanceError: tests/planning/test_frozen_results_everywhere.py lists them.)
 
     One rule for all of them (issue 11): before, a Trajectory raised MotionError, the dataclasses
     ``dataclasses.FrozenInstanceError`` and a KinematicLimitCurve took the assignment. It is also a

@@ -12,13 +12,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import PitomError
+from ..errors import PitomError, frozen_result
 
 
 class MetricError(PitomError, ValueError):
     """A metric was asked of data that cannot give it (empty window, shapes that disagree)."""
 
 
+@frozen_result("measure it anew (residual_vibration)")
 @dataclass(frozen=True)
 class Vibration:
     amplitude: float  # max deviation from the settled value after t_stop, in y's unit

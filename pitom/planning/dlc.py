@@ -19,7 +19,7 @@ from enum import Enum
 
 import numpy as np
 
-from ..errors import PlanningError
+from ..errors import PlanningError, frozen_result
 from . import _core
 
 
@@ -33,6 +33,7 @@ class RegionType(Enum):
     OTHER = "other pair"
 
 
+@frozen_result("compute the region anew (admissible_region)")
 @dataclass(frozen=True)
 class BangBang:
     """A single-switch DLC_ij in u = ṡ² coordinates over x = s − s_0 ∈ [0, D].
@@ -68,6 +69,7 @@ class BangBang:
         return 0.5 * (self.u0 + us) * xs + 0.5 * (us + self.uf) * (self.D - xs)
 
 
+@frozen_result("compute the region anew (admissible_region)")
 @dataclass(frozen=True)
 class AdmissibleRegion:
     """μDLC (upper), λDLC (lower) and the region type; ``candidates`` lists every DLC_ij that exists."""

@@ -26,12 +26,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import PathError, PlanningError
+from ..errors import PathError, PlanningError, frozen_result
 from ..robot import _kernels
 from ..robot.chain import DriveTerms, compiled_chain, pinocchio_path_dynamics
 from . import _core
 
 
+@frozen_result("evaluate the path anew (DynamicsEvaluator, path_dynamics)")
 @dataclass(frozen=True)
 class PathDynamics:
     """Coefficients of (5.4) at path parameters s.

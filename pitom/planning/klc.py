@@ -44,6 +44,7 @@ DS0_MIN = 1e-3  # smallest CurvatureKnots.ds0
 MAX_HALVINGS = 64  # largest CurvatureKnots.max_halvings
 
 
+@frozen_result("make another rule (CurvatureKnots(ds0=…, tol=…, max_halvings=…), or dataclasses.replace(knots, tol=…))")
 @dataclass(frozen=True)
 class CurvatureKnots:
     """Curvature-chosen KLC knots (Figure 5.2): initial step ``ds0`` (in s), relative tolerance ``tol``,

@@ -15,9 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import PlanningError
+from ..errors import PlanningError, frozen_result
 
 
+@frozen_result("sample the plan anew (joint_samples)")
 @dataclass(frozen=True)
 class JointSamples:
     """Time-first samples: t (N,) [s]; s, sd, sdd (N,); q, qd, qdd [rad, rad/s, rad/s²] and tau [N·m] (N, dof)."""
@@ -50,6 +51,7 @@ def joint_samples(robot, path, plan, t) -> JointSamples:
     return JointSamples(t, s, sd, sdd, q, qd, qdd, tau)
 
 
+@frozen_result("measure the plan anew (performance_measures)")
 @dataclass(frozen=True)
 class PerformanceMeasures:
     """R_v (5.33), R_τ (5.34), R_p (5.35) as fractions (1.0 = 100 %), and the sampled series."""

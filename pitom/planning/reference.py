@@ -27,7 +27,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..errors import PlanningError
+from ..errors import PlanningError, frozen_result
 from .dynamics import DynamicsEvaluator
 from .metrics import joint_samples
 
@@ -46,6 +46,7 @@ def _toppra():
     return algo, constraint, AbstractGeometricPath, canlinear_colloc_to_interpolate
 
 
+@frozen_result("plan the segment anew (toppra_reference)")
 @dataclass(frozen=True, eq=False)
 class ReferencePlan:
     """A TOPP-RA time law on s ∈ [0, 1].

@@ -30,7 +30,7 @@ from enum import Enum
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
-from ..errors import PlanningError, is_real
+from ..errors import PlanningError, frozen_result, is_real
 from ..robot.modes import locked_motor_modes
 from .dynamics import DynamicsEvaluator
 from .tvp import PlannerMode, TVPPlan, plan_segment
@@ -45,6 +45,7 @@ class ModeAt(Enum):
     LOWEST = "lowest"
 
 
+@frozen_result("plan it anew (plan_scurve)")
 @dataclass(frozen=True, eq=False)
 class SCurvePlan:
     """A rest-to-rest S-curve s(t) on s ∈ [0, 1]. Times [s], ṡ [1/s], s̈ [1/s²], s⃛ [1/s³].

@@ -115,6 +115,7 @@ class TuningCase(Enum):
     FREE_BOUNDARY = "free boundary velocity (5.25)-(5.27)"
 
 
+@frozen_result("plan the segment anew (plan_segment, TVPPlanner.plan)")
 @dataclass(frozen=True)
 class Lowering:
     """One change of a requested or planned path speed, as data.

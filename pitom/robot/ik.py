@@ -49,7 +49,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import PathError
+from ..errors import PathError, frozen_result
 
 TWO_PI = 2.0 * np.pi
 _STRUCT_TOL = 1e-9  # geometric tolerance [m, rad] for recognising an OPW / planar structure
@@ -93,6 +93,7 @@ class OPWParameters:
         return -self.sign * self.q_zero
 
 
+@frozen_result("solve the pose anew (ik_solutions)")
 @dataclass(frozen=True)
 class IKSolutions:
     """All solutions of one pose: ``q`` (n, dof) [rad] and the branch index of each, ``branch`` (n,)."""

@@ -33,7 +33,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import SimulationError
+from ..errors import SimulationError, frozen_result
 from ..control.base import ReferenceSample
 from . import _compiled as _c
 from .sensors import Measurement, MotorEncoder
@@ -144,6 +144,7 @@ class SimLog:
     qd_m = property(lambda self: self._part(3), doc="motor velocity [rad/s, motor side], (N, dof)")
 
 
+@frozen_result("run the simulation anew (Simulator.run)")
 @dataclass(frozen=True)
 class SimResult:
     log: SimLog
