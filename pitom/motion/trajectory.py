@@ -43,31 +43,97 @@ class MotionSegment:
     q_hold: np.ndarray | None = None
 
 
-class _Detail(dict):
+def _refuse(*args, **kwargs):
+    raise FrozenResultError("MotionEvent.detail is read-only: an event is what the planner reported "
+                            "(dict(event.detail) gives a writable copy)", name="detail")
+
+
+_PLAIN = frozenset((float, int, str, bool, type(None)))  # detail values kept as they are (immutable)
+
+
+def _frozen_value(v):
+    """A detail value that cannot change: a dict as a :class:`_Detail`, a list as a :class:`_List` (both read-only,
+    their items frozen in turn), a tuple of frozen items, a set as a frozenset, a numpy array as a read-only copy,
+    a bytearray as bytes; floats, ints, strings, bools, None and other objects as given (numpy scalars, enums)."""
+    t = type(v)
+    if t in _PLAIN or t is _Detail or t is _List:  # (a _Detail's or _List's items were frozen when it was made)
+        return v
+    if isinstance(v, dict):
+        return _Detail(v)
+    if isinstance(v, list):
+        return _List(v)
+    if isinstance(v, tuple):
+        items = [_frozen_value(x) for x in v]
+        if all(x is y for x, y in zip(items, v)):
+            return v
+        return t(*items) if hasattr(v, "_fields") else (tuple(items) if t is tuple else t(items))
+    if isinstance(v, (set, frozenset)):
+        return frozenset(_frozen_value(x) for x in v)
+    if isinstance(v, np.ndarray):
+        a = np.array(v)  # (a copy: the caller's array stays its own)
+        a.setflags(write=False)
+        return a
+    if isinstance(v, bytearray):
+        return bytes(v)
+    return v
+
+
+class _MadeOnce(type):
+    """The metaclass of the read-only containers: calling the class runs ``__new__`` only (which sets the items, once),
+    so ``__init__`` — the list's or dict's own would clear and refill or add items — refuses every call."""
+
+    def __call__(cls, *args, **kwargs):
+        return cls.__new__(cls, *args, **kwargs)
+
+
+class _List(list, metaclass=_MadeOnce):
+    """A list inside a :class:`MotionEvent`'s ``detail`` (``moves_not_reached``): a list that refuses every change
+    (item and slice assignment and deletion, ``append``, ``extend``, ``insert``, ``remove``, ``pop``, ``clear``,
+    ``sort``, ``reverse``, ``+=``, ``*=`` raise :class:`FrozenResultError`). It reads, prints (``repr`` as a list),
+    compares equal to the list it was made from, goes through JSON and ``dataclasses.asdict``, pickles and copies;
+    ``copy()``, ``+`` and ``*`` give plain lists. Its items are frozen (:func:`_frozen_value`)."""
+
+    __slots__ = ()
+
+    __setitem__ = __delitem__ = append = extend = insert = remove = pop = clear = sort = reverse = _refuse
+    __iadd__ = __imul__ = _refuse
+
+    def __new__(cls, items=()):  # the items are set here, once (list's __init__ would clear and refill)
+        self = list.__new__(cls)
+        list.extend(self, (_frozen_value(x) for x in items))
+        return self
+
+    __init__ = _refuse  # (never called by the construction: _MadeOnce)
+
+    def __reduce__(self):  # pickle / copy: list's own protocol would append the items one by one (refused)
+        return _List, (list(self),)
+
+
+class _Detail(dict, metaclass=_MadeOnce):
     """A :class:`MotionEvent`'s ``detail``: a dict that refuses every change (item assignment and deletion,
     ``update``, ``pop``, ``popitem``, ``setdefault``, ``clear``, ``|=`` raise :class:`FrozenResultError`), so an
     event stays what the planner reported. A dict subclass rather than ``types.MappingProxyType``: it reads, prints
     (``repr`` as a dict), compares equal to the dict it was made from, goes through ``dataclasses.asdict`` and JSON,
     pickles and deep-copies (a mapping proxy does neither); ``copy()`` and ``|`` give a plain, writable dict. The
-    values are the planner's (floats, strings, lists of move indices) and are not copied."""
+    values are frozen too (:func:`_frozen_value`, issue 11 leftovers item 3: ``ev.detail["moves_not_reached"]
+    .append(9)`` changed the event before): a list is a read-only :class:`_List`, a dict a read-only ``_Detail``, an
+    array a read-only copy; the planner's own values are floats, strings, bools, ints and lists of move indices.
+    (Only Python's base-class calls on the object itself — ``dict.__setitem__(ev.detail, k, v)``,
+    ``list.append(...)`` — get past a subclass's refusal, as ``object.__setattr__`` gets past a frozen dataclass's.)"""
 
     __slots__ = ()
-
-    def _refuse(self, *args, **kwargs):
-        raise FrozenResultError("MotionEvent.detail is read-only: an event is what the planner reported "
-                                "(dict(event.detail) gives a writable copy)", name="detail")
 
     __setitem__ = __delitem__ = update = pop = popitem = setdefault = clear = __ior__ = _refuse
 
     def __new__(cls, mapping=()):  # the items are set here, once; __init__ (dict's would add keys again) does nothing
         self = dict.__new__(cls)
         dict.update(self, mapping)
+        for k, v in dict.items(self):
+            if type(v) not in _PLAIN:
+                dict.__setitem__(self, k, _frozen_value(v))
         return self
 
-    def __init__(self, *args, **kwargs):  # (called by the construction with its mapping: already set by __new__;
-        # it never adds an item — a later call with other items is refused, an iterator, read by __new__, is ignored)
-        if kwargs or len(args) > 1 or (args and isinstance(args[0], (dict, list, tuple)) and dict(args[0]) != self):
-            self._refuse()
+    __init__ = _refuse  # (never called by the construction: _MadeOnce; ev.detail.__init__(z=3) added a key, review22)
 
     def __reduce__(self):  # pickle / copy: dict's own protocol would set the items one by one (refused)
         return _Detail, (dict(self),)
@@ -88,7 +154,8 @@ class MotionEvent:
     once per move, at its arrival: move, angle_rad, tolerance_rad, reason).
 
     ``detail`` is read-only: a dict that refuses every change with :class:`pitom.errors.FrozenResultError`
-    (a copy of the mapping given; before issue 11's leftovers a plain dict, ``ev.detail["used"] = 0`` was kept).
+    (a copy of the mapping given; before issue 11's leftovers a plain dict, ``ev.detail["used"] = 0`` was kept), and
+    so are the values in it (a list, ``moves_not_reached``, is a read-only list; nested dicts and arrays likewise).
     """
 
     kind: str
