@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import PitomError
+from .errors import PitomError, shown
 
 TABLE_WIDTH = 100
 
@@ -32,15 +32,15 @@ def _number(flag: str, *, positive: bool = False, at_least: float | None = None,
         try:
             v = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{flag} needs a number{unit and f' [{unit}]'}, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"{flag} needs a number{unit and f' [{unit}]'}, got {shown(text)}") from None
         if not math.isfinite(v):
-            raise argparse.ArgumentTypeError(f"{flag} needs a finite number, got {text!r}")
+            raise argparse.ArgumentTypeError(f"{flag} needs a finite number, got {shown(text)}")
         if positive and not v > 0:
-            raise argparse.ArgumentTypeError(f"{flag} must be > 0{unit and ' ' + unit}, got {text!r}")
+            raise argparse.ArgumentTypeError(f"{flag} must be > 0{unit and ' ' + unit}, got {shown(text)}")
         if at_least is not None and v < at_least:
-            raise argparse.ArgumentTypeError(f"{flag} must be >= {at_least:g}{unit and ' ' + unit}, got {text!r}")
+            raise argparse.ArgumentTypeError(f"{flag} must be >= {at_least:g}{unit and ' ' + unit}, got {shown(text)}")
         if at_most is not None and v > at_most:
-            raise argparse.ArgumentTypeError(f"{flag} must be <= {at_most:g}{unit and ' ' + unit}, got {text!r}")
+            raise argparse.ArgumentTypeError(f"{flag} must be <= {at_most:g}{unit and ' ' + unit}, got {shown(text)}")
         return v
 
     parse.__name__ = flag  # argparse names the type in its own messages
@@ -255,12 +255,12 @@ def _parse_speeds(text: str) -> tuple:
         try:
             v = float(part)
         except ValueError:
-            raise PitomError(f"--speeds needs TCP speeds in mm/s separated by commas, got {text!r} ({part!r})") from None
+            raise PitomError(f"--speeds needs TCP speeds in mm/s separated by commas, got {shown(text)} ({shown(part)})") from None
         if not (math.isfinite(v) and v > 0):
-            raise PitomError(f"--speeds: every speed must be finite and > 0 mm/s, got {part!r} in {text!r}")
+            raise PitomError(f"--speeds: every speed must be finite and > 0 mm/s, got {shown(part)} in {shown(text)}")
         vals.append(1e-3 * v)
     if not vals:
-        raise PitomError(f"--speeds must list at least one speed in mm/s, got {text!r}")
+        raise PitomError(f"--speeds must list at least one speed in mm/s, got {shown(text)}")
     return tuple(vals)
 
 
@@ -271,7 +271,7 @@ def _parse_schemes(text: str) -> tuple:
         return tuple(SCHEMES)
     names = [s.strip() for s in text.split(",") if s.strip()]
     if not names:
-        raise PitomError(f"--scheme must name a scheme ({', '.join(SCHEMES)} or all), got {text!r}")
+        raise PitomError(f"--scheme must name a scheme ({', '.join(SCHEMES)} or all), got {shown(text)}")
     for n in names:
         if n not in SCHEMES:
             raise PitomError(f"--scheme: unknown scheme {n!r} in {text!r} (known: {', '.join(SCHEMES)}, all)")
@@ -286,9 +286,9 @@ def _parse_prefilter(text):
     try:
         v = float(text)
     except ValueError:
-        raise PitomError(f"--prefilter must be 'auto' or a double-SMA length in ms, got {text!r}") from None
+        raise PitomError(f"--prefilter must be 'auto' or a double-SMA length in ms, got {shown(text)}") from None
     if not (math.isfinite(v) and v >= 4):
-        raise PitomError(f"--prefilter: the double-SMA length must be >= 4 ms (two trajectory periods), got {text!r}")
+        raise PitomError(f"--prefilter: the double-SMA length must be >= 4 ms (two trajectory periods), got {shown(text)}")
     return 1e-3 * v
 
 

@@ -142,8 +142,9 @@ def shown(value, limit: int = SHOWN_MAX) -> str:
     """``value`` as a typed error's message shows a refused value: ``repr(value)`` for an ordinary one, so a message
     reads as before; an integer of more than 20 digits as "an integer of N digits" (``10 ** 400``: "an integer of
     401 digits", where the repr printed all 401); a Fraction of such a numerator or denominator as "a Fraction of N/M
-    digits"; any other repr longer than ``limit`` characters cut there, with "… (K characters)" (a long string, a
-    large container). Never raises: an object whose repr raises is shown by its type."""
+    digits"; a tuple or list by its first 10 items shown so; any text longer than ``limit`` characters cut there,
+    with "… (K characters)" (a long string, a large container). Never raises: an object whose repr raises is shown by
+    its type."""
     try:
         if isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)):
             n = int(value)
@@ -151,7 +152,12 @@ def shown(value, limit: int = SHOWN_MAX) -> str:
                 return f"{'a negative' if n < 0 else 'an'} integer of {_digits(n)} digits"
         elif isinstance(value, Fraction) and max(abs(value.numerator), value.denominator) >= 10 ** _DIGITS_SHOWN:
             return f"a Fraction of {_digits(value.numerator)}/{_digits(value.denominator)} digits"
-        text = repr(value)
+        if type(value) in (tuple, list):  # its items shown so (repr's text for ordinary ones), at most 10 of them
+            items = [shown(x, limit) for x in value[:10]] + (["…"] if len(value) > 10 else [])
+            text = ", ".join(items) + ("," if type(value) is tuple and len(value) == 1 else "")
+            text = f"({text})" if type(value) is tuple else f"[{text}]"
+        else:
+            text = repr(value)
     except Exception:  # (a user object's __repr__ or __int__ that raises: the type names it)
         return f"a {type(value).__name__}"
     if len(text) > limit:

@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from ..errors import SimulationError
+from ..errors import shown
 from ..errors import is_real as _real  # (a real number, neither a bool nor a numpy bool: the one check)
 from ..path import joint_states
 from ..robot import Robot
@@ -75,7 +76,7 @@ class TrajectoryReference:
 
     def __init__(self, source, filter=None, period: float = TRAJECTORY_PERIOD, derivatives: int = 4, *, path=None):
         if not (_real(period) and math.isfinite(period) and period > 0):  # numpy real scalars too, bools not
-            raise SimulationError(f"TrajectoryReference: period must be a finite number > 0 [s], got {period!r}")
+            raise SimulationError(f"TrajectoryReference: period must be a finite number > 0 [s], got {shown(period)}")
         if derivatives not in (2, 3, 4) or isinstance(derivatives, bool):
             raise SimulationError(f"TrajectoryReference: derivatives must be 2, 3 or 4, got {derivatives!r}")
         if path is not None:
@@ -143,7 +144,7 @@ class TrajectoryReference:
                 raise TypeError
             t = float(t)
         except (TypeError, ValueError, OverflowError):
-            raise SimulationError(f"TrajectoryReference.sample: t must be a real number [s], got {repr(t)[:60]}") from None
+            raise SimulationError(f"TrajectoryReference.sample: t must be a real number [s], got {shown(t)}") from None
         if not math.isfinite(t) or t < 0.0:
             raise SimulationError(f"TrajectoryReference.sample: t must be finite and ≥ 0, got {t!r}")
         k = int(round(t / self.period))

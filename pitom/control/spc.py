@@ -55,7 +55,7 @@ from enum import Enum
 
 import numpy as np
 
-from ..errors import ControlDesignError, is_real
+from ..errors import ControlDesignError, is_real, shown
 from ._checks import configuration, finite_gains, hurwitz_quartic, real_number
 from .linkstate import LinkFeedforward, LinkStateController
 
@@ -202,7 +202,7 @@ class FSPC(LinkStateController):
                 if len(sel) != len(given):  # a joint twice: a typo, not a selection
                     raise ValueError
             except (TypeError, ValueError, OverflowError):
-                raise ControlDesignError(f"FSPC: joints must be 0-based integer joint indices, got {joints!r}") from None
+                raise ControlDesignError(f"FSPC: joints must be 0-based integer joint indices, got {shown(joints)}") from None
             if not sel or sel[0] < 0 or sel[-1] >= n:
                 raise ControlDesignError(f"joints must be 0-based indices in [0, {n - 1}], got {joints}")
             self.joints = np.array(sel)

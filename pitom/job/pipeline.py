@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import PitomError, is_real
+from ..errors import PitomError, is_real, shown
 from .schemes import SCHEMES, TRAJECTORY_PERIOD, Scheme, controller_for, start_state, windows_for
 
 # metric key -> (plain label, unit, one sentence); the report and the summary use these
@@ -79,20 +79,20 @@ class RunOptions:
             raise PitomError("no scheme to run")
         if self.speeds is not None:
             if not self.speeds or not all(isinstance(v, float) and math.isfinite(v) and v > 0 for v in self.speeds):
-                raise PitomError(f"speeds must be TCP speeds > 0 m/s, got {self.speeds!r}")
+                raise PitomError(f"speeds must be TCP speeds > 0 m/s, got {shown(self.speeds)}")
         if not (isinstance(self.torque_scale, float) and 0 < self.torque_scale <= 1):
-            raise PitomError(f"torque_scale must be in (0, 1], got {self.torque_scale!r}")
+            raise PitomError(f"torque_scale must be in (0, 1], got {shown(self.torque_scale)}")
         p = self.prefilter
         if not (p is None or p == "auto" or (isinstance(p, float) and math.isfinite(p) and p > 0)):
-            raise PitomError(f"prefilter must be 'auto' or a length > 0 s, got {p!r}")
+            raise PitomError(f"prefilter must be 'auto' or a length > 0 s, got {shown(p)}")
         if not (self.settle >= 0.3):
-            raise PitomError(f"settle must be >= 0.3 s (the vibration is measured there), got {self.settle!r}")
+            raise PitomError(f"settle must be >= 0.3 s (the vibration is measured there), got {shown(self.settle)}")
         m = self.max_sim_time
         if not (is_real(m) and math.isfinite(m) and m > 0):
-            raise PitomError(f"max_sim_time must be a time > 0 s, got {m!r}")
+            raise PitomError(f"max_sim_time must be a time > 0 s, got {shown(m)}")
         c = self.auto_candidates
         if not (isinstance(c, tuple) and c and all(is_real(x) and math.isfinite(x) and x > 0 for x in c)):
-            raise PitomError(f"auto_candidates must be a non-empty tuple of pre-filter lengths > 0 s, got {c!r}")
+            raise PitomError(f"auto_candidates must be a non-empty tuple of pre-filter lengths > 0 s, got {shown(c)}")
 
     def as_dict(self) -> dict:
         return {"schemes": list(self.schemes), "speeds_m_s": None if self.speeds is None else list(self.speeds),

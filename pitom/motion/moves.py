@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import MotionError, is_real
+from ..errors import MotionError, is_real, shown
 from ..robot.ik import rotation_log
 
 
@@ -62,7 +62,7 @@ def _check_name(name, kind):
 def _check_number(value, what, kind, name, *, lo=0.0, lo_open=True, hi=None):
     who = _label(None, name) if name else kind
     if not _real(value) or not math.isfinite(float(value)):
-        raise MotionError(f"{who}: {what} must be a finite real number, got {value!r}")
+        raise MotionError(f"{who}: {what} must be a finite real number, got {shown(value)}")
     v = float(value)
     if (lo_open and not v > lo) or (not lo_open and not v >= lo):
         raise MotionError(f"{who}: {what} must be {'>' if lo_open else '≥'} {lo:g}, got {v!r}")

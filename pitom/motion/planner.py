@@ -49,7 +49,7 @@ import time
 
 import numpy as np
 
-from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLengthPathError
+from ..errors import MotionError, PathError, PitomError, PlanningError, ZeroLengthPathError, shown
 from ..path import CartesianArc, CartesianLine, CartesianSegment, JointLine, blend_transition, speed_handover
 from ..path.curves import LineCurve
 from ..path.blend import blend_transition_from, speed_handover_at, speed_handover_floats  # noqa: F401 (…_at: tests)
@@ -255,7 +255,7 @@ class MotionPlanner:
             j = int(np.flatnonzero((q0 < lo - 1e-12) | (q0 > hi + 1e-12))[0])
             raise MotionError(f"plan_motion: q_start joint {j + 1} = {q0[j]:.6g} rad is outside its range")
         if not (_real(torque_scale) and 0.0 < float(torque_scale) <= 1.0):
-            raise MotionError(f"plan_motion: torque_scale must be in (0, 1], got {torque_scale!r}")
+            raise MotionError(f"plan_motion: torque_scale must be in (0, 1], got {shown(torque_scale)}")
         self.robot, self.q_start, self.torque_scale = robot, q0, float(torque_scale)
         self._view = _LimitsView(robot)
         self._scaled: dict = {}  # MoveJ fraction -> its _ScaledLimits, one object per fraction (plan_segment reuses
@@ -868,7 +868,7 @@ class MotionPlanner:
     def arrive(self, move, t):
         """Move ``move`` becomes known at time t [s] (≥ the previous arrival)."""
         if not _real(t):
-            raise MotionError(f"move {self.n_moves}: the arrival time must be a real number of seconds, got {t!r}")
+            raise MotionError(f"move {self.n_moves}: the arrival time must be a real number of seconds, got {shown(t)}")
         t = float(t)
         if not math.isfinite(t):
             raise MotionError(f"move {self.n_moves}: arrival time {t!r} s is not finite")

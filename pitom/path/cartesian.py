@@ -50,7 +50,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dgesv as _gesv, dgetrf as _getrf, dgetrs as _getrs
 
-from ..errors import PathError, ZeroLengthPathError
+from ..errors import PathError, ZeroLengthPathError, shown
 from ..robot import _kernels
 from ..robot.chain import compiled_chain
 from ..robot.ik import (_VERIFY_TOL, IKMethod, TWO_PI, _check_pose, _pose_ok, _pose_residual, pose_error,
@@ -104,12 +104,12 @@ def _check_options(name, options) -> dict:
     opts = {**_DEFAULTS, **options}
     n = opts["check_points"]
     if not (isinstance(n, numbers.Integral) and not isinstance(n, (bool, np.bool_)) and 3 <= n <= CHECK_POINTS_MAX):
-        raise PathError(f"{name}: check_points must be an integer in [3, {CHECK_POINTS_MAX}], got {n!r}")
+        raise PathError(f"{name}: check_points must be an integer in [3, {CHECK_POINTS_MAX}], got {shown(n)}")
     opts["check_points"] = int(n)
     for key, unit in (("singular_tol", ""), ("rotation_length", " [m/rad]"), ("start_tol", " [m, rad]")):
         v = opts[key]
         if not (_real(v) and math.isfinite(v) and v > 0):  # (math: a Fraction too; np.isfinite raised TypeError)
-            raise PathError(f"{name}: {key} must be a finite number > 0{unit}, got {v!r}")
+            raise PathError(f"{name}: {key} must be a finite number > 0{unit}, got {shown(v)}")
         opts[key] = float(v)
     if not isinstance(opts["lazy_check"], (bool, np.bool_)):
         raise PathError(f"{name}: lazy_check must be True or False, got {opts['lazy_check']!r}")

@@ -30,7 +30,7 @@ from enum import Enum
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
-from ..errors import PlanningError, frozen_result, is_real
+from ..errors import PlanningError, frozen_result, is_real, shown
 from ..robot.modes import locked_motor_modes
 from .dynamics import DynamicsEvaluator
 from .tvp import PlannerMode, TVPPlan, plan_segment
@@ -255,9 +255,9 @@ def plan_scurve(
                 raise TypeError
             f1 = float(first_mode_hz)
         except (TypeError, ValueError):
-            raise PlanningError(f"first_mode_hz must be a positive number [Hz], got {first_mode_hz!r}") from None
+            raise PlanningError(f"first_mode_hz must be a positive number [Hz], got {shown(first_mode_hz)}") from None
         if not (np.isfinite(f1) and f1 > 0):
-            raise PlanningError(f"first_mode_hz must be finite and > 0 Hz, got {first_mode_hz!r}")
+            raise PlanningError(f"first_mode_hz must be finite and > 0 Hz, got {shown(first_mode_hz)}")
     tj = 1.0 / f1  # (4.9)
 
     tau, qd = tvp.tau_limit, tvp.qd_limit

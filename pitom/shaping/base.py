@@ -30,7 +30,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from ..errors import is_real
+from ..errors import is_real, shown
 from .errors import ShapingError
 
 #: Relative slack when rounding a time onto the grid, so that a time that is a whole number of
@@ -48,26 +48,26 @@ def check_positive(name: str, value: float, where: str) -> float:
     """Return ``value`` as float if it is a real number (not a string or a bool), finite and > 0, else raise
     :class:`ShapingError`."""
     if not is_real(value):  # (float("10") and float(True) would pass: a typo'd unit, a flag)
-        raise ShapingError(f"{where}: {name} must be a number, got {value!r}")
+        raise ShapingError(f"{where}: {name} must be a number, got {shown(value)}")
     try:
         v = float(value)
     except (TypeError, ValueError, OverflowError) as exc:
-        raise ShapingError(f"{where}: {name} must be a number, got {value!r}") from exc
+        raise ShapingError(f"{where}: {name} must be a number, got {shown(value)}") from exc
     if not math.isfinite(v) or v <= 0.0:
-        raise ShapingError(f"{where}: {name} must be finite and > 0, got {value!r}")
+        raise ShapingError(f"{where}: {name} must be finite and > 0, got {shown(value)}")
     return v
 
 
 def check_damping(value: float, where: str) -> float:
     """Return the damping ratio ζ as float if it is a real number, finite and in [0, 1), else raise."""
     if not is_real(value):
-        raise ShapingError(f"{where}: damping must be a number, got {value!r}")
+        raise ShapingError(f"{where}: damping must be a number, got {shown(value)}")
     try:
         z = float(value)
     except (TypeError, ValueError) as exc:
-        raise ShapingError(f"{where}: damping must be a number, got {value!r}") from exc
+        raise ShapingError(f"{where}: damping must be a number, got {shown(value)}") from exc
     if not math.isfinite(z) or z < 0.0 or z >= 1.0:
-        raise ShapingError(f"{where}: damping ratio must be in [0, 1), got {value!r}")
+        raise ShapingError(f"{where}: damping ratio must be in [0, 1), got {shown(value)}")
     return z
 
 
@@ -80,9 +80,9 @@ def samples(time: float, period: float) -> int:
     try:
         time = float(time)
     except (TypeError, ValueError) as exc:
-        raise ShapingError(f"samples: time must be a number, got {time!r}") from exc
+        raise ShapingError(f"samples: time must be a number, got {shown(time)}") from exc
     if not math.isfinite(time) or time < 0.0:
-        raise ShapingError(f"samples: time must be finite and ≥ 0, got {time!r}")
+        raise ShapingError(f"samples: time must be finite and ≥ 0, got {shown(time)}")
     ratio = time / period
     k = math.floor(ratio + 0.5)
     if abs(ratio - round(ratio)) <= _GRID_SLACK * max(1.0, abs(ratio)):

@@ -33,7 +33,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import SimulationError, frozen_result
+from ..errors import SimulationError, frozen_result, shown
 from ..control.base import ReferenceSample
 from . import _compiled as _c
 from .sensors import Measurement, MotorEncoder
@@ -75,13 +75,13 @@ class SafetyLimits:
         if fe.ndim > 1 or np.isnan(fe).any() or (fe <= 0).any():
             raise SimulationError(
                 f"SafetyLimits.following_error must be > 0 rad (math.inf disables it), a scalar or one value per "
-                f"joint, got {self.following_error!r}"
+                f"joint, got {shown(self.following_error)}"
             )
         if not (self.saturation_time > 0):  # NaN fails too; math.inf disables the saturation stop
-            raise SimulationError(f"SafetyLimits.saturation_time must be > 0 s (math.inf disables it), got {self.saturation_time!r}")
+            raise SimulationError(f"SafetyLimits.saturation_time must be > 0 s (math.inf disables it), got {shown(self.saturation_time)}")
         if not (self.runaway_factor >= 1):
             raise SimulationError(
-                f"SafetyLimits.runaway_factor must be >= 1 (a multiple of the motors' peak speed), got {self.runaway_factor!r}"
+                f"SafetyLimits.runaway_factor must be >= 1 (a multiple of the motors' peak speed), got {shown(self.runaway_factor)}"
             )
 
 
@@ -163,7 +163,7 @@ def _ticks(period: float, base: float, what: str) -> int:
     try:
         ratio = float(period) / base
     except (TypeError, ValueError):
-        raise SimulationError(f"{what} period must be a number of seconds, got {period!r}") from None
+        raise SimulationError(f"{what} period must be a number of seconds, got {shown(period)}") from None
     if not math.isfinite(ratio):
         raise SimulationError(f"{what} period {period} s is not a finite multiple of the base period {base} s")
     k = int(round(ratio))
@@ -232,7 +232,7 @@ class Simulator:
                 raise TypeError
             self.h = float(base_period if base_period is not None else controller.period)
         except (TypeError, ValueError):
-            raise SimulationError(f"base period must be a number of seconds, got {base_period!r}") from None
+            raise SimulationError(f"base period must be a number of seconds, got {shown(base_period)}") from None
         if not (self.h > 0 and math.isfinite(self.h)):
             raise SimulationError(f"base period must be a finite number > 0 s, got {self.h}")
         self.ctrl_every = _ticks(controller.period, self.h, "controller")
