@@ -32,9 +32,9 @@ class Executor:
     index of ``waypoints[0]``; :attr:`events` the kept events.
 
     ``warm``: True (the default) runs :func:`pitom.motion.warm_up` for the robot's kind at construction, once per
-    process, so the first :meth:`submit` loads no kernel from numba's cache (docs/motion.md section 4: ≈ 0.6 s CPU
-    for the first Executor of a kind on a warm cache, nothing for the next ones); False leaves the loads to the first
-    arrivals.
+    process, so the first :meth:`submit` loads no kernel from numba's cache (docs/motion.md section 4: 0.7–0.9 s CPU
+    for the first Executor of a kind on a warm cache — puma560's first blended arrivals without it: 465 ms at rest,
+    248 ms the first joint blend —, nothing for the next ones); False leaves the loads to the first arrivals.
     """
 
     def __init__(self, robot, q_start, period: float = 0.002, *, torque_scale: float = 1.0, history=None,
@@ -48,7 +48,7 @@ class Executor:
             raise MotionError(f"Executor: warm must be True or False, got {shown(warm)}")
         self._planner = MotionPlanner(robot, q_start, torque_scale=torque_scale)
         if warm:  # (after the robot's checks: a bad robot is the planner's MotionError, not the warm-up's)
-            warm_up(robot)
+            warm_up(robot, q_start)
         self.period = float(period)
         self.history = None if history is None else float(history)
         self._prune_next = -math.inf  # the time from which the next step prunes (a horizon only)

@@ -154,14 +154,14 @@ def _run(robot, q0, steps_between):
     return sum(1 for e in ex.events if e.kind == "replan" and e.detail.get("blended"))
 
 
-def warm_up(robot, *, force: bool = False) -> dict:
+def warm_up(robot, q_start=None, *, force: bool = False) -> dict:
     """Load (or, on an empty numba cache, compile) every kernel an arrival of ``robot`` reaches, once per process and
     robot kind (:func:`robot_kind`): a second call for the same kind returns the first call's report at once
     (``force=True`` runs it again).
 
     It plans a small internal program (:func:`_program`: MoveL, MoveC, MoveJ, a Wait; the corners L–L, L–C, C–C, C–L,
-    L–J, J–J, J–L, J–C, C–J blended with 10 mm zones) from the robot's first named configuration where it plans
-    (puma560: ``qn``; planar2: ``start``), streamed through a throwaway :class:`~pitom.motion.Executor` — moves
+    L–J, J–J, J–L, J–C, C–J blended with 10 mm zones) from ``q_start`` (the Executor passes its own), else from the
+    robot's first named configuration where it plans (puma560: ``qn``; planar2: ``start``; :func:`_starts`), streamed through a throwaway :class:`~pitom.motion.Executor` — moves
     arriving while the robot moves, the lazy dense checks of its steps, the samples (plan_motion's look-ahead
     reaches the same kernels). Nothing of it is kept but the robot's own caches (its IK solver, its planner),
     which the later plans build too: the samples of a later Executor are the same floats with or without it
@@ -181,7 +181,11 @@ def warm_up(robot, *, force: bool = False) -> dict:
     before = loaded_kernels()
     c0 = time.thread_time()
     report = {"kind": kind, "start": None, "blended": 0, "error": None}
-    for q0 in _starts(robot):
+    try:
+        starts = _starts(robot, q_start)
+    except (TypeError, ValueError):  # (a q_start the Executor's planner would refuse: the named ones)
+        starts = _starts(robot)
+    for q0 in starts:
         try:
             report["blended"] = _run(robot, q0, steps_between=6)
         except PitomError as exc:  # (this start does not take the program: the next one)

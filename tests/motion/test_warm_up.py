@@ -45,7 +45,7 @@ else:  # planar2: a line, an arc, a joint move and a line back, at the poses its
     X = [np.asarray(r.fk(q)) for q in qs]
     programs = [(q0, [MoveL(X[0], 0.4, zone=0.01), MoveC(X[1][:3, 3], X[2], 0.4, zone=0.01),
                       MoveJ(qs[3], 0.5, zone=0.02), MoveL(X[4], 0.4, zone=0.01), MoveJ(q0, 0.5)])]
-report = warm_up(r) if warm else None
+report = warm_up(r, programs[0][0]) if warm else None  # (what Executor(r, q0) runs)
 before = loaded_kernels()
 blended = 0
 for q0, moves in programs:
@@ -89,7 +89,7 @@ def test_the_warm_up_runs_once_per_robot_kind(monkeypatch):
     monkeypatch.setattr(warm_mod, "_run", lambda *a, **k: calls.append(a[0].name) or run(*a, **k))
     monkeypatch.setattr(warm_mod, "_DONE", {})
     r = robot("planar2")
-    first = warm_up(r)
+    first = warm_up(r, r.configurations["start"])
     assert calls == ["planar2"] and first["memo"] is False and first["start"] is not None
     again = pitom.load_robot("planar2")  # another robot of the same kind
     Executor(again, again.configurations["start"])
