@@ -165,7 +165,20 @@ def _grid_round(D, E, lo, hi, N, u, sp, k, d):
             if dl == 0.0 or 4.0 / dl > ends:
                 ax, ay, az, bx, by, bz = d[i, 0], d[i, 1], d[i, 2], d[i + 1, 0], d[i + 1, 1], d[i + 1, 2]
                 x, y, z = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-                theta = math.atan2(math.sqrt(x * x + y * y + z * z), ax * bx + ay * by + az * bz)
+                sn, cn = math.sqrt(x * x + y * y + z * z), ax * bx + ay * by + az * bz
+                # θ = atan2(sn, cn) ≤ tan θ = sn / cn for cn > 0: where sn / cn ≤ (1 − 1e-12) · ends · ΔL, the mean
+                # θ / ΔL is not above ends — the margin ≫ the few ulps of atan2, the two divisions and the products —
+                # so the interval does not count and θ is not needed: the same values as with it (task bez2: the atan2
+                # of every interval was most of a round's time; tests/path/test_bezier_law_bez2.py)
+                lim = ends * dl  # (≥ 1e-300: a normal float, whose rounding is relative)
+                if cn > 0.0 and lim >= 1e-300 and sn / cn <= (1.0 - 1e-12) * lim:
+                    v = max(k[i], prev)
+                    k[i] = v
+                    prev = 0.0
+                    if v > kbest:
+                        best, kbest = i, v
+                    continue
+                theta = math.atan2(sn, cn)
                 if dl != 0.0:
                     mean = theta / dl
                 else:  # (numpy's x / 0)

@@ -92,43 +92,87 @@ def segment_array(pos_kind, orient_kind, branch, frame, opw, pos=None, orient=No
         prm[81:90], prm[90:93], prm[93:96] = orient.R_w.ravel(), orient.r_a, orient.r_b
         prm[96], prm[97], prm[98], prm[99] = orient.ha[0], orient.ha[1], orient.hb[2], orient.hb[3]
     if pos_kind == POS_BEZIER:
-        n = pos.ctrl.shape[0] - 1
-        d1 = n * np.diff(pos.ctrl, axis=0)
-        d2 = (n - 1) * np.diff(d1, axis=0)
-        from .curves import _GL_W, _GL_X
-
-        prm = np.concatenate([prm, [n, pos.length, pos._N_TABLE], pos.ctrl.ravel(), d1.ravel(), d2.ravel(),
-                              pos.u_tab, pos.L_tab, _GL_X, _GL_W])
+        ctrl = pos.ctrl
+        n = ctrl.shape[0] - 1
+        d1 = n * (ctrl[1:] - ctrl[:-1])  # (np.diff's own difference, without its call: the same floats)
+        d2 = (n - 1) * (d1[1:] - d1[:-1])
+        gl_x, gl_w = pos.gl  # (pitom.path.curves' 10-point Gauss–Legendre nodes and weights)
+        prm = np.concatenate((prm, (n, pos.length, pos._N_TABLE), ctrl.ravel(), d1.ravel(), d2.ravel(), pos.u_tab,
+                              pos.L_tab, gl_x, gl_w))
     return prm
 
 
-@nb.njit(**_JIT)
-def _bezier_point(prm, o, m, u, out):
-    """The Bézier point of degree m with control points prm[o : o + 3(m + 1)] at u into out (3,):
-    Σ C(m, k) u^k (1 − u)^(m−k) P_k (the Bernstein form of BezierCurve._point1)."""
-    out[0] = 0.0
-    out[1] = 0.0
-    out[2] = 0.0
+@nb.njit(inline="always", **_JIT)
+def _bezier_xyz(prm, o, m, u):
+    """(x, y, z) of the Bézier point of degree m with control points prm[o : o + 3(m + 1)] at u: the sum
+    0 + b_0 P_0 + b_1 P_1 + … from k = 0 on, b_k = c_k · u^k · (1 − u)^(m−k) with c_k the binomial C(m, k) as the running
+    product c_{k+1} = c_k (m − k) / (k + 1) and the powers as numba's integer powers (repeated squaring: x¹ = 1·x,
+    x² = 1·(x·x), x³ = x·(x·x)). Degrees 0–3 (a cubic's point, hodograph and second hodograph) are written out with
+    those very products, each exact factor 1.0 (c = 1, x⁰) dropped (1.0·y = y in IEEE arithmetic) and the binomials
+    exact (1, 2, 1 and 1, 3, 3, 1): the same floats as the loop, which stays for higher degrees
+    (tests/path/test_bezier_law_bez2.py compares the bits with the loop kept verbatim)."""
+    v = 1.0 - u
+    if m == 3:
+        b0, b1, b2, b3 = v * (v * v), (3.0 * u) * (v * v), (3.0 * (u * u)) * v, u * (u * u)
+        x = 0.0 + b0 * prm[o]
+        y = 0.0 + b0 * prm[o + 1]
+        z = 0.0 + b0 * prm[o + 2]
+        x += b1 * prm[o + 3]
+        y += b1 * prm[o + 4]
+        z += b1 * prm[o + 5]
+        x += b2 * prm[o + 6]
+        y += b2 * prm[o + 7]
+        z += b2 * prm[o + 8]
+        x += b3 * prm[o + 9]
+        y += b3 * prm[o + 10]
+        z += b3 * prm[o + 11]
+        return x, y, z
+    if m == 2:
+        b0, b1, b2 = v * v, (2.0 * u) * v, u * u
+        x = 0.0 + b0 * prm[o]
+        y = 0.0 + b0 * prm[o + 1]
+        z = 0.0 + b0 * prm[o + 2]
+        x += b1 * prm[o + 3]
+        y += b1 * prm[o + 4]
+        z += b1 * prm[o + 5]
+        x += b2 * prm[o + 6]
+        y += b2 * prm[o + 7]
+        z += b2 * prm[o + 8]
+        return x, y, z
+    if m == 1:
+        x = 0.0 + v * prm[o]
+        y = 0.0 + v * prm[o + 1]
+        z = 0.0 + v * prm[o + 2]
+        x += u * prm[o + 3]
+        y += u * prm[o + 4]
+        z += u * prm[o + 5]
+        return x, y, z
+    if m == 0:
+        return 0.0 + prm[o], 0.0 + prm[o + 1], 0.0 + prm[o + 2]
+    x = y = z = 0.0
     c = 1.0
     for k in range(m + 1):
         b = c * u**k * (1.0 - u) ** (m - k)
-        for r in range(3):
-            out[r] += b * prm[o + 3 * k + r]
+        x += b * prm[o + 3 * k]
+        y += b * prm[o + 3 * k + 1]
+        z += b * prm[o + 3 * k + 2]
         c = c * (m - k) / (k + 1)
+    return x, y, z
 
 
-@nb.njit(**_JIT)
-def _bezier_speed(prm, o, m, u, tmp):
+@nb.njit(inline="always", **_JIT)
+def _bezier_speed(prm, o, m, u):
     """|B'(u)| with the hodograph (degree m) at prm[o:]."""
-    _bezier_point(prm, o, m, u, tmp)
-    return math.sqrt(tmp[0] * tmp[0] + tmp[1] * tmp[1] + tmp[2] * tmp[2])
+    x, y, z = _bezier_xyz(prm, o, m, u)
+    return math.sqrt(x * x + y * y + z * z)
 
 
 @nb.njit(**_JIT)
 def _bezier_law(s, prm, X, xp, xpp):
     """p, p', p'' of the arc-length parameterized Bézier curve at s: the Newton iteration of
     BezierCurve.eval1 on L(u) = s·L (table + 10-point Gauss–Legendre on the last piece), then
-    p' = B'(u) u', p'' = B''(u) u'² + B'(u) u'', u' = L/|B'|, u'' = −L² (B'·B'')/|B'|⁴."""
+    p' = B'(u) u', p'' = B''(u) u'² + B'(u) u'', u' = L/|B'|, u'' = −L² (B'·B'')/|B'|⁴. The points in scalars
+    (:func:`_bezier_xyz`: no scratch arrays, the degrees of a cubic written out; the same floats as before, task bez2)."""
     n, L, M = int(prm[112]), prm[113], int(prm[114])
     oc = 115
     o1 = oc + 3 * (n + 1)
@@ -137,7 +181,6 @@ def _bezier_law(s, prm, X, xp, xpp):
     oL = ou + M + 1
     ox = oL + M + 1
     ow = ox + 10
-    tmp = np.empty(3)
     target = s * L
     j = 0
     for i in range(M + 1):  # bisect_right(L_tab, target) − 1, clamped
@@ -152,26 +195,24 @@ def _bezier_law(s, prm, X, xp, xpp):
         half = 0.5 * (u - a)
         acc = 0.0
         for g in range(10):
-            acc += prm[ow + g] * _bezier_speed(prm, o1, n - 1, half * (prm[ox + g] + 1.0) + a, tmp)
+            acc += prm[ow + g] * _bezier_speed(prm, o1, n - 1, half * (prm[ox + g] + 1.0) + a)
         f = prm[oL + i] + half * acc - target
         if abs(f) <= tol:
             break
-        u = min(max(u - f / _bezier_speed(prm, o1, n - 1, u, tmp), 0.0), 1.0)
+        u = min(max(u - f / _bezier_speed(prm, o1, n - 1, u), 0.0), 1.0)
     u = 0.0 if s <= 0.0 else (1.0 if s >= 1.0 else u)
-    _bezier_point(prm, oc, n, u, tmp)
-    for r in range(3):
-        X[r, 3] = tmp[r]
-    db = np.empty(3)
-    ddb = np.zeros(3)
-    _bezier_point(prm, o1, n - 1, u, db)
+    X[0, 3], X[1, 3], X[2, 3] = _bezier_xyz(prm, oc, n, u)
+    d0, d1, d2 = _bezier_xyz(prm, o1, n - 1, u)
+    e0 = e1 = e2 = 0.0
     if n >= 2:
-        _bezier_point(prm, o2, n - 2, u, ddb)
-    sp = math.sqrt(db[0] * db[0] + db[1] * db[1] + db[2] * db[2])
+        e0, e1, e2 = _bezier_xyz(prm, o2, n - 2, u)
+    sp = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     du = L / sp
-    ddu = -(L**2) * (db[0] * ddb[0] + db[1] * ddb[1] + db[2] * ddb[2]) / sp**4
-    for r in range(3):
-        xp[r] = db[r] * du
-        xpp[r] = ddb[r] * (du * du) + db[r] * ddu
+    ddu = -(L**2) * (d0 * e0 + d1 * e1 + d2 * e2) / sp**4
+    xp[0], xp[1], xp[2] = d0 * du, d1 * du, d2 * du
+    xpp[0] = e0 * (du * du) + d0 * ddu
+    xpp[1] = e1 * (du * du) + d1 * ddu
+    xpp[2] = e2 * (du * du) + d2 * ddu
 
 
 @nb.njit(**_JIT)
@@ -468,6 +509,47 @@ cartesian_points = _build_cartesian_points(KERNELS_SHA256)
 
 # --------------------------------------------------------------------------- construction check
 CHECK_OK, CHECK_START, CHECK_WORKSPACE, CHECK_FLIP = 0, 1, 2, 3
+#: [rad²] the nearest-branch test of :func:`check_grid` skips the two branches of an arm solution (θ1–θ3) whose
+#: squared distance from the previous point over θ1–θ3 alone exceeds the kept branch's whole squared distance by more
+#: than this: the sum over all six joints adds squares to it (≥ 0: rounding is monotone), so such a branch is farther
+#: than the kept one and cannot fail the test. The margin only covers a difference of the arm joints of
+#: :func:`_opw_arm` from :func:`pitom.robot._kernels.opw_branch_frame`'s (they are the same expressions: bit for bit,
+#: tests/path/test_check_grid_bez2.py); a difference of δ rad moves the sum by ≤ 6π·δ.
+PRUNE_MARGIN = 1e-9
+
+
+@nb.njit(inline="always", **_JIT)
+def _opw_arm(opw, T, arm):
+    """(exists, q1, q2, q3): the first three joints of the OPW solutions of branch 2·arm and 2·arm + 1 (``arm`` = the
+    branch's shoulder and elbow bits, branch >> 1) for the pose in the OPW frame T (3, 4) — the expressions of
+    :func:`pitom.robot._kernels.opw_branch_frame` up to θ3 and its wrapping, in its order (the same floats);
+    ``exists`` False where that function returns a why code ≠ 0 before the wrist (no such arm solution)."""
+    a1, b, c1, c2, c4, k, psi3 = opw[0], opw[2], opw[3], opw[4], opw[6], opw[7], opw[8]
+    pi = math.pi
+    r02, r12, r22 = T[0, 2], T[1, 2], T[2, 2]
+    wx, wy, wz = T[0, 3] - c4 * r02, T[1, 3] - c4 * r12, T[2, 3] - c4 * r22
+    disc = wx * wx + wy * wy - b * b
+    if disc < 0:
+        return False, 0.0, 0.0, 0.0
+    sq = math.sqrt(disc)
+    X1 = sq if (arm >> 1) == 0 else -sq
+    t1 = math.atan2(wy, wx) - math.atan2(b, X1)
+    xx, zz = X1 - a1, wz - c1
+    D = (xx * xx + zz * zz - c2 * c2 - k * k) / (2.0 * c2 * k)
+    if not abs(D) <= 1.0 + 1e-12:
+        return False, 0.0, 0.0, 0.0
+    acos_d = math.acos(min(max(D, -1.0), 1.0))
+    phi = acos_d if (arm & 1) == 0 else -acos_d  # φ = θ3 + ψ3
+    t3 = phi - psi3
+    t2 = math.atan2(xx, zz) - math.atan2(k * math.sin(phi), c2 + k * math.cos(phi))
+    return (True, opw[9] * ((t1 + pi) % TWO_PI - pi) + opw[15], opw[10] * ((t2 + pi) % TWO_PI - pi) + opw[16],
+            opw[11] * ((t3 + pi) % TWO_PI - pi) + opw[17])
+
+
+@nb.njit(**_JIT)
+def opw_arm(opw, T, arm):
+    """:func:`_opw_arm` called from Python (the tests compare it with ``opw_branch_frame``)."""
+    return _opw_arm(opw, T, arm)
 
 
 def _build_check_grid(kernels_sha256):
@@ -536,8 +618,45 @@ def _build_check_grid(kernels_sha256):
             opw_frame(opw, X, T)
             t4_ref = opw[12] * (prev[3] - opw[18])
             w_ref = -1.0 if math.sin(opw[13] * (prev[4] - opw[19])) < 0 else 1.0
-            best, d_best, d_own, why_max = -1, math.inf, math.inf, 0
+            # the nearest-branch test, first without the branches that cannot fail it: the kept branch, then each other
+            # arm solution's two branches unless θ1–θ3 alone put them farther (PRUNE_MARGIN); a branch nearer than the
+            # kept one, or no kept branch, runs the whole test below (its code and detail)
+            full = True
+            if nearest and opw_branch_frame(opw, T, branch, t4_ref, w_ref, qb) == 0:
+                d_own = 0.0
+                for j in range(n):
+                    qb[j] = qb[j] + TWO_PI * np.round((prev[j] - qb[j]) / TWO_PI)
+                    cand[branch, j] = qb[j]
+                    d_own += (qb[j] - prev[j]) ** 2
+                full = False
+                for arm in range(4):
+                    if full:
+                        break
+                    if arm != branch >> 1:
+                        ok, x0, x1_, x2 = _opw_arm(opw, T, arm)
+                        if ok:
+                            x0 = x0 + TWO_PI * np.round((prev[0] - x0) / TWO_PI)
+                            x1_ = x1_ + TWO_PI * np.round((prev[1] - x1_) / TWO_PI)
+                            x2 = x2 + TWO_PI * np.round((prev[2] - x2) / TWO_PI)
+                            d_arm = (x0 - prev[0]) ** 2 + (x1_ - prev[1]) ** 2 + (x2 - prev[2]) ** 2
+                            if d_arm > d_own + PRUNE_MARGIN:
+                                continue
+                    for b in range(2 * arm, 2 * arm + 2):
+                        if b == branch or opw_branch_frame(opw, T, b, t4_ref, w_ref, qb) != 0:
+                            continue
+                        d = 0.0
+                        for j in range(n):
+                            qj = qb[j] + TWO_PI * np.round((prev[j] - qb[j]) / TWO_PI)
+                            d += (qj - prev[j]) ** 2
+                        if d < d_own:
+                            full = True
+                            break
+            best, d_best, d_own, why_max = branch, 0.0, 0.0, 0
             for b in range(8):
+                if not full:
+                    break
+                if b == 0:
+                    best, d_best, d_own = -1, math.inf, math.inf
                 if not nearest and b != branch:
                     continue
                 why = opw_branch_frame(opw, T, b, t4_ref, w_ref, qb)

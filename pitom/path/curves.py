@@ -161,7 +161,7 @@ class BezierCurve:
 
     def __init__(self, ctrl):
         self.ctrl = np.asarray(ctrl, float)
-        if not np.all(np.isfinite(self.ctrl)):
+        if not np.isfinite(self.ctrl).all():  # (np.all's test without its dispatch)
             raise PathError("Bézier curve: the control points have non-finite entries (NaN/inf)")
         if self.ctrl.ndim != 2 or self.ctrl.shape[1] != 3 or self.ctrl.shape[0] < 1:
             raise PathError(f"Bézier curve: the control points must be a (k, 3) array (k points in R³), got shape "
@@ -321,6 +321,7 @@ class BezierCurve:
 
 _U_TAB = np.linspace(0.0, 1.0, BezierCurve._N_TABLE + 1)  # BezierCurve.u_tab: the pieces of its arc-length table
 _U_TAB.setflags(write=False)
+BezierCurve.gl = (_GL_X, _GL_W)  # (its quadrature's nodes and weights, for the segment array: pitom.path._compiled)
 
 #: The smallest radius of curvature a Bézier position curve may have, as a fraction of its length L (r_min ≥ 0.02 L).
 #: The default planner's dense guarantee (docs/planning.md 1.7) samples 18 intervals of the motion, uniform in time per
