@@ -629,6 +629,11 @@ def _build_check_grid(kernels_sha256):
                     cand[branch, j] = qb[j]
                     d_own += (qb[j] - prev[j]) ** 2
                 full = False
+                # the wrist partner (branch ^ 1, the same arm joints): its θ4 is the kept one's ± π (atan2 of the negated
+                # pair, or θ4_ref + π at the wrist singularity) up to a few ulps, so its squared distance is at least
+                # (π − |Δθ4| − 1e-6)², Δθ4 the kept branch's step of θ4 (≤ π: the 2π shift)
+                gap4 = math.pi - abs(cand[branch, 3] - prev[3]) - 1e-6
+                skip_partner = gap4 > 0.0 and gap4 * gap4 > d_own + PRUNE_MARGIN
                 for arm in range(4):
                     if full:
                         break
@@ -641,6 +646,8 @@ def _build_check_grid(kernels_sha256):
                             d_arm = (x0 - prev[0]) ** 2 + (x1_ - prev[1]) ** 2 + (x2 - prev[2]) ** 2
                             if d_arm > d_own + PRUNE_MARGIN:
                                 continue
+                    elif skip_partner:
+                        continue
                     for b in range(2 * arm, 2 * arm + 2):
                         if b == branch or opw_branch_frame(opw, T, b, t4_ref, w_ref, qb) != 0:
                             continue

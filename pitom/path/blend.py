@@ -345,6 +345,39 @@ def _tcp_point(pos, s: float):
     return _pos_point(pos, s)[0]
 
 
+def _tcp_floats(pos, s: float):
+    """:func:`_tcp_point` as three floats: a line's p0 + s d and an arc's chord form start + r (c_u u + c_v v) (point1's
+    scalar factors) per component — numpy's elementwise multiply and add are the same IEEE roundings, so the same floats
+    as the arrays' (tests/path/test_blend_floats_bez2.py) —, any other curve's point ``tolist()``."""
+    t = type(pos)
+    if t is LineCurve and pos.d.shape == (3,):
+        (a0, a1, a2), (d0, d1, d2) = pos.p0.tolist(), pos.d.tolist()
+        return a0 + s * d0, a1 + s * d1, a2 + s * d2
+    if t is ArcCurve and pos.start.shape == (3,):
+        half = 0.5 * s * pos.angle
+        mid = pos.phi0 + half
+        sh = math.sin(half)
+        cu, cv, r = -2.0 * math.sin(mid) * sh, 2.0 * math.cos(mid) * sh, pos.r
+        return tuple(p_ + r * (cu * u_ + cv * v_) for p_, u_, v_ in zip(pos.start.tolist(), pos.u.tolist(),
+                                                                        pos.v.tolist()))
+    return tuple(_tcp_point(pos, s).tolist())
+
+
+def _point_tangent(pos, s: float):
+    """(p, p') (3,) of :func:`_pos_point` — eval1's, without its p'' — from floats for a line (p0 + s d; p' is its d,
+    not a copy: read only) and an arc (its chord form and r·angle·(−sin φ u + cos φ v) per component): the arrays'
+    roundings (tests/path/test_blend_floats_bez2.py)."""
+    if type(pos) is LineCurve and pos.d.shape == (3,):
+        return np.array(_tcp_floats(pos, s)), pos.d  # (p' = d itself: the caller only reads it)
+    if type(pos) is ArcCurve and pos.start.shape == (3,):
+        phi = pos.phi0 + s * pos.angle
+        c, sn = math.cos(phi), math.sin(phi)
+        ra = pos.r * pos.angle
+        return (np.array(_tcp_floats(pos, s)),
+                np.array([ra * (-sn * u_ + c * v_) for u_, v_ in zip(pos.u.tolist(), pos.v.tolist())]))
+    return _pos_point(pos, s)
+
+
 def blend_transition_from(seg_a: Segment, seg_b: Segment, radius: float, s_from: float, *, robot=None,
                           joint_cut: str = "tcp"):
     """:func:`blend_transition` for a caller that evaluates ``seg_a`` at ``s_from`` next (the motion planner's present
@@ -395,14 +428,19 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
             rho, limited_by = _shrunk_radius(rho_req, float(_norm(np.array(ca))), float(_norm(np.array(cb))), units)
     else:
         lines = None
-        w = _tcp_point(pa, 1.0)
-        wb = _tcp_point(pb, 0.0)
-        dw = max(abs(x - y) for x, y in zip(w.tolist(), wb.tolist()))
+        # the waypoint and the chords from the points in floats (_tcp_floats: the arrays' floats); the zone rule as for
+        # two lines (_clearly_within), numpy's chords only where it may shrink or refuse the radius
+        w = _tcp_floats(pa, 1.0)
+        wb = _tcp_floats(pb, 0.0)
+        dw = max(map(abs, map(_sub, w, wb)))
         if dw > 1e-9:
             raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
-        chord_a = float(_norm(_tcp_point(pa, 0.0) - w))
-        chord_b = float(_norm(_tcp_point(pb, 1.0) - w))
-        rho, limited_by = _shrunk_radius(rho_req, chord_a, chord_b, units)
+        ca = tuple(map(_sub, _tcp_floats(pa, 0.0), w))
+        cb = tuple(map(_sub, _tcp_floats(pb, 1.0), w))
+        if _clearly_within(rho_req, ca, cb):
+            rho, limited_by = rho_req, ""
+        else:
+            rho, limited_by = _shrunk_radius(rho_req, float(_norm(np.array(ca))), float(_norm(np.array(cb))), units)
     # _closed_form_cut (a line: s = 1 − ρ/L, ρ/L; its type tests are known here), else the root search
     frac = rho / pa.length if type(pa) is LineCurve else None
     s_a = (1.0 - frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_a, rho, True)
@@ -554,8 +592,8 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a, lines=None):
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
         kind = _ARC
     else:
-        P0, da = _pos_point(pa, float(s_a))
-        P3, db = _pos_point(pb, float(s_b))
+        P0, da = _point_tangent(pa, float(s_a))
+        P3, db = _point_tangent(pb, float(s_b))
         ta, tb = da / _norm(da), db / _norm(db)  # the unit TCP directions (tangent())
         ctrl = np.array([P0, P0 + (2.0 / 3.0) * rho * ta, P3 - (2.0 / 3.0) * rho * tb, P3])
         pos, kind = BezierCurve(ctrl), TransitionKind.CARTESIAN_BEZIER
