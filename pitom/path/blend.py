@@ -43,7 +43,7 @@ from scipy.optimize import brentq
 
 from ..errors import PathError
 from .cartesian import CartesianArc, CartesianBezier, CartesianLine, CartesianSegment, CartesianTransition
-from .curves import ArcCurve, BezierCurve, LineCurve, Slerp, Superposed
+from .curves import BEND_RATIO_MIN, ArcCurve, BezierCurve, LineCurve, Slerp, Superposed
 from .joint import JointBezier, JointLine, check_joint_range
 from .segment import Segment, check_scalar
 
@@ -340,7 +340,42 @@ def _tcp_point(pos, s: float):
     p0 + s d, the other curves' ``eval1``) without its closure and (1, 3) wrapping."""
     if type(pos) is LineCurve:
         return pos.p0 + s * pos.d
+    if type(pos) is ArcCurve:  # (eval1's p is point1's: without the tangent and curvature it computes besides)
+        return pos.point1(s)
     return _pos_point(pos, s)[0]
+
+
+def _tcp_floats(pos, s: float):
+    """:func:`_tcp_point` as three floats: a line's p0 + s d and an arc's chord form start + r (c_u u + c_v v) (point1's
+    scalar factors) per component — numpy's elementwise multiply and add are the same IEEE roundings, so the same floats
+    as the arrays' (tests/path/test_blend_floats_bez2.py) —, any other curve's point ``tolist()``."""
+    t = type(pos)
+    if t is LineCurve and pos.d.shape == (3,):
+        (a0, a1, a2), (d0, d1, d2) = pos.p0.tolist(), pos.d.tolist()
+        return a0 + s * d0, a1 + s * d1, a2 + s * d2
+    if t is ArcCurve and pos.start.shape == (3,):
+        half = 0.5 * s * pos.angle
+        mid = pos.phi0 + half
+        sh = math.sin(half)
+        cu, cv, r = -2.0 * math.sin(mid) * sh, 2.0 * math.cos(mid) * sh, pos.r
+        return tuple(p_ + r * (cu * u_ + cv * v_) for p_, u_, v_ in zip(pos.start.tolist(), pos.u.tolist(),
+                                                                        pos.v.tolist()))
+    return tuple(_tcp_point(pos, s).tolist())
+
+
+def _point_tangent(pos, s: float):
+    """(p, p') (3,) of :func:`_pos_point` — eval1's, without its p'' — from floats for a line (p0 + s d; p' is its d,
+    not a copy: read only) and an arc (its chord form and r·angle·(−sin φ u + cos φ v) per component): the arrays'
+    roundings (tests/path/test_blend_floats_bez2.py)."""
+    if type(pos) is LineCurve and pos.d.shape == (3,):
+        return np.array(_tcp_floats(pos, s)), pos.d  # (p' = d itself: the caller only reads it)
+    if type(pos) is ArcCurve and pos.start.shape == (3,):
+        phi = pos.phi0 + s * pos.angle
+        c, sn = math.cos(phi), math.sin(phi)
+        ra = pos.r * pos.angle
+        return (np.array(_tcp_floats(pos, s)),
+                np.array([ra * (-sn * u_ + c * v_) for u_, v_ in zip(pos.u.tolist(), pos.v.tolist())]))
+    return _pos_point(pos, s)
 
 
 def blend_transition_from(seg_a: Segment, seg_b: Segment, radius: float, s_from: float, *, robot=None,
@@ -393,14 +428,19 @@ def _cartesian_blend(seg_a, seg_b, rho_req: float, robot, s_from=None):
             rho, limited_by = _shrunk_radius(rho_req, float(_norm(np.array(ca))), float(_norm(np.array(cb))), units)
     else:
         lines = None
-        w = _tcp_point(pa, 1.0)
-        wb = _tcp_point(pb, 0.0)
-        dw = max(abs(x - y) for x, y in zip(w.tolist(), wb.tolist()))
+        # the waypoint and the chords from the points in floats (_tcp_floats: the arrays' floats); the zone rule as for
+        # two lines (_clearly_within), numpy's chords only where it may shrink or refuse the radius
+        w = _tcp_floats(pa, 1.0)
+        wb = _tcp_floats(pb, 0.0)
+        dw = max(map(abs, map(_sub, w, wb)))
         if dw > 1e-9:
             raise PathError(f"blend: the segments' waypoints differ by {dw:.3e} {units}")
-        chord_a = float(_norm(_tcp_point(pa, 0.0) - w))
-        chord_b = float(_norm(_tcp_point(pb, 1.0) - w))
-        rho, limited_by = _shrunk_radius(rho_req, chord_a, chord_b, units)
+        ca = tuple(map(_sub, _tcp_floats(pa, 0.0), w))
+        cb = tuple(map(_sub, _tcp_floats(pb, 1.0), w))
+        if _clearly_within(rho_req, ca, cb):
+            rho, limited_by = rho_req, ""
+        else:
+            rho, limited_by = _shrunk_radius(rho_req, float(_norm(np.array(ca))), float(_norm(np.array(cb))), units)
     # _closed_form_cut (a line: s = 1 − ρ/L, ρ/L; its type tests are known here), else the root search
     frac = rho / pa.length if type(pa) is LineCurve else None
     s_a = (1.0 - frac if 0.0 < frac < 1.0 else None) if frac is not None else _closed_form_cut(seg_a, rho, True)
@@ -552,13 +592,15 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a, lines=None):
                 raise PathError("blend: internal error, the arc does not end at the cut point of seg_b")
         kind = _ARC
     else:
-        P0, da = _pos_point(pa, float(s_a))
-        P3, db = _pos_point(pb, float(s_b))
+        P0, da = _point_tangent(pa, float(s_a))
+        P3, db = _point_tangent(pb, float(s_b))
         ta, tb = da / _norm(da), db / _norm(db)  # the unit TCP directions (tangent())
         ctrl = np.array([P0, P0 + (2.0 / 3.0) * rho * ta, P3 - (2.0 / 3.0) * rho * tb, P3])
         pos, kind = BezierCurve(ctrl), TransitionKind.CARTESIAN_BEZIER
-        turn = math.degrees(math.acos(min(1.0, max(-1.0, float(ta @ tb)))))  # (a near reversal folds the cubic)
-        pos.check_bend(f"blend: the corner turns by {turn:.1f}°; its Bézier transition", "stop at the waypoint instead")
+        if not pos.tightest_bend()[0] >= BEND_RATIO_MIN * pos.length:  # (check_bend's test: its message only if it fails)
+            turn = math.degrees(math.acos(min(1.0, max(-1.0, float(ta @ tb)))))  # (a near reversal folds the cubic)
+            pos.check_bend(f"blend: the corner turns by {turn:.1f}°; its Bézier transition",
+                           "stop at the waypoint instead")
     A = pos.length
     r_a, r_b = _slerp_parts(seg_a), _slerp_parts(seg_b)
     o_a, o_b = seg_a._orient, seg_b._orient
