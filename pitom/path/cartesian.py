@@ -230,6 +230,16 @@ _POS_KINDS = {LineCurve: _compiled.POS_LINE, ArcCurve: _compiled.POS_ARC, Bezier
 _RANGE: dict = {}  # id(limits) -> (limits, q_min, q_max, q_min − 1e-12, q_max + 1e-12)
 
 
+def _singular_advice(s: float) -> str:
+    """What to do about a singular point of a Cartesian path at ``s``: where the path starts there, the start pose
+    itself is singular and moving the path cannot help (user trial 3, F15: heavy6's named poses all have q5 = 0, so a
+    MoveL program failed at s = 0 with "move the path away from it")."""
+    if s == 0.0:
+        return ("the path starts there: its start pose itself is singular; move off it first with a joint move "
+                "(MoveJ / MoveAbsJ to a pose off the singularity) and start the Cartesian move from there")
+    return "move the path away from it"
+
+
 def _range_bounds(robot):
     """(q_min − 1e-12, q_max + 1e-12) of the robot's limits (:meth:`CartesianSegment._check_range`'s bounds),
     computed once per limits object (and again if its arrays are replaced)."""
@@ -508,7 +518,7 @@ class CartesianSegment(Segment):
                 _, _, Vt = np.linalg.svd(J[k])
                 j = int(np.argmax(np.abs(Vt[-1])))
                 raise PathError(f"{self._where(grid[k])}: near a singularity (σ_min/σ_max = {ratio[k]:.2e}, "
-                                f"mostly joint {j + 1}); move the path away from it")
+                                f"mostly joint {j + 1}); {_singular_advice(grid[k])}")
             self._grid_dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' on the grid, for _q's start
         else:
             start_branch, _ = solver.branch_and_margin(q0)
@@ -551,7 +561,7 @@ class CartesianSegment(Segment):
         if margins[k, m] < singular_tol:
             raise PathError(
                 f"{self._where(grid[k])}: within {margins[k, m]:.2e} of a singularity ({solver.margin_names[m]}, "
-                f"joint {solver.margin_joints[m] + 1}); move the path away from it (singular_tol = {singular_tol})"
+                f"joint {solver.margin_joints[m] + 1}); {_singular_advice(grid[k])} (singular_tol = {singular_tol})"
             )
 
     def _check_compiled(self, q0, grid, singular_tol, start_tol, nearest, memo_ends=()):
