@@ -235,6 +235,13 @@ class Simulator:
         self.controller = controller
         self.reference = reference
         self.sensor = sensor or MotorEncoder(plant.dof)
+        sensor_dof = getattr(self.sensor, "dof", None)
+        if isinstance(sensor_dof, (bool, np.bool_)) or not isinstance(sensor_dof, (int, np.integer)) \
+                or sensor_dof != plant.dof:
+            raise SimulationError(
+                f"sensor {type(self.sensor).__name__} measures {sensor_dof!r:.40} joints but the plant has {plant.dof} "
+                f"({plant.robot.name}); build it as MotorEncoder({plant.dof}, ...)"
+            )
         try:
             if isinstance(base_period, (bool, np.bool_, str, bytes)):
                 raise TypeError

@@ -6,6 +6,7 @@ use, and the link truth (q_r, q̇_r) for "ideal sensor" studies and for evaluati
 
 from __future__ import annotations
 
+import math
 from enum import Enum
 
 import numpy as np
@@ -35,12 +36,21 @@ class VelocityEstimate(Enum):
     DIFFERENCE = "difference"
 
 
+def _real_number(value, what: str) -> float:
+    """value as a float if it is a real number (an int, float or numpy real; not a boolean, string or complex),
+    else SimulationError naming the MotorEncoder parameter."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise SimulationError(f"MotorEncoder {what} must be a real number, got {type(value).__name__} {value!r:.40}")
+    return float(value)
+
+
 class MotorEncoder:
     """Motor-side encoder: optional quantization (counts per motor revolution) and seeded noise.
 
     Parameters
     ----------
-    dof : number of joints.
+    dof : number of joints, a positive integer (the :class:`~pitom.sim.Simulator` refuses an encoder whose dof is
+        not the plant's).
     counts_per_rev : encoder resolution [counts/rev]; None for an ideal (unquantized) encoder.
     position_noise, velocity_noise : standard deviation of additive white noise [rad], [rad/s].
     velocity : :class:`VelocityEstimate`.
@@ -57,15 +67,35 @@ class MotorEncoder:
         velocity: VelocityEstimate = VelocityEstimate.TRUTH,
         seed: int = 0,
     ):
-        if counts_per_rev is not None and (int(counts_per_rev) != counts_per_rev or counts_per_rev <= 0):
-            raise SimulationError(f"counts_per_rev must be a positive integer or None, got {counts_per_rev}")
-        if not (position_noise >= 0 and velocity_noise >= 0):
-            raise SimulationError("encoder noise levels must be >= 0")
-        self.dof = dof
-        self.resolution = None if counts_per_rev is None else 2 * np.pi / counts_per_rev
-        self.position_noise = float(position_noise)
-        self.velocity_noise = float(velocity_noise)
-        self.velocity = VelocityEstimate(velocity)
+        if isinstance(dof, (bool, np.bool_)) or not isinstance(dof, (int, np.integer)) or dof < 1:
+            raise SimulationError(f"MotorEncoder dof must be a positive integer (the number of joints), got "
+                                  f"{type(dof).__name__} {dof!r:.40}")
+        if counts_per_rev is not None:
+            counts = _real_number(counts_per_rev, "counts_per_rev")
+            if not (counts > 0 and math.isfinite(counts) and counts == int(counts)):
+                raise SimulationError(f"MotorEncoder counts_per_rev must be a positive integer [counts/rev] or None, "
+                                      f"got {counts_per_rev!r:.40}")
+        noise = {}
+        for what, value in (("position_noise", position_noise), ("velocity_noise", velocity_noise)):
+            noise[what] = _real_number(value, what)
+            if not (noise[what] >= 0 and math.isfinite(noise[what])):
+                raise SimulationError(f"MotorEncoder {what} must be a finite standard deviation >= 0, got {value!r:.40}")
+        try:
+            velocity = VelocityEstimate(velocity)
+        except ValueError:
+            raise SimulationError(f"MotorEncoder velocity must be a VelocityEstimate "
+                                  f"({', '.join(repr(v.value) for v in VelocityEstimate)}), got {velocity!r:.40}") from None
+        if isinstance(seed, (bool, np.bool_)):
+            raise SimulationError(f"MotorEncoder seed must be an integer seed of numpy's generator, got {seed!r}")
+        try:
+            np.random.default_rng(seed)
+        except (TypeError, ValueError) as exc:
+            raise SimulationError(f"MotorEncoder seed {seed!r:.40} is not a seed of numpy's generator: {exc}") from None
+        self.dof = int(dof)
+        self.resolution = None if counts_per_rev is None else 2 * np.pi / counts
+        self.position_noise = noise["position_noise"]
+        self.velocity_noise = noise["velocity_noise"]
+        self.velocity = velocity
         self.seed = seed
         self.reset()
 
