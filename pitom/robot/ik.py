@@ -788,7 +788,10 @@ def _as_pose(robot, X, solver) -> np.ndarray:
         if X.shape != (4, 4) or not np.all(np.isfinite(X)):
             raise PathError(f"X must be a finite (4, 4) pose or a (3,) position for {robot.name}, got shape {X.shape}")
         return X
-    return _check_pose(X)
+    X = _check_pose(X)
+    if X.ndim != 2:  # (_check_pose takes a stack (N, 4, 4) too; the solvers take one pose)
+        raise PathError(f"X must be one (4, 4) pose, got a stack of shape {X.shape}; solve the poses one by one")
+    return X
 
 
 _DK = TWO_PI * np.arange(-2.0, 3.0)  # the 2π shifts _fit_limits tries, in this order

@@ -30,6 +30,7 @@ from .chain import CompiledChain, KernelBackend, compiled_chain
 from .drive import Drive, Limits
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_FLOAT64 = np.dtype(np.float64)
 
 
 @dataclass(frozen=True)
@@ -88,6 +89,8 @@ class Robot:
             arr.setflags(write=False)
             configs[key] = arr
         self.configurations = MappingProxyType(configs)
+        nv = int(model.nv)
+        self._row_shapes = ((nv,), (nv, nv), (6, nv))  # one row's value of _map's users: vector, matrix, Jacobian
         object.__setattr__(self, "_sealed", True)
 
     def __setattr__(self, key, value):
@@ -208,28 +211,50 @@ class Robot:
 
     # ------------------------------------------------------------------ checks
     def _vec(self, x, what: str) -> np.ndarray:
-        arr = np.asarray(x, dtype=float)
-        if arr.shape[-1:] != (self.dof,) or arr.ndim > 2:
+        """x as a float array of shape (dof,) or (N, dof) (N >= 0) of finite real numbers; RobotModelError naming
+        ``what`` for another shape, a complex, boolean, string or object array, or a non-finite entry."""
+        try:
+            arr = np.asarray(x)
+        except (TypeError, ValueError, OverflowError):
+            raise RobotModelError(f"{self.name}: {what} must be an array of real numbers, got a {type(x).__name__} "
+                                  "that is not a regular array") from None
+        if arr.dtype is not _FLOAT64:  # the servo-rate callers pass float64: one identity test on their path
+            if arr.dtype.kind not in "iuf":
+                raise RobotModelError(
+                    f"{self.name}: {what} must be an array of real numbers, got dtype {arr.dtype}"
+                    + (" (complex: the imaginary part would be dropped)" if arr.dtype.kind == "c" else "")
+                )
+            arr = arr.astype(float)
+        if arr.shape[-1:] != self._row_shapes[0] or arr.ndim > 2:
             raise RobotModelError(f"{self.name}: {what} must have shape ({self.dof},) or (N, {self.dof}), got {arr.shape}")
         if not np.isfinite(arr).all():
             raise RobotModelError(f"{self.name}: {what} has non-finite entries")
         return arr
 
-    def _map(self, fn, *arrays):
-        """Apply fn row by row when the inputs are time-first (N, dof)."""
-        if arrays[0].ndim == 1:
+    def _map(self, fn, arrays, names, shape):
+        """fn(*arrays) for inputs of shape (dof,); row by row, stacked along a leading axis, for time-first
+        (N, dof) inputs, which must all be time-first and of one length N (RobotModelError naming ``names``
+        otherwise); N = 0 gives an empty (0,) + ``shape`` result (the shape of one row's value)."""
+        first = arrays[0]
+        for a, name in zip(arrays[1:], names[1:]) if len(arrays) > 1 else ():
+            if a.shape != first.shape:
+                raise RobotModelError(
+                    f"{self.name}: {names[0]} has shape {first.shape} but {name} has {a.shape}; pass all as ({self.dof},) "
+                    f"or all time-first with one length N, (N, {self.dof})"
+                )
+        if first.ndim == 1:
             return fn(*arrays)
-        n = arrays[0].shape[0]
-        for a in arrays[1:]:
-            if a.shape[0] != n:
-                raise RobotModelError(f"{self.name}: time-first inputs disagree in length ({n} vs {a.shape[0]})")
+        n = first.shape[0]
+        if n == 0:
+            return np.empty((0,) + shape)
         return np.stack([fn(*(a[i] for a in arrays)) for i in range(n)])
 
     # ------------------------------------------------------------------ rigid dynamics (5.1)
     def link_torque(self, q, qd, qdd) -> np.ndarray:
         """τ_r = M_r(q)q̈ + C(q, q̇)q̇ + G(q) [N·m]: link-only inverse dynamics (3.5), no motors."""
         q, qd, qdd = self._vec(q, "q"), self._vec(qd, "qd"), self._vec(qdd, "qdd")
-        return self._map(lambda a, b, c: pin.rnea(self._model, self._data, a, b, c).copy(), q, qd, qdd)
+        return self._map(lambda a, b, c: pin.rnea(self._model, self._data, a, b, c).copy(), (q, qd, qdd),
+                         ("q", "qd", "qdd"), self._row_shapes[0])
 
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         """τ = M(q)q̈ + C(q, q̇)q̇ + G(q) + r·f_m(r·q̇) [N·m], the rigid model (5.1), M = M_r + r²J_m."""
@@ -248,7 +273,7 @@ class Robot:
             m = pin.crba(self._model, self._data, x)
             return np.triu(m) + np.triu(m, 1).T
 
-        return self._map(one, q)
+        return self._map(one, (q,), ("q",), self._row_shapes[1])
 
     def mass_matrix(self, q) -> np.ndarray:
         """M(q) = M_r(q) + r²J_m [kg·m²], the rigid-model inertia of (3.3)/(5.1)."""
@@ -257,7 +282,8 @@ class Robot:
     def gravity(self, q) -> np.ndarray:
         """G(q) [N·m]."""
         q = self._vec(q, "q")
-        return self._map(lambda x: pin.computeGeneralizedGravity(self._model, self._data, x).copy(), q)
+        return self._map(lambda x: pin.computeGeneralizedGravity(self._model, self._data, x).copy(), (q,), ("q",),
+                         self._row_shapes[0])
 
     def coriolis(self, q, qd) -> np.ndarray:
         """The vector C(q, q̇)q̇ [N·m] (Coriolis and centrifugal torques)."""
@@ -265,15 +291,17 @@ class Robot:
         zero = np.zeros(self.dof)
         return self._map(
             lambda a, b: pin.rnea(self._model, self._data, a, b, zero) - pin.computeGeneralizedGravity(self._model, self._data, a),
-            q,
-            qd,
+            (q, qd),
+            ("q", "qd"),
+            self._row_shapes[0],
         )
 
     def link_forward_dynamics(self, q, qd, tau) -> np.ndarray:
         """q̈ = M_r(q)⁻¹(τ − C(q, q̇)q̇ − G(q)) [rad/s²] by the articulated-body algorithm (links only);
         inputs (dof,) or time-first (N, dof)."""
         q, qd, tau = self._vec(q, "q"), self._vec(qd, "qd"), self._vec(tau, "tau")
-        return self._map(lambda a, b, c: pin.aba(self._model, self._data, a, b, c).copy(), q, qd, tau)
+        return self._map(lambda a, b, c: pin.aba(self._model, self._data, a, b, c).copy(), (q, qd, tau),
+                         ("q", "qd", "tau"), self._row_shapes[0])
 
     def potential_energy(self, q):
         """Gravitational potential energy of the links [J] (zero at the base origin): a float for q (dof,),
@@ -292,7 +320,7 @@ class Robot:
             pin.forwardKinematics(self._model, self._data, x)
             return pin.updateFramePlacement(self._model, self._data, self._tcp_frame).homogeneous.copy()
 
-        return self._map(one, q)
+        return self._map(one, (q,), ("q",), (4, 4))
 
     def jacobian(self, q) -> np.ndarray:
         """TCP Jacobian in the base frame, rows [v; ω], shape (6, dof) or (N, 6, dof).
@@ -301,7 +329,8 @@ class Robot:
         """
         q = self._vec(q, "q")
         return self._map(
-            lambda x: pin.computeFrameJacobian(self._model, self._data, x, self._tcp_frame, _LWA).copy(), q
+            lambda x: pin.computeFrameJacobian(self._model, self._data, x, self._tcp_frame, _LWA).copy(), (q,), ("q",),
+            self._row_shapes[2],
         )
 
     def ik(self, X, q_near) -> np.ndarray:
@@ -320,7 +349,7 @@ class Robot:
             pin.updateFramePlacements(self._model, self._data)
             return pin.getFrameJacobianTimeVariation(self._model, self._data, self._tcp_frame, _LWA).copy()
 
-        return self._map(one, q, qd)
+        return self._map(one, (q, qd), ("q", "qd"), self._row_shapes[2])
 
 
 def _unpickle_robot(state, configurations):
@@ -328,5 +357,7 @@ def _unpickle_robot(state, configurations):
     robot = Robot.__new__(Robot)
     robot.__dict__.update(state)
     robot.__dict__.update(_data=state["_model"].createData(), configurations=MappingProxyType(configurations))
+    nv = int(state["_model"].nv)  # (a Robot pickled before _row_shapes existed)
+    robot.__dict__.setdefault("_row_shapes", ((nv,), (nv, nv), (6, nv)))
     object.__setattr__(robot, "_sealed", True)
     return robot
