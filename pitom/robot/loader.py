@@ -21,9 +21,11 @@ from __future__ import annotations
 import difflib
 import math
 import os
+import re
 import sys
 import tempfile
 import tomllib
+import xml.etree.ElementTree as ET
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -118,15 +120,19 @@ def _stderr_fd_captured():
             os.close(saved)
 
 
-def _urdfdom_says(tmp) -> str:
+def _urdfdom_log(tmp) -> list[str]:
+    """The non-blank lines urdfdom logged into ``tmp`` (none if nothing was captured)."""
+    if tmp is None:
+        return []
+    tmp.seek(0)
+    return [line.strip() for line in tmp.read().decode("utf-8", "replace").splitlines() if line.strip()]
+
+
+def _urdfdom_says(lines) -> str:
     """The first line of urdfdom's log that says what is wrong (e.g. "Error=XML_ERROR_PARSING_ELEMENT ... Line
     number=1"), without its "at line … in /project/urdfdom/…" source location; "" if it logged nothing."""
-    if tmp is None:
-        return ""
-    tmp.seek(0)
-    for line in tmp.read().decode("utf-8", "replace").splitlines():
-        line = line.strip()
-        if line and not line.startswith("at line "):
+    for line in lines:
+        if not line.startswith("at line "):
             return line.removeprefix("Error:").strip()
     return ""
 
@@ -139,11 +145,81 @@ def urdf_model(urdf, where: str = ""):
         raise RobotFileError(f"{where}URDF file {urdf} not found")
     with _stderr_fd_captured() as log:
         try:
-            return pin.buildModelFromUrdf(str(urdf))
+            model = pin.buildModelFromUrdf(str(urdf))
+            failure = None
         except Exception as exc:  # Pinocchio raises plain exceptions on parse errors
-            failure, said = exc, _urdfdom_says(log)
-    said = f" (urdfdom: {said})" if said else ""
-    raise RobotFileError(f"{where}Pinocchio could not parse {urdf}: {failure}{said}") from None
+            failure = exc
+        lines = _urdfdom_log(log)
+    said = _urdfdom_says(lines)
+    if failure is not None:
+        said = f" (urdfdom: {said})" if said else ""
+        raise RobotFileError(f"{where}Pinocchio could not parse {urdf}: {failure}{said}") from None
+    _check_urdf_inertials(urdf, where)
+    errors = [line.removeprefix("Error:").strip() for line in lines if line.startswith("Error:")]
+    if errors:  # urdfdom logs some errors and parses on: an <inertial> it cannot read becomes a massless link
+        said = errors[0]
+        raise RobotFileError(f"{where}URDF {urdf}: urdfdom reported \"{said}\" and would go on with that part "
+                             "zeroed (an unreadable <inertial> loads as a massless link); fix the URDF")
+    return model
+
+
+# a decimal number as urdfdom reads one (no surrounding blanks, no "nan"/"inf": urdfdom refuses those and zeroes the link)
+_URDF_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+
+
+def _urdf_numbers(element, attr: str, count: int, what: str, default: str | None = None) -> np.ndarray:
+    """The ``count`` finite numbers of attribute ``attr`` of the URDF element (blank-separated), RobotFileError
+    (``what`` names the link and the tag) if missing, not decimal numbers, or not finite."""
+    text = element.get(attr, default) if element is not None else default
+    if text is None:
+        raise RobotFileError(f"{what} has no {attr}=\"...\" (urdfdom would load the link as massless)")
+    parts = text.split() if count > 1 else [text]
+    if len(parts) != count or not all(_URDF_NUMBER.fullmatch(t) for t in parts):
+        raise RobotFileError(f"{what}: {attr}=\"{text:.60}\" is not "
+                             f"{'a finite decimal number' if count == 1 else f'{count} finite decimal numbers'} "
+                             "(urdfdom would load the link as massless)")
+    values = np.array([float(t) for t in parts])
+    if not np.all(np.isfinite(values)):
+        raise RobotFileError(f"{what}: {attr}=\"{text:.60}\" is not finite")
+    return values
+
+
+def _check_urdf_inertials(urdf: Path, where: str) -> None:
+    """RobotFileError naming the link and the value unless every <link>'s <inertial> of the URDF is a rigid body
+    as the DH branch asks of [links]: mass m >= 0 and a positive semi-definite rotational inertia (the triangle
+    inequality is not asked, as there), every number a finite decimal (the magnitudes of _BOUNDS are not asked of a
+    URDF: _check_dynamics_finite catches those that overflow the dynamics). Read from the
+    XML itself: urdfdom loads an unreadable value ("nan", "inf", blanks) as a zero mass and inertia after a log
+    line only, and Pinocchio takes a negative mass or an indefinite inertia as given."""
+    try:
+        root = ET.parse(urdf).getroot()
+    except (ET.ParseError, OSError) as exc:
+        raise RobotFileError(f"{where}URDF {urdf} cannot be read as XML: {exc}") from None
+    shown = f"{where}URDF {urdf}"
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        if inertial is None:  # no <inertial>: a massless link by the URDF's definition (a frame)
+            continue
+        name = link.get("name", "?")
+        at = f"{shown}: link '{name}'"
+        mass_el, inertia_el = inertial.find("mass"), inertial.find("inertia")
+        if mass_el is None or inertia_el is None:
+            raise RobotFileError(f"{at}: <inertial> needs <mass value=...> and <inertia ixx=... izz=...> "
+                                 "(urdfdom would load the link as massless)")
+        mass = float(_urdf_numbers(mass_el, "value", 1, f"{at} <mass>")[0])
+        ixx, ixy, ixz, iyy, iyz, izz = (float(_urdf_numbers(inertia_el, k, 1, f"{at} <inertia>")[0])
+                                        for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
+        origin = inertial.find("origin")
+        for attr in ("xyz", "rpy"):
+            _urdf_numbers(origin, attr, 3, f"{at} <inertial><origin>", default="0 0 0")
+        eig = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
+        tol = 1e-12 * max(1.0, float(np.abs(eig).max()))
+        if mass < 0 or eig[0] < -tol:
+            raise RobotFileError(
+                f"{at}: mass {mass:.6g} kg and inertia (ixx, ixy, ixz, iyy, iyz, izz) = "
+                f"({ixx:.6g}, {ixy:.6g}, {ixz:.6g}, {iyy:.6g}, {iyz:.6g}, {izz:.6g}) kg·m² are not a rigid body (need "
+                f"m >= 0 and principal moments >= 0; they are {', '.join(f'{e:.6g}' for e in eig)})"
+            )
 
 def _unknown(key: str, known, where: str, path: Path) -> RobotFileError:
     hint = difflib.get_close_matches(key, list(known), n=1)
@@ -398,8 +474,12 @@ def load_robot(name_or_path) -> Robot:
         _array(tool_tab, "xyz", "tool", path, 3, default=[0.0, 0.0, 0.0]),
     )
     prov = doc.get("provenance", {})
-    for lim, motor in (("qd_max", drive_kwargs["motor_speed_max"] / drive_kwargs["gear_ratio"]),
-                       ("tau_max", drive_kwargs["gear_ratio"] * drive_kwargs["motor_torque_max"])):
+    try:  # before the limits it implies: a gear ratio of 0 is Drive's error, not a division by zero
+        drive = Drive(**drive_kwargs)
+    except RobotModelError as exc:
+        raise RobotFileError(f"{path}: {exc}") from None
+    for lim, motor in (("qd_max", drive.motor_speed_max / drive.gear_ratio),
+                       ("tau_max", drive.gear_ratio * drive.motor_torque_max)):
         if lim in ltab:
             given = _array(ltab, lim, "limits", path, n)
             over = np.flatnonzero(given > motor * (1 + 1e-9))
@@ -425,7 +505,6 @@ def load_robot(name_or_path) -> Robot:
             )
         configurations[cname] = q
     try:
-        drive = Drive(**drive_kwargs)
         limits = Limits.from_drive(
             drive,
             _array(ltab, "q_min", "limits", path, n),
@@ -452,7 +531,56 @@ def load_robot(name_or_path) -> Robot:
     except RobotModelError as exc:
         raise RobotFileError(f"{path}: {exc}") from None
     _check_dynamics_finite(robot, path)
+    _check_link_inertia_definite(robot, path)
     return robot
+
+
+def _tip_pivots(M: np.ndarray, tol: float = 0.0) -> np.ndarray:
+    """The pivots D_j of the symmetric M factorised from the tip, M = Lᵀ D L (L unit lower triangular): D_j =
+    M[j, j] − M[j, j+1:] M[j+1:, j+1:]⁻¹ M[j+1:, j], computed from j = n−1 down; from the first D_j ≤ tol (then
+    M[j:, j:] is not positive definite) on, the remaining entries are NaN."""
+    n = M.shape[0]
+    d = np.full(n, np.nan)
+    for j in range(n - 1, -1, -1):
+        b = M[j + 1:, j]
+        d[j] = M[j, j] - (b @ np.linalg.solve(M[j + 1:, j + 1:], b) if j < n - 1 else 0.0)
+        if not d[j] > tol:
+            break
+    return d
+
+
+def _check_link_inertia_definite(robot: Robot, path: Path) -> None:
+    """RobotFileError naming the joint unless the link inertia M_r(q) of (3.1a) is positive definite at the middle
+    of the joint range and at every configuration of the robot inside the range (the file's, and "zero" if inside).
+
+    The elastic plant solves M_r(q)q̈ = τ_J − C q̇ − G (3.1a) for q̈ by the articulated-body algorithm, which divides
+    by each joint's articulated inertia about its axis, D_j = S_jᵀ I_j^A S_j, the pivots of M_r factorised from the
+    tip (M_r = Lᵀ D L, Featherstone's LTDL): D_j is the Schur complement of joints j+1…n in M_r[j:, j:]. A joint
+    whose links beyond carry no inertia about its axis with the joints beyond it free (zero masses and inertias,
+    a massless last link) gives D_j = 0: the plant would divide by zero (compiled) or return NaN (Pinocchio).
+    M = M_r + r²J_m of (5.1) is positive definite all the same, so the planner alone would not notice. A pivot is
+    zero when D_j ≤ 1e-12 · max_k M_r[k, k] (the link inertia's own scale; 0 for an all-massless robot). A model
+    singular only at isolated poses away from those checked (a point mass on massless links, stretched) is not
+    caught here."""
+    lim = robot.limits
+    poses = [("the middle of the joint range", 0.5 * (lim.q_min + lim.q_max))]
+    poses += [(f"configuration '{c}'", q) for c, q in robot.configurations.items()
+              if np.all((q >= lim.q_min) & (q <= lim.q_max))]
+    for cname, q in poses:
+        M = robot.link_mass_matrix(q)
+        tol = 1e-12 * float(np.max(np.diag(M)))
+        pivots = _tip_pivots(M, tol)
+        for j in range(robot.dof - 1, -1, -1):  # from the tip: the ABA's order of D_j
+            pivot = pivots[j]
+            if not pivot > tol:
+                raise RobotFileError(
+                    f"{path}: the link inertia M_r(q) of (3.1a) is singular at {cname} (q = "
+                    f"{np.round(q, 6).tolist()}): joint {j + 1} ('{robot.model.names[j + 1]}') carries no inertia for "
+                    f"its motion with the joints beyond it free (articulated inertia {pivot:.3g} kg·m², the largest "
+                    f"diagonal entry of M_r being {tol * 1e12:.3g} kg·m²); the elastic plant cannot accelerate that "
+                    "joint's link. Give the links beyond it a mass and a rotational inertia (a massless link or "
+                    "flange?)"
+                )
 
 
 def _check_dynamics_finite(robot: Robot, path: Path) -> None:
