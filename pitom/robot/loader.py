@@ -196,20 +196,26 @@ def _check_urdf_inertials(urdf: Path, where: str) -> None:
     except (ET.ParseError, OSError) as exc:
         raise RobotFileError(f"{where}URDF {urdf} cannot be read as XML: {exc}") from None
     shown = f"{where}URDF {urdf}"
-    for link in root.findall("link"):
-        inertial = link.find("inertial")
+
+    def child(element, tag):  # the first child of that local name (urdfdom ignores an XML namespace; so do we)
+        return next((c for c in element if isinstance(c.tag, str) and c.tag.rsplit("}", 1)[-1] == tag), None)
+
+    for link in root:
+        if not (isinstance(link.tag, str) and link.tag.rsplit("}", 1)[-1] == "link"):
+            continue
+        inertial = child(link, "inertial")
         if inertial is None:  # no <inertial>: a massless link by the URDF's definition (a frame)
             continue
         name = link.get("name", "?")
         at = f"{shown}: link '{name}'"
-        mass_el, inertia_el = inertial.find("mass"), inertial.find("inertia")
+        mass_el, inertia_el = child(inertial, "mass"), child(inertial, "inertia")
         if mass_el is None or inertia_el is None:
             raise RobotFileError(f"{at}: <inertial> needs <mass value=...> and <inertia ixx=... izz=...> "
                                  "(urdfdom would load the link as massless)")
         mass = float(_urdf_numbers(mass_el, "value", 1, f"{at} <mass>")[0])
         ixx, ixy, ixz, iyy, iyz, izz = (float(_urdf_numbers(inertia_el, k, 1, f"{at} <inertia>")[0])
                                         for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
-        origin = inertial.find("origin")
+        origin = child(inertial, "origin")
         for attr in ("xyz", "rpy"):
             _urdf_numbers(origin, attr, 3, f"{at} <inertial><origin>", default="0 0 0")
         eig = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))

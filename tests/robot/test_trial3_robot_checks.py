@@ -269,3 +269,15 @@ def test_the_example_robot_data_urdfs_pass_the_link_checks_but_one_indefinite_in
             assert np.linalg.eigvalsh(body)[0] < -0.02
     assert checked >= 30 and refused == ["romeo_laas_small.urdf"]
     assert math.isclose(pitom.program.robotfile.resolve_robot("ur5").model.inertias[2].mass, 8.393)
+
+
+def test_a_namespaced_urdf_is_checked_too(tmp_path, ur5_urdf):
+    """urdfdom ignores an XML namespace on <robot>; the XML check reads the links' local names, so it is not skipped."""
+    from pitom.robot.loader import urdf_model
+
+    text = _edit_upper_arm(ur5_urdf, '<mass value="8.393"/>', '<mass value="-3.7"/>')
+    assert text.count('<robot name="ur5"') == 1
+    urdf = tmp_path / "ns.urdf"
+    urdf.write_text(text.replace('<robot name="ur5"', '<robot xmlns="http://example.org/urdf" name="ur5"'))
+    with pytest.raises(RobotFileError, match=r"link 'upper_arm_link': mass -3.7 kg"):
+        urdf_model(urdf)
