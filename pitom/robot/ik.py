@@ -1012,7 +1012,10 @@ def branch_of(robot, q) -> int:
     solver = solver_for(robot)
     if solver.kind == "dls":
         return -1
-    b, _ = solver.branch_and_margin(np.asarray(q, dtype=float))
+    q = _real(q, "q")
+    if q.shape != (robot.dof,) or not np.all(np.isfinite(q)):
+        raise PathError(f"branch_of: q must be one finite configuration of shape ({robot.dof},), got shape {q.shape}")
+    b, _ = solver.branch_and_margin(q)
     return int(b[0])
 
 

@@ -281,3 +281,19 @@ def test_a_namespaced_urdf_is_checked_too(tmp_path, ur5_urdf):
     urdf.write_text(text.replace('<robot name="ur5"', '<robot xmlns="http://example.org/urdf" name="ur5"'))
     with pytest.raises(RobotFileError, match=r"link 'upper_arm_link': mass -3.7 kg"):
         urdf_model(urdf)
+
+
+def test_branch_of_takes_one_real_configuration(puma):
+    """branch_of cast a complex q with a ComplexWarning (np.asarray(q, dtype=float)) and took a stack silently."""
+    from pitom.robot.ik import branch_of
+
+    q = puma.configuration("home")
+    assert branch_of(puma, q) == branch_of(puma, q.tolist())
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(PathError, match=r"q must be an array of real numbers, got dtype complex128"):
+            branch_of(puma, q + 0j)
+    with pytest.raises(PathError, match=r"branch_of: q must be one finite configuration of shape \(6,\), got shape \(2, 6\)"):
+        branch_of(puma, np.array([q, q]))
+    with pytest.raises(PathError, match=r"got shape \(6,\)"):
+        branch_of(puma, np.full(6, np.nan))
