@@ -369,7 +369,7 @@ def _array(table, key, where, path, n=None, default=None, width=()) -> np.ndarra
     return arr
 
 
-def _check_bounds(arr: np.ndarray, field: str, shown: str, path: Path) -> None:
+def _check_bounds(arr: np.ndarray, field: str, shown: str, path, error=RobotFileError) -> None:
     """RobotFileError naming the key and the entry if arr leaves the range _BOUNDS gives for field."""
     hi, lo, unit = _BOUNDS[field]
     unit = f" {unit}" if unit else ""
@@ -377,7 +377,7 @@ def _check_bounds(arr: np.ndarray, field: str, shown: str, path: Path) -> None:
     over = np.flatnonzero(np.abs(flat) > hi)
     if over.size:
         i = int(over[0])
-        raise RobotFileError(
+        raise error(
             f"{path}: {shown}[{i}] = {flat[i]:.6g}{unit} is beyond the physically sensible |value| ≤ {hi:g}{unit} "
             "(a typo or a unit error?)"
         )
@@ -385,7 +385,7 @@ def _check_bounds(arr: np.ndarray, field: str, shown: str, path: Path) -> None:
         under = np.flatnonzero((flat > 0) & (flat < lo))
         if under.size:
             i = int(under[0])
-            raise RobotFileError(
+            raise error(
                 f"{path}: {shown}[{i}] = {flat[i]:.6g}{unit} is below the physically sensible {lo:g}{unit} "
                 "(a typo or a unit error?)"
             )
@@ -555,7 +555,7 @@ def _tip_pivots(M: np.ndarray, tol: float = 0.0) -> np.ndarray:
     return d
 
 
-def _check_link_inertia_definite(robot: Robot, path: Path) -> None:
+def _check_link_inertia_definite(robot: Robot, path, error=RobotFileError) -> None:
     """RobotFileError naming the joint unless the link inertia M_r(q) of (3.1a) is positive definite at the middle
     of the joint range and at every configuration of the robot inside the range (the file's, and "zero" if inside).
 
@@ -579,7 +579,7 @@ def _check_link_inertia_definite(robot: Robot, path: Path) -> None:
         for j in range(robot.dof - 1, -1, -1):  # from the tip: the ABA's order of D_j
             pivot = pivots[j]
             if not pivot > tol:
-                raise RobotFileError(
+                raise error(
                     f"{path}: the link inertia M_r(q) of (3.1a) is singular at {cname} (q = "
                     f"{np.round(q, 6).tolist()}): joint {j + 1} ('{robot.model.names[j + 1]}') carries no inertia for "
                     f"its motion with the joints beyond it free (articulated inertia {pivot:.3g} kg·m², the largest "
@@ -589,7 +589,7 @@ def _check_link_inertia_definite(robot: Robot, path: Path) -> None:
                 )
 
 
-def _check_dynamics_finite(robot: Robot, path: Path) -> None:
+def _check_dynamics_finite(robot: Robot, path, error=RobotFileError) -> None:
     """RobotFileError if the rigid model (5.1) is not finite at the middle of the joint range and at the
     file's configurations, at the speed limits and an acceleration of qd_max/(1 ms) (the bounds of
     _BOUNDS keep it so for DH files; a URDF brings its own numbers)."""
@@ -602,10 +602,25 @@ def _check_dynamics_finite(robot: Robot, path: Path) -> None:
             try:
                 values = (robot.mass_matrix(q), robot.inverse_dynamics(q, qd, qdd), robot.fk(q))
             except RobotModelError as exc:
-                raise RobotFileError(f"{path}: the model cannot be evaluated at {cname}: {exc}") from None
+                raise error(f"{path}: the model cannot be evaluated at {cname}: {exc}") from None
         for what, v in zip(("mass matrix M(q)", "inverse dynamics τ(q, qd_max, 1e3·qd_max)", "TCP pose"), values):
             if not np.all(np.isfinite(v)):
-                raise RobotFileError(
+                raise error(
                     f"{path}: the {what} is not finite at {cname} (q = {np.round(q, 6).tolist()}): the file's "
                     "numbers overflow the dynamics; check the lengths, masses, inertias and drive data"
                 )
+
+
+def check_changed_robot(robot: Robot, where: str) -> None:
+    """The load-time checks of a robot file, for a Robot changed after loading (:meth:`Robot.perturbed`,
+    :meth:`Robot.with_drive`): its drive and link masses/inertias inside _BOUNDS, a finite rigid model
+    (_check_dynamics_finite) and a positive-definite M_r (_check_link_inertia_definite); RobotModelError prefixed
+    by ``where`` otherwise (a file's numbers get a RobotFileError at load; these come from the call)."""
+    for key in _DRIVE_FIELDS:
+        _check_bounds(getattr(robot.drive, key), f"drive.{key}", f"drive.{key}", where, RobotModelError)
+    model = robot.model
+    inertias = [model.inertias[i] for i in range(1, model.njoints)]
+    _check_bounds(np.array([I.mass for I in inertias]), "links.mass", "link masses", where, RobotModelError)
+    _check_bounds(np.array([I.inertia for I in inertias]), "links.inertia", "link inertias", where, RobotModelError)
+    _check_dynamics_finite(robot, where, RobotModelError)
+    _check_link_inertia_definite(robot, where, RobotModelError)

@@ -156,7 +156,9 @@ class Robot:
 
     def with_drive(self, **changes) -> "Robot":
         """An independent Robot whose :class:`Drive` has the given fields replaced (e.g.
-        ``damping=...`` [N·m·s/rad]); the new drive is validated as any other, limits are unchanged."""
+        ``damping=...`` [N·m·s/rad]); the new drive is validated as any other and as a robot file's is at load
+        (the bounds of the loader's ``_BOUNDS``, a finite rigid model; RobotModelError naming the field), limits are
+        unchanged."""
         from dataclasses import fields, replace
 
         known = {f.name for f in fields(self.drive)}
@@ -166,6 +168,9 @@ class Robot:
         drive = replace(self.drive, **changes)
         clone = self.copy()
         clone.__dict__.update(drive=drive, _reflected=drive.reflected_inertia)
+        from .loader import check_changed_robot  # (the loader imports this module)
+
+        check_changed_robot(clone, f"{self.name}: with_drive({', '.join(sorted(changes))})")  # a file's bounds (trial 3 F14)
         return clone
 
     def perturbed(self, *, inertia_scale: float = 1.0, stiffness_scale: float = 1.0,
@@ -175,7 +180,9 @@ class Robot:
         by ``stiffness_scale`` — the model a controller believes under Section 6.4's uncertainty.
         M_r(q), C(q, q̇)q̇ and G(q) scale by ``inertia_scale``; kinematics, motors, friction and
         limits are unchanged. The provenance is kept, with the perturbation recorded under
-        ``assumptions["perturbed"]``. Default name: ``<name>-perturbed``."""
+        ``assumptions["perturbed"]``. Default name: ``<name>-perturbed``. The result passes the load-time checks
+        of a robot file (masses, inertias and stiffness inside the loader's bounds, a finite rigid model, a definite
+        M_r) or is a RobotModelError naming the value."""
         for what, val in (("inertia_scale", inertia_scale), ("stiffness_scale", stiffness_scale)):
             if not (isinstance(val, (int, float)) and np.isfinite(val) and val > 0):
                 raise RobotModelError(f"{self.name}: perturbed() needs a finite {what} > 0, got {val!r}")
@@ -196,6 +203,10 @@ class Robot:
         assumptions["perturbed"] = f"{previous}; then {note}" if previous else note
         clone.__dict__["provenance"] = Provenance(sources=dict(self.provenance.sources), assumptions=assumptions,
                                                   file=self.provenance.file)
+        from .loader import check_changed_robot  # (the loader imports this module)
+
+        check_changed_robot(clone, f"{self.name}: perturbed(inertia_scale={inertia_scale:g}, "
+                                   f"stiffness_scale={stiffness_scale:g})")  # a file's bounds (trial 3 F14)
         return clone
 
     def configuration(self, name: str) -> np.ndarray:

@@ -297,3 +297,28 @@ def test_branch_of_takes_one_real_configuration(puma):
         branch_of(puma, np.array([q, q]))
     with pytest.raises(PathError, match=r"got shape \(6,\)"):
         branch_of(puma, np.full(6, np.nan))
+
+
+# --------------------------------------------------------------------------- F14: perturbed / with_drive
+@pytest.mark.parametrize(
+    "make, says",
+    [(lambda r: r.perturbed(inertia_scale=1e300), r"perturbed\(inertia_scale=1e\+300, stiffness_scale=1\): link masses"
+                                                  r"\[1\] = 1.74e\+301 kg is beyond the physically sensible"),
+     (lambda r: r.perturbed(stiffness_scale=1e-12), r"perturbed\(.*\): drive.stiffness\[0\] = 5.1652e-08 N·m/rad is below"),
+     (lambda r: r.with_drive(motor_inertia=np.full(6, 1e-30)),
+      r"with_drive\(motor_inertia\): drive.motor_inertia\[0\] = 1e-30 kg·m² is below the physically sensible 1e-12"),
+     (lambda r: r.with_drive(damping=np.full(6, 1e13)), r"with_drive\(damping\): drive.damping\[0\] = 1e\+13")],
+)
+def test_perturbed_and_with_drive_get_a_robot_files_checks(puma, make, says):
+    """perturbed(inertia_scale=1e300) gave an infinite M(q) and locked_motor_modes an untyped scipy ValueError;
+    with_drive took a motor inertia below the loader's bound (trial 3 F14)."""
+    with pytest.raises(RobotModelError, match=rf"puma560: {says}"):
+        make(puma)
+
+
+def test_in_range_perturbations_are_unchanged(puma):
+    p = puma.perturbed(inertia_scale=1.1, stiffness_scale=0.9)
+    q = puma.configuration("qn")
+    M = puma.link_mass_matrix(q)
+    np.testing.assert_allclose(p.link_mass_matrix(q), 1.1 * M, rtol=1e-12, atol=1e-12 * np.abs(M).max())
+    np.testing.assert_array_equal(puma.with_drive(damping=np.ones(6)).drive.damping, np.ones(6))
