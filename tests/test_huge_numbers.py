@@ -136,6 +136,8 @@ CASES = {
     "RunOptions auto_candidates": (lambda: _run_options(auto_candidates=(HUGE,)), "auto_candidates"),
     "RunOptions torque_scale": (lambda: _run_options(torque_scale=HUGE), "torque_scale"),
     "SafetyLimits following_error": (lambda: _safety(following_error=HUGE), "following_error"),
+    "SafetyLimits saturation_time": (lambda: _safety(saturation_time=HUGE), "saturation_time"),  # (passed `> 0`)
+    "SafetyLimits runaway_factor": (lambda: _safety(runaway_factor=HUGE), "runaway_factor"),
     "FSPC joints": (_fspc, "joints"),
     "plan_scurve first_mode_hz": (_scurve, "first_mode_hz"),
     "plan_segment sd0": (_plan_segment, "sd0"),

@@ -41,7 +41,7 @@ from operator import sub as _sub
 import numpy as np
 from scipy.optimize import brentq
 
-from ..errors import PathError
+from ..errors import PathError, frozen_result
 from .cartesian import CartesianArc, CartesianBezier, CartesianLine, CartesianSegment, CartesianTransition
 from .curves import BEND_RATIO_MIN, ArcCurve, BezierCurve, LineCurve, Slerp, Superposed
 from .joint import JointBezier, JointLine, check_joint_range
@@ -58,6 +58,7 @@ class TransitionKind(enum.Enum):
     JOINT_BEZIER = "joint_bezier"
 
 
+@frozen_result("blend the corner anew (pitom.path.blend_transition)")
 @dataclass(frozen=True)
 class BlendReport:
     """What :func:`blend` did.

@@ -33,7 +33,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import SimulationError, frozen_result, shown
+from ..errors import SimulationError, frozen_result, is_real, shown
 from ..control.base import ReferenceSample
 from . import _compiled as _c
 from .sensors import Measurement, MotorEncoder
@@ -81,9 +81,9 @@ class SafetyLimits:
                 f"SafetyLimits.following_error must be > 0 rad (math.inf disables it), a scalar or one value per "
                 f"joint, got {shown(self.following_error)}"
             )
-        if not (self.saturation_time > 0):  # NaN fails too; math.inf disables the saturation stop
+        if not (is_real(self.saturation_time) and self.saturation_time > 0):  # NaN fails too; math.inf disables it
             raise SimulationError(f"SafetyLimits.saturation_time must be > 0 s (math.inf disables it), got {shown(self.saturation_time)}")
-        if not (self.runaway_factor >= 1):
+        if not (is_real(self.runaway_factor) and self.runaway_factor >= 1):  # (10 ** 400 passed the comparison)
             raise SimulationError(
                 f"SafetyLimits.runaway_factor must be >= 1 (a multiple of the motors' peak speed), got {shown(self.runaway_factor)}"
             )

@@ -32,11 +32,10 @@ TYPED = ["pitom.planning.tvp.Lowering", "pitom.planning.klc.CurvatureKnots", "pi
          "pitom.sim.loop.SimResult", "pitom.analysis.metrics.Vibration",
          # (typed before these leftovers)
          "pitom.planning.tvp.PlanReport", "pitom.planning.tvp.TVPPlan", "pitom.motion.trajectory.MotionSegment",
-         "pitom.motion.trajectory.MotionEvent"]
+         "pitom.motion.trajectory.MotionEvent", "pitom.path.blend.BlendReport"]
 
 # Frozen dataclasses left with dataclasses' own FrozenInstanceError: values the caller makes and passes in (settings,
-# gains, moves, program text, robot data), not results pitom returns; and BlendReport, a result whose module
-# (pitom/path/blend.py) another task owned in this session (left for the lead: the same one-line decorator).
+# gains, moves, program text, robot data), not results pitom returns.
 LEFT_BARE = {
     "inputs": ["pitom.robot.model.Provenance", "pitom.robot.drive.Drive", "pitom.robot.drive.Limits",
                "pitom.robot.chain.ChainPart", "pitom.robot.modes.Modes", "pitom.robot.modes.LinearModel",
@@ -54,7 +53,6 @@ LEFT_BARE = {
                "pitom.control.spc.CompositeGains", "pitom.control.fullstate.FullStateGains",
                "pitom.motion.moves.MoveJ", "pitom.motion.moves.MoveL", "pitom.motion.moves.MoveC",
                "pitom.motion.moves.Wait"],
-    "another task's file": ["pitom.path.blend.BlendReport"],
 }
 
 
