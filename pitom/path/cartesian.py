@@ -50,7 +50,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dgesv as _gesv, dgetrf as _getrf, dgetrs as _getrs
 
-from ..errors import PathError, ZeroLengthPathError
+from ..errors import PathError, ZeroLengthPathError, shown
 from ..robot import _kernels
 from ..robot.chain import compiled_chain
 from ..robot.ik import (_VERIFY_TOL, IKMethod, TWO_PI, _check_pose, _pose_ok, _pose_residual, pose_error,
@@ -104,12 +104,12 @@ def _check_options(name, options) -> dict:
     opts = {**_DEFAULTS, **options}
     n = opts["check_points"]
     if not (isinstance(n, numbers.Integral) and not isinstance(n, (bool, np.bool_)) and 3 <= n <= CHECK_POINTS_MAX):
-        raise PathError(f"{name}: check_points must be an integer in [3, {CHECK_POINTS_MAX}], got {n!r}")
+        raise PathError(f"{name}: check_points must be an integer in [3, {CHECK_POINTS_MAX}], got {shown(n)}")
     opts["check_points"] = int(n)
     for key, unit in (("singular_tol", ""), ("rotation_length", " [m/rad]"), ("start_tol", " [m, rad]")):
         v = opts[key]
         if not (_real(v) and math.isfinite(v) and v > 0):  # (math: a Fraction too; np.isfinite raised TypeError)
-            raise PathError(f"{name}: {key} must be a finite number > 0{unit}, got {v!r}")
+            raise PathError(f"{name}: {key} must be a finite number > 0{unit}, got {shown(v)}")
         opts[key] = float(v)
     if not isinstance(opts["lazy_check"], (bool, np.bool_)):
         raise PathError(f"{name}: lazy_check must be True or False, got {opts['lazy_check']!r}")
@@ -228,6 +228,16 @@ class _Kinematics:
 
 _POS_KINDS = {LineCurve: _compiled.POS_LINE, ArcCurve: _compiled.POS_ARC, BezierCurve: _compiled.POS_BEZIER}
 _RANGE: dict = {}  # id(limits) -> (limits, q_min, q_max, q_min − 1e-12, q_max + 1e-12)
+
+
+def _singular_advice(s: float) -> str:
+    """What to do about a singular point of a Cartesian path at ``s``: where the path starts there, the start pose
+    itself is singular and moving the path cannot help (user trial 3, F15: heavy6's named poses all have q5 = 0, so a
+    MoveL program failed at s = 0 with "move the path away from it")."""
+    if s == 0.0:
+        return ("the path starts there: its start pose itself is singular; move off it first with a joint move "
+                "(MoveJ / MoveAbsJ to a pose off the singularity) and start the Cartesian move from there")
+    return "move the path away from it"
 
 
 def _range_bounds(robot):
@@ -508,7 +518,7 @@ class CartesianSegment(Segment):
                 _, _, Vt = np.linalg.svd(J[k])
                 j = int(np.argmax(np.abs(Vt[-1])))
                 raise PathError(f"{self._where(grid[k])}: near a singularity (σ_min/σ_max = {ratio[k]:.2e}, "
-                                f"mostly joint {j + 1}); move the path away from it")
+                                f"mostly joint {j + 1}); {_singular_advice(grid[k])}")
             self._grid_dq = np.linalg.solve(J, xp[..., None])[..., 0]  # (5.3) f' on the grid, for _q's start
         else:
             start_branch, _ = solver.branch_and_margin(q0)
@@ -551,7 +561,7 @@ class CartesianSegment(Segment):
         if margins[k, m] < singular_tol:
             raise PathError(
                 f"{self._where(grid[k])}: within {margins[k, m]:.2e} of a singularity ({solver.margin_names[m]}, "
-                f"joint {solver.margin_joints[m] + 1}); move the path away from it (singular_tol = {singular_tol})"
+                f"joint {solver.margin_joints[m] + 1}); {_singular_advice(grid[k])} (singular_tol = {singular_tol})"
             )
 
     def _check_compiled(self, q0, grid, singular_tol, start_tol, nearest, memo_ends=()):

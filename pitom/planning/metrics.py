@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import PlanningError
+from ..errors import PlanningError, frozen_result
 
 MAX_DENSE_SAMPLES = 1_000_000  # time samples of a dense check at most (performance_measures n, toppra_reference n_dense)
 
@@ -33,6 +33,7 @@ def check_count(name: str, value, lo: int, hi: int, *, zero: bool = False) -> in
     return v
 
 
+@frozen_result("sample the plan anew (joint_samples)")
 @dataclass(frozen=True)
 class JointSamples:
     """Time-first samples: t (N,) [s]; s, sd, sdd (N,); q, qd, qdd [rad, rad/s, rad/s²] and tau [N·m] (N, dof)."""
@@ -65,6 +66,7 @@ def joint_samples(robot, path, plan, t) -> JointSamples:
     return JointSamples(t, s, sd, sdd, q, qd, qdd, tau)
 
 
+@frozen_result("measure the plan anew (performance_measures)")
 @dataclass(frozen=True)
 class PerformanceMeasures:
     """R_v (5.33), R_τ (5.34), R_p (5.35) as fractions (1.0 = 100 %), and the sampled series."""

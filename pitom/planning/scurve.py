@@ -30,7 +30,7 @@ from enum import Enum
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
-from ..errors import PlanningError, is_real
+from ..errors import PlanningError, frozen_result, is_real, shown
 from ..robot.modes import locked_motor_modes
 from .dynamics import DynamicsEvaluator
 from .metrics import check_count
@@ -46,6 +46,7 @@ class ModeAt(Enum):
     LOWEST = "lowest"
 
 
+@frozen_result("plan it anew (plan_scurve)")
 @dataclass(frozen=True, eq=False)
 class SCurvePlan:
     """A rest-to-rest S-curve s(t) on s ∈ [0, 1]. Times [s], ṡ [1/s], s̈ [1/s²], s⃛ [1/s³].
@@ -228,10 +229,10 @@ def _first_mode(value) -> float:
             raise TypeError
         f1 = float(value)
     except (TypeError, ValueError, OverflowError):
-        raise PlanningError(f"first_mode_hz must be a positive number [Hz], got {value!r}") from None
+        raise PlanningError(f"first_mode_hz must be a positive number [Hz], got {shown(value)}") from None
     if not (lo <= f1 <= hi):
         raise PlanningError(f"first_mode_hz must be a finite number in [{lo:g}, {hi:g}] Hz (T_j = 1/f_n1 of (4.9) "
-                            f"between 1 ms and 100 s), got {value!r}")
+                            f"between 1 ms and 100 s), got {shown(value)}")
     return f1
 
 

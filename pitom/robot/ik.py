@@ -49,7 +49,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import PathError
+from ..errors import PathError, frozen_result
 
 TWO_PI = 2.0 * np.pi
 _STRUCT_TOL = 1e-9  # geometric tolerance [m, rad] for recognising an OPW / planar structure
@@ -93,6 +93,7 @@ class OPWParameters:
         return -self.sign * self.q_zero
 
 
+@frozen_result("solve the pose anew (ik_solutions)")
 @dataclass(frozen=True)
 class IKSolutions:
     """All solutions of one pose: ``q`` (n, dof) [rad] and the branch index of each, ``branch`` (n,)."""
@@ -788,7 +789,10 @@ def _as_pose(robot, X, solver) -> np.ndarray:
         if X.shape != (4, 4) or not np.all(np.isfinite(X)):
             raise PathError(f"X must be a finite (4, 4) pose or a (3,) position for {robot.name}, got shape {X.shape}")
         return X
-    return _check_pose(X)
+    X = _check_pose(X)
+    if X.ndim != 2:  # (_check_pose takes a stack (N, 4, 4) too; the solvers take one pose)
+        raise PathError(f"X must be one (4, 4) pose, got a stack of shape {X.shape}; solve the poses one by one")
+    return X
 
 
 _DK = TWO_PI * np.arange(-2.0, 3.0)  # the 2π shifts _fit_limits tries, in this order
@@ -1009,7 +1013,10 @@ def branch_of(robot, q) -> int:
     solver = solver_for(robot)
     if solver.kind == "dls":
         return -1
-    b, _ = solver.branch_and_margin(np.asarray(q, dtype=float))
+    q = _real(q, "q")
+    if q.shape != (robot.dof,) or not np.all(np.isfinite(q)):
+        raise PathError(f"branch_of: q must be one finite configuration of shape ({robot.dof},), got shape {q.shape}")
+    b, _ = solver.branch_and_margin(q)
     return int(b[0])
 
 

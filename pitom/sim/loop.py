@@ -33,7 +33,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import SimulationError
+from ..errors import SimulationError, frozen_result, is_real, shown
 from ..control.base import ReferenceSample
 from . import _compiled as _c
 from .sensors import Measurement, MotorEncoder
@@ -79,13 +79,13 @@ class SafetyLimits:
         if fe.ndim > 1 or np.isnan(fe).any() or (fe <= 0).any():
             raise SimulationError(
                 f"SafetyLimits.following_error must be > 0 rad (math.inf disables it), a scalar or one value per "
-                f"joint, got {self.following_error!r}"
+                f"joint, got {shown(self.following_error)}"
             )
-        if not (self.saturation_time > 0):  # NaN fails too; math.inf disables the saturation stop
-            raise SimulationError(f"SafetyLimits.saturation_time must be > 0 s (math.inf disables it), got {self.saturation_time!r}")
-        if not (self.runaway_factor >= 1):
+        if not (is_real(self.saturation_time) and self.saturation_time > 0):  # NaN fails too; math.inf disables it
+            raise SimulationError(f"SafetyLimits.saturation_time must be > 0 s (math.inf disables it), got {shown(self.saturation_time)}")
+        if not (is_real(self.runaway_factor) and self.runaway_factor >= 1):  # (10 ** 400 passed the comparison)
             raise SimulationError(
-                f"SafetyLimits.runaway_factor must be >= 1 (a multiple of the motors' peak speed), got {self.runaway_factor!r}"
+                f"SafetyLimits.runaway_factor must be >= 1 (a multiple of the motors' peak speed), got {shown(self.runaway_factor)}"
             )
 
 
@@ -148,6 +148,7 @@ class SimLog:
     qd_m = property(lambda self: self._part(3), doc="motor velocity [rad/s, motor side], (N, dof)")
 
 
+@frozen_result("run the simulation anew (Simulator.run)")
 @dataclass(frozen=True)
 class SimResult:
     log: SimLog
@@ -166,7 +167,7 @@ def _ticks(period: float, base: float, what: str) -> int:
     try:
         ratio = float(period) / base
     except (TypeError, ValueError):
-        raise SimulationError(f"{what} period must be a number of seconds, got {period!r}") from None
+        raise SimulationError(f"{what} period must be a number of seconds, got {shown(period)}") from None
     if not math.isfinite(ratio):
         raise SimulationError(f"{what} period {period} s is not a finite multiple of the base period {base} s")
     k = int(round(ratio))
@@ -235,12 +236,19 @@ class Simulator:
         self.controller = controller
         self.reference = reference
         self.sensor = sensor or MotorEncoder(plant.dof)
+        sensor_dof = getattr(self.sensor, "dof", None)
+        if isinstance(sensor_dof, (bool, np.bool_)) or not isinstance(sensor_dof, (int, np.integer)) \
+                or sensor_dof != plant.dof:
+            raise SimulationError(
+                f"sensor {type(self.sensor).__name__} measures {sensor_dof!r:.40} joints but the plant has {plant.dof} "
+                f"({plant.robot.name}); build it as MotorEncoder({plant.dof}, ...)"
+            )
         try:
             if isinstance(base_period, (bool, np.bool_, str, bytes)):
                 raise TypeError
             self.h = float(base_period if base_period is not None else controller.period)
         except (TypeError, ValueError):
-            raise SimulationError(f"base period must be a number of seconds, got {base_period!r}") from None
+            raise SimulationError(f"base period must be a number of seconds, got {shown(base_period)}") from None
         if not (self.h > 0 and math.isfinite(self.h)):
             raise SimulationError(f"base period must be a finite number > 0 s, got {self.h}")
         self.ctrl_every = _ticks(controller.period, self.h, "controller")
