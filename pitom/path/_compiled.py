@@ -43,6 +43,9 @@ from ..robot._kernels import (lu_factor, lu_solve, opw_branch_frame, opw_frame, 
                               tcp_jacobian_dot_into, tcp_kinematics)
 
 _JIT = dict(cache=True)
+# no allocation, no reference counts (pitom.robot._kernels._LEAF; task lat13). numba compiles a function's callees that
+# do not set _nrt themselves with its _nrt (inherited), so a kernel that may reach an allocation sets _nrt=True
+_LEAF = dict(cache=True, _nrt=False)
 TWO_PI = 2.0 * math.pi
 VERIFY_TOL = 1e-9  # as pitom.robot.ik._VERIFY_TOL (checked equal in the tests)
 POS_LINE, POS_ARC, POS_GIVEN, POS_BEZIER = 0, 1, 2, 3
@@ -199,7 +202,7 @@ def _rodrigues(r0, r1, r2):
             -a * r1 + b * (r0 * r2), a * r0 + b * (r1 * r2), 1.0 + b * (-r1 * r1 - r0 * r0))
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def _superposed_law(s, prm, X, xp, xpp):
     """R(s) into X[:3, :3], ω into xp[3:], ω' into xpp[3:] of :class:`pitom.path.curves.Superposed` (Section 5.3's
     blend orientation) from prm[81:100]: R = Exp(h_b r_b) Exp((h_a − 1) r_a) R_w, ω = h_b' r_b + h_a' Exp(h_b r_b) r_a,
@@ -226,9 +229,19 @@ def _superposed_law(s, prm, X, xp, xpp):
     xpp[5] = ddhb * prm[95] + ddha * a2 + dha * (wb0 * a1 - wb1 * a0)
 
 
-@nb.njit(**_JIT)
+@nb.njit(_nrt=True, **_JIT)  # NRT set, not inherited from a _LEAF caller: the Bézier law allocates
 def _pose_law(s, prm, geo, k, X, xp, xpp):
-    """Target pose X (4,4), x' = [p'; ω], x'' = [p''; ω'] at s (the curves' eval1 formulas)."""
+    """Target pose X (4,4), x' = [p'; ω], x'' = [p''; ω'] at s (the curves' eval1 formulas): a Bézier position by
+    :func:`_bezier_law`, then :func:`_pose_rest` (the other position laws and the orientation)."""
+    if int(prm[0]) == POS_BEZIER:
+        _bezier_law(s, prm, X, xp, xpp)
+    _pose_rest(s, prm, geo, k, X, xp, xpp)
+
+
+@nb.njit(**_LEAF)
+def _pose_rest(s, prm, geo, k, X, xp, xpp):
+    """:func:`_pose_law` but the Bézier position (left as it is: the caller's :func:`_bezier_law`, which allocates its
+    scratch) — the whole pose law of the other positions, without reference counts (_LEAF; task lat13)."""
     kind = int(prm[0])
     if kind == POS_LINE:
         for r in range(3):
@@ -250,7 +263,7 @@ def _pose_law(s, prm, geo, k, X, xp, xpp):
             xp[r] = ra * (-sn * u + c * v)
             xpp[r] = ra2 * (c * u + sn * v)
     elif kind == POS_BEZIER:
-        _bezier_law(s, prm, X, xp, xpp)
+        pass  # (the caller's _bezier_law)
     else:
         for r in range(3):
             X[r, 3] = geo[k, r]
@@ -281,7 +294,7 @@ def _pose_law(s, prm, geo, k, X, xp, xpp):
     X[3, 3] = 1.0
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def _pivot_ratio(LU):
     """min|U_jj| / max|U_jj| of an LU factorization (n,n) (0 where U is 0): the singularity test of J."""
     lo = abs(LU[0, 0])
@@ -316,7 +329,7 @@ def cart_work_size(n: int) -> int:
 def _build_cartesian_points(kernels_sha256):
     # cartesian_point, _points and _views are module globals, not closure cells of cartesian_points (numba pickles closure
     # cells into the cache index key; a dispatcher pickles with a per-process uuid); each holds kernels_sha256 itself
-    global cartesian_point, cartesian_points_cs, _points, _views
+    global cartesian_point, cartesian_points_cs, _points, _points_leaf, _views
 
     @nb.njit(inline="always", **_JIT)  # inlined: its 11 views are no call's reference-counted return tuple
     def _views(work, n):
@@ -351,11 +364,15 @@ def _build_cartesian_points(kernels_sha256):
         frame = prm[3:16]
         opw = prm[16:69]
         branch = int(prm[2])
+        bez = int(prm[0]) == POS_BEZIER
         for k in range(max(N, 1)):
             sk = sk0 if single else s[k]
             if not (0.0 <= sk <= 1.0):  # NaN too: the caller's check_s raises the message
                 return 4, k, sk
-            _pose_law(sk, prm, geo, k0 + k, X, xp, xpp)
+            if bez:
+                _pose_law(sk, prm, geo, k0 + k, X, xp, xpp)
+            else:  # the same law without the Bézier branch's reference-counted call (_pose_rest is _LEAF)
+                _pose_rest(sk, prm, geo, k0 + k, X, xp, xpp)
             # IK reference: the construction grid interpolated linearly (bisect_right, as _q_ref1)
             # bisect_right(grid_s, sk) − 1 (np.searchsorted(side="right"), without its array call)
             lo, hi = 0, G
@@ -407,7 +424,15 @@ def _build_cartesian_points(kernels_sha256):
                     out[2, k, i] = ddq[i]
         return 0, -1, 0.0
 
-    @nb.njit(**_JIT)
+    @nb.njit(**_LEAF)
+    def _points_leaf(s, sk0, k0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out, q, dq, ddq, cs, co, cstride):
+        """:func:`_points` as one call without NRT (_LEAF: its point loop's views and array arguments make no
+        reference-count calls; task lat13), for the callers that allocate (:func:`cartesian_points`,
+        :func:`cartesian_points_cs`)."""
+        kernels_sha256  # noqa: B018  (the dependency's source hash: a closure cell, so in the cache key)
+        return _points(s, sk0, k0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out, q, dq, ddq, cs, co, cstride)
+
+    @nb.njit(**_LEAF)
     def cartesian_point(sk, k, parent, geom, prm, geo, grid_s, grid_q, work, piv, q, dq, ddq):
         """(code, detail): f, f', f'' at one s = sk (5.3) into q, dq, ddq (n,) — the pose law (``geo`` row k for
         the "given" laws), INV on the kept branch, the fk check, f' = J⁻¹x', f'' = J⁻¹(x'' − J̇ f'); ``work`` (≥
@@ -436,8 +461,9 @@ def _build_cartesian_points(kernels_sha256):
         o = 62 + 32 * n  # cart_work_size(n) (the trig of each point at 62 + 30n), then f, f', f'' of the point
         work = np.empty(o + 3 * n)
         piv = np.empty(6, dtype=np.int64)
-        code, k, detail = _points(s, 0.0, 0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out, work[o : o + n],
-                                  work[o + n : o + 2 * n], work[o + 2 * n : o + 3 * n], work, 62 + 30 * n, 0)
+        code, k, detail = _points_leaf(s, 0.0, 0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out,
+                                       work[o : o + n], work[o + n : o + 2 * n], work[o + 2 * n : o + 3 * n], work,
+                                       62 + 30 * n, 0)
         return code, k, detail, out
 
     @nb.njit(**_JIT)
@@ -456,8 +482,9 @@ def _build_cartesian_points(kernels_sha256):
         o = 62 + 32 * n  # cart_work_size(n), then f, f', f'' of the point
         work = np.empty(o + 3 * n)
         piv = np.empty(6, dtype=np.int64)
-        code, k, detail = _points(s, 0.0, 0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out, work[o : o + n],
-                                  work[o + n : o + 2 * n], work[o + 2 * n : o + 3 * n], cs, 0, 2 * n)
+        code, k, detail = _points_leaf(s, 0.0, 0, parent, geom, prm, geo, grid_s, grid_q, work, piv, out,
+                                       work[o : o + n], work[o + n : o + 2 * n], work[o + 2 * n : o + 3 * n], cs, 0,
+                                       2 * n)
         return code, k, detail, out, cs
 
     return cartesian_points

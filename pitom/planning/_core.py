@@ -17,6 +17,7 @@ import numba as nb
 import numpy as np
 
 _JIT = dict(cache=True, error_model="numpy")  # no fastmath: NaN and inf must behave as in numpy
+_LEAF = dict(_JIT, _nrt=False)  # no allocation, no reference counts (pitom.robot._kernels._LEAF; task lat13)
 
 # the shape vector (7,) of a TVP, as the kernels pass it: ṡ_0, ṡ_f, a_1, a_2 (ramp accelerations), v (cruise),
 # s_a, s_c (switching points, Figure 5.7)
@@ -167,7 +168,7 @@ def knot_pass(s_arr, q, dq, ddq, qd, basis, tau):
     return 1, v_arr, bk, 0.5 * (s_arr[bk] + s_arr[bk + 1])
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def _right(a, x):
     """np.searchsorted(a, x, side="right") (bisect.bisect_right) on an ascending array."""
     lo, hi = 0, a.size
@@ -180,7 +181,7 @@ def _right(a, x):
     return lo
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def _left(a, x):
     """np.searchsorted(a, x, side="left") (bisect.bisect_left) on an ascending array, x not nan."""
     lo, hi = 0, a.size
@@ -193,7 +194,7 @@ def _left(a, x):
     return lo
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def _interval(knots, s):
     """min(max(bisect_right(knots, s) − 1, 0), K − 2)."""
     k = _right(knots, s) - 1
@@ -204,7 +205,7 @@ def _interval(knots, s):
     return k
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def klc_at(knots, coef, s):
     k = _interval(knots, s)
     t = s - knots[k]
@@ -630,19 +631,19 @@ def _bb_u(x, u0, uf, a0, af, xsw):
     return u0 + 2 * a0 * x if x <= xsw else uf - 2 * af * (1.0 - x)
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def _hfun(x, knots, coef, u0, uf, a0, af, xsw):
     """KLC² − u on that DLC: the function whose zero is the switching point of 5.2.1.3."""
     return klc_at(knots, coef, x) ** 2 - _bb_u(x, u0, uf, a0, af, xsw)
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def _gap(k2, xs, i, u0, uf, a0, af, xsw):
     """KLC² − u at grid point i on that DLC (k2 = KLC² on the grid xs): :func:`_hfun` from the grid's table."""
     return k2[i] - _bb_u(xs[i], u0, uf, a0, af, xsw)
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def _illinois(a, b, fa, fb, knots, coef, u0, uf, a0, af, xsw):
     side = 0
     for _ in range(60):

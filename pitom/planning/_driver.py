@@ -112,7 +112,7 @@ def _build(sources_sha256):
     # each helper holds sources_sha256 itself, as the kernels of the other modules are compiled into it too
     global _row, _copy_row, _event, _bterms, _tune_final, _end_cap, _knot_speed, _peak_knots, plan, plan_dense
 
-    @nb.njit(cache=True, error_model="numpy")
+    @nb.njit(cache=True, error_model="numpy", _nrt=False)  # no allocation: no reference counts (_kernels._LEAF)
     def _row(st, tab, f2, row, s, kin_parent, kin_geom, prm, grid_s, grid_q, dyn_parent, dyn_geom, drive, cw, dw, piv,
              qv):
         """Path (5.3) and dynamics (5.4) at s into dyn-table row ``row`` (the kernels' allocation-free forms, on the
@@ -147,7 +147,7 @@ def _build(sources_sha256):
         f2[dst] = f2[src]
         st[S_SV + dst] = st[S_SV + src]
 
-    @nb.njit(cache=True, error_model="numpy")
+    @nb.njit(cache=True, error_model="numpy", _nrt=False)  # no allocation: no reference counts (_kernels._LEAF)
     def _event(st, events, kind, a, b, c, d, e):
         sources_sha256  # noqa: B018  (the sources' hashes: a closure cell, so in the cache key)
         n = int(st[S_NEV])

@@ -41,6 +41,11 @@ import numpy as np
 import pinocchio as pin
 
 _JIT = dict(cache=True)  # no fastmath: the checks must see NaN and inf
+# The leaf kernels (no allocation; every callee returns no new array): compiled without NRT, so they make no
+# reference-count calls of their array arguments and views (NRT_incref / NRT_decref, an atomic operation in a call
+# each: ≈ 18 a point of the path in tcp_kinematics alone; task lat13). The same arithmetic. A kernel given _LEAF
+# must not allocate, nor call a function that returns a new array (nothing would free it).
+_LEAF = dict(cache=True, _nrt=False)
 TWO_PI = 2.0 * math.pi
 _WRIST_SINGULAR = 1e-10  # as pitom.robot.ik._WRIST_SINGULAR (checked equal in the tests)
 
@@ -106,7 +111,7 @@ def opw_array(p, k: float, psi3: float, base_inv: np.ndarray, tool_inv: np.ndarr
 
 
 # --------------------------------------------------------------------------- kinematics
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def chain_placements(parent, geom, q, Ro, po, cs=None, co=0):
     """World rotation Ro (n,3,3) and origin po (n,3) of every joint frame at q, as Pinocchio's
     forwardKinematics: oMi = oMλ · jointPlacement_i · Rz(q_i). With ``cs`` (flat) also the joint trig of q:
@@ -151,7 +156,7 @@ def chain_placements(parent, geom, q, Ro, po, cs=None, co=0):
                 Ro[i, r, 2] = R0 * E02 + R1 * E12 + R2 * E22
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def tcp_kinematics(parent, geom, frame, q, Ro, po, X, J, cs=None, co=0):
     """TCP pose X (4,4) and Jacobian J (6,n) (rows [v; ω], base frame) at q; fills Ro, po too (and with ``cs``
     the joint trig of q, as :func:`chain_placements`).
@@ -196,7 +201,7 @@ def tcp_jacobian_dot(parent, frame, Ro, po, X, dq, Jd):
     tcp_jacobian_dot_into(parent, frame, Ro, po, X, dq, Jd, np.empty((n, 3)), np.empty((n, 3)))
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def tcp_jacobian_dot_into(parent, frame, Ro, po, X, dq, Jd, w, v):
     """dJ/dt (6,n) of :func:`tcp_kinematics`' J along q̇ = dq (after that call: Ro, po, X at q), on the caller's
     scratch w, v (n, 3) (the bodies' angular velocities and their origins' velocities; every row written).
@@ -244,7 +249,7 @@ def tcp_jacobian_dot_into(parent, frame, Ro, po, X, dq, Jd, w, v):
         j = parent[j]
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def pose_residual(Xt, X):
     """max |[p_t − p; log(R_t Rᵀ)]| [m, rad] for two (4,4) poses, the formulas of
     :func:`pitom.robot.ik._pose_residual` on all six rows. Near θ = π (sin θ < 1e-7, trace < −1)
@@ -285,7 +290,7 @@ def opw_branch(opw, X, branch, t4_ref, w_ref, q):
     return opw_branch_frame(opw, T, branch, t4_ref, w_ref, q)
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def opw_frame(opw, X, T):
     """Rows 0..2 of T = B⁻¹ X E⁻¹ (the OPW frame of the TCP pose X (4,4)) into T (3,4)."""
     for r in range(3):
@@ -297,7 +302,7 @@ def opw_frame(opw, X, T):
             T[r, c] = t0 * opw[37 + c] + t1 * opw[41 + c] + t2 * opw[45 + c] + t3 * opw[49 + c]
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def opw_branch_frame(opw, T, branch, t4_ref, w_ref, q):
     """:func:`opw_branch` for the pose already in the OPW frame, T (3,4) of :func:`opw_frame`."""
     a1, b, c1, c2, c4, k, psi3 = opw[0], opw[2], opw[3], opw[4], opw[6], opw[7], opw[8]
@@ -348,7 +353,7 @@ def _lu_kernels(N):
     """LU factor and solve for n × n systems; N > 0 fixes n at compile time (the loops unrolled: the same operations
     in the same order, so the same floats), N = 0 takes n from the array."""
 
-    @nb.njit(**_JIT)
+    @nb.njit(**_LEAF)
     def factor(A, piv):
         n = A.shape[0] if N == 0 else N
         info = 0
@@ -378,7 +383,7 @@ def _lu_kernels(N):
                         A[i, c] -= f * A[j, c]
         return info
 
-    @nb.njit(**_JIT)
+    @nb.njit(**_LEAF)
     def solve(LU, piv, b, x):
         n = LU.shape[0] if N == 0 else N
         for i in range(n):
@@ -583,7 +588,7 @@ def _dynamics(parent, geom, drv, Q, DQ, DDQ, work, out, cs, co, cstride):
     return 0
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_LEAF)
 def path_dynamics_into(parent, geom, drv, q, dq, ddq, work, out, cs=None, co=0):
     """One dynamics evaluation (5.4) at (q, f', f''), written into out (≥ 5, n) rows m, b, d, e, g (out may be a
     strided view: a row of the dyn table, a point of :func:`path_dynamics_many`); ``work`` (≥
