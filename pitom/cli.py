@@ -87,6 +87,8 @@ def _harden_study_flags(parser: argparse.ArgumentParser, bounds: dict | None = N
 def _writable_dir(path, option: str, create: bool = True) -> None:
     """Make sure ``path`` is (or, with ``create``, becomes) a writable folder, or raise PitomError naming ``option``."""
     p = Path(path)
+    if p.exists() and not p.is_dir():  # (mkdir said only "File exists")
+        raise PitomError(f"{option} {p}: is a file, not a folder; give a folder (e.g. {p.with_suffix('')}-out)")
     if create:
         try:
             p.mkdir(parents=True, exist_ok=True)
@@ -276,8 +278,6 @@ def _cmd_modes(args) -> int:
 
 
 def _cmd_study(args) -> int:
-    import json
-
     from .report.text import rows_table
 
     if args.json:
@@ -293,9 +293,8 @@ def _cmd_study(args) -> int:
     if not rows:
         raise PitomError(f"study {args.study_name} produced no rows")
     print(rows_table(rows, width=TABLE_WIDTH, key="case" if "case" in rows[0] else None))
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump({"study": args.study_name, "rows": rows}, fh, indent=2)
+    if args.json:  # (after the table: a failure to write names --json, the rows are on screen)
+        _write_json(args.json, {"study": args.study_name, "rows": rows})
         print(f"rows written to {args.json}")
     return 0
 

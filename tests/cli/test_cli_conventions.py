@@ -208,3 +208,39 @@ def test_a_missing_command_is_named_as_the_usage_names_it(argv, name, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert f"the following arguments are required: {name}" in err and "robot_command" not in err
+
+
+def test_an_output_folder_that_is_a_file_says_so(tmp_path, capsys, monkeypatch):
+    """User trial 3, F13: `--figures FILE` said only "cannot create the folder: File exists"."""
+    from pitom.studies import available
+
+    def must_not_run(*a, **k):
+        raise AssertionError("the study ran although its output cannot be written")
+
+    monkeypatch.setattr(available()["compare"], "run", must_not_run)
+    f = tmp_path / "figs"
+    f.write_text("x")
+    assert main(["study", "compare", "--figures", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert f"--figures {f}: is a file, not a folder" in err and "File exists" not in err
+
+
+def test_a_study_record_that_cannot_be_written_names_json(tmp_path, capsys, monkeypatch):
+    """User trial 3, F13: a --json write failing after the study (a full disk) printed a bare OSError; the rows are
+    on screen already, and the message names the flag."""
+    from pitom.studies import available
+
+    monkeypatch.setattr(available()["compare"], "run", lambda args: [{"case": "I", "x": 1.0}])
+    target = tmp_path / "rows.json"
+    real_open = open
+
+    def full(path, mode="r", *a, **k):
+        if str(path) == str(target) and "w" in mode:
+            raise OSError(28, "No space left on device")
+        return real_open(path, mode, *a, **k)
+
+    monkeypatch.setattr("builtins.open", full)
+    assert main(["study", "compare", "--json", str(target)]) == 2
+    cap = capsys.readouterr()
+    assert f"--json {target}: the record could not be written: No space left on device" in cap.err
+    assert "case" in cap.out  # the table was printed first
