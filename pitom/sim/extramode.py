@@ -109,6 +109,7 @@ class ExtraModePlant(ElasticPlant):
 
     def derivatives(self, x, u) -> np.ndarray:
         x, u = self._vector(x, self.state_size, "state x"), self._vector(u, self.dof, "motor torque u")
+        self._finite(x, u)  # (a NaN gave a NaN ẋ without a word, as ElasticPlant's did)
         return self._derivatives_numpy(x, u)
 
     def _decide_modes(self, x, u, h: float, forced, mode) -> None:

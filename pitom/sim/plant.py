@@ -191,13 +191,17 @@ class ElasticPlant:
         SimulationError naming x or u: a NaN gave a NaN ẋ without a word). The Simulator does not call this (it
         steps through :meth:`step_checked`), so the check costs nothing in a run."""
         x, u = self._vector(x, 4 * self.dof, "state x"), self._vector(u, self.dof, "motor torque u")
+        self._finite(x, u)
+        if self.options.backend is PlantBackend.COMPILED:
+            return _compiled.derivatives(self._kernel_data, x, u, self._work)
+        return self._derivatives_numpy(x, u)
+
+    def _finite(self, x, u) -> None:
+        """SimulationError naming x or u and the index of its first non-finite entry (derivatives' inputs)."""
         for what, arr in (("state x", x), ("motor torque u", u)):
             if not np.isfinite(arr).all():
                 bad = int(np.flatnonzero(~np.isfinite(arr))[0])
                 raise SimulationError(f"{self.robot.name}: {what} must be finite, got {arr[bad]} at index {bad}")
-        if self.options.backend is PlantBackend.COMPILED:
-            return _compiled.derivatives(self._kernel_data, x, u, self._work)
-        return self._derivatives_numpy(x, u)
 
     def _derivatives_numpy(self, x, u, mode=None) -> np.ndarray:
         """ẋ with the Pinocchio ABA; ``mode`` the motors' held stick–slip modes (KARNOPP), by default

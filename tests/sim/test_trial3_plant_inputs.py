@@ -46,3 +46,21 @@ def test_derivatives_still_takes_integer_lists(plant):
     x, u = plant.static_equilibrium([0.0, 0.0])
     xi = np.zeros(8, dtype=int)
     assert np.array_equal(plant.derivatives(xi.tolist(), [0, 0]), plant.derivatives(xi.astype(float), np.zeros(2)))
+
+
+def test_the_extra_mode_plant_refuses_a_non_finite_input_too():
+    """Helper fix3's leftover: ExtraModePlant.derivatives has its own override, which took NaN without a word."""
+    from pitom.sim.extramode import ExtraMode, ExtraModePlant
+
+    r = pitom.load_robot("heavy6")
+    q = np.array(r.configuration("outstretched"))
+    p = ExtraModePlant(r, ExtraMode(6.0, 0.1), at=q, friction=False)
+    x = np.zeros(p.state_size)
+    assert np.isfinite(p.derivatives(x, np.zeros(r.dof))).all()
+    u = np.zeros(r.dof)
+    u[2] = np.nan
+    with pytest.raises(SimulationError, match="motor torque u must be finite, got nan at index 2"):
+        p.derivatives(x, u)
+    x[-1] = np.inf
+    with pytest.raises(SimulationError, match="state x must be finite"):
+        p.derivatives(x, np.zeros(r.dof))
