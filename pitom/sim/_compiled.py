@@ -430,11 +430,7 @@ def servo_checks(q_ref, q_link, q_m, limits, cmd, u_out, sat, sat_count, sat_max
     bound [rad], peak motor torque [N·m], the loose link-side bound [rad]."""
     n = q_ref.shape[0]
     rinv = limits[0]
-    ferr = limits[1]
     u_max = limits[2]
-    ferr2 = limits[3]
-    worst = 0.0
-    jw = -1
     for i in range(n):
         c = cmd[i]
         if c > u_max[i]:
@@ -451,24 +447,29 @@ def servo_checks(q_ref, q_link, q_m, limits, cmd, u_out, sat, sat_count, sat_max
     for i in range(n):
         if not (cmd[i] == cmd[i]):
             return 3, i
-    for i in range(n):
-        e = abs(q_ref[i] - q_m[i] * rinv[i]) - ferr[i]
-        if e > worst or not (e == e):
-            worst = e if e == e else np.inf
-            jw = i
+    jw = largest_excess(q_ref, q_m, rinv, limits[1])
     if jw >= 0:
         return 1, jw
-    for i in range(n):
-        e = abs(q_link[i] - q_m[i] * rinv[i]) - ferr2[i]
-        if e > worst or not (e == e):
-            worst = e if e == e else np.inf
-            jw = i
+    jw = largest_excess(q_link, q_m, rinv, limits[3])
     if jw >= 0:
         return 4, jw
     js = count_saturation(sat, sat_count, sat_max)
     if js >= 0:
         return 2, js
     return 0, -1
+
+
+@nb.njit(**_JIT)
+def largest_excess(q, q_m, rinv, bound):
+    """The joint whose |q − q_m/r| exceeds ``bound`` the most (a NaN error counts as the largest), or −1."""
+    worst = 0.0
+    jw = -1
+    for i in range(q.shape[0]):
+        e = abs(q[i] - q_m[i] * rinv[i]) - bound[i]
+        if e > worst or not (e == e):
+            worst = e if e == e else np.inf
+            jw = i
+    return jw
 
 
 @nb.njit(**_JIT)
