@@ -48,7 +48,7 @@ from enum import Enum
 import numpy as np
 
 from ..errors import PathError, PlanningError
-from ..errors import frozen_result  # (TVPPlan, PlanReport: FrozenResultError on assignment)
+from ..errors import frozen_result, shown  # (frozen_result: FrozenResultError on assignment)
 from ..path.segment import Segment as _Segment
 from ..path.segment import check_range_sampled
 from . import _core, _dense, _driver, _lower as _lowerk
@@ -464,11 +464,8 @@ def _speed_cap(value):
     try:
         return _check_scalar("sd_max", value, 0.0, inclusive=False)
     except PlanningError:  # the same refusals, in the words of the option: inf is its default and a valid value
-        shown = repr(value)
-        if len(shown) > 40:
-            shown = f"{shown[:20]}... ({len(shown)} characters)"
         raise PlanningError(f"sd_max must be a real number > 0 [1/s] (inf: no cap), got {type(value).__name__} "
-                            f"{shown}") from None
+                            f"{shown(value)}") from None
 
 
 def _check_path_output(path, out, s):
@@ -1083,17 +1080,16 @@ def _event_notes(events, n, lowered):
         for name, old, new in (("sd0", o0, n0), ("sdf", of, nf)):
             if not new < old:
                 continue
+            a, b = _distinct(old, new)
             if kind == D.E_FREE_SA:
                 _note(lowered, name, old, new, "free-boundary tuning (5.25)",
-                      f"{name} lowered from {_distinct(old, new)[0]} to {_distinct(old, new)[1]} 1/s by free-boundary tuning (5.25) at s_a, "
-                      f"lambda = {lam:.9g}")
+                      f"{name} lowered from {a} to {b} 1/s by free-boundary tuning (5.25) at s_a, lambda = {lam:.9g}")
             elif kind == D.E_FREE:
                 _note(lowered, name, old, new, "free-boundary tuning (5.25)",
-                      f"{name} lowered from {_distinct(old, new)[0]} to {_distinct(old, new)[1]} 1/s by free-boundary tuning (5.25), lambda = {lam:.9g}")
+                      f"{name} lowered from {a} to {b} 1/s by free-boundary tuning (5.25), lambda = {lam:.9g}")
             else:
                 _note(lowered, name, old, new, "joint speed between the KLC knots (5.5)",
-                      f"{name} lowered from {_distinct(old, new)[0]} to {_distinct(old, new)[1]} 1/s: joint speed between the KLC knots "
-                      f"(5.5), lambda = {lam:.9g}")
+                      f"{name} lowered from {a} to {b} 1/s: joint speed between the KLC knots (5.5), lambda = {lam:.9g}")
 
 
 _new, _setattr = object.__new__, object.__setattr__  # (bound once: TVPPlanner._run's plan object)
@@ -1704,23 +1700,23 @@ def _boundary_static(sv, tab, tau) -> str:
     Coulomb of (5.4) is x × its limit …" for the largest |e_j|/τ_j > 1 at s = 0 or 1 (the table's rows of those s,
     where they hold finite values). Starting or ending at rest there, the torque is m s̈ + e with s̈ of one sign: a
     lower torque scale, not the planner, is the reason (user trial 3, F3: the message named neither joint nor s)."""
-    best = (1.0, None, None)
+    best = None  # (ratio, s, joint, |e|)
     for row, s in ((0, 0.0), (3, 1.0)):
         if sv[row] != s:
             continue
-        e = tab[row, 3]
+        e = np.abs(tab[row, 3])
         if not np.isfinite(e).all():
             continue
-        r = np.abs(e) / tau
+        r = e / tau
         j = int(np.argmax(r))
-        if r[j] > best[0]:
-            best = (float(r[j]), s, j)
-    x, s, j = best
-    if j is None:
+        if r[j] > (1.0 if best is None else best[0]):
+            best = (float(r[j]), s, j, float(e[j]))
+    if best is None:
         return ""
-    return (f"; at s = {s:g} joint {j + 1}'s e = G + Coulomb of (5.4) is {x:.4g} × its limit (|e| = "
-            f"{abs(float(tab[0 if s == 0.0 else 3, 3, j])):.6g} N·m against {tau[j]:.6g} N·m): holding the path there "
-            "while starting or stopping needs more than the limit (a larger torque_scale or another path)")
+    x, s, j, e = best
+    return (f"; at s = {s:g} joint {j + 1}'s e = G + Coulomb of (5.4) is {x:.4g} × its limit (|e| = {e:.6g} N·m "
+            f"against {tau[j]:.6g} N·m): holding the path there while starting or stopping needs more than the limit "
+            "(a larger torque_scale or another path)")
 
 
 def _raise_if_alone(s, E, lim):
