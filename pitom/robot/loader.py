@@ -100,6 +100,15 @@ _BOUNDS = {
 
 
 
+def _not_a_rigid_body(mass, ixx, iyy, izz, ixy, ixz, iyz):
+    """None for a rigid body's mass and rotational inertia (m >= 0, principal moments >= 0 to 1e-12 of the largest;
+    the triangle inequality is not asked: the toolbox's PUMA link 1 carries only the moment about its axis), else the
+    principal moments (ascending), for the message."""
+    eig = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
+    tol = 1e-12 * max(1.0, float(np.abs(eig).max()))
+    return eig if (mass < 0 or eig[0] < -tol) else None
+
+
 @contextmanager
 def _stderr_fd_captured():
     """The process's file descriptor 2 into a temporary file for the duration (urdfdom, inside Pinocchio, logs its
@@ -218,9 +227,8 @@ def _check_urdf_inertials(urdf: Path, where: str) -> None:
         origin = child(inertial, "origin")
         for attr in ("xyz", "rpy"):
             _urdf_numbers(origin, attr, 3, f"{at} <inertial><origin>", default="0 0 0")
-        eig = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
-        tol = 1e-12 * max(1.0, float(np.abs(eig).max()))
-        if mass < 0 or eig[0] < -tol:
+        eig = _not_a_rigid_body(mass, ixx, iyy, izz, ixy, ixz, iyz)
+        if eig is not None:
             raise RobotFileError(
                 f"{at}: mass {mass:.6g} kg and inertia (ixx, ixy, ixz, iyy, iyz, izz) = "
                 f"({ixx:.6g}, {ixy:.6g}, {ixz:.6g}, {iyy:.6g}, {iyz:.6g}, {izz:.6g}) kg·m² are not a rigid body (need "
@@ -425,12 +433,8 @@ def load_robot(name_or_path) -> Robot:
         limits_tab = doc["limits"]
         mass = _array(links, "mass", "links", path, n)
         inertia = _array(links, "inertia", "links", path, n, width=(6,))
-        for j in range(n):  # m >= 0 and a positive semi-definite rotational inertia (the toolbox's PUMA link 1
-            # carries only the moment about its axis, so the triangle inequality is not asked)
-            ixx, iyy, izz, ixy, ixz, iyz = inertia[j]
-            eig = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
-            tol = 1e-12 * max(1.0, float(np.abs(eig).max()))
-            if mass[j] < 0 or eig[0] < -tol:
+        for j in range(n):  # m >= 0 and a positive semi-definite rotational inertia (_not_a_rigid_body)
+            if _not_a_rigid_body(mass[j], *inertia[j]) is not None:
                 raise RobotFileError(
                     f"{path}: [links] joint {j + 1}: mass {mass[j]} kg and inertia {inertia[j].tolist()} kg·m² are "
                     "not a rigid body (need m >= 0 and principal moments >= 0)"
@@ -574,7 +578,8 @@ def _check_link_inertia_definite(robot: Robot, path, error=RobotFileError) -> No
               if np.all((q >= lim.q_min) & (q <= lim.q_max))]
     for cname, q in poses:
         M = robot.link_mass_matrix(q)
-        tol = 1e-12 * float(np.max(np.diag(M)))
+        scale = float(np.max(np.diag(M)))
+        tol = 1e-12 * scale
         pivots = _tip_pivots(M, tol)
         for j in range(robot.dof - 1, -1, -1):  # from the tip: the ABA's order of D_j
             pivot = pivots[j]
@@ -583,7 +588,7 @@ def _check_link_inertia_definite(robot: Robot, path, error=RobotFileError) -> No
                     f"{path}: the link inertia M_r(q) of (3.1a) is singular at {cname} (q = "
                     f"{np.round(q, 6).tolist()}): joint {j + 1} ('{robot.model.names[j + 1]}') carries no inertia for "
                     f"its motion with the joints beyond it free (articulated inertia {pivot:.3g} kg·m², the largest "
-                    f"diagonal entry of M_r being {tol * 1e12:.3g} kg·m²); the elastic plant cannot accelerate that "
+                    f"diagonal entry of M_r being {scale:.3g} kg·m²); the elastic plant cannot accelerate that "
                     "joint's link. Give the links beyond it a mass and a rotational inertia (a massless link or "
                     "flange?)"
                 )
