@@ -11,7 +11,7 @@ from enum import Enum
 
 import numpy as np
 
-from ..errors import SimulationError
+from ..errors import SimulationError, is_real, shown
 
 
 class Measurement:
@@ -37,10 +37,11 @@ class VelocityEstimate(Enum):
 
 
 def _real_number(value, what: str) -> float:
-    """value as a float if it is a real number (an int, float or numpy real; not a boolean, string or complex),
-    else SimulationError naming the MotorEncoder parameter."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise SimulationError(f"MotorEncoder {what} must be a real number, got {type(value).__name__} {value!r:.40}")
+    """value as a float if it is a real number (:func:`pitom.errors.is_real`: not a boolean, string or complex, nor
+    an int beyond a float's range, whose float() overflowed), else SimulationError naming the MotorEncoder
+    parameter."""
+    if not is_real(value):
+        raise SimulationError(f"MotorEncoder {what} must be a real number, got {type(value).__name__} {shown(value)}")
     return float(value)
 
 

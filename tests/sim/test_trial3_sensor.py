@@ -91,3 +91,10 @@ def test_good_encoder_parameters_are_kept():
     assert e.position_noise == pytest.approx(1e-4) and e.velocity is VelocityEstimate.DIFFERENCE
     assert MotorEncoder(2, counts_per_rev=np.int32(8)).resolution == 2 * np.pi / 8
     assert MotorEncoder(2).ideal
+
+
+@pytest.mark.parametrize("kw", [{"counts_per_rev": 10 ** 400}, {"position_noise": 10 ** 400}])
+def test_an_int_beyond_a_float_is_a_typed_error(kw):
+    """(float() of 10 ** 400 raised an untyped OverflowError inside the check: it now uses pitom.errors.is_real.)"""
+    with pytest.raises(SimulationError, match="must be a real number, got int an integer of 401 digits"):
+        MotorEncoder(2, **kw)
