@@ -247,7 +247,7 @@ class Robot:
         (N, dof) inputs, which must all be time-first and of one length N (RobotModelError naming ``names``
         otherwise); N = 0 gives an empty (0,) + ``shape`` result (the shape of one row's value)."""
         first = arrays[0]
-        for a, name in zip(arrays[1:], names[1:]) if len(arrays) > 1 else ():
+        for a, name in zip(arrays[1:], names[1:]):
             if a.shape != first.shape:
                 raise RobotModelError(
                     f"{self.name}: {names[0]} has shape {first.shape} but {name} has {a.shape}; pass all as ({self.dof},) "
