@@ -74,13 +74,7 @@ def _program(robot, q0):
     from ..robot.ik import ik, rotation_exp
 
     X0 = np.asarray(robot.fk(q0), dtype=float)
-    h = 1e-6
-    J = np.empty((3, robot.dof))
-    for j in range(robot.dof):  # the translational Jacobian by central differences (only its directions are used)
-        dq = np.zeros(robot.dof)
-        dq[j] = h
-        J[:, j] = (np.asarray(robot.fk(q0 + dq))[:3, 3] - np.asarray(robot.fk(q0 - dq))[:3, 3]) / (2.0 * h)
-    U = np.linalg.svd(J)[0]
+    U = np.linalg.svd(np.asarray(robot.jacobian(q0), dtype=float)[:3, :])[0]  # the TCP's translational Jacobian
     u, v = U[:, 0], U[:, 1]
     n = np.cross(u, v)
 
