@@ -43,7 +43,7 @@ from scipy.optimize import brentq
 
 from ..errors import PathError, frozen_result
 from .cartesian import CartesianArc, CartesianBezier, CartesianLine, CartesianSegment, CartesianTransition
-from .curves import BEND_RATIO_MIN, ArcCurve, BezierCurve, LineCurve, Slerp, Superposed
+from .curves import ArcCurve, BezierCurve, LineCurve, Slerp, Superposed
 from .joint import JointBezier, JointLine, check_joint_range
 from .segment import Segment, check_scalar
 
@@ -598,10 +598,12 @@ def _cartesian_transition(seg_a, seg_b, s_a, s_b, rho, q_a, lines=None):
         ta, tb = da / _norm(da), db / _norm(db)  # the unit TCP directions (tangent())
         ctrl = np.array([P0, P0 + (2.0 / 3.0) * rho * ta, P3 - (2.0 / 3.0) * rho * tb, P3])
         pos, kind = BezierCurve(ctrl), TransitionKind.CARTESIAN_BEZIER
-        if not pos.tightest_bend()[0] >= BEND_RATIO_MIN * pos.length:  # (check_bend's test: its message only if it fails)
-            turn = math.degrees(math.acos(min(1.0, max(-1.0, float(ta @ tb)))))  # (a near reversal folds the cubic)
-            pos.check_bend(f"blend: the corner turns by {turn:.1f}°; its Bézier transition",
-                           "stop at the waypoint instead")
+
+        def what():  # (made only when the bend is refused: a near reversal folds the cubic)
+            turn = math.degrees(math.acos(min(1.0, max(-1.0, float(ta @ tb)))))
+            return f"blend: the corner turns by {turn:.1f}°; its Bézier transition"
+
+        pos.check_bend(what, "stop at the waypoint instead")
     A = pos.length
     r_a, r_b = _slerp_parts(seg_a), _slerp_parts(seg_b)
     o_a, o_b = seg_a._orient, seg_b._orient

@@ -308,11 +308,14 @@ class BezierCurve:
         self._bend = (math.inf if kmax == 0.0 else 1.0 / kmax, float(s))
         return self._bend
 
-    def check_bend(self, what: str, remedy: str):
+    def check_bend(self, what, remedy: str):
         """PathError when the curve bends tighter than :data:`BEND_RATIO_MIN` × its length (see there): "{what} bends
-        to a radius of curvature of … ; {remedy}"."""
+        to a radius of curvature of … ; {remedy}". ``what``: the text, or a function giving it (made only on failure:
+        a blend's corner angle)."""
         r, s = self.tightest_bend()
         if r < BEND_RATIO_MIN * self.length:
+            if callable(what):
+                what = what()
             raise PathError(
                 f"{what} bends to a radius of curvature of {r * 1e3:.3g} mm at s = {s:.4g}, below "
                 f"{BEND_RATIO_MIN:g} × its length ({self.length * 1e3:.3g} mm): the planner's dense limit guarantee does "
