@@ -506,9 +506,12 @@ def on_trajectory_grid(t: float) -> float:
     return k / rate if abs(t * rate - k) < 1e-6 else t
 
 
-def run_study(options: StudyOptions = StudyOptions(), cases=tuple(Case)) -> tuple[Setup, list[CaseResult]]:
+def run_study(options: StudyOptions = StudyOptions(), cases=tuple(Case), *,
+              settle_name: str = "StudyOptions.settle") -> tuple[Setup, list[CaseResult]]:
+    """The setup and the cases; the settle time is checked before any case runs (its error names ``settle_name``:
+    the CLI's is --settle)."""
     st = setup(options)
-    check_settle(options.settle, st, "StudyOptions.settle")
+    check_settle(options.settle, st, settle_name)
     return st, [run_case(Case(c), st, options) for c in cases]
 
 
@@ -535,9 +538,7 @@ def run(args) -> list[dict]:
         raise PitomError(f"--cases names {', '.join(twice)} more than once, got {args.cases!r}")
     options = StudyOptions(settle=args.settle, observer=args.observer, path=PathKind(args.path),
                            filter_reading=FilterReading(getattr(args, "reading", FilterReading.BANDWIDTH.value)))
-    st = setup(options)
-    check_settle(options.settle, st, "--settle")  # before the cases run
-    results = [run_case(c, st, options) for c in cases]
+    st, results = run_study(options, cases, settle_name="--settle")
     if args.figures:
         from ..report.compare import plot_compare
 
