@@ -74,7 +74,8 @@ def _program(robot, q0):
     from ..robot.ik import ik, rotation_exp
 
     X0 = np.asarray(robot.fk(q0), dtype=float)
-    U = np.linalg.svd(np.asarray(robot.jacobian(q0), dtype=float)[:3, :])[0]  # the TCP's translational Jacobian
+    J = np.asarray(robot.jacobian(q0), dtype=float).reshape(6, robot.dof)  # (a 1-axis robot's comes as (6,))
+    U = np.linalg.svd(J[:3, :])[0]  # the TCP's translational Jacobian
     u, v = U[:, 0], U[:, 1]
     n = np.cross(u, v)
 
